@@ -215,8 +215,10 @@ def solve_momenta(
         raise ValueError(f"background field has dim {background.dim}, particles have dim {d}")
     tg = np.where(order[:, None, None] == 1, tg, 0.0)
     tg, removed = remove_trace(tg)
+    # Traces at round-off level (a frame-rotated template) are not the user's doing.
+    removed = np.where(np.abs(removed) > 1e-12 * max(1.0, float(np.abs(tg).max(initial=0.0))), removed, 0.0)
     warnings: list[str] = []
-    if np.any(np.abs(removed) > 1e-12 * max(1.0, float(np.abs(tg).max(initial=0.0)))):
+    if np.any(removed):
         worst = int(np.argmax(np.abs(removed)))
         warnings.append(
             f"removed the trace of {int(np.sum(np.abs(removed) > 0))} target gradient(s) "

@@ -1,0 +1,808 @@
+"""The scene format: read, migrate, validate and convert Jetfield scene documents.
+
+A scene document is JSON following ``shared/schema/scene.schema.json`` (JSON Schema
+2020-12).  Validation runs in a fixed order and raises a :class:`SceneError` for the
+first problem found, located by a JSON pointer:
+
+1. ``schemaVersion`` (missing, not an integer, newer than supported, not migrated);
+2. non-finite numbers (Python's ``json`` accepts ``NaN`` and ``Infinity``);
+3. the JSON Schema;
+4. semantic checks the schema cannot express: lengths equal to ``dim``, ``dim x dim``
+   matrices, bounds ``min < max`` per axis, unique element and particle ids,
+   particles referring to existing elements, helix only in 3D, circle normals only in
+   3D, non-zero normals and axes, template names of the scene's dimension, closed
+   curves with at least 3 control points.
+
+Within steps 2-4 "first" means first in document order (keys in the order they
+appear, array items by index; a problem with an object itself comes before problems
+inside it).  A missing or unexpected property is reported at the property's own path
+(parent path + ``/name``).
+
+Notes
+-----
+Migrations live in :data:`MIGRATIONS`: ``MIGRATIONS[v]`` turns a version-``v``
+document into a version ``v + 1`` one.  Version 1 is the first, so it is empty.
+"""
+
+from __future__ import annotations
+
+import copy
+import functools
+import json
+import math
+import sys
+from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass
+from os import PathLike
+from pathlib import Path
+
+import numpy as np
+from jsonschema import Draft202012Validator
+from jsonschema.exceptions import ValidationError
+
+from .errors import SceneError, json_pointer
+
+__all__ = [
+    "ELEMENT_TYPES",
+    "MIGRATIONS",
+    "SCHEMA_PATH",
+    "SCHEMA_VERSION",
+    "TEMPLATE_NAMES",
+    "ParticleSpec",
+    "Scene",
+    "load_scene",
+    "load_schema",
+    "migrate",
+    "parse_scene",
+    "read_scene_file",
+    "scene_to_dict",
+    "validate_scene",
+]
+
+SCHEMA_PATH = Path(__file__).resolve().parents[2] / "shared/schema/scene.schema.json"
+SCHEMA_VERSION = 1
+# MIGRATIONS[v](doc) -> doc of version v + 1 (schemaVersion is then set by migrate).
+MIGRATIONS: dict[int, Callable[[dict], dict]] = {}
+ELEMENT_TYPES = ("curve", "circle", "helix", "grid", "poisson")
+# Gradient-template names allowed in each dimension (matrices: see the schema).
+TEMPLATE_NAMES = {
+    2: ("spin", "stretch", "shear"),
+    3: ("Sxy", "Sxz", "Syz", "Rx", "Ry", "Rz", "Sh1", "Sh2", "Sh3"),
+}
+
+_PARTICLE_KEYS = frozenset(
+    {"position", "sigma", "order", "momentum", "mu", "targetVelocity", "targetGradient", "id", "element", "name"}
+)
+_SHOW_LIMIT = 60
+_JSON_TYPES = {
+    "number": "a number",
+    "integer": "an integer",
+    "string": "a string",
+    "object": "an object",
+    "array": "an array",
+    "boolean": "a boolean",
+    "null": "null",
+}
+
+
+# --------------------------------------------------------------------------- schema
+
+
+@functools.cache
+def _schema() -> dict:
+    with SCHEMA_PATH.open(encoding="utf-8") as fh:
+        return json.load(fh)
+
+
+@functools.cache
+def _validator() -> Draft202012Validator:
+    return Draft202012Validator(_schema())
+
+
+@functools.cache
+def _particle_validator() -> Draft202012Validator:
+    root = _schema()
+    return Draft202012Validator({"$schema": root["$schema"], "$defs": root["$defs"], "$ref": "#/$defs/particle"})
+
+
+def load_schema() -> dict:
+    """The scene JSON Schema, read once from :data:`SCHEMA_PATH`.
+
+    Returns
+    -------
+    dict
+        A copy of the schema (mutating it does not affect validation).
+    """
+    return copy.deepcopy(_schema())
+
+
+# --------------------------------------------------------------------------- data
+
+
+def _frozen(value, name: str, shape: tuple[int, ...]) -> np.ndarray:
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be an array of numbers with shape {shape}, got {value!r}") from exc
+    if arr.shape != shape:
+        raise ValueError(f"{name} must have shape {shape}, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite, got {arr.tolist()}")
+    arr.flags.writeable = False
+    return arr
+
+
+def _as_float(value) -> float:
+    """float(value), or NaN when it is not a number (the caller's check then fails)."""
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def _optional_str(value, name: str) -> None:
+    if value is not None and not isinstance(value, str):
+        raise ValueError(f"{name} must be a string or None, got {value!r}")
+
+
+@dataclass(frozen=True, eq=False)
+class ParticleSpec:
+    """One particle of a scene, as stored in the document.
+
+    A particle is free (``momentum`` given, plus ``mu`` for order 1) or constrained
+    (``target_velocity`` given, plus ``target_gradient`` for order 1).  Arrays are
+    float64 and read-only.
+
+    Attributes
+    ----------
+    position : ndarray, shape (d,)
+    sigma : float
+        Kernel size, > 0.
+    order : int
+        0 (0-jet) or 1 (1-jet).
+    momentum : ndarray, shape (d,), or None
+    mu : ndarray, shape (d, d), or None
+        ``mu[j][k]``, see the conventions page.  Only for free 1-jets.
+    target_velocity : ndarray, shape (d,), or None
+    target_gradient : ndarray, shape (d, d), or None
+        ``target_gradient[i][l] = du_i/dx_l``.  Only for constrained 1-jets.
+    id, element, name : str or None
+        Optional particle id, id of the generating element, label.
+    """
+
+    position: np.ndarray
+    sigma: float
+    order: int
+    momentum: np.ndarray | None = None
+    mu: np.ndarray | None = None
+    target_velocity: np.ndarray | None = None
+    target_gradient: np.ndarray | None = None
+    id: str | None = None
+    element: str | None = None
+    name: str | None = None
+
+    def __post_init__(self):
+        try:
+            position = np.array(self.position, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"position must be 2 or 3 numbers, got {self.position!r}") from exc
+        if position.ndim != 1 or position.shape[0] not in (2, 3):
+            raise ValueError(f"position must have shape (2,) or (3,), got shape {position.shape}")
+        d = position.shape[0]
+        set_ = functools.partial(object.__setattr__, self)
+        set_("position", _frozen(position, "position", (d,)))
+        sigma = _as_float(self.sigma)
+        if not (math.isfinite(sigma) and sigma > 0):
+            raise ValueError(f"sigma must be a finite number > 0, got {self.sigma!r}")
+        set_("sigma", sigma)
+        if isinstance(self.order, bool) or self.order not in (0, 1):
+            raise ValueError(f"order must be 0 or 1, got {self.order!r}")
+        set_("order", int(self.order))
+        if (self.momentum is None) == (self.target_velocity is None):
+            raise ValueError("exactly one of momentum (free) and target_velocity (constrained) must be given")
+        free = self.momentum is not None
+        # name, given, required for this particle
+        matrices = (("mu", self.mu, free and self.order == 1),
+                    ("target_gradient", self.target_gradient, not free and self.order == 1))
+        for name, value, wanted in matrices:
+            if wanted and value is None:
+                raise ValueError(f"{name} is required for this particle (order {self.order}, "
+                                 f"{'free' if free else 'constrained'})")
+            if not wanted and value is not None:
+                raise ValueError(f"{name} is not allowed for this particle (order {self.order}, "
+                                 f"{'free' if free else 'constrained'})")
+            if value is not None:
+                set_(name, _frozen(value, name, (d, d)))
+        vector = "momentum" if free else "target_velocity"
+        set_(vector, _frozen(getattr(self, vector), vector, (d,)))
+        for name in ("id", "element", "name"):
+            _optional_str(getattr(self, name), name)
+
+    @property
+    def dim(self) -> int:
+        """Dimension d of the particle's position."""
+        return self.position.shape[0]
+
+    @property
+    def is_free(self) -> bool:
+        """True for a free particle (momentum given), False for a constrained one."""
+        return self.momentum is not None
+
+
+@dataclass(frozen=True, eq=False)
+class Scene:
+    """A validated scene.
+
+    Attributes
+    ----------
+    dim : int
+        2 or 3.
+    kernel_a : float
+        Kernel blend a in [0, 1] (1 = divergence-free).
+    bounds_min, bounds_max : ndarray, shape (dim,)
+        Box of interest, ``bounds_min < bounds_max`` on every axis.
+    particles : tuple of ParticleSpec
+    elements : tuple of dict
+        Generator elements, kept as the validated JSON objects (expanded elsewhere).
+    name, description : str or None
+    meta : dict or None
+        Free-form metadata, kept as is.
+
+    Notes
+    -----
+    Instances compare by identity; compare ``scene_to_dict`` outputs for equality.
+    """
+
+    dim: int
+    kernel_a: float
+    bounds_min: np.ndarray
+    bounds_max: np.ndarray
+    particles: tuple[ParticleSpec, ...] = ()
+    elements: tuple[dict, ...] = ()
+    name: str | None = None
+    description: str | None = None
+    meta: dict | None = None
+
+    def __post_init__(self):
+        if isinstance(self.dim, bool) or self.dim not in (2, 3):
+            raise ValueError(f"dim must be 2 or 3, got {self.dim!r}")
+        d = int(self.dim)
+        set_ = functools.partial(object.__setattr__, self)
+        set_("dim", d)
+        a = _as_float(self.kernel_a)
+        if not 0.0 <= a <= 1.0:
+            raise ValueError(f"kernel_a must be in [0, 1], got {self.kernel_a!r}")
+        set_("kernel_a", a)
+        lo = _frozen(self.bounds_min, "bounds_min", (d,))
+        hi = _frozen(self.bounds_max, "bounds_max", (d,))
+        if not np.all(lo < hi):
+            raise ValueError(f"bounds_min must be < bounds_max on every axis, got {lo.tolist()} and {hi.tolist()}")
+        set_("bounds_min", lo)
+        set_("bounds_max", hi)
+        particles = tuple(self.particles)
+        for i, p in enumerate(particles):
+            if not isinstance(p, ParticleSpec):
+                raise ValueError(f"particles[{i}] must be a ParticleSpec, got {type(p).__name__}")
+            if p.dim != d:
+                raise ValueError(f"particles[{i}] has dimension {p.dim}, the scene has dim {d}")
+        set_("particles", particles)
+        elements = tuple(self.elements)
+        for k, e in enumerate(elements):
+            if not isinstance(e, Mapping):
+                raise ValueError(f"elements[{k}] must be a dict, got {type(e).__name__}")
+        set_("elements", elements)
+        for name in ("name", "description"):
+            _optional_str(getattr(self, name), name)
+        if self.meta is not None and not isinstance(self.meta, Mapping):
+            raise ValueError(f"meta must be a dict or None, got {type(self.meta).__name__}")
+
+    @property
+    def is_constrained(self) -> bool:
+        """True when the scene needs a solve.
+
+        That is when a particle is constrained (has a target velocity) or an element
+        has not been expanded yet (no particle names it in ``element``).  A solved
+        scene keeps its elements, but their particles are free.
+        """
+        if any(not p.is_free for p in self.particles):
+            return True
+        expanded = {p.element for p in self.particles}
+        return any(e.get("id") not in expanded for e in self.elements)
+
+
+# --------------------------------------------------------------------------- messages
+
+
+def _show(value) -> str:
+    """Compact JSON text of a value for messages, cut to about 60 characters."""
+    try:
+        text = json.dumps(value, allow_nan=True, separators=(", ", ": "))
+    except (TypeError, ValueError):
+        text = repr(value)
+    return text if len(text) <= _SHOW_LIMIT else text[: _SHOW_LIMIT - 3] + "..."
+
+
+def _count(n: int, noun: str, plural: str | None = None) -> str:
+    return f"{n} {noun}" if n == 1 else f"{n} {plural or noun + 's'}"
+
+
+def _schema_message(err: ValidationError) -> tuple[str | None, str]:
+    """(extra path key or None, message) for one jsonschema error."""
+    kind, limit, value = err.validator, err.validator_value, err.instance
+    if kind == "required":
+        missing = next(k for k in limit if k not in value)
+        return missing, f'missing required property "{missing}"'
+    if kind == "additionalProperties":
+        allowed = list(err.schema.get("properties", {}))
+        extra = next(k for k in value if k not in allowed)
+        return extra, f'unknown property "{extra}" (allowed: {", ".join(allowed)})'
+    if kind == "not":
+        return None, (err.schema.get("description") or f"{_show(value)} is not allowed here").rstrip(".")
+    if kind == "type":
+        names = [limit] if isinstance(limit, str) else list(limit)
+        return None, f"{_show(value)} is not " + " or ".join(_JSON_TYPES.get(t, t) for t in names)
+    if kind == "enum":
+        return None, f"{_show(value)} is not one of " + ", ".join(_show(v) for v in limit)
+    if kind == "const":
+        return None, f"{_show(value)} is not {_show(limit)}"
+    if kind == "minimum":
+        return None, f"{_show(value)} is less than the minimum {_show(limit)}"
+    if kind == "maximum":
+        return None, f"{_show(value)} is greater than the maximum {_show(limit)}"
+    if kind == "exclusiveMinimum":
+        return None, f"{_show(value)} is not greater than {_show(limit)}"
+    if kind == "exclusiveMaximum":
+        return None, f"{_show(value)} is not less than {_show(limit)}"
+    if kind in ("minItems", "maxItems", "minProperties", "maxProperties"):
+        nouns = ("item", "items") if kind.endswith("Items") else ("property", "properties")
+        bound = "fewer than the minimum" if kind.startswith("min") else "more than the maximum"
+        return None, f"{_show(value)} has {_count(len(value), *nouns)}, {bound} {limit}"
+    if kind == "minLength":
+        return None, f"{_show(value)} is shorter than {_count(limit, 'character')}"
+    return None, err.message
+
+
+def _doc_order(doc, parts) -> tuple[int, ...]:
+    """Sort key placing a path in document order (missing keys after existing ones)."""
+    key = []
+    node = doc
+    for part in parts:
+        if isinstance(node, dict):
+            keys = list(node)
+            key.append(keys.index(part) if part in node else len(keys))
+            node = node.get(part)
+        elif isinstance(node, list) and isinstance(part, int) and 0 <= part < len(node):
+            key.append(part)
+            node = node[part]
+        else:
+            key.append(0)
+            node = None
+    return tuple(key)
+
+
+def _first(doc, errors: Iterator[tuple[tuple, str]]) -> SceneError | None:
+    """First (parts, message) pair in document order (stable), as a SceneError."""
+    best = None
+    best_key = None
+    for parts, message in errors:
+        key = _doc_order(doc, parts)
+        if best is None or key < best_key:
+            best, best_key = (parts, message), key
+    return None if best is None else SceneError(json_pointer(best[0]), best[1])
+
+
+def _validation_errors(validator, instance, prefix: tuple) -> Iterator[tuple[tuple, str]]:
+    for err in validator.iter_errors(instance):
+        while err.context:  # anyOf/oneOf: descend to the first nested error
+            err = min(err.context, key=lambda e: _doc_order(instance, e.absolute_path))
+        extra, message = _schema_message(err)
+        parts = prefix + tuple(err.absolute_path) + ((extra,) if extra is not None else ())
+        yield parts, message
+
+
+def _is_number(x) -> bool:
+    return type(x) is int or type(x) is float
+
+
+def _is_vector(v) -> bool:
+    return type(v) is list and 2 <= len(v) <= 3 and all(type(x) is int or type(x) is float for x in v)
+
+
+def _is_matrix(m) -> bool:
+    return type(m) is list and 2 <= len(m) <= 3 and all(_is_vector(row) for row in m)
+
+
+def _is_id(x) -> bool:
+    return type(x) is str and len(x) >= 1
+
+
+def _particle_fast_ok(p) -> bool:
+    """Conservative quick test: True only for particles the schema accepts.
+
+    jsonschema costs ~0.4 ms per particle, too slow for 10^4-particle scenes and
+    live edits, so particles passing this test skip it.  False means "not sure":
+    the particle then goes through the schema, which reports the actual error.
+    """
+    if type(p) is not dict or not _PARTICLE_KEYS.issuperset(p):
+        return False
+    sigma, order = p.get("sigma"), p.get("order")
+    if not (_is_vector(p.get("position")) and _is_number(sigma) and sigma > 0
+            and type(order) is int and order in (0, 1)):
+        return False
+    if "targetVelocity" in p:
+        vector, matrix, forbidden = "targetVelocity", "targetGradient", ("momentum", "mu")
+    else:
+        vector, matrix, forbidden = "momentum", "mu", ("targetGradient",)
+    if not _is_vector(p.get(vector)) or any(k in p for k in forbidden):
+        return False
+    if (order == 1) != (matrix in p) or (order == 1 and not _is_matrix(p[matrix])):
+        return False
+    return (all(_is_id(p[k]) for k in ("id", "element") if k in p)
+            and ("name" not in p or type(p["name"]) is str))
+
+
+def _schema_errors(doc) -> Iterator[tuple[tuple, str]]:
+    """All JSON Schema errors of doc as (path parts, message) pairs."""
+    particles = doc.get("particles") if isinstance(doc, dict) else None
+    if not isinstance(particles, list):
+        yield from _validation_errors(_validator(), doc, ())
+        return
+    # Same errors as validating doc whole: the particles are validated one by one
+    # (the fast ones skipped) and the rest of the document with no particles.
+    yield from _validation_errors(_validator(), {**doc, "particles": []}, ())
+    for i, p in enumerate(particles):
+        if not _particle_fast_ok(p):
+            yield from _validation_errors(_particle_validator(), p, ("particles", i))
+
+
+def _nonfinite_errors(value, parts=()) -> Iterator[tuple[tuple, str]]:
+    if isinstance(value, dict):
+        for k, v in value.items():
+            yield from _nonfinite_errors(v, parts + (k,))
+    elif isinstance(value, list):
+        for i, v in enumerate(value):
+            yield from _nonfinite_errors(v, parts + (i,))
+    elif isinstance(value, float) and not math.isfinite(value):
+        yield parts, f"{_show(value)} is not a finite number"
+    elif isinstance(value, int) and not isinstance(value, bool) and abs(value) > sys.float_info.max:
+        yield parts, f"{_show(value)} is too large for a floating-point number"
+
+
+# --------------------------------------------------------------------------- semantic checks
+
+
+def _vector_errors(value, parts, d) -> Iterator[tuple[tuple, str]]:
+    if len(value) != d:
+        yield parts, f"{_show(value)} has {_count(len(value), 'number')}; a {d}D scene needs {d}"
+
+
+def _matrix_errors(value, parts, d) -> Iterator[tuple[tuple, str]]:
+    if len(value) != d:
+        widths = {len(row) for row in value}
+        shape = f"{len(value)}x{widths.pop()}" if len(widths) == 1 else f"{len(value)}-row"
+        yield parts, f"{shape} matrix {_show(value)} in a {d}D scene; expected {d}x{d}"
+        return
+    for r, row in enumerate(value):
+        if len(row) != d:
+            yield parts + (r,), f"row {_show(row)} has {_count(len(row), 'number')}; a {d}D scene needs {d}"
+
+
+def _nonzero_errors(value, parts) -> Iterator[tuple[tuple, str]]:
+    if not any(v != 0 for v in value):
+        yield parts, f"{_show(value)} has zero length; a direction is needed"
+
+
+def _box_errors(obj, parts, d) -> Iterator[tuple[tuple, str]]:
+    """Lengths of obj["min"], obj["max"] and min < max per axis."""
+    lo, hi = obj["min"], obj["max"]
+    yield from _vector_errors(lo, parts + ("min",), d)
+    yield from _vector_errors(hi, parts + ("max",), d)
+    if len(lo) == d and len(hi) == d:
+        for axis in range(d):
+            if not lo[axis] < hi[axis]:
+                yield (parts + ("max", axis),
+                       f"max {_show(hi[axis])} is not greater than min {_show(lo[axis])} on axis {axis}")
+
+
+def _particle_errors(p, parts, d, element_ids) -> Iterator[tuple[tuple, str]]:
+    for key in ("position", "momentum", "targetVelocity"):
+        if key in p:
+            yield from _vector_errors(p[key], parts + (key,), d)
+    for key in ("mu", "targetGradient"):
+        if key in p:
+            yield from _matrix_errors(p[key], parts + (key,), d)
+    if "element" in p and p["element"] not in element_ids:
+        yield parts + ("element",), f'unknown element {_show(p["element"])} (no element has this id)'
+
+
+def _gradient_errors(g, parts, d) -> Iterator[tuple[tuple, str]]:
+    if "matrix" in g:
+        yield from _matrix_errors(g["matrix"], parts + ("matrix",), d)
+    for t, term in enumerate(g.get("terms", ())):
+        if term["name"] not in TEMPLATE_NAMES[d]:
+            yield (parts + ("terms", t, "name"),
+                   f"{_show(term['name'])} is not a {d}D template (use {', '.join(TEMPLATE_NAMES[d])})")
+
+
+def _element_errors(e, parts, d) -> Iterator[tuple[tuple, str]]:
+    kind = e["type"]
+    if kind == "helix" and d != 3:
+        yield parts + ("type",), f'"helix" needs a 3D scene; this scene has dim {d}'
+        return
+    if kind == "curve":
+        points = e["controlPoints"]
+        for i, point in enumerate(points):
+            yield from _vector_errors(point, parts + ("controlPoints", i), d)
+        if e.get("closed", False) and len(points) < 3:
+            yield (parts + ("controlPoints",),
+                   f"a closed curve needs at least 3 control points, got {len(points)}")
+        elif all(point == points[0] for point in points):
+            yield parts + ("controlPoints",), f"control points {_show(points)} are all equal; the curve has no length"
+    if kind in ("circle", "helix"):
+        yield from _vector_errors(e["center"], parts + ("center",), d)
+    if "normal" in e:
+        if d != 3:
+            yield parts + ("normal",), f"normal {_show(e['normal'])} is only allowed in a 3D scene (dim is {d})"
+        else:
+            yield from _vector_errors(e["normal"], parts + ("normal",), d)
+            yield from _nonzero_errors(e["normal"], parts + ("normal",))
+    if "axis" in e:
+        yield from _vector_errors(e["axis"], parts + ("axis",), d)
+        yield from _nonzero_errors(e["axis"], parts + ("axis",))
+    if kind in ("grid", "poisson"):
+        yield from _box_errors(e, parts, d)
+    if "counts" in e:
+        yield from _vector_errors(e["counts"], parts + ("counts",), d)
+    if "velocity" in e:
+        yield from _vector_errors(e["velocity"], parts + ("velocity",), d)
+    if "gradient" in e:
+        yield from _gradient_errors(e["gradient"], parts + ("gradient",), d)
+
+
+def _semantic_errors(doc) -> Iterator[tuple[tuple, str]]:
+    """Checks beyond the schema; assumes the document passed the schema."""
+    d = doc["dim"]
+    yield from _box_errors(doc["bounds"], ("bounds",), d)
+    first_element: dict[str, int] = {}
+    for k, e in enumerate(doc["elements"]):
+        if e["id"] in first_element:
+            yield (("elements", k, "id"),
+                   f"duplicate element id {_show(e['id'])} (also at /elements/{first_element[e['id']]}/id)")
+        else:
+            first_element[e["id"]] = k
+        yield from _element_errors(e, ("elements", k), d)
+    first_particle: dict[str, int] = {}
+    for i, p in enumerate(doc["particles"]):
+        if "id" in p:
+            if p["id"] in first_particle:
+                yield (("particles", i, "id"),
+                       f"duplicate particle id {_show(p['id'])} (also at /particles/{first_particle[p['id']]}/id)")
+            else:
+                first_particle[p["id"]] = i
+        yield from _particle_errors(p, ("particles", i), d, first_element)
+
+
+# --------------------------------------------------------------------------- versions
+
+
+def _version(doc: dict) -> int:
+    """The document's schemaVersion as an int; SceneError if missing, invalid or too new."""
+    if "schemaVersion" not in doc:
+        raise SceneError("/schemaVersion", 'missing required property "schemaVersion"')
+    v = doc["schemaVersion"]
+    if isinstance(v, float) and v.is_integer():
+        v = int(v)
+    if isinstance(v, bool) or not isinstance(v, int):
+        raise SceneError("/schemaVersion", f"{_show(v)} is not an integer schema version")
+    if v > SCHEMA_VERSION:
+        raise SceneError("/schemaVersion", f"schemaVersion {v} is newer than this Jetfield supports ({SCHEMA_VERSION})")
+    if not all(u in MIGRATIONS for u in range(v, SCHEMA_VERSION)):
+        raise SceneError("/schemaVersion",
+                         f"schemaVersion {v} is not a known version (supported: {_known_versions()})")
+    return v
+
+
+def _known_versions() -> str:
+    known = {SCHEMA_VERSION} | {v for v in MIGRATIONS if all(u in MIGRATIONS for u in range(v, SCHEMA_VERSION))}
+    return ", ".join(str(v) for v in sorted(known))
+
+
+def migrate(doc: dict) -> dict:
+    """Bring a scene document up to :data:`SCHEMA_VERSION`.
+
+    Parameters
+    ----------
+    doc : dict
+        A scene document of any supported version.  Not modified.
+
+    Returns
+    -------
+    dict
+        ``doc`` itself when it is already current, otherwise a migrated copy.
+
+    Raises
+    ------
+    SceneError
+        At ``/schemaVersion`` when it is missing, not an integer, newer than
+        supported, or older with no chain of migrations up to the current version;
+        at ``""`` when ``doc`` is not an object.
+    """
+    if not isinstance(doc, dict):
+        raise SceneError("", f"a scene must be a JSON object, got {_show(doc)}")
+    v = _version(doc)
+    if v == SCHEMA_VERSION:
+        return doc
+    out = copy.deepcopy(doc)
+    while v < SCHEMA_VERSION:
+        out = MIGRATIONS[v](out)
+        v += 1
+        out["schemaVersion"] = v
+    return out
+
+
+# --------------------------------------------------------------------------- public API
+
+
+def validate_scene(doc: dict) -> None:
+    """Validate a current-version scene document.
+
+    Parameters
+    ----------
+    doc : dict
+        Parsed JSON document.
+
+    Raises
+    ------
+    SceneError
+        For the first problem, in the order described in the module docstring,
+        e.g. ``"/particles/3/sigma: -1 is not greater than 0"``.  An older (but
+        migratable) document is refused too: call :func:`migrate` first.
+    """
+    if isinstance(doc, dict):
+        v = _version(doc)
+        if v < SCHEMA_VERSION:
+            raise SceneError("/schemaVersion",
+                             f"schemaVersion {v} is older than {SCHEMA_VERSION}; migrate the document first")
+    for errors in (_nonfinite_errors(doc), _schema_errors(doc)):
+        error = _first(doc, errors)
+        if error is not None:
+            raise error
+    error = _first(doc, _semantic_errors(doc))
+    if error is not None:
+        raise error
+
+
+def read_scene_file(path: str | PathLike) -> dict:
+    """Read a scene file as JSON (without validating it).
+
+    Parameters
+    ----------
+    path : str or path-like
+
+    Returns
+    -------
+    dict
+        The parsed top-level object.
+
+    Raises
+    ------
+    SceneError
+        With path ``""`` and a message naming the file, when it cannot be read, is
+        not UTF-8, is not JSON (with line and column), or is not a JSON object.
+    """
+    file = Path(path)
+    try:
+        text = file.read_text(encoding="utf-8-sig")
+    except OSError as exc:
+        raise SceneError("", f"cannot read scene file {file}: {exc.strerror or exc}") from exc
+    except UnicodeDecodeError as exc:
+        raise SceneError("", f"scene file {file} is not UTF-8 text (bad byte at offset {exc.start})") from exc
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise SceneError(
+            "", f"scene file {file} is not valid JSON: {exc.msg} at line {exc.lineno}, column {exc.colno}"
+        ) from exc
+    except RecursionError as exc:
+        raise SceneError("", f"scene file {file} is nested too deeply") from exc
+    if not isinstance(doc, dict):
+        raise SceneError("", f"scene file {file} must hold a JSON object, got {_show(doc)}")
+    return doc
+
+
+def _particle_from_dict(p: dict) -> ParticleSpec:
+    return ParticleSpec(
+        position=p["position"],
+        sigma=p["sigma"],
+        order=p["order"],
+        momentum=p.get("momentum"),
+        mu=p.get("mu"),
+        target_velocity=p.get("targetVelocity"),
+        target_gradient=p.get("targetGradient"),
+        id=p.get("id"),
+        element=p.get("element"),
+        name=p.get("name"),
+    )
+
+
+def parse_scene(doc: dict) -> Scene:
+    """Migrate, validate and convert a scene document.
+
+    Parameters
+    ----------
+    doc : dict
+        Parsed JSON document of any supported version.  Not modified; the result
+        shares no mutable state with it.
+
+    Returns
+    -------
+    Scene
+
+    Raises
+    ------
+    SceneError
+        See :func:`migrate` and :func:`validate_scene`.
+    """
+    doc = migrate(doc)
+    validate_scene(doc)
+    return Scene(
+        dim=doc["dim"],
+        kernel_a=doc["kernel"]["a"],
+        bounds_min=doc["bounds"]["min"],
+        bounds_max=doc["bounds"]["max"],
+        particles=tuple(_particle_from_dict(p) for p in doc["particles"]),
+        elements=tuple(copy.deepcopy(e) for e in doc["elements"]),
+        name=doc.get("name"),
+        description=doc.get("description"),
+        meta=copy.deepcopy(doc.get("meta")),
+    )
+
+
+def load_scene(path: str | PathLike) -> Scene:
+    """Read, migrate and validate a scene file: ``parse_scene(read_scene_file(path))``."""
+    return parse_scene(read_scene_file(path))
+
+
+def _particle_to_dict(p: ParticleSpec) -> dict:
+    out = {"position": p.position.tolist(), "sigma": p.sigma, "order": p.order}
+    if p.is_free:
+        out["momentum"] = p.momentum.tolist()
+        if p.mu is not None:
+            out["mu"] = p.mu.tolist()
+    else:
+        out["targetVelocity"] = p.target_velocity.tolist()
+        if p.target_gradient is not None:
+            out["targetGradient"] = p.target_gradient.tolist()
+    for key in ("id", "element", "name"):
+        if getattr(p, key) is not None:
+            out[key] = getattr(p, key)
+    return out
+
+
+def scene_to_dict(scene: Scene) -> dict:
+    """JSON-ready scene document of the current version.
+
+    Parameters
+    ----------
+    scene : Scene
+
+    Returns
+    -------
+    dict
+        Plain lists, floats, ints and strings; ``parse_scene`` of it gives back an
+        equivalent scene.  Optional keys that are None are left out.
+    """
+    out = {"schemaVersion": SCHEMA_VERSION}
+    for key in ("name", "description"):
+        if getattr(scene, key) is not None:
+            out[key] = getattr(scene, key)
+    out.update(
+        dim=scene.dim,
+        kernel={"a": scene.kernel_a},
+        bounds={"min": scene.bounds_min.tolist(), "max": scene.bounds_max.tolist()},
+        particles=[_particle_to_dict(p) for p in scene.particles],
+        elements=[copy.deepcopy(dict(e)) for e in scene.elements],
+    )
+    if scene.meta is not None:
+        out["meta"] = copy.deepcopy(dict(scene.meta))
+    return out
