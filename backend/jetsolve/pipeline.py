@@ -221,3 +221,10 @@ def _solved_particles(sol: SceneSolution) -> list[dict]:
                 p["id"] = spec.id
             out.append(p)
     return out
+
+
+def streamlines_for_scene(doc, **settings):
+    """Solve a scene and trace its streamlines; see :func:`jetsolve.preview.streamlines_for_scene`."""
+    from .preview import streamlines_for_scene as trace  # preview imports this module
+
+    return trace(doc, **settings)
