@@ -39,6 +39,7 @@ class Constraints:
     sources: tuple
     element_ids: tuple
     particle_ids: tuple
+    notes: tuple = ()
 
 
 @dataclass(frozen=True)
@@ -96,6 +97,7 @@ def gather_constraints(scene: Scene) -> Constraints:
     """Constrained particles of a scene: explicit ones first, then each element's."""
     d = scene.dim
     rows = []  # (position, sigma, order, tv, tg, relative, source, element_id, particle_id)
+    notes = []
     for k, spec in enumerate(scene.particles):
         if spec.is_free or spec.element is not None:
             continue
@@ -108,10 +110,12 @@ def gather_constraints(scene: Scene) -> Constraints:
             raise SceneError(f"/elements/{k}", str(exc)) from None
         tg_all = gen.target_gradient if gen.target_gradient is not None else np.zeros((len(gen.positions), d, d))
         relative = gen.order == 1 and gen.gradient_mode == "relative"
+        if gen.removed_trace:
+            notes.append(f"removed trace {gen.removed_trace:.4g} from the gradient template of element {gen.element_id!r}")
         for i in range(len(gen.positions)):
             rows.append((gen.positions[i], gen.sigma[i], gen.order, gen.target_velocity[i], tg_all[i], relative, f"/elements/{k}", gen.element_id, None))
     if not rows:
-        return Constraints(np.zeros((0, d)), np.zeros(0), np.zeros(0, int), np.zeros((0, d)), np.zeros((0, d, d)), np.zeros(0, bool), (), (), ())
+        return Constraints(np.zeros((0, d)), np.zeros(0), np.zeros(0, int), np.zeros((0, d)), np.zeros((0, d, d)), np.zeros(0, bool), (), (), (), tuple(notes))
     cols = list(zip(*rows))
     return Constraints(
         positions=np.array(cols[0], dtype=float),
@@ -123,6 +127,7 @@ def gather_constraints(scene: Scene) -> Constraints:
         sources=tuple(cols[6]),
         element_ids=tuple(cols[7]),
         particle_ids=tuple(cols[8]),
+        notes=tuple(notes),
     )
 
 
@@ -171,7 +176,7 @@ def solve_scene(doc_or_scene, *, ridge: float = 0.0, tol: float = 1e-9) -> Scene
     except SolveError as exc:
         raise SceneError(_locate(exc, cons), str(exc)) from None
     total = _total_field(cons, result, background, scene.kernel_a, tol)
-    return SceneSolution(scene, total, cons, result, background.n, result.warnings)
+    return SceneSolution(scene, total, cons, result, background.n, cons.notes + result.warnings)
 
 
 def _locate(exc: SolveError, cons: Constraints) -> str:

@@ -1,0 +1,360 @@
+"""Termination events of streamline integration, kept apart from the stepping.
+
+The integrator (``integrate.py``) advances many *heads* at once.  Heads come in
+pairs: head ``2k`` integrates forward from seed ``k`` and head ``2k + 1``
+backward, so ``head ^ 1`` is the partner of ``head``.  After every accepted
+step it hands the events a :class:`StepContext` describing the step of each
+head, and each event answers with a :class:`Hit`: which heads stop, and how
+much of the last segment they keep.  Every event is a small callable object
+with a ``reason`` from :data:`REASONS`.
+
+Notes
+-----
+The kept fraction ``f`` of a segment from ``start`` to ``end``: ``f = 1`` keeps
+``end`` as the last vertex, ``0 < f < 1`` ends the line at
+``start + f (end - start)`` (or at ``Hit.points`` when the event supplies the
+clipped points itself), ``f = 0`` drops the step.  When several events stop a
+head in the same step, the smallest fraction wins; ties go to the event listed
+first.
+
+Before the first step the events are also asked once about the seeds
+themselves, with ``start == end`` and ``steps == 0`` (a seed outside the
+bounds, at a stagnation point or too close to an existing line stops there).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple, Protocol
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+__all__ = [
+    "REASONS",
+    "StepContext",
+    "Hit",
+    "Event",
+    "Bounds",
+    "Stagnation",
+    "MaxSteps",
+    "MaxLength",
+    "LoopClosure",
+    "Proximity",
+    "SeedContact",
+]
+
+REASONS = ("bounds", "stagnation", "max_steps", "max_length", "loop", "proximity")
+"""Why a direction of a streamline stopped (fixed enumeration, index = code)."""
+
+REASON_CODE = {name: code for code, name in enumerate(REASONS)}
+
+
+class StepContext(NamedTuple):
+    """One accepted step of n heads.
+
+    Attributes
+    ----------
+    heads : ndarray of int, shape (n,)
+        Global head indices (``head // 2`` is the seed, ``head % 2`` the
+        direction: 0 forward, 1 backward).
+    start, end : ndarray, shape (n, d)
+        Position before and after the step.
+    velocity : ndarray, shape (n, d)
+        Velocity u at ``end``.
+    speed : ndarray, shape (n,)
+        ``|u|`` at ``end``.
+    length : ndarray, shape (n,)
+        Arc length (sum of chords) travelled before this step.
+    segment : ndarray, shape (n,)
+        Chord length ``|end - start|``.
+    steps : ndarray of int, shape (n,)
+        Accepted steps including this one.
+    positions : ndarray, shape (M, d)
+        Position of every head after this step (the last vertex of heads that
+        stopped earlier); read only.
+    """
+
+    heads: np.ndarray
+    start: np.ndarray
+    end: np.ndarray
+    velocity: np.ndarray
+    speed: np.ndarray
+    length: np.ndarray
+    segment: np.ndarray
+    steps: np.ndarray
+    positions: np.ndarray
+
+
+class Hit(NamedTuple):
+    """Answer of an event for the n heads of a :class:`StepContext`.
+
+    Attributes
+    ----------
+    stop : ndarray of bool, shape (n,)
+    fraction : ndarray, shape (n,)
+        Kept fraction of the last segment, in [0, 1] (only read where ``stop``).
+    points : ndarray, shape (n, d) or None
+        Exact last vertex where ``0 < fraction < 1`` (e.g. clipped to a face
+        of the box); None lets the integrator interpolate.
+    """
+
+    stop: np.ndarray
+    fraction: np.ndarray
+    points: np.ndarray | None = None
+
+
+class Event(Protocol):
+    """A termination rule: ``event(ctx) -> Hit | None`` (None: nobody stops)."""
+
+    reason: str
+    stops_partner: bool
+
+    def __call__(self, ctx: StepContext) -> Hit | None: ...
+
+
+def _kept_all(stop: np.ndarray) -> Hit | None:
+    if not stop.any():
+        return None
+    return Hit(stop, np.ones(stop.shape[0]))
+
+
+def _dropped_all(stop: np.ndarray) -> Hit | None:
+    if not stop.any():
+        return None
+    return Hit(stop, np.zeros(stop.shape[0]))
+
+
+class Bounds:
+    """Stop on leaving the axis-aligned box; the last segment is clipped to it.
+
+    Parameters
+    ----------
+    lower, upper : array_like, shape (d,)
+        Corners of the box (``lower < upper``).
+
+    Notes
+    -----
+    For a segment leaving the box the kept fraction is
+    ``min over violated faces of (face - start_i) / (end_i - start_i)``; the
+    clipped point is then clamped onto the box so it lies on the face exactly.
+    """
+
+    reason = "bounds"
+    stops_partner = False
+
+    def __init__(self, lower, upper):
+        self.lower = np.asarray(lower, dtype=float)
+        self.upper = np.asarray(upper, dtype=float)
+
+    def __call__(self, ctx: StepContext) -> Hit | None:
+        end = ctx.end
+        above = end > self.upper
+        below = end < self.lower
+        outside = above | below
+        stop = outside.any(axis=1)
+        if not stop.any():
+            return None
+        start = ctx.start[stop]
+        delta = end[stop] - start
+        face = np.where(above[stop], self.upper, self.lower)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t_axis = np.where(outside[stop], (face - start) / delta, np.inf)
+        t = np.clip(t_axis.min(axis=1), 0.0, 1.0)
+        clipped = np.clip(start + t[:, None] * delta, self.lower, self.upper)
+        fraction = np.ones(stop.shape[0])
+        fraction[stop] = t
+        points = end.copy()
+        points[stop] = clipped
+        return Hit(stop, fraction, points)
+
+
+class Stagnation:
+    """Stop where the speed falls below ``min_speed`` (the vertex is kept)."""
+
+    reason = "stagnation"
+    stops_partner = False
+
+    def __init__(self, min_speed: float):
+        self.min_speed = float(min_speed)
+
+    def __call__(self, ctx: StepContext) -> Hit | None:
+        return _kept_all(ctx.speed < self.min_speed)
+
+
+class MaxSteps:
+    """Stop after ``max_steps`` accepted steps in one direction."""
+
+    reason = "max_steps"
+    stops_partner = False
+
+    def __init__(self, max_steps: int):
+        self.max_steps = int(max_steps)
+
+    def __call__(self, ctx: StepContext) -> Hit | None:
+        return _kept_all(ctx.steps >= self.max_steps)
+
+
+class MaxLength:
+    """Stop at arc length ``max_length`` in one direction (last chord shortened)."""
+
+    reason = "max_length"
+    stops_partner = False
+
+    def __init__(self, max_length: float):
+        self.max_length = float(max_length)
+
+    def __call__(self, ctx: StepContext) -> Hit | None:
+        total = ctx.length + ctx.segment
+        stop = total >= self.max_length
+        if not stop.any():
+            return None
+        with np.errstate(divide="ignore", invalid="ignore"):
+            fraction = np.where(ctx.segment > 0, (self.max_length - ctx.length) / ctx.segment, 0.0)
+        return Hit(stop, np.clip(fraction, 0.0, 1.0))
+
+
+class LoopClosure:
+    """Stop both directions of a line when their heads meet: the line is closed.
+
+    Parameters
+    ----------
+    tolerance : float
+        Distance under which a head is said to reach its partner.
+    n_heads : int
+        Number of heads M (the event keeps one flag per head).
+
+    Notes
+    -----
+    The forward and backward heads of a closed streamline travel towards each
+    other around the loop.  A head is *armed* once it has been farther than
+    ``2 * tolerance`` from its partner, or has travelled ``pi * tolerance``
+    (so loops smaller than the tolerance close too); an armed head whose last segment passes
+    within ``tolerance`` of the partner's position stops there (keeping the end
+    of the segment nearer to the partner) and its partner stops too.  A head
+    whose partner stopped at the seed (e.g. the seed lies on the box) closes
+    when it returns to the seed.  Heads never meet on an open line, so the test
+    cannot close a straight or spiralling line unless it comes back within
+    ``tolerance`` of the other head.
+    """
+
+    reason = "loop"
+    stops_partner = True
+
+    def __init__(self, tolerance: float, n_heads: int):
+        self.tolerance = float(tolerance)
+        self.armed = np.zeros(n_heads, dtype=bool)
+        self._hit = np.zeros(n_heads, dtype=bool)
+
+    def __call__(self, ctx: StepContext) -> Hit | None:
+        heads = ctx.heads
+        other = ctx.positions[heads ^ 1]
+        armed = self.armed[heads]
+        gap = ctx.end - other
+        away = np.einsum("ij,ij->i", gap, gap) > (2.0 * self.tolerance) ** 2
+        self.armed[heads] = armed | away | (ctx.length + ctx.segment > math.pi * self.tolerance)
+        if not armed.any():
+            return None
+        seg = ctx.end - ctx.start
+        rel = other - ctx.start
+        seg2 = np.einsum("ij,ij->i", seg, seg)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.where(seg2 > 0, np.einsum("ij,ij->i", rel, seg) / seg2, 0.0)
+        t = np.clip(t, 0.0, 1.0)
+        miss = rel - t[:, None] * seg
+        stop = armed & (np.einsum("ij,ij->i", miss, miss) < self.tolerance**2)
+        if not stop.any():
+            return None
+        # When both heads of a pair meet in the same step, only the forward one
+        # is cut back to the backward one's new vertex (no criss-cross).
+        self._hit[heads] = stop
+        both = stop & self._hit[heads ^ 1] & (heads & 1 == 1)
+        self._hit[heads] = False
+        # Keep whichever of the segment's ends is nearer the meeting point, so
+        # every vertex stays an integrated point of the line.
+        fraction = np.where(both | (t >= 0.5), 1.0, 0.0)
+        return Hit(stop, fraction)
+
+
+class Proximity:
+    """Stop a head that comes within ``radius`` of a fixed set of points.
+
+    Parameters
+    ----------
+    points : array_like, shape (k, d)
+        Vertices of the lines already accepted (evenly spaced mode).
+    radius : float
+        ``d_test``: the new vertex must stay at least this far from every point.
+
+    Notes
+    -----
+    The step that comes too close is dropped (fraction 0), so every kept vertex
+    is at least ``radius`` from every point of the set.
+    """
+
+    reason = "proximity"
+    stops_partner = False
+
+    def __init__(self, points, radius: float):
+        pts = np.asarray(points, dtype=float)
+        self.radius = float(radius)
+        self.tree = cKDTree(pts) if pts.shape[0] else None
+
+    def __call__(self, ctx: StepContext) -> Hit | None:
+        if self.tree is None:
+            return None
+        dist, _ = self.tree.query(ctx.end, k=1, distance_upper_bound=self.radius)
+        return _dropped_all(dist < self.radius)
+
+
+class SeedContact:
+    """Arbitration between candidate lines traced together (evenly spaced mode).
+
+    Candidate k is traced by heads 2k and 2k+1; a smaller k has priority.  A
+    head passing within ``stop_radius`` of the seed of a live candidate of
+    higher priority stops (its line would be cut there anyway); a head passing
+    within ``kill_radius`` of the seed of a live candidate of lower priority
+    kills that candidate (its seed would be too close to this line).  Heads of
+    killed candidates stop at their next step.
+
+    Parameters
+    ----------
+    seeds : array_like, shape (K, d)
+    stop_radius : float
+        ``d_test``.
+    kill_radius : float
+        ``d_sep`` (>= ``stop_radius``).
+
+    Attributes
+    ----------
+    alive : ndarray of bool, shape (K,)
+        Candidates not killed.
+    """
+
+    reason = "proximity"
+    stops_partner = False
+    neighbours = 6
+
+    def __init__(self, seeds, stop_radius: float, kill_radius: float):
+        seeds = np.asarray(seeds, dtype=float)
+        self.count = seeds.shape[0]
+        self.stop_radius = float(stop_radius)
+        self.kill_radius = float(kill_radius)
+        self.tree = cKDTree(seeds)
+        # One extra slot (False) for the "missing neighbour" index K of cKDTree.
+        self.alive = np.ones(self.count + 1, dtype=bool)
+        self.alive[-1] = False
+
+    def __call__(self, ctx: StepContext) -> Hit | None:
+        own = ctx.heads >> 1
+        k = min(self.neighbours, self.count)
+        dist, nb = self.tree.query(ctx.end, k=k, distance_upper_bound=self.kill_radius)
+        if k == 1:
+            dist, nb = dist[:, None], nb[:, None]
+        live_self = self.alive[own]
+        other = (nb != own[:, None]) & self.alive[nb]
+        stop = ~live_self | np.any(other & (nb < own[:, None]) & (dist < self.stop_radius), axis=1)
+        victims = nb[other & (nb > own[:, None]) & live_self[:, None]]
+        if victims.size:
+            self.alive[victims] = False
+        return _dropped_all(stop)
