@@ -1,0 +1,37 @@
+"""The application factory: ``uvicorn app.main:create_app --factory``."""
+
+from fastapi import APIRouter, FastAPI
+
+from app.errors import install_error_handlers
+from app.frontend import mount_frontend
+from app.routers import health, streamlines
+from app.settings import Settings, get_settings
+
+API_PREFIX = "/api"
+
+
+def create_app(settings: Settings | None = None) -> FastAPI:
+    """Build the app.
+
+    Parameters
+    ----------
+    settings : Settings, optional
+        Used instead of the environment (tests pass their own); by default the
+        environment is read now, at app creation, not at import.
+    """
+    settings = settings if settings is not None else get_settings()
+    app = FastAPI(
+        title="Jetfield",
+        summary="Divergence-free vector fields from jet particles",
+        version="0.1.0",
+    )
+    app.dependency_overrides[get_settings] = lambda: settings
+    install_error_handlers(app)
+
+    api = APIRouter(prefix=API_PREFIX)
+    api.include_router(health.router)
+    api.include_router(streamlines.router)
+    app.include_router(api)
+
+    mount_frontend(app, settings.frontend_dist, API_PREFIX)
+    return app

@@ -1,0 +1,51 @@
+"""Fixtures for the API tests: an app built from explicit settings, never the environment."""
+
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+from fastapi.testclient import TestClient
+
+from app.main import create_app
+from app.settings import Settings, get_settings
+
+
+@pytest.fixture
+def dist(tmp_path: Path) -> Path:
+    """A fake built frontend: index.html plus one asset."""
+    root = tmp_path / "dist"
+    (root / "assets").mkdir(parents=True)
+    (root / "index.html").write_text("<!doctype html><title>Jetfield test page</title>")
+    (root / "assets" / "app.js").write_text("console.log('jetfield');")
+    return root
+
+
+@pytest.fixture
+def settings(dist: Path) -> Settings:
+    return Settings(frontend_dist=dist, max_particles=5, max_lines=50)
+
+
+@pytest.fixture
+def client(settings: Settings) -> Iterator[TestClient]:
+    with TestClient(create_app(settings)) as test_client:
+        yield test_client
+
+
+@pytest.fixture
+def scene() -> dict:
+    """The minimal valid scene: one 0-jet in the unit box."""
+    return {
+        "schemaVersion": 1,
+        "dim": 2,
+        "kernel": {"a": 1.0},
+        "bounds": {"min": [-1, -1], "max": [1, 1]},
+        "particles": [{"position": [0, 0], "sigma": 0.3, "order": 0, "momentum": [1, 0]}],
+        "elements": [],
+    }
+
+
+@pytest.fixture(autouse=True)
+def _fresh_settings_cache() -> Iterator[None]:
+    get_settings.cache_clear()
+    yield
+    get_settings.cache_clear()

@@ -1,0 +1,46 @@
+import { describe, expect, it } from 'vitest';
+import { rampColor, SPEED_RAMP } from '../../src/view/colormap';
+import { polylinesToSegments } from '../../src/view/segments';
+
+describe('rampColor', () => {
+  it('hits the ramp ends, clamps outside [0, 1] and maps NaN low', () => {
+    expect(rampColor(0)).toEqual(SPEED_RAMP[0]);
+    expect(rampColor(1)).toEqual(SPEED_RAMP[SPEED_RAMP.length - 1]);
+    expect(rampColor(-2)).toEqual(SPEED_RAMP[0]);
+    expect(rampColor(7)).toEqual(SPEED_RAMP[SPEED_RAMP.length - 1]);
+    expect(rampColor(Number.NaN)).toEqual(SPEED_RAMP[0]);
+  });
+
+  it('interpolates linearly between control points', () => {
+    const t = 0.125; // halfway between stops 0 and 1 of 5
+    const mid = rampColor(t);
+    mid.forEach((c, i) => expect(c).toBeCloseTo((SPEED_RAMP[0][i] + SPEED_RAMP[1][i]) / 2, 12));
+  });
+});
+
+describe('polylinesToSegments', () => {
+  it('emits k-1 segments per line with both endpoints, z = 0 in 2D', () => {
+    const out = polylinesToSegments([
+      { points: [[0, 0], [1, 0], [1, 1]], speeds: [1, 2, 4] },
+      { points: [[5, 5]], speeds: [1] },
+      { points: [[-1, -1], [-2, -2]], speeds: [0, 4] },
+    ]);
+    expect(out.lineCount).toBe(3);
+    expect(out.vertexCount).toBe(6);
+    expect(out.segmentCount).toBe(3);
+    expect(Array.from(out.positions)).toEqual([0, 0, 0, 1, 0, 0, 1, 0, 0, 1, 1, 0, -1, -1, 0, -2, -2, 0]);
+    // colour by speed / max speed (max = 4)
+    const first = Array.from(out.colors.slice(0, 3));
+    rampColor(0.25).forEach((c, i) => expect(first[i]).toBeCloseTo(c, 6));
+    const last = Array.from(out.colors.slice(15, 18));
+    rampColor(1).forEach((c, i) => expect(last[i]).toBeCloseTo(c, 6));
+  });
+
+  it('keeps z of 3D points and handles no lines', () => {
+    expect(Array.from(polylinesToSegments([{ points: [[0, 0, 1], [0, 0, 2]], speeds: [0, 0] }]).positions)).toEqual([
+      0, 0, 1, 0, 0, 2,
+    ]);
+    const empty = polylinesToSegments([]);
+    expect([empty.lineCount, empty.vertexCount, empty.segmentCount, empty.positions.length]).toEqual([0, 0, 0, 0]);
+  });
+});

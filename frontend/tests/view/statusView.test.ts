@@ -1,0 +1,23 @@
+// @vitest-environment jsdom
+import { describe, expect, it } from 'vitest';
+import { StatusView } from '../../src/view/statusView';
+
+describe('StatusView', () => {
+  it('shows errors as an alert and other states as a polite status', () => {
+    const root = document.createElement('p');
+    document.body.appendChild(root);
+    const view = new StatusView(root);
+    expect(root.getAttribute('aria-live')).toBe('polite');
+    expect(view.kind).toBe('idle');
+
+    view.show('error', 'server error 500: internal server error');
+    expect(root.getAttribute('role')).toBe('alert');
+    expect(root.dataset.state).toBe('error');
+    expect(root.textContent).toBe('server error 500: internal server error');
+
+    view.show('ready', '12 streamlines');
+    expect(root.getAttribute('role')).toBe('status');
+    expect(view.kind).toBe('ready');
+    expect(root.textContent).toBe('12 streamlines');
+  });
+});

@@ -1,0 +1,17 @@
+import { defineConfig } from 'vite';
+
+/** The frontend lives in frontend/ and builds to frontend/dist, which the backend serves at /. */
+export default defineConfig({
+  root: 'frontend',
+  base: '/',
+  build: {
+    outDir: 'dist',
+    emptyOutDir: true,
+    target: 'es2022',
+    chunkSizeWarningLimit: 1024,
+  },
+  server: {
+    host: '127.0.0.1',
+    proxy: { '/api': `http://127.0.0.1:${process.env.PORT ?? '8000'}` },
+  },
+});
