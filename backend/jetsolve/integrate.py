@@ -9,8 +9,10 @@ Streamlines are integrated in arc length s, not time::
 so a step h moves a head by (about) h world units whatever the local speed,
 vertices are evenly spaced along the line, and lengths and tolerances are in
 world units.  ``sign`` is +1 forward and -1 backward.  The price is that the
-direction field is singular at stagnation points; heads stop before reaching
-them (``min_speed``, or a collapsing adaptive step).
+direction field is singular at stagnation points: heads do not slow down
+there, so :class:`~jetsolve.termination.Stagnation` also stops a head whose
+direction flips or that stalls within a step, and a DOPRI5 step collapsing
+below ``1e-6 step`` ends the head as "stagnation" too.
 
 Every head carries its own step size.  RK4 uses a fixed step; Dormand-Prince
 5(4) adapts it with the usual controller (as ``scipy.integrate.RK45``)::
@@ -41,6 +43,7 @@ from .termination import (
     MaxSteps,
     Stagnation,
     StepContext,
+    row_sqnorm,
 )
 
 __all__ = [
@@ -67,6 +70,7 @@ MIN_STEP_RATIO = 1e-6
 # Steps between two calls of should_stop.
 CHECK_EVERY = 16
 METHODS = ("rk4", "dopri5")
+_TINY = float(np.finfo(float).tiny)
 
 
 class TraceCancelled(Exception):
@@ -219,8 +223,8 @@ class StepOutcome(NamedTuple):
 
 
 def _direction(u, sign):
-    speed = np.sqrt(np.einsum("ij,ij->i", u, u))
-    return u * (sign / np.maximum(speed, np.finfo(float).tiny))[:, None]
+    speed = np.sqrt(row_sqnorm(u))
+    return u * (sign / np.maximum(speed, _TINY))[:, None]
 
 
 def rk4_step(velocity: Velocity, x, u, h, sign) -> StepOutcome:
@@ -287,23 +291,23 @@ def dopri5_step(velocity: Velocity, x, u, h, sign, rtol, atol, max_step, min_ste
     k[0] = _direction(u, sign)
     hc = h[:, None]
     a = tab.a
-    u_new = u
     for i in range(1, s):
         incr = a[i, 0] * k[0]
         for j in range(1, i):
             if a[i, j] != 0.0:
                 incr = incr + a[i, j] * k[j]
-        raw = velocity(x + hc * incr)
+        y = x + hc * incr
+        raw = velocity(y)
         k[i] = _direction(raw, sign)
-        if i == s - 1:
-            u_new = raw
-    # The last row of a equals b (FSAL), so the last stage point is x_new.
-    x_new = x + hc * np.tensordot(tab.b, k, axes=1)
+    # FSAL: the last row of a is b, so the last stage point is x_new and its
+    # velocity is u there.
+    x_new, u_new = y, raw
     err = hc * np.tensordot(tab.e, k, axes=1)
     scale = atol + rtol * np.maximum(np.abs(x), np.abs(x_new))
     norm = np.sqrt(np.mean((err / scale) ** 2, axis=1))
-    accepted = norm <= 1.0
-    with np.errstate(divide="ignore"):
+    # A non-finite estimate is accepted, so the events see the bad point (and stop the head).
+    accepted = ~(norm > 1.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
         factor = np.where(norm > 0, SAFETY * norm ** (-1.0 / (tab.error_order + 1)), MAX_FACTOR)
     factor = np.clip(factor, MIN_FACTOR, MAX_FACTOR)
     factor = np.where(accepted, factor, np.minimum(factor, 1.0))
@@ -385,16 +389,18 @@ def _resolve(events: Sequence[Event], ctx: StepContext):
     return code, fraction, points, partner
 
 
-def _context(heads, start, end, vel, length, steps, positions) -> StepContext:
+def _context(heads, start, end, start_vel, vel, length, step, steps, positions) -> StepContext:
     seg = end - start
     return StepContext(
         heads=heads,
         start=start,
         end=end,
+        start_velocity=start_vel,
         velocity=vel,
-        speed=np.sqrt(np.einsum("ij,ij->i", vel, vel)),
+        speed=np.sqrt(row_sqnorm(vel)),
         length=length,
-        segment=np.sqrt(np.einsum("ij,ij->i", seg, seg)),
+        segment=np.sqrt(row_sqnorm(seg)),
+        step=step,
         steps=steps,
         positions=positions,
     )
@@ -441,13 +447,13 @@ def trace_heads(
 
     rec_head = [np.arange(M)]
     rec_pts = [x.copy()]
-    rec_spd = [np.sqrt(np.einsum("ij,ij->i", u, u))]
+    rec_spd = [np.sqrt(row_sqnorm(u))]
 
     heads = np.arange(M)
     length = np.zeros(M)
     steps = np.zeros(M, dtype=np.intp)
     # The starts themselves: a zero-length step.
-    code, _, _, _ = _resolve(events, _context(heads, x, x, u, length, steps, positions))
+    code, _, _, _ = _resolve(events, _context(heads, x, x, u, u, length, length, steps, positions))
     reasons[code >= 0] = code[code >= 0]
     live = code < 0
     heads, x, u, sign, length, steps = heads[live], x[live], u[live], sign[live], length[live], steps[live]
@@ -470,43 +476,51 @@ def trace_heads(
         n_act = heads.shape[0]
         acc = out.accepted
         all_acc = bool(acc.all())
-        ia = np.arange(n_act) if all_acc else np.flatnonzero(acc)
+        ia = None if all_acc else np.flatnonzero(acc)
+        n_acc = n_act if all_acc else ia.shape[0]
         if all_acc:
-            a_heads, a_start, a_end, a_vel, a_len = heads, x, out.points, out.velocity, length
+            a_heads, a_start, a_end, a_len = heads, x, out.points, length
+            a_u0, a_vel = u, out.velocity
         else:
-            a_heads, a_start, a_end, a_vel, a_len = heads[ia], x[ia], out.points[ia], out.velocity[ia], length[ia]
-        a_steps = steps[ia] + 1
+            a_heads, a_start, a_end, a_len = heads[ia], x[ia], out.points[ia], length[ia]
+            a_u0, a_vel = u[ia], out.velocity[ia]
+        a_steps = steps + 1 if all_acc else steps[ia] + 1
         positions[a_heads] = a_end
 
         # Events on the accepted steps, then partners of partner-stopping hits.
-        act_code = np.full(n_act, -1)
-        act_frac = np.ones(n_act)
         ctx = None
         cut_points = None
-        if ia.size:
-            ctx = _context(a_heads, a_start, a_end, a_vel, a_len, a_steps, positions)
-            code, fraction, cut_points, partner = _resolve(events, ctx)
-            act_code[ia] = code
-            act_frac[ia] = fraction
-            if partner.any():
-                slot = np.full(M, -1)
-                slot[heads] = np.arange(n_act)
-                mates = slot[a_heads[partner] ^ 1]
-                valid = mates >= 0
-                mates, mate_code = mates[valid], code[partner][valid]
-                free = act_code[mates] < 0
-                act_code[mates[free]] = mate_code[free]
-                act_frac[mates[free]] = 1.0
+        if all_acc:
+            ctx = _context(a_heads, a_start, a_end, a_u0, a_vel, a_len, h, a_steps, positions)
+            act_code, act_frac, cut_points, partner = _resolve(events, ctx)
+        else:
+            act_code = np.full(n_act, -1)
+            act_frac = np.ones(n_act)
+            partner = np.zeros(0, dtype=bool)
+            if n_acc:
+                ctx = _context(a_heads, a_start, a_end, a_u0, a_vel, a_len, h[ia], a_steps, positions)
+                code, fraction, cut_points, partner = _resolve(events, ctx)
+                act_code[ia] = code
+                act_frac[ia] = fraction
+        if partner.any():
+            slot = np.full(M, -1)
+            slot[heads] = np.arange(n_act)
+            mates = slot[a_heads[partner] ^ 1]
+            valid = mates >= 0
+            mate_code = act_code[np.flatnonzero(partner) if all_acc else ia[partner]][valid]
+            mates = mates[valid]
+            free = act_code[mates] < 0
+            act_code[mates[free]] = mate_code[free]
+            act_frac[mates[free]] = 1.0
         if adaptive:
             collapse = (act_code < 0) & (out.next_step < min_step)
             act_code[collapse] = REASON_CODE["stagnation"]
-            act_frac[collapse] = 0.0
         done = act_code >= 0
 
         # Record the vertices of the accepted steps.
-        if ia.size:
-            code = act_code[ia]
-            fraction = act_frac[ia]
+        if n_acc:
+            code = act_code if all_acc else act_code[ia]
+            fraction = act_frac if all_acc else act_frac[ia]
             stopped = code >= 0
             keep_full = ~stopped | (fraction >= 1.0)
             if keep_full.all():
@@ -558,7 +572,7 @@ def trace_heads(
     if deferred:
         idx = np.concatenate(deferred)
         vel = np.asarray(velocity(pts[idx]), dtype=float)
-        spd[idx] = np.sqrt(np.einsum("ij,ij->i", vel, vel))
+        spd[idx] = np.sqrt(row_sqnorm(vel))
     order = np.argsort(head, kind="stable")
     counts = np.bincount(head, minlength=M)
     offsets = np.zeros(M + 1, dtype=np.intp)
@@ -566,7 +580,7 @@ def trace_heads(
     return HeadTraces(offsets, pts[order], spd[order], reasons)
 
 
-def join_heads(traces: HeadTraces, seeds) -> list[Streamline]:
+def join_heads(traces: HeadTraces, seeds, which=None) -> list[Streamline]:
     """Join the two heads of every seed into a :class:`Streamline`.
 
     Parameters
@@ -574,17 +588,19 @@ def join_heads(traces: HeadTraces, seeds) -> list[Streamline]:
     traces : HeadTraces
         Of ``2 K`` heads (2k forward, 2k+1 backward).
     seeds : ndarray, shape (K, d)
+    which : sequence of int, optional
+        Seeds to join (default all), in the order wanted.
 
     Returns
     -------
     list of Streamline
-        In seed order.
+        In seed order (or the order of ``which``).
     """
     off = traces.offsets
     pts, spd, reasons = traces.points, traces.speeds, traces.reasons
     loop = REASON_CODE["loop"]
     lines = []
-    for k in range(seeds.shape[0]):
+    for k in range(seeds.shape[0]) if which is None else which:
         f0, f1 = off[2 * k], off[2 * k + 1]
         b0, b1 = off[2 * k + 1], off[2 * k + 2]
         closed = bool(reasons[2 * k] == loop or reasons[2 * k + 1] == loop)

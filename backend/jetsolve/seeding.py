@@ -8,10 +8,11 @@ a new line starts at a *valid* seed, at least ``d_sep`` from every accepted
 line, and stops when it comes closer than ``d_test`` to another line; the next
 seeds are taken at distance ``d_sep`` on both sides of the accepted lines.
 
-The original algorithm traces one candidate at a time.  Here the candidates of
-a *generation* are traced together (vectorised) and then accepted one by one
-in priority order, which gives the result of the sequential algorithm for
-that order:
+The original algorithm traces one candidate at a time, which in Python costs
+a field call per stage per line.  Here the candidates of a *generation* are
+traced together (vectorised: one field call per stage for all of them) and
+then accepted one by one in priority order, so that every accepted line meets
+the Jobard-Lefer conditions with respect to all lines accepted before it:
 
 1. during tracing, a head stops near the lines of earlier generations
    (:class:`~jetsolve.termination.Proximity`), and candidates arbitrate among
@@ -22,7 +23,12 @@ that order:
    vertex closer than ``d_test`` to an already accepted line of the same
    generation, and rejected when its seed is closer than ``d_sep`` to one.
 
-So every two vertices of different lines are at least ``d_test`` apart.  The
+Proximity (a step coming closer than ``d_test`` is dropped) and the seed
+check against earlier generations keep the spacing across generations, the
+acceptance pass within one; seed contact only saves work (a killed candidate
+would have been rejected, a stopped head cut).  So every two vertices of
+different lines are at least ``d_test`` apart (with a step h <= d_test, the
+polylines themselves stay at least ``sqrt(d_test^2 - h^2/4)`` apart).  The
 first generation is seeded on a jittered grid of spacing ``4 d_sep`` (after
 the caller's ``initial_seeds``) so that few generations cover the box; later
 generations use the Jobard-Lefer side seeds of the lines accepted so far.
@@ -37,7 +43,7 @@ from typing import Callable, Iterator, Sequence
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .integrate import Streamline, TraceParams, join_heads, standard_events, trace_heads
+from .integrate import Streamline, TraceCancelled, TraceParams, join_heads, standard_events, trace_heads
 from .termination import Proximity, SeedContact
 
 __all__ = [
@@ -252,14 +258,14 @@ def particle_ring_seeds(positions, radii, per_ring: int, normals=None, phase: fl
 def _resample(points, count):
     """count points equally spaced in arc length along a polyline, and unit tangents."""
     seg = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    points = points[np.concatenate([[True], seg > 0])]  # drop repeated vertices
+    seg = seg[seg > 0]
+    if seg.size == 0:
+        raise ValueError("points must not all coincide")
     s = np.concatenate([[0.0], np.cumsum(seg)])
     total = s[-1]
-    if total == 0:
-        raise ValueError("points must not all coincide")
     target = np.linspace(0.0, total, count) if count > 1 else np.array([0.5 * total])
     j = np.clip(np.searchsorted(s, target, side="right") - 1, 0, points.shape[0] - 2)
-    while np.any(seg[j] == 0):  # skip repeated vertices
-        j = np.where(seg[j] == 0, np.minimum(j + 1, points.shape[0] - 2), j)
     t = (target - s[j]) / seg[j]
     delta = points[j + 1] - points[j]
     return points[j] + t[:, None] * delta, delta / seg[j][:, None]
@@ -422,9 +428,9 @@ def _cut(line: Streamline, lo: int, hi: int) -> Streamline:
     )
 
 
-def _accept(candidates: list[Streamline], alive: np.ndarray, d_sep, d_test, room: int) -> list[Streamline]:
+def _accept(candidates: list[Streamline], d_sep, d_test, room: int) -> list[Streamline]:
     """Accept candidates in priority order, cutting them at lines accepted before."""
-    ids = [i for i, line in enumerate(candidates) if alive[i] and line.points.shape[0] >= 2]
+    ids = [i for i, line in enumerate(candidates) if line.points.shape[0] >= 2]
     if not ids:
         return []
     sizes = np.array([candidates[i].points.shape[0] for i in ids])
@@ -548,6 +554,8 @@ def _generations(velocity, params, d_sep, d_test, rng, max_lines, first, should_
     accepted_tree = None
     total = 0
     while total < max_lines and pool.shape[0]:
+        if should_stop is not None and should_stop():
+            raise TraceCancelled("evenly spaced streamlines cancelled")
         valid = _inside(pool, lo, hi)
         if accepted_tree is not None:
             dist, _ = accepted_tree.query(pool, k=1, distance_upper_bound=d_sep)
@@ -573,8 +581,8 @@ def _generations(velocity, params, d_sep, d_test, rng, max_lines, first, should_
             events,
             should_stop,
         )
-        candidates = join_heads(traces, seeds)
-        new = _accept(candidates, contact.alive[:k], d_sep, d_test, max_lines - total)
+        candidates = join_heads(traces, seeds, np.flatnonzero(contact.alive[:k]))
+        new = _accept(candidates, d_sep, d_test, max_lines - total)
         if not new:
             continue
         total += len(new)

@@ -184,6 +184,10 @@ def iter_evenly_spaced_2d(
     gen = evenly_spaced_lines(
         velocity, params, d_sep, d_test_ratio, seed, max_lines, initial_seeds, should_stop
     )
+    return _quiet(gen)
+
+
+def _quiet(gen):
     try:
         yield from gen
     except TraceCancelled:

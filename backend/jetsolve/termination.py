@@ -42,12 +42,24 @@ __all__ = [
     "LoopClosure",
     "Proximity",
     "SeedContact",
+    "row_dot",
+    "row_sqnorm",
 ]
 
 REASONS = ("bounds", "stagnation", "max_steps", "max_length", "loop", "proximity")
 """Why a direction of a streamline stopped (fixed enumeration, index = code)."""
 
 REASON_CODE = {name: code for code, name in enumerate(REASONS)}
+
+
+def row_dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise dot products of (n, d) arrays, shape (n,) (a BLAS call, faster than einsum)."""
+    return (a * b) @ np.ones(a.shape[1])
+
+
+def row_sqnorm(a: np.ndarray) -> np.ndarray:
+    """Row-wise squared norms of an (n, d) array, shape (n,)."""
+    return np.square(a) @ np.ones(a.shape[1])
 
 
 class StepContext(NamedTuple):
@@ -60,6 +72,8 @@ class StepContext(NamedTuple):
         direction: 0 forward, 1 backward).
     start, end : ndarray, shape (n, d)
         Position before and after the step.
+    start_velocity : ndarray, shape (n, d)
+        Velocity u at ``start``.
     velocity : ndarray, shape (n, d)
         Velocity u at ``end``.
     speed : ndarray, shape (n,)
@@ -68,6 +82,8 @@ class StepContext(NamedTuple):
         Arc length (sum of chords) travelled before this step.
     segment : ndarray, shape (n,)
         Chord length ``|end - start|``.
+    step : ndarray, shape (n,)
+        Arc-length step h that was taken (the chord is about h).
     steps : ndarray of int, shape (n,)
         Accepted steps including this one.
     positions : ndarray, shape (M, d)
@@ -78,10 +94,12 @@ class StepContext(NamedTuple):
     heads: np.ndarray
     start: np.ndarray
     end: np.ndarray
+    start_velocity: np.ndarray
     velocity: np.ndarray
     speed: np.ndarray
     length: np.ndarray
     segment: np.ndarray
+    step: np.ndarray
     steps: np.ndarray
     positions: np.ndarray
 
@@ -170,7 +188,25 @@ class Bounds:
 
 
 class Stagnation:
-    """Stop where the speed falls below ``min_speed`` (the vertex is kept)."""
+    """Stop at a stagnation point of the field.
+
+    Parameters
+    ----------
+    min_speed : float
+        A vertex where ``|u| < min_speed`` ends the line (the vertex is kept).
+
+    Notes
+    -----
+    In arc-length parametrisation a head does not slow down near a stagnation
+    point: it steps over it and the direction field flips, or the stages
+    cancel and it stalls.  So two more tests stop a head: a step whose end
+    velocity points against its start velocity (``u_start . u_end < 0``, a
+    turn of more than 90 degrees in one step; the step is dropped), and a step
+    whose chord is shorter than half the step h (a smooth line turns by more
+    than 200 degrees within one step for that; the vertex is kept).  A step
+    ending at a non-finite position or velocity is dropped and stops the head
+    as well: the field gives no direction there.
+    """
 
     reason = "stagnation"
     stops_partner = False
@@ -179,7 +215,13 @@ class Stagnation:
         self.min_speed = float(min_speed)
 
     def __call__(self, ctx: StepContext) -> Hit | None:
-        return _kept_all(ctx.speed < self.min_speed)
+        slow = (ctx.speed < self.min_speed) | (ctx.segment < 0.5 * ctx.step)
+        flip = ~(row_dot(ctx.start_velocity, ctx.velocity) >= 0)  # also NaN
+        flip |= ~np.isfinite(ctx.segment)
+        stop = slow | flip
+        if not stop.any():
+            return None
+        return Hit(stop, np.where(flip, 0.0, 1.0))
 
 
 class MaxSteps:
@@ -230,8 +272,10 @@ class LoopClosure:
     other around the loop.  A head is *armed* once it has been farther than
     ``2 * tolerance`` from its partner, or has travelled ``pi * tolerance``
     (so loops smaller than the tolerance close too); an armed head whose last segment passes
-    within ``tolerance`` of the partner's position stops there (keeping the end
-    of the segment nearer to the partner) and its partner stops too.  A head
+    within ``tolerance`` of the partner's position stops there and its partner
+    stops too.  The stopping head keeps its new vertex only if it has not
+    passed the partner, so the closing chord (last vertex back to the first)
+    follows the flow; every vertex stays an integrated point.  A head
     whose partner stopped at the seed (e.g. the seed lies on the box) closes
     when it returns to the seed.  Heads never meet on an open line, so the test
     cannot close a straight or spiralling line unless it comes back within
@@ -251,28 +295,27 @@ class LoopClosure:
         other = ctx.positions[heads ^ 1]
         armed = self.armed[heads]
         gap = ctx.end - other
-        away = np.einsum("ij,ij->i", gap, gap) > (2.0 * self.tolerance) ** 2
+        away = row_sqnorm(gap) > (2.0 * self.tolerance) ** 2
         self.armed[heads] = armed | away | (ctx.length + ctx.segment > math.pi * self.tolerance)
         if not armed.any():
             return None
         seg = ctx.end - ctx.start
         rel = other - ctx.start
-        seg2 = np.einsum("ij,ij->i", seg, seg)
+        seg2 = row_sqnorm(seg)
         with np.errstate(divide="ignore", invalid="ignore"):
-            t = np.where(seg2 > 0, np.einsum("ij,ij->i", rel, seg) / seg2, 0.0)
+            t = np.where(seg2 > 0, row_dot(rel, seg) / seg2, 0.0)
         t = np.clip(t, 0.0, 1.0)
         miss = rel - t[:, None] * seg
-        stop = armed & (np.einsum("ij,ij->i", miss, miss) < self.tolerance**2)
+        stop = armed & (row_sqnorm(miss) < self.tolerance**2)
         if not stop.any():
             return None
-        # When both heads of a pair meet in the same step, only the forward one
-        # is cut back to the backward one's new vertex (no criss-cross).
+        # Never run past the partner, so the closing chord follows the flow:
+        # keep the new vertex only when the partner lies beyond it (t = 1);
+        # when both heads of a pair pass each other in one step, both drop it.
         self._hit[heads] = stop
-        both = stop & self._hit[heads ^ 1] & (heads & 1 == 1)
+        both = stop & self._hit[heads ^ 1]
         self._hit[heads] = False
-        # Keep whichever of the segment's ends is nearer the meeting point, so
-        # every vertex stays an integrated point of the line.
-        fraction = np.where(both | (t >= 0.5), 1.0, 0.0)
+        fraction = np.where((t >= 1.0) & ~both, 1.0, 0.0)
         return Hit(stop, fraction)
 
 
