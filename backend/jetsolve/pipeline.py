@@ -18,8 +18,13 @@ import numpy as np
 from .errors import SceneError
 from .field import JetField
 from .generators import expand_element
+from .sampling import GridSpec, probe_divergence
 from .scene import Scene, parse_scene
 from .solve import SolveError, SolveResult, relative_gradient_targets, solve_momenta
+
+
+#: Probe grid of ``SceneSolution.max_divergence`` (cheap enough for every live edit).
+PROBE_RESOLUTION = {2: (16, 16), 3: (8, 8, 8)}
 
 
 @dataclass(frozen=True)
@@ -59,6 +64,7 @@ class SceneSolution:
             "particles": int(self.field.n),
             "constrained": int(self.constraints.positions.shape[0]),
             "free": int(self.free_count),
+            "maxDivergence": self.max_divergence(),
             "warnings": list(self.warnings),
         }
         if self.solve is not None:
@@ -75,6 +81,12 @@ class SceneSolution:
                 ],
             )
         return out
+
+    def max_divergence(self) -> float:
+        """max |div u| (analytic) on a coarse probe grid of the bounds: ~0 for a = 1."""
+        res = PROBE_RESOLUTION[self.scene.dim]
+        grid = GridSpec(res, self.scene.bounds_min, self.scene.bounds_max)
+        return probe_divergence(self.field, grid) if self.field.n else 0.0
 
     def to_document(self) -> dict:
         """The solved scene document: every particle free (momentum, mu), elements kept."""
