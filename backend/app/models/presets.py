@@ -1,0 +1,139 @@
+"""Bodies of ``/api/presets`` and ``/api/gallery``.
+
+Names, descriptions, authors and tags are plain text, stored verbatim: clients must
+render them as text, never as HTML.
+"""
+
+from datetime import datetime
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field
+from pydantic.alias_generators import to_camel
+
+_SCENE_DESCRIPTION = "Scene document (shared/schema/scene.schema.json); an older schemaVersion is migrated."
+_THUMBNAIL_DESCRIPTION = "PNG image as a data URL (data:image/png;base64,...) or bare base64."
+_TAGS_DESCRIPTION = "Tags; stored trimmed, lower-cased, de-duplicated and sorted."
+
+
+class _CamelModel(BaseModel):
+    model_config = ConfigDict(alias_generator=to_camel, populate_by_name=True)
+
+
+class _CamelRequest(_CamelModel):
+    model_config = ConfigDict(alias_generator=to_camel, populate_by_name=True, extra="forbid")
+
+
+class PresetCreate(_CamelRequest):
+    """A new preset: its metadata and its first version."""
+
+    name: str = Field(min_length=1, examples=["Tornado for shot 12"])
+    description: str = ""
+    author: str = ""
+    tags: list[str] = Field(default_factory=list, description=_TAGS_DESCRIPTION)
+    scene: dict[str, Any] = Field(description=_SCENE_DESCRIPTION)
+    thumbnail: str | None = Field(default=None, description=_THUMBNAIL_DESCRIPTION)
+
+
+class PresetVersionCreate(_CamelRequest):
+    """A new version of an existing preset ("save as new version")."""
+
+    scene: dict[str, Any] = Field(description=_SCENE_DESCRIPTION)
+    thumbnail: str | None = Field(default=None, description=_THUMBNAIL_DESCRIPTION)
+
+
+class PresetUpdate(_CamelRequest):
+    """Rename a preset or change its description or tags; a field left out is kept."""
+
+    name: str | None = Field(default=None, min_length=1)
+    description: str | None = None
+    tags: list[str] | None = Field(default=None, description=_TAGS_DESCRIPTION)
+
+
+class PresetDuplicate(_CamelRequest):
+    """Copy a version (default: the latest) into a new preset; the default name adds " (copy)"."""
+
+    name: str | None = Field(default=None, min_length=1)
+    version: int | None = Field(default=None, ge=1)
+    author: str | None = None
+
+
+class PresetSummaryPublic(_CamelModel):
+    """A preset in a listing.
+
+    ``shareUrl`` is the editor page for the preset (``/p/<id>``); ``id`` is an
+    unguessable URL-safe token of 144 random bits.  ``thumbnailUrl`` is the latest
+    version's thumbnail, null when it has none.
+    """
+
+    id: str
+    name: str
+    description: str
+    author: str
+    tags: list[str]
+    created_at: datetime
+    updated_at: datetime
+    current_version: int
+    share_url: str
+    thumbnail_url: str | None
+
+
+class PresetVersionSummaryPublic(_CamelModel):
+    """One saved version, without its scene."""
+
+    version: int
+    schema_version: int = Field(description="schemaVersion of the scene as stored.")
+    created_at: datetime
+    share_url: str = Field(description="Editor page opening exactly this version (/p/<id>?v=<n>).")
+    thumbnail_url: str | None
+
+
+class PresetVersionPublic(PresetVersionSummaryPublic):
+    """One saved version with its scene, migrated to the current schemaVersion."""
+
+    scene: dict[str, Any]
+    migrated_from: int | None = Field(description="The stored schemaVersion when the scene was migrated, else null.")
+
+
+class PresetPublic(PresetSummaryPublic):
+    """A preset with one of its versions (the latest unless a version was asked for)."""
+
+    version: PresetVersionPublic
+
+
+class PresetPagePublic(_CamelModel):
+    """One page of a listing: ``total`` presets match the search, ``items`` start at ``offset``."""
+
+    items: list[PresetSummaryPublic]
+    total: int
+    limit: int
+    offset: int
+
+
+class PresetVersionListPublic(_CamelModel):
+    """Every version of a preset, oldest first."""
+
+    items: list[PresetVersionSummaryPublic]
+
+
+class GalleryItemPublic(_CamelModel):
+    """A built-in preset (a file in ``examples/``)."""
+
+    slug: str = Field(examples=["tornado"])
+    name: str
+    description: str
+    dim: int
+    tags: list[str]
+    scene_url: str
+    thumbnail_url: str
+
+
+class GalleryPublic(_CamelModel):
+    """The built-in presets, sorted by name."""
+
+    items: list[GalleryItemPublic]
+
+
+class GalleryScenePublic(GalleryItemPublic):
+    """A built-in preset with its scene document."""
+
+    scene: dict[str, Any]

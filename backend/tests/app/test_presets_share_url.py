@@ -1,0 +1,40 @@
+"""The scene-in-the-URL codec spec (shared/schema/share-url.md): its vector and limits hold."""
+
+import base64
+import json
+import re
+import zlib
+
+from jetsolve.scene import validate_scene
+
+from app.settings import REPO_ROOT, Settings
+
+SPEC = (REPO_ROOT / "shared" / "schema" / "share-url.md").read_text()
+PREFIX = "1."
+
+
+def _encode(document: dict) -> str:
+    deflate = zlib.compressobj(9, zlib.DEFLATED, -15)
+    raw = deflate.compress(json.dumps(document, separators=(",", ":")).encode()) + deflate.flush()
+    return PREFIX + base64.urlsafe_b64encode(raw).decode().rstrip("=")
+
+
+def _decode(payload: str) -> dict:
+    assert payload.startswith(PREFIX)
+    data = payload[len(PREFIX):]
+    raw = base64.urlsafe_b64decode(data + "=" * (-len(data) % 4))
+    return json.loads(zlib.decompress(raw, -15))
+
+
+def test_the_test_vector_is_a_valid_scene_and_round_trips() -> None:
+    vector = json.loads(re.search(r"^    (\{\"schemaVersion\".*\})$", SPEC, re.MULTILINE).group(1))
+    validate_scene(vector)
+    payload = _encode(vector)
+    assert re.fullmatch(r"1\.[A-Za-z0-9_-]+", payload)
+    assert _decode(payload) == vector
+
+
+def test_the_limits_are_stated_and_match_the_server() -> None:
+    assert "at most **8000 characters**" in SPEC
+    inflate_limit = int(re.search(r"\*\*([\d,]+) bytes\*\* of JSON", SPEC).group(1).replace(",", ""))
+    assert inflate_limit == Settings.model_fields["max_preset_bytes"].default
