@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Install whatever is missing and skip what is up to date:
 #   .venv (Python 3.11, project installed editable with test extras)  keyed on pyproject.toml
+#   python3-openvdb libopenvdb-tools (apt, optional: VDB export) skipped when pyopenvdb imports
 #   node_modules (npm ci from package-lock.json)                       keyed on package*.json
 #   frontend/dist (vite build)                                          keyed on frontend sources
 # Each step writes a stamp file with the hash of its inputs inside what it built.
@@ -66,6 +67,37 @@ build_frontend() {
   echo "$want" >"$stamp"
 }
 
+# OpenVDB for VDB export/import (jetsolve/formats/vdb.py runs it under the system Python).
+# Skipped when the binding already imports; never fails set-up: without it VDB is greyed out.
+setup_openvdb() {
+  local python=/usr/bin/python3
+  if "$python" -c 'import pyopenvdb' >/dev/null 2>&1; then
+    log "openvdb: pyopenvdb present in $python"
+    return
+  fi
+  local sudo=()
+  if [[ $(id -u) -ne 0 ]]; then
+    if ! command -v sudo >/dev/null 2>&1 || ! sudo -n true 2>/dev/null; then
+      log "openvdb: not installed and not root; VDB export stays unavailable (apt-get install python3-openvdb libopenvdb-tools)"
+      return
+    fi
+    sudo=(sudo -n)
+  fi
+  if ! command -v apt-get >/dev/null 2>&1; then
+    log "openvdb: no apt-get here; VDB export stays unavailable"
+    return
+  fi
+  log "openvdb: apt-get install -y python3-openvdb libopenvdb-tools"
+  if ! { DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends python3-openvdb libopenvdb-tools </dev/null >/dev/null 2>&1 ||
+    { DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get update -qq </dev/null >/dev/null 2>&1 &&
+      DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends python3-openvdb libopenvdb-tools </dev/null >/dev/null 2>&1; }; }; then
+    log "openvdb: apt-get failed; VDB export stays unavailable"
+    return
+  fi
+  "$python" -c 'import pyopenvdb' >/dev/null 2>&1 || log "openvdb: installed but pyopenvdb does not import; VDB export stays unavailable"
+}
+
 setup_python
+setup_openvdb
 setup_node
 build_frontend

@@ -4,7 +4,7 @@ from fastapi import APIRouter, FastAPI
 
 from app.errors import install_error_handlers
 from app.frontend import mount_frontend
-from app.routers import health, streamlines
+from app.routers import exports, gallery, health, jobs, presets, session, streamlines
 from app.settings import Settings, get_settings
 
 API_PREFIX = "/api"
@@ -31,7 +31,13 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     api = APIRouter(prefix=API_PREFIX)
     api.include_router(health.router)
     api.include_router(streamlines.router)
+    api.include_router(session.router)
+    api.include_router(presets.router)
+    api.include_router(gallery.router)
+    api.include_router(exports.router)
+    api.include_router(jobs.router)
     app.include_router(api)
+    app.include_router(presets.share_router)
 
     mount_frontend(app, settings.frontend_dist, API_PREFIX)
     return app

@@ -1,4 +1,4 @@
-"""The ``jetsolve`` command line: solve, sample and inspect scenes.
+"""The ``jetsolve`` command line: solve, sample, export and inspect scenes.
 
 Every failure ends with one line ``jetsolve: error: <cause>`` and exit status 2
 (1 for an interrupted run); nothing is written to ``-o`` unless the command
@@ -18,11 +18,16 @@ from pathlib import Path
 import numpy as np
 
 from .errors import SceneError
+from .formats import FORMATS, PRESETS, VTI_ARRAYS, GRID_FORMATS, VdbUnavailable, export_field, format_for_path, get_format, get_preset
+from .formats.particles import particle_table, write_particles_csv, write_particles_json
+from .formats.polylines import prepare_lines, write_obj, write_ply
 from .pipeline import solve_scene
-from .sampling import GridSpec, probe_divergence, sample_velocity
+from .preview import PreviewSettings, iter_scene_batches
+from .sampling import Cancelled, GridSpec, probe_divergence
 from .scene import read_scene_file
 
 PROBE_RESOLUTION = {2: (48, 48), 3: (20, 20, 20)}
+PRESET_NAMES = tuple(PRESETS)
 
 
 class CliError(Exception):
@@ -62,6 +67,22 @@ def _write_atomically(path: Path, write) -> None:
     try:
         with os.fdopen(fd, "wb") as fh:
             write(fh)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _write_path_atomically(path: Path, write) -> None:
+    """Like :func:`_write_atomically` for writers that take a file name."""
+    path = Path(path)
+    directory = path.parent if str(path.parent) else Path(".")
+    if not directory.is_dir():
+        raise CliError(f"output folder {str(directory)!r} does not exist")
+    fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        write(tmp)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -108,27 +129,87 @@ def _grid_from_args(args, scene) -> GridSpec:
         raise CliError(str(exc)) from None
 
 
+def _output_format(out: Path, kind: str):
+    """The format of an output file by extension, restricted to one kind."""
+    try:
+        return format_for_path(out, kind=kind)
+    except ValueError:
+        known = ", ".join(sorted(f.extension for f in FORMATS.values() if f.kind == kind))
+        raise CliError(f"unsupported output format {out.suffix or '(none)'!r} for {str(out)!r}: use {known}") from None
+
+
+def _print_export(report, stream=None) -> None:
+    stream = stream or sys.stdout
+    res = "x".join(map(str, report.resolution))
+    print(f"wrote {report.path} ({report.format}, {res}, preset {report.preset}, {report.bytes} bytes)", file=stream)
+    if report.normalized:
+        print(f"normalised: velocities scaled by {report.normalization_scale:.6g} (max |u| was {report.max_speed:.6g})", file=stream)
+    analytic = "n/a" if report.analytic_max_abs_div is None else f"{report.analytic_max_abs_div:.2e}"
+    print(
+        f"max |div u|: {report.fd_max_abs_div:.3e} by finite differences on the grid (mean {report.fd_mean_abs_div:.3e}), "
+        f"{analytic} analytic at {report.analytic_probe_points} grid points",
+        file=stream,
+    )
+    for note in report.notes:
+        print(f"note: {note}", file=stream)
+    for w in report.warnings:
+        print(f"warning: {w}", file=stream)
+
+
 def cmd_sample(args) -> None:
     out = Path(args.output)
-    if out.suffix.lower() != ".npz":
-        raise CliError(f"unsupported output format {out.suffix or '(none)'!r} for {str(out)!r}: use .npz")
+    spec = get_format(args.format) if args.format else _output_format(out, "grid")
+    available, reason = spec.status()
+    if not available:
+        raise CliError(f"{spec.label} is unavailable: {reason}")
     solution = _solve(args.scene, args.ridge)
     grid = _grid_from_args(args, solution.scene)
-    velocity = sample_velocity(solution.field, grid, progress=ProgressBar("sampling"))
-
-    def write(fh):
-        np.savez(
-            fh,
-            velocity=velocity,
-            bounds_min=grid.bounds_min,
-            bounds_max=grid.bounds_max,
-            sampling=np.array("cell"),
-            format_version=np.array(1),
-        )
-
-    _write_atomically(out, write)
+    report = export_field(
+        solution.field,
+        grid,
+        out,
+        format=spec.name,
+        preset=args.preset,
+        normalize=args.normalize,
+        vti_arrays=tuple(args.vti_arrays or ()),
+        vti_encoding=args.vti_encoding,
+        progress=ProgressBar("sampling"),
+    )
     _print_report(solution)
-    print(f"wrote {out} ({'x'.join(map(str, grid.resolution))}, {velocity.nbytes / 1e6:.1f} MB of float32)")
+    _print_export(report)
+    if args.report:
+        text = json.dumps(report.to_dict(), indent=2).encode()
+        _write_atomically(Path(args.report), lambda fh: fh.write(text))
+
+
+def cmd_particles(args) -> None:
+    out = Path(args.output)
+    spec = _output_format(out, "particles")
+    solution = _solve(args.scene, args.ridge)
+    table = particle_table(solution.field, get_preset(args.preset))
+    writer = write_particles_csv if spec.name == "csv" else write_particles_json
+    _write_path_atomically(out, lambda p: writer(p, table))
+    _print_report(solution)
+    print(f"wrote {out} ({len(table.sigma)} particles, preset {args.preset})")
+
+
+def cmd_streamlines(args) -> None:
+    out = Path(args.output)
+    spec = _output_format(out, "lines")
+    try:
+        settings = PreviewSettings(max_lines=args.max_lines, seed=args.seed)
+    except ValueError as exc:
+        raise CliError(str(exc)) from None
+    solution = _solve(args.scene, args.ridge)
+    traced = [line for batch in iter_scene_batches(solution, settings) for line in batch][: settings.max_lines]
+    lines = prepare_lines([line.points for line in traced], get_preset(args.preset))
+    speeds = [line.speeds for line in traced if len(line.points) >= 2]
+    if spec.name == "obj":
+        _write_path_atomically(out, lambda p: write_obj(p, lines))
+    else:
+        _write_path_atomically(out, lambda p: write_ply(p, lines, speeds))
+    _print_report(solution)
+    print(f"wrote {out} ({len(lines)} lines, {sum(len(l) for l in lines)} points, preset {args.preset})")
 
 
 def cmd_info(args) -> None:
@@ -166,10 +247,25 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = add("solve", "solve every constraint and write the solved scene (all particles free)", cmd_solve)
     p.add_argument("-o", "--output", required=True, help="solved scene JSON to write")
-    p = add("sample", "solve if needed, then sample the velocity on a cell-centred grid", cmd_sample)
+    presets = sorted(PRESET_NAMES)
+    p = add("sample", "solve if needed, then sample the velocity on a cell-centred grid and export it", cmd_sample)
     p.add_argument("--res", type=int, nargs="+", required=True, metavar="N", help="samples per axis: NX NY [NZ]")
     p.add_argument("--bounds", type=float, nargs="+", metavar="X", help="X0 Y0 [Z0] X1 Y1 [Z1] (default: the scene's bounds)")
-    p.add_argument("-o", "--output", required=True, help="output file (.npz)")
+    p.add_argument("--preset", choices=presets, default="identity", help="host axes: unreal, unity, houdini, blender (default: ours unchanged)")
+    p.add_argument("--normalize", action="store_true", help="scale the field so that max |u| = 1 (the scale is printed)")
+    p.add_argument("--format", choices=GRID_FORMATS, help="file format (default: from the extension)")
+    p.add_argument("--vti-arrays", nargs="*", choices=VTI_ARRAYS, metavar="NAME", help="extra VTI point arrays: speed vorticity divergence")
+    p.add_argument("--vti-encoding", choices=("binary", "appended"), default="binary", help="VTI data: inline base64 or appended raw")
+    p.add_argument("--report", metavar="FILE", help="also write the export report as JSON")
+    p.add_argument("-o", "--output", required=True, help="output file: .npz, .fga (Unreal), .vf (Unity), .vdb (OpenVDB), .vti (VTK)")
+    p = add("particles", "write the solved particles as a point list", cmd_particles)
+    p.add_argument("--preset", choices=presets, default="identity", help="host axes (3D scenes)")
+    p.add_argument("-o", "--output", required=True, help="output file: .csv or .json")
+    p = add("streamlines", "trace streamlines and write them as polylines", cmd_streamlines)
+    p.add_argument("--max-lines", type=int, default=200, help="most lines to trace (default 200)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the line placement")
+    p.add_argument("--preset", choices=presets, default="identity", help="host axes (2D lines get z = 0)")
+    p.add_argument("-o", "--output", required=True, help="output file: .obj (l records) or .ply")
     p = add("info", "counts, bounds, solve report and max |div u| on a probe grid", cmd_info)
     p.add_argument("--json", action="store_true", help="print the information as JSON")
     return parser
@@ -180,10 +276,10 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     try:
         args.func(args)
-    except (SceneError, CliError, ValueError, OSError) as exc:
+    except (SceneError, CliError, ValueError, OSError, VdbUnavailable) as exc:
         print(f"jetsolve: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, Cancelled):
         print("jetsolve: interrupted; nothing was written", file=sys.stderr)
         return 1
     return 0

@@ -100,3 +100,77 @@ def test_console_script_help():
     assert done.returncode == 0
     for command in ("solve", "sample", "info"):
         assert command in done.stdout
+
+
+# -- export formats (sample -o FILE.ext, particles, streamlines) ----------------
+
+from jetsolve.formats import read_field, vdb_status  # noqa: E402
+from jetsolve.formats import vdb as vdb_module  # noqa: E402
+
+
+@pytest.fixture
+def ref_npz(tmp_path, capsys):
+    out = tmp_path / "ref.npz"
+    assert run(capsys, "sample", TORNADO, "--res", 7, 5, 3, "--bounds", -1, 0, -1, 1, 2, 2, "-o", out)[0] == 0
+    return np.load(out)
+
+
+@pytest.mark.parametrize("ext", ["npz", "fga", "vf", "vti", "vdb"])
+def test_sample_writes_every_grid_format(tmp_path, capsys, ext, ref_npz):
+    if ext == "vdb" and not vdb_status().available:
+        pytest.skip(vdb_status().reason)
+    out = tmp_path / f"field.{ext}"
+    report = tmp_path / "report.json"
+    code, stdout, _ = run(capsys, "sample", TORNADO, "--res", 7, 5, 3, "--bounds", -1, 0, -1, 1, 2, 2, "-o", out, "--report", report)
+    assert code == 0 and "by finite differences" in stdout
+    field = read_field(out, bounds_min=[-1, 0, -1], bounds_max=[1, 2, 2]) if ext == "vf" else read_field(out)
+    assert field.resolution == (7, 5, 3)
+    np.testing.assert_allclose(field.velocity, ref_npz["velocity"], rtol=1e-6, atol=1e-7)
+    doc = json.loads(report.read_text())
+    assert doc["format"] == ext and doc["analyticMaxAbsDiv"] < 1e-10 and doc["fdMaxAbsDiv"] > 0
+
+
+def test_sample_unreal_preset_and_normalize(tmp_path, capsys, ref_npz):
+    out = tmp_path / "u.fga"
+    code, stdout, _ = run(
+        capsys, "sample", TORNADO, "--res", 7, 5, 3, "--bounds", -1, 0, -1, 1, 2, 2, "--preset", "unreal", "--normalize", "-o", out
+    )
+    assert code == 0 and "normalised: velocities scaled by" in stdout
+    field = read_field(out)
+    v = ref_npz["velocity"]
+    scale = 1 / np.linalg.norm(v, axis=-1).max()
+    assert field.resolution == (7, 3, 5)
+    np.testing.assert_allclose(field.bounds_max, [100, 200, 200])
+    np.testing.assert_allclose(field.velocity[2, 1, 4], v[2, 4, 1][[0, 2, 1]] * scale, rtol=1e-5, atol=1e-7)
+
+
+def test_sample_fga_past_128_warns(tmp_path, capsys):
+    code, stdout, _ = run(capsys, "sample", SPIN, "--res", 130, 2, "-o", tmp_path / "big.fga")
+    assert code == 0 and "warning: FGA size 130x2x1 exceeds Unreal's limit of 128" in stdout
+
+
+def test_sample_vdb_unavailable_exits_2_and_writes_nothing(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv(vdb_module.PYTHON_ENV, str(tmp_path / "no-python"))
+    code, _, stderr = run(capsys, "sample", TORNADO, "--res", 4, 4, 4, "-o", tmp_path / "f.vdb")
+    assert code == 2 and "unavailable" in stderr and "python3-openvdb" in stderr
+    assert stderr.count("\n") == 1 and list(tmp_path.iterdir()) == []
+
+
+def test_streamlines_obj_and_ply(tmp_path, capsys):
+    code, stdout, _ = run(capsys, "streamlines", SPIN, "--max-lines", 5, "-o", tmp_path / "l.obj")
+    assert code == 0 and "wrote" in stdout
+    text = (tmp_path / "l.obj").read_text().splitlines()
+    nverts = sum(t.startswith("v ") for t in text)
+    indices = [int(i) for t in text if t.startswith("l ") for i in t.split()[1:]]
+    assert 1 <= sum(t.startswith("l ") for t in text) <= 5 and sorted(indices) == list(range(1, nverts + 1))
+    assert all(t.split()[3] == "0" for t in text if t.startswith("v "))  # 2D scene: z = 0
+    code, _, _ = run(capsys, "streamlines", TORNADO, "--max-lines", 5, "-o", tmp_path / "l.ply")
+    assert code == 0 and (tmp_path / "l.ply").read_text().startswith("ply\nformat ascii 1.0\n")
+    code, _, stderr = run(capsys, "streamlines", SPIN, "-o", tmp_path / "l.svg")
+    assert code == 2 and "unsupported output format '.svg'" in stderr
+
+
+def test_particles_csv(tmp_path, capsys):
+    code, _, _ = run(capsys, "particles", TORNADO, "-o", tmp_path / "p.csv")
+    lines = (tmp_path / "p.csv").read_text().splitlines()
+    assert code == 0 and lines[0].startswith("x,y,z,px,py,pz,mu_00") and len(lines) == 9

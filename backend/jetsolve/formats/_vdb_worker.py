@@ -1,0 +1,116 @@
+"""OpenVDB reader/writer run under the system Python (see ``vdb.py`` for why).
+
+Usage: ``/usr/bin/python3 -I _vdb_worker.py {probe|write|read}`` with a JSON
+request on stdin; answers one JSON object on stdout.  Arrays travel as raw
+little-endian float32 files in C order (NX, NY, NZ, 3).  This file imports
+nothing from jetsolve: only the standard library, numpy and pyopenvdb.
+
+The process ends with ``os._exit``: the Debian binding (10.0.1) aborts in the
+interpreter's finalisation ("PyThreadState_Get: ... GIL is released") after
+a grid was written, which would turn a good run into exit status 134.
+"""
+
+import json
+import os
+import sys
+import traceback
+
+
+def _answer(obj, code=0):
+    sys.stdout.write(json.dumps(obj))
+    sys.stdout.flush()
+    os._exit(code)
+
+
+def _probe(_request):
+    import numpy
+    import pyopenvdb as vdb
+
+    return {"version": ".".join(map(str, vdb.LIBRARY_VERSION)), "numpy": numpy.__version__}
+
+
+def _write(req):
+    import numpy as np
+    import pyopenvdb as vdb
+
+    shape = tuple(req["shape"])
+    arr = np.fromfile(req["raw"], dtype="<f4").reshape(shape)
+    tol = float(req["tolerance"])
+    grid = vdb.Vec3SGrid()
+    grid.background = (0.0, 0.0, 0.0)
+    grid.copyFromArray(arr, ijk=(0, 0, 0), tolerance=(tol, tol, tol))
+    grid.prune(tolerance=(tol, tol, tol))
+    grid.name = req["name"]
+    grid.gridClass = vdb.GridClass.UNKNOWN
+    grid.vectorType = vdb.VectorType.CONTRAVARIANT_RELATIVE
+    h = req["voxel_size"]
+    t = req["origin"]
+    grid.transform = vdb.createLinearTransform(
+        [[h[0], 0, 0, 0], [0, h[1], 0, 0], [0, 0, h[2], 0], [t[0], t[1], t[2], 1]]
+    )
+    for key, value in req["metadata"].items():
+        grid[key] = value
+    grid["jetfield_index_min"] = (0, 0, 0)
+    grid["jetfield_index_max"] = tuple(int(n) - 1 for n in shape[:3])
+    vdb.write(req["path"], grids=[grid])
+    import resource
+
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    return {"active_voxels": int(grid.activeVoxelCount()), "peak_rss_bytes": peak}
+
+
+def _read(req):
+    import numpy as np
+    import pyopenvdb as vdb
+
+    grids, _ = vdb.readAll(req["path"])
+    vec = [g for g in grids if type(g).__name__ == "Vec3SGrid"]
+    if req.get("name") is not None:
+        vec = [g for g in vec if g.name == req["name"]]
+        if not vec:
+            names = [f"{g.name} ({type(g).__name__})" for g in grids]
+            return {"error": f"no Vec3SGrid named {req['name']!r} (grids: {', '.join(names) or 'none'})"}
+    if not vec:
+        names = [f"{g.name} ({type(g).__name__})" for g in grids]
+        return {"error": f"no Vec3SGrid in the file (grids: {', '.join(names) or 'none'})"}
+    grid = vec[0]
+    meta = dict(grid.metadata)
+    if "jetfield_index_min" in meta and "jetfield_index_max" in meta:
+        lo, hi = meta["jetfield_index_min"], meta["jetfield_index_max"]
+    else:
+        lo, hi = grid.evalActiveVoxelBoundingBox()
+        if grid.activeVoxelCount() == 0:
+            return {"error": f"grid {grid.name!r} has no active voxels"}
+    lo, hi = [int(x) for x in lo], [int(x) for x in hi]
+    shape = [hi[k] - lo[k] + 1 for k in range(3)]
+    arr = np.zeros((*shape, 3), dtype=np.float32)
+    grid.copyToArray(arr, ijk=tuple(lo))
+    arr.astype("<f4").tofile(req["raw"])
+    xf = grid.transform
+    o = xf.indexToWorld(tuple(lo))
+    axes = [[xf.indexToWorld(tuple(lo[j] + (1 if j == k else 0) for j in range(3)))[c] - o[c] for c in range(3)] for k in range(3)]
+    return {
+        "shape": shape,
+        "name": grid.name,
+        "origin": list(o),
+        "axes": axes,
+        "linear": bool(xf.isLinear),
+        "grid_class": grid.gridClass,
+        "vector_type": grid.vectorType,
+        "metadata": {k: (list(v) if isinstance(v, tuple) else v) for k, v in meta.items() if isinstance(v, (str, int, float, bool, tuple))},
+    }
+
+
+def main():
+    try:
+        command = sys.argv[1]
+        request = json.loads(sys.stdin.read() or "{}")
+        handler = {"probe": _probe, "write": _write, "read": _read}[command]
+        result = handler(request)
+    except Exception as exc:  # reported to the caller, which raises a clean error
+        _answer({"error": f"{type(exc).__name__}: {exc}", "trace": traceback.format_exc(limit=3)}, 1)
+    _answer(result, 1 if "error" in result else 0)
+
+
+if __name__ == "__main__":
+    main()

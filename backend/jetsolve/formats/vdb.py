@@ -1,0 +1,178 @@
+"""OpenVDB through the official binding, run in the system Python in a subprocess.
+
+Why a subprocess: the binding we can install is Debian's ``python3-openvdb``
+10.0.1 (with ``libopenvdb-tools`` for ``vdb_print``).  It lives in the system
+Python (``/usr/bin/python3``, 3.11 with Debian's numpy 1.24) and is compiled
+against numpy 1.x, so it cannot be imported next to our numpy 2 (``_ARRAY_API
+not found``).  Pinning the whole project to numpy < 2 for one output format
+would hold back everything else (numba, scipy), and no numpy-2 build of the
+binding is on PyPI.  So :mod:`._vdb_worker` (stdlib + numpy + pyopenvdb, no
+jetsolve) does the OpenVDB work under the system interpreter; the grid goes
+there and back as a raw little-endian float32 file in a temporary folder, the
+description as JSON.  Cost: one interpreter start (about 0.3 s) per file.
+
+The interpreter is ``$JETFIELD_VDB_PYTHON`` or ``/usr/bin/python3``.  When it
+or the binding is missing, :func:`vdb_status` says why and writing or reading
+raises :class:`VdbUnavailable` (the CLI exits 2, the API answers 503).
+
+Grids written: ``Vec3SGrid`` named per preset (``vel`` / ``velocity``), class
+unknown (never staggered), vector type contravariant-relative, background 0,
+a linear transform with voxel size h per axis that puts voxel (0, 0, 0)'s
+centre at bounds_min + h/2, pruned with tolerance ``PRUNE_TOLERANCE`` x max |u|.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import tempfile
+from functools import lru_cache
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+from .grid import ExportGrid, ImportedField
+
+WORKER = Path(__file__).with_name("_vdb_worker.py")
+PYTHON_ENV = "JETFIELD_VDB_PYTHON"
+DEFAULT_PYTHON = "/usr/bin/python3"
+#: Values within this fraction of max |u| of the background (0) become inactive.
+PRUNE_TOLERANCE = 1e-7
+INSTALL_HINT = "install the Debian packages python3-openvdb and libopenvdb-tools (scripts/setup.sh does)"
+
+
+class VdbUnavailable(RuntimeError):
+    """The OpenVDB binding cannot be run here; the message says why."""
+
+
+class VdbStatus(NamedTuple):
+    """Whether VDB files can be written and read, and why not."""
+
+    available: bool
+    reason: str
+    interpreter: str
+    version: str | None
+
+
+def interpreter() -> str:
+    """The system Python that has the binding."""
+    return os.environ.get(PYTHON_ENV) or DEFAULT_PYTHON
+
+
+def _run(command: str, request: dict, python: str, timeout: float = 600.0) -> dict:
+    env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")}
+    try:
+        proc = subprocess.run(
+            [python, "-I", str(WORKER), command],
+            input=json.dumps(request),
+            capture_output=True,
+            text=True,
+            timeout=timeout,
+            env=env,
+        )
+    except FileNotFoundError:
+        raise VdbUnavailable(f"OpenVDB needs the system Python {python}, which does not exist: {INSTALL_HINT}") from None
+    except subprocess.TimeoutExpired:
+        raise RuntimeError(f"the OpenVDB worker did not finish within {timeout:g} s") from None
+    try:
+        answer = json.loads(proc.stdout)
+    except json.JSONDecodeError:
+        tail = (proc.stderr or "").strip().splitlines()[-1:] or [f"exit status {proc.returncode}"]
+        raise VdbUnavailable(f"the OpenVDB worker under {python} failed: {tail[0]}") from None
+    return answer
+
+
+@lru_cache(maxsize=4)
+def _status_for(python: str) -> VdbStatus:
+    try:
+        answer = _run("probe", {}, python, timeout=60.0)
+    except (VdbUnavailable, RuntimeError) as exc:
+        return VdbStatus(False, str(exc), python, None)
+    if "error" in answer:
+        error = answer["error"]
+        if "ModuleNotFoundError" in error or "ImportError" in error:
+            return VdbStatus(False, f"the OpenVDB Python binding is not installed for {python} ({error}): {INSTALL_HINT}", python, None)
+        return VdbStatus(False, f"the OpenVDB binding under {python} does not load: {error}", python, None)
+    return VdbStatus(True, f"OpenVDB {answer['version']} via {python} (numpy {answer['numpy']})", python, answer["version"])
+
+
+def vdb_status() -> VdbStatus:
+    """Probe (once per interpreter, cached) whether the binding runs."""
+    return _status_for(interpreter())
+
+
+def _require() -> str:
+    status = vdb_status()
+    if not status.available:
+        raise VdbUnavailable(f"VDB is unavailable: {status.reason}")
+    return status.interpreter
+
+
+def write_vdb(path, grid: ExportGrid) -> dict:
+    """Write a 3D ``grid`` as one Vec3SGrid named ``grid.grid_name``.
+
+    Returns
+    -------
+    dict
+        The worker's answer: ``active_voxels`` after pruning and the worker's
+        ``peak_rss_bytes``.
+
+    Raises
+    ------
+    VdbUnavailable
+        The binding cannot run here.
+    """
+    v = grid.velocity
+    if v.ndim != 4:
+        raise ValueError(f"VDB needs a 3D grid (NX, NY, NZ, 3), got {v.shape}")
+    python = _require()
+    peak = float(np.abs(v).max(initial=0.0))
+    meta = {"up_axis": grid.up_axis, "handedness": grid.handedness, "units": grid.units, "creator": "jetfield"}
+    with tempfile.TemporaryDirectory(prefix="jetfield-vdb-") as tmp:
+        raw = Path(tmp) / "grid.f32"
+        np.ascontiguousarray(v, dtype="<f4").tofile(raw)
+        request = {
+            "raw": str(raw),
+            "shape": list(v.shape),
+            "path": str(Path(path).resolve()),
+            "name": grid.grid_name,
+            "voxel_size": [float(h) for h in grid.spacing],
+            "origin": [float(x) for x in grid.bounds_min + 0.5 * grid.spacing],
+            "tolerance": PRUNE_TOLERANCE * peak,
+            "metadata": meta,
+        }
+        answer = _run("write", request, python)
+    if "error" in answer:
+        raise ValueError(f"OpenVDB could not write {path}: {answer['error']}")
+    return answer
+
+
+def read_vdb(path, *, name: str | None = None) -> ImportedField:
+    """Read the first Vec3SGrid of a VDB file, or the one called ``name``.
+
+    The extent is the one the file's jetfield metadata records, else the
+    active voxels' bounding box; the transform must be linear and axis-aligned.
+    """
+    python = _require()
+    if not Path(path).is_file():
+        raise ValueError(f"{path}: no such file")
+    with tempfile.TemporaryDirectory(prefix="jetfield-vdb-") as tmp:
+        raw = Path(tmp) / "grid.f32"
+        answer = _run("read", {"path": str(Path(path).resolve()), "name": name, "raw": str(raw)}, python)
+        if "error" in answer:
+            raise ValueError(f"{path}: {answer['error']}")
+        shape = tuple(answer["shape"])
+        v = np.fromfile(raw, dtype="<f4").reshape(*shape, 3).astype(np.float64)
+    axes = np.array(answer["axes"])
+    if not answer["linear"] or not np.allclose(axes, np.diag(np.diag(axes)), atol=1e-12 * np.abs(axes).max()):
+        raise ValueError(f"{path}: grid {answer['name']!r} has a transform that is not linear and axis-aligned")
+    h = np.diag(axes)
+    if np.any(h <= 0):
+        raise ValueError(f"{path}: grid {answer['name']!r} has a mirrored transform (voxel size {h.tolist()})")
+    lo = np.array(answer["origin"]) - 0.5 * h
+    hi = lo + h * np.array(shape)
+    meta = {"format": "vdb", "grid_name": answer["name"], "grid_class": answer["grid_class"], "vector_type": answer["vector_type"]}
+    meta.update({k: answer["metadata"][k] for k in ("up_axis", "handedness", "units") if k in answer["metadata"]})
+    return ImportedField(v, lo, hi, "cell", meta)

@@ -1,0 +1,260 @@
+"""VTI: VTK XML ImageData, for ParaView and anything built on VTK.
+
+Written as one piece: ``Origin`` at the first sample centre (bounds_min + h/2),
+``Spacing`` h, ``Direction`` the identity, point data ``velocity`` (Float32, 3
+components; a 2D grid is one Z layer with z = 0 and a field-data entry
+``JetfieldDim`` = 2), plus optional point arrays (``speed``, ``vorticity``,
+``divergence``...).  Encodings: ``"binary"`` (inline base64, one UInt64 byte
+count before each array) or ``"appended"`` (raw bytes after the XML, same
+count headers).
+
+The reader takes point or cell data, ascii / binary / appended (raw or base64),
+UInt32 or UInt64 headers, either byte order and zlib compression (what
+ParaView writes by default).
+"""
+
+from __future__ import annotations
+
+import base64
+import zlib
+from pathlib import Path
+from xml.etree import ElementTree
+
+import numpy as np
+
+from .grid import ExportGrid, ImportedField
+
+ENCODINGS = ("binary", "appended")
+VTK_TYPES = {
+    "Float32": "f4", "Float64": "f8", "Int8": "i1", "UInt8": "u1", "Int16": "i2", "UInt16": "u2",
+    "Int32": "i4", "UInt32": "u4", "Int64": "i8", "UInt64": "u8",
+}
+DIM_MARKER = "JetfieldDim"
+
+
+def _vtk_order(arr: np.ndarray, dim: int) -> np.ndarray:
+    """'ij' array (NX, NY[, NZ], c...) to VTK's point order (X fastest), flattened to (N, c)."""
+    a = arr if dim == 3 else arr[:, :, None]
+    a = np.transpose(a, (2, 1, 0, *range(3, a.ndim)))
+    return np.ascontiguousarray(a, dtype="<f4").reshape(a.shape[0] * a.shape[1] * a.shape[2], -1)
+
+
+def _point_arrays(grid: ExportGrid) -> list[tuple[str, np.ndarray]]:
+    v = grid.velocity
+    if grid.dim == 2:
+        v = np.concatenate([v, np.zeros((*v.shape[:2], 1), v.dtype)], axis=-1)
+    arrays = [(grid.grid_name, _vtk_order(v, grid.dim))]
+    for name, extra in grid.extras.items():
+        arrays.append((name, _vtk_order(extra, grid.dim)))
+    return arrays
+
+
+def _geometry(grid: ExportGrid) -> tuple[str, str, str]:
+    n = list(grid.resolution) + ([1] if grid.dim == 2 else [])
+    h = list(grid.spacing) + ([float(np.min(grid.spacing))] if grid.dim == 2 else [])
+    origin = list(grid.bounds_min + 0.5 * grid.spacing) + ([0.0] if grid.dim == 2 else [])
+    extent = " ".join(f"0 {k - 1}" for k in n)
+    return extent, " ".join(f"{x:.17g}" for x in origin), " ".join(f"{x:.17g}" for x in h)
+
+
+def encode_vti(grid: ExportGrid, encoding: str = "binary") -> bytes:
+    """The file's bytes; see the module docstring for the layout."""
+    if encoding not in ENCODINGS:
+        raise ValueError(f"encoding must be one of {ENCODINGS}, got {encoding!r}")
+    extent, origin, spacing = _geometry(grid)
+    arrays = _point_arrays(grid)
+    head = [
+        '<?xml version="1.0"?>',
+        '<VTKFile type="ImageData" version="1.0" byte_order="LittleEndian" header_type="UInt64">',
+        f'  <ImageData WholeExtent="{extent}" Origin="{origin}" Spacing="{spacing}" Direction="1 0 0 0 1 0 0 0 1">',
+    ]
+    if grid.dim == 2:
+        head += [
+            "    <FieldData>",
+            f'      <DataArray type="Int32" Name="{DIM_MARKER}" NumberOfTuples="1" format="ascii">2</DataArray>',
+            "    </FieldData>",
+        ]
+    head += [f'    <Piece Extent="{extent}">', f'      <PointData Vectors="{grid.grid_name}">']
+    blobs, offset = [], 0
+    for name, data in arrays:
+        raw = data.tobytes()
+        payload = np.array([len(raw)], dtype="<u8").tobytes() + raw
+        attrs = f'type="Float32" Name="{name}" NumberOfComponents="{data.shape[1]}"'
+        if encoding == "binary":
+            head.append(f'        <DataArray {attrs} format="binary">{base64.b64encode(payload).decode("ascii")}</DataArray>')
+        else:
+            head.append(f'        <DataArray {attrs} format="appended" offset="{offset}"/>')
+            blobs.append(payload)
+            offset += len(payload)
+    head += ["      </PointData>", "      <CellData/>", "    </Piece>", "  </ImageData>"]
+    text = "\n".join(head).encode("ascii") + b"\n"
+    if encoding == "appended":
+        return text + b'  <AppendedData encoding="raw">\n   _' + b"".join(blobs) + b"\n  </AppendedData>\n</VTKFile>\n"
+    return text + b"</VTKFile>\n"
+
+
+def write_vti(path, grid: ExportGrid, encoding: str = "binary") -> None:
+    """Write ``grid`` to ``path``."""
+    Path(path).write_bytes(encode_vti(grid, encoding))
+
+
+# -- reading -----------------------------------------------------------------
+
+
+class _Decoder:
+    """Decodes DataArrays of one file (header type, byte order, compressor, appended block)."""
+
+    def __init__(self, root, appended: bytes | None, appended_encoding: str):
+        self.endian = ">" if root.get("byte_order") == "BigEndian" else "<"
+        self.header = self.endian + ("u8" if root.get("header_type") == "UInt64" else "u4")
+        compressor = root.get("compressor")
+        if compressor not in (None, "", "vtkZLibDataCompressor"):
+            raise ValueError(f"VTI compressor {compressor!r} is not supported (only zlib)")
+        self.zlib = compressor == "vtkZLibDataCompressor"
+        self.appended = appended
+        self.appended_encoding = appended_encoding
+
+    def _blocks(self, stream: bytes, base64_encoded: bool) -> bytes:
+        """Bytes of one array from its stream (encoded text or raw bytes, starting at its header)."""
+        hsize = np.dtype(self.header).itemsize
+
+        def take(count: int, at: int) -> tuple[bytes, int]:
+            # ``count`` decoded bytes from ``at``; VTK encodes each header and each body separately.
+            if not base64_encoded:
+                return stream[at : at + count], at + count
+            chars = 4 * ((count + 2) // 3)
+            return base64.b64decode(stream[at : at + chars])[:count], at + chars
+
+        if not self.zlib:
+            if base64_encoded:
+                first = base64.b64decode(stream[: 4 * ((hsize + 2) // 3)])
+                n = int(np.frombuffer(first[:hsize], self.header, 1)[0])
+                whole, _ = take(hsize + n, 0)
+                return whole[hsize:]
+            n = int(np.frombuffer(stream[:hsize], self.header, 1)[0])
+            return stream[hsize : hsize + n]
+        first, _ = take(hsize, 0)
+        nblocks = int(np.frombuffer(first, self.header, 1)[0])
+        header_bytes, pos = take((3 + nblocks) * hsize, 0)
+        sizes = np.frombuffer(header_bytes, self.header, 3 + nblocks)[3:].astype(int)
+        body, _ = take(int(sizes.sum()), pos)
+        out, at = [], 0
+        for size in sizes:
+            out.append(zlib.decompress(body[at : at + size]))
+            at += size
+        return b"".join(out)
+
+    def array(self, el) -> np.ndarray:
+        vtype = el.get("type")
+        if vtype not in VTK_TYPES:
+            raise ValueError(f"VTI DataArray {el.get('Name')!r} has unsupported type {vtype!r}")
+        dtype = np.dtype(self.endian + VTK_TYPES[vtype])
+        ncomp = int(el.get("NumberOfComponents", "1"))
+        fmt = el.get("format", "ascii")
+        if fmt == "ascii":
+            flat = np.array((el.text or "").split(), dtype=dtype)
+        elif fmt == "binary":
+            raw = self._blocks("".join((el.text or "").split()).encode("ascii"), True)
+            flat = np.frombuffer(raw, dtype)
+        elif fmt == "appended":
+            if self.appended is None:
+                raise ValueError("VTI DataArray refers to appended data but the file has none")
+            block = self.appended[int(el.get("offset", "0")) :]
+            raw = self._blocks(block, self.appended_encoding == "base64")
+            flat = np.frombuffer(raw, dtype)
+        else:
+            raise ValueError(f"VTI DataArray format {fmt!r} is not supported")
+        return flat.astype(np.float64).reshape(-1, ncomp)
+
+
+def _split_appended(data: bytes) -> tuple[bytes, bytes | None, str]:
+    start = data.find(b"<AppendedData")
+    if start < 0:
+        return data, None, "raw"
+    tag_end = data.index(b">", start)
+    tag = data[start : tag_end + 1].decode("ascii")
+    encoding = "base64" if 'encoding="base64"' in tag else "raw"
+    underscore = data.index(b"_", tag_end)
+    end = data.rfind(b"</AppendedData>")
+    block = data[underscore + 1 : end]
+    if encoding == "base64":
+        block = b"".join(block.split())
+    return data[:start] + b"</VTKFile>", block, encoding
+
+
+def _floats(text: str | None, n: int, name: str, default: str) -> np.ndarray:
+    values = np.array((text or default).split(), dtype=float)
+    if values.shape != (n,):
+        raise ValueError(f"VTI {name} must hold {n} numbers, got {text!r}")
+    return values
+
+
+def _pick(section, name: str | None):
+    if section is None:
+        return None
+    arrays = section.findall("DataArray")
+    if name is not None:
+        return next((a for a in arrays if a.get("Name") == name), None)
+    wanted = section.get("Vectors")
+    for candidate in (wanted, "velocity", "vel"):
+        found = next((a for a in arrays if candidate and a.get("Name") == candidate), None)
+        if found is not None:
+            return found
+    return next((a for a in arrays if a.get("NumberOfComponents") == "3"), None)
+
+
+def read_vti(path, *, name: str | None = None) -> ImportedField:
+    """Read a 3-component array of point or cell data from a VTI file.
+
+    Parameters
+    ----------
+    name : str, optional
+        The array to read; default the section's ``Vectors`` attribute, then
+        ``velocity``, ``vel``, then the first 3-component array (point data first).
+    """
+    head, appended, appended_encoding = _split_appended(Path(path).read_bytes())
+    try:
+        root = ElementTree.fromstring(head)
+    except ElementTree.ParseError as exc:
+        raise ValueError(f"{path}: not a VTK XML file ({exc})") from None
+    image = root.find("ImageData")
+    if root.get("type") != "ImageData" or image is None:
+        raise ValueError(f"{path}: not a VTK ImageData file (type {root.get('type')!r})")
+    pieces = image.findall("Piece")
+    if len(pieces) != 1:
+        raise ValueError(f"{path}: exactly one Piece is supported, found {len(pieces)}")
+    extent = _floats(image.get("WholeExtent"), 6, "WholeExtent", "").astype(int)
+    origin = _floats(image.get("Origin"), 3, "Origin", "0 0 0")
+    spacing = _floats(image.get("Spacing"), 3, "Spacing", "1 1 1")
+    direction = _floats(image.get("Direction"), 9, "Direction", "1 0 0 0 1 0 0 0 1")
+    if not np.allclose(direction, np.eye(3).ravel()):
+        raise ValueError(f"{path}: only the identity Direction is supported, got {direction.tolist()}")
+    decoder = _Decoder(root, appended, appended_encoding)
+    points = extent[1::2] - extent[0::2] + 1
+    piece = pieces[0]
+    el = _pick(piece.find("PointData"), name)
+    location = "point"
+    if el is None:
+        el, location = _pick(piece.find("CellData"), name), "cell"
+    if el is None:
+        raise ValueError(f"{path}: no {'array ' + repr(name) if name else '3-component array'} in the point or cell data")
+    values = decoder.array(el)
+    if values.shape[1] != 3:
+        raise ValueError(f"{path}: array {el.get('Name')!r} has {values.shape[1]} components, a velocity needs 3")
+    if location == "point":
+        n = points
+        lo = origin + extent[0::2] * spacing - 0.5 * spacing
+    else:
+        n = np.maximum(points - 1, 1)
+        lo = origin + extent[0::2] * spacing
+    if values.shape[0] != int(np.prod(n)):
+        raise ValueError(f"{path}: array {el.get('Name')!r} has {values.shape[0]} tuples, the extent needs {int(np.prod(n))}")
+    v = values.reshape(n[2], n[1], n[0], 3).transpose(2, 1, 0, 3)
+    hi = lo + n * spacing
+    dim = 3
+    field_data = image.find("FieldData")
+    marker = _pick(field_data, DIM_MARKER) if field_data is not None else None
+    if marker is not None and int(decoder.array(marker)[0, 0]) == 2 and n[2] == 1:
+        v, lo, hi, dim = v[:, :, 0, :2], lo[:2], hi[:2], 2
+    meta = {"format": "vti", "array": el.get("Name"), "location": location, "dim": dim}
+    return ImportedField(v, lo, hi, "cell", meta)
