@@ -25,7 +25,7 @@ find_python() {
 
 setup_python() {
   local want stamp=.venv/.jetfield-python.stamp
-  want="$(hash_paths pyproject.toml)"
+  want="$(hash_paths pyproject.toml scripts/setup.sh)"
   if [[ -x .venv/bin/python && -x .venv/bin/jetsolve ]] && stamp_ok "$stamp" "$want"; then
     log "python: .venv up to date"
     return
@@ -36,8 +36,9 @@ setup_python() {
     log "python: creating .venv with $python"
     "$python" -m venv .venv
   fi
-  log "python: pip install -e '.[test]' (first time: about a minute)"
-  .venv/bin/python -m pip install --disable-pip-version-check --no-input -q -e '.[test]'
+  # postgres: psycopg, so the store tests also run against a real PostgreSQL where one is installed.
+  log "python: pip install -e '.[test,postgres]' (first time: about a minute)"
+  .venv/bin/python -m pip install --disable-pip-version-check --no-input -q -e '.[test,postgres]'
   echo "$want" >"$stamp"
 }
 

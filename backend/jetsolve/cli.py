@@ -234,6 +234,49 @@ def cmd_info(args) -> None:
     print(f"elements: {info['elements']}; on a {info['probe']} probe grid: max |div u| = {info['max_abs_div']:.2e}, max |u| = {info['max_speed']:.3g}")
 
 
+def cmd_project(args) -> None:
+    from .formats import read_field
+    from .gridfield import GridField
+    from .projection import ProjectionOptions, project
+
+    imported = read_field(args.field)
+    data = GridField(imported.velocity, imported.bounds_min, imported.bounds_max)
+    spacing = args.spacing
+    if args.spacing_voxels is not None:
+        spacing = args.spacing_voxels * float(data.grid.spacing.mean())
+    sigma = None if args.sigma == "auto" else _positive_float("--sigma", args.sigma)
+    options = ProjectionOptions(
+        layout=args.layout, spacing=spacing, particles=args.particles, sigma=sigma,
+        order=args.order, ridge=args.ridge, seed=args.seed,
+    )
+    result = project(data, options, progress=ProgressBar("projecting"))
+    doc = result.scene_document(data.grid.bounds_min, data.grid.bounds_max)
+    text = json.dumps(doc, indent=1).encode()
+    report = dict(result.report, input=str(args.field), sweep=[row.__dict__ for row in result.sweep])
+    _write_atomically(Path(args.output), lambda fh: fh.write(text))
+    if args.report:
+        _write_atomically(Path(args.report), lambda fh: fh.write(json.dumps(report, indent=2).encode()))
+    r = result.report
+    print(
+        f"{r['particles']} particles (sigma {r['sigma']:.4g}, {r['layout']}): relative L2 error {r['relativeL2']:.3e}, "
+        f"compression {r['compressionRatio']:.1f}:1; downsampled baseline at equal storage {r['baseline']['relativeL2']:.3e}"
+    )
+    print(
+        f"divergence: input (finite differences) max {r['divergence']['inputFdMax']:.3g}; "
+        f"output analytic max {r['divergence']['outputAnalyticMax']:.1e}, finite differences max {r['divergence']['outputFdMax']:.3g}"
+    )
+
+
+def _positive_float(name: str, text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise CliError(f"{name} must be a number or 'auto', got {text!r}") from None
+    if not value > 0:
+        raise CliError(f"{name} must be > 0, got {text}")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="jetsolve", description="Solve, sample and inspect Jetfield scenes (jet-particle vector fields).")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -268,6 +311,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", required=True, help="output file: .obj (l records) or .ply")
     p = add("info", "counts, bounds, solve report and max |div u| on a probe grid", cmd_info)
     p.add_argument("--json", action="store_true", help="print the information as JSON")
+    p = sub.add_parser("project", help="fit free jet particles to a sampled velocity field (compression)",
+                       description="fit free jet particles to a sampled velocity field (compression)")
+    p.add_argument("field", help="sampled field: .npz, .vti, .vdb, .fga or .vf")
+    p.add_argument("--layout", choices=("grid", "poisson", "adaptive"), default="grid", help="particle layout (default grid)")
+    p.add_argument("--spacing", type=float, help="particle spacing in world units")
+    p.add_argument("--spacing-voxels", type=float, help="particle spacing in voxels of the input")
+    p.add_argument("--particles", type=int, help="particle count (default: one per 4^d voxels)")
+    p.add_argument("--sigma", default="auto", help="kernel size in world units, or auto (held-out samples; default)")
+    p.add_argument("--order", type=int, choices=(0, 1), default=0, help="0-jets or 1-jets")
+    p.add_argument("--ridge", type=float, default=1e-8, help="relative ridge regularisation (default 1e-8)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the Poisson layout and the held-out split")
+    p.add_argument("--report", metavar="FILE", help="write the report as JSON")
+    p.add_argument("-o", "--output", required=True, help="scene JSON to write (free particles)")
+    p.set_defaults(func=cmd_project)
     return parser
 
 

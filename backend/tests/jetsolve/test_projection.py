@@ -138,3 +138,24 @@ def test_bad_grids_are_refused(velocity, message):
 def test_all_zero_field_is_refused():
     with pytest.raises(ValueError, match="zero everywhere"):
         project(GridField(np.zeros((4, 4, 2)), *BOX))
+
+
+def test_cli_project_writes_scene_and_report(tmp_path, capsys):
+    import json
+
+    from jetsolve.cli import main
+
+    data = _vortex_pair()
+    field = tmp_path / "field.npz"
+    np.savez(field, velocity=data.velocity.astype(np.float32), bounds_min=data.grid.bounds_min,
+             bounds_max=data.grid.bounds_max, sampling=np.array("cell"), format_version=np.array(1))
+    out, report = tmp_path / "scene.json", tmp_path / "report.json"
+    code = main(["project", str(field), "--layout", "grid", "--particles", "49", "--sigma", "0.3",
+                 "-o", str(out), "--report", str(report)])
+    assert code == 0 and "relative L2 error" in capsys.readouterr().out
+    rep = json.loads(report.read_text())
+    assert rep["particles"] == 49 and rep["relativeL2"] < 1 and "baseline" in rep
+    assert len(json.loads(out.read_text())["particles"]) == 49
+    code = main(["project", str(field), "--sigma", "abc", "-o", str(tmp_path / "x.json")])
+    assert code == 2 and "--sigma must be a number" in capsys.readouterr().err
+    assert not (tmp_path / "x.json").exists()
