@@ -19,11 +19,19 @@ w = mu x, v = mu^T x and t = trace(mu)::
 
 Far pairs are dropped with a neighbour search (``truncation.py``); the bound on
 what that drops is stated and tested there.
+
+Two backends evaluate the same sums: plain numpy (below, the reference) and the
+compiled cell-list kernels of ``fastsum.py`` (numba), which the default
+``backend="auto"`` uses for problems of at least ``FAST_PAIR_LIMIT`` pairs when
+numba is importable.  With tol = 0 they agree to rounding; with tol > 0 the
+numba path always applies the cutoff while the numpy path evaluates small
+problems densely, so they differ by at most the truncation bound.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property, lru_cache
 from typing import NamedTuple
 
 import numpy as np
@@ -37,6 +45,10 @@ from .truncation import cutoff_ratio
 PAIR_BLOCK = 1 << 17
 # Below this many point-particle pairs a dense evaluation beats the tree search.
 DENSE_PAIR_LIMIT = 1 << 21
+# From this many point-particle pairs on, backend="auto" uses the numba kernels.
+FAST_PAIR_LIMIT = 1 << 20
+#: Accepted values of ``JetField(backend=...)``.
+BACKENDS = ("auto", "numpy", "numba")
 
 
 class FieldSample(NamedTuple):
@@ -93,6 +105,14 @@ def _pair_terms(x, p, mu, s, ac, with_gradient: bool):
     return vel, G * phi[:, None, None]
 
 
+@lru_cache(maxsize=1)
+def _fast_module():
+    """``fastsum`` if numba imports, else None (imported on first use only)."""
+    from . import fastsum
+
+    return fastsum if fastsum.AVAILABLE else None
+
+
 def _readonly(arr):
     arr = np.array(arr, dtype=float)
     arr.setflags(write=False)
@@ -116,6 +136,10 @@ class JetField:
         Kernel blend: 1 divergence-free, 0 Gaussian.
     tol : float
         Relative truncation tolerance (see ``truncation.py``); 0 evaluates every pair.
+    backend : {"auto", "numpy", "numba"}
+        "numpy" is the reference implementation; "numba" the compiled kernels of
+        ``fastsum.py``; "auto" picks numba for at least ``FAST_PAIR_LIMIT`` pairs
+        when it is importable, numpy otherwise.
     """
 
     positions: np.ndarray
@@ -124,8 +148,9 @@ class JetField:
     sigma: np.ndarray
     a: float
     tol: float
+    backend: str
 
-    def __init__(self, positions, momenta, mu=None, sigma=1.0, a=1.0, tol=1e-9):
+    def __init__(self, positions, momenta, mu=None, sigma=1.0, a=1.0, tol=1e-9, backend="auto"):
         q = np.asarray(positions, dtype=float)
         if q.ndim != 2 or q.shape[1] not in (2, 3):
             raise ValueError(f"positions must have shape (n, 2) or (n, 3), got {q.shape}")
@@ -149,12 +174,17 @@ class JetField:
             raise ValueError(f"a must be in [0, 1], got {a}")
         if not 0.0 <= float(tol) < 1.0:
             raise ValueError(f"tol must be in [0, 1), got {tol}")
+        if backend not in BACKENDS:
+            raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+        if backend == "numba" and _fast_module() is None:
+            raise ValueError("backend 'numba' needs the numba package, which is not importable")
         object.__setattr__(self, "positions", _readonly(q))
         object.__setattr__(self, "momenta", _readonly(p))
         object.__setattr__(self, "mu", None if mu is None else _readonly(mu))
         object.__setattr__(self, "sigma", _readonly(sig))
         object.__setattr__(self, "a", float(a))
         object.__setattr__(self, "tol", float(tol))
+        object.__setattr__(self, "backend", backend)
 
     @property
     def dim(self) -> int:
@@ -179,6 +209,26 @@ class JetField:
     def velocity_and_gradient(self, points) -> FieldSample:
         """Velocity (m, d) and gradient (m, d, d) at points of shape (m, d)."""
         return FieldSample(*self._evaluate(points, with_gradient=True))
+
+    def velocity_on_grid(self, axes) -> np.ndarray:
+        """Velocity at the points of ``np.meshgrid(*axes, indexing="ij")``, shape (*sizes, d).
+
+        ``axes`` holds d 1-D coordinate arrays.  The numba backend uses the
+        tensor-grid kernel of ``fastsum.grid_velocity`` (separable exponentials);
+        the numpy backend evaluates the flattened points.
+        """
+        if len(axes) != self.dim:
+            raise ValueError(f"axes must hold {self.dim} coordinate arrays, got {len(axes)}")
+        coords = [np.asarray(ax, dtype=float) for ax in axes]
+        for k, ax in enumerate(coords):
+            if ax.ndim != 1:
+                raise ValueError(f"axes[{k}] must be 1-D, got shape {ax.shape}")
+        sizes = tuple(ax.size for ax in coords)
+        m = int(np.prod(sizes))
+        if self.n and m and self._use_fast(m) and np.all([np.all(np.isfinite(ax)) for ax in coords]):
+            return _fast_module().grid_velocity(self._fast_groups, coords)
+        mesh = np.meshgrid(*coords, indexing="ij")
+        return self.velocity(np.stack([g.ravel() for g in mesh], axis=1)).reshape(*sizes, self.dim)
 
     def divergence(self, points) -> np.ndarray:
         """div u = trace(grad u) at points, shape (m,)."""
@@ -206,11 +256,38 @@ class JetField:
         grad = np.zeros((m, d, d)) if with_gradient else None
         if self.n == 0 or m == 0:
             return vel, grad
+        if self._use_fast(m):
+            return _fast_module().evaluate(self._fast_groups, x, with_gradient)
         if self._use_dense(x):
             self._evaluate_dense(x, vel, grad)
         else:
             self._evaluate_truncated(x, vel, grad)
         return vel, grad
+
+    def _use_fast(self, m: int) -> bool:
+        if self.backend == "auto":
+            return m * self.n >= FAST_PAIR_LIMIT and _fast_module() is not None
+        return self.backend == "numba"
+
+    @cached_property
+    def _fast_groups(self) -> tuple:
+        """The particles binned for ``fastsum``: 0-jets and 1-jets apart (derived, cached)."""
+        fastsum = _fast_module()
+        s, ac = self._coefficients(slice(None))
+        radius = self.cutoff_radius()
+        if self.mu is None:
+            one = np.zeros(self.n, dtype=bool)
+        else:
+            one = np.any(self.mu != 0.0, axis=(1, 2))
+        groups = []
+        for idx, mu in ((~one, None), (one, self.mu)):
+            if np.any(idx):
+                groups.append(
+                    fastsum.bin_particles(
+                        self.positions[idx], self.momenta[idx], None if mu is None else mu[idx], s[idx], ac[idx], radius[idx]
+                    )
+                )
+        return tuple(groups)
 
     def _use_dense(self, x) -> bool:
         if self.tol == 0.0 or x.shape[0] * self.n <= DENSE_PAIR_LIMIT:

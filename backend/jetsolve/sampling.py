@@ -13,8 +13,9 @@ import numpy as np
 
 from .field import JetField
 
-#: Grid points evaluated per call of the field (bounds the pair temporaries).
-POINTS_PER_SLAB = 1 << 16
+#: Grid points evaluated per call of the field: bounds the temporaries, and is
+#: large enough (4 planes of 256^2) for the tensor-grid fast path to pay.
+POINTS_PER_SLAB = 1 << 18
 
 
 class Cancelled(Exception):
@@ -85,8 +86,8 @@ def sample_velocity(
         if should_stop is not None and should_stop():
             raise Cancelled("sampling was cancelled")
         stop = min(nx, start + step)
-        u = field.velocity(grid.points(slice(start, stop)))
-        out[start:stop] = u.reshape(stop - start, *grid.resolution[1:], grid.dim)
+        axes = [grid.axis(0)[start:stop]] + [grid.axis(k) for k in range(1, grid.dim)]
+        out[start:stop] = field.velocity_on_grid(axes)
         if progress is not None:
             progress(stop / nx)
     return out

@@ -80,7 +80,10 @@ def test_fga_without_problems_has_no_warnings(tmp_path):
     assert export_velocity(v, [0, 0, 0], [1, 1, 1], tmp_path / "f.fga").warnings == ()
 
 
-def test_cancel_leaves_nothing_and_progress_is_monotone(tmp_path):
+def test_cancel_leaves_nothing_and_progress_is_monotone(tmp_path, monkeypatch):
+    from jetsolve import sampling
+
+    monkeypatch.setattr(sampling, "POINTS_PER_SLAB", 1 << 12)  # several slabs on a small grid
     field = make_field()
     grid = GridSpec((40, 40, 41), [-1] * 3, [1] * 3)
     seen = []
