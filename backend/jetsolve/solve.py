@@ -264,10 +264,11 @@ def solve_momenta(
 
     unpack = _Unpacker(layout, order, d)
     targets = _Targets(q, tv, tg, order)
-    # The factorised matrix may be truncated; iterative refinement against the
-    # field itself (accurate to tol) keeps the residual from scaling with the
-    # condition number.  With ridge the refined system is the regularised one.
-    for _ in range(_REFINE_STEPS):
+    # A truncated (sparse) matrix differs from the field by up to tol: iterative
+    # refinement against the field itself keeps the residual from scaling with
+    # the condition number.  A dense matrix holds every pair exactly: no need.
+    # With ridge the refined system is the regularised one.
+    for _ in range(_REFINE_STEPS if sp.issparse(matrix) else 0):
         field = _combined_field(q, *unpack(solution), sig, a, tol, background)
         correction = fact.solve(targets.residual_vector(field, layout) - shift * solution)
         if not np.all(np.isfinite(correction)):

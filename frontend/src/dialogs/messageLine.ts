@@ -1,0 +1,31 @@
+/**
+ * The dialogs' own message line (next to their toolbar): the last result or refusal, as text,
+ * an alert for errors. Every message is also passed to the editor's `notify`.
+ */
+import type { DialogContext } from './context';
+import { h } from './dom';
+
+export type MessageKind = 'info' | 'error';
+
+export class MessageLine {
+  readonly element: HTMLParagraphElement;
+
+  constructor(doc: Document, private readonly notify: DialogContext['notify']) {
+    this.element = h(doc, 'p', { class: 'jf-message', 'data-testid': 'dialogs-message', role: 'status', 'aria-live': 'polite' });
+  }
+
+  show(message: string, kind: MessageKind = 'info'): void {
+    this.element.textContent = message;
+    this.element.dataset.kind = kind;
+    this.element.setAttribute('role', kind === 'error' ? 'alert' : 'status');
+    this.notify(message, kind);
+  }
+
+  /** The message of any thrown value (ApiError.describe() when it has one). */
+  error(prefix: string, error: unknown): void {
+    const described = typeof (error as { describe?: unknown })?.describe === 'function'
+      ? (error as { describe(): string }).describe()
+      : (error as Error)?.message ?? String(error);
+    this.show(`${prefix}: ${described}`, 'error');
+  }
+}
