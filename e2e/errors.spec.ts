@@ -1,45 +1,58 @@
 import { expect, test } from '@playwright/test';
 import { EditorPage } from './pages/editorPage';
 
+/** Answer every scene message of the live session with `reply(revision)` (a mocked server). */
+async function mockSession(page: import('@playwright/test').Page, reply: (revision: number) => object | null) {
+  await page.routeWebSocket('**/api/session', (ws) => {
+    ws.onMessage((message) => {
+      const { revision } = JSON.parse(String(message)) as { revision: number };
+      const answer = reply(revision);
+      if (answer) ws.send(JSON.stringify(answer));
+      else ws.close();
+    });
+  });
+}
+
 test.describe('server errors are shown in the page, not a silent blank', () => {
-  test('a 500 answer', async ({ page }) => {
-    await page.route('**/api/streamlines', (route) =>
-      route.fulfill({
-        status: 500,
-        contentType: 'application/json',
-        body: JSON.stringify({ detail: { path: '', message: 'internal server error' } }),
-      }),
-    );
+  test('an internal error message', async ({ page }) => {
+    await mockSession(page, (revision) => ({ type: 'error', revision, path: '', message: 'internal server error' }));
     const editor = new EditorPage(page);
     await editor.open();
     await editor.clickWorld(0, 0);
     const alert = page.getByRole('alert');
-    await expect(alert).toHaveText('server error 500: internal server error');
+    await expect(alert).toHaveText('internal server error');
     expect(await editor.probe('lineCount')).toBe(0);
   });
 
-  test('a 422 answer names the offending field', async ({ page }) => {
-    await page.route('**/api/streamlines', (route) =>
-      route.fulfill({
-        status: 422,
-        contentType: 'application/json',
-        body: JSON.stringify({ detail: { path: '/scene/particles/0/sigma', message: 'sigma must be > 0' } }),
-      }),
-    );
+  test('an invalid-scene message names the offending field', async ({ page }) => {
+    await mockSession(page, (revision) => ({
+      type: 'error',
+      revision,
+      path: '/scene/particles/0/sigma',
+      message: 'sigma must be > 0',
+    }));
     const editor = new EditorPage(page);
     await editor.open();
     await editor.clickWorld(0.5, 0.5);
-    await expect(page.getByRole('alert')).toHaveText(
-      'server error 422: sigma must be > 0 (at /scene/particles/0/sigma)',
-    );
+    await expect(page.getByRole('alert')).toHaveText('sigma must be > 0 (at /scene/particles/0/sigma)');
   });
 
-  test('an unreachable server', async ({ page }) => {
-    await page.route('**/api/streamlines', (route) => route.abort('connectionrefused'));
+  test('a session that closes', async ({ page }) => {
+    await mockSession(page, () => null);
     const editor = new EditorPage(page);
     await editor.open();
     await editor.clickWorld(0, 0);
     await expect(page.getByRole('alert')).toContainText('cannot reach the server');
+  });
+
+  test('an error tagged with an older revision is ignored', async ({ page }) => {
+    await mockSession(page, (revision) => ({ type: 'error', revision: revision - 1, path: '', message: 'stale' }));
+    const editor = new EditorPage(page);
+    await editor.open();
+    await editor.clickWorld(0, 0);
+    await expect.poll(() => page.evaluate(() => window.__jetfield!.ignoredMessages)).toBe(1);
+    await expect(editor.status).toHaveAttribute('data-state', 'busy');
+    await expect(page.getByRole('alert')).toHaveCount(0);
   });
 
   test('the real server rejects an invalid scene with the field path', async ({ request }) => {

@@ -38,7 +38,7 @@ test('a click places the particle and its streamlines arrive and are drawn', asy
   await expect(editor.status).toHaveText(new RegExp(`^${lines} streamlines`));
 });
 
-test('a second click moves the particle, Ctrl+Z moves it back, and idle frames are not redrawn', async ({ page }) => {
+test('a second click adds a second particle, Ctrl+Z removes it again, and idle frames are not redrawn', async ({ page }) => {
   const editor = new EditorPage(page);
   await editor.open();
   await editor.clickWorld(-1, 0);
@@ -46,15 +46,16 @@ test('a second click moves the particle, Ctrl+Z moves it back, and idle frames a
   const firstLines = await page.evaluate(() => JSON.stringify(window.__jetfield!.lastResult!.lines));
 
   await editor.clickWorld(1.5, -0.5);
-  await expect.poll(async () => (await editor.scene()).particles[0].position[0]).toBeGreaterThan(1.4);
+  await expect.poll(async () => (await editor.scene()).particles.length).toBe(2);
   await editor.waitReady();
-  expect((await editor.scene()).particles).toHaveLength(1);
+  expect((await editor.scene()).particles[1].position[0]).toBeGreaterThan(1.4);
   const secondLines = await page.evaluate(() => JSON.stringify(window.__jetfield!.lastResult!.lines));
   expect(secondLines).not.toBe(firstLines);
 
   await page.keyboard.press('Control+z');
-  await expect.poll(async () => (await editor.scene()).particles[0].position[0]).toBeLessThan(-0.9);
+  await expect.poll(async () => (await editor.scene()).particles.length).toBe(1);
   await editor.waitReady();
+  expect((await editor.scene()).particles[0].position[0]).toBeLessThan(-0.9);
   expect(await page.evaluate(() => JSON.stringify(window.__jetfield!.lastResult!.lines))).toBe(firstLines);
 
   // render on demand: nothing changes, so no frame is drawn

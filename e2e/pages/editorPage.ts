@@ -1,27 +1,79 @@
 import { expect, type Locator, type Page } from '@playwright/test';
+import { PanelSection } from './panelSection';
 
 /** The editor page and its numeric probes (data-* on #viewport, window.__jetfield). */
 export class EditorPage {
   readonly viewport: Locator;
   readonly canvas: Locator;
   readonly status: Locator;
+  readonly report: Locator;
+  readonly scenePanel: PanelSection;
+  readonly generators: PanelSection;
+  readonly inspector: PanelSection;
 
   constructor(readonly page: Page) {
     this.viewport = page.getByTestId('viewport');
     this.canvas = this.viewport.locator('canvas');
     this.status = page.locator('#status');
+    this.report = page.locator('#report');
+    this.scenePanel = new PanelSection(page, 'scene-panel');
+    this.generators = new PanelSection(page, 'generators');
+    this.inspector = new PanelSection(page, 'inspector');
   }
 
-  async open(): Promise<void> {
+  /**
+   * Load the editor. Unless `gallery` is set, an empty autosave is seeded first (once per test)
+   * so the start-up gallery stays closed and the canvas takes the clicks.
+   */
+  async open(options: { gallery?: boolean } = {}): Promise<void> {
+    if (!options.gallery) {
+      await this.page.addInitScript(() => {
+        if (localStorage.getItem('jetfield.scene') !== null) return;
+        const scene = { schemaVersion: 1, dim: 2, kernel: { a: 1 }, bounds: { min: [-3, -2], max: [3, 2] }, particles: [], elements: [] };
+        localStorage.setItem('jetfield.scene', JSON.stringify(scene));
+      });
+    }
     await this.page.goto('/');
     await expect(this.canvas).toBeVisible();
     await this.page.waitForFunction(() => window.__jetfield !== undefined);
   }
 
-  /** Click the canvas at world point (x, y). */
-  async clickWorld(x: number, y: number): Promise<void> {
-    const [cx, cy] = await this.page.evaluate(([wx, wy]) => window.__jetfield!.worldToClient(wx, wy), [x, y]);
+  /** Client coordinates of world point (x, y[, z]). */
+  async client(x: number, y: number, z?: number): Promise<[number, number]> {
+    return this.page.evaluate(([wx, wy, wz]) => window.__jetfield!.worldToClient(wx, wy, wz ?? undefined), [x, y, z ?? null] as const);
+  }
+
+  /** Click the canvas at world point (x, y[, z]). */
+  async clickWorld(x: number, y: number, z?: number): Promise<void> {
+    const [cx, cy] = await this.client(x, y, z);
     await this.page.mouse.click(cx, cy);
+  }
+
+  /** Press at one world point, move in steps, release at another (a drag). */
+  async dragWorld(from: [number, number], to: [number, number]): Promise<void> {
+    const [ax, ay] = await this.client(...from);
+    const [bx, by] = await this.client(...to);
+    await this.page.mouse.move(ax, ay);
+    await this.page.mouse.down();
+    await this.page.mouse.move(bx, by, { steps: 8 });
+    await this.page.mouse.up();
+  }
+
+  async tool(name: 'Select' | 'Add' | 'Curve'): Promise<void> {
+    await this.page.getByRole('toolbar', { name: 'tools' }).getByRole('button', { name, exact: true }).click();
+  }
+
+  async newScene(dim: 2 | 3): Promise<void> {
+    await this.scenePanel.button(`New ${dim}D scene`);
+    await expect(this.viewport).toHaveAttribute('data-dim', String(dim));
+  }
+
+  async maxDivergence(): Promise<number> {
+    return Number(await this.report.getAttribute('data-max-divergence'));
+  }
+
+  async lastSolve() {
+    return this.page.evaluate(() => window.__jetfield!.lastSolve);
   }
 
   async probe(name: 'lineCount' | 'vertexCount' | 'drawnSegments' | 'particleCount' | 'frames'): Promise<number> {
@@ -39,7 +91,8 @@ export class EditorPage {
     );
   }
 
-  async waitReady(): Promise<void> {
-    await expect(this.status).toHaveAttribute('data-state', 'ready');
+  /** Wait for the live session's `done` (3D scenes trace longer: pass a larger timeout). */
+  async waitReady(timeout?: number): Promise<void> {
+    await expect(this.status).toHaveAttribute('data-state', 'ready', timeout ? { timeout } : undefined);
   }
 }

@@ -1,13 +1,41 @@
+import type { SolveReport } from './api/sessionMessages';
 import type { StreamlinesResult } from './api/types';
-import type { SceneDocument } from './model/scene';
+import type { JetfieldScene, Particle } from './model/generated/scene';
+
+/** What the last `done` of the live session said. */
+export interface DoneInfo {
+  revision: number;
+  elapsedMs: number;
+  dropped: number;
+  lines: number;
+}
+
+/** The last `solve` message of the live session (the solved particles and the report). */
+export interface SolveInfo {
+  revision: number;
+  report: SolveReport;
+  particles: Particle[];
+}
 
 /** Read-only probes for the browser tests (window.__jetfield). */
 export interface JetfieldTestHook {
-  readonly scene: SceneDocument;
+  readonly scene: JetfieldScene;
+  /** Revision of the document (increases on every change, drag previews included). */
   readonly revision: number;
+  /** The lines, warnings and solve report of the last finished revision. */
   readonly lastResult: StreamlinesResult | null;
-  /** Client (page) coordinates of a world point, for clicking at exact positions. */
-  worldToClient(x: number, y: number): [number, number];
+  readonly lastSolve: SolveInfo | null;
+  /** Revision whose lines are on screen (-1 before any). */
+  readonly shownRevision: number;
+  readonly lastDone: DoneInfo | null;
+  /** Session messages ignored because they carried an older revision. */
+  readonly ignoredMessages: number;
+  readonly tool: string;
+  readonly selection: { particles: readonly string[]; elements: readonly string[] };
+  readonly undoCount: number;
+  readonly redoCount: number;
+  /** Client (page) coordinates of a world point (z = 0 when left out), for clicking at exact positions. */
+  worldToClient(x: number, y: number, z?: number): [number, number];
 }
 
 declare global {

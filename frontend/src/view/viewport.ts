@@ -1,77 +1,180 @@
-import { Color, OrthographicCamera, Scene, WebGLRenderer } from 'three';
+import {
+  AxesHelper,
+  Camera,
+  Color,
+  GridHelper,
+  Object3D,
+  OrthographicCamera,
+  PerspectiveCamera,
+  Plane,
+  Raycaster,
+  Scene,
+  Vector2,
+  Vector3,
+  WebGLRenderer,
+  MOUSE,
+} from 'three';
+import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+import { TransformControls } from 'three/examples/jsm/controls/TransformControls.js';
 import type { Polyline } from '../api/types';
 import { Emitter } from '../model/emitter';
-import type { Bounds, Particle } from '../model/scene';
-import { BoundsLayer } from './boundsLayer';
-import { clientToWorld, fitFrustum, type Frustum, worldToClient } from './projection';
+import type { Element, Particle } from '../model/generated/scene';
+import { BoundsLayer, type BoxBounds } from './boundsLayer';
+import { ElementLayer } from './elementLayer';
+import { FrameLayer } from './frameLayer';
+import type { Frame } from './frames';
 import { ParticleLayer } from './particleLayer';
+import { fitFrustum } from './projection';
 import { StreamlineLayer, type StreamlineStats } from './streamlineLayer';
 
-export interface ViewportEvents {
-  /** The user clicked (no drag) at world point `position`. */
-  place: { position: [number, number] };
-  /** A frame was drawn. */
-  rendered: { frame: number; drawnSegments: number };
+export interface ViewportPointer {
+  readonly clientX: number;
+  readonly clientY: number;
+  readonly button: number;
+  readonly shiftKey: boolean;
+  readonly modKey: boolean;
 }
 
-const CLICK_SLOP_PX = 4;
-const DOT_RADIUS_PX = 4;
+/** Receives the canvas's pointer gestures before the camera controls; `down` returns true to claim the gesture. */
+export interface PointerHandler {
+  down(event: ViewportPointer): boolean;
+  move(event: ViewportPointer, claimed: boolean): void;
+  up(event: ViewportPointer, claimed: boolean): void;
+}
+
+export interface ViewportEvents {
+  /** A frame was drawn. */
+  rendered: { frame: number; drawnSegments: number };
+  /** The 3D move gizmo: start (pointer down on it), move, end. */
+  gizmo: { phase: 'start' | 'move' | 'end'; position: [number, number, number] };
+}
+
+export interface ViewContent {
+  particles: readonly Particle[];
+  selectedParticles: ReadonlySet<number>;
+  generated: readonly Particle[];
+  elements: readonly Element[];
+  selectedElements: ReadonlySet<number>;
+  draft: readonly (readonly number[])[];
+}
 
 /**
- * The 2D orthographic view. Renders on demand only (`requestRender`), never in a loop.
- * Publishes numeric probes on its root element after each frame:
- * data-line-count, data-vertex-count, data-drawn-segments, data-particle-count, data-frames.
+ * The field view: 2D (orthographic, pan with the right or middle button, wheel zoom) or 3D
+ * (perspective, orbit with the left button, ground grid, axes, the drawing plane z = const and a
+ * move gizmo). Renders on demand only (`requestRender`), never in a loop. Publishes numeric
+ * probes on its root after each frame: data-line-count, data-vertex-count, data-drawn-segments,
+ * data-particle-count, data-frames, data-dim.
  */
 export class Viewport {
   readonly events = new Emitter<ViewportEvents>();
   private readonly renderer: WebGLRenderer;
-  private readonly camera = new OrthographicCamera(-1, 1, 1, -1, -10, 10);
   private readonly scene = new Scene();
+  private readonly ortho = new OrthographicCamera(-1, 1, 1, -1, -100, 100);
+  private readonly perspective = new PerspectiveCamera(45, 1, 0.01, 500);
+  private camera: Camera = this.ortho;
+  private readonly controls: OrbitControls;
+  private readonly gizmo: TransformControls;
+  private readonly gizmoTarget = new Object3D();
   private readonly boundsLayer = new BoundsLayer();
   private readonly particleLayer = new ParticleLayer();
+  private readonly elementLayer = new ElementLayer();
   private readonly streamlineLayer = new StreamlineLayer();
+  private readonly frameLayer = new FrameLayer();
+  private readonly helpers = new Object3D();
   private readonly resizeObserver: ResizeObserver;
-  private bounds: Bounds = { min: [-1, -1], max: [1, 1] };
-  private particles: readonly Particle[] = [];
-  private frustum: Frustum = { left: -1, right: 1, bottom: -1, top: 1 };
+  private dim: 2 | 3 = 2;
+  private bounds: BoxBounds = { min: [-1, -1], max: [1, 1] };
+  private planeZ = 0;
   private pendingFrame: number | null = null;
   private frames = 0;
   private drawnSegments = 0;
-  private down: { x: number; y: number; id: number } | null = null;
+  private handler: PointerHandler | null = null;
+  private gesture: { id: number; claimed: boolean } | null = null;
 
   constructor(private readonly root: HTMLElement) {
-    this.renderer = new WebGLRenderer({ antialias: true });
+    this.renderer = new WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
-    this.renderer.domElement.setAttribute('aria-label', 'field view: click to place the particle');
-    root.appendChild(this.renderer.domElement);
+    const canvas = this.renderer.domElement;
+    canvas.setAttribute('aria-label', 'field view');
+    root.appendChild(canvas);
     this.scene.background = new Color(0x10141c);
-    this.camera.position.set(0, 0, 5);
-    this.scene.add(this.boundsLayer.object, this.streamlineLayer.object, this.particleLayer.object);
+    this.scene.add(this.helpers, this.boundsLayer.object, this.streamlineLayer.object, this.particleLayer.object, this.elementLayer.object, this.frameLayer.object, this.gizmoTarget);
     this.streamlineLayer.object.onAfterRender = () => {
       this.drawnSegments = this.streamlineLayer.current.segmentCount;
     };
-    const canvas = this.renderer.domElement;
-    canvas.addEventListener('pointerdown', this.onPointerDown);
-    canvas.addEventListener('pointerup', this.onPointerUp);
-    this.resizeObserver = new ResizeObserver(() => this.resize());
+    // capture phase on the root: runs before the camera controls' own listeners on the canvas
+    root.addEventListener('pointerdown', this.onDown, true);
+    root.addEventListener('pointermove', this.onMove, true);
+    root.addEventListener('pointerup', this.onUp, true);
+    this.controls = new OrbitControls(this.camera, canvas);
+    this.controls.addEventListener('change', () => this.requestRender());
+    this.gizmo = new TransformControls(this.camera, canvas);
+    this.gizmo.setSize(0.8);
+    this.gizmo.addEventListener('change', () => this.requestRender());
+    this.gizmo.addEventListener('dragging-changed', (e) => {
+      this.controls.enabled = !(e as unknown as { value: boolean }).value;
+      this.events.emit('gizmo', { phase: (e as unknown as { value: boolean }).value ? 'start' : 'end', position: this.gizmoPosition() });
+    });
+    this.gizmo.addEventListener('objectChange', () => this.events.emit('gizmo', { phase: 'move', position: this.gizmoPosition() }));
+    this.scene.add(this.gizmo.getHelper());
+    this.resizeObserver = new ResizeObserver(() => this.resize(false));
     this.resizeObserver.observe(root);
-    this.resize();
+    this.setDimension(2, this.bounds);
   }
 
   get canvas(): HTMLCanvasElement {
     return this.renderer.domElement;
   }
 
-  setBounds(bounds: Bounds): void {
-    this.bounds = bounds;
-    this.boundsLayer.setBounds(bounds);
-    this.resize();
+  setPointerHandler(handler: PointerHandler): void {
+    this.handler = handler;
   }
 
-  setParticles(particles: readonly Particle[]): void {
-    this.particles = particles;
-    this.particleLayer.setParticles(particles, this.worldPerPixel() * DOT_RADIUS_PX);
-    this.root.dataset.particleCount = String(particles.length);
+  /** Switch camera and helpers for a `dim` scene and fit `bounds` into view. */
+  setDimension(dim: 2 | 3, bounds: BoxBounds): void {
+    this.dim = dim;
+    this.root.dataset.dim = String(dim);
+    this.camera = dim === 2 ? this.ortho : this.perspective;
+    this.controls.object = this.camera;
+    this.gizmo.camera = this.camera;
+    this.controls.enableRotate = dim === 3;
+    this.controls.screenSpacePanning = true;
+    this.controls.mouseButtons = dim === 2
+      ? { LEFT: null as unknown as MOUSE, MIDDLE: MOUSE.PAN, RIGHT: MOUSE.PAN }
+      : { LEFT: MOUSE.ROTATE, MIDDLE: MOUSE.DOLLY, RIGHT: MOUSE.PAN };
+    this.setBounds(bounds);
+  }
+
+  setBounds(bounds: BoxBounds): void {
+    this.bounds = bounds;
+    this.boundsLayer.setBounds(bounds);
+    this.rebuildHelpers();
+    this.resize(true);
+  }
+
+  /** The drawing plane z = `z` of the 3D view (where clicks add particles and control points). */
+  setPlaneZ(z: number): void {
+    this.planeZ = z;
+    this.rebuildHelpers();
+    this.requestRender();
+  }
+
+  get drawingPlaneZ(): number {
+    return this.planeZ;
+  }
+
+  setContent(content: ViewContent): void {
+    this.particleLayer.set(content.particles, content.selectedParticles, content.generated, this.dim);
+    this.elementLayer.set(content.elements, content.selectedElements, content.draft);
+    this.root.dataset.particleCount = String(content.particles.length);
+    this.root.dataset.generatedCount = String(content.generated.length);
+    this.requestRender();
+  }
+
+  /** Draw local frames (T, N, B) with axes of the given lengths; empty hides them. */
+  setFrames(frames: readonly Frame[], lengths: readonly number[]): void {
+    this.frameLayer.set(frames, lengths);
+    this.root.dataset.frameCount = String(frames.length);
     this.requestRender();
   }
 
@@ -83,9 +186,34 @@ export class Viewport {
     return stats;
   }
 
-  /** Client (page) coordinates of a world point on the canvas. */
-  worldToClient(x: number, y: number): [number, number] {
-    return worldToClient(x, y, this.canvas.getBoundingClientRect(), this.frustum);
+  /** Show the 3D move gizmo at `position`, or hide it (null, and always in 2D). */
+  setGizmo(position: readonly number[] | null): void {
+    if (position && this.dim === 3) {
+      if (!this.gizmo.dragging) this.gizmoTarget.position.set(position[0], position[1], position[2] ?? 0);
+      if (!this.gizmo.object) this.gizmo.attach(this.gizmoTarget);
+    } else if (this.gizmo.object) {
+      this.gizmo.detach();
+    }
+    this.requestRender();
+  }
+
+  /** Client (page) coordinates of a world point (z = 0 when missing). */
+  worldToClient(p: readonly number[]): [number, number] {
+    const v = new Vector3(p[0], p[1], p[2] ?? 0).project(this.camera);
+    const rect = this.canvas.getBoundingClientRect();
+    return [rect.left + ((v.x + 1) / 2) * rect.width, rect.top + ((1 - v.y) / 2) * rect.height];
+  }
+
+  /** The world point under a client point on the drawing plane (z = 0 in 2D), `dim` coordinates; null when parallel. */
+  clientToPlane(clientX: number, clientY: number): number[] | null {
+    const rect = this.canvas.getBoundingClientRect();
+    const ndc = new Vector2(((clientX - rect.left) / rect.width) * 2 - 1, 1 - ((clientY - rect.top) / rect.height) * 2);
+    const ray = new Raycaster();
+    ray.setFromCamera(ndc, this.camera);
+    const z = this.dim === 2 ? 0 : this.planeZ;
+    const hit = ray.ray.intersectPlane(new Plane(new Vector3(0, 0, 1), -z), new Vector3());
+    if (!hit) return null;
+    return this.dim === 2 ? [hit.x, hit.y] : [hit.x, hit.y, z];
   }
 
   /** Draw once on the next animation frame (many requests coalesce into one frame). */
@@ -97,14 +225,29 @@ export class Viewport {
     });
   }
 
+  /** Draw now and return the canvas as a PNG data URL. */
+  snapshot(): string {
+    this.render();
+    return this.canvas.toDataURL('image/png');
+  }
+
   dispose(): void {
     this.resizeObserver.disconnect();
     if (this.pendingFrame !== null) cancelAnimationFrame(this.pendingFrame);
+    this.controls.dispose();
+    this.gizmo.dispose();
     this.boundsLayer.dispose();
     this.particleLayer.dispose();
+    this.elementLayer.dispose();
+    this.frameLayer.dispose();
     this.streamlineLayer.dispose();
     this.renderer.dispose();
     this.canvas.remove();
+  }
+
+  private gizmoPosition(): [number, number, number] {
+    const p = this.gizmoTarget.position;
+    return [p.x, p.y, p.z];
   }
 
   private render(): void {
@@ -116,32 +259,87 @@ export class Viewport {
     this.events.emit('rendered', { frame: this.frames, drawnSegments: this.drawnSegments });
   }
 
-  private resize(): void {
+  private rebuildHelpers(): void {
+    for (const child of [...this.helpers.children]) {
+      (child as GridHelper).dispose?.();
+      this.helpers.remove(child);
+    }
+    if (this.dim !== 3) return;
+    const { min, max } = this.bounds;
+    const size = Math.max(max[0] - min[0], max[2] - min[2]);
+    const ground = new GridHelper(size, 12, 0x2c3a55, 0x1c2436);
+    ground.position.set((min[0] + max[0]) / 2, min[1], (min[2] + max[2]) / 2);
+    const plane = new GridHelper(Math.max(max[0] - min[0], max[1] - min[1]), 12, 0x3b4a2c, 0x232c1c);
+    plane.rotation.x = Math.PI / 2;
+    plane.position.set((min[0] + max[0]) / 2, (min[1] + max[1]) / 2, this.planeZ);
+    const axes = new AxesHelper(1);
+    axes.position.set(min[0], min[1], min[2]);
+    this.helpers.add(ground, plane, axes);
+  }
+
+  private resize(refit: boolean): void {
     const width = Math.max(1, this.root.clientWidth);
     const height = Math.max(1, this.root.clientHeight);
+    const aspect = width / height;
     this.renderer.setSize(width, height);
-    this.frustum = fitFrustum(this.bounds.min, this.bounds.max, width / height);
-    Object.assign(this.camera, this.frustum);
-    this.camera.updateProjectionMatrix();
-    this.particleLayer.setParticles(this.particles, this.worldPerPixel() * DOT_RADIUS_PX);
+    const { min, max } = this.bounds;
+    const center = new Vector3((min[0] + max[0]) / 2, (min[1] + max[1]) / 2, ((min[2] ?? 0) + (max[2] ?? 0)) / 2);
+    if (this.dim === 2) {
+      const f = fitFrustum(min, max, aspect);
+      const halfW = (f.right - f.left) / 2;
+      const halfH = (f.top - f.bottom) / 2;
+      Object.assign(this.ortho, { left: -halfW, right: halfW, bottom: -halfH, top: halfH });
+      if (refit) {
+        this.ortho.zoom = 1;
+        this.ortho.position.set(center.x, center.y, 10);
+        this.ortho.up.set(0, 1, 0);
+        this.controls.target.set(center.x, center.y, 0);
+      }
+      this.ortho.updateProjectionMatrix();
+    } else {
+      this.perspective.aspect = aspect;
+      if (refit) {
+        const size = Math.max(max[0] - min[0], max[1] - min[1], (max[2] ?? 0) - (min[2] ?? 0));
+        this.perspective.up.set(0, 1, 0);
+        this.perspective.position.copy(center).add(new Vector3(0.35, 0.3, 1).multiplyScalar(size * 1.5));
+        this.controls.target.copy(center);
+      }
+      this.perspective.updateProjectionMatrix();
+    }
+    this.controls.update();
     this.requestRender();
   }
 
-  private worldPerPixel(): number {
-    return (this.frustum.right - this.frustum.left) / Math.max(1, this.root.clientWidth);
+  private pointer(event: PointerEvent): ViewportPointer {
+    return { clientX: event.clientX, clientY: event.clientY, button: event.button, shiftKey: event.shiftKey, modKey: event.ctrlKey || event.metaKey };
   }
 
-  private readonly onPointerDown = (event: PointerEvent): void => {
-    if (event.button !== 0) return;
-    this.down = { x: event.clientX, y: event.clientY, id: event.pointerId };
+  private readonly onDown = (event: PointerEvent): void => {
+    if (event.target !== this.canvas || !this.handler) return;
+    const onGizmo = this.gizmo.object !== undefined && this.gizmo.axis !== null;
+    const claimed = !onGizmo && event.button === 0 && this.handler.down(this.pointer(event));
+    this.gesture = { id: event.pointerId, claimed: claimed || onGizmo };
+    if (onGizmo) {
+      this.controls.enabled = false; // the gizmo drags; the camera stays
+      return;
+    }
+    if (claimed) {
+      this.controls.enabled = false;
+      this.canvas.setPointerCapture?.(event.pointerId);
+    }
   };
 
-  private readonly onPointerUp = (event: PointerEvent): void => {
-    const down = this.down;
-    this.down = null;
-    if (!down || down.id !== event.pointerId) return;
-    if (Math.hypot(event.clientX - down.x, event.clientY - down.y) > CLICK_SLOP_PX) return;
-    const rect = this.canvas.getBoundingClientRect();
-    this.events.emit('place', { position: clientToWorld(event.clientX, event.clientY, rect, this.frustum) });
+  private readonly onMove = (event: PointerEvent): void => {
+    if (!this.handler) return;
+    const g = this.gesture;
+    this.handler.move(this.pointer(event), !!g && g.id === event.pointerId && g.claimed);
+  };
+
+  private readonly onUp = (event: PointerEvent): void => {
+    const g = this.gesture;
+    if (!g || g.id !== event.pointerId) return;
+    this.gesture = null;
+    if (g.claimed) this.controls.enabled = true;
+    this.handler?.up(this.pointer(event), g.claimed);
   };
 }

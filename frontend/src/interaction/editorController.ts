@@ -1,0 +1,244 @@
+/**
+ * Pointer interaction of the editor: the tools (select, add, curve), picking, box select, and
+ * drags of particles and curve control points as one undo step each. Changes the document only
+ * through commands and drags. Knows the view only through `ViewGeometry` (tested with a fake).
+ */
+import { AddParticleCommand } from '../model/commands/addParticle';
+import type { EditorDocument, Particle } from '../model/document';
+import { ControlPointDrag, ParticleDrag } from '../model/drag';
+import { Emitter } from '../model/emitter';
+import type { History } from '../model/history';
+import type { PointerHandler, ViewportPointer } from '../view/viewport';
+import { indicesInRect, nearestWithin, rectFromCorners, type ScreenPoint, type ScreenRect } from './picking';
+
+export type Tool = 'select' | 'add' | 'curve';
+
+export interface ViewGeometry {
+  worldToClient(p: readonly number[]): [number, number];
+  clientToPlane(clientX: number, clientY: number): number[] | null;
+  readonly dim: 2 | 3;
+}
+
+export interface ControllerEvents {
+  tool: { tool: Tool };
+  /** The curve being drawn changed (control points so far). */
+  draft: { points: readonly (readonly number[])[] };
+  /** The box being dragged (client coordinates), or null when it ends. */
+  box: { rect: ScreenRect | null };
+  /** Something to tell the user (a click outside the box, etc.). */
+  hint: { message: string };
+}
+
+export const PICK_RADIUS_PX = 8;
+export const CLICK_SLOP_PX = 4;
+
+type Gesture =
+  | { kind: 'click'; start: ScreenPoint; shift: boolean }
+  | { kind: 'particles'; start: ScreenPoint; startWorld: number[]; keys: string[]; drag: ParticleDrag | null }
+  | { kind: 'handle'; start: ScreenPoint; key: string; index: number; drag: ControlPointDrag | null }
+  | { kind: 'box'; start: ScreenPoint; shift: boolean; rect: ScreenRect | null };
+
+export interface ControllerOptions {
+  /** The particle a click of the add tool makes at `position`. */
+  newParticle?: (position: number[], dim: 2 | 3) => Particle;
+}
+
+export function defaultParticle(position: number[], dim: 2 | 3): Particle {
+  return { position: position as Particle['position'], sigma: 0.5, order: 0, momentum: (dim === 2 ? [1, 0] : [1, 0, 0]) as Particle['momentum'] };
+}
+
+export class EditorController implements PointerHandler {
+  readonly events = new Emitter<ControllerEvents>();
+  private current: Tool = 'add';
+  private gesture: Gesture | null = null;
+  private draftPoints: number[][] = [];
+  /** Element index of each generated particle on screen (from the last solve). */
+  private generated: { position: readonly number[]; elementKey: string }[] = [];
+
+  constructor(
+    private readonly doc: EditorDocument,
+    private readonly history: History,
+    private readonly view: ViewGeometry,
+    private readonly options: ControllerOptions = {},
+  ) {}
+
+  get tool(): Tool {
+    return this.current;
+  }
+
+  get draft(): readonly (readonly number[])[] {
+    return this.draftPoints;
+  }
+
+  setTool(tool: Tool): void {
+    if (tool !== 'curve') this.clearDraft();
+    this.current = tool;
+    this.events.emit('tool', { tool });
+  }
+
+  /** Generated particles (solved) that select their element when clicked. */
+  setGenerated(items: { position: readonly number[]; elementKey: string }[]): void {
+    this.generated = items;
+  }
+
+  /** Hand the drawn control points over (Enter) and empty the draft. */
+  takeDraft(): number[][] {
+    const points = this.draftPoints;
+    this.draftPoints = [];
+    this.events.emit('draft', { points: this.draftPoints });
+    return points;
+  }
+
+  clearDraft(): void {
+    if (this.draftPoints.length === 0) return;
+    this.draftPoints = [];
+    this.events.emit('draft', { points: this.draftPoints });
+  }
+
+  /** Escape: cancel a running drag (nothing pushed), else the draft. */
+  cancel(): void {
+    const g = this.gesture;
+    if (g && (g.kind === 'particles' || g.kind === 'handle')) g.drag?.cancel();
+    if (g?.kind === 'box') this.events.emit('box', { rect: null });
+    this.gesture = null;
+    this.clearDraft();
+  }
+
+  down(e: ViewportPointer): boolean {
+    const at = { x: e.clientX, y: e.clientY };
+    if (this.current !== 'select') {
+      this.gesture = { kind: 'click', start: at, shift: e.shiftKey };
+      return true;
+    }
+    const handle = this.pickHandle(at);
+    if (handle) {
+      this.doc.select({ elements: [handle.key] });
+      this.gesture = { kind: 'handle', start: at, key: handle.key, index: handle.index, drag: null };
+      return true;
+    }
+    const keys = this.doc.state.particleKeys;
+    const hit = nearestWithin(this.doc.scene.particles.map((p) => this.screen(p.position)), at, PICK_RADIUS_PX);
+    if (hit >= 0) {
+      const key = keys[hit];
+      if (e.shiftKey) {
+        this.doc.toggleSelection({ particles: [key] });
+        this.gesture = null;
+        return true;
+      }
+      if (!this.doc.selection.particles.includes(key)) this.doc.select({ particles: [key] });
+      const world = this.view.clientToPlane(at.x, at.y);
+      this.gesture = world ? { kind: 'particles', start: at, startWorld: world, keys: [...this.doc.selection.particles], drag: null } : null;
+      return true;
+    }
+    const gen = nearestWithin(this.generated.map((g) => this.screen(g.position)), at, PICK_RADIUS_PX);
+    if (gen >= 0) {
+      const elementKey = this.generated[gen].elementKey;
+      if (e.shiftKey) this.doc.toggleSelection({ elements: [elementKey] });
+      else this.doc.select({ elements: [elementKey] });
+      this.gesture = null;
+      return true;
+    }
+    if (this.view.dim === 3) {
+      // empty space in 3D belongs to the orbit controls; a plain click still clears the selection
+      this.gesture = { kind: 'click', start: at, shift: e.shiftKey };
+      return false;
+    }
+    this.gesture = { kind: 'box', start: at, shift: e.shiftKey, rect: null };
+    return true;
+  }
+
+  move(e: ViewportPointer, claimed: boolean): void {
+    const g = this.gesture;
+    if (!g || !claimed) return;
+    const at = { x: e.clientX, y: e.clientY };
+    const far = Math.hypot(at.x - g.start.x, at.y - g.start.y) > CLICK_SLOP_PX;
+    if (g.kind === 'particles' && (far || g.drag)) {
+      const world = this.view.clientToPlane(at.x, at.y);
+      if (!world) return;
+      g.drag ??= ParticleDrag.begin(this.doc, g.keys);
+      const offset = world.map((x, i) => x - g.startWorld[i]);
+      g.drag.moveBy(offset);
+    } else if (g.kind === 'handle' && (far || g.drag)) {
+      const world = this.view.clientToPlane(at.x, at.y);
+      if (!world) return;
+      g.drag ??= ControlPointDrag.begin(this.doc, g.key, g.index);
+      const element = this.doc.element(g.key);
+      const old = element.type === 'curve' ? element.controlPoints[g.index] : world;
+      // 3D: keep the point's own depth, move it in its plane
+      g.drag.moveTo(this.view.dim === 3 ? [world[0], world[1], old[2] ?? 0] : world);
+    } else if (g.kind === 'box' && far) {
+      g.rect = rectFromCorners(g.start, at);
+      this.events.emit('box', { rect: g.rect });
+    }
+  }
+
+  up(e: ViewportPointer, claimed: boolean): void {
+    const g = this.gesture;
+    this.gesture = null;
+    if (!g) return;
+    const at = { x: e.clientX, y: e.clientY };
+    const click = Math.hypot(at.x - g.start.x, at.y - g.start.y) <= CLICK_SLOP_PX;
+    switch (g.kind) {
+      case 'click':
+        if (!click) return;
+        if (!claimed) {
+          if (!g.shift) this.doc.clearSelection();
+          return;
+        }
+        this.clickTool(at);
+        return;
+      case 'particles':
+      case 'handle':
+        g.drag?.end(this.history);
+        return;
+      case 'box': {
+        this.events.emit('box', { rect: null });
+        if (!g.rect) {
+          if (!g.shift) this.doc.clearSelection();
+          return;
+        }
+        const keys = this.doc.state.particleKeys;
+        const inside = indicesInRect(this.doc.scene.particles.map((p) => this.screen(p.position)), g.rect).map((i) => keys[i]);
+        if (g.shift) this.doc.select({ particles: [...this.doc.selection.particles, ...inside], elements: this.doc.selection.elements });
+        else this.doc.select({ particles: inside });
+        return;
+      }
+    }
+  }
+
+  private clickTool(at: ScreenPoint): void {
+    const world = this.view.clientToPlane(at.x, at.y);
+    if (!world) return;
+    const { min, max } = this.doc.scene.bounds;
+    if (!world.every((x, i) => x >= min[i] && x <= max[i])) {
+      const box = min.map((lo, i) => `${'xyz'[i]} ${lo}…${max[i]}`).join(', ');
+      this.events.emit('hint', { message: `Click inside the box (${box}).` });
+      return;
+    }
+    if (this.current === 'add') {
+      const make = this.options.newParticle ?? defaultParticle;
+      const command = new AddParticleCommand(this.doc, make(world, this.doc.scene.dim));
+      this.history.execute(command);
+      this.doc.select({ particles: [command.key] });
+    } else if (this.current === 'curve') {
+      this.draftPoints = [...this.draftPoints, world];
+      this.events.emit('draft', { points: this.draftPoints });
+    }
+  }
+
+  private pickHandle(at: ScreenPoint): { key: string; index: number } | null {
+    const { elements } = this.doc.scene;
+    const keys = this.doc.state.elementKeys;
+    const items: { key: string; index: number; p: ScreenPoint }[] = [];
+    elements.forEach((el, i) => {
+      if (el.type === 'curve') el.controlPoints.forEach((cp, index) => items.push({ key: keys[i], index, p: this.screen(cp) }));
+    });
+    const hit = nearestWithin(items.map((it) => it.p), at, PICK_RADIUS_PX);
+    return hit >= 0 ? { key: items[hit].key, index: items[hit].index } : null;
+  }
+
+  private screen(p: readonly number[]): ScreenPoint {
+    const [x, y] = this.view.worldToClient(p);
+    return { x, y };
+  }
+}

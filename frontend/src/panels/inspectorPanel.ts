@@ -1,0 +1,158 @@
+/**
+ * The particle inspector (Tweakpane): order, sigma, mode, velocity (momentum when free, target
+ * velocity when constrained), and for 1-jets the gradient: spin / stretch / shear in 2D, the
+ * Table 4.1 weights in 3D, and the raw matrix for experts (its trace is removed, and said so).
+ */
+import { Pane } from 'tweakpane';
+import type { EditorDocument, Particle } from '../model/document';
+import { SetParticlePropertyCommand } from '../model/commands/setParticleProperty';
+import { controlsFromMatrix2D, describeTraceRemoval, matrixFromControls2D, matrixFromTerms, removeTrace, TABLE_3D, termsFromTable3D } from '../model/gradients';
+import type { History } from '../model/history';
+import { type ParticleChange, particleMode } from '../model/particles';
+import { bind, note } from './paneTools';
+
+type Weights = Record<string, number>;
+
+interface Params {
+  order: 0 | 1;
+  sigma: number;
+  mode: 'free' | 'constrained';
+  vx: number;
+  vy: number;
+  vz: number;
+  spin: number;
+  stretch: number;
+  shear: number;
+  weights: Weights;
+  m: number[][];
+}
+
+const AXES = ['vx', 'vy', 'vz'] as const;
+
+export class InspectorPanel {
+  private pane: Pane | null = null;
+  private readonly paneRoot = document.createElement('div');
+  private readonly traceNote: HTMLElement;
+  private readonly emptyNote: HTMLElement;
+  private params: Params | null = null;
+  private shape = '';
+  private syncing = false;
+  private buildQueued = false;
+  private readonly stops: (() => void)[] = [];
+
+  constructor(root: HTMLElement, private readonly doc: EditorDocument, private readonly history: History) {
+    root.setAttribute('aria-label', 'particle inspector');
+    this.emptyNote = note(root, 'inspector-empty');
+    root.appendChild(this.paneRoot);
+    this.traceNote = note(root, 'trace-note');
+    this.stops.push(doc.events.on('changed', () => this.update()), doc.events.on('selectionChanged', () => this.update()));
+    this.update();
+  }
+
+  dispose(): void {
+    for (const stop of this.stops) stop();
+    this.pane?.dispose();
+  }
+
+  private get keys(): string[] {
+    // the selection is pruned after `changed`: skip keys that just went away
+    const alive = this.doc.state.particleKeys;
+    return this.doc.selection.particles.filter((k) => alive.includes(k));
+  }
+
+  private update(): void {
+    const keys = this.keys;
+    if (keys.length === 0) {
+      this.pane?.dispose();
+      this.pane = null;
+      this.shape = '';
+      this.traceNote.textContent = '';
+      this.emptyNote.textContent = 'Select a particle to inspect it (V, then click).';
+      return;
+    }
+    const p = this.doc.particle(keys[0]);
+    const dim = this.doc.scene.dim;
+    const shape = `${keys.join(',')}|${p.order}|${particleMode(p)}|${dim}`;
+    const fresh = this.read(p, dim, shape === this.shape ? this.params : null);
+    this.emptyNote.textContent = keys.length > 1 ? `${keys.length} particles selected: edits apply to all.` : '';
+    if (shape !== this.shape || !this.pane || !this.params) {
+      this.shape = shape;
+      this.params = fresh;
+      // rebuilt after the current Tweakpane event (a change of order or mode) has finished
+      if (!this.buildQueued) {
+        this.buildQueued = true;
+        queueMicrotask(() => {
+          this.buildQueued = false;
+          if (this.keys.length > 0) this.build(this.doc.particle(this.keys[0]), this.doc.scene.dim);
+        });
+      }
+      return;
+    }
+    const m = this.params.m;
+    fresh.m.forEach((row, i) => row.forEach((x, l) => (m[i][l] = x)));
+    Object.assign(this.params, fresh, { m });
+    this.syncing = true;
+    this.pane.refresh();
+    this.syncing = false;
+  }
+
+  private read(p: Particle, dim: 2 | 3, previous: Params | null): Params {
+    const v = p.targetVelocity ?? p.momentum ?? [0, 0, 0];
+    const m = (p.targetGradient ?? p.mu ?? (dim === 2 ? [[0, 0], [0, 0]] : [[0, 0, 0], [0, 0, 0], [0, 0, 0]])).map((r) => [...r]);
+    const c = dim === 2 ? controlsFromMatrix2D(m) : { spin: 0, stretch: 0, shear: 0 };
+    const weights: Weights = previous?.weights ?? Object.fromEntries(TABLE_3D.map((r) => [r.name, 0]));
+    return { order: p.order, sigma: p.sigma, mode: particleMode(p), vx: v[0], vy: v[1], vz: v[2] ?? 0, spin: c.spin, stretch: c.stretch, shear: c.shear, weights, m };
+  }
+
+  private change(change: ParticleChange, last: boolean): void {
+    try {
+      this.history.execute(new SetParticlePropertyCommand(this.doc, this.keys, change));
+      if (last) this.history.seal();
+    } catch (error) {
+      this.traceNote.textContent = (error as Error).message;
+    }
+  }
+
+  private setMatrix(matrix: number[][], last: boolean): void {
+    const removal = removeTrace(matrix);
+    const field = this.params!.mode === 'free' ? 'mu' : 'targetGradient';
+    this.change({ field, value: removal.matrix }, last);
+    this.traceNote.textContent = describeTraceRemoval(removal);
+  }
+
+  private build(p: Particle, dim: 2 | 3): void {
+    this.pane?.dispose();
+    const params = this.params!;
+    const pane = new Pane({ container: this.paneRoot, title: this.keys.length > 1 ? 'Particles' : 'Particle' });
+    this.pane = pane;
+    const sync = () => this.syncing;
+    bind(pane, params, 'order', { label: 'order', options: { '0-jet': 0, '1-jet': 1 }, tooltip: '0-jet: a velocity only; 1-jet: also a velocity gradient (spin, stretch, shear)' }, (value) => this.change({ field: 'order', value }, true), sync);
+    bind(pane, params, 'sigma', { label: 'sigma', min: 0.05, max: 3, step: 0.01, tooltip: 'Size of the particle (kernel width), drawn as the faint disc or sphere' }, (value, last) => this.change({ field: 'sigma', value }, last), sync);
+    bind(pane, params, 'mode', { label: 'mode', options: { 'free (momentum)': 'free', 'constrained (targets)': 'constrained' }, tooltip: 'Free: you set the momentum. Constrained: you set the velocity (and gradient) the field must have here; the momentum is solved' }, (value) => this.change({ field: 'mode', value }, true), sync);
+    const velocity = pane.addFolder({ title: params.mode === 'free' ? 'Momentum p' : 'Target velocity' });
+    const vector = () => AXES.slice(0, dim).map((a) => params[a]);
+    for (const axis of AXES.slice(0, dim)) {
+      bind(velocity, params, axis, { label: axis, step: 0.05 }, (_v, last) => this.change({ field: params.mode === 'free' ? 'momentum' : 'targetVelocity', value: vector() }, last), sync);
+    }
+    if (p.order === 1) {
+      const gradient = pane.addFolder({ title: params.mode === 'free' ? 'Matrix momentum mu' : 'Target gradient' });
+      if (dim === 2) {
+        const controls = () => matrixFromControls2D({ spin: params.spin, stretch: params.stretch, shear: params.shear });
+        bind(gradient, params, 'spin', { label: 'spin rate', step: 0.05, tooltip: 'Vorticity du_y/dx - du_x/dy (red dot: positive, blue: negative)' }, (_v, last) => this.setMatrix(controls(), last), sync);
+        bind(gradient, params, 'stretch', { label: 'stretch', step: 0.05 }, (_v, last) => this.setMatrix(controls(), last), sync);
+        bind(gradient, params, 'shear', { label: 'shear', step: 0.05 }, (_v, last) => this.setMatrix(controls(), last), sync);
+      } else {
+        const table = gradient.addFolder({ title: 'Table 4.1 weights' });
+        for (const row of TABLE_3D) {
+          bind(table, params.weights, row.name, { label: `${row.name} (${row.label})`, step: 0.05 }, (_v, last) => this.setMatrix(matrixFromTerms(3, termsFromTable3D(params.weights)), last), sync);
+        }
+      }
+      const raw = gradient.addFolder({ title: 'Raw matrix (experts)', expanded: false });
+      for (let i = 0; i < dim; i++) {
+        for (let l = 0; l < dim; l++) {
+          bind(raw, params.m[i], l as never, { label: `G${i}${l} du${'xyz'[i]}/d${'xyz'[l]}`, step: 0.05 }, (_v, last) => this.setMatrix(params.m.map((r) => [...r]), last), sync);
+        }
+      }
+    }
+  }
+}

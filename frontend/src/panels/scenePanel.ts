@@ -1,0 +1,92 @@
+/** Scene settings (Tweakpane): the kernel's a slider, the bounds, the drawing plane, New 2D / New 3D. */
+import { Pane } from 'tweakpane';
+import type { EditorDocument } from '../model/document';
+import { SetBoundsCommand } from '../model/commands/setBounds';
+import { SetKernelACommand } from '../model/commands/setKernelA';
+import type { History } from '../model/history';
+import { bind, note } from './paneTools';
+
+export interface ScenePanelOptions {
+  /** Start a new, empty scene of dimension `dim` (explicit: not a view toggle). */
+  onNew(dim: 2 | 3): void;
+  /** The 3D drawing plane moved to z. */
+  onPlaneZ(z: number): void;
+  /** Show or hide the local frames of the generators' particles. */
+  onShowFrames(show: boolean): void;
+  onError(message: string): void;
+}
+
+export class ScenePanel {
+  private pane: Pane | null = null;
+  private readonly paneRoot = document.createElement('div');
+  private readonly params = { a: 1, minX: 0, minY: 0, minZ: 0, maxX: 1, maxY: 1, maxZ: 1, planeZ: 0, frames: false };
+  private dim: 2 | 3 | 0 = 0;
+  private syncing = false;
+  private readonly stop: () => void;
+  private readonly kernelNote: HTMLElement;
+
+  constructor(root: HTMLElement, private readonly doc: EditorDocument, private readonly history: History, private readonly options: ScenePanelOptions) {
+    root.setAttribute('aria-label', 'scene settings');
+    root.appendChild(this.paneRoot);
+    this.kernelNote = note(root, 'kernel-note');
+    this.stop = doc.events.on('changed', () => this.update());
+    this.update();
+  }
+
+  dispose(): void {
+    this.stop();
+    this.pane?.dispose();
+  }
+
+  private update(): void {
+    const { scene } = this.doc;
+    const [minX, minY, minZ = 0] = scene.bounds.min;
+    const [maxX, maxY, maxZ = 0] = scene.bounds.max;
+    Object.assign(this.params, { a: scene.kernel.a, minX, minY, minZ, maxX, maxY, maxZ });
+    this.kernelNote.textContent =
+      scene.kernel.a === 1 ? 'a = 1: divergence-free kernel' : scene.kernel.a === 0 ? 'a = 0: plain Gaussian kernel (not divergence-free)' : `a = ${scene.kernel.a}: a blend, not divergence-free`;
+    if (scene.dim !== this.dim || !this.pane) {
+      this.dim = scene.dim;
+      this.params.planeZ = 0;
+      this.options.onPlaneZ(0);
+      this.build();
+      return;
+    }
+    this.syncing = true;
+    this.pane.refresh();
+    this.syncing = false;
+  }
+
+  private run(make: () => SetKernelACommand | SetBoundsCommand, last: boolean): void {
+    try {
+      this.history.execute(make());
+      if (last) this.history.seal();
+    } catch (error) {
+      this.options.onError((error as Error).message);
+      this.update();
+    }
+  }
+
+  private build(): void {
+    this.pane?.dispose();
+    const pane = new Pane({ container: this.paneRoot, title: `Scene (${this.dim}D)` });
+    this.pane = pane;
+    const p = this.params;
+    const sync = () => this.syncing;
+    bind(pane, p, 'a', { label: 'kernel a', min: 0, max: 1, step: 0.01, tooltip: 'Kernel blend: 1 = divergence-free, 0 = plain Gaussian (watch max |div u| in the report)' }, (a, last) => this.run(() => new SetKernelACommand(this.doc, a), last), sync);
+    const bounds = pane.addFolder({ title: 'Bounds', expanded: false });
+    const axes = this.dim === 2 ? (['X', 'Y'] as const) : (['X', 'Y', 'Z'] as const);
+    const box = () => ({ min: axes.map((a) => p[`min${a}`]), max: axes.map((a) => p[`max${a}`]) });
+    for (const side of ['min', 'max'] as const) {
+      for (const a of axes) {
+        bind(bounds, p, `${side}${a}`, { label: `${side} ${a.toLowerCase()}`, step: 0.1 }, () => this.run(() => new SetBoundsCommand(this.doc, box()), true), sync);
+      }
+    }
+    if (this.dim === 3) {
+      bind(pane, p, 'planeZ', { label: 'drawing plane z', min: p.minZ, max: p.maxZ, step: 0.05, tooltip: 'Clicks in 3D add particles and control points on the plane z = this value' }, (z) => this.options.onPlaneZ(z), sync);
+    }
+    bind(pane, p, 'frames', { label: 'show frames', tooltip: 'Draw the local frame (T red, N green, B blue) of every generated particle' }, (show) => this.options.onShowFrames(show), sync);
+    pane.addButton({ title: 'New 2D scene' }).on('click', () => this.options.onNew(2));
+    pane.addButton({ title: 'New 3D scene' }).on('click', () => this.options.onNew(3));
+  }
+}

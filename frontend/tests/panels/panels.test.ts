@@ -1,0 +1,58 @@
+// @vitest-environment jsdom
+import { describe, expect, it } from 'vitest';
+import { AddParticleCommand } from '../../src/model/commands/addParticle';
+import { EditorDocument, emptyScene } from '../../src/model/document';
+import { History } from '../../src/model/history';
+import { GeneratorPanel } from '../../src/panels/generatorPanel';
+import { InspectorPanel } from '../../src/panels/inspectorPanel';
+
+const root = () => document.body.appendChild(document.createElement('div'));
+const tick = () => new Promise((resolve) => setTimeout(resolve, 0));
+
+/** The text input of the Tweakpane row labelled `label`. */
+function input(el: HTMLElement, label: string): HTMLInputElement {
+  const row = [...el.querySelectorAll('.tp-lblv')].find((r) => r.querySelector('.tp-lblv_l')?.textContent === label);
+  if (!row) throw new Error(`no field ${label}`);
+  return row.querySelector('input.tp-txtv_i, select') as HTMLInputElement;
+}
+
+function commit(el: HTMLInputElement, value: string): void {
+  el.value = value;
+  el.dispatchEvent(new Event('change', { bubbles: true }));
+}
+
+describe('panels', () => {
+  it('the inspector edits the selected particle as commands, one undo step per edit', async () => {
+    const doc = new EditorDocument(emptyScene(2));
+    const history = new History();
+    const el = root();
+    new InspectorPanel(el, doc, history);
+    const add = new AddParticleCommand(doc, { position: [0, 0], sigma: 0.5, order: 0, momentum: [1, 0] });
+    history.execute(add);
+    doc.select({ particles: [add.key] });
+    await tick();
+    commit(input(el, 'sigma'), '0.8');
+    expect(doc.scene.particles[0].sigma).toBe(0.8);
+    expect(history.undoCount).toBe(2);
+    history.undo();
+    expect(doc.scene.particles[0].sigma).toBe(0.5);
+  });
+
+  it('the generator panel adds a helix from its form, then edits the selected element', async () => {
+    const doc = new EditorDocument(emptyScene(3));
+    const history = new History();
+    const el = root();
+    new GeneratorPanel(el, doc, history, { onDrawCurve: () => undefined, onFinishCurve: () => undefined, onError: (m) => { throw new Error(m); } });
+    await tick();
+    commit(input(el, 'radius'), '0.5');
+    [...el.querySelectorAll('button')].find((b) => b.textContent === 'Add helix')!.click();
+    expect(doc.scene.elements).toHaveLength(1);
+    const helix = doc.scene.elements[0];
+    expect(helix.type === 'helix' && helix.radius).toBe(0.5);
+    await tick();
+    commit(input(el, 'turns'), '3');
+    const edited = doc.scene.elements[0];
+    expect(edited.type === 'helix' && edited.turns).toBe(3);
+    expect(history.undoCount).toBe(2);
+  });
+});
