@@ -14,6 +14,8 @@ def main() -> None:
         host=settings.host,
         port=settings.port,
         log_level=settings.log_level,
+        # above the session's own limit, so that limit answers with a message, not a close
+        ws_max_size=max(16 * 2**20, 2 * settings.max_message_bytes),
     )
 
 

@@ -3,6 +3,10 @@
 2D scenes get evenly spaced lines (Jobard-Lefer) seeded first around the
 particles; 3D scenes get rings of seeds around every particle, then a jittered
 grid, within a seed budget.
+
+For live editing, :func:`iter_progressive_batches` first yields a coarse pass
+(a few short RK4 lines through the most telling seeds, so something shows at
+once), then the full set exactly as :func:`iter_scene_batches` traces it.
 """
 
 from __future__ import annotations
@@ -15,16 +19,24 @@ import numpy as np
 from .pipeline import SceneSolution, solve_scene
 from .streamlines import (
     Streamline,
+    TraceCancelled,
     TraceParams,
     budget,
     grid_seeds_3d,
     iter_evenly_spaced_2d,
     iter_streamline_batches,
     particle_ring_seeds,
+    trace_streamlines,
 )
 
 #: Steps per line separation; the step must stay below d_test = d_sep / 2.
 STEPS_PER_SEPARATION = 5
+#: Coarse pass: RK4 steps per scene extent (the step) and per direction (the length).
+COARSE_STEPS = 32
+#: Coarse pass: default number of lines.
+COARSE_LINES = 12
+#: Pass names, in the order :func:`iter_progressive_batches` yields them.
+PASSES = ("coarse", "full")
 
 
 @dataclass(frozen=True)
@@ -32,19 +44,25 @@ class PreviewSettings:
     """How many lines and how they are integrated.
 
     ``density`` sets the 2D line separation as extent / density; 3D uses
-    ``max_lines`` seeds.
+    ``max_lines`` seeds.  ``max_steps`` caps the steps per direction of a line
+    (None: only the scene-derived cap of :func:`trace_params`).
     """
 
     max_lines: int = 200
     density: float = 24.0
     method: str = "rk4"
     seed: int = 0
+    max_steps: int | None = None
 
     def __post_init__(self):
         if not 1 <= int(self.max_lines) <= 100_000:
             raise ValueError(f"max_lines must be in [1, 100000], got {self.max_lines}")
         if not 2.0 <= float(self.density) <= 400.0:
             raise ValueError(f"density must be in [2, 400], got {self.density}")
+        if self.max_steps is not None and not (
+            isinstance(self.max_steps, int) and not isinstance(self.max_steps, bool) and self.max_steps >= 1
+        ):
+            raise ValueError(f"max_steps must be an integer >= 1 or None, got {self.max_steps!r}")
 
 
 @dataclass(frozen=True)
@@ -63,10 +81,13 @@ def trace_params(solution: SceneSolution, settings: PreviewSettings) -> TracePar
     extent = float(np.max(scene.bounds_max - scene.bounds_min))
     d_sep = extent / settings.density
     step = d_sep / STEPS_PER_SEPARATION
+    max_steps = int(8 * extent / step)
+    if settings.max_steps is not None:
+        max_steps = min(max_steps, settings.max_steps)
     return TraceParams(
         method=settings.method,
         step=step,
-        max_steps=int(8 * extent / step),
+        max_steps=max_steps,
         min_speed=1e-6 * max(1.0, _speed_scale(solution)),
         bounds_min=tuple(scene.bounds_min.tolist()),
         bounds_max=tuple(scene.bounds_max.tolist()),
@@ -108,7 +129,123 @@ def iter_scene_batches(
     yield from iter_streamline_batches(field.velocity, seeds[inside], params, batch_size, should_stop=should_stop)
 
 
-def streamlines_for_scene(doc, *, max_lines: int = 200, seed: int = 0, method: str = "rk4", density: float = 24.0) -> StreamlineResult:
+@dataclass(frozen=True)
+class PreviewBatch:
+    """Lines of one batch of a progressive preview.
+
+    ``kind`` is ``"coarse"`` or ``"full"`` (see :data:`PASSES`); ``lines`` is a
+    list of :class:`~jetsolve.streamlines.Streamline`.
+    """
+
+    kind: str
+    lines: list
+
+
+def _priority_seeds(solution: SceneSolution, count: int, seed: int) -> np.ndarray:
+    """Up to ``count`` seeds inside the box: particle rings first, then a grid. Shape (k, d)."""
+    field, scene = solution.field, solution.scene
+    lo, hi = scene.bounds_min, scene.bounds_max
+    rings = particle_ring_seeds(field.positions, field.sigma, per_ring=4 if scene.dim == 2 else 6)
+    if scene.dim == 2:
+        axes = [np.linspace(lo[i], hi[i], 6)[1:-1] for i in range(2)]
+        grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 2)
+    else:
+        grid = grid_seeds_3d(lo, hi, count, seed=seed)
+    inside = lambda pts: pts[np.all((pts > lo) & (pts < hi), axis=1)]  # noqa: E731
+    return budget([inside(rings), inside(grid)], count)
+
+
+def coarse_params(solution: SceneSolution) -> TraceParams:
+    """RK4 with a step of extent / COARSE_STEPS, at most COARSE_STEPS steps per direction."""
+    scene = solution.scene
+    extent = float(np.max(scene.bounds_max - scene.bounds_min))
+    return TraceParams(
+        method="rk4",
+        step=extent / COARSE_STEPS,
+        max_steps=COARSE_STEPS,
+        min_speed=1e-6 * max(1.0, _speed_scale(solution)),
+        bounds_min=tuple(scene.bounds_min.tolist()),
+        bounds_max=tuple(scene.bounds_max.tolist()),
+    )
+
+
+def coarse_lines(
+    solution: SceneSolution,
+    count: int = COARSE_LINES,
+    *,
+    seed: int = 0,
+    should_stop: Callable[[], bool] | None = None,
+) -> list:
+    """A few short RK4 streamlines through the most telling seeds, for a first look.
+
+    Parameters
+    ----------
+    solution : SceneSolution
+    count : int
+        Most lines (>= 0); seeds come from rings around the particles, then a grid.
+    seed : int
+        Jitter of the 3D grid seeds.
+    should_stop : callable, optional
+        Polled between chunks of steps; returning True raises
+        :class:`~jetsolve.streamlines.TraceCancelled`.
+
+    Returns
+    -------
+    list of Streamline
+        At most ``count`` lines, each with at most ``2 * COARSE_STEPS + 2`` vertices.
+    """
+    if isinstance(count, bool) or int(count) != count or count < 0:
+        raise ValueError(f"count must be an integer >= 0, got {count!r}")
+    if solution.field.n == 0 or count == 0:
+        return []
+    seeds = _priority_seeds(solution, int(count), seed)
+    return trace_streamlines(solution.field.velocity, seeds, coarse_params(solution), should_stop)
+
+
+def iter_progressive_batches(
+    solution: SceneSolution,
+    settings: PreviewSettings,
+    *,
+    coarse_count: int = COARSE_LINES,
+    batch_size: int = 64,
+    should_stop: Callable[[], bool] | None = None,
+) -> Iterator[PreviewBatch]:
+    """The coarse pass (one batch, skipped when ``coarse_count`` is 0), then the full set.
+
+    The full pass yields exactly the batches of :func:`iter_scene_batches` (so
+    its lines equal those of :func:`streamlines_for_scene` with the same
+    settings).  Once ``should_stop()`` returns True the iterator ends without
+    yielding the unfinished batch.
+
+    Yields
+    ------
+    PreviewBatch
+        ``kind="coarse"`` first (at most ``coarse_count`` lines), then
+        ``kind="full"`` batches.
+    """
+    count = min(int(coarse_count), settings.max_lines)
+    if count > 0:
+        try:
+            lines = coarse_lines(solution, count, seed=settings.seed, should_stop=should_stop)
+        except TraceCancelled:
+            return
+        if lines:
+            yield PreviewBatch("coarse", lines)
+    if should_stop is not None and should_stop():
+        return
+    for batch in iter_scene_batches(solution, settings, batch_size=batch_size, should_stop=should_stop):
+        yield PreviewBatch("full", batch)
+
+
+def streamlines_for_scene(
+    doc,
+    *,
+    max_lines: int = 200,
+    seed: int = 0,
+    method: str = "rk4",
+    density: float = 24.0,
+    max_steps: int | None = None,
+) -> StreamlineResult:
     """Solve a scene document and trace its streamlines (the REST endpoint's work).
 
     Raises
@@ -118,7 +255,7 @@ def streamlines_for_scene(doc, *, max_lines: int = 200, seed: int = 0, method: s
     ValueError
         Invalid settings.
     """
-    settings = PreviewSettings(max_lines=max_lines, density=density, method=method, seed=seed)
+    settings = PreviewSettings(max_lines=max_lines, density=density, method=method, seed=seed, max_steps=max_steps)
     solution = solve_scene(doc)
     lines: list[Streamline] = []
     for batch in iter_scene_batches(solution, settings):

@@ -58,7 +58,9 @@ def create_streamlines(body: StreamlinesRequest, settings: SettingsDep) -> Strea
     max_lines = _line_budget(body, settings)
     _check_particle_count(body, settings)
     try:
-        result = streamlines_for_scene(body.scene, max_lines=max_lines, seed=body.seed)
+        result = streamlines_for_scene(
+            body.scene, max_lines=max_lines, seed=body.seed, max_steps=settings.max_steps
+        )
     except SceneError as exc:
         raise ApiError(
             status.HTTP_422_UNPROCESSABLE_ENTITY, "/scene" + exc.path, exc.message

@@ -1,0 +1,1 @@
+"""The live editing session (``/api/session``): binary batches, per-revision jobs, the connection."""

@@ -1,0 +1,250 @@
+"""One live editing session over a WebSocket: receive revisions, run the newest, send results.
+
+Three tasks share the connection:
+
+- the receiver reads messages, validates them and puts the newest revision in a
+  one-slot mailbox (a revision still waiting there is replaced: dropped), and sets
+  the stop event of the job in progress (cancelled at its next check: dropped);
+- the worker takes the mailbox's job and runs it in a thread (``anyio.to_thread``),
+  one at a time, so the event loop never does numeric work;
+- the sender writes the jobs' output in order, skipping anything tagged with a
+  revision older than the newest received.
+
+Errors (bad JSON, a bad field, over a limit, an invalid scene, a failed solve) are
+answered with an ``error`` message and the session stays open.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import time
+from typing import Any
+
+import anyio
+from fastapi import WebSocket
+from pydantic import ValidationError
+from starlette.websockets import WebSocketDisconnect
+from jetsolve.preview import PreviewSettings
+
+from app.errors import json_pointer
+from app.models.session import REVISION_MAX, SceneMessage, error_message
+from app.models.streamlines import DEFAULT_MAX_LINES
+from app.session.job import Job
+from app.settings import Settings
+
+INVALID_JSON = "message is not valid JSON"
+NOT_AN_OBJECT = "message must be a JSON object"
+BINARY_REFUSED = "binary messages are not accepted; send JSON text"
+NON_FINITE = "the result holds a non-finite number (NaN or infinity)"
+
+
+class SessionError(Exception):
+    """A message the session refuses: answered as an error, the session goes on."""
+
+    def __init__(self, revision: int | None, path: str, message: str) -> None:
+        super().__init__(message)
+        self.revision = revision
+        self.path = path
+        self.message = message
+
+
+def _revision_of(raw: Any) -> int | None:
+    """The message's revision when it is a usable one (an integer in [0, 2**32 - 1]), else None."""
+    value = raw.get("revision") if isinstance(raw, dict) else None
+    usable = isinstance(value, int) and not isinstance(value, bool) and 0 <= value <= REVISION_MAX
+    return value if usable else None
+
+
+def _validation_error(exc: ValidationError, revision: int | None) -> SessionError:
+    first = exc.errors()[0]
+    return SessionError(revision, json_pointer(first.get("loc", ())), str(first.get("msg", "invalid value")))
+
+
+class SessionConnection:
+    """State of one session; :meth:`serve` runs it until the client disconnects."""
+
+    def __init__(self, websocket: WebSocket, settings: Settings) -> None:
+        self.websocket = websocket
+        self.settings = settings
+        self.latest = -1
+        self.dropped = 0
+        self.pending: Job | None = None
+        self.current: Job | None = None
+        self.wakeup = asyncio.Event()
+        self.outbox: asyncio.Queue[tuple[int | None, object]] = asyncio.Queue()
+        self.loop: asyncio.AbstractEventLoop | None = None
+
+    async def serve(self) -> None:
+        """Accept the connection and run receiver, worker and sender until disconnect."""
+        self.loop = asyncio.get_running_loop()
+        await self.websocket.accept()
+        async with anyio.create_task_group() as tasks:
+            tasks.start_soon(self._work)
+            tasks.start_soon(self._send)
+            try:
+                await self._receive()
+            finally:
+                # stop the job first: the worker's thread must end before the tasks can
+                self._stop_all()
+                tasks.cancel_scope.cancel()
+
+    # -- receiving ---------------------------------------------------------------
+
+    async def _receive(self) -> None:
+        while True:
+            try:
+                message = await self.websocket.receive()
+            except (WebSocketDisconnect, RuntimeError):
+                return
+            if message["type"] == "websocket.disconnect":
+                return
+            try:
+                self._accept(message.get("text"), message.get("bytes"))
+            except SessionError as exc:
+                # the answer to the message just read: never stale
+                self._post(None, error_message(exc.revision, exc.path, exc.message))
+
+    def _accept(self, text: str | None, data: bytes | None) -> None:
+        received = time.perf_counter()
+        if text is None:
+            raise SessionError(None, "", BINARY_REFUSED if data is not None else INVALID_JSON)
+        size = len(text.encode("utf-8"))
+        if size > self.settings.max_message_bytes:
+            raise SessionError(
+                None, "", f"message is {size} bytes, the limit is {self.settings.max_message_bytes}"
+            )
+        try:
+            raw = json.loads(text)
+        except ValueError:
+            raise SessionError(None, "", INVALID_JSON) from None
+        if not isinstance(raw, dict):
+            raise SessionError(None, "", NOT_AN_OBJECT)
+        revision = _revision_of(raw)
+        if revision is not None and revision <= self.latest:
+            raise SessionError(revision, "/revision", f"revision must be greater than {self.latest}, got {revision}")
+        try:
+            message = SceneMessage.model_validate(raw)
+            job = self._job(message, received)
+        except ValidationError as exc:
+            error = _validation_error(exc, revision)
+        except SessionError as exc:
+            error = exc
+        else:
+            self._submit(job)
+            return
+        # a refused edit is still the newest one: the older work is stale all the same
+        if revision is not None:
+            self._supersede(revision)
+        raise error
+
+    def _job(self, message: SceneMessage, received: float) -> Job:
+        """Check the message against the server's limits and build its job."""
+        limits, asked, revision = self.settings, message.settings, message.revision
+        particles = message.scene.get("particles")
+        if isinstance(particles, list) and len(particles) > limits.max_particles:
+            raise SessionError(
+                revision,
+                "/scene/particles",
+                f"a scene may hold at most {limits.max_particles} particles, got {len(particles)}",
+            )
+        max_lines = min(DEFAULT_MAX_LINES, limits.max_lines) if asked.max_lines is None else asked.max_lines
+        if max_lines > limits.max_lines:
+            raise SessionError(
+                revision, "/settings/maxLines", f"maxLines must be <= {limits.max_lines}, got {max_lines}"
+            )
+        if asked.max_steps is not None and asked.max_steps > limits.max_steps:
+            raise SessionError(
+                revision, "/settings/maxSteps", f"maxSteps must be <= {limits.max_steps}, got {asked.max_steps}"
+            )
+        coarse = limits.coarse_lines if asked.coarse_lines is None else asked.coarse_lines
+        if coarse > limits.max_lines:
+            raise SessionError(
+                revision, "/settings/coarseLines", f"coarseLines must be <= {limits.max_lines}, got {coarse}"
+            )
+        try:
+            preview = PreviewSettings(
+                max_lines=max_lines,
+                density=asked.density,
+                seed=asked.seed,
+                max_steps=asked.max_steps if asked.max_steps is not None else limits.max_steps,
+            )
+        except ValueError as exc:
+            raise SessionError(revision, "/settings", str(exc)) from None
+        return Job(
+            revision=revision,
+            doc=message.scene,
+            max_particles=limits.max_particles,
+            settings=preview,
+            coarse_count=coarse,
+            batch_size=limits.session_batch_size,
+            received=received,
+            dropped=lambda: self.dropped,
+        )
+
+    def _submit(self, job: Job) -> None:
+        """Make ``job`` the next to run: the waiting one is dropped, the running one told to stop."""
+        self._supersede(job.revision)
+        self.pending = job
+        self.wakeup.set()
+
+    def _supersede(self, revision: int) -> None:
+        """``revision`` is now the newest: drop the waiting job, tell the running one to stop."""
+        self.latest = revision
+        if self.pending is not None:
+            self.dropped += 1
+            self.pending = None
+        if self.current is not None:
+            self.current.stop.set()
+
+    # -- working -----------------------------------------------------------------
+
+    async def _work(self) -> None:
+        while True:
+            await self.wakeup.wait()
+            self.wakeup.clear()
+            job, self.pending = self.pending, None
+            if job is None:
+                continue
+            self.current = job
+            try:
+                await anyio.to_thread.run_sync(job.run, self._emit_threadsafe)
+            finally:
+                self.current = None
+            if not job.finished:
+                self.dropped += 1
+
+    def _emit_threadsafe(self, revision: int, payload: object) -> None:
+        assert self.loop is not None
+        self.loop.call_soon_threadsafe(self._post, revision, payload)
+
+    def _post(self, revision: int | None, payload: object) -> None:
+        self.outbox.put_nowait((revision, payload))
+
+    def _stop_all(self) -> None:
+        if self.current is not None:
+            self.current.stop.set()
+        self.pending = None
+
+    # -- sending -----------------------------------------------------------------
+
+    async def _send(self) -> None:
+        while True:
+            revision, payload = await self.outbox.get()
+            if revision is not None and revision < self.latest:
+                continue
+            try:
+                if isinstance(payload, bytes):
+                    await self.websocket.send_bytes(payload)
+                else:
+                    await self.websocket.send_text(_dumps(revision, payload))
+            except (WebSocketDisconnect, RuntimeError):
+                return
+
+
+def _dumps(revision: int | None, payload: object) -> str:
+    """JSON text of a message; a non-finite number turns it into an error message."""
+    try:
+        return json.dumps(payload, allow_nan=False)
+    except ValueError:
+        return json.dumps(error_message(revision, "", NON_FINITE))

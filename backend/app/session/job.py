@@ -1,0 +1,114 @@
+"""One revision's work: solve, coarse pass, full set, done; run in a worker thread.
+
+The job never touches the WebSocket: it hands each outgoing message to ``emit``
+(thread-safe) and polls its stop event between batches (and, inside the
+integrator, between chunks of steps), so a newer revision stops it quickly.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from jetsolve.errors import SceneError
+from jetsolve.pipeline import gather_constraints, solve_scene
+from jetsolve.scene import parse_scene
+from jetsolve.preview import PreviewSettings, iter_progressive_batches
+
+from app.errors import INTERNAL_ERROR_MESSAGE
+from app.models.session import done_message, error_message, solve_message
+from app.session.binary import encode_batch
+
+logger = logging.getLogger("app.session")
+
+Emit = Callable[[int, object], None]
+"""``emit(revision, payload)``: payload is a JSON-ready dict or the bytes of a batch."""
+
+
+def check_expanded_size(scene, max_particles: int) -> None:
+    """Raise SceneError when the scene's particles and its elements' add up to more than ``max_particles``."""
+    free = sum(1 for p in scene.particles if p.is_free and p.element is None)
+    total = free + gather_constraints(scene).positions.shape[0]
+    if total > max_particles:
+        where = "/elements" if scene.elements else "/particles"
+        raise SceneError(where, f"the scene expands to {total} particles, the limit is {max_particles}")
+
+
+@dataclass
+class Job:
+    """The work for one revision.
+
+    ``doc`` is the scene document as received; ``max_particles`` bounds the particles
+    it expands to (elements included); ``received`` is the ``time.perf_counter()`` of
+    the message's arrival.
+    ``dropped`` returns the session's count of dropped revisions when ``done`` is sent.
+    """
+
+    revision: int
+    doc: dict
+    max_particles: int
+    settings: PreviewSettings
+    coarse_count: int
+    batch_size: int
+    received: float
+    dropped: Callable[[], int]
+    stop: threading.Event = field(default_factory=threading.Event)
+    finished: bool = False
+    """True once ``done`` or an error was emitted (the revision was not dropped)."""
+
+    def run(self, emit: Emit) -> None:
+        """Do the work, emitting solve, batches and done (or one error)."""
+        try:
+            self._run(emit)
+        except SceneError as exc:
+            emit(self.revision, error_message(self.revision, "/scene" + exc.path, exc.message))
+            self.finished = True
+        except Exception:  # an unexpected failure must not end the session
+            logger.exception("session job for revision %d failed", self.revision)
+            emit(self.revision, error_message(self.revision, "", INTERNAL_ERROR_MESSAGE))
+            self.finished = True
+
+    def _run(self, emit: Emit) -> None:
+        stopped = self.stop.is_set
+        scene = parse_scene(self.doc)
+        check_expanded_size(scene, self.max_particles)
+        if stopped():
+            return
+        solution = solve_scene(scene)
+        if stopped():
+            return
+        particles = solution.to_document()["particles"]
+        emit(self.revision, solve_message(self.revision, particles, solution.report()))
+        dim = solution.scene.dim
+        counts = {"coarse": 0, "full": 0}
+        batches = 0
+        for batch in iter_progressive_batches(
+            solution, self.settings, coarse_count=self.coarse_count, batch_size=self.batch_size, should_stop=stopped
+        ):
+            lines = batch.lines[: max(0, self.settings.max_lines - counts["full"])] if batch.kind == "full" else batch.lines
+            if not lines:
+                continue
+            frame = encode_batch(
+                revision=self.revision, batch=batches, first_line=counts[batch.kind], kind=batch.kind, dim=dim, lines=lines
+            )
+            emit(self.revision, frame)
+            counts[batch.kind] += len(lines)
+            batches += 1
+        if stopped():
+            return
+        elapsed = 1000.0 * (time.perf_counter() - self.received)
+        emit(
+            self.revision,
+            done_message(
+                self.revision,
+                lines=counts["full"],
+                coarse_lines=counts["coarse"],
+                batches=batches,
+                elapsed_ms=elapsed,
+                dropped=self.dropped(),
+            ),
+        )
+        self.finished = True

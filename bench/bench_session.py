@@ -1,0 +1,237 @@
+"""Benchmark of the live session (``/api/session``) over a real WebSocket on localhost.
+
+Starts the app with uvicorn in a subprocess, connects with the ``websockets`` client and
+measures, per edit, the time from sending a revision to its first binary batch and to its
+``done``:
+
+- 2D: 64 free 0-jets, 400 evenly spaced lines (density 90 gives the 400);
+- 3D: 200 free 1-jets, 300 lines;
+
+each edit moves one particle a little and waits for ``done`` before the next.  Then a
+burst: edits at a fixed rate (default 60 per second for 10 s) without waiting, counting
+the revisions the server dropped and the server's resident memory (RSS) before and after.
+
+Usage::
+
+    .venv/bin/python bench/bench_session.py                 # the full run (long: see --help)
+    .venv/bin/python bench/bench_session.py --edits-2d 5 --edits-3d 2 --burst-seconds 2
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import json
+import os
+import socket
+import statistics
+import subprocess
+import sys
+import time
+import urllib.request
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from websockets.asyncio.client import connect
+
+ROOT = Path(__file__).resolve().parents[1]
+MAGIC = b"JFSB"
+
+
+@dataclass(frozen=True)
+class Case:
+    name: str
+    scene: dict
+    settings: dict
+
+
+@dataclass(frozen=True)
+class EditTiming:
+    first_batch_ms: float
+    done_ms: float
+    lines: int
+    server_ms: float
+
+
+def scene_2d(n: int = 64, seed: int = 0) -> dict:
+    rng = np.random.default_rng(seed)
+    particles = [
+        {"position": rng.uniform(-2.5, 2.5, 2).tolist(), "sigma": 0.6, "order": 0, "momentum": rng.normal(size=2).tolist()}
+        for _ in range(n)
+    ]
+    return {"schemaVersion": 1, "dim": 2, "kernel": {"a": 1.0}, "bounds": {"min": [-3, -3], "max": [3, 3]},
+            "particles": particles, "elements": []}
+
+
+def scene_3d(n: int = 200, seed: int = 1) -> dict:
+    rng = np.random.default_rng(seed)
+    particles = []
+    for _ in range(n):
+        mu = rng.normal(size=(3, 3))
+        mu -= np.trace(mu) / 3 * np.eye(3)
+        particles.append({"position": rng.uniform(-2.5, 2.5, 3).tolist(), "sigma": 0.6, "order": 1,
+                          "momentum": rng.normal(size=3).tolist(), "mu": mu.tolist()})
+    return {"schemaVersion": 1, "dim": 3, "kernel": {"a": 1.0}, "bounds": {"min": [-3, -3, -3], "max": [3, 3, 3]},
+            "particles": particles, "elements": []}
+
+
+def edited(scene: dict, k: int) -> dict:
+    """The scene with particle k mod n nudged (a drag step), deterministic in k."""
+    out = json.loads(json.dumps(scene))
+    p = out["particles"][k % len(out["particles"])]
+    angle = 0.7 * k
+    p["position"][0] += 0.05 * np.cos(angle)
+    p["position"][1] += 0.05 * np.sin(angle)
+    return out
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def rss_mib(pid: int) -> float:
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024.0
+    raise RuntimeError(f"no VmRSS for pid {pid}")
+
+
+def start_server(port: int) -> subprocess.Popen:
+    env = dict(os.environ, PORT=str(port), JETFIELD_LOG_LEVEL="warning")
+    proc = subprocess.Popen([sys.executable, "-m", "app"], cwd=ROOT, env=env)
+    url = f"http://127.0.0.1:{port}/api/health"
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline:
+        try:
+            with urllib.request.urlopen(url, timeout=1) as r:
+                if r.status == 200:
+                    return proc
+        except OSError:
+            time.sleep(0.1)
+    proc.terminate()
+    raise RuntimeError("server did not start")
+
+
+def revision_of_frame(frame: bytes) -> int:
+    assert frame[:4] == MAGIC, "not a session batch"
+    return int.from_bytes(frame[8:12], "little")
+
+
+async def timed_edits(url: str, case: Case, edits: int, first_revision: int) -> list[EditTiming]:
+    """Send ``edits`` revisions one after another, each after the previous one's done."""
+    out = []
+    async with connect(url, max_size=None) as ws:
+        for k in range(edits):
+            revision = first_revision + k
+            message = json.dumps({"type": "scene", "revision": revision, "scene": edited(case.scene, k),
+                                  "settings": case.settings})
+            t0 = time.perf_counter()
+            await ws.send(message)
+            first = None
+            while True:
+                frame = await ws.recv()
+                now = time.perf_counter()
+                if isinstance(frame, bytes):
+                    if first is None and revision_of_frame(frame) == revision:
+                        first = now
+                    continue
+                body = json.loads(frame)
+                if body["revision"] != revision:
+                    continue
+                if body["type"] == "error":
+                    raise RuntimeError(f"{case.name}: {body}")
+                if body["type"] == "done":
+                    out.append(EditTiming(1000 * ((first or now) - t0), 1000 * (now - t0), body["lines"], body["elapsedMs"]))
+                    break
+    return out
+
+
+async def burst(url: str, case: Case, rate: float, seconds: float, first_revision: int) -> dict:
+    """Edits at ``rate`` per second for ``seconds`` without waiting; then wait for the last done."""
+    count = int(rate * seconds)
+    last = first_revision + count - 1
+    dones: list[dict] = []
+    async with connect(url, max_size=None) as ws:
+        async def reader():
+            while True:
+                frame = await ws.recv()
+                if isinstance(frame, bytes):
+                    continue
+                body = json.loads(frame)
+                if body["type"] == "error":
+                    raise RuntimeError(f"burst: {body}")
+                if body["type"] == "done":
+                    dones.append(body)
+                    if body["revision"] == last:
+                        return
+
+        task = asyncio.create_task(reader())
+        t0 = time.perf_counter()
+        for k in range(count):
+            delay = t0 + k / rate - time.perf_counter()
+            if delay > 0:
+                await asyncio.sleep(delay)
+            await ws.send(json.dumps({"type": "scene", "revision": first_revision + k,
+                                      "scene": edited(case.scene, k), "settings": case.settings}))
+        sent_s = time.perf_counter() - t0
+        await task
+        drained_s = time.perf_counter() - t0
+    return {"sent": count, "sent_s": sent_s, "drained_s": drained_s, "done": len(dones),
+            "dropped": dones[-1]["dropped"], "last_done": dones[-1]["revision"] == last}
+
+
+def pct(values: list[float], q: float) -> float:
+    return float(np.percentile(np.asarray(values), q))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--edits-2d", type=int, default=200)
+    parser.add_argument("--edits-3d", type=int, default=200)
+    parser.add_argument("--burst-rate", type=float, default=60.0)
+    parser.add_argument("--burst-seconds", type=float, default=10.0)
+    args = parser.parse_args()
+
+    cases = [
+        (Case("2D 64 0-jets, 400 lines", scene_2d(), {"maxLines": 400, "density": 90}), args.edits_2d),
+        (Case("3D 200 1-jets, 300 lines", scene_3d(), {"maxLines": 300}), args.edits_3d),
+    ]
+    port = free_port()
+    url = f"ws://127.0.0.1:{port}/api/session"
+    server = start_server(port)
+    try:
+        print(f"server pid {server.pid}, {os.cpu_count()} CPUs, python {sys.version.split()[0]}, "
+              f"load average {os.getloadavg()[0]:.2f} at start")
+        asyncio.run(timed_edits(url, cases[0][0], 1, 0))  # warm-up: imports, caches
+        print("| scene | edits | lines (median) | first batch median / p95 (ms) | done median / p95 (ms) | server done median (ms) |")
+        print("| --- | --- | --- | --- | --- | --- |")
+        for case, edits in cases:
+            if edits <= 0:
+                continue
+            t = asyncio.run(timed_edits(url, case, edits, 1))
+            first = [e.first_batch_ms for e in t]
+            done = [e.done_ms for e in t]
+            print(f"| {case.name} | {edits} | {statistics.median(e.lines for e in t):.0f} | "
+                  f"{statistics.median(first):.1f} / {pct(first, 95):.1f} | "
+                  f"{statistics.median(done):.1f} / {pct(done, 95):.1f} | "
+                  f"{statistics.median(e.server_ms for e in t):.1f} |", flush=True)
+        if args.burst_seconds > 0:
+            before = rss_mib(server.pid)
+            b = burst(url, cases[0][0], args.burst_rate, args.burst_seconds, 1)
+            result = asyncio.run(b)
+            after = rss_mib(server.pid)
+            print()
+            print(f"burst ({cases[0][0].name}): {result['sent']} edits at {args.burst_rate:g}/s in {result['sent_s']:.1f} s; "
+                  f"{result['done']} done, {result['dropped']} dropped, last revision done: {result['last_done']}, "
+                  f"drained after {result['drained_s']:.1f} s; server RSS {before:.1f} MiB before, {after:.1f} MiB after")
+        print(f"load average {os.getloadavg()[0]:.2f} at the end (1 min)")
+    finally:
+        server.terminate()
+        server.wait(timeout=10)
+
+
+if __name__ == "__main__":
+    main()
