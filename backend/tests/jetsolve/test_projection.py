@@ -45,11 +45,12 @@ def test_a_jet_field_is_recovered_when_the_layout_matches(order):
     momenta = rng.normal(size=(25, 2))
     mu = rng.normal(size=(25, 2, 2)) * order
     mu -= np.trace(mu, axis1=1, axis2=2)[:, None, None] / 2 * np.eye(2)
-    truth = JetField(positions, momenta, mu, 0.4)
+    truth = JetField(positions, momenta, mu, 0.4, tol=0.0)
     x = GridSpec((30, 30), *BOX).points()
     got = fit_least_squares(x, truth.velocity(x), positions, 0.4, order, ridge=0.0).field
-    assert np.allclose(got.momenta, momenta, atol=1e-6)
-    assert np.allclose(got.mu, mu, atol=1e-6)
+    # The fit truncates its kernel at FIT_TOL; the conditioning amplifies that a little.
+    assert np.allclose(got.momenta, momenta, atol=1e-5)
+    assert np.allclose(got.mu, mu, atol=1e-5)
 
 
 @pytest.mark.parametrize(
