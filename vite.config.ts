@@ -12,6 +12,7 @@ export default defineConfig({
   },
   server: {
     host: '127.0.0.1',
-    proxy: { '/api': `http://127.0.0.1:${process.env.PORT ?? '8000'}` },
+    // ws: the live session is a WebSocket under /api.
+    proxy: { '/api': { target: `http://127.0.0.1:${process.env.PORT ?? '8000'}`, ws: true } },
   },
 });
