@@ -20,9 +20,9 @@ import numpy as np
 from .errors import SceneError
 from .formats import FORMATS, PRESETS, VTI_ARRAYS, GRID_FORMATS, VdbUnavailable, export_field, format_for_path, get_format, get_preset
 from .formats.particles import particle_table, write_particles_csv, write_particles_json
-from .formats.polylines import prepare_lines, write_obj, write_ply
+from .formats.guides import write_streamlines
 from .pipeline import solve_scene
-from .preview import PreviewSettings, iter_scene_batches
+from .preview import PreviewSettings
 from .sampling import Cancelled, GridSpec, probe_divergence
 from .scene import read_scene_file
 
@@ -197,19 +197,18 @@ def cmd_streamlines(args) -> None:
     out = Path(args.output)
     spec = _output_format(out, "lines")
     try:
-        settings = PreviewSettings(max_lines=args.max_lines, seed=args.seed)
+        PreviewSettings(max_lines=args.max_lines, seed=args.seed)
     except ValueError as exc:
         raise CliError(str(exc)) from None
     solution = _solve(args.scene, args.ridge)
-    traced = [line for batch in iter_scene_batches(solution, settings) for line in batch][: settings.max_lines]
-    lines = prepare_lines([line.points for line in traced], get_preset(args.preset))
-    speeds = [line.speeds for line in traced if len(line.points) >= 2]
-    if spec.name == "obj":
-        _write_path_atomically(out, lambda p: write_obj(p, lines))
-    else:
-        _write_path_atomically(out, lambda p: write_ply(p, lines, speeds))
+    report = {}
+
+    def write(p):
+        report.update(write_streamlines(solution, p, spec.name, args.preset, max_lines=args.max_lines, seed=args.seed))
+
+    _write_path_atomically(out, write)
     _print_report(solution)
-    print(f"wrote {out} ({len(lines)} lines, {sum(len(l) for l in lines)} points, preset {args.preset})")
+    print(f"wrote {out} ({report['lines']} lines, {report['points']} points, preset {args.preset})")
 
 
 def cmd_info(args) -> None:

@@ -5,7 +5,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field
 from pydantic.alias_generators import to_camel
 
-FormatName = Literal["npz", "fga", "vf", "vdb", "vti", "csv", "json"]
+FormatName = Literal["npz", "fga", "vf", "vdb", "vti", "csv", "json", "obj", "ply"]
 PresetName = Literal["identity", "unreal", "unity", "houdini", "blender"]
 VtiArray = Literal["speed", "vorticity", "divergence"]
 JobStatus = Literal["queued", "running", "done", "failed", "cancelled"]
@@ -26,7 +26,7 @@ class ExportCreate(_CamelModel):
     """What to export: a scene, a format and, for grids, the resolution (and optionally bounds)."""
 
     scene: dict[str, Any] = Field(description="Scene document (shared/schema), solved before sampling.")
-    format: FormatName = Field(description="npz, fga (Unreal), vf (Unity), vdb (OpenVDB), vti (VTK); csv/json: particle point list.")
+    format: FormatName = Field(description="npz, fga (Unreal), vf (Unity), vdb (OpenVDB), vti (VTK); csv/json: particle point list; obj/ply: streamlines as guide curves.")
     resolution: list[int] | None = Field(
         default=None, min_length=2, max_length=3, description="Samples per axis (grid formats): [NX, NY] or [NX, NY, NZ]."
     )

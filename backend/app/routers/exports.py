@@ -21,6 +21,7 @@ from fastapi import APIRouter, Response, status
 from fastapi.responses import JSONResponse
 from jetsolve.errors import SceneError
 from jetsolve.formats import FORMATS, PRESETS, VdbUnavailable, export_field, get_format, vdb_status
+from jetsolve.formats.guides import write_streamlines
 from jetsolve.formats.particles import particle_table, write_particles_csv, write_particles_json
 from jetsolve.pipeline import SceneSolution, solve_scene
 from jetsolve.sampling import GridSpec
@@ -55,8 +56,6 @@ def list_formats() -> FormatsPublic:
     """What the Export dialog may offer; VDB is marked unavailable (with the reason) when the binding is missing."""
     formats = []
     for spec in FORMATS.values():
-        if spec.kind == "lines":
-            continue
         available, reason = spec.status()
         formats.append(
             FormatPublic(
@@ -129,7 +128,12 @@ def _write(body: ExportCreate, solution: SceneSolution, grid: GridSpec | None, w
     """Write the export into ``workdir``; expected failures raise ExpectedJobError or VdbUnavailable."""
     spec = get_format(body.format)
     path = workdir / _filename(body)
-    if spec.kind == "particles":
+    if spec.kind == "lines":
+        try:
+            report = write_streamlines(solution, path, spec.name, body.preset)
+        except ValueError as exc:
+            raise ExpectedJobError(str(exc)) from exc
+    elif spec.kind == "particles":
         try:
             table = particle_table(solution.field, PRESETS[body.preset])
         except ValueError as exc:

@@ -52,7 +52,7 @@ def test_formats_lists_formats_presets_and_vdb(api):
     assert r.status_code == 200
     doc = r.json()
     ids = {f["id"]: f for f in doc["formats"]}
-    assert set(ids) == {"npz", "fga", "vf", "vdb", "vti", "csv", "json"}
+    assert set(ids) == {"npz", "fga", "vf", "vdb", "vti", "csv", "json", "obj", "ply"}
     assert ids["fga"]["maxSize"] == 128 and ids["fga"]["needs3D"] is True
     assert ids["vdb"]["available"] == vdb_status().available == doc["vdb"]["available"]
     presets = {p["id"]: p for p in doc["presets"]}
@@ -100,6 +100,21 @@ def test_particle_list_export(api):
     lines = r.text.splitlines()
     assert lines[0].startswith("x,y,z,px,py,pz") and len(lines) == 3
     assert json.loads(r.headers["x-jetfield-report"])["particles"] == 2
+
+
+@pytest.mark.parametrize("fmt", ["obj", "ply"])
+def test_streamlines_export_as_guide_curves(api, fmt):
+    r = export(api, format=fmt)
+    assert r.status_code == 200, r.text
+    report = json.loads(r.headers["x-jetfield-report"])
+    assert report["lines"] > 0 and report["points"] > report["lines"]
+    if fmt == "obj":
+        records = [line for line in r.text.splitlines() if line.startswith("l ")]
+        assert len(records) == report["lines"]
+    else:
+        assert r.content.startswith(b"ply")
+    formats = {f["id"]: f for f in api.get("/api/exports/formats").json()["formats"]}
+    assert formats[fmt]["kind"] == "lines"
 
 
 def test_big_export_is_a_job_with_progress_and_a_file(api, monkeypatch, tmp_path):

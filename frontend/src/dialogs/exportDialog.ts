@@ -179,7 +179,7 @@ export class ExportDialog {
     const plan = planExport(this.choice(), this.ctx.getScene(), this.formats);
     const gridName = plan.format?.id === 'vdb' && plan.preset ? `; grid "${plan.preset.gridName}"` : '';
     this.axes.textContent = plan.preset ? `${describeAxes(plan.preset)}${gridName}` : '';
-    this.gridFields.hidden = plan.format?.kind === 'particles';
+    this.gridFields.hidden = plan.format !== undefined && plan.format.kind !== 'grid';
     const doc = this.doc;
     replaceChildren(
       this.plan,

@@ -23,6 +23,8 @@ export const TARGETS: readonly ExportTarget[] = [
   { id: 'numpy', label: 'NumPy — archive (NPZ)', format: 'npz', preset: 'identity' },
   { id: 'particles-csv', label: 'Particles — point list (CSV)', format: 'csv', preset: 'identity' },
   { id: 'particles-json', label: 'Particles — point list (JSON)', format: 'json', preset: 'identity' },
+  { id: 'guides-obj', label: 'Streamlines — guide curves (OBJ)', format: 'obj', preset: 'identity' },
+  { id: 'guides-ply', label: 'Streamlines — guide curves (PLY)', format: 'ply', preset: 'identity' },
 ];
 
 /** Unreal's limit per axis. */

@@ -6,7 +6,7 @@ import { ApiError } from '../api/errors';
 import type { JetfieldScene } from '../model/generated/scene';
 import { type ClientOptions, expectShape, type FetchLike, jsonInit, readJson, resolveOptions, send } from './http';
 
-export type FormatId = 'npz' | 'fga' | 'vf' | 'vdb' | 'vti' | 'csv' | 'json';
+export type FormatId = 'npz' | 'fga' | 'vf' | 'vdb' | 'vti' | 'csv' | 'json' | 'obj' | 'ply';
 export type PresetId = 'identity' | 'unreal' | 'unity' | 'houdini' | 'blender';
 export type JobStatus = 'queued' | 'running' | 'done' | 'failed' | 'cancelled';
 

@@ -42,7 +42,7 @@ describe('export targets', () => {
     const map = Object.fromEntries(TARGETS.map((t) => [t.id, `${t.format}/${t.preset}`]));
     expect(map).toEqual({
       unreal: 'fga/unreal', unity: 'vf/unity', houdini: 'vdb/houdini', blender: 'vdb/blender', paraview: 'vti/identity',
-      numpy: 'npz/identity', 'particles-csv': 'csv/identity', 'particles-json': 'json/identity',
+      numpy: 'npz/identity', 'particles-csv': 'csv/identity', 'particles-json': 'json/identity', 'guides-obj': 'obj/identity', 'guides-ply': 'ply/identity',
     });
   });
 
