@@ -11,6 +11,8 @@ once), then the full set exactly as :func:`iter_scene_batches` traces it.
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 from typing import Callable, Iterator
 
@@ -31,6 +33,9 @@ from .streamlines import (
 
 #: Steps per line separation; the step must stay below d_test = d_sep / 2.
 STEPS_PER_SEPARATION = 5
+#: 3D lines: steps per scene extent, and the longest line per direction in extents.
+STEPS_PER_EXTENT_3D = 80
+LINE_LENGTH_3D = 1.5
 #: Coarse pass: RK4 steps per scene extent (the step) and per direction (the length).
 COARSE_STEPS = 32
 #: Coarse pass: default number of lines.
@@ -81,6 +86,11 @@ def trace_params(solution: SceneSolution, settings: PreviewSettings) -> TracePar
     extent = float(np.max(scene.bounds_max - scene.bounds_min))
     d_sep = extent / settings.density
     step = d_sep / STEPS_PER_SEPARATION
+    max_length = math.inf
+    if scene.dim == 3:
+        # 3D lines have no neighbour to stop them and often circle for ever: cap their length.
+        step = extent / STEPS_PER_EXTENT_3D
+        max_length = LINE_LENGTH_3D * extent
     max_steps = int(8 * extent / step)
     if settings.max_steps is not None:
         max_steps = min(max_steps, settings.max_steps)
@@ -88,6 +98,7 @@ def trace_params(solution: SceneSolution, settings: PreviewSettings) -> TracePar
         method=settings.method,
         step=step,
         max_steps=max_steps,
+        max_length=max_length,
         min_speed=1e-6 * max(1.0, _speed_scale(solution)),
         bounds_min=tuple(scene.bounds_min.tolist()),
         bounds_max=tuple(scene.bounds_max.tolist()),
