@@ -6,6 +6,7 @@ from pathlib import Path
 import pytest
 from fastapi.testclient import TestClient
 
+from app.jobs import JobManager, get_job_manager
 from app.main import create_app
 from app.settings import Settings, get_settings
 
@@ -49,3 +50,20 @@ def _fresh_settings_cache() -> Iterator[None]:
     get_settings.cache_clear()
     yield
     get_settings.cache_clear()
+
+
+@pytest.fixture
+def jobs(tmp_path: Path) -> Iterator[JobManager]:
+    """A job manager of the test's own, in a temporary folder."""
+    manager = JobManager(tmp_path / "jobs", max_jobs=4)
+    yield manager
+    manager.shutdown()
+
+
+@pytest.fixture
+def api(settings: Settings, jobs: JobManager) -> Iterator[TestClient]:
+    """A client of an app whose background jobs run in ``jobs``."""
+    app = create_app(settings)
+    app.dependency_overrides[get_job_manager] = lambda: jobs
+    with TestClient(app) as client:
+        yield client

@@ -2,14 +2,10 @@
 
 import json
 import time
-from collections.abc import Iterator
 
 import numpy as np
 import pytest
-from fastapi.testclient import TestClient
 
-from app.jobs import JobManager, get_job_manager
-from app.main import create_app
 from app.routers import exports as exports_router
 from jetsolve.formats import read_field, vdb_status
 from jetsolve.formats import vdb as vdb_module
@@ -26,21 +22,6 @@ SCENE_3D = {
     ],
     "elements": [],
 }
-
-
-@pytest.fixture
-def jobs(tmp_path) -> Iterator[JobManager]:
-    manager = JobManager(tmp_path / "jobs", max_jobs=4)
-    yield manager
-    manager.shutdown()
-
-
-@pytest.fixture
-def api(settings, jobs) -> Iterator[TestClient]:
-    app = create_app(settings)
-    app.dependency_overrides[get_job_manager] = lambda: jobs
-    with TestClient(app) as client:
-        yield client
 
 
 def export(api, **body):

@@ -1,32 +1,13 @@
 """/api/projections: an uploaded field fitted by a background job, with its report and errors."""
 
 import io
-from collections.abc import Iterator
 
 import numpy as np
 import pytest
-from fastapi.testclient import TestClient
 
-from app.jobs import JobManager, get_job_manager
-from app.main import create_app
 from jetsolve.field import JetField
 from jetsolve.sampling import GridSpec, sample_velocity
 from jetsolve.scene import validate_scene
-
-
-@pytest.fixture
-def jobs(tmp_path) -> Iterator[JobManager]:
-    manager = JobManager(tmp_path / "jobs", max_jobs=4)
-    yield manager
-    manager.shutdown()
-
-
-@pytest.fixture
-def api(settings, jobs) -> Iterator[TestClient]:
-    app = create_app(settings)
-    app.dependency_overrides[get_job_manager] = lambda: jobs
-    with TestClient(app) as client:
-        yield client
 
 
 def _npz_bytes(velocity, lo, hi) -> bytes:
