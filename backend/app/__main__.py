@@ -1,8 +1,15 @@
 """``python -m app``: serve the app on the configured host and port (``PORT`` overrides)."""
 
-import uvicorn
+import os
 
-from app.settings import get_settings
+# One BLAS thread: numpy's and scipy's OpenBLAS pools otherwise spin against each other
+# between calls (measured in bench/bench_blas.py: a 3D n=50 solve took 371 ms instead of 20 ms).
+# Set before numpy loads; the field kernels use numba's own threads.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import uvicorn  # noqa: E402
+
+from app.settings import get_settings  # noqa: E402
 
 
 def main() -> None:

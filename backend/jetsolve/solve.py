@@ -36,6 +36,8 @@ WARN_CONDITION = 1e6
 MIN_ONE_JET_SPACING = 0.75
 #: Above this (without ridge) the solution cannot be trusted: the solve fails.
 MAX_CONDITION = 1e14
+#: Truncation of the field the residual is measured on (cutoff ~6.5 sigma).
+RESIDUAL_TOL = 1e-14
 #: Dense assembly up to this many unknowns; beyond, the truncated sparse matrix.
 DENSE_LIMIT = 1500
 
@@ -264,18 +266,21 @@ def solve_momenta(
 
     unpack = _Unpacker(layout, order, d)
     targets = _Targets(q, tv, tg, order)
+    # The residual is checked (and refined) against a field truncated far below tol,
+    # so it measures the solve, not the evaluation's cutoff.
+    check_tol = min(tol, RESIDUAL_TOL)
     # A truncated (sparse) matrix differs from the field by up to tol: iterative
     # refinement against the field itself keeps the residual from scaling with
     # the condition number.  A dense matrix holds every pair exactly: no need.
     # With ridge the refined system is the regularised one.
     for _ in range(_REFINE_STEPS if sp.issparse(matrix) else 0):
-        field = _combined_field(q, *unpack(solution), sig, a, tol, background)
+        field = _combined_field(q, *unpack(solution), sig, a, check_tol, background)
         correction = fact.solve(targets.residual_vector(field, layout) - shift * solution)
         if not np.all(np.isfinite(correction)):
             break
         solution = solution + correction
     momenta, mu = unpack(solution)
-    field = _combined_field(q, momenta, mu, sig, a, tol, background)
+    field = _combined_field(q, momenta, mu, sig, a, check_tol, background)
     v_res, g_res = targets.relative_errors(field)
     return SolveResult(momenta, mu, v_res, g_res, cond, removed, tuple(warnings), fact.method)
 
