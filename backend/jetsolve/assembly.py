@@ -107,11 +107,11 @@ def assemble(positions, sigma, order, a: float = 1.0, *, tol: float = 1e-9, dens
     tol : float
         Truncation tolerance for the sparse form.
     dense : bool
-        Return a dense ndarray (all pairs) instead of a CSC sparse matrix.
+        Return a dense ndarray (all pairs) instead of a COO sparse matrix.
 
     Returns
     -------
-    matrix : ndarray or scipy.sparse.csc_matrix, shape (N, N)
+    matrix : ndarray or scipy.sparse.coo_matrix, shape (N, N)
     layout : UnknownLayout
     """
     positions = np.asarray(positions, dtype=float)
@@ -140,7 +140,9 @@ def assemble(positions, sigma, order, a: float = 1.0, *, tol: float = 1e-9, dens
             cols_all.append(cols)
             vals_all.append(vals)
     if not dense:
-        matrix = sp.csc_matrix(
+        # COO: the banded solver reads it directly; SuperLU converts it (each pair is unique,
+        # so there are no duplicate entries to sum).
+        matrix = sp.coo_matrix(
             (np.concatenate(vals_all), (np.concatenate(rows_all), np.concatenate(cols_all))),
             shape=(layout.total, layout.total),
         )

@@ -24,6 +24,7 @@ import numpy as np
 import scipy.linalg as la
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from scipy.sparse.csgraph import reverse_cuthill_mckee
 from scipy.spatial import cKDTree
 
 from .assembly import assemble, unknown_layout
@@ -38,6 +39,11 @@ MIN_ONE_JET_SPACING = 0.75
 MAX_CONDITION = 1e14
 #: Truncation of the field the residual is measured on (cutoff ~6.5 sigma).
 RESIDUAL_TOL = 1e-14
+#: The banded Cholesky is used while the band is at most this fraction of the unknowns and this many bytes.
+BANDED_MAX_WIDTH_FRACTION = 0.25
+BANDED_MAX_BYTES = 1 << 30
+#: Reverse Cuthill-McKee is tried when the given order's band is wider than this fraction.
+RCM_WIDTH_FRACTION = 0.02
 #: Dense assembly up to this many unknowns; beyond, the truncated sparse matrix.
 DENSE_LIMIT = 1500
 
@@ -135,6 +141,8 @@ class _Factorised:
         self.n = matrix.shape[0]
         if sp.issparse(matrix):
             self.norm1 = float(abs(matrix).sum(axis=0).max())
+            if symmetric and self._try_banded(matrix):
+                return
             self._lu = spla.splu(matrix.tocsc(), permc_spec="COLAMD")
             self.method = "sparse LU (SuperLU, truncated kernel)"
             self.solve = self._lu.solve
@@ -154,6 +162,43 @@ class _Factorised:
         self.method = "dense LU"
         self.solve = lambda b: la.lu_solve(lu, b, check_finite=False)
         self.solve_t = lambda b: la.lu_solve(lu, b, trans=1, check_finite=False)
+
+    def _try_banded(self, matrix) -> bool:
+        """Banded Cholesky of a symmetric sparse matrix, in the better of the given and RCM order.
+
+        Particles along a curve give a narrow band; a band this narrow factorises several
+        times faster than SuperLU's general sparse LU (bench/README.md).
+        """
+        coo = matrix.tocoo()
+        natural = np.arange(self.n)
+        perm, rows, cols = natural, coo.row, coo.col
+        width = int(np.abs(rows - cols).max(initial=0))
+        if width > RCM_WIDTH_FRACTION * self.n:  # the given order (along curves) is usually good
+            rcm = reverse_cuthill_mckee(matrix.tocsr(), symmetric_mode=True)
+            position = np.empty(self.n, dtype=np.intp)
+            position[rcm] = natural  # position[i]: where unknown i goes
+            r, c = position[coo.row], position[coo.col]
+            rcm_width = int(np.abs(r - c).max(initial=0))
+            if rcm_width < width:
+                perm, rows, cols, width = rcm, r, c, rcm_width
+        if width + 1 > BANDED_MAX_WIDTH_FRACTION * self.n or (width + 1) * self.n * 8 > BANDED_MAX_BYTES:
+            return False
+        upper = rows <= cols
+        band = np.zeros((width + 1, self.n))
+        band[width + rows[upper] - cols[upper], cols[upper]] = coo.data[upper]
+        try:
+            factor = la.cholesky_banded(band, lower=False, check_finite=False)
+        except la.LinAlgError:
+            return False  # numerically indefinite: SuperLU with pivoting instead
+
+        def solve(b):
+            x = np.empty_like(b, dtype=float)
+            x[perm] = la.cho_solve_banded((factor, False), b[perm], check_finite=False)
+            return x
+
+        self.method = f"banded Cholesky (truncated kernel, bandwidth {width})"
+        self.solve = self.solve_t = solve
+        return True
 
     def condition(self) -> float:
         op = spla.LinearOperator((self.n, self.n), matvec=self.solve, rmatvec=self.solve_t, dtype=float)

@@ -158,3 +158,18 @@ def test_relative_gradient_targets_add_template_on_top():
 def test_bad_inputs_name_the_cause(kwargs, message):
     with pytest.raises(ValueError, match=message):
         solve_momenta(**kwargs)
+
+
+def test_banded_cholesky_for_particles_along_a_curve_matches_dense():
+    n = 150
+    t = np.arange(n) * 0.25
+    q = np.stack([4 * np.cos(t), 0.64 * t, 4 * np.sin(t)], 1)  # a helix at spacing ~ sigma
+    rng = np.random.default_rng(3)
+    tv, tg = rng.normal(size=(n, 3)), rng.normal(size=(n, 3, 3))
+    order = np.ones(n, int)
+    banded = solve_momenta(q, 1.0, tv, order, tg, dense=False)
+    dense = solve_momenta(q, 1.0, tv, order, tg, dense=True)
+    assert banded.method.startswith("banded Cholesky")
+    assert np.allclose(banded.momenta, dense.momenta, atol=1e-7 * np.abs(dense.momenta).max())
+    assert banded.residual < 1e-10
+    assert banded.condition == pytest.approx(dense.condition, rel=0.5)
