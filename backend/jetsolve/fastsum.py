@@ -46,6 +46,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ._validate import particle_arrays
+
 try:
     import numba
     from llvmlite import ir
@@ -177,17 +179,8 @@ def bin_particles(positions, momenta, mu, s, ac, radius) -> ParticleBins:
     -------
     ParticleBins
     """
-    q = np.asarray(positions, dtype=float)
-    if q.ndim != 2 or q.shape[1] not in (2, 3):
-        raise ValueError(f"positions must have shape (n, 2) or (n, 3), got {q.shape}")
+    q, p, mu = particle_arrays(positions, momenta, mu)
     n, d = q.shape
-    p = np.asarray(momenta, dtype=float)
-    if p.shape != (n, d):
-        raise ValueError(f"momenta must have shape {(n, d)}, got {p.shape}")
-    if mu is not None:
-        mu = np.asarray(mu, dtype=float)
-        if mu.shape != (n, d, d):
-            raise ValueError(f"mu must have shape {(n, d, d)}, got {mu.shape}")
     coeffs = {}
     for name, value in (("s", s), ("ac", ac), ("radius", radius)):
         arr = np.asarray(value, dtype=float)

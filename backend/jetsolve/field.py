@@ -37,6 +37,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ._validate import particle_arrays
 from .kernels import kernel_coefficients
 from .truncation import cutoff_ratio
 
@@ -152,17 +153,8 @@ class JetField:
     backend: str
 
     def __init__(self, positions, momenta, mu=None, sigma=1.0, a=1.0, tol=1e-9, backend="auto"):
-        q = np.asarray(positions, dtype=float)
-        if q.ndim != 2 or q.shape[1] not in (2, 3):
-            raise ValueError(f"positions must have shape (n, 2) or (n, 3), got {q.shape}")
+        q, p, mu = particle_arrays(positions, momenta, mu)
         n, d = q.shape
-        p = np.asarray(momenta, dtype=float)
-        if p.shape != (n, d):
-            raise ValueError(f"momenta must have shape {(n, d)}, got {p.shape}")
-        if mu is not None:
-            mu = np.asarray(mu, dtype=float)
-            if mu.shape != (n, d, d):
-                raise ValueError(f"mu must have shape {(n, d, d)}, got {mu.shape}")
         sig = np.broadcast_to(np.asarray(sigma, dtype=float), (n,)) if n else np.zeros(0)
         if sig.shape != (n,):
             raise ValueError(f"sigma must be a number or have shape ({n},), got {np.shape(sigma)}")
