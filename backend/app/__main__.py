@@ -7,14 +7,37 @@ import os
 # Set before numpy loads; the field kernels use numba's own threads.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
+import threading  # noqa: E402
+
 import uvicorn  # noqa: E402
 
 from app.settings import get_settings  # noqa: E402
 
 
+def _warm_up_kernels() -> None:
+    """Compile (or load from numba's cache) the field kernels before the first edit needs them.
+
+    On a new machine the first compile takes 10-15 s; done in the background at start-up,
+    the first user does not wait for it.
+    """
+    import numpy as np
+    from jetsolve import fastsum
+    from jetsolve.field import JetField
+
+    if not fastsum.AVAILABLE:
+        return  # the numpy path needs no compiling
+    for dim in (2, 3):
+        mu = np.zeros((2, dim, dim))
+        mu[1, 0, 1], mu[1, 1, 0] = -1.0, 1.0
+        field = JetField(np.eye(2, dim), np.ones((2, dim)), mu, 0.5, backend="numba")
+        field.velocity_and_gradient(np.zeros((4, dim)))
+        field.velocity_on_grid([np.linspace(-1, 1, 4)] * dim)
+
+
 def main() -> None:
     """Run uvicorn with the app factory."""
     settings = get_settings()
+    threading.Thread(target=_warm_up_kernels, name="warm-up", daemon=True).start()
     uvicorn.run(
         "app.main:create_app",
         factory=True,
