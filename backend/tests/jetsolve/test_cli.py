@@ -174,3 +174,22 @@ def test_particles_csv(tmp_path, capsys):
     code, _, _ = run(capsys, "particles", TORNADO, "-o", tmp_path / "p.csv")
     lines = (tmp_path / "p.csv").read_text().splitlines()
     assert code == 0 and lines[0].startswith("x,y,z,px,py,pz,mu_00") and len(lines) == 9
+
+
+def test_console_entry_runs_one_blas_thread_unless_told(monkeypatch, capsys):
+    import os
+
+    from jetsolve._entry import main as entry
+
+    monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
+    assert entry(["info", str(SPIN)]) == 0
+    assert os.environ["OPENBLAS_NUM_THREADS"] == "1"
+    monkeypatch.setenv("OPENBLAS_NUM_THREADS", "2")
+    assert entry(["info", str(SPIN)]) == 0
+    assert os.environ["OPENBLAS_NUM_THREADS"] == "2"
+
+
+def test_importing_jetsolve_loads_no_numpy():
+    code = "import sys, jetsolve; print('numpy' in sys.modules); print(jetsolve.JetField.__name__)"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert done.stdout.split() == ["False", "JetField"]
