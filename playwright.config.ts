@@ -1,3 +1,5 @@
+import { mkdirSync } from 'node:fs';
+import { resolve } from 'node:path';
 import { defineConfig } from '@playwright/test';
 
 /**
@@ -6,6 +8,10 @@ import { defineConfig } from '@playwright/test';
  */
 const port = Number(process.env.E2E_PORT ?? 8765);
 const baseURL = `http://127.0.0.1:${port}`;
+// The e2e server's preset store lives with the test output, never in the checkout's ./data
+// (created here: the config is read before the web server starts).
+const e2eDatabase = `sqlite:///${resolve('test-results/e2e-data/jetfield.sqlite3')}`;
+mkdirSync('test-results/e2e-data', { recursive: true });
 
 export default defineConfig({
   testDir: 'e2e',
@@ -41,7 +47,7 @@ export default defineConfig({
   webServer: {
     command: '.venv/bin/python -m app',
     url: `${baseURL}/api/health`,
-    env: { PORT: String(port), JETFIELD_LOG_LEVEL: 'warning' },
+    env: { PORT: String(port), JETFIELD_LOG_LEVEL: 'warning', JETFIELD_DATABASE_URL: e2eDatabase },
     reuseExistingServer: false,
     timeout: 60_000,
     stdout: 'pipe',
