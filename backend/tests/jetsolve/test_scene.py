@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from jsonschema import Draft202012Validator
 
-from jetsolve import scene as scene_mod
+from jetsolve import scene_checks as checks_mod
 from jetsolve.errors import SceneError, json_pointer
 from jetsolve.scene import (
     ELEMENT_TYPES,
@@ -333,11 +333,11 @@ def _particle_variants():
 
 
 def test_fast_path_accepts_only_schema_valid_particles():
-    validator = scene_mod._particle_validator()
+    validator = checks_mod._particle_validator()
     accepted = rejected_valid = 0
     for p in _particle_variants():
         valid = not any(True for _ in validator.iter_errors(p))
-        if scene_mod._particle_fast_ok(p):
+        if checks_mod._particle_fast_ok(p):
             assert valid, p
             accepted += 1
         elif valid:
@@ -345,7 +345,7 @@ def test_fast_path_accepts_only_schema_valid_particles():
     # the fast path is really taken: almost every valid particle skips jsonschema
     assert accepted > 100 and rejected_valid <= 0.1 * accepted
     examples = [p for path in VALID for p in _load(path)["particles"]]
-    assert examples and all(scene_mod._particle_fast_ok(p) for p in examples)
+    assert examples and all(checks_mod._particle_fast_ok(p) for p in examples)
 
 
 def test_validation_agrees_with_a_whole_document_schema_run():
@@ -362,7 +362,7 @@ def test_validation_agrees_with_a_whole_document_schema_run():
             doc = copy.deepcopy(base)
             doc["particles"][rng.randrange(len(doc["particles"]))] = copy.deepcopy(rng.choice(variants))
             raw = _raw_schema_paths(doc)
-            found = list(scene_mod._schema_errors(doc))
+            found = list(checks_mod._schema_errors(doc))
             assert bool(raw) == bool(found)
             assert {json_pointer(parts) for parts, _ in found} == raw
             checked += bool(raw)
