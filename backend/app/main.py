@@ -4,7 +4,7 @@ from fastapi import APIRouter, FastAPI
 
 from app.errors import install_error_handlers
 from app.frontend import mount_frontend
-from app.routers import exports, gallery, health, jobs, presets, projections, session, streamlines
+from app.routers import exports, fields, gallery, health, jobs, presets, projections, session, streamlines
 from app.settings import Settings, get_settings
 
 API_PREFIX = "/api"
@@ -37,6 +37,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     api.include_router(exports.router)
     api.include_router(jobs.router)
     api.include_router(projections.router)
+    api.include_router(fields.router)
     app.include_router(api)
     app.include_router(presets.share_router)
 

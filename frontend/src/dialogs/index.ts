@@ -1,7 +1,8 @@
 /**
- * The dialogs (gallery, preset library, save, share, file import/export, field export) behind a
- * toolbar in `root`, and the start route: `/p/<id>[?v=<n>]` opens a shared preset read-only until
- * edited, `#s=...` opens a scene carried in the link. main.ts calls mountDialogs once.
+ * The dialogs (gallery, preset library, save, share, file import/export, field export, field
+ * projection) behind a toolbar in `root`, and the start route: `/p/<id>[?v=<n>]` opens a shared
+ * preset read-only until edited, `#s=...` opens a scene carried in the link. main.ts calls
+ * mountDialogs once.
  */
 import './dialogs.css';
 import type { DialogContext } from './context';
@@ -16,6 +17,8 @@ import type { Sleep } from './jobWatcher';
 import { MessageLine } from './messageLine';
 import { PresetsClient } from './presetsClient';
 import { PresetsDialog } from './presetsDialog';
+import { ProjectClient } from './projectClient';
+import { ProjectDialog } from './projectDialog';
 import { SaveDialog } from './saveDialog';
 import { SceneLoader } from './sceneLoader';
 import { type ClipboardLike, ShareDialog } from './shareDialog';
@@ -60,6 +63,7 @@ export function mountDialogs(root: HTMLElement, ctx: DialogContext, options: Mou
   const share = new ShareDialog(doc, ctx, current, messages, location.origin, clipboard, () => save.open());
   const files = new FileTransfer(doc, ctx, current, loader, options.dropTarget ?? doc.body);
   const exporter = new ExportDialog(doc, ctx, exportsClient, messages, options.sleep);
+  const projector = new ProjectDialog(doc, new ProjectClient({ fetch: options.fetch }), loader, messages, options.sleep);
 
   const toolbar = h(
     doc,
@@ -72,8 +76,9 @@ export function mountDialogs(root: HTMLElement, ctx: DialogContext, options: Mou
     button(doc, 'Import', () => files.pick()),
     button(doc, 'Download .jetfield.json', () => files.exportFile()),
     button(doc, 'Export', () => void exporter.open()),
+    button(doc, 'Project field', () => projector.open()),
   );
-  const dialogs = [gallery.dialog, library.dialog, save.dialog, share.dialog, exporter.dialog];
+  const dialogs = [gallery.dialog, library.dialog, save.dialog, share.dialog, exporter.dialog, projector.dialog];
   append(root, toolbar, messages.element, files.input, ...dialogs);
 
   const route = parseStartRoute(location);
@@ -99,6 +104,7 @@ export function mountDialogs(root: HTMLElement, ctx: DialogContext, options: Mou
     },
     dispose() {
       exporter.dispose();
+      projector.dispose();
       files.dispose();
       toolbar.remove();
       messages.element.remove();

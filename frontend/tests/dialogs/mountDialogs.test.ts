@@ -29,8 +29,8 @@ describe('mountDialogs', () => {
   it('adds the toolbar buttons and the dialogs to the root', () => {
     const { root } = mount({}, VECTOR_SCENE);
     const labels = Array.from(root.querySelectorAll('nav button')).map((b) => b.textContent);
-    expect(labels).toEqual(['Gallery', 'Presets', 'Save', 'Share', 'Import', 'Download .jetfield.json', 'Export']);
-    expect(root.querySelectorAll('dialog')).toHaveLength(5);
+    expect(labels).toEqual(['Gallery', 'Presets', 'Save', 'Share', 'Import', 'Download .jetfield.json', 'Export', 'Project field']);
+    expect(root.querySelectorAll('dialog')).toHaveLength(6);
   });
 
   it('shows gallery names and descriptions as text and opens the chosen one as one replaceScene', async () => {

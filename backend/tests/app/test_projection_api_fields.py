@@ -1,0 +1,142 @@
+"""/api/projections of an imported field (?field=<id>): the job's report has the sweep and the error slice."""
+
+import json
+import math
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fastapi.testclient import TestClient
+
+from app.field_store import FieldStore, get_field_store
+from app.jobs import get_job_manager
+from app.main import create_app
+from jetsolve.field import JetField
+from jetsolve.formats import ExportGrid
+from jetsolve.formats.npz import write_npz
+from jetsolve.sampling import GridSpec, sample_velocity
+from jetsolve.scene import validate_scene
+
+
+@pytest.fixture
+def store(tmp_path: Path) -> Iterator[FieldStore]:
+    s = FieldStore(tmp_path / "fields")
+    yield s
+    s.shutdown()
+
+
+@pytest.fixture
+def api2(settings, jobs, store) -> Iterator[TestClient]:
+    app = create_app(settings)
+    app.dependency_overrides[get_job_manager] = lambda: jobs
+    app.dependency_overrides[get_field_store] = lambda: store
+    with TestClient(app) as client:
+        yield client
+
+
+def vortex_npz(tmp_path: Path, n=20) -> bytes:
+    src = JetField([[0.0, 0.0]], [[0.0, 0.0]], [[[0, -1], [1, 0]]], 0.4)
+    v = sample_velocity(src, GridSpec((n, n), [-1, -1], [1, 1]))
+    path = tmp_path / "vortex.npz"
+    write_npz(path, ExportGrid(v, [-1, -1], [1, 1]))
+    return path.read_bytes()
+
+
+def imported(api, tmp_path) -> dict:
+    r = api.post("/api/fields?format=npz", content=vortex_npz(tmp_path))
+    assert r.status_code == 201, r.text
+    return r.json()
+
+
+def finite_everywhere(value) -> bool:
+    if isinstance(value, dict):
+        return all(finite_everywhere(v) for v in value.values())
+    if isinstance(value, list):
+        return all(finite_everywhere(v) for v in value)
+    return not isinstance(value, float) or math.isfinite(value)
+
+
+def test_projection_of_an_imported_field_reports_sweep_error_slice_and_the_previewed_divergence(api2, jobs, tmp_path):
+    field = imported(api2, tmp_path)
+    r = api2.post(f"/api/projections?field={field['id']}&particles=25")
+    assert r.status_code == 202, r.text
+    job = jobs.wait(r.json()["id"], timeout=120)
+    assert job.status == "done", job.error
+    report = api2.get(f"/api/jobs/{job.id}").json()["report"]  # through the HTTP layer: strict JSON
+    assert finite_everywhere(report)
+    # the fit saw the same samples as the preview
+    assert report["divergence"]["inputFdMax"] == pytest.approx(field["divergence"]["fdMax"], rel=1e-9, abs=1e-15)
+    sweep = report["sweep"]
+    # one row per sigma tried (a sweep may stop early once the held-out error keeps rising)
+    assert len(sweep) >= 3 and [row["sigma"] for row in sweep] == sorted(row["sigma"] for row in sweep)
+    best = min(sweep, key=lambda row: row["holdoutError"])
+    assert report["sigma"] == pytest.approx(best["sigma"])  # grid layout, automatic sigma: the sweep's best
+    assert all(row["condition"] is None or row["condition"] >= 1 for row in sweep)
+    # the downsampled baseline is not divergence-free; the particles are, analytically
+    assert report["baseline"]["divergenceFdMax"] > 0 and report["divergence"]["outputAnalyticMax"] < 1e-8
+    img = report["errorSlice"]["image"]
+    assert (img["width"], img["height"]) == (20, 20) and len(img["levels"]) == 400
+    assert img["max"] == pytest.approx(report["max"], rel=1e-6)  # 2D: the slice is the whole grid
+    scene = api2.get(r.json()["resultUrl"]).json()
+    validate_scene(scene)
+    assert len(scene["particles"]) == 25 and scene["bounds"] == {"min": [-1, -1], "max": [1, 1]}
+
+
+def test_manual_sigma_has_no_sweep(api2, jobs, tmp_path):
+    field = imported(api2, tmp_path)
+    r = api2.post(f"/api/projections?field={field['id']}&particles=16&sigma=0.5&order=1")
+    job = jobs.wait(r.json()["id"], timeout=120)
+    assert job.status == "done", job.error
+    assert job.report["sweep"] == [] and job.report["sigma"] == 0.5 and job.report["order"] == 1
+
+
+def test_a_3d_error_slice_is_the_middle_z_slice(api2, jobs, tmp_path):
+    x, y, z = np.meshgrid(*[np.linspace(-0.9, 0.9, 10)] * 2, np.linspace(-0.9, 0.9, 6), indexing="ij")
+    v = np.stack([-y, x, 0.2 * np.ones_like(z)], -1)
+    path = tmp_path / "swirl.npz"
+    write_npz(path, ExportGrid(v, [-1] * 3, [1] * 3))
+    field_id = api2.post("/api/fields?format=npz", content=path.read_bytes()).json()["id"]
+    r = api2.post(f"/api/projections?field={field_id}&particles=27&sigma=0.8")
+    job = jobs.wait(r.json()["id"], timeout=180)
+    assert job.status == "done", job.error
+    es = job.report["errorSlice"]
+    assert (es["axis"], es["index"], es["count"], es["image"]["width"], es["image"]["height"]) == ("z", 3, 6, 10, 10)
+    assert json.dumps(job.report, allow_nan=False)
+
+
+def test_a_running_projection_is_cancelled(api2, jobs, tmp_path):
+    field = imported(api2, tmp_path)
+    r = api2.post(f"/api/projections?field={field['id']}&layout=adaptive&particles=120")
+    job_id = r.json()["id"]
+    assert api2.delete(f"/api/jobs/{job_id}").status_code == 200
+    final = jobs.wait(job_id, timeout=120)
+    assert final.status == "cancelled"
+    assert api2.get(f"/api/jobs/{job_id}/result").status_code == 409
+
+
+@pytest.mark.parametrize(
+    "query, body, code, text",
+    [
+        ("field=nope", b"", 404, "no field 'nope'"),
+        ("field={id}", b"PK..", 422, "not both"),
+        ("", b"", 422, "empty"),
+        ("", b"PK..", 422, "format is required"),
+        ("field={id}&layout=hex", b"", 422, "/layout"),
+        ("field={id}&order=2", b"", 422, "/order"),
+        ("field={id}&ridge=-1", b"", 422, "/ridge"),
+    ],
+)
+def test_bad_projection_requests_are_refused(api2, tmp_path, query, body, code, text):
+    field = imported(api2, tmp_path)
+    r = api2.post(f"/api/projections?{query.format(id=field['id'])}", content=body)
+    assert r.status_code == code, r.text
+    detail = r.json()["detail"]
+    assert text in detail["message"] or text == detail["path"], detail
+
+
+def test_the_uploaded_body_path_still_works_and_is_strict_json(api2, jobs, tmp_path):
+    r = api2.post("/api/projections?format=npz&particles=16&sigma=0.5", content=vortex_npz(tmp_path))
+    job = jobs.wait(r.json()["id"], timeout=120)
+    assert job.status == "done", job.error
+    assert finite_everywhere(api2.get(f"/api/jobs/{job.id}").json()["report"])

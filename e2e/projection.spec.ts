@@ -1,0 +1,155 @@
+import { execFileSync } from 'node:child_process';
+import { mkdirSync } from 'node:fs';
+import { join, resolve } from 'node:path';
+import { expect, type Locator, type Page, test } from '@playwright/test';
+import { DialogsPage } from './pages/dialogs';
+import { EditorPage } from './pages/editorPage';
+
+/** Generated files live under test-results/, never in ./data. */
+const DIR = resolve('test-results', 'projection-e2e');
+const VORTEX = join(DIR, 'vortex.npz');
+
+/**
+ * A 32² NPZ written by jetsolve's own writer: a 1-jet vortex plus the source 0.2 (x, y), whose
+ * finite-difference divergence is 0.4 (exact on a linear field) plus the vortex's small FD error.
+ */
+const WRITE_VORTEX = `
+import sys
+from jetsolve.field import JetField
+from jetsolve.formats import ExportGrid
+from jetsolve.formats.npz import write_npz
+from jetsolve.sampling import GridSpec, sample_velocity
+n = 32
+grid = GridSpec((n, n), [-1, -1], [1, 1])
+vortex = JetField([[0.0, 0.0]], [[0.0, 0.0]], [[[0, -1], [1, 0]]], 0.5)
+v = sample_velocity(vortex, grid) + 0.2 * grid.points().reshape(n, n, 2)
+write_npz(sys.argv[1], ExportGrid(v, [-1, -1], [1, 1]))
+`;
+
+test.beforeAll(() => {
+  mkdirSync(DIR, { recursive: true });
+  execFileSync(resolve('.venv/bin/python'), ['-c', WRITE_VORTEX, VORTEX], { stdio: 'inherit' });
+});
+
+/** The "Project a field" dialog. */
+class ProjectPage {
+  readonly dialog: Locator;
+  readonly progressText: Locator;
+  readonly error: Locator;
+
+  constructor(readonly page: Page) {
+    this.dialog = page.getByTestId('project-dialog');
+    this.progressText = this.dialog.getByTestId('project-progress-text');
+    this.error = this.dialog.getByTestId('project-error');
+  }
+
+  async open(): Promise<void> {
+    await this.page.getByRole('navigation', { name: 'Presets and files' }).getByRole('button', { name: 'Project field', exact: true }).click();
+    await expect(this.dialog).toBeVisible();
+  }
+
+  async importFile(file: string | { name: string; mimeType: string; buffer: Buffer }): Promise<void> {
+    await this.dialog.getByTestId('project-file').setInputFiles(file);
+  }
+
+  /** The value cell of a preview row. */
+  previewValue(label: string): Locator {
+    return this.dialog.getByTestId('project-preview-table').locator('dt', { hasText: label }).locator('xpath=following-sibling::dd[1]');
+  }
+
+  reportRow(label: string): Locator {
+    return this.dialog.getByTestId('project-report').locator('tbody tr').filter({ has: this.page.locator('th', { hasText: label }) });
+  }
+}
+
+async function openEditor(page: Page) {
+  const editor = new EditorPage(page);
+  await editor.open();
+  const dialogs = new DialogsPage(page);
+  await dialogs.dismissGallery();
+  return { editor, dialogs, project: new ProjectPage(page) };
+}
+
+test('import an NPZ, see its preview and divergence, project it, read the report, cancel a second run, open the result', async ({ page }) => {
+  test.setTimeout(240_000);
+  const pageErrors: string[] = [];
+  page.on('pageerror', (error) => pageErrors.push(error.message));
+  const { dialogs, project } = await openEditor(page);
+  const undoBefore = await page.evaluate(() => window.__jetfield!.undoCount);
+  await project.open();
+  await project.importFile(VORTEX);
+
+  // preview: grid, speeds, the measured divergence (0.4 from the source part), a slice with streamlines
+  await expect(project.dialog.getByTestId('project-preview')).toBeVisible();
+  await expect(project.previewValue('Grid')).toHaveText('32 × 32 (2D, npz)');
+  const meanDiv = Number(await project.previewValue('mean |div u| (finite differences)').textContent());
+  expect(meanDiv).toBeGreaterThan(0.38);
+  expect(meanDiv).toBeLessThan(0.45);
+  const slice = project.dialog.getByTestId('project-preview-slice-canvas');
+  await expect(slice).toHaveAttribute('data-width', '32');
+  expect(Number(await slice.getAttribute('data-lines'))).toBeGreaterThan(5);
+  await project.dialog.getByLabel('Show').selectOption('divergence');
+  await expect(project.dialog.getByTestId('project-preview-slice-caption')).toContainText('div u (finite differences)');
+
+  // a bad option is named next to the form and blocks the run
+  await project.dialog.getByRole('textbox', { name: 'Particles' }).fill('-3');
+  await expect(project.dialog.getByTestId('project-form-error')).toContainText('Particles must be a whole number');
+  await expect(project.dialog.getByRole('button', { name: 'Project', exact: true })).toBeDisabled();
+
+  // the fit: grid layout, 49 particles, automatic sigma
+  await project.dialog.getByRole('textbox', { name: 'Particles' }).fill('49');
+  await project.dialog.getByRole('button', { name: 'Project', exact: true }).click();
+  await expect(project.progressText).toHaveText(/^Done in /, { timeout: 150_000 });
+  await expect(project.dialog.getByLabel('Projection progress')).toHaveJSProperty('value', 1);
+
+  const results = project.dialog.getByTestId('project-results');
+  await expect(results).toBeVisible();
+  await expect(project.dialog.getByTestId('project-verdict')).toContainText('at equal storage');
+  const l2 = project.reportRow('Relative L2 error').locator('td');
+  await expect(l2).toHaveCount(2);
+  for (const cell of await l2.all()) expect(Number(await cell.textContent())).toBeGreaterThan(0);
+  await expect(project.reportRow('Representation').locator('td').first()).toHaveText('49 particles (order 0)');
+  await expect(project.reportRow('max |div u| out, analytic')).toBeVisible();
+  await expect(project.reportRow('Compression ratio').locator('td').first()).toHaveText(/ : 1$/);
+
+  const chart = project.dialog.getByTestId('project-sweep');
+  await expect(chart).toHaveAttribute('data-points', /^\d+$/);
+  expect(Number(await chart.getAttribute('data-points'))).toBeGreaterThanOrEqual(3);
+  expect(Number(await chart.getAttribute('data-chosen'))).toBeGreaterThan(0);
+  await expect(chart.locator('.uplot canvas')).toBeVisible();
+  await expect(chart.locator('.u-legend')).toContainText('held-out error');
+  await expect(chart.locator('.u-legend')).toContainText('condition');
+  const heat = project.dialog.getByTestId('project-error-slice-canvas');
+  await expect(heat).toHaveAttribute('data-width', '32');
+  expect(Number(await heat.getAttribute('data-max'))).toBeGreaterThan(0);
+
+  // a second, slow run (adaptive, 1-jets) is cancelled; the first result stays
+  await project.dialog.getByLabel('Layout').selectOption('adaptive');
+  await project.dialog.getByRole('textbox', { name: 'Particles' }).fill('300');
+  await project.dialog.getByLabel('Order').selectOption('1');
+  await project.dialog.getByRole('button', { name: 'Project', exact: true }).click();
+  await expect(project.progressText).toHaveText(/^Running: \d+%/, { timeout: 30_000 });
+  await project.dialog.getByRole('button', { name: 'Cancel projection' }).click();
+  await expect(project.progressText).toHaveText(/^Cancelled at \d+%$/, { timeout: 90_000 });
+  await expect(dialogs.message).toHaveText('Projection cancelled');
+
+  // open the first result: one undoable scene load of 49 free particles
+  await project.dialog.getByRole('button', { name: 'Open in editor' }).click();
+  await expect(project.dialog).toBeHidden();
+  await expect(dialogs.message).toHaveText('Opened the projection of vortex.npz');
+  await expect.poll(() => page.evaluate(() => window.__jetfield!.scene.particles.length)).toBe(49);
+  const scene = await page.evaluate(() => window.__jetfield!.scene);
+  expect(scene.dim).toBe(2);
+  expect(scene.bounds).toEqual({ min: [-1, -1], max: [1, 1] });
+  expect(scene.particles.every((p) => Array.isArray(p.momentum) && p.momentum.length === 2)).toBe(true);
+  expect(await page.evaluate(() => window.__jetfield!.undoCount)).toBe(undoBefore + 1);
+  expect(pageErrors).toEqual([]);
+});
+
+test('a file that is not what its extension says is refused in the dialog with the reason', async ({ page }) => {
+  const { project } = await openEditor(page);
+  await project.open();
+  await project.importFile({ name: 'broken.npz', mimeType: 'application/octet-stream', buffer: Buffer.from('not a zip archive') });
+  await expect(project.error).toHaveText('broken.npz was not imported: server error 422: cannot read the body as npz (NumPy archive): not an NPZ file (a zip archive starts with \'PK\')');
+  await expect(project.dialog.getByTestId('project-preview')).toBeHidden();
+});
