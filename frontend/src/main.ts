@@ -11,7 +11,9 @@ import { ReplaceSceneCommand } from './model/commands/replaceScene';
 import { EditorDocument, emptyScene, type JetfieldScene, type Particle } from './model/document';
 import { ParticleDrag } from './model/drag';
 import { History } from './model/history';
-import type { SceneDocument } from './model/scene';
+import { WeightMemory } from './model/gradientWeights';
+import { SnapSettings } from './interaction/snapping';
+import { FieldOverlay } from './view/fieldOverlay';
 import { GeneratorPanel } from './panels/generatorPanel';
 import { InspectorPanel } from './panels/inspectorPanel';
 import { ScenePanel } from './panels/scenePanel';
@@ -85,13 +87,17 @@ function start(): void {
     status.show('error', `WebGL is not available in this browser: ${(error as Error).message}`);
     return;
   }
+  const snap = new SnapSettings();
+  snap.events.on('changed', () => viewport.setTranslationSnap(snap.active));
+  const overlay = new FieldOverlay(viewport);
+  const weights = new WeightMemory();
   const controller = new EditorController(doc, history, {
     worldToClient: (p) => viewport.worldToClient(p),
     clientToPlane: (x, y) => viewport.clientToPlane(x, y),
     get dim() {
       return doc.scene.dim;
     },
-  });
+  }, { snap });
   viewport.setPointerHandler(controller);
   viewport.setDimension(doc.scene.dim, doc.scene.bounds);
 
@@ -153,13 +159,13 @@ function start(): void {
       setGenerated([]);
       redraw();
       viewport.setStreamlines([]);
+      overlay.setSolved(null);
       legend.set([]);
       report.clear();
       status.show('idle', hint(scene));
       return;
     }
-    // the session's own scene type predates the generated schema types; the document is schema-valid
-    session.send(scene as unknown as SceneDocument, revision);
+    session.send(scene, revision);
   });
   doc.events.on('selectionChanged', redraw);
 
@@ -173,6 +179,8 @@ function start(): void {
     report.show(message.report);
     setGenerated(lastSolve.particles);
     redraw();
+    // only the newest revision's solve gets here, so the document's kernel and box are its own
+    overlay.setSolved({ particles: lastSolve.particles, dim: doc.scene.dim, a: doc.scene.kernel.a, bounds: doc.scene.bounds });
   });
   // progressive: every batch redraws what has arrived so far (coarse lines, then the full set)
   session.events.on('lines', ({ revision, pass, lines }) => {
@@ -194,6 +202,7 @@ function start(): void {
     lastResult = null;
     shownRevision = revision ?? shownRevision;
     viewport.setStreamlines([]);
+    overlay.setSolved(null);
     legend.set([]);
     report.clear();
     status.show('error', error.describe());
@@ -245,10 +254,16 @@ function start(): void {
     generators.addCurve(controller.takeDraft());
     setTool('select');
   };
-  new InspectorPanel(element('inspector'), doc, history);
+  new InspectorPanel(element('inspector'), doc, history, weights);
   new ScenePanel(element('scene-panel'), doc, history, {
     onNew: newScene,
-    onPlaneZ: (z) => viewport.setPlaneZ(z),
+    onPlaneZ: (z) => {
+      viewport.setPlaneZ(z);
+      overlay.setPlaneZ(z);
+    },
+    onShowArrows: (show) => overlay.setArrowsEnabled(show),
+    onShowTracers: (show) => overlay.setTracersEnabled(show),
+    snap,
     onShowFrames: (show) => {
       showFrames = show;
       drawFrames();
@@ -262,14 +277,17 @@ function start(): void {
     if (!action) return;
     event.preventDefault();
     try {
-      runEditorAction(action, { doc, history, controller, help, finishCurve });
+      runEditorAction(action, { doc, history, controller, help, finishCurve, snap });
     } catch (error) {
       notify((error as Error).message, 'error');
     }
   });
 
   status.show('idle', hint(doc.scene));
-  const autosave = new Autosave(doc, window.localStorage, { onError: (message) => notify(message, 'error') });
+  const autosave = new Autosave(doc, window.localStorage, {
+    onError: (message) => notify(message, 'error'),
+    sidecar: { save: (d) => weights.toJSON(d.state.particleKeys), restore: (value, d) => weights.restore(value, d.state.particleKeys) },
+  });
   const restored = autosave.restore();
   history.clear();
   if (restored.status === 'refused') notify(restored.message, 'error');
@@ -327,6 +345,14 @@ function start(): void {
       return history.redoCount;
     },
     worldToClient: (x, y, z) => viewport.worldToClient(z === undefined ? [x, y] : [x, y, z]),
+    get field() {
+      return overlay.stats;
+    },
+    arrow: (k) => overlay.arrow(k),
+    tracerPositions: () => overlay.tracerPositions(),
+    get snap() {
+      return { enabled: snap.enabled, step: snap.step };
+    },
   });
 }
 

@@ -1,6 +1,7 @@
 import type { SolveReport } from './api/sessionMessages';
 import type { StreamlinesResult } from './api/types';
 import type { JetfieldScene, Particle } from './model/generated/scene';
+import type { OverlayStats } from './view/fieldOverlay';
 
 /** What the last `done` of the live session said. */
 export interface DoneInfo {
@@ -36,6 +37,13 @@ export interface JetfieldTestHook {
   readonly redoCount: number;
   /** Client (page) coordinates of a world point (z = 0 when left out), for clicking at exact positions. */
   worldToClient(x: number, y: number, z?: number): [number, number];
+  /** Arrow glyphs and tracers drawn from the browser's evaluator of the solved field. */
+  readonly field: OverlayStats;
+  /** Arrow k as [x, y, z, ux, uy, uz], or null when arrows are off. */
+  arrow(k: number): number[] | null;
+  /** Tracer positions, (count, dim) flattened ([] when off). */
+  tracerPositions(): number[];
+  readonly snap: { enabled: boolean; step: number };
 }
 
 declare global {

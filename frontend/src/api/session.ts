@@ -3,7 +3,7 @@
  * revision on every edit, decodes the binary batches and reports only the newest revision's
  * results, progressively.
  */
-import type { SceneDocument } from '../model/scene';
+import type { JetfieldScene } from '../model/generated/scene';
 import { Emitter } from '../model/emitter';
 import { BatchFormatError, type BatchPass, decodeBatch } from './binaryBatch';
 import { ApiError } from './errors';
@@ -79,7 +79,7 @@ export class SessionClient {
   }
 
   /** Send `scene` as `revision` (must increase); results of older revisions are ignored from now on. */
-  send(scene: SceneDocument, revision: number): void {
+  send(scene: JetfieldScene, revision: number): void {
     this.filter.begin(revision);
     const message: SceneMessage = { type: 'scene', revision, scene };
     if (this.options.settings) message.settings = this.options.settings;

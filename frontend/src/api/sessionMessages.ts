@@ -1,5 +1,5 @@
 /** JSON messages of the live session (shared/schema/session.schema.json). */
-import type { SceneDocument } from '../model/scene';
+import type { JetfieldScene } from '../model/generated/scene';
 import { ApiError } from './errors';
 
 export interface SessionSettings {
@@ -13,7 +13,7 @@ export interface SessionSettings {
 export interface SceneMessage {
   type: 'scene';
   revision: number;
-  scene: SceneDocument;
+  scene: JetfieldScene;
   settings?: SessionSettings;
 }
 

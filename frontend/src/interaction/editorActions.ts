@@ -14,6 +14,8 @@ export interface ActionContext {
   readonly help: { readonly visible: boolean; toggle(): void; hide(): void };
   /** Add the drawn curve and leave the curve tool. */
   finishCurve(): void;
+  /** Grid snapping (G toggles it). */
+  readonly snap?: { toggle(): void };
 }
 
 /** Offset of duplicates: 5 % of the box to the right and down. */
@@ -39,6 +41,9 @@ export function runEditorAction(action: EditorAction, ctx: ActionContext): void 
       return;
     case 'help':
       return help.toggle();
+    case 'toggle-snap':
+      ctx.snap?.toggle();
+      return;
     case 'finish-curve':
       if (controller.tool === 'curve') ctx.finishCurve();
       return;

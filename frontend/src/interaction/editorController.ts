@@ -10,6 +10,7 @@ import { Emitter } from '../model/emitter';
 import type { History } from '../model/history';
 import type { PointerHandler, ViewportPointer } from '../view/viewport';
 import { indicesInRect, nearestWithin, rectFromCorners, type ScreenPoint, type ScreenRect } from './picking';
+import { type SnapSettings, snappedOffset, snapPoint } from './snapping';
 
 export type Tool = 'select' | 'add' | 'curve';
 
@@ -34,13 +35,15 @@ export const CLICK_SLOP_PX = 4;
 
 type Gesture =
   | { kind: 'click'; start: ScreenPoint; shift: boolean }
-  | { kind: 'particles'; start: ScreenPoint; startWorld: number[]; keys: string[]; drag: ParticleDrag | null }
+  | { kind: 'particles'; start: ScreenPoint; startWorld: number[]; anchor: number[]; keys: string[]; drag: ParticleDrag | null }
   | { kind: 'handle'; start: ScreenPoint; key: string; index: number; drag: ControlPointDrag | null }
   | { kind: 'box'; start: ScreenPoint; shift: boolean; rect: ScreenRect | null };
 
 export interface ControllerOptions {
   /** The particle a click of the add tool makes at `position`. */
   newParticle?: (position: number[], dim: 2 | 3) => Particle;
+  /** Grid snapping of placed points and drags (in 3D on the drawing plane: x and y). */
+  snap?: SnapSettings;
 }
 
 export function defaultParticle(position: number[], dim: 2 | 3): Particle {
@@ -127,7 +130,8 @@ export class EditorController implements PointerHandler {
       }
       if (!this.doc.selection.particles.includes(key)) this.doc.select({ particles: [key] });
       const world = this.view.clientToPlane(at.x, at.y);
-      this.gesture = world ? { kind: 'particles', start: at, startWorld: world, keys: [...this.doc.selection.particles], drag: null } : null;
+      const anchor = [...this.doc.scene.particles[hit].position];
+      this.gesture = world ? { kind: 'particles', start: at, startWorld: world, anchor, keys: [...this.doc.selection.particles], drag: null } : null;
       return true;
     }
     const gen = nearestWithin(this.generated.map((g) => this.screen(g.position)), at, PICK_RADIUS_PX);
@@ -157,7 +161,9 @@ export class EditorController implements PointerHandler {
       if (!world) return;
       g.drag ??= ParticleDrag.begin(this.doc, g.keys);
       const offset = world.map((x, i) => x - g.startWorld[i]);
-      g.drag.moveBy(offset);
+      const step = this.options.snap?.active;
+      // the grabbed particle lands on the grid; the rest of the selection keeps its offsets
+      g.drag.moveBy(step ? snappedOffset(g.anchor, offset, step, 2) : offset);
     } else if (g.kind === 'handle' && (far || g.drag)) {
       const world = this.view.clientToPlane(at.x, at.y);
       if (!world) return;
@@ -165,7 +171,8 @@ export class EditorController implements PointerHandler {
       const element = this.doc.element(g.key);
       const old = element.type === 'curve' ? element.controlPoints[g.index] : world;
       // 3D: keep the point's own depth, move it in its plane
-      g.drag.moveTo(this.view.dim === 3 ? [world[0], world[1], old[2] ?? 0] : world);
+      const onPlane = this.snapped(world);
+      g.drag.moveTo(this.view.dim === 3 ? [onPlane[0], onPlane[1], old[2] ?? 0] : onPlane);
     } else if (g.kind === 'box' && far) {
       g.rect = rectFromCorners(g.start, at);
       this.events.emit('box', { rect: g.rect });
@@ -206,15 +213,23 @@ export class EditorController implements PointerHandler {
     }
   }
 
+  /** x and y of a plane point on the grid when snapping is on (z, the drawing plane, is kept). */
+  private snapped(world: number[]): number[] {
+    const step = this.options.snap?.active;
+    return step ? snapPoint(world, step, 2) : world;
+  }
+
   private clickTool(at: ScreenPoint): void {
-    const world = this.view.clientToPlane(at.x, at.y);
-    if (!world) return;
+    const raw = this.view.clientToPlane(at.x, at.y);
+    if (!raw) return;
     const { min, max } = this.doc.scene.bounds;
-    if (!world.every((x, i) => x >= min[i] && x <= max[i])) {
+    if (!raw.every((x, i) => x >= min[i] && x <= max[i])) {
       const box = min.map((lo, i) => `${'xyz'[i]} ${lo}…${max[i]}`).join(', ');
       this.events.emit('hint', { message: `Click inside the box (${box}).` });
       return;
     }
+    // a snapped point stays inside the box the click was in
+    const world = this.snapped(raw).map((x, i) => Math.min(max[i], Math.max(min[i], x)));
     if (this.current === 'add') {
       const make = this.options.newParticle ?? defaultParticle;
       const command = new AddParticleCommand(this.doc, make(world, this.doc.scene.dim));

@@ -10,6 +10,7 @@ export type EditorAction =
   | 'redo'
   | 'finish-curve'
   | 'cancel'
+  | 'toggle-snap'
   | 'help';
 
 export interface Shortcut {
@@ -29,6 +30,7 @@ export const SHORTCUTS: readonly Shortcut[] = [
   { action: 'duplicate', keys: 'Ctrl+D', description: 'Duplicate the selection' },
   { action: 'undo', keys: 'Ctrl+Z', description: 'Undo' },
   { action: 'redo', keys: 'Ctrl+Shift+Z', description: 'Redo (also Ctrl+Y)' },
+  { action: 'toggle-snap', keys: 'G', description: 'Grid snap on / off for placing and dragging (step in the scene panel)' },
   { action: 'help', keys: '?', description: 'Show or hide this list' },
 ];
 
@@ -58,6 +60,8 @@ export function actionForKey(event: KeyLike): EditorAction | null {
       return 'tool-add';
     case 'c':
       return 'tool-curve';
+    case 'g':
+      return 'toggle-snap';
     case 'Delete':
     case 'Backspace':
       return 'delete';

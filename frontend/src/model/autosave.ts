@@ -29,6 +29,14 @@ export interface AutosaveOptions {
   timers?: TimerLike;
   /** Called when a save fails (quota, private mode): the editor shows it. */
   onError?: (message: string) => void;
+  /** Editor state saved beside the scene (under `<key>.editor`) and handed back after a restore. */
+  sidecar?: AutosaveSidecar;
+}
+
+/** Editor-side state kept with the scene (not part of the scene document). */
+export interface AutosaveSidecar {
+  save(doc: EditorDocument): unknown;
+  restore(value: unknown, doc: EditorDocument): void;
 }
 
 export type RestoreResult =
@@ -75,6 +83,7 @@ export class Autosave {
   private readonly onError: (message: string) => void;
   private pending: unknown = null;
   private readonly stop: () => void;
+  private readonly sidecar: AutosaveSidecar | null;
 
   constructor(private readonly doc: EditorDocument, private readonly storage: StorageLike, options: AutosaveOptions = {}) {
     this.key = options.key ?? DEFAULT_AUTOSAVE_KEY;
@@ -82,6 +91,7 @@ export class Autosave {
     if (!(this.delayMs >= 0)) throw new RangeError(`delayMs must be >= 0, got ${this.delayMs}`);
     this.timers = options.timers ?? globalTimers;
     this.onError = options.onError ?? (() => undefined);
+    this.sidecar = options.sidecar ?? null;
     this.stop = doc.events.on('changed', () => this.schedule());
   }
 
@@ -99,6 +109,7 @@ export class Autosave {
     if (result.status === 'restored') {
       this.doc.reset(result.scene);
       this.cancel(); // what was just read needs no save
+      this.restoreSidecar();
     } else if (result.status === 'refused') {
       this.setAside();
     }
@@ -134,9 +145,23 @@ export class Autosave {
   private save(): void {
     try {
       this.storage.setItem(this.key, JSON.stringify(this.doc.scene));
+      if (this.sidecar) this.storage.setItem(`${this.key}.editor`, JSON.stringify(this.sidecar.save(this.doc)));
     } catch (error) {
       this.onError(`autosave failed: ${(error as Error).message}`);
     }
+  }
+
+  /** Editor state is a convenience: unreadable state is dropped, the scene stays. */
+  private restoreSidecar(): void {
+    if (!this.sidecar) return;
+    let value: unknown = null;
+    try {
+      const text = this.storage.getItem(`${this.key}.editor`);
+      value = text === null ? null : JSON.parse(text);
+    } catch {
+      value = null;
+    }
+    this.sidecar.restore(value, this.doc);
   }
 
   private setAside(): void {

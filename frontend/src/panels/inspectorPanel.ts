@@ -2,16 +2,17 @@
  * The particle inspector (Tweakpane): order, sigma, mode, velocity (momentum when free, target
  * velocity when constrained), and for 1-jets the gradient: spin / stretch / shear in 2D, the
  * Table 4.1 weights in 3D, and the raw matrix for experts (its trace is removed, and said so).
+ * The 3D weights the user typed are kept per particle in a WeightMemory (they are not part of
+ * the scene), so selecting another particle and coming back shows them again.
  */
 import { Pane } from 'tweakpane';
 import type { EditorDocument, Particle } from '../model/document';
 import { SetParticlePropertyCommand } from '../model/commands/setParticleProperty';
 import { controlsFromMatrix2D, describeTraceRemoval, matrixFromControls2D, matrixFromTerms, removeTrace, TABLE_3D, termsFromTable3D } from '../model/gradients';
+import { type Table3DWeights, WeightMemory, zeroWeights } from '../model/gradientWeights';
 import type { History } from '../model/history';
 import { type ParticleChange, particleMode } from '../model/particles';
 import { bind, note } from './paneTools';
-
-type Weights = Record<string, number>;
 
 interface Params {
   order: 0 | 1;
@@ -23,7 +24,7 @@ interface Params {
   spin: number;
   stretch: number;
   shear: number;
-  weights: Weights;
+  weights: Table3DWeights;
   m: number[][];
 }
 
@@ -40,7 +41,12 @@ export class InspectorPanel {
   private buildQueued = false;
   private readonly stops: (() => void)[] = [];
 
-  constructor(root: HTMLElement, private readonly doc: EditorDocument, private readonly history: History) {
+  constructor(
+    root: HTMLElement,
+    private readonly doc: EditorDocument,
+    private readonly history: History,
+    private readonly memory: WeightMemory = new WeightMemory(),
+  ) {
     root.setAttribute('aria-label', 'particle inspector');
     this.emptyNote = note(root, 'inspector-empty');
     root.appendChild(this.paneRoot);
@@ -73,7 +79,7 @@ export class InspectorPanel {
     const p = this.doc.particle(keys[0]);
     const dim = this.doc.scene.dim;
     const shape = `${keys.join(',')}|${p.order}|${particleMode(p)}|${dim}`;
-    const fresh = this.read(p, dim, shape === this.shape ? this.params : null);
+    const fresh = this.read(keys[0], p, dim, shape === this.shape ? this.params : null);
     this.emptyNote.textContent = keys.length > 1 ? `${keys.length} particles selected: edits apply to all.` : '';
     if (shape !== this.shape || !this.pane || !this.params) {
       this.shape = shape;
@@ -96,11 +102,13 @@ export class InspectorPanel {
     this.syncing = false;
   }
 
-  private read(p: Particle, dim: 2 | 3, previous: Params | null): Params {
+  private read(key: string, p: Particle, dim: 2 | 3, previous: Params | null): Params {
     const v = p.targetVelocity ?? p.momentum ?? [0, 0, 0];
     const m = (p.targetGradient ?? p.mu ?? (dim === 2 ? [[0, 0], [0, 0]] : [[0, 0, 0], [0, 0, 0], [0, 0, 0]])).map((r) => [...r]);
     const c = dim === 2 ? controlsFromMatrix2D(m) : { spin: 0, stretch: 0, shear: 0 };
-    const weights: Weights = previous?.weights ?? Object.fromEntries(TABLE_3D.map((r) => [r.name, 0]));
+    // the same object while the pane lives (its bindings hold it), refilled from the memory
+    const weights = previous?.weights ?? zeroWeights();
+    if (dim === 3) Object.assign(weights, this.memory.recall(key, m));
     return { order: p.order, sigma: p.sigma, mode: particleMode(p), vx: v[0], vy: v[1], vz: v[2] ?? 0, spin: c.spin, stretch: c.stretch, shear: c.shear, weights, m };
   }
 
@@ -118,6 +126,14 @@ export class InspectorPanel {
     const field = this.params!.mode === 'free' ? 'mu' : 'targetGradient';
     this.change({ field, value: removal.matrix }, last);
     this.traceNote.textContent = describeTraceRemoval(removal);
+  }
+
+  /** Apply the table's weights, remembered first so the update that follows reads them back. */
+  private setWeights(last: boolean): void {
+    const weights = this.params!.weights;
+    const matrix = removeTrace(matrixFromTerms(3, termsFromTable3D(weights))).matrix;
+    for (const key of this.keys) this.memory.remember(key, weights, matrix);
+    this.setMatrix(matrix, last);
   }
 
   private build(p: Particle, dim: 2 | 3): void {
@@ -144,7 +160,7 @@ export class InspectorPanel {
       } else {
         const table = gradient.addFolder({ title: 'Table 4.1 weights' });
         for (const row of TABLE_3D) {
-          bind(table, params.weights, row.name, { label: `${row.name} (${row.label})`, step: 0.05 }, (_v, last) => this.setMatrix(matrixFromTerms(3, termsFromTable3D(params.weights)), last), sync);
+          bind(table, params.weights, row.name as keyof Table3DWeights, { label: `${row.name} (${row.label})`, step: 0.05 }, (_v, last) => this.setWeights(last), sync);
         }
       }
       const raw = gradient.addFolder({ title: 'Raw matrix (experts)', expanded: false });

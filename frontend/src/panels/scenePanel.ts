@@ -1,9 +1,13 @@
-/** Scene settings (Tweakpane): the kernel's a slider, the bounds, the drawing plane, New 2D / New 3D. */
+/**
+ * Scene settings (Tweakpane): the kernel's a slider, the bounds, the drawing plane (3D: also the
+ * slice of the arrows), what is drawn (frames, arrows, tracers), grid snap, New 2D / New 3D.
+ */
 import { Pane } from 'tweakpane';
 import type { EditorDocument } from '../model/document';
 import { SetBoundsCommand } from '../model/commands/setBounds';
 import { SetKernelACommand } from '../model/commands/setKernelA';
 import type { History } from '../model/history';
+import type { SnapSettings } from '../interaction/snapping';
 import { bind, note } from './paneTools';
 
 export interface ScenePanelOptions {
@@ -13,28 +17,44 @@ export interface ScenePanelOptions {
   onPlaneZ(z: number): void;
   /** Show or hide the local frames of the generators' particles. */
   onShowFrames(show: boolean): void;
+  /** Show or hide the arrow glyphs (2D: over the box; 3D: on the drawing plane). */
+  onShowArrows?(show: boolean): void;
+  /** Start or stop the animated tracer dots. */
+  onShowTracers?(show: boolean): void;
+  /** Grid snap settings (also toggled with G); the panel shows and edits them. */
+  snap?: SnapSettings;
   onError(message: string): void;
 }
 
 export class ScenePanel {
   private pane: Pane | null = null;
   private readonly paneRoot = document.createElement('div');
-  private readonly params = { a: 1, minX: 0, minY: 0, minZ: 0, maxX: 1, maxY: 1, maxZ: 1, planeZ: 0, frames: false };
+  private readonly params = { a: 1, minX: 0, minY: 0, minZ: 0, maxX: 1, maxY: 1, maxZ: 1, planeZ: 0, frames: false, arrows: false, tracers: false, snap: false, snapStep: 0.25 };
   private dim: 2 | 3 | 0 = 0;
   private syncing = false;
-  private readonly stop: () => void;
+  private readonly stops: (() => void)[] = [];
   private readonly kernelNote: HTMLElement;
 
   constructor(root: HTMLElement, private readonly doc: EditorDocument, private readonly history: History, private readonly options: ScenePanelOptions) {
     root.setAttribute('aria-label', 'scene settings');
     root.appendChild(this.paneRoot);
     this.kernelNote = note(root, 'kernel-note');
-    this.stop = doc.events.on('changed', () => this.update());
+    this.stops.push(doc.events.on('changed', () => this.update()));
+    const snap = options.snap;
+    if (snap) {
+      Object.assign(this.params, { snap: snap.enabled, snapStep: snap.step });
+      this.stops.push(
+        snap.events.on('changed', ({ enabled, step }) => {
+          Object.assign(this.params, { snap: enabled, snapStep: step });
+          this.refresh();
+        }),
+      );
+    }
     this.update();
   }
 
   dispose(): void {
-    this.stop();
+    for (const stop of this.stops) stop();
     this.pane?.dispose();
   }
 
@@ -52,6 +72,11 @@ export class ScenePanel {
       this.build();
       return;
     }
+    this.refresh();
+  }
+
+  private refresh(): void {
+    if (!this.pane) return;
     this.syncing = true;
     this.pane.refresh();
     this.syncing = false;
@@ -64,6 +89,16 @@ export class ScenePanel {
     } catch (error) {
       this.options.onError((error as Error).message);
       this.update();
+    }
+  }
+
+  private setSnapStep(snap: SnapSettings, step: number): void {
+    try {
+      snap.setStep(step);
+    } catch (error) {
+      this.options.onError((error as Error).message);
+      this.params.snapStep = snap.step;
+      this.refresh();
     }
   }
 
@@ -86,6 +121,14 @@ export class ScenePanel {
       bind(pane, p, 'planeZ', { label: 'drawing plane z', min: p.minZ, max: p.maxZ, step: 0.05, tooltip: 'Clicks in 3D add particles and control points on the plane z = this value' }, (z) => this.options.onPlaneZ(z), sync);
     }
     bind(pane, p, 'frames', { label: 'show frames', tooltip: 'Draw the local frame (T red, N green, B blue) of every generated particle' }, (show) => this.options.onShowFrames(show), sync);
+    const { onShowArrows, onShowTracers, snap } = this.options;
+    const slice = this.dim === 3 ? ' on the drawing plane (the slice)' : ' over the box';
+    if (onShowArrows) bind(pane, p, 'arrows', { label: 'arrows', tooltip: `Velocity arrows on a grid${slice}: length and colour by speed` }, (show) => onShowArrows(show), sync);
+    if (onShowTracers) bind(pane, p, 'tracers', { label: 'tracers', tooltip: 'Animated dots carried by the solved field (computed in the browser); they start again when they leave the box or age' }, (show) => onShowTracers(show), sync);
+    if (snap) {
+      bind(pane, p, 'snap', { label: 'grid snap', tooltip: 'Snap placed points and drags to the grid (G)' }, (on) => snap.setEnabled(on), sync);
+      bind(pane, p, 'snapStep', { label: 'snap step', min: 0.01, max: 5, step: 0.01, tooltip: 'Grid spacing of the snap, in scene units' }, (step) => this.setSnapStep(snap, step), sync);
+    }
     pane.addButton({ title: 'New 2D scene' }).on('click', () => this.options.onNew(2));
     pane.addButton({ title: 'New 3D scene' }).on('click', () => this.options.onNew(3));
   }

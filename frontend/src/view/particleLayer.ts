@@ -1,20 +1,26 @@
 import {
-  ArrowHelper,
   BufferAttribute,
   BufferGeometry,
   CircleGeometry,
   Color,
+  ConeGeometry,
   DataTexture,
+  DynamicDrawUsage,
   Group,
-  Mesh,
+  InstancedMesh,
+  LineBasicMaterial,
+  LineSegments,
+  Matrix4,
   MeshBasicMaterial,
   Points,
   PointsMaterial,
+  Quaternion,
   SphereGeometry,
   Vector3,
+  type Material,
 } from 'three';
 import type { Particle } from '../model/generated/scene';
-import { glyphOf } from './glyphs';
+import { type Glyph, glyphOf } from './glyphs';
 
 const PLAIN = new Color(0xe0e6f0);
 const POSITIVE = new Color(0xff5a4f);
@@ -22,6 +28,7 @@ const NEGATIVE = new Color(0x4f8dff);
 const SELECTED = new Color(0xffb020);
 const GENERATED = new Color(0x9aa5b8);
 const ARROW = 0xe0e6f0;
+const UP = new Vector3(0, 1, 0);
 
 /** A white disc on transparent (round point sprites instead of squares). */
 function discTexture(size = 32): DataTexture {
@@ -39,81 +46,145 @@ function discTexture(size = 32): DataTexture {
   return texture;
 }
 
+/** An InstancedMesh that grows (by replacement under `parent`) when more instances are needed. */
+class GrowingInstances {
+  mesh: InstancedMesh;
+
+  constructor(private readonly parent: Group, private readonly geometry: BufferGeometry, private readonly material: Material, private capacity = 64) {
+    this.mesh = this.make();
+  }
+
+  /** Room for `n` instances; sets the drawn count. */
+  reserve(n: number): InstancedMesh {
+    if (n > this.capacity) {
+      this.capacity = Math.max(n, 2 * this.capacity);
+      this.parent.remove(this.mesh);
+      this.mesh.dispose();
+      this.mesh = this.make();
+    }
+    this.mesh.count = n;
+    this.mesh.visible = n > 0;
+    return this.mesh;
+  }
+
+  dispose(): void {
+    this.mesh.dispose();
+  }
+
+  private make(): InstancedMesh {
+    const mesh = new InstancedMesh(this.geometry, this.material, this.capacity);
+    mesh.instanceMatrix.setUsage(DynamicDrawUsage);
+    mesh.frustumCulled = false;
+    mesh.count = 0;
+    this.parent.add(mesh);
+    return mesh;
+  }
+}
+
 /**
  * Particle glyphs: a dot (red / blue by vorticity sign, orange when selected), a faint disc
  * (2D) or sphere (3D) of radius sigma, and the momentum / target velocity arrow.
  * Generated particles (from elements, as solved by the server) are drawn smaller and grey.
+ * Everything is a handful of objects whose buffers are rewritten on `set` (instanced bodies and
+ * arrow heads, one line set for the shafts, two point sets), with materials made once, so a
+ * redraw while dragging allocates no GPU programs.
  */
 export class ParticleLayer {
   readonly object = new Group();
   private readonly disc = new CircleGeometry(1, 48);
   private readonly sphere = new SphereGeometry(1, 16, 12);
+  private readonly cone = new ConeGeometry(0.5, 1, 5, 1).translate(0, -0.5, 0);
   private readonly sigmaMaterial = new MeshBasicMaterial({ color: 0x6f8fbf, transparent: true, opacity: 0.14, depthWrite: false });
   private readonly sphereMaterial = new MeshBasicMaterial({ color: 0x6f8fbf, transparent: true, opacity: 0.06, depthWrite: false, wireframe: true });
+  private readonly headMaterial = new MeshBasicMaterial({ color: ARROW });
+  private readonly shaftMaterial = new LineBasicMaterial({ color: ARROW });
   private readonly sprite = discTexture();
   private readonly dotMaterial = new PointsMaterial({ size: 10, sizeAttenuation: false, vertexColors: true, depthTest: false, map: this.sprite, transparent: true, alphaTest: 0.3 });
   private readonly smallMaterial = new PointsMaterial({ size: 7, sizeAttenuation: false, vertexColors: true, depthTest: false, map: this.sprite, transparent: true, alphaTest: 0.3 });
+  private readonly discs: GrowingInstances;
+  private readonly spheres: GrowingInstances;
+  private readonly heads: GrowingInstances;
+  private readonly shafts = new LineSegments(new BufferGeometry(), this.shaftMaterial);
+  private readonly dots = new Points(new BufferGeometry(), this.dotMaterial);
+  private readonly small = new Points(new BufferGeometry(), this.smallMaterial);
 
   constructor() {
     this.object.name = 'particles';
     this.object.renderOrder = 2;
+    this.discs = new GrowingInstances(this.object, this.disc, this.sigmaMaterial);
+    this.spheres = new GrowingInstances(this.object, this.sphere, this.sphereMaterial);
+    this.heads = new GrowingInstances(this.object, this.cone, this.headMaterial);
+    for (const o of [this.shafts, this.dots, this.small]) {
+      o.frustumCulled = false;
+      this.object.add(o);
+    }
+    this.dots.renderOrder = 3;
+    this.small.renderOrder = 3;
   }
 
   set(particles: readonly Particle[], selected: ReadonlySet<number>, generated: readonly Particle[], dim: 2 | 3): void {
-    this.clear();
-    const colors: Color[] = [];
-    particles.forEach((p, i) => {
-      const g = glyphOf(p);
-      colors.push(selected.has(i) ? SELECTED : g.spin > 0 ? POSITIVE : g.spin < 0 ? NEGATIVE : PLAIN);
-      this.addBody(g.position, g.sigma, g.arrow, dim, 1);
+    const own = particles.map((p) => glyphOf(p));
+    const gen = generated.map((p) => glyphOf(p));
+    const spin = (g: Glyph, plain: Color) => (g.spin > 0 ? POSITIVE : g.spin < 0 ? NEGATIVE : plain);
+    this.setPoints(this.dots, own.map((g) => g.position), own.map((g, i) => (selected.has(i) ? SELECTED : spin(g, PLAIN))));
+    this.setPoints(this.small, gen.map((g) => g.position), gen.map((g) => spin(g, GENERATED)));
+    const bodies = [...own.map((g) => ({ g, scale: 1 })), ...gen.map((g) => ({ g, scale: 0.6 }))];
+    this.setBodies(bodies.map((b) => b.g), dim);
+    this.setArrows(bodies.filter((b) => b.g.arrow !== null));
+  }
+
+  private setBodies(glyphs: readonly Glyph[], dim: 2 | 3): void {
+    const active = dim === 2 ? this.discs : this.spheres;
+    (dim === 2 ? this.spheres : this.discs).reserve(0);
+    const mesh = active.reserve(glyphs.length);
+    const m = new Matrix4();
+    glyphs.forEach((g, k) => {
+      const [x, y, z] = g.position;
+      m.makeScale(g.sigma, g.sigma, g.sigma).setPosition(x, y, dim === 2 ? -0.01 : z);
+      mesh.setMatrixAt(k, m);
     });
-    this.object.add(this.points(particles.map((p) => glyphOf(p).position), colors, this.dotMaterial));
-    const small = generated.map((p) => glyphOf(p));
-    for (const g of small) this.addBody(g.position, g.sigma, g.arrow, dim, 0.6);
-    this.object.add(
-      this.points(
-        small.map((g) => g.position),
-        small.map((g) => (g.spin > 0 ? POSITIVE : g.spin < 0 ? NEGATIVE : GENERATED)),
-        this.smallMaterial,
-      ),
-    );
+    mesh.instanceMatrix.needsUpdate = true;
   }
 
-  private addBody(position: [number, number, number], sigma: number, arrow: [number, number, number] | null, dim: 2 | 3, scale: number): void {
-    const body = dim === 2 ? new Mesh(this.disc, this.sigmaMaterial) : new Mesh(this.sphere, this.sphereMaterial);
-    body.scale.setScalar(sigma);
-    body.position.set(position[0], position[1], dim === 2 ? -0.01 : position[2]);
-    this.object.add(body);
-    if (arrow) {
-      const dir = new Vector3(...arrow).normalize();
-      const length = sigma * scale;
-      const helper = new ArrowHelper(dir, new Vector3(...position), length, ARROW, length * 0.3, length * 0.2);
-      this.object.add(helper);
-    }
+  /** ArrowHelper's layout: shaft to length - head, a cone head of 0.3 length and 0.2 length width; length sigma * scale. */
+  private setArrows(items: readonly { g: Glyph; scale: number }[]): void {
+    const mesh = this.heads.reserve(items.length);
+    const line = new Float32Array(items.length * 6);
+    const m = new Matrix4();
+    const q = new Quaternion();
+    const dir = new Vector3();
+    const tip = new Vector3();
+    items.forEach(({ g, scale }, k) => {
+      const length = g.sigma * scale;
+      const head = 0.3 * length;
+      dir.set(...g.arrow!).normalize();
+      const [x, y, z] = g.position;
+      tip.set(x, y, z).addScaledVector(dir, length);
+      const base = tip.clone().addScaledVector(dir, -head);
+      line.set([x, y, z, base.x, base.y, base.z], 6 * k);
+      q.setFromUnitVectors(UP, dir);
+      mesh.setMatrixAt(k, m.compose(tip, q, new Vector3(0.2 * length, head, 0.2 * length)));
+    });
+    mesh.instanceMatrix.needsUpdate = true;
+    const geometry = new BufferGeometry();
+    geometry.setAttribute('position', new BufferAttribute(line, 3));
+    this.shafts.geometry.dispose();
+    this.shafts.geometry = geometry;
   }
 
-  private points(positions: readonly [number, number, number][], colors: readonly Color[], material: PointsMaterial): Points {
+  private setPoints(points: Points, positions: readonly [number, number, number][], colors: readonly Color[]): void {
     const geometry = new BufferGeometry();
     geometry.setAttribute('position', new BufferAttribute(new Float32Array(positions.flat()), 3));
     geometry.setAttribute('color', new BufferAttribute(new Float32Array(colors.flatMap((c) => [c.r, c.g, c.b])), 3));
-    const points = new Points(geometry, material);
-    points.frustumCulled = false;
-    points.renderOrder = 3;
-    return points;
-  }
-
-  private clear(): void {
-    for (const child of [...this.object.children]) {
-      if (child instanceof ArrowHelper) child.dispose();
-      if (child instanceof Points) child.geometry.dispose();
-      this.object.remove(child);
-    }
+    points.geometry.dispose();
+    points.geometry = geometry;
   }
 
   dispose(): void {
-    this.clear();
-    for (const g of [this.disc, this.sphere]) g.dispose();
+    for (const i of [this.discs, this.spheres, this.heads]) i.dispose();
+    for (const o of [this.shafts, this.dots, this.small]) o.geometry.dispose();
+    for (const g of [this.disc, this.sphere, this.cone]) g.dispose();
     this.sprite.dispose();
-    for (const m of [this.sigmaMaterial, this.sphereMaterial, this.dotMaterial, this.smallMaterial]) m.dispose();
+    for (const m of [this.sigmaMaterial, this.sphereMaterial, this.headMaterial, this.shaftMaterial, this.dotMaterial, this.smallMaterial]) m.dispose();
   }
 }

@@ -13,6 +13,8 @@ export class StatusView {
     this.root.dataset.state = kind;
     this.root.setAttribute('role', kind === 'error' ? 'alert' : 'status');
     this.root.textContent = text;
+    // the line is one line high (style.css) and may be cut short: the whole text on hover
+    this.root.title = text;
   }
 
   get kind(): StatusKind {

@@ -17,8 +17,10 @@ import {
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import { TransformControls } from 'three/examples/jsm/controls/TransformControls.js';
 import type { Polyline } from '../api/types';
+import type { ArrowSamples } from '../model/arrowGrid';
 import { Emitter } from '../model/emitter';
 import type { Element, Particle } from '../model/generated/scene';
+import { ArrowLayer } from './arrowLayer';
 import { BoundsLayer, type BoxBounds } from './boundsLayer';
 import { ElementLayer } from './elementLayer';
 import { FrameLayer } from './frameLayer';
@@ -26,6 +28,8 @@ import type { Frame } from './frames';
 import { ParticleLayer } from './particleLayer';
 import { fitFrustum } from './projection';
 import { StreamlineLayer, type StreamlineStats } from './streamlineLayer';
+import { TracerLayer } from './tracerLayer';
+import { isSoftwareRenderer, webglRendererName } from './webglInfo';
 
 export interface ViewportPointer {
   readonly clientX: number;
@@ -61,9 +65,11 @@ export interface ViewContent {
 /**
  * The field view: 2D (orthographic, pan with the right or middle button, wheel zoom) or 3D
  * (perspective, orbit with the left button, ground grid, axes, the drawing plane z = const and a
- * move gizmo). Renders on demand only (`requestRender`), never in a loop. Publishes numeric
- * probes on its root after each frame: data-line-count, data-vertex-count, data-drawn-segments,
- * data-particle-count, data-frames, data-dim.
+ * move gizmo). Renders on demand only (`requestRender`); a loop runs only while an animation is
+ * set (`setAnimation`, the tracers). Publishes numeric probes on its root after each frame:
+ * data-line-count, data-vertex-count, data-drawn-segments, data-particle-count, data-frames,
+ * data-dim, data-arrow-count, data-tracer-count, data-animating, data-resizes (canvas resizes), and
+ * at start data-renderer (the WebGL renderer) and data-antialias.
  */
 export class Viewport {
   readonly events = new Emitter<ViewportEvents>();
@@ -80,6 +86,10 @@ export class Viewport {
   private readonly elementLayer = new ElementLayer();
   private readonly streamlineLayer = new StreamlineLayer();
   private readonly frameLayer = new FrameLayer();
+  private readonly arrowLayer = new ArrowLayer();
+  private readonly tracerLayer = new TracerLayer();
+  private animation: ((dtSeconds: number) => void) | null = null;
+  private lastTick: number | null = null;
   private readonly helpers = new Object3D();
   private readonly resizeObserver: ResizeObserver;
   private dim: 2 | 3 = 2;
@@ -92,13 +102,19 @@ export class Viewport {
   private gesture: { id: number; claimed: boolean } | null = null;
 
   constructor(private readonly root: HTMLElement) {
-    this.renderer = new WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    // On a CPU rasteriser (SwiftShader in headless Chromium) MSAA made each frame several times
+    // slower; no preserveDrawingBuffer either (snapshot() reads the canvas in the task that drew it).
+    const rendererName = webglRendererName();
+    const software = isSoftwareRenderer(rendererName);
+    root.dataset.renderer = rendererName;
+    root.dataset.antialias = String(!software);
+    this.renderer = new WebGLRenderer({ antialias: !software });
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
     const canvas = this.renderer.domElement;
     canvas.setAttribute('aria-label', 'field view');
     root.appendChild(canvas);
     this.scene.background = new Color(0x10141c);
-    this.scene.add(this.helpers, this.boundsLayer.object, this.streamlineLayer.object, this.particleLayer.object, this.elementLayer.object, this.frameLayer.object, this.gizmoTarget);
+    this.scene.add(this.helpers, this.boundsLayer.object, this.streamlineLayer.object, this.particleLayer.object, this.elementLayer.object, this.frameLayer.object, this.arrowLayer.object, this.tracerLayer.object, this.gizmoTarget);
     this.streamlineLayer.object.onAfterRender = () => {
       this.drawnSegments = this.streamlineLayer.current.segmentCount;
     };
@@ -186,6 +202,33 @@ export class Viewport {
     return stats;
   }
 
+  /** Arrow glyphs (one InstancedMesh); null hides them. */
+  setArrows(samples: ArrowSamples | null): void {
+    this.arrowLayer.set(samples);
+    this.root.dataset.arrowCount = String(this.arrowLayer.count);
+    this.requestRender();
+  }
+
+  /** Tracer dots at (count, dim) `points` coloured by speed; null hides them. */
+  setTracers(points: Float64Array | null, speeds?: Float64Array, maxSpeed = 0): void {
+    this.tracerLayer.set(points, this.dim, speeds, maxSpeed);
+    this.root.dataset.tracerCount = String(this.tracerLayer.count);
+    this.requestRender();
+  }
+
+  /** Call `tick(dt)` before every frame (a render loop) while set; null goes back to rendering on demand. */
+  setAnimation(tick: ((dtSeconds: number) => void) | null): void {
+    this.animation = tick;
+    this.lastTick = null;
+    this.root.dataset.animating = String(tick !== null);
+    this.requestRender();
+  }
+
+  /** Grid step of the 3D gizmo's moves (null: free). */
+  setTranslationSnap(step: number | null): void {
+    this.gizmo.setTranslationSnap(step);
+  }
+
   /** Show the 3D move gizmo at `position`, or hide it (null, and always in 2D). */
   setGizmo(position: readonly number[] | null): void {
     if (position && this.dim === 3) {
@@ -219,9 +262,16 @@ export class Viewport {
   /** Draw once on the next animation frame (many requests coalesce into one frame). */
   requestRender(): void {
     if (this.pendingFrame !== null) return;
-    this.pendingFrame = requestAnimationFrame(() => {
+    this.pendingFrame = requestAnimationFrame((now) => {
       this.pendingFrame = null;
+      if (this.animation) {
+        // dt from the previous animated frame, capped so a hidden tab does not jump
+        const dt = this.lastTick === null ? 1 / 60 : Math.min(0.05, (now - this.lastTick) / 1000);
+        this.lastTick = now;
+        this.animation(dt);
+      }
       this.render();
+      if (this.animation) this.requestRender();
     });
   }
 
@@ -240,6 +290,8 @@ export class Viewport {
     this.particleLayer.dispose();
     this.elementLayer.dispose();
     this.frameLayer.dispose();
+    this.arrowLayer.dispose();
+    this.tracerLayer.dispose();
     this.streamlineLayer.dispose();
     this.renderer.dispose();
     this.canvas.remove();
@@ -280,6 +332,7 @@ export class Viewport {
   private resize(refit: boolean): void {
     const width = Math.max(1, this.root.clientWidth);
     const height = Math.max(1, this.root.clientHeight);
+    this.root.dataset.resizes = String(Number(this.root.dataset.resizes ?? 0) + 1);
     const aspect = width / height;
     this.renderer.setSize(width, height);
     const { min, max } = this.bounds;

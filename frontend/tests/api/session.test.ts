@@ -1,9 +1,9 @@
 import { describe, expect, it } from 'vitest';
 import { SESSION_CLOSED_MESSAGE, SessionClient, sessionUrl, type SocketLike } from '../../src/api/session';
-import { createScene, withParticles, zeroJet } from '../../src/model/scene';
+import { emptyScene, type JetfieldScene } from '../../src/model/document';
 import { EXAMPLES_DIR, readBuffer, readJson } from './sessionExamples';
 
-const scene = withParticles(createScene({ bounds: { min: [-1, -1], max: [1, 1] } }), [zeroJet([0, 0], 0.3, [1, 0])]);
+const scene: JetfieldScene = { ...emptyScene(2, { min: [-1, -1], max: [1, 1] }), particles: [{ position: [0, 0], sigma: 0.3, order: 0, momentum: [1, 0] }] };
 
 class FakeSocket implements SocketLike {
   binaryType = 'blob';

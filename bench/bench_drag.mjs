@@ -1,0 +1,289 @@
+#!/usr/bin/env node
+/**
+ * Frame times of the editor while a particle is dragged with live streamlines (issue 5: 60 fps
+ * while dragging), against an idle baseline measured in the same run and the same page.
+ *
+ * Starts the server as the e2e config does (.venv/bin/python -m app, built frontend/dist), opens
+ * the editor in Debian's Chromium (headless, no GPU: WebGL runs on SwiftShader, on the CPU),
+ * loads a preset from examples/ through the autosave slot, waits for its streamlines, then:
+ *
+ * - idle: records requestAnimationFrame timestamps for --seconds with nothing happening;
+ * - drag: records them again while the mouse drags the preset's first particle along a circle
+ *   (one pointer move per frame, about 60 per second), every move a new revision sent to the
+ *   live session, whose solves and streamline batches are drawn as they arrive;
+ * - optionally the same drag with the arrows and tracers on (--overlays).
+ *
+ * Prints a markdown table: frame-time median / p95 / max, achieved fps (frames / elapsed), the
+ * editor's own renders, revisions shown, long tasks (> 50 ms), with the machine, load average,
+ * Chromium version and WebGL renderer.
+ *
+ * --profile adds the top functions by self time during the first drag (Chrome DevTools CPU
+ * profile of the page's main thread).
+ *
+ *   node bench/bench_drag.mjs [--preset vortex-pair-2d] [--seconds 4] [--port 8793] [--overlays] [--profile]
+ */
+import { spawn, execSync } from 'node:child_process';
+import { readFileSync } from 'node:fs';
+import os from 'node:os';
+import { dirname, join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from '@playwright/test';
+
+const ROOT = join(dirname(fileURLToPath(import.meta.url)), '..');
+
+function parseArgs(argv) {
+  const args = { preset: 'vortex-pair-2d', seconds: 4, port: 8793, overlays: false, profile: false };
+  for (let i = 0; i < argv.length; i++) {
+    const a = argv[i];
+    if (a === '--overlays') args.overlays = true;
+    else if (a === '--profile') args.profile = true;
+    else if (a === '--preset') args.preset = argv[++i];
+    else if (a === '--seconds') args.seconds = Number(argv[++i]);
+    else if (a === '--port') args.port = Number(argv[++i]);
+    else if (a === '--help' || a === '-h') {
+      console.log('usage: node bench/bench_drag.mjs [--preset NAME] [--seconds S] [--port P] [--overlays] [--profile]');
+      process.exit(0);
+    } else {
+      console.error(`unknown argument ${JSON.stringify(a)} (see --help)`);
+      process.exit(2);
+    }
+  }
+  if (!(args.seconds > 0)) {
+    console.error(`--seconds must be > 0, got ${args.seconds}`);
+    process.exit(2);
+  }
+  if (!Number.isInteger(args.port) || args.port <= 0) {
+    console.error(`--port must be a port number, got ${args.port}`);
+    process.exit(2);
+  }
+  return args;
+}
+
+async function waitForHealth(url, server, timeoutMs = 60_000) {
+  const start = Date.now();
+  while (Date.now() - start < timeoutMs) {
+    if (server.exitCode !== null) throw new Error(`the server exited with code ${server.exitCode}`);
+    try {
+      const res = await fetch(url);
+      if (res.ok) return;
+    } catch {
+      // not up yet
+    }
+    await new Promise((r) => setTimeout(r, 250));
+  }
+  throw new Error(`the server did not answer ${url} within ${timeoutMs / 1000} s`);
+}
+
+const quantile = (sorted, q) => sorted[Math.min(sorted.length - 1, Math.max(0, Math.round(q * (sorted.length - 1))))];
+
+function summarise(timestamps) {
+  const gaps = timestamps.slice(1).map((t, i) => t - timestamps[i]);
+  const sorted = [...gaps].sort((a, b) => a - b);
+  const elapsed = timestamps[timestamps.length - 1] - timestamps[0];
+  return {
+    frames: gaps.length,
+    median: quantile(sorted, 0.5),
+    p95: quantile(sorted, 0.95),
+    max: sorted[sorted.length - 1],
+    fps: (1000 * gaps.length) / elapsed,
+  };
+}
+
+/** In the page: rAF timestamps, the editor's renders, revisions shown and long tasks over `ms`. */
+function recordInPage(ms) {
+  return new Promise((resolve) => {
+    const root = document.getElementById('viewport');
+    const hook = window.__jetfield;
+    const frames0 = Number(root.dataset.frames);
+    const resizes0 = Number(root.dataset.resizes ?? 0);
+    const shown = new Set();
+    let longTasks = 0;
+    let longest = 0;
+    const observer = new PerformanceObserver((list) => {
+      for (const e of list.getEntries()) {
+        longTasks += 1;
+        longest = Math.max(longest, e.duration);
+      }
+    });
+    try {
+      observer.observe({ type: 'longtask', buffered: false });
+    } catch {
+      // not supported: counts stay 0
+    }
+    const stamps = [];
+    const step = (now) => {
+      stamps.push(now);
+      shown.add(hook.shownRevision);
+      if (now - stamps[0] < ms) requestAnimationFrame(step);
+      else {
+        observer.disconnect();
+        resolve({ stamps, renders: Number(root.dataset.frames) - frames0, resizes: Number(root.dataset.resizes ?? 0) - resizes0, revisionsShown: shown.size, longTasks, longest });
+      }
+    };
+    requestAnimationFrame(step);
+  });
+}
+
+/** The 15 functions with the most self time in a DevTools CPU profile. */
+function topFunctions(profile, count = 15) {
+  const dt = new Map();
+  profile.samples.forEach((id, i) => dt.set(id, (dt.get(id) ?? 0) + (profile.timeDeltas[i] ?? 0) / 1000));
+  const byName = new Map();
+  let total = 0;
+  for (const node of profile.nodes) {
+    const ms = dt.get(node.id) ?? 0;
+    total += ms;
+    const f = node.callFrame;
+    const file = f.url ? f.url.split('/').pop() : '';
+    const key = `${f.functionName || '(anonymous)'}|${file}${f.url ? `:${f.lineNumber + 1}` : ''}`;
+    byName.set(key, (byName.get(key) ?? 0) + ms);
+  }
+  return [...byName.entries()]
+    .sort((a, b) => b[1] - a[1])
+    .slice(0, count)
+    .map(([key, ms]) => ({ name: key.split('|')[0], where: key.split('|')[1], ms, share: ms / total }));
+}
+
+async function drag(page, from, seconds) {
+  const [cx, cy] = from;
+  const radius = 60;
+  await page.mouse.move(cx, cy);
+  await page.mouse.down();
+  const start = Date.now();
+  let k = 0;
+  while (Date.now() - start < seconds * 1000) {
+    const t = (Date.now() - start) / 1000;
+    const angle = 2 * Math.PI * 0.5 * t; // one turn every 2 s
+    await page.mouse.move(cx + radius * Math.sin(angle), cy + radius * (1 - Math.cos(angle)) * 0.6);
+    k += 1;
+    await page.waitForTimeout(16);
+  }
+  await page.mouse.up();
+  return k;
+}
+
+async function main() {
+  const args = parseArgs(process.argv.slice(2));
+  const scene = JSON.parse(readFileSync(join(ROOT, 'examples', `${args.preset}.json`), 'utf8'));
+  if (!scene.particles?.length) throw new Error(`preset ${args.preset} has no particle to drag`);
+  const baseURL = `http://127.0.0.1:${args.port}`;
+  const server = spawn(join(ROOT, '.venv/bin/python'), ['-m', 'app'], {
+    cwd: ROOT,
+    env: { ...process.env, PORT: String(args.port), JETFIELD_LOG_LEVEL: 'warning' },
+    stdio: ['ignore', 'ignore', 'inherit'],
+  });
+  let browser;
+  try {
+    await waitForHealth(`${baseURL}/api/health`, server);
+    browser = await chromium.launch({
+      executablePath: process.env.CHROMIUM_PATH ?? '/usr/bin/chromium',
+      headless: true,
+      args: [
+        '--no-sandbox',
+        '--disable-gpu',
+        '--disable-background-networking',
+        '--disable-component-update',
+        '--disable-sync',
+        '--no-first-run',
+        // as playwright.config.ts: WebGL on SwiftShader (Chromium refuses it otherwise without a GPU)
+        '--use-angle=swiftshader',
+        '--enable-unsafe-swiftshader',
+      ],
+    });
+    const page = await browser.newPage({ viewport: { width: 1000, height: 700 } });
+    await page.addInitScript((text) => localStorage.setItem('jetfield.scene', text), JSON.stringify(scene));
+    await page.goto(`${baseURL}/`);
+    await page.waitForFunction(() => window.__jetfield !== undefined);
+    const ready = () => page.waitForFunction(() => document.getElementById('status')?.dataset.state === 'ready', null, { timeout: 120_000 });
+    await ready();
+    const renderer = await page.evaluate(() => {
+      const gl = document.createElement('canvas').getContext('webgl2') ?? document.createElement('canvas').getContext('webgl');
+      if (!gl) return 'no WebGL';
+      const info = gl.getExtension('WEBGL_debug_renderer_info');
+      return info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER);
+    });
+    const particle = scene.particles[0].position;
+    const from = await page.evaluate(([x, y, z]) => window.__jetfield.worldToClient(x, y, z ?? undefined), [particle[0], particle[1], particle[2] ?? null]);
+    await page.keyboard.press('v');
+    // select it first: the first press on an unselected particle only selects it in 3D
+    await page.mouse.click(from[0], from[1]);
+    await ready();
+
+    const loadStart = os.loadavg();
+    const rows = [];
+    const idle = await page.evaluate(recordInPage, args.seconds * 1000);
+    rows.push({ name: 'idle (nothing changes)', ...summarise(idle.stamps), ...idle, moves: 0 });
+
+    let profile = null;
+    const runDrag = async (name) => {
+      const cdp = args.profile && !profile ? await page.context().newCDPSession(page) : null;
+      if (cdp) {
+        await cdp.send('Profiler.enable');
+        await cdp.send('Profiler.start');
+      }
+      const recording = page.evaluate(recordInPage, args.seconds * 1000);
+      const moves = await drag(page, from, args.seconds);
+      const r = await recording;
+      if (cdp) profile = topFunctions((await cdp.send('Profiler.stop')).profile);
+      rows.push({ name, ...summarise(r.stamps), ...r, moves });
+      await ready();
+      // back to where it was (undo), so a second drag starts from the same scene
+      await page.keyboard.press('Control+z');
+      await ready();
+    };
+    await runDrag('drag, live streamlines');
+    if (args.overlays) {
+      for (const label of ['arrows', 'tracers']) {
+        const row = page.locator('#scene-panel .tp-lblv').filter({ has: page.locator('.tp-lblv_l', { hasText: new RegExp(`^${label}$`) }) });
+        await row.locator('label').click();
+      }
+      await ready().catch(() => undefined);
+      const animated = await page.evaluate(recordInPage, args.seconds * 1000);
+      rows.push({ name: 'no drag, arrows + tracers on (animating)', ...summarise(animated.stamps), ...animated, moves: 0 });
+      await runDrag('drag, live streamlines + arrows + tracers');
+    }
+    const loadEnd = os.loadavg();
+    const lines = await page.evaluate(() => window.__jetfield.lastResult?.lines.length ?? 0);
+
+    let commit = 'unknown';
+    try {
+      commit = execSync('git rev-parse --short HEAD', { cwd: ROOT }).toString().trim();
+      const dirty = execSync('git status --porcelain -- frontend', { cwd: ROOT }).toString().trim();
+      if (dirty) commit += ' (frontend has uncommitted changes)';
+    } catch {
+      // not a git checkout
+    }
+    const fmt = (x) => x.toFixed(1);
+    const la = (l) => l.map((x) => x.toFixed(2)).join(' / ');
+    console.log('### Dragging in the editor\n');
+    console.log('`node bench/bench_drag.mjs' + process.argv.slice(2).map((a) => ` ${a}`).join('') + '`\n');
+    console.log(`- date: ${new Date().toISOString().slice(0, 16).replace('T', ' ')} UTC`);
+    console.log(`- machine: ${os.cpus().length} cores, ${os.cpus()[0]?.model ?? '?'}, ${(os.totalmem() / 2 ** 30).toFixed(0)} GiB`);
+    console.log(`- load average ${la(loadStart)} (1 / 5 / 15 min) at start, ${la(loadEnd)} at the end`);
+    console.log(`- browser: Chromium ${browser.version()}, headless, no GPU; WebGL renderer: ${renderer}${/swiftshader/i.test(renderer) ? ' (SwiftShader: software rendering on the CPU)' : ''}`);
+    console.log(`- preset: examples/${args.preset}.json (${scene.dim}D, ${scene.particles.length} particles, ${scene.elements.length} elements); ${lines} streamlines at the end`);
+    console.log(`- commit ${commit}; viewport 1000 x 700, device pixel ratio 1\n`);
+    console.log('| run | frames | frame time median | p95 | max | achieved fps | editor renders | canvas resizes | pointer moves | revisions shown | long tasks (> 50 ms), longest |');
+    console.log('| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |');
+    for (const r of rows) {
+      console.log(`| ${r.name} | ${r.frames} | ${fmt(r.median)} ms | ${fmt(r.p95)} ms | ${fmt(r.max)} ms | ${fmt(r.fps)} | ${r.renders} | ${r.resizes} | ${r.moves} | ${r.revisionsShown} | ${r.longTasks}, ${fmt(r.longest)} ms |`);
+    }
+    if (profile) {
+      console.log('\nTop functions by self time during the first drag (CPU profile):\n');
+      console.log('| function | where | self time | share |');
+      console.log('| --- | --- | --- | --- |');
+      for (const f of profile) console.log(`| ${f.name} | ${f.where} | ${fmt(f.ms)} ms | ${(100 * f.share).toFixed(1)} % |`);
+    }
+    console.log(
+      `\nFrame times are the gaps between requestAnimationFrame timestamps over ${args.seconds} s (the recorder itself keeps a frame loop running, so the idle row is the browser's own frame rate); achieved fps = frames / elapsed. Editor renders: frames the viewport drew (render on demand). Revisions shown: distinct revisions whose lines were on screen during the run. The server traces on the same 2 cores as the browser.`,
+    );
+  } finally {
+    await browser?.close();
+    server.kill('SIGTERM');
+  }
+}
+
+main().catch((error) => {
+  console.error(`bench_drag: ${error.message}`);
+  process.exit(1);
+});
