@@ -246,9 +246,19 @@ def cmd_project(args) -> None:
     sigma = None if args.sigma == "auto" else _positive_float("--sigma", args.sigma)
     options = ProjectionOptions(
         layout=args.layout, spacing=spacing, particles=args.particles, sigma=sigma,
-        order=args.order, ridge=args.ridge, seed=args.seed,
+        order=args.order, ridge=args.ridge, seed=args.seed, method=args.method,
+        **({"maxiter": args.max_iterations} if args.max_iterations is not None else {}),
     )
-    result = project(data, options, progress=ProgressBar("projecting"))
+    warm = None
+    if args.warm_start is not None:
+        try:
+            warm = read_scene_file(args.warm_start)
+        except SceneError as exc:
+            raise CliError(f"--warm-start {args.warm_start}: {exc}") from None
+    try:
+        result = project(data, options, progress=ProgressBar("projecting"), warm_start=warm)
+    except SceneError as exc:
+        raise CliError(f"--warm-start {args.warm_start}: {exc}") from None
     doc = result.scene_document(data.grid.bounds_min, data.grid.bounds_max)
     text = json.dumps(doc, indent=1).encode()
     report = dict(result.report, input=str(args.field), sweep=[row.__dict__ for row in result.sweep])
@@ -260,6 +270,8 @@ def cmd_project(args) -> None:
         f"{r['particles']} particles (sigma {r['sigma']:.4g}, {r['layout']}): relative L2 error {r['relativeL2']:.3e}, "
         f"compression {r['compressionRatio']:.1f}:1; downsampled baseline at equal storage {r['baseline']['relativeL2']:.3e}"
     )
+    warm_note = ", from the warm start" if r.get("warmStart", {}).get("used") else ""
+    print(f"solver: {r['method']}, {r['iterations']} iterations{warm_note}")
     print(
         f"divergence: input (finite differences) max {r['divergence']['inputFdMax']:.3g}; "
         f"output analytic max {r['divergence']['outputAnalyticMax']:.1e}, finite differences max {r['divergence']['outputFdMax']:.3g}"
@@ -321,6 +333,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--order", type=int, choices=(0, 1), default=0, help="0-jets or 1-jets")
     p.add_argument("--ridge", type=float, default=1e-8, help="relative ridge regularisation (default 1e-8)")
     p.add_argument("--seed", type=int, default=0, help="seed of the Poisson layout and the held-out split")
+    p.add_argument("--method", choices=("auto", "sparse", "matrix-free"), default="auto",
+                   help="least-squares solver: sparse design matrix, matrix-free CGLS (numba), or auto by size (default)")
+    p.add_argument("--max-iterations", type=int, help="iteration limit of the matrix-free solver (default 500)")
+    p.add_argument("--warm-start", metavar="SCENE", help="a previous fitted scene (same layout, order, sigma): "
+                   "the solver starts from its particles; with --sigma auto its sigma is reused")
     p.add_argument("--report", metavar="FILE", help="write the report as JSON")
     p.add_argument("-o", "--output", required=True, help="scene JSON to write (free particles)")
     p.set_defaults(func=cmd_project)

@@ -54,7 +54,13 @@ class FitResult:
     iterations : int
         CG iterations (0 for a direct solve).
     nonzeros : int
-        Stored entries of the sparse design matrix.
+        Stored entries of the sparse design matrix (0 for the matrix-free fit).
+    converged : bool
+        False when an iterative solve stopped at its iteration limit.
+    residuals : tuple of float
+        Iterative solves: the normal-equation residual norm before each iteration.
+    seconds : float
+        Wall time of the solve (matrix-free fits; 0 otherwise).
     """
 
     field: JetField
@@ -62,6 +68,9 @@ class FitResult:
     method: str
     iterations: int
     nonzeros: int
+    converged: bool = True
+    residuals: tuple = ()
+    seconds: float = 0.0
 
 
 def design_matrix(samples, positions, sigma, order, a: float = 1.0, tol: float = FIT_TOL, should_stop=None):
