@@ -100,8 +100,11 @@ async def create_projection(
     sigma: float | None = Query(default=None, gt=0, description="kernel size; omit for automatic"),
     order: int = Query(default=0, ge=0, le=1, description="0: 0-jets (momentum), 1: 1-jets (momentum and mu)"),
     ridge: float = Query(default=1e-8, ge=0),
+    method: Literal["auto", "sparse", "matrix-free"] = Query(
+        default="auto", description="least-squares solver: sparse design matrix, matrix-free CGLS, or by size"
+    ),
 ) -> JSONResponse:
-    options = _options(layout=layout, particles=particles, spacing=spacing, sigma=sigma, order=order, ridge=ridge)
+    options = _options(layout=layout, particles=particles, spacing=spacing, sigma=sigma, order=order, ridge=ridge, method=method)
     body = await request.body()
     if len(body) > MAX_UPLOAD_BYTES:
         raise ApiError(status.HTTP_413_REQUEST_ENTITY_TOO_LARGE, "", f"field file is {len(body):,} bytes; the limit is {MAX_UPLOAD_BYTES:,}")

@@ -91,6 +91,18 @@ def test_manual_sigma_has_no_sweep(api2, jobs, tmp_path):
     assert job.report["sweep"] == [] and job.report["sigma"] == 0.5 and job.report["order"] == 1
 
 
+def test_the_solver_can_be_chosen_and_both_fit_the_same_field(api2, jobs, tmp_path):
+    field = imported(api2, tmp_path)
+    reports = {}
+    for method in ("sparse", "matrix-free"):
+        r = api2.post(f"/api/projections?field={field['id']}&particles=16&sigma=0.5&method={method}")
+        job = jobs.wait(r.json()["id"], timeout=120)
+        assert job.status == "done", job.error
+        reports[method] = job.report
+    assert reports["sparse"]["method"] != reports["matrix-free"]["method"]
+    assert reports["matrix-free"]["relativeL2"] == pytest.approx(reports["sparse"]["relativeL2"], rel=1e-3)
+
+
 def test_a_3d_error_slice_is_the_middle_z_slice(api2, jobs, tmp_path):
     x, y, z = np.meshgrid(*[np.linspace(-0.9, 0.9, 10)] * 2, np.linspace(-0.9, 0.9, 6), indexing="ij")
     v = np.stack([-y, x, 0.2 * np.ones_like(z)], -1)
@@ -125,6 +137,7 @@ def test_a_running_projection_is_cancelled(api2, jobs, tmp_path):
         ("field={id}&layout=hex", b"", 422, "/layout"),
         ("field={id}&order=2", b"", 422, "/order"),
         ("field={id}&ridge=-1", b"", 422, "/ridge"),
+        ("field={id}&method=gmres", b"", 422, "/method"),
     ],
 )
 def test_bad_projection_requests_are_refused(api2, tmp_path, query, body, code, text):
