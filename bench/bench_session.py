@@ -11,6 +11,12 @@ each edit moves one particle a little and waits for ``done`` before the next.  T
 burst: edits at a fixed rate (default 60 per second for 10 s) without waiting, counting
 the revisions the server dropped and the server's resident memory (RSS) before and after.
 
+Then, in this process (no server), the same scenes phase by phase (median over
+``--phase-runs`` edits): parsing, solve + report, the coarse pass, the grid build, the
+full pass on the grid (the session's field), the full pass on the exact field (REST's), and
+once the Python reference tracer on the exact field, with the ratio reference / compiled.
+Both scenes hold free particles only, so "solve" builds the field and solves nothing.
+
 Usage::
 
     .venv/bin/python bench/bench_session.py                 # the full run (long: see --help)
@@ -32,8 +38,10 @@ import urllib.request
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-from websockets.asyncio.client import connect
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # as the server does (app/__main__.py), before numpy loads
+
+import numpy as np  # noqa: E402
+from websockets.asyncio.client import connect  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 MAGIC = b"JFSB"
@@ -103,7 +111,7 @@ def start_server(port: int) -> subprocess.Popen:
     env = dict(os.environ, PORT=str(port), JETFIELD_LOG_LEVEL="warning")
     proc = subprocess.Popen([sys.executable, "-m", "app"], cwd=ROOT, env=env)
     url = f"http://127.0.0.1:{port}/api/health"
-    deadline = time.monotonic() + 30
+    deadline = time.monotonic() + 120  # a first start may compile the numba kernels
     while time.monotonic() < deadline:
         try:
             with urllib.request.urlopen(url, timeout=1) as r:
@@ -183,6 +191,47 @@ async def burst(url: str, case: Case, rate: float, seconds: float, first_revisio
             "dropped": dones[-1]["dropped"], "last_done": dones[-1]["revision"] == last}
 
 
+def phase_table(cases: list[Case], runs: int, reference_runs: int) -> None:
+    """Median in-process time of each phase of a revision's work, and the reference tracer's."""
+    from jetsolve.pipeline import solve_scene
+    from jetsolve.preview import PreviewSettings, coarse_lines, iter_scene_batches, scene_velocity
+    from jetsolve.scene import parse_scene
+
+    def full_pass(solution, settings, field):
+        settings = PreviewSettings(**{**settings.__dict__, "field": field})
+        t0 = time.perf_counter()
+        lines = [line for batch in iter_scene_batches(solution, settings) for line in batch]
+        return 1000 * (time.perf_counter() - t0), len(lines)
+
+    print("| scene | parse | solve + report | coarse pass | grid build | full pass, grid | full pass, exact | "
+          "full pass, Python reference (runs) | reference / compiled exact |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    for case in cases:
+        lines_wanted = case.settings["maxLines"]
+        settings = PreviewSettings(max_lines=lines_wanted, density=case.settings.get("density", 24.0), max_steps=4000)
+        rows = []
+        for k in range(runs + 2):  # the first two warm caches up
+            doc = edited(case.scene, k)
+            t = [time.perf_counter()]
+            scene = parse_scene(doc)
+            t.append(time.perf_counter())
+            solution = solve_scene(scene)
+            solution.report()
+            t.append(time.perf_counter())
+            coarse_lines(solution, 12)
+            t.append(time.perf_counter())
+            scene_velocity(solution, "grid")
+            t.append(time.perf_counter())
+            grid_ms, _ = full_pass(solution, settings, "grid")
+            exact_ms, _ = full_pass(solution, settings, "exact")
+            rows.append(list(1000 * np.diff(t)) + [grid_ms, exact_ms])
+        med = np.median(np.array(rows[2:]), axis=0)
+        ref = [full_pass(solve_scene(edited(case.scene, k)), settings, "reference")[0] for k in range(reference_runs)]
+        ref_ms = statistics.median(ref) if ref else float("nan")
+        print(f"| {case.name} | " + " | ".join(f"{v:.1f} ms" for v in med) +
+              f" | {ref_ms:.0f} ms ({len(ref)}) | {ref_ms / med[5]:.0f}x |", flush=True)
+
+
 def pct(values: list[float], q: float) -> float:
     return float(np.percentile(np.asarray(values), q))
 
@@ -193,6 +242,8 @@ def main() -> None:
     parser.add_argument("--edits-3d", type=int, default=200)
     parser.add_argument("--burst-rate", type=float, default=60.0)
     parser.add_argument("--burst-seconds", type=float, default=10.0)
+    parser.add_argument("--phase-runs", type=int, default=20, help="in-process edits per scene for the phase table (0: none)")
+    parser.add_argument("--reference-runs", type=int, default=1, help="runs of the Python reference tracer per scene")
     args = parser.parse_args()
 
     cases = [
@@ -204,7 +255,7 @@ def main() -> None:
     server = start_server(port)
     try:
         print(f"server pid {server.pid}, {os.cpu_count()} CPUs, python {sys.version.split()[0]}, "
-              f"load average {os.getloadavg()[0]:.2f} at start")
+              f"load average {' / '.join(f'{v:.2f}' for v in os.getloadavg())} at start (1 / 5 / 15 min)")
         asyncio.run(timed_edits(url, cases[0][0], 1, 0))  # warm-up: imports, caches
         print("| scene | edits | lines (median) | first batch median / p95 (ms) | done median / p95 (ms) | server done median (ms) |")
         print("| --- | --- | --- | --- | --- | --- |")
@@ -227,10 +278,14 @@ def main() -> None:
             print(f"burst ({cases[0][0].name}): {result['sent']} edits at {args.burst_rate:g}/s in {result['sent_s']:.1f} s; "
                   f"{result['done']} done, {result['dropped']} dropped, last revision done: {result['last_done']}, "
                   f"drained after {result['drained_s']:.1f} s; server RSS {before:.1f} MiB before, {after:.1f} MiB after")
-        print(f"load average {os.getloadavg()[0]:.2f} at the end (1 min)")
     finally:
         server.terminate()
         server.wait(timeout=10)
+    if args.phase_runs > 0:
+        print()
+        print(f"in-process phases, median of {args.phase_runs} edits, load average {os.getloadavg()[0]:.2f}:")
+        phase_table([case for case, _ in cases], args.phase_runs, args.reference_runs)
+    print(f"load average {' / '.join(f'{v:.2f}' for v in os.getloadavg())} at the end (1 / 5 / 15 min)")
 
 
 if __name__ == "__main__":

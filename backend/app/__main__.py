@@ -32,6 +32,28 @@ def _warm_up_kernels() -> None:
         field = JetField(np.eye(2, dim), np.ones((2, dim)), mu, 0.5, backend="numba")
         field.velocity_and_gradient(np.zeros((4, dim)))
         field.velocity_on_grid([np.linspace(-1, 1, 4)] * dim)
+    _warm_up_tracer()
+
+
+def _warm_up_tracer() -> None:
+    """Compile (or load) the streamline tracer's kernels: both field modes, batches and evenly spaced lines."""
+    import numpy as np
+    from jetsolve.fast_trace_field import FastField
+    from jetsolve.field import JetField
+    from jetsolve.streamlines import TraceParams, evenly_spaced_2d, trace_streamlines
+
+    for dim in (2, 3):
+        mu = np.zeros((2, dim, dim))
+        mu[1, 0, 1], mu[1, 1, 0] = -1.0, 1.0
+        field = JetField(np.eye(2, dim), np.ones((2, dim)), mu, 0.5, backend="numba")
+        lo, hi = (-1.0,) * dim, (1.0,) * dim
+        params = TraceParams(step=0.1, max_steps=8, bounds_min=lo, bounds_max=hi)
+        for mode in ("exact", "grid"):
+            fast = FastField.for_field(field, mode, lo, hi)
+            trace_streamlines(fast, np.zeros((2, dim)), params)
+            trace_streamlines(fast, np.zeros((2, dim)), TraceParams(method="dopri5", step=0.1, max_steps=8))
+            if dim == 2:
+                evenly_spaced_2d(fast, params, 0.4, max_lines=2)
 
 
 def main() -> None:
@@ -46,6 +68,10 @@ def main() -> None:
         log_level=settings.log_level,
         # above the session's own limit, so that limit answers with a message, not a close
         ws_max_size=max(16 * 2**20, 2 * settings.max_message_bytes),
+        # No permessage-deflate: zlib on every streamline batch (Float32 data, which barely
+        # compresses) took 73 ms per frame in a profile of bench/bench_session.py (3D), more than
+        # the tracing; on the event loop it also delayed every other message.
+        ws_per_message_deflate=False,
     )
 
 

@@ -22,6 +22,11 @@ Every head carries its own step size.  RK4 uses a fixed step; Dormand-Prince
     h_new = h clip(0.9 norm^(-1/5), 0.2, 10)      (at most h after a rejection)
 
 accepting the step when ``norm <= 1`` and capping h at ``max_step``.
+
+This module is the reference implementation.  ``fast_trace_kernels.py`` transcribes
+the same stepping and events into numba (per head, both heads of a seed in lock
+step) and is used when the velocity is a ``fast_trace_field.FastField``;
+``tests/jetsolve/test_fast_trace.py`` checks that both give the same lines.
 """
 
 from __future__ import annotations

@@ -7,6 +7,20 @@ grid, within a seed budget.
 For live editing, :func:`iter_progressive_batches` first yields a coarse pass
 (a few short RK4 lines through the most telling seeds, so something shows at
 once), then the full set exactly as :func:`iter_scene_batches` traces it.
+
+Which field the lines follow is :attr:`PreviewSettings.field`:
+
+- ``"exact"`` (the default: REST, CLI, exports): the compiled tracer on the
+  exact (truncated at the field's tol) particle sums;
+- ``"grid"`` (the live session's full pass): the compiled tracer on the velocity
+  sampled on a grid of cell sigma_min / ``GRID_CELLS_PER_SIGMA[d]`` (6 in 2D, 3 in
+  3D) and interpolated with cubic B-splines (``fast_trace_field.py``: velocity
+  error ~3e-4 in 2D, ~3e-3 in 3D of the largest speed); faster, and within the
+  bound ``tests/jetsolve/test_fast_trace.py`` states of the exact lines;
+- ``"reference"``: the Python reference tracer on ``JetField.velocity``.
+
+The coarse pass always follows the exact field (a few lines need no grid).
+Without numba every mode runs the reference.
 """
 
 from __future__ import annotations
@@ -18,6 +32,7 @@ from typing import Callable, Iterator
 
 import numpy as np
 
+from .fast_trace_field import AVAILABLE as FAST_AVAILABLE, GRID_CELLS_PER_SIGMA, FastField
 from .pipeline import SceneSolution, solve_scene
 from .streamlines import (
     Streamline,
@@ -31,8 +46,10 @@ from .streamlines import (
     trace_streamlines,
 )
 
-#: Steps per line separation; the step must stay below d_test = d_sep / 2.
-STEPS_PER_SEPARATION = 5
+#: Steps per line separation; the step must stay below d_test = d_sep / 2.  3 (it was 5): 40%
+#: fewer vertices for the live session's 2D latency goal; vertices d_sep / 3 apart are still
+#: closer than the proximity test's d_test, and lines stay sqrt(d_test^2 - h^2 / 4) = 0.47 d_sep apart.
+STEPS_PER_SEPARATION = 3
 #: 3D lines: steps per scene extent, and the longest line per direction in extents.
 STEPS_PER_EXTENT_3D = 80
 LINE_LENGTH_3D = 1.5
@@ -42,6 +59,12 @@ COARSE_STEPS = 32
 COARSE_LINES = 12
 #: Pass names, in the order :func:`iter_progressive_batches` yields them.
 PASSES = ("coarse", "full")
+#: Fields the lines can follow (see the module notes).
+FIELDS = ("exact", "grid", "reference")
+
+__all__ = ["FIELDS", "GRID_CELLS_PER_SIGMA", "PASSES", "PreviewSettings", "PreviewBatch", "StreamlineResult",
+           "coarse_lines", "iter_progressive_batches", "iter_scene_batches", "scene_velocity", "streamlines_for_scene",
+           "trace_params"]
 
 
 @dataclass(frozen=True)
@@ -50,7 +73,8 @@ class PreviewSettings:
 
     ``density`` sets the 2D line separation as extent / density; 3D uses
     ``max_lines`` seeds.  ``max_steps`` caps the steps per direction of a line
-    (None: only the scene-derived cap of :func:`trace_params`).
+    (None: only the scene-derived cap of :func:`trace_params`).  ``field`` is
+    one of :data:`FIELDS` (see the module notes).
     """
 
     max_lines: int = 200
@@ -58,6 +82,7 @@ class PreviewSettings:
     method: str = "rk4"
     seed: int = 0
     max_steps: int | None = None
+    field: str = "exact"
 
     def __post_init__(self):
         if not 1 <= int(self.max_lines) <= 100_000:
@@ -68,6 +93,8 @@ class PreviewSettings:
             isinstance(self.max_steps, int) and not isinstance(self.max_steps, bool) and self.max_steps >= 1
         ):
             raise ValueError(f"max_steps must be an integer >= 1 or None, got {self.max_steps!r}")
+        if self.field not in FIELDS:
+            raise ValueError(f"field must be one of {FIELDS}, got {self.field!r}")
 
 
 @dataclass(frozen=True)
@@ -112,6 +139,17 @@ def _speed_scale(solution: SceneSolution) -> float:
     return float(np.linalg.norm(f.velocity(f.positions), axis=1).max(initial=0.0))
 
 
+def scene_velocity(solution: SceneSolution, field: str):
+    """What the tracer follows for ``field`` (one of :data:`FIELDS`): a FastField or ``JetField.velocity``."""
+    if field not in FIELDS:
+        raise ValueError(f"field must be one of {FIELDS}, got {field!r}")
+    jet = solution.field
+    if field == "reference" or not FAST_AVAILABLE or jet.n == 0:
+        return jet.velocity
+    scene = solution.scene
+    return FastField.for_field(jet, field, scene.bounds_min, scene.bounds_max)
+
+
 def iter_scene_batches(
     solution: SceneSolution,
     settings: PreviewSettings,
@@ -124,20 +162,21 @@ def iter_scene_batches(
     if field.n == 0:
         return
     params = trace_params(solution, settings)
+    velocity = scene_velocity(solution, settings.field)
     scene = solution.scene
     rings = particle_ring_seeds(field.positions, field.sigma, per_ring=4 if scene.dim == 2 else 6)
     if scene.dim == 2:
         extent = float(np.max(scene.bounds_max - scene.bounds_min))
         inside = np.all((rings > scene.bounds_min) & (rings < scene.bounds_max), axis=1)
         yield from iter_evenly_spaced_2d(
-            field.velocity, params, extent / settings.density, seed=settings.seed,
+            velocity, params, extent / settings.density, seed=settings.seed,
             max_lines=settings.max_lines, initial_seeds=rings[inside], should_stop=should_stop,
         )
         return
     grid = grid_seeds_3d(scene.bounds_min, scene.bounds_max, settings.max_lines, seed=settings.seed)
     seeds = budget([rings, grid], settings.max_lines)
     inside = np.all((seeds > scene.bounds_min) & (seeds < scene.bounds_max), axis=1)
-    yield from iter_streamline_batches(field.velocity, seeds[inside], params, batch_size, should_stop=should_stop)
+    yield from iter_streamline_batches(velocity, seeds[inside], params, batch_size, should_stop=should_stop)
 
 
 @dataclass(frozen=True)
@@ -186,6 +225,7 @@ def coarse_lines(
     *,
     seed: int = 0,
     should_stop: Callable[[], bool] | None = None,
+    field: str = "exact",
 ) -> list:
     """A few short RK4 streamlines through the most telling seeds, for a first look.
 
@@ -199,6 +239,9 @@ def coarse_lines(
     should_stop : callable, optional
         Polled between chunks of steps; returning True raises
         :class:`~jetsolve.streamlines.TraceCancelled`.
+    field : str
+        One of :data:`FIELDS`; "grid" is traced on the exact field all the same
+        (a grid costs more than these few lines).
 
     Returns
     -------
@@ -210,7 +253,8 @@ def coarse_lines(
     if solution.field.n == 0 or count == 0:
         return []
     seeds = _priority_seeds(solution, int(count), seed)
-    return trace_streamlines(solution.field.velocity, seeds, coarse_params(solution), should_stop)
+    velocity = scene_velocity(solution, "reference" if field == "reference" else "exact")
+    return trace_streamlines(velocity, seeds, coarse_params(solution), should_stop)
 
 
 def iter_progressive_batches(
@@ -237,7 +281,7 @@ def iter_progressive_batches(
     count = min(int(coarse_count), settings.max_lines)
     if count > 0:
         try:
-            lines = coarse_lines(solution, count, seed=settings.seed, should_stop=should_stop)
+            lines = coarse_lines(solution, count, seed=settings.seed, should_stop=should_stop, field=settings.field)
         except TraceCancelled:
             return
         if lines:
@@ -256,6 +300,7 @@ def streamlines_for_scene(
     method: str = "rk4",
     density: float = 24.0,
     max_steps: int | None = None,
+    field: str = "exact",
 ) -> StreamlineResult:
     """Solve a scene document and trace its streamlines (the REST endpoint's work).
 
@@ -266,7 +311,9 @@ def streamlines_for_scene(
     ValueError
         Invalid settings.
     """
-    settings = PreviewSettings(max_lines=max_lines, density=density, method=method, seed=seed, max_steps=max_steps)
+    settings = PreviewSettings(
+        max_lines=max_lines, density=density, method=method, seed=seed, max_steps=max_steps, field=field
+    )
     solution = solve_scene(doc)
     lines: list[Streamline] = []
     for batch in iter_scene_batches(solution, settings):

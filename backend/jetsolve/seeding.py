@@ -43,6 +43,7 @@ from typing import Callable, Iterator, Sequence
 import numpy as np
 from scipy.spatial import cKDTree
 
+from .fast_trace import FastField, evenly_spaced_fast
 from .integrate import Streamline, TraceCancelled, TraceParams, join_heads, standard_events, trace_heads
 from .termination import Proximity, SeedContact
 
@@ -535,19 +536,29 @@ def evenly_spaced_lines(
         Invalid parameters (checked before the first generation).
     """
     d_test, max_lines, first = _check_evenly_spaced(params, d_sep, d_test_ratio, max_lines, initial_seeds)
-    return _generations(velocity, params, float(d_sep), d_test, _rng(seed), max_lines, first, should_stop)
+    rng = _rng(seed)
+    pool = _first_pool(params, float(d_sep), rng, first)
+    if isinstance(velocity, FastField):
+        return evenly_spaced_fast(velocity, params, float(d_sep), d_test, pool, max_lines, should_stop)
+    return _generations(velocity, params, float(d_sep), d_test, rng, max_lines, pool, should_stop)
 
 
-def _generations(velocity, params, d_sep, d_test, rng, max_lines, first, should_stop):
+def _first_pool(params, d_sep, rng, first):
+    """The first seeds: the caller's, then a jittered grid of spacing COARSE_SPACING d_sep in random order."""
+    lo = np.asarray(params.bounds_min)
+    hi = np.asarray(params.bounds_max)
+    spacing = COARSE_SPACING * d_sep
+    n_cells = np.maximum(1, np.round((hi - lo) / spacing)).astype(int)
+    grid = grid_seeds_3d(lo, hi, int(np.prod(n_cells)), rng, jitter=1.0)
+    return np.concatenate([first, grid[rng.permutation(grid.shape[0])]])
+
+
+def _generations(velocity, params, d_sep, d_test, rng, max_lines, pool, should_stop):
     lo = np.asarray(params.bounds_min)
     hi = np.asarray(params.bounds_max)
     trace_params = params
     if params.method == "dopri5":
         trace_params = dataclasses.replace(params, max_step=min(params.resolved_max_step, d_test))
-    spacing = COARSE_SPACING * d_sep
-    n_cells = np.maximum(1, np.round((hi - lo) / spacing)).astype(int)
-    grid = grid_seeds_3d(lo, hi, int(np.prod(n_cells)), rng, jitter=1.0)
-    pool = np.concatenate([first, grid[rng.permutation(grid.shape[0])]])
     stride = max(1, int(round(0.5 * d_sep / params.step)))
 
     accepted_pts = np.zeros((0, 2))

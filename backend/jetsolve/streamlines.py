@@ -14,6 +14,12 @@ Notes
 Integration is in arc length (``dx/ds = u/|u|``, see ``integrate.py``); the
 velocity callable takes points of shape (m, d) and returns velocities of shape
 (m, d), and is called once per Runge-Kutta stage with every active head.
+
+Every function here also takes a :class:`~jetsolve.fast_trace_field.FastField`
+as the velocity: the lines are then traced by the compiled path
+(``fast_trace.py``) with the same rules and no Python per step.  A plain
+callable (``field.velocity``, ``fast_field.__call__`` or anything else) runs
+the reference implementation.
 """
 
 from __future__ import annotations
@@ -22,6 +28,7 @@ from typing import Callable, Iterator
 
 import numpy as np
 
+from .fast_trace import FastField, trace_fast
 from .integrate import (
     Streamline,
     TraceCancelled,
@@ -41,6 +48,7 @@ from .seeding import (
 from .termination import REASONS
 
 __all__ = [
+    "FastField",
     "REASONS",
     "Streamline",
     "TraceCancelled",
@@ -74,6 +82,8 @@ def _trace(velocity: Velocity, seeds: np.ndarray, params: TraceParams, should_st
     k = seeds.shape[0]
     if k == 0:
         return []
+    if isinstance(velocity, FastField):
+        return trace_fast(velocity, seeds, params, should_stop)
     starts = np.repeat(seeds, 2, axis=0)
     signs = np.tile([1.0, -1.0], k)
     traces = trace_heads(velocity, starts, signs, params, standard_events(params, 2 * k), should_stop)

@@ -8,7 +8,8 @@ Three tasks share the connection:
 - the worker takes the mailbox's job and runs it in a thread (``anyio.to_thread``),
   one at a time, so the event loop never does numeric work;
 - the sender writes the jobs' output in order, skipping anything tagged with a
-  revision older than the newest received.
+  revision older than the newest received; a job waits (``Job.flush``) until its
+  coarse batch is written before it starts the full pass.
 
 Errors (bad JSON, a bad field, over a limit, an invalid scene, a failed solve) are
 answered with an ``error`` message and the session stays open.
@@ -18,6 +19,7 @@ from __future__ import annotations
 
 import asyncio
 import json
+import threading
 import time
 from typing import Any
 
@@ -37,6 +39,10 @@ INVALID_JSON = "message is not valid JSON"
 NOT_AN_OBJECT = "message must be a JSON object"
 BINARY_REFUSED = "binary messages are not accepted; send JSON text"
 NON_FINITE = "the result holds a non-finite number (NaN or infinity)"
+#: The field the full pass follows: the interpolated grid (``jetsolve.preview`` module notes).
+SESSION_FIELD = "grid"
+#: Longest wait of a job for its first batch to be sent (a stalled client must not stall the job).
+FLUSH_TIMEOUT_S = 0.25
 
 
 class SessionError(Exception):
@@ -168,6 +174,7 @@ class SessionConnection:
                 density=asked.density,
                 seed=asked.seed,
                 max_steps=asked.max_steps if asked.max_steps is not None else limits.max_steps,
+                field=SESSION_FIELD,
             )
         except ValueError as exc:
             raise SessionError(revision, "/settings", str(exc)) from None
@@ -180,6 +187,7 @@ class SessionConnection:
             batch_size=limits.session_batch_size,
             received=received,
             dropped=lambda: self.dropped,
+            flush=self._flush_threadsafe,
         )
 
     def _submit(self, job: Job) -> None:
@@ -218,6 +226,12 @@ class SessionConnection:
         assert self.loop is not None
         self.loop.call_soon_threadsafe(self._post, revision, payload)
 
+    def _flush_threadsafe(self) -> None:
+        """From the job's thread: wait until the sender has passed everything posted before."""
+        sent = threading.Event()
+        self._emit_threadsafe(None, sent)
+        sent.wait(FLUSH_TIMEOUT_S)
+
     def _post(self, revision: int | None, payload: object) -> None:
         self.outbox.put_nowait((revision, payload))
 
@@ -231,6 +245,9 @@ class SessionConnection:
     async def _send(self) -> None:
         while True:
             revision, payload = await self.outbox.get()
+            if isinstance(payload, threading.Event):  # a flush marker: everything before it is sent
+                payload.set()
+                continue
             if revision is not None and revision < self.latest:
                 continue
             try:

@@ -55,6 +55,11 @@ class Job:
     batch_size: int
     received: float
     dropped: Callable[[], int]
+    flush: Callable[[], None] | None = None
+    """Blocks until everything emitted so far was handed to the socket (or a short timeout).
+
+    Called after the coarse batch: the full pass's compiled kernels may hold the GIL for a
+    while, and the first lines must not wait behind them."""
     stop: threading.Event = field(default_factory=threading.Event)
     finished: bool = False
     """True once ``done`` or an error was emitted (the revision was not dropped)."""
@@ -97,6 +102,8 @@ class Job:
             emit(self.revision, frame)
             counts[batch.kind] += len(lines)
             batches += 1
+            if batches == 1 and self.flush is not None:
+                self.flush()
         if stopped():
             return
         elapsed = 1000.0 * (time.perf_counter() - self.received)

@@ -6,9 +6,10 @@ import json
 import numpy as np
 import pytest
 from fastapi.testclient import TestClient
-from jetsolve.preview import COARSE_STEPS
+from jetsolve.preview import COARSE_STEPS, streamlines_for_scene
 
 from app.main import create_app
+from app.session.connection import SESSION_FIELD
 from app.session.binary import decode_batch
 from app.settings import Settings
 
@@ -50,18 +51,34 @@ def test_coarse_lines_are_short_and_lie_in_the_box(client: TestClient, scene: di
         assert np.all(np.abs(points) <= 1 + 1e-6) and np.all(speeds >= 0)
 
 
-def test_full_pass_equals_the_rest_answer_for_the_same_scene(client: TestClient, scene: dict) -> None:
-    rest = client.post("/api/streamlines", json={"scene": scene, "maxLines": 15, "seed": 2}).json()
+def test_full_pass_equals_the_preview_of_the_same_scene(client: TestClient, scene: dict) -> None:
+    # The session's full pass follows the interpolated grid (SESSION_FIELD), the preview with the same settings too.
+    want = streamlines_for_scene(scene, max_lines=15, seed=2, max_steps=Settings().max_steps, field=SESSION_FIELD).lines
     with client.websocket_connect("/api/session") as ws:
         ws.send_json(scene_message(1, scene, maxLines=15, seed=2, coarseLines=0))
         got = receive_until(ws, 1)
     assert all(b.kind == "full" for b in got.batches)
     lines = got.full_lines(1)
-    assert len(lines) == len(rest["lines"]) > 0
-    for (points, speeds), want in zip(lines, rest["lines"]):
+    assert len(lines) == len(want) > 0
+    for (points, speeds), line in zip(lines, want):
         # float32 on the wire: relative 2^-24 of the coordinate, absolute 1e-7 near zero
-        np.testing.assert_allclose(points, want["points"], rtol=1e-6, atol=1e-7)
-        np.testing.assert_allclose(speeds, want["speeds"], rtol=1e-6, atol=1e-7)
+        np.testing.assert_allclose(points, line.points, rtol=1e-6, atol=1e-7)
+        np.testing.assert_allclose(speeds, line.speeds, rtol=1e-6, atol=1e-7)
+
+
+def test_full_pass_is_close_to_the_rest_answer(client: TestClient, scene: dict) -> None:
+    # REST traces the exact field; the session's grid differs by the interpolation error only.
+    rest = client.post("/api/streamlines", json={"scene": scene, "maxLines": 15, "seed": 2}).json()
+    with client.websocket_connect("/api/session") as ws:
+        ws.send_json(scene_message(1, scene, maxLines=15, seed=2, coarseLines=0))
+        got = receive_until(ws, 1)
+    lines = got.full_lines(1)
+    assert len(lines) == len(rest["lines"]) > 0
+    top = max(max(want["speeds"]) for want in rest["lines"])
+    for (points, speeds), want in zip(lines, rest["lines"]):
+        assert len(points) == len(want["points"])
+        np.testing.assert_allclose(points, want["points"], rtol=0, atol=1e-3)
+        np.testing.assert_allclose(speeds, want["speeds"], rtol=0, atol=1e-3 * top)
 
 
 def test_bad_scene_is_an_error_message_and_the_session_stays_usable(client: TestClient, scene: dict) -> None:

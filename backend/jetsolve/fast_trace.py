@@ -1,0 +1,221 @@
+"""Compiled streamline tracing: the fast path behind ``streamlines.py`` when the velocity is a FastField.
+
+``trace_fast`` and ``evenly_spaced_fast`` give the same lines as the reference
+(``integrate.trace_heads`` / ``seeding.evenly_spaced_lines``) would on the same
+field, with no Python per step: the stepping, the termination events and both
+directions of every seed run in numba (``fast_trace_kernels.py``) on a field of
+``fast_trace_field.py`` (exact cell-list sums or an interpolated grid).
+
+Differences from the reference, on purpose:
+
+- cancellation is polled between chunks of seeds (``trace_fast``) or between
+  batches of accepted lines (``evenly_spaced_fast``), never inside a chunk;
+- evenly spaced lines are the classic Jobard-Lefer order (one candidate at a
+  time, seeds from a queue: the caller's initial seeds, the jittered coarse grid
+  of the reference's first generation, then the side seeds of every accepted
+  line) instead of the reference's generations of candidates traced together.
+  Both guarantee the same spacing (every two vertices of different lines at
+  least d_test apart, every seed at least d_sep from the earlier lines); the
+  lines themselves differ.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Callable, Iterator
+
+import numpy as np
+
+from . import fast_trace_kernels as K
+from .butcher import DOPRI5, RK4
+from .fast_trace_field import AVAILABLE, FastField
+from .fastsum import _CALL_LOCK
+from .integrate import MIN_STEP_RATIO, Streamline, TraceCancelled, TraceParams
+from .termination import REASONS
+
+__all__ = ["AVAILABLE", "FastField", "trace_fast", "evenly_spaced_fast", "param_array"]
+
+#: Budget of the per-seed vertex buffers of one compiled call (bytes); bounds the seeds per chunk.
+CHUNK_BYTES = 32 << 20
+MAX_CHUNK = 256
+#: Lines accepted per evenly spaced batch (the caller polls cancellation between batches).
+EVENLY_SPACED_BATCH = 64
+
+_TABLES = (
+    np.ascontiguousarray(RK4.b),
+    np.ascontiguousarray(DOPRI5.a),
+    np.ascontiguousarray(DOPRI5.e),
+    1.0 / (DOPRI5.error_order + 1),
+)
+
+
+def param_array(params: TraceParams, proximity: float = 0.0) -> np.ndarray:
+    """TraceParams as the kernels' float array (layout ``fast_trace_kernels.P_*``)."""
+    P = np.zeros(K.P_SIZE)
+    P[K.P_STEP] = params.step
+    P[K.P_RTOL] = params.rtol
+    P[K.P_ATOL] = params.atol
+    P[K.P_MAX_LENGTH] = params.max_length
+    P[K.P_MIN_SPEED] = params.min_speed
+    P[K.P_LOOP_TOL] = params.resolved_loop_tolerance
+    P[K.P_MAX_STEP] = params.resolved_max_step
+    P[K.P_MIN_STEP] = MIN_STEP_RATIO * params.step
+    if params.bounds_min is not None:
+        d = len(params.bounds_min)
+        P[K.P_LO : K.P_LO + d] = params.bounds_min
+        P[K.P_HI : K.P_HI + d] = params.bounds_max
+        P[K.P_HAS_BOUNDS] = 1.0
+    P[K.P_ADAPTIVE] = 1.0 if params.method == "dopri5" else 0.0
+    P[K.P_MAX_STEPS] = params.max_steps
+    P[K.P_PROXIMITY] = proximity
+    return P
+
+
+def _padded(points, d) -> np.ndarray:
+    out = np.zeros((points.shape[0], 3))
+    out[:, :d] = points
+    return out
+
+
+def _line(points, speeds, seed, seed_index, reasons, closed) -> Streamline:
+    points.setflags(write=False)
+    speeds.setflags(write=False)
+    seed = np.array(seed, dtype=float)
+    seed.setflags(write=False)
+    return Streamline(
+        points=points,
+        speeds=speeds,
+        seed=seed,
+        seed_index=int(seed_index),
+        stop_forward=REASONS[int(reasons[0])],
+        stop_backward=REASONS[int(reasons[1])],
+        closed=bool(closed),
+    )
+
+
+def _lines(points, speeds, offsets, seed_index, reasons, closed, seeds, d) -> list[Streamline]:
+    pts = np.ascontiguousarray(points[:, :d])
+    return [
+        _line(pts[offsets[k] : offsets[k + 1]], speeds[offsets[k] : offsets[k + 1]], seeds[k], seed_index[k],
+              reasons[k], closed[k])
+        for k in range(seeds.shape[0])
+    ]
+
+
+def _check_field(field: FastField, d: int) -> None:
+    if field.dim != d:
+        raise ValueError(f"the field has dimension {field.dim} but the seeds have dimension {d}")
+
+
+def trace_fast(
+    field: FastField,
+    seeds: np.ndarray,
+    params: TraceParams,
+    should_stop: Callable[[], bool] | None = None,
+) -> list[Streamline]:
+    """Lines through every seed (k, d), as ``streamlines.trace_streamlines`` (seeds already checked).
+
+    Raises
+    ------
+    TraceCancelled
+        When ``should_stop()`` returned True before a chunk of seeds.
+    """
+    k, d = seeds.shape
+    _check_field(field, d)
+    cap = params.max_steps + 2
+    chunk = int(max(1, min(MAX_CHUNK, CHUNK_BYTES // (64 * cap))))
+    P = param_array(params)
+    lines: list[Streamline] = []
+    for start in range(0, k, chunk):
+        if should_stop is not None and should_stop():
+            raise TraceCancelled("streamline integration cancelled")
+        part = seeds[start : start + chunk]
+        with _CALL_LOCK:
+            flat = K.trace_seeds(field.data, _padded(part, d), P, _TABLES, cap)
+        lines.extend(_lines(*flat, part, d))
+    return lines
+
+
+def evenly_spaced_fast(
+    field: FastField,
+    params: TraceParams,
+    d_sep: float,
+    d_test: float,
+    first_seeds: np.ndarray,
+    max_lines: int,
+    should_stop: Callable[[], bool] | None = None,
+    batch_lines: int = EVENLY_SPACED_BATCH,
+) -> Iterator[list[Streamline]]:
+    """Jobard-Lefer lines in batches of ``batch_lines`` (arguments checked by ``seeding``).
+
+    ``first_seeds`` (k, 2) is the queue's start (initial seeds, then the coarse grid).
+
+    Raises
+    ------
+    TraceCancelled
+        When ``should_stop()`` returned True between batches.
+    """
+    _check_field(field, 2)
+    if params.method == "dopri5":
+        params = dataclasses.replace(params, max_step=min(params.resolved_max_step, d_test))
+    P = param_array(params, proximity=d_test)
+    lo = np.asarray(params.bounds_min, dtype=float)
+    hi = np.asarray(params.bounds_max, dtype=float)
+    # Side seeds at least every d_sep / 2 along a line (the reference rounds; flooring keeps
+    # candidates dense when the step is coarse, and a candidate costs one proximity query).
+    stride = max(1, int(0.5 * d_sep / params.step))
+    cap = params.max_steps + 2
+    hp = np.empty((2, cap, 3))
+    hs = np.empty((2, cap))
+
+    # Vertex lists in cells of side d_test: a step's proximity test reads 3 x 3 cells, a seed's 5 x 5.
+    n_cells = np.maximum(1, np.ceil((hi - lo) / d_test)).astype(np.int64)
+    head = np.full(int(np.prod(n_cells)), -1, dtype=np.int64)
+    geom = np.array([lo[0], lo[1], 1.0 / d_test, n_cells[0], n_cells[1]], dtype=float)
+    state = np.zeros(K.S_SIZE, dtype=np.int64)
+    queue = np.zeros((first_seeds.shape[0] + 4 * (2 * cap + 1) // stride + 1024, 3))
+    queue[: first_seeds.shape[0], :2] = first_seeds
+    state[K.S_QUEUE_LEN] = first_seeds.shape[0]
+    pts = np.empty((8 * cap + 4096, 3))
+    spd = np.empty(pts.shape[0])
+    nxt = np.empty(pts.shape[0], dtype=np.int64)
+    offsets = np.zeros(min(max_lines, 1024) + 1, dtype=np.int64)
+    meta = np.zeros((offsets.shape[0] - 1, 4), dtype=np.int64)
+
+    done = 0
+    while done < max_lines:
+        if should_stop is not None and should_stop():
+            raise TraceCancelled("evenly spaced streamlines cancelled")
+        target = min(max_lines, done + batch_lines)
+        while True:
+            status = K.evenly_spaced_run(*field.data, P, *_TABLES, float(d_sep), stride, queue, state, pts, spd,
+                                         offsets, meta, head, nxt, geom, hp, hs, target)
+            if status == K.RUN_DONE:
+                break
+            worst = 2 * cap + 1
+            if state[K.S_POINTS] + worst > pts.shape[0]:
+                pts, spd, nxt = _grow(pts), _grow(spd), _grow(nxt)
+            if state[K.S_QUEUE_LEN] + 2 * (worst // stride + 1) > queue.shape[0]:
+                queue = _grow(queue)
+            if state[K.S_LINES] + 1 >= offsets.shape[0]:
+                offsets, meta = _grow(offsets), _grow(meta)
+        n = int(state[K.S_LINES])
+        if n == done:
+            return
+        batch = []
+        for line in range(done, n):
+            a, b = offsets[line], offsets[line + 1]
+            seed = pts[a + meta[line, 0], :2]
+            batch.append(_line(pts[a:b, :2].copy(), spd[a:b].copy(), seed, meta[line, 0], meta[line, 1:3],
+                               meta[line, 3]))
+        done = n
+        yield batch
+        if state[K.S_QUEUE_READ] >= state[K.S_QUEUE_LEN]:
+            return
+
+
+def _grow(arr: np.ndarray) -> np.ndarray:
+    """Twice the rows, the old ones copied (the kernels write every row before reading it)."""
+    out = np.empty((arr.shape[0] * 2,) + arr.shape[1:], dtype=arr.dtype)
+    out[: arr.shape[0]] = arr
+    return out
