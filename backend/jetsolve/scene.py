@@ -164,6 +164,24 @@ class ParticleSpec:
         for name in ("id", "element", "name"):
             _optional_str(getattr(self, name), name)
 
+    @classmethod
+    def _from_valid(cls, p: dict) -> ParticleSpec:
+        """From a document particle that :func:`validate_scene` accepted, without repeating its checks.
+
+        ``__post_init__`` costs ~0.1 ms a particle (numpy reductions per array): a tenth of
+        a 200-particle live edit's budget, spent proving what validation already proved.
+        """
+        self = object.__new__(cls)
+        set_ = functools.partial(object.__setattr__, self)
+        for attr, key in _PARTICLE_FIELDS:
+            value = p.get(key)
+            if attr in _ARRAY_FIELDS and value is not None:
+                value = np.array(value, dtype=float)
+                value.flags.writeable = False
+            set_(attr, value)
+        set_("sigma", float(p["sigma"]))
+        return self
+
     @property
     def dim(self) -> int:
         """Dimension d of the particle's position."""
@@ -380,19 +398,13 @@ def read_scene_file(path: str | PathLike) -> dict:
     return doc
 
 
-def _particle_from_dict(p: dict) -> ParticleSpec:
-    return ParticleSpec(
-        position=p["position"],
-        sigma=p["sigma"],
-        order=p["order"],
-        momentum=p.get("momentum"),
-        mu=p.get("mu"),
-        target_velocity=p.get("targetVelocity"),
-        target_gradient=p.get("targetGradient"),
-        id=p.get("id"),
-        element=p.get("element"),
-        name=p.get("name"),
-    )
+# (ParticleSpec attribute, document key)
+_PARTICLE_FIELDS = (
+    ("position", "position"), ("sigma", "sigma"), ("order", "order"), ("momentum", "momentum"), ("mu", "mu"),
+    ("target_velocity", "targetVelocity"), ("target_gradient", "targetGradient"),
+    ("id", "id"), ("element", "element"), ("name", "name"),
+)
+_ARRAY_FIELDS = frozenset({"position", "momentum", "mu", "target_velocity", "target_gradient"})
 
 
 def parse_scene(doc: dict) -> Scene:
@@ -420,7 +432,7 @@ def parse_scene(doc: dict) -> Scene:
         kernel_a=doc["kernel"]["a"],
         bounds_min=doc["bounds"]["min"],
         bounds_max=doc["bounds"]["max"],
-        particles=tuple(_particle_from_dict(p) for p in doc["particles"]),
+        particles=tuple(ParticleSpec._from_valid(p) for p in doc["particles"]),
         elements=tuple(copy.deepcopy(e) for e in doc["elements"]),
         name=doc.get("name"),
         description=doc.get("description"),

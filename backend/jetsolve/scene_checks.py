@@ -346,9 +346,35 @@ def _semantic_errors(doc) -> Iterator[tuple[tuple, str]]:
         yield from _particle_errors(p, ("particles", i), d, first_element)
 
 
+def _all_finite(value) -> bool:
+    """True when no number in value is NaN, infinite or beyond float range.
+
+    The same test as ``_nonfinite_errors`` without its generators (a fifth of a live
+    edit's parse time): that one runs only to locate a problem this finds.
+    """
+    stack = [value]
+    while stack:
+        item = stack.pop()
+        kind = type(item)
+        if kind is list:
+            stack.extend(item)
+        elif kind is dict:
+            stack.extend(item.values())
+        elif kind is float:
+            if not math.isfinite(item):
+                return False
+        elif kind is int and abs(item) > sys.float_info.max:
+            return False
+        elif isinstance(item, (dict, list, float, int)) and not isinstance(item, bool):
+            if any(True for _ in _nonfinite_errors(item)):  # subclasses: the exact walk
+                return False
+    return True
+
+
 def first_problem(doc) -> SceneError | None:
     """The first problem of a current-version document: non-finite numbers, schema, semantics."""
-    for errors in (_nonfinite_errors(doc), _schema_errors(doc)):
+    stages = (_schema_errors(doc),) if _all_finite(doc) else (_nonfinite_errors(doc), _schema_errors(doc))
+    for errors in stages:
         error = _first(doc, errors)
         if error is not None:
             return error

@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy
 import itertools
 import json
+import math
 import pickle
 import random
 
@@ -567,3 +568,47 @@ def test_scene_validates_its_arguments():
             Scene(**{**base, "kernel_a": a})
     with pytest.raises(ValueError, match="dim"):
         Scene(**{**base, "dim": 4})
+
+
+def test_the_quick_finiteness_scan_agrees_with_the_locating_walk():
+    rng = random.Random(7)
+    odd = [math.nan, math.inf, -math.inf, 10**400, -(10**400), 1e308, 0.5, 3, True, None, "x"]
+    agreed = flagged = 0
+    for path in VALID:
+        base = _load(path)
+        for _ in range(40):
+            doc = copy.deepcopy(base)
+            node = doc
+            while True:  # walk to a random leaf container and plant an odd value
+                items = list(node.items()) if isinstance(node, dict) else list(enumerate(node))
+                if not items:
+                    break
+                key, child = rng.choice(items)
+                if not isinstance(child, (dict, list)) or rng.random() < 0.3:
+                    node[key] = rng.choice(odd)
+                    break
+                node = child
+            located = any(True for _ in checks_mod._nonfinite_errors(doc))
+            assert checks_mod._all_finite(doc) == (not located)
+            agreed += 1
+            flagged += located
+    assert agreed > 100 and 0 < flagged < agreed
+
+
+def test_parsed_particles_equal_checked_construction():
+    for path in VALID:
+        doc = _load(path)
+        for parsed, raw in zip(parse_scene(doc).particles, doc["particles"]):
+            checked = ParticleSpec(
+                position=raw["position"], sigma=raw["sigma"], order=raw["order"], momentum=raw.get("momentum"),
+                mu=raw.get("mu"), target_velocity=raw.get("targetVelocity"), target_gradient=raw.get("targetGradient"),
+                id=raw.get("id"), element=raw.get("element"), name=raw.get("name"),
+            )
+            for attr in ("position", "momentum", "mu", "target_velocity", "target_gradient"):
+                got, want = getattr(parsed, attr), getattr(checked, attr)
+                assert (got is None) == (want is None)
+                if got is not None:
+                    assert got.dtype == np.float64 and not got.flags.writeable and np.array_equal(got, want)
+            assert (parsed.sigma, parsed.order, parsed.id, parsed.element, parsed.name) == (
+                checked.sigma, checked.order, checked.id, checked.element, checked.name)
+            assert type(parsed.sigma) is float
