@@ -1,6 +1,6 @@
 """Bodies of ``/api/streamlines``."""
 
-from typing import Any
+from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 from pydantic.alias_generators import to_camel
@@ -36,6 +36,11 @@ class StreamlinesRequest(_CamelModel):
         description=f"Most lines to trace; default {DEFAULT_MAX_LINES} (or the server's limit if lower).",
     )
     seed: int = Field(default=0, ge=0, description="Seed for the placement of line seeds.")
+    field: Literal["exact", "grid"] = Field(
+        default="exact",
+        description='What the lines follow: "exact" particle sums, or "grid": the B-spline grid sample the live '
+        "session's full pass traces (faster; see shared/schema/session-binary.md).",
+    )
 
 
 class PolylinePublic(BaseModel):

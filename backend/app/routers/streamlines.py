@@ -59,7 +59,7 @@ def create_streamlines(body: StreamlinesRequest, settings: SettingsDep) -> Strea
     _check_particle_count(body, settings)
     try:
         result = streamlines_for_scene(
-            body.scene, max_lines=max_lines, seed=body.seed, max_steps=settings.max_steps
+            body.scene, max_lines=max_lines, seed=body.seed, max_steps=settings.max_steps, field=body.field
         )
     except SceneError as exc:
         raise ApiError(

@@ -81,6 +81,16 @@ def test_full_pass_is_close_to_the_rest_answer(client: TestClient, scene: dict) 
         np.testing.assert_allclose(speeds, want["speeds"], rtol=0, atol=1e-3 * top)
 
 
+def test_rest_on_the_grid_field_gives_the_session_lines(client: TestClient, scene: dict) -> None:
+    rest = client.post("/api/streamlines", json={"scene": scene, "maxLines": 15, "seed": 2, "field": SESSION_FIELD}).json()
+    with client.websocket_connect("/api/session") as ws:
+        ws.send_json(scene_message(1, scene, maxLines=15, seed=2, coarseLines=0))
+        lines = receive_until(ws, 1).full_lines(1)
+    assert len(lines) == len(rest["lines"]) > 0
+    for (points, _), want in zip(lines, rest["lines"]):
+        np.testing.assert_allclose(points, want["points"], rtol=1e-6, atol=1e-7)
+
+
 def test_bad_scene_is_an_error_message_and_the_session_stays_usable(client: TestClient, scene: dict) -> None:
     bad = copy.deepcopy(scene)
     bad["particles"][0]["sigma"] = -1

@@ -68,6 +68,7 @@ def test_invalid_scene_is_422_with_a_pointer_into_the_body(client: TestClient, s
         ({"scene": {}, "maxLines": 51}, "/maxLines", "maxLines must be <= 50, got 51"),
         ({"scene": {}, "seed": -1}, "/seed", "greater than or equal to 0"),
         ({"scene": {}, "colour": "red"}, "/colour", "Extra inputs are not permitted"),
+        ({"scene": {}, "field": "mesh"}, "/field", "'exact' or 'grid'"),
     ],
 )
 def test_bad_request_fields_are_named(client: TestClient, body: dict, path: str, message: str) -> None:
