@@ -16,6 +16,7 @@ from jetsolve.errors import SceneError
 from jetsolve import scene as scene_format
 
 from app.errors import ApiError
+from app.limits import particle_count_problem
 from app.settings import Settings
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -72,13 +73,9 @@ def check_scene(scene: dict[str, Any], settings: Settings, path: str = "/scene")
             path,
             f"the scene is {size} bytes as JSON; a preset may be at most {settings.max_preset_bytes} bytes",
         )
-    particles = scene.get("particles")
-    if isinstance(particles, list) and len(particles) > settings.max_particles:
-        raise ApiError(
-            status.HTTP_422_UNPROCESSABLE_ENTITY,
-            path + "/particles",
-            f"a scene may hold at most {settings.max_particles} particles, got {len(particles)}",
-        )
+    problem = particle_count_problem(scene.get("particles"), settings.max_particles, settings.max_free_particles)
+    if problem:
+        raise ApiError(status.HTTP_422_UNPROCESSABLE_ENTITY, path + "/particles", problem)
     try:
         current = scene_format.migrate(scene)
         scene_format.validate_scene(current)

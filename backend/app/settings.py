@@ -27,7 +27,12 @@ class Settings(BaseSettings):
         validation_alias=AliasChoices("PORT", "JETFIELD_PORT", "port"),
     )
     frontend_dist: Path = REPO_ROOT / "frontend" / "dist"
-    max_particles: int = Field(default=2000, ge=1)
+    max_particles: int = Field(
+        default=2000, ge=1, description="Most constrained (solved) particles a scene may hold, generated ones included."
+    )
+    max_free_particles: int = Field(
+        default=50_000, ge=1, description="Most particles a scene may hold in all (free ones cost only evaluation)."
+    )
     max_lines: int = Field(default=1000, ge=1)
     max_steps: int = Field(default=4000, ge=1, description="Most integration steps per line direction.")
     max_message_bytes: int = Field(
@@ -41,7 +46,9 @@ class Settings(BaseSettings):
         description="SQLAlchemy URL of the preset store; default SQLite at data/jetfield.sqlite3 in the checkout.",
     )
     examples_dir: Path = REPO_ROOT / "examples"
-    max_preset_bytes: int = Field(default=1_000_000, ge=1024, description="Largest preset scene (compact JSON bytes).")
+    max_preset_bytes: int = Field(
+        default=16_000_000, ge=1024, description="Largest preset scene (compact JSON bytes; a fitted field is ~100 bytes a particle)."
+    )
     max_name_length: int = Field(default=120, ge=1, description="Longest preset name (characters).")
     max_description_length: int = Field(default=4000, ge=0, description="Longest preset description (characters).")
     max_thumbnail_bytes: int = Field(default=256_000, ge=1024, description="Largest preset thumbnail (PNG bytes).")

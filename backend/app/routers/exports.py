@@ -14,7 +14,6 @@ import json
 import re
 import tempfile
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 from fastapi import APIRouter, Response, status
@@ -31,6 +30,7 @@ from app.errors import ApiError
 from app.jobs import ExpectedJobError, JobContext, JobManagerDep, JobResult, JobsFull, snapshot_dict
 from app.models.errors import ErrorPublic
 from app.models.exports import ExportCreate, FormatPublic, FormatsPublic, JobPublic, AxisPresetPublic, VdbPublic
+from app.limits import particle_count_problem
 from app.settings import Settings
 
 router = APIRouter(prefix="/exports", tags=["exports"])
@@ -78,13 +78,9 @@ def list_formats() -> FormatsPublic:
 
 
 def _check_particle_count(scene: dict, settings: Settings) -> None:
-    particles: Any = scene.get("particles")
-    if isinstance(particles, list) and len(particles) > settings.max_particles:
-        raise ApiError(
-            status.HTTP_422_UNPROCESSABLE_ENTITY,
-            "/scene/particles",
-            f"a scene may hold at most {settings.max_particles} particles, got {len(particles)}",
-        )
+    problem = particle_count_problem(scene.get("particles"), settings.max_particles, settings.max_free_particles)
+    if problem:
+        raise ApiError(status.HTTP_422_UNPROCESSABLE_ENTITY, "/scene/particles", problem)
 
 
 def _solve(body: ExportCreate) -> SceneSolution:

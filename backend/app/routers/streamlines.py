@@ -1,7 +1,5 @@
 """``/api/streamlines``: trace the field of a scene document."""
 
-from typing import Any
-
 from fastapi import APIRouter, status
 from jetsolve.errors import SceneError
 from jetsolve.pipeline import streamlines_for_scene
@@ -15,6 +13,7 @@ from app.models.streamlines import (
     StreamlinesPublic,
     StreamlinesRequest,
 )
+from app.limits import particle_count_problem
 from app.settings import Settings
 
 router = APIRouter(prefix="/streamlines", tags=["streamlines"])
@@ -34,13 +33,9 @@ def _line_budget(body: StreamlinesRequest, settings: Settings) -> int:
 
 
 def _check_particle_count(body: StreamlinesRequest, settings: Settings) -> None:
-    particles: Any = body.scene.get("particles")
-    if isinstance(particles, list) and len(particles) > settings.max_particles:
-        raise ApiError(
-            status.HTTP_422_UNPROCESSABLE_ENTITY,
-            "/scene/particles",
-            f"a scene may hold at most {settings.max_particles} particles, got {len(particles)}",
-        )
+    problem = particle_count_problem(body.scene.get("particles"), settings.max_particles, settings.max_free_particles)
+    if problem:
+        raise ApiError(status.HTTP_422_UNPROCESSABLE_ENTITY, "/scene/particles", problem)
 
 
 @router.post(

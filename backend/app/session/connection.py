@@ -33,6 +33,7 @@ from app.errors import json_pointer
 from app.models.session import REVISION_MAX, SceneMessage, error_message
 from app.models.streamlines import DEFAULT_MAX_LINES
 from app.session.job import Job
+from app.limits import particle_count_problem
 from app.settings import Settings
 
 INVALID_JSON = "message is not valid JSON"
@@ -147,13 +148,9 @@ class SessionConnection:
     def _job(self, message: SceneMessage, received: float) -> Job:
         """Check the message against the server's limits and build its job."""
         limits, asked, revision = self.settings, message.settings, message.revision
-        particles = message.scene.get("particles")
-        if isinstance(particles, list) and len(particles) > limits.max_particles:
-            raise SessionError(
-                revision,
-                "/scene/particles",
-                f"a scene may hold at most {limits.max_particles} particles, got {len(particles)}",
-            )
+        problem = particle_count_problem(message.scene.get("particles"), limits.max_particles, limits.max_free_particles)
+        if problem:
+            raise SessionError(revision, "/scene/particles", problem)
         max_lines = min(DEFAULT_MAX_LINES, limits.max_lines) if asked.max_lines is None else asked.max_lines
         if max_lines > limits.max_lines:
             raise SessionError(

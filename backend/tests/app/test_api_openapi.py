@@ -11,7 +11,7 @@ def test_openapi_documents_every_route_with_role_named_models(client: TestClient
     assert post["responses"]["422"]["content"]["application/json"]["schema"]["$ref"].endswith("/ErrorPublic")
     schemas = doc["components"]["schemas"]
     assert {"StreamlinesRequest", "StreamlinesPublic", "PolylinePublic", "HealthPublic", "ErrorPublic"} <= set(schemas)
-    assert set(schemas["StreamlinesRequest"]["properties"]) == {"scene", "maxLines", "seed"}
+    assert set(schemas["StreamlinesRequest"]["properties"]) == {"scene", "maxLines", "seed", "field"}
 
 
 def test_docs_page_is_served(client: TestClient) -> None:

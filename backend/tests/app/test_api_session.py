@@ -143,7 +143,8 @@ def test_malformed_messages_get_named_errors(dist, text, revision, path, message
 def test_too_many_particles_and_too_large_messages_are_refused(dist, scene: dict) -> None:
     settings = Settings(frontend_dist=dist, max_particles=3, max_lines=50, max_message_bytes=4096)
     crowded = copy.deepcopy(scene)
-    crowded["particles"] = [dict(scene["particles"][0], position=[0.1 * k, 0]) for k in range(4)]
+    constrained = {"position": [0, 0], "sigma": 0.3, "order": 0, "targetVelocity": [1, 0]}
+    crowded["particles"] = [dict(constrained, position=[0.3 * k, 0]) for k in range(4)]
     grid = copy.deepcopy(scene)
     grid["elements"] = [{"id": "g", "type": "grid", "min": [-0.5, -0.5], "max": [0.5, 0.5], "counts": [2, 2], "sigma": 0.3}]
     huge = scene_message(3, scene) | {"padding": "x" * 5000}
@@ -151,7 +152,8 @@ def test_too_many_particles_and_too_large_messages_are_refused(dist, scene: dict
         ws.send_json(scene_message(1, crowded))
         assert ws.receive_json() == {
             "type": "error", "revision": 1, "path": "/scene/particles",
-            "message": "a scene may hold at most 3 particles, got 4",
+            "message": "a scene may hold at most 3 constrained particles (with targetVelocity, solved), got 4; "
+            "free particles (momentum given) may number up to 50000",
         }
         ws.send_json(scene_message(2, grid))
         assert receive_until(ws, 2).messages == [

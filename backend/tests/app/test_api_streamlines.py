@@ -80,14 +80,27 @@ def test_bad_request_fields_are_named(client: TestClient, body: dict, path: str,
 
 
 def test_particle_limit_comes_from_settings(client: TestClient, scene: dict) -> None:
+    constrained = {"position": [0, 0], "sigma": 0.3, "order": 0, "targetVelocity": [1, 0]}
     crowded = copy.deepcopy(scene)
-    crowded["particles"] = [dict(scene["particles"][0], position=[0.1 * k, 0]) for k in range(6)]
+    crowded["particles"] = [dict(constrained, position=[0.3 * k, 0]) for k in range(6)]
     response = _post(client, {"scene": crowded})
     assert response.status_code == 422
-    assert response.json()["detail"] == {
-        "path": "/scene/particles",
-        "message": "a scene may hold at most 5 particles, got 6",
-    }
+    detail = response.json()["detail"]
+    assert detail["path"] == "/scene/particles"
+    assert detail["message"].startswith("a scene may hold at most 5 constrained particles (with targetVelocity, solved), got 6")
+
+
+def test_free_particles_have_their_own_larger_limit(dist) -> None:
+    free = {"position": [0, 0], "sigma": 0.3, "order": 0, "momentum": [1, 0]}
+    scene = {"schemaVersion": 1, "dim": 2, "kernel": {"a": 1.0}, "bounds": {"min": [-1, -1], "max": [1, 1]}, "elements": []}
+    settings = Settings(frontend_dist=dist, max_particles=2, max_free_particles=8, max_lines=5)
+    with TestClient(create_app(settings)) as client:
+        many = dict(scene, particles=[dict(free, position=[0.2 * k - 0.7, 0.1]) for k in range(8)])
+        assert _post(client, {"scene": many, "maxLines": 5}).status_code == 200
+        too_many = dict(scene, particles=many["particles"] + [free])
+        response = _post(client, {"scene": too_many})
+        assert response.status_code == 422
+        assert response.json()["detail"]["message"] == "a scene may hold at most 8 particles, got 9"
 
 
 def test_body_that_is_not_json_is_422(client: TestClient) -> None:

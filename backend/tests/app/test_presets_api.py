@@ -116,8 +116,9 @@ def test_a_stored_scene_newer_than_the_server_is_refused_on_load(
         ({"description": "d" * 101}, 422, "/description", "at most 100 characters"),
         ({"tags": ["ok", " "]}, 422, "/tags/1", "must not be blank"),
         ({"tags": [f"t{i}" for i in range(21)]}, 422, "/tags", "at most 20 tags"),
-        ({"scene": make_scene() | {"particles": make_scene()["particles"] * 6}}, 422, "/scene/particles",
-         "at most 5 particles, got 6"),
+        ({"scene": make_scene() | {"particles": [{"position": [0.1 * k, 0], "sigma": 0.3, "order": 0, "targetVelocity": [1, 0]}
+                                                  for k in range(6)]}}, 422, "/scene/particles",
+         "at most 5 constrained particles (with targetVelocity, solved), got 6"),
         ({"scene": make_scene() | {"description": "x" * 5000}}, 413, "/scene", "at most 4096 bytes"),
         ({"thumbnail": "data:image/png;base64," + "A" * 4000}, 413, "/thumbnail", "at most 2048 bytes"),
         ({"thumbnail": "data:image/png;base64,%%%"}, 422, "/thumbnail", "base64 PNG"),

@@ -37,4 +37,7 @@ def test_the_test_vector_is_a_valid_scene_and_round_trips() -> None:
 def test_the_limits_are_stated_and_match_the_server() -> None:
     assert "at most **8000 characters**" in SPEC
     inflate_limit = int(re.search(r"\*\*([\d,]+) bytes\*\* of JSON", SPEC).group(1).replace(",", ""))
-    assert inflate_limit == Settings.model_fields["max_preset_bytes"].default
+    frontend = (REPO_ROOT / "frontend" / "src" / "dialogs" / "shareUrl.ts").read_text(encoding="utf-8")
+    assert f"MAX_INFLATED_BYTES = {inflate_limit:_}" in frontend
+    # any link the decoder accepts can be saved as a preset
+    assert inflate_limit <= Settings.model_fields["max_preset_bytes"].default
