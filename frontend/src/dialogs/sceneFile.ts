@@ -9,8 +9,8 @@ import { checkScene } from '../model/sceneSemantics';
 import { formatSceneErrors } from '../model/validateScene';
 
 export const SCENE_FILE_EXTENSION = '.jetfield.json';
-/** Largest file the import reads (the server's default preset size limit). */
-export const MAX_SCENE_FILE_BYTES = 1_000_000;
+/** Largest file the import reads (the server's default preset size limit, JETFIELD_MAX_PRESET_BYTES). */
+export const MAX_SCENE_FILE_BYTES = 16_000_000;
 
 export type SceneCheck = { readonly ok: true; readonly scene: JetfieldScene } | { readonly ok: false; readonly message: string };
 

@@ -47,8 +47,8 @@ describe('scene file import checks', () => {
   it('reads File objects and refuses oversized ones without parsing', async () => {
     const good = new File([text(VECTOR_SCENE)], 'g.jetfield.json');
     expect(await readSceneFile(good)).toEqual({ ok: true, scene: VECTOR_SCENE });
-    const huge = new File(['x'.repeat(1_000_001)], 'huge.json');
-    expect(await readSceneFile(huge)).toEqual({ ok: false, message: 'huge.json was not opened: it is 1000001 bytes, the limit is 1000000' });
+    const huge = new File(['x'.repeat(16_000_001)], 'huge.json');
+    expect(await readSceneFile(huge)).toEqual({ ok: false, message: 'huge.json was not opened: it is 16000001 bytes, the limit is 16000000' });
   });
 });
 
