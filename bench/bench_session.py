@@ -6,6 +6,8 @@ measures, per edit, the time from sending a revision to its first binary batch a
 
 - 2D: 64 free 0-jets, 400 evenly spaced lines (density 90 gives the 400);
 - 3D: 200 free 1-jets, 300 lines;
+- 3D solved: 200 constrained 1-jets on a helix at spacing sigma (tangent velocity, a spin
+  about the tangent), 300 lines: every edit re-solves the 2200-unknown system;
 
 each edit moves one particle a little and waits for ``done`` before the next.  Then a
 burst: edits at a fixed rate (default 60 per second for 10 s) without waiting, counting
@@ -15,7 +17,7 @@ Then, in this process (no server), the same scenes phase by phase (median over
 ``--phase-runs`` edits): parsing, solve + report, the coarse pass, the grid build, the
 full pass on the grid (the session's field), the full pass on the exact field (REST's), and
 once the Python reference tracer on the exact field, with the ratio reference / compiled.
-Both scenes hold free particles only, so "solve" builds the field and solves nothing.
+The first two scenes hold free particles only, so "solve" builds the field and solves nothing.
 
 Usage::
 
@@ -80,6 +82,23 @@ def scene_3d(n: int = 200, seed: int = 1) -> dict:
         mu -= np.trace(mu) / 3 * np.eye(3)
         particles.append({"position": rng.uniform(-2.5, 2.5, 3).tolist(), "sigma": 0.6, "order": 1,
                           "momentum": rng.normal(size=3).tolist(), "mu": mu.tolist()})
+    return {"schemaVersion": 1, "dim": 3, "kernel": {"a": 1.0}, "bounds": {"min": [-3, -3, -3], "max": [3, 3, 3]},
+            "particles": particles, "elements": []}
+
+
+def scene_3d_solved(n: int = 200, turns: float = 4.0) -> dict:
+    """n constrained 1-jets on a helix (radius 1.5, height 4), spacing = sigma, spinning about the tangent."""
+    t = np.linspace(0.0, 2 * np.pi * turns, n)
+    radius, rise = 1.5, 4.0 / (2 * np.pi * turns)
+    pos = np.stack([radius * np.cos(t), radius * np.sin(t), rise * t - 2.0], axis=1)
+    tangent = np.stack([-radius * np.sin(t), radius * np.cos(t), np.full_like(t, rise)], axis=1)
+    tangent /= np.linalg.norm(tangent, axis=1, keepdims=True)
+    sigma = float(np.median(np.linalg.norm(np.diff(pos, axis=0), axis=1)))
+    particles = []
+    for q, T in zip(pos, tangent):
+        spin = np.array([[0.0, -T[2], T[1]], [T[2], 0.0, -T[0]], [-T[1], T[0], 0.0]])  # rotation about T
+        particles.append({"position": q.tolist(), "sigma": sigma, "order": 1,
+                          "targetVelocity": T.tolist(), "targetGradient": spin.tolist()})
     return {"schemaVersion": 1, "dim": 3, "kernel": {"a": 1.0}, "bounds": {"min": [-3, -3, -3], "max": [3, 3, 3]},
             "particles": particles, "elements": []}
 
@@ -240,6 +259,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--edits-2d", type=int, default=200)
     parser.add_argument("--edits-3d", type=int, default=200)
+    parser.add_argument("--edits-3d-solved", type=int, default=200)
     parser.add_argument("--burst-rate", type=float, default=60.0)
     parser.add_argument("--burst-seconds", type=float, default=10.0)
     parser.add_argument("--phase-runs", type=int, default=20, help="in-process edits per scene for the phase table (0: none)")
@@ -249,6 +269,7 @@ def main() -> None:
     cases = [
         (Case("2D 64 0-jets, 400 lines", scene_2d(), {"maxLines": 400, "density": 90}), args.edits_2d),
         (Case("3D 200 1-jets, 300 lines", scene_3d(), {"maxLines": 300}), args.edits_3d),
+        (Case("3D 200 solved 1-jets (helix), 300 lines", scene_3d_solved(), {"maxLines": 300}), args.edits_3d_solved),
     ]
     port = free_port()
     url = f"ws://127.0.0.1:{port}/api/session"
