@@ -34,11 +34,14 @@ from common import (  # isort: skip
     warm_up_backends,
 )
 
+import time
+
 import numpy as np
 from scipy.spatial import cKDTree
 
 from baseline import collocation_matrix, dense_solve
-from jetsolve.solve import solve_momenta
+from jetsolve import fast_assembly
+from jetsolve.solve import CONDITION_ITERATIONS, REFINE_BELOW, solve_momenta
 from jetsolve.truncation import cutoff_ratio
 
 SIGMA = 1.0
@@ -187,6 +190,10 @@ def main(argv=None) -> None:
     q, tv, tg = make_case(3, 8)
     solve_momenta(q, SIGMA, tv, np.ones(8, dtype=int), tg)  # warm-up: lazy imports, thread pool
     warm = warm_up_backends()
+    if fast_assembly.AVAILABLE:
+        t0 = time.perf_counter()
+        fast_assembly.warm_up()
+        warm += f"; assembly kernels (fast_assembly.warm_up): {fmt_time(time.perf_counter() - t0)}"
     print("## Solve benchmark" + (" (--quick)" if args.quick else ""))
     print()
     print(machine_header())
@@ -202,23 +209,24 @@ def main(argv=None) -> None:
         f"nearest-neighbour distance = sigma (measured min {min(r['spacing'] for r in results):.4f} sigma); "
         f"'neighbours/particle' counts particles within the truncation radius {cutoff_ratio(1e-9):.2f} sigma (tol 1e-9). "
         "time: wall time of the whole solve_momenta call (checks, assembly, factorisation, condition estimate, "
-        "2 refinement steps, residual), median of k runs; CPU time: process CPU time of the same calls (all threads: "
+        f"residual on the field and, while that is above {REFINE_BELOW:g} of the targets, up to 2 refinement steps), median of k runs; CPU time: process CPU time of the same calls (all threads: "
         "with one BLAS thread and no numba it is close to the wall time the call takes on an idle machine). residual: SolveResult.residual (max relative error of velocity "
         "and trace-free gradient at the particles, evaluated from the field). rel. diff vs baseline: "
         "max |(p, mu) - (p, mu)_dense| / max |(p, mu)_dense|. condition estimate: SolveResult.condition "
-        "(1-norm, Higham estimator); exact cond_1 = numpy.linalg.cond(M, 1) of the dense matrix. "
+        "(1-norm: LAPACK dpocon on a dense Cholesky factor; otherwise the Hager-Higham estimator of LAPACK's dlacn2 "
+        f"through the band or sparse solves, {CONDITION_ITERATIONS} unit-vector steps); exact cond_1 = numpy.linalg.cond(M, 1) of the dense matrix. "
         f"Memory: {MEMORY_METHOD}, measured on the first of the k runs."
     )
     print()
     print(format_goals(results))
     if args.profile:
-        dim, n = (3, 1000) if not args.quick else cases[-2]
-        q, tv, tg = make_case(dim, n)
-        print()
-        print(f"### cProfile of solve_momenta, {dim}D n={n} (default method)")
-        print("```")
-        print(profile_call(lambda: solve_momenta(q, SIGMA, tv, np.ones(n, dtype=int), tg)))
-        print("```")
+        for dim, n in [(d, n) for d, n, _ in GOALS if (d, n) in cases] or [cases[-2]]:
+            q, tv, tg = make_case(dim, n)
+            print()
+            print(f"### cProfile of solve_momenta, {dim}D n={n} (default method)")
+            print("```")
+            print(profile_call(lambda: solve_momenta(q, SIGMA, tv, np.ones(n, dtype=int), tg)))
+            print("```")
 
 
 if __name__ == "__main__":

@@ -13,6 +13,13 @@ block of the pair (a, b) is::
 
 For one shared sigma the matrix is symmetric positive definite (a Gram
 matrix); per-particle sigma makes it non-symmetric.
+
+``assemble`` is the numpy reference (the full ``kernel_jet`` tensors per pair).
+``assemble_system`` builds the matrix in the form the solver factorises
+(dense, upper band or COO) and, when numba is importable, fills it with the
+compiled contracted blocks of ``fast_assembly.py``; it also picks the particle
+order of the band (the given one, or reverse Cuthill-McKee on the particle
+graph when that is narrower).
 """
 
 from __future__ import annotations
@@ -21,6 +28,7 @@ from typing import NamedTuple
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.sparse.csgraph import reverse_cuthill_mckee
 from scipy.spatial import cKDTree
 
 from .basis import SL_BASIS
@@ -29,6 +37,14 @@ from .truncation import cutoff_ratio
 
 # Pairs whose blocks are computed at once (3D 1-jet: 81 ddK numbers per pair).
 _PAIR_BLOCK = 1 << 15
+
+#: The band form is used while the band is at most this fraction of the unknowns and this many bytes.
+BANDED_MAX_WIDTH_FRACTION = 0.25
+BANDED_MAX_BYTES = 1 << 30
+#: Reverse Cuthill-McKee is tried when the given order's band is wider than this fraction of the unknowns.
+RCM_WIDTH_FRACTION = 0.02
+#: Accepted values of ``assemble_system(backend=...)``.
+BACKENDS = ("auto", "numpy", "numba")
 
 
 class UnknownLayout(NamedTuple):
@@ -73,6 +89,28 @@ def pair_blocks(x, sigma_b, a: float, with_gradient: bool) -> np.ndarray:
     return out
 
 
+def upper_pairs(positions, sigma, tol: float, tree: cKDTree | None = None):
+    """Pairs (a, b) with a < b to assemble: all of them for tol = 0, else those within the cutoff.
+
+    The cutoff of a pair is rho_c * max(sigma_a, sigma_b) (``truncation.cutoff_ratio``),
+    so the pattern is symmetric.  ``tree``: a cKDTree of the positions, if the caller has
+    one.  Returns two int arrays of equal length.
+    """
+    positions = np.asarray(positions, dtype=float)
+    n = positions.shape[0]
+    if tol == 0.0:
+        return np.triu_indices(n, 1)
+    rho = cutoff_ratio(tol)
+    tree = cKDTree(positions) if tree is None else tree
+    pairs = tree.query_pairs(rho * float(sigma.max()), output_type="ndarray")
+    i, j = pairs[:, 0], pairs[:, 1]
+    if np.ptp(sigma) > 0:
+        dist = np.linalg.norm(positions[i] - positions[j], axis=1)
+        keep = dist <= rho * np.maximum(sigma[i], sigma[j])
+        i, j = i[keep], j[keep]
+    return i, j
+
+
 def candidate_pairs(positions, sigma, tol: float, dense: bool):
     """Ordered pairs (a, b), a row particle and b a column particle, to assemble.
 
@@ -83,14 +121,7 @@ def candidate_pairs(positions, sigma, tol: float, dense: bool):
     if dense or tol == 0.0:
         a, b = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
         return a.ravel(), b.ravel()
-    rho = cutoff_ratio(tol)
-    tree = cKDTree(positions)
-    pairs = tree.query_pairs(rho * float(sigma.max()), output_type="ndarray")
-    i, j = pairs[:, 0], pairs[:, 1]
-    if np.ptp(sigma) > 0:
-        dist = np.linalg.norm(positions[i] - positions[j], axis=1)
-        keep = dist <= rho * np.maximum(sigma[i], sigma[j])
-        i, j = i[keep], j[keep]
+    i, j = upper_pairs(positions, sigma, tol)
     diag = np.arange(n)
     return np.concatenate([i, j, diag]), np.concatenate([j, i, diag])
 
@@ -147,3 +178,158 @@ def assemble(positions, sigma, order, a: float = 1.0, *, tol: float = 1e-9, dens
             shape=(layout.total, layout.total),
         )
     return matrix, layout
+
+
+def bandwidth(layout: UnknownLayout, pair_a, pair_b) -> int:
+    """Upper bandwidth in unknowns of the matrix with the given pairs (any order) and the diagonal."""
+    width = int(layout.sizes.max(initial=1)) - 1
+    if len(pair_a):
+        lo = np.minimum(pair_a, pair_b)
+        hi = np.maximum(pair_a, pair_b)
+        width = max(width, int((layout.offsets[hi] + layout.sizes[hi] - 1 - layout.offsets[lo]).max()))
+    return width
+
+
+class AssembledSystem(NamedTuple):
+    """The collocation matrix in the storage form the solver factorises.
+
+    Attributes
+    ----------
+    kind : str
+        "dense" (ndarray (N, N)), "band" (upper band storage, ndarray (width + 1, N),
+        ``band[width + i - j, j] = M[i, j]``, of the matrix in the permuted order) or
+        "sparse" (scipy.sparse.coo_matrix (N, N), each entry once).
+    matrix : ndarray or scipy.sparse.coo_matrix
+    layout : UnknownLayout
+        Unknowns of the particles in the order they were given.
+    index : ndarray of int, shape (N,), or None
+        band: unknown k of the band system is unknown ``index[k]`` of the problem.
+    width : int
+        band: upper bandwidth; otherwise 0.
+    symmetric : bool
+        One shared sigma (the matrix is symmetric).
+    column_norms : ndarray, shape (N,), or None
+        band: the column sums of |M| (band order) when the assembly computed them.
+    """
+
+    kind: str
+    matrix: object
+    layout: UnknownLayout
+    index: np.ndarray | None
+    width: int
+    symmetric: bool
+    column_norms: np.ndarray | None = None
+
+
+def _fast_module():
+    from . import fast_assembly
+
+    return fast_assembly if fast_assembly.AVAILABLE else None
+
+
+def assemble_system(positions, sigma, order, a: float = 1.0, *, tol: float = 1e-9, dense: bool = False,
+                    banded: bool = True, backend: str = "auto", tree: cKDTree | None = None) -> AssembledSystem:
+    """The collocation matrix as a dense, banded or sparse system (see ``AssembledSystem``).
+
+    Parameters
+    ----------
+    positions : ndarray, shape (n, d)
+    sigma : ndarray, shape (n,)
+    order : ndarray of int, shape (n,)
+    a : float
+    tol : float
+        Truncation tolerance of the sparse forms (0: every pair).
+    dense : bool
+        Every pair into a dense matrix.
+    banded : bool
+        Allow the band form (shared sigma only), used when its band is narrow:
+        at most ``BANDED_MAX_WIDTH_FRACTION`` of the unknowns and ``BANDED_MAX_BYTES``.
+    backend : {"auto", "numpy", "numba"}
+        "numpy": the reference ``assemble``; "numba": ``fast_assembly``; "auto": numba if importable.
+    tree : scipy.spatial.cKDTree, optional
+        Of the positions, reused for the pair search.
+    """
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    fast = _fast_module() if backend != "numpy" else None
+    if backend == "numba" and fast is None:
+        raise ValueError("backend 'numba' needs the numba package, which is not importable")
+    positions = np.asarray(positions, dtype=float)
+    sigma = np.asarray(sigma, dtype=float)
+    order = np.asarray(order, dtype=int)
+    layout = unknown_layout(order, positions.shape[1])
+    symmetric = bool(np.ptp(sigma) == 0) if sigma.size else True
+    if dense:
+        if fast is None:
+            matrix = assemble(positions, sigma, order, a, tol=tol, dense=True)[0]
+        else:
+            matrix = fast.dense_matrix(positions, sigma, order, a, layout.offsets, layout.sizes, layout.total, symmetric)
+        return AssembledSystem("dense", matrix, layout, None, 0, symmetric)
+    pair_a, pair_b = upper_pairs(positions, sigma, tol, tree)
+    if banded and symmetric:
+        band = _band_system(positions, sigma, order, a, tol, layout, pair_a, pair_b, fast)
+        if band is not None:
+            return band
+    if fast is None:
+        matrix = assemble(positions, sigma, order, a, tol=tol, dense=False)[0]
+    else:
+        rows, cols, vals = fast.coo_matrix(positions, sigma, order, a, layout.offsets, layout.sizes, pair_a, pair_b, symmetric)
+        matrix = sp.coo_matrix((vals, (rows, cols)), shape=(layout.total, layout.total))
+    return AssembledSystem("sparse", matrix, layout, None, 0, symmetric)
+
+
+def _band_system(positions, sigma, order, a, tol, layout, pair_a, pair_b, fast):
+    """The band form in the narrower of the given and the RCM particle order, or None if too wide."""
+    n = positions.shape[0]
+    total = layout.total
+    perm = None
+    width = bandwidth(layout, pair_a, pair_b)
+    if width > RCM_WIDTH_FRACTION * total:  # the given order (along curves) is usually good
+        rcm = reverse_cuthill_mckee(_particle_graph(n, pair_a, pair_b), symmetric_mode=True)
+        position = np.empty(n, dtype=np.intp)
+        position[rcm] = np.arange(n)  # position[b]: where particle b goes
+        rcm_layout = unknown_layout(order[rcm], positions.shape[1])
+        rcm_width = bandwidth(rcm_layout, position[pair_a], position[pair_b])
+        if rcm_width < width:
+            perm, width = rcm, rcm_width
+    if width + 1 > BANDED_MAX_WIDTH_FRACTION * total or (width + 1) * total * 8 > BANDED_MAX_BYTES:
+        return None
+    if perm is None:
+        index = np.arange(total)
+        q, sig, orders, band_layout, pa, pb = positions, sigma, order, layout, pair_a, pair_b
+    else:
+        q, sig, orders = positions[perm], sigma[perm], order[perm]
+        band_layout = unknown_layout(orders, q.shape[1])
+        # band unknown k of particle perm[p], local r, is the problem's unknown offsets[perm[p]] + r
+        index = np.arange(total) + np.repeat(layout.offsets[perm] - band_layout.offsets, band_layout.sizes)
+        pa, pb = np.minimum(position[pair_a], position[pair_b]), np.maximum(position[pair_a], position[pair_b])
+    if fast is not None:
+        band, norms = fast.band_matrix(q, sig, orders, a, band_layout.offsets, band_layout.sizes, pa, pb, width, total)
+        return AssembledSystem("band", band, layout, index, width, True, norms)
+    coo = assemble(q, sig, orders, a, tol=tol, dense=False)[0]
+    upper = coo.row <= coo.col
+    band = np.zeros((width + 1, total), order="F")
+    band[width + coo.row[upper] - coo.col[upper], coo.col[upper]] = coo.data[upper]
+    return AssembledSystem("band", band, layout, index, width, True)
+
+
+def _particle_graph(n, pair_a, pair_b):
+    """The symmetric adjacency (CSR) of particles within the cutoff, built directly (no COO round trip)."""
+    rows = np.concatenate([pair_a, pair_b])
+    cols = np.concatenate([pair_b, pair_a])
+    order = np.argsort(rows, kind="stable")
+    indptr = np.zeros(n + 1, dtype=np.int32)
+    np.cumsum(np.bincount(rows, minlength=n), out=indptr[1:])
+    return sp.csr_matrix((np.ones(rows.size), cols[order].astype(np.int32), indptr), shape=(n, n))
+
+
+def band_column_norms(band) -> np.ndarray:
+    """Column sums of |M| of a symmetric matrix in upper band storage, shape (N,)."""
+    width, total = band.shape[0] - 1, band.shape[1]
+    out = np.zeros(total)
+    for k in range(width + 1):
+        row = np.abs(band[k])  # M[j - width + k, j]
+        out += row
+        if k < width:
+            out[: total - width + k] += row[width - k :]  # the mirrored M[j, j - width + k]
+    return out

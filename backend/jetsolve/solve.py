@@ -8,28 +8,33 @@ target velocity at every constrained particle and the target gradient
 
 Notes
 -----
-The system is ``M c = t - background`` with M from ``assembly.assemble``.  One
-shared sigma makes M symmetric positive definite: Cholesky (dense) or a sparse
-factorisation of the truncated matrix.  Per-particle sigma: LU.  ``ridge``
-adds ``ridge * mean(diag M) * I`` (Tikhonov), trading exactness for stability.
-The condition number is the 1-norm estimate ||M||_1 ||M^-1||_1 (Higham's
-estimator, scipy.sparse.linalg.onenormest).
+The system is ``M c = t - background`` with M from ``assembly.assemble_system``
+(compiled contracted blocks when numba imports, the numpy reference otherwise).
+One shared sigma makes M symmetric positive definite: dense Cholesky up to
+``DENSE_LIMIT`` unknowns, else the truncated matrix by banded Cholesky when its
+band is narrow (particles along curves) or sparse LU (SuperLU).  Per-particle
+sigma: LU.  ``ridge`` adds ``ridge * mean(diag M) * I`` (Tikhonov), trading
+exactness for stability.  The condition number is the 1-norm estimate
+||M||_1 ||M^-1||_1 (LAPACK ?pocon/?gecon for dense factors, the same
+Hager-Higham estimator through the band or sparse solves otherwise).  The residual is measured on the
+field itself (truncated at ``RESIDUAL_TOL``) and, when above ``REFINE_BELOW``,
+reduced by iterative refinement.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import scipy.linalg as la
-import scipy.sparse as sp
+import scipy.linalg.lapack as lapack
 import scipy.sparse.linalg as spla
-from scipy.sparse.csgraph import reverse_cuthill_mckee
 from scipy.spatial import cKDTree
 
-from .assembly import assemble, unknown_layout
+from .assembly import assemble_system, band_column_norms, unknown_layout
 from .basis import SL_BASIS, from_sl_coords, remove_trace, to_sl_coords
-from .field import JetField
+from .field import JetField, _fast_module
 
 #: Above this condition estimate a warning says the targets may be met with wild momenta.
 WARN_CONDITION = 1e6
@@ -39,11 +44,12 @@ MIN_ONE_JET_SPACING = 0.75
 MAX_CONDITION = 1e14
 #: Truncation of the field the residual is measured on (cutoff ~6.5 sigma).
 RESIDUAL_TOL = 1e-14
-#: The banded Cholesky is used while the band is at most this fraction of the unknowns and this many bytes.
-BANDED_MAX_WIDTH_FRACTION = 0.25
-BANDED_MAX_BYTES = 1 << 30
-#: Reverse Cuthill-McKee is tried when the given order's band is wider than this fraction.
-RCM_WIDTH_FRACTION = 0.02
+#: Unit-vector steps of the condition estimator (LAPACK's dlacn2 allows 5; measured on the
+#: bench and test systems, 2 gave the same estimate to within 5%, at 3 fewer solves).
+CONDITION_ITERATIONS = 2
+#: Refinement stops once the system's residual is below this fraction of the largest target.
+REFINE_BELOW = 1e-12
+_BACKENDS = ("auto", "numpy", "numba")
 #: Dense assembly up to this many unknowns; beyond, the truncated sparse matrix.
 DENSE_LIMIT = 1500
 
@@ -113,9 +119,8 @@ def _as_inputs(positions, sigma, target_velocity, order, target_gradient):
     return q, sig, tv, order, tg
 
 
-def _check_spacing(q, sig, order) -> list[str]:
+def _check_spacing(q, sig, order, tree) -> list[str]:
     """Fail on coincident particles; warn when 1-jets sit closer than MIN_ONE_JET_SPACING sigma."""
-    tree = cKDTree(q)
     close = tree.query_pairs(1e-9 * float(sig.min()), output_type="ndarray")
     if close.size:
         i, j = (int(v) for v in close[0])
@@ -135,75 +140,129 @@ def _check_spacing(q, sig, order) -> list[str]:
 
 
 class _Factorised:
-    """A factorised system matrix: solve, transposed solve and a method name."""
+    """A factorised system (``assembly.AssembledSystem``): solve, condition estimate and a method name.
 
-    def __init__(self, matrix, symmetric: bool):
-        self.n = matrix.shape[0]
-        if sp.issparse(matrix):
-            self.norm1 = float(abs(matrix).sum(axis=0).max())
-            if symmetric and self._try_banded(matrix):
-                return
-            self._lu = spla.splu(matrix.tocsc(), permc_spec="COLAMD")
+    ``shift`` (ridge) is added to the diagonal before factorising.  The condition
+    number is ||M||_1 times an estimate of ||M^-1||_1: LAPACK's ``?pocon`` /
+    ``?gecon`` on dense factors, the same Hager-Higham estimator
+    (``inverse_norm1_estimate``) through the solves of band and sparse factors.
+    Both are lower bounds of the exact value, in practice within a small factor
+    (tested against ``numpy.linalg.cond``).
+    """
+
+    def __init__(self, system, shift: float):
+        self.n = system.layout.total
+        kind, matrix = system.kind, system.matrix
+        if kind == "band":
+            band = matrix
+            band[system.width] += shift
+            # the diagonal of an SPD matrix is positive, so the shift adds to each column's sum
+            norms = band_column_norms(band) if system.column_norms is None else system.column_norms + shift
+            self.norm1 = float(norms.max())
+            factor = la.cholesky_banded(band, lower=False, overwrite_ab=True, check_finite=False)
+            index = system.index
+            natural = bool(np.array_equal(index, np.arange(self.n)))
+
+            def solve(b):
+                if natural:
+                    return la.cho_solve_banded((factor, False), b, check_finite=False)
+                x = np.empty_like(b, dtype=float)
+                x[index] = la.cho_solve_banded((factor, False), b[index], check_finite=False)
+                return x
+
+            self.method = f"banded Cholesky (truncated kernel, bandwidth {system.width})"
+            self.solve = self.solve_t = solve
+            self._rcond = None
+            return
+        if kind == "sparse":
+            coo = matrix
+            if shift:
+                coo.data[coo.row == coo.col] += shift
+            self.norm1 = float(np.bincount(coo.col, weights=np.abs(coo.data), minlength=self.n).max(initial=0.0))
+            self._lu = spla.splu(coo.tocsc(), permc_spec="COLAMD")
             self.method = "sparse LU (SuperLU, truncated kernel)"
             self.solve = self._lu.solve
             self.solve_t = lambda b: self._lu.solve(b, trans="T")
+            self._rcond = None
             return
-        self.norm1 = float(np.abs(matrix).sum(axis=0).max())
-        if symmetric:
+        M = matrix
+        if shift:
+            M[np.diag_indices(self.n)] += shift
+        self.norm1 = float(np.abs(M).sum(axis=0).max())
+        if system.symmetric:
             try:
-                cho = la.cho_factor(matrix, lower=True, check_finite=False)
+                cho = la.cho_factor(M, lower=True, check_finite=False)
                 self.method = "dense Cholesky"
                 self.solve = lambda b: la.cho_solve(cho, b, check_finite=False)
                 self.solve_t = self.solve
+                self._rcond = lambda: lapack.dpocon(cho[0], self.norm1, uplo="L")[0]
                 return
             except la.LinAlgError:
                 pass  # numerically indefinite: fall through to LU
-        lu = la.lu_factor(matrix, check_finite=False)
+        lu = la.lu_factor(M, check_finite=False)
         self.method = "dense LU"
         self.solve = lambda b: la.lu_solve(lu, b, check_finite=False)
         self.solve_t = lambda b: la.lu_solve(lu, b, trans=1, check_finite=False)
+        self._rcond = lambda: lapack.dgecon(lu[0], self.norm1, norm="1")[0]
 
-    def _try_banded(self, matrix) -> bool:
-        """Banded Cholesky of a symmetric sparse matrix, in the better of the given and RCM order.
-
-        Particles along a curve give a narrow band; a band this narrow factorises several
-        times faster than SuperLU's general sparse LU (bench/README.md).
-        """
-        coo = matrix.tocoo()
-        natural = np.arange(self.n)
-        perm, rows, cols = natural, coo.row, coo.col
-        width = int(np.abs(rows - cols).max(initial=0))
-        if width > RCM_WIDTH_FRACTION * self.n:  # the given order (along curves) is usually good
-            rcm = reverse_cuthill_mckee(matrix.tocsr(), symmetric_mode=True)
-            position = np.empty(self.n, dtype=np.intp)
-            position[rcm] = natural  # position[i]: where unknown i goes
-            r, c = position[coo.row], position[coo.col]
-            rcm_width = int(np.abs(r - c).max(initial=0))
-            if rcm_width < width:
-                perm, rows, cols, width = rcm, r, c, rcm_width
-        if width + 1 > BANDED_MAX_WIDTH_FRACTION * self.n or (width + 1) * self.n * 8 > BANDED_MAX_BYTES:
-            return False
-        upper = rows <= cols
-        band = np.zeros((width + 1, self.n))
-        band[width + rows[upper] - cols[upper], cols[upper]] = coo.data[upper]
-        try:
-            factor = la.cholesky_banded(band, lower=False, check_finite=False)
-        except la.LinAlgError:
-            return False  # numerically indefinite: SuperLU with pivoting instead
-
-        def solve(b):
-            x = np.empty_like(b, dtype=float)
-            x[perm] = la.cho_solve_banded((factor, False), b[perm], check_finite=False)
-            return x
-
-        self.method = f"banded Cholesky (truncated kernel, bandwidth {width})"
-        self.solve = self.solve_t = solve
-        return True
-
-    def condition(self) -> float:
-        op = spla.LinearOperator((self.n, self.n), matvec=self.solve, rmatvec=self.solve_t, dtype=float)
-        inv_norm = spla.onenormest(op) if self.n > 4 else float(np.abs(self.solve(np.eye(self.n))).sum(axis=0).max())
+    def condition(self, first=None) -> float:
+        """1-norm condition estimate; ``first`` = solve(ones / n), if already computed."""
+        if self._rcond is not None:
+            rcond = float(self._rcond())
+            return float(np.inf) if rcond <= 0 or not np.isfinite(rcond) else 1.0 / rcond
+        if self.n <= 4:
+            inv_norm = float(np.abs(self.solve(np.eye(self.n))).sum(axis=0).max())
+        else:
+            inv_norm = inverse_norm1_estimate(self.solve, self.solve_t, self.n, first)
         return float(self.norm1 * inv_norm)
+
+
+def inverse_norm1_estimate(solve, solve_t, n: int, first=None, max_iter: int = CONDITION_ITERATIONS) -> float:
+    """Lower bound of ||M^-1||_1 from a few solves: LAPACK's ``dlacn2`` (Hager 1984, Higham 1988).
+
+    Parameters
+    ----------
+    solve, solve_t : callable
+        x -> M^-1 x and x -> M^-T x, for vectors of shape (n,) or (n, k).
+    n : int
+    first : ndarray, shape (n,), optional
+        solve(ones(n) / n), when the caller already has it (solved with the right-hand side).
+    max_iter : int
+        Unit-vector steps (``dlacn2`` allows 5).
+
+    Notes
+    -----
+    Every quantity taken is ||M^-1 x||_1 / ||x||_1 for some x, so the result never exceeds
+    the exact norm; in practice it is within a small factor (usually exact, tested against
+    ``numpy.linalg.cond``).  It costs 1 + 2 max_iter solves at most (plus ``first``): the
+    alternating-sign test vector of ``dlacn2`` is solved together with the first unit
+    vector, and the last step skips the transposed solve that would only choose a next one.
+    """
+    y = solve(np.full(n, 1.0 / n)) if first is None else first
+    est = float(np.abs(y).sum())
+    xi = np.where(y >= 0, 1.0, -1.0)
+    z = solve_t(xi)
+    j = int(np.argmax(np.abs(z)))
+    alt = np.where(np.arange(n) % 2 == 0, 1.0, -1.0) * (1.0 + np.arange(n) / (n - 1))
+    alt_ratio = None
+    for it in range(1, max_iter + 1):
+        e = np.zeros(n)
+        e[j] = 1.0
+        if alt_ratio is None:
+            both = solve(np.column_stack([e, alt]))
+            y, alt_ratio = both[:, 0], float(np.abs(both[:, 1]).sum()) / float(np.abs(alt).sum())
+        else:
+            y = solve(e)
+        previous, est = est, max(est, float(np.abs(y).sum()))
+        new_xi = np.where(y >= 0, 1.0, -1.0)
+        if it == max_iter or np.array_equal(new_xi, xi) or est <= previous:
+            break  # converged (the sign pattern repeats, the estimate stopped growing) or out of steps
+        xi = new_xi
+        z = solve_t(xi)
+        j_last, j = j, int(np.argmax(np.abs(z)))
+        if abs(z[j_last]) == abs(z[j]):
+            break
+    return max(est, alt_ratio)
 
 
 def _condition_words(cond: float) -> str:
@@ -226,6 +285,7 @@ def solve_momenta(
     ridge: float = 0.0,
     tol: float = 1e-9,
     dense: bool | None = None,
+    backend: str = "auto",
 ) -> SolveResult:
     """Solve momenta (and trace-free mu) that reproduce velocity/gradient targets.
 
@@ -249,6 +309,9 @@ def solve_momenta(
         Kernel truncation tolerance for large systems and for the residual check.
     dense : bool, optional
         Force the dense (True) or truncated sparse (False) system; default by size.
+    backend : {"auto", "numpy", "numba"}
+        Assembly and residual evaluation: "numpy" is the reference, "numba" the
+        compiled kernels (``fast_assembly.py``, ``fastsum.py``), "auto" numba if importable.
 
     Returns
     -------
@@ -258,6 +321,8 @@ def solve_momenta(
     n, d = q.shape
     if ridge < 0 or not np.isfinite(ridge):
         raise ValueError(f"ridge must be >= 0, got {ridge}")
+    if backend not in _BACKENDS:
+        raise ValueError(f"backend must be one of {_BACKENDS}, got {backend!r}")
     if background is not None and background.dim != d:
         raise ValueError(f"background field has dim {background.dim}, particles have dim {d}")
     tg = np.where(order[:, None, None] == 1, tg, 0.0)
@@ -274,7 +339,8 @@ def solve_momenta(
     if n == 0:
         empty = np.zeros((0, d))
         return SolveResult(empty, np.zeros((0, d, d)), 0.0, 0.0, 1.0, np.zeros(0), tuple(warnings), "none")
-    warnings += _check_spacing(q, sig, order)
+    tree = cKDTree(q)  # shared by the spacing checks and the pair search
+    warnings += _check_spacing(q, sig, order, tree)
 
     rhs_v, rhs_g = tv.copy(), tg.copy()
     if background is not None and background.n:
@@ -283,7 +349,6 @@ def solve_momenta(
         rhs_g -= bg.gradient
     layout = unknown_layout(order, d)
     use_dense = layout.total <= DENSE_LIMIT if dense is None else dense
-    matrix, layout = assemble(q, sig, order, a, tol=tol, dense=use_dense)
     rhs = np.zeros(layout.total)
     rhs[(layout.offsets[:, None] + np.arange(d)).ravel()] = rhs_v.ravel()
     ones = np.flatnonzero(order == 1)
@@ -291,16 +356,11 @@ def solve_momenta(
         idx_g = layout.offsets[ones, None] + d + np.arange(d * d - 1)
         rhs[idx_g.ravel()] = to_sl_coords(rhs_g[ones]).ravel()
 
-    shift = ridge * float(np.mean(matrix.diagonal()))
-    if ridge > 0:
-        matrix = matrix + shift * (sp.identity(layout.total, format="csc") if sp.issparse(matrix) else np.eye(layout.total))
-    symmetric = bool(np.ptp(sig) == 0)
-    try:
-        fact = _Factorised(matrix, symmetric)
-    except (la.LinAlgError, RuntimeError) as exc:
-        raise SolveError(f"the system matrix is singular ({exc}); check for coincident particles or set ridge > 0") from None
-    solution = fact.solve(rhs)
-    cond = fact.condition()
+    fact, shift = _factorise(q, sig, order, a, tol, use_dense, ridge, backend, tree)
+    # the condition estimator's first solve (ones / N) rides along with the right-hand side
+    both = fact.solve(np.column_stack([rhs, np.full(layout.total, 1.0 / layout.total)]))
+    solution = both[:, 0]
+    cond = fact.condition(both[:, 1])
     if not np.all(np.isfinite(solution)) or (cond > MAX_CONDITION and ridge == 0):
         raise SolveError(
             f"the system is too ill-conditioned to trust (condition ~{cond:.1e}); "
@@ -310,26 +370,64 @@ def solve_momenta(
         warnings.append(_condition_words(cond))
 
     unpack = _Unpacker(layout, order, d)
-    targets = _Targets(q, tv, tg, order)
-    # The residual is checked (and refined) against a field truncated far below tol,
-    # so it measures the solve, not the evaluation's cutoff.
+    targets = _Targets(q, tv, tg, order, layout)
+    # The residual is measured on a field truncated far below tol, so it measures the
+    # solve, not the evaluation's cutoff.  A truncated matrix differs from that field by
+    # up to tol: iterative refinement against the field itself keeps the residual from
+    # scaling with the condition number.  A step is taken only while the residual of the
+    # (with ridge: regularised) system is above REFINE_BELOW of the targets, and kept only
+    # if it lowers that residual; a dense matrix holds every pair, so it rarely needs one.
     check_tol = min(tol, RESIDUAL_TOL)
-    # A truncated (sparse) matrix differs from the field by up to tol: iterative
-    # refinement against the field itself keeps the residual from scaling with
-    # the condition number.  A dense matrix holds every pair exactly: no need.
-    # With ridge the refined system is the regularised one.
-    for _ in range(_REFINE_STEPS if sp.issparse(matrix) else 0):
-        field = _combined_field(q, *unpack(solution), sig, a, check_tol, background)
-        correction = fact.solve(targets.residual_vector(field, layout) - shift * solution)
+    # "auto" sends even small problems to numba here (below field.FAST_PAIR_LIMIT the field
+    # would use numpy, ~5 ms for 50 3D 1-jets against ~0.1 ms)
+    field_backend = "numba" if backend == "auto" and _fast_module() is not None else backend
+    field_of = lambda c: _combined_field(q, *unpack(c), sig, a, check_tol, background, field_backend)  # noqa: E731
+    check = targets.check(field_of(solution))
+    scale = max(targets.scale, float(np.abs(rhs).max(initial=0.0)))
+    for _ in range(_REFINE_STEPS):
+        system_residual = check.vector - shift * solution
+        size = float(np.abs(system_residual).max(initial=0.0))
+        if size <= REFINE_BELOW * scale:
+            break
+        correction = fact.solve(system_residual)
         if not np.all(np.isfinite(correction)):
             break
-        solution = solution + correction
+        candidate = solution + correction
+        candidate_check = targets.check(field_of(candidate))
+        if float(np.abs(candidate_check.vector - shift * candidate).max(initial=0.0)) >= size:
+            break
+        solution, check = candidate, candidate_check
     momenta, mu = unpack(solution)
-    field = _combined_field(q, momenta, mu, sig, a, check_tol, background)
-    v_res, g_res = targets.relative_errors(field)
-    return SolveResult(momenta, mu, v_res, g_res, cond, removed, tuple(warnings), fact.method)
+    return SolveResult(momenta, mu, check.velocity_error, check.gradient_error, cond, removed, tuple(warnings), fact.method)
 
 
+def _factorise(q, sig, order, a, tol, use_dense, ridge, backend, tree):
+    """Assemble and factorise; the band form falls back to sparse LU if it is numerically indefinite."""
+    system = assemble_system(q, sig, order, a, tol=tol, dense=use_dense, backend=backend, tree=tree)
+    shift = ridge * float(np.mean(_diagonal(system)))
+    try:
+        try:
+            return _Factorised(system, shift), shift
+        except la.LinAlgError:
+            if system.kind != "band":
+                raise
+        system = assemble_system(q, sig, order, a, tol=tol, banded=False, backend=backend, tree=tree)
+        return _Factorised(system, shift), shift
+    except (la.LinAlgError, RuntimeError) as exc:
+        raise SolveError(f"the system matrix is singular ({exc}); check for coincident particles or set ridge > 0") from None
+
+
+def _diagonal(system) -> np.ndarray:
+    if system.kind == "band":
+        return system.matrix[system.width]
+    if system.kind == "sparse":
+        coo = system.matrix
+        on = coo.row == coo.col
+        return np.bincount(coo.row[on], weights=coo.data[on], minlength=system.layout.total)
+    return np.diagonal(system.matrix)
+
+
+#: At most this many refinement steps (each one solve and one field evaluation).
 _REFINE_STEPS = 2
 
 
@@ -350,30 +448,36 @@ class _Unpacker:
         return solution[self.idx_v], mu
 
 
+class _Check(NamedTuple):
+    """A field measured at the constrained particles against the targets."""
+
+    vector: np.ndarray  # targets - field, in the unknowns' layout (the system's residual)
+    velocity_error: float
+    gradient_error: float
+
+
 class _Targets:
     """The functionals' target values and the residual of a field against them."""
 
-    def __init__(self, q, tv, tg, order):
+    def __init__(self, q, tv, tg, order, layout):
         self.q, self.tv, self.tg = q, tv, tg
         self.ones = np.flatnonzero(order == 1)
+        d = q.shape[1]
+        self.idx_v = (layout.offsets[:, None] + np.arange(d)).ravel()
+        self.idx_g = (layout.offsets[self.ones, None] + d + np.arange(d * d - 1)).ravel()
+        self.total = layout.total
+        self.scale = max(float(np.abs(tv).max(initial=0.0)), float(np.abs(tg).max(initial=0.0)))
 
-    def residual_vector(self, field, layout):
+    def check(self, field) -> _Check:
         sample = field.velocity_and_gradient(self.q)
-        d = self.q.shape[1]
-        r = np.zeros(layout.total)
-        r[(layout.offsets[:, None] + np.arange(d)).ravel()] = (self.tv - sample.velocity).ravel()
-        if self.ones.size:
-            idx = layout.offsets[self.ones, None] + d + np.arange(d * d - 1)
-            r[idx.ravel()] = to_sl_coords(self.tg[self.ones] - sample.gradient[self.ones]).ravel()
-        return r
-
-    def relative_errors(self, field):
-        sample = field.velocity_and_gradient(self.q)
+        r = np.zeros(self.total)
+        r[self.idx_v] = (self.tv - sample.velocity).ravel()
         v_res = _relative_error(sample.velocity, self.tv)
         if not self.ones.size:
-            return v_res, 0.0
+            return _Check(r, v_res, 0.0)
         got = remove_trace(sample.gradient[self.ones])[0]
-        return v_res, _relative_error(got, self.tg[self.ones])
+        r[self.idx_g] = to_sl_coords(self.tg[self.ones] - got).ravel()
+        return _Check(r, v_res, _relative_error(got, self.tg[self.ones]))
 
 
 def _relative_error(got, want) -> float:
@@ -382,9 +486,9 @@ def _relative_error(got, want) -> float:
     return err / scale if scale > 0 else err
 
 
-def _combined_field(q, momenta, mu, sigma, a, tol, background) -> JetField:
+def _combined_field(q, momenta, mu, sigma, a, tol, background, backend="auto") -> JetField:
     if background is None or background.n == 0:
-        return JetField(q, momenta, mu, sigma, a=a, tol=tol)
+        return JetField(q, momenta, mu, sigma, a=a, tol=tol, backend=backend)
     bmu = background.mu if background.mu is not None else np.zeros((background.n, q.shape[1], q.shape[1]))
     return JetField(
         np.concatenate([q, background.positions]),
@@ -393,6 +497,7 @@ def _combined_field(q, momenta, mu, sigma, a, tol, background) -> JetField:
         np.concatenate([sigma, background.sigma]),
         a=a,
         tol=tol,
+        backend=backend,
     )
 
 
