@@ -32,6 +32,9 @@ def _warm_up_kernels() -> None:
         field = JetField(np.eye(2, dim), np.ones((2, dim)), mu, 0.5, backend="numba")
         field.velocity_and_gradient(np.zeros((4, dim)))
         field.velocity_on_grid([np.linspace(-1, 1, 4)] * dim)
+    from jetsolve import fast_assembly
+
+    fast_assembly.warm_up()  # the solver's assembly kernels (8 s to compile on a loaded machine)
     _warm_up_tracer()
 
 
