@@ -39,7 +39,10 @@ from .truncation import cutoff_ratio
 _PAIR_BLOCK = 1 << 15
 
 #: The band form is used while the band is at most this fraction of the unknowns and this many bytes.
-BANDED_MAX_WIDTH_FRACTION = 0.25
+#: Band Cholesky costs ~n w^2 against dense n^3 / 3, so it wins up to w ~ 0.58 n; SuperLU's fill-in
+#: is worse than either on particles along a helix whose turns interact (2200 unknowns, band 538:
+#: SuperLU 440 ms, band Cholesky ~60 ms).
+BANDED_MAX_WIDTH_FRACTION = 0.5
 BANDED_MAX_BYTES = 1 << 30
 #: Reverse Cuthill-McKee is tried when the given order's band is wider than this fraction of the unknowns.
 RCM_WIDTH_FRACTION = 0.02

@@ -75,7 +75,7 @@ def test_sparse_truncated_solve_matches_dense(dim):
     order = np.ones(n, int)
     dense = solve_momenta(q, 0.5, tv, order, tg, dense=True)
     sparse = solve_momenta(q, 0.5, tv, order, tg, dense=False)
-    assert "sparse" in sparse.method and "dense" in dense.method
+    assert "truncated kernel" in sparse.method and "dense" in dense.method
     assert np.allclose(sparse.momenta, dense.momenta, atol=1e-6 * np.abs(dense.momenta).max())
     assert sparse.residual < 1e-8
 
