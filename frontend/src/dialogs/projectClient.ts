@@ -21,7 +21,8 @@ export interface ScalarImage {
   readonly levels: readonly number[];
 }
 
-export interface FieldSlice {
+/** Where a slice lies in the field's grid and which world axes its image spans. */
+export interface SlicePlacement {
   readonly axis: AxisName;
   readonly index: number;
   readonly count: number;
@@ -30,6 +31,9 @@ export interface FieldSlice {
   readonly vAxis: AxisName;
   readonly uRange: readonly [number, number];
   readonly vRange: readonly [number, number];
+}
+
+export interface FieldSlice extends SlicePlacement {
   readonly speed: ScalarImage;
   readonly divergence: ScalarImage;
   /** Polylines in the slice's (u, v) coordinates. */
@@ -97,17 +101,7 @@ export interface ProjectionReport extends ErrorMetrics {
     readonly divergenceFdMean?: number;
   };
   readonly sweep: readonly SweepRow[];
-  readonly errorSlice: {
-    readonly axis: AxisName;
-    readonly index: number;
-    readonly count: number;
-    readonly coordinate: number;
-    readonly uAxis: AxisName;
-    readonly vAxis: AxisName;
-    readonly uRange: readonly [number, number];
-    readonly vRange: readonly [number, number];
-    readonly image: ScalarImage;
-  };
+  readonly errorSlice: SlicePlacement & { readonly image: ScalarImage };
 }
 
 const JOB = {
