@@ -12,11 +12,11 @@ matrix-free CGLS at these sizes).  Baseline, in the same process and at equal st
 downsampled to the same number of floats and linearly upsampled (``projection.baseline_error``,
 part of every report).  Errors are relative L2 and max |error| over all samples; divergence
 is finite differences on the input grid (the particles' field is analytically divergence-free:
-``outputAnalyticMax``).  Time is the wall time of ``project`` (sigma sweep, fit, report),
+``outputAnalyticMax``).  Time is the wall time of ``project`` (sigma sweep, fit, report) and its CPU time (both threads),
 after the numba kernels were loaded on a small input; memory is the peak RSS increase of the
 call (``common.PeakMemory``).
 
-Run: ``.venv/bin/python bench/bench_projection.py [--quick] [--order 0|1] [--ratios 10 30]``.
+Run: ``.venv/bin/python bench/bench_projection.py [--quick] [--order 0|1] [--ratios 10 30] [--dims 2 3]``.
 """
 
 from __future__ import annotations
@@ -56,12 +56,13 @@ def main() -> None:
     p = parser(__doc__.splitlines()[0])
     p.add_argument("--order", type=int, nargs="+", default=[0], choices=(0, 1), help="jet orders to run (default 0)")
     p.add_argument("--ratios", type=float, nargs="+", default=[10.0, 30.0], help="compression ratios (default 10 30)")
+    p.add_argument("--dims", type=int, nargs="+", default=[2, 3], choices=(2, 3), help="inputs to run: 2D and/or 3D (default 2 3)")
     args = p.parse_args()
     print(machine_header())
     print(f"- memory: {MEMORY_METHOD}")
     print(f"- numba kernels loaded/compiled before timing: {fmt_time(warm_up())}")
     rows = []
-    for spec in QUICK_FIELDS if args.quick else FIELDS:
+    for spec in [f for f in (QUICK_FIELDS if args.quick else FIELDS) if f.dim in args.dims]:
         velocity, lo, hi, info = load_plume(spec)
         data = GridField(velocity.astype(float), lo, hi)
         print(f"- input: {info['description']} (simulated in {info['simulationSeconds']:.0f} s; {info['path']})")
@@ -70,9 +71,9 @@ def main() -> None:
                 options = ProjectionOptions(layout="grid", particles=particles_for(data, ratio, order), order=order)
                 print(f"  running {spec.dim}D {spec.res}^{spec.dim}, {ratio:g}:1, order {order} ({load_line()})", flush=True)
                 with PeakMemory() as mem:
-                    started = time.perf_counter()
+                    started, started_cpu = time.perf_counter(), time.process_time()
                     result = project(data, options)
-                    seconds = time.perf_counter() - started
+                    seconds, cpu = time.perf_counter() - started, time.process_time() - started_cpu
                 r = result.report
                 b = r["baseline"]
                 div = r["divergence"]
@@ -82,15 +83,15 @@ def main() -> None:
                     f"{r['relativeL2']:.4f}", f"{b['relativeL2']:.4f}", f"{b['relativeL2'] / r['relativeL2']:.2f}x",
                     fmt_sci(r["max"]), fmt_sci(b["max"]),
                     f"{fmt_sci(div['inputFdMean'])} / {fmt_sci(div['outputFdMean'])}", fmt_sci(div["outputAnalyticMax"]),
-                    f"{r['method']}, {r['iterations']} it.", fmt_time(seconds), fmt_bytes(mem.bytes),
+                    f"{r['method']}, {r['iterations']} it.", fmt_time(seconds), fmt_time(cpu), fmt_bytes(mem.bytes),
                 ])
-                print(f"  done in {fmt_time(seconds)}: rel. L2 {r['relativeL2']:.4f} vs baseline {b['relativeL2']:.4f}; "
+                print(f"  done in {fmt_time(seconds)} (CPU {fmt_time(cpu)}, {load_line()}): rel. L2 {r['relativeL2']:.4f} vs baseline {b['relativeL2']:.4f}; "
                       f"sweep {[(round(s.ratio, 2), round(s.holdout_error, 4)) for s in result.sweep]}", flush=True)
     print()
     print(markdown_table(
         ["input", "ratio (actual)", "order", "particles", "sigma/h", "rel. L2", "baseline rel. L2", "baseline/ours",
          "max err", "baseline max err", "mean abs div: input / output (FD)", "output div (analytic max)",
-         "final solve", "time", "peak memory"],
+         "final solve", "time", "CPU time", "peak memory"],
         rows,
     ))
     print(f"\n- {load_line()} at end")

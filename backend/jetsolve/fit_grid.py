@@ -15,10 +15,13 @@ with 1-jets), every iteration applies
 
 Both truncate at ``cutoff_ratio(tol) * sigma_b`` with the rule of ``design_matrix``, so
 they are exact transposes of each other and of that matrix (tests compare them on small
-cases).  The solver is CGLS (CG on the normal equations without forming them) with a
-block-Jacobi preconditioner: the D x D diagonal blocks of ``A^T W A + shift I``, computed
-on every k-th sample per axis for wide kernels (``gram_stride``; the preconditioner steers
-the iteration only, the answer does not depend on it).  It stops when
+cases).  The solver is CGLS (CG on the normal equations without forming them).  Preconditioner:
+for particles on a full regular lattice with one sigma and order (the grid layout), the
+normal matrix of the infinite lattice, a convolution inverted by FFT
+(``LatticePreconditioner``; 39 instead of 63 iterations on the 64^3 plume at 10:1);
+otherwise block Jacobi: the D x D diagonal blocks of ``A^T W A + shift I``, computed
+on every k-th sample per axis for wide kernels (``gram_stride``).  The blocks also set the
+ridge scale; the preconditioner steers the iteration only, the answer does not depend on it.  It stops when
 ``|A^T W (v - A c) - shift c| <= rtol |A^T W v|`` or after ``maxiter`` iterations, checking
 ``should_stop`` after every one.  Memory is O(samples + particles); time per iteration is
 that of one field evaluation on the grid and one adjoint (about the same).
@@ -45,12 +48,13 @@ from .kernels import kernel_coefficients
 from .sampling import Cancelled, GridSpec
 from .truncation import cutoff_ratio
 
-#: Kernel truncation of the matrix-free fit when none is given: cutoff 4.45 sigma instead of
-#: FIT_TOL's 4.98 (0.7x the pairs per iteration).  The fitted field is evaluated untruncated
+#: Kernel truncation of the matrix-free fit when none is given: cutoff 4.16 sigma instead of
+#: FIT_TOL's 4.98 (0.58x the pairs per iteration).  The fitted field is evaluated untruncated
 #: afterwards; the difference is bounded by tol * (sum of particle masses within reach)
 #: (``truncation.py``), far below the error of a compressing fit (measured on a 32^3 plume at
-#: 10:1: relative L2 error 0.2108 at tol 1e-7 and 1e-4 alike).
-MATRIX_FREE_TOL = 1e-5
+#: 10:1: relative L2 error 0.2108 at tol 1e-7 and 1e-4 alike; on the 64^3 plume at 10:1, block
+#: Jacobi, 63 iterations both: 0.2066 at 1e-5, 0.2074 at 1e-4, ~10 % less time).
+MATRIX_FREE_TOL = 1e-4
 #: Default stopping tolerance of CGLS (relative normal-equation residual).
 RTOL = 1e-5
 MAXITER = 500
@@ -61,6 +65,7 @@ GRAM_BUDGET = 20_000_000
 #: "auto" uses the sparse direct path while the design matrix stays below this many entries.
 SPARSE_AUTO_NONZEROS = 3_000_000
 METHODS = ("auto", "sparse", "matrix-free")
+PRECONDITIONERS = ("auto", "lattice", "block-jacobi")
 
 
 def _available() -> bool:
@@ -77,6 +82,7 @@ class CglsTrace:
     alphas: list
     betas: list
     stalled: bool = False
+    preconditioner: str = "block-jacobi"
 
 
 class GridDesign:
@@ -196,8 +202,8 @@ class GridDesign:
 
 
 def cgls(design: GridDesign, v, weights=None, *, ridge: float = 1e-8, x0=None, rtol: float = RTOL,
-         maxiter: int = MAXITER, stall: float = 0.0, progress: Callable[[float], None] | None = None,
-         should_stop: Callable[[], bool] | None = None):
+         maxiter: int = MAXITER, stall: float = 0.0, preconditioner: str = "auto",
+         progress: Callable[[float], None] | None = None, should_stop: Callable[[], bool] | None = None):
     """Preconditioned CGLS for min |W(A c - v)|^2 + shift |c|^2 (module Notes).
 
     ``stall`` > 0 also stops when the misfit |W(v - A c)| fell by less than that fraction
@@ -222,7 +228,17 @@ def cgls(design: GridDesign, v, weights=None, *, ridge: float = 1e-8, x0=None, r
     if design.with_mu:
         precond[~design._valid] = 0.0  # keep the unused slots at zero
 
+    if preconditioner not in PRECONDITIONERS:
+        raise ValueError(f"preconditioner must be one of {PRECONDITIONERS}, got {preconditioner!r}")
+    lattice = None
+    if preconditioner != "block-jacobi":
+        lattice = LatticePreconditioner.build(design, None if w is None else w[..., 0], shift)
+        if lattice is None and preconditioner == "lattice":
+            raise ValueError("the lattice preconditioner needs particles on a full regular lattice with one sigma and order")
+
     def apply_m(s_vec):
+        if lattice is not None:
+            return lattice.apply(s_vec)
         return design.packed(np.einsum("bij,bj->bi", precond, design.padded(s_vec)))
 
     c = np.zeros(design.layout.total) if x0 is None else np.array(x0, float)
@@ -233,7 +249,7 @@ def cgls(design: GridDesign, v, weights=None, *, ridge: float = 1e-8, x0=None, r
     z = apply_m(s_vec)
     p = z.copy()
     gamma = float(s_vec @ z)
-    trace = CglsTrace([float(np.linalg.norm(s_vec))], [], [])
+    trace = CglsTrace([float(np.linalg.norm(s_vec))], [], [], preconditioner="lattice" if lattice is not None else "block-jacobi")
     misfit = [float(np.linalg.norm(r))]
     iterations = 0
     converged = trace.residuals[-1] <= target
@@ -265,6 +281,81 @@ def cgls(design: GridDesign, v, weights=None, *, ridge: float = 1e-8, x0=None, r
         gamma = gamma_new
         p = z + beta * p
     return c, iterations, converged, _lanczos_condition(trace), shift, trace
+
+
+class LatticePreconditioner:
+    """M^-1 = (S + shift I)^-1 with S the normal matrix of an infinite lattice: a convolution.
+
+    For particles on a full regular lattice with one sigma and order, A^T W A is nearly
+    block-Toeplitz: the coupling of two particles depends on their offset only (the sample
+    grid is uniform and the kernel shift-invariant), except near the boundary.  The stencil
+    is the column of A^T W A of the particle nearest the lattice centre (a product over its
+    neighbours only); made periodic on the lattice it is diagonalised by the FFT, one
+    width x width Hermitian block per frequency, inverted with its eigenvalues clipped below
+    at ``CLIP`` times the largest (the kernel's high frequencies are nearly null).  Like the
+    block-Jacobi it replaces, it steers the iteration only.
+    """
+
+    #: 1e-2 measured on the 64^3 plume at 10:1: 39 iterations (rel. L2 0.2059) against 40 at 1e-1,
+    #: and 63 with block Jacobi (0.2074); 1e-6 chases the near-null modes and stalls at once.
+    CLIP = 1e-2
+
+    def __init__(self, design: GridDesign, counts, inverse):
+        self.design, self.counts, self.inverse = design, tuple(counts), inverse
+
+    @classmethod
+    def build(cls, design: GridDesign, weights, shift: float):
+        counts = lattice_counts(design.positions)
+        if counts is None or np.ptp(design.sigma) > 1e-12 * design.sigma.max() or np.ptp(design.order) != 0:
+            return None
+        d, width = design.d, design.width
+        centre = int(np.ravel_multi_index(tuple(c // 2 for c in counts), counts))
+        q = design.positions
+        reach = 2.0 * float(np.sqrt(design._rc2[centre])) + float(design.grid.spacing.max())
+        near = np.flatnonzero(np.all(np.abs(q - q[centre]) <= reach, axis=1))
+        local = GridDesign(design.grid, q[near], design.sigma[near], design.order[near], a=design.a, tol=design.tol)
+        me = int(np.flatnonzero(near == centre)[0])
+        S = np.zeros((*counts, width, width))
+        w = None if weights is None else np.asarray(weights, float).reshape(design.grid.resolution)[..., None]
+        for j in range(width):
+            e = np.zeros((local.n, width))
+            e[me, j] = 1.0
+            u = local.matvec(local.packed(e))
+            col = local.padded(local.rmatvec(u if w is None else u * w))  # (len(near), width)
+            full = np.zeros((design.n, width))
+            full[near] = col
+            S[..., :, j] = full.reshape(*counts, width)
+        axes = tuple(range(d))
+        S = np.roll(S, tuple(-(c // 2) for c in counts), axis=axes)  # the centre particle to the origin
+        symbol = np.fft.fftn(S, axes=axes)
+        symbol = 0.5 * (symbol + np.conj(np.swapaxes(symbol, -1, -2)))
+        lam, vec = np.linalg.eigh(symbol)
+        lam = np.maximum(lam + shift, cls.CLIP * float(lam.max()))
+        inverse = np.einsum("...ik,...k,...jk->...ij", vec, 1.0 / lam, np.conj(vec))
+        return cls(design, counts, inverse)
+
+    def apply(self, s_vec) -> np.ndarray:
+        d = self.design.d
+        R = np.fft.fftn(self.design.padded(s_vec).reshape(*self.counts, self.design.width), axes=tuple(range(d)))
+        Z = np.fft.ifftn(np.einsum("...ij,...j->...i", self.inverse, R), axes=tuple(range(d))).real
+        return self.design.packed(Z.reshape(self.design.n, self.design.width))
+
+
+def lattice_counts(positions):
+    """Counts per axis when ``positions`` are a full regular lattice in 'ij' order, else None."""
+    q = np.asarray(positions, float)
+    n, d = q.shape
+    axes = []
+    for k in range(d):
+        u = np.unique(np.round(q[:, k], 9))
+        if u.size > 2 and np.ptp(np.diff(u)) > 1e-6 * (u[-1] - u[0]):
+            return None
+        axes.append(u)
+    counts = tuple(u.size for u in axes)
+    if int(np.prod(counts)) != n or min(counts) < 2:
+        return None
+    mesh = np.stack([m.ravel() for m in np.meshgrid(*axes, indexing="ij")], axis=1)
+    return counts if np.allclose(mesh, q, rtol=0, atol=1e-6 * (float(np.abs(q).max()) + 1)) else None
 
 
 def _lanczos_condition(trace: CglsTrace) -> float:
@@ -310,6 +401,7 @@ def fit_grid(
     rtol: float = RTOL,
     maxiter: int = MAXITER,
     stall: float = 0.0,
+    preconditioner: str = "auto",
     progress: Callable[[float], None] | None = None,
     should_stop: Callable[[], bool] | None = None,
 ) -> FitResult:
@@ -330,9 +422,15 @@ def fit_grid(
     tol : float, optional
         Kernel truncation of the fit (default ``FIT_TOL`` sparse, ``MATRIX_FREE_TOL`` matrix-free).
     rtol, maxiter, stall : stopping rules of CGLS (matrix-free only; ``cgls``).
+    preconditioner : {"auto", "lattice", "block-jacobi"}
+        Matrix-free only: "auto" takes the lattice FFT preconditioner when the particles form
+        a full regular lattice with one sigma and order (``LatticePreconditioner``), block
+        Jacobi otherwise; "lattice" refuses other layouts.
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    if preconditioner not in PRECONDITIONERS:
+        raise ValueError(f"preconditioner must be one of {PRECONDITIONERS}, got {preconditioner!r}")
     if ridge < 0:
         raise ValueError(f"ridge must be >= 0, got {ridge}")
     d = grid.dim
@@ -362,10 +460,12 @@ def fit_grid(
     design = GridDesign(grid, q, sigma, order, a=a, tol=tol or MATRIX_FREE_TOL)
     x0 = _warm_vector(warm_start, design.layout, design.order, d) if warm_start is not None else None
     c, iterations, converged, cond, _shift, trace = cgls(
-        design, v, w, ridge=ridge, x0=x0, rtol=rtol, maxiter=maxiter, stall=stall, progress=progress, should_stop=should_stop
+        design, v, w, ridge=ridge, x0=x0, rtol=rtol, maxiter=maxiter, stall=stall, preconditioner=preconditioner,
+        progress=progress, should_stop=should_stop,
     )
     momenta, mu = _unpack(c, design.layout, design.order, d)
     field = JetField(q, momenta, mu, design.sigma, a=a)
-    note = ", misfit stalled" if trace.stalled else ("" if converged else f", stopped at maxiter {maxiter}")
-    return FitResult(field, cond, f"matrix-free CGLS, block Jacobi{note}", iterations, 0,
+    note = (", lattice FFT" if trace.preconditioner == "lattice" else ", block Jacobi") + \
+        (", misfit stalled" if trace.stalled else ("" if converged else f", stopped at maxiter {maxiter}"))
+    return FitResult(field, cond, f"matrix-free CGLS{note}", iterations, 0,
                      converged=converged, residuals=tuple(trace.residuals), seconds=time.perf_counter() - started)

@@ -6,7 +6,7 @@ import pytest
 from jetsolve import fastsum
 from jetsolve.field import JetField
 from jetsolve.fit import FIT_TOL, design_matrix
-from jetsolve.fit_grid import GridDesign, fit_grid
+from jetsolve.fit_grid import GridDesign, fit_grid, lattice_counts
 from jetsolve.layouts import grid_points
 from jetsolve.sampling import Cancelled, GridSpec, sample_velocity
 
@@ -71,13 +71,15 @@ def _smooth_case(d, order):
 
 @pytest.mark.parametrize("d", [2, 3])
 @pytest.mark.parametrize("order", [0, 1])
-def test_matrix_free_fit_equals_sparse_fit(d, order):
+@pytest.mark.parametrize("preconditioner", ["lattice", "block-jacobi"])
+def test_matrix_free_fit_equals_sparse_fit(d, order, preconditioner):
     grid, v, q, sigma, weights = _smooth_case(d, order)
     # 1-jets are worse conditioned: a larger ridge keeps the iteration count of the test small
     kw = dict(weights=weights, ridge=1e-6 if order == 0 else 1e-5, tol=FIT_TOL)  # the same truncation
     sparse = fit_grid(grid, v, q, sigma, order, method="sparse", **kw)
-    free = fit_grid(grid, v, q, sigma, order, method="matrix-free", rtol=1e-11, maxiter=3000, **kw)
+    free = fit_grid(grid, v, q, sigma, order, method="matrix-free", rtol=1e-11, maxiter=3000, preconditioner=preconditioner, **kw)
     assert free.converged and free.iterations > 0 and free.nonzeros == 0
+    assert ("lattice FFT" in free.method) == (preconditioner == "lattice")
     x = grid.points()
     a, b = sparse.field.velocity(x), free.field.velocity(x)
     # Same minimiser: the iteration stops at a normal-equation residual of 1e-11 relative,
@@ -87,6 +89,50 @@ def test_matrix_free_fit_equals_sparse_fit(d, order):
     if order == 1:
         assert np.abs(free.field.mu - sparse.field.mu).max() <= 1e-5 * np.abs(sparse.field.mu).max()
     assert free.condition > 1.0
+
+
+def _lattice_case(seed=0):
+    """Wide eddies sampled on 20^3 samples, 0-jets on a 7^3 lattice at sigma = spacing (the plume's sigma / h)."""
+    rng = np.random.default_rng(seed)
+    grid = GridSpec((20, 20, 20), -np.ones(3), np.ones(3))
+    src = JetField(rng.uniform(-1, 1, (30, 3)), rng.normal(size=(30, 3)), None, rng.uniform(0.15, 0.4, 30))
+    q = grid_points(-np.ones(3), np.ones(3), counts=[7, 7, 7])
+    return grid, sample_velocity(src, grid, dtype=float), q, 2.0 / 7
+
+
+def test_lattice_preconditioner_needs_fewer_iterations_for_the_same_answer():
+    grid, v, q, sigma = _lattice_case()
+    kw = dict(method="matrix-free", ridge=1e-8, rtol=1e-6, maxiter=3000)
+    fft = fit_grid(grid, v, q, sigma, 0, preconditioner="lattice", **kw)
+    jacobi = fit_grid(grid, v, q, sigma, 0, preconditioner="block-jacobi", **kw)
+    assert fft.converged and jacobi.converged and "lattice FFT" in fft.method and "block Jacobi" in jacobi.method
+    assert fft.iterations < 0.8 * jacobi.iterations, (fft.iterations, jacobi.iterations)
+    x = grid.points()
+    a, b = fft.field.velocity(x), jacobi.field.velocity(x)
+    scale = np.linalg.norm(v)
+    # both stop at the same normal-equation residual: the misfits agree far below the fit error
+    assert abs(np.linalg.norm(a - v.reshape(-1, 3)) - np.linalg.norm(b - v.reshape(-1, 3))) <= 1e-3 * scale
+
+
+def test_lattice_detection_and_its_refusal_off_the_lattice():
+    q = grid_points(-np.ones(3), np.ones(3), counts=[4, 5, 3])
+    assert lattice_counts(q) == (4, 5, 3)
+    assert lattice_counts(q[:-1]) is None  # incomplete
+    assert lattice_counts(q[::-1]) is None  # not in 'ij' order
+    moved = q.copy()
+    moved[7, 0] += 0.05
+    assert lattice_counts(moved) is None
+    grid, v, q7, sigma = _lattice_case()
+    with pytest.raises(ValueError, match="lattice preconditioner needs particles on a full regular lattice"):
+        fit_grid(grid, v, q7[:-1], sigma, 0, method="matrix-free", preconditioner="lattice", maxiter=2)
+    sig = np.full(q7.shape[0], sigma)
+    sig[0] *= 1.1  # one sigma per lattice only
+    with pytest.raises(ValueError, match="one sigma and order"):
+        fit_grid(grid, v, q7, sig, 0, method="matrix-free", preconditioner="lattice", maxiter=2)
+    # auto falls back to block Jacobi off the lattice
+    assert "block Jacobi" in fit_grid(grid, v, q7[:-1], sigma, 0, method="matrix-free", maxiter=2).method
+    with pytest.raises(ValueError, match="preconditioner must be one of"):
+        fit_grid(grid, v, q7, sigma, 0, method="matrix-free", preconditioner="ilu")
 
 
 def test_warm_start_converges_in_fewer_iterations_to_the_same_answer():
