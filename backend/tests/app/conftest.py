@@ -6,6 +6,7 @@ from pathlib import Path
 import pytest
 from fastapi.testclient import TestClient
 
+from app.field_store import FieldStore, get_field_store
 from app.jobs import JobManager, get_job_manager
 from app.main import create_app
 from app.settings import Settings, get_settings
@@ -65,5 +66,23 @@ def api(settings: Settings, jobs: JobManager) -> Iterator[TestClient]:
     """A client of an app whose background jobs run in ``jobs``."""
     app = create_app(settings)
     app.dependency_overrides[get_job_manager] = lambda: jobs
+    with TestClient(app) as client:
+        yield client
+
+
+@pytest.fixture
+def field_store(tmp_path: Path) -> Iterator[FieldStore]:
+    """The imported-field store of /api/fields, in the test's tmp dir (4 fields at most)."""
+    s = FieldStore(tmp_path / "fields", max_entries=4)
+    yield s
+    s.shutdown()
+
+
+@pytest.fixture
+def fields_api(settings, jobs, field_store) -> Iterator[TestClient]:
+    """A client whose jobs and imported fields are the test's own (``jobs``, ``field_store``)."""
+    app = create_app(settings)
+    app.dependency_overrides[get_job_manager] = lambda: jobs
+    app.dependency_overrides[get_field_store] = lambda: field_store
     with TestClient(app) as client:
         yield client

@@ -1,15 +1,12 @@
 """/api/fields: import a field file (every grid format, written by jetsolve's writers), preview it, bad inputs."""
 
-from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 
-from app.field_store import FieldNotFound, FieldStore, FieldTooLarge, get_field_store
-from app.jobs import get_job_manager
-from app.main import create_app
+from app.field_store import FieldNotFound, FieldStore, FieldTooLarge
 from jetsolve.field_preview import LEVELS, summarize
 from jetsolve.formats import ExportGrid, vdb_status
 from jetsolve.formats.fga import write_fga
@@ -20,22 +17,6 @@ from jetsolve.formats.vti import write_vti
 from jetsolve.gridfield import GridField
 
 WRITERS = {"npz": write_npz, "vti": write_vti, "fga": write_fga, "vf": write_vf, "vdb": write_vdb}
-
-
-@pytest.fixture
-def store(tmp_path: Path) -> Iterator[FieldStore]:
-    s = FieldStore(tmp_path / "fields", max_entries=4)
-    yield s
-    s.shutdown()
-
-
-@pytest.fixture
-def fields_api(settings, jobs, store) -> Iterator[TestClient]:
-    app = create_app(settings)
-    app.dependency_overrides[get_job_manager] = lambda: jobs
-    app.dependency_overrides[get_field_store] = lambda: store
-    with TestClient(app) as client:
-        yield client
 
 
 def axes(n, lo=-1.0, hi=1.0):

@@ -2,37 +2,16 @@
 
 import json
 import math
-from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
-from fastapi.testclient import TestClient
 
-from app.field_store import FieldStore, get_field_store
-from app.jobs import get_job_manager
-from app.main import create_app
 from jetsolve.field import JetField
 from jetsolve.formats import ExportGrid
 from jetsolve.formats.npz import write_npz
 from jetsolve.sampling import GridSpec, sample_velocity
 from jetsolve.scene import validate_scene
-
-
-@pytest.fixture
-def store(tmp_path: Path) -> Iterator[FieldStore]:
-    s = FieldStore(tmp_path / "fields")
-    yield s
-    s.shutdown()
-
-
-@pytest.fixture
-def api2(settings, jobs, store) -> Iterator[TestClient]:
-    app = create_app(settings)
-    app.dependency_overrides[get_job_manager] = lambda: jobs
-    app.dependency_overrides[get_field_store] = lambda: store
-    with TestClient(app) as client:
-        yield client
 
 
 def vortex_npz(tmp_path: Path, n=20) -> bytes:
@@ -57,13 +36,13 @@ def finite_everywhere(value) -> bool:
     return not isinstance(value, float) or math.isfinite(value)
 
 
-def test_projection_of_an_imported_field_reports_sweep_error_slice_and_the_previewed_divergence(api2, jobs, tmp_path):
-    field = imported(api2, tmp_path)
-    r = api2.post(f"/api/projections?field={field['id']}&particles=25")
+def test_projection_of_an_imported_field_reports_sweep_error_slice_and_the_previewed_divergence(fields_api, jobs, tmp_path):
+    field = imported(fields_api, tmp_path)
+    r = fields_api.post(f"/api/projections?field={field['id']}&particles=25")
     assert r.status_code == 202, r.text
     job = jobs.wait(r.json()["id"], timeout=120)
     assert job.status == "done", job.error
-    report = api2.get(f"/api/jobs/{job.id}").json()["report"]  # through the HTTP layer: strict JSON
+    report = fields_api.get(f"/api/jobs/{job.id}").json()["report"]  # through the HTTP layer: strict JSON
     assert finite_everywhere(report)
     # the fit saw the same samples as the preview
     assert report["divergence"]["inputFdMax"] == pytest.approx(field["divergence"]["fdMax"], rel=1e-9, abs=1e-15)
@@ -78,24 +57,24 @@ def test_projection_of_an_imported_field_reports_sweep_error_slice_and_the_previ
     img = report["errorSlice"]["image"]
     assert (img["width"], img["height"]) == (20, 20) and len(img["levels"]) == 400
     assert img["max"] == pytest.approx(report["max"], rel=1e-6)  # 2D: the slice is the whole grid
-    scene = api2.get(r.json()["resultUrl"]).json()
+    scene = fields_api.get(r.json()["resultUrl"]).json()
     validate_scene(scene)
     assert len(scene["particles"]) == 25 and scene["bounds"] == {"min": [-1, -1], "max": [1, 1]}
 
 
-def test_manual_sigma_has_no_sweep(api2, jobs, tmp_path):
-    field = imported(api2, tmp_path)
-    r = api2.post(f"/api/projections?field={field['id']}&particles=16&sigma=0.5&order=1")
+def test_manual_sigma_has_no_sweep(fields_api, jobs, tmp_path):
+    field = imported(fields_api, tmp_path)
+    r = fields_api.post(f"/api/projections?field={field['id']}&particles=16&sigma=0.5&order=1")
     job = jobs.wait(r.json()["id"], timeout=120)
     assert job.status == "done", job.error
     assert job.report["sweep"] == [] and job.report["sigma"] == 0.5 and job.report["order"] == 1
 
 
-def test_the_solver_can_be_chosen_and_both_fit_the_same_field(api2, jobs, tmp_path):
-    field = imported(api2, tmp_path)
+def test_the_solver_can_be_chosen_and_both_fit_the_same_field(fields_api, jobs, tmp_path):
+    field = imported(fields_api, tmp_path)
     reports = {}
     for method in ("sparse", "matrix-free"):
-        r = api2.post(f"/api/projections?field={field['id']}&particles=16&sigma=0.5&method={method}")
+        r = fields_api.post(f"/api/projections?field={field['id']}&particles=16&sigma=0.5&method={method}")
         job = jobs.wait(r.json()["id"], timeout=120)
         assert job.status == "done", job.error
         reports[method] = job.report
@@ -103,13 +82,13 @@ def test_the_solver_can_be_chosen_and_both_fit_the_same_field(api2, jobs, tmp_pa
     assert reports["matrix-free"]["relativeL2"] == pytest.approx(reports["sparse"]["relativeL2"], rel=1e-3)
 
 
-def test_a_3d_error_slice_is_the_middle_z_slice(api2, jobs, tmp_path):
+def test_a_3d_error_slice_is_the_middle_z_slice(fields_api, jobs, tmp_path):
     x, y, z = np.meshgrid(*[np.linspace(-0.9, 0.9, 10)] * 2, np.linspace(-0.9, 0.9, 6), indexing="ij")
     v = np.stack([-y, x, 0.2 * np.ones_like(z)], -1)
     path = tmp_path / "swirl.npz"
     write_npz(path, ExportGrid(v, [-1] * 3, [1] * 3))
-    field_id = api2.post("/api/fields?format=npz", content=path.read_bytes()).json()["id"]
-    r = api2.post(f"/api/projections?field={field_id}&particles=27&sigma=0.8")
+    field_id = fields_api.post("/api/fields?format=npz", content=path.read_bytes()).json()["id"]
+    r = fields_api.post(f"/api/projections?field={field_id}&particles=27&sigma=0.8")
     job = jobs.wait(r.json()["id"], timeout=180)
     assert job.status == "done", job.error
     es = job.report["errorSlice"]
@@ -117,14 +96,14 @@ def test_a_3d_error_slice_is_the_middle_z_slice(api2, jobs, tmp_path):
     assert json.dumps(job.report, allow_nan=False)
 
 
-def test_a_running_projection_is_cancelled(api2, jobs, tmp_path):
-    field = imported(api2, tmp_path)
-    r = api2.post(f"/api/projections?field={field['id']}&layout=adaptive&particles=120")
+def test_a_running_projection_is_cancelled(fields_api, jobs, tmp_path):
+    field = imported(fields_api, tmp_path)
+    r = fields_api.post(f"/api/projections?field={field['id']}&layout=adaptive&particles=120")
     job_id = r.json()["id"]
-    assert api2.delete(f"/api/jobs/{job_id}").status_code == 200
+    assert fields_api.delete(f"/api/jobs/{job_id}").status_code == 200
     final = jobs.wait(job_id, timeout=120)
     assert final.status == "cancelled"
-    assert api2.get(f"/api/jobs/{job_id}/result").status_code == 409
+    assert fields_api.get(f"/api/jobs/{job_id}/result").status_code == 409
 
 
 @pytest.mark.parametrize(
@@ -140,16 +119,16 @@ def test_a_running_projection_is_cancelled(api2, jobs, tmp_path):
         ("field={id}&method=gmres", b"", 422, "/method"),
     ],
 )
-def test_bad_projection_requests_are_refused(api2, tmp_path, query, body, code, text):
-    field = imported(api2, tmp_path)
-    r = api2.post(f"/api/projections?{query.format(id=field['id'])}", content=body)
+def test_bad_projection_requests_are_refused(fields_api, tmp_path, query, body, code, text):
+    field = imported(fields_api, tmp_path)
+    r = fields_api.post(f"/api/projections?{query.format(id=field['id'])}", content=body)
     assert r.status_code == code, r.text
     detail = r.json()["detail"]
     assert text in detail["message"] or text == detail["path"], detail
 
 
-def test_the_uploaded_body_path_still_works_and_is_strict_json(api2, jobs, tmp_path):
-    r = api2.post("/api/projections?format=npz&particles=16&sigma=0.5", content=vortex_npz(tmp_path))
+def test_the_uploaded_body_path_still_works_and_is_strict_json(fields_api, jobs, tmp_path):
+    r = fields_api.post("/api/projections?format=npz&particles=16&sigma=0.5", content=vortex_npz(tmp_path))
     job = jobs.wait(r.json()["id"], timeout=120)
     assert job.status == "done", job.error
-    assert finite_everywhere(api2.get(f"/api/jobs/{job.id}").json()["report"])
+    assert finite_everywhere(fields_api.get(f"/api/jobs/{job.id}").json()["report"])
