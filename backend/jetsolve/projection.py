@@ -177,8 +177,27 @@ def _relative_error(field: JetField, x, v) -> float:
     return float(np.linalg.norm(field.velocity(x) - v) / max(np.linalg.norm(v), 1e-300))
 
 
-def sigma_sweep(data: GridField, positions, spacing: float, options: ProjectionOptions, ratios=SIGMA_RATIOS, should_stop=None):
-    """Held-out error and condition estimate of fits at sigma = ratio * spacing."""
+def _monotone(progress):
+    """``progress`` that never goes back (an iterative fit's own estimate can), or a no-op."""
+    if progress is None:
+        return lambda _f: None
+    best = [0.0]
+
+    def say(f: float) -> None:
+        if f > best[0]:
+            best[0] = f
+            progress(f)
+
+    return say
+
+
+def sigma_sweep(data: GridField, positions, spacing: float, options: ProjectionOptions, ratios=SIGMA_RATIOS,
+                should_stop=None, progress=None):
+    """Held-out error and condition estimate of fits at sigma = ratio * spacing.
+
+    ``progress(f)`` is told the fraction of the ratios done (f in [0, 1]; a sweep that stops
+    early on a rising error jumps to 1).
+    """
     if _iterative(data, positions, ratios[0] * spacing, options):
         data, positions = sweep_crop(data, positions, spacing)
     x, v = data.points(), data.values()
@@ -186,10 +205,16 @@ def sigma_sweep(data: GridField, positions, spacing: float, options: ProjectionO
     weights = _train_weights(len(x), train)
     rows = []
     rising = 0
-    for ratio in ratios:
+    say = progress or (lambda _f: None)
+    for k, ratio in enumerate(ratios):
         sigma = ratio * spacing
-        fit = _fit(data, positions, sigma, options, weights=weights, maxiter=SWEEP_MAXITER, rtol=1e-3, should_stop=should_stop) \
-            if _iterative(data, positions, sigma, options) else _fit(data, positions, sigma, options, weights=weights, should_stop=should_stop)
+        within = lambda f, k=k: say((k + f) / len(ratios))  # noqa: E731 - this ratio's share of the bar
+        if _iterative(data, positions, sigma, options):
+            fit = _fit(data, positions, sigma, options, weights=weights, maxiter=SWEEP_MAXITER, rtol=1e-3,
+                       progress=within, should_stop=should_stop)
+        else:
+            fit = _fit(data, positions, sigma, options, weights=weights, should_stop=should_stop)
+        say((k + 1) / len(ratios))
         rows.append(SweepRow(sigma, ratio, _relative_error(fit.field, x[held], v[held]), _relative_error(fit.field, x[train], v[train]), fit.condition))
         if fit.method.startswith("matrix-free"):
             # larger sigma costs ratio^d more per iteration: stop once the error keeps rising
@@ -197,6 +222,7 @@ def sigma_sweep(data: GridField, positions, spacing: float, options: ProjectionO
             rising = rising + 1 if rows[-1].holdout_error > best else 0
             if rising >= SWEEP_PATIENCE:
                 break
+    say(1.0)
     return tuple(rows)
 
 
@@ -400,7 +426,7 @@ def project(
     what differs.
     """
     started = time.perf_counter()
-    say = progress or (lambda _f: None)
+    say = _monotone(progress)
     if not np.any(data.velocity):
         raise ValueError("the field is zero everywhere: there is nothing to fit")
     spacing = default_spacing(data.grid, options)
@@ -416,7 +442,8 @@ def project(
     say(0.05)
     sweep = ()
     if options.sigma is None:
-        sweep = sigma_sweep(data, positions, base_spacing, options, should_stop=should_stop)
+        sweep = sigma_sweep(data, positions, base_spacing, options, should_stop=should_stop,
+                            progress=lambda f: say(0.05 + 0.35 * f))
         sigma = min(sweep, key=lambda r: r.holdout_error).sigma
     else:
         sigma = options.sigma

@@ -31,8 +31,12 @@ def _particles_at(ratio: float, data: GridField) -> int:
 
 def test_3d_fit_at_10_to_1_beats_the_downsampling_baseline():
     data = _eddies()
-    rep = project(data, ProjectionOptions(particles=_particles_at(10, data), method="matrix-free")).report
+    seen = []
+    rep = project(data, ProjectionOptions(particles=_particles_at(10, data), method="matrix-free"), progress=seen.append).report
     assert rep["method"].startswith("matrix-free") and rep["iterations"] > 0
+    # the bar only moves forward, moves during the sigma sweep (5-40 %) and the final fit, and ends full
+    assert seen == sorted(seen) and seen[-1] == 1.0
+    assert any(0.05 < f < 0.4 for f in seen) and any(0.7 < f < 0.9 for f in seen)
     assert 8 <= rep["compressionRatio"] <= 12
     assert rep["baseline"]["floats"] <= 1.3 * rep["bytes"]["particleFloat32"] / 4  # equal storage, baseline not starved
     assert rep["relativeL2"] < 0.8 * rep["baseline"]["relativeL2"]
