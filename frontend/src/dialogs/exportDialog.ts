@@ -9,7 +9,8 @@ import { downloadBlob, downloadUrl } from './download';
 import { type ExportChoice, type ExportPlan, defaultResolution, describeAxes, FGA_MAX_SIZE, planExport, resampleTo, TARGETS, targetById } from './exportPlan';
 import { renderReport } from './exportReportView';
 import type { ExportFormats, ExportsClient, Job, PresetId } from './exportsClient';
-import { progressText, type Sleep, watchJob } from './jobWatcher';
+import { JobProgressView } from './jobProgressView';
+import type { Sleep } from './jobWatcher';
 import type { MessageLine } from './messageLine';
 
 type Client = Pick<ExportsClient, 'formats' | 'start' | 'job' | 'cancel' | 'resultUrl'>;
@@ -30,14 +31,10 @@ export class ExportDialog {
   private readonly normalize: HTMLInputElement;
   private readonly plan: HTMLUListElement;
   private readonly exportButton: HTMLButtonElement;
-  private readonly progressBox: HTMLElement;
-  private readonly progress: HTMLProgressElement;
-  private readonly progressLabel: HTMLElement;
-  private readonly cancelButton: HTMLButtonElement;
+  private readonly progress: JobProgressView;
   private readonly report: HTMLElement;
   private resolution: HTMLInputElement[] = [];
   private boundsInputs: { min: HTMLInputElement[]; max: HTMLInputElement[] } = { min: [], max: [] };
-  private running: { job: Job; stop: AbortController } | null = null;
   /** Bounds the grid inputs were made for (rebuilt when the scene's box changes). */
   private gridKey: string | null = null;
 
@@ -46,7 +43,7 @@ export class ExportDialog {
     private readonly ctx: DialogContext,
     private readonly client: Client,
     private readonly messages: MessageLine,
-    private readonly sleep?: Sleep,
+    sleep?: Sleep,
   ) {
     const { dialog, body } = dialogShell(doc, 'Export field', 'export-dialog');
     this.dialog = dialog;
@@ -70,10 +67,12 @@ export class ExportDialog {
     );
     this.plan = h(doc, 'ul', { class: 'jf-plan', 'data-testid': 'export-messages' });
     this.exportButton = button(doc, 'Export', () => void this.run(), { class: 'jf-primary' });
-    this.progress = h(doc, 'progress', { max: 1, value: 0, 'aria-label': 'Export progress' });
-    this.progressLabel = h(doc, 'span', { 'data-testid': 'export-progress-text' });
-    this.cancelButton = button(doc, 'Cancel export', () => void this.cancel());
-    this.progressBox = h(doc, 'div', { class: 'jf-progress', 'data-testid': 'export-progress', hidden: true }, this.progress, this.progressLabel, this.cancelButton);
+    this.progress = new JobProgressView(doc, client, {
+      noun: 'Export',
+      testId: 'export-progress',
+      onCancelError: (error) => this.messages.error('Cancel failed', error),
+      sleep,
+    });
     this.report = h(doc, 'div', { 'data-testid': 'export-report' });
     append(
       body,
@@ -84,7 +83,7 @@ export class ExportDialog {
       this.gridFields,
       this.plan,
       h(doc, 'div', { class: 'jf-actions' }, this.exportButton),
-      this.progressBox,
+      this.progress.element,
       this.report,
     );
     this.target.addEventListener('change', () => {
@@ -193,7 +192,7 @@ export class ExportDialog {
         ),
       ),
     );
-    this.exportButton.disabled = plan.request === null || this.running !== null;
+    this.exportButton.disabled = plan.request === null || this.progress.busy;
     this.exportButton.textContent = plan.asJob ? 'Export (background job)' : 'Export';
     return plan;
   }
@@ -206,7 +205,7 @@ export class ExportDialog {
 
   private async run(): Promise<void> {
     const plan = this.update();
-    if (plan?.request == null || this.running !== null) return;
+    if (plan?.request == null || this.progress.busy) return;
     replaceChildren(this.report);
     this.exportButton.disabled = true;
     try {
@@ -221,27 +220,12 @@ export class ExportDialog {
     } catch (error) {
       this.messages.error('Export failed', error);
     } finally {
-      this.running = null;
       this.update();
     }
   }
 
   private async follow(first: Job): Promise<void> {
-    const stop = new AbortController();
-    this.running = { job: first, stop };
-    this.progressBox.hidden = false;
-    this.cancelButton.disabled = false;
-    const final = await watchJob(this.client, first, {
-      signal: stop.signal,
-      sleep: this.sleep,
-      onUpdate: (job) => {
-        if (this.running) this.running = { job, stop };
-        this.progress.value = Math.max(0, Math.min(1, job.progress));
-        this.progressLabel.textContent = progressText(job);
-        this.progressBox.dataset.status = job.status;
-      },
-    });
-    this.cancelButton.disabled = true;
+    const final = await this.progress.follow(first);
     if (final.status === 'done') {
       const filename = final.filename ?? 'export';
       downloadUrl(this.doc, final.resultUrl ?? this.client.resultUrl(final.id), filename);
@@ -254,20 +238,8 @@ export class ExportDialog {
     }
   }
 
-  private async cancel(): Promise<void> {
-    const running = this.running;
-    if (running === null) return;
-    this.cancelButton.disabled = true;
-    try {
-      await this.client.cancel(running.job.id);
-    } catch (error) {
-      this.cancelButton.disabled = false;
-      this.messages.error('Cancel failed', error);
-    }
-  }
-
   /** Stop following a running job (the dialogs are being removed). */
   dispose(): void {
-    this.running?.stop.abort();
+    this.progress.dispose();
   }
 }

@@ -8,7 +8,8 @@
 import './project.css';
 import { append, button, dialogShell, closeDialog, h, labelled, openDialog, replaceChildren } from './dom';
 import type { Job } from './exportsClient';
-import { progressText, type Sleep, watchJob } from './jobWatcher';
+import { JobProgressView } from './jobProgressView';
+import type { Sleep } from './jobWatcher';
 import type { MessageLine } from './messageLine';
 import { type AxisName, type FieldFormat, type FieldPreview, type FieldSlice, formatOfFile, type ProjectClient, type ProjectionReport, projectionReport } from './projectClient';
 import { DEFAULT_FORM, describeDefaults, type Layout, type ProjectionForm, projectionQuery, type SpacingUnit, voxelSize } from './projectOptions';
@@ -56,10 +57,7 @@ export class ProjectDialog {
   private readonly summary: HTMLElement;
   private readonly formError: HTMLElement;
   private readonly runButton: HTMLButtonElement;
-  private readonly progressBox: HTMLElement;
-  private readonly progress: HTMLProgressElement;
-  private readonly progressLabel: HTMLElement;
-  private readonly cancelButton: HTMLButtonElement;
+  private readonly progress: JobProgressView;
   private readonly results: HTMLElement;
   private readonly verdictLine: HTMLElement;
   private readonly table: HTMLTableElement;
@@ -69,7 +67,6 @@ export class ProjectDialog {
   private file: File | null = null;
   private preview: FieldPreview | null = null;
   private slice: FieldSlice | null = null;
-  private running: { job: Job; stop: AbortController } | null = null;
   private finished: { job: Job; name: string } | null = null;
   private chartInstance: { destroy(): void } | null = null;
 
@@ -78,7 +75,7 @@ export class ProjectDialog {
     private readonly client: Client,
     private readonly loader: SceneLoader,
     private readonly messages: MessageLine,
-    private readonly sleep?: Sleep,
+    sleep?: Sleep,
   ) {
     const { dialog, body } = dialogShell(doc, 'Project a field', 'project-dialog');
     this.dialog = dialog;
@@ -123,10 +120,12 @@ export class ProjectDialog {
       this.formError,
       h(doc, 'div', { class: 'jf-actions' }, this.runButton));
 
-    this.progress = h(doc, 'progress', { max: 1, value: 0, 'aria-label': 'Projection progress' });
-    this.progressLabel = h(doc, 'span', { 'data-testid': 'project-progress-text' });
-    this.cancelButton = button(doc, 'Cancel projection', () => void this.cancel());
-    this.progressBox = h(doc, 'div', { class: 'jf-progress', 'data-testid': 'project-progress', hidden: true }, this.progress, this.progressLabel, this.cancelButton);
+    this.progress = new JobProgressView(doc, client, {
+      noun: 'Projection',
+      testId: 'project-progress',
+      onCancelError: (error) => this.showError(`Cancel failed: ${this.describe(error)}`),
+      sleep,
+    });
 
     this.verdictLine = h(doc, 'p', { 'data-testid': 'project-verdict' });
     this.table = h(doc, 'table', { class: 'jf-table', 'data-testid': 'project-report' });
@@ -140,7 +139,7 @@ export class ProjectDialog {
     append(body,
       h(doc, 'p', { class: 'jf-hint' }, 'Fit free jet particles to a velocity field from a simulation: a compact, exactly divergence-free field you can edit and re-export.'),
       h(doc, 'div', { class: 'jf-row' }, labelled(doc, 'Field file', this.fileInput), labelled(doc, 'Format', this.format), this.importButton),
-      this.error, this.previewBox, this.optionsBox, this.progressBox, this.results);
+      this.error, this.previewBox, this.optionsBox, this.progress.element, this.results);
 
     this.fileInput.addEventListener('change', () => {
       this.file = this.fileInput.files?.[0] ?? null;
@@ -195,7 +194,7 @@ export class ProjectDialog {
       this.slice = preview.slice;
       this.finished = null;
       this.results.hidden = true;
-      this.progressBox.hidden = true;
+      this.progress.hide();
       this.showPreview(preview);
       this.messages.show(`Imported ${file.name}: ${preview.resolution.join(' × ')} grid`);
     } catch (error) {
@@ -255,7 +254,7 @@ export class ProjectDialog {
     if (preview === null) return;
     const checked = projectionQuery(values, voxelSize(preview.spacing));
     this.summary.textContent = describeDefaults(values, preview.resolution);
-    this.runButton.disabled = !checked.ok || this.running !== null;
+    this.runButton.disabled = !checked.ok || this.progress.busy;
     this.formError.hidden = checked.ok;
     this.formError.textContent = checked.ok ? '' : checked.message;
     for (const [name, control] of Object.entries(this.form)) control.toggleAttribute('aria-invalid', !checked.ok && checked.field === name);
@@ -263,7 +262,7 @@ export class ProjectDialog {
 
   private async run(): Promise<void> {
     const preview = this.preview;
-    if (preview === null || this.running !== null) return;
+    if (preview === null || this.progress.busy) return;
     const checked = projectionQuery(this.formValues(), voxelSize(preview.spacing));
     if (!checked.ok) {
       this.updateForm();
@@ -279,28 +278,13 @@ export class ProjectDialog {
     } catch (error) {
       this.showError(`Projection failed: ${this.describe(error)}`);
     } finally {
-      this.running = null;
       delete this.results.dataset.stale;
       this.updateForm();
     }
   }
 
   private async follow(first: Job, name: string): Promise<void> {
-    const stop = new AbortController();
-    this.running = { job: first, stop };
-    this.progressBox.hidden = false;
-    this.cancelButton.disabled = false;
-    const final = await watchJob(this.client, first, {
-      signal: stop.signal,
-      sleep: this.sleep,
-      onUpdate: (job) => {
-        if (this.running) this.running = { job, stop };
-        this.progress.value = Math.max(0, Math.min(1, job.progress));
-        this.progressLabel.textContent = progressText(job);
-        this.progressBox.dataset.status = job.status;
-      },
-    });
-    this.cancelButton.disabled = true;
+    const final = await this.progress.follow(first);
     if (final.status === 'done') {
       this.finished = { job: final, name };
       await this.showResults(projectionReport(final.report));
@@ -344,18 +328,6 @@ export class ProjectDialog {
     }
   }
 
-  private async cancel(): Promise<void> {
-    const running = this.running;
-    if (running === null) return;
-    this.cancelButton.disabled = true;
-    try {
-      await this.client.cancel(running.job.id);
-    } catch (error) {
-      this.cancelButton.disabled = false;
-      this.showError(`Cancel failed: ${this.describe(error)}`);
-    }
-  }
-
   private async openResult(): Promise<void> {
     const finished = this.finished;
     if (finished === null) return;
@@ -372,7 +344,7 @@ export class ProjectDialog {
 
   /** Stop following a running job (the dialogs are being removed). */
   dispose(): void {
-    this.running?.stop.abort();
+    this.progress.dispose();
     this.chartInstance?.destroy();
   }
 }
