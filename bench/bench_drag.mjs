@@ -8,19 +8,25 @@
  * loads a preset from examples/ through the autosave slot, waits for its streamlines, then:
  *
  * - idle: records requestAnimationFrame timestamps for --seconds with nothing happening;
- * - drag: records them again while the mouse drags the preset's first particle along a circle
- *   (one pointer move per frame, about 60 per second), every move a new revision sent to the
- *   live session, whose solves and streamline batches are drawn as they arrive;
- * - optionally the same drag with the arrows and tracers on (--overlays).
+ * - drag: records them again while the mouse drags the preset's first particle along a circle,
+ *   once per interactive resolution (--resolutions, set through the scene panel's
+ *   "interactive resolution" list; `full` is the feature off, the baseline of the ratio column),
+ *   the whole set repeated --repeat times interleaved so a load change hits all alike. The
+ *   pointer moves are sent at 60 per second of wall time without waiting for the page (as a real
+ *   mouse does: Chromium coalesces them per frame), every move a new revision sent to the live
+ *   session, whose solves and streamline batches are drawn as they arrive;
+ * - optionally the same drags with the arrows and tracers on (--overlays).
  *
  * Prints a markdown table: frame-time median / p95 / max, achieved fps (frames / elapsed), the
- * editor's own renders, revisions shown, long tasks (> 50 ms), with the machine, load average,
- * Chromium version and WebGL renderer.
+ * editor's own renders per second (frames whose picture changed), the drawing-buffer sizes seen,
+ * revisions shown, long tasks (> 50 ms), with the machine, load average, Chromium version and
+ * WebGL renderer.
  *
  * --profile adds the top functions by self time during the first drag (Chrome DevTools CPU
  * profile of the page's main thread).
  *
  *   node bench/bench_drag.mjs [--preset vortex-pair-2d] [--seconds 4] [--port 8793] [--overlays] [--profile]
+ *     [--resolutions full,auto] [--repeat 1]
  */
 import { spawn, execSync } from 'node:child_process';
 import { readFileSync } from 'node:fs';
@@ -32,16 +38,19 @@ import { chromium } from '@playwright/test';
 const ROOT = join(dirname(fileURLToPath(import.meta.url)), '..');
 
 function parseArgs(argv) {
-  const args = { preset: 'vortex-pair-2d', seconds: 4, port: 8793, overlays: false, profile: false };
+  const args = { preset: 'vortex-pair-2d', seconds: 4, port: 8793, overlays: false, profile: false, trace: false, resolutions: ['full', 'auto'], repeat: 1 };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
     if (a === '--overlays') args.overlays = true;
     else if (a === '--profile') args.profile = true;
+    else if (a === '--trace') args.trace = true;
     else if (a === '--preset') args.preset = argv[++i];
     else if (a === '--seconds') args.seconds = Number(argv[++i]);
     else if (a === '--port') args.port = Number(argv[++i]);
+    else if (a === '--resolutions') args.resolutions = String(argv[++i]).split(',');
+    else if (a === '--repeat') args.repeat = Number(argv[++i]);
     else if (a === '--help' || a === '-h') {
-      console.log('usage: node bench/bench_drag.mjs [--preset NAME] [--seconds S] [--port P] [--overlays] [--profile]');
+      console.log('usage: node bench/bench_drag.mjs [--preset NAME] [--seconds S] [--port P] [--overlays] [--profile] [--resolutions full,auto,1/2,1/4] [--repeat N]');
       process.exit(0);
     } else {
       console.error(`unknown argument ${JSON.stringify(a)} (see --help)`);
@@ -50,6 +59,16 @@ function parseArgs(argv) {
   }
   if (!(args.seconds > 0)) {
     console.error(`--seconds must be > 0, got ${args.seconds}`);
+    process.exit(2);
+  }
+  const known = ['auto', 'full', '1/2', '1/4'];
+  const unknown = args.resolutions.filter((r) => !known.includes(r));
+  if (unknown.length || !args.resolutions.length) {
+    console.error(`--resolutions takes a comma-separated list of ${known.join(', ')}; got ${JSON.stringify(unknown.join(','))}`);
+    process.exit(2);
+  }
+  if (!Number.isInteger(args.repeat) || args.repeat < 1) {
+    console.error(`--repeat must be an integer >= 1, got ${args.repeat}`);
     process.exit(2);
   }
   if (!Number.isInteger(args.port) || args.port <= 0) {
@@ -97,6 +116,7 @@ function recordInPage(ms) {
     const frames0 = Number(root.dataset.frames);
     const resizes0 = Number(root.dataset.resizes ?? 0);
     const shown = new Set();
+    const buffers = new Set();
     let longTasks = 0;
     let longest = 0;
     const observer = new PerformanceObserver((list) => {
@@ -114,14 +134,77 @@ function recordInPage(ms) {
     const step = (now) => {
       stamps.push(now);
       shown.add(hook.shownRevision);
+      buffers.add(`${root.dataset.bufferWidth}x${root.dataset.bufferHeight}`);
       if (now - stamps[0] < ms) requestAnimationFrame(step);
       else {
         observer.disconnect();
-        resolve({ stamps, renders: Number(root.dataset.frames) - frames0, resizes: Number(root.dataset.resizes ?? 0) - resizes0, revisionsShown: shown.size, longTasks, longest });
+        resolve({ stamps, buffers: [...buffers], renders: Number(root.dataset.frames) - frames0, resizes: Number(root.dataset.resizes ?? 0) - resizes0, revisionsShown: shown.size, longTasks, longest });
       }
     };
     requestAnimationFrame(step);
   });
+}
+
+/** Start a Chrome trace (renderer, GPU process, compositor) of the page's browser. */
+async function startTrace(page) {
+  const cdp = await page.context().newCDPSession(page);
+  const events = [];
+  cdp.on('Tracing.dataCollected', ({ value }) => events.push(...value));
+  const done = new Promise((resolve) => cdp.once('Tracing.tracingComplete', resolve));
+  await cdp.send('Tracing.start', { categories: 'toplevel,gpu,cc,viz,blink,devtools.timeline,disabled-by-default-devtools.timeline', transferMode: 'ReportEvents' });
+  return { cdp, events, done };
+}
+
+/** Stop it; self time of complete events ('X') summed by thread and name, and busy time per thread. */
+async function stopTrace({ cdp, events, done }) {
+  await cdp.send('Tracing.end');
+  await done;
+  const names = new Map();
+  for (const e of events) {
+    if (e.ph === 'M' && e.name === 'thread_name') names.set(`${e.pid}:${e.tid}`, e.args.name);
+    if (e.ph === 'M' && e.name === 'process_name') names.set(`${e.pid}`, e.args.name);
+  }
+  const label = (e) => `${names.get(`${e.pid}`) ?? e.pid} / ${names.get(`${e.pid}:${e.tid}`) ?? e.tid}`;
+  // self time: an X event's duration minus its X children on the same thread
+  const byThread = new Map();
+  for (const e of events) if (e.ph === 'X' && e.dur !== undefined) {
+    const k = `${e.pid}:${e.tid}`;
+    if (!byThread.has(k)) byThread.set(k, []);
+    byThread.get(k).push(e);
+  }
+  const totals = new Map();
+  const busy = new Map();
+  let t0 = Infinity;
+  let t1 = -Infinity;
+  let frames = 0;
+  for (const list of byThread.values()) {
+    list.sort((a, b) => a.ts - b.ts || b.dur - a.dur);
+    const stack = [];
+    for (const e of list) {
+      t0 = Math.min(t0, e.ts);
+      t1 = Math.max(t1, e.ts + e.dur);
+      while (stack.length && stack[stack.length - 1].end <= e.ts) stack.pop();
+      const parent = stack[stack.length - 1];
+      if (parent) parent.self -= e.dur;
+      else busy.set(label(e), (busy.get(label(e)) ?? 0) + e.dur / 1000);
+      const item = { e, end: e.ts + e.dur, self: e.dur };
+      stack.push(item);
+      item.key = `${label(e)}|${e.name}`;
+      list.items = list.items ?? [];
+      list.items.push(item);
+    }
+    for (const item of list.items ?? []) {
+      const t = totals.get(item.key) ?? { count: 0, ms: 0 };
+      t.count += 1;
+      t.ms += item.self / 1000;
+      totals.set(item.key, t);
+    }
+  }
+  for (const e of events) if (e.name === 'DrawFrame' || e.name === 'Graphics.Pipeline.DrawFrame') frames += e.ph === 'X' || e.ph === 'b' ? 1 : 0;
+  const rows = [...totals.entries()].sort((a, b) => b[1].ms - a[1].ms).slice(0, 12)
+    .map(([k, v]) => ({ thread: k.split('|')[0], event: k.split('|')[1], ...v }));
+  const threads = [...busy.entries()].sort((a, b) => b[1] - a[1]).slice(0, 6).map(([thread, ms]) => ({ thread, ms }));
+  return { rows, threads, frames, elapsed: (t1 - t0) / 1000 };
 }
 
 /** The 15 functions with the most self time in a DevTools CPU profile. */
@@ -144,22 +227,42 @@ function topFunctions(profile, count = 15) {
     .map(([key, ms]) => ({ name: key.split('|')[0], where: key.split('|')[1], ms, share: ms / total }));
 }
 
-async function drag(page, from, seconds) {
+/**
+ * Drag from `from` along a circle for `seconds`: press, moves at 60 per second of wall time sent
+ * without waiting for each to be handled (a real mouse does not wait for frames either), release
+ * where the last move went. Raw CDP input events, so the release is at the pointer's position.
+ */
+async function drag(cdp, from, seconds) {
   const [cx, cy] = from;
   const radius = 60;
-  await page.mouse.move(cx, cy);
-  await page.mouse.down();
+  const mouse = (type, x, y, extra = {}) => cdp.send('Input.dispatchMouseEvent', { type, x, y, button: 'left', buttons: 1, ...extra });
+  await mouse('mouseMoved', cx, cy, { button: 'none', buttons: 0 });
+  await mouse('mousePressed', cx, cy, { clickCount: 1 });
   const start = Date.now();
+  const sent = [];
   let k = 0;
+  let x = cx;
+  let y = cy;
   while (Date.now() - start < seconds * 1000) {
     const t = (Date.now() - start) / 1000;
     const angle = 2 * Math.PI * 0.5 * t; // one turn every 2 s
-    await page.mouse.move(cx + radius * Math.sin(angle), cy + radius * (1 - Math.cos(angle)) * 0.6);
+    x = cx + radius * Math.sin(angle);
+    y = cy + radius * (1 - Math.cos(angle)) * 0.6;
+    sent.push(mouse('mouseMoved', x, y));
     k += 1;
-    await page.waitForTimeout(16);
+    const next = start + (k * 1000) / 60;
+    await new Promise((r) => setTimeout(r, Math.max(0, next - Date.now())));
   }
-  await page.mouse.up();
+  await Promise.all(sent);
+  await mouse('mouseReleased', x, y, { buttons: 0, clickCount: 1 });
   return k;
+}
+
+/** Pick `value` in the scene panel's "interactive resolution" list (the user's way). */
+async function setResolution(page, value) {
+  const row = page.locator('#scene-panel .tp-lblv').filter({ has: page.locator('.tp-lblv_l', { hasText: /^interactive resolution$/ }) });
+  await row.locator('select').selectOption(value);
+  await page.waitForFunction((v) => document.getElementById('viewport').dataset.interactiveResolution === v, value);
 }
 
 async function main() {
@@ -215,23 +318,33 @@ async function main() {
     rows.push({ name: 'idle (nothing changes)', ...summarise(idle.stamps), ...idle, moves: 0 });
 
     let profile = null;
-    const runDrag = async (name) => {
+    const traced = new Map();
+    const input = await page.context().newCDPSession(page);
+    const runDrag = async (name, resolution) => {
+      await setResolution(page, resolution);
       const cdp = args.profile && !profile ? await page.context().newCDPSession(page) : null;
       if (cdp) {
         await cdp.send('Profiler.enable');
         await cdp.send('Profiler.start');
       }
+      const tracing = args.trace && !traced.has(`${name}|${resolution}`) ? await startTrace(page) : null;
       const recording = page.evaluate(recordInPage, args.seconds * 1000);
-      const moves = await drag(page, from, args.seconds);
+      const moves = await drag(input, from, args.seconds);
       const r = await recording;
+      if (tracing) {
+        traced.set(`${name}|${resolution}`, { name: `${name}, ${resolution}`, top: await stopTrace(tracing) });
+      }
       if (cdp) profile = topFunctions((await cdp.send('Profiler.stop')).profile);
-      rows.push({ name, ...summarise(r.stamps), ...r, moves });
+      rows.push({ name: `${name}, interactive resolution ${resolution}${resolution === 'full' ? ' (off)' : ''}`, resolution, group: name, ...summarise(r.stamps), ...r, moves });
       await ready();
       // back to where it was (undo), so a second drag starts from the same scene
       await page.keyboard.press('Control+z');
       await ready();
     };
-    await runDrag('drag, live streamlines');
+    const dragAll = async (name) => {
+      for (let i = 0; i < args.repeat; i++) for (const r of args.resolutions) await runDrag(name, r);
+    };
+    await dragAll('drag, live streamlines');
     if (args.overlays) {
       for (const label of ['arrows', 'tracers']) {
         const row = page.locator('#scene-panel .tp-lblv').filter({ has: page.locator('.tp-lblv_l', { hasText: new RegExp(`^${label}$`) }) });
@@ -240,7 +353,7 @@ async function main() {
       await ready().catch(() => undefined);
       const animated = await page.evaluate(recordInPage, args.seconds * 1000);
       rows.push({ name: 'no drag, arrows + tracers on (animating)', ...summarise(animated.stamps), ...animated, moves: 0 });
-      await runDrag('drag, live streamlines + arrows + tracers');
+      await dragAll('drag, live streamlines + arrows + tracers');
     }
     const loadEnd = os.loadavg();
     const lines = await page.evaluate(() => window.__jetfield.lastResult?.lines.length ?? 0);
@@ -263,10 +376,25 @@ async function main() {
     console.log(`- browser: Chromium ${browser.version()}, headless, no GPU; WebGL renderer: ${renderer}${/swiftshader/i.test(renderer) ? ' (SwiftShader: software rendering on the CPU)' : ''}`);
     console.log(`- preset: examples/${args.preset}.json (${scene.dim}D, ${scene.particles.length} particles, ${scene.elements.length} elements); ${lines} streamlines at the end`);
     console.log(`- commit ${commit}; viewport 1000 x 700, device pixel ratio 1\n`);
-    console.log('| run | frames | frame time median | p95 | max | achieved fps | editor renders | canvas resizes | pointer moves | revisions shown | long tasks (> 50 ms), longest |');
-    console.log('| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |');
+    // ratio against the 'full' (feature off) drags of the same group, averaged over repeats
+    const fullFps = (group) => {
+      const base = rows.filter((r) => r.group === group && r.resolution === 'full');
+      return base.length ? base.reduce((a, r) => a + r.fps, 0) / base.length : null;
+    };
+    console.log('| run | frames | frame time median | p95 | max | achieved fps | fps / full | editor renders (per s) | drawing buffers | canvas resizes | pointer moves | revisions shown | long tasks (> 50 ms), longest |');
+    console.log('| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |');
     for (const r of rows) {
-      console.log(`| ${r.name} | ${r.frames} | ${fmt(r.median)} ms | ${fmt(r.p95)} ms | ${fmt(r.max)} ms | ${fmt(r.fps)} | ${r.renders} | ${r.resizes} | ${r.moves} | ${r.revisionsShown} | ${r.longTasks}, ${fmt(r.longest)} ms |`);
+      const base = r.group ? fullFps(r.group) : null;
+      const ratio = base ? `${(r.fps / base).toFixed(2)}` : '–';
+      const perS = (1000 * r.renders) / (r.stamps[r.stamps.length - 1] - r.stamps[0]);
+      console.log(`| ${r.name} | ${r.frames} | ${fmt(r.median)} ms | ${fmt(r.p95)} ms | ${fmt(r.max)} ms | ${fmt(r.fps)} | ${ratio} | ${r.renders} (${fmt(perS)}) | ${r.buffers.join(', ')} | ${r.resizes} | ${r.moves} | ${r.revisionsShown} | ${r.longTasks}, ${fmt(r.longest)} ms |`);
+    }
+    for (const { name, top } of traced.values()) {
+      console.log(`\nBusiest trace events during the drag "${name}" (Chrome trace, self time summed per process / thread, top 12):\n`);
+      console.log('| process / thread | event | count | total | per frame shown |');
+      console.log('| --- | --- | --- | --- | --- |');
+      for (const e of top.rows) console.log(`| ${e.thread} | ${e.event} | ${e.count} | ${fmt(e.ms)} ms | ${fmt(e.ms / Math.max(1, top.frames))} ms |`);
+      console.log(`\nThread busy time over the ${fmt(top.elapsed / 1000)} s traced: ${top.threads.map((t) => `${t.thread} ${(100 * t.ms / top.elapsed).toFixed(0)} %`).join(', ')}.`);
     }
     if (profile) {
       console.log('\nTop functions by self time during the first drag (CPU profile):\n');
@@ -275,7 +403,7 @@ async function main() {
       for (const f of profile) console.log(`| ${f.name} | ${f.where} | ${fmt(f.ms)} ms | ${(100 * f.share).toFixed(1)} % |`);
     }
     console.log(
-      `\nFrame times are the gaps between requestAnimationFrame timestamps over ${args.seconds} s (the recorder itself keeps a frame loop running, so the idle row is the browser's own frame rate); achieved fps = frames / elapsed. Editor renders: frames the viewport drew (render on demand). Revisions shown: distinct revisions whose lines were on screen during the run. The server traces on the same 2 cores as the browser.`,
+      `\nFrame times are the gaps between requestAnimationFrame timestamps over ${args.seconds} s (the recorder itself keeps a frame loop running, so the idle row is the browser's own frame rate); achieved fps = frames / elapsed. Editor renders: frames the viewport drew (render on demand), in brackets per second. fps / full: achieved fps over that of the drags with interactive resolution full (the feature off) in the same run. Drawing buffers: the canvas's drawing-buffer sizes seen at the frames of the run (CSS size 1000 x 700 minus the panels). Revisions shown: distinct revisions whose lines were on screen during the run. The server traces on the same 2 cores as the browser.`,
     );
   } finally {
     await browser?.close();

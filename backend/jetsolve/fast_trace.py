@@ -173,10 +173,14 @@ def evenly_spaced_fast(
     head = np.full(int(np.prod(n_cells)), -1, dtype=np.int64)
     geom = np.array([lo[0], lo[1], 1.0 / d_test, n_cells[0], n_cells[1]], dtype=float)
     state = np.zeros(K.S_SIZE, dtype=np.int64)
-    queue = np.zeros((first_seeds.shape[0] + 4 * (2 * cap + 1) // stride + 1024, 3))
+    # Buffers sized for the lines that fill the box (area / (d_sep step) vertices, 1.5 times
+    # over): growing them copies, and np.empty costs nothing for pages never written.
+    filled = 1.5 * float(np.prod(hi - lo)) / (d_sep * params.step)
+    vertices = int(min(filled, max_lines * (2 * cap + 1))) + 8 * cap + 4096
+    queue = np.zeros((first_seeds.shape[0] + 2 * (vertices // stride + 1), 3))
     queue[: first_seeds.shape[0], :2] = first_seeds
     state[K.S_QUEUE_LEN] = first_seeds.shape[0]
-    pts = np.empty((8 * cap + 4096, 3))
+    pts = np.empty((vertices, 3))
     spd = np.empty(pts.shape[0])
     nxt = np.empty(pts.shape[0], dtype=np.int64)
     offsets = np.zeros(min(max_lines, 1024) + 1, dtype=np.int64)
@@ -203,11 +207,14 @@ def evenly_spaced_fast(
         if n == done:
             return
         batch = []
+        first = offsets[done]
+        # one copy for the batch, each line a read-only view of it
+        block_p = pts[first : offsets[n], :2].copy()
+        block_s = spd[first : offsets[n]].copy()
         for line in range(done, n):
-            a, b = offsets[line], offsets[line + 1]
-            seed = pts[a + meta[line, 0], :2]
-            batch.append(_line(pts[a:b, :2].copy(), spd[a:b].copy(), seed, meta[line, 0], meta[line, 1:3],
-                               meta[line, 3]))
+            a, b = offsets[line] - first, offsets[line + 1] - first
+            batch.append(_line(block_p[a:b], block_s[a:b], block_p[a + meta[line, 0]], meta[line, 0],
+                               meta[line, 1:3], meta[line, 3]))
         done = n
         yield batch
         if state[K.S_QUEUE_READ] >= state[K.S_QUEUE_LEN]:

@@ -11,8 +11,9 @@ Two ways to give ``fast_trace`` a velocity without calling back into Python:
 - **grid**: velocities sampled on a node grid covering the box plus
   ``GRID_MARGIN`` cells on every side (``fastsum.grid_velocity``'s tensor-grid
   kernel for a JetField in 3D, the cell list in 2D, or any Python velocity
-  callable) and interpolated with cubic B-splines (``scipy.ndimage.spline_filter``
-  turns the samples into B-spline coefficients, mirror boundary; bicubic in 2D,
+  callable) and interpolated with cubic B-splines (:func:`bspline_prefilter`, the
+  recursive filter of ``scipy.ndimage.spline_filter``, turns the samples into
+  B-spline coefficients, mirror boundary; bicubic in 2D,
   tricubic in 3D): C2, error O(cell^4) away from the grid's edge (the mirror
   boundary's error decays by 0.27 per cell inwards, hence the margin).  Measured
   on the session benchmark's scenes (random particles, sigma 0.6, 3000 random
@@ -38,7 +39,6 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
-from scipy import ndimage
 
 from . import fastsum
 from .field import JetField
@@ -181,9 +181,9 @@ class FastField:
     def _from_values(cls, axes, values) -> "FastField":
         d = len(axes)
         v = np.zeros(tuple(a.size for a in axes) + (1,) * (3 - d) + (3,))
-        for c in range(d):
-            coeffs = ndimage.spline_filter(values[..., c], order=3, output=np.float64, mode="mirror")
-            v[..., c] = coeffs.reshape(v.shape[:3])
+        v[..., :d] = np.asarray(values, dtype=float).reshape(v.shape[:3] + (d,))
+        with fastsum._CALL_LOCK:  # numba's parallel pool serves one caller at a time
+            bspline_prefilter(v)
         G = _geometry(MODE_GRID, d)
         for k, ax in enumerate(axes):
             G[G_ORIGIN + k] = ax[0]
@@ -240,9 +240,66 @@ def _require():
 
 
 if AVAILABLE:
-    from numba import njit
+    from numba import njit, prange
 
     from .fastsum import _box_gap, _cell_span, _run_mu_v, _run_p_v
+
+    @njit(cache=True, nogil=True)
+    def _prefilter_block(B, z):
+        """Cubic B-spline coefficients along axis 0 of B (n, L), in place, for each of the L columns.
+
+        ``scipy.ndimage.spline_filter1d(order=3, mode="mirror")`` step for step (gain,
+        causal pass with the mirror-boundary start, anticausal pass), so it gives the same
+        numbers up to rounding; L columns at once keep the recursion's memory access contiguous.
+        """
+        n, L = B.shape
+        gain = (1.0 - z) * (1.0 - 1.0 / z)
+        for i in range(n):
+            for col in range(L):
+                B[i, col] *= gain
+        z_n_1 = z ** (n - 1)
+        for col in range(L):
+            c0 = B[0, col] + z_n_1 * B[n - 1, col]
+            z_i = z
+            for i in range(1, n - 1):
+                c0 += z_i * (B[i, col] + z_n_1 * B[n - 1 - i, col])
+                z_i *= z
+            B[0, col] = c0 / (1.0 - z_n_1 * z_n_1)
+        for i in range(1, n):
+            for col in range(L):
+                B[i, col] += z * B[i - 1, col]
+        tail = z / (z * z - 1.0)
+        for col in range(L):
+            B[n - 1, col] = (z * B[n - 2, col] + B[n - 1, col]) * tail
+        for i in range(n - 2, -1, -1):
+            for col in range(L):
+                B[i, col] = z * (B[i + 1, col] - B[i, col])
+
+    @njit(cache=True, nogil=True, parallel=True)
+    def bspline_prefilter(v):
+        """Samples (n0, n1, n2, w) to cubic B-spline coefficients along every axis longer than 1, in place.
+
+        The same as ``scipy.ndimage.spline_filter(order=3, mode="mirror")`` of each of the w
+        components (to rounding), at a fraction of its cost: scipy copies and filters one
+        strided line at a time (12 ms for the 3D benchmark grid, 43^3 x 3).
+        """
+        n0, n1, n2, w = v.shape
+        z = np.sqrt(3.0) - 2.0
+        if n2 > 1:
+            for i in prange(n0):
+                for j in range(n1):
+                    _prefilter_block(v[i, j], z)
+        if n1 > 1:
+            for i in prange(n0):
+                _prefilter_block(v[i].reshape(n1, n2 * w), z)
+        if n0 > 1:
+            for j in prange(n1):
+                B = np.empty((n0, n2 * w))
+                for i in range(n0):
+                    B[i] = v[i, j].reshape(n2 * w)
+                _prefilter_block(B, z)
+                for i in range(n0):
+                    v[i, j] = B[i].reshape(n2, w)
 
     @njit(cache=True, nogil=True)
     def _group_sum(T, start, G, base, x0, x1, x2, acc):
@@ -315,31 +372,48 @@ if AVAILABLE:
             t3 * (1.0 / 6.0),
         )
 
+    # The stencil sums are written out (no loops choosing weights by index): a third
+    # faster (2D 155 -> 105 ns, 3D 380 -> 235 ns an evaluation on the benchmark machine).
+    @njit(cache=True, nogil=True, inline="always")
+    def _line4(V, p, c0, c1, c2, c3):
+        """sum_c w_c V[p + 3c + (0, 1, 2)]: four consecutive nodes' vectors weighted."""
+        return (c0 * V[p] + c1 * V[p + 3] + c2 * V[p + 6] + c3 * V[p + 9],
+                c0 * V[p + 1] + c1 * V[p + 4] + c2 * V[p + 7] + c3 * V[p + 10],
+                c0 * V[p + 2] + c1 * V[p + 5] + c2 * V[p + 8] + c3 * V[p + 11])
+
+    @njit(cache=True, nogil=True, inline="always")
+    def _plane4(V, p, step, b0, b1, b2, b3, c0, c1, c2, c3):
+        """Four lines ``step`` apart, weighted by b, each by c (a 4 x 4 patch of nodes)."""
+        x0, y0, z0 = _line4(V, p, c0, c1, c2, c3)
+        x1, y1, z1 = _line4(V, p + step, c0, c1, c2, c3)
+        x2, y2, z2 = _line4(V, p + 2 * step, c0, c1, c2, c3)
+        x3, y3, z3 = _line4(V, p + 3 * step, c0, c1, c2, c3)
+        return (b0 * x0 + b1 * x1 + b2 * x2 + b3 * x3,
+                b0 * y0 + b1 * y1 + b2 * y2 + b3 * y3,
+                b0 * z0 + b1 * z1 + b2 * z2 + b3 * z3)
+
     @njit(cache=True, nogil=True)
     def _grid_velocity(V, G, x0, x1, x2, out, r):
         i, a0, a1, a2, a3 = _stencil(x0, G[G_ORIGIN], G[G_INV], G[G_N])
         j, b0, b1, b2, b3 = _stencil(x1, G[G_ORIGIN + 1], G[G_INV + 1], G[G_N + 1])
         ny = np.int64(G[G_N + 1])
         nz = np.int64(G[G_N + 2])
-        u0 = 0.0
-        u1 = 0.0
-        u2 = 0.0
         if G[G_DIM] == 2:
-            for a in range(4):
-                wa = a0 if a == 0 else (a1 if a == 1 else (a2 if a == 2 else a3))
-                p = 3 * ((i - 1 + a) * ny + (j - 1))
-                u0 += wa * (b0 * V[p] + b1 * V[p + 3] + b2 * V[p + 6] + b3 * V[p + 9])
-                u1 += wa * (b0 * V[p + 1] + b1 * V[p + 4] + b2 * V[p + 7] + b3 * V[p + 10])
+            # node (i, j) at 3 (i ny + j): a row of 4 in j is a line, 4 rows in i a patch
+            u0, u1, _ = _plane4(V, 3 * ((i - 1) * ny + (j - 1)), 3 * ny, a0, a1, a2, a3, b0, b1, b2, b3)
+            u2 = 0.0
         else:
             k, c0, c1, c2, c3 = _stencil(x2, G[G_ORIGIN + 2], G[G_INV + 2], G[G_N + 2])
-            for a in range(4):
-                wa = a0 if a == 0 else (a1 if a == 1 else (a2 if a == 2 else a3))
-                for b in range(4):
-                    w = wa * (b0 if b == 0 else (b1 if b == 1 else (b2 if b == 2 else b3)))
-                    p = 3 * (((i - 1 + a) * ny + (j - 1 + b)) * nz + (k - 1))
-                    u0 += w * (c0 * V[p] + c1 * V[p + 3] + c2 * V[p + 6] + c3 * V[p + 9])
-                    u1 += w * (c0 * V[p + 1] + c1 * V[p + 4] + c2 * V[p + 7] + c3 * V[p + 10])
-                    u2 += w * (c0 * V[p + 2] + c1 * V[p + 5] + c2 * V[p + 8] + c3 * V[p + 11])
+            sj = 3 * nz
+            si = sj * ny
+            p = 3 * (((i - 1) * ny + (j - 1)) * nz + (k - 1))
+            x0_, y0_, z0_ = _plane4(V, p, sj, b0, b1, b2, b3, c0, c1, c2, c3)
+            x1_, y1_, z1_ = _plane4(V, p + si, sj, b0, b1, b2, b3, c0, c1, c2, c3)
+            x2_, y2_, z2_ = _plane4(V, p + 2 * si, sj, b0, b1, b2, b3, c0, c1, c2, c3)
+            x3_, y3_, z3_ = _plane4(V, p + 3 * si, sj, b0, b1, b2, b3, c0, c1, c2, c3)
+            u0 = a0 * x0_ + a1 * x1_ + a2 * x2_ + a3 * x3_
+            u1 = a0 * y0_ + a1 * y1_ + a2 * y2_ + a3 * y3_
+            u2 = a0 * z0_ + a1 * z1_ + a2 * z2_ + a3 * z3_
         out[r, 0] = u0
         out[r, 1] = u1
         out[r, 2] = u2

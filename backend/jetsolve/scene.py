@@ -165,22 +165,36 @@ class ParticleSpec:
             _optional_str(getattr(self, name), name)
 
     @classmethod
-    def _from_valid(cls, p: dict) -> ParticleSpec:
-        """From a document particle that :func:`validate_scene` accepted, without repeating its checks.
+    def _all_from_valid(cls, docs: list) -> tuple[ParticleSpec, ...]:
+        """From document particles that :func:`validate_scene` accepted, without repeating its checks.
 
-        ``__post_init__`` costs ~0.1 ms a particle (numpy reductions per array): a tenth of
-        a 200-particle live edit's budget, spent proving what validation already proved.
+        ``__post_init__`` costs ~0.1 ms a particle (numpy reductions per array), and even one
+        ``np.array`` per array and particle costs ~20 us a particle: a 200-particle 3D edit
+        spent 4 ms here.  So each array field is converted once for all the particles that
+        have it (validation proved equal lengths) and every particle gets a read-only row.
         """
-        self = object.__new__(cls)
-        set_ = functools.partial(object.__setattr__, self)
-        for attr, key in _PARTICLE_FIELDS:
-            value = p.get(key)
-            if attr in _ARRAY_FIELDS and value is not None:
-                value = np.array(value, dtype=float)
-                value.flags.writeable = False
-            set_(attr, value)
-        set_("sigma", float(p["sigma"]))
-        return self
+        rows: dict[str, list] = {}
+        for attr, key in _ARRAY_PARTICLE_FIELDS:
+            have = [p.get(key) is not None for p in docs]
+            if any(have):
+                block = np.array([p[key] for p, h in zip(docs, have) if h], dtype=float)
+                block.flags.writeable = False
+                it = iter(block)
+                rows[attr] = [next(it) if h else None for h in have]
+            else:
+                rows[attr] = [None] * len(docs)
+        out = []
+        new = object.__new__
+        for i, p in enumerate(docs):
+            self = new(cls)
+            vars(self).update(
+                position=rows["position"][i], sigma=float(p["sigma"]), order=p["order"],
+                momentum=rows["momentum"][i], mu=rows["mu"][i], target_velocity=rows["target_velocity"][i],
+                target_gradient=rows["target_gradient"][i], id=p.get("id"), element=p.get("element"),
+                name=p.get("name"),
+            )
+            out.append(self)
+        return tuple(out)
 
     @property
     def dim(self) -> int:
@@ -405,6 +419,7 @@ _PARTICLE_FIELDS = (
     ("id", "id"), ("element", "element"), ("name", "name"),
 )
 _ARRAY_FIELDS = frozenset({"position", "momentum", "mu", "target_velocity", "target_gradient"})
+_ARRAY_PARTICLE_FIELDS = tuple((attr, key) for attr, key in _PARTICLE_FIELDS if attr in _ARRAY_FIELDS)
 
 
 def parse_scene(doc: dict) -> Scene:
@@ -432,7 +447,7 @@ def parse_scene(doc: dict) -> Scene:
         kernel_a=doc["kernel"]["a"],
         bounds_min=doc["bounds"]["min"],
         bounds_max=doc["bounds"]["max"],
-        particles=tuple(ParticleSpec._from_valid(p) for p in doc["particles"]),
+        particles=ParticleSpec._all_from_valid(doc["particles"]),
         elements=tuple(copy.deepcopy(e) for e in doc["elements"]),
         name=doc.get("name"),
         description=doc.get("description"),

@@ -33,8 +33,10 @@ import scipy.sparse.linalg as spla
 from scipy.spatial import cKDTree
 
 from .assembly import assemble_system, band_column_norms, unknown_layout
+from .band_solve import BandSolver
 from .basis import SL_BASIS, from_sl_coords, remove_trace, to_sl_coords
 from .field import JetField, _fast_module
+from .truncation import particle_mass
 
 #: Above this condition estimate a warning says the targets may be met with wild momenta.
 WARN_CONDITION = 1e6
@@ -150,28 +152,37 @@ class _Factorised:
     (tested against ``numpy.linalg.cond``).
     """
 
-    def __init__(self, system, shift: float):
+    def __init__(self, system, shift: float, pcg: bool = True):
         self.n = system.layout.total
+        self.correction_solve = lambda b: self.solve(b)  # the band route overrides it
+        self._apply = None  # x -> M x (with the shift) while the band is kept: the PCG route
         kind, matrix = system.kind, system.matrix
+        self._band = None
         if kind == "band":
             band = matrix
             band[system.width] += shift
             # the diagonal of an SPD matrix is positive, so the shift adds to each column's sum
             norms = band_column_norms(band) if system.column_norms is None else system.column_norms + shift
             self.norm1 = float(norms.max())
-            factor = la.cholesky_banded(band, lower=False, overwrite_ab=True, check_finite=False)
+            self._band = solver = BandSolver(band, system.width, pcg=pcg)
             index = system.index
             natural = bool(np.array_equal(index, np.arange(self.n)))
 
-            def solve(b):
+            def permuted(inner_solve):
                 if natural:
-                    return la.cho_solve_banded((factor, False), b, check_finite=False)
-                x = np.empty_like(b, dtype=float)
-                x[index] = la.cho_solve_banded((factor, False), b[index], check_finite=False)
-                return x
+                    return inner_solve
 
-            self.method = f"banded Cholesky (truncated kernel, bandwidth {system.width})"
-            self.solve = self.solve_t = solve
+                def solve(b):
+                    x = np.empty_like(b, dtype=float)
+                    x[index] = inner_solve(b[index])
+                    return x
+
+                return solve
+
+            self.solve = self.solve_t = permuted(solver.solve)
+            self.correction_solve = permuted(solver.correction_solve)
+            self._apply = permuted(solver.apply)
+            self._estimator_solve = permuted(solver.estimator_solve)
             self._rcond = None
             return
         if kind == "sparse":
@@ -205,15 +216,42 @@ class _Factorised:
         self.solve_t = lambda b: la.lu_solve(lu, b, trans=1, check_finite=False)
         self._rcond = lambda: lapack.dgecon(lu[0], self.norm1, norm="1")[0]
 
+    def apply(self, x):
+        """M x (ridge shift included), or None once the matrix is no longer held (factorised)."""
+        if self._band is None or not self._band.keeps_matrix:
+            return None
+        return self._apply(x)
+
+    @property
+    def method(self) -> str:
+        return self._band.method if self._band is not None else self._method
+
+    @method.setter
+    def method(self, value: str) -> None:
+        self._method = value
+
+    def solve_with_condition(self, rhs):
+        """The solution of M x = rhs and the condition estimate."""
+        if self._rcond is None and self._band is not None:
+            # the estimator's solves go through the band solver's cheap approximation
+            solve = self._estimator_solve
+            return self.solve(rhs), self._estimate(solve, solve, solve(np.full(self.n, 1.0 / self.n)))
+        # the estimator's first solve (ones / N) rides along with the right-hand side
+        both = self.solve(np.column_stack([rhs, np.full(self.n, 1.0 / self.n)]))
+        return both[:, 0], self.condition(both[:, 1])
+
     def condition(self, first=None) -> float:
         """1-norm condition estimate; ``first`` = solve(ones / n), if already computed."""
         if self._rcond is not None:
             rcond = float(self._rcond())
             return float(np.inf) if rcond <= 0 or not np.isfinite(rcond) else 1.0 / rcond
+        return self._estimate(self.solve, self.solve_t, first)
+
+    def _estimate(self, solve, solve_t, first) -> float:
         if self.n <= 4:
-            inv_norm = float(np.abs(self.solve(np.eye(self.n))).sum(axis=0).max())
+            inv_norm = float(np.abs(solve(np.eye(self.n))).sum(axis=0).max())
         else:
-            inv_norm = inverse_norm1_estimate(self.solve, self.solve_t, self.n, first)
+            inv_norm = inverse_norm1_estimate(solve, solve_t, self.n, first)
         return float(self.norm1 * inv_norm)
 
 
@@ -356,11 +394,7 @@ def solve_momenta(
         idx_g = layout.offsets[ones, None] + d + np.arange(d * d - 1)
         rhs[idx_g.ravel()] = to_sl_coords(rhs_g[ones]).ravel()
 
-    fact, shift = _factorise(q, sig, order, a, tol, use_dense, ridge, backend, tree)
-    # the condition estimator's first solve (ones / N) rides along with the right-hand side
-    both = fact.solve(np.column_stack([rhs, np.full(layout.total, 1.0 / layout.total)]))
-    solution = both[:, 0]
-    cond = fact.condition(both[:, 1])
+    fact, shift, solution, cond = _factorise_and_solve(q, sig, order, a, tol, use_dense, ridge, backend, tree, rhs)
     if not np.all(np.isfinite(solution)) or (cond > MAX_CONDITION and ridge == 0):
         raise SolveError(
             f"the system is too ill-conditioned to trust (condition ~{cond:.1e}); "
@@ -389,11 +423,13 @@ def solve_momenta(
         size = float(np.abs(system_residual).max(initial=0.0))
         if size <= REFINE_BELOW * scale:
             break
-        correction = fact.solve(system_residual)
+        correction = fact.correction_solve(system_residual)
         if not np.all(np.isfinite(correction)):
             break
         candidate = solution + correction
-        candidate_check = targets.check(field_of(candidate))
+        candidate_check = _check_after(check, correction, fact, shift, targets, unpack, sig, tol)
+        if candidate_check is None:
+            candidate_check = targets.check(field_of(candidate))
         if float(np.abs(candidate_check.vector - shift * candidate).max(initial=0.0)) >= size:
             break
         solution, check = candidate, candidate_check
@@ -401,18 +437,41 @@ def solve_momenta(
     return SolveResult(momenta, mu, check.velocity_error, check.gradient_error, cond, removed, tuple(warnings), fact.method)
 
 
-def _factorise(q, sig, order, a, tol, use_dense, ridge, backend, tree):
-    """Assemble and factorise; the band form falls back to sparse LU if it is numerically indefinite."""
+def _check_after(check, correction, fact, shift, targets, unpack, sigma, tol):
+    """The check of solution + correction from the truncated matrix instead of a new field sum (None without it).
+
+    The field of the correction at the constrained particles is M_tol correction up to
+    what truncation drops, at most tol * sum(m_b) for velocities and tol * sum(m_b / sigma_b)
+    for gradients (``truncation.py``); the correction is ~tol of the solution, so that
+    is far below the residual, and it is added to the reported errors as their bound.
+    """
+    applied = fact.apply(correction)
+    if applied is None:
+        return None
+    field_correction = applied - shift * correction
+    momenta, mu = unpack(correction)
+    mass = particle_mass(momenta, mu, sigma)
+    return targets.from_vector(check.vector - field_correction, tol * float(mass.sum()), tol * float((mass / sigma).sum()))
+
+
+def _factorise_and_solve(q, sig, order, a, tol, use_dense, ridge, backend, tree, rhs):
+    """Assemble, factorise and solve for ``rhs`` with a condition estimate.
+
+    The band form falls back to sparse LU if it is numerically indefinite (its
+    Cholesky fails, possibly only once PCG has given up and the whole band is factorised).
+    """
     system = assemble_system(q, sig, order, a, tol=tol, dense=use_dense, backend=backend, tree=tree)
     shift = ridge * float(np.mean(_diagonal(system)))
     try:
         try:
-            return _Factorised(system, shift), shift
+            fact = _Factorised(system, shift)
+            return (fact, shift, *fact.solve_with_condition(rhs))
         except la.LinAlgError:
             if system.kind != "band":
                 raise
         system = assemble_system(q, sig, order, a, tol=tol, banded=False, backend=backend, tree=tree)
-        return _Factorised(system, shift), shift
+        fact = _Factorised(system, shift)
+        return (fact, shift, *fact.solve_with_condition(rhs))
     except (la.LinAlgError, RuntimeError) as exc:
         raise SolveError(f"the system matrix is singular ({exc}); check for coincident particles or set ridge > 0") from None
 
@@ -479,10 +538,23 @@ class _Targets:
         r[self.idx_g] = to_sl_coords(self.tg[self.ones] - got).ravel()
         return _Check(r, v_res, _relative_error(got, self.tg[self.ones]))
 
+    def from_vector(self, r, velocity_slack: float = 0.0, gradient_slack: float = 0.0) -> _Check:
+        """The check whose residual vector is r, each error raised by its slack (an absolute bound)."""
+        d = self.q.shape[1]
+        v_res = _relative_size(float(np.abs(r[self.idx_v]).max(initial=0.0)) + velocity_slack, self.tv)
+        if not self.ones.size:
+            return _Check(r, v_res, 0.0)
+        diff = from_sl_coords(r[self.idx_g].reshape(self.ones.size, -1), d)
+        g_res = _relative_size(float(np.abs(diff).max(initial=0.0)) + gradient_slack, self.tg[self.ones])
+        return _Check(r, v_res, g_res)
+
 
 def _relative_error(got, want) -> float:
+    return _relative_size(float(np.abs(got - want).max(initial=0.0)), want)
+
+
+def _relative_size(err: float, want) -> float:
     scale = float(np.abs(want).max(initial=0.0))
-    err = float(np.abs(got - want).max(initial=0.0))
     return err / scale if scale > 0 else err
 
 

@@ -13,6 +13,7 @@ import { ParticleDrag } from './model/drag';
 import { History } from './model/history';
 import { WeightMemory } from './model/gradientWeights';
 import { SnapSettings } from './interaction/snapping';
+import { ViewSettings } from './model/viewSettings';
 import { FieldOverlay } from './view/fieldOverlay';
 import { GeneratorPanel } from './panels/generatorPanel';
 import { InspectorPanel } from './panels/inspectorPanel';
@@ -87,6 +88,9 @@ function start(): void {
     status.show('error', `WebGL is not available in this browser: ${(error as Error).message}`);
     return;
   }
+  const viewSettings = new ViewSettings(window.localStorage);
+  viewport.setInteractiveResolution(viewSettings.interactiveResolution);
+  viewSettings.events.on('changed', ({ interactiveResolution }) => viewport.setInteractiveResolution(interactiveResolution));
   const snap = new SnapSettings();
   snap.events.on('changed', () => viewport.setTranslationSnap(snap.active));
   const overlay = new FieldOverlay(viewport);
@@ -264,6 +268,7 @@ function start(): void {
     onShowArrows: (show) => overlay.setArrowsEnabled(show),
     onShowTracers: (show) => overlay.setTracersEnabled(show),
     snap,
+    view: viewSettings,
     onShowFrames: (show) => {
       showFrames = show;
       drawFrames();

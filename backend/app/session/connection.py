@@ -33,6 +33,7 @@ from app.errors import json_pointer
 from app.models.session import REVISION_MAX, SceneMessage, error_message
 from app.models.streamlines import DEFAULT_MAX_LINES
 from app.session.job import Job
+from app.session.solve_text import SolveTextEncoder
 from app.limits import particle_count_problem
 from app.settings import Settings
 
@@ -81,6 +82,7 @@ class SessionConnection:
         self.wakeup = asyncio.Event()
         self.outbox: asyncio.Queue[tuple[int | None, object]] = asyncio.Queue()
         self.loop: asyncio.AbstractEventLoop | None = None
+        self.solve_text = SolveTextEncoder()
 
     async def serve(self) -> None:
         """Accept the connection and run receiver, worker and sender until disconnect."""
@@ -185,6 +187,7 @@ class SessionConnection:
             received=received,
             dropped=lambda: self.dropped,
             flush=self._flush_threadsafe,
+            encode_solve=self.solve_text.encode,
         )
 
     def _submit(self, job: Job) -> None:
@@ -250,6 +253,8 @@ class SessionConnection:
             try:
                 if isinstance(payload, bytes):
                     await self.websocket.send_bytes(payload)
+                elif isinstance(payload, str):  # encoded by the job
+                    await self.websocket.send_text(payload)
                 else:
                     await self.websocket.send_text(_dumps(revision, payload))
             except (WebSocketDisconnect, RuntimeError):

@@ -25,7 +25,7 @@ from app.session.binary import encode_batch
 logger = logging.getLogger("app.session")
 
 Emit = Callable[[int, object], None]
-"""``emit(revision, payload)``: payload is a JSON-ready dict or the bytes of a batch."""
+"""``emit(revision, payload)``: payload is a JSON-ready dict, JSON text (str) or the bytes of a batch."""
 
 
 def check_expanded_size(scene, max_particles: int) -> None:
@@ -60,6 +60,9 @@ class Job:
 
     Called after the coarse batch: the full pass's compiled kernels may hold the GIL for a
     while, and the first lines must not wait behind them."""
+    encode_solve: Callable[[dict], str] | None = None
+    """Turns the solve message into JSON text in this thread (``SolveTextEncoder.encode``), so the
+    event loop does not; a ValueError (a non-finite number) leaves the dict to the sender."""
     stop: threading.Event = field(default_factory=threading.Event)
     finished: bool = False
     """True once ``done`` or an error was emitted (the revision was not dropped)."""
@@ -86,7 +89,13 @@ class Job:
         if stopped():
             return
         particles = solution.to_document()["particles"]
-        emit(self.revision, solve_message(self.revision, particles, solution.report()))
+        solved: object = solve_message(self.revision, particles, solution.report())
+        if self.encode_solve is not None:
+            try:
+                solved = self.encode_solve(solved)
+            except ValueError:
+                pass  # the sender answers a non-finite number with an error message
+        emit(self.revision, solved)
         dim = solution.scene.dim
         counts = {"coarse": 0, "full": 0}
         batches = 0

@@ -297,6 +297,23 @@ def test_grid_velocity_is_within_its_stated_error(d):
     assert err < {2: 1e-3, 3: 6e-3}[d]  # module notes: ~2.6e-4 (sigma/6) and ~3e-3 (sigma/3) measured
 
 
+@pytest.mark.parametrize("shape", [(43, 43, 43), (67, 67), (2, 3, 5), (5, 2), (7, 1, 4)])
+def test_compiled_prefilter_gives_scipys_spline_coefficients(shape):
+    from scipy import ndimage
+
+    from jetsolve.fast_trace_field import bspline_prefilter
+
+    d = len(shape)
+    values = np.random.default_rng(3).normal(size=shape + (d,))
+    want = np.stack([ndimage.spline_filter(values[..., c], order=3, output=np.float64, mode="mirror")
+                     for c in range(d)], axis=-1)
+    v = np.zeros(shape + (1,) * (3 - d) + (3,))
+    v[..., :d] = values.reshape(v.shape[:3] + (d,))
+    bspline_prefilter(v)
+    np.testing.assert_allclose(v[..., :d].reshape(want.shape), want, rtol=0, atol=1e-12 * np.abs(want).max())
+    assert not v[..., d:].any()
+
+
 @pytest.mark.parametrize("d", [2, 3])
 def test_grid_lines_stay_close_to_exact_lines(d):
     """Lines of 5 sigma through 40 seeds: vertex by vertex from the seed, grid against exact.

@@ -370,6 +370,80 @@ def test_validation_agrees_with_a_whole_document_schema_run():
     assert checked > 20
 
 
+def _odd_particle_variants():
+    """The particle variants, plus copies with a non-finite, huge or wrongly typed number planted."""
+    rng = random.Random(4321)
+    odd = [math.nan, math.inf, -math.inf, 10**400, 1e308, True, "1", None]
+    for p in _particle_variants():
+        yield p
+        if isinstance(p, dict) and rng.random() < 0.5:
+            q = copy.deepcopy(p)
+            key = rng.choice([k for k in ("position", "momentum", "targetVelocity", "mu", "targetGradient", "sigma")
+                              if k in q] or ["sigma"])
+            if isinstance(q.get(key), list) and q[key]:
+                row = q[key]
+                if isinstance(row[0], list):
+                    row = rng.choice(row)
+                if row:
+                    row[rng.randrange(len(row))] = rng.choice(odd)
+            else:
+                q[key] = rng.choice(odd)
+            yield q
+
+
+def test_clean_particles_are_those_every_stage_accepts():
+    # A clean particle must pass the schema, hold only finite numbers and have the
+    # lengths of its scene's dimension: the stages skip it, so it must have no problem.
+    class AnyElement:  # element ids involve the rest of the document: not the particle's own problem
+        def __contains__(self, _):
+            return True
+
+    validator = checks_mod._particle_validator()
+    clean_count = unclean_valid = 0
+    for p in _odd_particle_variants():
+        for d in (2, 3):
+            ok = (not any(True for _ in validator.iter_errors(p)) and checks_mod._all_finite(p)
+                  and not any(True for _ in checks_mod._particle_errors(p, (), d, AnyElement())))
+            if checks_mod._particle_clean(p, d):
+                assert ok, (d, p)
+                clean_count += 1
+            elif ok:
+                unclean_valid += 1
+    assert clean_count > 100 and unclean_valid <= 0.1 * clean_count
+
+
+def test_stand_ins_for_clean_particles_change_no_error():
+    # first_problem with clean particles stood in reports what the full stages report.
+    def unshortened(doc):
+        stages = (checks_mod._nonfinite_errors(doc), checks_mod._schema_errors(doc), checks_mod._semantic_errors(doc))
+        for errors in stages:
+            error = checks_mod._first(doc, errors)
+            if error is not None:
+                return error
+        return None
+
+    rng = random.Random(5)
+    variants = list(_odd_particle_variants())
+    checked = failing = 0
+    for path in VALID:
+        base = _load(path)
+        if not base["particles"]:
+            continue
+        for _ in range(20):
+            doc = copy.deepcopy(base)
+            particles = doc["particles"]
+            for _ in range(rng.randint(0, 2)):  # a planted variant, or another particle of the document
+                planted = rng.choice(variants) if rng.random() < 0.5 else rng.choice(base["particles"])
+                particles[rng.randrange(len(particles))] = copy.deepcopy(planted)
+            want, got = unshortened(doc), checks_mod.first_problem(doc)
+            assert (want is None) == (got is None), (path, doc["particles"])
+            if want is not None:
+                assert (got.path, got.message) == (want.path, want.message)
+                failing += 1
+            checked += 1
+    assert checked > 50 and 0 < failing < checked
+
+
 # --------------------------------------------------------------------------- versions
 
 

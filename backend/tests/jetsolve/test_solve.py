@@ -169,7 +169,7 @@ def test_banded_cholesky_for_particles_along_a_curve_matches_dense():
     order = np.ones(n, int)
     banded = solve_momenta(q, 1.0, tv, order, tg, dense=False)
     dense = solve_momenta(q, 1.0, tv, order, tg, dense=True)
-    assert banded.method.startswith("banded Cholesky")
+    assert banded.method.startswith("banded")
     assert np.allclose(banded.momenta, dense.momenta, atol=1e-7 * np.abs(dense.momenta).max())
     assert banded.residual < 1e-10
     assert banded.condition == pytest.approx(dense.condition, rel=0.5)

@@ -56,7 +56,7 @@ def test_numba_and_numpy_backends_solve_alike_on_the_truncated_routes(case):
     tv, tg = _targets(n, d, seed=1)
     fast = solve_momenta(q, sigma, tv, order, tg, dense=False, backend="numba")
     ref = solve_momenta(q, sigma, tv, order, tg, dense=False, backend="numpy")
-    want = "sparse LU" if case == "sparse-varsigma" else "banded Cholesky"
+    want = "sparse LU" if case == "sparse-varsigma" else "banded"
     assert fast.method.startswith(want) and ref.method == fast.method
     assert _rel(fast.momenta, ref.momenta) < 1e-9
     assert fast.residual < 1e-10 and ref.residual < 1e-10
@@ -96,7 +96,7 @@ def test_truncated_solve_is_refined_to_the_field_and_dense_needs_no_more():
     order = np.ones(n, int)
     banded = solve_momenta(q, 1.0, tv, order, tg)
     dense = solve_momenta(q, 1.0, tv, order, tg, dense=True)
-    assert banded.method.startswith("banded Cholesky") and dense.method == "dense Cholesky"
+    assert banded.method.startswith("banded") and dense.method == "dense Cholesky"
     # the truncated matrix alone leaves ~tol; refinement against the field brings it to round-off
     assert banded.residual < 100 * REFINE_BELOW
     assert dense.residual < 100 * REFINE_BELOW
@@ -110,7 +110,7 @@ def test_ridge_regularises_the_band_route_like_the_dense_one():
     order = np.ones(n, int)
     banded = solve_momenta(q, 1.0, tv, order, tg, ridge=1e-6)
     dense = solve_momenta(q, 1.0, tv, order, tg, ridge=1e-6, dense=True)
-    assert banded.method.startswith("banded Cholesky")
+    assert banded.method.startswith("banded")
     assert _rel(banded.momenta, dense.momenta) < 1e-6
     plain = solve_momenta(q, 1.0, tv, order, tg)
     assert plain.condition > 1e5

@@ -2,6 +2,12 @@
  * Client of the live session (WebSocket /api/session): sends the scene with an increasing
  * revision on every edit, decodes the binary batches and reports only the newest revision's
  * results, progressively.
+ *
+ * Paced: at most one revision is outstanding until its first result (a streamline batch, done
+ * or error) is back; edits made meanwhile wait as one newest scene, sent the moment that result
+ * arrives. A drag at 60 pointer moves per second otherwise makes the server start and cancel
+ * every revision before any shows (latest wins on the server), so the lines stand still until
+ * the pointer stops; paced, each revision the server takes shows at least its coarse pass.
  */
 import type { JetfieldScene } from '../model/generated/scene';
 import { Emitter } from '../model/emitter';
@@ -63,14 +69,16 @@ export class SessionClient {
   private socket: SocketLike | null = null;
   /** The newest scene message not yet written to the socket (only the latest is kept). */
   private unsent: SceneMessage | null = null;
+  /** The revision written and not yet answered with a first result (null: none). */
+  private outstanding: number | null = null;
 
   constructor(private readonly options: SessionClientOptions) {
     this.createSocket = options.createSocket ?? ((url) => new WebSocket(url) as unknown as SocketLike);
   }
 
-  /** The newest revision sent. */
+  /** The newest revision asked for (sent, or waiting to be sent). */
   get revision(): number {
-    return this.filter.revision;
+    return this.unsent?.revision ?? this.filter.revision;
   }
 
   /** Messages ignored because they carried an older revision. */
@@ -80,7 +88,7 @@ export class SessionClient {
 
   /** Send `scene` as `revision` (must increase); results of older revisions are ignored from now on. */
   send(scene: JetfieldScene, revision: number): void {
-    this.filter.begin(revision);
+    if (!(revision > this.revision)) throw new RangeError(`revision must be > ${this.revision}, got ${revision}`);
     const message: SceneMessage = { type: 'scene', revision, scene };
     if (this.options.settings) message.settings = this.options.settings;
     this.unsent = message;
@@ -92,6 +100,7 @@ export class SessionClient {
   skip(revision: number): void {
     this.filter.begin(revision, false);
     this.unsent = null;
+    this.outstanding = null;
   }
 
   close(): void {
@@ -104,11 +113,21 @@ export class SessionClient {
   }
 
   private flush(): void {
-    if (!this.unsent) return;
+    if (!this.unsent || this.outstanding !== null) return;
     const socket = this.socket ?? this.connect();
     if (socket.readyState !== OPEN) return; // sent from onopen
-    socket.send(JSON.stringify(this.unsent));
+    const message = this.unsent;
     this.unsent = null;
+    this.filter.begin(message.revision);
+    this.outstanding = message.revision;
+    socket.send(JSON.stringify(message));
+  }
+
+  /** The outstanding revision answered (or can no longer be): the waiting scene goes out. */
+  private answered(revision: number | null): void {
+    if (this.outstanding === null || (revision !== null && revision !== this.outstanding)) return;
+    this.outstanding = null;
+    this.flush();
   }
 
   private connect(): SocketLike {
@@ -125,7 +144,12 @@ export class SessionClient {
   private lost(socket: SocketLike): void {
     if (this.socket !== socket) return;
     this.socket = null;
-    this.unsent = null;
+    this.outstanding = null;
+    if (this.unsent) {
+      // never sent: it becomes the newest revision, answered with the connection's loss below
+      this.filter.begin(this.unsent.revision);
+      this.unsent = null;
+    }
     if (this.filter.pending) {
       const revision = this.filter.revision;
       this.filter.settle();
@@ -143,10 +167,16 @@ export class SessionClient {
     } catch (error) {
       const message = error instanceof ApiError || error instanceof BatchFormatError ? error.message : String(error);
       this.events.emit('error', { revision: this.filter.revision, error: new ApiError(0, message) });
+      this.answered(null); // its revision cannot be told: do not wait on it
       return;
     }
     const update = this.filter.accept(incoming);
     if (!update) return;
+    this.deliver(update);
+    if (update.type !== 'solve') this.answered(update.revision);
+  }
+
+  private deliver(update: NonNullable<ReturnType<RevisionFilter['accept']>>): void {
     switch (update.type) {
       case 'solve':
         this.events.emit('solve', { revision: update.revision, message: update.message });

@@ -1,6 +1,7 @@
 /**
  * Scene settings (Tweakpane): the kernel's a slider, the bounds, the drawing plane (3D: also the
- * slice of the arrows), what is drawn (frames, arrows, tracers), grid snap, New 2D / New 3D.
+ * slice of the arrows), what is drawn (frames, arrows, tracers), grid snap, the interactive
+ * resolution (a view setting kept across scenes), New 2D / New 3D.
  */
 import { Pane } from 'tweakpane';
 import type { EditorDocument } from '../model/document';
@@ -8,6 +9,7 @@ import { SetBoundsCommand } from '../model/commands/setBounds';
 import { SetKernelACommand } from '../model/commands/setKernelA';
 import type { History } from '../model/history';
 import type { SnapSettings } from '../interaction/snapping';
+import { INTERACTIVE_RESOLUTIONS, type InteractiveResolution, type ViewSettings } from '../model/viewSettings';
 import { bind, note } from './paneTools';
 
 export interface ScenePanelOptions {
@@ -23,13 +25,15 @@ export interface ScenePanelOptions {
   onShowTracers?(show: boolean): void;
   /** Grid snap settings (also toggled with G); the panel shows and edits them. */
   snap?: SnapSettings;
+  /** The user's view settings (interactive resolution); the panel shows and edits them. */
+  view?: ViewSettings;
   onError(message: string): void;
 }
 
 export class ScenePanel {
   private pane: Pane | null = null;
   private readonly paneRoot = document.createElement('div');
-  private readonly params = { a: 1, minX: 0, minY: 0, minZ: 0, maxX: 1, maxY: 1, maxZ: 1, planeZ: 0, frames: false, arrows: false, tracers: false, snap: false, snapStep: 0.25 };
+  private readonly params = { a: 1, minX: 0, minY: 0, minZ: 0, maxX: 1, maxY: 1, maxZ: 1, planeZ: 0, frames: false, arrows: false, tracers: false, snap: false, snapStep: 0.25, interactiveResolution: 'auto' as InteractiveResolution };
   private dim: 2 | 3 | 0 = 0;
   private syncing = false;
   private readonly stops: (() => void)[] = [];
@@ -46,6 +50,16 @@ export class ScenePanel {
       this.stops.push(
         snap.events.on('changed', ({ enabled, step }) => {
           Object.assign(this.params, { snap: enabled, snapStep: step });
+          this.refresh();
+        }),
+      );
+    }
+    const view = options.view;
+    if (view) {
+      this.params.interactiveResolution = view.interactiveResolution;
+      this.stops.push(
+        view.events.on('changed', ({ interactiveResolution }) => {
+          this.params.interactiveResolution = interactiveResolution;
           this.refresh();
         }),
       );
@@ -128,6 +142,11 @@ export class ScenePanel {
     if (snap) {
       bind(pane, p, 'snap', { label: 'grid snap', tooltip: 'Snap placed points and drags to the grid (G)' }, (on) => snap.setEnabled(on), sync);
       bind(pane, p, 'snapStep', { label: 'snap step', min: 0.01, max: 5, step: 0.01, tooltip: 'Grid spacing of the snap, in scene units' }, (step) => this.setSnapStep(snap, step), sync);
+    }
+    const view = this.options.view;
+    if (view) {
+      const choices = Object.fromEntries(INTERACTIVE_RESOLUTIONS.map((r) => [r, r]));
+      bind(pane, p, 'interactiveResolution', { label: 'interactive resolution', options: choices, tooltip: 'Resolution of the picture while dragging or moving the camera (sharp again on release). auto: at most 1 pixel per CSS pixel, and fewer on a software renderer; full: never lowered; 1/2, 1/4: of the full resolution' }, (r) => view.setInteractiveResolution(r), sync);
     }
     pane.addButton({ title: 'New 2D scene' }).on('click', () => this.options.onNew(2));
     pane.addButton({ title: 'New 3D scene' }).on('click', () => this.options.onNew(3));

@@ -34,7 +34,9 @@ export class SpeedLegend {
 
   set(lines: readonly Polyline[]): void {
     const m = maxSpeed(lines);
-    this.high.textContent = m > 0 ? Number(m.toPrecision(3)).toString() : '–';
-    this.root.hidden = m === 0;
+    const text = m > 0 ? Number(m.toPrecision(3)).toString() : '–';
+    // written only when it changes: a drag sets it for every batch
+    if (this.high.textContent !== text) this.high.textContent = text;
+    if (this.root.hidden !== (m === 0)) this.root.hidden = m === 0;
   }
 }

@@ -1,8 +1,8 @@
 import type { Polyline } from '../api/types';
-import { rampColor } from './colormap';
+import { SPEED_RAMP } from './colormap';
 
 export interface SegmentBuffers {
-  /** xyz of segment endpoints, two vertices per segment: (2 * segments * 3). */
+  /** xyz of segment endpoints, two vertices per segment: (2 * segments * 3) used, maybe more room. */
   positions: Float32Array;
   /** rgb per vertex, same layout as positions. */
   colors: Float32Array;
@@ -12,11 +12,18 @@ export interface SegmentBuffers {
   segmentCount: number;
 }
 
+/** Arrays with room for at least `floats` numbers each (a caller may hand back bigger ones it keeps). */
+export type SegmentStorage = (floats: number) => { positions: Float32Array; colors: Float32Array };
+
+const exactStorage: SegmentStorage = (floats) => ({ positions: new Float32Array(floats), colors: new Float32Array(floats) });
+
 /**
  * Flatten polylines into line-segment pairs (one draw call), coloured by speed relative
  * to the fastest point. 2D points get z = 0. Lines with fewer than 2 points draw nothing.
+ * `storage` may return arrays kept from an earlier call (a streamline layer reuses its GPU
+ * buffers while dragging); only the first 6 * segmentCount numbers are written.
  */
-export function polylinesToSegments(lines: readonly Polyline[]): SegmentBuffers {
+export function polylinesToSegments(lines: readonly Polyline[], storage: SegmentStorage = exactStorage): SegmentBuffers {
   let segmentCount = 0;
   let vertexCount = 0;
   let maxSpeed = 0;
@@ -25,12 +32,23 @@ export function polylinesToSegments(lines: readonly Polyline[]): SegmentBuffers 
     segmentCount += Math.max(0, line.points.length - 1);
     for (const s of line.speeds) maxSpeed = Math.max(maxSpeed, s);
   }
-  const positions = new Float32Array(segmentCount * 6);
-  const colors = new Float32Array(segmentCount * 6);
+  const { positions, colors } = storage(segmentCount * 6);
+  const last = SPEED_RAMP.length - 1;
   let o = 0;
-  const put = (p: number[], speed: number) => {
-    positions.set([p[0], p[1], p[2] ?? 0], o);
-    colors.set(rampColor(maxSpeed > 0 ? speed / maxSpeed : 0), o);
+  // the ramp inlined (colormap.rampColor): no array per vertex
+  const put = (p: readonly number[], speed: number) => {
+    positions[o] = p[0];
+    positions[o + 1] = p[1];
+    positions[o + 2] = p[2] ?? 0;
+    const t = maxSpeed > 0 ? speed / maxSpeed : 0;
+    const x = Number.isNaN(t) ? 0 : Math.min(1, Math.max(0, t)) * last;
+    const i = Math.min(last - 1, Math.floor(x));
+    const f = x - i;
+    const a = SPEED_RAMP[i];
+    const b = SPEED_RAMP[i + 1];
+    colors[o] = a[0] + f * (b[0] - a[0]);
+    colors[o + 1] = a[1] + f * (b[1] - a[1]);
+    colors[o + 2] = a[2] + f * (b[2] - a[2]);
     o += 3;
   };
   for (const { points, speeds } of lines) {

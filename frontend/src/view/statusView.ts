@@ -10,6 +10,8 @@ export class StatusView {
 
   /** Errors are announced as alerts (role="alert") and styled apart; other states are plain status. */
   show(kind: StatusKind, text: string): void {
+    // unchanged (the same progress line for every batch of a drag): touch nothing, no relayout
+    if (this.root.dataset.state === kind && this.root.textContent === text) return;
     this.root.dataset.state = kind;
     this.root.setAttribute('role', kind === 'error' ? 'alert' : 'status');
     this.root.textContent = text;

@@ -26,10 +26,15 @@ import { ElementLayer } from './elementLayer';
 import { FrameLayer } from './frameLayer';
 import type { Frame } from './frames';
 import { ParticleLayer } from './particleLayer';
+import type { InteractiveResolution } from '../model/viewSettings';
+import { framePixelRatio } from './interactiveResolution';
 import { fitFrustum } from './projection';
 import { StreamlineLayer, type StreamlineStats } from './streamlineLayer';
 import { TracerLayer } from './tracerLayer';
 import { isSoftwareRenderer, webglRendererName } from './webglInfo';
+
+/** Pointer travel (CSS px) after which a press counts as a moving gesture. */
+const INTERACTION_SLOP_PX = 3;
 
 export interface ViewportPointer {
   readonly clientX: number;
@@ -68,8 +73,15 @@ export interface ViewContent {
  * move gizmo). Renders on demand only (`requestRender`); a loop runs only while an animation is
  * set (`setAnimation`, the tracers). Publishes numeric probes on its root after each frame:
  * data-line-count, data-vertex-count, data-drawn-segments, data-particle-count, data-frames,
- * data-dim, data-arrow-count, data-tracer-count, data-animating, data-resizes (canvas resizes), and
- * at start data-renderer (the WebGL renderer) and data-antialias.
+ * data-dim, data-arrow-count, data-tracer-count, data-animating, data-resizes (canvas resizes),
+ * data-pixel-ratio, data-buffer-width, data-buffer-height, data-buffer-changes (drawing-buffer
+ * size changes), data-interacting, data-interactive-resolution, and at start data-renderer (the
+ * WebGL renderer) and data-antialias.
+ *
+ * While a gesture moves (a drag, an orbit or pan, the gizmo) frames are drawn at the interactive
+ * resolution (view/interactiveResolution.ts); the frame after release is drawn at full size. The
+ * drawing buffer is resized in the frame that draws into it, so nothing blank is ever shown, and
+ * the canvas's CSS size never changes, so the page does not reflow.
  */
 export class Viewport {
   readonly events = new Emitter<ViewportEvents>();
@@ -99,7 +111,15 @@ export class Viewport {
   private frames = 0;
   private drawnSegments = 0;
   private handler: PointerHandler | null = null;
-  private gesture: { id: number; claimed: boolean } | null = null;
+  private gesture: { id: number; claimed: boolean; x: number; y: number } | null = null;
+  /** The canvas's client rect, read again after a resize, a scroll or at a gesture's start. */
+  private rect: DOMRect | null = null;
+  private readonly cssSize = new Vector2(1, 1);
+  private readonly software: boolean;
+  private readonly restPixelRatio: number;
+  private interactiveMode: InteractiveResolution = 'auto';
+  private interacting = false;
+  private bufferChanges = 0;
 
   constructor(private readonly root: HTMLElement) {
     // On a CPU rasteriser (SwiftShader in headless Chromium) MSAA made each frame several times
@@ -108,8 +128,11 @@ export class Viewport {
     const software = isSoftwareRenderer(rendererName);
     root.dataset.renderer = rendererName;
     root.dataset.antialias = String(!software);
+    this.software = software;
     this.renderer = new WebGLRenderer({ antialias: !software });
-    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
+    this.restPixelRatio = Math.min(window.devicePixelRatio || 1, 2);
+    this.renderer.setPixelRatio(this.restPixelRatio);
+    root.dataset.interactiveResolution = this.interactiveMode;
     const canvas = this.renderer.domElement;
     canvas.setAttribute('aria-label', 'field view');
     root.appendChild(canvas);
@@ -122,6 +145,7 @@ export class Viewport {
     root.addEventListener('pointerdown', this.onDown, true);
     root.addEventListener('pointermove', this.onMove, true);
     root.addEventListener('pointerup', this.onUp, true);
+    root.addEventListener('pointercancel', this.onUp, true);
     this.controls = new OrbitControls(this.camera, canvas);
     this.controls.addEventListener('change', () => this.requestRender());
     this.gizmo = new TransformControls(this.camera, canvas);
@@ -131,9 +155,14 @@ export class Viewport {
       this.controls.enabled = !(e as unknown as { value: boolean }).value;
       this.events.emit('gizmo', { phase: (e as unknown as { value: boolean }).value ? 'start' : 'end', position: this.gizmoPosition() });
     });
-    this.gizmo.addEventListener('objectChange', () => this.events.emit('gizmo', { phase: 'move', position: this.gizmoPosition() }));
+    this.gizmo.addEventListener('objectChange', () => {
+      this.setInteracting(true);
+      this.events.emit('gizmo', { phase: 'move', position: this.gizmoPosition() });
+    });
     this.scene.add(this.gizmo.getHelper());
     this.resizeObserver = new ResizeObserver(() => this.resize(false));
+    window.addEventListener('resize', this.forgetRect);
+    window.addEventListener('scroll', this.forgetRect, true);
     this.resizeObserver.observe(root);
     this.setDimension(2, this.bounds);
   }
@@ -224,6 +253,13 @@ export class Viewport {
     this.requestRender();
   }
 
+  /** Drawing-buffer resolution while a gesture moves ('full': always the rest resolution). */
+  setInteractiveResolution(mode: InteractiveResolution): void {
+    this.interactiveMode = mode;
+    this.root.dataset.interactiveResolution = mode;
+    if (this.interacting) this.requestRender();
+  }
+
   /** Grid step of the 3D gizmo's moves (null: free). */
   setTranslationSnap(step: number | null): void {
     this.gizmo.setTranslationSnap(step);
@@ -243,13 +279,13 @@ export class Viewport {
   /** Client (page) coordinates of a world point (z = 0 when missing). */
   worldToClient(p: readonly number[]): [number, number] {
     const v = new Vector3(p[0], p[1], p[2] ?? 0).project(this.camera);
-    const rect = this.canvas.getBoundingClientRect();
+    const rect = this.canvasRect();
     return [rect.left + ((v.x + 1) / 2) * rect.width, rect.top + ((1 - v.y) / 2) * rect.height];
   }
 
   /** The world point under a client point on the drawing plane (z = 0 in 2D), `dim` coordinates; null when parallel. */
   clientToPlane(clientX: number, clientY: number): number[] | null {
-    const rect = this.canvas.getBoundingClientRect();
+    const rect = this.canvasRect();
     const ndc = new Vector2(((clientX - rect.left) / rect.width) * 2 - 1, 1 - ((clientY - rect.top) / rect.height) * 2);
     const ray = new Raycaster();
     ray.setFromCamera(ndc, this.camera);
@@ -283,6 +319,8 @@ export class Viewport {
 
   dispose(): void {
     this.resizeObserver.disconnect();
+    window.removeEventListener('resize', this.forgetRect);
+    window.removeEventListener('scroll', this.forgetRect, true);
     if (this.pendingFrame !== null) cancelAnimationFrame(this.pendingFrame);
     this.controls.dispose();
     this.gizmo.dispose();
@@ -303,12 +341,40 @@ export class Viewport {
   }
 
   private render(): void {
+    this.applyPixelRatio();
     this.drawnSegments = 0;
     this.renderer.render(this.scene, this.camera);
     this.frames += 1;
     this.root.dataset.drawnSegments = String(this.drawnSegments);
     this.root.dataset.frames = String(this.frames);
     this.events.emit('rendered', { frame: this.frames, drawnSegments: this.drawnSegments });
+  }
+
+  /** The frame's pixel ratio (interactive or rest); changing it resizes only the drawing buffer, not the CSS box. */
+  private applyPixelRatio(): void {
+    const ratio = framePixelRatio(this.interactiveMode, this.interacting, {
+      restPixelRatio: this.restPixelRatio,
+      cssWidth: this.cssSize.x,
+      cssHeight: this.cssSize.y,
+      software: this.software,
+    });
+    if (ratio !== this.renderer.getPixelRatio()) {
+      this.renderer.setPixelRatio(ratio); // three.js: setSize(w, h, updateStyle = false)
+      this.bufferChanges += 1;
+    }
+    const root = this.root.dataset;
+    root.pixelRatio = String(this.renderer.getPixelRatio());
+    root.bufferWidth = String(this.canvas.width);
+    root.bufferHeight = String(this.canvas.height);
+    root.bufferChanges = String(this.bufferChanges);
+  }
+
+  /** A gesture started moving (true) or ended (false); the next frame picks the resolution. */
+  private setInteracting(on: boolean): void {
+    if (on === this.interacting) return;
+    this.interacting = on;
+    this.root.dataset.interacting = String(on);
+    this.requestRender();
   }
 
   private rebuildHelpers(): void {
@@ -333,6 +399,8 @@ export class Viewport {
     const width = Math.max(1, this.root.clientWidth);
     const height = Math.max(1, this.root.clientHeight);
     this.root.dataset.resizes = String(Number(this.root.dataset.resizes ?? 0) + 1);
+    this.rect = null;
+    this.cssSize.set(width, height);
     const aspect = width / height;
     this.renderer.setSize(width, height);
     const { min, max } = this.bounds;
@@ -363,15 +431,30 @@ export class Viewport {
     this.requestRender();
   }
 
+  /**
+   * getBoundingClientRect forces a layout when the page changed (the status line does on every
+   * batch), and the pointer maps client points on every move: a drag reuses the rect read when
+   * it started instead of laying the page out once per move.
+   */
+  private canvasRect(): DOMRect {
+    this.rect ??= this.canvas.getBoundingClientRect();
+    return this.rect;
+  }
+
+  private readonly forgetRect = (): void => {
+    this.rect = null;
+  };
+
   private pointer(event: PointerEvent): ViewportPointer {
     return { clientX: event.clientX, clientY: event.clientY, button: event.button, shiftKey: event.shiftKey, modKey: event.ctrlKey || event.metaKey };
   }
 
   private readonly onDown = (event: PointerEvent): void => {
     if (event.target !== this.canvas || !this.handler) return;
+    this.rect = null; // the page may have moved since: read once per gesture
     const onGizmo = this.gizmo.object !== undefined && this.gizmo.axis !== null;
     const claimed = !onGizmo && event.button === 0 && this.handler.down(this.pointer(event));
-    this.gesture = { id: event.pointerId, claimed: claimed || onGizmo };
+    this.gesture = { id: event.pointerId, claimed: claimed || onGizmo, x: event.clientX, y: event.clientY };
     if (onGizmo) {
       this.controls.enabled = false; // the gizmo drags; the camera stays
       return;
@@ -385,13 +468,17 @@ export class Viewport {
   private readonly onMove = (event: PointerEvent): void => {
     if (!this.handler) return;
     const g = this.gesture;
-    this.handler.move(this.pointer(event), !!g && g.id === event.pointerId && g.claimed);
+    const own = !!g && g.id === event.pointerId;
+    // a press that moves is a drag, orbit or pan (a click's jitter is not)
+    if (own && Math.hypot(event.clientX - g.x, event.clientY - g.y) > INTERACTION_SLOP_PX) this.setInteracting(true);
+    this.handler.move(this.pointer(event), own && g.claimed);
   };
 
   private readonly onUp = (event: PointerEvent): void => {
     const g = this.gesture;
     if (!g || g.id !== event.pointerId) return;
     this.gesture = null;
+    this.setInteracting(false);
     if (g.claimed) this.controls.enabled = true;
     this.handler?.up(this.pointer(event), g.claimed);
   };

@@ -55,6 +55,7 @@ function setup() {
 }
 
 const text = (name: string) => JSON.stringify(readJson(EXAMPLES_DIR + name));
+const withRevision = (name: string, revision: number) => JSON.stringify({ ...readJson<object>(EXAMPLES_DIR + name), revision });
 
 describe('SessionClient', () => {
   it('builds the ws URL from the page location', () => {
@@ -72,7 +73,60 @@ describe('SessionClient', () => {
     sockets[0].open();
     expect(sockets[0].sent).toEqual([{ type: 'scene', revision: 2, scene, settings: { maxLines: 30 } }]);
     client.send(scene, 3);
+    expect(sockets[0].sent).toHaveLength(1); // paced: 2 has not answered yet
+    sockets[0].deliver(withRevision('done.json', 2));
     expect(sockets[0].sent.map((m) => (m as { revision: number }).revision)).toEqual([2, 3]);
+  });
+
+  it('paced: edits made while a revision is outstanding wait as the newest one, sent at its first batch', () => {
+    const { client, sockets, seen } = setup();
+    client.send(scene, 7);
+    sockets[0].open();
+    for (const r of [8, 9, 10]) client.send(scene, r);
+    const sent = () => sockets[0].sent.map((m) => (m as { revision: number }).revision);
+    expect(sent()).toEqual([7]);
+    expect(client.revision).toBe(10);
+    sockets[0].deliver(text('solve.json')); // revision 7's solve: not yet a picture, keep waiting
+    expect(sent()).toEqual([7]);
+    sockets[0].deliver(readBuffer(EXAMPLES_DIR + 'batch_2d.bin')); // revision 7's first lines: shown, then 10 goes out
+    expect(sent()).toEqual([7, 10]);
+    sockets[0].deliver(text('done.json')); // 7's done: stale now
+    sockets[0].deliver(withRevision('done.json', 10));
+    expect(seen).toEqual(['pending 7', 'pending 8', 'pending 9', 'pending 10', 'solve 7', 'lines 7 full 2', 'done 10 0']);
+    expect(client.ignored).toBe(1);
+    client.send(scene, 11); // nothing outstanding: at once
+    expect(sent()).toEqual([7, 10, 11]);
+  });
+
+  it('paced: an error or an unreadable frame also lets the waiting edit go', () => {
+    const { client, sockets } = setup();
+    client.send(scene, 8);
+    sockets[0].open();
+    client.send(scene, 9);
+    sockets[0].deliver(text('error.json')); // revision 8
+    client.send(scene, 10);
+    sockets[0].deliver(new ArrayBuffer(8));
+    expect(sockets[0].sent.map((m) => (m as { revision: number }).revision)).toEqual([8, 9, 10]);
+  });
+
+  it('paced: an edit waiting when the connection drops is reported lost, and the next edit reconnects', () => {
+    const { client, sockets, seen } = setup();
+    client.send(scene, 1);
+    sockets[0].open();
+    client.send(scene, 2);
+    sockets[0].drop();
+    expect(seen.at(-1)).toBe(`error 2 ${SESSION_CLOSED_MESSAGE}`);
+    client.send(scene, 3);
+    sockets[1].open();
+    expect(sockets[1].sent.map((m) => (m as { revision: number }).revision)).toEqual([3]);
+  });
+
+  it('refuses a revision that does not increase, queued ones included', () => {
+    const { client, sockets } = setup();
+    client.send(scene, 4);
+    sockets[0].open();
+    client.send(scene, 5);
+    expect(() => client.send(scene, 5)).toThrow(/revision must be > 5, got 5/);
   });
 
   it('decodes the shared examples and reports only the newest revision', () => {

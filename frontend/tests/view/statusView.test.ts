@@ -20,4 +20,21 @@ describe('StatusView', () => {
     expect(view.kind).toBe('ready');
     expect(root.textContent).toBe('12 streamlines');
   });
+
+  it('leaves the DOM alone when the same line is shown again (no relayout per streamline batch)', async () => {
+    const root = document.createElement('p');
+    document.body.appendChild(root);
+    const view = new StatusView(root);
+    view.show('busy', 'Tracing streamlines… 8 preview lines so far');
+    const records: MutationRecord[] = [];
+    const observer = new MutationObserver((list) => records.push(...list));
+    observer.observe(root, { attributes: true, childList: true, characterData: true, subtree: true });
+    view.show('busy', 'Tracing streamlines… 8 preview lines so far');
+    await Promise.resolve();
+    expect(observer.takeRecords().length + records.length).toBe(0);
+    view.show('ready', '35 streamlines');
+    expect(observer.takeRecords().length).toBeGreaterThan(0);
+    expect(root.textContent).toBe('35 streamlines');
+    observer.disconnect();
+  });
 });

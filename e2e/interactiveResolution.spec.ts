@@ -1,0 +1,108 @@
+import { expect, test } from '@playwright/test';
+import { EditorPage } from './pages/editorPage';
+
+type Probe = { bufferWidth: number; bufferHeight: number; pixelRatio: number; interacting: string; resizes: number; frames: number; cssWidth: number; cssHeight: number };
+
+async function probe(editor: EditorPage): Promise<Probe> {
+  return editor.viewport.evaluate((el) => {
+    const d = el.dataset;
+    const canvas = el.querySelector('canvas')!.getBoundingClientRect();
+    return {
+      bufferWidth: Number(d.bufferWidth),
+      bufferHeight: Number(d.bufferHeight),
+      pixelRatio: Number(d.pixelRatio),
+      interacting: d.interacting ?? 'false',
+      resizes: Number(d.resizes),
+      frames: Number(d.frames),
+      cssWidth: canvas.width,
+      cssHeight: canvas.height,
+    };
+  });
+}
+
+/** One particle at (0, 0), solved and drawn, select tool. */
+async function openWithParticle(editor: EditorPage): Promise<void> {
+  await editor.open();
+  await editor.clickWorld(0, 0);
+  await editor.waitReady();
+  await editor.page.keyboard.press('v');
+}
+
+/** Press on the (first) particle and move (held): the drag is in progress when this returns. */
+async function startDrag(editor: EditorPage): Promise<void> {
+  const [px, py] = (await editor.scene()).particles[0].position;
+  const [x, y] = await editor.client(px, py);
+  await editor.page.mouse.move(x, y);
+  await editor.page.mouse.down();
+  await editor.page.mouse.move(x + 40, y + 20, { steps: 6 });
+}
+
+test('interactive resolution 1/2: a drag halves the drawing buffer, release draws at full size again; the canvas box never changes', async ({ page }) => {
+  const editor = new EditorPage(page);
+  await openWithParticle(editor);
+  await editor.scenePanel.choose('interactive resolution', '1/2');
+  const rest = await probe(editor);
+  expect(rest.pixelRatio).toBe(1);
+  expect(rest.bufferWidth).toBe(Math.round(rest.cssWidth));
+  expect(rest.bufferHeight).toBe(Math.round(rest.cssHeight));
+
+  await startDrag(editor);
+  await expect.poll(async () => (await probe(editor)).bufferWidth).toBe(Math.floor(rest.bufferWidth / 2));
+  const during = await probe(editor);
+  expect(during.interacting).toBe('true');
+  expect(during.pixelRatio).toBe(0.5);
+  expect(during.bufferHeight).toBe(Math.floor(rest.bufferHeight / 2));
+  // the CSS box (layout) is untouched and no resize went through the layout path
+  expect([during.cssWidth, during.cssHeight]).toEqual([rest.cssWidth, rest.cssHeight]);
+  expect(during.resizes).toBe(rest.resizes);
+
+  await page.mouse.up();
+  await expect.poll(async () => (await probe(editor)).bufferWidth).toBe(rest.bufferWidth);
+  const after = await probe(editor);
+  expect(after.interacting).toBe('false');
+  expect(after.pixelRatio).toBe(1);
+  expect(after.bufferHeight).toBe(rest.bufferHeight);
+  expect([after.cssWidth, after.cssHeight]).toEqual([rest.cssWidth, rest.cssHeight]);
+  expect(after.resizes).toBe(rest.resizes);
+  expect(after.frames).toBeGreaterThan(during.frames);
+  await editor.waitReady();
+  await expect.poll(() => editor.probe('drawnSegments')).toBe(await editor.expectedSegments());
+  expect(await editor.probe('drawnSegments')).toBeGreaterThan(0);
+});
+
+test('interactive resolution auto on SwiftShader keeps the buffer within 250 000 pixels while dragging; full never lowers it; the choice survives a reload', async ({ page }) => {
+  const editor = new EditorPage(page);
+  await openWithParticle(editor);
+  // auto is the default
+  await expect(editor.scenePanel.field('interactive resolution').locator('select')).toHaveValue('auto');
+  await expect(editor.viewport).toHaveAttribute('data-renderer', /swiftshader/i);
+  const rest = await probe(editor);
+  expect(rest.bufferWidth * rest.bufferHeight).toBeGreaterThan(250_000); // else auto has nothing to do here
+
+  await startDrag(editor);
+  await expect.poll(async () => (await probe(editor)).pixelRatio).toBeLessThan(1);
+  const during = await probe(editor);
+  expect(during.bufferWidth * during.bufferHeight).toBeLessThanOrEqual(250_000);
+  expect(during.bufferWidth * during.bufferHeight).toBeGreaterThan(240_000);
+  await page.mouse.up();
+  await expect.poll(async () => (await probe(editor)).bufferWidth).toBe(rest.bufferWidth);
+  await editor.waitReady();
+
+  await editor.scenePanel.choose('interactive resolution', 'full');
+  const changes = Number(await editor.viewport.getAttribute('data-buffer-changes'));
+  await startDrag(editor);
+  await expect(editor.viewport).toHaveAttribute('data-interacting', 'true');
+  const framesBefore = (await probe(editor)).frames;
+  const [px, py] = (await editor.scene()).particles[0].position;
+  const [x, y] = await editor.client(px, py);
+  await page.mouse.move(x - 30, y - 30, { steps: 4 });
+  await expect.poll(async () => (await probe(editor)).frames).toBeGreaterThan(framesBefore);
+  expect((await probe(editor)).bufferWidth).toBe(rest.bufferWidth);
+  await page.mouse.up();
+  expect(Number(await editor.viewport.getAttribute('data-buffer-changes'))).toBe(changes);
+
+  await page.reload();
+  await page.waitForFunction(() => window.__jetfield !== undefined);
+  await expect(editor.scenePanel.field('interactive resolution').locator('select')).toHaveValue('full');
+  await expect(editor.viewport).toHaveAttribute('data-interactive-resolution', 'full');
+});

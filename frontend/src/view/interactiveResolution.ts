@@ -1,0 +1,43 @@
+/**
+ * Interactive resolution: while a drag or a camera move is in progress the view may draw into a
+ * smaller drawing buffer (the canvas keeps its CSS size; the browser scales the picture up), and
+ * goes back to full resolution for the frame after the pointer is released. On a CPU rasteriser
+ * (SwiftShader in headless Chromium) every frame's cost grows with its pixels, so fewer pixels
+ * while moving is more frames; at rest the picture is always sharp.
+ */
+import type { InteractiveResolution } from '../model/viewSettings';
+
+/** Auto on a software renderer: at most this many drawing-buffer pixels while interacting. */
+export const SOFTWARE_PIXEL_BUDGET = 250_000;
+/** Never below this fraction of the CSS size (lines would turn to blocks). */
+export const MIN_SCALE = 0.25;
+
+export interface ResolutionContext {
+  /** The pixel ratio used at rest (the device's, capped). */
+  restPixelRatio: number;
+  /** The canvas's CSS size in pixels. */
+  cssWidth: number;
+  cssHeight: number;
+  /** Whether WebGL runs on a CPU rasteriser. */
+  software: boolean;
+}
+
+/**
+ * The renderer's pixel ratio for a frame: `restPixelRatio` when not interacting or in `full`;
+ * `1/2` and `1/4` scale the rest ratio; `auto` draws at most one buffer pixel per CSS pixel (a
+ * Hi-DPI screen drops to 1x while moving) and on a software renderer keeps the buffer within
+ * SOFTWARE_PIXEL_BUDGET pixels.
+ */
+export function framePixelRatio(mode: InteractiveResolution, interacting: boolean, ctx: ResolutionContext): number {
+  const rest = ctx.restPixelRatio;
+  if (!interacting || mode === 'full') return rest;
+  const floor = rest * MIN_SCALE;
+  if (mode === '1/2') return rest / 2;
+  if (mode === '1/4') return rest / 4;
+  let ratio = Math.min(rest, 1);
+  if (ctx.software) {
+    const pixels = Math.max(1, ctx.cssWidth * ctx.cssHeight);
+    ratio = Math.min(ratio, Math.sqrt(SOFTWARE_PIXEL_BUDGET / pixels));
+  }
+  return Math.max(floor, Math.min(rest, ratio));
+}
