@@ -312,6 +312,7 @@ async function main() {
     await page.mouse.click(from[0], from[1]);
     await ready();
 
+    if (process.env.BENCH_PIXELATED) await page.addStyleTag({ content: 'canvas { image-rendering: pixelated; }' });
     const loadStart = os.loadavg();
     const rows = [];
     const idle = await page.evaluate(recordInPage, args.seconds * 1000);

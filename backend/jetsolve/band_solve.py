@@ -26,7 +26,8 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.linalg as la
-import scipy.sparse.linalg as spla
+import scipy.linalg.lapack as lapack
+from scipy.linalg import blas
 
 from .fastsum import AVAILABLE
 
@@ -60,38 +61,30 @@ def diagonal_magnitudes(band: np.ndarray) -> np.ndarray:
     return np.abs(band).max(axis=1)[::-1]
 
 
-def inner_width(magnitudes: np.ndarray, trim: float = INNER_TRIM) -> int:
-    """Width of the contiguous non-zero inner diagonals, less a tail of negligible ones."""
-    zero = np.flatnonzero(magnitudes == 0.0)
-    inner = int(zero[0]) - 1 if zero.size else magnitudes.size - 1
+def inner_width(magnitudes: np.ndarray, min_gap: int, trim: float = INNER_TRIM) -> int:
+    """Width of the inner group of diagonals, less a tail of negligible ones.
+
+    The inner group ends at the first run of at least ``min_gap`` all-zero diagonals
+    (a particle block's size: shorter runs of zeros occur inside the group, by symmetry,
+    e.g. for particles on a straight line); without such a run it is the whole band.
+    """
+    inner = magnitudes.size - 1
+    run = 0
+    for k in range(1, magnitudes.size):
+        run = run + 1 if magnitudes[k] == 0.0 else 0
+        if run >= min_gap:
+            inner = k - run
+            break
     negligible = trim * float(magnitudes[0]) if magnitudes.size else 0.0
     while inner > 0 and magnitudes[inner] <= negligible:
         inner -= 1
     return inner
 
 
-def nonzero_ranges(magnitudes: np.ndarray) -> np.ndarray:
-    """Inclusive offset ranges [k0, k1] (k0 >= 1) of the non-zero off-diagonals, shape (m, 2)."""
-    nonzero = np.concatenate([[False], magnitudes[1:] != 0.0, [False]])
-    edges = np.flatnonzero(np.diff(nonzero.astype(np.int8)))
-    return edges.reshape(-1, 2) + np.array([1, 0])  # a rise before offset k0, a fall after k1
-
-
-def symmetric_band_matvec(band: np.ndarray, width: int, ranges: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """M x for the symmetric M in upper band storage, reading only the diagonals in ``ranges``."""
-    x = np.ascontiguousarray(x, dtype=float)
-    y = np.zeros_like(x)
-    if AVAILABLE:
-        _matvec(band, width, ranges.astype(np.int64), x, y)
-        return y
-    n = x.size
-    y += band[width] * x
-    for k0, k1 in ranges:
-        for k in range(k0, min(k1, n - 1) + 1):
-            d = band[width - k, k:]  # M[j - k, j] for j = k..n-1
-            y[: n - k] += d * x[k:]
-            y[k:] += d * x[: n - k]
-    return y
+def symmetric_band_matvec(band: np.ndarray, width: int, x: np.ndarray) -> np.ndarray:
+    """M x for the symmetric M in upper band storage (BLAS dsbmv: 2x a hand-written loop that
+    skips the band's empty diagonals, measured on the benchmark helix)."""
+    return blas.dsbmv(width, 1.0, band, x, lower=0)
 
 
 def cholesky_band(band: np.ndarray) -> np.ndarray:
@@ -116,11 +109,13 @@ class BandSolver:
     ----------
     band : ndarray, shape (width + 1, N), Fortran order
     width : int
+    min_gap : int
+        Unknowns of the largest particle (see ``inner_width``).
     pcg : bool
         Allow the PCG route (see module notes); False always factorises the whole band.
     """
 
-    def __init__(self, band: np.ndarray, width: int, pcg: bool = True):
+    def __init__(self, band: np.ndarray, width: int, min_gap: int, pcg: bool = True):
         self.band, self.width, self.n = band, width, band.shape[1]
         self._factor = None
         self._preconditioner = None
@@ -128,12 +123,11 @@ class BandSolver:
         self.inner = width
         if pcg and width > 0:
             magnitudes = diagonal_magnitudes(band)
-            inner = inner_width(magnitudes)
+            inner = inner_width(magnitudes, min_gap)
             if inner <= MAX_INNER_FRACTION * width:
                 try:
                     self._preconditioner = cholesky_band(np.asfortranarray(band[width - inner :]))
                     self.inner = inner
-                    self._ranges = nonzero_ranges(magnitudes)
                 except la.LinAlgError:
                     pass  # the inner part alone is not positive definite: factorise it all
         if self._preconditioner is None:
@@ -170,7 +164,7 @@ class BandSolver:
         """M x (only while ``keeps_matrix``: a factorisation overwrites the band)."""
         if not self.keeps_matrix:
             raise RuntimeError("the band has been factorised in place; M x is no longer available")
-        return symmetric_band_matvec(self.band, self.width, self._ranges, x)
+        return symmetric_band_matvec(self.band, self.width, x)
 
     def estimator_solve(self, b: np.ndarray) -> np.ndarray:
         """An approximate M^-1 b for the condition estimator: P^-1 b on the PCG route."""
@@ -186,48 +180,46 @@ class BandSolver:
         return self.solve(b, CORRECTION_RTOL)
 
     def _pcg(self, b, rtol):
-        if not np.any(b):
+        """Preconditioned CG (Saad, Algorithm 9.1); None unless it reaches ``rtol`` in MAX_ITERATIONS.
+
+        Written out rather than scipy.sparse.linalg.cg: this system takes 1 to 4 iterations,
+        and scipy's set-up (two LinearOperators, argument checks) cost ~1 ms per call, as much
+        as an iteration.
+        """
+        norm_b = float(np.linalg.norm(b))
+        if norm_b == 0.0:
             return np.zeros(self.n)
-        shape = (self.n, self.n)
-        operator = spla.LinearOperator(shape, matvec=lambda v: symmetric_band_matvec(self.band, self.width, self._ranges, v.ravel()), dtype=float)
-        factor = self._preconditioner
-        inverse = spla.LinearOperator(shape, matvec=lambda v: la.cho_solve_banded((factor, False), v.ravel(), check_finite=False), dtype=float)
-        count = [0]
+        x = np.zeros(self.n)
+        r = np.array(b, dtype=float)
+        z = self._precondition(r)
+        p = z.copy()
+        rz = float(r @ z)
+        for _ in range(MAX_ITERATIONS):
+            q = symmetric_band_matvec(self.band, self.width, p)
+            alpha = rz / float(p @ q)
+            x += alpha * p
+            r -= alpha * q
+            self.iterations += 1
+            if not np.isfinite(alpha):
+                return None
+            if float(np.linalg.norm(r)) <= rtol * norm_b:
+                return x
+            z = self._precondition(r)
+            rz, rz_old = float(r @ z), rz
+            p *= rz / rz_old
+            p += z
+        return None
 
-        def step(_):
-            count[0] += 1
-
-        x, info = spla.cg(operator, b, rtol=rtol, maxiter=MAX_ITERATIONS, M=inverse, callback=step)
-        self.iterations += count[0]
-        return x if info == 0 and np.all(np.isfinite(x)) else None
+    def _precondition(self, r):
+        z, info = lapack.dpbtrs(self._preconditioner, r, lower=0)
+        if info:
+            raise ValueError(f"dpbtrs: illegal argument {-info}")
+        return z
 
 
 if AVAILABLE:
     # Sums may be reassociated (vectorised dot products); results change at rounding level.
     _SUM_MATH = {"nsz", "arcp", "contract", "reassoc"}
-
-    @njit(cache=True, fastmath=_SUM_MATH)
-    def _matvec(band, width, ranges, x, y):
-        # column j of the upper band holds M[j - k, j] at row width - k, so a range of offsets
-        # [k0, k1] is one contiguous slice of the column against x[j - k1 : j - k0 + 1]
-        # (slices with non-negative loop indices let the loops vectorise)
-        n = x.size
-        for j in range(n):
-            xj = x[j]
-            column = band[:, j]
-            acc = column[width] * xj
-            for r in range(ranges.shape[0]):
-                k0, k1 = ranges[r, 0], min(ranges[r, 1], j)
-                if k1 < k0:
-                    continue
-                entries = column[width - k1 : width - k0 + 1]
-                xs = x[j - k1 : j - k0 + 1]
-                ys = y[j - k1 : j - k0 + 1]
-                for t in range(entries.size):
-                    acc += entries[t] * xs[t]
-                for t in range(entries.size):
-                    ys[t] += entries[t] * xj
-            y[j] += acc
 
     @njit(cache=True, fastmath=_SUM_MATH)
     def _cholesky(band):
@@ -254,10 +246,9 @@ if AVAILABLE:
             column[w] = np.sqrt(pivot)
         return 0
 
-    @njit(cache=True)
+    @njit(cache=True, fastmath=_SUM_MATH)
     def _row_max_abs(band, out):
         for j in range(band.shape[1]):
-            for t in range(band.shape[0]):
-                v = abs(band[t, j])
-                if v > out[t]:
-                    out[t] = v
+            column = band[:, j]
+            for t in range(column.size):
+                out[t] = max(out[t], abs(column[t]))

@@ -51,6 +51,9 @@ RESIDUAL_TOL = 1e-14
 CONDITION_ITERATIONS = 2
 #: Refinement stops once the system's residual is below this fraction of the largest target.
 REFINE_BELOW = 1e-12
+#: A refinement step is checked through the kept truncated matrix while the truncation bound of
+#: that check is at most this fraction of the targets (a tenth of REFINE_BELOW); else by the field.
+SHORTCUT_SLACK = 1e-13
 _BACKENDS = ("auto", "numpy", "numba")
 #: Dense assembly up to this many unknowns; beyond, the truncated sparse matrix.
 DENSE_LIMIT = 1500
@@ -164,7 +167,7 @@ class _Factorised:
             # the diagonal of an SPD matrix is positive, so the shift adds to each column's sum
             norms = band_column_norms(band) if system.column_norms is None else system.column_norms + shift
             self.norm1 = float(norms.max())
-            self._band = solver = BandSolver(band, system.width, pcg=pcg)
+            self._band = solver = BandSolver(band, system.width, int(system.layout.sizes.max()), pcg=pcg)
             index = system.index
             natural = bool(np.array_equal(index, np.arange(self.n)))
 
@@ -444,6 +447,7 @@ def _check_after(check, correction, fact, shift, targets, unpack, sigma, tol):
     what truncation drops, at most tol * sum(m_b) for velocities and tol * sum(m_b / sigma_b)
     for gradients (``truncation.py``); the correction is ~tol of the solution, so that
     is far below the residual, and it is added to the reported errors as their bound.
+    When that bound exceeds ``SHORTCUT_SLACK`` of the targets, the field is summed instead.
     """
     applied = fact.apply(correction)
     if applied is None:
@@ -451,7 +455,10 @@ def _check_after(check, correction, fact, shift, targets, unpack, sigma, tol):
     field_correction = applied - shift * correction
     momenta, mu = unpack(correction)
     mass = particle_mass(momenta, mu, sigma)
-    return targets.from_vector(check.vector - field_correction, tol * float(mass.sum()), tol * float((mass / sigma).sum()))
+    slack_v, slack_g = tol * float(mass.sum()), tol * float((mass / sigma).sum())
+    if max(_relative_size(slack_v, targets.tv), _relative_size(slack_g, targets.tg)) > SHORTCUT_SLACK:
+        return None  # a large correction (ill-conditioned system): measure the field itself
+    return targets.from_vector(check.vector - field_correction, slack_v, slack_g)
 
 
 def _factorise_and_solve(q, sig, order, a, tol, use_dense, ridge, backend, tree, rhs):

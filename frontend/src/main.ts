@@ -175,7 +175,8 @@ function start(): void {
 
   session.events.on('pending', () => {
     solveReport = null;
-    status.show('busy', 'Tracing streamlines…');
+    // already tracing (a drag sends a revision per frame): keep the progress line, no flicker
+    if (status.kind !== 'busy') status.show('busy', 'Tracing streamlines…');
   });
   session.events.on('solve', ({ revision, message }) => {
     solveReport = message.report;

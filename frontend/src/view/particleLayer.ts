@@ -46,6 +46,27 @@ function discTexture(size = 32): DataTexture {
   return texture;
 }
 
+/**
+ * Put xyz / rgb `data` into `target`'s geometry: copied into the GPU buffers it has when the sizes
+ * match (a drag moves particles, it does not add any), else a new geometry (the old one freed).
+ */
+function writeAttributes(target: Points | LineSegments, data: Record<string, Float32Array>): void {
+  const geometry = target.geometry;
+  const same = Object.entries(data).every(([name, array]) => (geometry.getAttribute(name) as BufferAttribute | undefined)?.array.length === array.length);
+  if (same) {
+    for (const [name, array] of Object.entries(data)) {
+      const attribute = geometry.getAttribute(name) as BufferAttribute;
+      (attribute.array as Float32Array).set(array);
+      attribute.needsUpdate = true;
+    }
+    return;
+  }
+  const fresh = new BufferGeometry();
+  for (const [name, array] of Object.entries(data)) fresh.setAttribute(name, new BufferAttribute(array, 3).setUsage(DynamicDrawUsage));
+  geometry.dispose();
+  target.geometry = fresh;
+}
+
 /** An InstancedMesh that grows (by replacement under `parent`) when more instances are needed. */
 class GrowingInstances {
   mesh: InstancedMesh;
@@ -166,18 +187,11 @@ export class ParticleLayer {
       mesh.setMatrixAt(k, m.compose(tip, q, new Vector3(0.2 * length, head, 0.2 * length)));
     });
     mesh.instanceMatrix.needsUpdate = true;
-    const geometry = new BufferGeometry();
-    geometry.setAttribute('position', new BufferAttribute(line, 3));
-    this.shafts.geometry.dispose();
-    this.shafts.geometry = geometry;
+    writeAttributes(this.shafts, { position: line });
   }
 
   private setPoints(points: Points, positions: readonly [number, number, number][], colors: readonly Color[]): void {
-    const geometry = new BufferGeometry();
-    geometry.setAttribute('position', new BufferAttribute(new Float32Array(positions.flat()), 3));
-    geometry.setAttribute('color', new BufferAttribute(new Float32Array(colors.flatMap((c) => [c.r, c.g, c.b])), 3));
-    points.geometry.dispose();
-    points.geometry = geometry;
+    writeAttributes(points, { position: new Float32Array(positions.flat()), color: new Float32Array(colors.flatMap((c) => [c.r, c.g, c.b])) });
   }
 
   dispose(): void {

@@ -33,7 +33,7 @@ export class StreamlineLayer {
   }
 
   setLines(lines: readonly Polyline[]): StreamlineStats {
-    const geometry = this.object.geometry;
+    let geometry = this.object.geometry;
     const { positions, colors, lineCount, vertexCount, segmentCount } = polylinesToSegments(lines, (floats) => {
       const kept = this.positions?.array as Float32Array | undefined;
       if (kept && kept.length >= floats && this.colors) return { positions: kept, colors: this.colors.array as Float32Array };
@@ -41,6 +41,10 @@ export class StreamlineLayer {
       return { positions: new Float32Array(room), colors: new Float32Array(room) };
     });
     if (positions !== this.positions?.array) {
+      // grown: a new geometry, the old one's GPU buffers freed now
+      geometry.dispose();
+      geometry = new BufferGeometry();
+      this.object.geometry = geometry;
       this.positions = new BufferAttribute(positions, 3).setUsage(DynamicDrawUsage);
       this.colors = new BufferAttribute(colors, 3).setUsage(DynamicDrawUsage);
       geometry.setAttribute('position', this.positions);

@@ -150,6 +150,7 @@ export class Viewport {
     this.controls.addEventListener('change', () => this.requestRender());
     this.gizmo = new TransformControls(this.camera, canvas);
     this.gizmo.setSize(0.8);
+    this.gizmo.enabled = false; // until something is attached (setGizmo)
     this.gizmo.addEventListener('change', () => this.requestRender());
     this.gizmo.addEventListener('dragging-changed', (e) => {
       this.controls.enabled = !(e as unknown as { value: boolean }).value;
@@ -273,6 +274,9 @@ export class Viewport {
     } else if (this.gizmo.object) {
       this.gizmo.detach();
     }
+    // off while nothing is attached: its hover handler reads getBoundingClientRect on every
+    // pointer move, a forced layout per move of a 2D drag
+    this.gizmo.enabled = this.gizmo.object !== undefined;
     this.requestRender();
   }
 

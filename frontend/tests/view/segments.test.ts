@@ -44,3 +44,25 @@ describe('polylinesToSegments', () => {
     expect([empty.lineCount, empty.vertexCount, empty.segmentCount, empty.positions.length]).toEqual([0, 0, 0, 0]);
   });
 });
+
+describe('polylinesToSegments into kept storage', () => {
+  it('writes the used range of bigger arrays handed back, the same numbers as fresh arrays', () => {
+    const lines = [
+      { points: [[0, 0], [1, 0], [1, 1]], speeds: [1, 2, 4] },
+      { points: [[-1, -1], [-2, -2]], speeds: [0, 4] },
+    ];
+    const kept = { positions: new Float32Array(40).fill(9), colors: new Float32Array(40).fill(9) };
+    const asked: number[] = [];
+    const out = polylinesToSegments(lines, (floats) => {
+      asked.push(floats);
+      return kept;
+    });
+    const fresh = polylinesToSegments(lines);
+    expect(asked).toEqual([18]);
+    expect(out.positions).toBe(kept.positions);
+    expect(out.segmentCount).toBe(3);
+    expect(Array.from(out.positions.slice(0, 18))).toEqual(Array.from(fresh.positions));
+    expect(Array.from(out.colors.slice(0, 18))).toEqual(Array.from(fresh.colors));
+    expect(Array.from(out.positions.slice(18))).toEqual(new Array(22).fill(9)); // beyond the used range: untouched
+  });
+});

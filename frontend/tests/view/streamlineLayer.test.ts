@@ -1,0 +1,47 @@
+import type { BufferAttribute } from 'three';
+import { describe, expect, it } from 'vitest';
+import type { Polyline } from '../../src/api/types';
+import { StreamlineLayer } from '../../src/view/streamlineLayer';
+
+const circle = (n: number, r: number): Polyline => ({
+  points: Array.from({ length: n }, (_, k) => [r * Math.cos((2 * Math.PI * k) / n), r * Math.sin((2 * Math.PI * k) / n)]),
+  speeds: Array.from({ length: n }, () => r),
+});
+
+describe('StreamlineLayer', () => {
+  it('rewrites its buffers in place while sets fit, draws only the used range, and grows when one does not', () => {
+    const layer = new StreamlineLayer();
+    const geometry = () => layer.object.geometry;
+    layer.setLines([circle(50, 1), circle(40, 2)]);
+    expect(layer.allocations).toBe(1);
+    const first = geometry();
+    const position = first.getAttribute('position') as BufferAttribute;
+    expect(first.drawRange.count).toBe(2 * (49 + 39));
+
+    // a drag: many smaller or equal sets, no new buffers
+    for (let k = 0; k < 20; k++) {
+      const stats = layer.setLines([circle(30 + k, 1)]);
+      expect(stats.segmentCount).toBe(29 + k);
+      expect(geometry()).toBe(first);
+      expect(geometry().getAttribute('position')).toBe(position);
+      expect(geometry().drawRange.count).toBe(2 * (29 + k));
+      expect(position.updateRanges).toEqual([{ start: 0, count: 6 * (29 + k) }]);
+      expect(position.array[0]).toBeCloseTo(1, 6); // the first point of the new set is written
+    }
+    expect(layer.allocations).toBe(1);
+
+    // none: nothing drawn, buffers kept
+    layer.setLines([]);
+    expect(geometry().drawRange.count).toBe(0);
+    expect(layer.allocations).toBe(1);
+
+    // far more than the room: a new, bigger geometry
+    const big = Array.from({ length: 40 }, (_, k) => circle(100, 1 + k / 10));
+    layer.setLines(big);
+    expect(layer.allocations).toBe(2);
+    expect(geometry()).not.toBe(first);
+    expect(geometry().drawRange.count).toBe(2 * 40 * 99);
+    expect(geometry().getAttribute('position').array.length).toBeGreaterThanOrEqual(6 * 40 * 99);
+    layer.dispose();
+  });
+});
