@@ -23,10 +23,14 @@
  * WebGL renderer.
  *
  * --profile adds the top functions by self time during the first drag (Chrome DevTools CPU
- * profile of the page's main thread).
+ * profile of the page's main thread). --trace records a Chrome trace of each resolution's first
+ * drag (renderer, GPU process, compositor) and prints the busiest events and threads: on
+ * SwiftShader the renderer's main thread waits on the GPU process (WaitForGetOffset: the canvas
+ * read back for software compositing), which scales with drawing-buffer pixels, while the
+ * compositor's SoftwareRenderer::DoDrawQuad draws the page (an up-scaled canvas costs it more).
  *
  *   node bench/bench_drag.mjs [--preset vortex-pair-2d] [--seconds 4] [--port 8793] [--overlays] [--profile]
- *     [--resolutions full,auto] [--repeat 1]
+ *     [--resolutions full,auto] [--repeat 1] [--trace]
  */
 import { spawn, execSync } from 'node:child_process';
 import { readFileSync } from 'node:fs';
@@ -50,7 +54,7 @@ function parseArgs(argv) {
     else if (a === '--resolutions') args.resolutions = String(argv[++i]).split(',');
     else if (a === '--repeat') args.repeat = Number(argv[++i]);
     else if (a === '--help' || a === '-h') {
-      console.log('usage: node bench/bench_drag.mjs [--preset NAME] [--seconds S] [--port P] [--overlays] [--profile] [--resolutions full,auto,1/2,1/4] [--repeat N]');
+      console.log('usage: node bench/bench_drag.mjs [--preset NAME] [--seconds S] [--port P] [--overlays] [--profile] [--resolutions full,auto,1/2,1/4] [--repeat N] [--trace]');
       process.exit(0);
     } else {
       console.error(`unknown argument ${JSON.stringify(a)} (see --help)`);
@@ -134,7 +138,7 @@ function recordInPage(ms) {
     const step = (now) => {
       stamps.push(now);
       shown.add(hook.shownRevision);
-      buffers.add(`${root.dataset.bufferWidth}x${root.dataset.bufferHeight}`);
+      buffers.add(root.dataset.bufferWidth ? `${root.dataset.bufferWidth}x${root.dataset.bufferHeight}` : 'not reported');
       if (now - stamps[0] < ms) requestAnimationFrame(step);
       else {
         observer.disconnect();
@@ -176,7 +180,6 @@ async function stopTrace({ cdp, events, done }) {
   const busy = new Map();
   let t0 = Infinity;
   let t1 = -Infinity;
-  let frames = 0;
   for (const list of byThread.values()) {
     list.sort((a, b) => a.ts - b.ts || b.dur - a.dur);
     const stack = [];
@@ -200,11 +203,10 @@ async function stopTrace({ cdp, events, done }) {
       totals.set(item.key, t);
     }
   }
-  for (const e of events) if (e.name === 'DrawFrame' || e.name === 'Graphics.Pipeline.DrawFrame') frames += e.ph === 'X' || e.ph === 'b' ? 1 : 0;
   const rows = [...totals.entries()].sort((a, b) => b[1].ms - a[1].ms).slice(0, 12)
     .map(([k, v]) => ({ thread: k.split('|')[0], event: k.split('|')[1], ...v }));
   const threads = [...busy.entries()].sort((a, b) => b[1] - a[1]).slice(0, 6).map(([thread, ms]) => ({ thread, ms }));
-  return { rows, threads, frames, elapsed: (t1 - t0) / 1000 };
+  return { rows, threads, elapsed: (t1 - t0) / 1000 };
 }
 
 /** The 15 functions with the most self time in a DevTools CPU profile. */
@@ -261,6 +263,11 @@ async function drag(cdp, from, seconds) {
 /** Pick `value` in the scene panel's "interactive resolution" list (the user's way). */
 async function setResolution(page, value) {
   const row = page.locator('#scene-panel .tp-lblv').filter({ has: page.locator('.tp-lblv_l', { hasText: /^interactive resolution$/ }) });
+  if ((await row.count()) === 0) {
+    // an older build (JETFIELD_FRONTEND_DIST) without the setting draws at full size always
+    if (value === 'full') return;
+    throw new Error(`this frontend has no "interactive resolution" setting: only --resolutions full can be measured, not ${value}`);
+  }
   await row.locator('select').selectOption(value);
   await page.waitForFunction((v) => document.getElementById('viewport').dataset.interactiveResolution === v, value);
 }
@@ -312,7 +319,6 @@ async function main() {
     await page.mouse.click(from[0], from[1]);
     await ready();
 
-    if (process.env.BENCH_PIXELATED) await page.addStyleTag({ content: 'canvas { image-rendering: pixelated; }' });
     const loadStart = os.loadavg();
     const rows = [];
     const idle = await page.evaluate(recordInPage, args.seconds * 1000);
@@ -333,7 +339,7 @@ async function main() {
       const moves = await drag(input, from, args.seconds);
       const r = await recording;
       if (tracing) {
-        traced.set(`${name}|${resolution}`, { name: `${name}, ${resolution}`, top: await stopTrace(tracing) });
+        traced.set(`${name}|${resolution}`, { name: `${name}, ${resolution}`, renders: r.renders, top: await stopTrace(tracing) });
       }
       if (cdp) profile = topFunctions((await cdp.send('Profiler.stop')).profile);
       rows.push({ name: `${name}, interactive resolution ${resolution}${resolution === 'full' ? ' (off)' : ''}`, resolution, group: name, ...summarise(r.stamps), ...r, moves });
@@ -376,7 +382,7 @@ async function main() {
     console.log(`- load average ${la(loadStart)} (1 / 5 / 15 min) at start, ${la(loadEnd)} at the end`);
     console.log(`- browser: Chromium ${browser.version()}, headless, no GPU; WebGL renderer: ${renderer}${/swiftshader/i.test(renderer) ? ' (SwiftShader: software rendering on the CPU)' : ''}`);
     console.log(`- preset: examples/${args.preset}.json (${scene.dim}D, ${scene.particles.length} particles, ${scene.elements.length} elements); ${lines} streamlines at the end`);
-    console.log(`- commit ${commit}; viewport 1000 x 700, device pixel ratio 1\n`);
+    console.log(`- commit ${commit}; viewport 1000 x 700, device pixel ratio 1${process.env.JETFIELD_FRONTEND_DIST ? `; frontend served from ${process.env.JETFIELD_FRONTEND_DIST}` : ''}\n`);
     // ratio against the 'full' (feature off) drags of the same group, averaged over repeats
     const fullFps = (group) => {
       const base = rows.filter((r) => r.group === group && r.resolution === 'full');
@@ -390,11 +396,11 @@ async function main() {
       const perS = (1000 * r.renders) / (r.stamps[r.stamps.length - 1] - r.stamps[0]);
       console.log(`| ${r.name} | ${r.frames} | ${fmt(r.median)} ms | ${fmt(r.p95)} ms | ${fmt(r.max)} ms | ${fmt(r.fps)} | ${ratio} | ${r.renders} (${fmt(perS)}) | ${r.buffers.join(', ')} | ${r.resizes} | ${r.moves} | ${r.revisionsShown} | ${r.longTasks}, ${fmt(r.longest)} ms |`);
     }
-    for (const { name, top } of traced.values()) {
+    for (const { name, renders, top } of traced.values()) {
       console.log(`\nBusiest trace events during the drag "${name}" (Chrome trace, self time summed per process / thread, top 12):\n`);
-      console.log('| process / thread | event | count | total | per frame shown |');
+      console.log('| process / thread | event | count | total | per editor render |');
       console.log('| --- | --- | --- | --- | --- |');
-      for (const e of top.rows) console.log(`| ${e.thread} | ${e.event} | ${e.count} | ${fmt(e.ms)} ms | ${fmt(e.ms / Math.max(1, top.frames))} ms |`);
+      for (const e of top.rows) console.log(`| ${e.thread} | ${e.event} | ${e.count} | ${fmt(e.ms)} ms | ${fmt(e.ms / Math.max(1, renders))} ms |`);
       console.log(`\nThread busy time over the ${fmt(top.elapsed / 1000)} s traced: ${top.threads.map((t) => `${t.thread} ${(100 * t.ms / top.elapsed).toFixed(0)} %`).join(', ')}.`);
     }
     if (profile) {

@@ -354,7 +354,7 @@ if AVAILABLE:
                     else:
                         _run_p_v(x0, x1, x2, T, a, b, acc, 0)
 
-    @njit(cache=True, nogil=True, inline="always")
+    @njit(cache=True, nogil=True)
     def _stencil(x, origin, inv, n):
         """Node 0 of the 4-node stencil (clamped so nodes -1 .. 2 exist) and cubic B-spline weights at x."""
         f = (x - origin) * inv
@@ -392,7 +392,7 @@ if AVAILABLE:
                 b0 * y0 + b1 * y1 + b2 * y2 + b3 * y3,
                 b0 * z0 + b1 * z1 + b2 * z2 + b3 * z3)
 
-    @njit(cache=True, nogil=True, inline="always")
+    @njit(cache=True, nogil=True)
     def _grid_velocity(V, G, x0, x1, x2, out, r):
         i, a0, a1, a2, a3 = _stencil(x0, G[G_ORIGIN], G[G_INV], G[G_N])
         j, b0, b1, b2, b3 = _stencil(x1, G[G_ORIGIN + 1], G[G_INV + 1], G[G_N + 1])
@@ -418,7 +418,7 @@ if AVAILABLE:
         out[r, 1] = u1
         out[r, 2] = u2
 
-    @njit(cache=True, nogil=True, inline="always")
+    @njit(cache=True, nogil=True)
     def velocity_at(V, G, T0, S0, T1, S1, x0, x1, x2, out, r, acc):
         """u at (x0, x1, x2) into out[r, :3] (z is 0 in 2D); acc is (1, 3) scratch. NaN if not finite.
 

@@ -64,9 +64,8 @@ if AVAILABLE:
 
     # nogil: a server thread tracing must not hold the event loop (sending batches, reading edits) up.
     _opts = dict(cache=True, error_model="numpy", nogil=True)
-    _inline = dict(_opts, inline="always")
 
-    @njit(**_inline)
+    @njit(**_opts)
     def _direction(src, r, sign, K, i):
         """K[i] = sign src[r] / |src[r]| (|u| floored at the smallest normal float)."""
         speed = np.sqrt(src[r, 0] * src[r, 0] + src[r, 1] * src[r, 1] + src[r, 2] * src[r, 2])
@@ -75,7 +74,7 @@ if AVAILABLE:
         K[i, 1] = src[r, 1] * f
         K[i, 2] = src[r, 2] * f
 
-    @njit(**_inline)
+    @njit(**_opts)
     def _rk4(V, G, T0, S0, T1, S1, x, u, xn, un, k, h, sign, b, K, W, acc):
         """One RK4 step of head k: xn[k], un[k] from x[k], u[k]. W[0] is the stage point."""
         _direction(u, k, sign, K, 0)
@@ -129,12 +128,12 @@ if AVAILABLE:
             factor = min(factor, 1.0)
         return accepted, min(max(h * factor, 0.0), max_step)
 
-    @njit(**_inline)
+    @njit(**_opts)
     def _cell_index(v, origin, inv, n):
         c = np.int64(np.floor((v - origin) * inv)) if np.isfinite(v) else 0
         return min(max(c, 0), n - 1)
 
-    @njit(**_inline)
+    @njit(**_opts)
     def _near(head, nxt, pts, geom, x0, x1, radius):
         """True when an accepted vertex lies closer than radius to (x0, x1).
 
@@ -167,7 +166,7 @@ if AVAILABLE:
         nxt[p] = head[c]
         head[c] = p
 
-    @njit(**_inline)
+    @njit(**_opts)
     def _bounds_fraction(xs, i, xe, j, P, dim):
         """Kept fraction of the segment xs[i] -> xe[j] inside the box (inf when xe[j] is inside)."""
         t = np.inf
@@ -188,7 +187,7 @@ if AVAILABLE:
             return np.inf
         return min(max(t, 0.0), 1.0)
 
-    @njit(**_inline)
+    @njit(**_opts)
     def _speed(u, r):
         return np.sqrt(u[r, 0] * u[r, 0] + u[r, 1] * u[r, 1] + u[r, 2] * u[r, 2])
 

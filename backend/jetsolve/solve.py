@@ -11,14 +11,18 @@ Notes
 The system is ``M c = t - background`` with M from ``assembly.assemble_system``
 (compiled contracted blocks when numba imports, the numpy reference otherwise).
 One shared sigma makes M symmetric positive definite: dense Cholesky up to
-``DENSE_LIMIT`` unknowns, else the truncated matrix by banded Cholesky when its
-band is narrow (particles along curves) or sparse LU (SuperLU).  Per-particle
+``DENSE_LIMIT`` unknowns, else the truncated matrix in band form when its band
+is narrow (particles along curves; ``band_solve.py``: CG preconditioned by the
+band's inner diagonals when the rest of the band is a separate, weak group, as
+across a helix's turns, else banded Cholesky) or sparse LU (SuperLU).  Per-particle
 sigma: LU.  ``ridge`` adds ``ridge * mean(diag M) * I`` (Tikhonov), trading
 exactness for stability.  The condition number is the 1-norm estimate
 ||M||_1 ||M^-1||_1 (LAPACK ?pocon/?gecon for dense factors, the same
-Hager-Higham estimator through the band or sparse solves otherwise).  The residual is measured on the
-field itself (truncated at ``RESIDUAL_TOL``) and, when above ``REFINE_BELOW``,
-reduced by iterative refinement.
+Hager-Higham estimator through the band or sparse solves otherwise; on the PCG
+route through the preconditioner's).  The residual is measured on the field itself
+(truncated at ``RESIDUAL_TOL``) and, when above ``REFINE_BELOW``, reduced by
+iterative refinement; on the PCG route a refinement step is checked through the
+kept band matrix, its truncation bound added to the reported residual.
 """
 
 from __future__ import annotations
