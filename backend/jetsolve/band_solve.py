@@ -9,12 +9,12 @@ curve sit on the inner diagonals, the pairs across the gap on a few outer ones,
 and in between the truncated kernel left only zeros.  The outer pairs are also
 weak (4 sigma apart on the benchmark helix: 3e-5 of the diagonal).
 
-So when the inner, contiguous part of the band is at most ``MAX_INNER_FRACTION``
-of it, the system is solved by preconditioned conjugate gradients: the
-preconditioner P is the band Cholesky factor of the inner diagonals alone
-(~N w_p^2), the operator the whole band (a matrix-vector product over its
-non-zero diagonals).  On the benchmark helix (2200 unknowns, w = 318, w_p = 54)
-CG converges to 1e-14 in 4 iterations.  If P is not positive definite, or CG
+So when the inner group of diagonals (up to the first run of empty ones) is at
+most ``MAX_INNER_FRACTION`` of the band, the system is solved by preconditioned
+conjugate gradients: the preconditioner P is the band Cholesky factor of the
+inner diagonals alone (~N w_p^2), the operator the whole band (BLAS ``dsbmv``,
+~N w).  On the benchmark helix (2200 or 11000 unknowns, w = 318, w_p = 53) CG
+reaches 1e-10 in 3 iterations, a refinement correction (1e-4) in 1.  If P is not positive definite, or CG
 has not converged in ``MAX_ITERATIONS``, the whole band is factorised instead:
 the answer never depends on the preconditioner being good, only the time does.
 
@@ -37,7 +37,7 @@ if AVAILABLE:
 #: PCG is tried when the inner part of the band is at most this fraction of its width
 #: (its factor then costs at most a quarter of the whole band's).
 MAX_INNER_FRACTION = 0.5
-#: Trailing inner diagonals whose entries are all below this fraction of the smallest diagonal
+#: Trailing inner diagonals whose entries are all below this fraction of the largest diagonal
 #: entry are left to the operator (they cost the factor, not the convergence).
 INNER_TRIM = 1e-6
 #: PCG stops at this relative residual (2-norm).  The truncated matrix itself is only within
