@@ -48,6 +48,10 @@ from typing import NamedTuple
 import numpy as np
 
 from .frames import DEFAULT_CURVATURE_TOL, FRAME_MODES, curve_frames
+from .layouts import MAX_POINTS
+
+#: Curves refuse to place more samples than this (as layouts do).
+MAX_SAMPLES = MAX_POINTS
 
 SPLINE_KINDS = ("polyline", "catmull-rom", "bspline")
 #: Centripetal Catmull-Rom exponent (0 would be uniform, 1 chordal).
@@ -249,7 +253,8 @@ class Curve(abc.ABC):
         return t[0] if scalar else t
 
     # --- sampling -------------------------------------------------------------------
-    def sample_arc_lengths(self, count: int | None = None, spacing: float | None = None) -> np.ndarray:
+    def sample_arc_lengths(self, count: int | None = None, spacing: float | None = None,
+                           limit: int = MAX_SAMPLES) -> np.ndarray:
         """Arc lengths of samples evenly spaced along the curve.
 
         Give exactly one of ``count`` and ``spacing``.
@@ -263,6 +268,8 @@ class Curve(abc.ABC):
             Target spacing h > 0.  The count is chosen so the actual spacing L / round(L / h)
             is closest to h: open curves get round(L / h) + 1 samples (a single midpoint
             sample when L < h / 2), closed curves max(1, round(L / h)).
+        limit : int
+            Refuse (ValueError) more samples than this, before making them.
 
         Returns
         -------
@@ -277,11 +284,17 @@ class Curve(abc.ABC):
             n = int(count)
         else:
             h = _positive("spacing", spacing)
-            intervals = int(round(total / h))
+            ratio = total / h
+            if ratio > limit:  # before rounding: total / h may not even fit an int
+                raise ValueError(f"spacing {spacing!r} gives {ratio:.3g} samples along a curve of length {total:.6g}, more than the limit of {limit}")
+            intervals = int(round(ratio))
             if self.closed:
                 n = max(1, intervals)
             else:
                 n = intervals + 1 if intervals > 0 else 1
+        if n > limit:
+            given = f"count {n}" if count is not None else f"spacing {spacing!r} gives {n} samples, which"
+            raise ValueError(f"{given} is more than the limit of {limit} samples")
         if self.closed:
             return total * np.arange(n) / n
         if n == 1:
@@ -289,7 +302,7 @@ class Curve(abc.ABC):
         return total * np.arange(n) / (n - 1)
 
     def sample(self, count: int | None = None, spacing: float | None = None, frame: str = "frenet",
-               curvature_tol: float = DEFAULT_CURVATURE_TOL) -> CurveSamples:
+               curvature_tol: float = DEFAULT_CURVATURE_TOL, limit: int = MAX_SAMPLES) -> CurveSamples:
         """Samples evenly spaced in arc length, with unit tangents and frames.
 
         Parameters
@@ -300,6 +313,8 @@ class Curve(abc.ABC):
             3D frame mode (``frames.py``); ignored in 2D.
         curvature_tol : float
             See ``frames.frenet_frames``.
+        limit : int
+            See :meth:`sample_arc_lengths`.
 
         Returns
         -------
@@ -307,7 +322,7 @@ class Curve(abc.ABC):
         """
         if frame not in FRAME_MODES:
             raise ValueError(f"frame must be one of {FRAME_MODES}, got {frame!r}")
-        s = self.sample_arc_lengths(count=count, spacing=spacing)
+        s = self.sample_arc_lengths(count=count, spacing=spacing, limit=limit)
         t = self.parameter_at(s)
         return CurveSamples(
             t=t,

@@ -41,7 +41,7 @@ def _box(lo, hi) -> tuple[np.ndarray, np.ndarray]:
     return lo_arr, hi_arr
 
 
-def grid_points(lo, hi, counts=None, spacing=None) -> np.ndarray:
+def grid_points(lo, hi, counts=None, spacing=None, limit: int = MAX_POINTS) -> np.ndarray:
     """Cell-centred grid in the box [lo, hi] (module Notes).
 
     Give exactly one of ``counts`` and ``spacing``.
@@ -55,6 +55,8 @@ def grid_points(lo, hi, counts=None, spacing=None) -> np.ndarray:
     spacing : float, optional
         Target spacing h > 0; per axis N_a = max(1, round((hi_a - lo_a) / h)), so the actual
         spacing (hi_a - lo_a) / N_a is the one closest to h.
+    limit : int
+        Refuse (ValueError) grids of more points, before making them.
 
     Returns
     -------
@@ -74,13 +76,13 @@ def grid_points(lo, hi, counts=None, spacing=None) -> np.ndarray:
         if isinstance(spacing, bool) or not np.isfinite(spacing) or spacing <= 0:
             raise ValueError(f"spacing must be > 0, got {spacing!r}")
         n = np.maximum(1, np.round((hi - lo) / spacing)).astype(int)
-    if np.prod(n.astype(float)) > MAX_POINTS:
-        raise ValueError(f"grid of {n.tolist()} exceeds {MAX_POINTS} points")
+    if np.prod(n.astype(float)) > limit:
+        raise ValueError(f"grid of {n.tolist()} is {int(np.prod(n.astype(float)))} points, more than the limit of {limit}")
     axes = [lo[a] + (np.arange(n[a]) + 0.5) * (hi[a] - lo[a]) / n[a] for a in range(d)]
     return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, d)
 
 
-def poisson_disk(lo, hi, radius: float, seed: int = 0, attempts: int = 30) -> np.ndarray:
+def poisson_disk(lo, hi, radius: float, seed: int = 0, attempts: int = 30, limit: int = MAX_POINTS) -> np.ndarray:
     """Bridson Poisson-disk samples in the box [lo, hi] (module Notes).
 
     Parameters
@@ -93,6 +95,9 @@ def poisson_disk(lo, hi, radius: float, seed: int = 0, attempts: int = 30) -> np
         Seed of the random generator; equal inputs and seed give equal samples.
     attempts : int
         Candidates per active sample before it retires (Bridson's k), >= 1.
+    limit : int
+        Refuse (ValueError) to make more samples: before sampling when even the packing
+        estimate exceeds ``MAX_POINTS``, else as soon as the count passes ``limit``.
 
     Returns
     -------
@@ -111,7 +116,7 @@ def poisson_disk(lo, hi, radius: float, seed: int = 0, attempts: int = 30) -> np
     # Densest packing of disks of radius r/2 bounds the count; refuse absurd requests early.
     estimate = np.prod(extent / radius + 1.0) * (2.0 if d == 3 else 1.2)
     if estimate > MAX_POINTS:
-        raise ValueError(f"radius {radius!r} would give about {int(estimate)} points (limit {MAX_POINTS})")
+        raise ValueError(f"radius {radius!r} would give up to about {int(estimate)} points, more than the limit of {MAX_POINTS}")
 
     rng = np.random.default_rng(int(seed))
     cell = radius / math.sqrt(d)
@@ -126,7 +131,7 @@ def poisson_disk(lo, hi, radius: float, seed: int = 0, attempts: int = 30) -> np
     def cell_index(p):
         return np.clip(np.floor((p - lo) / cell).astype(int) + pad, pad, shape - pad - 1) @ strides
 
-    points = np.empty((max(16, int(estimate)), d))
+    points = np.empty((max(16, min(int(estimate), limit + 1)), d))
     points[0] = lo + rng.random(d) * extent
     count = 1
     grid[cell_index(points[0])] = 0
@@ -142,6 +147,8 @@ def poisson_disk(lo, hi, radius: float, seed: int = 0, attempts: int = 30) -> np
         far = (near < 0) | (np.einsum("kjd,kjd->kj", diff, diff) >= r2)
         ok = inside & np.all(far, axis=1)
         if np.any(ok):
+            if count == limit:
+                raise ValueError(f"radius {radius!r} gives more than the limit of {limit} points")
             if count == points.shape[0]:
                 points = np.concatenate([points, np.empty_like(points)])
             points[count] = cand[int(np.argmax(ok))]

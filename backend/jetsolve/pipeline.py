@@ -18,6 +18,7 @@ import numpy as np
 from .errors import SceneError
 from .field import JetField
 from .generators import expand_element
+from .layouts import MAX_POINTS
 from .sampling import GridSpec, probe_divergence
 from .scene import Scene, parse_scene
 from .solve import SolveError, SolveResult, relative_gradient_targets, solve_momenta
@@ -105,9 +106,17 @@ class SceneSolution:
         return doc
 
 
-def gather_constraints(scene: Scene) -> Constraints:
-    """Constrained particles of a scene: explicit ones first, then each element's."""
+def gather_constraints(scene: Scene, max_constrained: int | None = None) -> Constraints:
+    """Constrained particles of a scene: explicit ones first, then each element's.
+
+    ``max_constrained``: refuse (SceneError at the element) a scene with more
+    constrained particles, explicit and generated; an element is refused before it
+    is expanded past what is left of the limit.
+    """
     d = scene.dim
+    budget = None
+    if max_constrained is not None:
+        budget = max_constrained - sum(1 for p in scene.particles if not p.is_free and p.element is None)
     rows = []  # (position, sigma, order, tv, tg, relative, source, element_id, particle_id)
     notes = []
     for k, spec in enumerate(scene.particles):
@@ -116,10 +125,16 @@ def gather_constraints(scene: Scene) -> Constraints:
         tg = spec.target_gradient if spec.target_gradient is not None else np.zeros((d, d))
         rows.append((spec.position, spec.sigma, spec.order, spec.target_velocity, tg, False, f"/particles/{k}", None, spec.id))
     for k, element in enumerate(scene.elements):
+        left = MAX_POINTS if budget is None else budget
         try:
-            gen = expand_element(element, d)
+            if left < 1:
+                raise ValueError(f"the particles before it already reach the limit of {max_constrained} constrained particles")
+            gen = expand_element(element, d, max_particles=min(left, MAX_POINTS))
         except ValueError as exc:
-            raise SceneError(f"/elements/{k}", str(exc)) from None
+            message = str(exc) if budget is None else f"{exc} (a scene may expand to at most {max_constrained} constrained particles)"
+            raise SceneError(f"/elements/{k}", message) from None
+        if budget is not None:
+            budget -= len(gen.positions)
         tg_all = gen.target_gradient if gen.target_gradient is not None else np.zeros((len(gen.positions), d, d))
         relative = gen.order == 1 and gen.gradient_mode == "relative"
         if gen.removed_trace:
@@ -160,8 +175,8 @@ def free_field(scene: Scene, tol: float = 1e-9) -> JetField:
     )
 
 
-def solve_scene(doc_or_scene, *, ridge: float = 0.0, tol: float = 1e-9) -> SceneSolution:
-    """Validate, expand and solve a scene.
+def solve_scene(doc_or_scene, *, ridge: float = 0.0, tol: float = 1e-9, max_constrained: int | None = None) -> SceneSolution:
+    """Validate, expand and solve a scene (at most ``max_constrained``: ``gather_constraints``).
 
     Raises
     ------
@@ -171,7 +186,7 @@ def solve_scene(doc_or_scene, *, ridge: float = 0.0, tol: float = 1e-9) -> Scene
     """
     scene = doc_or_scene if isinstance(doc_or_scene, Scene) else parse_scene(doc_or_scene)
     background = free_field(scene, tol)
-    cons = gather_constraints(scene)
+    cons = gather_constraints(scene, max_constrained)
     if cons.positions.shape[0] == 0:
         return SceneSolution(scene, background, cons, None, background.n, ())
     try:

@@ -301,8 +301,12 @@ def streamlines_for_scene(
     density: float = 24.0,
     max_steps: int | None = None,
     field: str = "exact",
+    max_constrained: int | None = None,
 ) -> StreamlineResult:
     """Solve a scene document and trace its streamlines (the REST endpoint's work).
+
+    ``max_constrained`` bounds the constrained particles the scene may expand to
+    (``pipeline.gather_constraints``).
 
     Raises
     ------
@@ -314,7 +318,7 @@ def streamlines_for_scene(
     settings = PreviewSettings(
         max_lines=max_lines, density=density, method=method, seed=seed, max_steps=max_steps, field=field
     )
-    solution = solve_scene(doc)
+    solution = solve_scene(doc, max_constrained=max_constrained)
     lines: list[Streamline] = []
     for batch in iter_scene_batches(solution, settings):
         lines.extend(batch)

@@ -83,9 +83,9 @@ def _check_particle_count(scene: dict, settings: Settings) -> None:
         raise ApiError(status.HTTP_422_UNPROCESSABLE_ENTITY, "/scene/particles", problem)
 
 
-def _solve(body: ExportCreate) -> SceneSolution:
+def _solve(body: ExportCreate, settings: Settings) -> SceneSolution:
     try:
-        return solve_scene(body.scene)
+        return solve_scene(body.scene, max_constrained=settings.max_particles)
     except SceneError as exc:
         raise ApiError(status.HTTP_422_UNPROCESSABLE_ENTITY, "/scene" + exc.path, exc.message) from exc
 
@@ -178,7 +178,7 @@ def create_export(body: ExportCreate, settings: SettingsDep, jobs: JobManagerDep
     """Solve the scene, then sample and write it; plain ``def``: runs in the thread pool."""
     _check_available(body)
     _check_particle_count(body.scene, settings)
-    solution = _solve(body)
+    solution = _solve(body, settings)
     spec = get_format(body.format)
     grid = _grid(body, solution) if spec.kind == "grid" else None
     if grid is None or int(np.prod(grid.resolution)) <= JOB_THRESHOLD_VOXELS:

@@ -54,7 +54,8 @@ def create_streamlines(body: StreamlinesRequest, settings: SettingsDep) -> Strea
     _check_particle_count(body, settings)
     try:
         result = streamlines_for_scene(
-            body.scene, max_lines=max_lines, seed=body.seed, max_steps=settings.max_steps, field=body.field
+            body.scene, max_lines=max_lines, seed=body.seed, max_steps=settings.max_steps, field=body.field,
+            max_constrained=settings.max_particles,
         )
     except SceneError as exc:
         raise ApiError(

@@ -29,12 +29,11 @@ Emit = Callable[[int, object], None]
 
 
 def check_expanded_size(scene, max_particles: int) -> None:
-    """Raise SceneError when the scene's particles and its elements' add up to more than ``max_particles``."""
-    free = sum(1 for p in scene.particles if p.is_free and p.element is None)
-    total = free + gather_constraints(scene).positions.shape[0]
-    if total > max_particles:
-        where = "/elements" if scene.elements else "/particles"
-        raise SceneError(where, f"the scene expands to {total} particles, the limit is {max_particles}")
+    """Raise SceneError (at the element) when the scene expands to more than ``max_particles`` constrained particles.
+
+    Each element is refused before it is expanded past the limit (``gather_constraints``).
+    """
+    gather_constraints(scene, max_particles)
 
 
 @dataclass

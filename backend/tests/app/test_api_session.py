@@ -157,7 +157,8 @@ def test_too_many_particles_and_too_large_messages_are_refused(dist, scene: dict
         }
         ws.send_json(scene_message(2, grid))
         assert receive_until(ws, 2).messages == [
-            {"type": "error", "revision": 2, "path": "/scene/elements", "message": "the scene expands to 5 particles, the limit is 3"}
+            {"type": "error", "revision": 2, "path": "/scene/elements/0", "message": "element 'g': grid of [2, 2] is 4 points, "
+             "more than the limit of 3 (a scene may expand to at most 3 constrained particles)"}
         ]
         ws.send_text(json.dumps(huge))
         error = ws.receive_json()

@@ -145,3 +145,13 @@ def test_numeric_work_runs_off_the_event_loop(monkeypatch: pytest.MonkeyPatch, c
     assert _post(client, {"scene": scene, "maxLines": 3}).status_code == 200
     assert seen["loop"] is False
     assert seen["thread"] != threading.main_thread().name
+
+
+def test_an_element_that_would_expand_past_the_limit_is_refused_at_once(client: TestClient, scene: dict) -> None:
+    huge = copy.deepcopy(scene)
+    huge["elements"] = [{"id": "loop", "type": "circle", "center": [0, 0], "radius": 1.0, "sigma": 0.3, "sampling": {"count": 10**9}}]
+    response = _post(client, {"scene": huge})
+    assert response.status_code == 422
+    detail = response.json()["detail"]
+    assert detail["path"] == "/scene/elements/0"
+    assert "element 'loop': count 1000000000 is more than the limit of" in detail["message"]

@@ -263,3 +263,14 @@ def test_invalid_queries_name_the_parameter():
         curve.sample(count=3, frame="serret")
     with pytest.raises(ValueError, match="s must lie in"):
         curve.parameter_at(2 * curve.arc_length)
+
+
+def test_sampling_past_the_limit_is_refused_before_any_sample_is_made():
+    from jetsolve.curves import MAX_SAMPLES
+
+    helix = Helix([0, 0, 0], 1.0, 1.0, 2.0, [0, 0, 1])
+    with pytest.raises(ValueError, match=f"count {10 ** 12} is more than the limit of {MAX_SAMPLES} samples"):
+        helix.sample(count=10**12)  # would need terabytes if it were made
+    with pytest.raises(ValueError, match=r"spacing 1e-15 gives .* samples along a curve of length .*, more than the limit of 50"):
+        helix.sample(spacing=1e-15, limit=50)
+    assert helix.sample(count=50, limit=50).positions.shape == (50, 3)

@@ -95,13 +95,21 @@ def test_poisson_in_a_box_smaller_than_the_radius_gives_one_point():
         (lambda: grid_points([0, 0], [1, 0], spacing=0.1), "max must exceed min on every axis"),
         (lambda: grid_points([0, 0], [1, 1, 1], spacing=0.1), "max must have the length of min"),
         (lambda: grid_points([0], [1], spacing=0.1), "min must be a vector of length 2 or 3"),
-        (lambda: grid_points([0, 0, 0], [1, 1, 1], spacing=1e-3), f"exceeds {MAX_POINTS} points"),
+        (lambda: grid_points([0, 0, 0], [1, 1, 1], spacing=1e-3), f"more than the limit of {MAX_POINTS}"),
+        (lambda: grid_points([0, 0], [1, 1], counts=[10, 10], limit=99), r"grid of \[10, 10\] is 100 points, more than the limit of 99"),
         (lambda: poisson_disk([0, 0], [1, 1], -0.1), "radius must be > 0"),
         (lambda: poisson_disk([0, 0], [1, 1], 0.1, seed=-1), "seed must be a non-negative integer"),
         (lambda: poisson_disk([0, 0], [1, 1], 0.1, seed=1.5), "seed must be a non-negative integer"),
-        (lambda: poisson_disk([0, 0, 0], [1, 1, 1], 1e-3), r"radius 0.001 would give about"),
+        (lambda: poisson_disk([0, 0, 0], [1, 1, 1], 1e-3), r"radius 0.001 would give up to about"),
+        (lambda: poisson_disk([0, 0], [10, 10], 0.2, limit=50), "radius 0.2 gives more than the limit of 50 points"),
     ],
 )
 def test_errors_name_the_parameter(call, message):
     with pytest.raises(ValueError, match=message):
         call()
+
+
+def test_a_limit_the_layout_stays_under_is_no_change():
+    assert grid_points([0, 0], [1, 1], counts=[10, 10], limit=100).shape == (100, 2)
+    free = poisson_disk([0, 0], [3, 3], 0.5, seed=4)
+    assert np.array_equal(poisson_disk([0, 0], [3, 3], 0.5, seed=4, limit=free.shape[0]), free)

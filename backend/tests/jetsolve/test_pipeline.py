@@ -91,3 +91,35 @@ def test_coincident_constraints_point_at_the_particle():
     with pytest.raises(SceneError) as info:
         solve_scene(doc)
     assert info.value.path == "/particles/0" and "coincide" in info.value.message
+
+
+def test_a_constrained_particle_limit_refuses_the_element_that_passes_it_before_expanding_it():
+    import time
+
+    from jetsolve.errors import SceneError
+    from jetsolve.pipeline import gather_constraints
+    from jetsolve.scene import parse_scene
+
+    doc = {
+        "schemaVersion": 1, "dim": 2, "kernel": {"a": 1.0}, "bounds": {"min": [-3, -3], "max": [3, 3]},
+        "particles": [
+            {"position": [2.5, 2.5], "sigma": 0.5, "order": 0, "targetVelocity": [1, 0]},
+            {"position": [-2.5, 2.5], "sigma": 0.5, "order": 0, "momentum": [1, 0]},  # free: not counted
+        ],
+        "elements": [
+            {"id": "ring", "type": "circle", "center": [0, 0], "radius": 1.0, "sigma": 0.5, "sampling": {"count": 6}},
+            {"id": "line", "type": "curve", "controlPoints": [[-2, -2], [2, -2]], "sigma": 0.5, "sampling": {"count": 10**9}},
+        ],
+    }
+    scene = parse_scene(doc)
+    start = time.perf_counter()
+    with pytest.raises(SceneError) as info:
+        gather_constraints(scene, max_constrained=10)
+    assert time.perf_counter() - start < 5.0  # refused from the count, not after making 1e9 particles
+    assert info.value.path == "/elements/1"
+    assert "element 'line': count 1000000000 is more than the limit of 3 samples" in info.value.message
+    assert "at most 10 constrained particles" in info.value.message
+    doc["elements"][1]["sampling"] = {"count": 3}  # 1 + 6 + 3: exactly at the limit
+    assert gather_constraints(parse_scene(doc), max_constrained=10).positions.shape[0] == 10
+    with pytest.raises(SceneError, match="count 3 is more than the limit of 2 samples"):
+        gather_constraints(parse_scene(doc), max_constrained=9)
