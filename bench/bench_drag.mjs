@@ -13,8 +13,9 @@
  *   "interactive resolution" list; `full` is the feature off, the baseline of the ratio column),
  *   the whole set repeated --repeat times interleaved so a load change hits all alike. The
  *   pointer moves are sent at 60 per second of wall time without waiting for the page (as a real
- *   mouse does: Chromium coalesces them per frame), every move a new revision sent to the live
- *   session, whose solves and streamline batches are drawn as they arrive;
+ *   mouse does: Chromium coalesces them per frame), every move a new revision of the scene; the
+ *   editor sends the newest to the live session as soon as the one before has answered
+ *   (api/session.ts), and draws the solves and streamline batches as they arrive;
  * - optionally the same drags with the arrows and tracers on (--overlays).
  *
  * Prints a markdown table: frame-time median / p95 / max, achieved fps (frames / elapsed), the
@@ -203,10 +204,12 @@ async function stopTrace({ cdp, events, done }) {
       totals.set(item.key, t);
     }
   }
+  // what reached the screen: the display compositor's render passes (one per presented frame here)
+  const presented = events.filter((e) => e.ph === 'X' && e.name === 'DirectRenderer::DrawRenderPass').length;
   const rows = [...totals.entries()].sort((a, b) => b[1].ms - a[1].ms).slice(0, 12)
     .map(([k, v]) => ({ thread: k.split('|')[0], event: k.split('|')[1], ...v }));
   const threads = [...busy.entries()].sort((a, b) => b[1] - a[1]).slice(0, 6).map(([thread, ms]) => ({ thread, ms }));
-  return { rows, threads, elapsed: (t1 - t0) / 1000 };
+  return { rows, threads, presented, elapsed: (t1 - t0) / 1000 };
 }
 
 /** The 15 functions with the most self time in a DevTools CPU profile. */
@@ -402,6 +405,7 @@ async function main() {
       console.log('| --- | --- | --- | --- | --- |');
       for (const e of top.rows) console.log(`| ${e.thread} | ${e.event} | ${e.count} | ${fmt(e.ms)} ms | ${fmt(e.ms / Math.max(1, renders))} ms |`);
       console.log(`\nThread busy time over the ${fmt(top.elapsed / 1000)} s traced: ${top.threads.map((t) => `${t.thread} ${(100 * t.ms / top.elapsed).toFixed(0)} %`).join(', ')}.`);
+      console.log(`Frames the display compositor drew (DirectRenderer::DrawRenderPass): ${top.presented}, ${fmt((1000 * top.presented) / top.elapsed)} per s, against ${renders} editor renders: what the user sees, where requestAnimationFrame also ticks when nothing changed.`);
     }
     if (profile) {
       console.log('\nTop functions by self time during the first drag (CPU profile):\n');
@@ -410,7 +414,7 @@ async function main() {
       for (const f of profile) console.log(`| ${f.name} | ${f.where} | ${fmt(f.ms)} ms | ${(100 * f.share).toFixed(1)} % |`);
     }
     console.log(
-      `\nFrame times are the gaps between requestAnimationFrame timestamps over ${args.seconds} s (the recorder itself keeps a frame loop running, so the idle row is the browser's own frame rate); achieved fps = frames / elapsed. Editor renders: frames the viewport drew (render on demand), in brackets per second. fps / full: achieved fps over that of the drags with interactive resolution full (the feature off) in the same run. Drawing buffers: the canvas's drawing-buffer sizes seen at the frames of the run (CSS size 1000 x 700 minus the panels). Revisions shown: distinct revisions whose lines were on screen during the run. The server traces on the same 2 cores as the browser.`,
+      `\nFrame times are the gaps between requestAnimationFrame timestamps over ${args.seconds} s (the recorder itself keeps a frame loop running, so the idle row is the browser's own frame rate); achieved fps = frames / elapsed. Editor renders: frames the viewport drew (render on demand), in brackets per second: the rate of new pictures, what the user sees (a --trace run counts the same number of compositor frames), while requestAnimationFrame also ticks when nothing changed. fps / full: achieved fps over that of the drags with interactive resolution full (the feature off) in the same run. Drawing buffers: the canvas's drawing-buffer sizes seen at the frames of the run (CSS size 1000 x 700 minus the panels). Revisions shown: distinct revisions whose lines were on screen during the run. The server traces on the same 2 cores as the browser.`,
     );
   } finally {
     await browser?.close();

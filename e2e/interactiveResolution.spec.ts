@@ -70,20 +70,20 @@ test('interactive resolution 1/2: a drag halves the drawing buffer, release draw
   expect(await editor.probe('drawnSegments')).toBeGreaterThan(0);
 });
 
-test('interactive resolution auto on SwiftShader keeps the buffer within 250 000 pixels while dragging; full never lowers it; the choice survives a reload', async ({ page }) => {
+test('interactive resolution auto on SwiftShader keeps the buffer within 120 000 pixels while dragging; full never lowers it; the choice survives a reload', async ({ page }) => {
   const editor = new EditorPage(page);
   await openWithParticle(editor);
   // auto is the default
   await expect(editor.scenePanel.field('interactive resolution').locator('select')).toHaveValue('auto');
   await expect(editor.viewport).toHaveAttribute('data-renderer', /swiftshader/i);
   const rest = await probe(editor);
-  expect(rest.bufferWidth * rest.bufferHeight).toBeGreaterThan(250_000); // else auto has nothing to do here
+  expect(rest.bufferWidth * rest.bufferHeight).toBeGreaterThan(120_000); // else auto has nothing to do here
 
   await startDrag(editor);
   await expect.poll(async () => (await probe(editor)).pixelRatio).toBeLessThan(1);
   const during = await probe(editor);
-  expect(during.bufferWidth * during.bufferHeight).toBeLessThanOrEqual(250_000);
-  expect(during.bufferWidth * during.bufferHeight).toBeGreaterThan(240_000);
+  expect(during.bufferWidth * during.bufferHeight).toBeLessThanOrEqual(120_000);
+  expect(during.bufferWidth * during.bufferHeight).toBeGreaterThan(115_000);
   await page.mouse.up();
   await expect.poll(async () => (await probe(editor)).bufferWidth).toBe(rest.bufferWidth);
   await editor.waitReady();
@@ -105,4 +105,24 @@ test('interactive resolution auto on SwiftShader keeps the buffer within 250 000
   await page.waitForFunction(() => window.__jetfield !== undefined);
   await expect(editor.scenePanel.field('interactive resolution').locator('select')).toHaveValue('full');
   await expect(editor.viewport).toHaveAttribute('data-interactive-resolution', 'full');
+});
+
+test('3D: orbiting the camera draws at the interactive resolution and sharp again on release', async ({ page }) => {
+  const editor = new EditorPage(page);
+  await editor.open();
+  await editor.newScene(3);
+  await page.keyboard.press('v'); // select tool: a press on empty canvas orbits
+  await editor.scenePanel.choose('interactive resolution', '1/2');
+  const rest = await probe(editor);
+  const box = (await editor.canvas.boundingBox())!;
+  // empty canvas, left button: OrbitControls rotates the camera
+  await page.mouse.move(box.x + box.width * 0.8, box.y + box.height * 0.8);
+  await page.mouse.down();
+  await page.mouse.move(box.x + box.width * 0.6, box.y + box.height * 0.7, { steps: 8 });
+  await expect.poll(async () => (await probe(editor)).bufferWidth).toBe(Math.floor(rest.bufferWidth / 2));
+  expect((await probe(editor)).interacting).toBe('true');
+  await page.mouse.up();
+  await expect.poll(async () => (await probe(editor)).bufferWidth).toBe(rest.bufferWidth);
+  expect((await probe(editor)).pixelRatio).toBe(1);
+  expect((await probe(editor)).resizes).toBe(rest.resizes);
 });

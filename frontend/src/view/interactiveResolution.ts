@@ -7,8 +7,12 @@
  */
 import type { InteractiveResolution } from '../model/viewSettings';
 
-/** Auto on a software renderer: at most this many drawing-buffer pixels while interacting. */
-export const SOFTWARE_PIXEL_BUDGET = 250_000;
+/**
+ * Auto on a software renderer: at most this many drawing-buffer pixels while interacting (about
+ * half the width and height of the editor's canvas at 1000 x 700). bench/bench_drag.mjs on
+ * SwiftShader, 2 cores: 250 000 pixels gave 1.02-1.10x the fps of full size, half size 1.24-1.26x.
+ */
+export const SOFTWARE_PIXEL_BUDGET = 120_000;
 /** Never below this fraction of the CSS size (lines would turn to blocks). */
 export const MIN_SCALE = 0.25;
 

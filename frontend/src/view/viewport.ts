@@ -258,7 +258,6 @@ export class Viewport {
   setInteractiveResolution(mode: InteractiveResolution): void {
     this.interactiveMode = mode;
     this.root.dataset.interactiveResolution = mode;
-    if (this.interacting) this.requestRender();
   }
 
   /** Grid step of the 3D gizmo's moves (null: free). */
@@ -373,12 +372,16 @@ export class Viewport {
     root.bufferChanges = String(this.bufferChanges);
   }
 
-  /** A gesture started moving (true) or ended (false); the next frame picks the resolution. */
+  /**
+   * A gesture started moving (true) or ended (false). Starting draws nothing by itself (a box
+   * select changes no pixel of the canvas); the frames the gesture causes pick the resolution.
+   * Ending redraws at full size if the last frame was drawn smaller.
+   */
   private setInteracting(on: boolean): void {
     if (on === this.interacting) return;
     this.interacting = on;
     this.root.dataset.interacting = String(on);
-    this.requestRender();
+    if (!on && this.renderer.getPixelRatio() !== this.restPixelRatio) this.requestRender();
   }
 
   private rebuildHelpers(): void {

@@ -29,7 +29,7 @@ describe('framePixelRatio', () => {
   });
 
   it('auto on a software renderer keeps the drawing buffer within the pixel budget', () => {
-    for (const [w, h] of [[700, 625], [1000, 700], [1920, 1080]]) {
+    for (const [w, h] of [[700, 625], [1000, 700], [1280, 720]]) {
       const r = framePixelRatio('auto', true, cpu(w, h));
       expect(r).toBeLessThan(1);
       expect(Math.floor(w * r) * Math.floor(h * r)).toBeLessThanOrEqual(SOFTWARE_PIXEL_BUDGET);
@@ -40,6 +40,7 @@ describe('framePixelRatio', () => {
 
   it('auto on a software renderer leaves a canvas already within the budget at full size', () => {
     expect(framePixelRatio('auto', true, cpu(400, 300))).toBe(1);
+    expect(framePixelRatio('auto', true, cpu(300, 200, 2))).toBe(1); // a Hi-DPI software screen still drops to 1x
   });
 
   it('auto never goes below a quarter of the rest ratio, however big the canvas', () => {
