@@ -145,26 +145,15 @@ class BandSolver:
             columns = b.reshape(self.n, -1)
             out = np.empty_like(columns, dtype=float)
             for c in range(columns.shape[1]):
-                x = self._pcg(columns[:, c], rtol)
-                if x is None:
+                done = self._pcg(columns[:, c], rtol)
+                if done is None:
                     break
-                out[:, c] = x
+                out[:, c] = done[0]
             else:
                 return out.reshape(b.shape)
             self._preconditioner = None  # it did not converge: no more tries
             self._factorise()
         return la.cho_solve_banded((self._factor, False), b, check_finite=False)
-
-    @property
-    def keeps_matrix(self) -> bool:
-        """True on the PCG route: the band is intact and ``apply`` multiplies by it."""
-        return self._preconditioner is not None
-
-    def apply(self, x: np.ndarray) -> np.ndarray:
-        """M x (only while ``keeps_matrix``: a factorisation overwrites the band)."""
-        if not self.keeps_matrix:
-            raise RuntimeError("the band has been factorised in place; M x is no longer available")
-        return symmetric_band_matvec(self.band, self.width, x)
 
     def estimator_solve(self, b: np.ndarray) -> np.ndarray:
         """An approximate M^-1 b for the condition estimator: P^-1 b on the PCG route."""
@@ -175,12 +164,19 @@ class BandSolver:
     def _factorise(self) -> None:
         self._factor = la.cholesky_banded(self.band, lower=False, overwrite_ab=True, check_finite=False)
 
-    def correction_solve(self, b: np.ndarray) -> np.ndarray:
-        """M^-1 b to ``CORRECTION_RTOL`` on the PCG route: a refinement step's correction."""
-        return self.solve(b, CORRECTION_RTOL)
+    def correction(self, b: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """A refinement step's correction x ~ M^-1 b (to ``CORRECTION_RTOL`` on the PCG route)
+        and M x, which PCG has at hand (b minus its residual), or None from a direct factor."""
+        if self._preconditioner is not None:
+            done = self._pcg(b, CORRECTION_RTOL)
+            if done is not None:
+                x, r = done
+                return x, b - r
+        return self.solve(b), None
 
     def _pcg(self, b, rtol):
-        """Preconditioned CG (Saad, Algorithm 9.1); None unless it reaches ``rtol`` in MAX_ITERATIONS.
+        """Preconditioned CG (Saad, Algorithm 9.1): (x, b - M x), or None unless it reaches
+        ``rtol`` in MAX_ITERATIONS.
 
         Written out rather than scipy.sparse.linalg.cg: this system takes 1 to 4 iterations,
         and scipy's set-up (two LinearOperators, argument checks) cost ~1 ms per call, as much
@@ -188,7 +184,7 @@ class BandSolver:
         """
         norm_b = float(np.linalg.norm(b))
         if norm_b == 0.0:
-            return np.zeros(self.n)
+            return np.zeros(self.n), np.zeros(self.n)
         x = np.zeros(self.n)
         r = np.array(b, dtype=float)
         z = self._precondition(r)
@@ -203,7 +199,7 @@ class BandSolver:
             if not np.isfinite(alpha):
                 return None
             if float(np.linalg.norm(r)) <= rtol * norm_b:
-                return x
+                return x, r
             z = self._precondition(r)
             rz, rz_old = float(r @ z), rz
             p *= rz / rz_old

@@ -161,8 +161,8 @@ class _Factorised:
 
     def __init__(self, system, shift: float, pcg: bool = True):
         self.n = system.layout.total
-        self.correction_solve = lambda b: self.solve(b)  # the band route overrides it
-        self._apply = None  # x -> M x (with the shift) while the band is kept: the PCG route
+        # b -> (refinement correction, M correction or None); the band route overrides it
+        self.correct = lambda b: (self.solve(b), None)
         kind, matrix = system.kind, system.matrix
         self._band = None
         if kind == "band":
@@ -187,8 +187,7 @@ class _Factorised:
                 return solve
 
             self.solve = self.solve_t = permuted(solver.solve)
-            self.correction_solve = permuted(solver.correction_solve)
-            self._apply = permuted(solver.apply)
+            self.correct = solver.correction if natural else self._permuted_correction(solver, index)
             self._estimator_solve = permuted(solver.estimator_solve)
             self._rcond = None
             return
@@ -223,11 +222,19 @@ class _Factorised:
         self.solve_t = lambda b: la.lu_solve(lu, b, trans=1, check_finite=False)
         self._rcond = lambda: lapack.dgecon(lu[0], self.norm1, norm="1")[0]
 
-    def apply(self, x):
-        """M x (ridge shift included), or None once the matrix is no longer held (factorised)."""
-        if self._band is None or not self._band.keeps_matrix:
-            return None
-        return self._apply(x)
+    @staticmethod
+    def _permuted_correction(solver, index):
+        def correct(b):
+            x, product = solver.correction(b[index])
+            out = np.empty_like(x)
+            out[index] = x
+            if product is None:
+                return out, None
+            back = np.empty_like(product)
+            back[index] = product
+            return out, back
+
+        return correct
 
     @property
     def method(self) -> str:
@@ -430,11 +437,11 @@ def solve_momenta(
         size = float(np.abs(system_residual).max(initial=0.0))
         if size <= REFINE_BELOW * scale:
             break
-        correction = fact.correction_solve(system_residual)
+        correction, product = fact.correct(system_residual)
         if not np.all(np.isfinite(correction)):
             break
         candidate = solution + correction
-        candidate_check = _check_after(check, correction, fact, shift, targets, unpack, sig, tol)
+        candidate_check = None if product is None else _check_after(check, correction, product, shift, targets, unpack, sig, tol)
         if candidate_check is None:
             candidate_check = targets.check(field_of(candidate))
         if float(np.abs(candidate_check.vector - shift * candidate).max(initial=0.0)) >= size:
@@ -444,8 +451,8 @@ def solve_momenta(
     return SolveResult(momenta, mu, check.velocity_error, check.gradient_error, cond, removed, tuple(warnings), fact.method)
 
 
-def _check_after(check, correction, fact, shift, targets, unpack, sigma, tol):
-    """The check of solution + correction from the truncated matrix instead of a new field sum (None without it).
+def _check_after(check, correction, product, shift, targets, unpack, sigma, tol):
+    """The check of solution + correction from ``product`` = M_tol correction (PCG has it) instead of a new field sum.
 
     The field of the correction at the constrained particles is M_tol correction up to
     what truncation drops, at most tol * sum(m_b) for velocities and tol * sum(m_b / sigma_b)
@@ -453,10 +460,7 @@ def _check_after(check, correction, fact, shift, targets, unpack, sigma, tol):
     is far below the residual, and it is added to the reported errors as their bound.
     When that bound exceeds ``SHORTCUT_SLACK`` of the targets, the field is summed instead.
     """
-    applied = fact.apply(correction)
-    if applied is None:
-        return None
-    field_correction = applied - shift * correction
+    field_correction = product - shift * correction  # product: the band's M (ridge shift included) times it
     momenta, mu = unpack(correction)
     mass = particle_mass(momenta, mu, sigma)
     slack_v, slack_g = tol * float(mass.sum()), tol * float((mass / sigma).sum())

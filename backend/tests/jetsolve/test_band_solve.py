@@ -94,7 +94,9 @@ def test_pcg_route_solves_like_the_direct_factor(kernels):
     assert np.abs(got - want).max() <= 1e-11 * np.abs(want).max()
     assert np.abs(direct.solve(b) - want).max() <= 1e-11 * np.abs(want).max()
     assert 0 < pcg.iterations <= 2 * 8  # two right-hand sides, a few iterations each
-    assert pcg.keeps_matrix and np.allclose(pcg.apply(want[:, 0]), b[:, 0], rtol=0, atol=1e-10)
+    x, product = pcg.correction(b[:, 0])  # a refinement step: to CORRECTION_RTOL, with M x
+    assert np.linalg.norm(_dense(band, width) @ x - b[:, 0]) <= band_solve.CORRECTION_RTOL * np.linalg.norm(b[:, 0])
+    assert np.abs(product - _dense(band, width) @ x).max() <= 1e-12 * np.abs(b).max()
 
 
 def test_pcg_that_does_not_converge_falls_back_to_the_whole_factor(monkeypatch):
@@ -105,10 +107,10 @@ def test_pcg_that_does_not_converge_falls_back_to_the_whole_factor(monkeypatch):
     solver = band_solve.BandSolver(band.copy(order="F"), width, 11)
     assert solver.method.startswith("banded PCG")
     got = solver.solve(b)
-    assert solver.method.startswith("banded Cholesky") and not solver.keeps_matrix
+    assert solver.method.startswith("banded Cholesky")
     assert np.abs(got - want).max() <= 1e-11 * np.abs(want).max()
-    with pytest.raises(RuntimeError, match="factorised"):
-        solver.apply(b)
+    x, product = solver.correction(b)  # the band is factorised: no product to hand
+    assert product is None and np.abs(x - want).max() <= 1e-11 * np.abs(want).max()
 
 
 def test_straight_curve_has_no_hole_and_is_factorised_directly():
