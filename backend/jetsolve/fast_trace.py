@@ -107,6 +107,22 @@ def _check_field(field: FastField, d: int) -> None:
         raise ValueError(f"the field has dimension {field.dim} but the seeds have dimension {d}")
 
 
+def _trace_balanced(data, seeds, P, cap):
+    """``K.trace_seeds`` with the seeds handed to the threads one at a time.
+
+    Lines differ in length by orders of magnitude (stagnation at the seed, max length),
+    and numba's default split gives each thread an equal share of seeds: the call then
+    waits for the thread with the longest lines (more so on a loaded machine).
+    """
+    import numba  # only reached with numba installed (AVAILABLE)
+
+    previous = numba.set_parallel_chunksize(1)
+    try:
+        return K.trace_seeds(data, seeds, P, _TABLES, cap)
+    finally:
+        numba.set_parallel_chunksize(previous)
+
+
 def trace_fast(
     field: FastField,
     seeds: np.ndarray,
@@ -131,7 +147,7 @@ def trace_fast(
             raise TraceCancelled("streamline integration cancelled")
         part = seeds[start : start + chunk]
         with _CALL_LOCK:
-            flat = K.trace_seeds(field.data, _padded(part, d), P, _TABLES, cap)
+            flat = _trace_balanced(field.data, _padded(part, d), P, cap)
         lines.extend(_lines(*flat, part, d))
     return lines
 

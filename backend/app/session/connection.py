@@ -9,7 +9,9 @@ Three tasks share the connection:
   one at a time, so the event loop never does numeric work;
 - the sender writes the jobs' output in order, skipping anything tagged with a
   revision older than the newest received; a job waits (``Job.flush``) until its
-  coarse batch is written before it starts the full pass.
+  coarse batch is written before it starts the full pass.  The solve message comes
+  as JSON text, encoded in the job's thread (``solve_text.SolveTextEncoder``, which
+  reuses the text of the particles an edit did not move).
 
 Errors (bad JSON, a bad field, over a limit, an invalid scene, a failed solve) are
 answered with an ``error`` message and the session stays open.
