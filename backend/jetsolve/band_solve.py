@@ -158,7 +158,7 @@ class BandSolver:
     def estimator_solve(self, b: np.ndarray) -> np.ndarray:
         """An approximate M^-1 b for the condition estimator: P^-1 b on the PCG route."""
         if self._preconditioner is not None:
-            return la.cho_solve_banded((self._preconditioner, False), b, check_finite=False)
+            return self._precondition(b)
         return self.solve(b)
 
     def _factorise(self) -> None:
