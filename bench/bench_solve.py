@@ -214,7 +214,7 @@ def main(argv=None) -> None:
         "and trace-free gradient at the particles, evaluated from the field). rel. diff vs baseline: "
         "max |(p, mu) - (p, mu)_dense| / max |(p, mu)_dense|. condition estimate: SolveResult.condition "
         "(1-norm: LAPACK dpocon on a dense Cholesky factor; otherwise the Hager-Higham estimator of LAPACK's dlacn2 "
-        f"through the band or sparse solves, {CONDITION_ITERATIONS} unit-vector steps); exact cond_1 = numpy.linalg.cond(M, 1) of the dense matrix. "
+        f"through the band or sparse solves (banded PCG: its preconditioner's), {CONDITION_ITERATIONS} unit-vector steps); exact cond_1 = numpy.linalg.cond(M, 1) of the dense matrix. "
         f"Memory: {MEMORY_METHOD}, measured on the first of the k runs."
     )
     print()
