@@ -31,6 +31,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 from scipy.spatial import cKDTree
 
+from . import band_solve
 from .basis import SL_BASIS
 from .kernels import kernel_jet
 from .truncation import cutoff_ratio
@@ -44,7 +45,9 @@ _PAIR_BLOCK = 1 << 15
 #: SuperLU 440 ms, band Cholesky ~60 ms).
 BANDED_MAX_WIDTH_FRACTION = 0.5
 BANDED_MAX_BYTES = 1 << 30
-#: Reverse Cuthill-McKee is tried when the given order's band is wider than this fraction of the unknowns.
+#: Reverse Cuthill-McKee is tried when the given order's band is wider than this fraction of the unknowns,
+#: unless it splits into an inner group that ``band_solve`` preconditions with (``inner_group``; the
+#: order along a curve is then the one to keep).
 RCM_WIDTH_FRACTION = 0.02
 #: Accepted values of ``assemble_system(backend=...)``.
 BACKENDS = ("auto", "numpy", "numba")
@@ -213,6 +216,8 @@ class AssembledSystem(NamedTuple):
         One shared sigma (the matrix is symmetric).
     column_norms : ndarray, shape (N,), or None
         band: the column sums of |M| (band order) when the assembly computed them.
+    inner : int or None
+        band: width of the inner group of diagonals (``inner_group``).
     """
 
     kind: str
@@ -222,6 +227,7 @@ class AssembledSystem(NamedTuple):
     width: int
     symmetric: bool
     column_norms: np.ndarray | None = None
+    inner: int | None = None
 
 
 def _fast_module():
@@ -287,7 +293,9 @@ def _band_system(positions, sigma, order, a, tol, layout, pair_a, pair_b, fast):
     total = layout.total
     perm = None
     width = bandwidth(layout, pair_a, pair_b)
-    if width > RCM_WIDTH_FRACTION * total:  # the given order (along curves) is usually good
+    inner = inner_group(layout, pair_a, pair_b, width)
+    keep = inner <= band_solve.MAX_INNER_FRACTION * width and not _too_wide(width, total)
+    if width > RCM_WIDTH_FRACTION * total and not keep:  # the given order (along curves) is usually good
         rcm = reverse_cuthill_mckee(_particle_graph(n, pair_a, pair_b), symmetric_mode=True)
         position = np.empty(n, dtype=np.intp)
         position[rcm] = np.arange(n)  # position[b]: where particle b goes
@@ -295,7 +303,8 @@ def _band_system(positions, sigma, order, a, tol, layout, pair_a, pair_b, fast):
         rcm_width = bandwidth(rcm_layout, position[pair_a], position[pair_b])
         if rcm_width < width:
             perm, width = rcm, rcm_width
-    if width + 1 > BANDED_MAX_WIDTH_FRACTION * total or (width + 1) * total * 8 > BANDED_MAX_BYTES:
+            inner = inner_group(rcm_layout, position[pair_a], position[pair_b], width)
+    if _too_wide(width, total):
         return None
     if perm is None:
         index = np.arange(total)
@@ -308,12 +317,44 @@ def _band_system(positions, sigma, order, a, tol, layout, pair_a, pair_b, fast):
         pa, pb = np.minimum(position[pair_a], position[pair_b]), np.maximum(position[pair_a], position[pair_b])
     if fast is not None:
         band, norms = fast.band_matrix(q, sig, orders, a, band_layout.offsets, band_layout.sizes, pa, pb, width, total)
-        return AssembledSystem("band", band, layout, index, width, True, norms)
+        return AssembledSystem("band", band, layout, index, width, True, norms, inner)
     coo = assemble(q, sig, orders, a, tol=tol, dense=False)[0]
     upper = coo.row <= coo.col
     band = np.zeros((width + 1, total), order="F")
     band[width + coo.row[upper] - coo.col[upper], coo.col[upper]] = coo.data[upper]
-    return AssembledSystem("band", band, layout, index, width, True)
+    return AssembledSystem("band", band, layout, index, width, True, None, inner)
+
+
+def _too_wide(width: int, total: int) -> bool:
+    return width + 1 > BANDED_MAX_WIDTH_FRACTION * total or (width + 1) * total * 8 > BANDED_MAX_BYTES
+
+
+def inner_group(layout: UnknownLayout, pair_a, pair_b, width: int) -> int:
+    """Width of the band's inner group of diagonals: up to the first run of at least one particle
+    block's size of diagonals that no pair's block reaches (``width`` if there is none).
+
+    Along a curve whose distant parts come close (a helix's turns) the pairs along the curve
+    fill the inner diagonals and those across the gap a few outer ones, with nothing between.
+    Known from the pairs alone, before the matrix is assembled.
+    """
+    min_gap = int(layout.sizes.max(initial=1))
+    if width < 2 * min_gap:
+        return width
+    lo_p, hi_p = np.minimum(pair_a, pair_b), np.maximum(pair_a, pair_b)
+    # block of (lo, hi): rows off[lo]..off[lo]+size[lo]-1, columns off[hi]..; offsets column - row
+    first = np.maximum(layout.offsets[hi_p] - layout.offsets[lo_p] - layout.sizes[lo_p] + 1, 0)
+    last = layout.offsets[hi_p] + layout.sizes[hi_p] - 1 - layout.offsets[lo_p]
+    cover = np.zeros(width + 2, dtype=np.int64)
+    np.add.at(cover, first, 1)
+    np.add.at(cover, last + 1, -1)
+    covered = np.cumsum(cover[: width + 1]) > 0
+    covered[:min_gap] = True  # the diagonal blocks
+    empty = np.flatnonzero(~covered)
+    if empty.size < min_gap:
+        return width
+    # the first run of min_gap consecutive empty diagonals
+    runs = np.flatnonzero(empty[min_gap - 1 :] - empty[: empty.size - min_gap + 1] == min_gap - 1)
+    return int(empty[runs[0]]) - 1 if runs.size else width
 
 
 def _particle_graph(n, pair_a, pair_b):

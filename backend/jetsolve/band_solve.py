@@ -54,7 +54,7 @@ MAX_ITERATIONS = 20
 def diagonal_magnitudes(band: np.ndarray) -> np.ndarray:
     """max |M[j - k, j]| over j for each diagonal offset k = 0..w, shape (w + 1,)."""
     # upper band storage: row w - k holds offset k
-    if AVAILABLE and band.flags.f_contiguous:
+    if AVAILABLE:
         out = np.zeros(band.shape[0])
         _row_max_abs(band, out)
         return out[::-1]
@@ -113,16 +113,19 @@ class BandSolver:
         Unknowns of the largest particle (see ``inner_width``).
     pcg : bool
         Allow the PCG route (see module notes); False always factorises the whole band.
+    inner : int, optional
+        The inner group's width if the caller knows it (``assembly.inner_group``, from the
+        pairs): only those diagonals are then scanned, to trim negligible ones.
     """
 
-    def __init__(self, band: np.ndarray, width: int, min_gap: int, pcg: bool = True):
+    def __init__(self, band: np.ndarray, width: int, min_gap: int, pcg: bool = True, inner: int | None = None):
         self.band, self.width, self.n = band, width, band.shape[1]
         self._factor = None
         self._preconditioner = None
         self.iterations = 0
         self.inner = width
-        if pcg and width > 0:
-            magnitudes = diagonal_magnitudes(band)
+        if pcg and width > 0 and (inner is None or inner <= MAX_INNER_FRACTION * width):
+            magnitudes = diagonal_magnitudes(band if inner is None else band[width - inner :])
             inner = inner_width(magnitudes, min_gap)
             if inner <= MAX_INNER_FRACTION * width:
                 try:

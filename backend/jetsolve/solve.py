@@ -171,7 +171,7 @@ class _Factorised:
             # the diagonal of an SPD matrix is positive, so the shift adds to each column's sum
             norms = band_column_norms(band) if system.column_norms is None else system.column_norms + shift
             self.norm1 = float(norms.max())
-            self._band = solver = BandSolver(band, system.width, int(system.layout.sizes.max()), pcg=pcg)
+            self._band = solver = BandSolver(band, system.width, int(system.layout.sizes.max()), pcg=pcg, inner=system.inner)
             index = system.index
             natural = bool(np.array_equal(index, np.arange(self.n)))
 

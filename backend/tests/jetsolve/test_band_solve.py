@@ -143,3 +143,33 @@ def test_solve_on_the_pcg_route_matches_dense_and_reports_a_bound_of_its_residua
     rounding = 1e-16 * pcg.condition * 10
     assert measured_v <= pcg.velocity_residual + rounding
     assert measured_g <= pcg.gradient_residual + rounding
+
+
+def test_inner_group_from_the_pairs_matches_the_assembled_band():
+    from jetsolve.assembly import bandwidth, inner_group, unknown_layout, upper_pairs
+
+    n = 120
+    q = _helix(n)
+    layout = unknown_layout(np.ones(n, int), 3)
+    pa, pb = upper_pairs(q, np.ones(n), 1e-9)
+    width = bandwidth(layout, pa, pb)
+    inner = inner_group(layout, pa, pb, width)
+    band, band_width = _helix_band(n)
+    mags = band_solve.diagonal_magnitudes(band)
+    assert band_width == width and 0 < inner < width / 2
+    assert mags[inner] > 0 and np.all(mags[inner + 1 : inner + 12] == 0)  # the group ends where the gap starts
+    # a straight line has no gap: the whole band is one group
+    t = np.arange(60) * 1.0
+    line = np.stack([t, 0 * t, 0 * t], 1)
+    pa, pb = upper_pairs(line, np.ones(60), 1e-9)
+    line_layout = unknown_layout(np.ones(60, int), 3)
+    line_width = bandwidth(line_layout, pa, pb)
+    assert inner_group(line_layout, pa, pb, line_width) == line_width
+
+
+def test_a_shuffled_helix_is_still_reordered_into_a_narrow_band():
+    n = 150
+    q = _helix(n)[np.random.default_rng(7).permutation(n)]
+    system = assemble_system(q, np.ones(n), np.ones(n, int), 1.0, tol=1e-9)
+    assert system.kind == "band" and not np.array_equal(system.index, np.arange(system.index.size))
+    assert system.width < 0.3 * system.layout.total
