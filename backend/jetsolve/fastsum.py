@@ -40,7 +40,9 @@ returns 0.
 
 from __future__ import annotations
 
+import contextlib
 import threading
+from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -109,6 +111,26 @@ _LOOP_MATH = {"nsz", "arcp", "contract", "reassoc"}
 _EXP_MATH = {"contract"}
 
 _CALL_LOCK = threading.Lock()  # the workqueue threading layer is not re-entrant
+
+
+@contextlib.contextmanager
+def kernel_threads(count: int | None) -> Iterator[None]:
+    """Run the calling thread's parallel kernels on at most ``count`` threads (None: all).
+
+    numba's thread count is per calling thread, so other threads are not affected;
+    the previous count comes back on exit.  Without numba it does nothing.
+    """
+    if numba is None or count is None:
+        yield
+        return
+    if isinstance(count, bool) or not isinstance(count, int) or count < 1:
+        raise ValueError(f"count must be an integer >= 1 or None, got {count!r}")
+    previous = numba.get_num_threads()
+    numba.set_num_threads(min(count, numba.config.NUMBA_NUM_THREADS))
+    try:
+        yield
+    finally:
+        numba.set_num_threads(previous)
 
 
 class PairSums(NamedTuple):
@@ -297,8 +319,8 @@ def grid_velocity(groups, axes) -> np.ndarray:
     The same sums as :func:`evaluate` at the points of ``np.meshgrid(*axes,
     indexing="ij")``, but exp(-s |x|^2) = exp(-s dx^2) exp(-s dy^2) exp(-s dz^2) is
     formed from per-axis factors computed once per (tile, particle), so a pair
-    costs a few multiply-adds instead of an exponential.  2D grids are summed
-    point by point (:func:`evaluate`): the tiles vectorise along z.
+    costs a few multiply-adds instead of an exponential.  A 2D grid is summed as
+    the plane y = 0 of a 3D one, its y axis on z (the tiles vectorise along z).
 
     Parameters
     ----------
@@ -324,9 +346,11 @@ def grid_velocity(groups, axes) -> np.ndarray:
         if ax.ndim != 1 or not np.all(np.isfinite(ax)):
             raise ValueError(f"axes[{k}] must be a finite 1-D array, got shape {ax.shape}")
     if d == 2:
-        mesh = np.meshgrid(*coords, indexing="ij")
-        points = np.stack([m.ravel() for m in mesh], axis=1)
-        return evaluate(groups, points, False).velocity.reshape(coords[0].size, coords[1].size, 2)
+        # The plane (x, y) summed as the plane y = 0 of 3D, its y on the kernel's z axis: the
+        # vectorised axis then has len(y) points, not 1.  The sums only use dot products,
+        # mu x, mu^T x and trace(mu), so swapping two axes changes nothing but the labels.
+        groups = [_swapped_yz(g) for g in groups]
+        coords = [coords[0], np.zeros(1), coords[1]]
     res = tuple(ax.size for ax in coords)
     out = np.zeros((3, *res))
     if all(res):
@@ -338,7 +362,20 @@ def grid_velocity(groups, axes) -> np.ndarray:
                         _grid_sums(*coords, g.table, g.start, g.origin, g.cell, g.shape, g.reach, g.has_mu, out)
             finally:
                 numba.set_parallel_chunksize(previous)
+    if d == 2:
+        return np.ascontiguousarray(np.stack([out[0, :, 0, :], out[2, :, 0, :]], axis=-1))
     return np.ascontiguousarray(np.moveaxis(out, 0, -1))
+
+
+def _swapped_yz(bins: ParticleBins) -> ParticleBins:
+    """The particles of 2D ``bins`` as 3D ones at (x, 0, y), binned anew (``grid_velocity``)."""
+    T = bins.table
+    swap = [0, 2, 1]
+    mu = None
+    if bins.has_mu:
+        mu = T[_MU:].T.reshape(-1, 3, 3)[:, swap][:, :, swap]
+    return bin_particles(T[_QX : _QX + 3].T[:, swap], T[_PX : _PX + 3].T[:, swap], mu, T[_S], T[_AC],
+                         np.sqrt(T[_RC2]))
 
 
 def exp_neg(y) -> np.ndarray:

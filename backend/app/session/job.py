@@ -14,6 +14,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from jetsolve.errors import SceneError
+from jetsolve.fastsum import kernel_threads
 from jetsolve.pipeline import gather_constraints, solve_scene
 from jetsolve.scene import parse_scene
 from jetsolve.preview import PreviewSettings, iter_progressive_batches
@@ -23,6 +24,14 @@ from app.models.session import done_message, error_message, solve_message
 from app.session.binary import encode_batch
 
 logger = logging.getLogger("app.session")
+
+#: numba threads of a revision's kernels, by scene dimension (None: all).  2D work is
+#: sequential (evenly spaced lines are placed one after another) but for small parallel
+#: kernels (grid build, coarse pass), and those wait for a second core that the event loop
+#: and the browser share.  2D done, median of 150 edits (bench_session.py, runs alternated,
+#: 2026-12-21): 43.1 and 50.9 ms on one thread against 46.1 and 55.4 ms on two.  3D traces
+#: its lines in parallel.
+KERNEL_THREADS = {2: 1, 3: None}
 
 Emit = Callable[[int, object], None]
 """``emit(revision, payload)``: payload is a JSON-ready dict, JSON text (str) or the bytes of a batch."""
@@ -79,8 +88,12 @@ class Job:
             self.finished = True
 
     def _run(self, emit: Emit) -> None:
-        stopped = self.stop.is_set
         scene = parse_scene(self.doc)
+        with kernel_threads(KERNEL_THREADS[scene.dim]):
+            self._solve_and_trace(scene, emit)
+
+    def _solve_and_trace(self, scene, emit: Emit) -> None:
+        stopped = self.stop.is_set
         check_expanded_size(scene, self.max_particles)
         if stopped():
             return

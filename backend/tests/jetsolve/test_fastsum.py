@@ -252,3 +252,31 @@ def test_evaluate_checks_points_shape():
     bins = fastsum.bin_particles(np.zeros((1, 3)), np.ones((1, 3)), None, 1.0, 1.0, np.ones(1))
     with pytest.raises(ValueError, match="points"):
         fastsum.evaluate([bins], np.zeros((4, 2)), False)
+
+
+def test_kernel_threads_is_per_thread_and_restored():
+    import threading
+
+    import numba
+
+    everyone = numba.get_num_threads()
+    seen = {}
+
+    def other():
+        seen["other"] = numba.get_num_threads()
+
+    with fastsum.kernel_threads(1):
+        seen["inside"] = numba.get_num_threads()
+        t = threading.Thread(target=other)
+        t.start()
+        t.join()
+        q, p, mu, sigma = _particles(2, "mixed", True, n=50, box=3.0)
+        JetField(q, p, mu, sigma, backend="numba").velocity_on_grid([np.linspace(-3, 3, 40)] * 2)
+    assert seen == {"inside": 1, "other": numba.config.NUMBA_NUM_THREADS}
+    assert numba.get_num_threads() == everyone
+    with fastsum.kernel_threads(None):
+        assert numba.get_num_threads() == everyone
+    for bad in (0, -1, 1.5, True):
+        with pytest.raises(ValueError, match="count"):
+            with fastsum.kernel_threads(bad):
+                pass
