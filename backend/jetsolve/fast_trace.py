@@ -77,28 +77,33 @@ def _padded(points, d) -> np.ndarray:
     return out
 
 
+def _read_only(arr: np.ndarray) -> np.ndarray:
+    """``arr`` made read-only; every view of it is then read-only too (one call for all lines)."""
+    arr.setflags(write=False)
+    return arr
+
+
 def _line(points, speeds, seed, seed_index, reasons, closed) -> Streamline:
-    points.setflags(write=False)
-    speeds.setflags(write=False)
-    seed = np.array(seed, dtype=float)
-    seed.setflags(write=False)
+    """A Streamline of read-only arrays; ``reasons`` are the two stop codes as ints."""
     return Streamline(
         points=points,
         speeds=speeds,
         seed=seed,
-        seed_index=int(seed_index),
-        stop_forward=REASONS[int(reasons[0])],
-        stop_backward=REASONS[int(reasons[1])],
+        seed_index=seed_index,
+        stop_forward=REASONS[reasons[0]],
+        stop_backward=REASONS[reasons[1]],
         closed=bool(closed),
     )
 
 
 def _lines(points, speeds, offsets, seed_index, reasons, closed, seeds, d) -> list[Streamline]:
-    pts = np.ascontiguousarray(points[:, :d])
+    pts = _read_only(np.ascontiguousarray(points[:, :d]))
+    spd = _read_only(np.ascontiguousarray(speeds))
+    seeds = _read_only(np.array(seeds, dtype=float))
+    bounds = offsets.tolist()
     return [
-        _line(pts[offsets[k] : offsets[k + 1]], speeds[offsets[k] : offsets[k + 1]], seeds[k], seed_index[k],
-              reasons[k], closed[k])
-        for k in range(seeds.shape[0])
+        _line(pts[bounds[k] : bounds[k + 1]], spd[bounds[k] : bounds[k + 1]], seeds[k], si, codes, cl)
+        for k, (si, codes, cl) in enumerate(zip(seed_index.tolist(), reasons.tolist(), closed.tolist()))
     ]
 
 
@@ -224,13 +229,13 @@ def evenly_spaced_fast(
             return
         batch = []
         first = offsets[done]
-        # one copy for the batch, each line a read-only view of it
-        block_p = pts[first : offsets[n], :2].copy()
-        block_s = spd[first : offsets[n]].copy()
-        for line in range(done, n):
-            a, b = offsets[line] - first, offsets[line + 1] - first
-            batch.append(_line(block_p[a:b], block_s[a:b], block_p[a + meta[line, 0]], meta[line, 0],
-                               meta[line, 1:3], meta[line, 3]))
+        # one copy for the batch, each line a read-only view of it (its seed is its vertex)
+        block_p = _read_only(pts[first : offsets[n], :2].copy())
+        block_s = _read_only(spd[first : offsets[n]].copy())
+        bounds = (offsets[done : n + 1] - first).tolist()
+        for j, (si, forward, backward, closed) in enumerate(meta[done:n].tolist()):
+            a, b = bounds[j], bounds[j + 1]
+            batch.append(_line(block_p[a:b], block_s[a:b], block_p[a + si], si, (forward, backward), closed))
         done = n
         yield batch
         if state[K.S_QUEUE_READ] >= state[K.S_QUEUE_LEN]:
