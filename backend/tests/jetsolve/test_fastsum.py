@@ -280,3 +280,24 @@ def test_kernel_threads_is_per_thread_and_restored():
         with pytest.raises(ValueError, match="count"):
             with fastsum.kernel_threads(bad):
                 pass
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("box, whole_table", [(2.0, True), (12.0, False)])
+def test_isolated_points_sum_the_same_pairs_as_clustered_ones(dim, box, whole_table):
+    """A point alone in its tile (over a compact table: one loop over it, the cutoff per pair;
+    over a spread-out one: the cell rows walked) sums the same pairs as the same point in a
+    tile of many (the gathered candidate list), so the two agree to rounding."""
+    q, p, mu, sigma = _particles(dim, "mixed", True, n=150, box=box)
+    f = JetField(q, p, mu, sigma, a=0.8, tol=1e-6, backend="numba")
+    bins = [g for g in f._fast_groups if g.n][0]
+    ball = (np.pi if dim == 2 else 4.0 / 3.0 * np.pi) * (bins.reach / bins.cell) ** dim
+    assert (ball >= fastsum.SMALL_TABLE_SHARE * np.prod(bins.shape)) == whole_table
+    axes = [np.linspace(-box, box, 7) + 0.01] * dim  # points far apart: every tile holds one
+    alone = np.stack([m.ravel() for m in np.meshgrid(*axes, indexing="ij")], axis=1)
+    crowd = np.concatenate([alone + 1e-9 * k for k in range(2 * fastsum.MIN_TILE_POINTS)])
+    got, want = f.velocity_and_gradient(alone), f.velocity_and_gradient(crowd)
+    assert _rel(got.velocity, want.velocity[: len(alone)]) <= 1e-12
+    assert _rel(got.gradient, want.gradient[: len(alone)]) <= 1e-12
+    exact = JetField(q, p, mu, sigma, a=0.8, tol=0.0, backend="numpy").velocity(alone)
+    assert 0 < np.abs(got.velocity - exact).max() <= 1e-6 * particle_mass(p, mu, sigma).sum()
