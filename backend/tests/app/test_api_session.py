@@ -129,6 +129,11 @@ def test_singular_system_is_reported_at_the_particles(client: TestClient, scene:
         ('{"type": "scene", "revision": 5, "scene": {}, "settings": {"maxLines": 51}}', 5, "/settings/maxLines", "maxLines must be <= 50, got 51"),
         ('{"type": "scene", "revision": 5, "scene": {}, "settings": {"maxSteps": 999}}', 5, "/settings/maxSteps", "maxSteps must be <= 300, got 999"),
         ('{"type": "scene", "revision": 5, "scene": {}, "settings": {"density": 1}}', 5, "/settings/density", "greater than or equal to 2"),
+        # beyond strict JSON (orjson refuses them, json reads them): the checks name the value
+        ('{"type": "scene", "revision": 5, "scene": {"schemaVersion": 1, "dim": 2, "particles": '
+         '[{"position": [NaN, 0], "sigma": 0.3, "order": 0, "momentum": [1, 0]}], "elements": []}}',
+         5, "/scene/particles/0/position/0", "NaN is not a finite number"),
+        ('{"type": "scene", "revision": 1180591620717411303424, "scene": {}}', None, "/revision", "exceeded maximum size"),
     ],
 )
 def test_malformed_messages_get_named_errors(dist, text, revision, path, message) -> None:
