@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 from jetsolve.errors import SceneError
 from jetsolve.fastsum import kernel_threads
-from jetsolve.pipeline import gather_constraints, solve_scene
+from jetsolve.pipeline import solve_scene
 from jetsolve.scene import parse_scene
 from jetsolve.preview import PreviewSettings, iter_progressive_batches
 
@@ -35,14 +35,6 @@ KERNEL_THREADS = {2: 1, 3: None}
 
 Emit = Callable[[int, object], None]
 """``emit(revision, payload)``: payload is a JSON-ready dict, JSON text (str) or the bytes of a batch."""
-
-
-def check_expanded_size(scene, max_particles: int) -> None:
-    """Raise SceneError (at the element) when the scene expands to more than ``max_particles`` constrained particles.
-
-    Each element is refused before it is expanded past the limit (``gather_constraints``).
-    """
-    gather_constraints(scene, max_particles)
 
 
 @dataclass
@@ -94,10 +86,8 @@ class Job:
 
     def _solve_and_trace(self, scene, emit: Emit) -> None:
         stopped = self.stop.is_set
-        check_expanded_size(scene, self.max_particles)
-        if stopped():
-            return
-        solution = solve_scene(scene)
+        # an element is refused (at its path) before it expands past the limit
+        solution = solve_scene(scene, max_constrained=self.max_particles)
         if stopped():
             return
         particles = solution.to_document()["particles"]
