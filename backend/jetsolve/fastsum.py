@@ -25,8 +25,8 @@ of side radius_max / ``TILE_SUBDIVISION``: for a tile of at least
 bounding box are copied into one contiguous candidate list (cell rows pruned by
 their distance to the box) and each point runs one long vectorised loop over
 it, the exact cutoff applied per pair by a mask; isolated points walk the
-pruned cell rows directly, or, with at most ``SMALL_TABLE`` particles, run that
-masked loop over the whole table.  ``grid_velocity`` does the same per tile of a
+pruned cell rows directly, or, over a small compact table
+(``small_compact_table``), run that masked loop over the whole of it.  ``grid_velocity`` does the same per tile of a
 tensor grid and factors the Gaussian into per-axis exponentials.
 
 The exponential is written out (``_exp_neg``) so that the loop over particles
@@ -81,7 +81,7 @@ MAX_TILE_POINTS = 512
 #: the whole table, the cutoff applied per pair, instead of one short loop per cell row, when
 #: the table holds at most SMALL_TABLE particles and a ball of the cutoff radius covers
 #: SMALL_TABLE_SHARE of the particles' cells or more (most pairs are then within reach anyway).
-#: A 3D 8^3 probe of 200 1-jets' gradient, sigma 1/8 of the box: 3.6 -> 1.3 ms.
+#: A 3D 8^3 probe of 200 1-jets' gradient, sigma 1/8 of the box: 3.6 -> 1.0-1.8 ms (four runs).
 SMALL_TABLE = 512
 SMALL_TABLE_SHARE = 0.25
 #: Grid points per tile along x, y, z in ``grid_velocity`` (z is the vectorised axis).
@@ -371,7 +371,7 @@ def grid_velocity(groups, axes) -> np.ndarray:
             finally:
                 numba.set_parallel_chunksize(previous)
     if d == 2:
-        return np.ascontiguousarray(np.stack([out[0, :, 0, :], out[2, :, 0, :]], axis=-1))
+        return np.stack([out[0, :, 0, :], out[2, :, 0, :]], axis=-1)
     return np.ascontiguousarray(np.moveaxis(out, 0, -1))
 
 
@@ -408,6 +408,15 @@ if AVAILABLE:
             return builder.bitcast(args[0], ir.DoubleType())
 
         return sig, codegen
+
+    @njit(cache=True)
+    def small_compact_table(n, reach, cell, shape):
+        """True when an isolated point should loop over the whole table (``SMALL_TABLE``):
+        at most SMALL_TABLE particles, and a ball of radius reach covers SMALL_TABLE_SHARE of
+        their cells or more (a disc when the cells form one plane, as in 2D)."""
+        ratio = reach / cell
+        ball = np.pi * ratio**2 if shape[2] == 1 else 4.0 / 3.0 * np.pi * ratio**3
+        return n <= SMALL_TABLE and ball >= SMALL_TABLE_SHARE * (shape[0] * shape[1] * shape[2])
 
     @njit(cache=True, fastmath=_EXP_MATH)
     def _exp_neg(y):
@@ -803,9 +812,7 @@ if AVAILABLE:
                         _run(kind, points[i, 0], points[i, 1], points[i, 2], T, 0, T.shape[1], out, i)
             return
         order, tiles = _group_points(points, finite, reach / TILE_SUBDIVISION)
-        # the share of the particles' cells that a point's ball of radius reach covers
-        ball = np.pi * (reach / cell) ** 2 if shape[2] == 1 else 4.0 / 3.0 * np.pi * (reach / cell) ** 3
-        whole_table = T.shape[1] <= SMALL_TABLE and ball >= SMALL_TABLE_SHARE * (shape[0] * shape[1] * shape[2])
+        whole_table = small_compact_table(T.shape[1], reach, cell, shape)
         # work items: tiles cut into pieces of at most MAX_TILE_POINTS points
         n_pieces = 0
         for tile in range(tiles.size - 1):
@@ -840,12 +847,12 @@ if AVAILABLE:
                 box = np.empty((3, 2))
                 for k in range(a, b):
                     i = order[k]
-                    for ax in range(3):
-                        box[ax, 0] = points[i, ax]
-                        box[ax, 1] = points[i, ax]
                     if whole_table:
                         _run(kind, points[i, 0], points[i, 1], points[i, 2], T, 0, T.shape[1], out, i)
                         continue
+                    for ax in range(3):
+                        box[ax, 0] = points[i, ax]
+                        box[ax, 1] = points[i, ax]
                     lo, hi, count = _ranges(box, reach, start, origin, cell, shape)
                     for r in range(count):
                         _run(kind, points[i, 0], points[i, 1], points[i, 2], T, lo[r], hi[r], out, i)

@@ -19,6 +19,11 @@ def _scene(dim: int) -> dict:
             "bounds": {"min": [-3.0] * dim, "max": [3.0] * dim}, "particles": particles, "elements": []}
 
 
+def _job(doc: dict, max_particles: int = 100) -> Job:
+    return Job(revision=1, doc=doc, max_particles=max_particles, settings=PreviewSettings(max_lines=20, field="grid"),
+               coarse_count=4, batch_size=8, received=time.perf_counter(), dropped=lambda: 0)
+
+
 @pytest.mark.parametrize("dim", [2, 3])
 def test_a_job_runs_its_kernels_on_the_threads_of_its_dimension_and_restores_them(dim):
     before = numba.get_num_threads()
@@ -29,8 +34,7 @@ def test_a_job_runs_its_kernels_on_the_threads_of_its_dimension_and_restores_the
         threads_at_emit.append(numba.get_num_threads())
         kinds.append(payload["type"] if isinstance(payload, dict) else type(payload).__name__)
 
-    job = Job(revision=3, doc=_scene(dim), max_particles=100, settings=PreviewSettings(max_lines=20, field="grid"),
-              coarse_count=4, batch_size=8, received=time.perf_counter(), dropped=lambda: 0)
+    job = _job(_scene(dim))
     job.run(emit)
     assert job.finished and kinds[0] == "solve" and kinds[-1] == "done" and "bytes" in kinds
     want = KERNEL_THREADS[dim] or numba.config.NUMBA_NUM_THREADS
@@ -46,8 +50,7 @@ def test_a_job_failing_inside_its_kernels_threads_restores_them():
             "sampling": {"count": 50}}
     doc["elements"] = [ring]
     messages = []
-    job = Job(revision=1, doc=doc, max_particles=2, settings=PreviewSettings(max_lines=20, field="grid"),
-              coarse_count=4, batch_size=8, received=time.perf_counter(), dropped=lambda: 0)
+    job = _job(doc, max_particles=2)
     job.run(lambda revision, payload: messages.append(payload))
     assert [m["type"] for m in messages] == ["error"] and "limit" in messages[0]["message"]
     assert numba.get_num_threads() == before

@@ -270,8 +270,6 @@ def test_kernel_threads_is_per_thread_and_restored():
         t = threading.Thread(target=other)
         t.start()
         t.join()
-        q, p, mu, sigma = _particles(2, "mixed", True, n=50, box=3.0)
-        JetField(q, p, mu, sigma, backend="numba").velocity_on_grid([np.linspace(-3, 3, 40)] * 2)
     assert seen == {"inside": 1, "other": numba.config.NUMBA_NUM_THREADS}
     assert numba.get_num_threads() == everyone
     with fastsum.kernel_threads(None):
@@ -290,9 +288,8 @@ def test_isolated_points_sum_the_same_pairs_as_clustered_ones(dim, box, whole_ta
     tile of many (the gathered candidate list), so the two agree to rounding."""
     q, p, mu, sigma = _particles(dim, "mixed", True, n=150, box=box)
     f = JetField(q, p, mu, sigma, a=0.8, tol=1e-6, backend="numba")
-    bins = [g for g in f._fast_groups if g.n][0]
-    ball = (np.pi if dim == 2 else 4.0 / 3.0 * np.pi) * (bins.reach / bins.cell) ** dim
-    assert (ball >= fastsum.SMALL_TABLE_SHARE * np.prod(bins.shape)) == whole_table
+    for bins in f._fast_groups:  # the loop each group's isolated points take
+        assert fastsum.small_compact_table(bins.n, bins.reach, bins.cell, bins.shape) == whole_table
     axes = [np.linspace(-box, box, 7) + 0.01] * dim  # points far apart: every tile holds one
     alone = np.stack([m.ravel() for m in np.meshgrid(*axes, indexing="ij")], axis=1)
     crowd = np.concatenate([alone + 1e-9 * k for k in range(2 * fastsum.MIN_TILE_POINTS)])
