@@ -8,6 +8,8 @@
  * loads a preset from examples/ through the autosave slot, waits for its streamlines, then:
  *
  * - idle: records requestAnimationFrame timestamps for --seconds with nothing happening;
+ * - pan: the same while the right button pans the view (every frame redrawn, no new revision):
+ *   what the renderer alone does in this page, the reference for the drags;
  * - drag: records them again while the mouse drags the preset's first particle along a circle,
  *   once per interactive resolution (--resolutions, set through the scene panel's
  *   "interactive resolution" list; `full` is the feature off, the baseline of the ratio column),
@@ -21,7 +23,10 @@
  * Prints a markdown table: frame-time median / p95 / max, achieved fps (frames / elapsed), the
  * editor's own renders per second (frames whose picture changed), the drawing-buffer sizes seen,
  * revisions shown, long tasks (> 50 ms), with the machine, load average, Chromium version and
- * WebGL renderer.
+ * WebGL renderer; then the CPU each process used during each run (from /proc) and the machine's
+ * busy, idle and stolen time (a VM's cores taken by the hypervisor: runs with more than 10 % of
+ * a core stolen are flagged, they measured a slower machine). A preset without particles (the
+ * 3D ones are generators only) gets one 0-jet at its bounds' centre to drag.
  *
  * --profile adds the top functions by self time during the first drag (Chrome DevTools CPU
  * profile of the page's main thread). --trace records a Chrome trace of each resolution's first
@@ -34,7 +39,7 @@
  *     [--resolutions full,auto] [--repeat 1] [--trace]
  */
 import { spawn, execSync } from 'node:child_process';
-import { readFileSync } from 'node:fs';
+import { readdirSync, readFileSync, writeFileSync } from 'node:fs';
 import os from 'node:os';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -96,6 +101,69 @@ async function waitForHealth(url, server, timeoutMs = 60_000) {
     await new Promise((r) => setTimeout(r, 250));
   }
   throw new Error(`the server did not answer ${url} within ${timeoutMs / 1000} s`);
+}
+
+/**
+ * CPU seconds so far of this script's process tree, by role: the server, Chromium's GPU process
+ * (SwiftShader rasterises there), its renderer (the page), the rest of Chromium, and this client.
+ * Read from /proc (Linux); an empty map elsewhere.
+ */
+function cpuByRole(serverPid) {
+  const HZ = 100; // USER_HZ: the unit of utime / stime in /proc/<pid>/stat on Linux
+  const procs = new Map();
+  let entries;
+  try {
+    entries = readdirSync('/proc').filter((d) => /^\d+$/.test(d));
+  } catch {
+    return new Map();
+  }
+  for (const pid of entries) {
+    try {
+      const stat = readFileSync(`/proc/${pid}/stat`, 'utf8');
+      const fields = stat.slice(stat.lastIndexOf(')') + 2).split(' '); // after "pid (comm) "
+      const cmd = readFileSync(`/proc/${pid}/cmdline`, 'utf8').replaceAll('\0', ' ');
+      procs.set(Number(pid), { ppid: Number(fields[1]), ticks: Number(fields[11]) + Number(fields[12]), cmd });
+    } catch {
+      // exited while we looked
+    }
+  }
+  const ancestorIs = (pid, root) => {
+    for (let p = pid, hops = 0; p > 1 && hops < 64; p = procs.get(p)?.ppid ?? 0, hops++) if (p === root) return true;
+    return false;
+  };
+  const roles = new Map();
+  // the whole machine (/proc/stat's first line, summed over cores): 'steal' is time the hypervisor
+  // gave this VM's cores to someone else, which slows every process here alike
+  try {
+    const [, user, nice, system, idle, iowait, irq, softirq, steal] = readFileSync('/proc/stat', 'utf8').split('\n')[0].trim().split(/\s+/).map(Number);
+    roles.set('machine: idle', (idle + iowait) / HZ);
+    roles.set('machine: stolen by the hypervisor', steal / HZ);
+    roles.set('machine: busy', (user + nice + system + irq + softirq) / HZ);
+  } catch {
+    // not Linux
+  }
+  for (const [pid, { ticks, cmd }] of procs) {
+    let role = null;
+    if (ancestorIs(pid, serverPid)) role = 'server';
+    else if (pid === process.pid) role = 'bench client (node)';
+    else if (ancestorIs(pid, process.pid)) {
+      if (cmd.includes('--type=gpu-process')) role = 'Chromium GPU process';
+      else if (cmd.includes('--type=renderer')) role = 'Chromium renderer';
+      else role = 'Chromium, other';
+    }
+    if (role) roles.set(role, (roles.get(role) ?? 0) + ticks / HZ);
+  }
+  return roles;
+}
+
+/** Above this share of a core stolen by the hypervisor during a run, its row is flagged. */
+const STEAL_WARNING = 0.1;
+
+/** Per-role share of one core between two cpuByRole snapshots `seconds` apart. */
+function cpuShares(before, after, seconds) {
+  return [...after.entries()]
+    .map(([role, s]) => ({ role, share: (s - (before.get(role) ?? 0)) / seconds }))
+    .sort((a, b) => b.share - a.share);
 }
 
 const quantile = (sorted, q) => sorted[Math.min(sorted.length - 1, Math.max(0, Math.round(q * (sorted.length - 1))))];
@@ -206,7 +274,7 @@ async function stopTrace({ cdp, events, done }) {
   }
   // what reached the screen: the display compositor's render passes (one per presented frame here)
   const presented = events.filter((e) => e.ph === 'X' && e.name === 'DirectRenderer::DrawRenderPass').length;
-  const rows = [...totals.entries()].sort((a, b) => b[1].ms - a[1].ms).slice(0, 12)
+  const rows = [...totals.entries()].sort((a, b) => b[1].ms - a[1].ms).slice(0, 25)
     .map(([k, v]) => ({ thread: k.split('|')[0], event: k.split('|')[1], ...v }));
   const threads = [...busy.entries()].sort((a, b) => b[1] - a[1]).slice(0, 6).map(([thread, ms]) => ({ thread, ms }));
   return { rows, threads, presented, elapsed: (t1 - t0) / 1000 };
@@ -237,10 +305,11 @@ function topFunctions(profile, count = 15) {
  * without waiting for each to be handled (a real mouse does not wait for frames either), release
  * where the last move went. Raw CDP input events, so the release is at the pointer's position.
  */
-async function drag(cdp, from, seconds) {
+async function drag(cdp, from, seconds, button = 'left') {
   const [cx, cy] = from;
   const radius = 60;
-  const mouse = (type, x, y, extra = {}) => cdp.send('Input.dispatchMouseEvent', { type, x, y, button: 'left', buttons: 1, ...extra });
+  const buttons = { left: 1, right: 2, middle: 4 }[button];
+  const mouse = (type, x, y, extra = {}) => cdp.send('Input.dispatchMouseEvent', { type, x, y, button, buttons, ...extra });
   await mouse('mouseMoved', cx, cy, { button: 'none', buttons: 0 });
   await mouse('mousePressed', cx, cy, { clickCount: 1 });
   const start = Date.now();
@@ -278,7 +347,14 @@ async function setResolution(page, value) {
 async function main() {
   const args = parseArgs(process.argv.slice(2));
   const scene = JSON.parse(readFileSync(join(ROOT, 'examples', `${args.preset}.json`), 'utf8'));
-  if (!scene.particles?.length) throw new Error(`preset ${args.preset} has no particle to drag`);
+  // a preset made of generators only (the 3D ones) gets one particle to drag, at its bounds' centre
+  let added = null;
+  if (!scene.particles?.length) {
+    const centre = scene.bounds.min.map((lo, i) => 0.5 * (lo + scene.bounds.max[i]));
+    const velocity = centre.map((_, i) => (i === 0 ? 0.5 : 0));
+    added = { id: 'bench-drag', position: centre, sigma: 0.5, order: 0, targetVelocity: velocity };
+    scene.particles = [added];
+  }
   const baseURL = `http://127.0.0.1:${args.port}`;
   const server = spawn(join(ROOT, '.venv/bin/python'), ['-m', 'app'], {
     cwd: ROOT,
@@ -324,12 +400,15 @@ async function main() {
 
     const loadStart = os.loadavg();
     const rows = [];
-    const idle = await page.evaluate(recordInPage, args.seconds * 1000);
+    const measured = async (work) => {
+      const before = cpuByRole(server.pid);
+      const t0 = performance.now();
+      const result = await work();
+      return { ...result, cpu: cpuShares(before, cpuByRole(server.pid), (performance.now() - t0) / 1000) };
+    };
+    const idle = await measured(() => page.evaluate(recordInPage, args.seconds * 1000));
     rows.push({ name: 'idle (nothing changes)', ...summarise(idle.stamps), ...idle, moves: 0 });
 
-    let profile = null;
-    const traced = new Map();
-    const input = await page.context().newCDPSession(page);
     const runDrag = async (name, resolution) => {
       await setResolution(page, resolution);
       const cdp = args.profile && !profile ? await page.context().newCDPSession(page) : null;
@@ -338,13 +417,20 @@ async function main() {
         await cdp.send('Profiler.start');
       }
       const tracing = args.trace && !traced.has(`${name}|${resolution}`) ? await startTrace(page) : null;
-      const recording = page.evaluate(recordInPage, args.seconds * 1000);
-      const moves = await drag(input, from, args.seconds);
-      const r = await recording;
+      let moves = 0;
+      const r = await measured(async () => {
+        const recording = page.evaluate(recordInPage, args.seconds * 1000);
+        moves = await drag(input, from, args.seconds);
+        return recording;
+      });
       if (tracing) {
         traced.set(`${name}|${resolution}`, { name: `${name}, ${resolution}`, renders: r.renders, top: await stopTrace(tracing) });
       }
-      if (cdp) profile = topFunctions((await cdp.send('Profiler.stop')).profile);
+      if (cdp) {
+        const raw = (await cdp.send('Profiler.stop')).profile;
+        if (process.env.PROFILE_OUT) writeFileSync(process.env.PROFILE_OUT, JSON.stringify(raw));
+        profile = topFunctions(raw);
+      }
       rows.push({ name: `${name}, interactive resolution ${resolution}${resolution === 'full' ? ' (off)' : ''}`, resolution, group: name, ...summarise(r.stamps), ...r, moves });
       await ready();
       // back to where it was (undo), so a second drag starts from the same scene
@@ -354,6 +440,25 @@ async function main() {
     const dragAll = async (name) => {
       for (let i = 0; i < args.repeat; i++) for (const r of args.resolutions) await runDrag(name, r);
     };
+    // the renderer alone in the same page: a right-button pan redraws every frame, no new revision
+    let profile = null;
+    const traced = new Map();
+    const input = await page.context().newCDPSession(page);
+    const panFrom = await page.evaluate(() => {
+      const r = document.getElementById('viewport').getBoundingClientRect();
+      return [r.left + 0.5 * r.width, r.top + 0.2 * r.height];
+    });
+    const revisionBeforePan = await page.evaluate(() => window.__jetfield.revision);
+    let panMoves = 0;
+    const panTrace = args.trace ? await startTrace(page) : null;
+    const pan = await measured(async () => {
+      const recording = page.evaluate(recordInPage, args.seconds * 1000);
+      panMoves = await drag(input, panFrom, args.seconds, 'right');
+      return recording;
+    });
+    if (panTrace) traced.set('pan', { name: 'pan the view', renders: pan.renders, top: await stopTrace(panTrace) });
+    if ((await page.evaluate(() => window.__jetfield.revision)) !== revisionBeforePan) throw new Error('the pan changed the scene: it was meant to move the view only');
+    rows.push({ name: 'pan the view (right button): renders, no revision', ...summarise(pan.stamps), ...pan, moves: panMoves });
     await dragAll('drag, live streamlines');
     if (args.overlays) {
       for (const label of ['arrows', 'tracers']) {
@@ -361,7 +466,7 @@ async function main() {
         await row.locator('label').click();
       }
       await ready().catch(() => undefined);
-      const animated = await page.evaluate(recordInPage, args.seconds * 1000);
+      const animated = await measured(() => page.evaluate(recordInPage, args.seconds * 1000));
       rows.push({ name: 'no drag, arrows + tracers on (animating)', ...summarise(animated.stamps), ...animated, moves: 0 });
       await dragAll('drag, live streamlines + arrows + tracers');
     }
@@ -384,7 +489,7 @@ async function main() {
     console.log(`- machine: ${os.cpus().length} cores, ${os.cpus()[0]?.model ?? '?'}, ${(os.totalmem() / 2 ** 30).toFixed(0)} GiB`);
     console.log(`- load average ${la(loadStart)} (1 / 5 / 15 min) at start, ${la(loadEnd)} at the end`);
     console.log(`- browser: Chromium ${browser.version()}, headless, no GPU; WebGL renderer: ${renderer}${/swiftshader/i.test(renderer) ? ' (SwiftShader: software rendering on the CPU)' : ''}`);
-    console.log(`- preset: examples/${args.preset}.json (${scene.dim}D, ${scene.particles.length} particles, ${scene.elements.length} elements); ${lines} streamlines at the end`);
+    console.log(`- preset: examples/${args.preset}.json (${scene.dim}D, ${scene.particles.length} particles, ${scene.elements.length} elements)${added ? `, with a 0-jet added at the bounds' centre (${added.position.join(', ')}) to drag` : ''}; ${lines} streamlines at the end`);
     console.log(`- commit ${commit}; viewport 1000 x 700, device pixel ratio 1${process.env.JETFIELD_FRONTEND_DIST ? `; frontend served from ${process.env.JETFIELD_FRONTEND_DIST}` : ''}\n`);
     // ratio against the 'full' (feature off) drags of the same group, averaged over repeats
     const fullFps = (group) => {
@@ -398,6 +503,23 @@ async function main() {
       const ratio = base ? `${(r.fps / base).toFixed(2)}` : '–';
       const perS = (1000 * r.renders) / (r.stamps[r.stamps.length - 1] - r.stamps[0]);
       console.log(`| ${r.name} | ${r.frames} | ${fmt(r.median)} ms | ${fmt(r.p95)} ms | ${fmt(r.max)} ms | ${fmt(r.fps)} | ${ratio} | ${r.renders} (${fmt(perS)}) | ${r.buffers.join(', ')} | ${r.resizes} | ${r.moves} | ${r.revisionsShown} | ${r.longTasks}, ${fmt(r.longest)} ms |`);
+    }
+    if (rows.some((r) => r.cpu.length)) {
+      console.log('\nCPU by process during each run (share of one core; the machine has ' + os.cpus().length + '):\n');
+      const roles = ['server', 'Chromium GPU process', 'Chromium renderer', 'Chromium, other', 'bench client (node)'];
+      const machine = ['machine: busy', 'machine: stolen by the hypervisor', 'machine: idle'];
+      console.log(`| run | ${roles.join(' | ')} | these, total | ${machine.join(' | ')} |`);
+      console.log(`| --- | ${[...roles, '', ...machine].map(() => '---').join(' | ')} |`);
+      for (const r of rows) {
+        const share = (role) => r.cpu.find((c) => c.role === role)?.share ?? 0;
+        const pct = (x) => `${(100 * x).toFixed(0)} %`;
+        const total = roles.reduce((a, role) => a + share(role), 0);
+        console.log(`| ${r.name} | ${roles.map((role) => pct(share(role))).join(' | ')} | ${pct(total)} | ${machine.map((m) => pct(share(m))).join(' | ')} |`);
+      }
+    }
+    const stolen = rows.filter((r) => (r.cpu.find((c) => c.role === 'machine: stolen by the hypervisor')?.share ?? 0) > STEAL_WARNING);
+    if (stolen.length) {
+      console.log(`\n**Warning**: the hypervisor took more than ${100 * STEAL_WARNING} % of a core from this VM during ${stolen.map((r) => `"${r.name}"`).join(', ')}: those rows measured a slower machine than the others and are not comparable with them; run again.`);
     }
     for (const { name, renders, top } of traced.values()) {
       console.log(`\nBusiest trace events during the drag "${name}" (Chrome trace, self time summed per process / thread, top 12):\n`);

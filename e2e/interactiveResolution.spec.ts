@@ -55,9 +55,17 @@ test('interactive resolution 1/2: a drag halves the drawing buffer, release draw
   // the CSS box (layout) is untouched and no resize went through the layout path
   expect([during.cssWidth, during.cssHeight]).toEqual([rest.cssWidth, rest.cssHeight]);
   expect(during.resizes).toBe(rest.resizes);
+  // the streamlines are drawn simplified meanwhile (within a drawing-buffer pixel): fewer segments
+  const simplified = () =>
+    editor.viewport.evaluate((el) => {
+      const d = el.dataset;
+      return Number(d.lineTolerance) > 0 && Number(d.drawnSegments) > 0 && Number(d.drawnSegments) < Number(d.vertexCount) - Number(d.lineCount);
+    });
+  await expect.poll(simplified).toBe(true);
 
   await page.mouse.up();
   await expect.poll(async () => (await probe(editor)).bufferWidth).toBe(rest.bufferWidth);
+  await expect(editor.viewport).toHaveAttribute('data-line-tolerance', 'full');
   const after = await probe(editor);
   expect(after.interacting).toBe('false');
   expect(after.pixelRatio).toBe(1);

@@ -3,9 +3,13 @@
  * smaller drawing buffer (the canvas keeps its CSS size; the browser scales the picture up), and
  * goes back to full resolution for the frame after the pointer is released. On a CPU rasteriser
  * (SwiftShader in headless Chromium) every frame's cost grows with its pixels, so fewer pixels
- * while moving is more frames; at rest the picture is always sharp.
+ * while moving is more frames; at rest the picture is always sharp. Frames drawn smaller also
+ * draw the streamlines simplified to within a drawing-buffer pixel (lineDetail): a software
+ * rasteriser's cost for lines follows their segment count (bench_drag.mjs's tornado: 33 000
+ * segments were most of a frame's time at either buffer size).
  */
 import type { InteractiveResolution } from '../model/viewSettings';
+import type { SegmentDetail } from './segments';
 
 /**
  * Auto on a software renderer: at most this many drawing-buffer pixels while interacting (about
@@ -44,4 +48,20 @@ export function framePixelRatio(mode: InteractiveResolution, interacting: boolea
     ratio = Math.min(ratio, Math.sqrt(SOFTWARE_PIXEL_BUDGET / pixels));
   }
   return Math.max(floor, Math.min(rest, ratio));
+}
+
+/** Streamlines drawn at a reduced resolution stray at most this many drawing-buffer pixels... */
+export const LINE_DETAIL_PIXELS = 1;
+/** ...and their colour by at most this fraction of the speed ramp. */
+export const LINE_DETAIL_SPEED_FRACTION = 0.01;
+
+/**
+ * The streamlines' detail for a frame drawn smaller, given the world size of one drawing-buffer
+ * pixel where the scene is nearest: a power of two at most LINE_DETAIL_PIXELS of those pixels,
+ * so a camera that moves a little keeps the same simplified set. Null (every vertex) when the
+ * size is not a positive number.
+ */
+export function lineDetail(worldPerBufferPixel: number): SegmentDetail | null {
+  if (!(worldPerBufferPixel > 0) || !Number.isFinite(worldPerBufferPixel)) return null;
+  return { tolerance: 2 ** Math.floor(Math.log2(LINE_DETAIL_PIXELS * worldPerBufferPixel)), speedFraction: LINE_DETAIL_SPEED_FRACTION };
 }

@@ -15,12 +15,12 @@ import {
   Points,
   PointsMaterial,
   Quaternion,
-  SphereGeometry,
   Vector3,
   type Material,
 } from 'three';
 import type { Particle } from '../model/generated/scene';
 import { type Glyph, glyphOf } from './glyphs';
+import { sigmaSphereMaterial } from './sigmaSphereMaterial';
 
 const PLAIN = new Color(0xe0e6f0);
 const POSITIVE = new Color(0xff5a4f);
@@ -104,7 +104,8 @@ class GrowingInstances {
 
 /**
  * Particle glyphs: a dot (red / blue by vorticity sign, orange when selected), a faint disc
- * (2D) or sphere (3D) of radius sigma, and the momentum / target velocity arrow.
+ * (2D) or sphere (3D: a disc facing the camera, view/sigmaSphereMaterial.ts) of radius sigma,
+ * and the momentum / target velocity arrow.
  * Generated particles (from elements, as solved by the server) are drawn smaller and grey.
  * Everything is a handful of objects whose buffers are rewritten on `set` (instanced bodies and
  * arrow heads, one line set for the shafts, two point sets), with materials made once, so a
@@ -113,10 +114,9 @@ class GrowingInstances {
 export class ParticleLayer {
   readonly object = new Group();
   private readonly disc = new CircleGeometry(1, 48);
-  private readonly sphere = new SphereGeometry(1, 16, 12);
   private readonly cone = new ConeGeometry(0.5, 1, 5, 1).translate(0, -0.5, 0);
   private readonly sigmaMaterial = new MeshBasicMaterial({ color: 0x6f8fbf, transparent: true, opacity: 0.14, depthWrite: false });
-  private readonly sphereMaterial = new MeshBasicMaterial({ color: 0x6f8fbf, transparent: true, opacity: 0.06, depthWrite: false, wireframe: true });
+  private readonly sphereMaterial = sigmaSphereMaterial(0x6f8fbf);
   private readonly headMaterial = new MeshBasicMaterial({ color: ARROW });
   private readonly shaftMaterial = new LineBasicMaterial({ color: ARROW });
   private readonly sprite = discTexture();
@@ -133,7 +133,8 @@ export class ParticleLayer {
     this.object.name = 'particles';
     this.object.renderOrder = 2;
     this.discs = new GrowingInstances(this.object, this.disc, this.sigmaMaterial);
-    this.spheres = new GrowingInstances(this.object, this.sphere, this.sphereMaterial);
+    // 3D: the same unit disc, turned to face the camera by its material
+    this.spheres = new GrowingInstances(this.object, this.disc, this.sphereMaterial);
     this.heads = new GrowingInstances(this.object, this.cone, this.headMaterial);
     for (const o of [this.shafts, this.dots, this.small]) {
       o.frustumCulled = false;
@@ -197,7 +198,7 @@ export class ParticleLayer {
   dispose(): void {
     for (const i of [this.discs, this.spheres, this.heads]) i.dispose();
     for (const o of [this.shafts, this.dots, this.small]) o.geometry.dispose();
-    for (const g of [this.disc, this.sphere, this.cone]) g.dispose();
+    for (const g of [this.disc, this.cone]) g.dispose();
     this.sprite.dispose();
     for (const m of [this.sigmaMaterial, this.sphereMaterial, this.headMaterial, this.shaftMaterial, this.dotMaterial, this.smallMaterial]) m.dispose();
   }

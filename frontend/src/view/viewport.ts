@@ -1,5 +1,6 @@
 import {
   AxesHelper,
+  Box3,
   Camera,
   Color,
   GridHelper,
@@ -27,7 +28,7 @@ import { FrameLayer } from './frameLayer';
 import type { Frame } from './frames';
 import { ParticleLayer } from './particleLayer';
 import type { InteractiveResolution } from '../model/viewSettings';
-import { framePixelRatio } from './interactiveResolution';
+import { framePixelRatio, lineDetail } from './interactiveResolution';
 import { fitFrustum } from './projection';
 import { StreamlineLayer, type StreamlineStats } from './streamlineLayer';
 import { TracerLayer } from './tracerLayer';
@@ -75,13 +76,15 @@ export interface ViewContent {
  * data-line-count, data-vertex-count, data-drawn-segments, data-particle-count, data-frames,
  * data-dim, data-arrow-count, data-tracer-count, data-animating, data-resizes (canvas resizes),
  * data-pixel-ratio, data-buffer-width, data-buffer-height, data-buffer-changes (drawing-buffer
- * size changes), data-interacting, data-interactive-resolution, and at start data-renderer (the
- * WebGL renderer) and data-antialias.
+ * size changes), data-interacting, data-interactive-resolution, data-line-tolerance (the world
+ * tolerance the streamlines were simplified to, or 'full'), and at start data-renderer (the WebGL
+ * renderer) and data-antialias.
  *
  * While a gesture moves (a drag, an orbit or pan, the gizmo) frames are drawn at the interactive
  * resolution (view/interactiveResolution.ts); the frame after release is drawn at full size. The
  * drawing buffer is resized in the frame that draws into it, so nothing blank is ever shown, and
- * the canvas's CSS size never changes, so the page does not reflow.
+ * the canvas's CSS size never changes, so the page does not reflow. Frames drawn smaller draw the
+ * streamlines simplified to within one of their pixels (interactiveResolution.lineDetail).
  */
 export class Viewport {
   readonly events = new Emitter<ViewportEvents>();
@@ -345,6 +348,10 @@ export class Viewport {
 
   private render(): void {
     this.applyPixelRatio();
+    const reduced = this.renderer.getPixelRatio() < this.restPixelRatio;
+    const detail = reduced ? lineDetail(this.worldPerBufferPixel()) : null;
+    this.streamlineLayer.setDetail(detail);
+    this.root.dataset.lineTolerance = detail ? String(detail.tolerance) : 'full';
     this.drawnSegments = 0;
     this.renderer.render(this.scene, this.camera);
     this.frames += 1;
@@ -370,6 +377,20 @@ export class Viewport {
     root.bufferWidth = String(this.canvas.width);
     root.bufferHeight = String(this.canvas.height);
     root.bufferChanges = String(this.bufferChanges);
+  }
+
+  /**
+   * World size of one drawing-buffer pixel where the scene is nearest the camera: the 2D view's
+   * scale, or in 3D the perspective's at the distance to the closest point of the bounds.
+   */
+  private worldPerBufferPixel(): number {
+    const height = Math.max(1, this.canvas.height);
+    if (this.camera === this.ortho) return (this.ortho.top - this.ortho.bottom) / this.ortho.zoom / height;
+    const camera = this.perspective;
+    const { min, max } = this.bounds;
+    const box = new Box3(new Vector3(min[0], min[1], min[2] ?? 0), new Vector3(max[0], max[1], max[2] ?? 0));
+    const distance = Math.max(camera.near, box.distanceToPoint(camera.position));
+    return (2 * distance * Math.tan((camera.fov * Math.PI) / 360)) / camera.zoom / height;
   }
 
   /**

@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { INTERACTIVE_RESOLUTIONS } from '../../src/model/viewSettings';
-import { framePixelRatio, MIN_SCALE, SOFTWARE_PIXEL_BUDGET, type ResolutionContext } from '../../src/view/interactiveResolution';
+import { framePixelRatio, LINE_DETAIL_PIXELS, lineDetail, MIN_SCALE, SOFTWARE_PIXEL_BUDGET, type ResolutionContext } from '../../src/view/interactiveResolution';
 
 const gpu = (restPixelRatio: number): ResolutionContext => ({ restPixelRatio, cssWidth: 1000, cssHeight: 700, software: false });
 const cpu = (cssWidth: number, cssHeight: number, restPixelRatio = 1): ResolutionContext => ({ restPixelRatio, cssWidth, cssHeight, software: true });
@@ -45,5 +45,26 @@ describe('framePixelRatio', () => {
 
   it('auto never goes below a quarter of the rest ratio, however big the canvas', () => {
     expect(framePixelRatio('auto', true, cpu(8000, 6000))).toBe(MIN_SCALE);
+  });
+});
+
+describe('lineDetail', () => {
+  it('is a power of two within (1/2, 1] of LINE_DETAIL_PIXELS drawing-buffer pixels', () => {
+    for (const size of [1e-4, 0.003, 0.0311, 0.5, 1, 7.3]) {
+      const detail = lineDetail(size)!;
+      const limit = LINE_DETAIL_PIXELS * size;
+      expect(detail.tolerance).toBeLessThanOrEqual(limit);
+      expect(detail.tolerance).toBeGreaterThan(limit / 2);
+      expect(Number.isInteger(Math.log2(detail.tolerance))).toBe(true);
+      expect(detail.speedFraction).toBeGreaterThan(0);
+    }
+  });
+
+  it('keeps the same tolerance while the pixel size moves a little (no rebuild per frame of an orbit)', () => {
+    expect(lineDetail(0.030)).toEqual(lineDetail(0.031));
+  });
+
+  it('gives every vertex (null) for a size that is not a positive number', () => {
+    for (const size of [0, -1, Number.NaN, Number.POSITIVE_INFINITY]) expect(lineDetail(size)).toBeNull();
   });
 });

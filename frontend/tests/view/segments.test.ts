@@ -66,3 +66,39 @@ describe('polylinesToSegments into kept storage', () => {
     expect(Array.from(out.positions.slice(18))).toEqual(new Array(22).fill(9)); // beyond the used range: untouched
   });
 });
+
+describe('polylinesToSegments with a level of detail', () => {
+  it('draws segments between the kept vertices only, each line on its own, colours still against the whole set', () => {
+    const arc = (n: number, r: number, speed: number) => ({
+      points: Array.from({ length: n }, (_, k) => [r * Math.cos((Math.PI * k) / (n - 1)), r * Math.sin((Math.PI * k) / (n - 1))]),
+      speeds: Array.from({ length: n }, () => speed),
+    });
+    const lines = [arc(400, 1, 1), { points: [[5, 5]], speeds: [1] }, { points: [[0, 0], [1, 0], [2, 0]], speeds: [2, 2, 2] }];
+    const full = polylinesToSegments(lines);
+    const coarse = polylinesToSegments(lines, undefined, { tolerance: 1e-3, speedFraction: 0.01 });
+    expect(coarse.vertexCount).toBe(full.vertexCount);
+    expect(coarse.lineCount).toBe(3);
+    // the straight line is one segment; the arc far fewer than 399 but more than a few
+    expect(coarse.segmentCount).toBeLessThan(full.segmentCount / 4);
+    expect(coarse.segmentCount).toBeGreaterThan(10);
+    const p = coarse.positions;
+    const segments = coarse.segmentCount;
+    // consecutive segments of a line join (end of one = start of the next), the arc's ends are kept
+    const arcSegments = segments - 1;
+    for (let s = 0; s + 1 < arcSegments; s++) {
+      for (let i = 0; i < 3; i++) expect(p[6 * s + 3 + i]).toBe(p[6 * (s + 1) + i]);
+    }
+    expect([p[0], p[1]]).toEqual([1, 0]);
+    expect(p[6 * (arcSegments - 1) + 3]).toBeCloseTo(-1, 6);
+    // every kept arc vertex lies on the circle, and no chord strays more than the tolerance inside it
+    for (let s = 0; s < arcSegments; s++) {
+      const [ax, ay, bx, by] = [p[6 * s], p[6 * s + 1], p[6 * s + 3], p[6 * s + 4]];
+      expect(Math.hypot(ax, ay)).toBeCloseTo(1, 6);
+      expect(1 - Math.hypot((ax + bx) / 2, (ay + by) / 2)).toBeLessThanOrEqual(1e-3 + 1e-6);
+    }
+    // the straight line: (0,0) to (2,0); its colour is the ramp's top (speed 2 = the fastest)
+    expect(Array.from(p.slice(6 * arcSegments, 6 * arcSegments + 6))).toEqual([0, 0, 0, 2, 0, 0]);
+    rampColor(1).forEach((c, i) => expect(coarse.colors[6 * arcSegments + i]).toBeCloseTo(c, 6));
+    rampColor(0.5).forEach((c, i) => expect(coarse.colors[i]).toBeCloseTo(c, 6));
+  });
+});

@@ -44,4 +44,26 @@ describe('StreamlineLayer', () => {
     expect(geometry().getAttribute('position').array.length).toBeGreaterThanOrEqual(6 * 40 * 99);
     layer.dispose();
   });
+
+  it('draws the lines simplified while a detail is set and every vertex again when it is cleared', () => {
+    const layer = new StreamlineLayer();
+    const lines = [circle(400, 1), circle(300, 2)];
+    const full = layer.setLines(lines);
+    expect(full.segmentCount).toBe(399 + 299);
+    const coarse = layer.setDetail({ tolerance: 1e-2, speedFraction: 0.01 });
+    expect(coarse.vertexCount).toBe(700);
+    expect(coarse.segmentCount).toBeLessThan(full.segmentCount / 4);
+    expect(layer.object.geometry.drawRange.count).toBe(2 * coarse.segmentCount);
+    // the same detail again: nothing rebuilt (the upload range is the coarse one still)
+    const position = layer.object.geometry.getAttribute('position') as BufferAttribute;
+    position.clearUpdateRanges();
+    expect(layer.setDetail({ tolerance: 1e-2, speedFraction: 0.01 })).toBe(coarse);
+    expect(position.updateRanges).toEqual([]);
+    // new lines while the detail is set are drawn simplified too
+    expect(layer.setLines([circle(400, 1)]).segmentCount).toBeLessThan(100);
+    // cleared: every segment of the lines now shown
+    expect(layer.setDetail(null).segmentCount).toBe(399);
+    expect(layer.allocations).toBe(1);
+    layer.dispose();
+  });
 });
