@@ -25,27 +25,30 @@ export function reportLines(report: SolveReport): ReportLine[] {
   return lines;
 }
 
-/** Renders the report into its injected root (text only, never innerHTML). */
+/**
+ * Renders the report into its injected root (text only, never innerHTML). A report with the
+ * same rows as the one shown (every solve of a drag) only rewrites the values that changed, so
+ * the page lays out and repaints no more than those words.
+ */
 export class ReportView {
+  private shownKeys = '';
+
   constructor(private readonly root: HTMLElement) {
     root.setAttribute('aria-label', 'solve report');
     this.clear();
   }
 
   show(report: SolveReport): void {
-    this.root.replaceChildren();
-    for (const line of reportLines(report)) {
-      const row = document.createElement('div');
-      row.className = `report-${line.key}`;
-      row.dataset.key = line.key;
-      const label = document.createElement('span');
-      label.className = 'label';
-      label.textContent = `${line.label}: `;
-      const value = document.createElement('span');
-      value.className = 'value';
-      value.textContent = line.value;
-      row.append(label, value);
-      this.root.appendChild(row);
+    const lines = reportLines(report);
+    const keys = lines.map((l) => `${l.key}|${l.label}`).join('\n');
+    if (keys === this.shownKeys) {
+      lines.forEach((line, i) => {
+        const value = this.root.children[i].querySelector('.value')!;
+        if (value.textContent !== line.value) value.textContent = line.value;
+      });
+    } else {
+      this.root.replaceChildren(...lines.map((line) => row(line)));
+      this.shownKeys = keys;
     }
     const div = report.maxDivergence;
     this.root.dataset.maxDivergence = typeof div === 'number' ? String(div) : '';
@@ -53,6 +56,21 @@ export class ReportView {
 
   clear(): void {
     this.root.replaceChildren();
+    this.shownKeys = '';
     this.root.dataset.maxDivergence = '';
   }
+}
+
+function row(line: ReportLine): HTMLElement {
+  const el = document.createElement('div');
+  el.className = `report-${line.key}`;
+  el.dataset.key = line.key;
+  const label = document.createElement('span');
+  label.className = 'label';
+  label.textContent = `${line.label}: `;
+  const value = document.createElement('span');
+  value.className = 'value';
+  value.textContent = line.value;
+  el.append(label, value);
+  return el;
 }

@@ -19,6 +19,25 @@ describe('DOM views (root injected)', () => {
     expect(el.children).toHaveLength(0);
   });
 
+  it('ReportView rewrites only the values of a report with the same rows, and rebuilds when the rows change', () => {
+    const el = root();
+    const view = new ReportView(el);
+    view.show({ particles: 2, constrained: 2, free: 0, warnings: [], residual: 1e-15, condition: 20 });
+    const rows = [...el.children];
+    const residual = el.querySelector('[data-key="residual"] .value')!;
+    view.show({ particles: 2, constrained: 2, free: 0, warnings: [], residual: 3e-15, condition: 20 });
+    expect([...el.children]).toEqual(rows); // the same elements
+    expect(el.querySelector('[data-key="residual"] .value')).toBe(residual);
+    expect(residual.textContent).toBe('3.00e-15');
+    view.show({ particles: 3, constrained: 3, free: 0, warnings: ['near-singular'], residual: 3e-15, condition: 20 });
+    expect(el.children).toHaveLength(rows.length + 1);
+    expect(el.querySelector('[data-key="warning"] .value')!.textContent).toBe('near-singular');
+    expect(el.querySelector('[data-key="particles"] .value')!.textContent).toBe('3 (3 constrained, 0 free)');
+    view.clear();
+    view.show({ particles: 3, constrained: 3, free: 0, warnings: [] });
+    expect(el.children).toHaveLength(1);
+  });
+
   it('SpeedLegend shows the fastest speed and hides without lines', () => {
     const el = root();
     const legend = new SpeedLegend(el);
