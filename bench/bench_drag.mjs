@@ -508,13 +508,18 @@ async function main() {
       console.log('\nCPU by process during each run (share of one core; the machine has ' + os.cpus().length + '):\n');
       const roles = ['server', 'Chromium GPU process', 'Chromium renderer', 'Chromium, other', 'bench client (node)'];
       const machine = ['machine: busy', 'machine: stolen by the hypervisor', 'machine: idle'];
-      console.log(`| run | ${roles.join(' | ')} | these, total | ${machine.join(' | ')} |`);
-      console.log(`| --- | ${[...roles, '', ...machine].map(() => '---').join(' | ')} |`);
+      console.log(`| run | ${roles.join(' | ')} | these, total | ${machine.join(' | ')} | Chromium CPU per editor render |`);
+      console.log(`| --- | ${[...roles, '', ...machine, ''].map(() => '---').join(' | ')} |`);
       for (const r of rows) {
         const share = (role) => r.cpu.find((c) => c.role === role)?.share ?? 0;
         const pct = (x) => `${(100 * x).toFixed(0)} %`;
         const total = roles.reduce((a, role) => a + share(role), 0);
-        console.log(`| ${r.name} | ${roles.map((role) => pct(share(role))).join(' | ')} | ${pct(total)} | ${machine.map((m) => pct(share(m))).join(' | ')} |`);
+        // CPU time is only counted while a process runs, so this is the cost of a frame whatever
+        // the hypervisor stole: the figure to compare across runs on a noisy VM
+        const browser = share('Chromium GPU process') + share('Chromium renderer') + share('Chromium, other');
+        const rendersPerSecond = (1000 * r.renders) / (r.stamps[r.stamps.length - 1] - r.stamps[0]);
+        const perRender = rendersPerSecond > 0 ? `${fmt((1000 * browser) / rendersPerSecond)} ms` : '–';
+        console.log(`| ${r.name} | ${roles.map((role) => pct(share(role))).join(' | ')} | ${pct(total)} | ${machine.map((m) => pct(share(m))).join(' | ')} | ${perRender} |`);
       }
     }
     const stolen = rows.filter((r) => (r.cpu.find((c) => c.role === 'machine: stolen by the hypervisor')?.share ?? 0) > STEAL_WARNING);
