@@ -11,9 +11,9 @@
 let stack = new Int32Array(64);
 
 /**
- * Marks in `keep` (length >= points.length, cleared by the caller's choice of a fresh or zeroed
- * array) the vertices a simplified copy of the polyline keeps; returns how many. The first and
- * last vertex are always kept, so a line's ends and its closure do not move.
+ * Marks with 1 in `keep` (length >= points.length; its first points.length entries are
+ * overwritten) the vertices a simplified copy of the polyline keeps; returns how many. The first
+ * and last vertex are always kept, so a line's ends and its closure do not move.
  */
 export function simplifyPolyline(
   points: readonly (readonly number[])[],
