@@ -229,6 +229,14 @@ test('the scene survives a reload (autosave)', async ({ page }) => {
 });
 
 test('3D: click on the drawing plane adds a particle; the move gizmo drags it as one undo step', async ({ page }) => {
+  // every glyph's shader compiles and draws (three.js reports GLSL errors on the console)
+  const problems: string[] = [];
+  page.on('console', (m) => {
+    if (m.type() === 'error' || /THREE\.|shader|GL_INVALID/i.test(m.text())) {
+      if (!/GPU stall due to ReadPixels/.test(m.text())) problems.push(m.text());
+    }
+  });
+  page.on('pageerror', (e) => problems.push(String(e)));
   const editor = new EditorPage(page);
   await editor.open();
   await editor.newScene(3);
@@ -258,4 +266,5 @@ test('3D: click on the drawing plane adds a particle; the move gizmo drags it as
   await page.screenshot({ path: 'test-results/screenshots/gizmo-3d.png' });
   await page.keyboard.press('Control+z');
   await expect.poll(async () => (await editor.scene()).particles[0].position[0]).toBeCloseTo(p.position[0], 6);
+  expect(problems).toEqual([]);
 });
