@@ -1,14 +1,19 @@
 /**
- * Polyline simplification for drawing (Douglas-Peucker, with the speed as a second error): the
- * vertices of a streamline that can be left out so the drawn line stays within `tolerance` (world
- * units) of every received vertex and its colour (speed, linearly interpolated along the kept
- * segment) within `speedTolerance`. The view uses it while a gesture draws at the interactive
- * resolution: on a CPU rasteriser the lines' cost follows their segment count, not their pixels
+ * Polyline simplification for drawing, with the speed as a second error: the vertices of a
+ * streamline that can be left out so the drawn line stays within `tolerance` (world units) of
+ * every received vertex and its colour (speed, linearly interpolated along the kept segment)
+ * within `speedTolerance`. The view uses it while a gesture draws at the interactive resolution:
+ * on a CPU rasteriser the lines' cost follows their segment count more than their pixels
  * (bench/bench_drag.mjs), and the streamlines' steps are a few pixels long.
+ *
+ * Greedy: from each kept vertex the segment is stretched over as many following vertices as stay
+ * within the tolerances, at most MAX_RUN. On the tornado preset's 33 000 vertices it ran 5x faster
+ * than Douglas-Peucker (1.3 against 6.8 ms in Node) and kept fewer vertices (12 600 against 14 900),
+ * and a drag re-simplifies every revision's lines on the main thread.
  */
 
-/** Reused between calls: the explicit stack of [first, last] index pairs still to split. */
-let stack = new Int32Array(64);
+/** Longest stretch a segment may replace: bounds the work per vertex (each stretch is re-checked whole). */
+export const MAX_RUN = 64;
 
 /**
  * Marks with 1 in `keep` (length >= points.length; its first points.length entries are
@@ -28,63 +33,59 @@ export function simplifyPolyline(
     keep.fill(1, 0, n);
     return n;
   }
-  keep[0] = 1;
-  keep[n - 1] = 1;
-  let kept = 2;
   const tol2 = tolerance * tolerance;
-  let top = 0;
-  const push = (a: number, b: number) => {
-    if (top + 2 > stack.length) {
-      const grown = new Int32Array(2 * stack.length);
-      grown.set(stack);
-      stack = grown;
+  keep[0] = 1;
+  let kept = 1;
+  let from = 0;
+  let to = 2;
+  while (to < n) {
+    if (to - from <= MAX_RUN && withinTolerances(points, speeds, from, to, tol2, speedTolerance)) {
+      to += 1;
+    } else {
+      // the segment from `from` to `to - 1` was within them: keep its end, start the next there
+      from = to - 1;
+      keep[from] = 1;
+      kept += 1;
+      to = from + 2;
     }
-    stack[top++] = a;
-    stack[top++] = b;
-  };
-  push(0, n - 1);
-  while (top > 0) {
-    const b = stack[--top];
-    const a = stack[--top];
-    if (b - a < 2) continue;
-    const pa = points[a];
-    const pb = points[b];
-    const ax = pa[0];
-    const ay = pa[1];
-    const az = pa[2] ?? 0;
-    const dx = pb[0] - ax;
-    const dy = pb[1] - ay;
-    const dz = (pb[2] ?? 0) - az;
-    const len2 = dx * dx + dy * dy + dz * dz;
-    const sa = speeds[a];
-    const ds = speeds[b] - sa;
-    // the vertex that breaks the tolerances most, as a ratio to them (> 1: must be kept)
-    let worst = -1;
-    let worstRatio = 1;
-    for (let i = a + 1; i < b; i++) {
-      const p = points[i];
-      const qx = p[0] - ax;
-      const qy = p[1] - ay;
-      const qz = (p[2] ?? 0) - az;
-      const t = len2 > 0 ? Math.min(1, Math.max(0, (qx * dx + qy * dy + qz * dz) / len2)) : 0;
-      const ex = qx - t * dx;
-      const ey = qy - t * dy;
-      const ez = qz - t * dz;
-      const distanceRatio = tol2 > 0 ? (ex * ex + ey * ey + ez * ez) / tol2 : Infinity;
-      const speedError = Math.abs(speeds[i] - (sa + t * ds));
-      const speedRatio = speedTolerance > 0 ? speedError / speedTolerance : speedError > 0 ? Infinity : 0;
-      // distanceRatio is squared; compare like with like
-      const ratio = Math.max(distanceRatio, speedRatio * speedRatio);
-      if (ratio > worstRatio) {
-        worstRatio = ratio;
-        worst = i;
-      }
-    }
-    if (worst < 0) continue;
-    keep[worst] = 1;
-    kept += 1;
-    push(a, worst);
-    push(worst, b);
   }
-  return kept;
+  keep[n - 1] = 1;
+  return kept + 1;
+}
+
+/** Whether every vertex strictly between `a` and `b` is within the tolerances of the segment a-b. */
+function withinTolerances(
+  points: readonly (readonly number[])[],
+  speeds: readonly number[],
+  a: number,
+  b: number,
+  tol2: number,
+  speedTolerance: number,
+): boolean {
+  const pa = points[a];
+  const pb = points[b];
+  const ax = pa[0];
+  const ay = pa[1];
+  const az = pa[2] ?? 0;
+  const dx = pb[0] - ax;
+  const dy = pb[1] - ay;
+  const dz = (pb[2] ?? 0) - az;
+  const len2 = dx * dx + dy * dy + dz * dz;
+  const sa = speeds[a];
+  const ds = speeds[b] - sa;
+  for (let i = a + 1; i < b; i++) {
+    const p = points[i];
+    const qx = p[0] - ax;
+    const qy = p[1] - ay;
+    const qz = (p[2] ?? 0) - az;
+    const along = len2 > 0 ? (qx * dx + qy * dy + qz * dz) / len2 : 0;
+    const t = along < 0 ? 0 : along > 1 ? 1 : along;
+    const ex = qx - t * dx;
+    const ey = qy - t * dy;
+    const ez = qz - t * dz;
+    // written so a NaN fails the test: the vertex is kept
+    if (!(ex * ex + ey * ey + ez * ez <= tol2)) return false;
+    if (!(Math.abs(speeds[i] - (sa + t * ds)) <= speedTolerance)) return false;
+  }
+  return true;
 }

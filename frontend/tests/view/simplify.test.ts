@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { simplifyPolyline } from '../../src/view/simplify';
+import { MAX_RUN, simplifyPolyline } from '../../src/view/simplify';
 
 type Point = readonly number[];
 
@@ -41,13 +41,17 @@ function worstErrors(points: Point[], speeds: number[], keep: Uint8Array): { dis
 }
 
 describe('simplifyPolyline', () => {
-  it('keeps the two ends of a straight line only', () => {
+  it('keeps the two ends of a straight line only, and a vertex every MAX_RUN on a long one', () => {
     const points = Array.from({ length: 50 }, (_, k) => [k / 49, 2 * (k / 49)]);
     const keep = new Uint8Array(50);
     expect(simplifyPolyline(points, points.map(() => 1), 1e-9, 1e-9, keep)).toBe(2);
     expect(keep[0]).toBe(1);
     expect(keep[49]).toBe(1);
     expect(keep.reduce((a, b) => a + b, 0)).toBe(2);
+    const long = Array.from({ length: 4 * MAX_RUN + 1 }, (_, k) => [k, 0, 0]);
+    const marks = new Uint8Array(long.length);
+    expect(simplifyPolyline(long, long.map(() => 1), 1e-9, 1e-9, marks)).toBe(5);
+    expect([0, MAX_RUN, 2 * MAX_RUN, 3 * MAX_RUN, 4 * MAX_RUN].every((k) => marks[k] === 1)).toBe(true);
   });
 
   it('keeps every dropped vertex of a 3D helix within the tolerance, and fewer vertices for a larger one', () => {
@@ -78,7 +82,19 @@ describe('simplifyPolyline', () => {
     expect(worstErrors(points, speeds, keep).speed).toBeLessThanOrEqual(0.05);
     // a bump below the speed tolerance is not worth a vertex
     const small = points.map((_, k) => (k === 60 ? 1.01 : 1));
-    expect(simplifyPolyline(points, small, 1e-3, 0.05, keep)).toBe(2);
+    simplifyPolyline(points, small, 1e-3, 0.05, keep);
+    expect(keep[60]).toBe(0);
+    expect(worstErrors(points, small, keep).speed).toBeLessThanOrEqual(0.05);
+  });
+
+  it('a vertex with a NaN coordinate or speed is kept, not hidden in a segment', () => {
+    const points = Array.from({ length: 11 }, (_, k) => [k, 0]);
+    points[4] = [Number.NaN, 0];
+    const speeds = points.map((_, k) => (k === 7 ? Number.NaN : 1));
+    const keep = new Uint8Array(points.length);
+    simplifyPolyline(points, speeds, 0.1, 0.1, keep);
+    expect(keep[3] || keep[4]).toBe(1);
+    expect(keep[6] || keep[7]).toBe(1);
   });
 
   it('tolerance 0 keeps every vertex of a curve; 1 or 2 points are kept as they are', () => {
