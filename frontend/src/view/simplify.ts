@@ -7,9 +7,10 @@
  * (bench/bench_drag.mjs), and the streamlines' steps are a few pixels long.
  *
  * Greedy: from each kept vertex the segment is stretched over as many following vertices as stay
- * within the tolerances, at most MAX_RUN. On the tornado preset's 33 000 vertices it ran 5x faster
- * than Douglas-Peucker (1.3 against 6.8 ms in Node) and kept fewer vertices (12 600 against 14 900),
- * and a drag re-simplifies every revision's lines on the main thread.
+ * within the tolerances, at most MAX_RUN. On the tornado preset's 33 155 vertices (tolerance
+ * 2^-7, 1 % of the top speed; Node 20, best of 30, 2026-12-21) it took 1.0 ms against 6.5 ms for
+ * Douglas-Peucker and kept fewer vertices (12 454 against 14 809); a drag re-simplifies every
+ * revision's lines on the main thread.
  */
 
 /** Longest stretch a segment may replace: bounds the work per vertex (each stretch is re-checked whole). */
