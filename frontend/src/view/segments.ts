@@ -58,41 +58,49 @@ export function polylinesToSegments(lines: readonly Polyline[], storage: Segment
   }
   const { positions, colors } = storage(segmentCount * 6);
   const last = SPEED_RAMP.length - 1;
-  let o = 0;
-  // the ramp inlined (colormap.rampColor): no array per vertex
-  const put = (p: readonly number[], speed: number) => {
-    positions[o] = p[0];
-    positions[o + 1] = p[1];
-    positions[o + 2] = p[2] ?? 0;
+  // each drawn vertex is computed once and written as the end of one segment and the start of
+  // the next; the ramp inlined (colormap.rampColor): no array per vertex
+  const write = (at: number, p: readonly number[], speed: number) => {
+    positions[at] = p[0];
+    positions[at + 1] = p[1];
+    positions[at + 2] = p[2] ?? 0;
     const t = maxSpeed > 0 ? speed / maxSpeed : 0;
     const x = Number.isNaN(t) ? 0 : Math.min(1, Math.max(0, t)) * last;
     const i = Math.min(last - 1, Math.floor(x));
     const f = x - i;
     const a = SPEED_RAMP[i];
     const b = SPEED_RAMP[i + 1];
-    colors[o] = a[0] + f * (b[0] - a[0]);
-    colors[o + 1] = a[1] + f * (b[1] - a[1]);
-    colors[o + 2] = a[2] + f * (b[2] - a[2]);
-    o += 3;
+    colors[at] = a[0] + f * (b[0] - a[0]);
+    colors[at + 1] = a[1] + f * (b[1] - a[1]);
+    colors[at + 2] = a[2] + f * (b[2] - a[2]);
   };
+  const copy = (from: number, to: number) => {
+    for (let c = 0; c < 3; c++) {
+      positions[to + c] = positions[from + c];
+      colors[to + c] = colors[from + c];
+    }
+  };
+  let o = 0;
   let offset = 0;
   for (const { points, speeds } of lines) {
+    let drawn = 0;
+    let lastKept = points.length - 1;
     if (simplified) {
-      let from = -1;
-      for (let k = 0; k < points.length; k++) {
-        if (!marks[offset + k]) continue;
-        if (from >= 0) {
-          put(points[from], speeds[from]);
-          put(points[k], speeds[k]);
-        }
-        from = k;
-      }
-    } else {
-      for (let k = 0; k + 1 < points.length; k++) {
-        put(points[k], speeds[k]);
-        put(points[k + 1], speeds[k + 1]);
-      }
+      while (lastKept >= 0 && !marks[offset + lastKept]) lastKept -= 1;
     }
+    for (let k = 0; k <= lastKept; k++) {
+      if (simplified && !marks[offset + k]) continue;
+      write(o, points[k], speeds[k]);
+      if (drawn > 0 && k < lastKept) {
+        // the end of the segment just written is the start of the next one
+        copy(o, o + 3);
+        o += 3;
+      }
+      o += 3;
+      drawn += 1;
+    }
+    // a line of one drawn vertex wrote a start with no end: take it back
+    if (drawn === 1) o -= 3;
     offset += points.length;
   }
   return { positions, colors, lineCount: lines.length, vertexCount, segmentCount };
