@@ -43,6 +43,7 @@ from pathlib import Path
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # as the server does (app/__main__.py), before numpy loads
 
 import numpy as np  # noqa: E402
+from steal import StealMeter  # noqa: E402
 from websockets.asyncio.client import connect  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -278,18 +279,22 @@ def main() -> None:
         print(f"server pid {server.pid}, {os.cpu_count()} CPUs, python {sys.version.split()[0]}, "
               f"load average {' / '.join(f'{v:.2f}' for v in os.getloadavg())} at start (1 / 5 / 15 min)")
         asyncio.run(timed_edits(url, cases[0][0], 1, 0))  # warm-up: imports, caches
-        print("| scene | edits | lines (median) | first batch median / p95 (ms) | done median / p95 (ms) | server done median (ms) |")
-        print("| --- | --- | --- | --- | --- | --- |")
+        print("| scene | edits | lines (median) | first batch median / p95 (ms) | done median / p95 (ms) | server done median (ms) | CPU time stolen |")
+        print("| --- | --- | --- | --- | --- | --- | --- |")
+        meter = StealMeter()
         for case, edits in cases:
             if edits <= 0:
                 continue
+            meter.restart()
             t = asyncio.run(timed_edits(url, case, edits, 1))
+            share = meter.share()
             first = [e.first_batch_ms for e in t]
             done = [e.done_ms for e in t]
             print(f"| {case.name} | {edits} | {statistics.median(e.lines for e in t):.0f} | "
                   f"{statistics.median(first):.1f} / {pct(first, 95):.1f} | "
                   f"{statistics.median(done):.1f} / {pct(done, 95):.1f} | "
-                  f"{statistics.median(e.server_ms for e in t):.1f} |", flush=True)
+                  f"{statistics.median(e.server_ms for e in t):.1f} | "
+                  f"{'?' if share is None else f'{100 * share:.0f} %'} |", flush=True)
         if args.burst_seconds > 0:
             before = rss_mib(server.pid)
             b = burst(url, cases[0][0], args.burst_rate, args.burst_seconds, 1)

@@ -26,6 +26,7 @@ if "--blas-threads" in sys.argv[:-1]:
 
 import numpy as np  # noqa: E402
 import scipy  # noqa: E402
+from steal import StealMeter  # noqa: E402
 
 #: Rows of a markdown table: sequences of already formatted cells.
 Row = list
@@ -303,10 +304,16 @@ def parser(description: str) -> argparse.ArgumentParser:
     return p
 
 
+#: Since this module was imported (the script's start): see load_line.
+_SINCE_START = StealMeter()
+
+
 def load_line() -> str:
-    """The 1/5/15-minute load averages (other work on the machine skews timings)."""
+    """The 1/5/15-minute load averages and the CPU time the hypervisor stole since the script
+    started (other work on the machine, or on the host, skews timings)."""
     one, five, fifteen = os.getloadavg()
-    return f"load average {one:.2f} / {five:.2f} / {fifteen:.2f} (1 / 5 / 15 min, {os.cpu_count()} cores)"
+    return (f"load average {one:.2f} / {five:.2f} / {fifteen:.2f} (1 / 5 / 15 min, {os.cpu_count()} cores); "
+            f"since the start, {_SINCE_START.describe()}")
 
 
 def profile_call(fn, top: int = 15) -> str:
