@@ -5,8 +5,9 @@
  * (SwiftShader in headless Chromium) every frame's cost grows with its pixels, so fewer pixels
  * while moving is more frames; at rest the picture is always sharp. Frames drawn smaller also
  * draw the streamlines simplified to within a drawing-buffer pixel (lineDetail): a software
- * rasteriser's cost for lines follows their segment count (bench_drag.mjs's tornado: 33 000
- * segments were most of a frame's time at either buffer size).
+ * rasteriser's cost for lines follows their segment count more than their pixels (the tornado
+ * preset's 33 000 segments: 23 ms of a 29 ms frame at 366 x 326, 30 ms at 700 x 625; README
+ * "Dragging in the editor").
  */
 import type { InteractiveResolution } from '../model/viewSettings';
 import type { SegmentDetail } from './segments';

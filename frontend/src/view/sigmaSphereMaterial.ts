@@ -4,9 +4,10 @@
  * CircleGeometry whose instance matrices hold each particle's position and sigma.
  *
  * It replaced a wireframe sphere (SphereGeometry 16 x 12): some 500 edges per particle, which on
- * a CPU rasteriser cost more than all the other glyphs together (bench_drag.mjs's tornado: about
- * 6 ms of a 29 ms frame for 8 particles), and grew without bound with the particles of a
- * projected field. A facing disc is 32 triangles whatever the view.
+ * a CPU rasteriser cost more than all the other glyphs together (a page probe of the tornado
+ * preset on SwiftShader: about 6 ms of a 29 ms frame for 8 particles, README "Dragging in the
+ * editor"), and grew with every particle of a projected field. A facing disc is the 2D glyph's
+ * 48 triangles whatever the view.
  */
 import { Color, ShaderMaterial } from 'three';
 

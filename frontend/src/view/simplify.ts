@@ -4,7 +4,7 @@
  * every received vertex and its colour (speed, linearly interpolated along the kept segment)
  * within `speedTolerance`. The view uses it while a gesture draws at the interactive resolution:
  * on a CPU rasteriser the lines' cost follows their segment count more than their pixels
- * (bench/bench_drag.mjs), and the streamlines' steps are a few pixels long.
+ * (README, "Dragging in the editor"), and the streamlines' steps are a few pixels long.
  *
  * Greedy: from each kept vertex the segment is stretched over as many following vertices as stay
  * within the tolerances, at most MAX_RUN. On the tornado preset's 33 155 vertices (tolerance
