@@ -392,7 +392,9 @@ async function main() {
       return info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER);
     });
     const particle = scene.particles[0].position;
-    const from = await page.evaluate(([x, y, z]) => window.__jetfield.worldToClient(x, y, z ?? undefined), [particle[0], particle[1], particle[2] ?? null]);
+    // where the particle is on screen now (the pan moves the view: a short one does not come back)
+    const particleOnScreen = () => page.evaluate(([x, y, z]) => window.__jetfield.worldToClient(x, y, z ?? undefined), [particle[0], particle[1], particle[2] ?? null]);
+    const from = await particleOnScreen();
     await page.keyboard.press('v');
     // select it first: the first press on an unselected particle only selects it in 3D
     await page.mouse.click(from[0], from[1]);
@@ -409,6 +411,17 @@ async function main() {
     const idle = await measured(() => page.evaluate(recordInPage, args.seconds * 1000));
     rows.push({ name: 'idle (nothing changes)', ...summarise(idle.stamps), ...idle, moves: 0 });
 
+    let profile = null;
+    const traced = new Map();
+    const input = await page.context().newCDPSession(page);
+    /** The page's frames (and the CPU by process) while the mouse drags from `start` with `button`. */
+    const recordWhileDragging = (start, button) =>
+      measured(async () => {
+        const recording = page.evaluate(recordInPage, args.seconds * 1000);
+        const moves = await drag(input, start, args.seconds, button);
+        return { ...(await recording), moves };
+      });
+
     const runDrag = async (name, resolution) => {
       await setResolution(page, resolution);
       const cdp = args.profile && !profile ? await page.context().newCDPSession(page) : null;
@@ -417,12 +430,7 @@ async function main() {
         await cdp.send('Profiler.start');
       }
       const tracing = args.trace && !traced.has(`${name}|${resolution}`) ? await startTrace(page) : null;
-      let moves = 0;
-      const r = await measured(async () => {
-        const recording = page.evaluate(recordInPage, args.seconds * 1000);
-        moves = await drag(input, from, args.seconds);
-        return recording;
-      });
+      const r = await recordWhileDragging(await particleOnScreen(), 'left');
       if (tracing) {
         traced.set(`${name}|${resolution}`, { name: `${name}, ${resolution}`, renders: r.renders, top: await stopTrace(tracing) });
       }
@@ -431,7 +439,7 @@ async function main() {
         if (process.env.PROFILE_OUT) writeFileSync(process.env.PROFILE_OUT, JSON.stringify(raw));
         profile = topFunctions(raw);
       }
-      rows.push({ name: `${name}, interactive resolution ${resolution}${resolution === 'full' ? ' (off)' : ''}`, resolution, group: name, ...summarise(r.stamps), ...r, moves });
+      rows.push({ name: `${name}, interactive resolution ${resolution}${resolution === 'full' ? ' (off)' : ''}`, resolution, group: name, ...summarise(r.stamps), ...r });
       await ready();
       // back to where it was (undo), so a second drag starts from the same scene
       await page.keyboard.press('Control+z');
@@ -441,24 +449,16 @@ async function main() {
       for (let i = 0; i < args.repeat; i++) for (const r of args.resolutions) await runDrag(name, r);
     };
     // the renderer alone in the same page: a right-button pan redraws every frame, no new revision
-    let profile = null;
-    const traced = new Map();
-    const input = await page.context().newCDPSession(page);
     const panFrom = await page.evaluate(() => {
       const r = document.getElementById('viewport').getBoundingClientRect();
       return [r.left + 0.5 * r.width, r.top + 0.2 * r.height];
     });
     const revisionBeforePan = await page.evaluate(() => window.__jetfield.revision);
-    let panMoves = 0;
     const panTrace = args.trace ? await startTrace(page) : null;
-    const pan = await measured(async () => {
-      const recording = page.evaluate(recordInPage, args.seconds * 1000);
-      panMoves = await drag(input, panFrom, args.seconds, 'right');
-      return recording;
-    });
+    const pan = await recordWhileDragging(panFrom, 'right');
     if (panTrace) traced.set('pan', { name: 'pan the view', renders: pan.renders, top: await stopTrace(panTrace) });
     if ((await page.evaluate(() => window.__jetfield.revision)) !== revisionBeforePan) throw new Error('the pan changed the scene: it was meant to move the view only');
-    rows.push({ name: 'pan the view (right button): renders, no revision', ...summarise(pan.stamps), ...pan, moves: panMoves });
+    rows.push({ name: 'pan the view (right button): renders, no revision', ...summarise(pan.stamps), ...pan });
     await dragAll('drag, live streamlines');
     if (args.overlays) {
       for (const label of ['arrows', 'tracers']) {
@@ -527,7 +527,7 @@ async function main() {
       console.log(`\n**Warning**: the hypervisor took more than ${100 * STEAL_WARNING} % of a core from this VM during ${stolen.map((r) => `"${r.name}"`).join(', ')}: those rows measured a slower machine than the others and are not comparable with them; run again.`);
     }
     for (const { name, renders, top } of traced.values()) {
-      console.log(`\nBusiest trace events during the drag "${name}" (Chrome trace, self time summed per process / thread, top 12):\n`);
+      console.log(`\nBusiest trace events during the drag "${name}" (Chrome trace, self time summed per process / thread, top ${top.rows.length}):\n`);
       console.log('| process / thread | event | count | total | per editor render |');
       console.log('| --- | --- | --- | --- | --- |');
       for (const e of top.rows) console.log(`| ${e.thread} | ${e.event} | ${e.count} | ${fmt(e.ms)} ms | ${fmt(e.ms / Math.max(1, renders))} ms |`);

@@ -81,7 +81,9 @@ MAX_TILE_POINTS = 512
 #: the whole table, the cutoff applied per pair, instead of one short loop per cell row, when
 #: the table holds at most SMALL_TABLE particles and a ball of the cutoff radius covers
 #: SMALL_TABLE_SHARE of the particles' cells or more (most pairs are then within reach anyway).
-#: A 3D 8^3 probe of 200 1-jets' gradient, sigma 1/8 of the box: 3.6 -> 1.0-1.8 ms (four runs).
+#: The solve report's 8^3 divergence probe of bench_session.py's 3D scene (200 1-jets, sigma 1/10
+#: of the box): 3.6 ms before; 0.69-0.76 ms after (median of 30 calls, five runs, 2026-12-21, no
+#: CPU time stolen).
 SMALL_TABLE = 512
 SMALL_TABLE_SHARE = 0.25
 #: Grid points per tile along x, y, z in ``grid_velocity`` (z is the vectorised axis).
@@ -321,7 +323,7 @@ def evaluate(groups, points, with_gradient: bool) -> PairSums:
     return PairSums(velocity, gradient)
 
 
-def grid_velocity(groups, axes) -> np.ndarray:
+def grid_velocity(groups, axes, plane=None) -> np.ndarray:
     """Velocity on the tensor grid of sample coordinates ``axes``, shape (*len(axes), d).
 
     The same sums as :func:`evaluate` at the points of ``np.meshgrid(*axes,
@@ -335,6 +337,9 @@ def grid_velocity(groups, axes) -> np.ndarray:
     groups : sequence of ParticleBins
         All of dimension d = len(axes).
     axes : sequence of d array_like, each 1-D and finite
+    plane : sequence of ParticleBins, optional
+        2D only: ``plane_groups(groups)``, for a caller that sums several grids of one
+        field (sampling slabs) and keeps them, so the particles are binned once.
 
     Returns
     -------
@@ -357,7 +362,7 @@ def grid_velocity(groups, axes) -> np.ndarray:
         # The plane (x, y) summed as the plane y = 0 of 3D, its y on the kernel's z axis: the
         # vectorised axis then has len(y) points, not 1.  The sums only use dot products,
         # mu x, mu^T x and trace(mu), so swapping two axes changes nothing but the labels.
-        groups = [_swapped_yz(g) for g in groups]
+        groups = list(plane) if plane is not None else plane_groups(groups)
         coords = [coords[0], np.zeros(1), coords[1]]
     res = tuple(ax.size for ax in coords)
     out = np.zeros((3, *res))
@@ -375,8 +380,13 @@ def grid_velocity(groups, axes) -> np.ndarray:
     return np.ascontiguousarray(np.moveaxis(out, 0, -1))
 
 
+def plane_groups(groups) -> list[ParticleBins]:
+    """2D ``groups`` as the tensor-grid kernel sums them: 3D particles at (x, 0, y), binned anew."""
+    return [_swapped_yz(g) for g in groups]
+
+
 def _swapped_yz(bins: ParticleBins) -> ParticleBins:
-    """The particles of 2D ``bins`` as 3D ones at (x, 0, y), binned anew (``grid_velocity``)."""
+    """The particles of 2D ``bins`` as 3D ones at (x, 0, y) (``plane_groups``)."""
     T = bins.table
     swap = [0, 2, 1]
     mu = None

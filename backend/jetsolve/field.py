@@ -219,7 +219,8 @@ class JetField:
         sizes = tuple(ax.size for ax in coords)
         m = int(np.prod(sizes))
         if self.n and m and self._use_fast(m) and np.all([np.all(np.isfinite(ax)) for ax in coords]):
-            return _fast_module().grid_velocity(self._fast_groups, coords)
+            plane = self._fast_plane_groups if self.dim == 2 else None
+            return _fast_module().grid_velocity(self._fast_groups, coords, plane)
         mesh = np.meshgrid(*coords, indexing="ij")
         return self.velocity(np.stack([g.ravel() for g in mesh], axis=1)).reshape(*sizes, self.dim)
 
@@ -261,6 +262,12 @@ class JetField:
         if self.backend == "auto":
             return m * self.n >= FAST_PAIR_LIMIT and _fast_module() is not None
         return self.backend == "numba"
+
+    @cached_property
+    def _fast_plane_groups(self) -> list:
+        """2D: ``_fast_groups`` as the tensor-grid kernel reads them (binned once per field,
+        not once per grid: sampling calls it slab by slab)."""
+        return _fast_module().plane_groups(self._fast_groups)
 
     @cached_property
     def _fast_groups(self) -> tuple:
