@@ -73,3 +73,31 @@ test('the coarse pass is drawn before the full set', async ({ page }) => {
   expect(preview).toBeGreaterThanOrEqual(0);
   expect(final).toBeGreaterThan(preview);
 });
+
+test('a drag step is interactive: a pointer held still gets the full set after the hold, the release is an ordinary revision', async ({ page }) => {
+  const editor = new EditorPage(page);
+  await editor.open();
+  await editor.clickWorld(-1, 0);
+  await editor.waitReady();
+  await page.keyboard.press('v');
+  const [x0, y0] = await editor.client(-1, 0);
+  const [x1, y1] = await editor.client(0, 0.5);
+  await page.mouse.move(x0, y0);
+  await page.mouse.down();
+  await page.mouse.move(x1, y1, { steps: 6 });
+  // held still: the last step's revision finishes while the button is down
+  const held = await page.waitForFunction(() => {
+    const hook = window.__jetfield!;
+    return hook.lastDone?.revision === hook.revision ? { ...hook.lastDone, shown: hook.shownRevision, revision: hook.revision } : null;
+  });
+  const step = (await held.jsonValue())!;
+  expect(step.shown).toBe(step.revision);
+  expect(step.lines).toBeGreaterThan(0);
+  // the server held its full pass back for a next step first (app/session/connection.py, 0.1 s)
+  expect(step.elapsedMs).toBeGreaterThanOrEqual(100);
+  await page.mouse.up();
+  await editor.waitReady();
+  const release = await page.evaluate(() => ({ done: window.__jetfield!.lastDone!, revision: window.__jetfield!.revision }));
+  expect(release.revision).toBe(step.revision + 1);
+  expect(release.done.revision).toBe(release.revision);
+});

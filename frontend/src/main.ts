@@ -9,7 +9,7 @@ import { actionForKey, isTextEntry } from './interaction/shortcuts';
 import { Autosave } from './model/autosave';
 import { ReplaceSceneCommand } from './model/commands/replaceScene';
 import { EditorDocument, emptyScene, type JetfieldScene, type Particle } from './model/document';
-import { ParticleDrag } from './model/drag';
+import { ParticleDrag, PREVIEW_REASON } from './model/drag';
 import { History } from './model/history';
 import { WeightMemory } from './model/gradientWeights';
 import { SnapSettings } from './interaction/snapping';
@@ -146,7 +146,7 @@ function start(): void {
     drawFrames();
   };
 
-  doc.events.on('changed', ({ scene, revision }) => {
+  doc.events.on('changed', ({ scene, revision, reason }) => {
     if (scene.dim !== shownDim) {
       shownDim = scene.dim;
       shownBounds = scene.bounds;
@@ -169,7 +169,8 @@ function start(): void {
       status.show('idle', hint(scene));
       return;
     }
-    session.send(scene, revision);
+    // a drag step: the server shows its coarse pass and keeps its cores for the next step
+    session.send(scene, revision, { interactive: reason === PREVIEW_REASON });
   });
   doc.events.on('selectionChanged', redraw);
 

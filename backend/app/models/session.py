@@ -32,12 +32,19 @@ class SessionSettings(_CamelModel):
 
 
 class SceneMessage(_CamelModel):
-    """``{"type": "scene", "revision", "scene", "settings"?}``: trace this scene now."""
+    """``{"type": "scene", "revision", "scene", "settings"?, "interactive"?}``: trace this scene now."""
 
     type: Literal["scene"]
     revision: int = Field(ge=0, le=REVISION_MAX)
     scene: dict[str, Any]
     settings: SessionSettings = Field(default_factory=SessionSettings)
+    interactive: bool = Field(
+        default=False,
+        strict=True,
+        description="One step of a gesture in progress (a drag): newer revisions are coming. The server "
+        "sends the solve and the coarse pass at once and holds the full pass back a moment, skipping it "
+        "when a newer revision arrives meanwhile.",
+    )
 
 
 def solve_message(revision: int, particles: list, report: dict) -> dict:

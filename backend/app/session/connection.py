@@ -9,9 +9,11 @@ Three tasks share the connection:
   one at a time, so the event loop never does numeric work;
 - the sender writes the jobs' output in order, skipping anything tagged with a
   revision older than the newest received; a job waits (``Job.flush``) until its
-  coarse batch is written before it starts the full pass.  The solve message comes
-  as JSON text, encoded in the job's thread (``solve_text.SolveTextEncoder``, which
-  reuses the text of the particles an edit did not move).
+  coarse batch is written before it starts the full pass (an interactive revision,
+  a drag step, waits up to ``INTERACTIVE_HOLD_S`` more for a newer one first).  The
+  solve message comes as JSON text, encoded in the job's thread
+  (``solve_text.SolveTextEncoder``, which reuses the text of the particles an edit
+  did not move).
 
 Errors (bad JSON, a bad field, over a limit, an invalid scene, a failed solve) are
 answered with an ``error`` message and the session stays open.
@@ -48,6 +50,12 @@ NON_FINITE = "the result holds a non-finite number (NaN or infinity)"
 SESSION_FIELD = "grid"
 #: Longest wait of a job for its first batch to be sent (a stalled client must not stall the job).
 FLUSH_TIMEOUT_S = 0.25
+#: How long an interactive revision's full pass waits for a newer revision after its coarse batch.
+#: A paced client sends the next drag step as the coarse batch arrives (a few ms later), and a
+#: pointer that stops gets its full set this much later.  bench/bench_drag.mjs, 3D tornado drag
+#: (2026-12-21 07:51-07:57 UTC, three rounds alternated): the server 58-61 % -> 37-43 % of a core,
+#: revisions shown in 4 s 38-41 -> 86-131, 45-50 -> 55-57 fps.
+INTERACTIVE_HOLD_S = 0.1
 
 
 class SessionError(Exception):
@@ -191,6 +199,7 @@ class SessionConnection:
             dropped=lambda: self.dropped,
             flush=self._flush_threadsafe,
             encode_solve=self.solve_text.encode,
+            hold_full_s=INTERACTIVE_HOLD_S if message.interactive else 0.0,
         )
 
     def _submit(self, job: Job) -> None:

@@ -1,5 +1,8 @@
 """One revision's work: solve, coarse pass, full set, done; run in a worker thread.
 
+An interactive revision (a drag step) holds its full set back after the coarse pass
+(``hold_full_s``) and never starts it when a newer revision arrives meanwhile.
+
 The job never touches the WebSocket: it hands each outgoing message to ``emit``
 (thread-safe) and polls its stop event between batches (and, inside the
 integrator, between chunks of steps), so a newer revision stops it quickly.
@@ -63,6 +66,12 @@ class Job:
     encode_solve: Callable[[dict], str] | None = None
     """Turns the solve message into JSON text in this thread (``SolveTextEncoder.encode``), so the
     event loop does not; a ValueError (a non-finite number) leaves the dict to the sender."""
+    hold_full_s: float = 0.0
+    """How long the full pass waits after the coarse batch for a newer revision (0: not at all).
+
+    The session sets it for an interactive revision (a drag step): the next one usually arrives
+    within milliseconds of the coarse batch, and a full pass started meanwhile is cancelled
+    unseen, after its grid build has taken a core from the browser."""
     stop: threading.Event = field(default_factory=threading.Event)
     finished: bool = False
     """True once ``done`` or an error was emitted (the revision was not dropped)."""
@@ -115,6 +124,8 @@ class Job:
             batches += 1
             if batches == 1 and self.flush is not None:
                 self.flush()
+            if batch.kind == "coarse" and self.hold_full_s > 0 and self.stop.wait(self.hold_full_s):
+                return  # superseded while held: the full pass never starts
         if stopped():
             return
         elapsed = 1000.0 * (time.perf_counter() - self.received)

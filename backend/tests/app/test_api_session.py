@@ -9,7 +9,7 @@ from fastapi.testclient import TestClient
 from jetsolve.preview import COARSE_STEPS, streamlines_for_scene
 
 from app.main import create_app
-from app.session.connection import SESSION_FIELD
+from app.session.connection import INTERACTIVE_HOLD_S, SESSION_FIELD
 from app.session.binary import decode_batch
 from app.settings import Settings
 
@@ -129,6 +129,8 @@ def test_singular_system_is_reported_at_the_particles(client: TestClient, scene:
         ('{"type": "scene", "revision": 5, "scene": {}, "settings": {"maxLines": 51}}', 5, "/settings/maxLines", "maxLines must be <= 50, got 51"),
         ('{"type": "scene", "revision": 5, "scene": {}, "settings": {"maxSteps": 999}}', 5, "/settings/maxSteps", "maxSteps must be <= 300, got 999"),
         ('{"type": "scene", "revision": 5, "scene": {}, "settings": {"density": 1}}', 5, "/settings/density", "greater than or equal to 2"),
+        ('{"type": "scene", "revision": 5, "scene": {}, "interactive": "yes"}', 5, "/interactive", "valid boolean"),
+        ('{"type": "scene", "revision": 5, "scene": {}, "interactive": 1}', 5, "/interactive", "valid boolean"),
         # beyond strict JSON (orjson refuses them, json reads them): the checks name the value
         ('{"type": "scene", "revision": 5, "scene": {"schemaVersion": 1, "dim": 2, "particles": '
          '[{"position": [NaN, 0], "sigma": 0.3, "order": 0, "momentum": [1, 0]}], "elements": []}}',
@@ -213,6 +215,18 @@ def test_a_newer_revision_cancels_the_older_one(client: TestClient, scene: dict)
     # nothing of revision 1 follows the first message of revision 2
     first_of_2 = next(i for i, e in enumerate(got.events) if e[2] == 2)
     assert all(e[2] == 2 for e in got.events[first_of_2:])
+
+
+def test_an_interactive_revision_left_alone_gets_its_full_pass(client: TestClient, scene: dict) -> None:
+    # the held full pass starts when no newer revision comes: a drag that stops still gets its lines
+    with client.websocket_connect("/api/session") as ws:
+        ws.send_json(dict(scene_message(1, scene, **FAST), interactive=True))
+        got = receive_until(ws, 1)
+    kinds = [e[1] for e in got.events]
+    assert kinds[0] == "solve" and kinds[1] == "coarse" and "full" in kinds and kinds[-1] == "done"
+    assert got.done(1)["lines"] == len(got.full_lines(1)) > 0
+    # held first (a lower bound: the job waited before its full pass)
+    assert got.done(1)["elapsedMs"] >= 1000 * INTERACTIVE_HOLD_S
 
 
 def test_a_refused_newer_revision_still_stops_the_older_work(client: TestClient, scene: dict) -> None:

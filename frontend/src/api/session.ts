@@ -86,11 +86,16 @@ export class SessionClient {
     return this.filter.ignored;
   }
 
-  /** Send `scene` as `revision` (must increase); results of older revisions are ignored from now on. */
-  send(scene: JetfieldScene, revision: number): void {
+  /**
+   * Send `scene` as `revision` (must increase); results of older revisions are ignored from now on.
+   * `interactive`: one step of a gesture in progress (a drag), more are coming; the server sends
+   * its coarse pass and holds the full pass back for the next step (session-binary.md).
+   */
+  send(scene: JetfieldScene, revision: number, { interactive = false }: { interactive?: boolean } = {}): void {
     if (!(revision > this.revision)) throw new RangeError(`revision must be > ${this.revision}, got ${revision}`);
     const message: SceneMessage = { type: 'scene', revision, scene };
     if (this.options.settings) message.settings = this.options.settings;
+    if (interactive) message.interactive = true;
     this.unsent = message;
     this.events.emit('pending', { revision });
     this.flush();

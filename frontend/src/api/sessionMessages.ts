@@ -15,6 +15,8 @@ export interface SceneMessage {
   revision: number;
   scene: JetfieldScene;
   settings?: SessionSettings;
+  /** A step of a gesture in progress: the server holds its full pass back for the next step. */
+  interactive?: boolean;
 }
 
 export interface SolveReport {

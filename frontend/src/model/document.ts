@@ -21,7 +21,7 @@ export interface Selection {
 }
 
 export interface DocumentEvents {
-  /** The state changed; `revision` increases by one on every change. `reason` is the command type or "preview"/"reset". */
+  /** The state changed; `revision` increases by one on every change. `reason` is the command type, "preview"/"cancel" (model/drag.ts) or "reset". */
   changed: { state: DocState; scene: JetfieldScene; revision: number; reason: string };
   selectionChanged: Selection;
 }

@@ -1,13 +1,19 @@
 /**
  * Drags as one undo step: positions are captured at pointer-down (`begin`), the document shows
  * previews while the pointer moves (reason "preview", outside the history), and pointer-up
- * (`end`) pushes ONE command from the captured positions to the last preview.
+ * (`end`) pushes ONE command from the captured positions to the last preview; Escape puts the
+ * positions back (reason "cancel", also outside the history).
  */
 import { MoveControlPointCommand, withControlPoint } from './commands/moveControlPoint';
 import { MoveParticlesCommand, placed } from './commands/moveParticles';
 import type { EditorDocument } from './document';
 import type { History } from './history';
 import { checkVector, type Vec } from './particles';
+
+/** The document change reason of a drag step: more are coming (the live session is told so). */
+export const PREVIEW_REASON = 'preview';
+/** The reason of a cancelled drag's restore: the gesture's last change. */
+export const CANCEL_REASON = 'cancel';
 
 export class ParticleDrag {
   readonly keys: readonly string[];
@@ -43,7 +49,7 @@ export class ParticleDrag {
     if (!this.open) throw new Error('drag already ended');
     if (positions.length !== this.keys.length) throw new RangeError(`positions must have ${this.keys.length} entries, got ${positions.length}`);
     this.to = positions.map((p, i) => checkVector(`positions[${i}]`, p, this.doc.scene.dim));
-    this.doc.apply(placed(this.doc.state, this.keys, this.to), 'preview');
+    this.doc.apply(placed(this.doc.state, this.keys, this.to), PREVIEW_REASON);
   }
 
   /** Pointer-up: push one command (null when nothing moved). */
@@ -61,7 +67,7 @@ export class ParticleDrag {
   cancel(): void {
     if (!this.open) return;
     this.open = false;
-    this.doc.apply(placed(this.doc.state, this.keys, this.from), 'preview');
+    this.doc.apply(placed(this.doc.state, this.keys, this.from), CANCEL_REASON);
   }
 }
 
@@ -90,7 +96,7 @@ export class ControlPointDrag {
   moveTo(point: readonly number[]): void {
     if (!this.open) throw new Error('drag already ended');
     this.to = checkVector('point', point, this.doc.scene.dim);
-    this.doc.apply(withControlPoint(this.doc.state, this.key, this.index, this.to), 'preview');
+    this.doc.apply(withControlPoint(this.doc.state, this.key, this.index, this.to), PREVIEW_REASON);
   }
 
   end(history: History): MoveControlPointCommand | null {
@@ -105,6 +111,6 @@ export class ControlPointDrag {
   cancel(): void {
     if (!this.open) return;
     this.open = false;
-    this.doc.apply(withControlPoint(this.doc.state, this.key, this.index, this.from), 'preview');
+    this.doc.apply(withControlPoint(this.doc.state, this.key, this.index, this.from), CANCEL_REASON);
   }
 }

@@ -98,6 +98,18 @@ describe('SessionClient', () => {
     expect(sent()).toEqual([7, 10, 11]);
   });
 
+  it('marks a gesture step interactive, and only then', () => {
+    const { client, sockets } = setup();
+    client.send(scene, 1, { interactive: true });
+    sockets[0].open();
+    sockets[0].deliver(withRevision('done.json', 1));
+    client.send(scene, 2);
+    expect(sockets[0].sent).toEqual([
+      { type: 'scene', revision: 1, scene, settings: { maxLines: 30 }, interactive: true },
+      { type: 'scene', revision: 2, scene, settings: { maxLines: 30 } },
+    ]);
+  });
+
   it('paced: an error or an unreadable frame also lets the waiting edit go', () => {
     const { client, sockets } = setup();
     client.send(scene, 8);

@@ -36,10 +36,14 @@ describe('a drag is one undo step', () => {
     const doc = fixtureDoc();
     const history = new History();
     expect(ParticleDrag.begin(doc, ['p1']).end(history)).toBeNull();
+    const reasons: string[] = [];
+    doc.events.on('changed', ({ reason }) => reasons.push(reason));
     const drag = ParticleDrag.begin(doc, ['p1']);
     drag.moveTo([[2, 2]]);
     drag.cancel();
     expect(doc.scene).toEqual(fixtureScene());
+    // the restore is the gesture's last change, not one more step of it (main.ts tells the session)
+    expect(reasons).toEqual(['preview', 'cancel']);
     expect(history.undoCount).toBe(0);
     expect(() => drag.moveTo([[1, 1]])).toThrow(/drag already ended/);
   });
