@@ -21,6 +21,7 @@ import { ScenePanel } from './panels/scenePanel';
 import { type DoneInfo, installTestHook, type SolveInfo } from './testHook';
 import { HelpOverlay } from './view/helpOverlay';
 import { SpeedLegend } from './view/legend';
+import { ReadoutPacer } from './view/readoutPacer';
 import { ReportView } from './view/reportView';
 import { StatusView } from './view/statusView';
 import { Toolbar } from './view/toolbar';
@@ -68,6 +69,17 @@ function start(): void {
   const status = new StatusView(element('status'));
   const report = new ReportView(element('report'));
   const legend = new SpeedLegend(element('legend'));
+  // during a drag the readouts show the newest numbers a few times a second (view/readoutPacer.ts)
+  const reportPacer = new ReadoutPacer();
+  const legendPacer = new ReadoutPacer();
+  /** Whether the document's last change was a drag step (a gesture in progress). */
+  let gesture = false;
+  const clearReadouts = () => {
+    reportPacer.cancel();
+    legendPacer.cancel();
+    legend.set([]);
+    report.clear();
+  };
   const help = new HelpOverlay(element('help'));
   const doc = new EditorDocument(emptyScene(2, START_BOUNDS_2D));
   const history = new History();
@@ -147,6 +159,7 @@ function start(): void {
   };
 
   doc.events.on('changed', ({ scene, revision, reason }) => {
+    gesture = reason === PREVIEW_REASON;
     if (scene.dim !== shownDim) {
       shownDim = scene.dim;
       shownBounds = scene.bounds;
@@ -164,8 +177,7 @@ function start(): void {
       redraw();
       viewport.setStreamlines([]);
       overlay.setSolved(null);
-      legend.set([]);
-      report.clear();
+      clearReadouts();
       status.show('idle', hint(scene));
       return;
     }
@@ -182,7 +194,7 @@ function start(): void {
   session.events.on('solve', ({ revision, message }) => {
     solveReport = message.report;
     lastSolve = { revision, report: message.report, particles: message.particles as Particle[] };
-    report.show(message.report);
+    reportPacer.write(() => report.show(message.report), gesture);
     setGenerated(lastSolve.particles);
     redraw();
     // only the newest revision's solve gets here, so the document's kernel and box are its own
@@ -192,7 +204,7 @@ function start(): void {
   session.events.on('lines', ({ revision, pass, lines }) => {
     shownRevision = revision;
     viewport.setStreamlines(lines);
-    legend.set(lines);
+    legendPacer.write(() => legend.set(lines), gesture);
     status.show('busy', `Tracing streamlines… ${lines.length} ${pass === 'coarse' ? 'preview ' : ''}lines so far`);
   });
   session.events.on('done', ({ revision, message, lines }) => {
@@ -201,7 +213,7 @@ function start(): void {
     lastDone = { revision, elapsedMs: message.elapsedMs, dropped: message.dropped, lines: message.lines };
     shownRevision = revision;
     viewport.setStreamlines(lines);
-    legend.set(lines);
+    legendPacer.write(() => legend.set(lines), gesture);
     status.show('ready', describeResult(lastResult));
   });
   session.events.on('error', ({ revision, error }) => {
@@ -209,8 +221,7 @@ function start(): void {
     shownRevision = revision ?? shownRevision;
     viewport.setStreamlines([]);
     overlay.setSolved(null);
-    legend.set([]);
-    report.clear();
+    clearReadouts();
     status.show('error', error.describe());
   });
 

@@ -76,9 +76,15 @@ export class ScenePanel {
     const { scene } = this.doc;
     const [minX, minY, minZ = 0] = scene.bounds.min;
     const [maxX, maxY, maxZ = 0] = scene.bounds.max;
-    Object.assign(this.params, { a: scene.kernel.a, minX, minY, minZ, maxX, maxY, maxZ });
-    this.kernelNote.textContent =
+    const shown = { a: scene.kernel.a, minX, minY, minZ, maxX, maxY, maxZ };
+    const kernelText =
       scene.kernel.a === 1 ? 'a = 1: divergence-free kernel' : scene.kernel.a === 0 ? 'a = 0: plain Gaussian kernel (not divergence-free)' : `a = ${scene.kernel.a}: a blend, not divergence-free`;
+    if (this.kernelNote.textContent !== kernelText) this.kernelNote.textContent = kernelText;
+    // most changes (every step of a drag) touch neither the kernel nor the box: no pane refresh,
+    // nothing for the page to lay out again (the pane may show a value its slider is setting)
+    const same = (Object.keys(shown) as (keyof typeof shown)[]).every((k) => this.params[k] === shown[k]);
+    if (same && scene.dim === this.dim && this.pane) return;
+    Object.assign(this.params, shown);
     if (scene.dim !== this.dim || !this.pane) {
       this.dim = scene.dim;
       this.params.planeZ = 0;

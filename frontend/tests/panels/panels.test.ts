@@ -5,6 +5,9 @@ import { EditorDocument, emptyScene } from '../../src/model/document';
 import { History } from '../../src/model/history';
 import { GeneratorPanel } from '../../src/panels/generatorPanel';
 import { InspectorPanel } from '../../src/panels/inspectorPanel';
+import { ScenePanel } from '../../src/panels/scenePanel';
+import { MoveParticlesCommand } from '../../src/model/commands/moveParticles';
+import { SetKernelACommand } from '../../src/model/commands/setKernelA';
 
 const root = () => document.body.appendChild(document.createElement('div'));
 const tick = () => new Promise((resolve) => setTimeout(resolve, 0));
@@ -54,5 +57,30 @@ describe('panels', () => {
     const edited = doc.scene.elements[0];
     expect(edited.type === 'helix' && edited.turns).toBe(3);
     expect(history.undoCount).toBe(2);
+  });
+
+  it('the scene panel follows the kernel and box, and leaves its DOM alone for other changes (a drag)', async () => {
+    const doc = new EditorDocument(emptyScene(2));
+    const history = new History();
+    const el = root();
+    new ScenePanel(el, doc, history, { onNew: () => undefined, onPlaneZ: () => undefined, onShowFrames: () => undefined, onError: () => undefined });
+    const add = new AddParticleCommand(doc, { position: [0, 0], sigma: 0.5, order: 0, momentum: [1, 0] });
+    history.execute(add);
+    await tick();
+    const note = el.querySelector('.kernel-note')!;
+    expect(note.textContent).toMatch(/^a = 1: divergence-free/);
+    let mutations = 0;
+    new MutationObserver((list) => (mutations += list.length)).observe(el, { subtree: true, childList: true, characterData: true, attributes: true });
+    for (let k = 1; k <= 3; k += 1) history.execute(new MoveParticlesCommand(doc, [add.key], [[0, 0]], [[0.1 * k, 0]]));
+    await tick();
+    expect(mutations).toBe(0);
+    history.execute(new SetKernelACommand(doc, 0));
+    await tick();
+    expect(note.textContent).toMatch(/^a = 0: plain Gaussian/);
+    expect(input(el, 'kernel a').value).toBe('0.00');
+    history.undo();
+    await tick();
+    expect(note.textContent).toMatch(/^a = 1/);
+    expect(input(el, 'kernel a').value).toBe('1.00');
   });
 });
