@@ -17,7 +17,7 @@ import numpy as np
 
 from .errors import SceneError
 from .field import JetField
-from .generators import expand_element
+from .expansion_cache import expand_element_cached
 from .layouts import MAX_POINTS
 from .sampling import GridSpec, probe_divergence
 from .scene import Scene, parse_scene
@@ -129,7 +129,7 @@ def gather_constraints(scene: Scene, max_constrained: int | None = None) -> Cons
         try:
             if left < 1:
                 raise ValueError(f"the particles before it already reach the limit of {max_constrained} constrained particles")
-            gen = expand_element(element, d, max_particles=min(left, MAX_POINTS))
+            gen = expand_element_cached(element, d, max_particles=min(left, MAX_POINTS))
         except ValueError as exc:
             message = str(exc) if budget is None else f"{exc} (a scene may expand to at most {max_constrained} constrained particles)"
             raise SceneError(f"/elements/{k}", message) from None
