@@ -9,7 +9,8 @@ the expansion of an equal element; expansion is deterministic (Poisson fills are
 
 Cached expansions are shared: their arrays are made read-only, so a caller that writes into one
 fails instead of changing what the next scene gets. Only expansions of at most
-``MAX_CACHED_PARTICLES`` particles are kept, which bounds the memory at a few MiB.
+``MAX_CACHED_PARTICLES`` particles are kept: at 200 bytes a particle (positions, sigma, target
+velocity, gradient and frame), the cache holds at most 16 MiB.
 """
 
 from __future__ import annotations
@@ -25,9 +26,9 @@ import numpy as np
 from .generators import GeneratedParticles, expand_element
 
 #: Elements remembered (least recently used first out): a scene's generators, a few scenes' worth.
-CACHE_SIZE = 32
-#: Larger expansions are not kept (each would hold up to ~100 bytes per particle).
-MAX_CACHED_PARTICLES = 20_000
+CACHE_SIZE = 16
+#: Larger expansions are not kept: they are rarer, and the solve dwarfs their expansion.
+MAX_CACHED_PARTICLES = 5_000
 
 _cache: OrderedDict[tuple[str, int, int], GeneratedParticles] = OrderedDict()
 _lock = threading.Lock()
