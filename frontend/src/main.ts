@@ -9,7 +9,7 @@ import { actionForKey, isTextEntry } from './interaction/shortcuts';
 import { Autosave } from './model/autosave';
 import { ReplaceSceneCommand } from './model/commands/replaceScene';
 import { EditorDocument, emptyScene, type JetfieldScene, type Particle } from './model/document';
-import { ParticleDrag, PREVIEW_REASON } from './model/drag';
+import { ParticleDrag } from './model/drag';
 import { History } from './model/history';
 import { WeightMemory } from './model/gradientWeights';
 import { SnapSettings } from './interaction/snapping';
@@ -72,7 +72,7 @@ function start(): void {
   // during a drag the readouts show the newest numbers a few times a second (view/readoutPacer.ts)
   const reportPacer = new ReadoutPacer();
   const legendPacer = new ReadoutPacer();
-  /** Whether the document's last change was a drag step (a gesture in progress). */
+  /** Whether the document's last change was a gesture step (a drag or a slider in progress). */
   let gesture = false;
   const clearReadouts = () => {
     reportPacer.cancel();
@@ -158,8 +158,8 @@ function start(): void {
     drawFrames();
   };
 
-  doc.events.on('changed', ({ scene, revision, reason }) => {
-    gesture = reason === PREVIEW_REASON;
+  doc.events.on('changed', ({ scene, revision, gestureStep }) => {
+    gesture = gestureStep;
     if (scene.dim !== shownDim) {
       shownDim = scene.dim;
       shownBounds = scene.bounds;
@@ -181,8 +181,8 @@ function start(): void {
       status.show('idle', hint(scene));
       return;
     }
-    // a drag step: the server shows its coarse pass and keeps its cores for the next step
-    session.send(scene, revision, { interactive: reason === PREVIEW_REASON });
+    // a drag or slider step: the server shows its coarse pass and keeps its cores for the next step
+    session.send(scene, revision, { interactive: gestureStep });
   });
   doc.events.on('selectionChanged', redraw);
 

@@ -21,8 +21,12 @@ export interface Selection {
 }
 
 export interface DocumentEvents {
-  /** The state changed; `revision` increases by one on every change. `reason` is the command type, "preview"/"cancel" (model/drag.ts) or "reset". */
-  changed: { state: DocState; scene: JetfieldScene; revision: number; reason: string };
+  /**
+   * The state changed; `revision` increases by one on every change. `reason` is the command type,
+   * "preview"/"cancel" (model/drag.ts) or "reset". `gestureStep`: one step of a gesture in
+   * progress (a drag preview, a slider being dragged), more are coming; its last step is not one.
+   */
+  changed: { state: DocState; scene: JetfieldScene; revision: number; reason: string; gestureStep: boolean };
   selectionChanged: Selection;
 }
 
@@ -57,11 +61,16 @@ function checkKeys(state: DocState): void {
   if (new Set(all).size !== all.length) throw new RangeError(`keys must be unique, got ${JSON.stringify(all)}`);
 }
 
+/** The change reason of a drag step (model/drag.ts): a gesture step, more are coming. */
+export const PREVIEW_REASON = 'preview';
+
 export class EditorDocument {
   readonly events = new Emitter<DocumentEvents>();
   private current: DocState;
   private rev = 0;
   private counter = 0;
+  /** Depth of asGestureStep calls in progress. */
+  private gestureSteps = 0;
   private selected: Selection = EMPTY_SELECTION;
 
   constructor(scene: JetfieldScene) {
@@ -125,13 +134,28 @@ export class EditorDocument {
     return this.current.scene.elements[this.elementIndex(key)];
   }
 
+  /**
+   * Run `change` (commands executed in it) as a step of a gesture in progress: a panel's slider
+   * while it is dragged. Listeners see `gestureStep` on its changes (the live session holds its
+   * full pass back for the next step).
+   */
+  asGestureStep(change: () => void): void {
+    this.gestureSteps += 1;
+    try {
+      change();
+    } finally {
+      this.gestureSteps -= 1;
+    }
+  }
+
   /** Replace the state (commands and drags only). Prunes the selection of keys that are gone. */
   apply(state: DocState, reason: string): void {
     checkKeys(state);
     for (const key of [...state.particleKeys, ...state.elementKeys]) this.reserveKey(key);
     this.current = state;
     this.rev += 1;
-    this.events.emit('changed', { state, scene: state.scene, revision: this.rev, reason });
+    const gestureStep = reason === PREVIEW_REASON || this.gestureSteps > 0;
+    this.events.emit('changed', { state, scene: state.scene, revision: this.rev, reason, gestureStep });
     const particles = this.selected.particles.filter((k) => state.particleKeys.includes(k));
     const elements = this.selected.elements.filter((k) => state.elementKeys.includes(k));
     if (particles.length !== this.selected.particles.length || elements.length !== this.selected.elements.length) {

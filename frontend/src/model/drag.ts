@@ -6,12 +6,10 @@
  */
 import { MoveControlPointCommand, withControlPoint } from './commands/moveControlPoint';
 import { MoveParticlesCommand, placed } from './commands/moveParticles';
-import type { EditorDocument } from './document';
+import { type EditorDocument, PREVIEW_REASON } from './document';
 import type { History } from './history';
 import { checkVector, type Vec } from './particles';
 
-/** The document change reason of a drag step: more are coming (the live session is told so). */
-export const PREVIEW_REASON = 'preview';
 /** The reason of a cancelled drag's restore: the gesture's last change. */
 export const CANCEL_REASON = 'cancel';
 

@@ -134,10 +134,16 @@ export class GeneratorPanel {
       return;
     }
     try {
-      for (const k of changedKeys(before, after)) {
-        this.history.execute(new SetElementPropertyCommand(this.doc, key, [k], (after as unknown as Record<string, unknown>)[k]));
-      }
-      if (last) this.history.seal();
+      const execute = () => {
+        for (const k of changedKeys(before, after)) {
+          this.history.execute(new SetElementPropertyCommand(this.doc, key, [k], (after as unknown as Record<string, unknown>)[k]));
+        }
+      };
+      // a slider being dragged: its steps are a gesture's, its last one an ordinary change
+      if (last) {
+        execute();
+        this.history.seal();
+      } else this.doc.asGestureStep(execute);
       this.message.textContent = '';
     } catch (error) {
       this.options.onError((error as Error).message);

@@ -114,8 +114,12 @@ export class InspectorPanel {
 
   private change(change: ParticleChange, last: boolean): void {
     try {
-      this.history.execute(new SetParticlePropertyCommand(this.doc, this.keys, change));
-      if (last) this.history.seal();
+      const execute = () => this.history.execute(new SetParticlePropertyCommand(this.doc, this.keys, change));
+      // a slider being dragged: its steps are a gesture's, its last one an ordinary change
+      if (last) {
+        execute();
+        this.history.seal();
+      } else this.doc.asGestureStep(execute);
     } catch (error) {
       this.traceNote.textContent = (error as Error).message;
     }

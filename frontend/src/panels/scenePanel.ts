@@ -104,8 +104,12 @@ export class ScenePanel {
 
   private run(make: () => SetKernelACommand | SetBoundsCommand, last: boolean): void {
     try {
-      this.history.execute(make());
-      if (last) this.history.seal();
+      const execute = () => this.history.execute(make());
+      // a slider being dragged: its steps are a gesture's, its last one an ordinary change
+      if (last) {
+        execute();
+        this.history.seal();
+      } else this.doc.asGestureStep(execute);
     } catch (error) {
       this.options.onError((error as Error).message);
       this.update();

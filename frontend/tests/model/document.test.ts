@@ -24,6 +24,22 @@ describe('EditorDocument', () => {
     expect(seen).toEqual([[1, 'setKernelA:0.5'], [2, 'reset:1']]);
   });
 
+  it('marks the changes made in asGestureStep (nested or failing too), and drag previews, as gesture steps', () => {
+    const doc = fixtureDoc();
+    const steps: boolean[] = [];
+    doc.events.on('changed', ({ gestureStep }) => steps.push(gestureStep));
+    doc.asGestureStep(() => new SetKernelACommand(doc, 0.5).execute());
+    doc.asGestureStep(() => doc.asGestureStep(() => new SetKernelACommand(doc, 0.6).execute()));
+    expect(() =>
+      doc.asGestureStep(() => {
+        throw new Error('refused');
+      }),
+    ).toThrow('refused');
+    new SetKernelACommand(doc, 0.7).execute(); // the slider's last step
+    doc.apply(doc.state, 'preview');
+    expect(steps).toEqual([true, true, false, true]);
+  });
+
   it('selects, toggles (shift-click) and refuses unknown keys; selection is not in the scene', () => {
     const doc = fixtureDoc();
     const seen: unknown[] = [];

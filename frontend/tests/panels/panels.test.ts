@@ -83,4 +83,42 @@ describe('panels', () => {
     expect(note.textContent).toMatch(/^a = 1/);
     expect(input(el, 'kernel a').value).toBe('1.00');
   });
+
+  it('a slider being dragged makes gesture steps, and its last step an ordinary change (one undo step)', async () => {
+    const doc = new EditorDocument(emptyScene(2));
+    const history = new History();
+    const el = root();
+    new ScenePanel(el, doc, history, { onNew: () => undefined, onPlaneZ: () => undefined, onShowFrames: () => undefined, onError: () => undefined });
+    await tick();
+    const steps: boolean[] = [];
+    doc.events.on('changed', ({ gestureStep }) => steps.push(gestureStep));
+    const slider = input(el, 'kernel a');
+    // Tweakpane's text field beside the slider: arrow keys step the value (last on key up)
+    for (const type of ['keydown', 'keydown', 'keyup']) slider.dispatchEvent(new KeyboardEvent(type, { key: 'ArrowDown', bubbles: true }));
+    await tick();
+    expect(steps.length).toBeGreaterThanOrEqual(2);
+    expect(steps.slice(0, -1).every((s) => s)).toBe(true);
+    expect(steps.at(-1)).toBe(false);
+    expect(doc.scene.kernel.a).toBeLessThan(1);
+    expect(history.undoCount).toBe(1);
+  });
+
+  it('the inspector\'s sigma, stepped with the arrow keys, makes gesture steps too', async () => {
+    const doc = new EditorDocument(emptyScene(2));
+    const history = new History();
+    const el = root();
+    new InspectorPanel(el, doc, history);
+    const add = new AddParticleCommand(doc, { position: [0, 0], sigma: 0.5, order: 0, momentum: [1, 0] });
+    history.execute(add);
+    doc.select({ particles: [add.key] });
+    await tick();
+    const steps: boolean[] = [];
+    doc.events.on('changed', ({ gestureStep }) => steps.push(gestureStep));
+    const sigma = input(el, 'sigma');
+    for (const type of ['keydown', 'keydown', 'keyup']) sigma.dispatchEvent(new KeyboardEvent(type, { key: 'ArrowUp', bubbles: true }));
+    await tick();
+    expect(steps.slice(0, -1).every((s) => s) && steps.length >= 2).toBe(true);
+    expect(steps.at(-1)).toBe(false);
+    expect(doc.scene.particles[0].sigma).toBeGreaterThan(0.5);
+  });
 });
