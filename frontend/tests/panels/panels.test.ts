@@ -24,16 +24,36 @@ function commit(el: HTMLInputElement, value: string): void {
   el.dispatchEvent(new Event('change', { bubbles: true }));
 }
 
+/** An inspector showing one selected 2D 0-jet (sigma 0.5). */
+async function inspectedParticle() {
+  const doc = new EditorDocument(emptyScene(2));
+  const history = new History();
+  const el = root();
+  new InspectorPanel(el, doc, history);
+  const add = new AddParticleCommand(doc, { position: [0, 0], sigma: 0.5, order: 0, momentum: [1, 0] });
+  history.execute(add);
+  doc.select({ particles: [add.key] });
+  await tick();
+  return { doc, history, el };
+}
+
+/** A scene panel over an empty 2D scene. */
+function scenePanel() {
+  const doc = new EditorDocument(emptyScene(2));
+  const history = new History();
+  const el = root();
+  new ScenePanel(el, doc, history, { onNew: () => undefined, onPlaneZ: () => undefined, onShowFrames: () => undefined, onError: () => undefined });
+  return { doc, history, el };
+}
+
+/** Step a Tweakpane number field with the arrow key: two steps while held, the last on key up. */
+function stepWithArrow(field: HTMLInputElement, key: 'ArrowUp' | 'ArrowDown'): void {
+  for (const type of ['keydown', 'keydown', 'keyup']) field.dispatchEvent(new KeyboardEvent(type, { key, bubbles: true }));
+}
+
 describe('panels', () => {
   it('the inspector edits the selected particle as commands, one undo step per edit', async () => {
-    const doc = new EditorDocument(emptyScene(2));
-    const history = new History();
-    const el = root();
-    new InspectorPanel(el, doc, history);
-    const add = new AddParticleCommand(doc, { position: [0, 0], sigma: 0.5, order: 0, momentum: [1, 0] });
-    history.execute(add);
-    doc.select({ particles: [add.key] });
-    await tick();
+    const { doc, history, el } = await inspectedParticle();
     commit(input(el, 'sigma'), '0.8');
     expect(doc.scene.particles[0].sigma).toBe(0.8);
     expect(history.undoCount).toBe(2);
@@ -60,10 +80,7 @@ describe('panels', () => {
   });
 
   it('the scene panel follows the kernel and box, and leaves its DOM alone for other changes (a drag)', async () => {
-    const doc = new EditorDocument(emptyScene(2));
-    const history = new History();
-    const el = root();
-    new ScenePanel(el, doc, history, { onNew: () => undefined, onPlaneZ: () => undefined, onShowFrames: () => undefined, onError: () => undefined });
+    const { doc, history, el } = scenePanel();
     const add = new AddParticleCommand(doc, { position: [0, 0], sigma: 0.5, order: 0, momentum: [1, 0] });
     history.execute(add);
     await tick();
@@ -85,16 +102,12 @@ describe('panels', () => {
   });
 
   it('a slider being dragged makes gesture steps, and its last step an ordinary change (one undo step)', async () => {
-    const doc = new EditorDocument(emptyScene(2));
-    const history = new History();
-    const el = root();
-    new ScenePanel(el, doc, history, { onNew: () => undefined, onPlaneZ: () => undefined, onShowFrames: () => undefined, onError: () => undefined });
+    const { doc, history, el } = scenePanel();
     await tick();
     const steps: boolean[] = [];
     doc.events.on('changed', ({ gestureStep }) => steps.push(gestureStep));
-    const slider = input(el, 'kernel a');
     // Tweakpane's text field beside the slider: arrow keys step the value (last on key up)
-    for (const type of ['keydown', 'keydown', 'keyup']) slider.dispatchEvent(new KeyboardEvent(type, { key: 'ArrowDown', bubbles: true }));
+    stepWithArrow(input(el, 'kernel a'), 'ArrowDown');
     await tick();
     expect(steps.length).toBeGreaterThanOrEqual(2);
     expect(steps.slice(0, -1).every((s) => s)).toBe(true);
@@ -104,21 +117,14 @@ describe('panels', () => {
   });
 
   it('the inspector\'s sigma, stepped with the arrow keys, makes gesture steps too', async () => {
-    const doc = new EditorDocument(emptyScene(2));
-    const history = new History();
-    const el = root();
-    new InspectorPanel(el, doc, history);
-    const add = new AddParticleCommand(doc, { position: [0, 0], sigma: 0.5, order: 0, momentum: [1, 0] });
-    history.execute(add);
-    doc.select({ particles: [add.key] });
-    await tick();
+    const { doc, history, el } = await inspectedParticle();
     const steps: boolean[] = [];
     doc.events.on('changed', ({ gestureStep }) => steps.push(gestureStep));
-    const sigma = input(el, 'sigma');
-    for (const type of ['keydown', 'keydown', 'keyup']) sigma.dispatchEvent(new KeyboardEvent(type, { key: 'ArrowUp', bubbles: true }));
+    stepWithArrow(input(el, 'sigma'), 'ArrowUp');
     await tick();
     expect(steps.slice(0, -1).every((s) => s) && steps.length >= 2).toBe(true);
     expect(steps.at(-1)).toBe(false);
     expect(doc.scene.particles[0].sigma).toBeGreaterThan(0.5);
+    expect(history.undoCount).toBe(2); // the add, and the stepped sigma as one step
   });
 });
