@@ -74,16 +74,18 @@ def one_revision(doc: dict, revision: int, encoder: SolveTextEncoder) -> dict[st
 
 def run(name: str, edits: int) -> list[list[str]]:
     doc, index = with_dragged_particle(json.loads((ROOT / "examples" / f"{name}.json").read_text()))
-    encoder = SolveTextEncoder()
+    # one encoder per mode, as one per session: each sees every step move the particle once
+    encoders = {"cached": SolveTextEncoder(), "baseline": SolveTextEncoder()}
     times = {"cached": {p: [] for p in PHASES}, "baseline": {p: [] for p in PHASES}}
     for k in range(3):  # compile and warm both paths
-        one_revision(drag_step(doc, index, k), k, encoder)
+        for encoder in encoders.values():
+            one_revision(drag_step(doc, index, k), k, encoder)
     for k in range(edits):
         for mode in ("baseline", "cached") if k % 2 else ("cached", "baseline"):
             if mode == "baseline":
                 expansion_cache.clear()
             step = drag_step(doc, index, 3 + k)
-            for phase, t in one_revision(step, 3 + k, encoder).items():
+            for phase, t in one_revision(step, 3 + k, encoders[mode]).items():
                 times[mode][phase].append(t)
     rows = []
     for phase in PHASES:

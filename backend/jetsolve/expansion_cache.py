@@ -1,16 +1,19 @@
 """Element expansions kept for elements seen again unchanged.
 
 A live session solves a scene on every edit, and most edits (every step of a particle drag)
-leave the generators as they were. Expanding one is not cheap: the tornado preset's helix of
-8 1-jets takes 4.4 ms (arc-length sampling and Frenet frames), against 15 ms for the whole
-revision (parse, solve, report, coarse pass; measured in one process on 2026-12-21). The cache
-is keyed by the element's canonical JSON text, the dimension and the particle limit, so a hit is
-the expansion of an equal element; expansion is deterministic (Poisson fills are seeded).
+leave the generators as they were. Expanding one is not cheap: for the tornado preset's helix of
+8 1-jets (arc-length sampling and Frenet frames) it is more than half of the solve of a drag
+step (``bench/bench_revision.py``, 2026-12-21: solve 5.2 ms with every element expanded again,
+2.3 ms with the cache). The cache is keyed
+by the element's canonical JSON text and the dimension, so a hit is the expansion of an equal
+element; expansion is deterministic (Poisson fills are seeded). The particle limit is checked on
+every hit (the limit only ever refuses an element, it never cuts one short).
 
 Cached expansions are shared: their arrays are made read-only, so a caller that writes into one
-fails instead of changing what the next scene gets. Only expansions of at most
-``MAX_CACHED_PARTICLES`` particles are kept: at 200 bytes a particle (positions, sigma, target
-velocity, gradient and frame), the cache holds at most 16 MiB.
+fails instead of changing what the next scene gets. The cache holds at most ``CACHE_PARTICLES``
+particles in all, the least recently used element going first: at 200 bytes a particle
+(positions, sigma, target velocity, gradient and frame) that is 16 MiB, and a scene of many small
+elements fits whole.
 """
 
 from __future__ import annotations
@@ -25,18 +28,20 @@ import numpy as np
 
 from .generators import GeneratedParticles, expand_element
 
-#: Elements remembered (least recently used first out): a scene's generators, a few scenes' worth.
-CACHE_SIZE = 16
-#: Larger expansions are not kept: they are rarer, and the solve dwarfs their expansion.
-MAX_CACHED_PARTICLES = 5_000
+#: Particles kept in all (least recently used elements first out).
+CACHE_PARTICLES = 80_000
+#: Larger expansions are not kept: they would push out everything else, and their solve dwarfs
+#: their expansion.
+MAX_CACHED_PARTICLES = CACHE_PARTICLES // 4
 
-_cache: OrderedDict[tuple[str, int, int], GeneratedParticles] = OrderedDict()
+_cache: OrderedDict[tuple[str, int], GeneratedParticles] = OrderedDict()
+_cached_particles = 0
 _lock = threading.Lock()
 
 
-def _key(element: Mapping, dim: int, max_particles: int) -> tuple[str, int, int] | None:
+def _key(element: Mapping, dim: int) -> tuple[str, int] | None:
     try:
-        return json.dumps(element, sort_keys=True, allow_nan=False), dim, max_particles
+        return json.dumps(element, sort_keys=True, allow_nan=False), dim
     except (TypeError, ValueError):  # not plain JSON (a caller's own types): not cached
         return None
 
@@ -51,25 +56,35 @@ def _read_only(gen: GeneratedParticles) -> GeneratedParticles:
 
 def expand_element_cached(element: Mapping, dim: int, max_particles: int) -> GeneratedParticles:
     """:func:`jetsolve.generators.expand_element`, remembered for an equal element (read-only arrays)."""
-    key = _key(element, dim, max_particles)
+    global _cached_particles
+    key = _key(element, dim)
+    hit = None
     if key is not None:
         with _lock:
             hit = _cache.get(key)
             if hit is not None:
                 _cache.move_to_end(key)
-                return hit
+        # over a lower limit than when it was kept: expanding again raises the limit's error
+        if hit is not None and len(hit.positions) <= max_particles:
+            return hit
     gen = expand_element(element, dim, max_particles=max_particles)  # a ValueError is never cached
     if key is None or len(gen.positions) > MAX_CACHED_PARTICLES:
         return gen
     gen = _read_only(gen)
     with _lock:
+        old = _cache.pop(key, None)
+        _cached_particles -= len(old.positions) if old is not None else 0
         _cache[key] = gen
-        while len(_cache) > CACHE_SIZE:
-            _cache.popitem(last=False)
+        _cached_particles += len(gen.positions)
+        while _cached_particles > CACHE_PARTICLES:
+            _, out = _cache.popitem(last=False)
+            _cached_particles -= len(out.positions)
     return gen
 
 
 def clear() -> None:
     """Forget every kept expansion."""
+    global _cached_particles
     with _lock:
         _cache.clear()
+        _cached_particles = 0

@@ -42,8 +42,8 @@ class SceneMessage(_CamelModel):
         default=False,
         strict=True,
         description="One step of a gesture in progress (a drag): newer revisions are coming. The server "
-        "sends the solve and the coarse pass at once and holds the full pass back a moment, skipping it "
-        "when a newer revision arrives meanwhile.",
+        "sends the solve and the coarse pass at once and holds the full pass back a moment after the coarse "
+        "batch, skipping it when a newer revision arrives meanwhile (no coarse batch: nothing held).",
     )
 
 

@@ -34,10 +34,12 @@ def test_an_equal_element_gets_the_kept_expansion_which_equals_a_fresh_one():
         first.positions[0, 0] = 9.0
 
 
-def test_a_changed_element_dimension_or_limit_is_expanded_anew():
+def test_a_changed_element_is_expanded_anew_and_the_limit_is_checked_on_every_hit():
     first = expand_element_cached(HELIX, 3, 1000)
     assert expand_element_cached(dict(HELIX, radius=0.7), 3, 1000) is not first
-    assert expand_element_cached(HELIX, 3, 999) is not first
+    assert expand_element_cached(HELIX, 3, 8) is first  # another limit it fits under: the same
+    with pytest.raises(ValueError, match="limit"):
+        expand_element_cached(HELIX, 3, 7)
     wider = expand_element_cached(dict(HELIX, radius=0.7), 3, 1000)
     radial = np.linalg.norm(wider.positions[:, [0, 2]], axis=1)
     np.testing.assert_allclose(radial, 0.7, rtol=1e-12)
@@ -54,9 +56,10 @@ def test_large_expansions_are_not_kept_and_the_cache_stays_bounded(monkeypatch):
     monkeypatch.setattr(expansion_cache, "MAX_CACHED_PARTICLES", 4)
     assert expand_element_cached(HELIX, 3, 1000) is not expand_element_cached(HELIX, 3, 1000)
     monkeypatch.setattr(expansion_cache, "MAX_CACHED_PARTICLES", 1000)
-    monkeypatch.setattr(expansion_cache, "CACHE_SIZE", 2)
+    monkeypatch.setattr(expansion_cache, "CACHE_PARTICLES", 16)  # two helices of 8
     kept = [expand_element_cached(dict(HELIX, radius=0.5 + 0.1 * k), 3, 1000) for k in range(3)]
     assert expand_element_cached(dict(HELIX, radius=0.7), 3, 1000) is kept[2]
+    assert expand_element_cached(dict(HELIX, radius=0.6), 3, 1000) is kept[1]
     assert expand_element_cached(dict(HELIX, radius=0.5), 3, 1000) is not kept[0]  # the oldest went out
 
 

@@ -23,7 +23,7 @@ export interface Selection {
 export interface DocumentEvents {
   /**
    * The state changed; `revision` increases by one on every change. `reason` is the command type,
-   * "preview"/"cancel" (model/drag.ts) or "reset". `gestureStep`: one step of a gesture in
+   * "preview"/"cancel" (model/drag.ts), "gestureEnd" (endGesture) or "reset". `gestureStep`: one step of a gesture in
    * progress (a drag preview, a slider being dragged), more are coming; its last step is not one.
    */
   changed: { state: DocState; scene: JetfieldScene; revision: number; reason: string; gestureStep: boolean };
@@ -63,6 +63,8 @@ function checkKeys(state: DocState): void {
 
 /** The change reason of a drag step (model/drag.ts): a gesture step, more are coming. */
 export const PREVIEW_REASON = 'preview';
+/** The reason of endGesture's change: the gesture ended without changing anything more. */
+export const GESTURE_END_REASON = 'gestureEnd';
 
 export class EditorDocument {
   readonly events = new Emitter<DocumentEvents>();
@@ -71,6 +73,8 @@ export class EditorDocument {
   private counter = 0;
   /** Depth of asGestureStep calls in progress. */
   private gestureSteps = 0;
+  /** Whether the last change was a gesture step (its gesture has not ended with a change yet). */
+  private inGesture = false;
   private selected: Selection = EMPTY_SELECTION;
 
   constructor(scene: JetfieldScene) {
@@ -148,6 +152,16 @@ export class EditorDocument {
     }
   }
 
+  /**
+   * A gesture ended (pointer or slider released). Its last change is usually an ordinary one (the
+   * drag's command); when the release changed nothing more (a slider let go on its last value, a
+   * drag back to its start), the state is announced once more as an ordinary change, so listeners
+   * do not wait for steps that will not come.
+   */
+  endGesture(): void {
+    if (this.inGesture) this.apply(this.current, GESTURE_END_REASON);
+  }
+
   /** Replace the state (commands and drags only). Prunes the selection of keys that are gone. */
   apply(state: DocState, reason: string): void {
     checkKeys(state);
@@ -155,6 +169,7 @@ export class EditorDocument {
     this.current = state;
     this.rev += 1;
     const gestureStep = reason === PREVIEW_REASON || this.gestureSteps > 0;
+    this.inGesture = gestureStep;
     this.events.emit('changed', { state, scene: state.scene, revision: this.rev, reason, gestureStep });
     const particles = this.selected.particles.filter((k) => state.particleKeys.includes(k));
     const elements = this.selected.elements.filter((k) => state.elementKeys.includes(k));

@@ -55,7 +55,10 @@ export class ParticleDrag {
     if (!this.open) throw new Error('drag already ended');
     this.open = false;
     const moved = this.to.some((p, i) => p.some((x, j) => x !== this.from[i][j]));
-    if (!moved) return null;
+    if (!moved) {
+      this.doc.endGesture(); // back where it started: the previews' last state, now final
+      return null;
+    }
     const command = new MoveParticlesCommand(this.doc, this.keys, this.from, this.to);
     history.execute(command);
     return command;
@@ -100,7 +103,10 @@ export class ControlPointDrag {
   end(history: History): MoveControlPointCommand | null {
     if (!this.open) throw new Error('drag already ended');
     this.open = false;
-    if (this.to.every((x, i) => x === this.from[i])) return null;
+    if (this.to.every((x, i) => x === this.from[i])) {
+      this.doc.endGesture();
+      return null;
+    }
     const command = new MoveControlPointCommand(this.doc, this.key, this.index, this.from, this.to);
     history.execute(command);
     return command;

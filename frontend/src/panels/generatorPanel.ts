@@ -12,7 +12,7 @@ import { uniqueElementId } from '../model/commands/duplicate';
 import { TABLE_3D } from '../model/gradients';
 import type { History } from '../model/history';
 import { changedKeys, defaultForm, elementFromForm, formFromElement, GENERATOR_TYPES, type GeneratorForm, type GeneratorType } from './generatorForm';
-import { bind, type Container, note } from './paneTools';
+import { bind, type Container, note, runEdit } from './paneTools';
 
 export interface GeneratorPanelOptions {
   /** Start drawing a curve (switch to the curve tool). */
@@ -139,11 +139,7 @@ export class GeneratorPanel {
           this.history.execute(new SetElementPropertyCommand(this.doc, key, [k], (after as unknown as Record<string, unknown>)[k]));
         }
       };
-      // a slider being dragged: its steps are a gesture's, its last one an ordinary change
-      if (last) {
-        execute();
-        this.history.seal();
-      } else this.doc.asGestureStep(execute);
+      runEdit(this.doc, this.history, execute, last);
       this.message.textContent = '';
     } catch (error) {
       this.options.onError((error as Error).message);

@@ -12,7 +12,7 @@ import { controlsFromMatrix2D, describeTraceRemoval, matrixFromControls2D, matri
 import { type Table3DWeights, WeightMemory, zeroWeights } from '../model/gradientWeights';
 import type { History } from '../model/history';
 import { type ParticleChange, particleMode } from '../model/particles';
-import { bind, note } from './paneTools';
+import { bind, note, runEdit } from './paneTools';
 
 interface Params {
   order: 0 | 1;
@@ -114,12 +114,7 @@ export class InspectorPanel {
 
   private change(change: ParticleChange, last: boolean): void {
     try {
-      const execute = () => this.history.execute(new SetParticlePropertyCommand(this.doc, this.keys, change));
-      // a slider being dragged: its steps are a gesture's, its last one an ordinary change
-      if (last) {
-        execute();
-        this.history.seal();
-      } else this.doc.asGestureStep(execute);
+      runEdit(this.doc, this.history, () => this.history.execute(new SetParticlePropertyCommand(this.doc, this.keys, change)), last);
     } catch (error) {
       this.traceNote.textContent = (error as Error).message;
     }

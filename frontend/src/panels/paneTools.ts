@@ -1,6 +1,8 @@
 /** Small helpers around Tweakpane 4 shared by the panels. */
 import type { BindingApi, FolderApi, TpChangeEvent } from '@tweakpane/core';
 import type { Pane } from 'tweakpane';
+import type { EditorDocument } from '../model/document';
+import type { History } from '../model/history';
 
 export type Container = Pane | FolderApi;
 
@@ -35,4 +37,19 @@ export function note(root: HTMLElement, className: string): HTMLElement {
   el.className = `panel-note ${className}`;
   root.appendChild(el);
   return el;
+}
+
+/**
+ * Run a panel edit (`execute` runs its commands). While its control is dragged (`last` false: a
+ * slider, an arrow key held) each edit is a gesture step; the last one is an ordinary change that
+ * seals the edits as one undo step and ends the gesture.
+ */
+export function runEdit(doc: EditorDocument, history: History, execute: () => void, last: boolean): void {
+  if (!last) {
+    doc.asGestureStep(execute);
+    return;
+  }
+  execute();
+  history.seal();
+  doc.endGesture();
 }

@@ -10,7 +10,7 @@ import { SetKernelACommand } from '../model/commands/setKernelA';
 import type { History } from '../model/history';
 import type { SnapSettings } from '../interaction/snapping';
 import { INTERACTIVE_RESOLUTIONS, type InteractiveResolution, type ViewSettings } from '../model/viewSettings';
-import { bind, note } from './paneTools';
+import { bind, note, runEdit } from './paneTools';
 
 export interface ScenePanelOptions {
   /** Start a new, empty scene of dimension `dim` (explicit: not a view toggle). */
@@ -104,12 +104,7 @@ export class ScenePanel {
 
   private run(make: () => SetKernelACommand | SetBoundsCommand, last: boolean): void {
     try {
-      const execute = () => this.history.execute(make());
-      // a slider being dragged: its steps are a gesture's, its last one an ordinary change
-      if (last) {
-        execute();
-        this.history.seal();
-      } else this.doc.asGestureStep(execute);
+      runEdit(this.doc, this.history, () => this.history.execute(make()), last);
     } catch (error) {
       this.options.onError((error as Error).message);
       this.update();

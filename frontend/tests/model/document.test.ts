@@ -40,6 +40,21 @@ describe('EditorDocument', () => {
     expect(steps).toEqual([true, true, false, true]);
   });
 
+  it('endGesture announces the state once more, as an ordinary change, only after a gesture step', () => {
+    const doc = fixtureDoc();
+    const seen: string[] = [];
+    doc.events.on('changed', ({ reason, gestureStep, revision }) => seen.push(`${revision}:${reason}:${gestureStep}`));
+    doc.endGesture(); // nothing in progress: nothing
+    doc.asGestureStep(() => new SetKernelACommand(doc, 0.5).execute());
+    const before = doc.scene;
+    doc.endGesture(); // the gesture ended on its last step's value
+    expect(doc.scene).toBe(before);
+    doc.endGesture(); // already ended
+    new SetKernelACommand(doc, 0.4).execute();
+    doc.endGesture(); // after an ordinary change: nothing
+    expect(seen).toEqual(['1:setKernelA:true', '2:gestureEnd:false', '3:setKernelA:false']);
+  });
+
   it('selects, toggles (shift-click) and refuses unknown keys; selection is not in the scene', () => {
     const doc = fixtureDoc();
     const seen: unknown[] = [];

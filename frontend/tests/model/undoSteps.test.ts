@@ -44,6 +44,13 @@ describe('a drag is one undo step', () => {
     expect(doc.scene).toEqual(fixtureScene());
     // the restore is the gesture's last change, not one more step of it (main.ts tells the session)
     expect(reasons).toEqual(['preview', 'cancel']);
+    // dragged back to where it started: no command, and the gesture ends with an ordinary change
+    const back = ParticleDrag.begin(doc, ['p1']);
+    back.moveTo([[2, 2]]);
+    back.moveTo([[0, 0]]);
+    expect(back.end(history)).toBeNull();
+    expect(reasons.slice(2)).toEqual(['preview', 'preview', 'gestureEnd']);
+    expect(history.undoCount).toBe(0);
     expect(history.undoCount).toBe(0);
     expect(() => drag.moveTo([[1, 1]])).toThrow(/drag already ended/);
   });
