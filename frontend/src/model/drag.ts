@@ -1,7 +1,8 @@
 /**
  * Drags as one undo step: positions are captured at pointer-down (`begin`), the document shows
  * previews while the pointer moves (reason "preview", outside the history), and pointer-up
- * (`end`) pushes ONE command from the captured positions to the last preview; Escape puts the
+ * (`end`) pushes ONE command from the captured positions to the last preview (a drag back to
+ * its start pushes none and ends the gesture with `EditorDocument.endGesture`); Escape puts the
  * positions back (reason "cancel", also outside the history).
  */
 import { MoveControlPointCommand, withControlPoint } from './commands/moveControlPoint';

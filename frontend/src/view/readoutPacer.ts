@@ -33,16 +33,16 @@ export class ReadoutPacer {
     private readonly clock: PacerClock = pageClock,
   ) {}
 
-  /** Write now unless `paced` and the last write was under `intervalMs` ago: then `write` waits (replacing a waiting one). */
-  write(write: () => void, paced: boolean): void {
+  /** Run `show` now unless `paced` and the last write was under `intervalMs` ago: then it waits (replacing a waiting one). */
+  write(show: () => void, paced: boolean): void {
     const now = this.clock.now();
     const wait = this.last + this.intervalMs - now;
     if (!paced || wait <= 0) {
       this.cancel();
-      this.run(write, now);
+      this.run(show, now);
       return;
     }
-    this.waiting = write;
+    this.waiting = show;
     this.timer ??= this.clock.setTimeout(() => {
       this.timer = null;
       const next = this.waiting;
@@ -58,8 +58,8 @@ export class ReadoutPacer {
     this.waiting = null;
   }
 
-  private run(write: () => void, now: number): void {
+  private run(show: () => void, now: number): void {
     this.last = now;
-    write();
+    show();
   }
 }
