@@ -161,10 +161,11 @@ const STEAL_WARNING = 0.1;
 
 /** Per-role share of one core between two cpuByRole snapshots `seconds` apart. */
 function cpuShares(before, after, seconds) {
-  return [...after.entries()]
-    .map(([role, s]) => ({ role, share: (s - (before.get(role) ?? 0)) / seconds }))
-    .sort((a, b) => b.share - a.share);
+  return [...after.entries()].map(([role, s]) => ({ role, share: (s - (before.get(role) ?? 0)) / seconds }));
 }
+
+/** Editor renders per second of a recorded run. */
+const rendersPerSecond = (r) => (1000 * r.renders) / (r.stamps[r.stamps.length - 1] - r.stamps[0]);
 
 const quantile = (sorted, q) => sorted[Math.min(sorted.length - 1, Math.max(0, Math.round(q * (sorted.length - 1))))];
 
@@ -501,8 +502,7 @@ async function main() {
     for (const r of rows) {
       const base = r.group ? fullFps(r.group) : null;
       const ratio = base ? `${(r.fps / base).toFixed(2)}` : '–';
-      const perS = (1000 * r.renders) / (r.stamps[r.stamps.length - 1] - r.stamps[0]);
-      console.log(`| ${r.name} | ${r.frames} | ${fmt(r.median)} ms | ${fmt(r.p95)} ms | ${fmt(r.max)} ms | ${fmt(r.fps)} | ${ratio} | ${r.renders} (${fmt(perS)}) | ${r.buffers.join(', ')} | ${r.resizes} | ${r.moves} | ${r.revisionsShown} | ${r.longTasks}, ${fmt(r.longest)} ms |`);
+      console.log(`| ${r.name} | ${r.frames} | ${fmt(r.median)} ms | ${fmt(r.p95)} ms | ${fmt(r.max)} ms | ${fmt(r.fps)} | ${ratio} | ${r.renders} (${fmt(rendersPerSecond(r))}) | ${r.buffers.join(', ')} | ${r.resizes} | ${r.moves} | ${r.revisionsShown} | ${r.longTasks}, ${fmt(r.longest)} ms |`);
     }
     if (rows.some((r) => r.cpu.length)) {
       console.log('\nCPU by process during each run (share of one core; the machine has ' + os.cpus().length + '):\n');
@@ -517,8 +517,8 @@ async function main() {
         // CPU time is only counted while a process runs, so this is the cost of a frame whatever
         // the hypervisor stole: the figure to compare across runs on a noisy VM
         const browser = share('Chromium GPU process') + share('Chromium renderer') + share('Chromium, other');
-        const rendersPerSecond = (1000 * r.renders) / (r.stamps[r.stamps.length - 1] - r.stamps[0]);
-        const perRender = rendersPerSecond > 0 ? `${fmt((1000 * browser) / rendersPerSecond)} ms` : '–';
+        const perS = rendersPerSecond(r);
+        const perRender = perS > 0 ? `${fmt((1000 * browser) / perS)} ms` : '–';
         console.log(`| ${r.name} | ${roles.map((role) => pct(share(role))).join(' | ')} | ${pct(total)} | ${machine.map((m) => pct(share(m))).join(' | ')} | ${perRender} |`);
       }
     }
@@ -527,7 +527,7 @@ async function main() {
       console.log(`\n**Warning**: the hypervisor took more than ${100 * STEAL_WARNING} % of a core from this VM during ${stolen.map((r) => `"${r.name}"`).join(', ')}: those rows measured a slower machine than the others and are not comparable with them; run again.`);
     }
     for (const { name, renders, top } of traced.values()) {
-      console.log(`\nBusiest trace events during the drag "${name}" (Chrome trace, self time summed per process / thread, top ${top.rows.length}):\n`);
+      console.log(`\nBusiest trace events during "${name}" (Chrome trace, self time summed per process / thread, top ${top.rows.length}):\n`);
       console.log('| process / thread | event | count | total | per editor render |');
       console.log('| --- | --- | --- | --- | --- |');
       for (const e of top.rows) console.log(`| ${e.thread} | ${e.event} | ${e.count} | ${fmt(e.ms)} ms | ${fmt(e.ms / Math.max(1, renders))} ms |`);

@@ -4,7 +4,8 @@ A drag step is a revision whose scene differs from the last one only in one part
 (a preset made of generators only gets a constrained 0-jet at its bounds' centre, as
 ``bench_drag.mjs`` does). Per step it times what ``app/session/job.py`` does before the first
 lines can go out: parse the document, solve it (elements expanded, momenta solved), build and
-encode the solve message, trace and encode the coarse pass. Each preset runs twice in the same
+encode the solve message, trace and encode the coarse pass, on the session's numba threads
+(``KERNEL_THREADS``) and one BLAS thread, as the server runs it. Each preset runs twice in the same
 process, alternating edit by edit: with the expansion cache (``jetsolve/expansion_cache.py``,
 the live path) and with the cache emptied before each edit (the baseline: every element expanded
 again, as before the cache). Medians over ``--edits`` steps; speed-up = baseline / cached.
@@ -17,51 +18,55 @@ from __future__ import annotations
 import argparse
 import copy
 import json
+import os
 import statistics
 import sys
 import time
 from pathlib import Path
 
-import common  # noqa: F401  (before numpy: machine report, steal meter)
-import numpy as np
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # as the server does (app/__main__.py), before numpy loads
 
-from app.models.session import solve_message
-from app.session.binary import encode_batch
-from app.session.solve_text import SolveTextEncoder
-from jetsolve import expansion_cache
-from jetsolve.pipeline import solve_scene
-from jetsolve.preview import COARSE_LINES, coarse_lines
-from jetsolve.scene import parse_scene
+import common  # noqa: E402  (machine report, steal meter, the drag step)
+
+from app.models.session import solve_message  # noqa: E402
+from app.session.binary import encode_batch  # noqa: E402
+from app.session.job import KERNEL_THREADS  # noqa: E402
+from app.session.solve_text import SolveTextEncoder  # noqa: E402
+from app.settings import Settings  # noqa: E402
+from jetsolve import expansion_cache  # noqa: E402
+from jetsolve.fastsum import kernel_threads  # noqa: E402
+from jetsolve.pipeline import solve_scene  # noqa: E402
+from jetsolve.preview import COARSE_LINES, coarse_lines  # noqa: E402
+from jetsolve.scene import parse_scene  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 PHASES = ("parse", "solve", "solve message", "coarse pass", "total")
 
 
-def with_dragged_particle(doc: dict) -> tuple[dict, int]:
+#: The server's limit on constrained particles (the session's ``max_constrained``).
+MAX_PARTICLES = Settings().max_particles
+
+
+def with_dragged_particle(doc: dict) -> dict:
     """The preset, with a particle to drag (a 0-jet at the bounds' centre when it has none)."""
     doc = copy.deepcopy(doc)
     if not doc.get("particles"):
         centre = [0.5 * (lo + hi) for lo, hi in zip(doc["bounds"]["min"], doc["bounds"]["max"])]
         velocity = [0.5] + [0.0] * (len(centre) - 1)
         doc["particles"] = [{"id": "dragged", "position": centre, "sigma": 0.5, "order": 0, "targetVelocity": velocity}]
-    return doc, 0
-
-
-def drag_step(doc: dict, index: int, k: int) -> dict:
-    """Step k of a small circle around the particle's position."""
-    step = copy.deepcopy(doc)
-    p = step["particles"][index]["position"]
-    extent = min(hi - lo for lo, hi in zip(doc["bounds"]["min"], doc["bounds"]["max"]))
-    p[0] += 0.02 * extent * np.cos(0.2 * k)
-    p[1] += 0.02 * extent * np.sin(0.2 * k)
-    return step
+    return doc
 
 
 def one_revision(doc: dict, revision: int, encoder: SolveTextEncoder) -> dict[str, float]:
     t0 = time.perf_counter()
     scene = parse_scene(doc)
     t1 = time.perf_counter()
-    solution = solve_scene(scene)
+    with kernel_threads(KERNEL_THREADS[scene.dim]):
+        return _after_parse(scene, revision, encoder, t0, t1)
+
+
+def _after_parse(scene, revision: int, encoder: SolveTextEncoder, t0: float, t1: float) -> dict[str, float]:
+    solution = solve_scene(scene, max_constrained=MAX_PARTICLES)
     t2 = time.perf_counter()
     particles = solution.to_document()["particles"]
     encoder.encode(solve_message(revision, particles, solution.report()))
@@ -73,18 +78,18 @@ def one_revision(doc: dict, revision: int, encoder: SolveTextEncoder) -> dict[st
 
 
 def run(name: str, edits: int) -> list[list[str]]:
-    doc, index = with_dragged_particle(json.loads((ROOT / "examples" / f"{name}.json").read_text()))
+    doc = with_dragged_particle(json.loads((ROOT / "examples" / f"{name}.json").read_text()))
     # one encoder per mode, as one per session: each sees every step move the particle once
     encoders = {"cached": SolveTextEncoder(), "baseline": SolveTextEncoder()}
     times = {"cached": {p: [] for p in PHASES}, "baseline": {p: [] for p in PHASES}}
     for k in range(3):  # compile and warm both paths
         for encoder in encoders.values():
-            one_revision(drag_step(doc, index, k), k, encoder)
+            one_revision(common.edited(doc, k), k, encoder)
     for k in range(edits):
         for mode in ("baseline", "cached") if k % 2 else ("cached", "baseline"):
             if mode == "baseline":
                 expansion_cache.clear()
-            step = drag_step(doc, index, 3 + k)
+            step = common.edited(doc, 3 + k)
             for phase, t in one_revision(step, 3 + k, encoders[mode]).items():
                 times[mode][phase].append(t)
     rows = []

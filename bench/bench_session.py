@@ -43,6 +43,7 @@ from pathlib import Path
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # as the server does (app/__main__.py), before numpy loads
 
 import numpy as np  # noqa: E402
+from common import edited  # noqa: E402
 from steal import StealMeter  # noqa: E402
 from websockets.asyncio.client import connect  # noqa: E402
 
@@ -102,16 +103,6 @@ def scene_3d_solved(n: int = 200, turns: float = 4.0) -> dict:
                           "targetVelocity": T.tolist(), "targetGradient": spin.tolist()})
     return {"schemaVersion": 1, "dim": 3, "kernel": {"a": 1.0}, "bounds": {"min": [-3, -3, -3], "max": [3, 3, 3]},
             "particles": particles, "elements": []}
-
-
-def edited(scene: dict, k: int) -> dict:
-    """The scene with particle k mod n nudged (a drag step), deterministic in k."""
-    out = json.loads(json.dumps(scene))
-    p = out["particles"][k % len(out["particles"])]
-    angle = 0.7 * k
-    p["position"][0] += 0.05 * np.cos(angle)
-    p["position"][1] += 0.05 * np.sin(angle)
-    return out
 
 
 def free_port() -> int:

@@ -10,6 +10,7 @@ import argparse
 import ctypes
 import datetime
 import glob
+import json
 import math
 import os
 import platform
@@ -332,6 +333,16 @@ def profile_call(fn, top: int = 15) -> str:
 
 
 # -- inputs ------------------------------------------------------------------
+
+
+def edited(scene: dict, k: int) -> dict:
+    """The scene with particle k mod n nudged (a drag step), deterministic in k."""
+    out = json.loads(json.dumps(scene))
+    p = out["particles"][k % len(out["particles"])]
+    angle = 0.7 * k
+    p["position"][0] += 0.05 * np.cos(angle)
+    p["position"][1] += 0.05 * np.sin(angle)
+    return out
 
 
 def helix_at_spacing(n: int, spacing: float, radius: float, pitch: float):

@@ -2,7 +2,7 @@
 
 On this machine it swings a benchmark ~2x: under sustained load the host takes 50-90 % of a core
 (bench/README.md, "Dragging in the browser"). Scripts print it next to their timings so a slow
-run can be told from a slow change. No numpy here: the session client imports it too.
+run can be told from a slow change. Only the standard library: /proc/stat is text.
 """
 
 from __future__ import annotations

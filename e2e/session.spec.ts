@@ -74,7 +74,7 @@ test('the coarse pass is drawn before the full set', async ({ page }) => {
   expect(final).toBeGreaterThan(preview);
 });
 
-test('a drag step is interactive: a pointer held still gets the full set after the hold, the release is an ordinary revision', async ({ page }) => {
+test('a drag step is interactive: a pointer held still gets the full set after the hold, the release makes a new revision that finishes', async ({ page }) => {
   const editor = new EditorPage(page);
   await editor.open();
   await editor.clickWorld(-1, 0);

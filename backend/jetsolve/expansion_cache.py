@@ -12,8 +12,8 @@ every hit (the limit only ever refuses an element, it never cuts one short).
 Cached expansions are shared: their arrays are made read-only, so a caller that writes into one
 fails instead of changing what the next scene gets. The cache holds at most ``CACHE_PARTICLES``
 particles in all, the least recently used element going first: at 200 bytes a particle
-(positions, sigma, target velocity, gradient and frame) that is 16 MiB, and a scene of many small
-elements fits whole.
+(positions, sigma, target velocity, gradient and frame) that is about 15 MiB, plus the keys (each
+element's JSON text), and a scene of many small elements fits whole.
 """
 
 from __future__ import annotations

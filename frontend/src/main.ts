@@ -72,8 +72,6 @@ function start(): void {
   // during a drag the readouts show the newest numbers a few times a second (view/readoutPacer.ts)
   const reportPacer = new ReadoutPacer();
   const legendPacer = new ReadoutPacer();
-  /** Whether the document's last change was a gesture step (a drag or a slider in progress). */
-  let gesture = false;
   const clearReadouts = () => {
     reportPacer.cancel();
     legendPacer.cancel();
@@ -159,7 +157,6 @@ function start(): void {
   };
 
   doc.events.on('changed', ({ scene, revision, gestureStep }) => {
-    gesture = gestureStep;
     if (scene.dim !== shownDim) {
       shownDim = scene.dim;
       shownBounds = scene.bounds;
@@ -194,7 +191,7 @@ function start(): void {
   session.events.on('solve', ({ revision, message }) => {
     solveReport = message.report;
     lastSolve = { revision, report: message.report, particles: message.particles as Particle[] };
-    reportPacer.write(() => report.show(message.report), gesture);
+    reportPacer.write(() => report.show(message.report), doc.gestureInProgress);
     setGenerated(lastSolve.particles);
     redraw();
     // only the newest revision's solve gets here, so the document's kernel and box are its own
@@ -204,7 +201,7 @@ function start(): void {
   session.events.on('lines', ({ revision, pass, lines }) => {
     shownRevision = revision;
     viewport.setStreamlines(lines);
-    legendPacer.write(() => legend.set(lines), gesture);
+    legendPacer.write(() => legend.set(lines), doc.gestureInProgress);
     status.show('busy', `Tracing streamlines… ${lines.length} ${pass === 'coarse' ? 'preview ' : ''}lines so far`);
   });
   session.events.on('done', ({ revision, message, lines }) => {
@@ -213,7 +210,7 @@ function start(): void {
     lastDone = { revision, elapsedMs: message.elapsedMs, dropped: message.dropped, lines: message.lines };
     shownRevision = revision;
     viewport.setStreamlines(lines);
-    legendPacer.write(() => legend.set(lines), gesture);
+    legendPacer.write(() => legend.set(lines), doc.gestureInProgress);
     status.show('ready', describeResult(lastResult));
   });
   session.events.on('error', ({ revision, error }) => {

@@ -52,9 +52,9 @@ SESSION_FIELD = "grid"
 FLUSH_TIMEOUT_S = 0.25
 #: How long an interactive revision's full pass waits for a newer revision after its coarse batch.
 #: A paced client sends the next drag step as the coarse batch arrives (a few ms later), and a
-#: pointer that stops gets its full set this much later.  bench/bench_drag.mjs, 3D tornado drag
-#: (2026-12-21 07:51-07:57 UTC, three rounds alternated): the server 58-61 % -> 37-43 % of a core,
-#: revisions shown in 4 s 38-41 -> 86-131, 45-50 -> 55-57 fps.
+#: pointer that stops gets its full set this much later.  bench/README.md, "Dragging in the
+#: browser" (3D tornado drag, with the readout pacing of the same session): the server's share
+#: of a core 60-70 % -> 36-45 %, revisions shown in 4 s 35-46 -> 76-134.
 INTERACTIVE_HOLD_S = 0.1
 
 

@@ -117,12 +117,17 @@ def test_grid_velocity_equals_numpy_reference(dim, orders, tol, monkeypatch):
     assert _rel(got, want) <= 1e-12
 
 
-def test_a_2d_grid_is_the_same_from_the_field_s_kept_plane_groups_and_from_groups_binned_per_call():
+def test_a_2d_grid_is_the_same_from_the_field_s_kept_plane_groups_and_from_groups_binned_per_call(monkeypatch):
     q, p, mu, sigma = _particles(2, "mixed", True, n=80, box=2.0)
     f = JetField(q, p, mu, sigma, a=0.7, backend="numba")
     axes = [np.linspace(-2.0, 2.0, 11), np.linspace(-1.5, 2.5, 23)]
+    binnings = []
+    real_plane_groups = fastsum.plane_groups
+    monkeypatch.setattr(fastsum, "plane_groups", lambda groups: binnings.append(1) or real_plane_groups(groups))
     kept = f.velocity_on_grid(axes)
-    assert f.__dict__.get("_fast_plane_groups") is not None  # binned once, kept on the field
+    f.velocity_on_grid([axes[0] + 0.1, axes[1]])  # a second grid (the next sampling slab)
+    assert len(binnings) == 1  # binned once, kept on the field
+    monkeypatch.undo()
     assert np.array_equal(fastsum.grid_velocity(f._fast_groups, axes), kept)
 
 

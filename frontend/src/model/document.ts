@@ -64,7 +64,7 @@ function checkKeys(state: DocState): void {
 /** The change reason of a drag step (model/drag.ts): a gesture step, more are coming. */
 export const PREVIEW_REASON = 'preview';
 /** The reason of endGesture's change: the gesture ended without changing anything more. */
-export const GESTURE_END_REASON = 'gestureEnd';
+const GESTURE_END_REASON = 'gestureEnd';
 
 export class EditorDocument {
   readonly events = new Emitter<DocumentEvents>();
@@ -150,6 +150,11 @@ export class EditorDocument {
     } finally {
       this.gestureSteps -= 1;
     }
+  }
+
+  /** Whether the last change was a step of a gesture that has not ended yet. */
+  get gestureInProgress(): boolean {
+    return this.inGesture;
   }
 
   /**

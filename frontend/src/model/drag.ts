@@ -12,7 +12,7 @@ import type { History } from './history';
 import { checkVector, type Vec } from './particles';
 
 /** The reason of a cancelled drag's restore: the gesture's last change. */
-export const CANCEL_REASON = 'cancel';
+const CANCEL_REASON = 'cancel';
 
 export class ParticleDrag {
   readonly keys: readonly string[];

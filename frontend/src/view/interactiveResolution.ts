@@ -54,7 +54,7 @@ export function framePixelRatio(mode: InteractiveResolution, interacting: boolea
 /** Streamlines drawn at a reduced resolution stray at most this many drawing-buffer pixels... */
 export const LINE_DETAIL_PIXELS = 1;
 /** ...and their colour by at most this fraction of the speed ramp. */
-export const LINE_DETAIL_SPEED_FRACTION = 0.01;
+const LINE_DETAIL_SPEED_FRACTION = 0.01;
 
 /**
  * The streamlines' detail for a frame drawn smaller, given the world size of one drawing-buffer

@@ -84,14 +84,12 @@ export function polylinesToSegments(lines: readonly Polyline[], storage: Segment
   let offset = 0;
   for (const { points, speeds } of lines) {
     let drawn = 0;
-    let lastKept = points.length - 1;
-    if (simplified) {
-      while (lastKept >= 0 && !marks[offset + lastKept]) lastKept -= 1;
-    }
-    for (let k = 0; k <= lastKept; k++) {
+    // simplifyPolyline always keeps a line's last vertex: it ends the last segment either way
+    const last = points.length - 1;
+    for (let k = 0; k <= last; k++) {
       if (simplified && !marks[offset + k]) continue;
       write(o, points[k], speeds[k]);
-      if (drawn > 0 && k < lastKept) {
+      if (drawn > 0 && k < last) {
         // the end of the segment just written is the start of the next one
         copy(o, o + 3);
         o += 3;

@@ -34,10 +34,13 @@ void main() {
 }
 `;
 
-/** `fill`: opacity inside; `rim`: added at the edge (the sphere's silhouette). */
-export function sigmaSphereMaterial(hex: number, fill = 0.05, rim = 0.22): ShaderMaterial {
+/** Opacity inside the disc, and added at its edge (the sphere's silhouette). */
+const FILL = 0.05;
+const RIM = 0.22;
+
+export function sigmaSphereMaterial(hex: number): ShaderMaterial {
   return new ShaderMaterial({
-    uniforms: { color: { value: new Color(hex) }, fill: { value: fill }, rim: { value: rim } },
+    uniforms: { color: { value: new Color(hex) }, fill: { value: FILL }, rim: { value: RIM } },
     vertexShader,
     fragmentShader,
     transparent: true,

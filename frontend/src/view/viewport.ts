@@ -109,6 +109,8 @@ export class Viewport {
   private readonly resizeObserver: ResizeObserver;
   private dim: 2 | 3 = 2;
   private bounds: BoxBounds = { min: [-1, -1], max: [1, 1] };
+  /** `bounds` as a box, for the nearest-point distance of every reduced frame (set with the bounds). */
+  private readonly boundsBox = new Box3(new Vector3(-1, -1, 0), new Vector3(1, 1, 0));
   private planeZ = 0;
   private pendingFrame: number | null = null;
   private frames = 0;
@@ -196,6 +198,8 @@ export class Viewport {
 
   setBounds(bounds: BoxBounds): void {
     this.bounds = bounds;
+    const { min, max } = bounds;
+    this.boundsBox.set(new Vector3(min[0], min[1], min[2] ?? 0), new Vector3(max[0], max[1], max[2] ?? 0));
     this.boundsLayer.setBounds(bounds);
     this.rebuildHelpers();
     this.resize(true);
@@ -387,9 +391,7 @@ export class Viewport {
     const height = Math.max(1, this.canvas.height);
     if (this.camera === this.ortho) return (this.ortho.top - this.ortho.bottom) / this.ortho.zoom / height;
     const camera = this.perspective;
-    const { min, max } = this.bounds;
-    const box = new Box3(new Vector3(min[0], min[1], min[2] ?? 0), new Vector3(max[0], max[1], max[2] ?? 0));
-    const distance = Math.max(camera.near, box.distanceToPoint(camera.position));
+    const distance = Math.max(camera.near, this.boundsBox.distanceToPoint(camera.position));
     return (2 * distance * Math.tan((camera.fov * Math.PI) / 360)) / camera.zoom / height;
   }
 

@@ -51,7 +51,6 @@ describe('a drag is one undo step', () => {
     expect(back.end(history)).toBeNull();
     expect(reasons.slice(2)).toEqual(['preview', 'preview', 'gestureEnd']);
     expect(history.undoCount).toBe(0);
-    expect(history.undoCount).toBe(0);
     expect(() => drag.moveTo([[1, 1]])).toThrow(/drag already ended/);
   });
 

@@ -101,7 +101,7 @@ describe('panels', () => {
     expect(input(el, 'kernel a').value).toBe('1.00');
   });
 
-  it('a slider being dragged makes gesture steps, and its last step an ordinary change (one undo step)', async () => {
+  it('a slider stepped from the keyboard makes gesture steps while the key is held, and its last step an ordinary change (one undo step)', async () => {
     const { doc, history, el } = scenePanel();
     await tick();
     const steps: boolean[] = [];

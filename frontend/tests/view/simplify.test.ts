@@ -93,8 +93,8 @@ describe('simplifyPolyline', () => {
     const speeds = points.map((_, k) => (k === 7 ? Number.NaN : 1));
     const keep = new Uint8Array(points.length);
     simplifyPolyline(points, speeds, 0.1, 0.1, keep);
-    expect(keep[3] || keep[4]).toBe(1);
-    expect(keep[6] || keep[7]).toBe(1);
+    expect(keep[4]).toBe(1);
+    expect(keep[7]).toBe(1);
   });
 
   it('tolerance 0 keeps every vertex of a curve; 1 or 2 points are kept as they are', () => {
