@@ -92,8 +92,12 @@ test('interactive resolution auto on SwiftShader keeps the buffer within 120 000
   const during = await probe(editor);
   expect(during.bufferWidth * during.bufferHeight).toBeLessThanOrEqual(120_000);
   expect(during.bufferWidth * during.bufferHeight).toBeGreaterThan(115_000);
+  // the software compositor scales the smaller buffer up by nearest sampling, the cheap one
+  const upscale = () => editor.viewport.evaluate((el) => el.querySelector('canvas')!.style.imageRendering);
+  expect(await upscale()).toBe('pixelated');
   await page.mouse.up();
   await expect.poll(async () => (await probe(editor)).bufferWidth).toBe(rest.bufferWidth);
+  expect(await upscale()).toBe('');
   await editor.waitReady();
 
   await editor.scenePanel.choose('interactive resolution', 'full');

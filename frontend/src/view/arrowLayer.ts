@@ -1,4 +1,4 @@
-import { BufferGeometry, Color, ConeGeometry, CylinderGeometry, DynamicDrawUsage, InstancedMesh, Matrix4, MeshBasicMaterial, Quaternion, Vector3 } from 'three';
+import { BufferGeometry, Color, ConeGeometry, CylinderGeometry, DynamicDrawUsage, InstancedMesh, Matrix4, MeshBasicMaterial, Quaternion, SRGBColorSpace, Vector3 } from 'three';
 import { mergeGeometries } from 'three/examples/jsm/utils/BufferGeometryUtils.js';
 import type { ArrowSamples } from '../model/arrowGrid';
 import { rampColor } from './colormap';
@@ -66,7 +66,7 @@ export class ArrowLayer {
       scale.set(length > 0 ? width : 0, length, length > 0 ? width : 0);
       mesh.setMatrixAt(k, m.compose(pos, q, scale));
       const [r, g, b] = rampColor(samples.maxSpeed > 0 ? speed / samples.maxSpeed : 0);
-      mesh.setColorAt(k, color.setRGB(r, g, b));
+      mesh.setColorAt(k, color.setRGB(r, g, b, SRGBColorSpace)); // the ramp is sRGB (colormap.ts)
     }
     mesh.instanceMatrix.needsUpdate = true;
     if (mesh.instanceColor) mesh.instanceColor.needsUpdate = true;

@@ -1,8 +1,9 @@
 /** Speed colouring: a perceptually ordered ramp from dark blue through teal to yellow. */
+import { Color, SRGBColorSpace } from 'three';
 
 export type RGB = [number, number, number];
 
-/** Control points of the ramp, t = 0 .. 1 evenly spaced (viridis-like, in linear-ish RGB). */
+/** Control points of the ramp, t = 0 .. 1 evenly spaced (viridis, sRGB: what the legend's CSS gradient draws). */
 export const SPEED_RAMP: readonly RGB[] = [
   [0.267, 0.005, 0.329],
   [0.229, 0.322, 0.546],
@@ -20,4 +21,31 @@ export function rampColor(t: number): RGB {
   const a = SPEED_RAMP[i];
   const b = SPEED_RAMP[i + 1];
   return [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), a[2] + f * (b[2] - a[2])];
+}
+
+/**
+ * The ramp as WebGL vertex and instance colours. three.js takes those as linear RGB and encodes
+ * its output to sRGB, so a ramp value written as is drew lighter than the legend shows it (the
+ * slowest colour, rgb(68 1 84) in the legend, came out near rgb(140 13 153)). Converted with
+ * three.js's own sRGB decoding, once per entry of a table (a conversion per vertex would be three
+ * powers each, for the 66 000 vertices of a tornado's full set).
+ */
+export const VERTEX_RAMP_SIZE = 1024;
+const VERTEX_RAMP = (() => {
+  const table = new Float32Array(3 * VERTEX_RAMP_SIZE);
+  const c = new Color();
+  for (let k = 0; k < VERTEX_RAMP_SIZE; k++) {
+    c.setRGB(...rampColor(k / (VERTEX_RAMP_SIZE - 1)), SRGBColorSpace);
+    table.set([c.r, c.g, c.b], 3 * k);
+  }
+  return table;
+})();
+
+/** Write the vertex colour of `t` (clamped; NaN maps to the low end) at `out[at .. at + 2]`. */
+export function writeVertexRampColor(t: number, out: Float32Array, at: number): void {
+  const x = Number.isNaN(t) ? 0 : Math.min(1, Math.max(0, t));
+  const k = 3 * Math.round(x * (VERTEX_RAMP_SIZE - 1));
+  out[at] = VERTEX_RAMP[k];
+  out[at + 1] = VERTEX_RAMP[k + 1];
+  out[at + 2] = VERTEX_RAMP[k + 2];
 }

@@ -1,5 +1,5 @@
 import type { Polyline } from '../api/types';
-import { SPEED_RAMP } from './colormap';
+import { writeVertexRampColor } from './colormap';
 import { simplifyPolyline } from './simplify';
 
 export interface SegmentBuffers {
@@ -57,22 +57,13 @@ export function polylinesToSegments(lines: readonly Polyline[], storage: Segment
     for (const line of lines) segmentCount += Math.max(0, line.points.length - 1);
   }
   const { positions, colors } = storage(segmentCount * 6);
-  const last = SPEED_RAMP.length - 1;
   // each drawn vertex is computed once and written as the end of one segment and the start of
-  // the next; the ramp inlined (colormap.rampColor): no array per vertex
+  // the next
   const write = (at: number, p: readonly number[], speed: number) => {
     positions[at] = p[0];
     positions[at + 1] = p[1];
     positions[at + 2] = p[2] ?? 0;
-    const t = maxSpeed > 0 ? speed / maxSpeed : 0;
-    const x = Number.isNaN(t) ? 0 : Math.min(1, Math.max(0, t)) * last;
-    const i = Math.min(last - 1, Math.floor(x));
-    const f = x - i;
-    const a = SPEED_RAMP[i];
-    const b = SPEED_RAMP[i + 1];
-    colors[at] = a[0] + f * (b[0] - a[0]);
-    colors[at + 1] = a[1] + f * (b[1] - a[1]);
-    colors[at + 2] = a[2] + f * (b[2] - a[2]);
+    writeVertexRampColor(maxSpeed > 0 ? speed / maxSpeed : 0, colors, at);
   };
   const copy = (from: number, to: number) => {
     for (let c = 0; c < 3; c++) {

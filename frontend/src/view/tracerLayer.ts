@@ -1,5 +1,5 @@
 import { BufferAttribute, BufferGeometry, DynamicDrawUsage, Points, PointsMaterial } from 'three';
-import { rampColor } from './colormap';
+import { writeVertexRampColor } from './colormap';
 
 /** Tracer dots as one Points object; positions and colours are rewritten in place each frame. */
 export class TracerLayer {
@@ -40,10 +40,7 @@ export class TracerLayer {
       this.positions[3 * k] = points[k * dim];
       this.positions[3 * k + 1] = points[k * dim + 1];
       this.positions[3 * k + 2] = dim === 3 ? points[k * dim + 2] : 0.02;
-      const [r, g, b] = rampColor(maxSpeed > 0 && speeds ? 0.25 + (0.75 * speeds[k]) / maxSpeed : 1);
-      this.colors[3 * k] = r;
-      this.colors[3 * k + 1] = g;
-      this.colors[3 * k + 2] = b;
+      writeVertexRampColor(maxSpeed > 0 && speeds ? 0.25 + (0.75 * speeds[k]) / maxSpeed : 1, this.colors, 3 * k);
     }
     this.object.geometry.attributes.position.needsUpdate = true;
     this.object.geometry.attributes.color.needsUpdate = true;

@@ -375,6 +375,8 @@ export class Viewport {
     if (ratio !== this.renderer.getPixelRatio()) {
       this.renderer.setPixelRatio(ratio); // three.js: setSize(w, h, updateStyle = false)
       this.bufferChanges += 1;
+      // a CPU compositor scales a smaller buffer up on every frame: nearest is the cheap sampling
+      this.canvas.style.imageRendering = this.software && ratio < this.restPixelRatio ? 'pixelated' : '';
     }
     const root = this.root.dataset;
     root.pixelRatio = String(this.renderer.getPixelRatio());

@@ -1,6 +1,19 @@
+import { Color, SRGBColorSpace } from 'three';
 import { describe, expect, it } from 'vitest';
-import { rampColor, SPEED_RAMP } from '../../src/view/colormap';
+import { rampColor, SPEED_RAMP, VERTEX_RAMP_SIZE, writeVertexRampColor } from '../../src/view/colormap';
 import { polylinesToSegments } from '../../src/view/segments';
+
+/** The WebGL vertex colour (linear RGB) of ramp position `t`: its sRGB value decoded. */
+function vertexColor(t: number): number[] {
+  const c = new Color().setRGB(...rampColor(t), SRGBColorSpace);
+  return [c.r, c.g, c.b];
+}
+
+/** The table's step: a vertex colour is off by at most half a step of the ramp's steepest channel. */
+const TABLE_TOLERANCE = 2e-3;
+
+const expectColor = (actual: ArrayLike<number>, expected: readonly number[]) =>
+  expected.forEach((c, i) => expect(Math.abs(actual[i] - c)).toBeLessThan(TABLE_TOLERANCE));
 
 describe('rampColor', () => {
   it('hits the ramp ends, clamps outside [0, 1] and maps NaN low', () => {
@@ -18,6 +31,38 @@ describe('rampColor', () => {
   });
 });
 
+describe('writeVertexRampColor', () => {
+  it('writes the ramp decoded to linear RGB, so that the sRGB output shows the legend colours', () => {
+    const out = new Float32Array(6).fill(9);
+    writeVertexRampColor(0, out, 0);
+    writeVertexRampColor(1, out, 3);
+    // three.js encodes its output to sRGB: what the canvas shows is the ramp stop the legend draws
+    const shown = (at: number) => new Color(out[at], out[at + 1], out[at + 2]).convertLinearToSRGB();
+    [shown(0), shown(3)].forEach((c, k) => {
+      const stop = SPEED_RAMP[k === 0 ? 0 : SPEED_RAMP.length - 1];
+      expect([c.r, c.g, c.b].map((v, i) => Math.abs(v - stop[i])).every((d) => d < 1e-5)).toBe(true);
+    });
+    // the slowest stop is a dark purple, not the lighter one a raw sRGB value as linear drew
+    expect(out[0]).toBeLessThan(0.06);
+  });
+
+  it('follows the ramp between stops, clamps outside [0, 1], maps NaN low and writes only its three floats', () => {
+    const out = new Float32Array(5).fill(9);
+    for (const t of [0.1, 0.125, 0.37, 0.5, 0.81]) {
+      writeVertexRampColor(t, out, 1);
+      expectColor(out.subarray(1, 4), vertexColor(t));
+    }
+    expect([out[0], out[4]]).toEqual([9, 9]);
+    writeVertexRampColor(-3, out, 1);
+    expectColor(out.subarray(1, 4), vertexColor(0));
+    writeVertexRampColor(Number.NaN, out, 1);
+    expectColor(out.subarray(1, 4), vertexColor(0));
+    writeVertexRampColor(4, out, 1);
+    expectColor(out.subarray(1, 4), vertexColor(1));
+    expect(VERTEX_RAMP_SIZE).toBeGreaterThanOrEqual(256);
+  });
+});
+
 describe('polylinesToSegments', () => {
   it('emits k-1 segments per line with both endpoints, z = 0 in 2D', () => {
     const out = polylinesToSegments([
@@ -31,9 +76,9 @@ describe('polylinesToSegments', () => {
     expect(Array.from(out.positions)).toEqual([0, 0, 0, 1, 0, 0, 1, 0, 0, 1, 1, 0, -1, -1, 0, -2, -2, 0]);
     // colour by speed / max speed (max = 4)
     const first = Array.from(out.colors.slice(0, 3));
-    rampColor(0.25).forEach((c, i) => expect(first[i]).toBeCloseTo(c, 6));
+    expectColor(first, vertexColor(0.25));
     const last = Array.from(out.colors.slice(15, 18));
-    rampColor(1).forEach((c, i) => expect(last[i]).toBeCloseTo(c, 6));
+    expectColor(last, vertexColor(1));
   });
 
   it('keeps z of 3D points and handles no lines', () => {
@@ -98,7 +143,7 @@ describe('polylinesToSegments with a level of detail', () => {
     }
     // the straight line: (0,0) to (2,0); its colour is the ramp's top (speed 2 = the fastest)
     expect(Array.from(p.slice(6 * arcSegments, 6 * arcSegments + 6))).toEqual([0, 0, 0, 2, 0, 0]);
-    rampColor(1).forEach((c, i) => expect(coarse.colors[6 * arcSegments + i]).toBeCloseTo(c, 6));
-    rampColor(0.5).forEach((c, i) => expect(coarse.colors[i]).toBeCloseTo(c, 6));
+    expectColor(coarse.colors.subarray(6 * arcSegments), vertexColor(1));
+    expectColor(coarse.colors, vertexColor(0.5));
   });
 });
