@@ -13,12 +13,17 @@
  * - drag: records them again while the mouse drags the preset's first particle along a circle,
  *   once per interactive resolution (--resolutions, set through the scene panel's
  *   "interactive resolution" list; `full` is the feature off, the baseline of the ratio column),
- *   the whole set repeated --repeat times interleaved so a load change hits all alike. The
+ *   the pan and the drags repeated --repeat times interleaved so a load change hits all alike. The
  *   pointer moves are sent at 60 per second of wall time without waiting for the page (as a real
  *   mouse does: Chromium coalesces them per frame), every move a new revision of the scene; the
  *   editor sends the newest to the live session as soon as the one before has answered
  *   (api/session.ts), and draws the solves and streamline batches as they arrive;
- * - optionally the same drags with the arrows and tracers on (--overlays).
+ * - optionally the same drags with the arrows and tracers on (--overlays);
+ * - with --compare DIR, all of it again for a second frontend build (DIR: a `vite build --outDir`
+ *   folder) behind its own server (same backend) in a second page of the same browser, the two
+ *   builds' pans and drags taking turns in every repeat, then a table of B / A per run: a frontend
+ *   change measured against its baseline in one process, interleaved, where runs alternated by hand
+ *   minutes apart met different phases of this VM's speed.
  *
  * Prints a markdown table: frame-time median / p95 / max, achieved fps (frames / elapsed), the
  * editor's own renders per second (frames whose picture changed), the drawing-buffer sizes seen,
@@ -36,10 +41,10 @@
  * compositor's SoftwareRenderer::DoDrawQuad draws the page (an up-scaled canvas costs it more).
  *
  *   node bench/bench_drag.mjs [--preset vortex-pair-2d] [--seconds 4] [--port 8793] [--overlays] [--profile]
- *     [--resolutions full,auto] [--repeat 1] [--trace]
+ *     [--resolutions full,auto] [--repeat 1] [--trace] [--compare BUILT_FRONTEND_DIR]
  */
 import { spawn, execSync } from 'node:child_process';
-import { readdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { existsSync, readdirSync, readFileSync, writeFileSync } from 'node:fs';
 import os from 'node:os';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -48,7 +53,7 @@ import { chromium } from '@playwright/test';
 const ROOT = join(dirname(fileURLToPath(import.meta.url)), '..');
 
 function parseArgs(argv) {
-  const args = { preset: 'vortex-pair-2d', seconds: 4, port: 8793, overlays: false, profile: false, trace: false, resolutions: ['full', 'auto'], repeat: 1 };
+  const args = { preset: 'vortex-pair-2d', seconds: 4, port: 8793, overlays: false, profile: false, trace: false, resolutions: ['full', 'auto'], repeat: 1, compare: null };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
     if (a === '--overlays') args.overlays = true;
@@ -59,8 +64,9 @@ function parseArgs(argv) {
     else if (a === '--port') args.port = Number(argv[++i]);
     else if (a === '--resolutions') args.resolutions = String(argv[++i]).split(',');
     else if (a === '--repeat') args.repeat = Number(argv[++i]);
+    else if (a === '--compare') args.compare = argv[++i];
     else if (a === '--help' || a === '-h') {
-      console.log('usage: node bench/bench_drag.mjs [--preset NAME] [--seconds S] [--port P] [--overlays] [--profile] [--resolutions full,auto,1/2,1/4] [--repeat N] [--trace]');
+      console.log('usage: node bench/bench_drag.mjs [--preset NAME] [--seconds S] [--port P] [--overlays] [--profile] [--resolutions full,auto,1/2,1/4] [--repeat N] [--trace] [--compare BUILT_FRONTEND_DIR]');
       process.exit(0);
     } else {
       console.error(`unknown argument ${JSON.stringify(a)} (see --help)`);
@@ -79,6 +85,10 @@ function parseArgs(argv) {
   }
   if (!Number.isInteger(args.repeat) || args.repeat < 1) {
     console.error(`--repeat must be an integer >= 1, got ${args.repeat}`);
+    process.exit(2);
+  }
+  if (args.compare !== null && !existsSync(join(args.compare ?? '', 'index.html'))) {
+    console.error(`--compare takes a built frontend (a folder with index.html, e.g. from vite build --outDir DIR); ${JSON.stringify(args.compare)} has none`);
     process.exit(2);
   }
   if (!Number.isInteger(args.port) || args.port <= 0) {
@@ -104,11 +114,11 @@ async function waitForHealth(url, server, timeoutMs = 60_000) {
 }
 
 /**
- * CPU seconds so far of this script's process tree, by role: the server, Chromium's GPU process
+ * CPU seconds so far of this script's process tree, by role: the server(s), Chromium's GPU process
  * (SwiftShader rasterises there), its renderer (the page), the rest of Chromium, and this client.
  * Read from /proc (Linux); an empty map elsewhere.
  */
-function cpuByRole(serverPid) {
+function cpuByRole(serverPids) {
   const HZ = 100; // USER_HZ: the unit of utime / stime in /proc/<pid>/stat on Linux
   const procs = new Map();
   let entries;
@@ -144,7 +154,7 @@ function cpuByRole(serverPid) {
   }
   for (const [pid, { ticks, cmd }] of procs) {
     let role = null;
-    if (ancestorIs(pid, serverPid)) role = 'server';
+    if (serverPids.some((server) => ancestorIs(pid, server))) role = 'server';
     else if (pid === process.pid) role = 'bench client (node)';
     else if (ancestorIs(pid, process.pid)) {
       if (cmd.includes('--type=gpu-process')) role = 'Chromium GPU process';
@@ -166,6 +176,18 @@ function cpuShares(before, after, seconds) {
 
 /** Editor renders per second of a recorded run. */
 const rendersPerSecond = (r) => (1000 * r.renders) / (r.stamps[r.stamps.length - 1] - r.stamps[0]);
+
+/**
+ * Chromium's CPU time (GPU process, renderers, the rest) per editor render of a run, in ms; null
+ * without renders or a CPU record. CPU time counts only while a process runs, so this is the cost
+ * of a frame whatever the hypervisor stole: the figure to compare across runs on a noisy VM.
+ */
+function chromiumPerRender(r) {
+  const share = (role) => r.cpu.find((c) => c.role === role)?.share ?? 0;
+  const perS = rendersPerSecond(r);
+  if (!(perS > 0) || !r.cpu.length) return null;
+  return (1000 * (share('Chromium GPU process') + share('Chromium renderer') + share('Chromium, other'))) / perS;
+}
 
 const quantile = (sorted, q) => sorted[Math.min(sorted.length - 1, Math.max(0, Math.round(q * (sorted.length - 1))))];
 
@@ -356,15 +378,27 @@ async function main() {
     added = { id: 'bench-drag', position: centre, sigma: 0.5, order: 0, targetVelocity: velocity };
     scene.particles = [added];
   }
-  const baseURL = `http://127.0.0.1:${args.port}`;
-  const server = spawn(join(ROOT, '.venv/bin/python'), ['-m', 'app'], {
-    cwd: ROOT,
-    env: { ...process.env, PORT: String(args.port), JETFIELD_LOG_LEVEL: 'warning' },
-    stdio: ['ignore', 'ignore', 'inherit'],
-  });
+  // the build under test (frontend/dist, or JETFIELD_FRONTEND_DIST) and with --compare a second
+  // one, each behind its own server (same backend), in pages of the same browser
+  const builds = [{ label: 'A', dist: process.env.JETFIELD_FRONTEND_DIST ?? join(ROOT, 'frontend', 'dist'), port: args.port }];
+  if (args.compare) builds.push({ label: 'B', dist: args.compare, port: args.port + 1 });
+  for (const build of builds) {
+    // a server left running on the port would answer the health check for ours, which then dies
+    const taken = await fetch(`http://127.0.0.1:${build.port}/api/health`).then(() => true, () => false);
+    if (taken) {
+      console.error(`bench_drag: something already answers on port ${build.port}; stop it or pass another --port (a comparison uses --port and the next one)`);
+      process.exit(2);
+    }
+    build.server = spawn(join(ROOT, '.venv/bin/python'), ['-m', 'app'], {
+      cwd: ROOT,
+      env: { ...process.env, PORT: String(build.port), JETFIELD_LOG_LEVEL: 'warning', JETFIELD_FRONTEND_DIST: build.dist },
+      stdio: ['ignore', 'ignore', 'inherit'],
+    });
+  }
+  const serverPids = builds.map((b) => b.server.pid);
   let browser;
   try {
-    await waitForHealth(`${baseURL}/api/health`, server);
+    for (const build of builds) await waitForHealth(`http://127.0.0.1:${build.port}/api/health`, build.server);
     browser = await chromium.launch({
       executablePath: process.env.CHROMIUM_PATH ?? '/usr/bin/chromium',
       headless: true,
@@ -380,58 +414,69 @@ async function main() {
         '--enable-unsafe-swiftshader',
       ],
     });
-    const page = await browser.newPage({ viewport: { width: 1000, height: 700 } });
-    await page.addInitScript((text) => localStorage.setItem('jetfield.scene', text), JSON.stringify(scene));
-    await page.goto(`${baseURL}/`);
-    await page.waitForFunction(() => window.__jetfield !== undefined);
-    const ready = () => page.waitForFunction(() => document.getElementById('status')?.dataset.state === 'ready', null, { timeout: 120_000 });
-    await ready();
-    const renderer = await page.evaluate(() => {
+    const particle = scene.particles[0].position;
+    /** The editor of `build` in a new page, the preset loaded and solved, its particle selected. */
+    const openEditor = async (build) => {
+      const page = await browser.newPage({ viewport: { width: 1000, height: 700 } });
+      await page.addInitScript((text) => localStorage.setItem('jetfield.scene', text), JSON.stringify(scene));
+      await page.goto(`http://127.0.0.1:${build.port}/`);
+      await page.waitForFunction(() => window.__jetfield !== undefined);
+      const ready = () => page.waitForFunction(() => document.getElementById('status')?.dataset.state === 'ready', null, { timeout: 120_000 });
+      await ready();
+      // where the particle is on screen now (the pan moves the view: a short one does not come back)
+      const particleOnScreen = () => page.evaluate(([x, y, z]) => window.__jetfield.worldToClient(x, y, z ?? undefined), [particle[0], particle[1], particle[2] ?? null]);
+      const from = await particleOnScreen();
+      await page.keyboard.press('v');
+      // select it first: the first press on an unselected particle only selects it in 3D
+      await page.mouse.click(from[0], from[1]);
+      await ready();
+      return { ...build, page, ready, particleOnScreen, input: await page.context().newCDPSession(page) };
+    };
+    const editors = [];
+    for (const build of builds) editors.push(await openEditor(build));
+    const renderer = await editors[0].page.evaluate(() => {
       const gl = document.createElement('canvas').getContext('webgl2') ?? document.createElement('canvas').getContext('webgl');
       if (!gl) return 'no WebGL';
       const info = gl.getExtension('WEBGL_debug_renderer_info');
       return info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER);
     });
-    const particle = scene.particles[0].position;
-    // where the particle is on screen now (the pan moves the view: a short one does not come back)
-    const particleOnScreen = () => page.evaluate(([x, y, z]) => window.__jetfield.worldToClient(x, y, z ?? undefined), [particle[0], particle[1], particle[2] ?? null]);
-    const from = await particleOnScreen();
-    await page.keyboard.press('v');
-    // select it first: the first press on an unselected particle only selects it in 3D
-    await page.mouse.click(from[0], from[1]);
-    await ready();
+    // in a comparison each row names its build
+    const named = (editor, name) => (args.compare ? `${editor.label}: ${name}` : name);
 
     const loadStart = os.loadavg();
     const rows = [];
     const measured = async (work) => {
-      const before = cpuByRole(server.pid);
+      const before = cpuByRole(serverPids);
       const t0 = performance.now();
       const result = await work();
-      return { ...result, cpu: cpuShares(before, cpuByRole(server.pid), (performance.now() - t0) / 1000) };
+      return { ...result, cpu: cpuShares(before, cpuByRole(serverPids), (performance.now() - t0) / 1000) };
     };
-    const idle = await measured(() => page.evaluate(recordInPage, args.seconds * 1000));
-    rows.push({ name: 'idle (nothing changes)', ...summarise(idle.stamps), ...idle, moves: 0 });
+    for (const editor of editors) {
+      const idle = await measured(() => editor.page.evaluate(recordInPage, args.seconds * 1000));
+      rows.push({ name: named(editor, 'idle (nothing changes)'), ...summarise(idle.stamps), ...idle, moves: 0 });
+    }
 
     let profile = null;
     const traced = new Map();
-    const input = await page.context().newCDPSession(page);
     /** The page's frames (and the CPU by process) while the mouse drags from `start` with `button`. */
-    const recordWhileDragging = (start, button) =>
+    const recordWhileDragging = (editor, start, button) =>
       measured(async () => {
-        const recording = page.evaluate(recordInPage, args.seconds * 1000);
-        const moves = await drag(input, start, args.seconds, button);
+        const recording = editor.page.evaluate(recordInPage, args.seconds * 1000);
+        const moves = await drag(editor.input, start, args.seconds, button);
         return { ...(await recording), moves };
       });
 
-    const runDrag = async (name, resolution) => {
+    const runDrag = async (editor, name, resolution) => {
+      const { page, ready } = editor;
       await setResolution(page, resolution);
-      const cdp = args.profile && !profile ? await page.context().newCDPSession(page) : null;
+      const first = editor === editors[0];
+      const cdp = args.profile && first && !profile ? await page.context().newCDPSession(page) : null;
       if (cdp) {
         await cdp.send('Profiler.enable');
         await cdp.send('Profiler.start');
       }
-      const tracing = args.trace && !traced.has(`${name}|${resolution}`) ? await startTrace(page) : null;
-      const r = await recordWhileDragging(await particleOnScreen(), 'left');
+      const tracing = args.trace && first && !traced.has(`${name}|${resolution}`) ? await startTrace(page) : null;
+      const r = await recordWhileDragging(editor, await editor.particleOnScreen(), 'left');
       if (tracing) {
         traced.set(`${name}|${resolution}`, { name: `${name}, ${resolution}`, renders: r.renders, top: await stopTrace(tracing) });
       }
@@ -440,39 +485,55 @@ async function main() {
         if (process.env.PROFILE_OUT) writeFileSync(process.env.PROFILE_OUT, JSON.stringify(raw));
         profile = topFunctions(raw);
       }
-      rows.push({ name: `${name}, interactive resolution ${resolution}${resolution === 'full' ? ' (off)' : ''}`, resolution, group: name, ...summarise(r.stamps), ...r });
+      const run = `${name}, interactive resolution ${resolution}${resolution === 'full' ? ' (off)' : ''}`;
+      rows.push({ name: named(editor, run), run, build: editor.label, resolution, group: named(editor, name), ...summarise(r.stamps), ...r });
       await ready();
       // back to where it was (undo), so a second drag starts from the same scene
       await page.keyboard.press('Control+z');
       await ready();
     };
-    const dragAll = async (name) => {
-      for (let i = 0; i < args.repeat; i++) for (const r of args.resolutions) await runDrag(name, r);
-    };
     // the renderer alone in the same page: a right-button pan redraws every frame, no new revision
-    const panFrom = await page.evaluate(() => {
-      const r = document.getElementById('viewport').getBoundingClientRect();
-      return [r.left + 0.5 * r.width, r.top + 0.2 * r.height];
-    });
-    const revisionBeforePan = await page.evaluate(() => window.__jetfield.revision);
-    const panTrace = args.trace ? await startTrace(page) : null;
-    const pan = await recordWhileDragging(panFrom, 'right');
-    if (panTrace) traced.set('pan', { name: 'pan the view', renders: pan.renders, top: await stopTrace(panTrace) });
-    if ((await page.evaluate(() => window.__jetfield.revision)) !== revisionBeforePan) throw new Error('the pan changed the scene: it was meant to move the view only');
-    rows.push({ name: 'pan the view (right button): renders, no revision', ...summarise(pan.stamps), ...pan });
-    await dragAll('drag, live streamlines');
-    if (args.overlays) {
+    const runPan = async (editor) => {
+      const { page } = editor;
+      const panFrom = await page.evaluate(() => {
+        const r = document.getElementById('viewport').getBoundingClientRect();
+        return [r.left + 0.5 * r.width, r.top + 0.2 * r.height];
+      });
+      const revisionBeforePan = await page.evaluate(() => window.__jetfield.revision);
+      const panTrace = args.trace && editor === editors[0] && !traced.has('pan') ? await startTrace(page) : null;
+      const pan = await recordWhileDragging(editor, panFrom, 'right');
+      if (panTrace) traced.set('pan', { name: 'pan the view', renders: pan.renders, top: await stopTrace(panTrace) });
+      if ((await page.evaluate(() => window.__jetfield.revision)) !== revisionBeforePan) throw new Error('the pan changed the scene: it was meant to move the view only');
+      const run = 'pan the view (right button): renders, no revision';
+      rows.push({ name: named(editor, run), run, build: editor.label, ...summarise(pan.stamps), ...pan });
+    };
+    const switchOverlays = async (editor) => {
+      const { page } = editor;
       for (const label of ['arrows', 'tracers']) {
         const row = page.locator('#scene-panel .tp-lblv').filter({ has: page.locator('.tp-lblv_l', { hasText: new RegExp(`^${label}$`) }) });
         await row.locator('label').click();
       }
-      await ready().catch(() => undefined);
-      const animated = await measured(() => page.evaluate(recordInPage, args.seconds * 1000));
-      rows.push({ name: 'no drag, arrows + tracers on (animating)', ...summarise(animated.stamps), ...animated, moves: 0 });
-      await dragAll('drag, live streamlines + arrows + tracers');
+      await editor.ready().catch(() => undefined);
+    };
+    // every repeat runs each build's pan and drags in turn, so a change of the VM's speed hits all alike
+    for (let i = 0; i < args.repeat; i++) {
+      for (const editor of editors) {
+        await runPan(editor);
+        for (const r of args.resolutions) await runDrag(editor, 'drag, live streamlines', r);
+      }
+    }
+    if (args.overlays) {
+      for (const editor of editors) await switchOverlays(editor);
+      for (const editor of editors) {
+        const animated = await measured(() => editor.page.evaluate(recordInPage, args.seconds * 1000));
+        rows.push({ name: named(editor, 'no drag, arrows + tracers on (animating)'), ...summarise(animated.stamps), ...animated, moves: 0 });
+      }
+      for (let i = 0; i < args.repeat; i++) {
+        for (const editor of editors) for (const r of args.resolutions) await runDrag(editor, 'drag, live streamlines + arrows + tracers', r);
+      }
     }
     const loadEnd = os.loadavg();
-    const lines = await page.evaluate(() => window.__jetfield.lastResult?.lines.length ?? 0);
+    const lines = await editors[0].page.evaluate(() => window.__jetfield.lastResult?.lines.length ?? 0);
 
     let commit = 'unknown';
     try {
@@ -491,7 +552,7 @@ async function main() {
     console.log(`- load average ${la(loadStart)} (1 / 5 / 15 min) at start, ${la(loadEnd)} at the end`);
     console.log(`- browser: Chromium ${browser.version()}, headless, no GPU; WebGL renderer: ${renderer}${/swiftshader/i.test(renderer) ? ' (SwiftShader: software rendering on the CPU)' : ''}`);
     console.log(`- preset: examples/${args.preset}.json (${scene.dim}D, ${scene.particles.length} particles, ${scene.elements.length} elements)${added ? `, with a 0-jet added at the bounds' centre (${added.position.join(', ')}) to drag` : ''}; ${lines} streamlines at the end`);
-    console.log(`- commit ${commit}; viewport 1000 x 700, device pixel ratio 1${process.env.JETFIELD_FRONTEND_DIST ? `; frontend served from ${process.env.JETFIELD_FRONTEND_DIST}` : ''}\n`);
+    console.log(`- commit ${commit}; viewport 1000 x 700, device pixel ratio 1; frontend${args.compare ? " A" : ""} served from ${builds[0].dist}${args.compare ? `, frontend B from ${args.compare} (same backend, its own server)` : ''}\n`);
     // ratio against the 'full' (feature off) drags of the same group, averaged over repeats
     const fullFps = (group) => {
       const base = rows.filter((r) => r.group === group && r.resolution === 'full');
@@ -514,12 +575,24 @@ async function main() {
         const share = (role) => r.cpu.find((c) => c.role === role)?.share ?? 0;
         const pct = (x) => `${(100 * x).toFixed(0)} %`;
         const total = roles.reduce((a, role) => a + share(role), 0);
-        // CPU time is only counted while a process runs, so this is the cost of a frame whatever
-        // the hypervisor stole: the figure to compare across runs on a noisy VM
-        const browser = share('Chromium GPU process') + share('Chromium renderer') + share('Chromium, other');
-        const perS = rendersPerSecond(r);
-        const perRender = perS > 0 ? `${fmt((1000 * browser) / perS)} ms` : '–';
+        const ms = chromiumPerRender(r);
+        const perRender = ms !== null ? `${fmt(ms)} ms` : '–';
         console.log(`| ${r.name} | ${roles.map((role) => pct(share(role))).join(' | ')} | ${pct(total)} | ${machine.map((m) => pct(share(m))).join(' | ')} | ${perRender} |`);
+      }
+    }
+    if (args.compare) {
+      // the same run of A and B, repeats averaged: B / A is the comparison measured in one process
+      console.log(`\nA against B (${args.repeat} repeat${args.repeat > 1 ? 's' : ''} each, interleaved; A: ${builds[0].dist}, B: ${args.compare}):\n`);
+      console.log('| run | A: fps | B: fps | B / A | A: renders per s | B: renders per s | A: Chromium CPU per render | B: Chromium CPU per render |');
+      console.log('| --- | --- | --- | --- | --- | --- | --- | --- |');
+      const mean = (xs) => (xs.length ? xs.reduce((a, x) => a + x, 0) / xs.length : NaN);
+      for (const run of [...new Set(rows.filter((r) => r.run).map((r) => r.run))]) {
+        const of = (label) => rows.filter((r) => r.run === run && r.build === label);
+        const [a, b] = [of('A'), of('B')];
+        const fps = [mean(a.map((r) => r.fps)), mean(b.map((r) => r.fps))];
+        const renders = [mean(a.map(rendersPerSecond)), mean(b.map(rendersPerSecond))];
+        const cpu = [mean(a.map(chromiumPerRender).filter((x) => x !== null)), mean(b.map(chromiumPerRender).filter((x) => x !== null))];
+        console.log(`| ${run} | ${fmt(fps[0])} | ${fmt(fps[1])} | ${(fps[1] / fps[0]).toFixed(2)} | ${fmt(renders[0])} | ${fmt(renders[1])} | ${fmt(cpu[0])} ms | ${fmt(cpu[1])} ms |`);
       }
     }
     const stolen = rows.filter((r) => (r.cpu.find((c) => c.role === 'machine: stolen by the hypervisor')?.share ?? 0) > STEAL_WARNING);
@@ -545,7 +618,7 @@ async function main() {
     );
   } finally {
     await browser?.close();
-    server.kill('SIGTERM');
+    for (const build of builds) build.server.kill('SIGTERM');
   }
 }
 
