@@ -138,3 +138,27 @@ test('3D: orbiting the camera draws at the interactive resolution and sharp agai
   expect((await probe(editor)).pixelRatio).toBe(1);
   expect((await probe(editor)).resizes).toBe(rest.resizes);
 });
+
+test('a pan over unchanged lines writes no segments: the simplified set is made while idle, the sharp one kept for the release', async ({ page }) => {
+  const editor = new EditorPage(page);
+  await openWithParticle(editor);
+  const builds = () => editor.viewport.evaluate((el) => Number(el.dataset.lineBuilds));
+  // idle now: the set the next gesture draws is prepared within a second (requestIdleCallback)
+  await page.waitForTimeout(1500);
+  const before = await builds();
+  expect(before).toBeGreaterThanOrEqual(2);
+  const rest = await probe(editor);
+  const box = (await editor.canvas.boundingBox())!;
+  // 2D: the right button pans the view
+  await page.mouse.move(box.x + box.width * 0.3, box.y + box.height * 0.3);
+  await page.mouse.down({ button: 'right' });
+  await page.mouse.move(box.x + box.width * 0.4, box.y + box.height * 0.35, { steps: 8 });
+  await expect.poll(async () => (await probe(editor)).bufferWidth).toBeLessThan(rest.bufferWidth);
+  await expect(editor.viewport).not.toHaveAttribute('data-line-tolerance', 'full');
+  expect(Number(await editor.viewport.getAttribute('data-drawn-segments'))).toBeLessThan(Number(await editor.viewport.getAttribute('data-vertex-count')));
+  expect(await builds()).toBe(before);
+  await page.mouse.up({ button: 'right' });
+  await expect.poll(async () => (await probe(editor)).bufferWidth).toBe(rest.bufferWidth);
+  await expect(editor.viewport).toHaveAttribute('data-line-tolerance', 'full');
+  expect(await builds()).toBe(before);
+});

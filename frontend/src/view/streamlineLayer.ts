@@ -14,63 +14,43 @@ const sameDetail = (a: SegmentDetail | null, b: SegmentDetail | null): boolean =
   a === b || (a !== null && b !== null && a.tolerance === b.tolerance && a.speedFraction === b.speedFraction);
 
 /**
- * All streamlines as one LineSegments object, coloured per vertex by speed. The geometry and its
- * two GPU buffers are kept and rewritten in place (only the used range is uploaded, the draw
- * range cut to it); they grow, doubling, only when a set needs more room, so a drag's stream of
- * batches allocates no buffers. A level of detail (setDetail) draws the lines simplified: the
- * viewport asks for it while a gesture draws at the interactive resolution.
+ * One geometry of segments and its two GPU buffers, rewritten in place (only the used range is
+ * uploaded, the draw range cut to it); they grow, doubling, only when a set needs more room, so
+ * a drag's stream of batches allocates no buffers. Remembers which lines and detail it holds.
  */
-export class StreamlineLayer {
-  readonly object = new LineSegments(new BufferGeometry(), new LineBasicMaterial({ vertexColors: true }));
-  private stats: StreamlineStats = { lineCount: 0, vertexCount: 0, segmentCount: 0 };
+class SegmentBuffers {
+  geometry = new BufferGeometry();
+  stats: StreamlineStats = { lineCount: 0, vertexCount: 0, segmentCount: 0 };
+  /** What the buffers hold now (null: nothing built yet). */
+  built: { lines: readonly Polyline[]; detail: SegmentDetail | null } | null = null;
   private positions: BufferAttribute | null = null;
   private colors: BufferAttribute | null = null;
-  private lines: readonly Polyline[] = [];
-  private detail: SegmentDetail | null = null;
-  /** GPU buffers made so far (a probe for the tests: stays put while sets fit). */
-  allocations = 0;
 
-  constructor() {
-    this.object.name = 'streamlines';
-    this.object.frustumCulled = false;
-    this.object.geometry.setDrawRange(0, 0);
+  constructor(private readonly onAllocate: () => void, private readonly onBuild: () => void) {
+    this.geometry.setDrawRange(0, 0);
   }
 
-  get current(): StreamlineStats {
-    return this.stats;
+  holds(lines: readonly Polyline[], detail: SegmentDetail | null): boolean {
+    return this.built !== null && this.built.lines === lines && sameDetail(this.built.detail, detail);
   }
 
-  setLines(lines: readonly Polyline[]): StreamlineStats {
-    this.lines = lines;
-    return this.build();
-  }
-
-  /** Draw the lines within `detail` of the received ones from now on (null: every vertex). */
-  setDetail(detail: SegmentDetail | null): StreamlineStats {
-    if (sameDetail(detail, this.detail)) return this.stats;
-    this.detail = detail;
-    return this.build();
-  }
-
-  private build(): StreamlineStats {
-    let geometry = this.object.geometry;
+  build(lines: readonly Polyline[], detail: SegmentDetail | null): StreamlineStats {
     const storage = (floats: number) => {
       const kept = this.positions?.array as Float32Array | undefined;
       if (kept && kept.length >= floats && this.colors) return { positions: kept, colors: this.colors.array as Float32Array };
       const room = Math.max(floats, 2 * (kept?.length ?? 0), 6 * 256);
       return { positions: new Float32Array(room), colors: new Float32Array(room) };
     };
-    const { positions, colors, lineCount, vertexCount, segmentCount } = polylinesToSegments(this.lines, storage, this.detail ?? undefined);
+    const { positions, colors, lineCount, vertexCount, segmentCount } = polylinesToSegments(lines, storage, detail ?? undefined);
     if (positions !== this.positions?.array) {
       // grown: a new geometry, the old one's GPU buffers freed now
-      geometry.dispose();
-      geometry = new BufferGeometry();
-      this.object.geometry = geometry;
+      this.geometry.dispose();
+      this.geometry = new BufferGeometry();
       this.positions = new BufferAttribute(positions, 3).setUsage(DynamicDrawUsage);
       this.colors = new BufferAttribute(colors, 3).setUsage(DynamicDrawUsage);
-      geometry.setAttribute('position', this.positions);
-      geometry.setAttribute('color', this.colors);
-      this.allocations += 1;
+      this.geometry.setAttribute('position', this.positions);
+      this.geometry.setAttribute('color', this.colors);
+      this.onAllocate();
     } else if (segmentCount > 0) {
       for (const attribute of [this.positions, this.colors!]) {
         attribute.clearUpdateRanges();
@@ -78,13 +58,85 @@ export class StreamlineLayer {
         attribute.needsUpdate = true;
       }
     }
-    geometry.setDrawRange(0, segmentCount * 2);
+    this.geometry.setDrawRange(0, segmentCount * 2);
     this.stats = { lineCount, vertexCount, segmentCount };
+    this.built = { lines, detail };
+    this.onBuild();
     return this.stats;
   }
 
   dispose(): void {
+    this.geometry.dispose();
+  }
+}
+
+/**
+ * All streamlines as one LineSegments object, coloured per vertex by speed. A level of detail
+ * (setDetail) draws the lines simplified: the viewport asks for it while a gesture draws at the
+ * interactive resolution. The sharp set and the simplified one live in buffers of their own, so
+ * a camera gesture over unchanged lines switches between them without rebuilding either (the
+ * tornado's 33 000 segments: about 10 ms to simplify, 3 ms to write out again), and the
+ * simplified set can be made beforehand in idle time (prepareDetail).
+ */
+export class StreamlineLayer {
+  readonly object = new LineSegments(new BufferGeometry(), new LineBasicMaterial({ vertexColors: true }));
+  private lines: readonly Polyline[] = [];
+  private detail: SegmentDetail | null = null;
+  /** GPU buffers made so far (a probe for the tests: stays put while sets fit). */
+  allocations = 0;
+  /** Sets of segments written so far, sharp or simplified (a probe: a switch of detail over prepared lines adds none). */
+  builds = 0;
+  private readonly sharp = new SegmentBuffers(() => (this.allocations += 1), () => (this.builds += 1));
+  private readonly simplified = new SegmentBuffers(() => (this.allocations += 1), () => (this.builds += 1));
+
+  constructor() {
+    this.object.name = 'streamlines';
+    this.object.frustumCulled = false;
     this.object.geometry.dispose();
+    this.object.geometry = this.sharp.geometry;
+  }
+
+  get current(): StreamlineStats {
+    return this.drawn.stats;
+  }
+
+  setLines(lines: readonly Polyline[]): StreamlineStats {
+    this.lines = lines;
+    return this.show();
+  }
+
+  /** Draw the lines within `detail` of the received ones from now on (null: every vertex). */
+  setDetail(detail: SegmentDetail | null): StreamlineStats {
+    if (sameDetail(detail, this.detail)) return this.drawn.stats;
+    this.detail = detail;
+    return this.show();
+  }
+
+  /**
+   * Simplify the current lines to `detail` now, without drawing them so, for a later
+   * setDetail(detail) (the viewport calls this when idle, with the detail its next gesture will
+   * ask for). Nothing to do when they are drawn or prepared at that detail already.
+   */
+  prepareDetail(detail: SegmentDetail): void {
+    if (this.detail !== null || this.simplified.holds(this.lines, detail)) return;
+    this.simplified.build(this.lines, detail);
+  }
+
+  private get drawn(): SegmentBuffers {
+    return this.detail === null ? this.sharp : this.simplified;
+  }
+
+  /** Point the object at the buffers for the current detail, built for the current lines. */
+  private show(): StreamlineStats {
+    const buffers = this.drawn;
+    if (!buffers.holds(this.lines, this.detail)) buffers.build(this.lines, this.detail);
+    this.object.geometry = buffers.geometry;
+    return buffers.stats;
+  }
+
+  dispose(): void {
+    this.sharp.dispose();
+    this.simplified.dispose();
     (this.object.material as LineBasicMaterial).dispose();
   }
 }

@@ -28,11 +28,16 @@ import { FrameLayer } from './frameLayer';
 import type { Frame } from './frames';
 import { ParticleLayer } from './particleLayer';
 import type { InteractiveResolution } from '../model/viewSettings';
-import { framePixelRatio, lineDetail } from './interactiveResolution';
+import { framePixelRatio, lineDetail, type ResolutionContext } from './interactiveResolution';
 import { fitFrustum } from './projection';
 import { StreamlineLayer, type StreamlineStats } from './streamlineLayer';
 import { TracerLayer } from './tracerLayer';
 import { isSoftwareRenderer, webglRendererName } from './webglInfo';
+
+/** Run `work` when the page is idle (within a second at the latest), where the browser tells; soon otherwise. */
+const whenIdle = (work: () => void): number =>
+  typeof requestIdleCallback === 'function' ? requestIdleCallback(work, { timeout: 1000 }) : window.setTimeout(work, 50);
+const cancelIdle = (handle: number): void => (typeof cancelIdleCallback === 'function' ? cancelIdleCallback(handle) : window.clearTimeout(handle));
 
 /** Pointer travel (CSS px) after which a press counts as a moving gesture. */
 const INTERACTION_SLOP_PX = 3;
@@ -77,14 +82,16 @@ export interface ViewContent {
  * data-dim, data-arrow-count, data-tracer-count, data-animating, data-resizes (canvas resizes),
  * data-pixel-ratio, data-buffer-width, data-buffer-height, data-buffer-changes (drawing-buffer
  * size changes), data-interacting, data-interactive-resolution, data-line-tolerance (the world
- * tolerance the streamlines were simplified to, or 'full'), and at start data-renderer (the WebGL
- * renderer) and data-antialias.
+ * tolerance the streamlines were simplified to, or 'full'), data-line-builds (sets of segments
+ * written, StreamlineLayer.builds), and at start data-renderer (the WebGL renderer) and
+ * data-antialias.
  *
  * While a gesture moves (a drag, an orbit or pan, the gizmo) frames are drawn at the interactive
  * resolution (view/interactiveResolution.ts); the frame after release is drawn at full size. The
  * drawing buffer is resized in the frame that draws into it, so nothing blank is ever shown, and
  * the canvas's CSS size never changes, so the page does not reflow. Frames drawn smaller draw the
- * streamlines simplified to within one of their pixels (interactiveResolution.lineDetail).
+ * streamlines simplified to within one of their pixels (interactiveResolution.lineDetail), a set
+ * made beforehand when the page is idle (prepareGestureDetail).
  */
 export class Viewport {
   readonly events = new Emitter<ViewportEvents>();
@@ -125,6 +132,8 @@ export class Viewport {
   private interactiveMode: InteractiveResolution = 'auto';
   private interacting = false;
   private bufferChanges = 0;
+  /** The idle callback that will prepare the next gesture's line detail (prepareGestureDetail). */
+  private prepareHandle: number | null = null;
 
   constructor(private readonly root: HTMLElement) {
     // On a CPU rasteriser (SwiftShader in headless Chromium) MSAA made each frame several times
@@ -153,6 +162,8 @@ export class Viewport {
     root.addEventListener('pointercancel', this.onUp, true);
     this.controls = new OrbitControls(this.camera, canvas);
     this.controls.addEventListener('change', () => this.requestRender());
+    // a zoom or orbit changes the detail the next gesture draws the lines at
+    this.controls.addEventListener('end', () => this.prepareGestureDetail());
     this.gizmo = new TransformControls(this.camera, canvas);
     this.gizmo.setSize(0.8);
     this.gizmo.enabled = false; // until something is attached (setGizmo)
@@ -236,6 +247,7 @@ export class Viewport {
     this.root.dataset.lineCount = String(stats.lineCount);
     this.root.dataset.vertexCount = String(stats.vertexCount);
     this.requestRender();
+    this.prepareGestureDetail();
     return stats;
   }
 
@@ -332,6 +344,7 @@ export class Viewport {
     window.removeEventListener('resize', this.forgetRect);
     window.removeEventListener('scroll', this.forgetRect, true);
     if (this.pendingFrame !== null) cancelAnimationFrame(this.pendingFrame);
+    if (this.prepareHandle !== null) cancelIdle(this.prepareHandle);
     this.controls.dispose();
     this.gizmo.dispose();
     this.boundsLayer.dispose();
@@ -360,18 +373,18 @@ export class Viewport {
     this.renderer.render(this.scene, this.camera);
     this.frames += 1;
     this.root.dataset.drawnSegments = String(this.drawnSegments);
+    this.root.dataset.lineBuilds = String(this.streamlineLayer.builds);
     this.root.dataset.frames = String(this.frames);
     this.events.emit('rendered', { frame: this.frames, drawnSegments: this.drawnSegments });
   }
 
+  private resolutionContext(): ResolutionContext {
+    return { restPixelRatio: this.restPixelRatio, cssWidth: this.cssSize.x, cssHeight: this.cssSize.y, software: this.software };
+  }
+
   /** The frame's pixel ratio (interactive or rest); changing it resizes only the drawing buffer, not the CSS box. */
   private applyPixelRatio(): void {
-    const ratio = framePixelRatio(this.interactiveMode, this.interacting, {
-      restPixelRatio: this.restPixelRatio,
-      cssWidth: this.cssSize.x,
-      cssHeight: this.cssSize.y,
-      software: this.software,
-    });
+    const ratio = framePixelRatio(this.interactiveMode, this.interacting, this.resolutionContext());
     if (ratio !== this.renderer.getPixelRatio()) {
       this.renderer.setPixelRatio(ratio); // three.js: setSize(w, h, updateStyle = false)
       this.bufferChanges += 1;
@@ -386,11 +399,31 @@ export class Viewport {
   }
 
   /**
-   * World size of one drawing-buffer pixel where the scene is nearest the camera: the 2D view's
-   * scale, or in 3D the perspective's at the distance to the closest point of the bounds.
+   * Simplify the streamlines, when the page is idle, to the detail the next gesture's frames will
+   * draw them at (the current camera, the interactive buffer), so that its first frame does not
+   * (StreamlineLayer.prepareDetail). Nothing while a gesture is on or its frames are drawn sharp.
    */
-  private worldPerBufferPixel(): number {
-    const height = Math.max(1, this.canvas.height);
+  private prepareGestureDetail(): void {
+    if (this.prepareHandle !== null) return;
+    this.prepareHandle = whenIdle(() => {
+      this.prepareHandle = null;
+      if (this.interacting) return;
+      const ratio = framePixelRatio(this.interactiveMode, true, this.resolutionContext());
+      if (ratio >= this.restPixelRatio) return;
+      // three.js sizes the buffer as floor(CSS size x ratio)
+      const detail = lineDetail(this.worldPerBufferPixel(Math.floor(this.cssSize.y * ratio)));
+      if (detail) this.streamlineLayer.prepareDetail(detail);
+      this.root.dataset.lineBuilds = String(this.streamlineLayer.builds);
+    });
+  }
+
+  /**
+   * World size of one drawing-buffer pixel where the scene is nearest the camera: the 2D view's
+   * scale, or in 3D the perspective's at the distance to the closest point of the bounds, for a
+   * buffer `bufferHeight` pixels high (the current one by default).
+   */
+  private worldPerBufferPixel(bufferHeight = this.canvas.height): number {
+    const height = Math.max(1, bufferHeight);
     if (this.camera === this.ortho) return (this.ortho.top - this.ortho.bottom) / this.ortho.zoom / height;
     const camera = this.perspective;
     const distance = Math.max(camera.near, this.boundsBox.distanceToPoint(camera.position));
@@ -407,6 +440,7 @@ export class Viewport {
     this.interacting = on;
     this.root.dataset.interacting = String(on);
     if (!on && this.renderer.getPixelRatio() !== this.restPixelRatio) this.requestRender();
+    if (!on) this.prepareGestureDetail();
   }
 
   private rebuildHelpers(): void {

@@ -63,7 +63,48 @@ describe('StreamlineLayer', () => {
     expect(layer.setLines([circle(400, 1)]).segmentCount).toBeLessThan(100);
     // cleared: every segment of the lines now shown
     expect(layer.setDetail(null).segmentCount).toBe(399);
-    expect(layer.allocations).toBe(1);
+    expect(layer.allocations).toBe(2); // the sharp set's buffers and the simplified set's
+    layer.dispose();
+  });
+
+  it('switches between the sharp and the simplified set of unchanged lines without writing either again', () => {
+    const layer = new StreamlineLayer();
+    const detail = { tolerance: 1e-2, speedFraction: 0.01 };
+    const full = layer.setLines([circle(400, 1), circle(300, 2)]);
+    const sharp = layer.object.geometry;
+    const sharpPosition = sharp.getAttribute('position') as BufferAttribute;
+    // prepared while idle: built, not drawn
+    layer.prepareDetail(detail);
+    expect(layer.object.geometry).toBe(sharp);
+    expect(layer.current).toBe(full);
+    const allocations = layer.allocations;
+    const builds = layer.builds;
+    expect(builds).toBe(2);
+    // a gesture: the prepared set is drawn as it is (no upload asked)
+    const coarse = layer.setDetail({ ...detail });
+    const simplified = layer.object.geometry;
+    expect(simplified).not.toBe(sharp);
+    expect(coarse.segmentCount).toBeLessThan(full.segmentCount / 4);
+    const simplifiedPosition = simplified.getAttribute('position') as BufferAttribute;
+    simplifiedPosition.clearUpdateRanges();
+    sharpPosition.clearUpdateRanges();
+    layer.prepareDetail(detail); // drawn at that detail already: nothing
+    expect(simplifiedPosition.updateRanges).toEqual([]);
+    // the release: the sharp set again, untouched since
+    expect(layer.setDetail(null)).toBe(full);
+    expect(layer.object.geometry).toBe(sharp);
+    expect(sharpPosition.updateRanges).toEqual([]);
+    expect(sharp.drawRange.count).toBe(2 * full.segmentCount);
+    // the same gesture again: the simplified set still holds these lines
+    expect(layer.setDetail(detail)).toBe(coarse);
+    expect(simplifiedPosition.updateRanges).toEqual([]);
+    expect(layer.allocations).toBe(allocations);
+    expect(layer.builds).toBe(builds);
+    // new lines: the drawn set is rebuilt, and the other one is not trusted for them
+    layer.setDetail(null);
+    const fresh = layer.setLines([circle(200, 1)]);
+    expect(fresh.segmentCount).toBe(199);
+    expect(layer.setDetail(detail).vertexCount).toBe(200);
     layer.dispose();
   });
 });
