@@ -162,3 +162,56 @@ test('a pan over unchanged lines writes no segments: the simplified set is made 
   await expect(editor.viewport).toHaveAttribute('data-line-tolerance', 'full');
   expect(await builds()).toBe(before);
 });
+
+/** From now on, the drawing-buffer width of every frame the viewport draws (its data-frames probe changes once a frame). */
+async function recordFrameWidths(editor: EditorPage): Promise<() => Promise<number[]>> {
+  await editor.viewport.evaluate((el) => {
+    const widths: number[] = [];
+    (window as unknown as { __frameWidths: number[] }).__frameWidths = widths;
+    new MutationObserver((records) => records.forEach(() => widths.push(Number(el.dataset.bufferWidth)))).observe(el, {
+      attributes: true,
+      attributeFilter: ['data-frames'],
+    });
+  });
+  return () => editor.page.evaluate(() => [...(window as unknown as { __frameWidths: number[] }).__frameWidths]);
+}
+
+test('every frame of a gesture is drawn at the interactive resolution: from the press on the 3D gizmo, and a pan within the slop', async ({ page }) => {
+  const editor = new EditorPage(page);
+  await editor.open();
+  await editor.newScene(3);
+  await editor.clickWorld(0.5, 0.5, 0);
+  await editor.waitReady();
+  await page.keyboard.press('v');
+  await editor.clickWorld(0.5, 0.5, 0);
+  await expect.poll(() => page.evaluate(() => window.__jetfield!.selection.particles.length)).toBe(1);
+  await editor.waitReady();
+  const rest = await probe(editor);
+  // the gizmo's centre handle under the pointer (hover), then a drag of it
+  const [cx, cy] = await editor.client(0.5, 0.5, 0);
+  await page.mouse.move(cx + 1, cy + 1);
+  await page.mouse.move(cx, cy);
+  let widths = await recordFrameWidths(editor);
+  await page.mouse.down();
+  await page.mouse.move(cx + 60, cy - 30, { steps: 6 });
+  await expect.poll(async () => (await widths()).length).toBeGreaterThan(1);
+  const gizmoDrag = await widths();
+  // the press lights the handle: that frame too is drawn smaller (it drew every segment sharp)
+  expect(gizmoDrag.every((w) => w < rest.bufferWidth)).toBe(true);
+  await page.mouse.up();
+  await expect.poll(async () => (await probe(editor)).bufferWidth).toBe(rest.bufferWidth);
+  expect((await editor.scene()).particles[0].position[0]).toBeGreaterThan(0.6);
+  await editor.waitReady();
+
+  // a pan that has not left the slop (3 px) yet moves the camera: drawn smaller as well
+  const box = (await editor.canvas.boundingBox())!;
+  const [px, py] = [box.x + box.width * 0.2, box.y + box.height * 0.8];
+  await page.mouse.move(px, py);
+  widths = await recordFrameWidths(editor);
+  await page.mouse.down({ button: 'right' });
+  await page.mouse.move(px + 2, py + 1, { steps: 2 });
+  await expect.poll(async () => (await widths()).length).toBeGreaterThan(0);
+  expect((await widths()).every((w) => w < rest.bufferWidth)).toBe(true);
+  await page.mouse.up({ button: 'right' });
+  await expect.poll(async () => (await probe(editor)).bufferWidth).toBe(rest.bufferWidth);
+});

@@ -161,7 +161,12 @@ export class Viewport {
     root.addEventListener('pointerup', this.onUp, true);
     root.addEventListener('pointercancel', this.onUp, true);
     this.controls = new OrbitControls(this.camera, canvas);
-    this.controls.addEventListener('change', () => this.requestRender());
+    this.controls.addEventListener('change', () => {
+      // the camera moved under a pressed pointer: an orbit or pan is under way, even within the
+      // slop (its first frames at full size drew every segment: 50-70 ms each on SwiftShader)
+      if (this.gesture) this.setInteracting(true);
+      this.requestRender();
+    });
     // a zoom or orbit changes the detail the next gesture draws the lines at
     this.controls.addEventListener('end', () => this.prepareGestureDetail());
     this.gizmo = new TransformControls(this.camera, canvas);
@@ -523,6 +528,8 @@ export class Viewport {
     this.gesture = { id: event.pointerId, claimed: claimed || onGizmo, x: event.clientX, y: event.clientY };
     if (onGizmo) {
       this.controls.enabled = false; // the gizmo drags; the camera stays
+      // and its first frame (the handle lit at the press) is drawn at the interactive resolution
+      this.setInteracting(true);
       return;
     }
     if (claimed) {
