@@ -10,7 +10,8 @@
  * - idle: records requestAnimationFrame timestamps for --seconds with nothing happening;
  * - pan: the same while the right button pans the view (every frame redrawn, no new revision):
  *   what the renderer alone does in this page, the reference for the drags;
- * - drag: records them again while the mouse drags the preset's first particle along a circle,
+ * - drag: records them again while the mouse drags the preset's first particle along a circle
+ *   (from the press: the pointer is moved onto the particle and its hover drawn before),
  *   once per interactive resolution (--resolutions, set through the scene panel's
  *   "interactive resolution" list; `full` is the feature off, the baseline of the ratio column),
  *   the pan and the drags repeated --repeat times interleaved so a load change hits all alike. The
@@ -459,12 +460,17 @@ async function main() {
     let profile = null;
     const traced = new Map();
     /** The page's frames (and the CPU by process) while the mouse drags from `start` with `button`. */
-    const recordWhileDragging = (editor, start, button) =>
-      measured(async () => {
+    const recordWhileDragging = async (editor, start, button) => {
+      // the pointer onto the start first, and its hover drawn (the 3D gizmo's handle lights up, a
+      // sharp frame at rest): the recording is of the drag, from its press
+      await editor.input.send('Input.dispatchMouseEvent', { type: 'mouseMoved', x: start[0], y: start[1], button: 'none', buttons: 0 });
+      await editor.page.evaluate(() => new Promise((done) => requestAnimationFrame(() => requestAnimationFrame(done))));
+      return measured(async () => {
         const recording = editor.page.evaluate(recordInPage, args.seconds * 1000);
         const moves = await drag(editor.input, start, args.seconds, button);
         return { ...(await recording), moves };
       });
+    };
 
     const runDrag = async (editor, name, resolution) => {
       const { page, ready } = editor;

@@ -174,6 +174,9 @@ export class Viewport {
     this.gizmo.enabled = false; // until something is attached (setGizmo)
     this.gizmo.addEventListener('change', () => this.requestRender());
     this.gizmo.addEventListener('dragging-changed', (e) => {
+      // a press on a handle starts a drag: its first frame (the handle lit) is drawn at the
+      // interactive resolution already, not with every segment at full size (50-70 ms on SwiftShader)
+      if ((e as unknown as { value: boolean }).value) this.setInteracting(true);
       this.controls.enabled = !(e as unknown as { value: boolean }).value;
       this.events.emit('gizmo', { phase: (e as unknown as { value: boolean }).value ? 'start' : 'end', position: this.gizmoPosition() });
     });
@@ -528,8 +531,6 @@ export class Viewport {
     this.gesture = { id: event.pointerId, claimed: claimed || onGizmo, x: event.clientX, y: event.clientY };
     if (onGizmo) {
       this.controls.enabled = false; // the gizmo drags; the camera stays
-      // and its first frame (the handle lit at the press) is drawn at the interactive resolution
-      this.setInteracting(true);
       return;
     }
     if (claimed) {
