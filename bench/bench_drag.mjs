@@ -47,7 +47,7 @@
 import { spawn, execSync } from 'node:child_process';
 import { existsSync, readdirSync, readFileSync, writeFileSync } from 'node:fs';
 import os from 'node:os';
-import { dirname, join } from 'node:path';
+import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from '@playwright/test';
 
@@ -88,9 +88,13 @@ function parseArgs(argv) {
     console.error(`--repeat must be an integer >= 1, got ${args.repeat}`);
     process.exit(2);
   }
-  if (args.compare !== null && !existsSync(join(args.compare ?? '', 'index.html'))) {
-    console.error(`--compare takes a built frontend (a folder with index.html, e.g. from vite build --outDir DIR); ${JSON.stringify(args.compare)} has none`);
-    process.exit(2);
+  if (args.compare !== null) {
+    // the server resolves it from the repository root, not from here
+    args.compare = resolve(args.compare);
+    if (!existsSync(join(args.compare, 'index.html'))) {
+      console.error(`--compare takes a built frontend (a folder with index.html, e.g. from vite build --outDir DIR); ${JSON.stringify(args.compare)} has none`);
+      process.exit(2);
+    }
   }
   if (!Number.isInteger(args.port) || args.port <= 0) {
     console.error(`--port must be a port number, got ${args.port}`);
@@ -383,13 +387,15 @@ async function main() {
   // one, each behind its own server (same backend), in pages of the same browser
   const builds = [{ label: 'A', dist: process.env.JETFIELD_FRONTEND_DIST ?? join(ROOT, 'frontend', 'dist'), port: args.port }];
   if (args.compare) builds.push({ label: 'B', dist: args.compare, port: args.port + 1 });
+  // a server left running on a port would answer the health check for ours, which then dies
   for (const build of builds) {
-    // a server left running on the port would answer the health check for ours, which then dies
     const taken = await fetch(`http://127.0.0.1:${build.port}/api/health`).then(() => true, () => false);
     if (taken) {
       console.error(`bench_drag: something already answers on port ${build.port}; stop it or pass another --port (a comparison uses --port and the next one)`);
       process.exit(2);
     }
+  }
+  for (const build of builds) {
     build.server = spawn(join(ROOT, '.venv/bin/python'), ['-m', 'app'], {
       cwd: ROOT,
       env: { ...process.env, PORT: String(build.port), JETFIELD_LOG_LEVEL: 'warning', JETFIELD_FRONTEND_DIST: build.dist },
@@ -513,6 +519,7 @@ async function main() {
       const run = 'pan the view (right button): renders, no revision';
       rows.push({ name: named(editor, run), run, build: editor.label, ...summarise(pan.stamps), ...pan });
     };
+    /** Arrows and tracers on (or off again) in `editor`'s scene panel. */
     const switchOverlays = async (editor) => {
       const { page } = editor;
       for (const label of ['arrows', 'tracers']) {
@@ -529,13 +536,14 @@ async function main() {
       }
     }
     if (args.overlays) {
-      for (const editor of editors) await switchOverlays(editor);
+      // one build at a time: the tracers animate, and a page animating beside the measured one
+      // would be counted in its frames and CPU
       for (const editor of editors) {
+        await switchOverlays(editor);
         const animated = await measured(() => editor.page.evaluate(recordInPage, args.seconds * 1000));
         rows.push({ name: named(editor, 'no drag, arrows + tracers on (animating)'), ...summarise(animated.stamps), ...animated, moves: 0 });
-      }
-      for (let i = 0; i < args.repeat; i++) {
-        for (const editor of editors) for (const r of args.resolutions) await runDrag(editor, 'drag, live streamlines + arrows + tracers', r);
+        for (let i = 0; i < args.repeat; i++) for (const r of args.resolutions) await runDrag(editor, 'drag, live streamlines + arrows + tracers', r);
+        await switchOverlays(editor);
       }
     }
     const loadEnd = os.loadavg();
@@ -588,7 +596,7 @@ async function main() {
     }
     if (args.compare) {
       // the same run of A and B, repeats averaged: B / A is the comparison measured in one process
-      console.log(`\nA against B (${args.repeat} repeat${args.repeat > 1 ? 's' : ''} each, interleaved; A: ${builds[0].dist}, B: ${args.compare}):\n`);
+      console.log(`\nB against A (${args.repeat} repeat${args.repeat > 1 ? 's' : ''} each, interleaved; A: ${builds[0].dist}, B: ${args.compare}):\n`);
       console.log('| run | A: fps | B: fps | B / A | A: renders per s | B: renders per s | A: Chromium CPU per render | B: Chromium CPU per render |');
       console.log('| --- | --- | --- | --- | --- | --- | --- | --- |');
       const mean = (xs) => (xs.length ? xs.reduce((a, x) => a + x, 0) / xs.length : NaN);

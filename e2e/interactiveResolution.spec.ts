@@ -148,6 +148,7 @@ test('a pan over unchanged lines writes no segments: the simplified set is made 
   const before = await builds();
   expect(before).toBeGreaterThanOrEqual(2);
   const rest = await probe(editor);
+  const sharpSegments = Number(await editor.viewport.getAttribute('data-drawn-segments'));
   const box = (await editor.canvas.boundingBox())!;
   // 2D: the right button pans the view
   await page.mouse.move(box.x + box.width * 0.3, box.y + box.height * 0.3);
@@ -155,13 +156,16 @@ test('a pan over unchanged lines writes no segments: the simplified set is made 
   await page.mouse.move(box.x + box.width * 0.4, box.y + box.height * 0.35, { steps: 8 });
   await expect.poll(async () => (await probe(editor)).bufferWidth).toBeLessThan(rest.bufferWidth);
   await expect(editor.viewport).not.toHaveAttribute('data-line-tolerance', 'full');
-  expect(Number(await editor.viewport.getAttribute('data-drawn-segments'))).toBeLessThan(Number(await editor.viewport.getAttribute('data-vertex-count')));
+  expect(Number(await editor.viewport.getAttribute('data-drawn-segments'))).toBeLessThan(sharpSegments);
   expect(await builds()).toBe(before);
   await page.mouse.up({ button: 'right' });
   await expect.poll(async () => (await probe(editor)).bufferWidth).toBe(rest.bufferWidth);
   await expect(editor.viewport).toHaveAttribute('data-line-tolerance', 'full');
   expect(await builds()).toBe(before);
 });
+
+/** After two animation frames: whatever was asked to render by now has been drawn. */
+const nextFrames = (editor: EditorPage) => editor.page.evaluate(() => new Promise((done) => requestAnimationFrame(() => requestAnimationFrame(done))));
 
 /** From now on, the drawing-buffer width of every frame the viewport draws (its data-frames probe changes once a frame). */
 async function recordFrameWidths(editor: EditorPage): Promise<() => Promise<number[]>> {
@@ -191,6 +195,7 @@ test('every frame of a gesture is drawn at the interactive resolution: from the 
   const [cx, cy] = await editor.client(0.5, 0.5, 0);
   await page.mouse.move(cx + 1, cy + 1);
   await page.mouse.move(cx, cy);
+  await nextFrames(editor); // the hover's frame (the handle lit, at rest) drawn before recording
   let widths = await recordFrameWidths(editor);
   await page.mouse.down();
   await page.mouse.move(cx + 60, cy - 30, { steps: 6 });
@@ -207,6 +212,7 @@ test('every frame of a gesture is drawn at the interactive resolution: from the 
   const box = (await editor.canvas.boundingBox())!;
   const [px, py] = [box.x + box.width * 0.2, box.y + box.height * 0.8];
   await page.mouse.move(px, py);
+  await nextFrames(editor);
   widths = await recordFrameWidths(editor);
   await page.mouse.down({ button: 'right' });
   await page.mouse.move(px + 2, py + 1, { steps: 2 });

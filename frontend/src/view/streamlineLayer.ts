@@ -79,21 +79,21 @@ class SegmentBuffers {
  * simplified set can be made beforehand in idle time (prepareDetail).
  */
 export class StreamlineLayer {
-  readonly object = new LineSegments(new BufferGeometry(), new LineBasicMaterial({ vertexColors: true }));
-  private lines: readonly Polyline[] = [];
-  private detail: SegmentDetail | null = null;
   /** GPU buffers made so far (a probe for the tests: stays put while sets fit). */
   allocations = 0;
   /** Sets of segments written so far, sharp or simplified (a probe: a switch of detail over prepared lines adds none). */
   builds = 0;
+  // each keeps its last set (and its GPU buffers) until it is drawn again: the sharp one through
+  // a particle drag, the simplified one at rest
   private readonly sharp = new SegmentBuffers(() => (this.allocations += 1), () => (this.builds += 1));
   private readonly simplified = new SegmentBuffers(() => (this.allocations += 1), () => (this.builds += 1));
+  readonly object = new LineSegments(this.sharp.geometry, new LineBasicMaterial({ vertexColors: true }));
+  private lines: readonly Polyline[] = [];
+  private detail: SegmentDetail | null = null;
 
   constructor() {
     this.object.name = 'streamlines';
     this.object.frustumCulled = false;
-    this.object.geometry.dispose();
-    this.object.geometry = this.sharp.geometry;
   }
 
   get current(): StreamlineStats {
@@ -115,7 +115,8 @@ export class StreamlineLayer {
   /**
    * Simplify the current lines to `detail` now, without drawing them so, for a later
    * setDetail(detail) (the viewport calls this when idle, with the detail its next gesture will
-   * ask for). Nothing to do when they are drawn or prepared at that detail already.
+   * ask for). Nothing to do while a detail is drawn (a gesture is on) or when they are prepared at
+   * this one already.
    */
   prepareDetail(detail: SegmentDetail): void {
     if (this.detail !== null || this.simplified.holds(this.lines, detail)) return;

@@ -163,7 +163,8 @@ export class Viewport {
     this.controls = new OrbitControls(this.camera, canvas);
     this.controls.addEventListener('change', () => {
       // the camera moved under a pressed pointer: an orbit or pan is under way, even within the
-      // slop (its first frames at full size drew every segment: 50-70 ms each on SwiftShader)
+      // slop (its first frames at full size drew every segment: 50-70 ms each on SwiftShader). A
+      // click that jitters the camera by a pixel draws one such frame smaller, then a sharp one.
       if (this.gesture) this.setInteracting(true);
       this.requestRender();
     });
@@ -174,11 +175,12 @@ export class Viewport {
     this.gizmo.enabled = false; // until something is attached (setGizmo)
     this.gizmo.addEventListener('change', () => this.requestRender());
     this.gizmo.addEventListener('dragging-changed', (e) => {
+      const dragging = (e as unknown as { value: boolean }).value;
       // a press on a handle starts a drag: its first frame (the handle lit) is drawn at the
       // interactive resolution already, not with every segment at full size (50-70 ms on SwiftShader)
-      if ((e as unknown as { value: boolean }).value) this.setInteracting(true);
-      this.controls.enabled = !(e as unknown as { value: boolean }).value;
-      this.events.emit('gizmo', { phase: (e as unknown as { value: boolean }).value ? 'start' : 'end', position: this.gizmoPosition() });
+      if (dragging) this.setInteracting(true);
+      this.controls.enabled = !dragging;
+      this.events.emit('gizmo', { phase: dragging ? 'start' : 'end', position: this.gizmoPosition() });
     });
     this.gizmo.addEventListener('objectChange', () => {
       this.setInteracting(true);
@@ -285,6 +287,7 @@ export class Viewport {
   setInteractiveResolution(mode: InteractiveResolution): void {
     this.interactiveMode = mode;
     this.root.dataset.interactiveResolution = mode;
+    this.prepareGestureDetail();
   }
 
   /** Grid step of the 3D gizmo's moves (null: free). */
@@ -416,6 +419,11 @@ export class Viewport {
     this.prepareHandle = whenIdle(() => {
       this.prepareHandle = null;
       if (this.interacting) return;
+      // released, but the sharp frame not drawn yet (the lines are still at the gesture's detail)
+      if (this.renderer.getPixelRatio() < this.restPixelRatio) {
+        this.prepareGestureDetail();
+        return;
+      }
       const ratio = framePixelRatio(this.interactiveMode, true, this.resolutionContext());
       if (ratio >= this.restPixelRatio) return;
       // three.js sizes the buffer as floor(CSS size x ratio)
@@ -503,6 +511,7 @@ export class Viewport {
     }
     this.controls.update();
     this.requestRender();
+    this.prepareGestureDetail(); // the buffer's size sets the detail
   }
 
   /**
@@ -543,7 +552,8 @@ export class Viewport {
     if (!this.handler) return;
     const g = this.gesture;
     const own = !!g && g.id === event.pointerId;
-    // a press that moves is a drag, orbit or pan (a click's jitter is not)
+    // a press that moves is a drag, orbit or pan (a click's jitter is not; but a camera that the
+    // jitter moved marks the gesture itself, in the controls' change listener)
     if (own && Math.hypot(event.clientX - g.x, event.clientY - g.y) > INTERACTION_SLOP_PX) this.setInteracting(true);
     this.handler.move(this.pointer(event), own && g.claimed);
   };

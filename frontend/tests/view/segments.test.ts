@@ -9,8 +9,11 @@ function vertexColor(t: number): number[] {
   return [c.r, c.g, c.b];
 }
 
-/** The table's step: a vertex colour is off by at most half a step of the ramp's steepest channel. */
-const TABLE_TOLERANCE = 2e-3;
+/**
+ * The table's error: half a step of 1/1023 on the steepest decoded channel (red near t = 1, slope
+ * about 5.6 per unit t) is 2.7e-3.
+ */
+const TABLE_TOLERANCE = 3e-3;
 
 const expectColor = (actual: ArrayLike<number>, expected: readonly number[]) =>
   expected.forEach((c, i) => expect(Math.abs(actual[i] - c)).toBeLessThan(TABLE_TOLERANCE));
