@@ -188,11 +188,13 @@ const rendersPerSecond = (r) => (1000 * r.renders) / (r.stamps[r.stamps.length -
  * of a frame whatever the hypervisor stole: the figure to compare across runs on a noisy VM.
  */
 function chromiumPerRender(r) {
-  const share = (role) => r.cpu.find((c) => c.role === role)?.share ?? 0;
   const perS = rendersPerSecond(r);
   if (!(perS > 0) || !r.cpu.length) return null;
-  return (1000 * (share('Chromium GPU process') + share('Chromium renderer') + share('Chromium, other'))) / perS;
+  return (1000 * (shareOf(r, 'Chromium GPU process') + shareOf(r, 'Chromium renderer') + shareOf(r, 'Chromium, other'))) / perS;
 }
+
+/** A run's share of one core used by `role` (cpuByRole's roles); 0 when not recorded. */
+const shareOf = (r, role) => r.cpu.find((c) => c.role === role)?.share ?? 0;
 
 const quantile = (sorted, q) => sorted[Math.min(sorted.length - 1, Math.max(0, Math.round(q * (sorted.length - 1))))];
 
@@ -586,7 +588,7 @@ async function main() {
       console.log(`| run | ${roles.join(' | ')} | these, total | ${machine.join(' | ')} | Chromium CPU per editor render |`);
       console.log(`| --- | ${[...roles, '', ...machine, ''].map(() => '---').join(' | ')} |`);
       for (const r of rows) {
-        const share = (role) => r.cpu.find((c) => c.role === role)?.share ?? 0;
+        const share = (role) => shareOf(r, role);
         const pct = (x) => `${(100 * x).toFixed(0)} %`;
         const total = roles.reduce((a, role) => a + share(role), 0);
         const ms = chromiumPerRender(r);
@@ -609,7 +611,7 @@ async function main() {
         console.log(`| ${run} | ${fmt(fps[0])} | ${fmt(fps[1])} | ${(fps[1] / fps[0]).toFixed(2)} | ${fmt(renders[0])} | ${fmt(renders[1])} | ${fmt(cpu[0])} ms | ${fmt(cpu[1])} ms |`);
       }
     }
-    const stolen = rows.filter((r) => (r.cpu.find((c) => c.role === 'machine: stolen by the hypervisor')?.share ?? 0) > STEAL_WARNING);
+    const stolen = rows.filter((r) => shareOf(r, 'machine: stolen by the hypervisor') > STEAL_WARNING);
     if (stolen.length) {
       console.log(`\n**Warning**: the hypervisor took more than ${100 * STEAL_WARNING} % of a core from this VM during ${stolen.map((r) => `"${r.name}"`).join(', ')}: those rows measured a slower machine than the others and are not comparable with them; run again.`);
     }

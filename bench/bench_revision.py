@@ -62,18 +62,14 @@ def one_revision(doc: dict, revision: int, encoder: SolveTextEncoder) -> dict[st
     scene = parse_scene(doc)
     t1 = time.perf_counter()
     with kernel_threads(KERNEL_THREADS[scene.dim]):
-        return _after_parse(scene, revision, encoder, t0, t1)
-
-
-def _after_parse(scene, revision: int, encoder: SolveTextEncoder, t0: float, t1: float) -> dict[str, float]:
-    solution = solve_scene(scene, max_constrained=MAX_PARTICLES)
-    t2 = time.perf_counter()
-    particles = solution.to_document()["particles"]
-    encoder.encode(solve_message(revision, particles, solution.report()))
-    t3 = time.perf_counter()
-    lines = coarse_lines(solution, COARSE_LINES, seed=0, field="grid")
-    encode_batch(revision=revision, batch=0, first_line=0, kind="coarse", dim=scene.dim, lines=lines)
-    t4 = time.perf_counter()
+        solution = solve_scene(scene, max_constrained=MAX_PARTICLES)
+        t2 = time.perf_counter()
+        particles = solution.to_document()["particles"]
+        encoder.encode(solve_message(revision, particles, solution.report()))
+        t3 = time.perf_counter()
+        lines = coarse_lines(solution, COARSE_LINES, seed=0, field="grid")
+        encode_batch(revision=revision, batch=0, first_line=0, kind="coarse", dim=scene.dim, lines=lines)
+        t4 = time.perf_counter()
     return {"parse": t1 - t0, "solve": t2 - t1, "solve message": t3 - t2, "coarse pass": t4 - t3, "total": t4 - t0}
 
 

@@ -203,7 +203,12 @@ async def burst(url: str, case: Case, rate: float, seconds: float, first_revisio
 
 
 def phase_table(cases: list[Case], runs: int, reference_runs: int) -> None:
-    """Median in-process time of each phase of a revision's work, and the reference tracer's."""
+    """Median in-process time of each phase of a revision's work, and the reference tracer's.
+
+    Each run moves one particle (``edited``), so from the second run on a scene's generators come
+    from the expansion cache, as in a session; ``bench_revision.py`` times the solve with and
+    without it.
+    """
     from jetsolve.pipeline import solve_scene
     from jetsolve.preview import PreviewSettings, coarse_lines, iter_scene_batches, scene_velocity
     from jetsolve.scene import parse_scene

@@ -144,9 +144,9 @@ test('a pan over unchanged lines writes no segments: the simplified set is made 
   await openWithParticle(editor);
   const builds = () => editor.viewport.evaluate((el) => Number(el.dataset.lineBuilds));
   // idle now: the set the next gesture draws is prepared within a second (requestIdleCallback)
-  await page.waitForTimeout(1500);
+  await expect(editor.viewport).toHaveAttribute('data-line-prepared', /\d/);
+  const prepared = await editor.viewport.getAttribute('data-line-prepared');
   const before = await builds();
-  expect(before).toBeGreaterThanOrEqual(2);
   const rest = await probe(editor);
   const sharpSegments = Number(await editor.viewport.getAttribute('data-drawn-segments'));
   const box = (await editor.canvas.boundingBox())!;
@@ -156,6 +156,7 @@ test('a pan over unchanged lines writes no segments: the simplified set is made 
   await page.mouse.move(box.x + box.width * 0.4, box.y + box.height * 0.35, { steps: 8 });
   await expect.poll(async () => (await probe(editor)).bufferWidth).toBeLessThan(rest.bufferWidth);
   await expect(editor.viewport).not.toHaveAttribute('data-line-tolerance', 'full');
+  await expect(editor.viewport).toHaveAttribute('data-line-tolerance', prepared!);
   expect(Number(await editor.viewport.getAttribute('data-drawn-segments'))).toBeLessThan(sharpSegments);
   expect(await builds()).toBe(before);
   await page.mouse.up({ button: 'right' });

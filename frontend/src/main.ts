@@ -210,6 +210,7 @@ function start(): void {
     lastDone = { revision, elapsedMs: message.elapsedMs, dropped: message.dropped, lines: message.lines };
     shownRevision = revision;
     viewport.setStreamlines(lines);
+    viewport.prepareGestureDetail(); // the finished set, for the next gesture's first frame
     legendPacer.write(() => legend.set(lines), doc.gestureInProgress);
     status.show('ready', describeResult(lastResult));
   });

@@ -7,17 +7,13 @@
 import type { EditorDocument, JetfieldScene } from './document';
 import { checkScene } from './sceneSemantics';
 import { formatSceneErrors } from './validateScene';
+import { globalTimers, type TimerLike } from './timers';
 
 /** The part of the Web Storage API autosave uses. */
 export interface StorageLike {
   getItem(key: string): string | null;
   setItem(key: string, value: string): void;
   removeItem(key: string): void;
-}
-
-export interface TimerLike {
-  setTimeout(callback: () => void, ms: number): unknown;
-  clearTimeout(handle: unknown): void;
 }
 
 export interface AutosaveOptions {
@@ -45,11 +41,6 @@ export type RestoreResult =
   | { readonly status: 'refused'; readonly message: string };
 
 export const DEFAULT_AUTOSAVE_KEY = 'jetfield.scene';
-
-const globalTimers: TimerLike = {
-  setTimeout: (callback, ms) => globalThis.setTimeout(callback, ms),
-  clearTimeout: (handle) => globalThis.clearTimeout(handle as ReturnType<typeof globalThis.setTimeout>),
-};
 
 /** Read and check the stored scene without touching any document. */
 export function readStoredScene(storage: StorageLike, key: string = DEFAULT_AUTOSAVE_KEY): RestoreResult {

@@ -1,7 +1,7 @@
-import { BufferGeometry, Color, ConeGeometry, CylinderGeometry, DynamicDrawUsage, InstancedMesh, Matrix4, MeshBasicMaterial, Quaternion, SRGBColorSpace, Vector3 } from 'three';
+import { BufferGeometry, Color, ConeGeometry, CylinderGeometry, DynamicDrawUsage, InstancedMesh, Matrix4, MeshBasicMaterial, Quaternion, Vector3 } from 'three';
 import { mergeGeometries } from 'three/examples/jsm/utils/BufferGeometryUtils.js';
 import type { ArrowSamples } from '../model/arrowGrid';
-import { rampColor } from './colormap';
+import { writeVertexRampColor } from './colormap';
 
 /** One arrow of unit length along +y, centred on the origin (shaft 0.65, head 0.35), unit width. */
 function arrowGeometry(): BufferGeometry {
@@ -54,7 +54,7 @@ export class ArrowLayer {
     const q = new Quaternion();
     const pos = new Vector3();
     const scale = new Vector3();
-    const color = new Color();
+    const colors = mesh.instanceColor!.array as Float32Array; // allocated in make()
     const width = 0.6 * samples.cell;
     for (let k = 0; k < n; k++) {
       const speed = samples.speeds[k];
@@ -65,11 +65,10 @@ export class ArrowLayer {
       pos.set(samples.positions[3 * k], samples.positions[3 * k + 1], samples.positions[3 * k + 2]);
       scale.set(length > 0 ? width : 0, length, length > 0 ? width : 0);
       mesh.setMatrixAt(k, m.compose(pos, q, scale));
-      const [r, g, b] = rampColor(samples.maxSpeed > 0 ? speed / samples.maxSpeed : 0);
-      mesh.setColorAt(k, color.setRGB(r, g, b, SRGBColorSpace)); // the ramp is sRGB (colormap.ts)
+      writeVertexRampColor(samples.maxSpeed > 0 ? speed / samples.maxSpeed : 0, colors, 3 * k);
     }
     mesh.instanceMatrix.needsUpdate = true;
-    if (mesh.instanceColor) mesh.instanceColor.needsUpdate = true;
+    mesh.instanceColor!.needsUpdate = true;
   }
 
   dispose(): void {

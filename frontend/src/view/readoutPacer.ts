@@ -6,22 +6,17 @@
  * most every `intervalMs` (a trailing write shows the last ones); unpaced writes go through at once
  * and drop a waiting one.
  */
+import { globalTimers, type TimerLike } from '../model/timers';
 
 /** The clock and timers a pacer uses (the page's by default; injected in tests). */
-export interface PacerClock {
+export interface PacerClock extends TimerLike {
   now(): number;
-  setTimeout(callback: () => void, ms: number): unknown;
-  clearTimeout(handle: unknown): void;
 }
 
 /** Readouts rewritten at most this often during a gesture: 5 a second, still live to the eye. */
-export const READOUT_INTERVAL_MS = 200;
+const READOUT_INTERVAL_MS = 200;
 
-const pageClock: PacerClock = {
-  now: () => performance.now(),
-  setTimeout: (callback, ms) => globalThis.setTimeout(callback, ms),
-  clearTimeout: (handle) => globalThis.clearTimeout(handle as ReturnType<typeof globalThis.setTimeout>),
-};
+const pageClock: PacerClock = { ...globalTimers, now: () => performance.now() };
 
 export class ReadoutPacer {
   private last = -Infinity;

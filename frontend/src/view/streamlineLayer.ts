@@ -18,15 +18,18 @@ const sameDetail = (a: SegmentDetail | null, b: SegmentDetail | null): boolean =
  * uploaded, the draw range cut to it); they grow, doubling, only when a set needs more room, so
  * a drag's stream of batches allocates no buffers. Remembers which lines and detail it holds.
  */
-class SegmentBuffers {
+class SegmentSet {
   geometry = new BufferGeometry();
   stats: StreamlineStats = { lineCount: 0, vertexCount: 0, segmentCount: 0 };
   /** What the buffers hold now (null: nothing built yet). */
   built: { lines: readonly Polyline[]; detail: SegmentDetail | null } | null = null;
+  /** GPU buffer pairs made, and sets written, so far. */
+  allocations = 0;
+  builds = 0;
   private positions: BufferAttribute | null = null;
   private colors: BufferAttribute | null = null;
 
-  constructor(private readonly onAllocate: () => void, private readonly onBuild: () => void) {
+  constructor() {
     this.geometry.setDrawRange(0, 0);
   }
 
@@ -50,7 +53,7 @@ class SegmentBuffers {
       this.colors = new BufferAttribute(colors, 3).setUsage(DynamicDrawUsage);
       this.geometry.setAttribute('position', this.positions);
       this.geometry.setAttribute('color', this.colors);
-      this.onAllocate();
+      this.allocations += 1;
     } else if (segmentCount > 0) {
       for (const attribute of [this.positions, this.colors!]) {
         attribute.clearUpdateRanges();
@@ -61,7 +64,7 @@ class SegmentBuffers {
     this.geometry.setDrawRange(0, segmentCount * 2);
     this.stats = { lineCount, vertexCount, segmentCount };
     this.built = { lines, detail };
-    this.onBuild();
+    this.builds += 1;
     return this.stats;
   }
 
@@ -79,14 +82,10 @@ class SegmentBuffers {
  * simplified set can be made beforehand in idle time (prepareDetail).
  */
 export class StreamlineLayer {
-  /** GPU buffers made so far (a probe for the tests: stays put while sets fit). */
-  allocations = 0;
-  /** Sets of segments written so far, sharp or simplified (a probe: a switch of detail over prepared lines adds none). */
-  builds = 0;
   // each keeps its last set (and its GPU buffers) until it is drawn again: the sharp one through
   // a particle drag, the simplified one at rest
-  private readonly sharp = new SegmentBuffers(() => (this.allocations += 1), () => (this.builds += 1));
-  private readonly simplified = new SegmentBuffers(() => (this.allocations += 1), () => (this.builds += 1));
+  private readonly sharp = new SegmentSet();
+  private readonly simplified = new SegmentSet();
   readonly object = new LineSegments(this.sharp.geometry, new LineBasicMaterial({ vertexColors: true }));
   private lines: readonly Polyline[] = [];
   private detail: SegmentDetail | null = null;
@@ -98,6 +97,16 @@ export class StreamlineLayer {
 
   get current(): StreamlineStats {
     return this.drawn.stats;
+  }
+
+  /** GPU buffers made so far (a probe for the tests: stays put while sets fit). */
+  get allocations(): number {
+    return this.sharp.allocations + this.simplified.allocations;
+  }
+
+  /** Sets of segments written so far, sharp or simplified (a probe: a switch of detail over prepared lines adds none). */
+  get builds(): number {
+    return this.sharp.builds + this.simplified.builds;
   }
 
   setLines(lines: readonly Polyline[]): StreamlineStats {
@@ -123,7 +132,13 @@ export class StreamlineLayer {
     this.simplified.build(this.lines, detail);
   }
 
-  private get drawn(): SegmentBuffers {
+  /** The detail the current lines are prepared at (prepareDetail) while drawn sharp; null when none. */
+  get preparedDetail(): SegmentDetail | null {
+    const built = this.simplified.built;
+    return this.detail === null && built !== null && built.lines === this.lines ? built.detail : null;
+  }
+
+  private get drawn(): SegmentSet {
     return this.detail === null ? this.sharp : this.simplified;
   }
 

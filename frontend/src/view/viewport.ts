@@ -83,8 +83,8 @@ export interface ViewContent {
  * data-pixel-ratio, data-buffer-width, data-buffer-height, data-buffer-changes (drawing-buffer
  * size changes), data-interacting, data-interactive-resolution, data-line-tolerance (the world
  * tolerance the streamlines were simplified to, or 'full'), data-line-builds (sets of segments
- * written, StreamlineLayer.builds), and at start data-renderer (the WebGL renderer) and
- * data-antialias.
+ * written, StreamlineLayer.builds), data-line-prepared (the tolerance the lines shown sharp are
+ * also prepared at, or empty), and at start data-renderer (the WebGL renderer) and data-antialias.
  *
  * While a gesture moves (a drag, an orbit or pan, the gizmo) frames are drawn at the interactive
  * resolution (view/interactiveResolution.ts); the frame after release is drawn at full size. The
@@ -257,7 +257,6 @@ export class Viewport {
     this.root.dataset.lineCount = String(stats.lineCount);
     this.root.dataset.vertexCount = String(stats.vertexCount);
     this.requestRender();
-    this.prepareGestureDetail();
     return stats;
   }
 
@@ -384,9 +383,14 @@ export class Viewport {
     this.renderer.render(this.scene, this.camera);
     this.frames += 1;
     this.root.dataset.drawnSegments = String(this.drawnSegments);
-    this.root.dataset.lineBuilds = String(this.streamlineLayer.builds);
+    this.publishLineSets();
     this.root.dataset.frames = String(this.frames);
     this.events.emit('rendered', { frame: this.frames, drawnSegments: this.drawnSegments });
+  }
+
+  private publishLineSets(): void {
+    this.root.dataset.lineBuilds = String(this.streamlineLayer.builds);
+    this.root.dataset.linePrepared = String(this.streamlineLayer.preparedDetail?.tolerance ?? '');
   }
 
   private resolutionContext(): ResolutionContext {
@@ -413,8 +417,10 @@ export class Viewport {
    * Simplify the streamlines, when the page is idle, to the detail the next gesture's frames will
    * draw them at (the current camera, the interactive buffer), so that its first frame does not
    * (StreamlineLayer.prepareDetail). Nothing while a gesture is on or its frames are drawn sharp.
+   * The editor asks once a set of lines is complete (not for every batch of one); the viewport
+   * itself after a gesture, a zoom, a resize or a new interactive resolution.
    */
-  private prepareGestureDetail(): void {
+  prepareGestureDetail(): void {
     if (this.prepareHandle !== null) return;
     this.prepareHandle = whenIdle(() => {
       this.prepareHandle = null;
@@ -429,7 +435,7 @@ export class Viewport {
       // three.js sizes the buffer as floor(CSS size x ratio)
       const detail = lineDetail(this.worldPerBufferPixel(Math.floor(this.cssSize.y * ratio)));
       if (detail) this.streamlineLayer.prepareDetail(detail);
-      this.root.dataset.lineBuilds = String(this.streamlineLayer.builds);
+      this.publishLineSets();
     });
   }
 
