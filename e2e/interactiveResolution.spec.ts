@@ -1,4 +1,6 @@
+import { readFileSync } from 'node:fs';
 import { expect, test } from '@playwright/test';
+import { SOFTWARE_SEGMENT_BUDGET as BUDGET } from '../frontend/src/view/interactiveResolution';
 import { EditorPage } from './pages/editorPage';
 
 type Probe = { bufferWidth: number; bufferHeight: number; pixelRatio: number; interacting: string; resizes: number; frames: number; cssWidth: number; cssHeight: number };
@@ -163,6 +165,35 @@ test('a pan over unchanged lines writes no segments: the simplified set is made 
   await expect.poll(async () => (await probe(editor)).bufferWidth).toBe(rest.bufferWidth);
   await expect(editor.viewport).toHaveAttribute('data-line-tolerance', 'full');
   expect(await builds()).toBe(before);
+});
+
+test('3D tornado: a pan on SwiftShader draws every k-th streamline within the segment budget, and all of them sharp on release', async ({ page }) => {
+  const tornado = readFileSync(new URL('../examples/tornado.json', import.meta.url), 'utf8');
+  await page.addInitScript((text) => localStorage.setItem('jetfield.scene', text), tornado);
+  const editor = new EditorPage(page);
+  await editor.open();
+  await editor.waitReady(60_000);
+  await expect.poll(() => editor.probe('drawnSegments'), { timeout: 10_000 }).toBe(await editor.expectedSegments());
+  const sharpSegments = await editor.probe('drawnSegments');
+  expect(sharpSegments).toBeGreaterThan(4 * BUDGET); // the preset is far over the budget
+  await expect(editor.viewport).toHaveAttribute('data-line-stride', '1');
+  const box = (await editor.canvas.boundingBox())!;
+  const [px, py] = [box.x + box.width * 0.5, box.y + box.height * 0.15];
+  await page.mouse.move(px, py);
+  await page.mouse.down({ button: 'right' });
+  await page.mouse.move(px + 40, py + 10, { steps: 8 });
+  await expect(editor.viewport).not.toHaveAttribute('data-line-stride', '1');
+  const stride = Number(await editor.viewport.getAttribute('data-line-stride'));
+  const panSegments = await editor.probe('drawnSegments');
+  expect(stride).toBeGreaterThan(1);
+  expect(panSegments).toBeGreaterThan(0);
+  expect(panSegments).toBeLessThanOrEqual(BUDGET);
+  // lines 0, k, 2k...: a thinned set, not a few lines left over
+  expect(panSegments).toBeGreaterThan(BUDGET / 4);
+  await page.mouse.up({ button: 'right' });
+  await expect(editor.viewport).toHaveAttribute('data-line-stride', '1');
+  await expect(editor.viewport).toHaveAttribute('data-line-tolerance', 'full');
+  expect(await editor.probe('drawnSegments')).toBe(sharpSegments);
 });
 
 /** After two animation frames: whatever was asked to render by now has been drawn. */

@@ -4,7 +4,8 @@
  * goes back to full resolution for the frame after the pointer is released. On a CPU rasteriser
  * (SwiftShader in headless Chromium) every frame's cost grows with its pixels, so fewer pixels
  * while moving is more frames; at rest the picture is always sharp. Frames drawn smaller also
- * draw the streamlines simplified to within a drawing-buffer pixel (lineDetail): a software
+ * draw the streamlines simplified to within a drawing-buffer pixel (lineDetail), and on a
+ * software renderer thinned to a segment budget (SOFTWARE_SEGMENT_BUDGET): a software
  * rasteriser's cost for lines follows their segment count more than their pixels (the tornado
  * preset's 33 000 segments: 23 ms of a 29 ms frame at 366 x 326, 30 ms at 700 x 625; README
  * "Dragging in the editor").
@@ -57,12 +58,26 @@ export const LINE_DETAIL_PIXELS = 1;
 const LINE_DETAIL_SPEED_FRACTION = 0.01;
 
 /**
+ * On a software renderer a frame drawn smaller draws at most this many streamline segments
+ * (every k-th line past it, segments.ts lineStride): what a pan or orbit of a dense set costs is
+ * its segments. The tornado preset's pan (12 300 segments simplified), bench_drag.mjs --compare,
+ * 2026-12-21 12:00 UTC: 43.1 fps without a budget, 59.4 with 4 000 (every 4th line), 54.5 with
+ * 8 000 (interleaved in one browser, no time stolen).
+ */
+export const SOFTWARE_SEGMENT_BUDGET = 4000;
+
+/**
  * The streamlines' detail for a frame drawn smaller, given the world size of one drawing-buffer
  * pixel where the scene is nearest: a power of two at most LINE_DETAIL_PIXELS of those pixels,
- * so a camera that moves a little keeps the same simplified set. Null (every vertex) when the
- * size is not a positive number.
+ * so a camera that moves a little keeps the same simplified set; on a software renderer within
+ * SOFTWARE_SEGMENT_BUDGET. Null (every vertex) when the size is not a positive number.
  */
-export function lineDetail(worldPerBufferPixel: number): SegmentDetail | null {
+export function lineDetail(worldPerBufferPixel: number, software: boolean): SegmentDetail | null {
   if (!(worldPerBufferPixel > 0) || !Number.isFinite(worldPerBufferPixel)) return null;
-  return { tolerance: 2 ** Math.floor(Math.log2(LINE_DETAIL_PIXELS * worldPerBufferPixel)), speedFraction: LINE_DETAIL_SPEED_FRACTION };
+  const detail: SegmentDetail = {
+    tolerance: 2 ** Math.floor(Math.log2(LINE_DETAIL_PIXELS * worldPerBufferPixel)),
+    speedFraction: LINE_DETAIL_SPEED_FRACTION,
+  };
+  if (software) detail.segmentBudget = SOFTWARE_SEGMENT_BUDGET;
+  return detail;
 }

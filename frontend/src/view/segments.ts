@@ -11,6 +11,8 @@ export interface SegmentBuffers {
   /** Polyline vertices received (sum of k over lines). */
   vertexCount: number;
   segmentCount: number;
+  /** Lines drawn: every stride-th one (1: all; more only past a detail's segment budget). */
+  stride: number;
 }
 
 /** Arrays with room for at least `floats` numbers each (a caller may hand back bigger ones it keeps). */
@@ -24,19 +26,48 @@ export interface SegmentDetail {
   tolerance: number;
   /** As a fraction of the fastest speed of the set (the colour ramp's top). */
   speedFraction: number;
+  /**
+   * At most this many segments: a set that simplifies to more draws every k-th line only, the
+   * smallest k that fits (absent: every line).
+   */
+  segmentBudget?: number;
 }
 
-/** Kept-vertex marks of the last simplified set, one per received vertex (reused). */
+/**
+ * The stride k of the lines drawn (line j drawn when j % k == 0): the smallest that brings the
+ * simplified segments within `budget`. Consecutive lines of an evenly spaced set are neighbours
+ * (each seeds the next), so every k-th one thins the set evenly.
+ */
+export function lineStride(segmentsPerLine: ArrayLike<number>, lineCount: number, budget: number | undefined): number {
+  if (budget === undefined) return 1;
+  const total = (stride: number) => {
+    let sum = 0;
+    for (let j = 0; j < lineCount; j += stride) sum += segmentsPerLine[j];
+    return sum;
+  };
+  // the average says where to start; lines of uneven length may need a few more steps
+  let stride = Math.max(1, Math.min(lineCount, Math.ceil(total(1) / Math.max(1, budget))));
+  while (stride < lineCount && total(stride) > budget) stride += 1;
+  return stride;
+}
+
+/** Kept-vertex marks of the last simplified set, one per received vertex, and its segments per line (reused). */
 let marks = new Uint8Array(1024);
+let segmentsPerLine = new Uint32Array(256);
 
 /**
  * Flatten polylines into line-segment pairs (one draw call), coloured by speed relative
  * to the fastest point. 2D points get z = 0. Lines with fewer than 2 points draw nothing.
  * `storage` may return arrays kept from an earlier call (a streamline layer reuses its GPU
  * buffers while dragging); only the first 6 * segmentCount numbers are written. With `detail`
- * each line is simplified first (view/simplify.ts): segmentCount counts the segments drawn.
+ * each line is simplified first (view/simplify.ts), and only every `stride`-th one drawn past its
+ * segment budget: segmentCount counts the segments drawn.
  */
-export function polylinesToSegments(lines: readonly Polyline[], storage: SegmentStorage = exactStorage, detail?: SegmentDetail): SegmentBuffers {
+export function polylinesToSegments(
+  lines: readonly Polyline[],
+  storage: SegmentStorage = exactStorage,
+  detail?: SegmentDetail,
+): SegmentBuffers {
   let segmentCount = 0;
   let vertexCount = 0;
   let maxSpeed = 0;
@@ -45,14 +76,18 @@ export function polylinesToSegments(lines: readonly Polyline[], storage: Segment
     for (const s of line.speeds) maxSpeed = Math.max(maxSpeed, s);
   }
   const simplified = detail !== undefined;
+  let stride = 1;
   if (simplified) {
     if (marks.length < vertexCount) marks = new Uint8Array(Math.max(vertexCount, 2 * marks.length));
+    if (segmentsPerLine.length < lines.length) segmentsPerLine = new Uint32Array(Math.max(lines.length, 2 * segmentsPerLine.length));
     let offset = 0;
-    for (const { points, speeds } of lines) {
+    lines.forEach(({ points, speeds }, j) => {
       const kept = simplifyPolyline(points, speeds, detail.tolerance, detail.speedFraction * maxSpeed, marks.subarray(offset, offset + points.length));
-      segmentCount += Math.max(0, kept - 1);
+      segmentsPerLine[j] = Math.max(0, kept - 1);
       offset += points.length;
-    }
+    });
+    stride = lineStride(segmentsPerLine, lines.length, detail.segmentBudget);
+    for (let j = 0; j < lines.length; j += stride) segmentCount += segmentsPerLine[j];
   } else {
     for (const line of lines) segmentCount += Math.max(0, line.points.length - 1);
   }
@@ -73,7 +108,12 @@ export function polylinesToSegments(lines: readonly Polyline[], storage: Segment
   };
   let o = 0;
   let offset = 0;
-  for (const { points, speeds } of lines) {
+  for (let j = 0; j < lines.length; j++) {
+    const { points, speeds } = lines[j];
+    if (j % stride !== 0) {
+      offset += points.length;
+      continue;
+    }
     let drawn = 0;
     // simplifyPolyline always keeps a line's last vertex: it ends the last segment either way
     const last = points.length - 1;
@@ -92,5 +132,5 @@ export function polylinesToSegments(lines: readonly Polyline[], storage: Segment
     if (drawn === 1) o -= 3;
     offset += points.length;
   }
-  return { positions, colors, lineCount: lines.length, vertexCount, segmentCount };
+  return { positions, colors, lineCount: lines.length, vertexCount, segmentCount, stride };
 }

@@ -8,10 +8,13 @@ export interface StreamlineStats {
   vertexCount: number;
   /** Segments drawn (fewer than vertexCount - lineCount while simplified). */
   segmentCount: number;
+  /** Every how many lines one is drawn (1: all; more while simplified past a segment budget). */
+  stride: number;
 }
 
 const sameDetail = (a: SegmentDetail | null, b: SegmentDetail | null): boolean =>
-  a === b || (a !== null && b !== null && a.tolerance === b.tolerance && a.speedFraction === b.speedFraction);
+  a === b ||
+  (a !== null && b !== null && a.tolerance === b.tolerance && a.speedFraction === b.speedFraction && a.segmentBudget === b.segmentBudget);
 
 /**
  * One geometry of segments and its two GPU buffers, rewritten in place (only the used range is
@@ -20,7 +23,7 @@ const sameDetail = (a: SegmentDetail | null, b: SegmentDetail | null): boolean =
  */
 class SegmentSet {
   geometry = new BufferGeometry();
-  stats: StreamlineStats = { lineCount: 0, vertexCount: 0, segmentCount: 0 };
+  stats: StreamlineStats = { lineCount: 0, vertexCount: 0, segmentCount: 0, stride: 1 };
   /** What the buffers hold now (null: nothing built yet). */
   built: { lines: readonly Polyline[]; detail: SegmentDetail | null } | null = null;
   /** GPU buffer pairs made, and sets written, so far. */
@@ -44,7 +47,7 @@ class SegmentSet {
       const room = Math.max(floats, 2 * (kept?.length ?? 0), 6 * 256);
       return { positions: new Float32Array(room), colors: new Float32Array(room) };
     };
-    const { positions, colors, lineCount, vertexCount, segmentCount } = polylinesToSegments(lines, storage, detail ?? undefined);
+    const { positions, colors, lineCount, vertexCount, segmentCount, stride } = polylinesToSegments(lines, storage, detail ?? undefined);
     if (positions !== this.positions?.array) {
       // grown: a new geometry, the old one's GPU buffers freed now
       this.geometry.dispose();
@@ -62,7 +65,7 @@ class SegmentSet {
       }
     }
     this.geometry.setDrawRange(0, segmentCount * 2);
-    this.stats = { lineCount, vertexCount, segmentCount };
+    this.stats = { lineCount, vertexCount, segmentCount, stride };
     this.built = { lines, detail };
     this.builds += 1;
     return this.stats;

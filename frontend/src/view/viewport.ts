@@ -82,7 +82,8 @@ export interface ViewContent {
  * data-dim, data-arrow-count, data-tracer-count, data-animating, data-resizes (canvas resizes),
  * data-pixel-ratio, data-buffer-width, data-buffer-height, data-buffer-changes (drawing-buffer
  * size changes), data-interacting, data-interactive-resolution, data-line-tolerance (the world
- * tolerance the streamlines were simplified to, or 'full'), data-line-builds (sets of segments
+ * tolerance the streamlines were simplified to, or 'full'), data-line-stride (every how many
+ * lines one is drawn: 1, or more past the segment budget), data-line-builds (sets of segments
  * written, StreamlineLayer.builds), data-line-prepared (the tolerance the lines shown sharp are
  * also prepared at, or empty), and at start data-renderer (the WebGL renderer) and data-antialias.
  *
@@ -90,8 +91,9 @@ export interface ViewContent {
  * resolution (view/interactiveResolution.ts); the frame after release is drawn at full size. The
  * drawing buffer is resized in the frame that draws into it, so nothing blank is ever shown, and
  * the canvas's CSS size never changes, so the page does not reflow. Frames drawn smaller draw the
- * streamlines simplified to within one of their pixels (interactiveResolution.lineDetail), a set
- * made beforehand when the page is idle (prepareGestureDetail).
+ * streamlines simplified to within one of their pixels (interactiveResolution.lineDetail; on a
+ * software renderer a thinned set within a segment budget), a set made beforehand when the page
+ * is idle (prepareGestureDetail).
  */
 export class Viewport {
   readonly events = new Emitter<ViewportEvents>();
@@ -376,9 +378,10 @@ export class Viewport {
   private render(): void {
     this.applyPixelRatio();
     const reduced = this.renderer.getPixelRatio() < this.restPixelRatio;
-    const detail = reduced ? lineDetail(this.worldPerBufferPixel()) : null;
-    this.streamlineLayer.setDetail(detail);
+    const detail = reduced ? lineDetail(this.worldPerBufferPixel(), this.software) : null;
+    const lines = this.streamlineLayer.setDetail(detail);
     this.root.dataset.lineTolerance = detail ? String(detail.tolerance) : 'full';
+    this.root.dataset.lineStride = String(lines.stride);
     this.drawnSegments = 0;
     this.renderer.render(this.scene, this.camera);
     this.frames += 1;
@@ -433,7 +436,7 @@ export class Viewport {
       const ratio = framePixelRatio(this.interactiveMode, true, this.resolutionContext());
       if (ratio >= this.restPixelRatio) return;
       // three.js sizes the buffer as floor(CSS size x ratio)
-      const detail = lineDetail(this.worldPerBufferPixel(Math.floor(this.cssSize.y * ratio)));
+      const detail = lineDetail(this.worldPerBufferPixel(Math.floor(this.cssSize.y * ratio)), this.software);
       if (detail) this.streamlineLayer.prepareDetail(detail);
       this.publishLineSets();
     });

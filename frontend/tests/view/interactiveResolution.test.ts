@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { INTERACTIVE_RESOLUTIONS } from '../../src/model/viewSettings';
-import { framePixelRatio, LINE_DETAIL_PIXELS, lineDetail, MIN_SCALE, SOFTWARE_PIXEL_BUDGET, type ResolutionContext } from '../../src/view/interactiveResolution';
+import { framePixelRatio, LINE_DETAIL_PIXELS, lineDetail, MIN_SCALE, SOFTWARE_PIXEL_BUDGET, SOFTWARE_SEGMENT_BUDGET, type ResolutionContext } from '../../src/view/interactiveResolution';
 
 const gpu = (restPixelRatio: number): ResolutionContext => ({ restPixelRatio, cssWidth: 1000, cssHeight: 700, software: false });
 const cpu = (cssWidth: number, cssHeight: number, restPixelRatio = 1): ResolutionContext => ({ restPixelRatio, cssWidth, cssHeight, software: true });
@@ -51,7 +51,7 @@ describe('framePixelRatio', () => {
 describe('lineDetail', () => {
   it('is a power of two within (1/2, 1] of LINE_DETAIL_PIXELS drawing-buffer pixels', () => {
     for (const size of [1e-4, 0.003, 0.0311, 0.5, 1, 7.3]) {
-      const detail = lineDetail(size)!;
+      const detail = lineDetail(size, false)!;
       const limit = LINE_DETAIL_PIXELS * size;
       expect(detail.tolerance).toBeLessThanOrEqual(limit);
       expect(detail.tolerance).toBeGreaterThan(limit / 2);
@@ -61,10 +61,19 @@ describe('lineDetail', () => {
   });
 
   it('keeps the same tolerance while the pixel size moves a little (no rebuild per frame of an orbit)', () => {
-    expect(lineDetail(0.030)).toEqual(lineDetail(0.031));
+    expect(lineDetail(0.030, false)).toEqual(lineDetail(0.031, false));
   });
 
   it('gives every vertex (null) for a size that is not a positive number', () => {
-    for (const size of [0, -1, Number.NaN, Number.POSITIVE_INFINITY]) expect(lineDetail(size)).toBeNull();
+    for (const size of [0, -1, Number.NaN, Number.POSITIVE_INFINITY]) {
+      expect(lineDetail(size, false)).toBeNull();
+      expect(lineDetail(size, true)).toBeNull();
+    }
+  });
+
+  it('bounds the segments on a software renderer only, at the same tolerance', () => {
+    expect(lineDetail(0.03, false)!.segmentBudget).toBeUndefined();
+    expect(lineDetail(0.03, true)).toEqual({ ...lineDetail(0.03, false), segmentBudget: SOFTWARE_SEGMENT_BUDGET });
+    expect(SOFTWARE_SEGMENT_BUDGET).toBeGreaterThan(0);
   });
 });

@@ -1,7 +1,7 @@
 import { Color, SRGBColorSpace } from 'three';
 import { describe, expect, it } from 'vitest';
 import { rampColor, SPEED_RAMP, VERTEX_RAMP_SIZE, writeVertexRampColor } from '../../src/view/colormap';
-import { polylinesToSegments } from '../../src/view/segments';
+import { lineStride, polylinesToSegments } from '../../src/view/segments';
 
 /** The WebGL vertex colour (linear RGB) of ramp position `t`: its sRGB value decoded. */
 function vertexColor(t: number): number[] {
@@ -148,5 +148,60 @@ describe('polylinesToSegments with a level of detail', () => {
     expect(Array.from(p.slice(6 * arcSegments, 6 * arcSegments + 6))).toEqual([0, 0, 0, 2, 0, 0]);
     expectColor(coarse.colors.subarray(6 * arcSegments), vertexColor(1));
     expectColor(coarse.colors, vertexColor(0.5));
+  });
+});
+
+describe('lineStride', () => {
+  it('is 1 without a budget or within it, and else the smallest stride whose lines fit', () => {
+    const perLine = [10, 10, 10, 10, 10, 10];
+    expect(lineStride(perLine, 6, undefined)).toBe(1);
+    expect(lineStride(perLine, 6, 60)).toBe(1);
+    expect(lineStride(perLine, 6, 59)).toBe(2); // lines 0, 2, 4: 30
+    expect(lineStride(perLine, 6, 30)).toBe(2);
+    expect(lineStride(perLine, 6, 29)).toBe(3); // lines 0, 3: 20
+  });
+
+  it('steps past a stride that fits on average but not with the lines it picks', () => {
+    // total 60, budget 30: stride 2 picks lines 0, 2, 4 (40), 3 picks 0, 3 (35), 4 picks 0, 4 (30)
+    expect(lineStride([20, 0, 10, 15, 10, 5], 6, 30)).toBe(4);
+  });
+
+  it('ends at one line when even the first is over the budget', () => {
+    expect(lineStride([50, 50, 50], 3, 10)).toBe(3);
+    expect(lineStride([], 0, 10)).toBe(1);
+  });
+});
+
+describe('polylinesToSegments with a segment budget', () => {
+  const straight = (y: number, n: number) => ({
+    points: Array.from({ length: n }, (_, k) => [k + 0.1 * Math.sin(k), y]),
+    speeds: Array.from({ length: n }, (_, k) => 1 + (k % 2)),
+  });
+
+  it('draws every k-th line whole once the simplified set is over the budget, and counts only those', () => {
+    const lines = Array.from({ length: 10 }, (_, j) => straight(j, 21)); // 20 segments each, kept (speed zig-zag)
+    const detail = { tolerance: 1e-3, speedFraction: 0.01 };
+    const all = polylinesToSegments(lines, undefined, detail);
+    expect(all.segmentCount).toBe(200);
+    expect(all.stride).toBe(1);
+    const thinned = polylinesToSegments(lines, undefined, { ...detail, segmentBudget: 70 });
+    // stride 3 would draw lines 0, 3, 6, 9 (80 segments): 4 draws 0, 4, 8
+    expect(thinned.stride).toBe(4);
+    expect(thinned.segmentCount).toBe(60);
+    expect(thinned.lineCount).toBe(10);
+    expect(thinned.vertexCount).toBe(210);
+    // the drawn lines are lines 0, k, 2k... with their own vertices, and the same colours as unthinned
+    const ys = new Set<number>();
+    for (let v = 0; v < 2 * thinned.segmentCount; v++) ys.add(thinned.positions[3 * v + 1]);
+    expect([...ys].sort((a, b) => a - b)).toEqual([0, 4, 8]);
+    expect(Array.from(thinned.colors.slice(0, 6 * 20))).toEqual(Array.from(all.colors.slice(0, 6 * 20)));
+  });
+
+  it('leaves a set within its budget as it is', () => {
+    const lines = [straight(0, 11), straight(1, 11)];
+    const out = polylinesToSegments(lines, undefined, { tolerance: 1e-3, speedFraction: 0.01, segmentBudget: 20 });
+    expect(out.stride).toBe(1);
+    expect(out.segmentCount).toBe(20);
+    expect(polylinesToSegments(lines).stride).toBe(1);
   });
 });

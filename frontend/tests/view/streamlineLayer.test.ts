@@ -107,4 +107,21 @@ describe('StreamlineLayer', () => {
     expect(layer.setDetail(detail).vertexCount).toBe(200);
     layer.dispose();
   });
+
+  it('takes a new segment budget as a new detail: the set is thinned to it, and drawn whole again without one', () => {
+    const layer = new StreamlineLayer();
+    const lines = Array.from({ length: 6 }, (_, j) => circle(100, 1 + j));
+    layer.setLines(lines);
+    const detail = { tolerance: 1e-2, speedFraction: 0.01 };
+    const whole = layer.setDetail(detail);
+    expect(whole.stride).toBe(1);
+    const builds = layer.builds;
+    const thinned = layer.setDetail({ ...detail, segmentBudget: Math.floor(whole.segmentCount / 2) });
+    expect(layer.builds).toBe(builds + 1);
+    expect(thinned.stride).toBeGreaterThan(1);
+    expect(thinned.segmentCount).toBeLessThanOrEqual(whole.segmentCount / 2);
+    expect(layer.object.geometry.drawRange.count).toBe(2 * thinned.segmentCount);
+    expect(layer.setDetail(detail)).toMatchObject({ stride: 1, segmentCount: whole.segmentCount });
+    layer.dispose();
+  });
 });
