@@ -151,7 +151,7 @@ export class ScenePanel {
     const view = this.options.view;
     if (view) {
       const choices = Object.fromEntries(INTERACTIVE_RESOLUTIONS.map((r) => [r, r]));
-      bind(pane, p, 'interactiveResolution', { label: 'interactive resolution', options: choices, tooltip: 'Resolution of the picture while dragging or moving the camera (sharp again on release). auto: at most 1 pixel per CSS pixel, and fewer on a software renderer; full: never lowered; 1/2, 1/4: of the full resolution' }, (r) => view.setInteractiveResolution(r), sync);
+      bind(pane, p, 'interactiveResolution', { label: 'interactive resolution', options: choices, tooltip: 'Resolution of the picture while dragging or moving the camera (sharp again on release). auto: at most 1 pixel per CSS pixel, and fewer on a software renderer; full: never lowered; 1/2, 1/4: of the full resolution. Lowered, the streamlines are simplified, and on a software renderer a dense set shows every k-th line' }, (r) => view.setInteractiveResolution(r), sync);
     }
     pane.addButton({ title: 'New 2D scene' }).on('click', () => this.options.onNew(2));
     pane.addButton({ title: 'New 3D scene' }).on('click', () => this.options.onNew(3));
