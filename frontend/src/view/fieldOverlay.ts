@@ -41,6 +41,8 @@ export interface OverlayStats {
   readonly timeScale: number;
   /** Arrow samples rebuilt so far (once per solve, plane move or toggle). */
   readonly arrowBuilds: number;
+  /** Evaluators built so far (one per solve while an overlay is on, none while both are off). */
+  readonly fieldBuilds: number;
 }
 
 export class FieldOverlay {
@@ -54,6 +56,7 @@ export class FieldOverlay {
   private maxSpeed = 0;
   private timeScale = 1;
   private arrowBuilds = 0;
+  private fieldBuilds = 0;
 
   constructor(private readonly target: OverlayTarget, private readonly options: OverlayOptions = {}) {}
 
@@ -61,7 +64,8 @@ export class FieldOverlay {
   setSolved(solved: SolvedField | null): void {
     const sameBox = solved && this.solved && solved.dim === this.solved.dim && JSON.stringify(solved.bounds) === JSON.stringify(this.solved.bounds);
     this.solved = solved;
-    this.field = solved && solved.particles.length > 0 ? new JetField(solved.particles, { dim: solved.dim, a: solved.a }) : null;
+    // made when an overlay is on (refresh): with both off, a drag's solves do not build one each
+    this.field = null;
     if (!sameBox) this.swarm = null; // new box: the dots start again; same box: they flow on in the new field
     this.refresh();
   }
@@ -92,6 +96,7 @@ export class FieldOverlay {
       maxSpeed: this.maxSpeed,
       timeScale: this.timeScale,
       arrowBuilds: this.arrowBuilds,
+      fieldBuilds: this.fieldBuilds,
     };
   }
 
@@ -108,8 +113,12 @@ export class FieldOverlay {
   }
 
   private refresh(): void {
-    const field = this.field;
     const solved = this.solved;
+    if (!this.field && solved && solved.particles.length > 0 && (this.arrows || this.tracers)) {
+      this.field = new JetField(solved.particles, { dim: solved.dim, a: solved.a });
+      this.fieldBuilds += 1;
+    }
+    const field = this.field;
     if (!field || !solved || (!this.arrows && !this.tracers)) {
       this.samples = null;
       this.target.setArrows(null);

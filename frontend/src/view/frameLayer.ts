@@ -19,6 +19,8 @@ const COLORS = (
 /** Local frames as three short coloured segments each: T red, N green, B blue. */
 export class FrameLayer {
   readonly object = new LineSegments(new BufferGeometry(), new LineBasicMaterial({ vertexColors: true, depthTest: false }));
+  /** Frames drawn now. */
+  private count = 0;
 
   constructor() {
     this.object.name = 'frames';
@@ -28,6 +30,9 @@ export class FrameLayer {
 
   /** `lengths[k]` is the drawn length of frame k's axes (world units). */
   set(frames: readonly Frame[], lengths: readonly number[]): void {
+    // hidden frames stay hidden on every solve of a drag: no new (empty) geometry each time
+    if (frames.length === 0 && this.count === 0) return;
+    this.count = frames.length;
     const positions: number[] = [];
     const colors: number[] = [];
     frames.forEach((f, k) => {

@@ -89,6 +89,24 @@ describe('FieldOverlay', () => {
     expect(overlay.stats.tracers).toBe(0);
   });
 
+  it('builds the evaluator only while an overlay is on: the solves of a drag with both off build none', () => {
+    const target = new RecordingTarget();
+    const overlay = new FieldOverlay(target, { along: 8 });
+    for (const m of [[1, 0], [0, 1], [1, 1]] as const) overlay.setSolved(solved([m[0], m[1]]));
+    expect(overlay.stats.fieldBuilds).toBe(0);
+    overlay.setArrowsEnabled(true);
+    expect(overlay.stats.fieldBuilds).toBe(1);
+    overlay.setTracersEnabled(true); // the same solve: the same evaluator
+    expect(overlay.stats.fieldBuilds).toBe(1);
+    overlay.setSolved(solved([0, 1]));
+    expect(overlay.stats.fieldBuilds).toBe(2);
+    expect(overlay.arrow(27)![4]).toBeGreaterThan(0); // sampled from the new solve
+    overlay.setArrowsEnabled(false);
+    overlay.setTracersEnabled(false);
+    overlay.setSolved(solved([1, 0]));
+    expect(overlay.stats.fieldBuilds).toBe(2);
+  });
+
   it('slows the animation so the fastest flow crosses a quarter of the box per second', () => {
     const target = new RecordingTarget();
     const overlay = new FieldOverlay(target);

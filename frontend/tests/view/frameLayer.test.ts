@@ -22,4 +22,17 @@ describe('FrameLayer', () => {
     expect(colors[1]).toBeLessThan(0.35);
     layer.dispose();
   });
+
+  it('keeps its geometry while it stays empty (hidden frames on every solve), and clears one that was drawn', () => {
+    const layer = new FrameLayer();
+    const empty = layer.object.geometry;
+    layer.set([], []);
+    layer.set([], []);
+    expect(layer.object.geometry).toBe(empty);
+    layer.set([{ origin: [0, 0, 0], t: [1, 0, 0], n: [0, 1, 0], b: [0, 0, 1] }], [1]);
+    expect(layer.object.geometry.getAttribute('position').count).toBe(6);
+    layer.set([], []);
+    expect(layer.object.geometry.getAttribute('position').count).toBe(0);
+    layer.dispose();
+  });
 });
