@@ -19,13 +19,24 @@ export class ElementLayer {
   private readonly pathMaterial = new LineBasicMaterial({ color: 0xffd54f, transparent: true, opacity: 0.5 });
   private readonly draftMaterial = new LineDashedMaterial({ color: 0xffd54f, dashSize: 0.1, gapSize: 0.08 });
   private readonly handleMaterial = new PointsMaterial({ size: 10, sizeAttenuation: false, vertexColors: true, depthTest: false });
+  /** What the children draw now (set skips an unchanged call). */
+  private shown: { elements: readonly Element[]; selection: string; draft: readonly (readonly number[])[] } | null = null;
 
   constructor() {
     this.object.name = 'elements';
     this.object.renderOrder = 4;
   }
 
+  /**
+   * Draw these elements, `selected` highlighted, and the curve being drawn. The same elements
+   * (a particle drag keeps the scene's element list), selection and draft again draw nothing
+   * new: rebuilding every redraw made GPU buffers for each drag step and solve.
+   */
   set(elements: readonly Element[], selected: ReadonlySet<number>, draft: readonly (readonly number[])[]): void {
+    const selection = [...selected].sort((a, b) => a - b).join(',');
+    const shown = this.shown;
+    if (shown && shown.elements === elements && shown.selection === selection && (shown.draft === draft || (shown.draft.length === 0 && draft.length === 0))) return;
+    this.shown = { elements, selection, draft };
     this.clear();
     elements.forEach((e, i) => {
       if (e.type !== 'curve') return;
@@ -64,6 +75,7 @@ export class ElementLayer {
 
   dispose(): void {
     this.clear();
+    this.shown = null;
     for (const m of [this.pathMaterial, this.draftMaterial, this.handleMaterial]) m.dispose();
   }
 }
