@@ -173,10 +173,14 @@ test('3D tornado: a pan on SwiftShader draws every k-th streamline within the se
   const editor = new EditorPage(page);
   await editor.open();
   await editor.waitReady(60_000);
+  await expect(editor.viewport).toHaveAttribute('data-renderer', /swiftshader/i); // the budget is a software renderer's
   await expect.poll(() => editor.probe('drawnSegments'), { timeout: 10_000 }).toBe(await editor.expectedSegments());
   const sharpSegments = await editor.probe('drawnSegments');
   expect(sharpSegments).toBeGreaterThan(4 * BUDGET); // the preset is far over the budget
   await expect(editor.viewport).toHaveAttribute('data-line-stride', '1');
+  // the thinned set is made while idle, so the pan writes no segments
+  await expect(editor.viewport).toHaveAttribute('data-line-prepared', /\d/);
+  const builds = await editor.viewport.getAttribute('data-line-builds');
   const box = (await editor.canvas.boundingBox())!;
   const [px, py] = [box.x + box.width * 0.5, box.y + box.height * 0.15];
   await page.mouse.move(px, py);
@@ -186,8 +190,8 @@ test('3D tornado: a pan on SwiftShader draws every k-th streamline within the se
   const stride = Number(await editor.viewport.getAttribute('data-line-stride'));
   const panSegments = await editor.probe('drawnSegments');
   expect(stride).toBeGreaterThan(1);
-  expect(panSegments).toBeGreaterThan(0);
   expect(panSegments).toBeLessThanOrEqual(BUDGET);
+  expect(await editor.viewport.getAttribute('data-line-builds')).toBe(builds);
   // lines 0, k, 2k...: a thinned set, not a few lines left over
   expect(panSegments).toBeGreaterThan(BUDGET / 4);
   await page.mouse.up({ button: 'right' });

@@ -65,6 +65,7 @@ export class FieldOverlay {
     const sameBox = solved && this.solved && solved.dim === this.solved.dim && JSON.stringify(solved.bounds) === JSON.stringify(this.solved.bounds);
     this.solved = solved;
     // made when an overlay is on (refresh): with both off, a drag's solves do not build one each
+    // (one made while an overlay was on is kept until the next solve)
     this.field = null;
     if (!sameBox) this.swarm = null; // new box: the dots start again; same box: they flow on in the new field
     this.refresh();

@@ -27,28 +27,33 @@ export interface SegmentDetail {
   /** As a fraction of the fastest speed of the set (the colour ramp's top). */
   speedFraction: number;
   /**
-   * At most this many segments: a set that simplifies to more draws every k-th line only, the
-   * smallest k that fits (absent: every line).
+   * At most this many segments: a set that simplifies to more draws every k-th line only, k the
+   * smallest power of two that fits (lineStride; absent: every line).
    */
   segmentBudget?: number;
 }
 
 /**
- * The stride k of the lines drawn (line j drawn when j % k == 0): the smallest that brings the
- * simplified segments within `budget`. Consecutive lines of an evenly spaced set are neighbours
- * (each seeds the next), so every k-th one thins the set evenly.
+ * The lines drawn within `budget` segments: every `stride`-th (line j drawn when j % stride == 0),
+ * the smallest power of two that fits, and the segments they hold. Consecutive lines of a set are
+ * usually neighbours (the 2D evenly spaced pass seeds each from the last; 3D seeds go along grids,
+ * rings and curves), so every k-th one thins the set evenly; powers of two nest (stride 4 draws a
+ * part of what stride 2 drew), so a set that grows batch by batch while a gesture is held loses
+ * lines as its stride rises but does not swap them for others.
  */
-export function lineStride(segmentsPerLine: ArrayLike<number>, lineCount: number, budget: number | undefined): number {
-  if (budget === undefined) return 1;
+export function lineStride(segmentsPerLine: ArrayLike<number>, lineCount: number, budget: number | undefined): { stride: number; segments: number } {
   const total = (stride: number) => {
     let sum = 0;
     for (let j = 0; j < lineCount; j += stride) sum += segmentsPerLine[j];
     return sum;
   };
-  // the average says where to start; lines of uneven length may need a few more steps
-  let stride = Math.max(1, Math.min(lineCount, Math.ceil(total(1) / Math.max(1, budget))));
-  while (stride < lineCount && total(stride) > budget) stride += 1;
-  return stride;
+  let stride = 1;
+  let segments = total(1);
+  while (budget !== undefined && segments > budget && stride < lineCount) {
+    stride *= 2;
+    segments = total(stride);
+  }
+  return { stride, segments };
 }
 
 /** Kept-vertex marks of the last simplified set, one per received vertex, and its segments per line (reused). */
@@ -86,8 +91,7 @@ export function polylinesToSegments(
       segmentsPerLine[j] = Math.max(0, kept - 1);
       offset += points.length;
     });
-    stride = lineStride(segmentsPerLine, lines.length, detail.segmentBudget);
-    for (let j = 0; j < lines.length; j += stride) segmentCount += segmentsPerLine[j];
+    ({ stride, segments: segmentCount } = lineStride(segmentsPerLine, lines.length, detail.segmentBudget));
   } else {
     for (const line of lines) segmentCount += Math.max(0, line.points.length - 1);
   }

@@ -379,9 +379,9 @@ export class Viewport {
     this.applyPixelRatio();
     const reduced = this.renderer.getPixelRatio() < this.restPixelRatio;
     const detail = reduced ? lineDetail(this.worldPerBufferPixel(), this.software) : null;
-    const lines = this.streamlineLayer.setDetail(detail);
+    const drawn = this.streamlineLayer.setDetail(detail);
     this.root.dataset.lineTolerance = detail ? String(detail.tolerance) : 'full';
-    this.root.dataset.lineStride = String(lines.stride);
+    this.root.dataset.lineStride = String(drawn.stride);
     this.drawnSegments = 0;
     this.renderer.render(this.scene, this.camera);
     this.frames += 1;

@@ -15,7 +15,6 @@ describe('ElementLayer', () => {
     // a particle drag's redraw: the same list (the scene keeps it), an equal selection, no draft
     layer.set(elements, new Set([1]), []);
     const after = layer.object.children.map((c) => (c as unknown as { geometry: unknown }).geometry);
-    expect(after).toEqual(before);
     after.forEach((g, i) => expect(g).toBe(before[i]));
     // a new selection, a new list or a draft: drawn again
     layer.set(elements, new Set([0]), []);
@@ -26,6 +25,9 @@ describe('ElementLayer', () => {
     expect(handles.geometry.getAttribute('position').getY(0)).toBe(3);
     layer.set(moved, new Set([0]), [[0, 0, 0], [1, 1, 0]]);
     expect(layer.object.children.length).toBe(6);
+    // the draft finished or dropped: gone again, the elements unchanged
+    layer.set(moved, new Set([0]), []);
+    expect(layer.object.children.length).toBe(4);
     layer.dispose();
   });
 });

@@ -74,6 +74,5 @@ describe('lineDetail', () => {
   it('bounds the segments on a software renderer only, at the same tolerance', () => {
     expect(lineDetail(0.03, false)!.segmentBudget).toBeUndefined();
     expect(lineDetail(0.03, true)).toEqual({ ...lineDetail(0.03, false), segmentBudget: SOFTWARE_SEGMENT_BUDGET });
-    expect(SOFTWARE_SEGMENT_BUDGET).toBeGreaterThan(0);
   });
 });

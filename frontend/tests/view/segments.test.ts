@@ -152,23 +152,39 @@ describe('polylinesToSegments with a level of detail', () => {
 });
 
 describe('lineStride', () => {
-  it('is 1 without a budget or within it, and else the smallest stride whose lines fit', () => {
-    const perLine = [10, 10, 10, 10, 10, 10];
-    expect(lineStride(perLine, 6, undefined)).toBe(1);
-    expect(lineStride(perLine, 6, 60)).toBe(1);
-    expect(lineStride(perLine, 6, 59)).toBe(2); // lines 0, 2, 4: 30
-    expect(lineStride(perLine, 6, 30)).toBe(2);
-    expect(lineStride(perLine, 6, 29)).toBe(3); // lines 0, 3: 20
+  it('is 1 without a budget or within it, and else the smallest power of two whose lines fit', () => {
+    const perLine = [10, 10, 10, 10, 10, 10, 10, 10];
+    expect(lineStride(perLine, 8, undefined)).toEqual({ stride: 1, segments: 80 });
+    expect(lineStride(perLine, 8, 80)).toEqual({ stride: 1, segments: 80 });
+    expect(lineStride(perLine, 8, 79)).toEqual({ stride: 2, segments: 40 }); // lines 0, 2, 4, 6
+    expect(lineStride(perLine, 8, 40)).toEqual({ stride: 2, segments: 40 });
+    expect(lineStride(perLine, 8, 39)).toEqual({ stride: 4, segments: 20 }); // lines 0, 4 (3 is not tried)
   });
 
-  it('steps past a stride that fits on average but not with the lines it picks', () => {
-    // total 60, budget 30: stride 2 picks lines 0, 2, 4 (40), 3 picks 0, 3 (35), 4 picks 0, 4 (30)
-    expect(lineStride([20, 0, 10, 15, 10, 5], 6, 30)).toBe(4);
+  it('takes the smallest that fits with the lines it picks, not what the average says', () => {
+    // total 202, budget 2: the average says stride 101, but stride 2 picks lines 0 and 2 (2)
+    expect(lineStride([1, 100, 1, 100], 4, 2)).toEqual({ stride: 2, segments: 2 });
+    // stride 2 picks lines 0, 2, 4 (40 > 30); 4 picks 0, 4 (30)
+    expect(lineStride([20, 0, 10, 15, 10, 5], 6, 30)).toEqual({ stride: 4, segments: 30 });
+  });
+
+  it('nests: the lines of a larger stride are among those of a smaller one, so a growing set does not swap lines', () => {
+    const perLine = Array.from({ length: 40 }, (_, j) => 5 + (j % 7));
+    const drawn = (budget: number, n: number) => {
+      const { stride } = lineStride(perLine, n, budget);
+      return new Set(Array.from({ length: n }, (_, j) => j).filter((j) => j % stride === 0));
+    };
+    // the same budget as the set grows batch by batch (10, 20, 40 lines)
+    const sets = [10, 20, 40].map((n) => drawn(60, n));
+    for (let k = 1; k < sets.length; k++) {
+      const earlierLines = [...sets[k]].filter((j) => j < [10, 20, 40][k - 1]);
+      expect(earlierLines.every((j) => sets[k - 1].has(j))).toBe(true);
+    }
   });
 
   it('ends at one line when even the first is over the budget', () => {
-    expect(lineStride([50, 50, 50], 3, 10)).toBe(3);
-    expect(lineStride([], 0, 10)).toBe(1);
+    expect(lineStride([50, 50, 50], 3, 10)).toEqual({ stride: 4, segments: 50 });
+    expect(lineStride([], 0, 10)).toEqual({ stride: 1, segments: 0 });
   });
 });
 
@@ -185,7 +201,7 @@ describe('polylinesToSegments with a segment budget', () => {
     expect(all.segmentCount).toBe(200);
     expect(all.stride).toBe(1);
     const thinned = polylinesToSegments(lines, undefined, { ...detail, segmentBudget: 70 });
-    // stride 3 would draw lines 0, 3, 6, 9 (80 segments): 4 draws 0, 4, 8
+    // stride 2 would draw lines 0, 2, 4, 6, 8 (100 segments): 4 draws 0, 4, 8
     expect(thinned.stride).toBe(4);
     expect(thinned.segmentCount).toBe(60);
     expect(thinned.lineCount).toBe(10);
