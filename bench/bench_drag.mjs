@@ -34,6 +34,11 @@
  * a core stolen are flagged, they measured a slower machine). A preset without particles (the
  * 3D ones are generators only) gets one 0-jet at its bounds' centre to drag.
  *
+ * --ceiling adds, in every repeat, the same pointer drag over a page holding only a WebGL canvas
+ *   in the editor's place, at the buffer size of its auto resolution, cleared once per frame that
+ *   follows a move: the frame rate this browser reaches on this machine with no scene, no script
+ *   and no server work, the ceiling the editor's drags are measured against.
+ *
  * --profile adds the top functions by self time during the first drag (Chrome DevTools CPU
  * profile of the page's main thread). --trace records a Chrome trace of each resolution's first
  * drag (renderer, GPU process, compositor) and prints the busiest events and threads: on
@@ -42,7 +47,7 @@
  * compositor's SoftwareRenderer::DoDrawQuad draws the page (an up-scaled canvas costs it more).
  *
  *   node bench/bench_drag.mjs [--preset vortex-pair-2d] [--seconds 4] [--port 8793] [--overlays] [--profile]
- *     [--resolutions full,auto] [--repeat 1] [--trace] [--compare BUILT_FRONTEND_DIR]
+ *     [--resolutions full,auto] [--repeat 1] [--trace] [--compare BUILT_FRONTEND_DIR] [--ceiling]
  */
 import { spawn, execSync } from 'node:child_process';
 import { existsSync, readdirSync, readFileSync, writeFileSync } from 'node:fs';
@@ -54,7 +59,7 @@ import { chromium } from '@playwright/test';
 const ROOT = join(dirname(fileURLToPath(import.meta.url)), '..');
 
 function parseArgs(argv) {
-  const args = { preset: 'vortex-pair-2d', seconds: 4, port: 8793, overlays: false, profile: false, trace: false, resolutions: ['full', 'auto'], repeat: 1, compare: null };
+  const args = { preset: 'vortex-pair-2d', seconds: 4, port: 8793, overlays: false, profile: false, trace: false, resolutions: ['full', 'auto'], repeat: 1, compare: null, ceiling: false };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
     if (a === '--overlays') args.overlays = true;
@@ -66,8 +71,9 @@ function parseArgs(argv) {
     else if (a === '--resolutions') args.resolutions = String(argv[++i]).split(',');
     else if (a === '--repeat') args.repeat = Number(argv[++i]);
     else if (a === '--compare') args.compare = argv[++i];
+    else if (a === '--ceiling') args.ceiling = true;
     else if (a === '--help' || a === '-h') {
-      console.log('usage: node bench/bench_drag.mjs [--preset NAME] [--seconds S] [--port P] [--overlays] [--profile] [--resolutions full,auto,1/2,1/4] [--repeat N] [--trace] [--compare BUILT_FRONTEND_DIR]');
+      console.log('usage: node bench/bench_drag.mjs [--preset NAME] [--seconds S] [--port P] [--overlays] [--profile] [--resolutions full,auto,1/2,1/4] [--repeat N] [--trace] [--compare BUILT_FRONTEND_DIR] [--ceiling]');
       process.exit(0);
     } else {
       console.error(`unknown argument ${JSON.stringify(a)} (see --help)`);
@@ -209,6 +215,69 @@ function summarise(timestamps) {
     max: sorted[sorted.length - 1],
     fps: (1000 * gaps.length) / elapsed,
   };
+}
+
+/**
+ * A page with nothing but a WebGL canvas where the editor's is (same CSS box), its drawing buffer
+ * the size the editor's auto resolution draws a gesture at, cleared once per animation frame that
+ * follows a pointer move: the frame rate this browser reaches on this machine for a canvas that
+ * changes with the pointer, with no scene, script or server work. The ceiling of the drags.
+ */
+async function openBareCanvas(browser, editorPage) {
+  const box = await editorPage.evaluate(() => {
+    const r = document.getElementById('viewport').getBoundingClientRect();
+    return { left: r.left, top: r.top, width: r.width, height: r.height };
+  });
+  // the editor's auto resolution on a software renderer: at most 120 000 buffer pixels
+  const ratio = Math.min(1, Math.sqrt(120_000 / (box.width * box.height)));
+  const size = [Math.floor(box.width * ratio), Math.floor(box.height * ratio)];
+  const page = await browser.newPage({ viewport: { width: 1000, height: 700 } });
+  await page.setContent(`<!doctype html><body style="margin:0;background:#0b0e14">
+<canvas id="c" width="${size[0]}" height="${size[1]}" style="position:absolute;left:${box.left}px;top:${box.top}px;width:${box.width}px;height:${box.height}px;image-rendering:pixelated"></canvas>
+<script>
+  const gl = document.getElementById('c').getContext('webgl2', { antialias: false });
+  window.__bare = { renders: 0 };
+  let asked = false;
+  addEventListener('pointermove', () => {
+    if (asked) return;
+    asked = true;
+    requestAnimationFrame(() => {
+      asked = false;
+      gl.clearColor(0.06, 0.08, 0.11, 1);
+      gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
+      window.__bare.renders += 1;
+    });
+  });
+</script></body>`);
+  const input = await page.context().newCDPSession(page);
+  return { page, input, from: [box.left + 0.5 * box.width, box.top + 0.5 * box.height], size: `${size[0]}x${size[1]}` };
+}
+
+/** In the bare page: rAF timestamps over `ms`, and its renders (the shape recordInPage returns). */
+function recordBareInPage(ms) {
+  return new Promise((resolve) => {
+    const renders0 = window.__bare.renders;
+    let longTasks = 0;
+    let longest = 0;
+    const observer = new PerformanceObserver((list) => {
+      for (const e of list.getEntries()) {
+        longTasks += 1;
+        longest = Math.max(longest, e.duration);
+      }
+    });
+    observer.observe({ type: 'longtask', buffered: false });
+    const stamps = [];
+    const step = (now) => {
+      stamps.push(now);
+      if (now - stamps[0] < ms) requestAnimationFrame(step);
+      else {
+        observer.disconnect();
+        const canvas = document.getElementById('c');
+        resolve({ stamps, buffers: [`${canvas.width}x${canvas.height}`], renders: window.__bare.renders - renders0, resizes: 0, revisionsShown: 0, longTasks, longest });
+      }
+    };
+    requestAnimationFrame(step);
+  });
 }
 
 /** In the page: rAF timestamps, the editor's renders, revisions shown and long tasks over `ms`. */
@@ -531,7 +600,16 @@ async function main() {
       await editor.ready().catch(() => undefined);
     };
     // every repeat runs each build's pan and drags in turn, so a change of the VM's speed hits all alike
+    const bare = args.ceiling ? await openBareCanvas(browser, editors[0].page) : null;
     for (let i = 0; i < args.repeat; i++) {
+      if (bare) {
+        const drawn = await measured(async () => {
+          const recording = bare.page.evaluate(recordBareInPage, args.seconds * 1000);
+          const moves = await drag(bare.input, bare.from, args.seconds);
+          return { ...(await recording), moves };
+        });
+        rows.push({ name: `bare WebGL canvas of ${bare.size}, cleared per pointer move: this browser's ceiling`, ...summarise(drawn.stamps), ...drawn });
+      }
       for (const editor of editors) {
         await runPan(editor);
         for (const r of args.resolutions) await runDrag(editor, 'drag, live streamlines', r);
