@@ -233,10 +233,14 @@ async function openBareCanvas(browser, editorPage) {
   const size = [Math.floor(box.width * ratio), Math.floor(box.height * ratio)];
   const page = await browser.newPage({ viewport: { width: 1000, height: 700 } });
   await page.setContent(`<!doctype html><body style="margin:0;background:#0b0e14">
+<div id="viewport" data-frames="0" data-buffer-width="${size[0]}" data-buffer-height="${size[1]}">
 <canvas id="c" width="${size[0]}" height="${size[1]}" style="position:absolute;left:${box.left}px;top:${box.top}px;width:${box.width}px;height:${box.height}px;image-rendering:pixelated"></canvas>
+</div>
 <script>
+  // the editor's probes that recordInPage reads: its renders (data-frames) and buffer size
+  const root = document.getElementById('viewport');
   const gl = document.getElementById('c').getContext('webgl2', { antialias: false });
-  window.__bare = { renders: 0 };
+  window.__jetfield = { shownRevision: null };
   let asked = false;
   addEventListener('pointermove', () => {
     if (asked) return;
@@ -245,39 +249,12 @@ async function openBareCanvas(browser, editorPage) {
       asked = false;
       gl.clearColor(0.06, 0.08, 0.11, 1);
       gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
-      window.__bare.renders += 1;
+      root.dataset.frames = String(Number(root.dataset.frames) + 1);
     });
   });
 </script></body>`);
   const input = await page.context().newCDPSession(page);
   return { page, input, from: [box.left + 0.5 * box.width, box.top + 0.5 * box.height], size: `${size[0]}x${size[1]}` };
-}
-
-/** In the bare page: rAF timestamps over `ms`, and its renders (the shape recordInPage returns). */
-function recordBareInPage(ms) {
-  return new Promise((resolve) => {
-    const renders0 = window.__bare.renders;
-    let longTasks = 0;
-    let longest = 0;
-    const observer = new PerformanceObserver((list) => {
-      for (const e of list.getEntries()) {
-        longTasks += 1;
-        longest = Math.max(longest, e.duration);
-      }
-    });
-    observer.observe({ type: 'longtask', buffered: false });
-    const stamps = [];
-    const step = (now) => {
-      stamps.push(now);
-      if (now - stamps[0] < ms) requestAnimationFrame(step);
-      else {
-        observer.disconnect();
-        const canvas = document.getElementById('c');
-        resolve({ stamps, buffers: [`${canvas.width}x${canvas.height}`], renders: window.__bare.renders - renders0, resizes: 0, revisionsShown: 0, longTasks, longest });
-      }
-    };
-    requestAnimationFrame(step);
-  });
 }
 
 /** In the page: rAF timestamps, the editor's renders, revisions shown and long tasks over `ms`. */
@@ -604,11 +581,12 @@ async function main() {
     for (let i = 0; i < args.repeat; i++) {
       if (bare) {
         const drawn = await measured(async () => {
-          const recording = bare.page.evaluate(recordBareInPage, args.seconds * 1000);
+          const recording = bare.page.evaluate(recordInPage, args.seconds * 1000);
           const moves = await drag(bare.input, bare.from, args.seconds);
           return { ...(await recording), moves };
         });
-        rows.push({ name: `bare WebGL canvas of ${bare.size}, cleared per pointer move: this browser's ceiling`, ...summarise(drawn.stamps), ...drawn });
+        const name = `bare WebGL canvas of ${bare.size}, cleared per pointer move: this browser's ceiling`;
+        rows.push({ name, ...summarise(drawn.stamps), ...drawn, revisionsShown: 0 });
       }
       for (const editor of editors) {
         await runPan(editor);
