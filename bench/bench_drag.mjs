@@ -34,8 +34,8 @@
  * a core stolen are flagged, they measured a slower machine). A preset without particles (the
  * 3D ones are generators only) gets one 0-jet at its bounds' centre to drag.
  *
- * --ceiling adds, in every repeat, the same pointer drag over a page holding only a WebGL canvas
- *   in the editor's place, at the buffer size of its auto resolution, cleared once per frame that
+ * --ceiling adds, last in every repeat, the same pointer drag over a page holding only a WebGL
+ *   canvas in the editor's place, at the smallest buffer its drags drew at, cleared once per frame that
  *   follows a move: the frame rate this browser reaches on this machine with no scene, no script
  *   and no server work, the ceiling the editor's drags are measured against.
  *
@@ -219,18 +219,15 @@ function summarise(timestamps) {
 
 /**
  * A page with nothing but a WebGL canvas where the editor's is (same CSS box), its drawing buffer
- * the size the editor's auto resolution draws a gesture at, cleared once per animation frame that
+ * `size` (the smallest the editor's drags drew at), cleared once per animation frame that
  * follows a pointer move: the frame rate this browser reaches on this machine for a canvas that
  * changes with the pointer, with no scene, script or server work. The ceiling of the drags.
  */
-async function openBareCanvas(browser, editorPage) {
+async function openBareCanvas(browser, editorPage, size) {
   const box = await editorPage.evaluate(() => {
     const r = document.getElementById('viewport').getBoundingClientRect();
     return { left: r.left, top: r.top, width: r.width, height: r.height };
   });
-  // the editor's auto resolution on a software renderer: at most 120 000 buffer pixels
-  const ratio = Math.min(1, Math.sqrt(120_000 / (box.width * box.height)));
-  const size = [Math.floor(box.width * ratio), Math.floor(box.height * ratio)];
   const page = await browser.newPage({ viewport: { width: 1000, height: 700 } });
   await page.setContent(`<!doctype html><body style="margin:0;background:#0b0e14">
 <div id="viewport" data-frames="0" data-buffer-width="${size[0]}" data-buffer-height="${size[1]}">
@@ -255,6 +252,13 @@ async function openBareCanvas(browser, editorPage) {
 </script></body>`);
   const input = await page.context().newCDPSession(page);
   return { page, input, from: [box.left + 0.5 * box.width, box.top + 0.5 * box.height], size: `${size[0]}x${size[1]}` };
+}
+
+/** The smallest drawing buffer ([width, height]) the rows' frames were drawn at. */
+function smallestBuffer(rows) {
+  const sizes = rows.flatMap((r) => r.buffers).filter((b) => /^\d+x\d+$/.test(b)).map((b) => b.split('x').map(Number));
+  if (!sizes.length) throw new Error('--ceiling: the drags reported no drawing-buffer size');
+  return sizes.reduce((a, b) => (b[0] * b[1] < a[0] * a[1] ? b : a));
 }
 
 /** In the page: rAF timestamps, the editor's renders, revisions shown and long tasks over `ms`. */
@@ -577,21 +581,22 @@ async function main() {
       await editor.ready().catch(() => undefined);
     };
     // every repeat runs each build's pan and drags in turn, so a change of the VM's speed hits all alike
-    const bare = args.ceiling ? await openBareCanvas(browser, editors[0].page) : null;
+    let bare = null;
     for (let i = 0; i < args.repeat; i++) {
-      if (bare) {
-        const drawn = await measured(async () => {
-          const recording = bare.page.evaluate(recordInPage, args.seconds * 1000);
-          const moves = await drag(bare.input, bare.from, args.seconds);
-          return { ...(await recording), moves };
-        });
-        const name = `bare WebGL canvas of ${bare.size}, cleared per pointer move: this browser's ceiling`;
-        rows.push({ name, ...summarise(drawn.stamps), ...drawn, revisionsShown: 0 });
-      }
       for (const editor of editors) {
         await runPan(editor);
         for (const r of args.resolutions) await runDrag(editor, 'drag, live streamlines', r);
       }
+      if (!args.ceiling) continue;
+      // the bare canvas at the smallest buffer the editor's drags drew at (its interactive one)
+      bare ??= await openBareCanvas(browser, editors[0].page, smallestBuffer(rows.filter((r) => r.resolution)));
+      const drawn = await measured(async () => {
+        const recording = bare.page.evaluate(recordInPage, args.seconds * 1000);
+        const moves = await drag(bare.input, bare.from, args.seconds);
+        return { ...(await recording), moves };
+      });
+      const name = `bare WebGL canvas of ${bare.size}, cleared per pointer move: this browser's ceiling`;
+      rows.push({ name, ...summarise(drawn.stamps), ...drawn, revisionsShown: 0 });
     }
     if (args.overlays) {
       // one build at a time: the tracers animate, and a page animating beside the measured one

@@ -33,13 +33,15 @@ export function rampColor(t: number): RGB {
 export const VERTEX_RAMP_SIZE = 1024;
 const VERTEX_RAMP = (() => {
   const table = new Float32Array(3 * VERTEX_RAMP_SIZE);
-  const c = new Color();
-  for (let k = 0; k < VERTEX_RAMP_SIZE; k++) {
-    c.setRGB(...rampColor(k / (VERTEX_RAMP_SIZE - 1)), SRGBColorSpace);
-    table.set([c.r, c.g, c.b], 3 * k);
-  }
+  for (let k = 0; k < VERTEX_RAMP_SIZE; k++) table.set(vertexColorOf(rampColor(k / (VERTEX_RAMP_SIZE - 1))), 3 * k);
   return table;
 })();
+
+/** An sRGB colour (as the page shows it) as the linear RGB a WebGL vertex or instance colour takes. */
+export function vertexColorOf(srgb: readonly [number, number, number]): RGB {
+  const c = new Color().setRGB(srgb[0], srgb[1], srgb[2], SRGBColorSpace);
+  return [c.r, c.g, c.b];
+}
 
 /** Write the vertex colour of `t` (clamped; NaN maps to the low end) at `out[at .. at + 2]`. */
 export function writeVertexRampColor(t: number, out: Float32Array, at: number): void {

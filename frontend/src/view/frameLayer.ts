@@ -1,20 +1,17 @@
-import { BufferAttribute, BufferGeometry, Color, LineBasicMaterial, LineSegments, SRGBColorSpace } from 'three';
+import { BufferAttribute, BufferGeometry, LineBasicMaterial, LineSegments } from 'three';
+import { vertexColorOf } from './colormap';
 import type { Frame } from './frames';
 
 /**
  * Axis colours as shown (sRGB), decoded once to the linear values vertex colours take: three.js
  * encodes its output to sRGB, and raw sRGB values as vertex colours draw lighter than these.
  */
-const COLORS = (
-  [
-    [1, 0.35, 0.3], // T
-    [0.35, 0.9, 0.4], // N
-    [0.35, 0.55, 1], // B
-  ] as const
-).map(([r, g, b]) => {
-  const linear = new Color().setRGB(r, g, b, SRGBColorSpace);
-  return [linear.r, linear.g, linear.b];
-});
+const AXIS_COLORS: readonly (readonly [number, number, number])[] = [
+  [1, 0.35, 0.3], // T
+  [0.35, 0.9, 0.4], // N
+  [0.35, 0.55, 1], // B
+];
+const COLORS = AXIS_COLORS.map(vertexColorOf);
 
 /** Local frames as three short coloured segments each: T red, N green, B blue. */
 export class FrameLayer {

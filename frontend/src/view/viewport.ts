@@ -30,6 +30,7 @@ import { ParticleLayer } from './particleLayer';
 import type { InteractiveResolution } from '../model/viewSettings';
 import { framePixelRatio, lineDetail, type ResolutionContext } from './interactiveResolution';
 import { fitFrustum } from './projection';
+import type { SegmentDetail } from './segments';
 import { StreamlineLayer, type StreamlineStats } from './streamlineLayer';
 import { TracerLayer } from './tracerLayer';
 import { isSoftwareRenderer, webglRendererName } from './webglInfo';
@@ -378,7 +379,7 @@ export class Viewport {
   private render(): void {
     this.applyPixelRatio();
     const reduced = this.renderer.getPixelRatio() < this.restPixelRatio;
-    const detail = reduced ? lineDetail(this.worldPerBufferPixel(), this.software) : null;
+    const detail = reduced ? this.gestureLineDetail(this.canvas.height) : null;
     const drawn = this.streamlineLayer.setDetail(detail);
     this.root.dataset.lineTolerance = detail ? String(detail.tolerance) : 'full';
     this.root.dataset.lineStride = String(drawn.stride);
@@ -436,18 +437,26 @@ export class Viewport {
       const ratio = framePixelRatio(this.interactiveMode, true, this.resolutionContext());
       if (ratio >= this.restPixelRatio) return;
       // three.js sizes the buffer as floor(CSS size x ratio)
-      const detail = lineDetail(this.worldPerBufferPixel(Math.floor(this.cssSize.y * ratio)), this.software);
+      const detail = this.gestureLineDetail(Math.floor(this.cssSize.y * ratio));
       if (detail) this.streamlineLayer.prepareDetail(detail);
       this.publishLineSets();
     });
   }
 
   /**
+   * The streamlines' detail for a frame drawn into a buffer `bufferHeight` pixels high: one
+   * function for the frame and for the idle preparation, so the prepared set is the one drawn.
+   */
+  private gestureLineDetail(bufferHeight: number): SegmentDetail | null {
+    return lineDetail(this.worldPerBufferPixel(bufferHeight), this.software);
+  }
+
+  /**
    * World size of one drawing-buffer pixel where the scene is nearest the camera: the 2D view's
    * scale, or in 3D the perspective's at the distance to the closest point of the bounds, for a
-   * buffer `bufferHeight` pixels high (the current one by default).
+   * buffer `bufferHeight` pixels high.
    */
-  private worldPerBufferPixel(bufferHeight = this.canvas.height): number {
+  private worldPerBufferPixel(bufferHeight: number): number {
     const height = Math.max(1, bufferHeight);
     if (this.camera === this.ortho) return (this.ortho.top - this.ortho.bottom) / this.ortho.zoom / height;
     const camera = this.perspective;
