@@ -256,10 +256,20 @@ test('3D: click on the drawing plane adds a particle; the move gizmo drags it as
   const [cx, cy] = await editor.client(0.5, 0.5, 0);
   await page.mouse.move(cx + 1, cy + 1);
   await page.mouse.move(cx, cy);
+  const viewport = page.getByTestId('viewport');
+  await expect(viewport).toHaveAttribute('data-gizmo', 'shown');
+  const drawCalls = async () => Number(await viewport.getAttribute('data-draw-calls'));
+  const shownCalls = await drawCalls();
   await page.mouse.down();
   await page.mouse.move(cx + 60, cy - 30, { steps: 6 });
+  // hidden while it drags: its handles are a dozen draw calls a frame, each costly on SwiftShader
+  await expect(viewport).toHaveAttribute('data-gizmo', 'hidden while dragging');
+  await expect.poll(drawCalls).toBeLessThanOrEqual(shownCalls - 10);
+  const draggingCalls = await drawCalls();
   await page.mouse.up();
+  await expect(viewport).toHaveAttribute('data-gizmo', 'shown');
   await editor.waitReady();
+  await expect.poll(drawCalls).toBeGreaterThanOrEqual(draggingCalls + 10);
   const moved = (await editor.scene()).particles[0].position;
   expect(moved[0]).toBeGreaterThan(0.6);
   expect(await page.evaluate(() => window.__jetfield!.undoCount)).toBe(undoBefore + 1);

@@ -1,9 +1,7 @@
 import {
-  AxesHelper,
   Box3,
   Camera,
   Color,
-  GridHelper,
   Object3D,
   OrthographicCamera,
   PerspectiveCamera,
@@ -22,9 +20,9 @@ import type { ArrowSamples } from '../model/arrowGrid';
 import { Emitter } from '../model/emitter';
 import type { Element, Particle } from '../model/generated/scene';
 import { ArrowLayer } from './arrowLayer';
-import { BoundsLayer, type BoxBounds } from './boundsLayer';
 import { ElementLayer } from './elementLayer';
 import { FrameLayer } from './frameLayer';
+import { type BoxBounds, GuideLayer } from './guideLayer';
 import type { Frame } from './frames';
 import { ParticleLayer } from './particleLayer';
 import type { InteractiveResolution } from '../model/viewSettings';
@@ -106,7 +104,7 @@ export class Viewport {
   private readonly controls: OrbitControls;
   private readonly gizmo: TransformControls;
   private readonly gizmoTarget = new Object3D();
-  private readonly boundsLayer = new BoundsLayer();
+  private readonly guideLayer = new GuideLayer();
   private readonly particleLayer = new ParticleLayer();
   private readonly elementLayer = new ElementLayer();
   private readonly streamlineLayer = new StreamlineLayer();
@@ -115,7 +113,6 @@ export class Viewport {
   private readonly tracerLayer = new TracerLayer();
   private animation: ((dtSeconds: number) => void) | null = null;
   private lastTick: number | null = null;
-  private readonly helpers = new Object3D();
   private readonly resizeObserver: ResizeObserver;
   private dim: 2 | 3 = 2;
   private bounds: BoxBounds = { min: [-1, -1], max: [1, 1] };
@@ -154,7 +151,7 @@ export class Viewport {
     canvas.setAttribute('aria-label', 'field view');
     root.appendChild(canvas);
     this.scene.background = new Color(0x10141c);
-    this.scene.add(this.helpers, this.boundsLayer.object, this.streamlineLayer.object, this.particleLayer.object, this.elementLayer.object, this.frameLayer.object, this.arrowLayer.object, this.tracerLayer.object, this.gizmoTarget);
+    this.scene.add(this.guideLayer.object, this.streamlineLayer.object, this.particleLayer.object, this.elementLayer.object, this.frameLayer.object, this.arrowLayer.object, this.tracerLayer.object, this.gizmoTarget);
     this.streamlineLayer.object.onAfterRender = () => {
       this.drawnSegments = this.streamlineLayer.current.segmentCount;
     };
@@ -182,6 +179,10 @@ export class Viewport {
       // a press on a handle starts a drag: its first frame (the handle lit) is drawn at the
       // interactive resolution already, not with every segment at full size (50-70 ms on SwiftShader)
       if (dragging) this.setInteracting(true);
+      // hidden while it drags (as Blender's move gizmo): the particle's glyph shows the move, and
+      // its 19 handle draws were most of a drag frame's GL work on SwiftShader
+      this.gizmo.getHelper().visible = !dragging && this.gizmo.object !== undefined;
+      this.root.dataset.gizmo = dragging ? 'hidden while dragging' : this.gizmo.object ? 'shown' : 'none';
       this.controls.enabled = !dragging;
       this.events.emit('gizmo', { phase: dragging ? 'start' : 'end', position: this.gizmoPosition() });
     });
@@ -224,15 +225,14 @@ export class Viewport {
     this.bounds = bounds;
     const { min, max } = bounds;
     this.boundsBox.set(new Vector3(min[0], min[1], min[2] ?? 0), new Vector3(max[0], max[1], max[2] ?? 0));
-    this.boundsLayer.setBounds(bounds);
-    this.rebuildHelpers();
+    this.guideLayer.set(this.dim, bounds, this.planeZ);
     this.resize(true);
   }
 
   /** The drawing plane z = `z` of the 3D view (where clicks add particles and control points). */
   setPlaneZ(z: number): void {
     this.planeZ = z;
-    this.rebuildHelpers();
+    this.guideLayer.set(this.dim, this.bounds, z);
     this.requestRender();
   }
 
@@ -305,6 +305,7 @@ export class Viewport {
     } else if (this.gizmo.object) {
       this.gizmo.detach();
     }
+    if (!this.gizmo.dragging) this.root.dataset.gizmo = this.gizmo.object ? 'shown' : 'none';
     // off while nothing is attached: its hover handler reads getBoundingClientRect on every
     // pointer move, a forced layout per move of a 2D drag
     this.gizmo.enabled = this.gizmo.object !== undefined;
@@ -360,7 +361,7 @@ export class Viewport {
     if (this.prepareHandle !== null) cancelIdle(this.prepareHandle);
     this.controls.dispose();
     this.gizmo.dispose();
-    this.boundsLayer.dispose();
+    this.guideLayer.dispose();
     this.particleLayer.dispose();
     this.elementLayer.dispose();
     this.frameLayer.dispose();
@@ -386,6 +387,7 @@ export class Viewport {
     this.drawnSegments = 0;
     this.renderer.render(this.scene, this.camera);
     this.frames += 1;
+    this.root.dataset.drawCalls = String(this.renderer.info.render.calls);
     this.root.dataset.drawnSegments = String(this.drawnSegments);
     this.publishLineSets();
     this.root.dataset.frames = String(this.frames);
@@ -475,24 +477,6 @@ export class Viewport {
     this.root.dataset.interacting = String(on);
     if (!on && this.renderer.getPixelRatio() !== this.restPixelRatio) this.requestRender();
     if (!on) this.prepareGestureDetail();
-  }
-
-  private rebuildHelpers(): void {
-    for (const child of [...this.helpers.children]) {
-      (child as GridHelper).dispose?.();
-      this.helpers.remove(child);
-    }
-    if (this.dim !== 3) return;
-    const { min, max } = this.bounds;
-    const size = Math.max(max[0] - min[0], max[2] - min[2]);
-    const ground = new GridHelper(size, 12, 0x2c3a55, 0x1c2436);
-    ground.position.set((min[0] + max[0]) / 2, min[1], (min[2] + max[2]) / 2);
-    const plane = new GridHelper(Math.max(max[0] - min[0], max[1] - min[1]), 12, 0x3b4a2c, 0x232c1c);
-    plane.rotation.x = Math.PI / 2;
-    plane.position.set((min[0] + max[0]) / 2, (min[1] + max[1]) / 2, this.planeZ);
-    const axes = new AxesHelper(1);
-    axes.position.set(min[0], min[1], min[2]);
-    this.helpers.add(ground, plane, axes);
   }
 
   private resize(refit: boolean): void {

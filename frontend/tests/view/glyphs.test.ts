@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { boxEdges } from '../../src/view/boundsLayer';
+import { boxEdges } from '../../src/view/guideLayer';
 import { glyphOf, spinSign } from '../../src/view/glyphs';
 import { reportLines } from '../../src/view/reportView';
 
