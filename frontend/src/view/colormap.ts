@@ -1,14 +1,25 @@
-/** Speed colouring: a perceptually ordered ramp from dark blue through teal to yellow. */
+/** Speed colouring: a perceptually ordered ramp from blue through teal to yellow (viridis's upper part). */
 import { Color, SRGBColorSpace } from 'three';
 
 export type RGB = [number, number, number];
 
-/** Control points of the ramp, t = 0 .. 1 evenly spaced (viridis, sRGB: what the legend's CSS gradient draws). */
+/** The 3D and 2D views' background (sRGB), the colour every glyph and line is seen against. */
+export const VIEW_BACKGROUND = 0x10141c;
+
+/**
+ * Control points of the ramp, t = 0 .. 1 evenly spaced (sRGB: what the legend's CSS gradient
+ * draws): viridis from 0.3 to 1 in steps of 0.1. Its lower part is too dark for the view's
+ * background: the slowest lines, rgb(68 1 84) at 0, stood at a contrast of 1.2:1 and all but
+ * vanished; from 0.3 they stand at 2.8:1 and the ramp's lightness still rises throughout.
+ */
 export const SPEED_RAMP: readonly RGB[] = [
-  [0.267, 0.005, 0.329],
-  [0.229, 0.322, 0.546],
+  [0.207, 0.372, 0.553],
+  [0.164, 0.471, 0.558],
   [0.128, 0.567, 0.551],
-  [0.369, 0.789, 0.383],
+  [0.135, 0.659, 0.518],
+  [0.267, 0.749, 0.441],
+  [0.478, 0.821, 0.318],
+  [0.741, 0.873, 0.15],
   [0.993, 0.906, 0.144],
 ];
 
@@ -26,7 +37,7 @@ export function rampColor(t: number): RGB {
 /**
  * The ramp as WebGL vertex and instance colours. three.js takes those as linear RGB and encodes
  * its output to sRGB, so a ramp value written as is drew lighter than the legend shows it (the
- * slowest colour, rgb(68 1 84) in the legend, came out near rgb(141 16 155)). Converted with
+ * slowest colour of viridis, rgb(68 1 84) in the legend, came out near rgb(141 16 155)). Converted with
  * three.js's own sRGB decoding, once per entry of a table (a conversion per vertex would be three
  * powers each, for the 66 000 vertices of a tornado's full set).
  */

@@ -23,6 +23,7 @@ import { ArrowLayer } from './arrowLayer';
 import { ElementLayer } from './elementLayer';
 import { FrameLayer } from './frameLayer';
 import { type BoxBounds, GuideLayer } from './guideLayer';
+import { VIEW_BACKGROUND } from './colormap';
 import type { Frame } from './frames';
 import { ParticleLayer } from './particleLayer';
 import type { InteractiveResolution } from '../model/viewSettings';
@@ -150,7 +151,7 @@ export class Viewport {
     const canvas = this.renderer.domElement;
     canvas.setAttribute('aria-label', 'field view');
     root.appendChild(canvas);
-    this.scene.background = new Color(0x10141c);
+    this.scene.background = new Color(VIEW_BACKGROUND);
     this.scene.add(this.guideLayer.object, this.streamlineLayer.object, this.particleLayer.object, this.elementLayer.object, this.frameLayer.object, this.arrowLayer.object, this.tracerLayer.object, this.gizmoTarget);
     this.streamlineLayer.object.onAfterRender = () => {
       this.drawnSegments = this.streamlineLayer.current.segmentCount;

@@ -1,6 +1,6 @@
 import { Color, SRGBColorSpace } from 'three';
 import { describe, expect, it } from 'vitest';
-import { rampColor, SPEED_RAMP, VERTEX_RAMP_SIZE, writeVertexRampColor } from '../../src/view/colormap';
+import { rampColor, SPEED_RAMP, VERTEX_RAMP_SIZE, VIEW_BACKGROUND, writeVertexRampColor } from '../../src/view/colormap';
 import { lineStride, polylinesToSegments } from '../../src/view/segments';
 
 /** The WebGL vertex colour (linear RGB) of ramp position `t`: its sRGB value decoded. */
@@ -28,9 +28,29 @@ describe('rampColor', () => {
   });
 
   it('interpolates linearly between control points', () => {
-    const t = 0.125; // halfway between stops 0 and 1 of 5
+    const t = 0.5 / (SPEED_RAMP.length - 1); // halfway between stops 0 and 1
     const mid = rampColor(t);
     mid.forEach((c, i) => expect(c).toBeCloseTo((SPEED_RAMP[0][i] + SPEED_RAMP[1][i]) / 2, 12));
+  });
+});
+
+/** WCAG's relative luminance of an sRGB colour (channels 0 .. 1). */
+function luminance([r, g, b]: readonly number[]): number {
+  const lin = (c: number) => (c <= 0.04045 ? c / 12.92 : ((c + 0.055) / 1.055) ** 2.4);
+  return 0.2126 * lin(r) + 0.7152 * lin(g) + 0.0722 * lin(b);
+}
+
+describe('the speed ramp against the view', () => {
+  const background = [(VIEW_BACKGROUND >> 16) / 255, ((VIEW_BACKGROUND >> 8) & 255) / 255, (VIEW_BACKGROUND & 255) / 255];
+  const contrast = (rgb: readonly number[]) => (luminance(rgb) + 0.05) / (luminance(background) + 0.05);
+  const samples = Array.from({ length: 101 }, (_, k) => rampColor(k / 100));
+
+  it('keeps even the slowest lines visible on the background (contrast 2.5:1 or more)', () => {
+    for (const rgb of samples) expect(contrast(rgb)).toBeGreaterThanOrEqual(2.5);
+  });
+
+  it('gets lighter all along, so that faster reads as brighter', () => {
+    for (let k = 1; k < samples.length; k++) expect(luminance(samples[k])).toBeGreaterThan(luminance(samples[k - 1]));
   });
 });
 
@@ -45,7 +65,7 @@ describe('writeVertexRampColor', () => {
       const stop = SPEED_RAMP[k === 0 ? 0 : SPEED_RAMP.length - 1];
       expect([c.r, c.g, c.b].map((v, i) => Math.abs(v - stop[i])).every((d) => d < 1e-5)).toBe(true);
     });
-    // the slowest stop is a dark purple, not the lighter one a raw sRGB value as linear drew
+    // decoded: the slowest stop's red 0.207 is 0.035 linear (a raw sRGB value as linear drew lighter)
     expect(out[0]).toBeLessThan(0.06);
   });
 
