@@ -194,6 +194,9 @@ test('3D tornado: a pan on SwiftShader draws every k-th streamline within the se
   expect(await editor.viewport.getAttribute('data-line-builds')).toBe(builds);
   // lines 0, k, 2k...: a thinned set, not a few lines left over
   expect(panSegments).toBeGreaterThan(BUDGET / 4);
+  // one draw call per layer on screen (on SwiftShader each costs the GPU process a fixed time):
+  // the guides, the streamlines, and the glyphs' sigma discs, arrow heads, arrow shafts and dots
+  expect(await editor.probe('drawCalls')).toBe(6);
   await page.mouse.up({ button: 'right' });
   await expect(editor.viewport).toHaveAttribute('data-line-stride', '1');
   await expect(editor.viewport).toHaveAttribute('data-line-tolerance', 'full');

@@ -76,7 +76,7 @@ export class EditorPage {
     return this.page.evaluate(() => window.__jetfield!.lastSolve);
   }
 
-  async probe(name: 'lineCount' | 'vertexCount' | 'drawnSegments' | 'particleCount' | 'frames'): Promise<number> {
+  async probe(name: 'lineCount' | 'vertexCount' | 'drawnSegments' | 'particleCount' | 'frames' | 'drawCalls'): Promise<number> {
     return Number(await this.viewport.evaluate((el, key) => el.dataset[key] ?? 'NaN', name));
   }
 

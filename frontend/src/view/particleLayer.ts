@@ -29,6 +29,9 @@ const SELECTED = new Color(0xffb020);
 const GENERATED = new Color(0x9aa5b8);
 const ARROW = 0xe0e6f0;
 const UP = new Vector3(0, 1, 0);
+/** Dot sizes in CSS pixels: a particle's, and a generated particle's (smaller). */
+const DOT_PX = 10;
+const GENERATED_DOT_PX = 7;
 
 /** A white disc on transparent (round point sprites instead of squares). */
 function discTexture(size = 32): DataTexture {
@@ -46,8 +49,11 @@ function discTexture(size = 32): DataTexture {
   return texture;
 }
 
+/** Components per vertex of each attribute the layer writes (positions and colours: 3). */
+const ITEM_SIZE: Record<string, number> = { pointSize: 1 };
+
 /**
- * Put xyz / rgb `data` into `target`'s geometry: copied into the GPU buffers it has when the sizes
+ * Put per-vertex `data` into `target`'s geometry: copied into the GPU buffers it has when the sizes
  * match (a drag moves particles, it does not add any), else a new geometry (the old one freed).
  */
 function writeAttributes(target: Points | LineSegments, data: Record<string, Float32Array>): void {
@@ -62,9 +68,24 @@ function writeAttributes(target: Points | LineSegments, data: Record<string, Flo
     return;
   }
   const fresh = new BufferGeometry();
-  for (const [name, array] of Object.entries(data)) fresh.setAttribute(name, new BufferAttribute(array, 3).setUsage(DynamicDrawUsage));
+  for (const [name, array] of Object.entries(data)) fresh.setAttribute(name, new BufferAttribute(array, ITEM_SIZE[name] ?? 3).setUsage(DynamicDrawUsage));
   geometry.dispose();
   target.geometry = fresh;
+}
+
+/**
+ * Round point sprites whose size (CSS pixels) comes per vertex from a `pointSize` attribute:
+ * the particles' and the generated particles' dots, two sizes, in one draw call (on SwiftShader
+ * each draw costs the GPU process a fixed time, README "Dragging in the editor").
+ */
+export function dotsMaterial(sprite: DataTexture): PointsMaterial {
+  // size 1: three.js sets the size uniform to size x the pixel ratio, the factor per vertex
+  const material = new PointsMaterial({ size: 1, sizeAttenuation: false, vertexColors: true, depthTest: false, map: sprite, transparent: true, alphaTest: 0.3 });
+  material.onBeforeCompile = (shader) => {
+    shader.vertexShader = `attribute float pointSize;\n${shader.vertexShader.replace('gl_PointSize = size;', 'gl_PointSize = pointSize * size;')}`;
+  };
+  material.customProgramCacheKey = () => 'jetfield-dots';
+  return material;
 }
 
 /** An InstancedMesh that grows (by replacement under `parent`) when more instances are needed. */
@@ -108,7 +129,7 @@ class GrowingInstances {
  * and the momentum / target velocity arrow.
  * Generated particles (from elements, as solved by the server) are drawn smaller and grey.
  * Everything is a handful of objects whose buffers are rewritten on `set` (instanced bodies and
- * arrow heads, one line set for the shafts, two point sets), with materials made once, so a
+ * arrow heads, one line set for the shafts, one point set), with materials made once, so a
  * redraw while dragging allocates no GPU programs.
  */
 export class ParticleLayer {
@@ -120,14 +141,13 @@ export class ParticleLayer {
   private readonly headMaterial = new MeshBasicMaterial({ color: ARROW });
   private readonly shaftMaterial = new LineBasicMaterial({ color: ARROW });
   private readonly sprite = discTexture();
-  private readonly dotMaterial = new PointsMaterial({ size: 10, sizeAttenuation: false, vertexColors: true, depthTest: false, map: this.sprite, transparent: true, alphaTest: 0.3 });
-  private readonly smallMaterial = new PointsMaterial({ size: 7, sizeAttenuation: false, vertexColors: true, depthTest: false, map: this.sprite, transparent: true, alphaTest: 0.3 });
+  private readonly dotMaterial = dotsMaterial(this.sprite);
   private readonly discs: GrowingInstances;
   private readonly spheres: GrowingInstances;
   private readonly heads: GrowingInstances;
   private readonly shafts = new LineSegments(new BufferGeometry(), this.shaftMaterial);
+  /** Generated particles' dots first, the particles' own after: drawn over them. */
   private readonly dots = new Points(new BufferGeometry(), this.dotMaterial);
-  private readonly small = new Points(new BufferGeometry(), this.smallMaterial);
 
   constructor() {
     this.object.name = 'particles';
@@ -136,20 +156,21 @@ export class ParticleLayer {
     // 3D: the same unit disc, turned to face the camera by its material
     this.spheres = new GrowingInstances(this.object, this.disc, this.sphereMaterial);
     this.heads = new GrowingInstances(this.object, this.cone, this.headMaterial);
-    for (const o of [this.shafts, this.dots, this.small]) {
+    for (const o of [this.shafts, this.dots]) {
       o.frustumCulled = false;
       this.object.add(o);
     }
     this.dots.renderOrder = 3;
-    this.small.renderOrder = 3;
   }
 
   set(particles: readonly Particle[], selected: ReadonlySet<number>, generated: readonly Particle[], dim: 2 | 3): void {
     const own = particles.map((p) => glyphOf(p));
     const gen = generated.map((p) => glyphOf(p));
     const spin = (g: Glyph, plain: Color) => (g.spin > 0 ? POSITIVE : g.spin < 0 ? NEGATIVE : plain);
-    this.setPoints(this.dots, own.map((g) => g.position), own.map((g, i) => (selected.has(i) ? SELECTED : spin(g, PLAIN))));
-    this.setPoints(this.small, gen.map((g) => g.position), gen.map((g) => spin(g, GENERATED)));
+    this.setDots([
+      ...gen.map((g) => ({ position: g.position, color: spin(g, GENERATED), size: GENERATED_DOT_PX })),
+      ...own.map((g, i) => ({ position: g.position, color: selected.has(i) ? SELECTED : spin(g, PLAIN), size: DOT_PX })),
+    ]);
     const bodies = [...own.map((g) => ({ g, scale: 1 })), ...gen.map((g) => ({ g, scale: 0.6 }))];
     this.setBodies(bodies.map((b) => b.g), dim);
     this.setArrows(bodies.filter((b) => b.g.arrow !== null));
@@ -191,15 +212,19 @@ export class ParticleLayer {
     writeAttributes(this.shafts, { position: line });
   }
 
-  private setPoints(points: Points, positions: readonly [number, number, number][], colors: readonly Color[]): void {
-    writeAttributes(points, { position: new Float32Array(positions.flat()), color: new Float32Array(colors.flatMap((c) => [c.r, c.g, c.b])) });
+  private setDots(dots: readonly { position: readonly [number, number, number]; color: Color; size: number }[]): void {
+    writeAttributes(this.dots, {
+      position: new Float32Array(dots.flatMap((d) => d.position)),
+      color: new Float32Array(dots.flatMap((d) => [d.color.r, d.color.g, d.color.b])),
+      pointSize: new Float32Array(dots.map((d) => d.size)),
+    });
   }
 
   dispose(): void {
     for (const i of [this.discs, this.spheres, this.heads]) i.dispose();
-    for (const o of [this.shafts, this.dots, this.small]) o.geometry.dispose();
+    for (const o of [this.shafts, this.dots]) o.geometry.dispose();
     for (const g of [this.disc, this.cone]) g.dispose();
     this.sprite.dispose();
-    for (const m of [this.sigmaMaterial, this.sphereMaterial, this.headMaterial, this.shaftMaterial, this.dotMaterial, this.smallMaterial]) m.dispose();
+    for (const m of [this.sigmaMaterial, this.sphereMaterial, this.headMaterial, this.shaftMaterial, this.dotMaterial]) m.dispose();
   }
 }
