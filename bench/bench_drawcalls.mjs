@@ -42,6 +42,24 @@ const processTicks = (pid) => {
   const fields = stat.slice(stat.lastIndexOf(')') + 2).split(' ');
   return Number(fields[11]) + Number(fields[12]);
 };
+/** The pid of the GPU process of the Chromium this script launched (another may be running). */
+function ownGpuProcess() {
+  const parents = new Map();
+  const gpu = [];
+  for (const line of execSync('ps -eo pid=,ppid=,args=').toString().split('\n')) {
+    const [pid, ppid, ...args] = line.trim().split(/\s+/);
+    if (!pid) continue;
+    parents.set(Number(pid), Number(ppid));
+    if (args.join(' ').includes('--type=gpu-process')) gpu.push(Number(pid));
+  }
+  const ours = gpu.find((pid) => {
+    for (let p = pid, hops = 0; p > 1 && hops < 64; p = parents.get(p) ?? 0, hops++) if (p === process.pid) return true;
+    return false;
+  });
+  if (ours === undefined) throw new Error('no GPU process under this script\'s Chromium (is this Linux, with /usr/bin/chromium?)');
+  return ours;
+}
+
 const stolenTicks = () => Number(readFileSync('/proc/stat', 'utf8').split('\n')[0].trim().split(/\s+/)[8]);
 
 const PAGE = `<canvas id="c" width="366" height="327" style="width:700px;height:625px"></canvas><script>
@@ -87,9 +105,7 @@ async function main() {
       const info = gl.getExtension('WEBGL_debug_renderer_info');
       return info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER);
     });
-    const gpuLine = execSync('ps -eo pid,args').toString().split('\n').find((l) => l.includes('--type=gpu-process'));
-    if (!gpuLine) throw new Error('no Chromium GPU process found (is this Linux, with /usr/bin/chromium?)');
-    const gpuPid = Number(gpuLine.trim().split(/\s+/)[0]);
+    const gpuPid = ownGpuProcess();
     console.log(`- date: ${new Date().toISOString().slice(0, 16).replace('T', ' ')} UTC; ${os.cpus().length} cores; load average ${os.loadavg().map((l) => l.toFixed(2)).join(' / ')}`);
     console.log(`- WebGL renderer: ${renderer}\n`);
     console.log('| draw calls per frame | repeat | fps | GPU process CPU per frame | stolen by the hypervisor (share of a core) |');
@@ -103,6 +119,7 @@ async function main() {
         const [f1, g1, s1, t1] = [await page.evaluate(() => window.frames), processTicks(gpuPid), stolenTicks(), performance.now()];
         const seconds = (t1 - t0) / 1000;
         const frames = f1 - f0;
+        if (frames === 0) throw new Error(`no frame drawn in ${seconds.toFixed(1)} s with ${n} draw calls (is the page hidden?)`);
         console.log(`| ${n} | ${rep} | ${(frames / seconds).toFixed(1)} | ${((1000 * (g1 - g0)) / HZ / frames).toFixed(2)} ms | ${((100 * (s1 - s0)) / HZ / seconds).toFixed(0)} % |`);
       }
     }

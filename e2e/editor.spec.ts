@@ -262,7 +262,7 @@ test('3D: click on the drawing plane adds a particle; the move gizmo drags it as
   const shownCalls = await drawCalls();
   await page.mouse.down();
   await page.mouse.move(cx + 60, cy - 30, { steps: 6 });
-  // hidden while it drags: its handles are a dozen draw calls a frame, each costly on SwiftShader
+  // hidden while it drags: its handles and helper lines were 19 draw calls a frame, each a fixed cost on SwiftShader
   await expect(viewport).toHaveAttribute('data-gizmo', 'hidden while dragging');
   await expect.poll(drawCalls).toBeLessThanOrEqual(shownCalls - 10);
   const draggingCalls = await drawCalls();

@@ -47,7 +47,8 @@ function placed(helper: GridHelper | AxesHelper): BufferGeometry {
 /**
  * The scene's bounds box and, in 3D, the ground grid, the drawing-plane grid at z = `planeZ` and
  * the axes at the box's low corner: one line set with vertex colours. On SwiftShader each draw
- * call costs the GPU process a fixed 0.3 ms or more, so these four static guides are one draw.
+ * call costs the GPU process a fixed time (about 0.2 ms beyond the first, bench/bench_drawcalls.mjs),
+ * so these four static guides are one draw.
  */
 export class GuideLayer {
   readonly object = new LineSegments(new BufferGeometry(), new LineBasicMaterial({ vertexColors: true, toneMapped: false }));
@@ -57,7 +58,9 @@ export class GuideLayer {
   }
 
   set(dim: 2 | 3, bounds: BoxBounds, planeZ: number): void {
-    const parts = [boundsGeometry(bounds)];
+    // at equal depth the later line wins (depth test less-or-equal): the box's edges over the
+    // grid lines that lie on them, the axes over the box
+    const parts: BufferGeometry[] = [];
     if (dim === 3) {
       const { min, max } = bounds;
       const ground = new GridHelper(Math.max(max[0] - min[0], max[2] - min[2]), GRID_DIVISIONS, 0x2c3a55, 0x1c2436);
@@ -67,7 +70,9 @@ export class GuideLayer {
       plane.position.set((min[0] + max[0]) / 2, (min[1] + max[1]) / 2, planeZ);
       const axes = new AxesHelper(1);
       axes.position.set(min[0], min[1], min[2]);
-      parts.push(placed(ground), placed(plane), placed(axes));
+      parts.push(placed(ground), placed(plane), boundsGeometry(bounds), placed(axes));
+    } else {
+      parts.push(boundsGeometry(bounds));
     }
     const merged = mergeGeometries(parts);
     for (const part of parts) part.dispose();

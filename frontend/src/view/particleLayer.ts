@@ -49,18 +49,16 @@ function discTexture(size = 32): DataTexture {
   return texture;
 }
 
-/** Components per vertex of each attribute the layer writes (positions and colours: 3). */
-const ITEM_SIZE: Record<string, number> = { pointSize: 1 };
-
 /**
- * Put per-vertex `data` into `target`'s geometry: copied into the GPU buffers it has when the sizes
- * match (a drag moves particles, it does not add any), else a new geometry (the old one freed).
+ * Put per-vertex `data` (each attribute's values and components per vertex) into `target`'s
+ * geometry: copied into the GPU buffers it has when the sizes match (a drag moves particles, it
+ * does not add any), else a new geometry (the old one freed).
  */
-function writeAttributes(target: Points | LineSegments, data: Record<string, Float32Array>): void {
+function writeAttributes(target: Points | LineSegments, data: Record<string, readonly [Float32Array, number]>): void {
   const geometry = target.geometry;
-  const same = Object.entries(data).every(([name, array]) => (geometry.getAttribute(name) as BufferAttribute | undefined)?.array.length === array.length);
+  const same = Object.entries(data).every(([name, [array]]) => (geometry.getAttribute(name) as BufferAttribute | undefined)?.array.length === array.length);
   if (same) {
-    for (const [name, array] of Object.entries(data)) {
+    for (const [name, [array]] of Object.entries(data)) {
       const attribute = geometry.getAttribute(name) as BufferAttribute;
       (attribute.array as Float32Array).set(array);
       attribute.needsUpdate = true;
@@ -68,7 +66,7 @@ function writeAttributes(target: Points | LineSegments, data: Record<string, Flo
     return;
   }
   const fresh = new BufferGeometry();
-  for (const [name, array] of Object.entries(data)) fresh.setAttribute(name, new BufferAttribute(array, ITEM_SIZE[name] ?? 3).setUsage(DynamicDrawUsage));
+  for (const [name, [array, itemSize]] of Object.entries(data)) fresh.setAttribute(name, new BufferAttribute(array, itemSize).setUsage(DynamicDrawUsage));
   geometry.dispose();
   target.geometry = fresh;
 }
@@ -209,14 +207,14 @@ export class ParticleLayer {
       mesh.setMatrixAt(k, m.compose(tip, q, new Vector3(0.2 * length, head, 0.2 * length)));
     });
     mesh.instanceMatrix.needsUpdate = true;
-    writeAttributes(this.shafts, { position: line });
+    writeAttributes(this.shafts, { position: [line, 3] });
   }
 
   private setDots(dots: readonly { position: readonly [number, number, number]; color: Color; size: number }[]): void {
     writeAttributes(this.dots, {
-      position: new Float32Array(dots.flatMap((d) => d.position)),
-      color: new Float32Array(dots.flatMap((d) => [d.color.r, d.color.g, d.color.b])),
-      pointSize: new Float32Array(dots.map((d) => d.size)),
+      position: [new Float32Array(dots.flatMap((d) => d.position)), 3],
+      color: [new Float32Array(dots.flatMap((d) => [d.color.r, d.color.g, d.color.b])), 3],
+      pointSize: [new Float32Array(dots.map((d) => d.size)), 1],
     });
   }
 

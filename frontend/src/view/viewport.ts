@@ -180,10 +180,7 @@ export class Viewport {
       // a press on a handle starts a drag: its first frame (the handle lit) is drawn at the
       // interactive resolution already, not with every segment at full size (50-70 ms on SwiftShader)
       if (dragging) this.setInteracting(true);
-      // hidden while it drags (as Blender's move gizmo): the particle's glyph shows the move, and
-      // its 19 handle draws were most of a drag frame's GL work on SwiftShader
-      this.gizmo.getHelper().visible = !dragging && this.gizmo.object !== undefined;
-      this.root.dataset.gizmo = dragging ? 'hidden while dragging' : this.gizmo.object ? 'shown' : 'none';
+      this.syncGizmoVisibility();
       this.controls.enabled = !dragging;
       this.events.emit('gizmo', { phase: dragging ? 'start' : 'end', position: this.gizmoPosition() });
     });
@@ -306,7 +303,7 @@ export class Viewport {
     } else if (this.gizmo.object) {
       this.gizmo.detach();
     }
-    if (!this.gizmo.dragging) this.root.dataset.gizmo = this.gizmo.object ? 'shown' : 'none';
+    this.syncGizmoVisibility();
     // off while nothing is attached: its hover handler reads getBoundingClientRect on every
     // pointer move, a forced layout per move of a 2D drag
     this.gizmo.enabled = this.gizmo.object !== undefined;
@@ -371,6 +368,17 @@ export class Viewport {
     this.streamlineLayer.dispose();
     this.renderer.dispose();
     this.canvas.remove();
+  }
+
+  /**
+   * The gizmo is drawn while attached, except while it drags (as Blender's move gizmo): the
+   * particle's glyph shows the move, and the gizmo's handles and helper lines were 19 of a drag
+   * frame's 29 draw calls, each a fixed cost on SwiftShader. attach() shows it again, even mid-drag.
+   */
+  private syncGizmoVisibility(): void {
+    const attached = this.gizmo.object !== undefined;
+    this.gizmo.getHelper().visible = attached && !this.gizmo.dragging;
+    this.root.dataset.gizmo = !attached ? 'none' : this.gizmo.dragging ? 'hidden while dragging' : 'shown';
   }
 
   private gizmoPosition(): [number, number, number] {

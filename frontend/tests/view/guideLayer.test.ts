@@ -5,6 +5,11 @@ import { GuideLayer } from '../../src/view/guideLayer';
 const box2 = { min: [-1, -2], max: [3, 4] };
 const box3 = { min: [-1, -2, -3], max: [1, 2, 3] };
 
+function colors(layer: GuideLayer): number[][] {
+  const a = layer.object.geometry.getAttribute('color').array;
+  return Array.from({ length: a.length / 3 }, (_, i) => [a[3 * i], a[3 * i + 1], a[3 * i + 2]]);
+}
+
 function vertices(layer: GuideLayer): number[][] {
   const a = layer.object.geometry.getAttribute('position').array;
   return Array.from({ length: a.length / 3 }, (_, i) => [a[3 * i], a[3 * i + 1], a[3 * i + 2]]);
@@ -15,22 +20,25 @@ describe('GuideLayer', () => {
     const layer = new GuideLayer();
     layer.set(2, box2, 0);
     expect(vertices(layer)).toHaveLength(8);
-    const c = layer.object.geometry.getAttribute('color').array;
     const bounds = new Color(0x3a4660);
-    for (let i = 0; i < 8; i++) {
-      expect(c[3 * i]).toBeCloseTo(bounds.r, 6);
-      expect(c[3 * i + 2]).toBeCloseTo(bounds.b, 6);
-    }
+    for (const c of colors(layer)) [bounds.r, bounds.g, bounds.b].forEach((x, i) => expect(c[i]).toBeCloseTo(x, 6));
+    // decoded from sRGB, as a LineBasicMaterial colour is: darker than the raw 0x3a / 0xff
+    expect(bounds.r).toBeLessThan(0x3a / 0xff);
     layer.dispose();
   });
 
   it('3D: box, ground grid, drawing-plane grid and axes are one line set (one draw call)', () => {
     const layer = new GuideLayer();
     layer.set(3, box3, 0.7);
-    expect(layer.object.children).toHaveLength(0);
     const v = vertices(layer);
-    // 12 box edges, two 13 x 13-line grids, 3 axes
-    expect(v).toHaveLength(24 + 52 + 52 + 6);
+    // two 13 x 13-line grids, 12 box edges, 3 axes, in the order they overdraw each other
+    expect(v).toHaveLength(52 + 52 + 24 + 6);
+    const c = colors(layer);
+    const hex = (i: number) => new Color(c[i][0], c[i][1], c[i][2]).getHex();
+    const ground = new Set(Array.from({ length: 52 }, (_, i) => hex(i)));
+    expect(ground).toEqual(new Set([0x2c3a55, 0x1c2436])); // centre lines and the others, as GridHelper colours them
+    expect(new Set(Array.from({ length: 24 }, (_, i) => hex(104 + i)))).toEqual(new Set([0x3a4660]));
+    expect(c[128]).toEqual([1, 0, 0]); // the x axis starts red (AxesHelper's raw vertex colours)
     // the ground grid lies on the box's floor, the plane grid at z = 0.7, the axes at the low corner
     expect(v.filter((p) => Math.abs(p[1] - box3.min[1]) < 1e-6).length).toBeGreaterThanOrEqual(52);
     expect(v.filter((p) => Math.abs(p[2] - 0.7) < 1e-6)).toHaveLength(52);
