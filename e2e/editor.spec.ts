@@ -278,3 +278,45 @@ test('3D: click on the drawing plane adds a particle; the move gizmo drags it as
   await expect.poll(async () => (await editor.scene()).particles[0].position[0]).toBeCloseTo(p.position[0], 6);
   expect(problems).toEqual([]);
 });
+
+test('3D: deleting the particle while its gizmo drags ends the drag, and the gizmo of the next particle drags', async ({ page }) => {
+  const errors: string[] = [];
+  page.on('pageerror', (e) => errors.push(String(e)));
+  const editor = new EditorPage(page);
+  await editor.open();
+  await editor.newScene(3);
+  await editor.clickWorld(0.5, 0.5, 0);
+  await editor.waitReady();
+  await editor.clickWorld(-0.8, -0.6, 0);
+  await editor.waitReady();
+  expect((await editor.scene()).particles).toHaveLength(2);
+  const viewport = page.getByTestId('viewport');
+  await page.keyboard.press('v');
+  await editor.clickWorld(0.5, 0.5, 0);
+  await expect(viewport).toHaveAttribute('data-gizmo', 'shown');
+  const [cx, cy] = await editor.client(0.5, 0.5, 0);
+  await page.mouse.move(cx, cy);
+  await page.mouse.down();
+  await page.mouse.move(cx + 30, cy - 20, { steps: 4 });
+  await expect(viewport).toHaveAttribute('data-gizmo', 'hidden while dragging');
+  await page.keyboard.press('Delete');
+  await page.mouse.up();
+  await expect.poll(async () => (await editor.scene()).particles.length).toBe(1);
+  await expect(viewport).toHaveAttribute('data-gizmo', 'none');
+  await editor.waitReady();
+  // the other particle's gizmo: shown, and it drags (a stuck drag would refuse this)
+  const [other] = (await editor.scene()).particles;
+  await editor.clickWorld(other.position[0], other.position[1], 0);
+  await expect(viewport).toHaveAttribute('data-gizmo', 'shown');
+  const [ox, oy] = await editor.client(other.position[0], other.position[1], 0);
+  await page.mouse.move(ox + 1, oy + 1);
+  await page.mouse.move(ox, oy);
+  await page.mouse.down();
+  await page.mouse.move(ox + 50, oy - 20, { steps: 5 });
+  await expect(viewport).toHaveAttribute('data-gizmo', 'hidden while dragging');
+  await page.mouse.up();
+  await expect(viewport).toHaveAttribute('data-gizmo', 'shown');
+  await editor.waitReady();
+  expect((await editor.scene()).particles[0].position[0]).toBeGreaterThan(other.position[0] + 0.1);
+  expect(errors).toEqual([]);
+});

@@ -253,7 +253,9 @@ function start(): void {
     if (phase === 'start' && key) gizmoDrag = ParticleDrag.begin(doc, [key]);
     else if (phase === 'move' && gizmoDrag) gizmoDrag.moveTo([position]);
     else if (phase === 'end' && gizmoDrag) {
-      gizmoDrag.end(history);
+      // a particle deleted (or undone away) while the button was held: nothing left to move
+      const gone = gizmoDrag.keys.some((k) => !doc.state.particleKeys.includes(k));
+      if (!gone) gizmoDrag.end(history);
       gizmoDrag = null;
     }
   });

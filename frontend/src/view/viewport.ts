@@ -180,6 +180,8 @@ export class Viewport {
       // a press on a handle starts a drag: its first frame (the handle lit) is drawn at the
       // interactive resolution already, not with every segment at full size (50-70 ms on SwiftShader)
       if (dragging) this.setInteracting(true);
+      // detached mid-drag (the particle deleted with the button held) it stayed enabled for this release
+      if (!dragging) this.gizmo.enabled = this.gizmo.object !== undefined;
       this.syncGizmoVisibility();
       this.controls.enabled = !dragging;
       this.events.emit('gizmo', { phase: dragging ? 'start' : 'end', position: this.gizmoPosition() });
@@ -305,8 +307,10 @@ export class Viewport {
     }
     this.syncGizmoVisibility();
     // off while nothing is attached: its hover handler reads getBoundingClientRect on every
-    // pointer move, a forced layout per move of a 2D drag
-    this.gizmo.enabled = this.gizmo.object !== undefined;
+    // pointer move, a forced layout per move of a 2D drag. Kept on through a drag whose particle
+    // went away, so that the release ends the drag (disabled, it would ignore the release and
+    // stay dragging, refusing every later drag)
+    this.gizmo.enabled = this.gizmo.object !== undefined || this.gizmo.dragging;
     this.requestRender();
   }
 
