@@ -253,9 +253,7 @@ function start(): void {
     if (phase === 'start' && key) gizmoDrag = ParticleDrag.begin(doc, [key]);
     else if (phase === 'move' && gizmoDrag) gizmoDrag.moveTo([position]);
     else if (phase === 'end' && gizmoDrag) {
-      // a particle deleted (or undone away) while the button was held: nothing left to move
-      const gone = gizmoDrag.keys.some((k) => !doc.state.particleKeys.includes(k));
-      if (!gone) gizmoDrag.end(history);
+      gizmoDrag.end(history); // pushes nothing if the particle went away meanwhile (drag.ts)
       gizmoDrag = null;
     }
   });

@@ -43,18 +43,32 @@ export class ParticleDrag {
     this.moveTo(this.from.map((p) => p.map((x, i) => x + d[i])));
   }
 
+  /**
+   * Whether a dragged particle is gone: deleted, or undone away, while the button was held (the
+   * keyboard is not locked during a drag). The drag then moves nothing and pushes nothing.
+   */
+  get lost(): boolean {
+    const alive = this.doc.state.particleKeys;
+    return this.keys.some((k) => !alive.includes(k));
+  }
+
   /** Pointer-move with explicit positions, one per key (e.g. from TransformControls). */
   moveTo(positions: readonly Vec[]): void {
     if (!this.open) throw new Error('drag already ended');
     if (positions.length !== this.keys.length) throw new RangeError(`positions must have ${this.keys.length} entries, got ${positions.length}`);
     this.to = positions.map((p, i) => checkVector(`positions[${i}]`, p, this.doc.scene.dim));
+    if (this.lost) return;
     this.doc.apply(placed(this.doc.state, this.keys, this.to), PREVIEW_REASON);
   }
 
-  /** Pointer-up: push one command (null when nothing moved). */
+  /** Pointer-up: push one command (null when nothing moved, or a dragged particle is gone). */
   end(history: History): MoveParticlesCommand | null {
     if (!this.open) throw new Error('drag already ended');
     this.open = false;
+    if (this.lost) {
+      this.doc.endGesture();
+      return null;
+    }
     const moved = this.to.some((p, i) => p.some((x, j) => x !== this.from[i][j]));
     if (!moved) {
       this.doc.endGesture(); // back where it started: the previews' last state, now final
@@ -69,6 +83,7 @@ export class ParticleDrag {
   cancel(): void {
     if (!this.open) return;
     this.open = false;
+    if (this.lost) return;
     this.doc.apply(placed(this.doc.state, this.keys, this.from), CANCEL_REASON);
   }
 }
@@ -95,15 +110,27 @@ export class ControlPointDrag {
     return this.open;
   }
 
+  /** Whether the dragged point is gone (its curve deleted, or the point undone away, mid-drag). */
+  get lost(): boolean {
+    const i = this.doc.state.elementKeys.indexOf(this.key);
+    const element = i < 0 ? undefined : this.doc.scene.elements[i];
+    return element?.type !== 'curve' || element.controlPoints[this.index] === undefined;
+  }
+
   moveTo(point: readonly number[]): void {
     if (!this.open) throw new Error('drag already ended');
     this.to = checkVector('point', point, this.doc.scene.dim);
+    if (this.lost) return;
     this.doc.apply(withControlPoint(this.doc.state, this.key, this.index, this.to), PREVIEW_REASON);
   }
 
   end(history: History): MoveControlPointCommand | null {
     if (!this.open) throw new Error('drag already ended');
     this.open = false;
+    if (this.lost) {
+      this.doc.endGesture();
+      return null;
+    }
     if (this.to.every((x, i) => x === this.from[i])) {
       this.doc.endGesture();
       return null;
@@ -116,6 +143,7 @@ export class ControlPointDrag {
   cancel(): void {
     if (!this.open) return;
     this.open = false;
+    if (this.lost) return;
     this.doc.apply(withControlPoint(this.doc.state, this.key, this.index, this.from), CANCEL_REASON);
   }
 }

@@ -1,4 +1,6 @@
 import { describe, expect, it } from 'vitest';
+import { RemoveElementsCommand } from '../../src/model/commands/removeElements';
+import { RemoveParticlesCommand } from '../../src/model/commands/removeParticles';
 import { SetElementPropertyCommand } from '../../src/model/commands/setElementProperty';
 import { SetKernelACommand } from '../../src/model/commands/setKernelA';
 import { SetParticlePropertyCommand } from '../../src/model/commands/setParticleProperty';
@@ -52,6 +54,39 @@ describe('a drag is one undo step', () => {
     expect(reasons.slice(2)).toEqual(['preview', 'preview', 'gestureEnd']);
     expect(history.undoCount).toBe(0);
     expect(() => drag.moveTo([[1, 1]])).toThrow(/drag already ended/);
+  });
+
+  it('a particle deleted while dragged (the keyboard is live during a drag): the drag moves and pushes nothing more', () => {
+    const doc = fixtureDoc();
+    const history = new History();
+    const drag = ParticleDrag.begin(doc, ['p1']);
+    drag.moveBy([0.5, 0.5]);
+    history.execute(new RemoveParticlesCommand(doc, ['p1']));
+    const count = doc.scene.particles.length;
+    expect(() => drag.moveBy([1, 1])).not.toThrow();
+    expect(drag.end(history)).toBeNull();
+    expect(doc.state.particleKeys).not.toContain('p1');
+    expect(doc.scene.particles).toHaveLength(count);
+    expect(history.undoCount).toBe(1); // the deletion alone, undoable
+    history.undo();
+    expect(doc.state.particleKeys).toContain('p1');
+    // Escape after the deletion puts nothing back either
+    const again = ParticleDrag.begin(doc, ['p1']);
+    history.execute(new RemoveParticlesCommand(doc, ['p1']));
+    expect(() => again.cancel()).not.toThrow();
+    expect(doc.state.particleKeys).not.toContain('p1');
+  });
+
+  it('a curve deleted while one of its points is dragged: the drag moves and pushes nothing more', () => {
+    const doc = fixtureDoc();
+    const history = new History();
+    const drag = ControlPointDrag.begin(doc, 'e5', 1);
+    drag.moveTo([3, 3]);
+    history.execute(new RemoveElementsCommand(doc, ['e5']));
+    expect(() => drag.moveTo([4, 4])).not.toThrow();
+    expect(drag.end(history)).toBeNull();
+    expect(doc.state.elementKeys).not.toContain('e5');
+    expect(history.undoCount).toBe(1);
   });
 
   it('drags a control point as one step', () => {
