@@ -50,11 +50,12 @@
  *     [--resolutions full,auto] [--repeat 1] [--trace] [--compare BUILT_FRONTEND_DIR] [--ceiling]
  */
 import { spawn, execSync } from 'node:child_process';
-import { existsSync, readdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { existsSync, readFileSync, writeFileSync } from 'node:fs';
 import os from 'node:os';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from '@playwright/test';
+import { cpuByRole, cpuShares } from './cpu.mjs';
 
 const ROOT = join(dirname(fileURLToPath(import.meta.url)), '..');
 
@@ -124,66 +125,8 @@ async function waitForHealth(url, server, timeoutMs = 60_000) {
   throw new Error(`the server did not answer ${url} within ${timeoutMs / 1000} s`);
 }
 
-/**
- * CPU seconds so far of this script's process tree, by role: the server(s), Chromium's GPU process
- * (SwiftShader rasterises there), its renderer (the page), the rest of Chromium, and this client.
- * Read from /proc (Linux); an empty map elsewhere.
- */
-function cpuByRole(serverPids) {
-  const HZ = 100; // USER_HZ: the unit of utime / stime in /proc/<pid>/stat on Linux
-  const procs = new Map();
-  let entries;
-  try {
-    entries = readdirSync('/proc').filter((d) => /^\d+$/.test(d));
-  } catch {
-    return new Map();
-  }
-  for (const pid of entries) {
-    try {
-      const stat = readFileSync(`/proc/${pid}/stat`, 'utf8');
-      const fields = stat.slice(stat.lastIndexOf(')') + 2).split(' '); // after "pid (comm) "
-      const cmd = readFileSync(`/proc/${pid}/cmdline`, 'utf8').replaceAll('\0', ' ');
-      procs.set(Number(pid), { ppid: Number(fields[1]), ticks: Number(fields[11]) + Number(fields[12]), cmd });
-    } catch {
-      // exited while we looked
-    }
-  }
-  const ancestorIs = (pid, root) => {
-    for (let p = pid, hops = 0; p > 1 && hops < 64; p = procs.get(p)?.ppid ?? 0, hops++) if (p === root) return true;
-    return false;
-  };
-  const roles = new Map();
-  // the whole machine (/proc/stat's first line, summed over cores): 'steal' is time the hypervisor
-  // gave this VM's cores to someone else, which slows every process here alike
-  try {
-    const [, user, nice, system, idle, iowait, irq, softirq, steal] = readFileSync('/proc/stat', 'utf8').split('\n')[0].trim().split(/\s+/).map(Number);
-    roles.set('machine: idle', (idle + iowait) / HZ);
-    roles.set('machine: stolen by the hypervisor', steal / HZ);
-    roles.set('machine: busy', (user + nice + system + irq + softirq) / HZ);
-  } catch {
-    // not Linux
-  }
-  for (const [pid, { ticks, cmd }] of procs) {
-    let role = null;
-    if (serverPids.some((server) => ancestorIs(pid, server))) role = 'server';
-    else if (pid === process.pid) role = 'bench client (node)';
-    else if (ancestorIs(pid, process.pid)) {
-      if (cmd.includes('--type=gpu-process')) role = 'Chromium GPU process';
-      else if (cmd.includes('--type=renderer')) role = 'Chromium renderer';
-      else role = 'Chromium, other';
-    }
-    if (role) roles.set(role, (roles.get(role) ?? 0) + ticks / HZ);
-  }
-  return roles;
-}
-
 /** Above this share of a core stolen by the hypervisor during a run, its row is flagged. */
 const STEAL_WARNING = 0.1;
-
-/** Per-role share of one core between two cpuByRole snapshots `seconds` apart. */
-function cpuShares(before, after, seconds) {
-  return [...after.entries()].map(([role, s]) => ({ role, share: (s - (before.get(role) ?? 0)) / seconds }));
-}
 
 /** Editor renders per second of a recorded run. */
 const rendersPerSecond = (r) => (1000 * r.renders) / (r.stamps[r.stamps.length - 1] - r.stamps[0]);
@@ -590,11 +533,7 @@ async function main() {
       if (!args.ceiling) continue;
       // the bare canvas at the smallest buffer the editor's drags drew at (its interactive one)
       bare ??= await openBareCanvas(browser, editors[0].page, smallestBuffer(rows.filter((r) => r.resolution)));
-      const drawn = await measured(async () => {
-        const recording = bare.page.evaluate(recordInPage, args.seconds * 1000);
-        const moves = await drag(bare.input, bare.from, args.seconds);
-        return { ...(await recording), moves };
-      });
+      const drawn = await recordWhileDragging(bare, bare.from, 'left');
       const name = `bare WebGL canvas of ${bare.size}, cleared per pointer move: this browser's ceiling`;
       rows.push({ name, ...summarise(drawn.stamps), ...drawn, revisionsShown: 0 });
     }

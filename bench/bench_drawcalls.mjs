@@ -6,17 +6,16 @@
  * This page draws, every animation frame, a clear and then N small line sets (48 vertices each,
  * a uniform changed between them as three.js does) into a canvas of the editor's interactive
  * drawing buffer (366 x 327 shown at 700 x 625), and reads the GPU process's CPU time from /proc
- * over --seconds for each N, the Ns taking turns in every repeat. The vertex and pixel work is
- * negligible, so the rise with N is the fixed cost per draw: the reason the editor draws each
+ * (bench/cpu.mjs) over --seconds for each N, the Ns taking turns in every repeat. The vertex and
+ * pixel work is negligible, so the rise with N is the fixed cost per draw: the reason the editor draws each
  * layer as one object (view/guideLayer.ts, the particle dots in one point set, the move gizmo
  * hidden while it drags). The machine's stolen time (the hypervisor's) is printed per row.
  *
  *   node bench/bench_drawcalls.mjs [--counts 0,1,5,10,20] [--seconds 3] [--repeat 3]
  */
-import { execSync } from 'node:child_process';
-import { readFileSync } from 'node:fs';
 import os from 'node:os';
 import { chromium } from '@playwright/test';
+import { cpuByRole } from './cpu.mjs';
 
 function parseArgs(argv) {
   const args = { counts: [0, 1, 5, 10, 20], seconds: 3, repeat: 3 };
@@ -36,31 +35,11 @@ function parseArgs(argv) {
   return args;
 }
 
-const HZ = 100; // USER_HZ, the unit of /proc's CPU times
-const processTicks = (pid) => {
-  const stat = readFileSync(`/proc/${pid}/stat`, 'utf8');
-  const fields = stat.slice(stat.lastIndexOf(')') + 2).split(' ');
-  return Number(fields[11]) + Number(fields[12]);
-};
-/** The pid of the GPU process of the Chromium this script launched (another may be running). */
-function ownGpuProcess() {
-  const parents = new Map();
-  const gpu = [];
-  for (const line of execSync('ps -eo pid=,ppid=,args=').toString().split('\n')) {
-    const [pid, ppid, ...args] = line.trim().split(/\s+/);
-    if (!pid) continue;
-    parents.set(Number(pid), Number(ppid));
-    if (args.join(' ').includes('--type=gpu-process')) gpu.push(Number(pid));
-  }
-  const ours = gpu.find((pid) => {
-    for (let p = pid, hops = 0; p > 1 && hops < 64; p = parents.get(p) ?? 0, hops++) if (p === process.pid) return true;
-    return false;
-  });
-  if (ours === undefined) throw new Error('no GPU process under this script\'s Chromium (is this Linux, with /usr/bin/chromium?)');
-  return ours;
+/** This script's Chromium GPU process and the hypervisor's stolen time so far, CPU seconds. */
+function gpuAndStolen() {
+  const roles = cpuByRole([]);
+  return { gpu: roles.get('Chromium GPU process') ?? 0, stolen: roles.get('machine: stolen by the hypervisor') ?? 0 };
 }
-
-const stolenTicks = () => Number(readFileSync('/proc/stat', 'utf8').split('\n')[0].trim().split(/\s+/)[8]);
 
 const PAGE = `<canvas id="c" width="366" height="327" style="width:700px;height:625px"></canvas><script>
 const gl = document.getElementById('c').getContext('webgl2', { antialias: false });
@@ -105,7 +84,7 @@ async function main() {
       const info = gl.getExtension('WEBGL_debug_renderer_info');
       return info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER);
     });
-    const gpuPid = ownGpuProcess();
+    if (!gpuAndStolen().gpu) throw new Error('no CPU time read for this script\'s Chromium GPU process (is this Linux, with /usr/bin/chromium?)');
     console.log(`- date: ${new Date().toISOString().slice(0, 16).replace('T', ' ')} UTC; ${os.cpus().length} cores; load average ${os.loadavg().map((l) => l.toFixed(2)).join(' / ')}`);
     console.log(`- WebGL renderer: ${renderer}\n`);
     console.log('| draw calls per frame | repeat | fps | GPU process CPU per frame | stolen by the hypervisor (share of a core) |');
@@ -114,13 +93,13 @@ async function main() {
       for (const n of args.counts) {
         await page.evaluate((count) => { window.drawCalls = count; }, n);
         await page.waitForTimeout(300); // frames of the previous count out of the way
-        const [f0, g0, s0, t0] = [await page.evaluate(() => window.frames), processTicks(gpuPid), stolenTicks(), performance.now()];
+        const [f0, c0, t0] = [await page.evaluate(() => window.frames), gpuAndStolen(), performance.now()];
         await page.waitForTimeout(1000 * args.seconds);
-        const [f1, g1, s1, t1] = [await page.evaluate(() => window.frames), processTicks(gpuPid), stolenTicks(), performance.now()];
+        const [f1, c1, t1] = [await page.evaluate(() => window.frames), gpuAndStolen(), performance.now()];
         const seconds = (t1 - t0) / 1000;
         const frames = f1 - f0;
         if (frames === 0) throw new Error(`no frame drawn in ${seconds.toFixed(1)} s with ${n} draw calls (is the page hidden?)`);
-        console.log(`| ${n} | ${rep} | ${(frames / seconds).toFixed(1)} | ${((1000 * (g1 - g0)) / HZ / frames).toFixed(2)} ms | ${((100 * (s1 - s0)) / HZ / seconds).toFixed(0)} % |`);
+        console.log(`| ${n} | ${rep} | ${(frames / seconds).toFixed(1)} | ${((1000 * (c1.gpu - c0.gpu)) / frames).toFixed(2)} ms | ${((100 * (c1.stolen - c0.stolen)) / seconds).toFixed(0)} % |`);
       }
     }
   } finally {

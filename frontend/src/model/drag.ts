@@ -65,13 +65,9 @@ export class ParticleDrag {
   end(history: History): MoveParticlesCommand | null {
     if (!this.open) throw new Error('drag already ended');
     this.open = false;
-    if (this.lost) {
-      this.doc.endGesture();
-      return null;
-    }
     const moved = this.to.some((p, i) => p.some((x, j) => x !== this.from[i][j]));
-    if (!moved) {
-      this.doc.endGesture(); // back where it started: the previews' last state, now final
+    if (!moved || this.lost) {
+      this.doc.endGesture(); // back where it started (the previews' last state, now final), or gone
       return null;
     }
     const command = new MoveParticlesCommand(this.doc, this.keys, this.from, this.to);
@@ -127,11 +123,7 @@ export class ControlPointDrag {
   end(history: History): MoveControlPointCommand | null {
     if (!this.open) throw new Error('drag already ended');
     this.open = false;
-    if (this.lost) {
-      this.doc.endGesture();
-      return null;
-    }
-    if (this.to.every((x, i) => x === this.from[i])) {
+    if (this.lost || this.to.every((x, i) => x === this.from[i])) {
       this.doc.endGesture();
       return null;
     }

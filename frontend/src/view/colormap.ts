@@ -37,8 +37,8 @@ export function rampColor(t: number): RGB {
 /**
  * The ramp as WebGL vertex and instance colours. three.js takes those as linear RGB and encodes
  * its output to sRGB, so a ramp value written as is drew lighter than the legend shows it
- * (viridis's darkest colour rgb(68 1 84), the legend's low end then, came out near rgb(141 16 155)). Converted with
- * three.js's own sRGB decoding, once per entry of a table (a conversion per vertex would be three
+ * (viridis's darkest colour rgb(68 1 84), the legend's low end then, came out near
+ * rgb(141 16 155)). Converted with three.js's own sRGB decoding, once per entry of a table (a conversion per vertex would be three
  * powers each, for the 66 000 vertices of a tornado's full set).
  */
 export const VERTEX_RAMP_SIZE = 1024;

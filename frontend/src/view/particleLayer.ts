@@ -74,7 +74,7 @@ function writeAttributes(target: Points | LineSegments, data: Record<string, rea
 /**
  * Round point sprites whose size (CSS pixels) comes per vertex from a `pointSize` attribute:
  * the particles' and the generated particles' dots, two sizes, in one draw call (on SwiftShader
- * each draw costs the GPU process a fixed time, README "Dragging in the editor").
+ * each draw costs the GPU process a fixed time, README "Fewer draw calls per frame").
  */
 export function dotsMaterial(sprite: DataTexture): PointsMaterial {
   // size 1: three.js sets the size uniform to size x the pixel ratio, the factor per vertex

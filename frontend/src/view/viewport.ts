@@ -180,9 +180,7 @@ export class Viewport {
       // a press on a handle starts a drag: its first frame (the handle lit) is drawn at the
       // interactive resolution already, not with every segment at full size (50-70 ms on SwiftShader)
       if (dragging) this.setInteracting(true);
-      // detached mid-drag (the particle deleted with the button held) it stayed enabled for this release
-      if (!dragging) this.gizmo.enabled = this.gizmo.object !== undefined;
-      this.syncGizmoVisibility();
+      this.syncGizmoState();
       this.controls.enabled = !dragging;
       this.events.emit('gizmo', { phase: dragging ? 'start' : 'end', position: this.gizmoPosition() });
     });
@@ -305,12 +303,7 @@ export class Viewport {
     } else if (this.gizmo.object) {
       this.gizmo.detach();
     }
-    this.syncGizmoVisibility();
-    // off while nothing is attached: its hover handler reads getBoundingClientRect on every
-    // pointer move, a forced layout per move of a 2D drag. Kept on through a drag whose particle
-    // went away, so that the release ends the drag (disabled, it would ignore the release and
-    // stay dragging, refusing every later drag)
-    this.gizmo.enabled = this.gizmo.object !== undefined || this.gizmo.dragging;
+    this.syncGizmoState();
     this.requestRender();
   }
 
@@ -375,13 +368,19 @@ export class Viewport {
   }
 
   /**
-   * The gizmo is drawn while attached, except while it drags (as Blender's move gizmo): the
-   * particle's glyph shows the move, and the gizmo's handles and helper lines were 19 of a drag
-   * frame's 29 draw calls, each a fixed cost on SwiftShader. attach() shows it again, even mid-drag.
+   * The gizmo's visibility, input and probe from whether it is attached and dragging, after either
+   * changes. Drawn while attached, except while it drags (as Blender's move gizmo): the particle's
+   * glyph shows the move, and its handles and helper lines were 19 of a drag frame's 29 draw
+   * calls, each a fixed cost on SwiftShader (attach() shows it again, even mid-drag). Enabled while
+   * attached only: its hover handler reads getBoundingClientRect on every pointer move, a forced
+   * layout per move of a 2D drag; but kept on through a drag whose particle went away, so that the
+   * release ends the drag (disabled, it ignores the release and stays dragging, refusing every
+   * later drag).
    */
-  private syncGizmoVisibility(): void {
+  private syncGizmoState(): void {
     const attached = this.gizmo.object !== undefined;
     this.gizmo.getHelper().visible = attached && !this.gizmo.dragging;
+    this.gizmo.enabled = attached || this.gizmo.dragging;
     this.root.dataset.gizmo = !attached ? 'none' : this.gizmo.dragging ? 'hidden while dragging' : 'shown';
   }
 
