@@ -45,6 +45,8 @@
  * SwiftShader the renderer's main thread waits on the GPU process (WaitForGetOffset: the canvas
  * read back for software compositing), which scales with drawing-buffer pixels, while the
  * compositor's SoftwareRenderer::DoDrawQuad draws the page (an up-scaled canvas costs it more).
+ * TRACE_OUT=prefix also writes each trace's raw events to prefix.1.json, prefix.2.json, ... (in
+ * the order the traces end), for a look at single frames.
  *
  *   node bench/bench_drag.mjs [--preset vortex-pair-2d] [--seconds 4] [--port 8793] [--overlays] [--profile]
  *     [--resolutions full,auto] [--repeat 1] [--trace] [--compare BUILT_FRONTEND_DIR] [--ceiling]
@@ -241,6 +243,8 @@ function recordInPage(ms) {
   });
 }
 
+let tracesWritten = 0;
+
 /** Start a Chrome trace (renderer, GPU process, compositor) of the page's browser. */
 async function startTrace(page) {
   const cdp = await page.context().newCDPSession(page);
@@ -255,6 +259,7 @@ async function startTrace(page) {
 async function stopTrace({ cdp, events, done }) {
   await cdp.send('Tracing.end');
   await done;
+  if (process.env.TRACE_OUT) writeFileSync(`${process.env.TRACE_OUT}.${++tracesWritten}.json`, JSON.stringify(events));
   const names = new Map();
   for (const e of events) {
     if (e.ph === 'M' && e.name === 'thread_name') names.set(`${e.pid}:${e.tid}`, e.args.name);

@@ -68,6 +68,7 @@ def param_array(params: TraceParams, proximity: float = 0.0) -> np.ndarray:
     P[K.P_ADAPTIVE] = 1.0 if params.method == "dopri5" else 0.0
     P[K.P_MAX_STEPS] = params.max_steps
     P[K.P_PROXIMITY] = proximity
+    P[K.P_MAX_TURN] = 0.0 if params.max_turn is None else params.max_turn
     return P
 
 

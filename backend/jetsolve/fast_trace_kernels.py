@@ -25,6 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import fast_trace_field
+from .integrate import TURN_MAX_GROWTH, TURN_MIN_STEP_RATIO
 from .termination import REASON_CODE
 
 AVAILABLE = fast_trace_field.AVAILABLE
@@ -34,7 +35,8 @@ P_STEP, P_RTOL, P_ATOL, P_MAX_LENGTH, P_MIN_SPEED, P_LOOP_TOL, P_MAX_STEP, P_MIN
 P_LO = 8  # 3 entries
 P_HI = 11  # 3 entries
 P_HAS_BOUNDS, P_ADAPTIVE, P_MAX_STEPS, P_PROXIMITY = 14, 15, 16, 17
-P_SIZE = 18
+P_MAX_TURN = 18  # 0: RK4 steps of fixed length
+P_SIZE = 19
 
 # Layout of the evenly spaced run's state array.
 # (S_TRACED, S_TRACED_VERTICES: candidates traced and their vertices, accepted or not; diagnostics.)
@@ -94,6 +96,26 @@ if AVAILABLE:
         for c in range(3):
             xn[k, c] = x[k, c] + h * (b[0] * K[0, c] + b[1] * K[1, c] + b[2] * K[2, c] + b[3] * K[3, c])
         velocity_at(V, G, T0, S0, T1, S1, xn[k, 0], xn[k, 1], xn[k, 2], un, k, acc)
+
+    @njit(**_opts)
+    def _turn_limited_step(u, un, k, h, max_turn, step):
+        """integrate.turn_limited_steps for head k: the step after one of length h from u[k] to un[k]."""
+        dot = u[k, 0] * un[k, 0] + u[k, 1] * un[k, 1] + u[k, 2] * un[k, 2]
+        n2 = (u[k, 0] * u[k, 0] + u[k, 1] * u[k, 1] + u[k, 2] * u[k, 2]) * (
+            un[k, 0] * un[k, 0] + un[k, 1] * un[k, 1] + un[k, 2] * un[k, 2])
+        cos = dot / max(np.sqrt(n2), _TINY)
+        factor = SAFETY * max_turn / np.arccos(min(max(cos, -1.0), 1.0))
+        factor = 1.0 if np.isnan(factor) else min(factor, TURN_MAX_GROWTH)
+        return min(max(h * factor, TURN_MIN_STEP_RATIO * step), step)
+
+    @njit(**_opts)
+    def _first_turn_step(V, G, T0, S0, T1, S1, x, u, un, k, sign, max_turn, step, K, W, acc):
+        """integrate.first_turn_steps for head k (un[k] is scratch)."""
+        _direction(u, k, sign, K, 0)
+        for c in range(3):
+            W[0, c] = x[k, c] + 0.5 * step * K[0, c]
+        velocity_at(V, G, T0, S0, T1, S1, W[0, 0], W[0, 1], W[0, 2], un, k, acc)
+        return _turn_limited_step(u, un, k, 0.5 * step, max_turn, step)
 
     @njit(**_opts)
     def _dopri5(V, G, T0, S0, T1, S1, x, u, xn, un, k, h, sign, a, e, exponent, rtol, atol, max_step, dim, K, W, acc):
@@ -247,6 +269,11 @@ if AVAILABLE:
             return
         live = np.ones(2, dtype=np.bool_)
         h = np.full(2, P[P_STEP])
+        max_turn = P[P_MAX_TURN]
+        if max_turn > 0 and not P[P_ADAPTIVE] > 0:
+            for k in range(2):
+                h[k] = _first_turn_step(V, G, T0, S0, T1, S1, x, u, un, k, 1.0 if k == 0 else -1.0, max_turn, P[P_STEP],
+                                        K, W, acc)
         length = np.zeros(2)
         steps = np.zeros(2, dtype=np.int64)
         armed = np.zeros(2, dtype=np.bool_)
@@ -277,7 +304,7 @@ if AVAILABLE:
                 else:
                     _rk4(V, G, T0, S0, T1, S1, x, u, xn, un, k, h[k], sign, b4, K, W, acc)
                     accepted[k] = True
-                    next_h[k] = h[k]
+                    next_h[k] = _turn_limited_step(u, un, k, h[k], max_turn, P[P_STEP]) if max_turn > 0 else h[k]
                 if accepted[k]:
                     for c in range(3):
                         pos[k, c] = xn[k, c]
@@ -312,7 +339,8 @@ if AVAILABLE:
                     miss2 = 0.0
                     for c in range(3):
                         miss2 += (pos[o, c] - x[k, c] - t * (xn[k, c] - x[k, c])) ** 2
-                    loop_stop[k] = miss2 < tol * tol
+                    reach = min(tol, h[k]) if max_turn > 0 else tol
+                    loop_stop[k] = miss2 < reach * reach
                     loop_t[k] = t
             for k in range(2):
                 if not accepted[k]:

@@ -14,7 +14,20 @@ there, so :class:`~jetsolve.termination.Stagnation` also stops a head whose
 direction flips or that stalls within a step, and a DOPRI5 step collapsing
 below ``1e-6 step`` ends the head as "stagnation" too.
 
-Every head carries its own step size.  RK4 uses a fixed step; Dormand-Prince
+Every head carries its own step size.  RK4 uses a fixed step, or with
+``max_turn`` a step limited by the line's turn, so that each step turns by
+about ``max_turn`` (radians) at most where the line curls: from the turn of
+the step just taken (the angle between u at its start and at its end)::
+
+    h_new = clip(h min(0.9 max_turn / turn, 2), step / 16, step)
+
+and for the first step the turn over half a step from the seed (one field
+call more per head).  Every step is accepted, so the steps, and the lines,
+change continuously with the field (a grid's interpolation error moves the
+vertices by as little as with fixed steps); ``step / 16`` bounds the cost at a
+vortex core or a saddle narrower than that.  The vertices are the steps' ends:
+fixed steps draw a core whose radius is near the step as a polygon,
+turn-limited ones as a curve.  Dormand-Prince
 5(4) adapts it with the usual controller (as ``scipy.integrate.RK45``)::
 
     err   = h sum_i e_i k_i,  scale = atol + rtol max(|x|, |x_new|)
@@ -58,6 +71,8 @@ __all__ = [
     "TraceCancelled",
     "HeadTraces",
     "rk4_step",
+    "turn_limited_steps",
+    "first_turn_steps",
     "dopri5_step",
     "standard_events",
     "trace_heads",
@@ -72,6 +87,10 @@ MAX_FACTOR = 10.0
 # An adaptive step below MIN_STEP_RATIO * params.step means the direction field
 # is singular there (a stagnation point): the head stops with "stagnation".
 MIN_STEP_RATIO = 1e-6
+# A turn-limited RK4 step (TraceParams.max_turn) is never shorter than this times params.step.
+TURN_MIN_STEP_RATIO = 1.0 / 16.0
+# Growth of a turn-limited step per accepted step, at most.
+TURN_MAX_GROWTH = 2.0
 # Steps between two calls of should_stop.
 CHECK_EVERY = 16
 METHODS = ("rk4", "dopri5")
@@ -109,6 +128,10 @@ class TraceParams:
         Box the lines are clipped to; both None means unbounded.
     max_step : float or None
         Largest DOPRI5 step (keeps the polyline smooth); None means ``10 step``.
+    max_turn : float or None
+        RK4 only: the turn per step (radians, in (0, pi]) the step is
+        shortened to where the line curls (module notes).  None: every step
+        is ``step`` long.
     """
 
     method: str = "rk4"
@@ -122,6 +145,7 @@ class TraceParams:
     bounds_min: tuple[float, ...] | None = None
     bounds_max: tuple[float, ...] | None = None
     max_step: float | None = None
+    max_turn: float | None = None
 
     def __post_init__(self):
         if self.method not in METHODS:
@@ -140,6 +164,11 @@ class TraceParams:
             _check_positive("loop_tolerance", self.loop_tolerance)
         if self.max_step is not None:
             _check_positive("max_step", self.max_step)
+        if self.max_turn is not None:
+            if self.method != "rk4":
+                raise ValueError(f"max_turn applies to method 'rk4' only, got method {self.method!r}")
+            if not (isinstance(self.max_turn, (int, float)) and 0 < self.max_turn <= math.pi):
+                raise ValueError(f"max_turn must be in (0, pi] radians, got {self.max_turn!r}")
         if (self.bounds_min is None) != (self.bounds_max is None):
             raise ValueError("bounds_min and bounds_max must be given together")
         if self.bounds_min is not None:
@@ -263,6 +292,32 @@ def rk4_step(velocity: Velocity, x, u, h, sign) -> StepOutcome:
     return StepOutcome(x_new, velocity(x_new), np.ones(x.shape[0], dtype=bool), h)
 
 
+def turn_limited_steps(u, u_new, h, max_turn: float, step: float) -> np.ndarray:
+    """The steps that follow RK4 steps of length ``h`` from velocity ``u`` to ``u_new`` (module notes).
+
+    ``h`` scaled by ``0.9 max_turn / turn`` (at most doubled), within
+    ``[step / 16, step]``; the turn is the angle between ``u`` and ``u_new``,
+    and a NaN turn (a non-finite velocity, for the events to end the head)
+    keeps ``h``.
+    """
+    norms = np.sqrt(row_sqnorm(u) * row_sqnorm(u_new))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cos = np.einsum("ij,ij->i", u, u_new) / np.maximum(norms, _TINY)
+        factor = SAFETY * max_turn / np.arccos(np.clip(cos, -1.0, 1.0))
+    factor = np.where(np.isnan(factor), 1.0, np.minimum(factor, TURN_MAX_GROWTH))
+    return np.clip(h * factor, TURN_MIN_STEP_RATIO * step, step)
+
+
+def first_turn_steps(velocity: Velocity, x, u, sign, max_turn: float, step: float) -> np.ndarray:
+    """The first turn-limited steps from ``x`` (velocity ``u``): as if a step of half ``step`` had just been taken.
+
+    One field call: u half a step along the direction at ``x``; the curvature
+    of that half step sets the first step (at most ``step``).
+    """
+    probe = velocity(x + 0.5 * step * _direction(u, np.asarray(sign, dtype=float)))
+    return turn_limited_steps(u, probe, np.full(x.shape[0], 0.5 * step), max_turn, step)
+
+
 def dopri5_step(velocity: Velocity, x, u, h, sign, rtol, atol, max_step, min_step=0.0) -> StepOutcome:
     """One adaptive Dormand-Prince 5(4) attempt in arc length for every head.
 
@@ -340,7 +395,7 @@ def standard_events(params: TraceParams, n_heads: int) -> list[Event]:
     events: list[Event] = []
     if params.bounds_min is not None:
         events.append(Bounds(params.bounds_min, params.bounds_max))
-    events.append(LoopClosure(params.resolved_loop_tolerance, n_heads))
+    events.append(LoopClosure(params.resolved_loop_tolerance, n_heads, within_step=params.max_turn is not None))
     if math.isfinite(params.max_length):
         events.append(MaxLength(params.max_length))
     events.append(Stagnation(params.min_speed))
@@ -463,6 +518,8 @@ def trace_heads(
     live = code < 0
     heads, x, u, sign, length, steps = heads[live], x[live], u[live], sign[live], length[live], steps[live]
     h = np.full(heads.shape[0], float(params.step))
+    if params.max_turn is not None and heads.size:
+        h = first_turn_steps(velocity, x, u, sign, params.max_turn, params.step)
 
     adaptive = params.method == "dopri5"
     max_step = params.resolved_max_step
@@ -478,6 +535,8 @@ def trace_heads(
             out = dopri5_step(velocity, x, u, h, sign, params.rtol, params.atol, max_step)
         else:
             out = rk4_step(velocity, x, u, h, sign)
+            if params.max_turn is not None:
+                out = out._replace(next_step=turn_limited_steps(u, out.velocity, h, params.max_turn, params.step))
         n_act = heads.shape[0]
         acc = out.accepted
         all_acc = bool(acc.all())

@@ -53,6 +53,13 @@ STEPS_PER_SEPARATION = 3
 #: 3D lines: steps per scene extent, and the longest line per direction in extents.
 STEPS_PER_EXTENT_3D = 80
 LINE_LENGTH_3D = 1.5
+#: Largest turn of one RK4 step, radians (TraceParams.max_turn; about 11.5 degrees): steps are
+#: shortened where a line curls, so a vortex core about a step wide is drawn round, not as a
+#: polygon (fixed steps turned up to 68 degrees per vertex in the 2D vortex pair's lines).
+MAX_TURN = 0.2
+#: 3D lines: about 17 degrees (0.2 made the helix preset's full pass 1.5x slower; 3D views show
+#: them in perspective, smaller).
+MAX_TURN_3D = 0.3
 #: Coarse pass: RK4 steps per scene extent (the step) and per direction (the length).
 COARSE_STEPS = 32
 #: Coarse pass: default number of lines.
@@ -124,6 +131,7 @@ def trace_params(solution: SceneSolution, settings: PreviewSettings) -> TracePar
     return TraceParams(
         method=settings.method,
         step=step,
+        max_turn=(MAX_TURN if scene.dim == 2 else MAX_TURN_3D) if settings.method == "rk4" else None,
         max_steps=max_steps,
         max_length=max_length,
         min_speed=1e-6 * max(1.0, _speed_scale(solution)),
@@ -212,6 +220,7 @@ def coarse_params(solution: SceneSolution) -> TraceParams:
     return TraceParams(
         method="rk4",
         step=extent / COARSE_STEPS,
+        max_turn=MAX_TURN,
         max_steps=COARSE_STEPS,
         min_speed=1e-6 * max(1.0, _speed_scale(solution)),
         bounds_min=tuple(scene.bounds_min.tolist()),

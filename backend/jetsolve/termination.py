@@ -265,6 +265,11 @@ class LoopClosure:
         Distance under which a head is said to reach its partner.
     n_heads : int
         Number of heads M (the event keeps one flag per head).
+    within_step : bool
+        Reach the partner within ``min(tolerance, step)`` of the last segment
+        instead (steps shorter than the tolerance, as turn-limited RK4 takes
+        where a line curls: the heads meet less than a step apart, so the
+        closing chord is no longer than a step).
 
     Notes
     -----
@@ -285,8 +290,9 @@ class LoopClosure:
     reason = "loop"
     stops_partner = True
 
-    def __init__(self, tolerance: float, n_heads: int):
+    def __init__(self, tolerance: float, n_heads: int, within_step: bool = False):
         self.tolerance = float(tolerance)
+        self.within_step = bool(within_step)
         self.armed = np.zeros(n_heads, dtype=bool)
         self._hit = np.zeros(n_heads, dtype=bool)
 
@@ -306,7 +312,8 @@ class LoopClosure:
             t = np.where(seg2 > 0, row_dot(rel, seg) / seg2, 0.0)
         t = np.clip(t, 0.0, 1.0)
         miss = rel - t[:, None] * seg
-        stop = armed & (row_sqnorm(miss) < self.tolerance**2)
+        reach = np.minimum(self.tolerance, ctx.step) if self.within_step else self.tolerance
+        stop = armed & (row_sqnorm(miss) < reach**2)
         if not stop.any():
             return None
         # Never run past the partner, so the closing chord follows the flow:

@@ -1,6 +1,8 @@
 """The compiled tracer (fast_trace*.py): same lines as the reference, known streamlines, grid accuracy."""
 
+import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -68,6 +70,23 @@ def test_fast_path_traces_the_reference_lines(d, mode, method):
     _assert_same_lines(ref, got, atol=1e-12 if method == "rk4" else 1e-8)
     reasons = {line.stop_forward for line in got} | {line.stop_backward for line in got}
     assert len(reasons) >= 2  # the comparison covers more than one kind of stop
+
+
+@pytest.mark.parametrize("d", [2, 3])
+@pytest.mark.parametrize("mode", ["exact", "grid"])
+def test_fast_path_traces_the_reference_turn_limited_lines(d, mode):
+    field = _jets(d, 12, seed=d)
+    lo, hi = (-2.0,) * d, (2.0,) * d
+    fast = FastField.for_field(field, mode, lo, hi)
+    seeds = np.random.default_rng(7).uniform(-1.9, 1.9, (25, d))
+    params = TraceParams(step=0.2, max_turn=0.2, max_steps=400, max_length=6.0, bounds_min=lo, bounds_max=hi)
+    ref = trace_streamlines(fast.__call__, seeds, params)
+    got = trace_streamlines(fast, seeds, params)
+    _assert_same_lines(ref, got, atol=1e-12)
+    # the steps were shortened, within bounds (the first and last chords may be cut at the box or a stop)
+    chords = np.concatenate([np.linalg.norm(np.diff(line.points, axis=0), axis=1)[1:-1] for line in got])
+    assert 0.9 * 0.2 / 16 <= chords.min() < 0.5 * 0.2  # a chord is a little shorter than its step
+    assert sum(line.closed for line in got) >= 1  # and some lines closed within a step
 
 
 def test_fast_exact_field_evaluates_the_jet_field():
@@ -390,3 +409,32 @@ def test_a_grid_too_fine_for_the_box_falls_back_to_the_exact_field():
     fast = FastField.for_field(field, "grid", (-2.0,) * 3, (2.0,) * 3)
     assert fast.mode == "exact" and (4 / (0.05 / 3)) ** 3 > AUTO_GRID_NODES[3]
     assert FastField.for_field(field, "grid", (-0.2,) * 3, (0.2,) * 3).mode == "grid"
+
+
+VORTEX_PAIR_2D = Path(__file__).resolve().parents[3] / "examples" / "vortex-pair-2d.json"
+
+
+@pytest.mark.parametrize("field", ["exact", "grid"])
+def test_preview_lines_turn_smoothly_round_vortex_cores(field):
+    import jetsolve.preview as preview
+
+    def sharpest_visible_turn(lines, step):
+        # turns between chords of at least step / 4 (smaller ones sit a pixel from a core's centre)
+        worst = 0.0
+        for line in lines:
+            chords = np.diff(line.points, axis=0)
+            length = np.linalg.norm(chords, axis=1)
+            cos = np.einsum("ij,ij->i", chords[:-1], chords[1:]) / np.maximum(length[:-1] * length[1:], 1e-300)
+            visible = (length[:-1] >= step / 4) & (length[1:] >= step / 4)
+            if visible.any():
+                worst = max(worst, float(np.arccos(np.clip(cos[visible], -1, 1)).max()))
+        return worst
+
+    # two counter-rotating vortices: lines circle cores a step or two wide
+    solution = preview.solve_scene(json.loads(VORTEX_PAIR_2D.read_text()))
+    settings = preview.PreviewSettings(field=field)
+    step = preview.trace_params(solution, settings).step
+    lines = [line for batch in preview.iter_scene_batches(solution, settings) for line in batch]
+    assert len(lines) > 10
+    # fixed steps: 0.87 rad; turn-limited ones 0.46 at most, next to the saddles between the vortices
+    assert sharpest_visible_turn(lines, step) < 0.5

@@ -176,6 +176,10 @@ def test_trace_heads_rejects_bad_velocity_shape():
         ({"min_speed": -1.0}, "min_speed"),
         ({"loop_tolerance": 0.0}, "loop_tolerance"),
         ({"max_step": -1.0}, "max_step"),
+        ({"max_turn": 0.0}, "max_turn"),
+        ({"max_turn": 4.0}, "max_turn"),
+        ({"max_turn": math.nan}, "max_turn"),
+        ({"method": "dopri5", "max_turn": 0.2}, "max_turn applies to method 'rk4' only"),
         ({"bounds_min": (0, 0)}, "bounds_min and bounds_max"),
         ({"bounds_min": (0, 0), "bounds_max": (1, 1, 1)}, "bounds_min and bounds_max"),
         ({"bounds_min": (0, 1), "bounds_max": (1, 1)}, "bounds_min must be < bounds_max"),
@@ -192,3 +196,52 @@ def test_trace_params_defaults_resolve():
     assert p.resolved_max_step == pytest.approx(0.2)
     assert p.bounds_max == (1.0, 2.0) and p.dim == 2
     hash(p)  # frozen and hashable (tuples)
+
+
+# -- turn-limited RK4 ---------------------------------------------------------------
+
+def _vertex_turns(points):
+    """The turn at every interior vertex of a polyline (radians)."""
+    a, b = np.diff(points, axis=0)[:-1], np.diff(points, axis=0)[1:]
+    cos = np.einsum("ij,ij->i", a, b) / (np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1))
+    return np.arccos(np.clip(cos, -1.0, 1.0))
+
+
+def test_turn_limited_steps_draw_a_small_loop_round():
+    # a circle of radius 1.5 steps: fixed steps turn 38-46 degrees per vertex
+    seed = [[0.15, 0.0]]
+    (fixed,) = trace_streamlines(rotation_2d, seed, TraceParams(step=0.1))
+    (line,) = trace_streamlines(rotation_2d, seed, TraceParams(step=0.1, max_turn=0.2))
+    assert _vertex_turns(fixed.points).min() > 0.6
+    assert line.closed and (line.stop_forward, line.stop_backward) == ("loop", "loop")
+    turns = _vertex_turns(line.points)
+    assert turns[:-1].max() <= 0.2  # the closing vertex joins chords of the two heads
+    assert turns[-1] <= 2 * 0.2
+    np.testing.assert_allclose(np.linalg.norm(line.points, axis=1), 0.15, atol=1e-6)
+    chords = np.linalg.norm(np.diff(line.points, axis=0), axis=1)
+    assert chords.max() <= 3 * chords.min()  # the closing chord within a few steps too
+
+
+def test_turn_limited_steps_stay_at_the_step_where_the_line_is_straight():
+    def uniform(x):
+        return np.tile([1.0, 0.5], (x.shape[0], 1))
+
+    params = TraceParams(step=0.05, max_turn=0.2, bounds_min=(-1, -1), bounds_max=(1, 1))
+    (line,) = trace_streamlines(uniform, [[0.0, 0.0]], params)
+    chords = np.linalg.norm(np.diff(line.points, axis=0), axis=1)
+    np.testing.assert_allclose(chords[1:-1], 0.05, rtol=1e-12)  # the ends are cut at the box
+
+
+def test_turn_limited_steps_grow_back_and_never_fall_below_a_sixteenth():
+    # a saddle: the line turns sharply near the stagnation point, then runs straight (fixed steps
+    # turn 0.62 there; the curvature rises faster than the steps shrink, so more than max_turn)
+    def saddle(x):
+        return np.stack([x[:, 0], -x[:, 1]], axis=1)
+
+    params = TraceParams(step=0.1, max_turn=0.2, max_steps=2000, bounds_min=(-2, -2), bounds_max=(2, 2))
+    (line,) = trace_streamlines(saddle, [[0.005, 1.5]], params)
+    assert {line.stop_forward, line.stop_backward} == {"bounds"}
+    chords = np.linalg.norm(np.diff(line.points, axis=0), axis=1)[1:-1]
+    assert chords.min() >= 0.9 * 0.1 / 16  # a chord is a little shorter than its step
+    assert chords.min() < 0.05 and chords.max() == pytest.approx(0.1, rel=1e-3)
+    assert _vertex_turns(line.points).max() < 0.5
