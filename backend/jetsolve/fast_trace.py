@@ -30,7 +30,7 @@ from . import fast_trace_kernels as K
 from .butcher import DOPRI5, RK4
 from .fast_trace_field import AVAILABLE, FastField
 from .fastsum import _CALL_LOCK
-from .integrate import MIN_STEP_RATIO, Streamline, TraceCancelled, TraceParams
+from .integrate import MIN_STEP_RATIO, TURN_MAX_GROWTH, TURN_MIN_STEP_RATIO, Streamline, TraceCancelled, TraceParams, turn_chord
 from .termination import REASONS
 
 __all__ = ["AVAILABLE", "FastField", "trace_fast", "evenly_spaced_fast", "param_array"]
@@ -68,7 +68,10 @@ def param_array(params: TraceParams, proximity: float = 0.0) -> np.ndarray:
     P[K.P_ADAPTIVE] = 1.0 if params.method == "dopri5" else 0.0
     P[K.P_MAX_STEPS] = params.max_steps
     P[K.P_PROXIMITY] = proximity
-    P[K.P_MAX_TURN] = 0.0 if params.max_turn is None else params.max_turn
+    if params.max_turn is not None:
+        P[K.P_TURN_CHORD] = turn_chord(params.max_turn)
+        P[K.P_TURN_MIN_STEP] = TURN_MIN_STEP_RATIO * params.step
+        P[K.P_TURN_MAX_GROWTH] = TURN_MAX_GROWTH
     return P
 
 

@@ -11,6 +11,10 @@ transcribed per head instead of per array of heads:
   kept fraction wins, ties go to the event listed first; loop closure also
   stops the partner; a DOPRI5 step collapsing below ``min_step`` is stagnation;
 - the kept fraction decides the last vertex exactly as in ``trace_heads``.
+- turn-limited RK4 (``P_TURN_CHORD`` > 0): the first step from a probe half a step
+  from the seed, every next one from the last step's turn, with the reference's
+  arithmetic in the same order (sums component by component, no arccos), so both
+  give the same lines to rounding.
 
 No Python runs per step: a batch of seeds is one call (``trace_seeds``,
 parallel over seeds), and evenly spaced 2D lines (``evenly_spaced_run``) trace
@@ -25,7 +29,6 @@ from __future__ import annotations
 import numpy as np
 
 from . import fast_trace_field
-from .integrate import TURN_MAX_GROWTH, TURN_MIN_STEP_RATIO
 from .termination import REASON_CODE
 
 AVAILABLE = fast_trace_field.AVAILABLE
@@ -35,8 +38,10 @@ P_STEP, P_RTOL, P_ATOL, P_MAX_LENGTH, P_MIN_SPEED, P_LOOP_TOL, P_MAX_STEP, P_MIN
 P_LO = 8  # 3 entries
 P_HI = 11  # 3 entries
 P_HAS_BOUNDS, P_ADAPTIVE, P_MAX_STEPS, P_PROXIMITY = 14, 15, 16, 17
-P_MAX_TURN = 18  # 0: RK4 steps of fixed length
-P_SIZE = 19
+# Turn-limited RK4 (integrate.turn_limited_steps): 0 in P_TURN_CHORD means fixed steps; the
+# limit as a distance between unit vectors, the shortest step, the growth per step.
+P_TURN_CHORD, P_TURN_MIN_STEP, P_TURN_MAX_GROWTH = 18, 19, 20
+P_SIZE = 21
 
 # Layout of the evenly spaced run's state array.
 # (S_TRACED, S_TRACED_VERTICES: candidates traced and their vertices, accepted or not; diagnostics.)
@@ -98,24 +103,27 @@ if AVAILABLE:
         velocity_at(V, G, T0, S0, T1, S1, xn[k, 0], xn[k, 1], xn[k, 2], un, k, acc)
 
     @njit(**_opts)
-    def _turn_limited_step(u, un, k, h, max_turn, step):
+    def _turn_limited_step(u, un, k, h, P):
         """integrate.turn_limited_steps for head k: the step after one of length h from u[k] to un[k]."""
-        dot = u[k, 0] * un[k, 0] + u[k, 1] * un[k, 1] + u[k, 2] * un[k, 2]
-        n2 = (u[k, 0] * u[k, 0] + u[k, 1] * u[k, 1] + u[k, 2] * u[k, 2]) * (
-            un[k, 0] * un[k, 0] + un[k, 1] * un[k, 1] + un[k, 2] * un[k, 2])
-        cos = dot / max(np.sqrt(n2), _TINY)
-        factor = SAFETY * max_turn / np.arccos(min(max(cos, -1.0), 1.0))
-        factor = 1.0 if np.isnan(factor) else min(factor, TURN_MAX_GROWTH)
-        return min(max(h * factor, TURN_MIN_STEP_RATIO * step), step)
+        fu = 1.0 / max(np.sqrt(u[k, 0] * u[k, 0] + u[k, 1] * u[k, 1] + u[k, 2] * u[k, 2]), _TINY)
+        fn = 1.0 / max(np.sqrt(un[k, 0] * un[k, 0] + un[k, 1] * un[k, 1] + un[k, 2] * un[k, 2]), _TINY)
+        sq = 0.0
+        for c in range(3):
+            d = u[k, c] * fu - un[k, c] * fn
+            sq = d * d if c == 0 else sq + d * d
+        factor = SAFETY * P[P_TURN_CHORD] / np.sqrt(sq)
+        factor = 1.0 if np.isnan(factor) else min(factor, P[P_TURN_MAX_GROWTH])
+        return min(max(h * factor, P[P_TURN_MIN_STEP]), P[P_STEP])
 
     @njit(**_opts)
-    def _first_turn_step(V, G, T0, S0, T1, S1, x, u, un, k, sign, max_turn, step, K, W, acc):
+    def _first_turn_step(V, G, T0, S0, T1, S1, x, u, un, k, sign, P, K, W, acc):
         """integrate.first_turn_steps for head k (un[k] is scratch)."""
+        step = P[P_STEP]
         _direction(u, k, sign, K, 0)
         for c in range(3):
             W[0, c] = x[k, c] + 0.5 * step * K[0, c]
         velocity_at(V, G, T0, S0, T1, S1, W[0, 0], W[0, 1], W[0, 2], un, k, acc)
-        return _turn_limited_step(u, un, k, 0.5 * step, max_turn, step)
+        return _turn_limited_step(u, un, k, 0.5 * step, P)
 
     @njit(**_opts)
     def _dopri5(V, G, T0, S0, T1, S1, x, u, xn, un, k, h, sign, a, e, exponent, rtol, atol, max_step, dim, K, W, acc):
@@ -269,11 +277,10 @@ if AVAILABLE:
             return
         live = np.ones(2, dtype=np.bool_)
         h = np.full(2, P[P_STEP])
-        max_turn = P[P_MAX_TURN]
-        if max_turn > 0 and not P[P_ADAPTIVE] > 0:
+        turn_limited = P[P_TURN_CHORD] > 0 and not P[P_ADAPTIVE] > 0
+        if turn_limited:
             for k in range(2):
-                h[k] = _first_turn_step(V, G, T0, S0, T1, S1, x, u, un, k, 1.0 if k == 0 else -1.0, max_turn, P[P_STEP],
-                                        K, W, acc)
+                h[k] = _first_turn_step(V, G, T0, S0, T1, S1, x, u, un, k, 1.0 if k == 0 else -1.0, P, K, W, acc)
         length = np.zeros(2)
         steps = np.zeros(2, dtype=np.int64)
         armed = np.zeros(2, dtype=np.bool_)
@@ -304,7 +311,7 @@ if AVAILABLE:
                 else:
                     _rk4(V, G, T0, S0, T1, S1, x, u, xn, un, k, h[k], sign, b4, K, W, acc)
                     accepted[k] = True
-                    next_h[k] = _turn_limited_step(u, un, k, h[k], max_turn, P[P_STEP]) if max_turn > 0 else h[k]
+                    next_h[k] = _turn_limited_step(u, un, k, h[k], P) if turn_limited else h[k]
                 if accepted[k]:
                     for c in range(3):
                         pos[k, c] = xn[k, c]
@@ -325,7 +332,9 @@ if AVAILABLE:
                 gap2 = 0.0
                 for c in range(3):
                     gap2 += (xn[k, c] - pos[o, c]) ** 2
-                if gap2 > (2.0 * tol) ** 2 or length[k] + seg[k] > np.pi * tol:
+                # LoopClosure(within_step): the step's length where it is shorter than tol
+                reach = min(tol, h[k]) if turn_limited else tol
+                if gap2 > (2.0 * tol) ** 2 or length[k] + seg[k] > np.pi * reach:
                     armed[k] = True
                 if was_armed:
                     sv2 = 0.0
@@ -339,7 +348,6 @@ if AVAILABLE:
                     miss2 = 0.0
                     for c in range(3):
                         miss2 += (pos[o, c] - x[k, c] - t * (xn[k, c] - x[k, c])) ** 2
-                    reach = min(tol, h[k]) if max_turn > 0 else tol
                     loop_stop[k] = miss2 < reach * reach
                     loop_t[k] = t
             for k in range(2):

@@ -7,22 +7,28 @@ Streamlines are integrated in arc length s, not time::
     dx/ds = sign * u(x) / |u(x)|
 
 so a step h moves a head by (about) h world units whatever the local speed,
-vertices are evenly spaced along the line, and lengths and tolerances are in
-world units.  ``sign`` is +1 forward and -1 backward.  The price is that the
+vertices are evenly spaced along the line (with ``max_turn``: at most ``step``
+apart), and lengths and tolerances are in world units.  ``sign`` is +1 forward and -1 backward.  The price is that the
 direction field is singular at stagnation points: heads do not slow down
 there, so :class:`~jetsolve.termination.Stagnation` also stops a head whose
 direction flips or that stalls within a step, and a DOPRI5 step collapsing
 below ``1e-6 step`` ends the head as "stagnation" too.
 
 Every head carries its own step size.  RK4 uses a fixed step, or with
-``max_turn`` a step limited by the line's turn, so that each step turns by
-about ``max_turn`` (radians) at most where the line curls: from the turn of
-the step just taken (the angle between u at its start and at its end)::
+``max_turn`` a step limited by the line's turn, aiming at a turn of
+``max_turn`` (radians) per step where the line curls: from the turn of the
+step just taken (between the directions of u at its start and at its end,
+measured as the distance c between the two unit vectors, 2 sin(turn / 2))::
 
-    h_new = clip(h min(0.9 max_turn / turn, 2), step / 16, step)
+    h_new = clip(h min(0.9 c_max / c, 2), step / 16, step),   c_max = 2 sin(max_turn / 2)
 
 and for the first step the turn over half a step from the seed (one field
-call more per head).  Every step is accepted, so the steps, and the lines,
+call more per head).  The step follows the last step's turn, so where the
+curvature rises quickly (next to a saddle) or at the ``step / 16`` floor a
+vertex turns more than ``max_turn``: about twice that next to the saddles of
+the 2D vortex pair.  Loops close once the heads are within ``min(tolerance,
+step)`` of each other (``LoopClosure(within_step=True)``), so the closing chord
+is a few steps long at most.  Every step is accepted, so the steps, and the lines,
 change continuously with the field (a grid's interpolation error moves the
 vertices by as little as with fixed steps); ``step / 16`` bounds the cost at a
 vortex core or a saddle narrower than that.  The vertices are the steps' ends:
@@ -71,6 +77,7 @@ __all__ = [
     "TraceCancelled",
     "HeadTraces",
     "rk4_step",
+    "turn_chord",
     "turn_limited_steps",
     "first_turn_steps",
     "dopri5_step",
@@ -108,10 +115,11 @@ class TraceParams:
     Parameters
     ----------
     method : {"rk4", "dopri5"}
-        Fixed-step classical Runge-Kutta, or adaptive Dormand-Prince 5(4).
+        Classical Runge-Kutta (fixed steps, or turn-limited with
+        ``max_turn``), or adaptive Dormand-Prince 5(4).
     step : float
-        Step in arc length (world units): the fixed step of RK4, the initial
-        step of DOPRI5.
+        Step in arc length (world units): the fixed step of RK4 (its longest
+        with ``max_turn``), the initial step of DOPRI5.
     rtol, atol : float
         DOPRI5 tolerances on the position (atol in world units).
     max_steps : int
@@ -123,7 +131,8 @@ class TraceParams:
         A vertex where ``|u| < min_speed`` ends the direction ("stagnation").
     loop_tolerance : float or None
         Distance under which the two heads of a line meet and close it;
-        None means ``step``.
+        None means ``step``.  With ``max_turn``, the smaller of it and the
+        step just taken.
     bounds_min, bounds_max : sequence of float or None
         Box the lines are clipped to; both None means unbounded.
     max_step : float or None
@@ -167,8 +176,11 @@ class TraceParams:
         if self.max_turn is not None:
             if self.method != "rk4":
                 raise ValueError(f"max_turn applies to method 'rk4' only, got method {self.method!r}")
-            if not (isinstance(self.max_turn, (int, float)) and 0 < self.max_turn <= math.pi):
+            if isinstance(self.max_turn, bool) or not isinstance(self.max_turn, (int, float, np.floating)):
+                raise ValueError(f"max_turn must be a number of radians in (0, pi], got {self.max_turn!r}")
+            if not 0 < float(self.max_turn) <= math.pi:
                 raise ValueError(f"max_turn must be in (0, pi] radians, got {self.max_turn!r}")
+            object.__setattr__(self, "max_turn", float(self.max_turn))
         if (self.bounds_min is None) != (self.bounds_max is None):
             raise ValueError("bounds_min and bounds_max must be given together")
         if self.bounds_min is not None:
@@ -292,20 +304,36 @@ def rk4_step(velocity: Velocity, x, u, h, sign) -> StepOutcome:
     return StepOutcome(x_new, velocity(x_new), np.ones(x.shape[0], dtype=bool), h)
 
 
+def turn_chord(max_turn: float) -> float:
+    """The distance between two unit vectors ``max_turn`` radians apart: what the steps are limited by."""
+    return 2.0 * math.sin(0.5 * max_turn)
+
+
+def _unit_rows(u):
+    """Rows of ``u`` over their norms, summed component by component as the compiled tracer does."""
+    sq = u[:, 0] * u[:, 0]
+    for c in range(1, u.shape[1]):
+        sq = sq + u[:, c] * u[:, c]
+    return u * (1.0 / np.maximum(np.sqrt(sq), _TINY))[:, None]
+
+
 def turn_limited_steps(u, u_new, h, max_turn: float, step: float) -> np.ndarray:
     """The steps that follow RK4 steps of length ``h`` from velocity ``u`` to ``u_new`` (module notes).
 
-    ``h`` scaled by ``0.9 max_turn / turn`` (at most doubled), within
-    ``[step / 16, step]``; the turn is the angle between ``u`` and ``u_new``,
-    and a NaN turn (a non-finite velocity, for the events to end the head)
-    keeps ``h``.
+    The turn is measured as the distance between the two directions (unit
+    vectors; 2 sin(turn / 2), no arccos, so that the compiled tracer rounds
+    alike); ``h`` is scaled by 0.9 times its limit over it, at most doubled,
+    within ``[step / 16, step]``. A NaN distance (a non-finite velocity, for
+    the events to end the head) keeps ``h``.
     """
-    norms = np.sqrt(row_sqnorm(u) * row_sqnorm(u_new))
+    d = _unit_rows(u) - _unit_rows(u_new)
+    sq = d[:, 0] * d[:, 0]
+    for c in range(1, d.shape[1]):
+        sq = sq + d[:, c] * d[:, c]
     with np.errstate(invalid="ignore", divide="ignore"):
-        cos = np.einsum("ij,ij->i", u, u_new) / np.maximum(norms, _TINY)
-        factor = SAFETY * max_turn / np.arccos(np.clip(cos, -1.0, 1.0))
+        factor = SAFETY * turn_chord(max_turn) / np.sqrt(sq)
     factor = np.where(np.isnan(factor), 1.0, np.minimum(factor, TURN_MAX_GROWTH))
-    return np.clip(h * factor, TURN_MIN_STEP_RATIO * step, step)
+    return np.minimum(np.maximum(h * factor, TURN_MIN_STEP_RATIO * step), step)
 
 
 def first_turn_steps(velocity: Velocity, x, u, sign, max_turn: float, step: float) -> np.ndarray:

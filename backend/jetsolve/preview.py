@@ -47,7 +47,7 @@ from .streamlines import (
 )
 
 #: Steps per line separation; the step must stay below d_test = d_sep / 2.  3 (it was 5): 40%
-#: fewer vertices for the live session's 2D latency goal; vertices d_sep / 3 apart are still
+#: fewer vertices for the live session's 2D latency goal; vertices at most d_sep / 3 apart are still
 #: closer than the proximity test's d_test, and lines stay sqrt(d_test^2 - h^2 / 4) = 0.47 d_sep apart.
 STEPS_PER_SEPARATION = 3
 #: 3D lines: steps per scene extent, and the longest line per direction in extents.
@@ -60,8 +60,10 @@ MAX_TURN = 0.2
 #: 3D lines: about 17 degrees (0.2 made the helix preset's full pass 1.5x slower; 3D views show
 #: them in perspective, smaller).
 MAX_TURN_3D = 0.3
-#: Coarse pass: RK4 steps per scene extent (the step) and per direction (the length).
+#: Coarse pass: RK4 steps per scene extent (the step; a line runs one extent per direction).
 COARSE_STEPS = 32
+#: Coarse pass: steps per direction at most (turn-limited steps are down to step / 16 long).
+COARSE_MAX_STEPS = 16 * COARSE_STEPS
 #: Coarse pass: default number of lines.
 COARSE_LINES = 12
 #: Pass names, in the order :func:`iter_progressive_batches` yields them.
@@ -214,14 +216,15 @@ def _priority_seeds(solution: SceneSolution, count: int, seed: int) -> np.ndarra
 
 
 def coarse_params(solution: SceneSolution) -> TraceParams:
-    """RK4 with a step of extent / COARSE_STEPS, at most COARSE_STEPS steps per direction."""
+    """Turn-limited RK4 with a step of extent / COARSE_STEPS, one extent per direction."""
     scene = solution.scene
     extent = float(np.max(scene.bounds_max - scene.bounds_min))
     return TraceParams(
         method="rk4",
         step=extent / COARSE_STEPS,
-        max_turn=MAX_TURN,
-        max_steps=COARSE_STEPS,
+        max_turn=MAX_TURN if scene.dim == 2 else MAX_TURN_3D,
+        max_steps=COARSE_MAX_STEPS,
+        max_length=extent,
         min_speed=1e-6 * max(1.0, _speed_scale(solution)),
         bounds_min=tuple(scene.bounds_min.tolist()),
         bounds_max=tuple(scene.bounds_max.tolist()),
@@ -255,7 +258,7 @@ def coarse_lines(
     Returns
     -------
     list of Streamline
-        At most ``count`` lines, each with at most ``2 * COARSE_STEPS + 2`` vertices.
+        At most ``count`` lines, each with at most ``2 * COARSE_MAX_STEPS + 2`` vertices.
     """
     if isinstance(count, bool) or int(count) != count or count < 0:
         raise ValueError(f"count must be an integer >= 0, got {count!r}")

@@ -266,10 +266,12 @@ class LoopClosure:
     n_heads : int
         Number of heads M (the event keeps one flag per head).
     within_step : bool
-        Reach the partner within ``min(tolerance, step)`` of the last segment
-        instead (steps shorter than the tolerance, as turn-limited RK4 takes
-        where a line curls: the heads meet less than a step apart, so the
-        closing chord is no longer than a step).
+        Use ``min(tolerance, step)`` (the step just taken) instead of
+        ``tolerance`` for the reach and for the travel that arms a head:
+        turn-limited RK4 takes steps much shorter than the tolerance where a
+        line curls, and its heads then meet within a step (the closing chord
+        a few steps long, not the tolerance) and close loops whose length is
+        under ``pi * tolerance`` after one turn, not several.
 
     Notes
     -----
@@ -278,7 +280,8 @@ class LoopClosure:
     ``2 * tolerance`` from its partner, or has travelled ``pi * tolerance``
     (so loops smaller than the tolerance close too); an armed head whose last segment passes
     within ``tolerance`` of the partner's position stops there and its partner
-    stops too.  The stopping head keeps its new vertex only if it has not
+    stops too (with ``within_step``, the step's length where it is shorter
+    than ``tolerance``, for both the travel and the reach).  The stopping head keeps its new vertex only if it has not
     passed the partner, so the closing chord (last vertex back to the first)
     follows the flow; every vertex stays an integrated point.  A head
     whose partner stopped at the seed (e.g. the seed lies on the box) closes
@@ -302,7 +305,8 @@ class LoopClosure:
         armed = self.armed[heads]
         gap = ctx.end - other
         away = row_sqnorm(gap) > (2.0 * self.tolerance) ** 2
-        self.armed[heads] = armed | away | (ctx.length + ctx.segment > math.pi * self.tolerance)
+        reach = np.minimum(self.tolerance, ctx.step) if self.within_step else self.tolerance
+        self.armed[heads] = armed | away | (ctx.length + ctx.segment > math.pi * reach)
         if not armed.any():
             return None
         seg = ctx.end - ctx.start
@@ -312,7 +316,6 @@ class LoopClosure:
             t = np.where(seg2 > 0, row_dot(rel, seg) / seg2, 0.0)
         t = np.clip(t, 0.0, 1.0)
         miss = rel - t[:, None] * seg
-        reach = np.minimum(self.tolerance, ctx.step) if self.within_step else self.tolerance
         stop = armed & (row_sqnorm(miss) < reach**2)
         if not stop.any():
             return None

@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 from fastapi.testclient import TestClient
-from jetsolve.preview import COARSE_STEPS, streamlines_for_scene
+from jetsolve.preview import COARSE_MAX_STEPS, COARSE_STEPS, streamlines_for_scene
 
 from app.main import create_app
 from app.session.connection import INTERACTIVE_HOLD_S, SESSION_FIELD
@@ -46,8 +46,10 @@ def test_coarse_lines_are_short_and_lie_in_the_box(client: TestClient, scene: di
         got = receive_until(ws, 3)
     coarse = got.batches[0]
     assert coarse.kind == "coarse" and 0 < len(coarse.lines) <= 6
+    extent = 2.0  # the box is [-1, 1]^d: one extent per direction, and a closing chord of a few steps
     for points, speeds in coarse.lines:
-        assert 2 <= len(points) <= 2 * COARSE_STEPS + 2
+        assert 2 <= len(points) <= 2 * COARSE_MAX_STEPS + 2
+        assert np.linalg.norm(np.diff(points, axis=0), axis=1).sum() <= 2 * extent + 3 * extent / COARSE_STEPS
         assert np.all(np.abs(points) <= 1 + 1e-6) and np.all(speeds >= 0)
 
 

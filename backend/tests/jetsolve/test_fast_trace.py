@@ -78,7 +78,7 @@ def test_fast_path_traces_the_reference_turn_limited_lines(d, mode):
     field = _jets(d, 12, seed=d)
     lo, hi = (-2.0,) * d, (2.0,) * d
     fast = FastField.for_field(field, mode, lo, hi)
-    seeds = np.random.default_rng(7).uniform(-1.9, 1.9, (25, d))
+    seeds = np.random.default_rng(11).uniform(-1.9, 1.9, (100, d))
     params = TraceParams(step=0.2, max_turn=0.2, max_steps=400, max_length=6.0, bounds_min=lo, bounds_max=hi)
     ref = trace_streamlines(fast.__call__, seeds, params)
     got = trace_streamlines(fast, seeds, params)
@@ -86,7 +86,7 @@ def test_fast_path_traces_the_reference_turn_limited_lines(d, mode):
     # the steps were shortened, within bounds (the first and last chords may be cut at the box or a stop)
     chords = np.concatenate([np.linalg.norm(np.diff(line.points, axis=0), axis=1)[1:-1] for line in got])
     assert 0.9 * 0.2 / 16 <= chords.min() < 0.5 * 0.2  # a chord is a little shorter than its step
-    assert sum(line.closed for line in got) >= 1  # and some lines closed within a step
+    assert sum(line.closed for line in got) >= 1
 
 
 def test_fast_exact_field_evaluates_the_jet_field():
@@ -414,7 +414,17 @@ def test_a_grid_too_fine_for_the_box_falls_back_to_the_exact_field():
 VORTEX_PAIR_2D = Path(__file__).resolve().parents[3] / "examples" / "vortex-pair-2d.json"
 
 
-@pytest.mark.parametrize("field", ["exact", "grid"])
+def test_preview_limits_the_turn_of_rk4_steps_only():
+    import jetsolve.preview as preview
+
+    for doc, want in ((json.loads(VORTEX_PAIR_2D.read_text()), preview.MAX_TURN), (_scene_3d(), preview.MAX_TURN_3D)):
+        solution = preview.solve_scene(doc)
+        assert preview.trace_params(solution, preview.PreviewSettings()).max_turn == want
+        assert preview.coarse_params(solution).max_turn == want
+        assert preview.trace_params(solution, preview.PreviewSettings(method="dopri5")).max_turn is None
+
+
+@pytest.mark.parametrize("field", ["exact", "grid", "reference"])
 def test_preview_lines_turn_smoothly_round_vortex_cores(field):
     import jetsolve.preview as preview
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from jetsolve.butcher import DOPRI5, RK4, TABLEAUS
-from jetsolve.integrate import TraceParams, dopri5_step, rk4_step, trace_heads, standard_events
+from jetsolve.integrate import TraceParams, dopri5_step, rk4_step, standard_events, trace_heads, turn_limited_steps
 from jetsolve.streamlines import trace_streamlines
 
 
@@ -179,6 +179,7 @@ def test_trace_heads_rejects_bad_velocity_shape():
         ({"max_turn": 0.0}, "max_turn"),
         ({"max_turn": 4.0}, "max_turn"),
         ({"max_turn": math.nan}, "max_turn"),
+        ({"max_turn": True}, "max_turn"),
         ({"method": "dopri5", "max_turn": 0.2}, "max_turn applies to method 'rk4' only"),
         ({"bounds_min": (0, 0)}, "bounds_min and bounds_max"),
         ({"bounds_min": (0, 0), "bounds_max": (1, 1, 1)}, "bounds_min and bounds_max"),
@@ -232,6 +233,28 @@ def test_turn_limited_steps_stay_at_the_step_where_the_line_is_straight():
     np.testing.assert_allclose(chords[1:-1], 0.05, rtol=1e-12)  # the ends are cut at the box
 
 
+def test_turn_limited_steps_follow_the_turn_of_the_last_step():
+    step, h = 0.1, np.full(4, 0.04)
+    u = np.array([[1.0, 0.0], [1.0, 0.0], [1.0, 0.0], [1.0, 0.0]])
+    u_new = np.array([[2.0, 0.0], [-1.0, 0.0], [math.cos(0.4), math.sin(0.4)], [math.nan, 0.0]])
+    got = turn_limited_steps(u, u_new, h, 0.2, step)
+    assert got[0] == pytest.approx(0.08)  # no turn: doubled, at most step
+    assert got[1] == pytest.approx(step / 16)  # a reversal: the shortest step
+    # twice the limit: about half the step, 0.9 of it (measured as chords: 2 sin(turn / 2))
+    assert got[2] == pytest.approx(0.04 * 0.9 * math.sin(0.1) / math.sin(0.2), rel=1e-12)
+    assert got[3] == 0.04  # a non-finite velocity keeps the step (the events end the head)
+    assert turn_limited_steps(u[:1], u[:1], np.array([0.09]), 0.2, step)[0] == step
+
+
+def test_turn_limited_steps_close_a_loop_narrower_than_the_shortest_step_once():
+    # radius 0.02 with step 0.1: the steps fall to step / 16 and still turn 0.31 rad each
+    (line,) = trace_streamlines(rotation_2d, [[0.02, 0.0]], TraceParams(step=0.1, max_turn=0.2))
+    assert line.closed
+    chords = np.linalg.norm(np.diff(line.points, axis=0), axis=1)
+    assert chords[:-1].min() == pytest.approx(0.1 / 16, rel=0.01)
+    assert line.length == pytest.approx(2 * math.pi * 0.02, rel=0.05)  # once round, not several times
+
+
 def test_turn_limited_steps_grow_back_and_never_fall_below_a_sixteenth():
     # a saddle: the line turns sharply near the stagnation point, then runs straight (fixed steps
     # turn 0.62 there; the curvature rises faster than the steps shrink, so more than max_turn)
@@ -243,5 +266,6 @@ def test_turn_limited_steps_grow_back_and_never_fall_below_a_sixteenth():
     assert {line.stop_forward, line.stop_backward} == {"bounds"}
     chords = np.linalg.norm(np.diff(line.points, axis=0), axis=1)[1:-1]
     assert chords.min() >= 0.9 * 0.1 / 16  # a chord is a little shorter than its step
-    assert chords.min() < 0.05 and chords.max() == pytest.approx(0.1, rel=1e-3)
+    shortest = int(np.argmin(chords))
+    assert chords[shortest] < 0.05 and chords[shortest:].max() == pytest.approx(0.1, rel=1e-3)  # and grow back
     assert _vertex_turns(line.points).max() < 0.5
