@@ -30,7 +30,15 @@ from . import fast_trace_kernels as K
 from .butcher import DOPRI5, RK4
 from .fast_trace_field import AVAILABLE, FastField
 from .fastsum import _CALL_LOCK
-from .integrate import MIN_STEP_RATIO, TURN_MAX_GROWTH, TURN_MIN_STEP_RATIO, Streamline, TraceCancelled, TraceParams, turn_chord
+from .integrate import (
+    MIN_STEP_RATIO,
+    TURN_MAX_GROWTH,
+    TURN_MIN_STEP_RATIO,
+    Streamline,
+    TraceCancelled,
+    TraceParams,
+    turn_chord,
+)
 from .termination import REASONS
 
 __all__ = ["AVAILABLE", "FastField", "trace_fast", "evenly_spaced_fast", "param_array"]

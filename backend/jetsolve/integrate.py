@@ -8,7 +8,8 @@ Streamlines are integrated in arc length s, not time::
 
 so a step h moves a head by (about) h world units whatever the local speed,
 vertices are evenly spaced along the line (with ``max_turn``: at most ``step``
-apart), and lengths and tolerances are in world units.  ``sign`` is +1 forward and -1 backward.  The price is that the
+apart), and lengths and tolerances are in world units.  ``sign`` is +1 forward
+and -1 backward.  The price is that the
 direction field is singular at stagnation points: heads do not slow down
 there, so :class:`~jetsolve.termination.Stagnation` also stops a head whose
 direction flips or that stalls within a step, and a DOPRI5 step collapsing
@@ -28,13 +29,15 @@ curvature rises quickly (next to a saddle) or at the ``step / 16`` floor a
 vertex turns more than ``max_turn``: about twice that next to the saddles of
 the 2D vortex pair.  Loops close once the heads are within ``min(tolerance,
 step)`` of each other (``LoopClosure(within_step=True)``), so the closing chord
-is a few steps long at most.  Every step is accepted, so the steps, and the lines,
-change continuously with the field (a grid's interpolation error moves the
-vertices by as little as with fixed steps); ``step / 16`` bounds the cost at a
-vortex core or a saddle narrower than that.  The vertices are the steps' ends:
-fixed steps draw a core whose radius is near the step as a polygon,
-turn-limited ones as a curve.  Dormand-Prince
-5(4) adapts it with the usual controller (as ``scipy.integrate.RK45``)::
+is a few steps long at most.  Every step is accepted, so the steps, and the
+lines, change continuously with the field (a grid's interpolation error moves
+the vertices by as little as with fixed steps); ``step / 16`` bounds the cost
+at a vortex core or a saddle narrower than that.  The vertices are the steps'
+ends: fixed steps draw a core whose radius is near the step as a polygon,
+turn-limited ones as a curve.
+
+Dormand-Prince 5(4) adapts the step with the usual controller (as
+``scipy.integrate.RK45``)::
 
     err   = h sum_i e_i k_i,  scale = atol + rtol max(|x|, |x_new|)
     norm  = sqrt(mean((err / scale)^2))           (per head, over components)

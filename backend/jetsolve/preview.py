@@ -57,8 +57,8 @@ LINE_LENGTH_3D = 1.5
 #: shortened where a line curls, so a vortex core about a step wide is drawn round, not as a
 #: polygon (fixed steps turned up to 68 degrees per vertex in the 2D vortex pair's lines).
 MAX_TURN = 0.2
-#: 3D lines: about 17 degrees (0.2 made the helix preset's full pass 1.5x slower; 3D views show
-#: them in perspective, smaller).
+#: 3D lines: about 17 degrees (0.2 made the full pass of bench_session.py's helix scene 1.5x as
+#: slow; 3D views show the lines in perspective, smaller).
 MAX_TURN_3D = 0.3
 #: Coarse pass: RK4 steps per scene extent (the step; a line runs one extent per direction).
 COARSE_STEPS = 32

@@ -255,7 +255,7 @@ def test_turn_limited_steps_close_a_loop_narrower_than_the_shortest_step_once():
     assert line.length == pytest.approx(2 * math.pi * 0.02, rel=0.05)  # once round, not several times
 
 
-def test_turn_limited_steps_grow_back_and_never_fall_below_a_sixteenth():
+def test_turn_limited_steps_shorten_at_a_saddle_and_grow_back():
     # a saddle: the line turns sharply near the stagnation point, then runs straight (fixed steps
     # turn 0.62 there; the curvature rises faster than the steps shrink, so more than max_turn)
     def saddle(x):
