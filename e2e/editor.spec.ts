@@ -253,9 +253,7 @@ test('3D: click on the drawing plane adds a particle; the move gizmo drags it as
   await expect.poll(() => page.evaluate(() => window.__jetfield!.selection.particles.length)).toBe(1);
   const undoBefore = await page.evaluate(() => window.__jetfield!.undoCount);
   // the gizmo's centre handle moves the particle in the view plane
-  const [cx, cy] = await editor.client(0.5, 0.5, 0);
-  await page.mouse.move(cx + 1, cy + 1);
-  await page.mouse.move(cx, cy);
+  const [cx, cy] = await editor.hoverGizmo(0.5, 0.5, 0);
   const viewport = page.getByTestId('viewport');
   await expect(viewport).toHaveAttribute('data-gizmo', 'shown');
   const drawCalls = async () => Number(await viewport.getAttribute('data-draw-calls'));
@@ -294,8 +292,7 @@ test('3D: deleting the particle while its gizmo drags ends the drag, and the giz
   await page.keyboard.press('v');
   await editor.clickWorld(0.5, 0.5, 0);
   await expect(viewport).toHaveAttribute('data-gizmo', 'shown');
-  const [cx, cy] = await editor.client(0.5, 0.5, 0);
-  await page.mouse.move(cx, cy);
+  const [cx, cy] = await editor.hoverGizmo(0.5, 0.5, 0);
   await page.mouse.down();
   await page.mouse.move(cx + 30, cy - 20, { steps: 4 });
   await expect(viewport).toHaveAttribute('data-gizmo', 'hidden while dragging');
@@ -308,9 +305,7 @@ test('3D: deleting the particle while its gizmo drags ends the drag, and the giz
   const [other] = (await editor.scene()).particles;
   await editor.clickWorld(other.position[0], other.position[1], 0);
   await expect(viewport).toHaveAttribute('data-gizmo', 'shown');
-  const [ox, oy] = await editor.client(other.position[0], other.position[1], 0);
-  await page.mouse.move(ox + 1, oy + 1);
-  await page.mouse.move(ox, oy);
+  const [ox, oy] = await editor.hoverGizmo(other.position[0], other.position[1], 0);
   await page.mouse.down();
   await page.mouse.move(ox + 50, oy - 20, { steps: 5 });
   await expect(viewport).toHaveAttribute('data-gizmo', 'hidden while dragging');

@@ -133,13 +133,18 @@ def trace_params(solution: SceneSolution, settings: PreviewSettings) -> TracePar
     return TraceParams(
         method=settings.method,
         step=step,
-        max_turn=(MAX_TURN if scene.dim == 2 else MAX_TURN_3D) if settings.method == "rk4" else None,
+        max_turn=_max_turn(scene.dim) if settings.method == "rk4" else None,
         max_steps=max_steps,
         max_length=max_length,
         min_speed=1e-6 * max(1.0, _speed_scale(solution)),
         bounds_min=tuple(scene.bounds_min.tolist()),
         bounds_max=tuple(scene.bounds_max.tolist()),
     )
+
+
+def _max_turn(dim: int) -> float:
+    """The turn limit of the RK4 steps of a ``dim`` scene's lines (both passes)."""
+    return MAX_TURN if dim == 2 else MAX_TURN_3D
 
 
 def _speed_scale(solution: SceneSolution) -> float:
@@ -222,7 +227,7 @@ def coarse_params(solution: SceneSolution) -> TraceParams:
     return TraceParams(
         method="rk4",
         step=extent / COARSE_STEPS,
-        max_turn=MAX_TURN if scene.dim == 2 else MAX_TURN_3D,
+        max_turn=_max_turn(scene.dim),
         max_steps=COARSE_MAX_STEPS,
         max_length=extent,
         min_speed=1e-6 * max(1.0, _speed_scale(solution)),

@@ -49,6 +49,18 @@ export class EditorPage {
     await this.page.mouse.click(cx, cy);
   }
 
+  /**
+   * Put the pointer on the 3D move gizmo's centre handle at world point (x, y, z): from a pixel
+   * off, so that TransformControls sees a hover and lights the handle a press will drag.
+   * Returns the handle's client point.
+   */
+  async hoverGizmo(x: number, y: number, z: number): Promise<[number, number]> {
+    const [cx, cy] = await this.client(x, y, z);
+    await this.page.mouse.move(cx + 1, cy + 1);
+    await this.page.mouse.move(cx, cy);
+    return [cx, cy];
+  }
+
   /** Press at one world point, move in steps, release at another (a drag). */
   async dragWorld(from: [number, number], to: [number, number]): Promise<void> {
     const [ax, ay] = await this.client(...from);

@@ -446,5 +446,5 @@ def test_preview_lines_turn_smoothly_round_vortex_cores(field):
     step = preview.trace_params(solution, settings).step
     lines = [line for batch in preview.iter_scene_batches(solution, settings) for line in batch]
     assert len(lines) > 10
-    # fixed steps: 0.87 rad; turn-limited ones 0.46 at most, next to the saddles between the vortices
+    # fixed steps: 0.87 rad (exact), 1.19 (grid); turn-limited ones 0.46, next to the saddles between the vortices
     assert sharpest_visible_turn(lines, step) < 0.5
