@@ -76,7 +76,9 @@ def collocation_rhs(target_velocity: np.ndarray, target_gradient: np.ndarray) ->
     return np.concatenate([target_velocity, coords], axis=1).ravel()
 
 
-def dense_solve(positions, sigma: float, target_velocity, target_gradient, a: float = 1.0) -> DenseSolution:
+def dense_solve(
+    positions, sigma: float, target_velocity, target_gradient, a: float = 1.0
+) -> DenseSolution:
     """Assemble every pair densely and solve with ``numpy.linalg.solve`` (LU)."""
     n, d = positions.shape
     M = collocation_matrix(positions, sigma, a)

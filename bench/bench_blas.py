@@ -30,7 +30,11 @@ def _worker(loops: int) -> None:
     a = rng.random((SIZE, SIZE))
     b = rng.random((SIZE, SIZE))
     spd = a @ a.T + SIZE * np.eye(SIZE)
-    steps = {"numpy matmul": lambda: a @ b, "scipy cho_factor": lambda: la.cho_factor(spd), "alternating": None}
+    steps = {
+        "numpy matmul": lambda: a @ b,
+        "scipy cho_factor": lambda: la.cho_factor(spd),
+        "alternating": None,
+    }
     result = {}
     for _ in range(2):  # the second pass is reported (the first warms both pools)
         for name in steps:
@@ -61,13 +65,32 @@ def main() -> None:
     rows = []
     for threads in ("1", "2"):
         env = dict(os.environ, OPENBLAS_NUM_THREADS=threads)
-        out = subprocess.run([sys.executable, __file__, "--worker", str(loops)], env=env, capture_output=True, text=True, check=True)
+        out = subprocess.run(
+            [sys.executable, __file__, "--worker", str(loops)],
+            env=env,
+            capture_output=True,
+            text=True,
+            check=True,
+        )
         r = json.loads(out.stdout.strip().splitlines()[-1])
         rows.append([threads, fmt_time(r["numpy matmul"]), fmt_time(r["scipy cho_factor"]), fmt_time(r["alternating"]),
                      f"{r['alternating'] / (r['numpy matmul'] + r['scipy cho_factor']):.2f}"])  # fmt: skip
-    print(markdown_table(["OPENBLAS_NUM_THREADS", "numpy 300^2 matmul", "scipy 300^2 cho_factor", "alternating (one of each)", "alternating / (sum of the two alone)"], rows))
+    print(
+        markdown_table(
+            [
+                "OPENBLAS_NUM_THREADS",
+                "numpy 300^2 matmul",
+                "scipy 300^2 cho_factor",
+                "alternating (one of each)",
+                "alternating / (sum of the two alone)",
+            ],
+            rows,
+        )
+    )
     print()
-    print(f"Per-iteration wall time, mean of {loops} iterations (second pass). {load_line()} at the end.")
+    print(
+        f"Per-iteration wall time, mean of {loops} iterations (second pass). {load_line()} at the end."
+    )
 
 
 if __name__ == "__main__":

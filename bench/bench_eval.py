@@ -41,10 +41,10 @@ from common import (  # isort: skip
 import time
 
 import numpy as np
-from scipy.spatial import cKDTree
-
 from baseline import dense_field
 from flops import fast_pair_flops, pair_flops
+from scipy.spatial import cKDTree
+
 from jetsolve.sampling import GridSpec
 
 N_PARTICLES = 1000
@@ -53,7 +53,10 @@ SIGMA = 1.0
 #: Pairs the baseline (kernel_jet) is timed on, per path (with_gradient).
 BASELINE_PAIRS = {False: 1_000_000, True: 200_000}
 #: Pairs a dense jetsolve evaluation (tol=0) is timed on, per backend and path.
-DENSE_PAIRS = {"numpy": {False: 4_000_000, True: 2_000_000}, "numba": {False: 200_000_000, True: 50_000_000}}
+DENSE_PAIRS = {
+    "numpy": {False: 4_000_000, True: 2_000_000},
+    "numba": {False: 200_000_000, True: 50_000_000},
+}
 #: When a grid is too slow to run in full, time about this many seconds of its planes.
 SLAB_TARGET = 20.0
 PATHS = ((False, "velocity"), (True, "velocity + gradient"))
@@ -101,7 +104,9 @@ class FlopTable:
         for (backend, one, g), c in self.counts.items():
             parts.append(
                 f"{backend} {'1' if one else '0'}-jet {'velocity + gradient' if g else 'velocity'}: "
-                f"{c.arithmetic} + {c.exp} exp" + (f" + {c.outside} outside" if c.outside else "") + f" = {c.total}"
+                f"{c.arithmetic} + {c.exp} exp"
+                + (f" + {c.outside} outside" if c.outside else "")
+                + f" = {c.total}"
             )
         return "; ".join(parts)
 
@@ -133,7 +138,12 @@ class Baseline:
         key = (res, with_gradient)
         if key not in self.cache:
             idx = subset_index(plane_points.shape[0], BASELINE_PAIRS[with_gradient] // q.shape[0])
-            t = timed(lambda: dense_field(plane_points[idx], q, p, mu, SIGMA, with_gradient=with_gradient), 1)
+            t = timed(
+                lambda: dense_field(
+                    plane_points[idx], q, p, mu, SIGMA, with_gradient=with_gradient
+                ),
+                1,
+            )
             self.cache[key] = (idx, t.median, t.value)
         return self.cache[key]
 
@@ -141,7 +151,9 @@ class Baseline:
 def run_truncated(backend, res, with_gradient, full_limit, flops, peak, baseline):
     q, p, mu = random_jets(N_PARTICLES, 3, BOX, seed=0)
     field = make_field(q, p, mu, SIGMA, backend=backend)
-    first = timed(lambda: evaluate(field, q[:64] + 0.1, with_gradient), 1).median  # compile / cache load
+    first = timed(
+        lambda: evaluate(field, q[:64] + 0.1, with_gradient), 1
+    ).median  # compile / cache load
     grid = GridSpec((res,) * 3, [0.0] * 3, [BOX] * 3)
     m = res**3
     middle = res // 2
@@ -187,7 +199,9 @@ def run_dense(one_jets, with_gradient, backends, flops, peak, quick):
     base_pts = subset(pts_all, BASELINE_PAIRS[with_gradient] // n)
     base = timed(lambda: dense_field(base_pts, q, p, mu, SIGMA, with_gradient=with_gradient), 1)
     base_rate = base_pts.shape[0] * n / base.median
-    case = f"{'1' if one_jets else '0'}-jets, {'velocity + gradient' if with_gradient else 'velocity'}"
+    case = (
+        f"{'1' if one_jets else '0'}-jets, {'velocity + gradient' if with_gradient else 'velocity'}"
+    )
     rows = []
     for backend in backends:
         field = make_field(q, p, mu, SIGMA, tol=0.0, backend=backend)
@@ -205,7 +219,21 @@ def run_dense(one_jets, with_gradient, backends, flops, peak, quick):
              f"{fmt_count(ours_rate)}/s", *_gflops_cells(flops.total(backend, one_jets, with_gradient), ours_rate, peak),
              fmt_ratio(ours_rate, base_rate), fmt_sci(diff)]
         )  # fmt: skip
-    rows.append([case, "baseline: kernel_jet + einsum", fmt_count(base_pts.shape[0] * n), fmt_time(base.median), fmt_time(base.cpu_median), f"{fmt_count(base_rate)}/s", "-", "-", "-", "1x", "-"])
+    rows.append(
+        [
+            case,
+            "baseline: kernel_jet + einsum",
+            fmt_count(base_pts.shape[0] * n),
+            fmt_time(base.median),
+            fmt_time(base.cpu_median),
+            f"{fmt_count(base_rate)}/s",
+            "-",
+            "-",
+            "-",
+            "1x",
+            "-",
+        ]
+    )
     return rows
 
 
@@ -224,8 +252,16 @@ def main(argv=None) -> None:
     print(machine_header())
     print(f"- {warm}")
     baseline = Baseline()
-    timings = [(res, g, b, run_truncated(b, res, g, args.full_limit, flops, None, baseline)) for res in grids for g, _ in PATHS for b in backends]
-    dense_timings = [(one, g, run_dense(one, g, backends, flops, None, args.quick)) for one, g in ((False, False), (True, False), (True, True))]
+    timings = [
+        (res, g, b, run_truncated(b, res, g, args.full_limit, flops, None, baseline))
+        for res in grids
+        for g, _ in PATHS
+        for b in backends
+    ]
+    dense_timings = [
+        (one, g, run_dense(one, g, backends, flops, None, args.quick))
+        for one, g in ((False, False), (True, False), (True, True))
+    ]
     peak_end = matmul_gflops()
     peak = max(peak_start, peak_end)
     print(
@@ -239,14 +275,30 @@ def main(argv=None) -> None:
         "pairs/s (within cutoff)", "n*m / time", "flops/pair", "GFLOP/s", "of matmul rate", "baseline, whole grid (scaled)",
         "speed-up vs baseline", "max rel. diff vs baseline",
     ]  # fmt: skip
-    print(f"### Truncated evaluation (tol = 1e-9, cutoff ~5.46 sigma), {N_PARTICLES} 3D 1-jets in a {BOX:g} sigma box")
+    print(
+        f"### Truncated evaluation (tol = 1e-9, cutoff ~5.46 sigma), {N_PARTICLES} 3D 1-jets in a {BOX:g} sigma box"
+    )
     print()
     print(markdown_table(headers, rows))
     print()
-    print(f"### Dense sums (every pair, no truncation), {N_PARTICLES} 3D particles, points from the 64^3 grid")
+    print(
+        f"### Dense sums (every pair, no truncation), {N_PARTICLES} 3D particles, points from the 64^3 grid"
+    )
     print()
     dense_rows = [_rescale(row, peak) for _, _, rows_ in dense_timings for row in rows_]
-    headers = ["particles, path", "implementation", "pairs timed", "time (median of 3)", "CPU time", "pairs/s", "flops/pair", "GFLOP/s", "of matmul rate", "speed-up vs baseline", "max rel. diff vs baseline"]
+    headers = [
+        "particles, path",
+        "implementation",
+        "pairs timed",
+        "time (median of 3)",
+        "CPU time",
+        "pairs/s",
+        "flops/pair",
+        "GFLOP/s",
+        "of matmul rate",
+        "speed-up vs baseline",
+        "max rel. diff vs baseline",
+    ]
     print(markdown_table(headers, dense_rows))
     print()
     print(

@@ -42,7 +42,13 @@ BOX = 20.0
 #: (format, preset) of the full export_field rows.
 FULL = (("vdb", "houdini"), ("fga", "unreal"))
 #: Formats of the write-only rows.
-WRITE_ONLY = (("vdb", "houdini"), ("fga", "unreal"), ("vf", "unity"), ("vti", "identity"), ("npz", "identity"))
+WRITE_ONLY = (
+    ("vdb", "houdini"),
+    ("fga", "unreal"),
+    ("vf", "unity"),
+    ("vti", "identity"),
+    ("npz", "identity"),
+)
 
 
 def main(argv=None) -> None:
@@ -65,7 +71,18 @@ def main(argv=None) -> None:
         with PeakMemory() as mem:
             sampled = timed(lambda: sample_velocity(field, grid), 1)
         velocity = sampled.value
-        rows.append(["sample_velocity only", f"{res}^3", "-", fmt_time(sampled.median), fmt_bytes(mem.bytes), "-", "-", "-"])
+        rows.append(
+            [
+                "sample_velocity only",
+                f"{res}^3",
+                "-",
+                fmt_time(sampled.median),
+                fmt_bytes(mem.bytes),
+                "-",
+                "-",
+                "-",
+            ]
+        )
         for fmt, preset in formats_ok:
             path = out / f"full.{fmt}"
             with PeakMemory() as mem:
@@ -91,12 +108,26 @@ def main(argv=None) -> None:
                 continue
             path = out / f"write.{fmt}"
             with PeakMemory() as mem:
-                t = timed(lambda: export_velocity(velocity, grid.bounds_min, grid.bounds_max, path, preset=preset), 1)
+                t = timed(
+                    lambda: export_velocity(
+                        velocity, grid.bounds_min, grid.bounds_max, path, preset=preset
+                    ),
+                    1,
+                )
             rows.append([
                 f"write only -> {fmt}", f"{res}^3", preset, fmt_time(t.median), fmt_bytes(mem.bytes),
                 fmt_bytes(worker["peak_rss_bytes"]) if fmt == "vdb" else "-", fmt_bytes(t.value.bytes), "-",
             ])  # fmt: skip
-    headers = ["step", "grid", "preset", "time", "peak memory (this process)", "peak RSS of the VDB worker", "file size", "max |div u| FD / analytic"]
+    headers = [
+        "step",
+        "grid",
+        "preset",
+        "time",
+        "peak memory (this process)",
+        "peak RSS of the VDB worker",
+        "file size",
+        "max |div u| FD / analytic",
+    ]
     print(markdown_table(headers, rows))
     print()
     print(

@@ -21,16 +21,26 @@ Run: ``.venv/bin/python bench/bench_projection.py [--quick] [--order 0|1] [--rat
 
 from __future__ import annotations
 
-# common first: it applies --blas-threads before numpy is loaded.
-from common import MEMORY_METHOD, PeakMemory, fmt_bytes, fmt_sci, fmt_time, load_line, machine_header, markdown_table, parser  # isort: skip
-
 import time
 
 import numpy as np
 
+# common first: it applies --blas-threads before numpy is loaded.
+from common import (
+    MEMORY_METHOD,
+    PeakMemory,
+    fmt_bytes,
+    fmt_sci,
+    fmt_time,
+    load_line,
+    machine_header,
+    markdown_table,
+    parser,
+)  # isort: skip
+from plume import PlumeSpec, load_plume
+
 from jetsolve.gridfield import GridField
 from jetsolve.projection import ProjectionOptions, project
-from plume import PlumeSpec, load_plume
 
 FIELDS = (PlumeSpec(2, 256, 100), PlumeSpec(3, 64, 50))
 QUICK_FIELDS = (PlumeSpec(2, 64, 20), PlumeSpec(3, 32, 6))
@@ -48,15 +58,38 @@ def warm_up() -> float:
     rng = np.random.default_rng(0)
     for d in (2, 3):
         v = rng.normal(size=(*(8,) * d, d))
-        project(GridField(v, np.zeros(d), np.ones(d)), ProjectionOptions(particles=8, sigma=0.3, method="matrix-free", maxiter=2))
+        project(
+            GridField(v, np.zeros(d), np.ones(d)),
+            ProjectionOptions(particles=8, sigma=0.3, method="matrix-free", maxiter=2),
+        )
     return time.perf_counter() - started
 
 
 def main() -> None:
     p = parser(__doc__.splitlines()[0])
-    p.add_argument("--order", type=int, nargs="+", default=[0], choices=(0, 1), help="jet orders to run (default 0)")
-    p.add_argument("--ratios", type=float, nargs="+", default=[10.0, 30.0], help="compression ratios (default 10 30)")
-    p.add_argument("--dims", type=int, nargs="+", default=[2, 3], choices=(2, 3), help="inputs to run: 2D and/or 3D (default 2 3)")
+    p.add_argument(
+        "--order",
+        type=int,
+        nargs="+",
+        default=[0],
+        choices=(0, 1),
+        help="jet orders to run (default 0)",
+    )
+    p.add_argument(
+        "--ratios",
+        type=float,
+        nargs="+",
+        default=[10.0, 30.0],
+        help="compression ratios (default 10 30)",
+    )
+    p.add_argument(
+        "--dims",
+        type=int,
+        nargs="+",
+        default=[2, 3],
+        choices=(2, 3),
+        help="inputs to run: 2D and/or 3D (default 2 3)",
+    )
     args = p.parse_args()
     print(machine_header())
     print(f"- memory: {MEMORY_METHOD}")
@@ -65,11 +98,18 @@ def main() -> None:
     for spec in [f for f in (QUICK_FIELDS if args.quick else FIELDS) if f.dim in args.dims]:
         velocity, lo, hi, info = load_plume(spec)
         data = GridField(velocity.astype(float), lo, hi)
-        print(f"- input: {info['description']} (simulated in {info['simulationSeconds']:.0f} s; {info['path']})")
+        print(
+            f"- input: {info['description']} (simulated in {info['simulationSeconds']:.0f} s; {info['path']})"
+        )
         for order in args.order:
             for ratio in args.ratios:
-                options = ProjectionOptions(layout="grid", particles=particles_for(data, ratio, order), order=order)
-                print(f"  running {spec.dim}D {spec.res}^{spec.dim}, {ratio:g}:1, order {order} ({load_line()})", flush=True)
+                options = ProjectionOptions(
+                    layout="grid", particles=particles_for(data, ratio, order), order=order
+                )
+                print(
+                    f"  running {spec.dim}D {spec.res}^{spec.dim}, {ratio:g}:1, order {order} ({load_line()})",
+                    flush=True,
+                )
                 with PeakMemory() as mem:
                     started, started_cpu = time.perf_counter(), time.process_time()
                     result = project(data, options)
@@ -77,23 +117,55 @@ def main() -> None:
                 r = result.report
                 b = r["baseline"]
                 div = r["divergence"]
-                rows.append([
-                    f"{spec.dim}D {spec.res}^{spec.dim}", f"{ratio:g}:1 ({r['compressionRatio']:.1f})", str(order),
-                    str(r["particles"]), f"{r['sigma'] / r['spacing']:.2f}",
-                    f"{r['relativeL2']:.4f}", f"{b['relativeL2']:.4f}", f"{b['relativeL2'] / r['relativeL2']:.2f}x",
-                    fmt_sci(r["max"]), fmt_sci(b["max"]),
-                    f"{fmt_sci(div['inputFdMean'])} / {fmt_sci(div['outputFdMean'])}", fmt_sci(div["outputAnalyticMax"]),
-                    f"{r['method']}, {r['iterations']} it.", fmt_time(seconds), fmt_time(cpu), fmt_bytes(mem.bytes),
-                ])
-                print(f"  done in {fmt_time(seconds)} (CPU {fmt_time(cpu)}, {load_line()}): rel. L2 {r['relativeL2']:.4f} vs baseline {b['relativeL2']:.4f}; "
-                      f"sweep {[(round(s.ratio, 2), round(s.holdout_error, 4)) for s in result.sweep]}", flush=True)
+                rows.append(
+                    [
+                        f"{spec.dim}D {spec.res}^{spec.dim}",
+                        f"{ratio:g}:1 ({r['compressionRatio']:.1f})",
+                        str(order),
+                        str(r["particles"]),
+                        f"{r['sigma'] / r['spacing']:.2f}",
+                        f"{r['relativeL2']:.4f}",
+                        f"{b['relativeL2']:.4f}",
+                        f"{b['relativeL2'] / r['relativeL2']:.2f}x",
+                        fmt_sci(r["max"]),
+                        fmt_sci(b["max"]),
+                        f"{fmt_sci(div['inputFdMean'])} / {fmt_sci(div['outputFdMean'])}",
+                        fmt_sci(div["outputAnalyticMax"]),
+                        f"{r['method']}, {r['iterations']} it.",
+                        fmt_time(seconds),
+                        fmt_time(cpu),
+                        fmt_bytes(mem.bytes),
+                    ]
+                )
+                print(
+                    f"  done in {fmt_time(seconds)} (CPU {fmt_time(cpu)}, {load_line()}): rel. L2 {r['relativeL2']:.4f} vs baseline {b['relativeL2']:.4f}; "
+                    f"sweep {[(round(s.ratio, 2), round(s.holdout_error, 4)) for s in result.sweep]}",
+                    flush=True,
+                )
     print()
-    print(markdown_table(
-        ["input", "ratio (actual)", "order", "particles", "sigma/h", "rel. L2", "baseline rel. L2", "baseline/ours",
-         "max err", "baseline max err", "mean abs div: input / output (FD)", "output div (analytic max)",
-         "final solve", "time", "CPU time", "peak memory"],
-        rows,
-    ))
+    print(
+        markdown_table(
+            [
+                "input",
+                "ratio (actual)",
+                "order",
+                "particles",
+                "sigma/h",
+                "rel. L2",
+                "baseline rel. L2",
+                "baseline/ours",
+                "max err",
+                "baseline max err",
+                "mean abs div: input / output (FD)",
+                "output div (analytic max)",
+                "final solve",
+                "time",
+                "CPU time",
+                "peak memory",
+            ],
+            rows,
+        )
+    )
     print(f"\n- {load_line()} at end")
 
 

@@ -24,7 +24,9 @@ import sys
 import time
 from pathlib import Path
 
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # as the server does (app/__main__.py), before numpy loads
+os.environ.setdefault(
+    "OPENBLAS_NUM_THREADS", "1"
+)  # as the server does (app/__main__.py), before numpy loads
 
 import common  # noqa: E402  (machine report, steal meter, the drag step)
 
@@ -53,7 +55,15 @@ def with_dragged_particle(doc: dict) -> dict:
     if not doc.get("particles"):
         centre = [0.5 * (lo + hi) for lo, hi in zip(doc["bounds"]["min"], doc["bounds"]["max"])]
         velocity = [0.5] + [0.0] * (len(centre) - 1)
-        doc["particles"] = [{"id": "dragged", "position": centre, "sigma": 0.5, "order": 0, "targetVelocity": velocity}]
+        doc["particles"] = [
+            {
+                "id": "dragged",
+                "position": centre,
+                "sigma": 0.5,
+                "order": 0,
+                "targetVelocity": velocity,
+            }
+        ]
     return doc
 
 
@@ -68,9 +78,17 @@ def one_revision(doc: dict, revision: int, encoder: SolveTextEncoder) -> dict[st
         encoder.encode(solve_message(revision, particles, solution.report()))
         t3 = time.perf_counter()
         lines = coarse_lines(solution, COARSE_LINES, seed=0, field="grid")
-        encode_batch(revision=revision, batch=0, first_line=0, kind="coarse", dim=scene.dim, lines=lines)
+        encode_batch(
+            revision=revision, batch=0, first_line=0, kind="coarse", dim=scene.dim, lines=lines
+        )
         t4 = time.perf_counter()
-    return {"parse": t1 - t0, "solve": t2 - t1, "solve message": t3 - t2, "coarse pass": t4 - t3, "total": t4 - t0}
+    return {
+        "parse": t1 - t0,
+        "solve": t2 - t1,
+        "solve message": t3 - t2,
+        "coarse pass": t4 - t3,
+        "total": t4 - t0,
+    }
 
 
 def run(name: str, edits: int) -> list[list[str]]:
@@ -92,15 +110,30 @@ def run(name: str, edits: int) -> list[list[str]]:
     for phase in PHASES:
         base = statistics.median(times["baseline"][phase])
         ours = statistics.median(times["cached"][phase])
-        rows.append([name if phase == "parse" else "", phase, common.fmt_time(base), common.fmt_time(ours), common.fmt_ratio(base, ours)])
+        rows.append(
+            [
+                name if phase == "parse" else "",
+                phase,
+                common.fmt_time(base),
+                common.fmt_time(ours),
+                common.fmt_ratio(base, ours),
+            ]
+        )
     return rows
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--edits", type=int, default=40, help="drag steps per preset and mode (default 40)")
-    parser.add_argument("--presets", default="tornado,curve-twist,ring-vortex-3d,closed-loop-2d",
-                        help="comma-separated names from examples/ (default: the presets with generators)")
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument(
+        "--edits", type=int, default=40, help="drag steps per preset and mode (default 40)"
+    )
+    parser.add_argument(
+        "--presets",
+        default="tornado,curve-twist,ring-vortex-3d,closed-loop-2d",
+        help="comma-separated names from examples/ (default: the presets with generators)",
+    )
     args = parser.parse_args()
     if args.edits < 1:
         parser.error(f"--edits must be >= 1, got {args.edits}")
@@ -114,8 +147,21 @@ def main() -> int:
     for name in names:
         rows += run(name, args.edits)
     print()
-    print(common.markdown_table(["preset", "phase", "baseline (cache emptied)", "jetsolve (expansion cache)", "speed-up"], rows))
-    print(f"\nmedians of {args.edits} drag steps per mode, alternated; {common.load_line()} at the end")
+    print(
+        common.markdown_table(
+            [
+                "preset",
+                "phase",
+                "baseline (cache emptied)",
+                "jetsolve (expansion cache)",
+                "speed-up",
+            ],
+            rows,
+        )
+    )
+    print(
+        f"\nmedians of {args.edits} drag steps per mode, alternated; {common.load_line()} at the end"
+    )
     return 0
 
 

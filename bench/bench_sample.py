@@ -45,8 +45,8 @@ from common import (  # isort: skip
 from dataclasses import dataclass
 
 import numpy as np
-
 from baseline import dense_field
+
 from jetsolve.sampling import POINTS_PER_SLAB, GridSpec, sample_velocity
 
 SIGMA = 1.0
@@ -78,8 +78,17 @@ def cases(quick: bool) -> list[Case]:
         ]
     return [
         Case("A: 1000 1-jets, 20 sigma box", 128, a, 0.0, 20.0, 10.0),
-        Case("B: 27000 1-jets, 30^3 lattice at sigma", 256, lattice_jets(30, SIGMA), -0.5, 29.5, 20.0),
-        Case("B: 27000 0-jets, 30^3 lattice at sigma", 256, lattice_jets(30, SIGMA, one_jets=False), -0.5, 29.5, 20.0),
+        Case(
+            "B: 27000 1-jets, 30^3 lattice at sigma", 256, lattice_jets(30, SIGMA), -0.5, 29.5, 20.0
+        ),
+        Case(
+            "B: 27000 0-jets, 30^3 lattice at sigma",
+            256,
+            lattice_jets(30, SIGMA, one_jets=False),
+            -0.5,
+            29.5,
+            20.0,
+        ),
     ]
 
 
@@ -110,7 +119,10 @@ def run_case(case: Case, backend: str, full_limit: float, baseline_cache: dict):
 
     def job(units):
         if units.size == len(slabs):
-            return {u: out for u, out in zip(range(len(slabs)), _split(sample_velocity(field, grid), slabs))}  # the real call
+            return {
+                u: out
+                for u, out in zip(range(len(slabs)), _split(sample_velocity(field, grid), slabs))
+            }  # the real call
         return {int(u): sample_velocity(field, slab_grid(grid, *slabs[u])) for u in units}
 
     with PeakMemory() as mem:
@@ -129,9 +141,20 @@ def run_case(case: Case, backend: str, full_limit: float, baseline_cache: dict):
     t = frac.seconds_full
     return {
         "row": [
-            case.name, f"{res}^3", backend, frac.describe("slabs"), fmt_time(t), fmt_time(frac.cpu_full), fmt_time(first),
-            f"{fmt_count(res**3 / t)}/s", fmt_bytes(mem.bytes), f"{fmt_time(base_full)} (from {idx.size} pts)",
-            fmt_ratio(base_full, t), fmt_sci(diff), f"< {fmt_time(case.goal)}: " + ("met" if t < case.goal else f"not met ({t / case.goal:.1f}x over)"),
+            case.name,
+            f"{res}^3",
+            backend,
+            frac.describe("slabs"),
+            fmt_time(t),
+            fmt_time(frac.cpu_full),
+            fmt_time(first),
+            f"{fmt_count(res**3 / t)}/s",
+            fmt_bytes(mem.bytes),
+            f"{fmt_time(base_full)} (from {idx.size} pts)",
+            fmt_ratio(base_full, t),
+            fmt_sci(diff),
+            f"< {fmt_time(case.goal)}: "
+            + ("met" if t < case.goal else f"not met ({t / case.goal:.1f}x over)"),
         ],  # fmt: skip
         "field": field,
         "grid": grid,
@@ -152,7 +175,9 @@ def main(argv=None) -> None:
     print(f"- {warm}")
     print()
     baseline_cache = {}
-    results = [run_case(c, b, args.full_limit, baseline_cache) for c in cases(args.quick) for b in backends]
+    results = [
+        run_case(c, b, args.full_limit, baseline_cache) for c in cases(args.quick) for b in backends
+    ]
     headers = [
         "case", "grid", "backend", "how measured", "time, whole grid", "CPU time", "first call (64 pts)", "grid points/s",
         "peak memory (timed part)", "baseline, whole grid (scaled)", "speed-up vs baseline", "max rel. diff vs baseline", "goal",
@@ -172,10 +197,13 @@ def main(argv=None) -> None:
         field, grid = slowest["field"], slowest["grid"]
         one = slab_grid(grid, grid.resolution[0] // 2, grid.resolution[0] // 2 + 1)
         print()
-        print(f"### cProfile of sample_velocity on one x-plane of the slowest row: {slowest['row'][0]}, backend {slowest['row'][2]}")
+        print(
+            f"### cProfile of sample_velocity on one x-plane of the slowest row: {slowest['row'][0]}, backend {slowest['row'][2]}"
+        )
         print("```")
         print(profile_call(lambda: sample_velocity(field, one)))
         print("```")
+
 
 if __name__ == "__main__":
     main()

@@ -40,7 +40,9 @@ import urllib.request
 from dataclasses import dataclass
 from pathlib import Path
 
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # as the server does (app/__main__.py), before numpy loads
+os.environ.setdefault(
+    "OPENBLAS_NUM_THREADS", "1"
+)  # as the server does (app/__main__.py), before numpy loads
 
 import numpy as np  # noqa: E402
 from common import edited  # noqa: E402
@@ -69,11 +71,22 @@ class EditTiming:
 def scene_2d(n: int = 64, seed: int = 0) -> dict:
     rng = np.random.default_rng(seed)
     particles = [
-        {"position": rng.uniform(-2.5, 2.5, 2).tolist(), "sigma": 0.6, "order": 0, "momentum": rng.normal(size=2).tolist()}
+        {
+            "position": rng.uniform(-2.5, 2.5, 2).tolist(),
+            "sigma": 0.6,
+            "order": 0,
+            "momentum": rng.normal(size=2).tolist(),
+        }
         for _ in range(n)
     ]
-    return {"schemaVersion": 1, "dim": 2, "kernel": {"a": 1.0}, "bounds": {"min": [-3, -3], "max": [3, 3]},
-            "particles": particles, "elements": []}
+    return {
+        "schemaVersion": 1,
+        "dim": 2,
+        "kernel": {"a": 1.0},
+        "bounds": {"min": [-3, -3], "max": [3, 3]},
+        "particles": particles,
+        "elements": [],
+    }
 
 
 def scene_3d(n: int = 200, seed: int = 1) -> dict:
@@ -82,10 +95,23 @@ def scene_3d(n: int = 200, seed: int = 1) -> dict:
     for _ in range(n):
         mu = rng.normal(size=(3, 3))
         mu -= np.trace(mu) / 3 * np.eye(3)
-        particles.append({"position": rng.uniform(-2.5, 2.5, 3).tolist(), "sigma": 0.6, "order": 1,
-                          "momentum": rng.normal(size=3).tolist(), "mu": mu.tolist()})
-    return {"schemaVersion": 1, "dim": 3, "kernel": {"a": 1.0}, "bounds": {"min": [-3, -3, -3], "max": [3, 3, 3]},
-            "particles": particles, "elements": []}
+        particles.append(
+            {
+                "position": rng.uniform(-2.5, 2.5, 3).tolist(),
+                "sigma": 0.6,
+                "order": 1,
+                "momentum": rng.normal(size=3).tolist(),
+                "mu": mu.tolist(),
+            }
+        )
+    return {
+        "schemaVersion": 1,
+        "dim": 3,
+        "kernel": {"a": 1.0},
+        "bounds": {"min": [-3, -3, -3], "max": [3, 3, 3]},
+        "particles": particles,
+        "elements": [],
+    }
 
 
 def scene_3d_solved(n: int = 200, turns: float = 4.0) -> dict:
@@ -98,11 +124,26 @@ def scene_3d_solved(n: int = 200, turns: float = 4.0) -> dict:
     sigma = float(np.median(np.linalg.norm(np.diff(pos, axis=0), axis=1)))
     particles = []
     for q, T in zip(pos, tangent):
-        spin = np.array([[0.0, -T[2], T[1]], [T[2], 0.0, -T[0]], [-T[1], T[0], 0.0]])  # rotation about T
-        particles.append({"position": q.tolist(), "sigma": sigma, "order": 1,
-                          "targetVelocity": T.tolist(), "targetGradient": spin.tolist()})
-    return {"schemaVersion": 1, "dim": 3, "kernel": {"a": 1.0}, "bounds": {"min": [-3, -3, -3], "max": [3, 3, 3]},
-            "particles": particles, "elements": []}
+        spin = np.array(
+            [[0.0, -T[2], T[1]], [T[2], 0.0, -T[0]], [-T[1], T[0], 0.0]]
+        )  # rotation about T
+        particles.append(
+            {
+                "position": q.tolist(),
+                "sigma": sigma,
+                "order": 1,
+                "targetVelocity": T.tolist(),
+                "targetGradient": spin.tolist(),
+            }
+        )
+    return {
+        "schemaVersion": 1,
+        "dim": 3,
+        "kernel": {"a": 1.0},
+        "bounds": {"min": [-3, -3, -3], "max": [3, 3, 3]},
+        "particles": particles,
+        "elements": [],
+    }
 
 
 def free_port() -> int:
@@ -145,8 +186,14 @@ async def timed_edits(url: str, case: Case, edits: int, first_revision: int) -> 
     async with connect(url, max_size=None) as ws:
         for k in range(edits):
             revision = first_revision + k
-            message = json.dumps({"type": "scene", "revision": revision, "scene": edited(case.scene, k),
-                                  "settings": case.settings})
+            message = json.dumps(
+                {
+                    "type": "scene",
+                    "revision": revision,
+                    "scene": edited(case.scene, k),
+                    "settings": case.settings,
+                }
+            )
             t0 = time.perf_counter()
             await ws.send(message)
             first = None
@@ -163,7 +210,14 @@ async def timed_edits(url: str, case: Case, edits: int, first_revision: int) -> 
                 if body["type"] == "error":
                     raise RuntimeError(f"{case.name}: {body}")
                 if body["type"] == "done":
-                    out.append(EditTiming(1000 * ((first or now) - t0), 1000 * (now - t0), body["lines"], body["elapsedMs"]))
+                    out.append(
+                        EditTiming(
+                            1000 * ((first or now) - t0),
+                            1000 * (now - t0),
+                            body["lines"],
+                            body["elapsedMs"],
+                        )
+                    )
                     break
     return out
 
@@ -174,6 +228,7 @@ async def burst(url: str, case: Case, rate: float, seconds: float, first_revisio
     last = first_revision + count - 1
     dones: list[dict] = []
     async with connect(url, max_size=None) as ws:
+
         async def reader():
             while True:
                 frame = await ws.recv()
@@ -193,13 +248,27 @@ async def burst(url: str, case: Case, rate: float, seconds: float, first_revisio
             delay = t0 + k / rate - time.perf_counter()
             if delay > 0:
                 await asyncio.sleep(delay)
-            await ws.send(json.dumps({"type": "scene", "revision": first_revision + k,
-                                      "scene": edited(case.scene, k), "settings": case.settings}))
+            await ws.send(
+                json.dumps(
+                    {
+                        "type": "scene",
+                        "revision": first_revision + k,
+                        "scene": edited(case.scene, k),
+                        "settings": case.settings,
+                    }
+                )
+            )
         sent_s = time.perf_counter() - t0
         await task
         drained_s = time.perf_counter() - t0
-    return {"sent": count, "sent_s": sent_s, "drained_s": drained_s, "done": len(dones),
-            "dropped": dones[-1]["dropped"], "last_done": dones[-1]["revision"] == last}
+    return {
+        "sent": count,
+        "sent_s": sent_s,
+        "drained_s": drained_s,
+        "done": len(dones),
+        "dropped": dones[-1]["dropped"],
+        "last_done": dones[-1]["revision"] == last,
+    }
 
 
 def phase_table(cases: list[Case], runs: int, reference_runs: int) -> None:
@@ -219,12 +288,16 @@ def phase_table(cases: list[Case], runs: int, reference_runs: int) -> None:
         lines = [line for batch in iter_scene_batches(solution, settings) for line in batch]
         return 1000 * (time.perf_counter() - t0), len(lines)
 
-    print("| scene | parse | solve + report | coarse pass | grid build | full pass, grid | full pass, exact | "
-          "full pass, Python reference (runs) | reference / compiled exact |")
+    print(
+        "| scene | parse | solve + report | coarse pass | grid build | full pass, grid | full pass, exact | "
+        "full pass, Python reference (runs) | reference / compiled exact |"
+    )
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for case in cases:
         lines_wanted = case.settings["maxLines"]
-        settings = PreviewSettings(max_lines=lines_wanted, density=case.settings.get("density", 24.0), max_steps=4000)
+        settings = PreviewSettings(
+            max_lines=lines_wanted, density=case.settings.get("density", 24.0), max_steps=4000
+        )
         rows = []
         for k in range(runs + 2):  # the first two warm caches up
             doc = edited(case.scene, k)
@@ -242,10 +315,17 @@ def phase_table(cases: list[Case], runs: int, reference_runs: int) -> None:
             exact_ms, _ = full_pass(solution, settings, "exact")
             rows.append(list(1000 * np.diff(t)) + [grid_ms, exact_ms])
         med = np.median(np.array(rows[2:]), axis=0)
-        ref = [full_pass(solve_scene(edited(case.scene, k)), settings, "reference")[0] for k in range(reference_runs)]
+        ref = [
+            full_pass(solve_scene(edited(case.scene, k)), settings, "reference")[0]
+            for k in range(reference_runs)
+        ]
         ref_ms = statistics.median(ref) if ref else float("nan")
-        print(f"| {case.name} | " + " | ".join(f"{v:.1f} ms" for v in med) +
-              f" | {ref_ms:.0f} ms ({len(ref)}) | {ref_ms / med[5]:.0f}x |", flush=True)
+        print(
+            f"| {case.name} | "
+            + " | ".join(f"{v:.1f} ms" for v in med)
+            + f" | {ref_ms:.0f} ms ({len(ref)}) | {ref_ms / med[5]:.0f}x |",
+            flush=True,
+        )
 
 
 def pct(values: list[float], q: float) -> float:
@@ -253,29 +333,51 @@ def pct(values: list[float], q: float) -> float:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--edits-2d", type=int, default=200)
     parser.add_argument("--edits-3d", type=int, default=200)
     parser.add_argument("--edits-3d-solved", type=int, default=200)
     parser.add_argument("--burst-rate", type=float, default=60.0)
     parser.add_argument("--burst-seconds", type=float, default=10.0)
-    parser.add_argument("--phase-runs", type=int, default=20, help="in-process edits per scene for the phase table (0: none)")
-    parser.add_argument("--reference-runs", type=int, default=1, help="runs of the Python reference tracer per scene")
+    parser.add_argument(
+        "--phase-runs",
+        type=int,
+        default=20,
+        help="in-process edits per scene for the phase table (0: none)",
+    )
+    parser.add_argument(
+        "--reference-runs",
+        type=int,
+        default=1,
+        help="runs of the Python reference tracer per scene",
+    )
     args = parser.parse_args()
 
     cases = [
-        (Case("2D 64 0-jets, 400 lines", scene_2d(), {"maxLines": 400, "density": 90}), args.edits_2d),
+        (
+            Case("2D 64 0-jets, 400 lines", scene_2d(), {"maxLines": 400, "density": 90}),
+            args.edits_2d,
+        ),
         (Case("3D 200 1-jets, 300 lines", scene_3d(), {"maxLines": 300}), args.edits_3d),
-        (Case("3D 200 solved 1-jets (helix), 300 lines", scene_3d_solved(), {"maxLines": 300}), args.edits_3d_solved),
+        (
+            Case("3D 200 solved 1-jets (helix), 300 lines", scene_3d_solved(), {"maxLines": 300}),
+            args.edits_3d_solved,
+        ),
     ]
     port = free_port()
     url = f"ws://127.0.0.1:{port}/api/session"
     server = start_server(port)
     try:
-        print(f"server pid {server.pid}, {os.cpu_count()} CPUs, python {sys.version.split()[0]}, "
-              f"load average {' / '.join(f'{v:.2f}' for v in os.getloadavg())} at start (1 / 5 / 15 min)")
+        print(
+            f"server pid {server.pid}, {os.cpu_count()} CPUs, python {sys.version.split()[0]}, "
+            f"load average {' / '.join(f'{v:.2f}' for v in os.getloadavg())} at start (1 / 5 / 15 min)"
+        )
         asyncio.run(timed_edits(url, cases[0][0], 1, 0))  # warm-up: imports, caches
-        print("| scene | edits | lines (median) | first batch median / p95 (ms) | done median / p95 (ms) | server done median (ms) | CPU time stolen |")
+        print(
+            "| scene | edits | lines (median) | first batch median / p95 (ms) | done median / p95 (ms) | server done median (ms) | CPU time stolen |"
+        )
         print("| --- | --- | --- | --- | --- | --- | --- |")
         meter = StealMeter()
         for case, edits in cases:
@@ -286,28 +388,37 @@ def main() -> None:
             share = meter.share()
             first = [e.first_batch_ms for e in t]
             done = [e.done_ms for e in t]
-            print(f"| {case.name} | {edits} | {statistics.median(e.lines for e in t):.0f} | "
-                  f"{statistics.median(first):.1f} / {pct(first, 95):.1f} | "
-                  f"{statistics.median(done):.1f} / {pct(done, 95):.1f} | "
-                  f"{statistics.median(e.server_ms for e in t):.1f} | "
-                  f"{'?' if share is None else f'{100 * share:.0f} %'} |", flush=True)
+            print(
+                f"| {case.name} | {edits} | {statistics.median(e.lines for e in t):.0f} | "
+                f"{statistics.median(first):.1f} / {pct(first, 95):.1f} | "
+                f"{statistics.median(done):.1f} / {pct(done, 95):.1f} | "
+                f"{statistics.median(e.server_ms for e in t):.1f} | "
+                f"{'?' if share is None else f'{100 * share:.0f} %'} |",
+                flush=True,
+            )
         if args.burst_seconds > 0:
             before = rss_mib(server.pid)
             b = burst(url, cases[0][0], args.burst_rate, args.burst_seconds, 1)
             result = asyncio.run(b)
             after = rss_mib(server.pid)
             print()
-            print(f"burst ({cases[0][0].name}): {result['sent']} edits at {args.burst_rate:g}/s in {result['sent_s']:.1f} s; "
-                  f"{result['done']} done, {result['dropped']} dropped, last revision done: {result['last_done']}, "
-                  f"drained after {result['drained_s']:.1f} s; server RSS {before:.1f} MiB before, {after:.1f} MiB after")
+            print(
+                f"burst ({cases[0][0].name}): {result['sent']} edits at {args.burst_rate:g}/s in {result['sent_s']:.1f} s; "
+                f"{result['done']} done, {result['dropped']} dropped, last revision done: {result['last_done']}, "
+                f"drained after {result['drained_s']:.1f} s; server RSS {before:.1f} MiB before, {after:.1f} MiB after"
+            )
     finally:
         server.terminate()
         server.wait(timeout=10)
     if args.phase_runs > 0:
         print()
-        print(f"in-process phases, median of {args.phase_runs} edits, load average {os.getloadavg()[0]:.2f}:")
+        print(
+            f"in-process phases, median of {args.phase_runs} edits, load average {os.getloadavg()[0]:.2f}:"
+        )
         phase_table([case for case, _ in cases], args.phase_runs, args.reference_runs)
-    print(f"load average {' / '.join(f'{v:.2f}' for v in os.getloadavg())} at the end (1 / 5 / 15 min)")
+    print(
+        f"load average {' / '.join(f'{v:.2f}' for v in os.getloadavg())} at the end (1 / 5 / 15 min)"
+    )
 
 
 if __name__ == "__main__":

@@ -37,9 +37,9 @@ from common import (  # isort: skip
 import time
 
 import numpy as np
+from baseline import collocation_matrix, dense_solve
 from scipy.spatial import cKDTree
 
-from baseline import collocation_matrix, dense_solve
 from jetsolve import fast_assembly
 from jetsolve.solve import CONDITION_ITERATIONS, REFINE_BELOW, solve_momenta
 from jetsolve.truncation import cutoff_ratio
@@ -79,7 +79,9 @@ def _run_jetsolve(q, tv, tg, dense, unknowns):
     call = lambda: solve_momenta(q, SIGMA, tv, order, tg, dense=dense)  # noqa: E731
     with PeakMemory() as mem:
         first = timed(call, 1)
-    repeats = 1 if dense and unknowns > 2500 else repeats_for(n)  # a forced dense path: once when slow
+    repeats = (
+        1 if dense and unknowns > 2500 else repeats_for(n)
+    )  # a forced dense path: once when slow
     rest = timed(call, repeats - 1) if repeats > 1 else None
     times = first.times + (rest.times if rest else [])
     cpu = first.cpu + (rest.cpu if rest else [])
@@ -96,7 +98,9 @@ def run_case(dim: int, n: int):
     q, tv, tg = make_case(dim, n)
     unknowns = n * (dim + dim * dim - 1)
     tree = cKDTree(q)
-    neighbours = 2.0 * tree.query_pairs(cutoff_ratio(1e-9) * SIGMA, output_type="ndarray").shape[0] / n
+    neighbours = (
+        2.0 * tree.query_pairs(cutoff_ratio(1e-9) * SIGMA, output_type="ndarray").shape[0] / n
+    )
     spacing = float(tree.query(q, k=2)[0][:, 1].min())
 
     base = base_time = base_mem = exact_cond = None
@@ -105,7 +109,9 @@ def run_case(dim: int, n: int):
             first = timed(lambda: dense_solve(q, SIGMA, tv, tg), 1)
         base_mem = mem.bytes
         more = repeats_for(n) - 1 if unknowns <= 2500 else 0
-        times = first.times + (timed(lambda: dense_solve(q, SIGMA, tv, tg), more).times if more else [])
+        times = first.times + (
+            timed(lambda: dense_solve(q, SIGMA, tv, tg), more).times if more else []
+        )
         base, base_time = first.value, float(np.median(times))
         if unknowns <= EXACT_COND_MAX_UNKNOWNS:
             exact_cond = float(np.linalg.cond(collocation_matrix(q, SIGMA), 1))
@@ -114,7 +120,9 @@ def run_case(dim: int, n: int):
     result, times, cpu, mem = _run_jetsolve(q, tv, tg, None, unknowns)
     runs = [(None, result, times, cpu, mem)]
     if not result.method.startswith("dense") and unknowns <= FORCED_DENSE_MAX_UNKNOWNS:
-        runs.append((True, *_run_jetsolve(q, tv, tg, True, unknowns)))  # the dense path jetsolve skipped
+        runs.append(
+            (True, *_run_jetsolve(q, tv, tg, True, unknowns))
+        )  # the dense path jetsolve skipped
     for dense, result, times, cpu, mem in runs:
         rows.append(
             {
@@ -164,17 +172,30 @@ def format_rows(results) -> str:
 def format_goals(results) -> str:
     rows = []
     for dim, n, limit in GOALS:
-        hits = [r for r in results if r["dim"] == dim and r["n"] == n and "forced" not in r["method"]]
+        hits = [
+            r for r in results if r["dim"] == dim and r["n"] == n and "forced" not in r["method"]
+        ]
         if hits:
             t = hits[0]["time"]
-            rows.append([f"{dim}D n={n} under {fmt_time(limit)}", fmt_time(t), "met" if t < limit else f"not met ({t / limit:.0f}x over)"])
+            rows.append(
+                [
+                    f"{dim}D n={n} under {fmt_time(limit)}",
+                    fmt_time(t),
+                    "met" if t < limit else f"not met ({t / limit:.0f}x over)",
+                ]
+            )
     worst = max(results, key=lambda r: r["memory"])
     rows.append(
         [
             f"memory well under {fmt_bytes(MEMORY_GOAL)}",
             f"{fmt_bytes(worst['memory'])} ({worst['dim']}D n={worst['n']}, {worst['method']})",
-            "met (under half of it)" if worst["memory"] < MEMORY_GOAL / 2
-            else ("under the limit but not well under (criterion used: < half)" if worst["memory"] < MEMORY_GOAL else "not met"),
+            "met (under half of it)"
+            if worst["memory"] < MEMORY_GOAL / 2
+            else (
+                "under the limit but not well under (criterion used: < half)"
+                if worst["memory"] < MEMORY_GOAL
+                else "not met"
+            ),
         ]
     )
     return markdown_table(["goal", "measured", "verdict"], rows)
@@ -182,7 +203,13 @@ def format_goals(results) -> str:
 
 def main(argv=None) -> None:
     p = parser(__doc__.splitlines()[0])
-    p.add_argument("--max-n", type=int, default=None, metavar="N", help="only the cases with at most N particles")
+    p.add_argument(
+        "--max-n",
+        type=int,
+        default=None,
+        metavar="N",
+        help="only the cases with at most N particles",
+    )
     args = p.parse_args(argv)
     cases = QUICK_CASES if args.quick else FULL_CASES
     if args.max_n is not None:

@@ -75,7 +75,9 @@ def blas_report() -> list[str]:
             corename = getattr(lib, f"scipy_openblas_get_corename{suffix}")
             corename.restype = ctypes.c_char_p
             threads = getattr(lib, f"scipy_openblas_get_num_threads{suffix}")
-            lines.append(f"{label} OpenBLAS: core={corename().decode()} threads={threads()} ({os.path.basename(path)})")
+            lines.append(
+                f"{label} OpenBLAS: core={corename().decode()} threads={threads()} ({os.path.basename(path)})"
+            )
         except (OSError, AttributeError) as exc:
             lines.append(f"{label} OpenBLAS: could not query {os.path.basename(path)} ({exc})")
     return lines
@@ -94,7 +96,16 @@ def cpu_model() -> str:
 
 def machine_header() -> str:
     """Markdown lines naming the date, machine, library versions and BLAS kernel."""
-    env = {k: os.environ[k] for k in ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE", "OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS") if k in os.environ}
+    env = {
+        k: os.environ[k]
+        for k in (
+            "OPENBLAS_CORETYPE",
+            "OPENBLAS_L2_SIZE",
+            "OPENBLAS_NUM_THREADS",
+            "OMP_NUM_THREADS",
+        )
+        if k in os.environ
+    }
     lines = [
         f"- date: {datetime.datetime.now().astimezone().strftime('%Y-%m-%d %H:%M %Z')}",
         f"- machine: {os.cpu_count()} cores (nproc), {cpu_model()}, {_memory_total()}",
@@ -277,7 +288,9 @@ def fmt_ratio(baseline: float | None, ours: float | None) -> str:
 
 def markdown_table(headers: list[str], rows: list[Row]) -> str:
     cells = [[str(c) for c in row] for row in rows]
-    widths = [max(len(h), *(len(r[k]) for r in cells)) if cells else len(h) for k, h in enumerate(headers)]
+    widths = [
+        max(len(h), *(len(r[k]) for r in cells)) if cells else len(h) for k, h in enumerate(headers)
+    ]
     out = ["| " + " | ".join(h.ljust(w) for h, w in zip(headers, widths)) + " |"]
     out.append("| " + " | ".join("-" * w for w in widths) + " |")
     out += ["| " + " | ".join(c.ljust(w) for c, w in zip(r, widths)) + " |" for r in cells]
@@ -286,8 +299,16 @@ def markdown_table(headers: list[str], rows: list[Row]) -> str:
 
 def parser(description: str) -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=description)
-    p.add_argument("--quick", action="store_true", help="small sizes only (a few seconds): checks that the script runs")
-    p.add_argument("--profile", action="store_true", help="also print a cProfile summary of the largest jetsolve case")
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help="small sizes only (a few seconds): checks that the script runs",
+    )
+    p.add_argument(
+        "--profile",
+        action="store_true",
+        help="also print a cProfile summary of the largest jetsolve case",
+    )
     p.add_argument(
         "--blas-threads",
         type=int,
@@ -313,8 +334,10 @@ def load_line() -> str:
     """The 1/5/15-minute load averages and the CPU time the hypervisor stole since the script
     started (other work on the machine, or on the host, skews timings)."""
     one, five, fifteen = os.getloadavg()
-    return (f"load average {one:.2f} / {five:.2f} / {fifteen:.2f} (1 / 5 / 15 min, {os.cpu_count()} cores); "
-            f"since the start, {_SINCE_START.describe()}")
+    return (
+        f"load average {one:.2f} / {five:.2f} / {fifteen:.2f} (1 / 5 / 15 min, {os.cpu_count()} cores); "
+        f"since the start, {_SINCE_START.describe()}"
+    )
 
 
 def profile_call(fn, top: int = 15) -> str:
@@ -389,7 +412,9 @@ def spiral_at_spacing(n: int, spacing: float, r0: float, separation: float):
         theta[k] = 0.5 * (lo + hi)
     r = r0 + b * theta
     pos = np.stack([r * np.cos(theta), r * np.sin(theta)], axis=1)
-    tan = np.stack([b * np.cos(theta) - r * np.sin(theta), b * np.sin(theta) + r * np.cos(theta)], axis=1)
+    tan = np.stack(
+        [b * np.cos(theta) - r * np.sin(theta), b * np.sin(theta) + r * np.cos(theta)], axis=1
+    )
     return pos, tan / np.linalg.norm(tan, axis=1, keepdims=True)
 
 
@@ -471,7 +496,9 @@ class FractionTiming:
         return f"EXTRAPOLATED: {self.units.size} of {self.total_units} {unit_name} (evenly spaced) run, time x {self.total_units / self.units.size:.3g}"
 
 
-def time_fraction(job, total_units: int, full_limit: float, slab_target: float, include: int | None = None) -> FractionTiming:
+def time_fraction(
+    job, total_units: int, full_limit: float, slab_target: float, include: int | None = None
+) -> FractionTiming:
     """Run ``job(units)`` on all units if a probe predicts <= ``full_limit`` s, else on a fraction.
 
     The probe runs one unit (``include`` if given, else the middle one); when
@@ -497,7 +524,9 @@ def time_fraction(job, total_units: int, full_limit: float, slab_target: float, 
     c0 = time.process_time()
     t0 = time.perf_counter()
     value = job(units)
-    return FractionTiming(units, total_units, time.perf_counter() - t0, value, time.process_time() - c0)
+    return FractionTiming(
+        units, total_units, time.perf_counter() - t0, value, time.process_time() - c0
+    )
 
 
 # -- jetsolve field backends ---------------------------------------------------------
@@ -544,7 +573,12 @@ def jetsolve_source_state() -> str:
 
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     try:
-        head = subprocess.run(["git", "-C", root, "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True).stdout.strip()
+        head = subprocess.run(
+            ["git", "-C", root, "rev-parse", "--short", "HEAD"],
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.strip()
         dirty = subprocess.run(
             ["git", "--no-optional-locks", "-C", root, "status", "--porcelain", "--", "backend/jetsolve"],
             capture_output=True, text=True, check=True,

@@ -112,7 +112,9 @@ def pair_flops(dim: int, one_jets: bool, with_gradient: bool, pairs: int = 7) ->
     jet_field._pair_terms(x, p, mu, s.view(_Counted), ac.view(_Counted), with_gradient)
     counter = _Counted.counter
     if counter.flops % pairs or counter.exp % pairs:
-        raise RuntimeError("operation count is not a multiple of the pair count: some operation is not per pair")
+        raise RuntimeError(
+            "operation count is not a multiple of the pair count: some operation is not per pair"
+        )
     outside = dim + dim + (dim * dim if with_gradient else 0)
     return FlopCount(counter.flops // pairs, counter.exp // pairs, outside)
 
@@ -120,7 +122,12 @@ def pair_flops(dim: int, one_jets: bool, with_gradient: bool, pairs: int = 7) ->
 # -- the compiled kernels of jetsolve.fastsum ---------------------------------------
 
 #: fastsum pair-loop functions by (one_jets, with_gradient).
-FAST_KERNELS = {(False, False): "_run_p_v", (False, True): "_run_p_vg", (True, False): "_run_mu_v", (True, True): "_run_mu_vg"}
+FAST_KERNELS = {
+    (False, False): "_run_p_v",
+    (False, True): "_run_p_vg",
+    (True, False): "_run_mu_v",
+    (True, True): "_run_mu_vg",
+}
 
 
 class _CountedFloat(float):

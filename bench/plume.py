@@ -79,15 +79,33 @@ def load_plume(spec: PlumeSpec, log=print) -> tuple[np.ndarray, np.ndarray, np.n
         seconds = float(z["seconds"])
     lo = np.zeros(spec.dim)
     hi = np.full(spec.dim, float(spec.res))
-    return velocity, lo, hi, {"path": str(path), "simulationSeconds": seconds, "description": spec.describe()}
+    return (
+        velocity,
+        lo,
+        hi,
+        {"path": str(path), "simulationSeconds": seconds, "description": spec.describe()},
+    )
 
 
 def simulate(spec: PlumeSpec, log=print) -> np.ndarray:
     """Run the plume; velocity at the cell centres, shape (*res, d), float32, 'ij' order."""
     try:
-        from phi.flow import Box, CenteredGrid, Solve, Sphere, StaggeredGrid, advect, extrapolation, fluid, resample, vec
+        from phi.flow import (
+            Box,
+            CenteredGrid,
+            Solve,
+            Sphere,
+            StaggeredGrid,
+            advect,
+            extrapolation,
+            fluid,
+            resample,
+            vec,
+        )
     except ImportError:
-        sys.exit("PhiFlow is not installed: run `bash scripts/bench-setup.sh` (the optional 'bench' extra)")
+        sys.exit(
+            "PhiFlow is not installed: run `bash scripts/bench-setup.sh` (the optional 'bench' extra)"
+        )
     _index_overflow_workaround()
     names = "xyz"[: spec.dim]
     n = spec.sim_res
@@ -97,7 +115,9 @@ def simulate(spec: PlumeSpec, log=print) -> np.ndarray:
     smoke = CenteredGrid(0, extrapolation.BOUNDARY, bounds=bounds, **cells)
     centre = {a: n / 2 for a in names}
     centre["y"] = n * 0.12  # y is up, as in PhiFlow's demos
-    inflow = INFLOW_RATE * resample(Sphere(center=vec(**centre), radius=n * 0.08), to=smoke, soft=True)
+    inflow = INFLOW_RATE * resample(
+        Sphere(center=vec(**centre), radius=n * 0.08), to=smoke, soft=True
+    )
     up = vec(**{a: (BUOYANCY if a == "y" else 0.0) for a in names})
     pressure = None
     started = time.perf_counter()
@@ -105,11 +125,15 @@ def simulate(spec: PlumeSpec, log=print) -> np.ndarray:
         smoke = advect.mac_cormack(smoke, velocity, 1) + inflow
         velocity = advect.semi_lagrangian(velocity, velocity, 1) + resample(smoke * up, to=velocity)
         velocity, pressure = fluid.make_incompressible(
-            velocity, (), Solve("CG", 1e-4, 1e-4, x0=pressure, max_iterations=5000, rank_deficiency=0)
+            velocity,
+            (),
+            Solve("CG", 1e-4, 1e-4, x0=pressure, max_iterations=5000, rank_deficiency=0),
         )
         if (step + 1) % max(1, spec.steps // 10) == 0 or step + 1 == spec.steps:
             elapsed = time.perf_counter() - started
-            log(f"  step {step + 1}/{spec.steps}, {elapsed:.0f} s, ETA {elapsed / (step + 1) * (spec.steps - step - 1):.0f} s")
+            log(
+                f"  step {step + 1}/{spec.steps}, {elapsed:.0f} s, ETA {elapsed / (step + 1) * (spec.steps - step - 1):.0f} s"
+            )
     v = velocity.at_centers().values.numpy(",".join(names) + ",vector").astype(np.float64)
     if spec.upsample != 1:
         v = _upsample(v, spec.res)
@@ -147,7 +171,9 @@ def _upsample(v: np.ndarray, res: int) -> np.ndarray:
     return interp(np.stack([m.ravel() for m in mesh], axis=1)).reshape(*([res] * dim), dim)
 
 
-if __name__ == "__main__":  # generate (or check) the cached fields: python bench/plume.py DIM RES STEPS [UPSAMPLE]
+if (
+    __name__ == "__main__"
+):  # generate (or check) the cached fields: python bench/plume.py DIM RES STEPS [UPSAMPLE]
     args = [int(a) for a in sys.argv[1:]]
     v, lo, hi, info = load_plume(PlumeSpec(*args))
     print(info, v.shape, float(np.abs(v).max()))

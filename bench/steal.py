@@ -37,7 +37,7 @@ class StealMeter:
         return (now[0] - self._start[0]) / elapsed if elapsed > 0 else 0.0
 
     def describe(self) -> str:
-        """"stolen by the hypervisor: 12 % of the machine's CPU time" (or that it is unknown)."""
+        """ "stolen by the hypervisor: 12 % of the machine's CPU time" (or that it is unknown)."""
         share = self.share()
         if share is None:
             return "stolen by the hypervisor: unknown (no /proc/stat)"

@@ -51,7 +51,9 @@ def make_case(name: str, dim: int, a: float, n: int, seed: int) -> dict:
         if b % 2 == 0:  # every other particle a 1-jet with a non-symmetric, trace-free mu
             mu = rng.normal(0.0, 1.0, (dim, dim))
             mu = 0.5 * (mu + mu.T) - np.trace(mu) / dim * np.eye(dim)
-            mu[0, 1] += 0.8  # a spin part on top of the symmetric part: mu and mu^T give different fields
+            mu[0, 1] += (
+                0.8  # a spin part on top of the symmetric part: mu and mu^T give different fields
+            )
             mu[1, 0] -= 0.8
             mu = np.asarray(_round(mu))
             mu_all[b] = mu
@@ -89,7 +91,9 @@ def main(argv=None) -> int:
     text = json.dumps(build(), indent=1) + "\n"
     if args.check:
         same = FIXTURE.exists() and FIXTURE.read_text() == text
-        print("up to date" if same else f"{FIXTURE} is out of date: run scripts/gen_field_fixture.py")
+        print(
+            "up to date" if same else f"{FIXTURE} is out of date: run scripts/gen_field_fixture.py"
+        )
         return 0 if same else 1
     FIXTURE.parent.mkdir(parents=True, exist_ok=True)
     FIXTURE.write_text(text)

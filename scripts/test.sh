@@ -49,6 +49,10 @@ export E2E_PORT
 mkdir -p "$REPORTS"
 rm -f "$REPORTS"/*.xml
 
+# Linters first: a lint failure fails the run like any failing test.
+run_suite ruff - .venv/bin/ruff check backend bench scripts
+run_suite ruff-format - .venv/bin/ruff format --check backend bench scripts
+run_suite eslint - node_modules/.bin/eslint --max-warnings 0 .
 run_suite pytest "$REPORTS/pytest.xml" \
   .venv/bin/pytest backend/tests --junitxml="$REPORTS/pytest.xml" -o junit_family=xunit2
 run_suite typecheck - \

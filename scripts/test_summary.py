@@ -61,8 +61,10 @@ def main(args: list[str]) -> int:
     print("\n──────── npm test summary ────────")
     for r in results:
         verdict = "FAIL" if r.problem else "ok"
-        counts = "" if r.passed + r.failed + r.skipped == 0 else (
-            f"{r.passed} passed, {r.failed} failed, {r.skipped} skipped"
+        counts = (
+            ""
+            if r.passed + r.failed + r.skipped == 0
+            else (f"{r.passed} passed, {r.failed} failed, {r.skipped} skipped")
         )
         detail = f"  ({r.problem})" if r.problem else ""
         print(f"  {verdict:4}  {r.name:10} {counts:38} {r.seconds:4d} s{detail}")

@@ -21,6 +21,7 @@ def _warm_up_kernels() -> None:
     the first user does not wait for it.
     """
     import numpy as np
+
     from jetsolve import fastsum
     from jetsolve.field import JetField
 
@@ -41,6 +42,7 @@ def _warm_up_kernels() -> None:
 def _warm_up_tracer() -> None:
     """Compile (or load) the streamline tracer's kernels: both field modes, batches and evenly spaced lines."""
     import numpy as np
+
     from jetsolve.fast_trace_field import FastField
     from jetsolve.field import JetField
     from jetsolve.streamlines import TraceParams, evenly_spaced_2d, trace_streamlines
@@ -54,7 +56,9 @@ def _warm_up_tracer() -> None:
         for mode in ("exact", "grid"):
             fast = FastField.for_field(field, mode, lo, hi)
             trace_streamlines(fast, np.zeros((2, dim)), params)
-            trace_streamlines(fast, np.zeros((2, dim)), TraceParams(method="dopri5", step=0.1, max_steps=8))
+            trace_streamlines(
+                fast, np.zeros((2, dim)), TraceParams(method="dopri5", step=0.1, max_steps=8)
+            )
             if dim == 2:
                 evenly_spaced_2d(fast, params, 0.4, max_lines=2)
 

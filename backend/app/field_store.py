@@ -25,6 +25,7 @@ from typing import Annotated
 
 import numpy as np
 from fastapi import Depends
+
 from jetsolve.field_preview import FieldSummary
 from jetsolve.gridfield import GridField
 
@@ -66,8 +67,15 @@ class StoredField:
 class FieldStore:
     """Fields by id in ``root``, bounded by count and bytes, expiring ``ttl_seconds`` after last use."""
 
-    def __init__(self, root: Path, *, max_entries: int = DEFAULT_MAX_ENTRIES, max_bytes: int = DEFAULT_MAX_BYTES,
-                 ttl_seconds: float = DEFAULT_TTL_SECONDS, clock: Callable[[], float] = time.time):
+    def __init__(
+        self,
+        root: Path,
+        *,
+        max_entries: int = DEFAULT_MAX_ENTRIES,
+        max_bytes: int = DEFAULT_MAX_BYTES,
+        ttl_seconds: float = DEFAULT_TTL_SECONDS,
+        clock: Callable[[], float] = time.time,
+    ):
         if max_entries < 1:
             raise ValueError(f"max_entries must be >= 1, got {max_entries}")
         if max_bytes < 1:
@@ -76,25 +84,44 @@ class FieldStore:
             raise ValueError(f"ttl_seconds must be > 0, got {ttl_seconds}")
         self.root = Path(root)
         self.root.mkdir(parents=True, exist_ok=True)
-        self.max_entries, self.max_bytes, self.ttl_seconds = max_entries, max_bytes, float(ttl_seconds)
+        self.max_entries, self.max_bytes, self.ttl_seconds = (
+            max_entries,
+            max_bytes,
+            float(ttl_seconds),
+        )
         self._clock = clock
         self._lock = threading.Lock()
         self._entries: OrderedDict[str, StoredField] = OrderedDict()
 
-    def put(self, data: GridField, summary: FieldSummary, format: str, name: str = "") -> StoredField:
+    def put(
+        self, data: GridField, summary: FieldSummary, format: str, name: str = ""
+    ) -> StoredField:
         """Keep ``data``; older fields are dropped to make room. FieldTooLarge when it can never fit."""
         nbytes = int(data.velocity.nbytes)
         if nbytes > self.max_bytes:
-            raise FieldTooLarge(f"the field's samples take {nbytes:,} bytes; the store keeps at most {self.max_bytes:,}")
+            raise FieldTooLarge(
+                f"the field's samples take {nbytes:,} bytes; the store keeps at most {self.max_bytes:,}"
+            )
         field_id = secrets.token_urlsafe(12)
         path = self.root / f"{field_id}.npy"
         np.save(path, data.velocity, allow_pickle=False)
         with self._lock:
             self._expire()
-            while self._entries and (len(self._entries) >= self.max_entries or self._used() + nbytes > self.max_bytes):
+            while self._entries and (
+                len(self._entries) >= self.max_entries or self._used() + nbytes > self.max_bytes
+            ):
                 self._drop(next(iter(self._entries)))
-            entry = StoredField(field_id, format, name, path, tuple(map(float, data.grid.bounds_min)),
-                                tuple(map(float, data.grid.bounds_max)), summary, nbytes, self._clock() + self.ttl_seconds)
+            entry = StoredField(
+                field_id,
+                format,
+                name,
+                path,
+                tuple(map(float, data.grid.bounds_min)),
+                tuple(map(float, data.grid.bounds_max)),
+                summary,
+                nbytes,
+                self._clock() + self.ttl_seconds,
+            )
             self._entries[field_id] = entry
         return entry
 
@@ -147,7 +174,9 @@ class FieldStore:
 @lru_cache(maxsize=1)
 def get_field_store() -> FieldStore:
     """Created on first use under ``$JETFIELD_FIELDS_DIR`` or a per-process temp folder (removed at exit)."""
-    root = os.environ.get(ROOT_ENV) or str(Path(tempfile.gettempdir()) / f"jetfield-fields-{os.getpid()}")
+    root = os.environ.get(ROOT_ENV) or str(
+        Path(tempfile.gettempdir()) / f"jetfield-fields-{os.getpid()}"
+    )
     store = FieldStore(
         Path(root),
         max_bytes=int(os.environ.get(MAX_BYTES_ENV) or DEFAULT_MAX_BYTES),

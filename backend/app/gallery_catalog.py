@@ -15,11 +15,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from app.png import render_streamlines
 from jetsolve.errors import SceneError
 from jetsolve.preview import streamlines_for_scene
 from jetsolve.scene import migrate, parse_scene, validate_scene
-
-from app.png import render_streamlines
 
 logger = logging.getLogger("app.gallery")
 
@@ -50,7 +49,9 @@ def derive_tags(document: dict[str, Any]) -> tuple[str, ...]:
         tags.update(t.strip().lower() for t in meta["tags"] if isinstance(t, str) and t.strip())
     tags.add(f"{document['dim']}d")
     tags.update(e["type"] for e in document["elements"])
-    orders = [p["order"] for p in document["particles"]] + [e.get("order", 0) for e in document["elements"]]
+    orders = [p["order"] for p in document["particles"]] + [
+        e.get("order", 0) for e in document["elements"]
+    ]
     if 1 in orders:
         tags.add("1-jets")
     if parse_scene(document).is_constrained:
@@ -105,7 +106,9 @@ def load_gallery(examples_dir: Path) -> tuple[GalleryEntry, ...]:
 
 def render_thumbnail(entry: GalleryEntry) -> bytes:
     """A PNG of the scene's streamlines (x-y projection for 3D scenes), freshly rendered."""
-    result = streamlines_for_scene(entry.document, max_lines=THUMBNAIL_LINES, max_steps=THUMBNAIL_MAX_STEPS)
+    result = streamlines_for_scene(
+        entry.document, max_lines=THUMBNAIL_LINES, max_steps=THUMBNAIL_MAX_STEPS
+    )
     scene = result.solution.scene
     lines = [(line.points, line.speeds) for line in result.lines]
     return render_streamlines(lines, scene.bounds_min, scene.bounds_max)

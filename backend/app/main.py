@@ -4,7 +4,17 @@ from fastapi import APIRouter, FastAPI
 
 from app.errors import install_error_handlers
 from app.frontend import mount_frontend
-from app.routers import exports, fields, gallery, health, jobs, presets, projections, session, streamlines
+from app.routers import (
+    exports,
+    fields,
+    gallery,
+    health,
+    jobs,
+    presets,
+    projections,
+    session,
+    streamlines,
+)
 from app.settings import Settings, get_settings
 
 API_PREFIX = "/api"

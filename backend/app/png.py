@@ -31,13 +31,24 @@ def encode_png(image: np.ndarray) -> bytes:
         When ``image`` is not an (h, w, 3) uint8 array with h, w >= 1.
     """
     image = np.asarray(image)
-    if image.dtype != np.uint8 or image.ndim != 3 or image.shape[2] != 3 or min(image.shape[:2]) < 1:
-        raise ValueError(f"image must be an (h, w, 3) uint8 array, got {image.dtype} of shape {image.shape}")
+    if (
+        image.dtype != np.uint8
+        or image.ndim != 3
+        or image.shape[2] != 3
+        or min(image.shape[:2]) < 1
+    ):
+        raise ValueError(
+            f"image must be an (h, w, 3) uint8 array, got {image.dtype} of shape {image.shape}"
+        )
     height, width = image.shape[:2]
-    rows = np.concatenate([np.zeros((height, 1), np.uint8), image.reshape(height, 3 * width)], axis=1)
+    rows = np.concatenate(
+        [np.zeros((height, 1), np.uint8), image.reshape(height, 3 * width)], axis=1
+    )
 
     def chunk(kind: bytes, data: bytes) -> bytes:
-        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+        return (
+            struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+        )
 
     header = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
     return (
@@ -51,7 +62,9 @@ def encode_png(image: np.ndarray) -> bytes:
 def colour_map(values: np.ndarray) -> np.ndarray:
     """RGB (float, 0-255) of values in [0, 1]; shape (k,) -> (k, 3)."""
     v = np.clip(values, 0.0, 1.0)
-    return np.stack([np.interp(v, COLOUR_STOPS[:, 0], COLOUR_STOPS[:, c]) for c in (1, 2, 3)], axis=1)
+    return np.stack(
+        [np.interp(v, COLOUR_STOPS[:, 0], COLOUR_STOPS[:, c]) for c in (1, 2, 3)], axis=1
+    )
 
 
 def _pixel_samples(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -12,12 +12,12 @@ from dataclasses import dataclass
 from typing import Any
 
 from fastapi import status
-from jetsolve.errors import SceneError
-from jetsolve import scene as scene_format
 
 from app.errors import ApiError
 from app.limits import particle_count_problem
 from app.settings import Settings
+from jetsolve import scene as scene_format
+from jetsolve.errors import SceneError
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 DATA_URL_PREFIX = "data:image/png;base64,"
@@ -73,7 +73,9 @@ def check_scene(scene: dict[str, Any], settings: Settings, path: str = "/scene")
             path,
             f"the scene is {size} bytes as JSON; a preset may be at most {settings.max_preset_bytes} bytes",
         )
-    problem = particle_count_problem(scene.get("particles"), settings.max_particles, settings.max_free_particles)
+    problem = particle_count_problem(
+        scene.get("particles"), settings.max_particles, settings.max_free_particles
+    )
     if problem:
         raise ApiError(status.HTTP_422_UNPROCESSABLE_ENTITY, path + "/particles", problem)
     try:
@@ -98,7 +100,9 @@ def load_scene(json_text: str, stored_version: int) -> LoadedScene:
         current = scene_format.migrate(document)
     except SceneError as exc:
         raise ApiError(
-            status.HTTP_409_CONFLICT, "/scene" + exc.path, f"this preset cannot be opened: {exc.message}"
+            status.HTTP_409_CONFLICT,
+            "/scene" + exc.path,
+            f"this preset cannot be opened: {exc.message}",
         ) from exc
     migrated_from = stored_version if stored_version != scene_format.SCHEMA_VERSION else None
     return LoadedScene(document=current, migrated_from=migrated_from)
@@ -120,12 +124,16 @@ def check_text(value: str, limit: int, path: str, what: str, *, blank_ok: bool =
 def check_tags(tags: list[str], path: str = "/tags") -> list[str]:
     """Trimmed, lower-cased, de-duplicated tags; ApiError 422 for too many, empty or long ones."""
     if len(tags) > MAX_TAGS:
-        raise ApiError(status.HTTP_422_UNPROCESSABLE_ENTITY, path, f"at most {MAX_TAGS} tags, got {len(tags)}")
+        raise ApiError(
+            status.HTTP_422_UNPROCESSABLE_ENTITY, path, f"at most {MAX_TAGS} tags, got {len(tags)}"
+        )
     out = []
     for i, tag in enumerate(tags):
         clean = tag.strip().lower()
         if not clean:
-            raise ApiError(status.HTTP_422_UNPROCESSABLE_ENTITY, f"{path}/{i}", "a tag must not be blank")
+            raise ApiError(
+                status.HTTP_422_UNPROCESSABLE_ENTITY, f"{path}/{i}", "a tag must not be blank"
+            )
         if len(clean) > MAX_TAG_LENGTH:
             raise ApiError(
                 status.HTTP_422_UNPROCESSABLE_ENTITY,
@@ -136,7 +144,9 @@ def check_tags(tags: list[str], path: str = "/tags") -> list[str]:
     return sorted(set(out))
 
 
-def decode_thumbnail(value: str | None, settings: Settings, path: str = "/thumbnail") -> bytes | None:
+def decode_thumbnail(
+    value: str | None, settings: Settings, path: str = "/thumbnail"
+) -> bytes | None:
     """PNG bytes of a data URL (or bare base64); None for None.
 
     Raises
@@ -146,7 +156,7 @@ def decode_thumbnail(value: str | None, settings: Settings, path: str = "/thumbn
     """
     if value is None:
         return None
-    text = value[len(DATA_URL_PREFIX):] if value.startswith(DATA_URL_PREFIX) else value
+    text = value[len(DATA_URL_PREFIX) :] if value.startswith(DATA_URL_PREFIX) else value
     limit = settings.max_thumbnail_bytes
     too_large = f"the thumbnail may be at most {limit} bytes"
     if len(text) > 4 * (limit // 3 + 1):
@@ -155,10 +165,16 @@ def decode_thumbnail(value: str | None, settings: Settings, path: str = "/thumbn
         data = base64.b64decode(text, validate=True)
     except (binascii.Error, ValueError) as exc:
         raise ApiError(
-            status.HTTP_422_UNPROCESSABLE_ENTITY, path, "the thumbnail must be a base64 PNG data URL"
+            status.HTTP_422_UNPROCESSABLE_ENTITY,
+            path,
+            "the thumbnail must be a base64 PNG data URL",
         ) from exc
     if len(data) > limit:
-        raise ApiError(status.HTTP_413_REQUEST_ENTITY_TOO_LARGE, path, f"{too_large}, got {len(data)}")
+        raise ApiError(
+            status.HTTP_413_REQUEST_ENTITY_TOO_LARGE, path, f"{too_large}, got {len(data)}"
+        )
     if not data.startswith(PNG_SIGNATURE):
-        raise ApiError(status.HTTP_422_UNPROCESSABLE_ENTITY, path, "the thumbnail is not a PNG image")
+        raise ApiError(
+            status.HTTP_422_UNPROCESSABLE_ENTITY, path, "the thumbnail is not a PNG image"
+        )
     return data

@@ -28,18 +28,30 @@ class Settings(BaseSettings):
     )
     frontend_dist: Path = REPO_ROOT / "frontend" / "dist"
     max_particles: int = Field(
-        default=2000, ge=1, description="Most constrained (solved) particles a scene may hold, generated ones included."
+        default=2000,
+        ge=1,
+        description="Most constrained (solved) particles a scene may hold, generated ones included.",
     )
     max_free_particles: int = Field(
-        default=50_000, ge=1, description="Most particles a scene may hold in all (free ones cost only evaluation)."
+        default=50_000,
+        ge=1,
+        description="Most particles a scene may hold in all (free ones cost only evaluation).",
     )
     max_lines: int = Field(default=1000, ge=1)
-    max_steps: int = Field(default=4000, ge=1, description="Most integration steps per line direction.")
-    max_message_bytes: int = Field(
-        default=2_000_000, ge=1024, description="Largest session message a client may send (UTF-8 bytes)."
+    max_steps: int = Field(
+        default=4000, ge=1, description="Most integration steps per line direction."
     )
-    coarse_lines: int = Field(default=12, ge=0, description="Lines of a session's coarse first pass.")
-    session_batch_size: int = Field(default=64, ge=1, description="Seeds per streamline batch (3D).")
+    max_message_bytes: int = Field(
+        default=2_000_000,
+        ge=1024,
+        description="Largest session message a client may send (UTF-8 bytes).",
+    )
+    coarse_lines: int = Field(
+        default=12, ge=0, description="Lines of a session's coarse first pass."
+    )
+    session_batch_size: int = Field(
+        default=64, ge=1, description="Seeds per streamline batch (3D)."
+    )
     database_url: str | None = Field(
         default=None,
         validation_alias=AliasChoices("DATABASE_URL", "JETFIELD_DATABASE_URL", "database_url"),
@@ -47,11 +59,17 @@ class Settings(BaseSettings):
     )
     examples_dir: Path = REPO_ROOT / "examples"
     max_preset_bytes: int = Field(
-        default=16_000_000, ge=1024, description="Largest preset scene (compact JSON bytes; a fitted field is ~100 bytes a particle)."
+        default=16_000_000,
+        ge=1024,
+        description="Largest preset scene (compact JSON bytes; a fitted field is ~100 bytes a particle).",
     )
     max_name_length: int = Field(default=120, ge=1, description="Longest preset name (characters).")
-    max_description_length: int = Field(default=4000, ge=0, description="Longest preset description (characters).")
-    max_thumbnail_bytes: int = Field(default=256_000, ge=1024, description="Largest preset thumbnail (PNG bytes).")
+    max_description_length: int = Field(
+        default=4000, ge=0, description="Longest preset description (characters)."
+    )
+    max_thumbnail_bytes: int = Field(
+        default=256_000, ge=1024, description="Largest preset thumbnail (PNG bytes)."
+    )
     log_level: str = "info"
 
 

@@ -192,7 +192,9 @@ def bandwidth(layout: UnknownLayout, pair_a, pair_b) -> int:
     if len(pair_a):
         lo = np.minimum(pair_a, pair_b)
         hi = np.maximum(pair_a, pair_b)
-        width = max(width, int((layout.offsets[hi] + layout.sizes[hi] - 1 - layout.offsets[lo]).max()))
+        width = max(
+            width, int((layout.offsets[hi] + layout.sizes[hi] - 1 - layout.offsets[lo]).max())
+        )
     return width
 
 
@@ -236,8 +238,18 @@ def _fast_module():
     return fast_assembly if fast_assembly.AVAILABLE else None
 
 
-def assemble_system(positions, sigma, order, a: float = 1.0, *, tol: float = 1e-9, dense: bool = False,
-                    banded: bool = True, backend: str = "auto", tree: cKDTree | None = None) -> AssembledSystem:
+def assemble_system(
+    positions,
+    sigma,
+    order,
+    a: float = 1.0,
+    *,
+    tol: float = 1e-9,
+    dense: bool = False,
+    banded: bool = True,
+    backend: str = "auto",
+    tree: cKDTree | None = None,
+) -> AssembledSystem:
     """The collocation matrix as a dense, banded or sparse system (see ``AssembledSystem``).
 
     Parameters
@@ -272,7 +284,9 @@ def assemble_system(positions, sigma, order, a: float = 1.0, *, tol: float = 1e-
         if fast is None:
             matrix = assemble(positions, sigma, order, a, tol=tol, dense=True)[0]
         else:
-            matrix = fast.dense_matrix(positions, sigma, order, a, layout.offsets, layout.sizes, layout.total, symmetric)
+            matrix = fast.dense_matrix(
+                positions, sigma, order, a, layout.offsets, layout.sizes, layout.total, symmetric
+            )
         return AssembledSystem("dense", matrix, layout, None, 0, symmetric)
     pair_a, pair_b = upper_pairs(positions, sigma, tol, tree)
     if banded and symmetric:
@@ -282,7 +296,9 @@ def assemble_system(positions, sigma, order, a: float = 1.0, *, tol: float = 1e-
     if fast is None:
         matrix = assemble(positions, sigma, order, a, tol=tol, dense=False)[0]
     else:
-        rows, cols, vals = fast.coo_matrix(positions, sigma, order, a, layout.offsets, layout.sizes, pair_a, pair_b, symmetric)
+        rows, cols, vals = fast.coo_matrix(
+            positions, sigma, order, a, layout.offsets, layout.sizes, pair_a, pair_b, symmetric
+        )
         matrix = sp.coo_matrix((vals, (rows, cols)), shape=(layout.total, layout.total))
     return AssembledSystem("sparse", matrix, layout, None, 0, symmetric)
 
@@ -295,7 +311,9 @@ def _band_system(positions, sigma, order, a, tol, layout, pair_a, pair_b, fast):
     width = bandwidth(layout, pair_a, pair_b)
     inner = inner_group(layout, pair_a, pair_b, width)
     keep = inner <= band_solve.MAX_INNER_FRACTION * width and not _too_wide(width, total)
-    if width > RCM_WIDTH_FRACTION * total and not keep:  # the given order (along curves) is usually good
+    if (
+        width > RCM_WIDTH_FRACTION * total and not keep
+    ):  # the given order (along curves) is usually good
         rcm = reverse_cuthill_mckee(_particle_graph(n, pair_a, pair_b), symmetric_mode=True)
         position = np.empty(n, dtype=np.intp)
         position[rcm] = np.arange(n)  # position[b]: where particle b goes
@@ -313,10 +331,17 @@ def _band_system(positions, sigma, order, a, tol, layout, pair_a, pair_b, fast):
         q, sig, orders = positions[perm], sigma[perm], order[perm]
         band_layout = unknown_layout(orders, q.shape[1])
         # band unknown k of particle perm[p], local r, is the problem's unknown offsets[perm[p]] + r
-        index = np.arange(total) + np.repeat(layout.offsets[perm] - band_layout.offsets, band_layout.sizes)
-        pa, pb = np.minimum(position[pair_a], position[pair_b]), np.maximum(position[pair_a], position[pair_b])
+        index = np.arange(total) + np.repeat(
+            layout.offsets[perm] - band_layout.offsets, band_layout.sizes
+        )
+        pa, pb = (
+            np.minimum(position[pair_a], position[pair_b]),
+            np.maximum(position[pair_a], position[pair_b]),
+        )
     if fast is not None:
-        band, norms = fast.band_matrix(q, sig, orders, a, band_layout.offsets, band_layout.sizes, pa, pb, width, total)
+        band, norms = fast.band_matrix(
+            q, sig, orders, a, band_layout.offsets, band_layout.sizes, pa, pb, width, total
+        )
         return AssembledSystem("band", band, layout, index, width, True, norms, inner)
     coo = assemble(q, sig, orders, a, tol=tol, dense=False)[0]
     upper = coo.row <= coo.col
@@ -326,7 +351,9 @@ def _band_system(positions, sigma, order, a, tol, layout, pair_a, pair_b, fast):
 
 
 def _too_wide(width: int, total: int) -> bool:
-    return width + 1 > BANDED_MAX_WIDTH_FRACTION * total or (width + 1) * total * 8 > BANDED_MAX_BYTES
+    return (
+        width + 1 > BANDED_MAX_WIDTH_FRACTION * total or (width + 1) * total * 8 > BANDED_MAX_BYTES
+    )
 
 
 def inner_group(layout: UnknownLayout, pair_a, pair_b, width: int) -> int:

@@ -118,7 +118,9 @@ class BandSolver:
         pairs): only those diagonals are then scanned, to trim negligible ones.
     """
 
-    def __init__(self, band: np.ndarray, width: int, min_gap: int, pcg: bool = True, inner: int | None = None):
+    def __init__(
+        self, band: np.ndarray, width: int, min_gap: int, pcg: bool = True, inner: int | None = None
+    ):
         self.band, self.width, self.n = band, width, band.shape[1]
         self._factor = None
         self._preconditioner = None
@@ -165,7 +167,9 @@ class BandSolver:
         return self.solve(b)
 
     def _factorise(self) -> None:
-        self._factor = la.cholesky_banded(self.band, lower=False, overwrite_ab=True, check_finite=False)
+        self._factor = la.cholesky_banded(
+            self.band, lower=False, overwrite_ab=True, check_finite=False
+        )
 
     def correction(self, b: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
         """A refinement step's correction x ~ M^-1 b (to ``CORRECTION_RTOL`` on the PCG route)

@@ -18,9 +18,19 @@ from pathlib import Path
 import numpy as np
 
 from .errors import SceneError
-from .formats import FORMATS, PRESETS, VTI_ARRAYS, GRID_FORMATS, VdbUnavailable, export_field, format_for_path, get_format, get_preset
-from .formats.particles import particle_table, write_particles_csv, write_particles_json
+from .formats import (
+    FORMATS,
+    GRID_FORMATS,
+    PRESETS,
+    VTI_ARRAYS,
+    VdbUnavailable,
+    export_field,
+    format_for_path,
+    get_format,
+    get_preset,
+)
 from .formats.guides import write_streamlines
+from .formats.particles import particle_table, write_particles_csv, write_particles_json
 from .pipeline import solve_scene
 from .preview import PreviewSettings
 from .sampling import Cancelled, GridSpec, probe_divergence
@@ -52,7 +62,9 @@ class ProgressBar:
         filled = int(round(width * fraction))
         elapsed = time.monotonic() - self.start
         eta = elapsed / fraction - elapsed if fraction > 0 else 0.0
-        self.stream.write(f"\r{self.label} [{'#' * filled}{'.' * (width - filled)}] {100 * fraction:5.1f}% ETA {eta:5.1f}s")
+        self.stream.write(
+            f"\r{self.label} [{'#' * filled}{'.' * (width - filled)}] {100 * fraction:5.1f}% ETA {eta:5.1f}s"
+        )
         if fraction >= 1.0:
             self.stream.write("\n")
         self.stream.flush()
@@ -101,7 +113,10 @@ def _print_report(solution, stream=None) -> None:
         line += f"; residual {r['residual']:.2e}; condition {r['condition']:.2e} ({r['method']})"
     print(line, file=stream)
     for item in r.get("removedTrace", []):
-        print(f"removed trace {item['trace']:.4g} from the target gradient of {item['source']}", file=stream)
+        print(
+            f"removed trace {item['trace']:.4g} from the target gradient of {item['source']}",
+            file=stream,
+        )
     for w in r["warnings"]:
         print(f"warning: {w}", file=stream)
 
@@ -120,7 +135,9 @@ def _grid_from_args(args, scene) -> GridSpec:
     if args.bounds is None:
         lo, hi = scene.bounds_min, scene.bounds_max
     elif len(args.bounds) != 2 * d:
-        raise CliError(f"--bounds needs {2 * d} numbers (min then max) for a {d}D scene, got {len(args.bounds)}")
+        raise CliError(
+            f"--bounds needs {2 * d} numbers (min then max) for a {d}D scene, got {len(args.bounds)}"
+        )
     else:
         lo, hi = args.bounds[:d], args.bounds[d:]
     try:
@@ -135,16 +152,26 @@ def _output_format(out: Path, kind: str):
         return format_for_path(out, kind=kind)
     except ValueError:
         known = ", ".join(sorted(f.extension for f in FORMATS.values() if f.kind == kind))
-        raise CliError(f"unsupported output format {out.suffix or '(none)'!r} for {str(out)!r}: use {known}") from None
+        raise CliError(
+            f"unsupported output format {out.suffix or '(none)'!r} for {str(out)!r}: use {known}"
+        ) from None
 
 
 def _print_export(report, stream=None) -> None:
     stream = stream or sys.stdout
     res = "x".join(map(str, report.resolution))
-    print(f"wrote {report.path} ({report.format}, {res}, preset {report.preset}, {report.bytes} bytes)", file=stream)
+    print(
+        f"wrote {report.path} ({report.format}, {res}, preset {report.preset}, {report.bytes} bytes)",
+        file=stream,
+    )
     if report.normalized:
-        print(f"normalised: velocities scaled by {report.normalization_scale:.6g} (max |u| was {report.max_speed:.6g})", file=stream)
-    analytic = "n/a" if report.analytic_max_abs_div is None else f"{report.analytic_max_abs_div:.2e}"
+        print(
+            f"normalised: velocities scaled by {report.normalization_scale:.6g} (max |u| was {report.max_speed:.6g})",
+            file=stream,
+        )
+    analytic = (
+        "n/a" if report.analytic_max_abs_div is None else f"{report.analytic_max_abs_div:.2e}"
+    )
     print(
         f"max |div u|: {report.fd_max_abs_div:.3e} by finite differences on the grid (mean {report.fd_mean_abs_div:.3e}), "
         f"{analytic} analytic at {report.analytic_probe_points} grid points",
@@ -204,7 +231,11 @@ def cmd_streamlines(args) -> None:
     report = {}
 
     def write(p):
-        report.update(write_streamlines(solution, p, spec.name, args.preset, max_lines=args.max_lines, seed=args.seed))
+        report.update(
+            write_streamlines(
+                solution, p, spec.name, args.preset, max_lines=args.max_lines, seed=args.seed
+            )
+        )
 
     _write_path_atomically(out, write)
     _print_report(solution)
@@ -222,15 +253,21 @@ def cmd_info(args) -> None:
         "elements": len(scene.elements),
         "probe": "x".join(map(str, grid.resolution)),
         "max_abs_div": probe_divergence(solution.field, grid),
-        "max_speed": float(np.linalg.norm(solution.field.velocity(grid.points()), axis=1).max(initial=0.0)),
+        "max_speed": float(
+            np.linalg.norm(solution.field.velocity(grid.points()), axis=1).max(initial=0.0)
+        ),
         **solution.report(),
     }
     if args.json:
         print(json.dumps(info, indent=2))
         return
-    print(f"{scene.dim}D scene, kernel a = {scene.kernel_a}, bounds {info['bounds']['min']} .. {info['bounds']['max']}")
+    print(
+        f"{scene.dim}D scene, kernel a = {scene.kernel_a}, bounds {info['bounds']['min']} .. {info['bounds']['max']}"
+    )
     _print_report(solution)
-    print(f"elements: {info['elements']}; on a {info['probe']} probe grid: max |div u| = {info['max_abs_div']:.2e}, max |u| = {info['max_speed']:.3g}")
+    print(
+        f"elements: {info['elements']}; on a {info['probe']} probe grid: max |div u| = {info['max_abs_div']:.2e}, max |u| = {info['max_speed']:.3g}"
+    )
 
 
 def cmd_project(args) -> None:
@@ -245,8 +282,14 @@ def cmd_project(args) -> None:
         spacing = args.spacing_voxels * float(data.grid.spacing.mean())
     sigma = None if args.sigma == "auto" else _positive_float("--sigma", args.sigma)
     options = ProjectionOptions(
-        layout=args.layout, spacing=spacing, particles=args.particles, sigma=sigma,
-        order=args.order, ridge=args.ridge, seed=args.seed, method=args.method,
+        layout=args.layout,
+        spacing=spacing,
+        particles=args.particles,
+        sigma=sigma,
+        order=args.order,
+        ridge=args.ridge,
+        seed=args.seed,
+        method=args.method,
         **({"maxiter": args.max_iterations} if args.max_iterations is not None else {}),
     )
     warm = None
@@ -261,10 +304,14 @@ def cmd_project(args) -> None:
         raise CliError(f"--warm-start {args.warm_start}: {exc}") from None
     doc = result.scene_document(data.grid.bounds_min, data.grid.bounds_max)
     text = json.dumps(doc, indent=1).encode()
-    report = dict(result.report, input=str(args.field), sweep=[row.__dict__ for row in result.sweep])
+    report = dict(
+        result.report, input=str(args.field), sweep=[row.__dict__ for row in result.sweep]
+    )
     _write_atomically(Path(args.output), lambda fh: fh.write(text))
     if args.report:
-        _write_atomically(Path(args.report), lambda fh: fh.write(json.dumps(report, indent=2).encode()))
+        _write_atomically(
+            Path(args.report), lambda fh: fh.write(json.dumps(report, indent=2).encode())
+        )
     r = result.report
     print(
         f"{r['particles']} particles (sigma {r['sigma']:.4g}, {r['layout']}): relative L2 error {r['relativeL2']:.3e}, "
@@ -289,55 +336,137 @@ def _positive_float(name: str, text: str) -> float:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="jetsolve", description="Solve, sample and inspect Jetfield scenes (jet-particle vector fields).")
+    parser = argparse.ArgumentParser(
+        prog="jetsolve",
+        description="Solve, sample and inspect Jetfield scenes (jet-particle vector fields).",
+    )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     def add(name, help_text, func):
         p = sub.add_parser(name, help=help_text, description=help_text)
         p.add_argument("scene", help="scene JSON file (shared/schema/scene.schema.json)")
-        p.add_argument("--ridge", type=float, default=0.0, help="relative ridge regularisation for ill-conditioned systems (default 0)")
+        p.add_argument(
+            "--ridge",
+            type=float,
+            default=0.0,
+            help="relative ridge regularisation for ill-conditioned systems (default 0)",
+        )
         p.set_defaults(func=func)
         return p
 
-    p = add("solve", "solve every constraint and write the solved scene (all particles free)", cmd_solve)
+    p = add(
+        "solve", "solve every constraint and write the solved scene (all particles free)", cmd_solve
+    )
     p.add_argument("-o", "--output", required=True, help="solved scene JSON to write")
     presets = sorted(PRESET_NAMES)
-    p = add("sample", "solve if needed, then sample the velocity on a cell-centred grid and export it", cmd_sample)
-    p.add_argument("--res", type=int, nargs="+", required=True, metavar="N", help="samples per axis: NX NY [NZ]")
-    p.add_argument("--bounds", type=float, nargs="+", metavar="X", help="X0 Y0 [Z0] X1 Y1 [Z1] (default: the scene's bounds)")
-    p.add_argument("--preset", choices=presets, default="identity", help="host axes: unreal, unity, houdini, blender (default: ours unchanged)")
-    p.add_argument("--normalize", action="store_true", help="scale the field so that max |u| = 1 (the scale is printed)")
-    p.add_argument("--format", choices=GRID_FORMATS, help="file format (default: from the extension)")
-    p.add_argument("--vti-arrays", nargs="*", choices=VTI_ARRAYS, metavar="NAME", help="extra VTI point arrays: speed vorticity divergence")
-    p.add_argument("--vti-encoding", choices=("binary", "appended"), default="binary", help="VTI data: inline base64 or appended raw")
+    p = add(
+        "sample",
+        "solve if needed, then sample the velocity on a cell-centred grid and export it",
+        cmd_sample,
+    )
+    p.add_argument(
+        "--res",
+        type=int,
+        nargs="+",
+        required=True,
+        metavar="N",
+        help="samples per axis: NX NY [NZ]",
+    )
+    p.add_argument(
+        "--bounds",
+        type=float,
+        nargs="+",
+        metavar="X",
+        help="X0 Y0 [Z0] X1 Y1 [Z1] (default: the scene's bounds)",
+    )
+    p.add_argument(
+        "--preset",
+        choices=presets,
+        default="identity",
+        help="host axes: unreal, unity, houdini, blender (default: ours unchanged)",
+    )
+    p.add_argument(
+        "--normalize",
+        action="store_true",
+        help="scale the field so that max |u| = 1 (the scale is printed)",
+    )
+    p.add_argument(
+        "--format", choices=GRID_FORMATS, help="file format (default: from the extension)"
+    )
+    p.add_argument(
+        "--vti-arrays",
+        nargs="*",
+        choices=VTI_ARRAYS,
+        metavar="NAME",
+        help="extra VTI point arrays: speed vorticity divergence",
+    )
+    p.add_argument(
+        "--vti-encoding",
+        choices=("binary", "appended"),
+        default="binary",
+        help="VTI data: inline base64 or appended raw",
+    )
     p.add_argument("--report", metavar="FILE", help="also write the export report as JSON")
-    p.add_argument("-o", "--output", required=True, help="output file: .npz, .fga (Unreal), .vf (Unity), .vdb (OpenVDB), .vti (VTK)")
+    p.add_argument(
+        "-o",
+        "--output",
+        required=True,
+        help="output file: .npz, .fga (Unreal), .vf (Unity), .vdb (OpenVDB), .vti (VTK)",
+    )
     p = add("particles", "write the solved particles as a point list", cmd_particles)
     p.add_argument("--preset", choices=presets, default="identity", help="host axes (3D scenes)")
     p.add_argument("-o", "--output", required=True, help="output file: .csv or .json")
     p = add("streamlines", "trace streamlines and write them as polylines", cmd_streamlines)
     p.add_argument("--max-lines", type=int, default=200, help="most lines to trace (default 200)")
     p.add_argument("--seed", type=int, default=0, help="seed of the line placement")
-    p.add_argument("--preset", choices=presets, default="identity", help="host axes (2D lines get z = 0)")
+    p.add_argument(
+        "--preset", choices=presets, default="identity", help="host axes (2D lines get z = 0)"
+    )
     p.add_argument("-o", "--output", required=True, help="output file: .obj (l records) or .ply")
     p = add("info", "counts, bounds, solve report and max |div u| on a probe grid", cmd_info)
     p.add_argument("--json", action="store_true", help="print the information as JSON")
-    p = sub.add_parser("project", help="fit free jet particles to a sampled velocity field (compression)",
-                       description="fit free jet particles to a sampled velocity field (compression)")
+    p = sub.add_parser(
+        "project",
+        help="fit free jet particles to a sampled velocity field (compression)",
+        description="fit free jet particles to a sampled velocity field (compression)",
+    )
     p.add_argument("field", help="sampled field: .npz, .vti, .vdb, .fga or .vf")
-    p.add_argument("--layout", choices=("grid", "poisson", "adaptive"), default="grid", help="particle layout (default grid)")
+    p.add_argument(
+        "--layout",
+        choices=("grid", "poisson", "adaptive"),
+        default="grid",
+        help="particle layout (default grid)",
+    )
     p.add_argument("--spacing", type=float, help="particle spacing in world units")
     p.add_argument("--spacing-voxels", type=float, help="particle spacing in voxels of the input")
     p.add_argument("--particles", type=int, help="particle count (default: one per 4^d voxels)")
-    p.add_argument("--sigma", default="auto", help="kernel size in world units, or auto (held-out samples; default)")
+    p.add_argument(
+        "--sigma",
+        default="auto",
+        help="kernel size in world units, or auto (held-out samples; default)",
+    )
     p.add_argument("--order", type=int, choices=(0, 1), default=0, help="0-jets or 1-jets")
-    p.add_argument("--ridge", type=float, default=1e-8, help="relative ridge regularisation (default 1e-8)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the Poisson layout and the held-out split")
-    p.add_argument("--method", choices=("auto", "sparse", "matrix-free"), default="auto",
-                   help="least-squares solver: sparse design matrix, matrix-free CGLS (numba), or auto by size (default)")
-    p.add_argument("--max-iterations", type=int, help="iteration limit of the matrix-free solver (default 500)")
-    p.add_argument("--warm-start", metavar="SCENE", help="a previous fitted scene (same layout, order, sigma): "
-                   "the solver starts from its particles; with --sigma auto its sigma is reused")
+    p.add_argument(
+        "--ridge", type=float, default=1e-8, help="relative ridge regularisation (default 1e-8)"
+    )
+    p.add_argument(
+        "--seed", type=int, default=0, help="seed of the Poisson layout and the held-out split"
+    )
+    p.add_argument(
+        "--method",
+        choices=("auto", "sparse", "matrix-free"),
+        default="auto",
+        help="least-squares solver: sparse design matrix, matrix-free CGLS (numba), or auto by size (default)",
+    )
+    p.add_argument(
+        "--max-iterations", type=int, help="iteration limit of the matrix-free solver (default 500)"
+    )
+    p.add_argument(
+        "--warm-start",
+        metavar="SCENE",
+        help="a previous fitted scene (same layout, order, sigma): "
+        "the solver starts from its particles; with --sigma auto its sigma is reused",
+    )
     p.add_argument("--report", metavar="FILE", help="write the report as JSON")
     p.add_argument("-o", "--output", required=True, help="scene JSON to write (free particles)")
     p.set_defaults(func=cmd_project)

@@ -151,7 +151,9 @@ class Curve(abc.ABC):
         if self.closed:
             arr = np.where((arr >= 0.0) & (arr <= 1.0), arr, np.mod(arr, 1.0))
         elif np.any(arr < 0.0) or np.any(arr > 1.0):
-            raise ValueError(f"t must lie in [0, 1] on an open curve, got min {arr.min()} max {arr.max()}")
+            raise ValueError(
+                f"t must lie in [0, 1] on an open curve, got min {arr.min()} max {arr.max()}"
+            )
         return arr, scalar
 
     def _public(self, t, nu: int) -> np.ndarray:
@@ -184,7 +186,9 @@ class Curve(abc.ABC):
         speed = np.linalg.norm(d1, axis=1)
         bad = speed <= 1e-12 * self.arc_length
         if np.any(bad):
-            raise ValueError(f"curve has a zero derivative at t={arr[np.argmax(bad)]}: tangent undefined")
+            raise ValueError(
+                f"curve has a zero derivative at t={arr[np.argmax(bad)]}: tangent undefined"
+            )
         out = d1 / speed[:, None]
         return out[0] if scalar else out
 
@@ -242,7 +246,9 @@ class Curve(abc.ABC):
             raise ValueError(f"s must lie in [0, {total}], got min {arr.min()} max {arr.max()}")
         arr = np.clip(arr, 0.0, total)
         table = self._length_table
-        j = np.clip(np.searchsorted(table.cumulative, arr, side="right") - 1, 0, table.breaks.size - 2)
+        j = np.clip(
+            np.searchsorted(table.cumulative, arr, side="right") - 1, 0, table.breaks.size - 2
+        )
         lo, hi = table.breaks[j], table.breaks[j + 1]
         s_lo, s_hi = table.cumulative[j], table.cumulative[j + 1]
         t = lo + (arr - s_lo) / np.maximum(s_hi - s_lo, 1e-300) * (hi - lo)
@@ -253,8 +259,9 @@ class Curve(abc.ABC):
         return t[0] if scalar else t
 
     # --- sampling -------------------------------------------------------------------
-    def sample_arc_lengths(self, count: int | None = None, spacing: float | None = None,
-                           limit: int = MAX_SAMPLES) -> np.ndarray:
+    def sample_arc_lengths(
+        self, count: int | None = None, spacing: float | None = None, limit: int = MAX_SAMPLES
+    ) -> np.ndarray:
         """Arc lengths of samples evenly spaced along the curve.
 
         Give exactly one of ``count`` and ``spacing``.
@@ -276,7 +283,9 @@ class Curve(abc.ABC):
         ndarray, shape (n,)
         """
         if (count is None) == (spacing is None):
-            raise ValueError(f"give exactly one of count and spacing, got count={count!r}, spacing={spacing!r}")
+            raise ValueError(
+                f"give exactly one of count and spacing, got count={count!r}, spacing={spacing!r}"
+            )
         total = self.arc_length
         if count is not None:
             if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
@@ -286,14 +295,20 @@ class Curve(abc.ABC):
             h = _positive("spacing", spacing)
             ratio = total / h
             if ratio > limit:  # before rounding: total / h may not even fit an int
-                raise ValueError(f"spacing {spacing!r} gives {ratio:.3g} samples along a curve of length {total:.6g}, more than the limit of {limit}")
+                raise ValueError(
+                    f"spacing {spacing!r} gives {ratio:.3g} samples along a curve of length {total:.6g}, more than the limit of {limit}"
+                )
             intervals = int(round(ratio))
             if self.closed:
                 n = max(1, intervals)
             else:
                 n = intervals + 1 if intervals > 0 else 1
         if n > limit:
-            given = f"count {n}" if count is not None else f"spacing {spacing!r} gives {n} samples, which"
+            given = (
+                f"count {n}"
+                if count is not None
+                else f"spacing {spacing!r} gives {n} samples, which"
+            )
             raise ValueError(f"{given} is more than the limit of {limit} samples")
         if self.closed:
             return total * np.arange(n) / n
@@ -301,8 +316,14 @@ class Curve(abc.ABC):
             return np.array([0.5 * total])
         return total * np.arange(n) / (n - 1)
 
-    def sample(self, count: int | None = None, spacing: float | None = None, frame: str = "frenet",
-               curvature_tol: float = DEFAULT_CURVATURE_TOL, limit: int = MAX_SAMPLES) -> CurveSamples:
+    def sample(
+        self,
+        count: int | None = None,
+        spacing: float | None = None,
+        frame: str = "frenet",
+        curvature_tol: float = DEFAULT_CURVATURE_TOL,
+        limit: int = MAX_SAMPLES,
+    ) -> CurveSamples:
         """Samples evenly spaced in arc length, with unit tangents and frames.
 
         Parameters
@@ -346,7 +367,9 @@ def _spline_coefficients(points: np.ndarray, kind: str, closed: bool, alpha: flo
     if closed:
         ext = np.concatenate([points[-1:], points, points[:2]])
     else:
-        ext = np.concatenate([2 * points[:1] - points[1:2], points, 2 * points[-1:] - points[-2:-1]])
+        ext = np.concatenate(
+            [2 * points[:1] - points[1:2], points, 2 * points[-1:] - points[-2:-1]]
+        )
     m = n if closed else n - 1
     P0, P1, P2, P3 = (ext[k : k + m] for k in range(4))
     if kind == "bspline":
@@ -406,7 +429,9 @@ class SplineCurve(Curve):
             )
         if isinstance(self.alpha, bool) or not (0.0 <= float(self.alpha) <= 1.0):
             raise ValueError(f"alpha must lie in [0, 1], got {self.alpha!r}")
-        steps = np.linalg.norm(np.diff(np.concatenate([pts, pts[:1]]) if self.closed else pts, axis=0), axis=1)
+        steps = np.linalg.norm(
+            np.diff(np.concatenate([pts, pts[:1]]) if self.closed else pts, axis=0), axis=1
+        )
         scale = float(np.ptp(pts, axis=0).max())
         if np.any(steps <= 1e-12 * scale):
             k = int(np.argmax(steps <= 1e-12 * scale))
@@ -539,8 +564,11 @@ class Helix(Curve):
         center = _vector("center", self.center, 3)
         radius = _positive("radius", self.radius)
         turns = _positive("turns", self.turns)
-        if isinstance(self.pitch, bool) or not isinstance(self.pitch, (int, float, np.floating, np.integer)) \
-                or not np.isfinite(self.pitch):
+        if (
+            isinstance(self.pitch, bool)
+            or not isinstance(self.pitch, (int, float, np.floating, np.integer))
+            or not np.isfinite(self.pitch)
+        ):
             raise ValueError(f"pitch must be a finite number, got {self.pitch!r}")
         axis = _vector("axis", self.axis, 3)
         length = np.linalg.norm(axis)
@@ -572,7 +600,11 @@ class Helix(Curve):
         theta = (w * t)[:, None]
         cos, sin = np.cos(theta), np.sin(theta)
         if nu == 0:
-            return self.center + self.radius * (cos * self._e1 + sin * self._e2) + (rise * t)[:, None] * self.axis
+            return (
+                self.center
+                + self.radius * (cos * self._e1 + sin * self._e2)
+                + (rise * t)[:, None] * self.axis
+            )
         if nu == 1:
             return w * self.radius * (-sin * self._e1 + cos * self._e2) + rise * self.axis
         return -(w * w) * self.radius * (cos * self._e1 + sin * self._e2)

@@ -90,7 +90,9 @@ def _inputs(positions, sigma, order, a, offsets, sizes):
 
 def _require():
     if not AVAILABLE:
-        raise RuntimeError("the compiled assembly needs the 'numba' package, which is not importable")
+        raise RuntimeError(
+            "the compiled assembly needs the 'numba' package, which is not importable"
+        )
 
 
 class BandMatrix(NamedTuple):
@@ -106,7 +108,9 @@ class BandMatrix(NamedTuple):
     column_norms: np.ndarray
 
 
-def band_matrix(positions, sigma, order, a, offsets, sizes, pair_a, pair_b, width: int, total: int) -> BandMatrix:
+def band_matrix(
+    positions, sigma, order, a, offsets, sizes, pair_a, pair_b, width: int, total: int
+) -> BandMatrix:
     """Upper band storage of the shared-sigma matrix: ``band[width + i - j, j] = M[i, j]`` for i <= j.
 
     Parameters
@@ -131,7 +135,9 @@ def band_matrix(positions, sigma, order, a, offsets, sizes, pair_a, pair_b, widt
     """
     _require()
     q3, s, ac, one, off, size, basis, d = _inputs(positions, sigma, order, a, offsets, sizes)
-    band = np.zeros((width + 1, total), order="F")  # LAPACK's layout: a block's column is contiguous
+    band = np.zeros(
+        (width + 1, total), order="F"
+    )  # LAPACK's layout: a block's column is contiguous
     pa, pb = _as_i64(pair_a), _as_i64(pair_b)
     sum_a = np.empty((pa.size + off.size, int(size.max(initial=1))))
     sum_b = np.empty_like(sum_a)
@@ -162,11 +168,15 @@ def coo_matrix(positions, sigma, order, a, offsets, sizes, pair_a, pair_b, symme
     rows = np.empty(start[-1], dtype=np.int64)
     cols = np.empty(start[-1], dtype=np.int64)
     vals = np.empty(start[-1])
-    _coo_fill(q3, s, ac, one, off, size, *basis, d, pa, pb, bool(symmetric), start, rows, cols, vals)
+    _coo_fill(
+        q3, s, ac, one, off, size, *basis, d, pa, pb, bool(symmetric), start, rows, cols, vals
+    )
     return rows, cols, vals
 
 
-def dense_matrix(positions, sigma, order, a, offsets, sizes, total: int, symmetric: bool) -> np.ndarray:
+def dense_matrix(
+    positions, sigma, order, a, offsets, sizes, total: int, symmetric: bool
+) -> np.ndarray:
     """The full matrix of every pair (no truncation), shape (total, total).
 
     ``symmetric`` (shared sigma) computes b >= a and mirrors; otherwise every (a, b).
@@ -296,7 +306,9 @@ if AVAILABLE:
                     a = k - n_pairs
                     b = a
                 _displacement(q3, a, b, x)
-                _block(x, s[b], ac[b], d, one[a], one[b], ei, ek, ev, T, A, nv, mv, g, u, w, xn, blk)
+                _block(
+                    x, s[b], ac[b], d, one[a], one[b], ei, ek, ev, T, A, nv, mv, g, u, w, xn, blk
+                )
                 oa = off[a]
                 ob = off[b]
                 for r in range(size[a]):
@@ -327,7 +339,9 @@ if AVAILABLE:
                     out[off[a] + r] += sum_a[k, r]
 
     @njit(cache=True)
-    def _coo_fill(q3, s, ac, one, off, size, ei, ek, ev, T, d, pa, pb, symmetric, start, rows, cols, vals):
+    def _coo_fill(
+        q3, s, ac, one, off, size, ei, ek, ev, T, d, pa, pb, symmetric, start, rows, cols, vals
+    ):
         # serial (like _dense_fill): a parallel kernel costs ~5 s more to compile, and the
         # sparse LU that follows this form dwarfs the assembly
         n = off.size
@@ -346,7 +360,26 @@ if AVAILABLE:
                 ra = a if t == 0 else b
                 cb = b if t == 0 else a
                 _displacement(q3, ra, cb, x)
-                _block(x, s[cb], ac[cb], d, one[ra], one[cb], ei, ek, ev, T, A, nv, mv, g, u, w, xn, blk)
+                _block(
+                    x,
+                    s[cb],
+                    ac[cb],
+                    d,
+                    one[ra],
+                    one[cb],
+                    ei,
+                    ek,
+                    ev,
+                    T,
+                    A,
+                    nv,
+                    mv,
+                    g,
+                    u,
+                    w,
+                    xn,
+                    blk,
+                )
                 for r in range(size[ra]):
                     for cc in range(size[cb]):
                         rows[pos] = off[ra] + r
@@ -368,7 +401,9 @@ if AVAILABLE:
         for a in range(n):
             for b in range(a if symmetric else 0, n):
                 _displacement(q3, a, b, x)
-                _block(x, s[b], ac[b], d, one[a], one[b], ei, ek, ev, T, A, nv, mv, g, u, w, xn, blk)
+                _block(
+                    x, s[b], ac[b], d, one[a], one[b], ei, ek, ev, T, A, nv, mv, g, u, w, xn, blk
+                )
                 for r in range(size[a]):
                     for cc in range(size[b]):
                         out[off[a] + r, off[b] + cc] = blk[r, cc]

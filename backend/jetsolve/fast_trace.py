@@ -22,7 +22,7 @@ Differences from the reference, on purpose:
 from __future__ import annotations
 
 import dataclasses
-from typing import Callable, Iterator
+from collections.abc import Callable, Iterator
 
 import numpy as np
 
@@ -114,8 +114,12 @@ def _lines(points, speeds, offsets, seed_index, reasons, closed, seeds, d) -> li
     seeds = _read_only(np.array(seeds, dtype=float))
     bounds = offsets.tolist()
     return [
-        _line(pts[bounds[k] : bounds[k + 1]], spd[bounds[k] : bounds[k + 1]], seeds[k], si, codes, cl)
-        for k, (si, codes, cl) in enumerate(zip(seed_index.tolist(), reasons.tolist(), closed.tolist()))
+        _line(
+            pts[bounds[k] : bounds[k + 1]], spd[bounds[k] : bounds[k + 1]], seeds[k], si, codes, cl
+        )
+        for k, (si, codes, cl) in enumerate(
+            zip(seed_index.tolist(), reasons.tolist(), closed.tolist())
+        )
     ]
 
 
@@ -225,8 +229,25 @@ def evenly_spaced_fast(
             raise TraceCancelled("evenly spaced streamlines cancelled")
         target = min(max_lines, done + batch_lines)
         while True:
-            status = K.evenly_spaced_run(*field.data, P, *_TABLES, float(d_sep), stride, queue, state, pts, spd,
-                                         offsets, meta, head, nxt, geom, hp, hs, target)
+            status = K.evenly_spaced_run(
+                *field.data,
+                P,
+                *_TABLES,
+                float(d_sep),
+                stride,
+                queue,
+                state,
+                pts,
+                spd,
+                offsets,
+                meta,
+                head,
+                nxt,
+                geom,
+                hp,
+                hs,
+                target,
+            )
             if status == K.RUN_DONE:
                 break
             worst = 2 * cap + 1
@@ -247,7 +268,9 @@ def evenly_spaced_fast(
         bounds = (offsets[done : n + 1] - first).tolist()
         for j, (si, forward, backward, closed) in enumerate(meta[done:n].tolist()):
             a, b = bounds[j], bounds[j + 1]
-            batch.append(_line(block_p[a:b], block_s[a:b], block_p[a + si], si, (forward, backward), closed))
+            batch.append(
+                _line(block_p[a:b], block_s[a:b], block_p[a + si], si, (forward, backward), closed)
+            )
         done = n
         yield batch
         if state[K.S_QUEUE_READ] >= state[K.S_QUEUE_LEN]:

@@ -35,8 +35,8 @@ tuple by value at every call, which cost more than the interpolation itself.)
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
@@ -138,7 +138,7 @@ class FastField:
     cell: float | None = None
 
     @classmethod
-    def exact(cls, field) -> "FastField":
+    def exact(cls, field) -> FastField:
         """The exact (truncated at ``field.tol``) sums of a JetField's particles."""
         _require()
         G = _geometry(MODE_EXACT, field.dim)
@@ -152,22 +152,31 @@ class FastField:
         return cls(field.dim, "exact", data)
 
     @classmethod
-    def grid(cls, field, bounds_min, bounds_max, cell: float | None = None) -> "FastField":
+    def grid(cls, field, bounds_min, bounds_max, cell: float | None = None) -> FastField:
         """A JetField sampled on a grid of spacing ``cell`` (default sigma_min / GRID_CELLS_PER_SIGMA)."""
         _require()
         if cell is None:
             cell = float(np.min(field.sigma)) / GRID_CELLS_PER_SIGMA[field.dim] if field.n else 1.0
         axes = _checked_axes(bounds_min, bounds_max, cell, field.dim)
         if field.n:
-            coarse = JetField(field.positions, field.momenta, field.mu, field.sigma, a=field.a,
-                              tol=max(field.tol, GRID_TOL) if field.tol > 0 else GRID_TOL, backend="numba")
+            coarse = JetField(
+                field.positions,
+                field.momenta,
+                field.mu,
+                field.sigma,
+                a=field.a,
+                tol=max(field.tol, GRID_TOL) if field.tol > 0 else GRID_TOL,
+                backend="numba",
+            )
             values = np.asarray(coarse.velocity_on_grid(axes), dtype=float)
         else:
             values = np.zeros(tuple(a.size for a in axes) + (field.dim,))
         return cls._from_values(axes, values)
 
     @classmethod
-    def sampled(cls, velocity: Callable[[np.ndarray], np.ndarray], bounds_min, bounds_max, cell: float) -> "FastField":
+    def sampled(
+        cls, velocity: Callable[[np.ndarray], np.ndarray], bounds_min, bounds_max, cell: float
+    ) -> FastField:
         """Any velocity callable ``(m, d) -> (m, d)`` sampled on a grid of spacing ``cell``."""
         _require()
         d = np.asarray(bounds_min).shape[0]
@@ -178,7 +187,7 @@ class FastField:
         return cls._from_values(axes, values)
 
     @classmethod
-    def _from_values(cls, axes, values) -> "FastField":
+    def _from_values(cls, axes, values) -> FastField:
         d = len(axes)
         v = np.zeros(tuple(a.size for a in axes) + (1,) * (3 - d) + (3,))
         v[..., :d] = np.asarray(values, dtype=float).reshape(v.shape[:3] + (d,))
@@ -194,7 +203,7 @@ class FastField:
         return cls(d, "grid", data, cell)
 
     @classmethod
-    def for_field(cls, field, mode: str, bounds_min=None, bounds_max=None) -> "FastField":
+    def for_field(cls, field, mode: str, bounds_min=None, bounds_max=None) -> FastField:
         """``mode`` "exact", or "grid" over the box (exact when the grid would exceed AUTO_GRID_NODES)."""
         _require()
         if mode not in MODES:
@@ -224,13 +233,17 @@ def _checked_axes(bounds_min, bounds_max, cell, dim):
     hi = np.asarray(bounds_max, dtype=float)
     finite = np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))
     if lo.shape != (dim,) or hi.shape != (dim,) or not (finite and np.all(lo < hi)):
-        raise ValueError(f"bounds must be finite with min < max and {dim} entries, got {lo.tolist()} and {hi.tolist()}")
+        raise ValueError(
+            f"bounds must be finite with min < max and {dim} entries, got {lo.tolist()} and {hi.tolist()}"
+        )
     if not (isinstance(cell, (int, float)) and math.isfinite(cell) and cell > 0):
         raise ValueError(f"cell must be a finite number > 0, got {cell!r}")
     axes = grid_axes(lo, hi, float(cell))
     nodes = int(np.prod([a.size for a in axes]))
     if nodes > MAX_GRID_NODES:
-        raise ValueError(f"a grid of cell {cell:g} has {nodes} nodes, the limit is {MAX_GRID_NODES}")
+        raise ValueError(
+            f"a grid of cell {cell:g} has {nodes} nodes, the limit is {MAX_GRID_NODES}"
+        )
     return axes
 
 
@@ -315,7 +328,9 @@ if AVAILABLE:
             else:
                 _run_p_v(x0, x1, x2, T, 0, n, acc, 0)
             return
-        if n <= DENSE_GROUP:  # fewer particles than cell rows to walk: one loop, the cutoff per pair
+        if (
+            n <= DENSE_GROUP
+        ):  # fewer particles than cell rows to walk: one loop, the cutoff per pair
             if has_mu:
                 _run_mu_v(x0, x1, x2, T, 0, n, acc, 0)
             else:
@@ -377,9 +392,11 @@ if AVAILABLE:
     @njit(cache=True, nogil=True, inline="always")
     def _line4(V, p, c0, c1, c2, c3):
         """sum_c w_c V[p + 3c + (0, 1, 2)]: four consecutive nodes' vectors weighted."""
-        return (c0 * V[p] + c1 * V[p + 3] + c2 * V[p + 6] + c3 * V[p + 9],
-                c0 * V[p + 1] + c1 * V[p + 4] + c2 * V[p + 7] + c3 * V[p + 10],
-                c0 * V[p + 2] + c1 * V[p + 5] + c2 * V[p + 8] + c3 * V[p + 11])
+        return (
+            c0 * V[p] + c1 * V[p + 3] + c2 * V[p + 6] + c3 * V[p + 9],
+            c0 * V[p + 1] + c1 * V[p + 4] + c2 * V[p + 7] + c3 * V[p + 10],
+            c0 * V[p + 2] + c1 * V[p + 5] + c2 * V[p + 8] + c3 * V[p + 11],
+        )
 
     @njit(cache=True, nogil=True, inline="always")
     def _plane4(V, p, step, b0, b1, b2, b3, c0, c1, c2, c3):
@@ -388,9 +405,11 @@ if AVAILABLE:
         x1, y1, z1 = _line4(V, p + step, c0, c1, c2, c3)
         x2, y2, z2 = _line4(V, p + 2 * step, c0, c1, c2, c3)
         x3, y3, z3 = _line4(V, p + 3 * step, c0, c1, c2, c3)
-        return (b0 * x0 + b1 * x1 + b2 * x2 + b3 * x3,
-                b0 * y0 + b1 * y1 + b2 * y2 + b3 * y3,
-                b0 * z0 + b1 * z1 + b2 * z2 + b3 * z3)
+        return (
+            b0 * x0 + b1 * x1 + b2 * x2 + b3 * x3,
+            b0 * y0 + b1 * y1 + b2 * y2 + b3 * y3,
+            b0 * z0 + b1 * z1 + b2 * z2 + b3 * z3,
+        )
 
     @njit(cache=True, nogil=True)
     def _grid_velocity(V, G, x0, x1, x2, out, r):
@@ -400,7 +419,9 @@ if AVAILABLE:
         nz = np.int64(G[G_N + 2])
         if G[G_DIM] == 2:
             # node (i, j) at 3 (i ny + j): a row of 4 in j is a line, 4 rows in i a patch
-            u0, u1, _ = _plane4(V, 3 * ((i - 1) * ny + (j - 1)), 3 * ny, a0, a1, a2, a3, b0, b1, b2, b3)
+            u0, u1, _ = _plane4(
+                V, 3 * ((i - 1) * ny + (j - 1)), 3 * ny, a0, a1, a2, a3, b0, b1, b2, b3
+            )
             u2 = 0.0
         else:
             k, c0, c1, c2, c3 = _stencil(x2, G[G_ORIGIN + 2], G[G_INV + 2], G[G_N + 2])

@@ -99,14 +99,18 @@ if AVAILABLE:
         velocity_at(V, G, T0, S0, T1, S1, W[0, 0], W[0, 1], W[0, 2], un, k, acc)
         _direction(un, k, sign, K, 3)
         for c in range(3):
-            xn[k, c] = x[k, c] + h * (b[0] * K[0, c] + b[1] * K[1, c] + b[2] * K[2, c] + b[3] * K[3, c])
+            xn[k, c] = x[k, c] + h * (
+                b[0] * K[0, c] + b[1] * K[1, c] + b[2] * K[2, c] + b[3] * K[3, c]
+            )
         velocity_at(V, G, T0, S0, T1, S1, xn[k, 0], xn[k, 1], xn[k, 2], un, k, acc)
 
     @njit(**_opts)
     def _turn_limited_step(u, un, k, h, P):
         """integrate.turn_limited_steps for head k: the step after one of length h from u[k] to un[k]."""
         fu = 1.0 / max(np.sqrt(u[k, 0] * u[k, 0] + u[k, 1] * u[k, 1] + u[k, 2] * u[k, 2]), _TINY)
-        fn = 1.0 / max(np.sqrt(un[k, 0] * un[k, 0] + un[k, 1] * un[k, 1] + un[k, 2] * un[k, 2]), _TINY)
+        fn = 1.0 / max(
+            np.sqrt(un[k, 0] * un[k, 0] + un[k, 1] * un[k, 1] + un[k, 2] * un[k, 2]), _TINY
+        )
         sq = 0.0
         for c in range(3):
             d = u[k, c] * fu - un[k, c] * fn
@@ -126,7 +130,31 @@ if AVAILABLE:
         return _turn_limited_step(u, un, k, 0.5 * step, P)
 
     @njit(**_opts)
-    def _dopri5(V, G, T0, S0, T1, S1, x, u, xn, un, k, h, sign, a, e, exponent, rtol, atol, max_step, dim, K, W, acc):
+    def _dopri5(
+        V,
+        G,
+        T0,
+        S0,
+        T1,
+        S1,
+        x,
+        u,
+        xn,
+        un,
+        k,
+        h,
+        sign,
+        a,
+        e,
+        exponent,
+        rtol,
+        atol,
+        max_step,
+        dim,
+        K,
+        W,
+        acc,
+    ):
         """One attempt of head k; returns (accepted, next step).  xn[k], un[k]: the new point and u there."""
         stages = a.shape[0]
         _direction(u, k, sign, K, 0)
@@ -231,7 +259,7 @@ if AVAILABLE:
             if f < best:
                 code, best = BOUNDS, f
         if use_q and _near(qhead, qnext, qpts, qgeom, x[0, 0], x[0, 1], P[P_PROXIMITY]):
-            if 0.0 < best:
+            if best > 0.0:
                 code, best = PROXIMITY, 0.0
         flip = not (u[0, 0] * u[0, 0] + u[0, 1] * u[0, 1] + u[0, 2] * u[0, 2] >= 0)
         if _speed(u, 0) < P[P_MIN_SPEED] or flip:
@@ -241,8 +269,29 @@ if AVAILABLE:
         return code
 
     @njit(**_opts)
-    def trace_pair(V, G, T0, S0, T1, S1, seed, P, b4, a7, e7, exponent, qhead, qnext, qpts, qgeom, use_q, hp, hs, cnt,
-                   reason):
+    def trace_pair(
+        V,
+        G,
+        T0,
+        S0,
+        T1,
+        S1,
+        seed,
+        P,
+        b4,
+        a7,
+        e7,
+        exponent,
+        qhead,
+        qnext,
+        qpts,
+        qgeom,
+        use_q,
+        hp,
+        hs,
+        cnt,
+        reason,
+    ):
         """Trace the forward (head 0) and backward (head 1) halves of the line through seed (3,).
 
         hp (2, cap, 3), hs (2, cap): vertices and speeds per head (the seed first);
@@ -280,7 +329,9 @@ if AVAILABLE:
         turn_limited = P[P_TURN_CHORD] > 0 and not P[P_ADAPTIVE] > 0
         if turn_limited:
             for k in range(2):
-                h[k] = _first_turn_step(V, G, T0, S0, T1, S1, x, u, un, k, 1.0 if k == 0 else -1.0, P, K, W, acc)
+                h[k] = _first_turn_step(
+                    V, G, T0, S0, T1, S1, x, u, un, k, 1.0 if k == 0 else -1.0, P, K, W, acc
+                )
         length = np.zeros(2)
         steps = np.zeros(2, dtype=np.int64)
         armed = np.zeros(2, dtype=np.bool_)
@@ -304,8 +355,31 @@ if AVAILABLE:
                     continue
                 sign = 1.0 if k == 0 else -1.0
                 if adaptive:
-                    ok, nh = _dopri5(V, G, T0, S0, T1, S1, x, u, xn, un, k, h[k], sign, a7, e7, exponent,
-                                     P[P_RTOL], P[P_ATOL], P[P_MAX_STEP], dim, K, W, acc)
+                    ok, nh = _dopri5(
+                        V,
+                        G,
+                        T0,
+                        S0,
+                        T1,
+                        S1,
+                        x,
+                        u,
+                        xn,
+                        un,
+                        k,
+                        h[k],
+                        sign,
+                        a7,
+                        e7,
+                        exponent,
+                        P[P_RTOL],
+                        P[P_ATOL],
+                        P[P_MAX_STEP],
+                        dim,
+                        K,
+                        W,
+                        acc,
+                    )
                     accepted[k] = ok
                     next_h[k] = nh
                 else:
@@ -361,7 +435,7 @@ if AVAILABLE:
                     if f < best:
                         c_best, best, bounds_won = BOUNDS, f, True
                 if use_q and _near(qhead, qnext, qpts, qgeom, xn[k, 0], xn[k, 1], P[P_PROXIMITY]):
-                    if 0.0 < best:
+                    if best > 0.0:
                         c_best, best, bounds_won = PROXIMITY, 0.0, False
                 if loop_stop[k]:
                     f = 1.0 if (loop_t[k] >= 1.0 and not loop_stop[1 - k]) else 0.0
@@ -379,7 +453,7 @@ if AVAILABLE:
                     if f < best:
                         c_best, best, bounds_won = STAGNATION, f, False
                 if steps[k] + 1 >= max_steps:
-                    if 1.0 < best:
+                    if best > 1.0:
                         c_best, best, bounds_won = MAX_STEPS, 1.0, False
                 code[k] = c_best
                 frac[k] = best
@@ -410,7 +484,9 @@ if AVAILABLE:
                     elif frac[k] > CUT_EPS:
                         for c in range(3):
                             hp[k, n, c] = cut[k, c]
-                        velocity_at(V, G, T0, S0, T1, S1, cut[k, 0], cut[k, 1], cut[k, 2], W, 1, acc)
+                        velocity_at(
+                            V, G, T0, S0, T1, S1, cut[k, 0], cut[k, 1], cut[k, 2], W, 1, acc
+                        )
                         hs[k, n] = _speed(W, 1)
                         cnt[k] = n + 1
                     if code[k] >= 0:
@@ -462,11 +538,52 @@ if AVAILABLE:
         return np.full(1, -1, dtype=np.int64), np.zeros(1, dtype=np.int64), np.zeros((1, 3)), geom
 
     @njit(cache=True, error_model="numpy", nogil=True, parallel=True)
-    def _trace_all(V, G, T0, S0, T1, S1, seeds, P, b4, a7, e7, exponent, qhead, qnext, qpts, qgeom, hp, hs, cnt,
-                   reason):
+    def _trace_all(
+        V,
+        G,
+        T0,
+        S0,
+        T1,
+        S1,
+        seeds,
+        P,
+        b4,
+        a7,
+        e7,
+        exponent,
+        qhead,
+        qnext,
+        qpts,
+        qgeom,
+        hp,
+        hs,
+        cnt,
+        reason,
+    ):
         for s in prange(seeds.shape[0]):
-            trace_pair(V, G, T0, S0, T1, S1, seeds[s], P, b4, a7, e7, exponent, qhead, qnext, qpts, qgeom, False,
-                       hp[s], hs[s], cnt[s], reason[s])
+            trace_pair(
+                V,
+                G,
+                T0,
+                S0,
+                T1,
+                S1,
+                seeds[s],
+                P,
+                b4,
+                a7,
+                e7,
+                exponent,
+                qhead,
+                qnext,
+                qpts,
+                qgeom,
+                False,
+                hp[s],
+                hs[s],
+                cnt[s],
+                reason[s],
+            )
 
     @njit(**_opts)
     def _join_all(hp, hs, cnt, reason, out_p, out_s, offsets, seed_index, closed):
@@ -526,8 +643,33 @@ if AVAILABLE:
         return q_len
 
     @njit(**_opts)
-    def evenly_spaced_run(V, G, T0, S0, T1, S1, P, b4, a7, e7, exponent, d_sep, stride, queue, S, pts, spd, offsets,
-                          meta, qhead, qnext, qgeom, hp, hs, target):
+    def evenly_spaced_run(
+        V,
+        G,
+        T0,
+        S0,
+        T1,
+        S1,
+        P,
+        b4,
+        a7,
+        e7,
+        exponent,
+        d_sep,
+        stride,
+        queue,
+        S,
+        pts,
+        spd,
+        offsets,
+        meta,
+        qhead,
+        qnext,
+        qgeom,
+        hp,
+        hs,
+        target,
+    ):
         """Jobard-Lefer: take seeds from the queue until ``target`` lines are accepted or it is empty.
 
         A seed is valid inside the box and at least d_sep from every accepted vertex; its
@@ -541,8 +683,11 @@ if AVAILABLE:
         cap = hp.shape[1]
         worst = 2 * cap + 1
         while S[S_LINES] < target and S[S_QUEUE_READ] < S[S_QUEUE_LEN]:
-            if (S[S_POINTS] + worst > pts.shape[0] or S[S_LINES] + 1 >= offsets.shape[0]
-                    or S[S_QUEUE_LEN] + 2 * (worst // stride + 1) > queue.shape[0]):
+            if (
+                S[S_POINTS] + worst > pts.shape[0]
+                or S[S_LINES] + 1 >= offsets.shape[0]
+                or S[S_QUEUE_LEN] + 2 * (worst // stride + 1) > queue.shape[0]
+            ):
                 return RUN_GROW
             seed = queue[S[S_QUEUE_READ]]
             S[S_QUEUE_READ] += 1
@@ -552,8 +697,29 @@ if AVAILABLE:
                     inside = False
             if not inside or _near(qhead, qnext, pts, qgeom, seed[0], seed[1], d_sep):
                 continue
-            trace_pair(V, G, T0, S0, T1, S1, seed, P, b4, a7, e7, exponent, qhead, qnext, pts, qgeom, True, hp, hs, cnt,
-                       reason)
+            trace_pair(
+                V,
+                G,
+                T0,
+                S0,
+                T1,
+                S1,
+                seed,
+                P,
+                b4,
+                a7,
+                e7,
+                exponent,
+                qhead,
+                qnext,
+                pts,
+                qgeom,
+                True,
+                hp,
+                hs,
+                cnt,
+                reason,
+            )
             start = S[S_POINTS]
             n, si, closed = join_pair(hp, hs, cnt, reason, pts, spd, start)
             S[S_TRACED] += 1

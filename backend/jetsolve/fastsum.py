@@ -220,7 +220,9 @@ def bin_particles(positions, momenta, mu, s, ac, radius) -> ParticleBins:
             raise ValueError(f"{name} must be a number or have shape ({n},), got {arr.shape}")
         coeffs[name] = np.broadcast_to(arr, (n,))
     if np.any(~(coeffs["radius"] > 0)):
-        raise ValueError(f"radius must be > 0 for every particle, got min {float(coeffs['radius'].min())}")
+        raise ValueError(
+            f"radius must be > 0 for every particle, got min {float(coeffs['radius'].min())}"
+        )
 
     table = np.zeros((_ROWS_MU if mu is not None else _ROWS_P, n))
     table[_QX : _QX + d] = q.T
@@ -312,14 +314,18 @@ def evaluate(groups, points, with_gradient: bool) -> PairSums:
                 for g in groups:
                     if g.n == 0:
                         continue
-                    kind = (_KIND_MU_VG if with_gradient else _KIND_MU_V) if g.has_mu else (
-                        _KIND_P_VG if with_gradient else _KIND_P_V
+                    kind = (
+                        (_KIND_MU_VG if with_gradient else _KIND_MU_V)
+                        if g.has_mu
+                        else (_KIND_P_VG if with_gradient else _KIND_P_V)
                     )
                     _pair_sums(x3, g.table, g.start, g.origin, g.cell, g.shape, g.reach, kind, out)
             finally:
                 numba.set_parallel_chunksize(previous)
     velocity = np.ascontiguousarray(out[:, :d])
-    gradient = np.ascontiguousarray(out[:, 3:].reshape(m, 3, 3)[:, :d, :d]) if with_gradient else None
+    gradient = (
+        np.ascontiguousarray(out[:, 3:].reshape(m, 3, 3)[:, :d, :d]) if with_gradient else None
+    )
     return PairSums(velocity, gradient)
 
 
@@ -372,7 +378,17 @@ def grid_velocity(groups, axes, plane=None) -> np.ndarray:
             try:
                 for g in groups:
                     if g.n:
-                        _grid_sums(*coords, g.table, g.start, g.origin, g.cell, g.shape, g.reach, g.has_mu, out)
+                        _grid_sums(
+                            *coords,
+                            g.table,
+                            g.start,
+                            g.origin,
+                            g.cell,
+                            g.shape,
+                            g.reach,
+                            g.has_mu,
+                            out,
+                        )
             finally:
                 numba.set_parallel_chunksize(previous)
     if d == 2:
@@ -392,8 +408,14 @@ def _swapped_yz(bins: ParticleBins) -> ParticleBins:
     mu = None
     if bins.has_mu:
         mu = T[_MU:].T.reshape(-1, 3, 3)[:, swap][:, :, swap]
-    return bin_particles(T[_QX : _QX + 3].T[:, swap], T[_PX : _PX + 3].T[:, swap], mu, T[_S], T[_AC],
-                         np.sqrt(T[_RC2]))
+    return bin_particles(
+        T[_QX : _QX + 3].T[:, swap],
+        T[_PX : _PX + 3].T[:, swap],
+        mu,
+        T[_S],
+        T[_AC],
+        np.sqrt(T[_RC2]),
+    )
 
 
 def exp_neg(y) -> np.ndarray:
@@ -810,7 +832,11 @@ if AVAILABLE:
         m = points.shape[0]
         finite = np.empty(m, dtype=np.bool_)
         for i in range(m):
-            finite[i] = np.isfinite(points[i, 0]) and np.isfinite(points[i, 1]) and np.isfinite(points[i, 2])
+            finite[i] = (
+                np.isfinite(points[i, 0])
+                and np.isfinite(points[i, 1])
+                and np.isfinite(points[i, 2])
+            )
             if not finite[i]:
                 for c in range(out.shape[1]):
                     out[i, c] = np.nan
@@ -819,7 +845,9 @@ if AVAILABLE:
             for blk in prange(blocks):
                 for i in range(blk * POINT_BLOCK, min(m, (blk + 1) * POINT_BLOCK)):
                     if finite[i]:
-                        _run(kind, points[i, 0], points[i, 1], points[i, 2], T, 0, T.shape[1], out, i)
+                        _run(
+                            kind, points[i, 0], points[i, 1], points[i, 2], T, 0, T.shape[1], out, i
+                        )
             return
         order, tiles = _group_points(points, finite, reach / TILE_SUBDIVISION)
         whole_table = small_compact_table(T.shape[1], reach, cell, shape)
@@ -858,14 +886,18 @@ if AVAILABLE:
                 for k in range(a, b):
                     i = order[k]
                     if whole_table:
-                        _run(kind, points[i, 0], points[i, 1], points[i, 2], T, 0, T.shape[1], out, i)
+                        _run(
+                            kind, points[i, 0], points[i, 1], points[i, 2], T, 0, T.shape[1], out, i
+                        )
                         continue
                     for ax in range(3):
                         box[ax, 0] = points[i, ax]
                         box[ax, 1] = points[i, ax]
                     lo, hi, count = _ranges(box, reach, start, origin, cell, shape)
                     for r in range(count):
-                        _run(kind, points[i, 0], points[i, 1], points[i, 2], T, lo[r], hi[r], out, i)
+                        _run(
+                            kind, points[i, 0], points[i, 1], points[i, 2], T, lo[r], hi[r], out, i
+                        )
 
     @njit(cache=True, fastmath=_LOOP_MATH)
     def _grid_p(T, j, acc, dxs, dys, dzs, ex, ey, ez, lx, ly, lz):
@@ -979,12 +1011,12 @@ if AVAILABLE:
             ly = min(ny, y0 + ty) - y0
             lz = min(nz, z0 + tz) - z0
             box = np.empty((3, 2))
-            box[0, 0] = xs[x0:x0 + lx].min()
-            box[0, 1] = xs[x0:x0 + lx].max()
-            box[1, 0] = ys[y0:y0 + ly].min()
-            box[1, 1] = ys[y0:y0 + ly].max()
-            box[2, 0] = zs[z0:z0 + lz].min()
-            box[2, 1] = zs[z0:z0 + lz].max()
+            box[0, 0] = xs[x0 : x0 + lx].min()
+            box[0, 1] = xs[x0 : x0 + lx].max()
+            box[1, 0] = ys[y0 : y0 + ly].min()
+            box[1, 1] = ys[y0 : y0 + ly].max()
+            box[2, 0] = zs[z0 : z0 + lz].min()
+            box[2, 1] = zs[z0 : z0 + lz].max()
             if np.isfinite(reach):
                 lo, hi, count = _ranges(box, reach, start, origin, cell, shape)
                 buf, n_buf = _gather(T, box, lo, hi, count)

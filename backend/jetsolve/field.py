@@ -100,7 +100,12 @@ def _pair_terms(x, p, mu, s, ac, with_gradient: bool):
         A_mu = mu + ac3 * (x[:, :, None] * v[:, None, :] - r2[:, None, None] * mu)
         G = G - ac3 * (np.swapaxes(mu, 1, 2) + t[:, None, None] * eye - 2.0 * mu)
         G = G + 2.0 * s3 * (
-            ac3 * (xw[:, None, None] * eye + x[:, :, None] * w[:, None, :] - 2.0 * w[:, :, None] * x[:, None, :])
+            ac3
+            * (
+                xw[:, None, None] * eye
+                + x[:, :, None] * w[:, None, :]
+                - 2.0 * w[:, :, None] * x[:, None, :]
+            )
             + A_mu
         )
     G = G - 2.0 * s3 * B[:, :, None] * x[:, None, :]
@@ -218,7 +223,12 @@ class JetField:
                 raise ValueError(f"axes[{k}] must be 1-D, got shape {ax.shape}")
         sizes = tuple(ax.size for ax in coords)
         m = int(np.prod(sizes))
-        if self.n and m and self._use_fast(m) and np.all([np.all(np.isfinite(ax)) for ax in coords]):
+        if (
+            self.n
+            and m
+            and self._use_fast(m)
+            and np.all([np.all(np.isfinite(ax)) for ax in coords])
+        ):
             plane = self._fast_plane_groups if self.dim == 2 else None
             return _fast_module().grid_velocity(self._fast_groups, coords, plane)
         mesh = np.meshgrid(*coords, indexing="ij")
@@ -233,7 +243,9 @@ class JetField:
         g = self.velocity_and_gradient(points).gradient
         if self.dim == 2:
             return g[:, 1, 0] - g[:, 0, 1]
-        return np.stack([g[:, 2, 1] - g[:, 1, 2], g[:, 0, 2] - g[:, 2, 0], g[:, 1, 0] - g[:, 0, 1]], axis=1)
+        return np.stack(
+            [g[:, 2, 1] - g[:, 1, 2], g[:, 0, 2] - g[:, 2, 0], g[:, 1, 0] - g[:, 0, 1]], axis=1
+        )
 
     # -- internals ---------------------------------------------------------
 
@@ -284,7 +296,12 @@ class JetField:
             if np.any(idx):
                 groups.append(
                     fastsum.bin_particles(
-                        self.positions[idx], self.momenta[idx], None if mu is None else mu[idx], s[idx], ac[idx], radius[idx]
+                        self.positions[idx],
+                        self.momenta[idx],
+                        None if mu is None else mu[idx],
+                        s[idx],
+                        ac[idx],
+                        radius[idx],
                     )
                 )
         return tuple(groups)
@@ -308,7 +325,9 @@ class JetField:
             j = jb[start : start + PAIR_BLOCK]
             s, ac = self._coefficients(j)
             mu = None if self.mu is None else self.mu[j]
-            v, g = _pair_terms(x[i] - self.positions[j], self.momenta[j], mu, s, ac, grad is not None)
+            v, g = _pair_terms(
+                x[i] - self.positions[j], self.momenta[j], mu, s, ac, grad is not None
+            )
             for c in range(d):
                 vel[:, c] += np.bincount(i, weights=v[:, c], minlength=m)
             if grad is not None:
@@ -324,7 +343,13 @@ class JetField:
             chunk = x[start : start + rows]
             k = chunk.shape[0]
             disp = (chunk[:, None, :] - self.positions[None, :, :]).reshape(k * n, -1)
-            mu = None if self.mu is None else np.broadcast_to(self.mu, (k, *self.mu.shape)).reshape(k * n, self.dim, self.dim)
+            mu = (
+                None
+                if self.mu is None
+                else np.broadcast_to(self.mu, (k, *self.mu.shape)).reshape(
+                    k * n, self.dim, self.dim
+                )
+            )
             p = np.broadcast_to(self.momenta, (k, *self.momenta.shape)).reshape(k * n, self.dim)
             v, g = _pair_terms(disp, p, mu, np.tile(s_all, k), np.tile(ac_all, k), grad is not None)
             vel[start : start + k] += v.reshape(k, n, -1).sum(axis=1)
@@ -339,7 +364,9 @@ class JetField:
         rows = 8192
         for start in range(0, x.shape[0], rows):
             chunk = x[start : start + rows]
-            pairs = cKDTree(chunk).sparse_distance_matrix(particle_tree, r_max, output_type="ndarray")
+            pairs = cKDTree(chunk).sparse_distance_matrix(
+                particle_tree, r_max, output_type="ndarray"
+            )
             ip = pairs["i"].astype(np.intp)
             jb = pairs["j"].astype(np.intp)
             if not uniform:

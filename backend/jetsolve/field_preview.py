@@ -47,7 +47,9 @@ def cell_grid_field(imported: ImportedField) -> GridField:
     if imported.sampling == "node":
         res = np.array(imported.resolution, dtype=float)
         if np.any(res < 2):
-            raise ValueError(f"every axis needs at least 2 samples, got {list(imported.resolution)}")
+            raise ValueError(
+                f"every axis needs at least 2 samples, got {list(imported.resolution)}"
+            )
         h = (hi - lo) / (res - 1)
         lo, hi = lo - 0.5 * h, hi + 0.5 * h
     return GridField(imported.velocity, lo, hi)
@@ -122,7 +124,9 @@ class ScalarImage:
         if not span > 0:
             q = np.full(self.values.shape, LEVELS // 2 if self.symmetric else 0, dtype=np.uint8)
         else:
-            q = np.clip(np.rint((self.values - self.vmin) / span * LEVELS), 0, LEVELS).astype(np.uint8)
+            q = np.clip(np.rint((self.values - self.vmin) / span * LEVELS), 0, LEVELS).astype(
+                np.uint8
+            )
         return q.T.ravel()
 
 
@@ -205,7 +209,9 @@ def check_slice(data: GridField, axis: int | None, index: int | None) -> tuple[i
     """(axis, index) with the defaults filled (z, the middle) and checked; ValueError naming the bad one."""
     if data.dim == 2:
         if axis not in (None, 2):
-            raise ValueError(f"axis: a 2D field has only the z slice (its own plane), got {AXES[axis] if axis in (0, 1) else axis}")
+            raise ValueError(
+                f"axis: a 2D field has only the z slice (its own plane), got {AXES[axis] if axis in (0, 1) else axis}"
+            )
         if index not in (None, 0):
             raise ValueError(f"index: a 2D field has one slice (index 0), got {index}")
         return 2, 0
@@ -215,12 +221,21 @@ def check_slice(data: GridField, axis: int | None, index: int | None) -> tuple[i
     n = data.grid.resolution[axis]
     index = n // 2 if index is None else index
     if not 0 <= index < n:
-        raise ValueError(f"index must be in [0, {n - 1}] for axis {AXES[axis]} ({n} samples), got {index}")
+        raise ValueError(
+            f"index must be in [0, {n - 1}] for axis {AXES[axis]} ({n} samples), got {index}"
+        )
     return axis, index
 
 
-def field_slice(data: GridField, axis: int | None = None, index: int | None = None, *, seeds: int = PREVIEW_SEEDS,
-                max_size: int = MAX_IMAGE_SIZE, should_stop=None) -> FieldSlice:
+def field_slice(
+    data: GridField,
+    axis: int | None = None,
+    index: int | None = None,
+    *,
+    seeds: int = PREVIEW_SEEDS,
+    max_size: int = MAX_IMAGE_SIZE,
+    should_stop=None,
+) -> FieldSlice:
     """Images and streamlines of one slice of ``data`` (default: the middle z slice).
 
     Parameters
@@ -240,7 +255,9 @@ def field_slice(data: GridField, axis: int | None = None, index: int | None = No
     axis, index = check_slice(data, axis, index)
     u, v = slice_axes(data.dim, axis)
     g = data.grid
-    speed = np.linalg.norm(take_slice(data.velocity, axis, index) if data.dim == 3 else data.velocity, axis=-1)
+    speed = np.linalg.norm(
+        take_slice(data.velocity, axis, index) if data.dim == 3 else data.velocity, axis=-1
+    )
     div = take_slice(data.divergence(), axis, index)
     coordinate = float(g.axis(axis)[index]) if data.dim == 3 else 0.0
     lines = _preview_lines(data, axis, coordinate, (u, v), seeds, should_stop) if seeds > 0 else ()
@@ -282,13 +299,17 @@ def in_plane_velocity(data: GridField, axis: int, coordinate: float):
     return velocity
 
 
-def _preview_lines(data: GridField, axis: int, coordinate: float, plane: tuple[int, int], count: int, should_stop):
+def _preview_lines(
+    data: GridField, axis: int, coordinate: float, plane: tuple[int, int], count: int, should_stop
+):
     g = data.grid
     u, v = plane
     lo2 = np.array([g.bounds_min[u], g.bounds_min[v]])
     hi2 = np.array([g.bounds_max[u], g.bounds_max[v]])
     seeds = grid_seeds_3d(lo2, hi2, count, seed=0, jitter=0.5)
-    velocity = interpolated_velocity(data) if data.dim == 2 else in_plane_velocity(data, axis, coordinate)
+    velocity = (
+        interpolated_velocity(data) if data.dim == 2 else in_plane_velocity(data, axis, coordinate)
+    )
     # about one box width per direction in at most LINE_STEPS steps: enough to show the flow, cheap on big grids
     length = float(np.max(hi2 - lo2))
     step = max(0.75 * float(np.min(g.spacing)), length / LINE_STEPS)
@@ -307,7 +328,9 @@ def _preview_lines(data: GridField, axis: int, coordinate: float, plane: tuple[i
         if pts.shape[0] < 2:
             continue
         if pts.shape[0] > MAX_LINE_VERTICES:
-            keep = np.unique(np.linspace(0, pts.shape[0] - 1, MAX_LINE_VERTICES).round().astype(int))
+            keep = np.unique(
+                np.linspace(0, pts.shape[0] - 1, MAX_LINE_VERTICES).round().astype(int)
+            )
             pts = pts[keep]
         out.append(pts)
     return tuple(out)

@@ -16,8 +16,8 @@ shrink it.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 import scipy.sparse as sp
@@ -73,7 +73,9 @@ class FitResult:
     seconds: float = 0.0
 
 
-def design_matrix(samples, positions, sigma, order, a: float = 1.0, tol: float = FIT_TOL, should_stop=None):
+def design_matrix(
+    samples, positions, sigma, order, a: float = 1.0, tol: float = FIT_TOL, should_stop=None
+):
     """Sparse A (M d x N): velocity of every unknown at every sample, truncated.
 
     Returns
@@ -99,7 +101,9 @@ def design_matrix(samples, positions, sigma, order, a: float = 1.0, tol: float =
         if should_stop is not None and should_stop():
             raise Cancelled("fit was cancelled")
         chunk = samples[start : start + _SAMPLE_CHUNK]
-        pairs = cKDTree(chunk).sparse_distance_matrix(tree, float(radius.max()), output_type="ndarray")
+        pairs = cKDTree(chunk).sparse_distance_matrix(
+            tree, float(radius.max()), output_type="ndarray"
+        )
         keep = pairs["v"] <= radius[pairs["j"]]
         si, pb = pairs["i"][keep].astype(np.intp), pairs["j"][keep].astype(np.intp)
         jet = kernel_jet(chunk[si] - q[pb], sig[pb], a, second=False)
@@ -110,7 +114,9 @@ def design_matrix(samples, positions, sigma, order, a: float = 1.0, tol: float =
         local = np.arange(D)
         col_ok = local[None, :] < layout.sizes[pb][:, None]  # (P, D)
         mask = np.broadcast_to(col_ok[:, None, :], block.shape)
-        r = np.broadcast_to(((start + si)[:, None] * d + np.arange(d))[:, :, None], block.shape)[mask]
+        r = np.broadcast_to(((start + si)[:, None] * d + np.arange(d))[:, :, None], block.shape)[
+            mask
+        ]
         c = np.broadcast_to((layout.offsets[pb][:, None] + local)[:, None, :], block.shape)[mask]
         nnz += r.size
         if nnz > MAX_NONZEROS:
@@ -122,7 +128,8 @@ def design_matrix(samples, positions, sigma, order, a: float = 1.0, tol: float =
         cols.append(c)
         vals.append(block[mask])
     A = sp.csr_matrix(
-        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(M * d, layout.total)
+        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+        shape=(M * d, layout.total),
     )
     return A, layout
 
@@ -159,9 +166,13 @@ def fit_least_squares(
     v = np.asarray(velocities, dtype=float)
     q = np.asarray(positions, dtype=float)
     if samples.ndim != 2 or v.shape != samples.shape:
-        raise ValueError(f"samples and velocities must both have shape (M, d), got {samples.shape} and {v.shape}")
+        raise ValueError(
+            f"samples and velocities must both have shape (M, d), got {samples.shape} and {v.shape}"
+        )
     if q.ndim != 2 or q.shape[1] != samples.shape[1] or q.shape[0] == 0:
-        raise ValueError(f"positions must have shape (n, {samples.shape[1]}) with n >= 1, got {q.shape}")
+        raise ValueError(
+            f"positions must have shape (n, {samples.shape[1]}) with n >= 1, got {q.shape}"
+        )
     if ridge < 0:
         raise ValueError(f"ridge must be >= 0, got {ridge}")
     n, d = q.shape
@@ -178,8 +189,14 @@ def fit_least_squares(
     if layout.total <= DIRECT_LIMIT:
         lu = spla.splu(normal, permc_spec="COLAMD")
         c = lu.solve(rhs)
-        op = spla.LinearOperator(normal.shape, matvec=lu.solve, rmatvec=lambda b: lu.solve(b, trans="T"), dtype=float)
-        inv = spla.onenormest(op) if layout.total > 4 else np.abs(lu.solve(np.eye(layout.total))).sum(0).max()
+        op = spla.LinearOperator(
+            normal.shape, matvec=lu.solve, rmatvec=lambda b: lu.solve(b, trans="T"), dtype=float
+        )
+        inv = (
+            spla.onenormest(op)
+            if layout.total > 4
+            else np.abs(lu.solve(np.eye(layout.total))).sum(0).max()
+        )
         cond = float(abs(normal).sum(axis=0).max() * inv)
         method, iterations = "normal equations, sparse LU", 0
     else:
@@ -213,5 +230,7 @@ def _warm_vector(field: JetField, layout, order, d) -> np.ndarray:
     x[(layout.offsets[:, None] + np.arange(d)).ravel()] = field.momenta.ravel()
     ones = np.flatnonzero(order == 1)
     if ones.size and field.mu is not None:
-        x[(layout.offsets[ones, None] + d + np.arange(d * d - 1)).ravel()] = to_sl_coords(field.mu[ones]).ravel()
+        x[(layout.offsets[ones, None] + d + np.arange(d * d - 1)).ravel()] = to_sl_coords(
+            field.mu[ones]
+        ).ravel()
     return x

@@ -34,8 +34,8 @@ the iterations), not the 1-norm estimate of the direct solver.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 from scipy.linalg import eigvalsh_tridiagonal
@@ -98,7 +98,9 @@ class GridDesign:
     a : kernel blend; tol : relative truncation (``truncation.cutoff_ratio``)
     """
 
-    def __init__(self, grid: GridSpec, positions, sigma, order, a: float = 1.0, tol: float = FIT_TOL):
+    def __init__(
+        self, grid: GridSpec, positions, sigma, order, a: float = 1.0, tol: float = FIT_TOL
+    ):
         q = np.asarray(positions, dtype=float)
         d = grid.dim
         if q.ndim != 2 or q.shape[1] != d or q.shape[0] == 0:
@@ -113,7 +115,9 @@ class GridDesign:
         F = d * d - 1 if self.with_mu else 0
         self.width = d + F  # unknowns per particle in the padded (n, width) form
         self.axes = [grid.axis(k) for k in range(d)]
-        self._axes3 = [np.ascontiguousarray(ax) for ax in self.axes] + ([np.zeros(1)] if d == 2 else [])
+        self._axes3 = [np.ascontiguousarray(ax) for ax in self.axes] + (
+            [np.zeros(1)] if d == 2 else []
+        )
         self._q3 = np.zeros((n, 3))
         self._q3[:, :d] = q
         s, ac = kernel_coefficients(self.sigma, d, self.a)
@@ -147,7 +151,15 @@ class GridDesign:
 
     def field(self, c, backend: str = "numba") -> JetField:
         momenta, mu = _unpack(np.asarray(c, float), self.layout, self.order, self.d)
-        return JetField(self.positions, momenta, mu if self.with_mu else None, self.sigma, a=self.a, tol=self.tol, backend=backend)
+        return JetField(
+            self.positions,
+            momenta,
+            mu if self.with_mu else None,
+            self.sigma,
+            a=self.a,
+            tol=self.tol,
+            backend=backend,
+        )
 
     # -- products ------------------------------------------------------------
 
@@ -165,7 +177,17 @@ class GridDesign:
             r3[:, :, 0, :2] = r
         else:
             r3 = np.ascontiguousarray(r)
-        P, G = fit_kernels.adjoint(*self._axes3, self._q3, self._s, self._ac, self._rc2, self._lo, self._hi, r3, self.with_mu)
+        P, G = fit_kernels.adjoint(
+            *self._axes3,
+            self._q3,
+            self._s,
+            self._ac,
+            self._rc2,
+            self._lo,
+            self._hi,
+            r3,
+            self.with_mu,
+        )
         C = np.zeros((self.n, self.width))
         C[:, : self.d] = P[:, : self.d]
         if self.with_mu:
@@ -185,10 +207,25 @@ class GridDesign:
         """Diagonal blocks of A^T W A, (n, width, width), estimated on every stride-th sample."""
         from . import fit_kernels
 
-        w = np.ones(self.grid.resolution) if weights is None else np.asarray(weights, float).reshape(self.grid.resolution)
+        w = (
+            np.ones(self.grid.resolution)
+            if weights is None
+            else np.asarray(weights, float).reshape(self.grid.resolution)
+        )
         w3 = np.ascontiguousarray(w[:, :, None] if self.d == 2 else w)
-        blocks = fit_kernels.gram_blocks(*self._axes3, self._q3, self._s, self._ac, self._rc2, self._lo, self._hi,
-                                         w3, stride, self.d, self._E3)
+        blocks = fit_kernels.gram_blocks(
+            *self._axes3,
+            self._q3,
+            self._s,
+            self._ac,
+            self._rc2,
+            self._lo,
+            self._hi,
+            w3,
+            stride,
+            self.d,
+            self._E3,
+        )
         blocks *= float(stride) ** self.d
         if self.with_mu:  # 0-jets among 1-jets: identity on their (unused) mu slots
             zero = ~self._valid
@@ -201,9 +238,20 @@ class GridDesign:
         return blocks
 
 
-def cgls(design: GridDesign, v, weights=None, *, ridge: float = 1e-8, x0=None, rtol: float = RTOL,
-         maxiter: int = MAXITER, stall: float = 0.0, preconditioner: str = "auto",
-         progress: Callable[[float], None] | None = None, should_stop: Callable[[], bool] | None = None):
+def cgls(
+    design: GridDesign,
+    v,
+    weights=None,
+    *,
+    ridge: float = 1e-8,
+    x0=None,
+    rtol: float = RTOL,
+    maxiter: int = MAXITER,
+    stall: float = 0.0,
+    preconditioner: str = "auto",
+    progress: Callable[[float], None] | None = None,
+    should_stop: Callable[[], bool] | None = None,
+):
     """Preconditioned CGLS for min |W(A c - v)|^2 + shift |c|^2 (module Notes).
 
     ``stall`` > 0 also stops when the misfit |W(v - A c)| fell by less than that fraction
@@ -215,7 +263,11 @@ def cgls(design: GridDesign, v, weights=None, *, ridge: float = 1e-8, x0=None, r
     """
     shape = (*design.grid.resolution, design.d)
     v = np.asarray(v, float).reshape(shape)
-    w = None if weights is None else np.asarray(weights, float).reshape(design.grid.resolution)[..., None]
+    w = (
+        None
+        if weights is None
+        else np.asarray(weights, float).reshape(design.grid.resolution)[..., None]
+    )
 
     def weigh(x):
         return x if w is None else x * w
@@ -234,7 +286,9 @@ def cgls(design: GridDesign, v, weights=None, *, ridge: float = 1e-8, x0=None, r
     if preconditioner != "block-jacobi":
         lattice = LatticePreconditioner.build(design, None if w is None else w[..., 0], shift)
         if lattice is None and preconditioner == "lattice":
-            raise ValueError("the lattice preconditioner needs particles on a full regular lattice with one sigma and order")
+            raise ValueError(
+                "the lattice preconditioner needs particles on a full regular lattice with one sigma and order"
+            )
 
     def apply_m(s_vec):
         if lattice is not None:
@@ -244,12 +298,21 @@ def cgls(design: GridDesign, v, weights=None, *, ridge: float = 1e-8, x0=None, r
     c = np.zeros(design.layout.total) if x0 is None else np.array(x0, float)
     r = weigh(v - design.matvec(c)) if x0 is not None else weigh(v.copy())
     s_vec = design.rmatvec(r) - shift * c
-    norm0 = float(np.linalg.norm(design.rmatvec(weigh(v)))) if x0 is not None else float(np.linalg.norm(s_vec))
+    norm0 = (
+        float(np.linalg.norm(design.rmatvec(weigh(v))))
+        if x0 is not None
+        else float(np.linalg.norm(s_vec))
+    )
     target = rtol * max(norm0, 1e-300)
     z = apply_m(s_vec)
     p = z.copy()
     gamma = float(s_vec @ z)
-    trace = CglsTrace([float(np.linalg.norm(s_vec))], [], [], preconditioner="lattice" if lattice is not None else "block-jacobi")
+    trace = CglsTrace(
+        [float(np.linalg.norm(s_vec))],
+        [],
+        [],
+        preconditioner="lattice" if lattice is not None else "block-jacobi",
+    )
     misfit = [float(np.linalg.norm(r))]
     iterations = 0
     converged = trace.residuals[-1] <= target
@@ -273,10 +336,16 @@ def cgls(design: GridDesign, v, weights=None, *, ridge: float = 1e-8, x0=None, r
         iterations += 1
         misfit.append(float(np.linalg.norm(r)))
         converged = trace.residuals[-1] <= target
-        if stall > 0 and iterations >= STALL_WINDOW and misfit[-1] >= (1.0 - stall) * misfit[-1 - STALL_WINDOW]:
+        if (
+            stall > 0
+            and iterations >= STALL_WINDOW
+            and misfit[-1] >= (1.0 - stall) * misfit[-1 - STALL_WINDOW]
+        ):
             converged = trace.stalled = True
         if progress is not None:
-            done = np.log(max(trace.residuals[0], 1e-300) / max(trace.residuals[-1], 1e-300)) / np.log(max(trace.residuals[0], 1e-300) / target)
+            done = np.log(
+                max(trace.residuals[0], 1e-300) / max(trace.residuals[-1], 1e-300)
+            ) / np.log(max(trace.residuals[0], 1e-300) / target)
             progress(float(np.clip(max(done, iterations / maxiter), 0.0, 1.0)))
         gamma = gamma_new
         p = z + beta * p
@@ -306,17 +375,27 @@ class LatticePreconditioner:
     @classmethod
     def build(cls, design: GridDesign, weights, shift: float):
         counts = lattice_counts(design.positions)
-        if counts is None or np.ptp(design.sigma) > 1e-12 * design.sigma.max() or np.ptp(design.order) != 0:
+        if (
+            counts is None
+            or np.ptp(design.sigma) > 1e-12 * design.sigma.max()
+            or np.ptp(design.order) != 0
+        ):
             return None
         d, width = design.d, design.width
         centre = int(np.ravel_multi_index(tuple(c // 2 for c in counts), counts))
         q = design.positions
         reach = 2.0 * float(np.sqrt(design._rc2[centre])) + float(design.grid.spacing.max())
         near = np.flatnonzero(np.all(np.abs(q - q[centre]) <= reach, axis=1))
-        local = GridDesign(design.grid, q[near], design.sigma[near], design.order[near], a=design.a, tol=design.tol)
+        local = GridDesign(
+            design.grid, q[near], design.sigma[near], design.order[near], a=design.a, tol=design.tol
+        )
         me = int(np.flatnonzero(near == centre)[0])
         S = np.zeros((*counts, width, width))
-        w = None if weights is None else np.asarray(weights, float).reshape(design.grid.resolution)[..., None]
+        w = (
+            None
+            if weights is None
+            else np.asarray(weights, float).reshape(design.grid.resolution)[..., None]
+        )
         for j in range(width):
             e = np.zeros((local.n, width))
             e[me, j] = 1.0
@@ -326,7 +405,9 @@ class LatticePreconditioner:
             full[near] = col
             S[..., :, j] = full.reshape(*counts, width)
         axes = tuple(range(d))
-        S = np.roll(S, tuple(-(c // 2) for c in counts), axis=axes)  # the centre particle to the origin
+        S = np.roll(
+            S, tuple(-(c // 2) for c in counts), axis=axes
+        )  # the centre particle to the origin
         symbol = np.fft.fftn(S, axes=axes)
         symbol = 0.5 * (symbol + np.conj(np.swapaxes(symbol, -1, -2)))
         lam, vec = np.linalg.eigh(symbol)
@@ -336,7 +417,9 @@ class LatticePreconditioner:
 
     def apply(self, s_vec) -> np.ndarray:
         d = self.design.d
-        R = np.fft.fftn(self.design.padded(s_vec).reshape(*self.counts, self.design.width), axes=tuple(range(d)))
+        R = np.fft.fftn(
+            self.design.padded(s_vec).reshape(*self.counts, self.design.width), axes=tuple(range(d))
+        )
         Z = np.fft.ifftn(np.einsum("...ij,...j->...i", self.inverse, R), axes=tuple(range(d))).real
         return self.design.packed(Z.reshape(self.design.n, self.design.width))
 
@@ -355,7 +438,9 @@ def lattice_counts(positions):
     if int(np.prod(counts)) != n or min(counts) < 2:
         return None
     mesh = np.stack([m.ravel() for m in np.meshgrid(*axes, indexing="ij")], axis=1)
-    return counts if np.allclose(mesh, q, rtol=0, atol=1e-6 * (float(np.abs(q).max()) + 1)) else None
+    return (
+        counts if np.allclose(mesh, q, rtol=0, atol=1e-6 * (float(np.abs(q).max()) + 1)) else None
+    )
 
 
 def _lanczos_condition(trace: CglsTrace) -> float:
@@ -381,7 +466,10 @@ def estimated_nonzeros(grid: GridSpec, sigma, order, tol: float = FIT_TOL) -> fl
     cell = float(np.prod(grid.spacing))
     ball = (np.pi * radius**2 if d == 2 else 4.0 / 3.0 * np.pi * radius**3) / cell
     per_pair = d * np.where(order == 1, d + d * d - 1, d)
-    count = np.broadcast_to(np.minimum(ball, np.prod(grid.resolution)) * per_pair, np.broadcast_shapes(sig.shape, order.shape))
+    count = np.broadcast_to(
+        np.minimum(ball, np.prod(grid.resolution)) * per_pair,
+        np.broadcast_shapes(sig.shape, order.shape),
+    )
     return float(count.sum())
 
 
@@ -436,7 +524,9 @@ def fit_grid(
     d = grid.dim
     v = np.asarray(velocity, float).reshape(-1, d)
     if v.shape[0] != int(np.prod(grid.resolution)):
-        raise ValueError(f"velocity must hold {int(np.prod(grid.resolution))} samples of dimension {d}, got {np.shape(velocity)}")
+        raise ValueError(
+            f"velocity must hold {int(np.prod(grid.resolution))} samples of dimension {d}, got {np.shape(velocity)}"
+        )
     q = np.asarray(positions, float)
     if q.ndim != 2 or q.shape[1] != d or q.shape[0] == 0:
         raise ValueError(f"positions must have shape (n, {d}) with n >= 1, got {q.shape}")
@@ -444,28 +534,73 @@ def fit_grid(
     w = None if weights is None else np.asarray(weights, float).reshape(-1)
     if w is not None and (w.shape[0] != v.shape[0] or not np.all((w == 0) | (w == 1))):
         raise ValueError(f"weights must be 0 or 1 for each of the {v.shape[0]} samples")
-    if warm_start is not None and (warm_start.n != n or not np.allclose(warm_start.positions, q, rtol=0, atol=1e-9 * float(np.abs(q).max() + 1))):
-        raise ValueError(f"the warm start's {warm_start.n} particles do not sit at the {n} positions of this fit")
+    if warm_start is not None and (
+        warm_start.n != n
+        or not np.allclose(warm_start.positions, q, rtol=0, atol=1e-9 * float(np.abs(q).max() + 1))
+    ):
+        raise ValueError(
+            f"the warm start's {warm_start.n} particles do not sit at the {n} positions of this fit"
+        )
     if method == "auto":
-        small = estimated_nonzeros(grid, np.broadcast_to(np.asarray(sigma, float), (n,)), np.broadcast_to(np.asarray(order, int), (n,))) <= SPARSE_AUTO_NONZEROS
+        small = (
+            estimated_nonzeros(
+                grid,
+                np.broadcast_to(np.asarray(sigma, float), (n,)),
+                np.broadcast_to(np.asarray(order, int), (n,)),
+            )
+            <= SPARSE_AUTO_NONZEROS
+        )
         method = "sparse" if (small and warm_start is None) or not _available() else "matrix-free"
     if method == "sparse":
         keep = slice(None) if w is None else np.flatnonzero(w > 0)
         x = grid.points()
-        return fit_least_squares(x[keep], v[keep], q, sigma, order, a=a, ridge=ridge, warm_start=warm_start, tol=tol or FIT_TOL,
-                                 progress=progress, should_stop=should_stop)
+        return fit_least_squares(
+            x[keep],
+            v[keep],
+            q,
+            sigma,
+            order,
+            a=a,
+            ridge=ridge,
+            warm_start=warm_start,
+            tol=tol or FIT_TOL,
+            progress=progress,
+            should_stop=should_stop,
+        )
     if not _available():
         raise ValueError("the matrix-free fit needs the numba package, which is not importable")
     started = time.perf_counter()
     design = GridDesign(grid, q, sigma, order, a=a, tol=tol or MATRIX_FREE_TOL)
-    x0 = _warm_vector(warm_start, design.layout, design.order, d) if warm_start is not None else None
+    x0 = (
+        _warm_vector(warm_start, design.layout, design.order, d) if warm_start is not None else None
+    )
     c, iterations, converged, cond, _shift, trace = cgls(
-        design, v, w, ridge=ridge, x0=x0, rtol=rtol, maxiter=maxiter, stall=stall, preconditioner=preconditioner,
-        progress=progress, should_stop=should_stop,
+        design,
+        v,
+        w,
+        ridge=ridge,
+        x0=x0,
+        rtol=rtol,
+        maxiter=maxiter,
+        stall=stall,
+        preconditioner=preconditioner,
+        progress=progress,
+        should_stop=should_stop,
     )
     momenta, mu = _unpack(c, design.layout, design.order, d)
     field = JetField(q, momenta, mu, design.sigma, a=a)
-    note = (", lattice FFT" if trace.preconditioner == "lattice" else ", block Jacobi") + \
-        (", misfit stalled" if trace.stalled else ("" if converged else f", stopped at maxiter {maxiter}"))
-    return FitResult(field, cond, f"matrix-free CGLS{note}", iterations, 0,
-                     converged=converged, residuals=tuple(trace.residuals), seconds=time.perf_counter() - started)
+    note = (", lattice FFT" if trace.preconditioner == "lattice" else ", block Jacobi") + (
+        ", misfit stalled"
+        if trace.stalled
+        else ("" if converged else f", stopped at maxiter {maxiter}")
+    )
+    return FitResult(
+        field,
+        cond,
+        f"matrix-free CGLS{note}",
+        iterations,
+        0,
+        converged=converged,
+        residuals=tuple(trace.residuals),
+        seconds=time.perf_counter() - started,
+    )

@@ -92,7 +92,9 @@ if AVAILABLE:
                     c_lo, c_hi = _z_range(zs, z0, lz, Q[b, 2], rc2 - dxy2)
                     ia = np.uint64(x0 + a)
                     ib = np.uint64(y0 + bb)
-                    for c in range(np.uint64(c_lo), np.uint64(c_hi)):  # unsigned: no wraparound checks, vectorises
+                    for c in range(
+                        np.uint64(c_lo), np.uint64(c_hi)
+                    ):  # unsigned: no wraparound checks, vectorises
                         dz = dzs[c]
                         r2 = dxy2 + dz * dz
                         phi = exy * ez[c] if r2 <= rc2 else 0.0
@@ -151,7 +153,9 @@ if AVAILABLE:
                     c_lo, c_hi = _z_range(zs, z0, lz, Q[b, 2], rc2 - dxy2)
                     ia = np.uint64(x0 + a)
                     ib = np.uint64(y0 + bb)
-                    for c in range(np.uint64(c_lo), np.uint64(c_hi)):  # unsigned: no wraparound checks, vectorises
+                    for c in range(
+                        np.uint64(c_lo), np.uint64(c_hi)
+                    ):  # unsigned: no wraparound checks, vectorises
                         dz = dzs[c]
                         r2 = dxy2 + dz * dz
                         phi = exy * ez[c] if r2 <= rc2 else 0.0
@@ -230,7 +234,9 @@ if AVAILABLE:
                                 B[2, 2] = phi * (e + ac * dz * dz)
                             for u in range(D):
                                 for v2 in range(u, D):
-                                    acc[u, v2] += w * (B[0, u] * B[0, v2] + B[1, u] * B[1, v2] + B[2, u] * B[2, v2])
+                                    acc[u, v2] += w * (
+                                        B[0, u] * B[0, v2] + B[1, u] * B[1, v2] + B[2, u] * B[2, v2]
+                                    )
                             continue
                         xv = (dx, dy, dz)
                         for i in range(3):
@@ -258,7 +264,9 @@ if AVAILABLE:
                                 B[i, d + f] = t
                         for u in range(D):
                             for v2 in range(u, D):
-                                acc[u, v2] += w * (B[0, u] * B[0, v2] + B[1, u] * B[1, v2] + B[2, u] * B[2, v2])
+                                acc[u, v2] += w * (
+                                    B[0, u] * B[0, v2] + B[1, u] * B[1, v2] + B[2, u] * B[2, v2]
+                                )
             for u in range(D):
                 for v2 in range(u, D):
                     out[b, u, v2] = acc[u, v2]
@@ -269,7 +277,9 @@ def adjoint(xs, ys, zs, Q, S, AC, RC2, LO, HI, R, with_mu: bool):
     """(P (n, 3), G (n, 3, 3) or None): see the module notes; arrays padded to 3D."""
     n = Q.shape[0]
     out_p = np.zeros((n, 3))
-    parts = [np.ascontiguousarray(R[..., k]) for k in range(3)]  # one contiguous array per component
+    parts = [
+        np.ascontiguousarray(R[..., k]) for k in range(3)
+    ]  # one contiguous array per component
     if not with_mu:
         _adjoint_p(xs, ys, zs, Q, S, AC, RC2, LO, HI, *parts, out_p)
         return out_p, None

@@ -187,8 +187,14 @@ def rotation_minimising_frames(points, tangents, initial_normal) -> np.ndarray:
     return _assemble(t, normals)
 
 
-def frenet_frames(points, first, second, mode: str = "frenet", length: float | None = None,
-                  curvature_tol: float = DEFAULT_CURVATURE_TOL) -> np.ndarray:
+def frenet_frames(
+    points,
+    first,
+    second,
+    mode: str = "frenet",
+    length: float | None = None,
+    curvature_tol: float = DEFAULT_CURVATURE_TOL,
+) -> np.ndarray:
     """3D frames along ordered, dense samples of a curve (module Notes).
 
     Parameters
@@ -250,8 +256,9 @@ def frenet_frames(points, first, second, mode: str = "frenet", length: float | N
     return _assemble(t, normals)
 
 
-def curve_frames(curve, t, mode: str = "frenet",
-                 curvature_tol: float = DEFAULT_CURVATURE_TOL) -> np.ndarray:
+def curve_frames(
+    curve, t, mode: str = "frenet", curvature_tol: float = DEFAULT_CURVATURE_TOL
+) -> np.ndarray:
     """Frames of a curve at parameters t, independent of how sparse t is.
 
     In 3D the transport runs over the union of t and a dense grid of
@@ -283,6 +290,12 @@ def curve_frames(curve, t, mode: str = "frenet",
         return frames_2d(curve.derivative(t))
     dense = np.linspace(0.0, 1.0, _SAMPLES_PER_PIECE * curve.n_pieces + 1)
     grid, inverse = np.unique(np.concatenate([t, dense]), return_inverse=True)
-    frames = frenet_frames(curve.position(grid), curve.derivative(grid), curve.second_derivative(grid),
-                           mode=mode, length=curve.arc_length, curvature_tol=curvature_tol)
+    frames = frenet_frames(
+        curve.position(grid),
+        curve.derivative(grid),
+        curve.second_derivative(grid),
+        mode=mode,
+        length=curve.arc_length,
+        curvature_tol=curvature_tol,
+    )
     return frames[inverse[: t.size]]

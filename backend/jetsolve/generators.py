@@ -181,13 +181,17 @@ def _gradient_spec(element: Mapping, dim: int) -> tuple[np.ndarray | None, str]:
     pairs = []
     for k, term in enumerate(terms):
         if not isinstance(term, Mapping) or "name" not in term:
-            raise ValueError(f"gradient.terms[{k}] must be {{'name': ..., 'weight': ...}}, got {term!r}")
+            raise ValueError(
+                f"gradient.terms[{k}] must be {{'name': ..., 'weight': ...}}, got {term!r}"
+            )
         pairs.append((term["name"], term.get("weight", 1.0)))
     matrix = spec.get("matrix")
     if matrix is not None:
         arr = _float_array(matrix)
         if arr is None or arr.shape != (dim, dim):
-            raise ValueError(f"gradient.matrix must be a {dim} x {dim} matrix of finite numbers, got {matrix!r}")
+            raise ValueError(
+                f"gradient.matrix must be a {dim} x {dim} matrix of finite numbers, got {matrix!r}"
+            )
     try:
         local = combine_templates(pairs, dim, matrix)
     except ValueError as exc:
@@ -200,13 +204,17 @@ def _build_curve(element: Mapping, kind: str, dim: int) -> Curve:
         points = element.get("controlPoints")
         arr = _float_array(points)
         if arr is None or arr.ndim != 2 or arr.shape[0] < 2 or arr.shape[1] != dim:
-            raise ValueError(f"controlPoints must be a list of >= 2 points of {dim} finite numbers, got {points!r}")
+            raise ValueError(
+                f"controlPoints must be a list of >= 2 points of {dim} finite numbers, got {points!r}"
+            )
         spline = _choice(element, "spline", SPLINE_KINDS, "catmull-rom")
         closed = element.get("closed", False)
         if not isinstance(closed, bool):
             raise ValueError(f"closed must be true or false, got {closed!r}")
         if closed and arr.shape[0] < 3:
-            raise ValueError(f"controlPoints needs >= 3 points for a closed curve, got {arr.shape[0]}")
+            raise ValueError(
+                f"controlPoints needs >= 3 points for a closed curve, got {arr.shape[0]}"
+            )
         try:
             return SplineCurve(arr, kind=spline, closed=closed)
         except ValueError as exc:
@@ -227,8 +235,13 @@ def _build_curve(element: Mapping, kind: str, dim: int) -> Curve:
     axis = _vector(element, "axis", 3, [0.0, 1.0, 0.0])
     if not np.any(axis):
         raise ValueError(f"axis must be non-zero, got {element['axis']!r}")
-    return Helix(_vector(element, "center", 3), _number(element, "radius", positive=True), _number(element, "pitch"),
-                 _number(element, "turns", positive=True), axis)
+    return Helix(
+        _vector(element, "center", 3),
+        _number(element, "radius", positive=True),
+        _number(element, "pitch"),
+        _number(element, "turns", positive=True),
+        axis,
+    )
 
 
 def _positive_sigma(profile: Profile) -> None:
@@ -236,7 +249,9 @@ def _positive_sigma(profile: Profile) -> None:
         raise ValueError(f"sigma must be > 0 everywhere, got minimum {profile.minimum!r}")
 
 
-def _expand_curve(element: Mapping, kind: str, dim: int, order: int, eid: str, limit: int) -> GeneratedParticles:
+def _expand_curve(
+    element: Mapping, kind: str, dim: int, order: int, eid: str, limit: int
+) -> GeneratedParticles:
     curve = _build_curve(element, kind, dim)
     if "sigma" not in element:
         raise ValueError("missing required key 'sigma'")
@@ -264,32 +279,48 @@ def _expand_curve(element: Mapping, kind: str, dim: int, order: int, eid: str, l
     )
 
 
-def _expand_box(element: Mapping, kind: str, dim: int, order: int, eid: str, limit: int) -> GeneratedParticles:
+def _expand_box(
+    element: Mapping, kind: str, dim: int, order: int, eid: str, limit: int
+) -> GeneratedParticles:
     lo, hi = _vector(element, "min", dim), _vector(element, "max", dim)
     if np.any(hi <= lo):
-        raise ValueError(f"max must exceed min on every axis, got min {lo.tolist()}, max {hi.tolist()}")
+        raise ValueError(
+            f"max must exceed min on every axis, got min {lo.tolist()}, max {hi.tolist()}"
+        )
     sigma_spec = element.get("sigma")
     if isinstance(sigma_spec, Mapping):
-        raise ValueError(f"sigma must be a number for a {kind} element (a profile needs a curve), got {sigma_spec!r}")
+        raise ValueError(
+            f"sigma must be a number for a {kind} element (a profile needs a curve), got {sigma_spec!r}"
+        )
     sigma = _number(element, "sigma", positive=True)
     if kind == "grid":
         counts = element.get("counts")
         if counts is not None:
             if "sampling" in element:
                 raise ValueError("give either counts or sampling for a grid, not both")
-            if (not isinstance(counts, Sequence) or len(counts) != dim
-                    or not all(isinstance(c, numbers.Integral) and not isinstance(c, bool) and c >= 1 for c in counts)):
+            if (
+                not isinstance(counts, Sequence)
+                or len(counts) != dim
+                or not all(
+                    isinstance(c, numbers.Integral) and not isinstance(c, bool) and c >= 1
+                    for c in counts
+                )
+            ):
                 raise ValueError(f"counts must be a list of {dim} integers >= 1, got {counts!r}")
             positions = grid_points(lo, hi, counts=[int(c) for c in counts], limit=limit)
         else:
             count, spacing = _sampling(element, sigma)
             if count is not None:
-                raise ValueError("a grid takes counts per axis or sampling.spacing, not sampling.count")
+                raise ValueError(
+                    "a grid takes counts per axis or sampling.spacing, not sampling.count"
+                )
             positions = grid_points(lo, hi, spacing=spacing, limit=limit)
     else:
         _, default_radius = _sampling(element, sigma)
         if default_radius is None:
-            raise ValueError("a poisson element takes radius (or sampling.spacing), not sampling.count")
+            raise ValueError(
+                "a poisson element takes radius (or sampling.spacing), not sampling.count"
+            )
         radius = _number(element, "radius", default_radius, positive=True)
         seed = element.get("seed", 0)
         if not isinstance(seed, numbers.Integral) or isinstance(seed, bool) or seed < 0:
@@ -318,7 +349,9 @@ def _expand_box(element: Mapping, kind: str, dim: int, order: int, eid: str, lim
 def _check_distinct(positions: np.ndarray, sigma: np.ndarray) -> None:
     if positions.shape[0] == 0:
         raise ValueError("generates no particles")
-    pairs = cKDTree(positions).query_pairs(COINCIDENT_TOL * float(sigma.min()), output_type="ndarray")
+    pairs = cKDTree(positions).query_pairs(
+        COINCIDENT_TOL * float(sigma.min()), output_type="ndarray"
+    )
     if len(pairs):
         i, j = sorted(pairs[0].tolist())
         raise ValueError(
@@ -326,7 +359,9 @@ def _check_distinct(positions: np.ndarray, sigma: np.ndarray) -> None:
         )
 
 
-def expand_element(element: Mapping, dim: int, max_particles: int = MAX_POINTS) -> GeneratedParticles:
+def expand_element(
+    element: Mapping, dim: int, max_particles: int = MAX_POINTS
+) -> GeneratedParticles:
     """Particles generated by one scene element (module docstring for the keys).
 
     Parameters

@@ -24,7 +24,9 @@ class GridField:
     def __init__(self, velocity, bounds_min, bounds_max):
         v = np.asarray(velocity, dtype=float)
         if v.ndim not in (3, 4) or v.shape[-1] != v.ndim - 1:
-            raise ValueError(f"velocity must have shape (NX, NY, 2) or (NX, NY, NZ, 3), got {v.shape}")
+            raise ValueError(
+                f"velocity must have shape (NX, NY, 2) or (NX, NY, NZ, 3), got {v.shape}"
+            )
         if v.size == 0:
             raise ValueError("velocity grid is empty")
         if not np.all(np.isfinite(v)):
@@ -51,29 +53,39 @@ class GridField:
         """Central-difference gradient, shape (*resolution, d, d): ``[..., i, l] = du_i/dx_l``."""
         h = self.grid.spacing
         return np.stack(
-            [np.stack(np.gradient(self.velocity[..., i], *h, edge_order=2), axis=-1) for i in range(self.dim)],
+            [
+                np.stack(np.gradient(self.velocity[..., i], *h, edge_order=2), axis=-1)
+                for i in range(self.dim)
+            ],
             axis=-2,
         )
 
     def divergence(self) -> np.ndarray:
         """Finite-difference divergence, shape resolution."""
         h = self.grid.spacing
-        return sum(np.gradient(self.velocity[..., i], h[i], axis=i, edge_order=2) for i in range(self.dim))
+        return sum(
+            np.gradient(self.velocity[..., i], h[i], axis=i, edge_order=2) for i in range(self.dim)
+        )
 
     def vorticity_magnitude(self) -> np.ndarray:
         """|curl u| (3D) or |du_y/dx - du_x/dy| (2D) by finite differences, shape resolution."""
         g = self.gradient()
         if self.dim == 2:
             return np.abs(g[..., 1, 0] - g[..., 0, 1])
-        w = np.stack([g[..., 2, 1] - g[..., 1, 2], g[..., 0, 2] - g[..., 2, 0], g[..., 1, 0] - g[..., 0, 1]], -1)
+        w = np.stack(
+            [g[..., 2, 1] - g[..., 1, 2], g[..., 0, 2] - g[..., 2, 0], g[..., 1, 0] - g[..., 0, 1]],
+            -1,
+        )
         return np.linalg.norm(w, axis=-1)
 
     def interpolator(self) -> RegularGridInterpolator:
         """(Tri)linear interpolation of the samples, clamped to the outermost cell centres."""
         axes = [self.grid.axis(k) for k in range(self.dim)]
-        return RegularGridInterpolator(axes, self.velocity, method="linear", bounds_error=False, fill_value=None)
+        return RegularGridInterpolator(
+            axes, self.velocity, method="linear", bounds_error=False, fill_value=None
+        )
 
-    def resampled(self, resolution) -> "GridField":
+    def resampled(self, resolution) -> GridField:
         """The field linearly interpolated onto a grid of another resolution, same bounds."""
         target = GridSpec(resolution, self.grid.bounds_min, self.grid.bounds_max)
         pts = _clamp(target.points(), self.grid)

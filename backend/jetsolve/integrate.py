@@ -54,8 +54,9 @@ step) and is used when the velocity is a ``fast_trace_field.FastField``;
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Callable, NamedTuple, Sequence
+from typing import NamedTuple
 
 import numpy as np
 
@@ -165,7 +166,11 @@ class TraceParams:
         _check_positive("step", self.step)
         _check_positive("rtol", self.rtol)
         _check_positive("atol", self.atol)
-        if isinstance(self.max_steps, bool) or int(self.max_steps) != self.max_steps or self.max_steps < 1:
+        if (
+            isinstance(self.max_steps, bool)
+            or int(self.max_steps) != self.max_steps
+            or self.max_steps < 1
+        ):
             raise ValueError(f"max_steps must be an integer >= 1, got {self.max_steps!r}")
         object.__setattr__(self, "max_steps", int(self.max_steps))
         if not float(self.max_length) > 0:
@@ -178,9 +183,15 @@ class TraceParams:
             _check_positive("max_step", self.max_step)
         if self.max_turn is not None:
             if self.method != "rk4":
-                raise ValueError(f"max_turn applies to method 'rk4' only, got method {self.method!r}")
-            if isinstance(self.max_turn, bool) or not isinstance(self.max_turn, (int, float, np.floating)):
-                raise ValueError(f"max_turn must be a number of radians in (0, pi], got {self.max_turn!r}")
+                raise ValueError(
+                    f"max_turn applies to method 'rk4' only, got method {self.method!r}"
+                )
+            if isinstance(self.max_turn, bool) or not isinstance(
+                self.max_turn, (int, float, np.floating)
+            ):
+                raise ValueError(
+                    f"max_turn must be a number of radians in (0, pi], got {self.max_turn!r}"
+                )
             if not 0 < float(self.max_turn) <= math.pi:
                 raise ValueError(f"max_turn must be in (0, pi] radians, got {self.max_turn!r}")
             object.__setattr__(self, "max_turn", float(self.max_turn))
@@ -194,7 +205,9 @@ class TraceParams:
                     f"bounds_min and bounds_max must both have length 2 or 3, got {lo.shape} and {hi.shape}"
                 )
             if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)) and np.all(lo < hi)):
-                raise ValueError(f"bounds_min must be < bounds_max (finite), got {tuple(lo)} and {tuple(hi)}")
+                raise ValueError(
+                    f"bounds_min must be < bounds_max (finite), got {tuple(lo)} and {tuple(hi)}"
+                )
             object.__setattr__(self, "bounds_min", tuple(float(v) for v in lo))
             object.__setattr__(self, "bounds_max", tuple(float(v) for v in hi))
 
@@ -349,7 +362,9 @@ def first_turn_steps(velocity: Velocity, x, u, sign, max_turn: float, step: floa
     return turn_limited_steps(u, probe, np.full(x.shape[0], 0.5 * step), max_turn, step)
 
 
-def dopri5_step(velocity: Velocity, x, u, h, sign, rtol, atol, max_step, min_step=0.0) -> StepOutcome:
+def dopri5_step(
+    velocity: Velocity, x, u, h, sign, rtol, atol, max_step, min_step=0.0
+) -> StepOutcome:
     """One adaptive Dormand-Prince 5(4) attempt in arc length for every head.
 
     Parameters
@@ -426,7 +441,11 @@ def standard_events(params: TraceParams, n_heads: int) -> list[Event]:
     events: list[Event] = []
     if params.bounds_min is not None:
         events.append(Bounds(params.bounds_min, params.bounds_max))
-    events.append(LoopClosure(params.resolved_loop_tolerance, n_heads, within_step=params.max_turn is not None))
+    events.append(
+        LoopClosure(
+            params.resolved_loop_tolerance, n_heads, within_step=params.max_turn is not None
+        )
+    )
     if math.isfinite(params.max_length):
         events.append(MaxLength(params.max_length))
     events.append(Stagnation(params.min_speed))
@@ -547,7 +566,14 @@ def trace_heads(
     code, _, _, _ = _resolve(events, _context(heads, x, x, u, u, length, length, steps, positions))
     reasons[code >= 0] = code[code >= 0]
     live = code < 0
-    heads, x, u, sign, length, steps = heads[live], x[live], u[live], sign[live], length[live], steps[live]
+    heads, x, u, sign, length, steps = (
+        heads[live],
+        x[live],
+        u[live],
+        sign[live],
+        length[live],
+        steps[live],
+    )
     h = np.full(heads.shape[0], float(params.step))
     if params.max_turn is not None and heads.size:
         h = first_turn_steps(velocity, x, u, sign, params.max_turn, params.step)
@@ -567,7 +593,9 @@ def trace_heads(
         else:
             out = rk4_step(velocity, x, u, h, sign)
             if params.max_turn is not None:
-                out = out._replace(next_step=turn_limited_steps(u, out.velocity, h, params.max_turn, params.step))
+                out = out._replace(
+                    next_step=turn_limited_steps(u, out.velocity, h, params.max_turn, params.step)
+                )
         n_act = heads.shape[0]
         acc = out.accepted
         all_acc = bool(acc.all())
@@ -593,7 +621,9 @@ def trace_heads(
             act_frac = np.ones(n_act)
             partner = np.zeros(0, dtype=bool)
             if n_acc:
-                ctx = _context(a_heads, a_start, a_end, a_u0, a_vel, a_len, h[ia], a_steps, positions)
+                ctx = _context(
+                    a_heads, a_start, a_end, a_u0, a_vel, a_len, h[ia], a_steps, positions
+                )
                 code, fraction, cut_points, partner = _resolve(events, ctx)
                 act_code[ia] = code
                 act_frac[ia] = fraction

@@ -105,8 +105,17 @@ def kernel_jet(x, sigma, a: float = 1.0, *, second: bool = True) -> KernelJet:
     s5 = s[:, None, None, None, None]
     ddK = (
         ac[:, None, None, None, None] * ddA0
-        - 2.0 * s5 * (dA[:, :, :, :, None] * x[:, None, None, None, :] + dA[:, :, :, None, :] * x[:, None, None, :, None])
+        - 2.0
+        * s5
+        * (
+            dA[:, :, :, :, None] * x[:, None, None, None, :]
+            + dA[:, :, :, None, :] * x[:, None, None, :, None]
+        )
         - 2.0 * s5 * A[:, :, :, None, None] * eye
-        + 4.0 * s5 * s5 * A[:, :, :, None, None] * (x[:, None, None, :, None] * x[:, None, None, None, :])
+        + 4.0
+        * s5
+        * s5
+        * A[:, :, :, None, None]
+        * (x[:, None, None, :, None] * x[:, None, None, None, :])
     ) * phi[:, None, None, None, None]
     return KernelJet(K, dK, ddK)

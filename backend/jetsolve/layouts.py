@@ -65,11 +65,17 @@ def grid_points(lo, hi, counts=None, spacing=None, limit: int = MAX_POINTS) -> n
     lo, hi = _box(lo, hi)
     d = lo.size
     if (counts is None) == (spacing is None):
-        raise ValueError(f"give exactly one of counts and spacing, got counts={counts!r}, spacing={spacing!r}")
+        raise ValueError(
+            f"give exactly one of counts and spacing, got counts={counts!r}, spacing={spacing!r}"
+        )
     if counts is not None:
         arr = np.asarray(counts)
-        if (arr.shape != (d,) or arr.dtype.kind not in "iu"
-                or any(isinstance(c, bool) for c in np.atleast_1d(counts)) or np.any(arr < 1)):
+        if (
+            arr.shape != (d,)
+            or arr.dtype.kind not in "iu"
+            or any(isinstance(c, bool) for c in np.atleast_1d(counts))
+            or np.any(arr < 1)
+        ):
             raise ValueError(f"counts must be {d} integers >= 1, got {counts!r}")
         n = arr.astype(int)
     else:
@@ -77,12 +83,16 @@ def grid_points(lo, hi, counts=None, spacing=None, limit: int = MAX_POINTS) -> n
             raise ValueError(f"spacing must be > 0, got {spacing!r}")
         n = np.maximum(1, np.round((hi - lo) / spacing)).astype(int)
     if np.prod(n.astype(float)) > limit:
-        raise ValueError(f"grid of {n.tolist()} is {int(np.prod(n.astype(float)))} points, more than the limit of {limit}")
+        raise ValueError(
+            f"grid of {n.tolist()} is {int(np.prod(n.astype(float)))} points, more than the limit of {limit}"
+        )
     axes = [lo[a] + (np.arange(n[a]) + 0.5) * (hi[a] - lo[a]) / n[a] for a in range(d)]
     return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, d)
 
 
-def poisson_disk(lo, hi, radius: float, seed: int = 0, attempts: int = 30, limit: int = MAX_POINTS) -> np.ndarray:
+def poisson_disk(
+    lo, hi, radius: float, seed: int = 0, attempts: int = 30, limit: int = MAX_POINTS
+) -> np.ndarray:
     """Bridson Poisson-disk samples in the box [lo, hi] (module Notes).
 
     Parameters
@@ -116,13 +126,15 @@ def poisson_disk(lo, hi, radius: float, seed: int = 0, attempts: int = 30, limit
     # Densest packing of disks of radius r/2 bounds the count; refuse absurd requests early.
     estimate = np.prod(extent / radius + 1.0) * (2.0 if d == 3 else 1.2)
     if estimate > MAX_POINTS:
-        raise ValueError(f"radius {radius!r} would give up to about {int(estimate)} points, more than the limit of {MAX_POINTS}")
+        raise ValueError(
+            f"radius {radius!r} would give up to about {int(estimate)} points, more than the limit of {MAX_POINTS}"
+        )
 
     rng = np.random.default_rng(int(seed))
     cell = radius / math.sqrt(d)
     pad = 2  # neighbours within r are at most ceil(sqrt(d)) = 2 cells away
     shape = np.ceil(extent / cell).astype(int) + 1 + 2 * pad
-    strides = np.array([int(np.prod(shape[a + 1:])) for a in range(d)])
+    strides = np.array([int(np.prod(shape[a + 1 :])) for a in range(d)])
     grid = np.full(int(np.prod(shape)), -1, dtype=np.int64)
     offsets = np.array(list(itertools.product(range(-pad, pad + 1), repeat=d)))
     offset_flat = offsets @ strides

@@ -11,18 +11,18 @@ solving a solved scene gives the same scene again.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field as dataclass_field
+from dataclasses import dataclass
+from dataclasses import field as dataclass_field
 
 import numpy as np
 
 from .errors import SceneError
-from .field import JetField
 from .expansion_cache import expand_element_cached
+from .field import JetField
 from .layouts import MAX_POINTS
 from .sampling import GridSpec, probe_divergence
 from .scene import Scene, parse_scene
 from .solve import SolveError, SolveResult, relative_gradient_targets, solve_momenta
-
 
 #: Probe grid of ``SceneSolution.max_divergence`` (cheap enough for every live edit).
 PROBE_RESOLUTION = {2: (16, 16), 3: (8, 8, 8)}
@@ -95,7 +95,10 @@ class SceneSolution:
             "schemaVersion": 1,
             "dim": self.scene.dim,
             "kernel": {"a": self.scene.kernel_a},
-            "bounds": {"min": self.scene.bounds_min.tolist(), "max": self.scene.bounds_max.tolist()},
+            "bounds": {
+                "min": self.scene.bounds_min.tolist(),
+                "max": self.scene.bounds_max.tolist(),
+            },
             "particles": _solved_particles(self),
             "elements": [dict(e) for e in self.scene.elements],
         }
@@ -116,33 +119,82 @@ def gather_constraints(scene: Scene, max_constrained: int | None = None) -> Cons
     d = scene.dim
     budget = None
     if max_constrained is not None:
-        budget = max_constrained - sum(1 for p in scene.particles if not p.is_free and p.element is None)
+        budget = max_constrained - sum(
+            1 for p in scene.particles if not p.is_free and p.element is None
+        )
     rows = []  # (position, sigma, order, tv, tg, relative, source, element_id, particle_id)
     notes = []
     for k, spec in enumerate(scene.particles):
         if spec.is_free or spec.element is not None:
             continue
         tg = spec.target_gradient if spec.target_gradient is not None else np.zeros((d, d))
-        rows.append((spec.position, spec.sigma, spec.order, spec.target_velocity, tg, False, f"/particles/{k}", None, spec.id))
+        rows.append(
+            (
+                spec.position,
+                spec.sigma,
+                spec.order,
+                spec.target_velocity,
+                tg,
+                False,
+                f"/particles/{k}",
+                None,
+                spec.id,
+            )
+        )
     for k, element in enumerate(scene.elements):
         left = MAX_POINTS if budget is None else budget
         try:
             if left < 1:
-                raise ValueError(f"the particles before it already reach the limit of {max_constrained} constrained particles")
+                raise ValueError(
+                    f"the particles before it already reach the limit of {max_constrained} constrained particles"
+                )
             gen = expand_element_cached(element, d, max_particles=min(left, MAX_POINTS))
         except ValueError as exc:
-            message = str(exc) if budget is None else f"{exc} (a scene may expand to at most {max_constrained} constrained particles)"
+            message = (
+                str(exc)
+                if budget is None
+                else f"{exc} (a scene may expand to at most {max_constrained} constrained particles)"
+            )
             raise SceneError(f"/elements/{k}", message) from None
         if budget is not None:
             budget -= len(gen.positions)
-        tg_all = gen.target_gradient if gen.target_gradient is not None else np.zeros((len(gen.positions), d, d))
+        tg_all = (
+            gen.target_gradient
+            if gen.target_gradient is not None
+            else np.zeros((len(gen.positions), d, d))
+        )
         relative = gen.order == 1 and gen.gradient_mode == "relative"
         if gen.removed_trace:
-            notes.append(f"removed trace {gen.removed_trace:.4g} from the gradient template of element {gen.element_id!r}")
+            notes.append(
+                f"removed trace {gen.removed_trace:.4g} from the gradient template of element {gen.element_id!r}"
+            )
         for i in range(len(gen.positions)):
-            rows.append((gen.positions[i], gen.sigma[i], gen.order, gen.target_velocity[i], tg_all[i], relative, f"/elements/{k}", gen.element_id, None))
+            rows.append(
+                (
+                    gen.positions[i],
+                    gen.sigma[i],
+                    gen.order,
+                    gen.target_velocity[i],
+                    tg_all[i],
+                    relative,
+                    f"/elements/{k}",
+                    gen.element_id,
+                    None,
+                )
+            )
     if not rows:
-        return Constraints(np.zeros((0, d)), np.zeros(0), np.zeros(0, int), np.zeros((0, d)), np.zeros((0, d, d)), np.zeros(0, bool), (), (), (), tuple(notes))
+        return Constraints(
+            np.zeros((0, d)),
+            np.zeros(0),
+            np.zeros(0, int),
+            np.zeros((0, d)),
+            np.zeros((0, d, d)),
+            np.zeros(0, bool),
+            (),
+            (),
+            (),
+            tuple(notes),
+        )
     cols = list(zip(*rows))
     return Constraints(
         positions=np.array(cols[0], dtype=float),
@@ -175,7 +227,9 @@ def free_field(scene: Scene, tol: float = 1e-9) -> JetField:
     )
 
 
-def solve_scene(doc_or_scene, *, ridge: float = 0.0, tol: float = 1e-9, max_constrained: int | None = None) -> SceneSolution:
+def solve_scene(
+    doc_or_scene, *, ridge: float = 0.0, tol: float = 1e-9, max_constrained: int | None = None
+) -> SceneSolution:
     """Validate, expand and solve a scene (at most ``max_constrained``: ``gather_constraints``).
 
     Raises
@@ -193,12 +247,26 @@ def solve_scene(doc_or_scene, *, ridge: float = 0.0, tol: float = 1e-9, max_cons
         gradients = cons.target_gradient
         if cons.relative.any():
             gradients = relative_gradient_targets(
-                cons.positions, cons.sigma, cons.target_velocity, gradients, cons.relative,
-                a=scene.kernel_a, background=background, ridge=ridge, tol=tol,
+                cons.positions,
+                cons.sigma,
+                cons.target_velocity,
+                gradients,
+                cons.relative,
+                a=scene.kernel_a,
+                background=background,
+                ridge=ridge,
+                tol=tol,
             )
         result = solve_momenta(
-            cons.positions, cons.sigma, cons.target_velocity, cons.order, gradients,
-            a=scene.kernel_a, background=background, ridge=ridge, tol=tol,
+            cons.positions,
+            cons.sigma,
+            cons.target_velocity,
+            cons.order,
+            gradients,
+            a=scene.kernel_a,
+            background=background,
+            ridge=ridge,
+            tol=tol,
         )
     except SolveError as exc:
         raise SceneError(_locate(exc, cons), str(exc)) from None
@@ -246,7 +314,12 @@ def _solved_particles(sol: SceneSolution) -> list[dict]:
         out.append(p)
     for spec in sol.scene.particles:
         if spec.is_free and spec.element is None:
-            p = {"position": spec.position.tolist(), "sigma": float(spec.sigma), "order": int(spec.order), "momentum": spec.momentum.tolist()}
+            p = {
+                "position": spec.position.tolist(),
+                "sigma": float(spec.sigma),
+                "order": int(spec.order),
+                "momentum": spec.momentum.tolist(),
+            }
             if spec.order == 1:
                 p["mu"] = spec.mu.tolist()
             if spec.id is not None:

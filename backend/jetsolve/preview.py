@@ -26,13 +26,13 @@ Without numba every mode runs the reference.
 from __future__ import annotations
 
 import math
-
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
-from typing import Callable, Iterator
 
 import numpy as np
 
-from .fast_trace_field import AVAILABLE as FAST_AVAILABLE, GRID_CELLS_PER_SIGMA, FastField
+from .fast_trace_field import AVAILABLE as FAST_AVAILABLE
+from .fast_trace_field import GRID_CELLS_PER_SIGMA, FastField
 from .pipeline import SceneSolution, solve_scene
 from .streamlines import (
     Streamline,
@@ -71,9 +71,20 @@ PASSES = ("coarse", "full")
 #: Fields the lines can follow (see the module notes).
 FIELDS = ("exact", "grid", "reference")
 
-__all__ = ["FIELDS", "GRID_CELLS_PER_SIGMA", "PASSES", "PreviewSettings", "PreviewBatch", "StreamlineResult",
-           "coarse_lines", "iter_progressive_batches", "iter_scene_batches", "scene_velocity", "streamlines_for_scene",
-           "trace_params"]
+__all__ = [
+    "FIELDS",
+    "GRID_CELLS_PER_SIGMA",
+    "PASSES",
+    "PreviewSettings",
+    "PreviewBatch",
+    "StreamlineResult",
+    "coarse_lines",
+    "iter_progressive_batches",
+    "iter_scene_batches",
+    "scene_velocity",
+    "streamlines_for_scene",
+    "trace_params",
+]
 
 
 @dataclass(frozen=True)
@@ -99,7 +110,9 @@ class PreviewSettings:
         if not 2.0 <= float(self.density) <= 400.0:
             raise ValueError(f"density must be in [2, 400], got {self.density}")
         if self.max_steps is not None and not (
-            isinstance(self.max_steps, int) and not isinstance(self.max_steps, bool) and self.max_steps >= 1
+            isinstance(self.max_steps, int)
+            and not isinstance(self.max_steps, bool)
+            and self.max_steps >= 1
         ):
             raise ValueError(f"max_steps must be an integer >= 1 or None, got {self.max_steps!r}")
         if self.field not in FIELDS:
@@ -184,14 +197,21 @@ def iter_scene_batches(
         extent = float(np.max(scene.bounds_max - scene.bounds_min))
         inside = np.all((rings > scene.bounds_min) & (rings < scene.bounds_max), axis=1)
         yield from iter_evenly_spaced_2d(
-            velocity, params, extent / settings.density, seed=settings.seed,
-            max_lines=settings.max_lines, initial_seeds=rings[inside], should_stop=should_stop,
+            velocity,
+            params,
+            extent / settings.density,
+            seed=settings.seed,
+            max_lines=settings.max_lines,
+            initial_seeds=rings[inside],
+            should_stop=should_stop,
         )
         return
     grid = grid_seeds_3d(scene.bounds_min, scene.bounds_max, settings.max_lines, seed=settings.seed)
     seeds = budget([rings, grid], settings.max_lines)
     inside = np.all((seeds > scene.bounds_min) & (seeds < scene.bounds_max), axis=1)
-    yield from iter_streamline_batches(velocity, seeds[inside], params, batch_size, should_stop=should_stop)
+    yield from iter_streamline_batches(
+        velocity, seeds[inside], params, batch_size, should_stop=should_stop
+    )
 
 
 @dataclass(frozen=True)
@@ -298,14 +318,18 @@ def iter_progressive_batches(
     count = min(int(coarse_count), settings.max_lines)
     if count > 0:
         try:
-            lines = coarse_lines(solution, count, seed=settings.seed, should_stop=should_stop, field=settings.field)
+            lines = coarse_lines(
+                solution, count, seed=settings.seed, should_stop=should_stop, field=settings.field
+            )
         except TraceCancelled:
             return
         if lines:
             yield PreviewBatch("coarse", lines)
     if should_stop is not None and should_stop():
         return
-    for batch in iter_scene_batches(solution, settings, batch_size=batch_size, should_stop=should_stop):
+    for batch in iter_scene_batches(
+        solution, settings, batch_size=batch_size, should_stop=should_stop
+    ):
         yield PreviewBatch("full", batch)
 
 
@@ -333,7 +357,12 @@ def streamlines_for_scene(
         Invalid settings.
     """
     settings = PreviewSettings(
-        max_lines=max_lines, density=density, method=method, seed=seed, max_steps=max_steps, field=field
+        max_lines=max_lines,
+        density=density,
+        method=method,
+        seed=seed,
+        max_steps=max_steps,
+        field=field,
     )
     solution = solve_scene(doc, max_constrained=max_constrained)
     lines: list[Streamline] = []

@@ -46,9 +46,13 @@ class Profile:
         knots = np.array(self.knots, dtype=float)
         values = np.array(self.values, dtype=float)
         if knots.ndim != 1 or knots.size < 2:
-            raise ValueError(f"knots must be a 1-D array of at least 2 fractions, got shape {knots.shape}")
+            raise ValueError(
+                f"knots must be a 1-D array of at least 2 fractions, got shape {knots.shape}"
+            )
         if values.shape != knots.shape:
-            raise ValueError(f"values must have the shape of knots {knots.shape}, got {values.shape}")
+            raise ValueError(
+                f"values must have the shape of knots {knots.shape}, got {values.shape}"
+            )
         if knots[0] != 0.0 or knots[-1] != 1.0 or np.any(np.diff(knots) <= 0):
             raise ValueError(f"knots must increase strictly from 0 to 1, got {knots.tolist()}")
         if not np.all(np.isfinite(values)):
@@ -59,7 +63,7 @@ class Profile:
         object.__setattr__(self, "values", values)
 
     @classmethod
-    def constant(cls, value: float) -> "Profile":
+    def constant(cls, value: float) -> Profile:
         """The profile equal to ``value`` everywhere."""
         return cls(np.array([0.0, 1.0]), np.array([value, value], dtype=float))
 
@@ -137,7 +141,9 @@ def parse_profile(spec, name: str = "profile") -> Profile:
                 or len(values) == 0
                 or not all(_is_number(v) and np.isfinite(v) for v in values)
             ):
-                raise ValueError(f"{name}.values must be a non-empty list of finite numbers, got {values!r}")
+                raise ValueError(
+                    f"{name}.values must be a non-empty list of finite numbers, got {values!r}"
+                )
             if len(values) == 1:
                 return Profile.constant(float(values[0]))
             return Profile(np.linspace(0.0, 1.0, len(values)), np.asarray(values, dtype=float))

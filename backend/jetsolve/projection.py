@@ -21,8 +21,9 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import dataclass, field as dataclass_field
-from typing import Callable
+from collections.abc import Callable
+from dataclasses import dataclass
+from dataclasses import field as dataclass_field
 
 import numpy as np
 
@@ -116,7 +117,11 @@ class ProjectionResult:
         f = self.fit.field
         particles = []
         for b in range(f.n):
-            p = {"position": f.positions[b].tolist(), "sigma": float(f.sigma[b]), "momentum": f.momenta[b].tolist()}
+            p = {
+                "position": f.positions[b].tolist(),
+                "sigma": float(f.sigma[b]),
+                "momentum": f.momenta[b].tolist(),
+            }
             if f.mu is not None and np.any(f.mu[b]):
                 p.update(order=1, mu=f.mu[b].tolist())
             else:
@@ -129,7 +134,11 @@ class ProjectionResult:
             "bounds": {"min": list(map(float, bounds_min)), "max": list(map(float, bounds_max))},
             "particles": particles,
             "elements": [],
-            "meta": {"projection": {k: self.report[k] for k in ("relativeL2", "particles", "sigma", "layout")}},
+            "meta": {
+                "projection": {
+                    k: self.report[k] for k in ("relativeL2", "particles", "sigma", "layout")
+                }
+            },
         }
 
 
@@ -138,7 +147,11 @@ def default_spacing(grid: GridSpec, options: ProjectionOptions) -> float:
     if options.spacing is not None:
         return float(options.spacing)
     volume = float(np.prod(grid.bounds_max - grid.bounds_min))
-    count = options.particles if options.particles is not None else max(1, int(np.prod(grid.resolution)) // 4**grid.dim)
+    count = (
+        options.particles
+        if options.particles is not None
+        else max(1, int(np.prod(grid.resolution)) // 4**grid.dim)
+    )
     return (volume / count) ** (1.0 / grid.dim)
 
 
@@ -163,13 +176,35 @@ def _train_weights(m: int, train) -> np.ndarray:
     return w
 
 
-def _fit(data: GridField, positions, sigma, options: ProjectionOptions, *, weights=None, maxiter=None, rtol=None,
-         warm_start=None, progress=None, should_stop=None) -> FitResult:
+def _fit(
+    data: GridField,
+    positions,
+    sigma,
+    options: ProjectionOptions,
+    *,
+    weights=None,
+    maxiter=None,
+    rtol=None,
+    warm_start=None,
+    progress=None,
+    should_stop=None,
+) -> FitResult:
     """One least-squares fit on (the weighted samples of) the data grid; ``fit_grid`` picks the method."""
     return fit_grid(
-        data.grid, data.velocity, positions, sigma, options.order, weights=weights, method=options.method,
-        ridge=options.ridge, warm_start=warm_start, rtol=rtol or options.rtol, maxiter=maxiter or options.maxiter,
-        stall=options.stall, progress=progress, should_stop=should_stop,
+        data.grid,
+        data.velocity,
+        positions,
+        sigma,
+        options.order,
+        weights=weights,
+        method=options.method,
+        ridge=options.ridge,
+        warm_start=warm_start,
+        rtol=rtol or options.rtol,
+        maxiter=maxiter or options.maxiter,
+        stall=options.stall,
+        progress=progress,
+        should_stop=should_stop,
     )
 
 
@@ -191,8 +226,15 @@ def _monotone(progress):
     return say
 
 
-def sigma_sweep(data: GridField, positions, spacing: float, options: ProjectionOptions, ratios=SIGMA_RATIOS,
-                should_stop=None, progress=None):
+def sigma_sweep(
+    data: GridField,
+    positions,
+    spacing: float,
+    options: ProjectionOptions,
+    ratios=SIGMA_RATIOS,
+    should_stop=None,
+    progress=None,
+):
     """Held-out error and condition estimate of fits at sigma = ratio * spacing.
 
     ``progress(f)`` is told the fraction of the ratios done (f in [0, 1]; a sweep that stops
@@ -210,12 +252,29 @@ def sigma_sweep(data: GridField, positions, spacing: float, options: ProjectionO
         sigma = ratio * spacing
         within = lambda f, k=k: say((k + f) / len(ratios))  # noqa: E731 - this ratio's share of the bar
         if _iterative(data, positions, sigma, options):
-            fit = _fit(data, positions, sigma, options, weights=weights, maxiter=SWEEP_MAXITER, rtol=1e-3,
-                       progress=within, should_stop=should_stop)
+            fit = _fit(
+                data,
+                positions,
+                sigma,
+                options,
+                weights=weights,
+                maxiter=SWEEP_MAXITER,
+                rtol=1e-3,
+                progress=within,
+                should_stop=should_stop,
+            )
         else:
             fit = _fit(data, positions, sigma, options, weights=weights, should_stop=should_stop)
         say((k + 1) / len(ratios))
-        rows.append(SweepRow(sigma, ratio, _relative_error(fit.field, x[held], v[held]), _relative_error(fit.field, x[train], v[train]), fit.condition))
+        rows.append(
+            SweepRow(
+                sigma,
+                ratio,
+                _relative_error(fit.field, x[held], v[held]),
+                _relative_error(fit.field, x[train], v[train]),
+                fit.condition,
+            )
+        )
         if fit.method.startswith("matrix-free"):
             # larger sigma costs ratio^d more per iteration: stop once the error keeps rising
             best = min(r.holdout_error for r in rows)
@@ -239,8 +298,12 @@ def sweep_crop(data: GridField, positions, spacing: float):
     energy = np.sum(data.velocity**2, axis=-1)
     cum = energy
     for k in range(data.dim):  # summed-area table with a zero row in front on every axis
-        cum = np.concatenate([np.zeros_like(np.take(cum, [0], axis=k)), np.cumsum(cum, axis=k)], axis=k)
-    starts = [np.arange(0, n - m + 1, max(1, (n - m) // 8)) for n, m in zip(res, size)]  # <= 9 positions per axis
+        cum = np.concatenate(
+            [np.zeros_like(np.take(cum, [0], axis=k)), np.cumsum(cum, axis=k)], axis=k
+        )
+    starts = [
+        np.arange(0, n - m + 1, max(1, (n - m) // 8)) for n, m in zip(res, size)
+    ]  # <= 9 positions per axis
     best, where = -1.0, None
     for corner in np.stack(np.meshgrid(*starts, indexing="ij"), -1).reshape(-1, data.dim):
         total = 0.0
@@ -265,7 +328,10 @@ def _iterative(data: GridField, positions, sigma, options: ProjectionOptions) ->
         return options.method == "matrix-free"
     n = positions.shape[0]
     sig = np.broadcast_to(np.asarray(sigma, float), (n,))
-    return _available() and estimated_nonzeros(data.grid, sig, np.full(n, options.order)) > SPARSE_AUTO_NONZEROS
+    return (
+        _available()
+        and estimated_nonzeros(data.grid, sig, np.full(n, options.order)) > SPARSE_AUTO_NONZEROS
+    )
 
 
 def local_sigma(positions, ratio: float, spacing: float) -> np.ndarray:
@@ -278,7 +344,9 @@ def local_sigma(positions, ratio: float, spacing: float) -> np.ndarray:
     return ratio * np.clip(dist, 0.25 * spacing, spacing)
 
 
-def _adaptive_positions(data: GridField, base, spacing, ratio, target: int, options: ProjectionOptions, should_stop=None):
+def _adaptive_positions(
+    data: GridField, base, spacing, ratio, target: int, options: ProjectionOptions, should_stop=None
+):
     """Greedy insertion: add particles at the samples with the largest residual.
 
     A new particle keeps 0.35 spacing from the others (so the system stays
@@ -310,7 +378,9 @@ def _adaptive_positions(data: GridField, base, spacing, ratio, target: int, opti
     return positions, local_sigma(positions, ratio, spacing)
 
 
-def _best_local_sigma(data: GridField, positions, spacing, options: ProjectionOptions, should_stop=None):
+def _best_local_sigma(
+    data: GridField, positions, spacing, options: ProjectionOptions, should_stop=None
+):
     full_positions = positions
     if _iterative(data, positions, local_sigma(positions, SIGMA_RATIOS[0], spacing), options):
         data, positions = sweep_crop(data, positions, spacing)
@@ -321,8 +391,16 @@ def _best_local_sigma(data: GridField, positions, spacing, options: ProjectionOp
     for ratio in SIGMA_RATIOS:
         sigma = local_sigma(positions, ratio, spacing)
         iterative = _iterative(data, positions, sigma, options)
-        fit = _fit(data, positions, sigma, options, weights=weights, maxiter=SWEEP_MAXITER if iterative else None,
-                   rtol=1e-3 if iterative else None, should_stop=should_stop)
+        fit = _fit(
+            data,
+            positions,
+            sigma,
+            options,
+            weights=weights,
+            maxiter=SWEEP_MAXITER if iterative else None,
+            rtol=1e-3 if iterative else None,
+            should_stop=should_stop,
+        )
         err = _relative_error(fit.field, x[held], v[held])
         if best is None or err < best[0]:
             best = (err, ratio)
@@ -331,7 +409,9 @@ def _best_local_sigma(data: GridField, positions, spacing, options: ProjectionOp
     return local_sigma(full_positions, best[1], spacing)
 
 
-def collocate(data: GridField, stride: int, sigma: float, order: int = 0, ridge: float = 0.0) -> JetField:
+def collocate(
+    data: GridField, stride: int, sigma: float, order: int = 0, ridge: float = 0.0
+) -> JetField:
     """Exact collocation with particles on every ``stride``-th sample (thesis 6.1.2-6.1.3).
 
     1-jets also match the central-difference gradient, trace removed.
@@ -355,7 +435,11 @@ def baseline_error(data: GridField, storage_floats: int) -> dict:
     factor = (res.prod() * data.dim / max(storage_floats, 1)) ** (1.0 / data.dim)
     coarse = tuple(int(max(2, round(n / factor))) for n in res)
     up = data.resampled(coarse).resampled(data.grid.resolution)
-    return {"resolution": list(coarse), "floats": int(np.prod(coarse) * data.dim), **error_metrics(up.values(), data.values())}
+    return {
+        "resolution": list(coarse),
+        "floats": int(np.prod(coarse) * data.dim),
+        **error_metrics(up.values(), data.values()),
+    }
 
 
 def error_metrics(got, want) -> dict:
@@ -380,11 +464,15 @@ def warm_start_field(previous, dim: int) -> JetField:
 
         scene = parse_scene(previous)
         if any(not p.is_free or p.element is not None for p in scene.particles):
-            raise ValueError("warm start: the scene must hold only free particles (a fitted scene), "
-                             "not constrained particles or elements")
+            raise ValueError(
+                "warm start: the scene must hold only free particles (a fitted scene), "
+                "not constrained particles or elements"
+            )
         previous = free_field(scene)
     if not isinstance(previous, JetField):
-        raise ValueError(f"warm start must be a fitted scene, a JetField or a projection result, got {type(previous).__name__}")
+        raise ValueError(
+            f"warm start must be a fitted scene, a JetField or a projection result, got {type(previous).__name__}"
+        )
     if previous.dim != dim:
         raise ValueError(f"warm start is {previous.dim}D but the field is {dim}D")
     if previous.n == 0:
@@ -396,16 +484,22 @@ def _check_warm_layout(warm: JetField, positions, sigma, options: ProjectionOpti
     """A warm start is an initial guess for the same unknowns: same particles, order and sigma."""
     hint = "fit with the layout, spacing/particles, order and sigma of the previous fit (or drop the warm start)"
     if warm.n != positions.shape[0]:
-        raise ValueError(f"warm start has {warm.n} particles but the {options.layout} layout has {positions.shape[0]}: {hint}")
+        raise ValueError(
+            f"warm start has {warm.n} particles but the {options.layout} layout has {positions.shape[0]}: {hint}"
+        )
     scale = float(np.abs(positions).max()) + 1.0
     moved = float(np.abs(warm.positions - positions).max())
     if moved > 1e-6 * scale:
-        raise ValueError(f"warm start particles sit up to {moved:.3g} away from the layout's positions: {hint}")
+        raise ValueError(
+            f"warm start particles sit up to {moved:.3g} away from the layout's positions: {hint}"
+        )
     if options.order == 0 and warm.mu is not None and np.any(warm.mu):
         raise ValueError(f"warm start has 1-jets but the fit is order 0: {hint}")
     sig = np.broadcast_to(np.asarray(sigma, float), (warm.n,))
     if not np.allclose(warm.sigma, sig, rtol=1e-6):
-        raise ValueError(f"warm start sigma {float(np.mean(warm.sigma)):.6g} differs from this fit's {float(np.mean(sig)):.6g}: {hint}")
+        raise ValueError(
+            f"warm start sigma {float(np.mean(warm.sigma)):.6g} differs from this fit's {float(np.mean(sig)):.6g}: {hint}"
+        )
 
 
 def project(
@@ -431,9 +525,20 @@ def project(
         raise ValueError("the field is zero everywhere: there is nothing to fit")
     spacing = default_spacing(data.grid, options)
     if warm_start is not None:
-        return _project_warm(data, options, warm_start_field(warm_start, data.dim), spacing, started, say, should_stop)
+        return _project_warm(
+            data,
+            options,
+            warm_start_field(warm_start, data.dim),
+            spacing,
+            started,
+            say,
+            should_stop,
+        )
     if options.layout == "adaptive":
-        target = options.particles or grid_points(data.grid.bounds_min, data.grid.bounds_max, spacing=spacing).shape[0]
+        target = (
+            options.particles
+            or grid_points(data.grid.bounds_min, data.grid.bounds_max, spacing=spacing).shape[0]
+        )
         base_spacing = spacing * 2 ** (1.0 / data.dim)  # start from half the count
         positions = grid_points(data.grid.bounds_min, data.grid.bounds_max, spacing=base_spacing)
     else:
@@ -442,23 +547,40 @@ def project(
     say(0.05)
     sweep = ()
     if options.sigma is None:
-        sweep = sigma_sweep(data, positions, base_spacing, options, should_stop=should_stop,
-                            progress=lambda f: say(0.05 + 0.35 * f))
+        sweep = sigma_sweep(
+            data,
+            positions,
+            base_spacing,
+            options,
+            should_stop=should_stop,
+            progress=lambda f: say(0.05 + 0.35 * f),
+        )
         sigma = min(sweep, key=lambda r: r.holdout_error).sigma
     else:
         sigma = options.sigma
     say(0.4)
     if options.layout == "adaptive":
-        positions, _ = _adaptive_positions(data, positions, base_spacing, sigma / base_spacing, target, options, should_stop)
+        positions, _ = _adaptive_positions(
+            data, positions, base_spacing, sigma / base_spacing, target, options, should_stop
+        )
         # The denser layout wants its own sigma: re-choose the ratio to the local spacing on held-out samples.
         sigma = _best_local_sigma(data, positions, base_spacing, options, should_stop)
     say(0.7)
-    fit = _fit(data, positions, sigma, options, progress=lambda f: say(0.7 + 0.2 * f), should_stop=should_stop)
+    fit = _fit(
+        data,
+        positions,
+        sigma,
+        options,
+        progress=lambda f: say(0.7 + 0.2 * f),
+        should_stop=should_stop,
+    )
     say(0.9)
     return _finish(data, fit, sigma, spacing, options, sweep, started, say, warm=None)
 
 
-def _project_warm(data: GridField, options, warm: JetField, spacing, started, say, should_stop) -> ProjectionResult:
+def _project_warm(
+    data: GridField, options, warm: JetField, spacing, started, say, should_stop
+) -> ProjectionResult:
     if options.layout == "adaptive":
         positions, sigma = np.array(warm.positions), np.array(warm.sigma)
     else:
@@ -468,16 +590,29 @@ def _project_warm(data: GridField, options, warm: JetField, spacing, started, sa
     if options.sigma is None and options.layout != "adaptive":
         sigma = np.array(warm.sigma)  # exactly the previous values (they passed the check above)
     say(0.1)
-    fit = _fit(data, positions, sigma, options, warm_start=warm, progress=lambda f: say(0.1 + 0.8 * f), should_stop=should_stop)
+    fit = _fit(
+        data,
+        positions,
+        sigma,
+        options,
+        warm_start=warm,
+        progress=lambda f: say(0.1 + 0.8 * f),
+        should_stop=should_stop,
+    )
     say(0.9)
     return _finish(data, fit, sigma, spacing, options, (), started, say, warm=warm)
 
 
-def _finish(data: GridField, fit: FitResult, sigma, spacing, options, sweep, started, say, warm) -> ProjectionResult:
+def _finish(
+    data: GridField, fit: FitResult, sigma, spacing, options, sweep, started, say, warm
+) -> ProjectionResult:
     recon = sample_velocity(fit.field, data.grid, dtype=float)
     report = _report(data, fit, sigma, spacing, options, time.perf_counter() - started, recon=recon)
     # a direct solve has no use for a starting point; the iterative ones ("CG" in the method) start from it
-    report["warmStart"] = {"given": warm is not None, "used": warm is not None and "CG" in fit.method}
+    report["warmStart"] = {
+        "given": warm is not None,
+        "used": warm is not None and "CG" in fit.method,
+    }
     err = np.linalg.norm(recon - data.velocity, axis=-1)
     error_slice = err if data.dim == 2 else err[:, :, err.shape[2] // 2]
     say(1.0)
@@ -491,13 +626,25 @@ def _report(data: GridField, fit: FitResult, sigma, spacing, options, elapsed, r
         recon = sample_velocity(f, data.grid, dtype=float)
     recon_field = GridField(recon, data.grid.bounds_min, data.grid.bounds_max)
     d = data.dim
-    per_particle = d + d + 1 + (d * d if options.order == 1 else 0)  # position, momentum, sigma (+ mu)
+    per_particle = (
+        d + d + 1 + (d * d if options.order == 1 else 0)
+    )  # position, momentum, sigma (+ mu)
     floats = f.n * per_particle
     grid_bytes = int(np.prod(data.grid.resolution) * d * 4)
     div_in = np.abs(data.divergence())
     div_fd = np.abs(recon_field.divergence())
     div_analytic = np.abs(f.divergence(x))
-    scene_bytes = len(json.dumps(ProjectionResult(fit, sigma, (), {"relativeL2": 0, "particles": 0, "sigma": 0, "layout": ""}, np.zeros(1)).scene_document(data.grid.bounds_min, data.grid.bounds_max)).encode())
+    scene_bytes = len(
+        json.dumps(
+            ProjectionResult(
+                fit,
+                sigma,
+                (),
+                {"relativeL2": 0, "particles": 0, "sigma": 0, "layout": ""},
+                np.zeros(1),
+            ).scene_document(data.grid.bounds_min, data.grid.bounds_max)
+        ).encode()
+    )
     return {
         "layout": options.layout,
         "order": options.order,
@@ -513,7 +660,11 @@ def _report(data: GridField, fit: FitResult, sigma, spacing, options, elapsed, r
             "outputFdMax": float(div_fd.max()),
             "outputFdMean": float(div_fd.mean()),
         },
-        "bytes": {"sceneJson": scene_bytes, "particleFloat32": floats * 4, "gridFloat32": grid_bytes},
+        "bytes": {
+            "sceneJson": scene_bytes,
+            "particleFloat32": floats * 4,
+            "gridFloat32": grid_bytes,
+        },
         "compressionRatio": grid_bytes / (floats * 4),
         "condition": fit.condition,
         "method": fit.method,

@@ -38,7 +38,14 @@ from pathlib import Path
 import numpy as np
 
 from .errors import SceneError
-from .scene_checks import ELEMENT_TYPES, SCHEMA_PATH, TEMPLATE_NAMES, first_problem, load_schema, show
+from .scene_checks import (
+    ELEMENT_TYPES,
+    SCHEMA_PATH,
+    TEMPLATE_NAMES,
+    first_problem,
+    load_schema,
+    show,
+)
 
 __all__ = [
     "ELEMENT_TYPES",
@@ -69,7 +76,9 @@ def _frozen(value, name: str, shape: tuple[int, ...]) -> np.ndarray:
     try:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be an array of numbers with shape {shape}, got {value!r}") from exc
+        raise ValueError(
+            f"{name} must be an array of numbers with shape {shape}, got {value!r}"
+        ) from exc
     if arr.shape != shape:
         raise ValueError(f"{name} must have shape {shape}, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
@@ -145,18 +154,26 @@ class ParticleSpec:
             raise ValueError(f"order must be 0 or 1, got {self.order!r}")
         set_("order", int(self.order))
         if (self.momentum is None) == (self.target_velocity is None):
-            raise ValueError("exactly one of momentum (free) and target_velocity (constrained) must be given")
+            raise ValueError(
+                "exactly one of momentum (free) and target_velocity (constrained) must be given"
+            )
         free = self.momentum is not None
         # name, given, required for this particle
-        matrices = (("mu", self.mu, free and self.order == 1),
-                    ("target_gradient", self.target_gradient, not free and self.order == 1))
+        matrices = (
+            ("mu", self.mu, free and self.order == 1),
+            ("target_gradient", self.target_gradient, not free and self.order == 1),
+        )
         for name, value, wanted in matrices:
             if wanted and value is None:
-                raise ValueError(f"{name} is required for this particle (order {self.order}, "
-                                 f"{'free' if free else 'constrained'})")
+                raise ValueError(
+                    f"{name} is required for this particle (order {self.order}, "
+                    f"{'free' if free else 'constrained'})"
+                )
             if not wanted and value is not None:
-                raise ValueError(f"{name} is not allowed for this particle (order {self.order}, "
-                                 f"{'free' if free else 'constrained'})")
+                raise ValueError(
+                    f"{name} is not allowed for this particle (order {self.order}, "
+                    f"{'free' if free else 'constrained'})"
+                )
             if value is not None:
                 set_(name, _frozen(value, name, (d, d)))
         vector = "momentum" if free else "target_velocity"
@@ -188,9 +205,15 @@ class ParticleSpec:
         for i, p in enumerate(docs):
             self = new(cls)
             vars(self).update(
-                position=rows["position"][i], sigma=float(p["sigma"]), order=p["order"],
-                momentum=rows["momentum"][i], mu=rows["mu"][i], target_velocity=rows["target_velocity"][i],
-                target_gradient=rows["target_gradient"][i], id=p.get("id"), element=p.get("element"),
+                position=rows["position"][i],
+                sigma=float(p["sigma"]),
+                order=p["order"],
+                momentum=rows["momentum"][i],
+                mu=rows["mu"][i],
+                target_velocity=rows["target_velocity"][i],
+                target_gradient=rows["target_gradient"][i],
+                id=p.get("id"),
+                element=p.get("element"),
                 name=p.get("name"),
             )
             out.append(self)
@@ -254,7 +277,9 @@ class Scene:
         lo = _frozen(self.bounds_min, "bounds_min", (d,))
         hi = _frozen(self.bounds_max, "bounds_max", (d,))
         if not np.all(lo < hi):
-            raise ValueError(f"bounds_min must be < bounds_max on every axis, got {lo.tolist()} and {hi.tolist()}")
+            raise ValueError(
+                f"bounds_min must be < bounds_max on every axis, got {lo.tolist()} and {hi.tolist()}"
+            )
         set_("bounds_min", lo)
         set_("bounds_max", hi)
         particles = tuple(self.particles)
@@ -301,15 +326,22 @@ def _version(doc: dict) -> int:
     if isinstance(v, bool) or not isinstance(v, int):
         raise SceneError("/schemaVersion", f"{show(v)} is not an integer schema version")
     if v > SCHEMA_VERSION:
-        raise SceneError("/schemaVersion", f"schemaVersion {v} is newer than this Jetfield supports ({SCHEMA_VERSION})")
+        raise SceneError(
+            "/schemaVersion",
+            f"schemaVersion {v} is newer than this Jetfield supports ({SCHEMA_VERSION})",
+        )
     if not all(u in MIGRATIONS for u in range(v, SCHEMA_VERSION)):
-        raise SceneError("/schemaVersion",
-                         f"schemaVersion {v} is not a known version (supported: {_known_versions()})")
+        raise SceneError(
+            "/schemaVersion",
+            f"schemaVersion {v} is not a known version (supported: {_known_versions()})",
+        )
     return v
 
 
 def _known_versions() -> str:
-    known = {SCHEMA_VERSION} | {v for v in MIGRATIONS if all(u in MIGRATIONS for u in range(v, SCHEMA_VERSION))}
+    known = {SCHEMA_VERSION} | {
+        v for v in MIGRATIONS if all(u in MIGRATIONS for u in range(v, SCHEMA_VERSION))
+    }
     return ", ".join(str(v) for v in sorted(known))
 
 
@@ -367,8 +399,10 @@ def validate_scene(doc: dict) -> None:
     if isinstance(doc, dict):
         v = _version(doc)
         if v < SCHEMA_VERSION:
-            raise SceneError("/schemaVersion",
-                             f"schemaVersion {v} is older than {SCHEMA_VERSION}; migrate the document first")
+            raise SceneError(
+                "/schemaVersion",
+                f"schemaVersion {v} is older than {SCHEMA_VERSION}; migrate the document first",
+            )
     error = first_problem(doc)
     if error is not None:
         raise error
@@ -398,12 +432,15 @@ def read_scene_file(path: str | PathLike) -> dict:
     except OSError as exc:
         raise SceneError("", f"cannot read scene file {file}: {exc.strerror or exc}") from exc
     except UnicodeDecodeError as exc:
-        raise SceneError("", f"scene file {file} is not UTF-8 text (bad byte at offset {exc.start})") from exc
+        raise SceneError(
+            "", f"scene file {file} is not UTF-8 text (bad byte at offset {exc.start})"
+        ) from exc
     try:
         doc = json.loads(text)
     except json.JSONDecodeError as exc:
         raise SceneError(
-            "", f"scene file {file} is not valid JSON: {exc.msg} at line {exc.lineno}, column {exc.colno}"
+            "",
+            f"scene file {file} is not valid JSON: {exc.msg} at line {exc.lineno}, column {exc.colno}",
         ) from exc
     except RecursionError as exc:
         raise SceneError("", f"scene file {file} is nested too deeply") from exc
@@ -414,12 +451,21 @@ def read_scene_file(path: str | PathLike) -> dict:
 
 # (ParticleSpec attribute, document key)
 _PARTICLE_FIELDS = (
-    ("position", "position"), ("sigma", "sigma"), ("order", "order"), ("momentum", "momentum"), ("mu", "mu"),
-    ("target_velocity", "targetVelocity"), ("target_gradient", "targetGradient"),
-    ("id", "id"), ("element", "element"), ("name", "name"),
+    ("position", "position"),
+    ("sigma", "sigma"),
+    ("order", "order"),
+    ("momentum", "momentum"),
+    ("mu", "mu"),
+    ("target_velocity", "targetVelocity"),
+    ("target_gradient", "targetGradient"),
+    ("id", "id"),
+    ("element", "element"),
+    ("name", "name"),
 )
 _ARRAY_FIELDS = frozenset({"position", "momentum", "mu", "target_velocity", "target_gradient"})
-_ARRAY_PARTICLE_FIELDS = tuple((attr, key) for attr, key in _PARTICLE_FIELDS if attr in _ARRAY_FIELDS)
+_ARRAY_PARTICLE_FIELDS = tuple(
+    (attr, key) for attr, key in _PARTICLE_FIELDS if attr in _ARRAY_FIELDS
+)
 
 
 def parse_scene(doc: dict) -> Scene:

@@ -29,7 +29,18 @@ TEMPLATE_NAMES = {
 }
 
 _PARTICLE_KEYS = frozenset(
-    {"position", "sigma", "order", "momentum", "mu", "targetVelocity", "targetGradient", "id", "element", "name"}
+    {
+        "position",
+        "sigma",
+        "order",
+        "momentum",
+        "mu",
+        "targetVelocity",
+        "targetGradient",
+        "id",
+        "element",
+        "name",
+    }
 )
 _SHOW_LIMIT = 60
 #: Stands in for a clean particle (``_particle_clean``) in the non-finite and schema stages.
@@ -62,7 +73,9 @@ def _validator() -> Draft202012Validator:
 @functools.cache
 def _particle_validator() -> Draft202012Validator:
     root = _schema()
-    return Draft202012Validator({"$schema": root["$schema"], "$defs": root["$defs"], "$ref": "#/$defs/particle"})
+    return Draft202012Validator(
+        {"$schema": root["$schema"], "$defs": root["$defs"], "$ref": "#/$defs/particle"}
+    )
 
 
 def load_schema() -> dict:
@@ -103,7 +116,9 @@ def _schema_message(err: ValidationError) -> tuple[str | None, str]:
         extra = next(k for k in value if k not in allowed)
         return extra, f'unknown property "{extra}" (allowed: {", ".join(allowed)})'
     if kind == "not":
-        return None, (err.schema.get("description") or f"{show(value)} is not allowed here").rstrip(".")
+        return None, (err.schema.get("description") or f"{show(value)} is not allowed here").rstrip(
+            "."
+        )
     if kind == "type":
         names = [limit] if isinstance(limit, str) else list(limit)
         return None, f"{show(value)} is not " + " or ".join(_JSON_TYPES.get(t, t) for t in names)
@@ -171,7 +186,9 @@ def _is_number(x) -> bool:
 
 
 def _is_vector(v) -> bool:
-    return type(v) is list and 2 <= len(v) <= 3 and all(type(x) is int or type(x) is float for x in v)
+    return (
+        type(v) is list and 2 <= len(v) <= 3 and all(type(x) is int or type(x) is float for x in v)
+    )
 
 
 def _is_matrix(m) -> bool:
@@ -192,8 +209,13 @@ def _particle_fast_ok(p) -> bool:
     if type(p) is not dict or not _PARTICLE_KEYS.issuperset(p):
         return False
     sigma, order = p.get("sigma"), p.get("order")
-    if not (_is_vector(p.get("position")) and _is_number(sigma) and sigma > 0
-            and type(order) is int and order in (0, 1)):
+    if not (
+        _is_vector(p.get("position"))
+        and _is_number(sigma)
+        and sigma > 0
+        and type(order) is int
+        and order in (0, 1)
+    ):
         return False
     if "targetVelocity" in p:
         vector, matrix, forbidden = "targetVelocity", "targetGradient", ("momentum", "mu")
@@ -203,8 +225,9 @@ def _particle_fast_ok(p) -> bool:
         return False
     if (order == 1) != (matrix in p) or (order == 1 and not _is_matrix(p[matrix])):
         return False
-    return (all(_is_id(p[k]) for k in ("id", "element") if k in p)
-            and ("name" not in p or type(p["name"]) is str))
+    return all(_is_id(p[k]) for k in ("id", "element") if k in p) and (
+        "name" not in p or type(p["name"]) is str
+    )
 
 
 def _particle_clean(p, d: int) -> bool:
@@ -220,8 +243,12 @@ def _particle_clean(p, d: int) -> bool:
     if type(p) is not dict or not _PARTICLE_KEYS.issuperset(p):
         return False
     sigma, order = p.get("sigma"), p.get("order")
-    if not ((type(sigma) is float or type(sigma) is int) and sigma > 0 and type(order) is int
-            and (order == 0 or order == 1)):
+    if not (
+        (type(sigma) is float or type(sigma) is int)
+        and sigma > 0
+        and type(order) is int
+        and (order == 0 or order == 1)
+    ):
         return False
     if "targetVelocity" in p:
         if "momentum" in p or "mu" in p:
@@ -250,8 +277,9 @@ def _particle_clean(p, d: int) -> bool:
             return False
     except OverflowError:
         return False
-    return (all(_is_id(p[k]) for k in ("id", "element") if k in p)
-            and ("name" not in p or type(p["name"]) is str))
+    return all(_is_id(p[k]) for k in ("id", "element") if k in p) and (
+        "name" not in p or type(p["name"]) is str
+    )
 
 
 def _schema_errors(doc) -> Iterator[tuple[tuple, str]]:
@@ -297,7 +325,10 @@ def _matrix_errors(value, parts, d) -> Iterator[tuple[tuple, str]]:
         return
     for r, row in enumerate(value):
         if len(row) != d:
-            yield parts + (r,), f"row {show(row)} has {_count(len(row), 'number')}; a {d}D scene needs {d}"
+            yield (
+                parts + (r,),
+                f"row {show(row)} has {_count(len(row), 'number')}; a {d}D scene needs {d}",
+            )
 
 
 def _nonzero_errors(value, parts) -> Iterator[tuple[tuple, str]]:
@@ -313,8 +344,10 @@ def _box_errors(obj, parts, d) -> Iterator[tuple[tuple, str]]:
     if len(lo) == d and len(hi) == d:
         for axis in range(d):
             if not lo[axis] < hi[axis]:
-                yield (parts + ("max", axis),
-                       f"max {show(hi[axis])} is not greater than min {show(lo[axis])} on axis {axis}")
+                yield (
+                    parts + ("max", axis),
+                    f"max {show(hi[axis])} is not greater than min {show(lo[axis])} on axis {axis}",
+                )
 
 
 def _particle_errors(p, parts, d, element_ids) -> Iterator[tuple[tuple, str]]:
@@ -329,7 +362,7 @@ def _particle_errors(p, parts, d, element_ids) -> Iterator[tuple[tuple, str]]:
 
 def _element_reference_errors(p, parts, element_ids) -> Iterator[tuple[tuple, str]]:
     if "element" in p and p["element"] not in element_ids:
-        yield parts + ("element",), f'unknown element {show(p["element"])} (no element has this id)'
+        yield parts + ("element",), f"unknown element {show(p['element'])} (no element has this id)"
 
 
 def _gradient_errors(g, parts, d) -> Iterator[tuple[tuple, str]]:
@@ -337,8 +370,10 @@ def _gradient_errors(g, parts, d) -> Iterator[tuple[tuple, str]]:
         yield from _matrix_errors(g["matrix"], parts + ("matrix",), d)
     for t, term in enumerate(g.get("terms", ())):
         if term["name"] not in TEMPLATE_NAMES[d]:
-            yield (parts + ("terms", t, "name"),
-                   f"{show(term['name'])} is not a {d}D template (use {', '.join(TEMPLATE_NAMES[d])})")
+            yield (
+                parts + ("terms", t, "name"),
+                f"{show(term['name'])} is not a {d}D template (use {', '.join(TEMPLATE_NAMES[d])})",
+            )
 
 
 def _element_errors(e, parts, d) -> Iterator[tuple[tuple, str]]:
@@ -351,15 +386,23 @@ def _element_errors(e, parts, d) -> Iterator[tuple[tuple, str]]:
         for i, point in enumerate(points):
             yield from _vector_errors(point, parts + ("controlPoints", i), d)
         if e.get("closed", False) and len(points) < 3:
-            yield (parts + ("controlPoints",),
-                   f"a closed curve needs at least 3 control points, got {len(points)}")
+            yield (
+                parts + ("controlPoints",),
+                f"a closed curve needs at least 3 control points, got {len(points)}",
+            )
         elif all(point == points[0] for point in points):
-            yield parts + ("controlPoints",), f"control points {show(points)} are all equal; the curve has no length"
+            yield (
+                parts + ("controlPoints",),
+                f"control points {show(points)} are all equal; the curve has no length",
+            )
     if kind in ("circle", "helix"):
         yield from _vector_errors(e["center"], parts + ("center",), d)
     if "normal" in e:
         if d != 3:
-            yield parts + ("normal",), f"normal {show(e['normal'])} is only allowed in a 3D scene (dim is {d})"
+            yield (
+                parts + ("normal",),
+                f"normal {show(e['normal'])} is only allowed in a 3D scene (dim is {d})",
+            )
         else:
             yield from _vector_errors(e["normal"], parts + ("normal",), d)
             yield from _nonzero_errors(e["normal"], parts + ("normal",))
@@ -387,8 +430,10 @@ def _semantic_errors(doc, clean=None) -> Iterator[tuple[tuple, str]]:
     first_element: dict[str, int] = {}
     for k, e in enumerate(doc["elements"]):
         if e["id"] in first_element:
-            yield (("elements", k, "id"),
-                   f"duplicate element id {show(e['id'])} (also at /elements/{first_element[e['id']]}/id)")
+            yield (
+                ("elements", k, "id"),
+                f"duplicate element id {show(e['id'])} (also at /elements/{first_element[e['id']]}/id)",
+            )
         else:
             first_element[e["id"]] = k
         yield from _element_errors(e, ("elements", k), d)
@@ -396,8 +441,10 @@ def _semantic_errors(doc, clean=None) -> Iterator[tuple[tuple, str]]:
     for i, p in enumerate(doc["particles"]):
         if "id" in p:
             if p["id"] in first_particle:
-                yield (("particles", i, "id"),
-                       f"duplicate particle id {show(p['id'])} (also at /particles/{first_particle[p['id']]}/id)")
+                yield (
+                    ("particles", i, "id"),
+                    f"duplicate particle id {show(p['id'])} (also at /particles/{first_particle[p['id']]}/id)",
+                )
             else:
                 first_particle[p["id"]] = i
         if clean is not None and clean[i] is _CLEAN_STAND_IN:
@@ -453,7 +500,11 @@ def first_problem(doc) -> SceneError | None:
     # Clean particles hold no non-finite number and no schema error: those two stages
     # check stand-ins for them (errors are still ordered by ``doc``).
     rest = _clean_particles_stood_in(doc)
-    stages = (_schema_errors(rest),) if _all_finite(rest) else (_nonfinite_errors(rest), _schema_errors(rest))
+    stages = (
+        (_schema_errors(rest),)
+        if _all_finite(rest)
+        else (_nonfinite_errors(rest), _schema_errors(rest))
+    )
     for errors in stages:
         error = _first(doc, errors)
         if error is not None:

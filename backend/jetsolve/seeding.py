@@ -38,13 +38,20 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 
 import numpy as np
 from scipy.spatial import cKDTree
 
 from .fast_trace import FastField, evenly_spaced_fast
-from .integrate import Streamline, TraceCancelled, TraceParams, join_heads, standard_events, trace_heads
+from .integrate import (
+    Streamline,
+    TraceCancelled,
+    TraceParams,
+    join_heads,
+    standard_events,
+    trace_heads,
+)
 from .termination import Proximity, SeedContact
 
 __all__ = [
@@ -82,9 +89,13 @@ def _check_box(bounds_min, bounds_max):
     lo = np.asarray(bounds_min, dtype=float)
     hi = np.asarray(bounds_max, dtype=float)
     if lo.ndim != 1 or lo.shape != hi.shape or lo.shape[0] not in (2, 3):
-        raise ValueError(f"bounds_min and bounds_max must both have length 2 or 3, got {lo.shape} and {hi.shape}")
+        raise ValueError(
+            f"bounds_min and bounds_max must both have length 2 or 3, got {lo.shape} and {hi.shape}"
+        )
     if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)) and np.all(lo < hi)):
-        raise ValueError(f"bounds_min must be < bounds_max (finite), got {tuple(lo)} and {tuple(hi)}")
+        raise ValueError(
+            f"bounds_min must be < bounds_max (finite), got {tuple(lo)} and {tuple(hi)}"
+        )
     return lo, hi
 
 
@@ -142,7 +153,9 @@ def grid_seeds_3d(bounds_min, bounds_max, count: int, seed=0, jitter: float = 1.
     extent = hi - lo
     n = _grid_shape(extent, count)
     cell = extent / n
-    idx = np.stack(np.meshgrid(*[np.arange(k) for k in n], indexing="ij"), axis=-1).reshape(-1, lo.shape[0])
+    idx = np.stack(np.meshgrid(*[np.arange(k) for k in n], indexing="ij"), axis=-1).reshape(
+        -1, lo.shape[0]
+    )
     offset = 0.5 + float(jitter) * (rng.random(idx.shape) - 0.5)
     return lo + (idx + offset) * cell
 
@@ -198,7 +211,9 @@ def _fibonacci_sphere(count):
     return np.stack([r * np.cos(phi), r * np.sin(phi), z], axis=1)
 
 
-def particle_ring_seeds(positions, radii, per_ring: int, normals=None, phase: float = 0.0) -> np.ndarray:
+def particle_ring_seeds(
+    positions, radii, per_ring: int, normals=None, phase: float = 0.0
+) -> np.ndarray:
     """Rings of seeds around particles, so lines pass close to every feature.
 
     Parameters
@@ -252,7 +267,9 @@ def particle_ring_seeds(positions, radii, per_ring: int, normals=None, phase: fl
             if has.any():
                 unit = nrm[has] / length[has, None]
                 e1, e2 = _plane_basis(unit)
-                offsets[has] = circle[None, :, :1] * e1[:, None, :] + circle[None, :, 1:] * e2[:, None, :]
+                offsets[has] = (
+                    circle[None, :, :1] * e1[:, None, :] + circle[None, :, 1:] * e2[:, None, :]
+                )
     return (q[:, None, :] + r[:, None, None] * offsets).reshape(n * per_ring, d)
 
 
@@ -272,7 +289,9 @@ def _resample(points, count):
     return points[j] + t[:, None] * delta, delta / seg[j][:, None]
 
 
-def curve_seeds(points, count: int, radius: float = 0.0, per_ring: int = 1, phase: float = 0.0) -> np.ndarray:
+def curve_seeds(
+    points, count: int, radius: float = 0.0, per_ring: int = 1, phase: float = 0.0
+) -> np.ndarray:
     """Seeds along a polyline, on it or on rings around it.
 
     Parameters
@@ -315,7 +334,10 @@ def curve_seeds(points, count: int, radius: float = 0.0, per_ring: int = 1, phas
         return seeds.reshape(-1, 2)
     e1, e2 = _plane_basis(tangent)
     angles = float(phase) + 2.0 * math.pi * np.arange(per_ring) / per_ring
-    ring = np.cos(angles)[None, :, None] * e1[:, None, :] + np.sin(angles)[None, :, None] * e2[:, None, :]
+    ring = (
+        np.cos(angles)[None, :, None] * e1[:, None, :]
+        + np.sin(angles)[None, :, None] * e2[:, None, :]
+    )
     return (at[:, None, :] + radius * ring).reshape(-1, 3)
 
 
@@ -367,7 +389,9 @@ def _check_evenly_spaced(params, d_sep, d_test_ratio, max_lines, initial_seeds):
     if not isinstance(params, TraceParams):
         raise ValueError(f"params must be a TraceParams, got {type(params).__name__}")
     if params.dim != 2:
-        raise ValueError("params must have 2D bounds (bounds_min, bounds_max) for evenly spaced lines")
+        raise ValueError(
+            "params must have 2D bounds (bounds_min, bounds_max) for evenly spaced lines"
+        )
     if not (isinstance(d_sep, (int, float)) and math.isfinite(d_sep) and d_sep > 0):
         raise ValueError(f"d_sep must be a finite number > 0, got {d_sep!r}")
     if not (isinstance(d_test_ratio, (int, float)) and 0 < d_test_ratio <= 1):
@@ -461,7 +485,12 @@ def _accept(candidates: list[Streamline], d_sep, d_test, room: int) -> list[Stre
     hi_vertex = np.concatenate([hi_vertex, local[s_point[higher]]])
 
     order = np.argsort(lo_owner, kind="stable")
-    lo_owner, hi_owner, lo_vertex, hi_vertex = lo_owner[order], hi_owner[order], lo_vertex[order], hi_vertex[order]
+    lo_owner, hi_owner, lo_vertex, hi_vertex = (
+        lo_owner[order],
+        hi_owner[order],
+        lo_vertex[order],
+        hi_vertex[order],
+    )
     bounds = np.searchsorted(lo_owner, np.arange(len(ids) + 1))
     accepted = np.zeros(len(ids), dtype=bool)
     keep_lo = np.zeros(len(ids), dtype=np.intp)
@@ -535,11 +564,15 @@ def evenly_spaced_lines(
     ValueError
         Invalid parameters (checked before the first generation).
     """
-    d_test, max_lines, first = _check_evenly_spaced(params, d_sep, d_test_ratio, max_lines, initial_seeds)
+    d_test, max_lines, first = _check_evenly_spaced(
+        params, d_sep, d_test_ratio, max_lines, initial_seeds
+    )
     rng = _rng(seed)
     pool = _first_pool(params, float(d_sep), rng, first)
     if isinstance(velocity, FastField):
-        return evenly_spaced_fast(velocity, params, float(d_sep), d_test, pool, max_lines, should_stop)
+        return evenly_spaced_fast(
+            velocity, params, float(d_sep), d_test, pool, max_lines, should_stop
+        )
     return _generations(velocity, params, float(d_sep), d_test, rng, max_lines, pool, should_stop)
 
 

@@ -115,10 +115,17 @@ def _as_inputs(positions, sigma, target_velocity, order, target_gradient):
     order = np.zeros(n, dtype=int) if order is None else np.asarray(order, dtype=int)
     if order.shape != (n,) or not np.all((order == 0) | (order == 1)):
         raise ValueError(f"order must be an array of 0/1 of shape ({n},)")
-    tg = np.zeros((n, d, d)) if target_gradient is None else np.asarray(target_gradient, dtype=float)
+    tg = (
+        np.zeros((n, d, d)) if target_gradient is None else np.asarray(target_gradient, dtype=float)
+    )
     if tg.shape != (n, d, d):
         raise ValueError(f"target_gradient must have shape {(n, d, d)}, got {tg.shape}")
-    for name, arr in (("positions", q), ("sigma", sig), ("target_velocity", tv), ("target_gradient", tg)):
+    for name, arr in (
+        ("positions", q),
+        ("sigma", sig),
+        ("target_velocity", tv),
+        ("target_gradient", tg),
+    ):
         if not np.all(np.isfinite(arr)):
             bad = int(np.argwhere(~np.isfinite(arr.reshape(n, -1)))[0, 0])
             raise ValueError(f"{name} of particle {bad} contains NaN or Inf")
@@ -133,7 +140,9 @@ def _check_spacing(q, sig, order, tree) -> list[str]:
     close = tree.query_pairs(1e-9 * float(sig.min()), output_type="ndarray")
     if close.size:
         i, j = (int(v) for v in close[0])
-        raise SolveError(f"constrained particles {i} and {j} coincide at {q[i].tolist()}: the system is singular")
+        raise SolveError(
+            f"constrained particles {i} and {j} coincide at {q[i].tolist()}: the system is singular"
+        )
     if q.shape[0] < 2 or not np.any(order == 1):
         return []
     dist, nearest = tree.query(q, k=2)
@@ -169,9 +178,15 @@ class _Factorised:
             band = matrix
             band[system.width] += shift
             # the diagonal of an SPD matrix is positive, so the shift adds to each column's sum
-            norms = band_column_norms(band) if system.column_norms is None else system.column_norms + shift
+            norms = (
+                band_column_norms(band)
+                if system.column_norms is None
+                else system.column_norms + shift
+            )
             self.norm1 = float(norms.max())
-            self._band = solver = BandSolver(band, system.width, int(system.layout.sizes.max()), pcg=pcg, inner=system.inner)
+            self._band = solver = BandSolver(
+                band, system.width, int(system.layout.sizes.max()), pcg=pcg, inner=system.inner
+            )
             index = system.index
             natural = bool(np.array_equal(index, np.arange(self.n)))
 
@@ -187,7 +202,9 @@ class _Factorised:
                 return solve
 
             self.solve = self.solve_t = permuted(solver.solve)
-            self.correct = solver.correction if natural else self._permuted_correction(solver, index)
+            self.correct = (
+                solver.correction if natural else self._permuted_correction(solver, index)
+            )
             self._estimator_solve = permuted(solver.estimator_solve)
             self._rcond = None
             return
@@ -195,7 +212,9 @@ class _Factorised:
             coo = matrix
             if shift:
                 coo.data[coo.row == coo.col] += shift
-            self.norm1 = float(np.bincount(coo.col, weights=np.abs(coo.data), minlength=self.n).max(initial=0.0))
+            self.norm1 = float(
+                np.bincount(coo.col, weights=np.abs(coo.data), minlength=self.n).max(initial=0.0)
+            )
             self._lu = spla.splu(coo.tocsc(), permc_spec="COLAMD")
             self.method = "sparse LU (SuperLU, truncated kernel)"
             self.solve = self._lu.solve
@@ -249,7 +268,9 @@ class _Factorised:
         if self._rcond is None and self._band is not None:
             # the estimator's solves go through the band solver's cheap approximation
             solve = self._estimator_solve
-            return self.solve(rhs), self._estimate(solve, solve, solve(np.full(self.n, 1.0 / self.n)))
+            return self.solve(rhs), self._estimate(
+                solve, solve, solve(np.full(self.n, 1.0 / self.n))
+            )
         # the estimator's first solve (ones / N) rides along with the right-hand side
         both = self.solve(np.column_stack([rhs, np.full(self.n, 1.0 / self.n)]))
         return both[:, 0], self.condition(both[:, 1])
@@ -269,7 +290,9 @@ class _Factorised:
         return float(self.norm1 * inv_norm)
 
 
-def inverse_norm1_estimate(solve, solve_t, n: int, first=None, max_iter: int = CONDITION_ITERATIONS) -> float:
+def inverse_norm1_estimate(
+    solve, solve_t, n: int, first=None, max_iter: int = CONDITION_ITERATIONS
+) -> float:
     """Lower bound of ||M^-1||_1 from a few solves: LAPACK's ``dlacn2`` (Hager 1984, Higham 1988).
 
     Parameters
@@ -380,7 +403,9 @@ def solve_momenta(
     tg = np.where(order[:, None, None] == 1, tg, 0.0)
     tg, removed = remove_trace(tg)
     # Traces at round-off level (a frame-rotated template) are not the user's doing.
-    removed = np.where(np.abs(removed) > 1e-12 * max(1.0, float(np.abs(tg).max(initial=0.0))), removed, 0.0)
+    removed = np.where(
+        np.abs(removed) > 1e-12 * max(1.0, float(np.abs(tg).max(initial=0.0))), removed, 0.0
+    )
     warnings: list[str] = []
     if np.any(removed):
         worst = int(np.argmax(np.abs(removed)))
@@ -390,7 +415,9 @@ def solve_momenta(
         )
     if n == 0:
         empty = np.zeros((0, d))
-        return SolveResult(empty, np.zeros((0, d, d)), 0.0, 0.0, 1.0, np.zeros(0), tuple(warnings), "none")
+        return SolveResult(
+            empty, np.zeros((0, d, d)), 0.0, 0.0, 1.0, np.zeros(0), tuple(warnings), "none"
+        )
     tree = cKDTree(q)  # shared by the spacing checks and the pair search
     warnings += _check_spacing(q, sig, order, tree)
 
@@ -408,7 +435,9 @@ def solve_momenta(
         idx_g = layout.offsets[ones, None] + d + np.arange(d * d - 1)
         rhs[idx_g.ravel()] = to_sl_coords(rhs_g[ones]).ravel()
 
-    fact, shift, solution, cond = _factorise_and_solve(q, sig, order, a, tol, use_dense, ridge, backend, tree, rhs)
+    fact, shift, solution, cond = _factorise_and_solve(
+        q, sig, order, a, tol, use_dense, ridge, backend, tree, rhs
+    )
     if not np.all(np.isfinite(solution)) or (cond > MAX_CONDITION and ridge == 0):
         raise SolveError(
             f"the system is too ill-conditioned to trust (condition ~{cond:.1e}); "
@@ -429,7 +458,9 @@ def solve_momenta(
     # "auto" sends even small problems to numba here (below field.FAST_PAIR_LIMIT the field
     # would use numpy, ~5 ms for 50 3D 1-jets against ~0.1 ms)
     field_backend = "numba" if backend == "auto" and _fast_module() is not None else backend
-    field_of = lambda c: _combined_field(q, *unpack(c), sig, a, check_tol, background, field_backend)  # noqa: E731
+    field_of = lambda c: _combined_field(
+        q, *unpack(c), sig, a, check_tol, background, field_backend
+    )  # noqa: E731
     check = targets.check(field_of(solution))
     scale = max(targets.scale, float(np.abs(rhs).max(initial=0.0)))
     for _ in range(_REFINE_STEPS):
@@ -441,14 +472,27 @@ def solve_momenta(
         if not np.all(np.isfinite(correction)):
             break
         candidate = solution + correction
-        candidate_check = None if product is None else _check_after(check, correction, product, shift, targets, unpack, sig, tol)
+        candidate_check = (
+            None
+            if product is None
+            else _check_after(check, correction, product, shift, targets, unpack, sig, tol)
+        )
         if candidate_check is None:
             candidate_check = targets.check(field_of(candidate))
         if float(np.abs(candidate_check.vector - shift * candidate).max(initial=0.0)) >= size:
             break
         solution, check = candidate, candidate_check
     momenta, mu = unpack(solution)
-    return SolveResult(momenta, mu, check.velocity_error, check.gradient_error, cond, removed, tuple(warnings), fact.method)
+    return SolveResult(
+        momenta,
+        mu,
+        check.velocity_error,
+        check.gradient_error,
+        cond,
+        removed,
+        tuple(warnings),
+        fact.method,
+    )
 
 
 def _check_after(check, correction, product, shift, targets, unpack, sigma, tol):
@@ -460,11 +504,16 @@ def _check_after(check, correction, product, shift, targets, unpack, sigma, tol)
     is far below the residual, and it is added to the reported errors as their bound.
     When that bound exceeds ``SHORTCUT_SLACK`` of the targets, the field is summed instead.
     """
-    field_correction = product - shift * correction  # product: the band's M (ridge shift included) times it
+    field_correction = (
+        product - shift * correction
+    )  # product: the band's M (ridge shift included) times it
     momenta, mu = unpack(correction)
     mass = particle_mass(momenta, mu, sigma)
     slack_v, slack_g = tol * float(mass.sum()), tol * float((mass / sigma).sum())
-    if max(_relative_size(slack_v, targets.tv), _relative_size(slack_g, targets.tg)) > SHORTCUT_SLACK:
+    if (
+        max(_relative_size(slack_v, targets.tv), _relative_size(slack_g, targets.tg))
+        > SHORTCUT_SLACK
+    ):
         return None  # a large correction (ill-conditioned system): measure the field itself
     return targets.from_vector(check.vector - field_correction, slack_v, slack_g)
 
@@ -484,11 +533,15 @@ def _factorise_and_solve(q, sig, order, a, tol, use_dense, ridge, backend, tree,
         except la.LinAlgError:
             if system.kind != "band":
                 raise
-        system = assemble_system(q, sig, order, a, tol=tol, banded=False, backend=backend, tree=tree)
+        system = assemble_system(
+            q, sig, order, a, tol=tol, banded=False, backend=backend, tree=tree
+        )
         fact = _Factorised(system, shift)
         return (fact, shift, *fact.solve_with_condition(rhs))
     except (la.LinAlgError, RuntimeError) as exc:
-        raise SolveError(f"the system matrix is singular ({exc}); check for coincident particles or set ridge > 0") from None
+        raise SolveError(
+            f"the system matrix is singular ({exc}); check for coincident particles or set ridge > 0"
+        ) from None
 
 
 def _diagonal(system) -> np.ndarray:
@@ -556,11 +609,15 @@ class _Targets:
     def from_vector(self, r, velocity_slack: float = 0.0, gradient_slack: float = 0.0) -> _Check:
         """The check whose residual vector is r, each error raised by its slack (an absolute bound)."""
         d = self.q.shape[1]
-        v_res = _relative_size(float(np.abs(r[self.idx_v]).max(initial=0.0)) + velocity_slack, self.tv)
+        v_res = _relative_size(
+            float(np.abs(r[self.idx_v]).max(initial=0.0)) + velocity_slack, self.tv
+        )
         if not self.ones.size:
             return _Check(r, v_res, 0.0)
         diff = from_sl_coords(r[self.idx_g].reshape(self.ones.size, -1), d)
-        g_res = _relative_size(float(np.abs(diff).max(initial=0.0)) + gradient_slack, self.tg[self.ones])
+        g_res = _relative_size(
+            float(np.abs(diff).max(initial=0.0)) + gradient_slack, self.tg[self.ones]
+        )
         return _Check(r, v_res, g_res)
 
 
@@ -576,7 +633,11 @@ def _relative_size(err: float, want) -> float:
 def _combined_field(q, momenta, mu, sigma, a, tol, background, backend="auto") -> JetField:
     if background is None or background.n == 0:
         return JetField(q, momenta, mu, sigma, a=a, tol=tol, backend=backend)
-    bmu = background.mu if background.mu is not None else np.zeros((background.n, q.shape[1], q.shape[1]))
+    bmu = (
+        background.mu
+        if background.mu is not None
+        else np.zeros((background.n, q.shape[1], q.shape[1]))
+    )
     return JetField(
         np.concatenate([q, background.positions]),
         np.concatenate([momenta, background.momenta]),
@@ -588,7 +649,18 @@ def _combined_field(q, momenta, mu, sigma, a, tol, background, backend="auto") -
     )
 
 
-def relative_gradient_targets(positions, sigma, target_velocity, templates, relative_mask, *, a=1.0, background=None, ridge=0.0, tol=1e-9):
+def relative_gradient_targets(
+    positions,
+    sigma,
+    target_velocity,
+    templates,
+    relative_mask,
+    *,
+    a=1.0,
+    background=None,
+    ridge=0.0,
+    tol=1e-9,
+):
     """Gradient targets for the "combined" mode of thesis Algorithm 4.
 
     For particles in ``relative_mask`` the target gradient is the gradient that
@@ -604,9 +676,19 @@ def relative_gradient_targets(positions, sigma, target_velocity, templates, rela
     if not relative_mask.any():
         return templates
     q = np.asarray(positions, dtype=float)
-    velocity_only = solve_momenta(q, sigma, target_velocity, a=a, background=background, ridge=ridge, tol=tol)
+    velocity_only = solve_momenta(
+        q, sigma, target_velocity, a=a, background=background, ridge=ridge, tol=tol
+    )
     n, d = q.shape
-    field = _combined_field(q, velocity_only.momenta, np.zeros((n, d, d)), np.broadcast_to(np.asarray(sigma, float), (n,)), a, tol, background)
+    field = _combined_field(
+        q,
+        velocity_only.momenta,
+        np.zeros((n, d, d)),
+        np.broadcast_to(np.asarray(sigma, float), (n,)),
+        a,
+        tol,
+        background,
+    )
     base = field.velocity_and_gradient(q).gradient
     return np.where(relative_mask[:, None, None], base + templates, templates)
 

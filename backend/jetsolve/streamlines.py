@@ -24,7 +24,7 @@ the reference implementation.
 
 from __future__ import annotations
 
-from typing import Callable, Iterator
+from collections.abc import Callable, Iterator
 
 import numpy as np
 
@@ -74,11 +74,15 @@ def _check_seeds(seeds, params: TraceParams) -> np.ndarray:
     if not np.all(np.isfinite(arr)):
         raise ValueError("seeds contains NaN or Inf")
     if params.dim is not None and params.dim != arr.shape[1]:
-        raise ValueError(f"seeds have dimension {arr.shape[1]} but the bounds have dimension {params.dim}")
+        raise ValueError(
+            f"seeds have dimension {arr.shape[1]} but the bounds have dimension {params.dim}"
+        )
     return arr
 
 
-def _trace(velocity: Velocity, seeds: np.ndarray, params: TraceParams, should_stop) -> list[Streamline]:
+def _trace(
+    velocity: Velocity, seeds: np.ndarray, params: TraceParams, should_stop
+) -> list[Streamline]:
     k = seeds.shape[0]
     if k == 0:
         return []
@@ -86,7 +90,9 @@ def _trace(velocity: Velocity, seeds: np.ndarray, params: TraceParams, should_st
         return trace_fast(velocity, seeds, params, should_stop)
     starts = np.repeat(seeds, 2, axis=0)
     signs = np.tile([1.0, -1.0], k)
-    traces = trace_heads(velocity, starts, signs, params, standard_events(params, 2 * k), should_stop)
+    traces = trace_heads(
+        velocity, starts, signs, params, standard_events(params, 2 * k), should_stop
+    )
     return join_heads(traces, seeds)
 
 
@@ -256,4 +262,3 @@ def evenly_spaced_2d(
     ):
         lines.extend(batch)
     return lines
-

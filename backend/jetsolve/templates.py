@@ -46,24 +46,28 @@ def _frozen(rows) -> np.ndarray:
 
 
 #: 2D templates by name (module docstring), read-only (2, 2) arrays.
-TEMPLATES_2D = MappingProxyType({
-    "spin": _frozen([[0, -1], [1, 0]]),
-    "stretch": _frozen([[1, 0], [0, -1]]),
-    "shear": _frozen([[0, 1], [0, 0]]),
-})
+TEMPLATES_2D = MappingProxyType(
+    {
+        "spin": _frozen([[0, -1], [1, 0]]),
+        "stretch": _frozen([[1, 0], [0, -1]]),
+        "shear": _frozen([[0, 1], [0, 0]]),
+    }
+)
 
 #: 3D templates of thesis Table 4.1 by name, read-only (3, 3) arrays.
-TEMPLATES_3D = MappingProxyType({
-    "Sxy": _frozen([[1, 0, 0], [0, -1, 0], [0, 0, 0]]),
-    "Sxz": _frozen([[1, 0, 0], [0, 0, 0], [0, 0, -1]]),
-    "Syz": _frozen([[0, 0, 0], [0, 1, 0], [0, 0, -1]]),
-    "Rx": _frozen([[0, 0, 0], [0, 0, -1], [0, 1, 0]]),
-    "Ry": _frozen([[0, 0, -1], [0, 0, 0], [1, 0, 0]]),
-    "Rz": _frozen([[0, -1, 0], [1, 0, 0], [0, 0, 0]]),
-    "Sh1": _frozen([[0, 1, 0], [0, 0, 0], [0, 0, 0]]),
-    "Sh2": _frozen([[0, 0, 0], [0, 0, 1], [0, 0, 0]]),
-    "Sh3": _frozen([[0, 0, 1], [0, 0, 0], [0, 0, 0]]),
-})
+TEMPLATES_3D = MappingProxyType(
+    {
+        "Sxy": _frozen([[1, 0, 0], [0, -1, 0], [0, 0, 0]]),
+        "Sxz": _frozen([[1, 0, 0], [0, 0, 0], [0, 0, -1]]),
+        "Syz": _frozen([[0, 0, 0], [0, 1, 0], [0, 0, -1]]),
+        "Rx": _frozen([[0, 0, 0], [0, 0, -1], [0, 1, 0]]),
+        "Ry": _frozen([[0, 0, -1], [0, 0, 0], [1, 0, 0]]),
+        "Rz": _frozen([[0, -1, 0], [1, 0, 0], [0, 0, 0]]),
+        "Sh1": _frozen([[0, 1, 0], [0, 0, 0], [0, 0, 0]]),
+        "Sh2": _frozen([[0, 0, 0], [0, 0, 1], [0, 0, 0]]),
+        "Sh3": _frozen([[0, 0, 1], [0, 0, 0], [0, 0, 0]]),
+    }
+)
 
 #: Templates by dimension.
 TEMPLATES = MappingProxyType({2: TEMPLATES_2D, 3: TEMPLATES_3D})
@@ -113,14 +117,20 @@ def combine_templates(terms, dim: int, matrix=None) -> np.ndarray:
     dim = _check_dim(dim)
     pairs = terms.items() if isinstance(terms, Mapping) else terms
     if not isinstance(pairs, Iterable):
-        raise ValueError(f"terms must be a mapping or a list of (name, weight) pairs, got {terms!r}")
+        raise ValueError(
+            f"terms must be a mapping or a list of (name, weight) pairs, got {terms!r}"
+        )
     total = np.zeros((dim, dim))
     for k, pair in enumerate(pairs):
         try:
             name, weight = pair
         except (TypeError, ValueError):
             raise ValueError(f"terms[{k}] must be a (name, weight) pair, got {pair!r}") from None
-        if isinstance(weight, bool) or not isinstance(weight, numbers.Real) or not np.isfinite(weight):
+        if (
+            isinstance(weight, bool)
+            or not isinstance(weight, numbers.Real)
+            or not np.isfinite(weight)
+        ):
             raise ValueError(f"terms[{k}] weight must be a finite number, got {weight!r}")
         if not isinstance(name, str):
             raise ValueError(f"terms[{k}] name must be a string, got {name!r}")

@@ -30,11 +30,15 @@ def test_committed_fixture_matches_a_fresh_build(generator):
     for old, new in zip(committed["cases"], fresh["cases"]):
         # inputs are identical; outputs agree to rounding (a BLAS or numpy change may move the last bits)
         for key in ("dim", "a", "particles", "points"):
-            assert old[key] == new[key], f"{old['name']}: {key} changed: run scripts/gen_field_fixture.py"
+            assert old[key] == new[key], (
+                f"{old['name']}: {key} changed: run scripts/gen_field_fixture.py"
+            )
         for key in ("velocity", "gradient"):
             want, got = np.asarray(new[key]), np.asarray(old[key])
             scale = np.abs(want).max()
-            assert np.abs(got - want).max() <= 1e-13 * scale, f"{old['name']}: {key} changed: run scripts/gen_field_fixture.py"
+            assert np.abs(got - want).max() <= 1e-13 * scale, (
+                f"{old['name']}: {key} changed: run scripts/gen_field_fixture.py"
+            )
 
 
 def test_fixture_covers_what_the_browser_must_get_right(generator):

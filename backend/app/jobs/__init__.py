@@ -13,6 +13,14 @@ from app.jobs.manager import (
 )
 
 __all__ = [
-    "ExpectedJobError", "JobContext", "JobManager", "JobManagerDep", "JobNotFound", "JobResult", "JobSnapshot",
-    "JobsFull", "get_job_manager", "snapshot_dict",
+    "ExpectedJobError",
+    "JobContext",
+    "JobManager",
+    "JobManagerDep",
+    "JobNotFound",
+    "JobResult",
+    "JobSnapshot",
+    "JobsFull",
+    "get_job_manager",
+    "snapshot_dict",
 ]

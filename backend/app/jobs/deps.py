@@ -22,7 +22,9 @@ def get_job_manager() -> JobManager:
 
     The folder is removed when the process exits.
     """
-    root = os.environ.get(ROOT_ENV) or str(Path(tempfile.gettempdir()) / f"jetfield-jobs-{os.getpid()}")
+    root = os.environ.get(ROOT_ENV) or str(
+        Path(tempfile.gettempdir()) / f"jetfield-jobs-{os.getpid()}"
+    )
     max_jobs = int(os.environ.get(MAX_JOBS_ENV) or DEFAULT_MAX_JOBS)
     manager = JobManager(Path(root), max_jobs=max_jobs, workers=1)
     atexit.register(manager.shutdown)

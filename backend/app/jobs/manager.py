@@ -74,7 +74,7 @@ class JobSnapshot:
 class JobContext:
     """What a running job sees: its folder, a progress sink and the stop flag."""
 
-    def __init__(self, job: "_Job"):
+    def __init__(self, job: _Job):
         self._job = job
         self.workdir = job.workdir
 
@@ -114,7 +114,14 @@ class JobManager:
         Worker threads (jobs running at once).
     """
 
-    def __init__(self, root: Path, *, max_jobs: int = 16, workers: int = 1, clock: Callable[[], float] = time.monotonic):
+    def __init__(
+        self,
+        root: Path,
+        *,
+        max_jobs: int = 16,
+        workers: int = 1,
+        clock: Callable[[], float] = time.monotonic,
+    ):
         if max_jobs < 1:
             raise ValueError(f"max_jobs must be >= 1, got {max_jobs}")
         if workers < 1:
@@ -127,7 +134,10 @@ class JobManager:
         self._jobs: OrderedDict[str, _Job] = OrderedDict()
         self._queue: queue.Queue = queue.Queue()
         self._counter = itertools.count(1)
-        self._threads = [threading.Thread(target=self._worker, name=f"jobs-{i}", daemon=True) for i in range(workers)]
+        self._threads = [
+            threading.Thread(target=self._worker, name=f"jobs-{i}", daemon=True)
+            for i in range(workers)
+        ]
         for t in self._threads:
             t.start()
 
@@ -139,7 +149,9 @@ class JobManager:
             if len(self._jobs) >= self.max_jobs:
                 finished = [j for j in self._jobs.values() if j.status not in ACTIVE]
                 if not finished:
-                    raise JobsFull(f"{len(self._jobs)} jobs are still running or queued (the limit is {self.max_jobs})")
+                    raise JobsFull(
+                        f"{len(self._jobs)} jobs are still running or queued (the limit is {self.max_jobs})"
+                    )
                 self._remove(finished[0])
             job_id = f"{next(self._counter)}-{secrets.token_hex(6)}"
             workdir = self.root / job_id
@@ -245,7 +257,12 @@ class JobManager:
                 job.status, job.started = "running", self._clock()
             status, result, error = self._run(job)
             with self._lock:
-                job.status, job.result, job.error, job.finished = status, result, error, self._clock()
+                job.status, job.result, job.error, job.finished = (
+                    status,
+                    result,
+                    error,
+                    self._clock(),
+                )
                 if status != "done":
                     shutil.rmtree(job.workdir, ignore_errors=True)
 

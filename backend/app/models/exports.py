@@ -25,14 +25,27 @@ class BoundsIn(_CamelModel):
 class ExportCreate(_CamelModel):
     """What to export: a scene, a format and, for grids, the resolution (and optionally bounds)."""
 
-    scene: dict[str, Any] = Field(description="Scene document (shared/schema), solved before sampling.")
-    format: FormatName = Field(description="npz, fga (Unreal), vf (Unity), vdb (OpenVDB), vti (VTK); csv/json: particle point list; obj/ply: streamlines as guide curves.")
-    resolution: list[int] | None = Field(
-        default=None, min_length=2, max_length=3, description="Samples per axis (grid formats): [NX, NY] or [NX, NY, NZ]."
+    scene: dict[str, Any] = Field(
+        description="Scene document (shared/schema), solved before sampling."
     )
-    bounds: BoundsIn | None = Field(default=None, description="Box to sample; default the scene's bounds.")
-    preset: PresetName = Field(default="identity", description="Host axes; identity keeps ours (Y-up, right-handed).")
-    normalize: bool = Field(default=False, description="Scale the field so that max |u| = 1 (the scale is reported).")
+    format: FormatName = Field(
+        description="npz, fga (Unreal), vf (Unity), vdb (OpenVDB), vti (VTK); csv/json: particle point list; obj/ply: streamlines as guide curves."
+    )
+    resolution: list[int] | None = Field(
+        default=None,
+        min_length=2,
+        max_length=3,
+        description="Samples per axis (grid formats): [NX, NY] or [NX, NY, NZ].",
+    )
+    bounds: BoundsIn | None = Field(
+        default=None, description="Box to sample; default the scene's bounds."
+    )
+    preset: PresetName = Field(
+        default="identity", description="Host axes; identity keeps ours (Y-up, right-handed)."
+    )
+    normalize: bool = Field(
+        default=False, description="Scale the field so that max |u| = 1 (the scale is reported)."
+    )
     vti_arrays: list[VtiArray] = Field(default_factory=list, description="Extra VTI point arrays.")
     vti_encoding: Literal["binary", "appended"] = "binary"
 
@@ -62,7 +75,9 @@ class AxisPresetPublic(_CamelModel):
     units: str
     grid_name: str
     length_scale: float
-    axis_map: list[str] = Field(description="Host x, y, z as signed axes of ours, e.g. ['x', '-z', 'y'].")
+    axis_map: list[str] = Field(
+        description="Host x, y, z as signed axes of ours, e.g. ['x', '-z', 'y']."
+    )
 
 
 class VdbPublic(_CamelModel):
@@ -94,4 +109,6 @@ class JobPublic(_CamelModel):
     error: str | None
     filename: str | None
     cancel_requested: bool
-    result_url: str | None = Field(default=None, description="Where to GET the file once the job is done.")
+    result_url: str | None = Field(
+        default=None, description="Where to GET the file once the job is done."
+    )

@@ -23,7 +23,9 @@ class ScalarImagePublic(_CamelModel):
     height: int
     min: float
     max: float
-    symmetric: bool = Field(description="Signed quantity: the range is [-m, m] so that 0 sits mid-scale.")
+    symmetric: bool = Field(
+        description="Signed quantity: the range is [-m, m] so that 0 sits mid-scale."
+    )
     levels: list[int]
 
 
@@ -39,13 +41,17 @@ class SlicePublic(_CamelModel):
     axis: AxisName = Field(description="Axis across the slice (2D fields: z, their own plane).")
     index: int = Field(description="Sample index along the axis.")
     count: int = Field(description="Samples along the axis (1 for 2D fields).")
-    coordinate: float = Field(description="World coordinate of the slice along the axis (0 for 2D).")
+    coordinate: float = Field(
+        description="World coordinate of the slice along the axis (0 for 2D)."
+    )
     u_axis: AxisName
     v_axis: AxisName
     u_range: list[float] = Field(description="[min, max] of the box along u.")
     v_range: list[float]
     speed: ScalarImagePublic
-    divergence: ScalarImagePublic = Field(description="Finite-difference div u on the slice (signed).")
+    divergence: ScalarImagePublic = Field(
+        description="Finite-difference div u on the slice (signed)."
+    )
     streamlines: list[SliceLinePublic] = Field(
         description="Traced on the grid by (tri)linear interpolation; 3D: of the in-plane velocity on the slice."
     )
@@ -56,7 +62,9 @@ class DivergencePublic(_CamelModel):
 
     fd_max: float
     fd_mean: float
-    relative: float = Field(description="fdMax * min(h) / max|u|: 1 means a sink/source as strong as the flow.")
+    relative: float = Field(
+        description="fdMax * min(h) / max|u|: 1 means a sink/source as strong as the flow."
+    )
 
 
 class FieldPublic(_CamelModel):
@@ -76,4 +84,6 @@ class FieldPublic(_CamelModel):
     bytes: int = Field(description="Bytes of the samples as kept (float64).")
     expires_in_seconds: float = Field(description="Dropped this long after its last use.")
     slice: SlicePublic = Field(description="The default slice (3D: the middle z slice).")
-    warnings: list[str] = Field(default_factory=list, description="What the user should know before fitting it.")
+    warnings: list[str] = Field(
+        default_factory=list, description="What the user should know before fitting it."
+    )

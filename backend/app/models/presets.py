@@ -10,7 +10,9 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field
 from pydantic.alias_generators import to_camel
 
-_SCENE_DESCRIPTION = "Scene document (shared/schema/scene.schema.json); an older schemaVersion is migrated."
+_SCENE_DESCRIPTION = (
+    "Scene document (shared/schema/scene.schema.json); an older schemaVersion is migrated."
+)
 _THUMBNAIL_DESCRIPTION = "PNG image as a data URL (data:image/png;base64,...) or bare base64."
 _TAGS_DESCRIPTION = "Tags; stored trimmed, lower-cased, de-duplicated and sorted."
 
@@ -91,7 +93,9 @@ class PresetVersionPublic(PresetVersionSummaryPublic):
     """One saved version with its scene, migrated to the current schemaVersion."""
 
     scene: dict[str, Any]
-    migrated_from: int | None = Field(description="The stored schemaVersion when the scene was migrated, else null.")
+    migrated_from: int | None = Field(
+        description="The stored schemaVersion when the scene was migrated, else null."
+    )
 
 
 class PresetPublic(PresetSummaryPublic):

@@ -23,12 +23,18 @@ class SessionSettings(_CamelModel):
     """How to trace a revision; every field is optional."""
 
     max_lines: int | None = Field(
-        default=None, ge=1, description=f"Most lines of the full pass; default {DEFAULT_MAX_LINES} or the server's limit if lower."
+        default=None,
+        ge=1,
+        description=f"Most lines of the full pass; default {DEFAULT_MAX_LINES} or the server's limit if lower.",
     )
-    density: float = Field(default=24.0, ge=2.0, le=400.0, description="2D line separation = extent / density.")
+    density: float = Field(
+        default=24.0, ge=2.0, le=400.0, description="2D line separation = extent / density."
+    )
     seed: int = Field(default=0, ge=0, description="Seed for the placement of line seeds.")
     max_steps: int | None = Field(default=None, ge=1, description="Most steps per line direction.")
-    coarse_lines: int | None = Field(default=None, ge=0, description="Lines of the coarse pass (0: none).")
+    coarse_lines: int | None = Field(
+        default=None, ge=0, description="Lines of the coarse pass (0: none)."
+    )
 
 
 class SceneMessage(_CamelModel):
@@ -52,7 +58,9 @@ def solve_message(revision: int, particles: list, report: dict) -> dict:
     return {"type": "solve", "revision": revision, "particles": particles, "report": report}
 
 
-def done_message(revision: int, *, lines: int, coarse_lines: int, batches: int, elapsed_ms: float, dropped: int) -> dict:
+def done_message(
+    revision: int, *, lines: int, coarse_lines: int, batches: int, elapsed_ms: float, dropped: int
+) -> dict:
     """The end of a revision: full-pass line count, batches sent, time since receipt, revisions dropped so far."""
     return {
         "type": "done",

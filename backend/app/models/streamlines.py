@@ -23,9 +23,7 @@ class StreamlinesRequest(_CamelModel):
                 "dim": 2,
                 "kernel": {"a": 1.0},
                 "bounds": {"min": [-1, -1], "max": [1, 1]},
-                "particles": [
-                    {"position": [0, 0], "sigma": 0.3, "order": 0, "momentum": [1, 0]}
-                ],
+                "particles": [{"position": [0, 0], "sigma": 0.3, "order": 0, "momentum": [1, 0]}],
                 "elements": [],
             }
         ],

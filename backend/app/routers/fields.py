@@ -16,14 +16,27 @@ from typing import Literal, NamedTuple
 import numpy as np
 from fastapi import APIRouter, Query, Request, Response, status
 from fastapi.concurrency import run_in_threadpool
-from jetsolve.field_preview import AXES, FieldSlice, ScalarImage, cell_grid_field, field_slice, summarize
-from jetsolve.formats import FORMATS, read_field, vdb_status
-from jetsolve.gridfield import GridField
 
 from app.errors import ApiError
 from app.field_store import FieldNotFound, FieldStoreDep, FieldTooLarge, StoredField
 from app.models.errors import ErrorPublic
-from app.models.fields import DivergencePublic, FieldPublic, SliceLinePublic, ScalarImagePublic, SlicePublic
+from app.models.fields import (
+    DivergencePublic,
+    FieldPublic,
+    ScalarImagePublic,
+    SliceLinePublic,
+    SlicePublic,
+)
+from jetsolve.field_preview import (
+    AXES,
+    FieldSlice,
+    ScalarImage,
+    cell_grid_field,
+    field_slice,
+    summarize,
+)
+from jetsolve.formats import FORMATS, read_field, vdb_status
+from jetsolve.gridfield import GridField
 
 router = APIRouter(prefix="/fields", tags=["fields"])
 
@@ -38,7 +51,9 @@ ZIP_MAGIC = b"PK"
 ERRORS = {code: {"model": ErrorPublic} for code in (404, 413, 422)}
 
 
-def _refuse(message: str, path: str = "", code: int = status.HTTP_422_UNPROCESSABLE_ENTITY) -> ApiError:
+def _refuse(
+    message: str, path: str = "", code: int = status.HTTP_422_UNPROCESSABLE_ENTITY
+) -> ApiError:
     return ApiError(code, path, message)
 
 
@@ -46,7 +61,10 @@ async def read_body(request: Request) -> bytes:
     """The raw body: 413 over the limit, 422 when empty."""
     body = await request.body()
     if len(body) > MAX_UPLOAD_BYTES:
-        raise _refuse(f"field file is {len(body):,} bytes; the limit is {MAX_UPLOAD_BYTES:,}", code=status.HTTP_413_REQUEST_ENTITY_TOO_LARGE)
+        raise _refuse(
+            f"field file is {len(body):,} bytes; the limit is {MAX_UPLOAD_BYTES:,}",
+            code=status.HTTP_413_REQUEST_ENTITY_TOO_LARGE,
+        )
     if not body:
         raise _refuse("the request body must be the field file; it is empty")
     return body
@@ -77,11 +95,16 @@ def parse_field(body: bytes, format: str) -> ParsedField:
                 raise ValueError("not an NPZ file (a zip archive starts with 'PK')")
             imported = read_field(path, format=format)
         except Exception as exc:  # noqa: BLE001 - any reader failure is a bad file, said with the reader's reason
-            reason = str(exc).replace(f"{path}: ", "").replace(str(path), "the file") or type(exc).__name__
+            reason = (
+                str(exc).replace(f"{path}: ", "").replace(str(path), "the file")
+                or type(exc).__name__
+            )
             raise ValueError(f"cannot read the body as {format} ({label}): {reason}") from None
     voxels = int(np.prod(imported.resolution))
     if voxels > MAX_VOXELS:
-        raise ValueError(f"the grid {' x '.join(map(str, imported.resolution))} has {voxels:,} samples; the limit is {MAX_VOXELS:,}")
+        raise ValueError(
+            f"the grid {' x '.join(map(str, imported.resolution))} has {voxels:,} samples; the limit is {MAX_VOXELS:,}"
+        )
     thin = [AXES[k] for k, n in enumerate(imported.resolution) if n < 2]
     if thin:
         raise ValueError(
@@ -90,30 +113,59 @@ def parse_field(body: bytes, format: str) -> ParsedField:
         )
     notes = []
     if imported.metadata.get("bounds_from_file") is False:
-        notes.append(f"{format} files store no bounds: the box is taken as [-N/2, N/2] voxels per axis")
+        notes.append(
+            f"{format} files store no bounds: the box is taken as [-N/2, N/2] voxels per axis"
+        )
     return ParsedField(cell_grid_field(imported), notes)
 
 
 def image_public(image: ScalarImage) -> ScalarImagePublic:
-    return ScalarImagePublic(width=image.width, height=image.height, min=image.vmin, max=image.vmax,
-                             symmetric=image.symmetric, levels=image.levels().tolist())
+    return ScalarImagePublic(
+        width=image.width,
+        height=image.height,
+        min=image.vmin,
+        max=image.vmax,
+        symmetric=image.symmetric,
+        levels=image.levels().tolist(),
+    )
 
 
 def slice_public(s: FieldSlice) -> SlicePublic:
     return SlicePublic(
-        axis=AXES[s.axis], index=s.index, count=s.count, coordinate=s.coordinate, u_axis=AXES[s.u_axis], v_axis=AXES[s.v_axis],
-        u_range=list(s.u_range), v_range=list(s.v_range), speed=image_public(s.speed), divergence=image_public(s.divergence),
+        axis=AXES[s.axis],
+        index=s.index,
+        count=s.count,
+        coordinate=s.coordinate,
+        u_axis=AXES[s.u_axis],
+        v_axis=AXES[s.v_axis],
+        u_range=list(s.u_range),
+        v_range=list(s.v_range),
+        speed=image_public(s.speed),
+        divergence=image_public(s.divergence),
         streamlines=[SliceLinePublic(points=np.round(line, 5).tolist()) for line in s.lines],
     )
 
 
-def field_public(entry: StoredField, first_slice: FieldSlice, ttl: float, notes: list[str]) -> FieldPublic:
+def field_public(
+    entry: StoredField, first_slice: FieldSlice, ttl: float, notes: list[str]
+) -> FieldPublic:
     s = entry.summary
     return FieldPublic(
-        id=entry.id, format=entry.format, name=entry.name, dim=s.dim, resolution=list(s.resolution),
-        bounds_min=list(s.bounds_min), bounds_max=list(s.bounds_max), spacing=list(s.spacing), max_speed=s.max_speed,
-        mean_speed=s.mean_speed, divergence=DivergencePublic(fd_max=s.div_max, fd_mean=s.div_mean, relative=s.div_relative),
-        bytes=entry.nbytes, expires_in_seconds=ttl, slice=slice_public(first_slice), warnings=[*notes, *field_warnings(s)],
+        id=entry.id,
+        format=entry.format,
+        name=entry.name,
+        dim=s.dim,
+        resolution=list(s.resolution),
+        bounds_min=list(s.bounds_min),
+        bounds_max=list(s.bounds_max),
+        spacing=list(s.spacing),
+        max_speed=s.max_speed,
+        mean_speed=s.mean_speed,
+        divergence=DivergencePublic(fd_max=s.div_max, fd_mean=s.div_mean, relative=s.div_relative),
+        bytes=entry.nbytes,
+        expires_in_seconds=ttl,
+        slice=slice_public(first_slice),
+        warnings=[*notes, *field_warnings(s)],
     )
 
 
@@ -125,8 +177,10 @@ def field_warnings(s) -> list[str]:
     if s.max_speed == 0:
         return ["the field is zero everywhere: there is nothing to fit"]
     if s.div_relative > STRONG_DIVERGENCE:
-        return [f"the field is far from divergence-free (max |div u| h / max |u| = {s.div_relative:.3g}): "
-                "the particles keep only its divergence-free part, so expect a larger error"]
+        return [
+            f"the field is far from divergence-free (max |div u| h / max |u| = {s.div_relative:.3g}): "
+            "the particles keep only its divergence-free part, so expect a larger error"
+        ]
     return []
 
 
@@ -142,17 +196,28 @@ def stored_field(store, field_id: str) -> StoredField:
     try:
         return store.get(field_id)
     except FieldNotFound:
-        raise _refuse(f"no field {field_id!r} (unknown, or expired: import it again)", "/id", status.HTTP_404_NOT_FOUND) from None
+        raise _refuse(
+            f"no field {field_id!r} (unknown, or expired: import it again)",
+            "/id",
+            status.HTTP_404_NOT_FOUND,
+        ) from None
 
 
-@router.post("", status_code=status.HTTP_201_CREATED, response_model=FieldPublic, responses=ERRORS,
-             summary="Import a field file (raw body) and preview it")
+@router.post(
+    "",
+    status_code=status.HTTP_201_CREATED,
+    response_model=FieldPublic,
+    responses=ERRORS,
+    summary="Import a field file (raw body) and preview it",
+)
 async def create_field(
     request: Request,
     store: FieldStoreDep,
     format: FieldFormat = Query(description="format of the uploaded file"),
     name: str = Query(default="", max_length=200, description="the file's name, shown back"),
-    axis: Literal["x", "y", "z"] | None = Query(default=None, description="slice axis of the preview (3D; default z)"),
+    axis: Literal["x", "y", "z"] | None = Query(
+        default=None, description="slice axis of the preview (3D; default z)"
+    ),
     index: int | None = Query(default=None, ge=0, description="slice index (default the middle)"),
 ) -> FieldPublic:
     body = await read_body(request)
@@ -172,7 +237,12 @@ async def create_field(
     return await run_in_threadpool(work)
 
 
-@router.get("/{field_id}/slice", response_model=SlicePublic, responses=ERRORS, summary="Another slice of an imported field")
+@router.get(
+    "/{field_id}/slice",
+    response_model=SlicePublic,
+    responses=ERRORS,
+    summary="Another slice of an imported field",
+)
 async def get_slice(
     field_id: str,
     store: FieldStoreDep,
@@ -183,10 +253,17 @@ async def get_slice(
     return await run_in_threadpool(lambda: slice_public(_slice_or_422(entry.load(), axis, index)))
 
 
-@router.delete("/{field_id}", status_code=status.HTTP_204_NO_CONTENT, responses=ERRORS, summary="Forget an imported field")
+@router.delete(
+    "/{field_id}",
+    status_code=status.HTTP_204_NO_CONTENT,
+    responses=ERRORS,
+    summary="Forget an imported field",
+)
 def delete_field(field_id: str, store: FieldStoreDep) -> Response:
     try:
         store.delete(field_id)
     except FieldNotFound:
-        raise _refuse(f"no field {field_id!r} (unknown, or expired)", "/id", status.HTTP_404_NOT_FOUND) from None
+        raise _refuse(
+            f"no field {field_id!r} (unknown, or expired)", "/id", status.HTTP_404_NOT_FOUND
+        ) from None
     return Response(status_code=status.HTTP_204_NO_CONTENT)

@@ -13,9 +13,14 @@ from app.models.presets import GalleryItemPublic, GalleryPublic, GalleryScenePub
 router = APIRouter(prefix="/gallery", tags=["gallery"])
 
 GALLERY_PREFIX = "/api/gallery"
-Slug = Annotated[str, Path(pattern=r"^[A-Za-z0-9_.-]{1,80}$", description="File name without .json.")]
+Slug = Annotated[
+    str, Path(pattern=r"^[A-Za-z0-9_.-]{1,80}$", description="File name without .json.")
+]
 _NOT_FOUND: dict[int | str, dict[str, Any]] = {
-    status.HTTP_404_NOT_FOUND: {"model": ErrorPublic, "description": "No built-in preset of that name."}
+    status.HTTP_404_NOT_FOUND: {
+        "model": ErrorPublic,
+        "description": "No built-in preset of that name.",
+    }
 }
 
 
@@ -41,10 +46,17 @@ def _find(settings: SettingsDep, slug: str) -> GalleryEntry:
 @router.get("", response_model=GalleryPublic, summary="List the built-in presets")
 def list_gallery(settings: SettingsDep) -> GalleryPublic:
     """Name, description, dimension and tags of every built-in preset, sorted by name."""
-    return GalleryPublic(items=[GalleryItemPublic(**_item_fields(e)) for e in load_gallery(settings.examples_dir)])
+    return GalleryPublic(
+        items=[GalleryItemPublic(**_item_fields(e)) for e in load_gallery(settings.examples_dir)]
+    )
 
 
-@router.get("/{slug}", response_model=GalleryScenePublic, summary="Open a built-in preset", responses=_NOT_FOUND)
+@router.get(
+    "/{slug}",
+    response_model=GalleryScenePublic,
+    summary="Open a built-in preset",
+    responses=_NOT_FOUND,
+)
 def read_gallery_scene(slug: Slug, settings: SettingsDep) -> GalleryScenePublic:
     """A built-in preset with its scene document (current schemaVersion)."""
     entry = _find(settings, slug)
@@ -55,7 +67,10 @@ def read_gallery_scene(slug: Slug, settings: SettingsDep) -> GalleryScenePublic:
     "/{slug}/thumbnail.png",
     response_class=Response,
     summary="Streamline picture of a built-in preset",
-    responses={status.HTTP_200_OK: {"content": {"image/png": {}}, "description": "PNG image."}, **_NOT_FOUND},
+    responses={
+        status.HTTP_200_OK: {"content": {"image/png": {}}, "description": "PNG image."},
+        **_NOT_FOUND,
+    },
 )
 def read_gallery_thumbnail(slug: Slug, settings: SettingsDep, request: Request) -> Response:
     """A small PNG of the field's streamlines (3D scenes seen from +z), rendered once and cached."""

@@ -22,7 +22,12 @@ def _not_found(job_id: str) -> ApiError:
     return ApiError(status.HTTP_404_NOT_FOUND, "/id", f"no job {job_id!r} (unknown, or removed)")
 
 
-@router.get("/{job_id}", response_model=JobPublic, summary="A job's status, progress and ETA", responses=NOT_FOUND)
+@router.get(
+    "/{job_id}",
+    response_model=JobPublic,
+    summary="A job's status, progress and ETA",
+    responses=NOT_FOUND,
+)
 def get_job(job_id: str, jobs: JobManagerDep) -> JobPublic:
     try:
         return _public(jobs.get(job_id))
@@ -30,7 +35,12 @@ def get_job(job_id: str, jobs: JobManagerDep) -> JobPublic:
         raise _not_found(job_id) from None
 
 
-@router.delete("/{job_id}", response_model=JobPublic, summary="Cancel a job, or remove a finished one", responses=NOT_FOUND)
+@router.delete(
+    "/{job_id}",
+    response_model=JobPublic,
+    summary="Cancel a job, or remove a finished one",
+    responses=NOT_FOUND,
+)
 def delete_job(job_id: str, jobs: JobManagerDep) -> JobPublic:
     """A queued or running job is cancelled (``cancelRequested``); a finished one is removed with its file."""
     try:
@@ -52,5 +62,7 @@ def get_job_result(job_id: str, jobs: JobManagerDep) -> FileResponse:
         raise _not_found(job_id) from None
     if result is None:
         why = f": {snap.error}" if snap.error else ""
-        raise ApiError(status.HTTP_409_CONFLICT, "/id", f"job {job_id!r} is {snap.status}, it has no file{why}")
+        raise ApiError(
+            status.HTTP_409_CONFLICT, "/id", f"job {job_id!r} is {snap.status}, it has no file{why}"
+        )
     return FileResponse(result.path, media_type=result.media_type, filename=result.filename)

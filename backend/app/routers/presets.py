@@ -93,15 +93,24 @@ class _LimitedBodyRoute(APIRoute):
 
 _ERRORS: dict[int | str, dict[str, Any]] = {
     status.HTTP_404_NOT_FOUND: {"model": ErrorPublic, "description": "No such preset or version."},
-    status.HTTP_422_UNPROCESSABLE_ENTITY: {"model": ErrorPublic, "description": "Invalid body or scene."},
+    status.HTTP_422_UNPROCESSABLE_ENTITY: {
+        "model": ErrorPublic,
+        "description": "Invalid body or scene.",
+    },
 }
 _WRITE_ERRORS = {
     **_ERRORS,
-    status.HTTP_413_REQUEST_ENTITY_TOO_LARGE: {"model": ErrorPublic, "description": "Scene or thumbnail too large."},
+    status.HTTP_413_REQUEST_ENTITY_TOO_LARGE: {
+        "model": ErrorPublic,
+        "description": "Scene or thumbnail too large.",
+    },
 }
 _READ_ERRORS = {
     **_ERRORS,
-    status.HTTP_409_CONFLICT: {"model": ErrorPublic, "description": "Stored scene is newer than this server."},
+    status.HTTP_409_CONFLICT: {
+        "model": ErrorPublic,
+        "description": "Stored scene is newer than this server.",
+    },
 }
 
 router = APIRouter(
@@ -148,7 +157,9 @@ def _version_summary(summary: VersionSummary) -> PresetVersionSummaryPublic:
         schema_version=summary.schema_version,
         created_at=summary.created_at,
         share_url=_share_url(summary.preset_id, summary.version),
-        thumbnail_url=_thumbnail_url(summary.preset_id, summary.version) if summary.has_thumbnail else None,
+        thumbnail_url=_thumbnail_url(summary.preset_id, summary.version)
+        if summary.has_thumbnail
+        else None,
     )
 
 
@@ -161,7 +172,9 @@ def _preset_public(preset: PresetRecord, version: VersionRecord) -> PresetPublic
             schema_version=version.schema_version,
             created_at=version.created_at,
             share_url=_share_url(preset.id, version.version),
-            thumbnail_url=_thumbnail_url(preset.id, version.version) if version.thumbnail is not None else None,
+            thumbnail_url=_thumbnail_url(preset.id, version.version)
+            if version.thumbnail is not None
+            else None,
             scene=loaded.document,
             migrated_from=loaded.migrated_from,
         ),
@@ -221,12 +234,20 @@ def create_preset(body: PresetCreate, store: StoreDep, settings: SettingsDep) ->
     return _preset_public(*_read_version(store, preset.id, 1))
 
 
-@router.get("", response_model=PresetPagePublic, summary="List and search presets", responses=_ERRORS)
+@router.get(
+    "", response_model=PresetPagePublic, summary="List and search presets", responses=_ERRORS
+)
 def list_presets(
     store: StoreDep,
-    q: Annotated[str | None, Query(max_length=200, description="Part of the name (case-insensitive).")] = None,
-    tag: Annotated[str | None, Query(max_length=40, description="Only presets with this tag.")] = None,
-    sort: Annotated[Literal["updated", "created", "name"], Query(description="Sort key.")] = "updated",
+    q: Annotated[
+        str | None, Query(max_length=200, description="Part of the name (case-insensitive).")
+    ] = None,
+    tag: Annotated[
+        str | None, Query(max_length=40, description="Only presets with this tag.")
+    ] = None,
+    sort: Annotated[
+        Literal["updated", "created", "name"], Query(description="Sort key.")
+    ] = "updated",
     order: Annotated[Literal["desc", "asc"], Query(description="Sort direction.")] = "desc",
     limit: Annotated[int, Query(ge=1, le=100, description="Page size.")] = 20,
     offset: Annotated[int, Query(ge=0, description="Presets to skip.")] = 0,
@@ -241,11 +262,16 @@ def list_presets(
         offset=offset,
     )
     return PresetPagePublic(
-        items=[_summary(p) for p in page.items], total=page.total, limit=page.limit, offset=page.offset
+        items=[_summary(p) for p in page.items],
+        total=page.total,
+        limit=page.limit,
+        offset=page.offset,
     )
 
 
-@router.get("/{preset_id}", response_model=PresetPublic, summary="Open a preset", responses=_READ_ERRORS)
+@router.get(
+    "/{preset_id}", response_model=PresetPublic, summary="Open a preset", responses=_READ_ERRORS
+)
 def read_preset(preset_id: PresetId, store: StoreDep) -> PresetPublic:
     """The preset with its latest version."""
     return _preset_public(*_read_version(store, preset_id, None))
@@ -271,7 +297,10 @@ def update_preset(
 
 
 @router.delete(
-    "/{preset_id}", status_code=status.HTTP_204_NO_CONTENT, summary="Delete a preset", responses=_ERRORS
+    "/{preset_id}",
+    status_code=status.HTTP_204_NO_CONTENT,
+    summary="Delete a preset",
+    responses=_ERRORS,
 )
 def delete_preset(preset_id: PresetId, store: StoreDep) -> Response:
     """Delete the preset and all its versions; its share link stops working."""
@@ -296,7 +325,11 @@ def duplicate_preset(
     body = body or PresetDuplicate()
     try:
         source = store.get(preset_id)
-        name = body.name if body.name is not None else f"{source.name} (copy)"[: settings.max_name_length]
+        name = (
+            body.name
+            if body.name is not None
+            else f"{source.name} (copy)"[: settings.max_name_length]
+        )
         _check_metadata(settings, name=name, author=body.author)
         copy = store.duplicate(preset_id, name=name, version=body.version, author=body.author)
     except (PresetNotFound, VersionNotFound) as exc:
@@ -333,7 +366,9 @@ def create_version(
     thumbnail = decode_thumbnail(body.thumbnail, settings)
     scene = check_scene(body.scene, settings)
     try:
-        saved = store.add_version(preset_id, scene.json_text, scene.schema_version, thumbnail=thumbnail)
+        saved = store.add_version(
+            preset_id, scene.json_text, scene.schema_version, thumbnail=thumbnail
+        )
     except PresetNotFound as exc:
         raise _not_found(exc) from exc
     return _preset_public(*_read_version(store, preset_id, saved.version))
@@ -352,14 +387,19 @@ def read_version(preset_id: PresetId, version: VersionNumber, store: StoreDep) -
 
 _PNG_RESPONSE: dict[int | str, dict[str, Any]] = {
     status.HTTP_200_OK: {"content": {"image/png": {}}, "description": "PNG image."},
-    status.HTTP_404_NOT_FOUND: {"model": ErrorPublic, "description": "No such preset, version or thumbnail."},
+    status.HTTP_404_NOT_FOUND: {
+        "model": ErrorPublic,
+        "description": "No such preset, version or thumbnail.",
+    },
 }
 
 
 def _png(preset_id: str, version: VersionRecord, cache: str) -> Response:
     if version.thumbnail is None:
         raise ApiError(
-            status.HTTP_404_NOT_FOUND, "", f"version {version.version} of preset {preset_id!r} has no thumbnail"
+            status.HTTP_404_NOT_FOUND,
+            "",
+            f"version {version.version} of preset {preset_id!r} has no thumbnail",
         )
     return Response(version.thumbnail, media_type="image/png", headers={"Cache-Control": cache})
 
@@ -382,7 +422,9 @@ def read_thumbnail(preset_id: PresetId, store: StoreDep) -> Response:
     summary="Thumbnail of one version",
     responses=_PNG_RESPONSE,
 )
-def read_version_thumbnail(preset_id: PresetId, version: VersionNumber, store: StoreDep) -> Response:
+def read_version_thumbnail(
+    preset_id: PresetId, version: VersionNumber, store: StoreDep
+) -> Response:
     """A version's PNG thumbnail (versions never change, so it may be cached for good)."""
     _, record = _read_version(store, preset_id, version)
     return _png(preset_id, record, "public, max-age=31536000, immutable")
@@ -396,7 +438,9 @@ def _wants_html(request: Request) -> bool:
 
 
 @share_router.get("/{preset_id}", response_class=HTMLResponse)
-def open_share_link(request: Request, preset_id: str, settings: SettingsDep, v: int | None = None) -> Response:
+def open_share_link(
+    request: Request, preset_id: str, settings: SettingsDep, v: int | None = None
+) -> Response:
     """The editor page for a shared preset (it reads the id and ``?v=`` from its URL).
 
     404 (an HTML page for browsers, the JSON error otherwise) when the preset or the

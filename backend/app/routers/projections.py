@@ -19,16 +19,22 @@ import numpy as np
 from fastapi import APIRouter, Query, Request, status
 from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import JSONResponse
-from jetsolve.field_preview import scalar_image
-from jetsolve.gridfield import GridField
-from jetsolve.projection import ProjectionOptions, ProjectionResult, project
 
 from app.errors import ApiError
 from app.field_store import FieldStoreDep
 from app.jobs import ExpectedJobError, JobContext, JobManagerDep, JobResult, JobsFull, snapshot_dict
 from app.models.errors import ErrorPublic
 from app.models.exports import JobPublic
-from app.routers.fields import MAX_UPLOAD_BYTES, FieldFormat, image_public, parse_field, stored_field
+from app.routers.fields import (
+    MAX_UPLOAD_BYTES,
+    FieldFormat,
+    image_public,
+    parse_field,
+    stored_field,
+)
+from jetsolve.field_preview import scalar_image
+from jetsolve.gridfield import GridField
+from jetsolve.projection import ProjectionOptions, ProjectionResult, project
 
 router = APIRouter(prefix="/projections", tags=["projections"])
 
@@ -54,17 +60,35 @@ def job_report(result: ProjectionResult, data: GridField) -> dict:
     z = data.grid.resolution[2] // 2 if data.dim == 3 else 0
     lo, hi = data.grid.bounds_min, data.grid.bounds_max
     error_slice = {
-        "axis": "z", "index": int(z), "count": int(data.grid.resolution[2]) if data.dim == 3 else 1,
+        "axis": "z",
+        "index": int(z),
+        "count": int(data.grid.resolution[2]) if data.dim == 3 else 1,
         "coordinate": float(data.grid.axis(2)[z]) if data.dim == 3 else 0.0,
-        "uAxis": "x", "vAxis": "y", "uRange": [float(lo[0]), float(hi[0])], "vRange": [float(lo[1]), float(hi[1])],
+        "uAxis": "x",
+        "vAxis": "y",
+        "uRange": [float(lo[0]), float(hi[0])],
+        "vRange": [float(lo[1]), float(hi[1])],
         "image": image_public(scalar_image(err)).model_dump(by_alias=True),
     }
     sweep = [
-        {"sigma": r.sigma, "ratio": r.ratio, "holdoutError": r.holdout_error, "trainError": r.train_error, "condition": r.condition}
+        {
+            "sigma": r.sigma,
+            "ratio": r.ratio,
+            "holdoutError": r.holdout_error,
+            "trainError": r.train_error,
+            "condition": r.condition,
+        }
         for r in result.sweep
     ]
-    return json_safe({**result.report, "baseline": baseline_divergence(data, result.report["baseline"]), "sweep": sweep,
-                      "errorSlice": error_slice, "field": {"resolution": list(data.grid.resolution)}})
+    return json_safe(
+        {
+            **result.report,
+            "baseline": baseline_divergence(data, result.report["baseline"]),
+            "sweep": sweep,
+            "errorSlice": error_slice,
+            "field": {"resolution": list(data.grid.resolution)},
+        }
+    )
 
 
 def baseline_divergence(data: GridField, baseline: dict) -> dict:
@@ -85,40 +109,76 @@ def _options(**kwargs) -> ProjectionOptions:
     "",
     status_code=status.HTTP_202_ACCEPTED,
     response_model=JobPublic,
-    responses={404: {"model": ErrorPublic}, 413: {"model": ErrorPublic}, 422: {"model": ErrorPublic}, 429: {"model": ErrorPublic}},
+    responses={
+        404: {"model": ErrorPublic},
+        413: {"model": ErrorPublic},
+        422: {"model": ErrorPublic},
+        429: {"model": ErrorPublic},
+    },
     summary="Project a field (imported, or uploaded as the body) onto jet particles (background job)",
 )
 async def create_projection(
     request: Request,
     jobs: JobManagerDep,
     store: FieldStoreDep,
-    field: str | None = Query(default=None, description="id of a field imported with POST /api/fields (then no body)"),
-    format: FieldFormat | None = Query(default=None, description="format of the uploaded field file (with a body)"),
+    field: str | None = Query(
+        default=None, description="id of a field imported with POST /api/fields (then no body)"
+    ),
+    format: FieldFormat | None = Query(
+        default=None, description="format of the uploaded field file (with a body)"
+    ),
     layout: Literal["grid", "poisson", "adaptive"] = "grid",
     particles: int | None = Query(default=None, ge=1, le=200_000),
     spacing: float | None = Query(default=None, gt=0),
     sigma: float | None = Query(default=None, gt=0, description="kernel size; omit for automatic"),
-    order: int = Query(default=0, ge=0, le=1, description="0: 0-jets (momentum), 1: 1-jets (momentum and mu)"),
+    order: int = Query(
+        default=0, ge=0, le=1, description="0: 0-jets (momentum), 1: 1-jets (momentum and mu)"
+    ),
     ridge: float = Query(default=1e-8, ge=0),
     method: Literal["auto", "sparse", "matrix-free"] = Query(
-        default="auto", description="least-squares solver: sparse design matrix, matrix-free CGLS, or by size"
+        default="auto",
+        description="least-squares solver: sparse design matrix, matrix-free CGLS, or by size",
     ),
 ) -> JSONResponse:
-    options = _options(layout=layout, particles=particles, spacing=spacing, sigma=sigma, order=order, ridge=ridge, method=method)
+    options = _options(
+        layout=layout,
+        particles=particles,
+        spacing=spacing,
+        sigma=sigma,
+        order=order,
+        ridge=ridge,
+        method=method,
+    )
     body = await request.body()
     if len(body) > MAX_UPLOAD_BYTES:
-        raise ApiError(status.HTTP_413_REQUEST_ENTITY_TOO_LARGE, "", f"field file is {len(body):,} bytes; the limit is {MAX_UPLOAD_BYTES:,}")
+        raise ApiError(
+            status.HTTP_413_REQUEST_ENTITY_TOO_LARGE,
+            "",
+            f"field file is {len(body):,} bytes; the limit is {MAX_UPLOAD_BYTES:,}",
+        )
     if field is not None:
         if body:
-            raise ApiError(status.HTTP_422_UNPROCESSABLE_ENTITY, "/field", "give either field (an imported field's id) or a file as the body, not both")
+            raise ApiError(
+                status.HTTP_422_UNPROCESSABLE_ENTITY,
+                "/field",
+                "give either field (an imported field's id) or a file as the body, not both",
+            )
         entry = stored_field(store, field)
         data = await run_in_threadpool(entry.load)
         load = lambda: data  # noqa: E731 - already read
     else:
         if not body:
-            raise ApiError(status.HTTP_422_UNPROCESSABLE_ENTITY, "", "the request body must be the field file; it is empty (or give field=<id>)")
+            raise ApiError(
+                status.HTTP_422_UNPROCESSABLE_ENTITY,
+                "",
+                "the request body must be the field file; it is empty (or give field=<id>)",
+            )
         if format is None:
-            raise ApiError(status.HTTP_422_UNPROCESSABLE_ENTITY, "/format", "format is required with a field file as the body")
+            raise ApiError(
+                status.HTTP_422_UNPROCESSABLE_ENTITY,
+                "/format",
+                "format is required with a field file as the body",
+            )
         load = lambda: parse_field(body, format).data  # noqa: E731 - parsed in the job, off the event loop
 
     def work(ctx: JobContext) -> JobResult:
@@ -128,7 +188,9 @@ async def create_projection(
         except ValueError as exc:
             raise ExpectedJobError(str(exc)) from exc
         out = ctx.workdir / "projection.jetfield.json"
-        out.write_text(json.dumps(result.scene_document(grid.grid.bounds_min, grid.grid.bounds_max)))
+        out.write_text(
+            json.dumps(result.scene_document(grid.grid.bounds_min, grid.grid.bounds_max))
+        )
         return JobResult(out, out.name, "application/json", job_report(result, grid))
 
     try:
@@ -136,4 +198,8 @@ async def create_projection(
     except JobsFull as exc:
         raise ApiError(status.HTTP_429_TOO_MANY_REQUESTS, "", str(exc)) from exc
     job = JobPublic(**snapshot_dict(snap), result_url=f"/api/jobs/{snap.id}/result")
-    return JSONResponse(status_code=status.HTTP_202_ACCEPTED, content=job.model_dump(by_alias=True), headers={"Location": f"/api/jobs/{snap.id}"})
+    return JSONResponse(
+        status_code=status.HTTP_202_ACCEPTED,
+        content=job.model_dump(by_alias=True),
+        headers={"Location": f"/api/jobs/{snap.id}"},
+    )

@@ -1,11 +1,10 @@
 """``/api/streamlines``: trace the field of a scene document."""
 
 from fastapi import APIRouter, status
-from jetsolve.errors import SceneError
-from jetsolve.pipeline import streamlines_for_scene
 
 from app.deps import SettingsDep
 from app.errors import ApiError
+from app.limits import particle_count_problem
 from app.models.errors import ErrorPublic
 from app.models.streamlines import (
     DEFAULT_MAX_LINES,
@@ -13,8 +12,9 @@ from app.models.streamlines import (
     StreamlinesPublic,
     StreamlinesRequest,
 )
-from app.limits import particle_count_problem
 from app.settings import Settings
+from jetsolve.errors import SceneError
+from jetsolve.pipeline import streamlines_for_scene
 
 router = APIRouter(prefix="/streamlines", tags=["streamlines"])
 
@@ -33,7 +33,9 @@ def _line_budget(body: StreamlinesRequest, settings: Settings) -> int:
 
 
 def _check_particle_count(body: StreamlinesRequest, settings: Settings) -> None:
-    problem = particle_count_problem(body.scene.get("particles"), settings.max_particles, settings.max_free_particles)
+    problem = particle_count_problem(
+        body.scene.get("particles"), settings.max_particles, settings.max_free_particles
+    )
     if problem:
         raise ApiError(status.HTTP_422_UNPROCESSABLE_ENTITY, "/scene/particles", problem)
 
@@ -54,7 +56,11 @@ def create_streamlines(body: StreamlinesRequest, settings: SettingsDep) -> Strea
     _check_particle_count(body, settings)
     try:
         result = streamlines_for_scene(
-            body.scene, max_lines=max_lines, seed=body.seed, max_steps=settings.max_steps, field=body.field,
+            body.scene,
+            max_lines=max_lines,
+            seed=body.seed,
+            max_steps=settings.max_steps,
+            field=body.field,
             max_constrained=settings.max_particles,
         )
     except SceneError as exc:

@@ -131,9 +131,13 @@ def decode_batch(data: bytes) -> DecodedBatch:
     counts = np.frombuffer(data, dtype="<u4", count=count, offset=HEADER_BYTES).astype(np.int64)
     total = int(counts.sum())
     if len(data) != encoded_size(counts.tolist(), dim):
-        raise ValueError(f"data is {len(data)} bytes, the header says {encoded_size(counts.tolist(), dim)}")
+        raise ValueError(
+            f"data is {len(data)} bytes, the header says {encoded_size(counts.tolist(), dim)}"
+        )
     start = HEADER_BYTES + 4 * count
-    positions = np.frombuffer(data, dtype="<f4", count=total * dim, offset=start).reshape(total, dim)
+    positions = np.frombuffer(data, dtype="<f4", count=total * dim, offset=start).reshape(
+        total, dim
+    )
     speeds = np.frombuffer(data, dtype="<f4", count=total, offset=start + 4 * total * dim)
     ends = np.cumsum(counts)
     lines = [(positions[e - k : e], speeds[e - k : e]) for k, e in zip(counts, ends)]

@@ -32,15 +32,15 @@ import orjson
 from fastapi import WebSocket
 from pydantic import ValidationError
 from starlette.websockets import WebSocketDisconnect
-from jetsolve.preview import PreviewSettings
 
 from app.errors import json_pointer
+from app.limits import particle_count_problem
 from app.models.session import REVISION_MAX, SceneMessage, error_message
 from app.models.streamlines import DEFAULT_MAX_LINES
 from app.session.job import Job
 from app.session.solve_text import SolveTextEncoder
-from app.limits import particle_count_problem
 from app.settings import Settings
+from jetsolve.preview import PreviewSettings
 
 INVALID_JSON = "message is not valid JSON"
 NOT_AN_OBJECT = "message must be a JSON object"
@@ -77,7 +77,9 @@ def _revision_of(raw: Any) -> int | None:
 
 def _validation_error(exc: ValidationError, revision: int | None) -> SessionError:
     first = exc.errors()[0]
-    return SessionError(revision, json_pointer(first.get("loc", ())), str(first.get("msg", "invalid value")))
+    return SessionError(
+        revision, json_pointer(first.get("loc", ())), str(first.get("msg", "invalid value"))
+    )
 
 
 class SessionConnection:
@@ -142,7 +144,11 @@ class SessionConnection:
             raise SessionError(None, "", NOT_AN_OBJECT)
         revision = _revision_of(raw)
         if revision is not None and revision <= self.latest:
-            raise SessionError(revision, "/revision", f"revision must be greater than {self.latest}, got {revision}")
+            raise SessionError(
+                revision,
+                "/revision",
+                f"revision must be greater than {self.latest}, got {revision}",
+            )
         try:
             message = SceneMessage.model_validate(raw)
             job = self._job(message, received)
@@ -161,22 +167,32 @@ class SessionConnection:
     def _job(self, message: SceneMessage, received: float) -> Job:
         """Check the message against the server's limits and build its job."""
         limits, asked, revision = self.settings, message.settings, message.revision
-        problem = particle_count_problem(message.scene.get("particles"), limits.max_particles, limits.max_free_particles)
+        problem = particle_count_problem(
+            message.scene.get("particles"), limits.max_particles, limits.max_free_particles
+        )
         if problem:
             raise SessionError(revision, "/scene/particles", problem)
-        max_lines = min(DEFAULT_MAX_LINES, limits.max_lines) if asked.max_lines is None else asked.max_lines
+        max_lines = (
+            min(DEFAULT_MAX_LINES, limits.max_lines) if asked.max_lines is None else asked.max_lines
+        )
         if max_lines > limits.max_lines:
             raise SessionError(
-                revision, "/settings/maxLines", f"maxLines must be <= {limits.max_lines}, got {max_lines}"
+                revision,
+                "/settings/maxLines",
+                f"maxLines must be <= {limits.max_lines}, got {max_lines}",
             )
         if asked.max_steps is not None and asked.max_steps > limits.max_steps:
             raise SessionError(
-                revision, "/settings/maxSteps", f"maxSteps must be <= {limits.max_steps}, got {asked.max_steps}"
+                revision,
+                "/settings/maxSteps",
+                f"maxSteps must be <= {limits.max_steps}, got {asked.max_steps}",
             )
         coarse = limits.coarse_lines if asked.coarse_lines is None else asked.coarse_lines
         if coarse > limits.max_lines:
             raise SessionError(
-                revision, "/settings/coarseLines", f"coarseLines must be <= {limits.max_lines}, got {coarse}"
+                revision,
+                "/settings/coarseLines",
+                f"coarseLines must be <= {limits.max_lines}, got {coarse}",
             )
         try:
             preview = PreviewSettings(

@@ -16,15 +16,14 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from jetsolve.errors import SceneError
-from jetsolve.fastsum import kernel_threads
-from jetsolve.pipeline import solve_scene
-from jetsolve.scene import parse_scene
-from jetsolve.preview import PreviewSettings, iter_progressive_batches
-
 from app.errors import INTERNAL_ERROR_MESSAGE
 from app.models.session import done_message, error_message, solve_message
 from app.session.binary import encode_batch
+from jetsolve.errors import SceneError
+from jetsolve.fastsum import kernel_threads
+from jetsolve.pipeline import solve_scene
+from jetsolve.preview import PreviewSettings, iter_progressive_batches
+from jetsolve.scene import parse_scene
 
 logger = logging.getLogger("app.session")
 
@@ -111,13 +110,26 @@ class Job:
         counts = {"coarse": 0, "full": 0}
         batches = 0
         for batch in iter_progressive_batches(
-            solution, self.settings, coarse_count=self.coarse_count, batch_size=self.batch_size, should_stop=stopped
+            solution,
+            self.settings,
+            coarse_count=self.coarse_count,
+            batch_size=self.batch_size,
+            should_stop=stopped,
         ):
-            lines = batch.lines[: max(0, self.settings.max_lines - counts["full"])] if batch.kind == "full" else batch.lines
+            lines = (
+                batch.lines[: max(0, self.settings.max_lines - counts["full"])]
+                if batch.kind == "full"
+                else batch.lines
+            )
             if not lines:
                 continue
             frame = encode_batch(
-                revision=self.revision, batch=batches, first_line=counts[batch.kind], kind=batch.kind, dim=dim, lines=lines
+                revision=self.revision,
+                batch=batches,
+                first_line=counts[batch.kind],
+                kind=batch.kind,
+                dim=dim,
+                lines=lines,
             )
             emit(self.revision, frame)
             counts[batch.kind] += len(lines)

@@ -53,7 +53,13 @@ class SolveTextEncoder:
             parts.append(text)
         self._texts = texts  # this message's particles only: memory of one message
         return (
-            '{"type": ' + json.dumps(message["type"]) + ', "revision": ' + json.dumps(message["revision"])
-            + ', "particles": [' + ", ".join(parts) + '], "report": '
-            + json.dumps(message["report"], allow_nan=False) + "}"
+            '{"type": '
+            + json.dumps(message["type"])
+            + ', "revision": '
+            + json.dumps(message["revision"])
+            + ', "particles": ['
+            + ", ".join(parts)
+            + '], "report": '
+            + json.dumps(message["report"], allow_nan=False)
+            + "}"
         )

@@ -97,4 +97,6 @@ def make_engine(url: str) -> Engine:
         return engine
     if backend == "postgresql":
         return create_engine(parsed, pool_pre_ping=True)
-    raise ValueError(f"database_url must be a sqlite:// or postgresql:// URL, got {parsed.render_as_string()!r}")
+    raise ValueError(
+        f"database_url must be a sqlite:// or postgresql:// URL, got {parsed.render_as_string()!r}"
+    )

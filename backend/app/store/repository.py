@@ -31,7 +31,11 @@ SHARE_ID_BYTES = 18
 """Random bytes of a share id: 144 bits, 24 URL-safe characters."""
 
 SortKey = Literal["updated", "created", "name"]
-SORT_COLUMNS = {"updated": presets.c.updated_at, "created": presets.c.created_at, "name": presets.c.name_folded}
+SORT_COLUMNS = {
+    "updated": presets.c.updated_at,
+    "created": presets.c.created_at,
+    "name": presets.c.name_folded,
+}
 
 
 _CURRENT_HAS_THUMBNAIL = (
@@ -104,7 +108,9 @@ class PresetRepository:
         if row is None:
             raise PresetNotFound(preset_id)
         tags = connection.execute(
-            select(preset_tags.c.tag).where(preset_tags.c.preset_id == preset_id).order_by(preset_tags.c.tag)
+            select(preset_tags.c.tag)
+            .where(preset_tags.c.preset_id == preset_id)
+            .order_by(preset_tags.c.tag)
         ).scalars()
         return _record(row, tuple(tags))
 
@@ -153,7 +159,9 @@ class PresetRepository:
             )
         )
         if tags:
-            connection.execute(insert(preset_tags), [{"preset_id": preset_id, "tag": t} for t in tags])
+            connection.execute(
+                insert(preset_tags), [{"preset_id": preset_id, "tag": t} for t in tags]
+            )
         return preset_id
 
     # ----------------------------------------------------------------- writes
@@ -187,11 +195,18 @@ class PresetRepository:
         now = _now()
         with self._write() as connection:
             preset_id = self._insert_preset(connection, name, description, author, _tags(tags), now)
-            self._insert_version(connection, preset_id, 1, scene_json, schema_version, thumbnail, now)
+            self._insert_version(
+                connection, preset_id, 1, scene_json, schema_version, thumbnail, now
+            )
             return self._preset(connection, preset_id)
 
     def add_version(
-        self, preset_id: str, scene_json: str, schema_version: int, *, thumbnail: bytes | None = None
+        self,
+        preset_id: str,
+        scene_json: str,
+        schema_version: int,
+        *,
+        thumbnail: bytes | None = None,
     ) -> VersionSummary:
         """Save a new version of a preset; it becomes the current one.
 
@@ -237,10 +252,14 @@ class PresetRepository:
                 connection.execute(delete(preset_tags).where(preset_tags.c.preset_id == preset_id))
                 new_tags = _tags(tags)
                 if new_tags:
-                    connection.execute(insert(preset_tags), [{"preset_id": preset_id, "tag": t} for t in new_tags])
+                    connection.execute(
+                        insert(preset_tags), [{"preset_id": preset_id, "tag": t} for t in new_tags]
+                    )
             if values or tags is not None:
                 values["updated_at"] = _now()
-                connection.execute(update(presets).where(presets.c.id == preset_id).values(**values))
+                connection.execute(
+                    update(presets).where(presets.c.id == preset_id).values(**values)
+                )
             return self._preset(connection, preset_id)
 
     def duplicate(
@@ -267,7 +286,9 @@ class PresetRepository:
                 source.tags,
                 now,
             )
-            self._insert_version(connection, new_id, 1, row.scene, row.schema_version, row.thumbnail, now)
+            self._insert_version(
+                connection, new_id, 1, row.scene, row.schema_version, row.thumbnail, now
+            )
             return self._preset(connection, new_id)
 
     def delete(self, preset_id: str) -> None:
@@ -305,7 +326,9 @@ class PresetRepository:
             raise VersionNotFound(preset.id, version, preset.current_version)
         return row
 
-    def get_version(self, preset_id: str, version: int | None = None) -> tuple[PresetRecord, VersionRecord]:
+    def get_version(
+        self, preset_id: str, version: int | None = None
+    ) -> tuple[PresetRecord, VersionRecord]:
         """The preset and one of its versions (default: the latest), read in one snapshot.
 
         Raises
@@ -314,7 +337,9 @@ class PresetRepository:
         """
         with self._read() as connection:
             preset = self._preset(connection, preset_id)
-            row = self._version_row(connection, preset, preset.current_version if version is None else version)
+            row = self._version_row(
+                connection, preset, preset.current_version if version is None else version
+            )
             return preset, VersionRecord(
                 preset_id=row.preset_id,
                 version=row.version,
@@ -344,7 +369,9 @@ class PresetRepository:
                 .order_by(preset_versions.c.version)
             )
             return tuple(
-                VersionSummary(preset_id, r.version, r.schema_version, bool(r.has_thumbnail), r.created_at)
+                VersionSummary(
+                    preset_id, r.version, r.schema_version, bool(r.has_thumbnail), r.created_at
+                )
                 for r in rows
             )
 
@@ -392,12 +419,22 @@ class PresetRepository:
                 presets.c.id.in_(select(preset_tags.c.preset_id).where(preset_tags.c.tag == tag))
             )
         column = SORT_COLUMNS[sort]
-        order = (column.desc(), presets.c.id.desc()) if descending else (column.asc(), presets.c.id.asc())
+        order = (
+            (column.desc(), presets.c.id.desc())
+            if descending
+            else (column.asc(), presets.c.id.asc())
+        )
         with self._read() as connection:
-            total = connection.execute(select(func.count()).select_from(presets).where(*conditions)).scalar_one()
-            rows = connection.execute(
-                _presets_query().where(*conditions).order_by(*order).limit(limit).offset(offset)
-            ).mappings().all()
+            total = connection.execute(
+                select(func.count()).select_from(presets).where(*conditions)
+            ).scalar_one()
+            rows = (
+                connection.execute(
+                    _presets_query().where(*conditions).order_by(*order).limit(limit).offset(offset)
+                )
+                .mappings()
+                .all()
+            )
             ids = [row["id"] for row in rows]
             tags: dict[str, list[str]] = {i: [] for i in ids}
             if ids:

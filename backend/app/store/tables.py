@@ -72,7 +72,12 @@ Index("ix_presets_created_at", presets.c.created_at)
 preset_tags = Table(
     "preset_tags",
     metadata,
-    Column("preset_id", String(ID_LENGTH), ForeignKey("presets.id", ondelete="CASCADE"), primary_key=True),
+    Column(
+        "preset_id",
+        String(ID_LENGTH),
+        ForeignKey("presets.id", ondelete="CASCADE"),
+        primary_key=True,
+    ),
     Column("tag", String(64), primary_key=True),
 )
 Index("ix_preset_tags_tag", preset_tags.c.tag)
@@ -80,7 +85,12 @@ Index("ix_preset_tags_tag", preset_tags.c.tag)
 preset_versions = Table(
     "preset_versions",
     metadata,
-    Column("preset_id", String(ID_LENGTH), ForeignKey("presets.id", ondelete="CASCADE"), primary_key=True),
+    Column(
+        "preset_id",
+        String(ID_LENGTH),
+        ForeignKey("presets.id", ondelete="CASCADE"),
+        primary_key=True,
+    ),
     Column("version", Integer, primary_key=True),
     Column("schema_version", Integer, nullable=False),
     Column("scene", Text, nullable=False, doc="the scene document as JSON text"),

@@ -69,7 +69,9 @@ def _read(req):
         vec = [g for g in vec if g.name == req["name"]]
         if not vec:
             names = [f"{g.name} ({type(g).__name__})" for g in grids]
-            return {"error": f"no Vec3SGrid named {req['name']!r} (grids: {', '.join(names) or 'none'})"}
+            return {
+                "error": f"no Vec3SGrid named {req['name']!r} (grids: {', '.join(names) or 'none'})"
+            }
     if not vec:
         names = [f"{g.name} ({type(g).__name__})" for g in grids]
         return {"error": f"no Vec3SGrid in the file (grids: {', '.join(names) or 'none'})"}
@@ -88,7 +90,13 @@ def _read(req):
     arr.astype("<f4").tofile(req["raw"])
     xf = grid.transform
     o = xf.indexToWorld(tuple(lo))
-    axes = [[xf.indexToWorld(tuple(lo[j] + (1 if j == k else 0) for j in range(3)))[c] - o[c] for c in range(3)] for k in range(3)]
+    axes = [
+        [
+            xf.indexToWorld(tuple(lo[j] + (1 if j == k else 0) for j in range(3)))[c] - o[c]
+            for c in range(3)
+        ]
+        for k in range(3)
+    ]
     return {
         "shape": shape,
         "name": grid.name,
@@ -97,7 +105,11 @@ def _read(req):
         "linear": bool(xf.isLinear),
         "grid_class": grid.gridClass,
         "vector_type": grid.vectorType,
-        "metadata": {k: (list(v) if isinstance(v, tuple) else v) for k, v in meta.items() if isinstance(v, (str, int, float, bool, tuple))},
+        "metadata": {
+            k: (list(v) if isinstance(v, tuple) else v)
+            for k, v in meta.items()
+            if isinstance(v, (str, int, float, bool, tuple))
+        },
     }
 
 
@@ -108,7 +120,9 @@ def main():
         handler = {"probe": _probe, "write": _write, "read": _read}[command]
         result = handler(request)
     except Exception as exc:  # reported to the caller, which raises a clean error
-        _answer({"error": f"{type(exc).__name__}: {exc}", "trace": traceback.format_exc(limit=3)}, 1)
+        _answer(
+            {"error": f"{type(exc).__name__}: {exc}", "trace": traceback.format_exc(limit=3)}, 1
+        )
     _answer(result, 1 if "error" in result else 0)
 
 

@@ -57,11 +57,61 @@ class AxisPreset:
 PRESETS = {
     p.name: p
     for p in (
-        AxisPreset("identity", (0, 1, 2), (1, 1, 1), 1.0, "y", "right", "scene", "velocity", "our axes unchanged (Y-up, right-handed)"),
-        AxisPreset("unreal", (0, 2, 1), (1, 1, 1), 100.0, "z", "left", "cm", "velocity", "Unreal: (x, z, y), Z-up left-handed, bounds x100 (cm)"),
-        AxisPreset("unity", (0, 1, 2), (-1, 1, 1), 1.0, "y", "left", "scene", "velocity", "Unity: X voxel order reversed and x negated, Y-up left-handed"),
-        AxisPreset("houdini", (0, 1, 2), (1, 1, 1), 1.0, "y", "right", "scene", "vel", "Houdini: identity (Y-up), grid named 'vel'"),
-        AxisPreset("blender", (0, 2, 1), (1, -1, 1), 1.0, "z", "right", "scene", "velocity", "Blender: Y-up to Z-up rotation (x, -z, y), grid 'velocity'"),
+        AxisPreset(
+            "identity",
+            (0, 1, 2),
+            (1, 1, 1),
+            1.0,
+            "y",
+            "right",
+            "scene",
+            "velocity",
+            "our axes unchanged (Y-up, right-handed)",
+        ),
+        AxisPreset(
+            "unreal",
+            (0, 2, 1),
+            (1, 1, 1),
+            100.0,
+            "z",
+            "left",
+            "cm",
+            "velocity",
+            "Unreal: (x, z, y), Z-up left-handed, bounds x100 (cm)",
+        ),
+        AxisPreset(
+            "unity",
+            (0, 1, 2),
+            (-1, 1, 1),
+            1.0,
+            "y",
+            "left",
+            "scene",
+            "velocity",
+            "Unity: X voxel order reversed and x negated, Y-up left-handed",
+        ),
+        AxisPreset(
+            "houdini",
+            (0, 1, 2),
+            (1, 1, 1),
+            1.0,
+            "y",
+            "right",
+            "scene",
+            "vel",
+            "Houdini: identity (Y-up), grid named 'vel'",
+        ),
+        AxisPreset(
+            "blender",
+            (0, 2, 1),
+            (1, -1, 1),
+            1.0,
+            "z",
+            "right",
+            "scene",
+            "velocity",
+            "Blender: Y-up to Z-up rotation (x, -z, y), grid 'velocity'",
+        ),
     )
 }
 
@@ -98,7 +148,9 @@ def map_grid(preset: AxisPreset, velocity: np.ndarray, bounds_min, bounds_max) -
         along the axes with sign -1; bounds permuted, mirrored and scaled.
     """
     if velocity.ndim != 4 or velocity.shape[-1] != 3:
-        raise ValueError(f"velocity must have shape (NX, NY, NZ, 3) to map axes, got {velocity.shape}")
+        raise ValueError(
+            f"velocity must have shape (NX, NY, NZ, 3) to map axes, got {velocity.shape}"
+        )
     lo = np.asarray(bounds_min, dtype=float)
     hi = np.asarray(bounds_max, dtype=float)
     v = np.transpose(velocity, (*preset.source, 3))
@@ -118,7 +170,17 @@ def unmap_grid(preset: AxisPreset, velocity: np.ndarray, bounds_min, bounds_max)
     """Inverse of :func:`map_grid`: host axes back to ours (same shapes)."""
     inverse = np.argsort(preset.source)
     sign_ours = np.array(preset.sign)[inverse]
-    back = AxisPreset("inverse", tuple(int(i) for i in inverse), tuple(int(s) for s in sign_ours), 1.0 / preset.scale, "", "", "", "", "")
+    back = AxisPreset(
+        "inverse",
+        tuple(int(i) for i in inverse),
+        tuple(int(s) for s in sign_ours),
+        1.0 / preset.scale,
+        "",
+        "",
+        "",
+        "",
+        "",
+    )
     return map_grid(back, velocity, bounds_min, bounds_max)
 
 

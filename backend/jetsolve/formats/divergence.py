@@ -44,7 +44,9 @@ def velocity_gradient(velocity: np.ndarray, spacing) -> np.ndarray:
     h = np.asarray(spacing, dtype=float)
     d = v.shape[-1]
     if v.ndim != d + 1 or h.shape != (d,):
-        raise ValueError(f"velocity must have shape (*resolution, d) with d = len(spacing), got {v.shape} and {h.shape}")
+        raise ValueError(
+            f"velocity must have shape (*resolution, d) with d = len(spacing), got {v.shape} and {h.shape}"
+        )
     out = np.empty((*v.shape, d))
     for i in range(d):
         for l in range(d):
@@ -58,7 +60,9 @@ def divergence(velocity: np.ndarray, spacing) -> np.ndarray:
     h = np.asarray(spacing, dtype=float)
     d = v.shape[-1]
     if v.ndim != d + 1 or h.shape != (d,):
-        raise ValueError(f"velocity must have shape (*resolution, d) with d = len(spacing), got {v.shape} and {h.shape}")
+        raise ValueError(
+            f"velocity must have shape (*resolution, d) with d = len(spacing), got {v.shape} and {h.shape}"
+        )
     return sum(_derivative(v[..., k], k, float(h[k])) for k in range(d))
 
 
@@ -67,13 +71,20 @@ def vorticity(velocity: np.ndarray, spacing) -> np.ndarray:
     g = velocity_gradient(velocity, spacing)
     if g.shape[-1] == 2:
         return g[..., 1, 0] - g[..., 0, 1]
-    return np.stack([g[..., 2, 1] - g[..., 1, 2], g[..., 0, 2] - g[..., 2, 0], g[..., 1, 0] - g[..., 0, 1]], axis=-1)
+    return np.stack(
+        [g[..., 2, 1] - g[..., 1, 2], g[..., 0, 2] - g[..., 2, 0], g[..., 1, 0] - g[..., 0, 1]],
+        axis=-1,
+    )
 
 
 def divergence_stats(velocity: np.ndarray, spacing) -> DivergenceStats:
     """max |div u|, mean |div u| and max |div u| / (max|u| / min h) on the grid."""
     div = np.abs(divergence(velocity, spacing))
-    speed = float(np.sqrt((np.asarray(velocity, dtype=np.float64) ** 2).sum(axis=-1)).max(initial=0.0))
+    speed = float(
+        np.sqrt((np.asarray(velocity, dtype=np.float64) ** 2).sum(axis=-1)).max(initial=0.0)
+    )
     h = float(np.min(spacing))
     mx = float(div.max(initial=0.0))
-    return DivergenceStats(mx, float(div.mean()) if div.size else 0.0, mx * h / speed if speed > 0 else 0.0)
+    return DivergenceStats(
+        mx, float(div.mean()) if div.size else 0.0, mx * h / speed if speed > 0 else 0.0
+    )

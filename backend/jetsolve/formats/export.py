@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import os
 import tempfile
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Callable, Sequence
 
 import numpy as np
 
@@ -82,7 +82,12 @@ def probe_points(grid: GridSpec, max_points: int = PROBE_POINTS) -> np.ndarray:
     stride = 1
     while int(np.prod(-(-n // stride))) > max_points:
         stride += 1
-    axes = [grid.axis(k)[stride // 2 :: stride] if n[k] > stride else grid.axis(k)[n[k] // 2 : n[k] // 2 + 1] for k in range(grid.dim)]
+    axes = [
+        grid.axis(k)[stride // 2 :: stride]
+        if n[k] > stride
+        else grid.axis(k)[n[k] // 2 : n[k] // 2 + 1]
+        for k in range(grid.dim)
+    ]
     mesh = np.meshgrid(*axes, indexing="ij")
     return np.stack([m.ravel() for m in mesh], axis=1)
 
@@ -176,14 +181,20 @@ def export_velocity(
             extras["vorticity"] = vorticity(v, h)
         if "divergence" in vti_arrays:
             extras["divergence"] = divergence(v, h)
-    host = ExportGrid(v, lo, hi, preset.up_axis, preset.handedness, preset.units, preset.grid_name, extras)
+    host = ExportGrid(
+        v, lo, hi, preset.up_axis, preset.handedness, preset.units, preset.grid_name, extras
+    )
     if spec.max_size is not None and max(host.resolution) > spec.max_size and spec.name != "fga":
-        raise ValueError(f"{spec.label} allows at most {spec.max_size} samples per axis, got {list(host.resolution)}")
+        raise ValueError(
+            f"{spec.label} allows at most {spec.max_size} samples per axis, got {list(host.resolution)}"
+        )
     if spec.name == "fga":
         warnings.extend(fga_warnings(host.velocity))
     if spec.name == "vf":
         notes.append("VFX Graph: set the vector field block's encoding to 'Signed' for float data")
-        notes.append(f"VF stores no bounds: give the Unity component the box {host.bounds_min.tolist()} .. {host.bounds_max.tolist()}")
+        notes.append(
+            f"VF stores no bounds: give the Unity component the box {host.bounds_min.tolist()} .. {host.bounds_max.tolist()}"
+        )
     if preset.scale != 1.0:
         notes.append(f"bounds scaled by {preset.scale:g} ({preset.units}); velocities unchanged")
     if spec.name == "vti":
@@ -248,8 +259,17 @@ def export_field(
     points = probe_points(grid)
     analytic = float(np.abs(field.divergence(points)).max(initial=0.0))
     report = export_velocity(
-        velocity, grid.bounds_min, grid.bounds_max, path, format=spec.name, preset=preset, normalize=normalize,
-        vti_arrays=vti_arrays, vti_encoding=vti_encoding, analytic_max_abs_div=analytic, analytic_probe_points=len(points),
+        velocity,
+        grid.bounds_min,
+        grid.bounds_max,
+        path,
+        format=spec.name,
+        preset=preset,
+        normalize=normalize,
+        vti_arrays=vti_arrays,
+        vti_encoding=vti_encoding,
+        analytic_max_abs_div=analytic,
+        analytic_probe_points=len(points),
     )
     if progress is not None:
         progress(1.0)

@@ -7,9 +7,9 @@ sample i along axis k sits at ``bounds_min[k] + (i + 0.5) h_k`` with
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Mapping
 
 import numpy as np
 
@@ -37,9 +37,13 @@ def _check_bounds(lo, hi, d: int) -> tuple[np.ndarray, np.ndarray]:
     lo = np.asarray(lo, dtype=float).copy()
     hi = np.asarray(hi, dtype=float).copy()
     if lo.shape != (d,) or hi.shape != (d,):
-        raise ValueError(f"bounds_min and bounds_max must have shape ({d},), got {lo.shape} and {hi.shape}")
+        raise ValueError(
+            f"bounds_min and bounds_max must have shape ({d},), got {lo.shape} and {hi.shape}"
+        )
     if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)) and np.all(hi > lo)):
-        raise ValueError(f"bounds must be finite with max > min on every axis, got min {lo.tolist()} max {hi.tolist()}")
+        raise ValueError(
+            f"bounds must be finite with max > min on every axis, got min {lo.tolist()} max {hi.tolist()}"
+        )
     return lo, hi
 
 
@@ -77,7 +81,9 @@ class ExportGrid:
         for name, arr in dict(self.extras).items():
             a = np.asarray(arr, dtype=np.float32)
             if a.shape[: v.ndim - 1] != v.shape[:-1] or a.ndim > v.ndim:
-                raise ValueError(f"extras[{name!r}] must have shape {v.shape[:-1]} (+ components), got {a.shape}")
+                raise ValueError(
+                    f"extras[{name!r}] must have shape {v.shape[:-1]} (+ components), got {a.shape}"
+                )
             extras[name] = _frozen(a)
         object.__setattr__(self, "velocity", _frozen(v))
         object.__setattr__(self, "bounds_min", _frozen(lo))
@@ -158,7 +164,9 @@ class ImportedField:
         return np.linspace(lo, hi, n) if n > 1 else np.array([0.5 * (lo + hi)])
 
 
-def slice_2d_as_3d(velocity: np.ndarray, bounds_min, bounds_max) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def slice_2d_as_3d(
+    velocity: np.ndarray, bounds_min, bounds_max
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Embed a 2D grid as one Z slice: z component 0, the slice centred on z = 0.
 
     Parameters

@@ -12,7 +12,9 @@ from .axes import get_preset
 from .polylines import prepare_lines, write_obj, write_ply
 
 
-def write_streamlines(solution, path, format: str, preset: str = "identity", *, max_lines: int = 200, seed: int = 0) -> dict:
+def write_streamlines(
+    solution, path, format: str, preset: str = "identity", *, max_lines: int = 200, seed: int = 0
+) -> dict:
     """Trace up to ``max_lines`` streamlines of ``solution`` and write them; returns a report.
 
     ``format`` is "obj" or "ply"; 2D lines get z = 0.  ``path`` is written in place
@@ -21,10 +23,17 @@ def write_streamlines(solution, path, format: str, preset: str = "identity", *, 
     if format not in ("obj", "ply"):
         raise ValueError(f"streamline format must be obj or ply, got {format!r}")
     settings = PreviewSettings(max_lines=max_lines, seed=seed)
-    traced = [line for batch in iter_scene_batches(solution, settings) for line in batch][: settings.max_lines]
+    traced = [line for batch in iter_scene_batches(solution, settings) for line in batch][
+        : settings.max_lines
+    ]
     lines = prepare_lines([line.points for line in traced], get_preset(preset))
     if format == "obj":
         write_obj(Path(path), lines)
     else:
         write_ply(Path(path), lines, [line.speeds for line in traced if len(line.points) >= 2])
-    return {"format": format, "lines": len(lines), "points": int(sum(len(l) for l in lines)), "preset": preset}
+    return {
+        "format": format,
+        "lines": len(lines),
+        "points": int(sum(len(l) for l in lines)),
+        "preset": preset,
+    }

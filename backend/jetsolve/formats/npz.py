@@ -83,4 +83,6 @@ def read_npz(path, *, axis_order: str | None = None) -> ImportedField:
         for key in ("up_axis", "handedness", "units", "format_version"):
             if key in z.files:
                 meta[key] = z[key].item()
-        return ImportedField(np.asarray(v, dtype=np.float64), z["bounds_min"], z["bounds_max"], sampling, meta)
+        return ImportedField(
+            np.asarray(v, dtype=np.float64), z["bounds_min"], z["bounds_max"], sampling, meta
+        )

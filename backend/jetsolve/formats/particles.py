@@ -39,7 +39,9 @@ def particle_table(field, preset: AxisPreset | None = None) -> ParticleTable:
     if preset is None or preset.is_identity:
         return ParticleTable(q, p, mu, sigma)
     if d != 3:
-        raise ValueError(f"preset {preset.name!r} needs a 3D scene: a 2D particle set has no host mapping")
+        raise ValueError(
+            f"preset {preset.name!r} needs a 3D scene: a 2D particle set has no host mapping"
+        )
     r, s = preset.matrix, preset.scale
     return ParticleTable(s * q @ r.T, p @ r.T, s * np.einsum("ij,njk,lk->nil", r, mu, r), s * sigma)
 
@@ -47,12 +49,19 @@ def particle_table(field, preset: AxisPreset | None = None) -> ParticleTable:
 def column_names(d: int) -> list[str]:
     """CSV header for dimension d."""
     axes = "xyz"[:d]
-    return [*axes, *(f"p{a}" for a in axes), *(f"mu_{j}{k}" for j in range(d) for k in range(d)), "sigma"]
+    return [
+        *axes,
+        *(f"p{a}" for a in axes),
+        *(f"mu_{j}{k}" for j in range(d) for k in range(d)),
+        "sigma",
+    ]
 
 
 def _rows(table: ParticleTable) -> np.ndarray:
     n, d = table.positions.shape
-    return np.hstack([table.positions, table.momenta, table.mu.reshape(n, d * d), table.sigma[:, None]])
+    return np.hstack(
+        [table.positions, table.momenta, table.mu.reshape(n, d * d), table.sigma[:, None]]
+    )
 
 
 def write_particles_csv(path, table: ParticleTable) -> None:

@@ -8,7 +8,7 @@ consecutive points of a line, which Blender and Houdini import as curves.
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -44,17 +44,23 @@ def write_obj(path, lines: Sequence[np.ndarray]) -> None:
             start += len(line)
 
 
-def write_ply(path, lines: Sequence[np.ndarray], speeds: Sequence[np.ndarray] | None = None) -> None:
+def write_ply(
+    path, lines: Sequence[np.ndarray], speeds: Sequence[np.ndarray] | None = None
+) -> None:
     """Write (k, 3) polylines as an ASCII PLY of vertices (x y z speed) and edges."""
     n = sum(len(line) for line in lines)
     m = sum(len(line) - 1 for line in lines)
     speeds = speeds if speeds is not None else [np.zeros(len(line)) for line in lines]
     with open(path, "w", encoding="ascii", newline="\n") as fh:
         fh.write("ply\nformat ascii 1.0\ncomment jetfield streamlines\n")
-        fh.write(f"element vertex {n}\nproperty float x\nproperty float y\nproperty float z\nproperty float speed\n")
+        fh.write(
+            f"element vertex {n}\nproperty float x\nproperty float y\nproperty float z\nproperty float speed\n"
+        )
         fh.write(f"element edge {m}\nproperty int vertex1\nproperty int vertex2\nend_header\n")
         for line, speed in zip(lines, speeds):
-            fh.write("".join(f"{x:.9g} {y:.9g} {z:.9g} {s:.9g}\n" for (x, y, z), s in zip(line, speed)))
+            fh.write(
+                "".join(f"{x:.9g} {y:.9g} {z:.9g} {s:.9g}\n" for (x, y, z), s in zip(line, speed))
+            )
         start = 0
         for line in lines:
             fh.write("".join(f"{i} {i + 1}\n" for i in range(start, start + len(line) - 1)))

@@ -2,15 +2,17 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
 
-from .fga import MAX_SIZE as FGA_MAX_SIZE, read_fga, write_fga
+from .fga import MAX_SIZE as FGA_MAX_SIZE
+from .fga import read_fga, write_fga
 from .grid import ImportedField
 from .npz import read_npz, write_npz
 from .vdb import read_vdb, vdb_status, write_vdb
-from .vf import MAX_SIZE as VF_MAX_SIZE, read_vf, write_vf
+from .vf import MAX_SIZE as VF_MAX_SIZE
+from .vf import read_vf, write_vf
 from .vti import read_vti, write_vti
 
 
@@ -46,23 +48,93 @@ class FormatSpec:
 FORMATS = {
     f.name: f
     for f in (
-        FormatSpec("npz", ".npz", "grid", "NumPy archive", "application/octet-stream", writer=write_npz, reader=read_npz,
-                   notes="velocity (NX, NY[, NZ], d) float32 in 'ij' order, bounds, sampling, up_axis, handedness, units"),
-        FormatSpec("fga", ".fga", "grid", "Unreal vector field (FGA)", "text/plain", needs_3d=True, max_size=FGA_MAX_SIZE,
-                   writer=write_fga, reader=read_fga, notes="Unreal accepts at most 128 per axis and stores half floats"),
-        FormatSpec("vf", ".vf", "grid", "Unity VFX Graph vector field (VF)", "application/octet-stream", needs_3d=True,
-                   max_size=VF_MAX_SIZE, writer=write_vf, reader=read_vf,
-                   notes="set the VFX Graph block's encoding to 'Signed' for float data; VF stores no bounds"),
-        FormatSpec("vdb", ".vdb", "grid", "OpenVDB (Houdini, Blender)", "application/octet-stream", needs_3d=True,
-                   writer=write_vdb, reader=read_vdb, notes="Vec3SGrid, class unknown, contravariant-relative, background 0"),
-        FormatSpec("vti", ".vti", "grid", "VTK ImageData (ParaView)", "application/xml", writer=write_vti, reader=read_vti,
-                   notes="point data 'velocity' Float32 x3, optional speed, vorticity, divergence"),
-        FormatSpec("csv", ".csv", "particles", "Particle point list (CSV)", "text/csv",
-                   notes="x, y, z, px, py, pz, mu_00..mu_22, sigma"),
-        FormatSpec("json", ".json", "particles", "Particle point list (JSON)", "application/json",
-                   notes="{dim, particles: [{position, momentum, mu, sigma}]}"),
-        FormatSpec("obj", ".obj", "lines", "Streamlines (OBJ polylines)", "text/plain", notes="v and l records"),
-        FormatSpec("ply", ".ply", "lines", "Streamlines (PLY)", "text/plain", notes="vertices with speed, edges"),
+        FormatSpec(
+            "npz",
+            ".npz",
+            "grid",
+            "NumPy archive",
+            "application/octet-stream",
+            writer=write_npz,
+            reader=read_npz,
+            notes="velocity (NX, NY[, NZ], d) float32 in 'ij' order, bounds, sampling, up_axis, handedness, units",
+        ),
+        FormatSpec(
+            "fga",
+            ".fga",
+            "grid",
+            "Unreal vector field (FGA)",
+            "text/plain",
+            needs_3d=True,
+            max_size=FGA_MAX_SIZE,
+            writer=write_fga,
+            reader=read_fga,
+            notes="Unreal accepts at most 128 per axis and stores half floats",
+        ),
+        FormatSpec(
+            "vf",
+            ".vf",
+            "grid",
+            "Unity VFX Graph vector field (VF)",
+            "application/octet-stream",
+            needs_3d=True,
+            max_size=VF_MAX_SIZE,
+            writer=write_vf,
+            reader=read_vf,
+            notes="set the VFX Graph block's encoding to 'Signed' for float data; VF stores no bounds",
+        ),
+        FormatSpec(
+            "vdb",
+            ".vdb",
+            "grid",
+            "OpenVDB (Houdini, Blender)",
+            "application/octet-stream",
+            needs_3d=True,
+            writer=write_vdb,
+            reader=read_vdb,
+            notes="Vec3SGrid, class unknown, contravariant-relative, background 0",
+        ),
+        FormatSpec(
+            "vti",
+            ".vti",
+            "grid",
+            "VTK ImageData (ParaView)",
+            "application/xml",
+            writer=write_vti,
+            reader=read_vti,
+            notes="point data 'velocity' Float32 x3, optional speed, vorticity, divergence",
+        ),
+        FormatSpec(
+            "csv",
+            ".csv",
+            "particles",
+            "Particle point list (CSV)",
+            "text/csv",
+            notes="x, y, z, px, py, pz, mu_00..mu_22, sigma",
+        ),
+        FormatSpec(
+            "json",
+            ".json",
+            "particles",
+            "Particle point list (JSON)",
+            "application/json",
+            notes="{dim, particles: [{position, momentum, mu, sigma}]}",
+        ),
+        FormatSpec(
+            "obj",
+            ".obj",
+            "lines",
+            "Streamlines (OBJ polylines)",
+            "text/plain",
+            notes="v and l records",
+        ),
+        FormatSpec(
+            "ply",
+            ".ply",
+            "lines",
+            "Streamlines (PLY)",
+            "text/plain",
+            notes="vertices with speed, edges",
+        ),
     )
 }
 
@@ -80,10 +152,14 @@ def get_format(name: str) -> FormatSpec:
 def format_for_path(path, kind: str | None = None) -> FormatSpec:
     """The format of a file name, by extension; ``kind`` restricts the choice."""
     suffix = Path(path).suffix.lower()
-    candidates = [f for f in FORMATS.values() if f.extension == suffix and (kind is None or f.kind == kind)]
+    candidates = [
+        f for f in FORMATS.values() if f.extension == suffix and (kind is None or f.kind == kind)
+    ]
     if not candidates:
         known = sorted(f.extension for f in FORMATS.values() if kind is None or f.kind == kind)
-        raise ValueError(f"unsupported file type {suffix or '(none)'!r} for {str(path)!r}: use one of {', '.join(known)}")
+        raise ValueError(
+            f"unsupported file type {suffix or '(none)'!r} for {str(path)!r}: use one of {', '.join(known)}"
+        )
     return candidates[0]
 
 

@@ -40,7 +40,9 @@ PYTHON_ENV = "JETFIELD_VDB_PYTHON"
 DEFAULT_PYTHON = "/usr/bin/python3"
 #: Values within this fraction of max |u| of the background (0) become inactive.
 PRUNE_TOLERANCE = 1e-7
-INSTALL_HINT = "install the Debian packages python3-openvdb and libopenvdb-tools (scripts/setup.sh does)"
+INSTALL_HINT = (
+    "install the Debian packages python3-openvdb and libopenvdb-tools (scripts/setup.sh does)"
+)
 
 
 class VdbUnavailable(RuntimeError):
@@ -73,7 +75,9 @@ def _run(command: str, request: dict, python: str, timeout: float = 600.0) -> di
             env=env,
         )
     except FileNotFoundError:
-        raise VdbUnavailable(f"OpenVDB needs the system Python {python}, which does not exist: {INSTALL_HINT}") from None
+        raise VdbUnavailable(
+            f"OpenVDB needs the system Python {python}, which does not exist: {INSTALL_HINT}"
+        ) from None
     except subprocess.TimeoutExpired:
         raise RuntimeError(f"the OpenVDB worker did not finish within {timeout:g} s") from None
     try:
@@ -93,9 +97,21 @@ def _status_for(python: str) -> VdbStatus:
     if "error" in answer:
         error = answer["error"]
         if "ModuleNotFoundError" in error or "ImportError" in error:
-            return VdbStatus(False, f"the OpenVDB Python binding is not installed for {python} ({error}): {INSTALL_HINT}", python, None)
-        return VdbStatus(False, f"the OpenVDB binding under {python} does not load: {error}", python, None)
-    return VdbStatus(True, f"OpenVDB {answer['version']} via {python} (numpy {answer['numpy']})", python, answer["version"])
+            return VdbStatus(
+                False,
+                f"the OpenVDB Python binding is not installed for {python} ({error}): {INSTALL_HINT}",
+                python,
+                None,
+            )
+        return VdbStatus(
+            False, f"the OpenVDB binding under {python} does not load: {error}", python, None
+        )
+    return VdbStatus(
+        True,
+        f"OpenVDB {answer['version']} via {python} (numpy {answer['numpy']})",
+        python,
+        answer["version"],
+    )
 
 
 def vdb_status() -> VdbStatus:
@@ -129,7 +145,12 @@ def write_vdb(path, grid: ExportGrid) -> dict:
         raise ValueError(f"VDB needs a 3D grid (NX, NY, NZ, 3), got {v.shape}")
     python = _require()
     peak = float(np.abs(v).max(initial=0.0))
-    meta = {"up_axis": grid.up_axis, "handedness": grid.handedness, "units": grid.units, "creator": "jetfield"}
+    meta = {
+        "up_axis": grid.up_axis,
+        "handedness": grid.handedness,
+        "units": grid.units,
+        "creator": "jetfield",
+    }
     with tempfile.TemporaryDirectory(prefix="jetfield-vdb-") as tmp:
         raw = Path(tmp) / "grid.f32"
         np.ascontiguousarray(v, dtype="<f4").tofile(raw)
@@ -160,19 +181,38 @@ def read_vdb(path, *, name: str | None = None) -> ImportedField:
         raise ValueError(f"{path}: no such file")
     with tempfile.TemporaryDirectory(prefix="jetfield-vdb-") as tmp:
         raw = Path(tmp) / "grid.f32"
-        answer = _run("read", {"path": str(Path(path).resolve()), "name": name, "raw": str(raw)}, python)
+        answer = _run(
+            "read", {"path": str(Path(path).resolve()), "name": name, "raw": str(raw)}, python
+        )
         if "error" in answer:
             raise ValueError(f"{path}: {answer['error']}")
         shape = tuple(answer["shape"])
         v = np.fromfile(raw, dtype="<f4").reshape(*shape, 3).astype(np.float64)
     axes = np.array(answer["axes"])
-    if not answer["linear"] or not np.allclose(axes, np.diag(np.diag(axes)), atol=1e-12 * np.abs(axes).max()):
-        raise ValueError(f"{path}: grid {answer['name']!r} has a transform that is not linear and axis-aligned")
+    if not answer["linear"] or not np.allclose(
+        axes, np.diag(np.diag(axes)), atol=1e-12 * np.abs(axes).max()
+    ):
+        raise ValueError(
+            f"{path}: grid {answer['name']!r} has a transform that is not linear and axis-aligned"
+        )
     h = np.diag(axes)
     if np.any(h <= 0):
-        raise ValueError(f"{path}: grid {answer['name']!r} has a mirrored transform (voxel size {h.tolist()})")
+        raise ValueError(
+            f"{path}: grid {answer['name']!r} has a mirrored transform (voxel size {h.tolist()})"
+        )
     lo = np.array(answer["origin"]) - 0.5 * h
     hi = lo + h * np.array(shape)
-    meta = {"format": "vdb", "grid_name": answer["name"], "grid_class": answer["grid_class"], "vector_type": answer["vector_type"]}
-    meta.update({k: answer["metadata"][k] for k in ("up_axis", "handedness", "units") if k in answer["metadata"]})
+    meta = {
+        "format": "vdb",
+        "grid_name": answer["name"],
+        "grid_class": answer["grid_class"],
+        "vector_type": answer["vector_type"],
+    }
+    meta.update(
+        {
+            k: answer["metadata"][k]
+            for k in ("up_axis", "handedness", "units")
+            if k in answer["metadata"]
+        }
+    )
     return ImportedField(v, lo, hi, "cell", meta)

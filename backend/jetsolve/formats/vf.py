@@ -25,9 +25,13 @@ def encode_vf(velocity: np.ndarray) -> bytes:
     if velocity.ndim != 4 or velocity.shape[-1] != 3:
         raise ValueError(f"VF needs a 3D grid (NX, NY, NZ, 3), got {velocity.shape}")
     if max(velocity.shape[:3]) > MAX_SIZE:
-        raise ValueError(f"VF sizes are uint16: at most {MAX_SIZE} per axis, got {list(velocity.shape[:3])}")
+        raise ValueError(
+            f"VF sizes are uint16: at most {MAX_SIZE} per axis, got {list(velocity.shape[:3])}"
+        )
     header = MAGIC + np.array(velocity.shape[:3], dtype="<u2").tobytes()
-    return header + np.ascontiguousarray(np.transpose(velocity, (2, 1, 0, 3)), dtype="<f4").tobytes()
+    return (
+        header + np.ascontiguousarray(np.transpose(velocity, (2, 1, 0, 3)), dtype="<f4").tobytes()
+    )
 
 
 def write_vf(path, grid: ExportGrid) -> None:
@@ -43,7 +47,9 @@ def read_vf(path, *, bounds_min=None, bounds_max=None) -> ImportedField:
     size = np.frombuffer(data, dtype="<u2", count=3, offset=4).astype(int)
     n = int(np.prod(size))
     if len(data) != HEADER_BYTES + 12 * n:
-        raise ValueError(f"{path}: {len(data)} bytes, a {'x'.join(map(str, size))} VF file has {HEADER_BYTES + 12 * n}")
+        raise ValueError(
+            f"{path}: {len(data)} bytes, a {'x'.join(map(str, size))} VF file has {HEADER_BYTES + 12 * n}"
+        )
     v = np.frombuffer(data, dtype="<f4", offset=HEADER_BYTES).reshape(size[2], size[1], size[0], 3)
     v = np.transpose(v, (2, 1, 0, 3)).astype(np.float64)
     lo = -0.5 * size if bounds_min is None else bounds_min

@@ -26,8 +26,16 @@ from .grid import ExportGrid, ImportedField
 
 ENCODINGS = ("binary", "appended")
 VTK_TYPES = {
-    "Float32": "f4", "Float64": "f8", "Int8": "i1", "UInt8": "u1", "Int16": "i2", "UInt16": "u2",
-    "Int32": "i4", "UInt32": "u4", "Int64": "i8", "UInt64": "u8",
+    "Float32": "f4",
+    "Float64": "f8",
+    "Int8": "i1",
+    "UInt8": "u1",
+    "Int16": "i2",
+    "UInt16": "u2",
+    "Int32": "i4",
+    "UInt32": "u4",
+    "Int64": "i8",
+    "UInt64": "u8",
 }
 DIM_MARKER = "JetfieldDim"
 
@@ -81,7 +89,9 @@ def encode_vti(grid: ExportGrid, encoding: str = "binary") -> bytes:
         payload = np.array([len(raw)], dtype="<u8").tobytes() + raw
         attrs = f'type="Float32" Name="{name}" NumberOfComponents="{data.shape[1]}"'
         if encoding == "binary":
-            head.append(f'        <DataArray {attrs} format="binary">{base64.b64encode(payload).decode("ascii")}</DataArray>')
+            head.append(
+                f'        <DataArray {attrs} format="binary">{base64.b64encode(payload).decode("ascii")}</DataArray>'
+            )
         else:
             head.append(f'        <DataArray {attrs} format="appended" offset="{offset}"/>')
             blobs.append(payload)
@@ -89,7 +99,12 @@ def encode_vti(grid: ExportGrid, encoding: str = "binary") -> bytes:
     head += ["      </PointData>", "      <CellData/>", "    </Piece>", "  </ImageData>"]
     text = "\n".join(head).encode("ascii") + b"\n"
     if encoding == "appended":
-        return text + b'  <AppendedData encoding="raw">\n   _' + b"".join(blobs) + b"\n  </AppendedData>\n</VTKFile>\n"
+        return (
+            text
+            + b'  <AppendedData encoding="raw">\n   _'
+            + b"".join(blobs)
+            + b"\n  </AppendedData>\n</VTKFile>\n"
+        )
     return text + b"</VTKFile>\n"
 
 
@@ -228,7 +243,9 @@ def read_vti(path, *, name: str | None = None) -> ImportedField:
     spacing = _floats(image.get("Spacing"), 3, "Spacing", "1 1 1")
     direction = _floats(image.get("Direction"), 9, "Direction", "1 0 0 0 1 0 0 0 1")
     if not np.allclose(direction, np.eye(3).ravel()):
-        raise ValueError(f"{path}: only the identity Direction is supported, got {direction.tolist()}")
+        raise ValueError(
+            f"{path}: only the identity Direction is supported, got {direction.tolist()}"
+        )
     decoder = _Decoder(root, appended, appended_encoding)
     points = extent[1::2] - extent[0::2] + 1
     piece = pieces[0]
@@ -237,10 +254,14 @@ def read_vti(path, *, name: str | None = None) -> ImportedField:
     if el is None:
         el, location = _pick(piece.find("CellData"), name), "cell"
     if el is None:
-        raise ValueError(f"{path}: no {'array ' + repr(name) if name else '3-component array'} in the point or cell data")
+        raise ValueError(
+            f"{path}: no {'array ' + repr(name) if name else '3-component array'} in the point or cell data"
+        )
     values = decoder.array(el)
     if values.shape[1] != 3:
-        raise ValueError(f"{path}: array {el.get('Name')!r} has {values.shape[1]} components, a velocity needs 3")
+        raise ValueError(
+            f"{path}: array {el.get('Name')!r} has {values.shape[1]} components, a velocity needs 3"
+        )
     if location == "point":
         n = points
         lo = origin + extent[0::2] * spacing - 0.5 * spacing
@@ -248,7 +269,9 @@ def read_vti(path, *, name: str | None = None) -> ImportedField:
         n = np.maximum(points - 1, 1)
         lo = origin + extent[0::2] * spacing
     if values.shape[0] != int(np.prod(n)):
-        raise ValueError(f"{path}: array {el.get('Name')!r} has {values.shape[0]} tuples, the extent needs {int(np.prod(n))}")
+        raise ValueError(
+            f"{path}: array {el.get('Name')!r} has {values.shape[0]} tuples, the extent needs {int(np.prod(n))}"
+        )
     v = values.reshape(n[2], n[1], n[0], 3).transpose(2, 1, 0, 3)
     hi = lo + n * spacing
     dim = 3

@@ -79,17 +79,42 @@ def start_postgres() -> Iterator[str]:
         [*prefix, *map(str, args)], check=True, capture_output=True, text=True, timeout=60
     )
     try:
-        run(folder / "initdb", "-D", data, "-U", "postgres", "--auth=trust", "-E", "UTF8", "--no-sync")
+        run(
+            folder / "initdb",
+            "-D",
+            data,
+            "-U",
+            "postgres",
+            "--auth=trust",
+            "-E",
+            "UTF8",
+            "--no-sync",
+        )
         options = f"-p {port} -k {root} -c listen_addresses=127.0.0.1 -c fsync=off"
-        run(folder / "pg_ctl", "-D", data, "-o", options, "-l", root / "server.log", "-w", "-t", "30", "start")
+        run(
+            folder / "pg_ctl",
+            "-D",
+            data,
+            "-o",
+            options,
+            "-l",
+            root / "server.log",
+            "-w",
+            "-t",
+            "30",
+            "start",
+        )
     except subprocess.CalledProcessError as exc:
         shutil.rmtree(root, ignore_errors=True)
         pytest.fail(f"could not start PostgreSQL: {exc.stderr or exc.stdout}")
     try:
         yield f"postgresql://postgres@127.0.0.1:{port}/postgres"
     finally:
-        subprocess.run([*prefix, str(folder / "pg_ctl"), "-D", str(data), "-m", "immediate", "stop"],
-                       capture_output=True, timeout=60)
+        subprocess.run(
+            [*prefix, str(folder / "pg_ctl"), "-D", str(data), "-m", "immediate", "stop"],
+            capture_output=True,
+            timeout=60,
+        )
         shutil.rmtree(root, ignore_errors=True)
 
 

@@ -42,13 +42,22 @@ class Received:
         return [e for e in self.events if e[2] == revision]
 
     def done(self, revision: int) -> dict | None:
-        return next((m for m in self.messages if m["type"] == "done" and m["revision"] == revision), None)
+        return next(
+            (m for m in self.messages if m["type"] == "done" and m["revision"] == revision), None
+        )
 
     def full_lines(self, revision: int) -> list:
-        return [line for b in self.batches if b.revision == revision and b.kind == "full" for line in b.lines]
+        return [
+            line
+            for b in self.batches
+            if b.revision == revision and b.kind == "full"
+            for line in b.lines
+        ]
 
 
-def receive_until(ws: WebSocketTestSession, revision: int, into: Received | None = None) -> Received:
+def receive_until(
+    ws: WebSocketTestSession, revision: int, into: Received | None = None
+) -> Received:
     """Read messages until ``done`` or ``error`` of ``revision`` (every message is schema-checked)."""
     got = into if into is not None else Received()
     validator = session_validator()

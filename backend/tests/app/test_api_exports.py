@@ -37,8 +37,13 @@ def test_formats_lists_formats_presets_and_vdb(api):
     assert ids["fga"]["maxSize"] == 128 and ids["fga"]["needs3D"] is True
     assert ids["vdb"]["available"] == vdb_status().available == doc["vdb"]["available"]
     presets = {p["id"]: p for p in doc["presets"]}
-    assert presets["unreal"]["axisMap"] == ["x", "z", "y"] and presets["unreal"]["lengthScale"] == 100
-    assert presets["blender"]["axisMap"] == ["x", "-z", "y"] and presets["houdini"]["gridName"] == "vel"
+    assert (
+        presets["unreal"]["axisMap"] == ["x", "z", "y"] and presets["unreal"]["lengthScale"] == 100
+    )
+    assert (
+        presets["blender"]["axisMap"] == ["x", "-z", "y"]
+        and presets["houdini"]["gridName"] == "vel"
+    )
     assert doc["jobThresholdVoxels"] == exports_router.JOB_THRESHOLD_VOXELS
 
 
@@ -46,24 +51,44 @@ def test_formats_says_why_vdb_is_unavailable(api, tmp_path, monkeypatch):
     monkeypatch.setenv(vdb_module.PYTHON_ENV, str(tmp_path / "missing-python"))
     doc = api.get("/api/exports/formats").json()
     vdb = next(f for f in doc["formats"] if f["id"] == "vdb")
-    assert vdb["available"] is False and "does not exist" in vdb["reason"] and doc["vdb"]["reason"] == vdb["reason"]
+    assert (
+        vdb["available"] is False
+        and "does not exist" in vdb["reason"]
+        and doc["vdb"]["reason"] == vdb["reason"]
+    )
     r = export(api, format="vdb", resolution=[4, 4, 4])
     assert r.status_code == 503
-    assert r.json()["detail"]["path"] == "/format" and "python3-openvdb" in r.json()["detail"]["message"]
+    assert (
+        r.json()["detail"]["path"] == "/format"
+        and "python3-openvdb" in r.json()["detail"]["message"]
+    )
 
 
 def test_small_export_is_answered_with_the_file_and_report(api, tmp_path):
-    r = export(api, format="npz", resolution=[7, 5, 3], bounds={"min": [-1, 0, -1], "max": [1, 2, 2]}, normalize=True)
+    r = export(
+        api,
+        format="npz",
+        resolution=[7, 5, 3],
+        bounds={"min": [-1, 0, -1], "max": [1, 2, 2]},
+        normalize=True,
+    )
     assert r.status_code == 200
     assert r.headers["content-disposition"] == 'attachment; filename="field.npz"'
     report = json.loads(r.headers["x-jetfield-report"])
-    assert report["normalized"] and report["analyticMaxAbsDiv"] < 1e-10 and report["fdMaxAbsDiv"] > 0
+    assert (
+        report["normalized"] and report["analyticMaxAbsDiv"] < 1e-10 and report["fdMaxAbsDiv"] > 0
+    )
     path = tmp_path / "got.npz"
     path.write_bytes(r.content)
     v = read_field(path).velocity
     field = solve_scene(SCENE_3D).field
     centre = np.array([-1 + 5.5 * 2 / 7, 0 + 1.5 * 2 / 5, -1 + 2.5])
-    np.testing.assert_allclose(v[5, 1, 2], field.velocity(centre[None])[0] * report["normalizationScale"], rtol=1e-5, atol=1e-7)
+    np.testing.assert_allclose(
+        v[5, 1, 2],
+        field.velocity(centre[None])[0] * report["normalizationScale"],
+        rtol=1e-5,
+        atol=1e-7,
+    )
 
 
 def test_preset_and_fga_warnings_in_the_report(api):
@@ -103,7 +128,11 @@ def test_big_export_is_a_job_with_progress_and_a_file(api, monkeypatch, tmp_path
     r = export(api, format="vti", resolution=[12, 10, 8], vtiArrays=["speed"])
     assert r.status_code == 202
     job = r.json()
-    assert r.headers["location"] == f"/api/jobs/{job['id']}" and job["status"] in ("queued", "running", "done")
+    assert r.headers["location"] == f"/api/jobs/{job['id']}" and job["status"] in (
+        "queued",
+        "running",
+        "done",
+    )
     for _ in range(500):
         job = api.get(f"/api/jobs/{job['id']}").json()
         if job["status"] not in ("queued", "running"):
@@ -152,7 +181,11 @@ def test_cancel_a_running_export_job(api, jobs, monkeypatch):
         (dict(format="npz", resolution=[4, 4]), "/resolution", "needs 3 resolution entries"),
         (dict(format="npz", resolution=[2000, 2, 2]), "/resolution", "[1, 1024]"),
         (dict(format="npz", resolution=[1024, 1024, 64]), "/resolution", "voxels"),
-        (dict(format="npz", resolution=[4, 4, 4], bounds={"min": [1, 1, 1], "max": [0, 0, 0]}), "/bounds", "max > min"),
+        (
+            dict(format="npz", resolution=[4, 4, 4], bounds={"min": [1, 1, 1], "max": [0, 0, 0]}),
+            "/bounds",
+            "max > min",
+        ),
         (dict(format="xyz", resolution=[4, 4, 4]), "/format", "Input should be"),
         (dict(format="npz", resolution=[4, 4, 4], preset="maya"), "/preset", "Input should be"),
     ],
@@ -170,7 +203,11 @@ def test_bad_scene_points_into_the_scene(api):
 
 
 def test_unknown_job(api):
-    for r in (api.get("/api/jobs/nope"), api.delete("/api/jobs/nope"), api.get("/api/jobs/nope/result")):
+    for r in (
+        api.get("/api/jobs/nope"),
+        api.delete("/api/jobs/nope"),
+        api.get("/api/jobs/nope/result"),
+    ):
         assert r.status_code == 404 and "no job 'nope'" in r.json()["detail"]["message"]
 
 
@@ -184,7 +221,11 @@ def test_vdb_export_with_houdini_preset(api, tmp_path):
 
 
 def test_report_header_drops_a_huge_solve_report():
-    report = {"format": "npz", "warnings": [], "solve": {"removedTrace": [{"source": "/elements/0", "trace": 1.0}] * 2000}}
+    report = {
+        "format": "npz",
+        "warnings": [],
+        "solve": {"removedTrace": [{"source": "/elements/0", "trace": 1.0}] * 2000},
+    }
     header = json.loads(exports_router._report_header(report))
     assert header == {"format": "npz", "warnings": [], "solveOmitted": True}
     small = {"format": "npz", "solve": {"particles": 2}}

@@ -7,11 +7,26 @@ def test_openapi_documents_every_route_with_role_named_models(client: TestClient
     doc = response.json()
     assert set(doc["paths"]) >= {"/api/health", "/api/streamlines"}
     post = doc["paths"]["/api/streamlines"]["post"]
-    assert post["requestBody"]["content"]["application/json"]["schema"]["$ref"].endswith("/StreamlinesRequest")
-    assert post["responses"]["422"]["content"]["application/json"]["schema"]["$ref"].endswith("/ErrorPublic")
+    assert post["requestBody"]["content"]["application/json"]["schema"]["$ref"].endswith(
+        "/StreamlinesRequest"
+    )
+    assert post["responses"]["422"]["content"]["application/json"]["schema"]["$ref"].endswith(
+        "/ErrorPublic"
+    )
     schemas = doc["components"]["schemas"]
-    assert {"StreamlinesRequest", "StreamlinesPublic", "PolylinePublic", "HealthPublic", "ErrorPublic"} <= set(schemas)
-    assert set(schemas["StreamlinesRequest"]["properties"]) == {"scene", "maxLines", "seed", "field"}
+    assert {
+        "StreamlinesRequest",
+        "StreamlinesPublic",
+        "PolylinePublic",
+        "HealthPublic",
+        "ErrorPublic",
+    } <= set(schemas)
+    assert set(schemas["StreamlinesRequest"]["properties"]) == {
+        "scene",
+        "maxLines",
+        "seed",
+        "field",
+    }
 
 
 def test_docs_page_is_served(client: TestClient) -> None:

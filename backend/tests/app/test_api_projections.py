@@ -12,8 +12,14 @@ from jetsolve.scene import validate_scene
 
 def _npz_bytes(velocity, lo, hi) -> bytes:
     buf = io.BytesIO()
-    np.savez(buf, velocity=velocity.astype(np.float32), bounds_min=np.array(lo, float), bounds_max=np.array(hi, float),
-             sampling=np.array("cell"), format_version=np.array(1))
+    np.savez(
+        buf,
+        velocity=velocity.astype(np.float32),
+        bounds_min=np.array(lo, float),
+        bounds_max=np.array(hi, float),
+        sampling=np.array("cell"),
+        format_version=np.array(1),
+    )
     return buf.getvalue()
 
 

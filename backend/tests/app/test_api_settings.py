@@ -7,7 +7,9 @@ from app.main import create_app
 from app.settings import REPO_ROOT, Settings, get_settings
 
 
-def test_defaults_serve_the_repo_frontend_on_localhost_8000(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_defaults_serve_the_repo_frontend_on_localhost_8000(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
     for name in ("PORT", "JETFIELD_PORT", "JETFIELD_HOST", "JETFIELD_FRONTEND_DIST"):
         monkeypatch.delenv(name, raising=False)
     settings = Settings()

@@ -3,12 +3,12 @@ import copy
 import numpy as np
 import pytest
 from fastapi.testclient import TestClient
-from jetsolve.field import JetField
 
 from app.errors import INTERNAL_ERROR_MESSAGE, INVALID_JSON_MESSAGE
 from app.main import create_app
 from app.routers import streamlines as streamlines_router
 from app.settings import Settings
+from jetsolve.field import JetField
 
 
 def _post(client: TestClient, body: dict):
@@ -39,7 +39,9 @@ def test_one_particle_gives_polylines_of_the_real_field(client: TestClient, scen
         assert np.all(np.isfinite(points)) and np.all(np.isfinite(speeds))
         assert np.all(points >= -1 - 1e-9) and np.all(points <= 1 + 1e-9)
         # the API passes the polyline through unchanged: speeds are |u| of this particle's field
-        np.testing.assert_allclose(speeds, np.linalg.norm(field.velocity(points), axis=1), rtol=1e-6, atol=1e-12)
+        np.testing.assert_allclose(
+            speeds, np.linalg.norm(field.velocity(points), axis=1), rtol=1e-6, atol=1e-12
+        )
 
 
 def test_same_seed_gives_the_same_answer(client: TestClient, scene: dict) -> None:
@@ -71,7 +73,9 @@ def test_invalid_scene_is_422_with_a_pointer_into_the_body(client: TestClient, s
         ({"scene": {}, "field": "mesh"}, "/field", "'exact' or 'grid'"),
     ],
 )
-def test_bad_request_fields_are_named(client: TestClient, body: dict, path: str, message: str) -> None:
+def test_bad_request_fields_are_named(
+    client: TestClient, body: dict, path: str, message: str
+) -> None:
     response = _post(client, body)
     assert response.status_code == 422
     detail = response.json()["detail"]
@@ -87,12 +91,20 @@ def test_particle_limit_comes_from_settings(client: TestClient, scene: dict) -> 
     assert response.status_code == 422
     detail = response.json()["detail"]
     assert detail["path"] == "/scene/particles"
-    assert detail["message"].startswith("a scene may hold at most 5 constrained particles (with targetVelocity, solved), got 6")
+    assert detail["message"].startswith(
+        "a scene may hold at most 5 constrained particles (with targetVelocity, solved), got 6"
+    )
 
 
 def test_free_particles_have_their_own_larger_limit(dist) -> None:
     free = {"position": [0, 0], "sigma": 0.3, "order": 0, "momentum": [1, 0]}
-    scene = {"schemaVersion": 1, "dim": 2, "kernel": {"a": 1.0}, "bounds": {"min": [-1, -1], "max": [1, 1]}, "elements": []}
+    scene = {
+        "schemaVersion": 1,
+        "dim": 2,
+        "kernel": {"a": 1.0},
+        "bounds": {"min": [-1, -1], "max": [1, 1]},
+        "elements": [],
+    }
     settings = Settings(frontend_dist=dist, max_particles=2, max_free_particles=8, max_lines=5)
     with TestClient(create_app(settings)) as client:
         many = dict(scene, particles=[dict(free, position=[0.2 * k - 0.7, 0.1]) for k in range(8)])
@@ -125,7 +137,9 @@ def test_unexpected_failure_is_a_stable_500_without_traceback(
     assert "secret" not in response.text
 
 
-def test_numeric_work_runs_off_the_event_loop(monkeypatch: pytest.MonkeyPatch, client: TestClient, scene: dict) -> None:
+def test_numeric_work_runs_off_the_event_loop(
+    monkeypatch: pytest.MonkeyPatch, client: TestClient, scene: dict
+) -> None:
     import asyncio
     import threading
 
@@ -147,9 +161,20 @@ def test_numeric_work_runs_off_the_event_loop(monkeypatch: pytest.MonkeyPatch, c
     assert seen["thread"] != threading.main_thread().name
 
 
-def test_an_element_that_would_expand_past_the_limit_is_refused_at_once(client: TestClient, scene: dict) -> None:
+def test_an_element_that_would_expand_past_the_limit_is_refused_at_once(
+    client: TestClient, scene: dict
+) -> None:
     huge = copy.deepcopy(scene)
-    huge["elements"] = [{"id": "loop", "type": "circle", "center": [0, 0], "radius": 1.0, "sigma": 0.3, "sampling": {"count": 10**9}}]
+    huge["elements"] = [
+        {
+            "id": "loop",
+            "type": "circle",
+            "center": [0, 0],
+            "radius": 1.0,
+            "sigma": 0.3,
+            "sampling": {"count": 10**9},
+        }
+    ]
     response = _post(client, {"scene": huge})
     assert response.status_code == 422
     detail = response.json()["detail"]

@@ -42,18 +42,26 @@ def upload(api: TestClient, body: bytes, query: str):
 def test_npz_2d_preview_has_the_grid_speeds_divergence_slice_and_streamlines(fields_api, tmp_path):
     x, y = np.meshgrid(axes(20), axes(16, 0, 2), indexing="ij")
     v = np.stack([x, y - 1.0], -1)  # a source: div = 2
-    r = upload(fields_api, file_bytes(tmp_path, "npz", v, [-1, 0], [1, 2]), "format=npz&name=source.npz")
+    r = upload(
+        fields_api, file_bytes(tmp_path, "npz", v, [-1, 0], [1, 2]), "format=npz&name=source.npz"
+    )
     assert r.status_code == 201, r.text
     body = r.json()
     assert (body["dim"], body["resolution"], body["name"]) == (2, [20, 16], "source.npz")
     assert body["boundsMin"] == [-1, 0] and body["boundsMax"] == [1, 2]
     speed = np.linalg.norm(v.astype(np.float32), axis=-1)
-    assert body["maxSpeed"] == pytest.approx(speed.max(), rel=1e-6) and body["meanSpeed"] == pytest.approx(speed.mean(), rel=1e-6)
-    assert body["divergence"]["fdMax"] == pytest.approx(2.0, rel=1e-5) and body["divergence"]["fdMean"] == pytest.approx(2.0, rel=1e-5)
+    assert body["maxSpeed"] == pytest.approx(speed.max(), rel=1e-6) and body[
+        "meanSpeed"
+    ] == pytest.approx(speed.mean(), rel=1e-6)
+    assert body["divergence"]["fdMax"] == pytest.approx(2.0, rel=1e-5) and body["divergence"][
+        "fdMean"
+    ] == pytest.approx(2.0, rel=1e-5)
     assert any("divergence-free" in w for w in body["warnings"])
     s = body["slice"]
     assert (s["axis"], s["uAxis"], s["vAxis"], s["count"]) == ("z", "x", "y", 1)
-    assert (s["speed"]["width"], s["speed"]["height"]) == (20, 16) and len(s["speed"]["levels"]) == 320
+    assert (s["speed"]["width"], s["speed"]["height"]) == (20, 16) and len(
+        s["speed"]["levels"]
+    ) == 320
     # dequantised speed matches the samples to half a level
     levels = np.array(s["speed"]["levels"]).reshape(16, 20).T
     back = s["speed"]["min"] + levels / LEVELS * (s["speed"]["max"] - s["speed"]["min"])
@@ -62,7 +70,11 @@ def test_npz_2d_preview_has_the_grid_speeds_divergence_slice_and_streamlines(fie
     assert len(s["streamlines"]) > 5
     for line in s["streamlines"]:
         pts = np.array(line["points"])
-        assert pts.shape[1] == 2 and np.all(pts >= [-1 - 1e-9, -1e-9]) and np.all(pts <= [1 + 1e-9, 2 + 1e-9])
+        assert (
+            pts.shape[1] == 2
+            and np.all(pts >= [-1 - 1e-9, -1e-9])
+            and np.all(pts <= [1 + 1e-9, 2 + 1e-9])
+        )
 
 
 @pytest.mark.parametrize("fmt", ["npz", "vti", "fga", "vf", "vdb"])
@@ -81,14 +93,23 @@ def test_every_grid_format_imports_with_its_measured_divergence(fields_api, tmp_
     assert body["maxSpeed"] == pytest.approx(want.max_speed, rel=tol)
     assert body["divergence"]["fdMax"] == pytest.approx(want.div_max, abs=10 * tol)
     if fmt == "vf":
-        assert body["boundsMin"] == [-6, -5, -4] and any("store no bounds" in w for w in body["warnings"])
-    assert body["slice"]["axis"] == "z" and body["slice"]["index"] == 4 and body["slice"]["count"] == 8
+        assert body["boundsMin"] == [-6, -5, -4] and any(
+            "store no bounds" in w for w in body["warnings"]
+        )
+    assert (
+        body["slice"]["axis"] == "z" and body["slice"]["index"] == 4 and body["slice"]["count"] == 8
+    )
 
 
-@pytest.mark.parametrize("axis, index, size, plane", [("x", 3, (10, 8), ("y", "z")), ("y", 0, (12, 8), ("x", "z")), ("z", 7, (12, 10), ("x", "y"))])
+@pytest.mark.parametrize(
+    "axis, index, size, plane",
+    [("x", 3, (10, 8), ("y", "z")), ("y", 0, (12, 8), ("x", "z")), ("z", 7, (12, 10), ("x", "y"))],
+)
 def test_other_slices_of_an_imported_field(fields_api, tmp_path, axis, index, size, plane):
     v = swirl_3d()
-    field_id = upload(fields_api, file_bytes(tmp_path, "npz", v, [-1] * 3, [1] * 3), "format=npz").json()["id"]
+    field_id = upload(
+        fields_api, file_bytes(tmp_path, "npz", v, [-1] * 3, [1] * 3), "format=npz"
+    ).json()["id"]
     r = fields_api.get(f"/api/fields/{field_id}/slice?axis={axis}&index={index}")
     assert r.status_code == 200, r.text
     s = r.json()
@@ -101,7 +122,11 @@ def test_other_slices_of_an_imported_field(fields_api, tmp_path, axis, index, si
     u_range = [-1, 1]
     for line in s["streamlines"]:
         pts = np.array(line["points"])
-        assert pts.shape[1] == 2 and np.all(pts >= u_range[0] - 1e-9) and np.all(pts <= u_range[1] + 1e-9)
+        assert (
+            pts.shape[1] == 2
+            and np.all(pts >= u_range[0] - 1e-9)
+            and np.all(pts <= u_range[1] + 1e-9)
+        )
 
 
 def test_the_preview_slice_can_be_chosen_at_import(fields_api, tmp_path):
@@ -113,8 +138,14 @@ def test_the_preview_slice_can_be_chosen_at_import(fields_api, tmp_path):
 def npz_raw(tmp_path, velocity, lo, hi) -> bytes:
     """An NPZ written without ExportGrid's checks (to carry NaNs)."""
     path = tmp_path / "raw.npz"
-    np.savez(path, velocity=np.asarray(velocity, np.float32), bounds_min=np.array(lo, float), bounds_max=np.array(hi, float),
-             sampling=np.array("cell"), format_version=np.array(1))
+    np.savez(
+        path,
+        velocity=np.asarray(velocity, np.float32),
+        bounds_min=np.array(lo, float),
+        bounds_max=np.array(hi, float),
+        sampling=np.array("cell"),
+        format_version=np.array(1),
+    )
     return path.read_bytes()
 
 
@@ -133,9 +164,24 @@ def test_bad_inputs_are_refused_naming_the_cause(fields_api, tmp_path):
         ("format=npz", npz_raw(tmp_path, nan, [-1, -1], [1, 1]), 422, "NaN"),
         ("format=npz", npz_raw(tmp_path, one_z, [-1] * 3, [1] * 3), 422, "axis z has 1 sample"),
         ("format=npz", npz_raw(tmp_path, np.ones((4, 4, 3, 3)), [-1] * 3, [1] * 3), 422, ""),
-        ("format=npz&axis=x", npz_raw(tmp_path, np.ones((4, 4, 2)), [-1, -1], [1, 1]), 422, "a 2D field has only the z slice"),
-        ("format=npz&index=9", npz_raw(tmp_path, np.ones((4, 4, 3, 3)), [-1] * 3, [1] * 3), 422, "index must be in [0, 2]"),
-        ("format=npz", npz_raw(tmp_path, np.ones((4, 4)), [-1], [1]), 422, "velocity must have shape"),
+        (
+            "format=npz&axis=x",
+            npz_raw(tmp_path, np.ones((4, 4, 2)), [-1, -1], [1, 1]),
+            422,
+            "a 2D field has only the z slice",
+        ),
+        (
+            "format=npz&index=9",
+            npz_raw(tmp_path, np.ones((4, 4, 3, 3)), [-1] * 3, [1] * 3),
+            422,
+            "index must be in [0, 2]",
+        ),
+        (
+            "format=npz",
+            npz_raw(tmp_path, np.ones((4, 4)), [-1], [1]),
+            422,
+            "velocity must have shape",
+        ),
     ]
     for query, content, code, text in cases:
         r = upload(fields_api, content, query)
@@ -146,18 +192,29 @@ def test_bad_inputs_are_refused_naming_the_cause(fields_api, tmp_path):
         detail = r.json()["detail"]
         message = detail["message"]
         assert text in message or detail["path"] == f"/{text}", (query, detail)
-        assert "Traceback" not in message and str(tmp_path) not in message and "/tmp/" not in message
+        assert (
+            "Traceback" not in message and str(tmp_path) not in message and "/tmp/" not in message
+        )
 
 
 def test_a_zero_field_is_imported_with_a_warning(fields_api, tmp_path):
-    body = upload(fields_api, npz_raw(tmp_path, np.zeros((4, 4, 2)), [-1, -1], [1, 1]), "format=npz").json()
-    assert body["maxSpeed"] == 0 and body["warnings"] == ["the field is zero everywhere: there is nothing to fit"]
+    body = upload(
+        fields_api, npz_raw(tmp_path, np.zeros((4, 4, 2)), [-1, -1], [1, 1]), "format=npz"
+    ).json()
+    assert body["maxSpeed"] == 0 and body["warnings"] == [
+        "the field is zero everywhere: there is nothing to fit"
+    ]
 
 
 def test_unknown_and_deleted_fields_are_404(fields_api, tmp_path):
-    field_id = upload(fields_api, npz_raw(tmp_path, np.ones((4, 4, 2)), [-1, -1], [1, 1]), "format=npz").json()["id"]
+    field_id = upload(
+        fields_api, npz_raw(tmp_path, np.ones((4, 4, 2)), [-1, -1], [1, 1]), "format=npz"
+    ).json()["id"]
     assert fields_api.delete(f"/api/fields/{field_id}").status_code == 204
-    for r in (fields_api.get(f"/api/fields/{field_id}/slice"), fields_api.delete(f"/api/fields/{field_id}")):
+    for r in (
+        fields_api.get(f"/api/fields/{field_id}/slice"),
+        fields_api.delete(f"/api/fields/{field_id}"),
+    ):
         assert r.status_code == 404 and field_id in r.json()["detail"]["message"]
 
 

@@ -26,9 +26,9 @@ def decode_png(data: bytes) -> np.ndarray:
     assert data[:8] == b"\x89PNG\r\n\x1a\n"
     pos, idat, header = 8, b"", None
     while pos < len(data):
-        (length,) = struct.unpack(">I", data[pos:pos + 4])
-        kind, body = data[pos + 4:pos + 8], data[pos + 8:pos + 8 + length]
-        (crc,) = struct.unpack(">I", data[pos + 8 + length:pos + 12 + length])
+        (length,) = struct.unpack(">I", data[pos : pos + 4])
+        kind, body = data[pos + 4 : pos + 8], data[pos + 8 : pos + 8 + length]
+        (crc,) = struct.unpack(">I", data[pos + 8 + length : pos + 12 + length])
         assert crc == zlib.crc32(kind + body)
         if kind == b"IHDR":
             header = struct.unpack(">IIBBBBB", body)
@@ -53,7 +53,11 @@ def examples_copy(tmp_path: Path) -> Path:
 
 @pytest.fixture
 def client(dist: Path, examples_copy: Path, tmp_path: Path) -> Iterator[TestClient]:
-    settings = Settings(frontend_dist=dist, examples_dir=examples_copy, database_url=f"sqlite:///{tmp_path / 'g.db'}")
+    settings = Settings(
+        frontend_dist=dist,
+        examples_dir=examples_copy,
+        database_url=f"sqlite:///{tmp_path / 'g.db'}",
+    )
     with TestClient(create_app(settings)) as test_client:
         yield test_client
 
@@ -107,7 +111,10 @@ def test_api_lists_and_opens_built_in_presets(client: TestClient) -> None:
     opened = client.get(ring["sceneUrl"]).json()
     assert opened["scene"] == json.loads((EXAMPLES / "ring-vortex-3d.json").read_text())
     missing = client.get("/api/gallery/nothing")
-    assert missing.status_code == 404 and missing.json()["detail"]["message"] == "no built-in preset named 'nothing'"
+    assert (
+        missing.status_code == 404
+        and missing.json()["detail"]["message"] == "no built-in preset named 'nothing'"
+    )
 
 
 @pytest.mark.parametrize("slug", ["spin-2d", "ring-vortex-3d"])
@@ -123,9 +130,13 @@ def test_thumbnail_is_a_png_of_streamlines(client: TestClient, slug: str) -> Non
     assert again.status_code == 304
 
 
-def test_thumbnails_are_rendered_once_per_file_content(monkeypatch: pytest.MonkeyPatch, examples_copy: Path) -> None:
+def test_thumbnails_are_rendered_once_per_file_content(
+    monkeypatch: pytest.MonkeyPatch, examples_copy: Path
+) -> None:
     calls: list[str] = []
-    monkeypatch.setattr(gallery_catalog, "render_thumbnail", lambda entry: calls.append(entry.slug) or b"png")
+    monkeypatch.setattr(
+        gallery_catalog, "render_thumbnail", lambda entry: calls.append(entry.slug) or b"png"
+    )
     cache = ThumbnailCache()
     entry = next(e for e in load_gallery(examples_copy) if e.slug == "spin-2d")
     assert cache.get(entry) == cache.get(entry) == b"png"

@@ -42,7 +42,12 @@ def gated(gate: threading.Event, reached: threading.Event):
 def test_a_job_runs_to_done_with_its_file_and_report(manager):
     snap = manager.submit("t", writes("hello"))
     done = manager.wait(snap.id)
-    assert (done.status, done.progress, done.eta_seconds, done.report) == ("done", 1.0, 0.0, {"chars": 5})
+    assert (done.status, done.progress, done.eta_seconds, done.report) == (
+        "done",
+        1.0,
+        0.0,
+        {"chars": 5},
+    )
     snap, result = manager.result(snap.id)
     assert result.path.read_text() == "hello" and result.path.parent.parent == manager.root
 
@@ -121,7 +126,9 @@ def test_delete_a_finished_job_forgets_it(manager):
     assert not (manager.root / snap.id).exists()
 
 
-@pytest.mark.parametrize("kwargs, message", [(dict(max_jobs=0), "max_jobs"), (dict(workers=0), "workers")])
+@pytest.mark.parametrize(
+    "kwargs, message", [(dict(max_jobs=0), "max_jobs"), (dict(workers=0), "workers")]
+)
 def test_bad_parameters(tmp_path, kwargs, message):
     with pytest.raises(ValueError, match=message):
         JobManager(tmp_path, **kwargs)

@@ -32,13 +32,18 @@ def _start_server(port: int, database: Path, dist: Path) -> subprocess.Popen:
         "JETFIELD_LOG_LEVEL": "warning",
     }
     process = subprocess.Popen(
-        [sys.executable, "-m", "app"], cwd=REPO_ROOT, env=env,
-        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+        [sys.executable, "-m", "app"],
+        cwd=REPO_ROOT,
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
     )
     deadline = time.monotonic() + 30
     while time.monotonic() < deadline:
         if process.poll() is not None:
-            raise AssertionError(f"server exited early: {process.stderr.read().decode(errors='replace')}")
+            raise AssertionError(
+                f"server exited early: {process.stderr.read().decode(errors='replace')}"
+            )
         try:
             if httpx.get(f"http://127.0.0.1:{port}/api/health", timeout=1).status_code == 200:
                 return process
@@ -84,7 +89,10 @@ def test_every_acknowledged_save_survives_kill_9(tmp_path: Path, dist: Path) -> 
                             body = {"name": f"w{worker}-{k}", "scene": make_scene(tag)}
                             response = http.post("/api/presets", json=body)
                         else:
-                            response = http.post(f"/api/presets/{shared_id}/versions", json={"scene": make_scene(tag)})
+                            response = http.post(
+                                f"/api/presets/{shared_id}/versions",
+                                json={"scene": make_scene(tag)},
+                            )
                     except httpx.TransportError:
                         return  # the server is gone: this save was never acknowledged
                     if response.status_code != 201:

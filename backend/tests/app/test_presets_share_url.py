@@ -5,9 +5,8 @@ import json
 import re
 import zlib
 
-from jetsolve.scene import validate_scene
-
 from app.settings import REPO_ROOT, Settings
+from jetsolve.scene import validate_scene
 
 SPEC = (REPO_ROOT / "shared" / "schema" / "share-url.md").read_text()
 PREFIX = "1."
@@ -21,7 +20,7 @@ def _encode(document: dict) -> str:
 
 def _decode(payload: str) -> dict:
     assert payload.startswith(PREFIX)
-    data = payload[len(PREFIX):]
+    data = payload[len(PREFIX) :]
     raw = base64.urlsafe_b64decode(data + "=" * (-len(data) % 4))
     return json.loads(zlib.decompress(raw, -15))
 
@@ -36,8 +35,12 @@ def test_the_test_vector_is_a_valid_scene_and_round_trips() -> None:
 
 def test_the_limits_are_stated_and_match_the_server() -> None:
     assert "at most **8000 characters**" in SPEC
-    inflate_limit = int(re.search(r"\*\*([\d,]+) bytes\*\* of JSON", SPEC).group(1).replace(",", ""))
-    frontend = (REPO_ROOT / "frontend" / "src" / "dialogs" / "shareUrl.ts").read_text(encoding="utf-8")
+    inflate_limit = int(
+        re.search(r"\*\*([\d,]+) bytes\*\* of JSON", SPEC).group(1).replace(",", "")
+    )
+    frontend = (REPO_ROOT / "frontend" / "src" / "dialogs" / "shareUrl.ts").read_text(
+        encoding="utf-8"
+    )
     assert f"MAX_INFLATED_BYTES = {inflate_limit:_}" in frontend
     # any link the decoder accepts can be saved as a preset
     assert inflate_limit <= Settings.model_fields["max_preset_bytes"].default

@@ -14,10 +14,12 @@ from app.store import (
     PresetNotFound,
     PresetRepository,
     VersionNotFound,
-    database_url as resolve_url,
     make_engine,
     new_preset_id,
     open_store,
+)
+from app.store import (
+    database_url as resolve_url,
 )
 from app.store.db import DEFAULT_DATABASE_PATH, SQLITE_PRAGMAS
 from app.store.migrate import current_revision, head_revision, upgrade_schema
@@ -52,7 +54,12 @@ def test_upgrading_twice_is_a_no_op(database_url: str) -> None:  # noqa: F811
 
 def test_create_then_get_returns_the_saved_fields(store: PresetRepository) -> None:
     preset = store.create(
-        "<script>alert(1)</script>", SCENE, 1, description="  as is \n", author="Ada", tags=["b", "a", "b"]
+        "<script>alert(1)</script>",
+        SCENE,
+        1,
+        description="  as is \n",
+        author="Ada",
+        tags=["b", "a", "b"],
     )
     assert preset.name == "<script>alert(1)</script>"
     assert preset.description == "  as is \n"
@@ -90,8 +97,15 @@ def test_versions_are_kept_and_each_can_be_opened(store: PresetRepository) -> No
 
 
 def test_search_by_name_and_tag_sorts_and_pages(store: PresetRepository) -> None:
-    made = [store.create(name, SCENE, 1, tags=tags) for name, tags in
-            [("Tornado A", ["3d"]), ("tornado b", ["3d", "wind"]), ("Ring 100%", ["3d"]), ("Shear", ["2d"])]]
+    made = [
+        store.create(name, SCENE, 1, tags=tags)
+        for name, tags in [
+            ("Tornado A", ["3d"]),
+            ("tornado b", ["3d", "wind"]),
+            ("Ring 100%", ["3d"]),
+            ("Shear", ["2d"]),
+        ]
+    ]
     newest_first = [p.id for p in reversed(made)]
     assert [p.id for p in store.search().items] == newest_first
     assert [p.id for p in store.search(descending=False).items] == newest_first[::-1]
@@ -127,12 +141,19 @@ def test_rename_changes_metadata_only(store: PresetRepository) -> None:
 
 
 def test_duplicate_copies_one_version_into_a_new_preset(store: PresetRepository) -> None:
-    preset = store.create("src", json.dumps(make_scene(1.0)), 1, author="Ada", tags=["t"], thumbnail=b"png")
+    preset = store.create(
+        "src", json.dumps(make_scene(1.0)), 1, author="Ada", tags=["t"], thumbnail=b"png"
+    )
     store.add_version(preset.id, json.dumps(make_scene(2.0)), 1)
     copy = store.duplicate(preset.id, name="copy", version=1)
     assert copy.id != preset.id
     assert (copy.name, copy.author, copy.tags, copy.current_version, copy.has_thumbnail) == (
-        "copy", "Ada", ("t",), 1, True)
+        "copy",
+        "Ada",
+        ("t",),
+        1,
+        True,
+    )
     _, version = store.get_version(copy.id)
     assert json.loads(version.scene_json)["particles"][0]["momentum"][0] == 1.0
     with pytest.raises(VersionNotFound):
@@ -153,13 +174,19 @@ def test_delete_removes_versions_and_tags(store: PresetRepository) -> None:
 
 
 def test_unknown_ids_raise_not_found(store: PresetRepository) -> None:
-    for call in (lambda: store.get("nope"), lambda: store.add_version("nope", SCENE, 1),
-                 lambda: store.list_versions("nope"), lambda: store.update("nope", name="x")):
+    for call in (
+        lambda: store.get("nope"),
+        lambda: store.add_version("nope", SCENE, 1),
+        lambda: store.list_versions("nope"),
+        lambda: store.update("nope", name="x"),
+    ):
         with pytest.raises(PresetNotFound, match="nope"):
             call()
 
 
-def test_a_failing_save_leaves_nothing_behind(store: PresetRepository, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_a_failing_save_leaves_nothing_behind(
+    store: PresetRepository, monkeypatch: pytest.MonkeyPatch
+) -> None:
     def broken(*args, **kwargs):
         raise RuntimeError("disk on fire")
 
@@ -226,9 +253,17 @@ def test_sqlite_connections_get_wal_full_sync_and_foreign_keys(tmp_path: Path) -
     engine = make_engine(f"sqlite:///{tmp_path / 'sub' / 'x.sqlite3'}")
     upgrade_schema(engine)
     with engine.connect() as conn:
-        got = {name: str(conn.exec_driver_sql(f"PRAGMA {name}").scalar()).lower() for name, _ in SQLITE_PRAGMAS}
+        got = {
+            name: str(conn.exec_driver_sql(f"PRAGMA {name}").scalar()).lower()
+            for name, _ in SQLITE_PRAGMAS
+        }
     # journal_mode answers a name, the others numbers: synchronous FULL = 2, foreign_keys ON = 1
-    assert got == {"journal_mode": "wal", "synchronous": "2", "foreign_keys": "1", "busy_timeout": "30000"}
+    assert got == {
+        "journal_mode": "wal",
+        "synchronous": "2",
+        "foreign_keys": "1",
+        "busy_timeout": "30000",
+    }
     engine.dispose()
     with sqlite3.connect(tmp_path / "sub" / "x.sqlite3") as raw:
         assert raw.execute("PRAGMA integrity_check").fetchone() == ("ok",)

@@ -36,24 +36,37 @@ def finite_everywhere(value) -> bool:
     return not isinstance(value, float) or math.isfinite(value)
 
 
-def test_projection_of_an_imported_field_reports_sweep_error_slice_and_the_previewed_divergence(fields_api, jobs, tmp_path):
+def test_projection_of_an_imported_field_reports_sweep_error_slice_and_the_previewed_divergence(
+    fields_api, jobs, tmp_path
+):
     field = imported(fields_api, tmp_path)
     r = fields_api.post(f"/api/projections?field={field['id']}&particles=25")
     assert r.status_code == 202, r.text
     job = jobs.wait(r.json()["id"], timeout=120)
     assert job.status == "done", job.error
-    report = fields_api.get(f"/api/jobs/{job.id}").json()["report"]  # through the HTTP layer: strict JSON
+    report = fields_api.get(f"/api/jobs/{job.id}").json()[
+        "report"
+    ]  # through the HTTP layer: strict JSON
     assert finite_everywhere(report)
     # the fit saw the same samples as the preview
-    assert report["divergence"]["inputFdMax"] == pytest.approx(field["divergence"]["fdMax"], rel=1e-9, abs=1e-15)
+    assert report["divergence"]["inputFdMax"] == pytest.approx(
+        field["divergence"]["fdMax"], rel=1e-9, abs=1e-15
+    )
     sweep = report["sweep"]
     # one row per sigma tried (a sweep may stop early once the held-out error keeps rising)
-    assert len(sweep) >= 3 and [row["sigma"] for row in sweep] == sorted(row["sigma"] for row in sweep)
+    assert len(sweep) >= 3 and [row["sigma"] for row in sweep] == sorted(
+        row["sigma"] for row in sweep
+    )
     best = min(sweep, key=lambda row: row["holdoutError"])
-    assert report["sigma"] == pytest.approx(best["sigma"])  # grid layout, automatic sigma: the sweep's best
+    assert report["sigma"] == pytest.approx(
+        best["sigma"]
+    )  # grid layout, automatic sigma: the sweep's best
     assert all(row["condition"] is None or row["condition"] >= 1 for row in sweep)
     # the downsampled baseline is not divergence-free; the particles are, analytically
-    assert report["baseline"]["divergenceFdMax"] > 0 and report["divergence"]["outputAnalyticMax"] < 1e-8
+    assert (
+        report["baseline"]["divergenceFdMax"] > 0
+        and report["divergence"]["outputAnalyticMax"] < 1e-8
+    )
     img = report["errorSlice"]["image"]
     assert (img["width"], img["height"]) == (20, 20) and len(img["levels"]) == 400
     assert img["max"] == pytest.approx(report["max"], rel=1e-6)  # 2D: the slice is the whole grid
@@ -74,16 +87,22 @@ def test_the_solver_can_be_chosen_and_both_fit_the_same_field(fields_api, jobs, 
     field = imported(fields_api, tmp_path)
     reports = {}
     for method in ("sparse", "matrix-free"):
-        r = fields_api.post(f"/api/projections?field={field['id']}&particles=16&sigma=0.5&method={method}")
+        r = fields_api.post(
+            f"/api/projections?field={field['id']}&particles=16&sigma=0.5&method={method}"
+        )
         job = jobs.wait(r.json()["id"], timeout=120)
         assert job.status == "done", job.error
         reports[method] = job.report
     assert reports["sparse"]["method"] != reports["matrix-free"]["method"]
-    assert reports["matrix-free"]["relativeL2"] == pytest.approx(reports["sparse"]["relativeL2"], rel=1e-3)
+    assert reports["matrix-free"]["relativeL2"] == pytest.approx(
+        reports["sparse"]["relativeL2"], rel=1e-3
+    )
 
 
 def test_a_3d_error_slice_is_the_middle_z_slice(fields_api, jobs, tmp_path):
-    x, y, z = np.meshgrid(*[np.linspace(-0.9, 0.9, 10)] * 2, np.linspace(-0.9, 0.9, 6), indexing="ij")
+    x, y, z = np.meshgrid(
+        *[np.linspace(-0.9, 0.9, 10)] * 2, np.linspace(-0.9, 0.9, 6), indexing="ij"
+    )
     v = np.stack([-y, x, 0.2 * np.ones_like(z)], -1)
     path = tmp_path / "swirl.npz"
     write_npz(path, ExportGrid(v, [-1] * 3, [1] * 3))
@@ -92,7 +111,13 @@ def test_a_3d_error_slice_is_the_middle_z_slice(fields_api, jobs, tmp_path):
     job = jobs.wait(r.json()["id"], timeout=180)
     assert job.status == "done", job.error
     es = job.report["errorSlice"]
-    assert (es["axis"], es["index"], es["count"], es["image"]["width"], es["image"]["height"]) == ("z", 3, 6, 10, 10)
+    assert (es["axis"], es["index"], es["count"], es["image"]["width"], es["image"]["height"]) == (
+        "z",
+        3,
+        6,
+        10,
+        10,
+    )
     assert json.dumps(job.report, allow_nan=False)
 
 
@@ -128,7 +153,9 @@ def test_bad_projection_requests_are_refused(fields_api, tmp_path, query, body, 
 
 
 def test_the_uploaded_body_path_still_works_and_is_strict_json(fields_api, jobs, tmp_path):
-    r = fields_api.post("/api/projections?format=npz&particles=16&sigma=0.5", content=vortex_npz(tmp_path))
+    r = fields_api.post(
+        "/api/projections?format=npz&particles=16&sigma=0.5", content=vortex_npz(tmp_path)
+    )
     job = jobs.wait(r.json()["id"], timeout=120)
     assert job.status == "done", job.error
     assert finite_everywhere(fields_api.get(f"/api/jobs/{job.id}").json()["report"])

@@ -27,8 +27,16 @@ def test_example_decodes_to_its_description(path) -> None:
     expected = json.loads(path.with_suffix(".json").read_text())
     batch = decode_batch(data)
     assert len(data) == expected["byteLength"] and len(data) % 4 == 0
-    assert (batch.version, batch.dim, batch.kind) == (expected["version"], expected["dim"], expected["pass"])
-    assert (batch.revision, batch.batch, batch.first_line) == (expected["revision"], expected["batch"], expected["firstLine"])
+    assert (batch.version, batch.dim, batch.kind) == (
+        expected["version"],
+        expected["dim"],
+        expected["pass"],
+    )
+    assert (batch.revision, batch.batch, batch.first_line) == (
+        expected["revision"],
+        expected["batch"],
+        expected["firstLine"],
+    )
     assert len(batch.lines) == len(expected["lines"])
     for (points, speeds), want in zip(batch.lines, expected["lines"]):
         # the examples hold float32-exact numbers: equality, not closeness
@@ -40,7 +48,12 @@ def test_example_decodes_to_its_description(path) -> None:
 def test_encoding_the_description_gives_the_example_bytes(path) -> None:
     d = json.loads(path.with_suffix(".json").read_text())
     data = encode_batch(
-        revision=d["revision"], batch=d["batch"], first_line=d["firstLine"], kind=d["pass"], dim=d["dim"], lines=_lines_of(d)
+        revision=d["revision"],
+        batch=d["batch"],
+        first_line=d["firstLine"],
+        kind=d["pass"],
+        dim=d["dim"],
+        lines=_lines_of(d),
     )
     assert data == path.read_bytes()
 
@@ -49,11 +62,20 @@ def test_encoding_the_description_gives_the_example_bytes(path) -> None:
 def test_round_trip_keeps_float32_values_and_layout(dim: int) -> None:
     rng = np.random.default_rng(dim)
     lines = [(rng.normal(size=(k, dim)), rng.uniform(0, 3, size=k)) for k in (2, 7, 1, 30)]
-    data = encode_batch(revision=2**32 - 1, batch=4, first_line=64, kind="coarse", dim=dim, lines=lines)
-    assert len(data) == encoded_size([2, 7, 1, 30], dim) == HEADER_BYTES + 4 * 4 + 4 * 40 * (dim + 1)
+    data = encode_batch(
+        revision=2**32 - 1, batch=4, first_line=64, kind="coarse", dim=dim, lines=lines
+    )
+    assert (
+        len(data) == encoded_size([2, 7, 1, 30], dim) == HEADER_BYTES + 4 * 4 + 4 * 40 * (dim + 1)
+    )
     assert data[:4] == MAGIC and struct.unpack_from("<HBB", data, 4) == (1, dim, 0)
     batch = decode_batch(data)
-    assert (batch.revision, batch.batch, batch.first_line, batch.kind) == (2**32 - 1, 4, 64, "coarse")
+    assert (batch.revision, batch.batch, batch.first_line, batch.kind) == (
+        2**32 - 1,
+        4,
+        64,
+        "coarse",
+    )
     for (p, s), (p0, s0) in zip(batch.lines, lines):
         np.testing.assert_array_equal(p, p0.astype(np.float32))
         np.testing.assert_array_equal(s, s0.astype(np.float32))

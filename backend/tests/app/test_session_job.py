@@ -12,21 +12,40 @@ from jetsolve.preview import PreviewSettings
 
 def _scene(dim: int) -> dict:
     particles = [
-        {"position": [0.5 * k - 1.0] + [0.3 * (k % 3)] * (dim - 1), "sigma": 0.6, "order": 0,
-         "momentum": [1.0] + [0.5] * (dim - 1)}
+        {
+            "position": [0.5 * k - 1.0] + [0.3 * (k % 3)] * (dim - 1),
+            "sigma": 0.6,
+            "order": 0,
+            "momentum": [1.0] + [0.5] * (dim - 1),
+        }
         for k in range(5)
     ]
-    return {"schemaVersion": 1, "dim": dim, "kernel": {"a": 1.0},
-            "bounds": {"min": [-3.0] * dim, "max": [3.0] * dim}, "particles": particles, "elements": []}
+    return {
+        "schemaVersion": 1,
+        "dim": dim,
+        "kernel": {"a": 1.0},
+        "bounds": {"min": [-3.0] * dim, "max": [3.0] * dim},
+        "particles": particles,
+        "elements": [],
+    }
 
 
 def _job(doc: dict, max_particles: int = 100, hold_full_s: float = 0.0) -> Job:
-    return Job(revision=1, doc=doc, max_particles=max_particles, settings=PreviewSettings(max_lines=20, field="grid"),
-               coarse_count=4, batch_size=8, received=time.perf_counter(), dropped=lambda: 0, hold_full_s=hold_full_s)
+    return Job(
+        revision=1,
+        doc=doc,
+        max_particles=max_particles,
+        settings=PreviewSettings(max_lines=20, field="grid"),
+        coarse_count=4,
+        batch_size=8,
+        received=time.perf_counter(),
+        dropped=lambda: 0,
+        hold_full_s=hold_full_s,
+    )
 
 
 def _pass_of(payload) -> str:
-    """"coarse" or "full" for a batch (byte 7 of the header, session-binary.md), else the message type."""
+    """ "coarse" or "full" for a batch (byte 7 of the header, session-binary.md), else the message type."""
     if isinstance(payload, bytes):
         return "coarse" if payload[7] == 0 else "full"
     return payload["type"] if isinstance(payload, dict) else "solve"
@@ -79,8 +98,15 @@ def test_a_job_failing_inside_its_kernels_threads_restores_them():
     before = numba.get_num_threads()
     doc = _scene(2)
     # 50 samples, over the job's limit of 2: refused after parsing, inside the kernels' threads
-    ring = {"id": "ring", "type": "circle", "order": 0, "center": [0.0, 0.0], "radius": 1.0, "sigma": 0.3,
-            "sampling": {"count": 50}}
+    ring = {
+        "id": "ring",
+        "type": "circle",
+        "order": 0,
+        "center": [0.0, 0.0],
+        "radius": 1.0,
+        "sigma": 0.3,
+        "sampling": {"count": 50},
+    }
     doc["elements"] = [ring]
     messages = []
     job = _job(doc, max_particles=2)

@@ -11,16 +11,35 @@ from app.session.solve_text import SolveTextEncoder
 
 def _particles(shift: float = 0.0) -> list:
     return [
-        {"position": [0.1 + shift, -2.5, 1e-300], "sigma": 0.6, "order": 1, "momentum": [1.0, 2.0, 3.0],
-         "mu": [[0.0, 1.5, -2.25], [1e20, 0.1, 0.2], [0.3, 0.4, -0.7]], "id": "a"},
-        {"position": [1.0, 2.0, 3.0], "sigma": 0.25, "order": 0, "momentum": [-1.0, 0.5, 0.125], "element": "e1"},
+        {
+            "position": [0.1 + shift, -2.5, 1e-300],
+            "sigma": 0.6,
+            "order": 1,
+            "momentum": [1.0, 2.0, 3.0],
+            "mu": [[0.0, 1.5, -2.25], [1e20, 0.1, 0.2], [0.3, 0.4, -0.7]],
+            "id": "a",
+        },
+        {
+            "position": [1.0, 2.0, 3.0],
+            "sigma": 0.25,
+            "order": 0,
+            "momentum": [-1.0, 0.5, 0.125],
+            "element": "e1",
+        },
         {"position": [4.0, 5.0], "sigma": 1.0, "order": 0, "momentum": [0.0, 1.0]},
     ]
 
 
 def _report() -> dict:
-    return {"particles": 3, "constrained": 1, "free": 2, "maxDivergence": 1.5e-12, "warnings": ["w \"quoted\""],
-            "residual": 2e-9, "removedTrace": [{"source": "/particles/0", "trace": 0.5}]}
+    return {
+        "particles": 3,
+        "constrained": 1,
+        "free": 2,
+        "maxDivergence": 1.5e-12,
+        "warnings": ['w "quoted"'],
+        "residual": 2e-9,
+        "removedTrace": [{"source": "/particles/0", "trace": 0.5}],
+    }
 
 
 def test_text_is_json_dumps_of_the_message_again_and_again():

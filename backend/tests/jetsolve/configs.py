@@ -24,7 +24,9 @@ class Config:
         p = rng.normal(size=(n, d))
         mu = rng.normal(size=(n, d, d))
         mu -= np.trace(mu, axis1=1, axis2=2)[:, None, None] / d * np.eye(d)
-        order = {"0": np.zeros(n, int), "1": np.ones(n, int), "mixed": np.arange(n) % 2}[self.orders]
+        order = {"0": np.zeros(n, int), "1": np.ones(n, int), "mixed": np.arange(n) % 2}[
+            self.orders
+        ]
         mu[order == 0] = 0.0
         sigma = rng.uniform(0.4, 1.2, size=n) if self.per_particle_sigma else np.full(n, 0.7)
         return q, p, mu, sigma, order

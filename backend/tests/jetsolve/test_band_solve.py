@@ -52,7 +52,10 @@ def test_helix_band_has_a_hole_between_the_curve_and_the_next_turn():
     end_inner, start_outer = nonzero[gap], nonzero[gap + 1]
     assert start_outer - end_inner > 100 and mags[width] > 0  # the next turn, far out in the band
     # the trimmed tail of the inner group is negligible against the diagonal
-    assert inner <= end_inner and mags[inner + 1 : end_inner + 1].max(initial=0) <= band_solve.INNER_TRIM * mags[0]
+    assert (
+        inner <= end_inner
+        and mags[inner + 1 : end_inner + 1].max(initial=0) <= band_solve.INNER_TRIM * mags[0]
+    )
 
 
 def test_inner_width_of_a_made_up_band():
@@ -95,7 +98,9 @@ def test_pcg_route_solves_like_the_direct_factor(kernels):
     assert np.abs(direct.solve(b) - want).max() <= 1e-11 * np.abs(want).max()
     assert 0 < pcg.iterations <= 2 * 8  # two right-hand sides, a few iterations each
     x, product = pcg.correction(b[:, 0])  # a refinement step: to CORRECTION_RTOL, with M x
-    assert np.linalg.norm(_dense(band, width) @ x - b[:, 0]) <= band_solve.CORRECTION_RTOL * np.linalg.norm(b[:, 0])
+    assert np.linalg.norm(
+        _dense(band, width) @ x - b[:, 0]
+    ) <= band_solve.CORRECTION_RTOL * np.linalg.norm(b[:, 0])
     assert np.abs(product - _dense(band, width) @ x).max() <= 1e-12 * np.abs(b).max()
 
 
@@ -132,7 +137,9 @@ def test_solve_on_the_pcg_route_matches_dense_and_reports_a_bound_of_its_residua
     dense = solve_momenta(q, 1.0, tv, order, tg, dense=True)
     assert pcg.method.startswith("banded PCG")
     scale = np.abs(dense.momenta).max()
-    assert np.abs(pcg.momenta - dense.momenta).max() <= 1e-8 * scale * max(1.0, dense.condition / 1e3)
+    assert np.abs(pcg.momenta - dense.momenta).max() <= 1e-8 * scale * max(
+        1.0, dense.condition / 1e3
+    )
     assert pcg.condition == pytest.approx(dense.condition, rel=0.5)
     assert pcg.residual < 100 * REFINE_BELOW
     # the residual measured independently, on a field truncated further than the solver's check
@@ -157,7 +164,9 @@ def test_inner_group_from_the_pairs_matches_the_assembled_band():
     band, band_width = _helix_band(n)
     mags = band_solve.diagonal_magnitudes(band)
     assert band_width == width and 0 < inner < width / 2
-    assert mags[inner] > 0 and np.all(mags[inner + 1 : inner + 12] == 0)  # the group ends where the gap starts
+    assert mags[inner] > 0 and np.all(
+        mags[inner + 1 : inner + 12] == 0
+    )  # the group ends where the gap starts
     # a straight line has no gap: the whole band is one group
     t = np.arange(60) * 1.0
     line = np.stack([t, 0 * t, 0 * t], 1)

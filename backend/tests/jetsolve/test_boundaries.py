@@ -10,7 +10,11 @@ FORBIDDEN = ("fastapi", "starlette", "pydantic", "uvicorn", "sqlalchemy", "alemb
 
 
 def test_no_jetsolve_module_imports_web_code():
-    modules = sorted(m.name for m in pkgutil.walk_packages(jetsolve.__path__, "jetsolve.") if not m.name.endswith("_vdb_worker"))
+    modules = sorted(
+        m.name
+        for m in pkgutil.walk_packages(jetsolve.__path__, "jetsolve.")
+        if not m.name.endswith("_vdb_worker")
+    )
     assert "jetsolve.field" in modules and "jetsolve.cli" in modules
     code = (
         "import importlib, sys\n"

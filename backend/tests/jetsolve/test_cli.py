@@ -39,7 +39,9 @@ def test_solve_reports_removed_trace(tmp_path, capsys):
 
 def test_sample_npz_layout_and_cell_centres(tmp_path, capsys):
     out = tmp_path / "field.npz"
-    code, _, _ = run(capsys, "sample", TORNADO, "--res", 7, 5, 3, "--bounds", -1, 0, -1, 1, 2, 2, "-o", out)
+    code, _, _ = run(
+        capsys, "sample", TORNADO, "--res", 7, 5, 3, "--bounds", -1, 0, -1, 1, 2, 2, "-o", out
+    )
     assert code == 0
     z = np.load(out)
     assert z["velocity"].shape == (7, 5, 3, 3) and z["velocity"].dtype == np.float32
@@ -52,7 +54,9 @@ def test_sample_npz_layout_and_cell_centres(tmp_path, capsys):
     field = solve_scene(read_scene_file(TORNADO)).field
     i, j, k = 5, 1, 2
     centre = np.array([-1 + (i + 0.5) * 2 / 7, 0 + (j + 0.5) * 2 / 5, -1 + (k + 0.5) * 3 / 3])
-    assert np.allclose(z["velocity"][i, j, k], field.velocity(centre[None])[0], rtol=1e-6, atol=1e-6)
+    assert np.allclose(
+        z["velocity"][i, j, k], field.velocity(centre[None])[0], rtol=1e-6, atol=1e-6
+    )
 
 
 def test_info_json(capsys):
@@ -111,7 +115,12 @@ from jetsolve.formats import vdb as vdb_module  # noqa: E402
 @pytest.fixture
 def ref_npz(tmp_path, capsys):
     out = tmp_path / "ref.npz"
-    assert run(capsys, "sample", TORNADO, "--res", 7, 5, 3, "--bounds", -1, 0, -1, 1, 2, 2, "-o", out)[0] == 0
+    assert (
+        run(capsys, "sample", TORNADO, "--res", 7, 5, 3, "--bounds", -1, 0, -1, 1, 2, 2, "-o", out)[
+            0
+        ]
+        == 0
+    )
     return np.load(out)
 
 
@@ -121,9 +130,32 @@ def test_sample_writes_every_grid_format(tmp_path, capsys, ext, ref_npz):
         pytest.skip(vdb_status().reason)
     out = tmp_path / f"field.{ext}"
     report = tmp_path / "report.json"
-    code, stdout, _ = run(capsys, "sample", TORNADO, "--res", 7, 5, 3, "--bounds", -1, 0, -1, 1, 2, 2, "-o", out, "--report", report)
+    code, stdout, _ = run(
+        capsys,
+        "sample",
+        TORNADO,
+        "--res",
+        7,
+        5,
+        3,
+        "--bounds",
+        -1,
+        0,
+        -1,
+        1,
+        2,
+        2,
+        "-o",
+        out,
+        "--report",
+        report,
+    )
     assert code == 0 and "by finite differences" in stdout
-    field = read_field(out, bounds_min=[-1, 0, -1], bounds_max=[1, 2, 2]) if ext == "vf" else read_field(out)
+    field = (
+        read_field(out, bounds_min=[-1, 0, -1], bounds_max=[1, 2, 2])
+        if ext == "vf"
+        else read_field(out)
+    )
     assert field.resolution == (7, 5, 3)
     np.testing.assert_allclose(field.velocity, ref_npz["velocity"], rtol=1e-6, atol=1e-7)
     doc = json.loads(report.read_text())
@@ -133,7 +165,25 @@ def test_sample_writes_every_grid_format(tmp_path, capsys, ext, ref_npz):
 def test_sample_unreal_preset_and_normalize(tmp_path, capsys, ref_npz):
     out = tmp_path / "u.fga"
     code, stdout, _ = run(
-        capsys, "sample", TORNADO, "--res", 7, 5, 3, "--bounds", -1, 0, -1, 1, 2, 2, "--preset", "unreal", "--normalize", "-o", out
+        capsys,
+        "sample",
+        TORNADO,
+        "--res",
+        7,
+        5,
+        3,
+        "--bounds",
+        -1,
+        0,
+        -1,
+        1,
+        2,
+        2,
+        "--preset",
+        "unreal",
+        "--normalize",
+        "-o",
+        out,
     )
     assert code == 0 and "normalised: velocities scaled by" in stdout
     field = read_field(out)
@@ -141,7 +191,9 @@ def test_sample_unreal_preset_and_normalize(tmp_path, capsys, ref_npz):
     scale = 1 / np.linalg.norm(v, axis=-1).max()
     assert field.resolution == (7, 3, 5)
     np.testing.assert_allclose(field.bounds_max, [100, 200, 200])
-    np.testing.assert_allclose(field.velocity[2, 1, 4], v[2, 4, 1][[0, 2, 1]] * scale, rtol=1e-5, atol=1e-7)
+    np.testing.assert_allclose(
+        field.velocity[2, 1, 4], v[2, 4, 1][[0, 2, 1]] * scale, rtol=1e-5, atol=1e-7
+    )
 
 
 def test_sample_fga_past_128_warns(tmp_path, capsys):
@@ -162,7 +214,9 @@ def test_streamlines_obj_and_ply(tmp_path, capsys):
     text = (tmp_path / "l.obj").read_text().splitlines()
     nverts = sum(t.startswith("v ") for t in text)
     indices = [int(i) for t in text if t.startswith("l ") for i in t.split()[1:]]
-    assert 1 <= sum(t.startswith("l ") for t in text) <= 5 and sorted(indices) == list(range(1, nverts + 1))
+    assert 1 <= sum(t.startswith("l ") for t in text) <= 5 and sorted(indices) == list(
+        range(1, nverts + 1)
+    )
     assert all(t.split()[3] == "0" for t in text if t.startswith("v "))  # 2D scene: z = 0
     code, _, _ = run(capsys, "streamlines", TORNADO, "--max-lines", 5, "-o", tmp_path / "l.ply")
     assert code == 0 and (tmp_path / "l.ply").read_text().startswith("ply\nformat ascii 1.0\n")

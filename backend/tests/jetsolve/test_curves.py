@@ -76,7 +76,9 @@ def test_arc_length_matches_dense_polyline(name):
     curve = CURVES[name]()
     t = np.linspace(0.0, 1.0, 13)
     reference = dense_arc_length(curve, t)
-    np.testing.assert_allclose(curve.arc_length_at(t), reference, rtol=1e-8, atol=1e-8 * curve.arc_length)
+    np.testing.assert_allclose(
+        curve.arc_length_at(t), reference, rtol=1e-8, atol=1e-8 * curve.arc_length
+    )
     assert curve.arc_length == pytest.approx(reference[-1], rel=1e-8)
 
 
@@ -84,7 +86,9 @@ def test_arc_length_matches_dense_polyline(name):
 def test_parameter_at_inverts_arc_length(name):
     curve = CURVES[name]()
     s = np.random.default_rng(3).uniform(0.0, curve.arc_length, 40)
-    np.testing.assert_allclose(curve.arc_length_at(curve.parameter_at(s)), s, atol=1e-11 * curve.arc_length)
+    np.testing.assert_allclose(
+        curve.arc_length_at(curve.parameter_at(s)), s, atol=1e-11 * curve.arc_length
+    )
 
 
 @pytest.mark.parametrize("name", CURVES)
@@ -104,7 +108,9 @@ def test_spacing_sampling_is_uniform_in_arc_length(name, spacing):
         assert total - s[-1] == pytest.approx(actual, rel=1e-6)
         assert np.linalg.norm(samples.positions[-1] - samples.positions[0]) > 0.5 * actual
     else:
-        np.testing.assert_allclose(samples.positions[[0, -1]], curve.position(np.array([0.0, 1.0])), atol=1e-12)
+        np.testing.assert_allclose(
+            samples.positions[[0, -1]], curve.position(np.array([0.0, 1.0])), atol=1e-12
+        )
     np.testing.assert_allclose(samples.positions, curve.position(samples.t), atol=1e-12)
     np.testing.assert_allclose(samples.tangents, curve.tangent(samples.t), atol=1e-12)
     np.testing.assert_allclose(samples.fraction, samples.arc_length / total, atol=1e-15)
@@ -117,7 +123,9 @@ def test_count_sampling(name):
     assert samples.positions.shape == (7, curve.dim)
     assert samples.frames.shape == (7, curve.dim, curve.dim)
     intervals = 7 if curve.closed else 6
-    np.testing.assert_allclose(np.diff(samples.arc_length), curve.arc_length / intervals, rtol=1e-12)
+    np.testing.assert_allclose(
+        np.diff(samples.arc_length), curve.arc_length / intervals, rtol=1e-12
+    )
     single = curve.sample(count=1).arc_length
     assert single[0] == pytest.approx(0.0 if curve.closed else 0.5 * curve.arc_length)
 
@@ -139,7 +147,9 @@ def test_closed_curves_wrap(name):
         np.testing.assert_allclose(curve.tangent(0.0), curve.tangent(1.0), atol=1e-12)
     if name.startswith("bspline") or "circle" in name:  # C2 through the seam
         np.testing.assert_allclose(curve.derivative(0.0), curve.derivative(1.0), atol=1e-10)
-        np.testing.assert_allclose(curve.second_derivative(0.0), curve.second_derivative(1.0), atol=1e-9)
+        np.testing.assert_allclose(
+            curve.second_derivative(0.0), curve.second_derivative(1.0), atol=1e-9
+        )
 
 
 @pytest.mark.parametrize("dim", [2, 3])
@@ -161,7 +171,9 @@ def test_interpolating_splines_pass_through_control_points(kind, closed):
 
 def test_open_bspline_starts_and_ends_at_end_points():
     curve = SplineCurve(POINTS_3D, kind="bspline")
-    np.testing.assert_allclose(curve.position(np.array([0.0, 1.0])), np.array(POINTS_3D)[[0, -1]], atol=1e-12)
+    np.testing.assert_allclose(
+        curve.position(np.array([0.0, 1.0])), np.array(POINTS_3D)[[0, -1]], atol=1e-12
+    )
 
 
 def test_uniform_catmull_rom_tangent_is_half_the_chord():
@@ -225,16 +237,25 @@ def test_helix_radius_rise_and_turning():
     [
         (lambda: SplineCurve([[0.0, 0.0]]), "control_points needs at least 2"),
         (lambda: SplineCurve([[0.0, 0.0], [1.0, 0.0]], closed=True), "at least 3"),
-        (lambda: SplineCurve([[0.0, 0.0], [1.0, 0.0], [1.0, 0.0]]), "control_points 1 and 2 coincide"),
+        (
+            lambda: SplineCurve([[0.0, 0.0], [1.0, 0.0], [1.0, 0.0]]),
+            "control_points 1 and 2 coincide",
+        ),
         (lambda: SplineCurve([[0.0, 0.0, 0.0, 0.0]] * 2), r"shape \(n, 2\) or \(n, 3\)"),
         (lambda: SplineCurve([[0.0, 0.0], [1.0, np.nan]]), "finite"),
         (lambda: SplineCurve([[0.0, 0.0], [1.0, 0.0]], kind="nurbs"), "kind must be one of"),
         (lambda: Circle([0.0, 0.0], -1.0), "radius must be > 0"),
         (lambda: Circle([0.0, 0.0], 1.0, normal=[0.0, 0.0, 1.0]), "normal is 3D only"),
         (lambda: Circle([0.0, 0.0, 0.0], 1.0, normal=[0.0, 0.0, 0.0]), "normal must be non-zero"),
-        (lambda: Helix([0.0, 0.0, 0.0], 1.0, pitch=np.inf, turns=1.0), "pitch must be a finite number"),
+        (
+            lambda: Helix([0.0, 0.0, 0.0], 1.0, pitch=np.inf, turns=1.0),
+            "pitch must be a finite number",
+        ),
         (lambda: Helix([0.0, 0.0, 0.0], 1.0, pitch=1.0, turns=0.0), "turns must be > 0"),
-        (lambda: Helix([0.0, 0.0], 1.0, pitch=1.0, turns=1.0), "center must be a vector of length 3"),
+        (
+            lambda: Helix([0.0, 0.0], 1.0, pitch=1.0, turns=1.0),
+            "center must be a vector of length 3",
+        ),
     ],
 )
 def test_invalid_curves_name_the_parameter(build, message):
@@ -269,8 +290,13 @@ def test_sampling_past_the_limit_is_refused_before_any_sample_is_made():
     from jetsolve.curves import MAX_SAMPLES
 
     helix = Helix([0, 0, 0], 1.0, 1.0, 2.0, [0, 0, 1])
-    with pytest.raises(ValueError, match=f"count {10 ** 12} is more than the limit of {MAX_SAMPLES} samples"):
+    with pytest.raises(
+        ValueError, match=f"count {10**12} is more than the limit of {MAX_SAMPLES} samples"
+    ):
         helix.sample(count=10**12)  # would need terabytes if it were made
-    with pytest.raises(ValueError, match=r"spacing 1e-15 gives .* samples along a curve of length .*, more than the limit of 50"):
+    with pytest.raises(
+        ValueError,
+        match=r"spacing 1e-15 gives .* samples along a curve of length .*, more than the limit of 50",
+    ):
         helix.sample(spacing=1e-15, limit=50)
     assert helix.sample(count=50, limit=50).positions.shape == (50, 3)

@@ -10,9 +10,21 @@ from jetsolve.expansion_cache import expand_element_cached
 from jetsolve.generators import expand_element
 from jetsolve.pipeline import solve_scene
 
-HELIX = {"id": "core", "type": "helix", "order": 1, "center": [0, 0, 0], "axis": [0, 1, 0], "radius": 0.5,
-         "pitch": 1.5, "turns": 2, "sampling": {"count": 8}, "sigma": {"start": 0.4, "end": 1.1}, "speed": 1.0,
-         "frame": "frenet", "gradient": {"mode": "relative", "terms": [{"name": "Rz", "weight": 2.0}]}}
+HELIX = {
+    "id": "core",
+    "type": "helix",
+    "order": 1,
+    "center": [0, 0, 0],
+    "axis": [0, 1, 0],
+    "radius": 0.5,
+    "pitch": 1.5,
+    "turns": 2,
+    "sampling": {"count": 8},
+    "sigma": {"start": 0.4, "end": 1.1},
+    "speed": 1.0,
+    "frame": "frenet",
+    "gradient": {"mode": "relative", "terms": [{"name": "Rz", "weight": 2.0}]},
+}
 
 
 @pytest.fixture(autouse=True)
@@ -60,13 +72,28 @@ def test_large_expansions_are_not_kept_and_the_cache_stays_bounded(monkeypatch):
     kept = [expand_element_cached(dict(HELIX, radius=0.5 + 0.1 * k), 3, 1000) for k in range(3)]
     assert expand_element_cached(dict(HELIX, radius=0.7), 3, 1000) is kept[2]
     assert expand_element_cached(dict(HELIX, radius=0.6), 3, 1000) is kept[1]
-    assert expand_element_cached(dict(HELIX, radius=0.5), 3, 1000) is not kept[0]  # the oldest went out
+    assert (
+        expand_element_cached(dict(HELIX, radius=0.5), 3, 1000) is not kept[0]
+    )  # the oldest went out
 
 
 def test_a_scene_solved_with_kept_expansions_equals_one_solved_from_scratch():
-    doc = {"schemaVersion": 1, "dim": 3, "kernel": {"a": 1.0}, "bounds": {"min": [-3, -1, -3], "max": [3, 5, 3]},
-           "particles": [{"id": "p", "position": [0.0, 2.0, 0.0], "sigma": 0.5, "order": 0, "targetVelocity": [0.5, 0, 0]}],
-           "elements": [HELIX]}
+    doc = {
+        "schemaVersion": 1,
+        "dim": 3,
+        "kernel": {"a": 1.0},
+        "bounds": {"min": [-3, -1, -3], "max": [3, 5, 3]},
+        "particles": [
+            {
+                "id": "p",
+                "position": [0.0, 2.0, 0.0],
+                "sigma": 0.5,
+                "order": 0,
+                "targetVelocity": [0.5, 0, 0],
+            }
+        ],
+        "elements": [HELIX],
+    }
     solve_scene(doc)  # keeps the helix
     moved = copy.deepcopy(doc)
     moved["particles"][0]["position"] = [0.4, 2.0, 0.1]

@@ -9,7 +9,14 @@ largest entry (measured: at most 4e-16).
 import numpy as np
 import pytest
 
-from jetsolve.assembly import assemble, assemble_system, band_column_norms, bandwidth, unknown_layout, upper_pairs
+from jetsolve.assembly import (
+    assemble,
+    assemble_system,
+    band_column_norms,
+    bandwidth,
+    unknown_layout,
+    upper_pairs,
+)
 
 from .configs import CONFIG_IDS, CONFIGS
 
@@ -56,7 +63,9 @@ def _helix(n, spacing=1.0):
 def test_dense_matrix_equals_the_numpy_reference(cfg, a):
     q, _, _, sigma, order = cfg.particles(seed=3)
     want, layout = assemble(q, sigma, order, a, dense=True)
-    got = fast_assembly.dense_matrix(q, sigma, order, a, layout.offsets, layout.sizes, layout.total, not cfg.per_particle_sigma)
+    got = fast_assembly.dense_matrix(
+        q, sigma, order, a, layout.offsets, layout.sizes, layout.total, not cfg.per_particle_sigma
+    )
     assert _rel(got, want) <= RTOL
 
 
@@ -111,7 +120,9 @@ def test_wide_band_and_per_particle_sigma_fall_back_to_the_sparse_form():
     order = np.ones(150, int)
     assert assemble_system(q, np.full(150, 1.0), order, tol=1e-9).kind == "sparse"
     q = _helix(80)
-    assert assemble_system(q, np.linspace(0.8, 1.2, 80), np.ones(80, int), tol=1e-9).kind == "sparse"
+    assert (
+        assemble_system(q, np.linspace(0.8, 1.2, 80), np.ones(80, int), tol=1e-9).kind == "sparse"
+    )
 
 
 def test_band_column_norms_are_the_dense_column_sums():
@@ -120,16 +131,22 @@ def test_band_column_norms_are_the_dense_column_sums():
     fast = assemble_system(q, sigma, order, tol=1e-9, backend="numba")
     ref = assemble_system(q, sigma, order, tol=1e-9, backend="numpy")
     assert fast.kind == ref.kind == "band" and ref.column_norms is None
-    want = np.abs(_band_dense(fast)[np.ix_(fast.index, fast.index)]).sum(axis=0)  # the band's own order
+    want = np.abs(_band_dense(fast)[np.ix_(fast.index, fast.index)]).sum(
+        axis=0
+    )  # the band's own order
     assert np.allclose(fast.column_norms, want, rtol=1e-13, atol=0)  # summed while filling the band
-    assert np.allclose(band_column_norms(ref.matrix), want, rtol=1e-13, atol=0)  # numpy, from the band
+    assert np.allclose(
+        band_column_norms(ref.matrix), want, rtol=1e-13, atol=0
+    )  # numpy, from the band
 
 
 def test_bandwidth_counts_unknowns_of_mixed_orders():
     layout = unknown_layout(np.array([1, 0, 1, 0]), 3)  # sizes 11, 3, 11, 3; offsets 0, 11, 14, 25
     assert bandwidth(layout, np.array([0]), np.array([2])) == 24  # rows 0.. against columns ..24
     assert bandwidth(layout, np.array([3]), np.array([1])) == 16  # rows 11.. against columns ..27
-    assert bandwidth(layout, np.array([], int), np.array([], int)) == 10  # the diagonal blocks alone
+    assert (
+        bandwidth(layout, np.array([], int), np.array([], int)) == 10
+    )  # the diagonal blocks alone
 
 
 def test_unknown_backend_is_refused_by_name():

@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from jetsolve.field import JetField
 from jetsolve.fast_trace_field import AVAILABLE, FastField
+from jetsolve.field import JetField
 from jetsolve.solve import solve_momenta
 from jetsolve.streamlines import (
     TraceCancelled,
@@ -47,13 +47,20 @@ def _jets(d, n, seed, box=2.0):
 def _assert_same_lines(ref, fast, atol):
     assert len(ref) == len(fast)
     for a, b in zip(ref, fast):
-        assert (a.stop_forward, a.stop_backward, a.closed) == (b.stop_forward, b.stop_backward, b.closed)
+        assert (a.stop_forward, a.stop_backward, a.closed) == (
+            b.stop_forward,
+            b.stop_backward,
+            b.closed,
+        )
         assert a.points.shape == b.points.shape and a.seed_index == b.seed_index
         np.testing.assert_allclose(b.points, a.points, rtol=0, atol=atol)
-        np.testing.assert_allclose(b.speeds, a.speeds, rtol=0, atol=atol * max(1.0, float(a.speeds.max())))
+        np.testing.assert_allclose(
+            b.speeds, a.speeds, rtol=0, atol=atol * max(1.0, float(a.speeds.max()))
+        )
 
 
 # -- fast path against the reference on the same field ---------------------------------
+
 
 @pytest.mark.parametrize("d", [2, 3])
 @pytest.mark.parametrize("mode", ["exact", "grid"])
@@ -63,7 +70,9 @@ def test_fast_path_traces_the_reference_lines(d, mode, method):
     lo, hi = (-2.0,) * d, (2.0,) * d
     fast = FastField.for_field(field, mode, lo, hi)
     seeds = np.random.default_rng(7).uniform(-1.9, 1.9, (25, d))
-    params = TraceParams(method=method, step=0.04, max_steps=400, max_length=6.0, bounds_min=lo, bounds_max=hi)
+    params = TraceParams(
+        method=method, step=0.04, max_steps=400, max_length=6.0, bounds_min=lo, bounds_max=hi
+    )
     ref = trace_streamlines(fast.__call__, seeds, params)  # a plain callable: the reference tracer
     got = trace_streamlines(fast, seeds, params)
     # RK4 does the same float operations in the same order; DOPRI5's error sum is ordered differently.
@@ -79,12 +88,16 @@ def test_fast_path_traces_the_reference_turn_limited_lines(d, mode):
     lo, hi = (-2.0,) * d, (2.0,) * d
     fast = FastField.for_field(field, mode, lo, hi)
     seeds = np.random.default_rng(11).uniform(-1.9, 1.9, (100, d))
-    params = TraceParams(step=0.2, max_turn=0.2, max_steps=400, max_length=6.0, bounds_min=lo, bounds_max=hi)
+    params = TraceParams(
+        step=0.2, max_turn=0.2, max_steps=400, max_length=6.0, bounds_min=lo, bounds_max=hi
+    )
     ref = trace_streamlines(fast.__call__, seeds, params)
     got = trace_streamlines(fast, seeds, params)
     _assert_same_lines(ref, got, atol=1e-12)
     # the steps were shortened, within bounds (the first and last chords may be cut at the box or a stop)
-    chords = np.concatenate([np.linalg.norm(np.diff(line.points, axis=0), axis=1)[1:-1] for line in got])
+    chords = np.concatenate(
+        [np.linalg.norm(np.diff(line.points, axis=0), axis=1)[1:-1] for line in got]
+    )
     assert 0.9 * 0.2 / 16 <= chords.min() < 0.5 * 0.2  # a chord is a little shorter than its step
     assert sum(line.closed for line in got) >= 1
 
@@ -94,7 +107,9 @@ def test_fast_exact_field_evaluates_the_jet_field():
         field = _jets(d, 40, seed=11)
         pts = np.random.default_rng(1).uniform(-3, 3, (500, d))
         want = field.velocity(pts)
-        np.testing.assert_allclose(FastField.exact(field)(pts), want, rtol=0, atol=1e-12 * np.abs(want).max())
+        np.testing.assert_allclose(
+            FastField.exact(field)(pts), want, rtol=0, atol=1e-12 * np.abs(want).max()
+        )
 
 
 def test_stop_reasons_agree_on_every_kind_of_stop():
@@ -107,9 +122,21 @@ def test_stop_reasons_agree_on_every_kind_of_stop():
     cases = [
         (sampled, [[0.0, 0.5]], _params(step=0.01, max_steps=5000, **box)),
         (sampled, [[0.0, 0.5]], _params(step=0.01, min_speed=0.1, **box)),
-        (FastField.sampled(uniform, (-2.0, -2.0), (2.0, 2.0), 0.1), [[0.0, 0.0]], _params(step=0.1, max_steps=7)),
-        (FastField.sampled(rotation_2d, (-3.0, -3.0), (3.0, 3.0), 0.1), [[1.0, 0.0]], _params(step=0.07, max_length=0.5)),
-        (FastField.sampled(rotation_2d, (-3.0, -3.0), (3.0, 3.0), 0.1), [[1.0, 0.0], [0.4, 0.1]], _params()),
+        (
+            FastField.sampled(uniform, (-2.0, -2.0), (2.0, 2.0), 0.1),
+            [[0.0, 0.0]],
+            _params(step=0.1, max_steps=7),
+        ),
+        (
+            FastField.sampled(rotation_2d, (-3.0, -3.0), (3.0, 3.0), 0.1),
+            [[1.0, 0.0]],
+            _params(step=0.07, max_length=0.5),
+        ),
+        (
+            FastField.sampled(rotation_2d, (-3.0, -3.0), (3.0, 3.0), 0.1),
+            [[1.0, 0.0], [0.4, 0.1]],
+            _params(),
+        ),
     ]
     seen = set()
     for field, seeds, params in cases:
@@ -122,8 +149,13 @@ def test_stop_reasons_agree_on_every_kind_of_stop():
 
 def test_seed_outside_the_box_and_zero_field_stop_at_once():
     box = dict(bounds_min=(-1, -1), bounds_max=(1, 1))
-    (line,) = trace_streamlines(FastField.sampled(uniform, (-4, -4), (4, 4), 0.5), [[3.0, 0.0]], _params(**box))
-    assert line.points.shape == (1, 2) and (line.stop_forward, line.stop_backward) == ("bounds", "bounds")
+    (line,) = trace_streamlines(
+        FastField.sampled(uniform, (-4, -4), (4, 4), 0.5), [[3.0, 0.0]], _params(**box)
+    )
+    assert line.points.shape == (1, 2) and (line.stop_forward, line.stop_backward) == (
+        "bounds",
+        "bounds",
+    )
     zero = FastField.exact(JetField(np.zeros((0, 2)), np.zeros((0, 2))))
     (line,) = trace_streamlines(zero, [[0.2, 0.1]], _params())
     assert (line.stop_forward, line.stop_backward) == ("stagnation", "stagnation")
@@ -132,8 +164,11 @@ def test_seed_outside_the_box_and_zero_field_stop_at_once():
 
 # -- known streamlines on the fast path ----------------------------------------------
 
+
 def test_fast_spin_one_jet_gives_closed_loops_around_it():
-    field = JetField(positions=[[0.0, 0.0]], momenta=[[0.0, 0.0]], mu=[[[0.0, -1.0], [1.0, 0.0]]], sigma=0.5)
+    field = JetField(
+        positions=[[0.0, 0.0]], momenta=[[0.0, 0.0]], mu=[[[0.0, -1.0], [1.0, 0.0]]], sigma=0.5
+    )
     radii = np.array([0.1, 0.25, 0.5, 0.9])
     angles = np.array([0.0, 1.0, 2.0, 3.0])
     seeds = radii[:, None] * np.stack([np.cos(angles), np.sin(angles)], axis=1)
@@ -150,7 +185,9 @@ def test_fast_spin_one_jet_gives_closed_loops_around_it():
 
 def test_fast_grid_of_a_spin_one_jet_still_closes_its_loops():
     # the interpolated field: radius conserved to the grid's accuracy, the loops still close
-    field = JetField(positions=[[0.0, 0.0]], momenta=[[0.0, 0.0]], mu=[[[0.0, -1.0], [1.0, 0.0]]], sigma=0.5)
+    field = JetField(
+        positions=[[0.0, 0.0]], momenta=[[0.0, 0.0]], mu=[[[0.0, -1.0], [1.0, 0.0]]], sigma=0.5
+    )
     fast = FastField.for_field(field, "grid", (-1.5, -1.5), (1.5, 1.5))
     radii = np.array([0.25, 0.5, 0.9])
     seeds = np.stack([radii, np.zeros(3)], axis=1)
@@ -199,14 +236,19 @@ def test_fast_uniform_field_gives_straight_lines_clipped_to_the_box(method):
     for seed, line in zip(seeds, lines):
         assert (line.stop_forward, line.stop_backward) == ("bounds", "bounds")
         rel = line.points - seed
-        np.testing.assert_allclose(rel[:, 0] * direction[1] - rel[:, 1] * direction[0], 0.0, atol=1e-12)
+        np.testing.assert_allclose(
+            rel[:, 0] * direction[1] - rel[:, 1] * direction[0], 0.0, atol=1e-12
+        )
         for end in (line.points[0], line.points[-1]):
             assert np.all(end >= lo) and np.all(end <= hi)
-            assert (np.isclose(end, lo, rtol=0, atol=1e-12) | np.isclose(end, hi, rtol=0, atol=1e-12)).any()
+            assert (
+                np.isclose(end, lo, rtol=0, atol=1e-12) | np.isclose(end, hi, rtol=0, atol=1e-12)
+            ).any()
         np.testing.assert_allclose(line.speeds, math.hypot(1.0, 0.5), rtol=1e-12)
 
 
 # -- evenly spaced lines on the fast path ------------------------------------------------
+
 
 @pytest.mark.parametrize("method", METHODS)
 def test_fast_evenly_spaced_lines_keep_separation_and_cover_the_box(method):
@@ -261,7 +303,9 @@ def test_fast_evenly_spaced_batches_and_cancellation():
     fast = FastField.sampled(vortices, (-1.3, -1.3), (1.3, 1.3), 0.02)
     batches = []
     stop = [False]
-    for batch in iter_evenly_spaced_2d(fast, params, 0.05, max_lines=300, should_stop=lambda: stop[0]):
+    for batch in iter_evenly_spaced_2d(
+        fast, params, 0.05, max_lines=300, should_stop=lambda: stop[0]
+    ):
         batches.append(batch)
         stop[0] = len(batches) == 2  # a newer edit arrived after the second batch
     assert len(batches) == 2 and all(batches)
@@ -270,6 +314,7 @@ def test_fast_evenly_spaced_batches_and_cancellation():
 
 
 # -- batches and cancellation -------------------------------------------------------
+
 
 def test_fast_batches_match_a_single_trace_and_stop_when_asked():
     fast = FastField.sampled(vortices, (-1.3, -1.3), (1.3, 1.3), 0.02)
@@ -282,7 +327,9 @@ def test_fast_batches_match_a_single_trace_and_stop_when_asked():
         np.testing.assert_array_equal(a.points, b.points)
     stop = [False]
     got = []
-    for batch in iter_streamline_batches(fast, seeds, params, batch_size=3, should_stop=lambda: stop[0]):
+    for batch in iter_streamline_batches(
+        fast, seeds, params, batch_size=3, should_stop=lambda: stop[0]
+    ):
         got.append(batch)
         stop[0] = True
     assert [len(b) for b in got] == [3]
@@ -306,6 +353,7 @@ def test_fast_field_dimension_and_grid_are_checked():
 
 # -- the interpolated grid against the exact field ----------------------------------------
 
+
 @pytest.mark.parametrize("d", [2, 3])
 def test_grid_velocity_is_within_its_stated_error(d):
     field = _jets(d, 30, seed=5)
@@ -313,7 +361,9 @@ def test_grid_velocity_is_within_its_stated_error(d):
     pts = np.random.default_rng(2).uniform(-2, 2, (3000, d))
     want = field.velocity(pts)
     err = np.abs(grid(pts) - want).max() / np.abs(want).max()
-    assert err < {2: 1e-3, 3: 6e-3}[d]  # module notes: ~2.6e-4 (sigma/6) and ~3e-3 (sigma/3) measured
+    assert (
+        err < {2: 1e-3, 3: 6e-3}[d]
+    )  # module notes: ~2.6e-4 (sigma/6) and ~3e-3 (sigma/3) measured
 
 
 @pytest.mark.parametrize("shape", [(43, 43, 43), (67, 67), (2, 3, 5), (5, 2), (7, 1, 4)])
@@ -324,12 +374,19 @@ def test_compiled_prefilter_gives_scipys_spline_coefficients(shape):
 
     d = len(shape)
     values = np.random.default_rng(3).normal(size=shape + (d,))
-    want = np.stack([ndimage.spline_filter(values[..., c], order=3, output=np.float64, mode="mirror")
-                     for c in range(d)], axis=-1)
+    want = np.stack(
+        [
+            ndimage.spline_filter(values[..., c], order=3, output=np.float64, mode="mirror")
+            for c in range(d)
+        ],
+        axis=-1,
+    )
     v = np.zeros(shape + (1,) * (3 - d) + (3,))
     v[..., :d] = values.reshape(v.shape[:3] + (d,))
     bspline_prefilter(v)
-    np.testing.assert_allclose(v[..., :d].reshape(want.shape), want, rtol=0, atol=1e-12 * np.abs(want).max())
+    np.testing.assert_allclose(
+        v[..., :d].reshape(want.shape), want, rtol=0, atol=1e-12 * np.abs(want).max()
+    )
     assert not v[..., d:].any()
 
 
@@ -350,12 +407,19 @@ def test_grid_lines_stay_close_to_exact_lines(d):
     params = TraceParams(step=0.05, max_length=3.0, max_steps=1000, bounds_min=lo, bounds_max=hi)
     a = trace_streamlines(exact, seeds, params)
     b = trace_streamlines(grid, seeds, params)
-    same = np.mean([(x.stop_forward, x.stop_backward) == (y.stop_forward, y.stop_backward) for x, y in zip(a, b)])
+    same = np.mean(
+        [
+            (x.stop_forward, x.stop_backward) == (y.stop_forward, y.stop_backward)
+            for x, y in zip(a, b)
+        ]
+    )
     dev = []
     for x, y in zip(a, b):
         parts = []
-        for px, py in ((x.points[x.seed_index :], y.points[y.seed_index :]),
-                       (x.points[: x.seed_index + 1][::-1], y.points[: y.seed_index + 1][::-1])):
+        for px, py in (
+            (x.points[x.seed_index :], y.points[y.seed_index :]),
+            (x.points[: x.seed_index + 1][::-1], y.points[: y.seed_index + 1][::-1]),
+        ):
             m = min(len(px), len(py))
             parts.append(np.abs(px[:m] - py[:m]).max())
         dev.append(max(parts))
@@ -369,16 +433,30 @@ def test_grid_lines_stay_close_to_exact_lines(d):
 
 # -- the preview's field modes ----------------------------------------------------------
 
+
 def _scene_3d(n=12):
     rng = np.random.default_rng(8)
     particles = []
     for _ in range(n):
         mu = rng.normal(size=(3, 3))
         mu -= np.trace(mu) / 3 * np.eye(3)
-        particles.append({"position": rng.uniform(-1.5, 1.5, 3).tolist(), "sigma": 0.6, "order": 1,
-                          "momentum": rng.normal(size=3).tolist(), "mu": mu.tolist()})
-    return {"schemaVersion": 1, "dim": 3, "kernel": {"a": 1.0}, "bounds": {"min": [-2, -2, -2], "max": [2, 2, 2]},
-            "particles": particles, "elements": []}
+        particles.append(
+            {
+                "position": rng.uniform(-1.5, 1.5, 3).tolist(),
+                "sigma": 0.6,
+                "order": 1,
+                "momentum": rng.normal(size=3).tolist(),
+                "mu": mu.tolist(),
+            }
+        )
+    return {
+        "schemaVersion": 1,
+        "dim": 3,
+        "kernel": {"a": 1.0},
+        "bounds": {"min": [-2, -2, -2], "max": [2, 2, 2]},
+        "particles": particles,
+        "elements": [],
+    }
 
 
 def test_preview_exact_mode_traces_the_reference_lines():
@@ -405,9 +483,11 @@ def test_preview_grid_mode_and_field_validation():
 def test_a_grid_too_fine_for_the_box_falls_back_to_the_exact_field():
     from jetsolve.fast_trace_field import AUTO_GRID_NODES
 
-    field = JetField([[0.0, 0.0, 0.0]], [[1.0, 0.0, 0.0]], sigma=0.05)  # cell 0.0167 over a box of 4
+    field = JetField(
+        [[0.0, 0.0, 0.0]], [[1.0, 0.0, 0.0]], sigma=0.05
+    )  # cell 0.0167 over a box of 4
     fast = FastField.for_field(field, "grid", (-2.0,) * 3, (2.0,) * 3)
-    assert fast.mode == "exact" and (4 / (0.05 / 3)) ** 3 > AUTO_GRID_NODES[3]
+    assert fast.mode == "exact" and AUTO_GRID_NODES[3] < (4 / (0.05 / 3)) ** 3
     assert FastField.for_field(field, "grid", (-0.2,) * 3, (0.2,) * 3).mode == "grid"
 
 
@@ -417,11 +497,17 @@ VORTEX_PAIR_2D = Path(__file__).resolve().parents[3] / "examples" / "vortex-pair
 def test_preview_limits_the_turn_of_rk4_steps_only():
     import jetsolve.preview as preview
 
-    for doc, want in ((json.loads(VORTEX_PAIR_2D.read_text()), preview.MAX_TURN), (_scene_3d(), preview.MAX_TURN_3D)):
+    for doc, want in (
+        (json.loads(VORTEX_PAIR_2D.read_text()), preview.MAX_TURN),
+        (_scene_3d(), preview.MAX_TURN_3D),
+    ):
         solution = preview.solve_scene(doc)
         assert preview.trace_params(solution, preview.PreviewSettings()).max_turn == want
         assert preview.coarse_params(solution).max_turn == want
-        assert preview.trace_params(solution, preview.PreviewSettings(method="dopri5")).max_turn is None
+        assert (
+            preview.trace_params(solution, preview.PreviewSettings(method="dopri5")).max_turn
+            is None
+        )
 
 
 @pytest.mark.parametrize("field", ["exact", "grid", "reference"])
@@ -434,7 +520,9 @@ def test_preview_lines_turn_smoothly_round_vortex_cores(field):
         for line in lines:
             chords = np.diff(line.points, axis=0)
             length = np.linalg.norm(chords, axis=1)
-            cos = np.einsum("ij,ij->i", chords[:-1], chords[1:]) / np.maximum(length[:-1] * length[1:], 1e-300)
+            cos = np.einsum("ij,ij->i", chords[:-1], chords[1:]) / np.maximum(
+                length[:-1] * length[1:], 1e-300
+            )
             visible = (length[:-1] >= step / 4) & (length[1:] >= step / 4)
             if visible.any():
                 worst = max(worst, float(np.arccos(np.clip(cos[visible], -1, 1)).max()))

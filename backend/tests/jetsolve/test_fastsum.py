@@ -89,7 +89,9 @@ def test_truncated_field_within_stated_bound(dim):
     p = rng.normal(size=(n, dim))
     mu = rng.normal(size=(n, dim, dim))
     sigma = rng.uniform(0.3, 0.8, n)
-    x = np.concatenate([rng.uniform(-4, 4, size=(300, dim)), rng.normal(scale=0.2, size=(200, dim))])
+    x = np.concatenate(
+        [rng.uniform(-4, 4, size=(300, dim)), rng.normal(scale=0.2, size=(200, dim))]
+    )
     exact = JetField(q, p, mu, sigma, tol=0.0, backend="numpy").velocity_and_gradient(x)
     mass = particle_mass(p, mu, sigma)
     for tol in (1e-4, 1e-9):
@@ -117,13 +119,17 @@ def test_grid_velocity_equals_numpy_reference(dim, orders, tol, monkeypatch):
     assert _rel(got, want) <= 1e-12
 
 
-def test_a_2d_grid_is_the_same_from_the_field_s_kept_plane_groups_and_from_groups_binned_per_call(monkeypatch):
+def test_a_2d_grid_is_the_same_from_the_field_s_kept_plane_groups_and_from_groups_binned_per_call(
+    monkeypatch,
+):
     q, p, mu, sigma = _particles(2, "mixed", True, n=80, box=2.0)
     f = JetField(q, p, mu, sigma, a=0.7, backend="numba")
     axes = [np.linspace(-2.0, 2.0, 11), np.linspace(-1.5, 2.5, 23)]
     binnings = []
     real_plane_groups = fastsum.plane_groups
-    monkeypatch.setattr(fastsum, "plane_groups", lambda groups: binnings.append(1) or real_plane_groups(groups))
+    monkeypatch.setattr(
+        fastsum, "plane_groups", lambda groups: binnings.append(1) or real_plane_groups(groups)
+    )
     kept = f.velocity_on_grid(axes)
     f.velocity_on_grid([axes[0] + 0.1, axes[1]])  # a second grid (the next sampling slab)
     assert len(binnings) == 1  # binned once, kept on the field
@@ -143,7 +149,11 @@ def test_velocity_on_grid_checks_axes():
 @pytest.mark.parametrize("tol", [0.0, 1e-9])
 def test_divergence_free_for_a_one(dim, tol):
     q, p, mu, sigma = _particles(dim, "mixed", True, n=60)
-    g = JetField(q, p, mu, sigma, a=1.0, tol=tol, backend="numba").velocity_and_gradient(_points(dim)).gradient
+    g = (
+        JetField(q, p, mu, sigma, a=1.0, tol=tol, backend="numba")
+        .velocity_and_gradient(_points(dim))
+        .gradient
+    )
     div = np.trace(g, axis1=1, axis2=2)
     assert np.abs(div).max() <= 1e-12 * np.abs(g).max()
 
@@ -153,15 +163,19 @@ def test_lone_one_jet_gradient_relation_3d():
     mu = rng.normal(size=(3, 3))
     mu -= np.trace(mu) / 3 * np.eye(3)
     sigma = 0.7
-    g = JetField(np.zeros((1, 3)), np.zeros((1, 3)), mu[None], sigma, backend="numba").velocity_and_gradient(
-        np.zeros((1, 3))
-    ).gradient[0]
+    g = (
+        JetField(np.zeros((1, 3)), np.zeros((1, 3)), mu[None], sigma, backend="numba")
+        .velocity_and_gradient(np.zeros((1, 3)))
+        .gradient[0]
+    )
     expected = (4 * mu - mu.T) / sigma**2
     assert np.allclose(g, expected, rtol=0, atol=1e-13 * np.abs(expected).max())
 
 
 def test_exp_relative_error_over_the_whole_range():
-    y = np.concatenate([np.linspace(0.0, 708.0, 1_000_001), np.random.default_rng(0).uniform(0.0, 40.0, 200_000)])
+    y = np.concatenate(
+        [np.linspace(0.0, 708.0, 1_000_001), np.random.default_rng(0).uniform(0.0, 40.0, 200_000)]
+    )
     want = np.exp(-y)
     rel = np.abs(fastsum.exp_neg(y) - want) / want
     assert rel.max() <= fastsum.EXP_REL_ERROR
@@ -210,12 +224,19 @@ def test_far_points_and_spread_out_particles(monkeypatch):
     monkeypatch.setattr(field_module, "DENSE_PAIR_LIMIT", 0)
     q, p, mu, sigma = _particles(3, "1", False, n=60)
     q[30:] += 1e4
-    x = np.concatenate([_points(3, m=100), _points(3, m=100) + 1e4, [[5e3, 5e3, 5e3], [-1e300, 0.0, 0.0]]])
+    x = np.concatenate(
+        [_points(3, m=100), _points(3, m=100) + 1e4, [[5e3, 5e3, 5e3], [-1e300, 0.0, 0.0]]]
+    )
     fast = JetField(q, p, mu, sigma, tol=1e-9, backend="numba")
     groups = fast._fast_groups
-    assert all(int(np.prod(g.shape)) <= max(fastsum.MIN_CELL_LIMIT, fastsum.CELLS_PER_PARTICLE * g.n) for g in groups)
+    assert all(
+        int(np.prod(g.shape)) <= max(fastsum.MIN_CELL_LIMIT, fastsum.CELLS_PER_PARTICLE * g.n)
+        for g in groups
+    )
     got = fast.velocity_and_gradient(x)
-    want = JetField(q, p, mu, sigma, tol=1e-9, backend="numpy").velocity_and_gradient(x[:-1])  # cKDTree overflows on 1e300
+    want = JetField(q, p, mu, sigma, tol=1e-9, backend="numpy").velocity_and_gradient(
+        x[:-1]
+    )  # cKDTree overflows on 1e300
     assert _rel(got.velocity[:-1], want.velocity) <= 1e-12
     assert _rel(got.gradient[:-1], want.gradient) <= 1e-12
     assert np.all(got.velocity[-2:] == 0.0) and np.all(got.gradient[-2:] == 0.0)
@@ -256,7 +277,14 @@ def test_bad_backend_is_named():
     ],
 )
 def test_bin_particles_names_bad_inputs(kwargs, message):
-    args = dict(positions=np.zeros((2, 3)), momenta=np.zeros((2, 3)), mu=None, s=1.0, ac=1.0, radius=np.ones(2))
+    args = dict(
+        positions=np.zeros((2, 3)),
+        momenta=np.zeros((2, 3)),
+        mu=None,
+        s=1.0,
+        ac=1.0,
+        radius=np.ones(2),
+    )
     args.update(kwargs)
     with pytest.raises(ValueError, match=message):
         fastsum.bin_particles(**args)
@@ -289,9 +317,8 @@ def test_kernel_threads_is_per_thread_and_restored():
     with fastsum.kernel_threads(None):
         assert numba.get_num_threads() == everyone
     for bad in (0, -1, 1.5, True):
-        with pytest.raises(ValueError, match="count"):
-            with fastsum.kernel_threads(bad):
-                pass
+        with pytest.raises(ValueError, match="count"), fastsum.kernel_threads(bad):
+            pass
 
 
 @pytest.mark.parametrize("dim", [2, 3])

@@ -34,8 +34,14 @@ def source_3d(n=10) -> GridField:
 def test_summary_of_a_linear_source_has_its_exact_divergence():
     s = summarize(source_3d())
     # div (x, y, 2z) = 4; central differences are exact on linear fields
-    assert s.div_max == pytest.approx(4.0, abs=1e-10) and s.div_mean == pytest.approx(4.0, abs=1e-10)
-    assert s.resolution == (10, 10, 10) and s.bounds_min == (-1.0, -1.0, -1.0) and s.spacing == pytest.approx((0.2,) * 3)
+    assert s.div_max == pytest.approx(4.0, abs=1e-10) and s.div_mean == pytest.approx(
+        4.0, abs=1e-10
+    )
+    assert (
+        s.resolution == (10, 10, 10)
+        and s.bounds_min == (-1.0, -1.0, -1.0)
+        and s.spacing == pytest.approx((0.2,) * 3)
+    )
     assert s.div_relative == pytest.approx(4.0 * 0.2 / s.max_speed)
 
 
@@ -48,7 +54,9 @@ def test_node_sampled_files_become_cells_half_a_spacing_wider():
     v = np.zeros((5, 3, 2))
     v[..., 0] = 1.0
     data = cell_grid_field(ImportedField(v, [0, 0], [4, 1], "node"))
-    assert data.grid.bounds_min == pytest.approx([-0.5, -0.25]) and data.grid.bounds_max == pytest.approx([4.5, 1.25])
+    assert data.grid.bounds_min == pytest.approx(
+        [-0.5, -0.25]
+    ) and data.grid.bounds_max == pytest.approx([4.5, 1.25])
     # the samples stay where the file put them
     assert data.grid.axis(0) == pytest.approx([0, 1, 2, 3, 4])
 
@@ -77,7 +85,12 @@ def test_levels_dequantise_to_within_half_a_level():
 def test_symmetric_images_put_zero_mid_scale():
     img = scalar_image(np.array([[-1.0, 0.0], [0.25, 0.5]]), symmetric=True)
     assert (img.vmin, img.vmax) == (-1.0, 1.0)
-    assert img.levels().tolist() == [0, round(1.25 / 2 * LEVELS), round(LEVELS / 2), round(1.5 / 2 * LEVELS)]
+    assert img.levels().tolist() == [
+        0,
+        round(1.25 / 2 * LEVELS),
+        round(LEVELS / 2),
+        round(1.5 / 2 * LEVELS),
+    ]
 
 
 def test_big_slices_are_block_averaged_to_the_size_limit():
@@ -119,7 +132,12 @@ def test_3d_streamlines_follow_the_in_plane_velocity_of_the_slice():
 
 @pytest.mark.parametrize(
     "dim, axis, index, text",
-    [(2, 0, None, "axis"), (2, None, 3, "index"), (3, 3, None, "axis"), (3, 2, 10, "index must be in [0, 9]")],
+    [
+        (2, 0, None, "axis"),
+        (2, None, 3, "index"),
+        (3, 3, None, "axis"),
+        (3, 2, 10, "index must be in [0, 9]"),
+    ],
 )
 def test_bad_slices_are_refused_naming_the_parameter(dim, axis, index, text):
     data = rotation_2d(10) if dim == 2 else source_3d(10)

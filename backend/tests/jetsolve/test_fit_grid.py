@@ -38,7 +38,10 @@ def test_products_are_the_sparse_matrix_and_its_transpose(d, order):
     assert np.abs(design.matvec(c).ravel() - want_fwd).max() <= 1e-12 * np.abs(want_fwd).max()
     assert np.abs(design.rmatvec(r) - want_adj).max() <= 1e-12 * np.abs(want_adj).max()
     # <A c, r> = <c, A^T r>: the two products are adjoint to rounding
-    assert abs(design.matvec(c).ravel() @ r - c @ design.rmatvec(r)) <= 1e-12 * np.abs(want_fwd).max() * np.abs(r).sum()
+    assert (
+        abs(design.matvec(c).ravel() @ r - c @ design.rmatvec(r))
+        <= 1e-12 * np.abs(want_fwd).max() * np.abs(r).sum()
+    )
 
 
 @pytest.mark.parametrize("d", [2, 3])
@@ -47,12 +50,15 @@ def test_gram_blocks_are_the_diagonal_blocks_of_the_normal_matrix(d, order):
     grid, q, sigma, orders = _case(d, order, seed=2)
     weights = (np.random.default_rng(3).random(int(np.prod(grid.resolution))) > 0.2).astype(float)
     A, layout = design_matrix(grid.points(), q, sigma, orders)
-    normal = (A.T @ (weights.repeat(d)[:, None] * A.toarray()))
+    normal = A.T @ (weights.repeat(d)[:, None] * A.toarray())
     blocks = GridDesign(grid, q, sigma, orders).gram_blocks(weights)
     for b in range(q.shape[0]):
         k = layout.sizes[b]
         idx = layout.offsets[b] + np.arange(k)
-        assert np.abs(blocks[b][:k, :k] - normal[np.ix_(idx, idx)]).max() <= 1e-12 * np.abs(normal).max()
+        assert (
+            np.abs(blocks[b][:k, :k] - normal[np.ix_(idx, idx)]).max()
+            <= 1e-12 * np.abs(normal).max()
+        )
 
 
 def _smooth_case(d, order):
@@ -75,9 +81,22 @@ def _smooth_case(d, order):
 def test_matrix_free_fit_equals_sparse_fit(d, order, preconditioner):
     grid, v, q, sigma, weights = _smooth_case(d, order)
     # 1-jets are worse conditioned: a larger ridge keeps the iteration count of the test small
-    kw = dict(weights=weights, ridge=1e-6 if order == 0 else 1e-5, tol=FIT_TOL)  # the same truncation
+    kw = dict(
+        weights=weights, ridge=1e-6 if order == 0 else 1e-5, tol=FIT_TOL
+    )  # the same truncation
     sparse = fit_grid(grid, v, q, sigma, order, method="sparse", **kw)
-    free = fit_grid(grid, v, q, sigma, order, method="matrix-free", rtol=1e-11, maxiter=3000, preconditioner=preconditioner, **kw)
+    free = fit_grid(
+        grid,
+        v,
+        q,
+        sigma,
+        order,
+        method="matrix-free",
+        rtol=1e-11,
+        maxiter=3000,
+        preconditioner=preconditioner,
+        **kw,
+    )
     assert free.converged and free.iterations > 0 and free.nonzeros == 0
     assert ("lattice FFT" in free.method) == (preconditioner == "lattice")
     x = grid.points()
@@ -85,7 +104,10 @@ def test_matrix_free_fit_equals_sparse_fit(d, order, preconditioner):
     # Same minimiser: the iteration stops at a normal-equation residual of 1e-11 relative,
     # which (condition <= 1e6 at these ridges) leaves <= 1e-5 in the coefficients.
     assert np.abs(a - b).max() <= 1e-6 * np.abs(a).max()
-    assert np.abs(free.field.momenta - sparse.field.momenta).max() <= 1e-5 * np.abs(sparse.field.momenta).max()
+    assert (
+        np.abs(free.field.momenta - sparse.field.momenta).max()
+        <= 1e-5 * np.abs(sparse.field.momenta).max()
+    )
     if order == 1:
         assert np.abs(free.field.mu - sparse.field.mu).max() <= 1e-5 * np.abs(sparse.field.mu).max()
     assert free.condition > 1.0
@@ -95,7 +117,9 @@ def _lattice_case(seed=0):
     """Wide eddies sampled on 20^3 samples, 0-jets on a 7^3 lattice at sigma = spacing (the plume's sigma / h)."""
     rng = np.random.default_rng(seed)
     grid = GridSpec((20, 20, 20), -np.ones(3), np.ones(3))
-    src = JetField(rng.uniform(-1, 1, (30, 3)), rng.normal(size=(30, 3)), None, rng.uniform(0.15, 0.4, 30))
+    src = JetField(
+        rng.uniform(-1, 1, (30, 3)), rng.normal(size=(30, 3)), None, rng.uniform(0.15, 0.4, 30)
+    )
     q = grid_points(-np.ones(3), np.ones(3), counts=[7, 7, 7])
     return grid, sample_velocity(src, grid, dtype=float), q, 2.0 / 7
 
@@ -105,13 +129,21 @@ def test_lattice_preconditioner_needs_fewer_iterations_for_the_same_answer():
     kw = dict(method="matrix-free", ridge=1e-8, rtol=1e-6, maxiter=3000)
     fft = fit_grid(grid, v, q, sigma, 0, preconditioner="lattice", **kw)
     jacobi = fit_grid(grid, v, q, sigma, 0, preconditioner="block-jacobi", **kw)
-    assert fft.converged and jacobi.converged and "lattice FFT" in fft.method and "block Jacobi" in jacobi.method
+    assert (
+        fft.converged
+        and jacobi.converged
+        and "lattice FFT" in fft.method
+        and "block Jacobi" in jacobi.method
+    )
     assert fft.iterations < 0.8 * jacobi.iterations, (fft.iterations, jacobi.iterations)
     x = grid.points()
     a, b = fft.field.velocity(x), jacobi.field.velocity(x)
     scale = np.linalg.norm(v)
     # both stop at the same normal-equation residual: the misfits agree far below the fit error
-    assert abs(np.linalg.norm(a - v.reshape(-1, 3)) - np.linalg.norm(b - v.reshape(-1, 3))) <= 1e-3 * scale
+    assert (
+        abs(np.linalg.norm(a - v.reshape(-1, 3)) - np.linalg.norm(b - v.reshape(-1, 3)))
+        <= 1e-3 * scale
+    )
 
 
 def test_lattice_detection_and_its_refusal_off_the_lattice():
@@ -123,14 +155,21 @@ def test_lattice_detection_and_its_refusal_off_the_lattice():
     moved[7, 0] += 0.05
     assert lattice_counts(moved) is None
     grid, v, q7, sigma = _lattice_case()
-    with pytest.raises(ValueError, match="lattice preconditioner needs particles on a full regular lattice"):
-        fit_grid(grid, v, q7[:-1], sigma, 0, method="matrix-free", preconditioner="lattice", maxiter=2)
+    with pytest.raises(
+        ValueError, match="lattice preconditioner needs particles on a full regular lattice"
+    ):
+        fit_grid(
+            grid, v, q7[:-1], sigma, 0, method="matrix-free", preconditioner="lattice", maxiter=2
+        )
     sig = np.full(q7.shape[0], sigma)
     sig[0] *= 1.1  # one sigma per lattice only
     with pytest.raises(ValueError, match="one sigma and order"):
         fit_grid(grid, v, q7, sig, 0, method="matrix-free", preconditioner="lattice", maxiter=2)
     # auto falls back to block Jacobi off the lattice
-    assert "block Jacobi" in fit_grid(grid, v, q7[:-1], sigma, 0, method="matrix-free", maxiter=2).method
+    assert (
+        "block Jacobi"
+        in fit_grid(grid, v, q7[:-1], sigma, 0, method="matrix-free", maxiter=2).method
+    )
     with pytest.raises(ValueError, match="preconditioner must be one of"):
         fit_grid(grid, v, q7, sigma, 0, method="matrix-free", preconditioner="ilu")
 
@@ -143,7 +182,15 @@ def test_warm_start_converges_in_fewer_iterations_to_the_same_answer():
     want = cold.field.velocity(x)
     # previous fits: a quick one of the same field, and a converged one of a slightly edited field
     quick = fit_grid(grid, v, q, sigma, 0, rtol=1e-3, **kw)
-    edited = fit_grid(grid, v * (1.0 + 1e-3 * np.sin(3.0 * x[:, :1]).reshape(*v.shape[:-1], 1)), q, sigma, 0, rtol=1e-9, **kw)
+    edited = fit_grid(
+        grid,
+        v * (1.0 + 1e-3 * np.sin(3.0 * x[:, :1]).reshape(*v.shape[:-1], 1)),
+        q,
+        sigma,
+        0,
+        rtol=1e-9,
+        **kw,
+    )
     for previous in (quick, edited):
         warm = fit_grid(grid, v, q, sigma, 0, rtol=1e-9, warm_start=previous.field, **kw)
         assert warm.converged and cold.converged
@@ -154,7 +201,9 @@ def test_warm_start_converges_in_fewer_iterations_to_the_same_answer():
 def test_progress_and_cancellation_between_iterations():
     grid, v, q, sigma, weights = _smooth_case(2, 0)
     seen = []
-    fit_grid(grid, v, q, sigma, 0, method="matrix-free", rtol=1e-8, maxiter=3000, progress=seen.append)
+    fit_grid(
+        grid, v, q, sigma, 0, method="matrix-free", rtol=1e-8, maxiter=3000, progress=seen.append
+    )
     assert seen and all(0.0 <= f <= 1.0 for f in seen) and seen[-1] == pytest.approx(1.0, abs=0.05)
     calls = []
 
@@ -163,7 +212,9 @@ def test_progress_and_cancellation_between_iterations():
         return len(calls) > 3
 
     with pytest.raises(Cancelled):
-        fit_grid(grid, v, q, sigma, 0, method="matrix-free", rtol=1e-12, maxiter=3000, should_stop=stop)
+        fit_grid(
+            grid, v, q, sigma, 0, method="matrix-free", rtol=1e-12, maxiter=3000, should_stop=stop
+        )
     assert len(calls) == 4
 
 

@@ -7,7 +7,14 @@ import numpy as np
 import pytest
 
 from jetsolve.field import JetField
-from jetsolve.formats import VdbUnavailable, export_field, export_velocity, get_preset, read_field, vdb_status
+from jetsolve.formats import (
+    VdbUnavailable,
+    export_field,
+    export_velocity,
+    get_preset,
+    read_field,
+    vdb_status,
+)
 from jetsolve.formats import vdb as vdb_module
 from jetsolve.formats.particles import particle_table, write_particles_csv, write_particles_json
 from jetsolve.formats.polylines import prepare_lines, write_obj, write_ply
@@ -38,10 +45,14 @@ def test_samples_are_the_field_at_cell_centres(tmp_path):
 def test_report_divergence_is_discretisation_only_and_shrinks_with_h(tmp_path):
     field = make_field()
     reports = [
-        export_field(field, GridSpec((n, n, n), [-1] * 3, [1] * 3), tmp_path / f"f{n}.npz") for n in (16, 32)
+        export_field(field, GridSpec((n, n, n), [-1] * 3, [1] * 3), tmp_path / f"f{n}.npz")
+        for n in (16, 32)
     ]
     coarse, fine = reports
-    assert coarse.analytic_max_abs_div < 1e-10 * coarse.max_speed and coarse.analytic_probe_points > 100
+    assert (
+        coarse.analytic_max_abs_div < 1e-10 * coarse.max_speed
+        and coarse.analytic_probe_points > 100
+    )
     assert coarse.fd_max_abs_div > 1e-6 and coarse.fd_mean_abs_div <= coarse.fd_max_abs_div
     # central differences inside are O(h^2), one-sided ones at the faces O(h): at least halved.
     assert fine.fd_max_abs_div < 0.6 * coarse.fd_max_abs_div
@@ -103,7 +114,11 @@ def test_cancel_leaves_nothing_and_progress_is_monotone(tmp_path, monkeypatch):
 def test_vdb_unavailable_is_a_clear_error(tmp_path, monkeypatch):
     monkeypatch.setenv(vdb_module.PYTHON_ENV, str(tmp_path / "no-python"))
     status = vdb_status()
-    assert not status.available and "does not exist" in status.reason and "python3-openvdb" in status.reason
+    assert (
+        not status.available
+        and "does not exist" in status.reason
+        and "python3-openvdb" in status.reason
+    )
     with pytest.raises(VdbUnavailable, match="VDB is unavailable"):
         export_field(make_field(), GridSpec((3, 3, 3), [-1] * 3, [1] * 3), tmp_path / "f.vdb")
     with pytest.raises(VdbUnavailable):
@@ -117,7 +132,11 @@ def test_vdb_binding_missing_is_reported(tmp_path, monkeypatch):
 
     monkeypatch.setenv(vdb_module.PYTHON_ENV, sys.executable)
     status = vdb_status()
-    assert not status.available and "not installed" in status.reason and "python3-openvdb" in status.reason
+    assert (
+        not status.available
+        and "not installed" in status.reason
+        and "python3-openvdb" in status.reason
+    )
 
 
 @pytest.mark.parametrize("name", ["identity", "unreal", "unity", "blender"])
@@ -129,7 +148,9 @@ def test_mapped_particles_make_the_mapped_field(name):
     mapped = JetField(table.positions, table.momenta, table.mu, table.sigma)
     x = RNG.uniform(-1, 1, (20, 3))
     r = preset.matrix
-    np.testing.assert_allclose(mapped.velocity(preset.scale * x @ r.T), field.velocity(x) @ r.T, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(
+        mapped.velocity(preset.scale * x @ r.T), field.velocity(x) @ r.T, rtol=1e-9, atol=1e-12
+    )
 
 
 def test_particle_point_lists(tmp_path):
@@ -139,7 +160,11 @@ def test_particle_point_lists(tmp_path):
     write_particles_json(tmp_path / "p.json", table)
     with open(tmp_path / "p.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
-    assert len(rows) == field.n and float(rows[2]["mu_01"]) == field.mu[2, 0, 1] and float(rows[2]["pz"]) == field.momenta[2, 2]
+    assert (
+        len(rows) == field.n
+        and float(rows[2]["mu_01"]) == field.mu[2, 0, 1]
+        and float(rows[2]["pz"]) == field.momenta[2, 2]
+    )
     doc = json.loads((tmp_path / "p.json").read_text())
     assert doc["dim"] == 3 and doc["particles"][4]["mu"] == field.mu[4].tolist()
     with pytest.raises(ValueError, match="needs a 3D scene"):
@@ -147,7 +172,9 @@ def test_particle_point_lists(tmp_path):
 
 
 def test_polylines_obj_and_ply(tmp_path):
-    lines = prepare_lines([np.array([[0, 0], [1, 0], [1, 1.5]]), np.array([[2, 2]]), np.array([[0, 1], [0, 2]])])
+    lines = prepare_lines(
+        [np.array([[0, 0], [1, 0], [1, 1.5]]), np.array([[2, 2]]), np.array([[0, 1], [0, 2]])]
+    )
     assert len(lines) == 2  # the one-point line is dropped
     write_obj(tmp_path / "l.obj", lines)
     write_ply(tmp_path / "l.ply", lines, [np.array([1, 2, 3.0]), np.array([4, 5.0])])

@@ -22,7 +22,9 @@ SHAPE = (7, 5, 3)
 LO = np.array([-1.0, 0.0, -1.0])
 HI = np.array([1.0, 2.0, 2.0])
 H = (HI - LO) / SHAPE
-needs_vdb = pytest.mark.skipif(not vdb_status().available, reason=f"OpenVDB unavailable: {vdb_status().reason}")
+needs_vdb = pytest.mark.skipif(
+    not vdb_status().available, reason=f"OpenVDB unavailable: {vdb_status().reason}"
+)
 
 
 def coded_field(shape=SHAPE):
@@ -98,7 +100,9 @@ def test_vf_unity_preset_reverses_x_and_negates_it(tmp_path):
     v = coded_field()
     export_velocity(v, LO, HI, tmp_path / "u.vf", preset="unity")
     parsed = parse_vf((tmp_path / "u.vf").read_bytes())
-    np.testing.assert_array_equal(parsed[6 - 2, 3, 1], [-v[2, 3, 1, 0], v[2, 3, 1, 1], v[2, 3, 1, 2]])
+    np.testing.assert_array_equal(
+        parsed[6 - 2, 3, 1], [-v[2, 3, 1, 0], v[2, 3, 1, 1], v[2, 3, 1, 2]]
+    )
 
 
 # -- NPZ: numpy --------------------------------------------------------------
@@ -108,9 +112,23 @@ def test_npz_keys_read_by_numpy(tmp_path):
     v = coded_field()
     export_velocity(v, LO, HI, tmp_path / "f.npz", preset="unreal")
     with np.load(tmp_path / "f.npz") as z:
-        assert set(z.files) >= {"velocity", "bounds_min", "bounds_max", "sampling", "format_version", "up_axis", "handedness", "units"}
+        assert set(z.files) >= {
+            "velocity",
+            "bounds_min",
+            "bounds_max",
+            "sampling",
+            "format_version",
+            "up_axis",
+            "handedness",
+            "units",
+        }
         assert z["velocity"].dtype == np.float32 and z["velocity"].shape == (7, 3, 5, 3)
-        assert (str(z["up_axis"]), str(z["handedness"]), str(z["units"]), str(z["sampling"])) == ("z", "left", "cm", "cell")
+        assert (str(z["up_axis"]), str(z["handedness"]), str(z["units"]), str(z["sampling"])) == (
+            "z",
+            "left",
+            "cm",
+            "cell",
+        )
         assert int(z["format_version"]) == 1
 
 
@@ -126,7 +144,10 @@ def vtk_read(path):
     reader.Update()
     image = reader.GetOutput()
     data = image.GetPointData()
-    arrays = {data.GetArrayName(i): vtk_to_numpy(data.GetArray(i)) for i in range(data.GetNumberOfArrays())}
+    arrays = {
+        data.GetArrayName(i): vtk_to_numpy(data.GetArray(i))
+        for i in range(data.GetNumberOfArrays())
+    }
     return image, arrays
 
 
@@ -135,7 +156,9 @@ def test_vti_read_by_vtk(tmp_path, encoding):
     pytest.importorskip("vtkmodules.vtkIOXML")
     v = coded_field()
     path = tmp_path / "f.vti"
-    export_velocity(v, LO, HI, path, vti_encoding=encoding, vti_arrays=("speed", "vorticity", "divergence"))
+    export_velocity(
+        v, LO, HI, path, vti_encoding=encoding, vti_arrays=("speed", "vorticity", "divergence")
+    )
     image, arrays = vtk_read(path)
     assert image.GetDimensions() == SHAPE
     np.testing.assert_allclose(image.GetOrigin(), LO + H / 2)
@@ -153,7 +176,9 @@ def test_vti_read_by_vtk(tmp_path, encoding):
     np.testing.assert_allclose(arrays["divergence"], 100 / H[0] + 10 / H[1] + 1 / H[2], rtol=1e-6)
 
 
-def vtk_write(path, v, origin, spacing, *, cell=False, mode="appended", encode=False, compress=True):
+def vtk_write(
+    path, v, origin, spacing, *, cell=False, mode="appended", encode=False, compress=True
+):
     """A VTI written by VTK itself (X fastest), as ParaView would."""
     from vtkmodules.util.numpy_support import numpy_to_vtk
     from vtkmodules.vtkCommonDataModel import vtkImageData
@@ -171,7 +196,14 @@ def vtk_write(path, v, origin, spacing, *, cell=False, mode="appended", encode=F
     writer = vtkXMLImageDataWriter()
     writer.SetFileName(str(path))
     writer.SetInputData(image)
-    getattr(writer, {"appended": "SetDataModeToAppended", "binary": "SetDataModeToBinary", "ascii": "SetDataModeToAscii"}[mode])()
+    getattr(
+        writer,
+        {
+            "appended": "SetDataModeToAppended",
+            "binary": "SetDataModeToBinary",
+            "ascii": "SetDataModeToAscii",
+        }[mode],
+    )()
     writer.SetEncodeAppendedData(encode)
     if not compress:
         writer.SetCompressorTypeToNone()
@@ -202,7 +234,9 @@ def test_our_vti_reader_on_files_vtk_wrote(tmp_path, options):
     np.testing.assert_array_equal(field.velocity, v)
     np.testing.assert_allclose(field.bounds_min, LO, atol=1e-12)
     np.testing.assert_allclose(field.bounds_max, HI, atol=1e-12)
-    assert field.metadata["array"] == "flow" and field.metadata["location"] == ("cell" if cell else "point")
+    assert field.metadata["array"] == "flow" and field.metadata["location"] == (
+        "cell" if cell else "point"
+    )
 
 
 # -- VDB: the OpenVDB binding and vdb_print -------------------------------------
@@ -227,20 +261,40 @@ VDB_PROBE = textwrap.dedent(
 
 
 @needs_vdb
-@pytest.mark.parametrize("preset, name", [("houdini", "vel"), ("blender", "velocity"), ("identity", "velocity")])
+@pytest.mark.parametrize(
+    "preset, name", [("houdini", "vel"), ("blender", "velocity"), ("identity", "velocity")]
+)
 def test_vdb_read_by_the_openvdb_binding(tmp_path, preset, name):
     v = coded_field()
     path = tmp_path / "f.vdb"
     export_velocity(v, LO, HI, path, preset=preset)
-    cells = [(0, 0, 0), (6, 2, 4), (3, 1, 2)] if preset == "blender" else [(0, 0, 0), (6, 4, 2), (3, 1, 2)]
-    proc = subprocess.run([interpreter(), "-I", "-c", VDB_PROBE, str(path), json.dumps(cells)], capture_output=True, text=True, timeout=60)
+    cells = (
+        [(0, 0, 0), (6, 2, 4), (3, 1, 2)]
+        if preset == "blender"
+        else [(0, 0, 0), (6, 4, 2), (3, 1, 2)]
+    )
+    proc = subprocess.run(
+        [interpreter(), "-I", "-c", VDB_PROBE, str(path), json.dumps(cells)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert proc.returncode == 0, proc.stderr
     info = json.loads(proc.stdout)
-    assert (info["type"], info["name"], info["class"], info["vector"]) == ("Vec3SGrid", name, "unknown", "contravariant relative")
+    assert (info["type"], info["name"], info["class"], info["vector"]) == (
+        "Vec3SGrid",
+        name,
+        "unknown",
+        "contravariant relative",
+    )
     assert info["background"] == [0.0, 0.0, 0.0]
-    if preset == "blender":  # host (x, -z, y): voxel (i, j, k) is our (i, k, NZ - 1 - j), components (x, -z, y)
+    if (
+        preset == "blender"
+    ):  # host (x, -z, y): voxel (i, j, k) is our (i, k, NZ - 1 - j), components (x, -z, y)
         np.testing.assert_allclose(info["voxel"], H[[0, 2, 1]])
-        np.testing.assert_allclose(info["centre000"], [LO[0] + H[0] / 2, -HI[2] + H[2] / 2, LO[1] + H[1] / 2])
+        np.testing.assert_allclose(
+            info["centre000"], [LO[0] + H[0] / 2, -HI[2] + H[2] / 2, LO[1] + H[1] / 2]
+        )
         for i, j, k in cells:
             a = v[i, k, 2 - j]
             np.testing.assert_array_equal(info["samples"][f"{i},{j},{k}"], [a[0], -a[2], a[1]])
@@ -253,19 +307,27 @@ def test_vdb_read_by_the_openvdb_binding(tmp_path, preset, name):
 
 
 @needs_vdb
-@pytest.mark.skipif(shutil.which("vdb_print") is None, reason="vdb_print (libopenvdb-tools) not installed")
+@pytest.mark.skipif(
+    shutil.which("vdb_print") is None, reason="vdb_print (libopenvdb-tools) not installed"
+)
 def test_vdb_print_describes_the_grid(tmp_path):
     path = tmp_path / "f.vdb"
     export_velocity(coded_field(), LO, HI, path, preset="houdini")
-    out = subprocess.run(["vdb_print", "-l", str(path)], capture_output=True, text=True, timeout=60, check=True).stdout
+    out = subprocess.run(
+        ["vdb_print", "-l", str(path)], capture_output=True, text=True, timeout=60, check=True
+    ).stdout
     assert "Name: vel" in out and "Tree_vec3s" in out
     assert "Dimensions of active voxels:   7 x 5 x 3" in out
     assert "Background value: [0, 0, 0]" in out
     assert "vector_type: contravariant relative" in out and "class: unknown" in out
     voxel = re.search(r"voxel dimensions: \[([^\]]*)\]", out).group(1)
     np.testing.assert_allclose([float(x) for x in voxel.split(",")], H, rtol=2e-3)
-    rows = re.findall(r"\[([-0-9.e, ]+), 1\]", out)  # the last row of index-to-world: voxel (0,0,0)'s centre
-    np.testing.assert_allclose([float(x) for x in rows[-1].split(",")], LO + H / 2, rtol=2e-3, atol=1e-3)
+    rows = re.findall(
+        r"\[([-0-9.e, ]+), 1\]", out
+    )  # the last row of index-to-world: voxel (0,0,0)'s centre
+    np.testing.assert_allclose(
+        [float(x) for x in rows[-1].split(",")], LO + H / 2, rtol=2e-3, atol=1e-3
+    )
 
 
 VDB_MAKE = textwrap.dedent(
@@ -291,7 +353,9 @@ def test_our_vdb_reader_on_a_file_openvdb_wrote(tmp_path):
     raw = tmp_path / "v.f32"
     v.astype("<f4").tofile(raw)
     path = tmp_path / "foreign.vdb"
-    subprocess.run([interpreter(), "-I", "-c", VDB_MAKE, str(path), str(raw)], check=True, timeout=60)
+    subprocess.run(
+        [interpreter(), "-I", "-c", VDB_MAKE, str(path), str(raw)], check=True, timeout=60
+    )
     field = read_field(path)
     np.testing.assert_array_equal(field.velocity, v)
     np.testing.assert_allclose(field.bounds_min, np.array([10, -4, 2]) * 0.5 - 0.25)

@@ -18,7 +18,9 @@ from jetsolve.formats.vf import encode_vf
 SHAPE = (7, 5, 3)
 LO = np.array([-1.0, 0.0, -1.0])
 HI = np.array([1.0, 2.0, 2.0])
-needs_vdb = pytest.mark.skipif(not vdb_status().available, reason=f"OpenVDB unavailable: {vdb_status().reason}")
+needs_vdb = pytest.mark.skipif(
+    not vdb_status().available, reason=f"OpenVDB unavailable: {vdb_status().reason}"
+)
 
 
 def coded_field(shape=SHAPE):
@@ -67,7 +69,9 @@ def test_2d_is_one_z_slice_at_z_zero(tmp_path, fmt):
     assert np.all(field.velocity[..., 2] == 0)
     if fmt != "vf":
         h = min((HI[:2] - LO[:2]) / (7, 5))
-        np.testing.assert_allclose([field.bounds_min[2], field.bounds_max[2]], [-h / 2, h / 2], atol=1e-12)
+        np.testing.assert_allclose(
+            [field.bounds_min[2], field.bounds_max[2]], [-h / 2, h / 2], atol=1e-12
+        )
 
 
 def expected_host(name, v):
@@ -152,7 +156,9 @@ def test_unmap_inverts_map(name):
 def test_npz_zyx_axis_order_is_accepted(tmp_path):
     v = coded_field()
     path = tmp_path / "zyx.npz"
-    np.savez(path, velocity=np.transpose(v, (2, 1, 0, 3)), bounds_min=LO, bounds_max=HI, axis_order="zyx")
+    np.savez(
+        path, velocity=np.transpose(v, (2, 1, 0, 3)), bounds_min=LO, bounds_max=HI, axis_order="zyx"
+    )
     np.testing.assert_array_equal(read_field(path).velocity, v)
 
 
@@ -168,9 +174,15 @@ def test_npz_without_axis_order_is_refused_with_a_question(tmp_path):
     "arrays, message",
     [
         (dict(speed=np.zeros((3, 3, 3))), "no 'velocity'"),
-        (dict(velocity=np.zeros((3, 7, 5, 4)), axis_order="xyz", bounds_min=LO, bounds_max=HI), "components last"),
+        (
+            dict(velocity=np.zeros((3, 7, 5, 4)), axis_order="xyz", bounds_min=LO, bounds_max=HI),
+            "components last",
+        ),
         (dict(velocity=np.zeros((7, 5, 3, 3)), axis_order="xyz"), "bounds_min"),
-        (dict(velocity=np.zeros((7, 5, 3, 3)), axis_order="yxz", bounds_min=LO, bounds_max=HI), "axis_order"),
+        (
+            dict(velocity=np.zeros((7, 5, 3, 3)), axis_order="yxz", bounds_min=LO, bounds_max=HI),
+            "axis_order",
+        ),
     ],
 )
 def test_npz_bad_archives(tmp_path, arrays, message):

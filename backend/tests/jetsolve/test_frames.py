@@ -19,7 +19,9 @@ from jetsolve.frames import (
 ROTATION = Rotation.from_rotvec([0.4, -0.9, 0.7]).as_matrix()
 # Catmull-Rom through these is exactly straight between (2, 0) and (3, 0): its four
 # neighbouring control points are collinear.
-STRAIGHT_MIDDLE = np.array([[0.0, -1.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0], [4.0, 0.0], [5.0, -1.0]])
+STRAIGHT_MIDDLE = np.array(
+    [[0.0, -1.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0], [4.0, 0.0], [5.0, -1.0]]
+)
 S_CURVE = np.array([[0.0, -1.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0], [4.0, 0.0], [5.0, 1.0]])
 
 
@@ -29,9 +31,12 @@ def rotated_planar(points_2d):
 
 
 CURVES_3D = {
-    "catmull-rom": lambda: SplineCurve([[0, 0, 0], [1, 0.5, 0.3], [1.8, 1.5, -0.4], [3, 1.2, 0.8], [3.5, 0, 1.5]]),
-    "bspline-closed": lambda: SplineCurve([[1, 0, 0], [0, 1, 0.4], [-1, 0.1, -0.3], [0.1, -1.2, 0.5]],
-                                          kind="bspline", closed=True),
+    "catmull-rom": lambda: SplineCurve(
+        [[0, 0, 0], [1, 0.5, 0.3], [1.8, 1.5, -0.4], [3, 1.2, 0.8], [3.5, 0, 1.5]]
+    ),
+    "bspline-closed": lambda: SplineCurve(
+        [[1, 0, 0], [0, 1, 0.4], [-1, 0.1, -0.3], [0.1, -1.2, 0.5]], kind="bspline", closed=True
+    ),
     "polyline": lambda: SplineCurve([[0, 0, 0], [1, 0, 0], [1, 1, 0], [1, 1, 1]], kind="polyline"),
     "straight-middle": lambda: SplineCurve(rotated_planar(STRAIGHT_MIDDLE)),
     "s-curve": lambda: SplineCurve(rotated_planar(S_CURVE)),
@@ -52,13 +57,17 @@ def test_frames_are_rotations_with_tangent_first(name, mode):
     samples = curve.sample(count=60, frame=mode)
     R = samples.frames
     assert R.shape == (60, 3, 3)
-    np.testing.assert_allclose(np.einsum("nki,nkj->nij", R, R), np.broadcast_to(np.eye(3), R.shape), atol=1e-12)
+    np.testing.assert_allclose(
+        np.einsum("nki,nkj->nij", R, R), np.broadcast_to(np.eye(3), R.shape), atol=1e-12
+    )
     np.testing.assert_allclose(np.linalg.det(R), 1.0, atol=1e-12)
     np.testing.assert_allclose(R[:, :, 0], samples.tangents, atol=1e-12)
 
 
 @pytest.mark.parametrize("mode", FRAME_MODES)
-@pytest.mark.parametrize("name", ["straight-middle", "s-curve", "catmull-rom", "helix", "bspline-closed"])
+@pytest.mark.parametrize(
+    "name", ["straight-middle", "s-curve", "catmull-rom", "helix", "bspline-closed"]
+)
 def test_frames_do_not_flip(name, mode):
     curve = CURVES_3D[name]()
     R = curve.sample(count=300, frame=mode).frames
@@ -130,7 +139,9 @@ def test_bishop_frames_match_a_fine_transport_at_sparse_samples(name):
     t = np.linspace(0.0, 1.0, 6)
     sparse = curve_frames(curve, t, mode="bishop")
     fine_t = np.linspace(0.0, 1.0, 50_001)
-    fine = rotation_minimising_frames(curve.position(fine_t), curve.derivative(fine_t), sparse[0, :, 1])
+    fine = rotation_minimising_frames(
+        curve.position(fine_t), curve.derivative(fine_t), sparse[0, :, 1]
+    )
     np.testing.assert_allclose(sparse, fine[::10_000], atol=1e-7)
 
 
@@ -140,7 +151,9 @@ def test_circle_frame_is_inward_normal_and_plane_normal(mode):
     samples = circle.sample(count=16, frame=mode)
     inward = (circle.center - samples.positions) / circle.radius
     np.testing.assert_allclose(samples.frames[:, :, 1], inward, atol=1e-9)
-    np.testing.assert_allclose(samples.frames[:, :, 2], np.broadcast_to(circle.normal, (16, 3)), atol=1e-9)
+    np.testing.assert_allclose(
+        samples.frames[:, :, 2], np.broadcast_to(circle.normal, (16, 3)), atol=1e-9
+    )
 
 
 @pytest.mark.parametrize("mode", FRAME_MODES)

@@ -36,14 +36,19 @@ def test_profile_end_values_are_exact():
 
 def test_profile_mean_min_max():
     profile = parse_profile({"values": [1.0, 3.0, 2.0]})
-    assert profile.mean == pytest.approx(np.trapezoid(profile(np.linspace(0, 1, 100_001)), dx=1e-5), rel=1e-9)
+    assert profile.mean == pytest.approx(
+        np.trapezoid(profile(np.linspace(0, 1, 100_001)), dx=1e-5), rel=1e-9
+    )
     assert (profile.minimum, profile.maximum) == (1.0, 3.0)
 
 
 @pytest.mark.parametrize(
     "spec, message",
     [
-        ("big", r"sigma must be a number, \{'start': a, 'end': b\} or \{'values': \[...\]\}, got 'big'"),
+        (
+            "big",
+            r"sigma must be a number, \{'start': a, 'end': b\} or \{'values': \[...\]\}, got 'big'",
+        ),
         ({"start": 1.0}, "sigma must be a number"),
         ({"start": 1.0, "end": float("inf")}, "sigma.end must be a finite number"),
         ({"values": []}, "sigma.values must be a non-empty list"),
@@ -65,28 +70,139 @@ def test_profile_rejects_fractions_outside_unit_interval():
 # ---------------------------------------------------------------------------- elements
 
 ELEMENTS = [
-    ({"id": "c2", "type": "curve", "controlPoints": [[0, 0], [1, 1], [2, 0], [3, 1]], "sigma": 0.3}, 2),
-    ({"id": "c2-loop", "type": "curve", "controlPoints": [[0, 0], [1, 0], [1, 1], [0, 1]], "closed": True,
-      "spline": "bspline", "sigma": {"values": [0.2, 0.3, 0.2]}, "order": 1,
-      "gradient": {"terms": [{"name": "spin", "weight": 2.0}]}}, 2),
-    ({"id": "c3", "type": "curve", "controlPoints": [[0, 0, 0], [1, 1, 0], [2, 0, 1]], "spline": "polyline",
-      "sigma": 0.25, "order": 1, "frame": "bishop", "speed": {"start": 1.0, "end": 3.0},
-      "gradient": {"mode": "absolute", "terms": [{"name": "Rx", "weight": 1.5}, {"name": "Sh2", "weight": -0.5}]}}, 3),
-    ({"id": "circle2", "type": "circle", "center": [1, 2], "radius": 1.5, "sigma": {"start": 0.4, "end": 0.8},
-      "sampling": {"count": 12}, "order": 1, "gradient": {"terms": [{"name": "stretch", "weight": 1.0}]}}, 2),
-    ({"id": "circle3", "type": "circle", "center": [0, 0, 1], "radius": 1.0, "normal": [0, 1, 1], "sigma": 0.4,
-      "speed": 2.0}, 3),
-    ({"id": "tornado", "type": "helix", "center": [0, 0, 0], "radius": 0.5, "pitch": 1.0, "turns": 1.25,
-      "sigma": {"start": 0.3, "end": 0.9}, "sampling": {"count": 8}, "order": 1, "speed": 1.5,
-      "gradient": {"terms": [{"name": "Rx", "weight": 1.0}], "matrix": [[0, 0, 0], [0, 0, 0], [0, 0, 0.3]]}}, 3),
-    ({"id": "grid2", "type": "grid", "min": [0, 0], "max": [2, 1], "counts": [4, 2], "sigma": 0.5,
-      "velocity": [1.0, -0.5], "order": 1, "gradient": {"matrix": [[0, 1], [0, 0]]}}, 2),
-    ({"id": "grid3", "type": "grid", "min": [0, 0, 0], "max": [1, 1, 1], "sampling": {"spacing": 0.5},
-      "sigma": 0.5}, 3),
-    ({"id": "poisson2", "type": "poisson", "min": [0, 0], "max": [2, 2], "radius": 0.4, "seed": 3, "sigma": 0.4,
-      "order": 1, "gradient": {"terms": [{"name": "spin", "weight": 1.0}]}}, 2),
-    ({"id": "poisson3", "type": "poisson", "min": [0, 0, 0], "max": [1, 1, 1], "sigma": 0.35,
-      "velocity": [0, 0, 1]}, 3),
+    (
+        {
+            "id": "c2",
+            "type": "curve",
+            "controlPoints": [[0, 0], [1, 1], [2, 0], [3, 1]],
+            "sigma": 0.3,
+        },
+        2,
+    ),
+    (
+        {
+            "id": "c2-loop",
+            "type": "curve",
+            "controlPoints": [[0, 0], [1, 0], [1, 1], [0, 1]],
+            "closed": True,
+            "spline": "bspline",
+            "sigma": {"values": [0.2, 0.3, 0.2]},
+            "order": 1,
+            "gradient": {"terms": [{"name": "spin", "weight": 2.0}]},
+        },
+        2,
+    ),
+    (
+        {
+            "id": "c3",
+            "type": "curve",
+            "controlPoints": [[0, 0, 0], [1, 1, 0], [2, 0, 1]],
+            "spline": "polyline",
+            "sigma": 0.25,
+            "order": 1,
+            "frame": "bishop",
+            "speed": {"start": 1.0, "end": 3.0},
+            "gradient": {
+                "mode": "absolute",
+                "terms": [{"name": "Rx", "weight": 1.5}, {"name": "Sh2", "weight": -0.5}],
+            },
+        },
+        3,
+    ),
+    (
+        {
+            "id": "circle2",
+            "type": "circle",
+            "center": [1, 2],
+            "radius": 1.5,
+            "sigma": {"start": 0.4, "end": 0.8},
+            "sampling": {"count": 12},
+            "order": 1,
+            "gradient": {"terms": [{"name": "stretch", "weight": 1.0}]},
+        },
+        2,
+    ),
+    (
+        {
+            "id": "circle3",
+            "type": "circle",
+            "center": [0, 0, 1],
+            "radius": 1.0,
+            "normal": [0, 1, 1],
+            "sigma": 0.4,
+            "speed": 2.0,
+        },
+        3,
+    ),
+    (
+        {
+            "id": "tornado",
+            "type": "helix",
+            "center": [0, 0, 0],
+            "radius": 0.5,
+            "pitch": 1.0,
+            "turns": 1.25,
+            "sigma": {"start": 0.3, "end": 0.9},
+            "sampling": {"count": 8},
+            "order": 1,
+            "speed": 1.5,
+            "gradient": {
+                "terms": [{"name": "Rx", "weight": 1.0}],
+                "matrix": [[0, 0, 0], [0, 0, 0], [0, 0, 0.3]],
+            },
+        },
+        3,
+    ),
+    (
+        {
+            "id": "grid2",
+            "type": "grid",
+            "min": [0, 0],
+            "max": [2, 1],
+            "counts": [4, 2],
+            "sigma": 0.5,
+            "velocity": [1.0, -0.5],
+            "order": 1,
+            "gradient": {"matrix": [[0, 1], [0, 0]]},
+        },
+        2,
+    ),
+    (
+        {
+            "id": "grid3",
+            "type": "grid",
+            "min": [0, 0, 0],
+            "max": [1, 1, 1],
+            "sampling": {"spacing": 0.5},
+            "sigma": 0.5,
+        },
+        3,
+    ),
+    (
+        {
+            "id": "poisson2",
+            "type": "poisson",
+            "min": [0, 0],
+            "max": [2, 2],
+            "radius": 0.4,
+            "seed": 3,
+            "sigma": 0.4,
+            "order": 1,
+            "gradient": {"terms": [{"name": "spin", "weight": 1.0}]},
+        },
+        2,
+    ),
+    (
+        {
+            "id": "poisson3",
+            "type": "poisson",
+            "min": [0, 0, 0],
+            "max": [1, 1, 1],
+            "sigma": 0.35,
+            "velocity": [0, 0, 1],
+        },
+        3,
+    ),
 ]
 IDS = [e["id"] for e, _ in ELEMENTS]
 
@@ -116,8 +232,11 @@ def test_shapes_and_types(element, dim):
     assert not out.positions.flags.writeable
 
 
-@pytest.mark.parametrize("element, dim", [e for e in ELEMENTS if e[0]["type"] in ("curve", "circle", "helix")],
-                         ids=[e["id"] for e, _ in ELEMENTS if e["type"] in ("curve", "circle", "helix")])
+@pytest.mark.parametrize(
+    "element, dim",
+    [e for e in ELEMENTS if e[0]["type"] in ("curve", "circle", "helix")],
+    ids=[e["id"] for e, _ in ELEMENTS if e["type"] in ("curve", "circle", "helix")],
+)
 def test_curve_velocity_is_speed_times_tangent(element, dim):
     out = expand_element(element, dim)
     tangent = out.frames[:, :, 0]
@@ -134,8 +253,13 @@ def test_curve_velocity_is_speed_times_tangent(element, dim):
 
 
 def test_sigma_profile_endpoints_and_default_spacing():
-    element = {"id": "c", "type": "curve", "controlPoints": [[0, 0], [3, 0]], "spline": "polyline",
-               "sigma": {"start": 0.2, "end": 0.4}}
+    element = {
+        "id": "c",
+        "type": "curve",
+        "controlPoints": [[0, 0], [3, 0]],
+        "spline": "polyline",
+        "sigma": {"start": 0.2, "end": 0.4},
+    }
     out = expand_element(element, 2)
     # Default spacing is the mean sigma 0.3: round(3 / 0.3) = 10 intervals.
     assert len(out) == 11
@@ -146,21 +270,41 @@ def test_sigma_profile_endpoints_and_default_spacing():
 
 
 def test_circle_default_spacing_and_counter_clockwise_velocity():
-    element = {"id": "c", "type": "circle", "center": [0, 0], "radius": 1.0, "sigma": 0.3, "speed": 2.0}
+    element = {
+        "id": "c",
+        "type": "circle",
+        "center": [0, 0],
+        "radius": 1.0,
+        "sigma": 0.3,
+        "speed": 2.0,
+    }
     out = expand_element(element, 2)
     assert len(out) == round(2 * math.pi / 0.3)
-    np.testing.assert_allclose(out.target_velocity, 2.0 * np.column_stack([-out.positions[:, 1], out.positions[:, 0]]),
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        out.target_velocity,
+        2.0 * np.column_stack([-out.positions[:, 1], out.positions[:, 0]]),
+        atol=1e-12,
+    )
 
 
-@pytest.mark.parametrize("element, dim", [e for e in ELEMENTS if e[0].get("order") == 1 and "frame" not in e[0]
-                                          and e[0]["type"] in ("curve", "circle", "helix")],
-                         ids=lambda v: v["id"] if isinstance(v, dict) else str(v))
+@pytest.mark.parametrize(
+    "element, dim",
+    [
+        e
+        for e in ELEMENTS
+        if e[0].get("order") == 1
+        and "frame" not in e[0]
+        and e[0]["type"] in ("curve", "circle", "helix")
+    ],
+    ids=lambda v: v["id"] if isinstance(v, dict) else str(v),
+)
 def test_curve_gradient_is_the_template_placed_on_the_frames(element, dim):
     out = expand_element(element, dim)
     table = TEMPLATES_2D if dim == 2 else TEMPLATES_3D
     spec = element["gradient"]
-    local = sum(t["weight"] * table[t["name"]] for t in spec["terms"]) + np.array(spec.get("matrix", np.zeros((dim, dim))))
+    local = sum(t["weight"] * table[t["name"]] for t in spec["terms"]) + np.array(
+        spec.get("matrix", np.zeros((dim, dim)))
+    )
     trace = np.trace(local)
     local = local - trace / dim * np.eye(dim)
     expected = np.einsum("nij,jk,nlk->nil", out.frames, local, out.frames)
@@ -186,7 +330,9 @@ def test_box_elements_are_world_frame_and_constant():
     np.testing.assert_allclose(out.target_gradient, np.tile([[0.0, 1.0], [0.0, 0.0]], (8, 1, 1)))
     np.testing.assert_allclose(out.sigma, 0.5)
     spin = expand_element(ELEMENTS[8][0], 2)
-    np.testing.assert_allclose(spin.target_gradient, np.broadcast_to(TEMPLATES_2D["spin"], spin.target_gradient.shape))
+    np.testing.assert_allclose(
+        spin.target_gradient, np.broadcast_to(TEMPLATES_2D["spin"], spin.target_gradient.shape)
+    )
     grid3 = expand_element(ELEMENTS[7][0], 3)
     assert len(grid3) == 8  # spacing 0.5 in a unit cube: 2 cells per axis
     np.testing.assert_allclose(np.unique(grid3.positions), [0.25, 0.75])
@@ -208,57 +354,207 @@ def test_order_zero_ignores_gradient_template():
 
 
 def _curve(**extra):
-    return {"id": "e1", "type": "curve", "controlPoints": [[0, 0], [1, 0], [2, 1]], "sigma": 0.3, **extra}
+    return {
+        "id": "e1",
+        "type": "curve",
+        "controlPoints": [[0, 0], [1, 0], [2, 1]],
+        "sigma": 0.3,
+        **extra,
+    }
 
 
 @pytest.mark.parametrize(
     "element, dim, message",
     [
-        ({"id": "helix1", "type": "helix", "center": [0, 0], "radius": 1, "pitch": 1, "turns": 1, "sigma": 1}, 2,
-         "element 'helix1': helix needs dim 3, got 2"),
+        (
+            {
+                "id": "helix1",
+                "type": "helix",
+                "center": [0, 0],
+                "radius": 1,
+                "pitch": 1,
+                "turns": 1,
+                "sigma": 1,
+            },
+            2,
+            "element 'helix1': helix needs dim 3, got 2",
+        ),
         (_curve(type="spiral"), 2, "element 'e1': type must be one of 'curve', 'circle'"),
         (_curve(order=2), 2, "element 'e1': order must be 0 or 1, got 2"),
-        (_curve(controlPoints=[[0, 0]]), 2, "element 'e1': controlPoints must be a list of >= 2 points of 2"),
-        (_curve(controlPoints=[[0, 0, 0], [1, 0, 0]]), 2, "element 'e1': controlPoints must be a list"),
-        (_curve(controlPoints=[[0, 0], [0, 0], [1, 0]]), 2, "element 'e1': controlPoints 0 and 1 coincide"),
-        (_curve(closed=True, controlPoints=[[0, 0], [1, 0]]), 2, "element 'e1': controlPoints needs >= 3 points"),
+        (
+            _curve(controlPoints=[[0, 0]]),
+            2,
+            "element 'e1': controlPoints must be a list of >= 2 points of 2",
+        ),
+        (
+            _curve(controlPoints=[[0, 0, 0], [1, 0, 0]]),
+            2,
+            "element 'e1': controlPoints must be a list",
+        ),
+        (
+            _curve(controlPoints=[[0, 0], [0, 0], [1, 0]]),
+            2,
+            "element 'e1': controlPoints 0 and 1 coincide",
+        ),
+        (
+            _curve(closed=True, controlPoints=[[0, 0], [1, 0]]),
+            2,
+            "element 'e1': controlPoints needs >= 3 points",
+        ),
         (_curve(spline="nurbs"), 2, "element 'e1': spline must be one of"),
-        (_curve(frame="serret"), 2, "element 'e1': frame must be one of 'frenet', 'bishop', got 'serret'"),
+        (
+            _curve(frame="serret"),
+            2,
+            "element 'e1': frame must be one of 'frenet', 'bishop', got 'serret'",
+        ),
         (_curve(sigma=-1.0), 2, "element 'e1': sigma must be > 0 everywhere, got minimum -1.0"),
         (_curve(sigma={"start": 0.5, "end": 0.0}), 2, "element 'e1': sigma must be > 0 everywhere"),
-        ({"id": "e1", "type": "curve", "controlPoints": [[0, 0], [1, 0]]}, 2, "element 'e1': missing required key 'sigma'"),
+        (
+            {"id": "e1", "type": "curve", "controlPoints": [[0, 0], [1, 0]]},
+            2,
+            "element 'e1': missing required key 'sigma'",
+        ),
         (_curve(speed="fast"), 2, "element 'e1': speed must be a number"),
-        (_curve(sampling={"count": 0}), 2, "element 'e1': sampling.count must be an integer >= 1, got 0"),
-        (_curve(sampling={"spacing": -1}), 2, "element 'e1': sampling.spacing must be a number > 0"),
+        (
+            _curve(sampling={"count": 0}),
+            2,
+            "element 'e1': sampling.count must be an integer >= 1, got 0",
+        ),
+        (
+            _curve(sampling={"spacing": -1}),
+            2,
+            "element 'e1': sampling.spacing must be a number > 0",
+        ),
         (_curve(sampling={"count": 3, "spacing": 1}), 2, "element 'e1': sampling must be"),
-        (_curve(order=1, gradient={"terms": [{"name": "Rx", "weight": 1}]}), 2,
-         r"element 'e1': gradient.terms\[0\]: name 'Rx' is not a 2D template"),
+        (
+            _curve(order=1, gradient={"terms": [{"name": "Rx", "weight": 1}]}),
+            2,
+            r"element 'e1': gradient.terms\[0\]: name 'Rx' is not a 2D template",
+        ),
         (_curve(order=1, gradient={"mode": "added"}), 2, "element 'e1': gradient.mode must be"),
-        (_curve(order=1, gradient={"matrix": [[1, 0], [0]]}), 2, "element 'e1': gradient.matrix must be a 2 x 2"),
-        (_curve(controlPoints=[[0, 0], [1, 0], [0, 0]], spline="polyline", sampling={"count": 3}), 2,
-         r"element 'e1': generates two particles at the same position \[0.0, 0.0\] \(particles 0 and 2\)"),
-        ({"id": "c", "type": "circle", "center": [0, 0], "radius": 0, "sigma": 1}, 2, "element 'c': radius must be a number > 0"),
-        ({"id": "c", "type": "circle", "center": [0, 0], "radius": 1, "normal": [0, 0, 1], "sigma": 1}, 2,
-         "element 'c': normal is 3D only"),
-        ({"id": "c", "type": "circle", "center": [0, 0, 0], "radius": 1, "normal": [0, 0, 0], "sigma": 1}, 3,
-         "element 'c': normal must be non-zero"),
-        ({"id": "h", "type": "helix", "center": [0, 0, 0], "radius": 1, "pitch": 0, "turns": 2, "sigma": 1,
-          "sampling": {"count": 5}}, 3, r"element 'h': generates two particles at the same position \[1.0, 0.0, 0.0\]"),
-        ({"id": "h", "type": "helix", "center": [0, 0, 0], "radius": 1, "pitch": "steep", "turns": 1, "sigma": 1}, 3,
-         "element 'h': pitch must be a finite number, got 'steep'"),
-        ({"id": "h", "type": "helix", "center": [0, 0, 0], "radius": 1, "pitch": 1, "sigma": 1}, 3,
-         "element 'h': missing required key 'turns'"),
-        ({"id": "g", "type": "grid", "min": [0, 0], "max": [1, 1], "counts": [2, 0], "sigma": 1}, 2,
-         "element 'g': counts must be a list of 2 integers >= 1"),
-        ({"id": "g", "type": "grid", "min": [0, 0], "max": [0, 1], "sigma": 1}, 2, "element 'g': max must exceed min"),
-        ({"id": "g", "type": "grid", "min": [0, 0], "max": [1, 1], "sigma": {"start": 1, "end": 2}}, 2,
-         "element 'g': sigma must be a number for a grid element"),
-        ({"id": "g", "type": "grid", "min": [0, 0], "max": [1, 1], "sigma": 1, "sampling": {"count": 4}}, 2,
-         "element 'g': a grid takes counts per axis or sampling.spacing"),
-        ({"id": "g", "type": "grid", "min": [0, 0], "max": [1, 1], "sigma": 1, "velocity": [1, 2, 3]}, 2,
-         "element 'g': velocity must be a list of 2 finite numbers"),
-        ({"id": "p", "type": "poisson", "min": [0, 0], "max": [1, 1], "sigma": 1, "seed": -2}, 2,
-         "element 'p': seed must be a non-negative integer"),
+        (
+            _curve(order=1, gradient={"matrix": [[1, 0], [0]]}),
+            2,
+            "element 'e1': gradient.matrix must be a 2 x 2",
+        ),
+        (
+            _curve(
+                controlPoints=[[0, 0], [1, 0], [0, 0]], spline="polyline", sampling={"count": 3}
+            ),
+            2,
+            r"element 'e1': generates two particles at the same position \[0.0, 0.0\] \(particles 0 and 2\)",
+        ),
+        (
+            {"id": "c", "type": "circle", "center": [0, 0], "radius": 0, "sigma": 1},
+            2,
+            "element 'c': radius must be a number > 0",
+        ),
+        (
+            {
+                "id": "c",
+                "type": "circle",
+                "center": [0, 0],
+                "radius": 1,
+                "normal": [0, 0, 1],
+                "sigma": 1,
+            },
+            2,
+            "element 'c': normal is 3D only",
+        ),
+        (
+            {
+                "id": "c",
+                "type": "circle",
+                "center": [0, 0, 0],
+                "radius": 1,
+                "normal": [0, 0, 0],
+                "sigma": 1,
+            },
+            3,
+            "element 'c': normal must be non-zero",
+        ),
+        (
+            {
+                "id": "h",
+                "type": "helix",
+                "center": [0, 0, 0],
+                "radius": 1,
+                "pitch": 0,
+                "turns": 2,
+                "sigma": 1,
+                "sampling": {"count": 5},
+            },
+            3,
+            r"element 'h': generates two particles at the same position \[1.0, 0.0, 0.0\]",
+        ),
+        (
+            {
+                "id": "h",
+                "type": "helix",
+                "center": [0, 0, 0],
+                "radius": 1,
+                "pitch": "steep",
+                "turns": 1,
+                "sigma": 1,
+            },
+            3,
+            "element 'h': pitch must be a finite number, got 'steep'",
+        ),
+        (
+            {"id": "h", "type": "helix", "center": [0, 0, 0], "radius": 1, "pitch": 1, "sigma": 1},
+            3,
+            "element 'h': missing required key 'turns'",
+        ),
+        (
+            {"id": "g", "type": "grid", "min": [0, 0], "max": [1, 1], "counts": [2, 0], "sigma": 1},
+            2,
+            "element 'g': counts must be a list of 2 integers >= 1",
+        ),
+        (
+            {"id": "g", "type": "grid", "min": [0, 0], "max": [0, 1], "sigma": 1},
+            2,
+            "element 'g': max must exceed min",
+        ),
+        (
+            {
+                "id": "g",
+                "type": "grid",
+                "min": [0, 0],
+                "max": [1, 1],
+                "sigma": {"start": 1, "end": 2},
+            },
+            2,
+            "element 'g': sigma must be a number for a grid element",
+        ),
+        (
+            {
+                "id": "g",
+                "type": "grid",
+                "min": [0, 0],
+                "max": [1, 1],
+                "sigma": 1,
+                "sampling": {"count": 4},
+            },
+            2,
+            "element 'g': a grid takes counts per axis or sampling.spacing",
+        ),
+        (
+            {
+                "id": "g",
+                "type": "grid",
+                "min": [0, 0],
+                "max": [1, 1],
+                "sigma": 1,
+                "velocity": [1, 2, 3],
+            },
+            2,
+            "element 'g': velocity must be a list of 2 finite numbers",
+        ),
+        (
+            {"id": "p", "type": "poisson", "min": [0, 0], "max": [1, 1], "sigma": 1, "seed": -2},
+            2,
+            "element 'p': seed must be a non-negative integer",
+        ),
         ({"id": 7, "type": "grid"}, 2, "element id must be a string, got 7"),
     ],
 )

@@ -6,7 +6,14 @@ import numpy as np
 import pytest
 
 from jetsolve.butcher import DOPRI5, RK4, TABLEAUS
-from jetsolve.integrate import TraceParams, dopri5_step, rk4_step, standard_events, trace_heads, turn_limited_steps
+from jetsolve.integrate import (
+    TraceParams,
+    dopri5_step,
+    rk4_step,
+    standard_events,
+    trace_heads,
+    turn_limited_steps,
+)
 from jetsolve.streamlines import trace_streamlines
 
 
@@ -17,6 +24,7 @@ def rotation_2d(x):
 
 # -- Butcher tableaus --------------------------------------------------------
 
+
 def _conditions(a, b, c):
     """Order conditions (value, exact) for trees of order 1..5, in order."""
     ac = a @ c
@@ -24,7 +32,12 @@ def _conditions(a, b, c):
         1: [(b.sum(), 1.0)],
         2: [(b @ c, 1 / 2)],
         3: [(b @ c**2, 1 / 3), (b @ ac, 1 / 6)],
-        4: [(b @ c**3, 1 / 4), (b @ (c * ac), 1 / 8), (b @ (a @ c**2), 1 / 12), (b @ (a @ ac), 1 / 24)],
+        4: [
+            (b @ c**3, 1 / 4),
+            (b @ (c * ac), 1 / 8),
+            (b @ (a @ c**2), 1 / 12),
+            (b @ (a @ ac), 1 / 24),
+        ],
         5: [
             (b @ c**4, 1 / 5),
             (b @ (c**2 * ac), 1 / 10),
@@ -75,10 +88,13 @@ def test_dopri5_embedded_pair():
 
 # -- steppers ------------------------------------------------------------------
 
+
 def _circle_end_error(n_steps, method="rk4"):
     """Forward end of an arc of length 2 on the unit circle, vs the exact point."""
     length = 2.0
-    params = TraceParams(method=method, step=length / n_steps, max_steps=n_steps, max_step=length / n_steps)
+    params = TraceParams(
+        method=method, step=length / n_steps, max_steps=n_steps, max_step=length / n_steps
+    )
     (line,) = trace_streamlines(rotation_2d, [[1.0, 0.0]], params)
     assert line.stop_forward == "max_steps"
     exact = np.array([math.cos(length), math.sin(length)])
@@ -102,7 +118,9 @@ def test_rk4_step_accepts_and_keeps_step():
     # Unit-speed parametrisation: each head moved h along its circle of radius
     # r, a chord of 2 r sin(h / 2r) (RK4 local error ~ (h/r)^5 / 120).
     r = np.array([1.0, 2.0])
-    np.testing.assert_allclose(np.linalg.norm(out.points - x, axis=1), 2 * r * np.sin(h / r / 2), rtol=1e-5)
+    np.testing.assert_allclose(
+        np.linalg.norm(out.points - x, axis=1), 2 * r * np.sin(h / r / 2), rtol=1e-5
+    )
     # Backward head turns clockwise.
     assert out.points[1, 0] > 0 and out.points[0, 1] > 0
 
@@ -121,7 +139,9 @@ def test_dopri5_rejects_too_large_steps_and_shrinks_them():
 def test_dopri5_error_decreases_with_rtol():
     errors = []
     for rtol in (1e-3, 1e-5, 1e-7, 1e-9):
-        params = TraceParams(method="dopri5", step=0.1, rtol=rtol, atol=1e-14, max_steps=40, max_step=1.0)
+        params = TraceParams(
+            method="dopri5", step=0.1, rtol=rtol, atol=1e-14, max_steps=40, max_step=1.0
+        )
         (line,) = trace_streamlines(rotation_2d, [[1.0, 0.0]], params)
         errors.append(float(np.abs(np.linalg.norm(line.points, axis=1) - 1.0).max()))
     assert all(b < a for a, b in zip(errors, errors[1:])), errors
@@ -130,7 +150,9 @@ def test_dopri5_error_decreases_with_rtol():
 
 def test_dopri5_steps_are_per_seed():
     # Curvature 1/r: the adaptive step grows with the radius.
-    params = TraceParams(method="dopri5", step=0.01, rtol=1e-6, atol=1e-12, max_steps=30, max_step=10.0)
+    params = TraceParams(
+        method="dopri5", step=0.01, rtol=1e-6, atol=1e-12, max_steps=30, max_step=10.0
+    )
     small, large = trace_streamlines(rotation_2d, [[0.2, 0.0], [3.0, 0.0]], params)
     seg_small = np.median(np.linalg.norm(np.diff(small.points, axis=0), axis=1))
     seg_large = np.median(np.linalg.norm(np.diff(large.points, axis=0), axis=1))
@@ -158,10 +180,13 @@ def test_one_field_call_per_stage_for_all_seeds(method):
 def test_trace_heads_rejects_bad_velocity_shape():
     params = TraceParams()
     with pytest.raises(ValueError, match="velocity must return shape"):
-        trace_heads(lambda x: x[:, :1], np.zeros((2, 2)), [1.0, -1.0], params, standard_events(params, 2))
+        trace_heads(
+            lambda x: x[:, :1], np.zeros((2, 2)), [1.0, -1.0], params, standard_events(params, 2)
+        )
 
 
 # -- parameters ------------------------------------------------------------------
+
 
 @pytest.mark.parametrize(
     "kwargs, match",
@@ -200,6 +225,7 @@ def test_trace_params_defaults_resolve():
 
 
 # -- turn-limited RK4 ---------------------------------------------------------------
+
 
 def _vertex_turns(points):
     """The turn at every interior vertex of a polyline (radians)."""
@@ -252,7 +278,9 @@ def test_turn_limited_steps_close_a_loop_narrower_than_the_shortest_step_once():
     assert line.closed
     chords = np.linalg.norm(np.diff(line.points, axis=0), axis=1)
     assert chords[:-1].min() == pytest.approx(0.1 / 16, rel=0.01)
-    assert line.length == pytest.approx(2 * math.pi * 0.02, rel=0.05)  # once round, not several times
+    assert line.length == pytest.approx(
+        2 * math.pi * 0.02, rel=0.05
+    )  # once round, not several times
 
 
 def test_turn_limited_steps_shorten_at_a_saddle_and_grow_back():
@@ -261,11 +289,15 @@ def test_turn_limited_steps_shorten_at_a_saddle_and_grow_back():
     def saddle(x):
         return np.stack([x[:, 0], -x[:, 1]], axis=1)
 
-    params = TraceParams(step=0.1, max_turn=0.2, max_steps=2000, bounds_min=(-2, -2), bounds_max=(2, 2))
+    params = TraceParams(
+        step=0.1, max_turn=0.2, max_steps=2000, bounds_min=(-2, -2), bounds_max=(2, 2)
+    )
     (line,) = trace_streamlines(saddle, [[0.005, 1.5]], params)
     assert {line.stop_forward, line.stop_backward} == {"bounds"}
     chords = np.linalg.norm(np.diff(line.points, axis=0), axis=1)[1:-1]
     assert chords.min() >= 0.9 * 0.1 / 16  # a chord is a little shorter than its step
     shortest = int(np.argmin(chords))
-    assert chords[shortest] < 0.05 and chords[shortest:].max() == pytest.approx(0.1, rel=1e-3)  # and grow back
+    assert chords[shortest] < 0.05 and chords[shortest:].max() == pytest.approx(
+        0.1, rel=1e-3
+    )  # and grow back
     assert _vertex_turns(line.points).max() < 0.5

@@ -26,7 +26,9 @@ def test_grid_by_counts_is_cell_centred_in_ij_order(box):
     points = grid_points(lo, hi, counts=counts)
     assert points.shape == (int(np.prod(counts)), lo.size)
     cell = (hi - lo) / counts
-    index = np.stack(np.meshgrid(*[np.arange(c) for c in counts], indexing="ij"), -1).reshape(-1, lo.size)
+    index = np.stack(np.meshgrid(*[np.arange(c) for c in counts], indexing="ij"), -1).reshape(
+        -1, lo.size
+    )
     np.testing.assert_allclose(points, lo + (index + 0.5) * cell, atol=1e-14)
     np.testing.assert_allclose(points.min(axis=0), lo + cell / 2, atol=1e-14)
     np.testing.assert_allclose(points.max(axis=0), hi - cell / 2, atol=1e-14)
@@ -44,7 +46,9 @@ def test_grid_by_spacing_rounds_counts_per_axis(box):
     for axis in range(lo.size):
         values = np.unique(points[:, axis].round(12))
         assert values.size == counts[axis]
-        np.testing.assert_allclose(np.diff(values), (hi[axis] - lo[axis]) / counts[axis], rtol=1e-10)
+        np.testing.assert_allclose(
+            np.diff(values), (hi[axis] - lo[axis]) / counts[axis], rtol=1e-10
+        )
     single = grid_points(lo, hi, spacing=100.0)  # one cell: the box centre
     np.testing.assert_allclose(single, [(lo + hi) / 2], atol=1e-15)
 
@@ -64,7 +68,9 @@ def test_poisson_respects_radius_and_fills_the_box(box, seed):
     lower = np.prod(hi - lo) / ball_volume(d, r)
     assert lower <= points.shape[0] <= upper
     # No holes: every probe point is close to a sample.
-    probe = np.stack(np.meshgrid(*[np.linspace(a, b, 30) for a, b in zip(lo, hi)], indexing="ij"), -1)
+    probe = np.stack(
+        np.meshgrid(*[np.linspace(a, b, 30) for a, b in zip(lo, hi)], indexing="ij"), -1
+    )
     gap, _ = cKDTree(points).query(probe.reshape(-1, d))
     assert gap.max() < 2 * r
     assert np.mean(gap < r) > 0.95
@@ -95,13 +101,25 @@ def test_poisson_in_a_box_smaller_than_the_radius_gives_one_point():
         (lambda: grid_points([0, 0], [1, 0], spacing=0.1), "max must exceed min on every axis"),
         (lambda: grid_points([0, 0], [1, 1, 1], spacing=0.1), "max must have the length of min"),
         (lambda: grid_points([0], [1], spacing=0.1), "min must be a vector of length 2 or 3"),
-        (lambda: grid_points([0, 0, 0], [1, 1, 1], spacing=1e-3), f"more than the limit of {MAX_POINTS}"),
-        (lambda: grid_points([0, 0], [1, 1], counts=[10, 10], limit=99), r"grid of \[10, 10\] is 100 points, more than the limit of 99"),
+        (
+            lambda: grid_points([0, 0, 0], [1, 1, 1], spacing=1e-3),
+            f"more than the limit of {MAX_POINTS}",
+        ),
+        (
+            lambda: grid_points([0, 0], [1, 1], counts=[10, 10], limit=99),
+            r"grid of \[10, 10\] is 100 points, more than the limit of 99",
+        ),
         (lambda: poisson_disk([0, 0], [1, 1], -0.1), "radius must be > 0"),
         (lambda: poisson_disk([0, 0], [1, 1], 0.1, seed=-1), "seed must be a non-negative integer"),
-        (lambda: poisson_disk([0, 0], [1, 1], 0.1, seed=1.5), "seed must be a non-negative integer"),
+        (
+            lambda: poisson_disk([0, 0], [1, 1], 0.1, seed=1.5),
+            "seed must be a non-negative integer",
+        ),
         (lambda: poisson_disk([0, 0, 0], [1, 1, 1], 1e-3), r"radius 0.001 would give up to about"),
-        (lambda: poisson_disk([0, 0], [10, 10], 0.2, limit=50), "radius 0.2 gives more than the limit of 50 points"),
+        (
+            lambda: poisson_disk([0, 0], [10, 10], 0.2, limit=50),
+            "radius 0.2 gives more than the limit of 50 points",
+        ),
     ],
 )
 def test_errors_name_the_parameter(call, message):

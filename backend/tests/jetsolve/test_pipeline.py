@@ -20,12 +20,22 @@ def test_every_example_solves_divergence_free(path):
     x = rng.uniform(scene.bounds_min, scene.bounds_max, size=(200, scene.dim))
     g = sol.field.velocity_and_gradient(x).gradient
     assert np.abs(np.trace(g, axis1=1, axis2=2)).max() <= 1e-12 * max(1.0, np.abs(g).max())
-    assert not [w for w in sol.warnings if "ill-conditioned" in w or "sigma from its neighbour" in w]
+    assert not [
+        w for w in sol.warnings if "ill-conditioned" in w or "sigma from its neighbour" in w
+    ]
 
 
 def test_examples_cover_the_thesis_figures():
     names = {p.stem for p in EXAMPLES}
-    assert {"tornado", "curve-twist", "closed-loop-2d", "circle-sigma-doubling", "spin-2d", "stretch-2d", "shear-2d"} <= names
+    assert {
+        "tornado",
+        "curve-twist",
+        "closed-loop-2d",
+        "circle-sigma-doubling",
+        "spin-2d",
+        "stretch-2d",
+        "shear-2d",
+    } <= names
 
 
 def _doc(path):
@@ -56,19 +66,31 @@ def test_curve_velocity_follows_tangent_and_twist_adds_rotation_about_it():
     no_twist = dict(doc["elements"][0], order=0)
     no_twist.pop("gradient")
     plain = solve_scene(dict(doc, elements=[no_twist]))
+
     def spin_about_t(field):
         g = field.velocity_and_gradient(gen.positions).gradient
         local = np.einsum("nji,njk,nkl->nil", gen.frames, g, gen.frames)
         return 0.5 * (local[:, 2, 1] - local[:, 1, 2])  # curl component along T
-    assert np.all(spin_about_t(sol.field) - spin_about_t(plain.field) == pytest.approx(2.0, abs=1e-6))
+
+    assert np.all(
+        spin_about_t(sol.field) - spin_about_t(plain.field) == pytest.approx(2.0, abs=1e-6)
+    )
 
 
 def test_free_and_constrained_particles_combine():
     doc = {
-        "schemaVersion": 1, "dim": 2, "kernel": {"a": 1.0},
+        "schemaVersion": 1,
+        "dim": 2,
+        "kernel": {"a": 1.0},
         "bounds": {"min": [-2, -2], "max": [2, 2]},
         "particles": [
-            {"position": [1.0, 0.0], "sigma": 0.5, "order": 1, "momentum": [0, 1], "mu": [[0, -1], [1, 0]]},
+            {
+                "position": [1.0, 0.0],
+                "sigma": 0.5,
+                "order": 1,
+                "momentum": [0, 1],
+                "mu": [[0, -1], [1, 0]],
+            },
             {"position": [0.0, 0.0], "sigma": 0.5, "order": 0, "targetVelocity": [0.5, 0.0]},
         ],
         "elements": [],
@@ -80,7 +102,9 @@ def test_free_and_constrained_particles_combine():
 
 def test_coincident_constraints_point_at_the_particle():
     doc = {
-        "schemaVersion": 1, "dim": 2, "kernel": {"a": 1.0},
+        "schemaVersion": 1,
+        "dim": 2,
+        "kernel": {"a": 1.0},
         "bounds": {"min": [-1, -1], "max": [1, 1]},
         "particles": [
             {"position": [0.0, 0.0], "sigma": 0.5, "order": 0, "targetVelocity": [1, 0]},
@@ -101,23 +125,48 @@ def test_a_constrained_particle_limit_refuses_the_element_that_passes_it_before_
     from jetsolve.scene import parse_scene
 
     doc = {
-        "schemaVersion": 1, "dim": 2, "kernel": {"a": 1.0}, "bounds": {"min": [-3, -3], "max": [3, 3]},
+        "schemaVersion": 1,
+        "dim": 2,
+        "kernel": {"a": 1.0},
+        "bounds": {"min": [-3, -3], "max": [3, 3]},
         "particles": [
             {"position": [2.5, 2.5], "sigma": 0.5, "order": 0, "targetVelocity": [1, 0]},
-            {"position": [-2.5, 2.5], "sigma": 0.5, "order": 0, "momentum": [1, 0]},  # free: not counted
+            {
+                "position": [-2.5, 2.5],
+                "sigma": 0.5,
+                "order": 0,
+                "momentum": [1, 0],
+            },  # free: not counted
         ],
         "elements": [
-            {"id": "ring", "type": "circle", "center": [0, 0], "radius": 1.0, "sigma": 0.5, "sampling": {"count": 6}},
-            {"id": "line", "type": "curve", "controlPoints": [[-2, -2], [2, -2]], "sigma": 0.5, "sampling": {"count": 10**9}},
+            {
+                "id": "ring",
+                "type": "circle",
+                "center": [0, 0],
+                "radius": 1.0,
+                "sigma": 0.5,
+                "sampling": {"count": 6},
+            },
+            {
+                "id": "line",
+                "type": "curve",
+                "controlPoints": [[-2, -2], [2, -2]],
+                "sigma": 0.5,
+                "sampling": {"count": 10**9},
+            },
         ],
     }
     scene = parse_scene(doc)
     start = time.perf_counter()
     with pytest.raises(SceneError) as info:
         gather_constraints(scene, max_constrained=10)
-    assert time.perf_counter() - start < 5.0  # refused from the count, not after making 1e9 particles
+    assert (
+        time.perf_counter() - start < 5.0
+    )  # refused from the count, not after making 1e9 particles
     assert info.value.path == "/elements/1"
-    assert "element 'line': count 1000000000 is more than the limit of 3 samples" in info.value.message
+    assert (
+        "element 'line': count 1000000000 is more than the limit of 3 samples" in info.value.message
+    )
     assert "at most 10 constrained particles" in info.value.message
     doc["elements"][1]["sampling"] = {"count": 3}  # 1 + 6 + 3: exactly at the limit
     assert gather_constraints(parse_scene(doc), max_constrained=10).positions.shape[0] == 10

@@ -19,7 +19,12 @@ def _grid_field(func, n=32):
 
 
 def _vortex_pair():
-    src = JetField([[-0.5, 0.0], [0.4, 0.3]], np.zeros((2, 2)), [[[0, -1], [1, 0]], [[0, 1], [-1, 0]]], [0.15, 0.25])
+    src = JetField(
+        [[-0.5, 0.0], [0.4, 0.3]],
+        np.zeros((2, 2)),
+        [[[0, -1], [1, 0]], [[0, 1], [-1, 0]]],
+        [0.15, 0.25],
+    )
     g = GridSpec((40, 40), *BOX)
     return GridField(sample_velocity(src, g, dtype=float), *BOX)
 
@@ -67,7 +72,9 @@ def test_smooth_fields_reconstruct_at_the_chosen_sigma(name, func, max_error):
     assert rep["divergence"]["outputAnalyticMax"] < 1e-10
     best = min(result.sweep, key=lambda r: r.holdout_error)
     assert best.sigma == pytest.approx(result.sigma)
-    assert result.sweep[0].holdout_error > 10 * best.holdout_error  # sigma far below the spacing fails
+    assert (
+        result.sweep[0].holdout_error > 10 * best.holdout_error
+    )  # sigma far below the spacing fails
 
 
 def test_sweep_error_rises_past_the_best_sigma():
@@ -94,7 +101,9 @@ def test_particles_beat_downsampling_baseline_on_vortices():
 
 
 def test_source_field_output_is_divergence_free_and_report_says_what_was_removed():
-    rep = project(_grid_field(lambda x: x.copy()), ProjectionOptions(layout="grid", particles=36, sigma=0.6)).report
+    rep = project(
+        _grid_field(lambda x: x.copy()), ProjectionOptions(layout="grid", particles=36, sigma=0.6)
+    ).report
     assert rep["divergence"]["inputFdMax"] == pytest.approx(2.0, rel=1e-6)
     assert rep["divergence"]["outputAnalyticMax"] < 1e-10
     assert rep["divergence"]["outputFdMax"] < 0.5
@@ -148,11 +157,31 @@ def test_cli_project_writes_scene_and_report(tmp_path, capsys):
 
     data = _vortex_pair()
     field = tmp_path / "field.npz"
-    np.savez(field, velocity=data.velocity.astype(np.float32), bounds_min=data.grid.bounds_min,
-             bounds_max=data.grid.bounds_max, sampling=np.array("cell"), format_version=np.array(1))
+    np.savez(
+        field,
+        velocity=data.velocity.astype(np.float32),
+        bounds_min=data.grid.bounds_min,
+        bounds_max=data.grid.bounds_max,
+        sampling=np.array("cell"),
+        format_version=np.array(1),
+    )
     out, report = tmp_path / "scene.json", tmp_path / "report.json"
-    code = main(["project", str(field), "--layout", "grid", "--particles", "49", "--sigma", "0.3",
-                 "-o", str(out), "--report", str(report)])
+    code = main(
+        [
+            "project",
+            str(field),
+            "--layout",
+            "grid",
+            "--particles",
+            "49",
+            "--sigma",
+            "0.3",
+            "-o",
+            str(out),
+            "--report",
+            str(report),
+        ]
+    )
     assert code == 0 and "relative L2 error" in capsys.readouterr().out
     rep = json.loads(report.read_text())
     assert rep["particles"] == 49 and rep["relativeL2"] < 1 and "baseline" in rep

@@ -34,7 +34,9 @@ from jetsolve.scene import (
 
 EXAMPLES = SCHEMA_PATH.parent / "examples"
 VALID = sorted((EXAMPLES / "valid").glob("*.json"))
-INVALID = sorted(p for p in (EXAMPLES / "invalid").glob("*.json") if not p.name.endswith(".expected.json"))
+INVALID = sorted(
+    p for p in (EXAMPLES / "invalid").glob("*.json") if not p.name.endswith(".expected.json")
+)
 
 
 def _load(path):
@@ -51,7 +53,14 @@ def _minimal(dim=2):
         "dim": dim,
         "kernel": {"a": 1.0},
         "bounds": {"min": [-1.0] * dim, "max": [1.0] * dim},
-        "particles": [{"position": [0.0] * dim, "sigma": 0.5, "order": 0, "momentum": [1.0] + [0.0] * (dim - 1)}],
+        "particles": [
+            {
+                "position": [0.0] * dim,
+                "sigma": 0.5,
+                "order": 0,
+                "momentum": [1.0] + [0.0] * (dim - 1),
+            }
+        ],
         "elements": [],
     }
 
@@ -67,7 +76,9 @@ def _raw_schema_paths(doc) -> set[str]:
     for err in Draft202012Validator(schema).iter_errors(doc):
         base = list(err.absolute_path)
         if err.validator == "required":
-            paths.update(json_pointer(base + [k]) for k in err.validator_value if k not in err.instance)
+            paths.update(
+                json_pointer(base + [k]) for k in err.validator_value if k not in err.instance
+            )
         elif err.validator == "additionalProperties":
             allowed = err.schema.get("properties", {})
             paths.update(json_pointer(base + [k]) for k in err.instance if k not in allowed)
@@ -108,7 +119,11 @@ def test_every_property_and_definition_has_title_and_description():
                 walk(sub, f"{where}/{i}")
 
     walk(schema, "#")
-    missing += [f"#/$defs/{k}" for k, v in schema["$defs"].items() if not ("title" in v and "description" in v)]
+    missing += [
+        f"#/$defs/{k}"
+        for k, v in schema["$defs"].items()
+        if not ("title" in v and "description" in v)
+    ]
     assert missing == []
 
 
@@ -139,14 +154,28 @@ def test_the_example_folders_cover_the_required_cases():
     names = {p.stem for p in INVALID}
     assert len(INVALID) >= 12 and len(VALID) >= 5
     required = {
-        "missing_schema_version", "newer_schema_version", "dim_4", "sigma_zero", "sigma_negative",
-        "position_wrong_length", "momentum_and_target_velocity", "mu_on_order_0", "mu_3x3_in_2d",
-        "unknown_element_type", "helix_in_2d", "duplicate_element_id", "bounds_min_not_less_than_max",
-        "string_for_number", "extra_top_level_key",
+        "missing_schema_version",
+        "newer_schema_version",
+        "dim_4",
+        "sigma_zero",
+        "sigma_negative",
+        "position_wrong_length",
+        "momentum_and_target_velocity",
+        "mu_on_order_0",
+        "mu_3x3_in_2d",
+        "unknown_element_type",
+        "helix_in_2d",
+        "duplicate_element_id",
+        "bounds_min_not_less_than_max",
+        "string_for_number",
+        "extra_top_level_key",
     }
     assert required <= names
-    orphans = [p for p in (EXAMPLES / "invalid").glob("*.expected.json")
-               if not p.with_name(p.name.replace(".expected.json", ".json")).exists()]
+    orphans = [
+        p
+        for p in (EXAMPLES / "invalid").glob("*.expected.json")
+        if not p.with_name(p.name.replace(".expected.json", ".json")).exists()
+    ]
     assert orphans == []
     # valid examples cover both dims, every element type, free and constrained 1-jets
     docs = [_load(p) for p in VALID]
@@ -170,7 +199,9 @@ def test_valid_example_passes_and_round_trips(path):
         assert spec.is_free == ("momentum" in raw)
         if spec.order == 1:
             matrix = spec.mu if spec.is_free else spec.target_gradient
-            np.testing.assert_array_equal(matrix, np.array(raw["mu" if spec.is_free else "targetGradient"]))
+            np.testing.assert_array_equal(
+                matrix, np.array(raw["mu" if spec.is_free else "targetGradient"])
+            )
     out = scene_to_dict(scene)
     assert out == doc  # examples are canonical: nothing lost, nothing added
     text = json.dumps(out, allow_nan=False)
@@ -211,21 +242,45 @@ def test_load_scene_reads_an_example_file():
 @pytest.mark.parametrize(
     "mutate, path, message",
     [
-        (lambda d: d["particles"][0].update(sigma=-1), "/particles/0/sigma", "-1 is not greater than 0"),
-        (lambda d: d["particles"][0].update(sigma="abc"), "/particles/0/sigma", '"abc" is not a number'),
+        (
+            lambda d: d["particles"][0].update(sigma=-1),
+            "/particles/0/sigma",
+            "-1 is not greater than 0",
+        ),
+        (
+            lambda d: d["particles"][0].update(sigma="abc"),
+            "/particles/0/sigma",
+            '"abc" is not a number',
+        ),
         (lambda d: d["kernel"].update(a=1.5), "/kernel/a", "1.5 is greater than the maximum 1"),
         (lambda d: d.update(dim=4), "/dim", "4 is not one of 2, 3"),
         (lambda d: d["particles"][0].update(order=2), "/particles/0/order", "2 is not one of 0, 1"),
-        (lambda d: d["particles"][0].update(position=[0, 0, 0]), "/particles/0/position",
-         "[0, 0, 0] has 3 numbers; a 2D scene needs 2"),
-        (lambda d: d["particles"][0].update(order=1, mu=[[0, 1, 0], [1, 0, 0], [0, 0, 0]]), "/particles/0/mu",
-         "3x3 matrix [[0, 1, 0], [1, 0, 0], [0, 0, 0]] in a 2D scene; expected 2x2"),
+        (
+            lambda d: d["particles"][0].update(position=[0, 0, 0]),
+            "/particles/0/position",
+            "[0, 0, 0] has 3 numbers; a 2D scene needs 2",
+        ),
+        (
+            lambda d: d["particles"][0].update(order=1, mu=[[0, 1, 0], [1, 0, 0], [0, 0, 0]]),
+            "/particles/0/mu",
+            "3x3 matrix [[0, 1, 0], [1, 0, 0], [0, 0, 0]] in a 2D scene; expected 2x2",
+        ),
         (lambda d: d.update(extra=1), "/extra", 'unknown property "extra"'),
-        (lambda d: d["particles"][0].pop("sigma"), "/particles/0/sigma", 'missing required property "sigma"'),
-        (lambda d: d.update(bounds={"min": [0, 2], "max": [1, 1]}), "/bounds/max/1",
-         "max 1 is not greater than min 2 on axis 1"),
-        (lambda d: d["particles"][0].update(element="nowhere"), "/particles/0/element",
-         'unknown element "nowhere" (no element has this id)'),
+        (
+            lambda d: d["particles"][0].pop("sigma"),
+            "/particles/0/sigma",
+            'missing required property "sigma"',
+        ),
+        (
+            lambda d: d.update(bounds={"min": [0, 2], "max": [1, 1]}),
+            "/bounds/max/1",
+            "max 1 is not greater than min 2 on axis 1",
+        ),
+        (
+            lambda d: d["particles"][0].update(element="nowhere"),
+            "/particles/0/element",
+            'unknown element "nowhere" (no element has this id)',
+        ),
     ],
 )
 def test_messages_name_the_offending_value(mutate, path, message):
@@ -237,8 +292,12 @@ def test_messages_name_the_offending_value(mutate, path, message):
     assert str(error).startswith(f"{path}: {message}")
 
 
-@pytest.mark.parametrize("bad, shown", [(float("nan"), "NaN"), (float("inf"), "Infinity"), (-float("inf"), "-Infinity")])
-@pytest.mark.parametrize("where", [("particles", 0, "sigma"), ("bounds", "max", 1), ("particles", 0, "momentum", 0)])
+@pytest.mark.parametrize(
+    "bad, shown", [(float("nan"), "NaN"), (float("inf"), "Infinity"), (-float("inf"), "-Infinity")]
+)
+@pytest.mark.parametrize(
+    "where", [("particles", 0, "sigma"), ("bounds", "max", 1), ("particles", 0, "momentum", 0)]
+)
 def test_non_finite_numbers_are_rejected_with_their_path(bad, shown, where):
     doc = _minimal()
     node = doc
@@ -310,16 +369,60 @@ def test_a_non_object_document_is_rejected_at_the_root():
 def _particle_variants():
     """Random particle dicts around valid ones: removed, added and replaced keys."""
     rng = random.Random(1234)
-    values = [0, -1, 0.5, 1, 1.0, 2, True, None, "", "x", [], {}, [0, 0], [0.0, 1.5, 2], [0, 0, 0, 0],
-              [[0, 1], [1, 0]], [[0, 1, 0], [1, 0, 0], [0, 0, 0]], [[0, 1], [1, 0, 0]], [[0, 1]], ["a", 1]]
-    keys = ["position", "sigma", "order", "momentum", "mu", "targetVelocity", "targetGradient", "id",
-            "element", "name", "extra"]
+    values = [
+        0,
+        -1,
+        0.5,
+        1,
+        1.0,
+        2,
+        True,
+        None,
+        "",
+        "x",
+        [],
+        {},
+        [0, 0],
+        [0.0, 1.5, 2],
+        [0, 0, 0, 0],
+        [[0, 1], [1, 0]],
+        [[0, 1, 0], [1, 0, 0], [0, 0, 0]],
+        [[0, 1], [1, 0, 0]],
+        [[0, 1]],
+        ["a", 1],
+    ]
+    keys = [
+        "position",
+        "sigma",
+        "order",
+        "momentum",
+        "mu",
+        "targetVelocity",
+        "targetGradient",
+        "id",
+        "element",
+        "name",
+        "extra",
+    ]
     bases = [
         {"position": [0, 0], "sigma": 0.5, "order": 0, "momentum": [1, 0]},
-        {"position": [0, 0, 1], "sigma": 1, "order": 1, "momentum": [1, 0, 0], "mu": [[0, 1, 0], [1, 0, 0], [0, 0, 0]]},
+        {
+            "position": [0, 0, 1],
+            "sigma": 1,
+            "order": 1,
+            "momentum": [1, 0, 0],
+            "mu": [[0, 1, 0], [1, 0, 0], [0, 0, 0]],
+        },
         {"position": [0, 0], "sigma": 0.5, "order": 0, "targetVelocity": [1, 0], "id": "a"},
-        {"position": [0, 0], "sigma": 0.5, "order": 1, "targetVelocity": [1, 0], "targetGradient": [[0, 1], [1, 0]],
-         "element": "e", "name": "n"},
+        {
+            "position": [0, 0],
+            "sigma": 0.5,
+            "order": 1,
+            "targetVelocity": [1, 0],
+            "targetGradient": [[0, 1], [1, 0]],
+            "element": "e",
+            "name": "n",
+        },
     ]
     yield from bases
     for _ in range(3000):
@@ -361,7 +464,9 @@ def test_validation_agrees_with_a_whole_document_schema_run():
             continue
         for _ in range(15):
             doc = copy.deepcopy(base)
-            doc["particles"][rng.randrange(len(doc["particles"]))] = copy.deepcopy(rng.choice(variants))
+            doc["particles"][rng.randrange(len(doc["particles"]))] = copy.deepcopy(
+                rng.choice(variants)
+            )
             raw = _raw_schema_paths(doc)
             found = list(checks_mod._schema_errors(doc))
             assert bool(raw) == bool(found)
@@ -378,8 +483,21 @@ def _odd_particle_variants():
         yield p
         if isinstance(p, dict) and rng.random() < 0.5:
             q = copy.deepcopy(p)
-            key = rng.choice([k for k in ("position", "momentum", "targetVelocity", "mu", "targetGradient", "sigma")
-                              if k in q] or ["sigma"])
+            key = rng.choice(
+                [
+                    k
+                    for k in (
+                        "position",
+                        "momentum",
+                        "targetVelocity",
+                        "mu",
+                        "targetGradient",
+                        "sigma",
+                    )
+                    if k in q
+                ]
+                or ["sigma"]
+            )
             if isinstance(q.get(key), list) and q[key]:
                 row = q[key]
                 if isinstance(row[0], list):
@@ -402,8 +520,11 @@ def test_clean_particles_are_those_every_stage_accepts():
     clean_count = unclean_valid = 0
     for p in _odd_particle_variants():
         for d in (2, 3):
-            ok = (not any(True for _ in validator.iter_errors(p)) and checks_mod._all_finite(p)
-                  and not any(True for _ in checks_mod._particle_errors(p, (), d, AnyElement())))
+            ok = (
+                not any(True for _ in validator.iter_errors(p))
+                and checks_mod._all_finite(p)
+                and not any(True for _ in checks_mod._particle_errors(p, (), d, AnyElement()))
+            )
             if checks_mod._particle_clean(p, d):
                 assert ok, (d, p)
                 clean_count += 1
@@ -415,7 +536,11 @@ def test_clean_particles_are_those_every_stage_accepts():
 def test_stand_ins_for_clean_particles_change_no_error():
     # first_problem with clean particles stood in reports what the full stages report.
     def unshortened(doc):
-        stages = (checks_mod._nonfinite_errors(doc), checks_mod._schema_errors(doc), checks_mod._semantic_errors(doc))
+        stages = (
+            checks_mod._nonfinite_errors(doc),
+            checks_mod._schema_errors(doc),
+            checks_mod._semantic_errors(doc),
+        )
         for errors in stages:
             error = checks_mod._first(doc, errors)
             if error is not None:
@@ -432,8 +557,12 @@ def test_stand_ins_for_clean_particles_change_no_error():
         for _ in range(20):
             doc = copy.deepcopy(base)
             particles = doc["particles"]
-            for _ in range(rng.randint(0, 2)):  # a planted variant, or another particle of the document
-                planted = rng.choice(variants) if rng.random() < 0.5 else rng.choice(base["particles"])
+            for _ in range(
+                rng.randint(0, 2)
+            ):  # a planted variant, or another particle of the document
+                planted = (
+                    rng.choice(variants) if rng.random() < 0.5 else rng.choice(base["particles"])
+                )
                 particles[rng.randrange(len(particles))] = copy.deepcopy(planted)
             want, got = unshortened(doc), checks_mod.first_problem(doc)
             assert (want is None) == (got is None), (path, doc["particles"])
@@ -563,7 +692,11 @@ def test_parsed_arrays_are_read_only_float64():
     scene = parse_scene(_load(EXAMPLES / "valid" / "constrained_1jets_2d.json"))
     arrays = [scene.bounds_min, scene.bounds_max]
     for p in scene.particles:
-        arrays += [a for a in (p.position, p.momentum, p.mu, p.target_velocity, p.target_gradient) if a is not None]
+        arrays += [
+            a
+            for a in (p.position, p.momentum, p.mu, p.target_velocity, p.target_gradient)
+            if a is not None
+        ]
     for a in arrays:
         assert a.dtype == np.float64 and not a.flags.writeable
     assert scene.particles[0].target_gradient.shape == (2, 2)
@@ -582,8 +715,14 @@ def test_parse_scene_shares_no_mutable_state_with_the_document():
 
 @pytest.mark.parametrize(
     "name, constrained",
-    [("free_0jets_2d", False), ("constrained_1jets_2d", True), ("mixed_orders_3d", True),
-     ("all_elements_3d", True), ("elements_2d", True), ("solved_circle_2d", False)],
+    [
+        ("free_0jets_2d", False),
+        ("constrained_1jets_2d", True),
+        ("mixed_orders_3d", True),
+        ("all_elements_3d", True),
+        ("elements_2d", True),
+        ("solved_circle_2d", False),
+    ],
 )
 def test_is_constrained_tells_whether_a_solve_is_needed(name, constrained):
     assert parse_scene(_load(EXAMPLES / "valid" / f"{name}.json")).is_constrained is constrained
@@ -593,12 +732,36 @@ def test_a_scene_built_in_code_serialises_to_a_valid_document():
     rng = np.random.default_rng(5)
     mu = rng.normal(size=(3, 3))
     particles = (
-        ParticleSpec(position=rng.normal(size=3), sigma=0.3, order=1, momentum=rng.normal(size=3), mu=mu, element="h"),
-        ParticleSpec(position=np.zeros(3), sigma=np.float64(0.2), order=0, target_velocity=[0, 0, 1]),
+        ParticleSpec(
+            position=rng.normal(size=3),
+            sigma=0.3,
+            order=1,
+            momentum=rng.normal(size=3),
+            mu=mu,
+            element="h",
+        ),
+        ParticleSpec(
+            position=np.zeros(3), sigma=np.float64(0.2), order=0, target_velocity=[0, 0, 1]
+        ),
     )
-    helix = {"id": "h", "type": "helix", "center": [0, 0, 0], "radius": 1, "pitch": 1, "turns": 1, "sigma": 0.3}
-    scene = Scene(dim=3, kernel_a=1, bounds_min=[-2, -2, -2], bounds_max=[2, 2, 2], particles=particles,
-                  elements=(helix,), meta={"k": [1, 2]})
+    helix = {
+        "id": "h",
+        "type": "helix",
+        "center": [0, 0, 0],
+        "radius": 1,
+        "pitch": 1,
+        "turns": 1,
+        "sigma": 0.3,
+    }
+    scene = Scene(
+        dim=3,
+        kernel_a=1,
+        bounds_min=[-2, -2, -2],
+        bounds_max=[2, 2, 2],
+        particles=particles,
+        elements=(helix,),
+        meta={"k": [1, 2]},
+    )
     doc = scene_to_dict(scene)
     validate_scene(doc)
     back = parse_scene(json.loads(json.dumps(doc, allow_nan=False)))
@@ -674,15 +837,31 @@ def test_parsed_particles_equal_checked_construction():
         doc = _load(path)
         for parsed, raw in zip(parse_scene(doc).particles, doc["particles"]):
             checked = ParticleSpec(
-                position=raw["position"], sigma=raw["sigma"], order=raw["order"], momentum=raw.get("momentum"),
-                mu=raw.get("mu"), target_velocity=raw.get("targetVelocity"), target_gradient=raw.get("targetGradient"),
-                id=raw.get("id"), element=raw.get("element"), name=raw.get("name"),
+                position=raw["position"],
+                sigma=raw["sigma"],
+                order=raw["order"],
+                momentum=raw.get("momentum"),
+                mu=raw.get("mu"),
+                target_velocity=raw.get("targetVelocity"),
+                target_gradient=raw.get("targetGradient"),
+                id=raw.get("id"),
+                element=raw.get("element"),
+                name=raw.get("name"),
             )
             for attr in ("position", "momentum", "mu", "target_velocity", "target_gradient"):
                 got, want = getattr(parsed, attr), getattr(checked, attr)
                 assert (got is None) == (want is None)
                 if got is not None:
-                    assert got.dtype == np.float64 and not got.flags.writeable and np.array_equal(got, want)
+                    assert (
+                        got.dtype == np.float64
+                        and not got.flags.writeable
+                        and np.array_equal(got, want)
+                    )
             assert (parsed.sigma, parsed.order, parsed.id, parsed.element, parsed.name) == (
-                checked.sigma, checked.order, checked.id, checked.element, checked.name)
+                checked.sigma,
+                checked.order,
+                checked.id,
+                checked.element,
+                checked.name,
+            )
             assert type(parsed.sigma) is float

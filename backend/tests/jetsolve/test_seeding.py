@@ -13,6 +13,7 @@ HI = np.array([1.0, 3.0, 3.0])
 
 # -- grid ----------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("count", [1, 7, 64, 500])
 def test_grid_seeds_fill_the_box_one_per_cell(count):
     seeds = grid_seeds_3d(LO, HI, count, seed=1)
@@ -66,6 +67,7 @@ def test_grid_seeds_validation(args, match):
 
 # -- plane -----------------------------------------------------------------------
 
+
 def test_plane_seeds_lie_on_the_plane_within_the_patch():
     origin = np.array([0.5, -1.0, 2.0])
     normal = np.array([1.0, 1.0, 0.5])
@@ -90,6 +92,7 @@ def test_plane_seeds_validation():
 
 
 # -- rings around particles ----------------------------------------------------------
+
 
 def test_rings_in_2d_are_evenly_spaced_circles():
     q = np.array([[0.0, 0.0], [2.0, 1.0]])
@@ -133,6 +136,7 @@ def test_rings_validation():
 
 # -- curves -------------------------------------------------------------------------
 
+
 def test_curve_seeds_are_equally_spaced_on_the_curve():
     t = np.linspace(0, math.pi, 200)
     arc = np.stack([np.cos(t), np.sin(t)], axis=1)  # half circle, length ~ pi
@@ -156,7 +160,9 @@ def test_curve_rings_surround_the_curve():
     np.testing.assert_allclose(np.hypot(seeds[:, 0], seeds[:, 1]), 0.2, rtol=1e-12)
     np.testing.assert_allclose(np.unique(np.round(seeds[:, 2], 12)), [0.0, 1.0, 2.0])
     flat = curve_seeds([[0, 0], [1, 0]], count=2, radius=0.1, per_ring=3)
-    np.testing.assert_allclose(flat, [[0, -0.1], [0, 0], [0, 0.1], [1, -0.1], [1, 0], [1, 0.1]], atol=1e-15)
+    np.testing.assert_allclose(
+        flat, [[0, -0.1], [0, 0], [0, 0.1], [1, -0.1], [1, 0], [1, 0.1]], atol=1e-15
+    )
 
 
 def test_curve_seeds_validation():
@@ -169,6 +175,7 @@ def test_curve_seeds_validation():
 
 
 # -- budget --------------------------------------------------------------------------
+
 
 def test_budget_keeps_the_important_groups_first():
     rings = np.arange(10.0).reshape(5, 2)

@@ -34,7 +34,9 @@ def test_sl_basis_is_orthonormal_and_trace_free(dim):
 @pytest.mark.parametrize("dim", [2, 3])
 @pytest.mark.parametrize("orders", ["0", "1", "mixed"])
 def test_shared_sigma_matrix_is_symmetric_positive_definite(dim, orders):
-    cfg = next(c for c in CONFIGS if c.dim == dim and c.orders == orders and not c.per_particle_sigma)
+    cfg = next(
+        c for c in CONFIGS if c.dim == dim and c.orders == orders and not c.per_particle_sigma
+    )
     q, sigma, order, _, _ = _spread(cfg)
     M, _ = assemble(q, sigma, order, 1.0)
     assert np.abs(M - M.T).max() <= 1e-14 * np.abs(M).max()
@@ -56,8 +58,12 @@ def test_solve_reproduces_targets(cfg):
     sample = f.velocity_and_gradient(q)
     assert np.allclose(sample.velocity, tv, atol=1e-9 * np.abs(tv).max())
     ones = order == 1
-    want = tg[ones] - np.trace(tg[ones], axis1=1, axis2=2)[:, None, None] / cfg.dim * np.eye(cfg.dim)
-    assert np.allclose(sample.gradient[ones], want, atol=1e-9 * max(1.0, np.abs(want).max(initial=0)))
+    want = tg[ones] - np.trace(tg[ones], axis1=1, axis2=2)[:, None, None] / cfg.dim * np.eye(
+        cfg.dim
+    )
+    assert np.allclose(
+        sample.gradient[ones], want, atol=1e-9 * max(1.0, np.abs(want).max(initial=0))
+    )
     assert np.allclose(np.trace(res.mu, axis1=1, axis2=2), 0, atol=1e-12)
     assert np.all(res.mu[~ones] == 0)
     assert res.residual < 1e-9
@@ -149,8 +155,14 @@ def test_relative_gradient_targets_add_template_on_top():
     "kwargs, message",
     [
         (dict(positions=[[0, 0]], sigma=0.0, target_velocity=[[1, 0]]), "sigma of particle 0"),
-        (dict(positions=[[0, 0]], sigma=1.0, target_velocity=[[1, np.inf]]), "target_velocity of particle 0"),
-        (dict(positions=[[0, 0]], sigma=1.0, target_velocity=[[1, 0, 0]]), "target_velocity must have shape"),
+        (
+            dict(positions=[[0, 0]], sigma=1.0, target_velocity=[[1, np.inf]]),
+            "target_velocity of particle 0",
+        ),
+        (
+            dict(positions=[[0, 0]], sigma=1.0, target_velocity=[[1, 0, 0]]),
+            "target_velocity must have shape",
+        ),
         (dict(positions=[[0, 0]], sigma=1.0, target_velocity=[[1, 0]], order=[2]), "order"),
         (dict(positions=[[0, 0]], sigma=1.0, target_velocity=[[1, 0]], ridge=-1), "ridge"),
     ],

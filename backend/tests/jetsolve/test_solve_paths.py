@@ -41,7 +41,8 @@ def test_numba_and_numpy_backends_solve_alike_on_the_dense_route(cfg):
 
 @needs_numba
 @pytest.mark.parametrize(
-    "case", ["band-3d-ones", "band-3d-mixed", "band-2d", "sparse-varsigma"],
+    "case",
+    ["band-3d-ones", "band-3d-mixed", "band-2d", "sparse-varsigma"],
 )
 def test_numba_and_numpy_backends_solve_alike_on_the_truncated_routes(case):
     n = 160
@@ -82,10 +83,14 @@ def test_inverse_norm_estimate_bounds_the_exact_norm_from_below_within_a_factor_
     rng = np.random.default_rng(5)
     for k in range(20):
         n = int(rng.integers(5, 60))
-        m = rng.normal(size=(n, n)) + (0.0 if k % 2 else 3.0) * np.eye(n)  # general and diagonally heavy
+        m = rng.normal(size=(n, n)) + (0.0 if k % 2 else 3.0) * np.eye(
+            n
+        )  # general and diagonally heavy
         inv = np.linalg.inv(m)
         exact = np.abs(inv).sum(axis=0).max()
-        est = inverse_norm1_estimate(lambda b: np.linalg.solve(m, b), lambda b: np.linalg.solve(m.T, b), n)
+        est = inverse_norm1_estimate(
+            lambda b: np.linalg.solve(m, b), lambda b: np.linalg.solve(m.T, b), n
+        )
         assert exact / 3 <= est <= exact * (1 + 1e-12)
 
 

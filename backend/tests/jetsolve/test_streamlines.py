@@ -23,6 +23,7 @@ METHODS = ["rk4", "dopri5"]
 
 # -- analytic fields ---------------------------------------------------------------
 
+
 def rotation_2d(x):
     """Rigid counter-clockwise rotation: circles about the origin, |u| = r."""
     return np.stack([-x[:, 1], x[:, 0]], axis=1)
@@ -67,11 +68,14 @@ def _params(method="rk4", **kw):
 
 # -- known streamlines ---------------------------------------------------------------
 
+
 @pytest.mark.parametrize("method", METHODS)
 def test_rigid_rotation_gives_closed_circles(method):
     radii = np.array([0.3, 1.0, 1.7])
     seeds = np.stack([radii, np.zeros(3)], axis=1)
-    lines = trace_streamlines(rotation_2d, seeds, _params(method, bounds_min=(-2, -2), bounds_max=(2, 2)))
+    lines = trace_streamlines(
+        rotation_2d, seeds, _params(method, bounds_min=(-2, -2), bounds_max=(2, 2))
+    )
     for r0, line in zip(radii, lines):
         assert line.closed
         assert (line.stop_forward, line.stop_backward) == ("loop", "loop")
@@ -99,7 +103,9 @@ def test_rotation_about_an_axis_gives_circles_in_3d(method):
 
 
 def test_spin_one_jet_gives_closed_loops_around_it():
-    field = JetField(positions=[[0.0, 0.0]], momenta=[[0.0, 0.0]], mu=[[[0.0, -1.0], [1.0, 0.0]]], sigma=0.5)
+    field = JetField(
+        positions=[[0.0, 0.0]], momenta=[[0.0, 0.0]], mu=[[[0.0, -1.0], [1.0, 0.0]]], sigma=0.5
+    )
     radii = np.array([0.1, 0.25, 0.5, 0.9])
     angles = np.array([0.0, 1.0, 2.0, 3.0])
     seeds = radii[:, None] * np.stack([np.cos(angles), np.sin(angles)], axis=1)
@@ -138,18 +144,24 @@ def test_uniform_field_gives_straight_lines_clipped_to_the_box(method):
         assert (line.stop_forward, line.stop_backward) == ("bounds", "bounds")
         assert not line.closed
         rel = line.points - seed
-        np.testing.assert_allclose(rel[:, 0] * direction[1] - rel[:, 1] * direction[0], 0.0, atol=1e-12)
+        np.testing.assert_allclose(
+            rel[:, 0] * direction[1] - rel[:, 1] * direction[0], 0.0, atol=1e-12
+        )
         np.testing.assert_array_equal(line.points[line.seed_index], seed)
         assert np.all(np.diff(line.points @ direction) > 0)
         for end in (line.points[0], line.points[-1]):
-            on_face = np.isclose(end, lo, rtol=0, atol=1e-12) | np.isclose(end, hi, rtol=0, atol=1e-12)
+            on_face = np.isclose(end, lo, rtol=0, atol=1e-12) | np.isclose(
+                end, hi, rtol=0, atol=1e-12
+            )
             assert on_face.any()
             assert np.all(end >= lo) and np.all(end <= hi)
         np.testing.assert_allclose(line.speeds, math.hypot(1.0, 0.5), rtol=1e-12)
 
 
 def test_seed_outside_the_box_stops_at_once():
-    (line,) = trace_streamlines(uniform, [[3.0, 0.0]], _params(bounds_min=(-1, -1), bounds_max=(1, 1)))
+    (line,) = trace_streamlines(
+        uniform, [[3.0, 0.0]], _params(bounds_min=(-1, -1), bounds_max=(1, 1))
+    )
     assert line.points.shape == (1, 2)
     assert (line.stop_forward, line.stop_backward) == ("bounds", "bounds")
 
@@ -214,9 +226,14 @@ def test_max_length_is_honoured_per_direction(method):
 
 def test_stop_reasons_come_from_the_enumeration():
     assert REASONS == ("bounds", "stagnation", "max_steps", "max_length", "loop", "proximity")
-    lines = trace_streamlines(vortices, np.random.default_rng(0).uniform(-1, 1, (20, 2)),
-                              _params(bounds_min=(-1, -1), bounds_max=(1, 1), max_steps=100))
-    assert {line.stop_forward for line in lines} | {line.stop_backward for line in lines} <= set(REASONS)
+    lines = trace_streamlines(
+        vortices,
+        np.random.default_rng(0).uniform(-1, 1, (20, 2)),
+        _params(bounds_min=(-1, -1), bounds_max=(1, 1), max_steps=100),
+    )
+    assert {line.stop_forward for line in lines} | {line.stop_backward for line in lines} <= set(
+        REASONS
+    )
 
 
 def test_seeds_are_validated():
@@ -230,6 +247,7 @@ def test_seeds_are_validated():
 
 
 # -- batches and cancellation ------------------------------------------------------------
+
 
 def test_batches_match_a_single_trace():
     seeds = np.random.default_rng(1).uniform(-1, 1, (10, 2))
@@ -246,7 +264,9 @@ def test_batches_stop_when_asked():
     seeds = np.zeros((10, 2)) + [0.5, 0.0]
     stop = [False]
     batches = []
-    for batch in iter_streamline_batches(rotation_2d, seeds, _params(), batch_size=3, should_stop=lambda: stop[0]):
+    for batch in iter_streamline_batches(
+        rotation_2d, seeds, _params(), batch_size=3, should_stop=lambda: stop[0]
+    ):
         batches.append(batch)
         stop[0] = True  # a newer edit arrived
     assert [len(b) for b in batches] == [3]
@@ -300,7 +320,9 @@ def test_evenly_spaced_lines_of_a_rotation_are_concentric_loops():
     for line in inner:
         r = np.linalg.norm(line.points, axis=1)
         assert line.closed
-        assert np.ptp(r) < 1e-6 + 1e-3 * (params.step / r.max()) ** 4  # RK4 drift, worse on tiny loops
+        assert (
+            np.ptp(r) < 1e-6 + 1e-3 * (params.step / r.max()) ** 4
+        )  # RK4 drift, worse on tiny loops
     radii = np.sort([np.linalg.norm(line.seed) for line in inner])
     assert np.all(np.diff(radii) >= 0.5 * d_sep - 1e-9)
 

@@ -81,8 +81,12 @@ def test_combination_is_the_weighted_sum(dim):
     weights = RNG.standard_normal(len(names))
     raw = RNG.standard_normal((dim, dim))
     expected = sum(w * TEMPLATES[dim][n] for n, w in zip(names, weights)) + raw
-    np.testing.assert_allclose(combine_templates(list(zip(names, weights)), dim, matrix=raw), expected, atol=1e-14)
-    np.testing.assert_allclose(combine_templates(dict(zip(names, weights)), dim), expected - raw, atol=1e-14)
+    np.testing.assert_allclose(
+        combine_templates(list(zip(names, weights)), dim, matrix=raw), expected, atol=1e-14
+    )
+    np.testing.assert_allclose(
+        combine_templates(dict(zip(names, weights)), dim), expected - raw, atol=1e-14
+    )
     np.testing.assert_array_equal(combine_templates([], dim), np.zeros((dim, dim)))
 
 
@@ -108,15 +112,20 @@ def test_rx_on_a_frame_along_x_is_rotation_about_world_x():
 
 
 def test_ry_and_rz_rotate_about_minus_normal_and_binormal():
-    for r, w_y, w_z in zip(rotations(3), place_in_frames(TEMPLATES_3D["Ry"], rotations(3)),
-                          place_in_frames(TEMPLATES_3D["Rz"], rotations(3))):
+    for r, w_y, w_z in zip(
+        rotations(3),
+        place_in_frames(TEMPLATES_3D["Ry"], rotations(3)),
+        place_in_frames(TEMPLATES_3D["Rz"], rotations(3)),
+    ):
         np.testing.assert_allclose(VECTORS_3D @ w_y.T, -np.cross(r[:, 1], VECTORS_3D), atol=1e-14)
         np.testing.assert_allclose(VECTORS_3D @ w_z.T, np.cross(r[:, 2], VECTORS_3D), atol=1e-14)
 
 
 def test_2d_spin_is_frame_independent_and_stretch_follows_the_tangent():
     R = rotations(2)
-    for r, spin, stretch in zip(R, place_in_frames(TEMPLATES_2D["spin"], R), place_in_frames(TEMPLATES_2D["stretch"], R)):
+    for r, spin, stretch in zip(
+        R, place_in_frames(TEMPLATES_2D["spin"], R), place_in_frames(TEMPLATES_2D["stretch"], R)
+    ):
         np.testing.assert_allclose(spin, TEMPLATES_2D["spin"], atol=1e-15)
         np.testing.assert_allclose(stretch @ r[:, 0], r[:, 0], atol=1e-15)
         np.testing.assert_allclose(stretch @ r[:, 1], -r[:, 1], atol=1e-15)
@@ -131,15 +140,36 @@ def test_template_returns_a_writable_copy():
 @pytest.mark.parametrize(
     "call, message",
     [
-        (lambda: template("Rx", 2), "name 'Rx' is not a 2D template; choose from spin, stretch, shear"),
+        (
+            lambda: template("Rx", 2),
+            "name 'Rx' is not a 2D template; choose from spin, stretch, shear",
+        ),
         (lambda: template("spin", 4), "dim must be 2 or 3, got 4"),
-        (lambda: combine_templates([("spin", "fast")], 2), r"terms\[0\] weight must be a finite number"),
-        (lambda: combine_templates([("spin", np.nan)], 2), r"terms\[0\] weight must be a finite number"),
+        (
+            lambda: combine_templates([("spin", "fast")], 2),
+            r"terms\[0\] weight must be a finite number",
+        ),
+        (
+            lambda: combine_templates([("spin", np.nan)], 2),
+            r"terms\[0\] weight must be a finite number",
+        ),
         (lambda: combine_templates([("spin",)], 2), r"terms\[0\] must be a \(name, weight\) pair"),
-        (lambda: combine_templates([("Sh9", 1.0)], 3), r"terms\[0\]: name 'Sh9' is not a 3D template"),
-        (lambda: combine_templates([], 3, matrix=np.eye(2)), "matrix must be a finite 3 x 3 matrix"),
-        (lambda: place_in_frames(np.eye(3), np.ones((2, 2, 2))), r"frames must have shape \(n, 3, 3\)"),
-        (lambda: place_in_frames(np.ones(3), np.ones((2, 3, 3))), "local must be a 2 x 2 or 3 x 3 matrix"),
+        (
+            lambda: combine_templates([("Sh9", 1.0)], 3),
+            r"terms\[0\]: name 'Sh9' is not a 3D template",
+        ),
+        (
+            lambda: combine_templates([], 3, matrix=np.eye(2)),
+            "matrix must be a finite 3 x 3 matrix",
+        ),
+        (
+            lambda: place_in_frames(np.eye(3), np.ones((2, 2, 2))),
+            r"frames must have shape \(n, 3, 3\)",
+        ),
+        (
+            lambda: place_in_frames(np.ones(3), np.ones((2, 3, 3))),
+            "local must be a 2 x 2 or 3 x 3 matrix",
+        ),
     ],
 )
 def test_errors_name_the_parameter(call, message):

@@ -4,7 +4,13 @@ import pytest
 from jetsolve import field as field_module
 from jetsolve.field import JetField, _pair_terms
 from jetsolve.kernels import kernel_coefficients
-from jetsolve.truncation import cutoff_ratio, gradient_envelope, pair_bound, particle_mass, velocity_envelope
+from jetsolve.truncation import (
+    cutoff_ratio,
+    gradient_envelope,
+    pair_bound,
+    particle_mass,
+    velocity_envelope,
+)
 
 
 @pytest.mark.parametrize("tol", [1e-6, 1e-9, 1e-12])
@@ -32,7 +38,9 @@ def test_per_pair_contributions_respect_the_envelopes(dim, a):
     mass = particle_mass(p, mu, sigma)
     phi = np.exp(-(rho**2))
     assert np.all(np.linalg.norm(v, axis=1) <= phi * velocity_envelope(rho) * mass * (1 + 1e-12))
-    assert np.all(np.linalg.norm(g, axis=(1, 2)) <= phi * gradient_envelope(rho) * mass / sigma * (1 + 1e-12))
+    assert np.all(
+        np.linalg.norm(g, axis=(1, 2)) <= phi * gradient_envelope(rho) * mass / sigma * (1 + 1e-12)
+    )
 
 
 @pytest.mark.parametrize("dim", [2, 3])
