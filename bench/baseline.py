@@ -1,6 +1,6 @@
 """Straightforward dense numpy baselines the benchmarks compare jetsolve against.
 
-Both use the full kernel tensors of ``jetsolve.kernels.kernel_jet`` (K, dK and,
+Both use the full kernel tensors of ``jetsolve.kernel.gaussian.kernel_jet`` (K, dK and,
 for gradients, ddK) for every pair, with no truncation and no contraction
 tricks: the way one would first write the method down.
 
@@ -22,8 +22,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from jetsolve.basis import SL_BASIS
-from jetsolve.kernels import kernel_jet
+from jetsolve.kernel.basis import SL_BASIS
+from jetsolve.kernel.gaussian import kernel_jet
 
 #: Pairs per kernel_jet call (a 3D ddK block is 81 doubles per pair).
 PAIR_CHUNK = 1 << 15

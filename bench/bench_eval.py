@@ -45,7 +45,7 @@ from baseline import dense_field
 from flops import fast_pair_flops, pair_flops
 from scipy.spatial import cKDTree
 
-from jetsolve.sampling import GridSpec
+from jetsolve.field.sampling import GridSpec
 
 N_PARTICLES = 1000
 BOX = 20.0

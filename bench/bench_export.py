@@ -32,10 +32,11 @@ from common import (  # isort: skip
 import tempfile
 from pathlib import Path
 
-from jetsolve.field import JetField
-from jetsolve.formats import ExportGrid, export_field, export_velocity, vdb_status
+from jetsolve.export.fields import export_field, export_velocity
+from jetsolve.field.jet_field import JetField
+from jetsolve.field.sampling import GridSpec, sample_velocity
+from jetsolve.formats import ExportGrid, vdb_status
 from jetsolve.formats.vdb import write_vdb
-from jetsolve.sampling import GridSpec, sample_velocity
 
 SIGMA = 1.0
 BOX = 20.0

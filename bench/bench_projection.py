@@ -1,4 +1,4 @@
-"""Benchmark of ``jetsolve.projection.project``: simulated smoke plumes compressed into jet particles.
+"""Benchmark of ``jetsolve.fit.projection.project``: simulated smoke plumes compressed into jet particles.
 
 Inputs (``plume.py``): a 2D 256^2 and a 3D 64^3 velocity field from a PhiFlow 3.4 smoke
 plume (numpy backend on the CPU), staggered velocity averaged to the cell centres, cached in
@@ -39,8 +39,8 @@ from common import (
 )  # isort: skip
 from plume import PlumeSpec, load_plume
 
-from jetsolve.gridfield import GridField
-from jetsolve.projection import ProjectionOptions, project
+from jetsolve.field.grid_field import GridField
+from jetsolve.fit.projection import ProjectionOptions, project
 
 FIELDS = (PlumeSpec(2, 256, 100), PlumeSpec(3, 64, 50))
 QUICK_FIELDS = (PlumeSpec(2, 64, 20), PlumeSpec(3, 32, 6))

@@ -35,11 +35,11 @@ from app.session.binary import encode_batch  # noqa: E402
 from app.session.job import KERNEL_THREADS  # noqa: E402
 from app.session.solve_text import SolveTextEncoder  # noqa: E402
 from app.settings import Settings  # noqa: E402
-from jetsolve import expansion_cache  # noqa: E402
-from jetsolve.fastsum import kernel_threads  # noqa: E402
-from jetsolve.pipeline import solve_scene  # noqa: E402
-from jetsolve.preview import COARSE_LINES, coarse_lines  # noqa: E402
-from jetsolve.scene import parse_scene  # noqa: E402
+from jetsolve.field._pair_sums import kernel_threads
+from jetsolve.scene import expansion_cache as expansion_cache
+from jetsolve.scene.document import parse_scene
+from jetsolve.scene.pipeline import solve_scene
+from jetsolve.trace.scene_lines import COARSE_LINES, coarse_lines
 
 ROOT = Path(__file__).resolve().parent.parent
 PHASES = ("parse", "solve", "solve message", "coarse pass", "total")

@@ -1,4 +1,4 @@
-"""Benchmark of ``jetsolve.sampling.sample_velocity`` on large cell-centred grids.
+"""Benchmark of ``jetsolve.field.sampling.sample_velocity`` on large cell-centred grids.
 
 Case A: a 128^3 grid over a box of side 20 sigma from 1000 3D 1-jets uniform in
 it (seed 0; the particles of bench_eval.py); goal under 10 s.
@@ -47,7 +47,7 @@ from dataclasses import dataclass
 import numpy as np
 from baseline import dense_field
 
-from jetsolve.sampling import POINTS_PER_SLAB, GridSpec, sample_velocity
+from jetsolve.field.sampling import POINTS_PER_SLAB, GridSpec, sample_velocity
 
 SIGMA = 1.0
 #: Pairs the baseline is timed on per case.

@@ -278,9 +278,14 @@ def phase_table(cases: list[Case], runs: int, reference_runs: int) -> None:
     from the expansion cache, as in a session; ``bench_revision.py`` times the solve with and
     without it.
     """
-    from jetsolve.pipeline import solve_scene
-    from jetsolve.preview import PreviewSettings, coarse_lines, iter_scene_batches, scene_velocity
-    from jetsolve.scene import parse_scene
+    from jetsolve.scene.document import parse_scene
+    from jetsolve.scene.pipeline import solve_scene
+    from jetsolve.trace.scene_lines import (
+        PreviewSettings,
+        coarse_lines,
+        iter_scene_batches,
+        scene_velocity,
+    )
 
     def full_pass(solution, settings, field):
         settings = PreviewSettings(**{**settings.__dict__, "field": field})

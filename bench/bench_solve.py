@@ -1,4 +1,4 @@
-"""Benchmark of ``jetsolve.solve.solve_momenta`` against a dense numpy baseline.
+"""Benchmark of ``jetsolve.solve.momenta.solve_momenta`` against a dense numpy baseline.
 
 3D: 1-jets on a helix (radius 4 sigma, pitch 4 sigma, consecutive particles
 exactly sigma apart), n = 50, 200, 1000, 5000.  2D: 1-jets on an Archimedean
@@ -40,9 +40,9 @@ import numpy as np
 from baseline import collocation_matrix, dense_solve
 from scipy.spatial import cKDTree
 
-from jetsolve import fast_assembly
-from jetsolve.solve import CONDITION_ITERATIONS, REFINE_BELOW, solve_momenta
-from jetsolve.truncation import cutoff_ratio
+from jetsolve.kernel.truncation import cutoff_ratio
+from jetsolve.solve import _assembly_compiled as fast_assembly
+from jetsolve.solve.momenta import CONDITION_ITERATIONS, REFINE_BELOW, solve_momenta
 
 SIGMA = 1.0
 #: Dense baseline only up to this many unknowns (the matrix is 8 N^2 bytes: 1.1 GiB here).

@@ -534,7 +534,7 @@ def time_fraction(
 
 def field_backends() -> list[str]:
     """Evaluation backends of ``JetField`` usable here: "numpy" and, if it works, "numba"."""
-    from jetsolve import field as jet_field  # noqa: PLC0415
+    from jetsolve.field import jet_field as jet_field
 
     if not hasattr(jet_field, "BACKENDS"):
         return ["numpy"]
@@ -550,7 +550,7 @@ def field_backends() -> list[str]:
 
 def make_field(positions, momenta, mu, sigma, *, tol: float = 1e-9, backend: str = "numpy"):
     """A JetField on the given backend (older JetFields without ``backend`` are numpy only)."""
-    from jetsolve import field as jet_field  # noqa: PLC0415
+    from jetsolve.field import jet_field as jet_field
 
     if hasattr(jet_field, "BACKENDS"):
         return jet_field.JetField(positions, momenta, mu, sigma, tol=tol, backend=backend)

@@ -1,4 +1,4 @@
-"""Count the floating-point operations per pair of ``jetsolve.field._pair_terms``.
+"""Count the floating-point operations per pair of ``jetsolve.field.jet_field._pair_terms``.
 
 The function is run once on instrumented arrays: every element an arithmetic
 ufunc writes (add, subtract, multiply, divide, negative) is one flop, every
@@ -17,8 +17,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from jetsolve import field as jet_field
-from jetsolve.kernels import kernel_coefficients
+from jetsolve.field import jet_field as jet_field
+from jetsolve.kernel.gaussian import kernel_coefficients
 
 _ARITHMETIC = {np.add, np.subtract, np.multiply, np.divide, np.true_divide, np.negative}
 
@@ -119,7 +119,7 @@ def pair_flops(dim: int, one_jets: bool, with_gradient: bool, pairs: int = 7) ->
     return FlopCount(counter.flops // pairs, counter.exp // pairs, outside)
 
 
-# -- the compiled kernels of jetsolve.fastsum ---------------------------------------
+# -- the compiled kernels of jetsolve.field._pair_sums ---------------------------------------
 
 #: fastsum pair-loop functions by (one_jets, with_gradient).
 FAST_KERNELS = {
@@ -174,7 +174,7 @@ def fast_pair_flops(one_jets: bool, with_gradient: bool) -> FlopCount | None:
     None when fastsum is missing or its kernels no longer look like this.
     """
     try:
-        from jetsolve import fastsum  # noqa: PLC0415
+        from jetsolve.field import _pair_sums as fastsum
     except ImportError:
         return None
     func = getattr(fastsum, FAST_KERNELS[(one_jets, with_gradient)], None)

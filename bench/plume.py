@@ -1,6 +1,6 @@
 """Smoke-plume velocity fields from a real fluid simulation (PhiFlow 3.4, numpy backend, CPU).
 
-The benchmark of ``jetsolve.projection`` needs realistic input: a buoyant smoke plume rising
+The benchmark of ``jetsolve.fit.projection`` needs realistic input: a buoyant smoke plume rising
 from a spherical inflow near the bottom of a closed box (PhiFlow's ``smoke_plume`` demo set-up),
 semi-Lagrangian / MacCormack advection and a pressure projection every step.  The staggered
 (MAC) velocity of the last step is averaged to the cell centres (``StaggeredGrid.at_centers``),

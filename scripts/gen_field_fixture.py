@@ -21,7 +21,7 @@ ROOT = Path(__file__).resolve().parents[1]
 FIXTURE = ROOT / "shared" / "fixtures" / "field-reference.json"
 sys.path.insert(0, str(ROOT / "backend"))
 
-from jetsolve import JetField  # noqa: E402
+from jetsolve import JetField
 
 # (name, dim, a, particle count, seed): mixed orders, per-particle sigma, non-symmetric mu
 CASES = (

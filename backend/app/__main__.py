@@ -11,62 +11,15 @@ import threading  # noqa: E402
 
 import uvicorn  # noqa: E402
 
+import jetsolve  # noqa: E402
 from app.settings import get_settings  # noqa: E402
-
-
-def _warm_up_kernels() -> None:
-    """Compile (or load from numba's cache) the field kernels before the first edit needs them.
-
-    On a new machine the first compile takes 10-15 s; done in the background at start-up,
-    the first user does not wait for it.
-    """
-    import numpy as np
-
-    from jetsolve import fastsum
-    from jetsolve.field import JetField
-
-    if not fastsum.AVAILABLE:
-        return  # the numpy path needs no compiling
-    for dim in (2, 3):
-        mu = np.zeros((2, dim, dim))
-        mu[1, 0, 1], mu[1, 1, 0] = -1.0, 1.0
-        field = JetField(np.eye(2, dim), np.ones((2, dim)), mu, 0.5, backend="numba")
-        field.velocity_and_gradient(np.zeros((4, dim)))
-        field.velocity_on_grid([np.linspace(-1, 1, 4)] * dim)
-    from jetsolve import fast_assembly
-
-    fast_assembly.warm_up()  # the solver's assembly kernels (8 s to compile on a loaded machine)
-    _warm_up_tracer()
-
-
-def _warm_up_tracer() -> None:
-    """Compile (or load) the streamline tracer's kernels: both field modes, batches and evenly spaced lines."""
-    import numpy as np
-
-    from jetsolve.fast_trace_field import FastField
-    from jetsolve.field import JetField
-    from jetsolve.streamlines import TraceParams, evenly_spaced_2d, trace_streamlines
-
-    for dim in (2, 3):
-        mu = np.zeros((2, dim, dim))
-        mu[1, 0, 1], mu[1, 1, 0] = -1.0, 1.0
-        field = JetField(np.eye(2, dim), np.ones((2, dim)), mu, 0.5, backend="numba")
-        lo, hi = (-1.0,) * dim, (1.0,) * dim
-        params = TraceParams(step=0.1, max_steps=8, bounds_min=lo, bounds_max=hi)
-        for mode in ("exact", "grid"):
-            fast = FastField.for_field(field, mode, lo, hi)
-            trace_streamlines(fast, np.zeros((2, dim)), params)
-            trace_streamlines(
-                fast, np.zeros((2, dim)), TraceParams(method="dopri5", step=0.1, max_steps=8)
-            )
-            if dim == 2:
-                evenly_spaced_2d(fast, params, 0.4, max_lines=2)
 
 
 def main() -> None:
     """Run uvicorn with the app factory."""
     settings = get_settings()
-    threading.Thread(target=_warm_up_kernels, name="warm-up", daemon=True).start()
+    # compile the numba kernels in the background, so the first user does not wait for them
+    threading.Thread(target=jetsolve.warm_up, name="warm-up", daemon=True).start()
     uvicorn.run(
         "app.main:create_app",
         factory=True,

@@ -1,7 +1,7 @@
 """Imported fields kept for a while between the preview and the projection (``/api/fields``).
 
 An upload is read once; its samples (cell-centred, see
-:func:`jetsolve.field_preview.cell_grid_field`) are kept on disk as ``.npy``
+:func:`jetsolve.fit.field_summary.cell_grid_field`) are kept on disk as ``.npy``
 with a summary, so previewing other slices and projecting do not upload or
 parse the file again.  The store is bounded: at most ``max_entries`` fields
 and ``max_bytes`` of samples (the oldest go first), each kept ``ttl_seconds``
@@ -26,8 +26,8 @@ from typing import Annotated
 import numpy as np
 from fastapi import Depends
 
-from jetsolve.field_preview import FieldSummary
-from jetsolve.gridfield import GridField
+from jetsolve.field.grid_field import GridField
+from jetsolve.fit.field_summary import FieldSummary
 
 ROOT_ENV = "JETFIELD_FIELDS_DIR"
 MAX_BYTES_ENV = "JETFIELD_FIELDS_MAX_BYTES"

@@ -17,8 +17,8 @@ from typing import Any
 
 from app.png import render_streamlines
 from jetsolve.errors import SceneError
-from jetsolve.preview import streamlines_for_scene
-from jetsolve.scene import migrate, parse_scene, validate_scene
+from jetsolve.scene.document import migrate, parse_scene, validate_scene
+from jetsolve.trace.scene_lines import streamlines_for_scene
 
 logger = logging.getLogger("app.gallery")
 

@@ -16,8 +16,8 @@ from fastapi import status
 from app.errors import ApiError
 from app.limits import particle_count_problem
 from app.settings import Settings
-from jetsolve import scene as scene_format
 from jetsolve.errors import SceneError
+from jetsolve.scene import document as scene_format
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 DATA_URL_PREFIX = "data:image/png;base64,"

@@ -1,20 +1,109 @@
-"""jetsolve: the numerical core of Jetfield (numpy and scipy only).
+"""jetsolve: the numerical core of Jetfield.
 
-Kernels, jet-particle fields, trace-constrained momentum solves, curve frames and
-generators, streamline integration, and the scene format.  See
-``../shared/docs/conventions.md`` in the project for the index and sign conventions.
+Jet-particle fields (kernels, evaluation of u and grad u), trace-constrained momentum solves,
+curves, frames and generators, the scene format, streamline tracing, projection of sampled
+fields onto particles, and the readers and writers of field files. The conventions (kernel,
+index order, signs) are in the repository's ``docs/conventions.md``; the layers in
+``docs/architecture.md``.
 
-``import jetsolve`` loads nothing heavy (the console script sets BLAS threads before
-numpy loads); ``jetsolve.JetField`` and ``jetsolve.FieldSample`` load on first use.
+This module is the public API: the web app and scripts import names from here, never from the
+subpackages. ``import jetsolve`` loads nothing heavy (the console script sets BLAS threads
+before numpy loads): every name is imported on first use.
 """
 
-__all__ = ["FieldSample", "JetField"]
+from __future__ import annotations
+
+import importlib
+
 __version__ = "0.1.0"
 
+#: public name -> (module, attribute)
+_EXPORTS: dict[str, tuple[str, str]] = {}
 
-def __getattr__(name):
-    if name in __all__:
-        from . import field
 
-        return getattr(field, name)
-    raise AttributeError(f"module 'jetsolve' has no attribute {name!r}")
+def _export(module: str, *names: str, **aliases: str) -> None:
+    for name in names:
+        _EXPORTS[name] = (module, name)
+    for public, attribute in aliases.items():
+        _EXPORTS[public] = (module, attribute)
+
+
+_export("jetsolve.errors", "Cancelled", "SceneError")
+_export("jetsolve.warmup", "warm_up")
+_export("jetsolve.field.jet_field", "FieldSample", "JetField")
+_export("jetsolve.field.sampling", "GridSpec", "probe_divergence", "sample_velocity")
+_export("jetsolve.field.grid_field", "GridField")
+_export("jetsolve.field._pair_sums", "kernel_threads")
+_export("jetsolve.solve.momenta", "SolveError", "SolveResult", "solve_momenta")
+_export(
+    "jetsolve.scene.document",
+    "SCHEMA_VERSION",
+    "Scene",
+    "migrate",
+    "parse_scene",
+    "read_scene_file",
+    "validate_scene",
+)
+_export("jetsolve.scene.pipeline", "SceneSolution", "free_field", "solve_scene")
+_export(
+    "jetsolve.trace.streamlines",
+    "Streamline",
+    "TraceParams",
+    "evenly_spaced_2d",
+    "trace_streamlines",
+)
+_export(
+    "jetsolve.trace.scene_lines",
+    "PreviewSettings",
+    "iter_progressive_batches",
+    "iter_scene_batches",
+    "streamlines_for_scene",
+)
+_export(
+    "jetsolve.fit.field_summary",
+    "FieldSlice",
+    "FieldSummary",
+    "ScalarImage",
+    "cell_grid_field",
+    "field_slice",
+    "scalar_image",
+    "summarize",
+    SLICE_AXES="AXES",
+)
+_export("jetsolve.fit.projection", "ProjectionOptions", "ProjectionResult", "project")
+_export(
+    "jetsolve.formats",
+    "FORMATS",
+    "GRID_FORMATS",
+    "PRESETS",
+    "FormatSpec",
+    "ImportedField",
+    "VdbUnavailable",
+    "get_format",
+    "read_field",
+    "vdb_status",
+)
+_export(
+    "jetsolve.formats.particles",
+    "particle_table",
+    "write_particles_csv",
+    "write_particles_json",
+)
+_export("jetsolve.export.fields", "VTI_ARRAYS", "ExportReport", "export_field")
+_export("jetsolve.export.guides", "write_streamlines")
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    try:
+        module, attribute = _EXPORTS[name]
+    except KeyError:
+        raise AttributeError(f"module 'jetsolve' has no attribute {name!r}") from None
+    value = getattr(importlib.import_module(module), attribute)
+    globals()[name] = value  # later lookups skip this function
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *__all__])

@@ -17,24 +17,38 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import SceneError
-from .formats import (
+from jetsolve.errors import Cancelled, SceneError
+from jetsolve.export.fields import VTI_ARRAYS, export_field
+from jetsolve.export.guides import write_streamlines
+from jetsolve.field.sampling import GridSpec, probe_divergence
+from jetsolve.formats import (
     FORMATS,
     GRID_FORMATS,
     PRESETS,
-    VTI_ARRAYS,
     VdbUnavailable,
-    export_field,
     format_for_path,
     get_format,
     get_preset,
 )
-from .formats.guides import write_streamlines
-from .formats.particles import particle_table, write_particles_csv, write_particles_json
-from .pipeline import solve_scene
-from .preview import PreviewSettings
-from .sampling import Cancelled, GridSpec, probe_divergence
-from .scene import read_scene_file
+from jetsolve.formats.particles import particle_table, write_particles_csv, write_particles_json
+from jetsolve.scene.document import read_scene_file
+from jetsolve.scene.pipeline import solve_scene
+from jetsolve.trace.scene_lines import PreviewSettings
+
+__all__ = [
+    "PROBE_RESOLUTION",
+    "PRESET_NAMES",
+    "CliError",
+    "ProgressBar",
+    "cmd_solve",
+    "cmd_sample",
+    "cmd_particles",
+    "cmd_streamlines",
+    "cmd_info",
+    "cmd_project",
+    "build_parser",
+    "main",
+]
 
 PROBE_RESOLUTION = {2: (48, 48), 3: (20, 20, 20)}
 PRESET_NAMES = tuple(PRESETS)
@@ -271,9 +285,9 @@ def cmd_info(args) -> None:
 
 
 def cmd_project(args) -> None:
-    from .formats import read_field
-    from .gridfield import GridField
-    from .projection import ProjectionOptions, project
+    from jetsolve.field.grid_field import GridField
+    from jetsolve.fit.projection import ProjectionOptions, project
+    from jetsolve.formats import read_field
 
     imported = read_field(args.field)
     data = GridField(imported.velocity, imported.bounds_min, imported.bounds_max)

@@ -2,11 +2,12 @@
 
 A :class:`SceneError` locates a problem in a scene document with a JSON pointer
 (RFC 6901), so the CLI, the API and the editor can all show where it is.
+:class:`Cancelled` ends any long computation whose ``should_stop`` callback said so.
 """
 
 from __future__ import annotations
 
-__all__ = ["SceneError", "json_pointer"]
+__all__ = ["Cancelled", "SceneError", "json_pointer"]
 
 
 def json_pointer(parts) -> str:
@@ -59,3 +60,7 @@ class SceneError(ValueError):
     def __reduce__(self):
         # Keep the error picklable (it crosses process-pool boundaries).
         return (type(self), (self.path, self.message))
+
+
+class Cancelled(Exception):
+    """Raised when a ``should_stop`` callback asked a long job to stop."""

@@ -2,7 +2,7 @@
 
 Work is a callable ``work(ctx) -> JobResult`` run in a worker thread; it reports
 ``ctx.progress(fraction)`` and polls ``ctx.should_stop()`` (raising
-:class:`jetsolve.sampling.Cancelled` when told to stop); it writes its file in
+:class:`jetsolve.field.sampling.Cancelled` when told to stop); it writes its file in
 ``ctx.workdir``.  At most ``max_jobs`` jobs are kept: a new one evicts the
 oldest finished job (and its files); when every kept job is still active the
 submission is refused with :class:`JobsFull`.
@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from jetsolve.sampling import Cancelled
+from jetsolve.errors import Cancelled
 
 logger = logging.getLogger("app.jobs")
 

@@ -34,11 +34,12 @@ from app.models.exports import (
 )
 from app.settings import Settings
 from jetsolve.errors import SceneError
-from jetsolve.formats import FORMATS, PRESETS, VdbUnavailable, export_field, get_format, vdb_status
-from jetsolve.formats.guides import write_streamlines
+from jetsolve.export.fields import export_field
+from jetsolve.export.guides import write_streamlines
+from jetsolve.field.sampling import GridSpec
+from jetsolve.formats import FORMATS, PRESETS, VdbUnavailable, get_format, vdb_status
 from jetsolve.formats.particles import particle_table, write_particles_csv, write_particles_json
-from jetsolve.pipeline import SceneSolution, solve_scene
-from jetsolve.sampling import GridSpec
+from jetsolve.scene.pipeline import SceneSolution, solve_scene
 
 router = APIRouter(prefix="/exports", tags=["exports"])
 

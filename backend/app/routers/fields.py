@@ -27,7 +27,8 @@ from app.models.fields import (
     SliceLinePublic,
     SlicePublic,
 )
-from jetsolve.field_preview import (
+from jetsolve.field.grid_field import GridField
+from jetsolve.fit.field_summary import (
     AXES,
     FieldSlice,
     ScalarImage,
@@ -36,7 +37,6 @@ from jetsolve.field_preview import (
     summarize,
 )
 from jetsolve.formats import FORMATS, read_field, vdb_status
-from jetsolve.gridfield import GridField
 
 router = APIRouter(prefix="/fields", tags=["fields"])
 

@@ -32,9 +32,9 @@ from app.routers.fields import (
     parse_field,
     stored_field,
 )
-from jetsolve.field_preview import scalar_image
-from jetsolve.gridfield import GridField
-from jetsolve.projection import ProjectionOptions, ProjectionResult, project
+from jetsolve.field.grid_field import GridField
+from jetsolve.fit.field_summary import scalar_image
+from jetsolve.fit.projection import ProjectionOptions, ProjectionResult, project
 
 router = APIRouter(prefix="/projections", tags=["projections"])
 

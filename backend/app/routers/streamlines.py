@@ -14,7 +14,7 @@ from app.models.streamlines import (
 )
 from app.settings import Settings
 from jetsolve.errors import SceneError
-from jetsolve.pipeline import streamlines_for_scene
+from jetsolve.trace.scene_lines import streamlines_for_scene
 
 router = APIRouter(prefix="/streamlines", tags=["streamlines"])
 

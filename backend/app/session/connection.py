@@ -40,13 +40,13 @@ from app.models.streamlines import DEFAULT_MAX_LINES
 from app.session.job import Job
 from app.session.solve_text import SolveTextEncoder
 from app.settings import Settings
-from jetsolve.preview import PreviewSettings
+from jetsolve.trace.scene_lines import PreviewSettings
 
 INVALID_JSON = "message is not valid JSON"
 NOT_AN_OBJECT = "message must be a JSON object"
 BINARY_REFUSED = "binary messages are not accepted; send JSON text"
 NON_FINITE = "the result holds a non-finite number (NaN or infinity)"
-#: The field the full pass follows: the interpolated grid (``jetsolve.preview`` module notes).
+#: The field the full pass follows: the interpolated grid (``jetsolve.trace.scene_lines`` module notes).
 SESSION_FIELD = "grid"
 #: Longest wait of a job for its first batch to be sent (a stalled client must not stall the job).
 FLUSH_TIMEOUT_S = 0.25

@@ -20,10 +20,10 @@ from app.errors import INTERNAL_ERROR_MESSAGE
 from app.models.session import done_message, error_message, solve_message
 from app.session.binary import encode_batch
 from jetsolve.errors import SceneError
-from jetsolve.fastsum import kernel_threads
-from jetsolve.pipeline import solve_scene
-from jetsolve.preview import PreviewSettings, iter_progressive_batches
-from jetsolve.scene import parse_scene
+from jetsolve.field._pair_sums import kernel_threads
+from jetsolve.scene.document import parse_scene
+from jetsolve.scene.pipeline import solve_scene
+from jetsolve.trace.scene_lines import PreviewSettings, iter_progressive_batches
 
 logger = logging.getLogger("app.session")
 

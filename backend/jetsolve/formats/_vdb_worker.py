@@ -15,6 +15,8 @@ import os
 import sys
 import traceback
 
+__all__ = ["main"]
+
 
 def _answer(obj, code=0):
     sys.stdout.write(json.dumps(obj))

@@ -25,6 +25,17 @@ from typing import NamedTuple
 
 import numpy as np
 
+__all__ = [
+    "AxisPreset",
+    "PRESETS",
+    "get_preset",
+    "HostGrid",
+    "map_grid",
+    "unmap_grid",
+    "map_points",
+    "map_vectors",
+]
+
 
 @dataclass(frozen=True)
 class AxisPreset:

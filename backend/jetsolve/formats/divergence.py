@@ -12,6 +12,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+__all__ = ["DivergenceStats", "velocity_gradient", "divergence", "vorticity", "divergence_stats"]
+
 
 class DivergenceStats(NamedTuple):
     """max and mean of |div u| on a grid, and max |div u| relative to max|u| / min(h)."""

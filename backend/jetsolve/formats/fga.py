@@ -20,7 +20,17 @@ from pathlib import Path
 
 import numpy as np
 
-from .grid import ExportGrid, ImportedField
+from jetsolve.formats.grid import ExportGrid, ImportedField
+
+__all__ = [
+    "MAX_SIZE",
+    "HALF_MAX",
+    "HALF_TOLERANCE",
+    "ROWS_PER_CHUNK",
+    "fga_warnings",
+    "write_fga",
+    "read_fga",
+]
 
 #: Unreal's limit per axis.
 MAX_SIZE = 128

@@ -13,6 +13,8 @@ from types import MappingProxyType
 
 import numpy as np
 
+__all__ = ["SAMPLINGS", "ExportGrid", "ImportedField", "slice_2d_as_3d"]
+
 #: Sampling names: values at cell centres (ours) or at the corners of the box's lattice.
 SAMPLINGS = ("cell", "node")
 

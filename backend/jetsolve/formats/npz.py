@@ -16,7 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .grid import ExportGrid, ImportedField
+from jetsolve.formats.grid import ExportGrid, ImportedField
+
+__all__ = ["FORMAT_VERSION", "AXIS_ORDERS", "write_npz", "read_npz"]
 
 FORMAT_VERSION = 1
 AXIS_ORDERS = ("xyz", "zyx")

@@ -17,7 +17,15 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .axes import AxisPreset
+from jetsolve.formats.axes import AxisPreset
+
+__all__ = [
+    "ParticleTable",
+    "particle_table",
+    "column_names",
+    "write_particles_csv",
+    "write_particles_json",
+]
 
 
 class ParticleTable(NamedTuple):
@@ -30,7 +38,7 @@ class ParticleTable(NamedTuple):
 
 
 def particle_table(field, preset: AxisPreset | None = None) -> ParticleTable:
-    """The particles of a :class:`~jetsolve.field.JetField`, mapped to a host preset."""
+    """The particles of a :class:`~jetsolve.field.jet_field.JetField`, mapped to a host preset."""
     q = np.asarray(field.positions, dtype=float)
     n, d = q.shape
     p = np.asarray(field.momenta, dtype=float)

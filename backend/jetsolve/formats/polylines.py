@@ -12,7 +12,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .axes import AxisPreset, map_points
+from jetsolve.formats.axes import AxisPreset, map_points
+
+__all__ = ["prepare_lines", "write_obj", "write_ply"]
 
 
 def _as_3d(points: np.ndarray) -> np.ndarray:

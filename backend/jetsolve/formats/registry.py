@@ -6,14 +6,16 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from .fga import MAX_SIZE as FGA_MAX_SIZE
-from .fga import read_fga, write_fga
-from .grid import ImportedField
-from .npz import read_npz, write_npz
-from .vdb import read_vdb, vdb_status, write_vdb
-from .vf import MAX_SIZE as VF_MAX_SIZE
-from .vf import read_vf, write_vf
-from .vti import read_vti, write_vti
+from jetsolve.formats.fga import MAX_SIZE as FGA_MAX_SIZE
+from jetsolve.formats.fga import read_fga, write_fga
+from jetsolve.formats.grid import ImportedField
+from jetsolve.formats.npz import read_npz, write_npz
+from jetsolve.formats.vdb import read_vdb, vdb_status, write_vdb
+from jetsolve.formats.vf import MAX_SIZE as VF_MAX_SIZE
+from jetsolve.formats.vf import read_vf, write_vf
+from jetsolve.formats.vti import read_vti, write_vti
+
+__all__ = ["FormatSpec", "FORMATS", "GRID_FORMATS", "get_format", "format_for_path", "read_field"]
 
 
 @dataclass(frozen=True)

@@ -33,7 +33,21 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .grid import ExportGrid, ImportedField
+from jetsolve.formats.grid import ExportGrid, ImportedField
+
+__all__ = [
+    "WORKER",
+    "PYTHON_ENV",
+    "DEFAULT_PYTHON",
+    "PRUNE_TOLERANCE",
+    "INSTALL_HINT",
+    "VdbUnavailable",
+    "VdbStatus",
+    "interpreter",
+    "vdb_status",
+    "write_vdb",
+    "read_vdb",
+]
 
 WORKER = Path(__file__).with_name("_vdb_worker.py")
 PYTHON_ENV = "JETFIELD_VDB_PYTHON"

@@ -13,7 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .grid import ExportGrid, ImportedField
+from jetsolve.formats.grid import ExportGrid, ImportedField
+
+__all__ = ["MAGIC", "HEADER_BYTES", "MAX_SIZE", "encode_vf", "write_vf", "read_vf"]
 
 MAGIC = b"VF_V"
 HEADER_BYTES = 10

@@ -22,7 +22,9 @@ from xml.etree import ElementTree
 
 import numpy as np
 
-from .grid import ExportGrid, ImportedField
+from jetsolve.formats.grid import ExportGrid, ImportedField
+
+__all__ = ["ENCODINGS", "VTK_TYPES", "DIM_MARKER", "encode_vti", "write_vti", "read_vti"]
 
 ENCODINGS = ("binary", "appended")
 VTK_TYPES = {

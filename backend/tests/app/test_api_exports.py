@@ -9,7 +9,7 @@ import pytest
 from app.routers import exports as exports_router
 from jetsolve.formats import read_field, vdb_status
 from jetsolve.formats import vdb as vdb_module
-from jetsolve.pipeline import solve_scene
+from jetsolve.scene.pipeline import solve_scene
 
 SCENE_3D = {
     "schemaVersion": 1,

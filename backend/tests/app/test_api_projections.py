@@ -5,9 +5,9 @@ import io
 import numpy as np
 import pytest
 
-from jetsolve.field import JetField
-from jetsolve.sampling import GridSpec, sample_velocity
-from jetsolve.scene import validate_scene
+from jetsolve.field.jet_field import JetField
+from jetsolve.field.sampling import GridSpec, sample_velocity
+from jetsolve.scene.document import validate_scene
 
 
 def _npz_bytes(velocity, lo, hi) -> bytes:

@@ -8,7 +8,7 @@ from app.errors import INTERNAL_ERROR_MESSAGE, INVALID_JSON_MESSAGE
 from app.main import create_app
 from app.routers import streamlines as streamlines_router
 from app.settings import Settings
-from jetsolve.field import JetField
+from jetsolve.field.jet_field import JetField
 
 
 def _post(client: TestClient, body: dict):

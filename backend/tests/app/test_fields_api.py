@@ -7,14 +7,14 @@ import pytest
 from fastapi.testclient import TestClient
 
 from app.field_store import FieldNotFound, FieldStore, FieldTooLarge
-from jetsolve.field_preview import LEVELS, summarize
+from jetsolve.field.grid_field import GridField
+from jetsolve.fit.field_summary import LEVELS, summarize
 from jetsolve.formats import ExportGrid, vdb_status
 from jetsolve.formats.fga import write_fga
 from jetsolve.formats.npz import write_npz
 from jetsolve.formats.vdb import write_vdb
 from jetsolve.formats.vf import write_vf
 from jetsolve.formats.vti import write_vti
-from jetsolve.gridfield import GridField
 
 WRITERS = {"npz": write_npz, "vti": write_vti, "fga": write_fga, "vf": write_vf, "vdb": write_vdb}
 

@@ -5,7 +5,7 @@ import threading
 import pytest
 
 from app.jobs import ExpectedJobError, JobManager, JobNotFound, JobResult, JobsFull
-from jetsolve.sampling import Cancelled
+from jetsolve.errors import Cancelled
 
 
 @pytest.fixture

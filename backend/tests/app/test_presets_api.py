@@ -12,7 +12,7 @@ from fastapi.testclient import TestClient
 from app.main import create_app
 from app.png import encode_png
 from app.settings import Settings
-from jetsolve import scene as scene_module
+from jetsolve.scene import document as scene_module
 
 from .presets_helpers import database_url, make_scene, postgres_admin_url  # noqa: F401 (fixtures)
 

@@ -6,7 +6,7 @@ import re
 import zlib
 
 from app.settings import REPO_ROOT, Settings
-from jetsolve.scene import validate_scene
+from jetsolve.scene.document import validate_scene
 
 SPEC = (REPO_ROOT / "shared" / "schema" / "share-url.md").read_text()
 PREFIX = "1."

@@ -7,11 +7,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from jetsolve.field import JetField
+from jetsolve.field.jet_field import JetField
+from jetsolve.field.sampling import GridSpec, sample_velocity
 from jetsolve.formats import ExportGrid
 from jetsolve.formats.npz import write_npz
-from jetsolve.sampling import GridSpec, sample_velocity
-from jetsolve.scene import validate_scene
+from jetsolve.scene.document import validate_scene
 
 
 def vortex_npz(tmp_path: Path, n=20) -> bytes:

@@ -7,7 +7,7 @@ import numba
 import pytest
 
 from app.session.job import KERNEL_THREADS, Job
-from jetsolve.preview import PreviewSettings
+from jetsolve.trace.scene_lines import PreviewSettings
 
 
 def _scene(dim: int) -> dict:

@@ -15,7 +15,7 @@ def test_no_jetsolve_module_imports_web_code():
         for m in pkgutil.walk_packages(jetsolve.__path__, "jetsolve.")
         if not m.name.endswith("_vdb_worker")
     )
-    assert "jetsolve.field" in modules and "jetsolve.cli" in modules
+    assert "jetsolve.field.jet_field" in modules and "jetsolve.cli" in modules
     code = (
         "import importlib, sys\n"
         f"for name in {modules!r}: importlib.import_module(name)\n"

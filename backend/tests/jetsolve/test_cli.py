@@ -48,8 +48,8 @@ def test_sample_npz_layout_and_cell_centres(tmp_path, capsys):
     assert str(z["sampling"]) == "cell" and int(z["format_version"]) == 1
     assert np.allclose(z["bounds_min"], [-1, 0, -1]) and np.allclose(z["bounds_max"], [1, 2, 2])
     # Sample (i, j, k) is the field at the cell centre, 'ij' indexing.
-    from jetsolve.pipeline import solve_scene
-    from jetsolve.scene import read_scene_file
+    from jetsolve.scene.document import read_scene_file
+    from jetsolve.scene.pipeline import solve_scene
 
     field = solve_scene(read_scene_file(TORNADO)).field
     i, j, k = 5, 1, 2
@@ -108,8 +108,8 @@ def test_console_script_help():
 
 # -- export formats (sample -o FILE.ext, particles, streamlines) ----------------
 
-from jetsolve.formats import read_field, vdb_status  # noqa: E402
-from jetsolve.formats import vdb as vdb_module  # noqa: E402
+from jetsolve.formats import read_field, vdb_status
+from jetsolve.formats import vdb as vdb_module
 
 
 @pytest.fixture

@@ -5,8 +5,8 @@ import json
 import numpy as np
 
 from jetsolve.cli import main
-from jetsolve.field import JetField
-from jetsolve.sampling import GridSpec, sample_velocity
+from jetsolve.field.jet_field import JetField
+from jetsolve.field.sampling import GridSpec, sample_velocity
 
 N = 16
 

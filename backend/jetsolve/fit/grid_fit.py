@@ -1,0 +1,625 @@
+"""Least-squares fits to samples on a grid, matrix-free: CGLS with compiled products.
+
+Notes
+-----
+The problem is the one of ``fit.py``: minimise ``|W (A c - v)|^2 + shift |c|^2``
+with 0/1 sample weights W (held-out samples get 0), the unknowns packed by
+``assembly.unknown_layout`` (p_b, then the sl_d coordinates of mu_b) and
+``shift = ridge * mean(diag(A^T W A))``.  Instead of storing A (``fit.design_matrix``:
+~D d entries per sample and particle within reach, 1e9 and more for a 64^3 input
+with 1-jets), every iteration applies
+
+- A c: the velocity of the particles with momenta (p, mu) = c at the grid samples,
+  ``JetField.velocity_on_grid`` on the numba backend (``fastsum.grid_velocity``);
+- A^T r: per particle, the sums of ``fit_kernels.adjoint``.
+
+Both truncate at ``cutoff_ratio(tol) * sigma_b`` with the rule of ``design_matrix``, so
+they are exact transposes of each other and of that matrix (tests compare them on small
+cases).  The solver is CGLS (CG on the normal equations without forming them).  Preconditioner:
+for particles on a full regular lattice with one sigma and order (the grid layout), the
+normal matrix of the infinite lattice, a convolution inverted by FFT
+(``LatticePreconditioner``; 39 instead of 63 iterations on the 64^3 plume at 10:1);
+otherwise block Jacobi: the D x D diagonal blocks of ``A^T W A + shift I``, computed
+on every k-th sample per axis for wide kernels (``gram_stride``).  The blocks also set the
+ridge scale; the preconditioner steers the iteration only, the answer does not depend on it.  It stops when
+``|A^T W (v - A c) - shift c| <= rtol |A^T W v|`` or after ``maxiter`` iterations, checking
+``should_stop`` after every one.  Memory is O(samples + particles); time per iteration is
+that of one field evaluation on the grid and one adjoint (about the same).
+
+The condition number reported is the Lanczos estimate lambda_max / lambda_min of the
+preconditioned normal matrix from the CG coefficients (a lower bound that converges with
+the iterations), not the 1-norm estimate of the direct solver.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import eigvalsh_tridiagonal
+
+from jetsolve.errors import Cancelled
+from jetsolve.field.jet_field import JetField
+from jetsolve.field.sampling import GridSpec
+from jetsolve.fit.least_squares import FIT_TOL, FitResult, _unpack, _warm_vector, fit_least_squares
+from jetsolve.kernel.basis import SL_BASIS
+from jetsolve.kernel.gaussian import kernel_coefficients
+from jetsolve.kernel.truncation import cutoff_ratio
+from jetsolve.solve.assembly import unknown_layout
+
+__all__ = [
+    "MATRIX_FREE_TOL",
+    "RTOL",
+    "MAXITER",
+    "STALL_WINDOW",
+    "GRAM_BUDGET",
+    "SPARSE_AUTO_NONZEROS",
+    "METHODS",
+    "PRECONDITIONERS",
+    "CglsTrace",
+    "GridDesign",
+    "cgls",
+    "LatticePreconditioner",
+    "lattice_counts",
+    "estimated_nonzeros",
+    "fit_grid",
+]
+
+#: Kernel truncation of the matrix-free fit when none is given: cutoff 4.16 sigma instead of
+#: FIT_TOL's 4.98 (0.58x the pairs per iteration).  The fitted field is evaluated untruncated
+#: afterwards; the difference is bounded by tol * (sum of particle masses within reach)
+#: (``truncation.py``), far below the error of a compressing fit (measured on a 32^3 plume at
+#: 10:1: relative L2 error 0.2108 at tol 1e-7 and 1e-4 alike; on the 64^3 plume at 10:1, block
+#: Jacobi, 63 iterations both: 0.2066 at 1e-5, 0.2074 at 1e-4, ~10 % less time).
+MATRIX_FREE_TOL = 1e-4
+#: Default stopping tolerance of CGLS (relative normal-equation residual).
+RTOL = 1e-5
+MAXITER = 500
+#: Iterations over which the stall rule of ``cgls`` measures the misfit's decrease.
+STALL_WINDOW = 5
+#: Sample visits (per particle times particles, after striding) the preconditioner may cost.
+GRAM_BUDGET = 20_000_000
+#: "auto" uses the sparse direct path while the design matrix stays below this many entries.
+SPARSE_AUTO_NONZEROS = 3_000_000
+METHODS = ("auto", "sparse", "matrix-free")
+PRECONDITIONERS = ("auto", "lattice", "block-jacobi")
+
+
+def _available() -> bool:
+    from jetsolve.field import _pair_sums as fastsum
+
+    return fastsum.AVAILABLE
+
+
+@dataclass
+class CglsTrace:
+    """What the iteration did: residual norms per iteration and the CG coefficients."""
+
+    residuals: list
+    alphas: list
+    betas: list
+    stalled: bool = False
+    preconditioner: str = "block-jacobi"
+
+
+class GridDesign:
+    """The design matrix A of particles against the samples of a grid, as products.
+
+    The grid's axes are uniform (``GridSpec``); the adjoint relies on that to cut each
+    row of samples to the chord of the particle's cutoff ball.
+
+    Parameters
+    ----------
+    grid : GridSpec
+    positions : (n, d); sigma : float or (n,); order : int or (n,)
+    a : kernel blend; tol : relative truncation (``truncation.cutoff_ratio``)
+    """
+
+    def __init__(
+        self, grid: GridSpec, positions, sigma, order, a: float = 1.0, tol: float = FIT_TOL
+    ):
+        q = np.asarray(positions, dtype=float)
+        d = grid.dim
+        if q.ndim != 2 or q.shape[1] != d or q.shape[0] == 0:
+            raise ValueError(f"positions must have shape (n, {d}) with n >= 1, got {q.shape}")
+        n = q.shape[0]
+        self.grid, self.d, self.n, self.a, self.tol = grid, d, n, float(a), float(tol)
+        self.positions = q
+        self.sigma = np.broadcast_to(np.asarray(sigma, float), (n,)).copy()
+        self.order = np.broadcast_to(np.asarray(order, int), (n,)).copy()
+        self.layout = unknown_layout(self.order, d)
+        self.with_mu = bool(np.any(self.order == 1))
+        F = d * d - 1 if self.with_mu else 0
+        self.width = d + F  # unknowns per particle in the padded (n, width) form
+        self.axes = [grid.axis(k) for k in range(d)]
+        self._axes3 = [np.ascontiguousarray(ax) for ax in self.axes] + (
+            [np.zeros(1)] if d == 2 else []
+        )
+        self._q3 = np.zeros((n, 3))
+        self._q3[:, :d] = q
+        s, ac = kernel_coefficients(self.sigma, d, self.a)
+        self._s, self._ac = np.ascontiguousarray(s, float), np.ascontiguousarray(ac, float)
+        radius = cutoff_ratio(self.tol) * self.sigma
+        self._rc2 = radius**2
+        self._lo = np.zeros((n, 3), dtype=np.int64)
+        self._hi = np.ones((n, 3), dtype=np.int64)
+        for k, ax in enumerate(self.axes):
+            self._lo[:, k] = np.searchsorted(ax, q[:, k] - radius, side="left")
+            self._hi[:, k] = np.searchsorted(ax, q[:, k] + radius, side="right")
+        self._E3 = np.zeros((F, 3, 3))
+        if F:
+            self._E3[:, :d, :d] = SL_BASIS[d]
+        idx = self.layout.offsets[:, None] + np.arange(self.width)
+        self._valid = np.arange(self.width)[None, :] < self.layout.sizes[:, None]
+        self._index = idx[self._valid]
+
+    # -- packing -------------------------------------------------------------
+
+    def padded(self, c) -> np.ndarray:
+        """The unknown vector as (n, width), zeros in the mu slots of 0-jets."""
+        out = np.zeros((self.n, self.width))
+        out[self._valid] = np.asarray(c, float)[self._index]
+        return out
+
+    def packed(self, C) -> np.ndarray:
+        c = np.empty(self.layout.total)
+        c[self._index] = C[self._valid]
+        return c
+
+    def field(self, c, backend: str = "numba") -> JetField:
+        momenta, mu = _unpack(np.asarray(c, float), self.layout, self.order, self.d)
+        return JetField(
+            self.positions,
+            momenta,
+            mu if self.with_mu else None,
+            self.sigma,
+            a=self.a,
+            tol=self.tol,
+            backend=backend,
+        )
+
+    # -- products ------------------------------------------------------------
+
+    def matvec(self, c) -> np.ndarray:
+        """A c: velocity at the grid samples, shape (*resolution, d)."""
+        return self.field(c).velocity_on_grid(self.axes)
+
+    def rmatvec(self, r) -> np.ndarray:
+        """A^T r for r of shape (*resolution, d) (or its ravel): the unknown vector."""
+        from jetsolve.fit import _grid_fit_compiled as fit_kernels
+
+        r = np.asarray(r, float).reshape(*self.grid.resolution, self.d)
+        if self.d == 2:
+            r3 = np.zeros((*self.grid.resolution, 1, 3))
+            r3[:, :, 0, :2] = r
+        else:
+            r3 = np.ascontiguousarray(r)
+        P, G = fit_kernels.adjoint(
+            *self._axes3,
+            self._q3,
+            self._s,
+            self._ac,
+            self._rc2,
+            self._lo,
+            self._hi,
+            r3,
+            self.with_mu,
+        )
+        C = np.zeros((self.n, self.width))
+        C[:, : self.d] = P[:, : self.d]
+        if self.with_mu:
+            C[:, self.d :] = np.einsum("fjk,bjk->bf", self._E3, G)
+        return self.packed(C)
+
+    def gram_stride(self, weights=None) -> int:
+        """Sample stride per axis that keeps ``gram_blocks`` within ``GRAM_BUDGET`` visits."""
+        visits = float(np.prod(np.maximum(self._hi - self._lo, 1), axis=1).sum())
+        cost = visits * (self.width / 3.0) ** 2
+        stride = int(np.ceil((cost / GRAM_BUDGET) ** (1.0 / self.d))) if cost > GRAM_BUDGET else 1
+        # keep a few samples per sigma so the strided sums still resemble the full ones
+        finest = max(1, int(np.floor(self.sigma.min() / float(self.grid.spacing.max()))))
+        return max(1, min(stride, finest))
+
+    def gram_blocks(self, weights=None, stride: int = 1) -> np.ndarray:
+        """Diagonal blocks of A^T W A, (n, width, width), estimated on every stride-th sample."""
+        from jetsolve.fit import _grid_fit_compiled as fit_kernels
+
+        w = (
+            np.ones(self.grid.resolution)
+            if weights is None
+            else np.asarray(weights, float).reshape(self.grid.resolution)
+        )
+        w3 = np.ascontiguousarray(w[:, :, None] if self.d == 2 else w)
+        blocks = fit_kernels.gram_blocks(
+            *self._axes3,
+            self._q3,
+            self._s,
+            self._ac,
+            self._rc2,
+            self._lo,
+            self._hi,
+            w3,
+            stride,
+            self.d,
+            self._E3,
+        )
+        blocks *= float(stride) ** self.d
+        if self.with_mu:  # 0-jets among 1-jets: identity on their (unused) mu slots
+            zero = ~self._valid
+            rows = np.flatnonzero(zero.any(axis=1))
+            for b in rows:
+                m = zero[b]
+                blocks[b][m, :] = 0.0
+                blocks[b][:, m] = 0.0
+                blocks[b][m, m] = 1.0
+        return blocks
+
+
+def cgls(
+    design: GridDesign,
+    v,
+    weights=None,
+    *,
+    ridge: float = 1e-8,
+    x0=None,
+    rtol: float = RTOL,
+    maxiter: int = MAXITER,
+    stall: float = 0.0,
+    preconditioner: str = "auto",
+    progress: Callable[[float], None] | None = None,
+    should_stop: Callable[[], bool] | None = None,
+):
+    """Preconditioned CGLS for min |W(A c - v)|^2 + shift |c|^2 (module Notes).
+
+    ``stall`` > 0 also stops when the misfit |W(v - A c)| fell by less than that fraction
+    over the last ``STALL_WINDOW`` iterations: for compression the misfit is what counts, and
+    on ill-conditioned kernels (sigma ~ spacing) it settles long before the coefficients do.
+
+    Returns (c, iterations, converged, condition estimate, shift, trace); trace.stalled
+    says whether the stall rule stopped it.
+    """
+    shape = (*design.grid.resolution, design.d)
+    v = np.asarray(v, float).reshape(shape)
+    w = (
+        None
+        if weights is None
+        else np.asarray(weights, float).reshape(design.grid.resolution)[..., None]
+    )
+
+    def weigh(x):
+        return x if w is None else x * w
+
+    stride = design.gram_stride()
+    blocks = design.gram_blocks(None if w is None else w[..., 0], stride)
+    diag = blocks[:, np.arange(design.width), np.arange(design.width)][design._valid]
+    shift = ridge * float(diag.mean())
+    precond = np.linalg.inv(blocks + max(shift, 1e-300) * np.eye(design.width))
+    if design.with_mu:
+        precond[~design._valid] = 0.0  # keep the unused slots at zero
+
+    if preconditioner not in PRECONDITIONERS:
+        raise ValueError(f"preconditioner must be one of {PRECONDITIONERS}, got {preconditioner!r}")
+    lattice = None
+    if preconditioner != "block-jacobi":
+        lattice = LatticePreconditioner.build(design, None if w is None else w[..., 0], shift)
+        if lattice is None and preconditioner == "lattice":
+            raise ValueError(
+                "the lattice preconditioner needs particles on a full regular lattice with one sigma and order"
+            )
+
+    def apply_m(s_vec):
+        if lattice is not None:
+            return lattice.apply(s_vec)
+        return design.packed(np.einsum("bij,bj->bi", precond, design.padded(s_vec)))
+
+    c = np.zeros(design.layout.total) if x0 is None else np.array(x0, float)
+    r = weigh(v - design.matvec(c)) if x0 is not None else weigh(v.copy())
+    s_vec = design.rmatvec(r) - shift * c
+    norm0 = (
+        float(np.linalg.norm(design.rmatvec(weigh(v))))
+        if x0 is not None
+        else float(np.linalg.norm(s_vec))
+    )
+    target = rtol * max(norm0, 1e-300)
+    z = apply_m(s_vec)
+    p = z.copy()
+    gamma = float(s_vec @ z)
+    trace = CglsTrace(
+        [float(np.linalg.norm(s_vec))],
+        [],
+        [],
+        preconditioner="lattice" if lattice is not None else "block-jacobi",
+    )
+    misfit = [float(np.linalg.norm(r))]
+    iterations = 0
+    converged = trace.residuals[-1] <= target
+    while not converged and iterations < maxiter:
+        if should_stop is not None and should_stop():
+            raise Cancelled("fit was cancelled")
+        q = weigh(design.matvec(p))
+        delta = float(np.vdot(q, q)) + shift * float(p @ p)
+        if not delta > 0:
+            break
+        alpha = gamma / delta
+        c += alpha * p
+        r -= alpha * q
+        s_vec = design.rmatvec(r) - shift * c
+        z = apply_m(s_vec)
+        gamma_new = float(s_vec @ z)
+        beta = gamma_new / gamma if gamma > 0 else 0.0
+        trace.alphas.append(alpha)
+        trace.betas.append(beta)
+        trace.residuals.append(float(np.linalg.norm(s_vec)))
+        iterations += 1
+        misfit.append(float(np.linalg.norm(r)))
+        converged = trace.residuals[-1] <= target
+        if (
+            stall > 0
+            and iterations >= STALL_WINDOW
+            and misfit[-1] >= (1.0 - stall) * misfit[-1 - STALL_WINDOW]
+        ):
+            converged = trace.stalled = True
+        if progress is not None:
+            done = np.log(
+                max(trace.residuals[0], 1e-300) / max(trace.residuals[-1], 1e-300)
+            ) / np.log(max(trace.residuals[0], 1e-300) / target)
+            progress(float(np.clip(max(done, iterations / maxiter), 0.0, 1.0)))
+        gamma = gamma_new
+        p = z + beta * p
+    return c, iterations, converged, _lanczos_condition(trace), shift, trace
+
+
+class LatticePreconditioner:
+    """M^-1 = (S + shift I)^-1 with S the normal matrix of an infinite lattice: a convolution.
+
+    For particles on a full regular lattice with one sigma and order, A^T W A is nearly
+    block-Toeplitz: the coupling of two particles depends on their offset only (the sample
+    grid is uniform and the kernel shift-invariant), except near the boundary.  The stencil
+    is the column of A^T W A of the particle nearest the lattice centre (a product over its
+    neighbours only); made periodic on the lattice it is diagonalised by the FFT, one
+    width x width Hermitian block per frequency, inverted with its eigenvalues clipped below
+    at ``CLIP`` times the largest (the kernel's high frequencies are nearly null).  Like the
+    block-Jacobi it replaces, it steers the iteration only.
+    """
+
+    #: 1e-2 measured on the 64^3 plume at 10:1: 39 iterations (rel. L2 0.2059) against 40 at 1e-1,
+    #: and 63 with block Jacobi (0.2074); 1e-6 chases the near-null modes and stalls at once.
+    CLIP = 1e-2
+
+    def __init__(self, design: GridDesign, counts, inverse):
+        self.design, self.counts, self.inverse = design, tuple(counts), inverse
+
+    @classmethod
+    def build(cls, design: GridDesign, weights, shift: float):
+        counts = lattice_counts(design.positions)
+        if (
+            counts is None
+            or np.ptp(design.sigma) > 1e-12 * design.sigma.max()
+            or np.ptp(design.order) != 0
+        ):
+            return None
+        d, width = design.d, design.width
+        centre = int(np.ravel_multi_index(tuple(c // 2 for c in counts), counts))
+        q = design.positions
+        reach = 2.0 * float(np.sqrt(design._rc2[centre])) + float(design.grid.spacing.max())
+        near = np.flatnonzero(np.all(np.abs(q - q[centre]) <= reach, axis=1))
+        local = GridDesign(
+            design.grid, q[near], design.sigma[near], design.order[near], a=design.a, tol=design.tol
+        )
+        me = int(np.flatnonzero(near == centre)[0])
+        S = np.zeros((*counts, width, width))
+        w = (
+            None
+            if weights is None
+            else np.asarray(weights, float).reshape(design.grid.resolution)[..., None]
+        )
+        for j in range(width):
+            e = np.zeros((local.n, width))
+            e[me, j] = 1.0
+            u = local.matvec(local.packed(e))
+            col = local.padded(local.rmatvec(u if w is None else u * w))  # (len(near), width)
+            full = np.zeros((design.n, width))
+            full[near] = col
+            S[..., :, j] = full.reshape(*counts, width)
+        axes = tuple(range(d))
+        S = np.roll(
+            S, tuple(-(c // 2) for c in counts), axis=axes
+        )  # the centre particle to the origin
+        symbol = np.fft.fftn(S, axes=axes)
+        symbol = 0.5 * (symbol + np.conj(np.swapaxes(symbol, -1, -2)))
+        lam, vec = np.linalg.eigh(symbol)
+        lam = np.maximum(lam + shift, cls.CLIP * float(lam.max()))
+        inverse = np.einsum("...ik,...k,...jk->...ij", vec, 1.0 / lam, np.conj(vec))
+        return cls(design, counts, inverse)
+
+    def apply(self, s_vec) -> np.ndarray:
+        d = self.design.d
+        R = np.fft.fftn(
+            self.design.padded(s_vec).reshape(*self.counts, self.design.width), axes=tuple(range(d))
+        )
+        Z = np.fft.ifftn(np.einsum("...ij,...j->...i", self.inverse, R), axes=tuple(range(d))).real
+        return self.design.packed(Z.reshape(self.design.n, self.design.width))
+
+
+def lattice_counts(positions):
+    """Counts per axis when ``positions`` are a full regular lattice in 'ij' order, else None."""
+    q = np.asarray(positions, float)
+    n, d = q.shape
+    axes = []
+    for k in range(d):
+        u = np.unique(np.round(q[:, k], 9))
+        if u.size > 2 and np.ptp(np.diff(u)) > 1e-6 * (u[-1] - u[0]):
+            return None
+        axes.append(u)
+    counts = tuple(u.size for u in axes)
+    if int(np.prod(counts)) != n or min(counts) < 2:
+        return None
+    mesh = np.stack([m.ravel() for m in np.meshgrid(*axes, indexing="ij")], axis=1)
+    return (
+        counts if np.allclose(mesh, q, rtol=0, atol=1e-6 * (float(np.abs(q).max()) + 1)) else None
+    )
+
+
+def _lanczos_condition(trace: CglsTrace) -> float:
+    """lambda_max / lambda_min of the CG Lanczos matrix (preconditioned normal matrix)."""
+    a, b = np.array(trace.alphas), np.array(trace.betas)
+    k = a.size
+    if k == 0:
+        return float("nan")
+    diag = 1.0 / a
+    diag[1:] += b[:-1] / a[:-1]
+    off = np.sqrt(np.maximum(b[:-1], 0.0)) / a[:-1]
+    ev = eigvalsh_tridiagonal(diag, off) if k > 1 else diag
+    lo = float(ev.min())
+    return float(ev.max() / lo) if lo > 0 else float("inf")
+
+
+def estimated_nonzeros(grid: GridSpec, sigma, order, tol: float = FIT_TOL) -> float:
+    """Entries the sparse design matrix of a fit on every sample of ``grid`` would store."""
+    sig = np.atleast_1d(np.asarray(sigma, float))
+    order = np.atleast_1d(np.asarray(order, int))
+    d = grid.dim
+    radius = cutoff_ratio(tol) * sig
+    cell = float(np.prod(grid.spacing))
+    ball = (np.pi * radius**2 if d == 2 else 4.0 / 3.0 * np.pi * radius**3) / cell
+    per_pair = d * np.where(order == 1, d + d * d - 1, d)
+    count = np.broadcast_to(
+        np.minimum(ball, np.prod(grid.resolution)) * per_pair,
+        np.broadcast_shapes(sig.shape, order.shape),
+    )
+    return float(count.sum())
+
+
+def fit_grid(
+    grid: GridSpec,
+    velocity,
+    positions,
+    sigma,
+    order=0,
+    *,
+    weights=None,
+    method: str = "auto",
+    a: float = 1.0,
+    ridge: float = 1e-8,
+    warm_start: JetField | None = None,
+    tol: float | None = None,
+    rtol: float = RTOL,
+    maxiter: int = MAXITER,
+    stall: float = 0.0,
+    preconditioner: str = "auto",
+    progress: Callable[[float], None] | None = None,
+    should_stop: Callable[[], bool] | None = None,
+) -> FitResult:
+    """Fit free particles at ``positions`` to the samples of ``grid`` (least squares + ridge).
+
+    Parameters
+    ----------
+    velocity : array_like, shape (*resolution, d) or (M, d), 'ij' order
+    weights : array_like of 0/1, shape resolution or (M,), optional
+        Samples with weight 0 are left out (held-out samples of the sigma choice).
+    method : {"auto", "sparse", "matrix-free"}
+        "sparse" builds the design matrix (``fit.fit_least_squares``); "matrix-free" runs
+        CGLS with compiled products (module Notes; needs numba); "auto" takes the sparse
+        direct path while the matrix would stay below ``SPARSE_AUTO_NONZEROS`` entries and
+        there is no warm start, the matrix-free one otherwise (sparse when numba is missing).
+    warm_start : JetField, optional
+        A previous fit at the same positions: the iteration starts from its momenta and mu.
+    tol : float, optional
+        Kernel truncation of the fit (default ``FIT_TOL`` sparse, ``MATRIX_FREE_TOL`` matrix-free).
+    rtol, maxiter, stall : stopping rules of CGLS (matrix-free only; ``cgls``).
+    preconditioner : {"auto", "lattice", "block-jacobi"}
+        Matrix-free only: "auto" takes the lattice FFT preconditioner when the particles form
+        a full regular lattice with one sigma and order (``LatticePreconditioner``), block
+        Jacobi otherwise; "lattice" refuses other layouts.
+    """
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    if preconditioner not in PRECONDITIONERS:
+        raise ValueError(f"preconditioner must be one of {PRECONDITIONERS}, got {preconditioner!r}")
+    if ridge < 0:
+        raise ValueError(f"ridge must be >= 0, got {ridge}")
+    d = grid.dim
+    v = np.asarray(velocity, float).reshape(-1, d)
+    if v.shape[0] != int(np.prod(grid.resolution)):
+        raise ValueError(
+            f"velocity must hold {int(np.prod(grid.resolution))} samples of dimension {d}, got {np.shape(velocity)}"
+        )
+    q = np.asarray(positions, float)
+    if q.ndim != 2 or q.shape[1] != d or q.shape[0] == 0:
+        raise ValueError(f"positions must have shape (n, {d}) with n >= 1, got {q.shape}")
+    n = q.shape[0]
+    w = None if weights is None else np.asarray(weights, float).reshape(-1)
+    if w is not None and (w.shape[0] != v.shape[0] or not np.all((w == 0) | (w == 1))):
+        raise ValueError(f"weights must be 0 or 1 for each of the {v.shape[0]} samples")
+    if warm_start is not None and (
+        warm_start.n != n
+        or not np.allclose(warm_start.positions, q, rtol=0, atol=1e-9 * float(np.abs(q).max() + 1))
+    ):
+        raise ValueError(
+            f"the warm start's {warm_start.n} particles do not sit at the {n} positions of this fit"
+        )
+    if method == "auto":
+        small = (
+            estimated_nonzeros(
+                grid,
+                np.broadcast_to(np.asarray(sigma, float), (n,)),
+                np.broadcast_to(np.asarray(order, int), (n,)),
+            )
+            <= SPARSE_AUTO_NONZEROS
+        )
+        method = "sparse" if (small and warm_start is None) or not _available() else "matrix-free"
+    if method == "sparse":
+        keep = slice(None) if w is None else np.flatnonzero(w > 0)
+        x = grid.points()
+        return fit_least_squares(
+            x[keep],
+            v[keep],
+            q,
+            sigma,
+            order,
+            a=a,
+            ridge=ridge,
+            warm_start=warm_start,
+            tol=tol or FIT_TOL,
+            progress=progress,
+            should_stop=should_stop,
+        )
+    if not _available():
+        raise ValueError("the matrix-free fit needs the numba package, which is not importable")
+    started = time.perf_counter()
+    design = GridDesign(grid, q, sigma, order, a=a, tol=tol or MATRIX_FREE_TOL)
+    x0 = (
+        _warm_vector(warm_start, design.layout, design.order, d) if warm_start is not None else None
+    )
+    c, iterations, converged, cond, _shift, trace = cgls(
+        design,
+        v,
+        w,
+        ridge=ridge,
+        x0=x0,
+        rtol=rtol,
+        maxiter=maxiter,
+        stall=stall,
+        preconditioner=preconditioner,
+        progress=progress,
+        should_stop=should_stop,
+    )
+    momenta, mu = _unpack(c, design.layout, design.order, d)
+    field = JetField(q, momenta, mu, design.sigma, a=a)
+    note = (", lattice FFT" if trace.preconditioner == "lattice" else ", block Jacobi") + (
+        ", misfit stalled"
+        if trace.stalled
+        else ("" if converged else f", stopped at maxiter {maxiter}")
+    )
+    return FitResult(
+        field,
+        cond,
+        f"matrix-free CGLS{note}",
+        iterations,
+        0,
+        converged=converged,
+        residuals=tuple(trace.residuals),
+        seconds=time.perf_counter() - started,
+    )

@@ -1,0 +1,375 @@
+"""Streamlines of fields with known streamlines, stop reasons, batches, evenly spaced lines."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from jetsolve.field.jet_field import JetField
+from jetsolve.solve.momenta import solve_momenta
+from jetsolve.trace.streamlines import (
+    REASONS,
+    TraceCancelled,
+    TraceParams,
+    evenly_spaced_2d,
+    iter_evenly_spaced_2d,
+    iter_streamline_batches,
+    trace_streamlines,
+)
+
+METHODS = ["rk4", "dopri5"]
+
+
+# -- analytic fields ---------------------------------------------------------------
+
+
+def rotation_2d(x):
+    """Rigid counter-clockwise rotation: circles about the origin, |u| = r."""
+    return np.stack([-x[:, 1], x[:, 0]], axis=1)
+
+
+AXIS = np.array([1.0, 2.0, 2.0]) / 3.0
+
+
+def rotation_3d(x):
+    """Rigid rotation about AXIS: circles in planes perpendicular to it."""
+    return np.cross(AXIS, x)
+
+
+def uniform(x):
+    return np.tile([1.0, 0.5], (x.shape[0], 1))
+
+
+def zero(x):
+    return np.zeros_like(x)
+
+
+_CENTRES = np.array([[-0.5, -0.4], [0.45, 0.3], [0.0, 0.6], [0.2, -0.5]])
+_STRENGTHS = np.array([4.0, -3.0, 2.5, -2.0])
+
+
+def vortices(x):
+    """Gaussian vortices on a drift: divergence-free (rotated gradient of a stream function)."""
+    d = x[:, None, :] - _CENTRES[None]
+    w = _STRENGTHS * np.exp(-(d**2).sum(-1) / 0.3**2)
+    return np.stack([-(w * d[:, :, 1]).sum(1), (w * d[:, :, 0]).sum(1)], axis=1) + [0.3, 0.1]
+
+
+def _cross(a, b):
+    return a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+
+
+def _params(method="rk4", **kw):
+    base = dict(method=method, step=0.05, rtol=1e-9, atol=1e-12, max_step=0.1)
+    base.update(kw)
+    return TraceParams(**base)
+
+
+# -- known streamlines ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_rigid_rotation_gives_closed_circles(method):
+    radii = np.array([0.3, 1.0, 1.7])
+    seeds = np.stack([radii, np.zeros(3)], axis=1)
+    lines = trace_streamlines(
+        rotation_2d, seeds, _params(method, bounds_min=(-2, -2), bounds_max=(2, 2))
+    )
+    for r0, line in zip(radii, lines):
+        assert line.closed
+        assert (line.stop_forward, line.stop_backward) == ("loop", "loop")
+        np.testing.assert_array_equal(line.points[0], line.points[-1])
+        np.testing.assert_allclose(np.linalg.norm(line.points, axis=1), r0, atol=1e-6)
+        np.testing.assert_allclose(line.speeds, np.linalg.norm(line.points, axis=1), rtol=1e-12)
+        np.testing.assert_array_equal(line.points[line.seed_index], line.seed)
+        # Once around (a closing gap of at most one step), in the flow direction.
+        assert line.length == pytest.approx(2 * math.pi * r0, abs=0.1)
+        assert np.all(_cross(line.points[:-1], np.diff(line.points, axis=0)) > 0)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_rotation_about_an_axis_gives_circles_in_3d(method):
+    rng = np.random.default_rng(3)
+    seeds = rng.uniform(-1, 1, (6, 3))
+    lines = trace_streamlines(rotation_3d, seeds, _params(method))
+    for seed, line in zip(seeds, lines):
+        assert line.closed
+        along = line.points @ AXIS
+        radial = np.linalg.norm(line.points - along[:, None] * AXIS, axis=1)
+        r0 = np.linalg.norm(seed - (seed @ AXIS) * AXIS)
+        np.testing.assert_allclose(along, seed @ AXIS, atol=1e-9)
+        np.testing.assert_allclose(radial, r0, atol=1e-6)
+
+
+def test_spin_one_jet_gives_closed_loops_around_it():
+    field = JetField(
+        positions=[[0.0, 0.0]], momenta=[[0.0, 0.0]], mu=[[[0.0, -1.0], [1.0, 0.0]]], sigma=0.5
+    )
+    radii = np.array([0.1, 0.25, 0.5, 0.9])
+    angles = np.array([0.0, 1.0, 2.0, 3.0])
+    seeds = radii[:, None] * np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    for method in METHODS:
+        lines = trace_streamlines(field.velocity, seeds, _params(method, step=0.02, max_step=0.05))
+        for r0, line in zip(radii, lines):
+            assert line.closed and (line.stop_forward, line.stop_backward) == ("loop", "loop")
+            np.testing.assert_allclose(np.linalg.norm(line.points, axis=1), r0, atol=1e-6)
+            assert line.length == pytest.approx(2 * math.pi * r0, abs=0.05)
+        # Near the particle the fluid turns counter-clockwise (conventions page).
+        for line in lines[:3]:
+            assert np.all(_cross(line.points[:-1], np.diff(line.points, axis=0)) > 0)
+
+
+def test_uniform_flow_from_a_grid_of_zero_jets_gives_near_straight_lines():
+    g = np.arange(-1.0, 1.0001, 0.25)
+    q = np.stack(np.meshgrid(g, g, indexing="ij"), axis=-1).reshape(-1, 2)
+    solved = solve_momenta(q, 0.25, np.tile([1.0, 0.0], (q.shape[0], 1)))
+    field = JetField(q, solved.momenta, sigma=0.25)
+    seeds = np.stack([np.zeros(5), np.linspace(-0.4, 0.4, 5)], axis=1)
+    params = TraceParams(step=0.02, bounds_min=(-0.5, -0.5), bounds_max=(0.5, 0.5))
+    for seed, line in zip(seeds, trace_streamlines(field.velocity, seeds, params)):
+        assert (line.stop_forward, line.stop_backward) == ("bounds", "bounds")
+        assert line.points[0, 0] == -0.5 and line.points[-1, 0] == 0.5
+        assert np.abs(line.points[:, 1] - seed[1]).max() < 5e-3
+        assert line.length == pytest.approx(1.0, abs=1e-3)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_uniform_field_gives_straight_lines_clipped_to_the_box(method):
+    lo, hi = np.array([-1.0, -1.0]), np.array([1.0, 0.5])
+    seeds = np.array([[0.0, 0.0], [0.9, -0.9], [-0.99, 0.49]])
+    lines = trace_streamlines(uniform, seeds, _params(method, bounds_min=lo, bounds_max=hi))
+    direction = np.array([1.0, 0.5]) / math.hypot(1.0, 0.5)
+    for seed, line in zip(seeds, lines):
+        assert (line.stop_forward, line.stop_backward) == ("bounds", "bounds")
+        assert not line.closed
+        rel = line.points - seed
+        np.testing.assert_allclose(
+            rel[:, 0] * direction[1] - rel[:, 1] * direction[0], 0.0, atol=1e-12
+        )
+        np.testing.assert_array_equal(line.points[line.seed_index], seed)
+        assert np.all(np.diff(line.points @ direction) > 0)
+        for end in (line.points[0], line.points[-1]):
+            on_face = np.isclose(end, lo, rtol=0, atol=1e-12) | np.isclose(
+                end, hi, rtol=0, atol=1e-12
+            )
+            assert on_face.any()
+            assert np.all(end >= lo) and np.all(end <= hi)
+        np.testing.assert_allclose(line.speeds, math.hypot(1.0, 0.5), rtol=1e-12)
+
+
+def test_seed_outside_the_box_stops_at_once():
+    (line,) = trace_streamlines(
+        uniform, [[3.0, 0.0]], _params(bounds_min=(-1, -1), bounds_max=(1, 1))
+    )
+    assert line.points.shape == (1, 2)
+    assert (line.stop_forward, line.stop_backward) == ("bounds", "bounds")
+
+
+def test_zero_field_stagnates_at_the_seed():
+    (line,) = trace_streamlines(zero, [[0.2, 0.1]], _params())
+    assert (line.stop_forward, line.stop_backward) == ("stagnation", "stagnation")
+    np.testing.assert_array_equal(line.points, [[0.2, 0.1]])
+    np.testing.assert_array_equal(line.speeds, [0.0])
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_line_into_a_stagnation_point_stops_there(method):
+    def saddle(x):  # divergence-free, stagnation at the origin
+        return np.stack([x[:, 0], -x[:, 1]], axis=1)
+
+    params = _params(method, step=0.01, bounds_min=(-1, -1), bounds_max=(1, 1), max_steps=5000)
+    (line,) = trace_streamlines(saddle, [[0.0, 0.5]], params)
+    assert (line.stop_forward, line.stop_backward) == ("stagnation", "bounds")
+    # Unit-speed steps reach the stagnation point within a step, never beyond it.
+    assert np.abs(line.points[-1, 1]) <= 0.01 and line.points[-1, 1] >= 0.0
+    assert np.all(np.diff(line.points[line.seed_index :, 1]) < 0)
+    # A speed threshold stops it earlier, where |u| = |y| drops below it.
+    (slow,) = trace_streamlines(saddle, [[0.0, 0.5]], _params(method, step=0.01, min_speed=0.1))
+    assert slow.stop_forward == "stagnation"
+    assert slow.speeds[-1] < 0.1 <= slow.speeds[-2]
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_non_finite_field_stops_the_line_without_nan_vertices(method):
+    def holed(x):  # NaN outside the unit disc
+        u = uniform(x)
+        u[np.linalg.norm(x, axis=1) > 1.0] = np.nan
+        return u
+
+    (line,) = trace_streamlines(holed, [[0.0, 0.0]], _params(method, step=0.05))
+    assert (line.stop_forward, line.stop_backward) == ("stagnation", "stagnation")
+    assert np.all(np.isfinite(line.points)) and np.all(np.isfinite(line.speeds))
+    assert np.linalg.norm(line.points, axis=1).max() <= 1.0
+
+
+def test_max_steps_is_honoured():
+    params = _params(step=0.1, max_steps=7)
+    (line,) = trace_streamlines(uniform, [[0.0, 0.0]], params)
+    assert (line.stop_forward, line.stop_backward) == ("max_steps", "max_steps")
+    assert line.points.shape == (15, 2)
+    assert line.seed_index == 7
+    assert line.length == pytest.approx(1.4, rel=1e-12)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_max_length_is_honoured_per_direction(method):
+    params = _params(method, step=0.07, max_length=0.5)
+    (line,) = trace_streamlines(rotation_2d, [[1.0, 0.0]], params)
+    assert (line.stop_forward, line.stop_backward) == ("max_length", "max_length")
+    chords = np.linalg.norm(np.diff(line.points, axis=0), axis=1)
+    assert chords[line.seed_index :].sum() == pytest.approx(0.5, rel=1e-12)
+    assert chords[: line.seed_index].sum() == pytest.approx(0.5, rel=1e-12)
+    # The shortened last chord has its speed evaluated at the cut vertex.
+    np.testing.assert_allclose(line.speeds, np.linalg.norm(line.points, axis=1), rtol=1e-12)
+
+
+def test_stop_reasons_come_from_the_enumeration():
+    assert REASONS == ("bounds", "stagnation", "max_steps", "max_length", "loop", "proximity")
+    lines = trace_streamlines(
+        vortices,
+        np.random.default_rng(0).uniform(-1, 1, (20, 2)),
+        _params(bounds_min=(-1, -1), bounds_max=(1, 1), max_steps=100),
+    )
+    assert {line.stop_forward for line in lines} | {line.stop_backward for line in lines} <= set(
+        REASONS
+    )
+
+
+def test_seeds_are_validated():
+    with pytest.raises(ValueError, match="seeds must have shape"):
+        trace_streamlines(uniform, np.zeros((3, 4)), _params())
+    with pytest.raises(ValueError, match="dimension"):
+        trace_streamlines(uniform, np.zeros((3, 3)), _params(bounds_min=(0, 0), bounds_max=(1, 1)))
+    with pytest.raises(ValueError, match="NaN"):
+        trace_streamlines(uniform, [[math.nan, 0.0]], _params())
+    assert trace_streamlines(uniform, np.zeros((0, 2)), _params()) == []
+
+
+# -- batches and cancellation ------------------------------------------------------------
+
+
+def test_batches_match_a_single_trace():
+    seeds = np.random.default_rng(1).uniform(-1, 1, (10, 2))
+    params = _params(bounds_min=(-1, -1), bounds_max=(1, 1), max_steps=200)
+    whole = trace_streamlines(vortices, seeds, params)
+    batches = list(iter_streamline_batches(vortices, seeds, params, batch_size=4))
+    assert [len(b) for b in batches] == [4, 4, 2]
+    for a, b in zip(whole, [line for batch in batches for line in batch]):
+        np.testing.assert_array_equal(a.points, b.points)
+        assert (a.stop_forward, a.stop_backward) == (b.stop_forward, b.stop_backward)
+
+
+def test_batches_stop_when_asked():
+    seeds = np.zeros((10, 2)) + [0.5, 0.0]
+    stop = [False]
+    batches = []
+    for batch in iter_streamline_batches(
+        rotation_2d, seeds, _params(), batch_size=3, should_stop=lambda: stop[0]
+    ):
+        batches.append(batch)
+        stop[0] = True  # a newer edit arrived
+    assert [len(b) for b in batches] == [3]
+    with pytest.raises(ValueError, match="batch_size"):
+        iter_streamline_batches(rotation_2d, seeds, _params(), batch_size=0)
+
+
+def test_trace_is_cancelled_between_chunks():
+    with pytest.raises(TraceCancelled):
+        trace_streamlines(rotation_2d, [[1.0, 0.0]], _params(step=0.001), should_stop=lambda: True)
+
+
+# -- evenly spaced lines -------------------------------------------------------------------
+
+BOX = dict(bounds_min=(-1.0, -1.0), bounds_max=(1.0, 1.0))
+
+
+def _min_distance_between_lines(lines):
+    owner = np.concatenate([np.full(line.points.shape[0], i) for i, line in enumerate(lines)])
+    pts = np.concatenate([line.points for line in lines])
+    tree = cKDTree(pts)
+    dist, idx = tree.query(pts, k=64)
+    other = owner[np.minimum(idx, pts.shape[0] - 1)] != owner[:, None]
+    return float(np.where(other & np.isfinite(dist), dist, np.inf).min()), tree
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_evenly_spaced_lines_keep_separation_and_cover_the_box(method):
+    d_sep = 0.1
+    params = TraceParams(method=method, step=0.02, max_steps=1000, **BOX)
+    lines = evenly_spaced_2d(vortices, params, d_sep, d_test_ratio=0.5, seed=4)
+    assert len(lines) > 20
+    closest, tree = _min_distance_between_lines(lines)
+    assert closest >= 0.5 * d_sep * (1 - 1e-9)
+    g = np.linspace(-1, 1, 81)
+    probe = np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
+    dist, _ = tree.query(probe)
+    assert np.mean(dist <= d_sep) > 0.97
+    assert dist.max() < 2.0 * d_sep
+    for line in lines:
+        assert line.points.shape[0] >= 2
+        assert np.all((line.points >= -1) & (line.points <= 1))
+
+
+def test_evenly_spaced_lines_of_a_rotation_are_concentric_loops():
+    d_sep = 0.12
+    params = TraceParams(step=0.03, **BOX)
+    lines = evenly_spaced_2d(rotation_2d, params, d_sep)
+    inner = [line for line in lines if np.linalg.norm(line.points, axis=1).max() < 0.95]
+    assert len(inner) >= 5
+    for line in inner:
+        r = np.linalg.norm(line.points, axis=1)
+        assert line.closed
+        assert (
+            np.ptp(r) < 1e-6 + 1e-3 * (params.step / r.max()) ** 4
+        )  # RK4 drift, worse on tiny loops
+    radii = np.sort([np.linalg.norm(line.seed) for line in inner])
+    assert np.all(np.diff(radii) >= 0.5 * d_sep - 1e-9)
+
+
+def test_evenly_spaced_lines_are_deterministic():
+    params = TraceParams(step=0.025, **BOX)
+    a = evenly_spaced_2d(vortices, params, 0.12, seed=7)
+    b = evenly_spaced_2d(vortices, params, 0.12, seed=np.random.default_rng(7))
+    c = evenly_spaced_2d(vortices, params, 0.12, seed=8)
+    assert len(a) == len(b)
+    for la, lb in zip(a, b):
+        np.testing.assert_array_equal(la.points, lb.points)
+    assert len(a) != len(c) or any(not np.array_equal(la.points, lc.points) for la, lc in zip(a, c))
+
+
+def test_evenly_spaced_initial_seeds_and_max_lines():
+    params = TraceParams(step=0.025, **BOX)
+    first = np.array([[0.3, 0.2], [-0.6, 0.1]])
+    lines = evenly_spaced_2d(vortices, params, 0.1, initial_seeds=first, max_lines=7)
+    assert len(lines) == 7
+    np.testing.assert_array_equal(lines[0].seed, first[0])
+    np.testing.assert_array_equal(lines[1].seed, first[1])
+
+
+def test_evenly_spaced_generations_and_cancellation():
+    params = TraceParams(step=0.025, **BOX)
+    gens = list(iter_evenly_spaced_2d(vortices, params, 0.1))
+    assert len(gens) >= 2 and all(gens)
+    assert len(list(iter_evenly_spaced_2d(vortices, params, 0.1, should_stop=lambda: True))) == 0
+    with pytest.raises(TraceCancelled):
+        evenly_spaced_2d(vortices, params, 0.1, should_stop=lambda: True)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(params=TraceParams(step=0.01)), "2D bounds"),
+        (dict(d_sep=0.0), "d_sep"),
+        (dict(d_test_ratio=1.5), "d_test_ratio"),
+        (dict(params=TraceParams(step=0.2, **BOX)), "params.step"),
+        (dict(max_lines=0), "max_lines"),
+        (dict(initial_seeds=np.zeros((2, 3))), "initial_seeds"),
+        (dict(seed="x"), "seed"),
+    ],
+)
+def test_evenly_spaced_validation(kwargs, match):
+    args = dict(velocity=vortices, params=TraceParams(step=0.01, **BOX), d_sep=0.1)
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=match):
+        evenly_spaced_2d(**args)
