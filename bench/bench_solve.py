@@ -47,7 +47,8 @@ from jetsolve.solve.momenta import CONDITION_ITERATIONS, REFINE_BELOW, solve_mom
 SIGMA = 1.0
 #: Dense baseline only up to this many unknowns (the matrix is 8 N^2 bytes: 1.1 GiB here).
 BASELINE_MAX_UNKNOWNS = 12000
-#: When jetsolve picks a sparse method, also time its dense path (dense=True) up to this many unknowns.
+#: When jetsolve picks a sparse method, also time its dense path (dense=True) up to this many
+#: unknowns.
 FORCED_DENSE_MAX_UNKNOWNS = 5000
 #: Exact 1-norm condition number (needs the inverse) only up to this many unknowns.
 EXACT_COND_MAX_UNKNOWNS = 5000
@@ -150,8 +151,9 @@ def run_case(dim: int, n: int):
 
 def format_rows(results) -> str:
     headers = [
-        "d", "n", "unknowns", "neighbours/particle", "method", "time: median (min) of k", "CPU time (median)", "baseline time",
-        "speed-up (baseline/jetsolve)", "condition estimate", "exact cond_1 (dense)", "residual",
+        "d", "n", "unknowns", "neighbours/particle", "method", "time: median (min) of k",
+        "CPU time (median)", "baseline time", "speed-up (baseline/jetsolve)", "condition estimate",
+        "exact cond_1 (dense)", "residual",
         "rel. diff vs baseline", "peak memory", "baseline peak memory",
     ]  # fmt: skip
     rows = []
@@ -159,9 +161,12 @@ def format_rows(results) -> str:
         rows.append(
             [
                 r["dim"], r["n"], r["unknowns"], f"{r['neighbours']:.0f}", r["method"],
-                f"{fmt_time(r['time'])} ({fmt_time(r['min_time'])}) k={r['repeats']}", fmt_time(r["cpu"]),
-                fmt_time(r["base_time"]) if r["base_time"] is not None else "skipped: dense matrix would not fit",
-                fmt_ratio(r["base_time"], r["time"]), fmt_sci(r["condition"]), fmt_sci(r["exact_cond"]),
+                f"{fmt_time(r['time'])} ({fmt_time(r['min_time'])}) k={r['repeats']}",
+                fmt_time(r["cpu"]),
+                fmt_time(r["base_time"]) if r["base_time"] is not None
+                else "skipped: dense matrix would not fit",
+                fmt_ratio(r["base_time"], r["time"]), fmt_sci(r["condition"]),
+                fmt_sci(r["exact_cond"]),
                 fmt_sci(r["residual"]), fmt_sci(r["diff"]), fmt_bytes(r["memory"]),
                 fmt_bytes(r["base_memory"]) if r["base_memory"] is not None else "-",
             ]
@@ -217,10 +222,9 @@ def main(argv=None) -> None:
     q, tv, tg = make_case(3, 8)
     solve_momenta(q, SIGMA, tv, np.ones(8, dtype=int), tg)  # warm-up: lazy imports, thread pool
     warm = warm_up_backends()
-    if fast_assembly.AVAILABLE:
-        t0 = time.perf_counter()
-        fast_assembly.warm_up()
-        warm += f"; assembly kernels (fast_assembly.warm_up): {fmt_time(time.perf_counter() - t0)}"
+    t0 = time.perf_counter()
+    fast_assembly.warm_up()
+    warm += f"; assembly kernels (fast_assembly.warm_up): {fmt_time(time.perf_counter() - t0)}"
     print("## Solve benchmark" + (" (--quick)" if args.quick else ""))
     print()
     print(machine_header())
@@ -232,16 +236,24 @@ def main(argv=None) -> None:
     print(format_rows(results))
     print()
     print(
-        f"Helix (3D): radius 4 sigma, pitch 4 sigma; spiral (2D): inner radius 4 sigma, 4 sigma between turns; "
-        f"nearest-neighbour distance = sigma (measured min {min(r['spacing'] for r in results):.4f} sigma); "
-        f"'neighbours/particle' counts particles within the truncation radius {cutoff_ratio(1e-9):.2f} sigma (tol 1e-9). "
-        "time: wall time of the whole solve_momenta call (checks, assembly, factorisation, condition estimate, "
-        f"residual on the field and, while that is above {REFINE_BELOW:g} of the targets, up to 2 refinement steps), median of k runs; CPU time: process CPU time of the same calls (all threads: "
-        "with one BLAS thread and no numba it is close to the wall time the call takes on an idle machine). residual: SolveResult.residual (max relative error of velocity "
-        "and trace-free gradient at the particles, evaluated from the field). rel. diff vs baseline: "
-        "max |(p, mu) - (p, mu)_dense| / max |(p, mu)_dense|. condition estimate: SolveResult.condition "
-        "(1-norm: LAPACK dpocon on a dense Cholesky factor; otherwise the Hager-Higham estimator of LAPACK's dlacn2 "
-        f"through the band or sparse solves (banded PCG: its preconditioner's), {CONDITION_ITERATIONS} unit-vector steps); exact cond_1 = numpy.linalg.cond(M, 1) of the dense matrix. "
+        "Helix (3D): radius 4 sigma, pitch 4 sigma; spiral (2D): inner radius 4 sigma, "
+        "4 sigma between turns; nearest-neighbour distance = sigma "
+        f"(measured min {min(r['spacing'] for r in results):.4f} sigma); "
+        "'neighbours/particle' counts particles within the truncation radius "
+        f"{cutoff_ratio(1e-9):.2f} sigma (tol 1e-9). "
+        "time: wall time of the whole solve_momenta call (checks, assembly, factorisation, "
+        "condition estimate, residual on the field and, while that is above "
+        f"{REFINE_BELOW:g} of the targets, up to 2 refinement steps), median of k runs; "
+        "CPU time: process CPU time of the same calls (all threads: with one BLAS thread and "
+        "no numba it is close to the wall time the call takes on an idle machine). "
+        "residual: SolveResult.residual (max relative error of velocity "
+        "and trace-free gradient at the particles, evaluated from the field). "
+        "rel. diff vs baseline: max |(p, mu) - (p, mu)_dense| / max |(p, mu)_dense|. "
+        "condition estimate: SolveResult.condition (1-norm: LAPACK dpocon on a dense Cholesky "
+        "factor; otherwise the Hager-Higham estimator of LAPACK's dlacn2 through the band or "
+        "sparse solves (banded PCG: its preconditioner's), "
+        f"{CONDITION_ITERATIONS} unit-vector steps); "
+        "exact cond_1 = numpy.linalg.cond(M, 1) of the dense matrix. "
         f"Memory: {MEMORY_METHOD}, measured on the first of the k runs."
     )
     print()
@@ -252,7 +264,13 @@ def main(argv=None) -> None:
             print()
             print(f"### cProfile of solve_momenta, {dim}D n={n} (default method)")
             print("```")
-            print(profile_call(lambda: solve_momenta(q, SIGMA, tv, np.ones(n, dtype=int), tg)))
+            print(
+                profile_call(
+                    lambda q=q, tv=tv, tg=tg, n=n: solve_momenta(
+                        q, SIGMA, tv, np.ones(n, dtype=int), tg
+                    )
+                )
+            )
             print("```")
 
 
