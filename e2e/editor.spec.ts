@@ -1,5 +1,6 @@
 import { readFileSync } from 'node:fs';
 import { expect, test } from '@playwright/test';
+import { outputPath } from './outputDir';
 import { EditorPage } from './pages/editorPage';
 
 const example = (name: string) => JSON.parse(readFileSync(new URL(`../examples/${name}.json`, import.meta.url), 'utf8'));
@@ -44,7 +45,7 @@ test('the thesis tornado is built from the UI alone: a helix of 1-jets with sigm
   await expectDrawn(editor);
   // the solved helix particles are drawn as glyphs
   expect(Number(await editor.viewport.getAttribute('data-generated-count'))).toBe(8);
-  await page.screenshot({ path: 'test-results/screenshots/tornado-3d.png' });
+  await page.screenshot({ path: outputPath('screenshots', 'tornado-3d.png') });
 
   // the local frames of the helix particles, on demand
   await editor.scenePanel.check('show frames');
@@ -103,7 +104,7 @@ test('a 2D curve-following field: draw, solve, then drag a control point as one 
   const solve = (await editor.lastSolve())!;
   expect(solve.report.particles).toBe(10);
   await expectDrawn(editor);
-  await page.screenshot({ path: 'test-results/screenshots/curve-2d.png' });
+  await page.screenshot({ path: outputPath('screenshots', 'curve-2d.png') });
 
   const undoBefore = await page.evaluate(() => window.__jetfield!.undoCount);
   await editor.tool('Select');
@@ -190,7 +191,7 @@ test('a = 0 shows divergence in the readout, a = 1 brings it back to ~0; the ins
   const solve = (await editor.lastSolve())!;
   expect(solve.report.constrained).toBe(1);
   expect(solve.report.residual as number).toBeLessThan(1e-6);
-  await page.screenshot({ path: 'test-results/screenshots/inspector.png' });
+  await page.screenshot({ path: outputPath('screenshots', 'inspector.png') });
 
   // the raw matrix: its trace is removed, and the panel says so
   await editor.inspector.root.getByRole('button', { name: 'Raw matrix (experts)' }).click();
@@ -221,7 +222,10 @@ test('the scene survives a reload (autosave)', async ({ page }) => {
   await editor.open();
   await editor.clickWorld(0.5, 0.5);
   await editor.waitReady();
-  await page.waitForTimeout(700); // autosave debounce
+  // the debounced save has written the scene (before, not by, the save on leaving the page)
+  const saved = () =>
+    page.evaluate(() => localStorage.getItem('jetfield.scene') === JSON.stringify(window.__jetfield!.scene));
+  await expect.poll(saved).toBe(true);
   await page.reload();
   await page.waitForFunction(() => window.__jetfield !== undefined);
   await expect.poll(async () => (await editor.scene()).particles.length).toBe(1);
@@ -271,7 +275,7 @@ test('3D: click on the drawing plane adds a particle; the move gizmo drags it as
   const moved = (await editor.scene()).particles[0].position;
   expect(moved[0]).toBeGreaterThan(0.6);
   expect(await page.evaluate(() => window.__jetfield!.undoCount)).toBe(undoBefore + 1);
-  await page.screenshot({ path: 'test-results/screenshots/gizmo-3d.png' });
+  await page.screenshot({ path: outputPath('screenshots', 'gizmo-3d.png') });
   await page.keyboard.press('Control+z');
   await expect.poll(async () => (await editor.scene()).particles[0].position[0]).toBeCloseTo(p.position[0], 6);
   expect(problems).toEqual([]);

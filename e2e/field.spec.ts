@@ -1,4 +1,5 @@
 import { expect, test } from '@playwright/test';
+import { outputPath } from './outputDir';
 import { EditorPage } from './pages/editorPage';
 
 const hookField = (editor: EditorPage) => editor.page.evaluate(() => window.__jetfield!.field);
@@ -24,7 +25,7 @@ test('arrows on a 2D grid follow the solved field, rebuilt per solve, as one Ins
   });
   expect(near[3]).toBeGreaterThan(0.5);
   expect(Math.abs(near[4])).toBeLessThan(0.5 * near[3]);
-  await page.screenshot({ path: 'test-results/screenshots/arrows-2d.png' });
+  await page.screenshot({ path: outputPath('screenshots', 'arrows-2d.png') });
 
   // moving the particle re-solves; the arrows are sampled again from the new solve
   const builds = (await hookField(editor)).arrowBuilds;
@@ -44,10 +45,12 @@ test('tracer dots move while on, and rendering stops when they are off', async (
   await editor.open();
   await editor.clickWorld(0, 0);
   await editor.waitReady(30_000);
-  // idle: render on demand, no frames without changes (after the frame that drew the last lines)
-  await page.waitForTimeout(300);
+  // idle: render on demand, no frames without changes (after the frame that draws the last
+  // lines). Counted in the page's animation frames, which a render loop would draw in: thirty
+  // (half a second at 60 Hz) pass without a frame
+  await editor.animationFrames(2);
   const idle = await frames(editor);
-  await page.waitForTimeout(400);
+  await editor.animationFrames(30);
   expect(await frames(editor)).toBe(idle);
 
   await editor.scenePanel.check('tracers');
@@ -68,9 +71,10 @@ test('tracer dots move while on, and rendering stops when they are off', async (
   await editor.scenePanel.check('tracers', false);
   await expect(editor.viewport).toHaveAttribute('data-animating', 'false');
   await expect(editor.viewport).toHaveAttribute('data-tracer-count', '0');
-  await page.waitForTimeout(100);
+  // the loop stops: after the frame already asked for, thirty animation frames draw nothing
+  await editor.animationFrames(2);
   const stopped = await frames(editor);
-  await page.waitForTimeout(400);
+  await editor.animationFrames(30);
   expect(await frames(editor)).toBe(stopped);
 });
 

@@ -203,9 +203,6 @@ test('3D tornado: a pan on SwiftShader draws every k-th streamline within the se
   expect(await editor.probe('drawnSegments')).toBe(sharpSegments);
 });
 
-/** After two animation frames: whatever was asked to render by now has been drawn. */
-const nextFrames = (editor: EditorPage) => editor.page.evaluate(() => new Promise((done) => requestAnimationFrame(() => requestAnimationFrame(done))));
-
 /** From now on, the drawing-buffer width of every frame the viewport draws (its data-frames probe changes once a frame). */
 async function recordFrameWidths(editor: EditorPage): Promise<() => Promise<number[]>> {
   await editor.viewport.evaluate((el) => {
@@ -234,7 +231,7 @@ test('every frame of a gesture is drawn at the interactive resolution: from the 
   const [cx, cy] = await editor.client(0.5, 0.5, 0);
   await page.mouse.move(cx + 1, cy + 1);
   await page.mouse.move(cx, cy);
-  await nextFrames(editor); // the hover's frame (the handle lit, at rest) drawn before recording
+  await editor.animationFrames(2); // the hover's frame (the handle lit, at rest) drawn before recording
   let widths = await recordFrameWidths(editor);
   await page.mouse.down();
   await page.mouse.move(cx + 60, cy - 30, { steps: 6 });
@@ -251,7 +248,7 @@ test('every frame of a gesture is drawn at the interactive resolution: from the 
   const box = (await editor.canvas.boundingBox())!;
   const [px, py] = [box.x + box.width * 0.2, box.y + box.height * 0.8];
   await page.mouse.move(px, py);
-  await nextFrames(editor);
+  await editor.animationFrames(2);
   widths = await recordFrameWidths(editor);
   await page.mouse.down({ button: 'right' });
   await page.mouse.move(px + 2, py + 1, { steps: 2 });

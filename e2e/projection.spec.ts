@@ -2,11 +2,12 @@ import { execFileSync } from 'node:child_process';
 import { mkdirSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import { expect, type Locator, type Page, test } from '@playwright/test';
+import { outputPath } from './outputDir';
 import { DialogsPage } from './pages/dialogs';
 import { EditorPage } from './pages/editorPage';
 
-/** Generated files live under test-results/, never in ./data. */
-const DIR = resolve('test-results', 'projection-e2e');
+/** Generated files live with the run's output (test-results/ by default), never in ./data. */
+const DIR = resolve(outputPath('projection-e2e'));
 const VORTEX = join(DIR, 'vortex.npz');
 
 /**

@@ -1,4 +1,4 @@
-import { expect, test } from '@playwright/test';
+import { expect, type Page, test } from '@playwright/test';
 import { EditorPage } from './pages/editorPage';
 
 test('quick edits (six clicks adding particles) end with the lines of the last revision only', async ({ page, request }) => {
@@ -30,8 +30,8 @@ test('quick edits (six clicks adding particles) end with the lines of the last r
   expect(state.revision).toBe(before + targets.length);
   expect(state.shown).toBe(state.revision);
   expect(state.done!.revision).toBe(state.revision);
-  // Whether older revisions were dropped or finished first depends on timing (a revision takes
-  // tens of ms now); dropping itself is tested against the server in test_api_session.py.
+  // Whether older revisions were dropped or finished first depends on how fast each is traced;
+  // dropping itself is tested against the server in test_api_session.py.
   expect(state.done!.dropped).toBeLessThan(targets.length);
 
   // the lines drawn are the final scene's: the REST answer for that scene on the field the
@@ -48,10 +48,24 @@ test('quick edits (six clicks adding particles) end with the lines of the last r
     expect(Math.abs(y0 - rest.lines[j].points[0][1])).toBeLessThan(1e-5);
   });
 
-  // nothing stale redraws the view afterwards
-  await page.waitForTimeout(300);
-  expect(await page.evaluate(() => window.__jetfield!.shownRevision)).toBe(state.revision);
-  expect(await editor.probe('lineCount')).toBe(rest.lines.length);
+  // Nothing stale redraws the view afterwards. Every redraw of the lines from now on is recorded
+  // with the revision it shows; one more click is the later event: the socket delivers in order,
+  // so whatever the server sent before its answer to that click has arrived by then, and the
+  // first redraw recorded must be that answer's (the lines above stayed until it).
+  await editor.viewport.evaluate((el) => {
+    const redraws: number[] = [];
+    (window as unknown as { __redraws: number[] }).__redraws = redraws;
+    const record = () => redraws.push(window.__jetfield!.shownRevision);
+    new MutationObserver((records) => records.forEach(record)).observe(el, {
+      attributes: true,
+      attributeFilter: ['data-line-count'],
+    });
+  });
+  await editor.clickWorld(-0.5, -1.5);
+  await page.waitForFunction((revision) => window.__jetfield!.lastDone?.revision === revision, state.revision + 1);
+  const redraws = await page.evaluate(() => (window as unknown as { __redraws: number[] }).__redraws);
+  expect(redraws.length).toBeGreaterThan(0);
+  expect(redraws[0]).toBe(state.revision + 1);
 });
 
 test('the coarse pass is drawn before the full set', async ({ page }) => {
@@ -74,8 +88,33 @@ test('the coarse pass is drawn before the full set', async ({ page }) => {
   expect(final).toBeGreaterThan(preview);
 });
 
+/** What went over the live session's socket: scene messages sent, and each answer's kind. */
+interface SessionTraffic {
+  sent: Array<{ revision: number; interactive?: boolean }>;
+  received: Array<{ revision: number | null; kind: 'solve' | 'done' | 'error' | 'coarse' | 'full' }>;
+}
+
+/** Record the page's session traffic from now on (binary batches: pass at byte 7, revision at 8). */
+function recordSession(page: Page): SessionTraffic {
+  const traffic: SessionTraffic = { sent: [], received: [] };
+  page.on('websocket', (socket) => {
+    if (!socket.url().endsWith('/api/session')) return;
+    socket.on('framesent', ({ payload }) => traffic.sent.push(JSON.parse(String(payload))));
+    socket.on('framereceived', ({ payload }) => {
+      if (typeof payload === 'string') {
+        const { revision, type } = JSON.parse(payload);
+        traffic.received.push({ revision, kind: type });
+      } else {
+        traffic.received.push({ revision: payload.readUInt32LE(8), kind: payload[7] === 0 ? 'coarse' : 'full' });
+      }
+    });
+  });
+  return traffic;
+}
+
 test('a drag step is interactive: a pointer held still gets the full set after the hold, the release makes a new revision that finishes', async ({ page }) => {
   const editor = new EditorPage(page);
+  const traffic = recordSession(page);
   await editor.open();
   await editor.clickWorld(-1, 0);
   await editor.waitReady();
@@ -93,11 +132,22 @@ test('a drag step is interactive: a pointer held still gets the full set after t
   const step = (await held.jsonValue())!;
   expect(step.shown).toBe(step.revision);
   expect(step.lines).toBeGreaterThan(0);
-  // the server held its full pass back for a next step first (app/session/connection.py, 0.1 s)
-  expect(step.elapsedMs).toBeGreaterThanOrEqual(100);
+  // the step went out as interactive, so the server held its full pass back for a next step
+  // (app/session/connection.py; test_api_session.py times the 0.1 s hold on the server's clock):
+  // its coarse pass came first, then, no step following, the full set and its done
+  const answers = () => traffic.received.filter((m) => m.revision === step.revision).map((m) => m.kind);
+  // the page may read the done before Playwright reports its frame
+  await expect.poll(() => answers().at(-1)).toBe('done');
+  expect(traffic.sent.find((m) => m.revision === step.revision)?.interactive).toBe(true);
+  const kinds = answers();
+  expect(kinds.slice(0, 2)).toEqual(['solve', 'coarse']);
+  expect(kinds.length).toBeGreaterThan(3);
+  expect(kinds.slice(2, -1).every((kind) => kind === 'full')).toBe(true);
   await page.mouse.up();
   await editor.waitReady();
   const release = await page.evaluate(() => ({ done: window.__jetfield!.lastDone!, revision: window.__jetfield!.revision }));
   expect(release.revision).toBe(step.revision + 1);
   expect(release.done.revision).toBe(release.revision);
+  // the release is an ordinary revision
+  expect(traffic.sent.find((m) => m.revision === release.revision)?.interactive).toBeUndefined();
 });

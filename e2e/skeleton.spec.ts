@@ -58,9 +58,12 @@ test('a second click adds a second particle, Ctrl+Z removes it again, and idle f
   expect((await editor.scene()).particles[0].position[0]).toBeLessThan(-0.9);
   expect(await page.evaluate(() => JSON.stringify(window.__jetfield!.lastResult!.lines))).toBe(firstLines);
 
-  // render on demand: nothing changes, so no frame is drawn
+  // render on demand: nothing changes, so no frame is drawn. Counted in the page's animation
+  // frames (a render loop would draw in every one): after the one that draws what was asked for
+  // already, thirty more (half a second at 60 Hz) pass without a frame
+  await editor.animationFrames(2);
   const frames = await editor.probe('frames');
-  await page.waitForTimeout(500);
+  await editor.animationFrames(30);
   expect(await editor.probe('frames')).toBe(frames);
 });
 
@@ -68,7 +71,8 @@ test('a click outside the scene box places nothing', async ({ page }) => {
   const editor = new EditorPage(page);
   await editor.open();
   await editor.clickWorld(0, 2.1);
-  await page.waitForTimeout(200);
+  // the click was handled: it answered with the short hint (the start hint is a longer one);
+  // the same handler adds a particle for a click inside, so it is in the scene by now if any
+  await expect(editor.status).toHaveText('Click inside the box (x -3…3, y -2…2).');
   expect((await editor.scene()).particles).toHaveLength(0);
-  await expect(editor.status).toContainText('Click inside the box');
 });

@@ -103,6 +103,24 @@ export class EditorPage {
     );
   }
 
+  /**
+   * Resolve after `count` of the page's animation frames: the viewport draws in them (a render
+   * requested before this call is drawn in the first), so counting them shows what was drawn.
+   */
+  async animationFrames(count: number): Promise<void> {
+    await this.page.evaluate(
+      (n) =>
+        new Promise<void>((done) => {
+          const tick = (left: number) => {
+            if (left === 0) done();
+            else requestAnimationFrame(() => tick(left - 1));
+          };
+          tick(n);
+        }),
+      count,
+    );
+  }
+
   /** Wait for the live session's `done` (3D scenes trace longer: pass a larger timeout). */
   async waitReady(timeout?: number): Promise<void> {
     await expect(this.status).toHaveAttribute('data-state', 'ready', timeout ? { timeout } : undefined);
