@@ -7,6 +7,7 @@ as ``.venv/bin/python bench/bench_*.py``, which puts ``bench/`` on ``sys.path``)
 from __future__ import annotations
 
 import argparse
+import contextlib
 import ctypes
 import datetime
 import glob
@@ -66,7 +67,8 @@ def blas_report() -> list[str]:
         for info in threadpool_info():
             lines.append(
                 f"threadpoolctl: {info.get('internal_api')} {info.get('version')} "
-                f"core={info.get('architecture')} threads={info.get('num_threads')} ({os.path.basename(info.get('filepath', ''))})"
+                f"core={info.get('architecture')} threads={info.get('num_threads')} "
+                f"({os.path.basename(info.get('filepath', ''))})"
             )
         return lines
     for label, path, suffix in _openblas_libraries():
@@ -76,7 +78,8 @@ def blas_report() -> list[str]:
             corename.restype = ctypes.c_char_p
             threads = getattr(lib, f"scipy_openblas_get_num_threads{suffix}")
             lines.append(
-                f"{label} OpenBLAS: core={corename().decode()} threads={threads()} ({os.path.basename(path)})"
+                f"{label} OpenBLAS: core={corename().decode()} threads={threads()} "
+                f"({os.path.basename(path)})"
             )
         except (OSError, AttributeError) as exc:
             lines.append(f"{label} OpenBLAS: could not query {os.path.basename(path)} ({exc})")
@@ -114,8 +117,7 @@ def machine_header() -> str:
         f"- BLAS environment: {env if env else 'no OPENBLAS_*/OMP_* variables set'}",
     ]
     lines += [f"- {line}" for line in blas_report()]
-    nb = numba_line()
-    lines.append(f"- {nb}" if nb else "- numba: not installed")
+    lines.append(f"- {numba_line()}")
     lines.append(f"- {jetsolve_source_state()}")
     return "\n".join(lines)
 
@@ -130,7 +132,10 @@ def _memory_total() -> str:
 
 
 def matmul_gflops(size: int = 2000, repeats: int = 5) -> float:
-    """Measured float64 rate of a (size x size) @ (size x size) product: 2 size^3 / median time, GFLOP/s."""
+    """Measured float64 rate of a (size x size) @ (size x size) product, GFLOP/s.
+
+    The rate is 2 size^3 / the median time of ``repeats`` products.
+    """
     rng = np.random.default_rng(0)
     a = rng.random((size, size))
     b = rng.random((size, size))
@@ -154,7 +159,7 @@ def median_time(fn, repeats: int) -> float:
 
 @dataclass
 class Timed:
-    """Result of :func:`timed`: median wall time, every wall and CPU time, and the last return value.
+    """Result of :func:`timed`: median wall time, every wall and CPU time, the last return value.
 
     ``cpu`` is the process CPU time (all threads) of each call: on a loaded
     machine it stays close to what a single-threaded call takes alone, while
@@ -192,10 +197,8 @@ def _status_kb(key: str) -> int:
 
 
 def _malloc_trim() -> None:
-    try:
+    with contextlib.suppress(OSError, AttributeError):
         ctypes.CDLL("libc.so.6").malloc_trim(0)
-    except (OSError, AttributeError):
-        pass
 
 
 def _can_reset_hwm() -> bool:
@@ -210,9 +213,11 @@ def _can_reset_hwm() -> bool:
 
 #: How :class:`PeakMemory` measures, for table captions.
 MEMORY_METHOD = (
-    "peak RSS increase: VmHWM (reset through /proc/self/clear_refs just before the call, after malloc_trim) minus VmRSS before it"
+    "peak RSS increase: VmHWM (reset through /proc/self/clear_refs just before the call, "
+    "after malloc_trim) minus VmRSS before it"
     if _can_reset_hwm()
-    else "tracemalloc peak (numpy buffers and Python objects only; LAPACK/SuperLU work space not counted)"
+    else "tracemalloc peak (numpy buffers and Python objects only; "
+    "LAPACK/SuperLU work space not counted)"
 )
 
 
@@ -320,8 +325,8 @@ def parser(description: str) -> argparse.ArgumentParser:
         type=float,
         default=60.0,
         metavar="SECONDS",
-        help="run a large grid in full only when a probe predicts at most this long; else time a fraction "
-        "of its planes and extrapolate (default 60)",
+        help="run a large grid in full only when a probe predicts at most this long; "
+        "else time a fraction of its planes and extrapolate (default 60)",
     )
     return p
 
@@ -335,7 +340,8 @@ def load_line() -> str:
     started (other work on the machine, or on the host, skews timings)."""
     one, five, fifteen = os.getloadavg()
     return (
-        f"load average {one:.2f} / {five:.2f} / {fifteen:.2f} (1 / 5 / 15 min, {os.cpu_count()} cores); "
+        f"load average {one:.2f} / {five:.2f} / {fifteen:.2f} "
+        f"(1 / 5 / 15 min, {os.cpu_count()} cores); "
         f"since the start, {_SINCE_START.describe()}"
     )
 
@@ -390,7 +396,9 @@ def helix_at_spacing(n: int, spacing: float, radius: float, pitch: float):
 
 
 def spiral_at_spacing(n: int, spacing: float, r0: float, separation: float):
-    """n points on an Archimedean spiral r = r0 + separation * theta / 2 pi, consecutive chords = spacing.
+    """n points on the Archimedean spiral r = r0 + separation * theta / 2 pi, chords = spacing.
+
+    Consecutive points are exactly ``spacing`` apart.
 
     Returns
     -------
@@ -493,7 +501,10 @@ class FractionTiming:
     def describe(self, unit_name: str) -> str:
         if not self.extrapolated:
             return f"full run ({self.total_units} {unit_name})"
-        return f"EXTRAPOLATED: {self.units.size} of {self.total_units} {unit_name} (evenly spaced) run, time x {self.total_units / self.units.size:.3g}"
+        return (
+            f"EXTRAPOLATED: {self.units.size} of {self.total_units} {unit_name} (evenly spaced) "
+            f"run, time x {self.total_units / self.units.size:.3g}"
+        )
 
 
 def time_fraction(
@@ -533,38 +544,24 @@ def time_fraction(
 
 
 def field_backends() -> list[str]:
-    """Evaluation backends of ``JetField`` usable here: "numpy" and, if it works, "numba"."""
-    from jetsolve.field import jet_field as jet_field
-
-    if not hasattr(jet_field, "BACKENDS"):
-        return ["numpy"]
-    found = ["numpy"]
-    if "numba" in jet_field.BACKENDS:
-        try:
-            jet_field.JetField(np.zeros((1, 3)), np.zeros((1, 3)), backend="numba")
-            found.append("numba")
-        except ValueError:
-            pass
-    return found
+    """Evaluation backends of ``JetField`` the benchmarks compare: the numpy reference and numba."""
+    return ["numpy", "numba"]
 
 
 def make_field(positions, momenta, mu, sigma, *, tol: float = 1e-9, backend: str = "numpy"):
-    """A JetField on the given backend (older JetFields without ``backend`` are numpy only)."""
-    from jetsolve.field import jet_field as jet_field
+    """A JetField on the given backend."""
+    from jetsolve.field.jet_field import JetField
 
-    if hasattr(jet_field, "BACKENDS"):
-        return jet_field.JetField(positions, momenta, mu, sigma, tol=tol, backend=backend)
-    if backend != "numpy":
-        raise ValueError(f"this JetField has no backend {backend!r}")
-    return jet_field.JetField(positions, momenta, mu, sigma, tol=tol)
+    return JetField(positions, momenta, mu, sigma, tol=tol, backend=backend)
 
 
-def numba_line() -> str | None:
-    try:
-        import numba  # noqa: PLC0415
-    except ImportError:
-        return None
-    return f"numba {numba.__version__}: {numba.get_num_threads()} threads, threading layer {numba.config.THREADING_LAYER!r}"
+def numba_line() -> str:
+    import numba  # noqa: PLC0415
+
+    return (
+        f"numba {numba.__version__}: {numba.get_num_threads()} threads, "
+        f"threading layer {numba.config.THREADING_LAYER!r}"
+    )
 
 
 def jetsolve_source_state() -> str:
@@ -580,7 +577,8 @@ def jetsolve_source_state() -> str:
             check=True,
         ).stdout.strip()
         dirty = subprocess.run(
-            ["git", "--no-optional-locks", "-C", root, "status", "--porcelain", "--", "backend/jetsolve"],
+            ["git", "--no-optional-locks", "-C", root, "status", "--porcelain", "--",
+             "backend/jetsolve"],
             capture_output=True, text=True, check=True,
         ).stdout.split("\n")  # fmt: skip
     except (OSError, subprocess.CalledProcessError):
@@ -592,9 +590,7 @@ def jetsolve_source_state() -> str:
 
 
 def warm_up_backends() -> str:
-    """Load (or compile) the numba kernels once, so no timed call pays for it; says how long it took."""
-    if "numba" not in field_backends():
-        return "numba backend: not available, numpy only"
+    """Load (or compile) the numba kernels once, so no timed call pays for it; says how long."""
     rng = np.random.default_rng(0)
     t0 = time.perf_counter()
     for dim in (2, 3):
