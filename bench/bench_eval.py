@@ -4,8 +4,8 @@
 trace-free mu ~ N(0, 1)), sigma = 1, evaluated on cell-centred 64^3 and
 128^3 grids covering the box, with the default truncation (tol = 1e-9, cut
 at ~5.46 sigma), for the velocity path (``JetField.velocity``) and the
-velocity + gradient path (``JetField.velocity_and_gradient``), on every
-backend JetField offers here (numpy reference; numba if importable).
+velocity + gradient path (``JetField.velocity_and_gradient``), on both
+JetField backends (the numpy reference and numba).
 
 Baseline (``baseline.dense_field``): every point-particle pair through
 ``kernel_jet`` (full K, dK, ddK tensors) and einsum contractions, timed on a
@@ -102,8 +102,9 @@ class FlopTable:
     def describe(self) -> str:
         parts = []
         for (backend, one, g), c in self.counts.items():
+            path = "velocity + gradient" if g else "velocity"
             parts.append(
-                f"{backend} {'1' if one else '0'}-jet {'velocity + gradient' if g else 'velocity'}: "
+                f"{backend} {'1' if one else '0'}-jet {path}: "
                 f"{c.arithmetic} + {c.exp} exp"
                 + (f" + {c.outside} outside" if c.outside else "")
                 + f" = {c.total}"
@@ -112,7 +113,7 @@ class FlopTable:
 
 
 class _Fraction(float):
-    """GFLOP/s waiting for the machine rate, which is measured after the runs (see ``_rescale``)."""
+    """GFLOP/s waiting for the machine rate, measured after the runs (see ``_rescale``)."""
 
 
 def _gflops_cells(flops, rate, _peak_unused=None):
@@ -175,7 +176,8 @@ def run_truncated(backend, res, with_gradient, full_limit, flops, peak, baseline
     cpu_full = c_eval * frac.total_units / frac.units.size
     rate = int(tree.count_neighbors(cKDTree(pts), cutoff)) / t_eval
 
-    # The baseline on points of the middle plane, compared with the timed evaluation's values there.
+    # The baseline on points of the middle plane, compared with the timed evaluation's values
+    # there.
     plane = int(np.searchsorted(planes, middle))
     rows = slice(plane * res * res, (plane + 1) * res * res)
     idx, base_t, base_val = baseline.on(res, pts[rows], q, p, mu, with_gradient)
@@ -183,12 +185,17 @@ def run_truncated(backend, res, with_gradient, full_limit, flops, peak, baseline
     diff = _relative_difference(ours_v[rows][idx], base_val[0])
     if with_gradient:
         diff = max(diff, _relative_difference(ours_g[rows][idx], base_val[1]))
+    all_pairs = N_PARTICLES * m
     return [
-        f"{res}^3", "velocity + gradient" if with_gradient else "velocity", backend, frac.describe("x-planes"),
-        f"{fmt_count(pairs_total)} of {fmt_count(N_PARTICLES * m)} ({100 * pairs_total / (N_PARTICLES * m):.1f}%)",
-        fmt_time(seconds_full), fmt_time(cpu_full), fmt_time(first), f"{fmt_count(rate)}/s", f"{fmt_count(N_PARTICLES * m / seconds_full)}/s",
+        f"{res}^3", "velocity + gradient" if with_gradient else "velocity", backend,
+        frac.describe("x-planes"),
+        f"{fmt_count(pairs_total)} of {fmt_count(all_pairs)} "
+        f"({100 * pairs_total / all_pairs:.1f}%)",
+        fmt_time(seconds_full), fmt_time(cpu_full), fmt_time(first), f"{fmt_count(rate)}/s",
+        f"{fmt_count(all_pairs / seconds_full)}/s",
         *_gflops_cells(flops.total(backend, True, with_gradient), rate, peak),
-        f"{fmt_time(base_full)} (from {idx.size} pts)", fmt_ratio(base_full, seconds_full), fmt_sci(diff),
+        f"{fmt_time(base_full)} (from {idx.size} pts)", fmt_ratio(base_full, seconds_full),
+        fmt_sci(diff),
     ]  # fmt: skip
 
 
@@ -208,15 +215,17 @@ def run_dense(one_jets, with_gradient, backends, flops, peak, quick):
         budget = DENSE_PAIRS[backend][with_gradient] // (100 if quick else 1)
         ours_pts = pts_all[: max(1, min(pts_all.shape[0], budget // n))]
         evaluate(field, ours_pts[:64], with_gradient)  # compile / cache load
-        ours = timed(lambda: evaluate(field, ours_pts, with_gradient), 3)
+        ours = timed(lambda f=field, x=ours_pts: evaluate(f, x, with_gradient), 3)
         ours_rate = ours_pts.shape[0] * n / ours.median
         v, g = evaluate(field, base_pts, with_gradient)
         diff = _relative_difference(v, base.value[0])
         if with_gradient:
             diff = max(diff, _relative_difference(g, base.value[1]))
+        flops_per_pair = flops.total(backend, one_jets, with_gradient)
         rows.append(
-            [case, f"jetsolve {backend}, tol=0", fmt_count(ours_pts.shape[0] * n), fmt_time(ours.median), fmt_time(ours.cpu_median),
-             f"{fmt_count(ours_rate)}/s", *_gflops_cells(flops.total(backend, one_jets, with_gradient), ours_rate, peak),
+            [case, f"jetsolve {backend}, tol=0", fmt_count(ours_pts.shape[0] * n),
+             fmt_time(ours.median), fmt_time(ours.cpu_median), f"{fmt_count(ours_rate)}/s",
+             *_gflops_cells(flops_per_pair, ours_rate, peak),
              fmt_ratio(ours_rate, base_rate), fmt_sci(diff)]
         )  # fmt: skip
     rows.append(
@@ -265,24 +274,28 @@ def main(argv=None) -> None:
     peak_end = matmul_gflops()
     peak = max(peak_start, peak_end)
     print(
-        f"- float64 matmul 2000x2000 (numpy @, OpenBLAS, all threads): {peak:.1f} GFLOP/s, the better of "
+        "- float64 matmul 2000x2000 (numpy @, OpenBLAS, all threads): "
+        f"{peak:.1f} GFLOP/s, the better of "
         f"{peak_start:.1f} (before) and {peak_end:.1f} (after the runs) (2 n^3 / median of 5)"
     )
     print()
     rows = [_rescale(row, peak) for _, _, _, row in timings]
     headers = [
-        "grid", "path", "backend", "how measured", "pairs within cutoff (of n*m)", "time, whole grid", "CPU time", "first call (64 pts)",
-        "pairs/s (within cutoff)", "n*m / time", "flops/pair", "GFLOP/s", "of matmul rate", "baseline, whole grid (scaled)",
+        "grid", "path", "backend", "how measured", "pairs within cutoff (of n*m)",
+        "time, whole grid", "CPU time", "first call (64 pts)", "pairs/s (within cutoff)",
+        "n*m / time", "flops/pair", "GFLOP/s", "of matmul rate", "baseline, whole grid (scaled)",
         "speed-up vs baseline", "max rel. diff vs baseline",
     ]  # fmt: skip
     print(
-        f"### Truncated evaluation (tol = 1e-9, cutoff ~5.46 sigma), {N_PARTICLES} 3D 1-jets in a {BOX:g} sigma box"
+        "### Truncated evaluation (tol = 1e-9, cutoff ~5.46 sigma), "
+        f"{N_PARTICLES} 3D 1-jets in a {BOX:g} sigma box"
     )
     print()
     print(markdown_table(headers, rows))
     print()
     print(
-        f"### Dense sums (every pair, no truncation), {N_PARTICLES} 3D particles, points from the 64^3 grid"
+        f"### Dense sums (every pair, no truncation), {N_PARTICLES} 3D particles, "
+        "points from the 64^3 grid"
     )
     print()
     dense_rows = [_rescale(row, peak) for _, _, rows_ in dense_timings for row in rows_]
@@ -302,20 +315,27 @@ def main(argv=None) -> None:
     print(markdown_table(headers, dense_rows))
     print()
     print(
-        "flops/pair, numpy: counted by running field._pair_terms on instrumented arrays (bench/flops.py): every element an "
-        "arithmetic ufunc writes is 1 flop (broadcast products by the identity, zeros included), einsum = its multiplications "
-        "+ additions, trace = its additions; plus the d subtractions of the displacement and the d (+ d^2) additions of "
-        "the accumulation ('outside'). numba: the Python source of the fastsum pair loop (.py_func) run on counting floats, "
-        "per visited pair. exp counted as 1 flop in both (numba's exp is a ~30-flop polynomial; numpy's a library call). "
+        "flops/pair, numpy: counted by running field._pair_terms on instrumented arrays "
+        "(bench/flops.py): every element an arithmetic ufunc writes is 1 flop (broadcast "
+        "products by the identity, zeros included), einsum = its multiplications + additions, "
+        "trace = its additions; plus the d subtractions of the displacement and the d (+ d^2) "
+        "additions of the accumulation ('outside'). numba: the Python source of the fastsum "
+        "pair loop (.py_func) run on counting floats, per visited pair. exp counted as 1 flop "
+        "in both (numba's exp is a ~30-flop polynomial; numpy's a library call). "
         f"Counts: {flops.describe()}. "
-        "GFLOP/s = flops/pair x pairs/s; for truncated rows the pairs are those within the cutoff (the numba cell list also "
-        "visits pairs outside it, so its executed rate is higher). numpy evaluation runs on one core; numba and the matmul "
-        "use all cores. Baseline times are measured on the stated number of grid points and scaled by (grid points / those "
-        "points); max rel. diff = max |ours - baseline| / max |baseline| on those points (velocity and gradient; for "
-        "truncated rows, values taken from the timed evaluation of the grid). "
-        "CPU time: process CPU time (all threads) of the same calls; numpy runs on one core, so on a loaded machine its CPU time "
-        "is the better estimate of an idle machine's wall time. first call: a 64-point evaluation on a fresh field (numba: includes loading or compiling the kernels). "
-        f"Pair counts: scipy cKDTree.count_neighbors at the cutoff radius. {load_line()} at the end."
+        "GFLOP/s = flops/pair x pairs/s; for truncated rows the pairs are those within the "
+        "cutoff (the numba cell list also visits pairs outside it, so its executed rate is "
+        "higher). numpy evaluation runs on one core; numba and the matmul use all cores. "
+        "Baseline times are measured on the stated number of grid points and scaled by "
+        "(grid points / those points); max rel. diff = max |ours - baseline| / max |baseline| "
+        "on those points (velocity and gradient; for truncated rows, values taken from the "
+        "timed evaluation of the grid). "
+        "CPU time: process CPU time (all threads) of the same calls; numpy runs on one core, "
+        "so on a loaded machine its CPU time is the better estimate of an idle machine's wall "
+        "time. first call: a 64-point evaluation on a fresh field (numba: includes loading or "
+        "compiling the kernels). "
+        "Pair counts: scipy cKDTree.count_neighbors at the cutoff radius. "
+        f"{load_line()} at the end."
     )
     if args.profile:
         res = grids[0]
@@ -327,7 +347,7 @@ def main(argv=None) -> None:
             print()
             print(f"### cProfile of velocity_and_gradient, {res}^3 grid, backend {backend}")
             print("```")
-            print(profile_call(lambda: field.velocity_and_gradient(pts)))
+            print(profile_call(lambda f=field: f.velocity_and_gradient(pts)))
             print("```")
 
 

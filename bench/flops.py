@@ -171,15 +171,13 @@ def fast_pair_flops(one_jets: bool, with_gradient: bool) -> FlopCount | None:
     The loop body of ``fastsum._run_*`` (``.py_func``) runs once for a single
     particle on counting floats, with the hand-written exp replaced by a counted
     call (``exp`` = 1 there, though it costs ~30 flops of polynomial).  Returns
-    None when fastsum is missing or its kernels no longer look like this.
+    None when the kernels do not look like this (another name or signature).
     """
-    try:
-        from jetsolve.field import _pair_sums as fastsum
-    except ImportError:
-        return None
+    from jetsolve.field import _pair_sums as fastsum
+
     func = getattr(fastsum, FAST_KERNELS[(one_jets, with_gradient)], None)
     py_func = getattr(func, "py_func", None)
-    if not getattr(fastsum, "AVAILABLE", False) or py_func is None:
+    if py_func is None:
         return None
     rows = 18 if one_jets else 9
     rng = np.random.default_rng(0)
