@@ -1,4 +1,4 @@
-"""Benchmark of field exports: 128^3 grids from 1000 3D particles to VDB, FGA and the other formats.
+"""Benchmark of field exports: 128^3 grids from 1000 3D particles to VDB, FGA and other formats.
 
 Case: 1000 3D 1-jets uniform in a box of side 20 sigma (seed 0, the particles
 of bench_sample.py case A), sampled on a 128^3 cell-centred grid over the box
@@ -87,11 +87,14 @@ def main(argv=None) -> None:
         for fmt, preset in formats_ok:
             path = out / f"full.{fmt}"
             with PeakMemory() as mem:
-                t = timed(lambda: export_field(field, grid, path, preset=preset), 1)
+                t = timed(
+                    lambda path=path, preset=preset: export_field(field, grid, path, preset=preset),
+                    1,
+                )
             report = t.value
             rows.append([
-                f"export_field -> {fmt}", f"{res}^3", preset, fmt_time(t.median), fmt_bytes(mem.bytes),
-                "as below" if fmt == "vdb" else "-", fmt_bytes(report.bytes),
+                f"export_field -> {fmt}", f"{res}^3", preset, fmt_time(t.median),
+                fmt_bytes(mem.bytes), "as below" if fmt == "vdb" else "-", fmt_bytes(report.bytes),
                 f"{report.fd_max_abs_div:.2e} / {report.analytic_max_abs_div:.1e}",
             ])  # fmt: skip
         worker = {}
@@ -101,8 +104,9 @@ def main(argv=None) -> None:
                 t = timed(lambda: write_vdb(out / "direct.vdb", host), 1)
             worker = t.value
             rows.append([
-                "write_vdb (worker only)", f"{res}^3", "houdini", fmt_time(t.median), fmt_bytes(mem.bytes),
-                fmt_bytes(worker["peak_rss_bytes"]), fmt_bytes((out / "direct.vdb").stat().st_size), "-",
+                "write_vdb (worker only)", f"{res}^3", "houdini", fmt_time(t.median),
+                fmt_bytes(mem.bytes), fmt_bytes(worker["peak_rss_bytes"]),
+                fmt_bytes((out / "direct.vdb").stat().st_size), "-",
             ])  # fmt: skip
         for fmt, preset in WRITE_ONLY:
             if fmt == "vdb" and not vdb.available:
@@ -110,14 +114,15 @@ def main(argv=None) -> None:
             path = out / f"write.{fmt}"
             with PeakMemory() as mem:
                 t = timed(
-                    lambda: export_velocity(
+                    lambda path=path, preset=preset: export_velocity(
                         velocity, grid.bounds_min, grid.bounds_max, path, preset=preset
                     ),
                     1,
                 )
             rows.append([
-                f"write only -> {fmt}", f"{res}^3", preset, fmt_time(t.median), fmt_bytes(mem.bytes),
-                fmt_bytes(worker["peak_rss_bytes"]) if fmt == "vdb" else "-", fmt_bytes(t.value.bytes), "-",
+                f"write only -> {fmt}", f"{res}^3", preset, fmt_time(t.median),
+                fmt_bytes(mem.bytes), fmt_bytes(worker["peak_rss_bytes"]) if fmt == "vdb" else "-",
+                fmt_bytes(t.value.bytes), "-",
             ])  # fmt: skip
     headers = [
         "step",
@@ -132,9 +137,12 @@ def main(argv=None) -> None:
     print(markdown_table(headers, rows))
     print()
     print(
-        f"1000 3D 1-jets, sigma {SIGMA:g}, box {BOX:g}^3, float32 samples; one run each. Memory: {MEMORY_METHOD}. "
-        "The VDB worker's peak is its own max RSS (getrusage in the worker, interpreter and binding included). "
-        f"FD divergence: finite differences on the grid (h = {BOX / res:.3g} sigma); analytic: at the probe points. {load_line()}."
+        f"1000 3D 1-jets, sigma {SIGMA:g}, box {BOX:g}^3, float32 samples; one run each. "
+        f"Memory: {MEMORY_METHOD}. "
+        "The VDB worker's peak is its own max RSS (getrusage in the worker, interpreter and "
+        "binding included). "
+        f"FD divergence: finite differences on the grid (h = {BOX / res:.3g} sigma); "
+        f"analytic: at the probe points. {load_line()}."
     )
 
 
