@@ -25,7 +25,7 @@ LAYERS = (
     ("geometry",),
     ("scene",),
     ("trace",),
-    ("fit",),
+    ("fit", "deform"),
     ("export",),
     ("cli", "warmup"),
     ("__init__", "_entry"),
