@@ -1,4 +1,4 @@
-"""Benchmark of ``jetsolve.fit.projection.project``: simulated smoke plumes compressed into jet particles.
+"""Benchmark of ``jetsolve.fit.projection.project``: smoke plumes compressed into jet particles.
 
 Inputs (``plume.py``): a 2D 256^2 and a 3D 64^3 velocity field from a PhiFlow 3.4 smoke
 plume (numpy backend on the CPU), staggered velocity averaged to the cell centres, cached in
@@ -12,21 +12,20 @@ matrix-free CGLS at these sizes).  Baseline, in the same process and at equal st
 downsampled to the same number of floats and linearly upsampled (``projection.baseline_error``,
 part of every report).  Errors are relative L2 and max |error| over all samples; divergence
 is finite differences on the input grid (the particles' field is analytically divergence-free:
-``outputAnalyticMax``).  Time is the wall time of ``project`` (sigma sweep, fit, report) and its CPU time (both threads),
-after the numba kernels were loaded on a small input; memory is the peak RSS increase of the
-call (``common.PeakMemory``).
+``outputAnalyticMax``).  Time is the wall time of ``project`` (sigma sweep, fit, report) and
+its CPU time (both threads), after the numba kernels were loaded on a small input; memory is
+the peak RSS increase of the call (``common.PeakMemory``).
 
-Run: ``.venv/bin/python bench/bench_projection.py [--quick] [--order 0|1] [--ratios 10 30] [--dims 2 3]``.
+Run::
+
+    .venv/bin/python bench/bench_projection.py [--quick] [--order 0|1] [--ratios 10 30] \\
+        [--dims 2 3]
 """
 
 from __future__ import annotations
 
-import time
-
-import numpy as np
-
 # common first: it applies --blas-threads before numpy is loaded.
-from common import (
+from common import (  # isort: skip
     MEMORY_METHOD,
     PeakMemory,
     fmt_bytes,
@@ -36,7 +35,11 @@ from common import (
     machine_header,
     markdown_table,
     parser,
-)  # isort: skip
+)
+
+import time
+
+import numpy as np
 from plume import PlumeSpec, load_plume
 
 from jetsolve.field.grid_field import GridField
@@ -99,7 +102,8 @@ def main() -> None:
         velocity, lo, hi, info = load_plume(spec)
         data = GridField(velocity.astype(float), lo, hi)
         print(
-            f"- input: {info['description']} (simulated in {info['simulationSeconds']:.0f} s; {info['path']})"
+            f"- input: {info['description']} "
+            f"(simulated in {info['simulationSeconds']:.0f} s; {info['path']})"
         )
         for order in args.order:
             for ratio in args.ratios:
@@ -107,7 +111,8 @@ def main() -> None:
                     layout="grid", particles=particles_for(data, ratio, order), order=order
                 )
                 print(
-                    f"  running {spec.dim}D {spec.res}^{spec.dim}, {ratio:g}:1, order {order} ({load_line()})",
+                    f"  running {spec.dim}D {spec.res}^{spec.dim}, {ratio:g}:1, order {order} "
+                    f"({load_line()})",
                     flush=True,
                 )
                 with PeakMemory() as mem:
@@ -115,6 +120,7 @@ def main() -> None:
                     result = project(data, options)
                     seconds, cpu = time.perf_counter() - started, time.process_time() - started_cpu
                 r = result.report
+                sweep = result.sweep
                 b = r["baseline"]
                 div = r["divergence"]
                 rows.append(
@@ -138,8 +144,9 @@ def main() -> None:
                     ]
                 )
                 print(
-                    f"  done in {fmt_time(seconds)} (CPU {fmt_time(cpu)}, {load_line()}): rel. L2 {r['relativeL2']:.4f} vs baseline {b['relativeL2']:.4f}; "
-                    f"sweep {[(round(s.ratio, 2), round(s.holdout_error, 4)) for s in result.sweep]}",
+                    f"  done in {fmt_time(seconds)} (CPU {fmt_time(cpu)}, {load_line()}): "
+                    f"rel. L2 {r['relativeL2']:.4f} vs baseline {b['relativeL2']:.4f}; "
+                    f"sweep {[(round(s.ratio, 2), round(s.holdout_error, 4)) for s in sweep]}",
                     flush=True,
                 )
     print()
