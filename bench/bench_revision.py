@@ -6,9 +6,10 @@ A drag step is a revision whose scene differs from the last one only in one part
 lines can go out: parse the document, solve it (elements expanded, momenta solved), build and
 encode the solve message, trace and encode the coarse pass, on the session's numba threads
 (``KERNEL_THREADS``) and one BLAS thread, as the server runs it. Each preset runs twice in the same
-process, alternating edit by edit: with the expansion cache (``jetsolve/expansion_cache.py``,
-the live path) and with the cache emptied before each edit (the baseline: every element expanded
-again, as before the cache). Medians over ``--edits`` steps; speed-up = baseline / cached.
+process, alternating edit by edit: with the expansion cache
+(``jetsolve/scene/expansion_cache.py``, the live path) and with the cache emptied before each
+edit (the baseline: every element expanded again). Medians over ``--edits`` steps;
+speed-up = baseline / cached.
 
     .venv/bin/python bench/bench_revision.py [--edits 40] [--presets tornado,curve-twist,...]
 """
@@ -30,11 +31,11 @@ os.environ.setdefault(
 
 import common  # noqa: E402  (machine report, steal meter, the drag step)
 
+from app.core.settings import Settings  # noqa: E402
 from app.models.session import solve_message  # noqa: E402
 from app.session.binary import encode_batch  # noqa: E402
 from app.session.job import KERNEL_THREADS  # noqa: E402
 from app.session.solve_text import SolveTextEncoder  # noqa: E402
-from app.settings import Settings  # noqa: E402
 from jetsolve.field._pair_sums import kernel_threads
 from jetsolve.scene import expansion_cache as expansion_cache
 from jetsolve.scene.document import parse_scene
@@ -160,7 +161,8 @@ def main() -> int:
         )
     )
     print(
-        f"\nmedians of {args.edits} drag steps per mode, alternated; {common.load_line()} at the end"
+        f"\nmedians of {args.edits} drag steps per mode, alternated; "
+        f"{common.load_line()} at the end"
     )
     return 0
 
