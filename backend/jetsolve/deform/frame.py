@@ -15,96 +15,19 @@ interpolation can overshoot next to sharp fronts, so scalars are clipped to the 
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
-from types import MappingProxyType
+from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 from scipy import ndimage
 
 from jetsolve.deform.flow import TimeField, flow_map
 from jetsolve.formats.divergence import divergence
+from jetsolve.formats.frame import Frame
 
-__all__ = ["DeformReport", "Frame", "deform_frame", "INTERPOLATION"]
+__all__ = ["DeformReport", "INTERPOLATION", "deform_frame"]
 
 INTERPOLATION = "cubic B-spline (order 3), scalars clipped to the input's range"
-
-
-@dataclass(frozen=True)
-class Frame:
-    """One simulation frame on a cell-centred grid: a velocity and/or named scalars.
-
-    ``velocity`` has shape (*resolution, d); each scalar has shape resolution. Sample i of
-    axis k sits at ``bounds_min[k] + (i + 0.5) * (bounds_max[k] - bounds_min[k]) / N_k``.
-    """
-
-    bounds_min: np.ndarray
-    bounds_max: np.ndarray
-    velocity: np.ndarray | None = None
-    scalars: Mapping[str, np.ndarray] = field(default_factory=dict)
-
-    def __post_init__(self):
-        lo = np.asarray(self.bounds_min, dtype=float)
-        hi = np.asarray(self.bounds_max, dtype=float)
-        if self.velocity is None and not self.scalars:
-            raise ValueError("the frame holds neither a velocity nor a scalar (e.g. density)")
-        if lo.shape != hi.shape or lo.ndim != 1 or lo.size not in (2, 3):
-            raise ValueError(f"bounds must be two vectors of 2 or 3 numbers, got {lo} and {hi}")
-        if not np.all(hi > lo):
-            raise ValueError(f"bounds_max must exceed bounds_min on every axis: {lo} .. {hi}")
-        d = lo.size
-        shape = None
-        if self.velocity is not None:
-            v = np.asarray(self.velocity)
-            if v.ndim != d + 1 or v.shape[-1] != d:
-                raise ValueError(f"velocity must have shape (*resolution, {d}), got {v.shape}")
-            shape = v.shape[:-1]
-            _check_finite("velocity", v)
-        for name, values in self.scalars.items():
-            s = np.asarray(values)
-            if s.ndim != d:
-                raise ValueError(f"scalar {name!r} must have {d} axes, got shape {s.shape}")
-            if shape is not None and s.shape != shape:
-                raise ValueError(
-                    f"scalar {name!r} has shape {s.shape} but the grid is {shape}: "
-                    "every array of a frame must share one grid"
-                )
-            shape = s.shape
-            _check_finite(f"scalar {name!r}", s)
-        object.__setattr__(self, "bounds_min", lo)
-        object.__setattr__(self, "bounds_max", hi)
-        object.__setattr__(self, "scalars", MappingProxyType(dict(self.scalars)))
-
-    @property
-    def dim(self) -> int:
-        return self.bounds_min.size
-
-    @property
-    def resolution(self) -> tuple:
-        if self.velocity is not None:
-            return tuple(np.shape(self.velocity)[:-1])
-        return tuple(np.shape(next(iter(self.scalars.values()))))
-
-    @property
-    def spacing(self) -> np.ndarray:
-        return (self.bounds_max - self.bounds_min) / np.array(self.resolution)
-
-    def points(self) -> np.ndarray:
-        """Cell centres in 'ij' order, shape (prod(resolution), d)."""
-        axes = [
-            self.bounds_min[k] + (np.arange(n) + 0.5) * self.spacing[k]
-            for k, n in enumerate(self.resolution)
-        ]
-        mesh = np.meshgrid(*axes, indexing="ij")
-        return np.stack([m.ravel() for m in mesh], axis=1)
-
-
-def _check_finite(what: str, values: np.ndarray) -> None:
-    if not np.all(np.isfinite(values)):
-        bad = np.argwhere(~np.isfinite(values))[0]
-        raise ValueError(
-            f"{what} holds NaN or infinity (first at index {tuple(int(i) for i in bad)})"
-        )
 
 
 @dataclass(frozen=True)

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from jetsolve.deform.flow import SteadyField, flow_map
-from jetsolve.deform.frame import Frame, deform_frame
+from jetsolve.deform.frame import deform_frame
+from jetsolve.formats.frame import Frame
 from jetsolve.deform.points import deform_points
 from jetsolve.field.jet_field import JetField
 
