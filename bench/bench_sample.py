@@ -5,7 +5,7 @@ it (seed 0; the particles of bench_eval.py); goal under 10 s.
 Case B: a 256^3 grid from 27000 particles on a 30^3 lattice at spacing sigma,
 the grid covering the lattice's cells ([-sigma/2, 29.5 sigma]^3); goal under
 20 s; 1-jets and 0-jets.  Default truncation (tol = 1e-9), float32 output,
-every JetField backend available here.
+both JetField backends (numpy and numba).
 
 A grid whose full run a probe slab predicts to take longer than
 ``--full-limit`` seconds is measured on evenly spaced slabs (the x-slabs
@@ -179,17 +179,22 @@ def main(argv=None) -> None:
         run_case(c, b, args.full_limit, baseline_cache) for c in cases(args.quick) for b in backends
     ]
     headers = [
-        "case", "grid", "backend", "how measured", "time, whole grid", "CPU time", "first call (64 pts)", "grid points/s",
-        "peak memory (timed part)", "baseline, whole grid (scaled)", "speed-up vs baseline", "max rel. diff vs baseline", "goal",
+        "case", "grid", "backend", "how measured", "time, whole grid", "CPU time",
+        "first call (64 pts)", "grid points/s", "peak memory (timed part)",
+        "baseline, whole grid (scaled)", "speed-up vs baseline", "max rel. diff vs baseline",
+        "goal",
     ]  # fmt: skip
     print(markdown_table(headers, [r["row"] for r in results]))
     print()
     print(
-        "time: sample_velocity wall time (float32 output, velocity only, default tol 1e-9); EXTRAPOLATED rows ran the "
-        "stated evenly spaced x-slabs (each through sample_velocity on the sub-grid of those planes) and scale the time "
-        "by (all slabs / slabs run). CPU time: process CPU time (all threads), scaled the same way. Baseline: dense kernel_jet sums on the stated number of points of the middle "
-        "slab (always among those run), scaled by (grid points / those points); max rel. diff compares them with the float32 output there "
-        f"(float32 rounding alone is ~6e-8). Memory: {MEMORY_METHOD}, over the probe and the timed part. "
+        "time: sample_velocity wall time (float32 output, velocity only, default tol 1e-9); "
+        "EXTRAPOLATED rows ran the stated evenly spaced x-slabs (each through sample_velocity "
+        "on the sub-grid of those planes) and scale the time by (all slabs / slabs run). "
+        "CPU time: process CPU time (all threads), scaled the same way. "
+        "Baseline: dense kernel_jet sums on the stated number of points of the middle slab "
+        "(always among those run), scaled by (grid points / those points); max rel. diff "
+        "compares them with the float32 output there (float32 rounding alone is ~6e-8). "
+        f"Memory: {MEMORY_METHOD}, over the probe and the timed part. "
         f"{load_line()} at the end."
     )
     if args.profile:
@@ -198,7 +203,8 @@ def main(argv=None) -> None:
         one = slab_grid(grid, grid.resolution[0] // 2, grid.resolution[0] // 2 + 1)
         print()
         print(
-            f"### cProfile of sample_velocity on one x-plane of the slowest row: {slowest['row'][0]}, backend {slowest['row'][2]}"
+            "### cProfile of sample_velocity on one x-plane of the slowest row: "
+            f"{slowest['row'][0]}, backend {slowest['row'][2]}"
         )
         print("```")
         print(profile_call(lambda: sample_velocity(field, one)))
