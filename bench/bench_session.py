@@ -115,7 +115,10 @@ def scene_3d(n: int = 200, seed: int = 1) -> dict:
 
 
 def scene_3d_solved(n: int = 200, turns: float = 4.0) -> dict:
-    """n constrained 1-jets on a helix (radius 1.5, height 4), spacing = sigma, spinning about the tangent."""
+    """n constrained 1-jets on a helix (radius 1.5, height 4), spacing = sigma.
+
+    Each one's target is the unit tangent and a spin about it.
+    """
     t = np.linspace(0.0, 2 * np.pi * turns, n)
     radius, rise = 1.5, 4.0 / (2 * np.pi * turns)
     pos = np.stack([radius * np.cos(t), radius * np.sin(t), rise * t - 2.0], axis=1)
@@ -294,8 +297,8 @@ def phase_table(cases: list[Case], runs: int, reference_runs: int) -> None:
         return 1000 * (time.perf_counter() - t0), len(lines)
 
     print(
-        "| scene | parse | solve + report | coarse pass | grid build | full pass, grid | full pass, exact | "
-        "full pass, Python reference (runs) | reference / compiled exact |"
+        "| scene | parse | solve + report | coarse pass | grid build | full pass, grid "
+        "| full pass, exact | full pass, Python reference (runs) | reference / compiled exact |"
     )
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for case in cases:
@@ -377,11 +380,13 @@ def main() -> None:
     try:
         print(
             f"server pid {server.pid}, {os.cpu_count()} CPUs, python {sys.version.split()[0]}, "
-            f"load average {' / '.join(f'{v:.2f}' for v in os.getloadavg())} at start (1 / 5 / 15 min)"
+            f"load average {' / '.join(f'{v:.2f}' for v in os.getloadavg())} at start "
+            "(1 / 5 / 15 min)"
         )
         asyncio.run(timed_edits(url, cases[0][0], 1, 0))  # warm-up: imports, caches
         print(
-            "| scene | edits | lines (median) | first batch median / p95 (ms) | done median / p95 (ms) | server done median (ms) | CPU time stolen |"
+            "| scene | edits | lines (median) | first batch median / p95 (ms) "
+            "| done median / p95 (ms) | server done median (ms) | CPU time stolen |"
         )
         print("| --- | --- | --- | --- | --- | --- | --- |")
         meter = StealMeter()
@@ -408,9 +413,12 @@ def main() -> None:
             after = rss_mib(server.pid)
             print()
             print(
-                f"burst ({cases[0][0].name}): {result['sent']} edits at {args.burst_rate:g}/s in {result['sent_s']:.1f} s; "
-                f"{result['done']} done, {result['dropped']} dropped, last revision done: {result['last_done']}, "
-                f"drained after {result['drained_s']:.1f} s; server RSS {before:.1f} MiB before, {after:.1f} MiB after"
+                f"burst ({cases[0][0].name}): {result['sent']} edits at {args.burst_rate:g}/s "
+                f"in {result['sent_s']:.1f} s; "
+                f"{result['done']} done, {result['dropped']} dropped, "
+                f"last revision done: {result['last_done']}, "
+                f"drained after {result['drained_s']:.1f} s; "
+                f"server RSS {before:.1f} MiB before, {after:.1f} MiB after"
             )
     finally:
         server.terminate()
@@ -418,11 +426,13 @@ def main() -> None:
     if args.phase_runs > 0:
         print()
         print(
-            f"in-process phases, median of {args.phase_runs} edits, load average {os.getloadavg()[0]:.2f}:"
+            f"in-process phases, median of {args.phase_runs} edits, "
+            f"load average {os.getloadavg()[0]:.2f}:"
         )
         phase_table([case for case, _ in cases], args.phase_runs, args.reference_runs)
     print(
-        f"load average {' / '.join(f'{v:.2f}' for v in os.getloadavg())} at the end (1 / 5 / 15 min)"
+        f"load average {' / '.join(f'{v:.2f}' for v in os.getloadavg())} at the end "
+        "(1 / 5 / 15 min)"
     )
 
 
