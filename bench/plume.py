@@ -51,7 +51,10 @@ class PlumeSpec:
 
     def describe(self) -> str:
         size = "^".join((str(self.sim_res), str(self.dim)))
-        text = f"PhiFlow smoke plume, {size} cells, {self.steps} steps (dt 1, inflow {INFLOW_RATE}, buoyancy {BUOYANCY})"
+        text = (
+            f"PhiFlow smoke plume, {size} cells, {self.steps} steps "
+            f"(dt 1, inflow {INFLOW_RATE}, buoyancy {BUOYANCY})"
+        )
         if self.upsample != 1:
             text += f", trilinearly upsampled x{self.upsample} to {self.res}^{self.dim}"
         return text
@@ -62,7 +65,10 @@ def cache_dir() -> Path:
 
 
 def load_plume(spec: PlumeSpec, log=print) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
-    """(velocity (*res, d) float32, bounds_min, bounds_max, info) from the cache, simulating if missing."""
+    """(velocity (*res, d) float32, bounds_min, bounds_max, info) from the cache.
+
+    A field missing from the cache is simulated and cached first.
+    """
     path = cache_dir() / spec.name
     if not path.exists():
         log(f"{path.name}: not cached; simulating ({spec.describe()})")
@@ -104,7 +110,8 @@ def simulate(spec: PlumeSpec, log=print) -> np.ndarray:
         )
     except ImportError:
         sys.exit(
-            "PhiFlow is not installed: run `bash scripts/bench-setup.sh` (the optional 'bench' extra)"
+            "PhiFlow is not installed: "
+            "run `bash scripts/bench-setup.sh` (the optional 'bench' extra)"
         )
     _index_overflow_workaround()
     names = "xyz"[: spec.dim]
@@ -131,9 +138,8 @@ def simulate(spec: PlumeSpec, log=print) -> np.ndarray:
         )
         if (step + 1) % max(1, spec.steps // 10) == 0 or step + 1 == spec.steps:
             elapsed = time.perf_counter() - started
-            log(
-                f"  step {step + 1}/{spec.steps}, {elapsed:.0f} s, ETA {elapsed / (step + 1) * (spec.steps - step - 1):.0f} s"
-            )
+            eta = elapsed / (step + 1) * (spec.steps - step - 1)
+            log(f"  step {step + 1}/{spec.steps}, {elapsed:.0f} s, ETA {eta:.0f} s")
     v = velocity.at_centers().values.numpy(",".join(names) + ",vector").astype(np.float64)
     if spec.upsample != 1:
         v = _upsample(v, spec.res)
@@ -143,7 +149,8 @@ def simulate(spec: PlumeSpec, log=print) -> np.ndarray:
 def _index_overflow_workaround() -> None:
     """phiml 1.16 ravels (row, column) pairs of the pressure matrix in int32: from 48^3 cells on
     (row * columns > 2^31) the index wraps and the 64^3 solve fails with "index ... out of
-    bounds".  Casting to int64 before numpy.ravel_multi_index fixes it without changing any result."""
+    bounds".  Casting to int64 before numpy.ravel_multi_index fixes it without changing any
+    result."""
     from phiml.backend import _numpy_backend
 
     backend = _numpy_backend.NumPyBackend
@@ -159,7 +166,7 @@ def _index_overflow_workaround() -> None:
 
 
 def _upsample(v: np.ndarray, res: int) -> np.ndarray:
-    """Linear interpolation of a cell-centred grid onto a finer cell-centred grid of the same box."""
+    """Linear interpolation of a cell-centred grid onto a finer cell-centred grid, same box."""
     from scipy.interpolate import RegularGridInterpolator
 
     dim = v.ndim - 1
@@ -171,9 +178,8 @@ def _upsample(v: np.ndarray, res: int) -> np.ndarray:
     return interp(np.stack([m.ravel() for m in mesh], axis=1)).reshape(*([res] * dim), dim)
 
 
-if (
-    __name__ == "__main__"
-):  # generate (or check) the cached fields: python bench/plume.py DIM RES STEPS [UPSAMPLE]
+# Generate (or check) the cached fields: python bench/plume.py DIM RES STEPS [UPSAMPLE]
+if __name__ == "__main__":
     args = [int(a) for a in sys.argv[1:]]
     v, lo, hi, info = load_plume(PlumeSpec(*args))
     print(info, v.shape, float(np.abs(v).max()))
