@@ -52,7 +52,8 @@ def main() -> None:
     if "--worker" in sys.argv:
         _worker(int(sys.argv[sys.argv.index("--worker") + 1]))
         return
-    # common is imported here only (it loads numpy, whose BLAS settings the workers must not inherit).
+    # common is imported here only (it loads numpy, whose BLAS settings the workers must not
+    # inherit).
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
     from common import fmt_time, load_line, machine_header, markdown_table  # noqa: PLC0415
 
@@ -73,8 +74,9 @@ def main() -> None:
             check=True,
         )
         r = json.loads(out.stdout.strip().splitlines()[-1])
-        rows.append([threads, fmt_time(r["numpy matmul"]), fmt_time(r["scipy cho_factor"]), fmt_time(r["alternating"]),
-                     f"{r['alternating'] / (r['numpy matmul'] + r['scipy cho_factor']):.2f}"])  # fmt: skip
+        alone = r["numpy matmul"] + r["scipy cho_factor"]
+        rows.append([threads, fmt_time(r["numpy matmul"]), fmt_time(r["scipy cho_factor"]),
+                     fmt_time(r["alternating"]), f"{r['alternating'] / alone:.2f}"])  # fmt: skip
     print(
         markdown_table(
             [
@@ -89,7 +91,8 @@ def main() -> None:
     )
     print()
     print(
-        f"Per-iteration wall time, mean of {loops} iterations (second pass). {load_line()} at the end."
+        f"Per-iteration wall time, mean of {loops} iterations (second pass). "
+        f"{load_line()} at the end."
     )
 
 

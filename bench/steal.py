@@ -1,8 +1,8 @@
 """CPU time the hypervisor took from this VM ("steal" in /proc/stat).
 
-On this machine it swings a benchmark ~2x: under sustained load the host takes 50-90 % of a core
-(bench/README.md, "Dragging in the browser"). Scripts print it next to their timings so a slow
-run can be told from a slow change. Only the standard library: /proc/stat is text.
+On a shared VM it can swing a benchmark a lot: under sustained load the host takes a large
+share of a core. Scripts print it next to their timings so a slow run can be told from a slow
+change (bench/README.md, "Before you run one"). Only the standard library: /proc/stat is text.
 """
 
 from __future__ import annotations
