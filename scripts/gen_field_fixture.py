@@ -21,7 +21,7 @@ ROOT = Path(__file__).resolve().parents[1]
 FIXTURE = ROOT / "shared" / "fixtures" / "field-reference.json"
 sys.path.insert(0, str(ROOT / "backend"))
 
-from jetsolve import JetField
+from jetsolve import JetField  # noqa: E402  (after the path to the backend is set)
 
 # (name, dim, a, particle count, seed): mixed orders, per-particle sigma, non-symmetric mu
 CASES = (
@@ -51,9 +51,8 @@ def make_case(name: str, dim: int, a: float, n: int, seed: int) -> dict:
         if b % 2 == 0:  # every other particle a 1-jet with a non-symmetric, trace-free mu
             mu = rng.normal(0.0, 1.0, (dim, dim))
             mu = 0.5 * (mu + mu.T) - np.trace(mu) / dim * np.eye(dim)
-            mu[0, 1] += (
-                0.8  # a spin part on top of the symmetric part: mu and mu^T give different fields
-            )
+            # a spin part on top of the symmetric part: mu and mu^T give different fields
+            mu[0, 1] += 0.8
             mu[1, 0] -= 0.8
             mu = np.asarray(_round(mu))
             mu_all[b] = mu
@@ -78,8 +77,10 @@ def make_case(name: str, dim: int, a: float, n: int, seed: int) -> dict:
 
 def build() -> dict:
     return {
-        "description": "Reference velocities and gradients from jetsolve.JetField (numpy backend, tol=0: every pair). "
-        "gradient[m][i][l] = du_i/dx_l; mu[j][k] as in docs/conventions.md. Written by scripts/gen_field_fixture.py.",
+        "description": "Reference velocities and gradients from jetsolve.JetField "
+        "(numpy backend, tol=0: every pair). "
+        "gradient[m][i][l] = du_i/dx_l; mu[j][k] as in docs/conventions.md. "
+        "Written by scripts/gen_field_fixture.py.",
         "cases": [make_case(*case) for case in CASES],
     }
 
