@@ -20,7 +20,7 @@ APP = BACKEND / "app"
 LAYERS = (
     ("errors", "formats"),
     ("kernel",),
-    ("field",),
+    ("field", "dynamics"),
     ("solve",),
     ("geometry",),
     ("scene",),

@@ -1,0 +1,1 @@
+"""Fields that move: the Hamiltonian dynamics of free jet particles (thesis 3.6)."""
