@@ -24,11 +24,12 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable, Iterator
 
+import numba
 import numpy as np
 
 from jetsolve.field._pair_sums import _CALL_LOCK
 from jetsolve.trace import _compiled_kernels as K
-from jetsolve.trace._compiled_field import AVAILABLE, FastField
+from jetsolve.trace._compiled_field import FastField
 from jetsolve.trace.butcher import DOPRI5, RK4
 from jetsolve.trace.integrate import (
     MIN_STEP_RATIO,
@@ -41,7 +42,7 @@ from jetsolve.trace.integrate import (
 )
 from jetsolve.trace.termination import REASONS
 
-__all__ = ["AVAILABLE", "FastField", "trace_fast", "evenly_spaced_fast", "param_array"]
+__all__ = ["FastField", "trace_fast", "evenly_spaced_fast", "param_array"]
 
 #: Budget of the per-seed vertex buffers of one compiled call (bytes); bounds the seeds per chunk.
 CHUNK_BYTES = 32 << 20
@@ -135,8 +136,6 @@ def _trace_balanced(data, seeds, P, cap):
     and numba's default split gives each thread an equal share of seeds: the call then
     waits for the thread with the longest lines (more so on a loaded machine).
     """
-    import numba  # only reached with numba installed (AVAILABLE)
-
     previous = numba.set_parallel_chunksize(1)
     try:
         return K.trace_seeds(data, seeds, P, _TABLES, cap)

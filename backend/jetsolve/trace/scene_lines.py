@@ -20,7 +20,6 @@ Which field the lines follow is :attr:`PreviewSettings.field`:
 - ``"reference"``: the Python reference tracer on ``JetField.velocity``.
 
 The coarse pass always follows the exact field (a few lines need no grid).
-Without numba every mode runs the reference.
 """
 
 from __future__ import annotations
@@ -32,7 +31,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from jetsolve.scene.pipeline import SceneSolution, solve_scene
-from jetsolve.trace._compiled_field import AVAILABLE as FAST_AVAILABLE
 from jetsolve.trace._compiled_field import GRID_CELLS_PER_SIGMA, FastField
 from jetsolve.trace.streamlines import (
     Streamline,
@@ -172,7 +170,7 @@ def scene_velocity(solution: SceneSolution, field: str):
     if field not in FIELDS:
         raise ValueError(f"field must be one of {FIELDS}, got {field!r}")
     jet = solution.field
-    if field == "reference" or not FAST_AVAILABLE or jet.n == 0:
+    if field == "reference" or jet.n == 0:
         return jet.velocity
     scene = solution.scene
     return FastField.for_field(jet, field, scene.bounds_min, scene.bounds_max)

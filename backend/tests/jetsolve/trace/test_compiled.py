@@ -9,7 +9,7 @@ import pytest
 
 from jetsolve.field.jet_field import JetField
 from jetsolve.solve.momenta import solve_momenta
-from jetsolve.trace._compiled_field import AVAILABLE, FastField
+from jetsolve.trace._compiled_field import FastField
 from jetsolve.trace.streamlines import (
     TraceCancelled,
     TraceParams,
@@ -30,8 +30,6 @@ from tests.jetsolve.trace.test_streamlines import (
     uniform,
     vortices,
 )
-
-pytestmark = pytest.mark.skipif(not AVAILABLE, reason="the compiled tracer needs numba")
 
 
 def _jets(d, n, seed, box=2.0):
@@ -490,7 +488,7 @@ def test_a_grid_too_fine_for_the_box_falls_back_to_the_exact_field():
     assert FastField.for_field(field, "grid", (-0.2,) * 3, (0.2,) * 3).mode == "grid"
 
 
-VORTEX_PAIR_2D = Path(__file__).resolve().parents[3] / "examples" / "vortex-pair-2d.json"
+VORTEX_PAIR_2D = Path(__file__).resolve().parents[4] / "examples" / "vortex-pair-2d.json"
 
 
 def test_preview_limits_the_turn_of_rk4_steps_only():
