@@ -419,7 +419,7 @@ export type Name1 = string;
 export type Description = string;
 
 /**
- * One Jetfield design: jet particles (free or constrained) and the generator elements that produce constrained particles. Index conventions and the kernel are fixed by shared/docs/conventions.md. Checks that JSON Schema cannot express (lengths equal to dim, dim x dim matrices, finite numbers, bounds min < max, unique element ids, particle-to-element references, helix only in 3D, template names of the scene's dimension) are semantic checks documented in shared/schema/README.md.
+ * One Jetfield design: jet particles (free or constrained) and the generator elements that produce constrained particles. Index conventions and the kernel are fixed by docs/conventions.md. Checks that JSON Schema cannot express (lengths equal to dim, dim x dim matrices, finite numbers, bounds min < max, unique element ids, particle-to-element references, helix only in 3D, template names of the scene's dimension) are semantic checks documented in shared/schema/README.md.
  */
 export interface JetfieldScene {
   schemaVersion: SchemaVersion;
