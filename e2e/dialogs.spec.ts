@@ -7,7 +7,8 @@ import { EditorPage } from './pages/editorPage';
 function ring(n: number, dim: 2 | 3 = 2) {
   const particles = Array.from({ length: n }, (_, i) => {
     const t = (2 * Math.PI * i) / n;
-    const position = dim === 2 ? [Math.cos(t), Math.sin(t)] : [Math.cos(t), Math.sin(t), 0.2 * Math.sin(3 * t)];
+    const position =
+      dim === 2 ? [Math.cos(t), Math.sin(t)] : [Math.cos(t), Math.sin(t), 0.2 * Math.sin(3 * t)];
     const momentum = dim === 2 ? [-Math.sin(t), Math.cos(t)] : [-Math.sin(t), Math.cos(t), 0];
     return { position, sigma: 0.5, order: 0, momentum };
   });
@@ -26,69 +27,93 @@ async function openEditor(page: import('@playwright/test').Page) {
   return { editor, dialogs };
 }
 
-test('save a preset, open its share link in a fresh context, edit, save a new version, see both versions', async ({ page, browser }) => {
-  const { dialogs } = await openEditor(page);
-  const name = `Ring ${unique()} ${HOSTILE}`;
-  await dialogs.importFile(sceneFile('ring.jetfield.json', ring(6)));
-  await expect(dialogs.message).toHaveText('Opened file ring.jetfield.json');
-  await dialogs.saveNew({ name, description: HOSTILE, tags: 'e2e, ring', author: 'Playwright' });
-  const link = await dialogs.shareLink();
-  expect(link).toMatch(/\/p\/[A-Za-z0-9_-]{22,}$/);
+test(
+  'save a preset, open its share link in a fresh context, edit, save a new version, ' +
+    'see both versions',
+  async ({ page, browser }) => {
+    const { dialogs } = await openEditor(page);
+    const name = `Ring ${unique()} ${HOSTILE}`;
+    await dialogs.importFile(sceneFile('ring.jetfield.json', ring(6)));
+    await expect(dialogs.message).toHaveText('Opened file ring.jetfield.json');
+    await dialogs.saveNew({ name, description: HOSTILE, tags: 'e2e, ring', author: 'Playwright' });
+    const link = await dialogs.shareLink();
+    expect(link).toMatch(/\/p\/[A-Za-z0-9_-]{22,}$/);
 
-  const fresh = await browser.newContext();
-  const other = await fresh.newPage();
-  const editor2 = new EditorPage(other);
-  await other.goto(link);
-  await other.waitForFunction(() => window.__jetfield !== undefined);
-  const dialogs2 = new DialogsPage(other);
-  await expect(dialogs2.message).toHaveText(`Opened preset "${name}" version 1, read-only until you edit it`);
-  await expect(dialogs2.gallery).toBeHidden();
-  expect((await editor2.scene()).particles).toHaveLength(6);
+    const fresh = await browser.newContext();
+    const other = await fresh.newPage();
+    const editor2 = new EditorPage(other);
+    await other.goto(link);
+    await other.waitForFunction(() => window.__jetfield !== undefined);
+    const dialogs2 = new DialogsPage(other);
+    await expect(dialogs2.message).toHaveText(
+      `Opened preset "${name}" version 1, read-only until you edit it`,
+    );
+    await expect(dialogs2.gallery).toBeHidden();
+    expect((await editor2.scene()).particles).toHaveLength(6);
 
-  await editor2.tool('Add');
-  await editor2.clickWorld(1.5, -1.5);
-  await expect.poll(async () => (await editor2.scene()).particles.length).toBe(7);
-  await dialogs2.saveVersion();
-  await expect(dialogs2.message).toContainText('version 2');
+    await editor2.tool('Add');
+    await editor2.clickWorld(1.5, -1.5);
+    await expect.poll(async () => (await editor2.scene()).particles.length).toBe(7);
+    await dialogs2.saveVersion();
+    await expect(dialogs2.message).toContainText('version 2');
 
-  const row = await dialogs2.presetRow(name);
-  await row.getByRole('button', { name: 'Versions' }).click();
-  await expect(row.getByTestId('preset-version')).toHaveCount(2);
-  await row.getByRole('button', { name: 'Open version 1' }).click();
-  await expect.poll(async () => (await editor2.scene()).particles.length).toBe(6);
-  await fresh.close();
-});
+    const row = await dialogs2.presetRow(name);
+    await row.getByRole('button', { name: 'Versions' }).click();
+    await expect(row.getByTestId('preset-version')).toHaveCount(2);
+    await row.getByRole('button', { name: 'Open version 1' }).click();
+    await expect.poll(async () => (await editor2.scene()).particles.length).toBe(6);
+    await fresh.close();
+  },
+);
 
-test('a preset name with <script> and <img onerror> shows as text in the library and runs nothing', async ({ page }) => {
-  const { dialogs } = await openEditor(page);
-  const name = `Evil ${unique()} ${HOSTILE}`;
-  await dialogs.importFile(sceneFile('evil.jetfield.json', ring(3)));
-  await dialogs.saveNew({ name, description: HOSTILE });
-  const row = await dialogs.presetRow(name);
-  await expect(row.getByTestId('preset-name')).toHaveText(name);
-  await expect(row.locator('.jf-description')).toHaveText(HOSTILE);
-  expect(await page.evaluate(() => (window as { __pwned?: number }).__pwned)).toBeUndefined();
-  expect(await page.locator('img[src="x"]').count()).toBe(0);
-});
+test(
+  'a preset name with <script> and <img onerror> shows as text in the library and runs nothing',
+  async ({ page }) => {
+    const { dialogs } = await openEditor(page);
+    const name = `Evil ${unique()} ${HOSTILE}`;
+    await dialogs.importFile(sceneFile('evil.jetfield.json', ring(3)));
+    await dialogs.saveNew({ name, description: HOSTILE });
+    const row = await dialogs.presetRow(name);
+    await expect(row.getByTestId('preset-name')).toHaveText(name);
+    await expect(row.locator('.jf-description')).toHaveText(HOSTILE);
+    expect(await page.evaluate(() => (window as { __pwned?: number }).__pwned)).toBeUndefined();
+    expect(await page.locator('img[src="x"]').count()).toBe(0);
+  },
+);
 
-test('an invalid file (picked or dropped) is refused with the path of the first error and the open scene is kept', async ({ page }) => {
-  const { editor, dialogs } = await openEditor(page);
-  await dialogs.importFile(sceneFile('good.jetfield.json', ring(4)));
-  await expect.poll(async () => (await editor.scene()).particles.length).toBe(4);
-  const bad = ring(4) as { particles: Record<string, unknown>[] };
-  delete bad.particles[2].sigma;
-  await dialogs.importFile(sceneFile('bad.jetfield.json', bad));
-  await expect(dialogs.message).toHaveText('bad.jetfield.json was not opened: sigma is required at /particles/2/sigma');
-  await expect(dialogs.message).toHaveAttribute('role', 'alert');
-  await dialogs.importFile(sceneFile('future.jetfield.json', { ...ring(1), schemaVersion: 99 }));
-  await expect(dialogs.message).toHaveText('future.jetfield.json was not opened: schemaVersion 99 is newer than this Jetfield supports (1)');
-  await dialogs.dropFile('dropped.jetfield.json', JSON.stringify({ ...ring(2), bounds: { min: [1, -1], max: [-1, 1] } }));
-  await expect(dialogs.message).toHaveText('dropped.jetfield.json was not opened: max -1 is not greater than min 1 on axis 0 at /bounds/max/0');
-  expect((await editor.scene()).particles).toHaveLength(4);
-  await dialogs.dropFile('dropped-ok.jetfield.json', JSON.stringify(ring(3)));
-  await expect(dialogs.message).toHaveText('Opened file dropped-ok.jetfield.json');
-  expect((await editor.scene()).particles).toHaveLength(3);
-});
+test(
+  'an invalid file (picked or dropped) is refused with the path of the first error and the open ' +
+    'scene is kept',
+  async ({ page }) => {
+    const { editor, dialogs } = await openEditor(page);
+    await dialogs.importFile(sceneFile('good.jetfield.json', ring(4)));
+    await expect.poll(async () => (await editor.scene()).particles.length).toBe(4);
+    const bad = ring(4) as { particles: Record<string, unknown>[] };
+    delete bad.particles[2].sigma;
+    await dialogs.importFile(sceneFile('bad.jetfield.json', bad));
+    await expect(dialogs.message).toHaveText(
+      'bad.jetfield.json was not opened: sigma is required at /particles/2/sigma',
+    );
+    await expect(dialogs.message).toHaveAttribute('role', 'alert');
+    await dialogs.importFile(sceneFile('future.jetfield.json', { ...ring(1), schemaVersion: 99 }));
+    await expect(dialogs.message).toHaveText(
+      'future.jetfield.json was not opened: schemaVersion 99 is newer than this Jetfield ' +
+        'supports (1)',
+    );
+    await dialogs.dropFile(
+      'dropped.jetfield.json',
+      JSON.stringify({ ...ring(2), bounds: { min: [1, -1], max: [-1, 1] } }),
+    );
+    await expect(dialogs.message).toHaveText(
+      'dropped.jetfield.json was not opened: max -1 is not greater than min 1 on axis 0 at ' +
+        '/bounds/max/0',
+    );
+    expect((await editor.scene()).particles).toHaveLength(4);
+    await dialogs.dropFile('dropped-ok.jetfield.json', JSON.stringify(ring(3)));
+    await expect(dialogs.message).toHaveText('Opened file dropped-ok.jetfield.json');
+    expect((await editor.scene()).particles).toHaveLength(3);
+  },
+);
 
 test('a link with the scene in the URL opens that scene', async ({ page }) => {
   const { dialogs } = await openEditor(page);
@@ -107,25 +132,32 @@ test('a link with the scene in the URL opens that scene', async ({ page }) => {
   await other.close();
 });
 
-test('export a small FGA for Unreal directly, with the axis preset shown and the divergence report', async ({ page }) => {
-  const { dialogs } = await openEditor(page);
-  await dialogs.importFile(sceneFile('ring3d.jetfield.json', ring(6, 3)));
-  await dialogs.openExport();
-  await dialogs.exporter.getByLabel('Target').selectOption('unreal');
-  await expect(dialogs.exporter.getByLabel('Axes')).toHaveValue('unreal');
-  await expect(dialogs.exporter.getByTestId('export-axes')).toContainText('host (x, y, z) = our (x, z, y)');
-  await dialogs.setResolution([200, 8, 6]);
-  await expect(dialogs.exporter.locator('[data-code="fga-size"]')).toBeVisible();
-  await dialogs.exporter.getByRole('button', { name: 'Resample to 128' }).click();
-  await expect(dialogs.exporter.getByLabel('Resolution x')).toHaveValue('128');
-  await dialogs.setResolution([8, 6, 4]);
-  const download = await dialogs.exportAndDownload();
-  expect(download.suggestedFilename()).toMatch(/\.fga$/);
-  const text = await readFile(await download.path(), 'ascii');
-  // Unreal preset: (x, y, z) -> (x, z, y), so sizes 8, 4, 6 and bounds x100
-  expect(text.split('\n').slice(0, 3)).toEqual(['8,4,6,', '-200,-200,-200,', '200,200,200,']);
-  await expect(dialogs.exporter.getByTestId('export-report')).toContainText('max |div u| on the grid (finite differences)');
-});
+test(
+  'export a small FGA for Unreal directly, with the axis preset shown and the divergence report',
+  async ({ page }) => {
+    const { dialogs } = await openEditor(page);
+    await dialogs.importFile(sceneFile('ring3d.jetfield.json', ring(6, 3)));
+    await dialogs.openExport();
+    await dialogs.exporter.getByLabel('Target').selectOption('unreal');
+    await expect(dialogs.exporter.getByLabel('Axes')).toHaveValue('unreal');
+    await expect(dialogs.exporter.getByTestId('export-axes')).toContainText(
+      'host (x, y, z) = our (x, z, y)',
+    );
+    await dialogs.setResolution([200, 8, 6]);
+    await expect(dialogs.exporter.locator('[data-code="fga-size"]')).toBeVisible();
+    await dialogs.exporter.getByRole('button', { name: 'Resample to 128' }).click();
+    await expect(dialogs.exporter.getByLabel('Resolution x')).toHaveValue('128');
+    await dialogs.setResolution([8, 6, 4]);
+    const download = await dialogs.exportAndDownload();
+    expect(download.suggestedFilename()).toMatch(/\.fga$/);
+    const text = await readFile(await download.path(), 'ascii');
+    // Unreal preset: (x, y, z) -> (x, z, y), so sizes 8, 4, 6 and bounds x100
+    expect(text.split('\n').slice(0, 3)).toEqual(['8,4,6,', '-200,-200,-200,', '200,200,200,']);
+    await expect(dialogs.exporter.getByTestId('export-report')).toContainText(
+      'max |div u| on the grid (finite differences)',
+    );
+  },
+);
 
 test('export a small NPZ, then a big one as a job with progress and Cancel', async ({ page }) => {
   test.setTimeout(90_000);

@@ -2,7 +2,10 @@ import { expect, test } from '@playwright/test';
 import { EditorPage } from './pages/editorPage';
 
 /** Answer every scene message of the live session with `reply(revision)` (a mocked server). */
-async function mockSession(page: import('@playwright/test').Page, reply: (revision: number) => object | null) {
+async function mockSession(
+  page: import('@playwright/test').Page,
+  reply: (revision: number) => object | null,
+) {
   await page.routeWebSocket('**/api/session', (ws) => {
     ws.onMessage((message) => {
       const { revision } = JSON.parse(String(message)) as { revision: number };
@@ -15,7 +18,12 @@ async function mockSession(page: import('@playwright/test').Page, reply: (revisi
 
 test.describe('server errors are shown in the page, not a silent blank', () => {
   test('an internal error message', async ({ page }) => {
-    await mockSession(page, (revision) => ({ type: 'error', revision, path: '', message: 'internal server error' }));
+    await mockSession(page, (revision) => ({
+      type: 'error',
+      revision,
+      path: '',
+      message: 'internal server error',
+    }));
     const editor = new EditorPage(page);
     await editor.open();
     await editor.clickWorld(0, 0);
@@ -34,7 +42,9 @@ test.describe('server errors are shown in the page, not a silent blank', () => {
     const editor = new EditorPage(page);
     await editor.open();
     await editor.clickWorld(0.5, 0.5);
-    await expect(page.getByRole('alert')).toHaveText('sigma must be > 0 (at /scene/particles/0/sigma)');
+    await expect(page.getByRole('alert')).toHaveText(
+      'sigma must be > 0 (at /scene/particles/0/sigma)',
+    );
   });
 
   test('a session that closes', async ({ page }) => {
@@ -46,7 +56,12 @@ test.describe('server errors are shown in the page, not a silent blank', () => {
   });
 
   test('an error tagged with an older revision is ignored', async ({ page }) => {
-    await mockSession(page, (revision) => ({ type: 'error', revision: revision - 1, path: '', message: 'stale' }));
+    await mockSession(page, (revision) => ({
+      type: 'error',
+      revision: revision - 1,
+      path: '',
+      message: 'stale',
+    }));
     const editor = new EditorPage(page);
     await editor.open();
     await editor.clickWorld(0, 0);

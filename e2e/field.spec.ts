@@ -3,42 +3,49 @@ import { outputPath } from './outputDir';
 import { EditorPage } from './pages/editorPage';
 
 const hookField = (editor: EditorPage) => editor.page.evaluate(() => window.__jetfield!.field);
-const frames = async (editor: EditorPage) => Number(await editor.viewport.getAttribute('data-frames'));
+const frames = async (editor: EditorPage) =>
+  Number(await editor.viewport.getAttribute('data-frames'));
 
-test('arrows on a 2D grid follow the solved field, rebuilt per solve, as one InstancedMesh', async ({ page }) => {
-  const editor = new EditorPage(page);
-  await editor.open();
-  await editor.clickWorld(-1, 0);
-  await editor.waitReady(30_000);
-  await editor.scenePanel.check('arrows');
-  await expect.poll(async () => (await hookField(editor)).arrows).toBeGreaterThan(100);
-  await expect(editor.viewport).toHaveAttribute('data-arrow-count', String((await hookField(editor)).arrows));
-  // the default particle pushes +x: the arrow nearest to it points right
-  const near = await page.evaluate(() => {
-    const hook = window.__jetfield!;
-    let best: number[] | null = null;
-    for (let k = 0; k < hook.field.arrows; k++) {
-      const a = hook.arrow(k)!;
-      if (!best || Math.hypot(a[0] + 1, a[1]) < Math.hypot(best[0] + 1, best[1])) best = a;
-    }
-    return best!;
-  });
-  expect(near[3]).toBeGreaterThan(0.5);
-  expect(Math.abs(near[4])).toBeLessThan(0.5 * near[3]);
-  await page.screenshot({ path: outputPath('screenshots', 'arrows-2d.png') });
+test(
+  'arrows on a 2D grid follow the solved field, rebuilt per solve, as one InstancedMesh',
+  async ({ page }) => {
+    const editor = new EditorPage(page);
+    await editor.open();
+    await editor.clickWorld(-1, 0);
+    await editor.waitReady(30_000);
+    await editor.scenePanel.check('arrows');
+    await expect.poll(async () => (await hookField(editor)).arrows).toBeGreaterThan(100);
+    await expect(editor.viewport).toHaveAttribute(
+      'data-arrow-count',
+      String((await hookField(editor)).arrows),
+    );
+    // the default particle pushes +x: the arrow nearest to it points right
+    const near = await page.evaluate(() => {
+      const hook = window.__jetfield!;
+      let best: number[] | null = null;
+      for (let k = 0; k < hook.field.arrows; k++) {
+        const a = hook.arrow(k)!;
+        if (!best || Math.hypot(a[0] + 1, a[1]) < Math.hypot(best[0] + 1, best[1])) best = a;
+      }
+      return best!;
+    });
+    expect(near[3]).toBeGreaterThan(0.5);
+    expect(Math.abs(near[4])).toBeLessThan(0.5 * near[3]);
+    await page.screenshot({ path: outputPath('screenshots', 'arrows-2d.png') });
 
-  // moving the particle re-solves; the arrows are sampled again from the new solve
-  const builds = (await hookField(editor)).arrowBuilds;
-  const before = await page.evaluate(() => window.__jetfield!.arrow(0));
-  await page.keyboard.press('v');
-  await editor.dragWorld([-1, 0], [-2.5, -1.5]);
-  await editor.waitReady(30_000);
-  await expect.poll(async () => (await hookField(editor)).arrowBuilds).toBeGreaterThan(builds);
-  expect(await page.evaluate(() => window.__jetfield!.arrow(0))).not.toEqual(before);
+    // moving the particle re-solves; the arrows are sampled again from the new solve
+    const builds = (await hookField(editor)).arrowBuilds;
+    const before = await page.evaluate(() => window.__jetfield!.arrow(0));
+    await page.keyboard.press('v');
+    await editor.dragWorld([-1, 0], [-2.5, -1.5]);
+    await editor.waitReady(30_000);
+    await expect.poll(async () => (await hookField(editor)).arrowBuilds).toBeGreaterThan(builds);
+    expect(await page.evaluate(() => window.__jetfield!.arrow(0))).not.toEqual(before);
 
-  await editor.scenePanel.check('arrows', false);
-  await expect(editor.viewport).toHaveAttribute('data-arrow-count', '0');
-});
+    await editor.scenePanel.check('arrows', false);
+    await expect(editor.viewport).toHaveAttribute('data-arrow-count', '0');
+  },
+);
 
 test('tracer dots move while on, and rendering stops when they are off', async ({ page }) => {
   const editor = new EditorPage(page);
@@ -60,10 +67,14 @@ test('tracer dots move while on, and rendering stops when they are off', async (
   const a = await page.evaluate(() => window.__jetfield!.tracerPositions());
   const stepsA = (await hookField(editor)).tracerSteps;
   // a few animation frames (SwiftShader on a loaded machine may draw only ~10 per second)
-  await expect.poll(async () => (await hookField(editor)).tracerSteps, { timeout: 15_000 }).toBeGreaterThan(stepsA + 8);
+  await expect
+    .poll(async () => (await hookField(editor)).tracerSteps, { timeout: 15_000 })
+    .toBeGreaterThan(stepsA + 8);
   const b = await page.evaluate(() => window.__jetfield!.tracerPositions());
   // a lone particle of sigma 0.5 moves the dots near it (far ones barely move; a few respawn)
-  const moved = Array.from({ length: a.length / 2 }, (_, k) => Math.hypot(a[2 * k] - b[2 * k], a[2 * k + 1] - b[2 * k + 1])).filter((d) => d > 1e-4).length;
+  const moved = Array.from({ length: a.length / 2 }, (_, k) =>
+    Math.hypot(a[2 * k] - b[2 * k], a[2 * k + 1] - b[2 * k + 1]),
+  ).filter((d) => d > 1e-4).length;
   expect(moved).toBeGreaterThan(60);
   for (const x of b.filter((_, i) => i % 2 === 0)) expect(Math.abs(x)).toBeLessThanOrEqual(3);
   for (const y of b.filter((_, i) => i % 2 === 1)) expect(Math.abs(y)).toBeLessThanOrEqual(2);
@@ -78,36 +89,45 @@ test('tracer dots move while on, and rendering stops when they are off', async (
   expect(await frames(editor)).toBe(stopped);
 });
 
-test('grid snap: placing and dragging land on the grid; G toggles it and the help lists it', async ({ page }) => {
-  const editor = new EditorPage(page);
-  await editor.open();
-  await editor.scenePanel.check('grid snap');
-  await editor.scenePanel.setNumber('snap step', 0.5);
-  await expect.poll(() => page.evaluate(() => window.__jetfield!.snap)).toEqual({ enabled: true, step: 0.5 });
-  await editor.clickWorld(-0.83, 0.37);
-  await expect.poll(async () => (await editor.scene()).particles.length).toBe(1);
-  expect((await editor.scene()).particles[0].position).toEqual([-1, 0.5]);
-  await editor.waitReady(30_000);
+test(
+  'grid snap: placing and dragging land on the grid; G toggles it and the help lists it',
+  async ({ page }) => {
+    const editor = new EditorPage(page);
+    await editor.open();
+    await editor.scenePanel.check('grid snap');
+    await editor.scenePanel.setNumber('snap step', 0.5);
+    await expect
+      .poll(() => page.evaluate(() => window.__jetfield!.snap))
+      .toEqual({ enabled: true, step: 0.5 });
+    await editor.clickWorld(-0.83, 0.37);
+    await expect.poll(async () => (await editor.scene()).particles.length).toBe(1);
+    expect((await editor.scene()).particles[0].position).toEqual([-1, 0.5]);
+    await editor.waitReady(30_000);
 
-  await page.keyboard.press('v');
-  const undo = await page.evaluate(() => window.__jetfield!.undoCount);
-  await editor.dragWorld([-1, 0.5], [0.62, -0.81]);
-  await editor.waitReady(30_000);
-  expect((await editor.scene()).particles[0].position).toEqual([0.5, -1]);
-  expect(await page.evaluate(() => window.__jetfield!.undoCount)).toBe(undo + 1);
+    await page.keyboard.press('v');
+    const undo = await page.evaluate(() => window.__jetfield!.undoCount);
+    await editor.dragWorld([-1, 0.5], [0.62, -0.81]);
+    await editor.waitReady(30_000);
+    expect((await editor.scene()).particles[0].position).toEqual([0.5, -1]);
+    expect(await page.evaluate(() => window.__jetfield!.undoCount)).toBe(undo + 1);
 
-  await page.keyboard.press('g');
-  await expect.poll(() => page.evaluate(() => window.__jetfield!.snap.enabled)).toBe(false);
-  await expect(editor.scenePanel.field('grid snap').locator('input[type=checkbox]')).not.toBeChecked();
-  await editor.dragWorld([0.5, -1], [0.62, -0.81]);
-  await editor.waitReady(30_000);
-  const [x, y] = (await editor.scene()).particles[0].position;
-  expect(Math.abs(x - 0.62)).toBeLessThan(0.03);
-  expect(Math.abs(y + 0.81)).toBeLessThan(0.03);
+    await page.keyboard.press('g');
+    await expect.poll(() => page.evaluate(() => window.__jetfield!.snap.enabled)).toBe(false);
+    await expect(
+      editor.scenePanel.field('grid snap').locator('input[type=checkbox]'),
+    ).not.toBeChecked();
+    await editor.dragWorld([0.5, -1], [0.62, -0.81]);
+    await editor.waitReady(30_000);
+    const [x, y] = (await editor.scene()).particles[0].position;
+    expect(Math.abs(x - 0.62)).toBeLessThan(0.03);
+    expect(Math.abs(y + 0.81)).toBeLessThan(0.03);
 
-  await page.keyboard.press('?');
-  await expect(page.getByRole('dialog', { name: 'Keyboard shortcuts' })).toContainText('Grid snap');
-});
+    await page.keyboard.press('?');
+    await expect(page.getByRole('dialog', { name: 'Keyboard shortcuts' })).toContainText(
+      'Grid snap',
+    );
+  },
+);
 
 test('3D: arrows lie on the movable slice plane; the gizmo snaps to the grid', async ({ page }) => {
   test.setTimeout(60_000);
@@ -118,7 +138,13 @@ test('3D: arrows lie on the movable slice plane; the gizmo snaps to the grid', a
   await editor.waitReady(30_000);
   await editor.scenePanel.check('arrows');
   await expect.poll(async () => (await hookField(editor)).arrows).toBeGreaterThan(100);
-  const zs = () => page.evaluate(() => Array.from({ length: window.__jetfield!.field.arrows }, (_, k) => window.__jetfield!.arrow(k)![2]));
+  const zs = () =>
+    page.evaluate(() =>
+      Array.from(
+        { length: window.__jetfield!.field.arrows },
+        (_, k) => window.__jetfield!.arrow(k)![2],
+      ),
+    );
   expect(new Set(await zs())).toEqual(new Set([0]));
   await editor.scenePanel.setNumber('drawing plane z', 1);
   await expect.poll(async () => [...new Set(await zs())]).toEqual([1]);
@@ -128,7 +154,9 @@ test('3D: arrows lie on the movable slice plane; the gizmo snaps to the grid', a
   await editor.scenePanel.setNumber('snap step', 0.5);
   await page.keyboard.press('v');
   await editor.clickWorld(0.5, 0.5, 0);
-  await expect.poll(() => page.evaluate(() => window.__jetfield!.selection.particles.length)).toBe(1);
+  await expect
+    .poll(() => page.evaluate(() => window.__jetfield!.selection.particles.length))
+    .toBe(1);
   const [cx, cy] = await editor.client(0.5, 0.5, 0);
   await page.mouse.move(cx + 1, cy + 1);
   await page.mouse.move(cx, cy);

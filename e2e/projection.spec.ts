@@ -45,21 +45,32 @@ class ProjectPage {
   }
 
   async open(): Promise<void> {
-    await this.page.getByRole('navigation', { name: 'Presets and files' }).getByRole('button', { name: 'Project field', exact: true }).click();
+    await this.page
+      .getByRole('navigation', { name: 'Presets and files' })
+      .getByRole('button', { name: 'Project field', exact: true })
+      .click();
     await expect(this.dialog).toBeVisible();
   }
 
-  async importFile(file: string | { name: string; mimeType: string; buffer: Buffer }): Promise<void> {
+  async importFile(
+    file: string | { name: string; mimeType: string; buffer: Buffer },
+  ): Promise<void> {
     await this.dialog.getByTestId('project-file').setInputFiles(file);
   }
 
   /** The value cell of a preview row. */
   previewValue(label: string): Locator {
-    return this.dialog.getByTestId('project-preview-table').locator('dt', { hasText: label }).locator('xpath=following-sibling::dd[1]');
+    return this.dialog
+      .getByTestId('project-preview-table')
+      .locator('dt', { hasText: label })
+      .locator('xpath=following-sibling::dd[1]');
   }
 
   reportRow(label: string): Locator {
-    return this.dialog.getByTestId('project-report').locator('tbody tr').filter({ has: this.page.locator('th', { hasText: label }) });
+    return this.dialog
+      .getByTestId('project-report')
+      .locator('tbody tr')
+      .filter({ has: this.page.locator('th', { hasText: label }) });
   }
 }
 
@@ -71,86 +82,114 @@ async function openEditor(page: Page) {
   return { editor, dialogs, project: new ProjectPage(page) };
 }
 
-test('import an NPZ, see its preview and divergence, project it, read the report, cancel a second run, open the result', async ({ page }) => {
-  test.setTimeout(240_000);
-  const pageErrors: string[] = [];
-  page.on('pageerror', (error) => pageErrors.push(error.message));
-  const { dialogs, project } = await openEditor(page);
-  const undoBefore = await page.evaluate(() => window.__jetfield!.undoCount);
-  await project.open();
-  await project.importFile(VORTEX);
+test(
+  'import an NPZ, see its preview and divergence, project it, read the report, ' +
+    'cancel a second run, open the result',
+  async ({ page }) => {
+    test.setTimeout(240_000);
+    const pageErrors: string[] = [];
+    page.on('pageerror', (error) => pageErrors.push(error.message));
+    const { dialogs, project } = await openEditor(page);
+    const undoBefore = await page.evaluate(() => window.__jetfield!.undoCount);
+    await project.open();
+    await project.importFile(VORTEX);
 
-  // preview: grid, speeds, the measured divergence (0.4 from the source part), a slice with streamlines
-  await expect(project.dialog.getByTestId('project-preview')).toBeVisible();
-  await expect(project.previewValue('Grid')).toHaveText('32 × 32 (2D, npz)');
-  const meanDiv = Number(await project.previewValue('mean |div u| (finite differences)').textContent());
-  expect(meanDiv).toBeGreaterThan(0.38);
-  expect(meanDiv).toBeLessThan(0.45);
-  const slice = project.dialog.getByTestId('project-preview-slice-canvas');
-  await expect(slice).toHaveAttribute('data-width', '32');
-  expect(Number(await slice.getAttribute('data-lines'))).toBeGreaterThan(5);
-  await project.dialog.getByLabel('Show').selectOption('divergence');
-  await expect(project.dialog.getByTestId('project-preview-slice-caption')).toContainText('div u (finite differences)');
+    // preview: grid, speeds, the measured divergence (0.4 from the source part), a slice
+    // with streamlines
+    await expect(project.dialog.getByTestId('project-preview')).toBeVisible();
+    await expect(project.previewValue('Grid')).toHaveText('32 × 32 (2D, npz)');
+    const meanDiv = Number(
+      await project.previewValue('mean |div u| (finite differences)').textContent(),
+    );
+    expect(meanDiv).toBeGreaterThan(0.38);
+    expect(meanDiv).toBeLessThan(0.45);
+    const slice = project.dialog.getByTestId('project-preview-slice-canvas');
+    await expect(slice).toHaveAttribute('data-width', '32');
+    expect(Number(await slice.getAttribute('data-lines'))).toBeGreaterThan(5);
+    await project.dialog.getByLabel('Show').selectOption('divergence');
+    await expect(project.dialog.getByTestId('project-preview-slice-caption')).toContainText(
+      'div u (finite differences)',
+    );
 
-  // a bad option is named next to the form and blocks the run
-  await project.dialog.getByRole('textbox', { name: 'Particles' }).fill('-3');
-  await expect(project.dialog.getByTestId('project-form-error')).toContainText('Particles must be a whole number');
-  await expect(project.dialog.getByRole('button', { name: 'Project', exact: true })).toBeDisabled();
+    // a bad option is named next to the form and blocks the run
+    await project.dialog.getByRole('textbox', { name: 'Particles' }).fill('-3');
+    await expect(project.dialog.getByTestId('project-form-error')).toContainText(
+      'Particles must be a whole number',
+    );
+    await expect(
+      project.dialog.getByRole('button', { name: 'Project', exact: true }),
+    ).toBeDisabled();
 
-  // the fit: grid layout, 49 particles, automatic sigma
-  await project.dialog.getByRole('textbox', { name: 'Particles' }).fill('49');
-  await project.dialog.getByRole('button', { name: 'Project', exact: true }).click();
-  await expect(project.progressText).toHaveText(/^Done in /, { timeout: 150_000 });
-  await expect(project.dialog.getByLabel('Projection progress')).toHaveJSProperty('value', 1);
+    // the fit: grid layout, 49 particles, automatic sigma
+    await project.dialog.getByRole('textbox', { name: 'Particles' }).fill('49');
+    await project.dialog.getByRole('button', { name: 'Project', exact: true }).click();
+    await expect(project.progressText).toHaveText(/^Done in /, { timeout: 150_000 });
+    await expect(project.dialog.getByLabel('Projection progress')).toHaveJSProperty('value', 1);
 
-  const results = project.dialog.getByTestId('project-results');
-  await expect(results).toBeVisible();
-  await expect(project.dialog.getByTestId('project-verdict')).toContainText('at equal storage');
-  const l2 = project.reportRow('Relative L2 error').locator('td');
-  await expect(l2).toHaveCount(2);
-  for (const cell of await l2.all()) expect(Number(await cell.textContent())).toBeGreaterThan(0);
-  await expect(project.reportRow('Representation').locator('td').first()).toHaveText('49 particles (order 0)');
-  await expect(project.reportRow('max |div u| out, analytic')).toBeVisible();
-  await expect(project.reportRow('Compression ratio').locator('td').first()).toHaveText(/ : 1$/);
+    const results = project.dialog.getByTestId('project-results');
+    await expect(results).toBeVisible();
+    await expect(project.dialog.getByTestId('project-verdict')).toContainText('at equal storage');
+    const l2 = project.reportRow('Relative L2 error').locator('td');
+    await expect(l2).toHaveCount(2);
+    for (const cell of await l2.all()) expect(Number(await cell.textContent())).toBeGreaterThan(0);
+    await expect(project.reportRow('Representation').locator('td').first()).toHaveText(
+      '49 particles (order 0)',
+    );
+    await expect(project.reportRow('max |div u| out, analytic')).toBeVisible();
+    await expect(project.reportRow('Compression ratio').locator('td').first()).toHaveText(/ : 1$/);
 
-  const chart = project.dialog.getByTestId('project-sweep');
-  await expect(chart).toHaveAttribute('data-points', /^\d+$/);
-  expect(Number(await chart.getAttribute('data-points'))).toBeGreaterThanOrEqual(3);
-  expect(Number(await chart.getAttribute('data-chosen'))).toBeGreaterThan(0);
-  await expect(chart.locator('.uplot canvas')).toBeVisible();
-  await expect(chart.locator('.u-legend')).toContainText('held-out error');
-  await expect(chart.locator('.u-legend')).toContainText('condition');
-  const heat = project.dialog.getByTestId('project-error-slice-canvas');
-  await expect(heat).toHaveAttribute('data-width', '32');
-  expect(Number(await heat.getAttribute('data-max'))).toBeGreaterThan(0);
+    const chart = project.dialog.getByTestId('project-sweep');
+    await expect(chart).toHaveAttribute('data-points', /^\d+$/);
+    expect(Number(await chart.getAttribute('data-points'))).toBeGreaterThanOrEqual(3);
+    expect(Number(await chart.getAttribute('data-chosen'))).toBeGreaterThan(0);
+    await expect(chart.locator('.uplot canvas')).toBeVisible();
+    await expect(chart.locator('.u-legend')).toContainText('held-out error');
+    await expect(chart.locator('.u-legend')).toContainText('condition');
+    const heat = project.dialog.getByTestId('project-error-slice-canvas');
+    await expect(heat).toHaveAttribute('data-width', '32');
+    expect(Number(await heat.getAttribute('data-max'))).toBeGreaterThan(0);
 
-  // a second, slow run (adaptive, 1-jets) is cancelled; the first result stays
-  await project.dialog.getByLabel('Layout').selectOption('adaptive');
-  await project.dialog.getByRole('textbox', { name: 'Particles' }).fill('300');
-  await project.dialog.getByLabel('Order').selectOption('1');
-  await project.dialog.getByRole('button', { name: 'Project', exact: true }).click();
-  await expect(project.progressText).toHaveText(/^Running: \d+%/, { timeout: 30_000 });
-  await project.dialog.getByRole('button', { name: 'Cancel projection' }).click();
-  await expect(project.progressText).toHaveText(/^Cancelled at \d+%$/, { timeout: 90_000 });
-  await expect(dialogs.message).toHaveText('Projection cancelled');
+    // a second, slow run (adaptive, 1-jets) is cancelled; the first result stays
+    await project.dialog.getByLabel('Layout').selectOption('adaptive');
+    await project.dialog.getByRole('textbox', { name: 'Particles' }).fill('300');
+    await project.dialog.getByLabel('Order').selectOption('1');
+    await project.dialog.getByRole('button', { name: 'Project', exact: true }).click();
+    await expect(project.progressText).toHaveText(/^Running: \d+%/, { timeout: 30_000 });
+    await project.dialog.getByRole('button', { name: 'Cancel projection' }).click();
+    await expect(project.progressText).toHaveText(/^Cancelled at \d+%$/, { timeout: 90_000 });
+    await expect(dialogs.message).toHaveText('Projection cancelled');
 
-  // open the first result: one undoable scene load of 49 free particles
-  await project.dialog.getByRole('button', { name: 'Open in editor' }).click();
-  await expect(project.dialog).toBeHidden();
-  await expect(dialogs.message).toHaveText('Opened the projection of vortex.npz');
-  await expect.poll(() => page.evaluate(() => window.__jetfield!.scene.particles.length)).toBe(49);
-  const scene = await page.evaluate(() => window.__jetfield!.scene);
-  expect(scene.dim).toBe(2);
-  expect(scene.bounds).toEqual({ min: [-1, -1], max: [1, 1] });
-  expect(scene.particles.every((p) => Array.isArray(p.momentum) && p.momentum.length === 2)).toBe(true);
-  expect(await page.evaluate(() => window.__jetfield!.undoCount)).toBe(undoBefore + 1);
-  expect(pageErrors).toEqual([]);
-});
+    // open the first result: one undoable scene load of 49 free particles
+    await project.dialog.getByRole('button', { name: 'Open in editor' }).click();
+    await expect(project.dialog).toBeHidden();
+    await expect(dialogs.message).toHaveText('Opened the projection of vortex.npz');
+    await expect
+      .poll(() => page.evaluate(() => window.__jetfield!.scene.particles.length))
+      .toBe(49);
+    const scene = await page.evaluate(() => window.__jetfield!.scene);
+    expect(scene.dim).toBe(2);
+    expect(scene.bounds).toEqual({ min: [-1, -1], max: [1, 1] });
+    const momenta = scene.particles.map((p) => p.momentum);
+    expect(momenta.every((m) => Array.isArray(m) && m.length === 2)).toBe(true);
+    expect(await page.evaluate(() => window.__jetfield!.undoCount)).toBe(undoBefore + 1);
+    expect(pageErrors).toEqual([]);
+  },
+);
 
-test('a file that is not what its extension says is refused in the dialog with the reason', async ({ page }) => {
-  const { project } = await openEditor(page);
-  await project.open();
-  await project.importFile({ name: 'broken.npz', mimeType: 'application/octet-stream', buffer: Buffer.from('not a zip archive') });
-  await expect(project.error).toHaveText('broken.npz was not imported: server error 422: cannot read the body as npz (NumPy archive): not an NPZ file (a zip archive starts with \'PK\')');
-  await expect(project.dialog.getByTestId('project-preview')).toBeHidden();
-});
+test(
+  'a file that is not what its extension says is refused in the dialog with the reason',
+  async ({ page }) => {
+    const { project } = await openEditor(page);
+    await project.open();
+    await project.importFile({
+      name: 'broken.npz',
+      mimeType: 'application/octet-stream',
+      buffer: Buffer.from('not a zip archive'),
+    });
+    await expect(project.error).toHaveText(
+      'broken.npz was not imported: server error 422: cannot read the body as npz (NumPy ' +
+        "archive): not an NPZ file (a zip archive starts with 'PK')",
+    );
+    await expect(project.dialog.getByTestId('project-preview')).toBeHidden();
+  },
+);

@@ -6,7 +6,9 @@ test('the API answers health and serves its OpenAPI document', async ({ request 
   expect(health.status()).toBe(200);
   expect(await health.json()).toEqual({ status: 'ok' });
   const openapi = await (await request.get('/openapi.json')).json();
-  expect(Object.keys(openapi.paths)).toEqual(expect.arrayContaining(['/api/health', '/api/streamlines']));
+  expect(Object.keys(openapi.paths)).toEqual(
+    expect.arrayContaining(['/api/health', '/api/streamlines']),
+  );
 });
 
 test('a click places the particle and its streamlines arrive and are drawn', async ({ page }) => {
@@ -38,34 +40,44 @@ test('a click places the particle and its streamlines arrive and are drawn', asy
   await expect(editor.status).toHaveText(new RegExp(`^${lines} streamlines`));
 });
 
-test('a second click adds a second particle, Ctrl+Z removes it again, and idle frames are not redrawn', async ({ page }) => {
-  const editor = new EditorPage(page);
-  await editor.open();
-  await editor.clickWorld(-1, 0);
-  await editor.waitReady();
-  const firstLines = await page.evaluate(() => JSON.stringify(window.__jetfield!.lastResult!.lines));
+test(
+  'a second click adds a second particle, Ctrl+Z removes it again, and idle frames are not redrawn',
+  async ({ page }) => {
+    const editor = new EditorPage(page);
+    await editor.open();
+    await editor.clickWorld(-1, 0);
+    await editor.waitReady();
+    const firstLines = await page.evaluate(() =>
+      JSON.stringify(window.__jetfield!.lastResult!.lines),
+    );
 
-  await editor.clickWorld(1.5, -0.5);
-  await expect.poll(async () => (await editor.scene()).particles.length).toBe(2);
-  await editor.waitReady();
-  expect((await editor.scene()).particles[1].position[0]).toBeGreaterThan(1.4);
-  const secondLines = await page.evaluate(() => JSON.stringify(window.__jetfield!.lastResult!.lines));
-  expect(secondLines).not.toBe(firstLines);
+    await editor.clickWorld(1.5, -0.5);
+    await expect.poll(async () => (await editor.scene()).particles.length).toBe(2);
+    await editor.waitReady();
+    expect((await editor.scene()).particles[1].position[0]).toBeGreaterThan(1.4);
+    const secondLines = await page.evaluate(() =>
+      JSON.stringify(window.__jetfield!.lastResult!.lines),
+    );
+    expect(secondLines).not.toBe(firstLines);
 
-  await page.keyboard.press('Control+z');
-  await expect.poll(async () => (await editor.scene()).particles.length).toBe(1);
-  await editor.waitReady();
-  expect((await editor.scene()).particles[0].position[0]).toBeLessThan(-0.9);
-  expect(await page.evaluate(() => JSON.stringify(window.__jetfield!.lastResult!.lines))).toBe(firstLines);
+    await page.keyboard.press('Control+z');
+    await expect.poll(async () => (await editor.scene()).particles.length).toBe(1);
+    await editor.waitReady();
+    expect((await editor.scene()).particles[0].position[0]).toBeLessThan(-0.9);
+    const undoneLines = await page.evaluate(() =>
+      JSON.stringify(window.__jetfield!.lastResult!.lines),
+    );
+    expect(undoneLines).toBe(firstLines);
 
-  // render on demand: nothing changes, so no frame is drawn. Counted in the page's animation
-  // frames (a render loop would draw in every one): after the one that draws what was asked for
-  // already, thirty more (half a second at 60 Hz) pass without a frame
-  await editor.animationFrames(2);
-  const frames = await editor.probe('frames');
-  await editor.animationFrames(30);
-  expect(await editor.probe('frames')).toBe(frames);
-});
+    // render on demand: nothing changes, so no frame is drawn. Counted in the page's animation
+    // frames (a render loop would draw in every one): after the one that draws what was asked for
+    // already, thirty more (half a second at 60 Hz) pass without a frame
+    await editor.animationFrames(2);
+    const frames = await editor.probe('frames');
+    await editor.animationFrames(30);
+    expect(await editor.probe('frames')).toBe(frames);
+  },
+);
 
 test('a click outside the scene box places nothing', async ({ page }) => {
   const editor = new EditorPage(page);

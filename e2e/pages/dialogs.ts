@@ -1,11 +1,17 @@
 import { expect, type Download, type Locator, type Page } from '@playwright/test';
 
 /** A scene file to import (setInputFiles payload). */
-export function sceneFile(name: string, scene: unknown): { name: string; mimeType: string; buffer: Buffer } {
+export function sceneFile(
+  name: string,
+  scene: unknown,
+): { name: string; mimeType: string; buffer: Buffer } {
   return { name, mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(scene)) };
 }
 
-/** The dialogs of frontend/src/dialogs: toolbar, message line, gallery, presets, save, share, export. */
+/**
+ * The dialogs of frontend/src/dialogs: toolbar, message line, gallery, presets, save, share and
+ * export.
+ */
 export class DialogsPage {
   readonly message: Locator;
   readonly gallery: Locator;
@@ -23,13 +29,20 @@ export class DialogsPage {
     this.exporter = page.getByTestId('export-dialog');
   }
 
-  toolbar(name: 'Gallery' | 'Presets' | 'Save' | 'Share' | 'Import' | 'Download .jetfield.json' | 'Export'): Locator {
-    return this.page.getByRole('navigation', { name: 'Presets and files' }).getByRole('button', { name, exact: true });
+  toolbar(
+    name:
+      'Gallery' | 'Presets' | 'Save' | 'Share' | 'Import' | 'Download .jetfield.json' | 'Export',
+  ): Locator {
+    return this.page
+      .getByRole('navigation', { name: 'Presets and files' })
+      .getByRole('button', { name, exact: true });
   }
 
   /** Close the start gallery if the editor opened it. */
   async dismissGallery(): Promise<void> {
-    if (await this.gallery.isVisible()) await this.gallery.getByRole('button', { name: 'Close Gallery' }).click();
+    if (await this.gallery.isVisible()) {
+      await this.gallery.getByRole('button', { name: 'Close Gallery' }).click();
+    }
     await expect(this.gallery).toBeHidden();
   }
 
@@ -50,7 +63,12 @@ export class DialogsPage {
     await this.page.dispatchEvent('body', 'drop', { dataTransfer: transfer });
   }
 
-  async saveNew(fields: { name: string; description?: string; tags?: string; author?: string }): Promise<void> {
+  async saveNew(fields: {
+    name: string;
+    description?: string;
+    tags?: string;
+    author?: string;
+  }): Promise<void> {
     await this.toolbar('Save').click();
     await this.save.getByLabel('Name').fill(fields.name);
     await this.save.getByLabel('Description').fill(fields.description ?? '');
@@ -79,7 +97,9 @@ export class DialogsPage {
   async presetRow(name: string): Promise<Locator> {
     if (!(await this.presets.isVisible())) await this.toolbar('Presets').click();
     await this.presets.getByLabel('Search').fill(name);
-    const row = this.presets.getByTestId('preset-row').filter({ has: this.page.locator('[data-testid="preset-name"]', { hasText: name }) });
+    const row = this.presets
+      .getByTestId('preset-row')
+      .filter({ has: this.page.locator('[data-testid="preset-name"]', { hasText: name }) });
     await expect(row).toHaveCount(1);
     return row;
   }
@@ -90,7 +110,9 @@ export class DialogsPage {
   }
 
   async setResolution(values: number[]): Promise<void> {
-    for (const [i, value] of values.entries()) await this.exporter.getByLabel(`Resolution ${'xyz'[i]}`).fill(String(value));
+    for (const [i, value] of values.entries()) {
+      await this.exporter.getByLabel(`Resolution ${'xyz'[i]}`).fill(String(value));
+    }
   }
 
   /** Click Export and wait for the browser download. */

@@ -29,7 +29,14 @@ export class EditorPage {
     if (!options.gallery) {
       await this.page.addInitScript(() => {
         if (localStorage.getItem('jetfield.scene') !== null) return;
-        const scene = { schemaVersion: 1, dim: 2, kernel: { a: 1 }, bounds: { min: [-3, -2], max: [3, 2] }, particles: [], elements: [] };
+        const scene = {
+          schemaVersion: 1,
+          dim: 2,
+          kernel: { a: 1 },
+          bounds: { min: [-3, -2], max: [3, 2] },
+          particles: [],
+          elements: [],
+        };
         localStorage.setItem('jetfield.scene', JSON.stringify(scene));
       });
     }
@@ -40,7 +47,10 @@ export class EditorPage {
 
   /** Client coordinates of world point (x, y[, z]). */
   async client(x: number, y: number, z?: number): Promise<[number, number]> {
-    return this.page.evaluate(([wx, wy, wz]) => window.__jetfield!.worldToClient(wx, wy, wz ?? undefined), [x, y, z ?? null] as const);
+    return this.page.evaluate(
+      ([wx, wy, wz]) => window.__jetfield!.worldToClient(wx, wy, wz ?? undefined),
+      [x, y, z ?? null] as const,
+    );
   }
 
   /** Click the canvas at world point (x, y[, z]). */
@@ -72,7 +82,10 @@ export class EditorPage {
   }
 
   async tool(name: 'Select' | 'Add' | 'Curve'): Promise<void> {
-    await this.page.getByRole('toolbar', { name: 'tools' }).getByRole('button', { name, exact: true }).click();
+    await this.page
+      .getByRole('toolbar', { name: 'tools' })
+      .getByRole('button', { name, exact: true })
+      .click();
   }
 
   async newScene(dim: 2 | 3): Promise<void> {
@@ -88,7 +101,9 @@ export class EditorPage {
     return this.page.evaluate(() => window.__jetfield!.lastSolve);
   }
 
-  async probe(name: 'lineCount' | 'vertexCount' | 'drawnSegments' | 'particleCount' | 'frames' | 'drawCalls'): Promise<number> {
+  async probe(
+    name: 'lineCount' | 'vertexCount' | 'drawnSegments' | 'particleCount' | 'frames' | 'drawCalls',
+  ): Promise<number> {
     return Number(await this.viewport.evaluate((el, key) => el.dataset[key] ?? 'NaN', name));
   }
 
@@ -99,7 +114,10 @@ export class EditorPage {
   /** Segments the last server answer should draw: sum over lines of (points - 1). */
   async expectedSegments(): Promise<number> {
     return this.page.evaluate(() =>
-      (window.__jetfield!.lastResult?.lines ?? []).reduce((n, l) => n + Math.max(0, l.points.length - 1), 0),
+      (window.__jetfield!.lastResult?.lines ?? []).reduce(
+        (n, l) => n + Math.max(0, l.points.length - 1),
+        0,
+      ),
     );
   }
 
@@ -123,6 +141,10 @@ export class EditorPage {
 
   /** Wait for the live session's `done` (3D scenes trace longer: pass a larger timeout). */
   async waitReady(timeout?: number): Promise<void> {
-    await expect(this.status).toHaveAttribute('data-state', 'ready', timeout ? { timeout } : undefined);
+    await expect(this.status).toHaveAttribute(
+      'data-state',
+      'ready',
+      timeout ? { timeout } : undefined,
+    );
   }
 }

@@ -11,7 +11,10 @@ export class PanelSection {
   }
 
   field(label: string): Locator {
-    return this.root.locator('.tp-lblv').filter({ has: this.page.locator('.tp-lblv_l', { hasText: exact(label) }) }).first();
+    return this.root
+      .locator('.tp-lblv')
+      .filter({ has: this.page.locator('.tp-lblv_l', { hasText: exact(label) }) })
+      .first();
   }
 
   /** Type a number into the field's text box and commit it (Enter). */
