@@ -5,9 +5,9 @@ import pytest
 
 from jetsolve.deform.flow import SteadyField, flow_map
 from jetsolve.deform.frame import deform_frame
-from jetsolve.formats.frame import Frame
-from jetsolve.deform.points import deform_points
+from jetsolve.deform.points import deform_points, move_vertices
 from jetsolve.field.jet_field import JetField
+from jetsolve.formats.frame import Frame
 
 LO, HI = np.array([-1.0, -1.0]), np.array([1.0, 1.0])
 N = 96
@@ -145,3 +145,16 @@ def test_a_frame_of_another_dimension_is_refused():
     frame = Frame(np.zeros(3), np.ones(3), scalars={"density": np.zeros((4, 4, 4))})
     with pytest.raises(ValueError, match="the scene is 2D but the frame is 3D"):
         deform_frame(_uniform_wind(), frame, 0.1)
+
+
+def test_vertices_and_normals_turn_with_a_spin():
+    field, omega = _spin()
+    positions = np.array([[0.05, 0.0, 3.0], [0.0, 0.05, -1.0]])
+    normals = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    moved, turned = move_vertices(field, positions, normals, time=0.5, steps=16)
+    angle = omega * 0.5
+    rot = np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])
+    assert np.allclose(moved[:, :2], positions[:, :2] @ rot.T, atol=1e-4)
+    assert np.array_equal(moved[:, 2], positions[:, 2])  # a 2D flow keeps z
+    assert np.allclose(turned[:, :2], normals[:, :2] @ rot.T, atol=1e-3)
+    assert np.allclose(np.linalg.norm(turned, axis=1), 1.0)
