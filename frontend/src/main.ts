@@ -60,10 +60,12 @@ function describeResult(result: StreamlinesResult): string {
 function hint(scene: JetfieldScene): string {
   const { min, max } = scene.bounds;
   const box = min.map((lo, i) => `${'xyz'[i]} ${lo}…${max[i]}`).join(', ');
-  return `Click inside the box (${box}) to place a particle, or add a generator. ? lists the shortcuts.`;
+  return `Click inside the box (${box}) to place a particle, or add a generator. ? lists the ` +
+      `shortcuts.`;
 }
 
-const sameBounds = (a: JetfieldScene['bounds'], b: JetfieldScene['bounds']) => JSON.stringify(a) === JSON.stringify(b);
+const sameBounds = (a: JetfieldScene['bounds'], b: JetfieldScene['bounds']) =>
+  JSON.stringify(a) === JSON.stringify(b);
 
 function start(): void {
   const status = new StatusView(element('status'));
@@ -81,7 +83,10 @@ function start(): void {
   const help = new HelpOverlay(element('help'));
   const doc = new EditorDocument(emptyScene(2, START_BOUNDS_2D));
   const history = new History();
-  const session = new SessionClient({ url: sessionUrl(window.location), settings: SESSION_SETTINGS });
+  const session = new SessionClient({
+    url: sessionUrl(window.location),
+    settings: SESSION_SETTINGS,
+  });
   let lastResult: StreamlinesResult | null = null;
   let lastSolve: SolveInfo | null = null;
   let lastDone: DoneInfo | null = null;
@@ -100,22 +105,30 @@ function start(): void {
   }
   const viewSettings = new ViewSettings(window.localStorage);
   viewport.setInteractiveResolution(viewSettings.interactiveResolution);
-  viewSettings.events.on('changed', ({ interactiveResolution }) => viewport.setInteractiveResolution(interactiveResolution));
+  viewSettings.events.on('changed', ({ interactiveResolution }) =>
+    viewport.setInteractiveResolution(interactiveResolution),
+  );
   const snap = new SnapSettings();
   snap.events.on('changed', () => viewport.setTranslationSnap(snap.active));
   const overlay = new FieldOverlay(viewport);
   const weights = new WeightMemory();
-  const controller = new EditorController(doc, history, {
-    worldToClient: (p) => viewport.worldToClient(p),
-    clientToPlane: (x, y) => viewport.clientToPlane(x, y),
-    get dim() {
-      return doc.scene.dim;
+  const controller = new EditorController(
+    doc,
+    history,
+    {
+      worldToClient: (p) => viewport.worldToClient(p),
+      clientToPlane: (x, y) => viewport.clientToPlane(x, y),
+      get dim() {
+        return doc.scene.dim;
+      },
     },
-  }, { snap });
+    { snap },
+  );
   viewport.setPointerHandler(controller);
   viewport.setDimension(doc.scene.dim, doc.scene.bounds);
 
-  const indexSet = (keys: readonly string[], selected: readonly string[]) => new Set(keys.flatMap((k, i) => (selected.includes(k) ? [i] : [])));
+  const indexSet = (keys: readonly string[], selected: readonly string[]) =>
+    new Set(keys.flatMap((k, i) => (selected.includes(k) ? [i] : [])));
   const redraw = () => {
     const { state, selection } = doc;
     viewport.setContent({
@@ -130,7 +143,10 @@ function start(): void {
     viewport.setGizmo(one && state.particleKeys.includes(one) ? doc.particle(one).position : null);
   };
   let showFrames = false;
-  /** Frames of the generated particles of each curve, circle and helix (estimated from their positions). */
+  /**
+   * Frames of the generated particles of each curve, circle and helix (estimated from their
+   * positions).
+   */
   const drawFrames = () => {
     const frames: Frame[] = [];
     const lengths: number[] = [];
@@ -152,7 +168,13 @@ function start(): void {
   const setGenerated = (particles: Particle[]) => {
     generated = particles.filter((p) => p.element !== undefined);
     const keyOfId = new Map(doc.scene.elements.map((e, i) => [e.id, doc.state.elementKeys[i]]));
-    controller.setGenerated(generated.flatMap((p) => (keyOfId.has(p.element!) ? [{ position: p.position, elementKey: keyOfId.get(p.element!)! }] : [])));
+    controller.setGenerated(
+      generated.flatMap((p) =>
+        keyOfId.has(p.element!)
+          ? [{ position: p.position, elementKey: keyOfId.get(p.element!)! }]
+          : [],
+      ),
+    );
     drawFrames();
   };
 
@@ -195,19 +217,36 @@ function start(): void {
     setGenerated(lastSolve.particles);
     redraw();
     // only the newest revision's solve gets here, so the document's kernel and box are its own
-    overlay.setSolved({ particles: lastSolve.particles, dim: doc.scene.dim, a: doc.scene.kernel.a, bounds: doc.scene.bounds });
+    overlay.setSolved({
+      particles: lastSolve.particles,
+      dim: doc.scene.dim,
+      a: doc.scene.kernel.a,
+      bounds: doc.scene.bounds,
+    });
   });
   // progressive: every batch redraws what has arrived so far (coarse lines, then the full set)
   session.events.on('lines', ({ revision, pass, lines }) => {
     shownRevision = revision;
     viewport.setStreamlines(lines);
     legendPacer.write(() => legend.set(lines), doc.gestureInProgress);
-    status.show('busy', `Tracing streamlines… ${lines.length} ${pass === 'coarse' ? 'preview ' : ''}lines so far`);
+    status.show(
+      'busy',
+      `Tracing streamlines… ${lines.length} ${pass === 'coarse' ? 'preview ' : ''}lines so far`,
+    );
   });
   session.events.on('done', ({ revision, message, lines }) => {
     const warnings = solveReport?.warnings ?? [];
-    lastResult = { lines, warnings, solve: solveReport && solveReport.constrained > 0 ? solveReport : null };
-    lastDone = { revision, elapsedMs: message.elapsedMs, dropped: message.dropped, lines: message.lines };
+    lastResult = {
+      lines,
+      warnings,
+      solve: solveReport && solveReport.constrained > 0 ? solveReport : null,
+    };
+    lastDone = {
+      revision,
+      elapsedMs: message.elapsedMs,
+      dropped: message.dropped,
+      lines: message.lines,
+    };
     shownRevision = revision;
     viewport.setStreamlines(lines);
     viewport.prepareGestureDetail(); // the finished set, for the next gesture's first frame
@@ -233,7 +272,13 @@ function start(): void {
   controller.events.on('tool', ({ tool }) => {
     toolbar.setTool(tool);
     element('viewport').dataset.tool = tool;
-    if (tool === 'curve') status.show('idle', 'Curve: click control points in the box, then Enter (or Finish curve) adds the curve; Esc cancels.');
+    if (tool === 'curve')
+      status.show(
+        'idle',
+        'Curve: click control points in the box, then Enter (or Finish curve) adds the curve; ' +
+          'Esc ' +
+          'cancels.',
+      );
   });
   controller.events.on('draft', redraw);
   controller.events.on('hint', ({ message }) => status.show('idle', message));
@@ -242,7 +287,12 @@ function start(): void {
     box.hidden = rect === null;
     if (!rect) return;
     const origin = element('viewport').getBoundingClientRect();
-    Object.assign(box.style, { left: `${rect.left - origin.left}px`, top: `${rect.top - origin.top}px`, width: `${rect.right - rect.left}px`, height: `${rect.bottom - rect.top}px` });
+    Object.assign(box.style, {
+      left: `${rect.left - origin.left}px`,
+      top: `${rect.top - origin.top}px`,
+      width: `${rect.right - rect.left}px`,
+      height: `${rect.bottom - rect.top}px`,
+    });
   });
   history.events.on('changed', ({ canUndo, canRedo }) => toolbar.setHistory(canUndo, canRedo));
   toolbar.setTool(controller.tool);
@@ -258,8 +308,14 @@ function start(): void {
     }
   });
 
-  const notify = (message: string, kind: 'info' | 'error' = 'info') => status.show(kind === 'error' ? 'error' : 'idle', message);
-  const newScene = (dim: 2 | 3) => history.execute(new ReplaceSceneCommand(doc, emptyScene(dim, dim === 2 ? START_BOUNDS_2D : undefined), { label: `New ${dim}D scene` }));
+  const notify = (message: string, kind: 'info' | 'error' = 'info') =>
+    status.show(kind === 'error' ? 'error' : 'idle', message);
+  const newScene = (dim: 2 | 3) =>
+    history.execute(
+      new ReplaceSceneCommand(doc, emptyScene(dim, dim === 2 ? START_BOUNDS_2D : undefined), {
+        label: `New ${dim}D scene`,
+      }),
+    );
   const generators = new GeneratorPanel(element('generators'), doc, history, {
     onDrawCurve: () => setTool('curve'),
     onFinishCurve: () => finishCurve(),
@@ -302,7 +358,10 @@ function start(): void {
   status.show('idle', hint(doc.scene));
   const autosave = new Autosave(doc, window.localStorage, {
     onError: (message) => notify(message, 'error'),
-    sidecar: { save: (d) => weights.toJSON(d.state.particleKeys), restore: (value, d) => weights.restore(value, d.state.particleKeys) },
+    sidecar: {
+      save: (d) => weights.toJSON(d.state.particleKeys),
+      restore: (value, d) => weights.restore(value, d.state.particleKeys),
+    },
   });
   const restored = autosave.restore();
   history.clear();
@@ -314,15 +373,20 @@ function start(): void {
     void loadDialogs().then(({ mountDialogs }) => {
       const dialogs = mountDialogs(element('dialogs'), {
         getScene: () => doc.scene,
-        replaceScene: (scene, label) => history.execute(new ReplaceSceneCommand(doc, scene, { label })),
+        replaceScene: (scene, label) =>
+          history.execute(new ReplaceSceneCommand(doc, scene, { label })),
         setReadOnlyUntilEdited: (info) => {
-          if (info) notify(`Preset ${info.presetId} (version ${info.version}): your edits make a new scene.`);
+          if (info)
+            notify(
+              `Preset ${info.presetId} (version ${info.version}): your edits make a new scene.`,
+            );
         },
         notify,
         captureThumbnail: async () => viewport.snapshot(),
       });
       const empty = doc.scene.particles.length === 0 && doc.scene.elements.length === 0;
-      if (empty && restored.status !== 'restored' && !window.location.pathname.startsWith('/p/')) dialogs.openGallery();
+      if (empty && restored.status !== 'restored' && !window.location.pathname.startsWith('/p/'))
+        dialogs.openGallery();
     });
   }
 

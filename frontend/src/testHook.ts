@@ -35,7 +35,10 @@ export interface JetfieldTestHook {
   readonly selection: { particles: readonly string[]; elements: readonly string[] };
   readonly undoCount: number;
   readonly redoCount: number;
-  /** Client (page) coordinates of a world point (z = 0 when left out), for clicking at exact positions. */
+  /**
+   * Client (page) coordinates of a world point (z = 0 when left out), for clicking at exact
+   * positions.
+   */
   worldToClient(x: number, y: number, z?: number): [number, number];
   /** Arrow glyphs and tracers drawn from the browser's evaluator of the solved field. */
   readonly field: OverlayStats;

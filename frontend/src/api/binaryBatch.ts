@@ -46,8 +46,14 @@ export function decodeBatch(buffer: ArrayBuffer | ArrayBufferView): DecodedBatch
   if (view.byteLength < BATCH_HEADER_BYTES) {
     throw new BatchFormatError(`need at least ${BATCH_HEADER_BYTES} bytes, got ${view.byteLength}`);
   }
-  const magic = String.fromCharCode(view.getUint8(0), view.getUint8(1), view.getUint8(2), view.getUint8(3));
-  if (magic !== BATCH_MAGIC) throw new BatchFormatError(`magic must be ${BATCH_MAGIC}, got ${JSON.stringify(magic)}`);
+  const magic = String.fromCharCode(
+    view.getUint8(0),
+    view.getUint8(1),
+    view.getUint8(2),
+    view.getUint8(3),
+  );
+  if (magic !== BATCH_MAGIC)
+    throw new BatchFormatError(`magic must be ${BATCH_MAGIC}, got ${JSON.stringify(magic)}`);
   const version = view.getUint16(4, true);
   if (version !== BATCH_VERSION) throw new BatchFormatError(`unsupported version ${version}`);
   const dim = view.getUint8(6);

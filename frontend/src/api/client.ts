@@ -33,11 +33,15 @@ export class ApiClient {
 
   async health(): Promise<HealthResult> {
     const body = await this.request('/api/health', { method: 'GET' });
-    if ((body as HealthResult | null)?.status !== 'ok') throw new ApiError(0, 'server is not healthy');
+    if ((body as HealthResult | null)?.status !== 'ok')
+      throw new ApiError(0, 'server is not healthy');
     return body as HealthResult;
   }
 
-  async streamlines(scene: SceneDocument, options: StreamlinesOptions = {}): Promise<StreamlinesResult> {
+  async streamlines(
+    scene: SceneDocument,
+    options: StreamlinesOptions = {},
+  ): Promise<StreamlinesResult> {
     const payload = { scene, maxLines: options.maxLines, seed: options.seed };
     const body = await this.request('/api/streamlines', {
       method: 'POST',

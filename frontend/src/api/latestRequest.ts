@@ -34,18 +34,23 @@ export class LatestRequest<I, T> {
     const controller = new AbortController();
     this.controller = controller;
     this.events.emit('pending', { revision });
-    return this.job(input, controller.signal).then(
-      (value) => {
-        if (revision === this.latest) this.events.emit('result', { revision, value });
-      },
-      (error: unknown) => {
-        if (isAbortError(error) || revision !== this.latest) return;
-        const apiError = error instanceof ApiError ? error : new ApiError(0, String((error as Error)?.message ?? error));
-        this.events.emit('error', { revision, error: apiError });
-      },
-    ).finally(() => {
-      if (this.controller === controller) this.controller = null;
-    });
+    return this.job(input, controller.signal)
+      .then(
+        (value) => {
+          if (revision === this.latest) this.events.emit('result', { revision, value });
+        },
+        (error: unknown) => {
+          if (isAbortError(error) || revision !== this.latest) return;
+          const apiError =
+            error instanceof ApiError
+              ? error
+              : new ApiError(0, String((error as Error)?.message ?? error));
+          this.events.emit('error', { revision, error: apiError });
+        },
+      )
+      .finally(() => {
+        if (this.controller === controller) this.controller = null;
+      });
   }
 
   /** Mark `revision` as the newest without a job (nothing to compute): drops older results. */

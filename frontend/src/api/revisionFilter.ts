@@ -6,7 +6,8 @@ import type { DecodedBatch, BatchPass } from './binaryBatch';
 import type { DoneMessage, ErrorMessage, ServerMessage, SolveMessage } from './sessionMessages';
 import type { Polyline } from './types';
 
-export type Incoming = { kind: 'json'; message: ServerMessage } | { kind: 'batch'; batch: DecodedBatch };
+export type Incoming =
+  { kind: 'json'; message: ServerMessage } | { kind: 'batch'; batch: DecodedBatch };
 
 export type Update =
   | { type: 'solve'; revision: number; message: SolveMessage }
@@ -35,7 +36,8 @@ export class RevisionFilter {
 
   /** A new revision was sent (or skipped): from now on only its messages count. */
   begin(revision: number, expectAnswer = true): void {
-    if (!(revision > this.latest)) throw new RangeError(`revision must be > ${this.latest}, got ${revision}`);
+    if (!(revision > this.latest))
+      throw new RangeError(`revision must be > ${this.latest}, got ${revision}`);
     this.latest = revision;
     this.pass = null;
     this.lines = [];

@@ -73,7 +73,8 @@ export class SessionClient {
   private outstanding: number | null = null;
 
   constructor(private readonly options: SessionClientOptions) {
-    this.createSocket = options.createSocket ?? ((url) => new WebSocket(url) as unknown as SocketLike);
+    this.createSocket =
+      options.createSocket ?? ((url) => new WebSocket(url) as unknown as SocketLike);
   }
 
   /** The newest revision asked for (sent, or waiting to be sent). */
@@ -91,8 +92,13 @@ export class SessionClient {
    * `interactive`: one step of a gesture in progress (a drag), more are coming; the server sends
    * its coarse pass and holds the full pass back for the next step (session-binary.md).
    */
-  send(scene: JetfieldScene, revision: number, { interactive = false }: { interactive?: boolean } = {}): void {
-    if (!(revision > this.revision)) throw new RangeError(`revision must be > ${this.revision}, got ${revision}`);
+  send(
+    scene: JetfieldScene,
+    revision: number,
+    { interactive = false }: { interactive?: boolean } = {},
+  ): void {
+    if (!(revision > this.revision))
+      throw new RangeError(`revision must be > ${this.revision}, got ${revision}`);
     const message: SceneMessage = { type: 'scene', revision, scene };
     if (this.options.settings) message.settings = this.options.settings;
     if (interactive) message.interactive = true;
@@ -170,8 +176,14 @@ export class SessionClient {
           ? { kind: 'json', message: parseServerMessage(data) }
           : { kind: 'batch', batch: decodeBatch(data as ArrayBuffer) };
     } catch (error) {
-      const message = error instanceof ApiError || error instanceof BatchFormatError ? error.message : String(error);
-      this.events.emit('error', { revision: this.filter.revision, error: new ApiError(0, message) });
+      const message =
+        error instanceof ApiError || error instanceof BatchFormatError
+          ? error.message
+          : String(error);
+      this.events.emit('error', {
+        revision: this.filter.revision,
+        error: new ApiError(0, message),
+      });
       this.answered(null); // its revision cannot be told: do not wait on it
       return;
     }
@@ -187,10 +199,18 @@ export class SessionClient {
         this.events.emit('solve', { revision: update.revision, message: update.message });
         break;
       case 'lines':
-        this.events.emit('lines', { revision: update.revision, pass: update.pass, lines: update.lines });
+        this.events.emit('lines', {
+          revision: update.revision,
+          pass: update.pass,
+          lines: update.lines,
+        });
         break;
       case 'done':
-        this.events.emit('done', { revision: update.revision, message: update.message, lines: update.lines });
+        this.events.emit('done', {
+          revision: update.revision,
+          message: update.message,
+          lines: update.lines,
+        });
         break;
       case 'error':
         this.events.emit('error', {

@@ -72,18 +72,21 @@ export function parseServerMessage(text: string): ServerMessage {
   const m = body as Record<string, unknown>;
   if (m.type === 'error') {
     if (m.revision !== null && !isCount(m.revision)) fail('error.revision');
-    if (typeof m.path !== 'string' || typeof m.message !== 'string') fail('error.path or error.message');
+    if (typeof m.path !== 'string' || typeof m.message !== 'string')
+      fail('error.path or error.message');
     return m as unknown as ErrorMessage;
   }
   if (!isCount(m.revision)) fail(`${String(m.type)}.revision`);
   if (m.type === 'solve') {
     const report = m.report as Partial<SolveReport> | null;
     if (!Array.isArray(m.particles)) fail('solve.particles');
-    if (typeof report !== 'object' || report === null || !Array.isArray(report.warnings)) fail('solve.report');
+    if (typeof report !== 'object' || report === null || !Array.isArray(report.warnings))
+      fail('solve.report');
     return m as unknown as SolveMessage;
   }
   if (m.type === 'done') {
-    for (const key of ['lines', 'coarseLines', 'batches', 'dropped']) if (!isCount(m[key])) fail(`done.${key}`);
+    for (const key of ['lines', 'coarseLines', 'batches', 'dropped'])
+      if (!isCount(m[key])) fail(`done.${key}`);
     if (typeof m.elapsedMs !== 'number') fail('done.elapsedMs');
     return m as unknown as DoneMessage;
   }

@@ -30,8 +30,10 @@ export function parseStreamlines(body: unknown, dim: number | null = null): Stre
   const b = body as Partial<StreamlinesResult> | null;
   if (typeof b !== 'object' || b === null) fail('body is not an object');
   if (!Array.isArray(b.lines)) fail('lines is not an array');
-  if (!Array.isArray(b.warnings) || !b.warnings.every((w) => typeof w === 'string')) fail('warnings is not a list of strings');
+  if (!Array.isArray(b.warnings) || !b.warnings.every((w) => typeof w === 'string'))
+    fail('warnings is not a list of strings');
   const lines = b.lines.map((line, i) => checkPolyline(line, i, dim));
-  const solve = b.solve === undefined || b.solve === null ? null : (b.solve as Record<string, unknown>);
+  const solve =
+    b.solve === undefined || b.solve === null ? null : (b.solve as Record<string, unknown>);
   return { lines, warnings: b.warnings, solve };
 }

@@ -47,7 +47,12 @@ export class CurrentPreset {
   /** Keep the metadata in step after a rename (same preset only). */
   renamed(summary: PresetSummary): void {
     if (this.value?.id !== summary.id) return;
-    this.set({ ...this.value, name: summary.name, description: summary.description, tags: summary.tags });
+    this.set({
+      ...this.value,
+      name: summary.name,
+      description: summary.description,
+      tags: summary.tags,
+    });
   }
 
   /** Forget the preset when it was deleted. */

@@ -6,7 +6,9 @@
 export type Child = Node | string | number | null | undefined | false;
 export type Attributes = Record<string, string | number | boolean | null | undefined>;
 
-/** Create `<tag>` in `doc` with attributes (false/null/undefined skipped, true = "") and children. */
+/**
+ * Create `<tag>` in `doc` with attributes (false/null/undefined skipped, true = "") and children.
+ */
 export function h<K extends keyof HTMLElementTagNameMap>(
   doc: Document,
   tag: K,
@@ -27,7 +29,11 @@ export function append(parent: Node, ...children: Child[]): void {
   const doc = parent.ownerDocument ?? (parent as Document);
   for (const child of children) {
     if (child === null || child === undefined || child === false) continue;
-    parent.appendChild(typeof child === 'string' || typeof child === 'number' ? doc.createTextNode(String(child)) : child);
+    parent.appendChild(
+      typeof child === 'string' || typeof child === 'number'
+        ? doc.createTextNode(String(child))
+        : child,
+    );
   }
 }
 
@@ -38,7 +44,12 @@ export function replaceChildren(parent: Node, ...children: Child[]): void {
 }
 
 /** A button with a text label and a click handler. */
-export function button(doc: Document, label: string, onClick: () => void, attributes: Attributes = {}): HTMLButtonElement {
+export function button(
+  doc: Document,
+  label: string,
+  onClick: () => void,
+  attributes: Attributes = {},
+): HTMLButtonElement {
   const element = h(doc, 'button', { type: 'button', ...attributes }, label);
   element.addEventListener('click', onClick);
   return element;
@@ -62,11 +73,26 @@ export function closeDialog(dialog: HTMLDialogElement): void {
 }
 
 /** A <dialog> with a heading, a close button and a body section; returns both. */
-export function dialogShell(doc: Document, title: string, testId: string): { dialog: HTMLDialogElement; body: HTMLElement } {
+export function dialogShell(
+  doc: Document,
+  title: string,
+  testId: string,
+): { dialog: HTMLDialogElement; body: HTMLElement } {
   const body = h(doc, 'section', { class: 'jf-dialog-body' });
-  const dialog = h(doc, 'dialog', { class: 'jf-dialog', 'data-testid': testId, 'aria-label': title });
-  const close = button(doc, 'Close', () => closeDialog(dialog), { class: 'jf-close', 'aria-label': `Close ${title}` });
-  append(dialog, h(doc, 'header', { class: 'jf-dialog-header' }, h(doc, 'h2', {}, title), close), body);
+  const dialog = h(doc, 'dialog', {
+    class: 'jf-dialog',
+    'data-testid': testId,
+    'aria-label': title,
+  });
+  const close = button(doc, 'Close', () => closeDialog(dialog), {
+    class: 'jf-close',
+    'aria-label': `Close ${title}`,
+  });
+  append(
+    dialog,
+    h(doc, 'header', { class: 'jf-dialog-header' }, h(doc, 'h2', {}, title), close),
+    body,
+  );
   return { dialog, body };
 }
 
@@ -75,5 +101,6 @@ export function shortDate(iso: string): string {
   const date = new Date(iso);
   if (Number.isNaN(date.getTime())) return iso;
   const pad = (n: number) => String(n).padStart(2, '0');
-  return `${date.getFullYear()}-${pad(date.getMonth() + 1)}-${pad(date.getDate())} ${pad(date.getHours())}:${pad(date.getMinutes())}`;
+  return `${date.getFullYear()}-${pad(date.getMonth() + 1)}-${pad(date.getDate())} ` +
+      `${pad(date.getHours())}:${pad(date.getMinutes())}`;
 }

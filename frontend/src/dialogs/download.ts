@@ -6,7 +6,12 @@ export interface UrlFactory {
 }
 
 /** Download `blob` as `filename`; the object URL is revoked after the click. */
-export function downloadBlob(doc: Document, blob: Blob, filename: string, urls: UrlFactory = URL): void {
+export function downloadBlob(
+  doc: Document,
+  blob: Blob,
+  filename: string,
+  urls: UrlFactory = URL,
+): void {
   const url = urls.createObjectURL(blob);
   try {
     downloadUrl(doc, url, filename);

@@ -6,7 +6,17 @@
 import type { DialogContext } from './context';
 import { append, button, dialogShell, h, labelled, openDialog, replaceChildren } from './dom';
 import { downloadBlob, downloadUrl } from './download';
-import { type ExportChoice, type ExportPlan, defaultResolution, describeAxes, FGA_MAX_SIZE, planExport, resampleTo, TARGETS, targetById } from './exportPlan';
+import {
+  type ExportChoice,
+  type ExportPlan,
+  defaultResolution,
+  describeAxes,
+  FGA_MAX_SIZE,
+  planExport,
+  resampleTo,
+  TARGETS,
+  targetById,
+} from './exportPlan';
 import { renderReport } from './exportReportView';
 import type { ExportFormats, ExportsClient, Job, PresetId } from './exportsClient';
 import { JobProgressView } from './jobProgressView';
@@ -90,7 +100,8 @@ export class ExportDialog {
       this.preset.value = targetById(this.target.value).preset;
       this.update();
     });
-    for (const control of [this.preset, this.normalize]) control.addEventListener('change', () => this.update());
+    for (const control of [this.preset, this.normalize])
+      control.addEventListener('change', () => this.update());
     this.customBounds.addEventListener('change', () => {
       this.boundsRow.hidden = !this.customBounds.checked;
       this.update();
@@ -116,12 +127,15 @@ export class ExportDialog {
 
   /** The dialog's current choice. */
   choice(): ExportChoice {
-    const values = (inputs: HTMLInputElement[]) => inputs.map((i) => (i.value.trim() === '' ? Number.NaN : Number(i.value)));
+    const values = (inputs: HTMLInputElement[]) =>
+      inputs.map((i) => (i.value.trim() === '' ? Number.NaN : Number(i.value)));
     return {
       target: targetById(this.target.value),
       preset: this.preset.value as PresetId,
       resolution: values(this.resolution),
-      bounds: this.customBounds.checked ? { min: values(this.boundsInputs.min), max: values(this.boundsInputs.max) } : null,
+      bounds: this.customBounds.checked
+        ? { min: values(this.boundsInputs.min), max: values(this.boundsInputs.max) }
+        : null,
       normalize: this.normalize.checked,
     };
   }
@@ -134,14 +148,27 @@ export class ExportDialog {
       ...TARGETS.map((t) => {
         const format = formats.formats.find((f) => f.id === t.format);
         const available = format?.available ?? false;
-        if (!available) reasons.push(`${t.label}: ${format ? format.reason : 'not offered by this server'}`);
-        return h(doc, 'option', { value: t.id, disabled: !available }, available ? t.label : `${t.label} (unavailable)`);
+        if (!available)
+          reasons.push(`${t.label}: ${format ? format.reason : 'not offered by this server'}`);
+        return h(
+          doc,
+          'option',
+          { value: t.id, disabled: !available },
+          available ? t.label : `${t.label} (unavailable)`,
+        );
       }),
     );
-    this.unavailable.textContent = reasons.length > 0 ? `Unavailable here — ${[...new Set(reasons)].join('; ')}` : '';
+    this.unavailable.textContent =
+      reasons.length > 0 ? `Unavailable here — ${[...new Set(reasons)].join('; ')}` : '';
     this.unavailable.hidden = reasons.length === 0;
-    replaceChildren(this.preset, ...formats.presets.map((p) => h(doc, 'option', { value: p.id }, p.id === 'identity' ? 'identity (our axes)' : p.id)));
-    const first = TARGETS.find((t) => formats.formats.find((f) => f.id === t.format)?.available) ?? TARGETS[0];
+    replaceChildren(
+      this.preset,
+      ...formats.presets.map((p) =>
+        h(doc, 'option', { value: p.id }, p.id === 'identity' ? 'identity (our axes)' : p.id),
+      ),
+    );
+    const first =
+      TARGETS.find((t) => formats.formats.find((f) => f.id === t.format)?.available) ?? TARGETS[0];
     this.target.value = first.id;
     this.preset.value = first.preset;
   }
@@ -151,15 +178,29 @@ export class ExportDialog {
     this.gridKey = JSON.stringify(scene.bounds);
     const defaults = defaultResolution(scene.bounds);
     this.resolution = defaults.map((n, i) => {
-      const input = h(doc, 'input', { type: 'number', min: 1, step: 1, name: `resolution-${AXES[i]}`, 'aria-label': `Resolution ${AXES[i]}` });
+      const input = h(doc, 'input', {
+        type: 'number',
+        min: 1,
+        step: 1,
+        name: `resolution-${AXES[i]}`,
+        'aria-label': `Resolution ${AXES[i]}`,
+      });
       input.value = String(n);
       input.addEventListener('input', () => this.update());
       return input;
     });
-    replaceChildren(this.resolutionRow, ...this.resolution.flatMap((input, i) => [i > 0 ? ' × ' : '', input]));
+    replaceChildren(
+      this.resolutionRow,
+      ...this.resolution.flatMap((input, i) => [i > 0 ? ' × ' : '', input]),
+    );
     const corner = (which: 'min' | 'max') =>
       scene.bounds[which].map((v, i) => {
-        const input = h(doc, 'input', { type: 'number', step: 'any', name: `bounds-${which}-${AXES[i]}`, 'aria-label': `Bounds ${which} ${AXES[i]}` });
+        const input = h(doc, 'input', {
+          type: 'number',
+          step: 'any',
+          name: `bounds-${which}-${AXES[i]}`,
+          'aria-label': `Bounds ${which} ${AXES[i]}`,
+        });
         input.value = String(v);
         input.addEventListener('input', () => this.update());
         return input;
@@ -176,7 +217,8 @@ export class ExportDialog {
   private update(): ExportPlan | null {
     if (this.formats === null) return null;
     const plan = planExport(this.choice(), this.ctx.getScene(), this.formats);
-    const gridName = plan.format?.id === 'vdb' && plan.preset ? `; grid "${plan.preset.gridName}"` : '';
+    const gridName =
+      plan.format?.id === 'vdb' && plan.preset ? `; grid "${plan.preset.gridName}"` : '';
     this.axes.textContent = plan.preset ? `${describeAxes(plan.preset)}${gridName}` : '';
     this.gridFields.hidden = plan.format !== undefined && plan.format.kind !== 'grid';
     const doc = this.doc;
@@ -188,7 +230,11 @@ export class ExportDialog {
           'li',
           { 'data-level': m.level, 'data-code': m.code },
           m.text,
-          m.code === 'fga-size' ? button(doc, `Resample to ${FGA_MAX_SIZE}`, () => this.resample(), { class: 'jf-inline' }) : null,
+          m.code === 'fga-size'
+            ? button(doc, `Resample to ${FGA_MAX_SIZE}`, () => this.resample(), {
+                class: 'jf-inline',
+              })
+            : null,
         ),
       ),
     );

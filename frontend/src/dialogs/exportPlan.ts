@@ -4,7 +4,14 @@
  * (Unreal's 128 limit and half floats, Unity's "Signed" encoding, VDB availability, job size).
  */
 import type { JetfieldScene } from '../model/generated/scene';
-import type { AxisPreset, ExportFormat, ExportFormats, ExportRequest, FormatId, PresetId } from './exportsClient';
+import type {
+  AxisPreset,
+  ExportFormat,
+  ExportFormats,
+  ExportRequest,
+  FormatId,
+  PresetId,
+} from './exportsClient';
 
 export interface ExportTarget {
   readonly id: string;
@@ -22,9 +29,24 @@ export const TARGETS: readonly ExportTarget[] = [
   { id: 'paraview', label: 'ParaView — VTK ImageData (VTI)', format: 'vti', preset: 'identity' },
   { id: 'numpy', label: 'NumPy — archive (NPZ)', format: 'npz', preset: 'identity' },
   { id: 'particles-csv', label: 'Particles — point list (CSV)', format: 'csv', preset: 'identity' },
-  { id: 'particles-json', label: 'Particles — point list (JSON)', format: 'json', preset: 'identity' },
-  { id: 'guides-obj', label: 'Streamlines — guide curves (OBJ)', format: 'obj', preset: 'identity' },
-  { id: 'guides-ply', label: 'Streamlines — guide curves (PLY)', format: 'ply', preset: 'identity' },
+  {
+    id: 'particles-json',
+    label: 'Particles — point list (JSON)',
+    format: 'json',
+    preset: 'identity',
+  },
+  {
+    id: 'guides-obj',
+    label: 'Streamlines — guide curves (OBJ)',
+    format: 'obj',
+    preset: 'identity',
+  },
+  {
+    id: 'guides-ply',
+    label: 'Streamlines — guide curves (PLY)',
+    format: 'ply',
+    preset: 'identity',
+  },
 ];
 
 /** Unreal's limit per axis. */
@@ -44,7 +66,17 @@ export interface ExportChoice {
 }
 
 export type MessageLevel = 'error' | 'warning' | 'note';
-export type MessageCode = 'unavailable' | 'resolution' | 'too-many-voxels' | 'max-size' | 'bounds' | 'fga-size' | 'half-float' | 'unity-signed' | 'slice-2d' | 'job';
+export type MessageCode =
+  | 'unavailable'
+  | 'resolution'
+  | 'too-many-voxels'
+  | 'max-size'
+  | 'bounds'
+  | 'fga-size'
+  | 'half-float'
+  | 'unity-signed'
+  | 'slice-2d'
+  | 'job';
 
 export interface PlanMessage {
   readonly level: MessageLevel;
@@ -71,7 +103,10 @@ export function targetById(id: string): ExportTarget {
 }
 
 /** Longest axis gets `longest` samples, the others proportionally fewer (at least 2). */
-export function defaultResolution(bounds: JetfieldScene['bounds'], longest: number = DEFAULT_LONGEST): number[] {
+export function defaultResolution(
+  bounds: JetfieldScene['bounds'],
+  longest: number = DEFAULT_LONGEST,
+): number[] {
   const extents = bounds.min.map((lo, i) => bounds.max[i] - lo);
   const biggest = Math.max(...extents);
   return extents.map((e) => Math.max(2, Math.round((longest * e) / biggest)));
@@ -86,49 +121,89 @@ export function resampleTo(resolution: readonly number[], max: number): number[]
 
 /** "host x, y, z = our x, z, y" from a preset's axis map. */
 export function describeAxes(preset: AxisPreset): string {
-  const scale = preset.lengthScale === 1 ? '' : `, lengths ×${preset.lengthScale} (${preset.units})`;
-  return `host (x, y, z) = our (${preset.axisMap.join(', ')}); ${preset.upAxis.toUpperCase()}-up, ${preset.handedness}-handed${scale}`;
+  const scale =
+    preset.lengthScale === 1 ? '' : `, lengths ×${preset.lengthScale} (${preset.units})`;
+  return `host (x, y, z) = our (${preset.axisMap.join(', ')}); ` +
+      `${preset.upAxis.toUpperCase()}-up, ` +
+      `${preset.handedness}-handed${scale}`;
 }
 
 function boundsErrors(bounds: NonNullable<ExportChoice['bounds']>, d: number): string | null {
-  if (bounds.min.length !== d || bounds.max.length !== d) return `custom bounds need ${d} numbers for min and for max`;
+  if (bounds.min.length !== d || bounds.max.length !== d)
+    return `custom bounds need ${d} numbers for min and for max`;
   for (let i = 0; i < d; i += 1) {
     const lo = bounds.min[i];
     const hi = bounds.max[i];
-    if (!Number.isFinite(lo) || !Number.isFinite(hi)) return `custom bounds on axis ${'xyz'[i]} must be numbers`;
-    if (!(lo < hi)) return `custom bounds: max ${hi} is not greater than min ${lo} on axis ${'xyz'[i]}`;
+    if (!Number.isFinite(lo) || !Number.isFinite(hi))
+      return `custom bounds on axis ${'xyz'[i]} must be numbers`;
+    if (!(lo < hi))
+      return `custom bounds: max ${hi} is not greater than min ${lo} on axis ${'xyz'[i]}`;
   }
   return null;
 }
 
 /** Check a choice against the scene and the server's formats; build the request when allowed. */
-export function planExport(choice: ExportChoice, scene: JetfieldScene, formats: ExportFormats): ExportPlan {
+export function planExport(
+  choice: ExportChoice,
+  scene: JetfieldScene,
+  formats: ExportFormats,
+): ExportPlan {
   const messages: PlanMessage[] = [];
-  const add = (level: MessageLevel, code: MessageCode, text: string) => messages.push({ level, code, text });
+  const add = (level: MessageLevel, code: MessageCode, text: string) =>
+    messages.push({ level, code, text });
   const format = formats.formats.find((f) => f.id === choice.target.format);
   const preset = formats.presets.find((p) => p.id === choice.preset);
   const d = scene.dim;
   let voxels = 0;
-  if (format === undefined) add('error', 'unavailable', `this server does not offer ${choice.target.format} export`);
-  else if (!format.available) add('error', 'unavailable', `${format.label} is unavailable on this server: ${format.reason}`);
+  if (format === undefined)
+    add('error', 'unavailable', `this server does not offer ${choice.target.format} export`);
+  else if (!format.available)
+    add('error', 'unavailable', `${format.label} is unavailable on this server: ${format.reason}`);
 
   const grid = format === undefined || format.kind === 'grid';
   if (grid) {
     const res = choice.resolution;
-    const valid = res.length === d && res.every((n) => Number.isInteger(n) && n >= 1 && n <= formats.maxResolution);
+    const valid =
+      res.length === d &&
+      res.every((n) => Number.isInteger(n) && n >= 1 && n <= formats.maxResolution);
     if (!valid) {
-      add('error', 'resolution', `resolution needs ${d} whole numbers from 1 to ${formats.maxResolution}, got ${res.join(' × ') || 'none'}`);
+      add(
+        'error',
+        'resolution',
+        `resolution needs ${d} whole numbers from 1 to ${formats.maxResolution}, got ` +
+          `${res.join(' × ') || 'none'}`,
+      );
     } else {
       voxels = res.reduce((a, b) => a * b, 1);
       const largest = Math.max(...res);
-      if (voxels > formats.maxVoxels) add('error', 'too-many-voxels', `${voxels} voxels is more than the server samples (${formats.maxVoxels})`);
+      if (voxels > formats.maxVoxels)
+        add(
+          'error',
+          'too-many-voxels',
+          `${voxels} voxels is more than the server samples (${formats.maxVoxels})`,
+        );
       if (format?.id === 'fga' && largest > FGA_MAX_SIZE) {
-        add('warning', 'fga-size', `FGA size ${res.join(' × ')} exceeds Unreal's limit of ${FGA_MAX_SIZE} per axis: Unreal will refuse the file. Resample to at most ${FGA_MAX_SIZE}.`);
+        add(
+          'warning',
+          'fga-size',
+          `FGA size ${res.join(' × ')} exceeds Unreal's limit of ${FGA_MAX_SIZE} per axis: ` +
+            `Unreal ` +
+            `will refuse the file. Resample to at most ${FGA_MAX_SIZE}.`,
+        );
       } else if (format?.maxSize != null && format.id !== 'fga' && largest > format.maxSize) {
-        add('error', 'max-size', `${format.label} allows at most ${format.maxSize} samples per axis`);
+        add(
+          'error',
+          'max-size',
+          `${format.label} allows at most ${format.maxSize} samples per axis`,
+        );
       }
       if (voxels > formats.jobThresholdVoxels && voxels <= formats.maxVoxels) {
-        add('note', 'job', `${voxels.toLocaleString('en-US')} voxels: the export runs as a background job with progress and Cancel`);
+        add(
+          'note',
+          'job',
+          `${voxels.toLocaleString('en-US')} voxels: the export runs as a background job with ` +
+            `progress and Cancel`,
+        );
       }
     }
     if (choice.bounds !== null) {
@@ -136,12 +211,28 @@ export function planExport(choice: ExportChoice, scene: JetfieldScene, formats: 
       if (problem !== null) add('error', 'bounds', problem);
     }
     if (format?.id === 'fga') {
-      add('warning', 'half-float', `Unreal stores FGA values as half floats (largest ${HALF_MAX}, about 3 significant digits): tick "Normalise" to keep the range safe; the report says when this field loses precision.`);
+      add(
+        'warning',
+        'half-float',
+        `Unreal stores FGA values as half floats (largest ${HALF_MAX}, about 3 significant ` +
+          `digits): tick "Normalise" to keep the range safe; the report says when this field ` +
+            `loses precision.`,
+      );
     }
     if (format?.id === 'vf') {
-      add('note', 'unity-signed', 'In the VFX Graph, set the vector field block\'s encoding to "Signed": the file holds signed float data. VF stores no bounds: give the box to the Unity component.');
+      add(
+        'note',
+        'unity-signed',
+        'In the VFX Graph, set the vector field block\'s encoding to "Signed": the file holds ' +
+          'signed float data. VF stores no bounds: give the box to the Unity component.',
+      );
     }
-    if (format?.needs3D && d === 2) add('note', 'slice-2d', 'This 2D scene is written as one Z slice at z = 0 with the z component 0.');
+    if (format?.needs3D && d === 2)
+      add(
+        'note',
+        'slice-2d',
+        'This 2D scene is written as one Z slice at z = 0 with the z component 0.',
+      );
   }
 
   const blocked = messages.some((m) => m.level === 'error');
@@ -153,7 +244,16 @@ export function planExport(choice: ExportChoice, scene: JetfieldScene, formats: 
         preset: choice.preset,
         normalize: choice.normalize,
         ...(grid ? { resolution: [...choice.resolution] } : {}),
-        ...(grid && choice.bounds !== null ? { bounds: { min: [...choice.bounds.min], max: [...choice.bounds.max] } } : {}),
+        ...(grid && choice.bounds !== null
+          ? { bounds: { min: [...choice.bounds.min], max: [...choice.bounds.max] } }
+          : {}),
       };
-  return { request, messages, format, preset, voxels, asJob: grid && voxels > formats.jobThresholdVoxels };
+  return {
+    request,
+    messages,
+    format,
+    preset,
+    voxels,
+    asJob: grid && voxels > formats.jobThresholdVoxels,
+  };
 }

@@ -4,7 +4,15 @@
  */
 import { ApiError } from '../api/errors';
 import type { JetfieldScene } from '../model/generated/scene';
-import { type ClientOptions, expectShape, type FetchLike, jsonInit, readJson, resolveOptions, send } from './http';
+import {
+  type ClientOptions,
+  expectShape,
+  type FetchLike,
+  jsonInit,
+  readJson,
+  resolveOptions,
+  send,
+} from './http';
 
 export type FormatId = 'npz' | 'fga' | 'vf' | 'vdb' | 'vti' | 'csv' | 'json' | 'obj' | 'ply';
 export type PresetId = 'identity' | 'unreal' | 'unity' | 'houdini' | 'blender';
@@ -98,7 +106,12 @@ export interface Job {
 }
 
 export type ExportOutcome =
-  | { readonly kind: 'file'; readonly blob: Blob; readonly filename: string; readonly report: ExportReport | null }
+  | {
+      readonly kind: 'file';
+      readonly blob: Blob;
+      readonly filename: string;
+      readonly report: ExportReport | null;
+    }
   | { readonly kind: 'job'; readonly job: Job };
 
 export const REPORT_HEADER = 'X-Jetfield-Report';
@@ -109,14 +122,26 @@ export function isFinal(job: Job): boolean {
 }
 
 const JOB = {
-  id: 'string', kind: 'string', status: 'string', progress: 'number', etaSeconds: 'number?', elapsedSeconds: 'number',
-  report: 'object?', error: 'string?', filename: 'string?', cancelRequested: 'boolean', resultUrl: 'string?',
+  id: 'string',
+  kind: 'string',
+  status: 'string',
+  progress: 'number',
+  etaSeconds: 'number?',
+  elapsedSeconds: 'number',
+  report: 'object?',
+  error: 'string?',
+  filename: 'string?',
+  cancelRequested: 'boolean',
+  resultUrl: 'string?',
 } as const;
 
 function job(value: unknown): Job {
   const j = expectShape<Job>(value, JOB, 'job');
   if (!FINAL.has(j.status) && j.status !== 'queued' && j.status !== 'running') {
-    throw new ApiError(0, `malformed response from the server: unknown job status ${JSON.stringify(j.status)}`);
+    throw new ApiError(
+      0,
+      `malformed response from the server: unknown job status ${JSON.stringify(j.status)}`,
+    );
   }
   return j;
 }
@@ -150,36 +175,90 @@ export class ExportsClient {
 
   /** What the server can export, the host axis presets, VDB availability and the size limits. */
   async formats(): Promise<ExportFormats> {
-    const body = await readJson(await send(this.fetchImpl, `${this.baseUrl}/api/exports/formats`, { method: 'GET' }));
+    const body = await readJson(
+      await send(this.fetchImpl, `${this.baseUrl}/api/exports/formats`, { method: 'GET' }),
+    );
     const formats = expectShape<ExportFormats>(
       body,
-      { formats: 'array', presets: 'array', vdb: 'object', jobThresholdVoxels: 'number', maxVoxels: 'number', maxResolution: 'number' },
+      {
+        formats: 'array',
+        presets: 'array',
+        vdb: 'object',
+        jobThresholdVoxels: 'number',
+        maxVoxels: 'number',
+        maxResolution: 'number',
+      },
       'formats',
     );
     for (const f of formats.formats) {
-      expectShape(f, { id: 'string', extension: 'string', label: 'string', kind: 'string', needs3D: 'boolean', available: 'boolean', reason: 'string', notes: 'string' }, 'format');
+      expectShape(
+        f,
+        {
+          id: 'string',
+          extension: 'string',
+          label: 'string',
+          kind: 'string',
+          needs3D: 'boolean',
+          available: 'boolean',
+          reason: 'string',
+          notes: 'string',
+        },
+        'format',
+      );
     }
     for (const p of formats.presets) {
-      expectShape(p, { id: 'string', description: 'string', upAxis: 'string', units: 'string', lengthScale: 'number', axisMap: 'array' }, 'preset');
+      expectShape(
+        p,
+        {
+          id: 'string',
+          description: 'string',
+          upAxis: 'string',
+          units: 'string',
+          lengthScale: 'number',
+          axisMap: 'array',
+        },
+        'preset',
+      );
     }
     return formats;
   }
 
   /** Start an export: the file itself (small grids, particle lists) or a job to follow. */
   async start(request: ExportRequest, signal?: AbortSignal): Promise<ExportOutcome> {
-    const response = await send(this.fetchImpl, `${this.baseUrl}/api/exports`, { ...jsonInit('POST', request), signal });
+    const response = await send(this.fetchImpl, `${this.baseUrl}/api/exports`, {
+      ...jsonInit('POST', request),
+      signal,
+    });
     if (response.status === 202) return { kind: 'job', job: job(await readJson(response)) };
-    const filename = dispositionFilename(response.headers.get('Content-Disposition')) ?? `field.${request.format}`;
-    return { kind: 'file', blob: await response.blob(), filename, report: parseReport(response.headers.get(REPORT_HEADER)) };
+    const filename =
+      dispositionFilename(response.headers.get('Content-Disposition')) ?? `field.${request.format}`;
+    return {
+      kind: 'file',
+      blob: await response.blob(),
+      filename,
+      report: parseReport(response.headers.get(REPORT_HEADER)),
+    };
   }
 
   async job(id: string): Promise<Job> {
-    return job(await readJson(await send(this.fetchImpl, `${this.baseUrl}/api/jobs/${encodeURIComponent(id)}`, { method: 'GET' })));
+    return job(
+      await readJson(
+        await send(this.fetchImpl, `${this.baseUrl}/api/jobs/${encodeURIComponent(id)}`, {
+          method: 'GET',
+        }),
+      ),
+    );
   }
 
   /** Cancel a queued or running job (or remove a finished one with its file). */
   async cancel(id: string): Promise<Job> {
-    return job(await readJson(await send(this.fetchImpl, `${this.baseUrl}/api/jobs/${encodeURIComponent(id)}`, { method: 'DELETE' })));
+    return job(
+      await readJson(
+        await send(this.fetchImpl, `${this.baseUrl}/api/jobs/${encodeURIComponent(id)}`, {
+          method: 'DELETE',
+        }),
+      ),
+    );
   }
 
   /** URL of a finished job's file (the server sends it as an attachment). */

@@ -21,7 +21,12 @@ export class FileTransfer {
     private readonly loader: SceneLoader,
     dropTarget: HTMLElement,
   ) {
-    this.input = h(doc, 'input', { type: 'file', accept: '.json,application/json', hidden: true, 'data-testid': 'import-file' });
+    this.input = h(doc, 'input', {
+      type: 'file',
+      accept: '.json,application/json',
+      hidden: true,
+      'data-testid': 'import-file',
+    });
     this.input.addEventListener('change', () => {
       const file = this.input.files?.[0];
       this.input.value = '';
@@ -35,13 +40,18 @@ export class FileTransfer {
     this.input.click();
   }
 
-  /** Check the file and load it; on refusal the open scene is untouched and the message names the first error. */
+  /**
+   * Check the file and load it; on refusal the open scene is untouched and the message names the
+   * first error.
+   */
   async importFile(file: File): Promise<boolean> {
     let checked;
     try {
       checked = await readSceneFile(file);
     } catch (error) {
-      this.loader.refuse(`${file.name} was not opened: cannot read it (${(error as Error).message})`);
+      this.loader.refuse(
+        `${file.name} was not opened: cannot read it (${(error as Error).message})`,
+      );
       return false;
     }
     if (!checked.ok) {
@@ -65,7 +75,8 @@ export class FileTransfer {
   }
 
   private listenForDrops(target: HTMLElement): () => void {
-    const hasFiles = (event: DragEvent) => Array.from(event.dataTransfer?.types ?? []).includes('Files');
+    const hasFiles = (event: DragEvent) =>
+      Array.from(event.dataTransfer?.types ?? []).includes('Files');
     const over = (event: DragEvent) => {
       if (!hasFiles(event)) return;
       event.preventDefault();

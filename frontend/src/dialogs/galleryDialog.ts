@@ -1,4 +1,7 @@
-/** The start screen: the built-in presets (GET /api/gallery) as cards with thumbnails; a click opens one. */
+/**
+ * The start screen: the built-in presets (GET /api/gallery) as cards with thumbnails; a click opens
+ * one.
+ */
 import { append, dialogShell, closeDialog, h, openDialog, replaceChildren } from './dom';
 import type { MessageLine } from './messageLine';
 import type { GalleryItem, PresetsClient } from './presetsClient';
@@ -19,7 +22,16 @@ export class GalleryDialog {
     const { dialog, body } = dialogShell(doc, 'Gallery', 'gallery-dialog');
     this.dialog = dialog;
     this.list = h(doc, 'ul', { class: 'jf-cards', 'aria-label': 'Built-in presets' });
-    append(body, h(doc, 'p', { class: 'jf-hint' }, 'Start from a built-in preset, or close this to begin with an empty scene.'), this.list);
+    append(
+      body,
+      h(
+        doc,
+        'p',
+        { class: 'jf-hint' },
+        'Start from a built-in preset, or close this to begin with an empty scene.',
+      ),
+      this.list,
+    );
   }
 
   /** Show the dialog and (re)load the list. */
@@ -29,7 +41,11 @@ export class GalleryDialog {
     try {
       const items = await this.client.gallery();
       replaceChildren(this.list, ...items.map((item) => this.card(item)));
-      if (items.length === 0) append(this.list, h(this.doc, 'li', { class: 'jf-hint' }, 'No built-in presets on this server.'));
+      if (items.length === 0)
+        append(
+          this.list,
+          h(this.doc, 'li', { class: 'jf-hint' }, 'No built-in presets on this server.'),
+        );
     } catch (error) {
       replaceChildren(this.list);
       this.messages.error('Cannot load the gallery', error);
@@ -54,7 +70,13 @@ export class GalleryDialog {
   private async choose(item: GalleryItem): Promise<void> {
     try {
       const entry = await this.client.galleryScene(item.slug);
-      if (this.loader.openScene(entry.scene, `Open gallery preset "${entry.name}"`, `gallery preset "${entry.name}"`)) {
+      if (
+        this.loader.openScene(
+          entry.scene,
+          `Open gallery preset "${entry.name}"`,
+          `gallery preset "${entry.name}"`,
+        )
+      ) {
         closeDialog(this.dialog);
       }
     } catch (error) {

@@ -21,7 +21,11 @@ export function resolveOptions(options: ClientOptions): { baseUrl: string; fetch
 }
 
 /** Fetch and return the Response when it is 2xx; otherwise throw the server's error. */
-export async function send(fetchImpl: FetchLike, url: string, init: RequestInit = {}): Promise<Response> {
+export async function send(
+  fetchImpl: FetchLike,
+  url: string,
+  init: RequestInit = {},
+): Promise<Response> {
   let response: Response;
   try {
     response = await fetchImpl(url, init);
@@ -46,14 +50,16 @@ export function jsonInit(method: string, body: unknown): RequestInit {
   return { method, headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(body) };
 }
 
-type Kind = 'string' | 'number' | 'boolean' | 'object' | 'array' | 'string?' | 'number?' | 'object?';
+type Kind =
+  'string' | 'number' | 'boolean' | 'object' | 'array' | 'string?' | 'number?' | 'object?';
 
 function hasKind(value: unknown, kind: Kind): boolean {
   const optional = kind.endsWith('?');
   if (optional && value === null) return true;
   const base = optional ? kind.slice(0, -1) : kind;
   if (base === 'array') return Array.isArray(value);
-  if (base === 'object') return typeof value === 'object' && value !== null && !Array.isArray(value);
+  if (base === 'object')
+    return typeof value === 'object' && value !== null && !Array.isArray(value);
   return typeof value === base;
 }
 
@@ -62,11 +68,16 @@ function hasKind(value: unknown, kind: Kind): boolean {
  * null); throw an ApiError naming the first field that does not. Returns `value` typed as `T`.
  */
 export function expectShape<T>(value: unknown, fields: Record<string, Kind>, what: string): T {
-  if (!hasKind(value, 'object')) throw new ApiError(0, `malformed response from the server: ${what} is not an object`);
+  if (!hasKind(value, 'object'))
+    throw new ApiError(0, `malformed response from the server: ${what} is not an object`);
   const record = value as Record<string, unknown>;
   for (const [key, kind] of Object.entries(fields)) {
     if (!hasKind(record[key], kind)) {
-      throw new ApiError(0, `malformed response from the server: ${what}.${key} is not ${kind.replace('?', ' or null')}`);
+      throw new ApiError(
+        0,
+        `malformed response from the server: ${what}.${key} is not ` +
+          `${kind.replace('?', ' or null')}`,
+      );
     }
   }
   return value as T;

@@ -46,11 +46,17 @@ export interface MountedDialogs {
   readonly ready: Promise<void>;
 }
 
-export function mountDialogs(root: HTMLElement, ctx: DialogContext, options: MountOptions = {}): MountedDialogs {
+export function mountDialogs(
+  root: HTMLElement,
+  ctx: DialogContext,
+  options: MountOptions = {},
+): MountedDialogs {
   const doc = root.ownerDocument;
   const view = doc.defaultView;
-  const location = options.location ?? view?.location ?? { pathname: '/', search: '', hash: '', origin: '' };
-  const clipboard = options.clipboard !== undefined ? options.clipboard : (view?.navigator.clipboard ?? null);
+  const location = options.location ??
+    view?.location ?? { pathname: '/', search: '', hash: '', origin: '' };
+  const clipboard =
+    options.clipboard !== undefined ? options.clipboard : (view?.navigator.clipboard ?? null);
   const presets = new PresetsClient({ fetch: options.fetch });
   const exportsClient = new ExportsClient({ fetch: options.fetch });
   const current = new CurrentPreset();
@@ -60,10 +66,18 @@ export function mountDialogs(root: HTMLElement, ctx: DialogContext, options: Mou
   const gallery = new GalleryDialog(doc, presets, loader, messages);
   const library = new PresetsDialog(doc, presets, loader, current, messages);
   const save = new SaveDialog(doc, ctx, presets, current, messages);
-  const share = new ShareDialog(doc, ctx, current, messages, location.origin, clipboard, () => save.open());
+  const share = new ShareDialog(doc, ctx, current, messages, location.origin, clipboard, () =>
+    save.open(),
+  );
   const files = new FileTransfer(doc, ctx, current, loader, options.dropTarget ?? doc.body);
   const exporter = new ExportDialog(doc, ctx, exportsClient, messages, options.sleep);
-  const projector = new ProjectDialog(doc, new ProjectClient({ fetch: options.fetch }), loader, messages, options.sleep);
+  const projector = new ProjectDialog(
+    doc,
+    new ProjectClient({ fetch: options.fetch }),
+    loader,
+    messages,
+    options.sleep,
+  );
 
   const toolbar = h(
     doc,
@@ -78,7 +92,14 @@ export function mountDialogs(root: HTMLElement, ctx: DialogContext, options: Mou
     button(doc, 'Export', () => void exporter.open()),
     button(doc, 'Project field', () => projector.open()),
   );
-  const dialogs = [gallery.dialog, library.dialog, save.dialog, share.dialog, exporter.dialog, projector.dialog];
+  const dialogs = [
+    gallery.dialog,
+    library.dialog,
+    save.dialog,
+    share.dialog,
+    exporter.dialog,
+    projector.dialog,
+  ];
   append(root, toolbar, messages.element, files.input, ...dialogs);
 
   const route = parseStartRoute(location);
@@ -91,7 +112,8 @@ export function mountDialogs(root: HTMLElement, ctx: DialogContext, options: Mou
       }
     } else if (route.kind === 'sceneLink') {
       const decoded = await decodeScenePayload(route.payload);
-      if (decoded.ok) loader.openScene(decoded.scene, 'Open scene from link', 'the scene from the link');
+      if (decoded.ok)
+        loader.openScene(decoded.scene, 'Open scene from link', 'the scene from the link');
       else loader.refuse(decoded.message);
     }
   })();

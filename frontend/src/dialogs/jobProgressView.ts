@@ -13,7 +13,10 @@ export interface JobsApi {
 }
 
 export interface JobProgressOptions {
-  /** Names the job in the bar's label and the button: "Export" gives "Export progress", "Cancel export". */
+  /**
+   * Names the job in the bar's label and the button: "Export" gives "Export progress", "Cancel
+   * export".
+   */
   readonly noun: string;
   /** data-testid of the box; its text line gets `${testId}-text`. */
   readonly testId: string;
@@ -36,8 +39,19 @@ export class JobProgressView {
   ) {
     this.bar = h(doc, 'progress', { max: 1, value: 0, 'aria-label': `${options.noun} progress` });
     this.line = h(doc, 'span', { 'data-testid': `${options.testId}-text` });
-    this.cancelButton = button(doc, `Cancel ${options.noun.toLowerCase()}`, () => void this.cancel());
-    this.element = h(doc, 'div', { class: 'jf-progress', 'data-testid': options.testId, hidden: true }, this.bar, this.line, this.cancelButton);
+    this.cancelButton = button(
+      doc,
+      `Cancel ${options.noun.toLowerCase()}`,
+      () => void this.cancel(),
+    );
+    this.element = h(
+      doc,
+      'div',
+      { class: 'jf-progress', 'data-testid': options.testId, hidden: true },
+      this.bar,
+      this.line,
+      this.cancelButton,
+    );
   }
 
   /** True while a job is being followed. */
@@ -45,7 +59,9 @@ export class JobProgressView {
     return this.running !== null;
   }
 
-  /** Show the bar and follow `first` until it is final (or `dispose`); returns the last snapshot. */
+  /**
+   * Show the bar and follow `first` until it is final (or `dispose`); returns the last snapshot.
+   */
   async follow(first: Job): Promise<Job> {
     const stop = new AbortController();
     this.running = { job: first, stop };

@@ -19,7 +19,11 @@ export interface WatchOptions {
 const realSleep: Sleep = (ms) => new Promise((resolve) => globalThis.setTimeout(resolve, ms));
 
 /** Poll until the job is final (returns it) or `signal` aborts (returns the last snapshot). */
-export async function watchJob(client: Pick<ExportsClient, 'job'>, first: Job, options: WatchOptions): Promise<Job> {
+export async function watchJob(
+  client: Pick<ExportsClient, 'job'>,
+  first: Job,
+  options: WatchOptions,
+): Promise<Job> {
   const sleep = options.sleep ?? realSleep;
   const interval = options.intervalMs ?? 400;
   let current = first;
@@ -50,7 +54,10 @@ export function progressText(job: Job): string {
       return 'Queued: waiting for a free worker';
     case 'running': {
       if (job.cancelRequested) return `Cancelling at ${percent}…`;
-      const eta = job.etaSeconds === null ? 'estimating time left' : `about ${formatDuration(job.etaSeconds)} left`;
+      const eta =
+        job.etaSeconds === null
+          ? 'estimating time left'
+          : `about ${formatDuration(job.etaSeconds)} left`;
       return `Running: ${percent} — ${eta}`;
     }
     case 'done':

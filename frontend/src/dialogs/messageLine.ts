@@ -10,8 +10,16 @@ export type MessageKind = 'info' | 'error';
 export class MessageLine {
   readonly element: HTMLParagraphElement;
 
-  constructor(doc: Document, private readonly notify: DialogContext['notify']) {
-    this.element = h(doc, 'p', { class: 'jf-message', 'data-testid': 'dialogs-message', role: 'status', 'aria-live': 'polite' });
+  constructor(
+    doc: Document,
+    private readonly notify: DialogContext['notify'],
+  ) {
+    this.element = h(doc, 'p', {
+      class: 'jf-message',
+      'data-testid': 'dialogs-message',
+      role: 'status',
+      'aria-live': 'polite',
+    });
   }
 
   show(message: string, kind: MessageKind = 'info'): void {
@@ -23,9 +31,10 @@ export class MessageLine {
 
   /** The message of any thrown value (ApiError.describe() when it has one). */
   error(prefix: string, error: unknown): void {
-    const described = typeof (error as { describe?: unknown })?.describe === 'function'
-      ? (error as { describe(): string }).describe()
-      : (error as Error)?.message ?? String(error);
+    const described =
+      typeof (error as { describe?: unknown })?.describe === 'function'
+        ? (error as { describe(): string }).describe()
+        : ((error as Error)?.message ?? String(error));
     this.show(`${prefix}: ${described}`, 'error');
   }
 }

@@ -3,7 +3,15 @@
  * Scenes come back as `unknown`: callers check them (sceneFile.checkSceneDocument) before use.
  */
 import type { JetfieldScene } from '../model/generated/scene';
-import { type ClientOptions, expectShape, type FetchLike, jsonInit, readJson, resolveOptions, send } from './http';
+import {
+  type ClientOptions,
+  expectShape,
+  type FetchLike,
+  jsonInit,
+  readJson,
+  resolveOptions,
+  send,
+} from './http';
 
 export interface PresetSummary {
   readonly id: string;
@@ -95,12 +103,32 @@ export interface PresetSearch {
 }
 
 const SUMMARY = {
-  id: 'string', name: 'string', description: 'string', author: 'string', tags: 'array', createdAt: 'string',
-  updatedAt: 'string', currentVersion: 'number', shareUrl: 'string', thumbnailUrl: 'string?',
+  id: 'string',
+  name: 'string',
+  description: 'string',
+  author: 'string',
+  tags: 'array',
+  createdAt: 'string',
+  updatedAt: 'string',
+  currentVersion: 'number',
+  shareUrl: 'string',
+  thumbnailUrl: 'string?',
 } as const;
-const VERSION_SUMMARY = { version: 'number', schemaVersion: 'number', createdAt: 'string', shareUrl: 'string', thumbnailUrl: 'string?' } as const;
+const VERSION_SUMMARY = {
+  version: 'number',
+  schemaVersion: 'number',
+  createdAt: 'string',
+  shareUrl: 'string',
+  thumbnailUrl: 'string?',
+} as const;
 const GALLERY_ITEM = {
-  slug: 'string', name: 'string', description: 'string', dim: 'number', tags: 'array', sceneUrl: 'string', thumbnailUrl: 'string',
+  slug: 'string',
+  name: 'string',
+  description: 'string',
+  dim: 'number',
+  tags: 'array',
+  sceneUrl: 'string',
+  thumbnailUrl: 'string',
 } as const;
 
 function summary(value: unknown): PresetSummary {
@@ -109,7 +137,11 @@ function summary(value: unknown): PresetSummary {
 
 function preset(value: unknown): Preset {
   const p = expectShape<Preset>(value, { ...SUMMARY, version: 'object' }, 'preset');
-  expectShape(p.version, { ...VERSION_SUMMARY, scene: 'object', migratedFrom: 'number?' }, 'preset.version');
+  expectShape(
+    p.version,
+    { ...VERSION_SUMMARY, scene: 'object', migratedFrom: 'number?' },
+    'preset.version',
+  );
   return p;
 }
 
@@ -137,13 +169,20 @@ export class PresetsClient {
     }
     const query = params.toString();
     const body = await this.json(`/api/presets${query ? `?${query}` : ''}`);
-    const page = expectShape<PresetPage>(body, { items: 'array', total: 'number', limit: 'number', offset: 'number' }, 'page');
+    const page = expectShape<PresetPage>(
+      body,
+      { items: 'array', total: 'number', limit: 'number', offset: 'number' },
+      'page',
+    );
     return { ...page, items: page.items.map(summary) };
   }
 
   /** The preset with its latest version, or with version `version`. */
   async get(id: string, version?: number | null): Promise<Preset> {
-    const path = version == null ? `/api/presets/${segment(id)}` : `/api/presets/${segment(id)}/versions/${version}`;
+    const path =
+      version == null
+        ? `/api/presets/${segment(id)}`
+        : `/api/presets/${segment(id)}/versions/${version}`;
     return preset(await this.json(path));
   }
 
@@ -168,21 +207,42 @@ export class PresetsClient {
   /** Every version, oldest first. */
   async versions(id: string): Promise<PresetVersionSummary[]> {
     const body = await this.json(`/api/presets/${segment(id)}/versions`);
-    return items(body, (v) => expectShape<PresetVersionSummary>(v, VERSION_SUMMARY, 'version'), 'versions');
+    return items(
+      body,
+      (v) => expectShape<PresetVersionSummary>(v, VERSION_SUMMARY, 'version'),
+      'versions',
+    );
   }
 
   /** Save `scene` as the preset's next version. */
-  async addVersion(id: string, scene: JetfieldScene, thumbnail: string | null = null): Promise<Preset> {
-    return preset(await this.json(`/api/presets/${segment(id)}/versions`, jsonInit('POST', { scene, thumbnail })));
+  async addVersion(
+    id: string,
+    scene: JetfieldScene,
+    thumbnail: string | null = null,
+  ): Promise<Preset> {
+    return preset(
+      await this.json(
+        `/api/presets/${segment(id)}/versions`,
+        jsonInit('POST', { scene, thumbnail }),
+      ),
+    );
   }
 
   /** The built-in presets, sorted by name. */
   async gallery(): Promise<GalleryItem[]> {
-    return items(await this.json('/api/gallery'), (g) => expectShape<GalleryItem>(g, GALLERY_ITEM, 'gallery item'), 'gallery');
+    return items(
+      await this.json('/api/gallery'),
+      (g) => expectShape<GalleryItem>(g, GALLERY_ITEM, 'gallery item'),
+      'gallery',
+    );
   }
 
   async galleryScene(slug: string): Promise<GalleryScene> {
-    return expectShape<GalleryScene>(await this.json(`/api/gallery/${segment(slug)}`), { ...GALLERY_ITEM, scene: 'object' }, 'gallery item');
+    return expectShape<GalleryScene>(
+      await this.json(`/api/gallery/${segment(slug)}`),
+      { ...GALLERY_ITEM, scene: 'object' },
+      'gallery item',
+    );
   }
 
   private async json(path: string, init: RequestInit = { method: 'GET' }): Promise<unknown> {

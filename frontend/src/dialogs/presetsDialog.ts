@@ -3,7 +3,17 @@
  * any version), rename, duplicate, delete, and its versions. Every name and description is text.
  */
 import type { CurrentPreset } from './currentPreset';
-import { append, button, dialogShell, closeDialog, h, labelled, openDialog, replaceChildren, shortDate } from './dom';
+import {
+  append,
+  button,
+  dialogShell,
+  closeDialog,
+  h,
+  labelled,
+  openDialog,
+  replaceChildren,
+  shortDate,
+} from './dom';
 import type { MessageLine } from './messageLine';
 import type { PresetSearch, PresetsClient, PresetSummary } from './presetsClient';
 import type { SceneLoader } from './sceneLoader';
@@ -38,16 +48,39 @@ export class PresetsDialog {
   ) {
     const { dialog, body } = dialogShell(doc, 'Presets', 'presets-dialog');
     this.dialog = dialog;
-    this.query = h(doc, 'input', { type: 'search', name: 'q', placeholder: 'Name contains…', autocomplete: 'off' });
-    this.tag = h(doc, 'input', { type: 'search', name: 'tag', placeholder: 'tag', autocomplete: 'off' });
-    this.sort = h(doc, 'select', { name: 'sort' }, ...Object.entries(SORTS).map(([value, s]) => h(doc, 'option', { value }, s.label)));
-    for (const input of [this.query, this.tag]) input.addEventListener('input', () => void this.refresh());
+    this.query = h(doc, 'input', {
+      type: 'search',
+      name: 'q',
+      placeholder: 'Name contains…',
+      autocomplete: 'off',
+    });
+    this.tag = h(doc, 'input', {
+      type: 'search',
+      name: 'tag',
+      placeholder: 'tag',
+      autocomplete: 'off',
+    });
+    this.sort = h(
+      doc,
+      'select',
+      { name: 'sort' },
+      ...Object.entries(SORTS).map(([value, s]) => h(doc, 'option', { value }, s.label)),
+    );
+    for (const input of [this.query, this.tag])
+      input.addEventListener('input', () => void this.refresh());
     this.sort.addEventListener('change', () => void this.refresh());
     this.list = h(doc, 'ul', { class: 'jf-presets', 'aria-label': 'Saved presets' });
     this.total = h(doc, 'p', { class: 'jf-hint', 'data-testid': 'presets-total' });
     append(
       body,
-      h(doc, 'div', { class: 'jf-filters' }, labelled(doc, 'Search', this.query), labelled(doc, 'Tag', this.tag), labelled(doc, 'Sort', this.sort)),
+      h(
+        doc,
+        'div',
+        { class: 'jf-filters' },
+        labelled(doc, 'Search', this.query),
+        labelled(doc, 'Tag', this.tag),
+        labelled(doc, 'Sort', this.sort),
+      ),
       this.total,
       this.list,
     );
@@ -73,7 +106,11 @@ export class PresetsDialog {
       if (revision !== this.revision) return;
       replaceChildren(this.list, ...page.items.map((item) => this.row(item)));
       this.total.textContent =
-        page.total === 0 ? 'No presets match.' : page.total > page.items.length ? `Showing ${page.items.length} of ${page.total} presets` : `${page.total} preset${page.total === 1 ? '' : 's'}`;
+        page.total === 0
+          ? 'No presets match.'
+          : page.total > page.items.length
+            ? `Showing ${page.items.length} of ${page.total} presets`
+            : `${page.total} preset${page.total === 1 ? '' : 's'}`;
     } catch (error) {
       if (revision === this.revision) this.messages.error('Cannot list presets', error);
     }
@@ -81,14 +118,20 @@ export class PresetsDialog {
 
   private row(item: PresetSummary): HTMLLIElement {
     const doc = this.doc;
-    const versions = h(doc, 'ol', { class: 'jf-versions', 'aria-label': `Versions of ${item.name}`, hidden: true });
+    const versions = h(doc, 'ol', {
+      class: 'jf-versions',
+      'aria-label': `Versions of ${item.name}`,
+      hidden: true,
+    });
     const editor = h(doc, 'div', { class: 'jf-rename', hidden: true });
     const deleteButton = button(doc, 'Delete', () => void this.remove(item, deleteButton));
     const li = h(
       doc,
       'li',
       { class: 'jf-preset', 'data-testid': 'preset-row', 'data-id': item.id },
-      item.thumbnailUrl ? h(doc, 'img', { src: item.thumbnailUrl, alt: '', width: 96, height: 72 }) : h(doc, 'div', { class: 'jf-no-thumb' }),
+      item.thumbnailUrl
+        ? h(doc, 'img', { src: item.thumbnailUrl, alt: '', width: 96, height: 72 })
+        : h(doc, 'div', { class: 'jf-no-thumb' }),
       h(
         doc,
         'div',
@@ -104,7 +147,9 @@ export class PresetsDialog {
             `changed ${shortDate(item.updatedAt)}`,
             item.author ? `by ${item.author}` : '',
             item.tags.length > 0 ? `tags: ${item.tags.join(', ')}` : '',
-          ].filter(Boolean).join(' · '),
+          ]
+            .filter(Boolean)
+            .join(' · '),
         ),
       ),
       h(
@@ -160,7 +205,12 @@ export class PresetsDialog {
 
   private showRename(item: PresetSummary, editor: HTMLElement): void {
     const doc = this.doc;
-    const input = h(doc, 'input', { type: 'text', name: 'rename', maxlength: 120, 'aria-label': `New name for ${item.name}` });
+    const input = h(doc, 'input', {
+      type: 'text',
+      name: 'rename',
+      maxlength: 120,
+      'aria-label': `New name for ${item.name}`,
+    });
     input.value = item.name;
     const save = async () => {
       const name = input.value.trim();
@@ -180,7 +230,12 @@ export class PresetsDialog {
     input.addEventListener('keydown', (event) => {
       if (event.key === 'Enter') void save();
     });
-    replaceChildren(editor, input, button(doc, 'Save name', () => void save()), button(doc, 'Cancel', () => (editor.hidden = true)));
+    replaceChildren(
+      editor,
+      input,
+      button(doc, 'Save name', () => void save()),
+      button(doc, 'Cancel', () => (editor.hidden = true)),
+    );
     editor.hidden = false;
     input.focus();
   }

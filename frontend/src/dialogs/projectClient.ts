@@ -5,12 +5,22 @@
  */
 import { ApiError } from '../api/errors';
 import { ExportsClient, type Job } from './exportsClient';
-import { type ClientOptions, expectShape, type FetchLike, readJson, resolveOptions, send } from './http';
+import {
+  type ClientOptions,
+  expectShape,
+  type FetchLike,
+  readJson,
+  resolveOptions,
+  send,
+} from './http';
 
 export type FieldFormat = 'npz' | 'vti' | 'vdb' | 'fga' | 'vf';
 export type AxisName = 'x' | 'y' | 'z';
 
-/** A small image of one scalar: `levels[iv * width + iu]` in 0..255, value = min + level / 255 (max - min). */
+/**
+ * A small image of one scalar: `levels[iv * width + iu]` in 0..255, value = min + level / 255 (max
+ * - min).
+ */
 export interface ScalarImage {
   readonly width: number;
   readonly height: number;
@@ -51,7 +61,11 @@ export interface FieldPreview {
   readonly spacing: readonly number[];
   readonly maxSpeed: number;
   readonly meanSpeed: number;
-  readonly divergence: { readonly fdMax: number; readonly fdMean: number; readonly relative: number };
+  readonly divergence: {
+    readonly fdMax: number;
+    readonly fdMean: number;
+    readonly relative: number;
+  };
   readonly bytes: number;
   readonly expiresInSeconds: number;
   readonly slice: FieldSlice;
@@ -89,7 +103,11 @@ export interface ProjectionReport extends ErrorMetrics {
     readonly outputFdMax: number;
     readonly outputFdMean: number;
   };
-  readonly bytes: { readonly sceneJson: number; readonly particleFloat32: number; readonly gridFloat32: number };
+  readonly bytes: {
+    readonly sceneJson: number;
+    readonly particleFloat32: number;
+    readonly gridFloat32: number;
+  };
   readonly compressionRatio: number;
   readonly condition: number | null;
   readonly method: string;
@@ -105,23 +123,54 @@ export interface ProjectionReport extends ErrorMetrics {
 }
 
 const JOB = {
-  id: 'string', kind: 'string', status: 'string', progress: 'number', etaSeconds: 'number?', elapsedSeconds: 'number',
-  report: 'object?', error: 'string?', filename: 'string?', cancelRequested: 'boolean', resultUrl: 'string?',
+  id: 'string',
+  kind: 'string',
+  status: 'string',
+  progress: 'number',
+  etaSeconds: 'number?',
+  elapsedSeconds: 'number',
+  report: 'object?',
+  error: 'string?',
+  filename: 'string?',
+  cancelRequested: 'boolean',
+  resultUrl: 'string?',
 } as const;
 
-const IMAGE = { width: 'number', height: 'number', min: 'number', max: 'number', symmetric: 'boolean', levels: 'array' } as const;
+const IMAGE = {
+  width: 'number',
+  height: 'number',
+  min: 'number',
+  max: 'number',
+  symmetric: 'boolean',
+  levels: 'array',
+} as const;
 
 function checkImage(value: unknown, what: string): void {
   const image = expectShape<ScalarImage>(value, IMAGE, what);
   if (image.levels.length !== image.width * image.height) {
-    throw new ApiError(0, `malformed response from the server: ${what}.levels has ${image.levels.length} values, not ${image.width} × ${image.height}`);
+    throw new ApiError(
+      0,
+      `malformed response from the server: ${what}.levels has ${image.levels.length} values, not ` +
+        `${image.width} × ${image.height}`,
+    );
   }
 }
 
 function fieldSlice(value: unknown): FieldSlice {
   const s = expectShape<FieldSlice>(
     value,
-    { axis: 'string', index: 'number', count: 'number', uAxis: 'string', vAxis: 'string', uRange: 'array', vRange: 'array', speed: 'object', divergence: 'object', streamlines: 'array' },
+    {
+      axis: 'string',
+      index: 'number',
+      count: 'number',
+      uAxis: 'string',
+      vAxis: 'string',
+      uRange: 'array',
+      vRange: 'array',
+      speed: 'object',
+      divergence: 'object',
+      streamlines: 'array',
+    },
     'slice',
   );
   checkImage(s.speed, 'slice.speed');
@@ -133,10 +182,25 @@ function fieldSlice(value: unknown): FieldSlice {
 export function projectionReport(value: unknown): ProjectionReport {
   const r = expectShape<ProjectionReport>(
     value,
-    { relativeL2: 'number', rms: 'number', max: 'number', particles: 'number', sigma: 'number', divergence: 'object', bytes: 'object', baseline: 'object', sweep: 'array', errorSlice: 'object' },
+    {
+      relativeL2: 'number',
+      rms: 'number',
+      max: 'number',
+      particles: 'number',
+      sigma: 'number',
+      divergence: 'object',
+      bytes: 'object',
+      baseline: 'object',
+      sweep: 'array',
+      errorSlice: 'object',
+    },
     'report',
   );
-  expectShape(r.baseline, { relativeL2: 'number', rms: 'number', max: 'number', resolution: 'array', floats: 'number' }, 'report.baseline');
+  expectShape(
+    r.baseline,
+    { relativeL2: 'number', rms: 'number', max: 'number', resolution: 'array', floats: 'number' },
+    'report.baseline',
+  );
   checkImage(r.errorSlice.image, 'report.errorSlice.image');
   return r;
 }
@@ -160,11 +224,28 @@ export class ProjectClient {
   /** Upload a field file; the server keeps it (for a while) and answers with its preview. */
   async importField(file: Blob, format: FieldFormat, name: string): Promise<FieldPreview> {
     const query = new URLSearchParams({ format, name });
-    const init: RequestInit = { method: 'POST', headers: { 'Content-Type': 'application/octet-stream' }, body: file };
-    const body = await readJson(await send(this.fetchImpl, `${this.baseUrl}/api/fields?${query}`, init));
+    const init: RequestInit = {
+      method: 'POST',
+      headers: { 'Content-Type': 'application/octet-stream' },
+      body: file,
+    };
+    const body = await readJson(
+      await send(this.fetchImpl, `${this.baseUrl}/api/fields?${query}`, init),
+    );
     const preview = expectShape<FieldPreview>(
       body,
-      { id: 'string', dim: 'number', resolution: 'array', boundsMin: 'array', boundsMax: 'array', maxSpeed: 'number', meanSpeed: 'number', divergence: 'object', slice: 'object', warnings: 'array' },
+      {
+        id: 'string',
+        dim: 'number',
+        resolution: 'array',
+        boundsMin: 'array',
+        boundsMax: 'array',
+        maxSpeed: 'number',
+        meanSpeed: 'number',
+        divergence: 'object',
+        slice: 'object',
+        warnings: 'array',
+      },
       'field',
     );
     fieldSlice(preview.slice);
@@ -182,7 +263,9 @@ export class ProjectClient {
   async start(fieldId: string, query: URLSearchParams): Promise<Job> {
     const params = new URLSearchParams(query);
     params.set('field', fieldId);
-    const response = await send(this.fetchImpl, `${this.baseUrl}/api/projections?${params}`, { method: 'POST' });
+    const response = await send(this.fetchImpl, `${this.baseUrl}/api/projections?${params}`, {
+      method: 'POST',
+    });
     return expectShape<Job>(await readJson(response), JOB, 'job');
   }
 
@@ -197,6 +280,10 @@ export class ProjectClient {
   /** The fitted scene document of a finished job (checked by the scene loader, not here). */
   async scene(job: Job): Promise<unknown> {
     const url = job.resultUrl ?? this.jobs.resultUrl(job.id);
-    return readJson(await send(this.fetchImpl, url.startsWith('/') ? `${this.baseUrl}${url}` : url, { method: 'GET' }));
+    return readJson(
+      await send(this.fetchImpl, url.startsWith('/') ? `${this.baseUrl}${url}` : url, {
+        method: 'GET',
+      }),
+    );
   }
 }

@@ -6,13 +6,39 @@
  * particles in the editor (one undoable scene load).
  */
 import './project.css';
-import { append, button, dialogShell, closeDialog, h, labelled, openDialog, replaceChildren } from './dom';
+import {
+  append,
+  button,
+  dialogShell,
+  closeDialog,
+  h,
+  labelled,
+  openDialog,
+  replaceChildren,
+} from './dom';
 import type { Job } from './exportsClient';
 import { JobProgressView } from './jobProgressView';
 import type { Sleep } from './jobWatcher';
 import type { MessageLine } from './messageLine';
-import { type AxisName, type FieldFormat, type FieldPreview, type FieldSlice, formatOfFile, type ProjectClient, type ProjectionReport, projectionReport } from './projectClient';
-import { DEFAULT_FORM, describeDefaults, type Layout, type ProjectionForm, projectionQuery, type SpacingUnit, voxelSize } from './projectOptions';
+import {
+  type AxisName,
+  type FieldFormat,
+  type FieldPreview,
+  type FieldSlice,
+  formatOfFile,
+  type ProjectClient,
+  type ProjectionReport,
+  projectionReport,
+} from './projectClient';
+import {
+  DEFAULT_FORM,
+  describeDefaults,
+  type Layout,
+  type ProjectionForm,
+  projectionQuery,
+  type SpacingUnit,
+  voxelSize,
+} from './projectOptions';
 import { previewRows, reportRows, sweepChartData, verdict } from './projectReport';
 import type { SceneLoader } from './sceneLoader';
 import { definitionList, SliceView } from './projectSliceView';
@@ -21,17 +47,44 @@ import { drawSweepChart } from './projectSweepChart';
 type Client = Pick<ProjectClient, 'importField' | 'slice' | 'start' | 'job' | 'cancel' | 'scene'>;
 
 const FORMATS: readonly [FieldFormat, string][] = [
-  ['npz', 'NPZ (NumPy)'], ['vti', 'VTI (VTK, ParaView)'], ['vdb', 'VDB (OpenVDB: Houdini, Blender)'], ['fga', 'FGA (Unreal)'], ['vf', 'VF (Unity VFX Graph)'],
+  ['npz', 'NPZ (NumPy)'],
+  ['vti', 'VTI (VTK, ParaView)'],
+  ['vdb', 'VDB (OpenVDB: Houdini, Blender)'],
+  ['fga', 'FGA (Unreal)'],
+  ['vf', 'VF (Unity VFX Graph)'],
 ];
 
-function select<T extends string>(doc: Document, name: string, options: readonly (readonly [T, string])[], value: T): HTMLSelectElement {
-  const element = h(doc, 'select', { name }, ...options.map(([v, label]) => h(doc, 'option', { value: v }, label)));
+function select<T extends string>(
+  doc: Document,
+  name: string,
+  options: readonly (readonly [T, string])[],
+  value: T,
+): HTMLSelectElement {
+  const element = h(
+    doc,
+    'select',
+    { name },
+    ...options.map(([v, label]) => h(doc, 'option', { value: v }, label)),
+  );
   element.value = value;
   return element;
 }
 
-function numberInput(doc: Document, name: string, label: string, value: string, placeholder = ''): HTMLInputElement {
-  const input = h(doc, 'input', { type: 'text', inputmode: 'decimal', name, 'aria-label': label, placeholder, class: 'jf-number' });
+function numberInput(
+  doc: Document,
+  name: string,
+  label: string,
+  value: string,
+  placeholder = '',
+): HTMLInputElement {
+  const input = h(doc, 'input', {
+    type: 'text',
+    inputmode: 'decimal',
+    name,
+    'aria-label': label,
+    placeholder,
+    class: 'jf-number',
+  });
   input.value = value;
   return input;
 }
@@ -50,8 +103,14 @@ export class ProjectDialog {
   private readonly quantity: HTMLSelectElement;
   private readonly previewSlice: SliceView;
   private readonly form: {
-    layout: HTMLSelectElement; particles: HTMLInputElement; spacing: HTMLInputElement; spacingUnit: HTMLSelectElement;
-    sigmaMode: HTMLSelectElement; sigma: HTMLInputElement; order: HTMLSelectElement; ridge: HTMLInputElement;
+    layout: HTMLSelectElement;
+    particles: HTMLInputElement;
+    spacing: HTMLInputElement;
+    spacingUnit: HTMLSelectElement;
+    sigmaMode: HTMLSelectElement;
+    sigma: HTMLInputElement;
+    order: HTMLSelectElement;
+    ridge: HTMLInputElement;
   };
   private readonly optionsBox: HTMLFieldSetElement;
   private readonly summary: HTMLElement;
@@ -80,45 +139,159 @@ export class ProjectDialog {
     const { dialog, body } = dialogShell(doc, 'Project a field', 'project-dialog');
     this.dialog = dialog;
     this.dialog.classList.add('jf-project');
-    this.fileInput = h(doc, 'input', { type: 'file', accept: '.npz,.vti,.vdb,.fga,.vf', name: 'field-file', 'data-testid': 'project-file', 'aria-label': 'Field file' });
+    this.fileInput = h(doc, 'input', {
+      type: 'file',
+      accept: '.npz,.vti,.vdb,.fga,.vf',
+      name: 'field-file',
+      'data-testid': 'project-file',
+      'aria-label': 'Field file',
+    });
     this.format = select(doc, 'format', FORMATS, 'npz');
     this.importButton = button(doc, 'Import', () => void this.importFile(), { disabled: true });
-    this.error = h(doc, 'p', { class: 'jf-error', role: 'alert', 'data-testid': 'project-error', hidden: true });
+    this.error = h(doc, 'p', {
+      class: 'jf-error',
+      role: 'alert',
+      'data-testid': 'project-error',
+      hidden: true,
+    });
 
     this.warnings = h(doc, 'ul', { class: 'jf-plan', 'data-testid': 'project-warnings' });
     this.previewStats = h(doc, 'div', { 'data-testid': 'project-preview-stats' });
-    this.axis = select<AxisName>(doc, 'axis', [['x', 'x'], ['y', 'y'], ['z', 'z']], 'z');
-    this.index = h(doc, 'input', { type: 'number', min: 0, step: 1, name: 'index', 'aria-label': 'Slice index' });
-    this.quantity = select(doc, 'quantity', [['speed', '|u| (speed)'], ['divergence', 'div u (finite differences)']], 'speed');
+    this.axis = select<AxisName>(
+      doc,
+      'axis',
+      [
+        ['x', 'x'],
+        ['y', 'y'],
+        ['z', 'z'],
+      ],
+      'z',
+    );
+    this.index = h(doc, 'input', {
+      type: 'number',
+      min: 0,
+      step: 1,
+      name: 'index',
+      'aria-label': 'Slice index',
+    });
+    this.quantity = select(
+      doc,
+      'quantity',
+      [
+        ['speed', '|u| (speed)'],
+        ['divergence', 'div u (finite differences)'],
+      ],
+      'speed',
+    );
     this.previewSlice = new SliceView(doc, 'project-preview-slice');
-    const sliceControls = h(doc, 'div', { class: 'jf-row jf-slice-controls' }, labelled(doc, 'Slice axis', this.axis), labelled(doc, 'Index', this.index), labelled(doc, 'Show', this.quantity));
-    this.previewBox = h(doc, 'section', { 'data-testid': 'project-preview', hidden: true },
-      h(doc, 'h3', {}, 'Preview'), this.warnings, h(doc, 'div', { class: 'jf-project-preview' }, this.previewStats, h(doc, 'div', {}, sliceControls, this.previewSlice.element)));
+    const sliceControls = h(
+      doc,
+      'div',
+      { class: 'jf-row jf-slice-controls' },
+      labelled(doc, 'Slice axis', this.axis),
+      labelled(doc, 'Index', this.index),
+      labelled(doc, 'Show', this.quantity),
+    );
+    this.previewBox = h(
+      doc,
+      'section',
+      { 'data-testid': 'project-preview', hidden: true },
+      h(doc, 'h3', {}, 'Preview'),
+      this.warnings,
+      h(
+        doc,
+        'div',
+        { class: 'jf-project-preview' },
+        this.previewStats,
+        h(doc, 'div', {}, sliceControls, this.previewSlice.element),
+      ),
+    );
 
     this.form = {
-      layout: select<Layout>(doc, 'layout', [['grid', 'grid (regular)'], ['poisson', 'Poisson disk'], ['adaptive', 'adaptive (more where the fit is worst)']], DEFAULT_FORM.layout),
+      layout: select<Layout>(
+        doc,
+        'layout',
+        [
+          ['grid', 'grid (regular)'],
+          ['poisson', 'Poisson disk'],
+          ['adaptive', 'adaptive (more where the fit is worst)'],
+        ],
+        DEFAULT_FORM.layout,
+      ),
       particles: numberInput(doc, 'particles', 'Particles', DEFAULT_FORM.particles, 'default'),
       spacing: numberInput(doc, 'spacing', 'Spacing', DEFAULT_FORM.spacing, 'default'),
-      spacingUnit: select<SpacingUnit>(doc, 'spacingUnit', [['voxels', 'voxels'], ['world', 'world units']], DEFAULT_FORM.spacingUnit),
-      sigmaMode: select(doc, 'sigmaMode', [['auto', 'auto (sweep, held-out error)'], ['manual', 'manual']], DEFAULT_FORM.sigmaMode),
+      spacingUnit: select<SpacingUnit>(
+        doc,
+        'spacingUnit',
+        [
+          ['voxels', 'voxels'],
+          ['world', 'world units'],
+        ],
+        DEFAULT_FORM.spacingUnit,
+      ),
+      sigmaMode: select(
+        doc,
+        'sigmaMode',
+        [
+          ['auto', 'auto (sweep, held-out error)'],
+          ['manual', 'manual'],
+        ],
+        DEFAULT_FORM.sigmaMode,
+      ),
       sigma: numberInput(doc, 'sigma', 'Sigma value', DEFAULT_FORM.sigma, 'world units'),
-      order: select(doc, 'order', [['0', '0 (momentum)'], ['1', '1 (momentum and mu)']], String(DEFAULT_FORM.order)),
+      order: select(
+        doc,
+        'order',
+        [
+          ['0', '0 (momentum)'],
+          ['1', '1 (momentum and mu)'],
+        ],
+        String(DEFAULT_FORM.order),
+      ),
       ridge: numberInput(doc, 'ridge', 'Ridge', DEFAULT_FORM.ridge),
     };
     const f = this.form;
     this.summary = h(doc, 'p', { class: 'jf-hint', 'data-testid': 'project-summary' });
-    this.formError = h(doc, 'p', { class: 'jf-error', role: 'alert', 'data-testid': 'project-form-error', hidden: true });
+    this.formError = h(doc, 'p', {
+      class: 'jf-error',
+      role: 'alert',
+      'data-testid': 'project-form-error',
+      hidden: true,
+    });
     this.runButton = button(doc, 'Project', () => void this.run(), { class: 'jf-primary' });
-    this.optionsBox = h(doc, 'fieldset', { class: 'jf-grid', hidden: true },
+    this.optionsBox = h(
+      doc,
+      'fieldset',
+      { class: 'jf-grid', hidden: true },
       h(doc, 'legend', {}, 'Fit'),
       labelled(doc, 'Layout', f.layout),
-      h(doc, 'div', { class: 'jf-row' }, labelled(doc, 'Particles', f.particles), labelled(doc, 'Spacing', f.spacing), f.spacingUnit),
+      h(
+        doc,
+        'div',
+        { class: 'jf-row' },
+        labelled(doc, 'Particles', f.particles),
+        labelled(doc, 'Spacing', f.spacing),
+        f.spacingUnit,
+      ),
       h(doc, 'div', { class: 'jf-row' }, labelled(doc, 'Sigma', f.sigmaMode), f.sigma),
-      h(doc, 'div', { class: 'jf-row' }, labelled(doc, 'Order', f.order), labelled(doc, 'Ridge', f.ridge)),
-      h(doc, 'p', { class: 'jf-hint' }, 'Spacing wins over Particles for the grid and Poisson layouts; the adaptive layout adds particles up to Particles.'),
+      h(
+        doc,
+        'div',
+        { class: 'jf-row' },
+        labelled(doc, 'Order', f.order),
+        labelled(doc, 'Ridge', f.ridge),
+      ),
+      h(
+        doc,
+        'p',
+        { class: 'jf-hint' },
+        'Spacing wins over Particles for the grid and Poisson layouts; the adaptive layout adds ' +
+          'particles up to Particles.',
+      ),
       this.summary,
       this.formError,
-      h(doc, 'div', { class: 'jf-actions' }, this.runButton));
+      h(doc, 'div', { class: 'jf-actions' }, this.runButton),
+    );
 
     this.progress = new JobProgressView(doc, client, {
       noun: 'Projection',
@@ -131,15 +304,46 @@ export class ProjectDialog {
     this.table = h(doc, 'table', { class: 'jf-table', 'data-testid': 'project-report' });
     this.chart = h(doc, 'div', { class: 'jf-chart', 'data-testid': 'project-sweep' });
     this.errorSlice = new SliceView(doc, 'project-error-slice');
-    this.openButton = button(doc, 'Open in editor', () => void this.openResult(), { class: 'jf-primary' });
-    this.results = h(doc, 'section', { 'data-testid': 'project-results', hidden: true },
-      h(doc, 'h3', {}, 'Result'), this.verdictLine, h(doc, 'div', { class: 'jf-actions' }, this.openButton), this.table,
-      h(doc, 'h3', {}, 'Sigma sweep'), this.chart, h(doc, 'h3', {}, 'Error |u_fit − u|'), this.errorSlice.element);
+    this.openButton = button(doc, 'Open in editor', () => void this.openResult(), {
+      class: 'jf-primary',
+    });
+    this.results = h(
+      doc,
+      'section',
+      { 'data-testid': 'project-results', hidden: true },
+      h(doc, 'h3', {}, 'Result'),
+      this.verdictLine,
+      h(doc, 'div', { class: 'jf-actions' }, this.openButton),
+      this.table,
+      h(doc, 'h3', {}, 'Sigma sweep'),
+      this.chart,
+      h(doc, 'h3', {}, 'Error |u_fit − u|'),
+      this.errorSlice.element,
+    );
 
-    append(body,
-      h(doc, 'p', { class: 'jf-hint' }, 'Fit free jet particles to a velocity field from a simulation: a compact, exactly divergence-free field you can edit and re-export.'),
-      h(doc, 'div', { class: 'jf-row' }, labelled(doc, 'Field file', this.fileInput), labelled(doc, 'Format', this.format), this.importButton),
-      this.error, this.previewBox, this.optionsBox, this.progress.element, this.results);
+    append(
+      body,
+      h(
+        doc,
+        'p',
+        { class: 'jf-hint' },
+        'Fit free jet particles to a velocity field from a simulation: a compact, exactly ' +
+          'divergence-free field you can edit and re-export.',
+      ),
+      h(
+        doc,
+        'div',
+        { class: 'jf-row' },
+        labelled(doc, 'Field file', this.fileInput),
+        labelled(doc, 'Format', this.format),
+        this.importButton,
+      ),
+      this.error,
+      this.previewBox,
+      this.optionsBox,
+      this.progress.element,
+      this.results,
+    );
 
     this.fileInput.addEventListener('change', () => {
       this.file = this.fileInput.files?.[0] ?? null;
@@ -154,10 +358,15 @@ export class ProjectDialog {
       }
     });
     this.axis.addEventListener('change', () => void this.loadSlice(this.axis.value as AxisName));
-    this.index.addEventListener('change', () => void this.loadSlice(this.axis.value as AxisName, Number(this.index.value)));
+    this.index.addEventListener(
+      'change',
+      () => void this.loadSlice(this.axis.value as AxisName, Number(this.index.value)),
+    );
     this.quantity.addEventListener('change', () => this.drawPreview());
-    for (const control of Object.values(f)) control.addEventListener('input', () => this.updateForm());
-    for (const control of Object.values(f)) control.addEventListener('change', () => this.updateForm());
+    for (const control of Object.values(f))
+      control.addEventListener('input', () => this.updateForm());
+    for (const control of Object.values(f))
+      control.addEventListener('change', () => this.updateForm());
   }
 
   open(): void {
@@ -168,8 +377,14 @@ export class ProjectDialog {
   formValues(): ProjectionForm {
     const f = this.form;
     return {
-      layout: f.layout.value as Layout, particles: f.particles.value, spacing: f.spacing.value, spacingUnit: f.spacingUnit.value as SpacingUnit,
-      sigmaMode: f.sigmaMode.value as 'auto' | 'manual', sigma: f.sigma.value, order: f.order.value === '1' ? 1 : 0, ridge: f.ridge.value,
+      layout: f.layout.value as Layout,
+      particles: f.particles.value,
+      spacing: f.spacing.value,
+      spacingUnit: f.spacingUnit.value as SpacingUnit,
+      sigmaMode: f.sigmaMode.value as 'auto' | 'manual',
+      sigma: f.sigma.value,
+      order: f.order.value === '1' ? 1 : 0,
+      ridge: f.ridge.value,
     };
   }
 
@@ -179,7 +394,9 @@ export class ProjectDialog {
   }
 
   private describe(error: unknown): string {
-    return typeof (error as { describe?: unknown })?.describe === 'function' ? (error as { describe(): string }).describe() : (error as Error)?.message ?? String(error);
+    return typeof (error as { describe?: unknown })?.describe === 'function'
+      ? (error as { describe(): string }).describe()
+      : ((error as Error)?.message ?? String(error));
   }
 
   private async importFile(): Promise<void> {
@@ -189,7 +406,11 @@ export class ProjectDialog {
     this.importButton.disabled = true;
     this.importButton.textContent = 'Importing…';
     try {
-      const preview = await this.client.importField(file, this.format.value as FieldFormat, file.name);
+      const preview = await this.client.importField(
+        file,
+        this.format.value as FieldFormat,
+        file.name,
+      );
       this.preview = preview;
       this.slice = preview.slice;
       this.finished = null;
@@ -207,8 +428,14 @@ export class ProjectDialog {
 
   private showPreview(preview: FieldPreview): void {
     const doc = this.doc;
-    replaceChildren(this.previewStats, definitionList(doc, previewRows(preview), 'project-preview-table'));
-    replaceChildren(this.warnings, ...preview.warnings.map((w) => h(doc, 'li', { 'data-level': 'warning' }, w)));
+    replaceChildren(
+      this.previewStats,
+      definitionList(doc, previewRows(preview), 'project-preview-table'),
+    );
+    replaceChildren(
+      this.warnings,
+      ...preview.warnings.map((w) => h(doc, 'li', { 'data-level': 'warning' }, w)),
+    );
     const is3d = preview.dim === 3;
     this.axis.disabled = !is3d;
     this.index.disabled = !is3d;
@@ -239,11 +466,22 @@ export class ProjectDialog {
     const s = this.slice;
     if (s === null) return;
     const divergence = this.quantity.value === 'divergence';
-    const where = this.preview?.dim === 3 ? `slice ${s.axis} = ${s.coordinate.toPrecision(3)} (index ${s.index} of ${s.count})` : 'the whole 2D field';
+    const where =
+      this.preview?.dim === 3
+        ? `slice ${s.axis} = ${s.coordinate.toPrecision(3)} (index ${s.index} of ${s.count})`
+        : 'the whole 2D field';
     const lines = this.preview?.dim === 3 ? 'streamlines of the in-plane velocity' : 'streamlines';
     this.previewSlice.draw(
-      { image: divergence ? s.divergence : s.speed, uRange: s.uRange, vRange: s.vRange, lines: s.streamlines, axes: [s.uAxis, s.vAxis], quantity: divergence ? 'div u' : '|u|' },
-      `${divergence ? 'div u (finite differences)' : 'Speed |u|'} on ${where}, ${s.uAxis} → right, ${s.vAxis} → up; ${s.streamlines.length} ${lines}.`,
+      {
+        image: divergence ? s.divergence : s.speed,
+        uRange: s.uRange,
+        vRange: s.vRange,
+        lines: s.streamlines,
+        axes: [s.uAxis, s.vAxis],
+        quantity: divergence ? 'div u' : '|u|',
+      },
+      `${divergence ? 'div u (finite differences)' : 'Speed |u|'} on ${where}, ${s.uAxis} → ` +
+        `right, ${s.vAxis} → up; ${s.streamlines.length} ${lines}.`,
     );
   }
 
@@ -257,7 +495,8 @@ export class ProjectDialog {
     this.runButton.disabled = !checked.ok || this.progress.busy;
     this.formError.hidden = checked.ok;
     this.formError.textContent = checked.ok ? '' : checked.message;
-    for (const [name, control] of Object.entries(this.form)) control.toggleAttribute('aria-invalid', !checked.ok && checked.field === name);
+    for (const [name, control] of Object.entries(this.form))
+      control.toggleAttribute('aria-invalid', !checked.ok && checked.field === name);
   }
 
   private async run(): Promise<void> {
@@ -300,13 +539,43 @@ export class ProjectDialog {
     const doc = this.doc;
     this.results.hidden = false;
     this.verdictLine.textContent = verdict(report);
-    const head = h(doc, 'thead', {}, h(doc, 'tr', {}, h(doc, 'th', {}, 'Measure'), h(doc, 'th', {}, 'Particles'), h(doc, 'th', {}, 'Downsampled grid (equal storage)')));
-    const rows = reportRows(report).map((r) => h(doc, 'tr', {}, h(doc, 'th', { scope: 'row' }, r.label), h(doc, 'td', {}, r.particles), h(doc, 'td', {}, r.baseline)));
+    const head = h(
+      doc,
+      'thead',
+      {},
+      h(
+        doc,
+        'tr',
+        {},
+        h(doc, 'th', {}, 'Measure'),
+        h(doc, 'th', {}, 'Particles'),
+        h(doc, 'th', {}, 'Downsampled grid (equal storage)'),
+      ),
+    );
+    const rows = reportRows(report).map((r) =>
+      h(
+        doc,
+        'tr',
+        {},
+        h(doc, 'th', { scope: 'row' }, r.label),
+        h(doc, 'td', {}, r.particles),
+        h(doc, 'td', {}, r.baseline),
+      ),
+    );
     replaceChildren(this.table, head, h(doc, 'tbody', {}, ...rows));
     const es = report.errorSlice;
-    const where = this.preview?.dim === 3 ? `slice ${es.axis} = ${es.coordinate.toPrecision(3)} (index ${es.index} of ${es.count})` : 'the whole 2D field';
+    const where =
+      this.preview?.dim === 3
+        ? `slice ${es.axis} = ${es.coordinate.toPrecision(3)} (index ${es.index} of ${es.count})`
+        : 'the whole 2D field';
     this.errorSlice.draw(
-      { image: es.image, uRange: es.uRange, vRange: es.vRange, axes: [es.uAxis, es.vAxis], quantity: '|u_fit − u|' },
+      {
+        image: es.image,
+        uRange: es.uRange,
+        vRange: es.vRange,
+        axes: [es.uAxis, es.vAxis],
+        quantity: '|u_fit − u|',
+      },
       `Error of the particles on ${where}; max ${report.max.toPrecision(3)}.`,
     );
     await this.drawChart(report);
@@ -316,15 +585,39 @@ export class ProjectDialog {
     this.chartInstance?.destroy();
     this.chartInstance = null;
     const data = sweepChartData(report.sweep);
-    Object.assign(this.chart.dataset, { points: String(data.sigma.length), chosen: data.chosen >= 0 ? String(data.sigma[data.chosen]) : '' });
+    Object.assign(this.chart.dataset, {
+      points: String(data.sigma.length),
+      chosen: data.chosen >= 0 ? String(data.sigma[data.chosen]) : '',
+    });
     if (data.sigma.length === 0) {
-      replaceChildren(this.chart, h(this.doc, 'p', { class: 'jf-hint' }, 'Sigma was given, so no sweep ran; choose Sigma: auto to see the error and condition against sigma.'));
+      replaceChildren(
+        this.chart,
+        h(
+          this.doc,
+          'p',
+          { class: 'jf-hint' },
+          'Sigma was given, so no sweep ran; choose Sigma: auto to see the error and condition ' +
+            'against sigma.',
+        ),
+      );
       return;
     }
     try {
-      this.chartInstance = await drawSweepChart(this.chart, data, Math.max(320, Math.min(720, this.chart.clientWidth || 640)));
+      this.chartInstance = await drawSweepChart(
+        this.chart,
+        data,
+        Math.max(320, Math.min(720, this.chart.clientWidth || 640)),
+      );
     } catch (error) {
-      replaceChildren(this.chart, h(this.doc, 'p', { class: 'jf-error' }, `Cannot draw the chart: ${(error as Error).message}`));
+      replaceChildren(
+        this.chart,
+        h(
+          this.doc,
+          'p',
+          { class: 'jf-error' },
+          `Cannot draw the chart: ${(error as Error).message}`,
+        ),
+      );
     }
   }
 
@@ -334,7 +627,14 @@ export class ProjectDialog {
     this.openButton.disabled = true;
     try {
       const scene = await this.client.scene(finished.job);
-      if (this.loader.openScene(scene, `Open projection of ${finished.name}`, `the projection of ${finished.name}`)) closeDialog(this.dialog);
+      if (
+        this.loader.openScene(
+          scene,
+          `Open projection of ${finished.name}`,
+          `the projection of ${finished.name}`,
+        )
+      )
+        closeDialog(this.dialog);
     } catch (error) {
       this.showError(`Cannot open the result: ${this.describe(error)}`);
     } finally {

@@ -17,7 +17,11 @@ export interface SliceDrawing {
 }
 
 /** Canvas size (CSS pixels) for a box, the longer side `longest`. */
-export function canvasSize(uRange: readonly [number, number], vRange: readonly [number, number], longest = 320): [number, number] {
+export function canvasSize(
+  uRange: readonly [number, number],
+  vRange: readonly [number, number],
+  longest = 320,
+): [number, number] {
   const du = uRange[1] - uRange[0];
   const dv = vRange[1] - vRange[0];
   const scale = longest / Math.max(du, dv);
@@ -30,11 +34,21 @@ export class SliceView {
   private readonly bar: HTMLElement;
   private readonly caption: HTMLElement;
 
-  constructor(private readonly doc: Document, testId: string) {
+  constructor(
+    private readonly doc: Document,
+    testId: string,
+  ) {
     this.canvas = h(doc, 'canvas', { class: 'jf-slice-canvas', 'data-testid': `${testId}-canvas` });
     this.bar = h(doc, 'div', { class: 'jf-colorbar' });
     this.caption = h(doc, 'p', { class: 'jf-hint', 'data-testid': `${testId}-caption` });
-    this.element = h(doc, 'figure', { class: 'jf-slice', 'data-testid': testId }, this.canvas, this.bar, this.caption);
+    this.element = h(
+      doc,
+      'figure',
+      { class: 'jf-slice', 'data-testid': testId },
+      this.canvas,
+      this.bar,
+      this.caption,
+    );
   }
 
   draw(drawing: SliceDrawing, caption: string): void {
@@ -43,8 +57,17 @@ export class SliceView {
     this.canvas.width = width;
     this.canvas.height = height;
     const lines = drawing.lines ?? [];
-    Object.assign(this.canvas.dataset, { width: String(image.width), height: String(image.height), lines: String(lines.length), min: String(image.min), max: String(image.max) });
-    this.canvas.setAttribute('aria-label', `${drawing.quantity} on the slice, ${image.width} × ${image.height} samples`);
+    Object.assign(this.canvas.dataset, {
+      width: String(image.width),
+      height: String(image.height),
+      lines: String(lines.length),
+      min: String(image.min),
+      max: String(image.max),
+    });
+    this.canvas.setAttribute(
+      'aria-label',
+      `${drawing.quantity} on the slice, ${image.width} × ${image.height} samples`,
+    );
     const ctx = this.canvas.getContext('2d');
     if (ctx) this.paint(ctx, drawing, width, height);
     this.caption.textContent = caption;
@@ -53,13 +76,21 @@ export class SliceView {
     replaceChildren(
       this.bar,
       h(doc, 'span', {}, num(low)),
-      h(doc, 'span', { class: 'jf-colorbar-ramp', style: `background: ${colorBarGradient(image.symmetric)}` }),
+      h(doc, 'span', {
+        class: 'jf-colorbar-ramp',
+        style: `background: ${colorBarGradient(image.symmetric)}`,
+      }),
       h(doc, 'span', {}, num(image.max)),
       h(doc, 'span', { class: 'jf-hint' }, drawing.quantity),
     );
   }
 
-  private paint(ctx: CanvasRenderingContext2D, drawing: SliceDrawing, width: number, height: number): void {
+  private paint(
+    ctx: CanvasRenderingContext2D,
+    drawing: SliceDrawing,
+    width: number,
+    height: number,
+  ): void {
     const { image, uRange, vRange } = drawing;
     const small = this.doc.createElement('canvas');
     small.width = image.width;
@@ -75,7 +106,9 @@ export class SliceView {
     ctx.lineWidth = 1;
     for (const line of drawing.lines ?? []) {
       ctx.beginPath();
-      line.points.forEach(([u, v], i) => (i === 0 ? ctx.moveTo(x(u), y(v)) : ctx.lineTo(x(u), y(v))));
+      line.points.forEach(([u, v], i) =>
+        i === 0 ? ctx.moveTo(x(u), y(v)) : ctx.lineTo(x(u), y(v)),
+      );
       ctx.stroke();
     }
   }
@@ -89,7 +122,11 @@ export class SliceView {
 }
 
 /** A definition list of (label, value) rows. */
-export function definitionList(doc: Document, rows: readonly (readonly [string, string])[], testId: string): HTMLDListElement {
+export function definitionList(
+  doc: Document,
+  rows: readonly (readonly [string, string])[],
+  testId: string,
+): HTMLDListElement {
   const list = h(doc, 'dl', { class: 'jf-report', 'data-testid': testId });
   for (const [label, value] of rows) append(list, h(doc, 'dt', {}, label), h(doc, 'dd', {}, value));
   return list;

@@ -8,32 +8,91 @@ import type uPlot from 'uplot';
 import type { SweepChartData } from './projectReport';
 import { num } from './projectReport';
 
-const COLORS = { holdout: '#7cc4ff', train: '#9aa5b8', condition: '#f4a261', chosen: '#ffd166', axis: '#9aa5b8', grid: '#2a3344' };
+const COLORS = {
+  holdout: '#7cc4ff',
+  train: '#9aa5b8',
+  condition: '#f4a261',
+  chosen: '#ffd166',
+  axis: '#9aa5b8',
+  grid: '#2a3344',
+};
 
 /** A tick label; uPlot passes null for the log-scale ticks it leaves unlabelled. */
-const tick = (value: number | null, format: (v: number) => string) => (typeof value === 'number' && Number.isFinite(value) ? format(value) : '');
+const tick = (value: number | null, format: (v: number) => string) =>
+  typeof value === 'number' && Number.isFinite(value) ? format(value) : '';
 
 /** uPlot's options for the data (exported for tests of the configuration). */
 export function chartOptions(data: SweepChartData, width: number, height: number): uPlot.Options {
   const chosen = data.chosen >= 0 ? data.sigma[data.chosen] : null;
   const hasCondition = data.condition.some((c) => c !== null);
-  const axis = { stroke: COLORS.axis, grid: { stroke: COLORS.grid, width: 1 }, ticks: { stroke: COLORS.grid, width: 1 } };
+  const axis = {
+    stroke: COLORS.axis,
+    grid: { stroke: COLORS.grid, width: 1 },
+    ticks: { stroke: COLORS.grid, width: 1 },
+  };
   return {
     width,
     height,
     // x spans the swept sigmas (uPlot would round a log axis out to whole decades)
-    scales: { x: { time: false, distr: 3, range: (_u, lo, hi) => [lo / 1.15, hi * 1.15] }, err: { distr: 3 }, ...(hasCondition ? { cond: { distr: 3 } } : {}) },
+    scales: {
+      x: { time: false, distr: 3, range: (_u, lo, hi) => [lo / 1.15, hi * 1.15] },
+      err: { distr: 3 },
+      ...(hasCondition ? { cond: { distr: 3 } } : {}),
+    },
     legend: { show: true },
     axes: [
       { ...axis, label: 'sigma (world units)' },
-      { ...axis, scale: 'err', label: 'relative error', values: (_u, ticks) => ticks.map((t) => tick(t, (v) => num(v, 2))) },
-      ...(hasCondition ? [{ ...axis, scale: 'cond', side: 1, label: 'condition estimate', grid: { show: false }, values: (_u: uPlot, ticks: number[]) => ticks.map((t) => tick(t, (v) => v.toExponential(0))) }] : []),
+      {
+        ...axis,
+        scale: 'err',
+        label: 'relative error',
+        values: (_u, ticks) => ticks.map((t) => tick(t, (v) => num(v, 2))),
+      },
+      ...(hasCondition
+        ? [
+            {
+              ...axis,
+              scale: 'cond',
+              side: 1,
+              label: 'condition estimate',
+              grid: { show: false },
+              values: (_u: uPlot, ticks: number[]) =>
+                ticks.map((t) => tick(t, (v) => v.toExponential(0))),
+            },
+          ]
+        : []),
     ],
     series: [
       { label: 'sigma', value: (_u, v) => num(v) },
-      { label: 'held-out error', scale: 'err', stroke: COLORS.holdout, width: 2, points: { show: true, size: 6 }, value: (_u, v) => num(v) },
-      { label: 'training error', scale: 'err', stroke: COLORS.train, width: 1, dash: [5, 4], points: { show: true, size: 4 }, value: (_u, v) => num(v) },
-      ...(hasCondition ? [{ label: 'condition', scale: 'cond', stroke: COLORS.condition, width: 1.5, points: { show: true, size: 4 }, value: (_u: uPlot, v: number | null) => num(v) }] : []),
+      {
+        label: 'held-out error',
+        scale: 'err',
+        stroke: COLORS.holdout,
+        width: 2,
+        points: { show: true, size: 6 },
+        value: (_u, v) => num(v),
+      },
+      {
+        label: 'training error',
+        scale: 'err',
+        stroke: COLORS.train,
+        width: 1,
+        dash: [5, 4],
+        points: { show: true, size: 4 },
+        value: (_u, v) => num(v),
+      },
+      ...(hasCondition
+        ? [
+            {
+              label: 'condition',
+              scale: 'cond',
+              stroke: COLORS.condition,
+              width: 1.5,
+              points: { show: true, size: 4 },
+              value: (_u: uPlot, v: number | null) => num(v),
+            },
+          ]
+        : []),
     ],
     hooks: {
       draw: [
@@ -51,7 +110,11 @@ export function chartOptions(data: SweepChartData, width: number, height: number
           ctx.stroke();
           ctx.fillStyle = COLORS.chosen;
           ctx.font = `${11 * devicePixelRatio}px sans-serif`;
-          ctx.fillText(`chosen σ = ${num(chosen)}`, x + 4 * devicePixelRatio, u.bbox.top + 12 * devicePixelRatio);
+          ctx.fillText(
+            `chosen σ = ${num(chosen)}`,
+            x + 4 * devicePixelRatio,
+            u.bbox.top + 12 * devicePixelRatio,
+          );
           ctx.restore();
         },
       ],
@@ -66,8 +129,16 @@ export function chartColumns(data: SweepChartData): uPlot.AlignedData {
 }
 
 /** Draw the chart into `target` (replacing what it held); returns the chart to destroy later. */
-export async function drawSweepChart(target: HTMLElement, data: SweepChartData, width: number, height = 240): Promise<uPlot> {
-  const [{ default: UPlot }] = await Promise.all([import('uplot'), import('uplot/dist/uPlot.min.css')]);
+export async function drawSweepChart(
+  target: HTMLElement,
+  data: SweepChartData,
+  width: number,
+  height = 240,
+): Promise<uPlot> {
+  const [{ default: UPlot }] = await Promise.all([
+    import('uplot'),
+    import('uplot/dist/uPlot.min.css'),
+  ]);
   target.replaceChildren();
   return new UPlot(chartOptions(data, width, height), chartColumns(data), target);
 }

@@ -9,9 +9,15 @@ import type { MessageLine } from './messageLine';
 import type { PresetsClient } from './presetsClient';
 import { shrinkThumbnail } from './thumbnail';
 
-/** "Wind, Shot 12 ,, wind" -> ["Wind", "Shot 12", "wind"] (the server lower-cases and de-duplicates). */
+/**
+ * "Wind, Shot 12 ,, wind" -> ["Wind", "Shot 12", "wind"] (the server lower-cases and
+ * de-duplicates).
+ */
 export function parseTags(text: string): string[] {
-  return text.split(',').map((t) => t.trim()).filter((t) => t.length > 0);
+  return text
+    .split(',')
+    .map((t) => t.trim())
+    .filter((t) => t.length > 0);
 }
 
 export class SaveDialog {
@@ -34,10 +40,26 @@ export class SaveDialog {
   ) {
     const { dialog, body } = dialogShell(doc, 'Save preset', 'save-dialog');
     this.dialog = dialog;
-    this.name = h(doc, 'input', { type: 'text', name: 'name', required: true, maxlength: 120, autocomplete: 'off' });
+    this.name = h(doc, 'input', {
+      type: 'text',
+      name: 'name',
+      required: true,
+      maxlength: 120,
+      autocomplete: 'off',
+    });
     this.description = h(doc, 'textarea', { name: 'description', rows: 3, maxlength: 4000 });
-    this.tags = h(doc, 'input', { type: 'text', name: 'tags', placeholder: 'comma, separated', autocomplete: 'off' });
-    this.author = h(doc, 'input', { type: 'text', name: 'author', maxlength: 120, autocomplete: 'name' });
+    this.tags = h(doc, 'input', {
+      type: 'text',
+      name: 'tags',
+      placeholder: 'comma, separated',
+      autocomplete: 'off',
+    });
+    this.author = h(doc, 'input', {
+      type: 'text',
+      name: 'author',
+      maxlength: 120,
+      autocomplete: 'name',
+    });
     this.saveNew = button(doc, 'Save as new preset', () => void this.save('new'));
     this.saveVersion = button(doc, 'Save as new version', () => void this.save('version'));
     this.versionNote = h(doc, 'p', { class: 'jf-hint' });
@@ -61,7 +83,9 @@ export class SaveDialog {
     if (ref) this.author.value = ref.author;
     this.saveVersion.disabled = ref === null;
     this.versionNote.textContent = ref
-      ? `This scene is version ${ref.version} of "${ref.name}": "Save as new version" keeps every earlier version.`
+      ? `This scene is version ${ref.version} of "${ref.name}": "Save as new version" keeps ` +
+          `every ` +
+          `earlier version.`
       : 'This scene is not in the library yet.';
     openDialog(this.dialog);
     this.name.focus();
@@ -80,7 +104,10 @@ export class SaveDialog {
     this.busy = true;
     try {
       const scene = this.ctx.getScene();
-      const thumbnail = await shrinkThumbnail(this.doc, await this.ctx.captureThumbnail().catch(() => null));
+      const thumbnail = await shrinkThumbnail(
+        this.doc,
+        await this.ctx.captureThumbnail().catch(() => null),
+      );
       const saved =
         mode === 'version' && ref !== null
           ? await this.client.addVersion(ref.id, scene, thumbnail)
@@ -94,7 +121,9 @@ export class SaveDialog {
             });
       this.current.set(presetRef(saved));
       this.ctx.setReadOnlyUntilEdited?.(null);
-      this.messages.show(`Saved "${saved.name}" version ${saved.version.version} (${saved.shareUrl})`);
+      this.messages.show(
+        `Saved "${saved.name}" version ${saved.version.version} (${saved.shareUrl})`,
+      );
       closeDialog(this.dialog);
     } catch (error) {
       this.messages.error('Save failed', error);

@@ -9,12 +9,20 @@ import { checkScene } from '../model/sceneSemantics';
 import { formatSceneErrors } from '../model/validateScene';
 
 export const SCENE_FILE_EXTENSION = '.jetfield.json';
-/** Largest file the import reads (the server's default preset size limit, JETFIELD_MAX_PRESET_BYTES). */
+/**
+ * Largest file the import reads (the server's default preset size limit,
+ * JETFIELD_MAX_PRESET_BYTES).
+ */
 export const MAX_SCENE_FILE_BYTES = 16_000_000;
 
-export type SceneCheck = { readonly ok: true; readonly scene: JetfieldScene } | { readonly ok: false; readonly message: string };
+export type SceneCheck =
+  | { readonly ok: true; readonly scene: JetfieldScene }
+  | { readonly ok: false; readonly message: string };
 
-/** Metadata of a library preset, kept in the file (`name`, `description`, `meta.author`, `meta.tags`). */
+/**
+ * Metadata of a library preset, kept in the file (`name`, `description`, `meta.author`,
+ * `meta.tags`).
+ */
 export interface FileMetadata {
   readonly name?: string;
   readonly description?: string;
@@ -32,10 +40,15 @@ export function checkSceneDocument(value: unknown): SceneCheck {
   }
   const version = (value as { schemaVersion?: unknown }).schemaVersion;
   if (typeof version === 'number' && Number.isInteger(version) && version > SCHEMA_VERSION) {
-    return { ok: false, message: `schemaVersion ${version} is newer than this Jetfield supports (${SCHEMA_VERSION})` };
+    return {
+      ok: false,
+      message: `schemaVersion ${version} is newer than this Jetfield supports (${SCHEMA_VERSION})`,
+    };
   }
   const result = checkScene(value);
-  return result.ok ? { ok: true, scene: result.scene } : { ok: false, message: formatSceneErrors(result.errors) };
+  return result.ok
+    ? { ok: true, scene: result.scene }
+    : { ok: false, message: formatSceneErrors(result.errors) };
 }
 
 /** Parse and check the text of an imported file; the message names the file and the first error. */
@@ -44,16 +57,25 @@ export function parseSceneFile(text: string, fileName: string): SceneCheck {
   try {
     value = JSON.parse(text);
   } catch (error) {
-    return { ok: false, message: `${fileName} was not opened: it is not JSON (${(error as Error).message})` };
+    return {
+      ok: false,
+      message: `${fileName} was not opened: it is not JSON (${(error as Error).message})`,
+    };
   }
   const result = checkSceneDocument(value);
-  return result.ok ? result : { ok: false, message: `${fileName} was not opened: ${result.message}` };
+  return result.ok
+    ? result
+    : { ok: false, message: `${fileName} was not opened: ${result.message}` };
 }
 
 /** Read and check a File (size-limited); nothing is loaded here, the caller decides. */
 export async function readSceneFile(file: Blob & { readonly name: string }): Promise<SceneCheck> {
   if (file.size > MAX_SCENE_FILE_BYTES) {
-    return { ok: false, message: `${file.name} was not opened: it is ${file.size} bytes, the limit is ${MAX_SCENE_FILE_BYTES}` };
+    return {
+      ok: false,
+      message: `${file.name} was not opened: it is ${file.size} bytes, the limit is ` +
+          `${MAX_SCENE_FILE_BYTES}`,
+    };
   }
   return parseSceneFile(await blobText(file), file.name);
 }
@@ -69,8 +91,13 @@ function blobText(blob: Blob): Promise<string> {
   });
 }
 
-/** The scene with the preset's metadata folded in (name, description, meta.author and meta.tags). */
-export function sceneWithMetadata(scene: JetfieldScene, metadata: FileMetadata = {}): JetfieldScene {
+/**
+ * The scene with the preset's metadata folded in (name, description, meta.author and meta.tags).
+ */
+export function sceneWithMetadata(
+  scene: JetfieldScene,
+  metadata: FileMetadata = {},
+): JetfieldScene {
   const out: JetfieldScene = { ...scene };
   if (metadata.name) out.name = metadata.name;
   if (metadata.description) out.description = metadata.description;
@@ -88,8 +115,13 @@ export function sceneFileText(scene: JetfieldScene): string {
   return `${JSON.stringify(scene, null, 2)}\n`;
 }
 
-/** "Tornado for shot 12" -> "Tornado-for-shot-12.jetfield.json" (ASCII letters, digits, - and _). */
+/**
+ * "Tornado for shot 12" -> "Tornado-for-shot-12.jetfield.json" (ASCII letters, digits, - and _).
+ */
 export function sceneFileName(name: string | undefined): string {
-  const slug = (name ?? '').replace(/[^A-Za-z0-9_-]+/g, '-').replace(/^-+|-+$/g, '').slice(0, 60);
+  const slug = (name ?? '')
+    .replace(/[^A-Za-z0-9_-]+/g, '-')
+    .replace(/^-+|-+$/g, '')
+    .slice(0, 60);
   return `${slug || 'scene'}${SCENE_FILE_EXTENSION}`;
 }

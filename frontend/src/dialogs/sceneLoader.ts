@@ -29,14 +29,21 @@ export class SceneLoader {
     }
     this.ctx.replaceScene(checked.scene, `Open preset ${what}`);
     this.current.set(presetRef(preset));
-    this.ctx.setReadOnlyUntilEdited?.(readOnly ? { presetId: preset.id, version: preset.version.version } : null);
-    const migrated = preset.version.migratedFrom === null ? '' : ` (migrated from schemaVersion ${preset.version.migratedFrom})`;
+    this.ctx.setReadOnlyUntilEdited?.(
+      readOnly ? { presetId: preset.id, version: preset.version.version } : null,
+    );
+    const migrated =
+      preset.version.migratedFrom === null
+        ? ''
+        : ` (migrated from schemaVersion ${preset.version.migratedFrom})`;
     const mode = readOnly ? ', read-only until you edit it' : '';
     this.messages.show(`Opened preset ${what}${migrated}${mode}`);
     return true;
   }
 
-  /** Open a scene that is not a library preset (gallery, file, link). `source` names it in messages. */
+  /**
+   * Open a scene that is not a library preset (gallery, file, link). `source` names it in messages.
+   */
   openScene(value: unknown, label: string, source: string): boolean {
     const checked = checkSceneDocument(value);
     if (!checked.ok) {

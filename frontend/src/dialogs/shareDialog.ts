@@ -37,7 +37,12 @@ export class ShareDialog {
       h(doc, 'h3', {}, 'Library link'),
       this.library,
       h(doc, 'h3', {}, 'Link with the scene in the URL'),
-      h(doc, 'p', { class: 'jf-hint' }, 'Works without the library (offline, another Jetfield); only for small scenes.'),
+      h(
+        doc,
+        'p',
+        { class: 'jf-hint' },
+        'Works without the library (offline, another Jetfield); only for small scenes.',
+      ),
       button(doc, 'Copy link with the scene in the URL', () => void this.makeSceneLink()),
       this.sceneSection,
     );
@@ -56,7 +61,12 @@ export class ShareDialog {
     if (ref === null) {
       replaceChildren(
         this.library,
-        h(doc, 'p', { class: 'jf-hint' }, 'Save the scene to the library to get a link colleagues can open.'),
+        h(
+          doc,
+          'p',
+          { class: 'jf-hint' },
+          'Save the scene to the library to get a link colleagues can open.',
+        ),
         button(doc, 'Save to library…', () => this.onSave()),
       );
       return;
@@ -64,28 +74,59 @@ export class ShareDialog {
     replaceChildren(
       this.library,
       h(doc, 'p', {}, `"${ref.name}", version ${ref.version}`),
-      this.linkField('Share link (latest version)', absoluteUrl(this.origin, ref.shareUrl), 'share-link'),
-      this.linkField(`Link to version ${ref.version}`, absoluteUrl(this.origin, ref.versionShareUrl), 'share-version-link'),
+      this.linkField(
+        'Share link (latest version)',
+        absoluteUrl(this.origin, ref.shareUrl),
+        'share-link',
+      ),
+      this.linkField(
+        `Link to version ${ref.version}`,
+        absoluteUrl(this.origin, ref.versionShareUrl),
+        'share-version-link',
+      ),
     );
   }
 
   private linkField(label: string, url: string, testId: string): HTMLElement {
     const doc = this.doc;
-    const input = h(doc, 'input', { type: 'text', readonly: true, 'data-testid': testId, spellcheck: 'false' });
+    const input = h(doc, 'input', {
+      type: 'text',
+      readonly: true,
+      'data-testid': testId,
+      spellcheck: 'false',
+    });
     input.value = url;
     input.addEventListener('focus', () => input.select());
-    return h(doc, 'div', { class: 'jf-link' }, labelled(doc, label, input), button(doc, 'Copy', () => void this.copy(url, input)));
+    return h(
+      doc,
+      'div',
+      { class: 'jf-link' },
+      labelled(doc, label, input),
+      button(doc, 'Copy', () => void this.copy(url, input)),
+    );
   }
 
   private async makeSceneLink(): Promise<void> {
     try {
       const result = await sceneLink(this.ctx.getScene(), `${this.origin}/`);
       if (!result.ok) {
-        replaceChildren(this.sceneSection, h(this.doc, 'p', { class: 'jf-error', role: 'alert', 'data-testid': 'scene-link-error' }, result.message));
+        replaceChildren(
+          this.sceneSection,
+          h(
+            this.doc,
+            'p',
+            { class: 'jf-error', role: 'alert', 'data-testid': 'scene-link-error' },
+            result.message,
+          ),
+        );
         this.messages.show(result.message, 'error');
         return;
       }
-      const field = this.linkField(`Scene link (${result.payloadLength} characters)`, result.url, 'scene-link');
+      const field = this.linkField(
+        `Scene link (${result.payloadLength} characters)`,
+        result.url,
+        'scene-link',
+      );
       replaceChildren(this.sceneSection, field);
       await this.copy(result.url, field.querySelector('input'));
     } catch (error) {
@@ -101,7 +142,9 @@ export class ShareDialog {
     } catch {
       input?.focus();
       input?.select();
-      this.messages.show('Could not copy automatically: the link is selected, press Ctrl+C to copy it');
+      this.messages.show(
+        'Could not copy automatically: the link is selected, press Ctrl+C to copy it',
+      );
     }
   }
 }

@@ -19,7 +19,9 @@ export type LinkResult =
   | { readonly ok: true; readonly url: string; readonly payloadLength: number }
   | { readonly ok: false; readonly message: string };
 
-export type DecodeResult = { readonly ok: true; readonly scene: JetfieldScene } | { readonly ok: false; readonly message: string };
+export type DecodeResult =
+  | { readonly ok: true; readonly scene: JetfieldScene }
+  | { readonly ok: false; readonly message: string };
 
 export const MESSAGES = {
   noScene: 'This link holds no scene.',
@@ -30,19 +32,22 @@ export const MESSAGES = {
 } as const;
 
 export function newerFormatMessage(format: number | string): string {
-  return `This link was made by a newer Jetfield (link format ${format}); this one reads format ${SHARE_LINK_FORMAT}.`;
+  return `This link was made by a newer Jetfield (link format ${format}); this one reads format ` +
+      `${SHARE_LINK_FORMAT}.`;
 }
 
 export function tooLargeMessage(length: number): string {
   return (
-    `This scene is too large for a link (${length} characters, the limit is ${MAX_PAYLOAD_CHARS}). ` +
+    `This scene is too large for a link (${length} characters, the limit is ` +
+      `${MAX_PAYLOAD_CHARS}). ` +
     'Save it to the library and share the /p/… link, or export a .jetfield.json file.'
   );
 }
 
 function base64url(bytes: Uint8Array): string {
   let binary = '';
-  for (let i = 0; i < bytes.length; i += 0x8000) binary += String.fromCharCode(...bytes.subarray(i, i + 0x8000));
+  for (let i = 0; i < bytes.length; i += 0x8000)
+    binary += String.fromCharCode(...bytes.subarray(i, i + 0x8000));
   return btoa(binary).replace(/\+/g, '-').replace(/\//g, '_').replace(/=+$/, '');
 }
 
@@ -54,15 +59,23 @@ function fromBase64url(text: string): Uint8Array | null {
   return bytes;
 }
 
-/** Push `bytes` through a (de)compression stream; 'too-large' once the output passes `limit` bytes. */
-async function transform(bytes: Uint8Array, stream: CompressionStream | DecompressionStream, limit: number): Promise<Uint8Array | 'too-large'> {
+/**
+ * Push `bytes` through a (de)compression stream; 'too-large' once the output passes `limit` bytes.
+ */
+async function transform(
+  bytes: Uint8Array,
+  stream: CompressionStream | DecompressionStream,
+  limit: number,
+): Promise<Uint8Array | 'too-large'> {
   const source = new ReadableStream<Uint8Array>({
     start(controller) {
       controller.enqueue(bytes);
       controller.close();
     },
   });
-  const reader = source.pipeThrough(stream as unknown as ReadableWritablePair<Uint8Array, Uint8Array>).getReader();
+  const reader = source
+    .pipeThrough(stream as unknown as ReadableWritablePair<Uint8Array, Uint8Array>)
+    .getReader();
   const chunks: Uint8Array[] = [];
   let total = 0;
   for (;;) {
@@ -85,12 +98,19 @@ async function transform(bytes: Uint8Array, stream: CompressionStream | Decompre
 }
 
 async function deflateRaw(bytes: Uint8Array): Promise<Uint8Array> {
-  const out = await transform(bytes, new CompressionStream('deflate-raw'), Number.POSITIVE_INFINITY);
+  const out = await transform(
+    bytes,
+    new CompressionStream('deflate-raw'),
+    Number.POSITIVE_INFINITY,
+  );
   return out as Uint8Array;
 }
 
 /** Inflate, stopping past `limit` bytes: null when the stream is corrupt. */
-async function inflateRaw(bytes: Uint8Array, limit: number): Promise<Uint8Array | null | 'too-large'> {
+async function inflateRaw(
+  bytes: Uint8Array,
+  limit: number,
+): Promise<Uint8Array | null | 'too-large'> {
   try {
     return await transform(bytes, new DecompressionStream('deflate-raw'), limit);
   } catch {
@@ -107,7 +127,8 @@ export async function encodeScenePayload(scene: JetfieldScene): Promise<string> 
 /** The link `<base>#s=<payload>`, or the spec's refusal when the payload is over the limit. */
 export async function sceneLink(scene: JetfieldScene, base: string): Promise<LinkResult> {
   const payload = await encodeScenePayload(scene);
-  if (payload.length > MAX_PAYLOAD_CHARS) return { ok: false, message: tooLargeMessage(payload.length) };
+  if (payload.length > MAX_PAYLOAD_CHARS)
+    return { ok: false, message: tooLargeMessage(payload.length) };
   const root = base.split('#')[0];
   return { ok: true, url: `${root}#${SCENE_PARAM}=${payload}`, payloadLength: payload.length };
 }
@@ -126,8 +147,10 @@ export function payloadFromHash(hash: string): string | null {
 export async function decodeScenePayload(payload: string | null): Promise<DecodeResult> {
   const match = payload === null ? null : /^(\d+)\.(.*)$/s.exec(payload);
   if (payload === null || match === null) return { ok: false, message: MESSAGES.noScene };
-  if (match[1] !== String(SHARE_LINK_FORMAT)) return { ok: false, message: newerFormatMessage(match[1]) };
-  if (payload.length > MAX_PAYLOAD_CHARS) return { ok: false, message: tooLargeMessage(payload.length) };
+  if (match[1] !== String(SHARE_LINK_FORMAT))
+    return { ok: false, message: newerFormatMessage(match[1]) };
+  if (payload.length > MAX_PAYLOAD_CHARS)
+    return { ok: false, message: tooLargeMessage(payload.length) };
   const bytes = fromBase64url(match[2]);
   if (bytes === null) return { ok: false, message: MESSAGES.notBase64 };
   const inflated = await inflateRaw(bytes, MAX_INFLATED_BYTES);
@@ -139,7 +162,10 @@ export async function decodeScenePayload(payload: string | null): Promise<Decode
   } catch {
     return { ok: false, message: MESSAGES.notScene };
   }
-  if (typeof value !== 'object' || value === null || Array.isArray(value)) return { ok: false, message: MESSAGES.notScene };
+  if (typeof value !== 'object' || value === null || Array.isArray(value))
+    return { ok: false, message: MESSAGES.notScene };
   const checked = checkSceneDocument(value);
-  return checked.ok ? checked : { ok: false, message: `This link's scene was not opened: ${checked.message}` };
+  return checked.ok
+    ? checked
+    : { ok: false, message: `This link's scene was not opened: ${checked.message}` };
 }

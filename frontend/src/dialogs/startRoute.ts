@@ -27,7 +27,8 @@ function positiveInt(text: string | null | undefined): number | null {
 export function parseStartRoute(location: LocationLike): StartRoute {
   const match = SHARE_PATH.exec(location.pathname);
   if (match !== null) {
-    const version = positiveInt(match[2]) ?? positiveInt(new URLSearchParams(location.search).get('v'));
+    const version =
+      positiveInt(match[2]) ?? positiveInt(new URLSearchParams(location.search).get('v'));
     return { kind: 'preset', id: match[1], version };
   }
   const payload = payloadFromHash(location.hash);

@@ -17,7 +17,11 @@ function loadImage(doc: Document, src: string): Promise<HTMLImageElement> {
 }
 
 /** A PNG data URL at most `width` pixels wide, or null when there is no usable capture. */
-export async function shrinkThumbnail(doc: Document, dataUrl: string | null, width: number = THUMBNAIL_WIDTH): Promise<string | null> {
+export async function shrinkThumbnail(
+  doc: Document,
+  dataUrl: string | null,
+  width: number = THUMBNAIL_WIDTH,
+): Promise<string | null> {
   if (dataUrl === null || !dataUrl.startsWith('data:image/png;base64,')) return null;
   try {
     const image = await loadImage(doc, dataUrl);

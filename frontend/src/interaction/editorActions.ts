@@ -19,8 +19,13 @@ export interface ActionContext {
 }
 
 /** Offset of duplicates: 5 % of the box to the right and down. */
-export function duplicateOffset(bounds: { min: readonly number[]; max: readonly number[] }): number[] {
-  return bounds.min.map((lo, i) => (i === 0 ? 0.05 * (bounds.max[i] - lo) : i === 1 ? -0.05 * (bounds.max[i] - lo) : 0));
+export function duplicateOffset(bounds: {
+  min: readonly number[];
+  max: readonly number[];
+}): number[] {
+  return bounds.min.map((lo, i) =>
+    i === 0 ? 0.05 * (bounds.max[i] - lo) : i === 1 ? -0.05 * (bounds.max[i] - lo) : 0,
+  );
 }
 
 export function runEditorAction(action: EditorAction, ctx: ActionContext): void {
@@ -57,7 +62,11 @@ export function runEditorAction(action: EditorAction, ctx: ActionContext): void 
       return;
     case 'duplicate': {
       if (particles.length + elements.length === 0) return;
-      const command = new DuplicateCommand(doc, { particles, elements }, duplicateOffset(doc.scene.bounds));
+      const command = new DuplicateCommand(
+        doc,
+        { particles, elements },
+        duplicateOffset(doc.scene.bounds),
+      );
       history.execute(command);
       doc.select({ particles: command.newParticleKeys, elements: command.newElementKeys });
       return;

@@ -8,8 +8,14 @@ import type { EditorDocument, Particle } from '../model/document';
 import { ControlPointDrag, ParticleDrag } from '../model/drag';
 import { Emitter } from '../model/emitter';
 import type { History } from '../model/history';
-import type { PointerHandler, ViewportPointer } from '../view/viewport';
-import { indicesInRect, nearestWithin, rectFromCorners, type ScreenPoint, type ScreenRect } from './picking';
+import {
+  indicesInRect,
+  nearestWithin,
+  rectFromCorners,
+  type ScreenPoint,
+  type ScreenRect,
+} from './picking';
+import type { PointerHandler, ViewportPointer } from './pointer';
 import { type SnapSettings, snappedOffset, snapPoint } from './snapping';
 
 export type Tool = 'select' | 'add' | 'curve';
@@ -35,8 +41,21 @@ export const CLICK_SLOP_PX = 4;
 
 type Gesture =
   | { kind: 'click'; start: ScreenPoint; shift: boolean }
-  | { kind: 'particles'; start: ScreenPoint; startWorld: number[]; anchor: number[]; keys: string[]; drag: ParticleDrag | null }
-  | { kind: 'handle'; start: ScreenPoint; key: string; index: number; drag: ControlPointDrag | null }
+  | {
+      kind: 'particles';
+      start: ScreenPoint;
+      startWorld: number[];
+      anchor: number[];
+      keys: string[];
+      drag: ParticleDrag | null;
+    }
+  | {
+      kind: 'handle';
+      start: ScreenPoint;
+      key: string;
+      index: number;
+      drag: ControlPointDrag | null;
+    }
   | { kind: 'box'; start: ScreenPoint; shift: boolean; rect: ScreenRect | null };
 
 export interface ControllerOptions {
@@ -47,7 +66,12 @@ export interface ControllerOptions {
 }
 
 export function defaultParticle(position: number[], dim: 2 | 3): Particle {
-  return { position: position as Particle['position'], sigma: 0.5, order: 0, momentum: (dim === 2 ? [1, 0] : [1, 0, 0]) as Particle['momentum'] };
+  return {
+    position: position as Particle['position'],
+    sigma: 0.5,
+    order: 0,
+    momentum: (dim === 2 ? [1, 0] : [1, 0, 0]) as Particle['momentum'],
+  };
 }
 
 export class EditorController implements PointerHandler {
@@ -116,11 +140,21 @@ export class EditorController implements PointerHandler {
     const handle = this.pickHandle(at);
     if (handle) {
       this.doc.select({ elements: [handle.key] });
-      this.gesture = { kind: 'handle', start: at, key: handle.key, index: handle.index, drag: null };
+      this.gesture = {
+        kind: 'handle',
+        start: at,
+        key: handle.key,
+        index: handle.index,
+        drag: null,
+      };
       return true;
     }
     const keys = this.doc.state.particleKeys;
-    const hit = nearestWithin(this.doc.scene.particles.map((p) => this.screen(p.position)), at, PICK_RADIUS_PX);
+    const hit = nearestWithin(
+      this.doc.scene.particles.map((p) => this.screen(p.position)),
+      at,
+      PICK_RADIUS_PX,
+    );
     if (hit >= 0) {
       const key = keys[hit];
       if (e.shiftKey) {
@@ -131,10 +165,23 @@ export class EditorController implements PointerHandler {
       if (!this.doc.selection.particles.includes(key)) this.doc.select({ particles: [key] });
       const world = this.view.clientToPlane(at.x, at.y);
       const anchor = [...this.doc.scene.particles[hit].position];
-      this.gesture = world ? { kind: 'particles', start: at, startWorld: world, anchor, keys: [...this.doc.selection.particles], drag: null } : null;
+      this.gesture = world
+        ? {
+            kind: 'particles',
+            start: at,
+            startWorld: world,
+            anchor,
+            keys: [...this.doc.selection.particles],
+            drag: null,
+          }
+        : null;
       return true;
     }
-    const gen = nearestWithin(this.generated.map((g) => this.screen(g.position)), at, PICK_RADIUS_PX);
+    const gen = nearestWithin(
+      this.generated.map((g) => this.screen(g.position)),
+      at,
+      PICK_RADIUS_PX,
+    );
     if (gen >= 0) {
       const elementKey = this.generated[gen].elementKey;
       if (e.shiftKey) this.doc.toggleSelection({ elements: [elementKey] });
@@ -205,8 +252,15 @@ export class EditorController implements PointerHandler {
           return;
         }
         const keys = this.doc.state.particleKeys;
-        const inside = indicesInRect(this.doc.scene.particles.map((p) => this.screen(p.position)), g.rect).map((i) => keys[i]);
-        if (g.shift) this.doc.select({ particles: [...this.doc.selection.particles, ...inside], elements: this.doc.selection.elements });
+        const inside = indicesInRect(
+          this.doc.scene.particles.map((p) => this.screen(p.position)),
+          g.rect,
+        ).map((i) => keys[i]);
+        if (g.shift)
+          this.doc.select({
+            particles: [...this.doc.selection.particles, ...inside],
+            elements: this.doc.selection.elements,
+          });
         else this.doc.select({ particles: inside });
         return;
       }
@@ -246,9 +300,16 @@ export class EditorController implements PointerHandler {
     const keys = this.doc.state.elementKeys;
     const items: { key: string; index: number; p: ScreenPoint }[] = [];
     elements.forEach((el, i) => {
-      if (el.type === 'curve') el.controlPoints.forEach((cp, index) => items.push({ key: keys[i], index, p: this.screen(cp) }));
+      if (el.type === 'curve')
+        el.controlPoints.forEach((cp, index) =>
+          items.push({ key: keys[i], index, p: this.screen(cp) }),
+        );
     });
-    const hit = nearestWithin(items.map((it) => it.p), at, PICK_RADIUS_PX);
+    const hit = nearestWithin(
+      items.map((it) => it.p),
+      at,
+      PICK_RADIUS_PX,
+    );
     return hit >= 0 ? { key: items[hit].key, index: items[hit].index } : null;
   }
 

@@ -12,8 +12,15 @@ export interface ScreenRect {
   readonly bottom: number;
 }
 
-/** Index of the point nearest to `at` within `radius` pixels, or -1. Ties go to the later point (drawn on top). */
-export function nearestWithin(points: readonly ScreenPoint[], at: ScreenPoint, radius: number): number {
+/**
+ * Index of the point nearest to `at` within `radius` pixels, or -1. Ties go to the later point
+ * (drawn on top).
+ */
+export function nearestWithin(
+  points: readonly ScreenPoint[],
+  at: ScreenPoint,
+  radius: number,
+): number {
   if (!(radius >= 0)) throw new RangeError(`radius must be >= 0, got ${radius}`);
   let best = -1;
   let bestDistance = Infinity;
@@ -29,7 +36,12 @@ export function nearestWithin(points: readonly ScreenPoint[], at: ScreenPoint, r
 
 /** The rectangle spanned by two corners (any order). */
 export function rectFromCorners(a: ScreenPoint, b: ScreenPoint): ScreenRect {
-  return { left: Math.min(a.x, b.x), right: Math.max(a.x, b.x), top: Math.min(a.y, b.y), bottom: Math.max(a.y, b.y) };
+  return {
+    left: Math.min(a.x, b.x),
+    right: Math.max(a.x, b.x),
+    top: Math.min(a.y, b.y),
+    bottom: Math.max(a.y, b.y),
+  };
 }
 
 /** Indices of the points inside `rect` (edges included). */

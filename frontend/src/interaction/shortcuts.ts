@@ -21,16 +21,28 @@ export interface Shortcut {
 }
 
 export const SHORTCUTS: readonly Shortcut[] = [
-  { action: 'tool-select', keys: 'V', description: 'Select tool: click, Shift+click, drag a box; drag to move' },
+  {
+    action: 'tool-select',
+    keys: 'V',
+    description: 'Select tool: click, Shift+click, drag a box; drag to move',
+  },
   { action: 'tool-add', keys: 'A', description: 'Add tool: click to add a particle' },
-  { action: 'tool-curve', keys: 'C', description: 'Curve tool: click control points, Enter to finish' },
+  {
+    action: 'tool-curve',
+    keys: 'C',
+    description: 'Curve tool: click control points, Enter to finish',
+  },
   { action: 'finish-curve', keys: 'Enter', description: 'Finish the curve being drawn' },
   { action: 'cancel', keys: 'Esc', description: 'Cancel the curve or drag; close this help' },
   { action: 'delete', keys: 'Delete', description: 'Delete the selection' },
   { action: 'duplicate', keys: 'Ctrl+D', description: 'Duplicate the selection' },
   { action: 'undo', keys: 'Ctrl+Z', description: 'Undo' },
   { action: 'redo', keys: 'Ctrl+Shift+Z', description: 'Redo (also Ctrl+Y)' },
-  { action: 'toggle-snap', keys: 'G', description: 'Grid snap on / off for placing and dragging (step in the scene panel)' },
+  {
+    action: 'toggle-snap',
+    keys: 'G',
+    description: 'Grid snap on / off for placing and dragging (step in the scene panel)',
+  },
   { action: 'help', keys: '?', description: 'Show or hide this list' },
 ];
 
@@ -82,5 +94,7 @@ export function isTextEntry(target: unknown): boolean {
   if (!el || typeof el.tagName !== 'string') return false;
   const tag = el.tagName.toUpperCase();
   if (tag === 'TEXTAREA' || tag === 'SELECT' || el.isContentEditable) return true;
-  return tag === 'INPUT' && !['checkbox', 'radio', 'button', 'range'].includes(String(el.type ?? 'text'));
+  return (
+    tag === 'INPUT' && !['checkbox', 'radio', 'button', 'range'].includes(String(el.type ?? 'text'))
+  );
 }

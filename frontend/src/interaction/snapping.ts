@@ -9,11 +9,15 @@ import { Emitter } from '../model/emitter';
 export const DEFAULT_SNAP_STEP = 0.25;
 
 function checkStep(step: number): number {
-  if (!(typeof step === 'number' && step > 0 && Number.isFinite(step))) throw new RangeError(`snap step must be a number > 0, got ${step}`);
+  if (!(typeof step === 'number' && step > 0 && Number.isFinite(step)))
+    throw new RangeError(`snap step must be a number > 0, got ${step}`);
   return step;
 }
 
-/** Round to the nearest multiple of `step` (12 significant digits, so 0.1 steps print as 0.3, not 0.30000000000000004). */
+/**
+ * Round to the nearest multiple of `step` (12 significant digits, so 0.1 steps print as 0.3, not
+ * 0.30000000000000004).
+ */
 export function snapValue(x: number, step: number): number {
   checkStep(step);
   return Number((Math.round(x / step) * step).toPrecision(12)) + 0;
@@ -24,8 +28,16 @@ export function snapPoint(point: readonly number[], step: number, axes = point.l
   return point.map((x, i) => (i < axes ? snapValue(x, step) : x));
 }
 
-/** The offset that puts `anchor + offset` on the grid (first `axes` coordinates; the others pass through). */
-export function snappedOffset(anchor: readonly number[], offset: readonly number[], step: number, axes = anchor.length): number[] {
+/**
+ * The offset that puts `anchor + offset` on the grid (first `axes` coordinates; the others pass
+ * through).
+ */
+export function snappedOffset(
+  anchor: readonly number[],
+  offset: readonly number[],
+  step: number,
+  axes = anchor.length,
+): number[] {
   return anchor.map((a, i) => (i < axes ? snapValue(a + offset[i], step) - a : offset[i]));
 }
 

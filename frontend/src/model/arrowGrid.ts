@@ -32,11 +32,17 @@ export interface ArrowSamples {
 }
 
 /** Grid cell centres (count, 3) over the box's x/y extent at z = planeZ (0 in 2D). */
-export function arrowGridPoints(bounds: ArrowGridOptions['bounds'], along = 24, planeZ = 0): { points: Float32Array; cell: number; nx: number; ny: number } {
-  if (!(Number.isInteger(along) && along >= 1)) throw new RangeError(`along must be an integer >= 1, got ${along}`);
+export function arrowGridPoints(
+  bounds: ArrowGridOptions['bounds'],
+  along = 24,
+  planeZ = 0,
+): { points: Float32Array; cell: number; nx: number; ny: number } {
+  if (!(Number.isInteger(along) && along >= 1))
+    throw new RangeError(`along must be an integer >= 1, got ${along}`);
   const wx = bounds.max[0] - bounds.min[0];
   const wy = bounds.max[1] - bounds.min[1];
-  if (!(wx > 0 && wy > 0)) throw new RangeError(`bounds must have min < max, got ${JSON.stringify(bounds)}`);
+  if (!(wx > 0 && wy > 0))
+    throw new RangeError(`bounds must have min < max, got ${JSON.stringify(bounds)}`);
   const cell = Math.max(wx, wy) / along;
   const nx = Math.max(1, Math.round(wx / cell));
   const ny = Math.max(1, Math.round(wy / cell));
@@ -53,7 +59,11 @@ export function arrowGridPoints(bounds: ArrowGridOptions['bounds'], along = 24, 
 }
 
 export function sampleArrows(field: VelocityField, options: ArrowGridOptions): ArrowSamples {
-  const { points, cell } = arrowGridPoints(options.bounds, options.along ?? 24, options.planeZ ?? 0);
+  const { points, cell } = arrowGridPoints(
+    options.bounds,
+    options.along ?? 24,
+    options.planeZ ?? 0,
+  );
   const fill = options.fill ?? 0.9;
   const count = points.length / 3;
   const d = field.dim;
@@ -73,5 +83,13 @@ export function sampleArrows(field: VelocityField, options: ArrowGridOptions): A
     speeds[k] = Math.sqrt(s2);
     if (speeds[k] > maxSpeed) maxSpeed = speeds[k];
   }
-  return { count, positions: points, vectors, speeds, maxSpeed, cell, lengthPerSpeed: maxSpeed > 0 ? (fill * cell) / maxSpeed : 0 };
+  return {
+    count,
+    positions: points,
+    vectors,
+    speeds,
+    maxSpeed,
+    cell,
+    lengthPerSpeed: maxSpeed > 0 ? (fill * cell) / maxSpeed : 0,
+  };
 }

@@ -43,25 +43,36 @@ export type RestoreResult =
 export const DEFAULT_AUTOSAVE_KEY = 'jetfield.scene';
 
 /** Read and check the stored scene without touching any document. */
-export function readStoredScene(storage: StorageLike, key: string = DEFAULT_AUTOSAVE_KEY): RestoreResult {
+export function readStoredScene(
+  storage: StorageLike,
+  key: string = DEFAULT_AUTOSAVE_KEY,
+): RestoreResult {
   let text: string | null;
   try {
     text = storage.getItem(key);
   } catch (error) {
-    return { status: 'refused', message: `cannot read the autosaved scene: ${(error as Error).message}` };
+    return {
+      status: 'refused',
+      message: `cannot read the autosaved scene: ${(error as Error).message}`,
+    };
   }
   if (text === null) return { status: 'empty' };
   let value: unknown;
   try {
     value = JSON.parse(text);
   } catch {
-    return { status: 'refused', message: 'the autosaved scene is not JSON; it was kept aside and the current scene is unchanged' };
+    return {
+      status: 'refused',
+      message:
+        'the autosaved scene is not JSON; it was kept aside and the current scene is unchanged',
+    };
   }
   const result = checkScene(value);
   if (!result.ok) {
     return {
       status: 'refused',
-      message: `the autosaved scene is not valid (${formatSceneErrors(result.errors)}); it was kept aside and the current scene is unchanged`,
+      message: `the autosaved scene is not valid (${formatSceneErrors(result.errors)}); it was ` +
+          `kept aside and the current scene is unchanged`,
     };
   }
   return { status: 'restored', scene: result.scene };
@@ -76,7 +87,11 @@ export class Autosave {
   private readonly stop: () => void;
   private readonly sidecar: AutosaveSidecar | null;
 
-  constructor(private readonly doc: EditorDocument, private readonly storage: StorageLike, options: AutosaveOptions = {}) {
+  constructor(
+    private readonly doc: EditorDocument,
+    private readonly storage: StorageLike,
+    options: AutosaveOptions = {},
+  ) {
     this.key = options.key ?? DEFAULT_AUTOSAVE_KEY;
     this.delayMs = options.delayMs ?? 500;
     if (!(this.delayMs >= 0)) throw new RangeError(`delayMs must be >= 0, got ${this.delayMs}`);
@@ -136,7 +151,8 @@ export class Autosave {
   private save(): void {
     try {
       this.storage.setItem(this.key, JSON.stringify(this.doc.scene));
-      if (this.sidecar) this.storage.setItem(`${this.key}.editor`, JSON.stringify(this.sidecar.save(this.doc)));
+      if (this.sidecar)
+        this.storage.setItem(`${this.key}.editor`, JSON.stringify(this.sidecar.save(this.doc)));
     } catch (error) {
       this.onError(`autosave failed: ${(error as Error).message}`);
     }
@@ -145,7 +161,7 @@ export class Autosave {
   /** Editor state is a convenience: unreadable state is dropped, the scene stays. */
   private restoreSidecar(): void {
     if (!this.sidecar) return;
-    let value: unknown = null;
+    let value: unknown;
     try {
       const text = this.storage.getItem(`${this.key}.editor`);
       value = text === null ? null : JSON.parse(text);

@@ -23,18 +23,30 @@ export interface Selection {
 export interface DocumentEvents {
   /**
    * The state changed; `revision` increases by one on every change. `reason` is the command type,
-   * "preview"/"cancel" (model/drag.ts), "gestureEnd" (endGesture) or "reset". `gestureStep`: one step of a gesture in
-   * progress (a drag preview, a slider being dragged), more are coming; its last step is not one.
+   * "preview"/"cancel" (model/drag.ts), "gestureEnd" (endGesture) or "reset". `gestureStep`: one
+   * step of a gesture in progress (a drag preview, a slider being dragged), more are coming; its
+   * last step is not one.
    */
-  changed: { state: DocState; scene: JetfieldScene; revision: number; reason: string; gestureStep: boolean };
+  changed: {
+    state: DocState;
+    scene: JetfieldScene;
+    revision: number;
+    reason: string;
+    gestureStep: boolean;
+  };
   selectionChanged: Selection;
 }
 
 /** An empty scene of dimension `dim` (the "new scene" of the editor; a = 1, divergence-free). */
 export function emptyScene(dim: 2 | 3, bounds?: JetfieldScene['bounds']): JetfieldScene {
   if (dim !== 2 && dim !== 3) throw new RangeError(`dim must be 2 or 3, got ${dim}`);
-  const box = bounds ?? (dim === 2 ? { min: [-3, -3], max: [3, 3] } : { min: [-3, -3, -3], max: [3, 3, 3] });
-  if (box.min.length !== dim || box.max.length !== dim || !box.min.every((lo, i) => lo < box.max[i])) {
+  const box =
+    bounds ?? (dim === 2 ? { min: [-3, -3], max: [3, 3] } : { min: [-3, -3, -3], max: [3, 3, 3] });
+  if (
+    box.min.length !== dim ||
+    box.max.length !== dim ||
+    !box.min.every((lo, i) => lo < box.max[i])
+  ) {
     throw new RangeError(`bounds must be ${dim}D with min < max, got ${JSON.stringify(box)}`);
   }
   return {
@@ -52,13 +64,18 @@ const EMPTY_SELECTION: Selection = { particles: [], elements: [] };
 function checkKeys(state: DocState): void {
   const { scene, particleKeys, elementKeys } = state;
   if (particleKeys.length !== scene.particles.length) {
-    throw new RangeError(`particleKeys must have ${scene.particles.length} entries, got ${particleKeys.length}`);
+    throw new RangeError(
+      `particleKeys must have ${scene.particles.length} entries, got ${particleKeys.length}`,
+    );
   }
   if (elementKeys.length !== scene.elements.length) {
-    throw new RangeError(`elementKeys must have ${scene.elements.length} entries, got ${elementKeys.length}`);
+    throw new RangeError(
+      `elementKeys must have ${scene.elements.length} entries, got ${elementKeys.length}`,
+    );
   }
   const all = [...particleKeys, ...elementKeys];
-  if (new Set(all).size !== all.length) throw new RangeError(`keys must be unique, got ${JSON.stringify(all)}`);
+  if (new Set(all).size !== all.length)
+    throw new RangeError(`keys must be unique, got ${JSON.stringify(all)}`);
 }
 
 /** The change reason of a drag step (model/drag.ts): a gesture step, more are coming. */
@@ -175,15 +192,26 @@ export class EditorDocument {
     this.rev += 1;
     const gestureStep = reason === PREVIEW_REASON || this.gestureSteps > 0;
     this.inGesture = gestureStep;
-    this.events.emit('changed', { state, scene: state.scene, revision: this.rev, reason, gestureStep });
+    this.events.emit('changed', {
+      state,
+      scene: state.scene,
+      revision: this.rev,
+      reason,
+      gestureStep,
+    });
     const particles = this.selected.particles.filter((k) => state.particleKeys.includes(k));
     const elements = this.selected.elements.filter((k) => state.elementKeys.includes(k));
-    if (particles.length !== this.selected.particles.length || elements.length !== this.selected.elements.length) {
+    if (
+      particles.length !== this.selected.particles.length ||
+      elements.length !== this.selected.elements.length
+    ) {
       this.select({ particles, elements });
     }
   }
 
-  /** Start over from `scene` with fresh keys, outside the history (loading, restoring an autosave). */
+  /**
+   * Start over from `scene` with fresh keys, outside the history (loading, restoring an autosave).
+   */
   reset(scene: JetfieldScene): void {
     this.selected = EMPTY_SELECTION;
     this.apply(this.keyed(scene), 'reset');

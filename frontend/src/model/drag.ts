@@ -21,7 +21,10 @@ export class ParticleDrag {
   private to: Vec[];
   private open = true;
 
-  private constructor(private readonly doc: EditorDocument, keys: readonly string[]) {
+  private constructor(
+    private readonly doc: EditorDocument,
+    keys: readonly string[],
+  ) {
     if (keys.length === 0) throw new RangeError('keys must name at least one particle');
     this.keys = [...keys];
     this.from = keys.map((k) => [...doc.particle(k).position]);
@@ -55,7 +58,10 @@ export class ParticleDrag {
   /** Pointer-move with explicit positions, one per key (e.g. from TransformControls). */
   moveTo(positions: readonly Vec[]): void {
     if (!this.open) throw new Error('drag already ended');
-    if (positions.length !== this.keys.length) throw new RangeError(`positions must have ${this.keys.length} entries, got ${positions.length}`);
+    if (positions.length !== this.keys.length)
+      throw new RangeError(
+        `positions must have ${this.keys.length} entries, got ${positions.length}`,
+      );
     this.to = positions.map((p, i) => checkVector(`positions[${i}]`, p, this.doc.scene.dim));
     if (this.lost) return;
     this.doc.apply(placed(this.doc.state, this.keys, this.to), PREVIEW_REASON);
@@ -89,11 +95,17 @@ export class ControlPointDrag {
   private to: Vec;
   private open = true;
 
-  private constructor(private readonly doc: EditorDocument, readonly key: string, readonly index: number) {
+  private constructor(
+    private readonly doc: EditorDocument,
+    readonly key: string,
+    readonly index: number,
+  ) {
     const element = doc.element(key);
-    if (element.type !== 'curve') throw new RangeError(`element ${JSON.stringify(element.id)} is not a curve`);
+    if (element.type !== 'curve')
+      throw new RangeError(`element ${JSON.stringify(element.id)} is not a curve`);
     const point = element.controlPoints[index];
-    if (point === undefined) throw new RangeError(`index must be in 0..${element.controlPoints.length - 1}, got ${index}`);
+    if (point === undefined)
+      throw new RangeError(`index must be in 0..${element.controlPoints.length - 1}, got ${index}`);
     this.from = [...point];
     this.to = [...point];
   }
@@ -136,6 +148,9 @@ export class ControlPointDrag {
     if (!this.open) return;
     this.open = false;
     if (this.lost) return;
-    this.doc.apply(withControlPoint(this.doc.state, this.key, this.index, this.from), CANCEL_REASON);
+    this.doc.apply(
+      withControlPoint(this.doc.state, this.key, this.index, this.from),
+      CANCEL_REASON,
+    );
   }
 }

@@ -19,7 +19,9 @@ export class Emitter<Events extends object> {
     this.listeners.get(type)?.delete(listener as Listener<never>);
   }
 
-  /** Call every listener of `type` in subscription order (a snapshot: safe to unsubscribe inside). */
+  /**
+   * Call every listener of `type` in subscription order (a snapshot: safe to unsubscribe inside).
+   */
   emit<K extends keyof Events>(type: K, payload: Events[K]): void {
     const set = this.listeners.get(type);
     if (!set) return;

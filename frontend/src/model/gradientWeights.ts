@@ -59,7 +59,11 @@ export class WeightMemory {
   private readonly entries = new Map<string, Entry[]>();
 
   /** Weights `weights` were applied to particle `key` as `matrix`. */
-  remember(key: string, weights: Readonly<Table3DWeights>, matrix: readonly (readonly number[])[]): void {
+  remember(
+    key: string,
+    weights: Readonly<Table3DWeights>,
+    matrix: readonly (readonly number[])[],
+  ): void {
     const entry: Entry = { weights: { ...weights }, matrix: checkMatrix('matrix', matrix, 3) };
     const list = (this.entries.get(key) ?? []).filter((e) => !sameMatrix(e.matrix, entry.matrix));
     list.unshift(entry);
@@ -74,10 +78,19 @@ export class WeightMemory {
 
   /** The remembered entries of each particle, in scene order (null where none). */
   toJSON(particleKeys: readonly string[]): (Entry[] | null)[] {
-    return particleKeys.map((k) => this.entries.get(k)?.map((e) => ({ weights: { ...e.weights }, matrix: e.matrix.map((r) => [...r]) })) ?? null);
+    return particleKeys.map(
+      (k) =>
+        this.entries
+          .get(k)
+          ?.map((e) => ({ weights: { ...e.weights }, matrix: e.matrix.map((r) => [...r]) })) ??
+        null,
+    );
   }
 
-  /** Read back what `toJSON` wrote, for the particles now keyed `particleKeys`; malformed entries are skipped. */
+  /**
+   * Read back what `toJSON` wrote, for the particles now keyed `particleKeys`; malformed entries
+   * are skipped.
+   */
   restore(value: unknown, particleKeys: readonly string[]): number {
     this.entries.clear();
     if (!Array.isArray(value)) return 0;
@@ -87,7 +100,11 @@ export class WeightMemory {
       const good: Entry[] = [];
       for (const e of list.slice(0, ENTRIES_PER_PARTICLE)) {
         try {
-          if (isWeights(e?.weights)) good.push({ weights: { ...zeroWeights(), ...pick(e.weights) }, matrix: checkMatrix('matrix', e.matrix, 3) });
+          if (isWeights(e?.weights))
+            good.push({
+              weights: { ...zeroWeights(), ...pick(e.weights) },
+              matrix: checkMatrix('matrix', e.matrix, 3),
+            });
         } catch {
           // a malformed matrix: skip the entry
         }

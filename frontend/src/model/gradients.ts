@@ -19,22 +19,77 @@ import type { GradientTemplateTerm, TemplateName } from './generated/scene';
 import { checkMatrix, zeroMatrix, type Mat } from './particles';
 
 export const TEMPLATE_NAMES_2D = ['spin', 'stretch', 'shear'] as const;
-export const TEMPLATE_NAMES_3D = ['Sxy', 'Sxz', 'Syz', 'Rx', 'Ry', 'Rz', 'Sh1', 'Sh2', 'Sh3'] as const;
+export const TEMPLATE_NAMES_3D = [
+  'Sxy',
+  'Sxz',
+  'Syz',
+  'Rx',
+  'Ry',
+  'Rz',
+  'Sh1',
+  'Sh2',
+  'Sh3',
+] as const;
 
 /** The template matrices of shared/schema (gradientTerm description). */
 export const TEMPLATES: Readonly<Record<TemplateName, readonly (readonly number[])[]>> = {
-  spin: [[0, -1], [1, 0]],
-  stretch: [[1, 0], [0, -1]],
-  shear: [[0, 1], [0, 0]],
-  Sxy: [[1, 0, 0], [0, -1, 0], [0, 0, 0]],
-  Sxz: [[1, 0, 0], [0, 0, 0], [0, 0, -1]],
-  Syz: [[0, 0, 0], [0, 1, 0], [0, 0, -1]],
-  Rx: [[0, 0, 0], [0, 0, -1], [0, 1, 0]],
-  Ry: [[0, 0, -1], [0, 0, 0], [1, 0, 0]],
-  Rz: [[0, -1, 0], [1, 0, 0], [0, 0, 0]],
-  Sh1: [[0, 1, 0], [0, 0, 0], [0, 0, 0]],
-  Sh2: [[0, 0, 0], [0, 0, 1], [0, 0, 0]],
-  Sh3: [[0, 0, 1], [0, 0, 0], [0, 0, 0]],
+  spin: [
+    [0, -1],
+    [1, 0],
+  ],
+  stretch: [
+    [1, 0],
+    [0, -1],
+  ],
+  shear: [
+    [0, 1],
+    [0, 0],
+  ],
+  Sxy: [
+    [1, 0, 0],
+    [0, -1, 0],
+    [0, 0, 0],
+  ],
+  Sxz: [
+    [1, 0, 0],
+    [0, 0, 0],
+    [0, 0, -1],
+  ],
+  Syz: [
+    [0, 0, 0],
+    [0, 1, 0],
+    [0, 0, -1],
+  ],
+  Rx: [
+    [0, 0, 0],
+    [0, 0, -1],
+    [0, 1, 0],
+  ],
+  Ry: [
+    [0, 0, -1],
+    [0, 0, 0],
+    [1, 0, 0],
+  ],
+  Rz: [
+    [0, -1, 0],
+    [1, 0, 0],
+    [0, 0, 0],
+  ],
+  Sh1: [
+    [0, 1, 0],
+    [0, 0, 0],
+    [0, 0, 0],
+  ],
+  Sh2: [
+    [0, 0, 0],
+    [0, 0, 1],
+    [0, 0, 0],
+  ],
+  Sh3: [
+    [0, 0, 1],
+    [0, 0, 0],
+    [0, 0, 0],
+  ],
 };
 
 /** What a 3D table row shows: name, a short label and the template matrix. */
@@ -55,7 +110,11 @@ export const TABLE_3D: readonly TemplateRow[] = [
   { name: 'Sh1', label: 'shear x by y' },
   { name: 'Sh2', label: 'shear y by z' },
   { name: 'Sh3', label: 'shear x by z' },
-].map((row) => ({ ...row, name: row.name as TemplateName, matrix: TEMPLATES[row.name as TemplateName] }));
+].map((row) => ({
+  ...row,
+  name: row.name as TemplateName,
+  matrix: TEMPLATES[row.name as TemplateName],
+}));
 
 export function templateNames(dim: 2 | 3): readonly TemplateName[] {
   return dim === 2 ? TEMPLATE_NAMES_2D : TEMPLATE_NAMES_3D;
@@ -91,13 +150,19 @@ export function matrixFromControls2D(controls: Controls2D): Mat {
   ];
 }
 
-/** The controls of a 2D gradient, and the trace they leave out. Inverse of matrixFromControls2D on trace-free matrices. */
+/**
+ * The controls of a 2D gradient, and the trace they leave out. Inverse of matrixFromControls2D on
+ * trace-free matrices.
+ */
 export function controlsFromMatrix2D(matrix: readonly (readonly number[])[]): Controls2DReading {
   const [[a, b], [c, d]] = checkMatrix('matrix', matrix, 2);
   return { spin: c - b, stretch: (a - d) / 2, shear: (b + c) / 2, trace: a + d };
 }
 
-/** The same controls as schema template terms (spin, stretch, shear), so sum(weight * template) = matrixFromControls2D. */
+/**
+ * The same controls as schema template terms (spin, stretch, shear), so sum(weight * template) =
+ * matrixFromControls2D.
+ */
 export function termsFromControls2D(controls: Controls2D): GradientTemplateTerm[] {
   // pure shear h = h (2 shear + spin); spin rate w = (w / 2) spin
   return [
@@ -107,13 +172,24 @@ export function termsFromControls2D(controls: Controls2D): GradientTemplateTerm[
   ];
 }
 
-/** sum(weight * template) (+ matrix), for a gradient template of a `dim` scene; refuses names of the other dimension. */
-export function matrixFromTerms(dim: 2 | 3, terms: readonly GradientTemplateTerm[], matrix?: readonly (readonly number[])[]): Mat {
+/**
+ * sum(weight * template) (+ matrix), for a gradient template of a `dim` scene; refuses names of the
+ * other dimension.
+ */
+export function matrixFromTerms(
+  dim: 2 | 3,
+  terms: readonly GradientTemplateTerm[],
+  matrix?: readonly (readonly number[])[],
+): Mat {
   if (dim !== 2 && dim !== 3) throw new RangeError(`dim must be 2 or 3, got ${dim}`);
   const out = matrix === undefined ? zeroMatrix(dim) : checkMatrix('matrix', matrix, dim);
   const allowed = templateNames(dim);
   for (const [k, term] of terms.entries()) {
-    if (!allowed.includes(term.name)) throw new RangeError(`terms[${k}].name ${JSON.stringify(term.name)} is not a ${dim}D template (${allowed.join(', ')})`);
+    if (!allowed.includes(term.name))
+      throw new RangeError(
+        `terms[${k}].name ${JSON.stringify(term.name)} is not a ${dim}D template ` +
+          `(${allowed.join(', ')})`,
+      );
     const w = finite(`terms[${k}].weight`, term.weight);
     TEMPLATES[term.name].forEach((row, i) => row.forEach((x, l) => (out[i][l] += w * x)));
   }
@@ -121,8 +197,13 @@ export function matrixFromTerms(dim: 2 | 3, terms: readonly GradientTemplateTerm
 }
 
 /** The weights of the 3D table as terms (zero weights left out). */
-export function termsFromTable3D(weights: Partial<Record<(typeof TEMPLATE_NAMES_3D)[number], number>>): GradientTemplateTerm[] {
-  return TEMPLATE_NAMES_3D.filter((name) => (weights[name] ?? 0) !== 0).map((name) => ({ name, weight: finite(name, weights[name] as number) }));
+export function termsFromTable3D(
+  weights: Partial<Record<(typeof TEMPLATE_NAMES_3D)[number], number>>,
+): GradientTemplateTerm[] {
+  return TEMPLATE_NAMES_3D.filter((name) => (weights[name] ?? 0) !== 0).map((name) => ({
+    name,
+    weight: finite(name, weights[name] as number),
+  }));
 }
 
 export interface TraceRemoval {
@@ -137,16 +218,23 @@ export interface TraceRemoval {
 /** Remove the trace of a d x d matrix (d = 2, 3), reporting what was removed. */
 export function removeTrace(matrix: readonly (readonly number[])[]): TraceRemoval {
   const d = Array.isArray(matrix) ? matrix.length : 0;
-  if (d !== 2 && d !== 3) throw new RangeError(`matrix must be 2x2 or 3x3, got ${JSON.stringify(matrix)}`);
+  if (d !== 2 && d !== 3)
+    throw new RangeError(`matrix must be 2x2 or 3x3, got ${JSON.stringify(matrix)}`);
   const m = checkMatrix('matrix', matrix, d);
   const trace = m.reduce((sum, row, i) => sum + row[i], 0);
   const removed = trace / d;
-  return { matrix: m.map((row, i) => row.map((x, l) => (i === l ? x - removed : x))), trace, removed };
+  return {
+    matrix: m.map((row, i) => row.map((x, l) => (i === l ? x - removed : x))),
+    trace,
+    removed,
+  };
 }
 
 /** The sentence the UI shows after a trace removal ('' when there was nothing to remove). */
 export function describeTraceRemoval(removal: TraceRemoval, tolerance = 1e-12): string {
   if (Math.abs(removal.trace) <= tolerance) return '';
   const fmt = (x: number) => Number(x.toPrecision(4)).toString();
-  return `trace ${fmt(removal.trace)} removed (${fmt(removal.removed)} from each diagonal entry): a divergence-free field has a trace-free gradient`;
+  return `trace ${fmt(removal.trace)} removed (${fmt(removal.removed)} from each diagonal ` +
+      `entry): ` +
+      `a divergence-free field has a trace-free gradient`;
 }

@@ -18,7 +18,13 @@ export interface Command {
 export type HistoryAction = 'execute' | 'merge' | 'undo' | 'redo' | 'clear';
 
 export interface HistoryEvents {
-  changed: { canUndo: boolean; canRedo: boolean; undoCount: number; redoCount: number; action: HistoryAction };
+  changed: {
+    canUndo: boolean;
+    canRedo: boolean;
+    undoCount: number;
+    redoCount: number;
+    action: HistoryAction;
+  };
 }
 
 export interface HistoryOptions {
@@ -43,7 +49,8 @@ export class History {
 
   constructor(options: HistoryOptions = {}) {
     const limit = options.limit ?? 500;
-    if (!(Number.isInteger(limit) && limit >= 1)) throw new RangeError(`limit must be an integer >= 1, got ${limit}`);
+    if (!(Number.isInteger(limit) && limit >= 1))
+      throw new RangeError(`limit must be an integer >= 1, got ${limit}`);
     const window = options.mergeWindowMs ?? 1000;
     if (!(window >= 0)) throw new RangeError(`mergeWindowMs must be >= 0, got ${window}`);
     this.limit = limit;
@@ -92,7 +99,9 @@ export class History {
     this.notify('execute');
   }
 
-  /** End the current merge run: the next command starts a new undo step (e.g. on slider release). */
+  /**
+   * End the current merge run: the next command starts a new undo step (e.g. on slider release).
+   */
   seal(): void {
     this.sealed = true;
   }

@@ -3,7 +3,8 @@
  * Same closed forms as backend/jetsolve/field.py (conventions.md): for particle b with
  * x = point - q_b, s = 1/sigma_b^2, phi = exp(-s |x|^2), c = 2 s / (d - 1),
  *
- *     u_i(x) = K_ij(x) p_j - mu[j][k] d_k K_ij(x),   K = [(1-a) I + a (c x x^T + (1 - c r^2) I)] phi
+ *     u_i(x) = K_ij(x) p_j - mu[j][k] d_k K_ij(x),
+ *     K = [(1-a) I + a (c x x^T + (1 - c r^2) I)] phi
  *
  * contracted per pair in O(d^2): with A v = v + a c (x (x.v) - r^2 v), w = mu x, v = mu^T x,
  * t = trace(mu), u = phi B with B = A p - a c (v + x t - 2 w) + 2 s A w (gradient: field.py notes).
@@ -43,10 +44,14 @@ export function gradientEnvelope(rho: number): number {
   return 2 * C1 * rho + 14 + (4 + 4 * C1) * rho * rho + 2 * rho * velocityEnvelope(rho);
 }
 
-/** Smallest rho_c >= 2 with exp(-rho^2) max(P_u, P_g) <= tol beyond it (bisection; the function decreases past 2). */
+/**
+ * Smallest rho_c >= 2 with exp(-rho^2) max(P_u, P_g) <= tol beyond it (bisection; the function
+ * decreases past 2).
+ */
 export function cutoffRatio(tol: number): number {
   if (!(tol > 0 && tol < 1)) throw new RangeError(`tol must be in (0, 1), got ${tol}`);
-  const f = (rho: number) => -rho * rho + Math.log(Math.max(velocityEnvelope(rho), gradientEnvelope(rho))) - Math.log(tol);
+  const f = (rho: number) =>
+    -rho * rho + Math.log(Math.max(velocityEnvelope(rho), gradientEnvelope(rho))) - Math.log(tol);
   if (f(2) <= 0) return 2;
   let lo = 2;
   let hi = 40;
@@ -66,7 +71,11 @@ export function particleMass(p: FieldParticle): number {
 }
 
 function finiteArray(name: string, value: unknown, length: number): number[] {
-  if (!Array.isArray(value) || value.length !== length || !value.every((x) => typeof x === 'number' && Number.isFinite(x))) {
+  if (
+    !Array.isArray(value) ||
+    value.length !== length ||
+    !value.every((x) => typeof x === 'number' && Number.isFinite(x))
+  ) {
     throw new RangeError(`${name} must be ${length} finite numbers, got ${JSON.stringify(value)}`);
   }
   return value as number[];
@@ -121,14 +130,21 @@ export class JetField {
     this.cut2 = new Float64Array(n);
     particles.forEach((particle, b) => {
       this.q.set(finiteArray(`particles[${b}].position`, particle.position, d), b * d);
-      if (particle.momentum === undefined) throw new RangeError(`particles[${b}].momentum is missing (an unsolved particle)`);
+      if (particle.momentum === undefined)
+        throw new RangeError(`particles[${b}].momentum is missing (an unsolved particle)`);
       this.p.set(finiteArray(`particles[${b}].momentum`, particle.momentum, d), b * d);
       const sigma = particle.sigma;
-      if (!(typeof sigma === 'number' && sigma > 0 && Number.isFinite(sigma))) throw new RangeError(`particles[${b}].sigma must be > 0, got ${sigma}`);
+      if (!(typeof sigma === 'number' && sigma > 0 && Number.isFinite(sigma)))
+        throw new RangeError(`particles[${b}].sigma must be > 0, got ${sigma}`);
       const mu: readonly (readonly number[])[] | null | undefined = particle.mu;
       if (mu) {
-        if (!Array.isArray(mu as unknown) || mu.length !== d) throw new RangeError(`particles[${b}].mu must be a ${d}x${d} matrix, got ${JSON.stringify(mu)}`);
-        mu.forEach((row, j) => this.mu.set(finiteArray(`particles[${b}].mu[${j}]`, row, d), b * d * d + j * d));
+        if (!Array.isArray(mu as unknown) || mu.length !== d)
+          throw new RangeError(
+            `particles[${b}].mu must be a ${d}x${d} matrix, got ${JSON.stringify(mu)}`,
+          );
+        mu.forEach((row, j) =>
+          this.mu.set(finiteArray(`particles[${b}].mu[${j}]`, row, d), b * d * d + j * d),
+        );
         this.hasMu[b] = mu.some((row) => row.some((m) => m !== 0)) ? 1 : 0;
       }
       const s = 1 / (sigma * sigma);
@@ -140,7 +156,12 @@ export class JetField {
   }
 
   /** Velocity at `point` (d numbers) into `out` (from `offset`); returns `out`. */
-  velocityAt(point: ArrayLike<number>, out: Float64Array = new Float64Array(this.dim), offset = 0, pointOffset = 0): Float64Array {
+  velocityAt(
+    point: ArrayLike<number>,
+    out: Float64Array = new Float64Array(this.dim),
+    offset = 0,
+    pointOffset = 0,
+  ): Float64Array {
     this.evaluate(point, pointOffset, out, offset, null);
     return out;
   }
@@ -161,7 +182,13 @@ export class JetField {
     return out;
   }
 
-  private evaluate(point: ArrayLike<number>, po: number, vel: Float64Array, vo: number, grad: Float64Array | null): void {
+  private evaluate(
+    point: ArrayLike<number>,
+    po: number,
+    vel: Float64Array,
+    vo: number,
+    grad: Float64Array | null,
+  ): void {
     const d = this.dim;
     const dd = d * d;
     const { q, p, mu, hasMu, s: sArr, ac: acArr, cut2, x, w, v, b: B } = this;

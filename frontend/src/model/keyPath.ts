@@ -17,7 +17,10 @@ export function getIn(value: unknown, path: KeyPath): unknown {
 function checkKey(container: unknown, key: string | number, path: KeyPath): void {
   if (Array.isArray(container)) {
     if (typeof key !== 'number' || !Number.isInteger(key) || key < 0 || key > container.length) {
-      throw new RangeError(`key path ${JSON.stringify(path)}: index ${JSON.stringify(key)} is out of range 0..${container.length}`);
+      throw new RangeError(
+        `key path ${JSON.stringify(path)}: index ${JSON.stringify(key)} is out of range ` +
+          `0..${container.length}`,
+      );
     }
   } else if (typeof key !== 'string') {
     throw new RangeError(`key path ${JSON.stringify(path)}: ${key} is not an object key`);
@@ -33,13 +36,16 @@ export function setIn<T>(value: T, path: KeyPath, next: unknown): T {
   const [key, ...rest] = path;
   const container: unknown = value === undefined ? {} : value;
   if (container === null || typeof container !== 'object') {
-    throw new RangeError(`key path ${JSON.stringify(path)}: cannot step into ${JSON.stringify(container)}`);
+    throw new RangeError(
+      `key path ${JSON.stringify(path)}: cannot step into ${JSON.stringify(container)}`,
+    );
   }
   checkKey(container, key, path);
   const child = (container as Record<string | number, unknown>)[key];
   const updated = rest.length === 0 ? next : setIn(child, rest, next);
   if (Array.isArray(container)) {
-    if (updated === undefined) throw new RangeError(`key path ${JSON.stringify(path)}: cannot delete an array item`);
+    if (updated === undefined)
+      throw new RangeError(`key path ${JSON.stringify(path)}: cannot delete an array item`);
     const copy = container.slice();
     copy[key as number] = updated;
     return copy as T;
@@ -63,5 +69,7 @@ export function jsonEqual(a: unknown, b: unknown): boolean {
   const ka = Object.keys(a);
   const kb = Object.keys(b);
   if (ka.length !== kb.length) return false;
-  return ka.every((k) => jsonEqual((a as Record<string, unknown>)[k], (b as Record<string, unknown>)[k]));
+  return ka.every((k) =>
+    jsonEqual((a as Record<string, unknown>)[k], (b as Record<string, unknown>)[k]),
+  );
 }

@@ -39,7 +39,9 @@ const DEFAULT_BOUNDS_2D: Bounds = { min: [-3, -2], max: [3, 2] };
 
 function checkBounds(bounds: Bounds, dim: number): void {
   if (bounds.min.length !== dim || bounds.max.length !== dim) {
-    throw new RangeError(`bounds must have ${dim} coordinates, got ${bounds.min.length}/${bounds.max.length}`);
+    throw new RangeError(
+      `bounds must have ${dim} coordinates, got ${bounds.min.length}/${bounds.max.length}`,
+    );
   }
   bounds.min.forEach((lo, i) => {
     const hi = bounds.max[i];
@@ -68,19 +70,29 @@ export function createScene(options: SceneOptions = {}): SceneDocument {
 
 /** A 0-jet at `position`. */
 export function zeroJet(position: Vec, sigma: number, momentum: Vec): Particle {
-  if (!(sigma > 0) || !Number.isFinite(sigma)) throw new RangeError(`sigma must be > 0, got ${sigma}`);
+  if (!(sigma > 0) || !Number.isFinite(sigma))
+    throw new RangeError(`sigma must be > 0, got ${sigma}`);
   if (position.length !== momentum.length) {
-    throw new RangeError(`position and momentum must have the same length, got ${position.length} and ${momentum.length}`);
+    throw new RangeError(
+      `position and momentum must have the same length, got ${position.length} and ` +
+        `${momentum.length}`,
+    );
   }
   return { position: [...position] as Vec, sigma, order: 0, momentum: [...momentum] as Vec };
 }
 
 /** Whether `point` lies inside `bounds` (boundary included). */
 export function containsPoint(bounds: Bounds, point: readonly number[]): boolean {
-  return point.length === bounds.min.length && point.every((x, i) => x >= bounds.min[i] && x <= bounds.max[i]);
+  return (
+    point.length === bounds.min.length &&
+    point.every((x, i) => x >= bounds.min[i] && x <= bounds.max[i])
+  );
 }
 
 /** The same scene with its particle list replaced. */
 export function withParticles(scene: SceneDocument, particles: readonly Particle[]): SceneDocument {
-  return { ...scene, particles: particles.map((p) => ({ ...p, position: [...p.position] as Vec })) };
+  return {
+    ...scene,
+    particles: particles.map((p) => ({ ...p, position: [...p.position] as Vec })),
+  };
 }

@@ -13,12 +13,14 @@ import { templateNames } from './gradients';
 import { type SceneError, type SceneValidation, validateScene } from './validateScene';
 
 type Path = readonly (string | number)[];
-const pointer = (path: Path) => path.map((p) => `/${String(p).replace(/~/g, '~0').replace(/\//g, '~1')}`).join('');
+const pointer = (path: Path) =>
+  path.map((p) => `/${String(p).replace(/~/g, '~0').replace(/\//g, '~1')}`).join('');
 const show = (value: unknown) => JSON.stringify(value);
 
 function* nonFinite(value: unknown, path: Path): Generator<SceneError> {
   if (typeof value === 'number') {
-    if (!Number.isFinite(value)) yield { path: pointer(path), message: `${value} is not a finite number` };
+    if (!Number.isFinite(value))
+      yield { path: pointer(path), message: `${value} is not a finite number` };
   } else if (Array.isArray(value)) {
     for (const [i, v] of value.entries()) yield* nonFinite(v, [...path, i]);
   } else if (value !== null && typeof value === 'object') {
@@ -27,51 +29,88 @@ function* nonFinite(value: unknown, path: Path): Generator<SceneError> {
 }
 
 function* vector(value: readonly unknown[], path: Path, d: number): Generator<SceneError> {
-  if (value.length !== d) yield { path: pointer(path), message: `${show(value)} has ${value.length} numbers; a ${d}D scene needs ${d}` };
+  if (value.length !== d)
+    yield {
+      path: pointer(path),
+      message: `${show(value)} has ${value.length} numbers; a ${d}D scene needs ${d}`,
+    };
 }
 
-function* matrix(value: readonly (readonly unknown[])[], path: Path, d: number): Generator<SceneError> {
+function* matrix(
+  value: readonly (readonly unknown[])[],
+  path: Path,
+  d: number,
+): Generator<SceneError> {
   if (value.length !== d) {
-    yield { path: pointer(path), message: `${value.length}-row matrix ${show(value)} in a ${d}D scene; expected ${d}x${d}` };
+    yield {
+      path: pointer(path),
+      message: `${value.length}-row matrix ${show(value)} in a ${d}D scene; expected ${d}x${d}`,
+    };
     return;
   }
   for (const [r, row] of value.entries()) {
-    if (row.length !== d) yield { path: pointer([...path, r]), message: `row ${show(row)} has ${row.length} numbers; a ${d}D scene needs ${d}` };
+    if (row.length !== d)
+      yield {
+        path: pointer([...path, r]),
+        message: `row ${show(row)} has ${row.length} numbers; a ${d}D scene needs ${d}`,
+      };
   }
 }
 
 function* nonZero(value: readonly number[], path: Path): Generator<SceneError> {
-  if (!value.some((v) => v !== 0)) yield { path: pointer(path), message: `${show(value)} has zero length; a direction is needed` };
+  if (!value.some((v) => v !== 0))
+    yield { path: pointer(path), message: `${show(value)} has zero length; a direction is needed` };
 }
 
-function* box(lo: readonly number[], hi: readonly number[], path: Path, d: number): Generator<SceneError> {
+function* box(
+  lo: readonly number[],
+  hi: readonly number[],
+  path: Path,
+  d: number,
+): Generator<SceneError> {
   yield* vector(lo, [...path, 'min'], d);
   yield* vector(hi, [...path, 'max'], d);
   if (lo.length !== d || hi.length !== d) return;
   for (let axis = 0; axis < d; axis += 1) {
     if (!(lo[axis] < hi[axis])) {
-      yield { path: pointer([...path, 'max', axis]), message: `max ${hi[axis]} is not greater than min ${lo[axis]} on axis ${axis}` };
+      yield {
+        path: pointer([...path, 'max', axis]),
+        message: `max ${hi[axis]} is not greater than min ${lo[axis]} on axis ${axis}`,
+      };
     }
   }
 }
 
 function* element(e: Element, path: Path, d: 2 | 3): Generator<SceneError> {
   if (e.type === 'helix' && d !== 3) {
-    yield { path: pointer([...path, 'type']), message: `"helix" needs a 3D scene; this scene has dim ${d}` };
+    yield {
+      path: pointer([...path, 'type']),
+      message: `"helix" needs a 3D scene; this scene has dim ${d}`,
+    };
     return;
   }
   if (e.type === 'curve') {
-    for (const [i, point] of e.controlPoints.entries()) yield* vector(point, [...path, 'controlPoints', i], d);
+    for (const [i, point] of e.controlPoints.entries())
+      yield* vector(point, [...path, 'controlPoints', i], d);
     if ((e.closed ?? false) && e.controlPoints.length < 3) {
-      yield { path: pointer([...path, 'controlPoints']), message: `a closed curve needs at least 3 control points, got ${e.controlPoints.length}` };
+      yield {
+        path: pointer([...path, 'controlPoints']),
+        message: `a closed curve needs at least 3 control points, got ${e.controlPoints.length}`,
+      };
     } else if (e.controlPoints.every((p) => show(p) === show(e.controlPoints[0]))) {
-      yield { path: pointer([...path, 'controlPoints']), message: `control points ${show(e.controlPoints)} are all equal; the curve has no length` };
+      yield {
+        path: pointer([...path, 'controlPoints']),
+        message: `control points ${show(e.controlPoints)} are all equal; the curve has no length`,
+      };
     }
   }
   if (e.type === 'circle' || e.type === 'helix') yield* vector(e.center, [...path, 'center'], d);
   if (e.type === 'circle' && e.normal !== undefined) {
     if (d !== 3) {
-      yield { path: pointer([...path, 'normal']), message: `normal ${show(e.normal)} is only allowed in a 3D scene (dim is ${d})` };
+      yield {
+        path: pointer([...path, 'normal']),
+        message: `normal ${show(e.normal)} is only allowed in a 3D scene (dim is ${d})`,
+      };
     } else {
       yield* vector(e.normal, [...path, 'normal'], d);
       yield* nonZero(e.normal, [...path, 'normal']);
@@ -87,11 +126,15 @@ function* element(e: Element, path: Path, d: 2 | 3): Generator<SceneError> {
   }
   if (e.type === 'grid' && e.counts !== undefined) yield* vector(e.counts, [...path, 'counts'], d);
   if (e.gradient !== undefined) {
-    if (e.gradient.matrix !== undefined) yield* matrix(e.gradient.matrix, [...path, 'gradient', 'matrix'], d);
+    if (e.gradient.matrix !== undefined)
+      yield* matrix(e.gradient.matrix, [...path, 'gradient', 'matrix'], d);
     const allowed = templateNames(d);
     for (const [t, term] of (e.gradient.terms ?? []).entries()) {
       if (!allowed.includes(term.name)) {
-        yield { path: pointer([...path, 'gradient', 'terms', t, 'name']), message: `${show(term.name)} is not a ${d}D template (use ${allowed.join(', ')})` };
+        yield {
+          path: pointer([...path, 'gradient', 'terms', t, 'name']),
+          message: `${show(term.name)} is not a ${d}D template (use ${allowed.join(', ')})`,
+        };
       }
     }
   }
@@ -105,7 +148,11 @@ export function semanticErrors(scene: JetfieldScene): SceneError[] {
   const firstElement = new Map<string, number>();
   for (const [k, e] of scene.elements.entries()) {
     const seen = firstElement.get(e.id);
-    if (seen !== undefined) out.push({ path: pointer(['elements', k, 'id']), message: `duplicate element id ${show(e.id)} (also at /elements/${seen}/id)` });
+    if (seen !== undefined)
+      out.push({
+        path: pointer(['elements', k, 'id']),
+        message: `duplicate element id ${show(e.id)} (also at /elements/${seen}/id)`,
+      });
     else firstElement.set(e.id, k);
     out.push(...element(e, ['elements', k], d));
   }
@@ -114,7 +161,11 @@ export function semanticErrors(scene: JetfieldScene): SceneError[] {
     const path = ['particles', i];
     if (p.id !== undefined) {
       const seen = firstParticle.get(p.id);
-      if (seen !== undefined) out.push({ path: pointer([...path, 'id']), message: `duplicate particle id ${show(p.id)} (also at /particles/${seen}/id)` });
+      if (seen !== undefined)
+        out.push({
+          path: pointer([...path, 'id']),
+          message: `duplicate particle id ${show(p.id)} (also at /particles/${seen}/id)`,
+        });
       else firstParticle.set(p.id, i);
     }
     for (const key of ['position', 'momentum', 'targetVelocity'] as const) {
@@ -126,7 +177,10 @@ export function semanticErrors(scene: JetfieldScene): SceneError[] {
       if (m !== undefined) out.push(...matrix(m, [...path, key], d));
     }
     if (p.element !== undefined && !firstElement.has(p.element)) {
-      out.push({ path: pointer([...path, 'element']), message: `unknown element ${show(p.element)} (no element has this id)` });
+      out.push({
+        path: pointer([...path, 'element']),
+        message: `unknown element ${show(p.element)} (no element has this id)`,
+      });
     }
   }
   return out;

@@ -8,15 +8,29 @@
 /** Writes u(x) (d numbers, from `offset` of `x`) into `out`. */
 export interface VelocityField {
   readonly dim: 2 | 3;
-  velocityAt(x: ArrayLike<number>, out: Float64Array, outOffset?: number, pointOffset?: number): Float64Array;
+  velocityAt(
+    x: ArrayLike<number>,
+    out: Float64Array,
+    outOffset?: number,
+    pointOffset?: number,
+  ): Float64Array;
 }
 
 export type RkMethod = 'rk2' | 'rk4';
 
 /** Butcher tableaus (explicit): c, a (lower triangle, row per stage), b. */
-export const RK_TABLEAUS: Readonly<Record<RkMethod, { c: readonly number[]; a: readonly (readonly number[])[]; b: readonly number[] }>> = {
+export const RK_TABLEAUS: Readonly<
+  Record<
+    RkMethod,
+    { c: readonly number[]; a: readonly (readonly number[])[]; b: readonly number[] }
+  >
+> = {
   rk2: { c: [0, 0.5], a: [[], [0.5]], b: [0, 1] },
-  rk4: { c: [0, 0.5, 0.5, 1], a: [[], [0.5], [0, 0.5], [0, 0, 1]], b: [1 / 6, 1 / 3, 1 / 3, 1 / 6] },
+  rk4: {
+    c: [0, 0.5, 0.5, 1],
+    a: [[], [0.5], [0, 0.5], [0, 0, 1]],
+    b: [1 / 6, 1 / 3, 1 / 3, 1 / 6],
+  },
 };
 
 export interface TracerOptions {
@@ -63,14 +77,23 @@ export class TracerSwarm {
   constructor(options: TracerOptions) {
     const { dim, bounds, count } = options;
     if (dim !== 2 && dim !== 3) throw new RangeError(`dim must be 2 or 3, got ${dim}`);
-    if (!(Number.isInteger(count) && count >= 0)) throw new RangeError(`count must be an integer >= 0, got ${count}`);
-    if (bounds.min.length !== dim || bounds.max.length !== dim || !bounds.min.every((lo, i) => lo < bounds.max[i])) {
+    if (!(Number.isInteger(count) && count >= 0))
+      throw new RangeError(`count must be an integer >= 0, got ${count}`);
+    if (
+      bounds.min.length !== dim ||
+      bounds.max.length !== dim ||
+      !bounds.min.every((lo, i) => lo < bounds.max[i])
+    ) {
       throw new RangeError(`bounds must be ${dim}D with min < max, got ${JSON.stringify(bounds)}`);
     }
     const lifetime = options.lifetime ?? [2, 6];
-    if (!(lifetime[0] > 0 && lifetime[1] >= lifetime[0])) throw new RangeError(`lifetime must be [min, max] with 0 < min <= max, got ${JSON.stringify(lifetime)}`);
+    if (!(lifetime[0] > 0 && lifetime[1] >= lifetime[0]))
+      throw new RangeError(
+        `lifetime must be [min, max] with 0 < min <= max, got ${JSON.stringify(lifetime)}`,
+      );
     this.method = options.method ?? 'rk4';
-    if (!(this.method in RK_TABLEAUS)) throw new RangeError(`method must be rk2 or rk4, got ${JSON.stringify(this.method)}`);
+    if (!(this.method in RK_TABLEAUS))
+      throw new RangeError(`method must be rk2 or rk4, got ${JSON.stringify(this.method)}`);
     this.dim = dim;
     this.count = count;
     this.min = [...bounds.min];
@@ -85,7 +108,8 @@ export class TracerSwarm {
     this.stagePoint = new Float64Array(dim);
     for (let k = 0; k < count; k++) {
       this.place(k);
-      this.ages[k] = this.random() * this.lifetimes[k]; // staggered, so they do not all respawn together
+      // staggered, so they do not all respawn together
+      this.ages[k] = this.random() * this.lifetimes[k];
     }
   }
 
@@ -104,9 +128,12 @@ export class TracerSwarm {
    * (lifetime units; default dt), then respawn those that left the box or aged.
    */
   step(field: VelocityField, dt: number, elapsed = dt): void {
-    if (field.dim !== this.dim) throw new RangeError(`field.dim must be ${this.dim}, got ${field.dim}`);
-    if (!(dt >= 0 && Number.isFinite(dt))) throw new RangeError(`dt must be a finite number >= 0, got ${dt}`);
-    if (!(elapsed >= 0 && Number.isFinite(elapsed))) throw new RangeError(`elapsed must be a finite number >= 0, got ${elapsed}`);
+    if (field.dim !== this.dim)
+      throw new RangeError(`field.dim must be ${this.dim}, got ${field.dim}`);
+    if (!(dt >= 0 && Number.isFinite(dt)))
+      throw new RangeError(`dt must be a finite number >= 0, got ${dt}`);
+    if (!(elapsed >= 0 && Number.isFinite(elapsed)))
+      throw new RangeError(`elapsed must be a finite number >= 0, got ${elapsed}`);
     const d = this.dim;
     const { a, b } = RK_TABLEAUS[this.method];
     const { positions, stages, stagePoint } = this;
@@ -139,7 +166,8 @@ export class TracerSwarm {
 
   private place(k: number): void {
     const d = this.dim;
-    for (let i = 0; i < d; i++) this.positions[k * d + i] = this.min[i] + this.random() * (this.max[i] - this.min[i]);
+    for (let i = 0; i < d; i++)
+      this.positions[k * d + i] = this.min[i] + this.random() * (this.max[i] - this.min[i]);
     this.ages[k] = 0;
     this.lifetimes[k] = this.lifetime[0] + this.random() * (this.lifetime[1] - this.lifetime[0]);
   }

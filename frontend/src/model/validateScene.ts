@@ -8,7 +8,8 @@ import sceneSchema from '../../../shared/schema/scene.schema.json';
 import type { JetfieldScene } from './generated/scene';
 
 // ajv is CommonJS: under Node's ESM interop the class may sit on .default
-const Ajv2020 = (Ajv2020Module as unknown as { default?: typeof Ajv2020Module }).default ?? Ajv2020Module;
+const Ajv2020 =
+  (Ajv2020Module as unknown as { default?: typeof Ajv2020Module }).default ?? Ajv2020Module;
 
 export interface SceneError {
   /** JSON pointer (RFC 6901) of the offending value; "" is the whole document. */
@@ -30,13 +31,16 @@ function escapePointerToken(token: string): string {
 export function errorPath(error: ErrorObject): string {
   const params = error.params as { missingProperty?: string; additionalProperty?: string };
   const property = params.missingProperty ?? params.additionalProperty;
-  return property === undefined ? error.instancePath : `${error.instancePath}/${escapePointerToken(property)}`;
+  return property === undefined
+    ? error.instancePath
+    : `${error.instancePath}/${escapePointerToken(property)}`;
 }
 
 function describe(error: ErrorObject): string {
   const params = error.params as { missingProperty?: string; additionalProperty?: string };
   if (params.missingProperty !== undefined) return `${params.missingProperty} is required`;
-  if (params.additionalProperty !== undefined) return `${params.additionalProperty} is not allowed here`;
+  if (params.additionalProperty !== undefined)
+    return `${params.additionalProperty} is not allowed here`;
   if (error.keyword === 'not') return 'this property is not allowed here';
   return error.message ?? error.keyword;
 }

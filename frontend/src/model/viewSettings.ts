@@ -8,13 +8,18 @@ import { Emitter } from './emitter';
 
 export const VIEW_SETTINGS_KEY = 'jetfield.view';
 
-/** Drawing-buffer resolution while dragging or moving the camera (see view/interactiveResolution.ts). */
+/**
+ * Drawing-buffer resolution while dragging or moving the camera (see
+ * view/interactiveResolution.ts).
+ */
 export const INTERACTIVE_RESOLUTIONS = ['auto', 'full', '1/2', '1/4'] as const;
 export type InteractiveResolution = (typeof INTERACTIVE_RESOLUTIONS)[number];
 export const DEFAULT_INTERACTIVE_RESOLUTION: InteractiveResolution = 'auto';
 
 export function isInteractiveResolution(value: unknown): value is InteractiveResolution {
-  return typeof value === 'string' && (INTERACTIVE_RESOLUTIONS as readonly string[]).includes(value);
+  return (
+    typeof value === 'string' && (INTERACTIVE_RESOLUTIONS as readonly string[]).includes(value)
+  );
 }
 
 export interface ViewSettingsEvents {
@@ -25,9 +30,13 @@ export class ViewSettings {
   readonly events = new Emitter<ViewSettingsEvents>();
   private resolution: InteractiveResolution = DEFAULT_INTERACTIVE_RESOLUTION;
 
-  constructor(private readonly storage: StorageLike | null, private readonly key: string = VIEW_SETTINGS_KEY) {
+  constructor(
+    private readonly storage: StorageLike | null,
+    private readonly key: string = VIEW_SETTINGS_KEY,
+  ) {
     const stored = this.read();
-    if (isInteractiveResolution(stored?.interactiveResolution)) this.resolution = stored.interactiveResolution;
+    if (isInteractiveResolution(stored?.interactiveResolution))
+      this.resolution = stored.interactiveResolution;
   }
 
   get interactiveResolution(): InteractiveResolution {
@@ -35,7 +44,11 @@ export class ViewSettings {
   }
 
   setInteractiveResolution(value: InteractiveResolution): void {
-    if (!isInteractiveResolution(value)) throw new RangeError(`interactive resolution must be one of ${INTERACTIVE_RESOLUTIONS.join(', ')}, got ${JSON.stringify(value)}`);
+    if (!isInteractiveResolution(value))
+      throw new RangeError(
+        `interactive resolution must be one of ${INTERACTIVE_RESOLUTIONS.join(', ')}, got ` +
+          `${JSON.stringify(value)}`,
+      );
     if (value === this.resolution) return;
     this.resolution = value;
     this.write();
@@ -46,7 +59,9 @@ export class ViewSettings {
     try {
       const text = this.storage?.getItem(this.key);
       const value: unknown = text ? JSON.parse(text) : null;
-      return value && typeof value === 'object' ? (value as { interactiveResolution?: unknown }) : null;
+      return value && typeof value === 'object'
+        ? (value as { interactiveResolution?: unknown })
+        : null;
     } catch {
       return null; // unreadable or not JSON: defaults
     }

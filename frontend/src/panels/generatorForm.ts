@@ -6,7 +6,13 @@ import type { Element, GradientTemplateTerm } from '../model/generated/scene';
 import { TEMPLATE_NAMES_2D, TEMPLATE_NAMES_3D } from '../model/gradients';
 
 export type GeneratorType = Element['type'];
-export const GENERATOR_TYPES: readonly GeneratorType[] = ['curve', 'circle', 'helix', 'grid', 'poisson'];
+export const GENERATOR_TYPES: readonly GeneratorType[] = [
+  'curve',
+  'circle',
+  'helix',
+  'grid',
+  'poisson',
+];
 
 type Name2D = (typeof TEMPLATE_NAMES_2D)[number];
 type Name3D = (typeof TEMPLATE_NAMES_3D)[number];
@@ -41,7 +47,9 @@ export interface GeneratorForm {
 
 /** Default form values for a `dim` scene (a unit circle, a rising helix, etc.). */
 export function defaultForm(dim: 2 | 3): GeneratorForm {
-  const weights = Object.fromEntries([...TEMPLATE_NAMES_2D, ...TEMPLATE_NAMES_3D].map((n) => [n, 0])) as GeneratorForm['weights'];
+  const weights = Object.fromEntries(
+    [...TEMPLATE_NAMES_2D, ...TEMPLATE_NAMES_3D].map((n) => [n, 0]),
+  ) as GeneratorForm['weights'];
   return {
     type: dim === 2 ? 'curve' : 'helix',
     order: 0,
@@ -67,11 +75,14 @@ export function defaultForm(dim: 2 | 3): GeneratorForm {
   };
 }
 
-const vec = (v: { x: number; y: number; z: number }, dim: 2 | 3): number[] => (dim === 2 ? [v.x, v.y] : [v.x, v.y, v.z]);
+const vec = (v: { x: number; y: number; z: number }, dim: 2 | 3): number[] =>
+  dim === 2 ? [v.x, v.y] : [v.x, v.y, v.z];
 
 function terms(form: GeneratorForm, dim: 2 | 3): GradientTemplateTerm[] {
   const names: readonly (Name2D | Name3D)[] = dim === 2 ? TEMPLATE_NAMES_2D : TEMPLATE_NAMES_3D;
-  return names.filter((n) => form.weights[n] !== 0).map((name) => ({ name, weight: form.weights[name] }));
+  return names
+    .filter((n) => form.weights[n] !== 0)
+    .map((name) => ({ name, weight: form.weights[name] }));
 }
 
 export interface FormGeometry {
@@ -85,16 +96,28 @@ export interface FormGeometry {
  * The scene element described by `form` in a `dim` scene, with id `id`.
  * Throws RangeError when a curve has fewer than two control points or a box is missing.
  */
-export function elementFromForm(form: GeneratorForm, dim: 2 | 3, id: string, geometry: FormGeometry = {}): Element {
-  const sigma = form.sigmaProfile ? { start: form.sigmaStart, end: form.sigmaEnd } : form.sigmaStart;
-  const sampling = form.sampling === 'count' ? { count: Math.max(1, Math.round(form.count)) } : { spacing: form.spacing };
+export function elementFromForm(
+  form: GeneratorForm,
+  dim: 2 | 3,
+  id: string,
+  geometry: FormGeometry = {},
+): Element {
+  const sigma = form.sigmaProfile
+    ? { start: form.sigmaStart, end: form.sigmaEnd }
+    : form.sigmaStart;
+  const sampling =
+    form.sampling === 'count'
+      ? { count: Math.max(1, Math.round(form.count)) }
+      : { spacing: form.spacing };
   const common = { id, order: form.order };
-  const gradient = form.order === 1 ? { gradient: { mode: form.gradientMode, terms: terms(form, dim) } } : {};
+  const gradient =
+    form.order === 1 ? { gradient: { mode: form.gradientMode, terms: terms(form, dim) } } : {};
   const along = { ...common, sampling, sigma, speed: form.speed, frame: form.frame, ...gradient };
   switch (form.type) {
     case 'curve': {
       const points = geometry.controlPoints ?? [];
-      if (points.length < 2) throw new RangeError(`a curve needs at least 2 control points, got ${points.length}`);
+      if (points.length < 2)
+        throw new RangeError(`a curve needs at least 2 control points, got ${points.length}`);
       return {
         ...along,
         type: 'curve',
@@ -151,7 +174,10 @@ export function formFromElement(element: Element, dim: 2 | 3): GeneratorForm {
   const form = defaultForm(dim);
   form.type = element.type;
   form.order = element.order ?? 0;
-  const sampling = 'sampling' in element ? (element.sampling as { count?: number; spacing?: number } | undefined) : undefined;
+  const sampling =
+    'sampling' in element
+      ? (element.sampling as { count?: number; spacing?: number } | undefined)
+      : undefined;
   if (sampling?.count !== undefined) {
     form.sampling = 'count';
     form.count = sampling.count;
@@ -171,7 +197,8 @@ export function formFromElement(element: Element, dim: 2 | 3): GeneratorForm {
   if ('speed' in element && typeof element.speed === 'number') form.speed = element.speed;
   if ('frame' in element && element.frame) form.frame = element.frame;
   if (element.gradient?.mode) form.gradientMode = element.gradient.mode;
-  for (const t of element.gradient?.terms ?? []) form.weights[t.name as Name2D | Name3D] += t.weight;
+  for (const t of element.gradient?.terms ?? [])
+    form.weights[t.name as Name2D | Name3D] += t.weight;
   switch (element.type) {
     case 'curve':
       form.closed = element.closed ?? false;

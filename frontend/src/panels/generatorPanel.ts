@@ -11,7 +11,15 @@ import { SetElementPropertyCommand } from '../model/commands/setElementProperty'
 import { uniqueElementId } from '../model/commands/duplicate';
 import { TABLE_3D } from '../model/gradients';
 import type { History } from '../model/history';
-import { changedKeys, defaultForm, elementFromForm, formFromElement, GENERATOR_TYPES, type GeneratorForm, type GeneratorType } from './generatorForm';
+import {
+  changedKeys,
+  defaultForm,
+  elementFromForm,
+  formFromElement,
+  GENERATOR_TYPES,
+  type GeneratorForm,
+  type GeneratorType,
+} from './generatorForm';
 import { bind, type Container, note, runEdit } from './paneTools';
 
 export interface GeneratorPanelOptions {
@@ -35,13 +43,21 @@ export class GeneratorPanel {
   private queued = false;
   private readonly stops: (() => void)[] = [];
 
-  constructor(root: HTMLElement, private readonly doc: EditorDocument, private readonly history: History, private readonly options: GeneratorPanelOptions) {
+  constructor(
+    root: HTMLElement,
+    private readonly doc: EditorDocument,
+    private readonly history: History,
+    private readonly options: GeneratorPanelOptions,
+  ) {
     root.setAttribute('aria-label', 'generators');
     root.appendChild(this.paneRoot);
     this.message = note(root, 'generator-note');
     this.dim = doc.scene.dim;
     this.form = defaultForm(this.dim);
-    this.stops.push(doc.events.on('changed', () => this.update()), doc.events.on('selectionChanged', () => this.update()));
+    this.stops.push(
+      doc.events.on('changed', () => this.update()),
+      doc.events.on('selectionChanged', () => this.update()),
+    );
     this.build();
   }
 
@@ -53,7 +69,10 @@ export class GeneratorPanel {
   /** Add a curve through `points` from the current form (the end of drawing). */
   addCurve(points: readonly (readonly number[])[]): void {
     if (points.length < 2) {
-      this.options.onError('a curve needs at least 2 control points: click them with the curve tool (C), then press Enter');
+      this.options.onError(
+        'a curve needs at least 2 control points: click them with the curve tool (C), then press ' +
+          'Enter',
+      );
       return;
     }
     const type = this.form.type;
@@ -64,7 +83,8 @@ export class GeneratorPanel {
 
   private update(): void {
     const dimChanged = this.doc.scene.dim !== this.dim;
-    const selected = this.doc.selection.elements.length === 1 ? this.doc.selection.elements[0] : null;
+    const selected =
+      this.doc.selection.elements.length === 1 ? this.doc.selection.elements[0] : null;
     const key = selected && this.doc.state.elementKeys.includes(selected) ? selected : null;
     if (dimChanged) {
       this.dim = this.doc.scene.dim;
@@ -80,7 +100,10 @@ export class GeneratorPanel {
     }
     if (key) {
       // copy in place: the panel's bindings hold the nested objects
-      const { center, axis, velocity, weights, ...flat } = formFromElement(this.doc.element(key), this.dim);
+      const { center, axis, velocity, weights, ...flat } = formFromElement(
+        this.doc.element(key),
+        this.dim,
+      );
       Object.assign(this.form.center, center);
       Object.assign(this.form.axis, axis);
       Object.assign(this.form.velocity, velocity);
@@ -128,7 +151,10 @@ export class GeneratorPanel {
     try {
       const controlPoints = before.type === 'curve' ? before.controlPoints : undefined;
       const box = 'min' in before ? { min: before.min, max: before.max } : this.box();
-      after = elementFromForm({ ...this.form, type: before.type }, this.dim, before.id, { controlPoints, box });
+      after = elementFromForm({ ...this.form, type: before.type }, this.dim, before.id, {
+        controlPoints,
+        box,
+      });
     } catch (error) {
       this.options.onError((error as Error).message);
       return;
@@ -136,7 +162,14 @@ export class GeneratorPanel {
     try {
       const execute = () => {
         for (const k of changedKeys(before, after)) {
-          this.history.execute(new SetElementPropertyCommand(this.doc, key, [k], (after as unknown as Record<string, unknown>)[k]));
+          this.history.execute(
+            new SetElementPropertyCommand(
+              this.doc,
+              key,
+              [k],
+              (after as unknown as Record<string, unknown>)[k],
+            ),
+          );
         }
       };
       runEdit(this.doc, this.history, execute, last);
@@ -151,69 +184,180 @@ export class GeneratorPanel {
     this.pane?.dispose();
     const f = this.form;
     const editing = this.editing ? this.doc.element(this.editing) : null;
-    const pane = new Pane({ container: this.paneRoot, title: editing ? `Generator "${editing.id}" (${editing.type})` : 'New generator' });
+    const pane = new Pane({
+      container: this.paneRoot,
+      title: editing ? `Generator "${editing.id}" (${editing.type})` : 'New generator',
+    });
     this.pane = pane;
     const sync = () => this.syncing;
     const changed = (_v: unknown, last: boolean) => this.edited(last);
     const types = GENERATOR_TYPES.filter((t) => this.dim === 3 || t !== 'helix');
     if (!editing) {
-      bind(pane, f, 'type', { label: 'generator', options: Object.fromEntries(types.map((t) => [t, t])) }, () => this.rebuildSoon(), sync);
+      bind(
+        pane,
+        f,
+        'type',
+        { label: 'generator', options: Object.fromEntries(types.map((t) => [t, t])) },
+        () => this.rebuildSoon(),
+        sync,
+      );
     }
     const type: GeneratorType = editing ? editing.type : f.type;
     const along = type === 'curve' || type === 'circle' || type === 'helix';
-    bind(pane, f, 'order', { label: 'order', options: { '0-jet': 0, '1-jet': 1 } }, (_v, last) => {
-      this.edited(last);
-      this.rebuildSoon();
-    }, sync);
+    bind(
+      pane,
+      f,
+      'order',
+      { label: 'order', options: { '0-jet': 0, '1-jet': 1 } },
+      (_v, last) => {
+        this.edited(last);
+        this.rebuildSoon();
+      },
+      sync,
+    );
     const shape = pane.addFolder({ title: 'Shape' });
     this.shapeFields(shape, type, changed);
     if (along) {
       const sampling = pane.addFolder({ title: 'Sampling' });
-      bind(sampling, f, 'sampling', { label: 'by', options: { count: 'count', spacing: 'spacing' } }, changed, sync);
+      bind(
+        sampling,
+        f,
+        'sampling',
+        { label: 'by', options: { count: 'count', spacing: 'spacing' } },
+        changed,
+        sync,
+      );
       bind(sampling, f, 'count', { label: 'count', min: 1, max: 200, step: 1 }, changed, sync);
       bind(sampling, f, 'spacing', { label: 'spacing', min: 0.05, step: 0.05 }, changed, sync);
     } else {
-      bind(shape, f, 'spacing', { label: type === 'grid' ? 'spacing' : 'min distance', min: 0.05, step: 0.05 }, changed, sync);
+      bind(
+        shape,
+        f,
+        'spacing',
+        { label: type === 'grid' ? 'spacing' : 'min distance', min: 0.05, step: 0.05 },
+        changed,
+        sync,
+      );
     }
     const sigma = pane.addFolder({ title: 'Sigma' });
-    if (along) bind(sigma, f, 'sigmaProfile', { label: 'start → end', tooltip: 'Sigma grows (or shrinks) linearly from start to end along the generator' }, changed, sync);
-    bind(sigma, f, 'sigmaStart', { label: along ? 'sigma start' : 'sigma', min: 0.05, max: 3, step: 0.01 }, changed, sync);
-    if (along) bind(sigma, f, 'sigmaEnd', { label: 'sigma end', min: 0.05, max: 3, step: 0.01 }, changed, sync);
+    if (along)
+      bind(
+        sigma,
+        f,
+        'sigmaProfile',
+        {
+          label: 'start → end',
+          tooltip: 'Sigma grows (or shrinks) linearly from start to end along the generator',
+        },
+        changed,
+        sync,
+      );
+    bind(
+      sigma,
+      f,
+      'sigmaStart',
+      { label: along ? 'sigma start' : 'sigma', min: 0.05, max: 3, step: 0.01 },
+      changed,
+      sync,
+    );
+    if (along)
+      bind(
+        sigma,
+        f,
+        'sigmaEnd',
+        { label: 'sigma end', min: 0.05, max: 3, step: 0.01 },
+        changed,
+        sync,
+      );
     if (along) {
       bind(pane, f, 'speed', { label: 'speed', step: 0.05 }, changed, sync);
-      bind(pane, f, 'frame', { label: 'frame', options: { Frenet: 'frenet', Bishop: 'bishop' }, tooltip: 'Local frame of the gradient template: Frenet follows the curvature, Bishop twists least (show frames in the scene panel)' }, changed, sync);
+      bind(
+        pane,
+        f,
+        'frame',
+        {
+          label: 'frame',
+          options: { Frenet: 'frenet', Bishop: 'bishop' },
+          tooltip:
+            'Local frame of the gradient template: Frenet follows the curvature, Bishop twists ' +
+              'least (show frames in the scene panel)',
+        },
+        changed,
+        sync,
+      );
     } else {
       const v = pane.addFolder({ title: 'Velocity' });
       bind(v, f.velocity, 'x', { label: 'velocity x', step: 0.05 }, changed, sync);
       bind(v, f.velocity, 'y', { label: 'velocity y', step: 0.05 }, changed, sync);
-      if (this.dim === 3) bind(v, f.velocity, 'z', { label: 'velocity z', step: 0.05 }, changed, sync);
+      if (this.dim === 3)
+        bind(v, f.velocity, 'z', { label: 'velocity z', step: 0.05 }, changed, sync);
     }
     if (f.order === 1) {
       const g = pane.addFolder({ title: 'Gradient template (local frame)' });
-      bind(g, f, 'gradientMode', { label: 'gradient mode', options: { 'relative (local frame)': 'relative', absolute: 'absolute' }, tooltip: 'Relative: the template is rotated into each particle\'s frame (T, N, B); absolute: world axes' }, changed, sync);
+      bind(
+        g,
+        f,
+        'gradientMode',
+        {
+          label: 'gradient mode',
+          options: { 'relative (local frame)': 'relative', absolute: 'absolute' },
+          tooltip:
+            "Relative: the template is rotated into each particle's frame (T, N, B); absolute: " +
+              "world axes",
+        },
+        changed,
+        sync,
+      );
       if (this.dim === 2) {
-        for (const name of Object.keys(LABEL_2D)) bind(g, f.weights, name as never, { label: `weight ${name}`, step: 0.05 }, changed, sync);
+        for (const name of Object.keys(LABEL_2D))
+          bind(g, f.weights, name as never, { label: `weight ${name}`, step: 0.05 }, changed, sync);
       } else {
-        for (const row of TABLE_3D) bind(g, f.weights, row.name as never, { label: `weight ${row.name}`, step: 0.05 }, changed, sync);
+        for (const row of TABLE_3D)
+          bind(
+            g,
+            f.weights,
+            row.name as never,
+            { label: `weight ${row.name}`, step: 0.05 },
+            changed,
+            sync,
+          );
       }
     }
     if (!editing) {
       if (type === 'curve') {
-        pane.addButton({ title: 'Draw curve (C)', label: 'curve' }).on('click', () => this.options.onDrawCurve());
-        pane.addButton({ title: 'Finish curve (Enter)', label: 'curve' }).on('click', () => this.options.onFinishCurve());
+        pane
+          .addButton({ title: 'Draw curve (C)', label: 'curve' })
+          .on('click', () => this.options.onDrawCurve());
+        pane
+          .addButton({ title: 'Finish curve (Enter)', label: 'curve' })
+          .on('click', () => this.options.onFinishCurve());
       } else {
         pane.addButton({ title: `Add ${type}`, label: 'add' }).on('click', () => this.add());
       }
     }
   }
 
-  private shapeFields(shape: Container, type: GeneratorType, changed: (v: unknown, last: boolean) => void): void {
+  private shapeFields(
+    shape: Container,
+    type: GeneratorType,
+    changed: (v: unknown, last: boolean) => void,
+  ): void {
     const f = this.form;
     const sync = () => this.syncing;
     const three = this.dim === 3;
     if (type === 'curve') {
       bind(shape, f, 'closed', { label: 'closed' }, changed, sync);
-      bind(shape, f, 'spline', { label: 'spline', options: { 'Catmull-Rom': 'catmull-rom', 'B-spline': 'bspline', polyline: 'polyline' } }, changed, sync);
+      bind(
+        shape,
+        f,
+        'spline',
+        {
+          label: 'spline',
+          options: { 'Catmull-Rom': 'catmull-rom', 'B-spline': 'bspline', polyline: 'polyline' },
+        },
+        changed,
+        sync,
+      );
       return;
     }
     if (type === 'circle' || type === 'helix') {

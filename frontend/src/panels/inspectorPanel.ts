@@ -8,7 +8,15 @@
 import { Pane } from 'tweakpane';
 import type { EditorDocument, Particle } from '../model/document';
 import { SetParticlePropertyCommand } from '../model/commands/setParticleProperty';
-import { controlsFromMatrix2D, describeTraceRemoval, matrixFromControls2D, matrixFromTerms, removeTrace, TABLE_3D, termsFromTable3D } from '../model/gradients';
+import {
+  controlsFromMatrix2D,
+  describeTraceRemoval,
+  matrixFromControls2D,
+  matrixFromTerms,
+  removeTrace,
+  TABLE_3D,
+  termsFromTable3D,
+} from '../model/gradients';
 import { type Table3DWeights, WeightMemory, zeroWeights } from '../model/gradientWeights';
 import type { History } from '../model/history';
 import { type ParticleChange, particleMode } from '../model/particles';
@@ -51,7 +59,10 @@ export class InspectorPanel {
     this.emptyNote = note(root, 'inspector-empty');
     root.appendChild(this.paneRoot);
     this.traceNote = note(root, 'trace-note');
-    this.stops.push(doc.events.on('changed', () => this.update()), doc.events.on('selectionChanged', () => this.update()));
+    this.stops.push(
+      doc.events.on('changed', () => this.update()),
+      doc.events.on('selectionChanged', () => this.update()),
+    );
     this.update();
   }
 
@@ -80,7 +91,8 @@ export class InspectorPanel {
     const dim = this.doc.scene.dim;
     const shape = `${keys.join(',')}|${p.order}|${particleMode(p)}|${dim}`;
     const fresh = this.read(keys[0], p, dim, shape === this.shape ? this.params : null);
-    this.emptyNote.textContent = keys.length > 1 ? `${keys.length} particles selected: edits apply to all.` : '';
+    this.emptyNote.textContent =
+      keys.length > 1 ? `${keys.length} particles selected: edits apply to all.` : '';
     if (shape !== this.shape || !this.pane || !this.params) {
       this.shape = shape;
       this.params = fresh;
@@ -104,17 +116,47 @@ export class InspectorPanel {
 
   private read(key: string, p: Particle, dim: 2 | 3, previous: Params | null): Params {
     const v = p.targetVelocity ?? p.momentum ?? [0, 0, 0];
-    const m = (p.targetGradient ?? p.mu ?? (dim === 2 ? [[0, 0], [0, 0]] : [[0, 0, 0], [0, 0, 0], [0, 0, 0]])).map((r) => [...r]);
+    const m = (
+      p.targetGradient ??
+      p.mu ??
+      (dim === 2
+        ? [
+            [0, 0],
+            [0, 0],
+          ]
+        : [
+            [0, 0, 0],
+            [0, 0, 0],
+            [0, 0, 0],
+          ])
+    ).map((r) => [...r]);
     const c = dim === 2 ? controlsFromMatrix2D(m) : { spin: 0, stretch: 0, shear: 0 };
     // the same object while the pane lives (its bindings hold it), refilled from the memory
     const weights = previous?.weights ?? zeroWeights();
     if (dim === 3) Object.assign(weights, this.memory.recall(key, m));
-    return { order: p.order, sigma: p.sigma, mode: particleMode(p), vx: v[0], vy: v[1], vz: v[2] ?? 0, spin: c.spin, stretch: c.stretch, shear: c.shear, weights, m };
+    return {
+      order: p.order,
+      sigma: p.sigma,
+      mode: particleMode(p),
+      vx: v[0],
+      vy: v[1],
+      vz: v[2] ?? 0,
+      spin: c.spin,
+      stretch: c.stretch,
+      shear: c.shear,
+      weights,
+      m,
+    };
   }
 
   private change(change: ParticleChange, last: boolean): void {
     try {
-      runEdit(this.doc, this.history, () => this.history.execute(new SetParticlePropertyCommand(this.doc, this.keys, change)), last);
+      runEdit(
+        this.doc,
+        this.history,
+        () => this.history.execute(new SetParticlePropertyCommand(this.doc, this.keys, change)),
+        last,
+      );
     } catch (error) {
       this.traceNote.textContent = (error as Error).message;
     }
@@ -138,34 +180,134 @@ export class InspectorPanel {
   private build(p: Particle, dim: 2 | 3): void {
     this.pane?.dispose();
     const params = this.params!;
-    const pane = new Pane({ container: this.paneRoot, title: this.keys.length > 1 ? 'Particles' : 'Particle' });
+    const pane = new Pane({
+      container: this.paneRoot,
+      title: this.keys.length > 1 ? 'Particles' : 'Particle',
+    });
     this.pane = pane;
     const sync = () => this.syncing;
-    bind(pane, params, 'order', { label: 'order', options: { '0-jet': 0, '1-jet': 1 }, tooltip: '0-jet: a velocity only; 1-jet: also a velocity gradient (spin, stretch, shear)' }, (value) => this.change({ field: 'order', value }, true), sync);
-    bind(pane, params, 'sigma', { label: 'sigma', min: 0.05, max: 3, step: 0.01, tooltip: 'Size of the particle (kernel width), drawn as the faint disc or sphere' }, (value, last) => this.change({ field: 'sigma', value }, last), sync);
-    bind(pane, params, 'mode', { label: 'mode', options: { 'free (momentum)': 'free', 'constrained (targets)': 'constrained' }, tooltip: 'Free: you set the momentum. Constrained: you set the velocity (and gradient) the field must have here; the momentum is solved' }, (value) => this.change({ field: 'mode', value }, true), sync);
-    const velocity = pane.addFolder({ title: params.mode === 'free' ? 'Momentum p' : 'Target velocity' });
+    bind(
+      pane,
+      params,
+      'order',
+      {
+        label: 'order',
+        options: { '0-jet': 0, '1-jet': 1 },
+        tooltip: '0-jet: a velocity only; 1-jet: also a velocity gradient (spin, stretch, shear)',
+      },
+      (value) => this.change({ field: 'order', value }, true),
+      sync,
+    );
+    bind(
+      pane,
+      params,
+      'sigma',
+      {
+        label: 'sigma',
+        min: 0.05,
+        max: 3,
+        step: 0.01,
+        tooltip: 'Size of the particle (kernel width), drawn as the faint disc or sphere',
+      },
+      (value, last) => this.change({ field: 'sigma', value }, last),
+      sync,
+    );
+    bind(
+      pane,
+      params,
+      'mode',
+      {
+        label: 'mode',
+        options: { 'free (momentum)': 'free', 'constrained (targets)': 'constrained' },
+        tooltip:
+          'Free: you set the momentum. Constrained: you set the velocity (and gradient) the ' +
+            'field ' +
+            'must have here; the momentum is solved',
+      },
+      (value) => this.change({ field: 'mode', value }, true),
+      sync,
+    );
+    const velocity = pane.addFolder({
+      title: params.mode === 'free' ? 'Momentum p' : 'Target velocity',
+    });
     const vector = () => AXES.slice(0, dim).map((a) => params[a]);
     for (const axis of AXES.slice(0, dim)) {
-      bind(velocity, params, axis, { label: axis, step: 0.05 }, (_v, last) => this.change({ field: params.mode === 'free' ? 'momentum' : 'targetVelocity', value: vector() }, last), sync);
+      bind(
+        velocity,
+        params,
+        axis,
+        { label: axis, step: 0.05 },
+        (_v, last) =>
+          this.change(
+            { field: params.mode === 'free' ? 'momentum' : 'targetVelocity', value: vector() },
+            last,
+          ),
+        sync,
+      );
     }
     if (p.order === 1) {
-      const gradient = pane.addFolder({ title: params.mode === 'free' ? 'Matrix momentum mu' : 'Target gradient' });
+      const gradient = pane.addFolder({
+        title: params.mode === 'free' ? 'Matrix momentum mu' : 'Target gradient',
+      });
       if (dim === 2) {
-        const controls = () => matrixFromControls2D({ spin: params.spin, stretch: params.stretch, shear: params.shear });
-        bind(gradient, params, 'spin', { label: 'spin rate', step: 0.05, tooltip: 'Vorticity du_y/dx - du_x/dy (red dot: positive, blue: negative)' }, (_v, last) => this.setMatrix(controls(), last), sync);
-        bind(gradient, params, 'stretch', { label: 'stretch', step: 0.05 }, (_v, last) => this.setMatrix(controls(), last), sync);
-        bind(gradient, params, 'shear', { label: 'shear', step: 0.05 }, (_v, last) => this.setMatrix(controls(), last), sync);
+        const controls = () =>
+          matrixFromControls2D({ spin: params.spin, stretch: params.stretch, shear: params.shear });
+        bind(
+          gradient,
+          params,
+          'spin',
+          {
+            label: 'spin rate',
+            step: 0.05,
+            tooltip: 'Vorticity du_y/dx - du_x/dy (red dot: positive, blue: negative)',
+          },
+          (_v, last) => this.setMatrix(controls(), last),
+          sync,
+        );
+        bind(
+          gradient,
+          params,
+          'stretch',
+          { label: 'stretch', step: 0.05 },
+          (_v, last) => this.setMatrix(controls(), last),
+          sync,
+        );
+        bind(
+          gradient,
+          params,
+          'shear',
+          { label: 'shear', step: 0.05 },
+          (_v, last) => this.setMatrix(controls(), last),
+          sync,
+        );
       } else {
         const table = gradient.addFolder({ title: 'Table 4.1 weights' });
         for (const row of TABLE_3D) {
-          bind(table, params.weights, row.name as keyof Table3DWeights, { label: `${row.name} (${row.label})`, step: 0.05 }, (_v, last) => this.setWeights(last), sync);
+          bind(
+            table,
+            params.weights,
+            row.name as keyof Table3DWeights,
+            { label: `${row.name} (${row.label})`, step: 0.05 },
+            (_v, last) => this.setWeights(last),
+            sync,
+          );
         }
       }
       const raw = gradient.addFolder({ title: 'Raw matrix (experts)', expanded: false });
       for (let i = 0; i < dim; i++) {
         for (let l = 0; l < dim; l++) {
-          bind(raw, params.m[i], l as never, { label: `G${i}${l} du${'xyz'[i]}/d${'xyz'[l]}`, step: 0.05 }, (_v, last) => this.setMatrix(params.m.map((r) => [...r]), last), sync);
+          bind(
+            raw,
+            params.m[i],
+            l as never,
+            { label: `G${i}${l} du${'xyz'[i]}/d${'xyz'[l]}`, step: 0.05 },
+            (_v, last) =>
+              this.setMatrix(
+                params.m.map((r) => [...r]),
+                last,
+              ),
+            sync,
+          );
         }
       }
     }

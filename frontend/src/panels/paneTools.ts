@@ -6,7 +6,10 @@ import type { History } from '../model/history';
 
 export type Container = Pane | FolderApi;
 
-/** Bind `obj[key]` (`params.tooltip` becomes the row's title) and call `onChange(value, last)` for user edits only (not while `isSyncing()`). */
+/**
+ * Bind `obj[key]` (`params.tooltip` becomes the row's title) and call `onChange(value, last)` for
+ * user edits only (not while `isSyncing()`).
+ */
 export function bind<T extends object, K extends keyof T>(
   parent: Container,
   obj: T,
@@ -44,7 +47,12 @@ export function note(root: HTMLElement, className: string): HTMLElement {
  * slider, an arrow key held) each edit is a gesture step; the last one is an ordinary change that
  * seals the edits as one undo step and ends the gesture.
  */
-export function runEdit(doc: EditorDocument, history: History, execute: () => void, last: boolean): void {
+export function runEdit(
+  doc: EditorDocument,
+  history: History,
+  execute: () => void,
+  last: boolean,
+): void {
   if (!last) {
     doc.asGestureStep(execute);
     return;

@@ -9,7 +9,11 @@ import { SetBoundsCommand } from '../model/commands/setBounds';
 import { SetKernelACommand } from '../model/commands/setKernelA';
 import type { History } from '../model/history';
 import type { SnapSettings } from '../interaction/snapping';
-import { INTERACTIVE_RESOLUTIONS, type InteractiveResolution, type ViewSettings } from '../model/viewSettings';
+import {
+  INTERACTIVE_RESOLUTIONS,
+  type InteractiveResolution,
+  type ViewSettings,
+} from '../model/viewSettings';
 import { bind, note, runEdit } from './paneTools';
 
 export interface ScenePanelOptions {
@@ -33,13 +37,33 @@ export interface ScenePanelOptions {
 export class ScenePanel {
   private pane: Pane | null = null;
   private readonly paneRoot = document.createElement('div');
-  private readonly params = { a: 1, minX: 0, minY: 0, minZ: 0, maxX: 1, maxY: 1, maxZ: 1, planeZ: 0, frames: false, arrows: false, tracers: false, snap: false, snapStep: 0.25, interactiveResolution: 'auto' as InteractiveResolution };
+  private readonly params = {
+    a: 1,
+    minX: 0,
+    minY: 0,
+    minZ: 0,
+    maxX: 1,
+    maxY: 1,
+    maxZ: 1,
+    planeZ: 0,
+    frames: false,
+    arrows: false,
+    tracers: false,
+    snap: false,
+    snapStep: 0.25,
+    interactiveResolution: 'auto' as InteractiveResolution,
+  };
   private dim: 2 | 3 | 0 = 0;
   private syncing = false;
   private readonly stops: (() => void)[] = [];
   private readonly kernelNote: HTMLElement;
 
-  constructor(root: HTMLElement, private readonly doc: EditorDocument, private readonly history: History, private readonly options: ScenePanelOptions) {
+  constructor(
+    root: HTMLElement,
+    private readonly doc: EditorDocument,
+    private readonly history: History,
+    private readonly options: ScenePanelOptions,
+  ) {
     root.setAttribute('aria-label', 'scene settings');
     root.appendChild(this.paneRoot);
     this.kernelNote = note(root, 'kernel-note');
@@ -78,11 +102,17 @@ export class ScenePanel {
     const [maxX, maxY, maxZ = 0] = scene.bounds.max;
     const shown = { a: scene.kernel.a, minX, minY, minZ, maxX, maxY, maxZ };
     const kernelText =
-      scene.kernel.a === 1 ? 'a = 1: divergence-free kernel' : scene.kernel.a === 0 ? 'a = 0: plain Gaussian kernel (not divergence-free)' : `a = ${scene.kernel.a}: a blend, not divergence-free`;
+      scene.kernel.a === 1
+        ? 'a = 1: divergence-free kernel'
+        : scene.kernel.a === 0
+          ? 'a = 0: plain Gaussian kernel (not divergence-free)'
+          : `a = ${scene.kernel.a}: a blend, not divergence-free`;
     if (this.kernelNote.textContent !== kernelText) this.kernelNote.textContent = kernelText;
     // most changes (every step of a drag) touch neither the kernel nor the box: no pane refresh,
     // nothing for the page to lay out again (the pane may show a value its slider is setting)
-    const same = (Object.keys(shown) as (keyof typeof shown)[]).every((k) => this.params[k] === shown[k]);
+    const same = (Object.keys(shown) as (keyof typeof shown)[]).every(
+      (k) => this.params[k] === shown[k],
+    );
     if (same && scene.dim === this.dim && this.pane) return;
     Object.assign(this.params, shown);
     if (scene.dim !== this.dim || !this.pane) {
@@ -127,31 +157,134 @@ export class ScenePanel {
     this.pane = pane;
     const p = this.params;
     const sync = () => this.syncing;
-    bind(pane, p, 'a', { label: 'kernel a', min: 0, max: 1, step: 0.01, tooltip: 'Kernel blend: 1 = divergence-free, 0 = plain Gaussian (watch max |div u| in the report)' }, (a, last) => this.run(() => new SetKernelACommand(this.doc, a), last), sync);
+    bind(
+      pane,
+      p,
+      'a',
+      {
+        label: 'kernel a',
+        min: 0,
+        max: 1,
+        step: 0.01,
+        tooltip:
+          'Kernel blend: 1 = divergence-free, 0 = plain Gaussian (watch max |div u| in the report)',
+      },
+      (a, last) => this.run(() => new SetKernelACommand(this.doc, a), last),
+      sync,
+    );
     const bounds = pane.addFolder({ title: 'Bounds', expanded: false });
     const axes = this.dim === 2 ? (['X', 'Y'] as const) : (['X', 'Y', 'Z'] as const);
     const box = () => ({ min: axes.map((a) => p[`min${a}`]), max: axes.map((a) => p[`max${a}`]) });
     for (const side of ['min', 'max'] as const) {
       for (const a of axes) {
-        bind(bounds, p, `${side}${a}`, { label: `${side} ${a.toLowerCase()}`, step: 0.1 }, () => this.run(() => new SetBoundsCommand(this.doc, box()), true), sync);
+        bind(
+          bounds,
+          p,
+          `${side}${a}`,
+          { label: `${side} ${a.toLowerCase()}`, step: 0.1 },
+          () => this.run(() => new SetBoundsCommand(this.doc, box()), true),
+          sync,
+        );
       }
     }
     if (this.dim === 3) {
-      bind(pane, p, 'planeZ', { label: 'drawing plane z', min: p.minZ, max: p.maxZ, step: 0.05, tooltip: 'Clicks in 3D add particles and control points on the plane z = this value' }, (z) => this.options.onPlaneZ(z), sync);
+      bind(
+        pane,
+        p,
+        'planeZ',
+        {
+          label: 'drawing plane z',
+          min: p.minZ,
+          max: p.maxZ,
+          step: 0.05,
+          tooltip: 'Clicks in 3D add particles and control points on the plane z = this value',
+        },
+        (z) => this.options.onPlaneZ(z),
+        sync,
+      );
     }
-    bind(pane, p, 'frames', { label: 'show frames', tooltip: 'Draw the local frame (T red, N green, B blue) of every generated particle' }, (show) => this.options.onShowFrames(show), sync);
+    bind(
+      pane,
+      p,
+      'frames',
+      {
+        label: 'show frames',
+        tooltip: 'Draw the local frame (T red, N green, B blue) of every generated particle',
+      },
+      (show) => this.options.onShowFrames(show),
+      sync,
+    );
     const { onShowArrows, onShowTracers, snap } = this.options;
     const slice = this.dim === 3 ? ' on the drawing plane (the slice)' : ' over the box';
-    if (onShowArrows) bind(pane, p, 'arrows', { label: 'arrows', tooltip: `Velocity arrows on a grid${slice}: length and colour by speed` }, (show) => onShowArrows(show), sync);
-    if (onShowTracers) bind(pane, p, 'tracers', { label: 'tracers', tooltip: 'Animated dots carried by the solved field (computed in the browser); they start again when they leave the box or age' }, (show) => onShowTracers(show), sync);
+    if (onShowArrows)
+      bind(
+        pane,
+        p,
+        'arrows',
+        {
+          label: 'arrows',
+          tooltip: `Velocity arrows on a grid${slice}: length and colour by speed`,
+        },
+        (show) => onShowArrows(show),
+        sync,
+      );
+    if (onShowTracers)
+      bind(
+        pane,
+        p,
+        'tracers',
+        {
+          label: 'tracers',
+          tooltip:
+            'Animated dots carried by the solved field (computed in the browser); they start ' +
+              'again when they leave the box or age',
+        },
+        (show) => onShowTracers(show),
+        sync,
+      );
     if (snap) {
-      bind(pane, p, 'snap', { label: 'grid snap', tooltip: 'Snap placed points and drags to the grid (G)' }, (on) => snap.setEnabled(on), sync);
-      bind(pane, p, 'snapStep', { label: 'snap step', min: 0.01, max: 5, step: 0.01, tooltip: 'Grid spacing of the snap, in scene units' }, (step) => this.setSnapStep(snap, step), sync);
+      bind(
+        pane,
+        p,
+        'snap',
+        { label: 'grid snap', tooltip: 'Snap placed points and drags to the grid (G)' },
+        (on) => snap.setEnabled(on),
+        sync,
+      );
+      bind(
+        pane,
+        p,
+        'snapStep',
+        {
+          label: 'snap step',
+          min: 0.01,
+          max: 5,
+          step: 0.01,
+          tooltip: 'Grid spacing of the snap, in scene units',
+        },
+        (step) => this.setSnapStep(snap, step),
+        sync,
+      );
     }
     const view = this.options.view;
     if (view) {
       const choices = Object.fromEntries(INTERACTIVE_RESOLUTIONS.map((r) => [r, r]));
-      bind(pane, p, 'interactiveResolution', { label: 'interactive resolution', options: choices, tooltip: 'Resolution of the picture while dragging or moving the camera (sharp again on release). auto: at most 1 pixel per CSS pixel, and fewer on a software renderer; full: never lowered; 1/2, 1/4: of the full resolution. Lowered, the streamlines are simplified, and on a software renderer a dense set shows every k-th line' }, (r) => view.setInteractiveResolution(r), sync);
+      bind(
+        pane,
+        p,
+        'interactiveResolution',
+        {
+          label: 'interactive resolution',
+          options: choices,
+          tooltip:
+            'Resolution of the picture while dragging or moving the camera (sharp again on ' +
+              'release). auto: at most 1 pixel per CSS pixel, and fewer on a software renderer; ' +
+                'full: never lowered; 1/2, 1/4: of the full resolution. Lowered, the streamlines ' +
+                  'are simplified, and on a software renderer a dense set shows every k-th line',
+        },
+        (r) => view.setInteractiveResolution(r),
+        sync,
+      );
     }
     pane.addButton({ title: 'New 2D scene' }).on('click', () => this.options.onNew(2));
     pane.addButton({ title: 'New 3D scene' }).on('click', () => this.options.onNew(3));

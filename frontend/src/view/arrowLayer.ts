@@ -1,4 +1,15 @@
-import { BufferGeometry, Color, ConeGeometry, CylinderGeometry, DynamicDrawUsage, InstancedMesh, Matrix4, MeshBasicMaterial, Quaternion, Vector3 } from 'three';
+import {
+  BufferGeometry,
+  Color,
+  ConeGeometry,
+  CylinderGeometry,
+  DynamicDrawUsage,
+  InstancedMesh,
+  Matrix4,
+  MeshBasicMaterial,
+  Quaternion,
+  Vector3,
+} from 'three';
 import { mergeGeometries } from 'three/examples/jsm/utils/BufferGeometryUtils.js';
 import type { ArrowSamples } from '../model/arrowGrid';
 import { writeVertexRampColor } from './colormap';
@@ -26,7 +37,12 @@ export class ArrowLayer {
   private mesh: InstancedMesh;
   private capacity: number;
   private readonly geometry = arrowGeometry();
-  private readonly material = new MeshBasicMaterial({ color: 0xffffff, transparent: true, opacity: 0.85, depthWrite: false });
+  private readonly material = new MeshBasicMaterial({
+    color: 0xffffff,
+    transparent: true,
+    opacity: 0.85,
+    depthWrite: false,
+  });
 
   constructor(capacity = 1024) {
     this.capacity = capacity;

@@ -1,4 +1,7 @@
-/** Speed colouring: a perceptually ordered ramp from blue through teal to yellow (viridis's upper part). */
+/**
+ * Speed colouring: a perceptually ordered ramp from blue through teal to yellow (viridis's upper
+ * part).
+ */
 import { Color, SRGBColorSpace } from 'three';
 
 export type RGB = [number, number, number];
@@ -35,20 +38,23 @@ export function rampColor(t: number): RGB {
 }
 
 /**
- * The ramp as WebGL vertex and instance colours. three.js takes those as linear RGB and encodes
- * its output to sRGB, so a ramp value written as is drew lighter than the legend shows it
- * (viridis's darkest colour rgb(68 1 84), the legend's low end then, came out near
- * rgb(141 16 155)). Converted with three.js's own sRGB decoding, once per entry of a table (a conversion per vertex would be three
- * powers each, for the 66 000 vertices of a tornado's full set).
+ * The ramp as WebGL vertex and instance colours. three.js takes those as linear RGB and encodes its
+ * output to sRGB, so a ramp value written as is drew lighter than the legend shows it (viridis's
+ * darkest colour rgb(68 1 84), the legend's low end then, came out near rgb(141 16 155)). Converted
+ * with three.js's own sRGB decoding, once per entry of a table (a conversion per vertex would be
+ * three powers each, for the 66 000 vertices of a tornado's full set).
  */
 export const VERTEX_RAMP_SIZE = 1024;
 const VERTEX_RAMP = (() => {
   const table = new Float32Array(3 * VERTEX_RAMP_SIZE);
-  for (let k = 0; k < VERTEX_RAMP_SIZE; k++) table.set(vertexColorOf(rampColor(k / (VERTEX_RAMP_SIZE - 1))), 3 * k);
+  for (let k = 0; k < VERTEX_RAMP_SIZE; k++)
+    table.set(vertexColorOf(rampColor(k / (VERTEX_RAMP_SIZE - 1))), 3 * k);
   return table;
 })();
 
-/** An sRGB colour (as the page shows it) as the linear RGB a WebGL vertex or instance colour takes. */
+/**
+ * An sRGB colour (as the page shows it) as the linear RGB a WebGL vertex or instance colour takes.
+ */
 export function vertexColorOf(srgb: readonly [number, number, number]): RGB {
   const c = new Color().setRGB(srgb[0], srgb[1], srgb[2], SRGBColorSpace);
   return [c.r, c.g, c.b];

@@ -58,16 +58,24 @@ export class FieldOverlay {
   private arrowBuilds = 0;
   private fieldBuilds = 0;
 
-  constructor(private readonly target: OverlayTarget, private readonly options: OverlayOptions = {}) {}
+  constructor(
+    private readonly target: OverlayTarget,
+    private readonly options: OverlayOptions = {},
+  ) {}
 
   /** The newest solved particles (null: nothing solved, e.g. an empty scene). */
   setSolved(solved: SolvedField | null): void {
-    const sameBox = solved && this.solved && solved.dim === this.solved.dim && JSON.stringify(solved.bounds) === JSON.stringify(this.solved.bounds);
+    const sameBox =
+      solved &&
+      this.solved &&
+      solved.dim === this.solved.dim &&
+      JSON.stringify(solved.bounds) === JSON.stringify(this.solved.bounds);
     this.solved = solved;
     // made when an overlay is on (refresh): with both off, a drag's solves do not build one each
     // (one made while an overlay was on is kept until the next solve)
     this.field = null;
-    if (!sameBox) this.swarm = null; // new box: the dots start again; same box: they flow on in the new field
+    // new box: the dots start again; same box: they flow on in the new field
+    if (!sameBox) this.swarm = null;
     this.refresh();
   }
 
@@ -127,9 +135,16 @@ export class FieldOverlay {
       this.target.setAnimation(null);
       return;
     }
-    this.samples = sampleArrows(field, { bounds: solved.bounds, along: this.options.along ?? 20, planeZ: solved.dim === 3 ? this.planeZ : 0 });
+    this.samples = sampleArrows(field, {
+      bounds: solved.bounds,
+      along: this.options.along ?? 20,
+      planeZ: solved.dim === 3 ? this.planeZ : 0,
+    });
     this.arrowBuilds += 1;
-    this.maxSpeed = Math.max(this.samples.maxSpeed, ...solved.particles.map((p) => Math.hypot(...field.velocityAt(p.position))));
+    this.maxSpeed = Math.max(
+      this.samples.maxSpeed,
+      ...solved.particles.map((p) => Math.hypot(...field.velocityAt(p.position))),
+    );
     const extent = Math.max(...solved.bounds.max.map((hi, i) => hi - solved.bounds.min[i]));
     const crossing = this.options.crossing ?? 0.25;
     this.timeScale = this.maxSpeed > 0 ? Math.min(1, (crossing * extent) / this.maxSpeed) : 1;

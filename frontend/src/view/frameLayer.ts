@@ -15,7 +15,10 @@ const COLORS = AXIS_COLORS.map(vertexColorOf);
 
 /** Local frames as three short coloured segments each: T red, N green, B blue. */
 export class FrameLayer {
-  readonly object = new LineSegments(new BufferGeometry(), new LineBasicMaterial({ vertexColors: true, depthTest: false }));
+  readonly object = new LineSegments(
+    new BufferGeometry(),
+    new LineBasicMaterial({ vertexColors: true, depthTest: false }),
+  );
   /** Frames drawn now. */
   private count = 0;
 
@@ -35,7 +38,12 @@ export class FrameLayer {
     frames.forEach((f, k) => {
       [f.t, f.n, f.b].forEach((axis, j) => {
         const l = lengths[k];
-        positions.push(...f.origin, f.origin[0] + l * axis[0], f.origin[1] + l * axis[1], f.origin[2] + l * axis[2]);
+        positions.push(
+          ...f.origin,
+          f.origin[0] + l * axis[0],
+          f.origin[1] + l * axis[1],
+          f.origin[2] + l * axis[2],
+        );
         colors.push(...COLORS[j], ...COLORS[j]);
       });
     });

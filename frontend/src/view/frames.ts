@@ -14,12 +14,18 @@ export interface Frame {
 
 const sub = (a: V3, b: V3): V3 => [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
 const dot = (a: V3, b: V3) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-const cross = (a: V3, b: V3): V3 => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+const cross = (a: V3, b: V3): V3 => [
+  a[1] * b[2] - a[2] * b[1],
+  a[2] * b[0] - a[0] * b[2],
+  a[0] * b[1] - a[1] * b[0],
+];
 const scale = (a: V3, s: number): V3 => [a[0] * s, a[1] * s, a[2] * s];
 const norm = (a: V3) => Math.hypot(...a);
 const unit = (a: V3): V3 | null => (norm(a) > 1e-12 ? scale(a, 1 / norm(a)) : null);
 
-/** A unit vector perpendicular to unit `t` (projected `hint`, else an axis least aligned with t). */
+/**
+ * A unit vector perpendicular to unit `t` (projected `hint`, else an axis least aligned with t).
+ */
 function perpendicular(t: V3, hint: V3 | null): V3 {
   for (const c of [hint, [0, 0, 1] as V3, [0, 1, 0] as V3, [1, 0, 0] as V3]) {
     if (!c) continue;
@@ -30,7 +36,11 @@ function perpendicular(t: V3, hint: V3 | null): V3 {
 }
 
 /** Frames at each of `points` (at least 2, distinct neighbours); `closed` wraps the ends. */
-export function discreteFrames(points: readonly V3[], kind: 'frenet' | 'bishop', closed = false): Frame[] {
+export function discreteFrames(
+  points: readonly V3[],
+  kind: 'frenet' | 'bishop',
+  closed = false,
+): Frame[] {
   const n = points.length;
   if (n < 2) throw new RangeError(`points must have at least 2 entries, got ${n}`);
   const at = (i: number) => points[closed ? (i + n) % n : Math.min(n - 1, Math.max(0, i))];
@@ -39,8 +49,16 @@ export function discreteFrames(points: readonly V3[], kind: 'frenet' | 'bishop',
   let previous: V3 | null = null;
   for (let i = 0; i < n; i++) {
     const t = ts[i];
-    const turn = unit(sub(ts[closed ? (i + 1) % n : Math.min(n - 1, i + 1)], ts[closed ? (i - 1 + n) % n : Math.max(0, i - 1)]));
-    const normal: V3 = kind === 'frenet' || previous === null ? perpendicular(t, turn ?? previous) : perpendicular(t, previous);
+    const turn = unit(
+      sub(
+        ts[closed ? (i + 1) % n : Math.min(n - 1, i + 1)],
+        ts[closed ? (i - 1 + n) % n : Math.max(0, i - 1)],
+      ),
+    );
+    const normal: V3 =
+      kind === 'frenet' || previous === null
+        ? perpendicular(t, turn ?? previous)
+        : perpendicular(t, previous);
     previous = normal;
     frames.push({ origin: [...points[i]] as V3, t, n: normal, b: cross(t, normal) });
   }

@@ -1,4 +1,12 @@
-import { AxesHelper, BufferAttribute, BufferGeometry, Color, GridHelper, LineBasicMaterial, LineSegments } from 'three';
+import {
+  AxesHelper,
+  BufferAttribute,
+  BufferGeometry,
+  Color,
+  GridHelper,
+  LineBasicMaterial,
+  LineSegments,
+} from 'three';
 import { mergeGeometries } from 'three/examples/jsm/utils/BufferGeometryUtils.js';
 
 export interface BoxBounds {
@@ -10,15 +18,43 @@ export interface BoxBounds {
 export function boxEdges({ min, max }: BoxBounds): number[] {
   const z0 = min[2] ?? 0;
   const z1 = max[2] ?? 0;
-  const corner = (i: number, j: number, k: number) => [i ? max[0] : min[0], j ? max[1] : min[1], k ? z1 : z0];
+  const corner = (i: number, j: number, k: number) => [
+    i ? max[0] : min[0],
+    j ? max[1] : min[1],
+    k ? z1 : z0,
+  ];
   const edges: number[] = [];
   const ks = min.length === 3 ? [0, 1] : [0];
   for (const k of ks) {
-    for (const [a, b] of [[[0, 0], [1, 0]], [[1, 0], [1, 1]], [[1, 1], [0, 1]], [[0, 1], [0, 0]]]) {
+    for (const [a, b] of [
+      [
+        [0, 0],
+        [1, 0],
+      ],
+      [
+        [1, 0],
+        [1, 1],
+      ],
+      [
+        [1, 1],
+        [0, 1],
+      ],
+      [
+        [0, 1],
+        [0, 0],
+      ],
+    ]) {
       edges.push(...corner(a[0], a[1], k), ...corner(b[0], b[1], k));
     }
   }
-  if (min.length === 3) for (const [i, j] of [[0, 0], [1, 0], [1, 1], [0, 1]]) edges.push(...corner(i, j, 0), ...corner(i, j, 1));
+  if (min.length === 3)
+    for (const [i, j] of [
+      [0, 0],
+      [1, 0],
+      [1, 1],
+      [0, 1],
+    ])
+      edges.push(...corner(i, j, 0), ...corner(i, j, 1));
   return edges;
 }
 
@@ -46,12 +82,15 @@ function placed(helper: GridHelper | AxesHelper): BufferGeometry {
 
 /**
  * The scene's bounds box and, in 3D, the ground grid, the drawing-plane grid at z = `planeZ` and
- * the axes at the box's low corner: one line set with vertex colours. On SwiftShader each draw
- * call costs the GPU process a fixed time (about 0.2 ms beyond the first, bench/bench_drawcalls.mjs),
- * so these four static guides are one draw.
+ * the axes at the box's low corner: one line set with vertex colours. On SwiftShader each draw call
+ * costs the GPU process a fixed time (about 0.2 ms beyond the first, bench/bench_drawcalls.mjs), so
+ * these four static guides are one draw.
  */
 export class GuideLayer {
-  readonly object = new LineSegments(new BufferGeometry(), new LineBasicMaterial({ vertexColors: true, toneMapped: false }));
+  readonly object = new LineSegments(
+    new BufferGeometry(),
+    new LineBasicMaterial({ vertexColors: true, toneMapped: false }),
+  );
 
   constructor() {
     this.object.name = 'guides';
@@ -63,9 +102,19 @@ export class GuideLayer {
     const parts: BufferGeometry[] = [];
     if (dim === 3) {
       const { min, max } = bounds;
-      const ground = new GridHelper(Math.max(max[0] - min[0], max[2] - min[2]), GRID_DIVISIONS, 0x2c3a55, 0x1c2436);
+      const ground = new GridHelper(
+        Math.max(max[0] - min[0], max[2] - min[2]),
+        GRID_DIVISIONS,
+        0x2c3a55,
+        0x1c2436,
+      );
       ground.position.set((min[0] + max[0]) / 2, min[1], (min[2] + max[2]) / 2);
-      const plane = new GridHelper(Math.max(max[0] - min[0], max[1] - min[1]), GRID_DIVISIONS, 0x3b4a2c, 0x232c1c);
+      const plane = new GridHelper(
+        Math.max(max[0] - min[0], max[1] - min[1]),
+        GRID_DIVISIONS,
+        0x3b4a2c,
+        0x232c1c,
+      );
       plane.rotation.x = Math.PI / 2;
       plane.position.set((min[0] + max[0]) / 2, (min[1] + max[1]) / 2, planeZ);
       const axes = new AxesHelper(1);

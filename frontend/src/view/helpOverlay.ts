@@ -18,7 +18,9 @@ export class HelpOverlay {
       list.append(dt, dd);
     }
     const mouse = document.createElement('p');
-    mouse.textContent = '2D: right or middle drag pans, wheel zooms. 3D: left drag orbits, right drag pans, wheel zooms; the arrows move the selected particle.';
+    mouse.textContent =
+      '2D: right or middle drag pans, wheel zooms. 3D: left drag orbits, right drag pans, wheel ' +
+        'zooms; the arrows move the selected particle.';
     const close = document.createElement('button');
     close.type = 'button';
     close.textContent = 'Close';

@@ -38,7 +38,11 @@ export interface ResolutionContext {
  * Hi-DPI screen drops to 1x while moving) and on a software renderer keeps the buffer within
  * SOFTWARE_PIXEL_BUDGET pixels.
  */
-export function framePixelRatio(mode: InteractiveResolution, interacting: boolean, ctx: ResolutionContext): number {
+export function framePixelRatio(
+  mode: InteractiveResolution,
+  interacting: boolean,
+  ctx: ResolutionContext,
+): number {
   const rest = ctx.restPixelRatio;
   if (!interacting || mode === 'full') return rest;
   const floor = rest * MIN_SCALE;
@@ -58,11 +62,11 @@ export const LINE_DETAIL_PIXELS = 1;
 const LINE_DETAIL_SPEED_FRACTION = 0.01;
 
 /**
- * On a software renderer a frame drawn smaller draws at most this many streamline segments
- * (every k-th line past it, segments.ts lineStride): what a pan or orbit of a dense set costs is
- * its segments. The tornado preset's pan (12 281 segments simplified), bench_drag.mjs --compare,
- * 2026-12-21, 3 repeats interleaved in one browser: 43.1 fps without a budget against 59.4 with
- * 4 000 (every 4th line; run at 11:57 UTC); in a second run 58.9 with 4 000 against 54.5 with 8 000.
+ * On a software renderer a frame drawn smaller draws at most this many streamline segments (every
+ * k-th line past it, segments.ts lineStride): what a pan or orbit of a dense set costs is its
+ * segments. The tornado preset's pan (12 281 segments simplified), bench_drag.mjs --compare,
+ * 2026-12-21, 3 repeats interleaved in one browser: 43.1 fps without a budget against 59.4 with 4
+ * 000 (every 4th line; run at 11:57 UTC); in a second run 58.9 with 4 000 against 54.5 with 8 000.
  */
 export const SOFTWARE_SEGMENT_BUDGET = 4000;
 

@@ -1,4 +1,6 @@
-/** The speed legend for the streamline colours: a gradient bar from 0 to the fastest speed drawn. */
+/**
+ * The speed legend for the streamline colours: a gradient bar from 0 to the fastest speed drawn.
+ */
 import type { Polyline } from '../api/types';
 import { SPEED_RAMP } from './colormap';
 
@@ -10,7 +12,11 @@ export function maxSpeed(lines: readonly Polyline[]): number {
 }
 
 export function rampCss(): string {
-  const stops = SPEED_RAMP.map(([r, g, b], i) => `rgb(${Math.round(r * 255)} ${Math.round(g * 255)} ${Math.round(b * 255)}) ${(100 * i) / (SPEED_RAMP.length - 1)}%`);
+  const stops = SPEED_RAMP.map(
+    ([r, g, b], i) =>
+      `rgb(${Math.round(r * 255)} ${Math.round(g * 255)} ${Math.round(b * 255)}) ` +
+        `${(100 * i) / (SPEED_RAMP.length - 1)}%`,
+  );
   return `linear-gradient(to right, ${stops.join(', ')})`;
 }
 

@@ -54,9 +54,15 @@ function discTexture(size = 32): DataTexture {
  * geometry: copied into the GPU buffers it has when the sizes match (a drag moves particles, it
  * does not add any), else a new geometry (the old one freed).
  */
-function writeAttributes(target: Points | LineSegments, data: Record<string, readonly [Float32Array, number]>): void {
+function writeAttributes(
+  target: Points | LineSegments,
+  data: Record<string, readonly [Float32Array, number]>,
+): void {
   const geometry = target.geometry;
-  const same = Object.entries(data).every(([name, [array]]) => (geometry.getAttribute(name) as BufferAttribute | undefined)?.array.length === array.length);
+  const same = Object.entries(data).every(
+    ([name, [array]]) =>
+      (geometry.getAttribute(name) as BufferAttribute | undefined)?.array.length === array.length,
+  );
   if (same) {
     for (const [name, [array]] of Object.entries(data)) {
       const attribute = geometry.getAttribute(name) as BufferAttribute;
@@ -66,7 +72,8 @@ function writeAttributes(target: Points | LineSegments, data: Record<string, rea
     return;
   }
   const fresh = new BufferGeometry();
-  for (const [name, [array, itemSize]] of Object.entries(data)) fresh.setAttribute(name, new BufferAttribute(array, itemSize).setUsage(DynamicDrawUsage));
+  for (const [name, [array, itemSize]] of Object.entries(data))
+    fresh.setAttribute(name, new BufferAttribute(array, itemSize).setUsage(DynamicDrawUsage));
   geometry.dispose();
   target.geometry = fresh;
 }
@@ -78,9 +85,21 @@ function writeAttributes(target: Points | LineSegments, data: Record<string, rea
  */
 export function dotsMaterial(sprite: DataTexture): PointsMaterial {
   // size 1: three.js sets the size uniform to size x the pixel ratio, the factor per vertex
-  const material = new PointsMaterial({ size: 1, sizeAttenuation: false, vertexColors: true, depthTest: false, map: sprite, transparent: true, alphaTest: 0.3 });
+  const material = new PointsMaterial({
+    size: 1,
+    sizeAttenuation: false,
+    vertexColors: true,
+    depthTest: false,
+    map: sprite,
+    transparent: true,
+    alphaTest: 0.3,
+  });
   material.onBeforeCompile = (shader) => {
-    shader.vertexShader = `attribute float pointSize;\n${shader.vertexShader.replace('gl_PointSize = size;', 'gl_PointSize = pointSize * size;')}`;
+    const sized = shader.vertexShader.replace(
+      'gl_PointSize = size;',
+      'gl_PointSize = pointSize * size;',
+    );
+    shader.vertexShader = `attribute float pointSize;\n${sized}`;
   };
   material.customProgramCacheKey = () => 'jetfield-dots';
   return material;
@@ -90,7 +109,12 @@ export function dotsMaterial(sprite: DataTexture): PointsMaterial {
 class GrowingInstances {
   mesh: InstancedMesh;
 
-  constructor(private readonly parent: Group, private readonly geometry: BufferGeometry, private readonly material: Material, private capacity = 64) {
+  constructor(
+    private readonly parent: Group,
+    private readonly geometry: BufferGeometry,
+    private readonly material: Material,
+    private capacity = 64,
+  ) {
     this.mesh = this.make();
   }
 
@@ -134,7 +158,12 @@ export class ParticleLayer {
   readonly object = new Group();
   private readonly disc = new CircleGeometry(1, 48);
   private readonly cone = new ConeGeometry(0.5, 1, 5, 1).translate(0, -0.5, 0);
-  private readonly sigmaMaterial = new MeshBasicMaterial({ color: 0x6f8fbf, transparent: true, opacity: 0.14, depthWrite: false });
+  private readonly sigmaMaterial = new MeshBasicMaterial({
+    color: 0x6f8fbf,
+    transparent: true,
+    opacity: 0.14,
+    depthWrite: false,
+  });
   private readonly sphereMaterial = sigmaSphereMaterial(0x6f8fbf);
   private readonly headMaterial = new MeshBasicMaterial({ color: ARROW });
   private readonly shaftMaterial = new LineBasicMaterial({ color: ARROW });
@@ -161,16 +190,33 @@ export class ParticleLayer {
     this.dots.renderOrder = 3;
   }
 
-  set(particles: readonly Particle[], selected: ReadonlySet<number>, generated: readonly Particle[], dim: 2 | 3): void {
+  set(
+    particles: readonly Particle[],
+    selected: ReadonlySet<number>,
+    generated: readonly Particle[],
+    dim: 2 | 3,
+  ): void {
     const own = particles.map((p) => glyphOf(p));
     const gen = generated.map((p) => glyphOf(p));
-    const spin = (g: Glyph, plain: Color) => (g.spin > 0 ? POSITIVE : g.spin < 0 ? NEGATIVE : plain);
+    const spin = (g: Glyph, plain: Color) =>
+      g.spin > 0 ? POSITIVE : g.spin < 0 ? NEGATIVE : plain;
     this.setDots([
-      ...gen.map((g) => ({ position: g.position, color: spin(g, GENERATED), size: GENERATED_DOT_PX })),
-      ...own.map((g, i) => ({ position: g.position, color: selected.has(i) ? SELECTED : spin(g, PLAIN), size: DOT_PX })),
+      ...gen.map((g) => ({
+        position: g.position,
+        color: spin(g, GENERATED),
+        size: GENERATED_DOT_PX,
+      })),
+      ...own.map((g, i) => ({
+        position: g.position,
+        color: selected.has(i) ? SELECTED : spin(g, PLAIN),
+        size: DOT_PX,
+      })),
     ]);
     const bodies = [...own.map((g) => ({ g, scale: 1 })), ...gen.map((g) => ({ g, scale: 0.6 }))];
-    this.setBodies(bodies.map((b) => b.g), dim);
+    this.setBodies(
+      bodies.map((b) => b.g),
+      dim,
+    );
     this.setArrows(bodies.filter((b) => b.g.arrow !== null));
   }
 
@@ -187,7 +233,10 @@ export class ParticleLayer {
     mesh.instanceMatrix.needsUpdate = true;
   }
 
-  /** ArrowHelper's layout: shaft to length - head, a cone head of 0.3 length and 0.2 length width; length sigma * scale. */
+  /**
+   * ArrowHelper's layout: shaft to length - head, a cone head of 0.3 length and 0.2 length width;
+   * length sigma * scale.
+   */
   private setArrows(items: readonly { g: Glyph; scale: number }[]): void {
     const mesh = this.heads.reserve(items.length);
     const line = new Float32Array(items.length * 6);
@@ -210,7 +259,9 @@ export class ParticleLayer {
     writeAttributes(this.shafts, { position: [line, 3] });
   }
 
-  private setDots(dots: readonly { position: readonly [number, number, number]; color: Color; size: number }[]): void {
+  private setDots(
+    dots: readonly { position: readonly [number, number, number]; color: Color; size: number }[],
+  ): void {
     writeAttributes(this.dots, {
       position: [new Float32Array(dots.flatMap((d) => d.position)), 3],
       color: [new Float32Array(dots.flatMap((d) => [d.color.r, d.color.g, d.color.b])), 3],
@@ -223,6 +274,13 @@ export class ParticleLayer {
     for (const o of [this.shafts, this.dots]) o.geometry.dispose();
     for (const g of [this.disc, this.cone]) g.dispose();
     this.sprite.dispose();
-    for (const m of [this.sigmaMaterial, this.sphereMaterial, this.headMaterial, this.shaftMaterial, this.dotMaterial]) m.dispose();
+    for (const m of [
+      this.sigmaMaterial,
+      this.sphereMaterial,
+      this.headMaterial,
+      this.shaftMaterial,
+      this.dotMaterial,
+    ])
+      m.dispose();
   }
 }

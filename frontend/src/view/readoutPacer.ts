@@ -28,7 +28,10 @@ export class ReadoutPacer {
     private readonly clock: PacerClock = pageClock,
   ) {}
 
-  /** Run `show` now unless `paced` and the last write was under `intervalMs` ago: then it waits (replacing a waiting one). */
+  /**
+   * Run `show` now unless `paced` and the last write was under `intervalMs` ago: then it waits
+   * (replacing a waiting one).
+   */
   write(show: () => void, paced: boolean): void {
     const now = this.clock.now();
     const wait = this.last + this.intervalMs - now;

@@ -1,4 +1,7 @@
-/** The solve report panel: particle counts, residual, condition, max |div u|, warnings, removed traces. */
+/**
+ * The solve report panel: particle counts, residual, condition, max |div u|, warnings, removed
+ * traces.
+ */
 import type { SolveReport } from '../api/sessionMessages';
 
 export interface ReportLine {
@@ -7,19 +10,34 @@ export interface ReportLine {
   readonly key: string;
 }
 
-const fmt = (x: unknown): string => (typeof x === 'number' && Number.isFinite(x) ? Number(x.toPrecision(3)).toExponential(2) : '–');
+const fmt = (x: unknown): string =>
+  typeof x === 'number' && Number.isFinite(x) ? Number(x.toPrecision(3)).toExponential(2) : '–';
 
 /** The lines shown for `report` (pure, tested). */
 export function reportLines(report: SolveReport): ReportLine[] {
   const lines: ReportLine[] = [
-    { key: 'particles', label: 'particles', value: `${report.particles} (${report.constrained} constrained, ${report.free} free)` },
+    {
+      key: 'particles',
+      label: 'particles',
+      value: `${report.particles} (${report.constrained} constrained, ${report.free} free)`,
+    },
   ];
-  if (typeof report.maxDivergence === 'number') lines.push({ key: 'divergence', label: 'max |div u|', value: fmt(report.maxDivergence) });
-  if (typeof report.residual === 'number') lines.push({ key: 'residual', label: 'residual', value: fmt(report.residual) });
-  if (typeof report.condition === 'number') lines.push({ key: 'condition', label: 'condition', value: fmt(report.condition) });
-  const removed = Array.isArray(report.removedTrace) ? (report.removedTrace as { source: string; trace: number }[]) : [];
+  if (typeof report.maxDivergence === 'number')
+    lines.push({ key: 'divergence', label: 'max |div u|', value: fmt(report.maxDivergence) });
+  if (typeof report.residual === 'number')
+    lines.push({ key: 'residual', label: 'residual', value: fmt(report.residual) });
+  if (typeof report.condition === 'number')
+    lines.push({ key: 'condition', label: 'condition', value: fmt(report.condition) });
+  const removed = Array.isArray(report.removedTrace)
+    ? (report.removedTrace as { source: string; trace: number }[])
+    : [];
   for (const r of removed) {
-    lines.push({ key: 'trace', label: 'trace removed', value: `${fmt(r.trace)} from the target gradient of ${r.source} (divergence-free fields have trace-free gradients)` });
+    lines.push({
+      key: 'trace',
+      label: 'trace removed',
+      value: `${fmt(r.trace)} from the target gradient of ${r.source} (divergence-free fields ` +
+          `have trace-free gradients)`,
+    });
   }
   for (const w of report.warnings) lines.push({ key: 'warning', label: 'warning', value: w });
   return lines;

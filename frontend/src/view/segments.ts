@@ -3,7 +3,9 @@ import { writeVertexRampColor } from './colormap';
 import { simplifyPolyline } from './simplify';
 
 export interface SegmentBuffers {
-  /** xyz of segment endpoints, two vertices per segment: (2 * segments * 3) used, maybe more room. */
+  /**
+   * xyz of segment endpoints, two vertices per segment: (2 * segments * 3) used, maybe more room.
+   */
   positions: Float32Array;
   /** rgb per vertex, same layout as positions. */
   colors: Float32Array;
@@ -15,12 +17,20 @@ export interface SegmentBuffers {
   stride: number;
 }
 
-/** Arrays with room for at least `floats` numbers each (a caller may hand back bigger ones it keeps). */
+/**
+ * Arrays with room for at least `floats` numbers each (a caller may hand back bigger ones it
+ * keeps).
+ */
 export type SegmentStorage = (floats: number) => { positions: Float32Array; colors: Float32Array };
 
-const exactStorage: SegmentStorage = (floats) => ({ positions: new Float32Array(floats), colors: new Float32Array(floats) });
+const exactStorage: SegmentStorage = (floats) => ({
+  positions: new Float32Array(floats),
+  colors: new Float32Array(floats),
+});
 
-/** How far a drawn line may stray from the received one (view/simplify.ts); absent: every vertex. */
+/**
+ * How far a drawn line may stray from the received one (view/simplify.ts); absent: every vertex.
+ */
 export interface SegmentDetail {
   /** World units. */
   tolerance: number;
@@ -41,7 +51,11 @@ export interface SegmentDetail {
  * part of what stride 2 drew), so a set that grows batch by batch while a gesture is held loses
  * lines as its stride rises but does not swap them for others.
  */
-export function lineStride(segmentsPerLine: ArrayLike<number>, lineCount: number, budget: number | undefined): { stride: number; segments: number } {
+export function lineStride(
+  segmentsPerLine: ArrayLike<number>,
+  lineCount: number,
+  budget: number | undefined,
+): { stride: number; segments: number } {
   const total = (stride: number) => {
     let sum = 0;
     for (let j = 0; j < lineCount; j += stride) sum += segmentsPerLine[j];
@@ -56,7 +70,10 @@ export function lineStride(segmentsPerLine: ArrayLike<number>, lineCount: number
   return { stride, segments };
 }
 
-/** Kept-vertex marks of the last simplified set, one per received vertex, and its segments per line (reused). */
+/**
+ * Kept-vertex marks of the last simplified set, one per received vertex, and its segments per line
+ * (reused).
+ */
 let marks = new Uint8Array(1024);
 let segmentsPerLine = new Uint32Array(256);
 
@@ -84,14 +101,25 @@ export function polylinesToSegments(
   let stride = 1;
   if (simplified) {
     if (marks.length < vertexCount) marks = new Uint8Array(Math.max(vertexCount, 2 * marks.length));
-    if (segmentsPerLine.length < lines.length) segmentsPerLine = new Uint32Array(Math.max(lines.length, 2 * segmentsPerLine.length));
+    if (segmentsPerLine.length < lines.length)
+      segmentsPerLine = new Uint32Array(Math.max(lines.length, 2 * segmentsPerLine.length));
     let offset = 0;
     lines.forEach(({ points, speeds }, j) => {
-      const kept = simplifyPolyline(points, speeds, detail.tolerance, detail.speedFraction * maxSpeed, marks.subarray(offset, offset + points.length));
+      const kept = simplifyPolyline(
+        points,
+        speeds,
+        detail.tolerance,
+        detail.speedFraction * maxSpeed,
+        marks.subarray(offset, offset + points.length),
+      );
       segmentsPerLine[j] = Math.max(0, kept - 1);
       offset += points.length;
     });
-    ({ stride, segments: segmentCount } = lineStride(segmentsPerLine, lines.length, detail.segmentBudget));
+    ({ stride, segments: segmentCount } = lineStride(
+      segmentsPerLine,
+      lines.length,
+      detail.segmentBudget,
+    ));
   } else {
     for (const line of lines) segmentCount += Math.max(0, line.points.length - 1);
   }

@@ -47,7 +47,11 @@ const RIM = 0.22;
  */
 export function sigmaSphereMaterial(hex: number): ShaderMaterial {
   return new ShaderMaterial({
-    uniforms: { color: { value: new Color(hex).convertLinearToSRGB() }, fill: { value: FILL }, rim: { value: RIM } },
+    uniforms: {
+      color: { value: new Color(hex).convertLinearToSRGB() },
+      fill: { value: FILL },
+      rim: { value: RIM },
+    },
     vertexShader,
     fragmentShader,
     transparent: true,

@@ -13,7 +13,10 @@
  * revision's lines on the main thread.
  */
 
-/** Longest stretch a segment may replace: bounds the work per vertex (each stretch is re-checked whole). */
+/**
+ * Longest stretch a segment may replace: bounds the work per vertex (each stretch is re-checked
+ * whole).
+ */
 export const MAX_RUN = 64;
 
 /**
@@ -54,7 +57,9 @@ export function simplifyPolyline(
   return kept + 1;
 }
 
-/** Whether every vertex strictly between `a` and `b` is within the tolerances of the segment a-b. */
+/**
+ * Whether every vertex strictly between `a` and `b` is within the tolerances of the segment a-b.
+ */
 function withinTolerances(
   points: readonly (readonly number[])[],
   speeds: readonly number[],

@@ -8,7 +8,9 @@ export class StatusView {
     this.show('idle', '');
   }
 
-  /** Errors are announced as alerts (role="alert") and styled apart; other states are plain status. */
+  /**
+   * Errors are announced as alerts (role="alert") and styled apart; other states are plain status.
+   */
   show(kind: StatusKind, text: string): void {
     // unchanged (the same progress line for every batch of a drag): touch nothing, no relayout
     if (this.root.dataset.state === kind && this.root.textContent === text) return;

@@ -1,4 +1,10 @@
-import { BufferAttribute, BufferGeometry, DynamicDrawUsage, LineBasicMaterial, LineSegments } from 'three';
+import {
+  BufferAttribute,
+  BufferGeometry,
+  DynamicDrawUsage,
+  LineBasicMaterial,
+  LineSegments,
+} from 'three';
 import type { Polyline } from '../api/types';
 import { polylinesToSegments, type SegmentDetail } from './segments';
 
@@ -14,7 +20,11 @@ export interface StreamlineStats {
 
 const sameDetail = (a: SegmentDetail | null, b: SegmentDetail | null): boolean =>
   a === b ||
-  (a !== null && b !== null && a.tolerance === b.tolerance && a.speedFraction === b.speedFraction && a.segmentBudget === b.segmentBudget);
+  (a !== null &&
+    b !== null &&
+    a.tolerance === b.tolerance &&
+    a.speedFraction === b.speedFraction &&
+    a.segmentBudget === b.segmentBudget);
 
 /**
  * One geometry of segments and its two GPU buffers, rewritten in place (only the used range is
@@ -37,17 +47,24 @@ class SegmentSet {
   }
 
   holds(lines: readonly Polyline[], detail: SegmentDetail | null): boolean {
-    return this.built !== null && this.built.lines === lines && sameDetail(this.built.detail, detail);
+    return (
+      this.built !== null && this.built.lines === lines && sameDetail(this.built.detail, detail)
+    );
   }
 
   build(lines: readonly Polyline[], detail: SegmentDetail | null): StreamlineStats {
     const storage = (floats: number) => {
       const kept = this.positions?.array as Float32Array | undefined;
-      if (kept && kept.length >= floats && this.colors) return { positions: kept, colors: this.colors.array as Float32Array };
+      if (kept && kept.length >= floats && this.colors)
+        return { positions: kept, colors: this.colors.array as Float32Array };
       const room = Math.max(floats, 2 * (kept?.length ?? 0), 6 * 256);
       return { positions: new Float32Array(room), colors: new Float32Array(room) };
     };
-    const { positions, colors, lineCount, vertexCount, segmentCount, stride } = polylinesToSegments(lines, storage, detail ?? undefined);
+    const { positions, colors, lineCount, vertexCount, segmentCount, stride } = polylinesToSegments(
+      lines,
+      storage,
+      detail ?? undefined,
+    );
     if (positions !== this.positions?.array) {
       // grown: a new geometry, the old one's GPU buffers freed now
       this.geometry.dispose();
@@ -89,7 +106,10 @@ export class StreamlineLayer {
   // a particle drag, the simplified one at rest
   private readonly sharp = new SegmentSet();
   private readonly simplified = new SegmentSet();
-  readonly object = new LineSegments(this.sharp.geometry, new LineBasicMaterial({ vertexColors: true }));
+  readonly object = new LineSegments(
+    this.sharp.geometry,
+    new LineBasicMaterial({ vertexColors: true }),
+  );
   private lines: readonly Polyline[] = [];
   private detail: SegmentDetail | null = null;
 
@@ -107,7 +127,10 @@ export class StreamlineLayer {
     return this.sharp.allocations + this.simplified.allocations;
   }
 
-  /** Sets of segments written so far, sharp or simplified (a probe: a switch of detail over prepared lines adds none). */
+  /**
+   * Sets of segments written so far, sharp or simplified (a probe: a switch of detail over prepared
+   * lines adds none).
+   */
   get builds(): number {
     return this.sharp.builds + this.simplified.builds;
   }
@@ -135,10 +158,14 @@ export class StreamlineLayer {
     this.simplified.build(this.lines, detail);
   }
 
-  /** The detail the current lines are prepared at (prepareDetail) while drawn sharp; null when none. */
+  /**
+   * The detail the current lines are prepared at (prepareDetail) while drawn sharp; null when none.
+   */
   get preparedDetail(): SegmentDetail | null {
     const built = this.simplified.built;
-    return this.detail === null && built !== null && built.lines === this.lines ? built.detail : null;
+    return this.detail === null && built !== null && built.lines === this.lines
+      ? built.detail
+      : null;
   }
 
   private get drawn(): SegmentSet {

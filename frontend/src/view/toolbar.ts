@@ -11,7 +11,11 @@ export interface ToolbarActions {
 const TOOLS: { tool: Tool; label: string; title: string }[] = [
   { tool: 'select', label: 'Select', title: 'Select and move (V): click, Shift+click, drag a box' },
   { tool: 'add', label: 'Add', title: 'Add a particle (A): click in the box' },
-  { tool: 'curve', label: 'Curve', title: 'Draw a curve (C): click control points, Enter to finish' },
+  {
+    tool: 'curve',
+    label: 'Curve',
+    title: 'Draw a curve (C): click control points, Enter to finish',
+  },
 ];
 
 export class Toolbar {
@@ -31,7 +35,11 @@ export class Toolbar {
       root.appendChild(b);
       return b;
     };
-    for (const t of TOOLS) this.toolButtons.set(t.tool, button(t.label, t.title, () => actions.tool(t.tool)));
+    for (const t of TOOLS)
+      this.toolButtons.set(
+        t.tool,
+        button(t.label, t.title, () => actions.tool(t.tool)),
+      );
     this.undoButton = button('Undo', 'Undo (Ctrl+Z)', () => actions.undo());
     this.redoButton = button('Redo', 'Redo (Ctrl+Shift+Z)', () => actions.redo());
     button('?', 'Keyboard shortcuts (?)', () => actions.help());

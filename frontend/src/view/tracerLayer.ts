@@ -4,7 +4,14 @@ import { writeVertexRampColor } from './colormap';
 /** Tracer dots as one Points object; positions and colours are rewritten in place each frame. */
 export class TracerLayer {
   readonly object: Points;
-  private readonly material = new PointsMaterial({ size: 3, sizeAttenuation: false, vertexColors: true, depthTest: false, transparent: true, opacity: 0.9 });
+  private readonly material = new PointsMaterial({
+    size: 3,
+    sizeAttenuation: false,
+    vertexColors: true,
+    depthTest: false,
+    transparent: true,
+    opacity: 0.9,
+  });
   private positions = new Float32Array(0);
   private colors = new Float32Array(0);
 
@@ -31,8 +38,14 @@ export class TracerLayer {
       this.positions = new Float32Array(3 * n);
       this.colors = new Float32Array(3 * n);
       const geometry = new BufferGeometry();
-      geometry.setAttribute('position', new BufferAttribute(this.positions, 3).setUsage(DynamicDrawUsage));
-      geometry.setAttribute('color', new BufferAttribute(this.colors, 3).setUsage(DynamicDrawUsage));
+      geometry.setAttribute(
+        'position',
+        new BufferAttribute(this.positions, 3).setUsage(DynamicDrawUsage),
+      );
+      geometry.setAttribute(
+        'color',
+        new BufferAttribute(this.colors, 3).setUsage(DynamicDrawUsage),
+      );
       this.object.geometry.dispose();
       this.object.geometry = geometry;
     }
@@ -40,7 +53,11 @@ export class TracerLayer {
       this.positions[3 * k] = points[k * dim];
       this.positions[3 * k + 1] = points[k * dim + 1];
       this.positions[3 * k + 2] = dim === 3 ? points[k * dim + 2] : 0.02;
-      writeVertexRampColor(maxSpeed > 0 && speeds ? 0.25 + (0.75 * speeds[k]) / maxSpeed : 1, this.colors, 3 * k);
+      writeVertexRampColor(
+        maxSpeed > 0 && speeds ? 0.25 + (0.75 * speeds[k]) / maxSpeed : 1,
+        this.colors,
+        3 * k,
+      );
     }
     this.object.geometry.attributes.position.needsUpdate = true;
     this.object.geometry.attributes.color.needsUpdate = true;

@@ -16,6 +16,7 @@ import {
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import { TransformControls } from 'three/examples/jsm/controls/TransformControls.js';
 import type { Polyline } from '../api/types';
+import type { PointerHandler, ViewportPointer } from '../interaction/pointer';
 import type { ArrowSamples } from '../model/arrowGrid';
 import { Emitter } from '../model/emitter';
 import type { Element, Particle } from '../model/generated/scene';
@@ -34,28 +35,21 @@ import { StreamlineLayer, type StreamlineStats } from './streamlineLayer';
 import { TracerLayer } from './tracerLayer';
 import { isSoftwareRenderer, webglRendererName } from './webglInfo';
 
-/** Run `work` when the page is idle (within a second at the latest), where the browser tells; soon otherwise. */
+/**
+ * Run `work` when the page is idle (within a second at the latest), where the browser tells; soon
+ * otherwise.
+ */
 const whenIdle = (work: () => void): number =>
-  typeof requestIdleCallback === 'function' ? requestIdleCallback(work, { timeout: 1000 }) : window.setTimeout(work, 50);
-const cancelIdle = (handle: number): void => (typeof cancelIdleCallback === 'function' ? cancelIdleCallback(handle) : window.clearTimeout(handle));
+  typeof requestIdleCallback === 'function'
+    ? requestIdleCallback(work, { timeout: 1000 })
+    : window.setTimeout(work, 50);
+const cancelIdle = (handle: number): void =>
+  typeof cancelIdleCallback === 'function'
+    ? cancelIdleCallback(handle)
+    : window.clearTimeout(handle);
 
 /** Pointer travel (CSS px) after which a press counts as a moving gesture. */
 const INTERACTION_SLOP_PX = 3;
-
-export interface ViewportPointer {
-  readonly clientX: number;
-  readonly clientY: number;
-  readonly button: number;
-  readonly shiftKey: boolean;
-  readonly modKey: boolean;
-}
-
-/** Receives the canvas's pointer gestures before the camera controls; `down` returns true to claim the gesture. */
-export interface PointerHandler {
-  down(event: ViewportPointer): boolean;
-  move(event: ViewportPointer, claimed: boolean): void;
-  up(event: ViewportPointer, claimed: boolean): void;
-}
 
 export interface ViewportEvents {
   /** A frame was drawn. */
@@ -117,7 +111,9 @@ export class Viewport {
   private readonly resizeObserver: ResizeObserver;
   private dim: 2 | 3 = 2;
   private bounds: BoxBounds = { min: [-1, -1], max: [1, 1] };
-  /** `bounds` as a box, for the nearest-point distance of every reduced frame (set with the bounds). */
+  /**
+   * `bounds` as a box, for the nearest-point distance of every reduced frame (set with the bounds).
+   */
   private readonly boundsBox = new Box3(new Vector3(-1, -1, 0), new Vector3(1, 1, 0));
   private planeZ = 0;
   private pendingFrame: number | null = null;
@@ -138,7 +134,8 @@ export class Viewport {
 
   constructor(private readonly root: HTMLElement) {
     // On a CPU rasteriser (SwiftShader in headless Chromium) MSAA made each frame several times
-    // slower; no preserveDrawingBuffer either (snapshot() reads the canvas in the task that drew it).
+    // slower; no preserveDrawingBuffer either (snapshot() reads the canvas in the task that drew
+    // it).
     const rendererName = webglRendererName();
     const software = isSoftwareRenderer(rendererName);
     root.dataset.renderer = rendererName;
@@ -152,7 +149,16 @@ export class Viewport {
     canvas.setAttribute('aria-label', 'field view');
     root.appendChild(canvas);
     this.scene.background = new Color(VIEW_BACKGROUND);
-    this.scene.add(this.guideLayer.object, this.streamlineLayer.object, this.particleLayer.object, this.elementLayer.object, this.frameLayer.object, this.arrowLayer.object, this.tracerLayer.object, this.gizmoTarget);
+    this.scene.add(
+      this.guideLayer.object,
+      this.streamlineLayer.object,
+      this.particleLayer.object,
+      this.elementLayer.object,
+      this.frameLayer.object,
+      this.arrowLayer.object,
+      this.tracerLayer.object,
+      this.gizmoTarget,
+    );
     this.streamlineLayer.object.onAfterRender = () => {
       this.drawnSegments = this.streamlineLayer.current.segmentCount;
     };
@@ -178,11 +184,15 @@ export class Viewport {
     this.gizmo.addEventListener('dragging-changed', (e) => {
       const dragging = (e as unknown as { value: boolean }).value;
       // a press on a handle starts a drag: its first frame (the handle lit) is drawn at the
-      // interactive resolution already, not with every segment at full size (50-70 ms on SwiftShader)
+      // interactive resolution already, not with every segment at full size (50-70 ms on
+      // SwiftShader)
       if (dragging) this.setInteracting(true);
       this.syncGizmoState();
       this.controls.enabled = !dragging;
-      this.events.emit('gizmo', { phase: dragging ? 'start' : 'end', position: this.gizmoPosition() });
+      this.events.emit('gizmo', {
+        phase: dragging ? 'start' : 'end',
+        position: this.gizmoPosition(),
+      });
     });
     this.gizmo.addEventListener('objectChange', () => {
       this.setInteracting(true);
@@ -213,16 +223,20 @@ export class Viewport {
     this.gizmo.camera = this.camera;
     this.controls.enableRotate = dim === 3;
     this.controls.screenSpacePanning = true;
-    this.controls.mouseButtons = dim === 2
-      ? { LEFT: null as unknown as MOUSE, MIDDLE: MOUSE.PAN, RIGHT: MOUSE.PAN }
-      : { LEFT: MOUSE.ROTATE, MIDDLE: MOUSE.DOLLY, RIGHT: MOUSE.PAN };
+    this.controls.mouseButtons =
+      dim === 2
+        ? { LEFT: null as unknown as MOUSE, MIDDLE: MOUSE.PAN, RIGHT: MOUSE.PAN }
+        : { LEFT: MOUSE.ROTATE, MIDDLE: MOUSE.DOLLY, RIGHT: MOUSE.PAN };
     this.setBounds(bounds);
   }
 
   setBounds(bounds: BoxBounds): void {
     this.bounds = bounds;
     const { min, max } = bounds;
-    this.boundsBox.set(new Vector3(min[0], min[1], min[2] ?? 0), new Vector3(max[0], max[1], max[2] ?? 0));
+    this.boundsBox.set(
+      new Vector3(min[0], min[1], min[2] ?? 0),
+      new Vector3(max[0], max[1], max[2] ?? 0),
+    );
     this.guideLayer.set(this.dim, bounds, this.planeZ);
     this.resize(true);
   }
@@ -239,7 +253,12 @@ export class Viewport {
   }
 
   setContent(content: ViewContent): void {
-    this.particleLayer.set(content.particles, content.selectedParticles, content.generated, this.dim);
+    this.particleLayer.set(
+      content.particles,
+      content.selectedParticles,
+      content.generated,
+      this.dim,
+    );
     this.elementLayer.set(content.elements, content.selectedElements, content.draft);
     this.root.dataset.particleCount = String(content.particles.length);
     this.root.dataset.generatedCount = String(content.generated.length);
@@ -275,7 +294,10 @@ export class Viewport {
     this.requestRender();
   }
 
-  /** Call `tick(dt)` before every frame (a render loop) while set; null goes back to rendering on demand. */
+  /**
+   * Call `tick(dt)` before every frame (a render loop) while set; null goes back to rendering on
+   * demand.
+   */
   setAnimation(tick: ((dtSeconds: number) => void) | null): void {
     this.animation = tick;
     this.lastTick = null;
@@ -298,7 +320,8 @@ export class Viewport {
   /** Show the 3D move gizmo at `position`, or hide it (null, and always in 2D). */
   setGizmo(position: readonly number[] | null): void {
     if (position && this.dim === 3) {
-      if (!this.gizmo.dragging) this.gizmoTarget.position.set(position[0], position[1], position[2] ?? 0);
+      if (!this.gizmo.dragging)
+        this.gizmoTarget.position.set(position[0], position[1], position[2] ?? 0);
       if (!this.gizmo.object) this.gizmo.attach(this.gizmoTarget);
     } else if (this.gizmo.object) {
       this.gizmo.detach();
@@ -314,10 +337,16 @@ export class Viewport {
     return [rect.left + ((v.x + 1) / 2) * rect.width, rect.top + ((1 - v.y) / 2) * rect.height];
   }
 
-  /** The world point under a client point on the drawing plane (z = 0 in 2D), `dim` coordinates; null when parallel. */
+  /**
+   * The world point under a client point on the drawing plane (z = 0 in 2D), `dim` coordinates;
+   * null when parallel.
+   */
   clientToPlane(clientX: number, clientY: number): number[] | null {
     const rect = this.canvasRect();
-    const ndc = new Vector2(((clientX - rect.left) / rect.width) * 2 - 1, 1 - ((clientY - rect.top) / rect.height) * 2);
+    const ndc = new Vector2(
+      ((clientX - rect.left) / rect.width) * 2 - 1,
+      1 - ((clientY - rect.top) / rect.height) * 2,
+    );
     const ray = new Raycaster();
     ray.setFromCamera(ndc, this.camera);
     const z = this.dim === 2 ? 0 : this.planeZ;
@@ -381,7 +410,11 @@ export class Viewport {
     const attached = this.gizmo.object !== undefined;
     this.gizmo.getHelper().visible = attached && !this.gizmo.dragging;
     this.gizmo.enabled = attached || this.gizmo.dragging;
-    this.root.dataset.gizmo = !attached ? 'none' : this.gizmo.dragging ? 'hidden while dragging' : 'shown';
+    this.root.dataset.gizmo = !attached
+      ? 'none'
+      : this.gizmo.dragging
+        ? 'hidden while dragging'
+        : 'shown';
   }
 
   private gizmoPosition(): [number, number, number] {
@@ -412,17 +445,26 @@ export class Viewport {
   }
 
   private resolutionContext(): ResolutionContext {
-    return { restPixelRatio: this.restPixelRatio, cssWidth: this.cssSize.x, cssHeight: this.cssSize.y, software: this.software };
+    return {
+      restPixelRatio: this.restPixelRatio,
+      cssWidth: this.cssSize.x,
+      cssHeight: this.cssSize.y,
+      software: this.software,
+    };
   }
 
-  /** The frame's pixel ratio (interactive or rest); changing it resizes only the drawing buffer, not the CSS box. */
+  /**
+   * The frame's pixel ratio (interactive or rest); changing it resizes only the drawing buffer, not
+   * the CSS box.
+   */
   private applyPixelRatio(): void {
     const ratio = framePixelRatio(this.interactiveMode, this.interacting, this.resolutionContext());
     if (ratio !== this.renderer.getPixelRatio()) {
       this.renderer.setPixelRatio(ratio); // three.js: setSize(w, h, updateStyle = false)
       this.bufferChanges += 1;
       // a CPU compositor scales a smaller buffer up on every frame: nearest is the cheap sampling
-      this.canvas.style.imageRendering = this.software && ratio < this.restPixelRatio ? 'pixelated' : '';
+      this.canvas.style.imageRendering =
+        this.software && ratio < this.restPixelRatio ? 'pixelated' : '';
     }
     const root = this.root.dataset;
     root.pixelRatio = String(this.renderer.getPixelRatio());
@@ -472,7 +514,8 @@ export class Viewport {
    */
   private worldPerBufferPixel(bufferHeight: number): number {
     const height = Math.max(1, bufferHeight);
-    if (this.camera === this.ortho) return (this.ortho.top - this.ortho.bottom) / this.ortho.zoom / height;
+    if (this.camera === this.ortho)
+      return (this.ortho.top - this.ortho.bottom) / this.ortho.zoom / height;
     const camera = this.perspective;
     const distance = Math.max(camera.near, this.boundsBox.distanceToPoint(camera.position));
     return (2 * distance * Math.tan((camera.fov * Math.PI) / 360)) / camera.zoom / height;
@@ -500,7 +543,11 @@ export class Viewport {
     const aspect = width / height;
     this.renderer.setSize(width, height);
     const { min, max } = this.bounds;
-    const center = new Vector3((min[0] + max[0]) / 2, (min[1] + max[1]) / 2, ((min[2] ?? 0) + (max[2] ?? 0)) / 2);
+    const center = new Vector3(
+      (min[0] + max[0]) / 2,
+      (min[1] + max[1]) / 2,
+      ((min[2] ?? 0) + (max[2] ?? 0)) / 2,
+    );
     if (this.dim === 2) {
       const f = fitFrustum(min, max, aspect);
       const halfW = (f.right - f.left) / 2;
@@ -518,7 +565,9 @@ export class Viewport {
       if (refit) {
         const size = Math.max(max[0] - min[0], max[1] - min[1], (max[2] ?? 0) - (min[2] ?? 0));
         this.perspective.up.set(0, 1, 0);
-        this.perspective.position.copy(center).add(new Vector3(0.35, 0.3, 1).multiplyScalar(size * 1.5));
+        this.perspective.position
+          .copy(center)
+          .add(new Vector3(0.35, 0.3, 1).multiplyScalar(size * 1.5));
         this.controls.target.copy(center);
       }
       this.perspective.updateProjectionMatrix();
@@ -543,7 +592,13 @@ export class Viewport {
   };
 
   private pointer(event: PointerEvent): ViewportPointer {
-    return { clientX: event.clientX, clientY: event.clientY, button: event.button, shiftKey: event.shiftKey, modKey: event.ctrlKey || event.metaKey };
+    return {
+      clientX: event.clientX,
+      clientY: event.clientY,
+      button: event.button,
+      shiftKey: event.shiftKey,
+      modKey: event.ctrlKey || event.metaKey,
+    };
   }
 
   private readonly onDown = (event: PointerEvent): void => {
@@ -551,7 +606,12 @@ export class Viewport {
     this.rect = null; // the page may have moved since: read once per gesture
     const onGizmo = this.gizmo.object !== undefined && this.gizmo.axis !== null;
     const claimed = !onGizmo && event.button === 0 && this.handler.down(this.pointer(event));
-    this.gesture = { id: event.pointerId, claimed: claimed || onGizmo, x: event.clientX, y: event.clientY };
+    this.gesture = {
+      id: event.pointerId,
+      claimed: claimed || onGizmo,
+      x: event.clientX,
+      y: event.clientY,
+    };
     if (onGizmo) {
       this.controls.enabled = false; // the gizmo drags; the camera stays
       return;
@@ -568,7 +628,8 @@ export class Viewport {
     const own = !!g && g.id === event.pointerId;
     // a press that moves is a drag, orbit or pan (a click's jitter is not; but a camera that the
     // jitter moved marks the gesture itself, in the controls' change listener)
-    if (own && Math.hypot(event.clientX - g.x, event.clientY - g.y) > INTERACTION_SLOP_PX) this.setInteracting(true);
+    if (own && Math.hypot(event.clientX - g.x, event.clientY - g.y) > INTERACTION_SLOP_PX)
+      this.setInteracting(true);
     this.handler.move(this.pointer(event), own && g.claimed);
   };
 

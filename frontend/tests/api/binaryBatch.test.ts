@@ -1,12 +1,20 @@
 import { describe, expect, it } from 'vitest';
 import { BatchFormatError, decodeBatch, encodedSize } from '../../src/api/binaryBatch';
-import { type BatchDescription, EXAMPLES_DIR, exampleNames, readBuffer, readJson } from './sessionExamples';
+import {
+  type BatchDescription,
+  EXAMPLES_DIR,
+  exampleNames,
+  readBuffer,
+  readJson,
+} from './sessionExamples';
 
 const BINS = exampleNames(EXAMPLES_DIR, '.bin');
 
 describe('decodeBatch against the shared examples', () => {
   it('has examples in both dimensions and both passes', () => {
-    const described = BINS.map((n) => readJson<BatchDescription>(EXAMPLES_DIR + n.replace(/\.bin$/, '.json')));
+    const described = BINS.map((n) =>
+      readJson<BatchDescription>(EXAMPLES_DIR + n.replace(/\.bin$/, '.json')),
+    );
     expect(new Set(described.map((d) => d.dim))).toEqual(new Set([2, 3]));
     expect(new Set(described.map((d) => d.pass))).toEqual(new Set(['coarse', 'full']));
   });
@@ -26,7 +34,12 @@ describe('decodeBatch against the shared examples', () => {
       firstLine: want.firstLine,
       lines: want.lines,
     });
-    expect(encodedSize(want.lines.map((l) => l.points.length), want.dim)).toBe(buffer.byteLength);
+    expect(
+      encodedSize(
+        want.lines.map((l) => l.points.length),
+        want.dim,
+      ),
+    ).toBe(buffer.byteLength);
   });
 
   it('decodes a view into a larger buffer (non-zero byteOffset)', () => {
@@ -43,9 +56,33 @@ describe('decodeBatch refuses frames that break the layout', () => {
     ['one float short', (b) => b.slice(0, -4), /the header says/],
     ['one float too many', (b) => Uint8Array.from([...b, 0, 0, 0, 0]), /the header says/],
     ['wrong magic', (b) => Uint8Array.from([88, ...b.slice(1)]), /magic must be JFSB/],
-    ['version 2', (b) => { const c = b.slice(); c[4] = 2; return c; }, /unsupported version 2/],
-    ['dim 4', (b) => { const c = b.slice(); c[6] = 4; return c; }, /bad header: dim 4/],
-    ['pass 5', (b) => { const c = b.slice(); c[7] = 5; return c; }, /pass 5/],
+    [
+      'version 2',
+      (b) => {
+        const c = b.slice();
+        c[4] = 2;
+        return c;
+      },
+      /unsupported version 2/,
+    ],
+    [
+      'dim 4',
+      (b) => {
+        const c = b.slice();
+        c[6] = 4;
+        return c;
+      },
+      /bad header: dim 4/,
+    ],
+    [
+      'pass 5',
+      (b) => {
+        const c = b.slice();
+        c[7] = 5;
+        return c;
+      },
+      /pass 5/,
+    ],
     ['shorter than a header', (b) => b.slice(0, 12), /at least 24 bytes/],
   ];
   it.each(cases)('%s', (_, mutate, message) => {

@@ -3,10 +3,15 @@ import { ApiClient, type FetchLike } from '../../src/api/client';
 import { ApiError } from '../../src/api/errors';
 import { createScene, withParticles, zeroJet } from '../../src/model/scene';
 
-const scene = withParticles(createScene({ bounds: { min: [-1, -1], max: [1, 1] } }), [zeroJet([0, 0], 0.3, [1, 0])]);
+const scene = withParticles(createScene({ bounds: { min: [-1, -1], max: [1, 1] } }), [
+  zeroJet([0, 0], 0.3, [1, 0]),
+]);
 
 function json(status: number, body: unknown): Response {
-  return new Response(JSON.stringify(body), { status, headers: { 'Content-Type': 'application/json' } });
+  return new Response(JSON.stringify(body), {
+    status,
+    headers: { 'Content-Type': 'application/json' },
+  });
 }
 
 function recordingFetch(response: () => Response | Promise<Response>) {
@@ -29,7 +34,19 @@ async function rejection(promise: Promise<unknown>): Promise<ApiError> {
 }
 
 describe('ApiClient.streamlines', () => {
-  const good = { lines: [{ points: [[0, 0], [0.1, 0]], speeds: [1, 0.9] }], warnings: ['w'], solve: null };
+  const good = {
+    lines: [
+      {
+        points: [
+          [0, 0],
+          [0.1, 0],
+        ],
+        speeds: [1, 0.9],
+      },
+    ],
+    warnings: ['w'],
+    solve: null,
+  };
 
   it('POSTs {scene, maxLines, seed} as JSON to /api/streamlines under the base URL', async () => {
     const { calls, fetch } = recordingFetch(() => json(200, good));
@@ -51,11 +68,15 @@ describe('ApiClient.streamlines', () => {
     expect(error.status).toBe(422);
     expect(error.path).toBe('/scene/particles/0/sigma');
     expect(error.message).toBe('sigma must be > 0');
-    expect(error.describe()).toBe('server error 422: sigma must be > 0 (at /scene/particles/0/sigma)');
+    expect(error.describe()).toBe(
+      'server error 422: sigma must be > 0 (at /scene/particles/0/sigma)',
+    );
   });
 
   it('reports a non-JSON 500 by its status text and a string detail as is', async () => {
-    const plain = recordingFetch(() => new Response('boom', { status: 500, statusText: 'Internal Server Error' }));
+    const plain = recordingFetch(
+      () => new Response('boom', { status: 500, statusText: 'Internal Server Error' }),
+    );
     const e1 = await rejection(new ApiClient({ fetch: plain.fetch }).streamlines(scene));
     expect([e1.status, e1.message]).toEqual([500, 'Internal Server Error']);
     const str = recordingFetch(() => json(404, { detail: 'Not Found' }));
@@ -74,8 +95,14 @@ describe('ApiClient.streamlines', () => {
 
   it.each([
     [{ lines: 'x', warnings: [] }, /lines is not an array/],
-    [{ lines: [{ points: [[0, 0]], speeds: [] }], warnings: [] }, /lines\[0\]\.speeds must be 1 finite numbers/],
-    [{ lines: [{ points: [[0, 0, 0]], speeds: [1] }], warnings: [] }, /lines\[0\]\.points\[0\] must be 2 finite numbers/],
+    [
+      { lines: [{ points: [[0, 0]], speeds: [] }], warnings: [] },
+      /lines\[0\]\.speeds must be 1 finite numbers/,
+    ],
+    [
+      { lines: [{ points: [[0, 0, 0]], speeds: [1] }], warnings: [] },
+      /lines\[0\]\.points\[0\] must be 2 finite numbers/,
+    ],
     [{ lines: [], warnings: [1] }, /warnings/],
   ])('rejects a malformed answer %j', async (body, message) => {
     const { fetch } = recordingFetch(() => json(200, body));
@@ -87,7 +114,9 @@ describe('ApiClient.streamlines', () => {
     const fetch: FetchLike = async () => {
       throw new DOMException('aborted', 'AbortError');
     };
-    await expect(new ApiClient({ fetch }).streamlines(scene)).rejects.toMatchObject({ name: 'AbortError' });
+    await expect(new ApiClient({ fetch }).streamlines(scene)).rejects.toMatchObject({
+      name: 'AbortError',
+    });
   });
 });
 

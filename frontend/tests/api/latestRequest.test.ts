@@ -12,12 +12,15 @@ interface Pending {
 function controllable() {
   const pending: Pending[] = [];
   const latest = new LatestRequest<string, string>(
-    (input, signal) => new Promise((resolve, reject) => pending.push({ input, signal, resolve, reject })),
+    (input, signal) =>
+      new Promise((resolve, reject) => pending.push({ input, signal, resolve, reject })),
   );
   const seen: string[] = [];
   latest.events.on('pending', ({ revision }) => seen.push(`pending ${revision}`));
   latest.events.on('result', ({ revision, value }) => seen.push(`result ${revision} ${value}`));
-  latest.events.on('error', ({ revision, error }) => seen.push(`error ${revision} ${error.message}`));
+  latest.events.on('error', ({ revision, error }) =>
+    seen.push(`error ${revision} ${error.message}`),
+  );
   return { latest, pending, seen };
 }
 
@@ -52,7 +55,13 @@ describe('LatestRequest', () => {
     pending[1].reject(new Error('stale failure'));
     pending[2].reject(new Error('plain failure'));
     await Promise.all([second, third]);
-    expect(seen).toEqual(['pending 1', 'error 1 bad sigma', 'pending 2', 'pending 3', 'error 3 plain failure']);
+    expect(seen).toEqual([
+      'pending 1',
+      'error 1 bad sigma',
+      'pending 2',
+      'pending 3',
+      'error 3 plain failure',
+    ]);
   });
 
   it('swallows aborts and lets skip() invalidate a request in flight', async () => {

@@ -14,14 +14,23 @@ const coarse9 = decodeBatch(readBuffer(EXAMPLES_DIR + 'batch_3d_coarse.bin'));
 
 const json = (message: ServerMessage): Incoming => ({ kind: 'json', message });
 const batch = (b: DecodedBatch): Incoming => ({ kind: 'batch', batch: b });
-const retag = (b: DecodedBatch, revision: number, pass = b.pass): DecodedBatch => ({ ...b, revision, pass });
+const retag = (b: DecodedBatch, revision: number, pass = b.pass): DecodedBatch => ({
+  ...b,
+  revision,
+  pass,
+});
 
 describe('RevisionFilter', () => {
   it('passes the messages of the newest revision through, in order', () => {
     const filter = new RevisionFilter();
     filter.begin(7);
     expect(filter.accept(json(solve))?.type).toBe('solve');
-    expect(filter.accept(batch(full7))).toEqual({ type: 'lines', revision: 7, pass: 'full', lines: full7.lines });
+    expect(filter.accept(batch(full7))).toEqual({
+      type: 'lines',
+      revision: 7,
+      pass: 'full',
+      lines: full7.lines,
+    });
     const end = filter.accept(json(done));
     expect(end).toEqual({ type: 'done', revision: 7, message: done, lines: full7.lines });
     expect(filter.pending).toBe(false);
@@ -45,7 +54,11 @@ describe('RevisionFilter', () => {
   it('reports an error without a revision whatever the newest is', () => {
     const filter = new RevisionFilter();
     filter.begin(12);
-    expect(filter.accept(json(anonymous))).toEqual({ type: 'error', revision: null, message: anonymous });
+    expect(filter.accept(json(anonymous))).toEqual({
+      type: 'error',
+      revision: null,
+      message: anonymous,
+    });
   });
 
   it('shows the coarse pass until the full set starts, then only full lines', () => {
@@ -62,7 +75,8 @@ describe('RevisionFilter', () => {
     expect(filter.accept(batch(coarse9))).toBeNull();
   });
 
-  it('ignores what arrives after the revision ended, and refuses revisions that do not increase', () => {
+  it('ignores what arrives after the revision ended, and refuses revisions that do not ' +
+      'increase', () => {
     const filter = new RevisionFilter();
     filter.begin(7);
     filter.accept(json(done));

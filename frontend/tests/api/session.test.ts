@@ -1,9 +1,17 @@
 import { describe, expect, it } from 'vitest';
-import { SESSION_CLOSED_MESSAGE, SessionClient, sessionUrl, type SocketLike } from '../../src/api/session';
+import {
+  SESSION_CLOSED_MESSAGE,
+  SessionClient,
+  sessionUrl,
+  type SocketLike,
+} from '../../src/api/session';
 import { emptyScene, type JetfieldScene } from '../../src/model/document';
 import { EXAMPLES_DIR, readBuffer, readJson } from './sessionExamples';
 
-const scene: JetfieldScene = { ...emptyScene(2, { min: [-1, -1], max: [1, 1] }), particles: [{ position: [0, 0], sigma: 0.3, order: 0, momentum: [1, 0] }] };
+const scene: JetfieldScene = {
+  ...emptyScene(2, { min: [-1, -1], max: [1, 1] }),
+  particles: [{ position: [0, 0], sigma: 0.3, order: 0, momentum: [1, 0] }],
+};
 
 class FakeSocket implements SocketLike {
   binaryType = 'blob';
@@ -48,19 +56,28 @@ function setup() {
   const seen: string[] = [];
   client.events.on('pending', ({ revision }) => seen.push(`pending ${revision}`));
   client.events.on('solve', ({ revision }) => seen.push(`solve ${revision}`));
-  client.events.on('lines', ({ revision, pass, lines }) => seen.push(`lines ${revision} ${pass} ${lines.length}`));
+  client.events.on('lines', ({ revision, pass, lines }) =>
+    seen.push(`lines ${revision} ${pass} ${lines.length}`),
+  );
   client.events.on('done', ({ revision, lines }) => seen.push(`done ${revision} ${lines.length}`));
-  client.events.on('error', ({ revision, error }) => seen.push(`error ${revision} ${error.describe()}`));
+  client.events.on('error', ({ revision, error }) =>
+    seen.push(`error ${revision} ${error.describe()}`),
+  );
   return { client, sockets, seen };
 }
 
 const text = (name: string) => JSON.stringify(readJson(EXAMPLES_DIR + name));
-const withRevision = (name: string, revision: number) => JSON.stringify({ ...readJson<object>(EXAMPLES_DIR + name), revision });
+const withRevision = (name: string, revision: number) =>
+  JSON.stringify({ ...readJson<object>(EXAMPLES_DIR + name), revision });
 
 describe('SessionClient', () => {
   it('builds the ws URL from the page location', () => {
-    expect(sessionUrl({ protocol: 'http:', host: '127.0.0.1:8000' })).toBe('ws://127.0.0.1:8000/api/session');
-    expect(sessionUrl({ protocol: 'https:', host: 'example.org' })).toBe('wss://example.org/api/session');
+    expect(sessionUrl({ protocol: 'http:', host: '127.0.0.1:8000' })).toBe(
+      'ws://127.0.0.1:8000/api/session',
+    );
+    expect(sessionUrl({ protocol: 'https:', host: 'example.org' })).toBe(
+      'wss://example.org/api/session',
+    );
   });
 
   it('while connecting keeps only the newest scene, and sends it on open with the settings', () => {
@@ -71,14 +88,18 @@ describe('SessionClient', () => {
     expect(sockets[0].binaryType).toBe('arraybuffer');
     expect(sockets[0].sent).toEqual([]);
     sockets[0].open();
-    expect(sockets[0].sent).toEqual([{ type: 'scene', revision: 2, scene, settings: { maxLines: 30 } }]);
+    expect(sockets[0].sent).toEqual([
+      { type: 'scene', revision: 2, scene, settings: { maxLines: 30 } },
+    ]);
     client.send(scene, 3);
     expect(sockets[0].sent).toHaveLength(1); // paced: 2 has not answered yet
     sockets[0].deliver(withRevision('done.json', 2));
     expect(sockets[0].sent.map((m) => (m as { revision: number }).revision)).toEqual([2, 3]);
   });
 
-  it('paced: edits made while a revision is outstanding wait as the newest one, sent at its first batch', () => {
+  it('paced: edits made while a revision is outstanding wait as the newest one, sent at its ' +
+      'first ' +
+      'batch', () => {
     const { client, sockets, seen } = setup();
     client.send(scene, 7);
     sockets[0].open();
@@ -88,11 +109,20 @@ describe('SessionClient', () => {
     expect(client.revision).toBe(10);
     sockets[0].deliver(text('solve.json')); // revision 7's solve: not yet a picture, keep waiting
     expect(sent()).toEqual([7]);
-    sockets[0].deliver(readBuffer(EXAMPLES_DIR + 'batch_2d.bin')); // revision 7's first lines: shown, then 10 goes out
+    // revision 7's first lines: shown, then 10 goes out
+    sockets[0].deliver(readBuffer(EXAMPLES_DIR + 'batch_2d.bin'));
     expect(sent()).toEqual([7, 10]);
     sockets[0].deliver(text('done.json')); // 7's done: stale now
     sockets[0].deliver(withRevision('done.json', 10));
-    expect(seen).toEqual(['pending 7', 'pending 8', 'pending 9', 'pending 10', 'solve 7', 'lines 7 full 2', 'done 10 0']);
+    expect(seen).toEqual([
+      'pending 7',
+      'pending 8',
+      'pending 9',
+      'pending 10',
+      'solve 7',
+      'lines 7 full 2',
+      'done 10 0',
+    ]);
     expect(client.ignored).toBe(1);
     client.send(scene, 11); // nothing outstanding: at once
     expect(sent()).toEqual([7, 10, 11]);
@@ -121,7 +151,8 @@ describe('SessionClient', () => {
     expect(sockets[0].sent.map((m) => (m as { revision: number }).revision)).toEqual([8, 9, 10]);
   });
 
-  it('paced: an edit waiting when the connection drops is reported lost, and the next edit reconnects', () => {
+  it('paced: an edit waiting when the connection drops is reported lost, and the next edit ' +
+      'reconnects', () => {
     const { client, sockets, seen } = setup();
     client.send(scene, 1);
     sockets[0].open();

@@ -1,10 +1,17 @@
 import Ajv2020Module from 'ajv/dist/2020';
 import { describe, expect, it } from 'vitest';
 import { parseServerMessage } from '../../src/api/sessionMessages';
-import { EXAMPLES_DIR, exampleNames, messageExampleNames, readJson, SCHEMA_DIR } from './sessionExamples';
+import {
+  EXAMPLES_DIR,
+  exampleNames,
+  messageExampleNames,
+  readJson,
+  SCHEMA_DIR,
+} from './sessionExamples';
 
 // ajv is CommonJS: under Node's ESM interop the class may sit on .default
-const Ajv2020 = ((Ajv2020Module as unknown as { default?: typeof Ajv2020Module }).default ?? Ajv2020Module);
+const Ajv2020 =
+  (Ajv2020Module as unknown as { default?: typeof Ajv2020Module }).default ?? Ajv2020Module;
 
 function validator() {
   const ajv = new Ajv2020({ allErrors: true });
@@ -37,7 +44,9 @@ describe('session.schema.json against the shared examples', () => {
 });
 
 describe('parseServerMessage', () => {
-  const serverExamples = VALID.filter((n) => readJson<{ type: string }>(EXAMPLES_DIR + n).type !== 'scene');
+  const serverExamples = VALID.filter(
+    (n) => readJson<{ type: string }>(EXAMPLES_DIR + n).type !== 'scene',
+  );
 
   it.each(serverExamples)('reads %s unchanged', (name) => {
     const body = readJson(EXAMPLES_DIR + name);

@@ -40,8 +40,15 @@ export function noisyScene(n: number, seed = 1): JetfieldScene {
 
 export const HOSTILE = '<img src=x onerror="window.__pwned=1"><script>window.__pwned=2</script>';
 
-export function json(status: number, body: unknown, headers: Record<string, string> = {}): Response {
-  return new Response(status === 204 ? null : JSON.stringify(body), { status, headers: { 'Content-Type': 'application/json', ...headers } });
+export function json(
+  status: number,
+  body: unknown,
+  headers: Record<string, string> = {},
+): Response {
+  return new Response(status === 204 ? null : JSON.stringify(body), {
+    status,
+    headers: { 'Content-Type': 'application/json', ...headers },
+  });
 }
 
 export interface Call {
@@ -62,7 +69,8 @@ export function fakeServer(routes: Record<string, Handler>) {
     calls.push(call);
     const path = input.replace(/^https?:\/\/[^/]+/, '').split('?')[0];
     const handler = routes[`${method} ${path}`];
-    if (handler === undefined) return json(404, { detail: { path: '', message: `no route ${method} ${path}` } });
+    if (handler === undefined)
+      return json(404, { detail: { path: '', message: `no route ${method} ${path}` } });
     return handler(call);
   };
   return { calls, fetch };

@@ -5,7 +5,11 @@ import { type MountOptions, mountDialogs } from '../../src/dialogs/index';
 import type { JetfieldScene } from '../../src/model/generated/scene';
 import { fakeServer } from './fixtures';
 
-export function mount(routes: Parameters<typeof fakeServer>[0], scene: JetfieldScene, options: Partial<MountOptions> = {}) {
+export function mount(
+  routes: Parameters<typeof fakeServer>[0],
+  scene: JetfieldScene,
+  options: Partial<MountOptions> = {},
+) {
   document.body.replaceChildren();
   const root = document.createElement('div');
   document.body.appendChild(root);
@@ -32,8 +36,14 @@ export function mount(routes: Parameters<typeof fakeServer>[0], scene: JetfieldS
 }
 
 /** The first `selector` element whose text is exactly `text`. */
-export function byText<E extends Element = HTMLElement>(root: ParentNode, selector: string, text: string): E {
-  const found = Array.from(root.querySelectorAll<E>(selector)).find((el) => el.textContent?.trim() === text);
+export function byText<E extends Element = HTMLElement>(
+  root: ParentNode,
+  selector: string,
+  text: string,
+): E {
+  const found = Array.from(root.querySelectorAll<E>(selector)).find(
+    (el) => el.textContent?.trim() === text,
+  );
   if (found === undefined) throw new Error(`no ${selector} with text ${JSON.stringify(text)}`);
   return found;
 }
@@ -47,7 +57,9 @@ export function dialog(root: ParentNode, testId: string): HTMLDialogElement {
 /** Drop `file` onto the page as a browser would. */
 export function dropFile(target: EventTarget, file: File): Event {
   const event = new Event('drop', { bubbles: true, cancelable: true });
-  Object.defineProperty(event, 'dataTransfer', { value: { types: ['Files'], files: [file], dropEffect: 'none' } });
+  Object.defineProperty(event, 'dataTransfer', {
+    value: { types: ['Files'], files: [file], dropEffect: 'none' },
+  });
   target.dispatchEvent(event);
   return event;
 }

@@ -15,7 +15,12 @@ import { noisyScene, scene3d, VECTOR_SCENE } from './fixtures';
 
 /** An independent encoder (Node's zlib), as the spec's Python check uses. */
 function zlibPayload(text: string | Buffer, prefix = '1.'): string {
-  return prefix + deflateRawSync(typeof text === 'string' ? Buffer.from(text, 'utf8') : text, { level: 9 }).toString('base64url');
+  return (
+    prefix +
+    deflateRawSync(typeof text === 'string' ? Buffer.from(text, 'utf8') : text, {
+      level: 9,
+    }).toString('base64url')
+  );
 }
 
 async function decodedOk(payload: string) {
@@ -31,7 +36,8 @@ async function decodedMessage(payload: string | null): Promise<string> {
 }
 
 describe('scene link codec', () => {
-  it('round-trips 2D and 3D scenes, with the version prefix and base64url without padding', async () => {
+  it('round-trips 2D and 3D scenes, with the version prefix and base64url without ' +
+      'padding', async () => {
     for (const scene of [VECTOR_SCENE, scene3d(), { ...scene3d(), name: 'Ünïcode ✓ <b>' }]) {
       const payload = await encodeScenePayload(scene);
       expect(payload.startsWith('1.')).toBe(true);
@@ -48,7 +54,9 @@ describe('scene link codec', () => {
   it('our payload inflates with zlib to the compact JSON text', async () => {
     const payload = await encodeScenePayload(VECTOR_SCENE);
     const { inflateRawSync } = await import('node:zlib');
-    expect(inflateRawSync(Buffer.from(payload.slice(2), 'base64url')).toString('utf8')).toBe(JSON.stringify(VECTOR_SCENE));
+    expect(inflateRawSync(Buffer.from(payload.slice(2), 'base64url')).toString('utf8')).toBe(
+      JSON.stringify(VECTOR_SCENE),
+    );
   });
 
   it('builds <base>#s=<payload>, dropping any fragment of the base', async () => {
@@ -67,12 +75,14 @@ describe('scene link codec', () => {
     const link = await sceneLink(big, 'http://h/');
     expect(link).toEqual({ ok: false, message: tooLargeMessage(payload.length) });
     expect(tooLargeMessage(9123)).toBe(
-      'This scene is too large for a link (9123 characters, the limit is 8000). Save it to the library and share the /p/… link, or export a .jetfield.json file.',
+      'This scene is too large for a link (9123 characters, the limit is 8000). Save it to the ' +
+        'library and share the /p/… link, or export a .jetfield.json file.',
     );
     expect(await decodedMessage(payload)).toBe(tooLargeMessage(payload.length));
   });
 
-  it('fits a small scene and refuses a payload one character past the limit before decoding it', async () => {
+  it('fits a small scene and refuses a payload one character past the limit before decoding ' +
+      'it', async () => {
     const small = await sceneLink(noisyScene(20), 'http://h/');
     expect(small.ok).toBe(true);
     const padded = `1.${'A'.repeat(MAX_PAYLOAD_CHARS - 1)}`;
@@ -84,14 +94,23 @@ describe('scene link codec', () => {
     expect(await decodedMessage(null)).toBe(MESSAGES.noScene);
     expect(await decodedMessage('abc')).toBe(MESSAGES.noScene);
     expect(await decodedMessage(zlibPayload('{}', ''))).toBe(MESSAGES.noScene);
-    expect(await decodedMessage(zlibPayload(JSON.stringify(VECTOR_SCENE), '2.'))).toBe(newerFormatMessage(2));
-    expect(newerFormatMessage(2)).toBe('This link was made by a newer Jetfield (link format 2); this one reads format 1.');
+    expect(await decodedMessage(zlibPayload(JSON.stringify(VECTOR_SCENE), '2.'))).toBe(
+      newerFormatMessage(2),
+    );
+    expect(newerFormatMessage(2)).toBe(
+      'This link was made by a newer Jetfield (link format 2); this one reads format 1.',
+    );
     expect(await decodedMessage('1.ab+c/')).toBe(MESSAGES.notBase64);
-    expect(await decodedMessage('1.abcde')).toBe(MESSAGES.notBase64); // length 1 mod 4 is never base64
-    expect(await decodedMessage(`1.${Buffer.from('not deflate at all, really').toString('base64url')}`)).toBe(MESSAGES.cannotDecompress);
+    // length 1 mod 4 is never base64
+    expect(await decodedMessage('1.abcde')).toBe(MESSAGES.notBase64);
+    expect(
+      await decodedMessage(`1.${Buffer.from('not deflate at all, really').toString('base64url')}`),
+    ).toBe(MESSAGES.cannotDecompress);
     expect(await decodedMessage(zlibPayload('[1, 2]'))).toBe(MESSAGES.notScene);
     expect(await decodedMessage(zlibPayload('{"schemaVersion":'))).toBe(MESSAGES.notScene);
-    expect(await decodedMessage(zlibPayload(Buffer.from([0x7b, 0xff, 0xfe, 0x7d])))).toBe(MESSAGES.notScene);
+    expect(await decodedMessage(zlibPayload(Buffer.from([0x7b, 0xff, 0xfe, 0x7d])))).toBe(
+      MESSAGES.notScene,
+    );
   });
 
   it('stops inflating past 1,000,000 bytes', async () => {
@@ -100,10 +119,18 @@ describe('scene link codec', () => {
     expect(await decodedMessage(bomb)).toBe(MESSAGES.inflatedTooLarge);
   });
 
-  it('refuses invalid scenes with the validator message and JSON pointer, and newer schema versions', async () => {
-    const missing = { ...VECTOR_SCENE, particles: [{ position: [0, 0], order: 0, momentum: [1, 0] }] };
-    expect(await decodedMessage(zlibPayload(JSON.stringify(missing)))).toBe("This link's scene was not opened: sigma is required at /particles/0/sigma");
-    expect(await decodedMessage(zlibPayload(JSON.stringify({ ...VECTOR_SCENE, schemaVersion: 7 })))).toBe(
+  it('refuses invalid scenes with the validator message and JSON pointer, and newer schema ' +
+      'versions', async () => {
+    const missing = {
+      ...VECTOR_SCENE,
+      particles: [{ position: [0, 0], order: 0, momentum: [1, 0] }],
+    };
+    expect(await decodedMessage(zlibPayload(JSON.stringify(missing)))).toBe(
+      "This link's scene was not opened: sigma is required at /particles/0/sigma",
+    );
+    expect(
+      await decodedMessage(zlibPayload(JSON.stringify({ ...VECTOR_SCENE, schemaVersion: 7 }))),
+    ).toBe(
       "This link's scene was not opened: schemaVersion 7 is newer than this Jetfield supports (1)",
     );
   });

@@ -1,5 +1,9 @@
 import { describe, expect, it } from 'vitest';
-import { type ActionContext, duplicateOffset, runEditorAction } from '../../src/interaction/editorActions';
+import {
+  type ActionContext,
+  duplicateOffset,
+  runEditorAction,
+} from '../../src/interaction/editorActions';
 import { EditorController } from '../../src/interaction/editorController';
 import { AddParticleCommand } from '../../src/model/commands/addParticle';
 import { EditorDocument, emptyScene } from '../../src/model/document';
@@ -8,13 +12,23 @@ import { History } from '../../src/model/history';
 function setup(): ActionContext & { finished: number } {
   const doc = new EditorDocument(emptyScene(2));
   const history = new History();
-  const view = { dim: 2 as const, worldToClient: (p: readonly number[]): [number, number] => [p[0], p[1]], clientToPlane: (x: number, y: number) => [x, y] };
+  const view = {
+    dim: 2 as const,
+    worldToClient: (p: readonly number[]): [number, number] => [p[0], p[1]],
+    clientToPlane: (x: number, y: number) => [x, y],
+  };
   let visible = false;
   const ctx = {
     doc,
     history,
     controller: new EditorController(doc, history, view),
-    help: { get visible() { return visible; }, toggle: () => (visible = !visible), hide: () => (visible = false) },
+    help: {
+      get visible() {
+        return visible;
+      },
+      toggle: () => (visible = !visible),
+      hide: () => (visible = false),
+    },
     finished: 0,
     finishCurve: () => (ctx.finished += 1),
   };
@@ -24,11 +38,19 @@ function setup(): ActionContext & { finished: number } {
 describe('runEditorAction', () => {
   it('duplicates the selection by an offset, selects the copies, deletes and undoes', () => {
     const ctx = setup();
-    const add = new AddParticleCommand(ctx.doc, { position: [0, 0], sigma: 0.5, order: 0, momentum: [1, 0] });
+    const add = new AddParticleCommand(ctx.doc, {
+      position: [0, 0],
+      sigma: 0.5,
+      order: 0,
+      momentum: [1, 0],
+    });
     ctx.history.execute(add);
     ctx.doc.select({ particles: [add.key] });
     runEditorAction('duplicate', ctx);
-    expect(ctx.doc.scene.particles.map((p) => p.position)).toEqual([[0, 0], duplicateOffset(ctx.doc.scene.bounds)]);
+    expect(ctx.doc.scene.particles.map((p) => p.position)).toEqual([
+      [0, 0],
+      duplicateOffset(ctx.doc.scene.bounds),
+    ]);
     expect(ctx.doc.selection.particles).not.toContain(add.key);
     runEditorAction('delete', ctx);
     expect(ctx.doc.scene.particles).toHaveLength(1);
@@ -38,7 +60,8 @@ describe('runEditorAction', () => {
     expect(ctx.doc.scene.particles).toHaveLength(1);
   });
 
-  it('switches tools, finishes curves only with the curve tool, and Escape closes the help first', () => {
+  it('switches tools, finishes curves only with the curve tool, and Escape closes the help ' +
+      'first', () => {
     const ctx = setup();
     runEditorAction('finish-curve', ctx);
     expect(ctx.finished).toBe(0);

@@ -9,7 +9,13 @@ const view = {
   worldToClient: (p: readonly number[]): [number, number] => [500 + 100 * p[0], 500 - 100 * p[1]],
   clientToPlane: (x: number, y: number) => [(x - 500) / 100, (500 - y) / 100],
 };
-const at = (x: number, y: number, shiftKey = false) => ({ clientX: 500 + 100 * x, clientY: 500 - 100 * y, button: 0, shiftKey, modKey: false });
+const at = (x: number, y: number, shiftKey = false) => ({
+  clientX: 500 + 100 * x,
+  clientY: 500 - 100 * y,
+  button: 0,
+  shiftKey,
+  modKey: false,
+});
 
 function click(c: EditorController, x: number, y: number, shift = false) {
   const claimed = c.down(at(x, y, shift));
@@ -65,11 +71,30 @@ describe('EditorController', () => {
     c.setTool('curve');
     click(c, 0, 0);
     click(c, 1, 1);
-    expect(c.draft).toEqual([[0, 0], [1, 1]]);
-    expect(c.takeDraft()).toEqual([[0, 0], [1, 1]]);
+    expect(c.draft).toEqual([
+      [0, 0],
+      [1, 1],
+    ]);
+    expect(c.takeDraft()).toEqual([
+      [0, 0],
+      [1, 1],
+    ]);
     expect(c.draft).toEqual([]);
     c.setTool('select');
-    doc.reset({ ...doc.scene, elements: [{ id: 'c', type: 'curve', sigma: 0.5, controlPoints: [[0, 0], [1, 1]] }] });
+    doc.reset({
+      ...doc.scene,
+      elements: [
+        {
+          id: 'c',
+          type: 'curve',
+          sigma: 0.5,
+          controlPoints: [
+            [0, 0],
+            [1, 1],
+          ],
+        },
+      ],
+    });
     c.down(at(1, 1));
     c.move(at(1.5, 1), true);
     c.up(at(1.5, 1), true);

@@ -2,7 +2,11 @@ import { describe, expect, it } from 'vitest';
 import { indicesInRect, nearestWithin, rectFromCorners } from '../../src/interaction/picking';
 
 describe('picking', () => {
-  const points = [{ x: 0, y: 0 }, { x: 10, y: 0 }, { x: 10, y: 3 }];
+  const points = [
+    { x: 0, y: 0 },
+    { x: 10, y: 0 },
+    { x: 10, y: 3 },
+  ];
 
   it('finds the nearest point within the radius, or -1', () => {
     expect(nearestWithin(points, { x: 1, y: 1 }, 5)).toBe(0);

@@ -1,7 +1,10 @@
 import { describe, expect, it } from 'vitest';
 import { actionForKey, isTextEntry, SHORTCUTS } from '../../src/interaction/shortcuts';
 
-const key = (k: string, mods: Partial<{ ctrlKey: boolean; metaKey: boolean; shiftKey: boolean; altKey: boolean }> = {}) => ({
+const key = (
+  k: string,
+  mods: Partial<{ ctrlKey: boolean; metaKey: boolean; shiftKey: boolean; altKey: boolean }> = {},
+) => ({
   key: k,
   ctrlKey: false,
   metaKey: false,
@@ -34,7 +37,18 @@ describe('actionForKey', () => {
   it('lists every action in the help table once', () => {
     const actions = SHORTCUTS.map((s) => s.action);
     expect(new Set(actions).size).toBe(actions.length);
-    expect(actions).toEqual(expect.arrayContaining(['tool-select', 'tool-add', 'tool-curve', 'delete', 'duplicate', 'undo', 'redo', 'help']));
+    expect(actions).toEqual(
+      expect.arrayContaining([
+        'tool-select',
+        'tool-add',
+        'tool-curve',
+        'delete',
+        'duplicate',
+        'undo',
+        'redo',
+        'help',
+      ]),
+    );
   });
 });
 

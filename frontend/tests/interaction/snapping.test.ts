@@ -41,7 +41,10 @@ describe('snapping maths', () => {
     snap.setEnabled(true);
     snap.setStep(0.5);
     snap.setStep(0.5);
-    expect(seen).toEqual([{ enabled: true, step: 0.25 }, { enabled: true, step: 0.5 }]);
+    expect(seen).toEqual([
+      { enabled: true, step: 0.25 },
+      { enabled: true, step: 0.5 },
+    ]);
     expect(snap.active).toBe(0.5);
   });
 });
@@ -52,7 +55,13 @@ const view: ViewGeometry = {
   worldToClient: (p) => [p[0] * 100, -p[1] * 100],
   clientToPlane: (x, y) => [x / 100, -y / 100],
 };
-const at = (x: number, y: number, shiftKey = false) => ({ clientX: x * 100, clientY: -y * 100, button: 0, shiftKey, modKey: false });
+const at = (x: number, y: number, shiftKey = false) => ({
+  clientX: x * 100,
+  clientY: -y * 100,
+  button: 0,
+  shiftKey,
+  modKey: false,
+});
 
 describe('the editor snaps placing and dragging when snapping is on', () => {
   it('a click of the add tool places the particle on the grid', () => {
@@ -69,15 +78,28 @@ describe('the editor snaps placing and dragging when snapping is on', () => {
     expect(doc.scene.particles[1].position).toEqual([0.61, -0.3]);
   });
 
-  it('a drag lands the grabbed particle on the grid and moves the selection as one piece, one undo step', () => {
+  it('a drag lands the grabbed particle on the grid and moves the selection as one piece, one ' +
+      'undo step', () => {
     const doc = new EditorDocument(emptyScene(2));
     const history = new History();
-    const a = new AddParticleCommand(doc, { position: [0.1, 0.1], sigma: 0.5, order: 0, momentum: [1, 0] });
-    const b = new AddParticleCommand(doc, { position: [1.1, 0.3], sigma: 0.5, order: 0, momentum: [1, 0] });
+    const a = new AddParticleCommand(doc, {
+      position: [0.1, 0.1],
+      sigma: 0.5,
+      order: 0,
+      momentum: [1, 0],
+    });
+    const b = new AddParticleCommand(doc, {
+      position: [1.1, 0.3],
+      sigma: 0.5,
+      order: 0,
+      momentum: [1, 0],
+    });
     history.execute(a);
     history.execute(b);
     doc.select({ particles: [a.key, b.key] });
-    const controller = new EditorController(doc, history, view, { snap: new SnapSettings({ enabled: true, step: 0.25 }) });
+    const controller = new EditorController(doc, history, view, {
+      snap: new SnapSettings({ enabled: true, step: 0.25 }),
+    });
     controller.setTool('select');
     const undo = history.undoCount;
     controller.down(at(0.1, 0.1));

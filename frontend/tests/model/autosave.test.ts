@@ -62,21 +62,32 @@ describe('Autosave', () => {
 
   it.each([
     ['not JSON', '{"schemaVersion": 1,', /not JSON/],
-    ['an invalid scene', JSON.stringify({ ...fixtureScene(), kernel: { a: 2 } }), /not valid \(.* at \/kernel\/a\)/],
-    ['a newer version', JSON.stringify({ ...fixtureScene(), schemaVersion: 7 }), /not valid \(.* at \/schemaVersion\)/],
-  ])('refuses %s with a message, keeps the current scene and sets the text aside', (_, text, message) => {
-    const storage = new MemoryStorage();
-    storage.items.set('jetfield.scene', text);
-    const doc = fixtureDoc();
-    const before = doc.state;
-    const result = new Autosave(doc, storage).restore();
-    expect(result.status).toBe('refused');
-    expect(result.status === 'refused' && result.message).toMatch(message);
-    expect(result.status === 'refused' && result.message).toMatch(/current scene is unchanged/);
-    expect(doc.state).toBe(before);
-    expect(storage.getItem('jetfield.scene.rejected')).toBe(text);
-    expect(storage.getItem('jetfield.scene')).toBeNull();
-  });
+    [
+      'an invalid scene',
+      JSON.stringify({ ...fixtureScene(), kernel: { a: 2 } }),
+      /not valid \(.* at \/kernel\/a\)/,
+    ],
+    [
+      'a newer version',
+      JSON.stringify({ ...fixtureScene(), schemaVersion: 7 }),
+      /not valid \(.* at \/schemaVersion\)/,
+    ],
+  ])(
+    'refuses %s with a message, keeps the current scene and sets the text aside',
+    (_, text, message) => {
+      const storage = new MemoryStorage();
+      storage.items.set('jetfield.scene', text);
+      const doc = fixtureDoc();
+      const before = doc.state;
+      const result = new Autosave(doc, storage).restore();
+      expect(result.status).toBe('refused');
+      expect(result.status === 'refused' && result.message).toMatch(message);
+      expect(result.status === 'refused' && result.message).toMatch(/current scene is unchanged/);
+      expect(doc.state).toBe(before);
+      expect(storage.getItem('jetfield.scene.rejected')).toBe(text);
+      expect(storage.getItem('jetfield.scene')).toBeNull();
+    },
+  );
 
   it('reports nothing stored as empty, and a failing write through onError', () => {
     const storage = new MemoryStorage();

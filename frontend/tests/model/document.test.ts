@@ -18,13 +18,19 @@ describe('EditorDocument', () => {
   it('emits changed with an increasing revision and the reason', () => {
     const doc = fixtureDoc();
     const seen: Array<[number, string]> = [];
-    doc.events.on('changed', ({ revision, reason, scene }) => seen.push([revision, `${reason}:${scene.kernel.a}`]));
+    doc.events.on('changed', ({ revision, reason, scene }) =>
+      seen.push([revision, `${reason}:${scene.kernel.a}`]),
+    );
     new SetKernelACommand(doc, 0.5).execute();
     doc.reset(fixtureScene());
-    expect(seen).toEqual([[1, 'setKernelA:0.5'], [2, 'reset:1']]);
+    expect(seen).toEqual([
+      [1, 'setKernelA:0.5'],
+      [2, 'reset:1'],
+    ]);
   });
 
-  it('marks the changes made in asGestureStep (nested or failing too), and drag previews, as gesture steps', () => {
+  it('marks the changes made in asGestureStep (nested or failing too), and drag previews, as ' +
+      'gesture steps', () => {
     const doc = fixtureDoc();
     const steps: boolean[] = [];
     doc.events.on('changed', ({ gestureStep }) => steps.push(gestureStep));
@@ -40,10 +46,13 @@ describe('EditorDocument', () => {
     expect(steps).toEqual([true, true, false, true]);
   });
 
-  it('endGesture announces the state once more, as an ordinary change, only after a gesture step', () => {
+  it('endGesture announces the state once more, as an ordinary change, only after a gesture ' +
+      'step', () => {
     const doc = fixtureDoc();
     const seen: string[] = [];
-    doc.events.on('changed', ({ reason, gestureStep, revision }) => seen.push(`${revision}:${reason}:${gestureStep}`));
+    doc.events.on('changed', ({ reason, gestureStep, revision }) =>
+      seen.push(`${revision}:${reason}:${gestureStep}`),
+    );
     doc.endGesture(); // nothing in progress: nothing
     doc.asGestureStep(() => new SetKernelACommand(doc, 0.5).execute());
     const before = doc.scene;
@@ -55,7 +64,8 @@ describe('EditorDocument', () => {
     expect(seen).toEqual(['1:setKernelA:true', '2:gestureEnd:false', '3:setKernelA:false']);
   });
 
-  it('selects, toggles (shift-click) and refuses unknown keys; selection is not in the scene', () => {
+  it('selects, toggles (shift-click) and refuses unknown keys; selection is not in the ' +
+      'scene', () => {
     const doc = fixtureDoc();
     const seen: unknown[] = [];
     doc.events.on('selectionChanged', (s) => seen.push(s));
@@ -69,8 +79,12 @@ describe('EditorDocument', () => {
 
   it('refuses a state whose keys do not match the scene', () => {
     const doc = new EditorDocument(fixtureScene());
-    expect(() => doc.apply({ ...doc.state, particleKeys: ['p1'] }, 'x')).toThrow(/particleKeys must have 4 entries, got 1/);
-    expect(() => doc.apply({ ...doc.state, elementKeys: ['p1', 'e6', 'e7'] }, 'x')).toThrow(/keys must be unique/);
+    expect(() => doc.apply({ ...doc.state, particleKeys: ['p1'] }, 'x')).toThrow(
+      /particleKeys must have 4 entries, got 1/,
+    );
+    expect(() => doc.apply({ ...doc.state, elementKeys: ['p1', 'e6', 'e7'] }, 'x')).toThrow(
+      /keys must be unique/,
+    );
   });
 });
 
@@ -99,7 +113,13 @@ describe('emptyScene', () => {
   it.each([2, 3] as const)('is a valid, empty %dD scene with a divergence-free kernel', (dim) => {
     const scene = emptyScene(dim);
     expect(checkScene(scene).errors).toEqual([]);
-    expect([scene.dim, scene.bounds.min.length, scene.particles.length, scene.elements.length, scene.kernel.a]).toEqual([dim, dim, 0, 0, 1]);
+    expect([
+      scene.dim,
+      scene.bounds.min.length,
+      scene.particles.length,
+      scene.elements.length,
+      scene.kernel.a,
+    ]).toEqual([dim, dim, 0, 0, 1]);
   });
 
   it('refuses bounds of the wrong dimension or with min >= max', () => {

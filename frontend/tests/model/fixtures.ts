@@ -1,4 +1,6 @@
-/** A small 2D scene with every particle kind and element kind the commands touch (built in code). */
+/**
+ * A small 2D scene with every particle kind and element kind the commands touch (built in code).
+ */
 import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { EditorDocument, type JetfieldScene } from '../../src/model/document';
@@ -17,16 +19,46 @@ export function fixtureScene(): JetfieldScene {
     bounds: { min: [-3, -3], max: [3, 3] },
     particles: [
       { position: [0, 0], sigma: 0.5, order: 0, momentum: [1, 0] },
-      { position: [1, 1], sigma: 0.4, order: 1, momentum: [0, 0], mu: [[0, -1], [1, 0]], id: 'spinner' },
-      { position: [-1, 0.5], sigma: 0.3, order: 1, targetVelocity: [0, 1], targetGradient: [[0, -2], [2, 0]] },
-      { position: [2, -2], sigma: 0.4, order: 0, momentum: [0.1, 0.2], element: 'loop', id: 'loop-0' },
+      {
+        position: [1, 1],
+        sigma: 0.4,
+        order: 1,
+        momentum: [0, 0],
+        mu: [
+          [0, -1],
+          [1, 0],
+        ],
+        id: 'spinner',
+      },
+      {
+        position: [-1, 0.5],
+        sigma: 0.3,
+        order: 1,
+        targetVelocity: [0, 1],
+        targetGradient: [
+          [0, -2],
+          [2, 0],
+        ],
+      },
+      {
+        position: [2, -2],
+        sigma: 0.4,
+        order: 0,
+        momentum: [0.1, 0.2],
+        element: 'loop',
+        id: 'loop-0',
+      },
     ],
     elements: [
       {
         id: 'loop',
         type: 'curve',
         order: 1,
-        controlPoints: [[-1, -1], [1, -1], [1, 1]],
+        controlPoints: [
+          [-1, -1],
+          [1, -1],
+          [1, 1],
+        ],
         closed: true,
         sigma: 0.5,
         gradient: { terms: [{ name: 'spin', weight: 1 }] },

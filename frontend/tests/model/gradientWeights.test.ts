@@ -4,7 +4,12 @@ import { Autosave, type StorageLike } from '../../src/model/autosave';
 import { AddParticleCommand } from '../../src/model/commands/addParticle';
 import { EditorDocument, emptyScene } from '../../src/model/document';
 import { matrixFromTerms, removeTrace, termsFromTable3D } from '../../src/model/gradients';
-import { decomposeTable3D, type Table3DWeights, WeightMemory, zeroWeights } from '../../src/model/gradientWeights';
+import {
+  decomposeTable3D,
+  type Table3DWeights,
+  WeightMemory,
+  zeroWeights,
+} from '../../src/model/gradientWeights';
 import { History } from '../../src/model/history';
 import { InspectorPanel } from '../../src/panels/inspectorPanel';
 
@@ -13,7 +18,11 @@ const matrixOf = (w: Table3DWeights) => removeTrace(matrixFromTerms(3, termsFrom
 
 describe('decomposeTable3D', () => {
   it('gives weights that sum back to the trace-free part of any matrix', () => {
-    const m = [[0.3, -1.2, 0.5], [0.7, 0.4, -0.1], [0.2, 0.9, 0.8]];
+    const m = [
+      [0.3, -1.2, 0.5],
+      [0.7, 0.4, -0.1],
+      [0.2, 0.9, 0.8],
+    ];
     const back = matrixOf(decomposeTable3D(m));
     const want = removeTrace(m).matrix;
     back.forEach((row, i) => row.forEach((x, l) => expect(x).toBeCloseTo(want[i][l], 12)));
@@ -54,7 +63,9 @@ describe('WeightMemory', () => {
     const again = new WeightMemory();
     expect(again.restore(json, ['q1', 'q2'])).toBe(1);
     expect(again.recall('q2', matrixOf(typed))).toEqual(typed);
-    expect(again.restore([[{ weights: { Sxy: 'x' }, matrix: [[1]] }], 'junk'], ['q1', 'q2'])).toBe(0);
+    expect(again.restore([[{ weights: { Sxy: 'x' }, matrix: [[1]] }], 'junk'], ['q1', 'q2'])).toBe(
+      0,
+    );
     expect(again.restore('nonsense', ['q1'])).toBe(0);
   });
 });
@@ -76,7 +87,9 @@ const tick = () => new Promise((resolve) => setTimeout(resolve, 0));
 
 /** The text input of the Tweakpane row labelled `label`. */
 function input(el: HTMLElement, label: string): HTMLInputElement {
-  const row = [...el.querySelectorAll('.tp-lblv')].find((r) => r.querySelector('.tp-lblv_l')?.textContent === label);
+  const row = [...el.querySelectorAll('.tp-lblv')].find(
+    (r) => r.querySelector('.tp-lblv_l')?.textContent === label,
+  );
   if (!row) throw new Error(`no field ${label}`);
   return row.querySelector('input.tp-txtv_i, select') as HTMLInputElement;
 }
@@ -91,7 +104,18 @@ function setup(memory: WeightMemory) {
   const history = new History();
   const el = document.body.appendChild(document.createElement('div'));
   new InspectorPanel(el, doc, history, memory);
-  const make = (x: number) => new AddParticleCommand(doc, { position: [x, 0, 0], sigma: 0.5, order: 1, targetVelocity: [0, 0, 0], targetGradient: [[0, 0, 0], [0, 0, 0], [0, 0, 0]] });
+  const make = (x: number) =>
+    new AddParticleCommand(doc, {
+      position: [x, 0, 0],
+      sigma: 0.5,
+      order: 1,
+      targetVelocity: [0, 0, 0],
+      targetGradient: [
+        [0, 0, 0],
+        [0, 0, 0],
+        [0, 0, 0],
+      ],
+    });
   const a = make(0);
   const b = make(1);
   history.execute(a);
@@ -104,7 +128,10 @@ describe('the inspector keeps the typed Table 4.1 weights', () => {
     const memory = new WeightMemory();
     const { doc, el, a, b } = setup(memory);
     const storage = new MemoryStorage();
-    const sidecar = (m: WeightMemory) => ({ save: (d: EditorDocument) => m.toJSON(d.state.particleKeys), restore: (v: unknown, d: EditorDocument) => void m.restore(v, d.state.particleKeys) });
+    const sidecar = (m: WeightMemory) => ({
+      save: (d: EditorDocument) => m.toJSON(d.state.particleKeys),
+      restore: (v: unknown, d: EditorDocument) => void m.restore(v, d.state.particleKeys),
+    });
     const save = new Autosave(doc, storage, { delayMs: 0, sidecar: sidecar(memory) });
     doc.select({ particles: [a] });
     await tick();
@@ -127,7 +154,9 @@ describe('the inspector keeps the typed Table 4.1 weights', () => {
     const doc2 = new EditorDocument(emptyScene(3));
     const el2 = document.body.appendChild(document.createElement('div'));
     new InspectorPanel(el2, doc2, new History(), memory2);
-    expect(new Autosave(doc2, storage, { sidecar: sidecar(memory2) }).restore().status).toBe('restored');
+    expect(new Autosave(doc2, storage, { sidecar: sidecar(memory2) }).restore().status).toBe(
+      'restored',
+    );
     doc2.select({ particles: [doc2.state.particleKeys[0]] });
     await tick();
     expect(Number(input(el2, 'Sxz (scale x / z)').value)).toBe(1);
@@ -152,7 +181,17 @@ describe('the inspector keeps the typed Table 4.1 weights', () => {
     const history = new History();
     const el = document.body.appendChild(document.createElement('div'));
     new InspectorPanel(el, doc, history);
-    const make = (x: number) => new AddParticleCommand(doc, { position: [x, 0], sigma: 0.5, order: 1, targetVelocity: [0, 0], targetGradient: [[0, 0], [0, 0]] });
+    const make = (x: number) =>
+      new AddParticleCommand(doc, {
+        position: [x, 0],
+        sigma: 0.5,
+        order: 1,
+        targetVelocity: [0, 0],
+        targetGradient: [
+          [0, 0],
+          [0, 0],
+        ],
+      });
     const a = make(0);
     const b = make(1);
     history.execute(a);
@@ -166,6 +205,10 @@ describe('the inspector keeps the typed Table 4.1 weights', () => {
     await tick();
     doc.select({ particles: [a.key] });
     await tick();
-    expect([input(el, 'spin rate'), input(el, 'stretch'), input(el, 'shear')].map((i) => Number(i.value))).toEqual([2, 0.3, -0.4]);
+    expect(
+      [input(el, 'spin rate'), input(el, 'stretch'), input(el, 'shear')].map((i) =>
+        Number(i.value),
+      ),
+    ).toEqual([2, 0.3, -0.4]);
   });
 });

@@ -24,18 +24,25 @@ describe('2D controls', () => {
     [-2.5, 0.3, 0],
     [0, 1.2, -0.7],
     [0.4, -0.1, 2],
-  ])('spin %f, stretch %f, shear %f have that vorticity, diagonal and symmetric shear, trace 0', (spin, stretch, shear) => {
-    const g = matrixFromControls2D({ spin, stretch, shear });
-    expect(Math.abs(vorticity2D(g) - spin)).toBeLessThan(TOL);
-    expect(Math.abs(g[0][0] - stretch)).toBeLessThan(TOL);
-    expect(Math.abs((g[0][1] + g[1][0]) / 2 - shear)).toBeLessThan(TOL);
-    expect(Math.abs(trace(g))).toBeLessThan(TOL);
-    const back = controlsFromMatrix2D(g);
-    expect(Math.abs(back.spin - spin) + Math.abs(back.stretch - stretch) + Math.abs(back.shear - shear)).toBeLessThan(TOL);
-    expect(Math.abs(back.trace)).toBeLessThan(TOL);
-    // the same gradient as schema template terms
-    expectClose(matrixFromTerms(2, termsFromControls2D({ spin, stretch, shear })), g);
-  });
+  ])(
+    'spin %f, stretch %f, shear %f have that vorticity, diagonal and symmetric shear, trace 0',
+    (spin, stretch, shear) => {
+      const g = matrixFromControls2D({ spin, stretch, shear });
+      expect(Math.abs(vorticity2D(g) - spin)).toBeLessThan(TOL);
+      expect(Math.abs(g[0][0] - stretch)).toBeLessThan(TOL);
+      expect(Math.abs((g[0][1] + g[1][0]) / 2 - shear)).toBeLessThan(TOL);
+      expect(Math.abs(trace(g))).toBeLessThan(TOL);
+      const back = controlsFromMatrix2D(g);
+      expect(
+        Math.abs(back.spin - spin) +
+          Math.abs(back.stretch - stretch) +
+          Math.abs(back.shear - shear),
+      ).toBeLessThan(TOL);
+      expect(Math.abs(back.trace)).toBeLessThan(TOL);
+      // the same gradient as schema template terms
+      expectClose(matrixFromTerms(2, termsFromControls2D({ spin, stretch, shear })), g);
+    },
+  );
 
   it('makes a positive spin turn counter-clockwise: u = G x at (1, 0) points to +y', () => {
     const g = matrixFromControls2D({ spin: 2, stretch: 0, shear: 0 });
@@ -43,16 +50,35 @@ describe('2D controls', () => {
   });
 
   it('reads a matrix with a trace: the trace is reported and left out of the controls', () => {
-    const back = controlsFromMatrix2D([[3, 1], [2, 1]]);
+    const back = controlsFromMatrix2D([
+      [3, 1],
+      [2, 1],
+    ]);
     expect(back).toEqual({ spin: 1, stretch: 1, shear: 1.5, trace: 4 });
     const g = matrixFromControls2D(back);
-    expectClose(g, removeTrace([[3, 1], [2, 1]]).matrix);
+    expectClose(
+      g,
+      removeTrace([
+        [3, 1],
+        [2, 1],
+      ]).matrix,
+    );
   });
 });
 
 describe('3D table (thesis Table 4.1)', () => {
   it('lists the nine schema templates, each trace-free, with the stated non-zeros', () => {
-    expect(TABLE_3D.map((r) => r.name)).toEqual(['Sxy', 'Sxz', 'Syz', 'Rx', 'Ry', 'Rz', 'Sh1', 'Sh2', 'Sh3']);
+    expect(TABLE_3D.map((r) => r.name)).toEqual([
+      'Sxy',
+      'Sxz',
+      'Syz',
+      'Rx',
+      'Ry',
+      'Rz',
+      'Sh1',
+      'Sh2',
+      'Sh3',
+    ]);
     for (const row of TABLE_3D) expect(trace(row.matrix.map((r) => [...r]))).toBe(0);
     expect(TEMPLATES.Sh2[1][2]).toBe(1);
     expect(TEMPLATES.Sh3[0][2]).toBe(1);
@@ -76,29 +102,68 @@ describe('3D table (thesis Table 4.1)', () => {
   });
 
   it('adds the raw matrix and refuses names of the other dimension', () => {
-    const g = matrixFromTerms(3, [{ name: 'Rz', weight: 1 }], [[0, 0, 0], [0, 0, 0], [1, 0, 0]]);
-    expect(g).toEqual([[0, -1, 0], [1, 0, 0], [1, 0, 0]]);
-    expect(() => matrixFromTerms(3, [{ name: 'spin', weight: 1 }])).toThrow(/terms\[0\]\.name "spin" is not a 3D template/);
+    const g = matrixFromTerms(
+      3,
+      [{ name: 'Rz', weight: 1 }],
+      [
+        [0, 0, 0],
+        [0, 0, 0],
+        [1, 0, 0],
+      ],
+    );
+    expect(g).toEqual([
+      [0, -1, 0],
+      [1, 0, 0],
+      [1, 0, 0],
+    ]);
+    expect(() => matrixFromTerms(3, [{ name: 'spin', weight: 1 }])).toThrow(
+      /terms\[0\]\.name "spin" is not a 3D template/,
+    );
     expect(() => matrixFromTerms(2, [{ name: 'Rx', weight: 1 }])).toThrow(/not a 2D template/);
   });
 });
 
 describe('removeTrace', () => {
   it.each([
-    [[[1, 2], [3, 5]]],
-    [[[1, 0, 2], [0, 4, 0], [1, 1, -2]]],
+    [
+      [
+        [1, 2],
+        [3, 5],
+      ],
+    ],
+    [
+      [
+        [1, 0, 2],
+        [0, 4, 0],
+        [1, 1, -2],
+      ],
+    ],
   ])('removes trace/d from the diagonal of %j and reports it', (m) => {
     const r = removeTrace(m);
     const d = m.length;
     expect(Math.abs(trace(r.matrix))).toBeLessThan(TOL);
     expect(r.trace).toBeCloseTo(trace(m), 12);
     expect(r.removed).toBeCloseTo(trace(m) / d, 12);
-    r.matrix.forEach((row, i) => row.forEach((x, l) => expect(x).toBeCloseTo(m[i][l] - (i === l ? r.removed : 0), 12)));
+    r.matrix.forEach((row, i) =>
+      row.forEach((x, l) => expect(x).toBeCloseTo(m[i][l] - (i === l ? r.removed : 0), 12)),
+    );
     expect(describeTraceRemoval(r)).toMatch(/^trace .* removed/);
   });
 
   it('says nothing for a trace-free matrix and refuses a non-square one', () => {
-    expect(describeTraceRemoval(removeTrace([[0, 1], [0, 0]]))).toBe('');
-    expect(() => removeTrace([[1, 2, 3], [4, 5, 6]])).toThrow(/matrix must be a 2x2 matrix/);
+    expect(
+      describeTraceRemoval(
+        removeTrace([
+          [0, 1],
+          [0, 0],
+        ]),
+      ),
+    ).toBe('');
+    expect(() =>
+      removeTrace([
+        [1, 2, 3],
+        [4, 5, 6],
+      ]),
+    ).toThrow(/matrix must be a 2x2 matrix/);
   });
 });

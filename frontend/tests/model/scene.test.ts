@@ -1,5 +1,11 @@
 import { describe, expect, it } from 'vitest';
-import { SCHEMA_VERSION, containsPoint, createScene, withParticles, zeroJet } from '../../src/model/scene';
+import {
+  SCHEMA_VERSION,
+  containsPoint,
+  createScene,
+  withParticles,
+  zeroJet,
+} from '../../src/model/scene';
 
 describe('createScene', () => {
   it('builds an empty schema-v1 document with a divergence-free kernel by default', () => {

@@ -1,6 +1,11 @@
 import { describe, expect, it } from 'vitest';
 import { JetField } from '../../src/model/jetField';
-import { RK_TABLEAUS, seededRandom, TracerSwarm, type VelocityField } from '../../src/model/tracers';
+import {
+  RK_TABLEAUS,
+  seededRandom,
+  TracerSwarm,
+  type VelocityField,
+} from '../../src/model/tracers';
 
 /** Solid rotation u = (-y, x): exact orbits are circles, the period 2 pi. */
 const rotation: VelocityField = {
@@ -35,7 +40,13 @@ describe('TracerSwarm', () => {
   it('RK4 keeps a solid-rotation orbit on its circle (error ~ dt^4) and RK2 less well', () => {
     const errors: Record<string, number> = {};
     for (const method of ['rk2', 'rk4'] as const) {
-      const swarm = new TracerSwarm({ dim: 2, bounds: box, count: 1, method, lifetime: [100, 100] });
+      const swarm = new TracerSwarm({
+        dim: 2,
+        bounds: box,
+        count: 1,
+        method,
+        lifetime: [100, 100],
+      });
       swarm.positions.set([1, 0]);
       swarm.ages[0] = 0;
       const dt = 0.05;
@@ -50,7 +61,12 @@ describe('TracerSwarm', () => {
   });
 
   it('moves every tracer by u dt in a uniform field', () => {
-    const swarm = new TracerSwarm({ dim: 3, bounds: { min: [-5, -5, -5], max: [5, 5, 5] }, count: 20, lifetime: [100, 100] });
+    const swarm = new TracerSwarm({
+      dim: 3,
+      bounds: { min: [-5, -5, -5], max: [5, 5, 5] },
+      count: 20,
+      lifetime: [100, 100],
+    });
     swarm.positions.forEach((x, i) => (swarm.positions[i] = 0.5 * x)); // well inside: none leaves
     const before = Array.from(swarm.positions);
     swarm.ages.fill(0);
@@ -66,7 +82,13 @@ describe('TracerSwarm', () => {
   });
 
   it('respawns inside the box the tracers that leave it', () => {
-    const swarm = new TracerSwarm({ dim: 2, bounds: box, count: 50, lifetime: [100, 100], seed: 3 });
+    const swarm = new TracerSwarm({
+      dim: 2,
+      bounds: box,
+      count: 50,
+      lifetime: [100, 100],
+      seed: 3,
+    });
     for (let k = 0; k < 40; k++) swarm.step(uniform([1, 0]), 0.1);
     expect(swarm.respawned).toBeGreaterThan(0);
     for (let k = 0; k < 50; k++) expect(swarm.inside(k)).toBe(true);
@@ -83,7 +105,20 @@ describe('TracerSwarm', () => {
   });
 
   it('follows a jet field: a lone 2D spin turns tracers counter-clockwise', () => {
-    const field = new JetField([{ position: [0, 0], sigma: 1, momentum: [0, 0], mu: [[0, -1], [1, 0]] }], { dim: 2, a: 1 });
+    const field = new JetField(
+      [
+        {
+          position: [0, 0],
+          sigma: 1,
+          momentum: [0, 0],
+          mu: [
+            [0, -1],
+            [1, 0],
+          ],
+        },
+      ],
+      { dim: 2, a: 1 },
+    );
     const swarm = new TracerSwarm({ dim: 2, bounds: box, count: 1, lifetime: [100, 100] });
     swarm.positions.set([0.5, 0]);
     swarm.ages[0] = 0;
@@ -99,9 +134,15 @@ describe('TracerSwarm', () => {
   });
 
   it('refuses bad options and steps with a message naming the value', () => {
-    expect(() => new TracerSwarm({ dim: 2, bounds: { min: [0, 0], max: [0, 1] }, count: 1 })).toThrow(/bounds must be 2D with min < max/);
-    expect(() => new TracerSwarm({ dim: 2, bounds: box, count: -1 })).toThrow(/count must be an integer >= 0, got -1/);
-    expect(() => new TracerSwarm({ dim: 2, bounds: box, count: 1, lifetime: [0, 1] })).toThrow(/lifetime/);
+    expect(
+      () => new TracerSwarm({ dim: 2, bounds: { min: [0, 0], max: [0, 1] }, count: 1 }),
+    ).toThrow(/bounds must be 2D with min < max/);
+    expect(() => new TracerSwarm({ dim: 2, bounds: box, count: -1 })).toThrow(
+      /count must be an integer >= 0, got -1/,
+    );
+    expect(() => new TracerSwarm({ dim: 2, bounds: box, count: 1, lifetime: [0, 1] })).toThrow(
+      /lifetime/,
+    );
     const swarm = new TracerSwarm({ dim: 2, bounds: box, count: 1 });
     expect(() => swarm.step(uniform([0, 0, 0]), 0.1)).toThrow(/field.dim must be 2, got 3/);
     expect(() => swarm.step(rotation, Number.NaN)).toThrow(/dt must be a finite number/);

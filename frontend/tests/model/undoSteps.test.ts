@@ -24,10 +24,23 @@ describe('a drag is one undo step', () => {
     expect(history.undoCount).toBe(0);
     expect(doc.particle('p1').position).toEqual([0.5, -1]);
     const command = drag.end(history);
-    expect(command?.from).toEqual([[0, 0], [1, 1]]);
-    expect(command?.to).toEqual([[0.5, -1], [1.5, 0]]);
+    expect(command?.from).toEqual([
+      [0, 0],
+      [1, 1],
+    ]);
+    expect(command?.to).toEqual([
+      [0.5, -1],
+      [1.5, 0],
+    ]);
     expect(history.undoCount).toBe(1);
-    expect(reasons).toEqual(['preview', 'preview', 'preview', 'preview', 'preview', 'moveParticles']);
+    expect(reasons).toEqual([
+      'preview',
+      'preview',
+      'preview',
+      'preview',
+      'preview',
+      'moveParticles',
+    ]);
     history.undo();
     expect(doc.scene).toEqual(fixtureScene());
     history.redo();
@@ -56,7 +69,8 @@ describe('a drag is one undo step', () => {
     expect(() => drag.moveTo([[1, 1]])).toThrow(/drag already ended/);
   });
 
-  it('a particle deleted while dragged (the keyboard is live during a drag): the drag moves and pushes nothing more', () => {
+  it('a particle deleted while dragged (the keyboard is live during a drag): the drag moves and ' +
+      'pushes nothing more', () => {
     const doc = fixtureDoc();
     const history = new History();
     const drag = ParticleDrag.begin(doc, ['p1']);
@@ -77,7 +91,8 @@ describe('a drag is one undo step', () => {
     expect(doc.state.particleKeys).not.toContain('p1');
   });
 
-  it('a curve deleted while one of its points is dragged: the drag moves and pushes nothing more', () => {
+  it('a curve deleted while one of its points is dragged: the drag moves and pushes nothing ' +
+      'more', () => {
     const doc = fixtureDoc();
     const history = new History();
     const drag = ControlPointDrag.begin(doc, 'e5', 1);
@@ -97,7 +112,13 @@ describe('a drag is one undo step', () => {
     drag.moveTo([1.4, -1.3]);
     drag.end(history);
     expect(history.undoCount).toBe(1);
-    expect(doc.element('e5')).toMatchObject({ controlPoints: [[-1, -1], [1.4, -1.3], [1, 1]] });
+    expect(doc.element('e5')).toMatchObject({
+      controlPoints: [
+        [-1, -1],
+        [1.4, -1.3],
+        [1, 1],
+      ],
+    });
     history.undo();
     expect(doc.scene).toEqual(fixtureScene());
   });
@@ -120,22 +141,33 @@ describe('merging consecutive edits of the same field', () => {
     expect(doc.scene.kernel.a).toBe(0.3);
   });
 
-  it('does not merge different fields, different particles, after seal(), after undo, or past the window', () => {
+  it('does not merge different fields, different particles, after seal(), after undo, or past ' +
+      'the ' +
+      'window', () => {
     const doc = fixtureDoc();
     const { t, now } = clock();
     const history = new History({ now, mergeWindowMs: 500 });
-    const sigma = (keys: string[], value: number) => new SetParticlePropertyCommand(doc, keys, { field: 'sigma', value });
+    const sigma = (keys: string[], value: number) =>
+      new SetParticlePropertyCommand(doc, keys, { field: 'sigma', value });
     history.execute(sigma(['p1'], 0.6));
     history.execute(sigma(['p1'], 0.7)); // merged
     history.execute(sigma(['p2'], 0.7)); // other particle
-    history.execute(new SetParticlePropertyCommand(doc, ['p2'], { field: 'momentum', value: [1, 1] })); // other field
+    history.execute(
+      new SetParticlePropertyCommand(doc, ['p2'], { field: 'momentum', value: [1, 1] }),
+    ); // other field
     history.seal();
-    history.execute(new SetParticlePropertyCommand(doc, ['p2'], { field: 'momentum', value: [2, 2] }));
+    history.execute(
+      new SetParticlePropertyCommand(doc, ['p2'], { field: 'momentum', value: [2, 2] }),
+    );
     t.now += 501;
-    history.execute(new SetParticlePropertyCommand(doc, ['p2'], { field: 'momentum', value: [3, 3] }));
+    history.execute(
+      new SetParticlePropertyCommand(doc, ['p2'], { field: 'momentum', value: [3, 3] }),
+    );
     expect(history.undoCount).toBe(5);
     history.undo();
-    history.execute(new SetParticlePropertyCommand(doc, ['p2'], { field: 'momentum', value: [4, 4] }));
+    history.execute(
+      new SetParticlePropertyCommand(doc, ['p2'], { field: 'momentum', value: [4, 4] }),
+    );
     expect(history.undoCount).toBe(5);
     const actions: string[] = [];
     history.events.on('changed', ({ action }) => actions.push(action));
@@ -160,7 +192,11 @@ describe('history limit', () => {
     const history = new History({ limit: 3 });
     for (const n of [1, 2, 4, 8, 16]) history.execute(add(n));
     expect(history.undoCount).toBe(3);
-    expect(history.toJSON().done).toEqual([{ type: 'add', n: 4 }, { type: 'add', n: 8 }, { type: 'add', n: 16 }]);
+    expect(history.toJSON().done).toEqual([
+      { type: 'add', n: 4 },
+      { type: 'add', n: 8 },
+      { type: 'add', n: 16 },
+    ]);
     while (history.undo());
     expect(state.value).toBe(3); // the dropped 1 + 2 stay applied
     expect(() => new History({ limit: 0 })).toThrow(/limit must be an integer >= 1, got 0/);

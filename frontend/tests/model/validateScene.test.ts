@@ -5,7 +5,10 @@ import { formatSceneErrors, validateScene } from '../../src/model/validateScene'
 
 const EXAMPLES = fileURLToPath(new URL('../../../shared/schema/examples/', import.meta.url));
 const read = (path: string): unknown => JSON.parse(readFileSync(path, 'utf8'));
-const names = (dir: string, filter: (n: string) => boolean) => readdirSync(EXAMPLES + dir).filter(filter).sort();
+const names = (dir: string, filter: (n: string) => boolean) =>
+  readdirSync(EXAMPLES + dir)
+    .filter(filter)
+    .sort();
 
 const VALID = names('valid', (n) => n.endsWith('.json'));
 const INVALID = names('invalid', (n) => n.endsWith('.json') && !n.endsWith('.expected.json'));
@@ -14,7 +17,8 @@ interface Expected {
   schemaOnly: boolean;
   defect: string;
 }
-const expected = (name: string) => read(`${EXAMPLES}invalid/${name.replace(/\.json$/, '.expected.json')}`) as Expected;
+const expected = (name: string) =>
+  read(`${EXAMPLES}invalid/${name.replace(/\.json$/, '.expected.json')}`) as Expected;
 const SCHEMA_ONLY = INVALID.filter((n) => expected(n).schemaOnly);
 const SEMANTIC = INVALID.filter((n) => !expected(n).schemaOnly);
 
@@ -38,9 +42,12 @@ describe('validateScene against shared/schema/examples', () => {
     expect(new Set(result.errors.map((e) => e.path))).toEqual(new Set([expected(name).path]));
   });
 
-  it.each(SEMANTIC)('lets the schema accept invalid/%s (only semantic checks reject it)', (name) => {
-    expect(validateScene(read(`${EXAMPLES}invalid/${name}`)).errors).toEqual([]);
-  });
+  it.each(SEMANTIC)(
+    'lets the schema accept invalid/%s (only semantic checks reject it)',
+    (name) => {
+      expect(validateScene(read(`${EXAMPLES}invalid/${name}`)).errors).toEqual([]);
+    },
+  );
 });
 
 describe('error paths and messages', () => {

@@ -1,6 +1,10 @@
 import { describe, expect, it } from 'vitest';
 import type { StorageLike } from '../../src/model/autosave';
-import { DEFAULT_INTERACTIVE_RESOLUTION, VIEW_SETTINGS_KEY, ViewSettings } from '../../src/model/viewSettings';
+import {
+  DEFAULT_INTERACTIVE_RESOLUTION,
+  VIEW_SETTINGS_KEY,
+  ViewSettings,
+} from '../../src/model/viewSettings';
 
 class MemoryStorage implements StorageLike {
   readonly items = new Map<string, string>();
@@ -32,7 +36,9 @@ describe('ViewSettings', () => {
     settings.setInteractiveResolution('1/2');
     settings.setInteractiveResolution('1/2'); // no change: no event
     expect(seen).toEqual(['1/2']);
-    expect(JSON.parse(storage.items.get(VIEW_SETTINGS_KEY)!)).toEqual({ interactiveResolution: '1/2' });
+    expect(JSON.parse(storage.items.get(VIEW_SETTINGS_KEY)!)).toEqual({
+      interactiveResolution: '1/2',
+    });
     expect(new ViewSettings(storage).interactiveResolution).toBe('1/2');
   });
 
@@ -46,7 +52,9 @@ describe('ViewSettings', () => {
 
   it('refuses an unknown value, naming it and the choices', () => {
     const settings = new ViewSettings(new MemoryStorage());
-    expect(() => settings.setInteractiveResolution('half' as never)).toThrow(/interactive resolution must be one of auto, full, 1\/2, 1\/4, got "half"/);
+    expect(() => settings.setInteractiveResolution('half' as never)).toThrow(
+      /interactive resolution must be one of auto, full, 1\/2, 1\/4, got "half"/,
+    );
     expect(settings.interactiveResolution).toBe('auto');
   });
 

@@ -14,7 +14,9 @@ const tick = () => new Promise((resolve) => setTimeout(resolve, 0));
 
 /** The text input of the Tweakpane row labelled `label`. */
 function input(el: HTMLElement, label: string): HTMLInputElement {
-  const row = [...el.querySelectorAll('.tp-lblv')].find((r) => r.querySelector('.tp-lblv_l')?.textContent === label);
+  const row = [...el.querySelectorAll('.tp-lblv')].find(
+    (r) => r.querySelector('.tp-lblv_l')?.textContent === label,
+  );
   if (!row) throw new Error(`no field ${label}`);
   return row.querySelector('input.tp-txtv_i, select') as HTMLInputElement;
 }
@@ -30,7 +32,12 @@ async function inspectedParticle() {
   const history = new History();
   const el = root();
   new InspectorPanel(el, doc, history);
-  const add = new AddParticleCommand(doc, { position: [0, 0], sigma: 0.5, order: 0, momentum: [1, 0] });
+  const add = new AddParticleCommand(doc, {
+    position: [0, 0],
+    sigma: 0.5,
+    order: 0,
+    momentum: [1, 0],
+  });
   history.execute(add);
   doc.select({ particles: [add.key] });
   await tick();
@@ -42,13 +49,19 @@ function scenePanel() {
   const doc = new EditorDocument(emptyScene(2));
   const history = new History();
   const el = root();
-  new ScenePanel(el, doc, history, { onNew: () => undefined, onPlaneZ: () => undefined, onShowFrames: () => undefined, onError: () => undefined });
+  new ScenePanel(el, doc, history, {
+    onNew: () => undefined,
+    onPlaneZ: () => undefined,
+    onShowFrames: () => undefined,
+    onError: () => undefined,
+  });
   return { doc, history, el };
 }
 
 /** Step a Tweakpane number field with the arrow key: two steps while held, the last on key up. */
 function stepWithArrow(field: HTMLInputElement, key: 'ArrowUp' | 'ArrowDown'): void {
-  for (const type of ['keydown', 'keydown', 'keyup']) field.dispatchEvent(new KeyboardEvent(type, { key, bubbles: true }));
+  for (const type of ['keydown', 'keydown', 'keyup'])
+    field.dispatchEvent(new KeyboardEvent(type, { key, bubbles: true }));
 }
 
 describe('panels', () => {
@@ -61,11 +74,18 @@ describe('panels', () => {
     expect(doc.scene.particles[0].sigma).toBe(0.5);
   });
 
-  it('the generator panel adds a helix from its form, then edits the selected element', async () => {
+  it('the generator panel adds a helix from its form, then edits the selected ' +
+      'element', async () => {
     const doc = new EditorDocument(emptyScene(3));
     const history = new History();
     const el = root();
-    new GeneratorPanel(el, doc, history, { onDrawCurve: () => undefined, onFinishCurve: () => undefined, onError: (m) => { throw new Error(m); } });
+    new GeneratorPanel(el, doc, history, {
+      onDrawCurve: () => undefined,
+      onFinishCurve: () => undefined,
+      onError: (m) => {
+        throw new Error(m);
+      },
+    });
     await tick();
     commit(input(el, 'radius'), '0.5');
     [...el.querySelectorAll('button')].find((b) => b.textContent === 'Add helix')!.click();
@@ -79,16 +99,28 @@ describe('panels', () => {
     expect(history.undoCount).toBe(2);
   });
 
-  it('the scene panel follows the kernel and box, and leaves its DOM alone for other changes (a drag)', async () => {
+  it('the scene panel follows the kernel and box, and leaves its DOM alone for other changes (a ' +
+      'drag)', async () => {
     const { doc, history, el } = scenePanel();
-    const add = new AddParticleCommand(doc, { position: [0, 0], sigma: 0.5, order: 0, momentum: [1, 0] });
+    const add = new AddParticleCommand(doc, {
+      position: [0, 0],
+      sigma: 0.5,
+      order: 0,
+      momentum: [1, 0],
+    });
     history.execute(add);
     await tick();
     const note = el.querySelector('.kernel-note')!;
     expect(note.textContent).toMatch(/^a = 1: divergence-free/);
     let mutations = 0;
-    new MutationObserver((list) => (mutations += list.length)).observe(el, { subtree: true, childList: true, characterData: true, attributes: true });
-    for (let k = 1; k <= 3; k += 1) history.execute(new MoveParticlesCommand(doc, [add.key], [[0, 0]], [[0.1 * k, 0]]));
+    new MutationObserver((list) => (mutations += list.length)).observe(el, {
+      subtree: true,
+      childList: true,
+      characterData: true,
+      attributes: true,
+    });
+    for (let k = 1; k <= 3; k += 1)
+      history.execute(new MoveParticlesCommand(doc, [add.key], [[0, 0]], [[0.1 * k, 0]]));
     await tick();
     expect(mutations).toBe(0);
     history.execute(new SetKernelACommand(doc, 0));
@@ -101,7 +133,8 @@ describe('panels', () => {
     expect(input(el, 'kernel a').value).toBe('1.00');
   });
 
-  it('a slider stepped from the keyboard makes gesture steps while the key is held, and its last step an ordinary change (one undo step)', async () => {
+  it('a slider stepped from the keyboard makes gesture steps while the key is held, and its last ' +
+      'step an ordinary change (one undo step)', async () => {
     const { doc, history, el } = scenePanel();
     await tick();
     const steps: boolean[] = [];
@@ -116,7 +149,7 @@ describe('panels', () => {
     expect(history.undoCount).toBe(1);
   });
 
-  it('the inspector\'s sigma, stepped with the arrow keys, makes gesture steps too', async () => {
+  it("the inspector's sigma, stepped with the arrow keys, makes gesture steps too", async () => {
     const { doc, history, el } = await inspectedParticle();
     const steps: boolean[] = [];
     doc.events.on('changed', ({ gestureStep }) => steps.push(gestureStep));

@@ -11,7 +11,13 @@ describe('DOM views (root injected)', () => {
   it('ReportView writes text rows and the max |div u| probe, and clears', () => {
     const el = root();
     const view = new ReportView(el);
-    view.show({ particles: 1, constrained: 0, free: 1, warnings: ['<b>careful</b>'], maxDivergence: 0.25 });
+    view.show({
+      particles: 1,
+      constrained: 0,
+      free: 1,
+      warnings: ['<b>careful</b>'],
+      maxDivergence: 0.25,
+    });
     expect(el.dataset.maxDivergence).toBe('0.25');
     expect(el.querySelector('[data-key="warning"] .value')!.textContent).toBe('<b>careful</b>');
     expect(el.querySelector('b')).toBeNull(); // text, never HTML
@@ -19,20 +25,44 @@ describe('DOM views (root injected)', () => {
     expect(el.children).toHaveLength(0);
   });
 
-  it('ReportView rewrites only the values of a report with the same rows, and rebuilds when the rows change', () => {
+  it('ReportView rewrites only the values of a report with the same rows, and rebuilds when the ' +
+      'rows change', () => {
     const el = root();
     const view = new ReportView(el);
-    view.show({ particles: 2, constrained: 2, free: 0, warnings: [], residual: 1e-15, condition: 20 });
+    view.show({
+      particles: 2,
+      constrained: 2,
+      free: 0,
+      warnings: [],
+      residual: 1e-15,
+      condition: 20,
+    });
     const rows = [...el.children];
     const residual = el.querySelector('[data-key="residual"] .value')!;
-    view.show({ particles: 2, constrained: 2, free: 0, warnings: [], residual: 3e-15, condition: 20 });
+    view.show({
+      particles: 2,
+      constrained: 2,
+      free: 0,
+      warnings: [],
+      residual: 3e-15,
+      condition: 20,
+    });
     expect([...el.children]).toEqual(rows); // the same elements
     expect(el.querySelector('[data-key="residual"] .value')).toBe(residual);
     expect(residual.textContent).toBe('3.00e-15');
-    view.show({ particles: 3, constrained: 3, free: 0, warnings: ['near-singular'], residual: 3e-15, condition: 20 });
+    view.show({
+      particles: 3,
+      constrained: 3,
+      free: 0,
+      warnings: ['near-singular'],
+      residual: 3e-15,
+      condition: 20,
+    });
     expect(el.children).toHaveLength(rows.length + 1);
     expect(el.querySelector('[data-key="warning"] .value')!.textContent).toBe('near-singular');
-    expect(el.querySelector('[data-key="particles"] .value')!.textContent).toBe('3 (3 constrained, 0 free)');
+    expect(el.querySelector('[data-key="particles"] .value')!.textContent).toBe(
+      '3 (3 constrained, 0 free)',
+    );
     view.clear();
     view.show({ particles: 3, constrained: 3, free: 0, warnings: [] });
     expect(el.children).toHaveLength(1);
@@ -42,7 +72,15 @@ describe('DOM views (root injected)', () => {
     const el = root();
     const legend = new SpeedLegend(el);
     expect(el.hidden).toBe(true);
-    const lines = [{ points: [[0, 0], [1, 0]], speeds: [0.5, 2.345] }];
+    const lines = [
+      {
+        points: [
+          [0, 0],
+          [1, 0],
+        ],
+        speeds: [0.5, 2.345],
+      },
+    ];
     expect(maxSpeed(lines)).toBe(2.345);
     legend.set(lines);
     expect(el.hidden).toBe(false);
@@ -69,7 +107,9 @@ describe('DOM views (root injected)', () => {
     buttons.find((b) => b.textContent === 'Curve')!.click();
     expect(actions.tool).toHaveBeenCalledWith('curve');
     bar.setTool('select');
-    expect(buttons.find((b) => b.textContent === 'Select')!.getAttribute('aria-pressed')).toBe('true');
+    expect(buttons.find((b) => b.textContent === 'Select')!.getAttribute('aria-pressed')).toBe(
+      'true',
+    );
     expect(buttons.find((b) => b.textContent === 'Undo')!.disabled).toBe(true);
     bar.setHistory(true, false);
     expect(buttons.find((b) => b.textContent === 'Undo')!.disabled).toBe(false);

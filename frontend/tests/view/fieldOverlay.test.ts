@@ -15,8 +15,16 @@ describe('arrow grid', () => {
   });
 
   it('3D: samples on the slice z = planeZ, the fastest arrow filling `fill` of a cell', () => {
-    const field = new JetField([{ position: [0, 0, 1], sigma: 1, momentum: [1, 0, 0] }], { dim: 3, a: 1 });
-    const s = sampleArrows(field, { bounds: { min: [-2, -2, -2], max: [2, 2, 2] }, along: 8, planeZ: 1, fill: 0.8 });
+    const field = new JetField([{ position: [0, 0, 1], sigma: 1, momentum: [1, 0, 0] }], {
+      dim: 3,
+      a: 1,
+    });
+    const s = sampleArrows(field, {
+      bounds: { min: [-2, -2, -2], max: [2, 2, 2] },
+      along: 8,
+      planeZ: 1,
+      fill: 0.8,
+    });
     expect(s.count).toBe(64);
     for (let k = 0; k < s.count; k++) expect(s.positions[3 * k + 2]).toBe(1);
     expect(s.maxSpeed * s.lengthPerSpeed).toBeCloseTo(0.8 * s.cell, 6);
@@ -89,10 +97,16 @@ describe('FieldOverlay', () => {
     expect(overlay.stats.tracers).toBe(0);
   });
 
-  it('builds the evaluator only while an overlay is on: the solves of a drag with both off build none', () => {
+  it('builds the evaluator only while an overlay is on: the solves of a drag with both off build ' +
+      'none', () => {
     const target = new RecordingTarget();
     const overlay = new FieldOverlay(target, { along: 8 });
-    for (const m of [[1, 0], [0, 1], [1, 1]] as const) overlay.setSolved(solved([m[0], m[1]]));
+    for (const m of [
+      [1, 0],
+      [0, 1],
+      [1, 1],
+    ] as const)
+      overlay.setSolved(solved([m[0], m[1]]));
     expect(overlay.stats.fieldBuilds).toBe(0);
     overlay.setArrowsEnabled(true);
     expect(overlay.stats.fieldBuilds).toBe(1);

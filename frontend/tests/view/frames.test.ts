@@ -1,14 +1,24 @@
 import { describe, expect, it } from 'vitest';
 import { discreteFrames, type V3 } from '../../src/view/frames';
 
-const circle = (k: number): V3[] => Array.from({ length: k }, (_, i) => [Math.cos((2 * Math.PI * i) / k), Math.sin((2 * Math.PI * i) / k), 0]);
+const circle = (k: number): V3[] =>
+  Array.from({ length: k }, (_, i) => [
+    Math.cos((2 * Math.PI * i) / k),
+    Math.sin((2 * Math.PI * i) / k),
+    0,
+  ]);
 const dot = (a: V3, b: V3) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 
 describe('discreteFrames', () => {
   it('gives orthonormal frames; on a circle the Frenet normal points to the centre', () => {
     const frames = discreteFrames(circle(16), 'frenet', true);
     for (const f of frames) {
-      for (const [a, b] of [[f.t, f.n], [f.t, f.b], [f.n, f.b]]) expect(Math.abs(dot(a, b))).toBeLessThan(1e-12);
+      for (const [a, b] of [
+        [f.t, f.n],
+        [f.t, f.b],
+        [f.n, f.b],
+      ])
+        expect(Math.abs(dot(a, b))).toBeLessThan(1e-12);
       for (const v of [f.t, f.n, f.b]) expect(Math.abs(dot(v, v) - 1)).toBeLessThan(1e-12);
       expect(dot(f.n, f.origin)).toBeLessThan(-0.99); // -origin is the direction to the centre
       expect(Math.abs(f.b[2])).toBeCloseTo(1, 12);
@@ -16,7 +26,12 @@ describe('discreteFrames', () => {
   });
 
   it('Bishop frames do not twist along a straight run, and follow the tangent', () => {
-    const line: V3[] = [[0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0]];
+    const line: V3[] = [
+      [0, 0, 0],
+      [1, 0, 0],
+      [2, 0, 0],
+      [3, 0, 0],
+    ];
     const frames = discreteFrames(line, 'bishop');
     for (const f of frames) {
       expect(f.t).toEqual([1, 0, 0]);

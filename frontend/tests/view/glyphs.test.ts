@@ -5,17 +5,54 @@ import { reportLines } from '../../src/view/reportView';
 
 describe('glyphs', () => {
   it('colours by the sign of the vorticity (2D: G10 - G01; 3D: along the velocity)', () => {
-    expect(spinSign([[0, -1], [1, 0]], null)).toBe(1);
-    expect(spinSign([[0, 1], [-1, 0]], null)).toBe(-1);
-    expect(spinSign([[1, 0], [0, -1]], null)).toBe(0);
-    const rz = [[0, -1, 0], [1, 0, 0], [0, 0, 0]];
+    expect(
+      spinSign(
+        [
+          [0, -1],
+          [1, 0],
+        ],
+        null,
+      ),
+    ).toBe(1);
+    expect(
+      spinSign(
+        [
+          [0, 1],
+          [-1, 0],
+        ],
+        null,
+      ),
+    ).toBe(-1);
+    expect(
+      spinSign(
+        [
+          [1, 0],
+          [0, -1],
+        ],
+        null,
+      ),
+    ).toBe(0);
+    const rz = [
+      [0, -1, 0],
+      [1, 0, 0],
+      [0, 0, 0],
+    ];
     expect(spinSign(rz, [0, 0, 1])).toBe(1);
     expect(spinSign(rz, [0, 0, -2])).toBe(-1);
     expect(spinSign(undefined, null)).toBe(0);
   });
 
   it('draws the target velocity of constrained particles and pads 2D to z = 0', () => {
-    const g = glyphOf({ position: [1, 2], sigma: 0.5, order: 1, targetVelocity: [0, 2], targetGradient: [[0, 1], [-1, 0]] });
+    const g = glyphOf({
+      position: [1, 2],
+      sigma: 0.5,
+      order: 1,
+      targetVelocity: [0, 2],
+      targetGradient: [
+        [0, 1],
+        [-1, 0],
+      ],
+    });
     expect(g.position).toEqual([1, 2, 0]);
     expect(g.arrow).toEqual([0, 2, 0]);
     expect(g.spin).toBe(-1);

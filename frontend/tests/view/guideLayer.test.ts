@@ -21,7 +21,8 @@ describe('GuideLayer', () => {
     layer.set(2, box2, 0);
     expect(vertices(layer)).toHaveLength(8);
     const bounds = new Color(0x3a4660);
-    for (const c of colors(layer)) [bounds.r, bounds.g, bounds.b].forEach((x, i) => expect(c[i]).toBeCloseTo(x, 6));
+    for (const c of colors(layer))
+      [bounds.r, bounds.g, bounds.b].forEach((x, i) => expect(c[i]).toBeCloseTo(x, 6));
     // decoded from sRGB, as a LineBasicMaterial colour is: darker than the raw 0x3a / 0xff
     expect(bounds.r).toBeLessThan(0x3a / 0xff);
     layer.dispose();
@@ -36,13 +37,19 @@ describe('GuideLayer', () => {
     const c = colors(layer);
     const hex = (i: number) => new Color(c[i][0], c[i][1], c[i][2]).getHex();
     const ground = new Set(Array.from({ length: 52 }, (_, i) => hex(i)));
-    expect(ground).toEqual(new Set([0x2c3a55, 0x1c2436])); // centre lines and the others, as GridHelper colours them
-    expect(new Set(Array.from({ length: 24 }, (_, i) => hex(104 + i)))).toEqual(new Set([0x3a4660]));
+    // centre lines and the others, as GridHelper colours them
+    expect(ground).toEqual(new Set([0x2c3a55, 0x1c2436]));
+    expect(new Set(Array.from({ length: 24 }, (_, i) => hex(104 + i)))).toEqual(
+      new Set([0x3a4660]),
+    );
     expect(c[128]).toEqual([1, 0, 0]); // the x axis starts red (AxesHelper's raw vertex colours)
-    // the ground grid lies on the box's floor, the plane grid at z = 0.7, the axes at the low corner
+    // the ground grid lies on the box's floor, the plane grid at z = 0.7, the axes at the low
+    // corner
     expect(v.filter((p) => Math.abs(p[1] - box3.min[1]) < 1e-6).length).toBeGreaterThanOrEqual(52);
     expect(v.filter((p) => Math.abs(p[2] - 0.7) < 1e-6)).toHaveLength(52);
-    expect(v.some((p) => p[0] === box3.min[0] + 1 && p[1] === box3.min[1] && p[2] === box3.min[2])).toBe(true);
+    expect(
+      v.some((p) => p[0] === box3.min[0] + 1 && p[1] === box3.min[1] && p[2] === box3.min[2]),
+    ).toBe(true);
     layer.dispose();
   });
 

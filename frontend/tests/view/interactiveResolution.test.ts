@@ -1,9 +1,27 @@
 import { describe, expect, it } from 'vitest';
 import { INTERACTIVE_RESOLUTIONS } from '../../src/model/viewSettings';
-import { framePixelRatio, LINE_DETAIL_PIXELS, lineDetail, MIN_SCALE, SOFTWARE_PIXEL_BUDGET, SOFTWARE_SEGMENT_BUDGET, type ResolutionContext } from '../../src/view/interactiveResolution';
+import {
+  framePixelRatio,
+  LINE_DETAIL_PIXELS,
+  lineDetail,
+  MIN_SCALE,
+  SOFTWARE_PIXEL_BUDGET,
+  SOFTWARE_SEGMENT_BUDGET,
+  type ResolutionContext,
+} from '../../src/view/interactiveResolution';
 
-const gpu = (restPixelRatio: number): ResolutionContext => ({ restPixelRatio, cssWidth: 1000, cssHeight: 700, software: false });
-const cpu = (cssWidth: number, cssHeight: number, restPixelRatio = 1): ResolutionContext => ({ restPixelRatio, cssWidth, cssHeight, software: true });
+const gpu = (restPixelRatio: number): ResolutionContext => ({
+  restPixelRatio,
+  cssWidth: 1000,
+  cssHeight: 700,
+  software: false,
+});
+const cpu = (cssWidth: number, cssHeight: number, restPixelRatio = 1): ResolutionContext => ({
+  restPixelRatio,
+  cssWidth,
+  cssHeight,
+  software: true,
+});
 
 describe('framePixelRatio', () => {
   it.each(INTERACTIVE_RESOLUTIONS)('is the rest ratio when not interacting (%s)', (mode) => {
@@ -22,25 +40,31 @@ describe('framePixelRatio', () => {
     expect(framePixelRatio('1/2', true, cpu(700, 625))).toBe(0.5);
   });
 
-  it('auto on a GPU draws one buffer pixel per CSS pixel while moving and keeps 1x screens as they are', () => {
+  it('auto on a GPU draws one buffer pixel per CSS pixel while moving and keeps 1x screens as ' +
+      'they are', () => {
     expect(framePixelRatio('auto', true, gpu(2))).toBe(1);
     expect(framePixelRatio('auto', true, gpu(1.5))).toBe(1);
     expect(framePixelRatio('auto', true, gpu(1))).toBe(1);
   });
 
   it('auto on a software renderer keeps the drawing buffer within the pixel budget', () => {
-    for (const [w, h] of [[700, 625], [1000, 700], [1280, 720]]) {
+    for (const [w, h] of [
+      [700, 625],
+      [1000, 700],
+      [1280, 720],
+    ]) {
       const r = framePixelRatio('auto', true, cpu(w, h));
       expect(r).toBeLessThan(1);
       expect(Math.floor(w * r) * Math.floor(h * r)).toBeLessThanOrEqual(SOFTWARE_PIXEL_BUDGET);
       // and uses it: within 1 % of the budget
-      expect((w * r) * (h * r)).toBeGreaterThan(0.99 * SOFTWARE_PIXEL_BUDGET);
+      expect(w * r * (h * r)).toBeGreaterThan(0.99 * SOFTWARE_PIXEL_BUDGET);
     }
   });
 
   it('auto on a software renderer leaves a canvas already within the budget at full size', () => {
     expect(framePixelRatio('auto', true, cpu(400, 300))).toBe(1);
-    expect(framePixelRatio('auto', true, cpu(300, 200, 2))).toBe(1); // a Hi-DPI software screen still drops to 1x
+    // a Hi-DPI software screen still drops to 1x
+    expect(framePixelRatio('auto', true, cpu(300, 200, 2))).toBe(1);
   });
 
   it('auto never goes below a quarter of the rest ratio, however big the canvas', () => {
@@ -60,8 +84,9 @@ describe('lineDetail', () => {
     }
   });
 
-  it('keeps the same tolerance while the pixel size moves a little (no rebuild per frame of an orbit)', () => {
-    expect(lineDetail(0.030, false)).toEqual(lineDetail(0.031, false));
+  it('keeps the same tolerance while the pixel size moves a little (no rebuild per frame of an ' +
+      'orbit)', () => {
+    expect(lineDetail(0.03, false)).toEqual(lineDetail(0.031, false));
   });
 
   it('gives every vertex (null) for a size that is not a positive number', () => {
@@ -73,6 +98,9 @@ describe('lineDetail', () => {
 
   it('bounds the segments on a software renderer only, at the same tolerance', () => {
     expect(lineDetail(0.03, false)!.segmentBudget).toBeUndefined();
-    expect(lineDetail(0.03, true)).toEqual({ ...lineDetail(0.03, false), segmentBudget: SOFTWARE_SEGMENT_BUDGET });
+    expect(lineDetail(0.03, true)).toEqual({
+      ...lineDetail(0.03, false),
+      segmentBudget: SOFTWARE_SEGMENT_BUDGET,
+    });
   });
 });

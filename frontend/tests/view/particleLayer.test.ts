@@ -3,12 +3,24 @@ import { describe, expect, it } from 'vitest';
 import type { Particle } from '../../src/model/generated/scene';
 import { dotsMaterial, ParticleLayer } from '../../src/view/particleLayer';
 
-const particle = (id: string, x: number): Particle => ({ id, position: [x, 0, 0], sigma: 0.5, order: 0, momentum: [1, 0, 0] });
+const particle = (id: string, x: number): Particle => ({
+  id,
+  position: [x, 0, 0],
+  sigma: 0.5,
+  order: 0,
+  momentum: [1, 0, 0],
+});
 
 describe('ParticleLayer dots', () => {
-  it('are one point set: generated particles first (smaller), the particles after, drawn over them', () => {
+  it('are one point set: generated particles first (smaller), the particles after, drawn over ' +
+      'them', () => {
     const layer = new ParticleLayer();
-    layer.set([particle('a', 1), particle('b', 2)], new Set([1]), [particle('g1', -1), particle('g2', -2), particle('g3', -3)], 3);
+    layer.set(
+      [particle('a', 1), particle('b', 2)],
+      new Set([1]),
+      [particle('g1', -1), particle('g2', -2), particle('g3', -3)],
+      3,
+    );
     const sets = layer.object.children.filter((o): o is Points => o instanceof Points);
     expect(sets).toHaveLength(1);
     const geometry = sets[0].geometry;
@@ -22,11 +34,17 @@ describe('ParticleLayer dots', () => {
     layer.dispose();
   });
 
-  it('size each dot from its pointSize attribute, times the pixel ratio three.js puts in `size`', () => {
+  it('size each dot from its pointSize attribute, times the pixel ratio three.js puts in ' +
+      '`size`', () => {
     const material = dotsMaterial(new DataTexture(new Uint8Array(4), 1, 1));
-    const shader = { vertexShader: ShaderLib.points.vertexShader, fragmentShader: ShaderLib.points.fragmentShader, uniforms: {} };
+    const shader = {
+      vertexShader: ShaderLib.points.vertexShader,
+      fragmentShader: ShaderLib.points.fragmentShader,
+      uniforms: {},
+    };
     material.onBeforeCompile(shader as never, undefined as never);
-    // a three.js whose points shader no longer sets gl_PointSize this way would draw every dot at 1 px
+    // a three.js whose points shader no longer sets gl_PointSize this way would draw every dot at 1
+    // px
     expect(shader.vertexShader).toContain('attribute float pointSize;');
     expect(shader.vertexShader).toContain('gl_PointSize = pointSize * size;');
     expect(shader.vertexShader).not.toContain('gl_PointSize = size;');

@@ -13,12 +13,17 @@ function distanceToSegment(p: Point, a: Point, b: Point): number {
   const d = [0, 1, 2].map((i) => (b[i] ?? 0) - (a[i] ?? 0));
   const q = [0, 1, 2].map((i) => (p[i] ?? 0) - (a[i] ?? 0));
   const len2 = d[0] ** 2 + d[1] ** 2 + d[2] ** 2;
-  const t = len2 > 0 ? Math.min(1, Math.max(0, (q[0] * d[0] + q[1] * d[1] + q[2] * d[2]) / len2)) : 0;
+  const t =
+    len2 > 0 ? Math.min(1, Math.max(0, (q[0] * d[0] + q[1] * d[1] + q[2] * d[2]) / len2)) : 0;
   return Math.hypot(q[0] - t * d[0], q[1] - t * d[1], q[2] - t * d[2]);
 }
 
 /** The largest distance and speed error of a dropped vertex from the kept segment around it. */
-function worstErrors(points: Point[], speeds: number[], keep: Uint8Array): { distance: number; speed: number } {
+function worstErrors(
+  points: Point[],
+  speeds: number[],
+  keep: Uint8Array,
+): { distance: number; speed: number } {
   let distance = 0;
   let speed = 0;
   let from = 0;
@@ -32,8 +37,12 @@ function worstErrors(points: Point[], speeds: number[], keep: Uint8Array): { dis
       const d = [0, 1, 2].map((j) => (b[j] ?? 0) - (a[j] ?? 0));
       const q = [0, 1, 2].map((j) => (points[i][j] ?? 0) - (a[j] ?? 0));
       const len2 = d[0] ** 2 + d[1] ** 2 + d[2] ** 2;
-      const t = len2 > 0 ? Math.min(1, Math.max(0, (q[0] * d[0] + q[1] * d[1] + q[2] * d[2]) / len2)) : 0;
-      speed = Math.max(speed, Math.abs(speeds[i] - (speeds[from] + t * (speeds[k] - speeds[from]))));
+      const t =
+        len2 > 0 ? Math.min(1, Math.max(0, (q[0] * d[0] + q[1] * d[1] + q[2] * d[2]) / len2)) : 0;
+      speed = Math.max(
+        speed,
+        Math.abs(speeds[i] - (speeds[from] + t * (speeds[k] - speeds[from]))),
+      );
     }
     from = k;
   }
@@ -44,17 +53,36 @@ describe('simplifyPolyline', () => {
   it('keeps the two ends of a straight line only, and a vertex every MAX_RUN on a long one', () => {
     const points = Array.from({ length: 50 }, (_, k) => [k / 49, 2 * (k / 49)]);
     const keep = new Uint8Array(50);
-    expect(simplifyPolyline(points, points.map(() => 1), 1e-9, 1e-9, keep)).toBe(2);
+    expect(
+      simplifyPolyline(
+        points,
+        points.map(() => 1),
+        1e-9,
+        1e-9,
+        keep,
+      ),
+    ).toBe(2);
     expect(keep[0]).toBe(1);
     expect(keep[49]).toBe(1);
     expect(keep.reduce((a, b) => a + b, 0)).toBe(2);
     const long = Array.from({ length: 4 * MAX_RUN + 1 }, (_, k) => [k, 0, 0]);
     const marks = new Uint8Array(long.length);
-    expect(simplifyPolyline(long, long.map(() => 1), 1e-9, 1e-9, marks)).toBe(5);
-    expect([0, MAX_RUN, 2 * MAX_RUN, 3 * MAX_RUN, 4 * MAX_RUN].every((k) => marks[k] === 1)).toBe(true);
+    expect(
+      simplifyPolyline(
+        long,
+        long.map(() => 1),
+        1e-9,
+        1e-9,
+        marks,
+      ),
+    ).toBe(5);
+    expect([0, MAX_RUN, 2 * MAX_RUN, 3 * MAX_RUN, 4 * MAX_RUN].every((k) => marks[k] === 1)).toBe(
+      true,
+    );
   });
 
-  it('keeps every dropped vertex of a 3D helix within the tolerance, and fewer vertices for a larger one', () => {
+  it('keeps every dropped vertex of a 3D helix within the tolerance, and fewer vertices for a ' +
+      'larger one', () => {
     const points = helix(2000);
     const speeds = points.map((p) => 1 + 0.5 * p[0]);
     const counts: number[] = [];
@@ -73,7 +101,8 @@ describe('simplifyPolyline', () => {
     expect(counts[2]).toBeLessThan(points.length / 10);
   });
 
-  it('keeps the vertices where the speed changes faster than its tolerance, even on a straight line', () => {
+  it('keeps the vertices where the speed changes faster than its tolerance, even on a straight ' +
+      'line', () => {
     const points = Array.from({ length: 101 }, (_, k) => [k / 100, 0]);
     const speeds = points.map((_, k) => (k === 60 ? 2 : 1));
     const keep = new Uint8Array(points.length);
@@ -100,20 +129,54 @@ describe('simplifyPolyline', () => {
   it('tolerance 0 keeps every vertex of a curve; 1 or 2 points are kept as they are', () => {
     const points = helix(100);
     const keep = new Uint8Array(points.length);
-    expect(simplifyPolyline(points, points.map(() => 1), 0, 0, keep)).toBe(100);
+    expect(
+      simplifyPolyline(
+        points,
+        points.map(() => 1),
+        0,
+        0,
+        keep,
+      ),
+    ).toBe(100);
     expect(simplifyPolyline([[0, 0]], [1], 1, 1, keep)).toBe(1);
-    expect(simplifyPolyline([[0, 0], [1, 1]], [1, 2], 1, 1, keep)).toBe(2);
+    expect(
+      simplifyPolyline(
+        [
+          [0, 0],
+          [1, 1],
+        ],
+        [1, 2],
+        1,
+        1,
+        keep,
+      ),
+    ).toBe(2);
     expect(simplifyPolyline([], [], 1, 1, keep)).toBe(0);
   });
 
   it('a closed loop keeps its start and end (the closure does not open)', () => {
     const n = 200;
-    const points = Array.from({ length: n + 1 }, (_, k) => [Math.cos((2 * Math.PI * k) / n), Math.sin((2 * Math.PI * k) / n)]);
+    const points = Array.from({ length: n + 1 }, (_, k) => [
+      Math.cos((2 * Math.PI * k) / n),
+      Math.sin((2 * Math.PI * k) / n),
+    ]);
     const keep = new Uint8Array(points.length);
-    const kept = simplifyPolyline(points, points.map(() => 1), 1e-2, 1, keep);
+    const kept = simplifyPolyline(
+      points,
+      points.map(() => 1),
+      1e-2,
+      1,
+      keep,
+    );
     expect(keep[0]).toBe(1);
     expect(keep[n]).toBe(1);
     expect(kept).toBeGreaterThan(3);
-    expect(worstErrors(points, points.map(() => 1), keep).distance).toBeLessThanOrEqual(1e-2);
+    expect(
+      worstErrors(
+        points,
+        points.map(() => 1),
+        keep,
+      ).distance,
+    ).toBeLessThanOrEqual(1e-2);
   });
 });

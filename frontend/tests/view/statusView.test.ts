@@ -21,14 +21,20 @@ describe('StatusView', () => {
     expect(root.textContent).toBe('12 streamlines');
   });
 
-  it('leaves the DOM alone when the same line is shown again (no relayout per streamline batch)', async () => {
+  it('leaves the DOM alone when the same line is shown again (no relayout per streamline ' +
+      'batch)', async () => {
     const root = document.createElement('p');
     document.body.appendChild(root);
     const view = new StatusView(root);
     view.show('busy', 'Tracing streamlines… 8 preview lines so far');
     const records: MutationRecord[] = [];
     const observer = new MutationObserver((list) => records.push(...list));
-    observer.observe(root, { attributes: true, childList: true, characterData: true, subtree: true });
+    observer.observe(root, {
+      attributes: true,
+      childList: true,
+      characterData: true,
+      subtree: true,
+    });
     view.show('busy', 'Tracing streamlines… 8 preview lines so far');
     await Promise.resolve();
     expect(observer.takeRecords().length + records.length).toBe(0);

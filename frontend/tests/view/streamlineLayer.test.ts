@@ -4,12 +4,17 @@ import type { Polyline } from '../../src/api/types';
 import { StreamlineLayer } from '../../src/view/streamlineLayer';
 
 const circle = (n: number, r: number): Polyline => ({
-  points: Array.from({ length: n }, (_, k) => [r * Math.cos((2 * Math.PI * k) / n), r * Math.sin((2 * Math.PI * k) / n)]),
+  points: Array.from({ length: n }, (_, k) => [
+    r * Math.cos((2 * Math.PI * k) / n),
+    r * Math.sin((2 * Math.PI * k) / n),
+  ]),
   speeds: Array.from({ length: n }, () => r),
 });
 
 describe('StreamlineLayer', () => {
-  it('rewrites its buffers in place while sets fit, draws only the used range, and grows when one does not', () => {
+  it('rewrites its buffers in place while sets fit, draws only the used range, and grows when ' +
+      'one ' +
+      'does not', () => {
     const layer = new StreamlineLayer();
     const geometry = () => layer.object.geometry;
     layer.setLines([circle(50, 1), circle(40, 2)]);
@@ -45,7 +50,8 @@ describe('StreamlineLayer', () => {
     layer.dispose();
   });
 
-  it('draws the lines simplified while a detail is set and every vertex again when it is cleared', () => {
+  it('draws the lines simplified while a detail is set and every vertex again when it is ' +
+      'cleared', () => {
     const layer = new StreamlineLayer();
     const lines = [circle(400, 1), circle(300, 2)];
     const full = layer.setLines(lines);
@@ -67,7 +73,9 @@ describe('StreamlineLayer', () => {
     layer.dispose();
   });
 
-  it('switches between the sharp and the simplified set of unchanged lines without writing either again', () => {
+  it('switches between the sharp and the simplified set of unchanged lines without writing ' +
+      'either ' +
+      'again', () => {
     const layer = new StreamlineLayer();
     const detail = { tolerance: 1e-2, speedFraction: 0.01 };
     const full = layer.setLines([circle(400, 1), circle(300, 2)]);
@@ -108,7 +116,9 @@ describe('StreamlineLayer', () => {
     layer.dispose();
   });
 
-  it('takes a new segment budget as a new detail: the set is thinned to it, and drawn whole again without one', () => {
+  it('takes a new segment budget as a new detail: the set is thinned to it, and drawn whole ' +
+      'again ' +
+      'without one', () => {
     const layer = new StreamlineLayer();
     const lines = Array.from({ length: 6 }, (_, j) => circle(100, 1 + j));
     layer.setLines(lines);
@@ -116,7 +126,10 @@ describe('StreamlineLayer', () => {
     const whole = layer.setDetail(detail);
     expect(whole.stride).toBe(1);
     const builds = layer.builds;
-    const thinned = layer.setDetail({ ...detail, segmentBudget: Math.floor(whole.segmentCount / 2) });
+    const thinned = layer.setDetail({
+      ...detail,
+      segmentBudget: Math.floor(whole.segmentCount / 2),
+    });
     expect(layer.builds).toBe(builds + 1);
     expect(thinned.stride).toBeGreaterThan(1);
     expect(thinned.segmentCount).toBeLessThanOrEqual(whole.segmentCount / 2);

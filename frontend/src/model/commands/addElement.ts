@@ -27,7 +27,10 @@ export class AddElementCommand extends DocCommand {
     if (state.scene.elements.some((e) => e.id === this.element.id)) {
       throw new RangeError(`element id ${JSON.stringify(this.element.id)} is already in use`);
     }
-    const scene = { ...state.scene, elements: [...state.scene.elements, structuredClone(this.element)] };
+    const scene = {
+      ...state.scene,
+      elements: [...state.scene.elements, structuredClone(this.element)],
+    };
     checkElementValid(scene, scene.elements.length - 1);
     return { ...state, scene, elementKeys: [...state.elementKeys, this.key] };
   }

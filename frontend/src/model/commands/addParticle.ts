@@ -10,7 +10,10 @@ export type AddParticleJSON = {
   index: number | null;
 };
 
-/** Add one particle (at the end, or at `index`); it must be valid. Its key is chosen now so JSON replays match. */
+/**
+ * Add one particle (at the end, or at `index`); it must be valid. Its key is chosen now so JSON
+ * replays match.
+ */
 export class AddParticleCommand extends DocCommand {
   static readonly TYPE = 'addParticle';
   readonly type = AddParticleCommand.TYPE;
@@ -18,7 +21,11 @@ export class AddParticleCommand extends DocCommand {
   readonly key: string;
   readonly index: number | null;
 
-  constructor(doc: EditorDocument, particle: Particle, options: { key?: string; index?: number | null } = {}) {
+  constructor(
+    doc: EditorDocument,
+    particle: Particle,
+    options: { key?: string; index?: number | null } = {},
+  ) {
     super(doc);
     checkVector('particle.position', particle.position, doc.scene.dim);
     this.particle = structuredClone(particle);
@@ -33,7 +40,8 @@ export class AddParticleCommand extends DocCommand {
     if (!(Number.isInteger(at) && at >= 0 && at <= state.scene.particles.length)) {
       throw new RangeError(`index must be in 0..${state.scene.particles.length}, got ${at}`);
     }
-    if (state.particleKeys.includes(this.key)) throw new RangeError(`key ${this.key} is already in use`);
+    if (state.particleKeys.includes(this.key))
+      throw new RangeError(`key ${this.key} is already in use`);
     const particles = state.scene.particles.slice();
     particles.splice(at, 0, structuredClone(this.particle));
     const particleKeys = state.particleKeys.slice();
@@ -44,7 +52,12 @@ export class AddParticleCommand extends DocCommand {
   }
 
   toJSON(): AddParticleJSON {
-    return { type: 'addParticle', particle: structuredClone(this.particle), key: this.key, index: this.index };
+    return {
+      type: 'addParticle',
+      particle: structuredClone(this.particle),
+      key: this.key,
+      index: this.index,
+    };
   }
 
   static fromJSON(doc: EditorDocument, json: AddParticleJSON): AddParticleCommand {

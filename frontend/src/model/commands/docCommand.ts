@@ -31,13 +31,21 @@ export abstract class DocCommand implements Command {
 }
 
 /** Replace the particle at `index` (a new state; the arrays are copied). */
-export function withParticleAt(state: DocState, index: number, particle: DocState['scene']['particles'][number]): DocState {
+export function withParticleAt(
+  state: DocState,
+  index: number,
+  particle: DocState['scene']['particles'][number],
+): DocState {
   const particles = state.scene.particles.slice();
   particles[index] = particle;
   return { ...state, scene: { ...state.scene, particles } };
 }
 
-export function withElementAt(state: DocState, index: number, element: DocState['scene']['elements'][number]): DocState {
+export function withElementAt(
+  state: DocState,
+  index: number,
+  element: DocState['scene']['elements'][number],
+): DocState {
   const elements = state.scene.elements.slice();
   elements[index] = element;
   return { ...state, scene: { ...state.scene, elements } };
@@ -53,6 +61,7 @@ export function checkKeyList(keys: readonly string[], name: string): string[] {
   if (!Array.isArray(keys) || keys.length === 0 || !keys.every((k) => typeof k === 'string')) {
     throw new RangeError(`${name} must be a non-empty list of keys, got ${JSON.stringify(keys)}`);
   }
-  if (new Set(keys).size !== keys.length) throw new RangeError(`${name} must not repeat keys, got ${JSON.stringify(keys)}`);
+  if (new Set(keys).size !== keys.length)
+    throw new RangeError(`${name} must not repeat keys, got ${JSON.stringify(keys)}`);
   return [...keys];
 }

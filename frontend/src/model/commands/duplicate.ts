@@ -15,9 +15,14 @@ export type DuplicateJSON = {
 /** Shift every point of an element by `offset` (control points, centre, box corners). */
 function shiftElement(element: Element, offset: readonly number[]): Element {
   const add = (p: readonly number[]) => p.map((x, i) => x + offset[i]);
-  const out = structuredClone(element) as unknown as Record<string, number[] | number[][] | unknown>;
-  if (Array.isArray(out.controlPoints)) out.controlPoints = (out.controlPoints as number[][]).map(add);
-  for (const key of ['center', 'min', 'max']) if (Array.isArray(out[key])) out[key] = add(out[key] as number[]);
+  const out = structuredClone(element) as unknown as Record<
+    string,
+    number[] | number[][] | unknown
+  >;
+  if (Array.isArray(out.controlPoints))
+    out.controlPoints = (out.controlPoints as number[][]).map(add);
+  for (const key of ['center', 'min', 'max'])
+    if (Array.isArray(out[key])) out[key] = add(out[key] as number[]);
   return out as unknown as Element;
 }
 
@@ -49,12 +54,17 @@ export class DuplicateCommand extends DocCommand {
     doc: EditorDocument,
     selection: { particles?: readonly string[]; elements?: readonly string[] },
     offset: readonly number[],
-    fixed?: { newParticleKeys: readonly string[]; newElementKeys: readonly string[]; newElementIds: readonly string[] },
+    fixed?: {
+      newParticleKeys: readonly string[];
+      newElementKeys: readonly string[];
+      newElementIds: readonly string[];
+    },
   ) {
     super(doc);
     this.particles = [...(selection.particles ?? [])];
     this.elements = [...(selection.elements ?? [])];
-    if (this.particles.length + this.elements.length === 0) throw new RangeError('duplicate needs at least one particle or element');
+    if (this.particles.length + this.elements.length === 0)
+      throw new RangeError('duplicate needs at least one particle or element');
     this.offset = checkVector('offset', offset, doc.scene.dim);
     if (fixed) {
       this.newParticleKeys = [...fixed.newParticleKeys];
@@ -71,7 +81,11 @@ export class DuplicateCommand extends DocCommand {
         return id;
       });
     }
-    if (this.newParticleKeys.length !== this.particles.length || this.newElementKeys.length !== this.elements.length || this.newElementIds.length !== this.elements.length) {
+    if (
+      this.newParticleKeys.length !== this.particles.length ||
+      this.newElementKeys.length !== this.elements.length ||
+      this.newElementIds.length !== this.elements.length
+    ) {
       throw new RangeError('duplicate: one new key per copied item is needed');
     }
   }
@@ -79,7 +93,11 @@ export class DuplicateCommand extends DocCommand {
   protected next(state: DocState): DocState {
     const add = (p: readonly number[]) => p.map((x, i) => x + this.offset[i]);
     const particles: Particle[] = this.particles.map((key) => {
-      const { id: _id, element: _element, ...rest } = state.scene.particles[indexOfKey(state.particleKeys, key, 'particle')];
+      const {
+        id: _id,
+        element: _element,
+        ...rest
+      } = state.scene.particles[indexOfKey(state.particleKeys, key, 'particle')];
       return { ...structuredClone(rest), position: add(rest.position) as Particle['position'] };
     });
     const taken = new Set(state.scene.elements.map((e) => e.id));
@@ -90,7 +108,11 @@ export class DuplicateCommand extends DocCommand {
       return { ...shiftElement(source, this.offset), id };
     });
     return {
-      scene: { ...state.scene, particles: [...state.scene.particles, ...particles], elements: [...state.scene.elements, ...elements] },
+      scene: {
+        ...state.scene,
+        particles: [...state.scene.particles, ...particles],
+        elements: [...state.scene.elements, ...elements],
+      },
       particleKeys: [...state.particleKeys, ...this.newParticleKeys],
       elementKeys: [...state.elementKeys, ...this.newElementKeys],
     };
@@ -109,6 +131,11 @@ export class DuplicateCommand extends DocCommand {
   }
 
   static fromJSON(doc: EditorDocument, json: DuplicateJSON): DuplicateCommand {
-    return new DuplicateCommand(doc, { particles: json.particles, elements: json.elements }, json.offset, json);
+    return new DuplicateCommand(
+      doc,
+      { particles: json.particles, elements: json.elements },
+      json.offset,
+      json,
+    );
   }
 }

@@ -3,7 +3,10 @@ import type { JetfieldScene } from '../document';
 import { checkScene } from '../sceneSemantics';
 import { formatSceneErrors } from '../validateScene';
 
-/** Throw a RangeError naming the first schema or semantic error at or under `prefix` (a JSON pointer). */
+/**
+ * Throw a RangeError naming the first schema or semantic error at or under `prefix` (a JSON
+ * pointer).
+ */
 export function checkItemValid(scene: JetfieldScene, prefix: string, what: string): void {
   const result = checkScene(scene);
   if (result.ok) return;

@@ -20,10 +20,19 @@ export class MoveControlPointCommand extends DocCommand {
   readonly from: Vec;
   readonly to: Vec;
 
-  constructor(doc: EditorDocument, key: string, index: number, from: readonly number[], to: readonly number[]) {
+  constructor(
+    doc: EditorDocument,
+    key: string,
+    index: number,
+    from: readonly number[],
+    to: readonly number[],
+  ) {
     super(doc);
     const element = doc.element(key);
-    if (element.type !== 'curve') throw new RangeError(`element ${JSON.stringify(element.id)} is a ${element.type}, not a curve`);
+    if (element.type !== 'curve')
+      throw new RangeError(
+        `element ${JSON.stringify(element.id)} is a ${element.type}, not a curve`,
+      );
     if (!(Number.isInteger(index) && index >= 0 && index < element.controlPoints.length)) {
       throw new RangeError(`index must be in 0..${element.controlPoints.length - 1}, got ${index}`);
     }
@@ -43,7 +52,13 @@ export class MoveControlPointCommand extends DocCommand {
   }
 
   toJSON(): MoveControlPointJSON {
-    return { type: 'moveControlPoint', key: this.key, index: this.index, from: [...this.from], to: [...this.to] };
+    return {
+      type: 'moveControlPoint',
+      key: this.key,
+      index: this.index,
+      from: [...this.from],
+      to: [...this.to],
+    };
   }
 
   static fromJSON(doc: EditorDocument, json: MoveControlPointJSON): MoveControlPointCommand {
@@ -51,8 +66,19 @@ export class MoveControlPointCommand extends DocCommand {
   }
 }
 
-/** The state with control point `index` of element `key` at `point` (also used by drag previews). */
-export function withControlPoint(state: DocState, key: string, index: number, point: readonly number[]): DocState {
+/**
+ * The state with control point `index` of element `key` at `point` (also used by drag previews).
+ */
+export function withControlPoint(
+  state: DocState,
+  key: string,
+  index: number,
+  point: readonly number[],
+): DocState {
   const at = indexOfKey(state.elementKeys, key, 'element');
-  return withElementAt(state, at, setIn(state.scene.elements[at], ['controlPoints', index], [...point]));
+  return withElementAt(
+    state,
+    at,
+    setIn(state.scene.elements[at], ['controlPoints', index], [...point]),
+  );
 }

@@ -21,12 +21,19 @@ export class MoveParticlesCommand extends DocCommand {
   readonly from: readonly Vec[];
   readonly to: readonly Vec[];
 
-  constructor(doc: EditorDocument, keys: readonly string[], from: readonly Vec[], to: readonly Vec[]) {
+  constructor(
+    doc: EditorDocument,
+    keys: readonly string[],
+    from: readonly Vec[],
+    to: readonly Vec[],
+  ) {
     super(doc);
     this.keys = checkKeyList(keys, 'keys');
     const dim = doc.scene.dim;
     if (from.length !== keys.length || to.length !== keys.length) {
-      throw new RangeError(`from and to must have ${keys.length} positions, got ${from.length} and ${to.length}`);
+      throw new RangeError(
+        `from and to must have ${keys.length} positions, got ${from.length} and ${to.length}`,
+      );
     }
     this.from = from.map((p, i) => checkVector(`from[${i}]`, p, dim));
     this.to = to.map((p, i) => checkVector(`to[${i}]`, p, dim));
@@ -42,7 +49,12 @@ export class MoveParticlesCommand extends DocCommand {
   }
 
   toJSON(): MoveParticlesJSON {
-    return { type: 'moveParticles', keys: [...this.keys], from: this.from.map((p) => [...p]), to: this.to.map((p) => [...p]) };
+    return {
+      type: 'moveParticles',
+      keys: [...this.keys],
+      from: this.from.map((p) => [...p]),
+      to: this.to.map((p) => [...p]),
+    };
   }
 
   static fromJSON(doc: EditorDocument, json: MoveParticlesJSON): MoveParticlesCommand {
@@ -50,8 +62,14 @@ export class MoveParticlesCommand extends DocCommand {
   }
 }
 
-/** The state with each keyed particle at its position (a pure helper, also used by drag previews). */
-export function placed(state: DocState, keys: readonly string[], positions: readonly Vec[]): DocState {
+/**
+ * The state with each keyed particle at its position (a pure helper, also used by drag previews).
+ */
+export function placed(
+  state: DocState,
+  keys: readonly string[],
+  positions: readonly Vec[],
+): DocState {
   const particles = state.scene.particles.slice();
   keys.forEach((key, i) => {
     const index = indexOfKey(state.particleKeys, key, 'particle');

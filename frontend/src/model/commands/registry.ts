@@ -28,7 +28,12 @@ export type CommandJSON =
   | SetBoundsJSON
   | ReplaceSceneJSON;
 
-const READERS: { [K in CommandJSON['type']]: (doc: EditorDocument, json: Extract<CommandJSON, { type: K }>) => Command } = {
+const READERS: {
+  [K in CommandJSON['type']]: (
+    doc: EditorDocument,
+    json: Extract<CommandJSON, { type: K }>,
+  ) => Command;
+} = {
   addParticle: AddParticleCommand.fromJSON,
   removeParticles: RemoveParticlesCommand.fromJSON,
   moveParticles: MoveParticlesCommand.fromJSON,
@@ -45,7 +50,9 @@ const READERS: { [K in CommandJSON['type']]: (doc: EditorDocument, json: Extract
 
 /** The command `json` describes, bound to `doc`; an unknown type is a RangeError. */
 export function commandFromJSON(doc: EditorDocument, json: { type: string }): Command {
-  const reader = (READERS as Record<string, ((d: EditorDocument, j: never) => Command) | undefined>)[json.type];
+  const reader = (
+    READERS as Record<string, ((d: EditorDocument, j: never) => Command) | undefined>
+  )[json.type];
   if (!reader) throw new RangeError(`unknown command type ${JSON.stringify(json.type)}`);
   return reader(doc, json as never);
 }

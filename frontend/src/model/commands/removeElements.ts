@@ -24,7 +24,9 @@ export class RemoveElementsCommand extends DocCommand {
   protected next(state: DocState): DocState {
     const drop = new Set(this.keys.map((k) => indexOfKey(state.elementKeys, k, 'element')));
     const ids = new Set(state.scene.elements.filter((_, i) => drop.has(i)).map((e) => e.id));
-    const keepParticle = state.scene.particles.map((p) => p.element === undefined || !ids.has(p.element));
+    const keepParticle = state.scene.particles.map(
+      (p) => p.element === undefined || !ids.has(p.element),
+    );
     return {
       scene: {
         ...state.scene,

@@ -6,7 +6,9 @@ export type RemoveParticlesJSON = {
   keys: string[];
 };
 
-/** Remove several particles at once (one undo step); undo puts each back at its index with its key. */
+/**
+ * Remove several particles at once (one undo step); undo puts each back at its index with its key.
+ */
 export class RemoveParticlesCommand extends DocCommand {
   static readonly TYPE = 'removeParticles';
   readonly type = RemoveParticlesCommand.TYPE;

@@ -12,8 +12,9 @@ export type ReplaceSceneJSON = {
 };
 
 /**
- * Replace the whole scene (new scene, load a preset or a file) as one undoable step. The scene
- * must pass the schema and the semantic checks; it gets fresh keys (fixed now, so a JSON replay produces the same keys).
+ * Replace the whole scene (new scene, load a preset or a file) as one undoable step. The scene must
+ * pass the schema and the semantic checks; it gets fresh keys (fixed now, so a JSON replay produces
+ * the same keys).
  */
 export class ReplaceSceneCommand extends DocCommand {
   static readonly TYPE = 'replaceScene';
@@ -21,7 +22,15 @@ export class ReplaceSceneCommand extends DocCommand {
   readonly label: string;
   private readonly target: DocState;
 
-  constructor(doc: EditorDocument, scene: unknown, options: { label?: string; particleKeys?: readonly string[]; elementKeys?: readonly string[] } = {}) {
+  constructor(
+    doc: EditorDocument,
+    scene: unknown,
+    options: {
+      label?: string;
+      particleKeys?: readonly string[];
+      elementKeys?: readonly string[];
+    } = {},
+  ) {
     super(doc);
     const result = checkScene(scene);
     if (!result.ok) throw new RangeError(`scene is not valid: ${formatSceneErrors(result.errors)}`);

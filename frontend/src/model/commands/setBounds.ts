@@ -21,7 +21,10 @@ export class SetBoundsCommand extends DocCommand {
     this.min = checkVector('bounds.min', bounds.min, dim);
     this.max = checkVector('bounds.max', bounds.max, dim);
     this.min.forEach((lo, i) => {
-      if (!(lo < this.max[i])) throw new RangeError(`bounds.min[${i}] must be < bounds.max[${i}], got ${lo} and ${this.max[i]}`);
+      if (!(lo < this.max[i]))
+        throw new RangeError(
+          `bounds.min[${i}] must be < bounds.max[${i}], got ${lo} and ${this.max[i]}`,
+        );
     });
   }
 

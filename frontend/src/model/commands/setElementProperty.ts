@@ -13,10 +13,11 @@ export type SetElementPropertyJSON = {
 
 /**
  * Set the value at a key path inside one element (`['radius']`, `['sigma', 'start']`,
- * `['controlPoints', 2, 0]`, `['gradient', 'terms']`); `undefined` removes an object key.
- * The element must stay valid (schema and semantic checks). Setting `order` to 0 also removes `gradient` (only order 1
- * has one); renaming `id` renames the `element` reference of its particles. `type` cannot be
- * set (replace the element instead). Consecutive edits of the same path merge (slider drags).
+ * `['controlPoints', 2, 0]`, `['gradient', 'terms']`); `undefined` removes an object key. The
+ * element must stay valid (schema and semantic checks). Setting `order` to 0 also removes
+ * `gradient` (only order 1 has one); renaming `id` renames the `element` reference of its
+ * particles. `type` cannot be set (replace the element instead). Consecutive edits of the same path
+ * merge (slider drags).
  */
 export class SetElementPropertyCommand extends DocCommand {
   static readonly TYPE = 'setElementProperty';
@@ -27,8 +28,10 @@ export class SetElementPropertyCommand extends DocCommand {
 
   constructor(doc: EditorDocument, key: string, path: KeyPath, value: unknown) {
     super(doc);
-    if (!Array.isArray(path) || path.length === 0) throw new RangeError(`path must be a non-empty key path, got ${JSON.stringify(path)}`);
-    if (path[0] === 'type') throw new RangeError('path: the element type cannot be changed, replace the element');
+    if (!Array.isArray(path) || path.length === 0)
+      throw new RangeError(`path must be a non-empty key path, got ${JSON.stringify(path)}`);
+    if (path[0] === 'type')
+      throw new RangeError('path: the element type cannot be changed, replace the element');
     this.key = key;
     this.path = [...path];
     this.valueNow = value === undefined ? undefined : structuredClone(value);
@@ -53,7 +56,11 @@ export class SetElementPropertyCommand extends DocCommand {
   protected next(state: DocState): DocState {
     const index = indexOfKey(state.elementKeys, this.key, 'element');
     const old = state.scene.elements[index];
-    let element = setIn(old, this.path, this.valueNow === undefined ? undefined : structuredClone(this.valueNow)) as Element;
+    let element = setIn(
+      old,
+      this.path,
+      this.valueNow === undefined ? undefined : structuredClone(this.valueNow),
+    ) as Element;
     if (this.path.length === 1 && this.path[0] === 'order' && this.valueNow === 0) {
       element = setIn(element, ['gradient'], undefined);
     }
@@ -62,7 +69,9 @@ export class SetElementPropertyCommand extends DocCommand {
       if (state.scene.elements.some((e, i) => i !== index && e.id === element.id)) {
         throw new RangeError(`element id ${JSON.stringify(element.id)} is already in use`);
       }
-      const particles = next.scene.particles.map((p) => (p.element === old.id ? { ...p, element: element.id } : p));
+      const particles = next.scene.particles.map((p) =>
+        p.element === old.id ? { ...p, element: element.id } : p,
+      );
       next = { ...next, scene: { ...next.scene, particles } };
     }
     checkElementValid(next.scene, index);
@@ -75,7 +84,12 @@ export class SetElementPropertyCommand extends DocCommand {
   }
 
   toJSON(): SetElementPropertyJSON {
-    return { type: 'setElementProperty', key: this.key, path: [...this.path], value: this.valueNow };
+    return {
+      type: 'setElementProperty',
+      key: this.key,
+      path: [...this.path],
+      value: this.valueNow,
+    };
   }
 
   static fromJSON(doc: EditorDocument, json: SetElementPropertyJSON): SetElementPropertyCommand {

@@ -8,7 +8,8 @@ export type SetKernelAJSON = {
 };
 
 function checkA(a: number): number {
-  if (!(Number.isFinite(a) && a >= 0 && a <= 1)) throw new RangeError(`kernel a must be in [0, 1], got ${a}`);
+  if (!(Number.isFinite(a) && a >= 0 && a <= 1))
+    throw new RangeError(`kernel a must be in [0, 1], got ${a}`);
   return a;
 }
 
@@ -29,12 +30,16 @@ export class SetKernelACommand extends DocCommand {
   }
 
   absorb(next: Command): void {
-    if (!(next instanceof SetKernelACommand)) throw new RangeError(`${this.type}: cannot absorb ${next.type}`);
+    if (!(next instanceof SetKernelACommand))
+      throw new RangeError(`${this.type}: cannot absorb ${next.type}`);
     this.value = next.value;
   }
 
   protected next(state: DocState): DocState {
-    return { ...state, scene: { ...state.scene, kernel: { ...state.scene.kernel, a: this.value } } };
+    return {
+      ...state,
+      scene: { ...state.scene, kernel: { ...state.scene.kernel, a: this.value } },
+    };
   }
 
   toJSON(): SetKernelAJSON {

@@ -54,7 +54,11 @@ export class SetParticlePropertyCommand extends DocCommand {
   }
 
   toJSON(): SetParticlePropertyJSON {
-    return { type: 'setParticleProperty', keys: [...this.keys], change: structuredClone(this.changeValue) };
+    return {
+      type: 'setParticleProperty',
+      keys: [...this.keys],
+      change: structuredClone(this.changeValue),
+    };
   }
 
   static fromJSON(doc: EditorDocument, json: SetParticlePropertyJSON): SetParticlePropertyCommand {
