@@ -47,7 +47,11 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import NamedTuple
 
+import numba
 import numpy as np
+from llvmlite import ir
+from numba import njit, prange, types
+from numba.extending import intrinsic
 
 from jetsolve.field._arrays import particle_arrays
 
@@ -74,16 +78,8 @@ __all__ = [
     "exp_neg",
 ]
 
-try:
-    import numba
-    from llvmlite import ir
-    from numba import njit, prange, types
-    from numba.extending import intrinsic
-except ImportError:  # pragma: no cover - exercised only where numba is missing
-    numba = None
-
-#: True when numba imported; ``field.JetField(backend="auto")`` uses this module then.
-AVAILABLE = numba is not None
+#: Always True (numba is a hard dependency); kept while the tracer and bench/flops.py read it.
+AVAILABLE = True
 
 #: Bound on the relative error of the hand-written exp(-y) over 0 <= y <= 708.
 EXP_REL_ERROR = 1e-15
@@ -151,9 +147,9 @@ def kernel_threads(count: int | None) -> Iterator[None]:
     """Run the calling thread's parallel kernels on at most ``count`` threads (None: all).
 
     numba's thread count is per calling thread, so other threads are not affected;
-    the previous count comes back on exit.  Without numba it does nothing.
+    the previous count comes back on exit.
     """
-    if numba is None or count is None:
+    if count is None:
         yield
         return
     if isinstance(count, bool) or not isinstance(count, int) or count < 1:
@@ -210,11 +206,6 @@ class ParticleBins:
     @property
     def has_mu(self) -> bool:
         return self.table.shape[0] == _ROWS_MU
-
-
-def _require_numba():
-    if not AVAILABLE:
-        raise RuntimeError("the numba backend needs the 'numba' package, which is not importable")
 
 
 def bin_particles(positions, momenta, mu, s, ac, radius) -> ParticleBins:
@@ -315,7 +306,6 @@ def evaluate(groups, points, with_gradient: bool) -> PairSums:
     PairSums
         Non-finite points get NaN.
     """
-    _require_numba()
     groups = list(groups)
     if not groups:
         raise ValueError("groups must hold at least one ParticleBins")
@@ -374,7 +364,6 @@ def grid_velocity(groups, axes, plane=None) -> np.ndarray:
     -------
     ndarray, shape (len(axes[0]), ..., d), 'ij' indexing
     """
-    _require_numba()
     groups = list(groups)
     if not groups:
         raise ValueError("groups must hold at least one ParticleBins")
@@ -443,7 +432,6 @@ def _swapped_yz(bins: ParticleBins) -> ParticleBins:
 
 def exp_neg(y) -> np.ndarray:
     """The kernels' exp(-y) for y >= 0, elementwise (for tests and checks)."""
-    _require_numba()
     y = np.asarray(y, dtype=float)
     if np.any(~(y >= 0)):
         raise ValueError("y must be >= 0 (and not NaN)")
@@ -452,509 +440,211 @@ def exp_neg(y) -> np.ndarray:
     return out.reshape(y.shape)
 
 
-if AVAILABLE:
 
-    @intrinsic
-    def _bits_to_float(typingctx, bits):
-        """Reinterpret an int64 as the float64 with the same bits."""
-        sig = types.float64(types.int64)
+@intrinsic
+def _bits_to_float(typingctx, bits):
+    """Reinterpret an int64 as the float64 with the same bits."""
+    sig = types.float64(types.int64)
 
-        def codegen(context, builder, signature, args):
-            return builder.bitcast(args[0], ir.DoubleType())
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.DoubleType())
 
-        return sig, codegen
+    return sig, codegen
 
-    @njit(cache=True)
-    def small_compact_table(n, reach, cell, shape):
-        """True when an isolated point should loop over the whole table (``SMALL_TABLE``):
-        at most SMALL_TABLE particles, and a ball of radius reach covers SMALL_TABLE_SHARE of
-        their cells or more (a disc when the cells form one plane, as in 2D)."""
-        ratio = reach / cell
-        ball = np.pi * ratio**2 if shape[2] == 1 else 4.0 / 3.0 * np.pi * ratio**3
-        return n <= SMALL_TABLE and ball >= SMALL_TABLE_SHARE * (shape[0] * shape[1] * shape[2])
+@njit(cache=True)
+def small_compact_table(n, reach, cell, shape):
+    """True when an isolated point should loop over the whole table (``SMALL_TABLE``):
+    at most SMALL_TABLE particles, and a ball of radius reach covers SMALL_TABLE_SHARE of
+    their cells or more (a disc when the cells form one plane, as in 2D)."""
+    ratio = reach / cell
+    ball = np.pi * ratio**2 if shape[2] == 1 else 4.0 / 3.0 * np.pi * ratio**3
+    return n <= SMALL_TABLE and ball >= SMALL_TABLE_SHARE * (shape[0] * shape[1] * shape[2])
 
-    @njit(cache=True, fastmath=_EXP_MATH)
-    def _exp_neg(y):
-        x = -min(y, _Y_MAX)
-        k = np.int64(x * _LOG2E - 0.5)  # x <= 0: truncation of x/ln2 - 1/2 rounds to nearest
-        kf = np.float64(k)
-        f = (x - kf * _LN2_HI) - kf * _LN2_LO
-        e = _C13
-        e = e * f + _C12
-        e = e * f + _C11
-        e = e * f + _C10
-        e = e * f + _C9
-        e = e * f + _C8
-        e = e * f + _C7
-        e = e * f + _C6
-        e = e * f + _C5
-        e = e * f + _C4
-        e = e * f + _C3
-        e = e * f + _C2
-        e = e * f + 1.0
-        e = e * f + 1.0
-        e = e * _bits_to_float((k + 1023) << 52)
-        return e if y <= _Y_MAX else 0.0
+@njit(cache=True, fastmath=_EXP_MATH)
+def _exp_neg(y):
+    x = -min(y, _Y_MAX)
+    k = np.int64(x * _LOG2E - 0.5)  # x <= 0: truncation of x/ln2 - 1/2 rounds to nearest
+    kf = np.float64(k)
+    f = (x - kf * _LN2_HI) - kf * _LN2_LO
+    e = _C13
+    e = e * f + _C12
+    e = e * f + _C11
+    e = e * f + _C10
+    e = e * f + _C9
+    e = e * f + _C8
+    e = e * f + _C7
+    e = e * f + _C6
+    e = e * f + _C5
+    e = e * f + _C4
+    e = e * f + _C3
+    e = e * f + _C2
+    e = e * f + 1.0
+    e = e * f + 1.0
+    e = e * _bits_to_float((k + 1023) << 52)
+    return e if y <= _Y_MAX else 0.0
 
-    @njit(cache=True, parallel=True)
-    def _exp_neg_array(y, out):
-        for i in prange(y.size):
-            out[i] = _exp_neg(y[i])
+@njit(cache=True, parallel=True)
+def _exp_neg_array(y, out):
+    for i in prange(y.size):
+        out[i] = _exp_neg(y[i])
 
-    @njit(cache=True, fastmath=_LOOP_MATH)
-    def _run_p_v(x0, x1, x2, T, lo, hi, out, i):
-        u0 = 0.0
-        u1 = 0.0
-        u2 = 0.0
-        for j in range(np.uint64(lo), np.uint64(hi)):  # unsigned: no wraparound, no gathers
-            d0 = x0 - T[0, j]
-            d1 = x1 - T[1, j]
-            d2 = x2 - T[2, j]
-            r2 = d0 * d0 + d1 * d1 + d2 * d2
-            ac = T[7, j]
-            phi = _exp_neg(T[6, j] * r2)
-            phi = phi if r2 <= T[8, j] else 0.0
-            p0 = T[3, j]
-            p1 = T[4, j]
-            p2 = T[5, j]
-            e0 = phi * (1.0 - ac * r2)
-            g = phi * ac * (d0 * p0 + d1 * p1 + d2 * p2)
-            u0 += e0 * p0 + g * d0
-            u1 += e0 * p1 + g * d1
-            u2 += e0 * p2 + g * d2
-        out[i, 0] += u0
-        out[i, 1] += u1
-        out[i, 2] += u2
-
-    @njit(cache=True, fastmath=_LOOP_MATH)
-    def _run_p_vg(x0, x1, x2, T, lo, hi, out, i):
-        u0 = 0.0
-        u1 = 0.0
-        u2 = 0.0
-        g00 = 0.0
-        g01 = 0.0
-        g02 = 0.0
-        g10 = 0.0
-        g11 = 0.0
-        g12 = 0.0
-        g20 = 0.0
-        g21 = 0.0
-        g22 = 0.0
-        for j in range(np.uint64(lo), np.uint64(hi)):  # unsigned: no wraparound, no gathers
-            d0 = x0 - T[0, j]
-            d1 = x1 - T[1, j]
-            d2 = x2 - T[2, j]
-            r2 = d0 * d0 + d1 * d1 + d2 * d2
-            s = T[6, j]
-            ac = T[7, j]
-            phi = _exp_neg(s * r2)
-            phi = phi if r2 <= T[8, j] else 0.0
-            p0 = T[3, j]
-            p1 = T[4, j]
-            p2 = T[5, j]
-            ts = 2.0 * s
-            e0 = 1.0 - ac * r2
-            dd = ac * (d0 * p0 + d1 * p1 + d2 * p2)
-            b0 = e0 * p0 + dd * d0
-            b1 = e0 * p1 + dd * d1
-            b2 = e0 * p2 + dd * d2
-            u0 += phi * b0
-            u1 += phi * b1
-            u2 += phi * b2
-            # G_il = ac x_i p_l - x_l R_i + delta_il D,  R = 2 ac p + 2 s B
-            a0 = phi * ac * d0
-            a1 = phi * ac * d1
-            a2 = phi * ac * d2
-            R0 = phi * (2.0 * ac * p0 + ts * b0)
-            R1 = phi * (2.0 * ac * p1 + ts * b1)
-            R2 = phi * (2.0 * ac * p2 + ts * b2)
-            D = phi * dd
-            g00 += a0 * p0 - d0 * R0 + D
-            g01 += a0 * p1 - d1 * R0
-            g02 += a0 * p2 - d2 * R0
-            g10 += a1 * p0 - d0 * R1
-            g11 += a1 * p1 - d1 * R1 + D
-            g12 += a1 * p2 - d2 * R1
-            g20 += a2 * p0 - d0 * R2
-            g21 += a2 * p1 - d1 * R2
-            g22 += a2 * p2 - d2 * R2 + D
-        out[i, 0] += u0
-        out[i, 1] += u1
-        out[i, 2] += u2
-        out[i, 3] += g00
-        out[i, 4] += g01
-        out[i, 5] += g02
-        out[i, 6] += g10
-        out[i, 7] += g11
-        out[i, 8] += g12
-        out[i, 9] += g20
-        out[i, 10] += g21
-        out[i, 11] += g22
-
-    @njit(cache=True, fastmath=_LOOP_MATH)
-    def _run_mu_v(x0, x1, x2, T, lo, hi, out, i):
-        u0 = 0.0
-        u1 = 0.0
-        u2 = 0.0
-        for j in range(np.uint64(lo), np.uint64(hi)):  # unsigned: no wraparound, no gathers
-            d0 = x0 - T[0, j]
-            d1 = x1 - T[1, j]
-            d2 = x2 - T[2, j]
-            r2 = d0 * d0 + d1 * d1 + d2 * d2
-            s = T[6, j]
-            ac = T[7, j]
-            phi = _exp_neg(s * r2)
-            phi = phi if r2 <= T[8, j] else 0.0
-            m00 = T[9, j]
-            m01 = T[10, j]
-            m02 = T[11, j]
-            m10 = T[12, j]
-            m11 = T[13, j]
-            m12 = T[14, j]
-            m20 = T[15, j]
-            m21 = T[16, j]
-            m22 = T[17, j]
-            w0 = m00 * d0 + m01 * d1 + m02 * d2
-            w1 = m10 * d0 + m11 * d1 + m12 * d2
-            w2 = m20 * d0 + m21 * d1 + m22 * d2
-            v0 = m00 * d0 + m10 * d1 + m20 * d2
-            v1 = m01 * d0 + m11 * d1 + m21 * d2
-            v2 = m02 * d0 + m12 * d1 + m22 * d2
-            ts = 2.0 * s
-            q0 = T[3, j] + ts * w0
-            q1 = T[4, j] + ts * w1
-            q2 = T[5, j] + ts * w2
-            # B = e0 (p + 2 s w) + x D - ac (v - 2 w),  D = ac (x.p - t + 2 s x.w)
-            e0 = phi * (1.0 - ac * r2)
-            dd = phi * ac * (d0 * q0 + d1 * q1 + d2 * q2 - (m00 + m11 + m22))
-            c = phi * ac
-            u0 += e0 * q0 + dd * d0 - c * (v0 - 2.0 * w0)
-            u1 += e0 * q1 + dd * d1 - c * (v1 - 2.0 * w1)
-            u2 += e0 * q2 + dd * d2 - c * (v2 - 2.0 * w2)
-        out[i, 0] += u0
-        out[i, 1] += u1
-        out[i, 2] += u2
-
-    @njit(cache=True, fastmath=_LOOP_MATH)
-    def _run_mu_vg(x0, x1, x2, T, lo, hi, out, i):
-        u0 = 0.0
-        u1 = 0.0
-        u2 = 0.0
-        g00 = 0.0
-        g01 = 0.0
-        g02 = 0.0
-        g10 = 0.0
-        g11 = 0.0
-        g12 = 0.0
-        g20 = 0.0
-        g21 = 0.0
-        g22 = 0.0
-        for j in range(np.uint64(lo), np.uint64(hi)):  # unsigned: no wraparound, no gathers
-            d0 = x0 - T[0, j]
-            d1 = x1 - T[1, j]
-            d2 = x2 - T[2, j]
-            r2 = d0 * d0 + d1 * d1 + d2 * d2
-            s = T[6, j]
-            ac = T[7, j]
-            phi = _exp_neg(s * r2)
-            phi = phi if r2 <= T[8, j] else 0.0
-            p0 = T[3, j]
-            p1 = T[4, j]
-            p2 = T[5, j]
-            m00 = T[9, j]
-            m01 = T[10, j]
-            m02 = T[11, j]
-            m10 = T[12, j]
-            m11 = T[13, j]
-            m12 = T[14, j]
-            m20 = T[15, j]
-            m21 = T[16, j]
-            m22 = T[17, j]
-            w0 = m00 * d0 + m01 * d1 + m02 * d2
-            w1 = m10 * d0 + m11 * d1 + m12 * d2
-            w2 = m20 * d0 + m21 * d1 + m22 * d2
-            v0 = m00 * d0 + m10 * d1 + m20 * d2
-            v1 = m01 * d0 + m11 * d1 + m21 * d2
-            v2 = m02 * d0 + m12 * d1 + m22 * d2
-            ts = 2.0 * s
-            q0 = p0 + ts * w0
-            q1 = p1 + ts * w1
-            q2 = p2 + ts * w2
-            e0 = 1.0 - ac * r2
-            dd = ac * (d0 * q0 + d1 * q1 + d2 * q2 - (m00 + m11 + m22))
-            b0 = e0 * q0 + dd * d0 - ac * (v0 - 2.0 * w0)
-            b1 = e0 * q1 + dd * d1 - ac * (v1 - 2.0 * w1)
-            b2 = e0 * q2 + dd * d2 - ac * (v2 - 2.0 * w2)
-            u0 += phi * b0
-            u1 += phi * b1
-            u2 += phi * b2
-            # G_il = ac x_i (p_l + 2 s (w_l + v_l)) - x_l R_i
-            #        + (2 ac + 2 s e0) mu_il - ac mu_li + delta_il D,
-            # R = 2 ac (p + 2 s w) + 2 s B
-            a0 = phi * ac * d0
-            a1 = phi * ac * d1
-            a2 = phi * ac * d2
-            P0 = q0 + ts * v0
-            P1 = q1 + ts * v1
-            P2 = q2 + ts * v2
-            R0 = phi * (2.0 * ac * q0 + ts * b0)
-            R1 = phi * (2.0 * ac * q1 + ts * b1)
-            R2 = phi * (2.0 * ac * q2 + ts * b2)
-            e1 = phi * (2.0 * ac + ts * e0)
-            c = phi * ac
-            D = phi * dd
-            g00 += a0 * P0 - d0 * R0 + e1 * m00 - c * m00 + D
-            g01 += a0 * P1 - d1 * R0 + e1 * m01 - c * m10
-            g02 += a0 * P2 - d2 * R0 + e1 * m02 - c * m20
-            g10 += a1 * P0 - d0 * R1 + e1 * m10 - c * m01
-            g11 += a1 * P1 - d1 * R1 + e1 * m11 - c * m11 + D
-            g12 += a1 * P2 - d2 * R1 + e1 * m12 - c * m21
-            g20 += a2 * P0 - d0 * R2 + e1 * m20 - c * m02
-            g21 += a2 * P1 - d1 * R2 + e1 * m21 - c * m12
-            g22 += a2 * P2 - d2 * R2 + e1 * m22 - c * m22 + D
-        out[i, 0] += u0
-        out[i, 1] += u1
-        out[i, 2] += u2
-        out[i, 3] += g00
-        out[i, 4] += g01
-        out[i, 5] += g02
-        out[i, 6] += g10
-        out[i, 7] += g11
-        out[i, 8] += g12
-        out[i, 9] += g20
-        out[i, 10] += g21
-        out[i, 11] += g22
-
-    @njit(cache=True)
-    def _cell_span(a, b, origin, cell, count):
-        """Cells [lo, hi] along one axis that meet the interval [a, b] (may be empty)."""
-        lo = min(max((a - origin) / cell, -1.0), float(count))
-        hi = min(max((b - origin) / cell, -1.0), float(count))
-        return max(0, np.int64(np.floor(lo))), min(count - 1, np.int64(np.floor(hi)))
-
-    @njit(cache=True)
-    def _box_gap(lo, hi, origin, cell, c):
-        """Distance along one axis between [lo, hi] and the slab of cell c (0 if they meet)."""
-        left = origin + c * cell
-        return max(0.0, left - hi, lo - (left + cell))
-
-    @njit(cache=True)
-    def _ranges(box, reach, start, origin, cell, shape):
-        """Particle ranges [lo, hi) of the cell rows within reach of a box (3, 2).
-
-        A row is a run of cells along x; rows and their x extent are pruned with
-        the distance from the box to the row's cells.  Returns (lo, hi, count).
-        """
-        nx = shape[0]
-        ny = shape[1]
-        nz = shape[2]
-        reach2 = reach * reach
-        z_lo, z_hi = _cell_span(box[2, 0] - reach, box[2, 1] + reach, origin[2], cell, nz)
-        y_lo, y_hi = _cell_span(box[1, 0] - reach, box[1, 1] + reach, origin[1], cell, ny)
-        cap = max(0, z_hi - z_lo + 1) * max(0, y_hi - y_lo + 1)
-        lo = np.empty(cap, dtype=np.int64)
-        hi = np.empty(cap, dtype=np.int64)
-        count = 0
-        for cz in range(z_lo, z_hi + 1):
-            gz = _box_gap(box[2, 0], box[2, 1], origin[2], cell, cz)
-            rem_z = reach2 - gz * gz
-            if rem_z < 0.0:
-                continue
-            for cy in range(y_lo, y_hi + 1):
-                gy = _box_gap(box[1, 0], box[1, 1], origin[1], cell, cy)
-                rem = rem_z - gy * gy
-                if rem < 0.0:
-                    continue
-                half = np.sqrt(rem)
-                x_lo, x_hi = _cell_span(box[0, 0] - half, box[0, 1] + half, origin[0], cell, nx)
-                if x_lo > x_hi:
-                    continue
-                base = (cz * ny + cy) * nx
-                a = start[base + x_lo]
-                b = start[base + x_hi + 1]
-                if b > a:
-                    lo[count] = a
-                    hi[count] = b
-                    count += 1
-        return lo, hi, count
-
-    @njit(cache=True)
-    def _gather(T, box, lo, hi, count):
-        """Copy the columns of T in the ranges whose particle is within its radius of box."""
-        total = 0
-        for r in range(count):
-            total += hi[r] - lo[r]
-        buf = np.empty((T.shape[0], total))
-        k = 0
-        for r in range(count):
-            for j in range(lo[r], hi[r]):
-                g0 = max(0.0, box[0, 0] - T[0, j], T[0, j] - box[0, 1])
-                g1 = max(0.0, box[1, 0] - T[1, j], T[1, j] - box[1, 1])
-                g2 = max(0.0, box[2, 0] - T[2, j], T[2, j] - box[2, 1])
-                if g0 * g0 + g1 * g1 + g2 * g2 <= T[_RC2, j]:
-                    for row in range(T.shape[0]):
-                        buf[row, k] = T[row, j]
-                    k += 1
-        return buf, k
-
-    @njit(cache=True)
-    def _run(kind, x0, x1, x2, T, lo, hi, out, i):
-        if kind == _KIND_P_V:
-            _run_p_v(x0, x1, x2, T, lo, hi, out, i)
-        elif kind == _KIND_P_VG:
-            _run_p_vg(x0, x1, x2, T, lo, hi, out, i)
-        elif kind == _KIND_MU_V:
-            _run_mu_v(x0, x1, x2, T, lo, hi, out, i)
-        else:
-            _run_mu_vg(x0, x1, x2, T, lo, hi, out, i)
-
-    _grow_to_limit_jit = njit(cache=True)(_grow_to_limit)
-
-    @njit(cache=True)
-    def _group_points(points, finite, side):
-        """Sort finite points by cubic tiles of the given side: (order, tile starts)."""
-        m = points.shape[0]
-        lo = np.full(3, np.inf)
-        hi = np.full(3, -np.inf)
-        for i in range(m):
-            if finite[i]:
-                for a in range(3):
-                    lo[a] = min(lo[a], points[i, a])
-                    hi[a] = max(hi[a], points[i, a])
-        limit = max(MIN_CELL_LIMIT, m)
-        extent = np.zeros(3)
-        for a in range(3):
-            if hi[a] >= lo[a]:
-                extent[a] = hi[a] - lo[a]
-        side = _grow_to_limit_jit(extent, side, limit)
-        shape = np.ones(3, dtype=np.int64)
-        for a in range(3):
-            shape[a] = np.int64(np.floor(extent[a] / side)) + 1
-        ntiles = shape[0] * shape[1] * shape[2]
-        key = np.empty(m, dtype=np.int64)
-        counts = np.zeros(ntiles + 1, dtype=np.int64)
-        for i in range(m):
-            if finite[i]:
-                c0 = min(np.int64((points[i, 0] - lo[0]) / side), shape[0] - 1)
-                c1 = min(np.int64((points[i, 1] - lo[1]) / side), shape[1] - 1)
-                c2 = min(np.int64((points[i, 2] - lo[2]) / side), shape[2] - 1)
-                key[i] = (c2 * shape[1] + c1) * shape[0] + c0
-                counts[key[i] + 1] += 1
-        for c in range(ntiles):
-            counts[c + 1] += counts[c]
-        fill = counts[:-1].copy()
-        order = np.empty(counts[ntiles], dtype=np.int64)
-        for i in range(m):
-            if finite[i]:
-                order[fill[key[i]]] = i
-                fill[key[i]] += 1
-        return order, counts
-
-    @njit(cache=True, parallel=True)
-    def _pair_sums(points, T, start, origin, cell, shape, reach, kind, out):
-        m = points.shape[0]
-        finite = np.empty(m, dtype=np.bool_)
-        for i in range(m):
-            finite[i] = (
-                np.isfinite(points[i, 0])
-                and np.isfinite(points[i, 1])
-                and np.isfinite(points[i, 2])
-            )
-            if not finite[i]:
-                for c in range(out.shape[1]):
-                    out[i, c] = np.nan
-        if not np.isfinite(reach):  # no truncation: every point meets every particle
-            blocks = (m + POINT_BLOCK - 1) // POINT_BLOCK
-            for blk in prange(blocks):
-                for i in range(blk * POINT_BLOCK, min(m, (blk + 1) * POINT_BLOCK)):
-                    if finite[i]:
-                        _run(
-                            kind, points[i, 0], points[i, 1], points[i, 2], T, 0, T.shape[1], out, i
-                        )
-            return
-        order, tiles = _group_points(points, finite, reach / TILE_SUBDIVISION)
-        whole_table = small_compact_table(T.shape[1], reach, cell, shape)
-        # work items: tiles cut into pieces of at most MAX_TILE_POINTS points
-        n_pieces = 0
-        for tile in range(tiles.size - 1):
-            n_pieces += (tiles[tile + 1] - tiles[tile] + MAX_TILE_POINTS - 1) // MAX_TILE_POINTS
-        piece_lo = np.empty(n_pieces, dtype=np.int64)
-        piece_hi = np.empty(n_pieces, dtype=np.int64)
-        w = 0
-        for tile in range(tiles.size - 1):
-            for a in range(tiles[tile], tiles[tile + 1], MAX_TILE_POINTS):
-                piece_lo[w] = a
-                piece_hi[w] = min(a + MAX_TILE_POINTS, tiles[tile + 1])
-                w += 1
-        for piece in prange(n_pieces):
-            a = piece_lo[piece]
-            b = piece_hi[piece]
-            if b - a >= MIN_TILE_POINTS:
-                # one candidate list for the tile, copied contiguous: long vector loops
-                box = np.empty((3, 2))
-                for ax in range(3):
-                    box[ax, 0] = np.inf
-                    box[ax, 1] = -np.inf
-                for k in range(a, b):
-                    for ax in range(3):
-                        box[ax, 0] = min(box[ax, 0], points[order[k], ax])
-                        box[ax, 1] = max(box[ax, 1], points[order[k], ax])
-                lo, hi, count = _ranges(box, reach, start, origin, cell, shape)
-                buf, n_buf = _gather(T, box, lo, hi, count)
-                for k in range(a, b):
-                    i = order[k]
-                    _run(kind, points[i, 0], points[i, 1], points[i, 2], buf, 0, n_buf, out, i)
-            else:
-                box = np.empty((3, 2))
-                for k in range(a, b):
-                    i = order[k]
-                    if whole_table:
-                        _run(
-                            kind, points[i, 0], points[i, 1], points[i, 2], T, 0, T.shape[1], out, i
-                        )
-                        continue
-                    for ax in range(3):
-                        box[ax, 0] = points[i, ax]
-                        box[ax, 1] = points[i, ax]
-                    lo, hi, count = _ranges(box, reach, start, origin, cell, shape)
-                    for r in range(count):
-                        _run(
-                            kind, points[i, 0], points[i, 1], points[i, 2], T, lo[r], hi[r], out, i
-                        )
-
-    @njit(cache=True, fastmath=_LOOP_MATH)
-    def _grid_p(T, j, acc, dxs, dys, dzs, ex, ey, ez, lx, ly, lz):
+@njit(cache=True, fastmath=_LOOP_MATH)
+def _run_p_v(x0, x1, x2, T, lo, hi, out, i):
+    u0 = 0.0
+    u1 = 0.0
+    u2 = 0.0
+    for j in range(np.uint64(lo), np.uint64(hi)):  # unsigned: no wraparound, no gathers
+        d0 = x0 - T[0, j]
+        d1 = x1 - T[1, j]
+        d2 = x2 - T[2, j]
+        r2 = d0 * d0 + d1 * d1 + d2 * d2
         ac = T[7, j]
-        rc2 = T[8, j]
+        phi = _exp_neg(T[6, j] * r2)
+        phi = phi if r2 <= T[8, j] else 0.0
         p0 = T[3, j]
         p1 = T[4, j]
         p2 = T[5, j]
-        for a in range(lx):
-            for b in range(ly):
-                dx = dxs[a]
-                dy = dys[b]
-                dxy2 = dx * dx + dy * dy
-                if dxy2 > rc2:
-                    continue
-                exy = ex[a] * ey[b]
-                xp_xy = dx * p0 + dy * p1
-                for c in range(lz):
-                    dz = dzs[c]
-                    r2 = dxy2 + dz * dz
-                    phi = exy * ez[c] if r2 <= rc2 else 0.0
-                    e0 = phi * (1.0 - ac * r2)
-                    g = phi * ac * (xp_xy + dz * p2)
-                    acc[0, a, b, c] += e0 * p0 + g * dx
-                    acc[1, a, b, c] += e0 * p1 + g * dy
-                    acc[2, a, b, c] += e0 * p2 + g * dz
+        e0 = phi * (1.0 - ac * r2)
+        g = phi * ac * (d0 * p0 + d1 * p1 + d2 * p2)
+        u0 += e0 * p0 + g * d0
+        u1 += e0 * p1 + g * d1
+        u2 += e0 * p2 + g * d2
+    out[i, 0] += u0
+    out[i, 1] += u1
+    out[i, 2] += u2
 
-    @njit(cache=True, fastmath=_LOOP_MATH)
-    def _grid_mu(T, j, acc, dxs, dys, dzs, ex, ey, ez, lx, ly, lz):
-        # The terms of _run_mu_v split into a row part (dx, dy) and a dz part:
-        # w = wxy + mu[:, 2] dz, v = vxy + mu[2, :] dz, q = p + 2 s w, h = v - 2 w.
+@njit(cache=True, fastmath=_LOOP_MATH)
+def _run_p_vg(x0, x1, x2, T, lo, hi, out, i):
+    u0 = 0.0
+    u1 = 0.0
+    u2 = 0.0
+    g00 = 0.0
+    g01 = 0.0
+    g02 = 0.0
+    g10 = 0.0
+    g11 = 0.0
+    g12 = 0.0
+    g20 = 0.0
+    g21 = 0.0
+    g22 = 0.0
+    for j in range(np.uint64(lo), np.uint64(hi)):  # unsigned: no wraparound, no gathers
+        d0 = x0 - T[0, j]
+        d1 = x1 - T[1, j]
+        d2 = x2 - T[2, j]
+        r2 = d0 * d0 + d1 * d1 + d2 * d2
         s = T[6, j]
         ac = T[7, j]
-        rc2 = T[8, j]
+        phi = _exp_neg(s * r2)
+        phi = phi if r2 <= T[8, j] else 0.0
+        p0 = T[3, j]
+        p1 = T[4, j]
+        p2 = T[5, j]
+        ts = 2.0 * s
+        e0 = 1.0 - ac * r2
+        dd = ac * (d0 * p0 + d1 * p1 + d2 * p2)
+        b0 = e0 * p0 + dd * d0
+        b1 = e0 * p1 + dd * d1
+        b2 = e0 * p2 + dd * d2
+        u0 += phi * b0
+        u1 += phi * b1
+        u2 += phi * b2
+        # G_il = ac x_i p_l - x_l R_i + delta_il D,  R = 2 ac p + 2 s B
+        a0 = phi * ac * d0
+        a1 = phi * ac * d1
+        a2 = phi * ac * d2
+        R0 = phi * (2.0 * ac * p0 + ts * b0)
+        R1 = phi * (2.0 * ac * p1 + ts * b1)
+        R2 = phi * (2.0 * ac * p2 + ts * b2)
+        D = phi * dd
+        g00 += a0 * p0 - d0 * R0 + D
+        g01 += a0 * p1 - d1 * R0
+        g02 += a0 * p2 - d2 * R0
+        g10 += a1 * p0 - d0 * R1
+        g11 += a1 * p1 - d1 * R1 + D
+        g12 += a1 * p2 - d2 * R1
+        g20 += a2 * p0 - d0 * R2
+        g21 += a2 * p1 - d1 * R2
+        g22 += a2 * p2 - d2 * R2 + D
+    out[i, 0] += u0
+    out[i, 1] += u1
+    out[i, 2] += u2
+    out[i, 3] += g00
+    out[i, 4] += g01
+    out[i, 5] += g02
+    out[i, 6] += g10
+    out[i, 7] += g11
+    out[i, 8] += g12
+    out[i, 9] += g20
+    out[i, 10] += g21
+    out[i, 11] += g22
+
+@njit(cache=True, fastmath=_LOOP_MATH)
+def _run_mu_v(x0, x1, x2, T, lo, hi, out, i):
+    u0 = 0.0
+    u1 = 0.0
+    u2 = 0.0
+    for j in range(np.uint64(lo), np.uint64(hi)):  # unsigned: no wraparound, no gathers
+        d0 = x0 - T[0, j]
+        d1 = x1 - T[1, j]
+        d2 = x2 - T[2, j]
+        r2 = d0 * d0 + d1 * d1 + d2 * d2
+        s = T[6, j]
+        ac = T[7, j]
+        phi = _exp_neg(s * r2)
+        phi = phi if r2 <= T[8, j] else 0.0
+        m00 = T[9, j]
+        m01 = T[10, j]
+        m02 = T[11, j]
+        m10 = T[12, j]
+        m11 = T[13, j]
+        m12 = T[14, j]
+        m20 = T[15, j]
+        m21 = T[16, j]
+        m22 = T[17, j]
+        w0 = m00 * d0 + m01 * d1 + m02 * d2
+        w1 = m10 * d0 + m11 * d1 + m12 * d2
+        w2 = m20 * d0 + m21 * d1 + m22 * d2
+        v0 = m00 * d0 + m10 * d1 + m20 * d2
+        v1 = m01 * d0 + m11 * d1 + m21 * d2
+        v2 = m02 * d0 + m12 * d1 + m22 * d2
+        ts = 2.0 * s
+        q0 = T[3, j] + ts * w0
+        q1 = T[4, j] + ts * w1
+        q2 = T[5, j] + ts * w2
+        # B = e0 (p + 2 s w) + x D - ac (v - 2 w),  D = ac (x.p - t + 2 s x.w)
+        e0 = phi * (1.0 - ac * r2)
+        dd = phi * ac * (d0 * q0 + d1 * q1 + d2 * q2 - (m00 + m11 + m22))
+        c = phi * ac
+        u0 += e0 * q0 + dd * d0 - c * (v0 - 2.0 * w0)
+        u1 += e0 * q1 + dd * d1 - c * (v1 - 2.0 * w1)
+        u2 += e0 * q2 + dd * d2 - c * (v2 - 2.0 * w2)
+    out[i, 0] += u0
+    out[i, 1] += u1
+    out[i, 2] += u2
+
+@njit(cache=True, fastmath=_LOOP_MATH)
+def _run_mu_vg(x0, x1, x2, T, lo, hi, out, i):
+    u0 = 0.0
+    u1 = 0.0
+    u2 = 0.0
+    g00 = 0.0
+    g01 = 0.0
+    g02 = 0.0
+    g10 = 0.0
+    g11 = 0.0
+    g12 = 0.0
+    g20 = 0.0
+    g21 = 0.0
+    g22 = 0.0
+    for j in range(np.uint64(lo), np.uint64(hi)):  # unsigned: no wraparound, no gathers
+        d0 = x0 - T[0, j]
+        d1 = x1 - T[1, j]
+        d2 = x2 - T[2, j]
+        r2 = d0 * d0 + d1 * d1 + d2 * d2
+        s = T[6, j]
+        ac = T[7, j]
+        phi = _exp_neg(s * r2)
+        phi = phi if r2 <= T[8, j] else 0.0
         p0 = T[3, j]
         p1 = T[4, j]
         p2 = T[5, j]
@@ -967,103 +657,400 @@ if AVAILABLE:
         m20 = T[15, j]
         m21 = T[16, j]
         m22 = T[17, j]
+        w0 = m00 * d0 + m01 * d1 + m02 * d2
+        w1 = m10 * d0 + m11 * d1 + m12 * d2
+        w2 = m20 * d0 + m21 * d1 + m22 * d2
+        v0 = m00 * d0 + m10 * d1 + m20 * d2
+        v1 = m01 * d0 + m11 * d1 + m21 * d2
+        v2 = m02 * d0 + m12 * d1 + m22 * d2
         ts = 2.0 * s
-        trace = m00 + m11 + m22
-        tq0 = ts * m02
-        tq1 = ts * m12
-        tq2 = ts * m22
-        hz0 = m20 - 2.0 * m02
-        hz1 = m21 - 2.0 * m12
-        hz2 = m22 - 2.0 * m22
-        for a in range(lx):
-            for b in range(ly):
-                dx = dxs[a]
-                dy = dys[b]
-                dxy2 = dx * dx + dy * dy
-                if dxy2 > rc2:
-                    continue
-                exy = ex[a] * ey[b]
-                w0 = m00 * dx + m01 * dy
-                w1 = m10 * dx + m11 * dy
-                w2 = m20 * dx + m21 * dy
-                qx0 = p0 + ts * w0
-                qx1 = p1 + ts * w1
-                qx2 = p2 + ts * w2
-                hx0 = m00 * dx + m10 * dy - 2.0 * w0
-                hx1 = m01 * dx + m11 * dy - 2.0 * w1
-                hx2 = m02 * dx + m12 * dy - 2.0 * w2
-                A0 = dx * qx0 + dy * qx1 - trace
-                A1 = dx * tq0 + dy * tq1
-                for c in range(lz):
-                    dz = dzs[c]
-                    r2 = dxy2 + dz * dz
-                    phi = exy * ez[c] if r2 <= rc2 else 0.0
-                    q0 = qx0 + tq0 * dz
-                    q1 = qx1 + tq1 * dz
-                    q2 = qx2 + tq2 * dz
-                    cc = phi * ac
-                    e0 = phi - cc * r2
-                    dd = cc * (A0 + dz * (A1 + q2))
-                    acc[0, a, b, c] += e0 * q0 + dd * dx - cc * (hx0 + hz0 * dz)
-                    acc[1, a, b, c] += e0 * q1 + dd * dy - cc * (hx1 + hz1 * dz)
-                    acc[2, a, b, c] += e0 * q2 + dd * dz - cc * (hx2 + hz2 * dz)
+        q0 = p0 + ts * w0
+        q1 = p1 + ts * w1
+        q2 = p2 + ts * w2
+        e0 = 1.0 - ac * r2
+        dd = ac * (d0 * q0 + d1 * q1 + d2 * q2 - (m00 + m11 + m22))
+        b0 = e0 * q0 + dd * d0 - ac * (v0 - 2.0 * w0)
+        b1 = e0 * q1 + dd * d1 - ac * (v1 - 2.0 * w1)
+        b2 = e0 * q2 + dd * d2 - ac * (v2 - 2.0 * w2)
+        u0 += phi * b0
+        u1 += phi * b1
+        u2 += phi * b2
+        # G_il = ac x_i (p_l + 2 s (w_l + v_l)) - x_l R_i
+        #        + (2 ac + 2 s e0) mu_il - ac mu_li + delta_il D,
+        # R = 2 ac (p + 2 s w) + 2 s B
+        a0 = phi * ac * d0
+        a1 = phi * ac * d1
+        a2 = phi * ac * d2
+        P0 = q0 + ts * v0
+        P1 = q1 + ts * v1
+        P2 = q2 + ts * v2
+        R0 = phi * (2.0 * ac * q0 + ts * b0)
+        R1 = phi * (2.0 * ac * q1 + ts * b1)
+        R2 = phi * (2.0 * ac * q2 + ts * b2)
+        e1 = phi * (2.0 * ac + ts * e0)
+        c = phi * ac
+        D = phi * dd
+        g00 += a0 * P0 - d0 * R0 + e1 * m00 - c * m00 + D
+        g01 += a0 * P1 - d1 * R0 + e1 * m01 - c * m10
+        g02 += a0 * P2 - d2 * R0 + e1 * m02 - c * m20
+        g10 += a1 * P0 - d0 * R1 + e1 * m10 - c * m01
+        g11 += a1 * P1 - d1 * R1 + e1 * m11 - c * m11 + D
+        g12 += a1 * P2 - d2 * R1 + e1 * m12 - c * m21
+        g20 += a2 * P0 - d0 * R2 + e1 * m20 - c * m02
+        g21 += a2 * P1 - d1 * R2 + e1 * m21 - c * m12
+        g22 += a2 * P2 - d2 * R2 + e1 * m22 - c * m22 + D
+    out[i, 0] += u0
+    out[i, 1] += u1
+    out[i, 2] += u2
+    out[i, 3] += g00
+    out[i, 4] += g01
+    out[i, 5] += g02
+    out[i, 6] += g10
+    out[i, 7] += g11
+    out[i, 8] += g12
+    out[i, 9] += g20
+    out[i, 10] += g21
+    out[i, 11] += g22
 
-    @njit(cache=True, fastmath=_LOOP_MATH)
-    def _axis_factors(axis, start, count, q, s, d_out, e_out):
-        for a in range(count):
-            d_out[a] = axis[start + a] - q
-        for a in range(count):
-            e_out[a] = _exp_neg(s * d_out[a] * d_out[a])
+@njit(cache=True)
+def _cell_span(a, b, origin, cell, count):
+    """Cells [lo, hi] along one axis that meet the interval [a, b] (may be empty)."""
+    lo = min(max((a - origin) / cell, -1.0), float(count))
+    hi = min(max((b - origin) / cell, -1.0), float(count))
+    return max(0, np.int64(np.floor(lo))), min(count - 1, np.int64(np.floor(hi)))
 
-    @njit(cache=True, parallel=True)
-    def _grid_sums(xs, ys, zs, T, start, origin, cell, shape, reach, has_mu, out):
-        nx = xs.size
-        ny = ys.size
-        nz = zs.size
-        tx = min(nx, GRID_TILE[0])
-        ty = min(ny, GRID_TILE[1])
-        tz = min(nz, GRID_TILE[2])
-        ntx = (nx + tx - 1) // tx
-        nty = (ny + ty - 1) // ty
-        ntz = (nz + tz - 1) // tz
-        for tile in prange(ntx * nty * ntz):
-            x0 = (tile % ntx) * tx
-            y0 = ((tile // ntx) % nty) * ty
-            z0 = (tile // (ntx * nty)) * tz
-            lx = min(nx, x0 + tx) - x0
-            ly = min(ny, y0 + ty) - y0
-            lz = min(nz, z0 + tz) - z0
+@njit(cache=True)
+def _box_gap(lo, hi, origin, cell, c):
+    """Distance along one axis between [lo, hi] and the slab of cell c (0 if they meet)."""
+    left = origin + c * cell
+    return max(0.0, left - hi, lo - (left + cell))
+
+@njit(cache=True)
+def _ranges(box, reach, start, origin, cell, shape):
+    """Particle ranges [lo, hi) of the cell rows within reach of a box (3, 2).
+
+    A row is a run of cells along x; rows and their x extent are pruned with
+    the distance from the box to the row's cells.  Returns (lo, hi, count).
+    """
+    nx = shape[0]
+    ny = shape[1]
+    nz = shape[2]
+    reach2 = reach * reach
+    z_lo, z_hi = _cell_span(box[2, 0] - reach, box[2, 1] + reach, origin[2], cell, nz)
+    y_lo, y_hi = _cell_span(box[1, 0] - reach, box[1, 1] + reach, origin[1], cell, ny)
+    cap = max(0, z_hi - z_lo + 1) * max(0, y_hi - y_lo + 1)
+    lo = np.empty(cap, dtype=np.int64)
+    hi = np.empty(cap, dtype=np.int64)
+    count = 0
+    for cz in range(z_lo, z_hi + 1):
+        gz = _box_gap(box[2, 0], box[2, 1], origin[2], cell, cz)
+        rem_z = reach2 - gz * gz
+        if rem_z < 0.0:
+            continue
+        for cy in range(y_lo, y_hi + 1):
+            gy = _box_gap(box[1, 0], box[1, 1], origin[1], cell, cy)
+            rem = rem_z - gy * gy
+            if rem < 0.0:
+                continue
+            half = np.sqrt(rem)
+            x_lo, x_hi = _cell_span(box[0, 0] - half, box[0, 1] + half, origin[0], cell, nx)
+            if x_lo > x_hi:
+                continue
+            base = (cz * ny + cy) * nx
+            a = start[base + x_lo]
+            b = start[base + x_hi + 1]
+            if b > a:
+                lo[count] = a
+                hi[count] = b
+                count += 1
+    return lo, hi, count
+
+@njit(cache=True)
+def _gather(T, box, lo, hi, count):
+    """Copy the columns of T in the ranges whose particle is within its radius of box."""
+    total = 0
+    for r in range(count):
+        total += hi[r] - lo[r]
+    buf = np.empty((T.shape[0], total))
+    k = 0
+    for r in range(count):
+        for j in range(lo[r], hi[r]):
+            g0 = max(0.0, box[0, 0] - T[0, j], T[0, j] - box[0, 1])
+            g1 = max(0.0, box[1, 0] - T[1, j], T[1, j] - box[1, 1])
+            g2 = max(0.0, box[2, 0] - T[2, j], T[2, j] - box[2, 1])
+            if g0 * g0 + g1 * g1 + g2 * g2 <= T[_RC2, j]:
+                for row in range(T.shape[0]):
+                    buf[row, k] = T[row, j]
+                k += 1
+    return buf, k
+
+@njit(cache=True)
+def _run(kind, x0, x1, x2, T, lo, hi, out, i):
+    if kind == _KIND_P_V:
+        _run_p_v(x0, x1, x2, T, lo, hi, out, i)
+    elif kind == _KIND_P_VG:
+        _run_p_vg(x0, x1, x2, T, lo, hi, out, i)
+    elif kind == _KIND_MU_V:
+        _run_mu_v(x0, x1, x2, T, lo, hi, out, i)
+    else:
+        _run_mu_vg(x0, x1, x2, T, lo, hi, out, i)
+
+_grow_to_limit_jit = njit(cache=True)(_grow_to_limit)
+
+@njit(cache=True)
+def _group_points(points, finite, side):
+    """Sort finite points by cubic tiles of the given side: (order, tile starts)."""
+    m = points.shape[0]
+    lo = np.full(3, np.inf)
+    hi = np.full(3, -np.inf)
+    for i in range(m):
+        if finite[i]:
+            for a in range(3):
+                lo[a] = min(lo[a], points[i, a])
+                hi[a] = max(hi[a], points[i, a])
+    limit = max(MIN_CELL_LIMIT, m)
+    extent = np.zeros(3)
+    for a in range(3):
+        if hi[a] >= lo[a]:
+            extent[a] = hi[a] - lo[a]
+    side = _grow_to_limit_jit(extent, side, limit)
+    shape = np.ones(3, dtype=np.int64)
+    for a in range(3):
+        shape[a] = np.int64(np.floor(extent[a] / side)) + 1
+    ntiles = shape[0] * shape[1] * shape[2]
+    key = np.empty(m, dtype=np.int64)
+    counts = np.zeros(ntiles + 1, dtype=np.int64)
+    for i in range(m):
+        if finite[i]:
+            c0 = min(np.int64((points[i, 0] - lo[0]) / side), shape[0] - 1)
+            c1 = min(np.int64((points[i, 1] - lo[1]) / side), shape[1] - 1)
+            c2 = min(np.int64((points[i, 2] - lo[2]) / side), shape[2] - 1)
+            key[i] = (c2 * shape[1] + c1) * shape[0] + c0
+            counts[key[i] + 1] += 1
+    for c in range(ntiles):
+        counts[c + 1] += counts[c]
+    fill = counts[:-1].copy()
+    order = np.empty(counts[ntiles], dtype=np.int64)
+    for i in range(m):
+        if finite[i]:
+            order[fill[key[i]]] = i
+            fill[key[i]] += 1
+    return order, counts
+
+@njit(cache=True, parallel=True)
+def _pair_sums(points, T, start, origin, cell, shape, reach, kind, out):
+    m = points.shape[0]
+    finite = np.empty(m, dtype=np.bool_)
+    for i in range(m):
+        finite[i] = (
+            np.isfinite(points[i, 0])
+            and np.isfinite(points[i, 1])
+            and np.isfinite(points[i, 2])
+        )
+        if not finite[i]:
+            for c in range(out.shape[1]):
+                out[i, c] = np.nan
+    if not np.isfinite(reach):  # no truncation: every point meets every particle
+        blocks = (m + POINT_BLOCK - 1) // POINT_BLOCK
+        for blk in prange(blocks):
+            for i in range(blk * POINT_BLOCK, min(m, (blk + 1) * POINT_BLOCK)):
+                if finite[i]:
+                    _run(
+                        kind, points[i, 0], points[i, 1], points[i, 2], T, 0, T.shape[1], out, i
+                    )
+        return
+    order, tiles = _group_points(points, finite, reach / TILE_SUBDIVISION)
+    whole_table = small_compact_table(T.shape[1], reach, cell, shape)
+    # work items: tiles cut into pieces of at most MAX_TILE_POINTS points
+    n_pieces = 0
+    for tile in range(tiles.size - 1):
+        n_pieces += (tiles[tile + 1] - tiles[tile] + MAX_TILE_POINTS - 1) // MAX_TILE_POINTS
+    piece_lo = np.empty(n_pieces, dtype=np.int64)
+    piece_hi = np.empty(n_pieces, dtype=np.int64)
+    w = 0
+    for tile in range(tiles.size - 1):
+        for a in range(tiles[tile], tiles[tile + 1], MAX_TILE_POINTS):
+            piece_lo[w] = a
+            piece_hi[w] = min(a + MAX_TILE_POINTS, tiles[tile + 1])
+            w += 1
+    for piece in prange(n_pieces):
+        a = piece_lo[piece]
+        b = piece_hi[piece]
+        if b - a >= MIN_TILE_POINTS:
+            # one candidate list for the tile, copied contiguous: long vector loops
             box = np.empty((3, 2))
-            box[0, 0] = xs[x0 : x0 + lx].min()
-            box[0, 1] = xs[x0 : x0 + lx].max()
-            box[1, 0] = ys[y0 : y0 + ly].min()
-            box[1, 1] = ys[y0 : y0 + ly].max()
-            box[2, 0] = zs[z0 : z0 + lz].min()
-            box[2, 1] = zs[z0 : z0 + lz].max()
-            if np.isfinite(reach):
+            for ax in range(3):
+                box[ax, 0] = np.inf
+                box[ax, 1] = -np.inf
+            for k in range(a, b):
+                for ax in range(3):
+                    box[ax, 0] = min(box[ax, 0], points[order[k], ax])
+                    box[ax, 1] = max(box[ax, 1], points[order[k], ax])
+            lo, hi, count = _ranges(box, reach, start, origin, cell, shape)
+            buf, n_buf = _gather(T, box, lo, hi, count)
+            for k in range(a, b):
+                i = order[k]
+                _run(kind, points[i, 0], points[i, 1], points[i, 2], buf, 0, n_buf, out, i)
+        else:
+            box = np.empty((3, 2))
+            for k in range(a, b):
+                i = order[k]
+                if whole_table:
+                    _run(
+                        kind, points[i, 0], points[i, 1], points[i, 2], T, 0, T.shape[1], out, i
+                    )
+                    continue
+                for ax in range(3):
+                    box[ax, 0] = points[i, ax]
+                    box[ax, 1] = points[i, ax]
                 lo, hi, count = _ranges(box, reach, start, origin, cell, shape)
-                buf, n_buf = _gather(T, box, lo, hi, count)
+                for r in range(count):
+                    _run(
+                        kind, points[i, 0], points[i, 1], points[i, 2], T, lo[r], hi[r], out, i
+                    )
+
+@njit(cache=True, fastmath=_LOOP_MATH)
+def _grid_p(T, j, acc, dxs, dys, dzs, ex, ey, ez, lx, ly, lz):
+    ac = T[7, j]
+    rc2 = T[8, j]
+    p0 = T[3, j]
+    p1 = T[4, j]
+    p2 = T[5, j]
+    for a in range(lx):
+        for b in range(ly):
+            dx = dxs[a]
+            dy = dys[b]
+            dxy2 = dx * dx + dy * dy
+            if dxy2 > rc2:
+                continue
+            exy = ex[a] * ey[b]
+            xp_xy = dx * p0 + dy * p1
+            for c in range(lz):
+                dz = dzs[c]
+                r2 = dxy2 + dz * dz
+                phi = exy * ez[c] if r2 <= rc2 else 0.0
+                e0 = phi * (1.0 - ac * r2)
+                g = phi * ac * (xp_xy + dz * p2)
+                acc[0, a, b, c] += e0 * p0 + g * dx
+                acc[1, a, b, c] += e0 * p1 + g * dy
+                acc[2, a, b, c] += e0 * p2 + g * dz
+
+@njit(cache=True, fastmath=_LOOP_MATH)
+def _grid_mu(T, j, acc, dxs, dys, dzs, ex, ey, ez, lx, ly, lz):
+    # The terms of _run_mu_v split into a row part (dx, dy) and a dz part:
+    # w = wxy + mu[:, 2] dz, v = vxy + mu[2, :] dz, q = p + 2 s w, h = v - 2 w.
+    s = T[6, j]
+    ac = T[7, j]
+    rc2 = T[8, j]
+    p0 = T[3, j]
+    p1 = T[4, j]
+    p2 = T[5, j]
+    m00 = T[9, j]
+    m01 = T[10, j]
+    m02 = T[11, j]
+    m10 = T[12, j]
+    m11 = T[13, j]
+    m12 = T[14, j]
+    m20 = T[15, j]
+    m21 = T[16, j]
+    m22 = T[17, j]
+    ts = 2.0 * s
+    trace = m00 + m11 + m22
+    tq0 = ts * m02
+    tq1 = ts * m12
+    tq2 = ts * m22
+    hz0 = m20 - 2.0 * m02
+    hz1 = m21 - 2.0 * m12
+    hz2 = m22 - 2.0 * m22
+    for a in range(lx):
+        for b in range(ly):
+            dx = dxs[a]
+            dy = dys[b]
+            dxy2 = dx * dx + dy * dy
+            if dxy2 > rc2:
+                continue
+            exy = ex[a] * ey[b]
+            w0 = m00 * dx + m01 * dy
+            w1 = m10 * dx + m11 * dy
+            w2 = m20 * dx + m21 * dy
+            qx0 = p0 + ts * w0
+            qx1 = p1 + ts * w1
+            qx2 = p2 + ts * w2
+            hx0 = m00 * dx + m10 * dy - 2.0 * w0
+            hx1 = m01 * dx + m11 * dy - 2.0 * w1
+            hx2 = m02 * dx + m12 * dy - 2.0 * w2
+            A0 = dx * qx0 + dy * qx1 - trace
+            A1 = dx * tq0 + dy * tq1
+            for c in range(lz):
+                dz = dzs[c]
+                r2 = dxy2 + dz * dz
+                phi = exy * ez[c] if r2 <= rc2 else 0.0
+                q0 = qx0 + tq0 * dz
+                q1 = qx1 + tq1 * dz
+                q2 = qx2 + tq2 * dz
+                cc = phi * ac
+                e0 = phi - cc * r2
+                dd = cc * (A0 + dz * (A1 + q2))
+                acc[0, a, b, c] += e0 * q0 + dd * dx - cc * (hx0 + hz0 * dz)
+                acc[1, a, b, c] += e0 * q1 + dd * dy - cc * (hx1 + hz1 * dz)
+                acc[2, a, b, c] += e0 * q2 + dd * dz - cc * (hx2 + hz2 * dz)
+
+@njit(cache=True, fastmath=_LOOP_MATH)
+def _axis_factors(axis, start, count, q, s, d_out, e_out):
+    for a in range(count):
+        d_out[a] = axis[start + a] - q
+    for a in range(count):
+        e_out[a] = _exp_neg(s * d_out[a] * d_out[a])
+
+@njit(cache=True, parallel=True)
+def _grid_sums(xs, ys, zs, T, start, origin, cell, shape, reach, has_mu, out):
+    nx = xs.size
+    ny = ys.size
+    nz = zs.size
+    tx = min(nx, GRID_TILE[0])
+    ty = min(ny, GRID_TILE[1])
+    tz = min(nz, GRID_TILE[2])
+    ntx = (nx + tx - 1) // tx
+    nty = (ny + ty - 1) // ty
+    ntz = (nz + tz - 1) // tz
+    for tile in prange(ntx * nty * ntz):
+        x0 = (tile % ntx) * tx
+        y0 = ((tile // ntx) % nty) * ty
+        z0 = (tile // (ntx * nty)) * tz
+        lx = min(nx, x0 + tx) - x0
+        ly = min(ny, y0 + ty) - y0
+        lz = min(nz, z0 + tz) - z0
+        box = np.empty((3, 2))
+        box[0, 0] = xs[x0 : x0 + lx].min()
+        box[0, 1] = xs[x0 : x0 + lx].max()
+        box[1, 0] = ys[y0 : y0 + ly].min()
+        box[1, 1] = ys[y0 : y0 + ly].max()
+        box[2, 0] = zs[z0 : z0 + lz].min()
+        box[2, 1] = zs[z0 : z0 + lz].max()
+        if np.isfinite(reach):
+            lo, hi, count = _ranges(box, reach, start, origin, cell, shape)
+            buf, n_buf = _gather(T, box, lo, hi, count)
+        else:
+            buf = T
+            n_buf = T.shape[1]
+        acc = np.zeros((3, lx, ly, lz))
+        dxs = np.empty(lx)
+        dys = np.empty(ly)
+        dzs = np.empty(lz)
+        ex = np.empty(lx)
+        ey = np.empty(ly)
+        ez = np.empty(lz)
+        for j in range(n_buf):
+            s = buf[6, j]
+            _axis_factors(xs, x0, lx, buf[0, j], s, dxs, ex)
+            _axis_factors(ys, y0, ly, buf[1, j], s, dys, ey)
+            _axis_factors(zs, z0, lz, buf[2, j], s, dzs, ez)
+            if has_mu:
+                _grid_mu(buf, j, acc, dxs, dys, dzs, ex, ey, ez, lx, ly, lz)
             else:
-                buf = T
-                n_buf = T.shape[1]
-            acc = np.zeros((3, lx, ly, lz))
-            dxs = np.empty(lx)
-            dys = np.empty(ly)
-            dzs = np.empty(lz)
-            ex = np.empty(lx)
-            ey = np.empty(ly)
-            ez = np.empty(lz)
-            for j in range(n_buf):
-                s = buf[6, j]
-                _axis_factors(xs, x0, lx, buf[0, j], s, dxs, ex)
-                _axis_factors(ys, y0, ly, buf[1, j], s, dys, ey)
-                _axis_factors(zs, z0, lz, buf[2, j], s, dzs, ez)
-                if has_mu:
-                    _grid_mu(buf, j, acc, dxs, dys, dzs, ex, ey, ez, lx, ly, lz)
-                else:
-                    _grid_p(buf, j, acc, dxs, dys, dzs, ex, ey, ez, lx, ly, lz)
-            for k in range(3):
-                for a in range(lx):
-                    for b in range(ly):
-                        for c in range(lz):
-                            out[k, x0 + a, y0 + b, z0 + c] += acc[k, a, b, c]
+                _grid_p(buf, j, acc, dxs, dys, dzs, ex, ey, ez, lx, ly, lz)
+        for k in range(3):
+            for a in range(lx):
+                for b in range(ly):
+                    for c in range(lz):
+                        out[k, x0 + a, y0 + b, z0 + c] += acc[k, a, b, c]

@@ -21,22 +21,23 @@ Far pairs are dropped with a neighbour search (``truncation.py``); the bound on
 what that drops is stated and tested there.
 
 Two backends evaluate the same sums: plain numpy (below, the reference) and the
-compiled cell-list kernels of ``fastsum.py`` (numba), which the default
-``backend="auto"`` uses for problems of at least ``FAST_PAIR_LIMIT`` pairs when
-numba is importable.  With tol = 0 they agree to rounding; with tol > 0 the
-numba path always applies the cutoff while the numpy path evaluates small
-problems densely, so they differ by at most the truncation bound.
+compiled cell-list kernels of ``_pair_sums`` (numba), which the default
+``backend="auto"`` uses for problems of at least ``FAST_PAIR_LIMIT`` pairs.
+With tol = 0 they agree to rounding; with tol > 0 the numba path always applies
+the cutoff while the numpy path evaluates small problems densely, so they differ
+by at most the truncation bound.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property, lru_cache
+from functools import cached_property
 from typing import NamedTuple
 
 import numpy as np
 from scipy.spatial import cKDTree
 
+from jetsolve.field import _pair_sums
 from jetsolve.field._arrays import particle_arrays
 from jetsolve.kernel.gaussian import kernel_coefficients
 from jetsolve.kernel.truncation import cutoff_ratio
@@ -121,14 +122,6 @@ def _pair_terms(x, p, mu, s, ac, with_gradient: bool):
     return vel, G * phi[:, None, None]
 
 
-@lru_cache(maxsize=1)
-def _fast_module():
-    """``fastsum`` if numba imports, else None (imported on first use only)."""
-    from jetsolve.field import _pair_sums as fastsum
-
-    return fastsum if fastsum.AVAILABLE else None
-
-
 def _readonly(arr):
     arr = np.array(arr, dtype=float)
     arr.setflags(write=False)
@@ -154,8 +147,8 @@ class JetField:
         Relative truncation tolerance (see ``truncation.py``); 0 evaluates every pair.
     backend : {"auto", "numpy", "numba"}
         "numpy" is the reference implementation; "numba" the compiled kernels of
-        ``fastsum.py``; "auto" picks numba for at least ``FAST_PAIR_LIMIT`` pairs
-        when it is importable, numpy otherwise.
+        ``_pair_sums``; "auto" picks numba for at least ``FAST_PAIR_LIMIT`` pairs,
+        numpy below.
     """
 
     positions: np.ndarray
@@ -183,8 +176,6 @@ class JetField:
             raise ValueError(f"tol must be in [0, 1), got {tol}")
         if backend not in BACKENDS:
             raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
-        if backend == "numba" and _fast_module() is None:
-            raise ValueError("backend 'numba' needs the numba package, which is not importable")
         object.__setattr__(self, "positions", _readonly(q))
         object.__setattr__(self, "momenta", _readonly(p))
         object.__setattr__(self, "mu", None if mu is None else _readonly(mu))
@@ -221,7 +212,7 @@ class JetField:
         """Velocity at the points of ``np.meshgrid(*axes, indexing="ij")``, shape (*sizes, d).
 
         ``axes`` holds d 1-D coordinate arrays.  The numba backend uses the
-        tensor-grid kernel of ``fastsum.grid_velocity`` (separable exponentials);
+        tensor-grid kernel of ``_pair_sums.grid_velocity`` (separable exponentials);
         the numpy backend evaluates the flattened points.
         """
         if len(axes) != self.dim:
@@ -239,7 +230,7 @@ class JetField:
             and np.all([np.all(np.isfinite(ax)) for ax in coords])
         ):
             plane = self._fast_plane_groups if self.dim == 2 else None
-            return _fast_module().grid_velocity(self._fast_groups, coords, plane)
+            return _pair_sums.grid_velocity(self._fast_groups, coords, plane)
         mesh = np.meshgrid(*coords, indexing="ij")
         return self.velocity(np.stack([g.ravel() for g in mesh], axis=1)).reshape(*sizes, self.dim)
 
@@ -272,7 +263,7 @@ class JetField:
         if self.n == 0 or m == 0:
             return vel, grad
         if self._use_fast(m):
-            return _fast_module().evaluate(self._fast_groups, x, with_gradient)
+            return _pair_sums.evaluate(self._fast_groups, x, with_gradient)
         if self._use_dense(x):
             self._evaluate_dense(x, vel, grad)
         else:
@@ -281,19 +272,18 @@ class JetField:
 
     def _use_fast(self, m: int) -> bool:
         if self.backend == "auto":
-            return m * self.n >= FAST_PAIR_LIMIT and _fast_module() is not None
+            return m * self.n >= FAST_PAIR_LIMIT
         return self.backend == "numba"
 
     @cached_property
     def _fast_plane_groups(self) -> list:
         """2D: ``_fast_groups`` as the tensor-grid kernel reads them (binned once per field,
         not once per grid: sampling calls it slab by slab)."""
-        return _fast_module().plane_groups(self._fast_groups)
+        return _pair_sums.plane_groups(self._fast_groups)
 
     @cached_property
     def _fast_groups(self) -> tuple:
-        """The particles binned for ``fastsum``: 0-jets and 1-jets apart (derived, cached)."""
-        fastsum = _fast_module()
+        """The particles binned for ``_pair_sums``: 0-jets and 1-jets apart (derived, cached)."""
         s, ac = self._coefficients(slice(None))
         radius = self.cutoff_radius()
         if self.mu is None:
@@ -304,7 +294,7 @@ class JetField:
         for idx, mu in ((~one, None), (one, self.mu)):
             if np.any(idx):
                 groups.append(
-                    fastsum.bin_particles(
+                    _pair_sums.bin_particles(
                         self.positions[idx],
                         self.momenta[idx],
                         None if mu is None else mu[idx],

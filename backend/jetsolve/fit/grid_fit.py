@@ -87,12 +87,6 @@ METHODS = ("auto", "sparse", "matrix-free")
 PRECONDITIONERS = ("auto", "lattice", "block-jacobi")
 
 
-def _available() -> bool:
-    from jetsolve.field import _pair_sums as fastsum
-
-    return fastsum.AVAILABLE
-
-
 @dataclass
 class CglsTrace:
     """What the iteration did: residual norms per iteration and the CG coefficients."""
@@ -521,9 +515,9 @@ def fit_grid(
         Samples with weight 0 are left out (held-out samples of the sigma choice).
     method : {"auto", "sparse", "matrix-free"}
         "sparse" builds the design matrix (``fit.fit_least_squares``); "matrix-free" runs
-        CGLS with compiled products (module Notes; needs numba); "auto" takes the sparse
-        direct path while the matrix would stay below ``SPARSE_AUTO_NONZEROS`` entries and
-        there is no warm start, the matrix-free one otherwise (sparse when numba is missing).
+        CGLS with compiled products (module Notes); "auto" takes the sparse direct path
+        while the matrix would stay below ``SPARSE_AUTO_NONZEROS`` entries and there is no
+        warm start, the matrix-free one otherwise.
     warm_start : JetField, optional
         A previous fit at the same positions: the iteration starts from its momenta and mu.
     tol : float, optional
@@ -569,7 +563,7 @@ def fit_grid(
             )
             <= SPARSE_AUTO_NONZEROS
         )
-        method = "sparse" if (small and warm_start is None) or not _available() else "matrix-free"
+        method = "sparse" if small and warm_start is None else "matrix-free"
     if method == "sparse":
         keep = slice(None) if w is None else np.flatnonzero(w > 0)
         x = grid.points()
@@ -586,8 +580,6 @@ def fit_grid(
             progress=progress,
             should_stop=should_stop,
         )
-    if not _available():
-        raise ValueError("the matrix-free fit needs the numba package, which is not importable")
     started = time.perf_counter()
     design = GridDesign(grid, q, sigma, order, a=a, tol=tol or MATRIX_FREE_TOL)
     x0 = (

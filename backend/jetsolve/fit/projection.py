@@ -344,16 +344,13 @@ def sweep_crop(data: GridField, positions, spacing: float):
 
 def _iterative(data: GridField, positions, sigma, options: ProjectionOptions) -> bool:
     """Whether ``fit_grid`` would take the matrix-free path for this fit."""
-    from jetsolve.fit.grid_fit import SPARSE_AUTO_NONZEROS, _available, estimated_nonzeros
+    from jetsolve.fit.grid_fit import SPARSE_AUTO_NONZEROS, estimated_nonzeros
 
     if options.method != "auto":
         return options.method == "matrix-free"
     n = positions.shape[0]
     sig = np.broadcast_to(np.asarray(sigma, float), (n,))
-    return (
-        _available()
-        and estimated_nonzeros(data.grid, sig, np.full(n, options.order)) > SPARSE_AUTO_NONZEROS
-    )
+    return estimated_nonzeros(data.grid, sig, np.full(n, options.order)) > SPARSE_AUTO_NONZEROS
 
 
 def local_sigma(positions, ratio: float, spacing: float) -> np.ndarray:

@@ -40,14 +40,15 @@ from typing import NamedTuple
 
 import numpy as np
 
-from jetsolve.field._pair_sums import AVAILABLE
+from numba import njit, prange
+
 from jetsolve.kernel.basis import SL_BASIS
 from jetsolve.kernel.gaussian import kernel_coefficients
 
 __all__ = ["PAIR_CHUNK", "BandMatrix", "band_matrix", "coo_matrix", "dense_matrix", "warm_up"]
 
-if AVAILABLE:
-    from numba import njit, prange
+#: Always True (numba is a hard dependency); kept while bench/bench_solve.py reads it.
+AVAILABLE = True
 
 #: Pairs per parallel work item (each allocates its own scratch space).
 PAIR_CHUNK = 256
@@ -90,13 +91,6 @@ def _inputs(positions, sigma, order, a, offsets, sizes):
     )
 
 
-def _require():
-    if not AVAILABLE:
-        raise RuntimeError(
-            "the compiled assembly needs the 'numba' package, which is not importable"
-        )
-
-
 class BandMatrix(NamedTuple):
     """Upper band storage and the matrix's column sums of |M| (its 1-norm is their maximum).
 
@@ -135,7 +129,6 @@ def band_matrix(
     -------
     BandMatrix
     """
-    _require()
     q3, s, ac, one, off, size, basis, d = _inputs(positions, sigma, order, a, offsets, sizes)
     band = np.zeros(
         (width + 1, total), order="F"
@@ -161,7 +154,6 @@ def coo_matrix(positions, sigma, order, a, offsets, sizes, pair_a, pair_b, symme
     rows, cols : ndarray of int64, shape (nnz,)
     values : ndarray, shape (nnz,)
     """
-    _require()
     q3, s, ac, one, off, size, basis, d = _inputs(positions, sigma, order, a, offsets, sizes)
     pa, pb = _as_i64(pair_a), _as_i64(pair_b)
     per_pair = 2 * size[pa] * size[pb]
@@ -183,7 +175,6 @@ def dense_matrix(
 
     ``symmetric`` (shared sigma) computes b >= a and mirrors; otherwise every (a, b).
     """
-    _require()
     q3, s, ac, one, off, size, basis, d = _inputs(positions, sigma, order, a, offsets, sizes)
     out = np.zeros((total, total))
     _dense_fill(q3, s, ac, one, off, size, *basis, d, bool(symmetric), out)
@@ -192,7 +183,6 @@ def dense_matrix(
 
 def warm_up() -> None:
     """Compile (or load from numba's cache) every assembly kernel on a two-particle system."""
-    _require()
     q = np.array([[0.0, 0.0, 0.0], [0.5, 0.0, 0.0]])
     sigma, order = np.ones(2), np.array([0, 1])
     offsets, sizes = np.array([0, 3]), np.array([3, 11])
@@ -206,210 +196,209 @@ def _as_i64(x):
     return np.ascontiguousarray(x, dtype=np.int64)
 
 
-if AVAILABLE:
 
-    @njit(cache=True, fastmath=_BLOCK_MATH)
-    def _block(x, s, ac, d, row_g, col_m, ei, ek, ev, T, A, nv, mv, g, u, w, xn, blk):
-        """The (a, b) block for x = q_a - q_b into blk[:Da, :Db] (see module Notes).
+@njit(cache=True, fastmath=_BLOCK_MATH)
+def _block(x, s, ac, d, row_g, col_m, ei, ek, ev, T, A, nv, mv, g, u, w, xn, blk):
+    """The (a, b) block for x = q_a - q_b into blk[:Da, :Db] (see module Notes).
 
-        Arrays are passed one by one, not in tuples: unpacking a tuple of arrays costs
-        reference counting per call (measured 0.3 us per block, more than the maths).
-        """
-        ne = T.shape[0]
-        r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2]
-        phi = np.exp(-s * r2)
-        e0 = 1.0 - ac * r2
+    Arrays are passed one by one, not in tuples: unpacking a tuple of arrays costs
+    reference counting per call (measured 0.3 us per block, more than the maths).
+    """
+    ne = T.shape[0]
+    r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2]
+    phi = np.exp(-s * r2)
+    e0 = 1.0 - ac * r2
+    for i in range(3):
+        for j in range(3):
+            A[i, j] = ac * x[i] * x[j]
+        A[i, i] += e0
+    for i in range(d):
+        for j in range(d):
+            blk[i, j] = phi * A[i, j]
+    if not (row_g or col_m):
+        return
+    ts = 2.0 * s
+    tsac = ts * ac
+    alpha = 4.0 * tsac + 2.0 * ts * s * e0  # 8 s a c + 4 s^2 e0
+    beta = 2.0 * ts * s * ac  # 4 s^2 a c
+    for e in range(ne):
         for i in range(3):
-            for j in range(3):
-                A[i, j] = ac * x[i] * x[j]
-            A[i, i] += e0
+            nv[e, i] = 0.0
+            mv[e, i] = 0.0
+        for c in range(3):  # n_e = E_e x, m_e = E_e^T x from the non-zero entries
+            nv[e, ei[e, c]] += ev[e, c] * x[ek[e, c]]
+            mv[e, ek[e, c]] += ev[e, c] * x[ei[e, c]]
+        xn[e] = x[0] * nv[e, 0] + x[1] * nv[e, 1] + x[2] * nv[e, 2]
+        for i in range(3):
+            an = A[i, 0] * nv[e, 0] + A[i, 1] * nv[e, 1] + A[i, 2] * nv[e, 2]
+            g[e, i] = ac * (mv[e, i] - 2.0 * nv[e, i]) - ts * an
+            u[e, i] = alpha * nv[e, i] - tsac * mv[e, i]
+            w[e, i] = -tsac * (nv[e, i] + mv[e, i])
+    if col_m:
         for i in range(d):
-            for j in range(d):
-                blk[i, j] = phi * A[i, j]
-        if not (row_g or col_m):
-            return
-        ts = 2.0 * s
-        tsac = ts * ac
-        alpha = 4.0 * tsac + 2.0 * ts * s * e0  # 8 s a c + 4 s^2 e0
-        beta = 2.0 * ts * s * ac  # 4 s^2 a c
+            for f in range(ne):
+                blk[i, d + f] = -phi * g[f, i]
+    if row_g:
         for e in range(ne):
-            for i in range(3):
-                nv[e, i] = 0.0
-                mv[e, i] = 0.0
-            for c in range(3):  # n_e = E_e x, m_e = E_e^T x from the non-zero entries
-                nv[e, ei[e, c]] += ev[e, c] * x[ek[e, c]]
-                mv[e, ek[e, c]] += ev[e, c] * x[ei[e, c]]
-            xn[e] = x[0] * nv[e, 0] + x[1] * nv[e, 1] + x[2] * nv[e, 2]
-            for i in range(3):
-                an = A[i, 0] * nv[e, 0] + A[i, 1] * nv[e, 1] + A[i, 2] * nv[e, 2]
-                g[e, i] = ac * (mv[e, i] - 2.0 * nv[e, i]) - ts * an
-                u[e, i] = alpha * nv[e, i] - tsac * mv[e, i]
-                w[e, i] = -tsac * (nv[e, i] + mv[e, i])
-        if col_m:
-            for i in range(d):
-                for f in range(ne):
-                    blk[i, d + f] = -phi * g[f, i]
-        if row_g:
-            for e in range(ne):
-                for j in range(d):
-                    blk[d + e, j] = phi * g[e, j]
-        if row_g and col_m:
-            # GM = -phi [a c T_ef + n_e.u_f + m_e.w_f + 4 s^2 a c (x.n_e)(x.n_f) - (2 a c + 2 s e0) delta_ef],
-            # u_f = (8 s a c + 4 s^2 e0) n_f - 2 s a c m_f, w_f = -2 s a c (n_f + m_f): the Notes' terms regrouped
-            for e in range(ne):
-                for f in range(e, ne):
-                    val = (
-                        ac * T[e, f]
-                        + nv[e, 0] * u[f, 0] + nv[e, 1] * u[f, 1] + nv[e, 2] * u[f, 2]
-                        + mv[e, 0] * w[f, 0] + mv[e, 1] * w[f, 1] + mv[e, 2] * w[f, 2]
-                        + beta * xn[e] * xn[f]
-                    )  # fmt: skip
-                    if e == f:
-                        val -= 2.0 * ac + ts * e0
-                    blk[d + e, d + f] = -phi * val
-                    blk[d + f, d + e] = -phi * val
+            for j in range(d):
+                blk[d + e, j] = phi * g[e, j]
+    if row_g and col_m:
+        # GM = -phi [a c T_ef + n_e.u_f + m_e.w_f + 4 s^2 a c (x.n_e)(x.n_f) - (2 a c + 2 s e0) delta_ef],
+        # u_f = (8 s a c + 4 s^2 e0) n_f - 2 s a c m_f, w_f = -2 s a c (n_f + m_f): the Notes' terms regrouped
+        for e in range(ne):
+            for f in range(e, ne):
+                val = (
+                    ac * T[e, f]
+                    + nv[e, 0] * u[f, 0] + nv[e, 1] * u[f, 1] + nv[e, 2] * u[f, 2]
+                    + mv[e, 0] * w[f, 0] + mv[e, 1] * w[f, 1] + mv[e, 2] * w[f, 2]
+                    + beta * xn[e] * xn[f]
+                )  # fmt: skip
+                if e == f:
+                    val -= 2.0 * ac + ts * e0
+                blk[d + e, d + f] = -phi * val
+                blk[d + f, d + e] = -phi * val
 
-    @njit(cache=True)
-    def _scratch(ne):
-        """x, A, n, m, g, u, w, x.n and the block: per work item, reused for every pair."""
-        return (
-            np.empty(3),
-            np.empty((3, 3)),
-            np.empty((ne, 3)),
-            np.empty((ne, 3)),
-            np.empty((ne, 3)),
-            np.empty((ne, 3)),
-            np.empty((ne, 3)),
-            np.empty(ne),
-            np.empty((3 + ne, 3 + ne)),
-        )
+@njit(cache=True)
+def _scratch(ne):
+    """x, A, n, m, g, u, w, x.n and the block: per work item, reused for every pair."""
+    return (
+        np.empty(3),
+        np.empty((3, 3)),
+        np.empty((ne, 3)),
+        np.empty((ne, 3)),
+        np.empty((ne, 3)),
+        np.empty((ne, 3)),
+        np.empty((ne, 3)),
+        np.empty(ne),
+        np.empty((3 + ne, 3 + ne)),
+    )
 
-    @njit(cache=True, inline="always")
-    def _displacement(q3, a, b, x):
-        for k in range(3):
-            x[k] = q3[a, k] - q3[b, k]
+@njit(cache=True, inline="always")
+def _displacement(q3, a, b, x):
+    for k in range(3):
+        x[k] = q3[a, k] - q3[b, k]
 
-    @njit(cache=True, parallel=True)
-    def _band_fill(q3, s, ac, one, off, size, ei, ek, ev, T, d, pa, pb, width, band, sum_a, sum_b):
-        # sum_b[k, c]: sum over the block's rows of |entry| in its column c (a column of b);
-        # sum_a[k, r]: the same for the mirrored block's column r (a column of a).  Each work
-        # item owns its rows, so the 1-norm needs no second pass over the band.
-        n = off.size
-        n_pairs = pa.size
-        total = n_pairs + n
-        chunks = (total + PAIR_CHUNK - 1) // PAIR_CHUNK
-        for c in prange(chunks):
-            x, A, nv, mv, g, u, w, xn, blk = _scratch(T.shape[0])
-            for k in range(c * PAIR_CHUNK, min(total, (c + 1) * PAIR_CHUNK)):
-                if k < n_pairs:
-                    a = pa[k]
-                    b = pb[k]
-                else:
-                    a = k - n_pairs
-                    b = a
-                _displacement(q3, a, b, x)
-                _block(
-                    x, s[b], ac[b], d, one[a], one[b], ei, ek, ev, T, A, nv, mv, g, u, w, xn, blk
-                )
-                oa = off[a]
-                ob = off[b]
-                for r in range(size[a]):
-                    sum_a[k, r] = 0.0
-                for cc in range(size[b]):  # column-major: a block column is contiguous in the band
-                    j = ob + cc
-                    col = 0.0
-                    for r in range(size[a]):
-                        v = blk[r, cc]
-                        col += abs(v)
-                        sum_a[k, r] += abs(v)
-                        i = oa + r
-                        if i <= j:
-                            band[width + i - j, j] = v
-                    sum_b[k, cc] = col
-
-    @njit(cache=True)
-    def _band_norms(pa, pb, off, size, sum_a, sum_b, out):
-        n_pairs = pa.size
-        for k in range(n_pairs + off.size):
-            diagonal = k >= n_pairs
-            a = k - n_pairs if diagonal else pa[k]
-            b = a if diagonal else pb[k]
-            for cc in range(size[b]):
-                out[off[b] + cc] += sum_b[k, cc]
-            if not diagonal:  # the mirrored block; a diagonal block is counted once, in full
-                for r in range(size[a]):
-                    out[off[a] + r] += sum_a[k, r]
-
-    @njit(cache=True)
-    def _coo_fill(
-        q3, s, ac, one, off, size, ei, ek, ev, T, d, pa, pb, symmetric, start, rows, cols, vals
-    ):
-        # serial (like _dense_fill): a parallel kernel costs ~5 s more to compile, and the
-        # sparse LU that follows this form dwarfs the assembly
-        n = off.size
-        n_pairs = pa.size
-        total = n_pairs + n
+@njit(cache=True, parallel=True)
+def _band_fill(q3, s, ac, one, off, size, ei, ek, ev, T, d, pa, pb, width, band, sum_a, sum_b):
+    # sum_b[k, c]: sum over the block's rows of |entry| in its column c (a column of b);
+    # sum_a[k, r]: the same for the mirrored block's column r (a column of a).  Each work
+    # item owns its rows, so the 1-norm needs no second pass over the band.
+    n = off.size
+    n_pairs = pa.size
+    total = n_pairs + n
+    chunks = (total + PAIR_CHUNK - 1) // PAIR_CHUNK
+    for c in prange(chunks):
         x, A, nv, mv, g, u, w, xn, blk = _scratch(T.shape[0])
-        for k in range(total):
-            pos = start[k]
-            diagonal = k >= n_pairs
-            a = k - n_pairs if diagonal else pa[k]
-            b = a if diagonal else pb[k]
-            mirror = symmetric and not diagonal
-            # blocks (a, b) and, per-particle sigma, (b, a) with sigma_a; one call site
-            # of _block keeps the compiled code (and its compile time) small
-            for t in range(1 if diagonal or symmetric else 2):
-                ra = a if t == 0 else b
-                cb = b if t == 0 else a
-                _displacement(q3, ra, cb, x)
-                _block(
-                    x,
-                    s[cb],
-                    ac[cb],
-                    d,
-                    one[ra],
-                    one[cb],
-                    ei,
-                    ek,
-                    ev,
-                    T,
-                    A,
-                    nv,
-                    mv,
-                    g,
-                    u,
-                    w,
-                    xn,
-                    blk,
-                )
+        for k in range(c * PAIR_CHUNK, min(total, (c + 1) * PAIR_CHUNK)):
+            if k < n_pairs:
+                a = pa[k]
+                b = pb[k]
+            else:
+                a = k - n_pairs
+                b = a
+            _displacement(q3, a, b, x)
+            _block(
+                x, s[b], ac[b], d, one[a], one[b], ei, ek, ev, T, A, nv, mv, g, u, w, xn, blk
+            )
+            oa = off[a]
+            ob = off[b]
+            for r in range(size[a]):
+                sum_a[k, r] = 0.0
+            for cc in range(size[b]):  # column-major: a block column is contiguous in the band
+                j = ob + cc
+                col = 0.0
+                for r in range(size[a]):
+                    v = blk[r, cc]
+                    col += abs(v)
+                    sum_a[k, r] += abs(v)
+                    i = oa + r
+                    if i <= j:
+                        band[width + i - j, j] = v
+                sum_b[k, cc] = col
+
+@njit(cache=True)
+def _band_norms(pa, pb, off, size, sum_a, sum_b, out):
+    n_pairs = pa.size
+    for k in range(n_pairs + off.size):
+        diagonal = k >= n_pairs
+        a = k - n_pairs if diagonal else pa[k]
+        b = a if diagonal else pb[k]
+        for cc in range(size[b]):
+            out[off[b] + cc] += sum_b[k, cc]
+        if not diagonal:  # the mirrored block; a diagonal block is counted once, in full
+            for r in range(size[a]):
+                out[off[a] + r] += sum_a[k, r]
+
+@njit(cache=True)
+def _coo_fill(
+    q3, s, ac, one, off, size, ei, ek, ev, T, d, pa, pb, symmetric, start, rows, cols, vals
+):
+    # serial (like _dense_fill): a parallel kernel costs ~5 s more to compile, and the
+    # sparse LU that follows this form dwarfs the assembly
+    n = off.size
+    n_pairs = pa.size
+    total = n_pairs + n
+    x, A, nv, mv, g, u, w, xn, blk = _scratch(T.shape[0])
+    for k in range(total):
+        pos = start[k]
+        diagonal = k >= n_pairs
+        a = k - n_pairs if diagonal else pa[k]
+        b = a if diagonal else pb[k]
+        mirror = symmetric and not diagonal
+        # blocks (a, b) and, per-particle sigma, (b, a) with sigma_a; one call site
+        # of _block keeps the compiled code (and its compile time) small
+        for t in range(1 if diagonal or symmetric else 2):
+            ra = a if t == 0 else b
+            cb = b if t == 0 else a
+            _displacement(q3, ra, cb, x)
+            _block(
+                x,
+                s[cb],
+                ac[cb],
+                d,
+                one[ra],
+                one[cb],
+                ei,
+                ek,
+                ev,
+                T,
+                A,
+                nv,
+                mv,
+                g,
+                u,
+                w,
+                xn,
+                blk,
+            )
+            for r in range(size[ra]):
+                for cc in range(size[cb]):
+                    rows[pos] = off[ra] + r
+                    cols[pos] = off[cb] + cc
+                    vals[pos] = blk[r, cc]
+                    pos += 1
+            if mirror:
                 for r in range(size[ra]):
                     for cc in range(size[cb]):
-                        rows[pos] = off[ra] + r
-                        cols[pos] = off[cb] + cc
+                        rows[pos] = off[cb] + cc
+                        cols[pos] = off[ra] + r
                         vals[pos] = blk[r, cc]
                         pos += 1
-                if mirror:
-                    for r in range(size[ra]):
-                        for cc in range(size[cb]):
-                            rows[pos] = off[cb] + cc
-                            cols[pos] = off[ra] + r
-                            vals[pos] = blk[r, cc]
-                            pos += 1
 
-    @njit(cache=True)
-    def _dense_fill(q3, s, ac, one, off, size, ei, ek, ev, T, d, symmetric, out):
-        n = off.size
-        x, A, nv, mv, g, u, w, xn, blk = _scratch(T.shape[0])
-        for a in range(n):
-            for b in range(a if symmetric else 0, n):
-                _displacement(q3, a, b, x)
-                _block(
-                    x, s[b], ac[b], d, one[a], one[b], ei, ek, ev, T, A, nv, mv, g, u, w, xn, blk
-                )
-                for r in range(size[a]):
-                    for cc in range(size[b]):
-                        out[off[a] + r, off[b] + cc] = blk[r, cc]
-                if symmetric and b > a:
-                    for cc in range(size[b]):
-                        for r in range(size[a]):
-                            out[off[b] + cc, off[a] + r] = blk[r, cc]
+@njit(cache=True)
+def _dense_fill(q3, s, ac, one, off, size, ei, ek, ev, T, d, symmetric, out):
+    n = off.size
+    x, A, nv, mv, g, u, w, xn, blk = _scratch(T.shape[0])
+    for a in range(n):
+        for b in range(a if symmetric else 0, n):
+            _displacement(q3, a, b, x)
+            _block(
+                x, s[b], ac[b], d, one[a], one[b], ei, ek, ev, T, A, nv, mv, g, u, w, xn, blk
+            )
+            for r in range(size[a]):
+                for cc in range(size[b]):
+                    out[off[a] + r, off[b] + cc] = blk[r, cc]
+            if symmetric and b > a:
+                for cc in range(size[b]):
+                    for r in range(size[a]):
+                        out[off[b] + cc, off[a] + r] = blk[r, cc]

@@ -16,8 +16,8 @@ matrix); per-particle sigma makes it non-symmetric.
 
 ``assemble`` is the numpy reference (the full ``kernel_jet`` tensors per pair).
 ``assemble_system`` builds the matrix in the form the solver factorises
-(dense, upper band or COO) and, when numba is importable, fills it with the
-compiled contracted blocks of ``fast_assembly.py``; it also picks the particle
+(dense, upper band or COO) and, unless asked for the reference, fills it with the
+compiled contracted blocks of ``_assembly_compiled``; it also picks the particle
 order of the band (the given one, or reverse Cuthill-McKee on the particle
 graph when that is narrower).
 """
@@ -34,6 +34,7 @@ from scipy.spatial import cKDTree
 from jetsolve.kernel.basis import SL_BASIS
 from jetsolve.kernel.gaussian import kernel_jet
 from jetsolve.kernel.truncation import cutoff_ratio
+from jetsolve.solve import _assembly_compiled
 from jetsolve.solve import band as band_solve
 
 __all__ = [
@@ -250,12 +251,6 @@ class AssembledSystem(NamedTuple):
     inner: int | None = None
 
 
-def _fast_module():
-    from jetsolve.solve import _assembly_compiled as fast_assembly
-
-    return fast_assembly if fast_assembly.AVAILABLE else None
-
-
 def assemble_system(
     positions,
     sigma,
@@ -284,15 +279,13 @@ def assemble_system(
         Allow the band form (shared sigma only), used when its band is narrow:
         at most ``BANDED_MAX_WIDTH_FRACTION`` of the unknowns and ``BANDED_MAX_BYTES``.
     backend : {"auto", "numpy", "numba"}
-        "numpy": the reference ``assemble``; "numba": ``fast_assembly``; "auto": numba if importable.
+        "numpy": the reference ``assemble``; "numba" and "auto": ``_assembly_compiled``.
     tree : scipy.spatial.cKDTree, optional
         Of the positions, reused for the pair search.
     """
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
-    fast = _fast_module() if backend != "numpy" else None
-    if backend == "numba" and fast is None:
-        raise ValueError("backend 'numba' needs the numba package, which is not importable")
+    fast = _assembly_compiled if backend != "numpy" else None
     positions = np.asarray(positions, dtype=float)
     sigma = np.asarray(sigma, dtype=float)
     order = np.asarray(order, dtype=int)

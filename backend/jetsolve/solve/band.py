@@ -27,9 +27,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg as la
 import scipy.linalg.lapack as lapack
+from numba import njit
 from scipy.linalg import blas
-
-from jetsolve.field._pair_sums import AVAILABLE
 
 __all__ = [
     "MAX_INNER_FRACTION",
@@ -43,9 +42,6 @@ __all__ = [
     "cholesky_band",
     "BandSolver",
 ]
-
-if AVAILABLE:
-    from numba import njit
 
 #: PCG is tried when the inner part of the band is at most this fraction of its width
 #: (its factor then costs at most a quarter of the whole band's).
@@ -67,11 +63,9 @@ MAX_ITERATIONS = 20
 def diagonal_magnitudes(band: np.ndarray) -> np.ndarray:
     """max |M[j - k, j]| over j for each diagonal offset k = 0..w, shape (w + 1,)."""
     # upper band storage: row w - k holds offset k
-    if AVAILABLE:
-        out = np.zeros(band.shape[0])
-        _row_max_abs(band, out)
-        return out[::-1]
-    return np.abs(band).max(axis=1)[::-1]
+    out = np.zeros(band.shape[0])
+    _row_max_abs(band, out)
+    return out[::-1]
 
 
 def inner_width(magnitudes: np.ndarray, min_gap: int, trim: float = INNER_TRIM) -> int:
@@ -107,8 +101,6 @@ def cholesky_band(band: np.ndarray) -> np.ndarray:
     column dot-product form is ~3x faster than LAPACK on the narrow bands of
     preconditioners (w ~ 50; LAPACK's blocked code is made for wide ones and wins there).
     """
-    if not AVAILABLE:
-        return la.cholesky_banded(band, lower=False, overwrite_ab=True, check_finite=False)
     info = _cholesky(band)
     if info:
         raise la.LinAlgError(f"{info}-th leading minor not positive definite")
@@ -233,38 +225,37 @@ class BandSolver:
         return z
 
 
-if AVAILABLE:
-    # Sums may be reassociated (vectorised dot products); results change at rounding level.
-    _SUM_MATH = {"nsz", "arcp", "contract", "reassoc"}
+# Sums may be reassociated (vectorised dot products); results change at rounding level.
+_SUM_MATH = {"nsz", "arcp", "contract", "reassoc"}
 
-    @njit(cache=True, fastmath=_SUM_MATH)
-    def _cholesky(band):
-        # left-looking: U[i, j] = (M[i, j] - U[lo:i, i] . U[lo:i, j]) / U[i, i], lo = max(0, j - w);
-        # in band storage both are contiguous column slices (U[m, i] = band[w + m - i, i])
-        w = band.shape[0] - 1
-        for j in range(band.shape[1]):
-            lo = max(0, j - w)
-            column = band[:, j]
-            for i in range(lo, j):
-                u = band[w + lo - i : w, i]
-                v = column[w + lo - j : w + i - j]
-                acc = 0.0
-                for t in range(u.size):
-                    acc += u[t] * v[t]
-                column[w + i - j] = (column[w + i - j] - acc) / band[w, i]
-            v = column[w + lo - j : w]
+@njit(cache=True, fastmath=_SUM_MATH)
+def _cholesky(band):
+    # left-looking: U[i, j] = (M[i, j] - U[lo:i, i] . U[lo:i, j]) / U[i, i], lo = max(0, j - w);
+    # in band storage both are contiguous column slices (U[m, i] = band[w + m - i, i])
+    w = band.shape[0] - 1
+    for j in range(band.shape[1]):
+        lo = max(0, j - w)
+        column = band[:, j]
+        for i in range(lo, j):
+            u = band[w + lo - i : w, i]
+            v = column[w + lo - j : w + i - j]
             acc = 0.0
-            for t in range(v.size):
-                acc += v[t] * v[t]
-            pivot = column[w] - acc
-            if not pivot > 0.0:
-                return j + 1
-            column[w] = np.sqrt(pivot)
-        return 0
+            for t in range(u.size):
+                acc += u[t] * v[t]
+            column[w + i - j] = (column[w + i - j] - acc) / band[w, i]
+        v = column[w + lo - j : w]
+        acc = 0.0
+        for t in range(v.size):
+            acc += v[t] * v[t]
+        pivot = column[w] - acc
+        if not pivot > 0.0:
+            return j + 1
+        column[w] = np.sqrt(pivot)
+    return 0
 
-    @njit(cache=True, fastmath=_SUM_MATH)
-    def _row_max_abs(band, out):
-        for j in range(band.shape[1]):
-            column = band[:, j]
-            for t in range(column.size):
-                out[t] = max(out[t], abs(column[t]))
+@njit(cache=True, fastmath=_SUM_MATH)
+def _row_max_abs(band, out):
+    for j in range(band.shape[1]):
+        column = band[:, j]
+        for t in range(column.size):
+            out[t] = max(out[t], abs(column[t]))

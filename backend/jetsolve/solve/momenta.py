@@ -9,7 +9,7 @@ target velocity at every constrained particle and the target gradient
 Notes
 -----
 The system is ``M c = t - background`` with M from ``assembly.assemble_system``
-(compiled contracted blocks when numba imports, the numpy reference otherwise).
+(compiled contracted blocks by default, the numpy reference on request).
 One shared sigma makes M symmetric positive definite: dense Cholesky up to
 ``DENSE_LIMIT`` unknowns, else the truncated matrix in band form when its band
 is narrow (particles along curves; ``band_solve.py``: CG preconditioned by the
@@ -36,7 +36,7 @@ import scipy.linalg.lapack as lapack
 import scipy.sparse.linalg as spla
 from scipy.spatial import cKDTree
 
-from jetsolve.field.jet_field import JetField, _fast_module
+from jetsolve.field.jet_field import JetField
 from jetsolve.kernel.basis import SL_BASIS, from_sl_coords, remove_trace, to_sl_coords
 from jetsolve.kernel.truncation import particle_mass
 from jetsolve.solve.assembly import assemble_system, band_column_norms, unknown_layout
@@ -386,7 +386,7 @@ def solve_momenta(
         Force the dense (True) or truncated sparse (False) system; default by size.
     backend : {"auto", "numpy", "numba"}
         Assembly and residual evaluation: "numpy" is the reference, "numba" the
-        compiled kernels (``fast_assembly.py``, ``fastsum.py``), "auto" numba if importable.
+        compiled kernels (``_assembly_compiled``, ``field._pair_sums``), "auto" numba.
 
     Returns
     -------
@@ -457,7 +457,7 @@ def solve_momenta(
     check_tol = min(tol, RESIDUAL_TOL)
     # "auto" sends even small problems to numba here (below field.FAST_PAIR_LIMIT the field
     # would use numpy, ~5 ms for 50 3D 1-jets against ~0.1 ms)
-    field_backend = "numba" if backend == "auto" and _fast_module() is not None else backend
+    field_backend = "numba" if backend == "auto" else backend
     field_of = lambda c: _combined_field(
         q, *unpack(c), sig, a, check_tol, background, field_backend
     )  # noqa: E731

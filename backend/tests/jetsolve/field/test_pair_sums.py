@@ -9,13 +9,10 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 import pytest
 
+from jetsolve.field import _pair_sums as fastsum
 from jetsolve.field import jet_field as field_module
 from jetsolve.field.jet_field import JetField
 from jetsolve.kernel.truncation import particle_mass
-
-fastsum = pytest.importorskip("jetsolve.field._pair_sums")
-if not fastsum.AVAILABLE:  # pragma: no cover
-    pytest.skip("numba is not importable", allow_module_level=True)
 
 SCENES = [
     (dim, orders, a, per_particle_sigma)

@@ -4,14 +4,11 @@ import numpy as np
 import pytest
 
 from jetsolve.errors import Cancelled
-from jetsolve.field import _pair_sums as fastsum
 from jetsolve.field.jet_field import JetField
 from jetsolve.field.sampling import GridSpec, sample_velocity
 from jetsolve.fit.grid_fit import GridDesign, fit_grid, lattice_counts
 from jetsolve.fit.least_squares import FIT_TOL, design_matrix
 from jetsolve.geometry.layouts import grid_points
-
-pytestmark = pytest.mark.skipif(not fastsum.AVAILABLE, reason="the matrix-free fit needs numba")
 
 RES = {2: (15, 12), 3: (9, 8, 7)}
 

@@ -3,13 +3,10 @@
 import numpy as np
 import pytest
 
-from jetsolve.field import _pair_sums as fastsum
 from jetsolve.field.grid_field import GridField
 from jetsolve.field.jet_field import JetField
 from jetsolve.field.sampling import GridSpec, sample_velocity
 from jetsolve.fit.projection import ProjectionOptions, project, sweep_crop
-
-pytestmark = pytest.mark.skipif(not fastsum.AVAILABLE, reason="the matrix-free fit needs numba")
 
 N = 24
 BOX = (np.zeros(3), np.full(3, float(N)))  # one world unit per voxel

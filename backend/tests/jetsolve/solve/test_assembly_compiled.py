@@ -9,6 +9,7 @@ largest entry (measured: at most 4e-16).
 import numpy as np
 import pytest
 
+from jetsolve.solve import _assembly_compiled as fast_assembly
 from jetsolve.solve.assembly import (
     assemble,
     assemble_system,
@@ -18,10 +19,6 @@ from jetsolve.solve.assembly import (
     upper_pairs,
 )
 from tests.jetsolve.configs import CONFIG_IDS, CONFIGS
-
-fast_assembly = pytest.importorskip("jetsolve.solve._assembly_compiled")
-if not fast_assembly.AVAILABLE:  # pragma: no cover
-    pytest.skip("numba is not importable", allow_module_level=True)
 
 RTOL = 1e-13
 BLENDS = (1.0, 0.5, 0.0)

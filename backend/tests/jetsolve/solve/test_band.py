@@ -32,19 +32,10 @@ def _dense(band, width):
     return m
 
 
-@pytest.fixture(params=["numba", "numpy"])
-def kernels(request, monkeypatch):
-    """Run a test on the compiled kernels and on the plain numpy / LAPACK path."""
-    if request.param == "numba" and not band_solve.AVAILABLE:
-        pytest.skip("numba is not importable")
-    if request.param == "numpy":
-        monkeypatch.setattr(band_solve, "AVAILABLE", False)
-    return request.param
-
-
 def test_helix_band_has_a_hole_between_the_curve_and_the_next_turn():
     band, width = _helix_band()
     mags = band_solve.diagonal_magnitudes(band)
+    assert np.array_equal(mags, np.abs(band).max(axis=1)[::-1])  # the compiled scan, in numpy
     inner = band_solve.inner_width(mags, 11)
     assert 0 < inner <= band_solve.MAX_INNER_FRACTION * width
     nonzero = np.flatnonzero(mags)
@@ -74,7 +65,7 @@ def test_symmetric_band_matvec_is_the_dense_product():
     assert np.abs(got - want).max() <= 1e-13 * np.abs(want).max()
 
 
-def test_narrow_band_cholesky_matches_lapack_and_refuses_indefinite_matrices(kernels):
+def test_narrow_band_cholesky_matches_lapack_and_refuses_indefinite_matrices():
     band, width = _helix_band()
     inner = np.asfortranarray(band[width - 50 :])
     want = la.cholesky_banded(inner.copy(order="F"), lower=False)
@@ -86,7 +77,7 @@ def test_narrow_band_cholesky_matches_lapack_and_refuses_indefinite_matrices(ker
         band_solve.cholesky_band(bad)
 
 
-def test_pcg_route_solves_like_the_direct_factor(kernels):
+def test_pcg_route_solves_like_the_direct_factor():
     band, width = _helix_band()
     b = np.random.default_rng(1).normal(size=(band.shape[1], 2))
     want = la.solve(_dense(band, width), b)

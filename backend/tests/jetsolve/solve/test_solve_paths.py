@@ -8,9 +8,6 @@ from jetsolve.solve.momenta import REFINE_BELOW, inverse_norm1_estimate, solve_m
 from tests.jetsolve.configs import CONFIG_IDS, CONFIGS
 from tests.jetsolve.solve.test_momenta import _spread
 
-fastsum = pytest.importorskip("jetsolve.field._pair_sums")
-needs_numba = pytest.mark.skipif(not fastsum.AVAILABLE, reason="numba is not importable")
-
 
 def _helix(n, spacing=1.0):
     t = np.arange(n) * spacing / np.hypot(4.0, 4.0 / (2 * np.pi))
@@ -26,7 +23,6 @@ def _rel(got, want):
     return np.abs(got - want).max() / np.abs(want).max()
 
 
-@needs_numba
 @pytest.mark.parametrize("cfg", CONFIGS, ids=CONFIG_IDS)
 def test_numba_and_numpy_backends_solve_alike_on_the_dense_route(cfg):
     q, sigma, order, tv, tg = _spread(cfg)
@@ -38,7 +34,6 @@ def test_numba_and_numpy_backends_solve_alike_on_the_dense_route(cfg):
     assert fast.condition == pytest.approx(ref.condition, rel=1e-6)
 
 
-@needs_numba
 @pytest.mark.parametrize(
     "case",
     ["band-3d-ones", "band-3d-mixed", "band-2d", "sparse-varsigma"],
