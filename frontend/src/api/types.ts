@@ -1,4 +1,4 @@
-/** Bodies of the backend's JSON API (backend/app/models). */
+/** Shapes of the live session's results, shared by the session client, the views and the test hook. */
 
 /** One streamline: `points` is (k, d), `speeds` is (k,). */
 export interface Polyline {
@@ -16,8 +16,4 @@ export interface ErrorDetail {
   /** JSON pointer into the request body, "" for the request as a whole. */
   path: string;
   message: string;
-}
-
-export interface HealthResult {
-  status: 'ok';
 }

@@ -4,7 +4,7 @@
  * error's JSON pointer) and the file text written on export.
  */
 import type { JetfieldScene } from '../model/generated/scene';
-import { SCHEMA_VERSION } from '../model/scene';
+import { SCHEMA_VERSION } from '../model/document';
 import { checkScene } from '../model/sceneSemantics';
 import { formatSceneErrors } from '../model/validateScene';
 

@@ -37,6 +37,9 @@ export interface DocumentEvents {
   selectionChanged: Selection;
 }
 
+/** The newest scene format version this editor reads and writes (shared/schema). */
+export const SCHEMA_VERSION = 1;
+
 /** An empty scene of dimension `dim` (the "new scene" of the editor; a = 1, divergence-free). */
 export function emptyScene(dim: 2 | 3, bounds?: JetfieldScene['bounds']): JetfieldScene {
   if (dim !== 2 && dim !== 3) throw new RangeError(`dim must be 2 or 3, got ${dim}`);
@@ -50,7 +53,7 @@ export function emptyScene(dim: 2 | 3, bounds?: JetfieldScene['bounds']): Jetfie
     throw new RangeError(`bounds must be ${dim}D with min < max, got ${JSON.stringify(box)}`);
   }
   return {
-    schemaVersion: 1,
+    schemaVersion: SCHEMA_VERSION,
     dim,
     kernel: { a: 1 },
     bounds: { min: [...box.min], max: [...box.max] } as JetfieldScene['bounds'],
