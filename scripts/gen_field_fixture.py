@@ -85,19 +85,41 @@ def build() -> dict:
     }
 
 
+#: Outputs may move in their last bits between machines (BLAS kernels, summation order).
+OUTPUT_RTOL = 1e-13
+
+
+def matches(committed: dict, fresh: dict) -> bool:
+    """Same cases and inputs; velocities and gradients equal to rounding."""
+    if [c["name"] for c in committed["cases"]] != [c["name"] for c in fresh["cases"]]:
+        return False
+    for old, new in zip(committed["cases"], fresh["cases"], strict=True):
+        if any(old[key] != new[key] for key in ("dim", "a", "particles", "points")):
+            return False
+        for key in ("velocity", "gradient"):
+            want, got = np.asarray(new[key]), np.asarray(old[key])
+            if got.shape != want.shape:
+                return False
+            if np.abs(got - want).max() > OUTPUT_RTOL * np.abs(want).max():
+                return False
+    return True
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--check", action="store_true", help="exit 1 if the committed file differs")
+    parser.add_argument(
+        "--check", action="store_true", help="exit 1 if the committed file differs beyond rounding"
+    )
     args = parser.parse_args(argv)
-    text = json.dumps(build(), indent=1) + "\n"
+    fresh = build()
     if args.check:
-        same = FIXTURE.exists() and FIXTURE.read_text() == text
+        same = FIXTURE.exists() and matches(json.loads(FIXTURE.read_text()), fresh)
         print(
             "up to date" if same else f"{FIXTURE} is out of date: run scripts/gen_field_fixture.py"
         )
         return 0 if same else 1
     FIXTURE.parent.mkdir(parents=True, exist_ok=True)
-    FIXTURE.write_text(text)
+    FIXTURE.write_text(json.dumps(fresh, indent=1) + "\n")
     print(f"wrote {FIXTURE.relative_to(ROOT)}")
     return 0
 

@@ -61,3 +61,13 @@ def test_fixture_covers_what_the_browser_must_get_right(generator):
 def test_check_flag_reports_up_to_date(generator, capsys):
     assert generator.main(["--check"]) == 0
     assert "up to date" in capsys.readouterr().out
+
+
+def test_check_tells_rounding_from_a_real_change(generator):
+    fresh = generator.build()
+    nudged = json.loads(json.dumps(fresh))
+    case = nudged["cases"][0]
+    case["velocity"][0][0] *= 1 + 1e-15  # rounding: still up to date
+    assert generator.matches(nudged, fresh)
+    case["velocity"][0][0] += 1e-6  # a real change
+    assert not generator.matches(nudged, fresh)
