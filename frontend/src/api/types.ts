@@ -1,4 +1,4 @@
-/** Shapes of the live session's results, shared by the session client, the views and the test hook. */
+/** Shapes of the live session's results (session client, views, test hook). */
 
 /** One streamline: `points` is (k, d), `speeds` is (k,). */
 export interface Polyline {

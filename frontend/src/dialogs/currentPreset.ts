@@ -3,7 +3,7 @@
  * Presets dialogs: "save as new version" and "Share" act on it. Null for a scene that is not in
  * the library (new, from the gallery, imported from a file or a link).
  */
-import type { Preset, PresetSummary } from './presetsClient';
+import type { Preset, PresetSummary } from '../api/presetsClient';
 
 export interface PresetRef {
   readonly id: string;

@@ -7,23 +7,23 @@
 import './dialogs.css';
 import type { DialogContext } from './context';
 import { CurrentPreset } from './currentPreset';
-import { append, button, h } from './dom';
-import { ExportDialog } from './exportDialog';
-import { ExportsClient } from './exportsClient';
-import { FileTransfer } from './fileTransfer';
-import { GalleryDialog } from './galleryDialog';
-import type { FetchLike } from './http';
-import type { Sleep } from './jobWatcher';
+import { append, button, h } from '../view/dom';
+import { ExportDialog } from './export/exportDialog';
+import { ExportsClient } from '../api/exportsClient';
+import { FileTransfer } from './files/fileTransfer';
+import { GalleryDialog } from './gallery/galleryDialog';
+import type { FetchLike } from '../api/http';
+import type { Sleep } from './jobs/jobWatcher';
 import { MessageLine } from './messageLine';
-import { PresetsClient } from './presetsClient';
-import { PresetsDialog } from './presetsDialog';
-import { ProjectClient } from './projectClient';
-import { ProjectDialog } from './projectDialog';
-import { SaveDialog } from './saveDialog';
+import { PresetsClient } from '../api/presetsClient';
+import { PresetsDialog } from './presets/presetsDialog';
+import { ProjectClient } from '../api/projectClient';
+import { ProjectDialog } from './project/projectDialog';
+import { SaveDialog } from './presets/saveDialog';
 import { SceneLoader } from './sceneLoader';
-import { type ClipboardLike, ShareDialog } from './shareDialog';
-import { decodeScenePayload } from './shareUrl';
-import { type LocationLike, parseStartRoute } from './startRoute';
+import { type ClipboardLike, ShareDialog } from './share/shareDialog';
+import { decodeScenePayload } from './share/shareUrl';
+import { type LocationLike, parseStartRoute } from './share/startRoute';
 
 export type { DialogContext } from './context';
 

@@ -3,7 +3,7 @@
  * an alert for errors. Every message is also passed to the editor's `notify`.
  */
 import type { DialogContext } from './context';
-import { h } from './dom';
+import { h } from '../view/dom';
 
 export type MessageKind = 'info' | 'error';
 

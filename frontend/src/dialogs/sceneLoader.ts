@@ -6,8 +6,8 @@
 import type { DialogContext } from './context';
 import { type CurrentPreset, presetRef } from './currentPreset';
 import type { MessageLine } from './messageLine';
-import type { Preset } from './presetsClient';
-import { checkSceneDocument } from './sceneFile';
+import type { Preset } from '../api/presetsClient';
+import { checkSceneDocument } from './files/sceneFile';
 
 export class SceneLoader {
   constructor(

@@ -1,0 +1,291 @@
+/**
+ * Typed client of the projection workflow: `POST /api/fields` (import a field file and preview it),
+ * `GET /api/fields/{id}/slice` (another slice), `POST /api/projections?field=<id>` (the fit, a
+ * background job), `/api/jobs/{id}` (progress, cancel) and the fitted scene.
+ */
+import { ApiError } from './errors';
+import { ExportsClient, type Job } from './exportsClient';
+import {
+  type ClientOptions,
+  expectShape,
+  type FetchLike,
+  readJson,
+  resolveOptions,
+  send,
+} from './http';
+
+export type FieldFormat = 'npz' | 'vti' | 'vdb' | 'fga' | 'vf';
+export type AxisName = 'x' | 'y' | 'z';
+
+/**
+ * A small image of one scalar: `levels[iv * width + iu]` in 0..255, value = min + level / 255 (max
+ * - min).
+ */
+export interface ScalarImage {
+  readonly width: number;
+  readonly height: number;
+  readonly min: number;
+  readonly max: number;
+  /** Signed quantity spanning [-m, m]. */
+  readonly symmetric: boolean;
+  readonly levels: readonly number[];
+}
+
+/** Where a slice lies in the field's grid and which world axes its image spans. */
+export interface SlicePlacement {
+  readonly axis: AxisName;
+  readonly index: number;
+  readonly count: number;
+  readonly coordinate: number;
+  readonly uAxis: AxisName;
+  readonly vAxis: AxisName;
+  readonly uRange: readonly [number, number];
+  readonly vRange: readonly [number, number];
+}
+
+export interface FieldSlice extends SlicePlacement {
+  readonly speed: ScalarImage;
+  readonly divergence: ScalarImage;
+  /** Polylines in the slice's (u, v) coordinates. */
+  readonly streamlines: readonly { readonly points: readonly (readonly number[])[] }[];
+}
+
+export interface FieldPreview {
+  readonly id: string;
+  readonly format: FieldFormat;
+  readonly name: string;
+  readonly dim: 2 | 3;
+  readonly resolution: readonly number[];
+  readonly boundsMin: readonly number[];
+  readonly boundsMax: readonly number[];
+  readonly spacing: readonly number[];
+  readonly maxSpeed: number;
+  readonly meanSpeed: number;
+  readonly divergence: {
+    readonly fdMax: number;
+    readonly fdMean: number;
+    readonly relative: number;
+  };
+  readonly bytes: number;
+  readonly expiresInSeconds: number;
+  readonly slice: FieldSlice;
+  readonly warnings: readonly string[];
+}
+
+export interface ErrorMetrics {
+  readonly relativeL2: number;
+  readonly rms: number;
+  readonly max: number;
+  readonly percentiles: Readonly<Record<string, number>>;
+}
+
+export interface SweepRow {
+  readonly sigma: number;
+  readonly ratio: number;
+  readonly holdoutError: number;
+  readonly trainError: number;
+  /** null when the solver gives none (CG). */
+  readonly condition: number | null;
+}
+
+/** The report of a projection job (the CLI's report plus the sweep and the error slice). */
+export interface ProjectionReport extends ErrorMetrics {
+  readonly layout: string;
+  readonly order: number;
+  readonly particles: number;
+  readonly sigma: number;
+  readonly sigmaRange: readonly [number, number];
+  readonly spacing: number;
+  readonly divergence: {
+    readonly inputFdMax: number;
+    readonly inputFdMean: number;
+    readonly outputAnalyticMax: number;
+    readonly outputFdMax: number;
+    readonly outputFdMean: number;
+  };
+  readonly bytes: {
+    readonly sceneJson: number;
+    readonly particleFloat32: number;
+    readonly gridFloat32: number;
+  };
+  readonly compressionRatio: number;
+  readonly condition: number | null;
+  readonly method: string;
+  readonly seconds: number;
+  readonly baseline: ErrorMetrics & {
+    readonly resolution: readonly number[];
+    readonly floats: number;
+    readonly divergenceFdMax?: number;
+    readonly divergenceFdMean?: number;
+  };
+  readonly sweep: readonly SweepRow[];
+  readonly errorSlice: SlicePlacement & { readonly image: ScalarImage };
+}
+
+const JOB = {
+  id: 'string',
+  kind: 'string',
+  status: 'string',
+  progress: 'number',
+  etaSeconds: 'number?',
+  elapsedSeconds: 'number',
+  report: 'object?',
+  error: 'string?',
+  filename: 'string?',
+  cancelRequested: 'boolean',
+  resultUrl: 'string?',
+} as const;
+
+const IMAGE = {
+  width: 'number',
+  height: 'number',
+  min: 'number',
+  max: 'number',
+  symmetric: 'boolean',
+  levels: 'array',
+} as const;
+
+function checkImage(value: unknown, what: string): void {
+  const image = expectShape<ScalarImage>(value, IMAGE, what);
+  if (image.levels.length !== image.width * image.height) {
+    throw new ApiError(
+      0,
+      `malformed response from the server: ${what}.levels has ${image.levels.length} values, not ` +
+        `${image.width} × ${image.height}`,
+    );
+  }
+}
+
+function fieldSlice(value: unknown): FieldSlice {
+  const s = expectShape<FieldSlice>(
+    value,
+    {
+      axis: 'string',
+      index: 'number',
+      count: 'number',
+      uAxis: 'string',
+      vAxis: 'string',
+      uRange: 'array',
+      vRange: 'array',
+      speed: 'object',
+      divergence: 'object',
+      streamlines: 'array',
+    },
+    'slice',
+  );
+  checkImage(s.speed, 'slice.speed');
+  checkImage(s.divergence, 'slice.divergence');
+  return s;
+}
+
+/** The report of a finished projection job, checked for what the dialog reads. */
+export function projectionReport(value: unknown): ProjectionReport {
+  const r = expectShape<ProjectionReport>(
+    value,
+    {
+      relativeL2: 'number',
+      rms: 'number',
+      max: 'number',
+      particles: 'number',
+      sigma: 'number',
+      divergence: 'object',
+      bytes: 'object',
+      baseline: 'object',
+      sweep: 'array',
+      errorSlice: 'object',
+    },
+    'report',
+  );
+  expectShape(
+    r.baseline,
+    { relativeL2: 'number', rms: 'number', max: 'number', resolution: 'array', floats: 'number' },
+    'report.baseline',
+  );
+  checkImage(r.errorSlice.image, 'report.errorSlice.image');
+  return r;
+}
+
+/** The format of a file name by extension, or null. */
+export function formatOfFile(name: string): FieldFormat | null {
+  const match = /\.(npz|vti|vdb|fga|vf)$/i.exec(name.trim());
+  return match ? (match[1].toLowerCase() as FieldFormat) : null;
+}
+
+export class ProjectClient {
+  private readonly baseUrl: string;
+  private readonly fetchImpl: FetchLike;
+  private readonly jobs: ExportsClient;
+
+  constructor(options: ClientOptions = {}) {
+    ({ baseUrl: this.baseUrl, fetch: this.fetchImpl } = resolveOptions(options));
+    this.jobs = new ExportsClient(options);
+  }
+
+  /** Upload a field file; the server keeps it (for a while) and answers with its preview. */
+  async importField(file: Blob, format: FieldFormat, name: string): Promise<FieldPreview> {
+    const query = new URLSearchParams({ format, name });
+    const init: RequestInit = {
+      method: 'POST',
+      headers: { 'Content-Type': 'application/octet-stream' },
+      body: file,
+    };
+    const body = await readJson(
+      await send(this.fetchImpl, `${this.baseUrl}/api/fields?${query}`, init),
+    );
+    const preview = expectShape<FieldPreview>(
+      body,
+      {
+        id: 'string',
+        dim: 'number',
+        resolution: 'array',
+        boundsMin: 'array',
+        boundsMax: 'array',
+        maxSpeed: 'number',
+        meanSpeed: 'number',
+        divergence: 'object',
+        slice: 'object',
+        warnings: 'array',
+      },
+      'field',
+    );
+    fieldSlice(preview.slice);
+    return preview;
+  }
+
+  async slice(fieldId: string, axis: AxisName, index?: number): Promise<FieldSlice> {
+    const query = new URLSearchParams({ axis });
+    if (index !== undefined) query.set('index', String(index));
+    const url = `${this.baseUrl}/api/fields/${encodeURIComponent(fieldId)}/slice?${query}`;
+    return fieldSlice(await readJson(await send(this.fetchImpl, url, { method: 'GET' })));
+  }
+
+  /**
+   * Start fitting an imported field; `query` holds the options (dialogs/project/projectOptions.ts).
+   */
+  async start(fieldId: string, query: URLSearchParams): Promise<Job> {
+    const params = new URLSearchParams(query);
+    params.set('field', fieldId);
+    const response = await send(this.fetchImpl, `${this.baseUrl}/api/projections?${params}`, {
+      method: 'POST',
+    });
+    return expectShape<Job>(await readJson(response), JOB, 'job');
+  }
+
+  job(id: string): Promise<Job> {
+    return this.jobs.job(id);
+  }
+
+  cancel(id: string): Promise<Job> {
+    return this.jobs.cancel(id);
+  }
+
+  /** The fitted scene document of a finished job (checked by the scene loader, not here). */
+  async scene(job: Job): Promise<unknown> {
+    const url = job.resultUrl ?? this.jobs.resultUrl(job.id);
+    return readJson(
+      await send(this.fetchImpl, url.startsWith('/') ? `${this.baseUrl}${url}` : url, {
+        method: 'GET',
+      }),
+    );
+  }
+}
