@@ -2,9 +2,9 @@
 
 import os
 
-# One BLAS thread: numpy's and scipy's OpenBLAS pools otherwise spin against each other
-# between calls (measured in bench/bench_blas.py: a 3D n=50 solve took 371 ms instead of 20 ms).
-# Set before numpy loads; the field kernels use numba's own threads.
+# One BLAS thread: numpy's and scipy's OpenBLAS pools otherwise spin against each other between
+# calls and slow small solves many times over (bench/bench_blas.py). Set before numpy loads; the
+# field kernels use numba's own threads.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import threading  # noqa: E402
@@ -12,7 +12,7 @@ import threading  # noqa: E402
 import uvicorn  # noqa: E402
 
 import jetsolve  # noqa: E402
-from app.settings import get_settings  # noqa: E402
+from app.core.settings import get_settings  # noqa: E402
 
 
 def main() -> None:
@@ -29,8 +29,8 @@ def main() -> None:
         # above the session's own limit, so that limit answers with a message, not a close
         ws_max_size=max(16 * 2**20, 2 * settings.max_message_bytes),
         # No permessage-deflate: zlib on every streamline batch (Float32 data, which barely
-        # compresses) took 73 ms per frame in a profile of bench/bench_session.py (3D), more than
-        # the tracing; on the event loop it also delayed every other message.
+        # compresses) costs more than the tracing (bench/bench_session.py, 3D), and on the event
+        # loop it delays every other message.
         ws_per_message_deflate=False,
     )
 

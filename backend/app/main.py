@@ -1,9 +1,15 @@
-"""The application factory: ``uvicorn app.main:create_app --factory``."""
+"""The application factory: ``uvicorn app.main:create_app --factory``.
+
+The composition root: settings, error handlers, one router per resource under ``/api``, the
+share links and the built frontend. Routers call ``app.services``; the services use the
+preset store, the field cache and the job manager that ``app.core.dependencies`` provides.
+"""
 
 from fastapi import APIRouter, FastAPI
 
-from app.errors import install_error_handlers
-from app.frontend import mount_frontend
+from app.core.errors import install_error_handlers
+from app.core.frontend import mount_frontend
+from app.core.settings import Settings, get_settings
 from app.routers import (
     exports,
     fields,
@@ -15,7 +21,6 @@ from app.routers import (
     session,
     streamlines,
 )
-from app.settings import Settings, get_settings
 
 API_PREFIX = "/api"
 

@@ -1,9 +1,9 @@
-"""Background jobs (long exports, later long fits): manager and dependency."""
+"""Background jobs (big exports, projections): worker threads, progress, cancel, files."""
 
-from app.jobs.deps import JobManagerDep, get_job_manager
 from app.jobs.manager import (
     ExpectedJobError,
     JobContext,
+    JobHasNoFile,
     JobManager,
     JobNotFound,
     JobResult,
@@ -15,12 +15,11 @@ from app.jobs.manager import (
 __all__ = [
     "ExpectedJobError",
     "JobContext",
+    "JobHasNoFile",
     "JobManager",
-    "JobManagerDep",
     "JobNotFound",
     "JobResult",
     "JobSnapshot",
     "JobsFull",
-    "get_job_manager",
     "snapshot_dict",
 ]

@@ -2,7 +2,7 @@
 
 Work is a callable ``work(ctx) -> JobResult`` run in a worker thread; it reports
 ``ctx.progress(fraction)`` and polls ``ctx.should_stop()`` (raising
-:class:`jetsolve.field.sampling.Cancelled` when told to stop); it writes its file in
+:class:`jetsolve.Cancelled` when told to stop); it writes its file in
 ``ctx.workdir``.  At most ``max_jobs`` jobs are kept: a new one evicts the
 oldest finished job (and its files); when every kept job is still active the
 submission is refused with :class:`JobsFull`.
@@ -10,6 +10,7 @@ submission is refused with :class:`JobsFull`.
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import logging
 import queue
@@ -23,7 +24,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from jetsolve.errors import Cancelled
+from app.core.errors import Busy, Conflict, NotFound
+from jetsolve import Cancelled
 
 logger = logging.getLogger("app.jobs")
 
@@ -33,12 +35,27 @@ ACTIVE = ("queued", "running")
 INTERNAL_ERROR = "internal error while running the job"
 
 
-class JobNotFound(KeyError):
+class JobNotFound(NotFound):
     """No job with that id (never existed, or evicted)."""
 
+    def __init__(self, job_id: str) -> None:
+        super().__init__(f"no job {job_id!r} (unknown, or removed)", path="/id")
+        self.job_id = job_id
 
-class JobsFull(RuntimeError):
+
+class JobsFull(Busy):
     """Every kept job is still active; try again later."""
+
+
+class JobHasNoFile(Conflict):
+    """The job is not done (queued, running, failed or cancelled): it has no file."""
+
+    def __init__(self, snapshot: JobSnapshot) -> None:
+        why = f": {snapshot.error}" if snapshot.error else ""
+        super().__init__(
+            f"job {snapshot.id!r} is {snapshot.status}, it has no file{why}", path="/id"
+        )
+        self.snapshot = snapshot
 
 
 class ExpectedJobError(Exception):
@@ -150,7 +167,8 @@ class JobManager:
                 finished = [j for j in self._jobs.values() if j.status not in ACTIVE]
                 if not finished:
                     raise JobsFull(
-                        f"{len(self._jobs)} jobs are still running or queued (the limit is {self.max_jobs})"
+                        f"{len(self._jobs)} jobs are still running or queued "
+                        f"(the limit is {self.max_jobs})"
                     )
                 self._remove(finished[0])
             job_id = f"{next(self._counter)}-{secrets.token_hex(6)}"
@@ -167,7 +185,7 @@ class JobManager:
             return self._snapshot(self._find(job_id))
 
     def cancel(self, job_id: str) -> JobSnapshot:
-        """Stop an active job (it ends as "cancelled"), or forget a finished one and delete its files."""
+        """Stop an active job (it ends as "cancelled"), or forget a finished one and its files."""
         with self._lock:
             job = self._find(job_id)
             if job.status == "queued":
@@ -184,6 +202,13 @@ class JobManager:
         with self._lock:
             job = self._find(job_id)
             return self._snapshot(job), job.result if job.status == "done" else None
+
+    def file(self, job_id: str) -> JobResult:
+        """The result of a done job; :class:`JobHasNoFile` for any other state."""
+        snapshot, result = self.result(job_id)
+        if result is None:
+            raise JobHasNoFile(snapshot)
+        return result
 
     def wait(self, job_id: str, timeout: float = 30.0) -> JobSnapshot:
         """Block until the job is final or ``timeout`` seconds passed (for tests and the CLI)."""
@@ -207,10 +232,8 @@ class JobManager:
             with self._lock:
                 for job in list(self._jobs.values()):
                     self._remove(job)
-            try:
+            with contextlib.suppress(OSError):
                 self.root.rmdir()  # only when empty: the folder may be the user's
-            except OSError:
-                pass
 
     # -- internals -------------------------------------------------------------
 

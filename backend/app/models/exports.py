@@ -29,7 +29,8 @@ class ExportCreate(_CamelModel):
         description="Scene document (shared/schema), solved before sampling."
     )
     format: FormatName = Field(
-        description="npz, fga (Unreal), vf (Unity), vdb (OpenVDB), vti (VTK); csv/json: particle point list; obj/ply: streamlines as guide curves."
+        description="npz, fga (Unreal), vf (Unity), vdb (OpenVDB), vti (VTK); "
+        "csv/json: particle point list; obj/ply: streamlines as guide curves."
     )
     resolution: list[int] | None = Field(
         default=None,

@@ -1,4 +1,4 @@
-"""Bodies of ``/api/fields``: an imported velocity grid's preview, and images shared with projections."""
+"""Bodies of ``/api/fields``: an imported velocity grid's preview, and images of its slices."""
 
 from typing import Literal
 
@@ -6,6 +6,8 @@ from pydantic import BaseModel, ConfigDict, Field
 from pydantic.alias_generators import to_camel
 
 AxisName = Literal["x", "y", "z"]
+#: The field file formats ``/api/fields`` and ``/api/projections`` read.
+FieldFormat = Literal["npz", "vti", "vdb", "fga", "vf"]
 
 
 class _CamelModel(BaseModel):
@@ -53,7 +55,8 @@ class SlicePublic(_CamelModel):
         description="Finite-difference div u on the slice (signed)."
     )
     streamlines: list[SliceLinePublic] = Field(
-        description="Traced on the grid by (tri)linear interpolation; 3D: of the in-plane velocity on the slice."
+        description="Traced on the grid by (tri)linear interpolation; "
+        "3D: of the in-plane velocity on the slice."
     )
 
 

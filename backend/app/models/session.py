@@ -1,4 +1,4 @@
-"""Messages of the live session ``/api/session`` (JSON Schema: ``shared/schema/session.schema.json``).
+"""Messages of the live session ``/api/session`` (``shared/schema/session.schema.json``).
 
 The client sends :class:`SceneMessage`; the server answers with the dicts built by
 the helpers below (``solve``, ``done``, ``error``) and binary batches
@@ -25,7 +25,8 @@ class SessionSettings(_CamelModel):
     max_lines: int | None = Field(
         default=None,
         ge=1,
-        description=f"Most lines of the full pass; default {DEFAULT_MAX_LINES} or the server's limit if lower.",
+        description=f"Most lines of the full pass; default {DEFAULT_MAX_LINES} "
+        "or the server's limit if lower.",
     )
     density: float = Field(
         default=24.0, ge=2.0, le=400.0, description="2D line separation = extent / density."
@@ -38,7 +39,10 @@ class SessionSettings(_CamelModel):
 
 
 class SceneMessage(_CamelModel):
-    """``{"type": "scene", "revision", "scene", "settings"?, "interactive"?}``: trace this scene now."""
+    """Trace this scene now.
+
+    ``{"type": "scene", "revision", "scene", "settings"?, "interactive"?}``
+    """
 
     type: Literal["scene"]
     revision: int = Field(ge=0, le=REVISION_MAX)
@@ -47,9 +51,10 @@ class SceneMessage(_CamelModel):
     interactive: bool = Field(
         default=False,
         strict=True,
-        description="One step of a gesture in progress (a drag): newer revisions are coming. The server "
-        "sends the solve and the coarse pass at once and holds the full pass back a moment after the coarse "
-        "batch, skipping it when a newer revision arrives meanwhile (no coarse batch: nothing held).",
+        description="One step of a gesture in progress (a drag): newer revisions are coming. "
+        "The server sends the solve and the coarse pass at once and holds the full pass back a "
+        "moment after the coarse batch, skipping it when a newer revision arrives meanwhile "
+        "(no coarse batch: nothing held).",
     )
 
 
@@ -61,7 +66,10 @@ def solve_message(revision: int, particles: list, report: dict) -> dict:
 def done_message(
     revision: int, *, lines: int, coarse_lines: int, batches: int, elapsed_ms: float, dropped: int
 ) -> dict:
-    """The end of a revision: full-pass line count, batches sent, time since receipt, revisions dropped so far."""
+    """The end of a revision.
+
+    Full-pass line count, batches sent, time since receipt, revisions dropped so far.
+    """
     return {
         "type": "done",
         "revision": revision,

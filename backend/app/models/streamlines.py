@@ -31,13 +31,14 @@ class StreamlinesRequest(_CamelModel):
     max_lines: int | None = Field(
         default=None,
         ge=1,
-        description=f"Most lines to trace; default {DEFAULT_MAX_LINES} (or the server's limit if lower).",
+        description=f"Most lines to trace; default {DEFAULT_MAX_LINES} "
+        "(or the server's limit if lower).",
     )
     seed: int = Field(default=0, ge=0, description="Seed for the placement of line seeds.")
     field: Literal["exact", "grid"] = Field(
         default="exact",
-        description='What the lines follow: "exact" particle sums, or "grid": the B-spline grid sample the live '
-        "session's full pass traces (faster; see shared/schema/session-binary.md).",
+        description='What the lines follow: "exact" particle sums, or "grid": the B-spline grid '
+        "sample the live session's full pass traces (faster; see shared/schema/session-binary.md).",
     )
 
 

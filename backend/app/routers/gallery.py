@@ -4,11 +4,11 @@ from typing import Annotated, Any
 
 from fastapi import APIRouter, Path, Request, Response, status
 
-from app.deps import SettingsDep
-from app.errors import ApiError
-from app.gallery_catalog import THUMBNAILS, GalleryEntry, load_gallery
+from app.core.dependencies import SettingsDep
 from app.models.errors import ErrorPublic
 from app.models.presets import GalleryItemPublic, GalleryPublic, GalleryScenePublic
+from app.services import gallery
+from app.services.gallery import GalleryEntry
 
 router = APIRouter(prefix="/gallery", tags=["gallery"])
 
@@ -36,19 +36,11 @@ def _item_fields(entry: GalleryEntry) -> dict[str, Any]:
     }
 
 
-def _find(settings: SettingsDep, slug: str) -> GalleryEntry:
-    for entry in load_gallery(settings.examples_dir):
-        if entry.slug == slug:
-            return entry
-    raise ApiError(status.HTTP_404_NOT_FOUND, "", f"no built-in preset named {slug!r}")
-
-
 @router.get("", response_model=GalleryPublic, summary="List the built-in presets")
 def list_gallery(settings: SettingsDep) -> GalleryPublic:
     """Name, description, dimension and tags of every built-in preset, sorted by name."""
-    return GalleryPublic(
-        items=[GalleryItemPublic(**_item_fields(e)) for e in load_gallery(settings.examples_dir)]
-    )
+    entries = gallery.load_gallery(settings.examples_dir)
+    return GalleryPublic(items=[GalleryItemPublic(**_item_fields(e)) for e in entries])
 
 
 @router.get(
@@ -59,7 +51,7 @@ def list_gallery(settings: SettingsDep) -> GalleryPublic:
 )
 def read_gallery_scene(slug: Slug, settings: SettingsDep) -> GalleryScenePublic:
     """A built-in preset with its scene document (current schemaVersion)."""
-    entry = _find(settings, slug)
+    entry = gallery.find(settings.examples_dir, slug)
     return GalleryScenePublic(**_item_fields(entry), scene=entry.document)
 
 
@@ -74,9 +66,9 @@ def read_gallery_scene(slug: Slug, settings: SettingsDep) -> GalleryScenePublic:
 )
 def read_gallery_thumbnail(slug: Slug, settings: SettingsDep, request: Request) -> Response:
     """A small PNG of the field's streamlines (3D scenes seen from +z), rendered once and cached."""
-    entry = _find(settings, slug)
+    entry = gallery.find(settings.examples_dir, slug)
     etag = f'"{entry.digest}"'
     headers = {"ETag": etag, "Cache-Control": "public, max-age=3600"}
     if request.headers.get("if-none-match") == etag:
         return Response(status_code=status.HTTP_304_NOT_MODIFIED, headers=headers)
-    return Response(THUMBNAILS.get(entry), media_type="image/png", headers=headers)
+    return Response(gallery.thumbnail(entry), media_type="image/png", headers=headers)

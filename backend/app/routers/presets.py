@@ -6,17 +6,15 @@ pointer of the first problem) and migrated to the current ``schemaVersion`` on t
 way out.
 """
 
-import re
-from collections.abc import Callable, Coroutine
 from typing import Annotated, Any, Literal
 
 from fastapi import APIRouter, Path, Query, Request, Response, status
 from fastapi.responses import HTMLResponse
-from fastapi.routing import APIRoute
 
-from app.deps import SettingsDep
-from app.errors import ApiError, error_response
-from app.frontend import NOT_BUILT_HTML
+from app.core.dependencies import SettingsDep, StoreDep, store_for, store_lifespan
+from app.core.errors import error_response
+from app.core.frontend import editor_page
+from app.core.limited_body import body_limited_route
 from app.models.errors import ErrorPublic
 from app.models.presets import (
     PresetCreate,
@@ -30,28 +28,13 @@ from app.models.presets import (
     PresetVersionPublic,
     PresetVersionSummaryPublic,
 )
-from app.preset_content import (
-    check_scene,
-    check_tags,
-    check_text,
-    decode_thumbnail,
-    load_scene,
-    request_body_limit,
-)
-from app.settings import Settings
-from app.store import (
-    PresetNotFound,
-    PresetRecord,
-    PresetRepository,
-    VersionNotFound,
-    VersionRecord,
-    VersionSummary,
-)
-from app.store_deps import StoreDep, app_settings, store_for, store_lifespan
+from app.services import presets
+from app.services.preset_content import request_body_limit
+from app.services.presets import ID_PATTERN, OpenedPreset
+from app.store import PresetRecord, VersionSummary
 
 SHARE_PREFIX = "/p"
 PRESETS_PREFIX = "/api/presets"
-ID_PATTERN = r"^[A-Za-z0-9_-]{1,40}$"
 NOT_FOUND_HTML = (
     "<!doctype html><title>Preset not found - Jetfield</title>"
     "<p>No preset is shared at this link. It may have been deleted.</p>"
@@ -60,36 +43,6 @@ NOT_FOUND_HTML = (
 
 PresetId = Annotated[str, Path(pattern=ID_PATTERN, description="The preset's share id.")]
 VersionNumber = Annotated[int, Path(ge=1, description="Version number, from 1.")]
-
-
-class _LimitedBodyRoute(APIRoute):
-    """A route that refuses bodies over :func:`request_body_limit` with 413 before parsing them."""
-
-    def get_route_handler(self) -> Callable[[Request], Coroutine[Any, Any, Response]]:
-        handler = super().get_route_handler()
-
-        async def limited(request: Request) -> Response:
-            if request.method not in ("POST", "PUT", "PATCH"):
-                return await handler(request)
-            limit = request_body_limit(app_settings(request.app))
-            too_large = f"the request body may be at most {limit} bytes"
-            declared = request.headers.get("content-length", "")
-            if declared.isdigit() and int(declared) > limit:
-                return error_response(status.HTTP_413_REQUEST_ENTITY_TOO_LARGE, "", too_large)
-            body = bytearray()
-            async for chunk in request.stream():
-                body += chunk
-                if len(body) > limit:
-                    return error_response(status.HTTP_413_REQUEST_ENTITY_TOO_LARGE, "", too_large)
-            data = bytes(body)
-
-            async def receive() -> dict[str, Any]:
-                return {"type": "http.request", "body": data, "more_body": False}
-
-            return await handler(Request(request.scope, receive))
-
-        return limited
-
 
 _ERRORS: dict[int | str, dict[str, Any]] = {
     status.HTTP_404_NOT_FOUND: {"model": ErrorPublic, "description": "No such preset or version."},
@@ -114,7 +67,10 @@ _READ_ERRORS = {
 }
 
 router = APIRouter(
-    prefix="/presets", tags=["presets"], route_class=_LimitedBodyRoute, lifespan=store_lifespan
+    prefix="/presets",
+    tags=["presets"],
+    route_class=body_limited_route(request_body_limit),
+    lifespan=store_lifespan,
 )
 share_router = APIRouter(prefix=SHARE_PREFIX, include_in_schema=False)
 
@@ -163,8 +119,8 @@ def _version_summary(summary: VersionSummary) -> PresetVersionSummaryPublic:
     )
 
 
-def _preset_public(preset: PresetRecord, version: VersionRecord) -> PresetPublic:
-    loaded = load_scene(version.scene_json, version.schema_version)
+def _preset_public(opened: OpenedPreset) -> PresetPublic:
+    preset, version = opened.preset, opened.version
     return PresetPublic(
         **_summary_fields(preset),
         version=PresetVersionPublic(
@@ -175,35 +131,10 @@ def _preset_public(preset: PresetRecord, version: VersionRecord) -> PresetPublic
             thumbnail_url=_thumbnail_url(preset.id, version.version)
             if version.thumbnail is not None
             else None,
-            scene=loaded.document,
-            migrated_from=loaded.migrated_from,
+            scene=opened.scene.document,
+            migrated_from=opened.scene.migrated_from,
         ),
     )
-
-
-def _not_found(exc: LookupError) -> ApiError:
-    return ApiError(status.HTTP_404_NOT_FOUND, "", str(exc))
-
-
-def _read_version(
-    store: PresetRepository, preset_id: str, version: int | None
-) -> tuple[PresetRecord, VersionRecord]:
-    try:
-        return store.get_version(preset_id, version)
-    except (PresetNotFound, VersionNotFound) as exc:
-        raise _not_found(exc) from exc
-
-
-def _check_metadata(settings: Settings, **fields: str | None) -> None:
-    limits = {
-        "name": (settings.max_name_length, False),
-        "author": (settings.max_name_length, True),
-        "description": (settings.max_description_length, True),
-    }
-    for key, value in fields.items():
-        if value is not None:
-            limit, blank_ok = limits[key]
-            check_text(value, limit, f"/{key}", key, blank_ok=blank_ok)
 
 
 # --------------------------------------------------------------------------- routes
@@ -218,20 +149,17 @@ def _check_metadata(settings: Settings, **fields: str | None) -> None:
 )
 def create_preset(body: PresetCreate, store: StoreDep, settings: SettingsDep) -> PresetPublic:
     """Save a scene as a new preset (version 1); the answer holds its share id and URL."""
-    _check_metadata(settings, name=body.name, author=body.author, description=body.description)
-    tags = check_tags(body.tags)
-    thumbnail = decode_thumbnail(body.thumbnail, settings)
-    scene = check_scene(body.scene, settings)
-    preset = store.create(
-        body.name,
-        scene.json_text,
-        scene.schema_version,
+    opened = presets.create(
+        store,
+        settings,
+        name=body.name,
         description=body.description,
         author=body.author,
-        tags=tags,
-        thumbnail=thumbnail,
+        tags=body.tags,
+        scene=body.scene,
+        thumbnail=body.thumbnail,
     )
-    return _preset_public(*_read_version(store, preset.id, 1))
+    return _preset_public(opened)
 
 
 @router.get(
@@ -253,9 +181,10 @@ def list_presets(
     offset: Annotated[int, Query(ge=0, description="Presets to skip.")] = 0,
 ) -> PresetPagePublic:
     """Presets whose name contains ``q`` and that carry ``tag``, newest first by default."""
-    page = store.search(
+    page = presets.search(
+        store,
         query=q,
-        tag=tag.strip().lower() if tag is not None else None,
+        tag=tag,
         sort=sort,
         descending=order == "desc",
         limit=limit,
@@ -274,7 +203,7 @@ def list_presets(
 )
 def read_preset(preset_id: PresetId, store: StoreDep) -> PresetPublic:
     """The preset with its latest version."""
-    return _preset_public(*_read_version(store, preset_id, None))
+    return _preset_public(presets.open_version(store, preset_id, None))
 
 
 @router.patch(
@@ -287,12 +216,9 @@ def update_preset(
     preset_id: PresetId, body: PresetUpdate, store: StoreDep, settings: SettingsDep
 ) -> PresetSummaryPublic:
     """Change the metadata; versions are untouched (a rename is not a new version)."""
-    _check_metadata(settings, name=body.name, description=body.description)
-    tags = check_tags(body.tags) if body.tags is not None else None
-    try:
-        preset = store.update(preset_id, name=body.name, description=body.description, tags=tags)
-    except PresetNotFound as exc:
-        raise _not_found(exc) from exc
+    preset = presets.update(
+        store, settings, preset_id, name=body.name, description=body.description, tags=body.tags
+    )
     return _summary(preset)
 
 
@@ -304,10 +230,7 @@ def update_preset(
 )
 def delete_preset(preset_id: PresetId, store: StoreDep) -> Response:
     """Delete the preset and all its versions; its share link stops working."""
-    try:
-        store.delete(preset_id)
-    except PresetNotFound as exc:
-        raise _not_found(exc) from exc
+    presets.delete(store, preset_id)
     return Response(status_code=status.HTTP_204_NO_CONTENT)
 
 
@@ -323,18 +246,10 @@ def duplicate_preset(
 ) -> PresetPublic:
     """Copy one version (default: the latest) into a new preset with a new share id."""
     body = body or PresetDuplicate()
-    try:
-        source = store.get(preset_id)
-        name = (
-            body.name
-            if body.name is not None
-            else f"{source.name} (copy)"[: settings.max_name_length]
-        )
-        _check_metadata(settings, name=name, author=body.author)
-        copy = store.duplicate(preset_id, name=name, version=body.version, author=body.author)
-    except (PresetNotFound, VersionNotFound) as exc:
-        raise _not_found(exc) from exc
-    return _preset_public(*_read_version(store, copy.id, 1))
+    opened = presets.duplicate(
+        store, settings, preset_id, name=body.name, version=body.version, author=body.author
+    )
+    return _preset_public(opened)
 
 
 @router.get(
@@ -345,10 +260,7 @@ def duplicate_preset(
 )
 def list_versions(preset_id: PresetId, store: StoreDep) -> PresetVersionListPublic:
     """Every saved version, oldest first."""
-    try:
-        versions = store.list_versions(preset_id)
-    except PresetNotFound as exc:
-        raise _not_found(exc) from exc
+    versions = presets.versions(store, preset_id)
     return PresetVersionListPublic(items=[_version_summary(v) for v in versions])
 
 
@@ -363,15 +275,10 @@ def create_version(
     preset_id: PresetId, body: PresetVersionCreate, store: StoreDep, settings: SettingsDep
 ) -> PresetPublic:
     """Save the scene as the preset's next version; earlier versions are kept."""
-    thumbnail = decode_thumbnail(body.thumbnail, settings)
-    scene = check_scene(body.scene, settings)
-    try:
-        saved = store.add_version(
-            preset_id, scene.json_text, scene.schema_version, thumbnail=thumbnail
-        )
-    except PresetNotFound as exc:
-        raise _not_found(exc) from exc
-    return _preset_public(*_read_version(store, preset_id, saved.version))
+    opened = presets.add_version(
+        store, settings, preset_id, scene=body.scene, thumbnail=body.thumbnail
+    )
+    return _preset_public(opened)
 
 
 @router.get(
@@ -382,7 +289,7 @@ def create_version(
 )
 def read_version(preset_id: PresetId, version: VersionNumber, store: StoreDep) -> PresetPublic:
     """The preset with the given version's scene."""
-    return _preset_public(*_read_version(store, preset_id, version))
+    return _preset_public(presets.open_version(store, preset_id, version))
 
 
 _PNG_RESPONSE: dict[int | str, dict[str, Any]] = {
@@ -394,14 +301,8 @@ _PNG_RESPONSE: dict[int | str, dict[str, Any]] = {
 }
 
 
-def _png(preset_id: str, version: VersionRecord, cache: str) -> Response:
-    if version.thumbnail is None:
-        raise ApiError(
-            status.HTTP_404_NOT_FOUND,
-            "",
-            f"version {version.version} of preset {preset_id!r} has no thumbnail",
-        )
-    return Response(version.thumbnail, media_type="image/png", headers={"Cache-Control": cache})
+def _png(image: bytes, cache: str) -> Response:
+    return Response(image, media_type="image/png", headers={"Cache-Control": cache})
 
 
 @router.get(
@@ -412,8 +313,7 @@ def _png(preset_id: str, version: VersionRecord, cache: str) -> Response:
 )
 def read_thumbnail(preset_id: PresetId, store: StoreDep) -> Response:
     """The latest version's PNG thumbnail."""
-    _, version = _read_version(store, preset_id, None)
-    return _png(preset_id, version, "no-cache")
+    return _png(presets.thumbnail(store, preset_id, None), "no-cache")
 
 
 @router.get(
@@ -426,8 +326,8 @@ def read_version_thumbnail(
     preset_id: PresetId, version: VersionNumber, store: StoreDep
 ) -> Response:
     """A version's PNG thumbnail (versions never change, so it may be cached for good)."""
-    _, record = _read_version(store, preset_id, version)
-    return _png(preset_id, record, "public, max-age=31536000, immutable")
+    image = presets.thumbnail(store, preset_id, version)
+    return _png(image, "public, max-age=31536000, immutable")
 
 
 # --------------------------------------------------------------------------- share links
@@ -446,21 +346,11 @@ def open_share_link(
     404 (an HTML page for browsers, the JSON error otherwise) when the preset or the
     version does not exist.
     """
-    message = None
-    if re.fullmatch(ID_PATTERN, preset_id) is None:
-        message = f"no preset with id {preset_id!r}"
-    elif v is not None and v < 1:
-        message = f"version must be >= 1, got {v}"
-    else:
-        try:
-            store_for(request.app, settings).get_version(preset_id, v)
-        except (PresetNotFound, VersionNotFound) as exc:
-            message = str(exc)
-    if message is not None:
+    problem = presets.share_link_problem(
+        lambda: store_for(request.app, settings), preset_id, version=v
+    )
+    if problem is not None:
         if _wants_html(request):
             return HTMLResponse(NOT_FOUND_HTML, status_code=status.HTTP_404_NOT_FOUND)
-        return error_response(status.HTTP_404_NOT_FOUND, "", message)
-    index = settings.frontend_dist / "index.html"
-    if not index.is_file():
-        return HTMLResponse(NOT_BUILT_HTML.format(dist=settings.frontend_dist), status_code=503)
-    return HTMLResponse(index.read_text(encoding="utf-8"), headers={"Cache-Control": "no-cache"})
+        return error_response(status.HTTP_404_NOT_FOUND, "", problem)
+    return editor_page(settings.frontend_dist)

@@ -6,7 +6,7 @@ Protocol: ``shared/schema/session.schema.json`` (JSON messages) and
 
 from fastapi import APIRouter, WebSocket
 
-from app.deps import SettingsDep
+from app.core.dependencies import SettingsDep
 from app.session.connection import SessionConnection
 
 router = APIRouter(tags=["session"])
@@ -14,5 +14,5 @@ router = APIRouter(tags=["session"])
 
 @router.websocket("/session")
 async def session(websocket: WebSocket, settings: SettingsDep) -> None:
-    """Send ``{"type": "scene", "revision", "scene", "settings"?}``; receive solve, batches, done."""
+    """Send ``{"type": "scene", "revision", "scene", "settings"?}``; get solve, batches, done."""
     await SessionConnection(websocket, settings).serve()

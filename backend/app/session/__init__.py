@@ -1,1 +1,1 @@
-"""The live editing session (``/api/session``): binary batches, per-revision jobs, the connection."""
+"""The live editing session (``/api/session``): the connection, per-revision jobs, batches."""

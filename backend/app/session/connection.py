@@ -25,6 +25,7 @@ import asyncio
 import json
 import threading
 import time
+from collections.abc import Callable
 from typing import Any
 
 import anyio
@@ -33,28 +34,28 @@ from fastapi import WebSocket
 from pydantic import ValidationError
 from starlette.websockets import WebSocketDisconnect
 
-from app.errors import json_pointer
-from app.limits import particle_count_problem
+from app.core.errors import json_pointer
+from app.core.limits import particle_count_problem
+from app.core.settings import Settings
 from app.models.session import REVISION_MAX, SceneMessage, error_message
 from app.models.streamlines import DEFAULT_MAX_LINES
 from app.session.job import Job
 from app.session.solve_text import SolveTextEncoder
-from app.settings import Settings
-from jetsolve.trace.scene_lines import PreviewSettings
+from jetsolve import PreviewSettings
 
 INVALID_JSON = "message is not valid JSON"
 NOT_AN_OBJECT = "message must be a JSON object"
 BINARY_REFUSED = "binary messages are not accepted; send JSON text"
 NON_FINITE = "the result holds a non-finite number (NaN or infinity)"
-#: The field the full pass follows: the interpolated grid (``jetsolve.trace.scene_lines`` module notes).
+#: The field the full pass follows: the B-spline grid sample (faster than the exact sums).
 SESSION_FIELD = "grid"
 #: Longest wait of a job for its first batch to be sent (a stalled client must not stall the job).
 FLUSH_TIMEOUT_S = 0.25
-#: How long an interactive revision's full pass waits for a newer revision after its coarse batch.
-#: A paced client sends the next drag step as the coarse batch arrives (a few ms later), and a
-#: pointer that stops gets its full set this much later.  bench/README.md, "Dragging in the
-#: browser" (3D tornado drag, with the readout pacing of the same session): the server's share
-#: of a core 60-70 % -> 36-45 %, revisions shown in 4 s 35-46 -> 76-134.
+#: How long an interactive revision's full pass waits for a newer revision after its coarse
+#: batch. A paced client sends the next drag step as the coarse batch arrives (a few ms later),
+#: and a pointer that stops gets its full set this much later. Skipping the full passes a drag
+#: would cancel anyway roughly halves the server's share of a core and doubles the revisions
+#: shown (bench/README.md, "Dragging in the browser").
 INTERACTIVE_HOLD_S = 0.1
 
 
@@ -69,7 +70,7 @@ class SessionError(Exception):
 
 
 def _revision_of(raw: Any) -> int | None:
-    """The message's revision when it is a usable one (an integer in [0, 2**32 - 1]), else None."""
+    """The message's revision when usable (an integer in [0, 2**32 - 1]), else None."""
     value = raw.get("revision") if isinstance(raw, dict) else None
     usable = isinstance(value, int) and not isinstance(value, bool) and 0 <= value <= REVISION_MAX
     return value if usable else None
@@ -85,9 +86,16 @@ def _validation_error(exc: ValidationError, revision: int | None) -> SessionErro
 class SessionConnection:
     """State of one session; :meth:`serve` runs it until the client disconnects."""
 
-    def __init__(self, websocket: WebSocket, settings: Settings) -> None:
+    def __init__(
+        self,
+        websocket: WebSocket,
+        settings: Settings,
+        clock: Callable[[], float] = time.perf_counter,
+    ) -> None:
         self.websocket = websocket
         self.settings = settings
+        self.clock = clock
+        """Seconds of a monotonic clock: a revision's ``elapsedMs`` runs from its receipt."""
         self.latest = -1
         self.dropped = 0
         self.pending: Job | None = None
@@ -128,7 +136,7 @@ class SessionConnection:
                 self._post(None, error_message(exc.revision, exc.path, exc.message))
 
     def _accept(self, text: str | None, data: bytes | None) -> None:
-        received = time.perf_counter()
+        received = self.clock()
         if text is None:
             raise SessionError(None, "", BINARY_REFUSED if data is not None else INVALID_JSON)
         size = len(text.encode("utf-8"))
@@ -212,6 +220,7 @@ class SessionConnection:
             coarse_count=coarse,
             batch_size=limits.session_batch_size,
             received=received,
+            clock=self.clock,
             dropped=lambda: self.dropped,
             flush=self._flush_threadsafe,
             encode_solve=self.solve_text.encode,
@@ -219,7 +228,7 @@ class SessionConnection:
         )
 
     def _submit(self, job: Job) -> None:
-        """Make ``job`` the next to run: the waiting one is dropped, the running one told to stop."""
+        """Make ``job`` the next to run: the waiting one is dropped, the running one stopped."""
         self._supersede(job.revision)
         self.pending = job
         self.wakeup.set()
@@ -290,7 +299,7 @@ class SessionConnection:
 
 
 def _parse(text: str) -> Any:
-    """The message's value: orjson (a 3D edit of 200 1-jets: 76 kB in 0.4 ms, json takes 2.2 ms).
+    """The message's value, read by orjson (several times faster than json on a big edit).
 
     What orjson refuses, json may still read (NaN and Infinity literals, integers past 64
     bits): those messages get json's value, so the scene checks name the offending path.

@@ -10,33 +10,36 @@ integrator, between chunks of steps), so a newer revision stops it quickly.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from app.errors import INTERNAL_ERROR_MESSAGE
+from app.core.errors import INTERNAL_ERROR_MESSAGE
 from app.models.session import done_message, error_message, solve_message
 from app.session.binary import encode_batch
-from jetsolve.errors import SceneError
-from jetsolve.field._pair_sums import kernel_threads
-from jetsolve.scene.document import parse_scene
-from jetsolve.scene.pipeline import solve_scene
-from jetsolve.trace.scene_lines import PreviewSettings, iter_progressive_batches
+from jetsolve import (
+    PreviewSettings,
+    SceneError,
+    iter_progressive_batches,
+    kernel_threads,
+    parse_scene,
+    solve_scene,
+)
 
 logger = logging.getLogger("app.session")
 
-#: numba threads of a revision's kernels, by scene dimension (None: all).  2D work is
-#: sequential (evenly spaced lines are placed one after another) but for small parallel
-#: kernels (grid build, coarse pass), and those wait for a second core that the event loop
-#: and the browser share.  2D done, median of 150 edits (bench_session.py, runs alternated,
-#: 2026-12-21): 43.1 and 50.9 ms on one thread against 46.1 and 55.4 ms on two.  3D traces
-#: its lines in parallel.
+#: numba threads of a revision's kernels, by scene dimension (None: all). 2D work is sequential
+#: (evenly spaced lines are placed one after another) but for small parallel kernels (grid
+#: build, coarse pass), and those wait for a second core that the event loop and the browser
+#: share: one thread finishes a 2D revision sooner (bench/bench_session.py). 3D traces its
+#: lines in parallel.
 KERNEL_THREADS = {2: 1, 3: None}
 
 Emit = Callable[[int, object], None]
-"""``emit(revision, payload)``: payload is a JSON-ready dict, JSON text (str) or the bytes of a batch."""
+"""``emit(revision, payload)``: a JSON-ready dict, JSON text (str) or the bytes of a batch."""
 
 
 @dataclass
@@ -44,8 +47,8 @@ class Job:
     """The work for one revision.
 
     ``doc`` is the scene document as received; ``max_particles`` bounds the particles
-    it expands to (elements included); ``received`` is the ``time.perf_counter()`` of
-    the message's arrival.
+    it expands to (elements included); ``received`` is the ``clock()`` of the message's
+    arrival, and ``done`` reports the time from then (``elapsedMs``).
     ``dropped`` returns the session's count of dropped revisions when ``done`` is sent.
     """
 
@@ -57,6 +60,7 @@ class Job:
     batch_size: int
     received: float
     dropped: Callable[[], int]
+    clock: Callable[[], float] = time.perf_counter
     flush: Callable[[], None] | None = None
     """Blocks until everything emitted so far was handed to the socket (or a short timeout).
 
@@ -101,10 +105,9 @@ class Job:
         particles = solution.to_document()["particles"]
         solved: object = solve_message(self.revision, particles, solution.report())
         if self.encode_solve is not None:
-            try:
+            # on a non-finite number the dict stays: the sender answers it with an error message
+            with contextlib.suppress(ValueError):
                 solved = self.encode_solve(solved)
-            except ValueError:
-                pass  # the sender answers a non-finite number with an error message
         emit(self.revision, solved)
         dim = solution.scene.dim
         counts = {"coarse": 0, "full": 0}
@@ -140,7 +143,7 @@ class Job:
                 return  # superseded while held: the full pass never starts
         if stopped():
             return
-        elapsed = 1000.0 * (time.perf_counter() - self.received)
+        elapsed = 1000.0 * (self.clock() - self.received)
         emit(
             self.revision,
             done_message(

@@ -1,8 +1,8 @@
 """JSON text of the session's ``solve`` message, reusing the text of particles that did not change.
 
 A drag moves one particle per edit, yet every ``solve`` message lists them all, and
-``json.dumps`` spends ~2 us per float on the benchmark machine (a 200-particle 3D
-message holds 3000 floats: 4 to 7 ms, on the way to the first batch).
+``json.dumps`` spends microseconds per float, and a 200-particle 3D message holds 3000
+floats: milliseconds on the way to the first batch.
 :class:`SolveTextEncoder` keeps the text of each particle of the previous message,
 keyed by its values, and encodes only the particles it has not seen.
 
@@ -21,7 +21,7 @@ SOLVE_KEYS = ("type", "revision", "particles", "report")
 
 
 def _key(particle: dict) -> tuple:
-    """Hashable value of a solved particle: its keys, then its values with lists turned into tuples."""
+    """Hashable value of a solved particle: its keys, then its values (lists as tuples)."""
     out = [tuple(particle)]
     for value in particle.values():
         if type(value) is list:

@@ -25,7 +25,7 @@ from pathlib import Path
 from sqlalchemy import Engine, create_engine, event
 from sqlalchemy.engine import make_url
 
-from app.settings import REPO_ROOT
+from app.core.settings import REPO_ROOT
 
 DEFAULT_DATABASE_PATH = REPO_ROOT / "data" / "jetfield.sqlite3"
 """Where the store lives when ``DATABASE_URL`` is not set."""

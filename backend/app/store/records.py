@@ -1,10 +1,16 @@
-"""What the repository returns: frozen records, and its lookup errors."""
+"""What the repository returns: frozen records, and its lookup errors.
+
+The lookup errors are :class:`app.core.errors.NotFound`: a route that meets one answers 404
+with its message, with no mapping of its own.
+"""
 
 from dataclasses import dataclass
 from datetime import datetime
 
+from app.core.errors import NotFound
 
-class PresetNotFound(LookupError):
+
+class PresetNotFound(NotFound, LookupError):
     """No preset has this id."""
 
     def __init__(self, preset_id: str) -> None:
@@ -12,7 +18,7 @@ class PresetNotFound(LookupError):
         self.preset_id = preset_id
 
 
-class VersionNotFound(LookupError):
+class VersionNotFound(NotFound, LookupError):
     """The preset exists but has no such version."""
 
     def __init__(self, preset_id: str, version: int, latest: int) -> None:

@@ -385,7 +385,7 @@ class PresetRepository:
         limit: int = 20,
         offset: int = 0,
     ) -> PresetPage:
-        """One page of presets whose name contains ``query`` (case-insensitive) and that carry ``tag``.
+        """One page of presets whose name contains ``query`` (any case) and that carry ``tag``.
 
         Parameters
         ----------
@@ -467,7 +467,7 @@ def _record(row, tags: tuple[str, ...]) -> PresetRecord:
 
 
 def open_store(configured_url: str | None) -> PresetRepository:
-    """Open the store at ``configured_url`` (None: the default SQLite file), migrating it to head."""
+    """Open the store at ``configured_url`` (None: the default SQLite file), migrated to head."""
     engine = make_engine(database_url(configured_url))
     upgrade_schema(engine)
     return PresetRepository(engine)

@@ -6,10 +6,11 @@ from pathlib import Path
 import pytest
 from fastapi.testclient import TestClient
 
-from app.field_store import FieldStore, get_field_store
-from app.jobs import JobManager, get_job_manager
+from app.core.dependencies import get_field_cache, get_job_manager
+from app.core.settings import Settings, get_settings
+from app.field_cache import FieldCache
+from app.jobs import JobManager
 from app.main import create_app
-from app.settings import Settings, get_settings
 
 
 @pytest.fixture
@@ -71,18 +72,18 @@ def api(settings: Settings, jobs: JobManager) -> Iterator[TestClient]:
 
 
 @pytest.fixture
-def field_store(tmp_path: Path) -> Iterator[FieldStore]:
-    """The imported-field store of /api/fields, in the test's tmp dir (4 fields at most)."""
-    s = FieldStore(tmp_path / "fields", max_entries=4)
-    yield s
-    s.shutdown()
+def field_cache(tmp_path: Path) -> Iterator[FieldCache]:
+    """The imported-field cache of /api/fields, in the test's tmp dir (4 fields at most)."""
+    cache = FieldCache(tmp_path / "fields", max_entries=4)
+    yield cache
+    cache.shutdown()
 
 
 @pytest.fixture
-def fields_api(settings, jobs, field_store) -> Iterator[TestClient]:
-    """A client whose jobs and imported fields are the test's own (``jobs``, ``field_store``)."""
+def fields_api(settings, jobs, field_cache) -> Iterator[TestClient]:
+    """A client whose jobs and imported fields are the test's own (``jobs``, ``field_cache``)."""
     app = create_app(settings)
     app.dependency_overrides[get_job_manager] = lambda: jobs
-    app.dependency_overrides[get_field_store] = lambda: field_store
+    app.dependency_overrides[get_field_cache] = lambda: field_cache
     with TestClient(app) as client:
         yield client

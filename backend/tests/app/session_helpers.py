@@ -9,8 +9,8 @@ from jsonschema import Draft202012Validator
 from referencing import Registry, Resource
 from starlette.testclient import WebSocketTestSession
 
+from app.core.settings import REPO_ROOT
 from app.session.binary import DecodedBatch, decode_batch
-from app.settings import REPO_ROOT
 
 SCHEMA_DIR: Path = REPO_ROOT / "shared" / "schema"
 EXAMPLES: Path = SCHEMA_DIR / "examples" / "session"
@@ -58,7 +58,7 @@ class Received:
 def receive_until(
     ws: WebSocketTestSession, revision: int, into: Received | None = None
 ) -> Received:
-    """Read messages until ``done`` or ``error`` of ``revision`` (every message is schema-checked)."""
+    """Read messages until ``done`` or ``error`` of ``revision``; each is checked by the schema."""
     got = into if into is not None else Received()
     validator = session_validator()
     while True:

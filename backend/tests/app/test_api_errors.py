@@ -1,6 +1,6 @@
 import pytest
 
-from app.errors import json_pointer
+from app.core.errors import json_pointer
 
 
 @pytest.mark.parametrize(

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from app.routers import exports as exports_router
+from app.services import exports as exports_service
 from jetsolve.formats import read_field, vdb_status
 from jetsolve.formats import vdb as vdb_module
 from jetsolve.scene.pipeline import solve_scene
@@ -44,7 +45,7 @@ def test_formats_lists_formats_presets_and_vdb(api):
         presets["blender"]["axisMap"] == ["x", "-z", "y"]
         and presets["houdini"]["gridName"] == "vel"
     )
-    assert doc["jobThresholdVoxels"] == exports_router.JOB_THRESHOLD_VOXELS
+    assert doc["jobThresholdVoxels"] == exports_service.JOB_THRESHOLD_VOXELS
 
 
 def test_formats_says_why_vdb_is_unavailable(api, tmp_path, monkeypatch):
@@ -124,7 +125,7 @@ def test_streamlines_export_as_guide_curves(api, fmt):
 
 
 def test_big_export_is_a_job_with_progress_and_a_file(api, monkeypatch, tmp_path):
-    monkeypatch.setattr(exports_router, "JOB_THRESHOLD_VOXELS", 100)
+    monkeypatch.setattr(exports_service, "JOB_THRESHOLD_VOXELS", 100)
     r = export(api, format="vti", resolution=[12, 10, 8], vtiArrays=["speed"])
     assert r.status_code == 202
     job = r.json()
@@ -149,8 +150,8 @@ def test_big_export_is_a_job_with_progress_and_a_file(api, monkeypatch, tmp_path
 
 
 def test_cancel_a_running_export_job(api, jobs, monkeypatch):
-    monkeypatch.setattr(exports_router, "JOB_THRESHOLD_VOXELS", 100)
-    real = exports_router.export_field
+    monkeypatch.setattr(exports_service, "JOB_THRESHOLD_VOXELS", 100)
+    real = exports_service.export_field
 
     def slow(*args, progress, **kwargs):  # ~1 s of slabs: the cancel lands mid-run
         def tick(fraction):
@@ -159,7 +160,7 @@ def test_cancel_a_running_export_job(api, jobs, monkeypatch):
 
         return real(*args, progress=tick, **kwargs)
 
-    monkeypatch.setattr(exports_router, "export_field", slow)
+    monkeypatch.setattr(exports_service, "export_field", slow)
     job = export(api, format="npz", resolution=[200, 16, 16]).json()
     for _ in range(500):
         if jobs.get(job["id"]).progress > 0:

@@ -5,9 +5,7 @@ import io
 import numpy as np
 import pytest
 
-from jetsolve.field.jet_field import JetField
-from jetsolve.field.sampling import GridSpec, sample_velocity
-from jetsolve.scene.document import validate_scene
+from jetsolve import GridSpec, JetField, sample_velocity, validate_scene
 
 
 def _npz_bytes(velocity, lo, hi) -> bytes:

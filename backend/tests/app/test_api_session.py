@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 
+from app.core.settings import Settings
 from app.main import create_app
 from app.session.binary import decode_batch
 from app.session.connection import INTERACTIVE_HOLD_S, SESSION_FIELD
-from app.settings import Settings
 from jetsolve.trace.scene_lines import COARSE_MAX_STEPS, COARSE_STEPS, streamlines_for_scene
 
 from .session_helpers import Received, receive_until, scene_message

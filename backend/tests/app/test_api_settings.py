@@ -3,8 +3,8 @@ from pathlib import Path
 import pytest
 from fastapi.testclient import TestClient
 
+from app.core.settings import REPO_ROOT, Settings, get_settings
 from app.main import create_app
-from app.settings import REPO_ROOT, Settings, get_settings
 
 
 def test_defaults_serve_the_repo_frontend_on_localhost_8000(

@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 
-from app.errors import INTERNAL_ERROR_MESSAGE, INVALID_JSON_MESSAGE
+from app.core.errors import INTERNAL_ERROR_MESSAGE, INVALID_JSON_MESSAGE
+from app.core.settings import Settings
 from app.main import create_app
-from app.routers import streamlines as streamlines_router
-from app.settings import Settings
-from jetsolve.field.jet_field import JetField
+from app.services import streamlines as streamlines_service
+from jetsolve import JetField
 
 
 def _post(client: TestClient, body: dict):
@@ -129,7 +129,7 @@ def test_unexpected_failure_is_a_stable_500_without_traceback(
     def explode(*_args, **_kwargs):
         raise RuntimeError("secret internals at 0xdeadbeef")
 
-    monkeypatch.setattr(streamlines_router, "streamlines_for_scene", explode)
+    monkeypatch.setattr(streamlines_service, "streamlines_for_scene", explode)
     with TestClient(create_app(settings), raise_server_exceptions=False) as client:
         response = _post(client, {"scene": scene})
     assert response.status_code == 500
@@ -144,7 +144,7 @@ def test_numeric_work_runs_off_the_event_loop(
     import threading
 
     seen = {}
-    real = streamlines_router.streamlines_for_scene
+    real = streamlines_service.streamlines_for_scene
 
     def spy(*args, **kwargs):
         seen["thread"] = threading.current_thread().name
@@ -155,7 +155,7 @@ def test_numeric_work_runs_off_the_event_loop(
             seen["loop"] = False
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(streamlines_router, "streamlines_for_scene", spy)
+    monkeypatch.setattr(streamlines_service, "streamlines_for_scene", spy)
     assert _post(client, {"scene": scene, "maxLines": 3}).status_code == 200
     assert seen["loop"] is False
     assert seen["thread"] != threading.main_thread().name

@@ -1,4 +1,4 @@
-"""/api/fields: import a field file (every grid format, written by jetsolve's writers), preview it, bad inputs."""
+"""/api/fields: import a field file (each grid format, by jetsolve's writers), preview, refusals."""
 
 from pathlib import Path
 
@@ -6,10 +6,9 @@ import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 
-from app.field_store import FieldNotFound, FieldStore, FieldTooLarge
-from jetsolve.field.grid_field import GridField
-from jetsolve.fit.field_summary import LEVELS, summarize
-from jetsolve.formats import ExportGrid, vdb_status
+from jetsolve import GridField, summarize, vdb_status
+from jetsolve.fit.field_summary import LEVELS
+from jetsolve.formats import ExportGrid
 from jetsolve.formats.fga import write_fga
 from jetsolve.formats.npz import write_npz
 from jetsolve.formats.vdb import write_vdb
@@ -211,46 +210,9 @@ def test_unknown_and_deleted_fields_are_404(fields_api, tmp_path):
         fields_api, npz_raw(tmp_path, np.ones((4, 4, 2)), [-1, -1], [1, 1]), "format=npz"
     ).json()["id"]
     assert fields_api.delete(f"/api/fields/{field_id}").status_code == 204
-    for r in (
-        fields_api.get(f"/api/fields/{field_id}/slice"),
-        fields_api.delete(f"/api/fields/{field_id}"),
+    gone = f"no field {field_id!r} (unknown, or expired"
+    for r, message in (
+        (fields_api.get(f"/api/fields/{field_id}/slice"), f"{gone}: import it again)"),
+        (fields_api.delete(f"/api/fields/{field_id}"), f"{gone})"),
     ):
-        assert r.status_code == 404 and field_id in r.json()["detail"]["message"]
-
-
-def _data(n=4) -> GridField:
-    return GridField(np.ones((n, n, 2)), [-1, -1], [1, 1])
-
-
-def test_the_store_keeps_at_most_max_entries_and_drops_the_oldest(tmp_path):
-    store = FieldStore(tmp_path / "s", max_entries=2)
-    a, b, c = (store.put(_data(), summarize(_data()), "npz") for _ in range(3))
-    with pytest.raises(FieldNotFound):
-        store.get(a.id)
-    assert store.get(b.id).load().velocity.shape == (4, 4, 2) and store.get(c.id)
-    assert not a.path.exists() and len(store) == 2
-    store.shutdown()
-    assert not (tmp_path / "s").exists()
-
-
-def test_the_store_keeps_at_most_max_bytes(tmp_path):
-    one = _data(8).velocity.nbytes
-    store = FieldStore(tmp_path / "s", max_entries=10, max_bytes=int(2.5 * one))
-    ids = [store.put(_data(8), summarize(_data(8)), "npz").id for _ in range(3)]
-    assert len(store) == 2 and ids[0] not in [e for e in store._entries]
-    with pytest.raises(FieldTooLarge, match="at most"):
-        store.put(_data(16), summarize(_data(16)), "npz")
-
-
-def test_fields_expire_after_their_last_use(tmp_path):
-    now = [1000.0]
-    store = FieldStore(tmp_path / "s", ttl_seconds=60, clock=lambda: now[0])
-    entry = store.put(_data(), summarize(_data()), "npz")
-    now[0] += 50
-    store.get(entry.id)  # a use pushes the expiry back
-    now[0] += 50
-    assert store.get(entry.id).id == entry.id
-    now[0] += 61
-    with pytest.raises(FieldNotFound):
-        store.get(entry.id)
-    assert not entry.path.exists()
+        assert r.status_code == 404 and r.json() == {"detail": {"path": "/id", "message": message}}

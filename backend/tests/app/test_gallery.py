@@ -11,18 +11,18 @@ import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 
-from app import gallery_catalog
-from app.gallery_catalog import ThumbnailCache, load_gallery
+from app.core.settings import REPO_ROOT, Settings
 from app.main import create_app
-from app.png import BACKGROUND, THUMBNAIL_SIZE, encode_png, render_streamlines
-from app.settings import REPO_ROOT, Settings
+from app.services import gallery
+from app.services.gallery import ThumbnailCache, load_gallery
+from app.services.streamline_png import BACKGROUND, THUMBNAIL_SIZE, encode_png, render_streamlines
 
 EXAMPLES = REPO_ROOT / "examples"
 NEW_EXAMPLES = ("vortex-pair-2d", "ring-vortex-3d", "uniform-wind-2d", "shear-layer-2d")
 
 
 def decode_png(data: bytes) -> np.ndarray:
-    """(h, w, 3) uint8 pixels of an 8-bit RGB PNG whose rows all use filter 0 (what encode_png writes)."""
+    """(h, w, 3) uint8 pixels of an 8-bit RGB PNG, each row with filter 0 (as encode_png writes)."""
     assert data[:8] == b"\x89PNG\r\n\x1a\n"
     pos, idat, header = 8, b"", None
     while pos < len(data):
@@ -135,7 +135,7 @@ def test_thumbnails_are_rendered_once_per_file_content(
 ) -> None:
     calls: list[str] = []
     monkeypatch.setattr(
-        gallery_catalog, "render_thumbnail", lambda entry: calls.append(entry.slug) or b"png"
+        gallery, "render_thumbnail", lambda entry: calls.append(entry.slug) or b"png"
     )
     cache = ThumbnailCache()
     entry = next(e for e in load_gallery(examples_copy) if e.slug == "spin-2d")

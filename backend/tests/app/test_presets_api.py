@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 
+from app.core.settings import Settings
 from app.main import create_app
-from app.png import encode_png
-from app.settings import Settings
+from app.services.streamline_png import encode_png
 from jetsolve.scene import document as scene_module
 
 from .presets_helpers import database_url, make_scene, postgres_admin_url  # noqa: F401 (fixtures)

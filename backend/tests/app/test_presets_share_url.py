@@ -5,8 +5,8 @@ import json
 import re
 import zlib
 
-from app.settings import REPO_ROOT, Settings
-from jetsolve.scene.document import validate_scene
+from app.core.settings import REPO_ROOT, Settings
+from jetsolve import validate_scene
 
 SPEC = (REPO_ROOT / "shared" / "schema" / "share-url.md").read_text()
 PREFIX = "1."
@@ -38,9 +38,8 @@ def test_the_limits_are_stated_and_match_the_server() -> None:
     inflate_limit = int(
         re.search(r"\*\*([\d,]+) bytes\*\* of JSON", SPEC).group(1).replace(",", "")
     )
-    frontend = (REPO_ROOT / "frontend" / "src" / "dialogs" / "shareUrl.ts").read_text(
-        encoding="utf-8"
-    )
+    (decoder,) = (REPO_ROOT / "frontend" / "src").rglob("shareUrl.ts")  # wherever dialogs keep it
+    frontend = decoder.read_text(encoding="utf-8")
     assert f"MAX_INFLATED_BYTES = {inflate_limit:_}" in frontend
     # any link the decoder accepts can be saved as a preset
     assert inflate_limit <= Settings.model_fields["max_preset_bytes"].default

@@ -270,7 +270,7 @@ def test_sqlite_connections_get_wal_full_sync_and_foreign_keys(tmp_path: Path) -
 
 
 def test_settings_read_database_url_from_the_environment(monkeypatch: pytest.MonkeyPatch) -> None:
-    from app.settings import Settings
+    from app.core.settings import Settings
 
     monkeypatch.setenv("DATABASE_URL", "postgresql://team@db/jetfield")
     assert Settings().database_url == "postgresql://team@db/jetfield"

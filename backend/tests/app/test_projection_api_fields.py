@@ -1,4 +1,4 @@
-"""/api/projections of an imported field (?field=<id>): the job's report has the sweep and the error slice."""
+"""/api/projections of an imported field (?field=<id>): the report's sweep and error slice."""
 
 import json
 import math
@@ -7,11 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from jetsolve.field.jet_field import JetField
-from jetsolve.field.sampling import GridSpec, sample_velocity
+from jetsolve import GridSpec, JetField, sample_velocity, validate_scene
 from jetsolve.formats import ExportGrid
 from jetsolve.formats.npz import write_npz
-from jetsolve.scene.document import validate_scene
 
 
 def vortex_npz(tmp_path: Path, n=20) -> bytes:

@@ -1,4 +1,4 @@
-"""Serving the built frontend (``frontend/dist``) at ``/``."""
+"""Serving the built frontend (``frontend/dist``) at ``/``, and its page for other paths."""
 
 from pathlib import Path
 
@@ -33,6 +33,18 @@ class _FrontendMount(Mount):
         return super().matches(scope)
 
 
+def _not_built(dist: Path) -> HTMLResponse:
+    return HTMLResponse(NOT_BUILT_HTML.format(dist=dist), status_code=503)
+
+
+def editor_page(dist: Path) -> HTMLResponse:
+    """The editor's ``index.html`` (it reads what to open from its URL), or the 503 page."""
+    index = dist / "index.html"
+    if not index.is_file():
+        return _not_built(dist)
+    return HTMLResponse(index.read_text(encoding="utf-8"), headers={"Cache-Control": "no-cache"})
+
+
 def mount_frontend(app: FastAPI, dist: Path, api_prefix: str) -> None:
     """Serve ``dist`` at ``/`` (``index.html`` for ``/``), or a 503 page saying how to build it.
 
@@ -44,4 +56,4 @@ def mount_frontend(app: FastAPI, dist: Path, api_prefix: str) -> None:
 
     @app.get("/", include_in_schema=False)
     async def frontend_not_built() -> HTMLResponse:
-        return HTMLResponse(NOT_BUILT_HTML.format(dist=dist), status_code=503)
+        return _not_built(dist)

@@ -6,7 +6,7 @@ from pathlib import Path
 from pydantic import AliasChoices, Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
-REPO_ROOT = Path(__file__).resolve().parents[2]
+REPO_ROOT = Path(__file__).resolve().parents[3]
 """The checkout holding ``backend/`` and ``frontend/`` (the package is installed editable)."""
 
 
@@ -30,7 +30,9 @@ class Settings(BaseSettings):
     max_particles: int = Field(
         default=2000,
         ge=1,
-        description="Most constrained (solved) particles a scene may hold, generated ones included.",
+        description=(
+            "Most constrained (solved) particles a scene may hold, generated ones included."
+        ),
     )
     max_free_particles: int = Field(
         default=50_000,
@@ -55,13 +57,18 @@ class Settings(BaseSettings):
     database_url: str | None = Field(
         default=None,
         validation_alias=AliasChoices("DATABASE_URL", "JETFIELD_DATABASE_URL", "database_url"),
-        description="SQLAlchemy URL of the preset store; default SQLite at data/jetfield.sqlite3 in the checkout.",
+        description=(
+            "SQLAlchemy URL of the preset store; default SQLite at data/jetfield.sqlite3 "
+            "in the checkout."
+        ),
     )
     examples_dir: Path = REPO_ROOT / "examples"
     max_preset_bytes: int = Field(
         default=16_000_000,
         ge=1024,
-        description="Largest preset scene (compact JSON bytes; a fitted field is ~100 bytes a particle).",
+        description=(
+            "Largest preset scene (compact JSON bytes; a fitted field is ~100 bytes a particle)."
+        ),
     )
     max_name_length: int = Field(default=120, ge=1, description="Longest preset name (characters).")
     max_description_length: int = Field(

@@ -1,52 +1,46 @@
 """Imported fields kept for a while between the preview and the projection (``/api/fields``).
 
-An upload is read once; its samples (cell-centred, see
-:func:`jetsolve.fit.field_summary.cell_grid_field`) are kept on disk as ``.npy``
-with a summary, so previewing other slices and projecting do not upload or
-parse the file again.  The store is bounded: at most ``max_entries`` fields
-and ``max_bytes`` of samples (the oldest go first), each kept ``ttl_seconds``
-after its last use.
+An upload is read once; its samples (cell-centred, see ``jetsolve.cell_grid_field``) are kept
+on disk as ``.npy`` with a summary, so previewing other slices and projecting do not upload or
+parse the file again. The cache is bounded: at most ``max_entries`` fields and ``max_bytes`` of
+samples (the oldest go first), each kept ``ttl_seconds`` after its last use.
 """
 
 from __future__ import annotations
 
-import atexit
-import os
+import contextlib
 import secrets
-import tempfile
 import threading
 import time
 from collections import OrderedDict
 from collections.abc import Callable
 from dataclasses import dataclass, replace
-from functools import lru_cache
 from pathlib import Path
-from typing import Annotated
 
 import numpy as np
-from fastapi import Depends
 
-from jetsolve.field.grid_field import GridField
-from jetsolve.fit.field_summary import FieldSummary
+from app.core.errors import NotFound, TooLarge
+from jetsolve import FieldSummary, GridField
 
-ROOT_ENV = "JETFIELD_FIELDS_DIR"
-MAX_BYTES_ENV = "JETFIELD_FIELDS_MAX_BYTES"
-TTL_ENV = "JETFIELD_FIELDS_TTL_SECONDS"
 DEFAULT_MAX_ENTRIES = 8
 DEFAULT_MAX_BYTES = 1024 * 1024 * 1024
 DEFAULT_TTL_SECONDS = 3600.0
 
 
-class FieldNotFound(KeyError):
-    """No stored field with that id (never existed, expired or evicted)."""
+class FieldNotFound(NotFound):
+    """No cached field with that id (never existed, expired or evicted)."""
+
+    def __init__(self, field_id: str, why: str) -> None:
+        super().__init__(f"no field {field_id!r} ({why})", path="/id")
+        self.field_id = field_id
 
 
-class FieldTooLarge(ValueError):
-    """One field alone is bigger than the whole store."""
+class FieldTooLarge(TooLarge):
+    """One field alone is bigger than the whole cache."""
 
 
 @dataclass(frozen=True)
-class StoredField:
+class CachedField:
     """What is kept of an import: where its samples are, its box and summary."""
 
     id: str
@@ -64,8 +58,8 @@ class StoredField:
         return GridField(np.load(self.path, allow_pickle=False), self.bounds_min, self.bounds_max)
 
 
-class FieldStore:
-    """Fields by id in ``root``, bounded by count and bytes, expiring ``ttl_seconds`` after last use."""
+class FieldCache:
+    """Fields by id in ``root``, bounded by count and bytes, expiring ``ttl_seconds`` after use."""
 
     def __init__(
         self,
@@ -91,16 +85,23 @@ class FieldStore:
         )
         self._clock = clock
         self._lock = threading.Lock()
-        self._entries: OrderedDict[str, StoredField] = OrderedDict()
+        self._entries: OrderedDict[str, CachedField] = OrderedDict()
 
     def put(
         self, data: GridField, summary: FieldSummary, format: str, name: str = ""
-    ) -> StoredField:
-        """Keep ``data``; older fields are dropped to make room. FieldTooLarge when it can never fit."""
+    ) -> CachedField:
+        """Keep ``data``; older fields are dropped to make room.
+
+        Raises
+        ------
+        FieldTooLarge
+            When ``data`` alone is bigger than ``max_bytes``.
+        """
         nbytes = int(data.velocity.nbytes)
         if nbytes > self.max_bytes:
             raise FieldTooLarge(
-                f"the field's samples take {nbytes:,} bytes; the store keeps at most {self.max_bytes:,}"
+                f"the field's samples take {nbytes:,} bytes; "
+                f"the store keeps at most {self.max_bytes:,}"
             )
         field_id = secrets.token_urlsafe(12)
         path = self.root / f"{field_id}.npy"
@@ -111,7 +112,7 @@ class FieldStore:
                 len(self._entries) >= self.max_entries or self._used() + nbytes > self.max_bytes
             ):
                 self._drop(next(iter(self._entries)))
-            entry = StoredField(
+            entry = CachedField(
                 field_id,
                 format,
                 name,
@@ -125,22 +126,23 @@ class FieldStore:
             self._entries[field_id] = entry
         return entry
 
-    def get(self, field_id: str) -> StoredField:
+    def get(self, field_id: str) -> CachedField:
         """The field (its expiry pushed back); FieldNotFound when unknown or expired."""
         with self._lock:
             self._expire()
             entry = self._entries.get(field_id)
             if entry is None:
-                raise FieldNotFound(field_id)
+                raise FieldNotFound(field_id, "unknown, or expired: import it again")
             entry = replace(entry, expires_at=self._clock() + self.ttl_seconds)
             self._entries[field_id] = entry
             self._entries.move_to_end(field_id)
             return entry
 
     def delete(self, field_id: str) -> None:
+        """Forget the field and delete its samples; FieldNotFound when unknown or expired."""
         with self._lock:
             if field_id not in self._entries:
-                raise FieldNotFound(field_id)
+                raise FieldNotFound(field_id, "unknown, or expired")
             self._drop(field_id)
 
     def __len__(self) -> int:
@@ -153,10 +155,8 @@ class FieldStore:
         with self._lock:
             for field_id in list(self._entries):
                 self._drop(field_id)
-        try:
+        with contextlib.suppress(OSError):
             self.root.rmdir()  # only when empty: the folder may be the user's
-        except OSError:
-            pass
 
     def _used(self) -> int:
         return sum(e.nbytes for e in self._entries.values())
@@ -169,21 +169,3 @@ class FieldStore:
     def _drop(self, field_id: str) -> None:
         entry = self._entries.pop(field_id)
         entry.path.unlink(missing_ok=True)
-
-
-@lru_cache(maxsize=1)
-def get_field_store() -> FieldStore:
-    """Created on first use under ``$JETFIELD_FIELDS_DIR`` or a per-process temp folder (removed at exit)."""
-    root = os.environ.get(ROOT_ENV) or str(
-        Path(tempfile.gettempdir()) / f"jetfield-fields-{os.getpid()}"
-    )
-    store = FieldStore(
-        Path(root),
-        max_bytes=int(os.environ.get(MAX_BYTES_ENV) or DEFAULT_MAX_BYTES),
-        ttl_seconds=float(os.environ.get(TTL_ENV) or DEFAULT_TTL_SECONDS),
-    )
-    atexit.register(store.shutdown)
-    return store
-
-
-FieldStoreDep = Annotated[FieldStore, Depends(get_field_store)]

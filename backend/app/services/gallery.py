@@ -15,10 +15,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from app.png import render_streamlines
-from jetsolve.errors import SceneError
-from jetsolve.scene.document import migrate, parse_scene, validate_scene
-from jetsolve.trace.scene_lines import streamlines_for_scene
+from app.core.errors import NotFound
+from app.services.streamline_png import render_streamlines
+from jetsolve import SceneError, migrate, parse_scene, streamlines_for_scene, validate_scene
 
 logger = logging.getLogger("app.gallery")
 
@@ -104,6 +103,14 @@ def load_gallery(examples_dir: Path) -> tuple[GalleryEntry, ...]:
         return result
 
 
+def find(examples_dir: Path, slug: str) -> GalleryEntry:
+    """The built-in scene ``slug``; :class:`NotFound` when there is none."""
+    for entry in load_gallery(examples_dir):
+        if entry.slug == slug:
+            return entry
+    raise NotFound(f"no built-in preset named {slug!r}")
+
+
 def render_thumbnail(entry: GalleryEntry) -> bytes:
     """A PNG of the scene's streamlines (x-y projection for 3D scenes), freshly rendered."""
     result = streamlines_for_scene(
@@ -140,3 +147,8 @@ class ThumbnailCache:
 
 THUMBNAILS = ThumbnailCache()
 """The process-wide cache (rendered images depend only on file content)."""
+
+
+def thumbnail(entry: GalleryEntry) -> bytes:
+    """The entry's PNG, from the process-wide cache."""
+    return THUMBNAILS.get(entry)

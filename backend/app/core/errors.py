@@ -1,7 +1,10 @@
-"""Exception handlers: every error leaves the server as ``{"detail": {"path", "message"}}``.
+"""The errors the app raises on purpose, and the handlers that answer every error.
 
-A traceback never reaches the client; unexpected failures are logged server-side and
-answered with a stable 500 message.
+Every error leaves the server as ``{"detail": {"path", "message"}}``: ``path`` is a JSON
+pointer into the request (``""`` for the request as a whole). A service raises one of the
+:class:`AppError` kinds below (``NotFound``, ``Invalid``, ...); one handler answers each with
+its status code. A traceback never reaches the client: unexpected failures are logged
+server-side and answered with a stable 500 message.
 """
 
 import logging
@@ -21,14 +24,54 @@ INTERNAL_ERROR_MESSAGE = "internal server error"
 INVALID_JSON_MESSAGE = "request body is not valid JSON"
 
 
-class ApiError(Exception):
-    """An error a route raises on purpose, answered as ``status_code`` with ``path``."""
+class AppError(Exception):
+    """An error meant for the client: ``message`` about the request part at ``path``.
 
-    def __init__(self, status_code: int, path: str, message: str) -> None:
+    Subclasses fix the status code; raise those, not this class.
+    """
+
+    status_code = status.HTTP_500_INTERNAL_SERVER_ERROR
+
+    def __init__(self, message: str, *, path: str = "") -> None:
         super().__init__(message)
-        self.status_code = status_code
-        self.path = path
         self.message = message
+        self.path = path
+
+
+class NotFound(AppError):
+    """The thing asked for does not exist (or no longer does)."""
+
+    status_code = status.HTTP_404_NOT_FOUND
+
+
+class Conflict(AppError):
+    """The thing exists but cannot be given in its present state."""
+
+    status_code = status.HTTP_409_CONFLICT
+
+
+class TooLarge(AppError):
+    """The request (or a part of it) is over a size limit."""
+
+    status_code = status.HTTP_413_REQUEST_ENTITY_TOO_LARGE
+
+
+class Invalid(AppError):
+    """The request is well-formed but its content is refused."""
+
+    status_code = status.HTTP_422_UNPROCESSABLE_ENTITY
+
+
+class Busy(AppError):
+    """The server has no room for the work now; the client may try again later."""
+
+    status_code = status.HTTP_429_TOO_MANY_REQUESTS
+
+
+class Unavailable(AppError):
+    """This server cannot do what was asked (a missing optional dependency)."""
+
+    status_code = status.HTTP_503_SERVICE_UNAVAILABLE
 
 
 def json_pointer(parts: Sequence[Any]) -> str:
@@ -61,7 +104,7 @@ async def _on_validation_error(_: Request, exc: RequestValidationError) -> JSONR
     return error_response(status.HTTP_422_UNPROCESSABLE_ENTITY, path, message)
 
 
-async def _on_api_error(_: Request, exc: ApiError) -> JSONResponse:
+async def _on_app_error(_: Request, exc: AppError) -> JSONResponse:
     return error_response(exc.status_code, exc.path, exc.message)
 
 
@@ -80,6 +123,6 @@ async def _on_unexpected_error(request: Request, exc: Exception) -> JSONResponse
 def install_error_handlers(app: FastAPI) -> None:
     """Register the handlers on ``app``."""
     app.add_exception_handler(RequestValidationError, _on_validation_error)
-    app.add_exception_handler(ApiError, _on_api_error)
+    app.add_exception_handler(AppError, _on_app_error)
     app.add_exception_handler(StarletteHTTPException, _on_http_error)
     app.add_exception_handler(Exception, _on_unexpected_error)

@@ -1,0 +1,1 @@
+"""What every route shares: settings, errors and their handlers, dependencies, limits, answers."""

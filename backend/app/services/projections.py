@@ -1,0 +1,146 @@
+"""Projections: fit free jet particles to a velocity field, as a background job.
+
+The field is either one in the field cache (imported before) or a field file given whole. The
+job's result is the fitted scene (``.jetfield.json``); its report is the projection report
+plus what the editor draws: the sigma sweep (``sweep``) and the error slice (``errorSlice``,
+an 8-bit image like the previews of imported fields).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from app.core.errors import Invalid
+from app.field_cache import FieldCache
+from app.jobs import ExpectedJobError, JobContext, JobManager, JobResult, JobSnapshot
+from app.services.fields import check_upload_size, image_public, parse_field
+from jetsolve import GridField, ProjectionOptions, ProjectionResult, project, scalar_image
+
+
+def options(**kwargs) -> ProjectionOptions:
+    """The fit's options; :class:`Invalid` for a combination jetsolve refuses."""
+    try:
+        return ProjectionOptions(**kwargs)
+    except ValueError as exc:
+        raise Invalid(str(exc)) from exc
+
+
+def json_safe(value):
+    """``value`` with NaN and infinities as None.
+
+    JSON has neither, and a CG fit reports a NaN condition number.
+    """
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    return value
+
+
+def baseline_divergence(data: GridField, baseline: dict) -> dict:
+    """The baseline's numbers plus its finite-difference divergence.
+
+    The baseline is a downsampled grid: it is not divergence-free.
+    """
+    up = data.resampled(tuple(baseline["resolution"])).resampled(data.grid.resolution)
+    div = np.abs(up.divergence())
+    return {**baseline, "divergenceFdMax": float(div.max()), "divergenceFdMean": float(div.mean())}
+
+
+def job_report(result: ProjectionResult, data: GridField) -> dict:
+    """The projection report, the sigma sweep, the error slice and the baseline's divergence.
+
+    The error slice of a 3D field is its middle z slice.
+    """
+    err = result.error_slice
+    z = data.grid.resolution[2] // 2 if data.dim == 3 else 0
+    lo, hi = data.grid.bounds_min, data.grid.bounds_max
+    error_slice = {
+        "axis": "z",
+        "index": int(z),
+        "count": int(data.grid.resolution[2]) if data.dim == 3 else 1,
+        "coordinate": float(data.grid.axis(2)[z]) if data.dim == 3 else 0.0,
+        "uAxis": "x",
+        "vAxis": "y",
+        "uRange": [float(lo[0]), float(hi[0])],
+        "vRange": [float(lo[1]), float(hi[1])],
+        "image": image_public(scalar_image(err)).model_dump(by_alias=True),
+    }
+    sweep = [
+        {
+            "sigma": r.sigma,
+            "ratio": r.ratio,
+            "holdoutError": r.holdout_error,
+            "trainError": r.train_error,
+            "condition": r.condition,
+        }
+        for r in result.sweep
+    ]
+    return json_safe(
+        {
+            **result.report,
+            "baseline": baseline_divergence(data, result.report["baseline"]),
+            "sweep": sweep,
+            "errorSlice": error_slice,
+            "field": {"resolution": list(data.grid.resolution)},
+        }
+    )
+
+
+def _source(
+    cache: FieldCache, body: bytes, field_id: str | None, format: str | None
+) -> Callable[[], GridField]:
+    """How the job gets its field: read from the cache now, or parsed from ``body`` in the job."""
+    check_upload_size(body)
+    if field_id is not None:
+        if body:
+            raise Invalid(
+                "give either field (an imported field's id) or a file as the body, not both",
+                path="/field",
+            )
+        data = cache.get(field_id).load()
+        return lambda: data
+    if not body:
+        raise Invalid("the request body must be the field file; it is empty (or give field=<id>)")
+    if format is None:
+        raise Invalid("format is required with a field file as the body", path="/format")
+    return lambda: parse_field(body, format).data  # parsed in the job: a big file takes a while
+
+
+def start(
+    jobs: JobManager,
+    cache: FieldCache,
+    fit: ProjectionOptions,
+    body: bytes,
+    *,
+    field_id: str | None = None,
+    format: str | None = None,
+) -> JobSnapshot:
+    """Start fitting a cached field (``field_id``, empty ``body``) or the file in ``body``.
+
+    Raises :class:`TooLarge` or :class:`Invalid` for the upload, ``FieldNotFound`` for an id
+    no longer cached, ``JobsFull`` when no job can start.
+    """
+    load = _source(cache, body, field_id, format)
+
+    def work(ctx: JobContext) -> JobResult:
+        try:
+            grid = load()
+            result = project(grid, fit, progress=ctx.progress, should_stop=ctx.should_stop)
+        except ValueError as exc:
+            raise ExpectedJobError(str(exc)) from exc
+        out = ctx.workdir / "projection.jetfield.json"
+        out.write_text(
+            json.dumps(result.scene_document(grid.grid.bounds_min, grid.grid.bounds_max))
+        )
+        return JobResult(out, out.name, "application/json", job_report(result, grid))
+
+    return jobs.submit("projection", work)
