@@ -1,16 +1,15 @@
 """``/api/exports`` and ``/api/jobs``: direct answers, background jobs, VDB availability, errors."""
 
 import json
-import time
+import threading
 
 import numpy as np
 import pytest
 
 from app.routers import exports as exports_router
 from app.services import exports as exports_service
-from jetsolve.formats import read_field, vdb_status
+from jetsolve import read_field, solve_scene, vdb_status
 from jetsolve.formats import vdb as vdb_module
-from jetsolve.scene.pipeline import solve_scene
 
 SCENE_3D = {
     "schemaVersion": 1,
@@ -124,7 +123,7 @@ def test_streamlines_export_as_guide_curves(api, fmt):
     assert formats[fmt]["kind"] == "lines"
 
 
-def test_big_export_is_a_job_with_progress_and_a_file(api, monkeypatch, tmp_path):
+def test_big_export_is_a_job_with_progress_and_a_file(api, jobs, monkeypatch, tmp_path):
     monkeypatch.setattr(exports_service, "JOB_THRESHOLD_VOXELS", 100)
     r = export(api, format="vti", resolution=[12, 10, 8], vtiArrays=["speed"])
     assert r.status_code == 202
@@ -134,11 +133,8 @@ def test_big_export_is_a_job_with_progress_and_a_file(api, monkeypatch, tmp_path
         "running",
         "done",
     )
-    for _ in range(500):
-        job = api.get(f"/api/jobs/{job['id']}").json()
-        if job["status"] not in ("queued", "running"):
-            break
-        time.sleep(0.01)
+    assert jobs.wait(job["id"], timeout=60).status == "done"
+    job = api.get(f"/api/jobs/{job['id']}").json()
     assert job["status"] == "done" and job["progress"] == 1.0 and job["etaSeconds"] == 0.0
     assert job["report"]["format"] == "vti" and job["resultUrl"] == f"/api/jobs/{job['id']}/result"
     got = api.get(job["resultUrl"])
@@ -152,21 +148,21 @@ def test_big_export_is_a_job_with_progress_and_a_file(api, monkeypatch, tmp_path
 def test_cancel_a_running_export_job(api, jobs, monkeypatch):
     monkeypatch.setattr(exports_service, "JOB_THRESHOLD_VOXELS", 100)
     real = exports_service.export_field
+    sampling, cancelled = threading.Event(), threading.Event()
 
-    def slow(*args, progress, **kwargs):  # ~1 s of slabs: the cancel lands mid-run
-        def tick(fraction):
-            time.sleep(0.005)
+    def held(*args, progress, **kwargs):  # the first progress waits for the cancel: mid-run
+        def report(fraction):
             progress(fraction)
+            sampling.set()
+            cancelled.wait(30)
 
-        return real(*args, progress=tick, **kwargs)
+        return real(*args, progress=report, **kwargs)
 
-    monkeypatch.setattr(exports_service, "export_field", slow)
+    monkeypatch.setattr(exports_service, "export_field", held)
     job = export(api, format="npz", resolution=[200, 16, 16]).json()
-    for _ in range(500):
-        if jobs.get(job["id"]).progress > 0:
-            break
-        time.sleep(0.01)
+    assert sampling.wait(30), "the export job never reported progress"
     r = api.delete(f"/api/jobs/{job['id']}")
+    cancelled.set()
     assert r.json()["status"] == "running" and r.json()["cancelRequested"] is True
     assert r.status_code == 200
     final = jobs.wait(job["id"], timeout=30)

@@ -9,9 +9,11 @@ from fastapi.testclient import TestClient
 
 from app.core.settings import Settings
 from app.main import create_app
+from app.models.session import SceneMessage
 from app.session.binary import decode_batch
-from app.session.connection import INTERACTIVE_HOLD_S, SESSION_FIELD
-from jetsolve.trace.scene_lines import COARSE_MAX_STEPS, COARSE_STEPS, streamlines_for_scene
+from app.session.connection import INTERACTIVE_HOLD_S, SESSION_FIELD, SessionConnection
+from jetsolve import streamlines_for_scene
+from jetsolve.trace.scene_lines import COARSE_MAX_STEPS, COARSE_STEPS
 
 from .session_helpers import Received, receive_until, scene_message
 
@@ -41,7 +43,7 @@ def test_happy_path_sends_solve_then_coarse_then_full_batches_then_done(
     assert [b.first_line for b in full] == list(np.cumsum([0] + [len(b.lines) for b in full[:-1]]))
     assert done["lines"] == len(got.full_lines(1)) and 0 < done["lines"] <= 12
     assert done["coarseLines"] == len(got.batches[0].lines) <= 4
-    assert done["batches"] == len(got.batches) and done["dropped"] == 0 and done["elapsedMs"] > 0
+    assert done["batches"] == len(got.batches) and done["dropped"] == 0
 
 
 def test_coarse_lines_are_short_and_lie_in_the_box(client: TestClient, scene: dict) -> None:
@@ -63,7 +65,8 @@ def test_coarse_lines_are_short_and_lie_in_the_box(client: TestClient, scene: di
 
 
 def test_full_pass_equals_the_preview_of_the_same_scene(client: TestClient, scene: dict) -> None:
-    # The session's full pass follows the interpolated grid (SESSION_FIELD), the preview with the same settings too.
+    # The session's full pass follows the interpolated grid (SESSION_FIELD), and so does the
+    # preview with the same settings.
     want = streamlines_for_scene(
         scene, max_lines=15, seed=2, max_steps=Settings().max_steps, field=SESSION_FIELD
     ).lines
@@ -191,7 +194,8 @@ def test_singular_system_is_reported_at_the_particles(client: TestClient, scene:
         # beyond strict JSON (orjson refuses them, json reads them): the checks name the value
         (
             '{"type": "scene", "revision": 5, "scene": {"schemaVersion": 1, "dim": 2, "particles": '
-            '[{"position": [NaN, 0], "sigma": 0.3, "order": 0, "momentum": [1, 0]}], "elements": []}}',
+            '[{"position": [NaN, 0], "sigma": 0.3, "order": 0, "momentum": [1, 0]}], '
+            '"elements": []}}',
             5,
             "/scene/particles/0/position/0",
             "NaN is not a finite number",
@@ -236,7 +240,8 @@ def test_too_many_particles_and_too_large_messages_are_refused(dist, scene: dict
             "type": "error",
             "revision": 1,
             "path": "/scene/particles",
-            "message": "a scene may hold at most 3 constrained particles (with targetVelocity, solved), got 4; "
+            "message": "a scene may hold at most 3 constrained particles "
+            "(with targetVelocity, solved), got 4; "
             "free particles (momentum given) may number up to 50000",
         }
         ws.send_json(scene_message(2, grid))
@@ -277,7 +282,7 @@ def test_revisions_must_increase(client: TestClient, scene: dict, again: int) ->
 
 
 def _slow_scene(scene: dict) -> dict:
-    """Five particles traced densely (density 200): about 3 s of work alone, far longer than a message's trip."""
+    """Five particles traced densely (density 200): seconds of work, far more than a round trip."""
     slow = copy.deepcopy(scene)
     rng = np.random.default_rng(0)
     slow["particles"] = [
@@ -301,10 +306,10 @@ def test_a_newer_revision_cancels_the_older_one(client: TestClient, scene: dict)
             got = receive_until_batch(ws, got)
         ws.send_json(scene_message(2, scene, **FAST))
         receive_until(ws, 2, into=got)
+    # revision 1 was stopped before its end (a job that ends sends done, and is not dropped);
+    # test_session_job checks that a stopped job sends nothing more
     assert got.done(1) is None
     assert got.done(2)["dropped"] == 1 and got.done(2)["lines"] > 0
-    # revision 1 stopped at its next check instead of running its seconds to the end
-    assert got.done(2)["elapsedMs"] < 2000
     # nothing of revision 1 follows the first message of revision 2
     first_of_2 = next(i for i, e in enumerate(got.events) if e[2] == 2)
     assert all(e[2] == 2 for e in got.events[first_of_2:])
@@ -320,8 +325,18 @@ def test_an_interactive_revision_left_alone_gets_its_full_pass(
     kinds = [e[1] for e in got.events]
     assert kinds[0] == "solve" and kinds[1] == "coarse" and "full" in kinds and kinds[-1] == "done"
     assert got.done(1)["lines"] == len(got.full_lines(1)) > 0
-    # held first (a lower bound: the job waited before its full pass)
-    assert got.done(1)["elapsedMs"] >= 1000 * INTERACTIVE_HOLD_S
+
+
+@pytest.mark.parametrize(("interactive", "hold"), [(True, INTERACTIVE_HOLD_S), (False, 0.0)])
+def test_only_an_interactive_revision_holds_its_full_pass(
+    settings: Settings, scene: dict, interactive: bool, hold: float
+) -> None:
+    # how long the hold lasts and what it waits for: test_session_job
+    message = SceneMessage.model_validate(
+        dict(scene_message(1, scene, **FAST), interactive=interactive)
+    )
+    job = SessionConnection(websocket=None, settings=settings)._job(message, received=0.0)
+    assert job.hold_full_s == hold
 
 
 def test_a_refused_newer_revision_still_stops_the_older_work(
@@ -338,7 +353,7 @@ def test_a_refused_newer_revision_still_stops_the_older_work(
         ws.send_json(scene_message(3, scene, **FAST))
         receive_until(ws, 3, into=got)
     assert got.done(1) is None
-    assert got.done(3)["dropped"] == 1 and got.done(3)["elapsedMs"] < 2000
+    assert got.done(3)["dropped"] == 1
 
 
 def test_back_to_back_revisions_run_only_the_last(client: TestClient, scene: dict) -> None:

@@ -4,8 +4,8 @@ import threading
 
 import pytest
 
-from app.jobs import ExpectedJobError, JobManager, JobNotFound, JobResult, JobsFull
-from jetsolve.errors import Cancelled
+from app.jobs import ExpectedJobError, JobHasNoFile, JobManager, JobNotFound, JobResult, JobsFull
+from jetsolve import Cancelled
 
 
 @pytest.fixture
@@ -52,16 +52,23 @@ def test_a_job_runs_to_done_with_its_file_and_report(manager):
     assert result.path.read_text() == "hello" and result.path.parent.parent == manager.root
 
 
-def test_progress_and_eta_while_running(manager):
+def test_progress_and_eta_while_running(tmp_path):
+    now = [100.0]
+    manager = JobManager(tmp_path / "jobs", clock=lambda: now[0])
     gate, reached = threading.Event(), threading.Event()
-    snap = manager.submit("t", gated(gate, reached))
-    assert reached.wait(5)
-    running = manager.get(snap.id)
-    assert running.status == "running" and running.progress == 0.5
-    # ETA = elapsed (1 - p) / p: with p = 1/2 it equals the elapsed time.
-    assert running.eta_seconds == pytest.approx(running.elapsed_seconds, rel=0.5, abs=0.05)
-    gate.set()
-    assert manager.wait(snap.id).status == "done"
+    try:
+        snap = manager.submit("t", gated(gate, reached))
+        assert reached.wait(30)  # started at 100 s, now at half progress
+        now[0] = 104.0
+        running = manager.get(snap.id)
+        assert (running.status, running.progress) == ("running", 0.5)
+        # ETA = elapsed (1 - p) / p: with p = 1/2 it equals the elapsed time
+        assert (running.elapsed_seconds, running.eta_seconds) == (4.0, 4.0)
+        gate.set()
+        done = manager.wait(snap.id)
+        assert (done.status, done.elapsed_seconds, done.eta_seconds) == ("done", 4.0, 0.0)
+    finally:
+        manager.shutdown()
 
 
 def test_cancel_a_running_job_removes_its_folder(manager):
@@ -72,6 +79,8 @@ def test_cancel_a_running_job_removes_its_folder(manager):
     final = manager.wait(snap.id)
     assert final.status == "cancelled" and not (manager.root / snap.id).exists()
     assert manager.result(snap.id)[1] is None
+    with pytest.raises(JobHasNoFile, match="is cancelled, it has no file"):
+        manager.file(snap.id)
 
 
 def test_cancel_a_queued_job_never_runs_it(manager):

@@ -40,15 +40,18 @@ def _start_server(port: int, database: Path, dist: Path) -> subprocess.Popen:
     )
     deadline = time.monotonic() + 30
     while time.monotonic() < deadline:
-        if process.poll() is not None:
-            raise AssertionError(
-                f"server exited early: {process.stderr.read().decode(errors='replace')}"
-            )
         try:
             if httpx.get(f"http://127.0.0.1:{port}/api/health", timeout=1).status_code == 200:
                 return process
         except httpx.TransportError:
-            time.sleep(0.1)
+            pass  # not listening yet
+        try:
+            process.wait(timeout=0.1)  # the pause between polls ends at once if the server exits
+        except subprocess.TimeoutExpired:
+            continue
+        raise AssertionError(
+            f"server exited early: {process.stderr.read().decode(errors='replace')}"
+        )
     process.kill()
     raise AssertionError("server did not answer /api/health within 30 s")
 

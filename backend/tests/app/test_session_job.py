@@ -1,13 +1,12 @@
 """A session job run directly (no socket): its messages, and the numba threads its kernels get."""
 
 import threading
-import time
 
 import numba
 import pytest
 
 from app.session.job import KERNEL_THREADS, Job
-from jetsolve.trace.scene_lines import PreviewSettings
+from jetsolve import PreviewSettings
 
 
 def _scene(dim: int) -> dict:
@@ -30,7 +29,21 @@ def _scene(dim: int) -> dict:
     }
 
 
-def _job(doc: dict, max_particles: int = 100, hold_full_s: float = 0.0) -> Job:
+class WatchedStop(threading.Event):
+    """A job's stop event that tells when the job waits on it (the hold before a full pass)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.waits: list[float | None] = []
+        self.waiting = threading.Event()
+
+    def wait(self, timeout: float | None = None) -> bool:
+        self.waits.append(timeout)
+        self.waiting.set()
+        return super().wait(timeout)
+
+
+def _job(doc: dict, max_particles: int = 100, received: float = 0.0, **options) -> Job:
     return Job(
         revision=1,
         doc=doc,
@@ -38,14 +51,14 @@ def _job(doc: dict, max_particles: int = 100, hold_full_s: float = 0.0) -> Job:
         settings=PreviewSettings(max_lines=20, field="grid"),
         coarse_count=4,
         batch_size=8,
-        received=time.perf_counter(),
+        received=received,
         dropped=lambda: 0,
-        hold_full_s=hold_full_s,
+        **options,
     )
 
 
 def _pass_of(payload) -> str:
-    """ "coarse" or "full" for a batch (byte 7 of the header, session-binary.md), else the message type."""
+    """ "coarse" or "full" for a batch (byte 7 of its header, session-binary.md), else the type."""
     if isinstance(payload, bytes):
         return "coarse" if payload[7] == 0 else "full"
     return payload["type"] if isinstance(payload, dict) else "solve"
@@ -54,26 +67,43 @@ def _pass_of(payload) -> str:
 @pytest.mark.parametrize("dim", [2, 3])
 def test_a_held_full_pass_waits_for_a_newer_revision_and_never_starts_when_stopped(dim):
     # unheld first: the same job goes straight on to its full pass (and its kernels are compiled)
-    kinds = []
-    _job(_scene(dim)).run(lambda revision, payload: kinds.append(_pass_of(payload)))
+    kinds, unheld = [], _job(_scene(dim), stop=WatchedStop())
+    unheld.run(lambda revision, payload: kinds.append(_pass_of(payload)))
     assert kinds[1] == "coarse" and "full" in kinds and kinds[-1] == "done"
+    assert unheld.stop.waits == []
 
-    held, coarse_sent = [], threading.Event()
+    held = []
+    job = _job(_scene(dim), hold_full_s=60.0, stop=WatchedStop())
+    worker = threading.Thread(target=job.run, args=(lambda r, p: held.append(_pass_of(p)),))
+    worker.start()
+    assert job.stop.waiting.wait(30.0), "the job never held its full pass"
+    # waiting for a newer revision, after the coarse batch and before any line of the full pass
+    assert job.stop.waits == [60.0] and held == ["solve", "coarse"] and worker.is_alive()
+    job.stop.set()  # the newer revision
+    worker.join(30.0)
+    assert not worker.is_alive() and held == ["solve", "coarse"] and not job.finished
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_a_job_stopped_after_its_first_batch_sends_nothing_more(dim):
+    sent = []
+    job = _job(_scene(dim))
 
     def emit(revision, payload):
-        held.append(_pass_of(payload))
-        if held[-1] == "coarse":
-            coarse_sent.set()
+        sent.append(_pass_of(payload))
+        if isinstance(payload, bytes):
+            job.stop.set()  # a newer revision arrives as the coarse batch goes out
 
-    job = _job(_scene(dim), hold_full_s=60.0)
-    worker = threading.Thread(target=job.run, args=(emit,))
-    worker.start()
-    assert coarse_sent.wait(30.0)
-    time.sleep(0.5)  # an unheld job has sent its full pass by now
-    assert held == ["solve", "coarse"] and worker.is_alive()
-    job.stop.set()  # the newer revision
-    worker.join(5.0)
-    assert not worker.is_alive() and held == ["solve", "coarse"] and not job.finished
+    job.run(emit)
+    assert sent == ["solve", "coarse"] and not job.finished
+
+
+def test_done_reports_the_time_since_the_message_arrived_on_the_jobs_clock():
+    messages = []
+    job = _job(_scene(2), received=10.0, clock=lambda: 10.25)
+    job.run(lambda revision, payload: messages.append(payload))
+    done = messages[-1]
+    assert done["type"] == "done" and done["elapsedMs"] == 250.0
 
 
 @pytest.mark.parametrize("dim", [2, 3])
