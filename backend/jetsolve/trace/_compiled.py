@@ -1,27 +1,18 @@
-"""Compiled streamline tracing: the fast path behind ``streamlines.py`` when the velocity is a FastField.
+"""Compiled streamline tracing: the fast path behind ``streamlines.py`` for a FastField.
 
 ``trace_fast`` and ``evenly_spaced_fast`` give the same lines as the reference
-(``integrate.trace_heads`` / ``seeding.evenly_spaced_lines``) would on the same
-field, with no Python per step: the stepping, the termination events and both
-directions of every seed run in numba (``fast_trace_kernels.py``) on a field of
-``fast_trace_field.py`` (exact cell-list sums or an interpolated grid).
+(``integrate.trace_heads``, ``evenly_spaced.evenly_spaced_lines``) on the same field, with
+no Python per step: the stepping, the termination events and both directions of every seed
+run in numba (``_compiled_kernels.py``) on a field of ``_compiled_field.py`` (exact
+cell-list sums or an interpolated grid).
 
-Differences from the reference, on purpose:
-
-- cancellation is polled between chunks of seeds (``trace_fast``) or between
-  batches of accepted lines (``evenly_spaced_fast``), never inside a chunk;
-- evenly spaced lines are the classic Jobard-Lefer order (one candidate at a
-  time, seeds from a queue: the caller's initial seeds, the jittered coarse grid
-  of the reference's first generation, then the side seeds of every accepted
-  line) instead of the reference's generations of candidates traced together.
-  Both guarantee the same spacing (every two vertices of different lines at
-  least d_test apart, every seed at least d_sep from the earlier lines); the
-  lines themselves differ.
+The one difference from the reference: cancellation is polled between chunks of seeds
+(``trace_fast``) or between batches of accepted lines (``evenly_spaced_fast``), never
+inside a chunk.
 """
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Callable, Iterator
 
 import numba
@@ -31,6 +22,7 @@ from jetsolve.field._pair_sums import _CALL_LOCK
 from jetsolve.trace import _compiled_kernels as K
 from jetsolve.trace._compiled_field import FastField
 from jetsolve.trace.butcher import DOPRI5, RK4
+from jetsolve.trace.evenly_spaced import EVENLY_SPACED_BATCH, side_seed_stride, tracing_params
 from jetsolve.trace.integrate import (
     MIN_STEP_RATIO,
     TURN_MAX_GROWTH,
@@ -47,8 +39,6 @@ __all__ = ["FastField", "trace_fast", "evenly_spaced_fast", "param_array"]
 #: Budget of the per-seed vertex buffers of one compiled call (bytes); bounds the seeds per chunk.
 CHUNK_BYTES = 32 << 20
 MAX_CHUNK = 256
-#: Lines accepted per evenly spaced batch (the caller polls cancellation between batches).
-EVENLY_SPACED_BATCH = 64
 
 _TABLES = (
     np.ascontiguousarray(RK4.b),
@@ -192,14 +182,10 @@ def evenly_spaced_fast(
         When ``should_stop()`` returned True between batches.
     """
     _check_field(field, 2)
-    if params.method == "dopri5":
-        params = dataclasses.replace(params, max_step=min(params.resolved_max_step, d_test))
-    P = param_array(params, proximity=d_test)
+    P = param_array(tracing_params(params, d_test), proximity=d_test)
     lo = np.asarray(params.bounds_min, dtype=float)
     hi = np.asarray(params.bounds_max, dtype=float)
-    # Side seeds at least every d_sep / 2 along a line (the reference rounds; flooring keeps
-    # candidates dense when the step is coarse, and a candidate costs one proximity query).
-    stride = max(1, int(0.5 * d_sep / params.step))
+    stride = side_seed_stride(d_sep, params.step)
     cap = params.max_steps + 2
     hp = np.empty((2, cap, 3))
     hs = np.empty((2, cap))

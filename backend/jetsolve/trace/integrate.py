@@ -408,7 +408,10 @@ def dopri5_step(
     # FSAL: the last row of a is b, so the last stage point is x_new and its
     # velocity is u there.
     x_new, u_new = y, raw
-    err = hc * np.tensordot(tab.e, k, axes=1)
+    err = tab.e[0] * k[0]
+    for i in range(1, s):
+        err = err + tab.e[i] * k[i]
+    err = hc * err
     scale = atol + rtol * np.maximum(np.abs(x), np.abs(x_new))
     norm = np.sqrt(np.mean((err / scale) ** 2, axis=1))
     # A non-finite estimate is accepted, so the events see the bad point (and stop the head).

@@ -1,58 +1,16 @@
-"""Where streamlines start: seed generators, a seed budget, and evenly spaced 2D lines.
+"""Where streamlines start: seed generators and a seed budget.
 
-Notes
------
-Evenly spaced streamlines follow B. Jobard and W. Lefer, "Creating evenly-spaced
-streamlines of arbitrary density", Visualization in Scientific Computing 1997:
-a new line starts at a *valid* seed, at least ``d_sep`` from every accepted
-line, and stops when it comes closer than ``d_test`` to another line; the next
-seeds are taken at distance ``d_sep`` on both sides of the accepted lines.
-
-The original algorithm traces one candidate at a time, which in Python costs
-a field call per stage per line.  Here the candidates of a *generation* are
-traced together (vectorised: one field call per stage for all of them) and
-then accepted one by one in priority order, so that every accepted line meets
-the Jobard-Lefer conditions with respect to all lines accepted before it:
-
-1. during tracing, a head stops near the lines of earlier generations
-   (:class:`~jetsolve.trace.termination.Proximity`), and candidates arbitrate among
-   themselves through their seeds (:class:`~jetsolve.trace.termination.SeedContact`:
-   a head stops at the seed of a higher-priority candidate and kills the
-   lower-priority candidates whose seed it passes);
-2. acceptance: each candidate is cut, outwards from its seed, at its first
-   vertex closer than ``d_test`` to an already accepted line of the same
-   generation, and rejected when its seed is closer than ``d_sep`` to one.
-
-Proximity (a step coming closer than ``d_test`` is dropped) and the seed
-check against earlier generations keep the spacing across generations, the
-acceptance pass within one; seed contact only saves work (a killed candidate
-would have been rejected, a stopped head cut).  So every two vertices of
-different lines are at least ``d_test`` apart (with a step h <= d_test, the
-polylines themselves stay at least ``sqrt(d_test^2 - h^2/4)`` apart).  The
-first generation is seeded on a jittered grid of spacing ``4 d_sep`` (after
-the caller's ``initial_seeds``) so that few generations cover the box; later
-generations use the Jobard-Lefer side seeds of the lines accepted so far.
+Seeds on a jittered grid filling a box, on a patch of a plane, on rings around particles, along
+curves; :func:`budget` keeps the most important groups within a number of seeds.  The evenly
+spaced 2D lines choose their own seeds as they go (``evenly_spaced.py``).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Sequence
 
 import numpy as np
-from scipy.spatial import cKDTree
-
-from jetsolve.trace._compiled import FastField, evenly_spaced_fast
-from jetsolve.trace.integrate import (
-    Streamline,
-    TraceCancelled,
-    TraceParams,
-    join_heads,
-    standard_events,
-    trace_heads,
-)
-from jetsolve.trace.termination import Proximity, SeedContact
 
 __all__ = [
     "grid_seeds_3d",
@@ -60,18 +18,13 @@ __all__ = [
     "particle_ring_seeds",
     "curve_seeds",
     "budget",
-    "evenly_spaced_lines",
+    "check_count",
+    "random_generator",
 ]
 
-Velocity = Callable[[np.ndarray], np.ndarray]
 
-# Spacing of the first generation's seeds, in units of d_sep.
-COARSE_SPACING = 4.0
-# Candidates traced per generation, at most this many times the lines still wanted.
-CANDIDATES_PER_LINE = 3
-
-
-def _rng(seed) -> np.random.Generator:
+def random_generator(seed) -> np.random.Generator:
+    """``seed`` (an int, a numpy Generator or None) as a Generator, or ValueError."""
     if isinstance(seed, np.random.Generator):
         return seed
     if seed is None or (isinstance(seed, (int, np.integer)) and not isinstance(seed, bool)):
@@ -79,7 +32,8 @@ def _rng(seed) -> np.random.Generator:
     raise ValueError(f"seed must be an int, a numpy Generator or None, got {seed!r}")
 
 
-def _check_count(name, value, minimum=1) -> int:
+def check_count(name, value, minimum=1) -> int:
+    """``value`` as an int >= ``minimum``, or a ValueError naming ``name``."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
         raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
     return int(value)
@@ -146,10 +100,10 @@ def grid_seeds_3d(bounds_min, bounds_max, count: int, seed=0, jitter: float = 1.
         ``k <= count``, in grid order (first axis slowest).
     """
     lo, hi = _check_box(bounds_min, bounds_max)
-    count = _check_count("count", count)
+    count = check_count("count", count)
     if not 0.0 <= float(jitter) <= 1.0:
         raise ValueError(f"jitter must be in [0, 1], got {jitter!r}")
-    rng = _rng(seed)
+    rng = random_generator(seed)
     extent = hi - lo
     n = _grid_shape(extent, count)
     cell = extent / n
@@ -249,7 +203,7 @@ def particle_ring_seeds(
         raise ValueError(f"radii must be a number or have shape ({n},), got {r.shape}") from None
     if not (np.all(np.isfinite(r)) and np.all(r > 0)):
         raise ValueError("radii must be finite and > 0")
-    per_ring = _check_count("per_ring", per_ring)
+    per_ring = check_count("per_ring", per_ring)
     angles = float(phase) + 2.0 * math.pi * np.arange(per_ring) / per_ring
     circle = np.stack([np.cos(angles), np.sin(angles)], axis=1)  # (per_ring, 2)
     if d == 2:
@@ -320,8 +274,8 @@ def curve_seeds(
         raise ValueError(f"points must have shape (k >= 2, 2 or 3), got {p.shape}")
     if not np.all(np.isfinite(p)):
         raise ValueError("points contains NaN or Inf")
-    count = _check_count("count", count)
-    per_ring = _check_count("per_ring", per_ring)
+    count = check_count("count", count)
+    per_ring = check_count("per_ring", per_ring)
     if not (math.isfinite(radius) and radius >= 0):
         raise ValueError(f"radius must be >= 0, got {radius!r}")
     at, tangent = _resample(p, count)
@@ -357,7 +311,7 @@ def budget(seed_groups: Sequence, max_seeds: int) -> np.ndarray:
         fit is thinned evenly (every j-th seed, so all its parts keep some);
         later groups are dropped.
     """
-    max_seeds = _check_count("max_seeds", max_seeds, minimum=0)
+    max_seeds = check_count("max_seeds", max_seeds, minimum=0)
     groups = [np.asarray(g, dtype=float) for g in seed_groups]
     dims = {g.shape[1] for g in groups if g.ndim == 2 and g.size}
     for i, g in enumerate(groups):
@@ -379,258 +333,3 @@ def budget(seed_groups: Sequence, max_seeds: int) -> np.ndarray:
             out.append(g[idx])
             room = 0
     return np.concatenate(out) if out else np.zeros((0, d))
-
-
-# --------------------------------------------------------------------------
-# Evenly spaced 2D streamlines
-
-
-def _check_evenly_spaced(params, d_sep, d_test_ratio, max_lines, initial_seeds):
-    if not isinstance(params, TraceParams):
-        raise ValueError(f"params must be a TraceParams, got {type(params).__name__}")
-    if params.dim != 2:
-        raise ValueError(
-            "params must have 2D bounds (bounds_min, bounds_max) for evenly spaced lines"
-        )
-    if not (isinstance(d_sep, (int, float)) and math.isfinite(d_sep) and d_sep > 0):
-        raise ValueError(f"d_sep must be a finite number > 0, got {d_sep!r}")
-    if not (isinstance(d_test_ratio, (int, float)) and 0 < d_test_ratio <= 1):
-        raise ValueError(f"d_test_ratio must be in (0, 1], got {d_test_ratio!r}")
-    d_test = float(d_test_ratio) * float(d_sep)
-    if params.step > d_test:
-        raise ValueError(f"params.step must be <= d_test = {d_test:g}, got {params.step:g}")
-    max_lines = _check_count("max_lines", max_lines)
-    if initial_seeds is None:
-        seeds = np.zeros((0, 2))
-    else:
-        seeds = np.asarray(initial_seeds, dtype=float)
-        if seeds.ndim != 2 or seeds.shape[1] != 2 or not np.all(np.isfinite(seeds)):
-            raise ValueError(f"initial_seeds must be finite with shape (k, 2), got {seeds.shape}")
-    return d_test, max_lines, seeds
-
-
-def _inside(points, lo, hi):
-    return np.all((points >= lo) & (points <= hi), axis=1)
-
-
-def _thin(points, cell):
-    """Indices of the first point (priority order) in every grid cell, sorted."""
-    keys = np.floor(points / cell).astype(np.int64)
-    _, first = np.unique(keys, axis=0, return_index=True)
-    return np.sort(first)
-
-
-def _side_seeds(lines: Sequence[Streamline], d_sep, stride):
-    """Jobard-Lefer candidates: d_sep off both sides of every stride-th vertex."""
-    out = []
-    for line in lines:
-        p = line.points
-        if p.shape[0] < 2:
-            continue
-        tangent = np.gradient(p, axis=0)[::stride]
-        norm = np.linalg.norm(tangent, axis=1)
-        ok = norm > 0
-        normal = np.stack([-tangent[ok, 1], tangent[ok, 0]], axis=1) / norm[ok, None]
-        base = p[::stride][ok]
-        pair = np.stack([base + d_sep * normal, base - d_sep * normal], axis=1)
-        out.append(pair.reshape(-1, 2))
-    return np.concatenate(out) if out else np.zeros((0, 2))
-
-
-def _cut(line: Streamline, lo: int, hi: int) -> Streamline:
-    if lo == 0 and hi == line.points.shape[0] - 1:
-        return line
-    points = line.points[lo : hi + 1]
-    speeds = line.speeds[lo : hi + 1]
-    return Streamline(
-        points=points,
-        speeds=speeds,
-        seed=line.seed,
-        seed_index=line.seed_index - lo,
-        stop_forward="proximity" if hi < line.points.shape[0] - 1 else line.stop_forward,
-        stop_backward="proximity" if lo > 0 else line.stop_backward,
-        closed=False,
-    )
-
-
-def _accept(candidates: list[Streamline], d_sep, d_test, room: int) -> list[Streamline]:
-    """Accept candidates in priority order, cutting them at lines accepted before."""
-    ids = [i for i, line in enumerate(candidates) if line.points.shape[0] >= 2]
-    if not ids:
-        return []
-    sizes = np.array([candidates[i].points.shape[0] for i in ids])
-    pts = np.concatenate([candidates[i].points for i in ids])
-    owner = np.repeat(np.arange(len(ids)), sizes)
-    local = np.arange(pts.shape[0]) - np.repeat(np.cumsum(sizes) - sizes, sizes)
-    seed_index = np.array([candidates[i].seed_index for i in ids])
-
-    tree = cKDTree(pts)
-    pairs = tree.query_pairs(d_test, output_type="ndarray")
-    o1, o2 = owner[pairs[:, 0]], owner[pairs[:, 1]]
-    other = o1 != o2
-    p1, p2, o1, o2 = pairs[other, 0], pairs[other, 1], o1[other], o2[other]
-    low_first = o1 > o2  # the larger owner index has the lower priority
-    lo_owner = np.where(low_first, o1, o2)
-    hi_owner = np.where(low_first, o2, o1)
-    lo_vertex = local[np.where(low_first, p1, p2)]
-    hi_vertex = local[np.where(low_first, p2, p1)]
-    # Seeds closer than d_sep to a higher-priority line: a conflict at the seed.
-    seeds = np.array([candidates[i].seed for i in ids])
-    near = cKDTree(seeds).sparse_distance_matrix(tree, d_sep, output_type="ndarray")
-    s_owner, s_point = near["i"].astype(np.intp), near["j"].astype(np.intp)
-    higher = owner[s_point] < s_owner
-    lo_owner = np.concatenate([lo_owner, s_owner[higher]])
-    hi_owner = np.concatenate([hi_owner, owner[s_point[higher]]])
-    lo_vertex = np.concatenate([lo_vertex, seed_index[s_owner[higher]]])
-    hi_vertex = np.concatenate([hi_vertex, local[s_point[higher]]])
-
-    order = np.argsort(lo_owner, kind="stable")
-    lo_owner, hi_owner, lo_vertex, hi_vertex = (
-        lo_owner[order],
-        hi_owner[order],
-        lo_vertex[order],
-        hi_vertex[order],
-    )
-    bounds = np.searchsorted(lo_owner, np.arange(len(ids) + 1))
-    accepted = np.zeros(len(ids), dtype=bool)
-    keep_lo = np.zeros(len(ids), dtype=np.intp)
-    keep_hi = sizes - 1
-    out = []
-    for c in range(len(ids)):
-        if len(out) >= room:
-            break
-        a, b = bounds[c], bounds[c + 1]
-        lo, hi = 0, int(sizes[c]) - 1
-        if b > a:
-            ho, hv = hi_owner[a:b], hi_vertex[a:b]
-            valid = accepted[ho] & (hv >= keep_lo[ho]) & (hv <= keep_hi[ho])
-            if valid.any():
-                v = lo_vertex[a:b][valid]
-                k = int(seed_index[c])
-                if np.any(v == k):
-                    continue
-                below, above = v[v < k], v[v > k]
-                if below.size:
-                    lo = int(below.max()) + 1
-                if above.size:
-                    hi = int(above.min()) - 1
-        if hi - lo < 1:
-            continue
-        accepted[c] = True
-        keep_lo[c], keep_hi[c] = lo, hi
-        out.append(_cut(candidates[ids[c]], lo, hi))
-    return out
-
-
-def evenly_spaced_lines(
-    velocity: Velocity,
-    params: TraceParams,
-    d_sep: float,
-    d_test_ratio: float = 0.5,
-    seed=0,
-    max_lines: int = 1000,
-    initial_seeds=None,
-    should_stop: Callable[[], bool] | None = None,
-) -> Iterator[list[Streamline]]:
-    """Jobard-Lefer evenly spaced streamlines, one generation per yield.
-
-    Parameters
-    ----------
-    velocity : callable
-        ``(m, 2) -> (m, 2)``.
-    params : TraceParams
-        With 2D bounds; ``params.step <= d_test``.  DOPRI5 steps are capped at
-        ``d_test`` so that no line can jump over another.
-    d_sep : float
-        Separation: seeds are at least ``d_sep`` from accepted lines.
-    d_test_ratio : float
-        ``d_test = d_test_ratio * d_sep``, in (0, 1].
-    seed : int, numpy Generator or None
-        Jitter of the first generation's grid and its order.
-    max_lines : int
-    initial_seeds : array_like, shape (k, 2), optional
-        Tried first, in order.
-    should_stop : callable, optional
-        Polled between chunks of steps; True raises
-        :class:`~jetsolve.trace.integrate.TraceCancelled`.
-
-    Yields
-    ------
-    list of Streamline
-        Lines accepted in a generation, in acceptance order (never empty).
-
-    Raises
-    ------
-    ValueError
-        Invalid parameters (checked before the first generation).
-    """
-    d_test, max_lines, first = _check_evenly_spaced(
-        params, d_sep, d_test_ratio, max_lines, initial_seeds
-    )
-    rng = _rng(seed)
-    pool = _first_pool(params, float(d_sep), rng, first)
-    if isinstance(velocity, FastField):
-        return evenly_spaced_fast(
-            velocity, params, float(d_sep), d_test, pool, max_lines, should_stop
-        )
-    return _generations(velocity, params, float(d_sep), d_test, rng, max_lines, pool, should_stop)
-
-
-def _first_pool(params, d_sep, rng, first):
-    """The first seeds: the caller's, then a jittered grid of spacing COARSE_SPACING d_sep in random order."""
-    lo = np.asarray(params.bounds_min)
-    hi = np.asarray(params.bounds_max)
-    spacing = COARSE_SPACING * d_sep
-    n_cells = np.maximum(1, np.round((hi - lo) / spacing)).astype(int)
-    grid = grid_seeds_3d(lo, hi, int(np.prod(n_cells)), rng, jitter=1.0)
-    return np.concatenate([first, grid[rng.permutation(grid.shape[0])]])
-
-
-def _generations(velocity, params, d_sep, d_test, rng, max_lines, pool, should_stop):
-    lo = np.asarray(params.bounds_min)
-    hi = np.asarray(params.bounds_max)
-    trace_params = params
-    if params.method == "dopri5":
-        trace_params = dataclasses.replace(params, max_step=min(params.resolved_max_step, d_test))
-    stride = max(1, int(round(0.5 * d_sep / params.step)))
-
-    accepted_pts = np.zeros((0, 2))
-    accepted_tree = None
-    total = 0
-    while total < max_lines and pool.shape[0]:
-        if should_stop is not None and should_stop():
-            raise TraceCancelled("evenly spaced streamlines cancelled")
-        valid = _inside(pool, lo, hi)
-        if accepted_tree is not None:
-            dist, _ = accepted_tree.query(pool, k=1, distance_upper_bound=d_sep)
-            valid &= dist >= d_sep
-        pool = pool[valid]
-        if not pool.shape[0]:
-            break
-        chosen = _thin(pool, d_sep)[: CANDIDATES_PER_LINE * (max_lines - total)]
-        seeds = pool[chosen]
-        rest = np.ones(pool.shape[0], dtype=bool)
-        rest[chosen] = False
-        pool = pool[rest]
-
-        k = seeds.shape[0]
-        events = standard_events(trace_params, 2 * k)
-        contact = SeedContact(seeds, d_test, d_sep)
-        events[1:1] = [Proximity(accepted_pts, d_test), contact]
-        traces = trace_heads(
-            velocity,
-            np.repeat(seeds, 2, axis=0),
-            np.tile([1.0, -1.0], k),
-            trace_params,
-            events,
-            should_stop,
-        )
-        candidates = join_heads(traces, seeds, np.flatnonzero(contact.alive[:k]))
-        new = _accept(candidates, d_sep, d_test, max_lines - total)
-        if not new:
-            continue
-        total += len(new)
-        yield new
-        accepted_pts = np.concatenate([accepted_pts] + [line.points for line in new])
-        accepted_tree = cKDTree(accepted_pts)
-        pool = np.concatenate([pool, _side_seeds(new, d_sep, stride)])

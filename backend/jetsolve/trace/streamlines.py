@@ -16,10 +16,11 @@ velocity callable takes points of shape (m, d) and returns velocities of shape
 (m, d), and is called once per Runge-Kutta stage with every active head.
 
 Every function here also takes a :class:`~jetsolve.trace._compiled_field.FastField`
-as the velocity: the lines are then traced by the compiled path
-(``fast_trace.py``) with the same rules and no Python per step.  A plain
-callable (``field.velocity``, ``fast_field.__call__`` or anything else) runs
-the reference implementation.
+as the velocity, and chooses the implementation by it: a FastField is traced by the
+compiled code (``_compiled.py``, ``_compiled_evenly_spaced.py``), with the same rules in
+the same arithmetic order and no Python per step; a plain callable (``field.velocity``,
+``fast_field.__call__`` or anything else) runs the numpy reference (``integrate.py``,
+``evenly_spaced.py``).  On the same field both give the same lines.
 """
 
 from __future__ import annotations
@@ -28,7 +29,8 @@ from collections.abc import Callable, Iterator
 
 import numpy as np
 
-from jetsolve.trace._compiled import FastField, trace_fast
+from jetsolve.trace._compiled import FastField, evenly_spaced_fast, trace_fast
+from jetsolve.trace.evenly_spaced import check_arguments, evenly_spaced_lines, first_seeds
 from jetsolve.trace.integrate import (
     Streamline,
     TraceCancelled,
@@ -40,7 +42,6 @@ from jetsolve.trace.integrate import (
 from jetsolve.trace.seeding import (
     budget,
     curve_seeds,
-    evenly_spaced_lines,
     grid_seeds_3d,
     particle_ring_seeds,
     plane_seeds,
@@ -186,21 +187,35 @@ def iter_evenly_spaced_2d(
     initial_seeds=None,
     should_stop: Callable[[], bool] | None = None,
 ) -> Iterator[list[Streamline]]:
-    """Evenly spaced 2D streamlines (Jobard-Lefer), yielded one generation at a time.
+    """Evenly spaced 2D streamlines (Jobard-Lefer), yielded in batches as they are accepted.
 
     Same parameters as :func:`evenly_spaced_2d`.  Once ``should_stop()`` returns
-    True the iterator ends without yielding the unfinished generation.
+    True the iterator ends without yielding the unfinished batch.
 
     Yields
     ------
     list of Streamline
-        The lines accepted in each generation (the first holds the longest-range
-        lines, later ones fill the gaps).
+        The next ``evenly_spaced.EVENLY_SPACED_BATCH`` lines (fewer in the last batch), in
+        acceptance order: the first lines are the longest-range ones, later ones fill the gaps.
     """
-    gen = evenly_spaced_lines(
-        velocity, params, d_sep, d_test_ratio, seed, max_lines, initial_seeds, should_stop
+    return _quiet(
+        _evenly_spaced(
+            velocity, params, d_sep, d_test_ratio, seed, max_lines, initial_seeds, should_stop
+        )
     )
-    return _quiet(gen)
+
+
+def _evenly_spaced(velocity, params, d_sep, d_test_ratio, seed, max_lines, initial_seeds, stop):
+    """The batches of evenly spaced lines: compiled on a FastField, the reference otherwise.
+
+    The arguments are checked now, not at the first batch.
+    """
+    d_test, max_lines, initial = check_arguments(
+        params, d_sep, d_test_ratio, max_lines, initial_seeds
+    )
+    queue = first_seeds(params, float(d_sep), seed, initial)
+    run = evenly_spaced_fast if isinstance(velocity, FastField) else evenly_spaced_lines
+    return run(velocity, params, float(d_sep), d_test, queue, max_lines, stop)
 
 
 def _quiet(gen):
@@ -235,19 +250,20 @@ def evenly_spaced_2d(
         ``d_test = d_test_ratio * d_sep`` (in (0, 1]): a line stops when it comes
         closer than ``d_test`` to another.
     seed : int, numpy Generator or None
-        Randomness of the first seeds' jitter and of the candidate order.
+        Randomness of the coarse grid of first seeds: their jitter and their order.
     max_lines : int
         Stop after this many lines.
     initial_seeds : array_like, shape (k, 2), optional
         Seeds tried first, in order (e.g. at the particles).
     should_stop : callable, optional
-        Polled between chunks of steps; True raises :class:`TraceCancelled`.
+        Polled between batches of lines (and between chunks of steps by the
+        reference); True raises :class:`TraceCancelled`.
 
     Returns
     -------
     list of Streamline
-        In acceptance order.  Vertices of different lines are at least
-        ``d_test`` apart.
+        In acceptance order (the rules: ``evenly_spaced.py``).  Every step of a line
+        ends at least ``d_test`` from the vertices of the lines accepted before it.
 
     Raises
     ------
@@ -257,7 +273,7 @@ def evenly_spaced_2d(
         When ``should_stop()`` returned True.
     """
     lines: list[Streamline] = []
-    for batch in evenly_spaced_lines(
+    for batch in _evenly_spaced(
         velocity, params, d_sep, d_test_ratio, seed, max_lines, initial_seeds, should_stop
     ):
         lines.extend(batch)

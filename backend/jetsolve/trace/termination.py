@@ -28,7 +28,6 @@ import math
 from typing import NamedTuple, Protocol
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 __all__ = [
     "REASONS",
@@ -41,7 +40,6 @@ __all__ = [
     "MaxLength",
     "LoopClosure",
     "Proximity",
-    "SeedContact",
     "row_dot",
     "row_sqnorm",
 ]
@@ -330,84 +328,29 @@ class LoopClosure:
 
 
 class Proximity:
-    """Stop a head that comes within ``radius`` of a fixed set of points.
+    """Stop a head whose step ends closer than ``radius`` to the lines accepted so far.
 
     Parameters
     ----------
-    points : array_like, shape (k, d)
-        Vertices of the lines already accepted (evenly spaced mode).
+    occupied : object
+        Answers ``occupied.near(x, y, radius)`` (2D): whether a vertex of an accepted line
+        lies closer than ``radius`` to (x, y) (an ``evenly_spaced.OccupancyGrid``).
     radius : float
-        ``d_test``: the new vertex must stay at least this far from every point.
+        ``d_test``: every kept vertex stays at least this far from every accepted vertex.
 
     Notes
     -----
-    The step that comes too close is dropped (fraction 0), so every kept vertex
-    is at least ``radius`` from every point of the set.
+    The step that comes too close is dropped (fraction 0), so every kept vertex is at least
+    ``radius`` from every accepted vertex.
     """
 
     reason = "proximity"
     stops_partner = False
 
-    def __init__(self, points, radius: float):
-        pts = np.asarray(points, dtype=float)
+    def __init__(self, occupied, radius: float):
+        self.occupied = occupied
         self.radius = float(radius)
-        self.tree = cKDTree(pts) if pts.shape[0] else None
 
     def __call__(self, ctx: StepContext) -> Hit | None:
-        if self.tree is None:
-            return None
-        dist, _ = self.tree.query(ctx.end, k=1, distance_upper_bound=self.radius)
-        return _dropped_all(dist < self.radius)
-
-
-class SeedContact:
-    """Arbitration between candidate lines traced together (evenly spaced mode).
-
-    Candidate k is traced by heads 2k and 2k+1; a smaller k has priority.  A
-    head passing within ``stop_radius`` of the seed of a live candidate of
-    higher priority stops (its line would be cut there anyway); a head passing
-    within ``kill_radius`` of the seed of a live candidate of lower priority
-    kills that candidate (its seed would be too close to this line).  Heads of
-    killed candidates stop at their next step.
-
-    Parameters
-    ----------
-    seeds : array_like, shape (K, d)
-    stop_radius : float
-        ``d_test``.
-    kill_radius : float
-        ``d_sep`` (>= ``stop_radius``).
-
-    Attributes
-    ----------
-    alive : ndarray of bool, shape (K,)
-        Candidates not killed.
-    """
-
-    reason = "proximity"
-    stops_partner = False
-    neighbours = 6
-
-    def __init__(self, seeds, stop_radius: float, kill_radius: float):
-        seeds = np.asarray(seeds, dtype=float)
-        self.count = seeds.shape[0]
-        self.stop_radius = float(stop_radius)
-        self.kill_radius = float(kill_radius)
-        self.tree = cKDTree(seeds)
-        # One extra slot (False) for the "missing neighbour" index K of cKDTree.
-        self.alive = np.ones(self.count + 1, dtype=bool)
-        self.alive[-1] = False
-
-    def __call__(self, ctx: StepContext) -> Hit | None:
-        own = ctx.heads >> 1
-        k = min(self.neighbours, self.count)
-        dist, nb = self.tree.query(ctx.end, k=k, distance_upper_bound=self.kill_radius)
-        if k == 1:
-            dist, nb = dist[:, None], nb[:, None]
-        live_self = self.alive[own]
-        other = (nb != own[:, None]) & self.alive[nb]
-        stop = ~live_self | np.any(other & (nb < own[:, None]) & (dist < self.stop_radius), axis=1)
-        victims = nb[other & (nb > own[:, None]) & live_self[:, None]]
-        if victims.size:
-            self.alive[victims] = False
-        return _dropped_all(stop)
+        near = [self.occupied.near(x, y, self.radius) for x, y in ctx.end.tolist()]
+        return _dropped_all(np.array(near, dtype=bool))

@@ -13,17 +13,13 @@ from jetsolve.trace._compiled_field import FastField
 from jetsolve.trace.streamlines import (
     TraceCancelled,
     TraceParams,
-    evenly_spaced_2d,
-    iter_evenly_spaced_2d,
     iter_streamline_batches,
     trace_streamlines,
 )
 from tests.jetsolve.trace.test_streamlines import (
     AXIS,
-    BOX,
     METHODS,
     _cross,
-    _min_distance_between_lines,
     _params,
     rotation_2d,
     rotation_3d,
@@ -242,72 +238,6 @@ def test_fast_uniform_field_gives_straight_lines_clipped_to_the_box(method):
                 np.isclose(end, lo, rtol=0, atol=1e-12) | np.isclose(end, hi, rtol=0, atol=1e-12)
             ).any()
         np.testing.assert_allclose(line.speeds, math.hypot(1.0, 0.5), rtol=1e-12)
-
-
-# -- evenly spaced lines on the fast path ------------------------------------------------
-
-
-@pytest.mark.parametrize("method", METHODS)
-def test_fast_evenly_spaced_lines_keep_separation_and_cover_the_box(method):
-    d_sep = 0.1
-    params = TraceParams(method=method, step=0.02, max_steps=1000, **BOX)
-    fast = FastField.sampled(vortices, (-1.3, -1.3), (1.3, 1.3), 0.02)
-    lines = evenly_spaced_2d(fast, params, d_sep, d_test_ratio=0.5, seed=4)
-    assert len(lines) > 20
-    closest, tree = _min_distance_between_lines(lines)
-    assert closest >= 0.5 * d_sep * (1 - 1e-9)
-    g = np.linspace(-1, 1, 81)
-    probe = np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
-    dist, _ = tree.query(probe)
-    assert np.mean(dist <= d_sep) > 0.97
-    assert dist.max() < 2.0 * d_sep
-    for line in lines:
-        assert line.points.shape[0] >= 2
-        assert np.all((line.points >= -1) & (line.points <= 1))
-        np.testing.assert_array_equal(line.points[line.seed_index], line.seed)
-
-
-def test_fast_evenly_spaced_lines_of_a_rotation_are_concentric_loops():
-    d_sep = 0.12
-    params = TraceParams(step=0.03, **BOX)
-    fast = FastField.sampled(rotation_2d, (-3.0, -3.0), (3.0, 3.0), 0.1)
-    lines = evenly_spaced_2d(fast, params, d_sep)
-    inner = [line for line in lines if np.linalg.norm(line.points, axis=1).max() < 0.95]
-    assert len(inner) >= 5
-    for line in inner:
-        r = np.linalg.norm(line.points, axis=1)
-        assert line.closed
-        assert np.ptp(r) < 1e-6 + 1e-3 * (params.step / r.max()) ** 4
-    radii = np.sort([np.linalg.norm(line.seed) for line in inner])
-    assert np.all(np.diff(radii) >= 0.5 * d_sep - 1e-9)
-
-
-def test_fast_evenly_spaced_lines_are_deterministic_and_honour_initial_seeds():
-    params = TraceParams(step=0.025, **BOX)
-    fast = FastField.sampled(vortices, (-1.3, -1.3), (1.3, 1.3), 0.02)
-    a = evenly_spaced_2d(fast, params, 0.12, seed=7)
-    b = evenly_spaced_2d(fast, params, 0.12, seed=np.random.default_rng(7))
-    assert len(a) == len(b) and all(np.array_equal(x.points, y.points) for x, y in zip(a, b))
-    first = np.array([[0.3, 0.2], [-0.6, 0.1]])
-    lines = evenly_spaced_2d(fast, params, 0.1, initial_seeds=first, max_lines=7)
-    assert len(lines) == 7
-    np.testing.assert_array_equal(lines[0].seed, first[0])
-    np.testing.assert_array_equal(lines[1].seed, first[1])
-
-
-def test_fast_evenly_spaced_batches_and_cancellation():
-    params = TraceParams(step=0.01, **BOX)
-    fast = FastField.sampled(vortices, (-1.3, -1.3), (1.3, 1.3), 0.02)
-    batches = []
-    stop = [False]
-    for batch in iter_evenly_spaced_2d(
-        fast, params, 0.05, max_lines=300, should_stop=lambda: stop[0]
-    ):
-        batches.append(batch)
-        stop[0] = len(batches) == 2  # a newer edit arrived after the second batch
-    assert len(batches) == 2 and all(batches)
-    with pytest.raises(TraceCancelled):
-        evenly_spaced_2d(fast, params, 0.1, should_stop=lambda: True)
 
 
 # -- batches and cancellation -------------------------------------------------------

@@ -1,10 +1,10 @@
-"""Streamlines of fields with known streamlines, stop reasons, batches, evenly spaced lines."""
+"""Streamlines of fields with known streamlines, stop reasons, batches (evenly spaced lines:
+``test_evenly_spaced.py``)."""
 
 import math
 
 import numpy as np
 import pytest
-from scipy.spatial import cKDTree
 
 from jetsolve.field.jet_field import JetField
 from jetsolve.solve.momenta import solve_momenta
@@ -12,8 +12,6 @@ from jetsolve.trace.streamlines import (
     REASONS,
     TraceCancelled,
     TraceParams,
-    evenly_spaced_2d,
-    iter_evenly_spaced_2d,
     iter_streamline_batches,
     trace_streamlines,
 )
@@ -277,99 +275,3 @@ def test_batches_stop_when_asked():
 def test_trace_is_cancelled_between_chunks():
     with pytest.raises(TraceCancelled):
         trace_streamlines(rotation_2d, [[1.0, 0.0]], _params(step=0.001), should_stop=lambda: True)
-
-
-# -- evenly spaced lines -------------------------------------------------------------------
-
-BOX = dict(bounds_min=(-1.0, -1.0), bounds_max=(1.0, 1.0))
-
-
-def _min_distance_between_lines(lines):
-    owner = np.concatenate([np.full(line.points.shape[0], i) for i, line in enumerate(lines)])
-    pts = np.concatenate([line.points for line in lines])
-    tree = cKDTree(pts)
-    dist, idx = tree.query(pts, k=64)
-    other = owner[np.minimum(idx, pts.shape[0] - 1)] != owner[:, None]
-    return float(np.where(other & np.isfinite(dist), dist, np.inf).min()), tree
-
-
-@pytest.mark.parametrize("method", METHODS)
-def test_evenly_spaced_lines_keep_separation_and_cover_the_box(method):
-    d_sep = 0.1
-    params = TraceParams(method=method, step=0.02, max_steps=1000, **BOX)
-    lines = evenly_spaced_2d(vortices, params, d_sep, d_test_ratio=0.5, seed=4)
-    assert len(lines) > 20
-    closest, tree = _min_distance_between_lines(lines)
-    assert closest >= 0.5 * d_sep * (1 - 1e-9)
-    g = np.linspace(-1, 1, 81)
-    probe = np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
-    dist, _ = tree.query(probe)
-    assert np.mean(dist <= d_sep) > 0.97
-    assert dist.max() < 2.0 * d_sep
-    for line in lines:
-        assert line.points.shape[0] >= 2
-        assert np.all((line.points >= -1) & (line.points <= 1))
-
-
-def test_evenly_spaced_lines_of_a_rotation_are_concentric_loops():
-    d_sep = 0.12
-    params = TraceParams(step=0.03, **BOX)
-    lines = evenly_spaced_2d(rotation_2d, params, d_sep)
-    inner = [line for line in lines if np.linalg.norm(line.points, axis=1).max() < 0.95]
-    assert len(inner) >= 5
-    for line in inner:
-        r = np.linalg.norm(line.points, axis=1)
-        assert line.closed
-        assert (
-            np.ptp(r) < 1e-6 + 1e-3 * (params.step / r.max()) ** 4
-        )  # RK4 drift, worse on tiny loops
-    radii = np.sort([np.linalg.norm(line.seed) for line in inner])
-    assert np.all(np.diff(radii) >= 0.5 * d_sep - 1e-9)
-
-
-def test_evenly_spaced_lines_are_deterministic():
-    params = TraceParams(step=0.025, **BOX)
-    a = evenly_spaced_2d(vortices, params, 0.12, seed=7)
-    b = evenly_spaced_2d(vortices, params, 0.12, seed=np.random.default_rng(7))
-    c = evenly_spaced_2d(vortices, params, 0.12, seed=8)
-    assert len(a) == len(b)
-    for la, lb in zip(a, b):
-        np.testing.assert_array_equal(la.points, lb.points)
-    assert len(a) != len(c) or any(not np.array_equal(la.points, lc.points) for la, lc in zip(a, c))
-
-
-def test_evenly_spaced_initial_seeds_and_max_lines():
-    params = TraceParams(step=0.025, **BOX)
-    first = np.array([[0.3, 0.2], [-0.6, 0.1]])
-    lines = evenly_spaced_2d(vortices, params, 0.1, initial_seeds=first, max_lines=7)
-    assert len(lines) == 7
-    np.testing.assert_array_equal(lines[0].seed, first[0])
-    np.testing.assert_array_equal(lines[1].seed, first[1])
-
-
-def test_evenly_spaced_generations_and_cancellation():
-    params = TraceParams(step=0.025, **BOX)
-    gens = list(iter_evenly_spaced_2d(vortices, params, 0.1))
-    assert len(gens) >= 2 and all(gens)
-    assert len(list(iter_evenly_spaced_2d(vortices, params, 0.1, should_stop=lambda: True))) == 0
-    with pytest.raises(TraceCancelled):
-        evenly_spaced_2d(vortices, params, 0.1, should_stop=lambda: True)
-
-
-@pytest.mark.parametrize(
-    "kwargs, match",
-    [
-        (dict(params=TraceParams(step=0.01)), "2D bounds"),
-        (dict(d_sep=0.0), "d_sep"),
-        (dict(d_test_ratio=1.5), "d_test_ratio"),
-        (dict(params=TraceParams(step=0.2, **BOX)), "params.step"),
-        (dict(max_lines=0), "max_lines"),
-        (dict(initial_seeds=np.zeros((2, 3))), "initial_seeds"),
-        (dict(seed="x"), "seed"),
-    ],
-)
-def test_evenly_spaced_validation(kwargs, match):
-    args = dict(velocity=vortices, params=TraceParams(step=0.01, **BOX), d_sep=0.1)
-    args.update(kwargs)
-    with pytest.raises(ValueError, match=match):
-        evenly_spaced_2d(**args)
