@@ -15,12 +15,7 @@ from jetsolve.trace.integrate import (
     turn_limited_steps,
 )
 from jetsolve.trace.streamlines import trace_streamlines
-
-
-def rotation_2d(x):
-    """Rigid rotation about the origin: streamlines are circles, |u| = r."""
-    return np.stack([-x[:, 1], x[:, 0]], axis=1)
-
+from tests.jetsolve.trace.analytic import TRACERS, rotation_2d, saddle, uniform, velocity
 
 # -- Butcher tableaus --------------------------------------------------------
 
@@ -163,16 +158,16 @@ def test_dopri5_steps_are_per_seed():
 def test_one_field_call_per_stage_for_all_seeds(method):
     calls = []
 
-    def uniform(x):
+    def counted_uniform(x):
         calls.append(x.shape[0])
         return np.tile([1.0, 0.0], (x.shape[0], 1))
 
     params = TraceParams(method=method, step=0.1, bounds_min=(-1, -1), bounds_max=(1, 1))
-    trace_streamlines(uniform, [[0.0, 0.0]], params)
+    trace_streamlines(counted_uniform, [[0.0, 0.0]], params)
     single = len(calls)
     calls.clear()
     seeds = np.stack([np.zeros(9), np.linspace(-0.8, 0.8, 9)], axis=1)
-    trace_streamlines(uniform, seeds, params)
+    trace_streamlines(counted_uniform, seeds, params)
     assert len(calls) == single
     assert max(calls) == 2 * 9
 
@@ -234,11 +229,13 @@ def _vertex_turns(points):
     return np.arccos(np.clip(cos, -1.0, 1.0))
 
 
-def test_turn_limited_steps_draw_a_small_loop_round():
+@pytest.mark.parametrize("tracer", TRACERS)
+def test_turn_limited_steps_draw_a_small_loop_round(tracer):
     # a circle of radius 1.5 steps: fixed steps turn 38-46 degrees per vertex
     seed = [[0.15, 0.0]]
-    (fixed,) = trace_streamlines(rotation_2d, seed, TraceParams(step=0.1))
-    (line,) = trace_streamlines(rotation_2d, seed, TraceParams(step=0.1, max_turn=0.2))
+    field = velocity(tracer, rotation_2d)
+    (fixed,) = trace_streamlines(field, seed, TraceParams(step=0.1))
+    (line,) = trace_streamlines(field, seed, TraceParams(step=0.1, max_turn=0.2))
     assert _vertex_turns(fixed.points).min() > 0.6
     assert line.closed and (line.stop_forward, line.stop_backward) == ("loop", "loop")
     turns = _vertex_turns(line.points)
@@ -249,12 +246,10 @@ def test_turn_limited_steps_draw_a_small_loop_round():
     assert chords.max() <= 3 * chords.min()  # the closing chord within a few steps too
 
 
-def test_turn_limited_steps_stay_at_the_step_where_the_line_is_straight():
-    def uniform(x):
-        return np.tile([1.0, 0.5], (x.shape[0], 1))
-
+@pytest.mark.parametrize("tracer", TRACERS)
+def test_turn_limited_steps_stay_at_the_step_where_the_line_is_straight(tracer):
     params = TraceParams(step=0.05, max_turn=0.2, bounds_min=(-1, -1), bounds_max=(1, 1))
-    (line,) = trace_streamlines(uniform, [[0.0, 0.0]], params)
+    (line,) = trace_streamlines(velocity(tracer, uniform), [[0.0, 0.0]], params)
     chords = np.linalg.norm(np.diff(line.points, axis=0), axis=1)
     np.testing.assert_allclose(chords[1:-1], 0.05, rtol=1e-12)  # the ends are cut at the box
 
@@ -272,9 +267,12 @@ def test_turn_limited_steps_follow_the_turn_of_the_last_step():
     assert turn_limited_steps(u[:1], u[:1], np.array([0.09]), 0.2, step)[0] == step
 
 
-def test_turn_limited_steps_close_a_loop_narrower_than_the_shortest_step_once():
+@pytest.mark.parametrize("tracer", TRACERS)
+def test_turn_limited_steps_close_a_loop_narrower_than_the_shortest_step_once(tracer):
     # radius 0.02 with step 0.1: the steps fall to step / 16 and still turn 0.31 rad each
-    (line,) = trace_streamlines(rotation_2d, [[0.02, 0.0]], TraceParams(step=0.1, max_turn=0.2))
+    (line,) = trace_streamlines(
+        velocity(tracer, rotation_2d), [[0.02, 0.0]], TraceParams(step=0.1, max_turn=0.2)
+    )
     assert line.closed
     chords = np.linalg.norm(np.diff(line.points, axis=0), axis=1)
     assert chords[:-1].min() == pytest.approx(0.1 / 16, rel=0.01)
@@ -283,16 +281,14 @@ def test_turn_limited_steps_close_a_loop_narrower_than_the_shortest_step_once():
     )  # once round, not several times
 
 
-def test_turn_limited_steps_shorten_at_a_saddle_and_grow_back():
+@pytest.mark.parametrize("tracer", TRACERS)
+def test_turn_limited_steps_shorten_at_a_saddle_and_grow_back(tracer):
     # a saddle: the line turns sharply near the stagnation point, then runs straight (fixed steps
     # turn 0.62 there; the curvature rises faster than the steps shrink, so more than max_turn)
-    def saddle(x):
-        return np.stack([x[:, 0], -x[:, 1]], axis=1)
-
     params = TraceParams(
         step=0.1, max_turn=0.2, max_steps=2000, bounds_min=(-2, -2), bounds_max=(2, 2)
     )
-    (line,) = trace_streamlines(saddle, [[0.005, 1.5]], params)
+    (line,) = trace_streamlines(velocity(tracer, saddle), [[0.005, 1.5]], params)
     assert {line.stop_forward, line.stop_backward} == {"bounds"}
     chords = np.linalg.norm(np.diff(line.points, axis=0), axis=1)[1:-1]
     assert chords.min() >= 0.9 * 0.1 / 16  # a chord is a little shorter than its step
