@@ -279,7 +279,8 @@ def _members(particles: JetzParticles, precision: str, position_bits: int):
         n, d = p.count, p.dim
         flat = p.mu.reshape(n, d * d)
         trace = np.trace(p.mu, axis1=1, axis2=2)
-        trace_free = bool(np.all(np.abs(trace) <= 1e-9 * max(float(np.abs(flat).max()), 1e-300)))
+        peak = max(float(np.abs(flat).max(initial=0.0)), 1e-300)
+        trace_free = bool(np.all(np.abs(trace) <= 1e-9 * peak))
         kept = flat[:, :-1] if trace_free else flat
         arrays["mu"], scales["mu"], got = _encode_float(kept, precision)
         errors["mu"] = float(np.abs(_full_mu(got, d, trace_free) - p.mu).max(initial=0.0))
