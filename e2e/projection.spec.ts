@@ -16,10 +16,9 @@ const VORTEX = join(DIR, 'vortex.npz');
  */
 const WRITE_VORTEX = `
 import sys
-from jetsolve.field import JetField
+from jetsolve import GridSpec, JetField, sample_velocity
 from jetsolve.formats import ExportGrid
 from jetsolve.formats.npz import write_npz
-from jetsolve.sampling import GridSpec, sample_velocity
 n = 32
 grid = GridSpec((n, n), [-1, -1], [1, 1])
 vortex = JetField([[0.0, 0.0]], [[0.0, 0.0]], [[[0, -1], [1, 0]]], 0.5)
