@@ -94,8 +94,7 @@ class SessionConnection:
     ) -> None:
         self.websocket = websocket
         self.settings = settings
-        self.clock = clock
-        """Seconds of a monotonic clock: a revision's ``elapsedMs`` runs from its receipt."""
+        self.clock = clock  # seconds; a revision's ``elapsedMs`` counts from its receipt
         self.latest = -1
         self.dropped = 0
         self.pending: Job | None = None
