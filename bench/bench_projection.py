@@ -43,7 +43,8 @@ import numpy as np
 from plume import PlumeSpec, load_plume
 
 from jetsolve.field.grid_field import GridField
-from jetsolve.fit.projection import ProjectionOptions, project
+from jetsolve.fit.projection import project
+from jetsolve.fit.projection_options import ProjectionOptions
 
 FIELDS = (PlumeSpec(2, 256, 100), PlumeSpec(3, 64, 50))
 QUICK_FIELDS = (PlumeSpec(2, 64, 20), PlumeSpec(3, 32, 6))

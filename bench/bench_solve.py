@@ -42,7 +42,8 @@ from scipy.spatial import cKDTree
 
 from jetsolve.kernel.truncation import cutoff_ratio
 from jetsolve.solve import _assembly_compiled as fast_assembly
-from jetsolve.solve.momenta import CONDITION_ITERATIONS, REFINE_BELOW, solve_momenta
+from jetsolve.solve.factorised import CONDITION_ITERATIONS
+from jetsolve.solve.momenta import REFINE_BELOW, solve_momenta
 
 SIGMA = 1.0
 #: Dense baseline only up to this many unknowns (the matrix is 8 N^2 bytes: 1.1 GiB here).

@@ -70,7 +70,8 @@ _export(
     "summarize",
     SLICE_AXES="AXES",
 )
-_export("jetsolve.fit.projection", "ProjectionOptions", "ProjectionResult", "project")
+_export("jetsolve.fit.projection", "ProjectionResult", "project")
+_export("jetsolve.fit.projection_options", "ProjectionOptions")
 _export(
     "jetsolve.formats",
     "FORMATS",

@@ -286,7 +286,8 @@ def cmd_info(args) -> None:
 
 def cmd_project(args) -> None:
     from jetsolve.field.grid_field import GridField
-    from jetsolve.fit.projection import ProjectionOptions, project
+    from jetsolve.fit.projection import project
+    from jetsolve.fit.projection_options import ProjectionOptions
     from jetsolve.formats import read_field
 
     imported = read_field(args.field)

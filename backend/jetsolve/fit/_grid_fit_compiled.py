@@ -46,6 +46,7 @@ def _axis(axis, lo, hi, q, s, d_out, e_out):
         d_out[a] = axis[lo + a] - q
         e_out[a] = _exp_neg(s * d_out[a] * d_out[a])
 
+
 @njit(cache=True)
 def _z_range(zs, z0, lz, qz, rem):
     """Samples of the z run whose |dz| may be <= sqrt(rem) (one extra each side; the
@@ -57,6 +58,7 @@ def _z_range(zs, z0, lz, qz, rem):
     lo = np.int64(np.floor((qz - half - zs[0]) / hz)) - 1
     hi = np.int64(np.ceil((qz + half - zs[0]) / hz)) + 2
     return max(z0, lo), min(z0 + lz, hi)
+
 
 @njit(cache=True, parallel=True, fastmath=_LOOP_MATH)
 def _adjoint_p(xs, ys, zs, Q, S, AC, RC2, LO, HI, R0, R1, R2, out_p):
@@ -108,6 +110,7 @@ def _adjoint_p(xs, ys, zs, Q, S, AC, RC2, LO, HI, R0, R1, R2, out_p):
         out_p[b, 0] = p0
         out_p[b, 1] = p1
         out_p[b, 2] = p2
+
 
 @njit(cache=True, parallel=True, fastmath=_LOOP_MATH)
 def _adjoint_mu(xs, ys, zs, Q, S, AC, RC2, LO, HI, R0, R1, R2, out_p, out_g):
@@ -194,6 +197,7 @@ def _adjoint_mu(xs, ys, zs, Q, S, AC, RC2, LO, HI, R0, R1, R2, out_p, out_g):
         out_g[b, 2, 0] = g20
         out_g[b, 2, 1] = g21
         out_g[b, 2, 2] = g22
+
 
 @njit(cache=True, parallel=True, fastmath=_LOOP_MATH)
 def _gram(xs, ys, zs, Q, S, AC, RC2, LO, HI, Wt, stride, d, E, out):

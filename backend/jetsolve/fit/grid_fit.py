@@ -2,26 +2,21 @@
 
 Notes
 -----
-The problem is the one of ``fit.py``: minimise ``|W (A c - v)|^2 + shift |c|^2``
+The problem is the one of ``least_squares``: minimise ``|W (A c - v)|^2 + shift |c|^2``
 with 0/1 sample weights W (held-out samples get 0), the unknowns packed by
 ``assembly.unknown_layout`` (p_b, then the sl_d coordinates of mu_b) and
-``shift = ridge * mean(diag(A^T W A))``.  Instead of storing A (``fit.design_matrix``:
-~D d entries per sample and particle within reach, 1e9 and more for a 64^3 input
-with 1-jets), every iteration applies
+``shift = ridge * mean(diag(A^T W A))``.  Instead of storing A
+(``least_squares.design_matrix``: ~D d entries per sample and particle within reach, 1e9
+and more for a 64^3 input with 1-jets), every iteration applies its products
+(``grid_design.GridDesign``): A c, the particles' velocity at the grid samples, and A^T r.
 
-- A c: the velocity of the particles with momenta (p, mu) = c at the grid samples,
-  ``JetField.velocity_on_grid`` on the numba backend (``fastsum.grid_velocity``);
-- A^T r: per particle, the sums of ``fit_kernels.adjoint``.
-
-Both truncate at ``cutoff_ratio(tol) * sigma_b`` with the rule of ``design_matrix``, so
-they are exact transposes of each other and of that matrix (tests compare them on small
-cases).  The solver is CGLS (CG on the normal equations without forming them).  Preconditioner:
-for particles on a full regular lattice with one sigma and order (the grid layout), the
-normal matrix of the infinite lattice, a convolution inverted by FFT
-(``LatticePreconditioner``; 39 instead of 63 iterations on the 64^3 plume at 10:1);
-otherwise block Jacobi: the D x D diagonal blocks of ``A^T W A + shift I``, computed
-on every k-th sample per axis for wide kernels (``gram_stride``).  The blocks also set the
-ridge scale; the preconditioner steers the iteration only, the answer does not depend on it.  It stops when
+The solver is CGLS (CG on the normal equations without forming them).  Preconditioner: for
+particles on a full regular lattice with one sigma and order (the grid layout), the normal
+matrix of the infinite lattice, a convolution inverted by FFT (``lattice_preconditioner``,
+fewer iterations than block Jacobi); otherwise block Jacobi: the D x D diagonal blocks of
+``A^T W A + shift I``, computed on every k-th sample per axis for wide kernels
+(``GridDesign.gram_stride``).  The blocks also set the ridge scale; the preconditioner
+steers the iteration only, the answer does not depend on it.  It stops when
 ``|A^T W (v - A c) - shift c| <= rtol |A^T W v|`` or after ``maxiter`` iterations, checking
 ``should_stop`` after every one.  Memory is O(samples + particles); time per iteration is
 that of one field evaluation on the grid and one adjoint (about the same).
@@ -43,26 +38,21 @@ from scipy.linalg import eigvalsh_tridiagonal
 from jetsolve.errors import Cancelled
 from jetsolve.field.jet_field import JetField
 from jetsolve.field.sampling import GridSpec
+from jetsolve.fit.grid_design import GridDesign
+from jetsolve.fit.lattice_preconditioner import LatticePreconditioner
 from jetsolve.fit.least_squares import FIT_TOL, FitResult, _unpack, _warm_vector, fit_least_squares
-from jetsolve.kernel.basis import SL_BASIS
-from jetsolve.kernel.gaussian import kernel_coefficients
 from jetsolve.kernel.truncation import cutoff_ratio
-from jetsolve.solve.assembly import unknown_layout
 
 __all__ = [
     "MATRIX_FREE_TOL",
     "RTOL",
     "MAXITER",
     "STALL_WINDOW",
-    "GRAM_BUDGET",
     "SPARSE_AUTO_NONZEROS",
     "METHODS",
     "PRECONDITIONERS",
     "CglsTrace",
-    "GridDesign",
     "cgls",
-    "LatticePreconditioner",
-    "lattice_counts",
     "estimated_nonzeros",
     "fit_grid",
 ]
@@ -79,8 +69,6 @@ RTOL = 1e-5
 MAXITER = 500
 #: Iterations over which the stall rule of ``cgls`` measures the misfit's decrease.
 STALL_WINDOW = 5
-#: Sample visits (per particle times particles, after striding) the preconditioner may cost.
-GRAM_BUDGET = 20_000_000
 #: "auto" uses the sparse direct path while the design matrix stays below this many entries.
 SPARSE_AUTO_NONZEROS = 3_000_000
 METHODS = ("auto", "sparse", "matrix-free")
@@ -96,159 +84,6 @@ class CglsTrace:
     betas: list
     stalled: bool = False
     preconditioner: str = "block-jacobi"
-
-
-class GridDesign:
-    """The design matrix A of particles against the samples of a grid, as products.
-
-    The grid's axes are uniform (``GridSpec``); the adjoint relies on that to cut each
-    row of samples to the chord of the particle's cutoff ball.
-
-    Parameters
-    ----------
-    grid : GridSpec
-    positions : (n, d); sigma : float or (n,); order : int or (n,)
-    a : kernel blend; tol : relative truncation (``truncation.cutoff_ratio``)
-    """
-
-    def __init__(
-        self, grid: GridSpec, positions, sigma, order, a: float = 1.0, tol: float = FIT_TOL
-    ):
-        q = np.asarray(positions, dtype=float)
-        d = grid.dim
-        if q.ndim != 2 or q.shape[1] != d or q.shape[0] == 0:
-            raise ValueError(f"positions must have shape (n, {d}) with n >= 1, got {q.shape}")
-        n = q.shape[0]
-        self.grid, self.d, self.n, self.a, self.tol = grid, d, n, float(a), float(tol)
-        self.positions = q
-        self.sigma = np.broadcast_to(np.asarray(sigma, float), (n,)).copy()
-        self.order = np.broadcast_to(np.asarray(order, int), (n,)).copy()
-        self.layout = unknown_layout(self.order, d)
-        self.with_mu = bool(np.any(self.order == 1))
-        F = d * d - 1 if self.with_mu else 0
-        self.width = d + F  # unknowns per particle in the padded (n, width) form
-        self.axes = [grid.axis(k) for k in range(d)]
-        self._axes3 = [np.ascontiguousarray(ax) for ax in self.axes] + (
-            [np.zeros(1)] if d == 2 else []
-        )
-        self._q3 = np.zeros((n, 3))
-        self._q3[:, :d] = q
-        s, ac = kernel_coefficients(self.sigma, d, self.a)
-        self._s, self._ac = np.ascontiguousarray(s, float), np.ascontiguousarray(ac, float)
-        radius = cutoff_ratio(self.tol) * self.sigma
-        self._rc2 = radius**2
-        self._lo = np.zeros((n, 3), dtype=np.int64)
-        self._hi = np.ones((n, 3), dtype=np.int64)
-        for k, ax in enumerate(self.axes):
-            self._lo[:, k] = np.searchsorted(ax, q[:, k] - radius, side="left")
-            self._hi[:, k] = np.searchsorted(ax, q[:, k] + radius, side="right")
-        self._E3 = np.zeros((F, 3, 3))
-        if F:
-            self._E3[:, :d, :d] = SL_BASIS[d]
-        idx = self.layout.offsets[:, None] + np.arange(self.width)
-        self._valid = np.arange(self.width)[None, :] < self.layout.sizes[:, None]
-        self._index = idx[self._valid]
-
-    # -- packing -------------------------------------------------------------
-
-    def padded(self, c) -> np.ndarray:
-        """The unknown vector as (n, width), zeros in the mu slots of 0-jets."""
-        out = np.zeros((self.n, self.width))
-        out[self._valid] = np.asarray(c, float)[self._index]
-        return out
-
-    def packed(self, C) -> np.ndarray:
-        c = np.empty(self.layout.total)
-        c[self._index] = C[self._valid]
-        return c
-
-    def field(self, c, backend: str = "numba") -> JetField:
-        momenta, mu = _unpack(np.asarray(c, float), self.layout, self.order, self.d)
-        return JetField(
-            self.positions,
-            momenta,
-            mu if self.with_mu else None,
-            self.sigma,
-            a=self.a,
-            tol=self.tol,
-            backend=backend,
-        )
-
-    # -- products ------------------------------------------------------------
-
-    def matvec(self, c) -> np.ndarray:
-        """A c: velocity at the grid samples, shape (*resolution, d)."""
-        return self.field(c).velocity_on_grid(self.axes)
-
-    def rmatvec(self, r) -> np.ndarray:
-        """A^T r for r of shape (*resolution, d) (or its ravel): the unknown vector."""
-        from jetsolve.fit import _grid_fit_compiled as fit_kernels
-
-        r = np.asarray(r, float).reshape(*self.grid.resolution, self.d)
-        if self.d == 2:
-            r3 = np.zeros((*self.grid.resolution, 1, 3))
-            r3[:, :, 0, :2] = r
-        else:
-            r3 = np.ascontiguousarray(r)
-        P, G = fit_kernels.adjoint(
-            *self._axes3,
-            self._q3,
-            self._s,
-            self._ac,
-            self._rc2,
-            self._lo,
-            self._hi,
-            r3,
-            self.with_mu,
-        )
-        C = np.zeros((self.n, self.width))
-        C[:, : self.d] = P[:, : self.d]
-        if self.with_mu:
-            C[:, self.d :] = np.einsum("fjk,bjk->bf", self._E3, G)
-        return self.packed(C)
-
-    def gram_stride(self, weights=None) -> int:
-        """Sample stride per axis that keeps ``gram_blocks`` within ``GRAM_BUDGET`` visits."""
-        visits = float(np.prod(np.maximum(self._hi - self._lo, 1), axis=1).sum())
-        cost = visits * (self.width / 3.0) ** 2
-        stride = int(np.ceil((cost / GRAM_BUDGET) ** (1.0 / self.d))) if cost > GRAM_BUDGET else 1
-        # keep a few samples per sigma so the strided sums still resemble the full ones
-        finest = max(1, int(np.floor(self.sigma.min() / float(self.grid.spacing.max()))))
-        return max(1, min(stride, finest))
-
-    def gram_blocks(self, weights=None, stride: int = 1) -> np.ndarray:
-        """Diagonal blocks of A^T W A, (n, width, width), estimated on every stride-th sample."""
-        from jetsolve.fit import _grid_fit_compiled as fit_kernels
-
-        w = (
-            np.ones(self.grid.resolution)
-            if weights is None
-            else np.asarray(weights, float).reshape(self.grid.resolution)
-        )
-        w3 = np.ascontiguousarray(w[:, :, None] if self.d == 2 else w)
-        blocks = fit_kernels.gram_blocks(
-            *self._axes3,
-            self._q3,
-            self._s,
-            self._ac,
-            self._rc2,
-            self._lo,
-            self._hi,
-            w3,
-            stride,
-            self.d,
-            self._E3,
-        )
-        blocks *= float(stride) ** self.d
-        if self.with_mu:  # 0-jets among 1-jets: identity on their (unused) mu slots
-            zero = ~self._valid
-            rows = np.flatnonzero(zero.any(axis=1))
-            for b in rows:
-                m = zero[b]
-                blocks[b][m, :] = 0.0
-                blocks[b][:, m] = 0.0
-                blocks[b][m, m] = 1.0
-        return blocks
 
 
 def cgls(
@@ -363,97 +198,6 @@ def cgls(
         gamma = gamma_new
         p = z + beta * p
     return c, iterations, converged, _lanczos_condition(trace), shift, trace
-
-
-class LatticePreconditioner:
-    """M^-1 = (S + shift I)^-1 with S the normal matrix of an infinite lattice: a convolution.
-
-    For particles on a full regular lattice with one sigma and order, A^T W A is nearly
-    block-Toeplitz: the coupling of two particles depends on their offset only (the sample
-    grid is uniform and the kernel shift-invariant), except near the boundary.  The stencil
-    is the column of A^T W A of the particle nearest the lattice centre (a product over its
-    neighbours only); made periodic on the lattice it is diagonalised by the FFT, one
-    width x width Hermitian block per frequency, inverted with its eigenvalues clipped below
-    at ``CLIP`` times the largest (the kernel's high frequencies are nearly null).  Like the
-    block-Jacobi it replaces, it steers the iteration only.
-    """
-
-    #: 1e-2 measured on the 64^3 plume at 10:1: 39 iterations (rel. L2 0.2059) against 40 at 1e-1,
-    #: and 63 with block Jacobi (0.2074); 1e-6 chases the near-null modes and stalls at once.
-    CLIP = 1e-2
-
-    def __init__(self, design: GridDesign, counts, inverse):
-        self.design, self.counts, self.inverse = design, tuple(counts), inverse
-
-    @classmethod
-    def build(cls, design: GridDesign, weights, shift: float):
-        counts = lattice_counts(design.positions)
-        if (
-            counts is None
-            or np.ptp(design.sigma) > 1e-12 * design.sigma.max()
-            or np.ptp(design.order) != 0
-        ):
-            return None
-        d, width = design.d, design.width
-        centre = int(np.ravel_multi_index(tuple(c // 2 for c in counts), counts))
-        q = design.positions
-        reach = 2.0 * float(np.sqrt(design._rc2[centre])) + float(design.grid.spacing.max())
-        near = np.flatnonzero(np.all(np.abs(q - q[centre]) <= reach, axis=1))
-        local = GridDesign(
-            design.grid, q[near], design.sigma[near], design.order[near], a=design.a, tol=design.tol
-        )
-        me = int(np.flatnonzero(near == centre)[0])
-        S = np.zeros((*counts, width, width))
-        w = (
-            None
-            if weights is None
-            else np.asarray(weights, float).reshape(design.grid.resolution)[..., None]
-        )
-        for j in range(width):
-            e = np.zeros((local.n, width))
-            e[me, j] = 1.0
-            u = local.matvec(local.packed(e))
-            col = local.padded(local.rmatvec(u if w is None else u * w))  # (len(near), width)
-            full = np.zeros((design.n, width))
-            full[near] = col
-            S[..., :, j] = full.reshape(*counts, width)
-        axes = tuple(range(d))
-        S = np.roll(
-            S, tuple(-(c // 2) for c in counts), axis=axes
-        )  # the centre particle to the origin
-        symbol = np.fft.fftn(S, axes=axes)
-        symbol = 0.5 * (symbol + np.conj(np.swapaxes(symbol, -1, -2)))
-        lam, vec = np.linalg.eigh(symbol)
-        lam = np.maximum(lam + shift, cls.CLIP * float(lam.max()))
-        inverse = np.einsum("...ik,...k,...jk->...ij", vec, 1.0 / lam, np.conj(vec))
-        return cls(design, counts, inverse)
-
-    def apply(self, s_vec) -> np.ndarray:
-        d = self.design.d
-        R = np.fft.fftn(
-            self.design.padded(s_vec).reshape(*self.counts, self.design.width), axes=tuple(range(d))
-        )
-        Z = np.fft.ifftn(np.einsum("...ij,...j->...i", self.inverse, R), axes=tuple(range(d))).real
-        return self.design.packed(Z.reshape(self.design.n, self.design.width))
-
-
-def lattice_counts(positions):
-    """Counts per axis when ``positions`` are a full regular lattice in 'ij' order, else None."""
-    q = np.asarray(positions, float)
-    n, d = q.shape
-    axes = []
-    for k in range(d):
-        u = np.unique(np.round(q[:, k], 9))
-        if u.size > 2 and np.ptp(np.diff(u)) > 1e-6 * (u[-1] - u[0]):
-            return None
-        axes.append(u)
-    counts = tuple(u.size for u in axes)
-    if int(np.prod(counts)) != n or min(counts) < 2:
-        return None
-    mesh = np.stack([m.ravel() for m in np.meshgrid(*axes, indexing="ij")], axis=1)
-    return (
-        counts if np.allclose(mesh, q, rtol=0, atol=1e-6 * (float(np.abs(q).max()) + 1)) else None
-    )
 
 
 def _lanczos_condition(trace: CglsTrace) -> float:

@@ -48,10 +48,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from jetsolve.geometry.curves import SPLINE_KINDS, Circle, Curve, Helix, SplineCurve
+from jetsolve.geometry.curves import Circle, Curve, Helix
 from jetsolve.geometry.frames import FRAME_MODES
 from jetsolve.geometry.layouts import MAX_POINTS, grid_points, poisson_disk
 from jetsolve.geometry.profiles import Profile, parse_profile
+from jetsolve.geometry.splines import SPLINE_KINDS, SplineCurve
 from jetsolve.geometry.templates import combine_templates, place_in_frames
 from jetsolve.kernel.basis import remove_trace
 

@@ -22,7 +22,8 @@ from jetsolve.field.sampling import GridSpec, probe_divergence
 from jetsolve.geometry.layouts import MAX_POINTS
 from jetsolve.scene.document import Scene, parse_scene
 from jetsolve.scene.expansion_cache import expand_element_cached
-from jetsolve.solve.momenta import SolveError, SolveResult, relative_gradient_targets, solve_momenta
+from jetsolve.solve.combined import relative_gradient_targets
+from jetsolve.solve.momenta import SolveError, SolveResult, solve_momenta
 
 __all__ = [
     "PROBE_RESOLUTION",

@@ -39,7 +39,6 @@ from functools import lru_cache
 from typing import NamedTuple
 
 import numpy as np
-
 from numba import njit, prange
 
 from jetsolve.kernel.basis import SL_BASIS
@@ -196,7 +195,6 @@ def _as_i64(x):
     return np.ascontiguousarray(x, dtype=np.int64)
 
 
-
 @njit(cache=True, fastmath=_BLOCK_MATH)
 def _block(x, s, ac, d, row_g, col_m, ei, ek, ev, T, A, nv, mv, g, u, w, xn, blk):
     """The (a, b) block for x = q_a - q_b into blk[:Da, :Db] (see module Notes).
@@ -258,6 +256,7 @@ def _block(x, s, ac, d, row_g, col_m, ei, ek, ev, T, A, nv, mv, g, u, w, xn, blk
                 blk[d + e, d + f] = -phi * val
                 blk[d + f, d + e] = -phi * val
 
+
 @njit(cache=True)
 def _scratch(ne):
     """x, A, n, m, g, u, w, x.n and the block: per work item, reused for every pair."""
@@ -273,10 +272,12 @@ def _scratch(ne):
         np.empty((3 + ne, 3 + ne)),
     )
 
+
 @njit(cache=True, inline="always")
 def _displacement(q3, a, b, x):
     for k in range(3):
         x[k] = q3[a, k] - q3[b, k]
+
 
 @njit(cache=True, parallel=True)
 def _band_fill(q3, s, ac, one, off, size, ei, ek, ev, T, d, pa, pb, width, band, sum_a, sum_b):
@@ -297,9 +298,7 @@ def _band_fill(q3, s, ac, one, off, size, ei, ek, ev, T, d, pa, pb, width, band,
                 a = k - n_pairs
                 b = a
             _displacement(q3, a, b, x)
-            _block(
-                x, s[b], ac[b], d, one[a], one[b], ei, ek, ev, T, A, nv, mv, g, u, w, xn, blk
-            )
+            _block(x, s[b], ac[b], d, one[a], one[b], ei, ek, ev, T, A, nv, mv, g, u, w, xn, blk)
             oa = off[a]
             ob = off[b]
             for r in range(size[a]):
@@ -316,6 +315,7 @@ def _band_fill(q3, s, ac, one, off, size, ei, ek, ev, T, d, pa, pb, width, band,
                         band[width + i - j, j] = v
                 sum_b[k, cc] = col
 
+
 @njit(cache=True)
 def _band_norms(pa, pb, off, size, sum_a, sum_b, out):
     n_pairs = pa.size
@@ -328,6 +328,7 @@ def _band_norms(pa, pb, off, size, sum_a, sum_b, out):
         if not diagonal:  # the mirrored block; a diagonal block is counted once, in full
             for r in range(size[a]):
                 out[off[a] + r] += sum_a[k, r]
+
 
 @njit(cache=True)
 def _coo_fill(
@@ -385,6 +386,7 @@ def _coo_fill(
                         vals[pos] = blk[r, cc]
                         pos += 1
 
+
 @njit(cache=True)
 def _dense_fill(q3, s, ac, one, off, size, ei, ek, ev, T, d, symmetric, out):
     n = off.size
@@ -392,9 +394,7 @@ def _dense_fill(q3, s, ac, one, off, size, ei, ek, ev, T, d, symmetric, out):
     for a in range(n):
         for b in range(a if symmetric else 0, n):
             _displacement(q3, a, b, x)
-            _block(
-                x, s[b], ac[b], d, one[a], one[b], ei, ek, ev, T, A, nv, mv, g, u, w, xn, blk
-            )
+            _block(x, s[b], ac[b], d, one[a], one[b], ei, ek, ev, T, A, nv, mv, g, u, w, xn, blk)
             for r in range(size[a]):
                 for cc in range(size[b]):
                     out[off[a] + r, off[b] + cc] = blk[r, cc]

@@ -228,6 +228,7 @@ class BandSolver:
 # Sums may be reassociated (vectorised dot products); results change at rounding level.
 _SUM_MATH = {"nsz", "arcp", "contract", "reassoc"}
 
+
 @njit(cache=True, fastmath=_SUM_MATH)
 def _cholesky(band):
     # left-looking: U[i, j] = (M[i, j] - U[lo:i, i] . U[lo:i, j]) / U[i, i], lo = max(0, j - w);
@@ -252,6 +253,7 @@ def _cholesky(band):
             return j + 1
         column[w] = np.sqrt(pivot)
     return 0
+
 
 @njit(cache=True, fastmath=_SUM_MATH)
 def _row_max_abs(band, out):

@@ -6,7 +6,9 @@ import pytest
 from jetsolve.errors import Cancelled
 from jetsolve.field.jet_field import JetField
 from jetsolve.field.sampling import GridSpec, sample_velocity
-from jetsolve.fit.grid_fit import GridDesign, fit_grid, lattice_counts
+from jetsolve.fit.grid_design import GridDesign
+from jetsolve.fit.grid_fit import fit_grid
+from jetsolve.fit.lattice_preconditioner import lattice_counts
 from jetsolve.fit.least_squares import FIT_TOL, design_matrix
 from jetsolve.geometry.layouts import grid_points
 

@@ -6,7 +6,8 @@ from jetsolve.field.jet_field import JetField
 from jetsolve.field.sampling import GridSpec, sample_velocity
 from jetsolve.fit import least_squares as fit_module
 from jetsolve.fit.least_squares import design_matrix, fit_least_squares
-from jetsolve.fit.projection import ProjectionOptions, collocate, project
+from jetsolve.fit.projection import collocate, project
+from jetsolve.fit.projection_options import ProjectionOptions
 from jetsolve.geometry.layouts import grid_points
 
 BOX = ([-1.0, -1.0], [1.0, 1.0])

@@ -6,7 +6,9 @@ import pytest
 from jetsolve.field.grid_field import GridField
 from jetsolve.field.jet_field import JetField
 from jetsolve.field.sampling import GridSpec, sample_velocity
-from jetsolve.fit.projection import ProjectionOptions, project, sweep_crop
+from jetsolve.fit.projection import project
+from jetsolve.fit.projection_options import ProjectionOptions
+from jetsolve.fit.sigma_sweep import sweep_crop
 
 N = 24
 BOX = (np.zeros(3), np.full(3, float(N)))  # one world unit per voxel

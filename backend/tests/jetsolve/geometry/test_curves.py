@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from jetsolve.geometry.curves import SPLINE_KINDS, Circle, Helix, SplineCurve
+from jetsolve.geometry.curves import Circle, Helix
+from jetsolve.geometry.splines import SPLINE_KINDS, SplineCurve
 
 POINTS_2D = [[0.0, 0.0], [1.0, 0.8], [2.5, 0.6], [3.0, -0.5], [4.2, 0.1]]
 POINTS_3D = [[0.0, 0.0, 0.0], [1.0, 0.5, 0.3], [1.8, 1.5, -0.4], [3.0, 1.2, 0.8], [3.5, 0.0, 1.5]]

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from jetsolve.geometry.curves import Circle, Helix, SplineCurve
+from jetsolve.geometry.curves import Circle, Helix
 from jetsolve.geometry.frames import (
     DEFAULT_CURVATURE_TOL,
     FRAME_MODES,
@@ -15,6 +15,7 @@ from jetsolve.geometry.frames import (
     frenet_frames,
     rotation_minimising_frames,
 )
+from jetsolve.geometry.splines import SplineCurve
 
 ROTATION = Rotation.from_rotvec([0.4, -0.9, 0.7]).as_matrix()
 # Catmull-Rom through these is exactly straight between (2, 0) and (3, 0): its four

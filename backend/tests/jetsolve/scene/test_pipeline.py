@@ -8,7 +8,7 @@ from jetsolve.errors import SceneError
 from jetsolve.scene.document import read_scene_file
 from jetsolve.scene.pipeline import solve_scene
 
-EXAMPLES = sorted((Path(__file__).resolve().parents[3] / "examples").glob("*.json"))
+EXAMPLES = sorted((Path(__file__).resolve().parents[4] / "examples").glob("*.json"))
 
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=[p.stem for p in EXAMPLES])

@@ -4,7 +4,8 @@ import pytest
 from jetsolve.field.jet_field import JetField
 from jetsolve.kernel.basis import SL_BASIS, from_sl_coords, to_sl_coords
 from jetsolve.solve.assembly import assemble
-from jetsolve.solve.momenta import SolveError, relative_gradient_targets, solve_momenta
+from jetsolve.solve.combined import relative_gradient_targets
+from jetsolve.solve.momenta import SolveError, solve_momenta
 from tests.jetsolve.configs import CONFIG_IDS, CONFIGS
 
 

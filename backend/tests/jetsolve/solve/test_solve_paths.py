@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from jetsolve.solve.assembly import assemble
-from jetsolve.solve.momenta import REFINE_BELOW, inverse_norm1_estimate, solve_momenta
+from jetsolve.solve.factorised import inverse_norm1_estimate
+from jetsolve.solve.momenta import REFINE_BELOW, solve_momenta
 from tests.jetsolve.configs import CONFIG_IDS, CONFIGS
 from tests.jetsolve.solve.test_momenta import _spread
 

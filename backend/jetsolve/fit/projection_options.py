@@ -1,0 +1,104 @@
+"""What a projection fits (``ProjectionOptions``) and one fit of the data with those options."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from jetsolve.field.grid_field import GridField
+from jetsolve.field.sampling import GridSpec
+from jetsolve.fit.grid_fit import METHODS, fit_grid
+from jetsolve.fit.least_squares import FitResult
+
+__all__ = ["LAYOUTS", "ProjectionOptions", "default_spacing", "fit_with_options"]
+
+LAYOUTS = ("grid", "poisson", "adaptive")
+
+
+@dataclass(frozen=True)
+class ProjectionOptions:
+    """What to fit.  ``spacing`` is in world units; ``sigma`` None means automatic."""
+
+    layout: str = "grid"
+    spacing: float | None = None
+    particles: int | None = None
+    sigma: float | None = None
+    order: int = 0
+    ridge: float = 1e-8
+    seed: int = 0
+    holdout: float = 0.15
+    #: "auto", "sparse" (design matrix, direct solve) or "matrix-free" (CGLS, numba); see fit_grid.
+    method: str = "auto"
+    #: Stopping rule of the matrix-free final fit (relative normal-equation residual, iterations).
+    rtol: float = 1e-5
+    maxiter: int = 500
+    #: ... and stop once the misfit fell by less than this fraction over 5 iterations (0: off;
+    #: measured on the 64^3 plume at 10:1: rel. L2 0.2006 after 108 iterations at 2e-3, 0.2045
+    #: after 73 at 5e-3; a warm start continues a quick fit).
+    stall: float = 1e-2
+
+    def __post_init__(self):
+        if self.layout not in LAYOUTS:
+            raise ValueError(f"layout must be one of {LAYOUTS}, got {self.layout!r}")
+        if self.order not in (0, 1):
+            raise ValueError(f"order must be 0 or 1, got {self.order}")
+        if self.spacing is not None and not self.spacing > 0:
+            raise ValueError(f"spacing must be > 0, got {self.spacing}")
+        if self.particles is not None and self.particles < 1:
+            raise ValueError(f"particles must be >= 1, got {self.particles}")
+        if self.sigma is not None and not self.sigma > 0:
+            raise ValueError(f"sigma must be > 0, got {self.sigma}")
+        if not 0 < self.holdout < 0.5:
+            raise ValueError(f"holdout must be in (0, 0.5), got {self.holdout}")
+        if self.method not in METHODS:
+            raise ValueError(f"method must be one of {METHODS}, got {self.method!r}")
+        if not 0 < self.rtol < 1:
+            raise ValueError(f"rtol must be in (0, 1), got {self.rtol}")
+        if self.maxiter < 1:
+            raise ValueError(f"maxiter must be >= 1, got {self.maxiter}")
+
+
+def default_spacing(grid: GridSpec, options: ProjectionOptions) -> float:
+    """World spacing from ``spacing`` or ``particles`` (default: 1 particle per 4^d voxels)."""
+    if options.spacing is not None:
+        return float(options.spacing)
+    volume = float(np.prod(grid.bounds_max - grid.bounds_min))
+    count = (
+        options.particles
+        if options.particles is not None
+        else max(1, int(np.prod(grid.resolution)) // 4**grid.dim)
+    )
+    return (volume / count) ** (1.0 / grid.dim)
+
+
+def fit_with_options(
+    data: GridField,
+    positions,
+    sigma,
+    options: ProjectionOptions,
+    *,
+    weights=None,
+    maxiter=None,
+    rtol=None,
+    warm_start=None,
+    progress=None,
+    should_stop=None,
+) -> FitResult:
+    """One least-squares fit on (the weighted samples of) the data grid; ``fit_grid`` picks the method."""
+    return fit_grid(
+        data.grid,
+        data.velocity,
+        positions,
+        sigma,
+        options.order,
+        weights=weights,
+        method=options.method,
+        ridge=options.ridge,
+        warm_start=warm_start,
+        rtol=rtol or options.rtol,
+        maxiter=maxiter or options.maxiter,
+        stall=options.stall,
+        progress=progress,
+        should_stop=should_stop,
+    )

@@ -1,0 +1,215 @@
+"""The choice of sigma: fits at several sigma / spacing ratios, ranked on held-out samples.
+
+Matrix-free sweeps (large inputs) are cut short: ``SWEEP_MAXITER`` iterations per sigma, on
+the most energetic half-box of inputs past ``SWEEP_CROP_SAMPLES`` samples (``sweep_crop``),
+stopping at the first rise of the held-out error (wider kernels cost ratio^d more).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from jetsolve.field.grid_field import GridField
+from jetsolve.field.jet_field import JetField
+from jetsolve.fit.grid_fit import SPARSE_AUTO_NONZEROS, estimated_nonzeros
+from jetsolve.fit.projection_options import ProjectionOptions, fit_with_options
+
+__all__ = [
+    "SIGMA_RATIOS",
+    "SWEEP_MAXITER",
+    "SWEEP_PATIENCE",
+    "SWEEP_CROP_SAMPLES",
+    "SweepRow",
+    "best_local_sigma",
+    "holdout_split",
+    "local_sigma",
+    "relative_error",
+    "sigma_sweep",
+    "sweep_crop",
+    "train_weights",
+    "uses_matrix_free",
+]
+
+#: sigma / spacing ratios tried by the automatic choice and the sweep.
+SIGMA_RATIOS = (0.75, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 6.0)
+#: Matrix-free sweeps (large inputs) stop each sigma's fit after this many CGLS iterations,
+#: enough to rank sigma on held-out samples, and stop the sweep once the held-out error has
+#: risen for SWEEP_PATIENCE ratios in a row (larger ratios cost ratio^d times more).
+SWEEP_MAXITER = 15
+SWEEP_PATIENCE = 1
+#: Matrix-free sweeps on inputs with more samples than this run on the sub-box with half the
+#: extent per axis that holds the most kinetic energy (and the particles in it): sigma / h is
+#: chosen where the field is, at 1/2^d of the cost.
+SWEEP_CROP_SAMPLES = 40_000
+
+
+@dataclass(frozen=True)
+class SweepRow:
+    sigma: float
+    ratio: float
+    holdout_error: float
+    train_error: float
+    condition: float
+
+
+def holdout_split(m: int, fraction: float, seed: int):
+    rng = np.random.default_rng(seed)
+    mask = rng.random(m) < fraction
+    return np.flatnonzero(~mask), np.flatnonzero(mask)
+
+
+def train_weights(m: int, train) -> np.ndarray:
+    w = np.zeros(m)
+    w[train] = 1.0
+    return w
+
+
+def relative_error(field: JetField, x, v) -> float:
+    return float(np.linalg.norm(field.velocity(x) - v) / max(np.linalg.norm(v), 1e-300))
+
+
+def sigma_sweep(
+    data: GridField,
+    positions,
+    spacing: float,
+    options: ProjectionOptions,
+    ratios=SIGMA_RATIOS,
+    should_stop=None,
+    progress=None,
+):
+    """Held-out error and condition estimate of fits at sigma = ratio * spacing.
+
+    ``progress(f)`` is told the fraction of the ratios done (f in [0, 1]; a sweep that stops
+    early on a rising error jumps to 1).
+    """
+    if uses_matrix_free(data, positions, ratios[0] * spacing, options):
+        data, positions = sweep_crop(data, positions, spacing)
+    x, v = data.points(), data.values()
+    train, held = holdout_split(len(x), options.holdout, options.seed)
+    weights = train_weights(len(x), train)
+    rows = []
+    rising = 0
+    say = progress or (lambda _f: None)
+    for k, ratio in enumerate(ratios):
+        sigma = ratio * spacing
+        within = lambda f, k=k: say((k + f) / len(ratios))  # noqa: E731 - this ratio's share of the bar
+        if uses_matrix_free(data, positions, sigma, options):
+            fit = fit_with_options(
+                data,
+                positions,
+                sigma,
+                options,
+                weights=weights,
+                maxiter=SWEEP_MAXITER,
+                rtol=1e-3,
+                progress=within,
+                should_stop=should_stop,
+            )
+        else:
+            fit = fit_with_options(
+                data, positions, sigma, options, weights=weights, should_stop=should_stop
+            )
+        say((k + 1) / len(ratios))
+        rows.append(
+            SweepRow(
+                sigma,
+                ratio,
+                relative_error(fit.field, x[held], v[held]),
+                relative_error(fit.field, x[train], v[train]),
+                fit.condition,
+            )
+        )
+        if fit.method.startswith("matrix-free"):
+            # larger sigma costs ratio^d more per iteration: stop once the error keeps rising
+            best = min(r.holdout_error for r in rows)
+            rising = rising + 1 if rows[-1].holdout_error > best else 0
+            if rising >= SWEEP_PATIENCE:
+                break
+    say(1.0)
+    return tuple(rows)
+
+
+def sweep_crop(data: GridField, positions, spacing: float):
+    """The sub-box (half the extent per axis) with the most kinetic energy, and its particles.
+
+    Unchanged when the input has at most ``SWEEP_CROP_SAMPLES`` samples.  Particles within
+    half a spacing outside the box are kept (they reach its samples).
+    """
+    res = np.array(data.grid.resolution)
+    if int(np.prod(res)) <= SWEEP_CROP_SAMPLES:
+        return data, positions
+    size = np.maximum(2, res // 2)
+    energy = np.sum(data.velocity**2, axis=-1)
+    cum = energy
+    for k in range(data.dim):  # summed-area table with a zero row in front on every axis
+        cum = np.concatenate(
+            [np.zeros_like(np.take(cum, [0], axis=k)), np.cumsum(cum, axis=k)], axis=k
+        )
+    starts = [
+        np.arange(0, n - m + 1, max(1, (n - m) // 8)) for n, m in zip(res, size)
+    ]  # <= 9 positions per axis
+    best, where = -1.0, None
+    for corner in np.stack(np.meshgrid(*starts, indexing="ij"), -1).reshape(-1, data.dim):
+        total = 0.0
+        for bits in np.ndindex(*(2,) * data.dim):  # inclusion-exclusion over the box corners
+            idx = tuple(int(c + b * m) for c, b, m in zip(corner, bits, size))
+            total += (-1) ** (data.dim - sum(bits)) * cum[idx]
+        if total > best:
+            best, where = total, corner
+    sl = tuple(slice(int(c), int(c + m)) for c, m in zip(where, size))
+    h = data.grid.spacing
+    lo = data.grid.bounds_min + where * h
+    hi = lo + size * h
+    keep = np.all((positions >= lo - 0.5 * spacing) & (positions <= hi + 0.5 * spacing), axis=1)
+    return GridField(data.velocity[sl], lo, hi), positions[keep]
+
+
+def uses_matrix_free(data: GridField, positions, sigma, options: ProjectionOptions) -> bool:
+    """Whether ``fit_grid`` would take the matrix-free path for this fit."""
+    if options.method != "auto":
+        return options.method == "matrix-free"
+    n = positions.shape[0]
+    sig = np.broadcast_to(np.asarray(sigma, float), (n,))
+    return estimated_nonzeros(data.grid, sig, np.full(n, options.order)) > SPARSE_AUTO_NONZEROS
+
+
+def local_sigma(positions, ratio: float, spacing: float) -> np.ndarray:
+    """Per-particle sigma = ratio * distance to the nearest neighbour (capped at ratio * spacing)."""
+    if positions.shape[0] < 2:
+        return np.full(positions.shape[0], ratio * spacing)
+    dist = cKDTree(positions).query(positions, k=2)[0][:, 1]
+    return ratio * np.clip(dist, 0.25 * spacing, spacing)
+
+
+def best_local_sigma(
+    data: GridField, positions, spacing, options: ProjectionOptions, should_stop=None
+):
+    full_positions = positions
+    if uses_matrix_free(data, positions, local_sigma(positions, SIGMA_RATIOS[0], spacing), options):
+        data, positions = sweep_crop(data, positions, spacing)
+    x, v = data.points(), data.values()
+    train, held = holdout_split(len(x), options.holdout, options.seed)
+    weights = train_weights(len(x), train)
+    best = None
+    for ratio in SIGMA_RATIOS:
+        sigma = local_sigma(positions, ratio, spacing)
+        iterative = uses_matrix_free(data, positions, sigma, options)
+        fit = fit_with_options(
+            data,
+            positions,
+            sigma,
+            options,
+            weights=weights,
+            maxiter=SWEEP_MAXITER if iterative else None,
+            rtol=1e-3 if iterative else None,
+            should_stop=should_stop,
+        )
+        err = relative_error(fit.field, x[held], v[held])
+        if best is None or err < best[0]:
+            best = (err, ratio)
+        elif iterative and err > best[0]:
+            break  # as in sigma_sweep: wider kernels cost more and the error has started rising
+    return local_sigma(full_positions, best[1], spacing)
