@@ -13,34 +13,35 @@ inside a chunk.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 
 import numba
 import numpy as np
 
 from jetsolve.field._pair_sums import _CALL_LOCK
-from jetsolve.trace import _compiled_kernels as K
+from jetsolve.trace import _compiled_steps as K
 from jetsolve.trace._compiled_field import FastField
+from jetsolve.trace._compiled_kernels import trace_seeds
 from jetsolve.trace.butcher import DOPRI5, RK4
-from jetsolve.trace.evenly_spaced import EVENLY_SPACED_BATCH, side_seed_stride, tracing_params
-from jetsolve.trace.integrate import (
-    MIN_STEP_RATIO,
-    TURN_MAX_GROWTH,
-    TURN_MIN_STEP_RATIO,
-    Streamline,
-    TraceCancelled,
-    TraceParams,
-    turn_chord,
-)
+from jetsolve.trace.integrate import MIN_STEP_RATIO, Streamline, TraceCancelled, TraceParams
+from jetsolve.trace.steppers import TURN_MAX_GROWTH, TURN_MIN_STEP_RATIO, turn_chord
 from jetsolve.trace.termination import REASONS
 
-__all__ = ["FastField", "trace_fast", "evenly_spaced_fast", "param_array"]
+__all__ = [
+    "TABLES",
+    "FastField",
+    "check_field",
+    "line_of",
+    "param_array",
+    "read_only",
+    "trace_fast",
+]
 
 #: Budget of the per-seed vertex buffers of one compiled call (bytes); bounds the seeds per chunk.
 CHUNK_BYTES = 32 << 20
 MAX_CHUNK = 256
 
-_TABLES = (
+TABLES = (
     np.ascontiguousarray(RK4.b),
     np.ascontiguousarray(DOPRI5.a),
     np.ascontiguousarray(DOPRI5.e),
@@ -49,7 +50,7 @@ _TABLES = (
 
 
 def param_array(params: TraceParams, proximity: float = 0.0) -> np.ndarray:
-    """TraceParams as the kernels' float array (layout ``fast_trace_kernels.P_*``)."""
+    """TraceParams as the kernels' float array (layout ``_compiled_steps.P_*``)."""
     P = np.zeros(K.P_SIZE)
     P[K.P_STEP] = params.step
     P[K.P_RTOL] = params.rtol
@@ -80,13 +81,13 @@ def _padded(points, d) -> np.ndarray:
     return out
 
 
-def _read_only(arr: np.ndarray) -> np.ndarray:
+def read_only(arr: np.ndarray) -> np.ndarray:
     """``arr`` made read-only; every view of it is then read-only too (one call for all lines)."""
     arr.setflags(write=False)
     return arr
 
 
-def _line(points, speeds, seed, seed_index, reasons, closed) -> Streamline:
+def line_of(points, speeds, seed, seed_index, reasons, closed) -> Streamline:
     """A Streamline of read-only arrays; ``reasons`` are the two stop codes as ints."""
     return Streamline(
         points=points,
@@ -100,12 +101,12 @@ def _line(points, speeds, seed, seed_index, reasons, closed) -> Streamline:
 
 
 def _lines(points, speeds, offsets, seed_index, reasons, closed, seeds, d) -> list[Streamline]:
-    pts = _read_only(np.ascontiguousarray(points[:, :d]))
-    spd = _read_only(np.ascontiguousarray(speeds))
-    seeds = _read_only(np.array(seeds, dtype=float))
+    pts = read_only(np.ascontiguousarray(points[:, :d]))
+    spd = read_only(np.ascontiguousarray(speeds))
+    seeds = read_only(np.array(seeds, dtype=float))
     bounds = offsets.tolist()
     return [
-        _line(
+        line_of(
             pts[bounds[k] : bounds[k + 1]], spd[bounds[k] : bounds[k + 1]], seeds[k], si, codes, cl
         )
         for k, (si, codes, cl) in enumerate(
@@ -114,13 +115,13 @@ def _lines(points, speeds, offsets, seed_index, reasons, closed, seeds, d) -> li
     ]
 
 
-def _check_field(field: FastField, d: int) -> None:
+def check_field(field: FastField, d: int) -> None:
     if field.dim != d:
         raise ValueError(f"the field has dimension {field.dim} but the seeds have dimension {d}")
 
 
 def _trace_balanced(data, seeds, P, cap):
-    """``K.trace_seeds`` with the seeds handed to the threads one at a time.
+    """``trace_seeds`` with the seeds handed to the threads one at a time.
 
     Lines differ in length by orders of magnitude (stagnation at the seed, max length),
     and numba's default split gives each thread an equal share of seeds: the call then
@@ -128,7 +129,7 @@ def _trace_balanced(data, seeds, P, cap):
     """
     previous = numba.set_parallel_chunksize(1)
     try:
-        return K.trace_seeds(data, seeds, P, _TABLES, cap)
+        return trace_seeds(data, seeds, P, TABLES, cap)
     finally:
         numba.set_parallel_chunksize(previous)
 
@@ -147,7 +148,7 @@ def trace_fast(
         When ``should_stop()`` returned True before a chunk of seeds.
     """
     k, d = seeds.shape
-    _check_field(field, d)
+    check_field(field, d)
     cap = params.max_steps + 2
     chunk = int(max(1, min(MAX_CHUNK, CHUNK_BYTES // (64 * cap))))
     P = param_array(params)
@@ -160,110 +161,3 @@ def trace_fast(
             flat = _trace_balanced(field.data, _padded(part, d), P, cap)
         lines.extend(_lines(*flat, part, d))
     return lines
-
-
-def evenly_spaced_fast(
-    field: FastField,
-    params: TraceParams,
-    d_sep: float,
-    d_test: float,
-    first_seeds: np.ndarray,
-    max_lines: int,
-    should_stop: Callable[[], bool] | None = None,
-    batch_lines: int = EVENLY_SPACED_BATCH,
-) -> Iterator[list[Streamline]]:
-    """Jobard-Lefer lines in batches of ``batch_lines`` (arguments checked by ``seeding``).
-
-    ``first_seeds`` (k, 2) is the queue's start (initial seeds, then the coarse grid).
-
-    Raises
-    ------
-    TraceCancelled
-        When ``should_stop()`` returned True between batches.
-    """
-    _check_field(field, 2)
-    P = param_array(tracing_params(params, d_test), proximity=d_test)
-    lo = np.asarray(params.bounds_min, dtype=float)
-    hi = np.asarray(params.bounds_max, dtype=float)
-    stride = side_seed_stride(d_sep, params.step)
-    cap = params.max_steps + 2
-    hp = np.empty((2, cap, 3))
-    hs = np.empty((2, cap))
-
-    # Vertex lists in cells of side d_test: a step's proximity test reads 3 x 3 cells, a seed's 5 x 5.
-    n_cells = np.maximum(1, np.ceil((hi - lo) / d_test)).astype(np.int64)
-    head = np.full(int(np.prod(n_cells)), -1, dtype=np.int64)
-    geom = np.array([lo[0], lo[1], 1.0 / d_test, n_cells[0], n_cells[1]], dtype=float)
-    state = np.zeros(K.S_SIZE, dtype=np.int64)
-    # Buffers sized for the lines that fill the box (area / (d_sep step) vertices, 1.5 times
-    # over): growing them copies, and np.empty costs nothing for pages never written.
-    filled = 1.5 * float(np.prod(hi - lo)) / (d_sep * params.step)
-    vertices = int(min(filled, max_lines * (2 * cap + 1))) + 8 * cap + 4096
-    queue = np.zeros((first_seeds.shape[0] + 2 * (vertices // stride + 1), 3))
-    queue[: first_seeds.shape[0], :2] = first_seeds
-    state[K.S_QUEUE_LEN] = first_seeds.shape[0]
-    pts = np.empty((vertices, 3))
-    spd = np.empty(pts.shape[0])
-    nxt = np.empty(pts.shape[0], dtype=np.int64)
-    offsets = np.zeros(min(max_lines, 1024) + 1, dtype=np.int64)
-    meta = np.zeros((offsets.shape[0] - 1, 4), dtype=np.int64)
-
-    done = 0
-    while done < max_lines:
-        if should_stop is not None and should_stop():
-            raise TraceCancelled("evenly spaced streamlines cancelled")
-        target = min(max_lines, done + batch_lines)
-        while True:
-            status = K.evenly_spaced_run(
-                *field.data,
-                P,
-                *_TABLES,
-                float(d_sep),
-                stride,
-                queue,
-                state,
-                pts,
-                spd,
-                offsets,
-                meta,
-                head,
-                nxt,
-                geom,
-                hp,
-                hs,
-                target,
-            )
-            if status == K.RUN_DONE:
-                break
-            worst = 2 * cap + 1
-            if state[K.S_POINTS] + worst > pts.shape[0]:
-                pts, spd, nxt = _grow(pts), _grow(spd), _grow(nxt)
-            if state[K.S_QUEUE_LEN] + 2 * (worst // stride + 1) > queue.shape[0]:
-                queue = _grow(queue)
-            if state[K.S_LINES] + 1 >= offsets.shape[0]:
-                offsets, meta = _grow(offsets), _grow(meta)
-        n = int(state[K.S_LINES])
-        if n == done:
-            return
-        batch = []
-        first = offsets[done]
-        # one copy for the batch, each line a read-only view of it (its seed is its vertex)
-        block_p = _read_only(pts[first : offsets[n], :2].copy())
-        block_s = _read_only(spd[first : offsets[n]].copy())
-        bounds = (offsets[done : n + 1] - first).tolist()
-        for j, (si, forward, backward, closed) in enumerate(meta[done:n].tolist()):
-            a, b = bounds[j], bounds[j + 1]
-            batch.append(
-                _line(block_p[a:b], block_s[a:b], block_p[a + si], si, (forward, backward), closed)
-            )
-        done = n
-        yield batch
-        if state[K.S_QUEUE_READ] >= state[K.S_QUEUE_LEN]:
-            return
-
-
-def _grow(arr: np.ndarray) -> np.ndarray:
-    """Twice the rows, the old ones copied (the kernels write every row before reading it)."""
-    out = np.empty((arr.shape[0] * 2,) + arr.shape[1:], dtype=arr.dtype)
-    out[: arr.shape[0]] = arr
-    return out

@@ -1,7 +1,7 @@
-"""Compiled (numba) streamline tracing: stepping, termination events, both directions of a seed.
+"""Compiled (numba) streamline tracing: both directions of a seed, termination events.
 
 The rules are those of the reference (``integrate.py`` and ``termination.py``),
-transcribed per head instead of per array of heads:
+transcribed per head instead of per array of heads (the steps: ``_compiled_steps.py``):
 
 - a seed is traced by two heads, forward and backward, advanced in lock step
   (one attempt each per iteration), because loop closure compares a head with
@@ -10,18 +10,13 @@ transcribed per head instead of per array of heads:
   (bounds, proximity, loop, max length, stagnation, max steps); the smallest
   kept fraction wins, ties go to the event listed first; loop closure also
   stops the partner; a DOPRI5 step collapsing below ``min_step`` is stagnation;
-- the kept fraction decides the last vertex exactly as in ``trace_heads``.
-- turn-limited RK4 (``P_TURN_CHORD`` > 0): the first step from a probe half a step
-  from the seed, every next one from the last step's turn, with the reference's
-  arithmetic in the same order (sums component by component, no arccos), so both
-  give the same lines to rounding.
+- the kept fraction decides the last vertex exactly as in ``trace_heads``;
+- proximity (evenly spaced lines) reads a grid of the accepted vertices in cells
+  (``near``, the compiled ``evenly_spaced.OccupancyGrid``).
 
-No Python runs per step: a batch of seeds is one call (``trace_seeds``,
-parallel over seeds), and evenly spaced 2D lines (``evenly_spaced_run``) trace
-one candidate after another against a cell grid of the accepted vertices,
-returning after a given number of lines so the caller can yield a batch and
-poll for cancellation.  Every kernel uses IEEE division (``error_model="numpy"``):
-a zero division gives inf or NaN, as numpy does in the reference.
+No Python runs per step: a batch of seeds is one call (``trace_seeds``, parallel over
+seeds); ``_compiled_evenly_spaced.py`` traces evenly spaced lines one after another with
+``trace_pair``.
 """
 
 from __future__ import annotations
@@ -30,41 +25,44 @@ import numpy as np
 from numba import njit, prange
 
 from jetsolve.trace._compiled_field import velocity_at
+from jetsolve.trace._compiled_steps import (
+    OPTIONS,
+    P_ADAPTIVE,
+    P_ATOL,
+    P_HAS_BOUNDS,
+    P_HI,
+    P_LO,
+    P_LOOP_TOL,
+    P_MAX_LENGTH,
+    P_MAX_STEP,
+    P_MAX_STEPS,
+    P_MIN_SPEED,
+    P_MIN_STEP,
+    P_PROXIMITY,
+    P_RTOL,
+    P_STEP,
+    P_TURN_CHORD,
+    dopri5_head_step,
+    first_turn_step,
+    rk4_head_step,
+    turn_limited_step,
+)
 from jetsolve.trace.termination import REASON_CODE
 
 __all__ = [
-    "P_LO",
-    "P_HI",
-    "P_SIZE",
-    "S_SIZE",
     "BOUNDS",
-    "STAGNATION",
-    "MAX_STEPS",
-    "MAX_LENGTH",
-    "LOOP",
-    "PROXIMITY",
-    "SAFETY",
-    "MIN_FACTOR",
-    "MAX_FACTOR",
     "CUT_EPS",
+    "LOOP",
+    "MAX_LENGTH",
+    "MAX_STEPS",
+    "PROXIMITY",
+    "STAGNATION",
+    "insert",
+    "join_pair",
+    "near",
+    "trace_pair",
+    "trace_seeds",
 ]
-
-# Layout of the float parameter array (see fast_trace.param_array).
-P_STEP, P_RTOL, P_ATOL, P_MAX_LENGTH, P_MIN_SPEED, P_LOOP_TOL, P_MAX_STEP, P_MIN_STEP = range(8)
-P_LO = 8  # 3 entries
-P_HI = 11  # 3 entries
-P_HAS_BOUNDS, P_ADAPTIVE, P_MAX_STEPS, P_PROXIMITY = 14, 15, 16, 17
-# Turn-limited RK4 (integrate.turn_limited_steps): 0 in P_TURN_CHORD means fixed steps; the
-# limit as a distance between unit vectors, the shortest step, the growth per step.
-P_TURN_CHORD, P_TURN_MIN_STEP, P_TURN_MAX_GROWTH = 18, 19, 20
-P_SIZE = 21
-
-# Layout of the evenly spaced run's state array.
-# (S_TRACED, S_TRACED_VERTICES: candidates traced and their vertices, accepted or not; diagnostics.)
-S_QUEUE_READ, S_QUEUE_LEN, S_LINES, S_POINTS, S_TRACED, S_TRACED_VERTICES = range(6)
-S_SIZE = 6
-#: evenly_spaced_run's answers: the target was reached or the queue is empty; or a buffer is full.
-RUN_DONE, RUN_GROW = 0, 1
 
 BOUNDS = REASON_CODE["bounds"]
 STAGNATION = REASON_CODE["stagnation"]
@@ -73,148 +71,26 @@ MAX_LENGTH = REASON_CODE["max_length"]
 LOOP = REASON_CODE["loop"]
 PROXIMITY = REASON_CODE["proximity"]
 
-SAFETY = 0.9
-MIN_FACTOR = 0.2
-MAX_FACTOR = 10.0
+#: A kept fraction at most this is 0: the step is dropped, not cut.
 CUT_EPS = 1e-12
-_TINY = float(np.finfo(float).tiny)
 
 
-# nogil: a server thread tracing must not hold the event loop (sending batches, reading edits) up.
-_opts = dict(cache=True, error_model="numpy", nogil=True)
-
-
-@njit(**_opts)
-def _direction(src, r, sign, K, i):
-    """K[i] = sign src[r] / |src[r]| (|u| floored at the smallest normal float)."""
-    speed = np.sqrt(src[r, 0] * src[r, 0] + src[r, 1] * src[r, 1] + src[r, 2] * src[r, 2])
-    f = sign / max(speed, _TINY)
-    K[i, 0] = src[r, 0] * f
-    K[i, 1] = src[r, 1] * f
-    K[i, 2] = src[r, 2] * f
-
-
-@njit(**_opts)
-def _rk4(V, G, T0, S0, T1, S1, x, u, xn, un, k, h, sign, b, K, W, acc):
-    """One RK4 step of head k: xn[k], un[k] from x[k], u[k]. W[0] is the stage point."""
-    _direction(u, k, sign, K, 0)
-    hh = 0.5 * h
-    for c in range(3):
-        W[0, c] = x[k, c] + hh * K[0, c]
-    velocity_at(V, G, T0, S0, T1, S1, W[0, 0], W[0, 1], W[0, 2], un, k, acc)
-    _direction(un, k, sign, K, 1)
-    for c in range(3):
-        W[0, c] = x[k, c] + hh * K[1, c]
-    velocity_at(V, G, T0, S0, T1, S1, W[0, 0], W[0, 1], W[0, 2], un, k, acc)
-    _direction(un, k, sign, K, 2)
-    for c in range(3):
-        W[0, c] = x[k, c] + h * K[2, c]
-    velocity_at(V, G, T0, S0, T1, S1, W[0, 0], W[0, 1], W[0, 2], un, k, acc)
-    _direction(un, k, sign, K, 3)
-    for c in range(3):
-        xn[k, c] = x[k, c] + h * (b[0] * K[0, c] + b[1] * K[1, c] + b[2] * K[2, c] + b[3] * K[3, c])
-    velocity_at(V, G, T0, S0, T1, S1, xn[k, 0], xn[k, 1], xn[k, 2], un, k, acc)
-
-
-@njit(**_opts)
-def _turn_limited_step(u, un, k, h, P):
-    """integrate.turn_limited_steps for head k: the step after one of length h from u[k] to un[k]."""
-    fu = 1.0 / max(np.sqrt(u[k, 0] * u[k, 0] + u[k, 1] * u[k, 1] + u[k, 2] * u[k, 2]), _TINY)
-    fn = 1.0 / max(np.sqrt(un[k, 0] * un[k, 0] + un[k, 1] * un[k, 1] + un[k, 2] * un[k, 2]), _TINY)
-    sq = 0.0
-    for c in range(3):
-        d = u[k, c] * fu - un[k, c] * fn
-        sq = d * d if c == 0 else sq + d * d
-    factor = SAFETY * P[P_TURN_CHORD] / np.sqrt(sq)
-    factor = 1.0 if np.isnan(factor) else min(factor, P[P_TURN_MAX_GROWTH])
-    return min(max(h * factor, P[P_TURN_MIN_STEP]), P[P_STEP])
-
-
-@njit(**_opts)
-def _first_turn_step(V, G, T0, S0, T1, S1, x, u, un, k, sign, P, K, W, acc):
-    """integrate.first_turn_steps for head k (un[k] is scratch)."""
-    step = P[P_STEP]
-    _direction(u, k, sign, K, 0)
-    for c in range(3):
-        W[0, c] = x[k, c] + 0.5 * step * K[0, c]
-    velocity_at(V, G, T0, S0, T1, S1, W[0, 0], W[0, 1], W[0, 2], un, k, acc)
-    return _turn_limited_step(u, un, k, 0.5 * step, P)
-
-
-@njit(**_opts)
-def _dopri5(
-    V,
-    G,
-    T0,
-    S0,
-    T1,
-    S1,
-    x,
-    u,
-    xn,
-    un,
-    k,
-    h,
-    sign,
-    a,
-    e,
-    exponent,
-    rtol,
-    atol,
-    max_step,
-    dim,
-    K,
-    W,
-    acc,
-):
-    """One attempt of head k; returns (accepted, next step).  xn[k], un[k]: the new point and u there."""
-    stages = a.shape[0]
-    _direction(u, k, sign, K, 0)
-    for i in range(1, stages):
-        for c in range(3):
-            incr = a[i, 0] * K[0, c]
-            for j in range(1, i):
-                if a[i, j] != 0.0:
-                    incr = incr + a[i, j] * K[j, c]
-            W[0, c] = x[k, c] + h * incr
-        velocity_at(V, G, T0, S0, T1, S1, W[0, 0], W[0, 1], W[0, 2], un, k, acc)
-        _direction(un, k, sign, K, i)
-    # FSAL: the last stage point is the new point and un[k] the velocity there.
-    total = 0.0
-    for c in range(dim):
-        err = 0.0
-        for i in range(stages):
-            err += e[i] * K[i, c]
-        err *= h
-        scale = atol + rtol * max(abs(x[k, c]), abs(W[0, c]))
-        total += (err / scale) ** 2
-    for c in range(3):
-        xn[k, c] = W[0, c]
-    norm = np.sqrt(total / dim)
-    accepted = not (norm > 1.0)
-    factor = SAFETY * norm ** (-exponent) if norm > 0 else MAX_FACTOR
-    factor = min(max(factor, MIN_FACTOR), MAX_FACTOR)
-    if not accepted:
-        factor = min(factor, 1.0)
-    return accepted, min(max(h * factor, 0.0), max_step)
-
-
-@njit(**_opts)
-def _cell_index(v, origin, inv, n):
+@njit(**OPTIONS)
+def cell_index(v, origin, inv, n):
     c = np.int64(np.floor((v - origin) * inv)) if np.isfinite(v) else 0
     return min(max(c, 0), n - 1)
 
 
-@njit(**_opts)
-def _near(head, nxt, pts, geom, x0, x1, radius):
+@njit(**OPTIONS)
+def near(head, nxt, pts, geom, x0, x1, radius):
     """True when an accepted vertex lies closer than radius to (x0, x1).
 
     geom = (origin x, origin y, 1 / cell, cells x, cells y) of the grid of vertex lists.
     """
     n0 = np.int64(geom[3])
     n1 = np.int64(geom[4])
-    cx = _cell_index(x0, geom[0], geom[2], n0)
-    cy = _cell_index(x1, geom[1], geom[2], n1)
+    cx = cell_index(x0, geom[0], geom[2], n0)
+    cy = cell_index(x1, geom[1], geom[2], n1)
     reach = np.int64(np.ceil(radius * geom[2]))
     r2 = radius * radius
     for gx in range(max(cx - reach, 0), min(cx + reach, n0 - 1) + 1):
@@ -229,18 +105,18 @@ def _near(head, nxt, pts, geom, x0, x1, radius):
     return False
 
 
-@njit(**_opts)
-def _insert(head, nxt, pts, geom, p):
+@njit(**OPTIONS)
+def insert(head, nxt, pts, geom, p):
     """Put vertex p into the list of its cell."""
     n1 = np.int64(geom[4])
-    cx = _cell_index(pts[p, 0], geom[0], geom[2], np.int64(geom[3]))
-    cy = _cell_index(pts[p, 1], geom[1], geom[2], n1)
+    cx = cell_index(pts[p, 0], geom[0], geom[2], np.int64(geom[3]))
+    cy = cell_index(pts[p, 1], geom[1], geom[2], n1)
     c = cx * n1 + cy
     nxt[p] = head[c]
     head[c] = p
 
 
-@njit(**_opts)
+@njit(**OPTIONS)
 def _bounds_fraction(xs, i, xe, j, P, dim):
     """Kept fraction of the segment xs[i] -> xe[j] inside the box (inf when xe[j] is inside)."""
     t = np.inf
@@ -262,12 +138,12 @@ def _bounds_fraction(xs, i, xe, j, P, dim):
     return min(max(t, 0.0), 1.0)
 
 
-@njit(**_opts)
+@njit(**OPTIONS)
 def _speed(u, r):
     return np.sqrt(u[r, 0] * u[r, 0] + u[r, 1] * u[r, 1] + u[r, 2] * u[r, 2])
 
 
-@njit(**_opts)
+@njit(**OPTIONS)
 def _initial_code(x, u, P, qhead, qnext, qpts, qgeom, use_q, dim):
     """Event of a seed itself (a zero-length step: x[0] is the seed, u[0] the velocity there), or -1."""
     code = -1
@@ -276,7 +152,7 @@ def _initial_code(x, u, P, qhead, qnext, qpts, qgeom, use_q, dim):
         f = _bounds_fraction(x, 0, x, 0, P, dim)
         if f < best:
             code, best = BOUNDS, f
-    if use_q and _near(qhead, qnext, qpts, qgeom, x[0, 0], x[0, 1], P[P_PROXIMITY]):
+    if use_q and near(qhead, qnext, qpts, qgeom, x[0, 0], x[0, 1], P[P_PROXIMITY]):
         if best > 0.0:
             code, best = PROXIMITY, 0.0
     flip = not (u[0, 0] * u[0, 0] + u[0, 1] * u[0, 1] + u[0, 2] * u[0, 2] >= 0)
@@ -287,7 +163,7 @@ def _initial_code(x, u, P, qhead, qnext, qpts, qgeom, use_q, dim):
     return code
 
 
-@njit(**_opts)
+@njit(**OPTIONS)
 def trace_pair(
     V,
     G,
@@ -348,7 +224,7 @@ def trace_pair(
     turn_limited = P[P_TURN_CHORD] > 0 and not P[P_ADAPTIVE] > 0
     if turn_limited:
         for k in range(2):
-            h[k] = _first_turn_step(
+            h[k] = first_turn_step(
                 V, G, T0, S0, T1, S1, x, u, un, k, 1.0 if k == 0 else -1.0, P, K, W, acc
             )
     length = np.zeros(2)
@@ -374,7 +250,7 @@ def trace_pair(
                 continue
             sign = 1.0 if k == 0 else -1.0
             if adaptive:
-                ok, nh = _dopri5(
+                ok, nh = dopri5_head_step(
                     V,
                     G,
                     T0,
@@ -402,9 +278,9 @@ def trace_pair(
                 accepted[k] = ok
                 next_h[k] = nh
             else:
-                _rk4(V, G, T0, S0, T1, S1, x, u, xn, un, k, h[k], sign, b4, K, W, acc)
+                rk4_head_step(V, G, T0, S0, T1, S1, x, u, xn, un, k, h[k], sign, b4, K, W, acc)
                 accepted[k] = True
-                next_h[k] = _turn_limited_step(u, un, k, h[k], P) if turn_limited else h[k]
+                next_h[k] = turn_limited_step(u, un, k, h[k], P) if turn_limited else h[k]
             if accepted[k]:
                 for c in range(3):
                     pos[k, c] = xn[k, c]
@@ -453,7 +329,7 @@ def trace_pair(
                 f = _bounds_fraction(x, k, xn, k, P, dim)
                 if f < best:
                     c_best, best, bounds_won = BOUNDS, f, True
-            if use_q and _near(qhead, qnext, qpts, qgeom, xn[k, 0], xn[k, 1], P[P_PROXIMITY]):
+            if use_q and near(qhead, qnext, qpts, qgeom, xn[k, 0], xn[k, 1], P[P_PROXIMITY]):
                 if best > 0.0:
                     c_best, best, bounds_won = PROXIMITY, 0.0, False
             if loop_stop[k]:
@@ -522,7 +398,7 @@ def trace_pair(
             h[k] = next_h[k]
 
 
-@njit(**_opts)
+@njit(**OPTIONS)
 def join_pair(hp, hs, cnt, reason, out_p, out_s, start):
     """Write the joined line (backward reversed, forward, closing vertex) at out[start:].
 
@@ -606,7 +482,7 @@ def _trace_all(
         )
 
 
-@njit(**_opts)
+@njit(**OPTIONS)
 def _join_all(hp, hs, cnt, reason, out_p, out_s, offsets, seed_index, closed):
     o = 0
     for s in range(hp.shape[0]):
@@ -635,130 +511,3 @@ def trace_seeds(F, seeds, P, tables, cap):
     closed = np.zeros(k, dtype=np.bool_)
     _join_all(hp, hs, cnt, reason, out_p, out_s, offsets, seed_index, closed)
     return out_p[: offsets[k]], out_s[: offsets[k]], offsets, seed_index, reason, closed
-
-
-@njit(**_opts)
-def _side_seeds(pts, start, n, d_sep, stride, queue, q_len):
-    """Push the Jobard-Lefer seeds d_sep off both sides of every stride-th vertex; returns the new length."""
-    for i in range(0, n, stride):
-        p = start + i
-        if i == 0:
-            tx = pts[p + 1, 0] - pts[p, 0]
-            ty = pts[p + 1, 1] - pts[p, 1]
-        elif i == n - 1:
-            tx = pts[p, 0] - pts[p - 1, 0]
-            ty = pts[p, 1] - pts[p - 1, 1]
-        else:
-            tx = 0.5 * (pts[p + 1, 0] - pts[p - 1, 0])
-            ty = 0.5 * (pts[p + 1, 1] - pts[p - 1, 1])
-        norm = np.sqrt(tx * tx + ty * ty)
-        if not norm > 0:
-            continue
-        nx = -ty / norm
-        ny = tx / norm
-        queue[q_len, 0] = pts[p, 0] + d_sep * nx
-        queue[q_len, 1] = pts[p, 1] + d_sep * ny
-        queue[q_len, 2] = 0.0
-        queue[q_len + 1, 0] = pts[p, 0] - d_sep * nx
-        queue[q_len + 1, 1] = pts[p, 1] - d_sep * ny
-        queue[q_len + 1, 2] = 0.0
-        q_len += 2
-    return q_len
-
-
-@njit(**_opts)
-def evenly_spaced_run(
-    V,
-    G,
-    T0,
-    S0,
-    T1,
-    S1,
-    P,
-    b4,
-    a7,
-    e7,
-    exponent,
-    d_sep,
-    stride,
-    queue,
-    S,
-    pts,
-    spd,
-    offsets,
-    meta,
-    qhead,
-    qnext,
-    qgeom,
-    hp,
-    hs,
-    target,
-):
-    """Jobard-Lefer: take seeds from the queue until ``target`` lines are accepted or it is empty.
-
-    A seed is valid inside the box and at least d_sep from every accepted vertex; its
-    line is traced with proximity d_test (P[P_PROXIMITY]) to the accepted vertices and
-    accepted with at least 2 vertices, then its vertices join the vertex grid and its side
-    seeds the queue.  meta[l] = (seed index, forward reason, backward reason, closed).
-    Returns RUN_GROW (before taking a seed) when a buffer could overflow.
-    """
-    cnt = np.zeros(2, dtype=np.int64)
-    reason = np.zeros(2, dtype=np.int64)
-    cap = hp.shape[1]
-    worst = 2 * cap + 1
-    while S[S_LINES] < target and S[S_QUEUE_READ] < S[S_QUEUE_LEN]:
-        if (
-            S[S_POINTS] + worst > pts.shape[0]
-            or S[S_LINES] + 1 >= offsets.shape[0]
-            or S[S_QUEUE_LEN] + 2 * (worst // stride + 1) > queue.shape[0]
-        ):
-            return RUN_GROW
-        seed = queue[S[S_QUEUE_READ]]
-        S[S_QUEUE_READ] += 1
-        inside = True
-        for a in range(2):
-            if not (P[P_LO + a] <= seed[a] <= P[P_HI + a]):
-                inside = False
-        if not inside or _near(qhead, qnext, pts, qgeom, seed[0], seed[1], d_sep):
-            continue
-        trace_pair(
-            V,
-            G,
-            T0,
-            S0,
-            T1,
-            S1,
-            seed,
-            P,
-            b4,
-            a7,
-            e7,
-            exponent,
-            qhead,
-            qnext,
-            pts,
-            qgeom,
-            True,
-            hp,
-            hs,
-            cnt,
-            reason,
-        )
-        start = S[S_POINTS]
-        n, si, closed = join_pair(hp, hs, cnt, reason, pts, spd, start)
-        S[S_TRACED] += 1
-        S[S_TRACED_VERTICES] += n
-        if n < 2:
-            continue
-        line = S[S_LINES]
-        offsets[line + 1] = start + n
-        meta[line, 0] = si
-        meta[line, 1] = reason[0]
-        meta[line, 2] = reason[1]
-        meta[line, 3] = 1 if closed else 0
-        for p in range(start, start + n):
-            _insert(qhead, qnext, pts, qgeom, p)
-        S[S_POINTS] = start + n
-        S[S_LINES] = line + 1
-        S[S_QUEUE_LEN] = _side_seeds(pts, start, n, d_sep, stride, queue, S[S_QUEUE_LEN])
-    return RUN_DONE

@@ -317,3 +317,12 @@ def test_preview_lines_turn_smoothly_round_vortex_cores(field):
     # fixed steps turn 0.87 rad (exact) and 1.19 (grid); turn-limited ones 0.46, next to the
     # saddles between the vortices
     assert sharpest_visible_turn(lines, step) < 0.5
+
+
+def test_compiled_steps_use_the_references_constants():
+    # numba compiles these in; the compiled modules keep their own copies (see _compiled_steps)
+    from jetsolve.trace import _compiled_kernels, _compiled_steps, integrate, steppers
+
+    for name in ("SAFETY", "MIN_FACTOR", "MAX_FACTOR"):
+        assert getattr(_compiled_steps, name) == getattr(steppers, name)
+    assert _compiled_kernels.CUT_EPS == integrate.CUT_EPS

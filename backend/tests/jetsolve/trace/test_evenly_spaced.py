@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from jetsolve.trace._compiled import evenly_spaced_fast
+from jetsolve.trace._compiled_evenly_spaced import evenly_spaced_fast
 from jetsolve.trace._compiled_field import FastField
 from jetsolve.trace.evenly_spaced import (
     OccupancyGrid,

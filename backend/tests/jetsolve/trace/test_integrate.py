@@ -6,14 +6,8 @@ import numpy as np
 import pytest
 
 from jetsolve.trace.butcher import DOPRI5, RK4, TABLEAUS
-from jetsolve.trace.integrate import (
-    TraceParams,
-    dopri5_step,
-    rk4_step,
-    standard_events,
-    trace_heads,
-    turn_limited_steps,
-)
+from jetsolve.trace.integrate import TraceParams, standard_events, trace_heads
+from jetsolve.trace.steppers import dopri5_step, rk4_step, turn_limited_steps
 from jetsolve.trace.streamlines import trace_streamlines
 from tests.jetsolve.trace.analytic import TRACERS, rotation_2d, saddle, uniform, velocity
 
