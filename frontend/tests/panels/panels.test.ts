@@ -10,7 +10,8 @@ import { MoveParticlesCommand } from '../../src/model/commands/moveParticles';
 import { SetKernelACommand } from '../../src/model/commands/setKernelA';
 
 const root = () => document.body.appendChild(document.createElement('div'));
-const tick = () => new Promise((resolve) => setTimeout(resolve, 0));
+/** The panels rebuild in a queued microtask (queueMicrotask): awaiting one lets it run. */
+const rebuilt = () => Promise.resolve();
 
 /** The text input of the Tweakpane row labelled `label`. */
 function input(el: HTMLElement, label: string): HTMLInputElement {
@@ -40,7 +41,7 @@ async function inspectedParticle() {
   });
   history.execute(add);
   doc.select({ particles: [add.key] });
-  await tick();
+  await rebuilt();
   return { doc, history, el };
 }
 
@@ -74,87 +75,95 @@ describe('panels', () => {
     expect(doc.scene.particles[0].sigma).toBe(0.5);
   });
 
-  it('the generator panel adds a helix from its form, then edits the selected ' +
-      'element', async () => {
-    const doc = new EditorDocument(emptyScene(3));
-    const history = new History();
-    const el = root();
-    new GeneratorPanel(el, doc, history, {
-      onDrawCurve: () => undefined,
-      onFinishCurve: () => undefined,
-      onError: (m) => {
-        throw new Error(m);
-      },
-    });
-    await tick();
-    commit(input(el, 'radius'), '0.5');
-    [...el.querySelectorAll('button')].find((b) => b.textContent === 'Add helix')!.click();
-    expect(doc.scene.elements).toHaveLength(1);
-    const helix = doc.scene.elements[0];
-    expect(helix.type === 'helix' && helix.radius).toBe(0.5);
-    await tick();
-    commit(input(el, 'turns'), '3');
-    const edited = doc.scene.elements[0];
-    expect(edited.type === 'helix' && edited.turns).toBe(3);
-    expect(history.undoCount).toBe(2);
-  });
+  it(
+    'the generator panel adds a helix from its form, then edits the selected ' + 'element',
+    async () => {
+      const doc = new EditorDocument(emptyScene(3));
+      const history = new History();
+      const el = root();
+      new GeneratorPanel(el, doc, history, {
+        onDrawCurve: () => undefined,
+        onFinishCurve: () => undefined,
+        onError: (m) => {
+          throw new Error(m);
+        },
+      });
+      await rebuilt();
+      commit(input(el, 'radius'), '0.5');
+      [...el.querySelectorAll('button')].find((b) => b.textContent === 'Add helix')!.click();
+      expect(doc.scene.elements).toHaveLength(1);
+      const helix = doc.scene.elements[0];
+      expect(helix.type === 'helix' && helix.radius).toBe(0.5);
+      await rebuilt();
+      commit(input(el, 'turns'), '3');
+      const edited = doc.scene.elements[0];
+      expect(edited.type === 'helix' && edited.turns).toBe(3);
+      expect(history.undoCount).toBe(2);
+    },
+  );
 
-  it('the scene panel follows the kernel and box, and leaves its DOM alone for other changes (a ' +
-      'drag)', async () => {
-    const { doc, history, el } = scenePanel();
-    const add = new AddParticleCommand(doc, {
-      position: [0, 0],
-      sigma: 0.5,
-      order: 0,
-      momentum: [1, 0],
-    });
-    history.execute(add);
-    await tick();
-    const note = el.querySelector('.kernel-note')!;
-    expect(note.textContent).toMatch(/^a = 1: divergence-free/);
-    let mutations = 0;
-    new MutationObserver((list) => (mutations += list.length)).observe(el, {
-      subtree: true,
-      childList: true,
-      characterData: true,
-      attributes: true,
-    });
-    for (let k = 1; k <= 3; k += 1)
-      history.execute(new MoveParticlesCommand(doc, [add.key], [[0, 0]], [[0.1 * k, 0]]));
-    await tick();
-    expect(mutations).toBe(0);
-    history.execute(new SetKernelACommand(doc, 0));
-    await tick();
-    expect(note.textContent).toMatch(/^a = 0: plain Gaussian/);
-    expect(input(el, 'kernel a').value).toBe('0.00');
-    history.undo();
-    await tick();
-    expect(note.textContent).toMatch(/^a = 1/);
-    expect(input(el, 'kernel a').value).toBe('1.00');
-  });
+  it(
+    'the scene panel follows the kernel and box, and leaves its DOM alone for other changes (a ' +
+      'drag)',
+    async () => {
+      const { doc, history, el } = scenePanel();
+      const add = new AddParticleCommand(doc, {
+        position: [0, 0],
+        sigma: 0.5,
+        order: 0,
+        momentum: [1, 0],
+      });
+      history.execute(add);
+      await rebuilt();
+      const note = el.querySelector('.kernel-note')!;
+      expect(note.textContent).toMatch(/^a = 1: divergence-free/);
+      let mutations = 0;
+      new MutationObserver((list) => (mutations += list.length)).observe(el, {
+        subtree: true,
+        childList: true,
+        characterData: true,
+        attributes: true,
+      });
+      for (let k = 1; k <= 3; k += 1)
+        history.execute(new MoveParticlesCommand(doc, [add.key], [[0, 0]], [[0.1 * k, 0]]));
+      await rebuilt();
+      expect(mutations).toBe(0);
+      history.execute(new SetKernelACommand(doc, 0));
+      await rebuilt();
+      expect(note.textContent).toMatch(/^a = 0: plain Gaussian/);
+      expect(input(el, 'kernel a').value).toBe('0.00');
+      history.undo();
+      await rebuilt();
+      expect(note.textContent).toMatch(/^a = 1/);
+      expect(input(el, 'kernel a').value).toBe('1.00');
+    },
+  );
 
-  it('a slider stepped from the keyboard makes gesture steps while the key is held, and its last ' +
-      'step an ordinary change (one undo step)', async () => {
-    const { doc, history, el } = scenePanel();
-    await tick();
-    const steps: boolean[] = [];
-    doc.events.on('changed', ({ gestureStep }) => steps.push(gestureStep));
-    // Tweakpane's text field beside the slider: arrow keys step the value (last on key up)
-    stepWithArrow(input(el, 'kernel a'), 'ArrowDown');
-    await tick();
-    expect(steps.length).toBeGreaterThanOrEqual(2);
-    expect(steps.slice(0, -1).every((s) => s)).toBe(true);
-    expect(steps.at(-1)).toBe(false);
-    expect(doc.scene.kernel.a).toBeLessThan(1);
-    expect(history.undoCount).toBe(1);
-  });
+  it(
+    'a slider stepped from the keyboard makes gesture steps while the key is held, and its last ' +
+      'step an ordinary change (one undo step)',
+    async () => {
+      const { doc, history, el } = scenePanel();
+      await rebuilt();
+      const steps: boolean[] = [];
+      doc.events.on('changed', ({ gestureStep }) => steps.push(gestureStep));
+      // Tweakpane's text field beside the slider: arrow keys step the value (last on key up)
+      stepWithArrow(input(el, 'kernel a'), 'ArrowDown');
+      await rebuilt();
+      expect(steps.length).toBeGreaterThanOrEqual(2);
+      expect(steps.slice(0, -1).every((s) => s)).toBe(true);
+      expect(steps.at(-1)).toBe(false);
+      expect(doc.scene.kernel.a).toBeLessThan(1);
+      expect(history.undoCount).toBe(1);
+    },
+  );
 
   it("the inspector's sigma, stepped with the arrow keys, makes gesture steps too", async () => {
     const { doc, history, el } = await inspectedParticle();
     const steps: boolean[] = [];
     doc.events.on('changed', ({ gestureStep }) => steps.push(gestureStep));
     stepWithArrow(input(el, 'sigma'), 'ArrowUp');
-    await tick();
+    await rebuilt();
     expect(steps.slice(0, -1).every((s) => s) && steps.length >= 2).toBe(true);
     expect(steps.at(-1)).toBe(false);
     expect(doc.scene.particles[0].sigma).toBeGreaterThan(0.5);

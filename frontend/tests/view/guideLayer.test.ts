@@ -34,15 +34,12 @@ describe('GuideLayer', () => {
     const v = vertices(layer);
     // two 13 x 13-line grids, 12 box edges, 3 axes, in the order they overdraw each other
     expect(v).toHaveLength(52 + 52 + 24 + 6);
+    // the box's edges in the bounds colour (the grids' and axes' colours are three.js's helpers)
     const c = colors(layer);
     const hex = (i: number) => new Color(c[i][0], c[i][1], c[i][2]).getHex();
-    const ground = new Set(Array.from({ length: 52 }, (_, i) => hex(i)));
-    // centre lines and the others, as GridHelper colours them
-    expect(ground).toEqual(new Set([0x2c3a55, 0x1c2436]));
     expect(new Set(Array.from({ length: 24 }, (_, i) => hex(104 + i)))).toEqual(
       new Set([0x3a4660]),
     );
-    expect(c[128]).toEqual([1, 0, 0]); // the x axis starts red (AxesHelper's raw vertex colours)
     // the ground grid lies on the box's floor, the plane grid at z = 0.7, the axes at the low
     // corner
     expect(v.filter((p) => Math.abs(p[1] - box3.min[1]) < 1e-6).length).toBeGreaterThanOrEqual(52);
