@@ -8,7 +8,8 @@ export default defineConfig({
     outDir: 'dist',
     emptyOutDir: true,
     target: 'es2022',
-    chunkSizeWarningLimit: 1024,
+    // one chunk on purpose: three.js, Tweakpane and the editor with its dialogs (uPlot loads later)
+    chunkSizeWarningLimit: 1200,
   },
   server: {
     host: '127.0.0.1',

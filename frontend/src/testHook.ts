@@ -1,22 +1,16 @@
-import type { SolveReport } from './api/sessionMessages';
+/**
+ * Read-only probes for the browser tests (window.__jetfield, e2e/): the page's state as numbers
+ * and plain data, read through getters so every read is current.
+ */
+import type { SessionClient } from './api/session';
 import type { StreamlinesResult } from './api/types';
-import type { JetfieldScene, Particle } from './model/generated/scene';
-import type { OverlayStats } from './view/fieldOverlay';
-
-/** What the last `done` of the live session said. */
-export interface DoneInfo {
-  revision: number;
-  elapsedMs: number;
-  dropped: number;
-  lines: number;
-}
-
-/** The last `solve` message of the live session (the solved particles and the report). */
-export interface SolveInfo {
-  revision: number;
-  report: SolveReport;
-  particles: Particle[];
-}
+import type { DoneInfo, SessionPresenter, SolveInfo } from './app/sessionPresenter';
+import type { EditorController } from './interaction/editorController';
+import type { SnapSettings } from './interaction/snapping';
+import type { EditorDocument, JetfieldScene } from './model/document';
+import type { History } from './model/history';
+import type { FieldOverlay, OverlayStats } from './view/fieldOverlay';
+import type { Viewport } from './view/viewport';
 
 /** Read-only probes for the browser tests (window.__jetfield). */
 export interface JetfieldTestHook {
@@ -55,6 +49,62 @@ declare global {
   }
 }
 
-export function installTestHook(hook: JetfieldTestHook): void {
-  window.__jetfield = hook;
+/** The parts of the page the probes read. */
+export interface ProbedParts {
+  readonly doc: EditorDocument;
+  readonly history: History;
+  readonly session: SessionClient;
+  readonly presenter: SessionPresenter;
+  readonly controller: EditorController;
+  readonly viewport: Viewport;
+  readonly overlay: FieldOverlay;
+  readonly snap: SnapSettings;
+}
+
+export function installTestHook(parts: ProbedParts): void {
+  const { doc, history, session, presenter, controller, viewport, overlay, snap } = parts;
+  window.__jetfield = {
+    get scene() {
+      return doc.scene;
+    },
+    get revision() {
+      return doc.revision;
+    },
+    get lastResult() {
+      return presenter.lastResult;
+    },
+    get lastSolve() {
+      return presenter.lastSolve;
+    },
+    get shownRevision() {
+      return presenter.shownRevision;
+    },
+    get lastDone() {
+      return presenter.lastDone;
+    },
+    get ignoredMessages() {
+      return session.ignored;
+    },
+    get tool() {
+      return controller.tool;
+    },
+    get selection() {
+      return doc.selection;
+    },
+    get undoCount() {
+      return history.undoCount;
+    },
+    get redoCount() {
+      return history.redoCount;
+    },
+    worldToClient: (x, y, z) => viewport.worldToClient(z === undefined ? [x, y] : [x, y, z]),
+    get field() {
+      return overlay.stats;
+    },
+    arrow: (k) => overlay.arrow(k),
+    tracerPositions: () => overlay.tracerPositions(),
+    get snap() {
+      return { enabled: snap.enabled, step: snap.step };
+    },
+  };
 }

@@ -6,6 +6,7 @@
  * back with `decomposeTable3D`, so the table always sums to the matrix on screen.
  * Persisted with the autosave as a list parallel to the scene's particles (`toJSON`/`restore`).
  */
+import type { AutosaveSidecar } from './autosave';
 import { TEMPLATE_NAMES_3D } from './gradients';
 import { checkMatrix, type Mat } from './particles';
 
@@ -74,6 +75,14 @@ export class WeightMemory {
   recall(key: string, matrix: readonly (readonly number[])[]): Table3DWeights {
     const hit = this.entries.get(key)?.find((e) => sameMatrix(e.matrix, matrix));
     return hit ? { ...hit.weights } : decomposeTable3D(matrix);
+  }
+
+  /** This memory as the autosave's sidecar: saved beside the scene, handed back on restore. */
+  asSidecar(): AutosaveSidecar {
+    return {
+      save: (doc) => this.toJSON(doc.state.particleKeys),
+      restore: (value, doc) => void this.restore(value, doc.state.particleKeys),
+    };
   }
 
   /** The remembered entries of each particle, in scene order (null where none). */

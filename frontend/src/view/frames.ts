@@ -3,6 +3,8 @@
  * themselves (pure). Frenet: N follows the turning of T; Bishop: N is transported along the run
  * with the least rotation. For drawing the frames of a generator on demand.
  */
+import type { Element, Particle } from '../model/document';
+
 export type V3 = [number, number, number];
 
 export interface Frame {
@@ -63,4 +65,35 @@ export function discreteFrames(
     frames.push({ origin: [...points[i]] as V3, t, n: normal, b: cross(t, normal) });
   }
   return frames;
+}
+
+/** Frames to draw, each with the length of its axes. */
+export interface FrameSet {
+  readonly frames: Frame[];
+  readonly lengths: number[];
+}
+
+/**
+ * The frames of the generated particles of each curve, circle and helix (estimated from their
+ * positions, with the element's frame kind), axes 0.6 sigma long; an element with fewer than two
+ * generated particles has none.
+ */
+export function generatorFrames(
+  elements: readonly Element[],
+  generated: readonly Particle[],
+): FrameSet {
+  const frames: Frame[] = [];
+  const lengths: number[] = [];
+  for (const e of elements) {
+    if (e.type !== 'curve' && e.type !== 'circle' && e.type !== 'helix') continue;
+    const own = generated.filter((p) => p.element === e.id);
+    if (own.length < 2) continue;
+    const points = own.map((p) => [p.position[0], p.position[1], p.position[2] ?? 0] as V3);
+    const closed = e.type === 'circle' || (e.type === 'curve' && e.closed === true);
+    discreteFrames(points, e.frame ?? 'frenet', closed).forEach((f, k) => {
+      frames.push(f);
+      lengths.push(0.6 * own[k].sigma);
+    });
+  }
+  return { frames, lengths };
 }

@@ -16,6 +16,7 @@ import {
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import { TransformControls } from 'three/examples/jsm/controls/TransformControls.js';
 import type { Polyline } from '../api/types';
+import type { GizmoEvent } from '../interaction/gizmoDrag';
 import type { PointerHandler, ViewportPointer } from '../interaction/pointer';
 import type { ArrowSamples } from '../model/arrowGrid';
 import { Emitter } from '../model/emitter';
@@ -55,7 +56,7 @@ export interface ViewportEvents {
   /** A frame was drawn. */
   rendered: { frame: number; drawnSegments: number };
   /** The 3D move gizmo: start (pointer down on it), move, end. */
-  gizmo: { phase: 'start' | 'move' | 'end'; position: [number, number, number] };
+  gizmo: GizmoEvent;
 }
 
 export interface ViewContent {

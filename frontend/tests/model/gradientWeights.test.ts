@@ -83,7 +83,8 @@ class MemoryStorage implements StorageLike {
   }
 }
 
-const tick = () => new Promise((resolve) => setTimeout(resolve, 0));
+/** The panels rebuild in a queued microtask (queueMicrotask): awaiting one lets it run. */
+const rebuilt = () => Promise.resolve();
 
 /** The text input of the Tweakpane row labelled `label`. */
 function input(el: HTMLElement, label: string): HTMLInputElement {
@@ -128,21 +129,17 @@ describe('the inspector keeps the typed Table 4.1 weights', () => {
     const memory = new WeightMemory();
     const { doc, el, a, b } = setup(memory);
     const storage = new MemoryStorage();
-    const sidecar = (m: WeightMemory) => ({
-      save: (d: EditorDocument) => m.toJSON(d.state.particleKeys),
-      restore: (v: unknown, d: EditorDocument) => void m.restore(v, d.state.particleKeys),
-    });
-    const save = new Autosave(doc, storage, { delayMs: 0, sidecar: sidecar(memory) });
+    const save = new Autosave(doc, storage, { delayMs: 0, sidecar: memory.asSidecar() });
     doc.select({ particles: [a] });
-    await tick();
+    await rebuilt();
     commit(input(el, 'Sxz (scale x / z)'), '1');
     commit(input(el, 'Rz (rotate about z)'), '0.5');
     expect(doc.particle(a).targetGradient).toEqual(matrixOf(weightsOf({ Sxz: 1, Rz: 0.5 })));
     doc.select({ particles: [b] });
-    await tick();
+    await rebuilt();
     expect(input(el, 'Sxz (scale x / z)').value).toBe('0.00');
     doc.select({ particles: [a] });
-    await tick();
+    await rebuilt();
     expect(Number(input(el, 'Sxz (scale x / z)').value)).toBe(1);
     expect(Number(input(el, 'Sxy (scale x / y)').value)).toBe(0);
     expect(Number(input(el, 'Rz (rotate about z)').value)).toBe(0.5);
@@ -154,11 +151,11 @@ describe('the inspector keeps the typed Table 4.1 weights', () => {
     const doc2 = new EditorDocument(emptyScene(3));
     const el2 = document.body.appendChild(document.createElement('div'));
     new InspectorPanel(el2, doc2, new History(), memory2);
-    expect(new Autosave(doc2, storage, { sidecar: sidecar(memory2) }).restore().status).toBe(
+    expect(new Autosave(doc2, storage, { sidecar: memory2.asSidecar() }).restore().status).toBe(
       'restored',
     );
     doc2.select({ particles: [doc2.state.particleKeys[0]] });
-    await tick();
+    await rebuilt();
     expect(Number(input(el2, 'Sxz (scale x / z)').value)).toBe(1);
     expect(Number(input(el2, 'Sxy (scale x / y)').value)).toBe(0);
   });
@@ -167,11 +164,11 @@ describe('the inspector keeps the typed Table 4.1 weights', () => {
     const memory = new WeightMemory();
     const { doc, history, el, a } = setup(memory);
     doc.select({ particles: [a] });
-    await tick();
+    await rebuilt();
     commit(input(el, 'Sxz (scale x / z)'), '1');
     commit(input(el, 'Sh1 (shear x by y)'), '0.4');
     history.undo();
-    await tick();
+    await rebuilt();
     expect(Number(input(el, 'Sxz (scale x / z)').value)).toBe(1);
     expect(Number(input(el, 'Sh1 (shear x by y)').value)).toBe(0);
   });
@@ -197,14 +194,14 @@ describe('the inspector keeps the typed Table 4.1 weights', () => {
     history.execute(a);
     history.execute(b);
     doc.select({ particles: [a.key] });
-    await tick();
+    await rebuilt();
     commit(input(el, 'spin rate'), '2');
     commit(input(el, 'stretch'), '0.3');
     commit(input(el, 'shear'), '-0.4');
     doc.select({ particles: [b.key] });
-    await tick();
+    await rebuilt();
     doc.select({ particles: [a.key] });
-    await tick();
+    await rebuilt();
     expect(
       [input(el, 'spin rate'), input(el, 'stretch'), input(el, 'shear')].map((i) =>
         Number(i.value),

@@ -1,0 +1,53 @@
+/**
+ * The side bar's Tweakpane panels, each in its section of index.html: the scene settings, the
+ * particle inspector and the generators. main.ts calls mountPanels once; a new panel is made
+ * here (with a section in index.html).
+ */
+import type { Tool } from '../interaction/editorController';
+import type { EditorDocument } from '../model/document';
+import type { WeightMemory } from '../model/gradientWeights';
+import type { History } from '../model/history';
+import { GeneratorPanel } from './generatorPanel';
+import { InspectorPanel } from './inspectorPanel';
+import { ScenePanel, type ScenePanelOptions } from './scenePanel';
+
+export interface PanelRoots {
+  readonly scene: HTMLElement;
+  readonly inspector: HTMLElement;
+  readonly generators: HTMLElement;
+}
+
+/** What the panels need from the rest of the editor (the scene panel's options and more). */
+export interface PanelWiring extends ScenePanelOptions {
+  /** The gradient-template weights the inspector remembers per particle (autosaved). */
+  readonly weights: WeightMemory;
+  /** Switch the pointer tool (the generator panel's Draw curve, and after Finish curve). */
+  setTool(tool: Tool): void;
+  /** Hand over the drawn control points and empty the draft. */
+  takeDraft(): number[][];
+}
+
+export interface MountedPanels {
+  /** Add the drawn curve as a generator and go back to the select tool (Enter, Finish curve). */
+  finishCurve(): void;
+}
+
+export function mountPanels(
+  roots: PanelRoots,
+  doc: EditorDocument,
+  history: History,
+  wiring: PanelWiring,
+): MountedPanels {
+  const generators = new GeneratorPanel(roots.generators, doc, history, {
+    onDrawCurve: () => wiring.setTool('curve'),
+    onFinishCurve: () => finishCurve(),
+    onError: wiring.onError,
+  });
+  const finishCurve = () => {
+    generators.addCurve(wiring.takeDraft());
+    wiring.setTool('select');
+  };
+  new InspectorPanel(roots.inspector, doc, history, wiring.weights);
+  new ScenePanel(roots.scene, doc, history, wiring);
+  return { finishCurve };
+}
