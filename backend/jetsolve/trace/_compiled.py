@@ -29,7 +29,6 @@ from jetsolve.trace.termination import REASONS
 
 __all__ = [
     "TABLES",
-    "FastField",
     "check_field",
     "line_of",
     "param_array",
@@ -140,7 +139,7 @@ def trace_fast(
     params: TraceParams,
     should_stop: Callable[[], bool] | None = None,
 ) -> list[Streamline]:
-    """Lines through every seed (k, d), as ``streamlines.trace_streamlines`` (seeds already checked).
+    """Lines through every seed (k, d), as ``streamlines.trace_streamlines`` (seeds checked).
 
     Raises
     ------

@@ -16,13 +16,14 @@ from collections.abc import Callable, Iterator
 import numpy as np
 from numba import njit
 
-from jetsolve.trace._compiled import TABLES, FastField, check_field, line_of, param_array, read_only
+from jetsolve.trace._compiled import TABLES, check_field, line_of, param_array, read_only
+from jetsolve.trace._compiled_field import FastField
 from jetsolve.trace._compiled_kernels import insert, join_pair, near, trace_pair
 from jetsolve.trace._compiled_steps import OPTIONS, P_HI, P_LO
 from jetsolve.trace.evenly_spaced import EVENLY_SPACED_BATCH, side_seed_stride, tracing_params
 from jetsolve.trace.integrate import Streamline, TraceCancelled, TraceParams
 
-__all__ = ["RUN_DONE", "RUN_GROW", "S_SIZE", "evenly_spaced_fast", "evenly_spaced_run"]
+__all__ = ["evenly_spaced_fast"]
 
 # Layout of the run's state array.
 # (S_TRACED, S_TRACED_VERTICES: candidates traced and their vertices, accepted or not; diagnostics.)
@@ -34,7 +35,10 @@ RUN_DONE, RUN_GROW = 0, 1
 
 @njit(**OPTIONS)
 def _side_seeds(pts, start, n, d_sep, stride, queue, q_len):
-    """Push the Jobard-Lefer seeds d_sep off both sides of every stride-th vertex; returns the new length."""
+    """Push the seeds d_sep off both sides of every stride-th vertex; returns the queue's length.
+
+    ``evenly_spaced.side_seeds`` for the line ``pts[start:start + n]``.
+    """
     for i in range(0, n, stride):
         p = start + i
         if i == 0:
@@ -187,7 +191,8 @@ def evenly_spaced_fast(
     hp = np.empty((2, cap, 3))
     hs = np.empty((2, cap))
 
-    # Vertex lists in cells of side d_test: a step's proximity test reads 3 x 3 cells, a seed's 5 x 5.
+    # Vertex lists in cells of side d_test: a step's proximity test reads 3 x 3 cells, a seed's
+    # 5 x 5 (evenly_spaced.OccupancyGrid).
     n_cells = np.maximum(1, np.ceil((hi - lo) / d_test)).astype(np.int64)
     head = np.full(int(np.prod(n_cells)), -1, dtype=np.int64)
     geom = np.array([lo[0], lo[1], 1.0 / d_test, n_cells[0], n_cells[1]], dtype=float)

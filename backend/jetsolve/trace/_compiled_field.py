@@ -1,35 +1,35 @@
-"""Velocity fields the compiled tracer evaluates inside numba: exact cell-list sums, or a sampled grid.
+"""Velocity fields the compiled tracer evaluates inside numba: exact cell-list sums, or a grid.
 
 Notes
 -----
-Two ways to give ``fast_trace`` a velocity without calling back into Python:
+Two ways to give the compiled tracer a velocity without calling back into Python:
 
 - **exact**: the particles of a :class:`~jetsolve.field.jet_field.JetField`, binned as for
-  ``fastsum`` (same truncation rule, same pair kernels ``fastsum._run_p_v`` /
+  ``field._pair_sums`` (same truncation rule, same pair kernels ``_run_p_v`` /
   ``_run_mu_v``); a point walks the cell rows within reach of it.  The same
   numbers as ``JetField(backend="numba").velocity`` up to summation order.
 - **grid**: velocities sampled on a node grid covering the box plus
-  ``GRID_MARGIN`` cells on every side (``fastsum.grid_velocity``'s tensor-grid
+  ``GRID_MARGIN`` cells on every side (``_pair_sums.grid_velocity``'s tensor-grid
   kernel for a JetField in 3D, the cell list in 2D, or any Python velocity
   callable) and interpolated with cubic B-splines (:func:`bspline_prefilter`, the
   recursive filter of ``scipy.ndimage.spline_filter``, turns the samples into
   B-spline coefficients, mirror boundary; bicubic in 2D,
   tricubic in 3D): C2, error O(cell^4) away from the grid's edge (the mirror
-  boundary's error decays by 0.27 per cell inwards, hence the margin).  Measured
-  on the session benchmark's scenes (random particles, sigma 0.6, 3000 random
-  points): max |u_grid - u| / max |u| = 2.6e-3 (2D) and 2.9e-3 (3D) at sigma / 3,
-  7e-4 and 7.9e-4 at sigma / 4, 2.3e-4 (2D) at sigma / 6 (Catmull-Rom cubics gave
-  1.8e-2 at sigma / 3).  The defaults, ``GRID_CELLS_PER_SIGMA``, are sigma / 6 in 2D
-  (a 2D grid is cheap) and sigma / 3 in 3D (the grid build is most of its cost).  A
-  JetField is sampled with truncation ``GRID_TOL`` (1e-4, cutoff 4.2 sigma instead
-  of 5.5 for 1e-9): 2.6x fewer pairs, and the measured errors did not change.
-  Points outside the sampled box extrapolate the nearest cubic patch.
+  boundary's error decays by 0.27 per cell inwards, hence the margin).  The error
+  falls about fourfold from a cell of sigma / 3 to sigma / 4, and Catmull-Rom cubics
+  are several times less accurate at the same cell.  The defaults,
+  ``GRID_CELLS_PER_SIGMA``, are sigma / 6 in 2D (a 2D grid is cheap) and sigma / 3 in 3D
+  (the grid build is most of its cost): max |u_grid - u| / max |u| stays under 1e-3 (2D)
+  and 6e-3 (3D) (``tests/jetsolve/trace/test_compiled.py``).  A JetField is sampled with
+  truncation ``GRID_TOL`` (1e-4, cutoff 4.2 sigma instead of 5.5 for 1e-9): far fewer
+  pairs, and an error far below the interpolation's.  Points outside the sampled box
+  extrapolate the nearest cubic patch.
 
 The kernels take the field as six arrays (:attr:`FastField.data`: grid values,
 a geometry array ``G``, and two particle tables with their cell starts) whose
 layout is the same in both modes (the unused part holds empty arrays), so one
 compiled tracer serves both.  (Arrays, not a tuple of them: numba passes a
-tuple by value at every call, which cost more than the interpolation itself.)
+tuple by value at every call, which costs more than the interpolation itself.)
 """
 
 from __future__ import annotations
@@ -41,15 +41,14 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from jetsolve.field import _pair_sums as fastsum
-from jetsolve.field._pair_sums import _box_gap, _cell_span, _run_mu_v, _run_p_v
+from jetsolve.field._pair_sums import _CALL_LOCK, _box_gap, _cell_span, _run_mu_v, _run_p_v
 from jetsolve.field.jet_field import JetField
 
 MODE_EXACT = 0
 MODE_GRID = 1
 MODES = {"exact": MODE_EXACT, "grid": MODE_GRID}
 
-#: Grid cells per smallest sigma of the field, by dimension (grid mode; the cell is sigma_min / this).
+#: Grid cells per smallest sigma of the field, by dimension (grid mode: cell = sigma_min / this).
 GRID_CELLS_PER_SIGMA = {2: 6.0, 3: 3.0}
 #: Truncation tolerance of the sampled field (grid mode): far below the interpolation error.
 GRID_TOL = 1e-4
@@ -59,11 +58,11 @@ GRID_MARGIN = 3
 DENSE_GROUP = 512
 #: Largest grid (nodes); a finer one is refused (``FastField.for_field`` falls back to exact).
 MAX_GRID_NODES = 1 << 21
-#: Largest grid ``FastField.for_field`` builds, by dimension: beyond it the build would cost more
-#: than tracing a preview's lines on the exact field (3D: 64^3; the session benchmark's grid is 37^3).
+#: Largest grid ``FastField.for_field`` builds, by dimension (3D: 64^3): beyond it the build would
+#: cost more than tracing a preview's lines on the exact field.
 AUTO_GRID_NODES = {2: 1 << 20, 3: 1 << 18}
 
-__all__ = ["FastField", "GRID_CELLS_PER_SIGMA", "MAX_GRID_NODES"]
+__all__ = ["GRID_CELLS_PER_SIGMA", "FastField", "velocity_at"]
 
 
 # Layout of the geometry array G (float64) of FastField.data = (V, G, T0, S0, T1, S1).
@@ -152,7 +151,7 @@ class FastField:
 
     @classmethod
     def grid(cls, field, bounds_min, bounds_max, cell: float | None = None) -> FastField:
-        """A JetField sampled on a grid of spacing ``cell`` (default sigma_min / GRID_CELLS_PER_SIGMA)."""
+        """A JetField sampled on a grid of spacing ``cell`` (sigma_min / GRID_CELLS_PER_SIGMA)."""
         if cell is None:
             cell = float(np.min(field.sigma)) / GRID_CELLS_PER_SIGMA[field.dim] if field.n else 1.0
         axes = _checked_axes(bounds_min, bounds_max, cell, field.dim)
@@ -188,7 +187,7 @@ class FastField:
         d = len(axes)
         v = np.zeros(tuple(a.size for a in axes) + (1,) * (3 - d) + (3,))
         v[..., :d] = np.asarray(values, dtype=float).reshape(v.shape[:3] + (d,))
-        with fastsum._CALL_LOCK:  # numba's parallel pool serves one caller at a time
+        with _CALL_LOCK:  # numba's parallel pool serves one caller at a time
             bspline_prefilter(v)
         G = _geometry(MODE_GRID, d)
         for k, ax in enumerate(axes):
@@ -201,7 +200,7 @@ class FastField:
 
     @classmethod
     def for_field(cls, field, mode: str, bounds_min=None, bounds_max=None) -> FastField:
-        """``mode`` "exact", or "grid" over the box (exact when the grid would exceed AUTO_GRID_NODES)."""
+        """``mode`` "exact", or "grid" over the box (exact past AUTO_GRID_NODES grid nodes)."""
         if mode not in MODES:
             raise ValueError(f"field mode must be one of {tuple(MODES)}, got {mode!r}")
         if mode == "grid" and field.n:
@@ -230,7 +229,8 @@ def _checked_axes(bounds_min, bounds_max, cell, dim):
     finite = np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))
     if lo.shape != (dim,) or hi.shape != (dim,) or not (finite and np.all(lo < hi)):
         raise ValueError(
-            f"bounds must be finite with min < max and {dim} entries, got {lo.tolist()} and {hi.tolist()}"
+            f"bounds must be finite with min < max and {dim} entries, "
+            f"got {lo.tolist()} and {hi.tolist()}"
         )
     if not (isinstance(cell, (int, float)) and math.isfinite(cell) and cell > 0):
         raise ValueError(f"cell must be a finite number > 0, got {cell!r}")
@@ -277,11 +277,13 @@ def _prefilter_block(B, z):
 
 @njit(cache=True, nogil=True, parallel=True)
 def bspline_prefilter(v):
-    """Samples (n0, n1, n2, w) to cubic B-spline coefficients along every axis longer than 1, in place.
+    """Samples (n0, n1, n2, w) to cubic B-spline coefficients along every axis longer than 1.
+
+    In place.
 
     The same as ``scipy.ndimage.spline_filter(order=3, mode="mirror")`` of each of the w
     components (to rounding), at a fraction of its cost: scipy copies and filters one
-    strided line at a time (12 ms for the 3D benchmark grid, 43^3 x 3).
+    strided line at a time.
     """
     n0, n1, n2, w = v.shape
     z = np.sqrt(3.0) - 2.0
@@ -358,7 +360,7 @@ def _group_sum(T, start, G, base, x0, x1, x2, acc):
 
 @njit(cache=True, nogil=True)
 def _stencil(x, origin, inv, n):
-    """Node 0 of the 4-node stencil (clamped so nodes -1 .. 2 exist) and cubic B-spline weights at x."""
+    """Node 0 of the 4-node stencil (clamped so nodes -1 .. 2 exist) and the B-spline weights."""
     f = (x - origin) * inv
     i = np.int64(np.floor(f))
     i = min(max(i, np.int64(1)), np.int64(n) - 3)
@@ -375,8 +377,8 @@ def _stencil(x, origin, inv, n):
     )
 
 
-# The stencil sums are written out (no loops choosing weights by index): a third
-# faster (2D 155 -> 105 ns, 3D 380 -> 235 ns an evaluation on the benchmark machine).
+# The stencil sums are written out (no loops choosing weights by index): an evaluation is
+# then a third cheaper.
 @njit(cache=True, nogil=True, inline="always")
 def _line4(V, p, c0, c1, c2, c3):
     """sum_c w_c V[p + 3c + (0, 1, 2)]: four consecutive nodes' vectors weighted."""

@@ -50,13 +50,6 @@ from jetsolve.trace._compiled_steps import (
 from jetsolve.trace.termination import REASON_CODE
 
 __all__ = [
-    "BOUNDS",
-    "CUT_EPS",
-    "LOOP",
-    "MAX_LENGTH",
-    "MAX_STEPS",
-    "PROXIMITY",
-    "STAGNATION",
     "insert",
     "join_pair",
     "near",
@@ -145,16 +138,16 @@ def _speed(u, r):
 
 @njit(**OPTIONS)
 def _initial_code(x, u, P, qhead, qnext, qpts, qgeom, use_q, dim):
-    """Event of a seed itself (a zero-length step: x[0] is the seed, u[0] the velocity there), or -1."""
+    """Event of a seed itself, or -1 (a zero-length step: x[0] is the seed, u[0] u there)."""
     code = -1
     best = np.inf
     if P[P_HAS_BOUNDS] > 0:
         f = _bounds_fraction(x, 0, x, 0, P, dim)
         if f < best:
             code, best = BOUNDS, f
-    if use_q and near(qhead, qnext, qpts, qgeom, x[0, 0], x[0, 1], P[P_PROXIMITY]):
-        if best > 0.0:
-            code, best = PROXIMITY, 0.0
+    near_line = use_q and near(qhead, qnext, qpts, qgeom, x[0, 0], x[0, 1], P[P_PROXIMITY])
+    if near_line and best > 0.0:
+        code, best = PROXIMITY, 0.0
     flip = not (u[0, 0] * u[0, 0] + u[0, 1] * u[0, 1] + u[0, 2] * u[0, 2] >= 0)
     if _speed(u, 0) < P[P_MIN_SPEED] or flip:
         f = 0.0 if flip else 1.0
@@ -329,9 +322,11 @@ def trace_pair(
                 f = _bounds_fraction(x, k, xn, k, P, dim)
                 if f < best:
                     c_best, best, bounds_won = BOUNDS, f, True
-            if use_q and near(qhead, qnext, qpts, qgeom, xn[k, 0], xn[k, 1], P[P_PROXIMITY]):
-                if best > 0.0:
-                    c_best, best, bounds_won = PROXIMITY, 0.0, False
+            near_line = use_q and near(
+                qhead, qnext, qpts, qgeom, xn[k, 0], xn[k, 1], P[P_PROXIMITY]
+            )
+            if near_line and best > 0.0:
+                c_best, best, bounds_won = PROXIMITY, 0.0, False
             if loop_stop[k]:
                 f = 1.0 if (loop_t[k] >= 1.0 and not loop_stop[1 - k]) else 0.0
                 if f < best:
@@ -347,9 +342,8 @@ def trace_pair(
                 f = 0.0 if flip else 1.0
                 if f < best:
                     c_best, best, bounds_won = STAGNATION, f, False
-            if steps[k] + 1 >= max_steps:
-                if best > 1.0:
-                    c_best, best, bounds_won = MAX_STEPS, 1.0, False
+            if steps[k] + 1 >= max_steps and best > 1.0:
+                c_best, best, bounds_won = MAX_STEPS, 1.0, False
             code[k] = c_best
             frac[k] = best
             partner[k] = c_best == LOOP
@@ -495,8 +489,10 @@ def _join_all(hp, hs, cnt, reason, out_p, out_s, offsets, seed_index, closed):
 
 
 def trace_seeds(F, seeds, P, tables, cap):
-    """F: FastField.data."""
-    """Trace every seed (k, 3); returns flat joined lines (points, speeds, offsets, seed_index, reasons, closed)."""
+    """Trace every seed (k, 3) through the field F (``FastField.data``).
+
+    Returns the joined lines, flat: (points, speeds, offsets, seed_index, reasons, closed).
+    """
     k = seeds.shape[0]
     hp = np.empty((k, 2, cap, 3))
     hs = np.empty((k, 2, cap))

@@ -15,8 +15,6 @@ from numba import njit
 from jetsolve.trace._compiled_field import velocity_at
 
 __all__ = [
-    "MAX_FACTOR",
-    "MIN_FACTOR",
     "OPTIONS",
     "P_ADAPTIVE",
     "P_ATOL",
@@ -36,8 +34,6 @@ __all__ = [
     "P_TURN_CHORD",
     "P_TURN_MAX_GROWTH",
     "P_TURN_MIN_STEP",
-    "SAFETY",
-    "direction",
     "dopri5_head_step",
     "first_turn_step",
     "rk4_head_step",
@@ -68,7 +64,7 @@ OPTIONS = dict(cache=True, error_model="numpy", nogil=True)
 
 
 @njit(**OPTIONS)
-def direction(src, r, sign, K, i):
+def _direction(src, r, sign, K, i):
     """K[i] = sign src[r] / |src[r]| (|u| floored at the smallest normal float)."""
     speed = np.sqrt(src[r, 0] * src[r, 0] + src[r, 1] * src[r, 1] + src[r, 2] * src[r, 2])
     f = sign / max(speed, _TINY)
@@ -80,20 +76,20 @@ def direction(src, r, sign, K, i):
 @njit(**OPTIONS)
 def rk4_head_step(V, G, T0, S0, T1, S1, x, u, xn, un, k, h, sign, b, K, W, acc):
     """One RK4 step of head k: xn[k], un[k] from x[k], u[k]. W[0] is the stage point."""
-    direction(u, k, sign, K, 0)
+    _direction(u, k, sign, K, 0)
     hh = 0.5 * h
     for c in range(3):
         W[0, c] = x[k, c] + hh * K[0, c]
     velocity_at(V, G, T0, S0, T1, S1, W[0, 0], W[0, 1], W[0, 2], un, k, acc)
-    direction(un, k, sign, K, 1)
+    _direction(un, k, sign, K, 1)
     for c in range(3):
         W[0, c] = x[k, c] + hh * K[1, c]
     velocity_at(V, G, T0, S0, T1, S1, W[0, 0], W[0, 1], W[0, 2], un, k, acc)
-    direction(un, k, sign, K, 2)
+    _direction(un, k, sign, K, 2)
     for c in range(3):
         W[0, c] = x[k, c] + h * K[2, c]
     velocity_at(V, G, T0, S0, T1, S1, W[0, 0], W[0, 1], W[0, 2], un, k, acc)
-    direction(un, k, sign, K, 3)
+    _direction(un, k, sign, K, 3)
     for c in range(3):
         xn[k, c] = x[k, c] + h * (b[0] * K[0, c] + b[1] * K[1, c] + b[2] * K[2, c] + b[3] * K[3, c])
     velocity_at(V, G, T0, S0, T1, S1, xn[k, 0], xn[k, 1], xn[k, 2], un, k, acc)
@@ -101,7 +97,7 @@ def rk4_head_step(V, G, T0, S0, T1, S1, x, u, xn, un, k, h, sign, b, K, W, acc):
 
 @njit(**OPTIONS)
 def turn_limited_step(u, un, k, h, P):
-    """integrate.turn_limited_steps for head k: the step after one of length h from u[k] to un[k]."""
+    """steppers.turn_limited_steps for head k: the step after one of h from u[k] to un[k]."""
     fu = 1.0 / max(np.sqrt(u[k, 0] * u[k, 0] + u[k, 1] * u[k, 1] + u[k, 2] * u[k, 2]), _TINY)
     fn = 1.0 / max(np.sqrt(un[k, 0] * un[k, 0] + un[k, 1] * un[k, 1] + un[k, 2] * un[k, 2]), _TINY)
     sq = 0.0
@@ -115,9 +111,9 @@ def turn_limited_step(u, un, k, h, P):
 
 @njit(**OPTIONS)
 def first_turn_step(V, G, T0, S0, T1, S1, x, u, un, k, sign, P, K, W, acc):
-    """integrate.first_turn_steps for head k (un[k] is scratch)."""
+    """steppers.first_turn_steps for head k (un[k] is scratch)."""
     step = P[P_STEP]
-    direction(u, k, sign, K, 0)
+    _direction(u, k, sign, K, 0)
     for c in range(3):
         W[0, c] = x[k, c] + 0.5 * step * K[0, c]
     velocity_at(V, G, T0, S0, T1, S1, W[0, 0], W[0, 1], W[0, 2], un, k, acc)
@@ -150,9 +146,12 @@ def dopri5_head_step(
     W,
     acc,
 ):
-    """One attempt of head k; returns (accepted, next step).  xn[k], un[k]: the new point and u there."""
+    """One attempt of head k; returns (accepted, next step).
+
+    xn[k], un[k]: the new point and u there.
+    """
     stages = a.shape[0]
-    direction(u, k, sign, K, 0)
+    _direction(u, k, sign, K, 0)
     for i in range(1, stages):
         for c in range(3):
             incr = a[i, 0] * K[0, c]
@@ -161,7 +160,7 @@ def dopri5_head_step(
                     incr = incr + a[i, j] * K[j, c]
             W[0, c] = x[k, c] + h * incr
         velocity_at(V, G, T0, S0, T1, S1, W[0, 0], W[0, 1], W[0, 2], un, k, acc)
-        direction(un, k, sign, K, i)
+        _direction(un, k, sign, K, i)
     # FSAL: the last stage point is the new point and un[k] the velocity there.
     total = 0.0
     for c in range(dim):

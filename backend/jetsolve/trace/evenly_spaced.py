@@ -54,7 +54,6 @@ from jetsolve.trace.seeding import check_count, grid_seeds_3d, random_generator
 from jetsolve.trace.termination import Proximity
 
 __all__ = [
-    "COARSE_SPACING",
     "EVENLY_SPACED_BATCH",
     "OccupancyGrid",
     "check_arguments",

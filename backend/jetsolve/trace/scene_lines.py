@@ -14,10 +14,10 @@ Which field the lines follow is :attr:`PreviewSettings.field`:
   exact (truncated at the field's tol) particle sums;
 - ``"grid"`` (the live session's full pass): the compiled tracer on the velocity
   sampled on a grid of cell sigma_min / ``GRID_CELLS_PER_SIGMA[d]`` (6 in 2D, 3 in
-  3D) and interpolated with cubic B-splines (``fast_trace_field.py``: velocity
+  3D) and interpolated with cubic B-splines (``_compiled_field.py``: velocity
   error ~3e-4 in 2D, ~3e-3 in 3D of the largest speed); faster, and within the
-  bound ``tests/jetsolve/test_fast_trace.py`` states of the exact lines;
-- ``"reference"``: the Python reference tracer on ``JetField.velocity``.
+  bound ``tests/jetsolve/trace/test_compiled.py`` states of the exact lines;
+- ``"reference"``: the numpy reference tracer (the same rules) on ``JetField.velocity``.
 
 The coarse pass always follows the exact field (a few lines need no grid).
 """
@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from jetsolve.scene.pipeline import SceneSolution, solve_scene
-from jetsolve.trace._compiled_field import GRID_CELLS_PER_SIGMA, FastField
+from jetsolve.trace._compiled_field import FastField
 from jetsolve.trace.streamlines import (
     Streamline,
     TraceCancelled,
@@ -44,19 +44,19 @@ from jetsolve.trace.streamlines import (
     trace_streamlines,
 )
 
-#: Steps per line separation; the step must stay below d_test = d_sep / 2.  3 (it was 5): 40%
-#: fewer vertices for the live session's 2D latency goal; vertices at most d_sep / 3 apart are still
-#: closer than the proximity test's d_test, and lines stay sqrt(d_test^2 - h^2 / 4) = 0.47 d_sep apart.
+#: Steps per line separation; the step must stay below d_test = d_sep / 2.  Few steps keep the
+#: vertices few (the live session's 2D latency); vertices at most d_sep / 3 apart are still closer
+#: than the proximity test's d_test, and lines stay sqrt(d_test^2 - h^2 / 4) = 0.47 d_sep apart.
 STEPS_PER_SEPARATION = 3
 #: 3D lines: steps per scene extent, and the longest line per direction in extents.
 STEPS_PER_EXTENT_3D = 80
 LINE_LENGTH_3D = 1.5
 #: Largest turn of one RK4 step, radians (TraceParams.max_turn; about 11.5 degrees): steps are
 #: shortened where a line curls, so a vortex core about a step wide is drawn round, not as a
-#: polygon (fixed steps turned up to 68 degrees per vertex in the 2D vortex pair's lines).
+#: polygon (fixed steps turn by most of a radian per vertex round the 2D vortex pair's cores).
 MAX_TURN = 0.2
-#: 3D lines: about 17 degrees (0.2 made the full pass of bench_session.py's helix scene 1.5x as
-#: slow; 3D views show the lines in perspective, smaller).
+#: 3D lines: about 17 degrees (a tighter limit makes a 3D full pass markedly slower, and 3D
+#: views show the lines in perspective, smaller).
 MAX_TURN_3D = 0.3
 #: Coarse pass: RK4 steps per scene extent (the step; a line runs one extent per direction).
 COARSE_STEPS = 32
@@ -70,13 +70,16 @@ PASSES = ("coarse", "full")
 FIELDS = ("exact", "grid", "reference")
 
 __all__ = [
+    "COARSE_LINES",
+    "COARSE_MAX_STEPS",
+    "COARSE_STEPS",
     "FIELDS",
-    "GRID_CELLS_PER_SIGMA",
     "PASSES",
     "PreviewSettings",
     "PreviewBatch",
     "StreamlineResult",
     "coarse_lines",
+    "coarse_params",
     "iter_progressive_batches",
     "iter_scene_batches",
     "scene_velocity",
@@ -166,7 +169,10 @@ def _speed_scale(solution: SceneSolution) -> float:
 
 
 def scene_velocity(solution: SceneSolution, field: str):
-    """What the tracer follows for ``field`` (one of :data:`FIELDS`): a FastField or ``JetField.velocity``."""
+    """What the tracer follows for ``field`` (one of :data:`FIELDS`).
+
+    A FastField (the compiled tracer) or ``JetField.velocity`` (the reference).
+    """
     if field not in FIELDS:
         raise ValueError(f"field must be one of {FIELDS}, got {field!r}")
     jet = solution.field

@@ -52,9 +52,6 @@ from jetsolve.trace.butcher import DOPRI5, RK4
 from jetsolve.trace.termination import row_sqnorm
 
 __all__ = [
-    "MAX_FACTOR",
-    "MIN_FACTOR",
-    "SAFETY",
     "TURN_MAX_GROWTH",
     "TURN_MIN_STEP_RATIO",
     "StepOutcome",

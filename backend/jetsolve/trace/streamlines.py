@@ -29,8 +29,9 @@ from collections.abc import Callable, Iterator
 
 import numpy as np
 
-from jetsolve.trace._compiled import FastField, trace_fast
+from jetsolve.trace._compiled import trace_fast
 from jetsolve.trace._compiled_evenly_spaced import evenly_spaced_fast
+from jetsolve.trace._compiled_field import FastField
 from jetsolve.trace.evenly_spaced import check_arguments, evenly_spaced_lines, first_seeds
 from jetsolve.trace.integrate import (
     Streamline,

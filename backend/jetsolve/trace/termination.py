@@ -31,6 +31,7 @@ import numpy as np
 
 __all__ = [
     "REASONS",
+    "REASON_CODE",
     "StepContext",
     "Hit",
     "Event",
@@ -40,7 +41,6 @@ __all__ = [
     "MaxLength",
     "LoopClosure",
     "Proximity",
-    "row_dot",
     "row_sqnorm",
 ]
 
@@ -273,19 +273,17 @@ class LoopClosure:
 
     Notes
     -----
-    The forward and backward heads of a closed streamline travel towards each
-    other around the loop.  A head is *armed* once it has been farther than
-    ``2 * tolerance`` from its partner, or has travelled ``pi * tolerance``
-    (so loops smaller than the tolerance close too); an armed head whose last segment passes
-    within ``tolerance`` of the partner's position stops there and its partner
-    stops too (with ``within_step``, the step's length where it is shorter
-    than ``tolerance``, for both the travel and the reach).  The stopping head keeps its new vertex only if it has not
-    passed the partner, so the closing chord (last vertex back to the first)
-    follows the flow; every vertex stays an integrated point.  A head
-    whose partner stopped at the seed (e.g. the seed lies on the box) closes
-    when it returns to the seed.  Heads never meet on an open line, so the test
-    cannot close a straight or spiralling line unless it comes back within
-    ``tolerance`` of the other head.
+    The forward and backward heads of a closed streamline travel towards each other around the
+    loop. A head is *armed* once it has been farther than ``2 * tolerance`` from its partner, or
+    has travelled ``pi * tolerance`` (so loops smaller than the tolerance close too); an armed
+    head whose last segment passes within ``tolerance`` of the partner's position stops there
+    and its partner stops too (with ``within_step``, the step's length where it is shorter than
+    ``tolerance``, for both the travel and the reach). The stopping head keeps its new vertex
+    only if it has not passed the partner, so the closing chord (last vertex back to the first)
+    follows the flow; every vertex stays an integrated point. A head whose partner stopped at
+    the seed (e.g. the seed lies on the box) closes when it returns to the seed. Heads never
+    meet on an open line, so the test cannot close a straight or spiralling line unless it comes
+    back within ``tolerance`` of the other head.
     """
 
     reason = "loop"

@@ -143,9 +143,8 @@ def test_grid_velocity_is_within_its_stated_error(d):
     pts = np.random.default_rng(2).uniform(-2, 2, (3000, d))
     want = field.velocity(pts)
     err = np.abs(grid(pts) - want).max() / np.abs(want).max()
-    assert (
-        err < {2: 1e-3, 3: 6e-3}[d]
-    )  # module notes: ~2.6e-4 (sigma/6) and ~3e-3 (sigma/3) measured
+    # the bounds of _compiled_field's notes, for cells of sigma / 6 (2D) and sigma / 3 (3D)
+    assert err < {2: 1e-3, 3: 6e-3}[d]
 
 
 @pytest.mark.parametrize("shape", [(43, 43, 43), (67, 67), (2, 3, 5), (5, 2), (7, 1, 4)])
@@ -176,7 +175,7 @@ def test_compiled_prefilter_gives_scipys_spline_coefficients(shape):
 def test_grid_lines_stay_close_to_exact_lines(d):
     """Lines of 5 sigma through 40 seeds: vertex by vertex from the seed, grid against exact.
 
-    Measured (this seed): 2D max 1.6e-3, 3D median 5e-3 and 90th percentile 1.7e-2 (sigma = 0.6);
+    With these seeds: 2D max 1.6e-3, 3D median 5e-3 and 90th percentile 1.7e-2 (sigma = 0.6);
     one 3D line in 40 passes a saddle and leaves on the other side, so 3D is bounded by
     percentiles, not the maximum.
     """
