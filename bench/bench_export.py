@@ -35,8 +35,8 @@ from pathlib import Path
 from jetsolve.export.fields import export_field, export_velocity
 from jetsolve.field.jet_field import JetField
 from jetsolve.field.sampling import GridSpec, sample_velocity
-from jetsolve.formats import ExportGrid, vdb_status
-from jetsolve.formats.vdb import write_vdb
+from jetsolve.formats.grid import ExportGrid
+from jetsolve.formats.vdb import vdb_status, write_vdb
 
 SIGMA = 1.0
 BOX = 20.0

@@ -73,17 +73,11 @@ _export(
 _export("jetsolve.fit.projection", "ProjectionResult", "project")
 _export("jetsolve.fit.projection_options", "ProjectionOptions")
 _export(
-    "jetsolve.formats",
-    "FORMATS",
-    "GRID_FORMATS",
-    "PRESETS",
-    "FormatSpec",
-    "ImportedField",
-    "VdbUnavailable",
-    "get_format",
-    "read_field",
-    "vdb_status",
+    "jetsolve.formats.registry", "FORMATS", "GRID_FORMATS", "FormatSpec", "get_format", "read_field"
 )
+_export("jetsolve.formats.axes", "PRESETS")
+_export("jetsolve.formats.grid", "ImportedField")
+_export("jetsolve.formats.vdb", "VdbUnavailable", "vdb_status")
 _export(
     "jetsolve.formats.particles",
     "particle_table",

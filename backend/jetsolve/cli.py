@@ -21,16 +21,10 @@ from jetsolve.errors import Cancelled, SceneError
 from jetsolve.export.fields import VTI_ARRAYS, export_field
 from jetsolve.export.guides import write_streamlines
 from jetsolve.field.sampling import GridSpec, probe_divergence
-from jetsolve.formats import (
-    FORMATS,
-    GRID_FORMATS,
-    PRESETS,
-    VdbUnavailable,
-    format_for_path,
-    get_format,
-    get_preset,
-)
+from jetsolve.formats.axes import PRESETS, get_preset
 from jetsolve.formats.particles import particle_table, write_particles_csv, write_particles_json
+from jetsolve.formats.registry import FORMATS, GRID_FORMATS, format_for_path, get_format
+from jetsolve.formats.vdb import VdbUnavailable
 from jetsolve.scene.document import read_scene_file
 from jetsolve.scene.pipeline import solve_scene
 from jetsolve.trace.scene_lines import PreviewSettings
@@ -288,7 +282,7 @@ def cmd_project(args) -> None:
     from jetsolve.field.grid_field import GridField
     from jetsolve.fit.projection import project
     from jetsolve.fit.projection_options import ProjectionOptions
-    from jetsolve.formats import read_field
+    from jetsolve.formats.registry import read_field
 
     imported = read_field(args.field)
     data = GridField(imported.velocity, imported.bounds_min, imported.bounds_max)

@@ -22,7 +22,6 @@ from numba import njit
 from jetsolve.field._arrays import particle_arrays
 
 __all__ = [
-    "CELL_SUBDIVISION",
     "CELLS_PER_PARTICLE",
     "MIN_CELL_LIMIT",
     "ParticleBins",

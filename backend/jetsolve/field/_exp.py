@@ -15,7 +15,7 @@ from llvmlite import ir
 from numba import njit, prange, types
 from numba.extending import intrinsic
 
-__all__ = ["EXP_REL_ERROR", "_EXP_MATH", "_LOOP_MATH", "_exp_neg", "exp_neg"]
+__all__ = ["EXP_REL_ERROR", "_LOOP_MATH", "_exp_neg", "exp_neg"]
 
 #: Bound on the relative error of the hand-written exp(-y) over 0 <= y <= 708.
 EXP_REL_ERROR = 1e-15

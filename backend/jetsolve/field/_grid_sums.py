@@ -16,7 +16,7 @@ from jetsolve.field._cells import _gather, _ranges, group_dim, plane_groups
 from jetsolve.field._exp import _LOOP_MATH, _exp_neg
 from jetsolve.field._threads import one_caller
 
-__all__ = ["GRID_TILE", "grid_velocity"]
+__all__ = ["grid_velocity"]
 
 #: Grid points per tile along x, y, z in ``grid_velocity`` (z is the vectorised axis).
 GRID_TILE = (4, 16, 32)

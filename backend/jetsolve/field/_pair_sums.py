@@ -20,59 +20,45 @@ packages (the tracer, the matrix-free fit) takes its primitives from here.  The 
 from __future__ import annotations
 
 from jetsolve.field._cells import (
-    CELL_SUBDIVISION,
     CELLS_PER_PARTICLE,
     MIN_CELL_LIMIT,
     ParticleBins,
+    _box_gap,
+    _cell_span,
     bin_particles,
     plane_groups,
 )
-from jetsolve.field._cells import _box_gap as _box_gap
-from jetsolve.field._cells import _cell_span as _cell_span
-from jetsolve.field._exp import _LOOP_MATH as _LOOP_MATH
-from jetsolve.field._exp import EXP_REL_ERROR, exp_neg
-from jetsolve.field._exp import _exp_neg as _exp_neg
-from jetsolve.field._grid_sums import GRID_TILE, grid_velocity
-from jetsolve.field._pair_loops import _run_mu_v as _run_mu_v
-from jetsolve.field._pair_loops import _run_mu_vg as _run_mu_vg
-from jetsolve.field._pair_loops import _run_p_v as _run_p_v
-from jetsolve.field._pair_loops import _run_p_vg as _run_p_vg
-from jetsolve.field._point_sums import (
-    MAX_TILE_POINTS,
-    MIN_TILE_POINTS,
-    POINT_BLOCK,
-    SMALL_TABLE,
-    SMALL_TABLE_SHARE,
-    TILE_SUBDIVISION,
-    PairSums,
-    evaluate,
-    small_compact_table,
-)
-from jetsolve.field._threads import _CALL_LOCK as _CALL_LOCK
-from jetsolve.field._threads import kernel_threads
+from jetsolve.field._exp import _LOOP_MATH, EXP_REL_ERROR, _exp_neg, exp_neg
+from jetsolve.field._grid_sums import grid_velocity
+from jetsolve.field._pair_loops import _run_mu_v, _run_mu_vg, _run_p_v, _run_p_vg
+from jetsolve.field._point_sums import MIN_TILE_POINTS, PairSums, evaluate, small_compact_table
+from jetsolve.field._threads import _CALL_LOCK, kernel_threads
 
 __all__ = [
     "AVAILABLE",
-    "EXP_REL_ERROR",
-    "CELL_SUBDIVISION",
     "CELLS_PER_PARTICLE",
+    "EXP_REL_ERROR",
     "MIN_CELL_LIMIT",
-    "POINT_BLOCK",
-    "TILE_SUBDIVISION",
     "MIN_TILE_POINTS",
-    "MAX_TILE_POINTS",
-    "SMALL_TABLE",
-    "SMALL_TABLE_SHARE",
-    "GRID_TILE",
-    "kernel_threads",
     "PairSums",
     "ParticleBins",
     "bin_particles",
     "evaluate",
-    "grid_velocity",
-    "plane_groups",
     "exp_neg",
+    "grid_velocity",
+    "kernel_threads",
+    "plane_groups",
     "small_compact_table",
+    # compiled primitives the compiled code of other packages (trace, fit) builds on
+    "_CALL_LOCK",
+    "_LOOP_MATH",
+    "_box_gap",
+    "_cell_span",
+    "_exp_neg",
+    "_run_mu_v",
+    "_run_mu_vg",
+    "_run_p_v",
+    "_run_p_vg",
 ]
 
 #: Always True (numba is a hard dependency); kept while code outside the field package reads it.

@@ -20,17 +20,7 @@ from jetsolve.field._cells import MIN_CELL_LIMIT, _gather, _grow_to_limit_jit, _
 from jetsolve.field._pair_loops import _KIND_MU_V, _KIND_MU_VG, _KIND_P_V, _KIND_P_VG, _run
 from jetsolve.field._threads import one_caller
 
-__all__ = [
-    "POINT_BLOCK",
-    "TILE_SUBDIVISION",
-    "MIN_TILE_POINTS",
-    "MAX_TILE_POINTS",
-    "SMALL_TABLE",
-    "SMALL_TABLE_SHARE",
-    "PairSums",
-    "evaluate",
-    "small_compact_table",
-]
+__all__ = ["MIN_TILE_POINTS", "PairSums", "evaluate", "small_compact_table"]
 
 #: Points per parallel work item of the untruncated (dense) loop.
 POINT_BLOCK = 32

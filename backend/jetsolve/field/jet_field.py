@@ -43,7 +43,6 @@ from jetsolve.kernel.gaussian import kernel_coefficients
 from jetsolve.kernel.truncation import cutoff_ratio
 
 __all__ = [
-    "PAIR_BLOCK",
     "DENSE_PAIR_LIMIT",
     "FAST_PAIR_LIMIT",
     "BACKENDS",

@@ -15,7 +15,7 @@ import numpy as np
 from jetsolve.field.jet_field import JetField
 from jetsolve.field.sampling import GridSpec
 from jetsolve.fit import _grid_fit_compiled as fit_kernels
-from jetsolve.fit.least_squares import FIT_TOL, _unpack
+from jetsolve.fit.least_squares import FIT_TOL, unpack_solution
 from jetsolve.kernel.basis import SL_BASIS
 from jetsolve.kernel.gaussian import kernel_coefficients
 from jetsolve.kernel.truncation import cutoff_ratio
@@ -92,7 +92,7 @@ class GridDesign:
         return c
 
     def field(self, c, backend: str = "numba") -> JetField:
-        momenta, mu = _unpack(np.asarray(c, float), self.layout, self.order, self.d)
+        momenta, mu = unpack_solution(np.asarray(c, float), self.layout, self.order, self.d)
         return JetField(
             self.positions,
             momenta,

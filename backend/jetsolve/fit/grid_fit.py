@@ -40,7 +40,13 @@ from jetsolve.field.jet_field import JetField
 from jetsolve.field.sampling import GridSpec
 from jetsolve.fit.grid_design import GridDesign
 from jetsolve.fit.lattice_preconditioner import LatticePreconditioner
-from jetsolve.fit.least_squares import FIT_TOL, FitResult, _unpack, _warm_vector, fit_least_squares
+from jetsolve.fit.least_squares import (
+    FIT_TOL,
+    FitResult,
+    fit_least_squares,
+    unpack_solution,
+    warm_vector,
+)
 from jetsolve.kernel.truncation import cutoff_ratio
 
 __all__ = [
@@ -326,9 +332,7 @@ def fit_grid(
         )
     started = time.perf_counter()
     design = GridDesign(grid, q, sigma, order, a=a, tol=tol or MATRIX_FREE_TOL)
-    x0 = (
-        _warm_vector(warm_start, design.layout, design.order, d) if warm_start is not None else None
-    )
+    x0 = warm_vector(warm_start, design.layout, design.order, d) if warm_start is not None else None
     c, iterations, converged, cond, _shift, trace = cgls(
         design,
         v,
@@ -342,7 +346,7 @@ def fit_grid(
         progress=progress,
         should_stop=should_stop,
     )
-    momenta, mu = _unpack(c, design.layout, design.order, d)
+    momenta, mu = unpack_solution(c, design.layout, design.order, d)
     field = JetField(q, momenta, mu, design.sigma, a=a)
     note = (", lattice FFT" if trace.preconditioner == "lattice" else ", block Jacobi") + (
         ", misfit stalled"

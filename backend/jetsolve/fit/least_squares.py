@@ -38,6 +38,8 @@ __all__ = [
     "FitResult",
     "design_matrix",
     "fit_least_squares",
+    "unpack_solution",
+    "warm_vector",
 ]
 
 #: Largest sparse design matrix (stored entries) a fit builds.
@@ -194,7 +196,7 @@ def fit_least_squares(
     rhs = A.T @ v.ravel()
     shift = ridge * float(normal.diagonal().mean())
     normal = normal + shift * sp.identity(layout.total, format="csc")
-    x0 = _warm_vector(warm_start, layout, order_arr, d) if warm_start is not None else None
+    x0 = warm_vector(warm_start, layout, order_arr, d) if warm_start is not None else None
     if layout.total <= DIRECT_LIMIT:
         lu = spla.splu(normal, permc_spec="COLAMD")
         c = lu.solve(rhs)
@@ -220,12 +222,13 @@ def fit_least_squares(
         cond, method, iterations = float("nan"), "normal equations, CG", count[0]
     if progress:
         progress(1.0)
-    momenta, mu = _unpack(c, layout, order_arr, d)
+    momenta, mu = unpack_solution(c, layout, order_arr, d)
     field = JetField(q, momenta, mu, sig, a=a)
     return FitResult(field, cond, method, iterations, int(A.nnz))
 
 
-def _unpack(c, layout, order, d):
+def unpack_solution(c, layout, order, d):
+    """Momenta (n, d) and mu (n, d, d) from the unknown vector c (``assembly.unknown_layout``)."""
     idx_v = layout.offsets[:, None] + np.arange(d)
     mu = np.zeros((len(order), d, d))
     ones = np.flatnonzero(order == 1)
@@ -234,7 +237,8 @@ def _unpack(c, layout, order, d):
     return c[idx_v], mu
 
 
-def _warm_vector(field: JetField, layout, order, d) -> np.ndarray:
+def warm_vector(field: JetField, layout, order, d) -> np.ndarray:
+    """The unknown vector of a previous fit's momenta and mu: an iteration's starting point."""
     x = np.zeros(layout.total)
     x[(layout.offsets[:, None] + np.arange(d)).ravel()] = field.momenta.ravel()
     ones = np.flatnonzero(order == 1)

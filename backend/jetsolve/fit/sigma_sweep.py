@@ -24,12 +24,9 @@ __all__ = [
     "SWEEP_CROP_SAMPLES",
     "SweepRow",
     "best_local_sigma",
-    "holdout_split",
     "local_sigma",
-    "relative_error",
     "sigma_sweep",
     "sweep_crop",
-    "train_weights",
     "uses_matrix_free",
 ]
 
@@ -55,19 +52,19 @@ class SweepRow:
     condition: float
 
 
-def holdout_split(m: int, fraction: float, seed: int):
+def _split(m: int, fraction: float, seed: int):
     rng = np.random.default_rng(seed)
     mask = rng.random(m) < fraction
     return np.flatnonzero(~mask), np.flatnonzero(mask)
 
 
-def train_weights(m: int, train) -> np.ndarray:
+def _train_weights(m: int, train) -> np.ndarray:
     w = np.zeros(m)
     w[train] = 1.0
     return w
 
 
-def relative_error(field: JetField, x, v) -> float:
+def _relative_error(field: JetField, x, v) -> float:
     return float(np.linalg.norm(field.velocity(x) - v) / max(np.linalg.norm(v), 1e-300))
 
 
@@ -88,8 +85,8 @@ def sigma_sweep(
     if uses_matrix_free(data, positions, ratios[0] * spacing, options):
         data, positions = sweep_crop(data, positions, spacing)
     x, v = data.points(), data.values()
-    train, held = holdout_split(len(x), options.holdout, options.seed)
-    weights = train_weights(len(x), train)
+    train, held = _split(len(x), options.holdout, options.seed)
+    weights = _train_weights(len(x), train)
     rows = []
     rising = 0
     say = progress or (lambda _f: None)
@@ -117,8 +114,8 @@ def sigma_sweep(
             SweepRow(
                 sigma,
                 ratio,
-                relative_error(fit.field, x[held], v[held]),
-                relative_error(fit.field, x[train], v[train]),
+                _relative_error(fit.field, x[held], v[held]),
+                _relative_error(fit.field, x[train], v[train]),
                 fit.condition,
             )
         )
@@ -191,8 +188,8 @@ def best_local_sigma(
     if uses_matrix_free(data, positions, local_sigma(positions, SIGMA_RATIOS[0], spacing), options):
         data, positions = sweep_crop(data, positions, spacing)
     x, v = data.points(), data.values()
-    train, held = holdout_split(len(x), options.holdout, options.seed)
-    weights = train_weights(len(x), train)
+    train, held = _split(len(x), options.holdout, options.seed)
+    weights = _train_weights(len(x), train)
     best = None
     for ratio in SIGMA_RATIOS:
         sigma = local_sigma(positions, ratio, spacing)
@@ -207,7 +204,7 @@ def best_local_sigma(
             rtol=1e-3 if iterative else None,
             should_stop=should_stop,
         )
-        err = relative_error(fit.field, x[held], v[held])
+        err = _relative_error(fit.field, x[held], v[held])
         if best is None or err < best[0]:
             best = (err, ratio)
         elif iterative and err > best[0]:

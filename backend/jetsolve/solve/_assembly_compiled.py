@@ -44,7 +44,7 @@ from numba import njit, prange
 from jetsolve.kernel.basis import SL_BASIS
 from jetsolve.kernel.gaussian import kernel_coefficients
 
-__all__ = ["PAIR_CHUNK", "BandMatrix", "band_matrix", "coo_matrix", "dense_matrix", "warm_up"]
+__all__ = ["BandMatrix", "band_matrix", "coo_matrix", "dense_matrix", "warm_up"]
 
 #: Always True (numba is a hard dependency); kept while bench/bench_solve.py reads it.
 AVAILABLE = True

@@ -39,7 +39,7 @@ from jetsolve.solve.assembly import assemble_system, unknown_layout
 from jetsolve.solve.factorised import Factorised
 from jetsolve.solve.residual import Targets, Unpacker, combined_field, relative_size
 
-__all__ = ["SolveError", "SolveResult", "solve_momenta"]
+__all__ = ["REFINE_BELOW", "SolveError", "SolveResult", "solve_momenta"]
 
 #: Above this condition estimate a warning says the targets may be met with wild momenta.
 WARN_CONDITION = 1e6

@@ -8,8 +8,8 @@ from fastapi.testclient import TestClient
 
 from jetsolve import GridField, summarize, vdb_status
 from jetsolve.fit.field_summary import LEVELS
-from jetsolve.formats import ExportGrid
 from jetsolve.formats.fga import write_fga
+from jetsolve.formats.grid import ExportGrid
 from jetsolve.formats.npz import write_npz
 from jetsolve.formats.vdb import write_vdb
 from jetsolve.formats.vf import write_vf

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from jetsolve import GridSpec, JetField, sample_velocity, validate_scene
-from jetsolve.formats import ExportGrid
+from jetsolve.formats.grid import ExportGrid
 from jetsolve.formats.npz import write_npz
 
 

@@ -108,8 +108,9 @@ def test_console_script_help():
 
 # -- export formats (sample -o FILE.ext, particles, streamlines) ----------------
 
-from jetsolve.formats import read_field, vdb_status
 from jetsolve.formats import vdb as vdb_module
+from jetsolve.formats.registry import read_field
+from jetsolve.formats.vdb import vdb_status
 
 
 @pytest.fixture

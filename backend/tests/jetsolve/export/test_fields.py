@@ -10,10 +10,12 @@ from jetsolve.errors import Cancelled
 from jetsolve.export.fields import export_field, export_velocity
 from jetsolve.field.jet_field import JetField
 from jetsolve.field.sampling import GridSpec
-from jetsolve.formats import VdbUnavailable, get_preset, read_field, vdb_status
 from jetsolve.formats import vdb as vdb_module
+from jetsolve.formats.axes import get_preset
 from jetsolve.formats.particles import particle_table, write_particles_csv, write_particles_json
 from jetsolve.formats.polylines import prepare_lines, write_obj, write_ply
+from jetsolve.formats.registry import read_field
+from jetsolve.formats.vdb import VdbUnavailable, vdb_status
 
 RNG = np.random.default_rng(7)
 

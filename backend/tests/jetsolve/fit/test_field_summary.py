@@ -13,7 +13,7 @@ from jetsolve.fit.field_summary import (
     slice_axes,
     summarize,
 )
-from jetsolve.formats import ImportedField
+from jetsolve.formats.grid import ImportedField
 
 
 def _grid(n, dim, lo=-1.0, hi=1.0):

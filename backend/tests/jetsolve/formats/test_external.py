@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 from jetsolve.export.fields import export_velocity
-from jetsolve.formats import read_field, vdb_status
-from jetsolve.formats.vdb import interpreter
+from jetsolve.formats.registry import read_field
+from jetsolve.formats.vdb import interpreter, vdb_status
 
 SHAPE = (7, 5, 3)
 LO = np.array([-1.0, 0.0, -1.0])

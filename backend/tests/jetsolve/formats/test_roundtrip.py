@@ -4,15 +4,10 @@ import numpy as np
 import pytest
 
 from jetsolve.export.fields import export_velocity
-from jetsolve.formats import (
-    PRESETS,
-    ExportGrid,
-    get_preset,
-    map_grid,
-    read_field,
-    unmap_grid,
-    vdb_status,
-)
+from jetsolve.formats.axes import PRESETS, get_preset, map_grid, unmap_grid
+from jetsolve.formats.grid import ExportGrid
+from jetsolve.formats.registry import read_field
+from jetsolve.formats.vdb import vdb_status
 from jetsolve.formats.vf import encode_vf
 
 SHAPE = (7, 5, 3)
