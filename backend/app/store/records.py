@@ -33,7 +33,9 @@ class PresetRecord:
     """A preset's metadata.
 
     ``current_version`` is the number of its latest version; ``has_thumbnail`` tells
-    whether that version has a thumbnail.
+    whether that version has a thumbnail. ``published``: listed in the team library;
+    ``has_owner``: an edit token exists (presets saved before edit tokens have none and
+    cannot be changed). The token's hash stays in the store.
     """
 
     id: str
@@ -45,6 +47,8 @@ class PresetRecord:
     updated_at: datetime
     current_version: int
     has_thumbnail: bool
+    published: bool
+    has_owner: bool
 
 
 @dataclass(frozen=True)

@@ -5,10 +5,14 @@ preset row, its tags and its version).  Concurrent ``add_version`` calls on one
 preset are serialized: SQLite by the write lock that ``BEGIN IMMEDIATE`` takes,
 PostgreSQL by ``SELECT ... FOR UPDATE`` on the preset row; the primary key
 ``(preset_id, version)`` makes a duplicate version number impossible either way.
+
+Each preset's edit token is kept as a hash (:mod:`app.store.tokens`), read only by
+:meth:`PresetRepository.owner_token_hash` and :meth:`PresetRepository.owned`; whether a
+request may write is the caller's decision, not the store's.
 """
 
 import secrets
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Collection, Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from datetime import UTC, datetime
 from typing import Literal
@@ -26,6 +30,7 @@ from app.store.records import (
     VersionSummary,
 )
 from app.store.tables import preset_tags, preset_versions, presets
+from app.store.tokens import token_matches
 
 SHARE_ID_BYTES = 18
 """Random bytes of a share id: 144 bits, 24 URL-safe characters."""
@@ -144,6 +149,8 @@ class PresetRepository:
         author: str,
         tags: Sequence[str],
         now: datetime,
+        edit_token_hash: str | None,
+        published: bool,
     ) -> str:
         preset_id = new_preset_id()
         connection.execute(
@@ -156,6 +163,8 @@ class PresetRepository:
                 created_at=now,
                 updated_at=now,
                 current_version=1,
+                edit_token_hash=edit_token_hash,
+                published=published,
             )
         )
         if tags:
@@ -176,6 +185,8 @@ class PresetRepository:
         author: str = "",
         tags: Iterable[str] = (),
         thumbnail: bytes | None = None,
+        edit_token_hash: str | None = None,
+        published: bool = False,
     ) -> PresetRecord:
         """Save a new preset with its first version (number 1).
 
@@ -191,10 +202,23 @@ class PresetRepository:
             Stored de-duplicated and sorted.
         thumbnail : bytes, optional
             PNG bytes.
+        edit_token_hash : str, optional
+            :func:`app.store.tokens.token_hash` of the preset's edit token; None: no owner.
+        published : bool
+            Listed in the team library.
         """
         now = _now()
         with self._write() as connection:
-            preset_id = self._insert_preset(connection, name, description, author, _tags(tags), now)
+            preset_id = self._insert_preset(
+                connection,
+                name,
+                description,
+                author,
+                _tags(tags),
+                now,
+                edit_token_hash,
+                published,
+            )
             self._insert_version(
                 connection, preset_id, 1, scene_json, schema_version, thumbnail, now
             )
@@ -263,11 +287,18 @@ class PresetRepository:
             return self._preset(connection, preset_id)
 
     def duplicate(
-        self, preset_id: str, *, name: str, version: int | None = None, author: str | None = None
+        self,
+        preset_id: str,
+        *,
+        name: str,
+        version: int | None = None,
+        author: str | None = None,
+        edit_token_hash: str | None = None,
     ) -> PresetRecord:
         """Copy one version of a preset (default: the latest) into a new preset as its version 1.
 
-        The copy keeps description and tags, and the author unless ``author`` is given.
+        The copy keeps description and tags, and the author unless ``author`` is given; it is
+        not published and its owner is ``edit_token_hash`` (the source's owner is not copied).
 
         Raises
         ------
@@ -285,11 +316,27 @@ class PresetRepository:
                 source.author if author is None else author,
                 source.tags,
                 now,
+                edit_token_hash,
+                False,
             )
             self._insert_version(
                 connection, new_id, 1, row.scene, row.schema_version, row.thumbnail, now
             )
             return self._preset(connection, new_id)
+
+    def set_published(self, preset_id: str, published: bool) -> PresetRecord:
+        """List the preset in the team library, or take it out (its dates are kept).
+
+        Raises
+        ------
+        PresetNotFound
+        """
+        with self._write() as connection:
+            self._preset(connection, preset_id, lock=True)
+            connection.execute(
+                update(presets).where(presets.c.id == preset_id).values(published=published)
+            )
+            return self._preset(connection, preset_id)
 
     def delete(self, preset_id: str) -> None:
         """Delete a preset with all its versions and tags.
@@ -314,6 +361,36 @@ class PresetRepository:
         """
         with self._read() as connection:
             return self._preset(connection, preset_id)
+
+    def owner_token_hash(self, preset_id: str) -> str | None:
+        """The hash of the preset's edit token; None when it has no owner.
+
+        Raises
+        ------
+        PresetNotFound
+        """
+        with self._read() as connection:
+            found = connection.execute(
+                select(presets.c.edit_token_hash).where(presets.c.id == preset_id)
+            ).first()
+        if found is None:
+            raise PresetNotFound(preset_id)
+        return found.edit_token_hash
+
+    def owned(self, tokens: Mapping[str, str]) -> frozenset[str]:
+        """The ids of ``tokens`` (id -> edit token) whose token is the preset's own.
+
+        Ids of no preset, of a preset without owner and wrong tokens are left out alike.
+        """
+        if not tokens:
+            return frozenset()
+        with self._read() as connection:
+            rows = connection.execute(
+                select(presets.c.id, presets.c.edit_token_hash).where(
+                    presets.c.id.in_(list(tokens))
+                )
+            ).all()
+        return frozenset(r.id for r in rows if token_matches(tokens[r.id], r.edit_token_hash))
 
     @staticmethod
     def _version_row(connection: Connection, preset: PresetRecord, version: int):
@@ -384,6 +461,8 @@ class PresetRepository:
         descending: bool = True,
         limit: int = 20,
         offset: int = 0,
+        published: bool | None = None,
+        ids: Collection[str] | None = None,
     ) -> PresetPage:
         """One page of presets whose name contains ``query`` (any case) and that carry ``tag``.
 
@@ -393,6 +472,10 @@ class PresetRepository:
             Substring of the name, compared after ``casefold()``; ``%`` and ``_`` are literal.
         tag : str, optional
             Exact tag.
+        published : bool, optional
+            Only presets in the team library (True) or out of it (False); None: both.
+        ids : collection of str, optional
+            Only these presets; None: any.
         sort : {"updated", "created", "name"}
         descending : bool
         limit : int
@@ -418,6 +501,10 @@ class PresetRepository:
             conditions.append(
                 presets.c.id.in_(select(preset_tags.c.preset_id).where(preset_tags.c.tag == tag))
             )
+        if published is not None:
+            conditions.append(presets.c.published == published)
+        if ids is not None:
+            conditions.append(presets.c.id.in_(list(ids)))
         column = SORT_COLUMNS[sort]
         order = (
             (column.desc(), presets.c.id.desc())
@@ -463,6 +550,8 @@ def _record(row, tags: tuple[str, ...]) -> PresetRecord:
         updated_at=row["updated_at"],
         current_version=row["current_version"],
         has_thumbnail=bool(row["has_thumbnail"]),
+        published=bool(row["published"]),
+        has_owner=row["edit_token_hash"] is not None,
     )
 
 

@@ -1,13 +1,15 @@
 """The store's tables (SQLAlchemy Core); Alembic migrations create and change them.
 
-``presets`` holds one row per preset (its share id, names and the number of its latest
-version), ``preset_tags`` its tags, ``preset_versions`` every saved scene.  Deleting a
-preset deletes its tags and versions (``ON DELETE CASCADE``).
+``presets`` holds one row per preset (its share id, names, the number of its latest version,
+the hash of its edit token and whether it is published to the team library), ``preset_tags``
+its tags, ``preset_versions`` every saved scene.  Deleting a preset deletes its tags and
+versions (``ON DELETE CASCADE``).
 """
 
 from datetime import UTC, datetime
 
 from sqlalchemy import (
+    Boolean,
     Column,
     DateTime,
     ForeignKey,
@@ -19,10 +21,14 @@ from sqlalchemy import (
     Table,
     Text,
     TypeDecorator,
+    false,
 )
 
 ID_LENGTH = 40
 """Column width of a share id (``secrets.token_urlsafe(18)`` is 24 characters)."""
+
+TOKEN_HASH_LENGTH = 64
+"""Column width of an edit token's hash (SHA-256, hex)."""
 
 
 class UTCDateTime(TypeDecorator):
@@ -65,9 +71,23 @@ presets = Table(
     Column("created_at", UTCDateTime, nullable=False),
     Column("updated_at", UTCDateTime, nullable=False),
     Column("current_version", Integer, nullable=False),
+    Column(
+        "edit_token_hash",
+        String(TOKEN_HASH_LENGTH),
+        nullable=True,
+        doc="SHA-256 (hex) of the edit token; NULL: no owner, nobody may change the preset",
+    ),
+    Column(
+        "published",
+        Boolean,
+        nullable=False,
+        server_default=false(),
+        doc="listed in the team library (GET /api/presets)",
+    ),
 )
 Index("ix_presets_updated_at", presets.c.updated_at)
 Index("ix_presets_created_at", presets.c.created_at)
+Index("ix_presets_published", presets.c.published)
 
 preset_tags = Table(
     "preset_tags",
