@@ -1,4 +1,6 @@
-"""The numba pair sums against the numpy reference of ``field.py``.
+"""The numba pair sums against the numpy reference of ``jet_field``, and their own machinery
+(binning, tiles, the hand-written exp, threads).  The field's properties run on both backends
+in ``test_jet_field.py``.
 
 Every field comparison goes through one compiled kernel signature, so the suite
 compiles it once (cached on disk afterwards).
@@ -140,33 +142,6 @@ def test_velocity_on_grid_checks_axes():
         f.velocity_on_grid([np.zeros(3), np.zeros(3)])
     with pytest.raises(ValueError, match="axes"):
         fastsum.grid_velocity(f._fast_groups, [np.zeros(3), np.zeros(3), np.array([0.0, np.nan])])
-
-
-@pytest.mark.parametrize("dim", [2, 3])
-@pytest.mark.parametrize("tol", [0.0, 1e-9])
-def test_divergence_free_for_a_one(dim, tol):
-    q, p, mu, sigma = _particles(dim, "mixed", True, n=60)
-    g = (
-        JetField(q, p, mu, sigma, a=1.0, tol=tol, backend="numba")
-        .velocity_and_gradient(_points(dim))
-        .gradient
-    )
-    div = np.trace(g, axis1=1, axis2=2)
-    assert np.abs(div).max() <= 1e-12 * np.abs(g).max()
-
-
-def test_lone_one_jet_gradient_relation_3d():
-    rng = np.random.default_rng(4)
-    mu = rng.normal(size=(3, 3))
-    mu -= np.trace(mu) / 3 * np.eye(3)
-    sigma = 0.7
-    g = (
-        JetField(np.zeros((1, 3)), np.zeros((1, 3)), mu[None], sigma, backend="numba")
-        .velocity_and_gradient(np.zeros((1, 3)))
-        .gradient[0]
-    )
-    expected = (4 * mu - mu.T) / sigma**2
-    assert np.allclose(g, expected, rtol=0, atol=1e-13 * np.abs(expected).max())
 
 
 def test_exp_relative_error_over_the_whole_range():

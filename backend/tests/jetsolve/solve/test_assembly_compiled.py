@@ -1,4 +1,4 @@
-"""The compiled assembly (``fast_assembly.py``) against the numpy reference of ``assembly.py``.
+"""The compiled assembly (``_assembly_compiled``) against the numpy reference of ``assembly``.
 
 The reference builds every block from the full ``kernel_jet`` tensors (K, dK, the
 81-number ddK) and einsum contractions with the sl_d basis; the compiled kernel uses
@@ -22,6 +22,7 @@ from tests.jetsolve.configs import CONFIG_IDS, CONFIGS
 
 RTOL = 1e-13
 BLENDS = (1.0, 0.5, 0.0)
+backends = pytest.mark.parametrize("backend", ["numpy", "numba"])
 
 
 def _rel(got, want):
@@ -79,22 +80,23 @@ def test_truncated_coo_equals_the_numpy_reference(cfg, a):
     assert _rel(_coo_dense(system.matrix), _coo_dense(want)) <= RTOL
 
 
+@backends
 @pytest.mark.parametrize("dim", [2, 3])
 @pytest.mark.parametrize("orders", ["1", "mixed"])
-def test_band_form_holds_the_truncated_matrix_in_both_backends(dim, orders):
+def test_band_form_holds_the_truncated_matrix(dim, orders, backend):
     n = 200 if dim == 3 else 60  # a band narrower than a quarter of the unknowns
     q = _helix(n) if dim == 3 else np.stack([np.arange(n) * 1.0, np.sin(np.arange(n))], 1)
     order = np.ones(n, int) if orders == "1" else np.arange(n) % 2
     sigma = np.full(n, 1.0)
     reference = _coo_dense(assemble(q, sigma, order, 1.0, tol=1e-9, dense=False)[0])
-    for backend in ("numba", "numpy"):
-        system = assemble_system(q, sigma, order, 1.0, tol=1e-9, backend=backend)
-        assert system.kind == "band"
-        assert system.matrix.shape == (system.width + 1, system.layout.total)
-        assert _rel(_band_dense(system), reference) <= RTOL
+    system = assemble_system(q, sigma, order, 1.0, tol=1e-9, backend=backend)
+    assert system.kind == "band"
+    assert system.matrix.shape == (system.width + 1, system.layout.total)
+    assert _rel(_band_dense(system), reference) <= RTOL
 
 
-def test_band_of_a_shuffled_curve_uses_the_reverse_cuthill_mckee_order():
+@backends
+def test_band_of_a_shuffled_curve_uses_the_reverse_cuthill_mckee_order(backend):
     n = 300
     q = _helix(n)
     shuffle = np.random.default_rng(0).permutation(n)
@@ -103,21 +105,23 @@ def test_band_of_a_shuffled_curve_uses_the_reverse_cuthill_mckee_order():
     layout = unknown_layout(order, 3)
     pa, pb = upper_pairs(q, sigma, 1e-9)
     given = bandwidth(layout, pa, pb)
-    system = assemble_system(q, sigma, order, 1.0, tol=1e-9)
+    system = assemble_system(q, sigma, order, 1.0, tol=1e-9, backend=backend)
     assert system.kind == "band" and system.width < given / 3
     assert not np.array_equal(system.index, np.arange(layout.total))
     reference = _coo_dense(assemble(q, sigma, order, 1.0, tol=1e-9, dense=False)[0])
     assert _rel(_band_dense(system), reference) <= RTOL
 
 
-def test_wide_band_and_per_particle_sigma_fall_back_to_the_sparse_form():
+@backends
+def test_wide_band_and_per_particle_sigma_fall_back_to_the_sparse_form(backend):
     rng = np.random.default_rng(1)
     q = rng.uniform(0, 6, size=(150, 3))  # a cloud: no narrow band in any order
     order = np.ones(150, int)
-    assert assemble_system(q, np.full(150, 1.0), order, tol=1e-9).kind == "sparse"
+    assert assemble_system(q, np.full(150, 1.0), order, tol=1e-9, backend=backend).kind == "sparse"
     q = _helix(80)
+    varsigma = np.linspace(0.8, 1.2, 80)
     assert (
-        assemble_system(q, np.linspace(0.8, 1.2, 80), np.ones(80, int), tol=1e-9).kind == "sparse"
+        assemble_system(q, varsigma, np.ones(80, int), tol=1e-9, backend=backend).kind == "sparse"
     )
 
 

@@ -1,12 +1,17 @@
+"""Properties of the momentum solve and its matrix, on both assemblies: the numpy reference
+and the compiled one (``backend="numba"``).  ``test_solve_paths.py`` checks that they agree."""
+
 import numpy as np
 import pytest
 
 from jetsolve.field.jet_field import JetField
 from jetsolve.kernel.basis import SL_BASIS, from_sl_coords, to_sl_coords
-from jetsolve.solve.assembly import assemble
+from jetsolve.solve.assembly import assemble_system
 from jetsolve.solve.combined import relative_gradient_targets
 from jetsolve.solve.momenta import SolveError, solve_momenta
 from tests.jetsolve.configs import CONFIG_IDS, CONFIGS
+
+backends = pytest.mark.parametrize("backend", ["numpy", "numba"])
 
 
 def _spread(cfg, seed=0):
@@ -31,29 +36,36 @@ def test_sl_basis_is_orthonormal_and_trace_free(dim):
     assert np.allclose(from_sl_coords(to_sl_coords(m), dim), m)
 
 
+def _dense_matrix(q, sigma, order, backend):
+    return assemble_system(q, sigma, order, 1.0, dense=True, backend=backend).matrix
+
+
+@backends
 @pytest.mark.parametrize("dim", [2, 3])
 @pytest.mark.parametrize("orders", ["0", "1", "mixed"])
-def test_shared_sigma_matrix_is_symmetric_positive_definite(dim, orders):
+def test_shared_sigma_matrix_is_symmetric_positive_definite(dim, orders, backend):
     cfg = next(
         c for c in CONFIGS if c.dim == dim and c.orders == orders and not c.per_particle_sigma
     )
     q, sigma, order, _, _ = _spread(cfg)
-    M, _ = assemble(q, sigma, order, 1.0)
+    M = _dense_matrix(q, sigma, order, backend)
     assert np.abs(M - M.T).max() <= 1e-14 * np.abs(M).max()
     assert np.linalg.eigvalsh(M).min() > 0
 
 
-def test_per_particle_sigma_matrix_is_not_symmetric():
+@backends
+def test_per_particle_sigma_matrix_is_not_symmetric(backend):
     cfg = next(c for c in CONFIGS if c.dim == 3 and c.per_particle_sigma)
     q, sigma, order, _, _ = _spread(cfg)
-    M, _ = assemble(q, sigma, order, 1.0)
+    M = _dense_matrix(q, sigma, order, backend)
     assert np.abs(M - M.T).max() > 1e-3
 
 
+@backends
 @pytest.mark.parametrize("cfg", CONFIGS, ids=CONFIG_IDS)
-def test_solve_reproduces_targets(cfg):
+def test_solve_reproduces_targets(cfg, backend):
     q, sigma, order, tv, tg = _spread(cfg)
-    res = solve_momenta(q, sigma, tv, order, tg, a=cfg.a)
+    res = solve_momenta(q, sigma, tv, order, tg, a=cfg.a, backend=backend)
     f = JetField(q, res.momenta, res.mu, sigma, a=cfg.a, tol=0.0)
     sample = f.velocity_and_gradient(q)
     assert np.allclose(sample.velocity, tv, atol=1e-9 * np.abs(tv).max())
@@ -70,8 +82,9 @@ def test_solve_reproduces_targets(cfg):
     assert np.allclose(res.removed_trace[ones], np.trace(tg[ones], axis1=1, axis2=2))
 
 
+@backends
 @pytest.mark.parametrize("dim", [2, 3])
-def test_sparse_truncated_solve_matches_dense(dim):
+def test_sparse_truncated_solve_matches_dense(dim, backend):
     n = 40
     t = np.linspace(0, 4 * np.pi, n)
     q = np.stack([np.cos(t), np.sin(t), 0.1 * t], 1)[:, :dim] * 2.0
@@ -79,18 +92,19 @@ def test_sparse_truncated_solve_matches_dense(dim):
     rng = np.random.default_rng(2)
     tv, tg = rng.normal(size=(n, dim)), rng.normal(size=(n, dim, dim))
     order = np.ones(n, int)
-    dense = solve_momenta(q, 0.5, tv, order, tg, dense=True)
-    sparse = solve_momenta(q, 0.5, tv, order, tg, dense=False)
+    dense = solve_momenta(q, 0.5, tv, order, tg, dense=True, backend=backend)
+    sparse = solve_momenta(q, 0.5, tv, order, tg, dense=False, backend=backend)
     assert "truncated kernel" in sparse.method and "dense" in dense.method
     assert np.allclose(sparse.momenta, dense.momenta, atol=1e-6 * np.abs(dense.momenta).max())
     assert sparse.residual < 1e-8
 
 
-def test_free_particles_are_solved_around():
+@backends
+def test_free_particles_are_solved_around(backend):
     bg = JetField([[2.0, 0.0]], [[0.0, 3.0]], [[[0.0, -1.0], [1.0, 0.0]]], 0.8)
     q = np.array([[0.0, 0.0], [0.8, 0.2]])
     tv = np.array([[1.0, 0.0], [0.0, 0.0]])
-    res = solve_momenta(q, 0.6, tv, background=bg)
+    res = solve_momenta(q, 0.6, tv, background=bg, backend=backend)
     total = JetField(
         np.concatenate([q, bg.positions]),
         np.concatenate([res.momenta, bg.momenta]),
@@ -172,15 +186,16 @@ def test_bad_inputs_name_the_cause(kwargs, message):
         solve_momenta(**kwargs)
 
 
-def test_banded_cholesky_for_particles_along_a_curve_matches_dense():
+@backends
+def test_banded_cholesky_for_particles_along_a_curve_matches_dense(backend):
     n = 150
     t = np.arange(n) * 0.25
     q = np.stack([4 * np.cos(t), 0.64 * t, 4 * np.sin(t)], 1)  # a helix at spacing ~ sigma
     rng = np.random.default_rng(3)
     tv, tg = rng.normal(size=(n, 3)), rng.normal(size=(n, 3, 3))
     order = np.ones(n, int)
-    banded = solve_momenta(q, 1.0, tv, order, tg, dense=False)
-    dense = solve_momenta(q, 1.0, tv, order, tg, dense=True)
+    banded = solve_momenta(q, 1.0, tv, order, tg, dense=False, backend=backend)
+    dense = solve_momenta(q, 1.0, tv, order, tg, dense=True, backend=backend)
     assert banded.method.startswith("banded")
     assert np.allclose(banded.momenta, dense.momenta, atol=1e-7 * np.abs(dense.momenta).max())
     assert banded.residual < 1e-10
