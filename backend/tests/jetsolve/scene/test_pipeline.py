@@ -118,7 +118,7 @@ def test_coincident_constraints_point_at_the_particle():
 
 
 def test_a_constrained_particle_limit_refuses_the_element_that_passes_it_before_expanding_it():
-    import time
+    import tracemalloc
 
     from jetsolve.errors import SceneError
     from jetsolve.scene.document import parse_scene
@@ -157,12 +157,15 @@ def test_a_constrained_particle_limit_refuses_the_element_that_passes_it_before_
         ],
     }
     scene = parse_scene(doc)
-    start = time.perf_counter()
-    with pytest.raises(SceneError) as info:
-        gather_constraints(scene, max_constrained=10)
-    assert (
-        time.perf_counter() - start < 5.0
-    )  # refused from the count, not after making 1e9 particles
+    tracemalloc.start()
+    try:
+        with pytest.raises(SceneError) as info:
+            gather_constraints(scene, max_constrained=10)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    # refused from the count, not after making 1e9 particles (8 GB for their arc lengths alone)
+    assert peak < 50e6
     assert info.value.path == "/elements/1"
     assert (
         "element 'line': count 1000000000 is more than the limit of 3 samples" in info.value.message
