@@ -6,8 +6,17 @@ import { defineConfig } from 'eslint/config';
 import globals from 'globals';
 import tseslint from 'typescript-eslint';
 
-/** Folders the editor's model must not reach: it stays plain data and math (no DOM, no three.js). */
-const OUTSIDE_MODEL = ['view', 'interaction', 'panels', 'dialogs', 'api', 'app'];
+/** What the editor's model must not reach: it stays plain data and math (no DOM, no three.js). */
+const OUTSIDE_MODEL = [
+  'view',
+  'interaction',
+  'panels',
+  'dialogs',
+  'api',
+  'app',
+  'testHook',
+  'main',
+];
 
 export default defineConfig(
   {
@@ -20,7 +29,13 @@ export default defineConfig(
     ],
   },
   {
-    files: ['frontend/src/**/*.ts', 'frontend/tests/**/*.ts', 'e2e/**/*.ts', '*.config.ts'],
+    files: [
+      'frontend/src/**/*.ts',
+      'frontend/tests/**/*.ts',
+      'e2e/**/*.ts',
+      '*.config.ts',
+      '*.config.js',
+    ],
     extends: [js.configs.recommended, tseslint.configs.recommended],
     plugins: { '@stylistic': stylistic },
     languageOptions: { globals: { ...globals.browser, ...globals.node } },
@@ -28,7 +43,10 @@ export default defineConfig(
       '@stylistic/max-len': ['error', { code: 100, tabWidth: 2, ignoreUrls: true }],
       // `_name` marks a parameter a signature needs and the body does not read; a rest sibling
       // (`const { id, ...rest }`) is how a key is left out of a copy
-      '@typescript-eslint/no-unused-vars': ['error', { argsIgnorePattern: '^_', ignoreRestSiblings: true }],
+      '@typescript-eslint/no-unused-vars': [
+        'error',
+        { argsIgnorePattern: '^_', ignoreRestSiblings: true },
+      ],
     },
   },
   {
@@ -43,7 +61,12 @@ export default defineConfig(
               message: 'model/ is plain data and math: draw in view/.',
             },
             {
-              group: OUTSIDE_MODEL.flatMap((dir) => [`../${dir}/*`, `../../${dir}/*`]),
+              group: OUTSIDE_MODEL.flatMap((dir) => [
+                `../${dir}`,
+                `../${dir}/*`,
+                `../../${dir}`,
+                `../../${dir}/*`,
+              ]),
               message: 'model/ depends on nothing else in frontend/src (see its tsconfig.json).',
             },
           ],

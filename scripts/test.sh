@@ -55,8 +55,9 @@ run_suite ruff-format - .venv/bin/ruff format --check backend bench scripts
 run_suite eslint - node_modules/.bin/eslint --max-warnings 0 .
 run_suite pytest "$REPORTS/pytest.xml" \
   .venv/bin/pytest backend/tests --junitxml="$REPORTS/pytest.xml" -o junit_family=xunit2
-run_suite typecheck - \
-  node_modules/.bin/tsc --noEmit -p tsconfig.json
+# the frontend, then model/ on its own without the DOM (frontend/src/model/tsconfig.json)
+run_suite typecheck - bash -c 'node_modules/.bin/tsc --noEmit -p tsconfig.json &&
+  node_modules/.bin/tsc --noEmit -p frontend/src/model/tsconfig.json'
 run_suite vitest "$REPORTS/vitest.xml" \
   node_modules/.bin/vitest run --config vitest.config.ts \
   --reporter=default --reporter=junit --outputFile.junit="$ROOT/$REPORTS/vitest.xml"

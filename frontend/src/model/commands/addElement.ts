@@ -1,6 +1,7 @@
 import type { DocState, Element, EditorDocument } from '../document';
 import { DocCommand } from './docCommand';
 import { checkElementValid } from './elementChecks';
+import { structuredClone } from '../host';
 
 export type AddElementJSON = {
   type: 'addElement';

@@ -2,6 +2,7 @@ import type { DocState, EditorDocument, Particle } from '../document';
 import { checkVector } from '../particles';
 import { DocCommand } from './docCommand';
 import { checkItemValid } from './elementChecks';
+import { structuredClone } from '../host';
 
 export type AddParticleJSON = {
   type: 'addParticle';

@@ -1,6 +1,7 @@
 import type { DocState, EditorDocument, Element, Particle } from '../document';
 import { checkVector, type Vec } from '../particles';
 import { DocCommand, indexOfKey } from './docCommand';
+import { structuredClone } from '../host';
 
 export type DuplicateJSON = {
   type: 'duplicate';

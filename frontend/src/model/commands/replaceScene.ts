@@ -2,6 +2,7 @@ import type { DocState, EditorDocument, JetfieldScene } from '../document';
 import { checkScene } from '../sceneSemantics';
 import { formatSceneErrors } from '../validateScene';
 import { DocCommand } from './docCommand';
+import { structuredClone } from '../host';
 
 export type ReplaceSceneJSON = {
   type: 'replaceScene';

@@ -3,6 +3,7 @@ import type { Command } from '../history';
 import { getIn, type KeyPath, setIn } from '../keyPath';
 import { DocCommand, indexOfKey, withElementAt } from './docCommand';
 import { checkElementValid } from './elementChecks';
+import { structuredClone } from '../host';
 
 export type SetElementPropertyJSON = {
   type: 'setElementProperty';

@@ -2,6 +2,7 @@ import type { DocState, EditorDocument } from '../document';
 import type { Command } from '../history';
 import { applyParticleChange, type ParticleChange } from '../particles';
 import { checkKeyList, DocCommand, indexOfKey } from './docCommand';
+import { structuredClone } from '../host';
 
 export type SetParticlePropertyJSON = {
   type: 'setParticleProperty';
