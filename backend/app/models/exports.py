@@ -5,6 +5,9 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field
 from pydantic.alias_generators import to_camel
 
+from app.core.json_limits import JsonObject
+from app.core.number_limits import Coordinate
+
 FormatName = Literal["npz", "fga", "vf", "vdb", "vti", "csv", "json", "obj", "ply"]
 PresetName = Literal["identity", "unreal", "unity", "houdini", "blender"]
 VtiArray = Literal["speed", "vorticity", "divergence"]
@@ -18,16 +21,14 @@ class _CamelModel(BaseModel):
 class BoundsIn(_CamelModel):
     """A box: ``min`` and ``max`` with d entries each."""
 
-    min: list[float] = Field(min_length=2, max_length=3)
-    max: list[float] = Field(min_length=2, max_length=3)
+    min: list[Coordinate] = Field(min_length=2, max_length=3)
+    max: list[Coordinate] = Field(min_length=2, max_length=3)
 
 
 class ExportCreate(_CamelModel):
     """What to export: a scene, a format and, for grids, the resolution (and optionally bounds)."""
 
-    scene: dict[str, Any] = Field(
-        description="Scene document (shared/schema), solved before sampling."
-    )
+    scene: JsonObject = Field(description="Scene document (shared/schema), solved before sampling.")
     format: FormatName = Field(
         description="npz, fga (Unreal), vf (Unity), vdb (OpenVDB), vti (VTK); "
         "csv/json: particle point list; obj/ply: streamlines as guide curves."

@@ -5,11 +5,12 @@ the helpers below (``solve``, ``done``, ``error``) and binary batches
 (``app.session.binary``).
 """
 
-from typing import Any, Literal
+from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 from pydantic.alias_generators import to_camel
 
+from app.core.json_limits import JsonObject
 from app.models.streamlines import DEFAULT_MAX_LINES
 
 REVISION_MAX = 2**32 - 1
@@ -46,7 +47,7 @@ class SceneMessage(_CamelModel):
 
     type: Literal["scene"]
     revision: int = Field(ge=0, le=REVISION_MAX)
-    scene: dict[str, Any]
+    scene: JsonObject
     settings: SessionSettings = Field(default_factory=SessionSettings)
     interactive: bool = Field(
         default=False,

@@ -5,6 +5,8 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field
 from pydantic.alias_generators import to_camel
 
+from app.core.json_limits import JsonObject
+
 DEFAULT_MAX_LINES = 200
 
 
@@ -15,7 +17,7 @@ class _CamelModel(BaseModel):
 class StreamlinesRequest(_CamelModel):
     """A scene document (JSON Schema ``shared/schema``, version 1) and how to trace it."""
 
-    scene: dict[str, Any] = Field(
+    scene: JsonObject = Field(
         description="Scene document; validated by jetsolve against the shared JSON Schema.",
         examples=[
             {

@@ -34,7 +34,8 @@ from fastapi import WebSocket
 from pydantic import ValidationError
 from starlette.websockets import WebSocketDisconnect
 
-from app.core.errors import json_pointer
+from app.core.errors import json_pointer, validation_problem
+from app.core.json_limits import depth_message, first_too_deep_in_text
 from app.core.limits import particle_count_problem
 from app.core.settings import Settings
 from app.models.session import REVISION_MAX, SceneMessage, error_message
@@ -77,10 +78,8 @@ def _revision_of(raw: Any) -> int | None:
 
 
 def _validation_error(exc: ValidationError, revision: int | None) -> SessionError:
-    first = exc.errors()[0]
-    return SessionError(
-        revision, json_pointer(first.get("loc", ())), str(first.get("msg", "invalid value"))
-    )
+    path, message = validation_problem(exc.errors(), sources=())
+    return SessionError(revision, path, message)
 
 
 class SessionConnection:
@@ -147,6 +146,9 @@ class SessionConnection:
             raw = _parse(text)
         except ValueError:
             raise SessionError(None, "", INVALID_JSON) from None
+        except RecursionError:  # deeper than json reads: the text says where
+            path = json_pointer(first_too_deep_in_text(text) or ())
+            raise SessionError(None, path, depth_message(path)) from None
         if not isinstance(raw, dict):
             raise SessionError(None, "", NOT_AN_OBJECT)
         revision = _revision_of(raw)
@@ -302,7 +304,8 @@ def _parse(text: str) -> Any:
 
     What orjson refuses, json may still read (NaN and Infinity literals, integers past 64
     bits): those messages get json's value, so the scene checks name the offending path.
-    Raises ValueError when neither reads it.
+    Raises ValueError when neither reads it, RecursionError when it nests too deeply for json
+    (orjson stops at 1024 levels); the scene's own depth is checked by its model.
     """
     try:
         return orjson.loads(text)
