@@ -106,29 +106,23 @@ function start(): void {
   const onError = (message: string) => notify(message, 'error');
   const replaceScene = (scene: JetfieldScene, label: string) =>
     history.execute(new ReplaceSceneCommand(doc, scene, { label }));
-  const roots = { scene: element('scene-panel'), inspector: element('inspector') };
-  const { finishCurve } = mountPanels(
-    { ...roots, generators: element('generators') },
-    doc,
-    history,
-    {
-      weights,
-      setTool,
-      takeDraft: () => controller.takeDraft(),
-      onNew: (dim) =>
-        replaceScene(emptyScene(dim, dim === 2 ? START_BOUNDS_2D : undefined), `New ${dim}D scene`),
-      onPlaneZ: (z) => {
-        viewport.setPlaneZ(z);
-        overlay.setPlaneZ(z);
-      },
-      onShowArrows: (show) => overlay.setArrowsEnabled(show),
-      onShowTracers: (show) => overlay.setTracersEnabled(show),
-      snap,
-      view: viewSettings,
-      onShowFrames: (show) => drawing.setShowFrames(show),
-      onError,
+  const { finishCurve } = mountPanels(element('side'), doc, history, {
+    weights,
+    setTool,
+    takeDraft: () => controller.takeDraft(),
+    onNew: (dim) =>
+      replaceScene(emptyScene(dim, dim === 2 ? START_BOUNDS_2D : undefined), `New ${dim}D scene`),
+    onPlaneZ: (z) => {
+      viewport.setPlaneZ(z);
+      overlay.setPlaneZ(z);
     },
-  );
+    onShowArrows: (show) => overlay.setArrowsEnabled(show),
+    onShowTracers: (show) => overlay.setTracersEnabled(show),
+    snap,
+    view: viewSettings,
+    onShowFrames: (show) => drawing.setShowFrames(show),
+    onError,
+  });
   listenForShortcuts(window, { doc, history, controller, help, finishCurve, snap }, onError);
 
   presenter.showStartHint();

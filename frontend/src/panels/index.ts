@@ -1,7 +1,7 @@
 /**
  * The side bar's Tweakpane panels, each in its section of index.html: the scene settings, the
  * particle inspector and the generators. main.ts calls mountPanels once; a new panel is made
- * here (with a section in index.html).
+ * here, in a new section of the side bar in index.html.
  */
 import type { Tool } from '../interaction/editorController';
 import type { EditorDocument } from '../model/document';
@@ -11,10 +11,13 @@ import { GeneratorPanel } from './generatorPanel';
 import { InspectorPanel } from './inspectorPanel';
 import { ScenePanel, type ScenePanelOptions } from './scenePanel';
 
-export interface PanelRoots {
-  readonly scene: HTMLElement;
-  readonly inspector: HTMLElement;
-  readonly generators: HTMLElement;
+/** The sections of the side bar (index.html) that hold the panels, by id. */
+const SECTIONS = { scene: 'scene-panel', inspector: 'inspector', generators: 'generators' };
+
+function section(side: HTMLElement, id: string): HTMLElement {
+  const found = side.querySelector<HTMLElement>(`#${id}`);
+  if (!found) throw new Error(`missing #${id} in the side bar (index.html)`);
+  return found;
 }
 
 /** What the panels need from the rest of the editor (the scene panel's options and more). */
@@ -32,13 +35,14 @@ export interface MountedPanels {
   finishCurve(): void;
 }
 
+/** Mount the panels in the sections of `side` (the side bar). */
 export function mountPanels(
-  roots: PanelRoots,
+  side: HTMLElement,
   doc: EditorDocument,
   history: History,
   wiring: PanelWiring,
 ): MountedPanels {
-  const generators = new GeneratorPanel(roots.generators, doc, history, {
+  const generators = new GeneratorPanel(section(side, SECTIONS.generators), doc, history, {
     onDrawCurve: () => wiring.setTool('curve'),
     onFinishCurve: () => finishCurve(),
     onError: wiring.onError,
@@ -47,7 +51,7 @@ export function mountPanels(
     generators.addCurve(wiring.takeDraft());
     wiring.setTool('select');
   };
-  new InspectorPanel(roots.inspector, doc, history, wiring.weights);
-  new ScenePanel(roots.scene, doc, history, wiring);
+  new InspectorPanel(section(side, SECTIONS.inspector), doc, history, wiring.weights);
+  new ScenePanel(section(side, SECTIONS.scene), doc, history, wiring);
   return { finishCurve };
 }

@@ -14,6 +14,14 @@ export interface BoxBounds {
   readonly max: readonly number[];
 }
 
+/** The 4 sides of the unit square as (i0, j0, i1, j1) corner pairs, in drawing order. */
+const SQUARE_SIDES = [
+  [0, 0, 1, 0],
+  [1, 0, 1, 1],
+  [1, 1, 0, 1],
+  [0, 1, 0, 0],
+];
+
 /** The 12 edges of a box (a rectangle's 4 when 2D) as segment endpoint pairs, xyz. */
 export function boxEdges({ min, max }: BoxBounds): number[] {
   const z0 = min[2] ?? 0;
@@ -26,35 +34,13 @@ export function boxEdges({ min, max }: BoxBounds): number[] {
   const edges: number[] = [];
   const ks = min.length === 3 ? [0, 1] : [0];
   for (const k of ks) {
-    for (const [a, b] of [
-      [
-        [0, 0],
-        [1, 0],
-      ],
-      [
-        [1, 0],
-        [1, 1],
-      ],
-      [
-        [1, 1],
-        [0, 1],
-      ],
-      [
-        [0, 1],
-        [0, 0],
-      ],
-    ]) {
-      edges.push(...corner(a[0], a[1], k), ...corner(b[0], b[1], k));
-    }
+    for (const [i0, j0, i1, j1] of SQUARE_SIDES)
+      edges.push(...corner(i0, j0, k), ...corner(i1, j1, k));
   }
-  if (min.length === 3)
-    for (const [i, j] of [
-      [0, 0],
-      [1, 0],
-      [1, 1],
-      [0, 1],
-    ])
-      edges.push(...corner(i, j, 0), ...corner(i, j, 1));
+  // the vertical edges join the square's corners
+  if (min.length === 3) {
+    for (const [i, j] of SQUARE_SIDES) edges.push(...corner(i, j, 0), ...corner(i, j, 1));
+  }
   return edges;
 }
 

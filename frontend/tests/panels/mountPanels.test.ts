@@ -1,5 +1,5 @@
 // @vitest-environment jsdom
-import { describe, expect, it } from 'vitest';
+import { afterEach, describe, expect, it } from 'vitest';
 import type { Tool } from '../../src/interaction/editorController';
 import { EditorDocument, emptyScene } from '../../src/model/document';
 import { WeightMemory } from '../../src/model/gradientWeights';
@@ -9,12 +9,21 @@ import { mountPanels } from '../../src/panels';
 function setup(draft: number[][]) {
   const doc = new EditorDocument(emptyScene(2));
   const history = new History();
-  const section = () => document.body.appendChild(document.createElement('section'));
-  const roots = { scene: section(), inspector: section(), generators: section() };
+  const side = document.body.appendChild(document.createElement('aside'));
+  const section = (id: string) => {
+    const el = side.appendChild(document.createElement('section'));
+    el.id = id;
+    return el;
+  };
+  const roots = {
+    scene: section('scene-panel'),
+    inspector: section('inspector'),
+    generators: section('generators'),
+  };
   const tools: Tool[] = [];
   const errors: string[] = [];
   const noop = () => undefined;
-  const panels = mountPanels(roots, doc, history, {
+  const panels = mountPanels(side, doc, history, {
     weights: new WeightMemory(),
     setTool: (tool) => tools.push(tool),
     takeDraft: () => draft,
@@ -26,8 +35,10 @@ function setup(draft: number[][]) {
   return { doc, roots, tools, errors, panels };
 }
 
+afterEach(() => document.body.replaceChildren());
+
 describe('mountPanels', () => {
-  it('fills the three side sections', () => {
+  it('fills the three sections of the side bar', () => {
     const { roots } = setup([]);
     expect(roots.scene.getAttribute('aria-label')).toBe('scene settings');
     expect(roots.inspector.getAttribute('aria-label')).toBe('particle inspector');
