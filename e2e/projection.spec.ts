@@ -17,7 +17,7 @@ const VORTEX = join(DIR, 'vortex.npz');
 const WRITE_VORTEX = `
 import sys
 from jetsolve import GridSpec, JetField, sample_velocity
-from jetsolve.formats import ExportGrid
+from jetsolve.formats.grid import ExportGrid
 from jetsolve.formats.npz import write_npz
 n = 32
 grid = GridSpec((n, n), [-1, -1], [1, 1])
