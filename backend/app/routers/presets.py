@@ -4,6 +4,11 @@ Plain ``def`` endpoints: FastAPI runs them in its thread pool, so database work 
 blocks the event loop.  Every scene is validated on the way in (422 at the JSON
 pointer of the first problem) and migrated to the current ``schemaVersion`` on the
 way out.
+
+Reads need only the id. Saving and duplicating answer the new preset's ``editToken`` once;
+every change of a preset (rename, new version, publish, delete) takes it back as
+``Authorization: Bearer <editToken>`` (:data:`app.core.dependencies.EditAuthorityDep`):
+401 without a well-formed one, 403 when it is not the preset's.
 """
 
 from typing import Annotated, Any, Literal
@@ -11,16 +16,26 @@ from typing import Annotated, Any, Literal
 from fastapi import APIRouter, Path, Query, Request, Response, status
 from fastapi.responses import HTMLResponse
 
-from app.core.dependencies import SettingsDep, StoreDep, store_for, store_lifespan
+from app.core.dependencies import (
+    EditAuthorityDep,
+    SettingsDep,
+    StoreDep,
+    store_for,
+    store_lifespan,
+)
 from app.core.errors import error_response
 from app.core.frontend import editor_page
 from app.core.limited_body import body_limited_route
 from app.models.errors import ErrorPublic
 from app.models.presets import (
     PresetCreate,
+    PresetCreatedPublic,
     PresetDuplicate,
+    PresetOwnedPagePublic,
+    PresetOwnedQuery,
     PresetPagePublic,
     PresetPublic,
+    PresetPublication,
     PresetSummaryPublic,
     PresetUpdate,
     PresetVersionCreate,
@@ -30,8 +45,8 @@ from app.models.presets import (
 )
 from app.services import presets
 from app.services.preset_content import request_body_limit
-from app.services.presets import ID_PATTERN, OpenedPreset
-from app.store import PresetRecord, VersionSummary
+from app.services.presets import ID_PATTERN, CreatedPreset, OpenedPreset
+from app.store import PresetPage, PresetRecord, VersionSummary
 
 SHARE_PREFIX = "/p"
 PRESETS_PREFIX = "/api/presets"
@@ -56,6 +71,17 @@ _WRITE_ERRORS = {
     status.HTTP_413_REQUEST_ENTITY_TOO_LARGE: {
         "model": ErrorPublic,
         "description": "Scene or thumbnail too large.",
+    },
+}
+_AUTH_ERRORS: dict[int | str, dict[str, Any]] = {
+    status.HTTP_401_UNAUTHORIZED: {
+        "model": ErrorPublic,
+        "description": "No edit token, or a malformed one (Authorization: Bearer <editToken>).",
+        "headers": {"WWW-Authenticate": {"description": "Bearer", "schema": {"type": "string"}}},
+    },
+    status.HTTP_403_FORBIDDEN: {
+        "model": ErrorPublic,
+        "description": "The edit token is not this preset's, or the preset has no owner.",
     },
 }
 _READ_ERRORS = {
@@ -88,6 +114,15 @@ def _thumbnail_url(preset_id: str, version: int | None = None) -> str:
     return f"{PRESETS_PREFIX}/{preset_id}/versions/{version}/thumbnail.png"
 
 
+def _page_fields(page: PresetPage) -> dict[str, Any]:
+    return {
+        "items": [_summary(p) for p in page.items],
+        "total": page.total,
+        "limit": page.limit,
+        "offset": page.offset,
+    }
+
+
 def _summary_fields(preset: PresetRecord) -> dict[str, Any]:
     return {
         "id": preset.id,
@@ -100,6 +135,7 @@ def _summary_fields(preset: PresetRecord) -> dict[str, Any]:
         "current_version": preset.current_version,
         "share_url": _share_url(preset.id),
         "thumbnail_url": _thumbnail_url(preset.id) if preset.has_thumbnail else None,
+        "published": preset.published,
     }
 
 
@@ -120,8 +156,16 @@ def _version_summary(summary: VersionSummary) -> PresetVersionSummaryPublic:
 
 
 def _preset_public(opened: OpenedPreset) -> PresetPublic:
+    return PresetPublic(**_preset_fields(opened))
+
+
+def _created_public(created: CreatedPreset) -> PresetCreatedPublic:
+    return PresetCreatedPublic(**_preset_fields(created.opened), edit_token=created.edit_token)
+
+
+def _preset_fields(opened: OpenedPreset) -> dict[str, Any]:
     preset, version = opened.preset, opened.version
-    return PresetPublic(
+    return dict(
         **_summary_fields(preset),
         version=PresetVersionPublic(
             version=version.version,
@@ -143,13 +187,16 @@ def _preset_public(opened: OpenedPreset) -> PresetPublic:
 @router.post(
     "",
     status_code=status.HTTP_201_CREATED,
-    response_model=PresetPublic,
+    response_model=PresetCreatedPublic,
     summary="Save a new preset",
     responses=_WRITE_ERRORS,
 )
-def create_preset(body: PresetCreate, store: StoreDep, settings: SettingsDep) -> PresetPublic:
-    """Save a scene as a new preset (version 1); the answer holds its share id and URL."""
-    opened = presets.create(
+def create_preset(
+    body: PresetCreate, store: StoreDep, settings: SettingsDep
+) -> PresetCreatedPublic:
+    """Save a scene as a new preset (version 1); the answer holds its share id and URL, and
+    its ``editToken``, answered this once."""
+    created = presets.create(
         store,
         settings,
         name=body.name,
@@ -158,29 +205,38 @@ def create_preset(body: PresetCreate, store: StoreDep, settings: SettingsDep) ->
         tags=body.tags,
         scene=body.scene,
         thumbnail=body.thumbnail,
+        published=body.published,
     )
-    return _preset_public(opened)
+    return _created_public(created)
+
+
+SearchText = Annotated[
+    str | None, Query(max_length=200, description="Part of the name (case-insensitive).")
+]
+SearchTag = Annotated[str | None, Query(max_length=40, description="Only presets with this tag.")]
+SortKey = Annotated[Literal["updated", "created", "name"], Query(description="Sort key.")]
+SortOrder = Annotated[Literal["desc", "asc"], Query(description="Sort direction.")]
+PageSize = Annotated[int, Query(ge=1, le=100, description="Page size.")]
+PageOffset = Annotated[int, Query(ge=0, description="Presets to skip.")]
 
 
 @router.get(
-    "", response_model=PresetPagePublic, summary="List and search presets", responses=_ERRORS
+    "",
+    response_model=PresetPagePublic,
+    summary="List and search the team library",
+    responses=_ERRORS,
 )
 def list_presets(
     store: StoreDep,
-    q: Annotated[
-        str | None, Query(max_length=200, description="Part of the name (case-insensitive).")
-    ] = None,
-    tag: Annotated[
-        str | None, Query(max_length=40, description="Only presets with this tag.")
-    ] = None,
-    sort: Annotated[
-        Literal["updated", "created", "name"], Query(description="Sort key.")
-    ] = "updated",
-    order: Annotated[Literal["desc", "asc"], Query(description="Sort direction.")] = "desc",
-    limit: Annotated[int, Query(ge=1, le=100, description="Page size.")] = 20,
-    offset: Annotated[int, Query(ge=0, description="Presets to skip.")] = 0,
+    q: SearchText = None,
+    tag: SearchTag = None,
+    sort: SortKey = "updated",
+    order: SortOrder = "desc",
+    limit: PageSize = 20,
+    offset: PageOffset = 0,
 ) -> PresetPagePublic:
-    """Presets whose name contains ``q`` and that carry ``tag``, newest first by default."""
+    """Published presets whose name contains ``q`` and that carry ``tag``, newest first by
+    default. A preset that is not published is not listed: its id and its owner find it."""
     page = presets.search(
         store,
         query=q,
@@ -190,12 +246,39 @@ def list_presets(
         limit=limit,
         offset=offset,
     )
-    return PresetPagePublic(
-        items=[_summary(p) for p in page.items],
-        total=page.total,
-        limit=page.limit,
-        offset=page.offset,
+    return PresetPagePublic(**_page_fields(page))
+
+
+@router.post(
+    "/owned",
+    response_model=PresetOwnedPagePublic,
+    summary="List the presets whose edit tokens the browser holds",
+    responses=_ERRORS,
+)
+def list_owned_presets(
+    body: PresetOwnedQuery,
+    store: StoreDep,
+    q: SearchText = None,
+    tag: SearchTag = None,
+    sort: SortKey = "updated",
+    order: SortOrder = "desc",
+    limit: PageSize = 20,
+    offset: PageOffset = 0,
+) -> PresetOwnedPagePublic:
+    """The presets, published or not, whose token is among ``tokens`` (preset id -> edit
+    token), searched and paged as the library is; ``unmatched`` names the ids that opened none.
+    A POST, so that no token ever sits in a URL (logs, history, Referer)."""
+    found = presets.owned(
+        store,
+        body.tokens,
+        query=q,
+        tag=tag,
+        sort=sort,
+        descending=order == "desc",
+        limit=limit,
+        offset=offset,
     )
+    return PresetOwnedPagePublic(**_page_fields(found.page), unmatched=list(found.unmatched))
 
 
 @router.get(
@@ -210,46 +293,71 @@ def read_preset(preset_id: PresetId, store: StoreDep) -> PresetPublic:
     "/{preset_id}",
     response_model=PresetSummaryPublic,
     summary="Rename a preset or change its description or tags",
-    responses=_WRITE_ERRORS,
+    responses={**_WRITE_ERRORS, **_AUTH_ERRORS},
 )
 def update_preset(
-    preset_id: PresetId, body: PresetUpdate, store: StoreDep, settings: SettingsDep
+    preset_id: PresetId,
+    body: PresetUpdate,
+    store: StoreDep,
+    settings: SettingsDep,
+    authority: EditAuthorityDep,
 ) -> PresetSummaryPublic:
     """Change the metadata; versions are untouched (a rename is not a new version)."""
     preset = presets.update(
-        store, settings, preset_id, name=body.name, description=body.description, tags=body.tags
+        store,
+        settings,
+        preset_id,
+        authority,
+        name=body.name,
+        description=body.description,
+        tags=body.tags,
     )
     return _summary(preset)
+
+
+@router.put(
+    "/{preset_id}/published",
+    response_model=PresetSummaryPublic,
+    summary="Publish a preset to the team library, or take it out",
+    responses={**_WRITE_ERRORS, **_AUTH_ERRORS},
+)
+def publish_preset(
+    preset_id: PresetId, body: PresetPublication, store: StoreDep, authority: EditAuthorityDep
+) -> PresetSummaryPublic:
+    """``{"published": true}`` lists the preset in ``GET /api/presets``; false takes it out
+    (its id still opens it)."""
+    return _summary(presets.publish(store, preset_id, authority, body.published))
 
 
 @router.delete(
     "/{preset_id}",
     status_code=status.HTTP_204_NO_CONTENT,
     summary="Delete a preset",
-    responses=_ERRORS,
+    responses={**_ERRORS, **_AUTH_ERRORS},
 )
-def delete_preset(preset_id: PresetId, store: StoreDep) -> Response:
+def delete_preset(preset_id: PresetId, store: StoreDep, authority: EditAuthorityDep) -> Response:
     """Delete the preset and all its versions; its share link stops working."""
-    presets.delete(store, preset_id)
+    presets.delete(store, preset_id, authority)
     return Response(status_code=status.HTTP_204_NO_CONTENT)
 
 
 @router.post(
     "/{preset_id}/duplicate",
     status_code=status.HTTP_201_CREATED,
-    response_model=PresetPublic,
+    response_model=PresetCreatedPublic,
     summary="Duplicate a preset",
     responses=_WRITE_ERRORS,
 )
 def duplicate_preset(
     preset_id: PresetId, store: StoreDep, settings: SettingsDep, body: PresetDuplicate | None = None
-) -> PresetPublic:
-    """Copy one version (default: the latest) into a new preset with a new share id."""
+) -> PresetCreatedPublic:
+    """Copy one version (default: the latest) into a new preset with a new share id. Open to
+    anyone with the id: the copy is the caller's, with its own ``editToken`` (answered once)."""
     body = body or PresetDuplicate()
-    opened = presets.duplicate(
+    created = presets.duplicate(
         store, settings, preset_id, name=body.name, version=body.version, author=body.author
     )
-    return _preset_public(opened)
+    return _created_public(created)
 
 
 @router.get(
@@ -269,14 +377,18 @@ def list_versions(preset_id: PresetId, store: StoreDep) -> PresetVersionListPubl
     status_code=status.HTTP_201_CREATED,
     response_model=PresetPublic,
     summary="Save a new version of a preset",
-    responses=_WRITE_ERRORS,
+    responses={**_WRITE_ERRORS, **_AUTH_ERRORS},
 )
 def create_version(
-    preset_id: PresetId, body: PresetVersionCreate, store: StoreDep, settings: SettingsDep
+    preset_id: PresetId,
+    body: PresetVersionCreate,
+    store: StoreDep,
+    settings: SettingsDep,
+    authority: EditAuthorityDep,
 ) -> PresetPublic:
     """Save the scene as the preset's next version; earlier versions are kept."""
     opened = presets.add_version(
-        store, settings, preset_id, scene=body.scene, thumbnail=body.thumbnail
+        store, settings, preset_id, authority, scene=body.scene, thumbnail=body.thumbnail
     )
     return _preset_public(opened)
 

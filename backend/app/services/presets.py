@@ -3,6 +3,12 @@
 Every scene is checked on the way in (:mod:`app.services.preset_content`) and migrated to the
 current ``schemaVersion`` on the way out. A preset or version that does not exist raises the
 store's ``PresetNotFound`` or ``VersionNotFound``, both :class:`app.core.errors.NotFound`.
+
+Ownership: saving or duplicating makes a new edit token, answered once to the creator
+(:class:`CreatedPreset`); every change of an existing preset (rename, new version, publish,
+delete) first asks the request's :class:`app.core.dependencies.EditAuthority` whether it fits
+the preset's owner, and raises :class:`EditRefused` (403) when not. Reading needs only the id.
+The team library lists published presets; a browser lists its own by showing their tokens.
 """
 
 from __future__ import annotations
@@ -12,8 +18,12 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Literal
 
-from app.core.errors import NotFound
+from fastapi import status
+
+from app.core.dependencies import EditAuthority
+from app.core.errors import AppError, NotFound
 from app.core.settings import Settings
+from app.models.presets import PRESET_ID_PATTERN
 from app.services.preset_content import (
     LoadedScene,
     check_scene,
@@ -30,10 +40,20 @@ from app.store import (
     VersionNotFound,
     VersionRecord,
     VersionSummary,
+    new_edit_token,
+    token_hash,
 )
 
 #: What a share id looks like; anything else is no preset, without asking the store.
-ID_PATTERN = r"^[A-Za-z0-9_-]{1,40}$"
+ID_PATTERN = PRESET_ID_PATTERN
+
+SortKey = Literal["updated", "created", "name"]
+
+
+class EditRefused(AppError):
+    """The request's authority is not the preset's owner (or the preset has no owner): 403."""
+
+    status_code = status.HTTP_403_FORBIDDEN
 
 
 @dataclass(frozen=True)
@@ -43,6 +63,22 @@ class OpenedPreset:
     preset: PresetRecord
     version: VersionRecord
     scene: LoadedScene
+
+
+@dataclass(frozen=True)
+class CreatedPreset:
+    """A preset just made, with its edit token: the only time the token leaves the server."""
+
+    opened: OpenedPreset
+    edit_token: str
+
+
+@dataclass(frozen=True)
+class OwnedPage:
+    """One page of the presets whose token was shown; ``unmatched``: the ids that matched none."""
+
+    page: PresetPage
+    unmatched: tuple[str, ...]
 
 
 def _check_metadata(settings: Settings, **fields: str | None) -> None:
@@ -55,6 +91,21 @@ def _check_metadata(settings: Settings, **fields: str | None) -> None:
         if value is not None:
             limit, blank_ok = limits[key]
             check_text(value, limit, f"/{key}", key, blank_ok=blank_ok)
+
+
+def authorize(store: PresetRepository, preset_id: str, authority: EditAuthority) -> None:
+    """Return when ``authority`` may change the preset; :class:`EditRefused` when it may not.
+
+    Raises ``PresetNotFound`` (404) first, so a wrong token says nothing a read would not.
+    """
+    owner = store.owner_token_hash(preset_id)
+    if owner is None:
+        raise EditRefused(
+            f"preset {preset_id!r} has no owner (it was saved before edit tokens): it is "
+            "read-only; duplicate it to change a copy"
+        )
+    if not authority.permits(owner):
+        raise EditRefused(f"this edit token does not belong to preset {preset_id!r}")
 
 
 def open_version(store: PresetRepository, preset_id: str, version: int | None) -> OpenedPreset:
@@ -73,12 +124,14 @@ def create(
     tags: list[str],
     scene: dict,
     thumbnail: str | None,
-) -> OpenedPreset:
-    """Save a scene as a new preset (its version 1)."""
+    published: bool = False,
+) -> CreatedPreset:
+    """Save a scene as a new preset (its version 1), owned by the new edit token."""
     _check_metadata(settings, name=name, author=author, description=description)
     clean_tags = check_tags(tags)
     png = decode_thumbnail(thumbnail, settings)
     checked = check_scene(scene, settings)
+    token = new_edit_token()
     preset = store.create(
         name,
         checked.json_text,
@@ -87,8 +140,10 @@ def create(
         author=author,
         tags=clean_tags,
         thumbnail=png,
+        edit_token_hash=token_hash(token),
+        published=published,
     )
-    return open_version(store, preset.id, 1)
+    return CreatedPreset(open_version(store, preset.id, 1), token)
 
 
 def search(
@@ -96,12 +151,15 @@ def search(
     *,
     query: str | None,
     tag: str | None,
-    sort: Literal["updated", "created", "name"],
+    sort: SortKey,
     descending: bool,
     limit: int,
     offset: int,
 ) -> PresetPage:
-    """One page of presets whose name contains ``query`` and that carry ``tag``."""
+    """One page of the team library: published presets whose name contains ``query``, with ``tag``.
+
+    Never every preset: one that is not published is found by its id or by its owner.
+    """
     return store.search(
         query=query,
         tag=tag.strip().lower() if tag is not None else None,
@@ -109,26 +167,67 @@ def search(
         descending=descending,
         limit=limit,
         offset=offset,
+        published=True,
     )
+
+
+def owned(
+    store: PresetRepository,
+    tokens: dict[str, str],
+    *,
+    query: str | None,
+    tag: str | None,
+    sort: SortKey,
+    descending: bool,
+    limit: int,
+    offset: int,
+) -> OwnedPage:
+    """One page of the presets whose edit token is among ``tokens`` (id -> token), published or not.
+
+    The ids that open nothing (deleted presets, wrong tokens) are answered apart, so that the
+    browser can forget them.
+    """
+    mine = store.owned(tokens)
+    page = store.search(
+        query=query,
+        tag=tag.strip().lower() if tag is not None else None,
+        sort=sort,
+        descending=descending,
+        limit=limit,
+        offset=offset,
+        ids=mine,
+    )
+    return OwnedPage(page, tuple(sorted(set(tokens) - mine)))
 
 
 def update(
     store: PresetRepository,
     settings: Settings,
     preset_id: str,
+    authority: EditAuthority,
     *,
     name: str | None,
     description: str | None,
     tags: list[str] | None,
 ) -> PresetRecord:
     """Change the metadata given (None: kept); versions are untouched."""
+    authorize(store, preset_id, authority)
     _check_metadata(settings, name=name, description=description)
     clean_tags = check_tags(tags) if tags is not None else None
     return store.update(preset_id, name=name, description=description, tags=clean_tags)
 
 
-def delete(store: PresetRepository, preset_id: str) -> None:
+def publish(
+    store: PresetRepository, preset_id: str, authority: EditAuthority, published: bool
+) -> PresetRecord:
+    """Put the preset in the team library (``published``) or take it out."""
+    authorize(store, preset_id, authority)
+    return store.set_published(preset_id, published)
+
+
+def delete(store: PresetRepository, preset_id: str, authority: EditAuthority) -> None:
     """Delete the preset and all its versions."""
+    authorize(store, preset_id, authority)
     store.delete(preset_id)
 
 
@@ -140,13 +239,19 @@ def duplicate(
     name: str | None,
     version: int | None,
     author: str | None,
-) -> OpenedPreset:
-    """Copy one version (None: the latest) into a new preset; the default name adds " (copy)"."""
+) -> CreatedPreset:
+    """Copy one version (None: the latest) into a new preset; the default name adds " (copy)".
+
+    Anyone with the id may: the copy is the copier's, with a new edit token, unpublished.
+    """
     source = store.get(preset_id)
     name = name if name is not None else f"{source.name} (copy)"[: settings.max_name_length]
     _check_metadata(settings, name=name, author=author)
-    copy = store.duplicate(preset_id, name=name, version=version, author=author)
-    return open_version(store, copy.id, 1)
+    token = new_edit_token()
+    copy = store.duplicate(
+        preset_id, name=name, version=version, author=author, edit_token_hash=token_hash(token)
+    )
+    return CreatedPreset(open_version(store, copy.id, 1), token)
 
 
 def versions(store: PresetRepository, preset_id: str) -> tuple[VersionSummary, ...]:
@@ -158,11 +263,13 @@ def add_version(
     store: PresetRepository,
     settings: Settings,
     preset_id: str,
+    authority: EditAuthority,
     *,
     scene: dict,
     thumbnail: str | None,
 ) -> OpenedPreset:
     """Save the scene as the preset's next version."""
+    authorize(store, preset_id, authority)
     png = decode_thumbnail(thumbnail, settings)
     checked = check_scene(scene, settings)
     saved = store.add_version(preset_id, checked.json_text, checked.schema_version, thumbnail=png)

@@ -46,6 +46,11 @@ def _create(client: TestClient, **fields) -> dict:
     return response.json()
 
 
+def _auth(made: dict) -> dict[str, str]:
+    """The header that lets the creator of ``made`` change it."""
+    return {"Authorization": f"Bearer {made['editToken']}"}
+
+
 def _error(response, status: int) -> dict:
     assert response.status_code == status, response.text
     return response.json()["detail"]
@@ -60,8 +65,9 @@ def test_save_answers_the_preset_with_its_first_version_and_share_url(client: Te
     assert made["version"]["version"] == 1 and made["version"]["scene"] == make_scene()
     assert made["version"]["migratedFrom"] is None
     assert made["thumbnailUrl"] == f"/api/presets/{made['id']}/thumbnail.png"
+    assert made["published"] is False
     opened = client.get(f"/api/presets/{made['id']}").json()
-    assert opened == made
+    assert opened == {key: value for key, value in made.items() if key != "editToken"}
 
 
 def test_names_and_descriptions_are_stored_verbatim(client: TestClient) -> None:
@@ -189,7 +195,9 @@ def test_a_body_over_the_route_limit_is_refused_before_parsing(
 def test_save_as_new_version_keeps_every_version(client: TestClient) -> None:
     made = _create(client, scene=make_scene(1.0))
     second = client.post(
-        f"/api/presets/{made['id']}/versions", json={"scene": make_scene(2.0), "thumbnail": PNG_URL}
+        f"/api/presets/{made['id']}/versions",
+        json={"scene": make_scene(2.0), "thumbnail": PNG_URL},
+        headers=_auth(made),
     )
     assert second.status_code == 201
     assert second.json()["currentVersion"] == 2 and second.json()["version"]["version"] == 2
@@ -207,7 +215,12 @@ def test_save_as_new_version_keeps_every_version(client: TestClient) -> None:
     )
     bad = make_scene()
     bad["bounds"]["max"][0] = -5
-    detail = _error(client.post(f"/api/presets/{made['id']}/versions", json={"scene": bad}), 422)
+    detail = _error(
+        client.post(
+            f"/api/presets/{made['id']}/versions", json={"scene": bad}, headers=_auth(made)
+        ),
+        422,
+    )
     assert detail["path"] == "/scene/bounds/max/0"
 
 
@@ -228,7 +241,7 @@ def test_thumbnails_are_served_as_png(client: TestClient) -> None:
 
 def test_list_searches_sorts_and_pages(client: TestClient) -> None:
     ids = [
-        _create(client, name=name, tags=tags)["id"]
+        _create(client, name=name, tags=tags, published=True)["id"]
         for name, tags in [
             ("Tornado big", ["3d"]),
             ("small tornado", ["3d", "wind"]),
@@ -257,18 +270,20 @@ def test_list_searches_sorts_and_pages(client: TestClient) -> None:
 
 
 def test_rename_duplicate_delete(client: TestClient) -> None:
-    made = _create(client, tags=["a"])
-    renamed = client.patch(f"/api/presets/{made['id']}", json={"name": "Renamed", "tags": ["b"]})
+    made = _create(client, tags=["a"], published=True)
+    renamed = client.patch(
+        f"/api/presets/{made['id']}", json={"name": "Renamed", "tags": ["b"]}, headers=_auth(made)
+    )
     assert renamed.status_code == 200
     assert (renamed.json()["name"], renamed.json()["tags"], renamed.json()["currentVersion"]) == (
         "Renamed",
         ["b"],
         1,
     )
-    assert (
-        _error(client.patch(f"/api/presets/{made['id']}", json={"name": "x" * 41}), 422)["path"]
-        == "/name"
+    too_long = client.patch(
+        f"/api/presets/{made['id']}", json={"name": "x" * 41}, headers=_auth(made)
     )
+    assert _error(too_long, 422)["path"] == "/name"
 
     copy = client.post(f"/api/presets/{made['id']}/duplicate")
     assert copy.status_code == 201
@@ -279,13 +294,17 @@ def test_rename_duplicate_delete(client: TestClient) -> None:
     assert named["name"] == "Mine" and named["version"]["scene"] == make_scene()
     assert _error(client.post(f"/api/presets/{made['id']}/duplicate", json={"version": 5}), 404)
 
-    assert client.delete(f"/api/presets/{made['id']}").status_code == 204
+    assert client.delete(f"/api/presets/{made['id']}", headers=_auth(made)).status_code == 204
     assert (
         _error(client.get(f"/api/presets/{made['id']}"), 404)["message"]
         == f"no preset with id {made['id']!r}"
     )
-    assert _error(client.delete(f"/api/presets/{made['id']}"), 404)
-    assert client.get("/api/presets").json()["total"] == 2
+    assert _error(client.delete(f"/api/presets/{made['id']}", headers=_auth(made)), 404)
+    assert client.get("/api/presets").json()["total"] == 0  # the copies are not published
+    copies = {
+        "tokens": {copy.json()["id"]: copy.json()["editToken"], named["id"]: named["editToken"]}
+    }
+    assert client.post("/api/presets/owned", json=copies).json()["total"] == 2
 
 
 def test_bad_ids_are_rejected_by_the_path_pattern(client: TestClient) -> None:
@@ -337,7 +356,9 @@ def test_concurrent_clients_do_not_lose_versions(client: TestClient) -> None:
     def work(worker: int) -> None:
         for k in range(5):
             response = client.post(
-                f"/api/presets/{made['id']}/versions", json={"scene": make_scene(10.0 * worker + k)}
+                f"/api/presets/{made['id']}/versions",
+                json={"scene": make_scene(10.0 * worker + k)},
+                headers=_auth(made),
             )
             assert response.status_code == 201
             with lock:
@@ -374,7 +395,7 @@ def test_openapi_documents_the_preset_routes_with_role_named_models(client: Test
         )
     created = post["responses"]["201"]["content"]["application/json"]["schema"]["$ref"]
     assert created.endswith(
-        "PresetPublic"
+        "PresetCreatedPublic"
     )  # may be module-qualified if another model shares the name
     schemas = doc["components"]["schemas"]
     assert {
@@ -386,14 +407,23 @@ def test_openapi_documents_the_preset_routes_with_role_named_models(client: Test
         "PresetVersionCreate",
         "PresetSummaryPublic",
     } <= set(schemas)
-    assert set(schemas[created.rsplit("/", 1)[1]]["properties"]) >= {"id", "shareUrl", "version"}
+    assert set(schemas[created.rsplit("/", 1)[1]]["properties"]) >= {
+        "id",
+        "shareUrl",
+        "version",
+        "editToken",
+    }
 
 
 def test_save_version_and_open_on_every_backend(database_url: str, dist: Path) -> None:  # noqa: F811
     settings = Settings(frontend_dist=dist, database_url=database_url)
     with TestClient(create_app(settings)) as client:
-        made = _create(client, name="on any database", tags=["t"])
-        client.post(f"/api/presets/{made['id']}/versions", json={"scene": make_scene(2.0)})
+        made = _create(client, name="on any database", tags=["t"], published=True)
+        client.post(
+            f"/api/presets/{made['id']}/versions",
+            json={"scene": make_scene(2.0)},
+            headers=_auth(made),
+        )
         assert (
             client.get(f"/api/presets/{made['id']}/versions/1").json()["version"]["scene"]
             == make_scene()
