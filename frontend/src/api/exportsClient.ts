@@ -121,7 +121,8 @@ export function isFinal(job: Job): boolean {
   return FINAL.has(job.status);
 }
 
-const JOB = {
+/** The fields of a job snapshot (`/api/jobs/{id}`, also what starting a projection answers). */
+export const JOB_SHAPE = {
   id: 'string',
   kind: 'string',
   status: 'string',
@@ -136,7 +137,7 @@ const JOB = {
 } as const;
 
 function job(value: unknown): Job {
-  const j = expectShape<Job>(value, JOB, 'job');
+  const j = expectShape<Job>(value, JOB_SHAPE, 'job');
   if (!FINAL.has(j.status) && j.status !== 'queued' && j.status !== 'running') {
     throw new ApiError(
       0,

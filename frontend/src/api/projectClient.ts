@@ -4,7 +4,7 @@
  * background job), `/api/jobs/{id}` (progress, cancel) and the fitted scene.
  */
 import { ApiError } from './errors';
-import { ExportsClient, type Job } from './exportsClient';
+import { ExportsClient, type Job, JOB_SHAPE } from './exportsClient';
 import {
   type ClientOptions,
   expectShape,
@@ -121,20 +121,6 @@ export interface ProjectionReport extends ErrorMetrics {
   readonly sweep: readonly SweepRow[];
   readonly errorSlice: SlicePlacement & { readonly image: ScalarImage };
 }
-
-const JOB = {
-  id: 'string',
-  kind: 'string',
-  status: 'string',
-  progress: 'number',
-  etaSeconds: 'number?',
-  elapsedSeconds: 'number',
-  report: 'object?',
-  error: 'string?',
-  filename: 'string?',
-  cancelRequested: 'boolean',
-  resultUrl: 'string?',
-} as const;
 
 const IMAGE = {
   width: 'number',
@@ -268,7 +254,7 @@ export class ProjectClient {
     const response = await send(this.fetchImpl, `${this.baseUrl}/api/projections?${params}`, {
       method: 'POST',
     });
-    return expectShape<Job>(await readJson(response), JOB, 'job');
+    return expectShape<Job>(await readJson(response), JOB_SHAPE, 'job');
   }
 
   job(id: string): Promise<Job> {
