@@ -20,7 +20,19 @@ from jsonschema.exceptions import ValidationError
 
 from jetsolve.errors import SceneError, json_pointer
 
-__all__ = ["SCHEMA_PATH", "ELEMENT_TYPES", "TEMPLATE_NAMES", "load_schema", "show", "first_problem"]
+__all__ = [
+    "ELEMENT_TYPES",
+    "MAX_DEPTH",
+    "MAX_MAGNITUDE",
+    "MIN_LENGTH",
+    "MIN_RELATIVE_EXTENT",
+    "SCHEMA_PATH",
+    "TEMPLATE_NAMES",
+    "depth_error",
+    "first_problem",
+    "load_schema",
+    "show",
+]
 
 SCHEMA_PATH = Path(__file__).resolve().parents[3] / "shared/schema/scene.schema.json"
 ELEMENT_TYPES = ("curve", "circle", "helix", "grid", "poisson")
@@ -45,6 +57,18 @@ _PARTICLE_KEYS = frozenset(
     }
 )
 _SHOW_LIMIT = 60
+#: Deepest nesting of a document (itself level 1): copies and the walks below recurse once
+#: per level, and ``json`` reads a thousand levels, so a deeper one is refused first.
+MAX_DEPTH = 64
+# Numbers a scene may hold: |x| <= MAX_MAGNITUDE everywhere but ``meta`` (and a poisson
+# ``seed``, a label), sigma >= MIN_LENGTH, and boxes at least MIN_LENGTH and MIN_RELATIVE_EXTENT
+# of their largest coordinate wide. Every length then lies in [1e-12, 2e12], so squares, cubes
+# and sixth powers of lengths and of their ratios (at most ~1e24) stay inside float64
+# (1e-308 to 1e308; the sums first break near lengths of 1e-160 and 1e150), and a box holds
+# ~4e6 distinct float64 values per axis (a grid of 1024 samples never collapses).
+MAX_MAGNITUDE = 1e12
+MIN_LENGTH = 1e-12
+MIN_RELATIVE_EXTENT = 1e-9
 #: Stands in for a clean particle (``_particle_clean``) in the non-finite and schema stages.
 _CLEAN_STAND_IN = {"position": [0, 0], "sigma": 1, "order": 0, "momentum": [0, 0]}
 _JSON_TYPES = {
@@ -279,6 +303,9 @@ def _particle_clean(p, d: int) -> bool:
             return False
     except OverflowError:
         return False
+    in_range = max(map(max, rows)) <= MAX_MAGNITUDE and min(map(min, rows)) >= -MAX_MAGNITUDE
+    if not (in_range and MIN_LENGTH <= sigma <= MAX_MAGNITUDE):
+        return False
     return all(_is_id(p[k]) for k in ("id", "element") if k in p) and (
         "name" not in p or type(p["name"]) is str
     )
@@ -345,10 +372,18 @@ def _box_errors(obj, parts, d) -> Iterator[tuple[tuple, str]]:
     yield from _vector_errors(hi, parts + ("max",), d)
     if len(lo) == d and len(hi) == d:
         for axis in range(d):
+            least = max(MIN_LENGTH, MIN_RELATIVE_EXTENT * max(abs(lo[axis]), abs(hi[axis])))
             if not lo[axis] < hi[axis]:
                 yield (
                     parts + ("max", axis),
                     f"max {show(hi[axis])} is not greater than min {show(lo[axis])} on axis {axis}",
+                )
+            elif not hi[axis] - lo[axis] >= least:
+                yield (
+                    parts + ("max", axis),
+                    f"max {show(hi[axis])} is not at least {least:.3g} above min "
+                    f"{show(lo[axis])} on axis {axis} (a box spans at least {MIN_LENGTH:g} and "
+                    f"{MIN_RELATIVE_EXTENT:g} of its largest coordinate)",
                 )
 
 
@@ -359,6 +394,7 @@ def _particle_errors(p, parts, d, element_ids) -> Iterator[tuple[tuple, str]]:
     for key in ("mu", "targetGradient"):
         if key in p:
             yield from _matrix_errors(p[key], parts + (key,), d)
+    yield from _small_sigma_errors(p["sigma"], parts + ("sigma",))
     yield from _element_reference_errors(p, parts, element_ids)
 
 
@@ -378,8 +414,34 @@ def _gradient_errors(g, parts, d) -> Iterator[tuple[tuple, str]]:
             )
 
 
+def _range_errors(value, parts) -> Iterator[tuple[tuple, str]]:
+    """Numbers of ``value`` past MAX_MAGNITUDE (a poisson ``seed`` is a label, not a quantity)."""
+    if isinstance(value, dict):
+        for k, v in value.items():
+            if k != "seed":
+                yield from _range_errors(v, parts + (k,))
+    elif isinstance(value, list):
+        for i, v in enumerate(value):
+            yield from _range_errors(v, parts + (i,))
+    elif _is_number(value) and abs(value) > MAX_MAGNITUDE:
+        yield parts, f"{show(value)} is out of range (at most {MAX_MAGNITUDE:g} in magnitude)"
+
+
+def _small_sigma_errors(sigma, parts) -> Iterator[tuple[tuple, str]]:
+    """Values of a sigma (a number or a profile's numbers) below MIN_LENGTH."""
+    if isinstance(sigma, dict):
+        for k, v in sigma.items():
+            yield from _small_sigma_errors(v, parts + (k,))
+    elif isinstance(sigma, list):
+        for i, v in enumerate(sigma):
+            yield from _small_sigma_errors(v, parts + (i,))
+    elif _is_number(sigma) and sigma < MIN_LENGTH:
+        yield parts, f"sigma {show(sigma)} is less than the smallest size {MIN_LENGTH:g}"
+
+
 def _element_errors(e, parts, d) -> Iterator[tuple[tuple, str]]:
     kind = e["type"]
+    yield from _small_sigma_errors(e["sigma"], parts + ("sigma",))
     if kind == "helix" and d != 3:
         yield parts + ("type",), f'"helix" needs a 3D scene; this scene has dim {d}'
         return
@@ -428,6 +490,13 @@ def _semantic_errors(doc, clean=None) -> Iterator[tuple[tuple, str]]:
     stood-in particle's lengths are known to be right, only its ids are checked.
     """
     d = doc["dim"]
+    for key, value in doc.items():
+        if key == "particles":  # a stand-in's particle was found in range
+            for i, p in enumerate(value):
+                if clean is None or clean[i] is not _CLEAN_STAND_IN:
+                    yield from _range_errors(p, (key, i))
+        elif key != "meta":
+            yield from _range_errors(value, (key,))
     yield from _box_errors(doc["bounds"], ("bounds",), d)
     first_element: dict[str, int] = {}
     for k, e in enumerate(doc["elements"]):
@@ -498,7 +567,34 @@ def _clean_particles_stood_in(doc):
 
 
 def first_problem(doc) -> SceneError | None:
-    """The first problem of a current-version document: non-finite numbers, schema, semantics."""
+    """The first problem of a current-version document: depth, non-finite, schema, semantics."""
+    too_deep = depth_error(doc)
+    if too_deep is not None:
+        return too_deep
+def depth_error(doc) -> SceneError | None:
+    """The first container nested deeper than MAX_DEPTH, as a SceneError; a walk without recursion.
+
+    "First" in document order.
+    """
+    if not isinstance(doc, (dict, list)):
+        return None
+    path: list = []
+    stack = [iter(doc.items() if isinstance(doc, dict) else enumerate(doc))]
+    while stack:
+        for key, child in stack[-1]:
+            if isinstance(child, (dict, list)):
+                path.append(key)
+                if len(stack) == MAX_DEPTH:
+                    return SceneError(json_pointer(path), f"nested deeper than {MAX_DEPTH} levels")
+                stack.append(iter(child.items() if isinstance(child, dict) else enumerate(child)))
+                break
+        else:
+            stack.pop()
+            if path:
+                path.pop()
+    return None
+
+
     # Clean particles hold no non-finite number and no schema error: those two stages
     # check stand-ins for them (errors are still ordered by ``doc``).
     rest = _clean_particles_stood_in(doc)

@@ -4,11 +4,13 @@ A scene document is JSON following ``shared/schema/scene.schema.json`` (JSON Sch
 2020-12).  Validation runs in a fixed order and raises a :class:`SceneError` for the
 first problem found, located by a JSON pointer:
 
-1. ``schemaVersion`` (missing, not an integer, newer than supported, not migrated);
+1. ``schemaVersion`` (missing, not an integer, newer than supported, not migrated), then
+   nesting deeper than ``MAX_DEPTH`` (64) levels;
 2. non-finite numbers (Python's ``json`` accepts ``NaN`` and ``Infinity``);
 3. the JSON Schema;
 4. semantic checks the schema cannot express: lengths equal to ``dim``, ``dim x dim``
-   matrices, bounds ``min < max`` per axis, unique element and particle ids,
+   matrices, numbers within ``MAX_MAGNITUDE`` (1e12; ``meta`` is free), sigma at least
+   ``MIN_LENGTH``, bounds ``min < max`` per axis and wide enough, unique element and particle ids,
    particles referring to existing elements, helix only in 3D, circle normals only in
    3D, non-zero normals and axes, template names of the scene's dimension, closed
    curves with at least 3 control points.
@@ -40,8 +42,10 @@ import numpy as np
 from jetsolve.errors import SceneError
 from jetsolve.scene.checks import (
     ELEMENT_TYPES,
+    MAX_DEPTH,
     SCHEMA_PATH,
     TEMPLATE_NAMES,
+    depth_error,
     first_problem,
     load_schema,
     show,
@@ -371,6 +375,9 @@ def migrate(doc: dict) -> dict:
     if v == SCHEMA_VERSION:
         return doc
     out = copy.deepcopy(doc)
+    too_deep = depth_error(doc)  # before the copy, which recurses once per level
+    if too_deep is not None:
+        raise too_deep
     while v < SCHEMA_VERSION:
         out = MIGRATIONS[v](out)
         v += 1
@@ -424,7 +431,8 @@ def read_scene_file(path: str | PathLike) -> dict:
     ------
     SceneError
         With path ``""`` and a message naming the file, when it cannot be read, is
-        not UTF-8, is not JSON (with line and column), or is not a JSON object.
+        not UTF-8, is not JSON (with line and column), or is not a JSON object; at the
+        path of the first container nested deeper than ``MAX_DEPTH`` levels.
     """
     file = Path(path)
     try:
@@ -443,11 +451,16 @@ def read_scene_file(path: str | PathLike) -> dict:
             f"scene file {file} is not valid JSON: {exc.msg} at line {exc.lineno}, column {exc.colno}",
         ) from exc
     except RecursionError as exc:
-        raise SceneError("", f"scene file {file} is nested too deeply") from exc
+        raise SceneError(
+            "", f"scene file {file} is nested too deeply (at most {MAX_DEPTH} levels)"
+        ) from exc
     if not isinstance(doc, dict):
         raise SceneError("", f"scene file {file} must hold a JSON object, got {show(doc)}")
     return doc
 
+    too_deep = depth_error(doc)
+    if too_deep is not None:
+        raise too_deep
 
 # (ParticleSpec attribute, document key)
 _PARTICLE_FIELDS = (
