@@ -40,6 +40,7 @@ def box_problem(lo: Sequence[float], hi: Sequence[float]) -> tuple[int, str] | N
         if not b - a >= least:
             return axis, (
                 f"max {b} is not at least {least:.3g} above min {a} on axis {axis} "
-                f"(a box spans at least {MIN_RELATIVE_EXTENT:g} of its largest coordinate)"
+                f"(a box spans at least {MIN_EXTENT:g} and {MIN_RELATIVE_EXTENT:g} of its "
+                "largest coordinate)"
             )
     return None

@@ -13,6 +13,7 @@ from fastapi import APIRouter, Query, Request, Response, status
 from fastapi.concurrency import run_in_threadpool
 
 from app.core.dependencies import FieldCacheDep
+from app.core.number_limits import INT64_MAX
 from app.models.errors import ErrorPublic
 from app.models.fields import FieldFormat, FieldPublic, SlicePublic
 from app.services import fields
@@ -37,7 +38,9 @@ async def create_field(
     axis: Literal["x", "y", "z"] | None = Query(
         default=None, description="slice axis of the preview (3D; default z)"
     ),
-    index: int | None = Query(default=None, ge=0, description="slice index (default the middle)"),
+    index: int | None = Query(
+        default=None, ge=0, le=INT64_MAX, description="slice index (default the middle)"
+    ),
 ) -> FieldPublic:
     body = await request.body()
     return await run_in_threadpool(fields.import_field, cache, body, format, name, axis, index)
@@ -53,7 +56,7 @@ async def get_slice(
     field_id: str,
     cache: FieldCacheDep,
     axis: Literal["x", "y", "z"] | None = None,
-    index: int | None = Query(default=None, ge=0),
+    index: int | None = Query(default=None, ge=0, le=INT64_MAX),
 ) -> SlicePublic:
     return await run_in_threadpool(fields.slice_of, cache, field_id, axis, index)
 

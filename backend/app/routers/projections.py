@@ -14,6 +14,7 @@ from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import JSONResponse
 
 from app.core.dependencies import FieldCacheDep, JobManagerDep
+from app.core.number_limits import MAX_COORDINATE
 from app.core.responses import job_accepted
 from app.models.errors import ErrorPublic
 from app.models.exports import JobPublic
@@ -49,12 +50,18 @@ async def create_projection(
     ),
     layout: Literal["grid", "poisson", "adaptive"] = "grid",
     particles: int | None = Query(default=None, ge=1, le=200_000),
-    spacing: float | None = Query(default=None, gt=0),
-    sigma: float | None = Query(default=None, gt=0, description="kernel size; omit for automatic"),
+    spacing: float | None = Query(default=None, gt=0, le=MAX_COORDINATE, allow_inf_nan=False),
+    sigma: float | None = Query(
+        default=None,
+        gt=0,
+        le=MAX_COORDINATE,
+        allow_inf_nan=False,
+        description="kernel size; omit for automatic",
+    ),
     order: int = Query(
         default=0, ge=0, le=1, description="0: 0-jets (momentum), 1: 1-jets (momentum and mu)"
     ),
-    ridge: float = Query(default=1e-8, ge=0),
+    ridge: float = Query(default=1e-8, ge=0, le=MAX_COORDINATE, allow_inf_nan=False),
     method: Literal["auto", "sparse", "matrix-free"] = Query(
         default="auto",
         description="least-squares solver: sparse design matrix, matrix-free CGLS, or by size",

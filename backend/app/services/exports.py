@@ -17,6 +17,7 @@ import numpy as np
 
 from app.core.errors import Invalid, Unavailable
 from app.core.limits import check_particle_count
+from app.core.number_limits import box_problem
 from app.core.settings import Settings
 from app.jobs import ExpectedJobError, JobContext, JobManager, JobResult, JobSnapshot
 from app.models.exports import (
@@ -147,6 +148,10 @@ def _grid(body: ExportCreate, solution: SceneSolution) -> GridSpec:
         lo, hi = body.bounds.min, body.bounds.max
         if len(lo) != d or len(hi) != d:
             raise Invalid(f"a {d}D scene needs bounds with {d} entries each", path="/bounds")
+        narrow = box_problem(lo, hi)
+        if narrow is not None:
+            axis, why = narrow
+            raise Invalid(why, path=f"/bounds/max/{axis}")
     try:
         return GridSpec(resolution, lo, hi)
     except ValueError as exc:
