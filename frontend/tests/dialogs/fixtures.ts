@@ -55,6 +55,8 @@ export interface Call {
   method: string;
   url: string;
   body: unknown;
+  /** The Authorization header sent, or null. */
+  authorization: string | null;
 }
 
 type Handler = (call: Call) => Response | Promise<Response>;
@@ -65,7 +67,8 @@ export function fakeServer(routes: Record<string, Handler>) {
   const fetch = async (input: string, init: RequestInit = {}): Promise<Response> => {
     const method = (init.method ?? 'GET').toUpperCase();
     const body = typeof init.body === 'string' ? JSON.parse(init.body) : null;
-    const call = { method, url: input, body };
+    const authorization = new Headers(init.headers).get('Authorization');
+    const call = { method, url: input, body, authorization };
     calls.push(call);
     const path = input.replace(/^https?:\/\/[^/]+/, '').split('?')[0];
     const handler = routes[`${method} ${path}`];

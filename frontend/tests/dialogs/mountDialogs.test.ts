@@ -1,10 +1,12 @@
 // @vitest-environment jsdom
 import { afterEach, describe, expect, it, vi } from 'vitest';
+import { EditTokens } from '../../src/api/presetsTokens';
 import { encodeScenePayload, MESSAGES } from '../../src/dialogs/share/shareUrl';
 import { HOSTILE, json, scene3d, VECTOR_SCENE } from './fixtures';
 import { byText, dialog, dropFile, found, mount } from './harness';
 
 const T = '2026-12-14T05:42:34Z';
+const TOKEN = 'Edit-token-of-the-owner_0123456789abcdefghij';
 const summary = (id: string, name: string, over: object = {}) => ({
   id,
   name,
@@ -16,6 +18,7 @@ const summary = (id: string, name: string, over: object = {}) => ({
   currentVersion: 2,
   shareUrl: `/p/${id}`,
   thumbnailUrl: null,
+  published: false,
   ...over,
 });
 const preset = (id: string, name: string, version: number, scene: object = VECTOR_SCENE) => ({
@@ -40,6 +43,7 @@ function expectNoInjection(): void {
 
 afterEach(() => {
   vi.restoreAllMocks();
+  localStorage.clear(); // the edit tokens the browser kept
 });
 
 describe('mountDialogs', () => {
@@ -195,7 +199,7 @@ describe('mountDialogs', () => {
   it(
     'saves with the form fields, then offers "save as new version" and the share ' + 'link',
     async () => {
-      const created = preset('newid', HOSTILE, 1);
+      const created = { ...preset('newid', HOSTILE, 1), editToken: TOKEN };
       const { root, server, ctx } = mount(
         {
           'POST /api/presets': () => json(201, created),
@@ -219,6 +223,7 @@ describe('mountDialogs', () => {
         tags: ['Wind', 'shot 12'],
         scene: VECTOR_SCENE,
         thumbnail: null,
+        published: false,
       });
       expect(ctx.captureThumbnail).toHaveBeenCalled();
       await vi.waitFor(() => expect(save.open).toBe(false));
@@ -229,6 +234,7 @@ describe('mountDialogs', () => {
       versionButton.click();
       await vi.waitFor(() => expect(server.calls).toHaveLength(2));
       expect(server.calls[1].url).toBe('/api/presets/newid/versions');
+      expect(server.calls[1].authorization).toBe(`Bearer ${TOKEN}`);
       byText<HTMLButtonElement>(root, 'nav button', 'Share').click();
       expect(
         root.querySelector<HTMLInputElement>('[data-testid="share-version-link"]')!.value,
@@ -241,9 +247,12 @@ describe('mountDialogs', () => {
     'lists presets with hostile text as text; renames, arms delete, lists and opens ' + 'versions',
     async () => {
       const item = summary('id1', HOSTILE);
+      new EditTokens().set('id1', TOKEN); // saved in this browser before
       const { root, server, ctx } = mount(
         {
-          'GET /api/presets': () => json(200, { items: [item], total: 1, limit: 100, offset: 0 }),
+          'GET /api/presets': () => json(200, { items: [], total: 0, limit: 100, offset: 0 }),
+          'POST /api/presets/owned': () =>
+            json(200, { items: [item], total: 1, limit: 100, offset: 0, unmatched: [] }),
           'PATCH /api/presets/id1': (call) => json(200, { ...item, ...(call.body as object) }),
           'DELETE /api/presets/id1': () => new Response(null, { status: 204 }),
           'GET /api/presets/id1/versions': () =>

@@ -1,15 +1,41 @@
 /**
- * The preset library: search by name and tag, sort by date or name; per preset open (latest or
- * any version), rename, duplicate, delete, and its versions. Every name and description is text.
+ * The preset library: search by name and tag, sort by date or name, in two lists: "Mine" (the
+ * presets whose edit tokens this browser holds, published or not) and the team library (presets
+ * their owners published). Per preset: open (latest or any version), its versions, duplicate
+ * into a preset of this browser; for its own presets also rename, publish or unpublish, delete.
+ * Every name and description is text.
  */
 import type { CurrentPreset } from '../currentPreset';
 import { append, button, h, labelled, replaceChildren } from '../../view/dom';
 import { closeDialog, dialogShell, openDialog } from '../shell';
 import type { MessageLine } from '../messageLine';
-import type { PresetSearch, PresetsClient, PresetSummary } from '../../api/presetsClient';
+import type {
+  PresetPage,
+  PresetSearch,
+  PresetsClient,
+  PresetSummary,
+} from '../../api/presetsClient';
 import type { SceneLoader } from '../sceneLoader';
 
-type Client = Pick<PresetsClient, 'list' | 'get' | 'update' | 'remove' | 'duplicate' | 'versions'>;
+type Client = Pick<
+  PresetsClient,
+  | 'list'
+  | 'owned'
+  | 'canEdit'
+  | 'get'
+  | 'update'
+  | 'setPublished'
+  | 'remove'
+  | 'duplicate'
+  | 'versions'
+>;
+
+/** "3 presets", "Showing 100 of 140 presets", or `none` when the page is empty. */
+function countText(page: PresetPage, shown: number, none: string, where: string): string {
+  if (page.total === 0) return none;
+  if (page.total > shown) return `Showing ${shown} of ${page.total} presets ${where}`;
+  return `${page.total} preset${page.total === 1 ? '' : 's'} ${where}`;
+}
 
 /** A short date and time for lists ("2026-12-14 05:42"), from an ISO string. */
 export function shortDate(iso: string): string {
@@ -37,6 +63,8 @@ export class PresetsDialog {
   private readonly query: HTMLInputElement;
   private readonly tag: HTMLInputElement;
   private readonly sort: HTMLSelectElement;
+  private readonly mine: HTMLUListElement;
+  private readonly mineTotal: HTMLElement;
   private readonly list: HTMLUListElement;
   private readonly total: HTMLElement;
   private revision = 0;
@@ -71,7 +99,17 @@ export class PresetsDialog {
     for (const input of [this.query, this.tag])
       input.addEventListener('input', () => void this.refresh());
     this.sort.addEventListener('change', () => void this.refresh());
-    this.list = h(doc, 'ul', { class: 'jf-presets', 'aria-label': 'Saved presets' });
+    this.mine = h(doc, 'ul', {
+      class: 'jf-presets',
+      'aria-label': 'My presets',
+      'data-testid': 'presets-mine',
+    });
+    this.mineTotal = h(doc, 'p', { class: 'jf-hint', 'data-testid': 'presets-mine-total' });
+    this.list = h(doc, 'ul', {
+      class: 'jf-presets',
+      'aria-label': 'Team library',
+      'data-testid': 'presets-team',
+    });
     this.total = h(doc, 'p', { class: 'jf-hint', 'data-testid': 'presets-total' });
     append(
       body,
@@ -83,6 +121,10 @@ export class PresetsDialog {
         labelled(doc, 'Tag', this.tag),
         labelled(doc, 'Sort', this.sort),
       ),
+      h(doc, 'h3', {}, 'Mine'),
+      this.mineTotal,
+      this.mine,
+      h(doc, 'h3', {}, 'Team library'),
       this.total,
       this.list,
     );
@@ -93,32 +135,47 @@ export class PresetsDialog {
     await this.refresh();
   }
 
-  /** Reload the list for the current filters; answers of superseded searches are dropped. */
+  /** Reload both lists for the current filters; answers of superseded searches are dropped. */
   async refresh(): Promise<void> {
     const revision = ++this.revision;
     const sort = SORTS[this.sort.value] ?? SORTS['updated-desc'];
+    const search: PresetSearch = {
+      q: this.query.value.trim() || undefined,
+      tag: this.tag.value.trim() || undefined,
+      sort: sort.sort,
+      order: sort.order,
+      limit: PAGE_SIZE,
+    };
     try {
-      const page = await this.client.list({
-        q: this.query.value.trim() || undefined,
-        tag: this.tag.value.trim() || undefined,
-        sort: sort.sort,
-        order: sort.order,
-        limit: PAGE_SIZE,
-      });
+      const [mine, team] = await Promise.all([
+        this.client.owned(search),
+        this.client.list(search),
+      ]);
       if (revision !== this.revision) return;
-      replaceChildren(this.list, ...page.items.map((item) => this.row(item)));
-      this.total.textContent =
-        page.total === 0
-          ? 'No presets match.'
-          : page.total > page.items.length
-            ? `Showing ${page.items.length} of ${page.total} presets`
-            : `${page.total} preset${page.total === 1 ? '' : 's'}`;
+      replaceChildren(this.mine, ...mine.items.map((item) => this.row(item, true)));
+      this.mineTotal.textContent = countText(
+        mine,
+        mine.items.length,
+        'None of yours here: presets saved or duplicated in this browser, or opened from an ' +
+          'edit link, are listed here.',
+        'you can edit',
+      );
+      // the browser's own published presets are listed once, under Mine
+      const others = team.items.filter((item) => !this.client.canEdit(item.id));
+      replaceChildren(this.list, ...others.map((item) => this.row(item, false)));
+      this.total.textContent = countText(
+        team,
+        team.items.length,
+        'No presets match in the team library.',
+        'in the team library',
+      );
     } catch (error) {
       if (revision === this.revision) this.messages.error('Cannot list presets', error);
     }
   }
 
-  private row(item: PresetSummary): HTMLLIElement {
+  /** One preset; `editable`: this browser holds its token (rename, publish, delete). */
+  private row(item: PresetSummary, editable: boolean): HTMLLIElement {
     const doc = this.doc;
     const versions = h(doc, 'ol', {
       class: 'jf-versions',
@@ -149,6 +206,7 @@ export class PresetsDialog {
             `changed ${shortDate(item.updatedAt)}`,
             item.author ? `by ${item.author}` : '',
             item.tags.length > 0 ? `tags: ${item.tags.join(', ')}` : '',
+            editable ? (item.published ? 'in the team library' : 'only you') : '',
           ]
             .filter(Boolean)
             .join(' · '),
@@ -160,9 +218,12 @@ export class PresetsDialog {
         { class: 'jf-actions' },
         button(doc, 'Open', () => void this.openVersion(item, null)),
         button(doc, 'Versions', () => void this.toggleVersions(item, versions)),
-        button(doc, 'Rename', () => this.showRename(item, editor)),
+        editable ? button(doc, 'Rename', () => this.showRename(item, editor)) : null,
         button(doc, 'Duplicate', () => void this.duplicate(item)),
-        deleteButton,
+        editable
+          ? button(doc, item.published ? 'Unpublish' : 'Publish', () => void this.publish(item))
+          : null,
+        editable ? deleteButton : null,
       ),
       editor,
       versions,
@@ -249,6 +310,20 @@ export class PresetsDialog {
       await this.refresh();
     } catch (error) {
       this.messages.error('Duplicate failed', error);
+    }
+  }
+
+  private async publish(item: PresetSummary): Promise<void> {
+    try {
+      const updated = await this.client.setPublished(item.id, !item.published);
+      this.messages.show(
+        updated.published
+          ? `Published "${updated.name}" to the team library`
+          : `Took "${updated.name}" out of the team library (its links still open it)`,
+      );
+      await this.refresh();
+    } catch (error) {
+      this.messages.error('Publishing failed', error);
     }
   }
 

@@ -1,9 +1,12 @@
 /**
  * Save the open scene to the library: a new preset (name, description, tags, author, thumbnail
- * from the canvas) or, when the scene came from a library preset, its next version.
+ * from the canvas, published to the team library or not) or, when the scene came from a library
+ * preset, its next version. A preset this browser holds no edit token for (opened from a share
+ * link) is never overwritten: "save as new version" then copies the version that was opened into
+ * a new preset of this browser and saves the scene as the copy's next version.
  */
 import type { DialogContext } from '../context';
-import { type CurrentPreset, presetRef } from '../currentPreset';
+import { type CurrentPreset, type PresetRef, presetRef } from '../currentPreset';
 import { append, button, h, labelled } from '../../view/dom';
 import { closeDialog, dialogShell, openDialog } from '../shell';
 import type { MessageLine } from '../messageLine';
@@ -27,6 +30,7 @@ export class SaveDialog {
   private readonly description: HTMLTextAreaElement;
   private readonly tags: HTMLInputElement;
   private readonly author: HTMLInputElement;
+  private readonly publish: HTMLInputElement;
   private readonly saveNew: HTMLButtonElement;
   private readonly saveVersion: HTMLButtonElement;
   private readonly versionNote: HTMLElement;
@@ -35,7 +39,7 @@ export class SaveDialog {
   constructor(
     private readonly doc: Document,
     private readonly ctx: DialogContext,
-    private readonly client: Pick<PresetsClient, 'create' | 'addVersion'>,
+    private readonly client: Pick<PresetsClient, 'create' | 'addVersion' | 'duplicate' | 'canEdit'>,
     private readonly current: CurrentPreset,
     private readonly messages: MessageLine,
   ) {
@@ -61,6 +65,7 @@ export class SaveDialog {
       maxlength: 120,
       autocomplete: 'name',
     });
+    this.publish = h(doc, 'input', { type: 'checkbox', name: 'published' });
     this.saveNew = button(doc, 'Save as new preset', () => void this.save('new'));
     this.saveVersion = button(doc, 'Save as new version', () => void this.save('version'));
     this.versionNote = h(doc, 'p', { class: 'jf-hint' });
@@ -70,6 +75,7 @@ export class SaveDialog {
       labelled(doc, 'Description', this.description),
       labelled(doc, 'Tags', this.tags),
       labelled(doc, 'Author', this.author),
+      labelled(doc, 'Publish to the team library (new presets)', this.publish),
       this.versionNote,
       h(doc, 'div', { class: 'jf-actions' }, this.saveVersion, this.saveNew),
     );
@@ -83,11 +89,18 @@ export class SaveDialog {
     this.tags.value = (ref?.tags ?? []).join(', ');
     if (ref) this.author.value = ref.author;
     this.saveVersion.disabled = ref === null;
-    this.versionNote.textContent = ref
-      ? `This scene is version ${ref.version} of "${ref.name}": "Save as new version" keeps ` +
-        `every ` +
-        `earlier version.`
-      : 'This scene is not in the library yet.';
+    const mine = ref !== null && this.client.canEdit(ref.id);
+    this.saveVersion.textContent =
+      ref === null || mine ? 'Save as new version' : 'Save as new version of a copy';
+    this.versionNote.textContent =
+      ref === null
+        ? 'This scene is not in the library yet.'
+        : mine
+          ? `This scene is version ${ref.version} of "${ref.name}": "Save as new version" keeps ` +
+            'every earlier version.'
+          : `This scene is version ${ref.version} of "${ref.name}", shared with you: this ` +
+            'browser cannot change it. "Save as new version of a copy" copies that version ' +
+            'into a new preset of yours and saves this scene as its next version.';
     openDialog(this.dialog);
     this.name.focus();
   }
@@ -111,7 +124,7 @@ export class SaveDialog {
       );
       const saved =
         mode === 'version' && ref !== null
-          ? await this.client.addVersion(ref.id, scene, thumbnail)
+          ? await this.client.addVersion(await this.writableId(ref, name), scene, thumbnail)
           : await this.client.create({
               name,
               description: this.description.value,
@@ -119,6 +132,7 @@ export class SaveDialog {
               tags: parseTags(this.tags.value),
               scene,
               thumbnail,
+              published: this.publish.checked,
             });
       this.current.set(presetRef(saved));
       this.ctx.setReadOnlyUntilEdited?.(null);
@@ -131,5 +145,20 @@ export class SaveDialog {
     } finally {
       this.busy = false;
     }
+  }
+
+  /**
+   * The preset a new version goes to: `ref` itself when this browser may change it, else a copy
+   * of the version that was opened (named from the form, or the server's "<name> (copy)").
+   */
+  private async writableId(ref: PresetRef, name: string): Promise<string> {
+    if (this.client.canEdit(ref.id)) return ref.id;
+    const author = this.author.value.trim();
+    const copy = await this.client.duplicate(ref.id, {
+      version: ref.version,
+      ...(name !== '' && name !== ref.name ? { name } : {}),
+      ...(author !== '' ? { author } : {}),
+    });
+    return copy.id;
   }
 }

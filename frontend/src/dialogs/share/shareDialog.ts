@@ -1,13 +1,18 @@
 /**
- * Share: the library link `/p/<id>` of the open preset (and of exactly this version), and the
- * offline "link with the scene in the URL" (shared/schema/share-url.md). Links are shown as text
- * in read-only inputs with Copy buttons.
+ * Share: the library link `/p/<id>` of the open preset (and of exactly this version), which only
+ * lets others view it and save a copy; when this browser holds the preset's edit token, its edit
+ * link (editLink.ts), which lets another browser change it; and the offline "link with the scene
+ * in the URL" (shared/schema/share-url.md). Links are shown as text in read-only inputs with Copy
+ * buttons. Built once per page, the dialog also takes the token of the edit link the page was
+ * opened with, before the start route loads the preset.
  */
 import type { DialogContext } from '../context';
 import type { CurrentPreset, PresetRef } from '../currentPreset';
 import { append, button, h, labelled, replaceChildren } from '../../view/dom';
 import { dialogShell, openDialog } from '../shell';
 import type { MessageLine } from '../messageLine';
+import { type EditTokens, pageTokens } from '../../api/presetsTokens';
+import { claimEditLink, editLink } from './editLink';
 import { absoluteUrl, sceneLink } from './shareUrl';
 
 export interface ClipboardLike {
@@ -27,7 +32,10 @@ export class ShareDialog {
     private readonly origin: string,
     private readonly clipboard: ClipboardLike | null,
     private readonly onSave: () => void,
+    private readonly tokens: EditTokens = pageTokens(),
   ) {
+    const view = doc.defaultView;
+    if (view !== null) claimEditLink(view.location, view.history, tokens);
     const { dialog, body } = dialogShell(doc, 'Share', 'share-dialog');
     this.dialog = dialog;
     this.library = h(doc, 'div', { class: 'jf-share-library' });
@@ -71,23 +79,45 @@ export class ShareDialog {
       );
       return;
     }
+    const token = this.tokens.get(ref.id);
     replaceChildren(
       this.library,
       h(doc, 'p', {}, `"${ref.name}", version ${ref.version}`),
       this.linkField(
-        'Share link (latest version)',
+        'Share link (latest version, view only)',
         absoluteUrl(this.origin, ref.shareUrl),
         'share-link',
       ),
       this.linkField(
-        `Link to version ${ref.version}`,
+        `Link to version ${ref.version} (view only)`,
         absoluteUrl(this.origin, ref.versionShareUrl),
         'share-version-link',
       ),
+      h(
+        doc,
+        'p',
+        { class: 'jf-hint' },
+        'Whoever opens a share link can view the preset and save a copy of their own, not change ' +
+          'it.',
+      ),
+      token === null
+        ? h(
+            doc,
+            'p',
+            { class: 'jf-hint', 'data-testid': 'edit-link-missing' },
+            'This browser cannot change this preset (it holds no edit token for it), so it has ' +
+              'no edit link to give.',
+          )
+        : this.linkField(
+            'Edit link: whoever opens it can rename, change and delete this preset',
+            editLink(this.origin, ref.shareUrl, token),
+            'edit-link',
+            'Copy edit link',
+          ),
     );
   }
 
-  private linkField(label: string, url: string, testId: string): HTMLElement {
+  private linkField(label: string, url: string, testId: string, copyLabel = 'Copy'): HTMLElement {
     const doc = this.doc;
     const input = h(doc, 'input', {
       type: 'text',
@@ -102,7 +132,7 @@ export class ShareDialog {
       'div',
       { class: 'jf-link' },
       labelled(doc, label, input),
-      button(doc, 'Copy', () => void this.copy(url, input)),
+      button(doc, copyLabel, () => void this.copy(url, input)),
     );
   }
 

@@ -18,6 +18,11 @@ export interface LocationLike {
 
 const SHARE_PATH = /^\/p\/([A-Za-z0-9_-]{1,40})(?:\/v\/(\d+))?\/?$/;
 
+/** The preset id of a share path (`/p/<id>`, `/p/<id>/v/<n>`), or null for any other path. */
+export function sharedPresetId(pathname: string): string | null {
+  return SHARE_PATH.exec(pathname)?.[1] ?? null;
+}
+
 function positiveInt(text: string | null | undefined): number | null {
   if (text === null || text === undefined || !/^\d+$/.test(text)) return null;
   const n = Number(text);
