@@ -71,7 +71,8 @@ class ProgressBar:
         elapsed = time.monotonic() - self.start
         eta = elapsed / fraction - elapsed if fraction > 0 else 0.0
         self.stream.write(
-            f"\r{self.label} [{'#' * filled}{'.' * (width - filled)}] {100 * fraction:5.1f}% ETA {eta:5.1f}s"
+            f"\r{self.label} [{'#' * filled}{'.' * (width - filled)}] {100 * fraction:5.1f}% ETA "
+            f"{eta:5.1f}s"
         )
         if fraction >= 1.0:
             self.stream.write("\n")
@@ -144,7 +145,8 @@ def _grid_from_args(args, scene) -> GridSpec:
         lo, hi = scene.bounds_min, scene.bounds_max
     elif len(args.bounds) != 2 * d:
         raise CliError(
-            f"--bounds needs {2 * d} numbers (min then max) for a {d}D scene, got {len(args.bounds)}"
+            f"--bounds needs {2 * d} numbers (min then max) for a {d}D scene, got "
+            f"{len(args.bounds)}"
         )
     else:
         lo, hi = args.bounds[:d], args.bounds[d:]
@@ -169,19 +171,22 @@ def _print_export(report, stream=None) -> None:
     stream = stream or sys.stdout
     res = "x".join(map(str, report.resolution))
     print(
-        f"wrote {report.path} ({report.format}, {res}, preset {report.preset}, {report.bytes} bytes)",
+        f"wrote {report.path} ({report.format}, {res}, preset {report.preset}, {report.bytes} "
+        "bytes)",
         file=stream,
     )
     if report.normalized:
         print(
-            f"normalised: velocities scaled by {report.normalization_scale:.6g} (max |u| was {report.max_speed:.6g})",
+            f"normalised: velocities scaled by {report.normalization_scale:.6g} (max |u| was "
+            f"{report.max_speed:.6g})",
             file=stream,
         )
     analytic = (
         "n/a" if report.analytic_max_abs_div is None else f"{report.analytic_max_abs_div:.2e}"
     )
     print(
-        f"max |div u|: {report.fd_max_abs_div:.3e} by finite differences on the grid (mean {report.fd_mean_abs_div:.3e}), "
+        f"max |div u|: {report.fd_max_abs_div:.3e} by finite differences on the grid (mean "
+        f"{report.fd_mean_abs_div:.3e}), "
         f"{analytic} analytic at {report.analytic_probe_points} grid points",
         file=stream,
     )
@@ -270,11 +275,13 @@ def cmd_info(args) -> None:
         print(json.dumps(info, indent=2))
         return
     print(
-        f"{scene.dim}D scene, kernel a = {scene.kernel_a}, bounds {info['bounds']['min']} .. {info['bounds']['max']}"
+        f"{scene.dim}D scene, kernel a = {scene.kernel_a}, bounds {info['bounds']['min']} .. "
+        f"{info['bounds']['max']}"
     )
     _print_report(solution)
     print(
-        f"elements: {info['elements']}; on a {info['probe']} probe grid: max |div u| = {info['max_abs_div']:.2e}, max |u| = {info['max_speed']:.3g}"
+        f"elements: {info['elements']}; on a {info['probe']} probe grid: max |div u| = "
+        f"{info['max_abs_div']:.2e}, max |u| = {info['max_speed']:.3g}"
     )
 
 
@@ -323,14 +330,17 @@ def cmd_project(args) -> None:
         )
     r = result.report
     print(
-        f"{r['particles']} particles (sigma {r['sigma']:.4g}, {r['layout']}): relative L2 error {r['relativeL2']:.3e}, "
-        f"compression {r['compressionRatio']:.1f}:1; downsampled baseline at equal storage {r['baseline']['relativeL2']:.3e}"
+        f"{r['particles']} particles (sigma {r['sigma']:.4g}, {r['layout']}): relative L2 error "
+        f"{r['relativeL2']:.3e}, "
+        f"compression {r['compressionRatio']:.1f}:1; downsampled baseline at equal storage "
+        f"{r['baseline']['relativeL2']:.3e}"
     )
     warm_note = ", from the warm start" if r.get("warmStart", {}).get("used") else ""
     print(f"solver: {r['method']}, {r['iterations']} iterations{warm_note}")
     print(
         f"divergence: input (finite differences) max {r['divergence']['inputFdMax']:.3g}; "
-        f"output analytic max {r['divergence']['outputAnalyticMax']:.1e}, finite differences max {r['divergence']['outputFdMax']:.3g}"
+        f"output analytic max {r['divergence']['outputAnalyticMax']:.1e}, finite differences max "
+        f"{r['divergence']['outputFdMax']:.3g}"
     )
 
 
@@ -465,7 +475,10 @@ def build_parser() -> argparse.ArgumentParser:
         "--method",
         choices=("auto", "sparse", "matrix-free"),
         default="auto",
-        help="least-squares solver: sparse design matrix, matrix-free CGLS (numba), or auto by size (default)",
+        help=(
+            "least-squares solver: sparse design matrix, matrix-free CGLS (numba), "
+            "or auto by size (default)"
+        ),
     )
     p.add_argument(
         "--max-iterations", type=int, help="iteration limit of the matrix-free solver (default 500)"

@@ -196,14 +196,16 @@ def export_velocity(
     )
     if spec.max_size is not None and max(host.resolution) > spec.max_size and spec.name != "fga":
         raise ValueError(
-            f"{spec.label} allows at most {spec.max_size} samples per axis, got {list(host.resolution)}"
+            f"{spec.label} allows at most {spec.max_size} samples per axis, got "
+            f"{list(host.resolution)}"
         )
     if spec.name == "fga":
         warnings.extend(fga_warnings(host.velocity))
     if spec.name == "vf":
         notes.append("VFX Graph: set the vector field block's encoding to 'Signed' for float data")
         notes.append(
-            f"VF stores no bounds: give the Unity component the box {host.bounds_min.tolist()} .. {host.bounds_max.tolist()}"
+            f"VF stores no bounds: give the Unity component the box {host.bounds_min.tolist()} .. "
+            f"{host.bounds_max.tolist()}"
         )
     if preset.scale != 1.0:
         notes.append(f"bounds scaled by {preset.scale:g} ({preset.units}); velocities unchanged")

@@ -1,4 +1,4 @@
-"""Shape checks of particle arrays shared by the public constructors (messages name the parameter)."""
+"""Shape checks of particle arrays shared by the public constructors (messages name the array)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,10 @@ __all__ = ["particle_arrays"]
 
 
 def particle_arrays(positions, momenta, mu):
-    """Coerce positions (n, d), momenta (n, d) and mu (n, d, d) or None; ValueError on bad shapes."""
+    """Positions (n, d), momenta (n, d) and mu (n, d, d) or None as float arrays.
+
+    Raises ValueError naming the array whose shape is wrong.
+    """
     q = np.asarray(positions, dtype=float)
     if q.ndim != 2 or q.shape[1] not in (2, 3):
         raise ValueError(f"positions must have shape (n, 2) or (n, 3), got {q.shape}")

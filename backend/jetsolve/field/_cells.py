@@ -95,7 +95,7 @@ def bin_particles(positions, momenta, mu, s, ac, radius) -> ParticleBins:
     mu : array_like, shape (n, d, d), or None for 0-jets
     s, ac : array_like, shape (n,)
         Kernel coefficients ``1 / sigma^2`` and ``a * 2 s / (d - 1)``
-        (``kernels.kernel_coefficients``).
+        (``kernel.gaussian.kernel_coefficients``).
     radius : array_like, shape (n,)
         Cutoff radius per particle (> 0; inf keeps every pair).
 

@@ -7,7 +7,7 @@ x = point - q, phi = exp(-s |x|^2), s = 1/sigma^2, c = 2 s / (d - 1)::
 
     u_i(x) = K_ij(x) p_j - mu[j][k] d_k K_ij(x)
 
-Contracting the closed-form derivatives of ``kernels.py`` with p and mu gives
+Contracting the closed-form derivatives of ``kernel.gaussian`` with p and mu gives
 O(d^2) work per pair instead of O(d^4).  With A v = v + a c (x (x.v) - |x|^2 v),
 w = mu x, v = mu^T x and t = trace(mu)::
 
@@ -55,8 +55,8 @@ __all__ = [
 PAIR_BLOCK = 1 << 17
 # Below this many point-particle pairs a dense evaluation beats the tree search.
 DENSE_PAIR_LIMIT = 1 << 21
-# From this many point-particle pairs on, backend="auto" uses the numba kernels
-# (measured: 400 points x 64 2D particles, 0.2 ms against 2.6 ms in numpy).
+# From this many point-particle pairs on, backend="auto" uses the numba kernels: below it
+# numpy's few vectorised calls cost about as much as the compiled call.
 FAST_PAIR_LIMIT = 1 << 12
 #: Accepted values of ``JetField(backend=...)``.
 BACKENDS = ("auto", "numpy", "numba")

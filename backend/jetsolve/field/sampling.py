@@ -35,13 +35,15 @@ class GridSpec:
         hi = np.asarray(bounds_max, dtype=float)
         if len(res) not in (2, 3) or lo.shape != (len(res),) or hi.shape != (len(res),):
             raise ValueError(
-                f"resolution and bounds must all have 2 or 3 entries, got {len(res)}, {lo.shape}, {hi.shape}"
+                f"resolution and bounds must all have 2 or 3 entries, got {len(res)}, {lo.shape}, "
+                f"{hi.shape}"
             )
         if any(r < 1 for r in res):
             raise ValueError(f"resolution must be >= 1 on every axis, got {list(res)}")
         if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)) and np.all(hi > lo)):
             raise ValueError(
-                f"bounds must be finite with max > min on every axis, got min {lo.tolist()} max {hi.tolist()}"
+                f"bounds must be finite with max > min on every axis, got min {lo.tolist()} max "
+                f"{hi.tolist()}"
             )
         object.__setattr__(self, "resolution", res)
         object.__setattr__(self, "bounds_min", lo)

@@ -1,21 +1,21 @@
 """Compiled (numba) per-particle sums over a tensor grid of samples, for the matrix-free fit.
 
 The forward product of the fit (the particles' velocity at the samples) is
-``fastsum.grid_velocity``.  This module has the other two sums ``fit_grid.py``
+``field._pair_sums.grid_velocity``.  This module has the other two sums ``grid_fit``
 needs, both parallel over particles (each writes only its own row, so no
 reduction across threads) and both over the box of grid samples within the
 particle's cutoff radius, with the Gaussian factored into per-axis
 exponentials like ``grid_velocity``:
 
 ``adjoint``: A^T r.  With x = x_s - q_b, phi = exp(-s_b |x|^2), e = 1 - a c |x|^2
-(s, a c of particle b, ``kernels.kernel_coefficients``) and the symmetric
+(s, a c of particle b, ``kernel.gaussian.kernel_coefficients``) and the symmetric
 K_ij = phi (e delta_ij + a c x_i x_j)::
 
     P_b[j]    = sum_s K_ij r_s,i                                  (momentum columns)
     G_b[j][k] = -sum_s r_s,i d_k K_ij
               = sum_s phi [ (2 s V_j + 2 a c r_j) x_k - a c x_j r_k - a c (x.r) delta_jk ]
 
-with V = e r + a c (x.r) x.  The mu columns of A are -E_f : dK (``fit.design_matrix``),
+with V = e r + a c (x.r) x.  The mu columns of A are -E_f : dK (``least_squares.design_matrix``),
 so their entries of A^T r are <E_f, G_b>, taken by the caller.  The kernel width is the
 particle's own sigma: with per-particle sigma A^T r is not the field of some particles at
 the samples, hence a kernel of its own rather than ``grid_velocity`` run backwards.
@@ -25,9 +25,9 @@ diagonal (B_s the d x D block of particle b at sample s: K, then -E_f : dK), on 
 ``stride``-th sample along each axis (the caller rescales by stride^d); they make the
 block-Jacobi preconditioner and the ridge scale.
 
-Truncation is the rule of ``fastsum`` and ``fit.design_matrix``: a pair counts when
-|x|^2 <= radius_b^2.  Two-dimensional data are run as 3D with one z sample at z = 0
-(every 2D term is the 3D term with x_z = r_z = 0; only a c depends on d).
+Truncation is the rule of ``field._pair_sums`` and ``least_squares.design_matrix``: a pair
+counts when |x|^2 <= radius_b^2.  Two-dimensional data are run as 3D with one z sample at
+z = 0 (every 2D term is the 3D term with x_z = r_z = 0; only a c depends on d).
 """
 
 from __future__ import annotations

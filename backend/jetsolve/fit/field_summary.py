@@ -227,11 +227,15 @@ class FieldSlice:
 
 
 def check_slice(data: GridField, axis: int | None, index: int | None) -> tuple[int, int]:
-    """(axis, index) with the defaults filled (z, the middle) and checked; ValueError naming the bad one."""
+    """(axis, index) with the defaults filled (z, the middle) and checked.
+
+    Raises ValueError naming the bad one.
+    """
     if data.dim == 2:
         if axis not in (None, 2):
             raise ValueError(
-                f"axis: a 2D field has only the z slice (its own plane), got {AXES[axis] if axis in (0, 1) else axis}"
+                "axis: a 2D field has only the z slice (its own plane), got "
+                f"{AXES[axis] if axis in (0, 1) else axis}"
             )
         if index not in (None, 0):
             raise ValueError(f"index: a 2D field has one slice (index 0), got {index}")
@@ -331,7 +335,8 @@ def _preview_lines(
     velocity = (
         interpolated_velocity(data) if data.dim == 2 else in_plane_velocity(data, axis, coordinate)
     )
-    # about one box width per direction in at most LINE_STEPS steps: enough to show the flow, cheap on big grids
+    # about one box width per direction in at most LINE_STEPS steps: enough to show the flow, cheap
+    # on big grids
     length = float(np.max(hi2 - lo2))
     step = max(0.75 * float(np.min(g.spacing)), length / LINE_STEPS)
     params = TraceParams(

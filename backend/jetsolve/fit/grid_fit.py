@@ -66,9 +66,8 @@ __all__ = [
 #: Kernel truncation of the matrix-free fit when none is given: cutoff 4.16 sigma instead of
 #: FIT_TOL's 4.98 (0.58x the pairs per iteration).  The fitted field is evaluated untruncated
 #: afterwards; the difference is bounded by tol * (sum of particle masses within reach)
-#: (``truncation.py``), far below the error of a compressing fit (measured on a 32^3 plume at
-#: 10:1: relative L2 error 0.2108 at tol 1e-7 and 1e-4 alike; on the 64^3 plume at 10:1, block
-#: Jacobi, 63 iterations both: 0.2066 at 1e-5, 0.2074 at 1e-4, ~10 % less time).
+#: (``kernel.truncation``), far below the error of a compressing fit (on the plume benchmark
+#: the relative L2 error is the same at tol 1e-7 and 1e-4).
 MATRIX_FREE_TOL = 1e-4
 #: Default stopping tolerance of CGLS (relative normal-equation residual).
 RTOL = 1e-5
@@ -141,7 +140,8 @@ def cgls(
         lattice = LatticePreconditioner.build(design, None if w is None else w[..., 0], shift)
         if lattice is None and preconditioner == "lattice":
             raise ValueError(
-                "the lattice preconditioner needs particles on a full regular lattice with one sigma and order"
+                "the lattice preconditioner needs particles on a full regular lattice with one "
+                "sigma and order"
             )
 
     def apply_m(s_vec):
@@ -264,7 +264,7 @@ def fit_grid(
     weights : array_like of 0/1, shape resolution or (M,), optional
         Samples with weight 0 are left out (held-out samples of the sigma choice).
     method : {"auto", "sparse", "matrix-free"}
-        "sparse" builds the design matrix (``fit.fit_least_squares``); "matrix-free" runs
+        "sparse" builds the design matrix (``least_squares.fit_least_squares``); "matrix-free" runs
         CGLS with compiled products (module Notes); "auto" takes the sparse direct path
         while the matrix would stay below ``SPARSE_AUTO_NONZEROS`` entries and there is no
         warm start, the matrix-free one otherwise.
@@ -288,7 +288,8 @@ def fit_grid(
     v = np.asarray(velocity, float).reshape(-1, d)
     if v.shape[0] != int(np.prod(grid.resolution)):
         raise ValueError(
-            f"velocity must hold {int(np.prod(grid.resolution))} samples of dimension {d}, got {np.shape(velocity)}"
+            f"velocity must hold {int(np.prod(grid.resolution))} samples of dimension {d}, got "
+            f"{np.shape(velocity)}"
         )
     q = np.asarray(positions, float)
     if q.ndim != 2 or q.shape[1] != d or q.shape[0] == 0:

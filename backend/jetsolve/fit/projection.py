@@ -71,7 +71,8 @@ def layout_positions(data: GridField, options: ProjectionOptions, spacing: float
     """Particle positions for the grid and Poisson layouts (adaptive starts from a grid)."""
     g = data.grid
     if options.layout == "poisson":
-        # Bridson packs about 0.7 / r^d points per unit volume in 2D/3D; r ~ 0.85 spacing gives ~ the count.
+        # Bridson packs about 0.7 / r^d points per unit volume in 2D/3D; r ~ 0.85 spacing gives ~
+        # the count.
         return poisson_disk(g.bounds_min, g.bounds_max, 0.85 * spacing, seed=options.seed)
     return grid_points(g.bounds_min, g.bounds_max, spacing=spacing)
 
@@ -147,7 +148,7 @@ def collocate(
 
 
 def warm_start_field(previous, dim: int) -> JetField:
-    """The particles of a previous fit: a JetField, FitResult, ProjectionResult or scene document."""
+    """The particles of a previous fit (a JetField, FitResult, ProjectionResult or scene)."""
     if isinstance(previous, ProjectionResult):
         previous = previous.fit
     if isinstance(previous, FitResult):
@@ -165,7 +166,8 @@ def warm_start_field(previous, dim: int) -> JetField:
         previous = free_field(scene)
     if not isinstance(previous, JetField):
         raise ValueError(
-            f"warm start must be a fitted scene, a JetField or a projection result, got {type(previous).__name__}"
+            "warm start must be a fitted scene, a JetField or a projection result, got "
+            f"{type(previous).__name__}"
         )
     if previous.dim != dim:
         raise ValueError(f"warm start is {previous.dim}D but the field is {dim}D")
@@ -176,10 +178,14 @@ def warm_start_field(previous, dim: int) -> JetField:
 
 def _check_warm_layout(warm: JetField, positions, sigma, options: ProjectionOptions) -> None:
     """A warm start is an initial guess for the same unknowns: same particles, order and sigma."""
-    hint = "fit with the layout, spacing/particles, order and sigma of the previous fit (or drop the warm start)"
+    hint = (
+        "fit with the layout, spacing/particles, order and sigma of the previous fit "
+        "(or drop the warm start)"
+    )
     if warm.n != positions.shape[0]:
         raise ValueError(
-            f"warm start has {warm.n} particles but the {options.layout} layout has {positions.shape[0]}: {hint}"
+            f"warm start has {warm.n} particles but the {options.layout} layout has "
+            f"{positions.shape[0]}: {hint}"
         )
     scale = float(np.abs(positions).max()) + 1.0
     moved = float(np.abs(warm.positions - positions).max())
@@ -192,7 +198,8 @@ def _check_warm_layout(warm: JetField, positions, sigma, options: ProjectionOpti
     sig = np.broadcast_to(np.asarray(sigma, float), (warm.n,))
     if not np.allclose(warm.sigma, sig, rtol=1e-6):
         raise ValueError(
-            f"warm start sigma {float(np.mean(warm.sigma)):.6g} differs from this fit's {float(np.mean(sig)):.6g}: {hint}"
+            f"warm start sigma {float(np.mean(warm.sigma)):.6g} differs from this fit's "
+            f"{float(np.mean(sig)):.6g}: {hint}"
         )
 
 
@@ -257,7 +264,8 @@ def project(
         positions, _ = _adaptive_positions(
             data, positions, base_spacing, sigma / base_spacing, target, options, should_stop
         )
-        # The denser layout wants its own sigma: re-choose the ratio to the local spacing on held-out samples.
+        # The denser layout wants its own sigma: re-choose the ratio to the local spacing on
+        # held-out samples.
         sigma = best_local_sigma(data, positions, base_spacing, options, should_stop)
     say(0.7)
     fit = fit_with_options(
@@ -304,7 +312,8 @@ def _finish(
     report = projection_report(
         data, fit, sigma, spacing, options, time.perf_counter() - started, recon=recon
     )
-    # a direct solve has no use for a starting point; the iterative ones ("CG" in the method) start from it
+    # a direct solve has no use for a starting point; the iterative ones ("CG" in the method) start
+    # from it
     report["warmStart"] = {
         "given": warm is not None,
         "used": warm is not None and "CG" in fit.method,

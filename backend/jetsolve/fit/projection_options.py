@@ -33,9 +33,9 @@ class ProjectionOptions:
     #: Stopping rule of the matrix-free final fit (relative normal-equation residual, iterations).
     rtol: float = 1e-5
     maxiter: int = 500
-    #: ... and stop once the misfit fell by less than this fraction over 5 iterations (0: off;
-    #: measured on the 64^3 plume at 10:1: rel. L2 0.2006 after 108 iterations at 2e-3, 0.2045
-    #: after 73 at 5e-3; a warm start continues a quick fit).
+    #: ... and stop once the misfit fell by less than this fraction over 5 iterations (0: off):
+    #: a smaller fraction buys a little accuracy for many more iterations, and a warm start
+    #: continues a quick fit.
     stall: float = 1e-2
 
     def __post_init__(self):
@@ -85,7 +85,10 @@ def fit_with_options(
     progress=None,
     should_stop=None,
 ) -> FitResult:
-    """One least-squares fit on (the weighted samples of) the data grid; ``fit_grid`` picks the method."""
+    """One least-squares fit on (the weighted samples of) the data grid.
+
+    ``grid_fit.fit_grid`` picks the method from ``options.method`` and the problem's size.
+    """
     return fit_grid(
         data.grid,
         data.velocity,

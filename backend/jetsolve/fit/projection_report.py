@@ -16,7 +16,7 @@ PERCENTILES = (50, 90, 99)
 
 
 def baseline_error(data: GridField, storage_floats: int) -> dict:
-    """Error of the grid downsampled to ~``storage_floats`` float32 values, then linearly upsampled."""
+    """Error of the grid downsampled to ~``storage_floats`` floats, then linearly upsampled."""
     res = np.array(data.grid.resolution, dtype=float)
     factor = (res.prod() * data.dim / max(storage_floats, 1)) ** (1.0 / data.dim)
     coarse = tuple(int(max(2, round(n / factor))) for n in res)

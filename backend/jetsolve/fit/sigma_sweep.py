@@ -174,7 +174,10 @@ def uses_matrix_free(data: GridField, positions, sigma, options: ProjectionOptio
 
 
 def local_sigma(positions, ratio: float, spacing: float) -> np.ndarray:
-    """Per-particle sigma = ratio * distance to the nearest neighbour (capped at ratio * spacing)."""
+    """Per-particle sigma = ratio * distance to the nearest neighbour.
+
+    The distance is clipped to [0.25 spacing, spacing].
+    """
     if positions.shape[0] < 2:
         return np.full(positions.shape[0], ratio * spacing)
     dist = cKDTree(positions).query(positions, k=2)[0][:, 1]

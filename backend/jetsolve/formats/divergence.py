@@ -47,7 +47,8 @@ def velocity_gradient(velocity: np.ndarray, spacing) -> np.ndarray:
     d = v.shape[-1]
     if v.ndim != d + 1 or h.shape != (d,):
         raise ValueError(
-            f"velocity must have shape (*resolution, d) with d = len(spacing), got {v.shape} and {h.shape}"
+            f"velocity must have shape (*resolution, d) with d = len(spacing), got {v.shape} and "
+            f"{h.shape}"
         )
     out = np.empty((*v.shape, d))
     for i in range(d):
@@ -63,7 +64,8 @@ def divergence(velocity: np.ndarray, spacing) -> np.ndarray:
     d = v.shape[-1]
     if v.ndim != d + 1 or h.shape != (d,):
         raise ValueError(
-            f"velocity must have shape (*resolution, d) with d = len(spacing), got {v.shape} and {h.shape}"
+            f"velocity must have shape (*resolution, d) with d = len(spacing), got {v.shape} and "
+            f"{h.shape}"
         )
     return sum(_derivative(v[..., k], k, float(h[k])) for k in range(d))
 

@@ -48,18 +48,21 @@ def fga_warnings(velocity: np.ndarray) -> list[str]:
     size = list(velocity.shape[:3])
     if max(size) > MAX_SIZE:
         out.append(
-            f"FGA size {'x'.join(map(str, size))} exceeds Unreal's limit of {MAX_SIZE} per axis: resample to at most {MAX_SIZE}"
+            f"FGA size {'x'.join(map(str, size))} exceeds Unreal's limit of {MAX_SIZE} per axis: "
+            f"resample to at most {MAX_SIZE}"
         )
     peak = float(np.abs(velocity).max(initial=0.0))
     if peak > HALF_MAX:
         out.append(
-            f"values up to {peak:.3g} overflow Unreal's half floats (max {HALF_MAX:g}): normalise the field"
+            f"values up to {peak:.3g} overflow Unreal's half floats (max {HALF_MAX:g}): normalise "
+            "the field"
         )
     elif peak > 0:
         err = float(np.abs(velocity.astype(np.float16).astype(np.float32) - velocity).max())
         if err > HALF_TOLERANCE * peak:
             out.append(
-                f"half floats lose precision on this field (round-trip error {err / peak:.1e} of max |u| = {peak:.3g}): normalise the field"
+                f"half floats lose precision on this field (round-trip error {err / peak:.1e} of "
+                f"max |u| = {peak:.3g}): normalise the field"
             )
     return out
 
@@ -85,7 +88,8 @@ def read_fga(path) -> ImportedField:
     tokens = [t for t in text.replace(",", " ").split()]
     if len(tokens) < 9:
         raise ValueError(
-            f"{path}: an FGA file starts with 9 numbers (sizes, min, max), found {len(tokens)} tokens"
+            f"{path}: an FGA file starts with 9 numbers (sizes, min, max), found {len(tokens)} "
+            "tokens"
         )
     try:
         size = [int(t) for t in tokens[:3]]
@@ -97,7 +101,8 @@ def read_fga(path) -> ImportedField:
     n = size[0] * size[1] * size[2]
     if len(values) != 6 + 3 * n:
         raise ValueError(
-            f"{path}: a {'x'.join(map(str, size))} FGA file holds {3 * n} values after the bounds, found {len(values) - 6}"
+            f"{path}: a {'x'.join(map(str, size))} FGA file holds {3 * n} values after the "
+            f"bounds, found {len(values) - 6}"
         )
     v = values[6:].reshape(size[2], size[1], size[0], 3).transpose(2, 1, 0, 3)
     return ImportedField(v, values[0:3], values[3:6], "cell", {"format": "fga"})

@@ -44,7 +44,8 @@ def _check_bounds(lo, hi, d: int) -> tuple[np.ndarray, np.ndarray]:
         )
     if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)) and np.all(hi > lo)):
         raise ValueError(
-            f"bounds must be finite with max > min on every axis, got min {lo.tolist()} max {hi.tolist()}"
+            f"bounds must be finite with max > min on every axis, got min {lo.tolist()} max "
+            f"{hi.tolist()}"
         )
     return lo, hi
 

@@ -66,14 +66,16 @@ def read_npz(path, *, axis_order: str | None = None) -> ImportedField:
         if order is None and "format_version" not in z.files:
             raise ValueError(
                 f"{path}: velocity of shape {v.shape} without 'axis_order' or 'format_version': "
-                "is it (NX, NY, NZ, 3) or (NZ, NY, NX, 3)? Add axis_order = 'xyz' or 'zyx' to the archive or pass axis_order"
+                "is it (NX, NY, NZ, 3) or (NZ, NY, NX, 3)? Add axis_order = 'xyz' or 'zyx' to the "
+                "archive or pass axis_order"
             )
         order = order or "xyz"
         if order not in AXIS_ORDERS:
             raise ValueError(f"axis_order must be one of {AXIS_ORDERS}, got {order!r}")
         if v.ndim not in (3, 4) or v.shape[-1] != v.ndim - 1:
             raise ValueError(
-                f"{path}: velocity must have shape (NX, NY, 2) or (NX, NY, NZ, 3) (components last), got {v.shape}"
+                f"{path}: velocity must have shape (NX, NY, 2) or (NX, NY, NZ, 3) (components "
+                f"last), got {v.shape}"
             )
         if order == "zyx":
             v = np.transpose(v, (*range(v.ndim - 2, -1, -1), v.ndim - 1))

@@ -56,7 +56,8 @@ def write_ply(
     with open(path, "w", encoding="ascii", newline="\n") as fh:
         fh.write("ply\nformat ascii 1.0\ncomment jetfield streamlines\n")
         fh.write(
-            f"element vertex {n}\nproperty float x\nproperty float y\nproperty float z\nproperty float speed\n"
+            f"element vertex {n}\nproperty float x\nproperty float y\nproperty float z\nproperty "
+            "float speed\n"
         )
         fh.write(f"element edge {m}\nproperty int vertex1\nproperty int vertex2\nend_header\n")
         for line, speed in zip(lines, speeds):

@@ -58,7 +58,10 @@ FORMATS = {
             "application/octet-stream",
             writer=write_npz,
             reader=read_npz,
-            notes="velocity (NX, NY[, NZ], d) float32 in 'ij' order, bounds, sampling, up_axis, handedness, units",
+            notes=(
+                "velocity (NX, NY[, NZ], d) float32 in 'ij' order, bounds, sampling, up_axis, "
+                "handedness, units"
+            ),
         ),
         FormatSpec(
             "fga",
@@ -82,7 +85,9 @@ FORMATS = {
             max_size=VF_MAX_SIZE,
             writer=write_vf,
             reader=read_vf,
-            notes="set the VFX Graph block's encoding to 'Signed' for float data; VF stores no bounds",
+            notes=(
+                "set the VFX Graph block's encoding to 'Signed' for float data; VF stores no bounds"
+            ),
         ),
         FormatSpec(
             "vdb",
@@ -160,7 +165,8 @@ def format_for_path(path, kind: str | None = None) -> FormatSpec:
     if not candidates:
         known = sorted(f.extension for f in FORMATS.values() if kind is None or f.kind == kind)
         raise ValueError(
-            f"unsupported file type {suffix or '(none)'!r} for {str(path)!r}: use one of {', '.join(known)}"
+            f"unsupported file type {suffix or '(none)'!r} for {str(path)!r}: use one of "
+            f"{', '.join(known)}"
         )
     return candidates[0]
 

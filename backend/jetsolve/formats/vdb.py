@@ -113,7 +113,8 @@ def _status_for(python: str) -> VdbStatus:
         if "ModuleNotFoundError" in error or "ImportError" in error:
             return VdbStatus(
                 False,
-                f"the OpenVDB Python binding is not installed for {python} ({error}): {INSTALL_HINT}",
+                f"the OpenVDB Python binding is not installed for {python} ({error}): "
+                f"{INSTALL_HINT}",
                 python,
                 None,
             )

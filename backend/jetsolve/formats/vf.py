@@ -50,7 +50,8 @@ def read_vf(path, *, bounds_min=None, bounds_max=None) -> ImportedField:
     n = int(np.prod(size))
     if len(data) != HEADER_BYTES + 12 * n:
         raise ValueError(
-            f"{path}: {len(data)} bytes, a {'x'.join(map(str, size))} VF file has {HEADER_BYTES + 12 * n}"
+            f"{path}: {len(data)} bytes, a {'x'.join(map(str, size))} VF file has "
+            f"{HEADER_BYTES + 12 * n}"
         )
     v = np.frombuffer(data, dtype="<f4", offset=HEADER_BYTES).reshape(size[2], size[1], size[0], 3)
     v = np.transpose(v, (2, 1, 0, 3)).astype(np.float64)

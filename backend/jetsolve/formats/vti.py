@@ -76,12 +76,14 @@ def encode_vti(grid: ExportGrid, encoding: str = "binary") -> bytes:
     head = [
         '<?xml version="1.0"?>',
         '<VTKFile type="ImageData" version="1.0" byte_order="LittleEndian" header_type="UInt64">',
-        f'  <ImageData WholeExtent="{extent}" Origin="{origin}" Spacing="{spacing}" Direction="1 0 0 0 1 0 0 0 1">',
+        f'  <ImageData WholeExtent="{extent}" Origin="{origin}" Spacing="{spacing}" Direction="1 '
+        '0 0 0 1 0 0 0 1">',
     ]
     if grid.dim == 2:
         head += [
             "    <FieldData>",
-            f'      <DataArray type="Int32" Name="{DIM_MARKER}" NumberOfTuples="1" format="ascii">2</DataArray>',
+            f'      <DataArray type="Int32" Name="{DIM_MARKER}" NumberOfTuples="1" '
+            'format="ascii">2</DataArray>',
             "    </FieldData>",
         ]
     head += [f'    <Piece Extent="{extent}">', f'      <PointData Vectors="{grid.grid_name}">']
@@ -92,7 +94,8 @@ def encode_vti(grid: ExportGrid, encoding: str = "binary") -> bytes:
         attrs = f'type="Float32" Name="{name}" NumberOfComponents="{data.shape[1]}"'
         if encoding == "binary":
             head.append(
-                f'        <DataArray {attrs} format="binary">{base64.b64encode(payload).decode("ascii")}</DataArray>'
+                f"        <DataArray {attrs} "
+                f'format="binary">{base64.b64encode(payload).decode("ascii")}</DataArray>'
             )
         else:
             head.append(f'        <DataArray {attrs} format="appended" offset="{offset}"/>')
@@ -132,7 +135,7 @@ class _Decoder:
         self.appended_encoding = appended_encoding
 
     def _blocks(self, stream: bytes, base64_encoded: bool) -> bytes:
-        """Bytes of one array from its stream (encoded text or raw bytes, starting at its header)."""
+        """Bytes of one array from its stream (encoded text or raw bytes, from its header on)."""
         hsize = np.dtype(self.header).itemsize
 
         def take(count: int, at: int) -> tuple[bytes, int]:
@@ -257,7 +260,8 @@ def read_vti(path, *, name: str | None = None) -> ImportedField:
         el, location = _pick(piece.find("CellData"), name), "cell"
     if el is None:
         raise ValueError(
-            f"{path}: no {'array ' + repr(name) if name else '3-component array'} in the point or cell data"
+            f"{path}: no {'array ' + repr(name) if name else '3-component array'} in the point or "
+            "cell data"
         )
     values = decoder.array(el)
     if values.shape[1] != 3:
@@ -272,7 +276,8 @@ def read_vti(path, *, name: str | None = None) -> ImportedField:
         lo = origin + extent[0::2] * spacing
     if values.shape[0] != int(np.prod(n)):
         raise ValueError(
-            f"{path}: array {el.get('Name')!r} has {values.shape[0]} tuples, the extent needs {int(np.prod(n))}"
+            f"{path}: array {el.get('Name')!r} has {values.shape[0]} tuples, the extent needs "
+            f"{int(np.prod(n))}"
         )
     v = values.reshape(n[2], n[1], n[0], 3).transpose(2, 1, 0, 3)
     hi = lo + n * spacing

@@ -281,13 +281,12 @@ class Curve(abc.ABC):
             ratio = total / h
             if ratio > limit:  # before rounding: total / h may not even fit an int
                 raise ValueError(
-                    f"spacing {spacing!r} gives {ratio:.3g} samples along a curve of length {total:.6g}, more than the limit of {limit}"
+                    f"spacing {spacing!r} gives {ratio:.3g} samples along a curve of length "
+                    f"{total:.6g}, more than the limit of {limit}"
                 )
             intervals = int(round(ratio))
-            if self.closed:
-                n = max(1, intervals)
-            else:
-                n = intervals + 1 if intervals > 0 else 1
+            open_count = intervals + 1 if intervals > 0 else 1
+            n = max(1, intervals) if self.closed else open_count
         if n > limit:
             given = (
                 f"count {n}"

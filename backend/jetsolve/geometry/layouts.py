@@ -86,7 +86,8 @@ def grid_points(lo, hi, counts=None, spacing=None, limit: int = MAX_POINTS) -> n
         n = np.maximum(1, np.round((hi - lo) / spacing)).astype(int)
     if np.prod(n.astype(float)) > limit:
         raise ValueError(
-            f"grid of {n.tolist()} is {int(np.prod(n.astype(float)))} points, more than the limit of {limit}"
+            f"grid of {n.tolist()} is {int(np.prod(n.astype(float)))} points, more than the limit "
+            f"of {limit}"
         )
     axes = [lo[a] + (np.arange(n[a]) + 0.5) * (hi[a] - lo[a]) / n[a] for a in range(d)]
     return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, d)
@@ -129,7 +130,8 @@ def poisson_disk(
     estimate = np.prod(extent / radius + 1.0) * (2.0 if d == 3 else 1.2)
     if estimate > MAX_POINTS:
         raise ValueError(
-            f"radius {radius!r} would give up to about {int(estimate)} points, more than the limit of {MAX_POINTS}"
+            f"radius {radius!r} would give up to about {int(estimate)} points, more than the "
+            f"limit of {MAX_POINTS}"
         )
 
     rng = np.random.default_rng(int(seed))

@@ -108,7 +108,8 @@ class SplineCurve(Curve):
         need = 3 if self.closed else 2
         if pts.shape[0] < need:
             raise ValueError(
-                f"control_points needs at least {need} points for a {'closed' if self.closed else 'open'} "
+                f"control_points needs at least {need} points for a "
+                f"{'closed' if self.closed else 'open'} "
                 f"curve, got {pts.shape[0]}"
             )
         if isinstance(self.alpha, bool) or not (0.0 <= float(self.alpha) <= 1.0):

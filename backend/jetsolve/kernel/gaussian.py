@@ -18,7 +18,7 @@ every derivative has a short closed form::
                     - 2 s delta_kl A_ij + 4 s^2 x_k x_l A_ij) phi
 
 These full tensors are the reference implementation (matrix assembly, tests).
-Field evaluation contracts them with momenta directly (see ``field.py``).
+Field evaluation contracts them with momenta directly (see ``field.jet_field``).
 Index order: ``dK[..., i, j, k] = d_k K_ij`` and ``ddK[..., i, j, k, l] = d_l d_k K_ij``.
 """
 

@@ -3,7 +3,7 @@
 Notes
 -----
 For a particle b at distance r = rho * sigma_b from a point, with mass
-m_b = |p_b| + ||mu_b||_F / sigma_b, the closed forms of ``field.py`` and
+m_b = |p_b| + ||mu_b||_F / sigma_b, the closed forms of ``field.jet_field`` and
 a c <= 2 s give (Frobenius norms, any a in [0, 1], d <= 3)::
 
     |u_b|      <= exp(-rho^2) P_u(rho) m_b

@@ -3,8 +3,7 @@
 A live session solves a scene on every edit, and most edits (every step of a particle drag)
 leave the generators as they were. Expanding one is not cheap: for the tornado preset's helix of
 8 1-jets (arc-length sampling and Frenet frames) it is more than half of the solve of a drag
-step (``bench/bench_revision.py``, 2026-12-21, dff725a: solve 7.4 ms with every element expanded
-again, 3.4 ms with the cache). The cache is keyed
+step (``bench/bench_revision.py`` measures it). The cache is keyed
 by the element's canonical JSON text and the dimension, so a hit is the expansion of an equal
 element; expansion is deterministic (Poisson fills are seeded). The particle limit is checked on
 every hit (the limit only ever refuses an element, it never cuts one short).
@@ -57,7 +56,10 @@ def _read_only(gen: GeneratedParticles) -> GeneratedParticles:
 
 
 def expand_element_cached(element: Mapping, dim: int, max_particles: int) -> GeneratedParticles:
-    """:func:`jetsolve.scene.generators.expand_element`, remembered for an equal element (read-only arrays)."""
+    """:func:`jetsolve.scene.generators.expand_element`, remembered for an equal element.
+
+    The arrays of a remembered expansion are read-only (every caller shares them).
+    """
     global _cached_particles
     key = _key(element, dim)
     hit = None

@@ -215,7 +215,8 @@ def _build_curve(element: Mapping, kind: str, dim: int) -> Curve:
         arr = _float_array(points)
         if arr is None or arr.ndim != 2 or arr.shape[0] < 2 or arr.shape[1] != dim:
             raise ValueError(
-                f"controlPoints must be a list of >= 2 points of {dim} finite numbers, got {points!r}"
+                f"controlPoints must be a list of >= 2 points of {dim} finite numbers, got "
+                f"{points!r}"
             )
         spline = _choice(element, "spline", SPLINE_KINDS, "catmull-rom")
         closed = element.get("closed", False)
@@ -300,7 +301,8 @@ def _expand_box(
     sigma_spec = element.get("sigma")
     if isinstance(sigma_spec, Mapping):
         raise ValueError(
-            f"sigma must be a number for a {kind} element (a profile needs a curve), got {sigma_spec!r}"
+            f"sigma must be a number for a {kind} element (a profile needs a curve), got "
+            f"{sigma_spec!r}"
         )
     sigma = _number(element, "sigma", positive=True)
     if kind == "grid":
@@ -365,7 +367,8 @@ def _check_distinct(positions: np.ndarray, sigma: np.ndarray) -> None:
     if len(pairs):
         i, j = sorted(pairs[0].tolist())
         raise ValueError(
-            f"generates two particles at the same position {positions[i].tolist()} (particles {i} and {j})"
+            f"generates two particles at the same position {positions[i].tolist()} (particles {i} "
+            f"and {j})"
         )
 
 

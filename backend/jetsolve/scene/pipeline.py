@@ -156,14 +156,16 @@ def gather_constraints(scene: Scene, max_constrained: int | None = None) -> Cons
         try:
             if left < 1:
                 raise ValueError(
-                    f"the particles before it already reach the limit of {max_constrained} constrained particles"
+                    f"the particles before it already reach the limit of {max_constrained} "
+                    "constrained particles"
                 )
             gen = expand_element_cached(element, d, max_particles=min(left, MAX_POINTS))
         except ValueError as exc:
             message = (
                 str(exc)
                 if budget is None
-                else f"{exc} (a scene may expand to at most {max_constrained} constrained particles)"
+                else f"{exc} (a scene may expand to at most {max_constrained} constrained "
+                "particles)"
             )
             raise SceneError(f"/elements/{k}", message) from None
         if budget is not None:
@@ -176,7 +178,8 @@ def gather_constraints(scene: Scene, max_constrained: int | None = None) -> Cons
         relative = gen.order == 1 and gen.gradient_mode == "relative"
         if gen.removed_trace:
             notes.append(
-                f"removed trace {gen.removed_trace:.4g} from the gradient template of element {gen.element_id!r}"
+                f"removed trace {gen.removed_trace:.4g} from the gradient template of element "
+                f"{gen.element_id!r}"
             )
         for i in range(len(gen.positions)):
             rows.append(

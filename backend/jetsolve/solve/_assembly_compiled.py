@@ -8,7 +8,7 @@ The block of the pair (a, b) is the one of ``assembly.py``::
     [  E_e[i][l] d_l K_ij        -E_e[i][l] E_f[j][k] d_l d_k K_ij ]
 
 with x = q_a - q_b and the kernel of sigma_b.  Contracting the closed forms of
-``kernels.py`` with the trace-free basis matrices analytically (tr E = 0) gives,
+``kernel.gaussian`` with the trace-free basis matrices analytically (tr E = 0) gives,
 with s = 1/sigma_b^2, a c = a 2 s / (d - 1), e0 = 1 - a c r^2,
 A = e0 I + a c x x^T, phi = exp(-s r^2), n_e = E_e x, m_e = E_e^T x and
 g_e = a c (m_e - 2 n_e) - 2 s A n_e::
@@ -26,11 +26,11 @@ and its einsums.  Two dimensions are computed as three with z = 0 (x_z and the
 basis' z row and column vanish; only a c depends on the true d).
 
 Three storage forms (the band filled in parallel over pairs, each pair owning the
-entries it writes; the other two serially): the upper band of LAPACK's ``?pbtrf`` (shared sigma, i.e.
-symmetric), COO triplets (any sigma) and a dense matrix.  Pairs are given as
-a < b; a shared sigma mirrors the (a, b) block into (b, a), per-particle sigma
-computes the (b, a) block with sigma_a.  The numpy assembly of ``assembly.py``
-is the reference; ``tests/jetsolve/test_fast_assembly.py`` compares the two.
+entries it writes; the other two serially): the upper band of LAPACK's ``?pbtrf``
+(shared sigma, i.e. symmetric), COO triplets (any sigma) and a dense matrix.  Pairs are
+given as a < b; a shared sigma mirrors the (a, b) block into (b, a), per-particle sigma
+computes the (b, a) block with sigma_a.  The numpy assembly of ``assembly`` is the
+reference; ``tests/jetsolve/solve/test_assembly_compiled.py`` compares the two.
 """
 
 from __future__ import annotations
@@ -59,7 +59,10 @@ _BLOCK_MATH = {"nsz", "arcp", "contract", "reassoc"}
 
 @lru_cache(maxsize=2)
 def _basis_entries(dim: int):
-    """SL_BASIS[dim] as its non-zero entries (E_e[i][k] = v, at most 3 per matrix), and T_ef = tr(E_e E_f)."""
+    """SL_BASIS[dim] as its non-zero entries, and T_ef = tr(E_e E_f).
+
+    The entries are (i, k, v) with E_e[i][k] = v, at most 3 per matrix (unused slots v = 0).
+    """
     E = SL_BASIS[dim]
     ne = E.shape[0]
     ei = np.zeros((ne, 3), dtype=np.int64)
@@ -106,7 +109,7 @@ class BandMatrix(NamedTuple):
 def band_matrix(
     positions, sigma, order, a, offsets, sizes, pair_a, pair_b, width: int, total: int
 ) -> BandMatrix:
-    """Upper band storage of the shared-sigma matrix: ``band[width + i - j, j] = M[i, j]`` for i <= j.
+    """Upper band storage of the shared-sigma matrix: ``band[width + i - j, j] = M[i, j]``, i <= j.
 
     Parameters
     ----------
@@ -200,7 +203,7 @@ def _block(x, s, ac, d, row_g, col_m, ei, ek, ev, T, A, nv, mv, g, u, w, xn, blk
     """The (a, b) block for x = q_a - q_b into blk[:Da, :Db] (see module Notes).
 
     Arrays are passed one by one, not in tuples: unpacking a tuple of arrays costs
-    reference counting per call (measured 0.3 us per block, more than the maths).
+    reference counting per call, which costs more than the block's maths.
     """
     ne = T.shape[0]
     r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2]
@@ -241,8 +244,10 @@ def _block(x, s, ac, d, row_g, col_m, ei, ek, ev, T, A, nv, mv, g, u, w, xn, blk
             for j in range(d):
                 blk[d + e, j] = phi * g[e, j]
     if row_g and col_m:
-        # GM = -phi [a c T_ef + n_e.u_f + m_e.w_f + 4 s^2 a c (x.n_e)(x.n_f) - (2 a c + 2 s e0) delta_ef],
-        # u_f = (8 s a c + 4 s^2 e0) n_f - 2 s a c m_f, w_f = -2 s a c (n_f + m_f): the Notes' terms regrouped
+        # GM = -phi [a c T_ef + n_e.u_f + m_e.w_f + 4 s^2 a c (x.n_e)(x.n_f)
+        #             - (2 a c + 2 s e0) delta_ef],
+        # u_f = (8 s a c + 4 s^2 e0) n_f - 2 s a c m_f, w_f = -2 s a c (n_f + m_f):
+        # the Notes' terms regrouped
         for e in range(ne):
             for f in range(e, ne):
                 val = (
@@ -334,7 +339,7 @@ def _band_norms(pa, pb, off, size, sum_a, sum_b, out):
 def _coo_fill(
     q3, s, ac, one, off, size, ei, ek, ev, T, d, pa, pb, symmetric, start, rows, cols, vals
 ):
-    # serial (like _dense_fill): a parallel kernel costs ~5 s more to compile, and the
+    # serial (like _dense_fill): a parallel kernel takes much longer to compile, and the
     # sparse LU that follows this form dwarfs the assembly
     n = off.size
     n_pairs = pa.size

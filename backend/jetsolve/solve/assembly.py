@@ -56,15 +56,14 @@ __all__ = [
 # Pairs whose blocks are computed at once (3D 1-jet: 81 ddK numbers per pair).
 _PAIR_BLOCK = 1 << 15
 
-#: The band form is used while the band is at most this fraction of the unknowns and this many bytes.
-#: Band Cholesky costs ~n w^2 against dense n^3 / 3, so it wins up to w ~ 0.58 n; SuperLU's fill-in
-#: is worse than either on particles along a helix whose turns interact (2200 unknowns, band 538:
-#: SuperLU 440 ms, band Cholesky ~60 ms).
+#: The band form is used while the band is at most this fraction of the unknowns and this many
+#: bytes.  Band Cholesky costs ~n w^2 against dense n^3 / 3, so it wins up to w ~ 0.58 n;
+#: SuperLU's fill-in is worse than either on particles along a helix whose turns interact.
 BANDED_MAX_WIDTH_FRACTION = 0.5
 BANDED_MAX_BYTES = 1 << 30
-#: Reverse Cuthill-McKee is tried when the given order's band is wider than this fraction of the unknowns,
-#: unless it splits into an inner group that ``band_solve`` preconditions with (``inner_group``; the
-#: order along a curve is then the one to keep).
+#: Reverse Cuthill-McKee is tried when the given order's band is wider than this fraction of the
+#: unknowns, unless it splits into an inner group that ``band`` preconditions with
+#: (``inner_group``; the order along a curve is then the one to keep).
 RCM_WIDTH_FRACTION = 0.02
 #: Accepted values of ``assemble_system(backend=...)``.
 BACKENDS = ("auto", "numpy", "numba")
@@ -204,7 +203,7 @@ def assemble(positions, sigma, order, a: float = 1.0, *, tol: float = 1e-9, dens
 
 
 def bandwidth(layout: UnknownLayout, pair_a, pair_b) -> int:
-    """Upper bandwidth in unknowns of the matrix with the given pairs (any order) and the diagonal."""
+    """Upper bandwidth in unknowns of the matrix of the given pairs (any order) and the diagonal."""
     width = int(layout.sizes.max(initial=1)) - 1
     if len(pair_a):
         lo = np.minimum(pair_a, pair_b)
@@ -313,7 +312,7 @@ def assemble_system(
 
 
 def _band_system(positions, sigma, order, a, tol, layout, pair_a, pair_b, fast):
-    """The band form in the narrower of the given and the RCM particle order, or None if too wide."""
+    """The band form in the narrower of the given and the RCM particle order (None: too wide)."""
     n = positions.shape[0]
     total = layout.total
     perm = None
@@ -394,7 +393,7 @@ def inner_group(layout: UnknownLayout, pair_a, pair_b, width: int) -> int:
 
 
 def _particle_graph(n, pair_a, pair_b):
-    """The symmetric adjacency (CSR) of particles within the cutoff, built directly (no COO round trip)."""
+    """The symmetric adjacency (CSR) of particles within the cutoff, built without a COO step."""
     rows = np.concatenate([pair_a, pair_b])
     cols = np.concatenate([pair_b, pair_a])
     order = np.argsort(rows, kind="stable")

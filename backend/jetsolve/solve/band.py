@@ -13,8 +13,8 @@ So when the inner group of diagonals (up to the first run of empty ones) is at
 most ``MAX_INNER_FRACTION`` of the band, the system is solved by preconditioned
 conjugate gradients: the preconditioner P is the band Cholesky factor of the
 inner diagonals alone (~N w_p^2), the operator the whole band (BLAS ``dsbmv``,
-~N w).  On the benchmark helix (2200 or 11000 unknowns, w = 318, w_p = 53) CG
-reaches 1e-10 in 3 iterations, a refinement correction (1e-4) in 1.  If P is not positive definite, or CG
+~N w).  On the benchmark helix CG reaches 1e-10 in a few iterations, a refinement
+correction (1e-4) in one.  If P is not positive definite, or CG
 has not converged in ``MAX_ITERATIONS``, the whole band is factorised instead:
 the answer never depends on the preconditioner being good, only the time does.
 
@@ -56,7 +56,7 @@ PCG_RTOL = 1e-10
 #: Relative residual of refinement corrections: each one only has to cut the residual it
 #: corrects (~tol of the targets) by this factor, and the refinement loop checks the result.
 CORRECTION_RTOL = 1e-4
-#: Iterations before giving up on the preconditioner (the benchmark helices need 4 to 13).
+#: Iterations before giving up on the preconditioner (the benchmark helices need fewer).
 MAX_ITERATIONS = 20
 
 
@@ -89,8 +89,8 @@ def inner_width(magnitudes: np.ndarray, min_gap: int, trim: float = INNER_TRIM) 
 
 
 def symmetric_band_matvec(band: np.ndarray, width: int, x: np.ndarray) -> np.ndarray:
-    """M x for the symmetric M in upper band storage (BLAS dsbmv: 2x a hand-written loop that
-    skips the band's empty diagonals, measured on the benchmark helix)."""
+    """M x for the symmetric M in upper band storage (BLAS dsbmv: faster than a hand-written
+    loop that skips the band's empty diagonals)."""
     return blas.dsbmv(width, 1.0, band, x, lower=0)
 
 
@@ -98,8 +98,8 @@ def cholesky_band(band: np.ndarray) -> np.ndarray:
     """U of M = U^T U in upper band storage, computed in place (LAPACK's ``dpbtrf`` layout).
 
     Raises ``numpy.linalg.LinAlgError`` if M is not positive definite.  numba's
-    column dot-product form is ~3x faster than LAPACK on the narrow bands of
-    preconditioners (w ~ 50; LAPACK's blocked code is made for wide ones and wins there).
+    column dot-product form is faster than LAPACK on the narrow bands of preconditioners
+    (LAPACK's blocked code is made for wide ones; the whole band is factorised by LAPACK).
     """
     info = _cholesky(band)
     if info:
@@ -146,11 +146,17 @@ class BandSolver:
     @property
     def method(self) -> str:
         if self._preconditioner is not None:
-            return f"banded PCG (truncated kernel, bandwidth {self.width}, preconditioner band {self.inner})"
+            return (
+                f"banded PCG (truncated kernel, bandwidth {self.width}, "
+                f"preconditioner band {self.inner})"
+            )
         return f"banded Cholesky (truncated kernel, bandwidth {self.width})"
 
     def solve(self, b: np.ndarray, rtol: float = PCG_RTOL) -> np.ndarray:
-        """M^-1 b for b of shape (N,) or (N, k); ``rtol``: PCG's relative residual (direct: exact)."""
+        """M^-1 b for b of shape (N,) or (N, k).
+
+        ``rtol`` is the relative residual PCG stops at; a direct factor solves exactly.
+        """
         if self._preconditioner is not None:
             columns = b.reshape(self.n, -1)
             out = np.empty_like(columns, dtype=float)
@@ -190,9 +196,8 @@ class BandSolver:
         """Preconditioned CG (Saad, Algorithm 9.1): (x, b - M x), or None unless it reaches
         ``rtol`` in MAX_ITERATIONS.
 
-        Written out rather than scipy.sparse.linalg.cg: this system takes 1 to 4 iterations,
-        and scipy's set-up (two LinearOperators, argument checks) cost ~1 ms per call, as much
-        as an iteration.
+        Written out rather than scipy.sparse.linalg.cg: this system takes a few iterations,
+        and scipy's set-up (two LinearOperators, argument checks) costs about as much as one.
         """
         norm_b = float(np.linalg.norm(b))
         if norm_b == 0.0:

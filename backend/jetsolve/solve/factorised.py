@@ -20,13 +20,13 @@ from jetsolve.solve.band import BandSolver
 
 __all__ = ["CONDITION_ITERATIONS", "Factorised", "inverse_norm1_estimate"]
 
-#: Unit-vector steps of the condition estimator (LAPACK's dlacn2 allows 5; measured on the
-#: bench and test systems, 2 gave the same estimate to within 5%, at 3 fewer solves).
+#: Unit-vector steps of the condition estimator (LAPACK's dlacn2 allows 5; on the bench and
+#: test systems 2 give about the same estimate, with 3 fewer solves).
 CONDITION_ITERATIONS = 2
 
 
 class Factorised:
-    """A factorised system (``assembly.AssembledSystem``): solve, condition estimate and a method name.
+    """A factorised system (``assembly.AssembledSystem``): solves, condition estimate, method.
 
     ``shift`` (ridge) is added to the diagonal before factorising.  The condition
     number is ||M||_1 times an estimate of ||M^-1||_1: LAPACK's ``?pocon`` /
@@ -199,7 +199,8 @@ def inverse_norm1_estimate(
         previous, est = est, max(est, float(np.abs(y).sum()))
         new_xi = np.where(y >= 0, 1.0, -1.0)
         if it == max_iter or np.array_equal(new_xi, xi) or est <= previous:
-            break  # converged (the sign pattern repeats, the estimate stopped growing) or out of steps
+            # converged (the sign pattern repeats, the estimate stopped growing) or out of steps
+            break
         xi = new_xi
         z = solve_t(xi)
         j_last, j = j, int(np.argmax(np.abs(z)))

@@ -157,8 +157,10 @@ def _check_spacing(q, sig, order, tree) -> list[str]:
 
 def _condition_words(cond: float) -> str:
     return (
-        f"the system is ill-conditioned (condition ~{cond:.1e}): particles are probably closer than "
-        "~0.75 sigma, so the targets are met with large, oscillating momenta; increase the spacing, "
+        f"the system is ill-conditioned (condition ~{cond:.1e}): particles are probably closer "
+        "than "
+        "~0.75 sigma, so the targets are met with large, oscillating momenta; increase the "
+        "spacing, "
         "reduce sigma, or set ridge > 0 (e.g. 1e-8)"
     )
 
@@ -270,8 +272,8 @@ def solve_momenta(
     # (with ridge: regularised) system is above REFINE_BELOW of the targets, and kept only
     # if it lowers that residual; a dense matrix holds every pair, so it rarely needs one.
     check_tol = min(tol, RESIDUAL_TOL)
-    # "auto" sends even small problems to numba here (below field.FAST_PAIR_LIMIT the field
-    # would use numpy, ~5 ms for 50 3D 1-jets against ~0.1 ms)
+    # "auto" sends even small problems to numba here: below jet_field.FAST_PAIR_LIMIT the field
+    # would use numpy, much slower on the 1-jet sums at the constrained particles
     field_backend = "numba" if backend == "auto" else backend
 
     def field_of(c):
@@ -312,7 +314,8 @@ def solve_momenta(
 
 
 def _check_after(check, correction, product, shift, targets, unpack, sigma, tol):
-    """The check of solution + correction from ``product`` = M_tol correction (PCG has it) instead of a new field sum.
+    """The check of solution + correction from ``product`` = M_tol correction (PCG has it),
+    instead of a new field sum.
 
     The field of the correction at the constrained particles is M_tol correction up to
     what truncation drops, at most tol * sum(m_b) for velocities and tol * sum(m_b / sigma_b)
@@ -353,7 +356,8 @@ def _factorise_and_solve(q, sig, order, a, tol, use_dense, ridge, backend, tree,
         return (fact, shift, *fact.solve_with_condition(rhs))
     except (la.LinAlgError, RuntimeError) as exc:
         raise SolveError(
-            f"the system matrix is singular ({exc}); check for coincident particles or set ridge > 0"
+            f"the system matrix is singular ({exc}); check for coincident particles or set ridge "
+            "> 0"
         ) from None
 
 

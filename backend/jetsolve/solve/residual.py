@@ -67,7 +67,7 @@ class Targets:
         return Check(r, v_res, _relative_error(got, self.tg[self.ones]))
 
     def from_vector(self, r, velocity_slack: float = 0.0, gradient_slack: float = 0.0) -> Check:
-        """The check whose residual vector is r, each error raised by its slack (an absolute bound)."""
+        """The check whose residual vector is r, each error raised by its slack (absolute)."""
         d = self.q.shape[1]
         v_res = relative_size(
             float(np.abs(r[self.idx_v]).max(initial=0.0)) + velocity_slack, self.tv

@@ -7,6 +7,9 @@ import numpy as np
 import pytest
 
 from jetsolve.cli import main
+from jetsolve.formats import vdb as vdb_module
+from jetsolve.formats.registry import read_field
+from jetsolve.formats.vdb import vdb_status
 
 ROOT = Path(__file__).resolve().parents[3]
 SPIN = ROOT / "examples" / "spin-2d.json"
@@ -107,10 +110,6 @@ def test_console_script_help():
 
 
 # -- export formats (sample -o FILE.ext, particles, streamlines) ----------------
-
-from jetsolve.formats import vdb as vdb_module
-from jetsolve.formats.registry import read_field
-from jetsolve.formats.vdb import vdb_status
 
 
 @pytest.fixture

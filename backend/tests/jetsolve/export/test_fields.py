@@ -1,4 +1,5 @@
-"""export_field end to end: values, reports, warnings, cancel, VDB availability, point lists, polylines."""
+"""export_field end to end: values, reports, warnings, cancel, VDB availability, point lists
+and polylines."""
 
 import csv
 import json

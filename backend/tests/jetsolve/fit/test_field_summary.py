@@ -1,4 +1,4 @@
-"""field_preview: summary numbers, slices, 8-bit images and preview streamlines of an imported grid."""
+"""field_summary: summary numbers, slices, 8-bit images and preview lines of an imported grid."""
 
 import numpy as np
 import pytest
@@ -120,7 +120,8 @@ def test_3d_streamlines_follow_the_in_plane_velocity_of_the_slice():
     assert (s.u_axis, s.v_axis) == (0, 2) and len(s.lines) > 0
     for line in s.lines:
         assert line.shape[1] == 2
-        # in the y slice the flow is (x, 2z): its streamlines are the curves z = c x^2 (c = z / x^2 constant)
+        # in the y slice the flow is (x, 2z): its streamlines are the curves z = c x^2 (c = z / x^2
+        # constant)
         x, z = line[:, 0], line[:, 1]
         away = np.abs(x) > 0.2
         if np.count_nonzero(away) > 3:

@@ -1,4 +1,5 @@
-"""The matrix-free fit (fit_grid.py, fit_kernels.py) against the sparse design matrix of fit.py."""
+"""The matrix-free fit (grid_fit, grid_design, _grid_fit_compiled) against the sparse design
+matrix of least_squares."""
 
 import numpy as np
 import pytest
@@ -62,7 +63,10 @@ def test_gram_blocks_are_the_diagonal_blocks_of_the_normal_matrix(d, order):
 
 
 def _smooth_case(d, order):
-    """A field of random jets sampled on a grid, particles on a coarser lattice (spacing ~ sigma / 0.8)."""
+    """A field of random jets sampled on a grid, particles on a coarser lattice.
+
+    The lattice spacing is ~ sigma / 0.8.
+    """
     rng = np.random.default_rng(4 + d)
     res = (24, 24) if d == 2 else (10, 10, 10)
     grid = GridSpec(res, -np.ones(d), np.ones(d))
@@ -114,7 +118,10 @@ def test_matrix_free_fit_equals_sparse_fit(d, order, preconditioner):
 
 
 def _lattice_case(seed=0):
-    """Wide eddies sampled on 20^3 samples, 0-jets on a 7^3 lattice at sigma = spacing (the plume's sigma / h)."""
+    """Wide eddies sampled on 20^3 samples, 0-jets on a 7^3 lattice at sigma = spacing.
+
+    sigma / h is the one of the plume benchmark.
+    """
     rng = np.random.default_rng(seed)
     grid = GridSpec((20, 20, 20), -np.ones(3), np.ones(3))
     src = JetField(

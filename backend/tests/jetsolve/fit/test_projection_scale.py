@@ -1,4 +1,5 @@
-"""Projection at a moderate 3D size through the matrix-free fit: error against the baseline, warm starts."""
+"""Projection at a moderate 3D size through the matrix-free fit: error against the baseline,
+warm starts."""
 
 import numpy as np
 import pytest
@@ -39,7 +40,8 @@ def test_3d_fit_at_10_to_1_beats_the_downsampling_baseline():
         progress=seen.append,
     ).report
     assert rep["method"].startswith("matrix-free") and rep["iterations"] > 0
-    # the bar only moves forward, moves during the sigma sweep (5-40 %) and the final fit, and ends full
+    # the bar only moves forward, moves during the sigma sweep (5-40 %) and the final fit, and ends
+    # full
     assert seen == sorted(seen) and seen[-1] == 1.0
     assert any(0.05 < f < 0.4 for f in seen) and any(0.7 < f < 0.9 for f in seen)
     assert 8 <= rep["compressionRatio"] <= 12

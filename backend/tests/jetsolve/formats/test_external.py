@@ -254,7 +254,9 @@ VDB_PROBE = textwrap.dedent(
         "type": type(g).__name__, "name": g.name, "class": g.gridClass, "vector": g.vectorType,
         "background": list(g.background), "bbox": [list(c) for c in g.evalActiveVoxelBoundingBox()],
         "voxel": list(xf.voxelSize()), "centre000": list(xf.indexToWorld((0, 0, 0))),
-        "samples": {f"{i},{j},{k}": list(acc.getValue((i, j, k))) for i, j, k in json.loads(sys.argv[2])},
+        "samples": {
+            f"{i},{j},{k}": list(acc.getValue((i, j, k))) for i, j, k in json.loads(sys.argv[2])
+        },
     }
     sys.stdout.write(json.dumps(out)); sys.stdout.flush(); os._exit(0)
     """
@@ -349,7 +351,7 @@ VDB_MAKE = textwrap.dedent(
 
 @needs_vdb
 def test_our_vdb_reader_on_a_file_openvdb_wrote(tmp_path):
-    """A foreign file: a float grid first, the vector grid offset in index space, no jetfield metadata."""
+    """A foreign file: a float grid first, the vector grid offset in index space, no metadata."""
     v = coded_field() + 1.0  # no zeros: every voxel stays active
     raw = tmp_path / "v.f32"
     v.astype("<f4").tofile(raw)

@@ -121,7 +121,8 @@ def test_presets_map_axes_as_documented(tmp_path, name, fmt):
 
 @pytest.mark.parametrize("name", sorted(PRESETS))
 def test_preset_is_a_geometric_map_of_sample_positions(name):
-    """The host sample at host position R x s carries R u(x): a rotation or mirror, never one alone."""
+    """The host sample at host position R x s carries R u(x): a rotation or mirror, never one
+    alone."""
     preset = get_preset(name)
     v = coded_field()
     host = map_grid(preset, v, LO, HI)
@@ -211,7 +212,8 @@ def test_unknown_extension_lists_the_formats(tmp_path):
 
 @needs_vdb
 def test_vdb_prunes_the_background_and_keeps_the_extent(tmp_path):
-    """Voxels within the tolerance of 0 become inactive; the reader still returns the full 7 x 5 x 3 grid."""
+    """Voxels within the tolerance of 0 become inactive; the reader still returns the whole
+    7 x 5 x 3 grid."""
     from jetsolve.formats.vdb import write_vdb
 
     v = coded_field() + 1.0

@@ -297,7 +297,10 @@ def test_sampling_past_the_limit_is_refused_before_any_sample_is_made():
         helix.sample(count=10**12)  # would need terabytes if it were made
     with pytest.raises(
         ValueError,
-        match=r"spacing 1e-15 gives .* samples along a curve of length .*, more than the limit of 50",
+        match=(
+            r"spacing 1e-15 gives .* samples along a curve of length .*, "
+            r"more than the limit of 50"
+        ),
     ):
         helix.sample(spacing=1e-15, limit=50)
     assert helix.sample(count=50, limit=50).positions.shape == (50, 3)

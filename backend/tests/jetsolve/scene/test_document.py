@@ -476,7 +476,7 @@ def test_validation_agrees_with_a_whole_document_schema_run():
 
 
 def _odd_particle_variants():
-    """The particle variants, plus copies with a non-finite, huge or wrongly typed number planted."""
+    """The particle variants, plus copies with a non-finite, huge or wrongly typed number in."""
     rng = random.Random(4321)
     odd = [math.nan, math.inf, -math.inf, 10**400, 1e308, True, "1", None]
     for p in _particle_variants():
@@ -512,7 +512,8 @@ def _odd_particle_variants():
 def test_clean_particles_are_those_every_stage_accepts():
     # A clean particle must pass the schema, hold only finite numbers and have the
     # lengths of its scene's dimension: the stages skip it, so it must have no problem.
-    class AnyElement:  # element ids involve the rest of the document: not the particle's own problem
+    # Element ids involve the rest of the document: not the particle's own problem.
+    class AnyElement:
         def __contains__(self, _):
             return True
 

@@ -1,4 +1,5 @@
-"""Element expansions remembered between solves: the same particles as a fresh expansion, shared read-only."""
+"""Element expansions remembered between solves: the same particles as a fresh expansion,
+shared read-only."""
 
 import copy
 

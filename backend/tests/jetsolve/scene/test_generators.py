@@ -246,7 +246,8 @@ def test_curve_velocity_is_speed_times_tangent(element, dim):
     fraction = np.arange(n) / (n if closed else n - 1)  # count/spacing samples are evenly spaced
     np.testing.assert_allclose(out.target_velocity, speed(fraction)[:, None] * tangent, atol=1e-13)
     np.testing.assert_allclose(out.sigma, parse_profile(element["sigma"])(fraction), rtol=1e-12)
-    # The tangent points along the curve: towards the next sample (chord), away from the previous one.
+    # The tangent points along the curve: towards the next sample (chord), away from the previous
+    # one.
     chord = np.diff(out.positions, axis=0)
     assert np.all(np.einsum("ni,ni->n", chord, tangent[:-1]) > 0)
     assert np.all(np.einsum("ni,ni->n", chord, tangent[1:]) > 0)
@@ -442,7 +443,8 @@ def _curve(**extra):
                 controlPoints=[[0, 0], [1, 0], [0, 0]], spline="polyline", sampling={"count": 3}
             ),
             2,
-            r"element 'e1': generates two particles at the same position \[0.0, 0.0\] \(particles 0 and 2\)",
+            r"element 'e1': generates two particles at the same position \[0.0, 0.0\] \(particles "
+            r"0 and 2\)",
         ),
         (
             {"id": "c", "type": "circle", "center": [0, 0], "radius": 0, "sigma": 1},

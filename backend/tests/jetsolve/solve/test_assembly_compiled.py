@@ -3,7 +3,7 @@
 The reference builds every block from the full ``kernel_jet`` tensors (K, dK, the
 81-number ddK) and einsum contractions with the sl_d basis; the compiled kernel uses
 the analytically contracted forms.  They must agree to rounding: 1e-13 of the
-largest entry (measured: at most 4e-16).
+largest entry.
 """
 
 import numpy as np

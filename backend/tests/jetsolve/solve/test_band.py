@@ -1,4 +1,5 @@
-"""The band solver's PCG route (inner diagonals as preconditioner) against direct band Cholesky and dense algebra."""
+"""The band solver's PCG route (inner diagonals as preconditioner) against direct band
+Cholesky and dense algebra."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,5 @@
-"""The solver's routes (dense, banded, sparse LU; numba or numpy assembly) agree, and report honest numbers."""
+"""The solver's routes (dense, banded, sparse LU; numba or numpy assembly) agree, and report
+honest numbers."""
 
 import numpy as np
 import pytest
@@ -84,7 +85,7 @@ def test_inverse_norm_estimate_bounds_the_exact_norm_from_below_within_a_factor_
         inv = np.linalg.inv(m)
         exact = np.abs(inv).sum(axis=0).max()
         est = inverse_norm1_estimate(
-            lambda b: np.linalg.solve(m, b), lambda b: np.linalg.solve(m.T, b), n
+            lambda b, m=m: np.linalg.solve(m, b), lambda b, m=m: np.linalg.solve(m.T, b), n
         )
         assert exact / 3 <= est <= exact * (1 + 1e-12)
 
