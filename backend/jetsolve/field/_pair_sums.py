@@ -35,7 +35,6 @@ from jetsolve.field._point_sums import MIN_TILE_POINTS, PairSums, evaluate, smal
 from jetsolve.field._threads import _CALL_LOCK, kernel_threads
 
 __all__ = [
-    "AVAILABLE",
     "CELLS_PER_PARTICLE",
     "EXP_REL_ERROR",
     "MIN_CELL_LIMIT",
@@ -60,6 +59,3 @@ __all__ = [
     "_run_p_v",
     "_run_p_vg",
 ]
-
-#: Always True (numba is a hard dependency); kept while code outside the field package reads it.
-AVAILABLE = True

@@ -46,9 +46,6 @@ from jetsolve.kernel.gaussian import kernel_coefficients
 
 __all__ = ["BandMatrix", "band_matrix", "coo_matrix", "dense_matrix", "warm_up"]
 
-#: Always True (numba is a hard dependency); kept while bench/bench_solve.py reads it.
-AVAILABLE = True
-
 #: Pairs per parallel work item (each allocates its own scratch space).
 PAIR_CHUNK = 256
 
