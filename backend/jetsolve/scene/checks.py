@@ -24,6 +24,7 @@ __all__ = [
     "ELEMENT_TYPES",
     "MAX_DEPTH",
     "MAX_MAGNITUDE",
+    "MAX_TURNS",
     "MIN_LENGTH",
     "MIN_RELATIVE_EXTENT",
     "SCHEMA_PATH",
@@ -69,6 +70,9 @@ MAX_DEPTH = 64
 MAX_MAGNITUDE = 1e12
 MIN_LENGTH = 1e-12
 MIN_RELATIVE_EXTENT = 1e-9
+#: Most turns of a helix: its frames are sampled 128 times a turn before the particle count is
+#: known (1e5 turns took 4 GB), and past 1000 turns no scene has a particle per turn.
+MAX_TURNS = 1000
 #: Stands in for a clean particle (``_particle_clean``) in the non-finite and schema stages.
 _CLEAN_STAND_IN = {"position": [0, 0], "sigma": 1, "order": 0, "momentum": [0, 0]}
 _JSON_TYPES = {
@@ -394,7 +398,7 @@ def _particle_errors(p, parts, d, element_ids) -> Iterator[tuple[tuple, str]]:
     for key in ("mu", "targetGradient"):
         if key in p:
             yield from _matrix_errors(p[key], parts + (key,), d)
-    yield from _small_sigma_errors(p["sigma"], parts + ("sigma",))
+    yield from _small_length_errors(p["sigma"], parts + ("sigma",), "sigma")
     yield from _element_reference_errors(p, parts, element_ids)
 
 
@@ -427,21 +431,33 @@ def _range_errors(value, parts) -> Iterator[tuple[tuple, str]]:
         yield parts, f"{show(value)} is out of range (at most {MAX_MAGNITUDE:g} in magnitude)"
 
 
-def _small_sigma_errors(sigma, parts) -> Iterator[tuple[tuple, str]]:
-    """Values of a sigma (a number or a profile's numbers) below MIN_LENGTH."""
-    if isinstance(sigma, dict):
-        for k, v in sigma.items():
-            yield from _small_sigma_errors(v, parts + (k,))
-    elif isinstance(sigma, list):
-        for i, v in enumerate(sigma):
-            yield from _small_sigma_errors(v, parts + (i,))
-    elif _is_number(sigma) and sigma < MIN_LENGTH:
-        yield parts, f"sigma {show(sigma)} is less than the smallest size {MIN_LENGTH:g}"
+def _small_length_errors(length, parts, name: str) -> Iterator[tuple[tuple, str]]:
+    """Values of a length (a number or a profile's numbers) below MIN_LENGTH."""
+    if isinstance(length, dict):
+        for k, v in length.items():
+            yield from _small_length_errors(v, parts + (k,), name)
+    elif isinstance(length, list):
+        for i, v in enumerate(length):
+            yield from _small_length_errors(v, parts + (i,), name)
+    elif _is_number(length) and length < MIN_LENGTH:
+        yield parts, f"{name} {show(length)} is less than the smallest length {MIN_LENGTH:g}"
+
+
+def _element_size_errors(e, parts) -> Iterator[tuple[tuple, str]]:
+    """Sizes, radii and spacings below MIN_LENGTH; helix turns past MAX_TURNS."""
+    yield from _small_length_errors(e["sigma"], parts + ("sigma",), "sigma")
+    if "radius" in e:
+        yield from _small_length_errors(e["radius"], parts + ("radius",), "radius")
+    spacing = e.get("sampling", {}).get("spacing")
+    if spacing is not None:
+        yield from _small_length_errors(spacing, parts + ("sampling", "spacing"), "spacing")
+    if e.get("turns", 0) > MAX_TURNS:
+        yield parts + ("turns",), f"{show(e['turns'])} turns is more than the most, {MAX_TURNS}"
 
 
 def _element_errors(e, parts, d) -> Iterator[tuple[tuple, str]]:
     kind = e["type"]
-    yield from _small_sigma_errors(e["sigma"], parts + ("sigma",))
+    yield from _element_size_errors(e, parts)
     if kind == "helix" and d != 3:
         yield parts + ("type",), f'"helix" needs a 3D scene; this scene has dim {d}'
         return
@@ -503,7 +519,8 @@ def _semantic_errors(doc, clean=None) -> Iterator[tuple[tuple, str]]:
         if e["id"] in first_element:
             yield (
                 ("elements", k, "id"),
-                f"duplicate element id {show(e['id'])} (also at /elements/{first_element[e['id']]}/id)",
+                f"duplicate element id {show(e['id'])} (also at "
+                f"/elements/{first_element[e['id']]}/id)",
             )
         else:
             first_element[e["id"]] = k
@@ -514,7 +531,8 @@ def _semantic_errors(doc, clean=None) -> Iterator[tuple[tuple, str]]:
             if p["id"] in first_particle:
                 yield (
                     ("particles", i, "id"),
-                    f"duplicate particle id {show(p['id'])} (also at /particles/{first_particle[p['id']]}/id)",
+                    f"duplicate particle id {show(p['id'])} (also at "
+                    f"/particles/{first_particle[p['id']]}/id)",
                 )
             else:
                 first_particle[p["id"]] = i
@@ -566,11 +584,6 @@ def _clean_particles_stood_in(doc):
     return {**doc, "particles": stood_in}
 
 
-def first_problem(doc) -> SceneError | None:
-    """The first problem of a current-version document: depth, non-finite, schema, semantics."""
-    too_deep = depth_error(doc)
-    if too_deep is not None:
-        return too_deep
 def depth_error(doc) -> SceneError | None:
     """The first container nested deeper than MAX_DEPTH, as a SceneError; a walk without recursion.
 
@@ -595,6 +608,11 @@ def depth_error(doc) -> SceneError | None:
     return None
 
 
+def first_problem(doc) -> SceneError | None:
+    """The first problem of a current-version document: depth, non-finite, schema, semantics."""
+    too_deep = depth_error(doc)
+    if too_deep is not None:
+        return too_deep
     # Clean particles hold no non-finite number and no schema error: those two stages
     # check stand-ins for them (errors are still ordered by ``doc``).
     rest = _clean_particles_stood_in(doc)

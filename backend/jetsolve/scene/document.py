@@ -282,7 +282,8 @@ class Scene:
         hi = _frozen(self.bounds_max, "bounds_max", (d,))
         if not np.all(lo < hi):
             raise ValueError(
-                f"bounds_min must be < bounds_max on every axis, got {lo.tolist()} and {hi.tolist()}"
+                f"bounds_min must be < bounds_max on every axis, got {lo.tolist()} and "
+                f"{hi.tolist()}"
             )
         set_("bounds_min", lo)
         set_("bounds_max", hi)
@@ -374,10 +375,10 @@ def migrate(doc: dict) -> dict:
     v = _version(doc)
     if v == SCHEMA_VERSION:
         return doc
-    out = copy.deepcopy(doc)
     too_deep = depth_error(doc)  # before the copy, which recurses once per level
     if too_deep is not None:
         raise too_deep
+    out = copy.deepcopy(doc)
     while v < SCHEMA_VERSION:
         out = MIGRATIONS[v](out)
         v += 1
@@ -448,7 +449,8 @@ def read_scene_file(path: str | PathLike) -> dict:
     except json.JSONDecodeError as exc:
         raise SceneError(
             "",
-            f"scene file {file} is not valid JSON: {exc.msg} at line {exc.lineno}, column {exc.colno}",
+            f"scene file {file} is not valid JSON: {exc.msg} at line {exc.lineno}, column "
+            f"{exc.colno}",
         ) from exc
     except RecursionError as exc:
         raise SceneError(
@@ -456,11 +458,11 @@ def read_scene_file(path: str | PathLike) -> dict:
         ) from exc
     if not isinstance(doc, dict):
         raise SceneError("", f"scene file {file} must hold a JSON object, got {show(doc)}")
-    return doc
-
     too_deep = depth_error(doc)
     if too_deep is not None:
         raise too_deep
+    return doc
+
 
 # (ParticleSpec attribute, document key)
 _PARTICLE_FIELDS = (
