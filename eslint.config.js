@@ -1,4 +1,5 @@
-// ESLint for the TypeScript of the frontend, its tests, the browser tests and the root configs.
+// ESLint for the TypeScript of the frontend, its build and unit tests, the browser tests and the
+// root configs.
 // `npm test` runs `eslint --max-warnings 0 .`; the Python has ruff.
 import js from '@eslint/js';
 import stylistic from '@stylistic/eslint-plugin';
@@ -32,6 +33,7 @@ export default defineConfig(
     files: [
       'frontend/src/**/*.ts',
       'frontend/tests/**/*.ts',
+      'frontend/build/**/*.ts',
       'e2e/**/*.ts',
       '*.config.ts',
       '*.config.js',

@@ -1,9 +1,11 @@
 import { defineConfig } from 'vite';
+import { sceneValidator } from './frontend/build/sceneValidator';
 
 /** The frontend lives in frontend/ and builds to frontend/dist, which the backend serves at /. */
 export default defineConfig({
   root: 'frontend',
   base: '/',
+  plugins: [sceneValidator()],
   build: {
     outDir: 'dist',
     emptyOutDir: true,

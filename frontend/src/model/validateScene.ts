@@ -1,15 +1,13 @@
 /**
- * Schema validation of scene documents with ajv (Ajv2020) against shared/schema/scene.schema.json.
+ * Schema validation of scene documents with ajv (Ajv2020) against shared/schema/scene.schema.json,
+ * by the validator compiled at build time (frontend/build/sceneValidator.ts: the page may not
+ * compile code at run time).
  * Error paths are JSON pointers by the rule of shared/schema/README.md: a missing or unexpected
  * property is reported at its own path, and ajv's "if" errors are skipped.
  */
-import Ajv2020Module, { type ErrorObject } from 'ajv/dist/2020';
-import sceneSchema from '../../../shared/schema/scene.schema.json';
+import type { ErrorObject } from 'ajv/dist/2020';
+import validate from 'virtual:scene-validator';
 import type { JetfieldScene } from './generated/scene';
-
-// ajv is CommonJS: under Node's ESM interop the class may sit on .default
-const Ajv2020 =
-  (Ajv2020Module as unknown as { default?: typeof Ajv2020Module }).default ?? Ajv2020Module;
 
 export interface SceneError {
   /** JSON pointer (RFC 6901) of the offending value; "" is the whole document. */
@@ -20,8 +18,6 @@ export interface SceneError {
 export type SceneValidation =
   | { readonly ok: true; readonly scene: JetfieldScene; readonly errors: readonly [] }
   | { readonly ok: false; readonly errors: readonly SceneError[] };
-
-const validate = new Ajv2020({ allErrors: true }).compile(sceneSchema);
 
 function escapePointerToken(token: string): string {
   return token.replace(/~/g, '~0').replace(/\//g, '~1');
