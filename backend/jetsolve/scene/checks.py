@@ -20,20 +20,7 @@ from jsonschema.exceptions import ValidationError
 
 from jetsolve.errors import SceneError, json_pointer
 
-__all__ = [
-    "ELEMENT_TYPES",
-    "MAX_DEPTH",
-    "MAX_MAGNITUDE",
-    "MAX_TURNS",
-    "MIN_LENGTH",
-    "MIN_RELATIVE_EXTENT",
-    "SCHEMA_PATH",
-    "TEMPLATE_NAMES",
-    "depth_error",
-    "first_problem",
-    "load_schema",
-    "show",
-]
+__all__ = ["SCHEMA_PATH", "ELEMENT_TYPES", "TEMPLATE_NAMES", "load_schema", "show", "first_problem"]
 
 SCHEMA_PATH = Path(__file__).resolve().parents[3] / "shared/schema/scene.schema.json"
 ELEMENT_TYPES = ("curve", "circle", "helix", "grid", "poisson")
@@ -564,9 +551,12 @@ def _all_finite(value) -> bool:
         elif kind is int:
             if abs(item) > sys.float_info.max:
                 return False
-        elif isinstance(item, (dict, list, float, int)) and not isinstance(item, bool):
-            if any(True for _ in _nonfinite_errors(item)):  # subclasses: the exact walk
-                return False
+        elif (
+            isinstance(item, (dict, list, float, int))
+            and not isinstance(item, bool)
+            and any(True for _ in _nonfinite_errors(item))  # subclasses: the exact walk
+        ):
+            return False
     return True
 
 
@@ -585,10 +575,7 @@ def _clean_particles_stood_in(doc):
 
 
 def depth_error(doc) -> SceneError | None:
-    """The first container nested deeper than MAX_DEPTH, as a SceneError; a walk without recursion.
-
-    "First" in document order.
-    """
+    """The first container (in document order) nested deeper than MAX_DEPTH, as a SceneError."""
     if not isinstance(doc, (dict, list)):
         return None
     path: list = []

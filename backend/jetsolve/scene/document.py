@@ -22,8 +22,9 @@ inside it).  A missing or unexpected property is reported at the property's own 
 
 Notes
 -----
-Steps 2-4 live in :mod:`jetsolve.scene.checks`.  Migrations live in :data:`MIGRATIONS`: ``MIGRATIONS[v]`` turns a version-``v``
-document into a version ``v + 1`` one.  Version 1 is the first, so it is empty.
+Steps 2-4 live in :mod:`jetsolve.scene.checks`.  Migrations live in :data:`MIGRATIONS`:
+``MIGRATIONS[v]`` turns a version-``v`` document into a version ``v + 1`` one.  Version 1 is
+the first, so it is empty.
 """
 
 from __future__ import annotations
@@ -187,12 +188,12 @@ class ParticleSpec:
 
     @classmethod
     def _all_from_valid(cls, docs: list) -> tuple[ParticleSpec, ...]:
-        """From document particles that :func:`validate_scene` accepted, without repeating its checks.
+        """From document particles that :func:`validate_scene` accepted, without its checks again.
 
-        ``__post_init__`` costs ~0.1 ms a particle (numpy reductions per array), and even one
-        ``np.array`` per array and particle costs ~20 us a particle: a 200-particle 3D edit
-        spent 4 ms here.  So each array field is converted once for all the particles that
-        have it (validation proved equal lengths) and every particle gets a read-only row.
+        ``__post_init__`` runs numpy reductions per array, and even one ``np.array`` per array
+        and particle adds up over a few hundred particles on every edit.  So each array field is
+        converted once for all the particles that have it (validation proved equal lengths) and
+        every particle gets a read-only row.
         """
         rows: dict[str, list] = {}
         for attr, key in _ARRAY_PARTICLE_FIELDS:
