@@ -28,6 +28,12 @@ def main() -> None:
         log_level=settings.log_level,
         # above the session's own limit, so that limit answers with a message, not a close
         ws_max_size=max(16 * 2**20, 2 * settings.max_message_bytes),
+        # messages read ahead of the session (each up to ws_max_size): a flood waits in TCP
+        ws_max_queue=2,
+        # a client that stops answering pings is dropped (one that stops reading while output
+        # waits is closed by the session's send timeout: these pings wait behind the output)
+        ws_ping_interval=20.0,
+        ws_ping_timeout=20.0,
         # No permessage-deflate: zlib on every streamline batch (Float32 data, which barely
         # compresses) costs more than the tracing (bench/bench_session.py, 3D), and on the event
         # loop it delays every other message.

@@ -7,13 +7,19 @@ Three tasks share the connection:
   the stop event of the job in progress (cancelled at its next check: dropped);
 - the worker takes the mailbox's job and runs it in a thread (``anyio.to_thread``),
   one at a time, so the event loop never does numeric work;
-- the sender writes the jobs' output in order, skipping anything tagged with a
-  revision older than the newest received; a job waits (``Job.flush``) until its
-  coarse batch is written before it starts the full pass (an interactive revision,
+- the sender writes the jobs' output in order from the outbox (``outbox.Outbox``), which
+  keeps only the newest revision's unsent output and at most ``session_queue_bytes`` of
+  it: a job whose client does not read waits for room; a job waits (``Job.flush``) until
+  its coarse batch is written before it starts the full pass (an interactive revision,
   a drag step, waits up to ``INTERACTIVE_HOLD_S`` more for a newer one first).  The
   solve message comes as JSON text, encoded in the job's thread
   (``solve_text.SolveTextEncoder``, which reuses the text of the particles an edit
   did not move).
+
+A large message is parsed and validated in a worker thread, so the event loop stays free
+for the other sessions. A client that takes longer than ``session_send_timeout_s`` to
+take one message is closed (code 1008): it has stopped reading, and the protocol's own
+pings wait behind the unsent data.
 
 Errors (bad JSON, a bad field, over a limit, an invalid scene, a failed solve) are
 answered with an ``error`` message and the session stays open.
@@ -22,11 +28,14 @@ answered with an ``error`` message and the session stays open.
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import json
+import logging
 import threading
 import time
+import weakref
 from collections.abc import Callable
-from typing import Any
+from typing import Any, TypeVar
 
 import anyio
 import orjson
@@ -41,6 +50,7 @@ from app.core.settings import Settings
 from app.models.session import REVISION_MAX, SceneMessage, error_message
 from app.models.streamlines import DEFAULT_MAX_LINES
 from app.session.job import Job
+from app.session.outbox import Outbox
 from app.session.solve_text import SolveTextEncoder
 from jetsolve import PreviewSettings
 
@@ -58,6 +68,20 @@ FLUSH_TIMEOUT_S = 0.25
 #: would cancel anyway roughly halves the server's share of a core and doubles the revisions
 #: shown (bench/README.md, "Dragging in the browser").
 INTERACTIVE_HOLD_S = 0.1
+#: Messages from this size on are parsed and validated in a worker thread (smaller ones, a
+#: drag step of a small scene, are quicker to parse than to hand to a thread).
+PARSE_IN_THREAD_BYTES = 64 * 1024
+#: Close code for a client that stopped reading (policy violation).
+STALLED_CLOSE_CODE = 1008
+
+logger = logging.getLogger("app.session")
+_LIVE: weakref.WeakSet[SessionConnection] = weakref.WeakSet()
+T = TypeVar("T")
+
+
+def live_sessions() -> list[SessionConnection]:
+    """The sessions serving now (their outbox counters tell what each one holds)."""
+    return list(_LIVE)
 
 
 class SessionError(Exception):
@@ -99,23 +123,32 @@ class SessionConnection:
         self.pending: Job | None = None
         self.current: Job | None = None
         self.wakeup = asyncio.Event()
-        self.outbox: asyncio.Queue[tuple[int | None, object]] = asyncio.Queue()
-        self.loop: asyncio.AbstractEventLoop | None = None
+        self.outbox = Outbox(settings.session_queue_bytes)
         self.solve_text = SolveTextEncoder()
+        self.stalled = False
+        """True once the session was closed because its client stopped reading."""
 
     async def serve(self) -> None:
         """Accept the connection and run receiver, worker and sender until disconnect."""
-        self.loop = asyncio.get_running_loop()
         await self.websocket.accept()
-        async with anyio.create_task_group() as tasks:
-            tasks.start_soon(self._work)
-            tasks.start_soon(self._send)
-            try:
-                await self._receive()
-            finally:
-                # stop the job first: the worker's thread must end before the tasks can
-                self._stop_all()
-                tasks.cancel_scope.cancel()
+        _LIVE.add(self)
+        try:
+            async with anyio.create_task_group() as tasks:
+                tasks.start_soon(self._work)
+                tasks.start_soon(self._send, tasks.cancel_scope)
+                try:
+                    await self._receive()
+                finally:
+                    # stop the job first: the worker's thread must end before the tasks can
+                    self._stop_all()
+                    tasks.cancel_scope.cancel()
+            if self.stalled:
+                # the close frame waits behind the unsent data too: the server (uvicorn and
+                # websockets) gives up on it after its close timeout and drops the connection
+                with contextlib.suppress(WebSocketDisconnect, RuntimeError):
+                    await self.websocket.close(STALLED_CLOSE_CODE, "client stopped reading")
+        finally:
+            _LIVE.discard(self)
 
     # -- receiving ---------------------------------------------------------------
 
@@ -128,12 +161,12 @@ class SessionConnection:
             if message["type"] == "websocket.disconnect":
                 return
             try:
-                self._accept(message.get("text"), message.get("bytes"))
+                await self._accept(message.get("text"), message.get("bytes"))
             except SessionError as exc:
                 # the answer to the message just read: never stale
                 self._post(None, error_message(exc.revision, exc.path, exc.message))
 
-    def _accept(self, text: str | None, data: bytes | None) -> None:
+    async def _accept(self, text: str | None, data: bytes | None) -> None:
         received = self.clock()
         if text is None:
             raise SessionError(None, "", BINARY_REFUSED if data is not None else INVALID_JSON)
@@ -143,7 +176,7 @@ class SessionConnection:
                 None, "", f"message is {size} bytes, the limit is {self.settings.max_message_bytes}"
             )
         try:
-            raw = _parse(text)
+            raw = await _off_loop(size, _parse, text)
         except ValueError:
             raise SessionError(None, "", INVALID_JSON) from None
         except RecursionError:  # deeper than json reads: the text says where
@@ -159,7 +192,7 @@ class SessionConnection:
                 f"revision must be greater than {self.latest}, got {revision}",
             )
         try:
-            message = SceneMessage.model_validate(raw)
+            message = await _off_loop(size, SceneMessage.model_validate, raw)
             job = self._job(message, received)
         except ValidationError as exc:
             error = _validation_error(exc, revision)
@@ -235,8 +268,10 @@ class SessionConnection:
         self.wakeup.set()
 
     def _supersede(self, revision: int) -> None:
-        """``revision`` is now the newest: drop the waiting job, tell the running one to stop."""
+        """``revision`` is now the newest: drop the waiting job and the older output, tell the
+        running job to stop."""
         self.latest = revision
+        self.outbox.supersede(revision)
         if self.pending is not None:
             self.dropped += 1
             self.pending = None
@@ -261,26 +296,30 @@ class SessionConnection:
                 self.dropped += 1
 
     def _emit_threadsafe(self, revision: int, payload: object) -> None:
-        assert self.loop is not None
-        self.loop.call_soon_threadsafe(self._post, revision, payload)
+        """From the job's thread: queue its output, waiting while the outbox is full."""
+        self.outbox.put(revision, _encoded(revision, payload), wait=True)
 
     def _flush_threadsafe(self) -> None:
         """From the job's thread: wait until the sender has passed everything posted before."""
         sent = threading.Event()
-        self._emit_threadsafe(None, sent)
+        self.outbox.put(None, sent, wait=False)
         sent.wait(FLUSH_TIMEOUT_S)
 
     def _post(self, revision: int | None, payload: object) -> None:
-        self.outbox.put_nowait((revision, payload))
+        """From the event loop: queue an answer (dropped when the outbox has no room)."""
+        self.outbox.put(revision, _encoded(revision, payload), wait=False)
 
     def _stop_all(self) -> None:
         if self.current is not None:
             self.current.stop.set()
         self.pending = None
+        self.outbox.close()  # a job waiting for room gives up
 
     # -- sending -----------------------------------------------------------------
 
-    async def _send(self) -> None:
+    async def _send(self, session_scope: anyio.CancelScope) -> None:
+        """Send the outbox's messages; a client that takes none for the timeout ends the session
+        (``session_scope`` is cancelled: the receiver stops, ``serve`` closes the socket)."""
         while True:
             revision, payload = await self.outbox.get()
             if isinstance(payload, threading.Event):  # a flush marker: everything before it is sent
@@ -289,14 +328,36 @@ class SessionConnection:
             if revision is not None and revision < self.latest:
                 continue
             try:
-                if isinstance(payload, bytes):
-                    await self.websocket.send_bytes(payload)
-                elif isinstance(payload, str):  # encoded by the job
-                    await self.websocket.send_text(payload)
-                else:
-                    await self.websocket.send_text(_dumps(revision, payload))
+                with anyio.fail_after(self.settings.session_send_timeout_s):
+                    if isinstance(payload, bytes):
+                        await self.websocket.send_bytes(payload)
+                    else:
+                        await self.websocket.send_text(payload)
+            except TimeoutError:
+                self.stalled = True
+                logger.warning(
+                    "closing a session: its client took no message for %g s (%d bytes unsent)",
+                    self.settings.session_send_timeout_s,
+                    self.outbox.counters.queued_bytes,
+                )
+                session_scope.cancel()
+                return
             except (WebSocketDisconnect, RuntimeError):
                 return
+
+
+async def _off_loop(size: int, fn: Callable[..., T], *args: Any) -> T:
+    """``fn(*args)`` for a message of ``size`` bytes: in a worker thread when it is large."""
+    if size < PARSE_IN_THREAD_BYTES:
+        return fn(*args)
+    return await anyio.to_thread.run_sync(fn, *args)
+
+
+def _encoded(revision: int | None, payload: object) -> str | bytes | threading.Event:
+    """What the outbox holds: batches, flush markers and text as they are, dicts as JSON text."""
+    if isinstance(payload, (str, bytes, threading.Event)):
+        return payload
+    return _dumps(revision, payload)
 
 
 def _parse(text: str) -> Any:
