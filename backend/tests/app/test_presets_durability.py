@@ -103,12 +103,16 @@ class Ledger:
 
 @dataclass(frozen=True)
 class RoundResult:
-    """One kill: the writes acknowledged in the round, and the problems found after restart."""
+    """One kill: the writes acknowledged in the round, and the problems found after restart.
+
+    ``interrupted``: the clients whose request the kill cut off (writes in flight).
+    """
 
     creates: int
     versions: int
     renames: int
     deletes: int
+    interrupted: int
     problems: tuple[str, ...]
 
     @property
@@ -122,13 +126,20 @@ class _Counts:
     versions: int = 0
     renames: int = 0
     deletes: int = 0
+    interrupted: int = 0
 
     def total(self) -> int:
         return self.creates + self.versions + self.renames + self.deletes
 
 
 def _client_loop(
-    base: str, ledger: Ledger, counts: _Counts, round_no: int, worker: int, enough: threading.Event
+    base: str,
+    ledger: Ledger,
+    counts: _Counts,
+    round_no: int,
+    worker: int,
+    enough: threading.Event,
+    acks: int,
 ) -> None:
     """Save, version, rename and delete until the server is gone (a transport error)."""
     own: list[str] = []  # this worker's presets of this round, oldest first, not deleted
@@ -187,6 +198,8 @@ def _client_loop(
                             ledger.versions.append((response.json()["version"]["version"], tag))
                             counts.versions += 1
             except httpx.TransportError:
+                with ledger.lock:
+                    counts.interrupted += 1
                 return  # the server is gone: this write was never acknowledged
             if response.status_code >= 300:
                 with ledger.lock:
@@ -194,7 +207,7 @@ def _client_loop(
                 return
             with ledger.lock:
                 if (
-                    counts.total() >= ACKS_BEFORE_KILL
+                    counts.total() >= acks
                     and counts.renames >= RENAMES_BEFORE_KILL
                     and counts.deletes >= DELETES_BEFORE_KILL
                 ):
@@ -232,9 +245,13 @@ def _problems(http: httpx.Client, ledger: Ledger) -> list[str]:
     return found
 
 
-def kill_rounds(database: Path, dist: Path, rounds: int) -> list[RoundResult]:
+def kill_rounds(
+    database: Path, dist: Path, rounds: int, acks: int = ACKS_BEFORE_KILL
+) -> list[RoundResult]:
     """Run ``rounds`` bursts on ``database``, each ended by kill -9 and checked after a restart.
 
+    A burst is killed once ``acks`` writes of the round were acknowledged (renames and deletes
+    among them).
     The checks after round ``r`` cover the writes of rounds 1 to ``r``: a later kill must not
     lose an earlier write either.
     """
@@ -252,7 +269,7 @@ def kill_rounds(database: Path, dist: Path, rounds: int) -> list[RoundResult]:
             counts, enough = _Counts(), threading.Event()
             threads = [
                 threading.Thread(
-                    target=_client_loop, args=(base, ledger, counts, round_no, w, enough)
+                    target=_client_loop, args=(base, ledger, counts, round_no, w, enough, acks)
                 )
                 for w in range(CLIENTS)
             ]
@@ -270,7 +287,12 @@ def kill_rounds(database: Path, dist: Path, rounds: int) -> list[RoundResult]:
                 problems = tuple(_problems(http, ledger))
             results.append(
                 RoundResult(
-                    counts.creates, counts.versions, counts.renames, counts.deletes, problems
+                    counts.creates,
+                    counts.versions,
+                    counts.renames,
+                    counts.deletes,
+                    counts.interrupted,
+                    problems,
                 )
             )
     finally:
