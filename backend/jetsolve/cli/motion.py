@@ -13,7 +13,7 @@ from jetsolve.deform.flow import SteadyField
 from jetsolve.deform.frame import deform_frame
 from jetsolve.deform.points import move_vertices
 from jetsolve.dynamics.simulate import simulate, state_from_field, write_trajectory
-from jetsolve.formats.frame import FRAME_FORMATS, read_frame, write_frame
+from jetsolve.formats.frame_files import FRAME_FORMATS, read_frame, write_frame
 from jetsolve.formats.points import POINT_FORMATS, read_points, write_points
 from jetsolve.scene.document import read_scene_file
 from jetsolve.scene.pipeline import solve_scene
@@ -126,7 +126,7 @@ def add_motion_commands(sub) -> None:
     )
     p.add_argument(
         "input",
-        help="a frame (.npz: velocity and/or density and other scalars) "
+        help="a frame (.npz or .vdb: velocity and/or density and other scalars) "
         "or a point set (.ply, .obj)",
     )
     p.add_argument("--time", type=float, required=True, help="edit time T (the flow's units)")

@@ -1,6 +1,6 @@
 """OpenVDB reader/writer run under the system Python (see ``vdb.py`` for why).
 
-Usage: ``/usr/bin/python3 -I _vdb_worker.py {probe|write|read}`` with a JSON
+Usage: ``/usr/bin/python3 -I _vdb_worker.py {probe|write|read|write_frame|read_frame}`` with a JSON
 request on stdin; answers one JSON object on stdout.  Arrays travel as raw
 little-endian float32 files in C order (NX, NY, NZ, 3).  This file imports
 nothing from jetsolve: only the standard library, numpy and pyopenvdb.
@@ -115,11 +115,110 @@ def _read(req):
     }
 
 
+def _transform(vdb, h, t):
+    return vdb.createLinearTransform(
+        [[h[0], 0, 0, 0], [0, h[1], 0, 0], [0, 0, h[2], 0], [t[0], t[1], t[2], 1]]
+    )
+
+
+def _write_frame(req):
+    """Several grids on one index box: FloatGrids (scalars) and one Vec3SGrid (velocity)."""
+    import numpy as np
+    import pyopenvdb as vdb
+
+    shape = tuple(req["shape"])
+    grids = []
+    for item in req["arrays"]:
+        vector = item["kind"] == "vector"
+        arr = np.fromfile(item["raw"], dtype="<f4").reshape(shape + ((3,) if vector else ()))
+        tol = float(item["tolerance"])
+        grid = vdb.Vec3SGrid() if vector else vdb.FloatGrid()
+        grid.background = (0.0, 0.0, 0.0) if vector else 0.0
+        tolerance = (tol, tol, tol) if vector else tol
+        grid.copyFromArray(arr, ijk=(0, 0, 0), tolerance=tolerance)
+        grid.prune(tolerance=tolerance)
+        grid.name = item["name"]
+        if vector:
+            grid.vectorType = vdb.VectorType.CONTRAVARIANT_RELATIVE
+        grid.gridClass = (
+            vdb.GridClass.FOG_VOLUME if item["name"] == "density" else (vdb.GridClass.UNKNOWN)
+        )
+        grid.transform = _transform(vdb, req["voxel_size"], req["origin"])
+        grid["jetfield_index_min"] = (0, 0, 0)
+        grid["jetfield_index_max"] = tuple(int(n) - 1 for n in shape)
+        grids.append(grid)
+    vdb.write(req["path"], grids=grids)
+    return {"grids": len(grids)}
+
+
+def _read_frame(req):
+    """Every FloatGrid and Vec3SGrid of the file, on the index box they share."""
+    import numpy as np
+    import pyopenvdb as vdb
+
+    grids, _ = vdb.readAll(req["path"])
+    wanted = [g for g in grids if type(g).__name__ in ("FloatGrid", "Vec3SGrid")]
+    if not wanted:
+        names = [f"{g.name} ({type(g).__name__})" for g in grids]
+        return {
+            "error": f"no FloatGrid or Vec3SGrid in the file (grids: {', '.join(names) or 'none'})"
+        }
+    boxes = []
+    for g in wanted:
+        meta = dict(g.metadata)
+        if "jetfield_index_min" in meta and "jetfield_index_max" in meta:
+            boxes.append((meta["jetfield_index_min"], meta["jetfield_index_max"]))
+        elif g.activeVoxelCount():
+            boxes.append(g.evalActiveVoxelBoundingBox())
+    if not boxes:
+        return {"error": "every grid of the file is empty (no active voxels)"}
+    lo = [min(int(b[0][k]) for b in boxes) for k in range(3)]
+    hi = [max(int(b[1][k]) for b in boxes) for k in range(3)]
+    shape = [hi[k] - lo[k] + 1 for k in range(3)]
+    out = []
+    first = wanted[0].transform
+    for index, g in enumerate(wanted):
+        xf = g.transform
+        o = xf.indexToWorld(tuple(lo))
+        if not xf.isLinear or any(
+            abs(a - b) > 1e-9 * (1 + abs(a)) for a, b in zip(o, first.indexToWorld(tuple(lo)))
+        ):
+            return {"error": f"grid {g.name!r} has another transform than {wanted[0].name!r}"}
+        vector = type(g).__name__ == "Vec3SGrid"
+        arr = np.zeros(tuple(shape) + ((3,) if vector else ()), dtype=np.float32)
+        g.copyToArray(arr, ijk=tuple(lo))
+        raw = os.path.join(req["raw_dir"], f"{index}.f32")
+        arr.astype("<f4").tofile(raw)
+        axes = [
+            [
+                xf.indexToWorld(tuple(lo[j] + (1 if j == k else 0) for j in range(3)))[c] - o[c]
+                for c in range(3)
+            ]
+            for k in range(3)
+        ]
+        out.append(
+            {
+                "name": g.name,
+                "kind": "vector" if vector else "scalar",
+                "raw": raw,
+                "origin": list(o),
+                "axes": axes,
+            }
+        )
+    return {"shape": shape, "grids": out}
+
+
 def main():
     try:
         command = sys.argv[1]
         request = json.loads(sys.stdin.read() or "{}")
-        handler = {"probe": _probe, "write": _write, "read": _read}[command]
+        handler = {
+            "probe": _probe,
+            "write": _write,
+            "read": _read,
+            "write_frame": _write_frame,
+            "read_frame": _read_frame,
+        }[command]
         result = handler(request)
     except Exception as exc:  # reported to the caller, which raises a clean error
         _answer(

@@ -15,10 +15,8 @@ from types import MappingProxyType
 
 import numpy as np
 
-__all__ = ["FRAME_FORMATS", "Frame", "read_frame", "write_frame"]
+__all__ = ["Frame", "read_npz_frame", "write_npz_frame"]
 
-#: Extensions a frame is read from and written to.
-FRAME_FORMATS = (".npz",)
 #: Keys of an NPZ frame that are not scalars.
 _RESERVED = {
     "velocity",
@@ -110,18 +108,9 @@ def _check_finite(what: str, values: np.ndarray) -> None:
         )
 
 
-def _check_format(path: Path) -> None:
-    if path.suffix.lower() not in FRAME_FORMATS:
-        raise ValueError(
-            f"{path}: frames are read and written as {', '.join(FRAME_FORMATS)}, "
-            f"not {path.suffix or 'a file without an extension'}"
-        )
-
-
-def read_frame(path) -> Frame:
+def read_npz_frame(path) -> Frame:
     """Read a frame (velocity and/or scalars) from an NPZ archive."""
     path = Path(path)
-    _check_format(path)
     try:
         archive = np.load(path, allow_pickle=False)
     except (OSError, ValueError) as exc:
@@ -151,10 +140,9 @@ def read_frame(path) -> Frame:
     return Frame(lo, hi, velocity, scalars)
 
 
-def write_frame(path, frame: Frame) -> None:
+def write_npz_frame(path, frame: Frame) -> None:
     """Write ``frame`` as an NPZ archive with the keys the reader takes (float32 arrays)."""
     path = Path(path)
-    _check_format(path)
     arrays = {name: np.asarray(values, dtype=np.float32) for name, values in frame.scalars.items()}
     if frame.velocity is not None:
         arrays["velocity"] = np.asarray(frame.velocity, dtype=np.float32)

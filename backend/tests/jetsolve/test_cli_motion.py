@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 from jetsolve.cli import main
-from jetsolve.formats.frame import Frame, read_frame, write_frame
+from jetsolve.formats.frame import Frame
+from jetsolve.formats.frame_files import read_frame, write_frame
+from jetsolve.formats.vdb import vdb_status
 
 WIND = {
     "schemaVersion": 1,
@@ -168,3 +170,33 @@ def test_simulate_refuses_a_bad_blend(tmp_path, scene, capsys):
     assert code == 2
     assert "blend must be between 0 and 1" in capsys.readouterr().err
     assert not (tmp_path / "t.npz").exists()
+
+
+@pytest.mark.skipif(not vdb_status().available, reason="OpenVDB unavailable")
+def test_deform_reads_and_writes_a_vdb_frame(tmp_path):
+    wind = dict(WIND, dim=3, bounds={"min": [-1, -1, -1], "max": [1, 1, 1]})
+    wind["particles"] = [dict(WIND["particles"][0], position=[0, 0, 0], momentum=[1.0, 0, 0])]
+    (tmp_path / "wind3.json").write_text(json.dumps(wind))
+    n = 16
+    axis = -1 + (np.arange(n) + 0.5) * 2 / n
+    x, y, z = np.meshgrid(axis, axis, axis, indexing="ij")
+    density = np.exp(-((x + 0.25) ** 2 + y**2 + z**2) / (2 * 0.2**2))
+    write_frame(tmp_path / "in.vdb", Frame([-1] * 3, [1] * 3, None, {"density": density}))
+    code = main(
+        [
+            "deform",
+            str(tmp_path / "wind3.json"),
+            str(tmp_path / "in.vdb"),
+            "--time",
+            "0.25",
+            "--steps",
+            "2",
+            "-o",
+            str(tmp_path / "out.vdb"),
+        ]
+    )
+    assert code == 0
+    out = read_frame(tmp_path / "out.vdb")
+    w = out.scalars["density"].ravel()
+    centroid = (out.points() * w[:, None]).sum(0) / w.sum()
+    assert centroid == pytest.approx([0.0, 0.0, 0.0], abs=0.02)

@@ -3,7 +3,9 @@
 import numpy as np
 import pytest
 
-from jetsolve.formats.frame import Frame, read_frame, write_frame
+from jetsolve.formats.frame import Frame
+from jetsolve.formats.frame_files import read_frame, write_frame
+from jetsolve.formats.vdb import vdb_status
 
 
 def _frame(dim=3, velocity=True):
@@ -69,3 +71,33 @@ def test_other_extensions_and_garbage_are_refused(tmp_path):
     (tmp_path / "junk.npz").write_bytes(b"not a zip")
     with pytest.raises(ValueError, match="not a readable NPZ"):
         read_frame(tmp_path / "junk.npz")
+
+
+needs_vdb = pytest.mark.skipif(
+    not vdb_status().available, reason=f"OpenVDB unavailable: {vdb_status().reason}"
+)
+
+
+@needs_vdb
+@pytest.mark.parametrize("velocity", [True, False])
+def test_vdb_round_trip_keeps_density_scalars_and_velocity(tmp_path, velocity):
+    frame = _frame(3, velocity)
+    frame = Frame([-1.0, 0.0, 2.0], [1.0, 3.0, 5.0], frame.velocity, frame.scalars)
+    write_frame(tmp_path / "f.vdb", frame)
+    back = read_frame(tmp_path / "f.vdb")
+    assert set(back.scalars) == {"density", "temperature"}
+    for name, values in frame.scalars.items():
+        assert np.allclose(back.scalars[name], np.float32(values), atol=1e-6)
+    if velocity:
+        assert np.allclose(back.velocity, frame.velocity, atol=1e-6)
+    else:
+        assert back.velocity is None
+    assert np.allclose(back.bounds_min, frame.bounds_min) and np.allclose(
+        back.bounds_max, frame.bounds_max
+    )
+
+
+@needs_vdb
+def test_vdb_frames_are_3d(tmp_path):
+    with pytest.raises(ValueError, match="VDB frames are 3D"):
+        write_frame(tmp_path / "f.vdb", _frame(2))
