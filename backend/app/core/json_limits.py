@@ -8,6 +8,8 @@ here first, by walks that keep their own stack: the scene fields of the HTTP bod
 gave up (:class:`RecursionError`), the raw text (:func:`first_too_deep_in_text`).
 
 Depth counts containers: the value itself is level 1, a list or object inside it level 2.
+A body carrying a scene is also limited in size (:func:`scene_body_limit`): as large as a
+preset's scene may be, plus room for the request's other fields.
 """
 
 from __future__ import annotations
@@ -20,6 +22,8 @@ from typing import Annotated, Any
 from pydantic import AfterValidator
 from pydantic_core import PydanticCustomError
 
+from app.core.settings import Settings
+
 __all__ = [
     "JSON_TOO_DEEP",
     "MAX_DEPTH",
@@ -27,12 +31,15 @@ __all__ = [
     "depth_message",
     "first_too_deep",
     "first_too_deep_in_text",
+    "scene_body_limit",
 ]
 
 #: Deepest nesting taken anywhere; real scenes nest about 5 levels, ``meta`` a few more.
 MAX_DEPTH = 64
 #: The pydantic error type of a value nested too deeply (its ``ctx`` holds the ``pointer``).
 JSON_TOO_DEEP = "json_too_deep"
+#: Room in a scene's request body for everything besides the scene.
+BODY_OVERHEAD_BYTES = 64 * 1024
 #: Segments of a pointer a message shows before "/...".
 _SHOWN_SEGMENTS = 4
 _TOKEN = re.compile(r'"(?:[^"\\]|\\.)*"|[\[\]{},:]', re.DOTALL)
@@ -130,3 +137,8 @@ JsonObject = Annotated[dict[str, Any], AfterValidator(_not_too_deep)]
 Checked before anything recursive touches it; the error's ``ctx["pointer"]`` is the path of
 the first container too deep, from the field.
 """
+
+
+def scene_body_limit(settings: Settings) -> int:
+    """Largest body of a request carrying one scene (bytes): a preset's scene and the rest."""
+    return settings.max_preset_bytes + BODY_OVERHEAD_BYTES

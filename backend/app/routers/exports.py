@@ -12,13 +12,17 @@ import json
 from fastapi import APIRouter, Response, status
 
 from app.core.dependencies import JobManagerDep, SettingsDep
+from app.core.json_limits import scene_body_limit
+from app.core.limited_body import body_limited_route
 from app.core.responses import job_accepted
 from app.models.errors import ErrorPublic
 from app.models.exports import ExportCreate, FormatsPublic, JobPublic
 from app.services import exports
 from app.services.exports import ExportFile
 
-router = APIRouter(prefix="/exports", tags=["exports"])
+router = APIRouter(
+    prefix="/exports", tags=["exports"], route_class=body_limited_route(scene_body_limit)
+)
 
 REPORT_HEADER = "X-Jetfield-Report"
 #: Longest report header sent (servers and proxies limit header sizes).
@@ -61,6 +65,7 @@ def _report_header(report: dict) -> str:
             "model": JobPublic,
             "description": "A background job was started.",
         },
+        status.HTTP_413_REQUEST_ENTITY_TOO_LARGE: {"model": ErrorPublic},
         status.HTTP_422_UNPROCESSABLE_ENTITY: {"model": ErrorPublic},
         status.HTTP_429_TOO_MANY_REQUESTS: {"model": ErrorPublic},
         status.HTTP_503_SERVICE_UNAVAILABLE: {"model": ErrorPublic},

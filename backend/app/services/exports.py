@@ -148,14 +148,15 @@ def _grid(body: ExportCreate, solution: SceneSolution) -> GridSpec:
         lo, hi = body.bounds.min, body.bounds.max
         if len(lo) != d or len(hi) != d:
             raise Invalid(f"a {d}D scene needs bounds with {d} entries each", path="/bounds")
-        narrow = box_problem(lo, hi)
-        if narrow is not None:
-            axis, why = narrow
-            raise Invalid(why, path=f"/bounds/max/{axis}")
     try:
-        return GridSpec(resolution, lo, hi)
+        grid = GridSpec(resolution, lo, hi)
     except ValueError as exc:
         raise Invalid(str(exc), path="/bounds") from exc
+    narrow = box_problem(lo, hi) if body.bounds is not None else None  # the scene's: checked
+    if narrow is not None:
+        axis, why = narrow
+        raise Invalid(why, path=f"/bounds/max/{axis}")
+    return grid
 
 
 def _filename(body: ExportCreate) -> str:

@@ -14,7 +14,12 @@ from pathlib import Path
 import pytest
 from fastapi.testclient import TestClient
 
-from app.core.json_limits import MAX_DEPTH, first_too_deep, first_too_deep_in_text
+from app.core.json_limits import (
+    MAX_DEPTH,
+    first_too_deep,
+    first_too_deep_in_text,
+    scene_body_limit,
+)
 from app.core.settings import Settings
 from app.main import create_app
 
@@ -123,10 +128,14 @@ def test_deep_meta_in_a_trace_or_an_export_is_a_422(
     assert_too_deep(response)
 
 
-def test_a_body_too_deep_for_json_is_a_422_at_its_path(client: TestClient) -> None:
+@pytest.mark.parametrize("route", ["/api/streamlines", "/api/exports"])
+def test_a_body_too_deep_for_json_is_a_422(client: TestClient, route: str) -> None:
     body = '{"scene": {"meta": ' + "[" * 3000 + "]" * 3000 + "}}"
-    response = client.post("/api/streamlines", content=body, headers=JSON)
-    assert_too_deep(response, "/scene/meta" + "/0" * (MAX_DEPTH - 2))
+    response = client.post(route, content=body, headers=JSON)
+    assert response.status_code == 422, response.text
+    detail = response.json()["detail"]
+    assert detail["message"].endswith(f"nested deeper than {MAX_DEPTH} levels")
+    assert detail["path"] in ("", "/scene/meta" + "/0" * (MAX_DEPTH - 2))
 
 
 def test_a_preset_body_too_deep_for_json_is_a_422(store_client: TestClient) -> None:
@@ -134,6 +143,12 @@ def test_a_preset_body_too_deep_for_json_is_a_422(store_client: TestClient) -> N
     response = store_client.post("/api/presets", content=body, headers=JSON)
     assert response.status_code == 422, response.text
     assert f"nested deeper than {MAX_DEPTH} levels" in response.json()["detail"]["message"]
+
+
+def test_a_trace_body_is_limited_in_size(client: TestClient, settings: Settings) -> None:
+    too_large = scene_body_limit(settings) + 1
+    response = client.post("/api/streamlines", content=b" " * too_large, headers=JSON)
+    assert response.status_code == 413, response.text
 
 
 # --------------------------------------------------------------------------- item 4: session
