@@ -1,6 +1,7 @@
 """Background jobs (big exports, projections): worker threads, progress, cancel, files."""
 
 from app.jobs.manager import (
+    ClientJobsFull,
     ExpectedJobError,
     JobContext,
     JobHasNoFile,
@@ -13,6 +14,7 @@ from app.jobs.manager import (
 )
 
 __all__ = [
+    "ClientJobsFull",
     "ExpectedJobError",
     "JobContext",
     "JobHasNoFile",

@@ -5,7 +5,9 @@ Work is a callable ``work(ctx) -> JobResult`` run in a worker thread; it reports
 :class:`jetsolve.Cancelled` when told to stop); it writes its file in
 ``ctx.workdir``.  At most ``max_jobs`` jobs are kept: a new one evicts the
 oldest finished job (and its files); when every kept job is still active the
-submission is refused with :class:`JobsFull`.
+submission is refused with :class:`JobsFull`.  One client (the host of the request
+that submits, ``app.core.request_client``) may hold at most ``max_jobs_per_client``
+active jobs, so that one client cannot take every slot (:class:`ClientJobsFull`).
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from app.core.errors import Busy, Conflict, NotFound
+from app.core.request_client import current_client
 from jetsolve import Cancelled
 
 logger = logging.getLogger("app.jobs")
@@ -33,6 +36,8 @@ logger = logging.getLogger("app.jobs")
 STATUSES = ("queued", "running", "done", "failed", "cancelled")
 ACTIVE = ("queued", "running")
 INTERNAL_ERROR = "internal error while running the job"
+#: Active jobs one client may hold (of ``max_jobs``; fewer when ``max_jobs`` is smaller).
+DEFAULT_JOBS_PER_CLIENT = 4
 
 
 class JobNotFound(NotFound):
@@ -45,6 +50,10 @@ class JobNotFound(NotFound):
 
 class JobsFull(Busy):
     """Every kept job is still active; try again later."""
+
+
+class ClientJobsFull(JobsFull):
+    """This client's jobs take all the slots one client may hold; try again later."""
 
 
 class JobHasNoFile(Conflict):
@@ -108,6 +117,7 @@ class _Job:
     kind: str
     work: Callable[[JobContext], JobResult]
     workdir: Path
+    client: str | None = None
     status: str = "queued"
     progress: float = 0.0
     created: float = 0.0
@@ -129,6 +139,10 @@ class JobManager:
         Most jobs kept, active and finished.
     workers : int
         Worker threads (jobs running at once).
+    max_jobs_per_client : int, optional
+        Most active (queued or running) jobs of one client; default
+        ``min(DEFAULT_JOBS_PER_CLIENT, max_jobs)``. Jobs submitted outside a request
+        (no client) are not counted.
     """
 
     def __init__(
@@ -137,12 +151,18 @@ class JobManager:
         *,
         max_jobs: int = 16,
         workers: int = 1,
+        max_jobs_per_client: int | None = None,
         clock: Callable[[], float] = time.monotonic,
     ):
         if max_jobs < 1:
             raise ValueError(f"max_jobs must be >= 1, got {max_jobs}")
         if workers < 1:
             raise ValueError(f"workers must be >= 1, got {workers}")
+        if max_jobs_per_client is None:
+            max_jobs_per_client = min(DEFAULT_JOBS_PER_CLIENT, max_jobs)
+        if max_jobs_per_client < 1:
+            raise ValueError(f"max_jobs_per_client must be >= 1, got {max_jobs_per_client}")
+        self.max_jobs_per_client = max_jobs_per_client
         self.root = Path(root)
         self.root.mkdir(parents=True, exist_ok=True)
         self.max_jobs = max_jobs
@@ -160,9 +180,25 @@ class JobManager:
 
     # -- public --------------------------------------------------------------
 
-    def submit(self, kind: str, work: Callable[[JobContext], JobResult]) -> JobSnapshot:
-        """Queue ``work``; raises :class:`JobsFull` when no finished job can make room."""
+    def submit(
+        self, kind: str, work: Callable[[JobContext], JobResult], client: str | None = None
+    ) -> JobSnapshot:
+        """Queue ``work`` for ``client`` (default: the client of the request being served).
+
+        Raises :class:`ClientJobsFull` when the client holds its share of active jobs,
+        :class:`JobsFull` when no finished job can make room.
+        """
+        client = client if client is not None else current_client()
         with self._lock:
+            if client is not None:
+                held = sum(
+                    1 for j in self._jobs.values() if j.client == client and j.status in ACTIVE
+                )
+                if held >= self.max_jobs_per_client:
+                    raise ClientJobsFull(
+                        f"client {client!r} has {held} jobs running or queued; one client may "
+                        f"have at most {self.max_jobs_per_client} (of {self.max_jobs})"
+                    )
             if len(self._jobs) >= self.max_jobs:
                 finished = [j for j in self._jobs.values() if j.status not in ACTIVE]
                 if not finished:
@@ -174,7 +210,7 @@ class JobManager:
             job_id = f"{next(self._counter)}-{secrets.token_hex(6)}"
             workdir = self.root / job_id
             workdir.mkdir(parents=True)
-            job = _Job(job_id, kind, work, workdir, created=self._clock())
+            job = _Job(job_id, kind, work, workdir, client=client, created=self._clock())
             self._jobs[job_id] = job
             snapshot = self._snapshot(job)
         self._queue.put(job_id)

@@ -13,6 +13,7 @@ from fastapi import APIRouter, Query, Request, Response, status
 from fastapi.concurrency import run_in_threadpool
 
 from app.core.dependencies import FieldCacheDep
+from app.core.limited_body import read_upload
 from app.core.number_limits import INT64_MAX
 from app.models.errors import ErrorPublic
 from app.models.fields import FieldFormat, FieldPublic, SlicePublic
@@ -42,7 +43,7 @@ async def create_field(
         default=None, ge=0, le=INT64_MAX, description="slice index (default the middle)"
     ),
 ) -> FieldPublic:
-    body = await request.body()
+    body = await read_upload(request, fields.MAX_UPLOAD_BYTES, "the field file")
     return await run_in_threadpool(fields.import_field, cache, body, format, name, axis, index)
 
 

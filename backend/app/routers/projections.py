@@ -5,6 +5,9 @@ body) or the field file itself as the raw body (NPZ, VTI, VDB, FGA or VF, with `
 options are query parameters. The answer is 202 with a job (poll ``/api/jobs/{id}``, cancel
 with DELETE); its result is the fitted scene (``.jetfield.json``) and its report is the
 projection report plus the sigma sweep (``sweep``) and the error slice (``errorSlice``).
+
+``particles`` may not pass the most a scene holds (``max_free_particles``) nor, for an
+imported field, its number of samples (a fit has no more data than that).
 """
 
 from typing import Literal
@@ -13,15 +16,39 @@ from fastapi import APIRouter, Query, Request, status
 from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import JSONResponse
 
-from app.core.dependencies import FieldCacheDep, JobManagerDep
+from app.core.dependencies import FieldCacheDep, JobManagerDep, SettingsDep
+from app.core.errors import Invalid
+from app.core.limited_body import read_upload
 from app.core.number_limits import MAX_COORDINATE
 from app.core.responses import job_accepted
+from app.field_cache import FieldCache
 from app.models.errors import ErrorPublic
 from app.models.exports import JobPublic
 from app.models.fields import FieldFormat
-from app.services import projections
+from app.services import fields, projections
 
 router = APIRouter(prefix="/projections", tags=["projections"])
+
+
+def check_particles(particles: int | None, most: int, cache: FieldCache, field: str | None) -> None:
+    """:class:`Invalid` at ``/particles`` past ``most`` or past the imported field's samples."""
+    if particles is None:
+        return
+    if particles > most:
+        raise Invalid(
+            f"particles must be <= {most:,} (the most a scene holds), got {particles:,}",
+            path="/particles",
+        )
+    if field is not None:
+        samples = 1
+        for n in cache.get(field).summary.resolution:
+            samples *= int(n)
+        if particles > samples:
+            raise Invalid(
+                f"particles must be <= {samples:,}, the samples of field {field!r}, "
+                f"got {particles:,}",
+                path="/particles",
+            )
 
 
 @router.post(
@@ -42,6 +69,7 @@ async def create_projection(
     request: Request,
     jobs: JobManagerDep,
     cache: FieldCacheDep,
+    settings: SettingsDep,
     field: str | None = Query(
         default=None, description="id of a field imported with POST /api/fields (then no body)"
     ),
@@ -76,7 +104,8 @@ async def create_projection(
         ridge=ridge,
         method=method,
     )
-    body = await request.body()
+    check_particles(particles, settings.max_free_particles, cache, field)
+    body = await read_upload(request, fields.MAX_UPLOAD_BYTES, "the field file")
     snapshot = await run_in_threadpool(
         projections.start, jobs, cache, fit, body, field_id=field, format=format
     )
