@@ -26,6 +26,7 @@ from app.core.dependencies import (
 from app.core.errors import error_response
 from app.core.frontend import editor_page
 from app.core.limited_body import body_limited_route
+from app.core.number_limits import INT64_MAX
 from app.models.errors import ErrorPublic
 from app.models.presets import (
     PresetCreate,
@@ -57,7 +58,7 @@ NOT_FOUND_HTML = (
 )
 
 PresetId = Annotated[str, Path(pattern=ID_PATTERN, description="The preset's share id.")]
-VersionNumber = Annotated[int, Path(ge=1, description="Version number, from 1.")]
+VersionNumber = Annotated[int, Path(ge=1, le=INT64_MAX, description="Version number, from 1.")]
 
 _ERRORS: dict[int | str, dict[str, Any]] = {
     status.HTTP_404_NOT_FOUND: {"model": ErrorPublic, "description": "No such preset or version."},
@@ -217,7 +218,7 @@ SearchTag = Annotated[str | None, Query(max_length=40, description="Only presets
 SortKey = Annotated[Literal["updated", "created", "name"], Query(description="Sort key.")]
 SortOrder = Annotated[Literal["desc", "asc"], Query(description="Sort direction.")]
 PageSize = Annotated[int, Query(ge=1, le=100, description="Page size.")]
-PageOffset = Annotated[int, Query(ge=0, description="Presets to skip.")]
+PageOffset = Annotated[int, Query(ge=0, le=INT64_MAX, description="Presets to skip.")]
 
 
 @router.get(

@@ -22,6 +22,7 @@ from fastapi import status
 
 from app.core.dependencies import EditAuthority
 from app.core.errors import AppError, NotFound
+from app.core.number_limits import INT64_MAX
 from app.core.settings import Settings
 from app.models.presets import PRESET_ID_PATTERN
 from app.services.preset_content import (
@@ -293,8 +294,8 @@ def share_link_problem(
     """
     if re.fullmatch(ID_PATTERN, preset_id) is None:
         return f"no preset with id {preset_id!r}"
-    if version is not None and version < 1:
-        return f"version must be >= 1, got {version}"
+    if version is not None and not 1 <= version <= INT64_MAX:
+        return f"version must be 1 to {INT64_MAX}, got {version}"
     try:
         store().get_version(preset_id, version)
     except (PresetNotFound, VersionNotFound) as exc:

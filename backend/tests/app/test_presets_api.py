@@ -432,3 +432,30 @@ def test_save_version_and_open_on_every_backend(database_url: str, dist: Path) -
             2.0
         )
         assert client.get("/api/presets", params={"q": "ANY", "tag": "t"}).json()["total"] == 1
+
+
+@pytest.mark.parametrize(
+    ("url", "path"),
+    [
+        ("/api/presets?offset=9223372036854775808", "/offset"),
+        ("/api/presets/{id}/versions/9223372036854775808", "/version"),
+        ("/api/presets/{id}/versions/9223372036854775808/thumbnail.png", "/version"),
+    ],
+    ids=["offset", "version", "thumbnail"],
+)
+def test_numbers_past_int64_are_422s_naming_them(client: TestClient, url: str, path: str) -> None:
+    made = _create(client)
+    detail = _error(client.get(url.replace("{id}", made["id"])), 422)
+    assert detail["path"] == path
+    # the largest int64 is a number like any other: no such version, nothing to skip
+    largest = url.replace("{id}", made["id"]).replace("9223372036854775808", str(2**63 - 1))
+    assert client.get(largest).status_code in (200, 404)
+
+
+def test_a_share_link_past_int64_opens_nothing(client: TestClient) -> None:
+    made = _create(client)
+    page = client.get(f"/p/{made['id']}?v=9223372036854775808", headers={"accept": "text/html"})
+    assert page.status_code == 404 and "No preset is shared at this link" in page.text
+    assert _error(client.get(f"/p/{made['id']}?v=9223372036854775808"), 404)["message"] == (
+        "version must be 1 to 9223372036854775807, got 9223372036854775808"
+    )
