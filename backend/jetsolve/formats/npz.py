@@ -8,20 +8,41 @@ The reader also accepts arrays stored (NZ, NY, NX, 3) when the archive says
 ``axis_order = "zyx"`` (the usual order of C and VTK code); an archive that is
 not ours and does not say its axis order is refused, because a (7, 5, 3, 3)
 array reads equally well both ways.
+
+Sizes are checked before anything is decompressed (an archive of a few kilobytes can inflate
+to gigabytes): the velocity's sample count from its ``.npy`` header against ``max_samples``,
+and every member's inflated size from the zip's central directory.
 """
 
 from __future__ import annotations
 
+import math
+import zipfile
 from pathlib import Path
 
 import numpy as np
 
 from jetsolve.formats.grid import ExportGrid, ImportedField
 
-__all__ = ["FORMAT_VERSION", "AXIS_ORDERS", "write_npz", "read_npz"]
+__all__ = ["FORMAT_VERSION", "AXIS_ORDERS", "MAX_SAMPLES", "write_npz", "read_npz"]
 
 FORMAT_VERSION = 1
 AXIS_ORDERS = ("xyz", "zyx")
+#: Most grid samples the grid readers (NPZ, VTI) take unless told otherwise: a 256^3 grid.
+MAX_SAMPLES = 256**3
+#: Largest inflated size of another member the reader reads (a few numbers or a string).
+MAX_SMALL_MEMBER_BYTES = 64 * 1024
+#: The members read besides the velocity (others are never decompressed).
+SMALL_MEMBERS = (
+    "bounds_min",
+    "bounds_max",
+    "sampling",
+    "axis_order",
+    "format_version",
+    "up_axis",
+    "handedness",
+    "units",
+)
 
 
 def write_npz(path, grid: ExportGrid) -> None:
@@ -43,7 +64,49 @@ def _string(z, key: str, default: str | None = None) -> str | None:
     return str(z[key]) if key in z.files else default
 
 
-def read_npz(path, *, axis_order: str | None = None) -> ImportedField:
+def _check_sizes(path: Path, max_samples: int | None) -> None:
+    """Refuse, before decompressing, a velocity of more samples or members of more bytes."""
+    if not zipfile.is_zipfile(path):
+        return  # np.load says what it is
+    # the velocity's largest legitimate size: 3 float64 components a sample, and its header
+    most_bytes = None if max_samples is None else 3 * 8 * max_samples + 65536
+    with zipfile.ZipFile(path) as archive:
+        for info in archive.infolist():
+            key = info.filename.removesuffix(".npy")  # numpy reads a member by either name
+            if key not in ("velocity", *SMALL_MEMBERS):
+                continue
+            most = MAX_SMALL_MEMBER_BYTES if key != "velocity" else most_bytes
+            if most is not None and info.file_size > most:
+                raise ValueError(
+                    f"{path}: {info.filename} inflates to {info.file_size:,} bytes; "
+                    f"the limit is {most:,}"
+                )
+            if key != "velocity":
+                continue
+            with archive.open(info) as member:  # inflates the header's few bytes only
+                version = np.lib.format.read_magic(member)
+                read_header = (
+                    np.lib.format.read_array_header_1_0
+                    if version == (1, 0)
+                    else np.lib.format.read_array_header_2_0
+                )
+                shape, _, dtype = read_header(member)
+            samples = math.prod(shape[:-1]) if len(shape) > 1 else math.prod(shape)
+            if max_samples is not None and samples > max_samples:
+                raise ValueError(
+                    f"{path}: velocity of shape {shape} holds {samples:,} samples; "
+                    f"the limit is {max_samples:,}"
+                )
+            if most_bytes is not None and math.prod(shape) * dtype.itemsize > most_bytes:
+                raise ValueError(
+                    f"{path}: velocity of shape {shape} and type {dtype} takes "
+                    f"{math.prod(shape) * dtype.itemsize:,} bytes; the limit is {most_bytes:,}"
+                )
+
+
+def read_npz(
+    path, *, axis_order: str | None = None, max_samples: int | None = MAX_SAMPLES
+) -> ImportedField:
     """Read an NPZ velocity grid.
 
     Parameters
@@ -52,12 +115,15 @@ def read_npz(path, *, axis_order: str | None = None) -> ImportedField:
     axis_order : {"xyz", "zyx"}, optional
         Overrides the archive's ``axis_order`` entry; needed for archives that
         are not ours and do not say.
+    max_samples : int or None
+        Most grid samples taken (None: no limit); checked before decompressing.
 
     Raises
     ------
     ValueError
-        Missing arrays, unknown axis order or sampling, ambiguous layout.
+        Missing arrays, unknown axis order or sampling, ambiguous layout, too many samples.
     """
+    _check_sizes(Path(path), max_samples)
     with np.load(Path(path), allow_pickle=False) as z:
         if "velocity" not in z.files:
             raise ValueError(f"{path}: no 'velocity' array (found {sorted(z.files)})")

@@ -10,12 +10,15 @@ count headers).
 
 The reader takes point or cell data, ascii / binary / appended (raw or base64),
 UInt32 or UInt64 headers, either byte order and zlib compression (what
-ParaView writes by default).
+ParaView writes by default). Sizes are checked before anything is decompressed: the
+extent's sample count against ``max_samples``, and the uncompressed sizes the compressed
+blocks' headers declare against what the extent holds (each block inflates no further).
 """
 
 from __future__ import annotations
 
 import base64
+import math
 import zlib
 from pathlib import Path
 from xml.etree import ElementTree
@@ -23,6 +26,7 @@ from xml.etree import ElementTree
 import numpy as np
 
 from jetsolve.formats.grid import ExportGrid, ImportedField
+from jetsolve.formats.npz import MAX_SAMPLES
 
 __all__ = ["ENCODINGS", "VTK_TYPES", "DIM_MARKER", "encode_vti", "write_vti", "read_vti"]
 
@@ -134,7 +138,7 @@ class _Decoder:
         self.appended = appended
         self.appended_encoding = appended_encoding
 
-    def _blocks(self, stream: bytes, base64_encoded: bool) -> bytes:
+    def _blocks(self, stream: bytes, base64_encoded: bool, max_bytes: int) -> bytes:
         """Bytes of one array from its stream (encoded text or raw bytes, from its header on)."""
         hsize = np.dtype(self.header).itemsize
 
@@ -156,31 +160,39 @@ class _Decoder:
         first, _ = take(hsize, 0)
         nblocks = int(np.frombuffer(first, self.header, 1)[0])
         header_bytes, pos = take((3 + nblocks) * hsize, 0)
-        sizes = np.frombuffer(header_bytes, self.header, 3 + nblocks)[3:].astype(int)
+        header = np.frombuffer(header_bytes, self.header, 3 + nblocks).astype(int)
+        block, last, sizes = int(header[1]), int(header[2]) or int(header[1]), header[3:]
+        inflated = [block] * (nblocks - 1) + [last] if nblocks else []
+        if sum(inflated) > max_bytes:
+            raise ValueError(
+                f"VTI DataArray inflates to {sum(inflated):,} bytes; the extent holds {max_bytes:,}"
+            )
         body, _ = take(int(sizes.sum()), pos)
         out, at = [], 0
-        for size in sizes:
-            out.append(zlib.decompress(body[at : at + size]))
+        for size, most in zip(sizes, inflated):
+            out.append(zlib.decompressobj().decompress(body[at : at + size], most))
             at += size
         return b"".join(out)
 
-    def array(self, el) -> np.ndarray:
+    def array(self, el, max_values: int) -> np.ndarray:
+        """The array's values as float64 (tuples, components); at most ``max_values`` numbers."""
         vtype = el.get("type")
         if vtype not in VTK_TYPES:
             raise ValueError(f"VTI DataArray {el.get('Name')!r} has unsupported type {vtype!r}")
         dtype = np.dtype(self.endian + VTK_TYPES[vtype])
+        max_bytes = max_values * dtype.itemsize
         ncomp = int(el.get("NumberOfComponents", "1"))
         fmt = el.get("format", "ascii")
         if fmt == "ascii":
             flat = np.array((el.text or "").split(), dtype=dtype)
         elif fmt == "binary":
-            raw = self._blocks("".join((el.text or "").split()).encode("ascii"), True)
+            raw = self._blocks("".join((el.text or "").split()).encode("ascii"), True, max_bytes)
             flat = np.frombuffer(raw, dtype)
         elif fmt == "appended":
             if self.appended is None:
                 raise ValueError("VTI DataArray refers to appended data but the file has none")
             block = self.appended[int(el.get("offset", "0")) :]
-            raw = self._blocks(block, self.appended_encoding == "base64")
+            raw = self._blocks(block, self.appended_encoding == "base64", max_bytes)
             flat = np.frombuffer(raw, dtype)
         else:
             raise ValueError(f"VTI DataArray format {fmt!r} is not supported")
@@ -223,7 +235,9 @@ def _pick(section, name: str | None):
     return next((a for a in arrays if a.get("NumberOfComponents") == "3"), None)
 
 
-def read_vti(path, *, name: str | None = None) -> ImportedField:
+def read_vti(
+    path, *, name: str | None = None, max_samples: int | None = MAX_SAMPLES
+) -> ImportedField:
     """Read a 3-component array of point or cell data from a VTI file.
 
     Parameters
@@ -231,6 +245,8 @@ def read_vti(path, *, name: str | None = None) -> ImportedField:
     name : str, optional
         The array to read; default the section's ``Vectors`` attribute, then
         ``velocity``, ``vel``, then the first 3-component array (point data first).
+    max_samples : int or None
+        Most grid points of the extent (None: no limit); checked before decompressing.
     """
     head, appended, appended_encoding = _split_appended(Path(path).read_bytes())
     try:
@@ -253,6 +269,12 @@ def read_vti(path, *, name: str | None = None) -> ImportedField:
         )
     decoder = _Decoder(root, appended, appended_encoding)
     points = extent[1::2] - extent[0::2] + 1
+    samples = math.prod(max(int(k), 1) for k in points)
+    if max_samples is not None and samples > max_samples:
+        raise ValueError(
+            f"{path}: the extent {extent.tolist()} holds {samples:,} points; "
+            f"the limit is {max_samples:,}"
+        )
     piece = pieces[0]
     el = _pick(piece.find("PointData"), name)
     location = "point"
@@ -263,7 +285,7 @@ def read_vti(path, *, name: str | None = None) -> ImportedField:
             f"{path}: no {'array ' + repr(name) if name else '3-component array'} in the point or "
             "cell data"
         )
-    values = decoder.array(el)
+    values = decoder.array(el, samples * int(el.get("NumberOfComponents", "1")))
     if values.shape[1] != 3:
         raise ValueError(
             f"{path}: array {el.get('Name')!r} has {values.shape[1]} components, a velocity needs 3"
@@ -284,7 +306,7 @@ def read_vti(path, *, name: str | None = None) -> ImportedField:
     dim = 3
     field_data = image.find("FieldData")
     marker = _pick(field_data, DIM_MARKER) if field_data is not None else None
-    if marker is not None and int(decoder.array(marker)[0, 0]) == 2 and n[2] == 1:
+    if marker is not None and int(decoder.array(marker, 16)[0, 0]) == 2 and n[2] == 1:
         v, lo, hi, dim = v[:, :, 0, :2], lo[:2], hi[:2], 2
     meta = {"format": "vti", "array": el.get("Name"), "location": location, "dim": dim}
     return ImportedField(v, lo, hi, "cell", meta)
