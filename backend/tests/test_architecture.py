@@ -20,7 +20,7 @@ APP = BACKEND / "app"
 LAYERS = (
     ("errors", "formats"),
     ("kernel",),
-    ("field", "dynamics"),
+    ("field", "dynamics", "timeline"),
     ("solve",),
     ("geometry",),
     ("scene",),
