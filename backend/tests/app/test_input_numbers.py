@@ -148,11 +148,6 @@ def test_a_duplicate_of_version_2_63_is_a_422(store_client: TestClient) -> None:
         "/api/presets/{id}/versions/" + str(TOO_BIG) + "/thumbnail.png",
     ],
 )
-@pytest.mark.xfail(
-    strict=True,
-    reason="routers/presets.py (S1) is to bound offset and version numbers with "
-    "app.core.number_limits.INT64_MAX; remove this mark with that change",
-)
 def test_preset_parameters_past_2_63_are_422s_naming_them(store_client: TestClient, url) -> None:
     made = store_client.post("/api/presets", json={"name": "p", "scene": make_scene()}).json()
     response = store_client.get(url.replace("{id}", made["id"]))
@@ -160,7 +155,6 @@ def test_preset_parameters_past_2_63_are_422s_naming_them(store_client: TestClie
     assert response.json()["detail"]["path"] in ("/offset", "/version")
 
 
-@pytest.mark.xfail(strict=True, reason="routers/presets.py (S1): ?v= of a share link unbounded")
 def test_a_share_link_of_version_2_63_opens_nothing(store_client: TestClient) -> None:
     made = store_client.post("/api/presets", json={"name": "p", "scene": make_scene()}).json()
     response = store_client.get(f"/p/{made['id']}?v={TOO_BIG}")
