@@ -8,8 +8,9 @@ not read (their commands name files that a run creates).
 (``backend/app/core/errors.py``, ``view/viewport.ts``, ``formats/``). In the first column of a
 table under a heading that names a folder in a code span, a bare file or folder name is one
 too (``errors.py``, ``cli/``). Spans with placeholders (``<name>``, ``*``, ``{id}``), spaces
-(commands, routes) or a leading ``/`` or ``~`` (system paths) are not paths. Paths inside a folder that ``.gitignore`` lists (``.venv/``,
-``test-results/``, ``frontend/dist/``, ...) are made by a run, so they are not checked.
+(commands, routes) or a leading ``/`` or ``~`` (system paths) are not paths. Paths inside a
+folder that ``.gitignore`` lists (``.venv/``, ``test-results/``, ``frontend/dist/``, ...) are
+made by a run, so they are not checked.
 
 A path exists when it exists below one of these folders:
 
