@@ -27,6 +27,7 @@ LAYERS = (
     ("trace",),
     ("fit", "deform"),
     ("export",),
+    ("cluster",),
     ("cli", "warmup"),
     ("__init__", "_entry"),
 )

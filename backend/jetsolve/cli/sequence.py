@@ -1,0 +1,218 @@
+"""Frame sequences for ``jetsolve project`` and ``jetsolve deform``: several inputs, a folder out.
+
+``project FRAME... -o OUTDIR`` writes ``OUTDIR/<stem>.jetz`` per frame and
+``OUTDIR/report.json`` through ``jetsolve.cluster``: on a LocalCluster of this machine's cores,
+or on the Dask cluster at ``--scheduler ADDRESS``. A rerun skips the frames that are up to date.
+The commands dispatch here when ``wants_sequence`` says so; ``add_cluster_arguments`` adds the
+options.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+from jetsolve.cli.common import CliError, ProgressBar
+from jetsolve.cluster.connection import CONNECT_TIMEOUT, ClusterUnavailable
+
+__all__ = [
+    "add_cluster_arguments",
+    "add_sequence_commands",
+    "projection_task",
+    "run_deform_frames",
+    "run_project_frames",
+    "wants_sequence",
+]
+
+
+def _positive(kind):
+    def parse(text: str):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+        if not value > 0:
+            raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
+        return value
+
+    return parse
+
+
+def add_cluster_arguments(p: argparse.ArgumentParser) -> None:
+    """``--scheduler``, ``--workers``, ``--chain`` and ``--connect-timeout``."""
+    p.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="a running Dask scheduler (e.g. tcp://10.0.0.5:8786) whose workers compute the "
+        "frames; default: a local cluster of this machine's cores, started for the run",
+    )
+    p.add_argument(
+        "--workers",
+        type=_positive(int),
+        metavar="N",
+        help="worker processes of the local cluster (default: one per core)",
+    )
+    p.add_argument(
+        "--chain",
+        type=_positive(int),
+        metavar="N",
+        help="consecutive frames a worker computes in turn, each starting from the one before "
+        "(default: a few chains per worker, at most 16 frames each; 1: every frame from scratch)",
+    )
+    p.add_argument(
+        "--connect-timeout",
+        type=_positive(float),
+        default=CONNECT_TIMEOUT,
+        metavar="S",
+        help=f"seconds to wait for --scheduler to answer (default {CONNECT_TIMEOUT:g})",
+    )
+
+
+def add_sequence_commands(sub) -> None:
+    """Nothing to register: ``project`` and ``deform`` take several inputs themselves and call
+    ``run_project_frames`` / ``run_deform_frames`` (``wants_sequence``)."""
+
+
+def _inputs(args, name: str) -> list:
+    value = getattr(args, name)
+    return [value] if isinstance(value, str | Path) else list(value)
+
+
+def wants_sequence(args, name: str = "field") -> bool:
+    """Several inputs, or ``-o`` a folder (existing, or written with a trailing slash)."""
+    out = str(args.output)
+    return len(_inputs(args, name)) > 1 or Path(out).is_dir() or out.endswith(("/", os.sep))
+
+
+def _sigma(text) -> float | None:
+    if text is None or text == "auto":
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        raise CliError(f"--sigma must be a number or 'auto', got {text!r}") from None
+    if not value > 0:
+        raise CliError(f"--sigma must be > 0, got {text}")
+    return value
+
+
+def projection_task(args):
+    """The per-frame projection of the ``project`` command's options."""
+    from jetsolve.cluster.project_frames import ProjectFrames
+
+    options = {
+        "layout": getattr(args, "layout", "grid"),
+        "spacing": getattr(args, "spacing", None),
+        "particles": getattr(args, "particles", None),
+        "sigma": _sigma(getattr(args, "sigma", "auto")),
+        "order": getattr(args, "order", 0),
+        "ridge": getattr(args, "ridge", 1e-8),
+        "seed": getattr(args, "seed", 0),
+        "method": getattr(args, "method", "auto"),
+    }
+    if getattr(args, "max_iterations", None) is not None:
+        options["maxiter"] = args.max_iterations
+    try:
+        return ProjectFrames(
+            options=options,
+            ratio=getattr(args, "ratio", None),
+            spacing_voxels=getattr(args, "spacing_voxels", None),
+        )
+    except ValueError as exc:
+        raise CliError(str(exc)) from None
+
+
+def _run(task, args, inputs: list, label: str):
+    from jetsolve.cluster.engine import run_frames
+
+    if not inputs:
+        raise CliError("no input frames")
+    bar = ProgressBar(label)
+
+    def show(done: int, total: int) -> None:
+        bar.label = f"{label} {done}/{total} frames"
+        bar(done / total if total else 1.0)
+
+    try:
+        return run_frames(
+            task,
+            inputs,
+            Path(args.output),
+            scheduler=getattr(args, "scheduler", None),
+            workers=getattr(args, "workers", None),
+            chain_length=getattr(args, "chain", None),
+            connect_timeout=getattr(args, "connect_timeout", CONNECT_TIMEOUT),
+            progress=show,
+        )
+    except ClusterUnavailable as exc:
+        raise CliError(str(exc)) from None
+    except KeyboardInterrupt:
+        print(
+            "jetsolve: the frames written so far are kept; rerun the same command to go on",
+            file=sys.stderr,
+        )
+        raise
+
+
+def _summary(report, out: Path) -> None:
+    written, skipped, failed = (report.count(s) for s in ("written", "skipped", "failed"))
+    if not written and not failed:
+        print(f"nothing to do: {skipped} frames up to date in {out} (skipped, nothing written)")
+        return
+    print(
+        f"{written} frames written, {skipped} skipped (up to date), {failed} failed, on "
+        f"{report.cluster}, {report.seconds:.1f} s; report: {out / 'report.json'}"
+    )
+
+
+def _fail_if_any(report, out: Path) -> None:
+    failures = report.failures
+    for frame in failures:
+        print(f"jetsolve: frame {frame.input}: {frame.error}", file=sys.stderr)
+    if failures:
+        raise CliError(
+            f"{len(failures)} of {len(report.frames)} frames failed (listed above and in "
+            f"{out / 'report.json'}); the others were written"
+        )
+
+
+def run_project_frames(args) -> None:
+    """``jetsolve project FRAME... -o OUTDIR [--ratio R] [--scheduler ADDRESS] [--workers N]``."""
+    if getattr(args, "warm_start", None) is not None:
+        raise CliError(
+            "--warm-start is for one frame: in a sequence every frame starts from the one before"
+        )
+    if getattr(args, "report", None):
+        raise CliError("a sequence writes OUTDIR/report.json: leave out --report")
+    task = projection_task(args)
+    out = Path(args.output)
+    report = _run(task, args, _inputs(args, "field"), "projecting")
+    _summary(report, out)
+    fitted = [f.metrics for f in report.frames if f.ok and f.metrics]
+    if fitted:
+        ours = sum(m["relativeL2"] for m in fitted) / len(fitted)
+        base = sum(m["baselineRelativeL2"] for m in fitted) / len(fitted)
+        warm = sum(1 for m in fitted if m.get("warmStart", {}).get("used"))
+        print(
+            f"relative L2 error: mean {ours:.3e} (downsampled baseline at equal storage "
+            f"{base:.3e}); {warm} of {len(fitted)} frames started from the frame before"
+        )
+    _fail_if_any(report, out)
+
+
+def run_deform_frames(args) -> None:
+    """``jetsolve deform SCENE FRAME... --time T -o OUTDIR``: every frame moved by the flow."""
+    from jetsolve.cluster.deform_frames import DeformFrames
+
+    if getattr(args, "report", None):
+        raise CliError("a sequence writes OUTDIR/report.json: leave out --report")
+    try:
+        task = DeformFrames(args.scene, args.time, args.steps, getattr(args, "ridge", 0.0))
+    except ValueError as exc:
+        raise CliError(str(exc)) from None
+    out = Path(args.output)
+    report = _run(task, args, _inputs(args, "input"), "deforming")
+    _summary(report, out)
+    _fail_if_any(report, out)

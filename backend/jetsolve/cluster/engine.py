@@ -1,0 +1,435 @@
+"""Run a per-frame task over a sequence of files on a Dask cluster, resumable and fault tolerant.
+
+The frames still to do are cut into chains of consecutive frames (a few per worker, at most
+``MAX_CHAIN`` frames each); every frame is one Dask task that depends on its predecessor in the
+chain, so frame k+1 starts once frame k is written and can start from it (a warm start: the
+task reads the previous frame's output back with ``FrameTask.load``). One frame per task means
+that a worker killed mid-run loses only the frame it was computing: the scheduler runs it again
+elsewhere, and a frame whose output was already written is found up to date and not redone.
+
+A frame whose output is up to date (``manifest.up_to_date``: same input bytes, same options,
+output intact) is skipped without starting a cluster when every frame is. A failing frame
+(unreadable, another grid, a fit that fails, a worker that keeps dying on it) is reported with
+its error and the others go on; the chain after it starts afresh. At the end ``report.json``
+lists every frame: input, output, status, bytes, seconds, worker, error or the task's metrics.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import uuid
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Protocol
+
+from jetsolve.cluster.connection import CONNECT_TIMEOUT, open_client
+from jetsolve.cluster.manifest import (
+    file_sha256,
+    options_sha256,
+    remove_stale_temporaries,
+    sidecar_path,
+    sidecar_record,
+    up_to_date,
+    write_atomically,
+    write_json_atomically,
+)
+
+__all__ = [
+    "MAX_CHAIN",
+    "Chain",
+    "FrameJob",
+    "FrameOutcome",
+    "FrameTask",
+    "RunReport",
+    "plan_chains",
+    "run_frame",
+    "run_frames",
+]
+
+#: Longest chain of frames that warm-start one from the other: longer chains gain little (only
+#: a chain's first frame starts cold) and balance worse over the workers.
+MAX_CHAIN = 16
+REPORT_NAME = "report.json"
+
+
+class FrameTask(Protocol):
+    """What the engine runs per frame; an instance is pickled to the workers.
+
+    ``kind`` names the task in sidecars and reports; ``fingerprint()`` is every option the
+    outputs depend on (JSON), hashed into the sidecars; ``prepare(sources)`` runs once on the
+    client before any frame is submitted (e.g. to read the first frame's grid) and returns the
+    task to run; ``run(source, target, previous)`` computes one frame, writes ``target`` (a
+    temporary name that the engine renames) and returns its metrics (JSON); ``previous`` is
+    ``load(previous_output)`` of the frame before it in the chain, or None.
+    """
+
+    kind: str
+
+    def fingerprint(self) -> dict: ...
+
+    def output_name(self, source: Path) -> str: ...
+
+    def prepare(self, sources: Sequence[Path]) -> FrameTask: ...
+
+    def run(self, source: Path, target: Path, previous) -> dict: ...
+
+    def load(self, output: Path): ...
+
+
+@dataclass(frozen=True)
+class FrameJob:
+    index: int
+    source: Path
+    output: Path
+
+
+@dataclass(frozen=True)
+class FrameOutcome:
+    """One frame's result: ``status`` is "written", "skipped" (up to date) or "failed"."""
+
+    index: int
+    input: str
+    output: str
+    status: str
+    bytes: int | None = None
+    seconds: float | None = None
+    worker: str | None = None
+    error: str | None = None
+    #: The output this frame started from (a warm start), or None.
+    started_from: str | None = None
+    metrics: dict = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return self.status != "failed"
+
+    def to_dict(self) -> dict:
+        return {
+            "input": self.input,
+            "output": self.output,
+            "status": self.status,
+            "bytes": self.bytes,
+            "seconds": self.seconds,
+            "worker": self.worker,
+            "startedFrom": self.started_from,
+            "error": self.error,
+            "metrics": self.metrics,
+        }
+
+
+@dataclass(frozen=True)
+class Chain:
+    """Consecutive frames run one after the other; ``previous`` is the up-to-date outcome of the
+    frame before the first one, if any (the first frame can start from it)."""
+
+    jobs: tuple
+    previous: FrameOutcome | None = None
+
+
+@dataclass
+class RunReport:
+    task: str
+    options: dict
+    cluster: str
+    workers: int
+    chain_length: int
+    seconds: float
+    frames: list
+
+    def count(self, status: str) -> int:
+        return sum(1 for f in self.frames if f.status == status)
+
+    @property
+    def failures(self) -> list:
+        return [f for f in self.frames if f.status == "failed"]
+
+    def to_dict(self) -> dict:
+        return {
+            "task": self.task,
+            "options": self.options,
+            "cluster": self.cluster,
+            "workers": self.workers,
+            "chainLength": self.chain_length,
+            "seconds": self.seconds,
+            "frames": len(self.frames),
+            "written": self.count("written"),
+            "skipped": self.count("skipped"),
+            "failed": self.count("failed"),
+            "results": [f.to_dict() for f in self.frames],
+        }
+
+
+def _message(exc: BaseException) -> str:
+    text = str(exc).strip()
+    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+
+
+def _worker_address() -> str | None:
+    try:
+        from distributed import get_worker
+
+        return get_worker().address
+    except (ImportError, ValueError):
+        return None
+
+
+def _outcome_from_sidecar(job: FrameJob, side: dict) -> FrameOutcome:
+    return FrameOutcome(
+        job.index,
+        str(job.source),
+        str(job.output),
+        "skipped",
+        bytes=side.get("outputBytes"),
+        seconds=side.get("seconds"),
+        worker=side.get("worker"),
+        started_from=side.get("startedFrom"),
+        metrics=side.get("metrics") or {},
+    )
+
+
+def run_frame(task: FrameTask, job: FrameJob, options_sha: str, previous) -> FrameOutcome:
+    """One frame, on a worker: skip it if up to date, else run the task and write the output
+    and its sidecar atomically. Never raises for the frame's own errors (they are returned)."""
+    started = time.perf_counter()
+    worker = _worker_address()
+    try:
+        input_sha = file_sha256(job.source)
+        side = up_to_date(job.output, task.kind, input_sha, options_sha)
+        if side is not None:  # written before this task was lost with its worker
+            return _outcome_from_sidecar(job, side)
+        prior = started_from = None
+        if isinstance(previous, FrameOutcome) and previous.ok:
+            try:
+                prior = task.load(Path(previous.output))
+            except Exception:  # an unreadable predecessor only costs the warm start
+                prior = None
+            started_from = Path(previous.output).name if prior is not None else None
+        metrics = write_atomically(job.output, lambda tmp: task.run(job.source, tmp, prior))
+        outcome = FrameOutcome(
+            job.index,
+            str(job.source),
+            str(job.output),
+            "written",
+            bytes=job.output.stat().st_size,
+            seconds=time.perf_counter() - started,
+            worker=worker,
+            started_from=started_from,
+            metrics=dict(metrics or {}),
+        )
+        record = sidecar_record(
+            task_kind=task.kind,
+            source=job.source,
+            input_sha=input_sha,
+            options_sha=options_sha,
+            output=job.output,
+            outcome={
+                "seconds": outcome.seconds,
+                "worker": worker,
+                "startedFrom": started_from,
+                "metrics": outcome.metrics,
+            },
+        )
+        write_json_atomically(sidecar_path(job.output), record)
+        return outcome
+    except MemoryError:
+        raise  # let the scheduler retry it (retries=), possibly on a worker with more room
+    except Exception as exc:
+        return FrameOutcome(
+            job.index,
+            str(job.source),
+            str(job.output),
+            "failed",
+            seconds=time.perf_counter() - started,
+            worker=worker,
+            error=_message(exc),
+        )
+
+
+def plan_chains(
+    jobs: Sequence[FrameJob], done: dict, workers: int, chain_length: int | None = None
+) -> tuple[list, int]:
+    """Chains over the jobs not in ``done`` (index -> up-to-date outcome), and their length.
+
+    By default a multiple of ``workers`` chains of equal length, at most ``MAX_CHAIN`` frames;
+    a run of pending frames that follows an up-to-date frame starts from it.
+    """
+    pending = [job for job in jobs if job.index not in done]
+    if not pending:
+        return [], 0
+    if chain_length is None:
+        workers = max(1, workers)
+        count = workers * math.ceil(len(pending) / (workers * MAX_CHAIN))
+        chain_length = math.ceil(len(pending) / count)
+    if chain_length < 1:
+        raise ValueError(f"--chain must be >= 1, got {chain_length}")
+    runs, run = [], []
+    for job in pending:
+        if run and job.index != run[-1].index + 1:
+            runs.append(run)
+            run = []
+        run.append(job)
+    runs.append(run)
+    chains = []
+    for run in runs:
+        for start in range(0, len(run), chain_length):
+            piece = tuple(run[start : start + chain_length])
+            chains.append(Chain(piece, done.get(piece[0].index - 1) if start == 0 else None))
+    return chains, chain_length
+
+
+def _jobs(task: FrameTask, sources: Sequence, outdir: Path) -> list[FrameJob]:
+    jobs, seen = [], {}
+    for index, source in enumerate(sources):
+        source = Path(source)
+        name = task.output_name(source)
+        if name in seen:
+            raise ValueError(f"{seen[name]} and {source} would both write {outdir / name}")
+        seen[name] = source
+        output = outdir / name
+        if output.resolve() == source.resolve():
+            raise ValueError(
+                f"{source} would be overwritten by its output: write to another folder"
+            )
+        jobs.append(FrameJob(index, source, output))
+    if not jobs:
+        raise ValueError("no input frames")
+    return jobs
+
+
+def _up_to_date_outcomes(jobs, kind: str, options_sha: str) -> dict:
+    done = {}
+    for job in jobs:
+        try:
+            input_sha = file_sha256(job.source)
+        except OSError:
+            continue  # the worker reports why it cannot be read
+        side = up_to_date(job.output, kind, input_sha, options_sha)
+        if side is not None:
+            done[job.index] = _outcome_from_sidecar(job, side)
+    return done
+
+
+def run_frames(
+    task: FrameTask,
+    sources: Sequence,
+    outdir,
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    chain_length: int | None = None,
+    retries: int = 2,
+    connect_timeout: float = CONNECT_TIMEOUT,
+    progress: Callable[[int, int], None] | None = None,
+    report_name: str = REPORT_NAME,
+) -> RunReport:
+    """Run ``task`` over ``sources`` into ``outdir``; returns (and writes) the report.
+
+    ``scheduler``: address of an existing Dask scheduler (nothing is started), or None for a
+    LocalCluster of ``workers`` processes (default one per core). ``chain_length``: frames per
+    chain (1: every frame starts cold). ``progress(done, total)`` is called as frames finish,
+    over the frames that were not up to date.
+    """
+    started = time.perf_counter()
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    jobs = _jobs(task, sources, outdir)
+    options = task.fingerprint()
+    options_sha = options_sha256(task.kind, options)
+    done = _up_to_date_outcomes(jobs, task.kind, options_sha)
+    report_path = outdir / report_name
+    if len(done) == len(jobs):
+        report = RunReport(task.kind, options, "none (every frame up to date)", 0, 0, 0.0, [])
+        report.frames = [done[job.index] for job in jobs]
+        report.seconds = time.perf_counter() - started
+        if not report_path.exists():
+            write_json_atomically(report_path, report.to_dict())
+        return report
+    remove_stale_temporaries(outdir, [job.output for job in jobs if job.index not in done])
+    task = task.prepare([job.source for job in jobs])
+    with open_client(scheduler, workers, connect_timeout=connect_timeout) as connection:
+        chains, length = plan_chains(jobs, done, connection.workers, chain_length)
+        results = _run_chains(
+            connection.client,
+            task,
+            jobs,
+            chains,
+            options_sha,
+            retries,
+            progress,
+            len(jobs) - len(done),
+        )
+    remove_stale_temporaries(outdir, [job.output for job in jobs])
+    frames = [done.get(job.index) or results[job.index] for job in jobs]
+    report = RunReport(
+        task.kind,
+        options,
+        connection.description,
+        connection.workers,
+        length,
+        time.perf_counter() - started,
+        frames,
+    )
+    write_json_atomically(report_path, report.to_dict())
+    return report
+
+
+def _run_chains(client, task, jobs, chains, options_sha, retries, progress, total) -> dict:
+    """Submit every chain and collect one outcome per pending frame as frames finish."""
+    from distributed import Future, as_completed
+
+    run_id = uuid.uuid4().hex[:8]
+    completed = as_completed(loop=client.loop)
+    current, given, owner, attempts = {}, {}, {}, {}
+
+    def submit(job: FrameJob, previous):
+        attempts[job.index] = attempts.get(job.index, 0) + 1
+        future = client.submit(
+            run_frame,
+            task,
+            job,
+            options_sha,
+            previous,
+            key=f"{task.kind}-{run_id}-frame-{job.index}-{attempts[job.index]}",
+            retries=retries,
+            pure=False,
+        )
+        current[job.index], given[job.index], owner[future.key] = future, previous, job.index
+        completed.add(future)
+        return future
+
+    for chain in chains:
+        previous = chain.previous
+        for job in chain.jobs:
+            previous = submit(job, previous)
+    results = {}
+    if progress is not None:
+        progress(0, total)
+    for future in completed:
+        index = owner[future.key]
+        if current[index] is not future:
+            continue
+        if future.status == "finished":
+            results[index] = future.result()
+        else:
+            before = given[index]
+            if isinstance(before, Future) and before.status != "finished":
+                # this frame did not run: the frame before it failed (its error is reported);
+                # run it again, from the predecessor's rerun if there is one
+                again = current.get(index - 1)
+                submit(jobs[index], again if again is not before else None)
+                continue
+            results[index] = _lost(jobs[index], future)
+        if progress is not None:
+            progress(len(results), total)
+    return results
+
+
+def _lost(job: FrameJob, future) -> FrameOutcome:
+    """The outcome of a frame whose task itself erred (e.g. its workers kept dying)."""
+    try:
+        error = _message(future.exception())
+    except Exception as exc:  # a cancelled future has no exception to give
+        error = _message(exc)
+    return FrameOutcome(job.index, str(job.source), str(job.output), "failed", error=error)
