@@ -19,10 +19,12 @@ from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from app.core.json_limits import (
+    JSON_NOT_TEXT,
     JSON_TOO_DEEP,
     MAX_DEPTH,
     depth_message,
     first_too_deep_in_text,
+    refusal_message,
 )
 from app.models.errors import ErrorDetail, ErrorPublic
 
@@ -94,9 +96,14 @@ def json_pointer(parts: Sequence[Any]) -> str:
     return "".join("/" + p for p in escaped)
 
 
+def _as_text(value: str) -> str:
+    """``value`` with a lone surrogate (echoed from the request) written as ``\\udXXX``."""
+    return value.encode("utf-8", "backslashreplace").decode("utf-8")
+
+
 def error_response(status_code: int, path: str, message: str) -> JSONResponse:
-    """Build the JSON error answer."""
-    body = ErrorPublic(detail=ErrorDetail(path=path, message=message))
+    """Build the JSON error answer (UTF-8 text, whatever the request held)."""
+    body = ErrorPublic(detail=ErrorDetail(path=_as_text(path), message=_as_text(message)))
     return JSONResponse(status_code=status_code, content=body.model_dump())
 
 
@@ -105,9 +112,9 @@ def validation_problem(
 ) -> tuple[str, str]:
     """``(path, message)`` of the first of pydantic's ``errors``: the JSON pointer and why.
 
-    A location starting with one of ``sources`` (FastAPI's request parts) drops it; a value
-    nested too deeply (:data:`app.core.json_limits.JsonObject`) points at the container too
-    deep, below the field.
+    A location starting with one of ``sources`` (FastAPI's request parts) drops it; the part of
+    a :data:`app.core.json_limits.JsonObject` refused (too deep, not text) is pointed at below
+    the field.
     """
     if not errors:
         return "", "invalid request"
@@ -117,9 +124,9 @@ def validation_problem(
     loc = list(first.get("loc", ()))
     if loc and loc[0] in sources:
         loc = loc[1:]
-    if first.get("type") == JSON_TOO_DEEP:
+    if first.get("type") in (JSON_TOO_DEEP, JSON_NOT_TEXT):
         path = json_pointer(loc) + first["ctx"]["pointer"]
-        return path, depth_message(path, first["ctx"]["limit"])
+        return path, refusal_message(first["type"], path)
     return json_pointer(loc), str(first.get("msg", "invalid value"))
 
 

@@ -12,7 +12,7 @@ from typing import Annotated, Any
 from pydantic import BaseModel, ConfigDict, Field, StringConstraints
 from pydantic.alias_generators import to_camel
 
-from app.core.json_limits import JsonObject
+from app.core.json_limits import JsonObject, UnicodeText
 from app.core.number_limits import INT64_MAX
 
 PRESET_ID_PATTERN = r"^[A-Za-z0-9_-]{1,40}$"
@@ -38,10 +38,10 @@ class _CamelRequest(_CamelModel):
 class PresetCreate(_CamelRequest):
     """A new preset: its metadata and its first version."""
 
-    name: str = Field(min_length=1, examples=["Tornado for shot 12"])
-    description: str = ""
-    author: str = ""
-    tags: list[str] = Field(default_factory=list, description=_TAGS_DESCRIPTION)
+    name: UnicodeText = Field(min_length=1, examples=["Tornado for shot 12"])
+    description: UnicodeText = ""
+    author: UnicodeText = ""
+    tags: list[UnicodeText] = Field(default_factory=list, description=_TAGS_DESCRIPTION)
     scene: JsonObject = Field(description=_SCENE_DESCRIPTION)
     thumbnail: str | None = Field(default=None, description=_THUMBNAIL_DESCRIPTION)
     published: bool = Field(default=False, description="List it in the team library at once.")
@@ -57,17 +57,17 @@ class PresetVersionCreate(_CamelRequest):
 class PresetUpdate(_CamelRequest):
     """Rename a preset or change its description or tags; a field left out is kept."""
 
-    name: str | None = Field(default=None, min_length=1)
-    description: str | None = None
-    tags: list[str] | None = Field(default=None, description=_TAGS_DESCRIPTION)
+    name: UnicodeText | None = Field(default=None, min_length=1)
+    description: UnicodeText | None = None
+    tags: list[UnicodeText] | None = Field(default=None, description=_TAGS_DESCRIPTION)
 
 
 class PresetDuplicate(_CamelRequest):
     """Copy a version (default: the latest) into a new preset; the default name adds " (copy)"."""
 
-    name: str | None = Field(default=None, min_length=1)
+    name: UnicodeText | None = Field(default=None, min_length=1)
     version: int | None = Field(default=None, ge=1, le=INT64_MAX)
-    author: str | None = None
+    author: UnicodeText | None = None
 
 
 class PresetPublication(_CamelRequest):

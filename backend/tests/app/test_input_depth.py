@@ -15,8 +15,9 @@ import pytest
 from fastapi.testclient import TestClient
 
 from app.core.json_limits import (
+    JSON_TOO_DEEP,
     MAX_DEPTH,
-    first_too_deep,
+    first_refused,
     first_too_deep_in_text,
     scene_body_limit,
 )
@@ -58,20 +59,26 @@ def store_client(dist: Path, tmp_path: Path) -> Iterator[TestClient]:
 # --------------------------------------------------------------------------- the walks
 
 
+def too_deep(value: object, limit: int = MAX_DEPTH) -> tuple | None:
+    refused = first_refused(value, limit)
+    assert refused is None or refused[1] == JSON_TOO_DEEP
+    return None if refused is None else refused[0]
+
+
 def test_the_walks_find_the_first_container_too_deep_in_document_order() -> None:
     value = {"shallow": [1, 2], "x": [nested(3)], "y": nested(9)}
-    assert first_too_deep(value, limit=10) is None  # y's innermost object is level 10
-    assert first_too_deep(value, limit=5) == ("y", "a", "a", "a", "a")
-    assert first_too_deep(value, limit=4) == ("x", 0, "a", "a")
-    assert first_too_deep(nested(200)) == ("a",) * MAX_DEPTH
-    assert first_too_deep([[]] * 3, limit=1) == (0,)
+    assert too_deep(value, limit=10) is None  # y's innermost object is level 10
+    assert too_deep(value, limit=5) == ("y", "a", "a", "a", "a")
+    assert too_deep(value, limit=4) == ("x", 0, "a", "a")
+    assert too_deep(nested(200)) == ("a",) * MAX_DEPTH
+    assert too_deep([[]] * 3, limit=1) == (0,)
 
 
 def test_the_text_scan_agrees_with_the_walk() -> None:
     value = {"k/ey": [1, {"s": '[{ "quoted" \\ ]}'}, nested(5)], "n": {"b": nested(9)}}
     text = json.dumps(value)
     for limit in range(1, 12):
-        assert first_too_deep_in_text(text, limit) == first_too_deep(value, limit)
+        assert first_too_deep_in_text(text, limit) == too_deep(value, limit)
 
 
 # --------------------------------------------------------------------------- item 2: presets
