@@ -175,12 +175,14 @@ def _worker_address() -> str | None:
         return None
 
 
-def _outcome_from_sidecar(job: FrameJob, side: dict) -> FrameOutcome:
+def _outcome_from_sidecar(job: FrameJob, side: dict, run_id: str | None = None) -> FrameOutcome:
+    """A frame found up to date: "skipped", or "written" if this run wrote it (its result was
+    lost with a worker, and the scheduler asked for the frame again)."""
     return FrameOutcome(
         job.index,
         str(job.source),
         str(job.output),
-        "skipped",
+        "written" if run_id and side.get("run") == run_id else "skipped",
         bytes=side.get("outputBytes"),
         seconds=side.get("seconds"),
         worker=side.get("worker"),
@@ -189,16 +191,19 @@ def _outcome_from_sidecar(job: FrameJob, side: dict) -> FrameOutcome:
     )
 
 
-def run_frame(task: FrameTask, job: FrameJob, options_sha: str, previous) -> FrameOutcome:
+def run_frame(
+    task: FrameTask, job: FrameJob, options_sha: str, previous, run_id: str = ""
+) -> FrameOutcome:
     """One frame, on a worker: skip it if up to date, else run the task and write the output
-    and its sidecar atomically. Never raises for the frame's own errors (they are returned)."""
+    and its sidecar (which names ``run_id``) atomically. The frame's own errors are returned
+    as a failed outcome, not raised."""
     started = time.perf_counter()
     worker = _worker_address()
     try:
         input_sha = file_sha256(job.source)
         side = up_to_date(job.output, task.kind, input_sha, options_sha)
         if side is not None:  # written before this task was lost with its worker
-            return _outcome_from_sidecar(job, side)
+            return _outcome_from_sidecar(job, side, run_id)
         prior = started_from = None
         if isinstance(previous, FrameOutcome) and previous.ok:
             try:
@@ -225,6 +230,7 @@ def run_frame(task: FrameTask, job: FrameJob, options_sha: str, previous) -> Fra
             options_sha=options_sha,
             output=job.output,
             outcome={
+                "run": run_id,
                 "seconds": outcome.seconds,
                 "worker": worker,
                 "startedFrom": started_from,
@@ -379,7 +385,7 @@ def _run_chains(client, task, jobs, chains, options_sha, retries, progress, tota
     """Submit every chain and collect one outcome per pending frame as frames finish."""
     from distributed import Future, as_completed
 
-    run_id = uuid.uuid4().hex[:8]
+    run_id = uuid.uuid4().hex
     completed = as_completed(loop=client.loop)
     current, given, owner, attempts = {}, {}, {}, {}
 
@@ -391,7 +397,8 @@ def _run_chains(client, task, jobs, chains, options_sha, retries, progress, tota
             job,
             options_sha,
             previous,
-            key=f"{task.kind}-{run_id}-frame-{job.index}-{attempts[job.index]}",
+            run_id,
+            key=f"{task.kind}-{run_id[:12]}-frame-{job.index}-{attempts[job.index]}",
             retries=retries,
             pure=False,
         )
