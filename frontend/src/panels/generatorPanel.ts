@@ -20,7 +20,11 @@ import {
   type GeneratorForm,
   type GeneratorType,
 } from './generatorForm';
-import { bind, type Container, note, runEdit } from './paneTools';
+import { bind, bindNumber, type Container, type NumberField, note, runEdit } from './paneTools';
+import { type NumberRule, positionRange, sigmaRange, type SliderRange } from './typedNumber';
+
+const POSITIVE: NumberRule = { positive: true };
+const COUNT: NumberRule = { integer: true, atLeast: 1 };
 
 export interface GeneratorPanelOptions {
   /** Start drawing a curve (switch to the curve tool). */
@@ -30,7 +34,11 @@ export interface GeneratorPanelOptions {
   onError(message: string): void;
 }
 
-const LABEL_2D: Record<string, string> = { spin: 'spin', stretch: 'stretch', shear: 'shear' };
+const LABEL_2D: Record<string, string> = {
+  spin: 'spin',
+  stretch: 'stretch',
+  shear: 'shear',
+};
 
 export class GeneratorPanel {
   private pane: Pane | null = null;
@@ -42,6 +50,7 @@ export class GeneratorPanel {
   private syncing = false;
   private queued = false;
   private readonly stops: (() => void)[] = [];
+  private fields: NumberField[] = [];
 
   constructor(
     root: HTMLElement,
@@ -98,6 +107,8 @@ export class GeneratorPanel {
       this.rebuildSoon();
       return;
     }
+    // the sliders follow the scene box (and hold the values the form has now)
+    for (const field of this.fields) field.fit();
     if (key) {
       // copy in place: the panel's bindings hold the nested objects
       const { center, axis, velocity, weights, ...flat } = formFromElement(
@@ -132,7 +143,10 @@ export class GeneratorPanel {
     const taken = new Set(this.doc.scene.elements.map((e) => e.id));
     const id = uniqueElementId(this.form.type, taken);
     try {
-      const element = elementFromForm(this.form, this.dim, id, { ...geometry, box: this.box() });
+      const element = elementFromForm(this.form, this.dim, id, {
+        ...geometry,
+        box: this.box(),
+      });
       const command = new AddElementCommand(this.doc, element);
       this.history.execute(command);
       this.doc.select({ elements: [command.key] });
@@ -180,6 +194,24 @@ export class GeneratorPanel {
     }
   }
 
+  /** A number field of the form; `range` gives it a slider that follows the scene. */
+  private number(
+    parent: Container,
+    obj: object,
+    key: string,
+    label: string,
+    options: {
+      rule?: NumberRule;
+      range?: () => SliderRange;
+      keyScale?: number;
+    } = {},
+  ): void {
+    const changed = (_v: number, last: boolean) => this.edited(last);
+    this.fields.push(
+      bindNumber(parent, obj, key as never, { label, ...options }, changed, () => this.syncing),
+    );
+  }
+
   private build(): void {
     this.pane?.dispose();
     const f = this.form;
@@ -189,7 +221,9 @@ export class GeneratorPanel {
       title: editing ? `Generator "${editing.id}" (${editing.type})` : 'New generator',
     });
     this.pane = pane;
+    this.fields = [];
     const sync = () => this.syncing;
+    const sigmaSlider = () => sigmaRange(this.box());
     const changed = (_v: unknown, last: boolean) => this.edited(last);
     const types = GENERATOR_TYPES.filter((t) => this.dim === 3 || t !== 'helix');
     if (!editing) {
@@ -197,7 +231,10 @@ export class GeneratorPanel {
         pane,
         f,
         'type',
-        { label: 'generator', options: Object.fromEntries(types.map((t) => [t, t])) },
+        {
+          label: 'generator',
+          options: Object.fromEntries(types.map((t) => [t, t])),
+        },
         () => this.rebuildSoon(),
         sync,
       );
@@ -227,17 +264,16 @@ export class GeneratorPanel {
         changed,
         sync,
       );
-      bind(sampling, f, 'count', { label: 'count', min: 1, max: 200, step: 1 }, changed, sync);
-      bind(sampling, f, 'spacing', { label: 'spacing', min: 0.05, step: 0.05 }, changed, sync);
+      this.number(sampling, f, 'count', 'count', {
+        rule: COUNT,
+        range: () => ({ min: 1, max: 200 }),
+        keyScale: 1,
+      });
+      this.number(sampling, f, 'spacing', 'spacing', { rule: POSITIVE });
     } else {
-      bind(
-        shape,
-        f,
-        'spacing',
-        { label: type === 'grid' ? 'spacing' : 'min distance', min: 0.05, step: 0.05 },
-        changed,
-        sync,
-      );
+      this.number(shape, f, 'spacing', type === 'grid' ? 'spacing' : 'min distance', {
+        rule: POSITIVE,
+      });
     }
     const sigma = pane.addFolder({ title: 'Sigma' });
     if (along)
@@ -252,25 +288,11 @@ export class GeneratorPanel {
         changed,
         sync,
       );
-    bind(
-      sigma,
-      f,
-      'sigmaStart',
-      { label: along ? 'sigma start' : 'sigma', min: 0.05, max: 3, step: 0.01 },
-      changed,
-      sync,
-    );
-    if (along)
-      bind(
-        sigma,
-        f,
-        'sigmaEnd',
-        { label: 'sigma end', min: 0.05, max: 3, step: 0.01 },
-        changed,
-        sync,
-      );
+    const sigmaField = { rule: POSITIVE, range: sigmaSlider };
+    this.number(sigma, f, 'sigmaStart', along ? 'sigma start' : 'sigma', sigmaField);
+    if (along) this.number(sigma, f, 'sigmaEnd', 'sigma end', sigmaField);
     if (along) {
-      bind(pane, f, 'speed', { label: 'speed', step: 0.05 }, changed, sync);
+      this.number(pane, f, 'speed', 'speed');
       bind(
         pane,
         f,
@@ -280,17 +302,15 @@ export class GeneratorPanel {
           options: { Frenet: 'frenet', Bishop: 'bishop' },
           tooltip:
             'Local frame of the gradient template: Frenet follows the curvature, Bishop twists ' +
-              'least (show frames in the scene panel)',
+            'least (show frames in the scene panel)',
         },
         changed,
         sync,
       );
     } else {
       const v = pane.addFolder({ title: 'Velocity' });
-      bind(v, f.velocity, 'x', { label: 'velocity x', step: 0.05 }, changed, sync);
-      bind(v, f.velocity, 'y', { label: 'velocity y', step: 0.05 }, changed, sync);
-      if (this.dim === 3)
-        bind(v, f.velocity, 'z', { label: 'velocity z', step: 0.05 }, changed, sync);
+      for (const axis of this.dim === 3 ? ['x', 'y', 'z'] : ['x', 'y'])
+        this.number(v, f.velocity, axis, `velocity ${axis}`);
     }
     if (f.order === 1) {
       const g = pane.addFolder({ title: 'Gradient template (local frame)' });
@@ -300,27 +320,21 @@ export class GeneratorPanel {
         'gradientMode',
         {
           label: 'gradient mode',
-          options: { 'relative (local frame)': 'relative', absolute: 'absolute' },
+          options: {
+            'relative (local frame)': 'relative',
+            absolute: 'absolute',
+          },
           tooltip:
             "Relative: the template is rotated into each particle's frame (T, N, B); absolute: " +
-              "world axes",
+            'world axes',
         },
         changed,
         sync,
       );
       if (this.dim === 2) {
-        for (const name of Object.keys(LABEL_2D))
-          bind(g, f.weights, name as never, { label: `weight ${name}`, step: 0.05 }, changed, sync);
+        for (const name of Object.keys(LABEL_2D)) this.number(g, f.weights, name, `weight ${name}`);
       } else {
-        for (const row of TABLE_3D)
-          bind(
-            g,
-            f.weights,
-            row.name as never,
-            { label: `weight ${row.name}`, step: 0.05 },
-            changed,
-            sync,
-          );
+        for (const row of TABLE_3D) this.number(g, f.weights, row.name, `weight ${row.name}`);
       }
     }
     if (!editing) {
@@ -353,7 +367,11 @@ export class GeneratorPanel {
         'spline',
         {
           label: 'spline',
-          options: { 'Catmull-Rom': 'catmull-rom', 'B-spline': 'bspline', polyline: 'polyline' },
+          options: {
+            'Catmull-Rom': 'catmull-rom',
+            'B-spline': 'bspline',
+            polyline: 'polyline',
+          },
         },
         changed,
         sync,
@@ -361,22 +379,33 @@ export class GeneratorPanel {
       return;
     }
     if (type === 'circle' || type === 'helix') {
-      bind(shape, f.center, 'x', { label: 'center x', step: 0.1 }, changed, sync);
-      bind(shape, f.center, 'y', { label: 'center y', step: 0.1 }, changed, sync);
-      if (three) bind(shape, f.center, 'z', { label: 'center z', step: 0.1 }, changed, sync);
-      bind(shape, f, 'radius', { label: 'radius', min: 0.05, step: 0.05 }, changed, sync);
+      const axes = three ? ['x', 'y', 'z'] : ['x', 'y'];
+      axes.forEach((axis, i) =>
+        this.number(shape, f.center, axis, `center ${axis}`, {
+          range: () => positionRange(this.box(), i),
+        }),
+      );
+      this.number(shape, f, 'radius', 'radius', { rule: POSITIVE });
       if (three) {
         const name = type === 'circle' ? 'normal' : 'axis';
-        bind(shape, f.axis, 'x', { label: `${name} x`, step: 0.1 }, changed, sync);
-        bind(shape, f.axis, 'y', { label: `${name} y`, step: 0.1 }, changed, sync);
-        bind(shape, f.axis, 'z', { label: `${name} z`, step: 0.1 }, changed, sync);
+        for (const axis of axes)
+          this.number(shape, f.axis, axis, `${name} ${axis}`, {
+            keyScale: 0.1,
+          });
       }
       if (type === 'helix') {
-        bind(shape, f, 'pitch', { label: 'pitch', step: 0.1 }, changed, sync);
-        bind(shape, f, 'turns', { label: 'turns', min: 0.1, step: 0.1 }, changed, sync);
+        this.number(shape, f, 'pitch', 'pitch', { keyScale: 0.1 });
+        this.number(shape, f, 'turns', 'turns', {
+          rule: POSITIVE,
+          keyScale: 0.1,
+        });
       }
       return;
     }
-    if (type === 'poisson') bind(shape, f, 'seed', { label: 'seed', step: 1 }, changed, sync);
+    if (type === 'poisson')
+      this.number(shape, f, 'seed', 'seed', {
+        rule: { integer: true },
+        keyScale: 1,
+      });
   }
 }

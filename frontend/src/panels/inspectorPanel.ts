@@ -20,7 +20,8 @@ import {
 import { type Table3DWeights, WeightMemory, zeroWeights } from '../model/gradientWeights';
 import type { History } from '../model/history';
 import { type ParticleChange, particleMode } from '../model/particles';
-import { bind, note, runEdit } from './paneTools';
+import { bind, bindNumber, type NumberField, note, runEdit } from './paneTools';
+import { sigmaRange } from './typedNumber';
 
 interface Params {
   order: 0 | 1;
@@ -48,6 +49,7 @@ export class InspectorPanel {
   private syncing = false;
   private buildQueued = false;
   private readonly stops: (() => void)[] = [];
+  private fields: NumberField[] = [];
 
   constructor(
     root: HTMLElement,
@@ -109,6 +111,7 @@ export class InspectorPanel {
     const m = this.params.m;
     fresh.m.forEach((row, i) => row.forEach((x, l) => (m[i][l] = x)));
     Object.assign(this.params, fresh, { m });
+    for (const field of this.fields) field.fit();
     this.syncing = true;
     this.pane.refresh();
     this.syncing = false;
@@ -159,6 +162,7 @@ export class InspectorPanel {
       );
     } catch (error) {
       this.traceNote.textContent = (error as Error).message;
+      this.update(); // the fields show the document again
     }
   }
 
@@ -186,6 +190,14 @@ export class InspectorPanel {
     });
     this.pane = pane;
     const sync = () => this.syncing;
+    this.fields = [];
+    const number = (
+      parent: Parameters<typeof bindNumber>[0],
+      obj: object,
+      key: string | number,
+      params: Parameters<typeof bindNumber>[3],
+      onChange: (value: number, last: boolean) => void,
+    ) => this.fields.push(bindNumber(parent, obj, key as never, params, onChange, sync));
     bind(
       pane,
       params,
@@ -198,19 +210,17 @@ export class InspectorPanel {
       (value) => this.change({ field: 'order', value }, true),
       sync,
     );
-    bind(
+    number(
       pane,
       params,
       'sigma',
       {
         label: 'sigma',
-        min: 0.05,
-        max: 3,
-        step: 0.01,
+        rule: { positive: true },
+        range: () => sigmaRange(this.doc.scene.bounds),
         tooltip: 'Size of the particle (kernel width), drawn as the faint disc or sphere',
       },
       (value, last) => this.change({ field: 'sigma', value }, last),
-      sync,
     );
     bind(
       pane,
@@ -218,11 +228,14 @@ export class InspectorPanel {
       'mode',
       {
         label: 'mode',
-        options: { 'free (momentum)': 'free', 'constrained (targets)': 'constrained' },
+        options: {
+          'free (momentum)': 'free',
+          'constrained (targets)': 'constrained',
+        },
         tooltip:
           'Free: you set the momentum. Constrained: you set the velocity (and gradient) the ' +
-            'field ' +
-            'must have here; the momentum is solved',
+          'field ' +
+          'must have here; the momentum is solved',
       },
       (value) => this.change({ field: 'mode', value }, true),
       sync,
@@ -232,17 +245,14 @@ export class InspectorPanel {
     });
     const vector = () => AXES.slice(0, dim).map((a) => params[a]);
     for (const axis of AXES.slice(0, dim)) {
-      bind(
-        velocity,
-        params,
-        axis,
-        { label: axis, step: 0.05 },
-        (_v, last) =>
-          this.change(
-            { field: params.mode === 'free' ? 'momentum' : 'targetVelocity', value: vector() },
-            last,
-          ),
-        sync,
+      number(velocity, params, axis, { label: axis }, (_v, last) =>
+        this.change(
+          {
+            field: params.mode === 'free' ? 'momentum' : 'targetVelocity',
+            value: vector(),
+          },
+          last,
+        ),
       );
     }
     if (p.order === 1) {
@@ -251,62 +261,52 @@ export class InspectorPanel {
       });
       if (dim === 2) {
         const controls = () =>
-          matrixFromControls2D({ spin: params.spin, stretch: params.stretch, shear: params.shear });
-        bind(
+          matrixFromControls2D({
+            spin: params.spin,
+            stretch: params.stretch,
+            shear: params.shear,
+          });
+        const edited = (_v: number, last: boolean) => this.setMatrix(controls(), last);
+        number(
           gradient,
           params,
           'spin',
           {
             label: 'spin rate',
-            step: 0.05,
             tooltip: 'Vorticity du_y/dx - du_x/dy (red dot: positive, blue: negative)',
           },
-          (_v, last) => this.setMatrix(controls(), last),
-          sync,
+          edited,
         );
-        bind(
-          gradient,
-          params,
-          'stretch',
-          { label: 'stretch', step: 0.05 },
-          (_v, last) => this.setMatrix(controls(), last),
-          sync,
-        );
-        bind(
-          gradient,
-          params,
-          'shear',
-          { label: 'shear', step: 0.05 },
-          (_v, last) => this.setMatrix(controls(), last),
-          sync,
-        );
+        number(gradient, params, 'stretch', { label: 'stretch' }, edited);
+        number(gradient, params, 'shear', { label: 'shear' }, edited);
       } else {
         const table = gradient.addFolder({ title: 'Table 4.1 weights' });
         for (const row of TABLE_3D) {
-          bind(
+          number(
             table,
             params.weights,
             row.name as keyof Table3DWeights,
-            { label: `${row.name} (${row.label})`, step: 0.05 },
+            { label: `${row.name} (${row.label})` },
             (_v, last) => this.setWeights(last),
-            sync,
           );
         }
       }
-      const raw = gradient.addFolder({ title: 'Raw matrix (experts)', expanded: false });
+      const raw = gradient.addFolder({
+        title: 'Raw matrix (experts)',
+        expanded: false,
+      });
       for (let i = 0; i < dim; i++) {
         for (let l = 0; l < dim; l++) {
-          bind(
+          number(
             raw,
             params.m[i],
-            l as never,
-            { label: `G${i}${l} du${'xyz'[i]}/d${'xyz'[l]}`, step: 0.05 },
+            l,
+            { label: `G${i}${l} du${'xyz'[i]}/d${'xyz'[l]}` },
             (_v, last) =>
               this.setMatrix(
                 params.m.map((r) => [...r]),
                 last,
               ),
-            sync,
           );
         }
       }
