@@ -1,6 +1,8 @@
 /**
- * The dialogs' own message line (next to their toolbar): the last result or refusal, as text,
- * an alert for errors. Every message is also passed to the editor's `notify`.
+ * The dialogs' messages: each one goes to the editor's `notify` (the status line, the page's one
+ * place for messages). `element` keeps the last one as text (an alert for errors) for the
+ * dialogs' own state and tests; it stays hidden, so that a message is shown once and never
+ * widens the toolbar row it sits in.
  */
 import type { DialogContext } from './context';
 import { h } from '../view/dom';
@@ -20,6 +22,7 @@ export class MessageLine {
       role: 'status',
       'aria-live': 'polite',
     });
+    this.element.hidden = true;
   }
 
   show(message: string, kind: MessageKind = 'info'): void {

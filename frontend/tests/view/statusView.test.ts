@@ -43,4 +43,27 @@ describe('StatusView', () => {
     expect(root.textContent).toBe('35 streamlines');
     observer.disconnect();
   });
+
+  it('keeps an error through progress lines until a newer message or the dismiss button', () => {
+    const root = document.body.appendChild(document.createElement('p'));
+    const view = new StatusView(root);
+    const dismiss = root.querySelector('button') as HTMLButtonElement;
+    expect(dismiss.hidden).toBe(true);
+    view.show('error', 'Export failed: server error 500');
+    view.show('busy', 'Tracing streamlines…');
+    expect(view.kind).toBe('busy');
+    expect(root.textContent).toBe('Export failed: server error 500');
+    expect(root.dataset.state).toBe('error');
+    expect(dismiss.hidden).toBe(false);
+    view.show('ready', '12 streamlines');
+    expect(root.textContent).toBe('12 streamlines');
+    expect(dismiss.hidden).toBe(true);
+
+    view.show('error', 'Cannot open the preset');
+    view.show('busy', 'Tracing streamlines…');
+    dismiss.click();
+    expect(root.textContent).toBe('Tracing streamlines…');
+    expect(root.dataset.state).toBe('busy');
+    expect(root.getAttribute('role')).toBe('status');
+  });
 });
