@@ -7,6 +7,7 @@ import './style.css';
 import { SessionClient, sessionUrl } from './api/session';
 import { SceneDrawing } from './app/sceneDrawing';
 import { SessionPresenter } from './app/sessionPresenter';
+import { SMOKE_HINT, SmokePreview } from './app/smokePreview';
 import { showToolFeedback } from './app/toolFeedback';
 import { mountDialogs } from './dialogs';
 import { EditorController, type Tool, type ViewGeometry } from './interaction/editorController';
@@ -71,6 +72,7 @@ function start(): void {
   const snap = new SnapSettings();
   snap.events.on('changed', () => viewport.setTranslationSnap(snap.active));
   const overlay = new FieldOverlay(viewport);
+  const smoke = new SmokePreview(viewport);
   const weights = new WeightMemory();
   const controller = new EditorController(doc, history, sceneGeometry(viewport, doc), { snap });
   viewport.setPointerHandler(controller);
@@ -81,7 +83,12 @@ function start(): void {
     report,
     legend,
     lines: viewport,
-    field: overlay,
+    field: {
+      setSolved: (solved) => {
+        overlay.setSolved(solved);
+        smoke.setSolved(solved);
+      },
+    },
     showGenerated: (particles) => {
       drawing.setGenerated(particles);
       drawing.redraw();
@@ -103,6 +110,13 @@ function start(): void {
 
   const notify = (message: string, kind: 'info' | 'error' = 'info') =>
     status.show(kind === 'error' ? 'error' : 'idle', message);
+  doc.events.on('changed', ({ scene }) => smoke.setScene(scene.dim, scene.bounds));
+  controller.events.on('puff', ({ position }) => {
+    if (!smoke.puff(position)) notify('The smoke preview is 2D only for now.');
+  });
+  controller.events.on('tool', ({ tool }) => {
+    if (tool === 'smoke') notify(SMOKE_HINT);
+  });
   const onError = (message: string) => notify(message, 'error');
   const replaceScene = (scene: JetfieldScene, label: string) =>
     history.execute(new ReplaceSceneCommand(doc, scene, { label }));
@@ -121,6 +135,8 @@ function start(): void {
     snap,
     view: viewSettings,
     onShowFrames: (show) => drawing.setShowFrames(show),
+    smoke,
+    onSmokeTool: () => setTool('smoke'),
     onError,
   });
   listenForShortcuts(window, { doc, history, controller, help, finishCurve, snap }, onError);
@@ -129,6 +145,7 @@ function start(): void {
   const autosave = new Autosave(doc, localStorage, { onError, sidecar: weights.asSidecar() });
   const restored = autosave.restore();
   history.clear();
+  smoke.setScene(doc.scene.dim, doc.scene.bounds);
   if (restored.status === 'refused') notify(restored.message, 'error');
   window.addEventListener('pagehide', () => autosave.flush());
 
@@ -147,7 +164,7 @@ function start(): void {
   if (empty && restored.status !== 'restored' && !location.pathname.startsWith('/p/')) {
     dialogs.openGallery();
   }
-  installTestHook({ doc, history, session, presenter, controller, viewport, overlay, snap });
+  installTestHook({ doc, history, session, presenter, controller, viewport, overlay, snap, smoke });
 }
 
 start();

@@ -5,6 +5,7 @@
 import type { SessionClient } from './api/session';
 import type { StreamlinesResult } from './api/types';
 import type { DoneInfo, SessionPresenter, SolveInfo } from './app/sessionPresenter';
+import type { SmokePreview, SmokeState } from './app/smokePreview';
 import type { EditorController } from './interaction/editorController';
 import type { SnapSettings } from './interaction/snapping';
 import type { EditorDocument, JetfieldScene } from './model/document';
@@ -41,6 +42,8 @@ export interface JetfieldTestHook {
   /** Tracer positions, (count, dim) flattened ([] when off). */
   tracerPositions(): number[];
   readonly snap: { enabled: boolean; step: number };
+  /** The 2D smoke preview: on, playing, steps, total mass and centroid of the density. */
+  readonly smoke: SmokeState;
 }
 
 declare global {
@@ -59,10 +62,11 @@ export interface ProbedParts {
   readonly viewport: Viewport;
   readonly overlay: FieldOverlay;
   readonly snap: SnapSettings;
+  readonly smoke: SmokePreview;
 }
 
 export function installTestHook(parts: ProbedParts): void {
-  const { doc, history, session, presenter, controller, viewport, overlay, snap } = parts;
+  const { doc, history, session, presenter, controller, viewport, overlay, snap, smoke } = parts;
   window.__jetfield = {
     get scene() {
       return doc.scene;
@@ -105,6 +109,9 @@ export function installTestHook(parts: ProbedParts): void {
     tracerPositions: () => overlay.tracerPositions(),
     get snap() {
       return { enabled: snap.enabled, step: snap.step };
+    },
+    get smoke() {
+      return smoke.state;
     },
   };
 }

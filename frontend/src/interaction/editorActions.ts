@@ -38,6 +38,8 @@ export function runEditorAction(action: EditorAction, ctx: ActionContext): void 
       return controller.setTool('add');
     case 'tool-curve':
       return controller.setTool('curve');
+    case 'tool-smoke':
+      return controller.setTool('smoke');
     case 'undo':
       history.undo();
       return;

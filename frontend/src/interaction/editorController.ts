@@ -1,6 +1,6 @@
 /**
- * Pointer interaction of the editor: the tools (select, add, curve), picking, box select, and
- * drags of particles and curve control points as one undo step each. Changes the document only
+ * Pointer interaction of the editor: the tools (select, add, curve, smoke), picking, box select,
+ * and drags of particles and curve control points as one undo step each. Changes the document only
  * through commands and drags. Knows the view only through `ViewGeometry` (tested with a fake).
  */
 import { AddParticleCommand } from '../model/commands/addParticle';
@@ -18,7 +18,7 @@ import {
 import type { PointerHandler, ViewportPointer } from './pointer';
 import { type SnapSettings, snappedOffset, snapPoint } from './snapping';
 
-export type Tool = 'select' | 'add' | 'curve';
+export type Tool = 'select' | 'add' | 'curve' | 'smoke';
 
 export interface ViewGeometry {
   worldToClient(p: readonly number[]): [number, number];
@@ -32,6 +32,8 @@ export interface ControllerEvents {
   draft: { points: readonly (readonly number[])[] };
   /** The box being dragged (client coordinates), or null when it ends. */
   box: { rect: ScreenRect | null };
+  /** The smoke tool clicked at a point of the box (a puff of the smoke preview goes there). */
+  puff: { position: number[] };
   /** Something to tell the user (a click outside the box, etc.). */
   hint: { message: string };
 }
@@ -292,6 +294,8 @@ export class EditorController implements PointerHandler {
     } else if (this.current === 'curve') {
       this.draftPoints = [...this.draftPoints, world];
       this.events.emit('draft', { points: this.draftPoints });
+    } else if (this.current === 'smoke') {
+      this.events.emit('puff', { position: world });
     }
   }
 

@@ -4,6 +4,7 @@ export type EditorAction =
   | 'tool-select'
   | 'tool-add'
   | 'tool-curve'
+  | 'tool-smoke'
   | 'delete'
   | 'duplicate'
   | 'undo'
@@ -31,6 +32,11 @@ export const SHORTCUTS: readonly Shortcut[] = [
     action: 'tool-curve',
     keys: 'C',
     description: 'Curve tool: click control points, Enter to finish',
+  },
+  {
+    action: 'tool-smoke',
+    keys: 'S',
+    description: 'Smoke tool (2D): click to place a puff of the smoke preview',
   },
   { action: 'finish-curve', keys: 'Enter', description: 'Finish the curve being drawn' },
   { action: 'cancel', keys: 'Esc', description: 'Cancel the curve or drag; close this help' },
@@ -72,6 +78,8 @@ export function actionForKey(event: KeyLike): EditorAction | null {
       return 'tool-add';
     case 'c':
       return 'tool-curve';
+    case 's':
+      return 'tool-smoke';
     case 'g':
       return 'toggle-snap';
     case 'Delete':

@@ -1,8 +1,9 @@
 /**
  * Scene settings (Tweakpane): the kernel's a slider, the bounds, the drawing plane (3D: also the
  * slice of the arrows), what is drawn (frames, arrows, tracers), grid snap, the interactive
- * resolution (a view setting kept across scenes), New 2D / New 3D.
+ * resolution (a view setting kept across scenes), the 2D smoke preview, New 2D / New 3D.
  */
+import type { ButtonApi } from '@tweakpane/core';
 import { Pane } from 'tweakpane';
 import type { EditorDocument } from '../model/document';
 import { SetBoundsCommand } from '../model/commands/setBounds';
@@ -31,7 +32,29 @@ export interface ScenePanelOptions {
   snap?: SnapSettings;
   /** The user's view settings (interactive resolution); the panel shows and edits them. */
   view?: ViewSettings;
+  /** The 2D smoke preview (app/smokePreview.ts): a folder of its own in 2D scenes. */
+  smoke?: SmokeControls;
+  /** Switch to the smoke tool (clicks in the box place puffs). */
+  onSmokeTool?(): void;
   onError(message: string): void;
+}
+
+/** What the panel shows and drives of the smoke preview. */
+export interface SmokeControls {
+  readonly state: {
+    readonly enabled: boolean;
+    readonly playing: boolean;
+    readonly emitter: boolean;
+  };
+  readonly events: {
+    on(type: 'changed', listener: (state: SmokeControls['state']) => void): () => void;
+  };
+  setEnabled(on: boolean): void;
+  togglePlay(): void;
+  reset(): void;
+  /** A puff at the box centre. */
+  puff(): boolean;
+  setEmitterEnabled(on: boolean): void;
 }
 
 export class ScenePanel {
@@ -52,7 +75,10 @@ export class ScenePanel {
     snap: false,
     snapStep: 0.25,
     interactiveResolution: 'auto' as InteractiveResolution,
+    smoke: false,
+    emitter: false,
   };
+  private playButton: ButtonApi | null = null;
   private dim: 2 | 3 | 0 = 0;
   private syncing = false;
   private readonly stops: (() => void)[] = [];
@@ -74,6 +100,15 @@ export class ScenePanel {
       this.stops.push(
         snap.events.on('changed', ({ enabled, step }) => {
           Object.assign(this.params, { snap: enabled, snapStep: step });
+          this.refresh();
+        }),
+      );
+    }
+    const smoke = options.smoke;
+    if (smoke) {
+      this.stops.push(
+        smoke.events.on('changed', (state) => {
+          this.showSmoke(state);
           this.refresh();
         }),
       );
@@ -123,6 +158,11 @@ export class ScenePanel {
       return;
     }
     this.refresh();
+  }
+
+  private showSmoke(state: SmokeControls['state']): void {
+    Object.assign(this.params, { smoke: state.enabled, emitter: state.emitter });
+    if (this.playButton) this.playButton.title = state.playing ? 'Pause' : 'Play';
   }
 
   private refresh(): void {
@@ -286,7 +326,57 @@ export class ScenePanel {
         sync,
       );
     }
+    if (this.dim === 2) this.buildSmoke(pane);
     pane.addButton({ title: 'New 2D scene' }).on('click', () => this.options.onNew(2));
     pane.addButton({ title: 'New 3D scene' }).on('click', () => this.options.onNew(3));
+  }
+
+  /** Smoke on / off, play / pause, reset, puffs and the emitter (2D scenes). */
+  private buildSmoke(pane: Pane): void {
+    const smoke = this.options.smoke;
+    this.playButton = null;
+    if (!smoke) return;
+    const p = this.params;
+    const sync = () => this.syncing;
+    this.showSmoke(smoke.state); // before the rows read the params
+    const folder = pane.addFolder({ title: 'Smoke preview', expanded: true });
+    bind(
+      folder,
+      p,
+      'smoke',
+      {
+        label: 'smoke',
+        tooltip:
+          'A puff of smoke carried by the solved field (computed in the browser), to see where ' +
+            'the flow takes things over time',
+      },
+      (on) => smoke.setEnabled(on),
+      sync,
+    );
+    this.playButton = folder.addButton({ title: smoke.state.playing ? 'Pause' : 'Play' });
+    this.playButton.element.title =
+      'Play or pause the smoke (the view animates only while it plays)';
+    this.playButton.on('click', () => smoke.togglePlay());
+    const button = (title: string, tooltip: string, run: () => void) => {
+      const b = folder.addButton({ title });
+      b.element.title = tooltip;
+      b.on('click', run);
+    };
+    button('Reset smoke', 'Clear all the smoke (the emitter keeps emitting)', () => smoke.reset());
+    button('Puff at centre', 'Add a puff of smoke at the centre of the box', () => smoke.puff());
+    const tool = this.options.onSmokeTool;
+    if (tool)
+      button('Puff tool (S)', 'Click in the box to place puffs where you want them', tool);
+    bind(
+      folder,
+      p,
+      'emitter',
+      {
+        label: 'emitter',
+        tooltip: 'Keep adding smoke at the last puff (or the box centre) while it plays',
+      },
+      (on) => smoke.setEmitterEnabled(on),
+      sync,
+    );
   }
 }

@@ -32,6 +32,7 @@ import type { InteractiveResolution } from '../model/viewSettings';
 import { framePixelRatio, lineDetail, type ResolutionContext } from './interactiveResolution';
 import { fitFrustum } from './projection';
 import type { SegmentDetail } from './segments';
+import { type SmokeImage, SmokeLayer } from './smokeLayer';
 import { StreamlineLayer, type StreamlineStats } from './streamlineLayer';
 import { TracerLayer } from './tracerLayer';
 import { isSoftwareRenderer, webglRendererName } from './webglInfo';
@@ -71,16 +72,17 @@ export interface ViewContent {
 /**
  * The field view: 2D (orthographic, pan with the right or middle button, wheel zoom) or 3D
  * (perspective, orbit with the left button, ground grid, axes, the drawing plane z = const and a
- * move gizmo). Renders on demand only (`requestRender`); a loop runs only while an animation is
- * set (`setAnimation`, the tracers). Publishes numeric probes on its root after each frame:
- * data-line-count, data-vertex-count, data-drawn-segments, data-particle-count, data-frames,
- * data-dim, data-arrow-count, data-tracer-count, data-animating, data-resizes (canvas resizes),
- * data-pixel-ratio, data-buffer-width, data-buffer-height, data-buffer-changes (drawing-buffer
- * size changes), data-interacting, data-interactive-resolution, data-line-tolerance (the world
- * tolerance the streamlines were simplified to, or 'full'), data-line-stride (every how many
- * lines one is drawn: 1, or more past the segment budget), data-line-builds (sets of segments
- * written, StreamlineLayer.builds), data-line-prepared (the tolerance the lines shown sharp are
- * also prepared at, or empty), and at start data-renderer (the WebGL renderer) and data-antialias.
+ * move gizmo). Renders on demand only (`requestRender`); a loop runs only while an animation is set
+ * (`setAnimation`: the tracers, the smoke preview). Publishes numeric probes on its root after each
+ * frame: data-line-count, data-vertex-count, data-drawn-segments, data-particle-count, data-frames,
+ * data-dim, data-arrow-count, data-tracer-count, data-smoke (shown or not), data-animating,
+ * data-resizes (canvas resizes), data-pixel-ratio, data-buffer-width, data-buffer-height,
+ * data-buffer-changes (drawing-buffer size changes), data-interacting, data-interactive-resolution,
+ * data-line-tolerance (the world tolerance the streamlines were simplified to, or 'full'),
+ * data-line-stride (every how many lines one is drawn: 1, or more past the segment budget),
+ * data-line-builds (sets of segments written, StreamlineLayer.builds), data-line-prepared (the
+ * tolerance the lines shown sharp are also prepared at, or empty), and at start data-renderer (the
+ * WebGL renderer) and data-antialias.
  *
  * While a gesture moves (a drag, an orbit or pan, the gizmo) frames are drawn at the interactive
  * resolution (view/interactiveResolution.ts); the frame after release is drawn at full size. The
@@ -107,7 +109,9 @@ export class Viewport {
   private readonly frameLayer = new FrameLayer();
   private readonly arrowLayer = new ArrowLayer();
   private readonly tracerLayer = new TracerLayer();
-  private animation: ((dtSeconds: number) => void) | null = null;
+  private readonly smokeLayer = new SmokeLayer();
+  /** The render loop's ticks by owner (the field overlay's tracers, the smoke preview). */
+  private readonly animations = new Map<string, (dtSeconds: number) => void>();
   private lastTick: number | null = null;
   private readonly resizeObserver: ResizeObserver;
   private dim: 2 | 3 = 2;
@@ -152,6 +156,7 @@ export class Viewport {
     this.scene.background = new Color(VIEW_BACKGROUND);
     this.scene.add(
       this.guideLayer.object,
+      this.smokeLayer.object,
       this.streamlineLayer.object,
       this.particleLayer.object,
       this.elementLayer.object,
@@ -295,14 +300,22 @@ export class Viewport {
     this.requestRender();
   }
 
+  /** The 2D smoke preview's density over the box; null hides it. */
+  setSmoke(image: SmokeImage | null, scale = 1): void {
+    this.smokeLayer.set(this.dim === 2 ? image : null, scale);
+    this.root.dataset.smoke = String(this.smokeLayer.visible);
+    this.requestRender();
+  }
+
   /**
-   * Call `tick(dt)` before every frame (a render loop) while set; null goes back to rendering on
-   * demand.
+   * Call `tick(dt)` before every frame (a render loop) while set, one tick per `key`; once every
+   * key is null the view goes back to rendering on demand.
    */
-  setAnimation(tick: ((dtSeconds: number) => void) | null): void {
-    this.animation = tick;
+  setAnimation(tick: ((dtSeconds: number) => void) | null, key = 'field'): void {
+    if (tick) this.animations.set(key, tick);
+    else this.animations.delete(key);
     this.lastTick = null;
-    this.root.dataset.animating = String(tick !== null);
+    this.root.dataset.animating = String(this.animations.size > 0);
     this.requestRender();
   }
 
@@ -361,14 +374,14 @@ export class Viewport {
     if (this.pendingFrame !== null) return;
     this.pendingFrame = requestAnimationFrame((now) => {
       this.pendingFrame = null;
-      if (this.animation) {
+      if (this.animations.size > 0) {
         // dt from the previous animated frame, capped so a hidden tab does not jump
         const dt = this.lastTick === null ? 1 / 60 : Math.min(0.05, (now - this.lastTick) / 1000);
         this.lastTick = now;
-        this.animation(dt);
+        for (const tick of [...this.animations.values()]) tick(dt);
       }
       this.render();
-      if (this.animation) this.requestRender();
+      if (this.animations.size > 0) this.requestRender();
     });
   }
 
@@ -392,6 +405,7 @@ export class Viewport {
     this.frameLayer.dispose();
     this.arrowLayer.dispose();
     this.tracerLayer.dispose();
+    this.smokeLayer.dispose();
     this.streamlineLayer.dispose();
     this.renderer.dispose();
     this.canvas.remove();

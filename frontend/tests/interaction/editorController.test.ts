@@ -66,6 +66,21 @@ describe('EditorController', () => {
     expect(doc.scene.particles[0].position).toEqual([-1, 0]);
   });
 
+  it('the smoke tool asks for a puff where clicked in the box; the document stays', () => {
+    const { doc, history, c } = setup();
+    const puffs: number[][] = [];
+    const hints: string[] = [];
+    c.events.on('puff', ({ position }) => puffs.push(position));
+    c.events.on('hint', ({ message }) => hints.push(message));
+    c.setTool('smoke');
+    click(c, 1.5, -0.5);
+    click(c, 5, 0); // outside x -3..3
+    expect(puffs).toEqual([[1.5, -0.5]]);
+    expect(hints[0]).toMatch(/inside the box/);
+    expect(doc.scene.particles).toHaveLength(0);
+    expect(history.undoCount).toBe(0);
+  });
+
   it('collects curve control points and drags them afterwards', () => {
     const { doc, c } = setup();
     c.setTool('curve');

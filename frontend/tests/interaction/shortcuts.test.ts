@@ -61,3 +61,11 @@ describe('isTextEntry', () => {
     expect(isTextEntry(null)).toBe(false);
   });
 });
+
+describe('the smoke tool shortcut', () => {
+  it('S selects the smoke tool and the help table lists it', () => {
+    expect(actionForKey(key('s'))).toBe('tool-smoke');
+    expect(actionForKey(key('S', { shiftKey: true }))).toBe('tool-smoke');
+    expect(SHORTCUTS.find((s) => s.action === 'tool-smoke')?.keys).toBe('S');
+  });
+});
