@@ -29,6 +29,14 @@ export function dialogShell(
     class: 'jf-close',
     'aria-label': `Close ${title}`,
   });
+  // Esc closes every dialog: handled here, before the editor's shortcuts on the window take the
+  // key (their Escape cancels a tool and would prevent the dialog's own close)
+  dialog.addEventListener('keydown', (event) => {
+    if (event.key !== 'Escape') return;
+    event.stopPropagation();
+    event.preventDefault();
+    closeDialog(dialog);
+  });
   append(
     dialog,
     h(doc, 'header', { class: 'jf-dialog-header' }, h(doc, 'h2', {}, title), close),

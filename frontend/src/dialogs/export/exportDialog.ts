@@ -99,6 +99,8 @@ export class ExportDialog {
     );
     this.target.addEventListener('change', () => {
       this.preset.value = targetById(this.target.value).preset;
+      // the report told of the previous target's file
+      replaceChildren(this.report);
       this.update();
     });
     for (const control of [this.preset, this.normalize])

@@ -175,6 +175,9 @@ describe('ExportDialog', () => {
     expect(shown.textContent).toContain('max |div u| on the grid (finite differences)0.0183');
     expect(shown.textContent).toContain('max |div u| of the analytic field2.20e-16');
     expect(shown.textContent).toContain('careful');
+    // another target: the report of the previous one's file goes
+    choose(select('target'), 'houdini');
+    expect(shown.textContent).toBe('');
   });
 
   it('follows a big export job with progress and ETA, and cancels it', async () => {
