@@ -34,10 +34,11 @@ class Connection:
     workers: int
 
 
-def local_worker_env(workers: int, cores: int | None = None) -> dict:
-    """Environment of a local worker process: its share of the cores for numba's threads."""
-    cores = cores or os.cpu_count() or 1
-    return {"NUMBA_NUM_THREADS": str(max(1, cores // max(1, workers)))}
+def local_worker_env(workers: int, kernel_threads: int | None = None) -> dict:
+    """Environment of a local worker process: numba's threads, by default its equal share of
+    the cores (the compiled kernels would otherwise each use every core)."""
+    threads = kernel_threads or max(1, (os.cpu_count() or 1) // max(1, workers))
+    return {"NUMBA_NUM_THREADS": str(threads)}
 
 
 @contextlib.contextmanager
@@ -46,8 +47,10 @@ def open_client(
     workers: int | None = None,
     *,
     connect_timeout: float = CONNECT_TIMEOUT,
+    kernel_threads: int | None = None,
 ) -> Iterator[Connection]:
-    """A client of the scheduler at ``scheduler``, or of a LocalCluster of ``workers``."""
+    """A client of the scheduler at ``scheduler``, or of a LocalCluster of ``workers``
+    (``kernel_threads``: numba threads per local worker, default its share of the cores)."""
     from distributed import Client, LocalCluster
 
     if workers is not None and workers < 1:
@@ -71,7 +74,7 @@ def open_client(
             processes=True,
             dashboard_address=None,
             silence_logs=logging.ERROR,
-            env=local_worker_env(count),
+            env=local_worker_env(count, kernel_threads),
         ) as cluster,
         Client(cluster, set_as_default=False) as client,
     ):

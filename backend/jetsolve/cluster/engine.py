@@ -327,6 +327,7 @@ def run_frames(
     chain_length: int | None = None,
     retries: int = 2,
     connect_timeout: float = CONNECT_TIMEOUT,
+    kernel_threads: int | None = None,
     progress: Callable[[int, int], None] | None = None,
     report_name: str = REPORT_NAME,
 ) -> RunReport:
@@ -334,7 +335,8 @@ def run_frames(
 
     ``scheduler``: address of an existing Dask scheduler (nothing is started), or None for a
     LocalCluster of ``workers`` processes (default one per core). ``chain_length``: frames per
-    chain (1: every frame starts cold). ``progress(done, total)`` is called as frames finish,
+    chain (1: every frame starts cold). ``kernel_threads``: numba threads of each local worker
+    (default: the cores shared equally). ``progress(done, total)`` is called as frames finish,
     over the frames that were not up to date.
     """
     started = time.perf_counter()
@@ -354,7 +356,9 @@ def run_frames(
         return report
     remove_stale_temporaries(outdir, [job.output for job in jobs if job.index not in done])
     task = task.prepare([job.source for job in jobs])
-    with open_client(scheduler, workers, connect_timeout=connect_timeout) as connection:
+    with open_client(
+        scheduler, workers, connect_timeout=connect_timeout, kernel_threads=kernel_threads
+    ) as connection:
         chains, length = plan_chains(jobs, done, connection.workers, chain_length)
         results = _run_chains(
             connection.client,
@@ -421,7 +425,7 @@ def _run_chains(client, task, jobs, chains, options_sha, retries, progress, tota
             results[index] = future.result()
         else:
             before = given[index]
-            if isinstance(before, Future) and before.status != "finished":
+            if isinstance(before, Future) and before.status == "error":
                 # this frame did not run: the frame before it failed (its error is reported);
                 # run it again, from the predecessor's rerun if there is one
                 again = current.get(index - 1)
