@@ -52,9 +52,7 @@ const sameBox = (a: Box, b: Box) =>
   a.min.every((x, i) => x === b.min[i]) && a.max.every((x, i) => x === b.max[i]);
 
 /** The status line's hint while the smoke tool is on. */
-export const SMOKE_HINT =
-  'Smoke: click in the box to place a puff (the scene panel plays, pauses, resets it and ' +
-  'turns the emitter on).';
+export const SMOKE_HINT = 'Smoke: click in the box to place a puff (Smoke preview: scene panel).';
 
 export class SmokePreview {
   readonly events = new Emitter<SmokeEvents>();
