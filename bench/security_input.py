@@ -226,12 +226,15 @@ def probes() -> list[tuple[str, int, str]]:
             content=deep,
             headers={"content-type": "application/json"},
         )
-        with client.websocket_connect("/api/session") as ws:
-            for levels in (600, 1100):
-                scene = json.dumps(_scene(meta=0)).replace('"meta": 0', _nested_text(levels))
-                ws.send_text(f'{{"type": "scene", "revision": {levels}, "scene": {scene}}}')
-                answer = ws.receive_text()
-                rows.append((f"4: session meta {levels} deep", 101, _shown(answer)))
+        for levels in (600, 1100):
+            scene = json.dumps(_scene(meta=0)).replace('"meta": 0', _nested_text(levels))
+            name = f"4: session meta {levels} deep"
+            try:
+                with client.websocket_connect("/api/session") as ws:
+                    ws.send_text(f'{{"type": "scene", "revision": {levels}, "scene": {scene}}}')
+                    rows.append((name, 101, _shown(ws.receive_text())))
+            except Exception as exc:  # the session ended instead of answering
+                rows.append((name, 101, f"session ended without an answer ({type(exc).__name__})"))
     return rows
 
 
@@ -250,7 +253,7 @@ def _commit() -> str:
         return "unknown"
 
 
-def report(args, tally: Tally, code: int, seconds: float, rows) -> str:
+def report(args, commit: str, tally: Tally, code: int, seconds: float, rows) -> str:
     import schemathesis
 
     lines = [
@@ -258,7 +261,8 @@ def report(args, tally: Tally, code: int, seconds: float, rows) -> str:
         "",
         f"- machine: {platform.platform()}, {os.cpu_count()} cores, Python "
         f"{platform.python_version()}, schemathesis {schemathesis.__version__}",
-        f"- checkout commit {_commit()} (working tree), backend {args.backend}",
+        f"- checkout at commit {commit} when the run started (working tree), backend "
+        f"{args.backend}",
         f"- fuzzing: {FUZZ_TEST.relative_to(REPO)} with {args.examples} examples per operation "
         f"and mode (examples, fuzzing, coverage), derandomized; pytest exit code {code}, "
         f"{seconds:.0f} s",
@@ -292,9 +296,10 @@ def main() -> None:
     logging.getLogger("app").setLevel(logging.CRITICAL)  # 500s are counted, not printed
     sys.path.insert(0, str(args.backend.resolve()))
     os.environ["JETFIELD_ALLOWED_HOSTS"] = TEST_HOST
+    commit = _commit()
     rows = probes()
     tally, code, seconds = fuzz(args.examples)
-    text = report(args, tally, code, seconds, rows)
+    text = report(args, commit, tally, code, seconds, rows)
     print(text)
     if args.out is not None:
         with args.out.open("a", encoding="utf-8") as out:
