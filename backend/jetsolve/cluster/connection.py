@@ -73,7 +73,7 @@ def open_client(
             threads_per_worker=1,
             processes=True,
             dashboard_address=None,
-            silence_logs=logging.ERROR,
+            silence_logs=logging.CRITICAL,  # a frame's failure is reported with the frame
             env=local_worker_env(count, kernel_threads),
         ) as cluster,
         Client(cluster, set_as_default=False) as client,

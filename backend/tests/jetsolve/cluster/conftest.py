@@ -33,5 +33,5 @@ def _cluster():
 def scheduler(_cluster):
     """The address of the shared cluster, with its two workers up."""
     cluster, client = _cluster
-    client.wait_for_workers(2, timeout=60)
+    client.wait_for_workers(2, timeout=180)  # a killed worker restarts (slowly on a busy machine)
     return cluster.scheduler_address
