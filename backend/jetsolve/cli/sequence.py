@@ -124,6 +124,16 @@ def projection_task(args):
         raise CliError(str(exc)) from None
 
 
+def _output_folder(args) -> Path:
+    out = Path(args.output)
+    if out.is_file() or (not out.exists() and out.suffix.lower() in (".json", ".jetz")):
+        raise CliError(
+            f"-o {args.output}: several frames are written to a folder (OUTDIR/<stem>.jetz and "
+            "OUTDIR/report.json), not to one file"
+        )
+    return out
+
+
 def _run(task, args, inputs: list, label: str):
     from jetsolve.cluster.engine import run_frames
 
@@ -139,7 +149,7 @@ def _run(task, args, inputs: list, label: str):
         return run_frames(
             task,
             inputs,
-            Path(args.output),
+            _output_folder(args),
             scheduler=getattr(args, "scheduler", None),
             workers=getattr(args, "workers", None),
             chain_length=getattr(args, "chain", None),
