@@ -145,6 +145,10 @@ def test_big_export_is_a_job_with_progress_and_a_file(api, jobs, monkeypatch, tm
     assert api.get(f"/api/jobs/{job['id']}").status_code == 404
 
 
+#: How long a test waits for a job event before it fails (a deadline, not a pause).
+DEADLINE = 300
+
+
 def test_cancel_a_running_export_job(api, jobs, monkeypatch):
     monkeypatch.setattr(exports_service, "JOB_THRESHOLD_VOXELS", 100)
     real = exports_service.export_field
@@ -154,18 +158,19 @@ def test_cancel_a_running_export_job(api, jobs, monkeypatch):
         def report(fraction):
             progress(fraction)
             sampling.set()
-            cancelled.wait(30)
+            cancelled.wait(DEADLINE)
 
         return real(*args, progress=report, **kwargs)
 
     monkeypatch.setattr(exports_service, "export_field", held)
     job = export(api, format="npz", resolution=[200, 16, 16]).json()
-    assert sampling.wait(30), "the export job never reported progress"
+    # the first export in a fresh checkout compiles the sampling kernels: minutes on a busy machine
+    assert sampling.wait(DEADLINE), "the export job never reported progress"
     r = api.delete(f"/api/jobs/{job['id']}")
     cancelled.set()
     assert r.json()["status"] == "running" and r.json()["cancelRequested"] is True
     assert r.status_code == 200
-    final = jobs.wait(job["id"], timeout=30)
+    final = jobs.wait(job["id"], timeout=DEADLINE)
     assert final.status == "cancelled"
     result = api.get(f"/api/jobs/{job['id']}/result")
     assert result.status_code == 409 and "cancelled" in result.json()["detail"]["message"]
