@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -17,12 +18,14 @@ from jetsolve.cli.common import (
 )
 from jetsolve.export.fields import VTI_ARRAYS, export_field
 from jetsolve.export.guides import write_streamlines
+from jetsolve.export.sequence import export_sequence, parse_frames, timeline_from_trajectory
 from jetsolve.field.sampling import GridSpec, probe_divergence
 from jetsolve.formats.axes import PRESETS, get_preset
 from jetsolve.formats.particles import particle_table, write_particles_csv, write_particles_json
 from jetsolve.formats.registry import FORMATS, GRID_FORMATS, format_for_path, get_format
 from jetsolve.scene.document import read_scene_file
 from jetsolve.scene.pipeline import solve_scene
+from jetsolve.timeline.keyframes import Keyframe, Timeline
 from jetsolve.trace.scene_lines import PreviewSettings
 
 __all__ = [
@@ -126,12 +129,57 @@ def _print_export(report, stream=None) -> None:
         print(f"warning: {w}", file=stream)
 
 
+def _static_timeline(field) -> Timeline:
+    """A still field as a timeline of one key (every frame the same)."""
+    mu = field.mu if field.mu is not None else np.zeros((field.n, field.dim, field.dim))
+    ids = tuple(f"p{i}" for i in range(field.n))
+    return Timeline([Keyframe(0.0, ids, field.positions, field.momenta, mu, field.sigma)])
+
+
+def _sample_frames(args, spec) -> None:
+    """``sample --frames``: one file per frame, of a scene or of a simulated trajectory."""
+    frames = parse_frames(args.frames)
+    if Path(args.scene).suffix.lower() == ".npz":
+        timeline, a = timeline_from_trajectory(args.scene), 1.0
+        if args.bounds is None:
+            raise CliError("--bounds is needed to sample a trajectory (it holds no box)")
+        dim = timeline.keys[0].positions.shape[1]
+        box = SimpleNamespace(dim=dim, bounds_min=None, bounds_max=None)
+    else:
+        solution = _solve(args.scene, args.ridge)
+        timeline, a, box = _static_timeline(solution.field), solution.field.a, solution.scene
+    report = export_sequence(
+        timeline,
+        _grid_from_args(args, box),
+        args.output,
+        frames,
+        args.fps,
+        a=a,
+        format=spec.name,
+        preset=args.preset,
+        normalize=args.normalize,
+        vti_arrays=tuple(args.vti_arrays or ()),
+        vti_encoding=args.vti_encoding,
+        progress=ProgressBar("frames"),
+    )
+    print(
+        f"wrote {report.frames} frames at {report.fps:g} fps: {report.files[0]} .. "
+        f"{report.files[-1]}"
+    )
+    if args.report:
+        text = json.dumps(report.to_dict(), indent=2).encode()
+        write_atomically(Path(args.report), lambda fh: fh.write(text))
+
+
 def cmd_sample(args) -> None:
     out = Path(args.output)
     spec = get_format(args.format) if args.format else _output_format(out, "grid")
     available, reason = spec.status()
     if not available:
         raise CliError(f"{spec.label} is unavailable: {reason}")
+    if args.frames is not None:
+        _sample_frames(args, spec)
+        return
     solution = _solve(args.scene, args.ridge)
     grid = _grid_from_args(args, solution.scene)
     report = export_field(
@@ -275,6 +323,15 @@ def add_scene_commands(sub) -> None:
         help="VTI data: inline base64 or appended raw",
     )
     p.add_argument("--report", metavar="FILE", help="also write the export report as JSON")
+    p.add_argument(
+        "--frames",
+        metavar="FIRST-LAST",
+        help="write a sequence, one file per frame (-o with a run of #, e.g. out_####.vdb); "
+        "SCENE may then be a trajectory NPZ of jetsolve simulate (with --bounds)",
+    )
+    p.add_argument(
+        "--fps", type=float, default=24.0, help="frames per second of --frames (default 24)"
+    )
     p.add_argument(
         "-o",
         "--output",

@@ -200,3 +200,95 @@ def test_deform_reads_and_writes_a_vdb_frame(tmp_path):
     w = out.scalars["density"].ravel()
     centroid = (out.points() * w[:, None]).sum(0) / w.sum()
     assert centroid == pytest.approx([0.0, 0.0, 0.0], abs=0.02)
+
+
+def test_sample_writes_a_sequence_of_a_scene_and_of_a_trajectory(tmp_path, scene, capsys):
+    code = main(
+        [
+            "sample",
+            str(scene),
+            "--res",
+            "4",
+            "4",
+            "--frames",
+            "1-3",
+            "--fps",
+            "12",
+            "-o",
+            str(tmp_path / "still_##.npz"),
+        ]
+    )
+    assert code == 0
+    assert sorted(p.name for p in tmp_path.glob("still_*")) == [
+        "still_01.npz",
+        "still_02.npz",
+        "still_03.npz",
+    ]
+    doc = dict(
+        WIND,
+        particles=[
+            {"id": "a", "position": [-0.3, 0], "sigma": 0.5, "order": 0, "momentum": [0, 1]},
+            {"id": "b", "position": [0.3, 0], "sigma": 0.5, "order": 0, "momentum": [0, 1]},
+        ],
+    )
+    (tmp_path / "pair.json").write_text(json.dumps(doc))
+    assert (
+        main(
+            [
+                "simulate",
+                str(tmp_path / "pair.json"),
+                "--duration",
+                "1",
+                "--steps",
+                "10",
+                "-o",
+                str(tmp_path / "traj.npz"),
+            ]
+        )
+        == 0
+    )
+    assert (
+        main(
+            [
+                "sample",
+                str(tmp_path / "traj.npz"),
+                "--res",
+                "8",
+                "8",
+                "--bounds",
+                "-1",
+                "-1",
+                "1",
+                "1",
+                "--frames",
+                "1-3",
+                "--fps",
+                "2",
+                "-o",
+                str(tmp_path / "m_#.npz"),
+            ]
+        )
+        == 0
+    )
+    from jetsolve.formats.npz import read_npz
+
+    first, last = (read_npz(tmp_path / f"m_{k}.npz").velocity for k in (1, 3))
+    assert not np.allclose(first, last)  # the particles moved up between t = 0 and t = 1
+    assert "wrote 3 frames at 2 fps" in capsys.readouterr().out
+    assert (
+        main(
+            [
+                "sample",
+                str(tmp_path / "traj.npz"),
+                "--res",
+                "4",
+                "4",
+                "--frames",
+                "1-2",
+                "-o",
+                str(tmp_path / "n_#.npz"),
+            ]
+        )
+        == 2
+    )
+    assert "--bounds is needed" in capsys.readouterr().err
