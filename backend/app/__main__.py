@@ -7,6 +7,7 @@ import os
 # field kernels use numba's own threads.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
+import sys  # noqa: E402
 import threading  # noqa: E402
 
 import uvicorn  # noqa: E402
@@ -18,6 +19,10 @@ from app.core.settings import get_settings  # noqa: E402
 def main() -> None:
     """Run uvicorn with the app factory."""
     settings = get_settings()
+    # A thread that wants the GIL waits up to this long for the one running Python: 1 ms instead
+    # of 5 lets the event loop and a small session's job through while another session parses
+    # or validates a large scene (bench/security_resources.py, flood).
+    sys.setswitchinterval(0.001)
     # compile the numba kernels in the background, so the first user does not wait for them
     threading.Thread(target=jetsolve.warm_up, name="warm-up", daemon=True).start()
     uvicorn.run(

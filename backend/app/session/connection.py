@@ -17,9 +17,10 @@ Three tasks share the connection:
   did not move).
 
 A large message is parsed and validated in a worker thread, so the event loop stays free
-for the other sessions. A client that takes longer than ``session_send_timeout_s`` to
-take one message is closed (code 1008): it has stopped reading, and the protocol's own
-pings wait behind the unsent data.
+for the other sessions, and not before the job in progress has solved (sent its first
+batch), so one session parses or solves one large scene at a time. A client that takes
+longer than ``session_send_timeout_s`` to take one message is closed (code 1008): it has
+stopped reading, and the protocol's own pings wait behind the unsent data.
 
 Errors (bad JSON, a bad field, over a limit, an invalid scene, a failed solve) are
 answered with an ``error`` message and the session stays open.
@@ -123,6 +124,10 @@ class SessionConnection:
         self.pending: Job | None = None
         self.current: Job | None = None
         self.wakeup = asyncio.Event()
+        self.no_solve_running = asyncio.Event()
+        """Set unless a job is solving (before its first batch): a large message waits for it."""
+        self.no_solve_running.set()
+        self.loop: asyncio.AbstractEventLoop | None = None
         self.outbox = Outbox(settings.session_queue_bytes)
         self.solve_text = SolveTextEncoder()
         self.stalled = False
@@ -130,6 +135,7 @@ class SessionConnection:
 
     async def serve(self) -> None:
         """Accept the connection and run receiver, worker and sender until disconnect."""
+        self.loop = asyncio.get_running_loop()
         await self.websocket.accept()
         _LIVE.add(self)
         try:
@@ -160,6 +166,10 @@ class SessionConnection:
                 return
             if message["type"] == "websocket.disconnect":
                 return
+            text = message.get("text")
+            if text is not None and len(text) >= PARSE_IN_THREAD_BYTES:
+                # one heavy thing at a time per session: a flood takes one thread, not two
+                await self.no_solve_running.wait()
             try:
                 await self._accept(message.get("text"), message.get("bytes"))
             except SessionError as exc:
@@ -288,10 +298,12 @@ class SessionConnection:
             if job is None:
                 continue
             self.current = job
+            self.no_solve_running.clear()
             try:
                 await anyio.to_thread.run_sync(job.run, self._emit_threadsafe)
             finally:
                 self.current = None
+                self.no_solve_running.set()
             if not job.finished:
                 self.dropped += 1
 
@@ -301,6 +313,8 @@ class SessionConnection:
 
     def _flush_threadsafe(self) -> None:
         """From the job's thread: wait until the sender has passed everything posted before."""
+        assert self.loop is not None
+        self.loop.call_soon_threadsafe(self.no_solve_running.set)  # solved: the batches follow
         sent = threading.Event()
         self.outbox.put(None, sent, wait=False)
         sent.wait(FLUSH_TIMEOUT_S)

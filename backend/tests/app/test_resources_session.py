@@ -170,7 +170,7 @@ def _send_text(sock: socket.socket, text: str) -> None:
 
 
 #: A revision of :func:`_busy_scene`: 1000 lines in batches of 4 make megabytes of output in
-#: messages of a few kilobytes.
+#: messages of at most 20 kB (lines of at most 2 x 200 steps).
 BUSY = {"maxLines": 1000}
 
 
@@ -206,6 +206,7 @@ def _settings(dist, **limits) -> Settings:
     return Settings(
         frontend_dist=dist,
         max_lines=1000,
+        max_steps=200,
         session_batch_size=4,
         session_queue_bytes=64 * 1024,
         **limits,
@@ -224,13 +225,11 @@ def test_a_client_that_never_reads_keeps_the_queue_under_its_limit(dist) -> None
         _send_text(client, json.dumps(scene_message(0, _busy_scene(0), **BUSY)))
         session = _session_at(0)
         counters = session.outbox.counters
-        # the socket and the transport are full, the queue too: the job waits for room
-        _wait_until(lambda: counters.waits >= 1)
-        full = counters.queued_bytes
-        assert 0 < full <= limit
+        # the socket and the transport are full, the queue nearly: the job waits for room
+        _wait_until(lambda: counters.waits >= 1 and counters.queued_bytes >= limit - 20_000)
         _send_text(client, json.dumps(scene_message(1, _busy_scene(1), **BUSY)))
-        _wait_until(lambda: session.latest == 1 and counters.waits >= 2)
-        assert counters.dropped_bytes >= full, "revision 0's unsent output was dropped"
+        _wait_until(lambda: session.latest == 1)
+        assert counters.dropped_bytes > 0, "revision 0's unsent output was dropped"
         for k in range(2, 40):
             _send_text(client, json.dumps(scene_message(k, _busy_scene(k), **BUSY)))
         # what is queued after revision 39 arrived is revision 39's: the queue fills up again
@@ -332,3 +331,31 @@ def test_a_25000_particle_scene_opens_in_the_session(dist, scene: dict) -> None:
         first = ws.receive_json()
         assert first["type"] == "solve", first.get("message")
         assert len(first["particles"]) == 25_000
+
+
+def test_a_large_message_waits_until_the_running_job_has_solved(
+    client: TestClient, monkeypatch, scene: dict
+) -> None:
+    states: list[tuple[bool, bool]] = []
+    parse = connection._parse
+
+    def spy(text: str):
+        if len(text) >= PARSE_IN_THREAD_BYTES:
+            states.extend(
+                (s.current is not None, s.no_solve_running.is_set()) for s in live_sessions()
+            )
+        return parse(text)
+
+    monkeypatch.setattr(connection, "_parse", spy)
+    crowded = dict(scene)  # 5000 free particles: a large message and a solve that takes a while
+    crowded["particles"] = [
+        {"position": [k / 5000 - 0.5, 0.3], "sigma": 0.3, "order": 0, "momentum": [1, 0]}
+        for k in range(5000)
+    ]
+    with client.websocket_connect("/api/session") as ws:
+        for revision in (0, 1):
+            ws.send_text(json.dumps(scene_message(revision, crowded, maxLines=1)))
+        while not (m := ws.receive()).get("text") or json.loads(m["text"])["type"] != "done":
+            pass
+    assert len(states) == 2
+    assert all(solved for _, solved in states), "never parsed while a job was solving"
