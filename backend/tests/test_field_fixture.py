@@ -28,7 +28,7 @@ def test_committed_fixture_matches_a_fresh_build(generator):
     fresh = generator.build()
     assert [c["name"] for c in committed["cases"]] == [c["name"] for c in fresh["cases"]]
     for old, new in zip(committed["cases"], fresh["cases"]):
-        # inputs are identical; outputs agree to rounding (a BLAS or numpy change may move the last bits)
+        # inputs are identical; outputs agree to rounding (BLAS or numpy may move the last bits)
         for key in ("dim", "a", "particles", "points"):
             assert old[key] == new[key], (
                 f"{old['name']}: {key} changed: run scripts/gen_field_fixture.py"
