@@ -137,7 +137,7 @@ describe('the inspector keeps the typed Table 4.1 weights', () => {
     expect(doc.particle(a).targetGradient).toEqual(matrixOf(weightsOf({ Sxz: 1, Rz: 0.5 })));
     doc.select({ particles: [b] });
     await rebuilt();
-    expect(input(el, 'Sxz (scale x / z)').value).toBe('0.00');
+    expect(Number(input(el, 'Sxz (scale x / z)').value)).toBe(0);
     doc.select({ particles: [a] });
     await rebuilt();
     expect(Number(input(el, 'Sxz (scale x / z)').value)).toBe(1);
