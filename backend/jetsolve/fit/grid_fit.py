@@ -1,45 +1,43 @@
-"""Least-squares fits to samples on a grid, matrix-free: CGLS with compiled products.
+"""Least-squares fits to samples on a grid without a stored design matrix.
 
 Notes
 -----
 The problem is the one of ``least_squares``: minimise ``|W (A c - v)|^2 + shift |c|^2``
 with 0/1 sample weights W (held-out samples get 0), the unknowns packed by
 ``assembly.unknown_layout`` (p_b, then the sl_d coordinates of mu_b) and
-``shift = ridge * mean(diag(A^T W A))``.  Instead of storing A
-(``least_squares.design_matrix``: ~D d entries per sample and particle within reach, 1e9
-and more for a 64^3 input with 1-jets), every iteration applies its products
-(``grid_design.GridDesign``): A c, the particles' velocity at the grid samples, and A^T r.
+``shift = ridge * mean(diag(A^T W A))``.  Storing A (``least_squares.design_matrix``: ~D d
+entries per sample and particle within reach, 1e9 and more for a 64^3 input) is avoided two
+ways, both solved by preconditioned CG on the normal equations to the optimum
+(``normal_cg``: the misfit and normal-residual rules, never a plateau rule):
 
-The solver is CGLS (CG on the normal equations without forming them).  Preconditioner: for
-particles on a full regular lattice with one sigma and order (the grid layout), the normal
-matrix of the infinite lattice, a convolution inverted by FFT (``lattice_preconditioner``,
-fewer iterations than block Jacobi); otherwise block Jacobi: the D x D diagonal blocks of
-``A^T W A + shift I``, computed on every k-th sample per axis for wide kernels
-(``GridDesign.gram_stride``).  The blocks also set the ridge scale; the preconditioner
-steers the iteration only, the answer does not depend on it.  It stops when
-``|A^T W (v - A c) - shift c| <= rtol |A^T W v|`` or after ``maxiter`` iterations, checking
-``should_stop`` after every one.  Memory is O(samples + particles); time per iteration is
-that of one field evaluation on the grid and one adjoint (about the same).
+- particles on a full lattice with one sigma and order, weights a product of per-axis
+  weights (``lattice_fit``): the normal matrix exactly from per-axis sums, preconditioned by
+  two-level Schwarz on exact blocks.  Each product costs a few Kronecker products of small
+  tables; the iteration count stays at tens for sigma up to twice the spacing.
+- any other particles (``grid_design.GridDesign``): A c (the particles' velocity on the grid)
+  and A^T r by compiled sums over the samples, preconditioned by block Jacobi (the D x D
+  diagonal blocks of ``A^T W A + shift I``, on every k-th sample for wide kernels).  It
+  converges slowly on wide kernels: "auto" takes the sparse direct route when the matrix
+  fits, and the report says when ``maxiter`` ended the iteration.
 
-The condition number reported is the Lanczos estimate lambda_max / lambda_min of the
-preconditioned normal matrix from the CG coefficients (a lower bound that converges with
-the iterations), not the 1-norm estimate of the direct solver.
+Memory is O(samples + particles) plus the preconditioner (bounded by
+``lattice_schwarz.BUDGET_BYTES``).  The condition number reported is the Lanczos estimate
+lambda_max / lambda_min of the preconditioned normal matrix from the CG coefficients (a
+lower bound), not the 1-norm estimate of the direct solver.
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import eigvalsh_tridiagonal
 
-from jetsolve.errors import Cancelled
 from jetsolve.field.jet_field import JetField
 from jetsolve.field.sampling import GridSpec
 from jetsolve.fit.grid_design import GridDesign
-from jetsolve.fit.lattice_preconditioner import LatticePreconditioner
+from jetsolve.fit.lattice_fit import fit_lattice, lattice_problem, schwarz_note
 from jetsolve.fit.least_squares import (
     FIT_TOL,
     FitResult,
@@ -47,51 +45,38 @@ from jetsolve.fit.least_squares import (
     unpack_solution,
     warm_vector,
 )
+from jetsolve.fit.normal_cg import MISFIT_TOL, RTOL, NormalTrace, normal_cg, stop_reason
 from jetsolve.kernel.truncation import cutoff_ratio
 
 __all__ = [
     "MATRIX_FREE_TOL",
     "RTOL",
+    "MISFIT_TOL",
     "MAXITER",
-    "STALL_WINDOW",
     "SPARSE_AUTO_NONZEROS",
     "METHODS",
     "PRECONDITIONERS",
-    "CglsTrace",
-    "cgls",
+    "block_jacobi_cg",
     "estimated_nonzeros",
     "fit_grid",
+    "route",
 ]
 
-#: Kernel truncation of the matrix-free fit when none is given: cutoff 4.16 sigma instead of
-#: FIT_TOL's 4.98 (0.58x the pairs per iteration).  The fitted field is evaluated untruncated
-#: afterwards; the difference is bounded by tol * (sum of particle masses within reach)
-#: (``kernel.truncation``), far below the error of a compressing fit (on the plume benchmark
-#: the relative L2 error is the same at tol 1e-7 and 1e-4).
+#: Kernel truncation of the sample products (block-Jacobi route) when none is given: cutoff
+#: 4.16 sigma instead of FIT_TOL's 4.98 (0.58x the pairs per product).  The fitted field is
+#: evaluated untruncated afterwards; the difference is bounded by tol * (sum of particle
+#: masses within reach) (``kernel.truncation``), far below the error of a compressing fit.
 MATRIX_FREE_TOL = 1e-4
-#: Default stopping tolerance of CGLS (relative normal-equation residual).
-RTOL = 1e-5
 MAXITER = 500
-#: Iterations over which the stall rule of ``cgls`` measures the misfit's decrease.
-STALL_WINDOW = 5
-#: "auto" uses the sparse direct path while the design matrix stays below this many entries.
-SPARSE_AUTO_NONZEROS = 3_000_000
+#: "auto" takes the sparse direct route for particles off a lattice while the design matrix
+#: stays below this many entries (about 12 bytes each).
+SPARSE_AUTO_NONZEROS = 30_000_000
 METHODS = ("auto", "sparse", "matrix-free")
-PRECONDITIONERS = ("auto", "lattice", "block-jacobi")
+#: "schwarz" is the lattice route; "block-jacobi" the sample products on any layout.
+PRECONDITIONERS = ("auto", "schwarz", "block-jacobi")
 
 
-@dataclass
-class CglsTrace:
-    """What the iteration did: residual norms per iteration and the CG coefficients."""
-
-    residuals: list
-    alphas: list
-    betas: list
-    stalled: bool = False
-    preconditioner: str = "block-jacobi"
-
-
-def cgls(
+def block_jacobi_cg(
     design: GridDesign,
     v,
     weights=None,
@@ -99,20 +84,14 @@ def cgls(
     ridge: float = 1e-8,
     x0=None,
     rtol: float = RTOL,
+    misfit_tol: float = MISFIT_TOL,
     maxiter: int = MAXITER,
-    stall: float = 0.0,
-    preconditioner: str = "auto",
     progress: Callable[[float], None] | None = None,
     should_stop: Callable[[], bool] | None = None,
 ):
-    """Preconditioned CGLS for min |W(A c - v)|^2 + shift |c|^2 (module Notes).
+    """CG on the normal equations through the sample products, block-Jacobi preconditioned.
 
-    ``stall`` > 0 also stops when the misfit |W(v - A c)| fell by less than that fraction
-    over the last ``STALL_WINDOW`` iterations: for compression the misfit is what counts, and
-    on ill-conditioned kernels (sigma ~ spacing) it settles long before the coefficients do.
-
-    Returns (c, iterations, converged, condition estimate, shift, trace); trace.stalled
-    says whether the stall rule stopped it.
+    Returns (c, shift, trace).
     """
     shape = (*design.grid.resolution, design.d)
     v = np.asarray(v, float).reshape(shape)
@@ -133,85 +112,34 @@ def cgls(
     if design.with_mu:
         precond[~design._valid] = 0.0  # keep the unused slots at zero
 
-    if preconditioner not in PRECONDITIONERS:
-        raise ValueError(f"preconditioner must be one of {PRECONDITIONERS}, got {preconditioner!r}")
-    lattice = None
-    if preconditioner != "block-jacobi":
-        lattice = LatticePreconditioner.build(design, None if w is None else w[..., 0], shift)
-        if lattice is None and preconditioner == "lattice":
-            raise ValueError(
-                "the lattice preconditioner needs particles on a full regular lattice with one "
-                "sigma and order"
-            )
-
     def apply_m(s_vec):
-        if lattice is not None:
-            return lattice.apply(s_vec)
         return design.packed(np.einsum("bij,bj->bi", precond, design.padded(s_vec)))
 
-    c = np.zeros(design.layout.total) if x0 is None else np.array(x0, float)
-    r = weigh(v - design.matvec(c)) if x0 is not None else weigh(v.copy())
-    s_vec = design.rmatvec(r) - shift * c
-    norm0 = (
-        float(np.linalg.norm(design.rmatvec(weigh(v))))
-        if x0 is not None
-        else float(np.linalg.norm(s_vec))
+    wv = weigh(v)
+    c, trace = normal_cg(
+        lambda p: design.rmatvec(weigh(design.matvec(p))),
+        apply_m,
+        design.rmatvec(wv),
+        shift,
+        float(np.sum(wv * wv)),
+        x0=x0,
+        rtol=rtol,
+        misfit_tol=misfit_tol,
+        maxiter=maxiter,
+        progress=progress,
+        should_stop=should_stop,
     )
-    target = rtol * max(norm0, 1e-300)
-    z = apply_m(s_vec)
-    p = z.copy()
-    gamma = float(s_vec @ z)
-    trace = CglsTrace(
-        [float(np.linalg.norm(s_vec))],
-        [],
-        [],
-        preconditioner="lattice" if lattice is not None else "block-jacobi",
-    )
-    misfit = [float(np.linalg.norm(r))]
-    iterations = 0
-    converged = trace.residuals[-1] <= target
-    while not converged and iterations < maxiter:
-        if should_stop is not None and should_stop():
-            raise Cancelled("fit was cancelled")
-        q = weigh(design.matvec(p))
-        delta = float(np.vdot(q, q)) + shift * float(p @ p)
-        if not delta > 0:
-            break
-        alpha = gamma / delta
-        c += alpha * p
-        r -= alpha * q
-        s_vec = design.rmatvec(r) - shift * c
-        z = apply_m(s_vec)
-        gamma_new = float(s_vec @ z)
-        beta = gamma_new / gamma if gamma > 0 else 0.0
-        trace.alphas.append(alpha)
-        trace.betas.append(beta)
-        trace.residuals.append(float(np.linalg.norm(s_vec)))
-        iterations += 1
-        misfit.append(float(np.linalg.norm(r)))
-        converged = trace.residuals[-1] <= target
-        if (
-            stall > 0
-            and iterations >= STALL_WINDOW
-            and misfit[-1] >= (1.0 - stall) * misfit[-1 - STALL_WINDOW]
-        ):
-            converged = trace.stalled = True
-        if progress is not None:
-            done = np.log(
-                max(trace.residuals[0], 1e-300) / max(trace.residuals[-1], 1e-300)
-            ) / np.log(max(trace.residuals[0], 1e-300) / target)
-            progress(float(np.clip(max(done, iterations / maxiter), 0.0, 1.0)))
-        gamma = gamma_new
-        p = z + beta * p
-    return c, iterations, converged, _lanczos_condition(trace), shift, trace
+    return c, shift, trace
 
 
-def _lanczos_condition(trace: CglsTrace) -> float:
+def _lanczos_condition(trace: NormalTrace) -> float:
     """lambda_max / lambda_min of the CG Lanczos matrix (preconditioned normal matrix)."""
-    a, b = np.array(trace.alphas), np.array(trace.betas)
+    a = np.array(trace.alphas)
     k = a.size
     if k == 0:
         return float("nan")
+    b = np.zeros(k)
+    b[: min(k, len(trace.betas))] = trace.betas[:k]
     diag = 1.0 / a
     diag[1:] += b[:-1] / a[:-1]
     off = np.sqrt(np.maximum(b[:-1], 0.0)) / a[:-1]
@@ -236,6 +164,57 @@ def estimated_nonzeros(grid: GridSpec, sigma, order, tol: float = FIT_TOL) -> fl
     return float(count.sum())
 
 
+def route(
+    grid: GridSpec,
+    positions,
+    sigma,
+    order,
+    *,
+    weights=None,
+    method="auto",
+    preconditioner="auto",
+    warm_start=False,
+) -> str:
+    """Which way ``fit_grid`` solves: "sparse", "schwarz" (lattice) or "block-jacobi".
+
+    "auto" takes the lattice route whenever the fit is a lattice problem (it reaches the
+    optimum in tens of iterations at any size), else the sparse direct route while the
+    design matrix stays below ``SPARSE_AUTO_NONZEROS`` entries and there is no warm start,
+    else the block-Jacobi products.
+    """
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    if preconditioner not in PRECONDITIONERS:
+        raise ValueError(f"preconditioner must be one of {PRECONDITIONERS}, got {preconditioner!r}")
+    if method == "sparse":
+        return "sparse"
+    q = np.asarray(positions, float)
+    n = q.shape[0]
+    lattice = (
+        preconditioner != "block-jacobi"
+        and lattice_problem(grid, q, sigma, order, weights) is not None
+    )
+    if preconditioner == "schwarz" and not lattice:
+        raise ValueError(
+            "the Schwarz route needs particles on a full regular lattice with one sigma and "
+            "order, and sample weights that are a product of per-axis weights"
+        )
+    if lattice:
+        return "schwarz"
+    if method == "auto" and not warm_start and preconditioner == "auto":
+        small = (
+            estimated_nonzeros(
+                grid,
+                np.broadcast_to(np.asarray(sigma, float), (n,)),
+                np.broadcast_to(np.asarray(order, int), (n,)),
+            )
+            <= SPARSE_AUTO_NONZEROS
+        )
+        if small:
+            return "sparse"
+    return "block-jacobi"
+
+
 def fit_grid(
     grid: GridSpec,
     velocity,
@@ -250,8 +229,8 @@ def fit_grid(
     warm_start: JetField | None = None,
     tol: float | None = None,
     rtol: float = RTOL,
+    misfit_tol: float = MISFIT_TOL,
     maxiter: int = MAXITER,
-    stall: float = 0.0,
     preconditioner: str = "auto",
     progress: Callable[[float], None] | None = None,
     should_stop: Callable[[], bool] | None = None,
@@ -264,24 +243,19 @@ def fit_grid(
     weights : array_like of 0/1, shape resolution or (M,), optional
         Samples with weight 0 are left out (held-out samples of the sigma choice).
     method : {"auto", "sparse", "matrix-free"}
-        "sparse" builds the design matrix (``least_squares.fit_least_squares``); "matrix-free" runs
-        CGLS with compiled products (module Notes); "auto" takes the sparse direct path
-        while the matrix would stay below ``SPARSE_AUTO_NONZEROS`` entries and there is no
-        warm start, the matrix-free one otherwise.
+        "sparse" builds the design matrix (``least_squares.fit_least_squares``);
+        "matrix-free" never stores it (module Notes); "auto" chooses (``route``).
     warm_start : JetField, optional
         A previous fit at the same positions: the iteration starts from its momenta and mu.
     tol : float, optional
-        Kernel truncation of the fit (default ``FIT_TOL`` sparse, ``MATRIX_FREE_TOL`` matrix-free).
-    rtol, maxiter, stall : stopping rules of CGLS (matrix-free only; ``cgls``).
-    preconditioner : {"auto", "lattice", "block-jacobi"}
-        Matrix-free only: "auto" takes the lattice FFT preconditioner when the particles form
-        a full regular lattice with one sigma and order (``LatticePreconditioner``), block
-        Jacobi otherwise; "lattice" refuses other layouts.
+        Kernel truncation of the design matrix or the sample products (default ``FIT_TOL``
+        sparse, ``MATRIX_FREE_TOL`` block Jacobi; the lattice route is untruncated).
+    rtol, misfit_tol, maxiter : stopping rules of the iteration (``normal_cg``).
+    preconditioner : {"auto", "schwarz", "block-jacobi"}
+        Matrix-free only: "auto" takes the lattice route (Schwarz) when the fit is a lattice
+        problem, the sample products (block Jacobi) otherwise; "schwarz" refuses other
+        layouts, "block-jacobi" takes the sample products on any layout.
     """
-    if method not in METHODS:
-        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
-    if preconditioner not in PRECONDITIONERS:
-        raise ValueError(f"preconditioner must be one of {PRECONDITIONERS}, got {preconditioner!r}")
     if ridge < 0:
         raise ValueError(f"ridge must be >= 0, got {ridge}")
     d = grid.dim
@@ -305,21 +279,20 @@ def fit_grid(
         raise ValueError(
             f"the warm start's {warm_start.n} particles do not sit at the {n} positions of this fit"
         )
-    if method == "auto":
-        small = (
-            estimated_nonzeros(
-                grid,
-                np.broadcast_to(np.asarray(sigma, float), (n,)),
-                np.broadcast_to(np.asarray(order, int), (n,)),
-            )
-            <= SPARSE_AUTO_NONZEROS
-        )
-        method = "sparse" if small and warm_start is None else "matrix-free"
-    if method == "sparse":
+    way = route(
+        grid,
+        q,
+        sigma,
+        order,
+        weights=w,
+        method=method,
+        preconditioner=preconditioner,
+        warm_start=warm_start is not None,
+    )
+    if way == "sparse":
         keep = slice(None) if w is None else np.flatnonzero(w > 0)
-        x = grid.points()
         return fit_least_squares(
-            x[keep],
+            grid.points()[keep],
             v[keep],
             q,
             sigma,
@@ -332,35 +305,50 @@ def fit_grid(
             should_stop=should_stop,
         )
     started = time.perf_counter()
-    design = GridDesign(grid, q, sigma, order, a=a, tol=tol or MATRIX_FREE_TOL)
+    sig = np.broadcast_to(np.asarray(sigma, float), (n,)).copy()
+    orders = np.broadcast_to(np.asarray(order, int), (n,)).copy()
+    design = GridDesign(grid, q, sig, orders, a=a, tol=tol or MATRIX_FREE_TOL)
     x0 = warm_vector(warm_start, design.layout, design.order, d) if warm_start is not None else None
-    c, iterations, converged, cond, _shift, trace = cgls(
-        design,
-        v,
-        w,
-        ridge=ridge,
-        x0=x0,
-        rtol=rtol,
-        maxiter=maxiter,
-        stall=stall,
-        preconditioner=preconditioner,
-        progress=progress,
-        should_stop=should_stop,
-    )
+    stops = dict(rtol=rtol, misfit_tol=misfit_tol, maxiter=maxiter)
+    if way == "schwarz":
+        problem = lattice_problem(grid, q, sigma, order, w)
+        c, trace, precond = fit_lattice(
+            grid,
+            v,
+            problem,
+            float(sig[0]),
+            int(orders[0]),
+            a=a,
+            ridge=ridge,
+            x0=x0,
+            progress=progress,
+            should_stop=should_stop,
+            **stops,
+        )
+        note = schwarz_note(precond)
+    else:
+        c, _shift, trace = block_jacobi_cg(
+            design,
+            v,
+            w,
+            ridge=ridge,
+            x0=x0,
+            progress=progress,
+            should_stop=should_stop,
+            **stops,
+        )
+        note = "block Jacobi"
     momenta, mu = unpack_solution(c, design.layout, design.order, d)
-    field = JetField(q, momenta, mu, design.sigma, a=a)
-    note = (", lattice FFT" if trace.preconditioner == "lattice" else ", block Jacobi") + (
-        ", misfit stalled"
-        if trace.stalled
-        else ("" if converged else f", stopped at maxiter {maxiter}")
-    )
+    field = JetField(q, momenta, mu if design.with_mu else None, sig, a=a)
+    reason = stop_reason(trace, rtol, maxiter)
     return FitResult(
         field,
-        cond,
-        f"matrix-free CGLS{note}",
-        iterations,
+        _lanczos_condition(trace),
+        f"matrix-free CG, {note}" + ("" if trace.converged else f", stopped at maxiter {maxiter}"),
+        len(trace.alphas),
         0,
-        converged=converged,
+        converged=trace.converged,
         residuals=tuple(trace.residuals),
         seconds=time.perf_counter() - started,
+        stop=reason,
     )

@@ -72,6 +72,9 @@ class FitResult:
         Iterative solves: the normal-equation residual norm before each iteration.
     seconds : float
         Wall time of the solve (matrix-free fits; 0 otherwise).
+    stop : str
+        How the solve ended, in words ("direct solve", "converged (...)", "not converged:
+        ...").
     """
 
     field: JetField
@@ -82,6 +85,7 @@ class FitResult:
     converged: bool = True
     residuals: tuple = ()
     seconds: float = 0.0
+    stop: str = "direct solve"
 
 
 def design_matrix(
@@ -209,7 +213,7 @@ def fit_least_squares(
             else np.abs(lu.solve(np.eye(layout.total))).sum(0).max()
         )
         cond = float(abs(normal).sum(axis=0).max() * inv)
-        method, iterations = "normal equations, sparse LU", 0
+        method, iterations, info = "normal equations, sparse LU", 0, 0
     else:
         count = [0]
 
@@ -220,11 +224,16 @@ def fit_least_squares(
 
         c, info = spla.cg(normal, rhs, x0=x0, rtol=1e-10, maxiter=2000, callback=callback)
         cond, method, iterations = float("nan"), "normal equations, CG", count[0]
+        if info != 0:
+            method += ", stopped at maxiter 2000"
     if progress:
         progress(1.0)
     momenta, mu = unpack_solution(c, layout, order_arr, d)
     field = JetField(q, momenta, mu, sig, a=a)
-    return FitResult(field, cond, method, iterations, int(A.nnz))
+    if method.endswith("sparse LU"):
+        return FitResult(field, cond, method, iterations, int(A.nnz))
+    stop = "converged (residual 1e-10)" if info == 0 else "not converged: stopped at maxiter 2000"
+    return FitResult(field, cond, method, iterations, int(A.nnz), info == 0, stop=stop)
 
 
 def unpack_solution(c, layout, order, d):

@@ -8,13 +8,15 @@ collocation when the particles sit on samples, least squares otherwise), and a
 report against the naive baseline at equal storage (the grid downsampled and
 linearly upsampled).
 
-Fits go through ``grid_fit.fit_grid`` (``projection_options.fit_with_options``): the sparse
-design matrix and a direct solve for small inputs, matrix-free CGLS (numba products, no
-matrix stored) past ``grid_fit.SPARSE_AUTO_NONZEROS`` entries.  The sigma choice is in
-``sigma_sweep`` (matrix-free sweeps are cut short), the report in ``projection_report``; the
-final fit stops when its misfit stalls (``ProjectionOptions.stall``).
-``project(..., warm_start=...)`` starts the iteration from a previous fit with the same
-particles.
+Fits go through ``grid_fit.fit_grid`` (``projection_options.fit_with_options``): particles on
+a lattice take the exact lattice normal equations with a two-level Schwarz preconditioner,
+others the sparse design matrix and a direct solve while it fits, matrix-free CG past
+``grid_fit.SPARSE_AUTO_NONZEROS`` entries.  Every fit of the sigma choice (``sigma_sweep``)
+and the final fit run to the least-squares optimum (``normal_cg``); the report
+(``projection_report``) says whether they converged and why they stopped.  The intermediate
+fits of the adaptive layout, which only say where to insert particles, are capped at
+``ADAPTIVE_MAXITER`` iterations.  ``project(..., warm_start=...)`` starts the iteration from
+a previous fit with the same particles.
 """
 
 from __future__ import annotations
@@ -33,7 +35,6 @@ from jetsolve.fit.least_squares import FitResult
 from jetsolve.fit.projection_options import ProjectionOptions, default_spacing, fit_with_options
 from jetsolve.fit.projection_report import projection_report, scene_document
 from jetsolve.fit.sigma_sweep import (
-    SWEEP_MAXITER,
     best_local_sigma,
     local_sigma,
     sigma_sweep,
@@ -44,12 +45,17 @@ from jetsolve.kernel.basis import remove_trace
 from jetsolve.solve.momenta import solve_momenta
 
 __all__ = [
+    "ADAPTIVE_MAXITER",
     "ProjectionResult",
     "collocate",
     "layout_positions",
     "project",
     "warm_start_field",
 ]
+
+
+#: Iterations of the adaptive layout's insertion fits: enough to find the worst residuals.
+ADAPTIVE_MAXITER = 15
 
 
 @dataclass(frozen=True)
@@ -105,7 +111,7 @@ def _adaptive_positions(
     min_gap = 0.35 * spacing
     while positions.shape[0] < target:
         sigma = local_sigma(positions, ratio, spacing)
-        cap = SWEEP_MAXITER if uses_matrix_free(data, positions, sigma, options) else None
+        cap = ADAPTIVE_MAXITER if uses_matrix_free(data, positions, sigma, options) else None
         fit = fit_with_options(
             data, positions, sigma, options, maxiter=cap, should_stop=should_stop
         )

@@ -10,6 +10,7 @@ from jetsolve.field.grid_field import GridField
 from jetsolve.field.sampling import GridSpec
 from jetsolve.fit.grid_fit import METHODS, fit_grid
 from jetsolve.fit.least_squares import FitResult
+from jetsolve.fit.normal_cg import MISFIT_TOL, RTOL
 
 __all__ = ["LAYOUTS", "ProjectionOptions", "default_spacing", "fit_with_options"]
 
@@ -30,13 +31,11 @@ class ProjectionOptions:
     holdout: float = 0.15
     #: "auto", "sparse" (design matrix, direct solve) or "matrix-free" (CGLS, numba); see fit_grid.
     method: str = "auto"
-    #: Stopping rule of the matrix-free final fit (relative normal-equation residual, iterations).
-    rtol: float = 1e-5
+    #: Stopping rules of the iterative fits (``normal_cg``): the normal-equation residual
+    #: against |A| |r|, the estimated misfit still to gain (relative to |r|^2), iterations.
+    rtol: float = RTOL
+    misfit_tol: float = MISFIT_TOL
     maxiter: int = 500
-    #: ... and stop once the misfit fell by less than this fraction over 5 iterations (0: off):
-    #: a smaller fraction buys a little accuracy for many more iterations, and a warm start
-    #: continues a quick fit.
-    stall: float = 1e-2
 
     def __post_init__(self):
         if self.layout not in LAYOUTS:
@@ -55,6 +54,8 @@ class ProjectionOptions:
             raise ValueError(f"method must be one of {METHODS}, got {self.method!r}")
         if not 0 < self.rtol < 1:
             raise ValueError(f"rtol must be in (0, 1), got {self.rtol}")
+        if not 0 < self.misfit_tol < 1:
+            raise ValueError(f"misfit_tol must be in (0, 1), got {self.misfit_tol}")
         if self.maxiter < 1:
             raise ValueError(f"maxiter must be >= 1, got {self.maxiter}")
 
@@ -80,7 +81,6 @@ def fit_with_options(
     *,
     weights=None,
     maxiter=None,
-    rtol=None,
     warm_start=None,
     progress=None,
     should_stop=None,
@@ -99,9 +99,9 @@ def fit_with_options(
         method=options.method,
         ridge=options.ridge,
         warm_start=warm_start,
-        rtol=rtol or options.rtol,
+        rtol=options.rtol,
+        misfit_tol=options.misfit_tol,
         maxiter=maxiter or options.maxiter,
-        stall=options.stall,
         progress=progress,
         should_stop=should_stop,
     )

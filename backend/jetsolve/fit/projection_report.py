@@ -84,6 +84,12 @@ def projection_report(
         "method": fit.method,
         "iterations": int(fit.iterations),
         "converged": bool(fit.converged),
+        "convergence": {
+            "converged": bool(fit.converged),
+            "reason": fit.stop,
+            "iterations": int(fit.iterations),
+            "seconds": float(fit.seconds),
+        },
         "seconds": elapsed,
         "baseline": baseline_error(data, floats),
     }

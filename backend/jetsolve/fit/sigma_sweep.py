@@ -1,8 +1,12 @@
 """The choice of sigma: fits at several sigma / spacing ratios, ranked on held-out samples.
 
-Matrix-free sweeps (large inputs) are cut short: ``SWEEP_MAXITER`` iterations per sigma, on
-the most energetic half-box of inputs past ``SWEEP_CROP_SAMPLES`` samples (``sweep_crop``),
-stopping at the first rise of the held-out error (wider kernels cost ratio^d more).
+Every fit of a sweep is solved to its optimum like the final fit (each row says whether it
+converged).  The held-out samples are a regular sub-grid (every k-th sample along each axis,
+k set by ``ProjectionOptions.holdout``, offsets by the seed): isolated samples whose
+neighbours all stay in the fit, as a random choice would be, and weights that the lattice
+route takes (``lattice_normal.weight_terms``).  Iterative sweeps (large inputs) run on the most
+energetic half-box of inputs past ``SWEEP_CROP_SAMPLES`` samples (``sweep_crop``) and stop
+at the first rise of the held-out error (wider kernels cost ratio^d more).
 """
 
 from __future__ import annotations
@@ -14,16 +18,16 @@ from scipy.spatial import cKDTree
 
 from jetsolve.field.grid_field import GridField
 from jetsolve.field.jet_field import JetField
-from jetsolve.fit.grid_fit import SPARSE_AUTO_NONZEROS, estimated_nonzeros
+from jetsolve.fit.grid_fit import route
 from jetsolve.fit.projection_options import ProjectionOptions, fit_with_options
 
 __all__ = [
     "SIGMA_RATIOS",
-    "SWEEP_MAXITER",
     "SWEEP_PATIENCE",
     "SWEEP_CROP_SAMPLES",
     "SweepRow",
     "best_local_sigma",
+    "holdout_weights",
     "local_sigma",
     "sigma_sweep",
     "sweep_crop",
@@ -32,10 +36,8 @@ __all__ = [
 
 #: sigma / spacing ratios tried by the automatic choice and the sweep.
 SIGMA_RATIOS = (0.75, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 6.0)
-#: Matrix-free sweeps (large inputs) stop each sigma's fit after this many CGLS iterations,
-#: enough to rank sigma on held-out samples, and stop the sweep once the held-out error has
-#: risen for SWEEP_PATIENCE ratios in a row (larger ratios cost ratio^d times more).
-SWEEP_MAXITER = 15
+#: Iterative sweeps stop once the held-out error has risen for SWEEP_PATIENCE ratios in a row
+#: (larger ratios cost ratio^d times more).
 SWEEP_PATIENCE = 1
 #: Matrix-free sweeps on inputs with more samples than this run on the sub-box with half the
 #: extent per axis that holds the most kinetic energy (and the particles in it): sigma / h is
@@ -50,18 +52,28 @@ class SweepRow:
     holdout_error: float
     train_error: float
     condition: float
+    converged: bool = True
+    iterations: int = 0
+    method: str = ""
 
 
-def _split(m: int, fraction: float, seed: int):
+def holdout_weights(resolution, fraction: float, seed: int) -> np.ndarray:
+    """0/1 weights of the samples a sweep fits: the sub-grid of every k-th sample along each
+    axis held out (offsets from ``seed``), k^-d as close to ``fraction`` as whole k allow."""
+    res = tuple(int(r) for r in resolution)
+    d = len(res)
+    k = max(2, int(round(fraction ** (-1.0 / d))))
     rng = np.random.default_rng(seed)
-    mask = rng.random(m) < fraction
-    return np.flatnonzero(~mask), np.flatnonzero(mask)
+    held = np.ones(())
+    for n in res:
+        axis = ((np.arange(n) + int(rng.integers(k))) % k == 0).astype(float)
+        held = np.multiply.outer(held, axis)
+    return 1.0 - held.reshape(-1)
 
 
-def _train_weights(m: int, train) -> np.ndarray:
-    w = np.zeros(m)
-    w[train] = 1.0
-    return w
+def _split(resolution, fraction: float, seed: int):
+    w = holdout_weights(resolution, fraction, seed)
+    return w, np.flatnonzero(w > 0), np.flatnonzero(w == 0)
 
 
 def _relative_error(field: JetField, x, v) -> float:
@@ -85,30 +97,22 @@ def sigma_sweep(
     if uses_matrix_free(data, positions, ratios[0] * spacing, options):
         data, positions = sweep_crop(data, positions, spacing)
     x, v = data.points(), data.values()
-    train, held = _split(len(x), options.holdout, options.seed)
-    weights = _train_weights(len(x), train)
+    weights, train, held = _split(data.grid.resolution, options.holdout, options.seed)
     rows = []
     rising = 0
     say = progress or (lambda _f: None)
     for k, ratio in enumerate(ratios):
         sigma = ratio * spacing
         within = lambda f, k=k: say((k + f) / len(ratios))  # noqa: E731 - this ratio's share of the bar
-        if uses_matrix_free(data, positions, sigma, options):
-            fit = fit_with_options(
-                data,
-                positions,
-                sigma,
-                options,
-                weights=weights,
-                maxiter=SWEEP_MAXITER,
-                rtol=1e-3,
-                progress=within,
-                should_stop=should_stop,
-            )
-        else:
-            fit = fit_with_options(
-                data, positions, sigma, options, weights=weights, should_stop=should_stop
-            )
+        fit = fit_with_options(
+            data,
+            positions,
+            sigma,
+            options,
+            weights=weights,
+            progress=within,
+            should_stop=should_stop,
+        )
         say((k + 1) / len(ratios))
         rows.append(
             SweepRow(
@@ -117,6 +121,9 @@ def sigma_sweep(
                 _relative_error(fit.field, x[held], v[held]),
                 _relative_error(fit.field, x[train], v[train]),
                 fit.condition,
+                bool(fit.converged),
+                int(fit.iterations),
+                fit.method,
             )
         )
         if fit.method.startswith("matrix-free"):
@@ -165,12 +172,8 @@ def sweep_crop(data: GridField, positions, spacing: float):
 
 
 def uses_matrix_free(data: GridField, positions, sigma, options: ProjectionOptions) -> bool:
-    """Whether ``fit_grid`` would take the matrix-free path for this fit."""
-    if options.method != "auto":
-        return options.method == "matrix-free"
-    n = positions.shape[0]
-    sig = np.broadcast_to(np.asarray(sigma, float), (n,))
-    return estimated_nonzeros(data.grid, sig, np.full(n, options.order)) > SPARSE_AUTO_NONZEROS
+    """Whether ``fit_grid`` would take an iterative route for this fit."""
+    return route(data.grid, positions, sigma, options.order, method=options.method) != "sparse"
 
 
 def local_sigma(positions, ratio: float, spacing: float) -> np.ndarray:
@@ -191,21 +194,13 @@ def best_local_sigma(
     if uses_matrix_free(data, positions, local_sigma(positions, SIGMA_RATIOS[0], spacing), options):
         data, positions = sweep_crop(data, positions, spacing)
     x, v = data.points(), data.values()
-    train, held = _split(len(x), options.holdout, options.seed)
-    weights = _train_weights(len(x), train)
+    weights, _train, held = _split(data.grid.resolution, options.holdout, options.seed)
     best = None
     for ratio in SIGMA_RATIOS:
         sigma = local_sigma(positions, ratio, spacing)
         iterative = uses_matrix_free(data, positions, sigma, options)
         fit = fit_with_options(
-            data,
-            positions,
-            sigma,
-            options,
-            weights=weights,
-            maxiter=SWEEP_MAXITER if iterative else None,
-            rtol=1e-3 if iterative else None,
-            should_stop=should_stop,
+            data, positions, sigma, options, weights=weights, should_stop=should_stop
         )
         err = _relative_error(fit.field, x[held], v[held])
         if best is None or err < best[0]:

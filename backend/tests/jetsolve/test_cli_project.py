@@ -51,7 +51,7 @@ def test_warm_start_from_a_fitted_scene(tmp_path, capsys):
         == 0
     )
     out = capsys.readouterr().out
-    assert "matrix-free CGLS" in out and "from the warm start" not in out
+    assert "matrix-free CG" in out and "from the warm start" not in out
     assert (
         main(
             common

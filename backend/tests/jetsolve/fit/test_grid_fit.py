@@ -1,5 +1,6 @@
-"""The matrix-free fit (grid_fit, grid_design, _grid_fit_compiled) against the sparse design
-matrix of least_squares."""
+"""The matrix-free fits (grid_fit: the lattice route of lattice_normal / lattice_schwarz and the
+sample products of grid_design / _grid_fit_compiled) against the sparse design matrix of
+least_squares."""
 
 import numpy as np
 import pytest
@@ -8,10 +9,12 @@ from jetsolve.errors import Cancelled
 from jetsolve.field.jet_field import JetField
 from jetsolve.field.sampling import GridSpec, sample_velocity
 from jetsolve.fit.grid_design import GridDesign
-from jetsolve.fit.grid_fit import fit_grid
-from jetsolve.fit.lattice_preconditioner import lattice_counts
+from jetsolve.fit.grid_fit import fit_grid, route
+from jetsolve.fit.lattice_fit import lattice_problem
+from jetsolve.fit.lattice_normal import LatticeNormal, weight_terms
 from jetsolve.fit.least_squares import FIT_TOL, design_matrix
-from jetsolve.geometry.layouts import grid_points
+from jetsolve.fit.sigma_sweep import holdout_weights
+from jetsolve.geometry.layouts import grid_points, poisson_disk
 
 RES = {2: (15, 12), 3: (9, 8, 7)}
 
@@ -75,19 +78,58 @@ def _smooth_case(d, order):
     per_axis = 6 if d == 2 else 3
     q = grid_points(-np.ones(d), np.ones(d), counts=[per_axis] * d)
     sigma = 0.8 * 2.0 / per_axis
-    weights = (rng.random(int(np.prod(res))) >= 0.15).astype(float)
+    weights = holdout_weights(res, 0.15, seed=d)  # a held-out sub-grid, as the sigma sweep's
     return grid, v, q, sigma, weights
 
 
 @pytest.mark.parametrize("d", [2, 3])
 @pytest.mark.parametrize("order", [0, 1])
-@pytest.mark.parametrize("preconditioner", ["lattice", "block-jacobi"])
+@pytest.mark.parametrize("held_out", ["none", "planes", "sub-grid"])
+def test_lattice_normal_matrix_is_the_design_matrix_normal_matrix(d, order, held_out):
+    res = (13, 11) if d == 2 else (9, 8, 7)
+    grid = GridSpec(res, -np.ones(d), np.ones(d))
+    counts = (5, 4) if d == 2 else (4, 3, 3)
+    q = grid_points(-1.1 * np.ones(d), 1.05 * np.ones(d), counts=counts)  # some past the box
+    w = np.ones(res)
+    if held_out == "planes":
+        w[2] = 0.0
+        w[:, 3] = 0.0
+    elif held_out == "sub-grid":
+        w = holdout_weights(res, 0.2, seed=1).reshape(res)
+    A, _ = design_matrix(grid.points(), q, 0.45, order, a=0.7, tol=1e-16)
+    normal = A.T @ (w.reshape(-1).repeat(d)[:, None] * A.toarray())
+    terms = weight_terms(w, res)
+    assert len(terms) == {"none": 1, "planes": 1, "sub-grid": 2}[held_out]
+    axes = [np.unique(q[:, k]) for k in range(d)]
+    exact = LatticeNormal(grid, axes, 0.45, order, a=0.7, terms=terms)
+    c = np.random.default_rng(0).normal(size=normal.shape[0])
+    scale = np.abs(normal).max()
+    assert np.abs(exact.matvec(c) - normal @ c).max() <= 1e-12 * np.abs(normal @ c).max()
+    assert np.abs(exact.diagonal() - np.diag(normal)).max() <= 1e-12 * scale
+    assert np.abs(exact.contracted([np.eye(m) for m in counts]) - normal).max() <= 1e-12 * scale
+    ranges = [np.arange(1, 3)] + [np.arange(0, 2)] * (d - 1)
+    index = np.ravel_multi_index(np.meshgrid(*ranges, indexing="ij"), counts).ravel()
+    unknowns = (index[:, None] * exact.width + np.arange(exact.width)).ravel()
+    assert np.abs(exact.block(ranges) - normal[np.ix_(unknowns, unknowns)]).max() <= 1e-12 * scale
+
+
+def test_weights_of_another_kind_are_no_lattice_problem():
+    res = (12, 10)
+    assert weight_terms(None, res)[0][0] == 1.0
+    random = (np.random.default_rng(0).random(res) > 0.2).astype(float)
+    assert weight_terms(random, res) is None
+    grid = GridSpec(res, -np.ones(2), np.ones(2))
+    q = grid_points(-np.ones(2), np.ones(2), counts=[4, 3])
+    assert lattice_problem(grid, q, 0.5, 0, random) is None
+    assert lattice_problem(grid, q, 0.5, 0, holdout_weights(res, 0.15, 0)) is not None
+
+
+@pytest.mark.parametrize("d", [2, 3])
+@pytest.mark.parametrize("order", [0, 1])
+@pytest.mark.parametrize("preconditioner", ["schwarz", "block-jacobi"])
 def test_matrix_free_fit_equals_sparse_fit(d, order, preconditioner):
     grid, v, q, sigma, weights = _smooth_case(d, order)
-    # 1-jets are worse conditioned: a larger ridge keeps the iteration count of the test small
-    kw = dict(
-        weights=weights, ridge=1e-6 if order == 0 else 1e-5, tol=FIT_TOL
-    )  # the same truncation
+    kw = dict(weights=weights, ridge=1e-6 if order == 0 else 1e-5, tol=FIT_TOL)
     sparse = fit_grid(grid, v, q, sigma, order, method="sparse", **kw)
     free = fit_grid(
         grid,
@@ -97,111 +139,127 @@ def test_matrix_free_fit_equals_sparse_fit(d, order, preconditioner):
         order,
         method="matrix-free",
         rtol=1e-11,
+        misfit_tol=1e-14,
         maxiter=3000,
         preconditioner=preconditioner,
         **kw,
     )
     assert free.converged and free.iterations > 0 and free.nonzeros == 0
-    assert ("lattice FFT" in free.method) == (preconditioner == "lattice")
+    assert ("Schwarz" in free.method) == (preconditioner == "schwarz")
     x = grid.points()
     a, b = sparse.field.velocity(x), free.field.velocity(x)
-    # Same minimiser: the iteration stops at a normal-equation residual of 1e-11 relative,
-    # which (condition <= 1e6 at these ridges) leaves <= 1e-5 in the coefficients.
-    assert np.abs(a - b).max() <= 1e-6 * np.abs(a).max()
-    assert (
-        np.abs(free.field.momenta - sparse.field.momenta).max()
-        <= 1e-5 * np.abs(sparse.field.momenta).max()
-    )
-    if order == 1:
-        assert np.abs(free.field.mu - sparse.field.mu).max() <= 1e-5 * np.abs(sparse.field.mu).max()
+    # Same minimiser (the lattice route is untruncated, the sparse one at FIT_TOL)
+    assert np.abs(a - b).max() <= 1e-5 * np.abs(a).max()
     assert free.condition > 1.0
 
 
-def _lattice_case(seed=0):
-    """Wide eddies sampled on 20^3 samples, 0-jets on a 7^3 lattice at sigma = spacing.
-
-    sigma / h is the one of the plume benchmark.
-    """
+def _jetsolve_field(d, seed=0):
+    """Eddies of a random JetField plus a compressible part, sampled on a small grid."""
     rng = np.random.default_rng(seed)
-    grid = GridSpec((20, 20, 20), -np.ones(3), np.ones(3))
+    n = 28 if d == 2 else 14
+    grid = GridSpec((n,) * d, np.zeros(d), np.full(d, float(n)))
     src = JetField(
-        rng.uniform(-1, 1, (30, 3)), rng.normal(size=(30, 3)), None, rng.uniform(0.15, 0.4, 30)
+        rng.uniform(1, n - 1, (30, d)), rng.normal(size=(30, d)), None, rng.uniform(1.0, 4.0, 30)
     )
-    q = grid_points(-np.ones(3), np.ones(3), counts=[7, 7, 7])
-    return grid, sample_velocity(src, grid, dtype=float), q, 2.0 / 7
+    v = sample_velocity(src, grid, dtype=float)
+    v[..., 0] += 0.3 * np.sin(grid.points()[:, 0] / 3.0).reshape(v.shape[:-1])
+    return grid, v
 
 
-def test_lattice_preconditioner_needs_fewer_iterations_for_the_same_answer():
-    grid, v, q, sigma = _lattice_case()
-    kw = dict(method="matrix-free", ridge=1e-8, rtol=1e-6, maxiter=3000)
-    fft = fit_grid(grid, v, q, sigma, 0, preconditioner="lattice", **kw)
-    jacobi = fit_grid(grid, v, q, sigma, 0, preconditioner="block-jacobi", **kw)
-    assert (
-        fft.converged
-        and jacobi.converged
-        and "lattice FFT" in fft.method
-        and "block Jacobi" in jacobi.method
-    )
-    assert fft.iterations < 0.8 * jacobi.iterations, (fft.iterations, jacobi.iterations)
-    x = grid.points()
-    a, b = fft.field.velocity(x), jacobi.field.velocity(x)
-    scale = np.linalg.norm(v)
-    # both stop at the same normal-equation residual: the misfits agree far below the fit error
-    assert (
-        abs(np.linalg.norm(a - v.reshape(-1, 3)) - np.linalg.norm(b - v.reshape(-1, 3)))
-        <= 1e-3 * scale
-    )
+def _misfit(fit, grid, v):
+    d = grid.dim
+    got = fit.field.velocity(grid.points())
+    return np.linalg.norm(got - v.reshape(-1, d)) / np.linalg.norm(v)
 
 
-def test_lattice_detection_and_its_refusal_off_the_lattice():
-    q = grid_points(-np.ones(3), np.ones(3), counts=[4, 5, 3])
-    assert lattice_counts(q) == (4, 5, 3)
-    assert lattice_counts(q[:-1]) is None  # incomplete
-    assert lattice_counts(q[::-1]) is None  # not in 'ij' order
-    moved = q.copy()
-    moved[7, 0] += 0.05
-    assert lattice_counts(moved) is None
-    grid, v, q7, sigma = _lattice_case()
-    with pytest.raises(
-        ValueError, match="lattice preconditioner needs particles on a full regular lattice"
-    ):
-        fit_grid(
-            grid, v, q7[:-1], sigma, 0, method="matrix-free", preconditioner="lattice", maxiter=2
-        )
-    sig = np.full(q7.shape[0], sigma)
+@pytest.mark.parametrize("d", [2, 3])
+@pytest.mark.parametrize("order", [0, 1])
+def test_auto_reaches_the_least_squares_optimum_of_the_direct_route(d, order):
+    """Wide kernels (sigma 1.5 spacings), where a plateau rule used to stop 35 % short."""
+    grid, v = _jetsolve_field(d)
+    m = (9 if order == 0 else 6) if d == 2 else (5 if order == 0 else 3)
+    q = grid_points(grid.bounds_min, grid.bounds_max, counts=[m] * d)
+    sigma = 1.5 * grid.resolution[0] / m
+    assert route(grid, q, sigma, order) == "schwarz"
+    auto = fit_grid(grid, v, q, sigma, order)
+    direct = fit_grid(grid, v, q, sigma, order, method="sparse")
+    assert auto.converged and "Schwarz" in auto.method and auto.stop.startswith("converged")
+    assert direct.method.endswith("sparse LU")
+    assert _misfit(auto, grid, v) <= 1.005 * _misfit(direct, grid, v)
+    assert _misfit(auto, grid, v) >= 0.995 * _misfit(direct, grid, v)
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_sample_products_reach_the_optimum_off_the_lattice(d):
+    grid, v = _jetsolve_field(d, seed=1)
+    h = 3.0 if d == 2 else 3.5
+    q = poisson_disk(grid.bounds_min, grid.bounds_max, 0.85 * h, seed=0)
+    assert route(grid, q, h, 0) == "sparse"  # small: auto solves directly
+    direct = fit_grid(grid, v, q, h, 0)
+    free = fit_grid(grid, v, q, h, 0, method="matrix-free", maxiter=3000)
+    assert free.converged and "block Jacobi" in free.method
+    assert abs(_misfit(free, grid, v) / _misfit(direct, grid, v) - 1.0) <= 0.005
+
+
+def test_schwarz_needs_far_fewer_iterations_than_block_jacobi():
+    grid, v = _jetsolve_field(2, seed=2)
+    q = grid_points(grid.bounds_min, grid.bounds_max, counts=[9, 9])
+    kw = dict(method="matrix-free", maxiter=3000)
+    schwarz = fit_grid(grid, v, q, 4.0, 0, **kw)
+    jacobi = fit_grid(grid, v, q, 4.0, 0, preconditioner="block-jacobi", **kw)
+    assert "Schwarz" in schwarz.method and "block Jacobi" in jacobi.method
+    assert schwarz.converged
+    assert schwarz.iterations < 0.5 * jacobi.iterations, (schwarz.iterations, jacobi.iterations)
+    if jacobi.converged:
+        assert abs(_misfit(schwarz, grid, v) / _misfit(jacobi, grid, v) - 1.0) <= 0.005
+
+
+def test_the_schwarz_route_is_refused_off_the_lattice():
+    grid, v, q, sigma, _ = _smooth_case(3, 0)
+    with pytest.raises(ValueError, match="full regular lattice with one sigma and order"):
+        fit_grid(grid, v, q[:-1], sigma, 0, method="matrix-free", preconditioner="schwarz")
+    sig = np.full(q.shape[0], sigma)
     sig[0] *= 1.1  # one sigma per lattice only
     with pytest.raises(ValueError, match="one sigma and order"):
-        fit_grid(grid, v, q7, sig, 0, method="matrix-free", preconditioner="lattice", maxiter=2)
-    # auto falls back to block Jacobi off the lattice
-    assert (
-        "block Jacobi"
-        in fit_grid(grid, v, q7[:-1], sigma, 0, method="matrix-free", maxiter=2).method
-    )
+        fit_grid(grid, v, q, sig, 0, method="matrix-free", preconditioner="schwarz")
+    moved = q.copy()
+    moved[3, 0] += 0.05
+    assert route(grid, moved, sigma, 0, method="matrix-free") == "block-jacobi"
     with pytest.raises(ValueError, match="preconditioner must be one of"):
-        fit_grid(grid, v, q7, sigma, 0, method="matrix-free", preconditioner="ilu")
+        fit_grid(grid, v, q, sigma, 0, method="matrix-free", preconditioner="ilu")
 
 
-def test_warm_start_converges_in_fewer_iterations_to_the_same_answer():
+@pytest.mark.parametrize("preconditioner", ["schwarz", "block-jacobi"])
+def test_warm_start_converges_in_fewer_iterations_to_the_same_answer(preconditioner):
     grid, v, q, sigma, weights = _smooth_case(3, 0)
-    kw = dict(weights=weights, ridge=1e-6, method="matrix-free", maxiter=3000)
-    cold = fit_grid(grid, v, q, sigma, 0, rtol=1e-9, **kw)
+    kw = dict(
+        weights=weights,
+        ridge=1e-6,
+        method="matrix-free",
+        maxiter=3000,
+        preconditioner=preconditioner,
+        rtol=1e-9,
+        misfit_tol=1e-16,
+    )
+    cold = fit_grid(grid, v, q, sigma, 0, **kw)
     x = grid.points()
     want = cold.field.velocity(x)
-    # previous fits: a quick one of the same field, and a converged one of a slightly edited field
-    quick = fit_grid(grid, v, q, sigma, 0, rtol=1e-3, **kw)
+    # previous fits: one at the default tolerances, and a converged one of an edited field
+    quick = fit_grid(grid, v, q, sigma, 0, **dict(kw, rtol=1e-6, misfit_tol=1e-3))
     edited = fit_grid(
         grid,
         v * (1.0 + 1e-3 * np.sin(3.0 * x[:, :1]).reshape(*v.shape[:-1], 1)),
         q,
         sigma,
         0,
-        rtol=1e-9,
         **kw,
     )
     for previous in (quick, edited):
-        warm = fit_grid(grid, v, q, sigma, 0, rtol=1e-9, warm_start=previous.field, **kw)
+        warm = fit_grid(grid, v, q, sigma, 0, warm_start=previous.field, **kw)
         assert warm.converged and cold.converged
-        assert warm.iterations < 0.8 * cold.iterations, (warm.iterations, cold.iterations)
+        # Schwarz converges in tens of iterations from anywhere: a warm start saves a few
+        fewer = 0.8 if preconditioner == "block-jacobi" else 0.95
+        assert warm.iterations < fewer * cold.iterations, (warm.iterations, cold.iterations)
         assert np.abs(warm.field.velocity(x) - want).max() <= 1e-6 * np.abs(want).max()
 
 
@@ -220,15 +278,37 @@ def test_progress_and_cancellation_between_iterations():
 
     with pytest.raises(Cancelled):
         fit_grid(
-            grid, v, q, sigma, 0, method="matrix-free", rtol=1e-12, maxiter=3000, should_stop=stop
+            grid,
+            v,
+            q,
+            sigma,
+            0,
+            method="matrix-free",
+            rtol=1e-12,
+            misfit_tol=1e-14,
+            maxiter=3000,
+            should_stop=stop,
         )
     assert len(calls) == 4
 
 
-def test_iteration_limit_is_reported():
+@pytest.mark.parametrize("preconditioner", ["schwarz", "block-jacobi"])
+def test_iteration_limit_is_reported(preconditioner):
     grid, v, q, sigma, _ = _smooth_case(2, 1)
-    fit = fit_grid(grid, v, q, sigma, 1, method="matrix-free", rtol=1e-14, maxiter=3)
+    fit = fit_grid(
+        grid,
+        v,
+        q,
+        sigma,
+        1,
+        method="matrix-free",
+        rtol=1e-14,
+        misfit_tol=1e-14,
+        maxiter=3,
+        preconditioner=preconditioner,
+    )
     assert fit.iterations == 3 and not fit.converged and "maxiter" in fit.method
+    assert fit.stop.startswith("not converged: stopped at maxiter 3")
 
 
 def test_bad_inputs_are_refused_with_the_field_named():

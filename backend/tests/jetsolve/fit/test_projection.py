@@ -79,7 +79,10 @@ def test_smooth_fields_reconstruct_at_the_chosen_sigma(name, func, max_error):
 
 
 def test_sweep_error_rises_past_the_best_sigma():
-    result = project(_vortex_pair(), ProjectionOptions(layout="grid", particles=100))
+    # the direct route sweeps every ratio (iterative sweeps stop at the first rise)
+    result = project(
+        _vortex_pair(), ProjectionOptions(layout="grid", particles=100, method="sparse")
+    )
     errors = [r.holdout_error for r in result.sweep]
     best = int(np.argmin(errors))
     assert best < len(errors) - 1 and errors[-1] > 2 * errors[best]

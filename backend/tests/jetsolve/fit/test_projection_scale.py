@@ -34,12 +34,16 @@ def _particles_at(ratio: float, data: GridField) -> int:
 def test_3d_fit_at_10_to_1_beats_the_downsampling_baseline():
     data = _eddies()
     seen = []
-    rep = project(
+    result = project(
         data,
         ProjectionOptions(particles=_particles_at(10, data), method="matrix-free"),
         progress=seen.append,
-    ).report
+    )
+    rep = result.report
+    # the sigma choice ranks converged fits, and each row says so
+    assert result.sweep and all(r.converged and r.iterations > 0 for r in result.sweep)
     assert rep["method"].startswith("matrix-free") and rep["iterations"] > 0
+    assert rep["convergence"]["converged"] and rep["convergence"]["reason"].startswith("converged")
     # the bar only moves forward, moves during the sigma sweep (5-40 %) and the final fit, and ends
     # full
     assert seen == sorted(seen) and seen[-1] == 1.0
@@ -58,12 +62,13 @@ def test_project_warm_start_converges_in_fewer_iterations_to_the_same_answer():
         particles=_particles_at(10, data),
         sigma=2.5,
         method="matrix-free",
-        stall=0.0,
-        rtol=1e-7,
+        rtol=1e-8,
+        misfit_tol=1e-12,
         maxiter=2000,
     )
     cold = project(data, ProjectionOptions(**opts))
-    quick = project(data, ProjectionOptions(**dict(opts, rtol=1e-4)))  # a quick fit, refined below
+    # a fit at the default tolerances, refined below
+    quick = project(data, ProjectionOptions(**dict(opts, rtol=1e-6, misfit_tol=1e-3)))
     warm = project(data, ProjectionOptions(**opts), warm_start=quick)
     assert warm.report["warmStart"] == {"given": True, "used": True}
     assert cold.report["converged"] and warm.report["converged"]

@@ -1,0 +1,205 @@
+"""A two-level additive Schwarz preconditioner for the lattice normal equations.
+
+Notes
+-----
+For Gaussian kernels of sigma ~ the lattice spacing the normal matrix ``N + shift I`` of a
+fit has a condition number near 1 / ridge (1e8): its high lattice frequencies are nearly
+null, and near the box faces (where the samples end) the lattice is anything but Toeplitz.
+Both are local, so exact solves on small overlapping sub-boxes of the lattice capture them;
+what local solves miss are the smooth modes, which a coarse lattice (linear interpolation
+of the unknowns from every ``coarse``-th lattice point per axis) captures.  The
+preconditioner is ``sum_j R_j^T N_jj^-1 R_j + P N_0^-1 P^T``: symmetric positive definite,
+so CG keeps its guarantees.
+
+Every block is exact (``LatticeNormal.block``).  Sub-boxes whose per-axis tables agree
+(away from the faces, where the lattice is translation invariant to rounding or to the
+sampling's aliasing) share one inverse, so the blocks cost what a few faces cost.  When a
+sub-grid of samples is held out (the sigma choice) the blocks are those of all samples
+scaled by the fraction kept: the held-out sub-grid and the lattice beat against each other,
+so exact blocks would all differ, and these are SPD all the same.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import scipy.linalg as sla
+
+from jetsolve.fit.lattice_normal import LatticeNormal
+
+__all__ = ["SchwarzLayout", "LatticeSchwarz", "schwarz_layout", "interpolation"]
+
+#: Sub-boxes whose per-axis tables differ by less than this (relative to the largest entry
+#: of each power pair of the table) share an inverse: a block of another range is the exact
+#: normal matrix of that range, still SPD, so sharing only makes the preconditioner coarser.
+SHARE_TOL = 1e-5
+#: Most bytes the block factors and the coarse matrix may take.
+BUDGET_BYTES = 900_000_000
+
+
+class SchwarzLayout:
+    """Sub-box cores per axis, the overlap added to each side and the coarse factor."""
+
+    def __init__(self, core: int, overlap: int, coarse: int):
+        self.core, self.overlap, self.coarse = int(core), int(overlap), int(coarse)
+
+    def __repr__(self) -> str:
+        return f"SchwarzLayout(core={self.core}, overlap={self.overlap}, coarse={self.coarse})"
+
+
+def schwarz_layout(normal: LatticeNormal, spacing: float) -> SchwarzLayout:
+    """Cores of 2 (3D) or 3 (2D) lattice points, an overlap that grows with sigma / spacing
+    (the reach of the near-null modes), a coarse lattice of every 2nd (2D) or 3rd (3D)
+    point; smaller when the blocks would exceed ``BUDGET_BYTES``."""
+    ratio = normal.sigma / spacing
+    overlap = 1 if ratio <= 1.25 else 2
+    core = 3 if normal.d == 2 else 2
+    coarse = 2 if normal.d == 2 else 3
+    while overlap > 1 and _block_bytes(normal, core, overlap) > BUDGET_BYTES * 2 / 3:
+        overlap -= 1
+    while coarse < 8 and _coarse_bytes(normal, coarse) > BUDGET_BYTES / 2:
+        coarse += 1
+    return SchwarzLayout(core, overlap, coarse)
+
+
+def _block_bytes(normal: LatticeNormal, core: int, overlap: int) -> int:
+    """Bytes of the distinct block inverses of this layout (the classes are cheap to find)."""
+    tables = normal.tables
+    classes = [
+        len(_axis_classes(t[:1], _axis_ranges(m, core, overlap))[0])
+        for t, m in zip(tables, normal.counts)
+    ]
+    size = (core + 2 * overlap) ** normal.d * normal.width
+    return math.prod(classes) * size * size * 4
+
+
+def _coarse_bytes(normal: LatticeNormal, coarse: int) -> int:
+    size = math.prod(max(2, -(-m // coarse)) for m in normal.counts) * normal.width
+    return size * size * 8
+
+
+def interpolation(m: int, m0: int) -> np.ndarray:
+    """(m, m0) linear interpolation from m0 cell-centred points to m, clamped at the ends."""
+    fine = (np.arange(m) + 0.5) / m
+    coarse = (np.arange(m0) + 0.5) / m0
+    P = np.zeros((m, m0))
+    if m0 == 1:
+        P[:, 0] = 1.0
+        return P
+    j = np.clip(np.searchsorted(coarse, fine) - 1, 0, m0 - 2)
+    t = np.clip((fine - coarse[j]) / (coarse[j + 1] - coarse[j]), 0.0, 1.0)
+    P[np.arange(m), j] = 1.0 - t
+    P[np.arange(m), j + 1] += t
+    return P
+
+
+def _axis_ranges(m: int, core: int, overlap: int) -> list[np.ndarray]:
+    out = []
+    for start in range(0, m, core):
+        lo, hi = max(0, start - overlap), min(m, start + core + overlap)
+        out.append(np.arange(lo, hi))
+    return out
+
+
+def _axis_classes(table: np.ndarray, ranges) -> tuple[list, list]:
+    """Group ``ranges`` whose sub-tables agree to SHARE_TOL: (representatives, members)."""
+    scale = np.abs(table).max(axis=(-2, -1))
+    scale[scale == 0] = 1.0
+    reps, members, subs = [], [], []
+    for r in ranges:
+        sub = table[..., r, :][..., r]
+        for k, (rep, other) in enumerate(zip(reps, subs)):
+            if rep.size == r.size and np.all(
+                np.abs(other - sub).max(axis=(-2, -1)) <= SHARE_TOL * scale
+            ):
+                members[k].append(r)
+                break
+        else:
+            reps.append(r)
+            subs.append(sub)
+            members.append([r])
+    return reps, members
+
+
+class LatticeSchwarz:
+    """``M^-1 r`` for ``N + shift I`` (module notes).
+
+    Parameters
+    ----------
+    normal : LatticeNormal
+    shift : float
+        The ridge of the fit (added to the diagonal of every block).
+    layout : SchwarzLayout
+    """
+
+    def __init__(self, normal: LatticeNormal, shift: float, layout: SchwarzLayout):
+        self.normal, self.shift, self.layout = normal, float(shift), layout
+        d, D = normal.d, normal.width
+        leading = len(normal.signs) > 1
+        scale = normal.kept_fraction if leading else 1.0
+        per_axis = [
+            _axis_classes(t[:1] if leading else t, _axis_ranges(m, layout.core, layout.overlap))
+            for t, m in zip(normal.tables, normal.counts)
+        ]
+        self.blocks = []  # (unknown indices (blocks, E*D), G (E*D, E*D): inverse = G^T G)
+        unknowns = np.arange(normal.n * D).reshape(*normal.counts, D)
+        for combo in itertools.product(*[range(len(reps)) for reps, _ in per_axis]):
+            reps = [per_axis[k][0][c] for k, c in enumerate(combo)]
+            matrix = scale * normal.block(reps, leading=leading)
+            matrix[np.diag_indices_from(matrix)] += self.shift
+            inverse = _inverse_factor(matrix)
+            groups = [per_axis[k][1][c] for k, c in enumerate(combo)]
+            index = []
+            for ranges in itertools.product(*groups):
+                index.append(unknowns[np.ix_(*ranges)].reshape(-1))
+            self.blocks.append((np.array(index), inverse))
+        self.distinct = len(self.blocks)
+        self.count = sum(ix.shape[0] for ix, _ in self.blocks)
+        self._scatter = np.concatenate([ix.ravel() for ix, _ in self.blocks])
+        self.coarse_maps = [
+            interpolation(m, max(2, -(-m // layout.coarse))) if m > 2 else np.eye(m)
+            for m in normal.counts
+        ]
+        coarse = normal.contracted(self.coarse_maps)
+        gram = self.coarse_maps[0].T @ self.coarse_maps[0]
+        for P in self.coarse_maps[1:]:
+            gram = np.kron(gram, P.T @ P)
+        coarse += self.shift * np.kron(gram, np.eye(D))
+        self.coarse_factor = sla.cho_factor(coarse + _jitter(coarse))
+        self._d = d
+
+    def apply(self, r) -> np.ndarray:
+        r = np.asarray(r, float)
+        r32 = r.astype(np.float32)
+        local = np.concatenate([((r32[index] @ G.T) @ G).ravel() for index, G in self.blocks])
+        return np.bincount(self._scatter, weights=local, minlength=r.size) + self._coarse(r)
+
+    def _coarse(self, r) -> np.ndarray:
+        n = self.normal
+        R = r.reshape(*n.counts, n.width)
+        for k, P in enumerate(self.coarse_maps):  # P^T r, axis by axis
+            R = np.moveaxis(np.tensordot(P.T, R, axes=([1], [k])), 0, k)
+        small = sla.cho_solve(self.coarse_factor, R.reshape(-1)).reshape(R.shape)
+        for k, P in enumerate(self.coarse_maps):
+            small = np.moveaxis(np.tensordot(P, small, axes=([1], [k])), 0, k)
+        return small.reshape(-1)
+
+    @property
+    def nbytes(self) -> int:
+        return sum(inv.nbytes + ix.nbytes for ix, inv in self.blocks) + self.coarse_factor[0].nbytes
+
+
+def _jitter(matrix: np.ndarray) -> np.ndarray:
+    """A diagonal of rounding size: the Cholesky of a matrix at condition 1e8 must not fail."""
+    return 1e-13 * float(np.abs(np.diag(matrix)).max()) * np.eye(matrix.shape[0])
+
+
+def _inverse_factor(matrix: np.ndarray) -> np.ndarray:
+    """G = L^-1 (L the Cholesky factor) in float32: G^T G is the inverse, and stays SPD
+    whatever the rounding (a Gram matrix), which a rounded inverse would not at condition
+    1e8; half the bytes of a float64 inverse."""
+    lower = np.linalg.cholesky(matrix + _jitter(matrix))
+    G = sla.solve_triangular(lower, np.eye(matrix.shape[0]), lower=True)
+    return G.astype(np.float32)
