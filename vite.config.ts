@@ -1,11 +1,12 @@
 import { defineConfig } from 'vite';
 import { sceneValidator } from './frontend/build/sceneValidator';
+import { swaggerUiAssets } from './frontend/build/swaggerUiAssets';
 
 /** The frontend lives in frontend/ and builds to frontend/dist, which the backend serves at /. */
 export default defineConfig({
   root: 'frontend',
   base: '/',
-  plugins: [sceneValidator()],
+  plugins: [sceneValidator(), swaggerUiAssets()],
   build: {
     outDir: 'dist',
     emptyOutDir: true,
