@@ -58,7 +58,7 @@ setup_node() {
 
 build_frontend() {
   local want stamp=frontend/dist/.jetfield-build.stamp
-  want="$(hash_paths frontend/src frontend/public frontend/index.html vite.config.ts tsconfig.json package-lock.json)"
+  want="$(hash_paths frontend/src frontend/public frontend/build frontend/index.html vite.config.ts tsconfig.json package-lock.json shared/schema/scene.schema.json)"
   if [[ -f frontend/dist/index.html ]] && stamp_ok "$stamp" "$want"; then
     log "frontend: dist up to date"
     return
