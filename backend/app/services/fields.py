@@ -70,7 +70,9 @@ def _read(body: bytes, format: str):
         try:
             if format == "npz" and not body.startswith(ZIP_MAGIC):
                 raise ValueError("not an NPZ file (a zip archive starts with 'PK')")
-            return read_field(path, format=format)
+            # NPZ and VTI check the sample count before they inflate anything
+            limits = {"max_samples": MAX_VOXELS} if format in ("npz", "vti") else {}
+            return read_field(path, format=format, **limits)
         except Exception as exc:  # any reader failure is a bad file, said with its reason
             reason = (
                 str(exc).replace(f"{path}: ", "").replace(str(path), "the file")
