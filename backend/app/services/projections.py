@@ -1,13 +1,18 @@
 """Projections: fit free jet particles to a velocity field, as a background job.
 
-The field is either one in the field cache (imported before) or a field file given whole. The
-job's result is the fitted scene (``.jetfield.json``); its report is the projection report
-plus what the editor draws: the sigma sweep (``sweep``) and the error slice (``errorSlice``,
-an 8-bit image like the previews of imported fields).
+The field is either one in the field cache (imported before) or a field file given whole. A
+``ratio`` fits the lattice, order and sigma whose .jetz file is R:1 against the raw float32
+samples (``jetsolve.project_to_ratio``); otherwise the options say what to fit. The job's
+result is the scene of the fitted particles as the .jetz file holds them (``.jetfield.json``,
+built from that file); its report is the projection report (real bytes, the comparison at
+equal bytes, the verdict) plus what the editor draws: the sigma sweep (``sweep``), the error
+slice (``errorSlice``, an 8-bit image like the previews of imported fields) and the .jetz
+file itself (``jetz``: name, bytes and base64 content, for the download).
 """
 
 from __future__ import annotations
 
+import base64
 import json
 import math
 from collections.abc import Callable
@@ -18,7 +23,20 @@ from app.core.errors import Invalid
 from app.field_cache import FieldCache
 from app.jobs import ExpectedJobError, JobContext, JobManager, JobResult, JobSnapshot
 from app.services.fields import check_upload_size, image_public, parse_field
-from jetsolve import GridField, ProjectionOptions, ProjectionResult, project, scalar_image
+from jetsolve import (
+    JETZ_MEDIA_TYPE,
+    GridField,
+    ProjectionOptions,
+    ProjectionResult,
+    project,
+    project_to_ratio,
+    read_jetz,
+    scalar_image,
+    scene_from_jetz,
+)
+
+#: The name of the .jetz file of a projection (the report's ``jetz.filename``).
+JETZ_FILENAME = "projection.jetz"
 
 
 def options(**kwargs) -> ProjectionOptions:
@@ -43,16 +61,6 @@ def json_safe(value):
     if isinstance(value, np.integer):
         return int(value)
     return value
-
-
-def baseline_divergence(data: GridField, baseline: dict) -> dict:
-    """The baseline's numbers plus its finite-difference divergence.
-
-    The baseline is a downsampled grid: it is not divergence-free.
-    """
-    up = data.resampled(tuple(baseline["resolution"])).resampled(data.grid.resolution)
-    div = np.abs(up.divergence())
-    return {**baseline, "divergenceFdMax": float(div.max()), "divergenceFdMean": float(div.mean())}
 
 
 def job_report(result: ProjectionResult, data: GridField) -> dict:
@@ -81,18 +89,35 @@ def job_report(result: ProjectionResult, data: GridField) -> dict:
             "holdoutError": r.holdout_error,
             "trainError": r.train_error,
             "condition": r.condition,
+            "converged": r.converged,
+            "iterations": r.iterations,
         }
         for r in result.sweep
     ]
+    jetz = {
+        "filename": JETZ_FILENAME,
+        "mediaType": JETZ_MEDIA_TYPE,
+        "bytes": len(result.jetz),
+        "base64": base64.b64encode(result.jetz).decode("ascii"),
+    }
     return json_safe(
         {
             **result.report,
-            "baseline": baseline_divergence(data, result.report["baseline"]),
             "sweep": sweep,
             "errorSlice": error_slice,
             "field": {"resolution": list(data.grid.resolution)},
+            "jetz": jetz,
         }
     )
+
+
+def scene_of(result: ProjectionResult) -> dict:
+    """The scene of the particles as the .jetz file holds them, the report's headline in its
+    meta (``projection``)."""
+    doc = scene_from_jetz(read_jetz(result.jetz), JETZ_FILENAME)
+    r = result.report
+    doc["meta"]["projection"] = {k: r[k] for k in ("relativeL2", "particles", "sigma", "layout")}
+    return doc
 
 
 def _source(
@@ -123,24 +148,42 @@ def start(
     *,
     field_id: str | None = None,
     format: str | None = None,
+    ratio: float | None = None,
+    orders: tuple = (0, 1),
 ) -> JobSnapshot:
     """Start fitting a cached field (``field_id``, empty ``body``) or the file in ``body``.
+
+    With ``ratio`` the fit is chosen for the bytes (``fit``'s particles and spacing are not
+    used; its order only when ``orders`` names one).
 
     Raises :class:`TooLarge` or :class:`Invalid` for the upload, ``FieldNotFound`` for an id
     no longer cached, ``JobsFull`` when no job can start.
     """
+    if ratio is not None and not (isinstance(ratio, int | float) and math.isfinite(ratio)):
+        raise Invalid(f"ratio must be a number, got {ratio!r}", path="/ratio")
+    if ratio is not None and not ratio > 1:
+        raise Invalid(f"ratio must be > 1, got {ratio:g}", path="/ratio")
     load = _source(cache, body, field_id, format)
 
     def work(ctx: JobContext) -> JobResult:
         try:
             grid = load()
-            result = project(grid, fit, progress=ctx.progress, should_stop=ctx.should_stop)
+            if ratio is None:
+                result = project(grid, fit, progress=ctx.progress, should_stop=ctx.should_stop)
+            else:
+                result = project_to_ratio(
+                    grid,
+                    float(ratio),
+                    fit,
+                    orders=orders,
+                    progress=ctx.progress,
+                    should_stop=ctx.should_stop,
+                ).result
         except ValueError as exc:
             raise ExpectedJobError(str(exc)) from exc
         out = ctx.workdir / "projection.jetfield.json"
-        out.write_text(
-            json.dumps(result.scene_document(grid.grid.bounds_min, grid.grid.bounds_max))
-        )
+        out.write_text(json.dumps(scene_of(result)))
+        (ctx.workdir / JETZ_FILENAME).write_bytes(result.jetz)
         return JobResult(out, out.name, "application/json", job_report(result, grid))
 
     return jobs.submit("projection", work)

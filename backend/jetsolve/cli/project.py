@@ -1,8 +1,14 @@
-"""``jetsolve project``: fit free jet particles to a sampled velocity field (compression)."""
+"""``jetsolve project``: fit free jet particles to a sampled velocity field (compression).
+
+``-o fit.jetz`` writes the compact particle file (docs/jetz.md), any other name the scene
+document of free particles.  ``--ratio R`` chooses the lattice, order and sigma so that the
+.jetz file is R:1 against the raw float32 samples (``fit.ratio_fit``).
+"""
 
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 from jetsolve.cli.common import CliError, ProgressBar, write_atomically
@@ -12,12 +18,37 @@ from jetsolve.scene.document import read_scene_file
 __all__ = ["add_project_command", "cmd_project"]
 
 
+def _check_ratio_arguments(args) -> None:
+    if args.ratio is None:
+        return
+    if not args.ratio > 1:
+        raise CliError(f"--ratio must be > 1, got {args.ratio:g}")
+    clashes = [
+        name
+        for name, value in (
+            ("--particles", args.particles),
+            ("--spacing", args.spacing),
+            ("--spacing-voxels", args.spacing_voxels),
+            ("--warm-start", args.warm_start),
+        )
+        if value is not None
+    ]
+    if args.layout != "grid":
+        clashes.append("--layout")
+    if clashes:
+        raise CliError(
+            f"--ratio chooses the layout and the particle count: drop {', '.join(clashes)}"
+        )
+
+
 def cmd_project(args) -> None:
     from jetsolve.field.grid_field import GridField
     from jetsolve.fit.projection import project
     from jetsolve.fit.projection_options import ProjectionOptions
+    from jetsolve.fit.ratio_fit import project_to_ratio
     from jetsolve.formats.registry import read_field
 
+    _check_ratio_arguments(args)
     imported = read_field(args.field)
     data = GridField(imported.velocity, imported.bounds_min, imported.bounds_max)
     spacing = args.spacing
@@ -29,41 +60,78 @@ def cmd_project(args) -> None:
         spacing=spacing,
         particles=args.particles,
         sigma=sigma,
-        order=args.order,
+        order=args.order or 0,
         ridge=args.ridge,
         seed=args.seed,
         method=args.method,
+        precision=args.precision,
         **({"maxiter": args.max_iterations} if args.max_iterations is not None else {}),
     )
+    metadata = {"source": Path(args.field).name}
     warm = None
     if args.warm_start is not None:
         try:
             warm = read_scene_file(args.warm_start)
         except SceneError as exc:
             raise CliError(f"--warm-start {args.warm_start}: {exc}") from None
-    try:
-        result = project(data, options, progress=ProgressBar("projecting"), warm_start=warm)
-    except SceneError as exc:
-        raise CliError(f"--warm-start {args.warm_start}: {exc}") from None
-    doc = result.scene_document(data.grid.bounds_min, data.grid.bounds_max)
-    text = json.dumps(doc, indent=1).encode()
+    bar = ProgressBar("projecting")
+    if args.ratio is not None:
+        orders = (args.order,) if args.order is not None else (0, 1)
+        result = project_to_ratio(
+            data, args.ratio, options, orders=orders, metadata=metadata, progress=bar
+        ).result
+    else:
+        try:
+            result = project(data, options, progress=bar, warm_start=warm, metadata=metadata)
+        except SceneError as exc:
+            raise CliError(f"--warm-start {args.warm_start}: {exc}") from None
+    out = Path(args.output)
+    if out.suffix.lower() == ".jetz":
+        payload = result.jetz
+    else:
+        doc = result.scene_document(data.grid.bounds_min, data.grid.bounds_max)
+        payload = json.dumps(doc, indent=1).encode()
+    input_bytes = os.path.getsize(args.field)
+    r = result.report
     report = dict(
-        result.report, input=str(args.field), sweep=[row.__dict__ for row in result.sweep]
+        r,
+        input=str(args.field),
+        inputBytes=input_bytes,
+        inputRatio=input_bytes / r["bytes"]["jetz"],
+        output=str(out),
+        sweep=[row.__dict__ for row in result.sweep],
     )
-    write_atomically(Path(args.output), lambda fh: fh.write(text))
+    write_atomically(out, lambda fh: fh.write(payload))
     if args.report:
         write_atomically(
             Path(args.report), lambda fh: fh.write(json.dumps(report, indent=2).encode())
         )
-    r = result.report
+    _print_summary(report)
+
+
+def _print_summary(r: dict) -> None:
     print(
-        f"{r['particles']} particles (sigma {r['sigma']:.4g}, {r['layout']}): relative L2 error "
-        f"{r['relativeL2']:.3e}, "
-        f"compression {r['compressionRatio']:.1f}:1; downsampled baseline at equal storage "
-        f"{r['baseline']['relativeL2']:.3e}"
+        f"{r['particles']} particles (order {r['order']}, sigma {r['sigma']:.4g}, {r['layout']}): "
+        f"relative L2 error {r['relativeL2']:.3e}"
     )
+    print(
+        f".jetz: {r['bytes']['jetz']} bytes ({r['storage']['precision']}), "
+        f"{r['compressionRatio']:.1f}:1 against the raw float32 samples, "
+        f"{r['inputRatio']:.1f}:1 against the input file"
+    )
+    if r["storage"]["precision"] != "float32":
+        print(f"{r['storage']['precision']} adds {r['storage']['addedRelativeL2']:.2e} relative L2")
+    for row in r["comparison"]:
+        print(
+            f"  {row['method']:16s} {row['bytes']:>10d} B  relative L2 {row['relative_l2']:.3e}  "
+            f"max {row['max_abs']:.3g}  p99 {row['p99']:.3g}  div mean {row['divergence_mean']:.2e}"
+        )
+    print(r["verdict"])
     warm_note = ", from the warm start" if r.get("warmStart", {}).get("used") else ""
-    print(f"solver: {r['method']}, {r['iterations']} iterations{warm_note}")
+    print(
+        f"solver: {r['method']}, {r['iterations']} iterations{warm_note}; "
+        f"{r['convergence']['reason']}"
+    )
     print(
         f"divergence: input (finite differences) max {r['divergence']['inputFdMax']:.3g}; "
         f"output analytic max {r['divergence']['outputAnalyticMax']:.1e}, finite differences max "
@@ -103,7 +171,26 @@ def add_project_command(sub) -> None:
         default="auto",
         help="kernel size in world units, or auto (held-out samples; default)",
     )
-    p.add_argument("--order", type=int, choices=(0, 1), default=0, help="0-jets or 1-jets")
+    p.add_argument(
+        "--ratio",
+        type=float,
+        metavar="R",
+        help="make the .jetz file R:1 against the raw float32 samples: lattice, count, order "
+        "and sigma are chosen for the least held-out error",
+    )
+    p.add_argument(
+        "--precision",
+        choices=("float32", "float16"),
+        default="float32",
+        help="storage of the .jetz arrays (float16: half the bytes, the added error reported)",
+    )
+    p.add_argument(
+        "--order",
+        type=int,
+        choices=(0, 1),
+        default=None,
+        help="0-jets or 1-jets (default 0; with --ratio, whichever wins on held-out error)",
+    )
     p.add_argument(
         "--ridge", type=float, default=1e-8, help="relative ridge regularisation (default 1e-8)"
     )
@@ -129,5 +216,10 @@ def add_project_command(sub) -> None:
         "the solver starts from its particles; with --sigma auto its sigma is reused",
     )
     p.add_argument("--report", metavar="FILE", help="write the report as JSON")
-    p.add_argument("-o", "--output", required=True, help="scene JSON to write (free particles)")
+    p.add_argument(
+        "-o",
+        "--output",
+        required=True,
+        help="fit.jetz (compact particle file) or a scene JSON of free particles",
+    )
     p.set_defaults(func=cmd_project)

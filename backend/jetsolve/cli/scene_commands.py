@@ -1,4 +1,8 @@
-"""``jetsolve solve | sample | particles | streamlines | info``: a scene and its field."""
+"""``jetsolve solve | sample | particles | streamlines | info``: a scene and its field.
+
+Every command also reads a .jetz particle file (``jetsolve project -o fit.jetz``) in place
+of the scene: its particles become a scene of free particles (``fit.jetz_io``).
+"""
 
 from __future__ import annotations
 
@@ -20,7 +24,9 @@ from jetsolve.export.fields import VTI_ARRAYS, export_field
 from jetsolve.export.guides import write_streamlines
 from jetsolve.export.sequence import export_sequence, parse_frames, timeline_from_trajectory
 from jetsolve.field.sampling import GridSpec, probe_divergence
+from jetsolve.fit.jetz_io import scene_from_jetz
 from jetsolve.formats.axes import PRESETS, get_preset
+from jetsolve.formats.jetz import read_jetz
 from jetsolve.formats.particles import particle_table, write_particles_csv, write_particles_json
 from jetsolve.formats.registry import FORMATS, GRID_FORMATS, format_for_path, get_format
 from jetsolve.scene.document import read_scene_file
@@ -44,6 +50,8 @@ PRESET_NAMES = tuple(PRESETS)
 
 
 def _solve(path: str, ridge: float):
+    if Path(path).suffix.lower() == ".jetz":
+        return solve_scene(scene_from_jetz(read_jetz(path), Path(path).name), ridge=ridge)
     return solve_scene(read_scene_file(path), ridge=ridge)
 
 

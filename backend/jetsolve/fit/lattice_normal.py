@@ -24,6 +24,7 @@ matrix of the exact kernel.
 from __future__ import annotations
 
 import itertools
+from typing import NamedTuple
 
 import numpy as np
 
@@ -124,6 +125,22 @@ def weight_terms(weights, resolution):
     return None if held is None else [(1.0, ones), (-1.0, held)]
 
 
+class _Pairs(NamedTuple):
+    """The monomial pairs of one velocity component: powers per axis and column coefficients."""
+
+    alpha_powers: np.ndarray  # (pairs, d)
+    beta_powers: np.ndarray
+    alpha_coef: np.ndarray  # (pairs, D): P[i, u, alpha]
+    beta_coef: np.ndarray
+
+
+def _apply_axis(mats: np.ndarray, y: np.ndarray, k: int) -> np.ndarray:
+    """Per pair l, the (m_k, m_k) matrix mats[l] applied along axis k of the tensor y[l]."""
+    moved = np.moveaxis(y, k + 1, -1)  # (pairs, ..., m_k)
+    out = np.matmul(moved.reshape(moved.shape[0], -1, moved.shape[-1]), mats.transpose(0, 2, 1))
+    return np.moveaxis(out.reshape(moved.shape), -1, k + 1)
+
+
 class LatticeNormal:
     """``N = A^T W A`` of particles at the lattice ``axes`` (one sigma and order), exactly.
 
@@ -157,8 +174,19 @@ class LatticeNormal:
             [self._axis_table(k, s, factors[k]) for k in range(d)] for _, factors in terms
         ]
         flat = self.poly.reshape(d, self.width, -1)
-        self._support = [np.flatnonzero(np.abs(flat[i]).max(axis=0) > 0) for i in range(d)]
         self._powers = np.array(list(itertools.product(range(DEGREE + 1), repeat=d)))
+        self._pairs = []
+        for i in range(d):
+            support = np.flatnonzero(np.abs(flat[i]).max(axis=0) > 0)
+            a_idx, b_idx = (g.ravel() for g in np.meshgrid(support, support, indexing="ij"))
+            self._pairs.append(
+                _Pairs(
+                    self._powers[a_idx],
+                    self._powers[b_idx],
+                    flat[i][:, a_idx].T.copy(),
+                    flat[i][:, b_idx].T.copy(),
+                )
+            )
         # C[alpha, beta, u, v] = sum_i P[i, u, alpha] P[i, v, beta]
         self.coupling = np.einsum("iua,ivb->abuv", flat, flat)
 
@@ -181,23 +209,22 @@ class LatticeNormal:
         return np.asarray(c, float).reshape(*self.counts, self.width)
 
     def matvec(self, c) -> np.ndarray:
-        """N c (without any ridge), c of length n * D in particle-major order."""
+        """N c (without any ridge), c of length n * D in particle-major order.
+
+        Per velocity component i and weight term, every monomial pair (alpha, beta) of the
+        column polynomials is one Kronecker product of per-axis tables applied to the field of
+        beta's coefficients; all pairs go through batched matrix products at once.
+        """
         C = self.tensor(c)
-        d, D = self.d, self.width
-        flat = self.poly.reshape(d, D, -1)
         out = np.zeros_like(C)
-        for i in range(d):
-            support = self._support[i]
-            Z = np.einsum("...v,vb->b...", C, flat[i][:, support])  # one field per monomial
-            for a_idx in support:
-                pa = self._powers[a_idx]
-                Y = np.zeros(self.counts)
-                for sign, tables in zip(self.signs, self.term_tables):
-                    for zb, b_idx in zip(Z, support):
-                        pb = self._powers[b_idx]
-                        mats = [tables[k][pa[k], pb[k]] for k in range(d)]
-                        Y += sign * self._kron_apply(mats, zb)
-                out += Y[..., None] * flat[i][:, a_idx]
+        for pairs in self._pairs:
+            z = np.einsum("...v,lv->l...", C, pairs.beta_coef)  # (pairs, *counts)
+            for sign, tables in zip(self.signs, self.term_tables):
+                y = z
+                for k in range(self.d):
+                    mats = tables[k][pairs.alpha_powers[:, k], pairs.beta_powers[:, k]]
+                    y = _apply_axis(mats, y, k)
+                out += sign * np.einsum("l...,lu->...u", y, pairs.alpha_coef)
         return out.reshape(-1)
 
     @property
@@ -212,13 +239,6 @@ class LatticeNormal:
         for sign, factors in zip(self.signs, self._factors):
             total += sign * float(np.prod([f.mean() for f in factors]))
         return total
-
-    @staticmethod
-    def _kron_apply(mats, z):
-        """(mats[0] x mats[1] x ...) applied to the tensor z, one axis at a time."""
-        for k, m in enumerate(mats):
-            z = np.moveaxis(np.tensordot(m, z, axes=([1], [k])), 0, k)
-        return z
 
     def diagonal(self) -> np.ndarray:
         """diag(N), length n * D."""

@@ -35,6 +35,8 @@ __all__ = ["SchwarzLayout", "LatticeSchwarz", "schwarz_layout", "interpolation"]
 #: of each power pair of the table) share an inverse: a block of another range is the exact
 #: normal matrix of that range, still SPD, so sharing only makes the preconditioner coarser.
 SHARE_TOL = 1e-5
+#: Most unknowns of one block (its Cholesky costs the cube: 3D 1-jets get small sub-boxes).
+MAX_BLOCK_UNKNOWNS = 800
 #: Most bytes the block factors and the coarse matrix may take.
 BUDGET_BYTES = 900_000_000
 
@@ -57,8 +59,17 @@ def schwarz_layout(normal: LatticeNormal, spacing: float) -> SchwarzLayout:
     overlap = 1 if ratio <= 1.25 else 2
     core = 3 if normal.d == 2 else 2
     coarse = 2 if normal.d == 2 else 3
-    while overlap > 1 and _block_bytes(normal, core, overlap) > BUDGET_BYTES * 2 / 3:
+
+    def too_big(core, overlap):
+        unknowns = (core + 2 * overlap) ** normal.d * normal.width
+        return unknowns > MAX_BLOCK_UNKNOWNS or _block_bytes(normal, core, overlap) > (
+            BUDGET_BYTES * 2 / 3
+        )
+
+    while overlap > 1 and too_big(core, overlap):
         overlap -= 1
+    while core > 1 and too_big(core, overlap):
+        core -= 1
     while coarse < 8 and _coarse_bytes(normal, coarse) > BUDGET_BYTES / 2:
         coarse += 1
     return SchwarzLayout(core, overlap, coarse)

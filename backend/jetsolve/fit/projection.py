@@ -31,6 +31,7 @@ import numpy as np
 from jetsolve.field.grid_field import GridField
 from jetsolve.field.jet_field import JetField
 from jetsolve.field.sampling import sample_velocity
+from jetsolve.fit.jetz_io import store_fit
 from jetsolve.fit.least_squares import FitResult
 from jetsolve.fit.projection_options import ProjectionOptions, default_spacing, fit_with_options
 from jetsolve.fit.projection_report import projection_report, scene_document
@@ -67,6 +68,8 @@ class ProjectionResult:
     sweep: tuple
     report: dict
     error_slice: np.ndarray = dataclass_field(repr=False)
+    #: the .jetz file of the particles (``ProjectionOptions.precision``), what the report measures
+    jetz: bytes = dataclass_field(default=b"", repr=False)
 
     def scene_document(self, bounds_min, bounds_max) -> dict:
         """The fitted particles as a scene of free particles, with the report's headline."""
@@ -76,6 +79,8 @@ class ProjectionResult:
 def layout_positions(data: GridField, options: ProjectionOptions, spacing: float) -> np.ndarray:
     """Particle positions for the grid and Poisson layouts (adaptive starts from a grid)."""
     g = data.grid
+    if options.counts is not None:
+        return grid_points(g.bounds_min, g.bounds_max, counts=list(options.counts))
     if options.layout == "poisson":
         # Bridson packs about 0.7 / r^d points per unit volume in 2D/3D; r ~ 0.85 spacing gives ~
         # the count.
@@ -216,8 +221,13 @@ def project(
     progress: Callable[[float], None] | None = None,
     should_stop: Callable[[], bool] | None = None,
     warm_start=None,
+    metadata: dict | None = None,
 ) -> ProjectionResult:
-    """Fit particles to a sampled field and report the error against the baseline.
+    """Fit particles to a sampled field and report the error against the baselines.
+
+    The particles are stored as a .jetz file (``ProjectionResult.jetz``, with ``metadata``
+    and the fitted box in its header) and the report measures that file: its bytes and the
+    field read back from it.
 
     ``warm_start`` (a previous result, its ``FitResult`` or ``JetField``, or a fitted scene
     document) is the iterative solver's starting point.  Its particles must be the layout's
@@ -240,6 +250,7 @@ def project(
             started,
             say,
             should_stop,
+            metadata,
         )
     if options.layout == "adaptive":
         target = (
@@ -283,11 +294,11 @@ def project(
         should_stop=should_stop,
     )
     say(0.9)
-    return _finish(data, fit, sigma, spacing, options, sweep, started, say, warm=None)
+    return _finish(data, fit, sigma, spacing, options, sweep, started, say, None, metadata)
 
 
 def _project_warm(
-    data: GridField, options, warm: JetField, spacing, started, say, should_stop
+    data: GridField, options, warm: JetField, spacing, started, say, should_stop, metadata
 ) -> ProjectionResult:
     if options.layout == "adaptive":
         positions, sigma = np.array(warm.positions), np.array(warm.sigma)
@@ -308,15 +319,22 @@ def _project_warm(
         should_stop=should_stop,
     )
     say(0.9)
-    return _finish(data, fit, sigma, spacing, options, (), started, say, warm=warm)
+    return _finish(data, fit, sigma, spacing, options, (), started, say, warm, metadata)
 
 
 def _finish(
-    data: GridField, fit: FitResult, sigma, spacing, options, sweep, started, say, warm
+    data: GridField, fit: FitResult, sigma, spacing, options, sweep, started, say, warm, metadata
 ) -> ProjectionResult:
-    recon = sample_velocity(fit.field, data.grid, dtype=float)
+    box = {"min": data.grid.bounds_min.tolist(), "max": data.grid.bounds_max.tolist()}
+    stored = store_fit(
+        fit.field, metadata={**(metadata or {}), "bounds": box}, precision=options.precision
+    )
+    recon = sample_velocity(stored.field, data.grid, dtype=float)
+    exact = None
+    if options.precision != "float32":
+        exact = sample_velocity(fit.field, data.grid, dtype=float)
     report = projection_report(
-        data, fit, sigma, spacing, options, time.perf_counter() - started, recon=recon
+        data, fit, sigma, spacing, options, time.perf_counter() - started, stored, recon, exact
     )
     # a direct solve has no use for a starting point; the iterative ones ("CG" in the method) start
     # from it
@@ -327,4 +345,4 @@ def _finish(
     err = np.linalg.norm(recon - data.velocity, axis=-1)
     error_slice = err if data.dim == 2 else err[:, :, err.shape[2] // 2]
     say(1.0)
-    return ProjectionResult(fit, float(np.mean(sigma)), sweep, report, error_slice)
+    return ProjectionResult(fit, float(np.mean(sigma)), sweep, report, error_slice, stored.data)

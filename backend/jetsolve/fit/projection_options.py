@@ -11,6 +11,7 @@ from jetsolve.field.sampling import GridSpec
 from jetsolve.fit.grid_fit import METHODS, fit_grid
 from jetsolve.fit.least_squares import FitResult
 from jetsolve.fit.normal_cg import MISFIT_TOL, RTOL
+from jetsolve.formats.jetz import PRECISIONS
 
 __all__ = ["LAYOUTS", "ProjectionOptions", "default_spacing", "fit_with_options"]
 
@@ -19,11 +20,16 @@ LAYOUTS = ("grid", "poisson", "adaptive")
 
 @dataclass(frozen=True)
 class ProjectionOptions:
-    """What to fit.  ``spacing`` is in world units; ``sigma`` None means automatic."""
+    """What to fit.  ``spacing`` is in world units; ``sigma`` None means automatic.
+
+    ``counts`` (grid layout) is the lattice's particles per axis, which a ratio fit chooses;
+    ``precision`` the storage of the .jetz file the report measures ("float32", "float16").
+    """
 
     layout: str = "grid"
     spacing: float | None = None
     particles: int | None = None
+    counts: tuple | None = None
     sigma: float | None = None
     order: int = 0
     ridge: float = 1e-8
@@ -36,6 +42,7 @@ class ProjectionOptions:
     rtol: float = RTOL
     misfit_tol: float = MISFIT_TOL
     maxiter: int = 500
+    precision: str = "float32"
 
     def __post_init__(self):
         if self.layout not in LAYOUTS:
@@ -46,6 +53,12 @@ class ProjectionOptions:
             raise ValueError(f"spacing must be > 0, got {self.spacing}")
         if self.particles is not None and self.particles < 1:
             raise ValueError(f"particles must be >= 1, got {self.particles}")
+        if self.counts is not None:
+            if self.layout != "grid" or any(int(c) < 1 for c in self.counts):
+                raise ValueError(f"counts (>= 1 each) need the grid layout, got {self.counts}")
+            object.__setattr__(self, "counts", tuple(int(c) for c in self.counts))
+        if self.precision not in PRECISIONS:
+            raise ValueError(f"precision must be one of {PRECISIONS}, got {self.precision!r}")
         if self.sigma is not None and not self.sigma > 0:
             raise ValueError(f"sigma must be > 0, got {self.sigma}")
         if not 0 < self.holdout < 0.5:
@@ -61,7 +74,10 @@ class ProjectionOptions:
 
 
 def default_spacing(grid: GridSpec, options: ProjectionOptions) -> float:
-    """World spacing from ``spacing`` or ``particles`` (default: 1 particle per 4^d voxels)."""
+    """World spacing from ``counts``, ``spacing`` or ``particles`` (default: 1 particle per
+    4^d voxels)."""
+    if options.counts is not None:
+        return float(np.mean((grid.bounds_max - grid.bounds_min) / np.array(options.counts)))
     if options.spacing is not None:
         return float(options.spacing)
     volume = float(np.prod(grid.bounds_max - grid.bounds_min))

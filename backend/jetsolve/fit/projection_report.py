@@ -1,4 +1,13 @@
-"""The report of a projection: errors against the input, storage, and the naive baseline."""
+"""The report of a projection: errors against the input, storage in real bytes, and the naive
+baselines at the same bytes.
+
+Storage is the .jetz file of the fit (``jetz_io.store_fit``: its real bytes, header and zip
+included); the compression ratio is the raw float32 samples of the input against them
+(``baselines.raw_bytes``).  Every error is measured on the field read back from that file.
+The comparison (``baselines``): the particles, the grid resampled linearly and with cubic
+splines and zfp, each in the file's bytes, with relative L2, largest error, percentiles and
+finite-difference divergence, and the one-line verdict.
+"""
 
 from __future__ import annotations
 
@@ -7,25 +16,57 @@ import json
 import numpy as np
 
 from jetsolve.field.grid_field import GridField
-from jetsolve.field.sampling import sample_velocity
+from jetsolve.fit.baselines import (
+    compare_baselines,
+    particle_entry,
+    raw_bytes,
+    verdict,
+)
+from jetsolve.fit.jetz_io import StoredFit
 from jetsolve.fit.least_squares import FitResult
 
-__all__ = ["PERCENTILES", "baseline_error", "error_metrics", "projection_report", "scene_document"]
+__all__ = [
+    "PERCENTILES",
+    "comparison",
+    "error_metrics",
+    "projection_report",
+    "scene_document",
+]
 
 PERCENTILES = (50, 90, 99)
 
 
-def baseline_error(data: GridField, storage_floats: int) -> dict:
-    """Error of the grid downsampled to ~``storage_floats`` floats, then linearly upsampled."""
-    res = np.array(data.grid.resolution, dtype=float)
-    factor = (res.prod() * data.dim / max(storage_floats, 1)) ** (1.0 / data.dim)
-    coarse = tuple(int(max(2, round(n / factor))) for n in res)
-    up = data.resampled(coarse).resampled(data.grid.resolution)
-    return {
-        "resolution": list(coarse),
-        "floats": int(np.prod(coarse) * data.dim),
-        **error_metrics(up.values(), data.values()),
+def comparison(data: GridField, recon, nbytes: int, divergence_free: bool) -> dict:
+    """The particles against the baselines at ``nbytes`` (``baselines``), and the verdict.
+
+    ``baseline`` keeps the shape of the earlier report (the linear resample).
+    """
+    h = data.grid.spacing
+    particles = particle_entry(recon, data.velocity, h, nbytes)
+    others = compare_baselines(data.velocity, h, nbytes)
+    rows = [particles, *others]
+    out = {
+        "comparison": [row.as_dict() for row in rows],
+        "verdict": verdict(particles, others, divergence_free=divergence_free),
     }
+    linear = next((b for b in others if b.method == "linear resample"), None)
+    if linear is not None:
+        m = linear.metrics
+        count = int(np.prod(data.grid.resolution))
+        norm = float(np.linalg.norm(data.velocity))
+        out["baseline"] = {
+            "method": linear.method,
+            "resolution": linear.setting["resolution"],
+            "floats": linear.nbytes // 4,
+            "bytes": linear.nbytes,
+            "relativeL2": m.relative_l2,
+            "rms": m.relative_l2 * norm / np.sqrt(count),
+            "max": m.max_abs,
+            "percentiles": {"50": m.p50, "90": m.p90, "99": m.p99},
+            "divergenceFdMax": m.divergence_max,
+            "divergenceFdMean": m.divergence_mean,
+        }
+    return out
 
 
 def error_metrics(got, want) -> dict:
@@ -39,19 +80,28 @@ def error_metrics(got, want) -> dict:
 
 
 def projection_report(
-    data: GridField, fit: FitResult, sigma, spacing, options, elapsed, recon=None
+    data: GridField,
+    fit: FitResult,
+    sigma,
+    spacing,
+    options,
+    elapsed,
+    stored: StoredFit,
+    recon,
+    exact_recon=None,
 ) -> dict:
-    f = fit.field
+    """The report of a fit stored as ``stored``; ``recon`` is the stored field on the data's
+    grid, ``exact_recon`` the fit's own (before rounding to float16), when it differs."""
+    f = stored.field
     x, v = data.points(), data.values()
-    if recon is None:
-        recon = sample_velocity(f, data.grid, dtype=float)
     recon_field = GridField(recon, data.grid.bounds_min, data.grid.bounds_max)
     d = data.dim
     per_particle = (
         d + d + 1 + (d * d if options.order == 1 else 0)
     )  # position, momentum, sigma (+ mu)
     floats = f.n * per_particle
-    grid_bytes = int(np.prod(data.grid.resolution) * d * 4)
+    grid_bytes = raw_bytes(data.grid.resolution, d)
+    file_bytes = len(stored.data)
     div_in = np.abs(data.divergence())
     div_fd = np.abs(recon_field.divergence())
     div_analytic = np.abs(f.divergence(x))
@@ -75,11 +125,24 @@ def projection_report(
             "outputFdMean": float(div_fd.mean()),
         },
         "bytes": {
+            "jetz": file_bytes,
+            "raw": grid_bytes,
             "sceneJson": scene_bytes,
             "particleFloat32": floats * 4,
             "gridFloat32": grid_bytes,
         },
-        "compressionRatio": grid_bytes / (floats * 4),
+        "compressionRatio": grid_bytes / file_bytes,
+        "storage": {
+            "format": "jetz",
+            "layout": stored.particles.layout,
+            "precision": stored.written.precision,
+            "errors": stored.written.errors,
+            "addedRelativeL2": (
+                0.0
+                if exact_recon is None
+                else float(np.linalg.norm(recon - exact_recon) / max(np.linalg.norm(v), 1e-300))
+            ),
+        },
         "condition": fit.condition,
         "method": fit.method,
         "iterations": int(fit.iterations),
@@ -91,7 +154,7 @@ def projection_report(
             "seconds": float(fit.seconds),
         },
         "seconds": elapsed,
-        "baseline": baseline_error(data, floats),
+        **comparison(data, recon, file_bytes, divergence_free=f.a == 1.0),
     }
 
 

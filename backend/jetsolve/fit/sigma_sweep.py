@@ -39,10 +39,11 @@ SIGMA_RATIOS = (0.75, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 6.0)
 #: Iterative sweeps stop once the held-out error has risen for SWEEP_PATIENCE ratios in a row
 #: (larger ratios cost ratio^d times more).
 SWEEP_PATIENCE = 1
-#: Matrix-free sweeps on inputs with more samples than this run on the sub-box with half the
-#: extent per axis that holds the most kinetic energy (and the particles in it): sigma / h is
-#: chosen where the field is, at 1/2^d of the cost.
-SWEEP_CROP_SAMPLES = 40_000
+#: Iterative sweeps on inputs with more samples than this (per dimension) run on the sub-box
+#: with half the extent per axis that holds the most kinetic energy (and the particles in
+#: it): sigma / h is chosen where the field is, at 1/2^d of the cost.  2D fits are cheap
+#: enough to sweep on every sample of common sizes.
+SWEEP_CROP_SAMPLES = {2: 300_000, 3: 40_000}
 
 
 @dataclass(frozen=True)
@@ -139,11 +140,11 @@ def sigma_sweep(
 def sweep_crop(data: GridField, positions, spacing: float):
     """The sub-box (half the extent per axis) with the most kinetic energy, and its particles.
 
-    Unchanged when the input has at most ``SWEEP_CROP_SAMPLES`` samples.  Particles within
+    Unchanged when the input has at most ``SWEEP_CROP_SAMPLES[d]`` samples.  Particles within
     half a spacing outside the box are kept (they reach its samples).
     """
     res = np.array(data.grid.resolution)
-    if int(np.prod(res)) <= SWEEP_CROP_SAMPLES:
+    if int(np.prod(res)) <= SWEEP_CROP_SAMPLES[data.dim]:
         return data, positions
     size = np.maximum(2, res // 2)
     energy = np.sum(data.velocity**2, axis=-1)

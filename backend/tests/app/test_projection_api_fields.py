@@ -1,5 +1,6 @@
 """/api/projections of an imported field (?field=<id>): the report's sweep and error slice."""
 
+import base64
 import json
 import math
 from pathlib import Path
@@ -7,7 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from jetsolve import GridSpec, JetField, sample_velocity, validate_scene
+from app.core.errors import Invalid
+from app.services import projections
+from jetsolve import GridSpec, JetField, read_jetz, sample_velocity, validate_scene
 from jetsolve.formats.grid import ExportGrid
 from jetsolve.formats.npz import write_npz
 
@@ -157,3 +160,40 @@ def test_the_uploaded_body_path_still_works_and_is_strict_json(fields_api, jobs,
     job = jobs.wait(r.json()["id"], timeout=120)
     assert job.status == "done", job.error
     assert finite_everywhere(fields_api.get(f"/api/jobs/{job.id}").json()["report"])
+
+
+def test_the_report_carries_the_jetz_file_the_comparison_and_the_verdict(
+    fields_api, jobs, tmp_path
+):
+    field = imported(fields_api, tmp_path)
+    r = fields_api.post(f"/api/projections?field={field['id']}&particles=25&sigma=0.5")
+    job = jobs.wait(r.json()["id"], timeout=120)
+    assert job.status == "done", job.error
+    report = fields_api.get(f"/api/jobs/{job.id}").json()["report"]
+    data = base64.b64decode(report["jetz"]["base64"])
+    assert report["jetz"]["filename"].endswith(".jetz") and report["jetz"]["bytes"] == len(data)
+    assert report["bytes"]["jetz"] == len(data)
+    assert report["compressionRatio"] == pytest.approx(20 * 20 * 2 * 4 / len(data))
+    particles = read_jetz(data)
+    assert particles.count == 25 and particles.layout == "lattice"
+    rows = [row["method"] for row in report["comparison"]]
+    assert rows == ["particles", "linear resample", "cubic resample", "zfp"]
+    assert isinstance(report["verdict"], str) and report["verdict"].endswith(".")
+    # the result scene is the file's particles
+    scene = fields_api.get(r.json()["resultUrl"]).json()
+    validate_scene(scene)
+    momenta = np.array([p["momentum"] for p in scene["particles"]])
+    assert np.allclose(momenta, particles.momenta)
+
+
+def test_a_ratio_projection_makes_a_file_of_that_many_bytes(field_cache, jobs, tmp_path):
+    body = vortex_npz(tmp_path, n=32)
+    opts = projections.options()
+    snap = projections.start(jobs, field_cache, opts, body, format="npz", ratio=8)
+    job = jobs.wait(snap.id, timeout=180)
+    assert job.status == "done", job.error
+    raw = 32 * 32 * 2 * 4
+    assert abs(job.report["jetz"]["bytes"] - raw / 8) <= 0.05 * raw / 8
+    assert job.report["ratio"]["target"] == 8
+    with pytest.raises(Invalid, match="ratio must be > 1"):
+        projections.start(jobs, field_cache, opts, body, format="npz", ratio=1)

@@ -7,8 +7,10 @@ import pytest
 from jetsolve.field.grid_field import GridField
 from jetsolve.field.jet_field import JetField
 from jetsolve.field.sampling import GridSpec, sample_velocity
+from jetsolve.fit.baselines import raw_bytes
 from jetsolve.fit.projection import project
 from jetsolve.fit.projection_options import ProjectionOptions
+from jetsolve.fit.ratio_fit import guessed_model, lattice_for_bytes
 from jetsolve.fit.sigma_sweep import sweep_crop
 
 N = 24
@@ -31,12 +33,14 @@ def _particles_at(ratio: float, data: GridField) -> int:
     return int(round(N**3 * 3 / (ratio * 7)))  # 0-jets: position, momentum, sigma
 
 
-def test_3d_fit_at_10_to_1_beats_the_downsampling_baseline():
+def test_3d_fit_at_10_to_1_beats_the_resampling_baselines():
     data = _eddies()
     seen = []
+    budget = raw_bytes(data.grid.resolution, 3) / 10
+    counts = lattice_for_bytes(*BOX, 0, "float32", budget, guessed_model(3, 0, "float32", {}))
     result = project(
         data,
-        ProjectionOptions(particles=_particles_at(10, data), method="matrix-free"),
+        ProjectionOptions(counts=counts, method="matrix-free"),
         progress=seen.append,
     )
     rep = result.report
@@ -48,11 +52,17 @@ def test_3d_fit_at_10_to_1_beats_the_downsampling_baseline():
     # full
     assert seen == sorted(seen) and seen[-1] == 1.0
     assert any(0.05 < f < 0.4 for f in seen) and any(0.7 < f < 0.9 for f in seen)
-    assert 8 <= rep["compressionRatio"] <= 12
-    assert (
-        rep["baseline"]["floats"] <= 1.3 * rep["bytes"]["particleFloat32"] / 4
-    )  # equal storage, baseline not starved
-    assert rep["relativeL2"] < 0.8 * rep["baseline"]["relativeL2"]
+    # real bytes: the .jetz file against the raw float32 samples
+    assert rep["compressionRatio"] == pytest.approx(raw_bytes((N,) * 3, 3) / rep["bytes"]["jetz"])
+    assert 9 <= rep["compressionRatio"] <= 11.5
+    rows = {row["method"]: row for row in rep["comparison"]}
+    assert set(rows) == {"particles", "linear resample", "cubic resample", "zfp"}
+    for name in ("linear resample", "cubic resample", "zfp"):
+        assert rows[name]["bytes"] <= rep["bytes"]["jetz"]  # the baselines get no more bytes
+    assert rows["particles"]["bytes"] == rep["bytes"]["jetz"]
+    best = min(rows["linear resample"]["relative_l2"], rows["cubic resample"]["relative_l2"])
+    assert rep["relativeL2"] < 0.8 * best
+    assert rep["verdict"].endswith("the particle field is exactly divergence-free and editable.")
     assert rep["divergence"]["outputAnalyticMax"] < 1e-9 * max(1.0, rep["max"])
 
 

@@ -1,0 +1,92 @@
+"""project_to_ratio: the .jetz file is R:1 against the raw float32 samples, in real bytes."""
+
+import math
+
+import numpy as np
+import pytest
+
+from jetsolve.field.grid_field import GridField
+from jetsolve.field.jet_field import JetField
+from jetsolve.field.sampling import GridSpec, sample_velocity
+from jetsolve.fit.baselines import raw_bytes
+from jetsolve.fit.projection_options import ProjectionOptions
+from jetsolve.fit.ratio_fit import (
+    MAX_ANISOTROPY,
+    FileModel,
+    lattice_for_bytes,
+    predicted_bytes,
+    project_to_ratio,
+)
+from jetsolve.formats.jetz import read_jetz
+
+
+def _field(d: int, n: int, seed=0) -> GridField:
+    """Eddies of a random JetField plus a compressible part."""
+    rng = np.random.default_rng(seed)
+    box = (np.zeros(d), np.full(d, float(n)))
+    grid = GridSpec((n,) * d, *box)
+    src = JetField(
+        rng.uniform(2, n - 2, (25, d)), rng.normal(size=(25, d)), None, rng.uniform(2.0, 5.0, 25)
+    )
+    v = sample_velocity(src, grid, dtype=float)
+    v[..., 0] += 0.2 * np.cos(grid.points()[:, 1] / 4.0).reshape(v.shape[:-1])
+    return GridField(v, *box)
+
+
+@pytest.mark.parametrize(
+    "d, n, ratio, precision",
+    [(2, 64, 10, "float32"), (2, 64, 30, "float16"), (3, 20, 10, "float32")],
+)
+def test_the_written_file_is_within_5_percent_of_raw_over_r(d, n, ratio, precision):
+    data = _field(d, n)
+    fit = project_to_ratio(data, ratio, ProjectionOptions(precision=precision))
+    result = fit.result
+    raw = raw_bytes(data.grid.resolution, d)
+    assert raw == n**d * d * 4
+    size = len(result.jetz)
+    assert abs(size - raw / ratio) <= 0.05 * raw / ratio, (size, raw / ratio)
+    rep = result.report
+    assert rep["bytes"]["jetz"] == size and rep["compressionRatio"] == pytest.approx(raw / size)
+    assert rep["ratio"]["target"] == ratio and rep["ratio"]["file"] == size
+    # the file is the fit: a lattice of the chosen order, readable, in the asked precision
+    back = read_jetz(result.jetz)
+    assert back.layout == "lattice" and back.count == rep["particles"]
+    assert back.order == rep["order"] == rep["ratio"]["chosenOrder"]
+    assert rep["storage"]["precision"] == precision
+    assert (rep["storage"]["addedRelativeL2"] > 0) == (precision == "float16")
+    # each order tried, the winner has the least held-out error, converged sweeps
+    tried = {t["order"]: t for t in rep["ratio"]["orders"]}
+    assert set(tried) == {0, 1}
+    assert tried[rep["order"]]["holdoutError"] == min(t["holdoutError"] for t in tried.values())
+    assert result.sweep and all(row.converged for row in result.sweep)
+    assert rep["convergence"]["converged"]
+
+
+def test_a_given_order_and_sigma_are_kept():
+    data = _field(2, 64, seed=1)
+    rep = project_to_ratio(data, 12, ProjectionOptions(sigma=3.0), orders=(1,)).result.report
+    assert rep["order"] == 1 and rep["sigma"] == 3.0 and rep["ratio"]["orders"][0]["order"] == 1
+    raw = raw_bytes(data.grid.resolution, 2)
+    assert abs(rep["bytes"]["jetz"] - raw / 12) <= 0.05 * raw / 12
+
+
+def test_the_lattice_is_the_fullest_that_fits_the_bytes():
+    lo, hi = np.zeros(3), np.array([40.0, 20.0, 20.0])
+    model = FileModel(700.0, 0.9)
+    counts = lattice_for_bytes(lo, hi, 0, "float32", 20_000, model)
+    n = math.prod(counts)
+    assert predicted_bytes(n, 3, 0, "float32", model) <= 20_000
+    # close to the most particles the bytes hold: a small lattice may stretch its spacings
+    # (up to MAX_ANISOTROPY) to get there
+    assert predicted_bytes(int(n * 1.05), 3, 0, "float32", model) > 20_000
+    spacing = (hi - lo) / np.array(counts)
+    assert spacing.max() <= MAX_ANISOTROPY * spacing.min()
+    assert lattice_for_bytes(lo, hi, 1, "float32", 100, model) is None
+
+
+def test_ratios_that_hold_nothing_are_refused():
+    data = _field(2, 16)
+    with pytest.raises(ValueError, match="hold no particle file"):
+        project_to_ratio(data, 1000, ProjectionOptions())
+    with pytest.raises(ValueError, match="ratio must be > 1"):
+        project_to_ratio(data, 0.5, ProjectionOptions())
