@@ -127,7 +127,40 @@ test(
 
     const results = project.dialog.getByTestId('project-results');
     await expect(results).toBeVisible();
-    await expect(project.dialog.getByTestId('project-verdict')).toContainText('at equal storage');
+    // the verdict and the comparison at the .jetz file's real bytes
+    await expect(project.dialog.getByTestId('project-verdict')).toContainText(
+      'the particle field is exactly divergence-free and editable.',
+    );
+    await expect(project.dialog.getByTestId('project-storage')).toContainText(
+      'against the 8,192 bytes of raw float32 samples',
+    );
+    const comparison = project.dialog.getByTestId('project-comparison');
+    await expect(comparison.locator('thead th')).toHaveText([
+      'Measure',
+      'Particles (.jetz)',
+      'Linear resample',
+      'Cubic resample',
+      'zfp',
+    ]);
+    const comparedL2 = comparison
+      .locator('tbody tr')
+      .filter({ has: page.locator('th', { hasText: 'Relative L2 error' }) })
+      .locator('td');
+    await expect(comparedL2).toHaveCount(4);
+    // the download is the .jetz file the report measured: jetsolve reads it back
+    const download = page.waitForEvent('download');
+    await project.dialog.getByRole('button', { name: 'Download .jetz' }).click();
+    const saved = join(DIR, 'vortex.jetz');
+    await (await download).saveAs(saved);
+    expect((await download).suggestedFilename()).toBe('vortex.jetz');
+    const count = execFileSync(resolve('.venv/bin/python'), [
+      '-c',
+      'import sys; from jetsolve import read_jetz; print(read_jetz(sys.argv[1]).count)',
+      saved,
+    ])
+      .toString()
+      .trim();
+    expect(count).toBe('49');
     const l2 = project.reportRow('Relative L2 error').locator('td');
     await expect(l2).toHaveCount(2);
     for (const cell of await l2.all()) expect(Number(await cell.textContent())).toBeGreaterThan(0);
@@ -136,6 +169,15 @@ test(
     );
     await expect(project.reportRow('max |div u| out, analytic')).toBeVisible();
     await expect(project.reportRow('Compression ratio').locator('td').first()).toHaveText(/ : 1$/);
+    await expect(project.reportRow('Storage (.jetz file)')).toBeVisible();
+
+    // a ratio sizes the file instead of the particle count
+    await project.dialog.getByLabel('Ratio', { exact: true }).selectOption('30');
+    await expect(project.dialog.getByTestId('project-summary')).toContainText(
+      'a .jetz file of about 273 bytes (30 : 1 of the 8,192 bytes of raw float32 samples',
+    );
+    await expect(project.dialog.getByRole('textbox', { name: 'Particles' })).toBeDisabled();
+    await project.dialog.getByLabel('Ratio', { exact: true }).selectOption('off');
 
     const chart = project.dialog.getByTestId('project-sweep');
     await expect(chart).toHaveAttribute('data-points', /^\d+$/);

@@ -86,6 +86,37 @@ export interface SweepRow {
   readonly trainError: number;
   /** null when the solver gives none (CG). */
   readonly condition: number | null;
+  readonly converged?: boolean;
+  readonly iterations?: number;
+}
+
+/**
+ * One way of storing the field in the .jetz file's bytes (jetsolve.fit.baselines): the particles,
+ * the grid resampled linearly or with cubic splines, zfp; errors over every sample.
+ */
+export interface ComparisonRow {
+  readonly method: string;
+  readonly bytes: number;
+  readonly relative_l2: number;
+  /** Largest component error. */
+  readonly max_abs: number;
+  readonly p50: number;
+  readonly p90: number;
+  readonly p99: number;
+  readonly divergence_mean: number;
+  readonly divergence_max: number;
+  /** The coarse grid of a resample. */
+  readonly resolution?: readonly number[];
+  /** zfp's bits per value. */
+  readonly rate?: number;
+}
+
+/** The .jetz file of a finished projection, inline. */
+export interface JetzFile {
+  readonly filename: string;
+  readonly mediaType: string;
+  readonly bytes: number;
+  readonly base64: string;
 }
 
 /** The report of a projection job (the CLI's report plus the sweep and the error slice). */
@@ -104,17 +135,45 @@ export interface ProjectionReport extends ErrorMetrics {
     readonly outputFdMean: number;
   };
   readonly bytes: {
+    /** The .jetz file (real bytes, header and zip included). */
+    readonly jetz?: number;
+    /** The raw float32 samples of the input grid. */
+    readonly raw?: number;
     readonly sceneJson: number;
     readonly particleFloat32: number;
     readonly gridFloat32: number;
   };
+  /** Raw float32 samples / .jetz bytes. */
   readonly compressionRatio: number;
+  readonly comparison?: readonly ComparisonRow[];
+  /** One line: who keeps the least error at this size. */
+  readonly verdict?: string;
+  readonly jetz?: JetzFile;
+  readonly storage?: {
+    readonly format: string;
+    readonly layout: string;
+    readonly precision: string;
+    readonly addedRelativeL2: number;
+  };
+  readonly convergence?: {
+    readonly converged: boolean;
+    readonly reason: string;
+    readonly iterations: number;
+  };
+  /** A ratio fit: the ratio asked for and what was tried. */
+  readonly ratio?: {
+    readonly target: number;
+    readonly budget: number;
+    readonly file: number;
+    readonly achieved: number;
+  };
   readonly condition: number | null;
   readonly method: string;
   readonly seconds: number;
   readonly baseline: ErrorMetrics & {
     readonly resolution: readonly number[];
     readonly floats: number;
+    readonly bytes?: number;
     readonly divergenceFdMax?: number;
     readonly divergenceFdMean?: number;
   };
@@ -189,6 +248,16 @@ export function projectionReport(value: unknown): ProjectionReport {
   );
   checkImage(r.errorSlice.image, 'report.errorSlice.image');
   return r;
+}
+
+/** The bytes of the report's .jetz file, or null when it has none. */
+export function jetzBytes(report: ProjectionReport): Uint8Array<ArrayBuffer> | null {
+  const file = report.jetz;
+  if (!file || typeof file.base64 !== 'string') return null;
+  const text = atob(file.base64);
+  const out = new Uint8Array(new ArrayBuffer(text.length));
+  for (let i = 0; i < text.length; i++) out[i] = text.charCodeAt(i);
+  return out;
 }
 
 /** The format of a file name by extension, or null. */

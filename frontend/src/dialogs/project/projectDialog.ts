@@ -1,12 +1,14 @@
 /**
  * "Project a field": import a velocity field file (NPZ, VTI, VDB, FGA, VF) and preview it (grid,
  * speeds, finite-difference divergence, a slice with streamlines), choose the fit (layout, size,
- * sigma, order, ridge), run it as a background job with progress and Cancel, read the report
- * against the downsample baseline, the sigma sweep and the error slice, and open the fitted
- * particles in the editor (one undoable scene load).
+ * sigma, order, ridge, or a ratio R : 1 of the .jetz file's real bytes), run it as a background
+ * job with progress and Cancel, read the comparison at equal bytes (linear and cubic resampling,
+ * zfp) with its verdict, the sigma sweep and the error slice, download the .jetz file, and open
+ * the fitted particles in the editor (one undoable scene load).
  */
 import './project.css';
 import { append, button, h, labelled, replaceChildren } from '../../view/dom';
+import { downloadBlob } from '../../view/download';
 import { closeDialog, dialogShell, openDialog } from '../shell';
 import type { Job } from '../../api/exportsClient';
 import { JobProgressView } from '../jobs/jobProgressView';
@@ -18,6 +20,7 @@ import {
   type FieldPreview,
   type FieldSlice,
   formatOfFile,
+  jetzBytes,
   type ProjectClient,
   type ProjectionReport,
   projectionReport,
@@ -26,12 +29,20 @@ import {
   DEFAULT_FORM,
   describeDefaults,
   type Layout,
+  type Precision,
   type ProjectionForm,
   projectionQuery,
+  type RatioMode,
   type SpacingUnit,
   voxelSize,
 } from './projectOptions';
-import { previewRows, reportRows, sweepChartData, verdict } from './projectReport';
+import {
+  comparisonTable,
+  previewRows,
+  reportRows,
+  sweepChartData,
+  verdict,
+} from './projectReport';
 import type { SceneLoader } from '../sceneLoader';
 import { definitionList, SliceView } from './projectSliceView';
 import { drawSweepChart } from './projectSweepChart';
@@ -81,6 +92,20 @@ function numberInput(
   return input;
 }
 
+/** The file's real bytes and ratios, in one line. */
+function storageText(report: ProjectionReport): string {
+  const file = report.bytes.jetz;
+  if (file === undefined) return '';
+  const raw = report.bytes.raw ?? report.bytes.gridFloat32;
+  const precision = report.storage?.precision ?? 'float32';
+  const target = report.ratio ? ` (asked ${report.ratio.target} : 1)` : '';
+  return (
+    `.jetz file: ${file.toLocaleString('en-US')} bytes (${precision}), ` +
+    `${(raw / file).toPrecision(3)} : 1 against the ${raw.toLocaleString('en-US')} bytes of ` +
+    `raw float32 samples${target}.`
+  );
+}
+
 export class ProjectDialog {
   readonly dialog: HTMLDialogElement;
   private readonly fileInput: HTMLInputElement;
@@ -103,6 +128,9 @@ export class ProjectDialog {
     sigma: HTMLInputElement;
     order: HTMLSelectElement;
     ridge: HTMLInputElement;
+    ratioMode: HTMLSelectElement;
+    ratio: HTMLInputElement;
+    precision: HTMLSelectElement;
   };
   private readonly optionsBox: HTMLFieldSetElement;
   private readonly summary: HTMLElement;
@@ -112,6 +140,9 @@ export class ProjectDialog {
   private readonly results: HTMLElement;
   private readonly verdictLine: HTMLElement;
   private readonly table: HTMLTableElement;
+  private readonly comparison: HTMLTableElement;
+  private readonly storageLine: HTMLElement;
+  private readonly downloadButton: HTMLButtonElement;
   private readonly chart: HTMLElement;
   private readonly errorSlice: SliceView;
   private readonly openButton: HTMLButtonElement;
@@ -241,6 +272,27 @@ export class ProjectDialog {
         String(DEFAULT_FORM.order),
       ),
       ridge: numberInput(doc, 'ridge', 'Ridge', DEFAULT_FORM.ridge),
+      ratioMode: select<RatioMode>(
+        doc,
+        'ratioMode',
+        [
+          ['off', 'off (particles or spacing)'],
+          ['10', '10 : 1'],
+          ['30', '30 : 1'],
+          ['custom', 'custom'],
+        ],
+        DEFAULT_FORM.ratioMode,
+      ),
+      ratio: numberInput(doc, 'ratio', 'Custom ratio', DEFAULT_FORM.ratio, 'R in R : 1'),
+      precision: select<Precision>(
+        doc,
+        'precision',
+        [
+          ['float32', 'float32'],
+          ['float16', 'float16 (half the bytes)'],
+        ],
+        DEFAULT_FORM.precision,
+      ),
     };
     const f = this.form;
     this.summary = h(doc, 'p', { class: 'jf-hint', 'data-testid': 'project-summary' });
@@ -256,6 +308,14 @@ export class ProjectDialog {
       'fieldset',
       { class: 'jf-grid', hidden: true },
       h(doc, 'legend', {}, 'Fit'),
+      h(
+        doc,
+        'div',
+        { class: 'jf-row' },
+        labelled(doc, 'Ratio', f.ratioMode),
+        f.ratio,
+        labelled(doc, 'Precision', f.precision),
+      ),
       labelled(doc, 'Layout', f.layout),
       h(
         doc,
@@ -277,8 +337,9 @@ export class ProjectDialog {
         doc,
         'p',
         { class: 'jf-hint' },
-        'Spacing wins over Particles for the grid and Poisson layouts; the adaptive layout adds ' +
-          'particles up to Particles.',
+        'A ratio sizes the .jetz file against the raw float32 samples (grid layout). Otherwise ' +
+          'Spacing wins over Particles for the grid and Poisson layouts; the adaptive layout ' +
+          'adds particles up to Particles.',
       ),
       this.summary,
       this.formError,
@@ -294,6 +355,14 @@ export class ProjectDialog {
 
     this.verdictLine = h(doc, 'p', { 'data-testid': 'project-verdict' });
     this.table = h(doc, 'table', { class: 'jf-table', 'data-testid': 'project-report' });
+    this.comparison = h(doc, 'table', {
+      class: 'jf-table',
+      'data-testid': 'project-comparison',
+    });
+    this.storageLine = h(doc, 'p', { class: 'jf-hint', 'data-testid': 'project-storage' });
+    this.downloadButton = button(doc, 'Download .jetz', () => this.downloadJetz(), {
+      'data-testid': 'project-download',
+    });
     this.chart = h(doc, 'div', { class: 'jf-chart', 'data-testid': 'project-sweep' });
     this.errorSlice = new SliceView(doc, 'project-error-slice');
     this.openButton = button(doc, 'Open in editor', () => void this.openResult(), {
@@ -305,7 +374,11 @@ export class ProjectDialog {
       { 'data-testid': 'project-results', hidden: true },
       h(doc, 'h3', {}, 'Result'),
       this.verdictLine,
-      h(doc, 'div', { class: 'jf-actions' }, this.openButton),
+      this.storageLine,
+      h(doc, 'div', { class: 'jf-actions' }, this.openButton, this.downloadButton),
+      h(doc, 'h3', {}, 'At equal bytes'),
+      this.comparison,
+      h(doc, 'h3', {}, 'Details'),
       this.table,
       h(doc, 'h3', {}, 'Sigma sweep'),
       this.chart,
@@ -377,6 +450,9 @@ export class ProjectDialog {
       sigma: f.sigma.value,
       order: f.order.value === '1' ? 1 : 0,
       ridge: f.ridge.value,
+      ratioMode: f.ratioMode.value as RatioMode,
+      ratio: f.ratio.value,
+      precision: f.precision.value as Precision,
     };
   }
 
@@ -480,9 +556,14 @@ export class ProjectDialog {
   private updateForm(): void {
     const values = this.formValues();
     this.form.sigma.disabled = values.sigmaMode !== 'manual';
+    this.form.ratio.disabled = values.ratioMode !== 'custom';
+    const byRatio = values.ratioMode !== 'off';
+    this.form.particles.disabled = byRatio;
+    this.form.spacing.disabled = byRatio;
+    this.form.precision.disabled = !byRatio;
     const preview = this.preview;
     if (preview === null) return;
-    const checked = projectionQuery(values, voxelSize(preview.spacing));
+    const checked = projectionQuery(values, voxelSize(preview.spacing), preview.resolution);
     this.summary.textContent = describeDefaults(values, preview.resolution);
     this.runButton.disabled = !checked.ok || this.progress.busy;
     this.formError.hidden = checked.ok;
@@ -494,7 +575,11 @@ export class ProjectDialog {
   private async run(): Promise<void> {
     const preview = this.preview;
     if (preview === null || this.progress.busy) return;
-    const checked = projectionQuery(this.formValues(), voxelSize(preview.spacing));
+    const checked = projectionQuery(
+      this.formValues(),
+      voxelSize(preview.spacing),
+      preview.resolution,
+    );
     if (!checked.ok) {
       this.updateForm();
       return;
@@ -531,6 +616,9 @@ export class ProjectDialog {
     const doc = this.doc;
     this.results.hidden = false;
     this.verdictLine.textContent = verdict(report);
+    this.storageLine.textContent = storageText(report);
+    this.downloadButton.disabled = report.jetz === undefined;
+    this.drawComparison(report);
     const head = h(
       doc,
       'thead',
@@ -571,6 +659,48 @@ export class ProjectDialog {
       `Error of the particles on ${where}; max ${report.max.toPrecision(3)}.`,
     );
     await this.drawChart(report);
+  }
+
+  private drawComparison(report: ProjectionReport): void {
+    const doc = this.doc;
+    const table = comparisonTable(report);
+    this.comparison.hidden = table === null;
+    if (table === null) {
+      replaceChildren(this.comparison);
+      return;
+    }
+    const head = h(
+      doc,
+      'thead',
+      {},
+      h(
+        doc,
+        'tr',
+        {},
+        h(doc, 'th', {}, 'Measure'),
+        ...table.columns.map((c) => h(doc, 'th', { scope: 'col' }, c)),
+      ),
+    );
+    const rows = table.rows.map((r) =>
+      h(
+        doc,
+        'tr',
+        {},
+        h(doc, 'th', { scope: 'row' }, r.label),
+        ...r.values.map((v) => h(doc, 'td', {}, v)),
+      ),
+    );
+    replaceChildren(this.comparison, head, h(doc, 'tbody', {}, ...rows));
+  }
+
+  private downloadJetz(): void {
+    const finished = this.finished;
+    const report = finished ? projectionReport(finished.job.report) : null;
+    const data = report ? jetzBytes(report) : null;
+    if (report === null || data === null || !report.jetz) return;
+    const stem = (finished?.name ?? 'projection').replace(/\.[^.]+$/, '') || 'projection';
+    downloadBlob(this.doc, new Blob([data], { type: report.jetz.mediaType }), `${stem}.jetz`);
+    this.messages.show(`Downloaded ${stem}.jetz (${data.length.toLocaleString('en-US')} bytes)`);
   }
 
   private async drawChart(report: ProjectionReport): Promise<void> {

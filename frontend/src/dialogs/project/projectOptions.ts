@@ -5,6 +5,9 @@
 
 export type Layout = 'grid' | 'poisson' | 'adaptive';
 export type SpacingUnit = 'world' | 'voxels';
+/** "off": the particle count and spacing fields decide; else the .jetz file's ratio. */
+export type RatioMode = 'off' | '10' | '30' | 'custom';
+export type Precision = 'float32' | 'float16';
 
 /** The form's raw values (numbers as typed; blank means "default"). */
 export interface ProjectionForm {
@@ -16,9 +19,16 @@ export interface ProjectionForm {
   sigma: string;
   order: 0 | 1;
   ridge: string;
+  ratioMode: RatioMode;
+  /** The custom ratio (R in R : 1). */
+  ratio: string;
+  precision: Precision;
 }
 
 export const DEFAULT_FORM: ProjectionForm = {
+  ratioMode: 'off',
+  ratio: '',
+  precision: 'float32',
   layout: 'grid',
   particles: '',
   spacing: '',
@@ -38,13 +48,69 @@ export type QueryResult =
 
 const blank = (text: string) => text.trim() === '';
 
+/** The ratio R of a form (R : 1), null when the form sets no ratio, NaN when it is not valid. */
+export function formRatio(form: ProjectionForm): number | null {
+  if (form.ratioMode === 'off') return null;
+  const r = Number(form.ratioMode === 'custom' ? form.ratio : form.ratioMode);
+  return form.ratioMode === 'custom' && blank(form.ratio) ? Number.NaN : r;
+}
+
+/**
+ * The particle count of a lattice whose .jetz file is about R : 1 against the raw float32
+ * samples (jetsolve.fit.ratio_fit's first guess: a deflated header of ~450 bytes, the arrays to
+ * 0.88 (float32) or 0.93 (float16) of their size). Sent with the ratio for a server that fits a
+ * given count only; the report shows the real bytes either way.
+ */
+export function particlesForRatio(
+  resolution: readonly number[],
+  ratio: number,
+  order: 0 | 1,
+  precision: Precision,
+): number {
+  const d = resolution.length;
+  const raw = resolution.reduce((a, b) => a * b, 1) * d * 4;
+  const perParticle = (d + (order === 1 ? d * d - 1 : 0)) * (precision === 'float32' ? 4 : 2);
+  const deflate = precision === 'float32' ? 0.88 : 0.93;
+  return Math.max(1, Math.floor((raw / ratio - 450) / (perParticle * deflate)));
+}
+
 /**
  * The query of a form, or the first bad field. `voxelSize` (the mean cell size of the imported
- * grid, world units) converts a spacing given in voxels.
+ * grid, world units) converts a spacing given in voxels; `resolution` (the imported grid's)
+ * sizes a ratio's particle count.
  */
-export function projectionQuery(form: ProjectionForm, voxelSize: number): QueryResult {
+export function projectionQuery(
+  form: ProjectionForm,
+  voxelSize: number,
+  resolution: readonly number[] = [],
+): QueryResult {
   const query = new URLSearchParams({ layout: form.layout, order: String(form.order) });
-  if (!blank(form.particles)) {
+  const ratio = formRatio(form);
+  if (ratio !== null) {
+    if (!(Number.isFinite(ratio) && ratio > 1)) {
+      return {
+        ok: false,
+        field: 'ratio',
+        message: `The ratio must be a number > 1 (R in R : 1), got "${form.ratio}"`,
+      };
+    }
+    if (form.layout !== 'grid') {
+      return {
+        ok: false,
+        field: 'layout',
+        message: 'A ratio fit uses the grid layout (its positions cost no bytes)',
+      };
+    }
+    query.set('ratio', String(ratio));
+    query.set('precision', form.precision);
+    if (resolution.length > 0)
+      query.set(
+        'particles',
+        String(
+          Math.min(MAX_PARTICLES, particlesForRatio(resolution, ratio, form.order, form.precision)),
+        ),
+      );
+  } else if (!blank(form.particles)) {
     const n = Number(form.particles);
     if (!Number.isInteger(n) || n < 1 || n > MAX_PARTICLES) {
       return {
@@ -57,7 +123,7 @@ export function projectionQuery(form: ProjectionForm, voxelSize: number): QueryR
     }
     query.set('particles', String(n));
   }
-  if (!blank(form.spacing)) {
+  if (ratio === null && !blank(form.spacing)) {
     const h = Number(form.spacing);
     if (!(Number.isFinite(h) && h > 0))
       return {
@@ -105,6 +171,16 @@ const count = (n: number) => `${n.toLocaleString('en-US')} particle${n === 1 ? '
 export function describeDefaults(form: ProjectionForm, resolution: readonly number[]): string {
   const voxels = resolution.reduce((a, b) => a * b, 1);
   const d = resolution.length;
+  const ratio = formRatio(form);
+  if (ratio !== null && Number.isFinite(ratio) && ratio > 1) {
+    const raw = voxels * d * 4;
+    const sigma = form.sigmaMode === 'auto' ? 'automatic sigma (sweep)' : `sigma ${form.sigma}`;
+    return (
+      `grid layout, a .jetz file of about ${Math.round(raw / ratio).toLocaleString('en-US')} ` +
+      `bytes (${ratio} : 1 of the ${raw.toLocaleString('en-US')} bytes of raw float32 samples, ` +
+      `${form.precision}), ${sigma}, the order with the least held-out error`
+    );
+  }
   const size = !blank(form.spacing)
     ? `spacing ${form.spacing} ${form.spacingUnit === 'voxels' ? 'voxels' : '(world units)'}`
     : !blank(form.particles)

@@ -1,9 +1,11 @@
 /**
- * What the projection results show, as plain data: the report table (particles next to the
- * downsample baseline at equal storage), the verdict, the sigma sweep's chart series and the
+ * What the projection results show, as plain data: the comparison at equal bytes (the particles'
+ * .jetz file, the grid resampled linearly and with cubic splines, zfp), the details table
+ * (particles next to the linear resample), the verdict, the sigma sweep's chart series and the
  * colours of the slice images. No DOM here (projectDialog.ts draws it).
  */
 import type {
+  ComparisonRow,
   FieldPreview,
   ProjectionReport,
   ScalarImage,
@@ -29,14 +31,62 @@ export function num(value: number | null | undefined, digits = 3): string {
 const bytes = (n: number) => `${Math.round(n).toLocaleString('en-US')} B`;
 const DASH = '—';
 
+/** The comparison at equal bytes: one column per way of storing the field, one row per measure. */
+export interface ComparisonTable {
+  readonly columns: readonly string[];
+  readonly rows: readonly { readonly label: string; readonly values: readonly string[] }[];
+}
+
+const COLUMN_NAMES: Readonly<Record<string, string>> = {
+  particles: 'Particles (.jetz)',
+  'linear resample': 'Linear resample',
+  'cubic resample': 'Cubic resample',
+  zfp: 'zfp',
+};
+
+function setting(row: ComparisonRow, report: ProjectionReport): string {
+  if (row.method === 'particles')
+    return `${report.particles.toLocaleString('en-US')} particles, order ${report.order}`;
+  if (row.resolution) return `${row.resolution.join(' × ')} grid`;
+  if (typeof row.rate === 'number') return `${num(row.rate)} bits per value`;
+  return DASH;
+}
+
+/** The comparison table of a report, or null when the report has none. */
+export function comparisonTable(report: ProjectionReport): ComparisonTable | null {
+  const entries = report.comparison;
+  if (!entries || entries.length === 0) return null;
+  const raw = report.bytes.raw ?? report.bytes.gridFloat32;
+  const measure = (label: string, value: (row: ComparisonRow) => string) => ({
+    label,
+    values: entries.map(value),
+  });
+  return {
+    columns: entries.map((row) => COLUMN_NAMES[row.method] ?? row.method),
+    rows: [
+      measure('Bytes', (row) => bytes(row.bytes)),
+      measure('Ratio (raw float32 : bytes)', (row) => `${num(raw / row.bytes)} : 1`),
+      measure('Relative L2 error', (row) => num(row.relative_l2)),
+      measure('Max component error', (row) => num(row.max_abs)),
+      measure('Error, 50th percentile', (row) => num(row.p50)),
+      measure('Error, 90th percentile', (row) => num(row.p90)),
+      measure('Error, 99th percentile', (row) => num(row.p99)),
+      measure('mean |div u| (finite differences)', (row) => num(row.divergence_mean)),
+      measure('max |div u| (finite differences)', (row) => num(row.divergence_max)),
+      measure('Stored as', (row) => setting(row, report)),
+    ],
+  };
+}
+
 /**
- * The report table, in the order shown. The baseline is the grid downsampled to the particles'
- * float32 storage, then linearly upsampled.
+ * The details table, in the order shown. The baseline is the grid resampled linearly into the
+ * .jetz file's bytes (older reports: downsampled to the particles' float32 storage).
  */
 export function reportRows(report: ProjectionReport): ReportRow[] {
   const b = report.baseline;
   const d = report.divergence;
-  const baselineBytes = b.floats * 4;
+  const baselineBytes = b.bytes ?? b.floats * 4;
+  const stored = report.bytes.jetz ?? report.bytes.particleFloat32;
   const row = (label: string, particles: string, baseline: string = DASH): ReportRow => ({
     label,
     particles,
@@ -60,7 +110,11 @@ export function reportRows(report: ProjectionReport): ReportRow[] {
       `${report.particles.toLocaleString('en-US')} particles (order ${report.order})`,
       `${b.resolution.join(' × ')} grid`,
     ),
-    row('Storage (float32)', bytes(report.bytes.particleFloat32), bytes(baselineBytes)),
+    row(
+      report.bytes.jetz === undefined ? 'Storage (float32)' : 'Storage (.jetz file)',
+      bytes(stored),
+      bytes(baselineBytes),
+    ),
     row('Scene JSON', bytes(report.bytes.sceneJson), DASH),
     row('Input grid (float32)', bytes(report.bytes.gridFloat32), bytes(report.bytes.gridFloat32)),
     row(
@@ -71,7 +125,11 @@ export function reportRows(report: ProjectionReport): ReportRow[] {
     row('Sigma', sigmaText(report), DASH),
     row('Spacing', num(report.spacing), DASH),
     row('Condition estimate', num(report.condition), DASH),
-    row('Solver', report.method, 'trilinear upsampling'),
+    row('Solver', report.method, 'linear upsampling'),
+    ...(report.convergence ? [row('Solver stop', report.convergence.reason, DASH)] : []),
+    ...(report.storage && report.storage.precision !== 'float32'
+      ? [row(`Error added by ${report.storage.precision}`, num(report.storage.addedRelativeL2))]
+      : []),
     row('Time', `${num(report.seconds)} s`, DASH),
   ];
 }
@@ -81,8 +139,9 @@ function sigmaText(report: ProjectionReport): string {
   return lo === hi ? num(report.sigma) : `${num(report.sigma)} (mean; ${num(lo)}…${num(hi)})`;
 }
 
-/** One sentence: do the particles beat the baseline at equal storage? */
+/** One sentence: who keeps the least error at this size (the server's verdict when it has one). */
 export function verdict(report: ProjectionReport): string {
+  if (typeof report.verdict === 'string' && report.verdict !== '') return report.verdict;
   const ours = report.relativeL2;
   const theirs = report.baseline.relativeL2;
   if (!(Number.isFinite(ours) && Number.isFinite(theirs)))

@@ -305,4 +305,110 @@ describe('ProjectDialog', () => {
       ),
     );
   });
+
+  it(
+    'fits to a ratio of real bytes, shows the comparison at equal bytes and downloads the .jetz ' +
+      'file',
+    async () => {
+      const file = new Uint8Array([80, 75, 3, 4, 1, 2, 3]); // "PK.." and a few bytes
+      const entry = (method: string, bytes: number, l2: number) => ({
+        method,
+        bytes,
+        relative_l2: l2,
+        max_abs: l2,
+        p50: l2,
+        p90: l2,
+        p99: l2,
+        divergence_mean: 0.1,
+        divergence_max: 0.2,
+      });
+      const ratioReport = {
+        ...report,
+        bytes: { ...report.bytes, jetz: 10, raw: 96 },
+        compressionRatio: 9.6,
+        comparison: [
+          entry('particles', 10, 0.05),
+          entry('linear resample', 8, 0.3),
+          entry('cubic resample', 8, 0.2),
+          entry('zfp', 10, 0.1),
+        ],
+        verdict: 'The particles keep the least error at 10 B (5% relative L2).',
+        jetz: {
+          filename: 'projection.jetz',
+          mediaType: 'application/vnd.jetfield.jetz+zip',
+          bytes: file.length,
+          base64: btoa(String.fromCharCode(...file)),
+        },
+        ratio: { target: 10, budget: 9, file: 10, achieved: 9.6 },
+      } satisfies ProjectionReport;
+      const { dlg, q, server, ctx } = await openWith({
+        'POST /api/fields': () => json(201, preview),
+        'POST /api/projections': () => json(202, job({ status: 'queued' })),
+        'GET /api/jobs/p1': () =>
+          json(
+            200,
+            job({ status: 'done', progress: 1, report: ratioReport as unknown as Job['report'] }),
+          ),
+      });
+      choose(q<HTMLInputElement>('project-file'), new File(['PK..'], 'vortex.npz'));
+      await vi.waitFor(() => expect(q('project-preview').hidden).toBe(false));
+      const mode = dlg.querySelector<HTMLSelectElement>('select[name="ratioMode"]')!;
+      mode.value = '10';
+      mode.dispatchEvent(new Event('change'));
+      expect(dlg.querySelector<HTMLInputElement>('input[name="particles"]')!.disabled).toBe(true);
+      expect(q('project-summary').textContent).toContain('a .jetz file of about 10 bytes');
+      byText<HTMLButtonElement>(dlg, 'button', 'Project').click();
+      await vi.waitFor(() => expect(q('project-results').hidden).toBe(false));
+      const post = server.calls.find((c) => c.url.startsWith('/api/projections'))!;
+      const sent = Object.fromEntries(new URL(post.url, 'http://x').searchParams);
+      expect(sent).toMatchObject({ ratio: '10', precision: 'float32', layout: 'grid' });
+      expect(q('project-verdict').textContent).toBe(ratioReport.verdict);
+      expect(q('project-storage').textContent).toBe(
+        '.jetz file: 10 bytes (float32), 9.60 : 1 against the 96 bytes of raw float32 samples ' +
+          '(asked 10 : 1).',
+      );
+      const head = Array.from(q('project-comparison').querySelectorAll('thead th')).map(
+        (c) => c.textContent,
+      );
+      expect(head).toEqual([
+        'Measure',
+        'Particles (.jetz)',
+        'Linear resample',
+        'Cubic resample',
+        'zfp',
+      ]);
+      const l2 = Array.from(q('project-comparison').querySelectorAll('tbody tr')).find(
+        (r) => r.querySelector('th')!.textContent === 'Relative L2 error',
+      )!;
+      expect(Array.from(l2.querySelectorAll('td')).map((c) => c.textContent)).toEqual([
+        '0.05',
+        '0.3',
+        '0.2',
+        '0.1',
+      ]);
+
+      const blobs: Blob[] = [];
+      const names: string[] = [];
+      Object.assign(URL, {
+        createObjectURL: (blob: Blob) => (blobs.push(blob), 'blob:jetz'),
+        revokeObjectURL: () => undefined,
+      });
+      vi.spyOn(HTMLAnchorElement.prototype, 'click').mockImplementation(function (
+        this: HTMLAnchorElement,
+      ) {
+        names.push(this.download);
+      });
+      q<HTMLButtonElement>('project-download').click();
+      expect(names).toEqual(['vortex.jetz']);
+      // jsdom's Blob has no arrayBuffer(); its FileReader reads it
+      const content = await new Promise<ArrayBuffer>((done) => {
+        const reader = new FileReader();
+        reader.onload = () => done(reader.result as ArrayBuffer);
+        reader.readAsArrayBuffer(blobs[0]);
+      });
+      expect(new Uint8Array(content)).toEqual(file);
+      expect(blobs[0].type).toBe('application/vnd.jetfield.jetz+zip');
+      expect(ctx.replaceScene).not.toHaveBeenCalled();
+    },
+  );
 });

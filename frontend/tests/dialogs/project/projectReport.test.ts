@@ -6,6 +6,7 @@ import type {
   SweepRow,
 } from '../../../src/api/projectClient';
 import {
+  comparisonTable,
   imagePixels,
   levelColor,
   num,
@@ -286,5 +287,68 @@ describe('previewRows', () => {
       ['mean |div u| (finite differences)', '3.99'],
       ['max |div u| · h / max |u|', '0.44'],
     ]);
+  });
+});
+
+describe('comparisonTable', () => {
+  const entry = (method: string, bytes: number, l2: number, extra = {}) => ({
+    method,
+    bytes,
+    relative_l2: l2,
+    max_abs: 10 * l2,
+    p50: l2 / 2,
+    p90: l2,
+    p99: 2 * l2,
+    divergence_mean: method === 'particles' ? 1e-3 : 0.04,
+    divergence_max: method === 'particles' ? 0.01 : 0.4,
+    ...extra,
+  });
+  const withComparison = report({
+    bytes: { jetz: 820, raw: 8192, sceneJson: 7498, particleFloat32: 980, gridFloat32: 8192 },
+    comparison: [
+      entry('particles', 820, 0.0699),
+      entry('linear resample', 800, 0.115, { resolution: [10, 10] }),
+      entry('cubic resample', 800, 0.09, { resolution: [10, 10] }),
+      entry('zfp', 816, 0.05, { rate: 3.25 }),
+    ],
+    verdict: 'zfp keeps 1.4x less error than the particles: the least error at this size.',
+  });
+
+  it('puts every way of storing the field side by side at its real bytes', () => {
+    const table = comparisonTable(withComparison)!;
+    expect(table.columns).toEqual([
+      'Particles (.jetz)',
+      'Linear resample',
+      'Cubic resample',
+      'zfp',
+    ]);
+    const values = (label: string) => table.rows.find((r) => r.label === label)!.values;
+    expect(values('Bytes')).toEqual(['820 B', '800 B', '800 B', '816 B']);
+    expect(values('Ratio (raw float32 : bytes)')).toEqual([
+      '9.99 : 1',
+      '10.2 : 1',
+      '10.2 : 1',
+      '10 : 1',
+    ]);
+    expect(values('Relative L2 error')).toEqual(['0.0699', '0.115', '0.09', '0.05']);
+    expect(values('Error, 99th percentile')).toEqual(['0.14', '0.23', '0.18', '0.1']);
+    expect(values('mean |div u| (finite differences)')[0]).toBe('0.001');
+    expect(values('Stored as')).toEqual([
+      '49 particles, order 0',
+      '10 × 10 grid',
+      '10 × 10 grid',
+      '3.25 bits per value',
+    ]);
+  });
+
+  it('takes the server verdict, and has no table for an older report', () => {
+    expect(verdict(withComparison)).toBe(
+      'zfp keeps 1.4x less error than the particles: the least error at this size.',
+    );
+    expect(comparisonTable(report())).toBeNull();
+  });
+
+  it('names the .jetz bytes in the details table', () => {
+    expect(cells(reportRows(withComparison), 'Storage (.jetz file)')).toEqual(['820 B', '968 B']);
   });
 });
