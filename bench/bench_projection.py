@@ -1,25 +1,28 @@
-"""Benchmark of ``jetsolve.fit.projection.project``: smoke plumes compressed into jet particles.
+"""Benchmark of ``jetsolve.fit.ratio_fit.project_to_ratio``: smoke plumes in .jetz files of R:1.
 
 Inputs (``plume.py``): a 2D 256^2 and a 3D 64^3 velocity field from a PhiFlow 3.4 smoke
 plume (numpy backend on the CPU), staggered velocity averaged to the cell centres, cached in
 ``~/.cache/jetfield-bench/`` and simulated when missing (minutes; needs the ``bench`` extra:
 ``bash scripts/bench-setup.sh``).
 
-Each field is compressed at 10:1 and 30:1 (float32 grid bytes / float32 particle bytes:
-position, momentum, sigma and, for 1-jets, mu per particle) with a regular particle grid,
-sigma chosen automatically (held-out samples) and the default solver (``fit_grid``: the
-matrix-free CGLS at these sizes).  Baseline, in the same process and at equal storage: the grid
-downsampled to the same number of floats and linearly upsampled (``projection.baseline_error``,
-part of every report).  Errors are relative L2 and max |error| over all samples; divergence
-is finite differences on the input grid (the particles' field is analytically divergence-free:
-``outputAnalyticMax``).  Time is the wall time of ``project`` (sigma sweep, fit, report) and
-its CPU time (both threads), after the numba kernels were loaded on a small input; memory is
-the peak RSS increase of the call (``common.PeakMemory``).
+Each field is fitted at 10:1 and 30:1 in real bytes: the .jetz file (header, zip structure and
+all) against the raw float32 samples, prod(resolution) * d * 4 bytes.  The fit chooses the
+lattice, the order (0- and 1-jets swept, the least held-out error kept) and sigma; the final
+fit runs to the least-squares optimum.  At the file's bytes, in the same process and on the
+same samples (``fit.baselines``): the grid resampled linearly and with cubic splines, and zfp
+in fixed-rate mode.  Errors are relative L2 and the largest component error over all samples;
+divergence is the mean |div u| by finite differences on the input grid.  Time is the wall time
+of ``project_to_ratio`` (sweeps of both orders, the final fit, the report with its baselines)
+and its CPU time (both threads), after the numba kernels were loaded on a small input; memory
+is the peak RSS increase of the call (``common.PeakMemory``).
+
+Goals (issue 21): at 10:1 the particles' relative L2 at most 0.5x the better of the linear
+and cubic resamples; the 3D 64^3 case in under 60 s and 2 GB.
 
 Run::
 
-    .venv/bin/python bench/bench_projection.py [--quick] [--order 0|1] [--ratios 10 30] \\
-        [--dims 2 3]
+    .venv/bin/python bench/bench_projection.py [--quick] [--ratios 10 30] [--dims 2 3] \\
+        [--orders 0 1] [--precision float32]
 """
 
 from __future__ import annotations
@@ -45,15 +48,10 @@ from plume import PlumeSpec, load_plume
 from jetsolve.field.grid_field import GridField
 from jetsolve.fit.projection import project
 from jetsolve.fit.projection_options import ProjectionOptions
+from jetsolve.fit.ratio_fit import project_to_ratio
 
 FIELDS = (PlumeSpec(2, 256, 100), PlumeSpec(3, 64, 50))
 QUICK_FIELDS = (PlumeSpec(2, 64, 20), PlumeSpec(3, 32, 6))
-
-
-def particles_for(data: GridField, ratio: float, order: int) -> int:
-    d = data.dim
-    per_particle = 2 * d + 1 + (d * d if order == 1 else 0)
-    return max(1, int(round(np.prod(data.grid.resolution) * d / (ratio * per_particle))))
 
 
 def warm_up() -> float:
@@ -69,22 +67,43 @@ def warm_up() -> float:
     return time.perf_counter() - started
 
 
+def _row(spec, ratio, report, seconds, cpu, memory) -> list[str]:
+    rows = {row["method"]: row for row in report["comparison"]}
+    ours = rows["particles"]
+    resample = min(rows["linear resample"]["relative_l2"], rows["cubic resample"]["relative_l2"])
+    zfp = rows.get("zfp")
+    conv = report["convergence"]
+    return [
+        f"{spec.dim}D {spec.res}^{spec.dim}",
+        f"{ratio:g}:1 ({report['compressionRatio']:.2f})",
+        f"{report['bytes']['jetz']:,}",
+        str(report["order"]),
+        f"{report['particles']:,}",
+        f"{report['sigma'] / report['spacing']:.2f}",
+        f"{ours['relative_l2']:.4f}",
+        f"{rows['linear resample']['relative_l2']:.4f}",
+        f"{rows['cubic resample']['relative_l2']:.4f}",
+        f"{ours['relative_l2'] / resample:.2f}x",
+        "-" if zfp is None else f"{zfp['relative_l2']:.4f}",
+        f"{fmt_sci(ours['max_abs'])} / {fmt_sci(rows['cubic resample']['max_abs'])}"
+        + ("" if zfp is None else f" / {fmt_sci(zfp['max_abs'])}"),
+        f"{fmt_sci(ours['divergence_mean'])} / "
+        f"{fmt_sci(rows['cubic resample']['divergence_mean'])}",
+        f"{conv['iterations']} it., {'converged' if conv['converged'] else 'NOT converged'}",
+        fmt_time(seconds),
+        fmt_time(cpu),
+        fmt_bytes(memory),
+    ]
+
+
 def main() -> None:
     p = parser(__doc__.splitlines()[0])
-    p.add_argument(
-        "--order",
-        type=int,
-        nargs="+",
-        default=[0],
-        choices=(0, 1),
-        help="jet orders to run (default 0)",
-    )
     p.add_argument(
         "--ratios",
         type=float,
         nargs="+",
         default=[10.0, 30.0],
-        help="compression ratios (default 10 30)",
+        help="ratios of the .jetz file against the raw float32 samples (default 10 30)",
     )
     p.add_argument(
         "--dims",
@@ -94,11 +113,20 @@ def main() -> None:
         choices=(2, 3),
         help="inputs to run: 2D and/or 3D (default 2 3)",
     )
+    p.add_argument(
+        "--orders",
+        type=int,
+        nargs="+",
+        default=[0, 1],
+        choices=(0, 1),
+        help="jet orders the fit may choose from (default 0 1)",
+    )
+    p.add_argument("--precision", choices=("float32", "float16"), default="float32")
     args = p.parse_args()
     print(machine_header())
     print(f"- memory: {MEMORY_METHOD}")
     print(f"- numba kernels loaded/compiled before timing: {fmt_time(warm_up())}")
-    rows = []
+    rows, goals = [], []
     for spec in [f for f in (QUICK_FIELDS if args.quick else FIELDS) if f.dim in args.dims]:
         velocity, lo, hi, info = load_plume(spec)
         data = GridField(velocity.astype(float), lo, hi)
@@ -106,66 +134,59 @@ def main() -> None:
             f"- input: {info['description']} "
             f"(simulated in {info['simulationSeconds']:.0f} s; {info['path']})"
         )
-        for order in args.order:
-            for ratio in args.ratios:
-                options = ProjectionOptions(
-                    layout="grid", particles=particles_for(data, ratio, order), order=order
-                )
-                print(
-                    f"  running {spec.dim}D {spec.res}^{spec.dim}, {ratio:g}:1, order {order} "
-                    f"({load_line()})",
-                    flush=True,
-                )
-                with PeakMemory() as mem:
-                    started, started_cpu = time.perf_counter(), time.process_time()
-                    result = project(data, options)
-                    seconds, cpu = time.perf_counter() - started, time.process_time() - started_cpu
-                r = result.report
-                sweep = result.sweep
-                b = r["baseline"]
-                div = r["divergence"]
-                rows.append(
-                    [
-                        f"{spec.dim}D {spec.res}^{spec.dim}",
-                        f"{ratio:g}:1 ({r['compressionRatio']:.1f})",
-                        str(order),
-                        str(r["particles"]),
-                        f"{r['sigma'] / r['spacing']:.2f}",
-                        f"{r['relativeL2']:.4f}",
-                        f"{b['relativeL2']:.4f}",
-                        f"{b['relativeL2'] / r['relativeL2']:.2f}x",
-                        fmt_sci(r["max"]),
-                        fmt_sci(b["max"]),
-                        f"{fmt_sci(div['inputFdMean'])} / {fmt_sci(div['outputFdMean'])}",
-                        fmt_sci(div["outputAnalyticMax"]),
-                        f"{r['method']}, {r['iterations']} it.",
-                        fmt_time(seconds),
-                        fmt_time(cpu),
-                        fmt_bytes(mem.bytes),
-                    ]
-                )
-                print(
-                    f"  done in {fmt_time(seconds)} (CPU {fmt_time(cpu)}, {load_line()}): "
-                    f"rel. L2 {r['relativeL2']:.4f} vs baseline {b['relativeL2']:.4f}; "
-                    f"sweep {[(round(s.ratio, 2), round(s.holdout_error, 4)) for s in sweep]}",
-                    flush=True,
+        for ratio in args.ratios:
+            print(f"  running {spec.dim}D {spec.res}^{spec.dim}, {ratio:g}:1 ({load_line()})")
+            options = ProjectionOptions(precision=args.precision)
+            with PeakMemory() as mem:
+                started, started_cpu = time.perf_counter(), time.process_time()
+                fit = project_to_ratio(data, ratio, options, orders=tuple(args.orders))
+                seconds, cpu = time.perf_counter() - started, time.process_time() - started_cpu
+            r = fit.result.report
+            rows.append(_row(spec, ratio, r, seconds, cpu, mem.bytes))
+            tried = ", ".join(
+                f"order {t['order']}: {t['particles']:,} particles, "
+                f"held-out {t['holdoutError']:.4f}"
+                for t in r["ratio"]["orders"]
+            )
+            sweep = [
+                (round(s.ratio, 2), round(s.holdout_error, 4), s.converged)
+                for s in fit.result.sweep
+            ]
+            print(
+                f"  done in {fmt_time(seconds)} (CPU {fmt_time(cpu)}, {load_line()}), "
+                f"{fit.fits} final fit(s); tried {tried}; sweep {sweep}",
+                flush=True,
+            )
+            print(f"  verdict: {r['verdict']}", flush=True)
+            if ratio == 10:
+                by = {row["method"]: row["relative_l2"] for row in r["comparison"]}
+                best = min(by["linear resample"], by["cubic resample"])
+                goals.append(
+                    f"- {spec.dim}D 10:1: particles {by['particles']:.4f} = "
+                    f"{by['particles'] / best:.2f}x the better resample ({best:.4f}; goal <= 0.5x)"
+                    + (
+                        f"; {fmt_time(seconds)}, {fmt_bytes(mem.bytes)} (goal < 60 s, < 2 GB)"
+                        if spec.dim == 3
+                        else ""
+                    )
                 )
     print()
     print(
         markdown_table(
             [
                 "input",
-                "ratio (actual)",
+                "ratio (real)",
+                ".jetz bytes",
                 "order",
                 "particles",
                 "sigma/h",
-                "rel. L2",
-                "baseline rel. L2",
-                "baseline/ours",
-                "max err",
-                "baseline max err",
-                "mean abs div: input / output (FD)",
-                "output div (analytic max)",
+                "particles rel. L2",
+                "linear rel. L2",
+                "cubic rel. L2",
+                "particles / better resample",
+                "zfp rel. L2",
+                "max err: particles / cubic / zfp",
+                "mean abs div (FD): particles / cubic",
                 "final solve",
                 "time",
                 "CPU time",
@@ -174,6 +195,8 @@ def main() -> None:
             rows,
         )
     )
+    print()
+    print("\n".join(goals))
     print(f"\n- {load_line()} at end")
 
 

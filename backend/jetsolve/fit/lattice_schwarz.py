@@ -37,8 +37,8 @@ __all__ = ["SchwarzLayout", "LatticeSchwarz", "schwarz_layout", "interpolation"]
 SHARE_TOL = 1e-5
 #: Most unknowns of one block (its Cholesky costs the cube: 3D 1-jets get small sub-boxes).
 MAX_BLOCK_UNKNOWNS = 800
-#: Most bytes the block factors and the coarse matrix may take.
-BUDGET_BYTES = 900_000_000
+#: Most bytes the block factors may take (the coarse matrix: as much again at most).
+BUDGET_BYTES = 1_000_000_000
 
 
 class SchwarzLayout:
@@ -62,15 +62,13 @@ def schwarz_layout(normal: LatticeNormal, spacing: float) -> SchwarzLayout:
 
     def too_big(core, overlap):
         unknowns = (core + 2 * overlap) ** normal.d * normal.width
-        return unknowns > MAX_BLOCK_UNKNOWNS or _block_bytes(normal, core, overlap) > (
-            BUDGET_BYTES * 2 / 3
-        )
+        return unknowns > MAX_BLOCK_UNKNOWNS or _block_bytes(normal, core, overlap) > (BUDGET_BYTES)
 
     while overlap > 1 and too_big(core, overlap):
         overlap -= 1
     while core > 1 and too_big(core, overlap):
         core -= 1
-    while coarse < 8 and _coarse_bytes(normal, coarse) > BUDGET_BYTES / 2:
+    while coarse < 8 and _coarse_bytes(normal, coarse) > BUDGET_BYTES / 4:
         coarse += 1
     return SchwarzLayout(core, overlap, coarse)
 

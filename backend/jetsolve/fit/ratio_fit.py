@@ -6,12 +6,12 @@ Notes
 The budget is ``raw_bytes(resolution, d) / R``.  The layout is a lattice (implicit positions:
 only momenta, and the matrix momenta of 1-jets, are arrays), so the particle count follows
 from the bytes (``formats.jetz.jetz_size``; the deflated file is smaller by a factor
-measured on the fit itself, ``COMPRESSIBILITY`` until then).  Each candidate order gets the
-largest lattice of the box's aspect that fits; its sigma comes from the held-out sweep
-(``sigma_sweep``); 1-jets (d^2 - 1 more numbers per particle, so fewer particles) are kept
+measured on the best fit of the sigma sweep, ``COMPRESSIBILITY`` without one).  Each candidate
+order gets the largest lattice of the box's aspect that fits; its sigma comes from the held-out
+sweep (``sigma_sweep``); 1-jets (d^2 - 1 more numbers per particle, so fewer particles) are kept
 only when their best held-out error beats the 0-jets'.  The final fit runs on every sample;
-a file outside ``SIZE_TOLERANCE`` of the budget (the deflate factor was off) is fitted once
-more at the count its measured factor gives.
+a file outside ``SIZE_TOLERANCE`` of the budget (the deflate factor was off) is fitted again
+at the count its measured factor gives, at most ``MAX_FITS`` fits in all.
 """
 
 from __future__ import annotations
@@ -28,6 +28,7 @@ import numpy as np
 
 from jetsolve.field.grid_field import GridField
 from jetsolve.fit.baselines import raw_bytes
+from jetsolve.fit.jetz_io import store_fit
 from jetsolve.fit.projection import ProjectionResult, layout_positions, project
 from jetsolve.fit.projection_options import ProjectionOptions, default_spacing
 from jetsolve.fit.sigma_sweep import sigma_sweep
@@ -37,6 +38,7 @@ __all__ = [
     "ANISOTROPY",
     "COMPRESSIBILITY",
     "MAX_ANISOTROPY",
+    "MAX_FITS",
     "SIZE_TOLERANCE",
     "FileModel",
     "OrderTrial",
@@ -51,8 +53,10 @@ __all__ = [
 #: Deflated bytes of a fit's arrays per raw byte before one is measured (byte-shuffled float32
 #: momenta of smooth fields deflate to about 0.86-0.89, float16 to 0.90-0.95).
 COMPRESSIBILITY = {"float32": 0.88, "float16": 0.93}
-#: The written file is within this fraction of the budget.
+#: The written file is within this fraction of the budget; the final fit runs at most
+#: MAX_FITS times to get there (each at the count the previous file's deflate factor gives).
 SIZE_TOLERANCE = 0.05
+MAX_FITS = 3
 #: Largest ratio of a lattice's spacings along two axes, and the most it may reach on small
 #: lattices (a few particles per axis) that would miss the budget otherwise.
 ANISOTROPY = 1.1
@@ -62,13 +66,15 @@ _HEADER_DEFLATE = 0.6
 
 
 class OrderTrial(NamedTuple):
-    """One candidate order: its lattice, the sweep's best sigma and held-out error."""
+    """One candidate order: its lattice, the sweep's best sigma and held-out error, and the
+    particles of that best fit (None without a sweep)."""
 
     order: int
     counts: tuple
     sigma: float
     holdout_error: float
     sweep: tuple
+    best_field: object = None
 
 
 class RatioFit(NamedTuple):
@@ -170,9 +176,12 @@ def _trial(data, options, order, counts, should_stop, progress) -> OrderTrial:
     if options.sigma is not None:
         return OrderTrial(order, counts, float(options.sigma), float("nan"), ())
     positions = layout_positions(data, opts, spacing)
-    sweep = sigma_sweep(data, positions, spacing, opts, should_stop=should_stop, progress=progress)
-    best = min(sweep, key=lambda r: r.holdout_error)
-    return OrderTrial(order, counts, best.sigma, best.holdout_error, sweep)
+    fields = []
+    sweep = sigma_sweep(
+        data, positions, spacing, opts, should_stop=should_stop, progress=progress, fields=fields
+    )
+    k = min(range(len(sweep)), key=lambda i: sweep[i].holdout_error)
+    return OrderTrial(order, counts, sweep[k].sigma, sweep[k].holdout_error, sweep, fields[k])
 
 
 def project_to_ratio(
@@ -220,7 +229,13 @@ def project_to_ratio(
     chosen = min(trials, key=lambda t: (np.nan_to_num(t.holdout_error, nan=np.inf), t.order))
     if options.sigma is not None:
         chosen = next(t for t in trials if t.order == min(orders))
-    counts, fits = chosen.counts, 0
+    model = guessed_model(d, chosen.order, precision, header_meta)
+    if chosen.best_field is not None:
+        # the deflate factor of the best sweep fit's arrays: the final fit's are alike
+        sample = store_fit(chosen.best_field, precision=precision).data
+        model = model._replace(compressibility=measured_model(sample).compressibility)
+    counts = lattice_for_bytes(lo, hi, chosen.order, precision, budget, model) or chosen.counts
+    results, fits = [], 0
     while True:
         opts = replace(
             options,
@@ -238,14 +253,16 @@ def project_to_ratio(
             metadata=meta,
         )
         fits += 1
-        size = len(result.jetz)
-        if abs(size / budget - 1.0) <= SIZE_TOLERANCE or fits == 2:
+        results.append(result)
+        if abs(len(result.jetz) / budget - 1.0) <= SIZE_TOLERANCE or fits == MAX_FITS:
             break
-        model = measured_model(result.jetz)
-        again = lattice_for_bytes(lo, hi, chosen.order, precision, budget, model)
+        again = lattice_for_bytes(
+            lo, hi, chosen.order, precision, budget, measured_model(result.jetz)
+        )
         if again is None or again == counts:
             break
         counts = again
+    result = min(results, key=lambda r: abs(len(r.jetz) / budget - 1.0))
     report = dict(result.report)
     report["ratio"] = {
         "target": float(ratio),

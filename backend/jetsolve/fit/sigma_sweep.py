@@ -24,6 +24,7 @@ from jetsolve.fit.projection_options import ProjectionOptions, fit_with_options
 __all__ = [
     "SIGMA_RATIOS",
     "SWEEP_PATIENCE",
+    "SWEEP_MISFIT_TOL",
     "SWEEP_CROP_SAMPLES",
     "SweepRow",
     "best_local_sigma",
@@ -39,6 +40,10 @@ SIGMA_RATIOS = (0.75, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 6.0)
 #: Iterative sweeps stop once the held-out error has risen for SWEEP_PATIENCE ratios in a row
 #: (larger ratios cost ratio^d times more).
 SWEEP_PATIENCE = 1
+#: The sweep's fits stop once their misfit is within this of its optimum (estimated, relative
+#: to |r|^2: |r| within about 0.5 %), the final fit at ``ProjectionOptions.misfit_tol``: held-out
+#: errors of neighbouring sigmas differ by far more.
+SWEEP_MISFIT_TOL = 1e-2
 #: Iterative sweeps on inputs with more samples than this (per dimension) run on the sub-box
 #: with half the extent per axis that holds the most kinetic energy (and the particles in
 #: it): sigma / h is chosen where the field is, at 1/2^d of the cost.  2D fits are cheap
@@ -89,11 +94,13 @@ def sigma_sweep(
     ratios=SIGMA_RATIOS,
     should_stop=None,
     progress=None,
+    fields=None,
 ):
     """Held-out error and condition estimate of fits at sigma = ratio * spacing.
 
     ``progress(f)`` is told the fraction of the ratios done (f in [0, 1]; a sweep that stops
-    early on a rising error jumps to 1).
+    early on a rising error jumps to 1).  ``fields``, a list, receives each fit's particles
+    (a JetField) in the order of the rows.
     """
     if uses_matrix_free(data, positions, ratios[0] * spacing, options):
         data, positions = sweep_crop(data, positions, spacing)
@@ -111,9 +118,12 @@ def sigma_sweep(
             sigma,
             options,
             weights=weights,
+            misfit_tol=max(options.misfit_tol, SWEEP_MISFIT_TOL),
             progress=within,
             should_stop=should_stop,
         )
+        if fields is not None:
+            fields.append(fit.field)
         say((k + 1) / len(ratios))
         rows.append(
             SweepRow(
@@ -201,7 +211,13 @@ def best_local_sigma(
         sigma = local_sigma(positions, ratio, spacing)
         iterative = uses_matrix_free(data, positions, sigma, options)
         fit = fit_with_options(
-            data, positions, sigma, options, weights=weights, should_stop=should_stop
+            data,
+            positions,
+            sigma,
+            options,
+            weights=weights,
+            misfit_tol=max(options.misfit_tol, SWEEP_MISFIT_TOL),
+            should_stop=should_stop,
         )
         err = _relative_error(fit.field, x[held], v[held])
         if best is None or err < best[0]:
