@@ -172,12 +172,12 @@ test(
     await expect(project.reportRow('Storage (.jetz file)')).toBeVisible();
 
     // a ratio sizes the file instead of the particle count
-    await project.dialog.getByLabel('Ratio', { exact: true }).selectOption('30');
+    await project.dialog.getByRole('combobox', { name: 'Ratio', exact: true }).selectOption('30');
     await expect(project.dialog.getByTestId('project-summary')).toContainText(
       'a .jetz file of about 273 bytes (30 : 1 of the 8,192 bytes of raw float32 samples',
     );
     await expect(project.dialog.getByRole('textbox', { name: 'Particles' })).toBeDisabled();
-    await project.dialog.getByLabel('Ratio', { exact: true }).selectOption('off');
+    await project.dialog.getByRole('combobox', { name: 'Ratio', exact: true }).selectOption('off');
 
     const chart = project.dialog.getByTestId('project-sweep');
     await expect(chart).toHaveAttribute('data-points', /^\d+$/);
