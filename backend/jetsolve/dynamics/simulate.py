@@ -5,6 +5,9 @@ p <- (1 - b) p + b p_target, so b = 0 is the free Hamiltonian motion and b = 1 h
 momentum at its target (the particles then follow the targets' flow). Particles that close in
 (nearer than half a sigma) or momenta that grow many times over are reported as warnings: that is
 where the free motion blows up (thesis Figures 4.10-4.11).
+
+The sums run compiled (``_rates_compiled``) unless ``backend="numpy"`` asks for the dense
+reference of ``hamiltonian`` (the tests run both and compare).
 """
 
 from __future__ import annotations
@@ -15,10 +18,22 @@ from pathlib import Path
 
 import numpy as np
 
+from jetsolve.dynamics._rates_compiled import compiled_energy, compiled_rates
 from jetsolve.dynamics.hamiltonian import JetState, energy, rates
 from jetsolve.errors import Cancelled
 
-__all__ = ["CLOSE_IN", "GROWTH", "Trajectory", "simulate", "state_from_field", "write_trajectory"]
+__all__ = [
+    "BACKENDS",
+    "CLOSE_IN",
+    "GROWTH",
+    "Trajectory",
+    "simulate",
+    "state_from_field",
+    "write_trajectory",
+]
+
+#: ``simulate(backend=...)``: the compiled sums, or the numpy reference.
+BACKENDS = {"numba": (compiled_rates, compiled_energy), "numpy": (rates, energy)}
 
 #: Pairs nearer than this many sigma are reported.
 CLOSE_IN = 0.5
@@ -77,16 +92,16 @@ def state_from_field(jet_field) -> JetState:
     return JetState(jet_field.positions, jet_field.momenta, mu, float(sigma.flat[0]), jet_field.a)
 
 
-def _rk4(state: JetState, dt: float) -> JetState:
+def _rk4(state: JetState, dt: float, rates_of) -> JetState:
     def shifted(r, h):
         return JetState(
             state.q + h * r.dq, state.p + h * r.dp, state.mu + h * r.dmu, state.sigma, state.a
         )
 
-    k1 = rates(state)
-    k2 = rates(shifted(k1, 0.5 * dt))
-    k3 = rates(shifted(k2, 0.5 * dt))
-    k4 = rates(shifted(k3, dt))
+    k1 = rates_of(state)
+    k2 = rates_of(shifted(k1, 0.5 * dt))
+    k3 = rates_of(shifted(k2, 0.5 * dt))
+    k4 = rates_of(shifted(k3, dt))
 
     def combine(name):
         parts = [getattr(k, name) for k in (k1, k2, k3, k4)]
@@ -120,6 +135,7 @@ def simulate(
     target_momenta=None,
     should_stop: Callable[[], bool] | None = None,
     progress: Callable[[float], None] | None = None,
+    backend: str = "numba",
 ) -> Trajectory:
     """Run the dynamics for ``duration`` in ``steps`` RK4 steps; every step is kept.
 
@@ -129,7 +145,12 @@ def simulate(
         Pull of the momenta toward ``target_momenta`` after each step (0: free motion).
     target_momenta : array_like (n, d), optional
         Default: the starting momenta (the designed state).
+    backend : "numba" or "numpy"
+        The compiled sums or the dense numpy reference.
     """
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {sorted(BACKENDS)}, got {backend!r}")
+    rates_of, energy_of = BACKENDS[backend]
     if not np.isfinite(duration) or duration < 0:
         raise ValueError(f"duration must be a finite number >= 0, got {duration}")
     if int(steps) != steps or steps < 1:
@@ -152,7 +173,7 @@ def simulate(
     for k in range(1, steps + 1):
         if should_stop is not None and should_stop():
             raise Cancelled("the simulation was cancelled")
-        nxt = _rk4(frames[-1], dt)
+        nxt = _rk4(frames[-1], dt, rates_of)
         if blend:
             nxt = JetState(nxt.q, (1.0 - blend) * nxt.p + blend * target, nxt.mu, nxt.sigma, nxt.a)
         if not (np.all(np.isfinite(nxt.p)) and np.all(np.isfinite(nxt.q))):
@@ -178,7 +199,7 @@ def simulate(
         q=np.stack([f.q for f in frames]),
         p=np.stack([f.p for f in frames]),
         mu=np.stack([f.mu for f in frames]),
-        energy=np.array([energy(f) for f in frames]),
+        energy=np.array([energy_of(f) for f in frames]),
         sigma=state.sigma,
         a=state.a,
         blend=float(blend),
