@@ -126,7 +126,7 @@ def add_motion_commands(sub) -> None:
     )
     p.add_argument(
         "input",
-        help="a frame (.npz or .vdb: velocity and/or density and other scalars) "
+        help="a frame (.npz, .vdb or .vti: velocity and/or density and other scalars) "
         "or a point set (.ply, .obj)",
     )
     p.add_argument("--time", type=float, required=True, help="edit time T (the flow's units)")

@@ -8,12 +8,16 @@ float32, cell-centred, 'ij' order. Either the velocity or the scalars may be abs
 
 from __future__ import annotations
 
+import math
+import zipfile
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 
 import numpy as np
+
+from jetsolve.formats.npz import MAX_SAMPLES
 
 __all__ = ["Frame", "read_npz_frame", "write_npz_frame"]
 
@@ -108,9 +112,34 @@ def _check_finite(what: str, values: np.ndarray) -> None:
         )
 
 
-def read_npz_frame(path) -> Frame:
-    """Read a frame (velocity and/or scalars) from an NPZ archive."""
+#: Arrays of a frame's size an NPZ frame may inflate to: the velocity and this many more.
+MAX_SCALARS = 8
+
+
+def _check_inflated_size(path: Path, max_samples: int) -> None:
+    """Refuse, before decompressing, an archive inflating past a velocity and ``MAX_SCALARS``
+    scalars of ``max_samples`` float64 samples each."""
+    if not zipfile.is_zipfile(path):
+        return  # np.load says what it is
+    most = (3 + MAX_SCALARS) * 8 * max_samples + (1 << 20)
+    with zipfile.ZipFile(path) as archive:
+        total = sum(info.file_size for info in archive.infolist())
+    if total > most:
+        raise ValueError(
+            f"{path}: the archive inflates to {total:,} bytes; a frame of at most "
+            f"{max_samples:,} samples and {MAX_SCALARS} scalars takes at most {most:,}"
+        )
+
+
+def read_npz_frame(path, *, max_samples: int | None = MAX_SAMPLES) -> Frame:
+    """Read a frame (velocity and/or scalars) from an NPZ archive.
+
+    ``max_samples`` bounds the grid (None: no limit); the archive's inflated size is checked
+    against it before anything is decompressed.
+    """
     path = Path(path)
+    if max_samples is not None:
+        _check_inflated_size(path, max_samples)
     try:
         archive = np.load(path, allow_pickle=False)
     except (OSError, ValueError) as exc:
@@ -137,6 +166,10 @@ def read_npz_frame(path) -> Frame:
             scalars[key] = values
     if velocity is not None and not np.issubdtype(velocity.dtype, np.floating):
         raise ValueError(f"{path}: velocity must hold floats, got {velocity.dtype}")
+    grids = [np.shape(velocity)[:-1]] if velocity is not None else []
+    grids += [np.shape(s) for s in scalars.values()]
+    if max_samples is not None and any(math.prod(g) > max_samples for g in grids):
+        raise ValueError(f"{path}: the grid holds more than {max_samples:,} samples")
     return Frame(lo, hi, velocity, scalars)
 
 

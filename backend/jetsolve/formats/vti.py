@@ -21,6 +21,7 @@ import base64
 import math
 import zlib
 from pathlib import Path
+from typing import NamedTuple
 from xml.etree import ElementTree
 
 import numpy as np
@@ -28,7 +29,17 @@ import numpy as np
 from jetsolve.formats.grid import ExportGrid, ImportedField
 from jetsolve.formats.npz import MAX_SAMPLES
 
-__all__ = ["ENCODINGS", "VTK_TYPES", "DIM_MARKER", "encode_vti", "write_vti", "read_vti"]
+__all__ = [
+    "DIM_MARKER",
+    "ENCODINGS",
+    "VTK_TYPES",
+    "VtiImage",
+    "encode_vti",
+    "encode_vti_arrays",
+    "open_vti",
+    "read_vti",
+    "write_vti",
+]
 
 ENCODINGS = ("binary", "appended")
 VTK_TYPES = {
@@ -63,34 +74,43 @@ def _point_arrays(grid: ExportGrid) -> list[tuple[str, np.ndarray]]:
     return arrays
 
 
-def _geometry(grid: ExportGrid) -> tuple[str, str, str]:
-    n = list(grid.resolution) + ([1] if grid.dim == 2 else [])
-    h = list(grid.spacing) + ([float(np.min(grid.spacing))] if grid.dim == 2 else [])
-    origin = list(grid.bounds_min + 0.5 * grid.spacing) + ([0.0] if grid.dim == 2 else [])
+def _geometry(resolution, bounds_min, spacing) -> tuple[str, str, str]:
+    dim = len(resolution)
+    n = list(resolution) + ([1] if dim == 2 else [])
+    h = list(spacing) + ([float(np.min(spacing))] if dim == 2 else [])
+    origin = list(np.asarray(bounds_min) + 0.5 * np.asarray(spacing)) + ([0.0] * (dim == 2))
     extent = " ".join(f"0 {k - 1}" for k in n)
     return extent, " ".join(f"{x:.17g}" for x in origin), " ".join(f"{x:.17g}" for x in h)
 
 
-def encode_vti(grid: ExportGrid, encoding: str = "binary") -> bytes:
-    """The file's bytes; see the module docstring for the layout."""
+def encode_vti_arrays(
+    resolution,
+    bounds_min,
+    spacing,
+    arrays: list[tuple[str, np.ndarray]],
+    vectors: str | None,
+    encoding: str = "binary",
+) -> bytes:
+    """A VTI of cell-centred point arrays: ``arrays`` are (name, (N, c) float32 in VTK order)
+    pairs, ``vectors`` the name marked as the section's vectors (None: none)."""
     if encoding not in ENCODINGS:
         raise ValueError(f"encoding must be one of {ENCODINGS}, got {encoding!r}")
-    extent, origin, spacing = _geometry(grid)
-    arrays = _point_arrays(grid)
+    extent, origin, spacing = _geometry(resolution, bounds_min, spacing)
     head = [
         '<?xml version="1.0"?>',
         '<VTKFile type="ImageData" version="1.0" byte_order="LittleEndian" header_type="UInt64">',
         f'  <ImageData WholeExtent="{extent}" Origin="{origin}" Spacing="{spacing}" Direction="1 '
         '0 0 0 1 0 0 0 1">',
     ]
-    if grid.dim == 2:
+    if len(resolution) == 2:
         head += [
             "    <FieldData>",
             f'      <DataArray type="Int32" Name="{DIM_MARKER}" NumberOfTuples="1" '
             'format="ascii">2</DataArray>',
             "    </FieldData>",
         ]
-    head += [f'    <Piece Extent="{extent}">', f'      <PointData Vectors="{grid.grid_name}">']
+    marked = f' Vectors="{vectors}"' if vectors else ""
+    head += [f'    <Piece Extent="{extent}">', f"      <PointData{marked}>"]
     blobs, offset = [], 0
     for name, data in arrays:
         raw = data.tobytes()
@@ -115,6 +135,18 @@ def encode_vti(grid: ExportGrid, encoding: str = "binary") -> bytes:
             + b"\n  </AppendedData>\n</VTKFile>\n"
         )
     return text + b"</VTKFile>\n"
+
+
+def encode_vti(grid: ExportGrid, encoding: str = "binary") -> bytes:
+    """The file's bytes; see the module docstring for the layout."""
+    return encode_vti_arrays(
+        grid.resolution,
+        grid.bounds_min,
+        grid.spacing,
+        _point_arrays(grid),
+        grid.grid_name,
+        encoding,
+    )
 
 
 def write_vti(path, grid: ExportGrid, encoding: str = "binary") -> None:
@@ -235,18 +267,52 @@ def _pick(section, name: str | None):
     return next((a for a in arrays if a.get("NumberOfComponents") == "3"), None)
 
 
-def read_vti(
-    path, *, name: str | None = None, max_samples: int | None = MAX_SAMPLES
-) -> ImportedField:
-    """Read a 3-component array of point or cell data from a VTI file.
+class VtiImage(NamedTuple):
+    """A parsed VTI file: its one piece, the extent's geometry and the decoder of its arrays."""
 
-    Parameters
-    ----------
-    name : str, optional
-        The array to read; default the section's ``Vectors`` attribute, then
-        ``velocity``, ``vel``, then the first 3-component array (point data first).
-    max_samples : int or None
-        Most grid points of the extent (None: no limit); checked before decompressing.
+    path: str
+    decoder: _Decoder
+    image: ElementTree.Element
+    piece: ElementTree.Element
+    extent: np.ndarray
+    origin: np.ndarray
+    spacing: np.ndarray
+    points: np.ndarray  # grid points per axis
+
+    @property
+    def samples(self) -> int:
+        return math.prod(max(int(k), 1) for k in self.points)
+
+    def marked_2d(self) -> bool:
+        """Whether the file says it is 2D (our ``JetfieldDim`` marker) and has one Z layer."""
+        field_data = self.image.find("FieldData")
+        marker = _pick(field_data, DIM_MARKER) if field_data is not None else None
+        two = marker is not None and int(self.decoder.array(marker, 16)[0, 0]) == 2
+        return two and int(self.points[2]) == 1
+
+    def grid_array(self, el, location: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The array of ``el`` as (NX, NY, NZ, c) in 'ij' order, and its cells' box (lo, hi)."""
+        values = self.decoder.array(el, self.samples * int(el.get("NumberOfComponents", "1")))
+        if location == "point":
+            n = self.points
+            lo = self.origin + self.extent[0::2] * self.spacing - 0.5 * self.spacing
+        else:
+            n = np.maximum(self.points - 1, 1)
+            lo = self.origin + self.extent[0::2] * self.spacing
+        if values.shape[0] != int(np.prod(n)):
+            raise ValueError(
+                f"{self.path}: array {el.get('Name')!r} has {values.shape[0]} tuples, the extent "
+                f"needs {int(np.prod(n))}"
+            )
+        v = values.reshape(n[2], n[1], n[0], values.shape[1]).transpose(2, 1, 0, 3)
+        return v, lo, lo + n * self.spacing
+
+
+def open_vti(path, max_samples: int | None = MAX_SAMPLES) -> VtiImage:
+    """Parse a VTI file's XML and geometry; its arrays are decoded on demand.
+
+    ``max_samples`` bounds the extent's grid points (None: no limit), checked before anything
+    is decompressed.
     """
     head, appended, appended_encoding = _split_appended(Path(path).read_bytes())
     try:
@@ -269,44 +335,46 @@ def read_vti(
         )
     decoder = _Decoder(root, appended, appended_encoding)
     points = extent[1::2] - extent[0::2] + 1
-    samples = math.prod(max(int(k), 1) for k in points)
-    if max_samples is not None and samples > max_samples:
+    vti = VtiImage(str(path), decoder, image, pieces[0], extent, origin, spacing, points)
+    if max_samples is not None and vti.samples > max_samples:
         raise ValueError(
-            f"{path}: the extent {extent.tolist()} holds {samples:,} points; "
+            f"{path}: the extent {extent.tolist()} holds {vti.samples:,} points; "
             f"the limit is {max_samples:,}"
         )
-    piece = pieces[0]
-    el = _pick(piece.find("PointData"), name)
+    return vti
+
+
+def read_vti(
+    path, *, name: str | None = None, max_samples: int | None = MAX_SAMPLES
+) -> ImportedField:
+    """Read a 3-component array of point or cell data from a VTI file.
+
+    Parameters
+    ----------
+    name : str, optional
+        The array to read; default the section's ``Vectors`` attribute, then
+        ``velocity``, ``vel``, then the first 3-component array (point data first).
+    max_samples : int or None
+        Most grid points of the extent (None: no limit); checked before decompressing.
+    """
+    vti = open_vti(path, max_samples)
+    el = _pick(vti.piece.find("PointData"), name)
     location = "point"
     if el is None:
-        el, location = _pick(piece.find("CellData"), name), "cell"
+        el, location = _pick(vti.piece.find("CellData"), name), "cell"
     if el is None:
         raise ValueError(
             f"{path}: no {'array ' + repr(name) if name else '3-component array'} in the point or "
             "cell data"
         )
-    values = decoder.array(el, samples * int(el.get("NumberOfComponents", "1")))
-    if values.shape[1] != 3:
+    if int(el.get("NumberOfComponents", "1")) != 3:
         raise ValueError(
-            f"{path}: array {el.get('Name')!r} has {values.shape[1]} components, a velocity needs 3"
+            f"{path}: array {el.get('Name')!r} has {el.get('NumberOfComponents', '1')} "
+            "components, a velocity needs 3"
         )
-    if location == "point":
-        n = points
-        lo = origin + extent[0::2] * spacing - 0.5 * spacing
-    else:
-        n = np.maximum(points - 1, 1)
-        lo = origin + extent[0::2] * spacing
-    if values.shape[0] != int(np.prod(n)):
-        raise ValueError(
-            f"{path}: array {el.get('Name')!r} has {values.shape[0]} tuples, the extent needs "
-            f"{int(np.prod(n))}"
-        )
-    v = values.reshape(n[2], n[1], n[0], 3).transpose(2, 1, 0, 3)
-    hi = lo + n * spacing
+    v, lo, hi = vti.grid_array(el, location)
     dim = 3
-    field_data = image.find("FieldData")
-    marker = _pick(field_data, DIM_MARKER) if field_data is not None else None
-    if marker is not None and int(decoder.array(marker, 16)[0, 0]) == 2 and n[2] == 1:
+    if vti.marked_2d():
         v, lo, hi, dim = v[:, :, 0, :2], lo[:2], hi[:2], 2
     meta = {"format": "vti", "array": el.get("Name"), "location": location, "dim": dim}
     return ImportedField(v, lo, hi, "cell", meta)

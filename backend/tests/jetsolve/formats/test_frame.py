@@ -66,8 +66,8 @@ def test_bad_archives_name_the_cause(tmp_path, arrays, message):
 
 
 def test_other_extensions_and_garbage_are_refused(tmp_path):
-    with pytest.raises(ValueError, match="not .vti"):
-        read_frame(tmp_path / "f.vti")
+    with pytest.raises(ValueError, match="not .txt"):
+        read_frame(tmp_path / "f.txt")
     (tmp_path / "junk.npz").write_bytes(b"not a zip")
     with pytest.raises(ValueError, match="not a readable NPZ"):
         read_frame(tmp_path / "junk.npz")
