@@ -3,9 +3,9 @@
 Input: 24 consecutive frames (steps 27-50) of the 3D 64^3 PhiFlow smoke plume of ``plume.py``
 (the last one is bench_projection.py's 3D field), cached as NPZ frames in
 ``~/.cache/jetfield-bench/`` and simulated when missing; without PhiFlow a synthetic moving
-field is used instead, and the output says so. Each frame is projected at 10:1 (the projection
-report's compressionRatio; 0-jets on a regular grid, sigma automatic, the default solver) into
-``.jetz`` files by ``jetsolve.cluster.engine.run_frames``, the engine of
+field is used instead, and the output says so. Each frame is projected at 10:1 (the .jetz file
+against the raw float32 samples: a chain's first frame is a ratio fit choosing lattice, order
+and sigma, the frames after it keep them and start from the frame before) into ``.jetz`` files by ``jetsolve.cluster.engine.run_frames``, the engine of
 ``jetsolve project FRAME... -o OUTDIR``.
 
 Runs, each into a fresh folder: 1 worker (one kernel thread), 2 workers (one each: the
@@ -237,8 +237,8 @@ def quality_line(row) -> str:
     return (
         f"{row['label']}: relative L2 mean {_mean(m['relativeL2'] for m in fitted):.4f} "
         f"(baseline {_mean(m['baselineRelativeL2'] for m in fitted):.4f}), "
-        f"{fitted[0]['particles']} particles, ratio {fitted[0]['compressionRatio']:.1f} "
-        f"(.jetz file {_mean(m['fileRatio'] for m in fitted):.1f}), "
+        f"{fitted[0]['particles']} particles (order {fitted[0]['order']}), .jetz file "
+        f"{_mean(m['compressionRatio'] for m in fitted):.2f}:1 on average, "
         f"sigma {statistics.fmean(m['sigma'] for m in fitted):.3f}"
     )
 

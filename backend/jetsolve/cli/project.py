@@ -2,7 +2,8 @@
 
 ``-o fit.jetz`` writes the compact particle file (docs/jetz.md), any other name the scene
 document of free particles.  ``--ratio R`` chooses the lattice, order and sigma so that the
-.jetz file is R:1 against the raw float32 samples (``fit.ratio_fit``).
+.jetz file is R:1 against the raw float32 samples (``fit.ratio_fit``).  Several inputs (or
+``-o`` a folder) are a frame sequence: ``cli.sequence`` runs them on a Dask cluster.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import os
 from pathlib import Path
 
 from jetsolve.cli.common import CliError, ProgressBar, write_atomically
+from jetsolve.cli.sequence import add_cluster_arguments, run_project_frames, wants_sequence
 from jetsolve.errors import SceneError
 from jetsolve.scene.document import read_scene_file
 
@@ -49,6 +51,11 @@ def cmd_project(args) -> None:
     from jetsolve.formats.registry import read_field
 
     _check_ratio_arguments(args)
+    if wants_sequence(args):
+        run_project_frames(args)
+        return
+    _refuse_cluster_options(args)
+    args.field = args.field[0]
     imported = read_field(args.field)
     data = GridField(imported.velocity, imported.bounds_min, imported.bounds_max)
     spacing = args.spacing
@@ -109,6 +116,18 @@ def cmd_project(args) -> None:
     _print_summary(report)
 
 
+def _refuse_cluster_options(args) -> None:
+    given = [
+        f"--{name.replace('_', '-')}"
+        for name in ("scheduler", "workers", "chain")
+        if getattr(args, name, None) is not None
+    ]
+    if given:
+        raise CliError(
+            f"{', '.join(given)} run a frame sequence: give several frames, or -o a folder"
+        )
+
+
 def _print_summary(r: dict) -> None:
     print(
         f"{r['particles']} particles (order {r['order']}, sigma {r['sigma']:.4g}, {r['layout']}): "
@@ -156,7 +175,13 @@ def add_project_command(sub) -> None:
         help="fit free jet particles to a sampled velocity field (compression)",
         description="fit free jet particles to a sampled velocity field (compression)",
     )
-    p.add_argument("field", help="sampled field: .npz, .vti, .vdb, .fga or .vf")
+    p.add_argument(
+        "field",
+        nargs="+",
+        metavar="FIELD",
+        help="sampled field: .npz, .vti, .vdb, .fga or .vf; several (a frame sequence) write "
+        "OUTDIR/<stem>.jetz each and OUTDIR/report.json on a Dask cluster",
+    )
     p.add_argument(
         "--layout",
         choices=("grid", "poisson", "adaptive"),
@@ -220,6 +245,8 @@ def add_project_command(sub) -> None:
         "-o",
         "--output",
         required=True,
-        help="fit.jetz (compact particle file) or a scene JSON of free particles",
+        help="fit.jetz (compact particle file) or a scene JSON of free particles; for a "
+        "sequence, the folder OUTDIR",
     )
+    add_cluster_arguments(p)
     p.set_defaults(func=cmd_project)

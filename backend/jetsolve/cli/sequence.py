@@ -107,11 +107,13 @@ def projection_task(args):
         "spacing": getattr(args, "spacing", None),
         "particles": getattr(args, "particles", None),
         "sigma": _sigma(getattr(args, "sigma", "auto")),
-        "order": getattr(args, "order", 0),
         "ridge": getattr(args, "ridge", 1e-8),
         "seed": getattr(args, "seed", 0),
         "method": getattr(args, "method", "auto"),
     }
+    order = getattr(args, "order", None)
+    if order is not None:
+        options["order"] = order
     if getattr(args, "max_iterations", None) is not None:
         options["maxiter"] = args.max_iterations
     try:
@@ -119,6 +121,8 @@ def projection_task(args):
             options=options,
             ratio=getattr(args, "ratio", None),
             spacing_voxels=getattr(args, "spacing_voxels", None),
+            precision=getattr(args, "precision", "float32"),
+            orders=(order,) if order is not None else (0, 1),
         )
     except ValueError as exc:
         raise CliError(str(exc)) from None

@@ -2,10 +2,12 @@
 
 Each frame is read (``formats.registry.read_field``), checked against the first readable
 frame's grid (a sequence shares one grid: another one is that frame's failure), fitted
-(``fit.projection.project``) and written as ``<input stem>.jetz`` with its fit headline in the
-file's metadata. A frame after another in its chain starts from that frame's particles, read
-back from its ``.jetz``: with the same layout its sigma is reused (no sweep) and the solver
-iterates from the previous momenta, which a slowly moving field keeps close.
+(``fit.projection.project``) and written as ``<input stem>.jetz``, the bytes the fit's report
+measures. With ``ratio`` a chain's first frame is a ratio fit (``fit.ratio_fit``: lattice,
+order and sigma chosen so that the file is R:1 against the raw float32 samples, as
+``jetsolve project FIELD --ratio R`` does); a frame after another in its chain starts from that
+frame's particles, read back from its ``.jetz``: the same lattice, order and sigma (no sweep),
+and the solver iterates from the previous momenta, which a slowly moving field keeps close.
 """
 
 from __future__ import annotations
@@ -14,32 +16,28 @@ import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import ClassVar
+from typing import ClassVar, NamedTuple
 
 import numpy as np
 
 from jetsolve.field.grid_field import GridField
 from jetsolve.field.jet_field import JetField
 from jetsolve.fit.field_summary import cell_grid_field
-from jetsolve.fit.projection import project
+from jetsolve.fit.projection import ProjectionResult, project
 from jetsolve.fit.projection_options import ProjectionOptions
-from jetsolve.formats.jetz import JETZ_VERSION, JetzParticles, read_jetz, write_jetz
+from jetsolve.fit.ratio_fit import project_to_ratio
+from jetsolve.formats.jetz import JETZ_VERSION, read_jetz
 from jetsolve.formats.registry import read_field
 
-__all__ = ["GridReference", "ProjectFrames", "particles_for_ratio"]
+__all__ = ["GridReference", "PreviousFit", "ProjectFrames"]
 
 
-def particles_for_ratio(resolution, ratio: float, order: int) -> int:
-    """Particles whose float32 storage is the grid's float32 samples / ``ratio``.
+class PreviousFit(NamedTuple):
+    """A written frame read back: its particles and, for a lattice, particles per axis."""
 
-    The measure of the projection report's ``compressionRatio``: a particle stores its
-    position, momentum and sigma (and mu for 1-jets), a sample its d components.
-    """
-    if not ratio > 0:
-        raise ValueError(f"--ratio must be > 0, got {ratio}")
-    d = len(resolution)
-    per_particle = 2 * d + 1 + (d * d if order == 1 else 0)
-    return max(1, int(round(int(np.prod(resolution)) * d / (ratio * per_particle))))
+    field: JetField
+    counts: tuple | None
+    order: int
 
 
 @dataclass(frozen=True)
@@ -84,9 +82,9 @@ def _describe(ref: GridReference) -> str:
 class ProjectFrames:
     """Project every frame with ``options`` (ProjectionOptions' fields).
 
-    ``ratio`` (the report's compression ratio) sets the particle count and ``spacing_voxels``
-    the spacing in voxels of the frames, both from the first frame's grid; ``precision`` is the
-    .jetz storage (float32 or float16).
+    ``ratio``: every .jetz file R:1 against the raw float32 samples (``orders``: the candidate
+    orders of a ratio fit, default both); ``spacing_voxels``: the particle spacing in voxels of
+    the frames; ``precision``: the .jetz storage (float32 or float16).
     """
 
     kind: ClassVar[str] = "project"
@@ -95,19 +93,36 @@ class ProjectFrames:
     ratio: float | None = None
     spacing_voxels: float | None = None
     precision: str = "float32"
+    orders: tuple = (0, 1)
     reference: GridReference | None = None
 
     def __post_init__(self):
-        ProjectionOptions(**self.options)  # refuse bad options before any frame runs
-        if self.ratio is not None and not self.ratio > 0:
-            raise ValueError(f"--ratio must be > 0, got {self.ratio}")
-        if self.ratio is not None and self.options.get("particles") is not None:
-            raise ValueError("give --ratio or --particles, not both")
+        ProjectionOptions(**self.options, precision=self.precision)  # refuse bad options early
+        if self.ratio is not None and not self.ratio > 1:
+            raise ValueError(f"--ratio must be > 1, got {self.ratio:g}")
+        if self.ratio is not None:
+            clashes = [
+                f"--{name.replace('_', '-')}"
+                for name in ("particles", "spacing")
+                if self.options.get(name) is not None
+            ]
+            if self.spacing_voxels is not None:
+                clashes.append("--spacing-voxels")
+            if self.options.get("layout", "grid") != "grid":
+                clashes.append("--layout")
+            if clashes:
+                raise ValueError(
+                    f"--ratio chooses the layout and the particle count: drop {', '.join(clashes)}"
+                )
+        if not self.orders or any(o not in (0, 1) for o in self.orders):
+            raise ValueError(f"--order must be 0 or 1, got {list(self.orders)}")
+        object.__setattr__(self, "orders", tuple(int(o) for o in self.orders))
 
     def fingerprint(self) -> dict:
         return {
             "projection": dict(sorted(self.options.items())),
             "ratio": self.ratio,
+            "orders": list(self.orders) if self.ratio is not None else None,
             "spacingVoxels": self.spacing_voxels,
             "precision": self.precision,
             "jetzVersion": JETZ_VERSION,
@@ -127,56 +142,65 @@ class ProjectFrames:
         return self
 
     def projection_options(self, data: GridField) -> ProjectionOptions:
-        values = dict(self.options)
-        if self.ratio is not None:
-            values["particles"] = particles_for_ratio(
-                data.grid.resolution, self.ratio, values.get("order", 0)
-            )
+        values = {"order": self.orders[0], **self.options, "precision": self.precision}
         if self.spacing_voxels is not None:
             values["spacing"] = self.spacing_voxels * float(np.mean(data.grid.spacing))
         return ProjectionOptions(**values)
+
+    def _fit(self, data: GridField, options, previous, metadata) -> tuple:
+        """The frame's fit, and why the previous frame's particles could not start it."""
+        refused = None
+        if previous is not None:
+            warm = options
+            if self.ratio is not None:
+                if previous.counts is None:
+                    refused = "the previous frame's particles are not on a lattice"
+                else:
+                    warm = dataclasses.replace(
+                        options, counts=previous.counts, order=previous.order, particles=None
+                    )
+            if refused is None:
+                try:
+                    return project(data, warm, warm_start=previous.field, metadata=metadata), None
+                except ValueError as exc:  # e.g. another layout: fit this frame from scratch
+                    refused = str(exc)
+        if self.ratio is None:
+            return project(data, options, metadata=metadata), refused
+        fit = project_to_ratio(data, self.ratio, options, orders=self.orders, metadata=metadata)
+        return fit.result, refused
 
     def run(self, source: Path, target: Path, previous) -> dict:
         data = cell_grid_field(read_field(source))
         reference = self.reference or GridReference.of(source, data)
         reference.check(source, data)
         options = self.projection_options(data)
-        result = refused = None
-        if previous is not None:
-            try:
-                result = project(data, options, warm_start=previous)
-            except ValueError as exc:  # e.g. another layout: fit this frame from scratch
-                refused = str(exc)
-        if result is None:
-            result = project(data, options)
-        r = result.report
-        headline = {k: r[k] for k in ("relativeL2", "particles", "sigma", "layout")}
-        metadata = {
-            "source": Path(source).name,
-            "bounds": {
-                "min": data.grid.bounds_min.tolist(),
-                "max": data.grid.bounds_max.tolist(),
-            },
-            "projection": headline,
-        }
-        particles = JetzParticles.from_field(result.fit.field, metadata=metadata)
-        written = write_jetz(target, particles, precision=self.precision)
-        metrics = {
-            **headline,
-            "baselineRelativeL2": r["baseline"]["relativeL2"],
-            "max": r["max"],
-            "compressionRatio": r["compressionRatio"],
-            "fileRatio": r["bytes"]["gridFloat32"] / written.nbytes,
-            "method": r["method"],
-            "iterations": r["iterations"],
-            "converged": r["converged"],
-            "fitSeconds": r["seconds"],
-            "warmStart": r["warmStart"],
-        }
+        result, refused = self._fit(data, options, previous, {"source": Path(source).name})
+        Path(target).write_bytes(result.jetz)
+        metrics = _metrics(result)
         if refused is not None:
             metrics["warmStartRefused"] = refused
         return metrics
 
-    def load(self, output: Path) -> JetField:
+    def load(self, output: Path) -> PreviousFit:
         """The particles of a written frame: the next frame's warm start."""
-        return JetField(*read_jetz(output).field_arrays())
+        particles = read_jetz(output)
+        counts = tuple(particles.lattice.shape) if particles.lattice is not None else None
+        return PreviousFit(JetField(*particles.field_arrays()), counts, particles.order)
+
+
+def _metrics(result: ProjectionResult) -> dict:
+    r = result.report
+    metrics = {k: r[k] for k in ("relativeL2", "particles", "order", "sigma", "layout")}
+    metrics.update(
+        baselineRelativeL2=r["baseline"]["relativeL2"],
+        max=r["max"],
+        compressionRatio=r["compressionRatio"],
+        method=r["method"],
+        iterations=r["iterations"],
+        converged=r["converged"],
+        fitSeconds=r["seconds"],
+        warmStart=r["warmStart"],
+    )
+    if "ratio" in r:
+        metrics["ratioFits"] = r["ratio"]["fits"]
+    return metrics

@@ -1,11 +1,17 @@
-"""The command-line side of sequences: when a command dispatches to them, what it refuses."""
+"""The command-line side of sequences: when a command dispatches to them, what it refuses, and
+``jetsolve project FRAME... -o OUTDIR`` end to end on a real LocalCluster."""
 
 import argparse
+import json
 
 import pytest
 
+from jetsolve.cli import main
 from jetsolve.cli.common import CliError
 from jetsolve.cli.sequence import add_cluster_arguments, run_project_frames, wants_sequence
+from jetsolve.formats.jetz import read_jetz
+
+from .frames import moving_frames, write_frame
 
 
 def test_several_frames_or_a_folder_make_a_sequence(tmp_path):
@@ -33,7 +39,7 @@ def test_cluster_options_are_checked_when_parsed():
         ({"warm_start": "fit.json"}, "--warm-start is for one frame"),
         ({"report": "r.json"}, "leave out --report"),
         ({"sigma": "-2"}, "--sigma must be > 0"),
-        ({"particles": 10, "ratio": 10.0}, "--ratio or --particles"),
+        ({"particles": 10, "ratio": 10.0}, "drop --particles"),
     ],
 )
 def test_what_a_sequence_refuses_before_starting(tmp_path, options, message):
@@ -44,3 +50,78 @@ def test_what_a_sequence_refuses_before_starting(tmp_path, options, message):
     with pytest.raises(CliError, match=message):
         run_project_frames(args)
     assert not (tmp_path / "out").exists()
+
+
+def _files(folder):
+    """name -> (mtime_ns, bytes) of every file in ``folder``."""
+    return {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in folder.iterdir()}
+
+
+def test_project_frames_at_a_ratio_on_a_local_cluster_then_a_rerun_skips_them(tmp_path, capsys):
+    (tmp_path / "in").mkdir()
+    frames = [write_frame(tmp_path / "in" / f"f_{k}.npz", 0.25 * k, n=48) for k in range(4)]
+    out = tmp_path / "out"
+    command = ["project", *map(str, frames), "--ratio", "10", "-o", str(out), "--workers", "2"]
+    assert main(command) == 0
+    said = capsys.readouterr().out
+    assert "4 frames written, 0 skipped" in said and "LocalCluster of 2 worker" in said
+    report = json.loads((out / "report.json").read_text())
+    assert report["workers"] == 2 and report["options"]["ratio"] == 10.0
+    for k, result in enumerate(report["results"]):
+        jetz = out / f"f_{k}.jetz"
+        m = result["metrics"]
+        assert result["status"] == "written" and result["bytes"] == jetz.stat().st_size
+        assert result["worker"].startswith("tcp://") and result["seconds"] > 0
+        # the file is 10:1 against the raw float32 samples, as a single-frame ratio fit makes it
+        assert abs(48 * 48 * 2 * 4 / result["bytes"] / 10 - 1) < 0.06
+        assert m["compressionRatio"] == pytest.approx(48 * 48 * 2 * 4 / result["bytes"])
+        assert m["relativeL2"] < m["baselineRelativeL2"]
+        assert read_jetz(jetz).count == m["particles"]
+    warm = [r for r in report["results"] if r["startedFrom"]]
+    assert warm and all(r["metrics"]["warmStart"]["used"] for r in warm)
+    assert all(
+        r["metrics"]["particles"] == report["results"][0]["metrics"]["particles"] for r in warm
+    )
+
+    files = _files(out)
+    assert main(command) == 0
+    assert "nothing to do: 4 frames up to date" in capsys.readouterr().out
+    assert _files(out) == files
+
+
+def test_project_sequence_failures_are_listed_and_the_exit_is_non_zero(tmp_path, scheduler, capsys):
+    frames = moving_frames(tmp_path / "in", 4)
+    frames[1].write_bytes(b"not a field")
+    write_frame(frames[3], 0.5, n=12)
+    out = tmp_path / "out"
+    command = ["project", *map(str, frames), "--particles", "16", "-o", str(out)]
+    assert main([*command, "--scheduler", scheduler]) == 2
+    captured = capsys.readouterr()
+    assert "2 frames written, 0 skipped (up to date), 2 failed" in captured.out
+    assert f"frame {frames[1]}:" in captured.err and "Traceback" not in captured.err
+    assert f"frame {frames[3]}: ValueError: grid 12x12" in captured.err
+    assert "jetsolve: error: 2 of 4 frames failed" in captured.err
+    assert sorted(p.name for p in out.glob("*.jetz")) == ["frame_000.jetz", "frame_002.jetz"]
+
+
+def test_a_scheduler_at_nothing_is_one_line_and_a_non_zero_exit(tmp_path, capsys):
+    frames = moving_frames(tmp_path / "in", 2)
+    out = tmp_path / "out"
+    command = ["project", *map(str, frames), "--particles", "16", "-o", str(out)]
+    assert main([*command, "--scheduler", "tcp://127.0.0.1:1", "--connect-timeout", "0.5"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("jetsolve: error: no Dask scheduler answers at tcp://127.0.0.1:1")
+    assert "Traceback" not in err and not (out / "report.json").exists()
+
+
+def test_one_field_is_projected_as_before(tmp_path, capsys):
+    frame = write_frame(tmp_path / "f.npz", 0.0, n=48)
+    out = tmp_path / "f.jetz"
+    assert main(["project", str(frame), "--ratio", "10", "-o", str(out)]) == 0
+    assert "against the raw float32 samples" in capsys.readouterr().out
+    assert read_jetz(out).count > 0 and sorted(p.name for p in tmp_path.iterdir()) == [
+        "f.jetz",
+        "f.npz",
+    ]
+    assert main(["project", str(frame), "-o", str(out), "--workers", "2"]) == 2
+    assert "--workers run a frame sequence" in capsys.readouterr().err

@@ -12,7 +12,7 @@ from jetsolve.cluster.manifest import (
     up_to_date,
     write_atomically,
 )
-from jetsolve.cluster.project_frames import ProjectFrames, particles_for_ratio
+from jetsolve.cluster.project_frames import ProjectFrames
 
 from .frames import moving_frames
 
@@ -79,10 +79,14 @@ def test_a_failed_write_leaves_the_previous_file_and_no_temporary(tmp_path):
     assert remove_stale_temporaries(tmp_path, [target]) == 1 and not stale.exists()
 
 
-def test_ratio_sets_the_particle_count_as_the_report_measures_it():
-    # 64^3 samples of 3 floats against 7 floats a 0-jet (position, momentum, sigma)
-    assert particles_for_ratio((64, 64, 64), 10.0, 0) == round(64**3 * 3 / 70)
-    with pytest.raises(ValueError, match="--ratio or --particles"):
+def test_what_a_projection_task_refuses():
+    with pytest.raises(ValueError, match="drop --particles"):
         ProjectFrames({"particles": 10}, ratio=10.0)
+    with pytest.raises(ValueError, match="drop --layout"):
+        ProjectFrames({"layout": "poisson"}, ratio=10.0)
+    with pytest.raises(ValueError, match="--ratio must be > 1"):
+        ProjectFrames({}, ratio=0.5)
     with pytest.raises(ValueError, match="layout must be one of"):
         ProjectFrames({"layout": "spiral"})
+    with pytest.raises(ValueError, match="precision must be one of"):
+        ProjectFrames({}, precision="float8")
