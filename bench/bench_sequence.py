@@ -5,7 +5,8 @@ Input: 24 consecutive frames (steps 27-50) of the 3D 64^3 PhiFlow smoke plume of
 ``~/.cache/jetfield-bench/`` and simulated when missing; without PhiFlow a synthetic moving
 field is used instead, and the output says so. Each frame is projected at 10:1 (the .jetz file
 against the raw float32 samples: a chain's first frame is a ratio fit choosing lattice, order
-and sigma, the frames after it keep them and start from the frame before) into ``.jetz`` files by ``jetsolve.cluster.engine.run_frames``, the engine of
+and sigma, the frames after it keep them and start from the frame before) into ``.jetz`` files
+by ``jetsolve.cluster.engine.run_frames``, the engine of
 ``jetsolve project FRAME... -o OUTDIR``.
 
 Runs, each into a fresh folder: 1 worker (one kernel thread), 2 workers (one each: the
