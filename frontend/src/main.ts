@@ -78,6 +78,13 @@ function start(): void {
   viewport.setPointerHandler(controller);
   // the drawing follows each change before the presenter sends it to the session
   const drawing = new SceneDrawing(doc, viewport, controller);
+  const showGlyphs = () => {
+    viewport.setGlyphToggles(viewSettings.glyphs);
+    drawing.setShowFrames(viewSettings.glyphs.frames);
+  };
+  showGlyphs();
+  viewSettings.events.on('changed', showGlyphs);
+  controller.events.on('hover', ({ index }) => viewport.setGlyphEmphasis(index, null));
   const presenter = new SessionPresenter(doc, session, {
     status,
     report,

@@ -36,6 +36,8 @@ export interface ControllerEvents {
   puff: { position: number[] };
   /** Something to tell the user (a click outside the box, etc.). */
   hint: { message: string };
+  /** The particle under the pointer while no button is pressed (its index), or null. */
+  hover: { index: number | null };
 }
 
 export const PICK_RADIUS_PX = 8;
@@ -83,6 +85,7 @@ export class EditorController implements PointerHandler {
   private draftPoints: number[][] = [];
   /** Element index of each generated particle on screen (from the last solve). */
   private generated: { position: readonly number[]; elementKey: string }[] = [];
+  private hovered: number | null = null;
 
   constructor(
     private readonly doc: EditorDocument,
@@ -202,6 +205,7 @@ export class EditorController implements PointerHandler {
 
   move(e: ViewportPointer, claimed: boolean): void {
     const g = this.gesture;
+    if (!g) this.hover({ x: e.clientX, y: e.clientY });
     if (!g || !claimed) return;
     const at = { x: e.clientX, y: e.clientY };
     const far = Math.hypot(at.x - g.start.x, at.y - g.start.y) > CLICK_SLOP_PX;
@@ -267,6 +271,19 @@ export class EditorController implements PointerHandler {
         return;
       }
     }
+  }
+
+  /** The particle under the pointer (its glyphs are drawn in full where they are thinned). */
+  private hover(at: ScreenPoint): void {
+    const hit = nearestWithin(
+      this.doc.scene.particles.map((p) => this.screen(p.position)),
+      at,
+      PICK_RADIUS_PX,
+    );
+    const index = hit >= 0 ? hit : null;
+    if (index === this.hovered) return;
+    this.hovered = index;
+    this.events.emit('hover', { index });
   }
 
   /** x and y of a plane point on the grid when snapping is on (z, the drawing plane, is kept). */

@@ -1,7 +1,9 @@
 /**
  * Scene settings (Tweakpane): the kernel's a slider, the bounds, the drawing plane (3D: also the
- * slice of the arrows), what is drawn (frames, arrows, tracers), grid snap, the interactive
- * resolution (a view setting kept across scenes), the 2D smoke preview, New 2D / New 3D.
+ * slice of the arrows), what is drawn (particle dots, sigma discs, momentum arrows and frames:
+ * view settings kept across scenes; arrows, tracers), grid snap, the interactive resolution (a
+ * view setting), the 2D smoke preview, New 2D / New 3D. Numbers are typed exactly
+ * (panels/typedNumber.ts).
  */
 import type { ButtonApi } from '@tweakpane/core';
 import { Pane } from 'tweakpane';
@@ -11,11 +13,37 @@ import { SetKernelACommand } from '../model/commands/setKernelA';
 import type { History } from '../model/history';
 import type { SnapSettings } from '../interaction/snapping';
 import {
+  type GlyphKind,
   INTERACTIVE_RESOLUTIONS,
   type InteractiveResolution,
   type ViewSettings,
 } from '../model/viewSettings';
-import { bind, note, runEdit } from './paneTools';
+import { bind, bindNumber, type NumberField, note, runEdit } from './paneTools';
+import { positionRange } from './typedNumber';
+
+/** The glyph toggles: the view setting, the row's label and what it says. */
+const GLYPH_ROWS: readonly { kind: GlyphKind; label: string; tooltip: string }[] = [
+  { kind: 'dots', label: 'particle dots', tooltip: 'Draw a dot at every particle' },
+  {
+    kind: 'sigma',
+    label: 'sigma discs',
+    tooltip: 'Draw the faint disc (3D: sphere) of radius sigma around every particle',
+  },
+  {
+    kind: 'arrows',
+    label: 'momentum arrows',
+    tooltip: 'Draw the momentum (free) or target velocity (constrained) of every particle',
+  },
+  {
+    kind: 'frames',
+    label: 'show frames',
+    tooltip: 'Draw the local frame (T red, N green, B blue) of every generated particle',
+  },
+];
+/** Hidden glyphs are still drawn for the selected and hovered particles. */
+const GLYPH_NOTE =
+  'Hidden, and past a few hundred particles the discs and arrows, are drawn only for the ' +
+  'selected and hovered particles.';
 
 export interface ScenePanelOptions {
   /** Start a new, empty scene of dimension `dim` (explicit: not a view toggle). */
@@ -70,6 +98,9 @@ export class ScenePanel {
     maxZ: 1,
     planeZ: 0,
     frames: false,
+    dots: true,
+    sigma: true,
+    momentumArrows: true,
     arrows: false,
     tracers: false,
     snap: false,
@@ -83,6 +114,7 @@ export class ScenePanel {
   private syncing = false;
   private readonly stops: (() => void)[] = [];
   private readonly kernelNote: HTMLElement;
+  private fields: NumberField[] = [];
 
   constructor(
     root: HTMLElement,
@@ -115,10 +147,10 @@ export class ScenePanel {
     }
     const view = options.view;
     if (view) {
-      this.params.interactiveResolution = view.interactiveResolution;
+      this.showView(view);
       this.stops.push(
-        view.events.on('changed', ({ interactiveResolution }) => {
-          this.params.interactiveResolution = interactiveResolution;
+        view.events.on('changed', () => {
+          this.showView(view);
           this.refresh();
         }),
       );
@@ -160,6 +192,17 @@ export class ScenePanel {
     this.refresh();
   }
 
+  private showView(view: ViewSettings): void {
+    const { glyphs } = view;
+    Object.assign(this.params, {
+      interactiveResolution: view.interactiveResolution,
+      dots: glyphs.dots,
+      sigma: glyphs.sigma,
+      momentumArrows: glyphs.arrows,
+      frames: glyphs.frames,
+    });
+  }
+
   private showSmoke(state: SmokeControls['state']): void {
     Object.assign(this.params, { smoke: state.enabled, emitter: state.emitter });
     if (this.playButton) this.playButton.title = state.playing ? 'Pause' : 'Play';
@@ -167,6 +210,7 @@ export class ScenePanel {
 
   private refresh(): void {
     if (!this.pane) return;
+    for (const field of this.fields) field.fit();
     this.syncing = true;
     this.pane.refresh();
     this.syncing = false;
@@ -197,63 +241,47 @@ export class ScenePanel {
     this.pane = pane;
     const p = this.params;
     const sync = () => this.syncing;
-    bind(
+    this.fields = [];
+    const number = (
+      parent: Parameters<typeof bindNumber>[0],
+      key: keyof typeof p,
+      params: Parameters<typeof bindNumber>[3],
+      onChange: (value: number, last: boolean) => void,
+    ) => this.fields.push(bindNumber(parent, p, key, params, onChange, sync));
+    number(
       pane,
-      p,
       'a',
       {
         label: 'kernel a',
-        min: 0,
-        max: 1,
-        step: 0.01,
+        range: () => ({ min: 0, max: 1 }),
         tooltip:
           'Kernel blend: 1 = divergence-free, 0 = plain Gaussian (watch max |div u| in the report)',
       },
       (a, last) => this.run(() => new SetKernelACommand(this.doc, a), last),
-      sync,
     );
     const bounds = pane.addFolder({ title: 'Bounds', expanded: false });
     const axes = this.dim === 2 ? (['X', 'Y'] as const) : (['X', 'Y', 'Z'] as const);
     const box = () => ({ min: axes.map((a) => p[`min${a}`]), max: axes.map((a) => p[`max${a}`]) });
     for (const side of ['min', 'max'] as const) {
       for (const a of axes) {
-        bind(
-          bounds,
-          p,
-          `${side}${a}`,
-          { label: `${side} ${a.toLowerCase()}`, step: 0.1 },
-          () => this.run(() => new SetBoundsCommand(this.doc, box()), true),
-          sync,
+        number(bounds, `${side}${a}`, { label: `${side} ${a.toLowerCase()}` }, () =>
+          this.run(() => new SetBoundsCommand(this.doc, box()), true),
         );
       }
     }
     if (this.dim === 3) {
-      bind(
+      number(
         pane,
-        p,
         'planeZ',
         {
           label: 'drawing plane z',
-          min: p.minZ,
-          max: p.maxZ,
-          step: 0.05,
+          range: () => positionRange(this.doc.scene.bounds, 2),
           tooltip: 'Clicks in 3D add particles and control points on the plane z = this value',
         },
         (z) => this.options.onPlaneZ(z),
-        sync,
       );
     }
-    bind(
-      pane,
-      p,
-      'frames',
-      {
-        label: 'show frames',
-        tooltip: 'Draw the local frame (T red, N green, B blue) of every generated particle',
-      },
-      (show) => this.options.onShowFrames(show),
-      sync,
-    );
+    this.buildGlyphToggles(pane);
     const { onShowArrows, onShowTracers, snap } = this.options;
     const slice = this.dim === 3 ? ' on the drawing plane (the slice)' : ' over the box';
     if (onShowArrows)
@@ -291,19 +319,16 @@ export class ScenePanel {
         (on) => snap.setEnabled(on),
         sync,
       );
-      bind(
+      number(
         pane,
-        p,
         'snapStep',
         {
           label: 'snap step',
-          min: 0.01,
-          max: 5,
-          step: 0.01,
+          rule: { positive: true },
+          range: () => ({ min: 0.01, max: 5 }),
           tooltip: 'Grid spacing of the snap, in scene units',
         },
         (step) => this.setSnapStep(snap, step),
-        sync,
       );
     }
     const view = this.options.view;
@@ -329,6 +354,33 @@ export class ScenePanel {
     if (this.dim === 2) this.buildSmoke(pane);
     pane.addButton({ title: 'New 2D scene' }).on('click', () => this.options.onNew(2));
     pane.addButton({ title: 'New 3D scene' }).on('click', () => this.options.onNew(3));
+  }
+
+  /**
+   * Particle dots, sigma discs, momentum arrows and frames, each on its own: view settings when
+   * the panel has them (remembered across scenes and reloads), else frames only.
+   */
+  private buildGlyphToggles(pane: Pane): void {
+    const p = this.params;
+    const sync = () => this.syncing;
+    const view = this.options.view;
+    if (!view) {
+      const frames = GLYPH_ROWS.find((r) => r.kind === 'frames')!;
+      bind(pane, p, 'frames', frames, (show) => this.options.onShowFrames(show), sync);
+      return;
+    }
+    const folder = pane.addFolder({ title: 'Glyphs', expanded: true });
+    const keys = { dots: 'dots', sigma: 'sigma', arrows: 'momentumArrows', frames: 'frames' };
+    for (const row of GLYPH_ROWS) {
+      bind(
+        folder,
+        p,
+        keys[row.kind] as 'dots',
+        { label: row.label, tooltip: `${row.tooltip}. ${GLYPH_NOTE}` },
+        (show) => view.setGlyph(row.kind, show),
+        sync,
+      );
+    }
   }
 
   /** Smoke on / off, play / pause, reset, puffs and the emitter (2D scenes). */

@@ -47,3 +47,42 @@ export function glyphOf(particle: Particle): Glyph {
     spin: spinSign(matrix, v ?? null),
   };
 }
+
+/** Above this many particles (own and generated together) the glyphs thin out. */
+export const THIN_GLYPHS_ABOVE = 300;
+
+/** Which glyphs are drawn (the scene panel's toggles; frames are drawn by the frame layer). */
+export interface GlyphToggles {
+  readonly dots: boolean;
+  readonly sigma: boolean;
+  readonly arrows: boolean;
+}
+
+/** How the glyphs of `count` particles are drawn. */
+export interface GlyphDetail {
+  /** Dots for every particle (else only for the selected and hovered ones). */
+  readonly dots: boolean;
+  /** Sigma discs or spheres for every particle (else only for the selected and hovered). */
+  readonly sigma: boolean;
+  /** Momentum arrows for every particle (else only for the selected and hovered). */
+  readonly arrows: boolean;
+  /** Factor on the dot sizes: small dots when thinned, so the lines stay visible. */
+  readonly dotScale: number;
+  readonly thinned: boolean;
+}
+
+/**
+ * The glyphs drawn for `count` particles under `toggles`: what is toggled off is drawn for the
+ * selected and hovered particles only, and past THIN_GLYPHS_ABOVE particles the discs and arrows
+ * too (small dots only), so that a field of a thousand particles still shows its lines.
+ */
+export function glyphDetail(count: number, toggles: GlyphToggles): GlyphDetail {
+  const thinned = count > THIN_GLYPHS_ABOVE;
+  return {
+    dots: toggles.dots,
+    sigma: toggles.sigma && !thinned,
+    arrows: toggles.arrows && !thinned,
+    dotScale: thinned ? 0.4 : 1,
+    thinned,
+  };
+}

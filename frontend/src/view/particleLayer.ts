@@ -19,7 +19,7 @@ import {
   type Material,
 } from 'three';
 import type { Particle } from '../model/generated/scene';
-import { type Glyph, glyphOf } from './glyphs';
+import { type Glyph, glyphDetail, glyphOf, type GlyphToggles } from './glyphs';
 import { sigmaSphereMaterial } from './sigmaSphereMaterial';
 
 const PLAIN = new Color(0xe0e6f0);
@@ -150,6 +150,8 @@ class GrowingInstances {
  * (2D) or sphere (3D: a disc facing the camera, view/sigmaSphereMaterial.ts) of radius sigma,
  * and the momentum / target velocity arrow.
  * Generated particles (from elements, as solved by the server) are drawn smaller and grey.
+ * What the scene panel toggles off, and past a few hundred particles the discs and arrows, are
+ * drawn only for the selected and hovered particles (view/glyphs.ts glyphDetail).
  * Everything is a handful of objects whose buffers are rewritten on `set` (instanced bodies and
  * arrow heads, one line set for the shafts, one point set), with materials made once, so a
  * redraw while dragging allocates no GPU programs.
@@ -175,6 +177,18 @@ export class ParticleLayer {
   private readonly shafts = new LineSegments(new BufferGeometry(), this.shaftMaterial);
   /** Generated particles' dots first, the particles' own after: drawn over them. */
   private readonly dots = new Points(new BufferGeometry(), this.dotMaterial);
+  private toggles: GlyphToggles = { dots: true, sigma: true, arrows: true };
+  private hovered: number | null = null;
+  private inspected: number | null = null;
+  private bodiesDrawn = 0;
+  private content: {
+    particles: readonly Particle[];
+    selected: ReadonlySet<number>;
+    generated: readonly Particle[];
+    dim: 2 | 3;
+  } = { particles: [], selected: new Set(), generated: [], dim: 2 };
+  /** Glyphs drawn by the last redraw (the viewport publishes them as probes). */
+  drawn = { dots: 0, bodies: 0, arrows: 0 };
 
   constructor() {
     this.object.name = 'particles';
@@ -190,40 +204,79 @@ export class ParticleLayer {
     this.dots.renderOrder = 3;
   }
 
+  /** Which glyphs are drawn; redraws the last content. */
+  setToggles(toggles: GlyphToggles): void {
+    this.toggles = toggles;
+    this.redraw();
+  }
+
+  /**
+   * The particle under the pointer (index into the particles) and the generated particle being
+   * inspected (index into the generated ones): drawn in full even where glyphs are thinned.
+   */
+  setEmphasis(hovered: number | null, generated: number | null): void {
+    if (hovered === this.hovered && generated === this.inspected) return;
+    this.hovered = hovered;
+    this.inspected = generated;
+    this.redraw();
+  }
+
   set(
     particles: readonly Particle[],
     selected: ReadonlySet<number>,
     generated: readonly Particle[],
     dim: 2 | 3,
   ): void {
-    const own = particles.map((p) => glyphOf(p));
-    const gen = generated.map((p) => glyphOf(p));
+    this.content = { particles, selected, generated, dim };
+    this.redraw();
+  }
+
+  private redraw(): void {
+    const { particles, selected, generated, dim } = this.content;
+    const detail = glyphDetail(particles.length + generated.length, this.toggles);
+    const own = particles.map((p, i) => ({
+      g: glyphOf(p),
+      marked: selected.has(i),
+      shown: selected.has(i) || i === this.hovered,
+    }));
+    const gen = generated.map((p, i) => ({
+      g: glyphOf(p),
+      marked: i === this.inspected,
+      shown: i === this.inspected,
+    }));
     const spin = (g: Glyph, plain: Color) =>
       g.spin > 0 ? POSITIVE : g.spin < 0 ? NEGATIVE : plain;
-    this.setDots([
-      ...gen.map((g) => ({
-        position: g.position,
-        color: spin(g, GENERATED),
-        size: GENERATED_DOT_PX,
+    const size = (px: number, shown: boolean) => (shown ? px : px * detail.dotScale);
+    const dots = [
+      ...gen.map((d) => ({
+        ...d,
+        color: d.marked ? SELECTED : spin(d.g, GENERATED),
+        size: size(GENERATED_DOT_PX, d.shown),
       })),
-      ...own.map((g, i) => ({
-        position: g.position,
-        color: selected.has(i) ? SELECTED : spin(g, PLAIN),
-        size: DOT_PX,
+      ...own.map((d) => ({
+        ...d,
+        color: d.marked ? SELECTED : spin(d.g, PLAIN),
+        size: size(DOT_PX, d.shown),
       })),
-    ]);
-    const bodies = [...own.map((g) => ({ g, scale: 1 })), ...gen.map((g) => ({ g, scale: 0.6 }))];
+    ].filter((d) => detail.dots || d.shown);
+    this.setDots(dots.map((d) => ({ position: d.g.position, color: d.color, size: d.size })));
+    const bodies = [
+      ...own.map((d) => ({ ...d, scale: 1 })),
+      ...gen.map((d) => ({ ...d, scale: 0.6 })),
+    ];
     this.setBodies(
-      bodies.map((b) => b.g),
+      bodies.filter((b) => detail.sigma || b.shown).map((b) => b.g),
       dim,
     );
-    this.setArrows(bodies.filter((b) => b.g.arrow !== null));
+    this.setArrows(bodies.filter((b) => b.g.arrow !== null && (detail.arrows || b.shown)));
+    this.drawn = { dots: dots.length, bodies: this.bodiesDrawn, arrows: this.heads.mesh.count };
   }
 
   private setBodies(glyphs: readonly Glyph[], dim: 2 | 3): void {
     const active = dim === 2 ? this.discs : this.spheres;
     (dim === 2 ? this.spheres : this.discs).reserve(0);
     const mesh = active.reserve(glyphs.length);
+    this.bodiesDrawn = glyphs.length;
     const m = new Matrix4();
     glyphs.forEach((g, k) => {
       const [x, y, z] = g.position;

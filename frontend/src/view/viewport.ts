@@ -27,6 +27,7 @@ import { ElementLayer } from './elementLayer';
 import { FrameLayer } from './frameLayer';
 import { type BoxBounds, GuideLayer } from './guideLayer';
 import type { Frame } from './frames';
+import type { GlyphToggles } from './glyphs';
 import { ParticleLayer } from './particleLayer';
 import type { InteractiveResolution } from '../model/viewSettings';
 import { framePixelRatio, lineDetail, type ResolutionContext } from './interactiveResolution';
@@ -268,6 +269,27 @@ export class Viewport {
     this.elementLayer.set(content.elements, content.selectedElements, content.draft);
     this.root.dataset.particleCount = String(content.particles.length);
     this.root.dataset.generatedCount = String(content.generated.length);
+    this.publishGlyphs();
+  }
+
+  /** Which particle glyphs are drawn (dots, sigma discs, momentum arrows). */
+  setGlyphToggles(toggles: GlyphToggles): void {
+    this.particleLayer.setToggles(toggles);
+    this.publishGlyphs();
+  }
+
+  /** The hovered particle and the inspected generated one: drawn in full (ParticleLayer). */
+  setGlyphEmphasis(hovered: number | null, generated: number | null): void {
+    this.particleLayer.setEmphasis(hovered, generated);
+    this.publishGlyphs();
+  }
+
+  /** Probes data-glyph-dots, data-glyph-bodies, data-glyph-arrows: the glyphs drawn. */
+  private publishGlyphs(): void {
+    const drawn = this.particleLayer.drawn;
+    this.root.dataset.glyphDots = String(drawn.dots);
+    this.root.dataset.glyphBodies = String(drawn.bodies);
+    this.root.dataset.glyphArrows = String(drawn.arrows);
     this.requestRender();
   }
 

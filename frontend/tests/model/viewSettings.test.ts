@@ -1,6 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import type { StorageLike } from '../../src/model/autosave';
 import {
+  DEFAULT_GLYPHS,
   DEFAULT_INTERACTIVE_RESOLUTION,
   VIEW_SETTINGS_KEY,
   ViewSettings,
@@ -38,6 +39,7 @@ describe('ViewSettings', () => {
     expect(seen).toEqual(['1/2']);
     expect(JSON.parse(storage.items.get(VIEW_SETTINGS_KEY)!)).toEqual({
       interactiveResolution: '1/2',
+      glyphs: DEFAULT_GLYPHS,
     });
     expect(new ViewSettings(storage).interactiveResolution).toBe('1/2');
   });
@@ -65,4 +67,23 @@ describe('ViewSettings', () => {
     settings.setInteractiveResolution('full');
     expect(settings.interactiveResolution).toBe('full');
   });
+
+  it('remembers which glyphs are hidden, each on its own, and keeps unknown stored ones default',
+    () => {
+      const storage = new MemoryStorage();
+      const settings = new ViewSettings(storage);
+      expect(settings.glyphs).toEqual({ dots: true, sigma: true, arrows: true, frames: false });
+      const seen: boolean[] = [];
+      settings.events.on('changed', ({ glyphs }) => seen.push(glyphs.sigma));
+      settings.setGlyph('sigma', false);
+      settings.setGlyph('sigma', false); // no change: no event
+      settings.setGlyph('frames', true);
+      expect(seen).toEqual([false, false]);
+      const again = new ViewSettings(storage);
+      expect(again.glyphs).toEqual({ dots: true, sigma: false, arrows: true, frames: true });
+      expect(again.interactiveResolution).toBe('auto');
+      storage.items.set(VIEW_SETTINGS_KEY, '{"glyphs":{"dots":"no","arrows":false}}');
+      expect(new ViewSettings(storage).glyphs).toEqual({ ...DEFAULT_GLYPHS, arrows: false });
+      expect(() => settings.setGlyph('lines' as never, false)).toThrow(/glyph must be one of/);
+    });
 });

@@ -131,11 +131,11 @@ describe('panels', () => {
       history.execute(new SetKernelACommand(doc, 0));
       await rebuilt();
       expect(note.textContent).toMatch(/^a = 0: plain Gaussian/);
-      expect(input(el, 'kernel a').value).toBe('0.00');
+      expect(input(el, 'kernel a').value).toBe('0');
       history.undo();
       await rebuilt();
       expect(note.textContent).toMatch(/^a = 1/);
-      expect(input(el, 'kernel a').value).toBe('1.00');
+      expect(input(el, 'kernel a').value).toBe('1');
     },
   );
 

@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { boxEdges } from '../../src/view/guideLayer';
-import { glyphOf, spinSign } from '../../src/view/glyphs';
+import { glyphDetail, glyphOf, spinSign, THIN_GLYPHS_ABOVE } from '../../src/view/glyphs';
 import { reportLines } from '../../src/view/reportView';
 
 describe('glyphs', () => {
@@ -89,5 +89,28 @@ describe('reportLines', () => {
     expect(by.divergence).toBe('1.23e-2');
     expect(by.trace).toContain('/particles/0');
     expect(by.warning).toBe('ill-conditioned');
+  });
+});
+
+describe('glyphDetail', () => {
+  const all = { dots: true, sigma: true, arrows: true };
+  it('keeps every glyph up to the threshold and thins past it to small dots', () => {
+    expect(glyphDetail(THIN_GLYPHS_ABOVE, all)).toMatchObject({
+      dots: true,
+      sigma: true,
+      arrows: true,
+      dotScale: 1,
+      thinned: false,
+    });
+    const thin = glyphDetail(THIN_GLYPHS_ABOVE + 1, all);
+    expect(thin).toMatchObject({ dots: true, sigma: false, arrows: false, thinned: true });
+    expect(thin.dotScale).toBeLessThan(1);
+  });
+  it('follows the toggles', () => {
+    expect(glyphDetail(3, { dots: false, sigma: true, arrows: false })).toMatchObject({
+      dots: false,
+      sigma: true,
+      arrows: false,
+    });
   });
 });

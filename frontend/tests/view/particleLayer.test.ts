@@ -52,3 +52,38 @@ describe('ParticleLayer dots', () => {
     material.dispose();
   });
 });
+
+describe('ParticleLayer glyph toggles and thinning', () => {
+  const many = (n: number, prefix: string) =>
+    Array.from({ length: n }, (_, i) => particle(`${prefix}${i}`, i));
+
+  it('draws what is toggled off only for the selected and hovered particles', () => {
+    const layer = new ParticleLayer();
+    layer.set(many(5, 'p'), new Set([2]), many(3, 'g'), 2);
+    expect(layer.drawn).toEqual({ dots: 8, bodies: 8, arrows: 8 });
+    layer.setToggles({ dots: false, sigma: false, arrows: false });
+    expect(layer.drawn).toEqual({ dots: 1, bodies: 1, arrows: 1 });
+    layer.setEmphasis(4, 1); // a hovered particle and an inspected generated one
+    expect(layer.drawn).toEqual({ dots: 3, bodies: 3, arrows: 3 });
+    layer.setToggles({ dots: true, sigma: false, arrows: true });
+    expect(layer.drawn).toEqual({ dots: 8, bodies: 3, arrows: 8 });
+    layer.dispose();
+  });
+
+  it('past a few hundred particles draws small dots only, discs and arrows where emphasised',
+    () => {
+      const layer = new ParticleLayer();
+      layer.set(many(200, 'p'), new Set([7]), many(200, 'g'), 2);
+      expect(layer.drawn).toEqual({ dots: 400, bodies: 1, arrows: 1 });
+      const sizes = Array.from(
+        layer.object.children
+          .filter((o): o is Points => o instanceof Points)[0]
+          .geometry.getAttribute('pointSize').array,
+      );
+      expect(Math.max(...sizes.slice(0, 200))).toBeLessThan(7);
+      expect(sizes[200 + 7]).toBe(10); // the selected one keeps its size
+      layer.set(many(100, 'p'), new Set(), many(100, 'g'), 2);
+      expect(layer.drawn).toEqual({ dots: 200, bodies: 200, arrows: 200 });
+      layer.dispose();
+    });
+});
