@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 from jetsolve.cli.common import CliError, ProgressBar, scene_command, write_path_atomically
+from jetsolve.cli.sequence import add_cluster_arguments, run_deform_frames, wants_sequence
 from jetsolve.deform.flow import SteadyField
 from jetsolve.deform.frame import deform_frame
 from jetsolve.deform.points import move_vertices
@@ -70,6 +71,13 @@ def _deform_frame(args, field, src: Path, out: Path) -> None:
 
 
 def cmd_deform(args) -> None:
+    if wants_sequence(args, "input"):
+        run_deform_frames(args)
+        return
+    given = [o for o in ("scheduler", "workers", "chain") if getattr(args, o, None) is not None]
+    if given:
+        raise CliError(f"--{given[0]} runs a frame sequence: give several frames, or -o a folder")
+    args.input = args.input[0]
     src, out = Path(args.input), Path(args.output)
     suffix = src.suffix.lower()
     if out.suffix.lower() != suffix:
@@ -126,15 +134,25 @@ def add_motion_commands(sub) -> None:
     )
     p.add_argument(
         "input",
+        nargs="+",
+        metavar="INPUT",
         help="a frame (.npz, .vdb or .vti: velocity and/or density and other scalars) "
-        "or a point set (.ply, .obj)",
+        "or a point set (.ply, .obj); several frames (a sequence) go to the folder -o, "
+        "on a Dask cluster",
     )
     p.add_argument("--time", type=float, required=True, help="edit time T (the flow's units)")
     p.add_argument(
         "--steps", type=_positive(int), default=16, help="RK4 steps along each path (default 16)"
     )
     p.add_argument("--report", metavar="FILE", help="also write the frame's report as JSON")
-    p.add_argument("-o", "--output", required=True, help="output file, in the input's format")
+    p.add_argument(
+        "-o",
+        "--output",
+        required=True,
+        help="output file, in the input's format; for a sequence the folder OUTDIR (a file of "
+        "the same name per frame, and OUTDIR/report.json)",
+    )
+    add_cluster_arguments(p)
     p = scene_command(
         sub,
         "simulate",

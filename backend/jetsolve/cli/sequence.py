@@ -1,7 +1,8 @@
 """Frame sequences for ``jetsolve project`` and ``jetsolve deform``: several inputs, a folder out.
 
-``project FRAME... -o OUTDIR`` writes ``OUTDIR/<stem>.jetz`` per frame and
-``OUTDIR/report.json`` through ``jetsolve.cluster``: on a LocalCluster of this machine's cores,
+``project FRAME... -o OUTDIR`` writes ``OUTDIR/<stem>.jetz`` per frame, ``deform SCENE
+FRAME... -o OUTDIR`` each moved frame under its own name, and both ``OUTDIR/report.json``,
+through ``jetsolve.cluster``: on a LocalCluster of this machine's cores,
 or on the Dask cluster at ``--scheduler ADDRESS``. A rerun skips the frames that are up to date.
 The commands dispatch here when ``wants_sequence`` says so; ``add_cluster_arguments`` adds the
 options.
@@ -16,6 +17,7 @@ from pathlib import Path
 
 from jetsolve.cli.common import CliError, ProgressBar
 from jetsolve.cluster.connection import CONNECT_TIMEOUT, ClusterUnavailable
+from jetsolve.formats.frame_files import FRAME_FORMATS
 
 __all__ = [
     "add_cluster_arguments",
@@ -222,11 +224,18 @@ def run_deform_frames(args) -> None:
 
     if getattr(args, "report", None):
         raise CliError("a sequence writes OUTDIR/report.json: leave out --report")
+    inputs = _inputs(args, "input")
+    others = [i for i in inputs if Path(i).suffix.lower() not in FRAME_FORMATS]
+    if others:
+        raise CliError(
+            f"{others[0]}: a sequence deforms frames ({', '.join(FRAME_FORMATS)}); "
+            "move point sets one file at a time"
+        )
     try:
         task = DeformFrames(args.scene, args.time, args.steps, getattr(args, "ridge", 0.0))
     except ValueError as exc:
         raise CliError(str(exc)) from None
     out = Path(args.output)
-    report = _run(task, args, _inputs(args, "input"), "deforming")
+    report = _run(task, args, inputs, "deforming")
     _summary(report, out)
     _fail_if_any(report, out)

@@ -4,12 +4,20 @@
 import argparse
 import json
 
+import numpy as np
 import pytest
 
 from jetsolve.cli import main
 from jetsolve.cli.common import CliError
 from jetsolve.cli.sequence import add_cluster_arguments, run_project_frames, wants_sequence
+from jetsolve.deform.flow import SteadyField
+from jetsolve.deform.frame import deform_frame
+from jetsolve.formats.frame import Frame
+from jetsolve.formats.frame_files import read_frame
+from jetsolve.formats.frame_files import write_frame as write_npz_frame
 from jetsolve.formats.jetz import read_jetz
+from jetsolve.scene.document import read_scene_file
+from jetsolve.scene.pipeline import solve_scene
 
 from .frames import moving_frames, write_frame
 
@@ -125,3 +133,53 @@ def test_one_field_is_projected_as_before(tmp_path, capsys):
     ]
     assert main(["project", str(frame), "-o", str(out), "--workers", "2"]) == 2
     assert "--workers run a frame sequence" in capsys.readouterr().err
+
+
+WIND = {
+    "schemaVersion": 1,
+    "dim": 2,
+    "kernel": {"a": 1.0},
+    "bounds": {"min": [0, 0], "max": [16, 16]},
+    "particles": [
+        {"id": "w", "position": [8, 8], "sigma": 100.0, "order": 0, "momentum": [1.0, 0.0]}
+    ],
+    "elements": [],
+}
+
+
+def test_deform_a_frame_sequence_from_the_command_line(tmp_path, scheduler, capsys):
+    scene = tmp_path / "wind.json"
+    scene.write_text(json.dumps(WIND))
+    axis = np.arange(16) + 0.5
+    x, _ = np.meshgrid(axis, axis, indexing="ij")
+    (tmp_path / "in").mkdir()
+    frames = []
+    for k in range(3):
+        density = np.exp(-((x - 4 - k) ** 2) / 4)
+        path = tmp_path / "in" / f"smoke_{k}.npz"
+        write_npz_frame(path, Frame([0, 0], [16, 16], None, {"density": density}))
+        frames.append(path)
+    (tmp_path / "in" / "smoke_3.npz").write_bytes(b"no frame")
+    frames.append(tmp_path / "in" / "smoke_3.npz")
+    out = tmp_path / "out"
+    command = ["deform", str(scene), *map(str, frames), "--time", "2", "--steps", "4"]
+    command += ["-o", str(out), "--scheduler", scheduler]
+    assert main(command) == 2
+    captured = capsys.readouterr()
+    assert "3 frames written, 0 skipped (up to date), 1 failed" in captured.out
+    assert f"frame {frames[3]}:" in captured.err and "Traceback" not in captured.err
+    flow = SteadyField(solve_scene(read_scene_file(scene)).field)
+    here, _ = deform_frame(flow, read_frame(frames[1]), 2.0, 4)
+    assert np.allclose(read_frame(out / "smoke_1.npz").scalars["density"], here.scalars["density"])
+    good = {k: v for k, v in _files(out).items() if k.startswith("smoke_")}
+    assert main(command) == 2  # the bad frame again; the three good ones are not rewritten
+    assert "0 frames written, 3 skipped (up to date), 1 failed" in capsys.readouterr().out
+    assert {k: v for k, v in _files(out).items() if k.startswith("smoke_")} == good
+
+
+def test_a_deform_sequence_takes_frames_only(tmp_path, capsys):
+    scene = tmp_path / "wind.json"
+    scene.write_text(json.dumps(WIND))
+    command = ["deform", str(scene), "a.npz", "guides.obj", "--time", "1", "-o", str(tmp_path)]
+    assert main(command) == 2
+    assert "guides.obj: a sequence deforms frames" in capsys.readouterr().err
