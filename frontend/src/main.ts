@@ -6,10 +6,12 @@
 import './style.css';
 import { SessionClient, sessionUrl } from './api/session';
 import { SceneDrawing } from './app/sceneDrawing';
+import { FrameBackdrop } from './app/frameBackdrop';
 import { SessionPresenter } from './app/sessionPresenter';
 import { SMOKE_HINT, SmokePreview } from './app/smokePreview';
 import { showToolFeedback } from './app/toolFeedback';
 import { mountDialogs } from './dialogs';
+import { FramePanel } from './dialogs/frame/framePanel';
 import { EditorController, type Tool, type ViewGeometry } from './interaction/editorController';
 import { GizmoDrag } from './interaction/gizmoDrag';
 import { listenForShortcuts } from './interaction/keyboard';
@@ -73,6 +75,7 @@ function start(): void {
   snap.events.on('changed', () => viewport.setTranslationSnap(snap.active));
   const overlay = new FieldOverlay(viewport);
   const smoke = new SmokePreview(viewport);
+  const backdrop = new FrameBackdrop(viewport);
   const weights = new WeightMemory();
   const controller = new EditorController(doc, history, sceneGeometry(viewport, doc), { snap });
   viewport.setPointerHandler(controller);
@@ -94,6 +97,7 @@ function start(): void {
       setSolved: (solved) => {
         overlay.setSolved(solved);
         smoke.setSolved(solved);
+        backdrop.setSolved(solved);
       },
     },
     showGenerated: (particles) => {
@@ -125,6 +129,8 @@ function start(): void {
     if (tool === 'smoke') notify(SMOKE_HINT);
   });
   const onError = (message: string) => notify(message, 'error');
+  const framePanel = new FramePanel(document, backdrop, { notify });
+  element('side').append(framePanel.element);
   const replaceScene = (scene: JetfieldScene, label: string) =>
     history.execute(new ReplaceSceneCommand(doc, scene, { label }));
   const { finishCurve } = mountPanels(element('side'), doc, history, {

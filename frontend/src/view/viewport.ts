@@ -34,6 +34,7 @@ import { framePixelRatio, lineDetail, type ResolutionContext } from './interacti
 import { fitFrustum } from './projection';
 import type { SegmentDetail } from './segments';
 import { type SmokeImage, SmokeLayer } from './smokeLayer';
+import { BackdropLayer } from './backdropLayer';
 import { StreamlineLayer, type StreamlineStats } from './streamlineLayer';
 import { TracerLayer } from './tracerLayer';
 import { isSoftwareRenderer, webglRendererName } from './webglInfo';
@@ -111,6 +112,7 @@ export class Viewport {
   private readonly arrowLayer = new ArrowLayer();
   private readonly tracerLayer = new TracerLayer();
   private readonly smokeLayer = new SmokeLayer();
+  private readonly backdropLayer = new BackdropLayer();
   /** The render loop's ticks by owner (the field overlay's tracers, the smoke preview). */
   private readonly animations = new Map<string, (dtSeconds: number) => void>();
   private lastTick: number | null = null;
@@ -157,6 +159,7 @@ export class Viewport {
     this.scene.background = new Color(VIEW_BACKGROUND);
     this.scene.add(
       this.guideLayer.object,
+      this.backdropLayer.object,
       this.smokeLayer.object,
       this.streamlineLayer.object,
       this.particleLayer.object,
@@ -322,10 +325,17 @@ export class Viewport {
     this.requestRender();
   }
 
-  /** The 2D smoke preview's density over the box; null hides it. */
+  /** The smoke preview's density (a 2D image or a 3D grid of points); null hides it. */
   setSmoke(image: SmokeImage | null, scale = 1): void {
-    this.smokeLayer.set(this.dim === 2 ? image : null, scale);
+    this.smokeLayer.set(image, scale);
     this.root.dataset.smoke = String(this.smokeLayer.visible);
+    this.requestRender();
+  }
+
+  /** A loaded frame's density under the lines (app/frameBackdrop.ts); null hides it. */
+  setBackdrop(image: SmokeImage | null, scale = 1): void {
+    this.backdropLayer.set(image, scale);
+    this.root.dataset.backdrop = String(this.backdropLayer.visible);
     this.requestRender();
   }
 
@@ -428,6 +438,7 @@ export class Viewport {
     this.arrowLayer.dispose();
     this.tracerLayer.dispose();
     this.smokeLayer.dispose();
+    this.backdropLayer.dispose();
     this.streamlineLayer.dispose();
     this.renderer.dispose();
     this.canvas.remove();
