@@ -2,8 +2,8 @@
 
 Case: 100 3D 1-jets (a 5 x 5 x 4 lattice at a spacing of 1.2 sigma, sigma 1, seed 0, momenta
 and trace-free mu standard normal times 0.2), run by ``jetsolve.dynamics.simulate.simulate``:
-RK4 steps, every step kept, the energy of every frame and the close-in checks included (the
-whole call the CLI and the server make). The compiled sums and the numpy reference run in the
+RK4 steps of dt = 1/240, every step kept, the energy of every frame and the close-in checks
+included (the whole call the CLI and the server make). The compiled sums and the numpy reference run in the
 same process, in turns; steps per second is steps / wall time of one call. Goal: 60 steps/s.
 
 Then the 120-frame sequence: the run's trajectory (120 steps at 24 fps) as a linear timeline,
@@ -35,6 +35,8 @@ from jetsolve.timeline.keyframes import Keyframe, Timeline
 SIGMA = 1.0
 SPACING = 1.2
 FPS = 24.0
+#: Time step of the steps/s runs: small enough that the energy drift stays small.
+DT = 1.0 / 240.0
 GOAL_STEPS_PER_SECOND = 60.0
 GOAL_SEQUENCE_SECONDS = 60.0
 
@@ -48,9 +50,9 @@ def lattice_state(shape=(5, 5, 4), seed: int = 0) -> JetState:
     return JetState(q, 0.2 * rng.standard_normal(q.shape), 0.2 * mu, SIGMA)
 
 
-def time_run(state, steps, backend):
+def time_run(state, steps, backend, duration):
     t0 = time.perf_counter()
-    run = simulate(state, steps / FPS, steps, backend=backend)
+    run = simulate(state, duration, steps, backend=backend)
     return time.perf_counter() - t0, run
 
 
@@ -68,7 +70,7 @@ def main(argv=None) -> None:
     print(f"- compiled sums loaded/compiled before timing: {fmt_time(time.perf_counter() - t0)}")
     rows = []
     for backend, steps in (("numba", fast_steps), ("numpy", ref_steps)) * 2:
-        seconds, run = time_run(state, steps, backend)
+        seconds, run = time_run(state, steps, backend, steps * DT)
         rows.append([
             backend, f"{state.n} 3D 1-jets", str(steps), fmt_time(seconds),
             f"{steps / seconds:.1f}", f"{run.energy_drift:.1e}", load_line().split(";")[0],
@@ -89,7 +91,7 @@ def main(argv=None) -> None:
     if not vdb.available:
         print(f"- sequence: skipped, VDB unavailable ({vdb.reason})")
         return
-    _, run = time_run(state, len(frames), "numba")
+    _, run = time_run(state, len(frames), "numba", len(frames) / FPS)
     ids = tuple(f"p{i}" for i in range(state.n))
     sigma = np.full(state.n, SIGMA)
     keys = [Keyframe(float(t), ids, run.q[k], run.p[k], run.mu[k], sigma) for k, t in

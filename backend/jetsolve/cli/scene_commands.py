@@ -31,6 +31,7 @@ from jetsolve.formats.particles import particle_table, write_particles_csv, writ
 from jetsolve.formats.registry import FORMATS, GRID_FORMATS, format_for_path, get_format
 from jetsolve.scene.document import read_scene_file
 from jetsolve.scene.pipeline import solve_scene
+from jetsolve.scene.timeline import timeline_of
 from jetsolve.timeline.keyframes import Keyframe, Timeline
 from jetsolve.trace.scene_lines import PreviewSettings
 
@@ -145,7 +146,8 @@ def _static_timeline(field) -> Timeline:
 
 
 def _sample_frames(args, spec) -> None:
-    """``sample --frames``: one file per frame, of a scene or of a simulated trajectory."""
+    """``sample --frames``: one file per frame, of a scene (its keyframes, or the still field)
+    or of a simulated trajectory."""
     frames = parse_frames(args.frames)
     if Path(args.scene).suffix.lower() == ".npz":
         timeline, a = timeline_from_trajectory(args.scene), 1.0
@@ -155,7 +157,9 @@ def _sample_frames(args, spec) -> None:
         box = SimpleNamespace(dim=dim, bounds_min=None, bounds_max=None)
     else:
         solution = _solve(args.scene, args.ridge)
-        timeline, a, box = _static_timeline(solution.field), solution.field.a, solution.scene
+        keyed = timeline_of(solution.scene)  # a scene with keyframes moves; one without is still
+        timeline = keyed if keyed is not None else _static_timeline(solution.field)
+        a, box = solution.field.a, solution.scene
     report = export_sequence(
         timeline,
         _grid_from_args(args, box),

@@ -92,7 +92,9 @@ def state_from_field(jet_field) -> JetState:
     return JetState(jet_field.positions, jet_field.momenta, mu, float(sigma.flat[0]), jet_field.a)
 
 
-def _rk4(state: JetState, dt: float, rates_of) -> JetState:
+def _rk4(state: JetState, dt: float, rates_of):
+    """One RK4 step: the next state, and the rates at ``state`` (its energy comes from them)."""
+
     def shifted(r, h):
         return JetState(
             state.q + h * r.dq, state.p + h * r.dp, state.mu + h * r.dmu, state.sigma, state.a
@@ -107,12 +109,20 @@ def _rk4(state: JetState, dt: float, rates_of) -> JetState:
         parts = [getattr(k, name) for k in (k1, k2, k3, k4)]
         return dt / 6.0 * (parts[0] + 2.0 * parts[1] + 2.0 * parts[2] + parts[3])
 
-    return JetState(
+    nxt = JetState(
         state.q + combine("dq"),
         state.p + combine("dp"),
         state.mu + combine("dmu"),
         state.sigma,
         state.a,
+    )
+    return nxt, k1
+
+
+def _energy_from_rates(state: JetState, r) -> float:
+    """H = 1/2 sum_a (p_a . u(q_a) + mu_a : grad u(q_a)), with u = dq and grad u of ``r``."""
+    return 0.5 * float(
+        np.einsum("ai,ai->", state.p, r.dq) + np.einsum("ail,ail->", state.mu, r.grad)
     )
 
 
@@ -170,10 +180,12 @@ def simulate(
         1e-300,
     )
     warned_close = warned_growth = False
+    energies = []
     for k in range(1, steps + 1):
         if should_stop is not None and should_stop():
             raise Cancelled("the simulation was cancelled")
-        nxt = _rk4(frames[-1], dt, rates_of)
+        nxt, start_rates = _rk4(frames[-1], dt, rates_of)
+        energies.append(_energy_from_rates(frames[-1], start_rates))
         if blend:
             nxt = JetState(nxt.q, (1.0 - blend) * nxt.p + blend * target, nxt.mu, nxt.sigma, nxt.a)
         if not (np.all(np.isfinite(nxt.p)) and np.all(np.isfinite(nxt.q))):
@@ -199,7 +211,7 @@ def simulate(
         q=np.stack([f.q for f in frames]),
         p=np.stack([f.p for f in frames]),
         mu=np.stack([f.mu for f in frames]),
-        energy=np.array([energy_of(f) for f in frames]),
+        energy=np.array(energies + [energy_of(frames[-1])]),
         sigma=state.sigma,
         a=state.a,
         blend=float(blend),

@@ -19,6 +19,7 @@ from jsonschema import Draft202012Validator
 from jsonschema.exceptions import ValidationError
 
 from jetsolve.errors import SceneError, json_pointer
+from jetsolve.scene.timeline import timeline_errors
 
 __all__ = ["SCHEMA_PATH", "ELEMENT_TYPES", "TEMPLATE_NAMES", "load_schema", "show", "first_problem"]
 
@@ -527,6 +528,8 @@ def _semantic_errors(doc, clean=None) -> Iterator[tuple[tuple, str]]:
             yield from _element_reference_errors(p, ("particles", i), first_element)
             continue
         yield from _particle_errors(p, ("particles", i), d, first_element)
+    if "timeline" in doc:
+        yield from timeline_errors(doc["timeline"], lambda s, at: _particle_errors(s, at, d, {}))
 
 
 def _all_finite(value) -> bool:

@@ -253,6 +253,8 @@ class Scene:
     name, description : str or None
     meta : dict or None
         Free-form metadata, kept as is.
+    timeline : dict or None
+        The validated ``timeline`` object (keyframes), kept as is; see ``scene.timeline``.
 
     Notes
     -----
@@ -268,6 +270,7 @@ class Scene:
     name: str | None = None
     description: str | None = None
     meta: dict | None = None
+    timeline: dict | None = None
 
     def __post_init__(self):
         if isinstance(self.dim, bool) or self.dim not in (2, 3):
@@ -514,6 +517,7 @@ def parse_scene(doc: dict) -> Scene:
         name=doc.get("name"),
         description=doc.get("description"),
         meta=copy.deepcopy(doc.get("meta")),
+        timeline=copy.deepcopy(doc.get("timeline")),
     )
 
 
@@ -564,4 +568,6 @@ def scene_to_dict(scene: Scene) -> dict:
     )
     if scene.meta is not None:
         out["meta"] = copy.deepcopy(dict(scene.meta))
+    if scene.timeline is not None:
+        out["timeline"] = copy.deepcopy(dict(scene.timeline))
     return out

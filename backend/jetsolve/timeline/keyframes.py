@@ -69,7 +69,9 @@ def _bezier(p0, p1, p2, p3, s):
 class Timeline:
     """Keys sorted by time, with their states interpolated at any time in their span."""
 
-    def __init__(self, keys: Sequence[Keyframe], interpolation: str = "bezier"):
+    def __init__(
+        self, keys: Sequence[Keyframe], interpolation: str = "bezier", *, loop: bool = False
+    ):
         if interpolation not in INTERPOLATIONS:
             raise ValueError(
                 f"interpolation must be one of {INTERPOLATIONS}, got {interpolation!r}"
@@ -89,6 +91,8 @@ class Timeline:
                     f"t = {first.time:g} (differing ids: {', '.join(missing[:5])})"
                 )
         self.keys, self.times, self.interpolation = keys, times, interpolation
+        #: Times past the last key wrap around to the first (playback starts again).
+        self.loop = bool(loop)
         self._stack = {
             name: np.stack([getattr(k, name) for k in keys])
             for name in ("positions", "momenta", "mu", "sigma")
@@ -102,8 +106,17 @@ class Timeline:
     def end(self) -> float:
         return float(self.times[-1])
 
+    def wrapped(self, t: float) -> float:
+        """``t`` brought back into [start, end] when the timeline loops (past the end it starts
+        again at the first key; the last key itself is reached at ``end``); else ``t`` itself."""
+        span = self.end - self.start
+        if not self.loop or span <= 0 or self.start <= t <= self.end:
+            return float(t)
+        return float(self.start + (t - self.start) % span)
+
     def _value(self, name: str, t: float) -> np.ndarray:
         values = self._stack[name]
+        t = self.wrapped(t)
         if len(self.times) == 1 or t <= self.times[0]:
             return values[0]
         if t >= self.times[-1]:
@@ -124,8 +137,13 @@ class Timeline:
         h = (t1 - t0) / 3.0
         return _bezier(a, a + h * slope_a, b - h * slope_b, b, s)
 
+    def state_at(self, t: float) -> dict[str, np.ndarray]:
+        """Interpolated ``positions``, ``momenta``, ``mu``, ``sigma``, in ``keys[0].ids`` order."""
+        return {name: self._value(name, t) for name in self._stack}
+
     def field_at(self, t: float, *, a: float = 1.0, tol: float = 1e-9) -> JetField:
-        """The particles' field at time ``t`` (held at the first / last key outside the span)."""
+        """The particles' field at time ``t`` (held at the first / last key outside the span,
+        or wrapped into it when the timeline loops)."""
         sigma = self._value("sigma", t)
         if np.any(sigma <= 0):
             raise ValueError(f"the interpolated sigma at t = {t:g} is not positive")

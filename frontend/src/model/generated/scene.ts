@@ -417,6 +417,65 @@ export type Name1 = string;
  * Free text describing the scene (shown as text, never as HTML).
  */
 export type Description = string;
+/**
+ * How states go from key to key: linear, or cubic Bezier with Catmull-Rom tangents (smooth through every key).
+ */
+export type Interpolation = 'linear' | 'bezier';
+/**
+ * Whether playback starts again at the first key after the last.
+ */
+export type Loop = boolean;
+/**
+ * The keyframes, in any order (sorted by time when read).
+ *
+ * @minItems 1
+ */
+export type Keys = [Keyframe, ...Keyframe[]];
+/**
+ * Time t_k of the key, in the scene's time units (seconds at the export's frame rate).
+ */
+export type Time = number;
+/**
+ * One state per particle id; ids unique within the key.
+ *
+ * @minItems 1
+ */
+export type ParticleStates = [KeyedParticleState, ...KeyedParticleState[]];
+/**
+ * Matches this state with the same particle in the other keys.
+ */
+export type ParticleId1 = string;
+/**
+ * A position: 2 numbers in a 2D scene, 3 in a 3D scene.
+ *
+ * @minItems 2
+ * @maxItems 3
+ */
+export type Point7 = [number, number] | [number, number, number];
+/**
+ * Momentum p at the key's time, d numbers.
+ *
+ * @minItems 2
+ * @maxItems 3
+ */
+export type Momentum1 = [number, number] | [number, number, number];
+/**
+ * Matrix momentum mu of a 1-jet, d x d, in the index order of a particle's mu; absent for a 0-jet.
+ *
+ * @minItems 2
+ * @maxItems 3
+ */
+export type MatrixMomentum1 =
+  | [[number, number] | [number, number, number], [number, number] | [number, number, number]]
+  | [
+      [number, number] | [number, number, number],
+      [number, number] | [number, number, number],
+      [number, number] | [number, number, number]
+    ];
+/**
+ * A number greater than 0.
+ */
+export type PositiveNumber8 = number;
 
 /**
  * One Jetfield design: jet particles (free or constrained) and the generator elements that produce constrained particles. Index conventions and the kernel are fixed by docs/conventions.md. Checks that JSON Schema cannot express (lengths equal to dim, dim x dim matrices, finite numbers, bounds min < max, unique element ids, particle-to-element references, helix only in 3D, template names of the scene's dimension) are semantic checks documented in shared/schema/README.md.
@@ -431,6 +490,7 @@ export interface JetfieldScene {
   name?: Name1;
   description?: Description;
   meta?: Metadata;
+  timeline?: Timeline;
 }
 /**
  * Matrix kernel K_a shared by all particles.
@@ -634,3 +694,28 @@ export interface Gradient4 {
  * Free-form object for tools (editor state, author, tags). Jetfield keeps it as is.
  */
 export interface Metadata {}
+/**
+ * Optional keyframes: the particles' states at times t_k, interpolated between them, so the field u(x, t) changes over a shot. Without a timeline the scene's field is still.
+ */
+export interface Timeline {
+  interpolation?: Interpolation;
+  loop?: Loop;
+  keys: Keys;
+}
+/**
+ * The particles' states at one time.
+ */
+export interface Keyframe {
+  time: Time;
+  particles: ParticleStates;
+}
+/**
+ * A particle's state at a key: position, momentum, matrix momentum mu (1-jets) and sigma.
+ */
+export interface KeyedParticleState {
+  id: ParticleId1;
+  position: Point7;
+  momentum: Momentum1;
+  mu?: MatrixMomentum1;
+  sigma: PositiveNumber8;
+}
