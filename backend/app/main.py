@@ -19,13 +19,16 @@ from app.core.security_headers import SecurityHeadersMiddleware
 from app.core.settings import Settings, get_settings
 from app.core.websocket_origin import WebSocketOriginMiddleware
 from app.routers import (
+    dynamics,
     exports,
     fields,
     gallery,
     health,
+    jetz,
     jobs,
     presets,
     projections,
+    sequence_projections,
     session,
     streamlines,
 )
@@ -70,9 +73,12 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     api.include_router(presets.router)
     api.include_router(gallery.router)
     api.include_router(exports.router)
+    api.include_router(dynamics.router)
     api.include_router(jobs.router)
     api.include_router(projections.router)
+    api.include_router(sequence_projections.router)
     api.include_router(fields.router)
+    api.include_router(jetz.router)
     app.include_router(api)
     app.include_router(presets.share_router)
 
