@@ -89,6 +89,10 @@ _export(
 )
 _export("jetsolve.export.fields", "VTI_ARRAYS", "ExportReport", "export_field")
 _export("jetsolve.export.guides", "write_streamlines")
+_export("jetsolve.dynamics.simulate", "Trajectory", "simulate", "state_from_field")
+_export("jetsolve.timeline.keyframes", "Keyframe", "Timeline")
+_export("jetsolve.scene.timeline", "timeline_of")
+_export("jetsolve.export.sequence", "SequenceReport", "export_sequence")
 
 __all__ = sorted(_EXPORTS)
 

@@ -1,0 +1,198 @@
+"""Sequence exports: a frame range of a moving field, as a background job with progress and cancel.
+
+The motion is the scene's timeline (its keyframes; a scene without them stays still) or the
+Hamiltonian dynamics of its solved particles. The job writes ``name_0001.ext`` ... through
+``jetsolve.export_sequence`` and hands back one zip of them, or samples every frame into one NPZ
+whose ``velocity`` has the time axis first (``packaging: "stack"``).
+"""
+
+from __future__ import annotations
+
+import re
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+from app.core.errors import Invalid, Unavailable
+from app.core.number_limits import box_problem
+from app.core.settings import Settings
+from app.jobs import ExpectedJobError, JobContext, JobManager, JobResult, JobSnapshot
+from app.models.dynamics import SequenceCreate
+from app.services.dynamics import MAX_PAIR_STEPS, solve_for_motion, state_of
+from app.services.exports import MAX_RESOLUTION, MAX_VOXELS
+from jetsolve import (
+    Cancelled,
+    GridSpec,
+    Keyframe,
+    SceneSolution,
+    Timeline,
+    VdbUnavailable,
+    export_sequence,
+    get_format,
+    sample_velocity,
+    simulate,
+    timeline_of,
+)
+
+#: Most voxels of all the frames of one sequence together.
+MAX_SEQUENCE_VOXELS = 128**3 * 120
+#: Most voxels of a stacked NPZ (held in memory, float32): 384 MiB in 3D.
+MAX_STACK_VOXELS = 2**25
+
+
+def _grid(body: SequenceCreate, solution: SceneSolution) -> GridSpec:
+    d = solution.scene.dim
+    res = body.resolution
+    if len(res) != d:
+        raise Invalid(
+            f"a {d}D scene needs {d} resolution entries, got {len(res)}", path="/resolution"
+        )
+    if min(res) < 1 or max(res) > MAX_RESOLUTION:
+        raise Invalid(
+            f"resolution entries must be in [1, {MAX_RESOLUTION}], got {res}", path="/resolution"
+        )
+    if int(np.prod(res)) > MAX_VOXELS:
+        raise Invalid(
+            f"at most {MAX_VOXELS} voxels a frame, got {int(np.prod(res))}", path="/resolution"
+        )
+    if body.bounds is None:
+        lo, hi = solution.scene.bounds_min, solution.scene.bounds_max
+    else:
+        lo, hi = body.bounds.min, body.bounds.max
+        if len(lo) != d or len(hi) != d:
+            raise Invalid(f"a {d}D scene needs bounds with {d} entries each", path="/bounds")
+        narrow = box_problem(lo, hi)
+        if narrow is not None:
+            raise Invalid(narrow[1], path=f"/bounds/max/{narrow[0]}")
+    try:
+        return GridSpec(res, lo, hi)
+    except ValueError as exc:
+        raise Invalid(str(exc), path="/bounds") from exc
+
+
+def _frames(body: SequenceCreate, voxels: int) -> range:
+    if body.last < body.first:
+        raise Invalid(
+            f"the last frame {body.last} comes before the first {body.first}", path="/last"
+        )
+    frames = range(body.first, body.last + 1)
+    if len(frames) > 1000:
+        raise Invalid(f"at most 1000 frames, got {len(frames)}", path="/last")
+    limit = MAX_STACK_VOXELS if body.packaging == "stack" else MAX_SEQUENCE_VOXELS
+    if voxels * len(frames) > limit:
+        raise Invalid(
+            f"{len(frames)} frames of {voxels} voxels is more than {limit} voxels in all "
+            f"({body.packaging}); use fewer frames or a coarser resolution",
+            path="/resolution",
+        )
+    return frames
+
+
+def _still(solution: SceneSolution) -> Timeline:
+    f = solution.field
+    mu = f.mu if f.mu is not None else np.zeros((f.n, f.dim, f.dim))
+    ids = tuple(f"p{i}" for i in range(f.n))
+    return Timeline([Keyframe(0.0, ids, f.positions, f.momenta, mu, f.sigma)])
+
+
+def _simulated(body: SequenceCreate, solution: SceneSolution, count: int) -> Timeline:
+    state = state_of(solution)
+    steps = max(1, (count - 1) * body.steps_per_frame)
+    if state.n * state.n * steps > MAX_PAIR_STEPS:
+        raise Invalid(
+            f"{state.n} particles over {steps} steps is too much work (particles^2 x steps at "
+            f"most {MAX_PAIR_STEPS:g}): fewer frames or steps per frame",
+            path="/stepsPerFrame",
+        )
+    try:
+        run = simulate(state, max(count - 1, 1) / body.fps, steps, blend=body.blend)
+    except ValueError as exc:
+        raise Invalid(str(exc), path="/stepsPerFrame") from exc
+    ids = tuple(f"p{i}" for i in range(state.n))
+    sigma = np.full(state.n, state.sigma)
+    keys = [Keyframe(float(run.t[k]), ids, run.q[k], run.p[k], run.mu[k], sigma)
+            for k in range(0, steps + 1, body.steps_per_frame)]  # fmt: skip
+    return Timeline(keys, "linear")
+
+
+def _slug(scene: dict) -> str:
+    name = scene.get("name") if isinstance(scene.get("name"), str) else ""
+    return re.sub(r"[^A-Za-z0-9_-]+", "-", name).strip("-")[:60] or "field"
+
+
+def _stack(body, timeline, grid, frames, a, ctx: JobContext) -> tuple[Path, dict]:
+    velocity, times = [], []
+    for k, _ in enumerate(frames):
+        if ctx.should_stop():
+            raise Cancelled("the sequence export was cancelled")
+        t = timeline.start + k / body.fps
+        field = timeline.field_at(t, a=a)
+        velocity.append(
+            sample_velocity(field, grid, should_stop=ctx.should_stop).astype(np.float32)
+        )
+        times.append(t)
+        ctx.progress((k + 1) / len(frames))
+    path = ctx.workdir / f"{_slug(body.scene)}-sequence.npz"
+    with path.open("wb") as out:
+        np.savez(
+            out,
+            velocity=np.stack(velocity),
+            times=np.array(times),
+            frames=np.array(list(frames)),
+            bounds_min=np.asarray(grid.bounds_min, float),
+            bounds_max=np.asarray(grid.bounds_max, float),
+            sampling=np.array("cell"),
+            format_version=np.array(1),
+        )
+    return path, {"frames": len(frames), "fps": body.fps, "times": times}
+
+
+def _zip(body, timeline, grid, frames, a, ctx: JobContext) -> tuple[Path, dict]:
+    folder = ctx.workdir / "frames"
+    folder.mkdir()
+    ext = get_format(body.format).extension
+    try:
+        report = export_sequence(
+            timeline, grid, str(folder / f"{_slug(body.scene)}_####{ext}"), frames, body.fps,
+            a=a, format=body.format, preset=body.preset,
+            progress=lambda f: ctx.progress(0.98 * f), should_stop=ctx.should_stop,
+        )  # fmt: skip
+    except VdbUnavailable as exc:
+        raise ExpectedJobError(str(exc)) from exc
+    except ValueError as exc:
+        raise ExpectedJobError(str(exc)) from exc
+    path = ctx.workdir / f"{_slug(body.scene)}-sequence.zip"
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_STORED) as archive:
+        for name in report.files:
+            archive.write(name, Path(name).name)
+    return path, {**report.to_dict(), "files": [Path(f).name for f in report.files]}
+
+
+def export_sequence_job(body: SequenceCreate, settings: Settings, jobs: JobManager) -> JobSnapshot:
+    """Check everything, then start the job; its first snapshot."""
+    spec = get_format(body.format)
+    available, reason = spec.status()
+    if not available:
+        raise Unavailable(f"{body.format} export is unavailable: {reason}", path="/format")
+    if body.packaging == "stack" and (body.format != "npz" or body.preset != "identity"):
+        raise Invalid("a stacked sequence is one NPZ in our axes: format npz, preset identity",
+                      path="/packaging")  # fmt: skip
+    solution = solve_for_motion(body.scene, settings)
+    grid = _grid(body, solution)
+    frames = _frames(body, int(np.prod(grid.resolution)))
+    if body.motion == "dynamics":
+        timeline = _simulated(body, solution, len(frames))
+    else:
+        keyed = timeline_of(solution.scene)
+        timeline = keyed if keyed is not None else _still(solution)
+    a = solution.field.a
+    write = _stack if body.packaging == "stack" else _zip
+
+    def work(ctx: JobContext) -> JobResult:
+        path, report = write(body, timeline, grid, frames, a, ctx)
+        report.update(motion=body.motion, packaging=body.packaging, bytes=path.stat().st_size)
+        media = "application/zip" if path.suffix == ".zip" else "application/octet-stream"
+        return JobResult(path, path.name, media, report)
+
+    return jobs.submit(f"sequence-{body.format}", work)
