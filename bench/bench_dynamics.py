@@ -3,13 +3,14 @@
 Case: 100 3D 1-jets (a 5 x 5 x 4 lattice at a spacing of 1.2 sigma, sigma 1, seed 0, momenta
 and trace-free mu standard normal times 0.2), run by ``jetsolve.dynamics.simulate.simulate``:
 RK4 steps of dt = 1/240, every step kept, the energy of every frame and the close-in checks
-included (the whole call the CLI and the server make). The compiled sums and the numpy reference run in the
-same process, in turns; steps per second is steps / wall time of one call. Goal: 60 steps/s.
+included (the whole call the CLI and the server make). The compiled sums and the numpy
+reference run in the same process, in turns; steps per second is steps / wall time of one call.
+Goal: 60 steps/s.
 
 Then the 120-frame sequence: the run's trajectory (120 steps at 24 fps) as a linear timeline,
 each frame sampled on a 64^3 grid around the particles and written as VDB by
 ``jetsolve.export.sequence.export_sequence`` (``out_0001.vdb`` ... ``out_0120.vdb``). Goal:
-under 60 s.
+under 60 s. Last, where one frame's time goes: sampling, and the whole export to NPZ and VDB.
 
     .venv/bin/python bench/bench_dynamics.py [--quick]
 """
@@ -27,8 +28,9 @@ import numpy as np
 
 from jetsolve.dynamics.hamiltonian import JetState
 from jetsolve.dynamics.simulate import simulate
+from jetsolve.export.fields import export_field
 from jetsolve.export.sequence import export_sequence
-from jetsolve.field.sampling import GridSpec
+from jetsolve.field.sampling import GridSpec, sample_velocity
 from jetsolve.formats.vdb import vdb_status
 from jetsolve.timeline.keyframes import Keyframe, Timeline
 
@@ -117,6 +119,29 @@ def main(argv=None) -> None:
     ))  # fmt: skip
     print()
     print(f"- sequence goal: under {GOAL_SEQUENCE_SECONDS:g} s; {load_line()}")
+    print()
+    print(
+        markdown_table(["one frame's part (mean of 5 frames)", "wall"], frame_parts(timeline, grid))
+    )
+
+
+def frame_parts(timeline, grid) -> list:
+    """Where a frame's time goes: sampling alone, the whole export to NPZ (no OpenVDB worker)
+    and to VDB (one worker interpreter a file)."""
+    times = [timeline.start + k / FPS for k in range(5)]
+    fields = [timeline.field_at(t) for t in times]
+    rows = []
+    t0 = time.perf_counter()
+    for field in fields:
+        sample_velocity(field, grid)
+    rows.append(["sample_velocity", fmt_time((time.perf_counter() - t0) / 5)])
+    with tempfile.TemporaryDirectory(prefix="bench-dynamics-") as tmp:
+        for fmt in ("npz", "vdb"):
+            t0 = time.perf_counter()
+            for k, field in enumerate(fields):
+                export_field(field, grid, Path(tmp) / f"f{k}.{fmt}", preset="houdini")
+            rows.append([f"export_field -> {fmt}", fmt_time((time.perf_counter() - t0) / 5)])
+    return rows
 
 
 if __name__ == "__main__":
