@@ -15,7 +15,7 @@ import numpy as np
 
 from jetsolve.errors import Cancelled
 
-__all__ = ["FlowMap", "SteadyField", "TimeField", "flow_map"]
+__all__ = ["GRID_SAMPLING_TOL", "FlowMap", "SteadyField", "TimeField", "flow_map"]
 
 #: Points integrated together: bounds the (m, d, d) temporaries of the four RK4 stages.
 POINTS_PER_CHUNK = 1 << 15
@@ -32,15 +32,48 @@ class TimeField(Protocol):
         ...
 
 
+#: Truncation of the field when it is sampled on a grid for the fast map (:mod:`.grid_flow`):
+#: its error is far below the cubic interpolation's.
+GRID_SAMPLING_TOL = 1e-6
+
+
 class SteadyField:
-    """A field that does not change with time (a designed scene's :class:`JetField`)."""
+    """A field that does not change with time (a designed scene's :class:`JetField`).
+
+    Besides the protocol it gives what the fast map (:mod:`.grid_flow`) uses: ``steady``,
+    ``length_scale`` (the smallest sigma) and ``velocity_grid`` (the compiled tensor-grid sums).
+    """
+
+    steady = True
 
     def __init__(self, field):
         self._field = field
+        self._sampling = None
 
     @property
     def dim(self) -> int:
         return self._field.dim
+
+    @property
+    def length_scale(self) -> float | None:
+        sigma = getattr(self._field, "sigma", None)
+        return float(np.min(sigma)) if sigma is not None and np.size(sigma) else None
+
+    def velocity_grid(self, axes, t: float) -> np.ndarray:
+        """u at the nodes of ``np.meshgrid(*axes, indexing="ij")``, shape (*nodes, d)."""
+        del t  # steady
+        f = self._field
+        if self._sampling is None:
+            self._sampling = type(f)(
+                f.positions,
+                f.momenta,
+                f.mu,
+                f.sigma,
+                a=f.a,
+                tol=max(f.tol, GRID_SAMPLING_TOL) if f.tol > 0 else 0.0,
+                backend="numba",
+            )
+        return self._sampling.velocity_on_grid(axes)
 
     def velocity_and_gradient(self, points: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
         del t  # steady

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from jetsolve.deform.flow import SteadyField, flow_map
-from jetsolve.deform.frame import deform_frame
+from jetsolve.deform.frame import METHODS, deform_frame
+from jetsolve.deform.grid_flow import JACOBIAN_TOLERANCE
 from jetsolve.deform.points import deform_points, move_vertices
 from jetsolve.field.jet_field import JetField
 from jetsolve.formats.frame import Frame
@@ -40,11 +41,18 @@ def _spin(rate_w=0.5, sigma=2.0):
     return SteadyField(field), 8.0 * rate_w / sigma**2
 
 
-def test_uniform_flow_moves_a_blob_by_u_t():
+#: How far det Q may be from 1: the exact paths' RK4 error, or what the grid method's check
+#: lets B be off by (det(I + E) - 1 ~ trace E, E within JACOBIAN_TOLERANCE).
+DET_TOLERANCE = {"exact": 1e-6, "grid": 2 * JACOBIAN_TOLERANCE}
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_uniform_flow_moves_a_blob_by_u_t(method):
     empty = _grid_frame(density=np.zeros((N, N)))
     density = _blob(empty.points(), np.array([-0.3, 0.1]))
     frame = _grid_frame(density=density)
-    out, report = deform_frame(_uniform_wind(), frame, time=0.4, steps=8)
+    out, report = deform_frame(_uniform_wind(), frame, time=0.4, steps=8, method=method)
+    assert report.method == method
     moved = _centroid(out, out.scalars["density"])
     assert np.allclose(moved, [0.1, 0.1], atol=2e-3)  # a tenth of a cell
     assert out.scalars["density"].max() == pytest.approx(density.max(), rel=0.02)
@@ -52,7 +60,8 @@ def test_uniform_flow_moves_a_blob_by_u_t():
     assert report.max_displacement == pytest.approx(0.4, rel=1e-3)
 
 
-def test_spin_rotates_a_blob_and_pushes_velocity_forward():
+@pytest.mark.parametrize("method", METHODS)
+def test_spin_rotates_a_blob_and_pushes_velocity_forward(method):
     field, omega = _spin()
     empty = _grid_frame(density=np.zeros((N, N)))
     start = np.array([0.12, 0.0])
@@ -61,7 +70,7 @@ def test_spin_rotates_a_blob_and_pushes_velocity_forward():
     uniform[..., 0] = 1.0
     frame = _grid_frame(density=density, velocity=uniform)
     time = 0.6
-    out, report = deform_frame(field, frame, time=time, steps=16)
+    out, report = deform_frame(field, frame, time=time, steps=16, method=method)
 
     angle = omega * time
     got = _centroid(out, out.scalars["density"])
@@ -75,8 +84,8 @@ def test_spin_rotates_a_blob_and_pushes_velocity_forward():
     pushed = out.velocity.reshape(-1, 2)[centre]
     expected = np.array([np.cos(angle), np.sin(angle)])
     assert np.abs(pushed - expected).max() < 0.01
-    assert report.det_min == pytest.approx(1.0, abs=1e-6)
-    assert report.det_max == pytest.approx(1.0, abs=1e-6)
+    assert report.det_min == pytest.approx(1.0, abs=DET_TOLERANCE[method])
+    assert report.det_max == pytest.approx(1.0, abs=DET_TOLERANCE[method])
 
 
 def test_forward_then_backward_is_the_identity():
