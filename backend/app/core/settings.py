@@ -117,6 +117,23 @@ class Settings(BaseSettings):
     max_thumbnail_bytes: int = Field(
         default=256_000, ge=1024, description="Largest preset thumbnail (PNG bytes)."
     )
+    sequence_root: Path = Field(
+        default=REPO_ROOT / "data" / "sequences",
+        description=(
+            "The only folder whose frame sequences POST /api/sequence-projections reads and "
+            "writes (its sub-folders included)."
+        ),
+    )
+    sequence_scheduler: str | None = Field(
+        default=None,
+        description=(
+            "Address of a Dask scheduler that computes sequence projections; default a local "
+            "cluster started per job."
+        ),
+    )
+    sequence_workers: int | None = Field(
+        default=None, ge=1, description="Workers of that local cluster (default: one per core)."
+    )
     log_level: str = "info"
     allowed_hosts: Annotated[tuple[str, ...], NoDecode] = Field(
         default=(),

@@ -5,7 +5,8 @@ FRAME... -o OUTDIR`` each moved frame under its own name, and both ``OUTDIR/repo
 through ``jetsolve.cluster``: on a LocalCluster of this machine's cores,
 or on the Dask cluster at ``--scheduler ADDRESS``. A rerun skips the frames that are up to date.
 The commands dispatch here when ``wants_sequence`` says so; ``add_cluster_arguments`` adds the
-options.
+options. Progress is one bar with frames done and the ETA on a terminal, otherwise one line per
+frame on stderr, ``projecting 3/24 frames, ETA 40 s`` (what the server's sequence job reads).
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import time
 from pathlib import Path
 
 from jetsolve.cli.common import CliError, ProgressBar
@@ -149,7 +151,13 @@ def _run(task, args, inputs: list, label: str):
 
     def show(done: int, total: int) -> None:
         bar.label = f"{label} {done}/{total} frames"
-        bar(done / total if total else 1.0)
+        if bar.enabled:
+            bar(done / total if total else 1.0)
+        else:  # a log (or the server's job) gets a line per frame instead of the bar
+            elapsed = time.monotonic() - bar.start
+            eta = elapsed * (total - done) / done if done else None
+            when = "ETA -" if eta is None else f"ETA {eta:.0f} s"
+            print(f"{bar.label}, {when}", file=sys.stderr, flush=True)
 
     try:
         return run_frames(

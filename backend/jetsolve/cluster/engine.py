@@ -356,21 +356,23 @@ def run_frames(
         return report
     remove_stale_temporaries(outdir, [job.output for job in jobs if job.index not in done])
     task = task.prepare([job.source for job in jobs])
-    with open_client(
-        scheduler, workers, connect_timeout=connect_timeout, kernel_threads=kernel_threads
-    ) as connection:
-        chains, length = plan_chains(jobs, done, connection.workers, chain_length)
-        results = _run_chains(
-            connection.client,
-            task,
-            jobs,
-            chains,
-            options_sha,
-            retries,
-            progress,
-            len(jobs) - len(done),
-        )
-    remove_stale_temporaries(outdir, [job.output for job in jobs])
+    try:
+        with open_client(
+            scheduler, workers, connect_timeout=connect_timeout, kernel_threads=kernel_threads
+        ) as connection:
+            chains, length = plan_chains(jobs, done, connection.workers, chain_length)
+            results = _run_chains(
+                connection.client,
+                task,
+                jobs,
+                chains,
+                options_sha,
+                retries,
+                progress,
+                len(jobs) - len(done),
+            )
+    finally:  # also when interrupted: the local workers stopped mid-write leave temporaries
+        remove_stale_temporaries(outdir, [job.output for job in jobs])
     frames = [done.get(job.index) or results[job.index] for job in jobs]
     report = RunReport(
         task.kind,
