@@ -73,7 +73,7 @@ class MapCheck:
     lattice: tuple | None  # nodes per axis of the map lattice; None: every sample's own path
     velocity_grid: tuple  # nodes per axis of the sampled velocity
     check_samples: int
-    max_error: float  # largest |y - y_exact| at the check samples (world units)
+    max_error: float | None  # largest |y - y_exact| at the check samples; None: not checked
     max_jacobian_error: float | None  # largest |B - B_exact| (max norm), None without B
     tolerance: float
     refinements: int
@@ -239,6 +239,7 @@ def backward_map(
     with_jacobian: bool = True,
     length_scale: float | None = None,
     tolerance: float | None = None,
+    check_samples: int = CHECK_SAMPLES,
     should_stop: Callable[[], bool] | None = None,
     progress: Callable[[float], None] | None = None,
 ) -> tuple[np.ndarray, np.ndarray | None, MapCheck]:
@@ -258,6 +259,9 @@ def backward_map(
     tolerance : float, optional
         Largest preimage error accepted at the check samples (world units); default
         ``TOLERANCE_CELLS`` of the samples' smallest spacing.
+    check_samples : int
+        Samples spread at random whose exact paths check the map (the corners besides); 0: no
+        check and no refinement (``max_error`` None), for previews.
 
     Returns
     -------
@@ -277,14 +281,18 @@ def backward_map(
     spacing = float(min(spacings)) if spacings else float(sigma)
     tol = float(tolerance) if tolerance is not None else TOLERANCE_CELLS * spacing
     shape = tuple(ax.size for ax in axes)
-    check = _check_indices(shape, CHECK_SAMPLES)
-    check_points = _mesh(axes)[check]
-    exact = flow_map(field, check_points, -float(time), int(steps), start=float(time))
+    checked = check_samples > 0
+    check = _check_indices(shape, int(check_samples)) if checked else np.zeros(0, dtype=int)
+    if checked:
+        exact = flow_map(field, _mesh(axes)[check], -float(time), int(steps), start=float(time))
     h = float(sigma) / CELLS_PER_SIGMA
     for refinement in range(MAX_REFINEMENTS + 1):
         y, b, lattice, grid_shape, escaped = _one_attempt(
             field, axes, float(time), int(steps), h, with_jacobian, should_stop, progress
         )
+        if not checked:
+            error = b_error = None
+            break
         error = float(np.linalg.norm(y[check] - exact.points, axis=1).max())
         b_error = None if b is None else float(np.abs(b[check] - exact.jacobian).max())
         b_tol = JACOBIAN_TOLERANCE * max(1.0, float(np.abs(exact.jacobian).max()))
