@@ -22,11 +22,14 @@ import { EditorDocument, emptyScene, type JetfieldScene } from './model/document
 import { WeightMemory } from './model/gradientWeights';
 import { History } from './model/history';
 import { ViewSettings } from './model/viewSettings';
+import { FlowViewSettings } from './model/flowViewSettings';
+import { FlowViewPanel } from './panels/flowViewPanel';
 import { mountPanels } from './panels';
 import { installTestHook } from './testHook';
 import { FieldOverlay } from './view/fieldOverlay';
+import { FlowView, withTrails } from './view/flowView';
 import { HelpOverlay } from './view/helpOverlay';
-import { SpeedLegend } from './view/legend';
+import { FlowLegend } from './view/legend';
 import { ReportView } from './view/reportView';
 import { SelectionBox } from './view/selectionBox';
 import { StatusView } from './view/statusView';
@@ -54,7 +57,7 @@ const sceneGeometry = (viewport: Viewport, doc: EditorDocument): ViewGeometry =>
 function start(): void {
   const status = new StatusView(element('status'));
   const report = new ReportView(element('report'));
-  const legend = new SpeedLegend(element('legend'));
+  const legend = new FlowLegend(element('legend'));
   const help = new HelpOverlay(element('help'));
   const doc = new EditorDocument(emptyScene(2, START_BOUNDS_2D));
   const history = new History();
@@ -73,7 +76,10 @@ function start(): void {
   );
   const snap = new SnapSettings();
   snap.events.on('changed', () => viewport.setTranslationSnap(snap.active));
-  const overlay = new FieldOverlay(viewport);
+  const flowSettings = new FlowViewSettings(localStorage);
+  const flowView = new FlowView(viewport, element('viewport'), flowSettings, legend);
+  new FlowViewPanel(element('flow-view'), doc, flowSettings);
+  const overlay = new FieldOverlay(withTrails(viewport, flowView));
   const smoke = new SmokePreview(viewport);
   const backdrop = new FrameBackdrop(viewport);
   const weights = new WeightMemory();
@@ -91,11 +97,12 @@ function start(): void {
   const presenter = new SessionPresenter(doc, session, {
     status,
     report,
-    legend,
-    lines: viewport,
+    legend: flowView.legendTarget,
+    lines: flowView,
     field: {
       setSolved: (solved) => {
         overlay.setSolved(solved);
+        flowView.setSolved(solved);
         smoke.setSolved(solved);
         backdrop.setSolved(solved);
       },
@@ -142,6 +149,7 @@ function start(): void {
     onPlaneZ: (z) => {
       viewport.setPlaneZ(z);
       overlay.setPlaneZ(z);
+      flowView.setPlaneZ(z);
     },
     onShowArrows: (show) => overlay.setArrowsEnabled(show),
     onShowTracers: (show) => overlay.setTracersEnabled(show),

@@ -1,17 +1,24 @@
 /**
  * The field drawn from the browser's own evaluator (model/jetField.ts) over the server's solve:
- * arrow glyphs on a grid (2D: the box; 3D: the drawing plane) and animated tracer dots.
+ * arrow glyphs on a grid (2D: the box; 3D: the drawing plane) and animated tracer dots with the
+ * trails of their last steps (model/tracerTrails.ts).
  * Arrows are sampled again only when the solved field, the plane or the toggle changes; the
  * tracers run a render loop only while they are switched on.
  */
 import { sampleArrows, type ArrowSamples } from '../model/arrowGrid';
 import { type FieldParticle, JetField } from '../model/jetField';
 import { TracerSwarm } from '../model/tracers';
+import { TracerTrails } from '../model/tracerTrails';
+
+/** Steps of a tracer's path its trail keeps. */
+const TRAIL_LENGTH = 12;
 
 export interface OverlayTarget {
   setArrows(samples: ArrowSamples | null): void;
   setTracers(points: Float64Array | null, speeds?: Float64Array, maxSpeed?: number): void;
   setAnimation(tick: ((dtSeconds: number) => void) | null): void;
+  /** The dots' trails (view/flowView.ts); absent: none kept. */
+  setTrails?(trails: TracerTrails | null, speeds?: ArrayLike<number>, maxSpeed?: number): void;
 }
 
 export interface SolvedField {
@@ -49,6 +56,9 @@ export class FieldOverlay {
   private field: JetField | null = null;
   private solved: SolvedField | null = null;
   private swarm: TracerSwarm | null = null;
+  private trails: TracerTrails | null = null;
+  /** The dots' ages after the last step: one that went down was placed again. */
+  private ages = new Float64Array(0);
   private arrows = false;
   private tracers = false;
   private planeZ = 0;
@@ -75,7 +85,10 @@ export class FieldOverlay {
     // (one made while an overlay was on is kept until the next solve)
     this.field = null;
     // new box: the dots start again; same box: they flow on in the new field
-    if (!sameBox) this.swarm = null;
+    if (!sameBox) {
+      this.swarm = null;
+      this.trails = null;
+    }
     this.refresh();
   }
 
@@ -92,7 +105,10 @@ export class FieldOverlay {
 
   setTracersEnabled(on: boolean): void {
     this.tracers = on;
-    if (!on) this.swarm = null;
+    if (!on) {
+      this.swarm = null;
+      this.trails = null;
+    }
     this.refresh();
   }
 
@@ -132,6 +148,7 @@ export class FieldOverlay {
       this.samples = null;
       this.target.setArrows(null);
       this.target.setTracers(null);
+      this.target.setTrails?.(null);
       this.target.setAnimation(null);
       return;
     }
@@ -151,6 +168,7 @@ export class FieldOverlay {
     this.target.setArrows(this.arrows ? this.samples : null);
     if (!this.tracers) {
       this.target.setTracers(null);
+      this.target.setTrails?.(null);
       this.target.setAnimation(null);
       return;
     }
@@ -161,6 +179,10 @@ export class FieldOverlay {
       method: 'rk4',
       seed: 7,
     });
+    if (this.trails?.count !== this.swarm.count || this.trails.dim !== solved.dim) {
+      this.trails = new TracerTrails(solved.dim, this.swarm.count, TRAIL_LENGTH);
+      this.ages = new Float64Array(this.swarm.count);
+    }
     this.target.setAnimation((dt) => this.tick(dt));
   }
 
@@ -169,5 +191,10 @@ export class FieldOverlay {
     if (!field || !swarm) return;
     swarm.step(field, dt * this.timeScale, dt);
     this.target.setTracers(swarm.positions, swarm.speeds, this.maxSpeed);
+    const { trails, ages } = this;
+    if (!trails || !this.target.setTrails) return;
+    trails.record(swarm.positions, (k) => swarm.ages[k] < ages[k]);
+    ages.set(swarm.ages);
+    this.target.setTrails(trails, swarm.speeds, this.maxSpeed);
   }
 }

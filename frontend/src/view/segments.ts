@@ -1,5 +1,6 @@
 import type { Polyline } from '../api/types';
-import { writeVertexRampColor } from './colormap';
+import { unitOf } from '../model/flowScalars';
+import { type RampName, writeVertexRampColor } from './colormap';
 import { simplifyPolyline } from './simplify';
 
 export interface SegmentBuffers {
@@ -9,6 +10,12 @@ export interface SegmentBuffers {
   positions: Float32Array;
   /** rgb per vertex, same layout as positions. */
   colors: Float32Array;
+  /**
+   * Arc length along its line at each vertex (one number per vertex), growing along the line's
+   * vertex order, which is the direction of u (the server joins the backward half reversed to the
+   * forward one): the moving dashes run along it.
+   */
+  arcs: Float32Array;
   lineCount: number;
   /** Polyline vertices received (sum of k over lines). */
   vertexCount: number;
@@ -18,15 +25,29 @@ export interface SegmentBuffers {
 }
 
 /**
- * Arrays with room for at least `floats` numbers each (a caller may hand back bigger ones it
- * keeps).
+ * Arrays with room for at least `floats` numbers each, and arcs for floats / 3 (a caller may hand
+ * back bigger ones it keeps; without arcs, exact ones are made).
  */
-export type SegmentStorage = (floats: number) => { positions: Float32Array; colors: Float32Array };
+export type SegmentStorage = (floats: number) => {
+  positions: Float32Array;
+  colors: Float32Array;
+  arcs?: Float32Array;
+};
 
 const exactStorage: SegmentStorage = (floats) => ({
   positions: new Float32Array(floats),
   colors: new Float32Array(floats),
+  arcs: new Float32Array(floats / 3),
 });
+
+/** Colours from a scalar per received vertex instead of the speed (model/flowScalars.ts). */
+export interface SegmentColoring {
+  /** One value per received vertex, in line order (flat). */
+  readonly values: Float32Array;
+  /** The values at the ramp's ends. */
+  readonly range: readonly [number, number];
+  readonly ramp: RampName;
+}
 
 /**
  * How far a drawn line may stray from the received one (view/simplify.ts); absent: every vertex.
@@ -79,7 +100,8 @@ let segmentsPerLine = new Uint32Array(256);
 
 /**
  * Flatten polylines into line-segment pairs (one draw call), coloured by speed relative
- * to the fastest point. 2D points get z = 0. Lines with fewer than 2 points draw nothing.
+ * to the fastest point, or by `coloring`'s values over its range. 2D points get z = 0. Lines with
+ * fewer than 2 points draw nothing.
  * `storage` may return arrays kept from an earlier call (a streamline layer reuses its GPU
  * buffers while dragging); only the first 6 * segmentCount numbers are written. With `detail`
  * each line is simplified first (view/simplify.ts), and only every `stride`-th one drawn past its
@@ -89,6 +111,7 @@ export function polylinesToSegments(
   lines: readonly Polyline[],
   storage: SegmentStorage = exactStorage,
   detail?: SegmentDetail,
+  coloring?: SegmentColoring | null,
 ): SegmentBuffers {
   let segmentCount = 0;
   let vertexCount = 0;
@@ -123,21 +146,38 @@ export function polylinesToSegments(
   } else {
     for (const line of lines) segmentCount += Math.max(0, line.points.length - 1);
   }
-  const { positions, colors } = storage(segmentCount * 6);
+  const given = storage(segmentCount * 6);
+  const { positions, colors } = given;
+  const arcs = given.arcs ?? new Float32Array(segmentCount * 2);
   // each drawn vertex is computed once and written as the end of one segment and the start of
   // the next
-  const write = (at: number, p: readonly number[], speed: number) => {
+  let arc = 0;
+  const write = (at: number, p: readonly number[], speed: number, vertex: number) => {
+    if (at > 0 && drawnInLine > 0) {
+      const dz = (p[2] ?? 0) - positions[at - 1];
+      arc += Math.hypot(p[0] - positions[at - 3], p[1] - positions[at - 2], dz);
+    }
     positions[at] = p[0];
     positions[at + 1] = p[1];
     positions[at + 2] = p[2] ?? 0;
-    writeVertexRampColor(maxSpeed > 0 ? speed / maxSpeed : 0, colors, at);
+    arcs[at / 3] = arc;
+    if (coloring)
+      writeVertexRampColor(
+        unitOf(coloring.values[vertex], coloring.range),
+        colors,
+        at,
+        coloring.ramp,
+      );
+    else writeVertexRampColor(maxSpeed > 0 ? speed / maxSpeed : 0, colors, at);
   };
   const copy = (from: number, to: number) => {
     for (let c = 0; c < 3; c++) {
       positions[to + c] = positions[from + c];
       colors[to + c] = colors[from + c];
     }
+    arcs[to / 3] = arcs[from / 3];
   };
+  let drawnInLine = 0;
   let o = 0;
   let offset = 0;
   for (let j = 0; j < lines.length; j++) {
@@ -147,11 +187,14 @@ export function polylinesToSegments(
       continue;
     }
     let drawn = 0;
+    arc = 0;
+    drawnInLine = 0;
     // simplifyPolyline always keeps a line's last vertex: it ends the last segment either way
     const last = points.length - 1;
     for (let k = 0; k <= last; k++) {
       if (simplified && !marks[offset + k]) continue;
-      write(o, points[k], speeds[k]);
+      write(o, points[k], speeds[k], offset + k);
+      drawnInLine += 1;
       if (drawn > 0 && k < last) {
         // the end of the segment just written is the start of the next one
         copy(o, o + 3);
@@ -164,5 +207,5 @@ export function polylinesToSegments(
     if (drawn === 1) o -= 3;
     offset += points.length;
   }
-  return { positions, colors, lineCount: lines.length, vertexCount, segmentCount, stride };
+  return { positions, colors, arcs, lineCount: lines.length, vertexCount, segmentCount, stride };
 }

@@ -1,12 +1,14 @@
 import {
   BufferAttribute,
   BufferGeometry,
+  type Camera,
   DynamicDrawUsage,
-  LineBasicMaterial,
   LineSegments,
+  Vector3,
 } from 'three';
 import type { Polyline } from '../api/types';
-import { polylinesToSegments, type SegmentDetail } from './segments';
+import { polylinesToSegments, type SegmentColoring, type SegmentDetail } from './segments';
+import { StreamlineMaterial } from './streamlineMaterial';
 
 export interface StreamlineStats {
   lineCount: number;
@@ -35,55 +37,78 @@ class SegmentSet {
   geometry = new BufferGeometry();
   stats: StreamlineStats = { lineCount: 0, vertexCount: 0, segmentCount: 0, stride: 1 };
   /** What the buffers hold now (null: nothing built yet). */
-  built: { lines: readonly Polyline[]; detail: SegmentDetail | null } | null = null;
+  built: {
+    lines: readonly Polyline[];
+    detail: SegmentDetail | null;
+    coloring: SegmentColoring | null;
+  } | null = null;
   /** GPU buffer pairs made, and sets written, so far. */
   allocations = 0;
   builds = 0;
   private positions: BufferAttribute | null = null;
   private colors: BufferAttribute | null = null;
+  private arcs: BufferAttribute | null = null;
 
   constructor() {
     this.geometry.setDrawRange(0, 0);
   }
 
-  holds(lines: readonly Polyline[], detail: SegmentDetail | null): boolean {
+  holds(
+    lines: readonly Polyline[],
+    detail: SegmentDetail | null,
+    coloring: SegmentColoring | null,
+  ): boolean {
     return (
-      this.built !== null && this.built.lines === lines && sameDetail(this.built.detail, detail)
+      this.built !== null &&
+      this.built.lines === lines &&
+      this.built.coloring === coloring &&
+      sameDetail(this.built.detail, detail)
     );
   }
 
-  build(lines: readonly Polyline[], detail: SegmentDetail | null): StreamlineStats {
+  build(
+    lines: readonly Polyline[],
+    detail: SegmentDetail | null,
+    coloring: SegmentColoring | null,
+  ): StreamlineStats {
     const storage = (floats: number) => {
       const kept = this.positions?.array as Float32Array | undefined;
-      if (kept && kept.length >= floats && this.colors)
-        return { positions: kept, colors: this.colors.array as Float32Array };
+      if (kept && kept.length >= floats && this.colors && this.arcs)
+        return {
+          positions: kept,
+          colors: this.colors.array as Float32Array,
+          arcs: this.arcs.array as Float32Array,
+        };
       const room = Math.max(floats, 2 * (kept?.length ?? 0), 6 * 256);
-      return { positions: new Float32Array(room), colors: new Float32Array(room) };
+      return {
+        positions: new Float32Array(room),
+        colors: new Float32Array(room),
+        arcs: new Float32Array(room / 3),
+      };
     };
-    const { positions, colors, lineCount, vertexCount, segmentCount, stride } = polylinesToSegments(
-      lines,
-      storage,
-      detail ?? undefined,
-    );
+    const { positions, colors, arcs, lineCount, vertexCount, segmentCount, stride } =
+      polylinesToSegments(lines, storage, detail ?? undefined, coloring);
     if (positions !== this.positions?.array) {
       // grown: a new geometry, the old one's GPU buffers freed now
       this.geometry.dispose();
       this.geometry = new BufferGeometry();
       this.positions = new BufferAttribute(positions, 3).setUsage(DynamicDrawUsage);
       this.colors = new BufferAttribute(colors, 3).setUsage(DynamicDrawUsage);
+      this.arcs = new BufferAttribute(arcs, 1).setUsage(DynamicDrawUsage);
       this.geometry.setAttribute('position', this.positions);
       this.geometry.setAttribute('color', this.colors);
+      this.geometry.setAttribute('arc', this.arcs);
       this.allocations += 1;
     } else if (segmentCount > 0) {
-      for (const attribute of [this.positions, this.colors!]) {
+      for (const attribute of [this.positions, this.colors!, this.arcs!]) {
         attribute.clearUpdateRanges();
-        attribute.addUpdateRange(0, segmentCount * 6);
+        attribute.addUpdateRange(0, segmentCount * 2 * attribute.itemSize);
         attribute.needsUpdate = true;
       }
     }
     this.geometry.setDrawRange(0, segmentCount * 2);
     this.stats = { lineCount, vertexCount, segmentCount, stride };
-    this.built = { lines, detail };
+    this.built = { lines, detail, coloring };
     this.builds += 1;
     return this.stats;
   }
@@ -94,9 +119,10 @@ class SegmentSet {
 }
 
 /**
- * All streamlines as one LineSegments object, coloured per vertex by speed. A level of detail
- * (setDetail) draws the lines simplified: the viewport asks for it while a gesture draws at the
- * interactive resolution. The sharp set and the simplified one live in buffers of their own, so
+ * All streamlines as one LineSegments object, coloured per vertex by speed or by a scalar of the
+ * flow view (setColoring), with moving dashes and a depth cue (StreamlineMaterial). A level of
+ * detail (setDetail) draws the lines simplified: the viewport asks for it while a gesture draws at
+ * the interactive resolution. The sharp set and the simplified one live in buffers of their own, so
  * a camera gesture over unchanged lines switches between them without rebuilding either (the
  * tornado's 33 000 segments: about 10 ms to simplify, 3 ms to write out again), and the
  * simplified set can be made beforehand in idle time (prepareDetail).
@@ -106,16 +132,44 @@ export class StreamlineLayer {
   // a particle drag, the simplified one at rest
   private readonly sharp = new SegmentSet();
   private readonly simplified = new SegmentSet();
-  readonly object = new LineSegments(
-    this.sharp.geometry,
-    new LineBasicMaterial({ vertexColors: true }),
-  );
+  readonly material = new StreamlineMaterial();
+  readonly object = new LineSegments(this.sharp.geometry, this.material);
   private lines: readonly Polyline[] = [];
   private detail: SegmentDetail | null = null;
+  private coloring: SegmentColoring | null = null;
+  /** A colouring given for lines not set yet (the flow view colours a set before it is drawn). */
+  private nextColoring: { lines: readonly Polyline[]; coloring: SegmentColoring } | null = null;
+
+  /** The box the depth cue spans (null: none, the 2D view). */
+  private depthBox: { centre: Vector3; radius: number } | null = null;
 
   constructor() {
     this.object.name = 'streamlines';
     this.object.frustumCulled = false;
+    this.object.onBeforeRender = (_renderer, _scene, camera) => this.fitDepthCue(camera);
+  }
+
+  /**
+   * Fade the lines from the near side of `bounds` to its far side, as seen from the camera of
+   * each frame (null: no depth cue).
+   */
+  setDepthCue(bounds: { readonly min: readonly number[]; readonly max: readonly number[] } | null) {
+    if (!bounds) {
+      this.depthBox = null;
+      this.material.setDepthRange(0, 0);
+      return;
+    }
+    const lo = new Vector3(bounds.min[0], bounds.min[1], bounds.min[2] ?? 0);
+    const hi = new Vector3(bounds.max[0], bounds.max[1], bounds.max[2] ?? 0);
+    const centre = lo.clone().add(hi).multiplyScalar(0.5);
+    this.depthBox = { centre, radius: hi.distanceTo(lo) / 2 };
+  }
+
+  private fitDepthCue(camera: Camera): void {
+    const box = this.depthBox;
+    if (!box) return;
+    const distance = camera.position.distanceTo(box.centre);
+    this.material.setDepthRange(Math.max(0, distance - box.radius), distance + box.radius);
   }
 
   get current(): StreamlineStats {
@@ -137,6 +191,27 @@ export class StreamlineLayer {
 
   setLines(lines: readonly Polyline[]): StreamlineStats {
     this.lines = lines;
+    this.coloring = this.nextColoring?.lines === lines ? this.nextColoring.coloring : null;
+    this.nextColoring = null;
+    return this.show();
+  }
+
+  get drawnLines(): readonly Polyline[] {
+    return this.lines;
+  }
+
+  /**
+   * Colour `lines` by `coloring` (its values one per received vertex of these lines); null: by
+   * speed. Lines not drawn yet take it when they are set (one build, not two); other lines set
+   * later go back to speed until they are given a colouring.
+   */
+  setColoring(lines: readonly Polyline[], coloring: SegmentColoring | null): StreamlineStats {
+    if (lines !== this.lines) {
+      this.nextColoring = coloring ? { lines, coloring } : null;
+      return this.drawn.stats;
+    }
+    if (coloring === this.coloring) return this.drawn.stats;
+    this.coloring = coloring;
     return this.show();
   }
 
@@ -154,8 +229,8 @@ export class StreamlineLayer {
    * this one already.
    */
   prepareDetail(detail: SegmentDetail): void {
-    if (this.detail !== null || this.simplified.holds(this.lines, detail)) return;
-    this.simplified.build(this.lines, detail);
+    if (this.detail !== null || this.simplified.holds(this.lines, detail, this.coloring)) return;
+    this.simplified.build(this.lines, detail, this.coloring);
   }
 
   /**
@@ -163,7 +238,10 @@ export class StreamlineLayer {
    */
   get preparedDetail(): SegmentDetail | null {
     const built = this.simplified.built;
-    return this.detail === null && built !== null && built.lines === this.lines
+    return this.detail === null &&
+      built !== null &&
+      built.lines === this.lines &&
+      built.coloring === this.coloring
       ? built.detail
       : null;
   }
@@ -175,7 +253,8 @@ export class StreamlineLayer {
   /** Point the object at the buffers for the current detail, built for the current lines. */
   private show(): StreamlineStats {
     const buffers = this.drawn;
-    if (!buffers.holds(this.lines, this.detail)) buffers.build(this.lines, this.detail);
+    if (!buffers.holds(this.lines, this.detail, this.coloring))
+      buffers.build(this.lines, this.detail, this.coloring);
     this.object.geometry = buffers.geometry;
     return buffers.stats;
   }
@@ -183,6 +262,6 @@ export class StreamlineLayer {
   dispose(): void {
     this.sharp.dispose();
     this.simplified.dispose();
-    (this.object.material as LineBasicMaterial).dispose();
+    this.material.dispose();
   }
 }

@@ -107,7 +107,8 @@ export class Viewport {
   private readonly guideLayer = new GuideLayer();
   private readonly particleLayer = new ParticleLayer();
   private readonly elementLayer = new ElementLayer();
-  private readonly streamlineLayer = new StreamlineLayer();
+  /** Public for the flow view (view/flowView.ts): its colouring, dashes and depth cue. */
+  readonly streamlineLayer = new StreamlineLayer();
   private readonly frameLayer = new FrameLayer();
   private readonly arrowLayer = new ArrowLayer();
   private readonly tracerLayer = new TracerLayer();
@@ -315,6 +316,12 @@ export class Viewport {
   setArrows(samples: ArrowSamples | null): void {
     this.arrowLayer.set(samples);
     this.root.dataset.arrowCount = String(this.arrowLayer.count);
+    this.requestRender();
+  }
+
+  /** Add a layer of its own to the scene (the flow view's slice and trails). */
+  addLayer(object: Object3D): void {
+    this.scene.add(object);
     this.requestRender();
   }
 

@@ -1,0 +1,384 @@
+/**
+ * The flow view: what the Flow view panel's settings (model/flowViewSettings.ts) draw over the
+ * session's streamlines. It stands between the presenter and the viewport: a set of lines is
+ * coloured (by speed, or by a scalar evaluated in the browser from the solved particles,
+ * model/flowScalars.ts) before it is drawn; dashes show the direction of u and move while the page
+ * is idle; a scalar slice is drawn under the lines, filled in idle time; the tracers' trails and
+ * the 3D depth cue are its layers too. It publishes its state on the viewport's root:
+ * data-flow-coloring, data-flow-line-range, data-flow-dashes, data-flow-animating,
+ * data-flow-paused, data-flow-phase, data-flow-slice, data-flow-slice-rows, data-flow-slice-range,
+ * data-flow-slice-centre, data-flow-trails and data-flow-depth-cue.
+ *
+ * Nothing of it may slow a drag: the animation stops while a pointer is pressed on the view and
+ * while the tab is hidden, the slice is filled only in idle time (coarser while a gesture is on),
+ * and the default colouring by speed costs no evaluation.
+ */
+import type { Object3D } from 'three';
+import type { Polyline } from '../api/types';
+import { DashAnimation } from '../model/dashAnimation';
+import {
+  type LineColoring,
+  ScalarProbe,
+  coloringsFor,
+  lineScalars,
+  scalarInfo,
+  scalarRange,
+} from '../model/flowScalars';
+import type { FlowViewSettings, FlowViewState } from '../model/flowViewSettings';
+import { JetField } from '../model/jetField';
+import { ScalarSlice, sliceGrid } from '../model/scalarSlice';
+import type { TracerTrails } from '../model/tracerTrails';
+import type { OverlayTarget, SolvedField } from './fieldOverlay';
+import { type FlowLegend, legendNumber, maxSpeed } from './legend';
+import type { SegmentColoring } from './segments';
+import { SliceLayer } from './sliceLayer';
+import type { StreamlineLayer } from './streamlineLayer';
+import { TrailLayer } from './trailLayer';
+
+/** The parts of the viewport the flow view draws with (view/viewport.ts). */
+export interface FlowViewport {
+  readonly streamlineLayer: StreamlineLayer;
+  addLayer(object: Object3D): void;
+  setStreamlines(lines: readonly Polyline[]): unknown;
+  prepareGestureDetail(): void;
+  requestRender(): void;
+}
+
+/** The page's timers (injected in tests). */
+export interface FlowClock {
+  frame(work: (nowMs: number) => void): number;
+  cancelFrame(handle: number): void;
+  /** Run `work` when idle; `more()` says whether there is time left in this idle period. */
+  idle(work: (more: () => boolean) => void): number;
+  cancelIdle(handle: number): void;
+}
+
+export const pageClock: FlowClock = {
+  frame: (work) => requestAnimationFrame(work),
+  cancelFrame: (handle) => cancelAnimationFrame(handle),
+  idle: (work) =>
+    typeof requestIdleCallback === 'function'
+      ? requestIdleCallback((deadline) => work(() => deadline.timeRemaining() > 3), {
+          timeout: 500,
+        })
+      : window.setTimeout(() => {
+          const end = performance.now() + 8;
+          work(() => performance.now() < end);
+        }, 30),
+  cancelIdle: (handle) =>
+    typeof cancelIdleCallback === 'function'
+      ? cancelIdleCallback(handle)
+      : window.clearTimeout(handle),
+};
+
+/** Slice cells along the longer side of the box: at rest, and while a gesture is on. */
+const SLICE_ALONG = 160;
+const SLICE_ALONG_GESTURE = 40;
+/** Dash periods along the longer side of the box. */
+const DASHES_ALONG = 28;
+/** The animation draws at most this often (ms): the dashes move as fast, at half the frames. */
+const ANIMATION_INTERVAL_MS = 33;
+/**
+ * Particle-vertex pairs a line set's colouring may sum (at rest, and while a gesture is on): past
+ * that only every k-th vertex is evaluated and the rest interpolated along its line.
+ */
+const LINE_PAIRS = 3_000_000;
+const LINE_PAIRS_GESTURE = 600_000;
+
+export class FlowView {
+  readonly slice = new SliceLayer();
+  readonly trails = new TrailLayer();
+  private solved: SolvedField | null = null;
+  private field: JetField | null = null;
+  private lines: readonly Polyline[] = [];
+  private lineRange: [number, number] = [0, 0];
+  private planeZ = 0;
+  private readonly dashes = new DashAnimation({ period: 1 });
+  private frameHandle: number | null = null;
+  private lastDrawn = -Infinity;
+  private gesture = false;
+  private job: ScalarSlice | null = null;
+  private shownSlice: ScalarSlice | null = null;
+  private idleHandle: number | null = null;
+
+  constructor(
+    private readonly viewport: FlowViewport,
+    private readonly root: HTMLElement,
+    private readonly settings: FlowViewSettings,
+    private readonly legend: FlowLegend,
+    private readonly clock: FlowClock = pageClock,
+    private readonly page: Document | null = typeof document === 'undefined' ? null : document,
+  ) {
+    viewport.addLayer(this.slice.object);
+    viewport.addLayer(this.trails.object);
+    settings.events.on('changed', (state) => this.apply(state));
+    // capture: before the tools and camera controls see the press
+    root.addEventListener('pointerdown', () => this.setGesture(true), true);
+    const release = () => this.setGesture(false);
+    window.addEventListener('pointerup', release, true);
+    window.addEventListener('pointercancel', release, true);
+    this.page?.addEventListener('visibilitychange', () => this.syncAnimation());
+    this.apply(settings.state);
+  }
+
+  /** The presenter's legend: the speed range of a set of lines, or the scalar's. */
+  readonly legendTarget = {
+    set: (lines: readonly Polyline[]) => this.showLineLegend(lines),
+  };
+
+  /** The newest solved particles (null: none). */
+  setSolved(solved: SolvedField | null): void {
+    const boxChanged =
+      !solved ||
+      !this.solved ||
+      solved.dim !== this.solved.dim ||
+      JSON.stringify(solved.bounds) !== JSON.stringify(this.solved.bounds);
+    this.solved = solved;
+    this.field = null;
+    if (boxChanged) this.fitBox();
+    this.restartSlice();
+  }
+
+  setPlaneZ(z: number): void {
+    if (z === this.planeZ) return;
+    this.planeZ = z;
+    if (this.solved?.dim === 3) this.restartSlice();
+  }
+
+  /** The session's lines: coloured first, then drawn (the presenter's `lines`). */
+  setStreamlines(lines: readonly Polyline[]): void {
+    this.lines = lines;
+    this.viewport.streamlineLayer.setColoring(lines, this.coloringOf(lines));
+    this.viewport.setStreamlines(lines);
+    this.publish();
+    this.syncAnimation();
+  }
+
+  prepareGestureDetail(): void {
+    this.viewport.prepareGestureDetail();
+  }
+
+  /** The tracers' trails (view/fieldOverlay.ts), drawn while trails are on; null hides them. */
+  setTrails(trails: TracerTrails | null, speeds?: ArrayLike<number>, maxSpeedSeen = 0): void {
+    this.trails.set(this.settings.state.trails ? trails : null, speeds, maxSpeedSeen);
+    this.root.dataset.flowTrails = String(this.trails.count);
+  }
+
+  private apply(state: FlowViewState): void {
+    const material = this.viewport.streamlineLayer.material;
+    const { period, phase } = this.dashes;
+    material.setDashes(state.dashes ? { period, phase } : null);
+    this.dashes.setPaused('off', !(state.dashes && state.animate));
+    this.applyDepthCue();
+    this.recolor();
+    this.restartSlice();
+    if (!state.trails) this.trails.set(null);
+    this.root.dataset.flowTrails = String(this.trails.count);
+    this.syncAnimation();
+    this.viewport.requestRender();
+  }
+
+  /** The colouring a line set is drawn in (null: by speed, the server's numbers). */
+  private coloringOf(lines: readonly Polyline[]): SegmentColoring | null {
+    const field = this.fieldNow();
+    const coloring = this.effectiveColoring();
+    if (coloring === 'speed' || !field || lines.length === 0) {
+      this.lineRange = [0, maxSpeed(lines)];
+      return null;
+    }
+    let vertices = 0;
+    for (const line of lines) vertices += line.points.length;
+    const pairs = vertices * field.n;
+    const every = Math.max(1, Math.ceil(pairs / (this.gesture ? LINE_PAIRS_GESTURE : LINE_PAIRS)));
+    const values = lineScalars(new ScalarProbe(field, coloring), lines, every);
+    const info = scalarInfo(coloring, field.dim);
+    this.lineRange = scalarRange(values, vertices, info.signed, 0.99);
+    return { values, range: this.lineRange, ramp: info.signed ? 'diverging' : 'speed' };
+  }
+
+  /** The chosen colouring if it exists in this scene's dimension, else speed. */
+  private effectiveColoring(): LineColoring {
+    const chosen = this.settings.state.coloring;
+    const dim = this.solved?.dim ?? 2;
+    return coloringsFor(dim).includes(chosen) ? chosen : 'speed';
+  }
+
+  private recolor(): void {
+    const layer = this.viewport.streamlineLayer;
+    if (layer.drawnLines !== this.lines) return;
+    layer.setColoring(this.lines, this.coloringOf(this.lines));
+    this.showLineLegend(this.lines);
+    this.publish();
+  }
+
+  private showLineLegend(lines: readonly Polyline[]): void {
+    const coloring = this.effectiveColoring();
+    const dim = this.solved?.dim ?? 2;
+    const info = scalarInfo(coloring, dim);
+    const range: [number, number] = coloring === 'speed' ? [0, maxSpeed(lines)] : this.lineRange;
+    this.legend.setLines(
+      lines.length === 0
+        ? null
+        : {
+            label: info.label,
+            range,
+            ramp: info.signed ? 'diverging' : 'speed',
+            tooltip:
+              coloring === 'speed'
+                ? 'Streamline colour: speed |u| relative to the fastest point drawn'
+                : `Streamline colour: ${info.label} (values past the ends drawn at the ends)`,
+          },
+    );
+  }
+
+  private fieldNow(): JetField | null {
+    const solved = this.solved;
+    if (!this.field && solved && solved.particles.length > 0)
+      this.field = new JetField(solved.particles, { dim: solved.dim, a: solved.a });
+    return this.field;
+  }
+
+  /** Dash length and depth cue from the box. */
+  private fitBox(): void {
+    const bounds = this.solved?.bounds;
+    if (bounds) {
+      const extent = Math.max(...bounds.max.map((hi, i) => hi - bounds.min[i]));
+      this.dashes.period = extent / DASHES_ALONG;
+    }
+    this.apply(this.settings.state);
+  }
+
+  private applyDepthCue(): void {
+    const solved = this.solved;
+    const on = this.settings.state.depthCue && solved?.dim === 3;
+    this.viewport.streamlineLayer.setDepthCue(on ? solved.bounds : null);
+    this.root.dataset.flowDepthCue = String(on);
+  }
+
+  // ---- the scalar slice
+
+  private restartSlice(): void {
+    if (this.idleHandle !== null) this.clock.cancelIdle(this.idleHandle);
+    this.idleHandle = null;
+    const scalar = this.settings.state.slice;
+    const field = scalar === 'off' ? null : this.fieldNow();
+    const solved = this.solved;
+    if (!field || !solved || scalar === 'off') {
+      this.job = null;
+      this.shownSlice = null;
+      this.slice.set(null, 2);
+      this.legend.setSlice(null);
+      this.publish();
+      return;
+    }
+    const along = this.gesture ? SLICE_ALONG_GESTURE : SLICE_ALONG;
+    const z = solved.dim === 3 ? this.planeZ : 0;
+    this.job = new ScalarSlice(field, scalar, sliceGrid(solved.bounds, along, z));
+    this.scheduleSlice();
+  }
+
+  private scheduleSlice(): void {
+    if (this.idleHandle !== null || !this.job || this.job.done) return;
+    this.idleHandle = this.clock.idle((more) => {
+      this.idleHandle = null;
+      const job = this.job;
+      if (!job) return;
+      job.fill(more);
+      if (job.done) this.showSlice(job);
+      else this.scheduleSlice();
+      this.publish();
+    });
+  }
+
+  private showSlice(job: ScalarSlice): void {
+    const solved = this.solved;
+    if (!solved) return;
+    const info = scalarInfo(job.scalar, solved.dim);
+    const range = job.range();
+    const ramp = info.signed ? 'dark diverging' : 'speed';
+    this.slice.set({ grid: job.grid, values: job.values, range, ramp }, solved.dim);
+    this.shownSlice = job;
+    const where = solved.dim === 3 ? ` on the plane z = ${legendNumber(job.grid.z)}` : '';
+    this.legend.setSlice({
+      label: `slice: ${info.label}`,
+      range,
+      ramp,
+      tooltip: `Scalar slice${where}, 99 % of its cells within the range`,
+    });
+    this.viewport.requestRender();
+  }
+
+  // ---- the dash animation
+
+  private setGesture(on: boolean): void {
+    if (on === this.gesture) return;
+    this.gesture = on;
+    this.dashes.setPaused('gesture', on);
+    this.syncAnimation();
+    // released: the slice again at full resolution for the field on screen
+    if (!on && this.job && this.job.grid.nx < SLICE_ALONG / 2) this.restartSlice();
+  }
+
+  /** Run the frame loop exactly while the dashes move. */
+  private syncAnimation(): void {
+    this.dashes.setPaused('hidden', this.page?.visibilityState === 'hidden');
+    this.dashes.setPaused('no lines', this.lines.length === 0);
+    const run = this.dashes.running;
+    if (run && this.frameHandle === null) this.frameHandle = this.clock.frame(this.onFrame);
+    if (!run && this.frameHandle !== null) {
+      this.clock.cancelFrame(this.frameHandle);
+      this.frameHandle = null;
+    }
+    this.publish();
+  }
+
+  private readonly onFrame = (now: number): void => {
+    this.frameHandle = null;
+    if (!this.dashes.running) return;
+    this.frameHandle = this.clock.frame(this.onFrame);
+    if (now - this.lastDrawn < ANIMATION_INTERVAL_MS) return;
+    this.lastDrawn = now;
+    if (!this.dashes.frame(now)) return;
+    this.viewport.streamlineLayer.material.setDashes({
+      period: this.dashes.period,
+      phase: this.dashes.phase,
+    });
+    this.root.dataset.flowPhase = this.dashes.phase.toPrecision(4);
+    this.viewport.requestRender();
+  };
+
+  private publish(): void {
+    const data = this.root.dataset;
+    const state = this.settings.state;
+    data.flowColoring = this.effectiveColoring();
+    data.flowLineRange = this.lineRange.map((x) => x.toPrecision(4)).join(',');
+    data.flowDashes = String(state.dashes);
+    data.flowAnimating = String(this.dashes.running);
+    data.flowPaused = this.dashes.pausedFor.join(',');
+    data.flowPhase = this.dashes.phase.toPrecision(4);
+    data.flowSlice = this.shownSlice ? this.shownSlice.scalar : 'off';
+    data.flowSliceRows = String(this.job?.rows ?? 0);
+    const shown = this.shownSlice;
+    data.flowSliceRange = shown ? shown.range().map((x) => x.toPrecision(4)).join(',') : '';
+    data.flowSliceCentre = shown ? centreValue(shown).toPrecision(4) : '';
+  }
+}
+
+/** The slice's value in the cell nearest the middle of its plane (a probe for the tests). */
+function centreValue(slice: ScalarSlice): number {
+  const { nx, ny } = slice.grid;
+  return slice.values[Math.floor(ny / 2) * nx + Math.floor(nx / 2)];
+}
+
+/** `target` with the dots' trails drawn by `flow` (the field overlay's target). */
+export function withTrails(
+  target: OverlayTarget,
+  flow: Pick<FlowView, 'setTrails'>,
+): OverlayTarget {
+  return {
+    setArrows: (samples) => target.setArrows(samples),
+    setTracers: (points, speeds, maxSpeedSeen) => target.setTracers(points, speeds, maxSpeedSeen),
+    setAnimation: (tick) => target.setAnimation(tick),
+    setTrails: (trails, speeds, maxSpeedSeen) => flow.setTrails(trails, speeds, maxSpeedSeen),
+  };
+}
