@@ -13,6 +13,7 @@ import { showToolFeedback } from './app/toolFeedback';
 import { mountDialogs } from './dialogs';
 import { FramePanel } from './dialogs/frame/framePanel';
 import { EditorController, type Tool, type ViewGeometry } from './interaction/editorController';
+import { CameraMemory } from './interaction/cameraMemory';
 import { GizmoDrag } from './interaction/gizmoDrag';
 import { listenForShortcuts } from './interaction/keyboard';
 import { SnapSettings } from './interaction/snapping';
@@ -144,8 +145,10 @@ function start(): void {
     weights,
     setTool,
     takeDraft: () => controller.takeDraft(),
-    onNew: (dim) =>
-      replaceScene(emptyScene(dim, dim === 2 ? START_BOUNDS_2D : undefined), `New ${dim}D scene`),
+    onNew: (dim) => {
+      replaceScene(emptyScene(dim, dim === 2 ? START_BOUNDS_2D : undefined), `New ${dim}D scene`);
+      viewport.setDimension(dim, doc.scene.bounds); // framed afresh, even from the same box
+    },
     onPlaneZ: (z) => {
       viewport.setPlaneZ(z);
       overlay.setPlaneZ(z);
@@ -166,6 +169,10 @@ function start(): void {
   const autosave = new Autosave(doc, localStorage, { onError, sidecar: weights.asSidecar() });
   const restored = autosave.restore();
   history.clear();
+  const camera = new CameraMemory(localStorage);
+  const savedPose = camera.recall(doc.scene);
+  if (savedPose) viewport.setCameraPose(savedPose);
+  viewport.events.on('camera', ({ pose }) => camera.save(doc.scene, pose));
   smoke.setScene(doc.scene.dim, doc.scene.bounds);
   if (restored.status === 'refused') notify(restored.message, 'error');
   window.addEventListener('pagehide', () => autosave.flush());

@@ -1,7 +1,9 @@
 /**
  * Pointer interaction of the editor: the tools (select, add, curve, smoke), picking, box select,
- * and drags of particles and curve control points as one undo step each. Changes the document only
- * through commands and drags. Knows the view only through `ViewGeometry` (tested with a fake).
+ * and drags of particles and curve control points as one undo step each. In 3D a drag on empty
+ * space orbits the camera with every tool; the add, curve and smoke tools act on a plain click.
+ * Changes the document only through commands and drags. Knows the view only through
+ * `ViewGeometry` (tested with a fake).
  */
 import { AddParticleCommand } from '../model/commands/addParticle';
 import type { EditorDocument, Particle } from '../model/document';
@@ -36,6 +38,8 @@ export interface ControllerEvents {
   puff: { position: number[] };
   /** Something to tell the user (a click outside the box, etc.). */
   hint: { message: string };
+  /** A generated particle was clicked (its element is selected): the one to inspect. */
+  generated: { elementKey: string; position: readonly number[] };
   /** The particle under the pointer while no button is pressed (its index), or null. */
   hover: { index: number | null };
 }
@@ -44,7 +48,8 @@ export const PICK_RADIUS_PX = 8;
 export const CLICK_SLOP_PX = 4;
 
 type Gesture =
-  | { kind: 'click'; start: ScreenPoint; shift: boolean }
+  /** `place`: the tool acts on a click without drag (a drag is the camera's in 3D). */
+  | { kind: 'click'; start: ScreenPoint; shift: boolean; place: boolean }
   | {
       kind: 'particles';
       start: ScreenPoint;
@@ -139,8 +144,9 @@ export class EditorController implements PointerHandler {
   down(e: ViewportPointer): boolean {
     const at = { x: e.clientX, y: e.clientY };
     if (this.current !== 'select') {
-      this.gesture = { kind: 'click', start: at, shift: e.shiftKey };
-      return true;
+      this.gesture = { kind: 'click', start: at, shift: e.shiftKey, place: true };
+      // 3D: a drag orbits with any tool; only a click without drag places
+      return this.view.dim !== 3;
     }
     const handle = this.pickHandle(at);
     if (handle) {
@@ -188,15 +194,18 @@ export class EditorController implements PointerHandler {
       PICK_RADIUS_PX,
     );
     if (gen >= 0) {
-      const elementKey = this.generated[gen].elementKey;
+      const { elementKey, position } = this.generated[gen];
       if (e.shiftKey) this.doc.toggleSelection({ elements: [elementKey] });
-      else this.doc.select({ elements: [elementKey] });
+      else {
+        this.doc.select({ elements: [elementKey] });
+        this.events.emit('generated', { elementKey, position });
+      }
       this.gesture = null;
       return true;
     }
     if (this.view.dim === 3) {
       // empty space in 3D belongs to the orbit controls; a plain click still clears the selection
-      this.gesture = { kind: 'click', start: at, shift: e.shiftKey };
+      this.gesture = { kind: 'click', start: at, shift: e.shiftKey, place: false };
       return false;
     }
     this.gesture = { kind: 'box', start: at, shift: e.shiftKey, rect: null };
@@ -232,7 +241,7 @@ export class EditorController implements PointerHandler {
     }
   }
 
-  up(e: ViewportPointer, claimed: boolean): void {
+  up(e: ViewportPointer, _claimed?: boolean): void {
     const g = this.gesture;
     this.gesture = null;
     if (!g) return;
@@ -241,11 +250,8 @@ export class EditorController implements PointerHandler {
     switch (g.kind) {
       case 'click':
         if (!click) return;
-        if (!claimed) {
-          if (!g.shift) this.doc.clearSelection();
-          return;
-        }
-        this.clickTool(at);
+        if (g.place) this.clickTool(at);
+        else if (!g.shift) this.doc.clearSelection();
         return;
       case 'particles':
       case 'handle':

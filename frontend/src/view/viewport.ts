@@ -31,6 +31,7 @@ import type { GlyphToggles } from './glyphs';
 import { ParticleLayer } from './particleLayer';
 import type { InteractiveResolution } from '../model/viewSettings';
 import { framePixelRatio, lineDetail, type ResolutionContext } from './interactiveResolution';
+import { type CameraPose, frameBox } from './cameraFraming';
 import { fitFrustum } from './projection';
 import type { SegmentDetail } from './segments';
 import { type SmokeImage, SmokeLayer } from './smokeLayer';
@@ -60,6 +61,8 @@ export interface ViewportEvents {
   rendered: { frame: number; drawnSegments: number };
   /** The 3D move gizmo: start (pointer down on it), move, end. */
   gizmo: GizmoEvent;
+  /** The user moved the 3D camera (an orbit, pan or zoom ended). */
+  camera: { pose: CameraPose };
 }
 
 export interface ViewContent {
@@ -187,7 +190,11 @@ export class Viewport {
       this.requestRender();
     });
     // a zoom or orbit changes the detail the next gesture draws the lines at
-    this.controls.addEventListener('end', () => this.prepareGestureDetail());
+    this.controls.addEventListener('end', () => {
+      this.prepareGestureDetail();
+      const pose = this.cameraPose();
+      if (pose) this.events.emit('camera', { pose });
+    });
     this.gizmo = new TransformControls(this.camera, canvas);
     this.gizmo.setSize(0.8);
     this.gizmo.enabled = false; // until something is attached (setGizmo)
@@ -250,6 +257,23 @@ export class Viewport {
     );
     this.guideLayer.set(this.dim, bounds, this.planeZ);
     this.resize(true);
+  }
+
+  /** The 3D camera's pose (null in 2D). */
+  cameraPose(): CameraPose | null {
+    if (this.dim !== 3) return null;
+    const p = this.perspective.position;
+    const t = this.controls.target;
+    return { position: [p.x, p.y, p.z], target: [t.x, t.y, t.z] };
+  }
+
+  /** Put the 3D camera at `pose` (a saved one); nothing in 2D. */
+  setCameraPose(pose: CameraPose): void {
+    if (this.dim !== 3) return;
+    this.perspective.position.set(...pose.position);
+    this.controls.target.set(...pose.target);
+    this.controls.update();
+    this.requestRender();
   }
 
   /** The drawing plane z = `z` of the 3D view (where clicks add particles and control points). */
@@ -618,12 +642,13 @@ export class Viewport {
     } else {
       this.perspective.aspect = aspect;
       if (refit) {
-        const size = Math.max(max[0] - min[0], max[1] - min[1], (max[2] ?? 0) - (min[2] ?? 0));
+        // the whole box in view, whatever the window's shape
+        const pose = frameBox(min, max, this.perspective.fov, aspect);
         this.perspective.up.set(0, 1, 0);
-        this.perspective.position
-          .copy(center)
-          .add(new Vector3(0.35, 0.3, 1).multiplyScalar(size * 1.5));
-        this.controls.target.copy(center);
+        this.perspective.position.set(...pose.position);
+        this.controls.target.set(...pose.target);
+        const reach = Math.hypot(...min.map((lo, i) => (max[i] ?? 0) - lo));
+        this.perspective.far = Math.max(500, 20 * reach);
       }
       this.perspective.updateProjectionMatrix();
     }

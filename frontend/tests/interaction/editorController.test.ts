@@ -129,4 +129,28 @@ describe('EditorController', () => {
     expect(doc.scene.particles[0].position).toEqual([0, 0]);
     expect(history.undoCount).toBe(before);
   });
+
+  it('3D: a press of the add tool is left to the camera (orbit); a click without drag places',
+    () => {
+      const doc = new EditorDocument(emptyScene(3));
+      const history = new History();
+      const view3 = {
+        ...view,
+        dim: 3 as const,
+        clientToPlane: (x: number, y: number) => [(x - 500) / 100, (500 - y) / 100, 0],
+      };
+      const c = new EditorController(doc, history, view3);
+      expect(c.tool).toBe('add');
+      // a drag: not claimed (the orbit controls take it), nothing placed
+      expect(c.down(at(0, 0))).toBe(false);
+      c.move(at(0.5, 0.5), false);
+      c.up(at(0.5, 0.5), false);
+      expect(doc.scene.particles).toHaveLength(0);
+      // a click: placed at the plane point under it
+      expect(c.down(at(0.25, 0.5))).toBe(false);
+      c.up(at(0.25, 0.5), false);
+      expect(doc.scene.particles.map((p) => p.position)).toEqual([[0.25, 0.5, 0]]);
+      expect(history.undoCount).toBe(1);
+    });
 });
+
