@@ -234,3 +234,44 @@ test(
     await expect(project.dialog.getByTestId('project-preview')).toBeHidden();
   },
 );
+
+/** A 3 × 3 lattice of 0-jets in a .jetz file, written by jetsolve's own writer. */
+const WRITE_LATTICE_JETZ = `
+import sys
+from jetsolve import JetzParticles, write_jetz
+from jetsolve.formats.jetz import Lattice
+momenta = [[0.1 * i, -0.05 * i] for i in range(9)]
+lattice = Lattice(origin=[-1.0, -1.0], spacing=[1.0, 1.0], shape=[3, 3])
+bounds = {"min": [-2, -2], "max": [2, 2]}
+write_jetz(sys.argv[1], JetzParticles(momenta, 0.0, 0.4, lattice=lattice,
+           metadata={"bounds": bounds}))
+`;
+
+test('a .jetz file opens through Import as free particles; a damaged one is refused', async ({
+  page,
+}) => {
+  const { dialogs } = await openEditor(page);
+  const file = join(DIR, 'lattice.jetz');
+  execFileSync(resolve('.venv/bin/python'), ['-c', WRITE_LATTICE_JETZ, file], {
+    stdio: 'inherit',
+  });
+  const undoBefore = await page.evaluate(() => window.__jetfield!.undoCount);
+  await page.getByTestId('import-file').setInputFiles(file);
+  await expect(dialogs.message).toHaveText('Opened file lattice.jetz');
+  const scene = await page.evaluate(() => window.__jetfield!.scene);
+  expect(scene.particles).toHaveLength(9);
+  expect(scene.bounds).toEqual({ min: [-2, -2], max: [2, 2] });
+  expect(scene.particles[4].momentum?.[0]).toBeCloseTo(0.4, 6);
+  expect(await page.evaluate(() => window.__jetfield!.undoCount)).toBe(undoBefore + 1);
+
+  await dialogs.importFile({
+    name: 'broken.jetz',
+    mimeType: 'application/octet-stream',
+    buffer: Buffer.from('not a zip archive'),
+  });
+  await expect(dialogs.message).toHaveText(
+    'broken.jetz was not opened: server error 422: cannot read the .jetz file: not a .jetz ' +
+      'file: not a zip archive (at /body)',
+  );
+  expect((await page.evaluate(() => window.__jetfield!.scene)).particles).toHaveLength(9);
+});

@@ -53,7 +53,7 @@ def scene_of_jetz(body: bytes, name: str, settings: Settings) -> dict[str, Any]:
     try:
         particles = read_jetz(body)
     except ValueError as exc:
-        raise Invalid(f"{label} is not a readable .jetz file: {exc}", path="/body") from None
+        raise Invalid(f"cannot read the .jetz file: {exc}", path="/body") from None
     if particles.count > settings.max_free_particles:
         raise Invalid(
             f"{label} holds {particles.count:,} particles; a scene may hold at most "

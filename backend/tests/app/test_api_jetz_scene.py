@@ -66,7 +66,10 @@ def test_a_scattered_1_jet_file_keeps_mu(client):
 def test_an_unreadable_file_is_refused_naming_the_cause(client, body, cause):
     r = client.post("/api/jetz/scene?name=bad.jetz", content=body)
     assert r.status_code == 422, r.text
-    assert "bad.jetz is not a readable .jetz file" in r.text and cause in r.text
+    detail = r.json()["detail"]
+    assert detail["path"] == "/body"
+    assert detail["message"].startswith("cannot read the .jetz file: ")
+    assert cause in detail["message"]
 
 
 def test_a_corrupted_member_is_refused(client):

@@ -1,12 +1,22 @@
 /**
  * Scene files: export the open scene (with its preset's metadata) as `.jetfield.json`, import one
- * by file picker or by dropping it anywhere on the page. A refused file changes nothing.
+ * (or a `.jetz` particle file, read by the server as free particles) by file picker or by dropping
+ * it anywhere on the page. A refused file changes nothing.
  */
+import { ApiError } from '../../api/errors';
+import { isJetzFile, JetzClient } from '../../api/jetzClient';
 import type { DialogContext } from '../context';
 import type { CurrentPreset } from '../currentPreset';
 import { downloadBlob } from '../../view/download';
 import { h } from '../../view/dom';
-import { readSceneFile, sceneFileName, sceneFileText, sceneWithMetadata } from './sceneFile';
+import {
+  checkSceneDocument,
+  readSceneFile,
+  type SceneCheck,
+  sceneFileName,
+  sceneFileText,
+  sceneWithMetadata,
+} from './sceneFile';
 import type { SceneLoader } from '../sceneLoader';
 
 export class FileTransfer {
@@ -20,10 +30,11 @@ export class FileTransfer {
     private readonly current: CurrentPreset,
     private readonly loader: SceneLoader,
     dropTarget: HTMLElement,
+    private readonly jetz: JetzClient = new JetzClient(),
   ) {
     this.input = h(doc, 'input', {
       type: 'file',
-      accept: '.json,application/json',
+      accept: '.json,application/json,.jetz',
       hidden: true,
       'data-testid': 'import-file',
     });
@@ -45,9 +56,9 @@ export class FileTransfer {
    * first error.
    */
   async importFile(file: File): Promise<boolean> {
-    let checked;
+    let checked: SceneCheck;
     try {
-      checked = await readSceneFile(file);
+      checked = isJetzFile(file.name) ? await this.readJetz(file) : await readSceneFile(file);
     } catch (error) {
       this.loader.refuse(
         `${file.name} was not opened: cannot read it (${(error as Error).message})`,
@@ -59,6 +70,21 @@ export class FileTransfer {
       return false;
     }
     return this.loader.openScene(checked.scene, `Import ${file.name}`, `file ${file.name}`);
+  }
+
+  /** The scene the server reads from a .jetz file, checked by the editor like any document. */
+  private async readJetz(file: File): Promise<SceneCheck> {
+    let document: unknown;
+    try {
+      document = await this.jetz.sceneOf(file, file.name);
+    } catch (error) {
+      if (!(error instanceof ApiError)) throw error;
+      return { ok: false, message: `${file.name} was not opened: ${error.describe()}` };
+    }
+    const checked = checkSceneDocument(document);
+    return checked.ok
+      ? checked
+      : { ok: false, message: `${file.name} was not opened: ${checked.message}` };
   }
 
   /** Download the open scene as `<name>.jetfield.json`. */
