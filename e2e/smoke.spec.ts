@@ -1,3 +1,4 @@
+import { readFileSync } from 'node:fs';
 import { expect, test } from '@playwright/test';
 import { outputPath } from './outputDir';
 import { EditorPage } from './pages/editorPage';
@@ -9,6 +10,8 @@ const frames = async (editor: EditorPage) =>
 test('2D smoke: a puff is carried along the flow, mass kept; pause stops, reset clears', async ({
   page,
 }) => {
+  // a loaded machine draws few frames a second with SwiftShader
+  test.setTimeout(90_000);
   const editor = new EditorPage(page);
   await editor.open();
   // the default particle: momentum +x at (-1, 0)
@@ -70,4 +73,47 @@ test('2D smoke: a puff is carried along the flow, mass kept; pause stops, reset 
   await editor.scenePanel.check('smoke', false);
   await expect(editor.viewport).toHaveAttribute('data-smoke', 'false');
   await expect(editor.viewport).toHaveAttribute('data-animating', 'false');
+});
+
+test('3D smoke: the tornado spins a puff up its axis (y), mass kept; pause stops', async ({
+  page,
+}) => {
+  // the first 3D solve compiles the server's kernels; SwiftShader draws few frames a second
+  test.setTimeout(120_000);
+  const tornado = readFileSync(new URL('../examples/tornado.json', import.meta.url), 'utf8');
+  await page.addInitScript((text) => localStorage.setItem('jetfield.scene', text), tornado);
+  const editor = new EditorPage(page);
+  await editor.open();
+  await editor.waitReady(60_000);
+  await expect(editor.viewport).toHaveAttribute('data-dim', '3');
+
+  // the box centre (0, 2, 0) is on the helix's axis, half way up
+  await editor.scenePanel.button('Puff at centre');
+  await expect(editor.viewport).toHaveAttribute('data-smoke', 'true');
+  await expect(editor.viewport).toHaveAttribute('data-animating', 'true');
+  const start = await smoke(editor);
+  expect(start).toMatchObject({ dim: 3, enabled: true, playing: true });
+  expect(start.centroid).toHaveLength(3);
+  expect(Math.abs(start.centroid![1] - 2)).toBeLessThan(0.3);
+
+  // SwiftShader on a loaded machine may draw only a few 3D frames a second
+  await expect
+    .poll(async () => (await smoke(editor)).steps, { timeout: 60_000 })
+    .toBeGreaterThan(start.steps + 8);
+  const risen = await smoke(editor);
+  expect(risen.centroid![1] - start.centroid![1]).toBeGreaterThan(0.05);
+  expect(Math.abs(risen.total / start.total - 1)).toBeLessThan(0.05);
+  await page.screenshot({ path: outputPath('screenshots', 'smoke-3d.png') });
+
+  await editor.scenePanel.button('Pause');
+  await expect(editor.viewport).toHaveAttribute('data-animating', 'false');
+  await editor.animationFrames(2);
+  const paused = await smoke(editor);
+  await editor.animationFrames(20);
+  expect((await smoke(editor)).steps).toBe(paused.steps);
+
+  await editor.scenePanel.button('Reset smoke');
+  await expect.poll(async () => (await smoke(editor)).total).toBe(0);
+  await editor.scenePanel.check('smoke', false);
+  await expect(editor.viewport).toHaveAttribute('data-smoke', 'false');
 });

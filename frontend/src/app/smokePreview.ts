@@ -1,14 +1,15 @@
 /**
- * The 2D smoke preview: a density grid (model/smoke.ts) over the scene box, carried by the
- * browser's evaluation of the solved field (sampled once per solve while the smoke is on), with
- * play / pause / reset, puffs and an emitter. While it plays the viewport runs a render loop;
- * paused, nothing is drawn. The step follows real time (the injected clock), capped per frame so
- * a slow or hidden frame does not jump, and scaled as the tracers are: the fastest flow crosses a
- * quarter of the box per second.
+ * The smoke preview: a density grid over the scene box (2D: model/smoke.ts at 256 cells a side;
+ * 3D: model/smoke3d.ts at 48), carried by the browser's evaluation of the solved field (sampled
+ * once per solve while the smoke is on), with play / pause / reset, puffs and an emitter. While
+ * it plays the viewport runs a render loop; paused, nothing is drawn. The step follows real time
+ * (the injected clock), capped per frame so a slow or hidden frame does not jump, and scaled as
+ * the tracers are: the fastest flow crosses a quarter of the box per second.
  */
 import { JetField } from '../model/jetField';
 import { Emitter } from '../model/emitter';
 import { SmokeGrid, type SmokeSource } from '../model/smoke';
+import { SmokeGrid3d } from '../model/smoke3d';
 import type { SolvedField } from '../view/fieldOverlay';
 import type { SmokeImage } from '../view/smokeLayer';
 
@@ -20,8 +21,9 @@ export interface SmokeTarget {
 }
 
 export interface SmokeState {
-  /** A 2D scene: the preview can run (3D is not built yet). */
+  /** The preview can run (2D and 3D scenes). */
   readonly available: boolean;
+  readonly dim: 2 | 3;
   readonly enabled: boolean;
   readonly playing: boolean;
   readonly emitter: boolean;
@@ -29,7 +31,8 @@ export interface SmokeState {
   /** Field time simulated since the last reset. */
   readonly time: number;
   readonly total: number;
-  readonly centroid: [number, number] | null;
+  /** Mass-weighted centre (dim numbers). */
+  readonly centroid: readonly number[] | null;
 }
 
 export interface SmokeEvents {
@@ -42,6 +45,8 @@ export interface SmokePreviewOptions {
   /** Largest real time one frame advances (seconds). */
   readonly maxFrameSeconds?: number;
   readonly resolution?: number;
+  /** Cells along the longer side of a 3D box. */
+  readonly resolution3d?: number;
   /** The fastest flow crosses at most this fraction of the box per second. */
   readonly crossing?: number;
 }
@@ -59,7 +64,7 @@ export class SmokePreview {
   private dim: 2 | 3 = 2;
   private box: Box = { min: [-1, -1], max: [1, 1] };
   private solved: SolvedField | null = null;
-  private grid: SmokeGrid | null = null;
+  private grid: SmokeGrid | SmokeGrid3d | null = null;
   /** The grid's velocity is from the newest solve. */
   private sampled = false;
   private playing = false;
@@ -82,7 +87,8 @@ export class SmokePreview {
   get state(): SmokeState {
     const grid = this.grid;
     return {
-      available: this.dim === 2,
+      available: true,
+      dim: this.dim,
       enabled: grid !== null,
       playing: this.playing,
       emitter: this.emitterOn,
@@ -93,14 +99,13 @@ export class SmokePreview {
     };
   }
 
-  /** The scene's dimension and box (a new box starts an empty grid; 3D turns the smoke off). */
+  /** The scene's dimension and box (a new box or dimension starts an empty grid). */
   setScene(dim: 2 | 3, box: Box): void {
     if (dim === this.dim && sameBox(box, this.box)) return;
     this.dim = dim;
     this.box = { min: [...box.min], max: [...box.max] };
     this.emitterAt = null;
     if (!this.grid) return this.changed();
-    if (dim !== 2) return this.setEnabled(false);
     this.grid = this.makeGrid();
     this.draw();
     this.changed();
@@ -115,7 +120,6 @@ export class SmokePreview {
 
   setEnabled(on: boolean): void {
     if (on === (this.grid !== null)) return;
-    if (on && this.dim !== 2) return;
     if (on) {
       this.grid = this.makeGrid();
       this.draw();
@@ -159,14 +163,14 @@ export class SmokePreview {
 
   /**
    * A puff at `position` (the box centre by default); the emitter moves there too. Turns the
-   * smoke on. Returns false (nothing placed) in a 3D scene.
+   * smoke on. Returns false when nothing was placed (a point of another dimension).
    */
   puff(position?: readonly number[]): boolean {
-    if (this.dim !== 2) return false;
+    if (position && position.length < this.dim) return false;
     if (!this.grid) this.setEnabled(true);
     const grid = this.grid;
     if (!grid) return false;
-    const at = position ? [position[0], position[1]] : this.centre();
+    const at = position ? position.slice(0, this.dim) : this.centre();
     this.emitterAt = at;
     grid.addPuff(this.source(at, 1));
     if (this.emitterOn) grid.setEmitter(this.source(at, 1));
@@ -194,20 +198,23 @@ export class SmokePreview {
     this.draw();
   }
 
-  private makeGrid(): SmokeGrid {
-    const grid = new SmokeGrid({ bounds: this.box, resolution: this.options.resolution });
+  private makeGrid(): SmokeGrid | SmokeGrid3d {
+    const grid =
+      this.dim === 3
+        ? new SmokeGrid3d({ bounds: this.box, resolution: this.options.resolution3d })
+        : new SmokeGrid({ bounds: this.box, resolution: this.options.resolution });
     this.sampled = false;
     this.sampleVelocity(grid);
     if (this.emitterOn) grid.setEmitter(this.source(this.emitterAt ?? this.centre(), 1));
     return grid;
   }
 
-  private sampleVelocity(grid: SmokeGrid): void {
+  private sampleVelocity(grid: SmokeGrid | SmokeGrid3d): void {
     if (this.sampled) return;
     this.sampled = true;
     const solved = this.solved;
-    if (solved && solved.dim === 2 && solved.particles.length > 0) {
-      grid.sampleVelocity(new JetField(solved.particles, { dim: 2, a: solved.a }));
+    if (solved && solved.dim === this.dim && solved.particles.length > 0) {
+      grid.sampleVelocity(new JetField(solved.particles, { dim: solved.dim, a: solved.a }));
     } else {
       grid.clearVelocity();
     }
@@ -216,10 +223,12 @@ export class SmokePreview {
     this.timeScale = grid.maxSpeed > 0 ? Math.min(1, (crossing * extent) / grid.maxSpeed) : 1;
   }
 
-  /** Radius 3 % of the longer side; `peak` the density at its centre. */
+  /** Radius 3 % of the longer side (3D: 5 %, a few of its coarser cells); `peak` at its centre. */
   private source(at: readonly number[], peak: number): SmokeSource {
-    const radius = 0.03 * this.extent();
-    return { position: at, radius, amount: peak * 2 * Math.PI * radius * radius };
+    const radius = (this.dim === 3 ? 0.05 : 0.03) * this.extent();
+    const gaussian =
+      this.dim === 3 ? (2 * Math.PI) ** 1.5 * radius ** 3 : 2 * Math.PI * radius ** 2;
+    return { position: at, radius, amount: peak * gaussian };
   }
 
   private extent(): number {
@@ -227,7 +236,7 @@ export class SmokePreview {
   }
 
   private centre(): number[] {
-    return this.box.min.slice(0, 2).map((lo, i) => (lo + this.box.max[i]) / 2);
+    return this.box.min.slice(0, this.dim).map((lo, i) => (lo + this.box.max[i]) / 2);
   }
 
   private draw(): void {

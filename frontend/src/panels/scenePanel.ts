@@ -60,7 +60,7 @@ export interface ScenePanelOptions {
   snap?: SnapSettings;
   /** The user's view settings (interactive resolution); the panel shows and edits them. */
   view?: ViewSettings;
-  /** The 2D smoke preview (app/smokePreview.ts): a folder of its own in 2D scenes. */
+  /** The smoke preview (app/smokePreview.ts, 2D and 3D): a folder of its own. */
   smoke?: SmokeControls;
   /** Switch to the smoke tool (clicks in the box place puffs). */
   onSmokeTool?(): void;
@@ -351,7 +351,7 @@ export class ScenePanel {
         sync,
       );
     }
-    if (this.dim === 2) this.buildSmoke(pane);
+    this.buildSmoke(pane);
     pane.addButton({ title: 'New 2D scene' }).on('click', () => this.options.onNew(2));
     pane.addButton({ title: 'New 3D scene' }).on('click', () => this.options.onNew(3));
   }
@@ -383,7 +383,7 @@ export class ScenePanel {
     }
   }
 
-  /** Smoke on / off, play / pause, reset, puffs and the emitter (2D scenes). */
+  /** Smoke on / off, play / pause, reset, puffs and the emitter. */
   private buildSmoke(pane: Pane): void {
     const smoke = this.options.smoke;
     this.playButton = null;

@@ -56,7 +56,9 @@ export class DensityLayer {
   private readonly points: Points;
   private readonly pointMaterial: PointsMaterial;
   private pointKey = '';
+  private positions = new Float32Array(0);
   private colours = new Float32Array(0);
+  private drawnPoints = 0;
   private shown = false;
 
   constructor(private readonly options: DensityLayerOptions) {
@@ -131,6 +133,7 @@ export class DensityLayer {
     this.plane.visible = true;
   }
 
+  /** Only cells with visible density become points (a puff fills a small part of the box). */
   private setPoints(image: DensityImage, scale: number): void {
     const { nx, ny, density, min, max } = image;
     const nz = image.nz ?? 1;
@@ -139,33 +142,54 @@ export class DensityLayer {
     if (key !== this.pointKey) {
       this.pointKey = key;
       const count = nx * ny * nz;
-      const positions = new Float32Array(3 * count);
-      let c = 0;
-      for (let k = 0; k < nz; k++)
-        for (let j = 0; j < ny; j++)
-          for (let i = 0; i < nx; i++, c++) {
-            positions[3 * c] = min[0] + (i + 0.5) * h[0];
-            positions[3 * c + 1] = min[1] + (j + 0.5) * h[1];
-            positions[3 * c + 2] = (min[2] ?? 0) + (k + 0.5) * h[2];
-          }
+      this.positions = new Float32Array(3 * count);
       this.colours = new Float32Array(4 * count);
-      const [r, g, b] = this.options.rgb.map((v) => (v / 255) ** 2.2);
-      for (let q = 0; q < count; q++) this.colours.set([r, g, b, 0], 4 * q);
       const geometry = new BufferGeometry();
-      geometry.setAttribute('position', new BufferAttribute(positions, 3));
+      geometry.setAttribute('position', new BufferAttribute(this.positions, 3));
       geometry.setAttribute('color', new BufferAttribute(this.colours, 4));
       this.points.geometry.dispose();
       this.points.geometry = geometry;
       this.pointMaterial.size = 2 * Math.max(...h);
     }
+    const [r, g, b] = this.options.rgb.map((v) => (v / 255) ** 2.2);
     const inv = 1 / scale;
     const peak = this.options.pointOpacity ?? 0.35;
-    const colours = this.colours;
-    for (let c = 0; c < density.length; c++) {
-      const d = density[c];
-      colours[4 * c + 3] = d > 0 ? peak * (1 - Math.exp(-d * inv)) : 0;
-    }
-    (this.points.geometry.getAttribute('color') as BufferAttribute).needsUpdate = true;
+    const { positions, colours } = this;
+    const z0 = min[2] ?? 0;
+    let n = 0;
+    let c = 0;
+    for (let k = 0; k < nz; k++)
+      for (let j = 0; j < ny; j++)
+        for (let i = 0; i < nx; i++, c++) {
+          const d = density[c];
+          if (!(d > 0)) continue;
+          const alpha = peak * (1 - Math.exp(-d * inv));
+          if (alpha < 1 / 255) continue;
+          positions[3 * n] = min[0] + (i + 0.5) * h[0];
+          positions[3 * n + 1] = min[1] + (j + 0.5) * h[1];
+          positions[3 * n + 2] = z0 + (k + 0.5) * h[2];
+          colours[4 * n] = r;
+          colours[4 * n + 1] = g;
+          colours[4 * n + 2] = b;
+          colours[4 * n + 3] = alpha;
+          n++;
+        }
+    const geometry = this.points.geometry;
+    geometry.setDrawRange(0, n);
+    const position = geometry.getAttribute('position') as BufferAttribute;
+    const colour = geometry.getAttribute('color') as BufferAttribute;
+    position.clearUpdateRanges();
+    position.addUpdateRange(0, 3 * n);
+    position.needsUpdate = true;
+    colour.clearUpdateRanges();
+    colour.addUpdateRange(0, 4 * n);
+    colour.needsUpdate = true;
+    this.drawnPoints = n;
     this.points.visible = true;
+  }
+
+  /** Points drawn in 3D (cells with visible density). */
+  get pointCount(): number {
+    return this.points.visible ? this.drawnPoints : 0;
   }
 }

@@ -28,7 +28,7 @@ const WIND = {
 function setup() {
   let now = 1000;
   const view = new ViewRecorder();
-  const smoke = new SmokePreview(view, { now: () => now, resolution: 96 });
+  const smoke = new SmokePreview(view, { now: () => now, resolution: 96, resolution3d: 24 });
   smoke.setScene(2, BOX);
   smoke.setSolved(WIND);
   return { view, smoke, advance: (ms: number) => (now += ms) };
@@ -102,16 +102,32 @@ describe('SmokePreview', () => {
     expect([cx, cy].map((x) => Math.round(x * 10) / 10)).toEqual([1, 1]);
   });
 
-  it('a 3D scene turns it off and refuses puffs; a new box starts an empty grid', () => {
-    const { view, smoke } = setup();
+  it('a new box starts an empty grid; a 3D scene a 3D grid that carries puffs', () => {
+    const { view, smoke, advance } = setup();
     smoke.puff();
     smoke.setScene(2, { min: [0, 0], max: [1, 1] });
     expect(smoke.state).toMatchObject({ enabled: true, total: 0 });
-    smoke.setScene(3, { min: [0, 0, 0], max: [1, 1, 1] });
-    expect(smoke.state).toMatchObject({ available: false, enabled: false });
-    expect(view.image).toBeNull();
-    expect(smoke.puff()).toBe(false);
-    smoke.setEnabled(true);
-    expect(smoke.state.enabled).toBe(false);
+    const box3 = { min: [-1, -1, -1], max: [1, 1, 1] };
+    smoke.setScene(3, box3);
+    expect(smoke.state).toMatchObject({ available: true, dim: 3, enabled: true, total: 0 });
+    expect(view.image?.nz).toBeGreaterThan(1);
+    // a 2D point is not a place in a 3D box
+    expect(smoke.puff([0, 0])).toBe(false);
+    smoke.setSolved({
+      dim: 3,
+      a: 1,
+      bounds: box3,
+      particles: [{ position: [0, 0, 0], sigma: 2, momentum: [0, 1, 0] }],
+    });
+    expect(smoke.puff([0, -0.5, 0])).toBe(true);
+    const start = smoke.state.centroid!;
+    expect(start).toHaveLength(3);
+    for (let k = 0; k < 5; k++) {
+      advance(30);
+      view.tick!();
+    }
+    const end = smoke.state.centroid!;
+    expect(end[1]).toBeGreaterThan(start[1]);
+    expect(Math.abs(end[0] - start[0])).toBeLessThan(0.05);
   });
 });
