@@ -13,6 +13,8 @@ Parts (``--part``, default every one, in this order):
   another) when alone and while another client sends 1.7 MB scene messages back to back
   (a separate process) and reads what it gets; the two in turns (``--flood-rounds`` pairs of
   ``--flood-seconds``), the flooder paused between, so that both see the same background load.
+  A quiet phase starts once the server and its children (the session's heavy-work process)
+  are idle; the flooder's revisions solved during the flooded phases are counted too.
 
 Peak RSS is the kernel's high-water mark (``VmHWM``), reset before each measurement through
 ``/proc/<pid>/clear_refs``. ``--server-path DIR`` runs the server from another checkout's
@@ -111,10 +113,21 @@ class Server:
         """Highest RSS since :meth:`reset_peak` (MiB)."""
         return self._status("VmHWM")
 
+    def family(self) -> list[int]:
+        """The server's process and its children (the session's heavy-work process)."""
+        children = Path(f"/proc/{self.proc.pid}/task/{self.proc.pid}/children").read_text()
+        return [self.proc.pid, *map(int, children.split())]
+
     def cpu_seconds(self) -> float:
-        """User and system CPU time the server used so far."""
-        fields = Path(f"/proc/{self.proc.pid}/stat").read_text().rsplit(")", 1)[1].split()
-        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+        """User and system CPU time the server and its children used so far."""
+        total = 0
+        for pid in self.family():
+            try:
+                fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+            except FileNotFoundError:
+                continue  # a child that has just ended
+            total += int(fields[11]) + int(fields[12])
+        return total / os.sysconf("SC_CLK_TCK")
 
     def wait_idle(self, share: float = 0.1, timeout: float = 60.0) -> None:
         """Until the server used less than ``share`` of a core over two half seconds running."""
@@ -413,8 +426,9 @@ async def latencies(url: str, seconds: float) -> list[float]:
     return out
 
 
-async def flooder(url: str, message_bytes: int) -> None:
-    """Send scene messages of ``message_bytes`` back to back; drain what comes back."""
+async def flooder(url: str, message_bytes: int, count_file: Path | None = None) -> None:
+    """Send scene messages of ``message_bytes`` back to back; drain what comes back, writing
+    the number of ``solve`` answers so far to ``count_file``."""
     n = 1
     while len(scene_text(0, scene_2d(n))) < message_bytes:
         n *= 2
@@ -426,13 +440,18 @@ async def flooder(url: str, message_bytes: int) -> None:
     print(f"flooder: {hi} particles, {len(body)} bytes a message", flush=True)
     prefix, rest = body.split('"revision":0', 1)
     reader: asyncio.Task | None = None
+    solved = 0
     while True:  # a pause (SIGSTOP) longer than the server's ping timeout ends a connection
         try:
             async with connect(url, max_size=None, ping_interval=None) as ws:
 
                 async def drain(ws=ws) -> None:
-                    async for _ in ws:
-                        pass
+                    nonlocal solved
+                    async for message in ws:
+                        if isinstance(message, str) and message.startswith('{"type": "solve"'):
+                            solved += 1
+                            if count_file is not None:
+                                count_file.write_text(str(solved))
 
                 reader = asyncio.create_task(drain())
                 revision = 0
@@ -450,9 +469,13 @@ def flood(server: Server, seconds: float, message_bytes: int, rounds: int) -> di
     see the same background load: ``rounds`` pairs of ``seconds`` each."""
     url = server.url("/api/session", "ws")
     asyncio.run(latencies(url, 1.0))  # the first revisions wait for the kernels' compilation
+    count_file = server.log.with_suffix(".flooder-solves")
+    count_file.write_text("0")
     child = subprocess.Popen(
         [sys.executable, __file__, "--flooder", url, "--message-bytes", str(message_bytes)]
+        + ["--count-file", str(count_file)]
     )
+    flooder_solves = 0
     quiet: list[float] = []
     flooded: list[float] = []
     ratios: list[float] = []
@@ -464,7 +487,9 @@ def flood(server: Server, seconds: float, message_bytes: int, rounds: int) -> di
             calm = asyncio.run(latencies(url, seconds))
             child.send_signal(signal.SIGCONT)
             time.sleep(2.0)  # the flood is under way again
+            before = int(count_file.read_text() or 0)
             busy = asyncio.run(latencies(url, seconds))
+            flooder_solves += int(count_file.read_text() or 0) - before
             quiet += calm
             flooded += busy
             ratios.append(statistics.median(busy) / statistics.median(calm))
@@ -478,6 +503,7 @@ def flood(server: Server, seconds: float, message_bytes: int, rounds: int) -> di
         "flooded: revisions, median, p95 (ms)": (len(flooded), round(flooded_ms, 1), p95(flooded)),
         "median ratio": round(flooded_ms / quiet_ms, 2),
         "ratio of each round's medians": [round(r, 2) for r in ratios],
+        "flooder's revisions solved during the flooded phases": flooder_solves,
     }
 
 
@@ -499,9 +525,10 @@ def main() -> None:
     parser.add_argument("--server-path", type=Path, help="a checkout's backend/ to run instead")
     parser.add_argument("--log-dir", type=Path, default=Path("/tmp"))
     parser.add_argument("--flooder", metavar="URL", help=argparse.SUPPRESS)
+    parser.add_argument("--count-file", type=Path, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.flooder:
-        asyncio.run(flooder(args.flooder, args.message_bytes))
+        asyncio.run(flooder(args.flooder, args.message_bytes, args.count_file))
         return
     parts = args.part or ["stall", "upload", "bomb", "flood"]
     print(f"# bench/security_resources.py {' '.join(sys.argv[1:])}")

@@ -16,11 +16,14 @@ Three tasks share the connection:
   (``solve_text.SolveTextEncoder``, which reuses the text of the particles an edit
   did not move).
 
-A large message is parsed and validated in a worker thread, so the event loop stays free
-for the other sessions, and not before the job in progress has solved (sent its first
-batch), so one session parses or solves one large scene at a time. A client that takes
-longer than ``session_send_timeout_s`` to take one message is closed (code 1008): it has
-stopped reading, and the protocol's own pings wait behind the unsent data.
+A large message (from ``HEAVY_MESSAGE_BYTES``) is admitted and run in the heavy-work
+process (``app.session.heavy_worker``): its parse, validation, ``parse_scene``, solve and
+tracing hold that process's interpreter, not this one's, so the event loop and the other
+sessions' jobs go on. A mid-sized message is parsed and validated in a worker thread. Either
+waits until the job in progress has solved (sent its first batch), so one session parses or
+solves one large scene at a time. A client that takes longer than ``session_send_timeout_s``
+to take one message is closed (code 1008): it has stopped reading, and the protocol's own
+pings wait behind the unsent data.
 
 Errors (bad JSON, a bad field, over a limit, an invalid scene, a failed solve) are
 answered with an ``error`` message and the session stays open.
@@ -36,42 +39,32 @@ import threading
 import time
 import weakref
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any, TypeVar
 
 import anyio
-import orjson
 from fastapi import WebSocket
-from pydantic import ValidationError
 from starlette.websockets import WebSocketDisconnect
 
-from app.core.errors import json_pointer, validation_problem
-from app.core.json_limits import depth_message, first_too_deep_in_text
-from app.core.limits import particle_count_problem
+from app.core.errors import INTERNAL_ERROR_MESSAGE
 from app.core.settings import Settings
-from app.models.session import REVISION_MAX, SceneMessage, error_message
-from app.models.streamlines import DEFAULT_MAX_LINES
+from app.models.session import error_message
+from app.session import admission
+from app.session.admission import BINARY_REFUSED, INVALID_JSON, SessionError
+from app.session.heavy_process import heavy_process
 from app.session.job import Job
 from app.session.outbox import Outbox
 from app.session.solve_text import SolveTextEncoder
-from jetsolve import PreviewSettings
 
-INVALID_JSON = "message is not valid JSON"
-NOT_AN_OBJECT = "message must be a JSON object"
-BINARY_REFUSED = "binary messages are not accepted; send JSON text"
 NON_FINITE = "the result holds a non-finite number (NaN or infinity)"
-#: The field the full pass follows: the B-spline grid sample (faster than the exact sums).
-SESSION_FIELD = "grid"
 #: Longest wait of a job for its first batch to be sent (a stalled client must not stall the job).
 FLUSH_TIMEOUT_S = 0.25
-#: How long an interactive revision's full pass waits for a newer revision after its coarse
-#: batch. A paced client sends the next drag step as the coarse batch arrives (a few ms later),
-#: and a pointer that stops gets its full set this much later. Skipping the full passes a drag
-#: would cancel anyway roughly halves the server's share of a core and doubles the revisions
-#: shown (bench/README.md, "Dragging in the browser").
-INTERACTIVE_HOLD_S = 0.1
 #: Messages from this size on are parsed and validated in a worker thread (smaller ones, a
 #: drag step of a small scene, are quicker to parse than to hand to a thread).
 PARSE_IN_THREAD_BYTES = 64 * 1024
+#: Messages from this size on are admitted and run in the heavy-work process (about 2,000 2D
+#: or 700 3D particles; the editor's own scenes, and their drag steps, stay below).
+HEAVY_MESSAGE_BYTES = 256 * 1024
 #: Close code for a client that stopped reading (policy violation).
 STALLED_CLOSE_CODE = 1008
 
@@ -85,26 +78,43 @@ def live_sessions() -> list[SessionConnection]:
     return list(_LIVE)
 
 
-class SessionError(Exception):
-    """A message the session refuses: answered as an error, the session goes on."""
+@dataclass
+class _RemoteStop:
+    """A remote job's stop event: setting it tells the heavy-work process."""
 
-    def __init__(self, revision: int | None, path: str, message: str) -> None:
-        super().__init__(message)
-        self.revision = revision
-        self.path = path
-        self.message = message
+    sid: int
+    revision: int
+    _set: bool = False
+
+    def set(self) -> None:
+        if not self._set:
+            self._set = True
+            heavy_process().send("stop", self.sid, self.revision)
+
+    def is_set(self) -> bool:
+        return self._set
 
 
-def _revision_of(raw: Any) -> int | None:
-    """The message's revision when usable (an integer in [0, 2**32 - 1]), else None."""
-    value = raw.get("revision") if isinstance(raw, dict) else None
-    usable = isinstance(value, int) and not isinstance(value, bool) and 0 <= value <= REVISION_MAX
-    return value if usable else None
+@dataclass
+class RemoteJob:
+    """A job admitted by the heavy-work process, which also runs it."""
+
+    revision: int
+    received: float
+    stop: _RemoteStop
+    finished: bool = False
 
 
-def _validation_error(exc: ValidationError, revision: int | None) -> SessionError:
-    path, message = validation_problem(exc.errors(), sources=())
-    return SessionError(revision, path, message)
+@dataclass
+class SessionCounters:
+    """Where the session's messages were read (for tests and logs)."""
+
+    parsed_here: int = 0
+    """Messages parsed in this process (small and mid-sized ones)."""
+    sent_to_heavy: int = 0
+    """Large messages admitted by the heavy-work process."""
+    parsed_while_solving: int = 0
+    """Large messages taken up while this session's job was solving (the design says none)."""
 
 
 class SessionConnection:
@@ -132,10 +142,16 @@ class SessionConnection:
         self.solve_text = SolveTextEncoder()
         self.stalled = False
         """True once the session was closed because its client stopped reading."""
+        self.counters = SessionCounters()
+        self.sid = heavy_process().new_id()
+        """The session's name in the heavy-work process."""
+        self.uses_heavy = False
 
     async def serve(self) -> None:
         """Accept the connection and run receiver, worker and sender until disconnect."""
         self.loop = asyncio.get_running_loop()
+        # started now, so that it has loaded its modules when a large scene comes
+        await anyio.to_thread.run_sync(heavy_process().start)
         await self.websocket.accept()
         _LIVE.add(self)
         try:
@@ -171,8 +187,11 @@ class SessionConnection:
                 # one heavy thing at a time per session: a flood takes one thread, not two
                 await self.no_solve_running.wait()
             try:
-                await self._accept(message.get("text"), message.get("bytes"))
+                await self._accept(text, message.get("bytes"))
             except SessionError as exc:
+                # a refused edit is still the newest one: the older work is stale all the same
+                if exc.supersedes and exc.revision is not None:
+                    self._supersede(exc.revision)
                 # the answer to the message just read: never stale
                 self._post(None, error_message(exc.revision, exc.path, exc.message))
 
@@ -185,93 +204,46 @@ class SessionConnection:
             raise SessionError(
                 None, "", f"message is {size} bytes, the limit is {self.settings.max_message_bytes}"
             )
-        try:
-            raw = await _off_loop(size, _parse, text)
-        except ValueError:
-            raise SessionError(None, "", INVALID_JSON) from None
-        except RecursionError:  # deeper than json reads: the text says where
-            path = json_pointer(first_too_deep_in_text(text) or ())
-            raise SessionError(None, path, depth_message(path)) from None
-        if not isinstance(raw, dict):
-            raise SessionError(None, "", NOT_AN_OBJECT)
-        revision = _revision_of(raw)
-        if revision is not None and revision <= self.latest:
-            raise SessionError(
-                revision,
-                "/revision",
-                f"revision must be greater than {self.latest}, got {revision}",
-            )
-        try:
-            message = await _off_loop(size, SceneMessage.model_validate, raw)
-            job = self._job(message, received)
-        except ValidationError as exc:
-            error = _validation_error(exc, revision)
-        except SessionError as exc:
-            error = exc
-        else:
-            self._submit(job)
+        if not self.no_solve_running.is_set():
+            self.counters.parsed_while_solving += size >= PARSE_IN_THREAD_BYTES
+        if size >= HEAVY_MESSAGE_BYTES:
+            await self._admit_heavy(text, received)
             return
-        # a refused edit is still the newest one: the older work is stale all the same
-        if revision is not None:
-            self._supersede(revision)
-        raise error
+        self.counters.parsed_here += 1
+        raw = await _off_loop(size, admission.read_value, text)
+        revision = admission.check_newer(raw, self.latest)
+        message = await _off_loop(size, admission.validated, raw, revision)
+        spec = admission.job_spec(message, self.settings)
+        self._submit(
+            Job(
+                **spec,
+                received=received,
+                clock=self.clock,
+                dropped=lambda: self.dropped,
+                flush=self._flush_threadsafe,
+                encode_solve=self.solve_text.encode,
+            )
+        )
 
-    def _job(self, message: SceneMessage, received: float) -> Job:
-        """Check the message against the server's limits and build its job."""
-        limits, asked, revision = self.settings, message.settings, message.revision
-        problem = particle_count_problem(
-            message.scene.get("particles"), limits.max_particles, limits.max_free_particles
-        )
-        if problem:
-            raise SessionError(revision, "/scene/particles", problem)
-        max_lines = (
-            min(DEFAULT_MAX_LINES, limits.max_lines) if asked.max_lines is None else asked.max_lines
-        )
-        if max_lines > limits.max_lines:
-            raise SessionError(
-                revision,
-                "/settings/maxLines",
-                f"maxLines must be <= {limits.max_lines}, got {max_lines}",
-            )
-        if asked.max_steps is not None and asked.max_steps > limits.max_steps:
-            raise SessionError(
-                revision,
-                "/settings/maxSteps",
-                f"maxSteps must be <= {limits.max_steps}, got {asked.max_steps}",
-            )
-        coarse = limits.coarse_lines if asked.coarse_lines is None else asked.coarse_lines
-        if coarse > limits.max_lines:
-            raise SessionError(
-                revision,
-                "/settings/coarseLines",
-                f"coarseLines must be <= {limits.max_lines}, got {coarse}",
-            )
+    async def _admit_heavy(self, text: str, received: float) -> None:
+        """Have the heavy-work process admit a large message; submit its job to run there."""
+        heavy = heavy_process()
+        self.counters.sent_to_heavy += 1
+        self.uses_heavy = True
+        call, answers = heavy.open(self.sid)
         try:
-            preview = PreviewSettings(
-                max_lines=max_lines,
-                density=asked.density,
-                seed=asked.seed,
-                max_steps=asked.max_steps if asked.max_steps is not None else limits.max_steps,
-                field=SESSION_FIELD,
-            )
-        except ValueError as exc:
-            raise SessionError(revision, "/settings", str(exc)) from None
-        return Job(
-            revision=revision,
-            doc=message.scene,
-            max_particles=limits.max_particles,
-            settings=preview,
-            coarse_count=coarse,
-            batch_size=limits.session_batch_size,
-            received=received,
-            clock=self.clock,
-            dropped=lambda: self.dropped,
-            flush=self._flush_threadsafe,
-            encode_solve=self.solve_text.encode,
-            hold_full_s=INTERACTIVE_HOLD_S if message.interactive else 0.0,
-        )
+            heavy.send("admit", self.sid, call, text, self.latest, self.settings)
+            answer = await answers.get()
+        finally:
+            heavy.close_call(self.sid, call)
+        if answer[0] == "refused":
+            raise SessionError(*answer[1:])
+        if answer[0] != "admitted":  # the process died meanwhile
+            raise SessionError(None, "", INTERNAL_ERROR_MESSAGE)
+        revision = answer[1]
+        self._submit(RemoteJob(revision, received, _RemoteStop(self.sid, revision)))
 
-    def _submit(self, job: Job) -> None:
+    def _submit(self, job: Job | RemoteJob) -> None:
         """Make ``job`` the next to run: the waiting one is dropped, the running one stopped."""
         self._supersede(job.revision)
         self.pending = job
@@ -280,10 +252,12 @@ class SessionConnection:
     def _supersede(self, revision: int) -> None:
         """``revision`` is now the newest: drop the waiting job and the older output, tell the
         running job to stop."""
-        self.latest = revision
         self.outbox.supersede(revision)
+        self.latest = revision  # after the outbox: who sees this revision sees its effect
         if self.pending is not None:
             self.dropped += 1
+            if isinstance(self.pending, RemoteJob):
+                heavy_process().send("drop", self.sid, self.pending.revision)
             self.pending = None
         if self.current is not None:
             self.current.stop.set()
@@ -300,12 +274,45 @@ class SessionConnection:
             self.current = job
             self.no_solve_running.clear()
             try:
-                await anyio.to_thread.run_sync(job.run, self._emit_threadsafe)
+                if isinstance(job, RemoteJob):
+                    await self._run_remote(job)
+                else:
+                    await anyio.to_thread.run_sync(job.run, self._emit_threadsafe)
             finally:
                 self.current = None
                 self.no_solve_running.set()
             if not job.finished:
                 self.dropped += 1
+
+    async def _run_remote(self, job: RemoteJob) -> None:
+        """Run ``job`` in the heavy-work process: queue its output, answer its flushes."""
+        heavy = heavy_process()
+        call, answers = heavy.open(self.sid)
+        try:
+            heavy.send("run", self.sid, call, job.revision)
+            while True:
+                answer = await answers.get()
+                if answer[0] == "emit":
+                    _, revision, payload, size = answer
+                    if isinstance(payload, dict) and payload.get("type") == "done":
+                        # the count and the time of this session, which the process cannot know
+                        payload["dropped"] = self.dropped
+                        payload["elapsedMs"] = round(1000.0 * (self.clock() - job.received), 3)
+                    await anyio.to_thread.run_sync(self._emit_threadsafe, revision, payload)
+                    heavy.send("credit", self.sid, call, size)
+                elif answer[0] == "flush":
+                    await anyio.to_thread.run_sync(self._flush_threadsafe)
+                    heavy.send("flushed", self.sid, call)
+                elif answer[0] == "end":
+                    job.finished = answer[1]
+                    return
+                else:  # LOST: the process died with the job
+                    error = error_message(job.revision, "", INTERNAL_ERROR_MESSAGE)
+                    self._post(job.revision, error)
+                    job.finished = True
+                    return
+        finally:
+            heavy.close_call(self.sid, call)
 
     def _emit_threadsafe(self, revision: int, payload: object) -> None:
         """From the job's thread: queue its output, waiting while the outbox is full."""
@@ -328,6 +335,8 @@ class SessionConnection:
             self.current.stop.set()
         self.pending = None
         self.outbox.close()  # a job waiting for room gives up
+        if self.uses_heavy:
+            heavy_process().send("close", self.sid)  # and so does one of the heavy-work process
 
     # -- sending -----------------------------------------------------------------
 
@@ -372,20 +381,6 @@ def _encoded(revision: int | None, payload: object) -> str | bytes | threading.E
     if isinstance(payload, (str, bytes, threading.Event)):
         return payload
     return _dumps(revision, payload)
-
-
-def _parse(text: str) -> Any:
-    """The message's value, read by orjson (several times faster than json on a big edit).
-
-    What orjson refuses, json may still read (NaN and Infinity literals, integers past 64
-    bits): those messages get json's value, so the scene checks name the offending path.
-    Raises ValueError when neither reads it, RecursionError when it nests too deeply for json
-    (orjson stops at 1024 levels); the scene's own depth is checked by its model.
-    """
-    try:
-        return orjson.loads(text)
-    except orjson.JSONDecodeError:
-        return json.loads(text)
 
 
 def _dumps(revision: int | None, payload: object) -> str:

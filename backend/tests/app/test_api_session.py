@@ -10,8 +10,8 @@ from fastapi.testclient import TestClient
 from app.core.settings import Settings
 from app.main import create_app
 from app.models.session import SceneMessage
+from app.session.admission import INTERACTIVE_HOLD_S, SESSION_FIELD, job_spec
 from app.session.binary import decode_batch
-from app.session.connection import INTERACTIVE_HOLD_S, SESSION_FIELD, SessionConnection
 from jetsolve import streamlines_for_scene
 from jetsolve.trace.scene_lines import COARSE_MAX_STEPS, COARSE_STEPS
 
@@ -335,8 +335,7 @@ def test_only_an_interactive_revision_holds_its_full_pass(
     message = SceneMessage.model_validate(
         dict(scene_message(1, scene, **FAST), interactive=interactive)
     )
-    job = SessionConnection(websocket=None, settings=settings)._job(message, received=0.0)
-    assert job.hold_full_s == hold
+    assert job_spec(message, settings)["hold_full_s"] == hold
 
 
 def test_a_refused_newer_revision_still_stops_the_older_work(

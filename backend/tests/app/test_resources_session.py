@@ -3,8 +3,8 @@
 The outbox keeps the newest revision's unsent output only, within its byte limit; a real
 server with a client that sends revisions and never reads keeps its queue under the limit
 and closes the client once a message waits longer than the send timeout; large messages are
-parsed off the event loop; the message limit leaves room for every scene the particle limits
-allow.
+read outside the server process (``test_session_fairness``); the message limit leaves room
+for every scene the particle limits allow.
 """
 
 import asyncio
@@ -25,8 +25,7 @@ from fastapi.testclient import TestClient
 
 from app.core.settings import MESSAGE_ENVELOPE_BYTES, PARTICLE_TEXT_BYTES, Settings
 from app.main import create_app
-from app.session import connection
-from app.session.connection import PARSE_IN_THREAD_BYTES, SessionConnection, live_sessions
+from app.session.connection import SessionConnection, live_sessions
 from app.session.outbox import Outbox
 
 from .presets_helpers import free_port
@@ -257,33 +256,6 @@ def test_a_client_that_stops_reading_is_closed_after_the_send_timeout(dist, capl
 # -- fairness and consistent limits -----------------------------------------------------------
 
 
-def test_large_messages_are_parsed_off_the_event_loop(client: TestClient, monkeypatch, scene):
-    threads: list[tuple[int, bool]] = []
-    parse = connection._parse
-
-    def spy(text: str):
-        try:
-            asyncio.get_running_loop()
-            on_loop = True
-        except RuntimeError:
-            on_loop = False
-        threads.append((len(text), on_loop))
-        return parse(text)
-
-    monkeypatch.setattr(connection, "_parse", spy)
-    large = scene_message(1, {**scene, "meta": {"note": "x" * PARSE_IN_THREAD_BYTES}}, maxLines=1)
-    with client.websocket_connect("/api/session") as ws:
-        ws.send_text(json.dumps(scene_message(0, scene, maxLines=1)))
-        ws.send_text(json.dumps(large))
-        ws.send_text("[]")
-        while (answer := ws.receive())["type"] == "websocket.send":
-            if "text" in answer and json.loads(answer["text"]).get("revision", 0) is None:
-                assert json.loads(answer["text"])["message"] == "message must be a JSON object"
-                break
-    assert [on_loop for _, on_loop in threads] == [True, False, True]
-    assert threads[1][0] > PARSE_IN_THREAD_BYTES
-
-
 def _particles(count: int) -> list[dict]:
     """3D 1-jets at full double precision: the longest particles a scene holds."""
     third = 1 / 3
@@ -331,31 +303,3 @@ def test_a_25000_particle_scene_opens_in_the_session(dist, scene: dict) -> None:
         first = ws.receive_json()
         assert first["type"] == "solve", first.get("message")
         assert len(first["particles"]) == 25_000
-
-
-def test_a_large_message_waits_until_the_running_job_has_solved(
-    client: TestClient, monkeypatch, scene: dict
-) -> None:
-    states: list[tuple[bool, bool]] = []
-    parse = connection._parse
-
-    def spy(text: str):
-        if len(text) >= PARSE_IN_THREAD_BYTES:
-            states.extend(
-                (s.current is not None, s.no_solve_running.is_set()) for s in live_sessions()
-            )
-        return parse(text)
-
-    monkeypatch.setattr(connection, "_parse", spy)
-    crowded = dict(scene)  # 5000 free particles: a large message and a solve that takes a while
-    crowded["particles"] = [
-        {"position": [k / 5000 - 0.5, 0.3], "sigma": 0.3, "order": 0, "momentum": [1, 0]}
-        for k in range(5000)
-    ]
-    with client.websocket_connect("/api/session") as ws:
-        for revision in (0, 1):
-            ws.send_text(json.dumps(scene_message(revision, crowded, maxLines=1)))
-        while not (m := ws.receive()).get("text") or json.loads(m["text"])["type"] != "done":
-            pass
-    assert len(states) == 2
-    assert all(solved for _, solved in states), "never parsed while a job was solving"
