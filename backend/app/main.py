@@ -19,6 +19,7 @@ from app.core.security_headers import SecurityHeadersMiddleware
 from app.core.settings import Settings, get_settings
 from app.core.websocket_origin import WebSocketOriginMiddleware
 from app.routers import (
+    deformations,
     dynamics,
     exports,
     fields,
@@ -78,6 +79,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     api.include_router(projections.router)
     api.include_router(sequence_projections.router)
     api.include_router(fields.router)
+    api.include_router(deformations.router)
     api.include_router(jetz.router)
     app.include_router(api)
     app.include_router(presets.share_router)

@@ -93,6 +93,11 @@ _export("jetsolve.dynamics.simulate", "Trajectory", "simulate", "state_from_fiel
 _export("jetsolve.timeline.keyframes", "Keyframe", "Timeline")
 _export("jetsolve.scene.timeline", "timeline_of")
 _export("jetsolve.export.sequence", "SequenceReport", "export_sequence")
+_export("jetsolve.formats.frame", "Frame")
+_export("jetsolve.formats.frame_files", "FRAME_FORMATS", "read_frame", "write_frame")
+_export("jetsolve.deform.flow", "SteadyField")
+_export("jetsolve.deform.frame", "DeformReport", "deform_frame", DEFORM_METHODS="METHODS")
+_export("jetsolve.deform.preview", "DeformedSlice", "deformed_slice", "scalar_spline")
 
 __all__ = sorted(_EXPORTS)
 

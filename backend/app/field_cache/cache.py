@@ -1,7 +1,8 @@
 """Imported fields kept for a while between the preview and the projection (``/api/fields``).
 
 An upload is read once; its samples (cell-centred, see ``jetsolve.cell_grid_field``) are kept
-on disk as ``.npy`` with a summary, so previewing other slices and projecting do not upload or
+on disk as ``.npy`` with a summary, and a frame's scalars (density, temperature, ...) beside
+them as ``.npz``, so previewing other slices and projecting do not upload or
 parse the file again. The cache is bounded: at most ``max_entries`` fields and ``max_bytes`` of
 samples (the oldest go first), each kept ``ttl_seconds`` after its last use.
 """
@@ -19,8 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from app.core.errors import NotFound, TooLarge
-from jetsolve import FieldSummary, GridField
+from app.core.errors import Invalid, NotFound, TooLarge
+from jetsolve import FieldSummary, Frame, GridField
 
 DEFAULT_MAX_ENTRIES = 8
 DEFAULT_MAX_BYTES = 1024 * 1024 * 1024
@@ -39,6 +40,17 @@ class FieldTooLarge(TooLarge):
     """One field alone is bigger than the whole cache."""
 
 
+class FieldHasNoVelocity(Invalid):
+    """The field is a frame of scalars alone: there is no velocity to fit or slice."""
+
+    def __init__(self, field_id: str) -> None:
+        super().__init__(
+            f"field {field_id!r} holds no velocity (a frame of scalars alone): it can be "
+            "deformed, not projected",
+            path="/field",
+        )
+
+
 @dataclass(frozen=True)
 class CachedField:
     """What is kept of an import: where its samples are, its box and summary."""
@@ -52,10 +64,34 @@ class CachedField:
     summary: FieldSummary
     nbytes: int
     expires_at: float
+    has_velocity: bool = True
+    scalars: tuple = ()  # ((name, min, max), ...) of a frame's scalars
+    scalars_path: Path | None = None
 
     def load(self) -> GridField:
-        """The samples, read back (a GridField checks them again)."""
+        """The velocity samples, read back (a GridField checks them again);
+        :class:`FieldHasNoVelocity` for a frame of scalars alone."""
+        if not self.has_velocity:
+            raise FieldHasNoVelocity(self.id)
         return GridField(np.load(self.path, allow_pickle=False), self.bounds_min, self.bounds_max)
+
+    def load_preview(self) -> GridField:
+        """The velocity samples, or zeros on the scalars' grid for a frame of scalars alone."""
+        if self.has_velocity:
+            return self.load()
+        shape = tuple(self.summary.resolution)
+        return GridField(np.zeros((*shape, len(shape))), self.bounds_min, self.bounds_max)
+
+    def load_frame(self, with_velocity: bool = True) -> Frame:
+        """The velocity (None for a frame of scalars alone, or when not ``with_velocity``) and
+        the scalars, as a frame."""
+        keep = self.has_velocity and (with_velocity or not self.scalars)
+        velocity = np.load(self.path, allow_pickle=False) if keep else None
+        scalars = {}
+        if self.scalars_path is not None:
+            with np.load(self.scalars_path, allow_pickle=False) as kept:
+                scalars = {name: kept[f"arr_{k}"] for k, (name, _, _) in enumerate(self.scalars)}
+        return Frame(self.bounds_min, self.bounds_max, velocity, scalars)
 
 
 class FieldCache:
@@ -88,16 +124,26 @@ class FieldCache:
         self._entries: OrderedDict[str, CachedField] = OrderedDict()
 
     def put(
-        self, data: GridField, summary: FieldSummary, format: str, name: str = ""
+        self,
+        data: GridField,
+        summary: FieldSummary,
+        format: str,
+        name: str = "",
+        *,
+        scalars: dict | None = None,
+        has_velocity: bool = True,
     ) -> CachedField:
-        """Keep ``data``; older fields are dropped to make room.
+        """Keep ``data`` (its velocity unless ``has_velocity`` is False) and a frame's
+        ``scalars`` (name -> array on the same grid); older fields are dropped to make room.
 
         Raises
         ------
         FieldTooLarge
-            When ``data`` alone is bigger than ``max_bytes``.
+            When the field alone is bigger than ``max_bytes``.
         """
-        nbytes = int(data.velocity.nbytes)
+        scalars = dict(scalars or {})
+        nbytes = int(data.velocity.nbytes) if has_velocity else 0
+        nbytes += sum(int(np.asarray(v).nbytes) for v in scalars.values())
         if nbytes > self.max_bytes:
             raise FieldTooLarge(
                 f"the field's samples take {nbytes:,} bytes; "
@@ -105,7 +151,12 @@ class FieldCache:
             )
         field_id = secrets.token_urlsafe(12)
         path = self.root / f"{field_id}.npy"
-        np.save(path, data.velocity, allow_pickle=False)
+        if has_velocity:
+            np.save(path, data.velocity, allow_pickle=False)
+        scalars_path = self.root / f"{field_id}-scalars.npz" if scalars else None
+        if scalars_path is not None:
+            np.savez(scalars_path, *scalars.values())  # by position: names may be any text
+        ranges = tuple((k, float(np.min(v)), float(np.max(v))) for k, v in scalars.items())
         with self._lock:
             self._expire()
             while self._entries and (
@@ -122,6 +173,9 @@ class FieldCache:
                 summary,
                 nbytes,
                 self._clock() + self.ttl_seconds,
+                has_velocity,
+                ranges,
+                scalars_path,
             )
             self._entries[field_id] = entry
         return entry
@@ -169,3 +223,5 @@ class FieldCache:
     def _drop(self, field_id: str) -> None:
         entry = self._entries.pop(field_id)
         entry.path.unlink(missing_ok=True)
+        if entry.scalars_path is not None:
+            entry.scalars_path.unlink(missing_ok=True)

@@ -70,6 +70,14 @@ class DivergencePublic(_CamelModel):
     )
 
 
+class ScalarPublic(_CamelModel):
+    """A scalar of an imported frame (density, temperature, ...): its name and range."""
+
+    name: str
+    min: float
+    max: float
+
+
 class FieldPublic(_CamelModel):
     """An imported field kept for preview and projection (``POST /api/projections?field=<id>``)."""
 
@@ -89,4 +97,13 @@ class FieldPublic(_CamelModel):
     slice: SlicePublic = Field(description="The default slice (3D: the middle z slice).")
     warnings: list[str] = Field(
         default_factory=list, description="What the user should know before fitting it."
+    )
+    scalars: list[ScalarPublic] = Field(
+        default_factory=list,
+        description="A frame's scalars (NPZ, VTI, VDB), kept for POST /api/deformations.",
+    )
+    has_velocity: bool = Field(
+        default=True,
+        description="False for a frame of scalars alone: its preview is of a zero velocity "
+        "and it cannot be projected.",
     )
