@@ -14,6 +14,7 @@ import { mountDialogs } from './dialogs';
 import { FramePanel } from './dialogs/frame/framePanel';
 import { EditorController, type Tool, type ViewGeometry } from './interaction/editorController';
 import { CameraMemory } from './interaction/cameraMemory';
+import { GeneratedPick } from './interaction/generatedPick';
 import { GizmoDrag } from './interaction/gizmoDrag';
 import { listenForShortcuts } from './interaction/keyboard';
 import { SnapSettings } from './interaction/snapping';
@@ -94,7 +95,16 @@ function start(): void {
   };
   showGlyphs();
   viewSettings.events.on('changed', showGlyphs);
-  controller.events.on('hover', ({ index }) => viewport.setGlyphEmphasis(index, null));
+  // the hovered particle and the picked generated one are drawn in full
+  const pick = new GeneratedPick(doc);
+  let hovered: number | null = null;
+  const emphasise = () => viewport.setGlyphEmphasis(hovered, pick.picked?.index ?? null);
+  controller.events.on('hover', ({ index }) => {
+    hovered = index;
+    emphasise();
+  });
+  controller.events.on('generated', (target) => pick.pick(target));
+  pick.events.on('changed', emphasise);
   const presenter = new SessionPresenter(doc, session, {
     status,
     report,
@@ -111,6 +121,7 @@ function start(): void {
     showGenerated: (particles) => {
       drawing.setGenerated(particles);
       drawing.redraw();
+      pick.setSolved(particles);
     },
   });
 
@@ -143,6 +154,7 @@ function start(): void {
     history.execute(new ReplaceSceneCommand(doc, scene, { label }));
   const { finishCurve } = mountPanels(element('side'), doc, history, {
     weights,
+    pick,
     setTool,
     takeDraft: () => controller.takeDraft(),
     onNew: (dim) => {

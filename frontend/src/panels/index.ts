@@ -4,6 +4,7 @@
  * here, in a new section of the side bar in index.html.
  */
 import type { Tool } from '../interaction/editorController';
+import type { GeneratedPick } from '../interaction/generatedPick';
 import type { EditorDocument } from '../model/document';
 import type { WeightMemory } from '../model/gradientWeights';
 import type { History } from '../model/history';
@@ -28,6 +29,8 @@ export interface PanelWiring extends ScenePanelOptions {
   setTool(tool: Tool): void;
   /** Hand over the drawn control points and empty the draft. */
   takeDraft(): number[][];
+  /** The generated particle picked in the view (the inspector shows it read-only). */
+  readonly pick?: GeneratedPick;
 }
 
 export interface MountedPanels {
@@ -51,7 +54,13 @@ export function mountPanels(
     generators.addCurve(wiring.takeDraft());
     wiring.setTool('select');
   };
-  new InspectorPanel(section(side, SECTIONS.inspector), doc, history, wiring.weights);
+  new InspectorPanel(
+    section(side, SECTIONS.inspector),
+    doc,
+    history,
+    wiring.weights,
+    wiring.pick ?? null,
+  );
   new ScenePanel(section(side, SECTIONS.scene), doc, history, wiring);
   return { finishCurve };
 }

@@ -4,6 +4,8 @@
  * Table 4.1 weights in 3D, and the raw matrix for experts (its trace is removed, and said so).
  * The 3D weights the user typed are kept per particle in a WeightMemory (they are not part of
  * the scene), so selecting another particle and coming back shows them again.
+ * A generated particle (picked in the view, interaction/generatedPick.ts) is shown read-only,
+ * its element named, with "Bake into particles" (interaction/bakeElement.ts).
  */
 import { Pane } from 'tweakpane';
 import type { EditorDocument, Particle } from '../model/document';
@@ -20,8 +22,11 @@ import {
 import { type Table3DWeights, WeightMemory, zeroWeights } from '../model/gradientWeights';
 import type { History } from '../model/history';
 import { type ParticleChange, particleMode } from '../model/particles';
+import { bakeElement } from '../interaction/bakeElement';
+import type { GeneratedPick, PickedParticle } from '../interaction/generatedPick';
+import { button, h, replaceChildren } from '../view/dom';
 import { bind, bindNumber, type NumberField, note, runEdit } from './paneTools';
-import { sigmaRange } from './typedNumber';
+import { formatNumber, sigmaRange } from './typedNumber';
 
 interface Params {
   order: 0 | 1;
@@ -44,6 +49,7 @@ export class InspectorPanel {
   private readonly paneRoot = document.createElement('div');
   private readonly traceNote: HTMLElement;
   private readonly emptyNote: HTMLElement;
+  private readonly generatedView = document.createElement('div');
   private params: Params | null = null;
   private shape = '';
   private syncing = false;
@@ -56,15 +62,19 @@ export class InspectorPanel {
     private readonly doc: EditorDocument,
     private readonly history: History,
     private readonly memory: WeightMemory = new WeightMemory(),
+    private readonly pick: GeneratedPick | null = null,
   ) {
     root.setAttribute('aria-label', 'particle inspector');
     this.emptyNote = note(root, 'inspector-empty');
     root.appendChild(this.paneRoot);
+    this.generatedView.className = 'generated-particle';
+    root.appendChild(this.generatedView);
     this.traceNote = note(root, 'trace-note');
     this.stops.push(
       doc.events.on('changed', () => this.update()),
       doc.events.on('selectionChanged', () => this.update()),
     );
+    if (pick) this.stops.push(pick.events.on('changed', () => this.update()));
     this.update();
   }
 
@@ -81,12 +91,19 @@ export class InspectorPanel {
 
   private update(): void {
     const keys = this.keys;
+    const pickedNow = keys.length === 0 ? (this.pick?.picked ?? null) : null;
+    // the document may have dropped the element before the pick hears of it
+    const alive = this.doc.state.elementKeys;
+    const picked = pickedNow && alive.includes(pickedNow.elementKey) ? pickedNow : null;
+    this.showGenerated(picked);
     if (keys.length === 0) {
       this.pane?.dispose();
       this.pane = null;
       this.shape = '';
-      this.traceNote.textContent = '';
-      this.emptyNote.textContent = 'Select a particle to inspect it (V, then click).';
+      if (!picked) this.traceNote.textContent = '';
+      this.emptyNote.textContent = picked
+        ? ''
+        : 'Select a particle to inspect it (V, then click); a generated one shows its values.';
       return;
     }
     const p = this.doc.particle(keys[0]);
@@ -115,6 +132,58 @@ export class InspectorPanel {
     this.syncing = true;
     this.pane.refresh();
     this.syncing = false;
+  }
+
+  /** The picked generated particle, read-only, with its element named; or nothing. */
+  private showGenerated(picked: PickedParticle | null): void {
+    if (!picked) {
+      replaceChildren(this.generatedView);
+      return;
+    }
+    const { particle: p, elementId, elementKey } = picked;
+    const type = this.doc.element(elementKey).type;
+    const vector = (v: readonly number[] | undefined) =>
+      v ? v.map((x) => formatNumber(x)).join(', ') : '—';
+    const rows: [string, string][] = [
+      ['position', vector(p.position)],
+      ['sigma', formatNumber(p.sigma)],
+      ['order', `${p.order}-jet`],
+      ['momentum p (solved)', vector(p.momentum)],
+    ];
+    if (p.mu) rows.push(['mu (solved)', p.mu.map((r) => `[${vector(r)}]`).join(' ')]);
+    const doc = document;
+    replaceChildren(
+      this.generatedView,
+      h(doc, 'h3', {}, 'Generated particle'),
+      h(
+        doc,
+        'p',
+        { class: 'panel-note generated-of' },
+        `of element "${elementId}" (${type}), read-only`,
+      ),
+      h(
+        doc,
+        'dl',
+        { class: 'generated-values' },
+        ...rows.flatMap(([k, v]) => [h(doc, 'dt', {}, k), h(doc, 'dd', { 'data-value': k }, v)]),
+      ),
+      button(doc, 'Bake into particles', () => this.bake(elementKey), {
+        title:
+          `Replace "${elementId}" by its solved particles (free, same field) as one undo step, ` +
+          'to tune them one by one',
+      }),
+    );
+  }
+
+  private bake(elementKey: string): void {
+    try {
+      const solved = this.pick?.particlesOf(elementKey) ?? [];
+      const keys = bakeElement(this.doc, this.history, elementKey, solved);
+      this.traceNote.textContent =
+        `Baked into ${keys.length} particles (undo restores the element).`;
+    } catch (error) {
+      this.traceNote.textContent = (error as Error).message;
+    }
   }
 
   private read(key: string, p: Particle, dim: 2 | 3, previous: Params | null): Params {
