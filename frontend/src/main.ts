@@ -8,6 +8,10 @@ import { SessionClient, sessionUrl } from './api/session';
 import { SceneDrawing } from './app/sceneDrawing';
 import { FrameBackdrop } from './app/frameBackdrop';
 import { SessionPresenter } from './app/sessionPresenter';
+import { DynamicsPlayer } from './app/dynamicsPlayer';
+import { DynamicsClient } from './api/dynamicsClient';
+import { TimelinePanel } from './panels/timelinePanel';
+import { MotionParticlesLayer } from './view/motionParticlesLayer';
 import { SMOKE_HINT, SmokePreview } from './app/smokePreview';
 import { showToolFeedback } from './app/toolFeedback';
 import { mountDialogs } from './dialogs';
@@ -87,6 +91,7 @@ function start(): void {
   const weights = new WeightMemory();
   const controller = new EditorController(doc, history, sceneGeometry(viewport, doc), { snap });
   viewport.setPointerHandler(controller);
+  const motion: { panel?: TimelinePanel } = {}; // built below, once notify exists
   // the drawing follows each change before the presenter sends it to the session
   const drawing = new SceneDrawing(doc, viewport, controller);
   const showGlyphs = () => {
@@ -116,6 +121,7 @@ function start(): void {
         flowView.setSolved(solved);
         smoke.setSolved(solved);
         backdrop.setSolved(solved);
+        motion.panel?.setDesigned(solved?.particles ?? []);
       },
     },
     showGenerated: (particles) => {
@@ -150,6 +156,18 @@ function start(): void {
   const onError = (message: string) => notify(message, 'error');
   const framePanel = new FramePanel(document, backdrop, { notify });
   element('side').append(framePanel.element);
+  const motionDots = new MotionParticlesLayer();
+  viewport.addLayer(motionDots.object);
+  const player = new DynamicsPlayer({
+    setSolved: (solved) => [overlay, flowView, smoke].forEach((v) => v.setSolved(solved)),
+    setStreamlines: (lines) => flowView.setStreamlines(lines),
+    setParticles: (positions) => (motionDots.set(positions), viewport.requestRender()),
+    setAnimation: (tick) => viewport.setAnimation(tick && (() => tick()), 'motion'),
+  });
+  motion.panel = new TimelinePanel(document, doc, history, player, new DynamicsClient(), {
+    notify,
+  });
+  element('side').append(motion.panel.element);
   const replaceScene = (scene: JetfieldScene, label: string) =>
     history.execute(new ReplaceSceneCommand(doc, scene, { label }));
   const { finishCurve } = mountPanels(element('side'), doc, history, {

@@ -1,0 +1,293 @@
+/**
+ * The Motion panel: the dynamics player (Run dynamics with a duration, steps and blend, then
+ * Play / Pause / Step / Reset, a frame slider and the energy) and the keyframe timeline (Add key
+ * at the current time, the keys, Play keys, a time to scrub, loop and interpolation). Keys are
+ * stored in the scene document's `timeline` through the history, so they undo, autosave and
+ * export with the scene. Publishes the player's state on its root for the browser tests:
+ * data-source, data-playing, data-frame, data-frames, data-time, data-energy, data-keys.
+ */
+import { ApiError } from '../api/errors';
+import type { DynamicsClient } from '../api/dynamicsClient';
+import type { DynamicsPlayer, MotionState, Scenery } from '../app/dynamicsPlayer';
+import { ReplaceSceneCommand } from '../model/commands/replaceScene';
+import type { EditorDocument, JetfieldScene } from '../model/document';
+import type { FieldParticle } from '../model/jetField';
+import type { History } from '../model/history';
+import {
+  type Interpolation,
+  type KeyedState,
+  sortedKeys,
+  statesOfParticles,
+  timelineOf,
+  withKey,
+  withoutKey,
+  withTimelineOptions,
+} from '../model/keyframes';
+import { button, h, labelled, replaceChildren } from '../view/dom';
+
+export interface TimelinePanelOptions {
+  notify(message: string, kind?: 'info' | 'error'): void;
+}
+
+const number = (doc: Document, name: string, value: number, attrs: Record<string, string> = {}) =>
+  h(doc, 'input', { type: 'number', name, value, step: 'any', 'data-testid': name, ...attrs });
+
+const fmt = (x: number) =>
+  Math.abs(x) >= 1e4 || (x !== 0 && Math.abs(x) < 1e-3) ? x.toExponential(3) : x.toFixed(3);
+
+/** The scene without its timeline, for telling a design change from a change of keys. */
+const designOf = (scene: JetfieldScene) => {
+  const { timeline: _, ...rest } = scene as JetfieldScene & { timeline?: unknown };
+  return JSON.stringify(rest);
+};
+
+export class TimelinePanel {
+  readonly element: HTMLElement;
+  private readonly duration: HTMLInputElement;
+  private readonly steps: HTMLInputElement;
+  private readonly blend: HTMLInputElement;
+  private readonly runButton: HTMLButtonElement;
+  private readonly slider: HTMLInputElement;
+  private readonly readout: HTMLElement;
+  private readonly keyTime: HTMLInputElement;
+  private readonly keyList: HTMLElement;
+  private readonly loop: HTMLInputElement;
+  private readonly interpolation: HTMLSelectElement;
+  private designed: FieldParticle[] = [];
+  private design: string;
+  private pending: AbortController | null = null;
+
+  constructor(
+    doc: Document,
+    private readonly editor: EditorDocument,
+    private readonly history: History,
+    private readonly player: DynamicsPlayer,
+    private readonly client: DynamicsClient,
+    private readonly options: TimelinePanelOptions,
+  ) {
+    this.duration = number(doc, 'motion-duration', 2, { min: '0', 'aria-label': 'Duration' });
+    this.steps = number(doc, 'motion-steps', 120, { min: '1', step: '1', 'aria-label': 'Steps' });
+    this.blend = number(doc, 'motion-blend', 0, { min: '0', max: '1', 'aria-label': 'Blend b' });
+    this.runButton = button(doc, 'Run dynamics', () => void this.runDynamics(), {
+      'data-testid': 'motion-run',
+      title: 'Move the solved particles by their Hamiltonian dynamics (one shared sigma)',
+    });
+    this.slider = h(doc, 'input', {
+      type: 'range', min: 0, max: 0, step: 1, value: 0, name: 'motion-frame',
+      'data-testid': 'motion-frame', 'aria-label': 'Frame',
+    });  // prettier-ignore
+    this.slider.addEventListener('input', () => this.seek(Number(this.slider.value)));
+    this.readout = h(doc, 'p', { class: 'jf-hint', 'data-testid': 'motion-readout' }, 'No motion');
+    this.keyTime = number(doc, 'key-time', 0, { 'aria-label': 'Key time' });
+    this.keyList = h(doc, 'ul', { class: 'jf-key-list', 'data-testid': 'key-list' });
+    this.loop = h(doc, 'input', { type: 'checkbox', name: 'key-loop', 'data-testid': 'key-loop' });
+    this.loop.addEventListener('change', () => this.setOptions({ loop: this.loop.checked }));
+    this.interpolation = h(
+      doc, 'select', { name: 'key-interpolation', 'data-testid': 'key-interpolation' },
+      h(doc, 'option', { value: 'bezier' }, 'Bezier'),
+      h(doc, 'option', { value: 'linear' }, 'Linear'),
+    );  // prettier-ignore
+    this.interpolation.addEventListener('change', () =>
+      this.setOptions({ interpolation: this.interpolation.value as Interpolation }),
+    );
+    const control = (label: string, testId: string, act: () => void) =>
+      button(doc, label, act, { 'data-testid': testId });
+    this.element = h(
+      doc,
+      'section',
+      { class: 'jf-motion-panel', 'data-testid': 'motion-panel', 'aria-label': 'Motion' },
+      h(doc, 'h2', {}, 'Motion'),
+      h(doc, 'div', { class: 'jf-row' }, labelled(doc, 'T ', this.duration),
+        labelled(doc, 'steps ', this.steps), labelled(doc, 'b ', this.blend)),  // prettier-ignore
+      h(doc, 'div', { class: 'jf-row' }, this.runButton),
+      h(doc, 'div', { class: 'jf-row' },
+        control('Play', 'motion-play', () => this.player.play()),
+        control('Pause', 'motion-pause', () => this.player.pause()),
+        control('Step', 'motion-step', () => this.player.step()),
+        control('Reset', 'motion-reset', () => this.player.reset())),  // prettier-ignore
+      h(doc, 'div', { class: 'jf-row' }, this.slider),
+      this.readout,
+      h(doc, 'h3', {}, 'Keyframes'),
+      h(doc, 'div', { class: 'jf-row' }, labelled(doc, 't ', this.keyTime),
+        control('Add key', 'key-add', () => this.addKey()),
+        control('Play keys', 'key-play', () => this.playKeys())),  // prettier-ignore
+      h(doc, 'div', { class: 'jf-row' }, labelled(doc, 'Loop ', this.loop), this.interpolation),
+      this.keyList,
+    );
+    this.design = designOf(editor.scene);
+    editor.events.on('changed', ({ scene }) => this.onScene(scene));
+    player.events.on('changed', (state) => this.show(state));
+    this.showKeys(editor.scene);
+    this.show(player.state);
+  }
+
+  /** The designed (solved) particles, as the session last answered. */
+  setDesigned(particles: readonly FieldParticle[]): void {
+    this.designed = [...particles];
+  }
+
+  private scenery(scene: JetfieldScene): Scenery {
+    return { dim: scene.dim, a: scene.kernel.a, bounds: scene.bounds };
+  }
+
+  private async runDynamics(): Promise<void> {
+    this.pending?.abort();
+    const pending = new AbortController();
+    this.pending = pending;
+    const scene = this.editor.scene;
+    this.runButton.disabled = true;
+    this.options.notify('Running the dynamics…');
+    try {
+      const run = await this.client.run(
+        {
+          scene,
+          duration: Number(this.duration.value),
+          steps: Math.round(Number(this.steps.value)),
+          blend: Number(this.blend.value),
+        },
+        pending.signal,
+      );
+      if (pending.signal.aborted) return;
+      this.player.loadRun(run, this.scenery(scene));
+      const drift = run.energySummary.relativeDrift;
+      const warned = run.warnings.length ? `; ${run.warnings.join('; ')}` : '';
+      const frames = `${run.t.length} frames`;
+      this.options.notify(`${frames}; energy drift ${drift.toExponential(2)}${warned}`);
+    } catch (error) {
+      if (pending.signal.aborted) return;
+      const message = error instanceof ApiError ? error.describe() : String(error);
+      this.options.notify(`The dynamics did not run: ${message}`, 'error');
+    } finally {
+      if (this.pending === pending) this.pending = null;
+      this.runButton.disabled = false;
+    }
+  }
+
+  private seek(value: number): void {
+    const state = this.player.state;
+    if (state.source === 'run') this.player.seekFrame(value);
+    else if (state.source === 'timeline') this.player.seekTime(value);
+  }
+
+  /** The states shown now: the motion's frame, or the designed particles. */
+  private currentStates(): KeyedState[] {
+    const state = this.player.state;
+    return statesOfParticles(state.source ? this.player.shownParticles() : this.designed);
+  }
+
+  private addKey(): void {
+    const time = Number(this.keyTime.value);
+    if (!Number.isFinite(time)) {
+      this.options.notify(`key time must be a number, got ${this.keyTime.value}`, 'error');
+      return;
+    }
+    const states = this.currentStates();
+    if (states.length === 0) {
+      this.options.notify('No solved particles to key yet: wait for the solve', 'error');
+      return;
+    }
+    const old = timelineOf(this.editor.scene);
+    if (old && old.keys[0].particles.length !== states.length) {
+      this.options.notify(
+        `this key has ${states.length} particles, the timeline's keys ` +
+          `${old.keys[0].particles.length}: every key holds the same particles`,
+        'error',
+      );
+      return;
+    }
+    const scene = withKey(this.editor.scene, time, states);
+    this.replace(scene, `Add key at t = ${time}`);
+    this.keyTime.value = String(time + 1);
+  }
+
+  private playKeys(): void {
+    const timeline = timelineOf(this.editor.scene);
+    if (!timeline) {
+      this.options.notify('No keys yet: Add key first', 'error');
+      return;
+    }
+    this.player.loadTimeline(timeline, this.scenery(this.editor.scene));
+    this.player.play();
+  }
+
+  private setOptions(options: { loop?: boolean; interpolation?: Interpolation }): void {
+    if (!timelineOf(this.editor.scene)) return;
+    this.replace(withTimelineOptions(this.editor.scene, options), 'Timeline options');
+  }
+
+  private replace(scene: JetfieldScene, label: string): void {
+    try {
+      this.history.execute(new ReplaceSceneCommand(this.editor, scene, { label }));
+    } catch (error) {
+      this.options.notify(String((error as Error).message), 'error');
+    }
+  }
+
+  private onScene(scene: JetfieldScene): void {
+    const design = designOf(scene);
+    const changed = design !== this.design;
+    this.design = design;
+    const state = this.player.state;
+    if (changed) this.player.clear();
+    else if (state.source === 'timeline') {
+      const timeline = timelineOf(scene);
+      if (timeline) this.player.loadTimeline(timeline, this.scenery(scene), state.time);
+      else this.player.clear();
+    }
+    this.showKeys(scene);
+  }
+
+  private showKeys(scene: JetfieldScene): void {
+    const timeline = timelineOf(scene);
+    const doc = this.element.ownerDocument;
+    const keys = timeline ? sortedKeys(timeline) : [];
+    this.element.dataset.keys = String(keys.length);
+    this.loop.checked = timeline?.loop ?? false;
+    this.interpolation.value = timeline?.interpolation ?? 'bezier';
+    replaceChildren(
+      this.keyList,
+      ...keys.map((k) =>
+        h(doc, 'li', { 'data-testid': 'key-item', 'data-time': k.time },
+          button(doc, `t = ${k.time}`, () => this.scrubTo(k.time), { title: 'Show this key' }),
+          button(doc, '×', () => this.replace(withoutKey(this.editor.scene, k.time), 'Remove key'),
+            { title: 'Remove this key', 'aria-label': `Remove the key at t = ${k.time}` })),
+      ),
+    );  // prettier-ignore
+  }
+
+  private scrubTo(time: number): void {
+    const timeline = timelineOf(this.editor.scene);
+    if (!timeline) return;
+    this.player.loadTimeline(timeline, this.scenery(this.editor.scene), time);
+  }
+
+  private show(state: MotionState): void {
+    const root = this.element.dataset;
+    root.source = state.source ?? 'none';
+    root.playing = String(state.playing);
+    root.frame = String(state.frame);
+    root.frames = String(state.frames);
+    root.time = String(state.time);
+    root.energy = state.energy === null ? '' : String(state.energy);
+    if (state.source === 'run') {
+      this.slider.step = '1';
+      this.slider.min = '0';
+      this.slider.max = String(state.frames - 1);
+      this.slider.value = String(state.frame);
+    } else if (state.source === 'timeline') {
+      this.slider.step = 'any';
+      this.slider.min = String(state.start);
+      this.slider.max = String(state.end);
+      this.slider.value = String(state.time);
+    }
+    this.slider.disabled = state.source === null;
+    this.readout.textContent =
+      state.source === 'run'
+        ? `frame ${state.frame} / ${state.frames - 1}, t = ${fmt(state.time)}, ` +
+          `energy ${fmt(state.energy ?? 0)}${state.playing ? ' (playing)' : ''}`
+        : state.source === 'timeline'
+          ? `keys: t = ${fmt(state.time)} of ${fmt(state.start)}..${fmt(state.end)}` +
+            (state.playing ? ' (playing)' : '')
+          : 'No motion: Run dynamics, or Play keys';
+  }
+}
