@@ -4,20 +4,20 @@ Input: 24 consecutive frames (steps 27-50) of the 3D 64^3 PhiFlow smoke plume of
 (the last one is bench_projection.py's 3D field), cached as NPZ frames in
 ``~/.cache/jetfield-bench/`` and simulated when missing; without PhiFlow a synthetic moving
 field is used instead, and the output says so. Each frame is projected at 10:1 (the .jetz file
-against the raw float32 samples: a chain's first frame is a ratio fit choosing lattice, order
-and sigma, the frames after it keep them and start from the frame before) into ``.jetz`` files
-by ``jetsolve.cluster.engine.run_frames``, the engine of
-``jetsolve project FRAME... -o OUTDIR``.
+against the raw float32 samples; 0-jets: a chain's first frame is a ratio fit choosing the
+lattice and sigma, the frames after it keep them and start from the frame before) into
+``.jetz`` files by ``jetsolve.cluster.engine.run_frames``, the engine of
+``jetsolve project FRAME... --ratio 10 -o OUTDIR``.
 
 Runs, each into a fresh folder: 1 worker (one kernel thread), 2 workers (one each: the
 default here), the resumed rerun of the 2-worker run, and 2 workers with every frame started
-from scratch (``chain_length=1``: no warm start). Per run: wall time (cluster start included),
-frames per minute, mean per-frame seconds and solver iterations, warm or cold; then the
-speed-up, what the warm start saves, the bytes a frame moves, and an estimate for N workers
-from those measurements.
+from scratch (``chain_length=1``: no warm start) over the first ``--cold-frames`` frames. Per
+run: wall time (cluster start included), frames per minute, mean per-frame seconds and solver
+iterations, warm or cold; then the speed-up, what the warm start saves, the bytes a frame
+moves, and an estimate for N workers from those measurements.
 
     .venv/bin/python bench/bench_sequence.py [--quick] [--frames 24] [--ratio 10]
-        [--with-threads] [--skip-cold] [--keep DIR]
+        [--with-threads] [--skip-cold] [--cold-frames 6] [--keep DIR]
 """
 
 from __future__ import annotations
@@ -163,7 +163,11 @@ def cluster_start_seconds(workers: int, threads: int) -> float:
 def measured_run(label, task, frames, out, log, **options) -> dict:
     log(f"  {label}: {load_line()}")
     started = time.perf_counter()
-    report = run_frames(task, frames, out, **options)
+
+    def progress(done: int, total: int) -> None:
+        log(f"    {label}: {done}/{total} frames at {time.perf_counter() - started:.0f} s")
+
+    report = run_frames(task, frames, out, progress=progress, **options)
     wall = time.perf_counter() - started
     results = report.frames
     fitted = [f for f in results if f.status == "written"]
@@ -284,6 +288,12 @@ def main() -> None:
     p.add_argument("--ratio", type=float, default=10.0)
     p.add_argument("--with-threads", action="store_true", help="also 1 worker with 2 threads")
     p.add_argument("--skip-cold", action="store_true", help="leave out the no-warm-start run")
+    p.add_argument(
+        "--cold-frames",
+        type=int,
+        default=6,
+        help="frames of the no-warm-start run (the first ones; default 6)",
+    )
     p.add_argument("--keep", metavar="DIR", help="write the outputs under DIR (kept)")
     p.add_argument("--prepare", action="store_true", help="only simulate (cache) the input")
     args = p.parse_args()
@@ -295,7 +305,7 @@ def main() -> None:
     print(f"- input: {len(frames)} frames, {description}")
     if args.prepare:
         return
-    task = ProjectFrames({}, ratio=args.ratio)
+    task = ProjectFrames({}, ratio=args.ratio, orders=(0,))
     print(f"- task: ProjectFrames, ratio {args.ratio:g}, options {task.fingerprint()}")
     cores = os.cpu_count() or 1
     start_1, start_2 = cluster_start_seconds(1, 1), cluster_start_seconds(2, 1)
@@ -329,10 +339,11 @@ def main() -> None:
         )
     cold = None
     if not args.skip_cold:
+        cold_count = min(len(frames), args.cold_frames)
         cold = measured_run(
-            "2 workers, no warm start (chain 1)",
+            f"2 workers, no warm start (chain 1), first {cold_count} frames",
             task,
-            frames,
+            frames[:cold_count],
             root / "cold",
             log,
             workers=2,
@@ -360,9 +371,12 @@ def main() -> None:
         f"from scratch ({len(cold_pool)} cold frames)"
     )
     if cold is not None:
+        cold_frames = cold["written"] + cold["skipped"] + cold["failed"]
+        per_frame = (cold["wall"] - start_2) / cold_frames * len(frames)
         print(
-            f"- whole sequence on 2 workers: {two['wall']:.1f} s warm-started, "
-            f"{cold['wall']:.1f} s from scratch ({cold['wall'] / two['wall']:.2f}x)"
+            f"- whole sequence on 2 workers: {two['wall']:.1f} s warm-started; from scratch "
+            f"{cold['wall']:.1f} s for {cold_frames} frames, about {per_frame + start_2:.0f} s "
+            f"for {len(frames)} at that rate ({(per_frame + start_2) / two['wall']:.2f}x)"
         )
     moved = bytes_per_frame(task, frames, two)
     print(
