@@ -1,0 +1,93 @@
+import { expect, test } from '@playwright/test';
+import { outputPath } from './outputDir';
+import { EditorPage } from './pages/editorPage';
+
+/** The Motion panel's state (published on its root as data-*). */
+const motion = async (editor: EditorPage) =>
+  editor.page.getByTestId('motion-panel').evaluate((el) => ({ ...(el as HTMLElement).dataset }));
+
+test('dynamics: run, play, pause, step, reset, the energy; keyframes added, scrubbed', async ({
+  page,
+}) => {
+  // a loaded machine draws few frames a second with SwiftShader
+  test.setTimeout(120_000);
+  const editor = new EditorPage(page);
+  await editor.open();
+  // two default particles (momentum +x), close enough to push each other
+  await editor.clickWorld(-1, 0);
+  await editor.waitReady(30_000);
+  await editor.clickWorld(-0.4, 0.3);
+  await editor.waitReady(30_000);
+  const panel = page.getByTestId('motion-panel');
+  await expect(panel).toHaveAttribute('data-source', 'none');
+
+  await page.getByTestId('motion-duration').fill('1');
+  await page.getByTestId('motion-steps').fill('40');
+  await page.getByTestId('motion-run').click();
+  await expect(panel).toHaveAttribute('data-source', 'run', { timeout: 60_000 });
+  await expect(panel).toHaveAttribute('data-frames', '41');
+  await expect(panel).toHaveAttribute('data-frame', '0');
+  const energy0 = Number((await motion(editor)).energy);
+  expect(energy0).toBeGreaterThan(0);
+  await expect(page.getByTestId('motion-readout')).toContainText('energy');
+
+  await page.getByTestId('motion-step').click();
+  await expect(panel).toHaveAttribute('data-frame', '1');
+  // the energy is conserved by the run (RK4 at a small step)
+  expect(Math.abs(Number((await motion(editor)).energy) / energy0 - 1)).toBeLessThan(1e-4);
+
+  await page.getByTestId('motion-play').click();
+  await expect(panel).toHaveAttribute('data-playing', 'true');
+  await expect.poll(async () => Number((await motion(editor)).frame), { timeout: 20_000 })
+    .toBeGreaterThan(3);  // prettier-ignore
+  await page.getByTestId('motion-pause').click();
+  await expect(panel).toHaveAttribute('data-playing', 'false');
+  const paused = (await motion(editor)).frame;
+  await editor.animationFrames(20);
+  expect((await motion(editor)).frame).toBe(paused);
+  await page.screenshot({ path: outputPath('screenshots', 'dynamics-2d.png') });
+
+  await page.getByTestId('motion-reset').click();
+  await expect(panel).toHaveAttribute('data-frame', '0');
+  expect(Number((await motion(editor)).energy)).toBe(energy0);
+
+  // the frame slider seeks
+  await page.getByTestId('motion-frame').fill('20');
+  await expect(panel).toHaveAttribute('data-frame', '20');
+
+  // keys: the designed state at t = 0, the run's frame 20 at t = 1
+  await page.getByTestId('motion-reset').click();
+  await page.getByTestId('key-time').fill('0');
+  await page.getByTestId('key-add').click();
+  await expect(panel).toHaveAttribute('data-keys', '1');
+  await page.getByTestId('motion-frame').fill('20');
+  await page.getByTestId('key-time').fill('1');
+  await page.getByTestId('key-add').click();
+  await expect(panel).toHaveAttribute('data-keys', '2');
+  const timeline = (await editor.scene()).timeline!;
+  expect(timeline.keys.map((k) => k.time)).toEqual([0, 1]);
+  expect(timeline.keys[0].particles).toHaveLength(2);
+
+  await page.getByTestId('key-play').click();
+  await expect(panel).toHaveAttribute('data-source', 'timeline');
+  await page.getByTestId('motion-pause').click();
+  await page.getByTestId('motion-frame').fill('0.5');
+  await expect.poll(async () => Number((await motion(editor)).time)).toBeCloseTo(0.5, 6);
+  await page.getByTestId('key-item').filter({ hasText: 't = 1' }).getByRole('button').first()
+    .click();  // prettier-ignore
+  await expect.poll(async () => Number((await motion(editor)).time)).toBe(1);
+
+  // loop: playing past the last key starts again at the first
+  await page.getByTestId('key-loop').check();
+  await expect.poll(async () => (await editor.scene()).timeline?.loop).toBe(true);
+  await page.getByTestId('motion-play').click();
+  await expect(panel).toHaveAttribute('data-playing', 'true');
+  await expect.poll(async () => Number((await motion(editor)).time), { timeout: 20_000 })
+    .toBeLessThan(0.9);  // prettier-ignore
+  await page.getByTestId('motion-pause').click();
+
+  // the keys undo with the scene
+  await page.keyboard.press('Control+z');
+  await expect(panel).toHaveAttribute('data-keys', '2');
+  await expect.poll(async () => (await editor.scene()).timeline?.loop).toBe(false);
+});
