@@ -25,6 +25,21 @@ velocity = np.zeros((*shape, 2), np.float32)
 write_npz_frame(sys.argv[1], Frame(lo, hi, velocity, {"density": density}))
 `;
 
+/** Reads a frame back with jetsolve: its arrays, grid and the density's centroid as JSON. */
+const READ_FRAME = `
+import json, sys
+import numpy as np
+from jetsolve.formats.frame_files import read_frame
+frame = read_frame(sys.argv[1])
+d = np.asarray(frame.scalars["density"], float)
+x = frame.points()
+w = d.ravel() / d.sum()
+print(json.dumps({
+    "scalars": sorted(frame.scalars), "velocity": frame.velocity is not None,
+    "resolution": list(frame.resolution), "centroid": (w[:, None] * x).sum(0).tolist(),
+}))
+`;
+
 test.beforeAll(() => {
   mkdirSync(DIR, { recursive: true });
   execFileSync(resolve('.venv/bin/python'), ['-c', WRITE_FRAME, FRAME], { stdio: 'inherit' });
@@ -120,4 +135,50 @@ test('a loaded frame is deformed live by the scene: T moves it, Before shows it 
   await frame.panel.getByRole('button', { name: 'Remove frame' }).click();
   await expect(frame.panel).toHaveAttribute('data-loaded', 'false');
   await expect(editor.viewport).toHaveAttribute('data-backdrop', 'false');
+});
+
+test('the Export dialog exports the deformed frame through a job; jetsolve reads it back', async ({
+  page,
+}) => {
+  test.setTimeout(180_000);
+  const editor = new EditorPage(page);
+  await editor.open();
+  await editor.clickWorld(-1, 0);
+  await editor.waitReady(30_000);
+  const frame = new FramePanelPage(page);
+  await frame.load(FRAME);
+  await frame.panel.getByLabel('Edit time T', { exact: true }).fill('2');
+  await expect(frame.panel).toHaveAttribute('data-time', '2');
+  await frame.rest();
+  const preview = await frame.centroid();
+
+  await page
+    .getByRole('navigation', { name: 'Presets and files' })
+    .getByRole('button', { name: 'Export', exact: true })
+    .click();
+  const dialog = page.getByTestId('export-dialog');
+  const section = dialog.getByTestId('frame-export');
+  await expect(section.getByTestId('frame-export-summary')).toContainText('blob.npz');
+  await expect(section.getByTestId('frame-export-summary')).toContainText('T = 2');
+  const download = page.waitForEvent('download', { timeout: 150_000 });
+  await section.getByRole('button', { name: 'Export deformed frame' }).click();
+  await expect(section.getByTestId('frame-export-progress')).toBeVisible();
+  const file = await download;
+  expect(file.suggestedFilename()).toBe('blob-deformed.npz');
+  const saved = join(DIR, 'blob-deformed.npz');
+  await file.saveAs(saved);
+  await expect(section.getByTestId('frame-export-progress')).toHaveAttribute('data-status', 'done');
+  const report = section.getByTestId('frame-export-report');
+  await expect(report).toContainText('Mass change (density)');
+  await expect(report).toContainText('det Q');
+  await expect(report).toContainText('Largest displacement');
+
+  const read = JSON.parse(
+    execFileSync(resolve('.venv/bin/python'), ['-c', READ_FRAME, saved], { encoding: 'utf8' }),
+  ) as { scalars: string[]; velocity: boolean; resolution: number[]; centroid: number[] };
+  expect(read).toMatchObject({ scalars: ['density'], velocity: true, resolution: [96, 64] });
+  // the server's deform (cubic, RK4) and the editor's preview (bilinear, RK2) agree on the move
+  expect(read.centroid[0]).toBeGreaterThan(-1.5 + 0.1);
+  expect(Math.abs(read.centroid[0] - preview[0])).toBeLessThan(0.1);
+  expect(Math.abs(read.centroid[1] - preview[1])).toBeLessThan(0.1);
 });

@@ -216,6 +216,14 @@ function start(): void {
     },
     notify,
     captureThumbnail: async () => viewport.snapshot(),
+    frameExport: {
+      get currentFile() {
+        return framePanel.currentFile;
+      },
+      get editTime() {
+        return backdrop.editTime;
+      },
+    },
   });
   const empty = doc.scene.particles.length === 0 && doc.scene.elements.length === 0;
   // a share link opens its preset instead of the start gallery

@@ -1,5 +1,6 @@
 /** The contract between the editor (frontend/src/main.ts) and the dialogs. */
 import type { JetfieldScene } from '../model/generated/scene';
+import type { FrameExportSource } from './frame/frameExport';
 
 export interface DialogContext {
   /** The current scene document. */
@@ -12,4 +13,6 @@ export interface DialogContext {
   notify(message: string, kind?: 'info' | 'error'): void;
   /** PNG data URL of the current canvas, or null. */
   captureThumbnail(): Promise<string | null>;
+  /** The loaded frame backdrop: the Export dialog offers it deformed (dialogs/frame/). */
+  readonly frameExport?: FrameExportSource;
 }

@@ -19,6 +19,8 @@ import {
   targetById,
 } from './exportPlan';
 import { renderReport } from './exportReportView';
+import { DeformationsClient } from '../../api/deformationsClient';
+import { type DialogSection, FrameExportSection } from '../frame/frameExport';
 import type { ExportFormats, ExportsClient, Job, PresetId } from '../../api/exportsClient';
 import { JobProgressView } from '../jobs/jobProgressView';
 import type { Sleep } from '../jobs/jobWatcher';
@@ -46,6 +48,8 @@ export class ExportDialog {
   private readonly report: HTMLElement;
   private resolution: HTMLInputElement[] = [];
   private boundsInputs: { min: HTMLInputElement[]; max: HTMLInputElement[] } = { min: [], max: [] };
+  /** The loaded frame's deformed export, when the editor has a frame backdrop. */
+  private readonly frameSection: DialogSection | null = null;
   /** Bounds the grid inputs were made for (rebuilt when the scene's box changes). */
   private gridKey: string | null = null;
 
@@ -97,6 +101,13 @@ export class ExportDialog {
       this.progress.element,
       this.report,
     );
+    if (ctx.frameExport) {
+      const client = new DeformationsClient();
+      const scene = () => ctx.getScene();
+      const frame = ctx.frameExport;
+      this.frameSection = new FrameExportSection(doc, frame, client, scene, messages, sleep);
+      body.append(this.frameSection.element);
+    }
     this.target.addEventListener('change', () => {
       this.preset.value = targetById(this.target.value).preset;
       // the report told of the previous target's file
@@ -113,6 +124,7 @@ export class ExportDialog {
 
   async open(): Promise<void> {
     openDialog(this.dialog);
+    this.frameSection?.opened();
     const scene = this.ctx.getScene();
     if (this.gridKey !== JSON.stringify(scene.bounds)) this.buildGridInputs(scene);
     if (this.formats === null) {
@@ -290,5 +302,6 @@ export class ExportDialog {
   /** Stop following a running job (the dialogs are being removed). */
   dispose(): void {
     this.progress.dispose();
+    this.frameSection?.dispose();
   }
 }
