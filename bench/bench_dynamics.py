@@ -4,8 +4,9 @@ Case: 100 3D 1-jets (a 5 x 5 x 4 lattice at a spacing of 1.2 sigma, sigma 1, see
 and trace-free mu standard normal times 0.2), run by ``jetsolve.dynamics.simulate.simulate``:
 RK4 steps of dt = 1/240, every step kept, the energy of every frame and the close-in checks
 included (the whole call the CLI and the server make). The compiled sums and the numpy
-reference run in the same process, in turns; steps per second is steps / wall time of one call.
-Goal: 60 steps/s.
+reference run in the same process, in turns; steps per second is steps / wall time of one call,
+steps per CPU second divides by the process's CPU time instead (what the other work of a shared
+machine does not change). Goal: 60 steps/s.
 
 Then the 120-frame sequence: the run's trajectory (120 steps at 24 fps) as a linear timeline,
 each frame sampled on a 64^3 grid around the particles and written as VDB by
@@ -53,9 +54,10 @@ def lattice_state(shape=(5, 5, 4), seed: int = 0) -> JetState:
 
 
 def time_run(state, steps, backend, duration):
-    t0 = time.perf_counter()
+    """Wall and CPU seconds of one run (CPU: this process, all its threads)."""
+    t0, c0 = time.perf_counter(), time.process_time()
     run = simulate(state, duration, steps, backend=backend)
-    return time.perf_counter() - t0, run
+    return time.perf_counter() - t0, time.process_time() - c0, run
 
 
 def main(argv=None) -> None:
@@ -72,14 +74,16 @@ def main(argv=None) -> None:
     print(f"- compiled sums loaded/compiled before timing: {fmt_time(time.perf_counter() - t0)}")
     rows = []
     for backend, steps in (("numba", fast_steps), ("numpy", ref_steps)) * 2:
-        seconds, run = time_run(state, steps, backend, steps * DT)
+        seconds, cpu, run = time_run(state, steps, backend, steps * DT)
         rows.append([
             backend, f"{state.n} 3D 1-jets", str(steps), fmt_time(seconds),
-            f"{steps / seconds:.1f}", f"{run.energy_drift:.1e}", load_line().split(";")[0],
+            f"{steps / seconds:.1f}", f"{steps / cpu:.1f}", f"{run.energy_drift:.1e}",
+            load_line().split(";")[0],
         ])  # fmt: skip
     print()
     print(markdown_table(
-        ["sums", "particles", "RK4 steps", "wall", "steps/s", "energy drift", "load"], rows
+        ["sums", "particles", "RK4 steps", "wall", "steps/s", "steps per CPU s", "energy drift",
+         "load"], rows
     ))  # fmt: skip
     fast = [float(r[4]) for r in rows if r[0] == "numba"]
     ref = [float(r[4]) for r in rows if r[0] == "numpy"]
@@ -93,7 +97,7 @@ def main(argv=None) -> None:
     if not vdb.available:
         print(f"- sequence: skipped, VDB unavailable ({vdb.reason})")
         return
-    _, run = time_run(state, len(frames), "numba", len(frames) / FPS)
+    _, _, run = time_run(state, len(frames), "numba", len(frames) / FPS)
     ids = tuple(f"p{i}" for i in range(state.n))
     sigma = np.full(state.n, SIGMA)
     keys = [Keyframe(float(t), ids, run.q[k], run.p[k], run.mu[k], sigma) for k, t in
