@@ -19,6 +19,9 @@ trace-free mu, sigma 0.1, truncation 1e-9; the edit time T makes the fastest par
   ``EXACT_SUBSET`` samples spread over the frame, extrapolated to all of them (a full exact run
   takes tens of minutes).
 
+Wall times are of this process on a shared machine; the CPU time (all threads of the process)
+is given beside them, since under load it stays near what the call takes alone on one core.
+
 The accuracy columns compare the grid method's preimages with the exact ones at the samples
 the exact run did, in cells of the frame.
 
@@ -78,12 +81,13 @@ def bench_2d(n: int, particles: int, repeats: int) -> list:
     T = _edit_time(field, 2)
     spline = scalar_spline(frame, "density")
     deformed_slice(field, frame, "density", T, 8, (n, n), spline=spline)  # compile and warm
-    times = []
+    times, cpu = [], []
     for edit in range(1, repeats + 1):
         f = _field(particles, 2, edit)
-        t0 = time.perf_counter()
+        c0, t0 = time.process_time(), time.perf_counter()
         out = deformed_slice(f, frame, "density", T, 8, (n, n), spline=spline)
         times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
     grid = float(np.median(times))
     x = frame.points()
     t0 = time.perf_counter()
@@ -111,9 +115,10 @@ def bench_3d(n: int, particles: int) -> list:
     small = Frame(np.zeros(3), np.ones(3), velocity[:16, :16, :16], {"d": _puffs(16, 3)})
     deform_frame(field, small, T, 16)  # compile and warm
     f = _field(particles, 3, 1)
-    t0 = time.perf_counter()
+    c0, t0 = time.process_time(), time.perf_counter()
     _, report = deform_frame(f, frame, T, 16)
     grid = time.perf_counter() - t0
+    grid_cpu = time.process_time() - c0
     x = frame.points()
     subset = np.random.default_rng(4).choice(len(x), EXACT_SUBSET, replace=False)
     t0 = time.perf_counter()
@@ -128,7 +133,7 @@ def bench_3d(n: int, particles: int) -> list:
     m = report.map
     return [
         f"3D frame {n}^3 (density, velocity), {particles} 1-jets, 16 steps",
-        f"{grid:.2f} s (1 run)",
+        f"{grid:.2f} s (1 run); CPU {grid_cpu:.2f} s",
         f"{slow:.0f} s (from {EXACT_SUBSET} samples)",
         f"{slow / grid:.0f}x",
         f"{err:.2g} cell ({EXACT_SUBSET} samples); det Q {report.det_min:.4f}-{report.det_max:.4f}",

@@ -45,7 +45,12 @@ def _deform_frame(args, field, src: Path, out: Path) -> None:
     if frame.dim != field.dim:
         raise CliError(f"the scene is {field.dim}D but {src} is a {frame.dim}D frame")
     edited, report = deform_frame(
-        field, frame, args.time, args.steps, progress=ProgressBar("deforming")
+        field,
+        frame,
+        args.time,
+        args.steps,
+        method=getattr(args, "method", "grid"),
+        progress=ProgressBar("deforming"),
     )
     write_path_atomically(out, lambda path: write_frame(path, edited))
     print(
@@ -145,6 +150,13 @@ def add_motion_commands(sub) -> None:
         "--steps", type=_positive(int), default=16, help="RK4 steps along each path (default 16)"
     )
     p.add_argument("--report", metavar="FILE", help="also write the frame's report as JSON")
+    p.add_argument(
+        "--method",
+        choices=("grid", "exact"),
+        default="grid",
+        help="grid (default): paths on a coarse lattice through the sampled field, checked "
+        "against exact paths; exact: every sample's own path",
+    )
     p.add_argument(
         "-o",
         "--output",

@@ -162,7 +162,7 @@ def test_cli_deforms_a_vti_frame_keeping_its_arrays(tmp_path):
     )
     (tmp_path / "wind.json").write_text(json.dumps(WIND))
     args = ["deform", str(tmp_path / "wind.json"), str(tmp_path / "in.vti"), "--time", "0.3"]
-    assert main([*args, "--steps", "4", "-o", str(tmp_path / "out.vti")]) == 0
+    assert main([*args, "--steps", "4", "--method", "exact", "-o", str(tmp_path / "out.vti")]) == 0
     out = read_frame(tmp_path / "out.vti")
     assert set(out.scalars) == {"density", "temperature"} and out.resolution == (n, n)
     w = out.scalars["density"].ravel()
