@@ -23,6 +23,8 @@ export interface GeneratorForm {
   sampling: 'count' | 'spacing';
   count: number;
   spacing: number;
+  /** The spacing follows sigma (defaultSpacing) until the user sets it. */
+  spacingFollowsSigma: boolean;
   /** sigma at the start; also the constant sigma when `sigmaProfile` is false. */
   sigmaStart: number;
   sigmaEnd: number;
@@ -53,9 +55,10 @@ export function defaultForm(dim: 2 | 3): GeneratorForm {
   return {
     type: dim === 2 ? 'curve' : 'helix',
     order: 0,
-    sampling: 'count',
+    sampling: 'spacing',
     count: 8,
-    spacing: 0.5,
+    spacing: SPACING_PER_SIGMA * 0.5,
+    spacingFollowsSigma: true,
     sigmaStart: 0.5,
     sigmaEnd: 0.5,
     sigmaProfile: false,
@@ -74,6 +77,89 @@ export function defaultForm(dim: 2 | 3): GeneratorForm {
     seed: 0,
   };
 }
+
+/**
+ * Particles along a curve, circle or helix are placed this many sigma apart by default: close
+ * enough that the flow along the curve is one clean ribbon (a test solves the default curve
+ * field and checks it), and above the 0.75 sigma below which 1-jet solves are ill-conditioned.
+ */
+export const SPACING_PER_SIGMA = 0.8;
+/** Past this many sigma between neighbours the flow breaks into eddies between particles. */
+export const GAP_WARN_SIGMA = 1.2;
+
+/** The default spacing for the form's sigma (its mean when sigma goes from start to end). */
+export function defaultSpacing(
+  form: Pick<GeneratorForm, 'sigmaStart' | 'sigmaEnd' | 'sigmaProfile'>,
+): number {
+  const sigma = form.sigmaProfile ? (form.sigmaStart + form.sigmaEnd) / 2 : form.sigmaStart;
+  return Number((SPACING_PER_SIGMA * sigma).toPrecision(12));
+}
+
+/** Length of a polyline through `points` (closed: back to the first). */
+function polylineLength(points: readonly (readonly number[])[], closed: boolean): number {
+  let length = 0;
+  const n = points.length;
+  for (let i = 1; i < n + (closed ? 1 : 0); i++) {
+    const a = points[i - 1];
+    const b = points[i % n];
+    length += Math.hypot(...a.map((x, k) => b[k] - x));
+  }
+  return length;
+}
+
+/**
+ * The distance between neighbouring particles the form gives along its curve (the spacing, or
+ * the length over the count), or null when it places no particles along a curve. A drawn curve's
+ * length is its control polygon's (the spline is about as long).
+ */
+export function alongSpacing(
+  form: GeneratorForm,
+  dim: 2 | 3,
+  controlPoints: readonly (readonly number[])[] = [],
+): number | null {
+  if (form.sampling === 'spacing') {
+    return isAlong(form.type) ? form.spacing : null;
+  }
+  let length: number;
+  let closed = true;
+  if (form.type === 'circle') length = 2 * Math.PI * form.radius;
+  else if (form.type === 'helix' && dim === 3)
+    length = form.turns * Math.hypot(2 * Math.PI * form.radius, form.pitch);
+  else if (form.type === 'curve' && controlPoints.length >= 2) {
+    closed = form.closed;
+    length = polylineLength(controlPoints, closed);
+  } else return null;
+  const count = Math.max(1, Math.round(form.count));
+  const gaps = closed ? count : count - 1;
+  return gaps > 0 ? length / gaps : null;
+}
+
+/**
+ * The gap warning: particles further apart than GAP_WARN_SIGMA times their sigma (the smaller
+ * end's when sigma varies) leave room for eddies between them; null when they are close enough.
+ */
+export function gapWarning(
+  form: GeneratorForm,
+  dim: 2 | 3,
+  controlPoints: readonly (readonly number[])[] = [],
+): string | null {
+  const spacing = alongSpacing(form, dim, controlPoints);
+  if (spacing === null) return null;
+  const sigma = form.sigmaProfile ? Math.min(form.sigmaStart, form.sigmaEnd) : form.sigmaStart;
+  if (!(sigma > 0)) return null;
+  const ratio = spacing / sigma;
+  if (ratio <= GAP_WARN_SIGMA) return null;
+  return (
+    `particles ${formatSigmas(spacing)} apart are ${formatSigmas(ratio)} sigma: the flow breaks ` +
+    `into eddies between particles (keep the spacing at most ${GAP_WARN_SIGMA} sigma, e.g. ` +
+    `${formatSigmas(SPACING_PER_SIGMA * sigma)})`
+  );
+}
+
+const isAlong = (type: GeneratorType) =>
+  type === 'curve' || type === 'circle' || type === 'helix';
+
+const formatSigmas = (x: number) => String(Number(x.toPrecision(3)));
 
 const vec = (v: { x: number; y: number; z: number }, dim: 2 | 3): number[] =>
   dim === 2 ? [v.x, v.y] : [v.x, v.y, v.z];
@@ -178,6 +264,8 @@ export function formFromElement(element: Element, dim: 2 | 3): GeneratorForm {
     'sampling' in element
       ? (element.sampling as { count?: number; spacing?: number } | undefined)
       : undefined;
+  // an element's sampling is its own: it never follows sigma
+  form.spacingFollowsSigma = false;
   if (sampling?.count !== undefined) {
     form.sampling = 'count';
     form.count = sampling.count;
@@ -193,6 +281,10 @@ export function formFromElement(element: Element, dim: 2 | 3): GeneratorForm {
     form.sigmaProfile = true;
     form.sigmaStart = sigma.start ?? sigma.values?.[0] ?? 0.5;
     form.sigmaEnd = sigma.end ?? sigma.values?.[sigma.values.length - 1] ?? form.sigmaStart;
+  }
+  if (sampling === undefined && isAlong(element.type)) {
+    // no sampling: the element places its particles sigma apart (the scene format's default)
+    form.spacing = form.sigmaProfile ? (form.sigmaStart + form.sigmaEnd) / 2 : form.sigmaStart;
   }
   if ('speed' in element && typeof element.speed === 'number') form.speed = element.speed;
   if ('frame' in element && element.frame) form.frame = element.frame;

@@ -1,8 +1,10 @@
 /**
  * Generators (Tweakpane): curve (drawn by clicking control points), circle, helix, grid, Poisson
  * fill, with sampling, sigma (constant or start → end), speed, frame, order and the gradient
- * template in the local frame. With no element selected the form describes the next one
- * ("Add"); with one selected, every edit applies to it as one undoable command.
+ * template in the local frame. A new curve, circle or helix is sampled by a spacing that follows
+ * its sigma (generatorForm.ts defaultSpacing), and particles too far apart are warned about.
+ * With no element selected the form describes the next one ("Add"); with one selected, every
+ * edit applies to it as one undoable command.
  */
 import { Pane } from 'tweakpane';
 import type { EditorDocument, Element } from '../model/document';
@@ -14,6 +16,8 @@ import type { History } from '../model/history';
 import {
   changedKeys,
   defaultForm,
+  defaultSpacing,
+  gapWarning,
   elementFromForm,
   formFromElement,
   GENERATOR_TYPES,
@@ -44,6 +48,8 @@ export class GeneratorPanel {
   private pane: Pane | null = null;
   private readonly paneRoot = document.createElement('div');
   private readonly message: HTMLElement;
+  /** The sampling's gap warning (particles too far apart for their sigma), or empty. */
+  private readonly gapNote: HTMLElement;
   private form: GeneratorForm;
   private editing: string | null = null;
   private dim: 2 | 3;
@@ -61,6 +67,8 @@ export class GeneratorPanel {
     root.setAttribute('aria-label', 'generators');
     root.appendChild(this.paneRoot);
     this.message = note(root, 'generator-note');
+    this.gapNote = note(root, 'generator-gap-warning');
+    this.gapNote.setAttribute('role', 'status');
     this.dim = doc.scene.dim;
     this.form = defaultForm(this.dim);
     this.stops.push(
@@ -109,6 +117,7 @@ export class GeneratorPanel {
     }
     // the sliders follow the scene box (and hold the values the form has now)
     for (const field of this.fields) field.fit();
+    this.showGap();
     if (key) {
       // copy in place: the panel's bindings hold the nested objects
       const { center, axis, velocity, weights, ...flat } = formFromElement(
@@ -124,6 +133,27 @@ export class GeneratorPanel {
       this.pane?.refresh();
       this.syncing = false;
     }
+  }
+
+  /** The gap warning for the form (and the selected curve's control points). */
+  private showGap(): void {
+    const element = this.editing ? this.doc.element(this.editing) : null;
+    const points = element?.type === 'curve' ? element.controlPoints : [];
+    const text = gapWarning(this.form, this.dim, points) ?? '';
+    if (this.gapNote.textContent !== text) this.gapNote.textContent = text;
+  }
+
+  /** A new generator's spacing follows its sigma until the user sets the spacing. */
+  private sigmaEdited(last: boolean): void {
+    const f = this.form;
+    if (!this.editing && f.spacingFollowsSigma) {
+      f.spacing = defaultSpacing(f);
+      for (const field of this.fields) field.fit();
+      this.syncing = true;
+      this.pane?.refresh();
+      this.syncing = false;
+    }
+    this.edited(last);
   }
 
   private rebuildSoon(): void {
@@ -158,6 +188,7 @@ export class GeneratorPanel {
 
   /** An edit of the form while an element is selected: set what changed, one command per key. */
   private edited(last: boolean): void {
+    this.showGap();
     if (!this.editing) return;
     const key = this.editing;
     const before = this.doc.element(key);
@@ -204,11 +235,14 @@ export class GeneratorPanel {
       rule?: NumberRule;
       range?: () => SliderRange;
       keyScale?: number;
+      /** Instead of a plain edit (sigma: the spacing may follow). */
+      onEdit?: (last: boolean) => void;
     } = {},
   ): void {
-    const changed = (_v: number, last: boolean) => this.edited(last);
+    const { onEdit, ...params } = options;
+    const changed = (_v: number, last: boolean) => (onEdit ?? ((l) => this.edited(l)))(last);
     this.fields.push(
-      bindNumber(parent, obj, key as never, { label, ...options }, changed, () => this.syncing),
+      bindNumber(parent, obj, key as never, { label, ...params }, changed, () => this.syncing),
     );
   }
 
@@ -269,7 +303,13 @@ export class GeneratorPanel {
         range: () => ({ min: 1, max: 200 }),
         keyScale: 1,
       });
-      this.number(sampling, f, 'spacing', 'spacing', { rule: POSITIVE });
+      this.number(sampling, f, 'spacing', 'spacing', {
+        rule: POSITIVE,
+        onEdit: (last) => {
+          f.spacingFollowsSigma = false; // set by the user: sigma no longer moves it
+          this.edited(last);
+        },
+      });
     } else {
       this.number(shape, f, 'spacing', type === 'grid' ? 'spacing' : 'min distance', {
         rule: POSITIVE,
@@ -288,7 +328,11 @@ export class GeneratorPanel {
         changed,
         sync,
       );
-    const sigmaField = { rule: POSITIVE, range: sigmaSlider };
+    const sigmaField = {
+      rule: POSITIVE,
+      range: sigmaSlider,
+      onEdit: (last: boolean) => this.sigmaEdited(last),
+    };
     this.number(sigma, f, 'sigmaStart', along ? 'sigma start' : 'sigma', sigmaField);
     if (along) this.number(sigma, f, 'sigmaEnd', 'sigma end', sigmaField);
     if (along) {
@@ -337,6 +381,7 @@ export class GeneratorPanel {
         for (const row of TABLE_3D) this.number(g, f.weights, row.name, `weight ${row.name}`);
       }
     }
+    this.showGap();
     if (!editing) {
       if (type === 'curve') {
         pane

@@ -2,10 +2,15 @@ import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import { checkScene } from '../../src/model/sceneSemantics';
 import {
+  alongSpacing,
   changedKeys,
   defaultForm,
+  defaultSpacing,
   elementFromForm,
   formFromElement,
+  GAP_WARN_SIGMA,
+  gapWarning,
+  SPACING_PER_SIGMA,
 } from '../../src/panels/generatorForm';
 
 const example = (name: string) =>
@@ -73,3 +78,51 @@ describe('generator form', () => {
     expect(changedKeys(zero, one).sort()).toEqual(['gradient', 'order', 'radius']);
   });
 });
+
+describe('default sampling and the gap warning', () => {
+  it('samples a new curve, circle or helix by a spacing tied to sigma', () => {
+    for (const dim of [2, 3] as const) {
+      const form = defaultForm(dim);
+      expect(form.sampling).toBe('spacing');
+      expect(form.spacing).toBe(SPACING_PER_SIGMA * form.sigmaStart);
+      expect(form.spacingFollowsSigma).toBe(true);
+      const circle = elementFromForm({ ...form, type: 'circle' }, dim, 'c');
+      expect(circle).toMatchObject({ sampling: { spacing: 0.4 }, sigma: 0.5 });
+      expect(gapWarning(form, dim, [[0, 0, 0], [5, 0, 0]].map((p) => p.slice(0, dim)))).toBeNull();
+    }
+    expect(SPACING_PER_SIGMA).toBeGreaterThanOrEqual(0.75); // 1-jets stay well conditioned
+    const profile = { ...defaultForm(2), sigmaProfile: true, sigmaStart: 0.2, sigmaEnd: 0.6 };
+    expect(defaultSpacing(profile)).toBeCloseTo(SPACING_PER_SIGMA * 0.4, 12);
+    // an element keeps its own sampling; one without sampling is sigma apart (the format's rule)
+    const noSampling = { id: 'r', type: 'circle', center: [0, 0], radius: 1, sigma: 0.3 } as const;
+    const form = formFromElement(noSampling as never, 2);
+    expect(form).toMatchObject({ sampling: 'spacing', spacing: 0.3, spacingFollowsSigma: false });
+  });
+
+  it('warns when particles are more than 1.2 sigma apart, by spacing or by count', () => {
+    const form = { ...defaultForm(2), type: 'circle' as const, radius: 1 };
+    expect(gapWarning({ ...form, spacing: GAP_WARN_SIGMA * 0.5 }, 2)).toBeNull();
+    expect(gapWarning({ ...form, spacing: 1 }, 2)).toBe(
+      'particles 1 apart are 2 sigma: the flow breaks into eddies between particles (keep the ' +
+        'spacing at most 1.2 sigma, e.g. 0.4)',
+    );
+    // 12 particles on a curve 12 long, sigma 0.5: about 2 sigma apart (the lumpy default of old)
+    const curve = { ...defaultForm(2), sampling: 'count' as const, count: 12 };
+    const points = [
+      [-6, 0],
+      [6, 0],
+    ];
+    expect(alongSpacing(curve, 2, points)).toBeCloseTo(12 / 11, 12);
+    expect(gapWarning(curve, 2, points)).toMatch(/^particles 1.09 apart are 2.18 sigma: the flow/);
+    expect(gapWarning({ ...curve, count: 30 }, 2, points)).toBeNull();
+    // the smaller sigma of a profile decides; fills have no gap warning
+    const grown = { ...form, spacing: 0.5, sigmaProfile: true, sigmaStart: 0.3, sigmaEnd: 1 };
+    expect(gapWarning(grown, 2)).toMatch(/1.67 sigma/);
+    expect(gapWarning({ ...defaultForm(2), type: 'grid', spacing: 5 }, 2)).toBeNull();
+    // a helix by count: its length is turns x one turn's
+    const helix = { ...defaultForm(3), sampling: 'count' as const, count: 10 };
+    const turn = Math.hypot(2 * Math.PI * helix.radius, helix.pitch);
+    expect(alongSpacing(helix, 3)).toBeCloseTo((helix.turns * turn) / 10, 12);
+  });
+});
+
