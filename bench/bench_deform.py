@@ -98,7 +98,8 @@ def bench_2d(n: int, particles: int, repeats: int) -> list:
     err = float(np.linalg.norm(y - exact.points, axis=1).max()) * n
     return [
         f"2D preview {n}^2, {particles} 1-jets, 8 steps",
-        f"{grid * 1e3:.1f} ms (median of {repeats}; {min(times) * 1e3:.1f}-{max(times) * 1e3:.1f})",
+        f"{grid * 1e3:.1f} ms (median of {repeats}; {min(times) * 1e3:.1f}-"
+        f"{max(times) * 1e3:.1f}); CPU {np.median(cpu) * 1e3:.1f} ms",
         f"{slow * 1e3:.0f} ms",
         f"{slow / grid:.1f}x",
         f"{err:.2g} cell (all {n * n} pixels)",

@@ -15,6 +15,9 @@ its four nodes exist; a path point whose index leaves that range on an axis is m
 
 from __future__ import annotations
 
+import functools
+import math
+
 import numpy as np
 from numba import njit, prange
 
@@ -31,10 +34,11 @@ BLOCK = 256
 CUBIC_PAD = 4
 
 
+@functools.cache
 def _lagrange_beyond(j: int) -> np.ndarray:
     """Weights of samples at 0, 1, 2, 3 giving their cubic's value at 3 + j."""
-    x, nodes = 3.0 + j, np.arange(4.0)
-    return np.array([np.prod([(x - b) / (a - b) for b in nodes if b != a]) for a in nodes])
+    x, nodes = 3.0 + j, range(4)
+    return np.array([math.prod((x - b) / (a - b) for b in nodes if b != a) for a in nodes])
 
 
 def _extend(v: np.ndarray, axis: int, count: int) -> np.ndarray:
