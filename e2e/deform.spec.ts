@@ -8,6 +8,7 @@ import { EditorPage } from './pages/editorPage';
 /** Generated files live with the run's output (test-results/ by default), never in ./data. */
 const DIR = resolve(outputPath('deform-e2e'));
 const FRAME = join(DIR, 'blob.npz');
+const FRAME_VTI = join(DIR, 'blob.vti');
 
 /**
  * A 2D frame written by jetsolve's own writer over the editor's default box [-3, 3] x [-2, 2]:
@@ -17,12 +18,15 @@ const WRITE_FRAME = `
 import sys
 import numpy as np
 from jetsolve.formats.frame import Frame, write_npz_frame
+from jetsolve.formats.frame_files import write_frame
 lo, hi, shape = np.array([-3.0, -2.0]), np.array([3.0, 2.0]), (96, 64)
 axes = [lo[k] + (np.arange(n) + 0.5) * (hi[k] - lo[k]) / n for k, n in enumerate(shape)]
 x, y = np.meshgrid(*axes, indexing="ij")
 density = np.exp(-((x + 1.5) ** 2 + y**2) / (2 * 0.3**2)).astype(np.float32)
 velocity = np.zeros((*shape, 2), np.float32)
-write_npz_frame(sys.argv[1], Frame(lo, hi, velocity, {"density": density}))
+frame = Frame(lo, hi, velocity, {"density": density})
+write_npz_frame(sys.argv[1], frame)
+write_frame(sys.argv[2], frame)
 `;
 
 /** Reads a frame back with jetsolve: its arrays, grid and the density's centroid as JSON. */
@@ -42,7 +46,9 @@ print(json.dumps({
 
 test.beforeAll(() => {
   mkdirSync(DIR, { recursive: true });
-  execFileSync(resolve('.venv/bin/python'), ['-c', WRITE_FRAME, FRAME], { stdio: 'inherit' });
+  execFileSync(resolve('.venv/bin/python'), ['-c', WRITE_FRAME, FRAME, FRAME_VTI], {
+    stdio: 'inherit',
+  });
 });
 
 /** The frame backdrop's panel and its probes. */
@@ -181,4 +187,26 @@ test('the Export dialog exports the deformed frame through a job; jetsolve reads
   expect(read.centroid[0]).toBeGreaterThan(-1.5 + 0.1);
   expect(Math.abs(read.centroid[0] - preview[0])).toBeLessThan(0.1);
   expect(Math.abs(read.centroid[1] - preview[1])).toBeLessThan(0.1);
+});
+
+test('a VTI frame is read back through the server and deformed like the NPZ one', async ({
+  page,
+}) => {
+  test.setTimeout(120_000);
+  const editor = new EditorPage(page);
+  await editor.open();
+  await editor.clickWorld(-1, 0);
+  await editor.waitReady(30_000);
+  const frame = new FramePanelPage(page);
+  await frame.load(FRAME_VTI);
+  await expect(frame.panel.getByTestId('frame-title')).toContainText('blob.vti: 2D 96 × 64');
+  await frame.panel.getByLabel('Edit time T', { exact: true }).fill('0');
+  await expect(frame.panel).toHaveAttribute('data-time', '0');
+  await frame.rest();
+  const still = await frame.centroid();
+  expect(Math.abs(still[0] + 1.5)).toBeLessThan(0.03);
+  await frame.panel.getByLabel('Edit time T', { exact: true }).fill('2');
+  await expect(frame.panel).toHaveAttribute('data-time', '2');
+  await frame.rest();
+  expect((await frame.centroid())[0]).toBeGreaterThan(still[0] + 0.1);
 });

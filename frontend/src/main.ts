@@ -14,6 +14,7 @@ import { TimelinePanel } from './panels/timelinePanel';
 import { MotionParticlesLayer } from './view/motionParticlesLayer';
 import { SMOKE_HINT, SmokePreview } from './app/smokePreview';
 import { showToolFeedback } from './app/toolFeedback';
+import { DeformationsClient } from './api/deformationsClient';
 import { mountDialogs } from './dialogs';
 import { FramePanel } from './dialogs/frame/framePanel';
 import { EditorController, type Tool, type ViewGeometry } from './interaction/editorController';
@@ -154,7 +155,8 @@ function start(): void {
     if (tool === 'smoke') notify(SMOKE_HINT);
   });
   const onError = (message: string) => notify(message, 'error');
-  const framePanel = new FramePanel(document, backdrop, { notify });
+  const server = new DeformationsClient();
+  const framePanel = new FramePanel(document, backdrop, { notify, server });
   element('side').append(framePanel.element);
   const motionDots = new MotionParticlesLayer();
   viewport.addLayer(motionDots.object);

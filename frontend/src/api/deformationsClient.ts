@@ -5,6 +5,7 @@
  * progress, cancel and the deformed file.
  */
 import type { JetfieldScene } from '../model/generated/scene';
+import { ApiError } from './errors';
 import { ExportsClient, JOB_SHAPE, type Job } from './exportsClient';
 import {
   type ClientOptions,
@@ -23,6 +24,8 @@ export interface UploadedFrame {
   readonly id: string;
   readonly dim: number;
   readonly resolution: readonly number[];
+  readonly boundsMin: readonly number[];
+  readonly boundsMax: readonly number[];
   readonly scalars?: readonly { name: string; min: number; max: number }[];
   readonly hasVelocity?: boolean;
 }
@@ -35,6 +38,28 @@ export interface DeformationRequest {
   steps?: number;
   method?: 'grid' | 'exact';
   format?: FrameFormatId;
+}
+
+export interface PreviewRequest {
+  scene: JetfieldScene;
+  field: string;
+  time: number;
+  steps?: number;
+  scalar?: string;
+  /** [width, height] of the image. */
+  resolution?: [number, number];
+  axis?: 'x' | 'y' | 'z';
+  index?: number;
+}
+
+/** A preview slice: pixel (iu, iv) at values[iv * width + iu], row 0 at the low end of v. */
+export interface PreviewImage {
+  readonly scalar: string;
+  readonly width: number;
+  readonly height: number;
+  readonly uRange: readonly [number, number];
+  readonly vRange: readonly [number, number];
+  readonly values: Float32Array;
 }
 
 /** The job's report (docs/api.md); the fields the dialog shows are typed. */
@@ -84,9 +109,30 @@ export class DeformationsClient {
     );
     return expectShape<UploadedFrame>(
       body,
-      { id: 'string', dim: 'number', resolution: 'array' },
+      { id: 'string', dim: 'number', resolution: 'array', boundsMin: 'array', boundsMax: 'array' },
       'field',
     );
+  }
+
+  /** One slice of the frame deformed over `time` (0: as it is), decoded. */
+  async preview(request: PreviewRequest): Promise<PreviewImage> {
+    const response = await send(
+      this.fetchImpl,
+      `${this.baseUrl}/api/deformations/preview`,
+      jsonInit('POST', request),
+    );
+    const body = expectShape<PreviewImage & { values: string }>(
+      await readJson(response),
+      { scalar: 'string', width: 'number', height: 'number', uRange: 'array', vRange: 'array' },
+      'preview',
+    );
+    const bytes = Uint8Array.from(atob(body.values), (c) => c.charCodeAt(0));
+    const count = body.width * body.height;
+    if (bytes.length !== 4 * count)
+      throw new ApiError(0, `malformed response from the server: ${bytes.length} bytes of values`);
+    const view = new DataView(bytes.buffer);
+    const values = Float32Array.from({ length: count }, (_, k) => view.getFloat32(4 * k, true));
+    return { ...body, values };
   }
 
   /** Start deforming an uploaded frame (202: the job). */

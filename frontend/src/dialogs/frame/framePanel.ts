@@ -1,11 +1,12 @@
 /**
- * The frame backdrop's panel: Load frame (NPZ, read in the browser), the edit time T (a slider
- * and its number), Before (the frame as loaded) and the preview's diagnostics, mass change and
- * largest displacement. Publishes the backdrop's state on its root for the browser tests:
- * data-loaded, data-quality, data-builds, data-time, data-before, data-centroid,
- * data-mass-change, data-max-displacement.
+ * The frame backdrop's panel: Load frame (NPZ read in the browser; VTI, VDB through the
+ * server), the edit time T (a slider and its number), Before (the frame as loaded) and the
+ * preview's diagnostics, mass change and largest displacement. Publishes the backdrop's state on
+ * its root for the browser tests: data-loaded, data-quality, data-builds, data-time,
+ * data-before, data-centroid, data-mass-change, data-max-displacement.
  */
 import './frame.css';
+import type { DeformationsClient } from '../../api/deformationsClient';
 import type { BackdropState, FrameBackdrop } from '../../app/frameBackdrop';
 import { button, h, labelled } from '../../view/dom';
 import { FRAME_ACCEPT, type FrameFile, frameFormatOf, readFrameFile } from './frameFile';
@@ -13,6 +14,8 @@ import { FRAME_ACCEPT, type FrameFile, frameFormatOf, readFrameFile } from './fr
 export interface FramePanelOptions {
   /** Status line message (text only). */
   notify(message: string, kind?: 'info' | 'error'): void;
+  /** Reads VTI and VDB frames (uploaded, their density read back); NPZ needs none. */
+  readonly server?: Pick<DeformationsClient, 'uploadFrame' | 'preview'>;
 }
 
 /** T's slider range; the number field takes any finite value. */
@@ -89,7 +92,7 @@ export class FramePanel {
         'div',
         { class: 'jf-row' },
         button(doc, 'Load frame…', () => this.input.click(), {
-          title: 'A simulation frame (NPZ with density and/or velocity) deformed by the flow',
+          title: 'A simulation frame (NPZ, VTI, VDB with a density) deformed by the flow',
         }),
       ),
       this.input,
@@ -114,7 +117,7 @@ export class FramePanel {
     }
     const file = { name, format, bytes };
     try {
-      const frame = await readFrameFile(file);
+      const frame = await readFrameFile(file, this.options.server ?? null);
       this.file = file;
       this.backdrop.load(frame, name);
       this.options.notify(`Frame ${name} loaded (${frame.resolution.join(' × ')}, ${frame.shown})`);
