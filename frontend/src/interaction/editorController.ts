@@ -18,6 +18,7 @@ import {
   type ScreenRect,
 } from './picking';
 import type { PointerHandler, ViewportPointer } from './pointer';
+import { CLAMP_HINT, clamped, clampOffset, clampPoint } from './boxClamp';
 import { type SnapSettings, snappedOffset, snapPoint } from './snapping';
 
 export type Tool = 'select' | 'add' | 'curve' | 'smoke';
@@ -57,6 +58,10 @@ type Gesture =
       anchor: number[];
       keys: string[];
       drag: ParticleDrag | null;
+      /** Where the dragged particles were at the start (the box clamps the whole group). */
+      from: number[][];
+      /** The drag met the box (told once). */
+      met: boolean;
     }
   | {
       kind: 'handle';
@@ -64,6 +69,7 @@ type Gesture =
       key: string;
       index: number;
       drag: ControlPointDrag | null;
+      met: boolean;
     }
   | { kind: 'box'; start: ScreenPoint; shift: boolean; rect: ScreenRect | null };
 
@@ -157,6 +163,7 @@ export class EditorController implements PointerHandler {
         key: handle.key,
         index: handle.index,
         drag: null,
+        met: false,
       };
       return true;
     }
@@ -184,6 +191,8 @@ export class EditorController implements PointerHandler {
             anchor,
             keys: [...this.doc.selection.particles],
             drag: null,
+            from: this.doc.selection.particles.map((k) => [...this.doc.particle(k).position]),
+            met: false,
           }
         : null;
       return true;
@@ -225,7 +234,10 @@ export class EditorController implements PointerHandler {
       const offset = world.map((x, i) => x - g.startWorld[i]);
       const step = this.options.snap?.active;
       // the grabbed particle lands on the grid; the rest of the selection keeps its offsets
-      g.drag.moveBy(step ? snappedOffset(g.anchor, offset, step, 2) : offset);
+      const wanted = step ? snappedOffset(g.anchor, offset, step, 2) : offset;
+      const kept = clampOffset(g.from, wanted, this.doc.scene.bounds);
+      if (clamped(wanted, kept)) this.metBox(g);
+      g.drag.moveBy(kept);
     } else if (g.kind === 'handle' && (far || g.drag)) {
       const world = this.view.clientToPlane(at.x, at.y);
       if (!world) return;
@@ -234,7 +246,10 @@ export class EditorController implements PointerHandler {
       const old = element.type === 'curve' ? element.controlPoints[g.index] : world;
       // 3D: keep the point's own depth, move it in its plane
       const onPlane = this.snapped(world);
-      g.drag.moveTo(this.view.dim === 3 ? [onPlane[0], onPlane[1], old[2] ?? 0] : onPlane);
+      const wanted = this.view.dim === 3 ? [onPlane[0], onPlane[1], old[2] ?? 0] : onPlane;
+      const kept = clampPoint(wanted, this.doc.scene.bounds);
+      if (clamped(wanted, kept)) this.metBox(g);
+      g.drag.moveTo(kept);
     } else if (g.kind === 'box' && far) {
       g.rect = rectFromCorners(g.start, at);
       this.events.emit('box', { rect: g.rect });
@@ -277,6 +292,13 @@ export class EditorController implements PointerHandler {
         return;
       }
     }
+  }
+
+  /** A drag met the box: say so once per drag. */
+  private metBox(g: { met: boolean }): void {
+    if (g.met) return;
+    g.met = true;
+    this.events.emit('hint', { message: CLAMP_HINT });
   }
 
   /** The particle under the pointer (its glyphs are drawn in full where they are thinned). */

@@ -52,7 +52,7 @@ describe('GeneratedPick', () => {
     expect(pick.picked).toMatchObject({ index: 1, elementId: 'ring', elementKey: ringKey });
     expect(pick.particlesOf(ringKey)).toHaveLength(2);
     // a new solve: the same particle again, new values
-    const moved = solvedRing.map((p) => ({ ...p, momentum: [0, 2] }));
+    const moved = solvedRing.map((p): Particle => ({ ...p, momentum: [0, 2] }));
     pick.setSolved(moved);
     expect(pick.picked!.particle.momentum).toEqual([0, 2]);
     doc.select({ particles: [doc.state.particleKeys[0]] });
