@@ -28,6 +28,7 @@ test(
     await g.setNumber('radius', 0.5);
     await g.setNumber('pitch', 1.5);
     await g.setNumber('turns', 2);
+    await g.choose('by', 'count');
     await g.setNumber('count', 8);
     await g.check('start → end');
     await g.setNumber('sigma start', 0.4);
@@ -111,14 +112,17 @@ test(
     const editor = new EditorPage(page);
     await editor.open();
     await editor.generators.choose('generator', 'curve');
-    await editor.generators.setNumber('count', 10);
     await page.keyboard.press('c');
     const points: [number, number][] = [[-2.5, -1], [-1, 1], [1, -1], [2.5, 1]];
     for (const [x, y] of points) await editor.clickWorld(x, y);
     await page.keyboard.press('Enter');
     await editor.waitReady();
+    // the default sampling: 0.8 sigma apart along the curve, no gap warning
+    const element = (await editor.scene()).elements[0] as { sampling?: { spacing?: number } };
+    expect(element.sampling).toEqual({ spacing: 0.4 });
+    await expect(editor.generators.root.locator('.generator-gap-warning')).toBeEmpty();
     const solve = (await editor.lastSolve())!;
-    expect(solve.report.particles).toBe(10);
+    expect(solve.report.particles).toBeGreaterThan(20);
     await expectDrawn(editor);
     await page.screenshot({ path: outputPath('screenshots', 'curve-2d.png') });
 
