@@ -59,13 +59,39 @@ export class GalleryDialog {
       doc,
       'button',
       { type: 'button', class: 'jf-card', 'data-testid': 'gallery-item', 'data-slug': item.slug },
-      h(doc, 'img', { src: item.thumbnailUrl, alt: '', width: 160, height: 120 }),
+      this.thumbnail(item.thumbnailUrl),
       h(doc, 'strong', { class: 'jf-name' }, item.name),
       h(doc, 'span', { class: 'jf-description' }, item.description),
       h(doc, 'span', { class: 'jf-tags' }, `${item.dim}D · ${item.tags.join(', ')}`),
     );
     open.addEventListener('click', () => void this.choose(item));
     return h(doc, 'li', {}, open);
+  }
+
+  /**
+   * The preview image in a frame that shows a spinner until it has loaded (the server renders a
+   * thumbnail on first request, which takes a while), and says so if it cannot.
+   */
+  private thumbnail(url: string): HTMLElement {
+    const doc = this.doc;
+    const img = h(doc, 'img', { src: url, alt: '', width: 160, height: 120 });
+    const frame = h(
+      doc,
+      'span',
+      { class: 'jf-thumb', 'data-state': 'loading', 'aria-busy': 'true' },
+      img,
+      h(doc, 'span', { class: 'jf-thumb-status', role: 'status' }, 'Loading preview…'),
+    );
+    const settle = (state: 'loaded' | 'failed') => {
+      frame.dataset.state = state;
+      frame.removeAttribute('aria-busy');
+      frame.querySelector('.jf-thumb-status')!.textContent =
+        state === 'loaded' ? '' : 'No preview';
+    };
+    if (img.complete && img.naturalWidth > 0) settle('loaded');
+    img.addEventListener('load', () => settle('loaded'));
+    img.addEventListener('error', () => settle('failed'));
+    return frame;
   }
 
   private async choose(item: GalleryItem): Promise<void> {
