@@ -20,6 +20,11 @@
  *   editor sends the newest to the live session as soon as the one before has answered
  *   (api/session.ts), and draws the solves and streamline batches as they arrive;
  * - optionally the same drags with the arrows and tracers on (--overlays);
+ * - --flow-view opens the editor with every drawing of the Flow view panel on (lines coloured by
+ *   vorticity, the vorticity slice, dashes animated while idle, tracer trails, the 3D depth cue),
+ *   through its stored settings (a build without the panel ignores them); the pages not being
+ *   measured stop their animation meanwhile (an animating page beside the measured one would be
+ *   counted);
  * - with --compare DIR, all of it again for a second frontend build (DIR: a `vite build --outDir`
  *   folder) behind its own server (same backend) in a second page of the same browser, the two
  *   builds' pans and drags taking turns in every repeat, then a table of B / A per run: a frontend
@@ -60,12 +65,15 @@ import { chromium } from '@playwright/test';
 import { cpuByRole, cpuShares } from './cpu.mjs';
 
 const ROOT = join(dirname(fileURLToPath(import.meta.url)), '..');
+/** --flow-view: the Flow view panel's settings (frontend/src/model/flowViewSettings.ts), all on. */
+const FLOW_VIEW_ON = { coloring: 'vorticity', dashes: true, animate: true, slice: 'vorticity', trails: true, depthCue: true };
 
 function parseArgs(argv) {
-  const args = { preset: 'vortex-pair-2d', seconds: 4, port: 8793, overlays: false, profile: false, trace: false, resolutions: ['full', 'auto'], repeat: 1, compare: null, ceiling: false };
+  const args = { preset: 'vortex-pair-2d', seconds: 4, port: 8793, overlays: false, flowView: false, profile: false, trace: false, resolutions: ['full', 'auto'], repeat: 1, compare: null, ceiling: false };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
     if (a === '--overlays') args.overlays = true;
+    else if (a === '--flow-view') args.flowView = true;
     else if (a === '--profile') args.profile = true;
     else if (a === '--trace') args.trace = true;
     else if (a === '--preset') args.preset = argv[++i];
@@ -76,7 +84,7 @@ function parseArgs(argv) {
     else if (a === '--compare') args.compare = argv[++i];
     else if (a === '--ceiling') args.ceiling = true;
     else if (a === '--help' || a === '-h') {
-      console.log('usage: node bench/bench_drag.mjs [--preset NAME] [--seconds S] [--port P] [--overlays] [--profile] [--resolutions full,auto,1/2,1/4] [--repeat N] [--trace] [--compare BUILT_FRONTEND_DIR] [--ceiling]');
+      console.log('usage: node bench/bench_drag.mjs [--preset NAME] [--seconds S] [--port P] [--overlays] [--flow-view] [--profile] [--resolutions full,auto,1/2,1/4] [--repeat N] [--trace] [--compare BUILT_FRONTEND_DIR] [--ceiling]');
       process.exit(0);
     } else {
       console.error(`unknown argument ${JSON.stringify(a)} (see --help)`);
@@ -426,6 +434,7 @@ async function main() {
     const openEditor = async (build) => {
       const page = await browser.newPage({ viewport: { width: 1000, height: 700 } });
       await page.addInitScript((text) => localStorage.setItem('jetfield.scene', text), JSON.stringify(scene));
+      if (args.flowView) await page.addInitScript((text) => localStorage.setItem('jetfield.flowView', text), JSON.stringify(FLOW_VIEW_ON));
       await page.goto(`http://127.0.0.1:${build.port}/`);
       await page.waitForFunction(() => window.__jetfield !== undefined);
       const ready = () => page.waitForFunction(() => document.getElementById('status')?.dataset.state === 'ready', null, { timeout: 120_000 });
@@ -458,7 +467,21 @@ async function main() {
       const result = await work();
       return { ...result, cpu: cpuShares(before, cpuByRole(serverPids), (performance.now() - t0) / 1000) };
     };
+    /**
+     * With --flow-view a page animates its dashes while idle, so every page but `editor` (all of
+     * them for null) stops its animation (the Flow view panel's "animate dashes") while one is
+     * measured: an animating page beside it would be counted in its frames and CPU.
+     */
+    const focus = async (editor) => {
+      if (!args.flowView) return;
+      for (const other of editors) {
+        const row = other.page.locator('#flow-view .tp-lblv').filter({ has: other.page.locator('.tp-lblv_l', { hasText: /^animate dashes$/ }) });
+        if ((await row.count()) === 0) continue; // a build without the panel
+        if ((await row.locator('input').isChecked()) !== (other === editor)) await row.locator('label').click();
+      }
+    };
     for (const editor of editors) {
+      await focus(editor);
       const idle = await measured(() => editor.page.evaluate(recordInPage, args.seconds * 1000));
       rows.push({ name: named(editor, 'idle (nothing changes)'), ...summarise(idle.stamps), ...idle, moves: 0 });
     }
@@ -532,20 +555,24 @@ async function main() {
     let bare = null;
     for (let i = 0; i < args.repeat; i++) {
       for (const editor of editors) {
+        await focus(editor);
         await runPan(editor);
         for (const r of args.resolutions) await runDrag(editor, 'drag, live streamlines', r);
       }
       if (!args.ceiling) continue;
       // the bare canvas at the smallest buffer the editor's drags drew at (its interactive one)
       bare ??= await openBareCanvas(browser, editors[0].page, smallestBuffer(rows.filter((r) => r.resolution)));
+      await focus(null);
       const drawn = await recordWhileDragging(bare, bare.from, 'left');
       const name = `bare WebGL canvas of ${bare.size}, cleared per pointer move: this browser's ceiling`;
       rows.push({ name, ...summarise(drawn.stamps), ...drawn, revisionsShown: 0 });
     }
+    await focus(editors[0]);
     if (args.overlays) {
       // one build at a time: the tracers animate, and a page animating beside the measured one
       // would be counted in its frames and CPU
       for (const editor of editors) {
+        await focus(editor);
         await switchOverlays(editor);
         const animated = await measured(() => editor.page.evaluate(recordInPage, args.seconds * 1000));
         rows.push({ name: named(editor, 'no drag, arrows + tracers on (animating)'), ...summarise(animated.stamps), ...animated, moves: 0 });

@@ -82,8 +82,8 @@ const ANIMATION_INTERVAL_MS = 33;
  * Particle-vertex pairs a line set's colouring may sum (at rest, and while a gesture is on): past
  * that only every k-th vertex is evaluated and the rest interpolated along its line.
  */
-const LINE_PAIRS = 3_000_000;
-const LINE_PAIRS_GESTURE = 600_000;
+const LINE_PAIRS = 1_000_000;
+const LINE_PAIRS_GESTURE = 40_000;
 
 export class FlowView {
   readonly slice = new SliceLayer();
@@ -147,8 +147,10 @@ export class FlowView {
 
   /** The session's lines: coloured first, then drawn (the presenter's `lines`). */
   setStreamlines(lines: readonly Polyline[]): void {
+    // the presenter hands the last batch's set again with `done`: coloured already
+    const again = lines === this.lines && this.viewport.streamlineLayer.drawnLines === lines;
     this.lines = lines;
-    this.viewport.streamlineLayer.setColoring(lines, this.coloringOf(lines));
+    if (!again) this.viewport.streamlineLayer.setColoring(lines, this.coloringOf(lines));
     this.viewport.setStreamlines(lines);
     this.publish();
     this.syncAnimation();

@@ -190,9 +190,12 @@ export class StreamlineLayer {
   }
 
   setLines(lines: readonly Polyline[]): StreamlineStats {
-    this.lines = lines;
-    this.coloring = this.nextColoring?.lines === lines ? this.nextColoring.coloring : null;
+    const next = this.nextColoring;
     this.nextColoring = null;
+    // the same set again keeps its colouring; a new one takes the one given for it, or speed
+    if (next?.lines === lines) this.coloring = next.coloring;
+    else if (lines !== this.lines) this.coloring = null;
+    this.lines = lines;
     return this.show();
   }
 

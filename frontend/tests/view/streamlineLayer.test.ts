@@ -138,3 +138,37 @@ describe('StreamlineLayer', () => {
     layer.dispose();
   });
 });
+
+describe('StreamlineLayer colouring and arcs', () => {
+  const colorOf = (layer: StreamlineLayer) =>
+    Array.from((layer.object.geometry.getAttribute('color') as BufferAttribute).array.slice(0, 3));
+
+  it('takes a colouring given before its lines in one build, and keeps it for the same set', () => {
+    const layer = new StreamlineLayer();
+    const lines = [circle(20, 1)];
+    const values = new Float32Array(20).fill(-1);
+    layer.setColoring(lines, { values, range: [-1, 1], ramp: 'diverging' });
+    const builds = layer.builds;
+    layer.setLines(lines);
+    expect(layer.builds).toBe(builds + 1);
+    const colored = colorOf(layer);
+    // the diverging ramp's blue end, not the speed ramp
+    expect(colored[2]).toBeGreaterThan(colored[0]);
+    layer.setLines(lines);
+    expect(colorOf(layer)).toEqual(colored);
+    // a new set goes back to speed until it is given a colouring
+    layer.setLines([circle(20, 1)]);
+    expect(colorOf(layer)).not.toEqual(colored);
+  });
+
+  it('writes the arc length along each line, from 0 at its first vertex', () => {
+    const layer = new StreamlineLayer();
+    layer.setLines([
+      { points: [[0, 0], [3, 4], [3, 5]], speeds: [1, 1, 1] },
+      { points: [[9, 9], [9, 10]], speeds: [1, 1] },
+    ]);
+    const arcs = (layer.object.geometry.getAttribute('arc') as BufferAttribute).array;
+    // segment vertices: (0, 5), (5, 6), then the second line (0, 1)
+    expect(Array.from(arcs.slice(0, 6))).toEqual([0, 5, 5, 6, 0, 1]);
+  });
+});

@@ -1,0 +1,146 @@
+// @vitest-environment jsdom
+import type { Object3D } from 'three';
+import { describe, expect, it } from 'vitest';
+import type { Polyline } from '../../src/api/types';
+import { FlowViewSettings } from '../../src/model/flowViewSettings';
+import { type FlowClock, FlowView } from '../../src/view/flowView';
+import { FlowLegend } from '../../src/view/legend';
+import { StreamlineLayer } from '../../src/view/streamlineLayer';
+
+/** Frames and idle periods run by hand: the test is the page's clock. */
+class ManualClock implements FlowClock {
+  frames = new Map<number, (now: number) => void>();
+  idles = new Map<number, (more: () => boolean) => void>();
+  private next = 1;
+  frame(work: (now: number) => void) {
+    this.frames.set(this.next, work);
+    return this.next++;
+  }
+  cancelFrame(handle: number) {
+    this.frames.delete(handle);
+  }
+  idle(work: (more: () => boolean) => void) {
+    this.idles.set(this.next, work);
+    return this.next++;
+  }
+  cancelIdle(handle: number) {
+    this.idles.delete(handle);
+  }
+  runFrame(now: number) {
+    const due = [...this.frames.values()];
+    this.frames.clear();
+    for (const work of due) work(now);
+  }
+  runIdle() {
+    while (this.idles.size > 0) {
+      const due = [...this.idles.values()];
+      this.idles.clear();
+      for (const work of due) work(() => true);
+    }
+  }
+}
+
+function setUp() {
+  const root = document.createElement('div');
+  const legendRoot = document.createElement('div');
+  document.body.append(root, legendRoot);
+  const layer = new StreamlineLayer();
+  const added: Object3D[] = [];
+  let renders = 0;
+  const viewport = {
+    streamlineLayer: layer,
+    addLayer: (object: Object3D) => added.push(object),
+    setStreamlines: (lines: readonly Polyline[]) => layer.setLines(lines),
+    prepareGestureDetail: () => undefined,
+    requestRender: () => {
+      renders += 1;
+    },
+  };
+  const clock = new ManualClock();
+  const settings = new FlowViewSettings(null);
+  const legend = new FlowLegend(legendRoot);
+  const flow = new FlowView(viewport, root, settings, legend, clock, document);
+  return { root, legendRoot, layer, added, clock, settings, flow, renders: () => renders };
+}
+
+const sigma = 0.5;
+const m = 0.25;
+/** A 2D 1-jet spinning counter-clockwise: vorticity 16 m / sigma^2 at its centre. */
+const spin = {
+  particles: [{ position: [0, 0], sigma, momentum: [0, 0], mu: [[0, -m], [m, 0]] }],
+  dim: 2 as const,
+  a: 1,
+  bounds: { min: [-1.5, -1.5], max: [1.5, 1.5] },
+};
+const circle = (r: number): Polyline => {
+  const points = Array.from({ length: 33 }, (_, k) => {
+    const t = (2 * Math.PI * k) / 32;
+    return [r * Math.cos(t), r * Math.sin(t)];
+  });
+  return { points, speeds: points.map(() => 1) };
+};
+
+describe('FlowView', () => {
+  it('moves the dashes with the injected clock, and holds them while a pointer is pressed', () => {
+    const { root, layer, clock, settings, flow } = setUp();
+    flow.setSolved(spin);
+    flow.setStreamlines([circle(0.3), circle(0.8)]);
+    expect(root.dataset.flowAnimating).toBe('false'); // animate is off by default
+    settings.set({ animate: true });
+    expect(root.dataset.flowAnimating).toBe('true');
+    const phase = () => layer.material.uniforms.phase.value as number;
+    clock.runFrame(1000);
+    clock.runFrame(1100);
+    const moved = phase();
+    expect(moved).toBeGreaterThan(0);
+    root.dispatchEvent(new Event('pointerdown'));
+    expect(root.dataset.flowAnimating).toBe('false');
+    expect(root.dataset.flowPaused).toBe('gesture');
+    expect(clock.frames.size).toBe(0); // no frame loop while the gesture is on
+    clock.runFrame(5000);
+    expect(phase()).toBe(moved);
+    window.dispatchEvent(new Event('pointerup'));
+    expect(root.dataset.flowAnimating).toBe('true');
+    clock.runFrame(5100); // notes the time: no jump over the pause
+    expect(phase()).toBe(moved);
+    clock.runFrame(5200);
+    expect(phase()).toBeGreaterThan(moved);
+    expect(phase() - moved).toBeLessThan(0.1 * 0.6 * layer.material.uniforms.period.value + 1e-9);
+  });
+
+  it('colours the lines by signed vorticity and shows its range in the legend', () => {
+    const { root, legendRoot, layer, settings, flow } = setUp();
+    flow.setSolved(spin);
+    const lines = [circle(0.1), circle(0.9)];
+    flow.setStreamlines(lines);
+    expect(root.dataset.flowColoring).toBe('speed');
+    settings.set({ coloring: 'vorticity' });
+    expect(root.dataset.flowColoring).toBe('vorticity');
+    const [lo, hi] = root.dataset.flowLineRange!.split(',').map(Number);
+    expect(lo).toBe(-hi);
+    expect(hi).toBeGreaterThan(0);
+    expect(hi).toBeLessThanOrEqual((16 * m) / sigma ** 2);
+    const row = legendRoot.querySelector<HTMLElement>('[data-legend="lines"]')!;
+    expect(row.hidden).toBe(false);
+    expect(row.dataset.scalar).toBe('vorticity ω');
+    // the inner circle spins counter-clockwise (positive: the red end), the outer one less so
+    const colors = layer.object.geometry.getAttribute('color').array as Float32Array;
+    expect(colors[0]).toBeGreaterThan(colors[2]);
+  });
+
+  it('fills the vorticity slice in idle time, the analytic value at the centre', () => {
+    const { root, added, clock, settings, flow } = setUp();
+    flow.setSolved(spin);
+    flow.setStreamlines([circle(0.5)]);
+    settings.set({ slice: 'vorticity' });
+    expect(root.dataset.flowSlice).toBe('off'); // nothing drawn before an idle period
+    clock.runIdle();
+    expect(root.dataset.flowSlice).toBe('vorticity');
+    const centre = Number(root.dataset.flowSliceCentre);
+    expect(centre).toBeCloseTo((16 * m) / sigma ** 2, 1);
+    expect(added.find((o) => o.name === 'scalar slice')?.visible).toBe(true);
+    settings.set({ slice: 'off' });
+    expect(root.dataset.flowSlice).toBe('off');
+    expect(added.find((o) => o.name === 'scalar slice')?.visible).toBe(false);
+  });
+});
