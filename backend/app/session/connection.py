@@ -134,8 +134,11 @@ class SessionConnection:
         self.pending: Job | None = None
         self.current: Job | None = None
         self.wakeup = asyncio.Event()
+        self.current_solved = False
+        """True once the running job has sent its first batch."""
         self.no_solve_running = asyncio.Event()
-        """Set unless a job is solving (before its first batch): a large message waits for it."""
+        """Set unless a job waits or runs and has not solved (sent its first batch): a large
+        message waits for it (:meth:`_gate`)."""
         self.no_solve_running.set()
         self.loop: asyncio.AbstractEventLoop | None = None
         self.outbox = Outbox(settings.session_queue_bytes)
@@ -185,7 +188,8 @@ class SessionConnection:
             text = message.get("text")
             if text is not None and len(text) >= PARSE_IN_THREAD_BYTES:
                 # one heavy thing at a time per session: a flood takes one thread, not two
-                await self.no_solve_running.wait()
+                while not self.no_solve_running.is_set():  # (it may close again before we run)
+                    await self.no_solve_running.wait()
             try:
                 await self._accept(text, message.get("bytes"))
             except SessionError as exc:
@@ -204,8 +208,8 @@ class SessionConnection:
             raise SessionError(
                 None, "", f"message is {size} bytes, the limit is {self.settings.max_message_bytes}"
             )
-        if not self.no_solve_running.is_set():
-            self.counters.parsed_while_solving += size >= PARSE_IN_THREAD_BYTES
+        if self._solving() and size >= PARSE_IN_THREAD_BYTES:
+            self.counters.parsed_while_solving += 1
         if size >= HEAVY_MESSAGE_BYTES:
             await self._admit_heavy(text, received)
             return
@@ -247,6 +251,7 @@ class SessionConnection:
         """Make ``job`` the next to run: the waiting one is dropped, the running one stopped."""
         self._supersede(job.revision)
         self.pending = job
+        self._gate()
         self.wakeup.set()
 
     def _supersede(self, revision: int) -> None:
@@ -259,8 +264,25 @@ class SessionConnection:
             if isinstance(self.pending, RemoteJob):
                 heavy_process().send("drop", self.sid, self.pending.revision)
             self.pending = None
+            self._gate()
         if self.current is not None:
             self.current.stop.set()
+
+    def _solving(self) -> bool:
+        """A job waits, or runs and has not yet solved."""
+        return self.pending is not None or (self.current is not None and not self.current_solved)
+
+    def _gate(self) -> None:
+        """Open ``no_solve_running`` unless :meth:`_solving`."""
+        if self._solving():
+            self.no_solve_running.clear()
+        else:
+            self.no_solve_running.set()
+
+    def _solved(self) -> None:
+        """On the event loop: the running job has sent its first batch."""
+        self.current_solved = True
+        self._gate()
 
     # -- working -----------------------------------------------------------------
 
@@ -271,8 +293,8 @@ class SessionConnection:
             job, self.pending = self.pending, None
             if job is None:
                 continue
-            self.current = job
-            self.no_solve_running.clear()
+            self.current, self.current_solved = job, False
+            self._gate()
             try:
                 if isinstance(job, RemoteJob):
                     await self._run_remote(job)
@@ -280,7 +302,7 @@ class SessionConnection:
                     await anyio.to_thread.run_sync(job.run, self._emit_threadsafe)
             finally:
                 self.current = None
-                self.no_solve_running.set()
+                self._gate()
             if not job.finished:
                 self.dropped += 1
 
@@ -321,7 +343,7 @@ class SessionConnection:
     def _flush_threadsafe(self) -> None:
         """From the job's thread: wait until the sender has passed everything posted before."""
         assert self.loop is not None
-        self.loop.call_soon_threadsafe(self.no_solve_running.set)  # solved: the batches follow
+        self.loop.call_soon_threadsafe(self._solved)  # the batches follow
         sent = threading.Event()
         self.outbox.put(None, sent, wait=False)
         sent.wait(FLUSH_TIMEOUT_S)
