@@ -20,6 +20,8 @@ import {
 } from './exportPlan';
 import { renderReport } from './exportReportView';
 import { DeformationsClient } from '../../api/deformationsClient';
+import { DynamicsClient } from '../../api/dynamicsClient';
+import { SequenceExportSection } from './sequenceExport';
 import { type DialogSection, FrameExportSection } from '../frame/frameExport';
 import type { ExportFormats, ExportsClient, Job, PresetId } from '../../api/exportsClient';
 import { JobProgressView } from '../jobs/jobProgressView';
@@ -50,6 +52,8 @@ export class ExportDialog {
   private boundsInputs: { min: HTMLInputElement[]; max: HTMLInputElement[] } = { min: [], max: [] };
   /** The loaded frame's deformed export, when the editor has a frame backdrop. */
   private readonly frameSection: DialogSection | null = null;
+  /** A frame range of the moving field (keyframes or dynamics), as a job. */
+  private readonly sequenceSection: DialogSection;
   /** Bounds the grid inputs were made for (rebuilt when the scene's box changes). */
   private gridKey: string | null = null;
 
@@ -101,6 +105,10 @@ export class ExportDialog {
       this.progress.element,
       this.report,
     );
+    const sequences = new DynamicsClient();
+    const current = () => ctx.getScene();
+    this.sequenceSection = new SequenceExportSection(doc, sequences, client, current, messages);
+    body.append(this.sequenceSection.element);
     if (ctx.frameExport) {
       const client = new DeformationsClient();
       const scene = () => ctx.getScene();
@@ -125,6 +133,7 @@ export class ExportDialog {
   async open(): Promise<void> {
     openDialog(this.dialog);
     this.frameSection?.opened();
+    this.sequenceSection.opened();
     const scene = this.ctx.getScene();
     if (this.gridKey !== JSON.stringify(scene.bounds)) this.buildGridInputs(scene);
     if (this.formats === null) {
@@ -303,5 +312,6 @@ export class ExportDialog {
   dispose(): void {
     this.progress.dispose();
     this.frameSection?.dispose();
+    this.sequenceSection.dispose();
   }
 }
