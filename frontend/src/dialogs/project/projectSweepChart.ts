@@ -1,8 +1,10 @@
 /**
  * The sigma sweep as one chart (thesis Figures 6.2-6.5): held-out and training error (left axis)
  * and the condition estimate (right axis) against sigma, all on log scales, with the chosen sigma
- * marked. Drawn by uPlot (small, canvas, log scales and two y axes built in), loaded on first use:
- * it reads `matchMedia` when imported, so it must not load where there is none (jsdom tests).
+ * marked; the x axis labelled at the swept sigmas, the legend showing the chosen point's values
+ * until the pointer is on the chart. Drawn by uPlot (small, canvas, log scales and two y axes
+ * built in), loaded on first use: it reads `matchMedia` when imported, so it must not load where
+ * there is none (jsdom tests).
  */
 import type uPlot from 'uplot';
 import type { SweepChartData } from './projectReport';
@@ -20,6 +22,28 @@ const COLORS = {
 /** A tick label; uPlot passes null for the log-scale ticks it leaves unlabelled. */
 const tick = (value: number | null, format: (v: number) => string) =>
   typeof value === 'number' && Number.isFinite(value) ? format(value) : '';
+
+/** At most this many labelled sigmas on the x axis. */
+const MAX_X_TICKS = 6;
+
+/**
+ * The x axis's ticks: the swept sigmas themselves (a log axis inside one decade would get no
+ * labelled tick from uPlot), every k-th one past MAX_X_TICKS, the chosen one always.
+ */
+export function sigmaTicks(data: SweepChartData): number[] {
+  const n = data.sigma.length;
+  const stride = Math.max(1, Math.ceil(n / MAX_X_TICKS));
+  const picked = data.sigma.filter((_, i) => i % stride === 0 || i === n - 1);
+  const chosen = data.chosen >= 0 ? data.sigma[data.chosen] : null;
+  if (chosen !== null && !picked.includes(chosen)) picked.push(chosen);
+  return picked.sort((a, b) => a - b);
+}
+
+/** The point the legend shows while the pointer is off the chart: the chosen sigma, or the last. */
+export function restingIndex(data: SweepChartData): number | null {
+  if (data.sigma.length === 0) return null;
+  return data.chosen >= 0 ? data.chosen : data.sigma.length - 1;
+}
 
 /** uPlot's options for the data (exported for tests of the configuration). */
 export function chartOptions(data: SweepChartData, width: number, height: number): uPlot.Options {
@@ -41,7 +65,12 @@ export function chartOptions(data: SweepChartData, width: number, height: number
     },
     legend: { show: true },
     axes: [
-      { ...axis, label: 'sigma (world units)' },
+      {
+        ...axis,
+        label: 'sigma (world units)',
+        splits: () => sigmaTicks(data),
+        values: (_u, ticks) => ticks.map((t) => tick(t, (v) => num(v, 3))),
+      },
       {
         ...axis,
         scale: 'err',
@@ -95,6 +124,13 @@ export function chartOptions(data: SweepChartData, width: number, height: number
         : []),
     ],
     hooks: {
+      // the legend reads the chosen point's values, not "-", until the pointer is on the chart
+      ready: [(u: uPlot) => showResting(u, data)],
+      setCursor: [
+        (u: uPlot) => {
+          if (u.cursor.idx === null || u.cursor.idx === undefined) showResting(u, data);
+        },
+      ],
       draw: [
         (u: uPlot) => {
           if (chosen === null) return;
@@ -120,6 +156,11 @@ export function chartOptions(data: SweepChartData, width: number, height: number
       ],
     },
   };
+}
+
+function showResting(u: uPlot, data: SweepChartData): void {
+  const idx = restingIndex(data);
+  if (idx !== null) u.setLegend({ idx });
 }
 
 /** The chart's data in uPlot's column layout (x first). */
