@@ -57,6 +57,11 @@ JACOBIAN_TOLERANCE = 1e-2
 MAX_REFINEMENTS = 2
 #: Sampled nodes beyond the region on every side (a boundary's error decays by 0.27 a node).
 MARGIN_NODES = 4
+#: Nodes of the map lattice beyond the samples on every side (each is a path to integrate; the
+#: cubic padding keeps the map's interpolant as good near its edge as inside).
+LATTICE_MARGIN_NODES = 1
+#: Fewest cells of the map lattice per axis (a cubic needs a few to follow a curved map).
+LATTICE_FEWEST_CELLS = 4
 #: Nodes added by odd reflection beyond those before the B-spline prefilter.
 PAD_NODES = 8
 #: Most nodes of a sampled velocity grid; past it the region is cut (paths leaving it run exact).
@@ -99,14 +104,16 @@ def _mesh(axes) -> np.ndarray:
     return np.stack([m.ravel() for m in mesh], axis=1)
 
 
-def _node_axes(lo, hi, h: float, margin: float) -> list[np.ndarray]:
-    """Node coordinates covering [lo - margin, hi + margin] per axis, spacing <= h, plus
-    ``MARGIN_NODES`` nodes each side."""
+def _node_axes(
+    lo, hi, h: float, margin: float, extra: int = MARGIN_NODES, fewest: int = 1
+) -> list[np.ndarray]:
+    """Node coordinates covering [lo - margin, hi + margin] per axis, spacing <= h and at
+    least ``fewest`` cells, plus ``extra`` nodes each side."""
     axes = []
     for a, b in zip(np.asarray(lo) - margin, np.asarray(hi) + margin):
-        cells = max(1, math.ceil((b - a) / h - 1e-9))
+        cells = max(fewest, math.ceil((b - a) / h - 1e-9))
         step = (b - a) / cells if b > a else h
-        axes.append(a + step * np.arange(-MARGIN_NODES, cells + MARGIN_NODES + 1))
+        axes.append(a + step * np.arange(-extra, cells + extra + 1))
     return axes
 
 
@@ -201,7 +208,7 @@ def _one_attempt(field, axes, time, steps, h, with_jacobian, stop, progress):
     targets_shape = tuple(ax.size for ax in axes)
     lo = np.array([ax[0] for ax in axes])
     hi = np.array([ax[-1] for ax in axes])
-    lattice_axes = _node_axes(lo, hi, h, 0.0)
+    lattice_axes = _node_axes(lo, hi, h, 0.0, LATTICE_MARGIN_NODES, LATTICE_FEWEST_CELLS)
     lattice_shape = tuple(ax.size for ax in lattice_axes)
     direct = (
         min(targets_shape) < 8

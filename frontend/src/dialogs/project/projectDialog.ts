@@ -44,6 +44,7 @@ import {
   verdict,
 } from './projectReport';
 import type { SceneLoader } from '../sceneLoader';
+import { withSteadyEta } from './etaSmoother';
 import { definitionList, SliceView } from './projectSliceView';
 import { drawSweepChart } from './projectSweepChart';
 
@@ -113,6 +114,8 @@ export class ProjectDialog {
   private readonly importButton: HTMLButtonElement;
   private readonly error: HTMLElement;
   private readonly previewBox: HTMLElement;
+  /** Slice axis, index and quantity: 3D fields only (a 2D field is its one slice). */
+  private readonly sliceControls: HTMLElement;
   private readonly previewStats: HTMLElement;
   private readonly warnings: HTMLUListElement;
   private readonly axis: HTMLSelectElement;
@@ -213,8 +216,8 @@ export class ProjectDialog {
       { class: 'jf-row jf-slice-controls' },
       labelled(doc, 'Slice axis', this.axis),
       labelled(doc, 'Index', this.index),
-      labelled(doc, 'Show', this.quantity),
     );
+    this.sliceControls = sliceControls;
     this.previewBox = h(
       doc,
       'section',
@@ -226,7 +229,13 @@ export class ProjectDialog {
         'div',
         { class: 'jf-project-preview' },
         this.previewStats,
-        h(doc, 'div', {}, sliceControls, this.previewSlice.element),
+        h(
+          doc,
+          'div',
+          {},
+          h(doc, 'div', { class: 'jf-row' }, sliceControls, labelled(doc, 'Show', this.quantity)),
+          this.previewSlice.element,
+        ),
       ),
     );
 
@@ -345,13 +354,14 @@ export class ProjectDialog {
       this.formError,
       h(doc, 'div', { class: 'jf-actions' }, this.runButton),
     );
-
-    this.progress = new JobProgressView(doc, client, {
+    // right below the Project button, where the user looks after pressing it
+    this.progress = new JobProgressView(doc, withSteadyEta(client), {
       noun: 'Projection',
       testId: 'project-progress',
       onCancelError: (error) => this.showError(`Cancel failed: ${this.describe(error)}`),
       sleep,
     });
+    this.optionsBox.append(this.progress.element);
 
     this.verdictLine = h(doc, 'p', { 'data-testid': 'project-verdict' });
     this.table = h(doc, 'table', { class: 'jf-table', 'data-testid': 'project-report' });
@@ -406,7 +416,6 @@ export class ProjectDialog {
       this.error,
       this.previewBox,
       this.optionsBox,
-      this.progress.element,
       this.results,
     );
 
@@ -507,6 +516,7 @@ export class ProjectDialog {
     const is3d = preview.dim === 3;
     this.axis.disabled = !is3d;
     this.index.disabled = !is3d;
+    this.sliceControls.hidden = !is3d;
     this.axis.value = preview.slice.axis;
     this.index.max = String(preview.slice.count - 1);
     this.index.value = String(preview.slice.index);
@@ -600,6 +610,7 @@ export class ProjectDialog {
   }
 
   private async follow(first: Job, name: string): Promise<void> {
+    this.progress.element.scrollIntoView?.({ block: 'nearest' });
     const final = await this.progress.follow(first);
     if (final.status === 'done') {
       this.finished = { job: final, name };

@@ -1,5 +1,6 @@
 import type uPlot from 'uplot';
 import { describe, expect, it } from 'vitest';
+import type { SweepRow } from '../../../src/api/projectClient';
 import { sweepChartData } from '../../../src/dialogs/project/projectReport';
 import {
   chartOptions,
@@ -7,8 +8,9 @@ import {
   sigmaTicks,
 } from '../../../src/dialogs/project/projectSweepChart';
 
-const row = (sigma: number, holdout: number) => ({
+const row = (sigma: number, holdout: number): SweepRow => ({
   sigma,
+  ratio: sigma / 0.5,
   holdoutError: holdout,
   trainError: 0.9 * holdout,
   condition: 10,
@@ -43,11 +45,11 @@ describe('sweep chart axes and legend', () => {
       setLegend: (opts: { idx?: number }) => shown.push(opts.idx),
     };
     const hooks = chartOptions(data, 600, 240).hooks!;
-    hooks.ready![0](chart as unknown as uPlot);
+    hooks.ready![0]!(chart as unknown as uPlot);
     chart.cursor.idx = 2; // hovering: uPlot's own legend values
-    hooks.setCursor![0](chart as unknown as uPlot);
+    hooks.setCursor![0]!(chart as unknown as uPlot);
     chart.cursor.idx = null; // left the chart: back to the chosen point
-    hooks.setCursor![0](chart as unknown as uPlot);
+    hooks.setCursor![0]!(chart as unknown as uPlot);
     expect(shown).toEqual([data.chosen, data.chosen]);
   });
 });
