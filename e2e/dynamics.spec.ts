@@ -90,4 +90,30 @@ test('dynamics: run, play, pause, step, reset, the energy; keyframes added, scru
   await page.keyboard.press('Control+z');
   await expect(panel).toHaveAttribute('data-keys', '2');
   await expect.poll(async () => (await editor.scene()).timeline?.loop).toBe(false);
+
+  // the brush: a stroke drives a particle; it becomes keys (its momentum blended with b)
+  await page.getByTestId('brush-blend').fill('1');
+  await page.getByTestId('brush-arm').click();
+  await expect(editor.viewport).toHaveAttribute('data-brush', 'armed');
+  const particlesBefore = (await editor.scene()).particles.length;
+  const [x0, y0] = await editor.client(-2, -1);
+  const [x1, y1] = await editor.client(2, 1);
+  await page.mouse.move(x0, y0);
+  await page.mouse.down();
+  // each move is its own event, so the stroke has a duration (its velocity is distance / time)
+  for (let k = 1; k <= 12; k++)
+    await page.mouse.move(x0 + ((x1 - x0) * k) / 12, y0 + ((y1 - y0) * k) / 12);
+  await page.mouse.up();
+  await expect(editor.viewport).not.toHaveAttribute('data-brush', 'armed');
+  await expect(panel).toHaveAttribute('data-source', 'timeline');
+  const brushed = (await editor.scene()).timeline!;
+  expect(brushed.keys.length).toBeGreaterThanOrEqual(2);
+  const ids = brushed.keys[0].particles.map((p) => p.id);
+  expect(ids).toContain('brush');
+  const first = brushed.keys[0].particles.find((p) => p.id === 'brush')!;
+  const last = brushed.keys[brushed.keys.length - 1].particles.find((p) => p.id === 'brush')!;
+  expect(last.position[0] - first.position[0]).toBeGreaterThan(3);
+  expect(first.momentum[0]).toBeGreaterThan(0);
+  // the drag added no particle to the design (the tools did not see it)
+  expect((await editor.scene()).particles).toHaveLength(particlesBefore);
 });

@@ -12,6 +12,7 @@ import { DynamicsPlayer } from './app/dynamicsPlayer';
 import { DynamicsClient } from './api/dynamicsClient';
 import { TimelinePanel } from './panels/timelinePanel';
 import { MotionParticlesLayer } from './view/motionParticlesLayer';
+import { BrushRecorder } from './app/brushRecorder';
 import { SMOKE_HINT, SmokePreview } from './app/smokePreview';
 import { showToolFeedback } from './app/toolFeedback';
 import { DeformationsClient } from './api/deformationsClient';
@@ -168,6 +169,7 @@ function start(): void {
   });
   motion.panel = new TimelinePanel(document, doc, history, player, new DynamicsClient(), {
     notify,
+    brush: (onStroke) => new BrushRecorder(element('viewport'), viewport, onStroke),
   });
   element('side').append(motion.panel.element);
   const replaceScene = (scene: JetfieldScene, label: string) =>

@@ -23,10 +23,20 @@ import {
   withoutKey,
   withTimelineOptions,
 } from '../model/keyframes';
+import { type StrokeSample, strokeTimeline } from '../model/brushStroke';
 import { button, h, labelled, replaceChildren } from '../view/dom';
+
+/** A brush that records one stroke, then hands it over (app/brushRecorder.ts). */
+export interface Brush {
+  arm(): void;
+  disarm(): void;
+  readonly armed: boolean;
+}
 
 export interface TimelinePanelOptions {
   notify(message: string, kind?: 'info' | 'error'): void;
+  /** Makes the brush whose stroke becomes keyframes (absent: no brush). */
+  brush?(onStroke: (samples: StrokeSample[]) => void): Brush;
 }
 
 const number = (doc: Document, name: string, value: number, attrs: Record<string, string> = {}) =>
@@ -56,6 +66,9 @@ export class TimelinePanel {
   private designed: FieldParticle[] = [];
   private design: string;
   private pending: AbortController | null = null;
+  private readonly brush: Brush | null;
+  private readonly brushBlend: HTMLInputElement;
+  private readonly brushSigma: HTMLInputElement;
 
   constructor(
     doc: Document,
@@ -92,6 +105,14 @@ export class TimelinePanel {
     );
     const control = (label: string, testId: string, act: () => void) =>
       button(doc, label, act, { 'data-testid': testId });
+    this.brush = options.brush ? options.brush((samples) => this.onStroke(samples)) : null;
+    this.brushBlend = number(doc, 'brush-blend', 0.5, { min: '0', max: '1', 'aria-label': 'b' });
+    this.brushSigma = number(doc, 'brush-sigma', 0.5, { min: '0', 'aria-label': 'Brush sigma' });
+    const brushRow = this.brush
+      ? h(doc, 'div', { class: 'jf-row' },
+        control('Brush stroke', 'brush-arm', () => this.armBrush()),
+        labelled(doc, 'b ', this.brushBlend), labelled(doc, 'sigma ', this.brushSigma))
+      : null;  // prettier-ignore
     this.element = h(
       doc,
       'section',
@@ -112,6 +133,7 @@ export class TimelinePanel {
         control('Add key', 'key-add', () => this.addKey()),
         control('Play keys', 'key-play', () => this.playKeys())),  // prettier-ignore
       h(doc, 'div', { class: 'jf-row' }, labelled(doc, 'Loop ', this.loop), this.interpolation),
+      brushRow,
       this.keyList,
     );
     this.design = designOf(editor.scene);
@@ -198,6 +220,32 @@ export class TimelinePanel {
     const scene = withKey(this.editor.scene, time, states);
     this.replace(scene, `Add key at t = ${time}`);
     this.keyTime.value = String(time + 1);
+  }
+
+  private armBrush(): void {
+    if (!this.brush) return;
+    this.brush.arm();
+    this.options.notify('Brush: drag in the view; the stroke becomes keyframes');
+  }
+
+  /** The stroke as keys from the key time on: the brush particle and the others held still. */
+  private onStroke(samples: StrokeSample[]): void {
+    try {
+      const timeline = strokeTimeline(samples, statesOfParticles(this.designed), {
+        blend: Number(this.brushBlend.value),
+        sigma: Number(this.brushSigma.value),
+        start: Number(this.keyTime.value) || 0,
+      });
+      const replaced = timelineOf(this.editor.scene) !== null;
+      const scene = { ...this.editor.scene, timeline } as JetfieldScene;
+      this.replace(scene, 'Brush stroke');
+      const note = replaced ? ' (the previous keys replaced)' : '';
+      this.options.notify(`The stroke became ${timeline.keys.length} keys${note}`);
+      this.player.loadTimeline(timeline, this.scenery(scene));
+      this.player.play();
+    } catch (error) {
+      this.options.notify(String((error as Error).message), 'error');
+    }
   }
 
   private playKeys(): void {
