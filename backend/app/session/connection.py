@@ -153,8 +153,6 @@ class SessionConnection:
     async def serve(self) -> None:
         """Accept the connection and run receiver, worker and sender until disconnect."""
         self.loop = asyncio.get_running_loop()
-        # started now, so that it has loaded its modules when a large scene comes
-        await anyio.to_thread.run_sync(heavy_process().start)
         await self.websocket.accept()
         _LIVE.add(self)
         try:

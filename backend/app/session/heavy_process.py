@@ -1,6 +1,8 @@
 """The server's side of the heavy-work process (``app.session.heavy_worker``).
 
-One process per server, started when the first session opens, restarted when it has died.
+One process per server, started by the first large message (so that a server whose clients
+send none never runs it, and nothing competes with their edits), restarted when it has died;
+its kernels load from numba's cache as its first job needs them.
 Sessions send it requests through a queue (a writer thread sends them, so that neither the
 event loop nor a session ever waits for the process to read) and read its answers from a
 queue of their own per call: a reader thread routes each answer to the event loop of the

@@ -25,7 +25,6 @@ import time
 from multiprocessing.connection import Connection
 from typing import Any
 
-import jetsolve
 from app.core.settings import Settings
 from app.session.admission import SessionError, admit
 from app.session.job import Job
@@ -195,7 +194,6 @@ def main(argv: list[str]) -> None:
     # the reader thread must get through to stop a job while another parses
     sys.setswitchinterval(0.001)
     logging.basicConfig(level=logging.WARNING)
-    threading.Thread(target=jetsolve.warm_up, name="warm-up", daemon=True).start()
     Worker(Connection(int(argv[0]))).serve()
 
 
