@@ -88,7 +88,7 @@ class FlowMap(NamedTuple):
     jacobian: np.ndarray  # (m, d, d): d end / d start
 
 
-def _rk4_chunk(field: TimeField, x: np.ndarray, t0: float, dt: float, steps: int):
+def _rk4_chunk(field: TimeField, x: np.ndarray, t0: float, dt: float, steps: int, stop=None):
     d = x.shape[1]
     q = np.broadcast_to(np.eye(d), (x.shape[0], d, d)).copy()
 
@@ -98,6 +98,8 @@ def _rk4_chunk(field: TimeField, x: np.ndarray, t0: float, dt: float, steps: int
 
     t = t0
     for _ in range(steps):
+        if stop is not None and stop():
+            raise Cancelled("the deformation was cancelled")
         k1x, k1q = rate(x, q, t)
         k2x, k2q = rate(x + 0.5 * dt * k1x, q + 0.5 * dt * k1q, t + 0.5 * dt)
         k3x, k3q = rate(x + 0.5 * dt * k2x, q + 0.5 * dt * k2q, t + 0.5 * dt)
@@ -129,8 +131,9 @@ def flow_map(
     steps : int
         RK4 steps over the whole duration (the error of each point falls as steps^-4).
     should_stop, progress : callables, optional
-        Checked and told the fraction done between chunks of points; ``should_stop`` returning
-        True raises :class:`~jetsolve.errors.Cancelled`.
+        ``should_stop`` is checked at every step, and returning True raises
+        :class:`~jetsolve.errors.Cancelled`; ``progress`` is told the fraction done after each
+        chunk of points.
     """
     x = np.asarray(points, dtype=float)
     if x.ndim != 2 or x.shape[1] != field.dim:
@@ -147,7 +150,7 @@ def flow_map(
         if should_stop is not None and should_stop():
             raise Cancelled("the deformation was cancelled")
         hi = min(lo + POINTS_PER_CHUNK, x.shape[0])
-        ends[lo:hi], jac[lo:hi] = _rk4_chunk(field, x[lo:hi], float(start), dt, steps)
+        ends[lo:hi], jac[lo:hi] = _rk4_chunk(field, x[lo:hi], float(start), dt, steps, should_stop)
         if progress is not None:
             progress(hi / x.shape[0])
     return FlowMap(ends, jac)

@@ -57,9 +57,9 @@ JACOBIAN_TOLERANCE = 1e-2
 MAX_REFINEMENTS = 2
 #: Sampled nodes beyond the region on every side (a boundary's error decays by 0.27 a node).
 MARGIN_NODES = 4
-#: Nodes of the map lattice beyond the samples on every side (each is a path to integrate; the
-#: cubic padding keeps the map's interpolant as good near its edge as inside).
-LATTICE_MARGIN_NODES = 1
+#: Nodes of the map lattice beyond the samples on every side (each is a path to integrate;
+#: with the cubic padding two keep the edge samples as accurate as the inside, one does not).
+LATTICE_MARGIN_NODES = 2
 #: Fewest cells of the map lattice per axis (a cubic needs a few to follow a curved map).
 LATTICE_FEWEST_CELLS = 4
 #: Nodes added by odd reflection beyond those before the B-spline prefilter.

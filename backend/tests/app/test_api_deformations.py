@@ -162,11 +162,10 @@ def test_a_running_deformation_can_be_cancelled(fields_api, jobs, tmp_path):
     r = fields_api.post(
         "/api/deformations",
         json={
-            "scene": _scene(sigma=0.5),
+            "scene": _scene(sigma=0.1),
             "field": field["id"],
             "time": 0.5,
             "steps": 256,
-            "method": "exact",
         },
     )
     job_id = r.json()["id"]
@@ -174,7 +173,9 @@ def test_a_running_deformation_can_be_cancelled(fields_api, jobs, tmp_path):
     while jobs.get(job_id).progress == 0 and time.monotonic() < deadline:
         time.sleep(0.01)  # polling the job's state, not waiting for time to pass
     assert fields_api.delete(f"/api/jobs/{job_id}").json()["cancelRequested"] is True
-    assert jobs.wait(job_id, timeout=300).status == "cancelled"
+    final = jobs.wait(job_id, timeout=300)
+    assert final.status == "cancelled"
+    assert final.progress < 0.9  # stopped between two of its 256 steps, not at the end
 
 
 @pytest.mark.parametrize(
