@@ -7,7 +7,8 @@
  * edit applies to it as one undoable command.
  */
 import { Pane } from 'tweakpane';
-import type { EditorDocument, Element } from '../model/document';
+import { bakeElement } from '../interaction/bakeElement';
+import type { EditorDocument, Element, Particle } from '../model/document';
 import { AddElementCommand } from '../model/commands/addElement';
 import { SetElementPropertyCommand } from '../model/commands/setElementProperty';
 import { uniqueElementId } from '../model/commands/duplicate';
@@ -36,6 +37,8 @@ export interface GeneratorPanelOptions {
   /** Finish the curve being drawn (Enter). */
   onFinishCurve(): void;
   onError(message: string): void;
+  /** The solved particles of an element ("Bake into particles"; none until solved). */
+  solvedOf?(elementKey: string): Particle[];
 }
 
 const LABEL_2D: Record<string, string> = {
@@ -382,6 +385,21 @@ export class GeneratorPanel {
       }
     }
     this.showGap();
+    const solvedOf = this.options.solvedOf;
+    if (editing && solvedOf) {
+      const key = this.editing!;
+      const bake = pane.addButton({ title: 'Bake into particles', label: 'bake' });
+      bake.element.title =
+        `Replace "${editing.id}" by its solved particles (free, same field) as one undo step`;
+      bake.on('click', () => {
+        try {
+          const keys = bakeElement(this.doc, this.history, key, solvedOf(key));
+          this.message.textContent = `Baked "${editing.id}" into ${keys.length} particles.`;
+        } catch (error) {
+          this.options.onError((error as Error).message);
+        }
+      });
+    }
     if (!editing) {
       if (type === 'curve') {
         pane

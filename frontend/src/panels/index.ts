@@ -49,6 +49,7 @@ export function mountPanels(
     onDrawCurve: () => wiring.setTool('curve'),
     onFinishCurve: () => finishCurve(),
     onError: wiring.onError,
+    solvedOf: (key) => wiring.pick?.particlesOf(key) ?? [],
   });
   const finishCurve = () => {
     generators.addCurve(wiring.takeDraft());

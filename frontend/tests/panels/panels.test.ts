@@ -1,7 +1,7 @@
 // @vitest-environment jsdom
 import { describe, expect, it } from 'vitest';
 import { AddParticleCommand } from '../../src/model/commands/addParticle';
-import { EditorDocument, emptyScene } from '../../src/model/document';
+import { EditorDocument, emptyScene, type Particle } from '../../src/model/document';
 import { History } from '../../src/model/history';
 import { GeneratorPanel } from '../../src/panels/generatorPanel';
 import { InspectorPanel } from '../../src/panels/inspectorPanel';
@@ -169,4 +169,43 @@ describe('panels', () => {
     expect(doc.scene.particles[0].sigma).toBeGreaterThan(0.5);
     expect(history.undoCount).toBe(2); // the add, and the stepped sigma as one step
   });
+
+  it('the generator panel bakes the selected element into its particles, and warns of gaps',
+    async () => {
+      const doc = new EditorDocument(emptyScene(2));
+      const history = new History();
+      const el = root();
+      const errors: string[] = [];
+      const solved = [
+        { position: [1, 0], sigma: 0.5, order: 0, momentum: [0, 1], element: 'circle' },
+        { position: [-1, 0], sigma: 0.5, order: 0, momentum: [0, -1], element: 'circle' },
+      ] as Particle[];
+      new GeneratorPanel(el, doc, history, {
+        onDrawCurve: () => undefined,
+        onFinishCurve: () => undefined,
+        onError: (m) => errors.push(m),
+        solvedOf: () => solved,
+      });
+      await rebuilt();
+      commit(input(el, 'generator'), 'circle');
+      await rebuilt();
+      const gap = el.querySelector('.generator-gap-warning')!;
+      expect(gap.textContent).toBe('');
+      commit(input(el, 'spacing'), '1');
+      expect(gap.textContent).toMatch(/^particles 1 apart are 2 sigma: the flow breaks/);
+      commit(input(el, 'spacing'), '0.4');
+      expect(gap.textContent).toBe('');
+      [...el.querySelectorAll('button')].find((b) => b.textContent === 'Add circle')!.click();
+      await rebuilt();
+      [...el.querySelectorAll('button')].find((b) => b.textContent === 'Bake into particles')!
+        .click();
+      expect(errors).toEqual([]);
+      expect(doc.scene.elements).toHaveLength(0);
+      expect(doc.scene.particles.map((p) => p.position)).toEqual([
+        [1, 0],
+        [-1, 0],
+      ]);
+      expect(history.undoCount).toBe(2);
+    });
 });
+
