@@ -1,5 +1,5 @@
 import { execFileSync } from 'node:child_process';
-import { mkdirSync } from 'node:fs';
+import { mkdirSync, readFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import { expect, type Locator, type Page, test } from '@playwright/test';
 import { outputPath } from './outputDir';
@@ -9,6 +9,7 @@ import { EditorPage } from './pages/editorPage';
 const DIR = resolve(outputPath('deform-e2e'));
 const FRAME = join(DIR, 'blob.npz');
 const FRAME_VTI = join(DIR, 'blob.vti');
+const FRAME_3D = join(DIR, 'blob3d.npz');
 
 /**
  * A 2D frame written by jetsolve's own writer over the editor's default box [-3, 3] x [-2, 2]:
@@ -44,9 +45,24 @@ print(json.dumps({
 }))
 `;
 
+/** A 3D frame over the tornado's box: a density blob at (0.3, 1, 0) on 32^3 cells. */
+const WRITE_FRAME_3D = `
+import sys
+import numpy as np
+from jetsolve.formats.frame import Frame, write_npz_frame
+lo, hi, n = np.array([-3.0, -1.0, -3.0]), np.array([3.0, 5.0, 3.0]), 32
+axes = [lo[k] + (np.arange(n) + 0.5) * (hi[k] - lo[k]) / n for k in range(3)]
+x, y, z = np.meshgrid(*axes, indexing="ij")
+density = np.exp(-((x - 0.3) ** 2 + (y - 1) ** 2 + z**2) / (2 * 0.4**2)).astype(np.float32)
+write_npz_frame(sys.argv[1], Frame(lo, hi, None, {"density": density}))
+`;
+
 test.beforeAll(() => {
   mkdirSync(DIR, { recursive: true });
   execFileSync(resolve('.venv/bin/python'), ['-c', WRITE_FRAME, FRAME, FRAME_VTI], {
+    stdio: 'inherit',
+  });
+  execFileSync(resolve('.venv/bin/python'), ['-c', WRITE_FRAME_3D, FRAME_3D], {
     stdio: 'inherit',
   });
 });
@@ -209,4 +225,29 @@ test('a VTI frame is read back through the server and deformed like the NPZ one'
   await expect(frame.panel).toHaveAttribute('data-time', '2');
   await frame.rest();
   expect((await frame.centroid())[0]).toBeGreaterThan(still[0] + 0.1);
+});
+
+test('3D: a frame drawn as points is moved by the tornado over T, mass kept', async ({ page }) => {
+  test.setTimeout(120_000);
+  const tornado = readFileSync(new URL('../examples/tornado.json', import.meta.url), 'utf8');
+  await page.addInitScript((text) => localStorage.setItem('jetfield.scene', text), tornado);
+  const editor = new EditorPage(page);
+  await editor.open();
+  await editor.waitReady(60_000);
+  const frame = new FramePanelPage(page);
+  await frame.load(FRAME_3D);
+  await expect(editor.viewport).toHaveAttribute('data-backdrop', 'true');
+  await expect(frame.panel.getByTestId('frame-title')).toContainText('3D 32 × 32 × 32');
+  await frame.panel.getByLabel('Edit time T', { exact: true }).fill('0');
+  await expect(frame.panel).toHaveAttribute('data-time', '0');
+  await frame.rest();
+  const still = await frame.centroid();
+  expect(still).toHaveLength(3);
+  await frame.panel.getByLabel('Edit time T', { exact: true }).fill('1');
+  await expect(frame.panel).toHaveAttribute('data-time', '1');
+  await frame.rest();
+  const moved = await frame.centroid();
+  expect(Math.hypot(...moved.map((x, i) => x - still[i]))).toBeGreaterThan(0.1);
+  expect(Math.abs(Number(await frame.panel.getAttribute('data-mass-change')))).toBeLessThan(0.05);
+  await page.screenshot({ path: outputPath('screenshots', 'deform-3d.png') });
 });
