@@ -150,7 +150,7 @@ function start(): void {
     status.show(kind === 'error' ? 'error' : 'idle', message);
   doc.events.on('changed', ({ scene }) => smoke.setScene(scene.dim, scene.bounds));
   controller.events.on('puff', ({ position }) => {
-    if (!smoke.puff(position)) notify('The smoke preview is 2D only for now.');
+    if (!smoke.puff(position)) notify('A puff needs a point in the box.');
   });
   controller.events.on('tool', ({ tool }) => {
     if (tool === 'smoke') notify(SMOKE_HINT);
