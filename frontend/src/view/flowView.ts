@@ -10,8 +10,9 @@
  * data-flow-slice-centre, data-flow-trails and data-flow-depth-cue.
  *
  * Nothing of it may slow a drag: the animation stops while a pointer is pressed on the view and
- * while the tab is hidden, the slice is filled only in idle time (coarser while a gesture is on),
- * and the default colouring by speed costs no evaluation.
+ * while the tab is hidden, the slice is filled only in idle time and not while a pointer is
+ * pressed (it follows on release), a drag's lines are coloured from fewer evaluated vertices, and
+ * the default colouring by speed costs no evaluation.
  */
 import type { Object3D } from 'three';
 import type { Polyline } from '../api/types';
@@ -71,9 +72,8 @@ export const pageClock: FlowClock = {
       : window.clearTimeout(handle),
 };
 
-/** Slice cells along the longer side of the box: at rest, and while a gesture is on. */
+/** Slice cells along the longer side of the box. */
 const SLICE_ALONG = 160;
-const SLICE_ALONG_GESTURE = 40;
 /** Dash periods along the longer side of the box. */
 const DASHES_ALONG = 28;
 /** The animation draws at most this often (ms): the dashes move as fast, at half the frames. */
@@ -83,7 +83,7 @@ const ANIMATION_INTERVAL_MS = 33;
  * that only every k-th vertex is evaluated and the rest interpolated along its line.
  */
 const LINE_PAIRS = 1_000_000;
-const LINE_PAIRS_GESTURE = 40_000;
+const LINE_PAIRS_GESTURE = 20_000;
 
 export class FlowView {
   readonly slice = new SliceLayer();
@@ -273,14 +273,14 @@ export class FlowView {
       this.publish();
       return;
     }
-    const along = this.gesture ? SLICE_ALONG_GESTURE : SLICE_ALONG;
     const z = solved.dim === 3 ? this.planeZ : 0;
-    this.job = new ScalarSlice(field, scalar, sliceGrid(solved.bounds, along, z));
+    this.job = new ScalarSlice(field, scalar, sliceGrid(solved.bounds, SLICE_ALONG, z));
     this.scheduleSlice();
   }
 
+  /** Fill the slice in idle time; not while a gesture is on (it follows on release). */
   private scheduleSlice(): void {
-    if (this.idleHandle !== null || !this.job || this.job.done) return;
+    if (this.gesture || this.idleHandle !== null || !this.job || this.job.done) return;
     this.idleHandle = this.clock.idle((more) => {
       this.idleHandle = null;
       const job = this.job;
@@ -317,8 +317,12 @@ export class FlowView {
     this.gesture = on;
     this.dashes.setPaused('gesture', on);
     this.syncAnimation();
-    // released: the slice again at full resolution for the field on screen
-    if (!on && this.job && this.job.grid.nx < SLICE_ALONG / 2) this.restartSlice();
+    if (on && this.idleHandle !== null) {
+      this.clock.cancelIdle(this.idleHandle);
+      this.idleHandle = null;
+    }
+    // released: the slice of the field on screen
+    if (!on) this.scheduleSlice();
   }
 
   /** Run the frame loop exactly while the dashes move. */

@@ -139,6 +139,13 @@ describe('FlowView', () => {
     const centre = Number(root.dataset.flowSliceCentre);
     expect(centre).toBeCloseTo((16 * m) / sigma ** 2, 1);
     expect(added.find((o) => o.name === 'scalar slice')?.visible).toBe(true);
+    // a new solve while a pointer is pressed: filled only once it is released
+    root.dispatchEvent(new Event('pointerdown'));
+    flow.setSolved({ ...spin, particles: [{ ...spin.particles[0], position: [0.4, 0] }] });
+    expect(clock.idles.size).toBe(0);
+    window.dispatchEvent(new Event('pointerup'));
+    clock.runIdle();
+    expect(Number(root.dataset.flowSliceCentre)).toBeLessThan(centre / 2);
     settings.set({ slice: 'off' });
     expect(root.dataset.flowSlice).toBe('off');
     expect(added.find((o) => o.name === 'scalar slice')?.visible).toBe(false);
