@@ -96,7 +96,8 @@ def _still(solution: SceneSolution) -> Timeline:
     return Timeline([Keyframe(0.0, ids, f.positions, f.momenta, mu, f.sigma)])
 
 
-def _simulated(body: SequenceCreate, solution: SceneSolution, count: int) -> Timeline:
+def _simulation(body: SequenceCreate, solution: SceneSolution, count: int):
+    """The state to move and its steps, checked before the job starts."""
     state = state_of(solution)
     steps = max(1, (count - 1) * body.steps_per_frame)
     if state.n * state.n * steps > MAX_PAIR_STEPS:
@@ -105,10 +106,18 @@ def _simulated(body: SequenceCreate, solution: SceneSolution, count: int) -> Tim
             f"most {MAX_PAIR_STEPS:g}): fewer frames or steps per frame",
             path="/stepsPerFrame",
         )
+    return state, steps
+
+
+def _simulated(body: SequenceCreate, state, steps: int, count: int, ctx) -> Timeline:
+    """Run the dynamics inside the job (cancellable), every ``stepsPerFrame``-th step a key."""
     try:
-        run = simulate(state, max(count - 1, 1) / body.fps, steps, blend=body.blend)
+        run = simulate(
+            state, max(count - 1, 1) / body.fps, steps, blend=body.blend,
+            progress=ctx.progress, should_stop=ctx.should_stop,
+        )  # fmt: skip
     except ValueError as exc:
-        raise Invalid(str(exc), path="/stepsPerFrame") from exc
+        raise ExpectedJobError(str(exc)) from exc
     ids = tuple(f"p{i}" for i in range(state.n))
     sigma = np.full(state.n, state.sigma)
     keys = [Keyframe(float(run.t[k]), ids, run.q[k], run.p[k], run.mu[k], sigma)
@@ -116,12 +125,23 @@ def _simulated(body: SequenceCreate, solution: SceneSolution, count: int) -> Tim
     return Timeline(keys, "linear")
 
 
+class _Share:
+    """A job context whose progress fills [start, start + size] of the job's."""
+
+    def __init__(self, ctx: JobContext, start: float, size: float):
+        self.workdir, self.should_stop = ctx.workdir, ctx.should_stop
+        self._ctx, self._start, self._size = ctx, start, size
+
+    def progress(self, fraction: float) -> None:
+        self._ctx.progress(self._start + self._size * fraction)
+
+
 def _slug(scene: dict) -> str:
     name = scene.get("name") if isinstance(scene.get("name"), str) else ""
     return re.sub(r"[^A-Za-z0-9_-]+", "-", name).strip("-")[:60] or "field"
 
 
-def _stack(body, timeline, grid, frames, a, ctx: JobContext) -> tuple[Path, dict]:
+def _stack(body, timeline, grid, frames, a, ctx) -> tuple[Path, dict]:
     velocity, times = [], []
     for k, _ in enumerate(frames):
         if ctx.should_stop():
@@ -148,7 +168,7 @@ def _stack(body, timeline, grid, frames, a, ctx: JobContext) -> tuple[Path, dict
     return path, {"frames": len(frames), "fps": body.fps, "times": times}
 
 
-def _zip(body, timeline, grid, frames, a, ctx: JobContext) -> tuple[Path, dict]:
+def _zip(body, timeline, grid, frames, a, ctx) -> tuple[Path, dict]:
     folder = ctx.workdir / "frames"
     folder.mkdir()
     ext = get_format(body.format).extension
@@ -181,16 +201,22 @@ def export_sequence_job(body: SequenceCreate, settings: Settings, jobs: JobManag
     solution = solve_for_motion(body.scene, settings)
     grid = _grid(body, solution)
     frames = _frames(body, int(np.prod(grid.resolution)))
-    if body.motion == "dynamics":
-        timeline = _simulated(body, solution, len(frames))
-    else:
-        keyed = timeline_of(solution.scene)
-        timeline = keyed if keyed is not None else _still(solution)
+    if spec.needs_3d and solution.scene.dim != 3:
+        raise Invalid(f"{body.format} holds 3D fields; this scene is 2D", path="/format")
+    if spec.max_size is not None and max(grid.resolution) > spec.max_size:
+        raise Invalid(f"{body.format} takes at most {spec.max_size} per axis", path="/resolution")
+    simulation = _simulation(body, solution, len(frames)) if body.motion == "dynamics" else None
+    keyed = timeline_of(solution.scene)
+    still = keyed if keyed is not None else _still(solution)
     a = solution.field.a
     write = _stack if body.packaging == "stack" else _zip
 
     def work(ctx: JobContext) -> JobResult:
-        path, report = write(body, timeline, grid, frames, a, ctx)
+        timeline, share = still, ctx
+        if simulation is not None:  # the run is a fifth of the job's progress
+            timeline = _simulated(body, *simulation, len(frames), _Share(ctx, 0.0, 0.2))
+            share = _Share(ctx, 0.2, 0.8)
+        path, report = write(body, timeline, grid, frames, a, share)
         report.update(motion=body.motion, packaging=body.packaging, bytes=path.stat().st_size)
         media = "application/zip" if path.suffix == ".zip" else "application/octet-stream"
         return JobResult(path, path.name, media, report)

@@ -159,6 +159,7 @@ def test_cancel_a_running_sequence(api, jobs, monkeypatch):
         ({"last": 5000}, "/last", "at most 1000 frames"),
         ({"packaging": "stack", "format": "vti"}, "/packaging", "format npz"),
         ({"format": "gif"}, "/format", "Input should be"),
+        ({"format": "fga"}, "/format", "3D fields"),
         ({"fps": 0}, "/fps", "greater than 0"),
         ({"bounds": {"min": [1, 1], "max": [0, 0]}}, "/bounds/max/0", ""),
         ({"resolution": [1024, 1024], "last": 300}, "/resolution", "voxels in all"),
@@ -169,3 +170,11 @@ def test_bad_sequences_are_refused_naming_the_field(api, change, path, words):
     r = api.post("/api/sequences", json=body)
     assert r.status_code == 422, r.text
     assert r.json()["detail"]["path"] == path and words in r.json()["detail"]["message"]
+
+
+def test_a_simulated_sequence_too_large_is_refused_before_the_job(api, monkeypatch):
+    monkeypatch.setattr(sequences_service, "MAX_PAIR_STEPS", 100)
+    body = {"scene": PAIR, "format": "npz", "resolution": [4, 4], "motion": "dynamics"}
+    r = api.post("/api/sequences", json=body)
+    assert r.status_code == 422 and r.json()["detail"]["path"] == "/stepsPerFrame"
+    assert "too much work" in r.json()["detail"]["message"]
