@@ -1,7 +1,9 @@
 /**
  * The scalar slice (model/scalarSlice.ts) as one textured plane on the drawing plane, under the
- * streamlines: in 2D just behind them, in 3D at z = planeZ across the box (it writes no depth, so
- * the lines in front of it and behind it both show, those behind through its translucency).
+ * streamlines: in 2D just behind them, opaque (its colours mixed with the background already: no
+ * blending over the whole view, which a software rasteriser pays for on every frame); in 3D at
+ * z = planeZ across the box, translucent (it writes no depth, so the lines in front of it and
+ * behind it both show, those behind through it).
  */
 import {
   DataTexture,
@@ -16,7 +18,11 @@ import {
 } from 'three';
 import { unitOf } from '../model/flowScalars';
 import type { SliceGrid } from '../model/scalarSlice';
-import { type RampName, writeByteRampColor } from './colormap';
+import { type RampName, VIEW_BACKGROUND, writeByteRampColor } from './colormap';
+
+/** How much of the ramp's colour the slice shows over the background. */
+const OPACITY = 0.85;
+const BACKGROUND = [16, 8, 0].map((shift) => (VIEW_BACKGROUND >> shift) & 255);
 
 export interface SliceImage {
   readonly grid: SliceGrid;
@@ -29,7 +35,7 @@ export class SliceLayer {
   readonly object: Mesh;
   private readonly material = new MeshBasicMaterial({
     transparent: true,
-    opacity: 0.85,
+    opacity: OPACITY,
     depthWrite: false,
     side: DoubleSide,
     toneMapped: false,
@@ -67,8 +73,19 @@ export class SliceLayer {
       this.material.map = texture;
       this.material.needsUpdate = true;
     }
-    for (let c = 0; c < nx * ny; c++)
-      writeByteRampColor(unitOf(values[c], range), this.pixels, 4 * c, ramp);
+    const pixels = this.pixels;
+    const flat = dim === 2;
+    for (let c = 0; c < nx * ny; c++) {
+      writeByteRampColor(unitOf(values[c], range), pixels, 4 * c, ramp);
+      if (!flat) continue;
+      for (let k = 0; k < 3; k++)
+        pixels[4 * c + k] = Math.round(OPACITY * pixels[4 * c + k] + (1 - OPACITY) * BACKGROUND[k]);
+    }
+    if (this.material.transparent !== !flat) {
+      this.material.transparent = !flat;
+      this.material.opacity = flat ? 1 : OPACITY;
+      this.material.needsUpdate = true;
+    }
     this.texture.needsUpdate = true;
     this.object.scale.set(max[0] - min[0], max[1] - min[1], 1);
     const z = dim === 2 ? -0.02 : grid.z;
