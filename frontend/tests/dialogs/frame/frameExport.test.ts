@@ -28,6 +28,8 @@ const REPORT = {
   mass: { density: { before: 3.1, after: 3.1, relativeChange: 1.2e-5 } },
   divergence: { before: { max: 0.01, mean: 0.001 }, after: { max: 0.011, mean: 0.001 } },
   map: { maxError: 1e-5, mapTolerance: 1e-3 },
+  format: 'npz',
+  filename: 'smoke-deformed.npz',
 };
 
 const EXPORTED = 'Exported smoke-deformed.npz';
