@@ -4,6 +4,7 @@
  * the toggles are remembered across reloads, and with the glyphs hidden the lines are drawn.
  */
 import { expect, type Page, test } from '@playwright/test';
+import { outputPath } from './outputDir';
 import { EditorPage } from './pages/editorPage';
 
 const SIDE = 32;
@@ -50,6 +51,8 @@ test('a 1,024-particle field thins its glyphs, hides them on demand and shows it
   const editor = await openLattice(page);
   // thinned: every particle a small dot, no disc or arrow unless selected or hovered
   await expect.poll(() => probe(editor, 'glyphDots')).toBe(SIDE * SIDE);
+  await expect.poll(() => probe(editor, 'lineCount'), { timeout: 60_000 }).toBeGreaterThan(10);
+  await page.screenshot({ path: outputPath('screenshots', 'many-particles-thinned.png') });
   expect(await probe(editor, 'glyphBodies')).toBe(0);
   expect(await probe(editor, 'glyphArrows')).toBe(0);
   // hovering a particle draws its disc and arrow
@@ -71,6 +74,7 @@ test('a 1,024-particle field thins its glyphs, hides them on demand and shows it
   // the field's lines are there and drawn
   await expect.poll(() => probe(editor, 'lineCount'), { timeout: 60_000 }).toBeGreaterThan(10);
   await expect.poll(() => probe(editor, 'drawnSegments')).toBeGreaterThan(100);
+  await page.screenshot({ path: outputPath('screenshots', 'many-particles-glyphs-hidden.png') });
 
   // remembered: a reload keeps the glyphs hidden
   await page.reload();
