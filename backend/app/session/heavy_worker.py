@@ -19,6 +19,7 @@ not read stops the job here as it does in the server.
 from __future__ import annotations
 
 import logging
+import os
 import sys
 import threading
 import time
@@ -32,6 +33,9 @@ from app.session.solve_text import SolveTextEncoder
 
 #: Longest wait of a job for its first batch to be sent (as in the server's session).
 FLUSH_TIMEOUT_S = 1.0
+#: Added to the process's niceness: a large scene's work takes the cores the server's event
+#: loop and small sessions leave; alone on a machine it runs at full speed all the same.
+NICENESS = 10
 
 logger = logging.getLogger("app.session")
 
@@ -191,6 +195,7 @@ class Worker:
 
 
 def main(argv: list[str]) -> None:
+    os.nice(NICENESS)
     # the reader thread must get through to stop a job while another parses
     sys.setswitchinterval(0.001)
     logging.basicConfig(level=logging.WARNING)
