@@ -4,11 +4,13 @@
 time (f - first) / fps, from a :class:`~jetsolve.timeline.keyframes.Timeline` (keys or a
 simulated trajectory). Each frame is written by :func:`~jetsolve.export.fields.export_field`
 (sampling, host axes, atomic write); progress counts frames, and a cancel stops between (and
-within) frames.
+within) frames. VDB frames all go through one :class:`~jetsolve.formats.vdb.VdbWriter`, so the
+OpenVDB interpreter starts once per sequence rather than once per file.
 """
 
 from __future__ import annotations
 
+import contextlib
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -18,6 +20,8 @@ import numpy as np
 
 from jetsolve.export.fields import export_field
 from jetsolve.field.sampling import GridSpec
+from jetsolve.formats.registry import format_for_path, get_format
+from jetsolve.formats.vdb import VdbWriter, active_writer
 from jetsolve.timeline.keyframes import Keyframe, Timeline
 
 __all__ = [
@@ -97,6 +101,23 @@ def export_sequence(
     if not (np.isfinite(fps) and fps > 0):
         raise ValueError(f"--fps must be a positive number, got {fps}")
     paths = frame_paths(pattern, frames)
+    fmt = export_options.get("format")
+    spec = get_format(fmt) if fmt is not None else format_for_path(paths[0])
+    with _writer_for(spec.name):
+        times = _export_frames(
+            timeline, grid, paths, frames, fps, a, progress, should_stop, export_options
+        )
+    return SequenceReport(len(paths), float(fps), times, [str(p) for p in paths])
+
+
+def _writer_for(fmt: str):
+    """One VDB worker for the whole sequence (unless the caller has one open already)."""
+    if fmt == "vdb" and active_writer() is None:
+        return VdbWriter()
+    return contextlib.nullcontext()
+
+
+def _export_frames(timeline, grid, paths, frames, fps, a, progress, should_stop, options):
     times = []
     for index, (frame, path) in enumerate(zip(frames, paths, strict=True)):
         t = timeline.start + (frame - frames[0]) / fps
@@ -111,7 +132,7 @@ def export_sequence(
             path,
             progress=frame_progress,
             should_stop=should_stop,
-            **export_options,
+            **options,
         )
         times.append(t)
-    return SequenceReport(len(paths), float(fps), times, [str(p) for p in paths])
+    return times

@@ -5,6 +5,12 @@ request on stdin; answers one JSON object on stdout.  Arrays travel as raw
 little-endian float32 files in C order (NX, NY, NZ, 3).  This file imports
 nothing from jetsolve: only the standard library, numpy and pyopenvdb.
 
+``_vdb_worker.py serve`` writes many files with one interpreter (a sequence): each request is
+one JSON line (a ``write`` request with ``"bytes": N`` instead of ``"raw"``) followed by N bytes
+of the raw float32 grid on stdin; each answer is one JSON line on stdout.  The worker ends when
+stdin closes (the parent closed it, or died).  Every file is written under a temporary name in
+its folder and renamed, so a failed write leaves nothing at the path.
+
 The process ends with ``os._exit``: the Debian binding (10.0.1) aborts in the
 interpreter's finalisation ("PyThreadState_Get: ... GIL is released") after
 a grid was written, which would turn a good run into exit status 134.
@@ -12,7 +18,9 @@ a grid was written, which would turn a good run into exit status 134.
 
 import json
 import os
+import signal
 import sys
+import tempfile
 import traceback
 
 __all__ = ["main"]
@@ -31,12 +39,31 @@ def _probe(_request):
     return {"version": ".".join(map(str, vdb.LIBRARY_VERSION)), "numpy": numpy.__version__}
 
 
+def _write_atomically(vdb, path, grids):
+    """``vdb.write`` to a temporary name in the target's folder, then rename."""
+    folder, name = os.path.split(path)
+    fd, tmp = tempfile.mkstemp(dir=folder or ".", prefix=f".{name}.", suffix=".vdb")
+    os.close(fd)
+    try:
+        vdb.write(tmp, grids=grids)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
 def _write(req):
     import numpy as np
+
+    arr = np.fromfile(req["raw"], dtype="<f4").reshape(tuple(req["shape"]))
+    return _write_array(req, arr)
+
+
+def _write_array(req, arr):
     import pyopenvdb as vdb
 
-    shape = tuple(req["shape"])
-    arr = np.fromfile(req["raw"], dtype="<f4").reshape(shape)
+    shape = arr.shape
     tol = float(req["tolerance"])
     grid = vdb.Vec3SGrid()
     grid.background = (0.0, 0.0, 0.0)
@@ -54,7 +81,7 @@ def _write(req):
         grid[key] = value
     grid["jetfield_index_min"] = (0, 0, 0)
     grid["jetfield_index_max"] = tuple(int(n) - 1 for n in shape[:3])
-    vdb.write(req["path"], grids=[grid])
+    _write_atomically(vdb, req["path"], [grid])
     import resource
 
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
@@ -147,7 +174,7 @@ def _write_frame(req):
         grid["jetfield_index_min"] = (0, 0, 0)
         grid["jetfield_index_max"] = tuple(int(n) - 1 for n in shape)
         grids.append(grid)
-    vdb.write(req["path"], grids=grids)
+    _write_atomically(vdb, req["path"], grids)
     return {"grids": len(grids)}
 
 
@@ -208,7 +235,53 @@ def _read_frame(req):
     return {"shape": shape, "grids": out}
 
 
+def _read_exactly(stream, size):
+    chunks, left = [], size
+    while left:
+        chunk = stream.read(left)
+        if not chunk:
+            return None
+        chunks.append(chunk)
+        left -= len(chunk)
+    return b"".join(chunks)
+
+
+def _serve():
+    """Write one file per request until stdin closes; answers go to the original stdout, and
+    anything the library prints to fd 1 goes to stderr, so it cannot break an answer line."""
+    import numpy as np
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides when to stop
+    answers = os.fdopen(os.dup(1), "w")
+    os.dup2(2, 1)
+    source = sys.stdin.buffer
+    while True:
+        line = source.readline()
+        if not line:
+            os._exit(0)
+        try:
+            req = json.loads(line)
+            data = _read_exactly(source, int(req["bytes"]))
+        except Exception as exc:  # the stream is out of step: nothing after it can be read
+            answers.write(json.dumps({"error": f"bad request: {type(exc).__name__}: {exc}"}))
+            answers.write("\n")
+            answers.flush()
+            os._exit(1)
+        if data is None:
+            os._exit(0)  # the parent went away mid-frame
+        try:
+            arr = np.frombuffer(data, dtype="<f4").reshape(tuple(req["shape"])).copy()
+            result = _write_array(req, arr)
+        except Exception as exc:  # this file failed; the next one may not
+            result = {"error": f"{type(exc).__name__}: {exc}",
+                      "trace": traceback.format_exc(limit=3)}  # fmt: skip
+        answers.write(json.dumps(result) + "\n")
+        answers.flush()
+
+
 def main():
+    if sys.argv[1:] == ["serve"]:
+        _serve()
     try:
         command = sys.argv[1]
         request = json.loads(sys.stdin.read() or "{}")

@@ -9,7 +9,11 @@ would hold back everything else (numba, scipy), and no numpy-2 build of the
 binding is on PyPI.  So :mod:`._vdb_worker` (stdlib + numpy + pyopenvdb, no
 jetsolve) does the OpenVDB work under the system interpreter; the grid goes
 there and back as a raw little-endian float32 file in a temporary folder, the
-description as JSON.  Cost: one interpreter start (about 0.3 s) per file.
+description as JSON.  That costs one interpreter start per file, so a sequence writes through
+one :class:`VdbWriter`: a worker started once, frames streamed to it over its stdin (a JSON
+line, then the raw float32 bytes) and answered on its stdout.  While a writer is open (``with
+VdbWriter():``), :func:`write_vdb` in the same thread or task goes through it, so callers that
+write one frame at a time (``export_field``) need not know about it.
 
 The interpreter is ``$JETFIELD_VDB_PYTHON`` or ``/usr/bin/python3``.  When it
 or the binding is missing, :func:`vdb_status` says why and writing or reading
@@ -23,10 +27,14 @@ centre at bounds_min + h/2, pruned with tolerance ``PRUNE_TOLERANCE`` x max |u|.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import json
 import os
+import selectors
 import subprocess
 import tempfile
+import time
 from functools import lru_cache
 from pathlib import Path
 from typing import NamedTuple
@@ -43,6 +51,8 @@ __all__ = [
     "INSTALL_HINT",
     "VdbUnavailable",
     "VdbStatus",
+    "VdbWriter",
+    "active_writer",
     "interpreter",
     "vdb_status",
     "write_vdb",
@@ -77,8 +87,12 @@ def interpreter() -> str:
     return os.environ.get(PYTHON_ENV) or DEFAULT_PYTHON
 
 
+def _worker_env() -> dict:
+    return {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")}
+
+
 def _run(command: str, request: dict, python: str, timeout: float = 600.0) -> dict:
-    env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")}
+    env = _worker_env()
     try:
         proc = subprocess.run(
             [python, "-I", str(WORKER), command],
@@ -155,10 +169,25 @@ def write_vdb(path, grid: ExportGrid) -> dict:
     VdbUnavailable
         The binding cannot run here.
     """
+    request, v = _write_request(path, grid)
+    writer = _ACTIVE.get()
+    if writer is not None:
+        return writer.write_request(request, v)
+    python = _require()
+    with tempfile.TemporaryDirectory(prefix="jetfield-vdb-") as tmp:
+        raw = Path(tmp) / "grid.f32"
+        v.tofile(raw)
+        answer = _run("write", {**request, "raw": str(raw)}, python)
+    if "error" in answer:
+        raise ValueError(f"OpenVDB could not write {path}: {answer['error']}")
+    return answer
+
+
+def _write_request(path, grid: ExportGrid) -> tuple[dict, np.ndarray]:
+    """The worker's write request (without the array) and the array as little-endian float32."""
     v = grid.velocity
     if v.ndim != 4:
         raise ValueError(f"VDB needs a 3D grid (NX, NY, NZ, 3), got {v.shape}")
-    python = _require()
     peak = float(np.abs(v).max(initial=0.0))
     meta = {
         "up_axis": grid.up_axis,
@@ -166,23 +195,146 @@ def write_vdb(path, grid: ExportGrid) -> dict:
         "units": grid.units,
         "creator": "jetfield",
     }
-    with tempfile.TemporaryDirectory(prefix="jetfield-vdb-") as tmp:
-        raw = Path(tmp) / "grid.f32"
-        np.ascontiguousarray(v, dtype="<f4").tofile(raw)
-        request = {
-            "raw": str(raw),
-            "shape": list(v.shape),
-            "path": str(Path(path).resolve()),
-            "name": grid.grid_name,
-            "voxel_size": [float(h) for h in grid.spacing],
-            "origin": [float(x) for x in grid.bounds_min + 0.5 * grid.spacing],
-            "tolerance": PRUNE_TOLERANCE * peak,
-            "metadata": meta,
-        }
-        answer = _run("write", request, python)
-    if "error" in answer:
-        raise ValueError(f"OpenVDB could not write {path}: {answer['error']}")
-    return answer
+    request = {
+        "shape": list(v.shape),
+        "path": str(Path(path).resolve()),
+        "name": grid.grid_name,
+        "voxel_size": [float(h) for h in grid.spacing],
+        "origin": [float(x) for x in grid.bounds_min + 0.5 * grid.spacing],
+        "tolerance": PRUNE_TOLERANCE * peak,
+        "metadata": meta,
+    }
+    return request, np.ascontiguousarray(v, dtype="<f4")
+
+
+#: The writer open in this thread or task, which :func:`write_vdb` uses instead of a new worker.
+_ACTIVE: contextvars.ContextVar[VdbWriter | None] = contextvars.ContextVar(
+    "jetfield_vdb_writer", default=None
+)
+
+
+def active_writer() -> VdbWriter | None:
+    """The :class:`VdbWriter` open in this thread or task, if any."""
+    return _ACTIVE.get()
+
+
+class VdbWriter:
+    """One long-lived OpenVDB worker for many files (a sequence's frames).
+
+    ``with VdbWriter() as writer:`` starts the worker and makes :func:`write_vdb` in this
+    thread or task use it; leaving the block closes the worker's stdin, so it ends, and waits for
+    it (killing it after ``close_timeout`` s). The worker also ends when this process dies (its
+    stdin closes). Each file is written under a temporary name and renamed; a file the worker
+    refuses raises ValueError, a worker that died or hangs raises :class:`VdbUnavailable` with
+    the last line it printed, and every later write fails the same way.
+
+    Raises
+    ------
+    VdbUnavailable
+        On entry, when the binding cannot run here.
+    """
+
+    def __init__(self, *, timeout: float = 600.0, close_timeout: float = 10.0):
+        self.timeout, self.close_timeout = timeout, close_timeout
+        self._proc: subprocess.Popen | None = None
+        self._stderr = None
+        self._token = None
+        self._broken: str | None = None
+
+    @property
+    def pid(self) -> int | None:
+        """The worker's process id while it runs."""
+        return None if self._proc is None else self._proc.pid
+
+    def __enter__(self) -> VdbWriter:
+        python = _require()
+        self._stderr = tempfile.TemporaryFile()
+        try:
+            self._proc = subprocess.Popen(
+                [python, "-I", str(WORKER), "serve"],
+                stdin=subprocess.PIPE,
+                stdout=subprocess.PIPE,
+                stderr=self._stderr,
+                env=_worker_env(),
+            )
+        except FileNotFoundError:
+            self._stderr.close()
+            raise VdbUnavailable(
+                f"OpenVDB needs the system Python {python}, which does not exist: {INSTALL_HINT}"
+            ) from None
+        self._token = _ACTIVE.set(self)
+        return self
+
+    def __exit__(self, *exc_info) -> None:
+        if self._token is not None:
+            _ACTIVE.reset(self._token)
+            self._token = None
+        self.close()
+
+    def close(self) -> None:
+        """End the worker (idempotent)."""
+        proc, self._proc = self._proc, None
+        if proc is None:
+            return
+        with contextlib.suppress(OSError):  # it died already
+            proc.stdin.close()
+        try:
+            proc.wait(timeout=self.close_timeout)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+        proc.stdout.close()
+        self._stderr.close()
+
+    def write(self, path, grid: ExportGrid) -> dict:
+        """Write ``grid`` to ``path`` through the worker; the answer as :func:`write_vdb`'s."""
+        return self.write_request(*_write_request(path, grid))
+
+    def write_request(self, request: dict, array: np.ndarray) -> dict:
+        if self._broken is not None:
+            raise VdbUnavailable(self._broken)
+        if self._proc is None:
+            raise RuntimeError("the VDB writer is not open (use it in a with block)")
+        data = array.tobytes()
+        header = json.dumps({**request, "bytes": len(data)}).encode() + b"\n"
+        try:
+            self._proc.stdin.write(header)
+            self._proc.stdin.write(data)
+            self._proc.stdin.flush()
+            line = self._answer_line()
+        except (BrokenPipeError, EOFError, TimeoutError) as exc:
+            self._broken = self._failure(request["path"], exc)
+            raise VdbUnavailable(self._broken) from None
+        answer = json.loads(line)
+        if "error" in answer:
+            raise ValueError(f"OpenVDB could not write {request['path']}: {answer['error']}")
+        return answer
+
+    def _answer_line(self) -> bytes:
+        """One line of the worker's stdout, within ``timeout`` seconds."""
+        stream = self._proc.stdout
+        deadline = time.monotonic() + self.timeout
+        chunks = []
+        with selectors.DefaultSelector() as selector:
+            selector.register(stream, selectors.EVENT_READ)
+            while True:
+                left = deadline - time.monotonic()
+                if left <= 0 or not selector.select(left):
+                    raise TimeoutError(f"no answer within {self.timeout:g} s")
+                chunk = os.read(stream.fileno(), 65536)
+                if not chunk:
+                    raise EOFError("it ended")
+                chunks.append(chunk)
+                if chunk.endswith(b"\n"):
+                    return b"".join(chunks)
+
+    def _failure(self, path: str, exc: BaseException) -> str:
+        code = self._proc.poll()
+        self._stderr.seek(0)
+        lines = self._stderr.read().decode(errors="replace").strip().splitlines()
+        said = f": {lines[-1]}" if lines else ""
+        how = f"ended with exit status {code}" if code is not None else str(exc)
+        return f"the OpenVDB worker (pid {self._proc.pid}) {how} while writing {path}{said}"
 
 
 def read_vdb(path, *, name: str | None = None) -> ImportedField:
