@@ -79,3 +79,42 @@ test('3D: Add orbits on drag, places on click; the camera frames the box, is kep
     .toBeLessThan(1);
   await expectBoxInView(editor);
 });
+
+test('a particle dragged past the box stops at its face, and the status says so', async ({
+  page,
+}) => {
+  const editor = new EditorPage(page);
+  await editor.open();
+  await editor.clickWorld(2, 0);
+  await expect(editor.viewport).toHaveAttribute('data-particle-count', '1');
+  await editor.tool('Select');
+  // every text the status line shows (the hint is superseded by the next solve's line)
+  await page.evaluate(() => {
+    const seen: string[] = [];
+    (window as unknown as { statusSeen: string[] }).statusSeen = seen;
+    const status = document.getElementById('status')!;
+    // each record's own text: the line may change again before the observer runs
+    new MutationObserver((records) => {
+      for (const r of records) {
+        for (const node of r.addedNodes) seen.push(node.textContent ?? '');
+        if (r.oldValue !== null) seen.push(r.oldValue);
+      }
+    }).observe(status, {
+      childList: true,
+      characterData: true,
+      characterDataOldValue: true,
+      subtree: true,
+    });
+  });
+  // the box is x -3..3: a drag to x 3.5 (still on the canvas) ends on the face
+  await editor.dragWorld([2, 0], [3.5, 0.5]);
+  await expect.poll(async () => (await editor.scene()).particles[0].position[0]).toBe(3);
+  expect((await editor.scene()).particles[0].position[1]).toBeCloseTo(0.5, 1);
+  const told = () =>
+    page.evaluate(() =>
+      (window as unknown as { statusSeen: string[] }).statusSeen.some((t) =>
+        t.includes('Kept inside the box'),
+      ),
+    );
+  await expect.poll(told).toBe(true);
+});
