@@ -45,10 +45,22 @@ def _warm_up_tracer() -> None:
                 evenly_spaced_2d(fast, params, 0.4, max_lines=2)
 
 
+def _warm_up_dynamics() -> None:
+    """The dynamics' pair sums (field only, and with the force p' needs); 2D runs as 3D."""
+    from jetsolve.dynamics import _rates_compiled
+    from jetsolve.dynamics.hamiltonian import JetState
+
+    field = _spinning_pair(3)
+    state = JetState(field.positions, field.momenta, field.mu, 0.5)
+    _rates_compiled.compiled_rates(state)
+    _rates_compiled.compiled_energy(state)
+
+
 def warm_up() -> None:
-    """Compile (or load from numba's cache) the field, assembly and tracer kernels."""
+    """Compile (or load from numba's cache) the field, assembly, tracer and dynamics kernels."""
     from jetsolve.solve import _assembly_compiled
 
     _warm_up_field()
     _assembly_compiled.warm_up()
     _warm_up_tracer()
+    _warm_up_dynamics()
