@@ -115,10 +115,13 @@ export class DialogsPage {
     }
   }
 
-  /** Click Export and wait for the browser download. */
+  /**
+   * Click the field export's button ("Export", or "Export (background job)" for a large grid;
+   * not the sequence or deformed-frame exports) and wait for the browser download.
+   */
   async exportAndDownload(): Promise<Download> {
     const download = this.page.waitForEvent('download');
-    await this.exporter.getByRole('button', { name: /^Export/ }).click();
+    await this.exporter.getByRole('button', { name: /^Export( \(background job\))?$/ }).click();
     return download;
   }
 }
