@@ -4,11 +4,15 @@
  * matrix, wrong row length at the row), finite numbers, min < max (at .../max/<axis>), unique
  * element and particle ids (at the second), particle-to-element references, helix and circle
  * normal only in 3D, non-zero normal and axis, template names of the scene's dimension, closed
- * curves with >= 3 control points, control points not all equal.
+ * curves with >= 3 control points, control points not all equal; and the timeline's
+ * (jetsolve/scene/timeline.py): a keyed state's position/momentum of dim entries and mu d x d,
+ * ids unique within a key (at the second), every key holding the ids of /timeline/keys/0 (a
+ * missing one at the key's particles, an extra one at its id), no two keys at one time (at the
+ * second).
  *
  * `semanticErrors` assumes the document passed the schema; `checkScene` runs both.
  */
-import type { Element, JetfieldScene } from './generated/scene';
+import type { Element, JetfieldScene, Timeline } from './generated/scene';
 import { templateNames } from './gradients';
 import { type SceneError, type SceneValidation, validateScene } from './validateScene';
 
@@ -140,7 +144,69 @@ function* element(e: Element, path: Path, d: 2 | 3): Generator<SceneError> {
   }
 }
 
-/** The semantic errors of a schema-valid scene, in document order (bounds, elements, particles). */
+/** Ids in messages as jetsolve shows them: JSON, cut to 60 characters. */
+const showId = (value: unknown) => {
+  const text = show(value);
+  return text.length <= 60 ? text : `${text.slice(0, 57)}...`;
+};
+
+function* timeline(t: Timeline, d: number): Generator<SceneError> {
+  const firstTime = new Map<number, number>();
+  let firstIds: string[] | null = null;
+  for (const [k, key] of t.keys.entries()) {
+    const at = ['timeline', 'keys', k];
+    const earlier = firstTime.get(key.time);
+    if (earlier !== undefined)
+      yield {
+        path: pointer([...at, 'time']),
+        message: `two keys at time ${show(key.time)} (also /timeline/keys/${earlier}/time)`,
+      };
+    else firstTime.set(key.time, k);
+    const seen = new Map<string, number>();
+    let duplicated = false;
+    for (const [i, state] of key.particles.entries()) {
+      const path = [...at, 'particles', i];
+      yield* vector(state.position, [...path, 'position'], d);
+      yield* vector(state.momentum, [...path, 'momentum'], d);
+      if (state.mu !== undefined) yield* matrix(state.mu, [...path, 'mu'], d);
+      const other = seen.get(state.id);
+      if (other !== undefined) {
+        yield {
+          path: pointer([...path, 'id']),
+          message:
+            `duplicate particle id ${showId(state.id)} in this key (also at ` +
+            `/timeline/keys/${k}/particles/${other}/id)`,
+        };
+        duplicated = true;
+      } else seen.set(state.id, i);
+    }
+    if (duplicated) continue; // that error says it; the id sets are compared once ids are unique
+    if (firstIds === null) {
+      firstIds = [...seen.keys()];
+      continue;
+    }
+    const missing = firstIds.find((id) => !seen.has(id));
+    if (missing !== undefined)
+      yield {
+        path: pointer([...at, 'particles']),
+        message:
+          `the key has no state for particle ${showId(missing)}, which /timeline/keys/0 has: ` +
+          'every key holds the same particle ids',
+      };
+    const first = new Set(firstIds);
+    const extra = [...seen.keys()].find((id) => !first.has(id));
+    if (extra !== undefined)
+      yield {
+        path: pointer([...at, 'particles', seen.get(extra) ?? 0, 'id']),
+        message:
+          `particle ${showId(extra)} is not in /timeline/keys/0: every key holds the same ` +
+          'particle ids',
+      };
+  }
+}
+
+/** The semantic errors of a schema-valid scene, in document order (bounds, elements, particles,
+ * timeline). */
 export function semanticErrors(scene: JetfieldScene): SceneError[] {
   const d = scene.dim;
   const out: SceneError[] = [...nonFinite(scene, [])];
@@ -183,6 +249,7 @@ export function semanticErrors(scene: JetfieldScene): SceneError[] {
       });
     }
   }
+  if (scene.timeline !== undefined) out.push(...timeline(scene.timeline, d));
   return out;
 }
 

@@ -99,3 +99,95 @@ describe('semanticErrors beyond the examples', () => {
     expect(semanticErrors(scene).map((e) => e.path)).toEqual([path]);
   });
 });
+
+describe('semanticErrors of a timeline (as jetsolve/scene/timeline.py)', () => {
+  type Keys = NonNullable<JetfieldScene['timeline']>['keys'];
+  const state = (id: string) => ({ id, position: [0, 0], momentum: [1, 0], sigma: 1 });
+  const withKeys = (keys: unknown): JetfieldScene => ({
+    ...fixtureScene(),
+    dim: 2,
+    bounds: { min: [-1, -1], max: [1, 1] },
+    elements: [],
+    particles: [],
+    timeline: { keys: keys as Keys },
+  });
+  const errors = (keys: unknown) => semanticErrors(withKeys(keys));
+
+  it('accepts keys at distinct times holding the same ids', () => {
+    expect(errors([{ time: 0, particles: [state('a'), state('b')] },
+      { time: 1, particles: [state('b'), state('a')] }])).toEqual([]);
+  });
+
+  it.each([
+    [
+      'a 3-number position',
+      [{ time: 0, particles: [{ ...state('a'), position: [0, 0, 0] }] }],
+      ['/timeline/keys/0/particles/0/position'],
+    ],
+    [
+      'a 2-number momentum in a key after the first',
+      [
+        { time: 0, particles: [state('a')] },
+        { time: 1, particles: [{ ...state('a'), momentum: [1] }] },
+      ],
+      ['/timeline/keys/1/particles/0/momentum'],
+    ],
+    [
+      'a 3-row mu',
+      [{ time: 0, particles: [{ ...state('a'), mu: [[0, 0], [0, 0], [0, 0]] }] }],
+      ['/timeline/keys/0/particles/0/mu'],
+    ],
+    [
+      'a short mu row',
+      [{ time: 0, particles: [{ ...state('a'), mu: [[0, 0], [0]] }] }],
+      ['/timeline/keys/0/particles/0/mu/1'],
+    ],
+    [
+      'two keys at one time (at the second)',
+      [{ time: 0.5, particles: [state('a')] }, { time: 0.5, particles: [state('a')] }],
+      ['/timeline/keys/1/time'],
+    ],
+    [
+      'a duplicate id within a key (at the second, and no id-set error for it)',
+      [{ time: 0, particles: [state('a')] }, { time: 1, particles: [state('a'), state('a')] }],
+      ['/timeline/keys/1/particles/1/id'],
+    ],
+    [
+      'a key without a particle of the first key (at its particles)',
+      [{ time: 0, particles: [state('a'), state('b')] }, { time: 1, particles: [state('a')] }],
+      ['/timeline/keys/1/particles'],
+    ],
+    [
+      'a key with a particle the first key has not (at its id)',
+      [{ time: 0, particles: [state('a')] }, { time: 1, particles: [state('a'), state('c')] }],
+      ['/timeline/keys/1/particles/1/id'],
+    ],
+    [
+      'a renamed particle (missing and extra)',
+      [{ time: 0, particles: [state('a')] }, { time: 1, particles: [state('z')] }],
+      ['/timeline/keys/1/particles', '/timeline/keys/1/particles/0/id'],
+    ],
+  ])('reports %s', (_, keys, paths) => {
+    expect(errors(keys).map((e) => e.path)).toEqual(paths);
+  });
+
+  it('says which key and particle the others are compared with', () => {
+    const [missing] = errors([{ time: 0, particles: [state('a'), state('b')] },
+      { time: 1, particles: [state('a')] }]);
+    expect(missing.message).toContain('"b"');
+    expect(missing.message).toContain('/timeline/keys/0');
+    const [twice] = errors([{ time: 2, particles: [state('a')] },
+      { time: 2, particles: [state('a')] }]);
+    expect(twice.message).toBe('two keys at time 2 (also /timeline/keys/0/time)');
+  });
+
+  it('runs after the schema in checkScene', () => {
+    const scene = withKeys([
+      { time: 0, particles: [state('a')] },
+      { time: 0, particles: [state('a')] },
+    ]);
+    const result = checkScene(scene);
+    expect(result.ok).toBe(false);
+    expect(result.errors.map((e) => e.path)).toEqual(['/timeline/keys/1/time']);
+  });
+});
