@@ -10,8 +10,8 @@ import { type FieldParticle, JetField } from '../model/jetField';
 import { TracerSwarm } from '../model/tracers';
 import { TracerTrails } from '../model/tracerTrails';
 
-/** Steps of a tracer's path its trail keeps. */
-const TRAIL_LENGTH = 12;
+/** Steps of a tracer's path its trail keeps (about 0.4 s of animation at 60 frames a second). */
+const TRAIL_LENGTH = 24;
 
 export interface OverlayTarget {
   setArrows(samples: ArrowSamples | null): void;

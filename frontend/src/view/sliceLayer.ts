@@ -20,8 +20,10 @@ import { unitOf } from '../model/flowScalars';
 import type { SliceGrid } from '../model/scalarSlice';
 import { type RampName, VIEW_BACKGROUND, writeByteRampColor } from './colormap';
 
-/** How much of the ramp's colour the slice shows over the background. */
+/** How much of the ramp's colour the slice shows: over the 2D background, and in 3D. */
 const OPACITY = 0.85;
+/** In 3D the plane is see-through enough that the lines behind it still read. */
+const OPACITY_3D = 0.55;
 const BACKGROUND = [16, 8, 0].map((shift) => (VIEW_BACKGROUND >> shift) & 255);
 
 export interface SliceImage {
@@ -35,7 +37,7 @@ export class SliceLayer {
   readonly object: Mesh;
   private readonly material = new MeshBasicMaterial({
     transparent: true,
-    opacity: OPACITY,
+    opacity: OPACITY_3D,
     depthWrite: false,
     side: DoubleSide,
     toneMapped: false,
@@ -83,7 +85,7 @@ export class SliceLayer {
     }
     if (this.material.transparent !== !flat) {
       this.material.transparent = !flat;
-      this.material.opacity = flat ? 1 : OPACITY;
+      this.material.opacity = flat ? 1 : OPACITY_3D;
       this.material.needsUpdate = true;
     }
     this.texture.needsUpdate = true;

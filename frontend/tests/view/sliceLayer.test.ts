@@ -24,7 +24,7 @@ describe('SliceLayer', () => {
   it('3D: translucent on the plane z, the ramp as is', () => {
     const layer = new SliceLayer();
     layer.set({ ...image, grid: { ...grid, z: 0.7 } }, 3);
-    expect(layer.object.material).toMatchObject({ transparent: true, opacity: 0.85 });
+    expect(layer.object.material).toMatchObject({ transparent: true, opacity: 0.55 });
     expect(layer.texel(1, 1)).toEqual(DIVERGING_RAMP[8].map((x) => Math.round(255 * x)));
     expect(layer.object.position.z).toBe(0.7);
     layer.set(null, 3);
