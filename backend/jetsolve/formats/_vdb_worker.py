@@ -20,8 +20,8 @@ import json
 import os
 import signal
 import sys
-import tempfile
 import traceback
+import uuid
 
 __all__ = ["main"]
 
@@ -40,10 +40,10 @@ def _probe(_request):
 
 
 def _write_atomically(vdb, path, grids):
-    """``vdb.write`` to a temporary name in the target's folder, then rename."""
+    """``vdb.write`` to a temporary name in the target's folder, then rename. The library creates
+    the file (not ``mkstemp``), so it gets the usual permissions rather than owner-only ones."""
     folder, name = os.path.split(path)
-    fd, tmp = tempfile.mkstemp(dir=folder or ".", prefix=f".{name}.", suffix=".vdb")
-    os.close(fd)
+    tmp = os.path.join(folder, f".{name}.{os.getpid()}-{uuid.uuid4().hex[:12]}.vdb")
     try:
         vdb.write(tmp, grids=grids)
         os.replace(tmp, path)

@@ -9,6 +9,7 @@ import time
 import numpy as np
 import pytest
 
+from jetsolve.errors import Cancelled
 from jetsolve.export.sequence import export_sequence
 from jetsolve.field.sampling import GridSpec, sample_velocity
 from jetsolve.formats.grid import ExportGrid
@@ -75,7 +76,8 @@ def test_frames_written_through_one_worker_read_back_exactly(tmp_path):
 def test_a_refused_file_names_its_cause_and_the_worker_goes_on(tmp_path):
     v = np.ones((3, 3, 3, 3), np.float32)
     with VdbWriter() as writer:
-        with pytest.raises(ValueError, match=r"could not write .*missing.*FileNotFoundError"):
+        refused = r"could not write .*missing/a\.vdb: OSError: could not open"
+        with pytest.raises(ValueError, match=refused):
             writer.write(tmp_path / "missing" / "a.vdb", ExportGrid(v, [0, 0, 0], [1, 1, 1]))
         writer.write(tmp_path / "b.vdb", ExportGrid(v, [0, 0, 0], [1, 1, 1]))
     assert [p.name for p in tmp_path.iterdir()] == ["b.vdb"]
@@ -129,6 +131,34 @@ def test_a_worker_dying_mid_sequence_is_a_clear_error_and_leaves_no_partial_file
         )  # fmt: skip
     assert sorted(p.name for p in tmp_path.iterdir()) == ["w_0001.vdb", "w_0002.vdb"]
     assert active_writer() is None and _wait_until_gone(killed[0])
+
+
+def test_a_cancelled_sequence_ends_its_worker(tmp_path):
+    timeline, grid = _turning_wind_3d(), GridSpec((4, 4, 4), [-1, -1, -1], [1, 1, 1])
+    pids = []
+
+    def stop_in_the_second_frame():
+        pids.append(active_writer().pid)
+        return (tmp_path / "w_1.vdb").exists()
+
+    with pytest.raises(Cancelled):
+        export_sequence(
+            timeline, grid, str(tmp_path / "w_#.vdb"), range(1, 4), fps=2.0,
+            should_stop=stop_in_the_second_frame,
+        )  # fmt: skip
+    assert [p.name for p in tmp_path.iterdir()] == ["w_1.vdb"]
+    assert active_writer() is None and _wait_until_gone(pids[0])
+
+
+def test_a_single_file_gets_the_usual_permissions(tmp_path):
+    v = np.ones((2, 2, 2, 3), np.float32)
+    write_vdb(tmp_path / "one.vdb", ExportGrid(v, [0, 0, 0], [1, 1, 1]))
+    with VdbWriter() as writer:
+        writer.write(tmp_path / "two.vdb", ExportGrid(v, [0, 0, 0], [1, 1, 1]))
+    umask = os.umask(0)
+    os.umask(umask)
+    for name in ("one.vdb", "two.vdb"):
+        assert (tmp_path / name).stat().st_mode & 0o777 == 0o666 & ~umask
 
 
 def test_the_worker_ends_when_its_parent_dies(tmp_path):
