@@ -323,10 +323,10 @@ class SessionConnection:
                 elif answer[0] == "flush":
                     await anyio.to_thread.run_sync(self._flush_threadsafe)
                     heavy.send("flushed", self.sid, call)
-                elif answer[0] == "end":
+                elif answer[0] == "end" and (answer[1] or job.stop.is_set()):
                     job.finished = answer[1]
                     return
-                else:  # LOST: the process died with the job
+                else:  # LOST, or ended unstopped and unfinished: the process died with the job
                     error = error_message(job.revision, "", INTERNAL_ERROR_MESSAGE)
                     self._post(job.revision, error)
                     job.finished = True
