@@ -13,9 +13,10 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
+
+from jetsolve.formats.temporary import make_temporary
 
 __all__ = [
     "MANIFEST_FORMAT",
@@ -94,9 +95,7 @@ def up_to_date(output: Path, task_kind: str, input_sha: str, options_sha: str) -
 
 def _temporary(path: Path) -> Path:
     """A new empty file beside ``path`` whose name keeps the suffix (writers choose by it)."""
-    fd, tmp = tempfile.mkstemp(
-        dir=path.parent, prefix=f".{path.name}{_TEMP_MARK}", suffix=path.suffix
-    )
+    fd, tmp = make_temporary(path.parent, prefix=f".{path.name}{_TEMP_MARK}", suffix=path.suffix)
     os.close(fd)
     return Path(tmp)
 

@@ -10,7 +10,6 @@ its points, embed a 2D grid as one Z slice where the format or preset needs
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -23,6 +22,7 @@ from jetsolve.formats.divergence import divergence, divergence_stats, vorticity
 from jetsolve.formats.fga import fga_warnings
 from jetsolve.formats.grid import ExportGrid, slice_2d_as_3d
 from jetsolve.formats.registry import FormatSpec, format_for_path, get_format
+from jetsolve.formats.temporary import make_temporary
 from jetsolve.formats.vti import write_vti
 
 __all__ = [
@@ -106,7 +106,7 @@ def _atomic_write(path: Path, write: Callable[[Path], object]) -> int:
     directory = path.parent if str(path.parent) else Path(".")
     if not directory.is_dir():
         raise ValueError(f"output folder {str(directory)!r} does not exist")
-    fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{path.name}.", suffix=path.suffix)
+    fd, tmp = make_temporary(directory, prefix=f".{path.name}.", suffix=path.suffix)
     os.close(fd)
     try:
         write(Path(tmp))
