@@ -184,5 +184,6 @@ def add_motion_commands(sub) -> None:
         "-o",
         "--output",
         required=True,
-        help="trajectory NPZ: t, q, p, mu, energy per step, sigma, a",
+        help="trajectory NPZ: t, q, p, mu, energy per step, sigma, a, and Q (F, n, d, d), each "
+        "particle's Jacobian",
     )

@@ -6,6 +6,10 @@ momentum at its target (the particles then follow the targets' flow). Particles 
 (nearer than half a sigma) or momenta that grow many times over are reported as warnings: that is
 where the free motion blows up (thesis Figures 4.10-4.11).
 
+Each particle also carries its Jacobian Q (d x d, Q(0) = I, thesis eq. 3.13): Q' = G Q with
+G = grad u at the particle, the gradient the rates already give for mu', integrated in the same
+RK4 stages. Q is not blended: it is the flow map's derivative along the particle's path.
+
 The sums run compiled (``_rates_compiled``) unless ``backend="numpy"`` asks for the dense
 reference of ``hamiltonian`` (the tests run both and compare).
 """
@@ -49,6 +53,7 @@ class Trajectory:
     q: np.ndarray  # (F, n, d)
     p: np.ndarray  # (F, n, d)
     mu: np.ndarray  # (F, n, d, d)
+    Q: np.ndarray  # (F, n, d, d): each particle's Jacobian, I at the start
     energy: np.ndarray  # (F,)
     sigma: float
     a: float
@@ -92,8 +97,9 @@ def state_from_field(jet_field) -> JetState:
     return JetState(jet_field.positions, jet_field.momenta, mu, float(sigma.flat[0]), jet_field.a)
 
 
-def _rk4(state: JetState, dt: float, rates_of):
-    """One RK4 step: the next state, and the rates at ``state`` (its energy comes from them)."""
+def _rk4(state: JetState, jac: np.ndarray, dt: float, rates_of):
+    """One RK4 step of the state and of the Jacobians ``jac`` (n, d, d), Q' = grad u Q: the next
+    state, the next Jacobians, and the rates at ``state`` (its energy comes from them)."""
 
     def shifted(r, h):
         return JetState(
@@ -101,9 +107,13 @@ def _rk4(state: JetState, dt: float, rates_of):
         )
 
     k1 = rates_of(state)
+    j1 = k1.grad @ jac
     k2 = rates_of(shifted(k1, 0.5 * dt))
+    j2 = k2.grad @ (jac + 0.5 * dt * j1)
     k3 = rates_of(shifted(k2, 0.5 * dt))
+    j3 = k3.grad @ (jac + 0.5 * dt * j2)
     k4 = rates_of(shifted(k3, dt))
+    j4 = k4.grad @ (jac + dt * j3)
 
     def combine(name):
         parts = [getattr(k, name) for k in (k1, k2, k3, k4)]
@@ -116,7 +126,7 @@ def _rk4(state: JetState, dt: float, rates_of):
         state.sigma,
         state.a,
     )
-    return nxt, k1
+    return nxt, jac + dt / 6.0 * (j1 + 2.0 * j2 + 2.0 * j3 + j4), k1
 
 
 def _energy_from_rates(state: JetState, r) -> float:
@@ -173,6 +183,7 @@ def simulate(
         raise ValueError(f"target momenta must have shape {state.p.shape}, got {target.shape}")
     dt = float(duration) / steps
     frames = [state]
+    jacobians = [np.broadcast_to(np.eye(state.dim), state.mu.shape).copy()]
     warnings: list[str] = []
     p_scale = max(
         float(np.abs(state.p).max(initial=0.0)),
@@ -184,16 +195,17 @@ def simulate(
     for k in range(1, steps + 1):
         if should_stop is not None and should_stop():
             raise Cancelled("the simulation was cancelled")
-        nxt, start_rates = _rk4(frames[-1], dt, rates_of)
+        nxt, jac, start_rates = _rk4(frames[-1], jacobians[-1], dt, rates_of)
         energies.append(_energy_from_rates(frames[-1], start_rates))
         if blend:
             nxt = JetState(nxt.q, (1.0 - blend) * nxt.p + blend * target, nxt.mu, nxt.sigma, nxt.a)
-        if not (np.all(np.isfinite(nxt.p)) and np.all(np.isfinite(nxt.q))):
+        if not all(np.all(np.isfinite(v)) for v in (nxt.p, nxt.q, jac)):
             raise ValueError(
                 f"the motion blew up at step {k} (t = {k * dt:g}): particles closed in; "
                 "use more steps, a blend toward the targets or fewer, farther particles"
             )
         frames.append(nxt)
+        jacobians.append(jac)
         dist, a, b = _closest_pair(nxt.q)
         if not warned_close and dist < CLOSE_IN * state.sigma:
             warnings.append(
@@ -211,6 +223,7 @@ def simulate(
         q=np.stack([f.q for f in frames]),
         p=np.stack([f.p for f in frames]),
         mu=np.stack([f.mu for f in frames]),
+        Q=np.stack(jacobians),
         energy=np.array(energies + [energy_of(frames[-1])]),
         sigma=state.sigma,
         a=state.a,
@@ -221,7 +234,7 @@ def simulate(
 
 def write_trajectory(path, trajectory: Trajectory) -> None:
     """NPZ with ``t`` (F,), ``q``/``p`` (F, n, d), ``mu`` (F, n, d, d), ``energy`` (F,),
-    ``sigma`` (n,) and ``a``."""
+    ``sigma`` (n,), ``a`` and ``Q`` (F, n, d, d), each particle's Jacobian."""
     n = trajectory.q.shape[1]
     with Path(path).open("wb") as out:
         np.savez(
@@ -233,4 +246,5 @@ def write_trajectory(path, trajectory: Trajectory) -> None:
             energy=trajectory.energy,
             sigma=np.full(n, trajectory.sigma),
             a=np.array(trajectory.a),
+            Q=trajectory.Q,
         )

@@ -148,6 +148,8 @@ def test_simulate_writes_every_step(tmp_path, capsys):
             z["t"].shape == (41,) and z["q"].shape == (41, 2, 2) and z["mu"].shape == (41, 2, 2, 2)
         )
         assert z["t"][-1] == pytest.approx(0.5)
+        assert z["Q"].shape == (41, 2, 2, 2)
+        assert np.abs(np.linalg.det(z["Q"]) - 1.0).max() < 1e-6  # a = 1: divergence-free
         assert np.abs(z["energy"] - z["energy"][0]).max() < 1e-6 * abs(z["energy"][0])
     assert "relative drift" in capsys.readouterr().out
 

@@ -122,6 +122,8 @@ def test_a_solved_field_becomes_a_state_and_a_trajectory_file(tmp_path):
         assert z["t"].shape == (6,) and z["q"].shape == (6, 5, 3)
         assert z["mu"].shape == (6, 5, 3, 3) and z["energy"].shape == (6,)
         assert z["sigma"].shape == (5,) and float(z["a"]) == 1.0
+        assert z["Q"].shape == (6, 5, 3, 3) and np.array_equal(z["Q"], run.Q)
+        assert np.array_equal(z["Q"][0], np.broadcast_to(np.eye(3), (5, 3, 3)))
 
 
 def test_per_particle_sigma_and_bad_options_are_refused():
