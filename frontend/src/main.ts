@@ -13,6 +13,8 @@ import { DynamicsClient } from './api/dynamicsClient';
 import { TimelinePanel } from './panels/timelinePanel';
 import { MotionParticlesLayer } from './view/motionParticlesLayer';
 import { BrushRecorder } from './app/brushRecorder';
+import { FlowGridDriver } from './app/flowGridDriver';
+import { FlowGridLayer } from './view/flowGridLayer';
 import { SMOKE_HINT, SmokePreview } from './app/smokePreview';
 import { showToolFeedback } from './app/toolFeedback';
 import { DeformationsClient } from './api/deformationsClient';
@@ -161,6 +163,8 @@ function start(): void {
   element('side').append(framePanel.element);
   const motionDots = new MotionParticlesLayer();
   viewport.addLayer(motionDots.object);
+  const gridLayer = new FlowGridLayer();
+  viewport.addLayer(gridLayer.object);
   const player = new DynamicsPlayer({
     setSolved: (solved) => [overlay, flowView, smoke].forEach((v) => v.setSolved(solved)),
     setStreamlines: (lines) => flowView.setStreamlines(lines),
@@ -169,7 +173,9 @@ function start(): void {
   });
   motion.panel = new TimelinePanel(document, doc, history, player, new DynamicsClient(), {
     notify,
-    brush: (onStroke) => new BrushRecorder(element('viewport'), viewport, onStroke),
+    brush: (onStroke, onDraw) =>
+      new BrushRecorder(element('viewport'), viewport, onStroke, undefined, onDraw),
+    flowGrid: new FlowGridDriver(gridLayer, viewport, element('viewport')),
   });
   element('side').append(motion.panel.element);
   const replaceScene = (scene: JetfieldScene, label: string) =>

@@ -2,7 +2,8 @@
  * The brush: while armed, one press-drag-release on the viewport is recorded as a stroke (points
  * on the scene's plane with the injected clock's times) and handed over; the editor's own pointer
  * tools do not see that gesture (the recorder listens first, in the capture phase, and stops the
- * events). It disarms itself after the stroke.
+ * events). It disarms itself after the stroke. `onDraw` sees the samples so far after each one
+ * (the deformed grid follows the stroke while it is drawn).
  */
 import type { StrokeSample } from '../model/brushStroke';
 
@@ -26,6 +27,7 @@ export class BrushRecorder {
     private readonly geometry: BrushGeometry,
     private readonly onStroke: (samples: StrokeSample[]) => void,
     private readonly now: () => number = () => performance.now(),
+    private readonly onDraw: (samples: readonly StrokeSample[]) => void = () => {},
   ) {}
 
   get armed(): boolean {
@@ -58,6 +60,7 @@ export class BrushRecorder {
     const point = this.geometry.clientToPlane(event.clientX, event.clientY);
     if (point && this.samples) {
       this.samples.push({ t: (this.now() - this.started) / 1000, position: point });
+      this.onDraw(this.samples);
     }
   }
 

@@ -5,6 +5,8 @@
  * stored in the scene document's `timeline` through the history, so they undo, autosave and
  * export with the scene. Publishes the player's state on its root for the browser tests:
  * data-source, data-playing, data-frame, data-frames, data-time, data-energy, data-keys.
+ * "Deformed grid" shows a lattice carried by the field while a stroke is drawn and while the
+ * motion plays (thesis Fig. 4.1), fresh at each stroke.
  */
 import { ApiError } from '../api/errors';
 import type { DynamicsClient } from '../api/dynamicsClient';
@@ -33,10 +35,23 @@ export interface Brush {
   readonly armed: boolean;
 }
 
+/** The lattice carried by the flow (app/flowGridDriver.ts). */
+export interface DeformedGrid {
+  readonly shown: boolean;
+  reset(scenery: Scenery): void;
+  setField(particles: readonly FieldParticle[] | null, scenery: Scenery): void;
+  setRunning(running: boolean): void;
+  hide(): void;
+}
+
 export interface TimelinePanelOptions {
   notify(message: string, kind?: 'info' | 'error'): void;
-  /** Makes the brush whose stroke becomes keyframes (absent: no brush). */
-  brush?(onStroke: (samples: StrokeSample[]) => void): Brush;
+  /** Makes the brush whose stroke becomes keyframes, `onDraw` seeing it as drawn (absent: none). */
+  brush?(
+    onStroke: (samples: StrokeSample[]) => void,
+    onDraw: (samples: readonly StrokeSample[]) => void,
+  ): Brush;
+  flowGrid?: DeformedGrid;
 }
 
 const number = (doc: Document, name: string, value: number, attrs: Record<string, string> = {}) =>
@@ -69,6 +84,9 @@ export class TimelinePanel {
   private readonly brush: Brush | null;
   private readonly brushBlend: HTMLInputElement;
   private readonly brushSigma: HTMLInputElement;
+  private readonly gridToggle: HTMLInputElement;
+  /** The brush particle's momentum while a stroke is drawn (null: no stroke). */
+  private strokeMomentum: number[] | null = null;
 
   constructor(
     doc: Document,
@@ -105,7 +123,14 @@ export class TimelinePanel {
     );
     const control = (label: string, testId: string, act: () => void) =>
       button(doc, label, act, { 'data-testid': testId });
-    this.brush = options.brush ? options.brush((samples) => this.onStroke(samples)) : null;
+    this.brush = options.brush
+      ? options.brush((samples) => this.onStroke(samples), (samples) => this.onDraw(samples))
+      : null;
+    this.gridToggle = h(doc, 'input', {
+      type: 'checkbox', name: 'motion-grid', 'data-testid': 'motion-grid',
+    });  // prettier-ignore
+    this.gridToggle.checked = true;
+    this.gridToggle.addEventListener('change', () => this.followPlayer(this.player.state));
     this.brushBlend = number(doc, 'brush-blend', 0.5, { min: '0', max: '1', 'aria-label': 'b' });
     this.brushSigma = number(doc, 'brush-sigma', 0.5, { min: '0', 'aria-label': 'Brush sigma' });
     const brushRow = this.brush
@@ -128,6 +153,9 @@ export class TimelinePanel {
         control('Reset', 'motion-reset', () => this.player.reset())),  // prettier-ignore
       h(doc, 'div', { class: 'jf-row' }, this.slider),
       this.readout,
+      options.flowGrid
+        ? h(doc, 'div', { class: 'jf-row' }, labelled(doc, 'Deformed grid ', this.gridToggle))
+        : null,
       h(doc, 'h3', {}, 'Keyframes'),
       h(doc, 'div', { class: 'jf-row' }, labelled(doc, 't ', this.keyTime),
         control('Add key', 'key-add', () => this.addKey()),
@@ -138,7 +166,10 @@ export class TimelinePanel {
     );
     this.design = designOf(editor.scene);
     editor.events.on('changed', ({ scene }) => this.onScene(scene));
-    player.events.on('changed', (state) => this.show(state));
+    player.events.on('changed', (state) => {
+      this.show(state);
+      this.followPlayer(state);
+    });
     this.showKeys(editor.scene);
     this.show(player.state);
   }
@@ -228,8 +259,55 @@ export class TimelinePanel {
     this.options.notify('Brush: drag in the view; the stroke becomes keyframes');
   }
 
+  /**
+   * A stroke being drawn: the grid starts afresh at its first sample, then follows the field of
+   * the designed particles and the brush particle at the stroke's end, its momentum blended
+   * toward the stroke's velocity as the keys will have it.
+   */
+  private onDraw(samples: readonly StrokeSample[]): void {
+    const grid = this.options.flowGrid;
+    if (!grid || !this.gridToggle.checked) return;
+    const scenery = this.scenery(this.editor.scene);
+    const last = samples[samples.length - 1];
+    if (samples.length === 1 || !this.strokeMomentum) {
+      this.strokeMomentum = last.position.map(() => 0);
+      grid.reset(scenery);
+      grid.setRunning(true);
+    } else {
+      const before = samples[samples.length - 2];
+      const dt = last.t - before.t;
+      const b = Math.min(1, Math.max(0, Number(this.brushBlend.value) || 0));
+      if (dt > 0)
+        this.strokeMomentum = this.strokeMomentum.map(
+          (p, i) => (1 - b) * p + (b * (last.position[i] - before.position[i])) / dt,
+        );
+    }
+    const sigma = Number(this.brushSigma.value);
+    const brush = { position: last.position, momentum: this.strokeMomentum, sigma };
+    grid.setField([...this.designed, brush], scenery);
+  }
+
+  /** The grid runs while the motion plays (fresh if it was not shown) and holds still after. */
+  private followPlayer(state: MotionState): void {
+    const grid = this.options.flowGrid;
+    if (!grid || this.strokeMomentum) return;
+    if (!this.gridToggle.checked || state.source === null) {
+      grid.hide();
+      return;
+    }
+    if (!state.playing) {
+      grid.setRunning(false);
+      return;
+    }
+    const scenery = this.scenery(this.editor.scene);
+    if (!grid.shown) grid.reset(scenery);
+    grid.setField(this.player.shownParticles(), scenery);
+    grid.setRunning(true);
+  }
+
   /** The stroke as keys from the key time on: the brush particle and the others held still. */
   private onStroke(samples: StrokeSample[]): void {
+    this.strokeMomentum = null; // the grid goes on with the keys' motion, played below
     try {
       const timeline = strokeTimeline(samples, statesOfParticles(this.designed), {
         blend: Number(this.brushBlend.value),
@@ -245,6 +323,7 @@ export class TimelinePanel {
       this.player.play();
     } catch (error) {
       this.options.notify(String((error as Error).message), 'error');
+      this.followPlayer(this.player.state);
     }
   }
 
