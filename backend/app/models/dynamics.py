@@ -38,6 +38,10 @@ class DynamicsCreate(_CamelModel):
         allow_inf_nan=False,
         description="Pull of the momenta toward the designed ones after each step (0: free).",
     )
+    include_q: bool = Field(
+        default=False,
+        description="Also answer each particle's Jacobian Q per frame (as large again as mu).",
+    )
 
 
 class EnergyPublic(_CamelModel):
@@ -53,6 +57,12 @@ class DynamicsPublic(_CamelModel):
     q: list[list[list[float]]] = Field(description="(F, n, d) positions.")
     p: list[list[list[float]]] = Field(description="(F, n, d) momenta.")
     mu: list[list[list[list[float]]]] = Field(description="(F, n, d, d) matrix momenta.")
+    Q: list[list[list[list[float]]]] | None = Field(
+        default=None,
+        alias="Q",  # the camel-case generator would lower it onto q
+        description="(F, n, d, d) each particle's Jacobian (Q' = grad u Q, Q(0) = I); "
+        "only when includeQ is asked.",
+    )
     energy: list[float] = Field(description="(F,) the Hamiltonian at each frame.")
     sigma: float
     a: float

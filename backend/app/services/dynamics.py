@@ -54,13 +54,14 @@ def _check_size(n: int, steps: int) -> None:
         )
 
 
-def _public(run: Trajectory) -> DynamicsPublic:
+def _public(run: Trajectory, include_q: bool) -> DynamicsPublic:
     report = run.report()["energy"]
     return DynamicsPublic(
         t=run.t.tolist(),
         q=run.q.tolist(),
         p=run.p.tolist(),
         mu=run.mu.tolist(),
+        Q=run.Q.tolist() if include_q else None,
         energy=run.energy.tolist(),
         sigma=run.sigma,
         a=run.a,
@@ -80,6 +81,6 @@ def run_dynamics(body: DynamicsCreate, settings: Settings) -> DynamicsPublic:
         run = simulate(state, body.duration, body.steps, blend=body.blend)
     except ValueError as exc:  # the motion blew up: say when, and what helps
         raise Invalid(str(exc), path="/steps") from exc
-    if not (np.all(np.isfinite(run.energy)) and np.all(np.isfinite(run.mu))):
+    if not all(np.all(np.isfinite(v)) for v in (run.energy, run.mu, run.Q)):
         raise Invalid("the motion blew up: use more steps or a blend", path="/steps")
-    return _public(run)
+    return _public(run, body.include_q)

@@ -39,6 +39,18 @@ def test_a_run_returns_every_frame_with_its_energy(api):
     assert run["sigma"] == 0.5 and run["warnings"] == []
 
 
+def test_each_particles_jacobian_comes_back_when_asked(api):
+    body = {"scene": PAIR, "duration": 0.2, "steps": 20}
+    assert api.post("/api/dynamics", json=body).json()["Q"] is None
+    r = api.post("/api/dynamics", json=dict(body, includeQ=True))
+    assert r.status_code == 200, r.text
+    Q = np.array(r.json()["Q"])
+    assert Q.shape == (21, 2, 2, 2)
+    assert np.array_equal(Q[0], [np.eye(2), np.eye(2)])
+    assert np.abs(Q[-1] - np.eye(2)).max() > 1e-3  # the pair's field deformed them
+    assert np.abs(np.linalg.det(Q) - 1.0).max() < 1e-6  # a = 1: divergence-free
+
+
 def test_full_blend_holds_the_designed_momenta(api):
     body = {"scene": PAIR, "duration": 0.5, "steps": 10, "blend": 1}
     p = np.array(api.post("/api/dynamics", json=body).json()["p"])
