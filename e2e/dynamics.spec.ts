@@ -103,6 +103,12 @@ test('dynamics: run, play, pause, step, reset, the energy; keyframes added, scru
   // each move is its own event, so the stroke has a duration (its velocity is distance / time)
   for (let k = 1; k <= 12; k++)
     await page.mouse.move(x0 + ((x1 - x0) * k) / 12, y0 + ((y1 - y0) * k) / 12);
+  // while the stroke is held, the deformed grid is shown and the field carries its vertices
+  await expect(page.getByTestId('motion-grid')).toBeChecked();
+  await expect(editor.viewport).toHaveAttribute('data-flow-grid', 'shown');
+  await expect.poll(async () => Number(await editor.viewport.getAttribute('data-flow-grid-moved')))
+    .toBeGreaterThan(1e-3);  // prettier-ignore
+  await page.screenshot({ path: outputPath('screenshots', 'brush-grid-2d.png') });
   await page.mouse.up();
   await expect(editor.viewport).not.toHaveAttribute('data-brush', 'armed');
   await expect(panel).toHaveAttribute('data-source', 'timeline');
@@ -116,4 +122,6 @@ test('dynamics: run, play, pause, step, reset, the energy; keyframes added, scru
   expect(first.momentum[0]).toBeGreaterThan(0);
   // the drag added no particle to the design (the tools did not see it)
   expect((await editor.scene()).particles).toHaveLength(particlesBefore);
+  await page.getByTestId('motion-grid').uncheck();
+  await expect(editor.viewport).toHaveAttribute('data-flow-grid', 'hidden');
 });
