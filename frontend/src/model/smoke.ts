@@ -9,6 +9,15 @@
  * Mass is sum(density) * cell area. A uniform flow keeps it exactly away from the box edges; a
  * non-uniform one changes it by the interpolation error (within a few per cent over a turn).
  */
+import { centroidOf, type DensityGrid, massOf } from './densityGrid';
+import {
+  addStamp,
+  checkSmokeOptions,
+  checkSource,
+  peakOf,
+  type SmokeSource,
+  type Stamp,
+} from './smokeSources';
 import type { VelocityField } from './tracers';
 
 export interface SmokeBounds {
@@ -26,31 +35,10 @@ export interface SmokeOptions {
   readonly dissipation?: number;
 }
 
-/** A Gaussian source: centre, radius (its sigma) and mass (a puff) or mass rate (an emitter). */
-export interface SmokeSource {
-  readonly position: readonly number[];
-  readonly radius: number;
-  readonly amount: number;
-}
+export type { SmokeSource } from './smokeSources';
 
 export const DEFAULT_RESOLUTION = 256;
 export const DEFAULT_VELOCITY_NODES = 65;
-
-/** A Gaussian stamp normalised to unit mass on the grid: cell indices and weights. */
-interface Stamp {
-  readonly cells: Int32Array;
-  readonly weights: Float32Array;
-}
-
-function checkSource(name: string, source: SmokeSource): void {
-  const [x, y] = source.position;
-  if (source.position.length < 2 || !Number.isFinite(x) || !Number.isFinite(y))
-    throw new RangeError(`${name}.position must be 2 finite numbers`);
-  if (!(source.radius > 0 && Number.isFinite(source.radius)))
-    throw new RangeError(`${name}.radius must be > 0, got ${source.radius}`);
-  if (!(source.amount >= 0 && Number.isFinite(source.amount)))
-    throw new RangeError(`${name}.amount must be a finite number >= 0, got ${source.amount}`);
-}
 
 export class SmokeGrid {
   readonly nx: number;
@@ -81,14 +69,9 @@ export class SmokeGrid {
     const [x1, y1] = bounds.max;
     if (!(x1 > x0 && y1 > y0)) throw new RangeError('bounds must be 2D with min < max');
     const resolution = options.resolution ?? DEFAULT_RESOLUTION;
-    if (!(Number.isInteger(resolution) && resolution >= 2))
-      throw new RangeError(`resolution must be an integer >= 2, got ${resolution}`);
     const nodes = options.velocityNodes ?? DEFAULT_VELOCITY_NODES;
-    if (!(Number.isInteger(nodes) && nodes >= 2))
-      throw new RangeError(`velocityNodes must be an integer >= 2, got ${nodes}`);
     const dissipation = options.dissipation ?? 0;
-    if (!(dissipation >= 0 && Number.isFinite(dissipation)))
-      throw new RangeError(`dissipation must be a finite number >= 0, got ${dissipation}`);
+    checkSmokeOptions(resolution, nodes, dissipation);
     const w = x1 - x0;
     const h = y1 - y0;
     const longer = Math.max(w, h);
@@ -172,13 +155,13 @@ export class SmokeGrid {
 
   /** Add a Gaussian blob of `amount` mass at `position` (cut at the box edges, all inside). */
   addPuff(puff: SmokeSource): void {
-    checkSource('puff', puff);
-    this.addStamp(this.stamp(puff), puff.amount);
+    checkSource('puff', puff, 2);
+    addStamp(this.density, this.stamp(puff), puff.amount);
   }
 
   /** The continuous emitter (amount: mass per unit time), or null for none. */
   setEmitter(emitter: SmokeSource | null): void {
-    if (emitter) checkSource('emitter', emitter);
+    if (emitter) checkSource('emitter', emitter, 2);
     this.emitter = emitter ? { source: emitter, stamp: this.stamp(emitter) } : null;
   }
 
@@ -208,7 +191,7 @@ export class SmokeGrid {
     }
     this.density = next;
     this.next = density;
-    if (this.emitter) this.addStamp(this.emitter.stamp, this.emitter.source.amount * dt);
+    if (this.emitter) addStamp(this.density, this.emitter.stamp, this.emitter.source.amount * dt);
     this.steps += 1;
     this.time += dt;
   }
@@ -222,34 +205,23 @@ export class SmokeGrid {
 
   /** Total mass: sum of the density times the cell area. */
   get total(): number {
-    let sum = 0;
-    for (let c = 0; c < this.density.length; c++) sum += this.density[c];
-    return sum * this.cellArea;
+    return massOf(this.asDensityGrid());
   }
 
   /** Largest density of a cell. */
   get peak(): number {
-    let peak = 0;
-    for (let c = 0; c < this.density.length; c++) peak = Math.max(peak, this.density[c]);
-    return peak;
+    return peakOf(this.density);
   }
 
   /** Mass-weighted mean position, or null when the grid is empty. */
   centroid(): [number, number] | null {
-    const { nx, ny, density } = this;
-    let sum = 0;
-    let sx = 0;
-    let sy = 0;
-    for (let j = 0; j < ny; j++) {
-      for (let i = 0; i < nx; i++) {
-        const d = density[j * nx + i];
-        sum += d;
-        sx += d * i;
-        sy += d * j;
-      }
-    }
-    if (!(sum > 0)) return null;
-    return [this.min[0] + (sx / sum + 0.5) * this.hx, this.min[1] + (sy / sum + 0.5) * this.hy];
+    return centroidOf(this.asDensityGrid()) as [number, number] | null;
+  }
+
+  /** The density as a densityGrid.ts grid (the same array, not a copy). */
+  private asDensityGrid(): DensityGrid {
+    const shape: [number, number, number] = [this.nx, this.ny, 1];
+    return { dim: 2, shape, min: this.min, max: this.max, data: this.density };
   }
 
   /** Bilinear sample at cell coordinates (fi, fj), clamped to the edge cells. */
@@ -323,8 +295,4 @@ export class SmokeGrid {
     return { cells: Int32Array.from(cells), weights: Float32Array.from(weights, (w) => w * scale) };
   }
 
-  private addStamp(stamp: Stamp, mass: number): void {
-    const { cells, weights } = stamp;
-    for (let k = 0; k < cells.length; k++) this.density[cells[k]] += mass * weights[k];
-  }
 }

@@ -10,7 +10,16 @@
  */
 import type { VelocityField } from './tracers';
 import { VelocityGrid } from './velocityGrid';
-import type { SmokeBounds, SmokeSource } from './smoke';
+import { centroidOf, type DensityGrid, massOf } from './densityGrid';
+import type { SmokeBounds } from './smoke';
+import {
+  addStamp,
+  checkSmokeOptions,
+  checkSource,
+  peakOf,
+  type SmokeSource,
+  type Stamp,
+} from './smokeSources';
 
 export interface Smoke3dOptions {
   readonly bounds: SmokeBounds;
@@ -24,20 +33,6 @@ export interface Smoke3dOptions {
 
 export const DEFAULT_RESOLUTION_3D = 48;
 export const DEFAULT_VELOCITY_NODES_3D = 25;
-
-interface Stamp {
-  readonly cells: Int32Array;
-  readonly weights: Float32Array;
-}
-
-function checkSource(name: string, source: SmokeSource): void {
-  if (source.position.length < 3 || !source.position.slice(0, 3).every(Number.isFinite))
-    throw new RangeError(`${name}.position must be 3 finite numbers`);
-  if (!(source.radius > 0 && Number.isFinite(source.radius)))
-    throw new RangeError(`${name}.radius must be > 0, got ${source.radius}`);
-  if (!(source.amount >= 0 && Number.isFinite(source.amount)))
-    throw new RangeError(`${name}.amount must be a finite number >= 0, got ${source.amount}`);
-}
 
 export class SmokeGrid3d {
   readonly nx: number;
@@ -70,14 +65,9 @@ export class SmokeGrid3d {
     )
       throw new RangeError('bounds must be 3D with min < max');
     const resolution = options.resolution ?? DEFAULT_RESOLUTION_3D;
-    if (!(Number.isInteger(resolution) && resolution >= 2))
-      throw new RangeError(`resolution must be an integer >= 2, got ${resolution}`);
     const nodes = options.velocityNodes ?? DEFAULT_VELOCITY_NODES_3D;
-    if (!(Number.isInteger(nodes) && nodes >= 2))
-      throw new RangeError(`velocityNodes must be an integer >= 2, got ${nodes}`);
     const dissipation = options.dissipation ?? 0;
-    if (!(dissipation >= 0 && Number.isFinite(dissipation)))
-      throw new RangeError(`dissipation must be a finite number >= 0, got ${dissipation}`);
+    checkSmokeOptions(resolution, nodes, dissipation);
     const size = [0, 1, 2].map((a) => bounds.max[a] - bounds.min[a]);
     const longer = Math.max(...size);
     const [nx, ny, nz] = size.map((s) => Math.max(2, Math.round((resolution * s) / longer)));
@@ -130,12 +120,12 @@ export class SmokeGrid3d {
   }
 
   addPuff(puff: SmokeSource): void {
-    checkSource('puff', puff);
-    this.addStamp(this.stamp(puff), puff.amount);
+    checkSource('puff', puff, 3);
+    addStamp(this.density, this.stamp(puff), puff.amount);
   }
 
   setEmitter(emitter: SmokeSource | null): void {
-    if (emitter) checkSource('emitter', emitter);
+    if (emitter) checkSource('emitter', emitter, 3);
     this.emitter = emitter ? { source: emitter, stamp: this.stamp(emitter) } : null;
   }
 
@@ -196,7 +186,7 @@ export class SmokeGrid3d {
     }
     this.density = next;
     this.next = density;
-    if (this.emitter) this.addStamp(this.emitter.stamp, this.emitter.source.amount * dt);
+    if (this.emitter) addStamp(this.density, this.emitter.stamp, this.emitter.source.amount * dt);
     this.steps += 1;
     this.time += dt;
   }
@@ -208,42 +198,22 @@ export class SmokeGrid3d {
   }
 
   get total(): number {
-    let sum = 0;
-    for (let c = 0; c < this.density.length; c++) sum += this.density[c];
-    return sum * this.cellVolume;
+    return massOf(this.asDensityGrid());
   }
 
   get peak(): number {
-    let peak = 0;
-    for (let c = 0; c < this.density.length; c++) peak = Math.max(peak, this.density[c]);
-    return peak;
+    return peakOf(this.density);
   }
 
   /** Mass-weighted mean position, or null when empty. */
   centroid(): [number, number, number] | null {
-    const { nx, ny, nz, density } = this;
-    let sum = 0;
-    let sx = 0;
-    let sy = 0;
-    let sz = 0;
-    let c = 0;
-    for (let k = 0; k < nz; k++)
-      for (let j = 0; j < ny; j++)
-        for (let i = 0; i < nx; i++, c++) {
-          const d = density[c];
-          if (d === 0) continue;
-          sum += d;
-          sx += d * i;
-          sy += d * j;
-          sz += d * k;
-        }
-    if (!(sum > 0)) return null;
-    const [hx, hy, hz] = this.h;
-    return [
-      this.min[0] + (sx / sum + 0.5) * hx,
-      this.min[1] + (sy / sum + 0.5) * hy,
-      this.min[2] + (sz / sum + 0.5) * hz,
-    ];
+    return centroidOf(this.asDensityGrid()) as [number, number, number] | null;
+  }
+
+  /** The density as a densityGrid.ts grid (the same array, not a copy). */
+  private asDensityGrid(): DensityGrid {
+    const shape: [number, number, number] = [this.nx, this.ny, this.nz];
+    return { dim: 3, shape, min: this.min, max: this.max, data: this.density };
   }
 
   /** Trilinear density at cell coordinates, zero beyond the grid. */
@@ -326,8 +296,4 @@ export class SmokeGrid3d {
     return { cells: Int32Array.from(cells), weights: Float32Array.from(weights, (x) => x * scale) };
   }
 
-  private addStamp(stamp: Stamp, mass: number): void {
-    const { cells, weights } = stamp;
-    for (let q = 0; q < cells.length; q++) this.density[cells[q]] += mass * weights[q];
-  }
 }
