@@ -8,6 +8,7 @@ import type { JetfieldScene } from '../model/generated/scene';
 import { ApiError } from './errors';
 import { ExportsClient, JOB_SHAPE, type Job } from './exportsClient';
 import {
+  base64Bytes,
   type ClientOptions,
   expectShape,
   type FetchLike,
@@ -126,7 +127,7 @@ export class DeformationsClient {
       { scalar: 'string', width: 'number', height: 'number', uRange: 'array', vRange: 'array' },
       'preview',
     );
-    const bytes = Uint8Array.from(atob(body.values), (c) => c.charCodeAt(0));
+    const bytes = base64Bytes(body.values);
     const count = body.width * body.height;
     if (bytes.length !== 4 * count)
       throw new ApiError(0, `malformed response from the server: ${bytes.length} bytes of values`);

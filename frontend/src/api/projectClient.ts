@@ -6,6 +6,7 @@
 import { ApiError } from './errors';
 import { ExportsClient, type Job, JOB_SHAPE } from './exportsClient';
 import {
+  base64Bytes,
   type ClientOptions,
   expectShape,
   type FetchLike,
@@ -254,10 +255,7 @@ export function projectionReport(value: unknown): ProjectionReport {
 export function jetzBytes(report: ProjectionReport): Uint8Array<ArrayBuffer> | null {
   const file = report.jetz;
   if (!file || typeof file.base64 !== 'string') return null;
-  const text = atob(file.base64);
-  const out = new Uint8Array(new ArrayBuffer(text.length));
-  for (let i = 0; i < text.length; i++) out[i] = text.charCodeAt(i);
-  return out;
+  return base64Bytes(file.base64);
 }
 
 /** The format of a file name by extension, or null. */

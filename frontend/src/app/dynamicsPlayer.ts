@@ -153,10 +153,7 @@ export class DynamicsPlayer {
 
   seekTime(t: number): void {
     if (this.run) {
-      const times = this.run.t;
-      let k = 0;
-      while (k + 1 < times.length && times[k + 1] <= t + 1e-12) k++;
-      this.seekFrame(k);
+      this.seekFrame(this.frameAt(t));
       return;
     }
     if (!this.timeline) return;
@@ -192,11 +189,18 @@ export class DynamicsPlayer {
       this.pause();
       return;
     }
-    if (this.run) {
-      const before = this.frame;
-      this.seekTime(next);
-      if (this.frame === before) this.time = next; // between two frames: keep the clock going
-    } else this.seekTime(next);
+    const k = this.run ? this.frameAt(next) : -1;
+    // between two frames of a run: keep the clock going, redraw nothing
+    if (k === this.frame) this.time = next;
+    else this.seekTime(next);
+  }
+
+  /** The run's last frame at or before `t`. */
+  private frameAt(t: number): number {
+    const times = this.run!.t;
+    let k = 0;
+    while (k + 1 < times.length && times[k + 1] <= t + 1e-12) k++;
+    return k;
   }
 
   /** The particles at the frame or time on screen (none when nothing is loaded). */

@@ -135,8 +135,8 @@ export class FlowView {
       JSON.stringify(solved.bounds) !== JSON.stringify(this.solved.bounds);
     this.solved = solved;
     this.field = null;
-    if (boxChanged) this.fitBox();
-    this.restartSlice();
+    if (boxChanged) this.fitBox(); // restarts the slice too
+    else this.restartSlice();
   }
 
   setPlaneZ(z: number): void {
