@@ -18,7 +18,6 @@ from collections import OrderedDict
 import numpy as np
 
 from app.core.errors import Invalid, NotFound, Unavailable
-from app.core.limits import check_particle_count
 from app.core.settings import Settings
 from app.field_cache import CachedField, FieldCache, FieldNotFound
 from app.jobs import ExpectedJobError, JobContext, JobManager, JobResult, JobSnapshot
@@ -28,17 +27,16 @@ from app.models.deformations import (
     DeformationPreviewCreate,
     DeformationPreviewPublic,
 )
+from app.services.dynamics import solve_for_motion
 from app.services.projections import json_safe
 from jetsolve import (
     FORMATS,
     DeformReport,
     Frame,
-    SceneError,
     SteadyField,
     deform_frame,
     deformed_slice,
     scalar_spline,
-    solve_scene,
     vdb_status,
     write_frame,
 )
@@ -63,11 +61,7 @@ def _entry(cache: FieldCache, field_id: str) -> CachedField:
 
 
 def _solved_field(scene: dict, settings: Settings, dim: int):
-    check_particle_count(scene, settings, path="/scene/particles")
-    try:
-        solution = solve_scene(scene, max_constrained=settings.max_particles)
-    except SceneError as exc:
-        raise Invalid(exc.message, path="/scene" + exc.path) from exc
+    solution = solve_for_motion(scene, settings)
     if solution.field.dim != dim:
         raise Invalid(f"the scene is {solution.field.dim}D but the field is {dim}D", path="/field")
     return SteadyField(solution.field)

@@ -183,7 +183,6 @@ def start(
             raise ExpectedJobError(str(exc)) from exc
         out = ctx.workdir / "projection.jetfield.json"
         out.write_text(json.dumps(scene_of(result)))
-        (ctx.workdir / JETZ_FILENAME).write_bytes(result.jetz)
         return JobResult(out, out.name, "application/json", job_report(result, grid))
 
     return jobs.submit("projection", work)

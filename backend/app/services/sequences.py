@@ -178,9 +178,7 @@ def _zip(body, timeline, grid, frames, a, ctx) -> tuple[Path, dict]:
             a=a, format=body.format, preset=body.preset,
             progress=lambda f: ctx.progress(0.98 * f), should_stop=ctx.should_stop,
         )  # fmt: skip
-    except VdbUnavailable as exc:
-        raise ExpectedJobError(str(exc)) from exc
-    except ValueError as exc:
+    except (VdbUnavailable, ValueError) as exc:
         raise ExpectedJobError(str(exc)) from exc
     path = ctx.workdir / f"{_slug(body.scene)}-sequence.zip"
     with zipfile.ZipFile(path, "w", zipfile.ZIP_STORED) as archive:

@@ -145,9 +145,14 @@ def _deliver(route: _Route, answer: tuple) -> None:
         loop.call_soon_threadsafe(answers.put_nowait, answer)
 
 
-_PROCESS = HeavyProcess()
+_PROCESS: HeavyProcess | None = None
+_PROCESS_LOCK = threading.Lock()
 
 
 def heavy_process() -> HeavyProcess:
-    """The server's heavy-work process (started on first use)."""
-    return _PROCESS
+    """The server's heavy-work process (made, with its writer thread, on first use)."""
+    global _PROCESS
+    with _PROCESS_LOCK:
+        if _PROCESS is None:
+            _PROCESS = HeavyProcess()
+        return _PROCESS

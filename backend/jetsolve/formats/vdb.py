@@ -295,8 +295,8 @@ class VdbWriter:
             raise VdbUnavailable(self._broken)
         if self._proc is None:
             raise RuntimeError("the VDB writer is not open (use it in a with block)")
-        data = array.tobytes()
-        header = json.dumps({**request, "bytes": len(data)}).encode() + b"\n"
+        data = memoryview(np.ascontiguousarray(array)).cast("B")  # sent as is, not copied
+        header = json.dumps({**request, "bytes": data.nbytes}).encode() + b"\n"
         try:
             self._proc.stdin.write(header)
             self._proc.stdin.write(data)
