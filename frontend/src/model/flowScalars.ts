@@ -165,12 +165,46 @@ export function scalarRange(
   }
   let top = 0;
   if (quantile >= 1) for (const m of magnitudes) top = Math.max(top, m);
-  else if (count > 0) {
-    magnitudes.sort();
-    top = magnitudes[Math.min(count - 1, Math.floor(quantile * (count - 1)))];
-  }
+  else if (count > 0)
+    top = kthSmallest(magnitudes, Math.min(count - 1, Math.floor(quantile * (count - 1))));
   return signed ? [-top, top] : [0, top];
 }
+
+/**
+ * The k-th smallest of `values` (0-based), as a sort would put it, in linear expected time
+ * (quickselect with Hoare's partition; `values` is reordered). The colour ranges ask for it on
+ * every batch of a drag, where a sort of every vertex cost more than the rest of the colouring.
+ */
+export function kthSmallest(values: Float32Array, k: number): number {
+  if (!(k >= 0 && k < values.length))
+    throw new RangeError(`k must be in [0, ${values.length}), got ${k}`);
+  let lo = 0;
+  let hi = values.length - 1;
+  while (lo < hi) {
+    const pivot = medianOf3(values[lo], values[(lo + hi) >> 1], values[hi]);
+    let i = lo;
+    let j = hi;
+    while (i <= j) {
+      while (values[i] < pivot) i++;
+      while (values[j] > pivot) j--;
+      if (i <= j) {
+        const t = values[i];
+        values[i] = values[j];
+        values[j] = t;
+        i++;
+        j--;
+      }
+    }
+    // [lo, j] <= pivot <= [i, hi]; between them, equal to the pivot
+    if (k <= j) hi = j;
+    else if (k >= i) lo = i;
+    else return values[k];
+  }
+  return values[k];
+}
+
+const medianOf3 = (a: number, b: number, c: number): number =>
+  a < b ? (b < c ? b : a < c ? c : a) : a < c ? a : b < c ? c : b;
 
 /** `value` placed on a colour ramp over `range` as t in [0, 1] (clamped; 0.5 or 0 when empty). */
 export function unitOf(value: number, range: readonly [number, number]): number {

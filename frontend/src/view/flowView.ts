@@ -79,11 +79,19 @@ const DASHES_ALONG = 28;
 /** The animation draws at most this often (ms): the dashes move as fast, at half the frames. */
 const ANIMATION_INTERVAL_MS = 33;
 /**
- * Particle-vertex pairs a line set's colouring may sum (at rest, and while a gesture is on): past
- * that only every k-th vertex is evaluated and the rest interpolated along its line.
+ * Particle-vertex pairs the colouring of one field's lines may sum (at rest, and while a gesture
+ * is on): past that only every k-th vertex is evaluated and the rest interpolated along its line.
+ * A drag draws a new field every few frames, so its share is small; the lines it colours coarsely
+ * are coloured again in full in idle time once the pointer is released.
  */
 const LINE_PAIRS = 1_000_000;
-const LINE_PAIRS_GESTURE = 20_000;
+const LINE_PAIRS_GESTURE = 4_000;
+
+/** A line's scalar at its vertices, evaluated at every `every`-th one (interpolated between). */
+interface LineValues {
+  readonly values: Float32Array;
+  readonly every: number;
+}
 
 export class FlowView {
   readonly slice = new SliceLayer();
@@ -100,6 +108,21 @@ export class FlowView {
   private job: ScalarSlice | null = null;
   private shownSlice: ScalarSlice | null = null;
   private idleHandle: number | null = null;
+  /**
+   * The scalar of each line drawn for the current field and colouring: the session's batches
+   * hand over the set so far, old lines and new, and the final set again; each line is
+   * evaluated once.
+   */
+  private lineValues = new Map<Polyline, LineValues>();
+  private valuesOf: { field: JetField; coloring: LineColoring } | null = null;
+  /** The most vertices a set of the current field had, and of the field before (an estimate). */
+  private fieldVertices = 0;
+  private expectedVertices = 0;
+  private refineHandle: number | null = null;
+  /** Line vertices whose scalar was evaluated so far (a probe for the tests). */
+  evaluatedVertices = 0;
+  /** The slice's colour range, found when it was shown. */
+  private shownRange: [number, number] | null = null;
 
   constructor(
     private readonly viewport: FlowViewport,
@@ -163,7 +186,7 @@ export class FlowView {
   /** The tracers' trails (view/fieldOverlay.ts), drawn while trails are on; null hides them. */
   setTrails(trails: TracerTrails | null, speeds?: ArrayLike<number>, maxSpeedSeen = 0): void {
     this.trails.set(this.settings.state.trails ? trails : null, speeds, maxSpeedSeen);
-    this.root.dataset.flowTrails = String(this.trails.count);
+    this.write('flowTrails', String(this.trails.count));
   }
 
   private apply(state: FlowViewState): void {
@@ -175,7 +198,7 @@ export class FlowView {
     this.recolor();
     this.restartSlice();
     if (!state.trails) this.trails.set(null);
-    this.root.dataset.flowTrails = String(this.trails.count);
+    this.write('flowTrails', String(this.trails.count));
     this.syncAnimation();
     this.viewport.requestRender();
   }
@@ -190,12 +213,75 @@ export class FlowView {
     }
     let vertices = 0;
     for (const line of lines) vertices += line.points.length;
-    const pairs = vertices * field.n;
-    const every = Math.max(1, Math.ceil(pairs / (this.gesture ? LINE_PAIRS_GESTURE : LINE_PAIRS)));
-    const values = lineScalars(new ScalarProbe(field, coloring), lines, every);
+    if (this.valuesOf?.field !== field || this.valuesOf.coloring !== coloring) {
+      this.lineValues = new Map();
+      this.valuesOf = { field, coloring };
+      this.expectedVertices = this.fieldVertices;
+      this.fieldVertices = 0;
+    }
+    this.fieldVertices = Math.max(this.fieldVertices, vertices);
+    // the batches of a drag come in parts: its budget is spread over the whole set expected
+    const expected = Math.max(vertices, this.expectedVertices);
+    const every = this.everyVertex(expected, field.n, this.gesture);
+    const atRest = this.everyVertex(expected, field.n, false);
+    const probe = new ScalarProbe(field, coloring);
+    const values = new Float32Array(vertices);
+    let coarse = false;
+    let o = 0;
+    for (const line of lines) {
+      let known = this.lineValues.get(line);
+      if (!known) {
+        known = this.evaluate(probe, line, every);
+        this.lineValues.set(line, known);
+      }
+      coarse ||= known.every > atRest;
+      values.set(known.values, o);
+      o += line.points.length;
+    }
     const info = scalarInfo(coloring, field.dim);
     this.lineRange = scalarRange(values, vertices, info.signed, 0.99);
+    if (coarse) this.scheduleRefine();
     return { values, range: this.lineRange, ramp: info.signed ? 'diverging' : 'speed' };
+  }
+
+  private evaluate(probe: ScalarProbe, line: Polyline, every: number): LineValues {
+    const n = line.points.length;
+    if (n > 0) this.evaluatedVertices += Math.floor((n - 1) / every) + ((n - 1) % every ? 2 : 1);
+    return { values: lineScalars(probe, [line], every), every };
+  }
+
+  private everyVertex(vertices: number, particles: number, gesture: boolean): number {
+    const pairs = vertices * particles;
+    return Math.max(1, Math.ceil(pairs / (gesture ? LINE_PAIRS_GESTURE : LINE_PAIRS)));
+  }
+
+  /**
+   * The lines a gesture coloured coarsely, evaluated again at rest in idle time (not while a
+   * pointer is pressed), then drawn in one rebuild.
+   */
+  private scheduleRefine(): void {
+    if (this.gesture || this.refineHandle !== null) return;
+    this.refineHandle = this.clock.idle((more) => {
+      this.refineHandle = null;
+      const field = this.fieldNow();
+      const of = this.valuesOf;
+      if (this.gesture || !field || !of || of.field !== field) return;
+      const probe = new ScalarProbe(field, of.coloring);
+      let vertices = 0;
+      for (const line of this.lines) vertices += line.points.length;
+      const every = this.everyVertex(Math.max(vertices, this.expectedVertices), field.n, false);
+      for (const line of this.lines) {
+        const known = this.lineValues.get(line);
+        if (known && known.every <= every) continue;
+        this.lineValues.set(line, this.evaluate(probe, line, every));
+        if (!more()) {
+          this.scheduleRefine();
+          return;
+        }
+      }
+      this.recolor();
+      this.viewport.requestRender();
+    });
   }
 
   /** The chosen colouring if it exists in this scene's dimension, else speed. */
@@ -254,7 +340,7 @@ export class FlowView {
     const solved = this.solved;
     const on = this.settings.state.depthCue && solved?.dim === 3;
     this.viewport.streamlineLayer.setDepthCue(on ? solved.bounds : null);
-    this.root.dataset.flowDepthCue = String(on);
+    this.write('flowDepthCue', String(on));
   }
 
   // ---- the scalar slice
@@ -268,6 +354,7 @@ export class FlowView {
     if (!field || !solved || scalar === 'off') {
       this.job = null;
       this.shownSlice = null;
+      this.shownRange = null;
       this.slice.set(null, 2);
       this.legend.setSlice(null);
       this.publish();
@@ -300,6 +387,7 @@ export class FlowView {
     const ramp = info.signed ? 'dark diverging' : 'speed';
     this.slice.set({ grid: job.grid, values: job.values, range, ramp }, solved.dim);
     this.shownSlice = job;
+    this.shownRange = range;
     const where = solved.dim === 3 ? ` on the plane z = ${legendNumber(job.grid.z)}` : '';
     this.legend.setSlice({
       label: `slice: ${info.label}`,
@@ -321,8 +409,15 @@ export class FlowView {
       this.clock.cancelIdle(this.idleHandle);
       this.idleHandle = null;
     }
-    // released: the slice of the field on screen
-    if (!on) this.scheduleSlice();
+    if (on && this.refineHandle !== null) {
+      this.clock.cancelIdle(this.refineHandle);
+      this.refineHandle = null;
+    }
+    // released: the slice of the field on screen, and its lines in full
+    if (!on) {
+      this.scheduleSlice();
+      if (this.valuesOf) this.scheduleRefine();
+    }
   }
 
   /** Run the frame loop exactly while the dashes move. */
@@ -349,24 +444,29 @@ export class FlowView {
       period: this.dashes.period,
       phase: this.dashes.phase,
     });
-    this.root.dataset.flowPhase = this.dashes.phase.toPrecision(4);
+    this.write('flowPhase', this.dashes.phase.toPrecision(4));
     this.viewport.requestRender();
   };
 
+  /** The state on the root, every batch of a drag: only what changed is written. */
   private publish(): void {
-    const data = this.root.dataset;
     const state = this.settings.state;
-    data.flowColoring = this.effectiveColoring();
-    data.flowLineRange = this.lineRange.map((x) => x.toPrecision(4)).join(',');
-    data.flowDashes = String(state.dashes);
-    data.flowAnimating = String(this.dashes.running);
-    data.flowPaused = this.dashes.pausedFor.join(',');
-    data.flowPhase = this.dashes.phase.toPrecision(4);
-    data.flowSlice = this.shownSlice ? this.shownSlice.scalar : 'off';
-    data.flowSliceRows = String(this.job?.rows ?? 0);
     const shown = this.shownSlice;
-    data.flowSliceRange = shown ? shown.range().map((x) => x.toPrecision(4)).join(',') : '';
-    data.flowSliceCentre = shown ? centreValue(shown).toPrecision(4) : '';
+    const range = this.shownRange;
+    this.write('flowColoring', this.effectiveColoring());
+    this.write('flowLineRange', this.lineRange.map((x) => x.toPrecision(4)).join(','));
+    this.write('flowDashes', String(state.dashes));
+    this.write('flowAnimating', String(this.dashes.running));
+    this.write('flowPaused', this.dashes.pausedFor.join(','));
+    this.write('flowPhase', this.dashes.phase.toPrecision(4));
+    this.write('flowSlice', shown ? shown.scalar : 'off');
+    this.write('flowSliceRows', String(this.job?.rows ?? 0));
+    this.write('flowSliceRange', range ? range.map((x) => x.toPrecision(4)).join(',') : '');
+    this.write('flowSliceCentre', shown ? centreValue(shown).toPrecision(4) : '');
+  }
+
+  private write(name: string, value: string): void {
+    if (this.root.dataset[name] !== value) this.root.dataset[name] = value;
   }
 }
 

@@ -1,6 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import {
   coloringsFor,
+  kthSmallest,
   lineScalars,
   ScalarProbe,
   scalarInfo,
@@ -68,5 +69,26 @@ describe('flow scalars', () => {
     values[7] = 50;
     expect(scalarRange(values, 100, false, 0.98)).toEqual([0, 1]);
     expect(scalarRange(values, 100, false)).toEqual([0, 50]);
+  });
+
+  it('selects the k-th smallest as a sort does, with ties, runs and NaN-free noise', () => {
+    let seed = 7;
+    const random = () => {
+      seed = (seed * 16807) % 2147483647;
+      return seed / 2147483647;
+    };
+    const sets = [
+      Float32Array.from({ length: 1001 }, random),
+      Float32Array.from({ length: 500 }, (_, i) => Math.floor(i / 100)), // long runs of ties
+      new Float32Array(64).fill(3),
+      Float32Array.from({ length: 300 }, (_, i) => 300 - i), // descending
+      new Float32Array([5]),
+    ];
+    for (const set of sets) {
+      const sorted = Float32Array.from(set).sort();
+      for (const k of [0, 1, set.length >> 1, Math.floor(0.99 * (set.length - 1)), set.length - 1])
+        if (k < set.length) expect(kthSmallest(Float32Array.from(set), k)).toBe(sorted[k]);
+    }
+    expect(() => kthSmallest(new Float32Array(3), 3)).toThrow(/k must be in \[0, 3\)/);
   });
 });

@@ -150,4 +150,54 @@ describe('FlowView', () => {
     expect(root.dataset.flowSlice).toBe('off');
     expect(added.find((o) => o.name === 'scalar slice')?.visible).toBe(false);
   });
+
+  it('evaluates each line once across the batches of a set and its final copy', () => {
+    const { settings, flow } = setUp();
+    flow.setSolved(spin);
+    settings.set({ coloring: 'vorticity' });
+    const first = [circle(0.2), circle(0.4)];
+    flow.setStreamlines(first);
+    expect(flow.evaluatedVertices).toBe(66);
+    // the next batch: the set so far, old lines and new; then the final set as a copy
+    const more = [...first, circle(0.6)];
+    flow.setStreamlines(more);
+    flow.setStreamlines([...more]);
+    expect(flow.evaluatedVertices).toBe(99);
+    // a new field is evaluated afresh
+    flow.setSolved({ ...spin, particles: [{ ...spin.particles[0], position: [0.1, 0] }] });
+    flow.setStreamlines([...more]);
+    expect(flow.evaluatedVertices).toBe(198);
+  });
+
+  it('colours lines coarsely while dragging, in full in idle time after the release', () => {
+    // across the spin: the vorticity varies along each line
+    const across = (y: number): Polyline => {
+      const points = Array.from({ length: 33 }, (_, k) => [-1.4 + (2.8 * k) / 32, y]);
+      return { points, speeds: points.map(() => 1) };
+    };
+    const many = Array.from({ length: 400 }, (_, k) => across(-1.4 + (2.8 * k) / 399));
+    const vertices = 400 * 33;
+    const rest = setUp();
+    rest.flow.setSolved(spin);
+    rest.settings.set({ coloring: 'vorticity' });
+    rest.flow.setStreamlines(many);
+    expect(rest.flow.evaluatedVertices).toBe(vertices);
+    const colorsOf = (layer: StreamlineLayer) =>
+      Array.from(layer.object.geometry.getAttribute('color').array as Float32Array);
+    const sharp = colorsOf(rest.layer);
+
+    const { root, layer, clock, settings, flow } = setUp();
+    flow.setSolved(spin);
+    settings.set({ coloring: 'vorticity' });
+    root.dispatchEvent(new Event('pointerdown'));
+    flow.setStreamlines(many);
+    expect(flow.evaluatedVertices).toBeLessThan(vertices / 3);
+    expect(colorsOf(layer)).not.toEqual(sharp);
+    clock.runIdle();
+    expect(flow.evaluatedVertices).toBeLessThan(vertices / 3); // nothing while it is pressed
+    window.dispatchEvent(new Event('pointerup'));
+    clock.runIdle();
+    expect(colorsOf(layer)).toEqual(sharp);
+    expect(root.dataset.flowLineRange).toBe(rest.root.dataset.flowLineRange);
+  });
 });
