@@ -145,7 +145,7 @@ function start(): void {
   const box = new SelectionBox(element('selection-box'), element('viewport'));
   showToolFeedback(controller, { toolbar, viewport: element('viewport'), status, box, drawing });
   history.events.on('changed', ({ canUndo, canRedo }) => toolbar.setHistory(canUndo, canRedo));
-  const gizmo = new GizmoDrag(doc, history, (message) => status.show('idle', message));
+  const gizmo = new GizmoDrag(doc, history, (message) => status.show('warning', message));
   viewport.events.on('gizmo', (event) => gizmo.handle(event));
 
   const notify = (message: string, kind: 'info' | 'error' = 'info') =>

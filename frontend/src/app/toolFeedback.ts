@@ -30,7 +30,9 @@ export function showToolFeedback(controller: EditorController, views: ToolViews)
     if (tool === 'curve') views.status.show('idle', CURVE_HINT);
   });
   controller.events.on('draft', () => views.drawing.redraw());
-  controller.events.on('hint', ({ message }) => views.status.show('idle', message));
+  controller.events.on('hint', ({ message, warning }) =>
+    views.status.show(warning ? 'warning' : 'idle', message),
+  );
   controller.events.on('box', ({ rect }) => views.box.show(rect));
   views.toolbar.setTool(controller.tool);
 }

@@ -38,7 +38,8 @@ export interface ControllerEvents {
   /** The smoke tool clicked at a point of the box (a puff of the smoke preview goes there). */
   puff: { position: number[] };
   /** Something to tell the user (a click outside the box, etc.). */
-  hint: { message: string };
+  /** A hint for the next action, or (warning) a notice about the one just made: it stays. */
+  hint: { message: string; warning?: boolean };
   /** A generated particle was clicked (its element is selected): the one to inspect. */
   generated: { elementKey: string; position: readonly number[] };
   /** The particle under the pointer while no button is pressed (its index), or null. */
@@ -298,7 +299,7 @@ export class EditorController implements PointerHandler {
   private metBox(g: { met: boolean }): void {
     if (g.met) return;
     g.met = true;
-    this.events.emit('hint', { message: CLAMP_HINT });
+    this.events.emit('hint', { message: CLAMP_HINT, warning: true });
   }
 
   /** The particle under the pointer (its glyphs are drawn in full where they are thinned). */

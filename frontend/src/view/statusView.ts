@@ -1,18 +1,22 @@
 /**
  * The status line, the page's one place for messages: what the app is doing, the result of the
- * last action, or an error. An error stays (with a dismiss button) until it is dismissed or a
- * newer message supersedes it; progress lines ('busy') do not, they wait behind it.
+ * last action, a warning or an error. Warnings and errors are notices: one stays (with a dismiss
+ * button) until it is dismissed or superseded, while the lines behind it keep changing unseen.
+ * An error is superseded by any newer message but progress ('busy'); a warning (e.g. a drag that
+ * was kept inside the box) only by a newer warning, error or hint ('idle', the next action's),
+ * since the progress and result of the very edit it warns about follow it at once.
  */
 
-export type StatusKind = 'idle' | 'busy' | 'ready' | 'error';
+export type StatusKind = 'idle' | 'busy' | 'ready' | 'warning' | 'error';
+type NoticeKind = 'warning' | 'error';
 
 export class StatusView {
   private readonly text: HTMLSpanElement;
   private readonly dismiss: HTMLButtonElement;
   private state: StatusKind = 'idle';
-  /** The last line that is not an error. */
+  /** The last line that is not a notice. */
   private line = '';
-  private error: string | null = null;
+  private notice: { kind: NoticeKind; text: string } | null = null;
 
   constructor(private readonly root: HTMLElement) {
     root.setAttribute('aria-live', 'polite');
@@ -26,7 +30,7 @@ export class StatusView {
     this.dismiss.title = 'Dismiss';
     this.dismiss.hidden = true;
     this.dismiss.addEventListener('click', () => {
-      this.error = null;
+      this.notice = null;
       this.render();
     });
     root.replaceChildren(this.text, this.dismiss);
@@ -38,29 +42,32 @@ export class StatusView {
    */
   show(kind: StatusKind, text: string): void {
     this.state = kind;
-    if (kind === 'error') this.error = text;
-    else {
+    if (kind === 'error' || kind === 'warning') {
+      this.notice = { kind, text };
+    } else {
       this.line = text;
-      if (kind !== 'busy' && text !== '') this.error = null;
+      const supersedes = kind === 'idle' || (kind === 'ready' && this.notice?.kind === 'error');
+      if (supersedes && text !== '') this.notice = null;
     }
     this.render();
   }
 
-  /** The state last shown (an error may still be on screen while the app is busy). */
+  /** The state last shown (a notice may still be on screen while the app is busy). */
   get kind(): StatusKind {
     return this.state;
   }
 
   private render(): void {
-    const kind: StatusKind =
-      this.error !== null ? 'error' : this.state === 'error' ? 'idle' : this.state;
-    const text = this.error ?? this.line;
+    const notice = this.notice;
+    const behind = this.state === 'error' || this.state === 'warning' ? 'idle' : this.state;
+    const kind: StatusKind = notice?.kind ?? behind;
+    const text = notice?.text ?? this.line;
     // unchanged (the same progress line for every batch of a drag): touch nothing, no relayout
     if (this.root.dataset.state === kind && this.text.textContent === text) return;
     this.root.dataset.state = kind;
     this.root.setAttribute('role', kind === 'error' ? 'alert' : 'status');
     this.text.textContent = text;
-    this.dismiss.hidden = this.error === null;
+    this.dismiss.hidden = notice === null;
     // the line may be cut short (style.css): the whole text on hover
     this.root.title = text;
   }

@@ -66,4 +66,38 @@ describe('StatusView', () => {
     expect(root.dataset.state).toBe('busy');
     expect(root.getAttribute('role')).toBe('status');
   });
+
+  it('keeps a warning through the progress and result of its edit, until superseded', () => {
+    const root = document.body.appendChild(document.createElement('p'));
+    const view = new StatusView(root);
+    const dismiss = root.querySelector('button') as HTMLButtonElement;
+    const kept = 'Kept inside the box: make the box larger (scene panel, Bounds) to go further.';
+    view.show('busy', 'Tracing streamlines…');
+    view.show('warning', kept);
+    // the drag's next revisions trace and finish behind it
+    view.show('busy', 'Tracing streamlines… 40 lines so far');
+    view.show('ready', '35 streamlines');
+    expect(root.textContent).toBe(kept);
+    expect(root.dataset.state).toBe('warning');
+    expect(root.getAttribute('role')).toBe('status');
+    expect(dismiss.hidden).toBe(false);
+    expect(view.kind).toBe('ready');
+    // dismissed: the newest line behind it
+    dismiss.click();
+    expect(root.textContent).toBe('35 streamlines');
+    expect(root.dataset.state).toBe('ready');
+
+    // a hint of the next action supersedes it, and so do a newer warning and an error
+    view.show('warning', kept);
+    view.show('idle', 'Click inside the box (x -3…3, y -2…2).');
+    expect(root.textContent).toBe('Click inside the box (x -3…3, y -2…2).');
+    expect(dismiss.hidden).toBe(true);
+    view.show('warning', kept);
+    view.show('warning', 'Another warning');
+    expect(root.textContent).toBe('Another warning');
+    view.show('error', 'server error 500');
+    expect(root.dataset.state).toBe('error');
+    view.show('warning', kept);
+    expect(root.textContent).toBe(kept);
+  });
 });
