@@ -5,6 +5,7 @@
  * (model/frameLines.ts). Play / Pause / Step / Reset and a frame (or time) to seek; playing
  * follows real time on the injected clock, one field second a second, and stops at the end (or
  * starts again when the timeline loops). Reset shows the designed state (frame 0 / the first key).
+ * `preview` shows a brush stroke's particles as it is drawn.
  */
 import type { DynamicsRun } from '../api/dynamicsClient';
 import type { Polyline } from '../api/types';
@@ -201,6 +202,16 @@ export class DynamicsPlayer {
     let k = 0;
     while (k + 1 < times.length && times[k + 1] <= t + 1e-12) k++;
     return k;
+  }
+
+  /**
+   * Dots where a brush stroke has its particles while it is drawn (the brushed one and its
+   * scatter), the motion loaded staying as it is; null: back to the motion's own dots, or none.
+   */
+  preview(positions: readonly (readonly number[])[] | null): void {
+    if (positions) this.screen.setParticles(positions);
+    else if (this.scenery && (this.run || this.timeline)) this.show();
+    else this.screen.setParticles(null);
   }
 
   /** The particles at the frame or time on screen (none when nothing is loaded). */

@@ -79,6 +79,7 @@ export function brushTimeline(
           })),
           options.sigma,
           options.scenery,
+          others,
         )
       : null;
   const t0 = base.keys[0].time;
@@ -86,7 +87,6 @@ export function brushTimeline(
     if (motion && k > 0) {
       const [ta, tb] = [base.keys[k - 1].time - t0, key.time - t0];
       motion.advanceTo(tb, (t) => [
-        ...others,
         between(brushed[k - 1], brushed[k], Math.min(1, Math.max(0, (t - ta) / (tb - ta)))),
       ]);
     }

@@ -59,11 +59,12 @@ export class StrokePreview {
         this.spots.map((position) => ({ position, momentum: [...momentum] })),
         this.options.sigma,
         this.options.scenery,
+        this.designed,
       );
     else if (this.motion) {
       const [t0, after] = [this.motion.time, this.brush];
       const s = (t: number) => Math.min(1, Math.max(0, (t - t0) / dt));
-      this.motion.advanceTo(t0 + dt, (t) => [...this.designed, mix(before, after, s(t))]);
+      this.motion.advanceTo(t0 + dt, (t) => [mix(before, after, s(t))]);
     }
     this.last = sample;
   }
@@ -93,7 +94,8 @@ export class StrokePreview {
 }
 
 function mix(a: FieldParticle, b: FieldParticle, s: number): FieldParticle {
-  const lerp = (x: readonly number[], y: readonly number[]) => x.map((v, i) => (1 - s) * v + s * y[i]);
+  const lerp = (x: readonly number[], y: readonly number[]) =>
+    x.map((v, i) => (1 - s) * v + s * y[i]);
   return {
     position: lerp(a.position, b.position),
     momentum: lerp(a.momentum!, b.momentum!),

@@ -18,21 +18,31 @@ export interface MotionScenery {
   readonly a: number;
 }
 
-/** The particles around the moving ones at one instant (held and driven). */
+/** The driven particles at one instant (the brushed one where the stroke has it). */
 export type Surroundings = (seconds: number) => readonly FieldParticle[];
 
-/** q' and p' of the moving 0-jets (size sigma) among `others`. */
+/**
+ * q' and p' of the moving 0-jets (size sigma) among `others`, and in the field `held` of the
+ * particles that stay where they are (built once: the design).
+ */
 export function scatterRates(
   moving: readonly MovingState[],
   others: readonly FieldParticle[],
   sigma: number,
   scenery: MotionScenery,
+  held: JetField | null = null,
 ): MovingState[] {
   const own = moving.map((m) => ({ position: m.position, momentum: m.momentum, sigma }));
-  const field = new JetField([...others, ...own], { dim: scenery.dim, a: scenery.a });
+  // a few particles: every pair summed (tol 0), no cut-off to find on every stage
+  const field = new JetField([...others, ...own], { dim: scenery.dim, a: scenery.a, tol: 0 });
   const d = scenery.dim;
   return moving.map((m) => {
     const { velocity, gradient } = field.sample(m.position);
+    if (held) {
+      const far = held.sample(m.position);
+      far.velocity.forEach((v, i) => (velocity[i] += v));
+      far.gradient.forEach((g, j) => (gradient[j] += g));
+    }
     const dp = m.position.map((_, k) => {
       let sum = 0;
       for (let i = 0; i < d; i++) sum -= m.momentum[i] * gradient[i * d + k];
@@ -51,14 +61,19 @@ const axpy = (x: readonly MovingState[], h: number, k: readonly MovingState[]): 
 export class ScatterMotion {
   private state: MovingState[];
   private clock = 0;
+  private readonly held: JetField | null;
 
+  /** `held`: particles that stay still (the design) around the moving ones. */
   constructor(
     start: readonly MovingState[],
     private readonly sigma: number,
     private readonly scenery: MotionScenery,
+    held: readonly FieldParticle[] = [],
     private readonly maxStep = 1 / 120,
   ) {
     if (!(sigma > 0)) throw new RangeError(`sigma must be > 0, got ${sigma}`);
+    const { dim, a } = scenery;
+    this.held = held.length > 0 ? new JetField(held, { dim, a }) : null;
     this.state = start.map((s) => ({ position: [...s.position], momentum: [...s.momentum] }));
   }
 
@@ -72,8 +87,8 @@ export class ScatterMotion {
     return this.clock;
   }
 
-  /** Advance to `time` (no earlier than now), the surroundings given at any time between. */
-  advanceTo(time: number, around: Surroundings): void {
+  /** Advance to `time` (no earlier than now), the driven particles given at any time between. */
+  advanceTo(time: number, driven: Surroundings): void {
     const span = time - this.clock;
     if (!(span > 0) || this.state.length === 0) {
       this.clock = Math.max(this.clock, time);
@@ -82,7 +97,7 @@ export class ScatterMotion {
     const steps = Math.ceil(span / this.maxStep);
     const h = span / steps;
     const rates = (x: readonly MovingState[], t: number) =>
-      scatterRates(x, around(t), this.sigma, this.scenery);
+      scatterRates(x, driven(t), this.sigma, this.scenery, this.held);
     for (let k = 0; k < steps; k++) {
       const t = this.clock + k * h;
       const x = this.state;

@@ -6,7 +6,10 @@
  * export with the scene. Publishes the player's state on its root for the browser tests:
  * data-source, data-playing, data-frame, data-frames, data-time, data-energy, data-keys.
  * "Deformed grid" shows a lattice carried by the field while a stroke is drawn and while the
- * motion plays (thesis Fig. 4.1), fresh at each stroke.
+ * motion plays (thesis Fig. 4.1), fresh at each stroke. The brush's options
+ * (panels/brushControls.ts): b, sigma, a 0-jet or a 1-jet with a template, and a scatter of N
+ * interacting particles, shown as dots while the stroke is drawn (model/brushPreview.ts) and
+ * keyed (model/brushKeys.ts).
  */
 import { ApiError } from '../api/errors';
 import type { DynamicsClient } from '../api/dynamicsClient';
@@ -25,8 +28,11 @@ import {
   withoutKey,
   withTimelineOptions,
 } from '../model/keyframes';
-import { type StrokeSample, strokeTimeline } from '../model/brushStroke';
+import { brushTimeline } from '../model/brushKeys';
+import { StrokePreview } from '../model/brushPreview';
+import type { StrokeSample } from '../model/brushStroke';
 import { button, h, labelled, replaceChildren } from '../view/dom';
+import { BrushControls } from './brushControls';
 
 /** A brush that records one stroke, then hands it over (app/brushRecorder.ts). */
 export interface Brush {
@@ -82,11 +88,12 @@ export class TimelinePanel {
   private design: string;
   private pending: AbortController | null = null;
   private readonly brush: Brush | null;
-  private readonly brushBlend: HTMLInputElement;
-  private readonly brushSigma: HTMLInputElement;
+  private readonly brushControls: BrushControls;
   private readonly gridToggle: HTMLInputElement;
-  /** The brush particle's momentum while a stroke is drawn (null: no stroke). */
-  private strokeMomentum: number[] | null = null;
+  /** A stroke is being drawn. */
+  private drawing = false;
+  /** What the stroke being drawn moves (null: none, or its options did not read). */
+  private stroke: StrokePreview | null = null;
 
   constructor(
     doc: Document,
@@ -131,13 +138,10 @@ export class TimelinePanel {
     });  // prettier-ignore
     this.gridToggle.checked = true;
     this.gridToggle.addEventListener('change', () => this.followPlayer(this.player.state));
-    this.brushBlend = number(doc, 'brush-blend', 0.5, { min: '0', max: '1', 'aria-label': 'b' });
-    this.brushSigma = number(doc, 'brush-sigma', 0.5, { min: '0', 'aria-label': 'Brush sigma' });
-    const brushRow = this.brush
-      ? h(doc, 'div', { class: 'jf-row' },
-        control('Brush stroke', 'brush-arm', () => this.armBrush()),
-        labelled(doc, 'b ', this.brushBlend), labelled(doc, 'sigma ', this.brushSigma))
-      : null;  // prettier-ignore
+    this.brushControls = new BrushControls(
+      doc,
+      control('Brush stroke', 'brush-arm', () => this.armBrush()),
+    );
     this.element = h(
       doc,
       'section',
@@ -161,7 +165,7 @@ export class TimelinePanel {
         control('Add key', 'key-add', () => this.addKey()),
         control('Play keys', 'key-play', () => this.playKeys())),  // prettier-ignore
       h(doc, 'div', { class: 'jf-row' }, labelled(doc, 'Loop ', this.loop), this.interpolation),
-      brushRow,
+      ...(this.brush ? this.brushControls.rows : []),
       this.keyList,
     );
     this.design = designOf(editor.scene);
@@ -261,36 +265,44 @@ export class TimelinePanel {
 
   /**
    * A stroke being drawn: the grid starts afresh at its first sample, then follows the field of
-   * the designed particles and the brush particle at the stroke's end, its momentum blended
-   * toward the stroke's velocity as the keys will have it.
+   * the designed particles, the brush particle at the stroke's end (its momentum blended toward
+   * the stroke's velocity) and the scatter moving with them; their dots follow too.
    */
   private onDraw(samples: readonly StrokeSample[]): void {
-    const grid = this.options.flowGrid;
-    if (!grid || !this.gridToggle.checked) return;
     const scenery = this.scenery(this.editor.scene);
     const last = samples[samples.length - 1];
-    if (samples.length === 1 || !this.strokeMomentum) {
-      this.strokeMomentum = last.position.map(() => 0);
-      grid.reset(scenery);
-      grid.setRunning(true);
+    if (samples.length === 1 || !this.drawing) {
+      this.drawing = true;
+      this.player.pause();
+      try {
+        const settings = this.brushControls.read();
+        this.stroke = new StrokePreview(last, this.designed, { ...settings, scenery });
+      } catch {
+        this.stroke = null; // the stroke's end names the bad option
+      }
+      const grid = this.options.flowGrid;
+      if (grid && this.gridToggle.checked && this.stroke) {
+        grid.reset(scenery);
+        grid.setRunning(true);
+      }
     } else {
-      const before = samples[samples.length - 2];
-      const dt = last.t - before.t;
-      const b = Math.min(1, Math.max(0, Number(this.brushBlend.value) || 0));
-      if (dt > 0)
-        this.strokeMomentum = this.strokeMomentum.map(
-          (p, i) => (1 - b) * p + (b * (last.position[i] - before.position[i])) / dt,
-        );
+      try {
+        this.stroke?.add(last);
+      } catch {
+        this.stroke = null; // blew up: the keys at the stroke's end say so
+      }
     }
-    const sigma = Number(this.brushSigma.value);
-    const brush = { position: last.position, momentum: this.strokeMomentum, sigma };
-    grid.setField([...this.designed, brush], scenery);
+    const stroke = this.stroke;
+    if (!stroke) return;
+    this.player.preview([stroke.brushed, ...stroke.scattered].map((p) => p.position));
+    const grid = this.options.flowGrid;
+    if (grid && this.gridToggle.checked) grid.setField(stroke.particles(), scenery);
   }
 
   /** The grid runs while the motion plays (fresh if it was not shown) and holds still after. */
   private followPlayer(state: MotionState): void {
     const grid = this.options.flowGrid;
-    if (!grid || this.strokeMomentum) return;
+    if (!grid || this.drawing) return;
     if (!this.gridToggle.checked || state.source === null) {
       grid.hide();
       return;
@@ -305,24 +317,31 @@ export class TimelinePanel {
     grid.setRunning(true);
   }
 
-  /** The stroke as keys from the key time on: the brush particle and the others held still. */
+  /**
+   * The stroke as keys from the key time on: the brush particle (with its mu), its scatter and
+   * the others held still.
+   */
   private onStroke(samples: StrokeSample[]): void {
-    this.strokeMomentum = null; // the grid goes on with the keys' motion, played below
+    this.drawing = false; // the grid goes on with the keys' motion, played below
+    this.stroke = null;
     try {
-      const timeline = strokeTimeline(samples, statesOfParticles(this.designed), {
-        blend: Number(this.brushBlend.value),
-        sigma: Number(this.brushSigma.value),
+      const timeline = brushTimeline(samples, statesOfParticles(this.designed), {
+        ...this.brushControls.read(),
         start: Number(this.keyTime.value) || 0,
+        scenery: this.scenery(this.editor.scene),
       });
       const replaced = timelineOf(this.editor.scene) !== null;
       const scene = { ...this.editor.scene, timeline } as JetfieldScene;
       this.replace(scene, 'Brush stroke');
       const note = replaced ? ' (the previous keys replaced)' : '';
-      this.options.notify(`The stroke became ${timeline.keys.length} keys${note}`);
+      const n = timeline.keys[0].particles.length - this.designed.length;
+      const moved = n > 1 ? ` moving ${n} particles` : '';
+      this.options.notify(`The stroke became ${timeline.keys.length} keys${moved}${note}`);
       this.player.loadTimeline(timeline, this.scenery(scene));
       this.player.play();
     } catch (error) {
       this.options.notify(String((error as Error).message), 'error');
+      this.player.preview(null);
       this.followPlayer(this.player.state);
     }
   }
