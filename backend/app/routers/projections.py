@@ -4,7 +4,8 @@ The field is either one imported before (``?field=<id>`` from ``POST /api/fields
 body) or the field file itself as the raw body (NPZ, VTI, VDB, FGA or VF, with ``?format=``);
 options are query parameters. The answer is 202 with a job (poll ``/api/jobs/{id}``, cancel
 with DELETE); its result is the fitted scene (``.jetfield.json``) and its report is the
-projection report plus the sigma sweep (``sweep``) and the error slice (``errorSlice``).
+projection report plus the sigma sweep (``sweep``), the error slice (``errorSlice``) and, for
+a 3D field, the error volume the editor slices (``errorVolume``).
 
 ``particles`` may not pass the most a scene holds (``max_free_particles``) nor, for an
 imported field, its number of samples (a fit has no more data than that).

@@ -6,7 +6,9 @@ samples (``jetsolve.project_to_ratio``); otherwise the options say what to fit. 
 result is the scene of the fitted particles as the .jetz file holds them (``.jetfield.json``,
 built from that file); its report is the projection report (real bytes, the comparison at
 equal bytes, the verdict) plus what the editor draws: the sigma sweep (``sweep``), the error
-slice (``errorSlice``, an 8-bit image like the previews of imported fields) and the .jetz
+slice (``errorSlice``, an 8-bit image like the previews of imported fields; a 3D field's
+middle z slice), for a 3D field the whole error volume (``errorVolume``, 8-bit, block maxima
+past ``error_volume.MAX_SIDE`` samples a side: the editor slices it on any axis) and the .jetz
 file itself (``jetz``: name, bytes and base64 content, for the download).
 """
 
@@ -22,6 +24,7 @@ import numpy as np
 from app.core.errors import Invalid
 from app.field_cache import FieldCache
 from app.jobs import ExpectedJobError, JobContext, JobManager, JobResult, JobSnapshot
+from app.services.error_volume import compact_error_volume
 from app.services.fields import check_upload_size, image_public, parse_field
 from jetsolve import (
     JETZ_MEDIA_TYPE,
@@ -66,7 +69,8 @@ def json_safe(value):
 def job_report(result: ProjectionResult, data: GridField) -> dict:
     """The projection report, the sigma sweep, the error slice and the baseline's divergence.
 
-    The error slice of a 3D field is its middle z slice.
+    The error slice of a 3D field is its middle z slice; ``errorVolume`` (3D only) holds every
+    slice.
     """
     err = result.error_slice
     z = data.grid.resolution[2] // 2 if data.dim == 3 else 0
@@ -100,11 +104,15 @@ def job_report(result: ProjectionResult, data: GridField) -> dict:
         "bytes": len(result.jetz),
         "base64": base64.b64encode(result.jetz).decode("ascii"),
     }
+    volume = {}
+    if data.dim == 3:
+        volume["errorVolume"] = compact_error_volume(result.error_volume, lo, hi)
     return json_safe(
         {
             **result.report,
             "sweep": sweep,
             "errorSlice": error_slice,
+            **volume,
             "field": {"resolution": list(data.grid.resolution)},
             "jetz": jetz,
         }

@@ -67,9 +67,16 @@ class ProjectionResult:
     sigma: float
     sweep: tuple
     report: dict
-    error_slice: np.ndarray = dataclass_field(repr=False)
+    #: |u_fit - u| at every sample (float32, shape the grid's resolution), of the stored particles
+    error_volume: np.ndarray = dataclass_field(repr=False)
     #: the .jetz file of the particles (``ProjectionOptions.precision``), what the report measures
     jetz: bytes = dataclass_field(default=b"", repr=False)
+
+    @property
+    def error_slice(self) -> np.ndarray:
+        """The error on the whole 2D grid, or on the middle z slice of a 3D one."""
+        err = self.error_volume
+        return err if err.ndim == 2 else err[:, :, err.shape[2] // 2]
 
     def scene_document(self, bounds_min, bounds_max) -> dict:
         """The fitted particles as a scene of free particles, with the report's headline."""
@@ -342,7 +349,6 @@ def _finish(
         "given": warm is not None,
         "used": warm is not None and "CG" in fit.method,
     }
-    err = np.linalg.norm(recon - data.velocity, axis=-1)
-    error_slice = err if data.dim == 2 else err[:, :, err.shape[2] // 2]
+    error_volume = np.linalg.norm(recon - data.velocity, axis=-1).astype(np.float32)
     say(1.0)
-    return ProjectionResult(fit, float(np.mean(sigma)), sweep, report, error_slice, stored.data)
+    return ProjectionResult(fit, float(np.mean(sigma)), sweep, report, error_volume, stored.data)
