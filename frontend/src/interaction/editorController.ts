@@ -302,6 +302,13 @@ export class EditorController implements PointerHandler {
     this.events.emit('hint', { message: CLAMP_HINT, warning: true });
   }
 
+  /** The pointer left the view: nothing is hovered (a gesture keeps its own state). */
+  leave(): void {
+    if (this.gesture || this.hovered === null) return;
+    this.hovered = null;
+    this.events.emit('hover', { index: null });
+  }
+
   /** The particle under the pointer (its glyphs are drawn in full where they are thinned). */
   private hover(at: ScreenPoint): void {
     const hit = nearestWithin(

@@ -21,4 +21,6 @@ export interface PointerHandler {
   down(event: ViewportPointer): boolean;
   move(event: ViewportPointer, claimed: boolean): void;
   up(event: ViewportPointer, claimed: boolean): void;
+  /** The pointer left the view (nothing is under it any more). */
+  leave?(): void;
 }

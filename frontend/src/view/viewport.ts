@@ -181,6 +181,7 @@ export class Viewport {
     root.addEventListener('pointermove', this.onMove, true);
     root.addEventListener('pointerup', this.onUp, true);
     root.addEventListener('pointercancel', this.onUp, true);
+    root.addEventListener('pointerleave', this.onLeave);
     this.controls = new OrbitControls(this.camera, canvas);
     this.controls.addEventListener('change', () => {
       // the camera moved under a pressed pointer: an orbit or pan is under way, even within the
@@ -309,6 +310,7 @@ export class Viewport {
   /** The hovered particle and the inspected generated one: drawn in full (ParticleLayer). */
   setGlyphEmphasis(hovered: number | null, generated: number | null): void {
     this.particleLayer.setEmphasis(hovered, generated);
+    this.root.dataset.hovered = hovered === null ? '' : String(hovered);
     this.publishGlyphs();
   }
 
@@ -711,6 +713,14 @@ export class Viewport {
     if (own && Math.hypot(event.clientX - g.x, event.clientY - g.y) > INTERACTION_SLOP_PX)
       this.setInteracting(true);
     this.handler.move(this.pointer(event), own && g.claimed);
+  };
+
+  /** Nothing stays lit under a pointer that left: the hovered particle, the gizmo's handle. */
+  private readonly onLeave = (): void => {
+    this.handler?.leave?.();
+    if (this.gizmo.dragging || this.gizmo.axis === null) return;
+    this.gizmo.axis = null;
+    this.requestRender();
   };
 
   private readonly onUp = (event: PointerEvent): void => {

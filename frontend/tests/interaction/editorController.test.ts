@@ -152,5 +152,24 @@ describe('EditorController', () => {
       expect(doc.scene.particles.map((p) => p.position)).toEqual([[0.25, 0.5, 0]]);
       expect(history.undoCount).toBe(1);
     });
-});
 
+  it('hovers the particle under the pointer and nothing once the pointer leaves the view', () => {
+    const { c } = setup();
+    click(c, 1, 0.5);
+    c.setTool('select');
+    const hovered: (number | null)[] = [];
+    c.events.on('hover', ({ index }) => hovered.push(index));
+    c.move(at(1.02, 0.5), false);
+    c.move(at(-2, -1), false);
+    c.move(at(1, 0.5), false);
+    c.leave();
+    c.leave(); // already nothing: no event
+    expect(hovered).toEqual([0, null, 0, null]);
+    // a drag keeps its own state: leaving mid-gesture changes nothing
+    c.move(at(1, 0.5), false);
+    c.down(at(1, 0.5));
+    c.leave();
+    expect(hovered).toEqual([0, null, 0, null, 0]);
+    c.up(at(1, 0.5), true);
+  });
+});
