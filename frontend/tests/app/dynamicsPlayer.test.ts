@@ -107,4 +107,20 @@ describe('DynamicsPlayer', () => {
     expect(shown.particles).toBeNull();
     expect(shown.tick).toBeNull();
   });
+
+  it("previews a stroke's dots, then goes back to the motion's own or none", () => {
+    const { shown, target } = screen();
+    const player = new DynamicsPlayer(target, () => 0);
+    player.preview([[1, 1], [2, 2]]);
+    expect(shown.particles).toEqual([[1, 1], [2, 2]]);
+    player.preview(null);
+    expect(shown.particles).toBeNull();
+    player.loadRun(run(), SCENERY);
+    player.step();
+    player.preview([[3, 3]]);
+    expect(shown.particles).toEqual([[3, 3]]);
+    expect(player.state).toMatchObject({ source: 'run', frame: 1 });
+    player.preview(null);
+    expect(shown.particles).toEqual([[-0.5, 0]]);
+  });
 });
