@@ -125,3 +125,58 @@ test('dynamics: run, play, pause, step, reset, the energy; keyframes added, scru
   await page.getByTestId('motion-grid').uncheck();
   await expect(editor.viewport).toHaveAttribute('data-flow-grid', 'hidden');
 });
+
+test('brush: a 1-jet spin template and a scatter of particles become keys with mu', async ({
+  page,
+}) => {
+  test.setTimeout(120_000);
+  const editor = new EditorPage(page);
+  await editor.open();
+  await editor.clickWorld(0, 2);
+  await editor.waitReady(30_000);
+  const panel = page.getByTestId('motion-panel');
+  await page.getByTestId('brush-blend').fill('0.5');
+  await page.getByTestId('brush-sigma').fill('0.5');
+  await expect(page.getByTestId('brush-template')).toBeDisabled();
+  await page.getByTestId('brush-particle').selectOption('1-jet');
+  await page.getByTestId('brush-template').selectOption('spin-ccw');
+  await page.getByTestId('brush-strength').fill('2');
+  await page.getByTestId('brush-scatter').fill('4');
+  await page.getByTestId('brush-radius').fill('0.6');
+  await page.getByTestId('brush-seed').fill('3');
+  await page.getByTestId('brush-arm').click();
+  const [x0, y0] = await editor.client(-2, -0.5);
+  const [x1, y1] = await editor.client(2, -0.5);
+  await page.mouse.move(x0, y0);
+  await page.mouse.down();
+  for (let k = 1; k <= 12; k++)
+    await page.mouse.move(x0 + ((x1 - x0) * k) / 12, y0 + ((y1 - y0) * k) / 12);
+  // while the stroke is held, the brushed particle and its scatter are shown
+  await expect(panel).toHaveAttribute('data-stroke-particles', '5');
+  await page.screenshot({ path: outputPath('screenshots', 'brush-scatter-2d.png') });
+  await page.mouse.up();
+  await expect(panel).toHaveAttribute('data-source', 'timeline');
+  await expect(panel).not.toHaveAttribute('data-stroke-particles', /.*/);
+
+  const keys = (await editor.scene()).timeline!.keys;
+  expect(keys.length).toBeGreaterThanOrEqual(2);
+  const scattered = ['scatter0', 'scatter1', 'scatter2', 'scatter3'];
+  for (const key of keys) {
+    const ids = key.particles.map((p) => p.id);
+    expect(ids).toEqual(expect.arrayContaining(['brush', ...scattered]));
+    const brush = key.particles.find((p) => p.id === 'brush')!;
+    // a counter-clockwise spin: mu's antisymmetric part turns the fluid CCW (conventions.md)
+    expect(brush.mu![1][0] - brush.mu![0][1]).toBeGreaterThan(0);
+    expect(brush.mu![0][0] + brush.mu![1][1]).toBeCloseTo(0, 9);
+  }
+  const [first, last] = [keys[0], keys[keys.length - 1]];
+  const start = first.particles.find((p) => p.id === 'brush')!.position;
+  for (const id of scattered) {
+    const [a, b] = [first, last].map((k) => k.particles.find((p) => p.id === id)!);
+    expect(Math.hypot(a.position[0] - start[0], a.position[1] - start[1])).toBeLessThanOrEqual(0.6);
+    expect(a.mu).toBeUndefined();
+    // they moved and their momenta changed with the dynamics
+    expect(b.position).not.toEqual(a.position);
+    expect(b.momentum).not.toEqual(a.momentum);
+  }
+});

@@ -4,7 +4,8 @@
  * at the current time, the keys, Play keys, a time to scrub, loop and interpolation). Keys are
  * stored in the scene document's `timeline` through the history, so they undo, autosave and
  * export with the scene. Publishes the player's state on its root for the browser tests:
- * data-source, data-playing, data-frame, data-frames, data-time, data-energy, data-keys.
+ * data-source, data-playing, data-frame, data-frames, data-time, data-energy, data-keys, and
+ * while a stroke is drawn data-stroke-particles (the brushed particle and its scatter).
  * "Deformed grid" shows a lattice carried by the field while a stroke is drawn and while the
  * motion plays (thesis Fig. 4.1), fresh at each stroke. The brush's options
  * (panels/brushControls.ts): b, sigma, a 0-jet or a 1-jet with a template, and a scatter of N
@@ -294,7 +295,9 @@ export class TimelinePanel {
     }
     const stroke = this.stroke;
     if (!stroke) return;
-    this.player.preview([stroke.brushed, ...stroke.scattered].map((p) => p.position));
+    const moving = [stroke.brushed, ...stroke.scattered];
+    this.element.dataset.strokeParticles = String(moving.length);
+    this.player.preview(moving.map((p) => p.position));
     const grid = this.options.flowGrid;
     if (grid && this.gridToggle.checked) grid.setField(stroke.particles(), scenery);
   }
@@ -324,6 +327,7 @@ export class TimelinePanel {
   private onStroke(samples: StrokeSample[]): void {
     this.drawing = false; // the grid goes on with the keys' motion, played below
     this.stroke = null;
+    delete this.element.dataset.strokeParticles;
     try {
       const timeline = brushTimeline(samples, statesOfParticles(this.designed), {
         ...this.brushControls.read(),

@@ -188,6 +188,7 @@ describe('TimelinePanel: the brush', () => {
     m.click('brush-arm');
     m.viewport.dispatchEvent(pointer('pointerdown', 0));
     expect(m.screen.dots).toHaveLength(3); // the brushed particle and two scattered
+    expect(m.el.dataset.strokeParticles).toBe('3');
     m.set('brush-scatter', '1.5');
     m.click('brush-arm');
     m.stroke(4);
