@@ -112,6 +112,22 @@ export interface ComparisonRow {
   readonly rate?: number;
 }
 
+/**
+ * |u_fit - u| at every sample of a 3D field, 8-bit: `levels` is base64 of the bytes in C order
+ * (`[(i * ny + j) * nz + k]` of `resolution`), value = level / 255 * max. Each voxel holds the
+ * largest error of `block` samples along each axis (1 when the field is small enough).
+ */
+export interface ErrorVolume {
+  readonly resolution: readonly [number, number, number];
+  readonly fieldResolution: readonly [number, number, number];
+  readonly block: readonly [number, number, number];
+  readonly boundsMin: readonly [number, number, number];
+  readonly boundsMax: readonly [number, number, number];
+  readonly max: number;
+  readonly encoding: 'uint8-base64';
+  readonly levels: string;
+}
+
 /** The .jetz file of a finished projection, inline. */
 export interface JetzFile {
   readonly filename: string;
@@ -180,6 +196,8 @@ export interface ProjectionReport extends ErrorMetrics {
   };
   readonly sweep: readonly SweepRow[];
   readonly errorSlice: SlicePlacement & { readonly image: ScalarImage };
+  /** 3D fields: every slice of the error, sliced in the browser. */
+  readonly errorVolume?: ErrorVolume;
 }
 
 const IMAGE = {
@@ -248,7 +266,40 @@ export function projectionReport(value: unknown): ProjectionReport {
     'report.baseline',
   );
   checkImage(r.errorSlice.image, 'report.errorSlice.image');
+  if (r.errorVolume !== undefined) checkErrorVolume(r.errorVolume);
   return r;
+}
+
+/** The bytes a base64 text holds. */
+function base64Length(text: string): number {
+  const padding = text.endsWith('==') ? 2 : text.endsWith('=') ? 1 : 0;
+  return (text.length / 4) * 3 - padding;
+}
+
+function checkErrorVolume(value: unknown): void {
+  const v = expectShape<ErrorVolume>(
+    value,
+    {
+      resolution: 'array',
+      fieldResolution: 'array',
+      block: 'array',
+      boundsMin: 'array',
+      boundsMax: 'array',
+      max: 'number',
+      encoding: 'string',
+      levels: 'string',
+    },
+    'report.errorVolume',
+  );
+  const bad = (why: string) => new ApiError(0, `malformed response from the server: ${why}`);
+  if (v.encoding !== 'uint8-base64')
+    throw bad(`report.errorVolume.encoding is ${JSON.stringify(v.encoding)}, not uint8-base64`);
+  const sides = [v.resolution, v.fieldResolution, v.block, v.boundsMin, v.boundsMax];
+  if (sides.some((a) => a.length !== 3 || a.some((n) => typeof n !== 'number')))
+    throw bad('report.errorVolume needs 3 numbers per axis');
+  const [nx, ny, nz] = v.resolution;
+  if (v.levels.length % 4 !== 0 || base64Length(v.levels) !== nx * ny * nz)
+    throw bad(`report.errorVolume.levels does not hold ${nx} × ${ny} × ${nz} bytes`);
 }
 
 /** The bytes of the report's .jetz file, or null when it has none. */

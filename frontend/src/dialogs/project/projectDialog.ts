@@ -3,8 +3,8 @@
  * speeds, finite-difference divergence, a slice with streamlines), choose the fit (layout, size,
  * sigma, order, ridge, or a ratio R : 1 of the .jetz file's real bytes), run it as a background
  * job with progress and Cancel, read the comparison at equal bytes (linear and cubic resampling,
- * zfp) with its verdict, the sigma sweep and the error slice, download the .jetz file, and open
- * the fitted particles in the editor (one undoable scene load).
+ * zfp) with its verdict, the sigma sweep and the error on any slice, download the .jetz file, and
+ * open the fitted particles in the editor (one undoable scene load).
  */
 import './project.css';
 import { append, button, h, labelled, replaceChildren } from '../../view/dom';
@@ -47,6 +47,7 @@ import type { SceneLoader } from '../sceneLoader';
 import { withSteadyEta } from './etaSmoother';
 import { definitionList, SliceView } from './projectSliceView';
 import { drawSweepChart } from './projectSweepChart';
+import { ErrorSliceView } from './projectErrorSlice';
 
 type Client = Pick<ProjectClient, 'importField' | 'slice' | 'start' | 'job' | 'cancel' | 'scene'>;
 
@@ -147,7 +148,7 @@ export class ProjectDialog {
   private readonly storageLine: HTMLElement;
   private readonly downloadButton: HTMLButtonElement;
   private readonly chart: HTMLElement;
-  private readonly errorSlice: SliceView;
+  private readonly errorSlice: ErrorSliceView;
   private readonly openButton: HTMLButtonElement;
   private file: File | null = null;
   private preview: FieldPreview | null = null;
@@ -374,7 +375,7 @@ export class ProjectDialog {
       'data-testid': 'project-download',
     });
     this.chart = h(doc, 'div', { class: 'jf-chart', 'data-testid': 'project-sweep' });
-    this.errorSlice = new SliceView(doc, 'project-error-slice');
+    this.errorSlice = new ErrorSliceView(doc);
     this.openButton = button(doc, 'Open in editor', () => void this.openResult(), {
       class: 'jf-primary',
     });
@@ -654,21 +655,7 @@ export class ProjectDialog {
       ),
     );
     replaceChildren(this.table, head, h(doc, 'tbody', {}, ...rows));
-    const es = report.errorSlice;
-    const where =
-      this.preview?.dim === 3
-        ? `slice ${es.axis} = ${es.coordinate.toPrecision(3)} (index ${es.index} of ${es.count})`
-        : 'the whole 2D field';
-    this.errorSlice.draw(
-      {
-        image: es.image,
-        uRange: es.uRange,
-        vRange: es.vRange,
-        axes: [es.uAxis, es.vAxis],
-        quantity: '|u_fit − u|',
-      },
-      `Error of the particles on ${where}; max ${report.max.toPrecision(3)}.`,
-    );
+    this.errorSlice.show(report);
     await this.drawChart(report);
   }
 
