@@ -21,11 +21,12 @@ test('dynamics: run, play, pause, step, reset, the energy; keyframes added, scru
   const panel = page.getByTestId('motion-panel');
   await expect(panel).toHaveAttribute('data-source', 'none');
 
-  await page.getByTestId('motion-duration').fill('1');
-  await page.getByTestId('motion-steps').fill('40');
+  // long enough (at the same step) that a loaded machine sees it playing before it ends
+  await page.getByTestId('motion-duration').fill('4');
+  await page.getByTestId('motion-steps').fill('160');
   await page.getByTestId('motion-run').click();
   await expect(panel).toHaveAttribute('data-source', 'run', { timeout: 60_000 });
-  await expect(panel).toHaveAttribute('data-frames', '41');
+  await expect(panel).toHaveAttribute('data-frames', '161');
   await expect(panel).toHaveAttribute('data-frame', '0');
   const energy0 = Number((await motion(editor)).energy);
   expect(energy0).toBeGreaterThan(0);
@@ -132,7 +133,7 @@ test('brush: a 1-jet spin template and a scatter of particles become keys with m
   test.setTimeout(120_000);
   const editor = new EditorPage(page);
   await editor.open();
-  await editor.clickWorld(0, 2);
+  await editor.clickWorld(0, 1.5);
   await editor.waitReady(30_000);
   const panel = page.getByTestId('motion-panel');
   await page.getByTestId('brush-blend').fill('0.5');
