@@ -94,6 +94,25 @@ describe('brushTimeline: a scatter', () => {
   });
 });
 
+describe('brushTimeline in 3D', () => {
+  it('keys a 1-jet spinning about the drawing plane\'s normal and a scatter on that plane', () => {
+    const stroke = corner.map((s) => ({ t: s.t, position: [...s.position, 0.7] }));
+    const t = brushTimeline(stroke, [], {
+      blend: 1, sigma: 0.5, scenery: { dim: 3, a: 1 },
+      particle: { kind: '1-jet', template: 'spin-ccw', strength: 1 },
+      scatter: { count: 2, radius: 0.4, seed: 2 },
+    });  // prettier-ignore
+    for (const key of t.keys) {
+      const mu = key.particles[0].mu!;
+      expect(mu[0][0] + mu[1][1] + mu[2][2]).toBeCloseTo(0, 12);
+      expect(mu[1][0] - mu[0][1]).toBeGreaterThan(0);
+      expect([mu[0][2], mu[2][0], mu[1][2], mu[2][1]].every((x) => Math.abs(x) < 1e-12))
+        .toBe(true);  // prettier-ignore
+    }
+    for (const p of t.keys[0].particles.slice(1)) expect(p.position[2]).toBe(0.7);
+  });
+});
+
 describe('StrokePreview', () => {
   it('moves the brushed particle and the scatter as the stroke is drawn', () => {
     const preview = new StrokePreview(corner[0], still, {
