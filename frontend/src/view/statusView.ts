@@ -5,6 +5,9 @@
  * An error is superseded by any newer message but progress ('busy'); a warning (e.g. a drag that
  * was kept inside the box) only by a newer warning, error or hint ('idle', the next action's),
  * since the progress and result of the very edit it warns about follow it at once.
+ *
+ * data-state is the kind of line shown, but a warning's is the state behind it (busy, ready: what
+ * the app is doing goes on) with data-notice="warning"; an error's is 'error'.
  */
 
 export type StatusKind = 'idle' | 'busy' | 'ready' | 'warning' | 'error';
@@ -60,11 +63,14 @@ export class StatusView {
   private render(): void {
     const notice = this.notice;
     const behind = this.state === 'error' || this.state === 'warning' ? 'idle' : this.state;
-    const kind: StatusKind = notice?.kind ?? behind;
+    const kind: StatusKind = notice?.kind === 'error' ? 'error' : behind;
+    const noticed = notice?.kind ?? '';
     const text = notice?.text ?? this.line;
+    const data = this.root.dataset;
     // unchanged (the same progress line for every batch of a drag): touch nothing, no relayout
-    if (this.root.dataset.state === kind && this.text.textContent === text) return;
-    this.root.dataset.state = kind;
+    if (data.state === kind && data.notice === noticed && this.text.textContent === text) return;
+    data.state = kind;
+    data.notice = noticed;
     this.root.setAttribute('role', kind === 'error' ? 'alert' : 'status');
     this.text.textContent = text;
     this.dismiss.hidden = notice === null;

@@ -78,14 +78,15 @@ describe('StatusView', () => {
     view.show('busy', 'Tracing streamlines… 40 lines so far');
     view.show('ready', '35 streamlines');
     expect(root.textContent).toBe(kept);
-    expect(root.dataset.state).toBe('warning');
+    expect(root.dataset.notice).toBe('warning');
+    expect(root.dataset.state).toBe('ready'); // what the app does goes on behind it
     expect(root.getAttribute('role')).toBe('status');
     expect(dismiss.hidden).toBe(false);
     expect(view.kind).toBe('ready');
     // dismissed: the newest line behind it
     dismiss.click();
     expect(root.textContent).toBe('35 streamlines');
-    expect(root.dataset.state).toBe('ready');
+    expect(root.dataset.notice).toBe('');
 
     // a hint of the next action supersedes it, and so do a newer warning and an error
     view.show('warning', kept);
@@ -97,6 +98,7 @@ describe('StatusView', () => {
     expect(root.textContent).toBe('Another warning');
     view.show('error', 'server error 500');
     expect(root.dataset.state).toBe('error');
+    expect(root.dataset.notice).toBe('error');
     view.show('warning', kept);
     expect(root.textContent).toBe(kept);
   });
