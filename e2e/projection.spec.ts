@@ -26,9 +26,24 @@ v = sample_velocity(vortex, grid) + 0.2 * grid.points().reshape(n, n, 2)
 write_npz(sys.argv[1], ExportGrid(v, [-1, -1], [1, 1]))
 `;
 
+const SWIRL = join(DIR, 'swirl3d.npz');
+
+/** A 12 × 10 × 8 NPZ of a divergence-free swirl whose fit error differs along every axis. */
+const WRITE_SWIRL = `
+import sys
+import numpy as np
+from jetsolve.formats.grid import ExportGrid
+from jetsolve.formats.npz import write_npz
+axes = [(np.arange(n) + 0.5) / n * 2 - 1 for n in (12, 10, 8)]
+x, y, z = np.meshgrid(*axes, indexing="ij")
+v = np.stack([-y + 0.3 * np.sin(3 * z), x, 0.2 * np.cos(2 * x)], -1)
+write_npz(sys.argv[1], ExportGrid(v, [-1, -1, -1], [1, 1, 1]))
+`;
+
 test.beforeAll(() => {
   mkdirSync(DIR, { recursive: true });
   execFileSync(resolve('.venv/bin/python'), ['-c', WRITE_VORTEX, VORTEX], { stdio: 'inherit' });
+  execFileSync(resolve('.venv/bin/python'), ['-c', WRITE_SWIRL, SWIRL], { stdio: 'inherit' });
 });
 
 /** The "Project a field" dialog. */
@@ -189,6 +204,9 @@ test(
     const heat = project.dialog.getByTestId('project-error-slice-canvas');
     await expect(heat).toHaveAttribute('data-width', '32');
     expect(Number(await heat.getAttribute('data-max'))).toBeGreaterThan(0);
+    // a 2D field is its one slice: no axis or index to choose
+    await expect(project.dialog.getByLabel('Error slice axis')).toBeHidden();
+    await expect(project.dialog.getByLabel('Error slice index')).toBeHidden();
 
     // a second, slow run (adaptive, 1-jets) is cancelled; the first result stays
     await project.dialog.getByLabel('Layout').selectOption('adaptive');
@@ -216,6 +234,67 @@ test(
     expect(pageErrors).toEqual([]);
   },
 );
+
+test('the error heatmap of a 3D fit is cut on any axis and index in the browser', async ({
+  page,
+}) => {
+  test.setTimeout(180_000);
+  const pageErrors: string[] = [];
+  page.on('pageerror', (error) => pageErrors.push(error.message));
+  const { project } = await openEditor(page);
+  await project.open();
+  await project.importFile(SWIRL);
+  await expect(project.previewValue('Grid')).toHaveText('12 × 10 × 8 (3D, npz)');
+  await project.dialog.getByRole('textbox', { name: 'Particles' }).fill('27');
+  await project.dialog.getByRole('button', { name: 'Project', exact: true }).click();
+  await expect(project.progressText).toHaveText(/^Done in /, { timeout: 150_000 });
+
+  const figure = project.dialog.getByTestId('project-error-slice');
+  const heat = project.dialog.getByTestId('project-error-slice-canvas');
+  const where = project.dialog.getByTestId('project-error-where');
+  const axis = project.dialog.getByLabel('Error slice axis');
+  const index = project.dialog.getByLabel('Error slice index');
+  const pixels = () => heat.evaluate((c: HTMLCanvasElement) => c.toDataURL());
+  // first the middle z slice, as before, x to the right and y up
+  await expect(axis).toHaveValue('z');
+  await expect(figure).toHaveAttribute('data-index', '4');
+  await expect(where).toHaveText('z = 0.125 (index 4 of 8)');
+  await expect(heat).toHaveAttribute('data-width', '12');
+  await expect(heat).toHaveAttribute('data-height', '10');
+  const middleZ = await pixels();
+
+  // slicing asks the server nothing: the report holds the whole volume
+  const requests: string[] = [];
+  page.on('request', (request) => requests.push(request.url()));
+  await index.fill('0');
+  await expect(figure).toHaveAttribute('data-index', '0');
+  await expect(where).toHaveText('z = -0.875 (index 0 of 8)');
+  const bottomZ = await pixels();
+  expect(bottomZ).not.toBe(middleZ);
+
+  await axis.selectOption('x');
+  await expect(figure).toHaveAttribute('data-axis', 'x');
+  await expect(where).toHaveText('x = 0.0833 (index 6 of 12)');
+  await expect(heat).toHaveAttribute('data-width', '10');
+  await expect(heat).toHaveAttribute('data-height', '8');
+  await expect(project.dialog.getByTestId('project-error-slice-caption')).toContainText(
+    'y → right, z → up',
+  );
+  const middleX = await pixels();
+  await index.fill('11');
+  await expect(where).toHaveText('x = 0.917 (index 11 of 12)');
+  expect(await pixels()).not.toBe(middleX);
+
+  await axis.selectOption('y');
+  await expect(where).toHaveText('y = 0.100 (index 5 of 10)');
+  await expect(heat).toHaveAttribute('data-width', '12');
+  await expect(heat).toHaveAttribute('data-height', '8');
+  await figure.locator('xpath=..').screenshot({
+    path: outputPath('screenshots', 'projection-error-slice-3d.png'),
+  });
+  expect(requests).toEqual([]);
+  expect(pageErrors).toEqual([]);
+});
 
 test(
   'a file that is not what its extension says is refused in the dialog with the reason',
