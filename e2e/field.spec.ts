@@ -1,6 +1,7 @@
 import { expect, test } from '@playwright/test';
 import { outputPath } from './outputDir';
 import { EditorPage } from './pages/editorPage';
+import { PanelSection } from './pages/panelSection';
 
 const hookField = (editor: EditorPage) => editor.page.evaluate(() => window.__jetfield!.field);
 const frames = async (editor: EditorPage) =>
@@ -87,6 +88,95 @@ test('tracer dots move while on, and rendering stops when they are off', async (
   const stopped = await frames(editor);
   await editor.animationFrames(30);
   expect(await frames(editor)).toBe(stopped);
+});
+
+test(
+  'the dashes move at rest by default, drawing frames but never re-solving or re-tracing; ' +
+    'the Flow view toggle stops them and the view draws only on a change again',
+  async ({ page }) => {
+    const editor = new EditorPage(page);
+    await editor.open({ flowDefaults: true });
+    await editor.clickWorld(0, 0);
+    await editor.waitReady(30_000);
+    await expect(editor.viewport).toHaveAttribute('data-flow-animating', 'true');
+    // the one idle task of a finished revision: the next gesture's simplified lines
+    await expect(editor.viewport).not.toHaveAttribute('data-line-prepared', '');
+    const still = () =>
+      page.evaluate(() => {
+        const hook = window.__jetfield!;
+        const root = document.querySelector<HTMLElement>('[data-testid=viewport]')!;
+        const marked = window as unknown as { shownResult?: unknown };
+        marked.shownResult ??= hook.lastResult;
+        return {
+          revision: hook.revision,
+          shownRevision: hook.shownRevision,
+          sameResult: marked.shownResult === hook.lastResult,
+          lineBuilds: root.dataset.lineBuilds,
+          state: document.getElementById('status')!.dataset.state,
+        };
+      });
+    const before = await still();
+    const phase = await editor.viewport.getAttribute('data-flow-phase');
+    const drawn = await frames(editor);
+    // frames drawn for the dashes (SwiftShader on a loaded machine may draw only a few per s)
+    await expect.poll(() => frames(editor), { timeout: 15_000 }).toBeGreaterThan(drawn + 3);
+    await expect
+      .poll(() => editor.viewport.getAttribute('data-flow-phase'), { timeout: 15_000 })
+      .not.toBe(phase);
+    // the same revision, its lines drawn from the buffers built once: a uniform per frame
+    expect(await still()).toEqual({ ...before, sameResult: true });
+
+    const flow = new PanelSection(page, 'flow-view');
+    await flow.check('animate dashes', false);
+    await expect(editor.viewport).toHaveAttribute('data-flow-animating', 'false');
+    await expect(editor.viewport).toHaveAttribute('data-flow-paused', 'off');
+    // render on demand: after the frame already asked for, thirty frames draw nothing
+    await editor.animationFrames(2);
+    const stopped = await frames(editor);
+    await editor.animationFrames(30);
+    expect(await frames(editor)).toBe(stopped);
+    expect(await still()).toEqual({ ...before, sameResult: true });
+    // remembered: a reload keeps them still
+    await page.reload();
+    await editor.waitReady(30_000);
+    await expect(editor.viewport).toHaveAttribute('data-flow-animating', 'false');
+  },
+);
+
+test('a pointer that leaves the view leaves nothing hovered', async ({ page }) => {
+  const editor = new EditorPage(page);
+  await editor.open();
+  await editor.clickWorld(0.5, 0.5);
+  await editor.waitReady(30_000);
+  const [x, y] = await editor.client(0.5, 0.5);
+  await page.mouse.move(x + 2, y);
+  await page.mouse.move(x, y);
+  await expect(editor.viewport).toHaveAttribute('data-hovered', '0');
+  // out over the side panel, straight from the particle (no move over empty canvas between)
+  const panel = (await page.locator('#scene-panel').boundingBox())!;
+  await page.mouse.move(panel.x + panel.width / 2, panel.y + 20);
+  await expect(editor.viewport).toHaveAttribute('data-hovered', '');
+});
+
+test('a drag kept inside the box says so, and the message stays through the tracing', async ({
+  page,
+}) => {
+  const editor = new EditorPage(page);
+  await editor.open();
+  await editor.clickWorld(2, 0);
+  await editor.waitReady(30_000);
+  await page.keyboard.press('v');
+  // the box is x -3..3: a drag to x 3.5 (still on the canvas) ends on the face
+  await editor.dragWorld([2, 0], [3.5, 0.5]);
+  await expect.poll(async () => (await editor.scene()).particles[0].position[0]).toBe(3);
+  // the drag's revisions trace and finish behind the warning
+  await editor.waitReady(30_000);
+  await expect(editor.status).toContainText('Kept inside the box');
+  await expect(editor.status).toHaveAttribute('data-notice', 'warning');
+  // dismissed: the result of the last revision
+  await editor.status.getByRole('button', { name: 'Dismiss the message' }).click();
+  await expect(editor.status).toContainText('streamlines');
+  await expect(editor.status).toHaveAttribute('data-notice', '');
 });
 
 test(

@@ -23,9 +23,18 @@ export class EditorPage {
 
   /**
    * Load the editor. Unless `gallery` is set, an empty autosave is seeded first (once per test)
-   * so the start-up gallery stays closed and the canvas takes the clicks.
+   * so the start-up gallery stays closed and the canvas takes the clicks. Unless `flowDefaults`
+   * is set, the Flow view's "animate dashes" starts off (once per test; it is on by default): a
+   * known state for the tests that count the frames drawn at rest (render on demand), which the
+   * moving dashes would draw in; the dashes' own tests turn it on or ask for the defaults.
    */
-  async open(options: { gallery?: boolean } = {}): Promise<void> {
+  async open(options: { gallery?: boolean; flowDefaults?: boolean } = {}): Promise<void> {
+    if (!options.flowDefaults) {
+      await this.page.addInitScript(() => {
+        if (localStorage.getItem('jetfield.flowView') === null)
+          localStorage.setItem('jetfield.flowView', JSON.stringify({ animate: false }));
+      });
+    }
     if (!options.gallery) {
       await this.page.addInitScript(() => {
         if (localStorage.getItem('jetfield.scene') !== null) return;

@@ -1,11 +1,12 @@
 /**
  * The phase of the streamlines' moving dashes (view/streamlineMaterial.ts), advanced by the time
  * between frames of an injected clock. It stands still while any pause reason holds (the tab is
- * hidden, a gesture is under way, the user turned it off, nothing is drawn), and takes up again
- * without a jump: the first frame after a pause only notes the time.
+ * hidden, a gesture is under way, the user turned it off or asks the system for reduced motion,
+ * nothing is drawn), and takes up again without a jump: the first frame after a pause only notes
+ * the time.
  */
 
-export type DashPauseReason = 'off' | 'hidden' | 'gesture' | 'no lines';
+export type DashPauseReason = 'off' | 'hidden' | 'gesture' | 'no lines' | 'reduced motion';
 
 export interface DashAnimationOptions {
   /** World length of one dash, head to head (> 0). */

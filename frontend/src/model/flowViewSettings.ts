@@ -25,13 +25,14 @@ export interface FlowViewState {
 }
 
 /**
- * The defaults. The dashes show the direction standing still; they move only when asked, since a
- * moving picture redraws the view every frame (the view otherwise draws only on a change).
+ * The defaults: the dashes move downstream while the page is idle (view/flowView.ts runs the
+ * animation only while the tab is visible, lines are drawn and no pointer is pressed, and at a
+ * lower frame rate on a software rasteriser; "animate dashes" in the panel stops it).
  */
 export const DEFAULT_FLOW_VIEW: FlowViewState = {
   coloring: 'speed',
   dashes: true,
-  animate: false,
+  animate: true,
   slice: 'off',
   trails: true,
   depthCue: true,

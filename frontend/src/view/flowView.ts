@@ -11,8 +11,10 @@
  *
  * Nothing of it may slow a drag: the animation stops while a pointer is pressed on the view and
  * while the tab is hidden, the slice is filled only in idle time and not while a pointer is
- * pressed (it follows on release), a drag's lines are coloured from fewer evaluated vertices, and
- * the default colouring by speed costs no evaluation.
+ * pressed (it follows on release), each line is coloured once per field (a drag's from fewer
+ * evaluated vertices, refined in idle time after it), and the default colouring by speed costs no
+ * evaluation. The animation is a uniform per frame (view/streamlineMaterial.ts): no re-solving,
+ * re-tracing or rebuilt buffers while the page is idle.
  */
 import type { Object3D } from 'three';
 import type { Polyline } from '../api/types';
@@ -39,6 +41,8 @@ import { TrailLayer } from './trailLayer';
 /** The parts of the viewport the flow view draws with (view/viewport.ts). */
 export interface FlowViewport {
   readonly streamlineLayer: StreamlineLayer;
+  /** WebGL runs on the CPU (SwiftShader): every frame of the animation costs the page. */
+  readonly softwareRendering?: boolean;
   addLayer(object: Object3D): void;
   setStreamlines(lines: readonly Polyline[]): unknown;
   prepareGestureDetail(): void;
@@ -76,8 +80,12 @@ export const pageClock: FlowClock = {
 const SLICE_ALONG = 160;
 /** Dash periods along the longer side of the box. */
 const DASHES_ALONG = 28;
-/** The animation draws at most this often (ms): the dashes move as fast, at half the frames. */
+/**
+ * The animation draws at most this often (ms): the dashes move as fast, at half the frames, and
+ * on a software rasteriser (where a frame of a large scene costs tens of ms of CPU) at a tenth.
+ */
 const ANIMATION_INTERVAL_MS = 33;
+const ANIMATION_INTERVAL_SOFTWARE_MS = 100;
 /**
  * Particle-vertex pairs the colouring of one field's lines may sum (at rest, and while a gesture
  * is on): past that only every k-th vertex is evaluated and the rest interpolated along its line.
@@ -101,7 +109,8 @@ export class FlowView {
   private lines: readonly Polyline[] = [];
   private lineRange: [number, number] = [0, 0];
   private planeZ = 0;
-  private readonly dashes = new DashAnimation({ period: 1 });
+  // a frame gap up to a few software-rendered intervals counts in full
+  private readonly dashes = new DashAnimation({ period: 1, maxStep: 0.25 });
   private frameHandle: number | null = null;
   private lastDrawn = -Infinity;
   private gesture = false;
@@ -141,6 +150,14 @@ export class FlowView {
     window.addEventListener('pointerup', release, true);
     window.addEventListener('pointercancel', release, true);
     this.page?.addEventListener('visibilitychange', () => this.syncAnimation());
+    const reduced = this.page?.defaultView?.matchMedia?.('(prefers-reduced-motion: reduce)');
+    if (reduced) {
+      this.dashes.setPaused('reduced motion', reduced.matches);
+      reduced.addEventListener?.('change', () => {
+        this.dashes.setPaused('reduced motion', reduced.matches);
+        this.syncAnimation();
+      });
+    }
     this.apply(settings.state);
   }
 
@@ -437,7 +454,10 @@ export class FlowView {
     this.frameHandle = null;
     if (!this.dashes.running) return;
     this.frameHandle = this.clock.frame(this.onFrame);
-    if (now - this.lastDrawn < ANIMATION_INTERVAL_MS) return;
+    const interval = this.viewport.softwareRendering
+      ? ANIMATION_INTERVAL_SOFTWARE_MS
+      : ANIMATION_INTERVAL_MS;
+    if (now - this.lastDrawn < interval) return;
     this.lastDrawn = now;
     if (!this.dashes.frame(now)) return;
     this.viewport.streamlineLayer.material.setDashes({

@@ -136,7 +136,8 @@ export class Viewport {
   /** The canvas's client rect, read again after a resize, a scroll or at a gesture's start. */
   private rect: DOMRect | null = null;
   private readonly cssSize = new Vector2(1, 1);
-  private readonly software: boolean;
+  /** WebGL on a CPU rasteriser (SwiftShader): no MSAA, fewer animation frames (view/flowView). */
+  readonly softwareRendering: boolean;
   private readonly restPixelRatio: number;
   private interactiveMode: InteractiveResolution = 'auto';
   private interacting = false;
@@ -152,7 +153,7 @@ export class Viewport {
     const software = isSoftwareRenderer(rendererName);
     root.dataset.renderer = rendererName;
     root.dataset.antialias = String(!software);
-    this.software = software;
+    this.softwareRendering = software;
     this.renderer = new WebGLRenderer({ antialias: !software });
     this.restPixelRatio = Math.min(window.devicePixelRatio || 1, 2);
     this.renderer.setPixelRatio(this.restPixelRatio);
@@ -530,7 +531,7 @@ export class Viewport {
       restPixelRatio: this.restPixelRatio,
       cssWidth: this.cssSize.x,
       cssHeight: this.cssSize.y,
-      software: this.software,
+      software: this.softwareRendering,
     };
   }
 
@@ -545,7 +546,7 @@ export class Viewport {
       this.bufferChanges += 1;
       // a CPU compositor scales a smaller buffer up on every frame: nearest is the cheap sampling
       this.canvas.style.imageRendering =
-        this.software && ratio < this.restPixelRatio ? 'pixelated' : '';
+        this.softwareRendering && ratio < this.restPixelRatio ? 'pixelated' : '';
     }
     const root = this.root.dataset;
     root.pixelRatio = String(this.renderer.getPixelRatio());
@@ -585,7 +586,7 @@ export class Viewport {
    * function for the frame and for the idle preparation, so the prepared set is the one drawn.
    */
   private gestureLineDetail(bufferHeight: number): SegmentDetail | null {
-    return lineDetail(this.worldPerBufferPixel(bufferHeight), this.software);
+    return lineDetail(this.worldPerBufferPixel(bufferHeight), this.softwareRendering);
   }
 
   /**

@@ -26,14 +26,14 @@ describe('FlowViewSettings', () => {
     expect(settings.state).toEqual(DEFAULT_FLOW_VIEW);
     const seen: unknown[] = [];
     settings.events.on('changed', (state) => seen.push(state));
-    settings.set({ coloring: 'vorticity', slice: 'divergence', animate: true });
+    settings.set({ coloring: 'vorticity', slice: 'divergence', animate: false });
     settings.set({ coloring: 'vorticity' }); // no change: no event
     expect(seen).toHaveLength(1);
     const again = new FlowViewSettings(storage);
     expect(again.state).toMatchObject({
       coloring: 'vorticity',
       slice: 'divergence',
-      animate: true,
+      animate: false,
     });
   });
 

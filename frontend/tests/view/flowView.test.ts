@@ -40,7 +40,7 @@ class ManualClock implements FlowClock {
   }
 }
 
-function setUp() {
+function setUp(softwareRendering = false) {
   const root = document.createElement('div');
   const legendRoot = document.createElement('div');
   document.body.append(root, legendRoot);
@@ -49,6 +49,7 @@ function setUp() {
   let renders = 0;
   const viewport = {
     streamlineLayer: layer,
+    softwareRendering,
     addLayer: (object: Object3D) => added.push(object),
     setStreamlines: (lines: readonly Polyline[]) => layer.setLines(lines),
     prepareGestureDetail: () => undefined,
@@ -85,14 +86,22 @@ describe('FlowView', () => {
     const { root, layer, clock, settings, flow } = setUp();
     flow.setSolved(spin);
     flow.setStreamlines([circle(0.3), circle(0.8)]);
-    expect(root.dataset.flowAnimating).toBe('false'); // animate is off by default
+    expect(root.dataset.flowAnimating).toBe('true'); // on by default
+    settings.set({ animate: false });
+    expect(root.dataset.flowAnimating).toBe('false');
+    expect(root.dataset.flowPaused).toBe('off');
+    expect(clock.frames.size).toBe(0);
     settings.set({ animate: true });
     expect(root.dataset.flowAnimating).toBe('true');
     const phase = () => layer.material.uniforms.phase.value as number;
+    const builds = layer.builds;
     clock.runFrame(1000);
     clock.runFrame(1100);
     const moved = phase();
     expect(moved).toBeGreaterThan(0);
+    // a uniform only: the lines' buffers are not written again, nothing waits for idle time
+    expect(layer.builds).toBe(builds);
+    expect(clock.idles.size).toBe(0);
     root.dispatchEvent(new Event('pointerdown'));
     expect(root.dataset.flowAnimating).toBe('false');
     expect(root.dataset.flowPaused).toBe('gesture');
@@ -106,6 +115,24 @@ describe('FlowView', () => {
     clock.runFrame(5200);
     expect(phase()).toBeGreaterThan(moved);
     expect(phase() - moved).toBeLessThan(0.1 * 0.6 * layer.material.uniforms.period.value + 1e-9);
+  });
+
+  it('draws the animation less often on a software rasteriser, the dashes as fast', () => {
+    const phases = [false, true].map((software) => {
+      const { layer, clock, flow, renders } = setUp(software);
+      flow.setSolved(spin);
+      flow.setStreamlines([circle(0.5)]);
+      const before = renders();
+      for (let t = 1000; t <= 1200; t += 16) clock.runFrame(t);
+      const { period, phase } = layer.material.uniforms;
+      return { drawn: renders() - before, phase: phase.value as number, period: period.value };
+    });
+    expect(phases[0].drawn).toBeGreaterThan(2 * phases[1].drawn);
+    expect(phases[1].drawn).toBeGreaterThan(0);
+    // the same speed: apart by at most the motion of one software interval (0.6 periods per s)
+    const apart = Math.abs(phases[0].phase - phases[1].phase);
+    expect(apart).toBeLessThanOrEqual(0.12 * 0.6 * phases[0].period);
+    expect(phases[1].phase).toBeGreaterThan(0);
   });
 
   it('colours the lines by signed vorticity and shows its range in the legend', () => {
