@@ -24,12 +24,14 @@
  *   vorticity, the vorticity slice, dashes animated while idle, tracer trails, the 3D depth cue),
  *   through its stored settings (a build without the panel ignores them); the pages not being
  *   measured stop their animation meanwhile (an animating page beside the measured one would be
- *   counted);
+ *   counted); --flow-view-in B,C turns them on in those builds' pages only and every drawing off
+ *   in the others (what the flow view costs: the same build on and off);
  * - with --compare DIR, all of it again for a second frontend build (DIR: a `vite build --outDir`
  *   folder) behind its own server (same backend) in a second page of the same browser, the two
  *   builds' pans and drags taking turns in every repeat, then a table of B / A per run: a frontend
  *   change measured against its baseline in one process, interleaved, where runs alternated by hand
- *   minutes apart met different phases of this VM's speed.
+ *   minutes apart met different phases of this VM's speed. --compare may be given again (builds C,
+ *   D, ...; the same folder twice is fine, e.g. with --flow-view-in), each compared with A.
  *
  * Prints a markdown table: frame-time median / p95 / max, achieved fps (frames / elapsed), the
  * editor's own renders per second (frames whose picture changed), the drawing-buffer sizes seen,
@@ -55,6 +57,7 @@
  *
  *   node bench/bench_drag.mjs [--preset vortex-pair-2d] [--seconds 4] [--port 8793] [--overlays] [--profile]
  *     [--resolutions full,auto] [--repeat 1] [--trace] [--compare BUILT_FRONTEND_DIR] [--ceiling]
+ *     [--flow-view | --flow-view-in B,C]
  */
 import { spawn, execSync } from 'node:child_process';
 import { existsSync, readFileSync, writeFileSync } from 'node:fs';
@@ -67,13 +70,16 @@ import { cpuByRole, cpuShares } from './cpu.mjs';
 const ROOT = join(dirname(fileURLToPath(import.meta.url)), '..');
 /** --flow-view: the Flow view panel's settings (frontend/src/model/flowViewSettings.ts), all on. */
 const FLOW_VIEW_ON = { coloring: 'vorticity', dashes: true, animate: true, slice: 'vorticity', trails: true, depthCue: true };
+/** --flow-view-in: the pages of the other builds, every drawing of the panel off. */
+const FLOW_VIEW_OFF = { coloring: 'speed', dashes: false, animate: false, slice: 'off', trails: false, depthCue: false };
 
 function parseArgs(argv) {
-  const args = { preset: 'vortex-pair-2d', seconds: 4, port: 8793, overlays: false, flowView: false, profile: false, trace: false, resolutions: ['full', 'auto'], repeat: 1, compare: null, ceiling: false };
+  const args = { preset: 'vortex-pair-2d', seconds: 4, port: 8793, overlays: false, flowView: false, flowViewIn: null, profile: false, trace: false, resolutions: ['full', 'auto'], repeat: 1, compare: [], ceiling: false };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
     if (a === '--overlays') args.overlays = true;
     else if (a === '--flow-view') args.flowView = true;
+    else if (a === '--flow-view-in') args.flowViewIn = String(argv[++i]).split(',');
     else if (a === '--profile') args.profile = true;
     else if (a === '--trace') args.trace = true;
     else if (a === '--preset') args.preset = argv[++i];
@@ -81,10 +87,10 @@ function parseArgs(argv) {
     else if (a === '--port') args.port = Number(argv[++i]);
     else if (a === '--resolutions') args.resolutions = String(argv[++i]).split(',');
     else if (a === '--repeat') args.repeat = Number(argv[++i]);
-    else if (a === '--compare') args.compare = argv[++i];
+    else if (a === '--compare') args.compare.push(argv[++i]);
     else if (a === '--ceiling') args.ceiling = true;
     else if (a === '--help' || a === '-h') {
-      console.log('usage: node bench/bench_drag.mjs [--preset NAME] [--seconds S] [--port P] [--overlays] [--flow-view] [--profile] [--resolutions full,auto,1/2,1/4] [--repeat N] [--trace] [--compare BUILT_FRONTEND_DIR] [--ceiling]');
+      console.log('usage: node bench/bench_drag.mjs [--preset NAME] [--seconds S] [--port P] [--overlays] [--flow-view] [--profile] [--resolutions full,auto,1/2,1/4] [--repeat N] [--trace] [--compare BUILT_FRONTEND_DIR]... [--ceiling] [--flow-view-in B,C]');
       process.exit(0);
     } else {
       console.error(`unknown argument ${JSON.stringify(a)} (see --help)`);
@@ -105,11 +111,19 @@ function parseArgs(argv) {
     console.error(`--repeat must be an integer >= 1, got ${args.repeat}`);
     process.exit(2);
   }
-  if (args.compare !== null) {
-    // the server resolves it from the repository root, not from here
-    args.compare = resolve(args.compare);
-    if (!existsSync(join(args.compare, 'index.html'))) {
-      console.error(`--compare takes a built frontend (a folder with index.html, e.g. from vite build --outDir DIR); ${JSON.stringify(args.compare)} has none`);
+  // the server resolves them from the repository root, not from here
+  args.compare = args.compare.map((dir) => resolve(dir));
+  for (const dir of args.compare) {
+    if (!existsSync(join(dir, 'index.html'))) {
+      console.error(`--compare takes a built frontend (a folder with index.html, e.g. from vite build --outDir DIR); ${JSON.stringify(dir)} has none`);
+      process.exit(2);
+    }
+  }
+  if (args.flowViewIn) {
+    const labels = ['A', ...args.compare.map((_, i) => String.fromCharCode(66 + i))];
+    const unknownBuilds = args.flowViewIn.filter((l) => !labels.includes(l));
+    if (unknownBuilds.length || args.flowView) {
+      console.error(`--flow-view-in takes builds of this run (${labels.join(', ')}), without --flow-view; got ${JSON.stringify(args.flowViewIn.join(','))}`);
       process.exit(2);
     }
   }
@@ -394,7 +408,10 @@ async function main() {
   // the build under test (frontend/dist, or JETFIELD_FRONTEND_DIST) and with --compare a second
   // one, each behind its own server (same backend), in pages of the same browser
   const builds = [{ label: 'A', dist: process.env.JETFIELD_FRONTEND_DIST ?? join(ROOT, 'frontend', 'dist'), port: args.port }];
-  if (args.compare) builds.push({ label: 'B', dist: args.compare, port: args.port + 1 });
+  args.compare.forEach((dist, i) => builds.push({ label: String.fromCharCode(66 + i), dist, port: args.port + 1 + i }));
+  // the Flow view panel's stored settings per build (null: its defaults)
+  for (const build of builds)
+    build.flowView = args.flowView ? FLOW_VIEW_ON : args.flowViewIn ? (args.flowViewIn.includes(build.label) ? FLOW_VIEW_ON : FLOW_VIEW_OFF) : null;
   // a server left running on a port would answer the health check for ours, which then dies
   for (const build of builds) {
     const taken = await fetch(`http://127.0.0.1:${build.port}/api/health`).then(() => true, () => false);
@@ -434,7 +451,7 @@ async function main() {
     const openEditor = async (build) => {
       const page = await browser.newPage({ viewport: { width: 1000, height: 700 } });
       await page.addInitScript((text) => localStorage.setItem('jetfield.scene', text), JSON.stringify(scene));
-      if (args.flowView) await page.addInitScript((text) => localStorage.setItem('jetfield.flowView', text), JSON.stringify(FLOW_VIEW_ON));
+      if (build.flowView) await page.addInitScript((text) => localStorage.setItem('jetfield.flowView', text), JSON.stringify(build.flowView));
       await page.goto(`http://127.0.0.1:${build.port}/`);
       await page.waitForFunction(() => window.__jetfield !== undefined);
       const ready = () => page.waitForFunction(() => document.getElementById('status')?.dataset.state === 'ready', null, { timeout: 120_000 });
@@ -457,7 +474,7 @@ async function main() {
       return info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER);
     });
     // in a comparison each row names its build
-    const named = (editor, name) => (args.compare ? `${editor.label}: ${name}` : name);
+    const named = (editor, name) => (args.compare.length ? `${editor.label}: ${name}` : name);
 
     const loadStart = os.loadavg();
     const rows = [];
@@ -468,16 +485,21 @@ async function main() {
       return { ...result, cpu: cpuShares(before, cpuByRole(serverPids), (performance.now() - t0) / 1000) };
     };
     /**
-     * With --flow-view a page animates its dashes while idle, so every page but `editor` (all of
-     * them for null) stops its animation (the Flow view panel's "animate dashes") while one is
-     * measured: an animating page beside it would be counted in its frames and CPU.
+     * A page may animate its dashes while idle (the default, and with --flow-view), so every page
+     * but `editor` (all of them for null) stops its animation (the Flow view panel's "animate
+     * dashes") while one is measured: an animating page beside it would be counted in its frames
+     * and CPU. The measured page animates as it opened.
      */
+    const animateRow = (page) => page.locator('#flow-view .tp-lblv').filter({ has: page.locator('.tp-lblv_l', { hasText: /^animate dashes$/ }) });
+    for (const editor of editors) {
+      const row = animateRow(editor.page);
+      editor.animates = (await row.count()) === 0 ? null : await row.locator('input').isChecked();
+    }
     const focus = async (editor) => {
-      if (!args.flowView) return;
       for (const other of editors) {
-        const row = other.page.locator('#flow-view .tp-lblv').filter({ has: other.page.locator('.tp-lblv_l', { hasText: /^animate dashes$/ }) });
-        if ((await row.count()) === 0) continue; // a build without the panel
-        if ((await row.locator('input').isChecked()) !== (other === editor)) await row.locator('label').click();
+        if (other.animates === null) continue; // a build without the panel
+        const row = animateRow(other.page);
+        if ((await row.locator('input').isChecked()) !== (other === editor && other.animates)) await row.locator('label').click();
       }
     };
     for (const editor of editors) {
@@ -600,7 +622,8 @@ async function main() {
     console.log(`- load average ${la(loadStart)} (1 / 5 / 15 min) at start, ${la(loadEnd)} at the end`);
     console.log(`- browser: Chromium ${browser.version()}, headless, no GPU; WebGL renderer: ${renderer}${/swiftshader/i.test(renderer) ? ' (SwiftShader: software rendering on the CPU)' : ''}`);
     console.log(`- preset: examples/${args.preset}.json (${scene.dim}D, ${scene.particles.length} particles, ${scene.elements.length} elements)${added ? `, with a 0-jet added at the bounds' centre (${added.position.join(', ')}) to drag` : ''}; ${lines} streamlines at the end`);
-    console.log(`- commit ${commit}; viewport 1000 x 700, device pixel ratio 1; frontend${args.compare ? " A" : ""} served from ${builds[0].dist}${args.compare ? `, frontend B from ${args.compare} (same backend, its own server)` : ''}\n`);
+    const served = builds.map((b) => `${args.compare.length ? `frontend ${b.label}` : 'frontend'} from ${b.dist}${b.flowView ? ` (Flow view ${b.flowView === FLOW_VIEW_ON ? 'all on' : 'all off'})` : ''}`);
+    console.log(`- commit ${commit}; viewport 1000 x 700, device pixel ratio 1; ${served.join(', ')}${args.compare.length ? ' (same backend, a server each)' : ''}\n`);
     // ratio against the 'full' (feature off) drags of the same group, averaged over repeats
     const fullFps = (group) => {
       const base = rows.filter((r) => r.group === group && r.resolution === 'full');
@@ -628,19 +651,20 @@ async function main() {
         console.log(`| ${r.name} | ${roles.map((role) => pct(share(role))).join(' | ')} | ${pct(total)} | ${machine.map((m) => pct(share(m))).join(' | ')} | ${perRender} |`);
       }
     }
-    if (args.compare) {
-      // the same run of A and B, repeats averaged: B / A is the comparison measured in one process
-      console.log(`\nB against A (${args.repeat} repeat${args.repeat > 1 ? 's' : ''} each, interleaved; A: ${builds[0].dist}, B: ${args.compare}):\n`);
-      console.log('| run | A: fps | B: fps | B / A | A: renders per s | B: renders per s | A: Chromium CPU per render | B: Chromium CPU per render |');
-      console.log('| --- | --- | --- | --- | --- | --- | --- | --- |');
-      const mean = (xs) => (xs.length ? xs.reduce((a, x) => a + x, 0) / xs.length : NaN);
+    const mean = (xs) => (xs.length ? xs.reduce((a, x) => a + x, 0) / xs.length : NaN);
+    for (const other of builds.slice(1)) {
+      // the same run of A and this build, repeats averaged: the comparison measured in one process
+      const X = other.label;
+      console.log(`\n${X} against A (${args.repeat} repeat${args.repeat > 1 ? 's' : ''} each, interleaved; A: ${builds[0].dist}, ${X}: ${other.dist}):\n`);
+      console.log(`| run | A: fps | ${X}: fps | ${X} / A | A: renders per s | ${X}: renders per s | A: Chromium CPU per render | ${X}: Chromium CPU per render | ${X} - A: CPU per render |`);
+      console.log('| --- | --- | --- | --- | --- | --- | --- | --- | --- |');
       for (const run of [...new Set(rows.filter((r) => r.run).map((r) => r.run))]) {
         const of = (label) => rows.filter((r) => r.run === run && r.build === label);
-        const [a, b] = [of('A'), of('B')];
+        const [a, b] = [of('A'), of(X)];
         const fps = [mean(a.map((r) => r.fps)), mean(b.map((r) => r.fps))];
         const renders = [mean(a.map(rendersPerSecond)), mean(b.map(rendersPerSecond))];
         const cpu = [mean(a.map(chromiumPerRender).filter((x) => x !== null)), mean(b.map(chromiumPerRender).filter((x) => x !== null))];
-        console.log(`| ${run} | ${fmt(fps[0])} | ${fmt(fps[1])} | ${(fps[1] / fps[0]).toFixed(2)} | ${fmt(renders[0])} | ${fmt(renders[1])} | ${fmt(cpu[0])} ms | ${fmt(cpu[1])} ms |`);
+        console.log(`| ${run} | ${fmt(fps[0])} | ${fmt(fps[1])} | ${(fps[1] / fps[0]).toFixed(2)} | ${fmt(renders[0])} | ${fmt(renders[1])} | ${fmt(cpu[0])} ms | ${fmt(cpu[1])} ms | ${fmt(cpu[1] - cpu[0])} ms |`);
       }
     }
     const stolen = rows.filter((r) => shareOf(r, 'machine: stolen by the hypervisor') > STEAL_WARNING);

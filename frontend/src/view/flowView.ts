@@ -82,7 +82,7 @@ const SLICE_ALONG = 160;
 const DASHES_ALONG = 28;
 /**
  * The animation draws at most this often (ms): the dashes move as fast, at half the frames, and
- * on a software rasteriser (where a frame of a large scene costs tens of ms of CPU) at a tenth.
+ * on a software rasteriser (where a frame of a large scene costs tens of ms of CPU) at 10 a second.
  */
 const ANIMATION_INTERVAL_MS = 33;
 const ANIMATION_INTERVAL_SOFTWARE_MS = 100;
