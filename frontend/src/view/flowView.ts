@@ -239,19 +239,18 @@ export class FlowView {
     this.fieldVertices = Math.max(this.fieldVertices, vertices);
     // the batches of a drag come in parts: its budget is spread over the whole set expected
     const expected = Math.max(vertices, this.expectedVertices);
-    const every = this.everyVertex(expected, field.n, this.gesture);
-    const atRest = this.everyVertex(expected, field.n, false);
     const probe = new ScalarProbe(field, coloring);
     const values = new Float32Array(vertices);
     let coarse = false;
     let o = 0;
     for (const line of lines) {
+      const length = line.points.length;
       let known = this.lineValues.get(line);
       if (!known) {
-        known = this.evaluate(probe, line, every);
+        known = this.evaluate(probe, line, this.everyFor(length, expected, field.n, this.gesture));
         this.lineValues.set(line, known);
       }
-      coarse ||= known.every > atRest;
+      coarse ||= known.every > this.everyFor(length, expected, field.n, false);
       values.set(known.values, o);
       o += line.points.length;
     }
@@ -261,15 +260,29 @@ export class FlowView {
     return { values, range: this.lineRange, ramp: info.signed ? 'diverging' : 'speed' };
   }
 
+  /** `line`'s scalar at every `every`-th vertex; past its length, once at its middle. */
   private evaluate(probe: ScalarProbe, line: Polyline, every: number): LineValues {
     const n = line.points.length;
+    if (n > 1 && every >= n) {
+      this.evaluatedVertices += 1;
+      const values = new Float32Array(n).fill(probe.at(line.points[n >> 1]));
+      return { values, every };
+    }
     if (n > 0) this.evaluatedVertices += Math.floor((n - 1) / every) + ((n - 1) % every ? 2 : 1);
     return { values: lineScalars(probe, [line], every), every };
   }
 
-  private everyVertex(vertices: number, particles: number, gesture: boolean): number {
-    const pairs = vertices * particles;
-    return Math.max(1, Math.ceil(pairs / (gesture ? LINE_PAIRS_GESTURE : LINE_PAIRS)));
+  /**
+   * Every how many vertices a line of `length` is evaluated when its set has `vertices` in all:
+   * the budget's points shared by length (a line's ends bound its values, but a drag's share of
+   * the tornado's long lines leaves some a single point, at the middle).
+   */
+  private everyFor(length: number, vertices: number, particles: number, gesture: boolean) {
+    const budget = gesture ? LINE_PAIRS_GESTURE : LINE_PAIRS;
+    if (vertices * particles <= budget || length < 2) return 1;
+    const points = Math.max(1, Math.round(((budget / particles) * length) / vertices));
+    if (points >= length) return 1;
+    return points === 1 ? length : Math.ceil((length - 1) / (points - 1));
   }
 
   /**
@@ -286,8 +299,9 @@ export class FlowView {
       const probe = new ScalarProbe(field, of.coloring);
       let vertices = 0;
       for (const line of this.lines) vertices += line.points.length;
-      const every = this.everyVertex(Math.max(vertices, this.expectedVertices), field.n, false);
+      const expected = Math.max(vertices, this.expectedVertices);
       for (const line of this.lines) {
+        const every = this.everyFor(line.points.length, expected, field.n, false);
         const known = this.lineValues.get(line);
         if (known && known.every <= every) continue;
         this.lineValues.set(line, this.evaluate(probe, line, every));

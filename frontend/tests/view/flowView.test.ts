@@ -226,5 +226,14 @@ describe('FlowView', () => {
     clock.runIdle();
     expect(colorsOf(layer)).toEqual(sharp);
     expect(root.dataset.flowLineRange).toBe(rest.root.dataset.flowLineRange);
+
+    // ten times the lines: the drag's share leaves each one point, at its middle
+    const drag = setUp();
+    drag.flow.setSolved(spin);
+    drag.settings.set({ coloring: 'vorticity' });
+    drag.root.dispatchEvent(new Event('pointerdown'));
+    drag.flow.setStreamlines(Array.from({ length: 4000 }, (_, k) => across(-1.4 + k / 1429)));
+    expect(drag.flow.evaluatedVertices).toBe(4000);
+    window.dispatchEvent(new Event('pointerup'));
   });
 });
