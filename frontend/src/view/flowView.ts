@@ -434,6 +434,8 @@ export class FlowView {
   private setGesture(on: boolean): void {
     if (on === this.gesture) return;
     this.gesture = on;
+    // a software rasteriser's gesture frames are drawn smaller and up-scaled: cells, not blends
+    this.slice.setNearest(on && this.viewport.softwareRendering === true);
     this.dashes.setPaused('gesture', on);
     this.syncAnimation();
     if (on && this.idleHandle !== null) {

@@ -10,10 +10,10 @@ import {
   DoubleSide,
   LinearFilter,
   Mesh,
-  MeshBasicMaterial,
+  NearestFilter,
   PlaneGeometry,
   RGBAFormat,
-  SRGBColorSpace,
+  ShaderMaterial,
   UnsignedByteType,
 } from 'three';
 import { unitOf } from '../model/flowScalars';
@@ -33,17 +33,41 @@ export interface SliceImage {
   readonly ramp: RampName;
 }
 
+/**
+ * The texels are the ramp's sRGB bytes, written to the view as they are: no sRGB decode per
+ * texel fetch and no encode per fragment (a software rasteriser pays for both on every pixel of
+ * a slice that fills the view, on every frame of a drag).
+ */
+const vertexShader = /* glsl */ `
+varying vec2 vUv;
+void main() {
+  vUv = uv;
+  gl_Position = projectionMatrix * modelViewMatrix * vec4(position, 1.0);
+}
+`;
+const fragmentShader = /* glsl */ `
+uniform sampler2D map;
+uniform float alpha;
+varying vec2 vUv;
+void main() {
+  gl_FragColor = vec4(texture2D(map, vUv).rgb, alpha);
+}
+`;
+
 export class SliceLayer {
   readonly object: Mesh;
-  private readonly material = new MeshBasicMaterial({
+  private readonly material = new ShaderMaterial({
+    vertexShader,
+    fragmentShader,
+    uniforms: { map: { value: null }, alpha: { value: OPACITY_3D } },
     transparent: true,
     opacity: OPACITY_3D,
     depthWrite: false,
     side: DoubleSide,
-    toneMapped: false,
   });
   private texture: DataTexture | null = null;
   private pixels = new Uint8Array(0);
+  private nearest = false;
 
   constructor() {
     this.object = new Mesh(new PlaneGeometry(1, 1), this.material);
@@ -54,6 +78,29 @@ export class SliceLayer {
 
   get visible(): boolean {
     return this.object.visible;
+  }
+
+  /**
+   * Texels drawn as cells (nearest) or blended (linear, the default). On a software rasteriser a
+   * gesture's frames are drawn smaller and up-scaled, where the blend hardly shows but costs four
+   * fetches a pixel.
+   */
+  setNearest(on: boolean): void {
+    if (on === this.nearest) return;
+    this.nearest = on;
+    if (this.texture) this.applyFilter(this.texture);
+  }
+
+  /** Whether texels are drawn as cells now (a probe for the tests). */
+  get filter(): 'nearest' | 'linear' {
+    return this.nearest ? 'nearest' : 'linear';
+  }
+
+  private applyFilter(texture: DataTexture): void {
+    const filter = this.nearest ? NearestFilter : LinearFilter;
+    texture.magFilter = filter;
+    texture.minFilter = filter;
+    texture.needsUpdate = true;
   }
 
   /** Draw `image` on the plane, in 2D (`dim` 2) just behind z = 0; null hides it. */
@@ -68,12 +115,9 @@ export class SliceLayer {
       this.texture?.dispose();
       this.pixels = new Uint8Array(4 * nx * ny).fill(255);
       const texture = new DataTexture(this.pixels, nx, ny, RGBAFormat, UnsignedByteType);
-      texture.colorSpace = SRGBColorSpace;
-      texture.magFilter = LinearFilter;
-      texture.minFilter = LinearFilter;
+      this.applyFilter(texture);
       this.texture = texture;
-      this.material.map = texture;
-      this.material.needsUpdate = true;
+      this.material.uniforms.map.value = texture;
     }
     const pixels = this.pixels;
     const flat = dim === 2;
@@ -86,6 +130,7 @@ export class SliceLayer {
     if (this.material.transparent !== !flat) {
       this.material.transparent = !flat;
       this.material.opacity = flat ? 1 : OPACITY_3D;
+      this.material.uniforms.alpha.value = this.material.opacity;
       this.material.needsUpdate = true;
     }
     this.texture.needsUpdate = true;

@@ -119,9 +119,14 @@ describe('FlowView', () => {
 
   it('draws the animation less often on a software rasteriser, the dashes as fast', () => {
     const phases = [false, true].map((software) => {
-      const { layer, clock, flow, renders } = setUp(software);
+      const { root, layer, clock, flow, renders } = setUp(software);
       flow.setSolved(spin);
       flow.setStreamlines([circle(0.5)]);
+      // a gesture there draws the slice's texels as cells, blended again on release
+      root.dispatchEvent(new Event('pointerdown'));
+      expect(flow.slice.filter).toBe(software ? 'nearest' : 'linear');
+      window.dispatchEvent(new Event('pointerup'));
+      expect(flow.slice.filter).toBe('linear');
       const before = renders();
       for (let t = 1000; t <= 1200; t += 16) clock.runFrame(t);
       const { period, phase } = layer.material.uniforms;
@@ -168,6 +173,7 @@ describe('FlowView', () => {
     expect(added.find((o) => o.name === 'scalar slice')?.visible).toBe(true);
     // a new solve while a pointer is pressed: filled only once it is released
     root.dispatchEvent(new Event('pointerdown'));
+    expect(flow.slice.filter).toBe('linear'); // cells only on a software rasteriser
     flow.setSolved({ ...spin, particles: [{ ...spin.particles[0], position: [0.4, 0] }] });
     expect(clock.idles.size).toBe(0);
     window.dispatchEvent(new Event('pointerup'));

@@ -1,3 +1,4 @@
+import { LinearFilter, NearestFilter, type ShaderMaterial, type Texture } from 'three';
 import { describe, expect, it } from 'vitest';
 import { sliceGrid } from '../../src/model/scalarSlice';
 import { DIVERGING_RAMP, VIEW_BACKGROUND } from '../../src/view/colormap';
@@ -29,5 +30,22 @@ describe('SliceLayer', () => {
     expect(layer.object.position.z).toBe(0.7);
     layer.set(null, 3);
     expect(layer.visible).toBe(false);
+  });
+
+  it('draws its texels as cells while asked, blended otherwise, the same bytes either way', () => {
+    const layer = new SliceLayer();
+    layer.set(image, 2);
+    const texture = () => (layer.object.material as ShaderMaterial).uniforms.map.value as Texture;
+    expect(texture().magFilter).toBe(LinearFilter);
+    const texel = layer.texel(1, 1);
+    layer.setNearest(true);
+    expect([layer.filter, texture().magFilter, texture().minFilter]).toEqual([
+      'nearest',
+      NearestFilter,
+      NearestFilter,
+    ]);
+    expect(layer.texel(1, 1)).toEqual(texel);
+    layer.setNearest(false);
+    expect(texture().magFilter).toBe(LinearFilter);
   });
 });
