@@ -92,8 +92,9 @@ export class FlowViewPanel {
       {
         label: 'animate dashes',
         tooltip:
-          'The dashes move downstream while the page is idle (they stop while you drag and while ' +
-          'the tab is hidden)',
+          'The dashes move downstream while the page is idle (they stop while you drag, while ' +
+          'the tab is hidden and when the system asks for reduced motion); off, the view is ' +
+          'drawn only when something changes',
       },
       (animate) => set({ animate }),
       sync,
