@@ -20,19 +20,14 @@ from jetsolve.cli.common import (
     write_atomically,
     write_path_atomically,
 )
+from jetsolve.cli.sequence import add_cluster_arguments, run_sample_frames
 from jetsolve.export.fields import VTI_ARRAYS, export_field
 from jetsolve.export.guides import write_streamlines
-from jetsolve.export.sequence import export_sequence, parse_frames, timeline_from_trajectory
+from jetsolve.export.sequence import export_sequence, moving_field, parse_frames, solve_scene_file
 from jetsolve.field.sampling import GridSpec, probe_divergence
-from jetsolve.fit.jetz_io import scene_from_jetz
 from jetsolve.formats.axes import PRESETS, get_preset
-from jetsolve.formats.jetz import read_jetz
 from jetsolve.formats.particles import particle_table, write_particles_csv, write_particles_json
 from jetsolve.formats.registry import FORMATS, GRID_FORMATS, format_for_path, get_format
-from jetsolve.scene.document import read_scene_file
-from jetsolve.scene.pipeline import solve_scene
-from jetsolve.scene.timeline import timeline_of
-from jetsolve.timeline.keyframes import Keyframe, Timeline
 from jetsolve.trace.scene_lines import PreviewSettings
 
 __all__ = [
@@ -50,10 +45,7 @@ PROBE_RESOLUTION = {2: (48, 48), 3: (20, 20, 20)}
 PRESET_NAMES = tuple(PRESETS)
 
 
-def _solve(path: str, ridge: float):
-    if Path(path).suffix.lower() == ".jetz":
-        return solve_scene(scene_from_jetz(read_jetz(path), Path(path).name), ridge=ridge)
-    return solve_scene(read_scene_file(path), ridge=ridge)
+_solve = solve_scene_file
 
 
 def _print_report(solution, stream=None) -> None:
@@ -138,41 +130,36 @@ def _print_export(report, stream=None) -> None:
         print(f"warning: {w}", file=stream)
 
 
-def _static_timeline(field) -> Timeline:
-    """A still field as a timeline of one key (every frame the same)."""
-    mu = field.mu if field.mu is not None else np.zeros((field.n, field.dim, field.dim))
-    ids = tuple(f"p{i}" for i in range(field.n))
-    return Timeline([Keyframe(0.0, ids, field.positions, field.momenta, mu, field.sigma)])
-
-
 def _sample_frames(args, spec) -> None:
     """``sample --frames``: one file per frame, of a scene (its keyframes, or the still field)
-    or of a simulated trajectory."""
+    or of a simulated trajectory; on a Dask cluster with ``--scheduler`` or ``--workers``."""
     frames = parse_frames(args.frames)
-    if Path(args.scene).suffix.lower() == ".npz":
-        timeline, a = timeline_from_trajectory(args.scene), 1.0
-        if args.bounds is None:
-            raise CliError("--bounds is needed to sample a trajectory (it holds no box)")
-        dim = timeline.keys[0].positions.shape[1]
-        box = SimpleNamespace(dim=dim, bounds_min=None, bounds_max=None)
-    else:
-        solution = _solve(args.scene, args.ridge)
-        keyed = timeline_of(solution.scene)  # a scene with keyframes moves; one without is still
-        timeline = keyed if keyed is not None else _static_timeline(solution.field)
-        a, box = solution.field.a, solution.scene
+    if Path(args.scene).suffix.lower() == ".npz" and args.bounds is None:
+        raise CliError("--bounds is needed to sample a trajectory (it holds no box)")
+    moving = moving_field(args.scene, args.ridge)
+    box = SimpleNamespace(
+        dim=moving.dim, bounds_min=moving.bounds_min, bounds_max=moving.bounds_max
+    )
+    grid = _grid_from_args(args, box)
+    options = {
+        "format": spec.name,
+        "preset": args.preset,
+        "normalize": args.normalize,
+        "vti_arrays": tuple(args.vti_arrays or ()),
+        "vti_encoding": args.vti_encoding,
+    }
+    if args.scheduler is not None or args.workers is not None:
+        run_sample_frames(args, moving, grid, frames, options)
+        return
     report = export_sequence(
-        timeline,
-        _grid_from_args(args, box),
+        moving.timeline,
+        grid,
         args.output,
         frames,
         args.fps,
-        a=a,
-        format=spec.name,
-        preset=args.preset,
-        normalize=args.normalize,
-        vti_arrays=tuple(args.vti_arrays or ()),
-        vti_encoding=args.vti_encoding,
+        a=moving.a,
         progress=ProgressBar("frames"),
+        **options,
     )
     print(
         f"wrote {report.frames} frames at {report.fps:g} fps: {report.files[0]} .. "
@@ -192,6 +179,9 @@ def cmd_sample(args) -> None:
     if args.frames is not None:
         _sample_frames(args, spec)
         return
+    given = [f"--{n}" for n in ("scheduler", "workers") if getattr(args, n) is not None]
+    if given:
+        raise CliError(f"{' and '.join(given)} run a frame sequence: give --frames FIRST-LAST")
     solution = _solve(args.scene, args.ridge)
     grid = _grid_from_args(args, solution.scene)
     report = export_field(
@@ -338,12 +328,17 @@ def add_scene_commands(sub) -> None:
     p.add_argument(
         "--frames",
         metavar="FIRST-LAST",
-        help="write a sequence, one file per frame (-o with a run of #, e.g. out_####.vdb); "
-        "SCENE may then be a trajectory NPZ of jetsolve simulate (with --bounds)",
+        help="write a sequence, one file per frame (-o with a run of #, e.g. out_####.vdb: "
+        "out_0001.vdb ...); SCENE may then be a trajectory NPZ of jetsolve simulate (with "
+        "--bounds). With --scheduler or --workers the frames run on a Dask cluster, each with a "
+        "sidecar, the run's report in out_report.json, and a rerun skips the frames up to date; "
+        "without them in this process (a cluster's start-up outweighs most sequences on one "
+        "machine). The server's single NPZ with a time axis is one local write",
     )
     p.add_argument(
         "--fps", type=float, default=24.0, help="frames per second of --frames (default 24)"
     )
+    add_cluster_arguments(p, chain=False, default="the frames in this process, no cluster")
     p.add_argument(
         "-o",
         "--output",

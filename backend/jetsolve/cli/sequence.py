@@ -1,34 +1,46 @@
-"""Frame sequences for ``jetsolve project`` and ``jetsolve deform``: several inputs, a folder out.
+"""Frame sequences through ``jetsolve.cluster``: ``project`` and ``deform`` over several
+inputs, ``sample --frames`` on a cluster.
 
 ``project FRAME... -o OUTDIR`` writes ``OUTDIR/<stem>.jetz`` per frame, ``deform SCENE
 FRAME... -o OUTDIR`` each moved frame under its own name, and both ``OUTDIR/report.json``,
 through ``jetsolve.cluster``: on a LocalCluster of this machine's cores,
 or on the Dask cluster at ``--scheduler ADDRESS``. A rerun skips the frames that are up to date.
 The commands dispatch here when ``wants_sequence`` says so; ``add_cluster_arguments`` adds the
-options. Progress is one bar with frames done and the ETA on a terminal, otherwise one line per
-frame on stderr, ``projecting 3/24 frames, ETA 40 s`` (what the server's sequence job reads).
+options. ``sample SCENE --frames A-B -o out_####.vdb`` comes here (``run_sample_frames``) when
+``--scheduler`` or ``--workers`` is given: its frames go to the pattern's folder with their
+sidecars, the report to ``out_report.json`` beside them. Progress is one bar with frames done
+and the ETA on a terminal, otherwise one line per frame on stderr, ``projecting 3/24 frames,
+ETA 40 s`` (what the server's sequence job reads).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
+import re
 import sys
 import time
 from pathlib import Path
 
-from jetsolve.cli.common import CliError, ProgressBar
+from jetsolve.cli.common import CliError, ProgressBar, write_atomically
 from jetsolve.cluster.connection import CONNECT_TIMEOUT, ClusterUnavailable
 from jetsolve.formats.frame_files import FRAME_FORMATS
 
 __all__ = [
+    "LOCAL_DEFAULT",
     "add_cluster_arguments",
     "add_sequence_commands",
     "projection_task",
     "run_deform_frames",
     "run_project_frames",
+    "run_sample_frames",
+    "sample_report_path",
     "wants_sequence",
 ]
+
+#: What runs the frames without ``--scheduler``, as the option's help says it.
+LOCAL_DEFAULT = "a local cluster of this machine's cores, started for the run"
 
 
 def _positive(kind):
@@ -44,13 +56,17 @@ def _positive(kind):
     return parse
 
 
-def add_cluster_arguments(p: argparse.ArgumentParser) -> None:
-    """``--scheduler``, ``--workers``, ``--chain`` and ``--connect-timeout``."""
+def add_cluster_arguments(
+    p: argparse.ArgumentParser, *, chain: bool = True, default: str = LOCAL_DEFAULT
+) -> None:
+    """``--scheduler``, ``--workers``, ``--chain`` (unless ``chain`` is False: frames that do
+    not start from each other) and ``--connect-timeout``; ``default`` says what runs the
+    frames without ``--scheduler``."""
     p.add_argument(
         "--scheduler",
         metavar="ADDRESS",
         help="a running Dask scheduler (e.g. tcp://10.0.0.5:8786) whose workers compute the "
-        "frames; default: a local cluster of this machine's cores, started for the run",
+        f"frames; default: {default}",
     )
     p.add_argument(
         "--workers",
@@ -58,19 +74,24 @@ def add_cluster_arguments(p: argparse.ArgumentParser) -> None:
         metavar="N",
         help="worker processes of the local cluster (default: one per core)",
     )
-    p.add_argument(
-        "--chain",
-        type=_positive(int),
-        metavar="N",
-        help="consecutive frames a worker computes in turn, each starting from the one before "
-        "(default: a few chains per worker, at most 16 frames each; 1: every frame from scratch)",
-    )
+    if chain:
+        _add_chain(p)
     p.add_argument(
         "--connect-timeout",
         type=_positive(float),
         default=CONNECT_TIMEOUT,
         metavar="S",
         help=f"seconds to wait for --scheduler to answer (default {CONNECT_TIMEOUT:g})",
+    )
+
+
+def _add_chain(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--chain",
+        type=_positive(int),
+        metavar="N",
+        help="consecutive frames a worker computes in turn, each starting from the one before "
+        "(default: a few chains per worker, at most 16 frames each; 1: every frame from scratch)",
     )
 
 
@@ -142,7 +163,9 @@ def _output_folder(args) -> Path:
     return out
 
 
-def _run(task, args, inputs: list, label: str):
+def _run(task, args, inputs: list, label: str, outdir: Path | None = None, **engine):
+    """``run_frames`` with the command's cluster options and the progress of ``label``;
+    ``engine``: more of ``run_frames``' options."""
     from jetsolve.cluster.engine import run_frames
 
     if not inputs:
@@ -159,16 +182,17 @@ def _run(task, args, inputs: list, label: str):
             when = "ETA -" if eta is None else f"ETA {eta:.0f} s"
             print(f"{bar.label}, {when}", file=sys.stderr, flush=True)
 
+    options = {
+        "scheduler": getattr(args, "scheduler", None),
+        "workers": getattr(args, "workers", None),
+        "chain_length": getattr(args, "chain", None),
+        "connect_timeout": getattr(args, "connect_timeout", CONNECT_TIMEOUT),
+        "progress": show,
+        **engine,
+    }
     try:
         return run_frames(
-            task,
-            inputs,
-            _output_folder(args),
-            scheduler=getattr(args, "scheduler", None),
-            workers=getattr(args, "workers", None),
-            chain_length=getattr(args, "chain", None),
-            connect_timeout=getattr(args, "connect_timeout", CONNECT_TIMEOUT),
-            progress=show,
+            task, inputs, _output_folder(args) if outdir is None else outdir, **options
         )
     except ClusterUnavailable as exc:
         raise CliError(str(exc)) from None
@@ -180,14 +204,14 @@ def _run(task, args, inputs: list, label: str):
         raise
 
 
-def _summary(report, out: Path) -> None:
+def _summary(report, out: Path, report_path: Path | None = None) -> None:
     written, skipped, failed = (report.count(s) for s in ("written", "skipped", "failed"))
     if not written and not failed:
         print(f"nothing to do: {skipped} frames up to date in {out} (skipped, nothing written)")
         return
     print(
         f"{written} frames written, {skipped} skipped (up to date), {failed} failed, on "
-        f"{report.cluster}, {report.seconds:.1f} s; report: {out / 'report.json'}"
+        f"{report.cluster}, {report.seconds:.1f} s; report: {report_path or out / 'report.json'}"
     )
 
 
@@ -247,3 +271,62 @@ def run_deform_frames(args) -> None:
     report = _run(task, args, inputs, "deforming")
     _summary(report, out)
     _fail_if_any(report, out)
+
+
+def sample_report_path(pattern) -> Path:
+    """Where a sampled sequence's run report goes: beside its frames, the pattern's run of #
+    replaced by ``report`` (``out_####.vdb`` -> ``out_report.json``)."""
+    path = Path(pattern)
+    return path.with_name(re.sub(r"#+", "report", path.name, count=1)).with_suffix(".json")
+
+
+def run_sample_frames(args, moving, grid, frames: range, options: dict) -> None:
+    """``jetsolve sample SCENE --frames A-B -o out_####.ext`` with ``--scheduler ADDRESS`` or
+    ``--workers N``: frame k is ``moving`` at its time, sampled on ``grid`` with ``options``
+    (``export_field``'s), one Dask task per frame (nothing to warm-start)."""
+    from jetsolve.cluster.sample_frames import SampleFrames
+    from jetsolve.export.sequence import SequenceReport, frame_paths
+
+    paths = frame_paths(args.output, frames)
+    try:
+        task = SampleFrames(
+            args.scene,
+            args.output,
+            frames[0],
+            args.fps,
+            grid.resolution,
+            tuple(float(x) for x in grid.bounds_min),
+            tuple(float(x) for x in grid.bounds_max),
+            options,
+            getattr(args, "ridge", 0.0),
+        )
+    except ValueError as exc:
+        raise CliError(str(exc)) from None
+    outdir, report_path = paths[0].parent, sample_report_path(args.output)
+    sources = [args.scene] * len(frames)
+    report = _run(
+        task,
+        args,
+        sources,
+        "sampling",
+        outdir,
+        frames=list(frames),
+        chain_length=1,
+        report_name=report_path.name,
+    )
+    _summary(report, outdir, report_path)
+    print(f"frames {paths[0]} .. {paths[-1]} at {args.fps:g} fps")
+    failures = report.failures
+    for failed in failures:
+        name = Path(failed.output).name
+        print(f"jetsolve: frame {frames[failed.index]} ({name}): {failed.error}", file=sys.stderr)
+    if failures:
+        raise CliError(
+            f"{len(failures)} of {len(report.frames)} frames failed (listed above and in "
+            f"{report_path}); the others were written"
+        )
+    if getattr(args, "report", None):
+        times = [task.time_of(moving.timeline, frame) for frame in frames]
+        summary = SequenceReport(len(paths), float(args.fps), times, [str(p) for p in paths])
+        text = json.dumps(summary.to_dict(), indent=2) + "\n"
+        write_atomically(Path(args.report), lambda fh: fh.write(text.encode()))

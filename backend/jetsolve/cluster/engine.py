@@ -12,6 +12,11 @@ output intact) is skipped without starting a cluster when every frame is. A fail
 (unreadable, another grid, a fit that fails, a worker that keeps dying on it) is reported with
 its error and the others go on; the chain after it starts afresh. At the end ``report.json``
 lists every frame: input, output, status, bytes, seconds, worker, error or the task's metrics.
+
+Frames usually come one per input file. With ``frames=`` they are numbered frames of inputs
+that may repeat (a sequence sampled from one scene file): the task names each frame's output
+by ``output_name(source, frame)`` and computes it by ``run(source, target, previous,
+frame=frame)``, and the frame's up-to-date check still hashes its input file's bytes.
 """
 
 from __future__ import annotations
@@ -58,7 +63,8 @@ class FrameTask(Protocol):
     """What the engine runs per frame; an instance is pickled to the workers.
 
     ``kind`` names the task in sidecars and reports; ``fingerprint()`` is every option the
-    outputs depend on (JSON), hashed into the sidecars; ``prepare(sources)`` runs once on the
+    outputs depend on (JSON), hashed into the sidecars (with numbered frames, every option that
+    a frame's content depends on besides its number); ``prepare(sources)`` runs once on the
     client before any frame is submitted (e.g. to read the first frame's grid) and returns the
     task to run; ``run(source, target, previous)`` computes one frame, writes ``target`` (a
     temporary name that the engine renames) and returns its metrics (JSON); ``previous`` is
@@ -83,6 +89,8 @@ class FrameJob:
     index: int
     source: Path
     output: Path
+    #: The frame's number when the run numbers its frames (``run_frames(frames=...)``).
+    frame: int | None = None
 
 
 @dataclass(frozen=True)
@@ -211,7 +219,11 @@ def run_frame(
             except Exception:  # an unreadable predecessor only costs the warm start
                 prior = None
             started_from = Path(previous.output).name if prior is not None else None
-        metrics = write_atomically(job.output, lambda tmp: task.run(job.source, tmp, prior))
+        if job.frame is None:
+            compute = lambda tmp: task.run(job.source, tmp, prior)  # noqa: E731
+        else:
+            compute = lambda tmp: task.run(job.source, tmp, prior, frame=job.frame)  # noqa: E731
+        metrics = write_atomically(job.output, compute)
         outcome = FrameOutcome(
             job.index,
             str(job.source),
@@ -285,11 +297,14 @@ def plan_chains(
     return chains, chain_length
 
 
-def _jobs(task: FrameTask, sources: Sequence, outdir: Path) -> list[FrameJob]:
+def _jobs(task: FrameTask, sources: Sequence, outdir: Path, frames=None) -> list[FrameJob]:
+    if frames is not None and len(frames) != len(sources):
+        raise ValueError(f"{len(frames)} frame numbers for {len(sources)} inputs")
     jobs, seen = [], {}
     for index, source in enumerate(sources):
         source = Path(source)
-        name = task.output_name(source)
+        frame = None if frames is None else int(frames[index])
+        name = task.output_name(source) if frame is None else task.output_name(source, frame)
         if name in seen:
             raise ValueError(f"{seen[name]} and {source} would both write {outdir / name}")
         seen[name] = source
@@ -298,17 +313,19 @@ def _jobs(task: FrameTask, sources: Sequence, outdir: Path) -> list[FrameJob]:
             raise ValueError(
                 f"{source} would be overwritten by its output: write to another folder"
             )
-        jobs.append(FrameJob(index, source, output))
+        jobs.append(FrameJob(index, source, output, frame))
     if not jobs:
         raise ValueError("no input frames")
     return jobs
 
 
 def _up_to_date_outcomes(jobs, kind: str, options_sha: str) -> dict:
-    done = {}
+    done, shas = {}, {}
     for job in jobs:
         try:
-            input_sha = file_sha256(job.source)
+            if job.source not in shas:  # numbered frames share their input
+                shas[job.source] = file_sha256(job.source)
+            input_sha = shas[job.source]
         except OSError:
             continue  # the worker reports why it cannot be read
         side = up_to_date(job.output, kind, input_sha, options_sha)
@@ -330,6 +347,7 @@ def run_frames(
     kernel_threads: int | None = None,
     progress: Callable[[int, int], None] | None = None,
     report_name: str = REPORT_NAME,
+    frames: Sequence[int] | None = None,
 ) -> RunReport:
     """Run ``task`` over ``sources`` into ``outdir``; returns (and writes) the report.
 
@@ -337,12 +355,13 @@ def run_frames(
     LocalCluster of ``workers`` processes (default one per core). ``chain_length``: frames per
     chain (1: every frame starts cold). ``kernel_threads``: numba threads of each local worker
     (default: the cores shared equally). ``progress(done, total)`` is called as frames finish,
-    over the frames that were not up to date.
+    over the frames that were not up to date. ``frames``: the number of each source's frame,
+    when the frames are numbered (see the module's docstring).
     """
     started = time.perf_counter()
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
-    jobs = _jobs(task, sources, outdir)
+    jobs = _jobs(task, sources, outdir, frames)
     options = task.fingerprint()
     options_sha = options_sha256(task.kind, options)
     done = _up_to_date_outcomes(jobs, task.kind, options_sha)

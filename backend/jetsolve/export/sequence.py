@@ -1,11 +1,13 @@
 """Frame sequences of a field that moves: one file per frame, named by a ``#`` pattern.
 
 ``out_####.vdb`` with frames 1-120 writes out_0001.vdb ... out_0120.vdb; frame f is the field at
-time (f - first) / fps, from a :class:`~jetsolve.timeline.keyframes.Timeline` (keys or a
-simulated trajectory). Each frame is written by :func:`~jetsolve.export.fields.export_field`
-(sampling, host axes, atomic write); progress counts frames, and a cancel stops between (and
-within) frames. VDB frames all go through one :class:`~jetsolve.formats.vdb.VdbWriter`, so the
-OpenVDB interpreter starts once per sequence rather than once per file.
+time (f - first) / fps (``frame_time``), from a :class:`~jetsolve.timeline.keyframes.Timeline`
+(``moving_field``: a scene's keys, a still scene, or a simulated trajectory). Each frame is
+written by :func:`~jetsolve.export.fields.export_field` (sampling, host axes, atomic write);
+progress counts frames, and a cancel stops between (and within) frames. VDB frames all go
+through one :class:`~jetsolve.formats.vdb.VdbWriter`, so the OpenVDB interpreter starts once
+per sequence rather than once per file. ``export_frame`` is one frame of it, for callers that
+write the frames elsewhere (``cluster.sample_frames``).
 """
 
 from __future__ import annotations
@@ -20,15 +22,26 @@ import numpy as np
 
 from jetsolve.export.fields import export_field
 from jetsolve.field.sampling import GridSpec
+from jetsolve.fit.jetz_io import scene_from_jetz
+from jetsolve.formats.jetz import read_jetz
 from jetsolve.formats.registry import format_for_path, get_format
 from jetsolve.formats.vdb import VdbWriter, active_writer
+from jetsolve.scene.document import read_scene_file
+from jetsolve.scene.pipeline import solve_scene
+from jetsolve.scene.timeline import timeline_of
 from jetsolve.timeline.keyframes import Keyframe, Timeline
 
 __all__ = [
+    "MovingField",
     "SequenceReport",
+    "export_frame",
     "export_sequence",
     "frame_paths",
+    "frame_time",
+    "moving_field",
     "parse_frames",
+    "solve_scene_file",
+    "static_timeline",
     "timeline_from_trajectory",
 ]
 
@@ -85,6 +98,57 @@ def timeline_from_trajectory(path) -> Timeline:
     return Timeline(keys, "linear")
 
 
+def solve_scene_file(path, ridge: float = 0.0):
+    """The solved scene of a scene JSON file, or of a .jetz particle file (free particles)."""
+    if Path(path).suffix.lower() == ".jetz":
+        return solve_scene(scene_from_jetz(read_jetz(path), Path(path).name), ridge=ridge)
+    return solve_scene(read_scene_file(path), ridge=ridge)
+
+
+def static_timeline(field) -> Timeline:
+    """A still field as a timeline of one key (every frame the same)."""
+    mu = field.mu if field.mu is not None else np.zeros((field.n, field.dim, field.dim))
+    ids = tuple(f"p{i}" for i in range(field.n))
+    return Timeline([Keyframe(0.0, ids, field.positions, field.momenta, mu, field.sigma)])
+
+
+@dataclass(frozen=True)
+class MovingField:
+    """What a sequence samples: the timeline, the kernel's ``a``, the dimension and the scene's
+    box (None for a trajectory, which holds no box)."""
+
+    timeline: Timeline
+    a: float
+    dim: int
+    bounds_min: np.ndarray | None = None
+    bounds_max: np.ndarray | None = None
+
+
+def moving_field(path, ridge: float = 0.0) -> MovingField:
+    """The motion in a file: a trajectory NPZ of ``jetsolve simulate``, or a scene (its
+    keyframes; a scene without them stays still) solved with ``ridge``."""
+    if Path(path).suffix.lower() == ".npz":
+        timeline = timeline_from_trajectory(path)
+        return MovingField(timeline, 1.0, int(timeline.keys[0].positions.shape[1]))
+    solution = solve_scene_file(path, ridge)
+    keyed = timeline_of(solution.scene)
+    timeline = keyed if keyed is not None else static_timeline(solution.field)
+    scene = solution.scene
+    return MovingField(timeline, solution.field.a, scene.dim, scene.bounds_min, scene.bounds_max)
+
+
+def frame_time(timeline: Timeline, first: int, frame: int, fps: float) -> float:
+    """The time of ``frame`` in a sequence that starts at frame ``first`` (the timeline's
+    start)."""
+    return timeline.start + (frame - first) / fps
+
+
+def export_frame(timeline: Timeline, grid: GridSpec, path, t: float, *, a: float = 1.0, **options):
+    """The field at time ``t`` sampled on ``grid`` and written to ``path`` (``export_field``'s
+    options); its export report."""
+    return export_field(timeline.field_at(t, a=a), grid, path, **options)
+
+
 def export_sequence(
     timeline: Timeline,
     grid: GridSpec,
@@ -120,16 +184,18 @@ def _writer_for(fmt: str):
 def _export_frames(timeline, grid, paths, frames, fps, a, progress, should_stop, options):
     times = []
     for index, (frame, path) in enumerate(zip(frames, paths, strict=True)):
-        t = timeline.start + (frame - frames[0]) / fps
+        t = frame_time(timeline, frames[0], frame, fps)
 
         def frame_progress(fraction, index=index):
             if progress is not None:
                 progress((index + fraction) / len(paths))
 
-        export_field(
-            timeline.field_at(t, a=a),
+        export_frame(
+            timeline,
             grid,
             path,
+            t,
+            a=a,
             progress=frame_progress,
             should_stop=should_stop,
             **options,
