@@ -9,16 +9,24 @@
  * data-flow-paused, data-flow-phase, data-flow-slice, data-flow-slice-rows, data-flow-slice-range,
  * data-flow-slice-centre, data-flow-trails and data-flow-depth-cue.
  *
- * Nothing of it may slow a drag: the animation stops while a pointer is pressed on the view and
- * while the tab is hidden, the slice is filled only in idle time and not while a pointer is
- * pressed (it follows on release), each line is coloured once per field (a drag's from fewer
- * evaluated vertices, refined in idle time after it), and the default colouring by speed costs no
- * evaluation. The animation is a uniform per frame (view/streamlineMaterial.ts): no re-solving,
- * re-tracing or rebuilt buffers while the page is idle.
+ * Nothing of it may slow a drag, nor keep an idle page busy: the animation stops while a pointer
+ * is pressed on the view and while the tab is hidden, draws at most 30 frames a second (5 on a
+ * software rasteriser) and holds on a page left alone (model/dashAnimation.ts DashPacing: no
+ * input and no new lines for a while; a pointer move or a key takes it up again), the slice is
+ * filled only in idle time and not while a pointer is pressed (it follows on release), each line
+ * is coloured once per field (a drag's from fewer evaluated vertices, refined in idle time after
+ * it), and the default colouring by speed costs no evaluation. The animation is a uniform per
+ * frame (view/streamlineMaterial.ts): no re-solving, re-tracing or rebuilt buffers while the page
+ * is idle.
  */
 import type { Object3D } from 'three';
 import type { Polyline } from '../api/types';
-import { DashAnimation } from '../model/dashAnimation';
+import {
+  DashAnimation,
+  DashPacing,
+  GPU_PACING,
+  SOFTWARE_PACING,
+} from '../model/dashAnimation';
 import {
   type LineColoring,
   ScalarProbe,
@@ -51,6 +59,8 @@ export interface FlowViewport {
 
 /** The page's timers (injected in tests). */
 export interface FlowClock {
+  /** The time the frames' `nowMs` are on (ms). */
+  now(): number;
   frame(work: (nowMs: number) => void): number;
   cancelFrame(handle: number): void;
   /** Run `work` when idle; `more()` says whether there is time left in this idle period. */
@@ -59,6 +69,7 @@ export interface FlowClock {
 }
 
 export const pageClock: FlowClock = {
+  now: () => performance.now(),
   frame: (work) => requestAnimationFrame(work),
   cancelFrame: (handle) => cancelAnimationFrame(handle),
   idle: (work) =>
@@ -80,12 +91,8 @@ export const pageClock: FlowClock = {
 const SLICE_ALONG = 160;
 /** Dash periods along the longer side of the box. */
 const DASHES_ALONG = 28;
-/**
- * The animation draws at most this often (ms): the dashes move as fast, at half the frames, and
- * on a software rasteriser (where a frame of a large scene costs tens of ms of CPU) at 10 a second.
- */
-const ANIMATION_INTERVAL_MS = 33;
-const ANIMATION_INTERVAL_SOFTWARE_MS = 100;
+/** What counts as someone at the page: the animation of a page left alone holds (DashPacing). */
+const INPUT_EVENTS = ['pointermove', 'pointerdown', 'keydown', 'wheel'] as const;
 /**
  * Particle-vertex pairs the colouring of one field's lines may sum (at rest, and while a gesture
  * is on): past that only every k-th vertex is evaluated and the rest interpolated along its line.
@@ -110,9 +117,9 @@ export class FlowView {
   private lineRange: [number, number] = [0, 0];
   private planeZ = 0;
   // a frame gap up to a few software-rendered intervals counts in full
-  private readonly dashes = new DashAnimation({ period: 1, maxStep: 0.25 });
+  private readonly dashes = new DashAnimation({ period: 1, maxStep: 0.5 });
+  private readonly pacing: DashPacing;
   private frameHandle: number | null = null;
-  private lastDrawn = -Infinity;
   private gesture = false;
   private job: ScalarSlice | null = null;
   private shownSlice: ScalarSlice | null = null;
@@ -141,8 +148,15 @@ export class FlowView {
     private readonly clock: FlowClock = pageClock,
     private readonly page: Document | null = typeof document === 'undefined' ? null : document,
   ) {
+    this.pacing = new DashPacing(
+      viewport.softwareRendering ? SOFTWARE_PACING : GPU_PACING,
+      clock.now(),
+    );
     viewport.addLayer(this.slice.object);
     viewport.addLayer(this.trails.object);
+    const view = this.page?.defaultView;
+    for (const type of INPUT_EVENTS)
+      view?.addEventListener(type, this.onInput, { capture: true, passive: true });
     settings.events.on('changed', (state) => this.apply(state));
     // capture: before the tools and camera controls see the press
     root.addEventListener('pointerdown', () => this.setGesture(true), true);
@@ -191,6 +205,8 @@ export class FlowView {
     const again = lines === this.lines && this.viewport.streamlineLayer.drawnLines === lines;
     this.lines = lines;
     if (!again) this.viewport.streamlineLayer.setColoring(lines, this.coloringOf(lines));
+    // a new picture of the flow: someone may be looking (it was asked for, a job finished)
+    if (!again) this.touched();
     this.viewport.setStreamlines(lines);
     this.publish();
     this.syncAnimation();
@@ -207,6 +223,7 @@ export class FlowView {
   }
 
   private apply(state: FlowViewState): void {
+    this.touched();
     const material = this.viewport.streamlineLayer.material;
     const { period, phase } = this.dashes;
     material.setDashes(state.dashes ? { period, phase } : null);
@@ -453,6 +470,16 @@ export class FlowView {
     }
   }
 
+  /** Input on the page: the hold of an unattended page ends (cheap: every pointer move). */
+  private readonly onInput = (): void => this.touched();
+
+  private touched(): void {
+    this.pacing.touched(this.clock.now());
+    if (!this.dashes.pausedBy('no input')) return;
+    this.dashes.setPaused('no input', false);
+    this.syncAnimation();
+  }
+
   /** Run the frame loop exactly while the dashes move. */
   private syncAnimation(): void {
     this.dashes.setPaused('hidden', this.page?.visibilityState === 'hidden');
@@ -469,13 +496,14 @@ export class FlowView {
   private readonly onFrame = (now: number): void => {
     this.frameHandle = null;
     if (!this.dashes.running) return;
+    const due = this.pacing.frame(now);
+    if (due === 'hold') {
+      this.dashes.setPaused('no input', true);
+      this.publish();
+      return;
+    }
     this.frameHandle = this.clock.frame(this.onFrame);
-    const interval = this.viewport.softwareRendering
-      ? ANIMATION_INTERVAL_SOFTWARE_MS
-      : ANIMATION_INTERVAL_MS;
-    if (now - this.lastDrawn < interval) return;
-    this.lastDrawn = now;
-    if (!this.dashes.frame(now)) return;
+    if (due === 'skip' || !this.dashes.frame(now)) return;
     this.viewport.streamlineLayer.material.setDashes({
       period: this.dashes.period,
       phase: this.dashes.phase,

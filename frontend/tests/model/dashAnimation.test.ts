@@ -1,5 +1,10 @@
 import { describe, expect, it } from 'vitest';
-import { DashAnimation } from '../../src/model/dashAnimation';
+import {
+  DashAnimation,
+  DashPacing,
+  GPU_PACING,
+  SOFTWARE_PACING,
+} from '../../src/model/dashAnimation';
 
 describe('DashAnimation', () => {
   it('advances its phase by rate x period per second of the injected clock', () => {
@@ -50,5 +55,52 @@ describe('DashAnimation', () => {
 
   it('refuses a period that is not positive', () => {
     expect(() => new DashAnimation({ period: 0 })).toThrow(/period must be > 0, got 0/);
+  });
+});
+
+describe('DashPacing', () => {
+  const rules = { intervalMs: 200, holdAfterMs: 30_000 };
+
+  it('draws at most one frame per interval of the injected clock', () => {
+    const pacing = new DashPacing(rules, 0);
+    const drawn: number[] = [];
+    for (let t = 0; t <= 1000; t += 16) if (pacing.frame(t) === 'draw') drawn.push(t);
+    expect(drawn.length).toBe(5);
+    for (let k = 1; k < drawn.length; k++)
+      expect(drawn[k] - drawn[k - 1]).toBeGreaterThanOrEqual(200);
+    expect(drawn[0]).toBe(0);
+  });
+
+  it('holds once left alone for holdAfterMs, and starts over at the next touch', () => {
+    const pacing = new DashPacing(rules, 1000);
+    expect(pacing.frame(30_999)).toBe('draw');
+    expect(pacing.holding(30_999)).toBe(false);
+    expect(pacing.frame(31_000)).toBe('hold');
+    expect(pacing.frame(90_000)).toBe('hold');
+    pacing.touched(90_000);
+    expect(pacing.frame(90_000)).toBe('draw');
+    expect(pacing.frame(90_100)).toBe('skip');
+    expect(pacing.frame(119_999)).toBe('draw');
+    expect(pacing.frame(120_000)).toBe('hold');
+  });
+
+  it('keeps the latest touch when an older time comes late', () => {
+    const pacing = new DashPacing(rules, 0);
+    pacing.touched(20_000);
+    pacing.touched(5_000);
+    expect(pacing.holding(49_999)).toBe(false);
+    expect(pacing.holding(50_000)).toBe(true);
+  });
+
+  it('on a software rasteriser: fewer frames and an earlier hold than with a GPU', () => {
+    expect(SOFTWARE_PACING.intervalMs).toBeGreaterThan(GPU_PACING.intervalMs);
+    expect(SOFTWARE_PACING.holdAfterMs).toBeLessThanOrEqual(GPU_PACING.holdAfterMs);
+    // still motion: at least 5 frames a second
+    expect(SOFTWARE_PACING.intervalMs).toBeLessThanOrEqual(200);
+  });
+
+  it('refuses rules that cannot pace', () => {
+    expect(() => new DashPacing({ intervalMs: -1, holdAfterMs: 1 }, 0)).toThrow(/intervalMs/);
+    expect(() => new DashPacing({ intervalMs: 1, holdAfterMs: 0 }, 0)).toThrow(/holdAfterMs/);
   });
 });

@@ -11,7 +11,11 @@ import { StreamlineLayer } from '../../src/view/streamlineLayer';
 class ManualClock implements FlowClock {
   frames = new Map<number, (now: number) => void>();
   idles = new Map<number, (more: () => boolean) => void>();
+  time = 0;
   private next = 1;
+  now() {
+    return this.time;
+  }
   frame(work: (now: number) => void) {
     this.frames.set(this.next, work);
     return this.next++;
@@ -27,6 +31,7 @@ class ManualClock implements FlowClock {
     this.idles.delete(handle);
   }
   runFrame(now: number) {
+    this.time = now;
     const due = [...this.frames.values()];
     this.frames.clear();
     for (const work of due) work(now);
@@ -128,16 +133,70 @@ describe('FlowView', () => {
       window.dispatchEvent(new Event('pointerup'));
       expect(flow.slice.filter).toBe('linear');
       const before = renders();
-      for (let t = 1000; t <= 1200; t += 16) clock.runFrame(t);
+      for (let t = 1000; t <= 2000; t += 16) clock.runFrame(t);
       const { period, phase } = layer.material.uniforms;
       return { drawn: renders() - before, phase: phase.value as number, period: period.value };
     });
-    expect(phases[0].drawn).toBeGreaterThan(2 * phases[1].drawn);
-    expect(phases[1].drawn).toBeGreaterThan(0);
+    // a frame per 33 ms (every third of 16 ms) against one per 200 ms
+    expect(phases[0].drawn).toBeGreaterThanOrEqual(3 * phases[1].drawn);
+    expect(phases[1].drawn).toBeGreaterThanOrEqual(4);
+    expect(phases[1].drawn).toBeLessThanOrEqual(5);
     // the same speed: apart by at most the motion of one software interval (0.6 periods per s)
     const apart = Math.abs(phases[0].phase - phases[1].phase);
-    expect(apart).toBeLessThanOrEqual(0.12 * 0.6 * phases[0].period);
+    expect(apart).toBeLessThanOrEqual(0.2 * 0.6 * phases[0].period + 1e-9);
     expect(phases[1].phase).toBeGreaterThan(0);
+  });
+
+  it('holds the dashes on a page left alone, until a pointer moves or new lines come', () => {
+    for (const software of [true, false]) {
+      const { root, layer, clock, flow, renders } = setUp(software);
+      const holdAfter = software ? 30_000 : 120_000;
+      flow.setSolved(spin);
+      flow.setStreamlines([circle(0.5)]); // a new picture at t = 0
+      const phase = () => layer.material.uniforms.phase.value as number;
+      let t = 0;
+      const run = (until: number) => {
+        for (; t <= until; t += 50) clock.runFrame(t);
+      };
+      run(holdAfter - 100);
+      expect(root.dataset.flowAnimating).toBe('true');
+      run(holdAfter + 100);
+      expect(root.dataset.flowAnimating).toBe('false');
+      expect(root.dataset.flowPaused).toBe('no input');
+      expect(clock.frames.size).toBe(0); // no frame loop while held
+      const held = phase();
+      const drawn = renders();
+      t = holdAfter + 60_000;
+      clock.runFrame(t);
+      expect(phase()).toBe(held);
+      expect(renders()).toBe(drawn);
+      // a pointer move takes it up, without a jump over the hold
+      clock.time = t;
+      window.dispatchEvent(new Event('pointermove'));
+      expect(root.dataset.flowAnimating).toBe('true');
+      expect(root.dataset.flowPaused).toBe('');
+      clock.runFrame(t);
+      expect(phase()).toBe(held);
+      t += 250;
+      clock.runFrame(t);
+      const period = layer.material.uniforms.period.value as number;
+      // 250 ms at 0.6 periods a second, not the minute it was held
+      expect((phase() - held + period) % period).toBeCloseTo(0.25 * 0.6 * period, 9);
+      // left alone again it holds after the same time; a new set of lines takes it up too
+      run(t + holdAfter + 100);
+      expect(root.dataset.flowPaused).toBe('no input');
+      flow.setStreamlines([circle(0.4)]);
+      expect(root.dataset.flowAnimating).toBe('true');
+      // a key press counts as someone at the page
+      run(t + holdAfter - 100);
+      expect(root.dataset.flowAnimating).toBe('true');
+      clock.time = t;
+      window.dispatchEvent(new KeyboardEvent('keydown', { key: 'a' }));
+      run(t + holdAfter - 100);
+      expect(root.dataset.flowAnimating).toBe('true');
+      run(t + 200);
+      expect(root.dataset.flowPaused).toBe('no input');
+    }
   });
 
   it('colours the lines by signed vorticity and shows its range in the legend', () => {
