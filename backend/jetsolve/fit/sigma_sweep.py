@@ -35,8 +35,11 @@ __all__ = [
     "uses_matrix_free",
 ]
 
-#: sigma / spacing ratios tried by the automatic choice and the sweep.
-SIGMA_RATIOS = (0.75, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 6.0)
+#: sigma / spacing ratios tried by the automatic choice and the sweep.  Lattice fits of
+#: smooth simulation fields have their least held-out error near 1.2-1.5, where the error
+#: changes fastest: hence the step of 1.25 there (a sweep stops at the first rise, so it
+#: usually costs no extra fit).
+SIGMA_RATIOS = (0.75, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0, 6.0)
 #: Iterative sweeps stop once the held-out error has risen for SWEEP_PATIENCE ratios in a row
 #: (larger ratios cost ratio^d times more).
 SWEEP_PATIENCE = 1
