@@ -10,8 +10,9 @@ the options (first frame, fps, grid, format, export options) are unchanged.
 
 VDB frames are written through a long-lived :class:`~jetsolve.formats.vdb.VdbWriter`: one per
 worker thread (one per worker process on the LocalCluster, whose workers have one thread),
-started at the thread's first VDB frame and reused by its later ones; a writer that died is
-replaced at the next frame. Frames are independent: there is nothing to warm-start.
+started at the thread's first VDB frame and reused by its later ones; a writer found dead is
+replaced (and the frame written through the new one). Frames are independent: there is
+nothing to warm-start.
 """
 
 from __future__ import annotations
@@ -52,20 +53,23 @@ def _with_vdb_writer(call):
 
     The writer is entered once, inside a context of its own that later frames run in (a Dask
     task runs in a fresh copy of its thread's context, so entering it in the task would not
-    outlive the task); a writer that fails is closed and the next frame starts a new one.
+    outlive the task). A writer that fails is closed; if an earlier frame had started it (it
+    may have died since), the frame is tried once more with a new one.
     """
-    context = getattr(_THREAD, "context", None)
-    if context is None:
-        writer, context = VdbWriter(), contextvars.copy_context()
-        context.run(writer.__enter__)
-        atexit.register(writer.close)
-        _THREAD.writer, _THREAD.context = writer, context
-    try:
-        return context.run(call)
-    except VdbUnavailable:
-        _THREAD.writer.close()
-        _THREAD.context = None
-        raise
+    while True:
+        fresh = getattr(_THREAD, "context", None) is None
+        if fresh:
+            writer, context = VdbWriter(), contextvars.copy_context()
+            context.run(writer.__enter__)
+            atexit.register(writer.close)
+            _THREAD.writer, _THREAD.context = writer, context
+        try:
+            return _THREAD.context.run(call)
+        except VdbUnavailable:
+            _THREAD.writer.close()
+            _THREAD.context = None
+            if fresh:
+                raise
 
 
 @dataclass(frozen=True)
