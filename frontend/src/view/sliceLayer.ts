@@ -129,6 +129,9 @@ export class SliceLayer {
     }
     if (this.material.transparent !== !flat) {
       this.material.transparent = !flat;
+      // in 2D it is drawn first and behind everything: a depth test there is a read per pixel
+      // that a software rasteriser pays for on every frame, for nothing
+      this.material.depthTest = !flat;
       this.material.opacity = flat ? 1 : OPACITY_3D;
       this.material.uniforms.alpha.value = this.material.opacity;
       this.material.needsUpdate = true;

@@ -13,7 +13,11 @@ describe('SliceLayer', () => {
     const layer = new SliceLayer();
     layer.set(image, 2);
     expect(layer.visible).toBe(true);
-    expect(layer.object.material).toMatchObject({ transparent: false, opacity: 1 });
+    expect(layer.object.material).toMatchObject({
+      transparent: false,
+      opacity: 1,
+      depthTest: false,
+    });
     const background = [16, 8, 0].map((shift) => (VIEW_BACKGROUND >> shift) & 255);
     const expected = DIVERGING_RAMP[0].map((x, k) =>
       Math.round(0.85 * Math.round(255 * x) + 0.15 * background[k]),
@@ -25,7 +29,11 @@ describe('SliceLayer', () => {
   it('3D: translucent on the plane z, the ramp as is', () => {
     const layer = new SliceLayer();
     layer.set({ ...image, grid: { ...grid, z: 0.7 } }, 3);
-    expect(layer.object.material).toMatchObject({ transparent: true, opacity: 0.55 });
+    expect(layer.object.material).toMatchObject({
+      transparent: true,
+      opacity: 0.55,
+      depthTest: true,
+    });
     expect(layer.texel(1, 1)).toEqual(DIVERGING_RAMP[8].map((x) => Math.round(255 * x)));
     expect(layer.object.position.z).toBe(0.7);
     layer.set(null, 3);
