@@ -31,7 +31,11 @@
  *   builds' pans and drags taking turns in every repeat, then a table of B / A per run: a frontend
  *   change measured against its baseline in one process, interleaved, where runs alternated by hand
  *   minutes apart met different phases of this VM's speed. --compare may be given again (builds C,
- *   D, ...; the same folder twice is fine, e.g. with --flow-view-in), each compared with A.
+ *   D, ...; the same folder twice is fine, e.g. with --flow-view-in), each compared with A;
+ * - --idle-after S: each page's idle row starts with a pointer move over the view (someone was
+ *   there); a second idle row is recorded S seconds after that move, the page left alone
+ *   meanwhile (the Flow view's dashes hold on a page left alone: what an unattended editor
+ *   costs). The comparison tables give the Chromium CPU of the idle rows as a share of a core.
  *
  * Prints a markdown table: frame-time median / p95 / max, achieved fps (frames / elapsed), the
  * editor's own renders per second (frames whose picture changed), the drawing-buffer sizes seen,
@@ -57,7 +61,7 @@
  *
  *   node bench/bench_drag.mjs [--preset vortex-pair-2d] [--seconds 4] [--port 8793] [--overlays] [--profile]
  *     [--resolutions full,auto] [--repeat 1] [--trace] [--compare BUILT_FRONTEND_DIR] [--ceiling]
- *     [--flow-view | --flow-view-in B,C]
+ *     [--flow-view | --flow-view-in B,C] [--idle-after S]
  */
 import { spawn, execSync } from 'node:child_process';
 import { existsSync, readFileSync, writeFileSync } from 'node:fs';
@@ -74,7 +78,7 @@ const FLOW_VIEW_ON = { coloring: 'vorticity', dashes: true, animate: true, slice
 const FLOW_VIEW_OFF = { coloring: 'speed', dashes: false, animate: false, slice: 'off', trails: false, depthCue: false };
 
 function parseArgs(argv) {
-  const args = { preset: 'vortex-pair-2d', seconds: 4, port: 8793, overlays: false, flowView: false, flowViewIn: null, profile: false, trace: false, resolutions: ['full', 'auto'], repeat: 1, compare: [], ceiling: false };
+  const args = { preset: 'vortex-pair-2d', seconds: 4, port: 8793, overlays: false, flowView: false, flowViewIn: null, profile: false, trace: false, resolutions: ['full', 'auto'], repeat: 1, compare: [], ceiling: false, idleAfter: null };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
     if (a === '--overlays') args.overlays = true;
@@ -89,8 +93,9 @@ function parseArgs(argv) {
     else if (a === '--repeat') args.repeat = Number(argv[++i]);
     else if (a === '--compare') args.compare.push(argv[++i]);
     else if (a === '--ceiling') args.ceiling = true;
+    else if (a === '--idle-after') args.idleAfter = Number(argv[++i]);
     else if (a === '--help' || a === '-h') {
-      console.log('usage: node bench/bench_drag.mjs [--preset NAME] [--seconds S] [--port P] [--overlays] [--flow-view] [--profile] [--resolutions full,auto,1/2,1/4] [--repeat N] [--trace] [--compare BUILT_FRONTEND_DIR]... [--ceiling] [--flow-view-in B,C]');
+      console.log('usage: node bench/bench_drag.mjs [--preset NAME] [--seconds S] [--port P] [--overlays] [--flow-view] [--profile] [--resolutions full,auto,1/2,1/4] [--repeat N] [--trace] [--compare BUILT_FRONTEND_DIR]... [--ceiling] [--flow-view-in B,C] [--idle-after S]');
       process.exit(0);
     } else {
       console.error(`unknown argument ${JSON.stringify(a)} (see --help)`);
@@ -105,6 +110,10 @@ function parseArgs(argv) {
   const unknown = args.resolutions.filter((r) => !known.includes(r));
   if (unknown.length || !args.resolutions.length) {
     console.error(`--resolutions takes a comma-separated list of ${known.join(', ')}; got ${JSON.stringify(unknown.join(','))}`);
+    process.exit(2);
+  }
+  if (args.idleAfter !== null && !(args.idleAfter > args.seconds)) {
+    console.error(`--idle-after must be a number of seconds above --seconds (${args.seconds}), got ${args.idleAfter}`);
     process.exit(2);
   }
   if (!Number.isInteger(args.repeat) || args.repeat < 1) {
@@ -165,6 +174,9 @@ function chromiumPerRender(r) {
   if (!(perS > 0) || !r.cpu.length) return null;
   return (1000 * (shareOf(r, 'Chromium GPU process') + shareOf(r, 'Chromium renderer') + shareOf(r, 'Chromium, other'))) / perS;
 }
+
+/** Chromium's CPU during a run (GPU process, renderers, the rest), as a share of one core. */
+const chromiumShare = (r) => shareOf(r, 'Chromium GPU process') + shareOf(r, 'Chromium renderer') + shareOf(r, 'Chromium, other');
 
 /** A run's share of one core used by `role` (cpuByRole's roles); 0 when not recorded. */
 const shareOf = (r, role) => r.cpu.find((c) => c.role === role)?.share ?? 0;
@@ -504,8 +516,21 @@ async function main() {
     };
     for (const editor of editors) {
       await focus(editor);
+      // someone was at the page: a pointer move over a corner of the view (no particle there)
+      const corner = await editor.page.evaluate(() => {
+        const r = document.getElementById('viewport').getBoundingClientRect();
+        return [r.left + 12, r.top + 12];
+      });
+      await editor.input.send('Input.dispatchMouseEvent', { type: 'mouseMoved', x: corner[0], y: corner[1], button: 'none', buttons: 0 });
+      const moved = Date.now();
       const idle = await measured(() => editor.page.evaluate(recordInPage, args.seconds * 1000));
-      rows.push({ name: named(editor, 'idle (nothing changes)'), ...summarise(idle.stamps), ...idle, moves: 0 });
+      const run = 'idle (nothing changes)';
+      rows.push({ name: named(editor, run), run, build: editor.label, idleRow: true, ...summarise(idle.stamps), ...idle, moves: 0 });
+      if (args.idleAfter === null) continue;
+      await new Promise((r) => setTimeout(r, Math.max(0, moved + args.idleAfter * 1000 - Date.now())));
+      const left = await measured(() => editor.page.evaluate(recordInPage, args.seconds * 1000));
+      const late = `idle, ${args.idleAfter} s after the last input`;
+      rows.push({ name: named(editor, late), run: late, build: editor.label, idleRow: true, ...summarise(left.stamps), ...left, moves: 0 });
     }
 
     let profile = null;
@@ -656,15 +681,17 @@ async function main() {
       // the same run of A and this build, repeats averaged: the comparison measured in one process
       const X = other.label;
       console.log(`\n${X} against A (${args.repeat} repeat${args.repeat > 1 ? 's' : ''} each, interleaved; A: ${builds[0].dist}, ${X}: ${other.dist}):\n`);
-      console.log(`| run | A: fps | ${X}: fps | ${X} / A | A: renders per s | ${X}: renders per s | A: Chromium CPU per render | ${X}: Chromium CPU per render | ${X} - A: CPU per render |`);
-      console.log('| --- | --- | --- | --- | --- | --- | --- | --- | --- |');
+      console.log(`| run | A: fps | ${X}: fps | ${X} / A | A: renders per s | ${X}: renders per s | A: Chromium CPU per render | ${X}: Chromium CPU per render | ${X} - A: CPU per render | A: Chromium CPU, share of a core | ${X}: Chromium CPU, share of a core |`);
+      console.log('| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |');
       for (const run of [...new Set(rows.filter((r) => r.run).map((r) => r.run))]) {
         const of = (label) => rows.filter((r) => r.run === run && r.build === label);
         const [a, b] = [of('A'), of(X)];
         const fps = [mean(a.map((r) => r.fps)), mean(b.map((r) => r.fps))];
         const renders = [mean(a.map(rendersPerSecond)), mean(b.map(rendersPerSecond))];
         const cpu = [mean(a.map(chromiumPerRender).filter((x) => x !== null)), mean(b.map(chromiumPerRender).filter((x) => x !== null))];
-        console.log(`| ${run} | ${fmt(fps[0])} | ${fmt(fps[1])} | ${(fps[1] / fps[0]).toFixed(2)} | ${fmt(renders[0])} | ${fmt(renders[1])} | ${fmt(cpu[0])} ms | ${fmt(cpu[1])} ms | ${fmt(cpu[1] - cpu[0])} ms |`);
+        const ms = (x) => (Number.isFinite(x) ? `${fmt(x)} ms` : '–');
+        const share = (list) => `${(100 * mean(list.map(chromiumShare))).toFixed(0)} %`;
+        console.log(`| ${run} | ${fmt(fps[0])} | ${fmt(fps[1])} | ${(fps[1] / fps[0]).toFixed(2)} | ${fmt(renders[0])} | ${fmt(renders[1])} | ${ms(cpu[0])} | ${ms(cpu[1])} | ${ms(cpu[1] - cpu[0])} | ${share(a)} | ${share(b)} |`);
       }
     }
     const stolen = rows.filter((r) => shareOf(r, 'machine: stolen by the hypervisor') > STEAL_WARNING);
