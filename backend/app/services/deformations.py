@@ -87,10 +87,6 @@ def _filename(entry: CachedField, fmt: str) -> str:
 def job_report(report: DeformReport, entry: CachedField, frame: Frame, fmt: str, name: str):
     """The deform report as the API gives it (camelCase), with the field and the file."""
     out = report.to_dict()
-    out["mass"] = {
-        k: {"before": m["before"], "after": m["after"], "relativeChange": m["relative_change"]}
-        for k, m in report.mass.items()
-    }
     out["field"] = {
         "id": entry.id,
         "resolution": [int(n) for n in frame.resolution],

@@ -60,7 +60,7 @@ def _deform_frame(args, field, src: Path, out: Path) -> None:
     for name, mass in report.mass.items():
         print(
             f"{name}: mass {mass['before']:.6g} -> {mass['after']:.6g} "
-            f"({100 * mass['relative_change']:+.3f} %)"
+            f"({100 * mass['relativeChange']:+.3f} %)"
         )
     if report.divergence is not None:
         before, after = report.divergence["before"], report.divergence["after"]

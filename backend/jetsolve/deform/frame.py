@@ -51,7 +51,7 @@ class DeformReport:
     det_min: float
     det_max: float
     max_displacement: float
-    mass: dict  # scalar name -> {"before", "after", "relative_change"}
+    mass: dict  # scalar name -> {"before", "after", "relativeChange"}
     divergence: dict | None  # {"before": {max, mean}, "after": {max, mean}} by finite differences
     method: str = "exact"
     map: dict | None = None  # grid method: its MapCheck as a dict
@@ -164,7 +164,7 @@ def deform_frame(
         out = np.clip(at_y, src.min(), src.max()).reshape(shape)
         before, after = float(src.sum() * cell), float(out.sum() * cell)
         change = (after - before) / abs(before) if before else 0.0
-        mass[name] = {"before": before, "after": after, "relative_change": change}
+        mass[name] = {"before": before, "after": after, "relativeChange": change}
         scalars[name] = out.astype(src.dtype, copy=False)
 
     velocity, div = None, None

@@ -65,7 +65,7 @@ def test_deform_moves_a_frame_and_writes_its_report(tmp_path, scene, capsys):
     assert centroid == pytest.approx([0.0, 0.0], abs=5e-3)  # moved from x = -0.3 by u T
     report = json.loads((tmp_path / "r.json").read_text())
     assert report["detQ"]["min"] == pytest.approx(1.0, abs=1e-6)
-    assert abs(report["mass"]["density"]["relative_change"]) < 1e-3
+    assert abs(report["mass"]["density"]["relativeChange"]) < 1e-3
     assert "density: mass" in capsys.readouterr().out
 
 

@@ -56,7 +56,7 @@ def test_uniform_flow_moves_a_blob_by_u_t(method):
     moved = _centroid(out, out.scalars["density"])
     assert np.allclose(moved, [0.1, 0.1], atol=2e-3)  # a tenth of a cell
     assert out.scalars["density"].max() == pytest.approx(density.max(), rel=0.02)
-    assert abs(report.mass["density"]["relative_change"]) < 1e-3
+    assert abs(report.mass["density"]["relativeChange"]) < 1e-3
     assert report.max_displacement == pytest.approx(0.4, rel=1e-3)
 
 

@@ -134,5 +134,5 @@ def test_grid_and_exact_deform_a_frame_alike():
     assert np.abs(fast.velocity - slow.velocity).max() < 5e-3 * np.abs(slow.velocity).max()
     assert fast_report.map["maxError"] <= fast_report.map["tolerance"]
     assert slow_report.map is None and slow_report.method == "exact"
-    mass = fast_report.mass["density"]["relative_change"]
-    assert mass == pytest.approx(slow_report.mass["density"]["relative_change"], abs=1e-3)
+    mass = fast_report.mass["density"]["relativeChange"]
+    assert mass == pytest.approx(slow_report.mass["density"]["relativeChange"], abs=1e-3)
