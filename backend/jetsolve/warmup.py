@@ -56,11 +56,23 @@ def _warm_up_dynamics() -> None:
     _rates_compiled.compiled_energy(state)
 
 
+def _warm_up_deform() -> None:
+    """The grid method's B-spline paths (with the Jacobian), as a frame deformation runs them."""
+    from jetsolve.deform.flow import SteadyField
+    from jetsolve.deform.grid_flow import backward_map
+
+    for dim in (2, 3):
+        field = SteadyField(_spinning_pair(dim))
+        backward_map(field, [np.linspace(-1, 1, 4)] * dim, 0.1, 2, check_samples=0)
+
+
 def warm_up() -> None:
-    """Compile (or load from numba's cache) the field, assembly, tracer and dynamics kernels."""
+    """Compile (or load from numba's cache) the field, assembly, tracer, dynamics and deform
+    kernels."""
     from jetsolve.solve import _assembly_compiled
 
     _warm_up_field()
     _assembly_compiled.warm_up()
     _warm_up_tracer()
     _warm_up_dynamics()
+    _warm_up_deform()
