@@ -26,8 +26,9 @@ export interface FlowViewState {
 
 /**
  * The defaults: the dashes move downstream while the page is idle (view/flowView.ts runs the
- * animation only while the tab is visible, lines are drawn and no pointer is pressed, and at a
- * lower frame rate on a software rasteriser; "animate dashes" in the panel stops it).
+ * animation only while the tab is visible, lines are drawn and no pointer is pressed, at a
+ * lower frame rate on a software rasteriser, and holds it on a page left alone until the pointer
+ * moves; "animate dashes" in the panel stops it).
  */
 export const DEFAULT_FLOW_VIEW: FlowViewState = {
   coloring: 'speed',
