@@ -264,7 +264,13 @@ def run_deform_frames(args) -> None:
             "move point sets one file at a time"
         )
     try:
-        task = DeformFrames(args.scene, args.time, args.steps, getattr(args, "ridge", 0.0))
+        task = DeformFrames(
+            args.scene,
+            args.time,
+            args.steps,
+            getattr(args, "ridge", 0.0),
+            method=getattr(args, "method", "grid"),
+        )
     except ValueError as exc:
         raise CliError(str(exc)) from None
     out = Path(args.output)

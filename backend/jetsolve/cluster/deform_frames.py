@@ -16,7 +16,7 @@ from typing import ClassVar
 
 from jetsolve.cluster.manifest import file_sha256
 from jetsolve.deform.flow import SteadyField
-from jetsolve.deform.frame import deform_frame
+from jetsolve.deform.frame import METHODS, deform_frame
 from jetsolve.formats.frame_files import read_frame, write_frame
 from jetsolve.scene.document import read_scene_file
 from jetsolve.scene.pipeline import solve_scene
@@ -46,11 +46,14 @@ class DeformFrames:
     time: float
     steps: int = 16
     ridge: float = 0.0
+    method: str = "grid"
     scene_sha256: str = dataclasses.field(default="", compare=False)
 
     def __post_init__(self):
         if self.steps < 1:
             raise ValueError(f"--steps must be >= 1, got {self.steps}")
+        if self.method not in METHODS:
+            raise ValueError(f"--method must be one of {', '.join(METHODS)}, got {self.method!r}")
         object.__setattr__(self, "scene", str(Path(self.scene).resolve()))
         object.__setattr__(self, "scene_sha256", file_sha256(self.scene))
 
@@ -60,6 +63,7 @@ class DeformFrames:
             "time": float(self.time),
             "steps": int(self.steps),
             "ridge": float(self.ridge),
+            "method": self.method,
         }
 
     def output_name(self, source: Path) -> str:
@@ -70,7 +74,9 @@ class DeformFrames:
 
     def run(self, source: Path, target: Path, previous) -> dict:
         field = _solved_field(self.scene, self.scene_sha256, self.ridge)
-        edited, report = deform_frame(SteadyField(field), read_frame(source), self.time, self.steps)
+        edited, report = deform_frame(
+            SteadyField(field), read_frame(source), self.time, self.steps, method=self.method
+        )
         write_frame(target, edited)
         return report.to_dict()
 

@@ -177,6 +177,33 @@ def test_deform_a_frame_sequence_from_the_command_line(tmp_path, scheduler, caps
     assert {k: v for k, v in _files(out).items() if k.startswith("smoke_")} == good
 
 
+def test_a_deform_sequence_runs_the_method_asked_for(tmp_path, scheduler, capsys):
+    """--method reaches every frame of a sequence, and a change of method redoes the frames."""
+    scene = tmp_path / "wind.json"
+    scene.write_text(json.dumps(WIND))
+    axis = np.arange(16) + 0.5
+    x, _ = np.meshgrid(axis, axis, indexing="ij")
+    frames = [tmp_path / "smoke.npz", tmp_path / "smoke_b.npz"]
+    for k, path in enumerate(frames):
+        density = np.exp(-((x - 5 - k) ** 2))
+        write_npz_frame(path, Frame([0, 0], [16, 16], None, {"density": density}))
+    frame_path = frames[0]
+    out = tmp_path / "out"
+    base = ["deform", str(scene), *map(str, frames), "--time", "2", "--steps", "4"]
+    base += ["-o", str(out), "--scheduler", scheduler]
+    assert main([*base, "--method", "grid"]) == 0
+    capsys.readouterr()
+    assert main([*base, "--method", "exact"]) == 0  # other options: the frame is done again
+    assert "2 frames written, 0 skipped (up to date)" in capsys.readouterr().out
+    flow = SteadyField(solve_scene(read_scene_file(scene)).field)
+    exact, report = deform_frame(flow, read_frame(frame_path), 2.0, 4, method="exact")
+    assert report.method == "exact"
+    got = read_frame(out / "smoke.npz").scalars["density"]
+    assert np.array_equal(got, exact.scalars["density"])
+    record = json.loads((out / "report.json").read_text())
+    assert record["results"][0]["metrics"]["method"] == "exact"
+
+
 def test_a_deform_sequence_takes_frames_only(tmp_path, capsys):
     scene = tmp_path / "wind.json"
     scene.write_text(json.dumps(WIND))
