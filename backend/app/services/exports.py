@@ -125,10 +125,16 @@ def _solve(scene: dict, settings: Settings) -> SceneSolution:
 
 def _grid(body: ExportCreate, solution: SceneSolution) -> GridSpec:
     """The grid to sample; :class:`Invalid` at ``/resolution`` or ``/bounds`` when refused."""
-    d = solution.scene.dim
-    resolution = body.resolution
-    if resolution is None:
+    if body.resolution is None:
         raise Invalid(f"format {body.format!r} needs a resolution", path="/resolution")
+    return sample_grid(body.resolution, body.bounds, solution)
+
+
+def sample_grid(resolution, bounds, solution: SceneSolution, per: str = "") -> GridSpec:
+    """The grid of ``resolution`` over ``bounds`` (the scene's box when None), checked against
+    the export limits; :class:`Invalid` at ``/resolution`` or ``/bounds`` when refused.
+    ``per`` ends the voxel-limit message (" a frame" for sequences)."""
+    d = solution.scene.dim
     if len(resolution) != d:
         raise Invalid(
             f"a {d}D scene needs {d} resolution entries, got {len(resolution)}",
@@ -141,22 +147,21 @@ def _grid(body: ExportCreate, solution: SceneSolution) -> GridSpec:
         )
     voxels = int(np.prod(resolution))
     if voxels > MAX_VOXELS:
-        raise Invalid(f"at most {MAX_VOXELS} voxels, got {voxels}", path="/resolution")
-    if body.bounds is None:
+        raise Invalid(f"at most {MAX_VOXELS} voxels{per}, got {voxels}", path="/resolution")
+    if bounds is None:
         lo, hi = solution.scene.bounds_min, solution.scene.bounds_max
     else:
-        lo, hi = body.bounds.min, body.bounds.max
+        lo, hi = bounds.min, bounds.max
         if len(lo) != d or len(hi) != d:
             raise Invalid(f"a {d}D scene needs bounds with {d} entries each", path="/bounds")
+        narrow = box_problem(lo, hi)  # the scene's box was checked with the scene
+        if narrow is not None:
+            axis, why = narrow
+            raise Invalid(why, path=f"/bounds/max/{axis}")
     try:
-        grid = GridSpec(resolution, lo, hi)
+        return GridSpec(resolution, lo, hi)
     except ValueError as exc:
         raise Invalid(str(exc), path="/bounds") from exc
-    narrow = box_problem(lo, hi) if body.bounds is not None else None  # the scene's: checked
-    if narrow is not None:
-        axis, why = narrow
-        raise Invalid(why, path=f"/bounds/max/{axis}")
-    return grid
 
 
 def _filename(body: ExportCreate) -> str:

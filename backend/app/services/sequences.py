@@ -15,12 +15,11 @@ from pathlib import Path
 import numpy as np
 
 from app.core.errors import Invalid, Unavailable
-from app.core.number_limits import box_problem
 from app.core.settings import Settings
 from app.jobs import ExpectedJobError, JobContext, JobManager, JobResult, JobSnapshot
 from app.models.dynamics import SequenceCreate
 from app.services.dynamics import MAX_PAIR_STEPS, solve_for_motion, state_of
-from app.services.exports import MAX_RESOLUTION, MAX_VOXELS
+from app.services.exports import sample_grid
 from jetsolve import (
     Cancelled,
     GridSpec,
@@ -42,33 +41,7 @@ MAX_STACK_VOXELS = 2**25
 
 
 def _grid(body: SequenceCreate, solution: SceneSolution) -> GridSpec:
-    d = solution.scene.dim
-    res = body.resolution
-    if len(res) != d:
-        raise Invalid(
-            f"a {d}D scene needs {d} resolution entries, got {len(res)}", path="/resolution"
-        )
-    if min(res) < 1 or max(res) > MAX_RESOLUTION:
-        raise Invalid(
-            f"resolution entries must be in [1, {MAX_RESOLUTION}], got {res}", path="/resolution"
-        )
-    if int(np.prod(res)) > MAX_VOXELS:
-        raise Invalid(
-            f"at most {MAX_VOXELS} voxels a frame, got {int(np.prod(res))}", path="/resolution"
-        )
-    if body.bounds is None:
-        lo, hi = solution.scene.bounds_min, solution.scene.bounds_max
-    else:
-        lo, hi = body.bounds.min, body.bounds.max
-        if len(lo) != d or len(hi) != d:
-            raise Invalid(f"a {d}D scene needs bounds with {d} entries each", path="/bounds")
-        narrow = box_problem(lo, hi)
-        if narrow is not None:
-            raise Invalid(narrow[1], path=f"/bounds/max/{narrow[0]}")
-    try:
-        return GridSpec(res, lo, hi)
-    except ValueError as exc:
-        raise Invalid(str(exc), path="/bounds") from exc
+    return sample_grid(body.resolution, body.bounds, solution, per=" a frame")
 
 
 def _frames(body: SequenceCreate, voxels: int) -> range:

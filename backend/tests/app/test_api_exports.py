@@ -185,8 +185,8 @@ def test_cancel_a_running_export_job(api, jobs, monkeypatch):
         (dict(format="npz", resolution=[1024, 1024, 64]), "/resolution", "voxels"),
         (
             dict(format="npz", resolution=[4, 4, 4], bounds={"min": [1, 1, 1], "max": [0, 0, 0]}),
-            "/bounds",
-            "max > min",
+            "/bounds/max/0",
+            "is not at least 1e-09 above min 1.0 on axis 0",
         ),
         (dict(format="xyz", resolution=[4, 4, 4]), "/format", "Input should be"),
         (dict(format="npz", resolution=[4, 4, 4], preset="maya"), "/preset", "Input should be"),
