@@ -93,8 +93,9 @@ export class FlowViewPanel {
         label: 'animate dashes',
         tooltip:
           'The dashes move downstream while the page is idle (they stop while you drag, while ' +
-          'the tab is hidden and when the system asks for reduced motion); off, the view is ' +
-          'drawn only when something changes',
+          'the tab is hidden, when the system asks for reduced motion, and after a while ' +
+          'without input, until the pointer moves again); off, the view is drawn only when ' +
+          'something changes',
       },
       (animate) => set({ animate }),
       sync,
