@@ -10,6 +10,7 @@ import { downsample, type DensityGrid, centroidOf } from '../model/densityGrid';
 import { Emitter } from '../model/emitter';
 import { deformDensity, type DeformResult } from '../model/frameDeform';
 import { JetField } from '../model/jetField';
+import { peakOf } from '../model/smokeSources';
 import type { SimulationFrame } from '../model/simulationFrame';
 import { globalTimers, type TimerLike } from '../model/timers';
 import { VelocityGrid } from '../model/velocityGrid';
@@ -76,6 +77,8 @@ export class FrameBackdrop {
   private frame: SimulationFrame | null = null;
   private name = '';
   private grid: DensityGrid | null = null;
+  /** The loaded frame's peak density (the backdrop's opacity scale), found once per load. */
+  private peak = 0;
   private solved: SolvedField | null = null;
   private time = 1;
   private before = false;
@@ -139,6 +142,7 @@ export class FrameBackdrop {
     this.frame = frame;
     this.name = name;
     this.grid = downsample(frame.grid, PREVIEW[frame.dim].cells);
+    this.peak = peakOf(this.grid.data);
     this.builds = 0;
     this.result = null;
     this.refresh();
@@ -239,11 +243,10 @@ export class FrameBackdrop {
     const grid = this.grid;
     const density = this.drawnDensity();
     if (!grid || !density) return;
-    let peak = 0;
-    for (let c = 0; c < grid.data.length; c++) peak = Math.max(peak, grid.data[c]);
     const [nx, ny, nz] = grid.shape;
     // the frame's peak draws at opacity 1 - e^-2, as a smoke puff's centre does
-    this.target.setBackdrop({ nx, ny, nz, density, min: grid.min, max: grid.max }, peak / 2 || 1);
+    const scale = this.peak / 2 || 1;
+    this.target.setBackdrop({ nx, ny, nz, density, min: grid.min, max: grid.max }, scale);
   }
 
   private changed(): void {

@@ -2,14 +2,9 @@
  * The lattice carried by the flow (model/flowGrid.ts) as thin lines over the scene: each grid
  * line's vertices joined in order, faint enough that the particles and streamlines stay readable.
  */
-import {
-  BufferAttribute,
-  BufferGeometry,
-  DynamicDrawUsage,
-  LineBasicMaterial,
-  LineSegments,
-} from 'three';
+import { LineBasicMaterial, type LineSegments } from 'three';
 import type { FlowGrid } from '../model/flowGrid';
+import { dynamicSegments, replaceGeometry } from './dynamicSegments';
 
 export class FlowGridLayer {
   readonly object: LineSegments;
@@ -23,11 +18,7 @@ export class FlowGridLayer {
   private segments = 0;
 
   constructor() {
-    this.object = new LineSegments(new BufferGeometry(), this.material);
-    this.object.name = 'flow grid';
-    this.object.frustumCulled = false;
-    this.object.renderOrder = 2;
-    this.object.visible = false;
+    this.object = dynamicSegments(this.material, 'flow grid', 2);
   }
 
   /** Segments drawn (0 while hidden). */
@@ -71,12 +62,6 @@ export class FlowGridLayer {
 
   private grow(segments: number): void {
     this.positions = new Float32Array(6 * segments);
-    const geometry = new BufferGeometry();
-    geometry.setAttribute(
-      'position',
-      new BufferAttribute(this.positions, 3).setUsage(DynamicDrawUsage),
-    );
-    this.object.geometry.dispose();
-    this.object.geometry = geometry;
+    replaceGeometry(this.object, { position: [this.positions, 3] });
   }
 }

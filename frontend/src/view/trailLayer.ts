@@ -2,14 +2,9 @@
  * The tracer dots' trails (model/tracerTrails.ts) as one LineSegments object: each dot's last
  * positions joined, fading out toward the oldest, in the dot's speed colour.
  */
-import {
-  BufferAttribute,
-  BufferGeometry,
-  DynamicDrawUsage,
-  LineBasicMaterial,
-  LineSegments,
-} from 'three';
+import { LineBasicMaterial, type LineSegments } from 'three';
 import type { TracerTrails } from '../model/tracerTrails';
+import { dynamicSegments, replaceGeometry } from './dynamicSegments';
 import { writeVertexRampColor } from './colormap';
 
 export class TrailLayer {
@@ -25,11 +20,7 @@ export class TrailLayer {
   private readonly rgb = new Float32Array(3);
 
   constructor() {
-    this.object = new LineSegments(new BufferGeometry(), this.material);
-    this.object.name = 'tracer trails';
-    this.object.frustumCulled = false;
-    this.object.renderOrder = 3;
-    this.object.visible = false;
+    this.object = dynamicSegments(this.material, 'tracer trails', 3);
   }
 
   /** Segments drawn (0 while hidden). */
@@ -80,13 +71,6 @@ export class TrailLayer {
   private grow(segments: number): void {
     this.positions = new Float32Array(6 * segments);
     this.colors = new Float32Array(8 * segments);
-    const geometry = new BufferGeometry();
-    geometry.setAttribute(
-      'position',
-      new BufferAttribute(this.positions, 3).setUsage(DynamicDrawUsage),
-    );
-    geometry.setAttribute('color', new BufferAttribute(this.colors, 4).setUsage(DynamicDrawUsage));
-    this.object.geometry.dispose();
-    this.object.geometry = geometry;
+    replaceGeometry(this.object, { position: [this.positions, 3], color: [this.colors, 4] });
   }
 }
