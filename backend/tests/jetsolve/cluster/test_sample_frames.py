@@ -5,7 +5,6 @@ import json
 import multiprocessing
 import os
 import signal
-import time
 
 import numpy as np
 import pytest
@@ -16,6 +15,7 @@ from jetsolve.dynamics.simulate import simulate, write_trajectory
 from jetsolve.formats.npz import read_npz
 from jetsolve.formats.vdb import read_vdb, vdb_status
 
+from ...processes import wait_until_gone
 from .sample_tasks import turning_wind
 
 KEYED = ["--res", "4", "4", "--frames", "3-9", "--fps", "4"]
@@ -104,21 +104,6 @@ def test_a_trajectory_and_fga_frames_through_the_engine(tmp_path, scheduler, cap
     assert not np.allclose(first, last)  # the pair moved between t = 0 and t = 0.3
 
 
-def _gone(pid: int) -> bool:
-    try:
-        with open(f"/proc/{pid}/stat") as fh:
-            return fh.read().rsplit(")", 1)[1].split()[0] in ("Z", "X")
-    except FileNotFoundError:
-        return True
-
-
-def _wait_until_gone(pid: int, timeout: float = 30.0) -> bool:
-    deadline = time.monotonic() + timeout
-    while not _gone(pid) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    return _gone(pid)
-
-
 @pytest.mark.skipif(not vdb_status().available, reason="OpenVDB unavailable")
 def test_vdb_frames_go_through_one_writer_per_worker_which_is_replaced_if_it_dies(
     tmp_path, scheduler, capsys
@@ -142,7 +127,7 @@ def test_vdb_frames_go_through_one_writer_per_worker_which_is_replaced_if_it_die
 
     for pid in pids:  # the writers die between runs: the next frames start new ones
         os.kill(pid, signal.SIGKILL)
-        assert _wait_until_gone(pid)
+        assert wait_until_gone(pid)
     assert main([*command, "-o", str(tmp_path / "b" / "v_####.vdb")]) == 0
     assert "6 frames written, 0 skipped (up to date), 0 failed" in capsys.readouterr().out
     results = json.loads((tmp_path / "b" / "v_report.json").read_text())["results"]

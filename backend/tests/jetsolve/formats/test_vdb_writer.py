@@ -4,7 +4,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
@@ -24,27 +23,11 @@ from jetsolve.formats.vdb import (
 )
 from jetsolve.timeline.keyframes import Keyframe, Timeline
 
+from ...processes import wait_until_gone
+
 pytestmark = pytest.mark.skipif(
     not vdb_status().available, reason=f"OpenVDB unavailable: {vdb_status().reason}"
 )
-
-
-def _gone(pid: int) -> bool:
-    """The process has ended (absent, or a zombie nobody reaped yet)."""
-    try:
-        with open(f"/proc/{pid}/stat") as fh:
-            return fh.read().rsplit(")", 1)[1].split()[0] in ("Z", "X")
-    except FileNotFoundError:
-        return True
-
-
-def _wait_until_gone(pid: int, timeout: float = 30.0) -> bool:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if _gone(pid):
-            return True
-        time.sleep(0.05)
-    return _gone(pid)
 
 
 def _turning_wind_3d() -> Timeline:
@@ -65,7 +48,7 @@ def test_frames_written_through_one_worker_read_back_exactly(tmp_path):
         for k, v in enumerate(grids):
             write_vdb(tmp_path / f"f{k}.vdb", ExportGrid(v, [0, 0, 0], [1.2, 1, 0.8]))
             assert writer.pid == pid  # the same worker for every file
-    assert active_writer() is None and _wait_until_gone(pid)
+    assert active_writer() is None and wait_until_gone(pid)
     assert sorted(p.name for p in tmp_path.iterdir()) == [f"f{k}.vdb" for k in range(4)]
     for k, v in enumerate(grids):
         back = read_vdb(tmp_path / f"f{k}.vdb")
@@ -130,7 +113,7 @@ def test_a_worker_dying_mid_sequence_is_a_clear_error_and_leaves_no_partial_file
             progress=kill_during_the_third_frame,
         )  # fmt: skip
     assert sorted(p.name for p in tmp_path.iterdir()) == ["w_0001.vdb", "w_0002.vdb"]
-    assert active_writer() is None and _wait_until_gone(killed[0])
+    assert active_writer() is None and wait_until_gone(killed[0])
 
 
 def test_a_cancelled_sequence_ends_its_worker(tmp_path):
@@ -147,7 +130,7 @@ def test_a_cancelled_sequence_ends_its_worker(tmp_path):
             should_stop=stop_in_the_second_frame,
         )  # fmt: skip
     assert [p.name for p in tmp_path.iterdir()] == ["w_1.vdb"]
-    assert active_writer() is None and _wait_until_gone(pids[0])
+    assert active_writer() is None and wait_until_gone(pids[0])
 
 
 def test_a_single_file_gets_the_usual_permissions(tmp_path):
@@ -172,4 +155,4 @@ def test_the_worker_ends_when_its_parent_dies(tmp_path):
     out = subprocess.run(
         [sys.executable, "-c", script], capture_output=True, text=True, timeout=120, check=True
     )
-    assert _wait_until_gone(int(out.stdout.strip()))
+    assert wait_until_gone(int(out.stdout.strip()))
