@@ -16,7 +16,14 @@ from typing import NamedTuple
 import numpy as np
 
 from jetsolve.field.jet_field import JetField
-from jetsolve.formats.jetz import JetzParticles, JetzWritten, read_jetz, write_jetz
+from jetsolve.formats.jetz import (
+    MANTISSA_BITS,
+    MIN_MANTISSA_BITS,
+    JetzParticles,
+    JetzWritten,
+    read_jetz,
+    write_jetz,
+)
 
 __all__ = [
     "JETZ_MEDIA_TYPE",
@@ -48,18 +55,53 @@ def stored_field(particles: JetzParticles, tol: float | None = None) -> JetField
 
 
 def store_fit(
-    field: JetField, *, metadata=None, precision: str = "float32", compress: bool = True
+    field: JetField,
+    *,
+    metadata=None,
+    precision: str = "float32",
+    compress: bool = True,
+    mantissa_bits=None,
+    max_bytes=None,
 ) -> StoredFit:
-    """The .jetz file of ``field`` (lattice when the positions are one) and its read-back."""
+    """The .jetz file of ``field`` (lattice when the positions are one) and its read-back.
+
+    With ``max_bytes`` (float32, deflated), the most mantissa bits whose file is within it
+    (``formats.jetz.round_mantissa``: from 23 down to ``MIN_MANTISSA_BITS``, the smallest
+    file when none is); a file within it at full precision is not rounded.
+    """
+    if max_bytes is not None and precision == "float32" and compress:
+        return _store_within(field, metadata, int(max_bytes))
     mu = field.mu if field.mu is not None and np.any(field.mu) else None
     record = JetzParticles.from_arrays(
         field.positions, field.momenta, mu, field.sigma, field.a, metadata=metadata or {}
     )
     buffer = io.BytesIO()
-    written = write_jetz(buffer, record, precision=precision, compress=compress)
+    written = write_jetz(
+        buffer, record, precision=precision, compress=compress, mantissa_bits=mantissa_bits
+    )
     data = buffer.getvalue()
     back = read_jetz(data)
     return StoredFit(data, written, back, stored_field(back))
+
+
+def _store_within(field: JetField, metadata, max_bytes: int) -> StoredFit:
+    """Bisection on the mantissa bits (the file shrinks with each bit dropped)."""
+    best = store_fit(field, metadata=metadata)
+    if len(best.data) <= max_bytes:
+        return best
+    lo, hi = MIN_MANTISSA_BITS, MANTISSA_BITS - 1  # the answer is in [lo, hi] or is lo
+    smallest = None
+    while lo <= hi:
+        bits = (lo + hi) // 2
+        trial = store_fit(field, metadata=metadata, mantissa_bits=bits)
+        if len(trial.data) <= max_bytes:
+            best, lo = trial, bits + 1
+        else:
+            smallest = trial if bits == MIN_MANTISSA_BITS else smallest
+            hi = bits - 1
+    if len(best.data) > max_bytes:  # not even MIN_MANTISSA_BITS fit: the smallest file
+        return smallest or store_fit(field, metadata=metadata, mantissa_bits=MIN_MANTISSA_BITS)
+    return best
 
 
 def scene_from_jetz(particles: JetzParticles, source: str = "") -> dict:

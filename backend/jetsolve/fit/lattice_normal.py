@@ -15,7 +15,7 @@ over the samples y of axis k, for the lattice coordinates q_i, q_j of that axis,
 sample weights are a sum of signed products of per-axis weights (``weight_terms``): every
 sample (one product of ones), or every sample but a regular sub-grid held out (ones minus
 the sub-grid's product), the held-out samples of the sigma choice.
-So a product ``N c`` costs a few Kronecker products of m x m tables (no sample is visited),
+So a product ``N c`` costs d Kronecker products of (4 m) x (4 m) tables (no sample is visited),
 and any block of N (a sub-box of the lattice, or the lattice seen through a coarse
 interpolation) is a small tensor contraction.  The sums are untruncated: N is the normal
 matrix of the exact kernel.
@@ -189,6 +189,24 @@ class LatticeNormal:
             )
         # C[alpha, beta, u, v] = sum_i P[i, u, alpha] P[i, v, beta]
         self.coupling = np.einsum("iua,ivb->abuv", flat, flat)
+        # for matvec: the powers in use (x^0..x^2 for 0-jets, to x^3 for 1-jets), the column
+        # polynomials over them, and per term and axis the tables as (P m_k)-square matrices
+        nonzero = np.argwhere(np.abs(self.poly) > 0)[:, 2:]
+        P = int(nonzero.max()) + 1 if nonzero.size else 1
+        self._used_powers = P
+        used = self.poly[(slice(None), slice(None)) + (slice(0, P),) * d]
+        self._poly_used = [used[i].reshape(self.width, -1) for i in range(d)]
+        # a pair costs d products of m_k-square tables, the Kronecker route d of (P m_k)-square
+        # ones on P^d times the unknowns per component: P^(d+1) pairs' worth, fewer in practice
+        # (one large product against many small ones): measured, pairs win for 3D 0-jets only
+        self._kron_cheaper = sum(len(pairs.alpha_coef) for pairs in self._pairs) > P ** (d + 1)
+        self._kron_mats = [
+            [
+                t[:P, :P].transpose(0, 2, 1, 3).reshape(P * m, P * m)
+                for t, m in zip(tables, self.counts)
+            ]
+            for tables in self.term_tables
+        ]
 
     def _axis_table(self, k: int, s: float, w) -> np.ndarray:
         """T_k[p, r, i, j] of the module notes, shape (4, 4, m_k, m_k)."""
@@ -209,7 +227,43 @@ class LatticeNormal:
         return np.asarray(c, float).reshape(*self.counts, self.width)
 
     def matvec(self, c) -> np.ndarray:
-        """N c (without any ridge), c of length n * D in particle-major order.
+        """N c (without any ridge), c of length n * D in particle-major order: by monomial
+        pairs when there are few (0-jets), else by per-axis Kronecker factors (1-jets: their
+        hundreds of pairs cost several times more)."""
+        return self._matvec_kron(c) if self._kron_cheaper else self._matvec_pairs(c)
+
+    def _matvec_kron(self, c) -> np.ndarray:
+        """N c by Kronecker factors.
+
+        Per velocity component i, the coefficients of c's column polynomials form a tensor
+        X[(b_1, i_1), ..., (b_d, i_d)] (power b_k of axis k at lattice index i_k); per weight
+        term, N's part is the Kronecker product of the per-axis tables seen as
+        (powers * m_k)-square matrices, applied axis by axis (one matrix product each), and
+        the polynomial coefficients take the result back to unknowns.  Every step is a large
+        matrix product; zero power pairs cost little next to the batching of small ones.
+        """
+        d, D, P = self.d, self.width, self._used_powers
+        m = self.counts
+        C = self.tensor(c).reshape(-1, D)  # (n, D)
+        out = np.zeros((D, self.n))
+        for i in range(d):
+            coef = self._poly_used[i]  # (D, P^d)
+            X = (coef.T @ C.T).reshape(*(P,) * d, *m)  # (b_1..b_d, i_1..i_d)
+            X = X.transpose(*itertools.chain(*((k, d + k) for k in range(d))))
+            X = X.reshape(*(P * mk for mk in m))
+            Y = None
+            for sign, mats in zip(self.signs, self._kron_mats):
+                Z = X
+                for k in range(d):
+                    Z = np.moveaxis(np.tensordot(mats[k], Z, axes=([1], [k])), 0, k)
+                Y = sign * Z if Y is None else Y + sign * Z
+            Y = Y.reshape(*itertools.chain(*((P, mk) for mk in m)))
+            Y = Y.transpose(*range(0, 2 * d, 2), *range(1, 2 * d, 2)).reshape(P**d, self.n)
+            out += coef @ Y
+        return out.T.reshape(-1)
+
+    def _matvec_pairs(self, c) -> np.ndarray:
+        """N c by monomial pairs.
 
         Per velocity component i and weight term, every monomial pair (alpha, beta) of the
         column polynomials is one Kronecker product of per-axis tables applied to the field of

@@ -26,10 +26,11 @@ import math
 
 import numpy as np
 import scipy.linalg as sla
+from scipy.linalg import lapack
 
 from jetsolve.fit.lattice_normal import LatticeNormal
 
-__all__ = ["SchwarzLayout", "LatticeSchwarz", "schwarz_layout", "interpolation"]
+__all__ = ["SchwarzLayout", "LatticeSchwarz", "face_cores", "schwarz_layout", "interpolation"]
 
 #: Sub-boxes whose per-axis tables differ by less than this (relative to the largest entry
 #: of each power pair of the table) share an inverse: a block of another range is the exact
@@ -37,24 +38,36 @@ __all__ = ["SchwarzLayout", "LatticeSchwarz", "schwarz_layout", "interpolation"]
 SHARE_TOL = 1e-5
 #: Most unknowns of one block (its Cholesky costs the cube: 3D 1-jets get small sub-boxes).
 MAX_BLOCK_UNKNOWNS = 800
+#: Most unknowns of a corner sub-box with widened face cores (``face_cores``): a Cholesky of
+#: this size costs about as much as 30 of the interior's, and there are 2^d of them.
+MAX_FACE_UNKNOWNS = 2000
 #: Most bytes the block factors may take (the coarse matrix: as much again at most).
 BUDGET_BYTES = 1_000_000_000
 
 
 class SchwarzLayout:
-    """Sub-box cores per axis, the overlap added to each side and the coarse factor."""
+    """Sub-box cores per axis, the overlap added to each side, the coarse factor and, per
+    axis, the (low, high) cores of the face sub-boxes (``core`` when not widened)."""
 
-    def __init__(self, core: int, overlap: int, coarse: int):
+    def __init__(self, core: int, overlap: int, coarse: int, faces=None):
         self.core, self.overlap, self.coarse = int(core), int(overlap), int(coarse)
+        self.faces = None if faces is None else tuple((int(a), int(b)) for a, b in faces)
+
+    def face(self, k: int) -> tuple[int, int]:
+        return (self.core, self.core) if self.faces is None else self.faces[k]
 
     def __repr__(self) -> str:
-        return f"SchwarzLayout(core={self.core}, overlap={self.overlap}, coarse={self.coarse})"
+        return (
+            f"SchwarzLayout(core={self.core}, overlap={self.overlap}, coarse={self.coarse}, "
+            f"faces={self.faces})"
+        )
 
 
 def schwarz_layout(normal: LatticeNormal, spacing: float) -> SchwarzLayout:
     """Cores of 2 (3D) or 3 (2D) lattice points, an overlap that grows with sigma / spacing
     (the reach of the near-null modes), a coarse lattice of every 2nd (2D) or 3rd (3D)
-    point; smaller when the blocks would exceed ``BUDGET_BYTES``."""
+    point; smaller when the blocks would exceed ``BUDGET_BYTES``.  Then the face cores are
+    widened (``face_cores``)."""
     ratio = normal.sigma / spacing
     overlap = 1 if ratio <= 1.25 else 2
     core = 3 if normal.d == 2 else 2
@@ -62,7 +75,9 @@ def schwarz_layout(normal: LatticeNormal, spacing: float) -> SchwarzLayout:
 
     def too_big(core, overlap):
         unknowns = (core + 2 * overlap) ** normal.d * normal.width
-        return unknowns > MAX_BLOCK_UNKNOWNS or _block_bytes(normal, core, overlap) > (BUDGET_BYTES)
+        return unknowns > MAX_BLOCK_UNKNOWNS or _block_bytes(
+            normal, SchwarzLayout(core, overlap, coarse)
+        ) > (BUDGET_BYTES)
 
     while overlap > 1 and too_big(core, overlap):
         overlap -= 1
@@ -70,18 +85,53 @@ def schwarz_layout(normal: LatticeNormal, spacing: float) -> SchwarzLayout:
         core -= 1
     while coarse < 8 and _coarse_bytes(normal, coarse) > BUDGET_BYTES / 4:
         coarse += 1
-    return SchwarzLayout(core, overlap, coarse)
+    plain = SchwarzLayout(core, overlap, coarse)
+    wide = SchwarzLayout(core, overlap, coarse, face_cores(normal, core, overlap))
+    return wide if _block_bytes(normal, wide) <= BUDGET_BYTES else plain
 
 
-def _block_bytes(normal: LatticeNormal, core: int, overlap: int) -> int:
-    """Bytes of the distinct block inverses of this layout (the classes are cheap to find)."""
-    tables = normal.tables
-    classes = [
-        len(_axis_classes(t[:1], _axis_ranges(m, core, overlap))[0])
-        for t, m in zip(tables, normal.counts)
-    ]
-    size = (core + 2 * overlap) ** normal.d * normal.width
-    return math.prod(classes) * size * size * 4
+def face_cores(normal: LatticeNormal, core: int, overlap: int) -> list[tuple[int, int]]:
+    """Per axis, the (low, high) face cores that leave the fewest distinct sub-boxes.
+
+    Near a face (where the samples end) the per-axis tables differ from the interior's for
+    as far as the kernel reaches, so sub-boxes of ``core`` points there are all distinct, and
+    in 3D their products (corners, edges) are hundreds of inverses used once each: memory
+    bound to apply and costly to factor.  One wider core per face covering that reach leaves
+    three classes per axis (low face, interior, high face).  A corner sub-box stays within
+    ``MAX_FACE_UNKNOWNS``.
+    """
+    d, D = normal.d, normal.width
+    leading = len(normal.signs) > 1
+    limit = max(1, int((MAX_FACE_UNKNOWNS / D) ** (1.0 / d)))  # points per axis of a corner
+    out = []
+    for table, m in zip(normal.tables, normal.counts):
+        table = table[:1] if leading else table
+        best = (len(_axis_classes(table, _axis_ranges(m, core, overlap))[0]), core, core)
+        for face in range(core + 1, limit - overlap + 1):
+            high = face + (m - 2 * face) % core
+            if 2 * face + core > m or high + overlap > limit:
+                break
+            ranges = _axis_ranges(m, core, overlap, face, high)
+            count = len(_axis_classes(table, ranges)[0])
+            if count < best[0]:
+                best = (count, face, high)
+            if count <= 3:
+                break
+        out.append(best[1:])
+    return out
+
+
+def _block_bytes(normal: LatticeNormal, layout: SchwarzLayout) -> int:
+    """Bytes of the distinct block inverses of this layout (the classes are cheap to find):
+    the classes are products of per-axis classes, so the sum of their squared sizes is the
+    product of per-axis sums."""
+    total = (normal.width**2) * 4
+    for k, (t, m) in enumerate(zip(normal.tables, normal.counts)):
+        reps = _axis_classes(t[:1], _axis_ranges(m, layout.core, layout.overlap, *layout.face(k)))[
+            0
+        ]
+        total *= sum(r.size**2 for r in reps)
+    return total
 
 
 def _coarse_bytes(normal: LatticeNormal, coarse: int) -> int:
@@ -104,10 +154,20 @@ def interpolation(m: int, m0: int) -> np.ndarray:
     return P
 
 
-def _axis_ranges(m: int, core: int, overlap: int) -> list[np.ndarray]:
+def _axis_ranges(m: int, core: int, overlap: int, low=None, high=None) -> list[np.ndarray]:
+    """Sub-box index ranges along one axis: cores of ``core`` points (the last one what is
+    left), or ``low`` points at the start, ``high`` at the end and ``core`` between; each
+    widened by ``overlap`` on both sides (clipped to the axis)."""
+    if low is None and high is None:
+        starts = list(range(0, m, core))  # the last core takes what is left
+    else:
+        starts = [0]
+        if low + high < m:
+            starts += list(range(low, m - high, core)) + [m - high]
+    cores = list(zip(starts, starts[1:] + [m]))
     out = []
-    for start in range(0, m, core):
-        lo, hi = max(0, start - overlap), min(m, start + core + overlap)
+    for a, b in cores:
+        lo, hi = max(0, a - overlap), min(m, b + overlap)
         out.append(np.arange(lo, hi))
     return out
 
@@ -149,8 +209,11 @@ class LatticeSchwarz:
         leading = len(normal.signs) > 1
         scale = normal.kept_fraction if leading else 1.0
         per_axis = [
-            _axis_classes(t[:1] if leading else t, _axis_ranges(m, layout.core, layout.overlap))
-            for t, m in zip(normal.tables, normal.counts)
+            _axis_classes(
+                t[:1] if leading else t,
+                _axis_ranges(m, layout.core, layout.overlap, *layout.face(k)),
+            )
+            for k, (t, m) in enumerate(zip(normal.tables, normal.counts))
         ]
         self.blocks = []  # (unknown indices (blocks, E*D), G (E*D, E*D): inverse = G^T G)
         unknowns = np.arange(normal.n * D).reshape(*normal.counts, D)
@@ -208,7 +271,12 @@ def _jitter(matrix: np.ndarray) -> np.ndarray:
 def _inverse_factor(matrix: np.ndarray) -> np.ndarray:
     """G = L^-1 (L the Cholesky factor) in float32: G^T G is the inverse, and stays SPD
     whatever the rounding (a Gram matrix), which a rounded inverse would not at condition
-    1e8; half the bytes of a float64 inverse."""
-    lower = np.linalg.cholesky(matrix + _jitter(matrix))
-    G = sla.solve_triangular(lower, np.eye(matrix.shape[0]), lower=True)
+    1e8; half the bytes of a float64 inverse.  LAPACK's potrf and trtri directly: several
+    times faster than numpy's cholesky and a triangular solve against the identity."""
+    lower, info = lapack.dpotrf(matrix + _jitter(matrix), lower=1, clean=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"a Schwarz block is not positive definite (potrf {info})")
+    G, info = lapack.dtrtri(lower, lower=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"a Schwarz block's factor is singular (trtri {info})")
     return G.astype(np.float32)

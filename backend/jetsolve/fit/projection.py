@@ -41,6 +41,7 @@ from jetsolve.fit.sigma_sweep import (
     sigma_sweep,
     uses_matrix_free,
 )
+from jetsolve.formats.jetz import MANTISSA_BITS
 from jetsolve.geometry.layouts import grid_points, poisson_disk
 from jetsolve.kernel.basis import remove_trace
 from jetsolve.solve.momenta import solve_momenta
@@ -334,11 +335,14 @@ def _finish(
 ) -> ProjectionResult:
     box = {"min": data.grid.bounds_min.tolist(), "max": data.grid.bounds_max.tolist()}
     stored = store_fit(
-        fit.field, metadata={**(metadata or {}), "bounds": box}, precision=options.precision
+        fit.field,
+        metadata={**(metadata or {}), "bounds": box},
+        precision=options.precision,
+        max_bytes=options.max_bytes,
     )
     recon = sample_velocity(stored.field, data.grid, dtype=float)
     exact = None
-    if options.precision != "float32":
+    if options.precision != "float32" or stored.written.mantissa_bits < MANTISSA_BITS:
         exact = sample_velocity(fit.field, data.grid, dtype=float)
     report = projection_report(
         data, fit, sigma, spacing, options, time.perf_counter() - started, stored, recon, exact

@@ -43,6 +43,9 @@ class ProjectionOptions:
     misfit_tol: float = MISFIT_TOL
     maxiter: int = 500
     precision: str = "float32"
+    #: float32 files past this many bytes get their mantissas rounded until they fit
+    #: (``jetz_io.store_fit``); a ratio fit sets it to its budget.
+    max_bytes: int | None = None
 
     def __post_init__(self):
         if self.layout not in LAYOUTS:
@@ -69,6 +72,8 @@ class ProjectionOptions:
             raise ValueError(f"rtol must be in (0, 1), got {self.rtol}")
         if not 0 < self.misfit_tol < 1:
             raise ValueError(f"misfit_tol must be in (0, 1), got {self.misfit_tol}")
+        if self.max_bytes is not None and self.max_bytes < 1:
+            raise ValueError(f"max_bytes must be >= 1, got {self.max_bytes}")
         if self.maxiter < 1:
             raise ValueError(f"maxiter must be >= 1, got {self.maxiter}")
 

@@ -136,6 +136,7 @@ def projection_report(
             "format": "jetz",
             "layout": stored.particles.layout,
             "precision": stored.written.precision,
+            "mantissaBits": stored.written.mantissa_bits,
             "errors": stored.written.errors,
             "addedRelativeL2": (
                 0.0

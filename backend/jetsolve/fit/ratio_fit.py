@@ -9,9 +9,12 @@ from the bytes (``formats.jetz.jetz_size``; the deflated file is smaller by a fa
 measured on the best fit of the sigma sweep, ``COMPRESSIBILITY`` without one).  Each candidate
 order gets the largest lattice of the box's aspect that fits; its sigma comes from the held-out
 sweep (``sigma_sweep``); 1-jets (d^2 - 1 more numbers per particle, so fewer particles) are kept
-only when their best held-out error beats the 0-jets'.  The final fit runs on every sample;
-a file outside ``SIZE_TOLERANCE`` of the budget (the deflate factor was off) is fitted again
-at the count its measured factor gives, at most ``MAX_FITS`` fits in all.
+only when their best held-out error beats the 0-jets'.  The final fit runs on every sample,
+on a lattice sized a little past the budget (``FULL_BOX_DEFLATE``); a float32 file past the
+budget has its mantissas rounded until it fits (more particles at 20 bits beat fewer at 23 by
+far: the rounding adds about 1e-6 of each value).  A file still outside ``SIZE_TOLERANCE`` of
+the budget is fitted again at the count its measured factor gives, at most ``MAX_FITS`` fits
+in all.
 """
 
 from __future__ import annotations
@@ -39,6 +42,7 @@ __all__ = [
     "COMPRESSIBILITY",
     "MAX_ANISOTROPY",
     "MAX_FITS",
+    "FULL_BOX_DEFLATE",
     "SIZE_TOLERANCE",
     "FileModel",
     "OrderTrial",
@@ -57,6 +61,11 @@ COMPRESSIBILITY = {"float32": 0.88, "float16": 0.93}
 #: MAX_FITS times to get there (each at the count the previous file's deflate factor gives).
 SIZE_TOLERANCE = 0.05
 MAX_FITS = 3
+#: The final lattice is sized for a file this much smaller than the sweep's deflate factor
+#: predicts: a whole box deflates better than its most energetic half (quiet regions: 0.80
+#: against 0.88 on a 3D plume), and a file that comes out larger has its mantissas rounded
+#: to the budget (``jetz_io.store_fit``), where one that comes out smaller needs another fit.
+FULL_BOX_DEFLATE = 0.9
 #: Largest ratio of a lattice's spacings along two axes, and the most it may reach on small
 #: lattices (a few particles per axis) that would miss the budget otherwise.
 ANISOTROPY = 1.1
@@ -234,6 +243,8 @@ def project_to_ratio(
         # the deflate factor of the best sweep fit's arrays: the final fit's are alike
         sample = store_fit(chosen.best_field, precision=precision).data
         model = model._replace(compressibility=measured_model(sample).compressibility)
+    if precision == "float32":
+        model = model._replace(compressibility=FULL_BOX_DEFLATE * model.compressibility)
     counts = lattice_for_bytes(lo, hi, chosen.order, precision, budget, model) or chosen.counts
     results, fits = [], 0
     while True:
@@ -244,6 +255,7 @@ def project_to_ratio(
             order=chosen.order,
             sigma=chosen.sigma,
             particles=None,
+            max_bytes=int(budget),
         )
         result = project(
             data,
@@ -281,6 +293,7 @@ def project_to_ratio(
             for t in trials
         ],
         "chosenOrder": chosen.order,
+        "mantissaBits": result.report["storage"]["mantissaBits"],
     }
     final = replace(result, report=report, sweep=chosen.sweep or result.sweep)
     return RatioFit(final, int(budget), tuple(trials), fits)

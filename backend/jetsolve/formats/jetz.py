@@ -24,7 +24,10 @@ from typing import NamedTuple
 import numpy as np
 
 __all__ = [
+    "round_mantissa",
     "JETZ_VERSION",
+    "MANTISSA_BITS",
+    "MIN_MANTISSA_BITS",
     "PRECISIONS",
     "Lattice",
     "JetzParticles",
@@ -39,7 +42,12 @@ __all__ = [
 #: The major version this module writes and the newest it reads.
 JETZ_VERSION = 1
 #: Additive changes (new optional header fields) bump the minor version; readers ignore them.
-JETZ_MINOR = 0
+JETZ_MINOR = 1
+#: float32 keeps 23 mantissa bits; ``write_jetz(mantissa_bits=k)`` rounds them to k (to nearest,
+#: ties to even), which deflate then stores in fewer bytes.  Below this many the rounding is a
+#: coarser quantisation than float16's, which is the precision to ask for then.
+MANTISSA_BITS = 23
+MIN_MANTISSA_BITS = 10
 PRECISIONS = ("float32", "float16")
 HEADER = "header.json"
 _FLOAT = {"float32": "<f4", "float16": "<f2"}
@@ -206,11 +214,13 @@ class JetzParticles:
 
 class JetzWritten(NamedTuple):
     """File bytes, precision, and per stored array ("momenta", "mu", "sigma", "positions") the
-    largest absolute difference between the values given and those a reader gets back."""
+    largest absolute difference between the values given and those a reader gets back; the
+    float32 mantissa bits kept (23: all)."""
 
     nbytes: int
     precision: str
     errors: dict
+    mantissa_bits: int = MANTISSA_BITS
 
 
 def _finite(name: str, arr: np.ndarray) -> np.ndarray:
@@ -248,13 +258,30 @@ def _pow2_scale(x: np.ndarray) -> float:
     return 1.0 if peak == 0.0 else float(2.0 ** math.ceil(math.log2(peak)))
 
 
-def _encode_float(x: np.ndarray, precision: str):
+def round_mantissa(x: np.ndarray, bits: int) -> np.ndarray:
+    """float32 values with their mantissas rounded to ``bits`` bits (to nearest, ties to even):
+    a relative change of at most 2^-(bits + 1).  Values that would round past the largest
+    float32 keep their mantissa."""
+    x32 = np.ascontiguousarray(x, dtype=np.float32)
+    drop = MANTISSA_BITS - int(bits)
+    if drop <= 0:
+        return x32
+    u = x32.view(np.uint32)
+    half = np.uint32((1 << (drop - 1)) - 1)
+    mask = np.uint32((0xFFFFFFFF << drop) & 0xFFFFFFFF)
+    rounded = ((u + half + ((u >> np.uint32(drop)) & np.uint32(1))) & mask).view(np.float32)
+    return np.where(np.isfinite(rounded), rounded, x32)
+
+
+def _encode_float(x: np.ndarray, precision: str, mantissa_bits=None):
     """(stored array, scale, decoded values); refuses values outside float32."""
     scale = _pow2_scale(x) if precision == "float16" else 1.0
     with np.errstate(over="ignore"):
         stored = (x / scale).astype(_FLOAT[precision])
     if not np.all(np.isfinite(stored)):
         raise ValueError(f"values up to {float(np.abs(x).max()):.3g} do not fit in {precision}")
+    if mantissa_bits is not None and precision == "float32":
+        stored = round_mantissa(stored, mantissa_bits)
     return stored, scale, stored.astype(float) * scale
 
 
@@ -268,11 +295,12 @@ def _quantise_positions(q: np.ndarray, bits: int):
     return k, lo, step, lo + k.astype(float) * step
 
 
-def _members(particles: JetzParticles, precision: str, position_bits: int):
+def _members(particles: JetzParticles, precision: str, position_bits: int, mantissa_bits=None):
     """Header fields, {array name: stored array}, {array name: added error}, scales."""
     p = particles
     arrays, errors, scales, fields = {}, {}, {}, {}
-    arrays["momenta"], scales["momenta"], got = _encode_float(p.momenta, precision)
+    bits = mantissa_bits
+    arrays["momenta"], scales["momenta"], got = _encode_float(p.momenta, precision, bits)
     errors["momenta"] = float(np.abs(got - p.momenta).max(initial=0.0))
     fields["mu"] = None
     if p.mu is not None:
@@ -282,14 +310,14 @@ def _members(particles: JetzParticles, precision: str, position_bits: int):
         peak = max(float(np.abs(flat).max(initial=0.0)), 1e-300)
         trace_free = bool(np.all(np.abs(trace) <= 1e-9 * peak))
         kept = flat[:, :-1] if trace_free else flat
-        arrays["mu"], scales["mu"], got = _encode_float(kept, precision)
+        arrays["mu"], scales["mu"], got = _encode_float(kept, precision, bits)
         errors["mu"] = float(np.abs(_full_mu(got, d, trace_free) - p.mu).max(initial=0.0))
         fields["mu"] = "trace-free" if trace_free else "full"
     if isinstance(p.sigma, float):
         fields["sigma"] = p.sigma
     else:
         fields["sigma"] = None
-        arrays["sigma"], scales["sigma"], got = _encode_float(p.sigma, precision)
+        arrays["sigma"], scales["sigma"], got = _encode_float(p.sigma, precision, bits)
         if np.any(got <= 0):
             raise ValueError(f"sigma down to {float(p.sigma.min()):.3g} rounds to 0 in {precision}")
         errors["sigma"] = float(np.abs(got - p.sigma).max(initial=0.0))
@@ -365,7 +393,13 @@ def _default_bits(precision: str, position_bits) -> int:
 
 
 def write_jetz(
-    target, particles: JetzParticles, *, precision="float32", compress=True, position_bits=None
+    target,
+    particles: JetzParticles,
+    *,
+    precision="float32",
+    compress=True,
+    position_bits=None,
+    mantissa_bits=None,
 ) -> JetzWritten:
     """Write ``particles`` as a .jetz file.
 
@@ -381,6 +415,10 @@ def write_jetz(
         :func:`jetz_size` predicts.
     position_bits : {16, 32}, optional
         Quantisation of scattered positions over their box; 32 with float32, 16 with float16.
+    mantissa_bits : int, optional
+        float32 only: round momenta, mu and sigma to this many mantissa bits
+        (``MIN_MANTISSA_BITS`` to 23; ``round_mantissa``), so that deflate stores them in
+        fewer bytes.  The header's ``mantissaBits`` says so; readers need nothing else.
 
     Returns
     -------
@@ -388,11 +426,22 @@ def write_jetz(
         The file's bytes and the largest error each stored array added.
     """
     bits = _default_bits(precision, position_bits)
-    fields, arrays, errors, scales = _members(particles, precision, bits)
+    if mantissa_bits is not None:
+        if precision != "float32":
+            raise ValueError(f"mantissa_bits needs float32, got precision {precision!r}")
+        if not MIN_MANTISSA_BITS <= int(mantissa_bits) <= MANTISSA_BITS:
+            raise ValueError(
+                f"mantissa_bits must be in [{MIN_MANTISSA_BITS}, {MANTISSA_BITS}], "
+                f"got {mantissa_bits!r}"
+            )
+        mantissa_bits = int(mantissa_bits)
+    fields, arrays, errors, scales = _members(particles, precision, bits, mantissa_bits)
     payloads = _payloads(arrays, compress)
     header = _header(
         particles, fields, arrays, payloads, scales, errors, precision, compress, particles.metadata
     )
+    if mantissa_bits is not None and mantissa_bits < MANTISSA_BITS:
+        header["mantissaBits"] = mantissa_bits
     method = zipfile.ZIP_DEFLATED if compress else zipfile.ZIP_STORED
     buffer = io.BytesIO()
     with zipfile.ZipFile(buffer, "w") as zf:
@@ -401,7 +450,8 @@ def write_jetz(
             zf.writestr(zipfile.ZipInfo(f"{name}.bin", _DATE), payload, compress_type=method)
     data = buffer.getvalue()
     Path(target).write_bytes(data) if isinstance(target, str | Path) else target.write(data)
-    return JetzWritten(len(data), precision, errors)
+    kept = MANTISSA_BITS if mantissa_bits is None or precision != "float32" else mantissa_bits
+    return JetzWritten(len(data), precision, errors, kept)
 
 
 def jetz_size(

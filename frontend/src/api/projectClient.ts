@@ -170,6 +170,8 @@ export interface ProjectionReport extends ErrorMetrics {
     readonly format: string;
     readonly layout: string;
     readonly precision: string;
+    /** float32 mantissa bits kept (23: all; fewer when a ratio fit rounded to its budget). */
+    readonly mantissaBits?: number;
     readonly addedRelativeL2: number;
   };
   readonly convergence?: {

@@ -34,6 +34,24 @@ def test_a_stored_fit_is_a_lattice_read_back_as_the_same_field(order, precision)
     assert np.abs(a - b).max() <= tol * np.abs(a).max()
 
 
+def test_a_byte_cap_rounds_mantissas_just_enough_to_fit():
+    field = _lattice_field(1)
+    full = store_fit(field)
+    assert full.written.mantissa_bits == 23
+    # a cap the full file meets changes nothing
+    same = store_fit(field, max_bytes=len(full.data))
+    assert same.data == full.data
+    cap = len(full.data) - 40
+    fitted = store_fit(field, max_bytes=cap)
+    bits = fitted.written.mantissa_bits
+    assert len(fitted.data) <= cap and 10 <= bits < 23
+    # the most bits that fit: one more would not
+    assert bits == 22 or len(store_fit(field, mantissa_bits=bits + 1).data) > cap
+    # a cap nothing meets gives the smallest file, at the fewest bits
+    tiny = store_fit(field, max_bytes=100)
+    assert tiny.written.mantissa_bits == 10 and len(tiny.data) > 100
+
+
 def test_the_scene_of_a_file_solves_to_its_field():
     field = _lattice_field(1)
     stored = store_fit(field, metadata={"bounds": {"min": [0, 0, 0], "max": [4, 3, 2]}})

@@ -53,7 +53,13 @@ def test_the_written_file_is_within_5_percent_of_raw_over_r(d, n, ratio, precisi
     assert back.layout == "lattice" and back.count == rep["particles"]
     assert back.order == rep["order"] == rep["ratio"]["chosenOrder"]
     assert rep["storage"]["precision"] == precision
-    assert (rep["storage"]["addedRelativeL2"] > 0) == (precision == "float16")
+    # float16 rounds, and so does a float32 file sized past the budget (its mantissas): the
+    # added error is measured and stays far below the fit's own
+    bits = rep["storage"]["mantissaBits"]
+    assert rep["ratio"]["mantissaBits"] == bits and 10 <= bits <= 23
+    assert (rep["storage"]["addedRelativeL2"] > 0) == (precision == "float16" or bits < 23)
+    assert rep["storage"]["addedRelativeL2"] <= 0.05 * rep["relativeL2"]
+    assert size <= raw / ratio or bits == 23  # rounding only ever brings a file within the budget
     # each order tried, the winner has the least held-out error, converged sweeps
     tried = {t["order"]: t for t in rep["ratio"]["orders"]}
     assert set(tried) == {0, 1}

@@ -11,11 +11,13 @@ import pytest
 from jetsolve.field.jet_field import JetField
 from jetsolve.formats.jetz import (
     JETZ_VERSION,
+    MIN_MANTISSA_BITS,
     JetzParticles,
     Lattice,
     find_lattice,
     jetz_size,
     read_jetz,
+    round_mantissa,
     write_jetz,
 )
 
@@ -127,6 +129,56 @@ def test_float16_adds_at_most_the_stated_error_and_reports_it(layout):
         bound = 2.0**-11 * float(np.abs(want[name]).max()) * (3 if name == "mu" else 1)
         assert 0 < err <= bound, name
         assert written.errors[name] == pytest.approx(err, rel=1e-12), name
+
+
+@pytest.mark.parametrize("bits", [10, 16, 22])
+def test_mantissa_rounding_is_to_nearest_within_the_stated_step(bits):
+    rng = np.random.default_rng(bits)
+    x = (rng.normal(size=5000) * 10.0 ** rng.uniform(-6, 6, 5000)).astype(np.float32)
+    got = round_mantissa(x, bits)
+    rel = np.abs(got.astype(float) - x) / np.abs(x.astype(float))
+    assert rel.max() <= 2.0 ** -(bits + 1) * (1 + 1e-6)
+    assert np.all(np.sign(got) == np.sign(x))
+    # nothing below the kept bits is left, and rounding twice changes nothing
+    assert np.all(got.view(np.uint32) & np.uint32((1 << (23 - bits)) - 1) == 0)
+    np.testing.assert_array_equal(round_mantissa(got, bits), got)
+    # to the nearest representable value: never farther than the value truncated
+    truncated = (x.view(np.uint32) & np.uint32((0xFFFFFFFF << (23 - bits)) & 0xFFFFFFFF)).view(
+        np.float32
+    )
+    assert np.all(np.abs(got - x) <= np.abs(truncated - x))
+    np.testing.assert_array_equal(round_mantissa(x, 23), x)
+
+
+def test_rounded_mantissas_shrink_the_file_and_read_back_within_the_stated_error():
+    record = lattice_record(d=3, order=1)
+    full = _bytes(record)
+    sizes = []
+    for bits in (20, 14, MIN_MANTISSA_BITS):
+        buffer = io.BytesIO()
+        written = write_jetz(buffer, record, mantissa_bits=bits)
+        data = buffer.getvalue()
+        sizes.append(len(data))
+        back = read_jetz(data)
+        assert written.mantissa_bits == bits
+        with zipfile.ZipFile(io.BytesIO(data)) as zf:
+            assert json.loads(zf.read("header.json"))["mantissaBits"] == bits
+        for name in ("momenta", "mu"):
+            want, got = getattr(record, name), getattr(back, name)
+            # mu's derived diagonal entry sums d - 1 rounded ones
+            bound = 2.0 ** -(bits + 1) * float(np.abs(want).max()) * (3 if name == "mu" else 1)
+            err = float(np.abs(got - want).max())
+            assert 0 < err <= bound * (1 + 1e-6), name
+            assert written.errors[name] == pytest.approx(err, rel=1e-12), name
+    assert len(full) > sizes[0] > sizes[1] > sizes[2]
+
+
+@pytest.mark.parametrize("bits", [9, 24])
+def test_mantissa_bits_outside_the_range_or_without_float32_are_refused(bits):
+    with pytest.raises(ValueError, match=r"mantissa_bits must be in \[10, 23\], got " + str(bits)):
+        write_jetz(io.BytesIO(), lattice_record(), mantissa_bits=bits)
+    with pytest.raises(ValueError, match="mantissa_bits needs float32"):
+        write_jetz(io.BytesIO(), lattice_record(), precision="float16", mantissa_bits=16)
 
 
 def test_compression_shrinks_a_smooth_particle_set_and_reads_back_the_same():

@@ -127,11 +127,22 @@ export function reportRows(report: ProjectionReport): ReportRow[] {
     row('Condition estimate', num(report.condition), DASH),
     row('Solver', report.method, 'linear upsampling'),
     ...(report.convergence ? [row('Solver stop', report.convergence.reason, DASH)] : []),
-    ...(report.storage && report.storage.precision !== 'float32'
-      ? [row(`Error added by ${report.storage.precision}`, num(report.storage.addedRelativeL2))]
-      : []),
+    ...storageRows(report).map(([label, value]) => row(label, value)),
     row('Time', `${num(report.seconds)} s`, DASH),
   ];
+}
+
+/**
+ * The error the file's storage added, as (label, value): float16, or float32 mantissas a ratio
+ * fit rounded to its budget; nothing for full float32.
+ */
+function storageRows(report: ProjectionReport): [string, string][] {
+  const storage = report.storage;
+  if (!storage) return [];
+  const added = num(storage.addedRelativeL2);
+  if (storage.precision !== 'float32') return [[`Error added by ${storage.precision}`, added]];
+  const bits = storage.mantissaBits ?? 23;
+  return bits < 23 ? [[`Error added by ${bits}-bit mantissas`, added]] : [];
 }
 
 function sigmaText(report: ProjectionReport): string {

@@ -351,4 +351,27 @@ describe('comparisonTable', () => {
   it('names the .jetz bytes in the details table', () => {
     expect(cells(reportRows(withComparison), 'Storage (.jetz file)')).toEqual(['820 B', '968 B']);
   });
+
+  it('shows what storing added: float16 or float32 mantissas rounded, not full float32', () => {
+    const stored = (precision: string, mantissaBits: number) =>
+      report({
+        storage: {
+          format: 'jetz',
+          layout: 'lattice',
+          precision,
+          mantissaBits,
+          addedRelativeL2: 3e-5,
+        },
+      });
+    const labels = (r: ProjectionReport) =>
+      reportRows(r)
+        .map((row) => row.label)
+        .filter((label) => label.startsWith('Error added'));
+    expect(labels(stored('float16', 23))).toEqual(['Error added by float16']);
+    expect(labels(stored('float32', 19))).toEqual(['Error added by 19-bit mantissas']);
+    expect(cells(reportRows(stored('float32', 19)), 'Error added by 19-bit mantissas')[0]).toBe(
+      num(3e-5),
+    );
+    expect(labels(stored('float32', 23))).toEqual([]);
+  });
 });
