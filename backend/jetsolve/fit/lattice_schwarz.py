@@ -38,6 +38,11 @@ __all__ = ["SchwarzLayout", "LatticeSchwarz", "face_cores", "schwarz_layout", "i
 SHARE_TOL = 1e-5
 #: Most unknowns of one block (its Cholesky costs the cube: 3D 1-jets get small sub-boxes).
 MAX_BLOCK_UNKNOWNS = 800
+#: Classes of sub-boxes with this many members or more keep the inverse factor G (their solves
+#: are then two matrix products); a class of one (3D corners) keeps the Cholesky factor L: two
+#: triangular solves of one vector cost what the products do, and the inverse would cost
+#: another factorisation's time.  With more members the products are faster (measured).
+INVERT_MEMBERS = 2
 #: Most unknowns of a corner sub-box with widened face cores (``face_cores``): a Cholesky of
 #: this size costs about as much as 30 of the interior's, and there are 2^d of them.
 MAX_FACE_UNKNOWNS = 2000
@@ -215,21 +220,26 @@ class LatticeSchwarz:
             )
             for k, (t, m) in enumerate(zip(normal.tables, normal.counts))
         ]
-        self.blocks = []  # (unknown indices (blocks, E*D), G (E*D, E*D): inverse = G^T G)
+        # (unknown indices (blocks, E*D), F (E*D, E*D), whether F is the Cholesky factor L or
+        # G = L^-1): the inverse is G^T G either way
+        self.blocks = []
         unknowns = np.arange(normal.n * D).reshape(*normal.counts, D)
         for combo in itertools.product(*[range(len(reps)) for reps, _ in per_axis]):
             reps = [per_axis[k][0][c] for k, c in enumerate(combo)]
             matrix = scale * normal.block(reps, leading=leading)
             matrix[np.diag_indices_from(matrix)] += self.shift
-            inverse = _inverse_factor(matrix)
             groups = [per_axis[k][1][c] for k, c in enumerate(combo)]
+            members = math.prod(len(g) for g in groups)
+            factor = _cholesky(matrix)
+            inverted = members >= INVERT_MEMBERS
+            factor = _inverse(factor) if inverted else factor.astype(np.float32)
             index = []
             for ranges in itertools.product(*groups):
                 index.append(unknowns[np.ix_(*ranges)].reshape(-1))
-            self.blocks.append((np.array(index), inverse))
+            self.blocks.append((np.array(index), factor, not inverted))
         self.distinct = len(self.blocks)
-        self.count = sum(ix.shape[0] for ix, _ in self.blocks)
-        self._scatter = np.concatenate([ix.ravel() for ix, _ in self.blocks])
+        self.count = sum(ix.shape[0] for ix, _, _ in self.blocks)
+        self._scatter = np.concatenate([ix.ravel() for ix, _, _ in self.blocks])
         self.coarse_maps = [
             interpolation(m, max(2, -(-m // layout.coarse))) if m > 2 else np.eye(m)
             for m in normal.counts
@@ -245,7 +255,9 @@ class LatticeSchwarz:
     def apply(self, r) -> np.ndarray:
         r = np.asarray(r, float)
         r32 = r.astype(np.float32)
-        local = np.concatenate([((r32[index] @ G.T) @ G).ravel() for index, G in self.blocks])
+        local = np.concatenate(
+            [_block_solve(r32[index], F, lower).ravel() for index, F, lower in self.blocks]
+        )
         return np.bincount(self._scatter, weights=local, minlength=r.size) + self._coarse(r)
 
     def _coarse(self, r) -> np.ndarray:
@@ -260,7 +272,7 @@ class LatticeSchwarz:
 
     @property
     def nbytes(self) -> int:
-        return sum(inv.nbytes + ix.nbytes for ix, inv in self.blocks) + self.coarse_factor[0].nbytes
+        return sum(F.nbytes + ix.nbytes for ix, F, _ in self.blocks) + self.coarse_factor[0].nbytes
 
 
 def _jitter(matrix: np.ndarray) -> np.ndarray:
@@ -268,15 +280,28 @@ def _jitter(matrix: np.ndarray) -> np.ndarray:
     return 1e-13 * float(np.abs(np.diag(matrix)).max()) * np.eye(matrix.shape[0])
 
 
-def _inverse_factor(matrix: np.ndarray) -> np.ndarray:
-    """G = L^-1 (L the Cholesky factor) in float32: G^T G is the inverse, and stays SPD
-    whatever the rounding (a Gram matrix), which a rounded inverse would not at condition
-    1e8; half the bytes of a float64 inverse.  LAPACK's potrf and trtri directly: several
-    times faster than numpy's cholesky and a triangular solve against the identity."""
+def _cholesky(matrix: np.ndarray) -> np.ndarray:
+    """The lower Cholesky factor (LAPACK potrf: several times faster than numpy's)."""
     lower, info = lapack.dpotrf(matrix + _jitter(matrix), lower=1, clean=1)
     if info != 0:
         raise np.linalg.LinAlgError(f"a Schwarz block is not positive definite (potrf {info})")
+    return lower
+
+
+def _inverse(lower: np.ndarray) -> np.ndarray:
+    """G = L^-1 in float32: G^T G is the inverse, and stays SPD whatever the rounding (a Gram
+    matrix), which a rounded inverse would not at condition 1e8; half the bytes of a float64
+    inverse.  LAPACK trtri: several times faster than a triangular solve of the identity."""
     G, info = lapack.dtrtri(lower, lower=1)
     if info != 0:
         raise np.linalg.LinAlgError(f"a Schwarz block's factor is singular (trtri {info})")
     return G.astype(np.float32)
+
+
+def _block_solve(rows: np.ndarray, factor: np.ndarray, lower: bool) -> np.ndarray:
+    """(N_jj^-1 r_j)^T for the rows r_j of every member of a class: two products with G, or
+    two triangular solves with L (the same bytes read, no inverse to compute)."""
+    if not lower:
+        return (rows @ factor.T) @ factor
+    y = sla.solve_triangular(factor, rows.T, lower=True, check_finite=False)
+    return sla.solve_triangular(factor, y, lower=True, trans="T", check_finite=False).T
