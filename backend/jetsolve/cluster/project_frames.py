@@ -22,6 +22,7 @@ import numpy as np
 
 from jetsolve.field.grid_field import GridField
 from jetsolve.field.jet_field import JetField
+from jetsolve.fit.baselines import raw_bytes
 from jetsolve.fit.field_summary import cell_grid_field
 from jetsolve.fit.projection import ProjectionResult, project
 from jetsolve.fit.projection_options import ProjectionOptions
@@ -156,8 +157,14 @@ class ProjectFrames:
                 if previous.counts is None:
                     refused = "the previous frame's particles are not on a lattice"
                 else:
+                    # the chain's lattice, its file held to the budget as the ratio fit's is
+                    budget = raw_bytes(data.grid.resolution, data.dim) / self.ratio
                     warm = dataclasses.replace(
-                        options, counts=previous.counts, order=previous.order, particles=None
+                        options,
+                        counts=previous.counts,
+                        order=previous.order,
+                        particles=None,
+                        max_bytes=int(budget),
                     )
             if refused is None:
                 try:

@@ -81,7 +81,7 @@ def test_project_frames_at_a_ratio_on_a_local_cluster_then_a_rerun_skips_them(tm
         assert result["status"] == "written" and result["bytes"] == jetz.stat().st_size
         assert result["worker"].startswith("tcp://") and result["seconds"] > 0
         # the file is 10:1 against the raw float32 samples, as a single-frame ratio fit makes it
-        assert abs(48 * 48 * 2 * 4 / result["bytes"] / 10 - 1) < 0.06
+        assert abs(48 * 48 * 2 * 4 / result["bytes"] / 10 - 1) <= 0.05
         assert m["compressionRatio"] == pytest.approx(48 * 48 * 2 * 4 / result["bytes"])
         assert m["relativeL2"] < m["baselineRelativeL2"]
         assert read_jetz(jetz).count == m["particles"]
