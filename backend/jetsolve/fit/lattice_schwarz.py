@@ -80,9 +80,8 @@ def schwarz_layout(normal: LatticeNormal, spacing: float) -> SchwarzLayout:
 
     def too_big(core, overlap):
         unknowns = (core + 2 * overlap) ** normal.d * normal.width
-        return unknowns > MAX_BLOCK_UNKNOWNS or _block_bytes(
-            normal, SchwarzLayout(core, overlap, coarse)
-        ) > (BUDGET_BYTES)
+        layout = SchwarzLayout(core, overlap, coarse)
+        return unknowns > MAX_BLOCK_UNKNOWNS or _block_bytes(normal, layout) > BUDGET_BYTES
 
     while overlap > 1 and too_big(core, overlap):
         overlap -= 1
@@ -132,10 +131,9 @@ def _block_bytes(normal: LatticeNormal, layout: SchwarzLayout) -> int:
     product of per-axis sums."""
     total = (normal.width**2) * 4
     for k, (t, m) in enumerate(zip(normal.tables, normal.counts)):
-        reps = _axis_classes(t[:1], _axis_ranges(m, layout.core, layout.overlap, *layout.face(k)))[
-            0
-        ]
-        total *= sum(r.size**2 for r in reps)
+        ranges = _axis_ranges(m, layout.core, layout.overlap, *layout.face(k))
+        representatives, _members = _axis_classes(t[:1], ranges)
+        total *= sum(r.size**2 for r in representatives)
     return total
 
 

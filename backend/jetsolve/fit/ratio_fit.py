@@ -11,10 +11,10 @@ order gets the largest lattice of the box's aspect that fits; its sigma comes fr
 sweep (``sigma_sweep``); 1-jets (d^2 - 1 more numbers per particle, so fewer particles) are kept
 only when their best held-out error beats the 0-jets'.  The final fit runs on every sample,
 on a lattice sized a little past the budget (``FULL_BOX_DEFLATE``); a float32 file past the
-budget has its mantissas rounded until it fits (more particles at 20 bits beat fewer at 23 by
-far: the rounding adds about 1e-6 of each value).  A file still outside ``SIZE_TOLERANCE`` of
-the budget is fitted again at the count its measured factor gives, at most ``MAX_FITS`` fits
-in all.
+budget has its mantissas rounded until it fits (at 20 bits each value changes by at most
+5e-7 of itself; the report measures the error this adds to the field).  A file still outside
+``SIZE_TOLERANCE`` of the budget is fitted again at the count its measured factor gives, at
+most ``MAX_FITS`` fits in all.
 """
 
 from __future__ import annotations
