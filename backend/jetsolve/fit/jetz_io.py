@@ -16,14 +16,8 @@ from typing import NamedTuple
 import numpy as np
 
 from jetsolve.field.jet_field import JetField
-from jetsolve.formats.jetz import (
-    MANTISSA_BITS,
-    MIN_MANTISSA_BITS,
-    JetzParticles,
-    JetzWritten,
-    read_jetz,
-    write_jetz,
-)
+from jetsolve.formats.jetz import JetzParticles, JetzWritten, read_jetz, write_jetz
+from jetsolve.formats.jetz_numbers import MANTISSA_BITS, MIN_MANTISSA_BITS
 
 __all__ = [
     "JETZ_MEDIA_TYPE",
@@ -66,7 +60,7 @@ def store_fit(
     """The .jetz file of ``field`` (lattice when the positions are one) and its read-back.
 
     With ``max_bytes`` (float32, deflated), the most mantissa bits whose file is within it
-    (``formats.jetz.round_mantissa``: from 23 down to ``MIN_MANTISSA_BITS``, the smallest
+    (``formats.jetz_numbers.round_mantissa``: from 23 down to ``MIN_MANTISSA_BITS``, the smallest
     file when none is); a file within it at full precision is not rounded.
     """
     if max_bytes is not None and precision == "float32" and compress:

@@ -41,7 +41,7 @@ from jetsolve.fit.sigma_sweep import (
     sigma_sweep,
     uses_matrix_free,
 )
-from jetsolve.formats.jetz import MANTISSA_BITS
+from jetsolve.formats.jetz_numbers import MANTISSA_BITS
 from jetsolve.geometry.layouts import grid_points, poisson_disk
 from jetsolve.kernel.basis import remove_trace
 from jetsolve.solve.momenta import solve_momenta

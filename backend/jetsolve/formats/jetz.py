@@ -3,7 +3,8 @@
 A lattice layout stores its origin, spacing and shape once, a scattered one its positions
 quantised to unsigned integers over their bounding box; momenta, the trace-free matrix momenta
 mu of 1-jets (d*d - 1 entries: the trace fixes the last diagonal one) and a per-particle sigma
-are float32, or float16 scaled by a power of two.  Every array carries its sha256, so a reader
+are float32 (mantissas rounded, if asked), or float16 scaled by a power of two
+(``jetz_numbers``).  Every array carries its sha256, so a reader
 refuses a damaged file instead of drawing a wrong field.  The layout is documented in
 docs/jetz.md; :func:`jetz_size` predicts the uncompressed size of a file before it is fitted.
 """
@@ -23,11 +24,17 @@ from typing import NamedTuple
 
 import numpy as np
 
+from jetsolve.formats.jetz_numbers import (
+    FLOAT_DTYPES,
+    MANTISSA_BITS,
+    MIN_MANTISSA_BITS,
+    POSITION_DTYPES,
+    encode_float,
+    quantise_positions,
+)
+
 __all__ = [
-    "round_mantissa",
     "JETZ_VERSION",
-    "MANTISSA_BITS",
-    "MIN_MANTISSA_BITS",
     "PRECISIONS",
     "Lattice",
     "JetzParticles",
@@ -43,15 +50,8 @@ __all__ = [
 JETZ_VERSION = 1
 #: Additive changes (new optional header fields) bump the minor version; readers ignore them.
 JETZ_MINOR = 1
-#: float32 keeps 23 mantissa bits; ``write_jetz(mantissa_bits=k)`` rounds them to k (to nearest,
-#: ties to even), which deflate then stores in fewer bytes.  Below this many the rounding is a
-#: coarser quantisation than float16's, which is the precision to ask for then.
-MANTISSA_BITS = 23
-MIN_MANTISSA_BITS = 10
 PRECISIONS = ("float32", "float16")
 HEADER = "header.json"
-_FLOAT = {"float32": "<f4", "float16": "<f2"}
-_BITS = {16: "<u2", 32: "<u4"}
 _ALLOWED_DTYPES = {"<f4", "<f2", "<u2", "<u4"}
 _MAX_HEADER = 1 << 24  # a header (metadata included) beyond this is not a particle file
 _DATE = (1980, 1, 1, 0, 0, 0)  # fixed member dates: the same particles give the same bytes
@@ -252,55 +252,12 @@ def find_lattice(positions, rtol: float = 1e-9) -> Lattice | None:
 # --- writing -------------------------------------------------------------------------------
 
 
-def _pow2_scale(x: np.ndarray) -> float:
-    """A power of two s with max|x| / s in (0.5, 1]: float16 keeps 11 bits relative to it."""
-    peak = float(np.abs(x).max(initial=0.0))
-    return 1.0 if peak == 0.0 else float(2.0 ** math.ceil(math.log2(peak)))
-
-
-def round_mantissa(x: np.ndarray, bits: int) -> np.ndarray:
-    """float32 values with their mantissas rounded to ``bits`` bits (to nearest, ties to even):
-    a relative change of at most 2^-(bits + 1).  Values that would round past the largest
-    float32 keep their mantissa."""
-    x32 = np.ascontiguousarray(x, dtype=np.float32)
-    drop = MANTISSA_BITS - int(bits)
-    if drop <= 0:
-        return x32
-    u = x32.view(np.uint32)
-    half = np.uint32((1 << (drop - 1)) - 1)
-    mask = np.uint32((0xFFFFFFFF << drop) & 0xFFFFFFFF)
-    rounded = ((u + half + ((u >> np.uint32(drop)) & np.uint32(1))) & mask).view(np.float32)
-    return np.where(np.isfinite(rounded), rounded, x32)
-
-
-def _encode_float(x: np.ndarray, precision: str, mantissa_bits=None):
-    """(stored array, scale, decoded values); refuses values outside float32."""
-    scale = _pow2_scale(x) if precision == "float16" else 1.0
-    with np.errstate(over="ignore"):
-        stored = (x / scale).astype(_FLOAT[precision])
-    if not np.all(np.isfinite(stored)):
-        raise ValueError(f"values up to {float(np.abs(x).max()):.3g} do not fit in {precision}")
-    if mantissa_bits is not None and precision == "float32":
-        stored = round_mantissa(stored, mantissa_bits)
-    return stored, scale, stored.astype(float) * scale
-
-
-def _quantise_positions(q: np.ndarray, bits: int):
-    """(stored uint array, min (d,), step (d,), decoded): step = extent / (2^bits - 1)."""
-    lo = q.min(axis=0) if q.size else np.zeros(q.shape[1])
-    hi = q.max(axis=0) if q.size else lo
-    step = (hi - lo) / float(2**bits - 1)
-    safe = np.where(step > 0, step, 1.0)
-    k = np.clip(np.rint((q - lo) / safe), 0, 2**bits - 1).astype(_BITS[bits])
-    return k, lo, step, lo + k.astype(float) * step
-
-
 def _members(particles: JetzParticles, precision: str, position_bits: int, mantissa_bits=None):
     """Header fields, {array name: stored array}, {array name: added error}, scales."""
     p = particles
     arrays, errors, scales, fields = {}, {}, {}, {}
     bits = mantissa_bits
-    arrays["momenta"], scales["momenta"], got = _encode_float(p.momenta, precision, bits)
+    arrays["momenta"], scales["momenta"], got = encode_float(p.momenta, precision, bits)
     errors["momenta"] = float(np.abs(got - p.momenta).max(initial=0.0))
     fields["mu"] = None
     if p.mu is not None:
@@ -310,14 +267,14 @@ def _members(particles: JetzParticles, precision: str, position_bits: int, manti
         peak = max(float(np.abs(flat).max(initial=0.0)), 1e-300)
         trace_free = bool(np.all(np.abs(trace) <= 1e-9 * peak))
         kept = flat[:, :-1] if trace_free else flat
-        arrays["mu"], scales["mu"], got = _encode_float(kept, precision, bits)
+        arrays["mu"], scales["mu"], got = encode_float(kept, precision, bits)
         errors["mu"] = float(np.abs(_full_mu(got, d, trace_free) - p.mu).max(initial=0.0))
         fields["mu"] = "trace-free" if trace_free else "full"
     if isinstance(p.sigma, float):
         fields["sigma"] = p.sigma
     else:
         fields["sigma"] = None
-        arrays["sigma"], scales["sigma"], got = _encode_float(p.sigma, precision, bits)
+        arrays["sigma"], scales["sigma"], got = encode_float(p.sigma, precision, bits)
         if np.any(got <= 0):
             raise ValueError(f"sigma down to {float(p.sigma.min()):.3g} rounds to 0 in {precision}")
         errors["sigma"] = float(np.abs(got - p.sigma).max(initial=0.0))
@@ -327,7 +284,7 @@ def _members(particles: JetzParticles, precision: str, position_bits: int, manti
         keys = {"origin": lat.origin.tolist(), "spacing": lat.spacing.tolist()}
         fields["lattice"] = {**keys, "shape": list(lat.shape)}
     else:
-        arrays["positions"], lo, step, got = _quantise_positions(p.positions, position_bits)
+        arrays["positions"], lo, step, got = quantise_positions(p.positions, position_bits)
         scales["positions"] = 1.0
         errors["positions"] = float(np.abs(got - p.positions).max(initial=0.0))
         fields["positions"] = {"bits": position_bits, "min": lo.tolist(), "step": step.tolist()}
@@ -387,7 +344,7 @@ def _default_bits(precision: str, position_bits) -> int:
     if precision not in PRECISIONS:
         raise ValueError(f"precision must be one of {PRECISIONS}, got {precision!r}")
     bits = (32 if precision == "float32" else 16) if position_bits is None else position_bits
-    if bits not in _BITS:
+    if bits not in POSITION_DTYPES:
         raise ValueError(f"position_bits must be 16 or 32, got {position_bits!r}")
     return bits
 
@@ -475,14 +432,14 @@ def jetz_size(
     if layout not in ("lattice", "scattered") or order not in (0, 1) or dim not in (2, 3):
         raise ValueError(f"no .jetz layout {layout!r} of order {order} in {dim}D")
     bits = _default_bits(precision, position_bits)
-    n, f = int(count), np.dtype(_FLOAT[precision])
+    n, f = int(count), np.dtype(FLOAT_DTYPES[precision])
     shapes = {"momenta": ((n, dim), f)}
     if order == 1:
         shapes["mu"] = ((n, dim * dim - (1 if trace_free else 0)), f)
     if per_particle_sigma:
         shapes["sigma"] = ((n,), f)
     if layout == "scattered":
-        shapes["positions"] = ((n, dim), np.dtype(_BITS[bits]))
+        shapes["positions"] = ((n, dim), np.dtype(POSITION_DTYPES[bits]))
     x = _TYPICAL_FLOAT
     fields = {"mu": None if order == 0 else ("trace-free" if trace_free else "full")}
     fields.update(sigma=None if per_particle_sigma else x, lattice=None, positions=None)

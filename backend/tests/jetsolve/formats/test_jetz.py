@@ -11,15 +11,14 @@ import pytest
 from jetsolve.field.jet_field import JetField
 from jetsolve.formats.jetz import (
     JETZ_VERSION,
-    MIN_MANTISSA_BITS,
     JetzParticles,
     Lattice,
     find_lattice,
     jetz_size,
     read_jetz,
-    round_mantissa,
     write_jetz,
 )
+from jetsolve.formats.jetz_numbers import MIN_MANTISSA_BITS, round_mantissa
 
 
 def _trace_free(rng, n, d):
