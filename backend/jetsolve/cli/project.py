@@ -138,8 +138,14 @@ def _print_summary(r: dict) -> None:
         f"{r['compressionRatio']:.1f}:1 against the raw float32 samples, "
         f"{r['inputRatio']:.1f}:1 against the input file"
     )
-    if r["storage"]["precision"] != "float32":
-        print(f"{r['storage']['precision']} adds {r['storage']['addedRelativeL2']:.2e} relative L2")
+    storage = r["storage"]
+    if storage["precision"] != "float32":
+        print(f"{storage['precision']} adds {storage['addedRelativeL2']:.2e} relative L2")
+    elif storage.get("mantissaBits", 23) < 23:
+        print(
+            f"mantissas rounded to {storage['mantissaBits']} bits to fit the budget: "
+            f"adds {storage['addedRelativeL2']:.2e} relative L2"
+        )
     for row in r["comparison"]:
         print(
             f"  {row['method']:16s} {row['bytes']:>10d} B  relative L2 {row['relative_l2']:.3e}  "

@@ -164,6 +164,9 @@ def test_ratio_writes_a_jetz_file_of_that_many_real_bytes(tmp_path, capsys):
     assert report["verdict"] and report["convergence"]["converged"]
     printed = capsys.readouterr().out
     assert "against the raw float32 samples" in printed and report["verdict"] in printed
+    # rounded mantissas (a file sized past the budget) are said with the error they add
+    bits = report["storage"]["mantissaBits"]
+    assert (f"mantissas rounded to {bits} bits" in printed) == (bits < 23)
     particles = read_jetz(out)
     assert particles.layout == "lattice" and particles.count == report["particles"]
 
