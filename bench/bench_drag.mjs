@@ -172,7 +172,7 @@ const rendersPerSecond = (r) => (1000 * r.renders) / (r.stamps[r.stamps.length -
 function chromiumPerRender(r) {
   const perS = rendersPerSecond(r);
   if (!(perS > 0) || !r.cpu.length) return null;
-  return (1000 * (shareOf(r, 'Chromium GPU process') + shareOf(r, 'Chromium renderer') + shareOf(r, 'Chromium, other'))) / perS;
+  return (1000 * chromiumShare(r)) / perS;
 }
 
 /** Chromium's CPU during a run (GPU process, renderers, the rest), as a share of one core. */
@@ -525,12 +525,12 @@ async function main() {
       const moved = Date.now();
       const idle = await measured(() => editor.page.evaluate(recordInPage, args.seconds * 1000));
       const run = 'idle (nothing changes)';
-      rows.push({ name: named(editor, run), run, build: editor.label, idleRow: true, ...summarise(idle.stamps), ...idle, moves: 0 });
+      rows.push({ name: named(editor, run), run, build: editor.label, ...summarise(idle.stamps), ...idle, moves: 0 });
       if (args.idleAfter === null) continue;
       await new Promise((r) => setTimeout(r, Math.max(0, moved + args.idleAfter * 1000 - Date.now())));
       const left = await measured(() => editor.page.evaluate(recordInPage, args.seconds * 1000));
       const late = `idle, ${args.idleAfter} s after the last input`;
-      rows.push({ name: named(editor, late), run: late, build: editor.label, idleRow: true, ...summarise(left.stamps), ...left, moves: 0 });
+      rows.push({ name: named(editor, late), run: late, build: editor.label, ...summarise(left.stamps), ...left, moves: 0 });
     }
 
     let profile = null;

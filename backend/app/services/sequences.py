@@ -31,6 +31,7 @@ from jetsolve import (
     get_format,
     sample_velocity,
     simulate,
+    static_timeline,
     timeline_of,
 )
 
@@ -60,13 +61,6 @@ def _frames(body: SequenceCreate, voxels: int) -> range:
             path="/resolution",
         )
     return frames
-
-
-def _still(solution: SceneSolution) -> Timeline:
-    f = solution.field
-    mu = f.mu if f.mu is not None else np.zeros((f.n, f.dim, f.dim))
-    ids = tuple(f"p{i}" for i in range(f.n))
-    return Timeline([Keyframe(0.0, ids, f.positions, f.momenta, mu, f.sigma)])
 
 
 def _simulation(body: SequenceCreate, solution: SceneSolution, count: int):
@@ -178,7 +172,7 @@ def export_sequence_job(body: SequenceCreate, settings: Settings, jobs: JobManag
         raise Invalid(f"{body.format} takes at most {spec.max_size} per axis", path="/resolution")
     simulation = _simulation(body, solution, len(frames)) if body.motion == "dynamics" else None
     keyed = timeline_of(solution.scene)
-    still = keyed if keyed is not None else _still(solution)
+    still = keyed if keyed is not None else static_timeline(solution.field)
     a = solution.field.a
     write = _stack if body.packaging == "stack" else _zip
 

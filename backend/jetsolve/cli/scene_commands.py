@@ -9,7 +9,6 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
 
@@ -137,10 +136,7 @@ def _sample_frames(args, spec) -> None:
     if Path(args.scene).suffix.lower() == ".npz" and args.bounds is None:
         raise CliError("--bounds is needed to sample a trajectory (it holds no box)")
     moving = moving_field(args.scene, args.ridge)
-    box = SimpleNamespace(
-        dim=moving.dim, bounds_min=moving.bounds_min, bounds_max=moving.bounds_max
-    )
-    grid = _grid_from_args(args, box)
+    grid = _grid_from_args(args, moving)  # a MovingField has the dim and box it reads
     options = {
         "format": spec.name,
         "preset": args.preset,

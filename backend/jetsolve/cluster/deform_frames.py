@@ -8,13 +8,12 @@ its own name in the output folder. Frames are independent: there is nothing to w
 from __future__ import annotations
 
 import dataclasses
-import threading
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import ClassVar
 
-from jetsolve.cluster.manifest import file_sha256
+from jetsolve.cluster.manifest import file_sha256, latest_only
 from jetsolve.deform.flow import SteadyField
 from jetsolve.deform.frame import METHODS, deform_frame
 from jetsolve.formats.frame_files import read_frame, write_frame
@@ -23,17 +22,11 @@ from jetsolve.scene.pipeline import solve_scene
 
 __all__ = ["DeformFrames"]
 
-_SOLVED: dict = {}  # (scene path, its sha256, ridge) -> solved field, in this worker process
-_SOLVED_LOCK = threading.Lock()
 
-
+@latest_only
 def _solved_field(scene: str, sha: str, ridge: float):
-    key = (scene, sha, ridge)
-    with _SOLVED_LOCK:
-        if key not in _SOLVED:
-            _SOLVED.clear()  # one scene per run: keep only the latest
-            _SOLVED[key] = solve_scene(read_scene_file(scene), ridge=ridge).field
-        return _SOLVED[key]
+    """The solved scene's field (``sha``, the scene file's hash, is part of the key)."""
+    return solve_scene(read_scene_file(scene), ridge=ridge).field
 
 
 @dataclass(frozen=True)

@@ -219,11 +219,10 @@ def run_frame(
             except Exception:  # an unreadable predecessor only costs the warm start
                 prior = None
             started_from = Path(previous.output).name if prior is not None else None
-        if job.frame is None:
-            compute = lambda tmp: task.run(job.source, tmp, prior)  # noqa: E731
-        else:
-            compute = lambda tmp: task.run(job.source, tmp, prior, frame=job.frame)  # noqa: E731
-        metrics = write_atomically(job.output, compute)
+        numbered = {} if job.frame is None else {"frame": job.frame}
+        metrics = write_atomically(
+            job.output, lambda tmp: task.run(job.source, tmp, prior, **numbered)
+        )
         outcome = FrameOutcome(
             job.index,
             str(job.source),
@@ -304,7 +303,7 @@ def _jobs(task: FrameTask, sources: Sequence, outdir: Path, frames=None) -> list
     for index, source in enumerate(sources):
         source = Path(source)
         frame = None if frames is None else int(frames[index])
-        name = task.output_name(source) if frame is None else task.output_name(source, frame)
+        name = task.output_name(source, *(() if frame is None else (frame,)))
         if name in seen:
             raise ValueError(f"{seen[name]} and {source} would both write {outdir / name}")
         seen[name] = source

@@ -10,9 +10,11 @@ killed writer leaves the previous file or none, never half of one.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
+import threading
 from collections.abc import Callable
 from pathlib import Path
 
@@ -22,6 +24,7 @@ __all__ = [
     "MANIFEST_FORMAT",
     "Sidecar",
     "file_sha256",
+    "latest_only",
     "options_sha256",
     "read_sidecar",
     "remove_stale_temporaries",
@@ -45,6 +48,23 @@ def file_sha256(path) -> str:
         while block := fh.read(_CHUNK):
             digest.update(block)
     return digest.hexdigest()
+
+
+def latest_only(build: Callable) -> Callable:
+    """``build(*key)`` kept for the latest key only, in this process: a worker runs one scene
+    at a time, keyed by its path, hash and options.  Threads asking at once wait for one
+    build."""
+    lock, cache = threading.Lock(), {}
+
+    @functools.wraps(build)
+    def cached(*key):
+        with lock:
+            if key not in cache:
+                cache.clear()
+                cache[key] = build(*key)
+            return cache[key]
+
+    return cached
 
 
 def options_sha256(task_kind: str, options: dict) -> str:

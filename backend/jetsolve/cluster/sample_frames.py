@@ -27,25 +27,20 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import ClassVar
 
-from jetsolve.cluster.manifest import file_sha256
+from jetsolve.cluster.manifest import file_sha256, latest_only
 from jetsolve.export.sequence import export_frame, frame_paths, frame_time, moving_field
 from jetsolve.field.sampling import GridSpec
 from jetsolve.formats.vdb import VdbUnavailable, VdbWriter
 
 __all__ = ["SampleFrames"]
 
-_MOVING: dict = {}  # (scene path, its sha256, ridge) -> MovingField, in this worker process
-_MOVING_LOCK = threading.Lock()
 _THREAD = threading.local()  # .writer, .context: this thread's VDB writer, entered in .context
 
 
+@latest_only
 def _moving(scene: str, sha: str, ridge: float):
-    key = (scene, sha, ridge)
-    with _MOVING_LOCK:
-        if key not in _MOVING:
-            _MOVING.clear()  # one scene per run: keep only the latest
-            _MOVING[key] = moving_field(scene, ridge)
-        return _MOVING[key]
+    """The scene's motion (``sha``, the scene file's hash, is part of the key)."""
+    return moving_field(scene, ridge)
 
 
 def _with_vdb_writer(call):

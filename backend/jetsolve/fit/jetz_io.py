@@ -80,22 +80,21 @@ def store_fit(
 
 def _store_within(field: JetField, metadata, max_bytes: int) -> StoredFit:
     """Bisection on the mantissa bits (the file shrinks with each bit dropped)."""
-    best = store_fit(field, metadata=metadata)
-    if len(best.data) <= max_bytes:
-        return best
-    lo, hi = MIN_MANTISSA_BITS, MANTISSA_BITS - 1  # the answer is in [lo, hi] or is lo
-    smallest = None
+    full = store_fit(field, metadata=metadata)
+    if len(full.data) <= max_bytes:
+        return full
+    tried = {}
+    lo, hi = MIN_MANTISSA_BITS, MANTISSA_BITS - 1
     while lo <= hi:
         bits = (lo + hi) // 2
-        trial = store_fit(field, metadata=metadata, mantissa_bits=bits)
-        if len(trial.data) <= max_bytes:
-            best, lo = trial, bits + 1
-        else:
-            smallest = trial if bits == MIN_MANTISSA_BITS else smallest
-            hi = bits - 1
-    if len(best.data) > max_bytes:  # not even MIN_MANTISSA_BITS fit: the smallest file
-        return smallest or store_fit(field, metadata=metadata, mantissa_bits=MIN_MANTISSA_BITS)
-    return best
+        tried[bits] = store_fit(field, metadata=metadata, mantissa_bits=bits)
+        lo, hi = (bits + 1, hi) if len(tried[bits].data) <= max_bytes else (lo, bits - 1)
+    # hi: the most bits that fit, or below the range when none does (the smallest file then)
+    return (
+        tried.get(hi)
+        or tried.get(MIN_MANTISSA_BITS)
+        or store_fit(field, metadata=metadata, mantissa_bits=MIN_MANTISSA_BITS)
+    )
 
 
 def scene_from_jetz(particles: JetzParticles, source: str = "") -> dict:

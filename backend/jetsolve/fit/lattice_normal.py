@@ -200,12 +200,12 @@ class LatticeNormal:
         # ones on P^d times the unknowns per component: P^(d+1) pairs' worth, fewer in practice
         # (one large product against many small ones): measured, pairs win for 3D 0-jets only
         self._kron_cheaper = sum(len(pairs.alpha_coef) for pairs in self._pairs) > P ** (d + 1)
-        self._kron_mats = [
+        self._kron_mats = [  # built only for the route matvec takes
             [
                 t[:P, :P].transpose(0, 2, 1, 3).reshape(P * m, P * m)
                 for t, m in zip(tables, self.counts)
             ]
-            for tables in self.term_tables
+            for tables in (self.term_tables if self._kron_cheaper else [])
         ]
 
     def _axis_table(self, k: int, s: float, w) -> np.ndarray:

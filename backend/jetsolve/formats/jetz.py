@@ -256,8 +256,7 @@ def _members(particles: JetzParticles, precision: str, position_bits: int, manti
     """Header fields, {array name: stored array}, {array name: added error}, scales."""
     p = particles
     arrays, errors, scales, fields = {}, {}, {}, {}
-    bits = mantissa_bits
-    arrays["momenta"], scales["momenta"], got = encode_float(p.momenta, precision, bits)
+    arrays["momenta"], scales["momenta"], got = encode_float(p.momenta, precision, mantissa_bits)
     errors["momenta"] = float(np.abs(got - p.momenta).max(initial=0.0))
     fields["mu"] = None
     if p.mu is not None:
@@ -267,14 +266,14 @@ def _members(particles: JetzParticles, precision: str, position_bits: int, manti
         peak = max(float(np.abs(flat).max(initial=0.0)), 1e-300)
         trace_free = bool(np.all(np.abs(trace) <= 1e-9 * peak))
         kept = flat[:, :-1] if trace_free else flat
-        arrays["mu"], scales["mu"], got = encode_float(kept, precision, bits)
+        arrays["mu"], scales["mu"], got = encode_float(kept, precision, mantissa_bits)
         errors["mu"] = float(np.abs(_full_mu(got, d, trace_free) - p.mu).max(initial=0.0))
         fields["mu"] = "trace-free" if trace_free else "full"
     if isinstance(p.sigma, float):
         fields["sigma"] = p.sigma
     else:
         fields["sigma"] = None
-        arrays["sigma"], scales["sigma"], got = encode_float(p.sigma, precision, bits)
+        arrays["sigma"], scales["sigma"], got = encode_float(p.sigma, precision, mantissa_bits)
         if np.any(got <= 0):
             raise ValueError(f"sigma down to {float(p.sigma.min()):.3g} rounds to 0 in {precision}")
         errors["sigma"] = float(np.abs(got - p.sigma).max(initial=0.0))
@@ -407,8 +406,7 @@ def write_jetz(
             zf.writestr(zipfile.ZipInfo(f"{name}.bin", _DATE), payload, compress_type=method)
     data = buffer.getvalue()
     Path(target).write_bytes(data) if isinstance(target, str | Path) else target.write(data)
-    kept = MANTISSA_BITS if mantissa_bits is None or precision != "float32" else mantissa_bits
-    return JetzWritten(len(data), precision, errors, kept)
+    return JetzWritten(len(data), precision, errors, mantissa_bits or MANTISSA_BITS)
 
 
 def jetz_size(

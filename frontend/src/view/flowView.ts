@@ -204,9 +204,11 @@ export class FlowView {
     // the presenter hands the last batch's set again with `done`: coloured already
     const again = lines === this.lines && this.viewport.streamlineLayer.drawnLines === lines;
     this.lines = lines;
-    if (!again) this.viewport.streamlineLayer.setColoring(lines, this.coloringOf(lines));
-    // a new picture of the flow: someone may be looking (it was asked for, a job finished)
-    if (!again) this.touched();
+    if (!again) {
+      this.viewport.streamlineLayer.setColoring(lines, this.coloringOf(lines));
+      // a new picture of the flow: someone may be looking (it was asked for, a job finished)
+      this.touched();
+    }
     this.viewport.setStreamlines(lines);
     this.publish();
     this.syncAnimation();

@@ -171,7 +171,6 @@ describe('FlowView', () => {
       expect(phase()).toBe(held);
       expect(renders()).toBe(drawn);
       // a pointer move takes it up, without a jump over the hold
-      clock.time = t;
       window.dispatchEvent(new Event('pointermove'));
       expect(root.dataset.flowAnimating).toBe('true');
       expect(root.dataset.flowPaused).toBe('');

@@ -191,7 +191,7 @@ def test_a_scheduler_at_nothing_is_one_line_and_a_non_zero_exit(tmp_path, capsys
     assert err.startswith("jetsolve: error: no Dask scheduler answers at tcp://127.0.0.1:1")
     assert "Traceback" not in err
     assert set(multiprocessing.active_children()) == children  # no cluster of our own started
-    assert not [p for p in out.glob("k_*") if not p.name.startswith(".")]
+    assert not list(out.glob("k_*"))
 
 
 @pytest.mark.parametrize(
