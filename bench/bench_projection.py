@@ -13,16 +13,21 @@ same samples (``fit.baselines``): the grid resampled linearly and with cubic spl
 in fixed-rate mode.  Errors are relative L2 and the largest component error over all samples;
 divergence is the mean |div u| by finite differences on the input grid.  Time is the wall time
 of ``project_to_ratio`` (sweeps of both orders, the final fit, the report with its baselines)
-and its CPU time (both threads), after the numba kernels were loaded on a small input; memory
-is the peak RSS increase of the call (``common.PeakMemory``).
+and its CPU time (every thread, and the side process that sweeps one order while this one
+sweeps the other: ``ProjectionOptions.cores``, all of this machine's as in the CLI), after
+the numba kernels were loaded on a small input; memory is the peak RSS increase of the call
+(``common.PeakMemory``) plus the largest peak RSS of a side process so far (an upper bound:
+the two peaks need not meet).
+The jetsolve console script runs one BLAS thread a process (``jetsolve/_entry.py``):
+``--blas-threads 1`` times what ``jetsolve project FIELD --ratio R`` runs.
 
 Goals (issue 21): at 10:1 the particles' relative L2 at most 0.5x the better of the linear
 and cubic resamples; the 3D 64^3 case in under 60 s and 2 GB.
 
 Run::
 
-    .venv/bin/python bench/bench_projection.py [--quick] [--ratios 10 30] [--dims 2 3] \\
-        [--orders 0 1] [--precision float32]
+    .venv/bin/python bench/bench_projection.py --blas-threads 1 [--quick] [--ratios 10 30] \\
+        [--dims 2 3] [--orders 0 1] [--precision float32]
 """
 
 from __future__ import annotations
@@ -40,6 +45,7 @@ from common import (  # isort: skip
     parser,
 )
 
+import resource
 import time
 
 import numpy as np
@@ -47,7 +53,7 @@ from plume import PlumeSpec, load_plume
 
 from jetsolve.field.grid_field import GridField
 from jetsolve.fit.projection import project
-from jetsolve.fit.projection_options import ProjectionOptions
+from jetsolve.fit.projection_options import ProjectionOptions, machine_cores
 from jetsolve.fit.ratio_fit import project_to_ratio
 
 FIELDS = (PlumeSpec(2, 256, 100), PlumeSpec(3, 64, 50))
@@ -65,6 +71,12 @@ def warm_up() -> float:
             ProjectionOptions(particles=8, sigma=0.3, method="matrix-free", maxiter=2),
         )
     return time.perf_counter() - started
+
+
+def _side_processes() -> tuple[float, int]:
+    """CPU seconds of the ended side processes so far, and the largest peak RSS among them."""
+    use = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return use.ru_utime + use.ru_stime, use.ru_maxrss * 1024
 
 
 def _row(spec, ratio, report, seconds, cpu, memory) -> list[str]:
@@ -136,13 +148,17 @@ def main() -> None:
         )
         for ratio in args.ratios:
             print(f"  running {spec.dim}D {spec.res}^{spec.dim}, {ratio:g}:1 ({load_line()})")
-            options = ProjectionOptions(precision=args.precision)
+            options = ProjectionOptions(precision=args.precision, cores=machine_cores())
+            side_cpu = _side_processes()[0]
             with PeakMemory() as mem:
                 started, started_cpu = time.perf_counter(), time.process_time()
                 fit = project_to_ratio(data, ratio, options, orders=tuple(args.orders))
                 seconds, cpu = time.perf_counter() - started, time.process_time() - started_cpu
+            side_cpu_after, side_peak = _side_processes()
+            cpu += side_cpu_after - side_cpu
+            memory = mem.bytes + side_peak
             r = fit.result.report
-            rows.append(_row(spec, ratio, r, seconds, cpu, mem.bytes))
+            rows.append(_row(spec, ratio, r, seconds, cpu, memory))
             tried = ", ".join(
                 f"order {t['order']}: {t['particles']:,} particles, "
                 f"held-out {t['holdoutError']:.4f}"
@@ -153,7 +169,8 @@ def main() -> None:
                 for s in fit.result.sweep
             ]
             print(
-                f"  done in {fmt_time(seconds)} (CPU {fmt_time(cpu)}, {load_line()}), "
+                f"  done in {fmt_time(seconds)} (CPU {fmt_time(cpu)}, {load_line()}; side "
+                f"process peak RSS {fmt_bytes(side_peak)}), "
                 f"{fit.fits} final fit(s); tried {tried}; sweep {sweep}",
                 flush=True,
             )
@@ -165,7 +182,7 @@ def main() -> None:
                     f"- {spec.dim}D 10:1: particles {by['particles']:.4f} = "
                     f"{by['particles'] / best:.2f}x the better resample ({best:.4f}; goal <= 0.5x)"
                     + (
-                        f"; {fmt_time(seconds)}, {fmt_bytes(mem.bytes)} (goal < 60 s, < 2 GB)"
+                        f"; {fmt_time(seconds)}, {fmt_bytes(memory)} (goal < 60 s, < 2 GB)"
                         if spec.dim == 3
                         else ""
                     )

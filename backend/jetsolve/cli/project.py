@@ -46,7 +46,7 @@ def _check_ratio_arguments(args) -> None:
 def cmd_project(args) -> None:
     from jetsolve.field.grid_field import GridField
     from jetsolve.fit.projection import project
-    from jetsolve.fit.projection_options import ProjectionOptions
+    from jetsolve.fit.projection_options import ProjectionOptions, machine_cores
     from jetsolve.fit.ratio_fit import project_to_ratio
     from jetsolve.formats.registry import read_field
 
@@ -72,6 +72,7 @@ def cmd_project(args) -> None:
         seed=args.seed,
         method=args.method,
         precision=args.precision,
+        cores=machine_cores(),
         **({"maxiter": args.max_iterations} if args.max_iterations is not None else {}),
     )
     metadata = {"source": Path(args.field).name}
@@ -85,7 +86,12 @@ def cmd_project(args) -> None:
     if args.ratio is not None:
         orders = (args.order,) if args.order is not None else (0, 1)
         result = project_to_ratio(
-            data, args.ratio, options, orders=orders, metadata=metadata, progress=bar
+            data,
+            args.ratio,
+            options,
+            orders=orders,
+            metadata=metadata,
+            progress=bar,
         ).result
     else:
         try:

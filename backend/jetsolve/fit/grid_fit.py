@@ -232,6 +232,7 @@ def fit_grid(
     misfit_tol: float = MISFIT_TOL,
     maxiter: int = MAXITER,
     preconditioner: str = "auto",
+    threads: int = 1,
     progress: Callable[[float], None] | None = None,
     should_stop: Callable[[], bool] | None = None,
 ) -> FitResult:
@@ -255,6 +256,9 @@ def fit_grid(
         Matrix-free only: "auto" takes the lattice route (Schwarz) when the fit is a lattice
         problem, the sample products (block Jacobi) otherwise; "schwarz" refuses other
         layouts, "block-jacobi" takes the sample products on any layout.
+    threads : int
+        Threads of the lattice route's products per iteration (``lattice_fit``); the other
+        routes ignore it.
     """
     if ridge < 0:
         raise ValueError(f"ridge must be >= 0, got {ridge}")
@@ -321,6 +325,7 @@ def fit_grid(
             a=a,
             ridge=ridge,
             x0=x0,
+            threads=threads,
             progress=progress,
             should_stop=should_stop,
             **stops,

@@ -11,6 +11,8 @@ per-axis sums (``lattice_normal``), the preconditioner from exact blocks of it
 
 from __future__ import annotations
 
+import contextlib
+from concurrent.futures import ThreadPoolExecutor
 from typing import NamedTuple
 
 import numpy as np
@@ -68,10 +70,14 @@ def fit_lattice(
     rtol: float = RTOL,
     misfit_tol: float = MISFIT_TOL,
     maxiter: int = 500,
+    threads: int = 1,
     progress=None,
     should_stop=None,
 ):
     """Minimise ``|W (A c - v)|^2 + shift |c|^2`` (``grid_fit`` notes) on the lattice.
+
+    ``threads`` > 1 runs each iteration's products (the Schwarz block groups, the coarse
+    solve, the normal product's velocity components) on that many threads.
 
     Returns (c, trace, preconditioner) with c in the packing of ``assembly.unknown_layout``
     (particles in the lattice's 'ij' order).
@@ -90,20 +96,22 @@ def fit_lattice(
     rhs = GridDesign(grid, positions, sigma, order, a=a, tol=FIT_TOL).rmatvec(wv)
     shift = ridge * float(normal.diagonal().mean())
     spacing = float(np.mean(problem.lattice.spacing))
-    precond = LatticeSchwarz(normal, shift, schwarz_layout(normal, spacing))
-    c, trace = normal_cg(
-        normal.matvec,
-        precond.apply,
-        rhs,
-        shift,
-        float(np.sum(wv * wv)),
-        x0=x0,
-        rtol=rtol,
-        misfit_tol=misfit_tol,
-        maxiter=maxiter,
-        progress=progress,
-        should_stop=should_stop,
-    )
+    precond = LatticeSchwarz(normal, shift, schwarz_layout(normal, spacing), parts=threads)
+    with contextlib.ExitStack() as stack:
+        pool = stack.enter_context(ThreadPoolExecutor(threads - 1)) if threads > 1 else None
+        c, trace = normal_cg(
+            lambda p: normal.matvec(p, pool),
+            lambda r: precond.apply(r, pool),
+            rhs,
+            shift,
+            float(np.sum(wv * wv)),
+            x0=x0,
+            rtol=rtol,
+            misfit_tol=misfit_tol,
+            maxiter=maxiter,
+            progress=progress,
+            should_stop=should_stop,
+        )
     return c, trace, precond
 
 

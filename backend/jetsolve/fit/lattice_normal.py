@@ -226,60 +226,65 @@ class LatticeNormal:
         """The unknown vector as (*counts, D) (particles in 'ij' order, unknowns per particle)."""
         return np.asarray(c, float).reshape(*self.counts, self.width)
 
-    def matvec(self, c) -> np.ndarray:
+    def matvec(self, c, pool=None) -> np.ndarray:
         """N c (without any ridge), c of length n * D in particle-major order: by monomial
         pairs when there are few (0-jets), else by per-axis Kronecker factors (1-jets: their
-        hundreds of pairs cost several times more)."""
-        return self._matvec_kron(c) if self._kron_cheaper else self._matvec_pairs(c)
+        hundreds of pairs cost several times more).  With ``pool`` (an executor) the d
+        velocity components' parts run on it, the first in the calling thread."""
+        part = self._component_kron if self._kron_cheaper else self._component_pairs
+        C = self.tensor(c)
+        if pool is None:
+            total = sum(part(i, C) for i in range(self.d))
+        else:
+            futures = [pool.submit(part, i, C) for i in range(1, self.d)]
+            total = part(0, C)
+            for f in futures:
+                total += f.result()
+        return total.reshape(-1)
 
-    def _matvec_kron(self, c) -> np.ndarray:
-        """N c by Kronecker factors.
+    def _component_kron(self, i: int, C) -> np.ndarray:
+        """Velocity component i's part of N c by Kronecker factors, shape (*counts, D).
 
-        Per velocity component i, the coefficients of c's column polynomials form a tensor
+        The coefficients of c's column polynomials for component i form a tensor
         X[(b_1, i_1), ..., (b_d, i_d)] (power b_k of axis k at lattice index i_k); per weight
         term, N's part is the Kronecker product of the per-axis tables seen as
         (powers * m_k)-square matrices, applied axis by axis (one matrix product each), and
         the polynomial coefficients take the result back to unknowns.  Every step is a large
         matrix product; zero power pairs cost little next to the batching of small ones.
         """
-        d, D, P = self.d, self.width, self._used_powers
+        d, P = self.d, self._used_powers
         m = self.counts
-        C = self.tensor(c).reshape(-1, D)  # (n, D)
-        out = np.zeros((D, self.n))
-        for i in range(d):
-            coef = self._poly_used[i]  # (D, P^d)
-            X = (coef.T @ C.T).reshape(*(P,) * d, *m)  # (b_1..b_d, i_1..i_d)
-            X = X.transpose(*itertools.chain(*((k, d + k) for k in range(d))))
-            X = X.reshape(*(P * mk for mk in m))
-            Y = None
-            for sign, mats in zip(self.signs, self._kron_mats):
-                Z = X
-                for k in range(d):
-                    Z = np.moveaxis(np.tensordot(mats[k], Z, axes=([1], [k])), 0, k)
-                Y = sign * Z if Y is None else Y + sign * Z
-            Y = Y.reshape(*itertools.chain(*((P, mk) for mk in m)))
-            Y = Y.transpose(*range(0, 2 * d, 2), *range(1, 2 * d, 2)).reshape(P**d, self.n)
-            out += coef @ Y
-        return out.T.reshape(-1)
+        coef = self._poly_used[i]  # (D, P^d)
+        X = (coef.T @ C.reshape(-1, self.width).T).reshape(*(P,) * d, *m)
+        X = X.transpose(*itertools.chain(*((k, d + k) for k in range(d))))
+        X = X.reshape(*(P * mk for mk in m))
+        Y = None
+        for sign, mats in zip(self.signs, self._kron_mats):
+            Z = X
+            for k in range(d):
+                Z = np.moveaxis(np.tensordot(mats[k], Z, axes=([1], [k])), 0, k)
+            Y = sign * Z if Y is None else Y + sign * Z
+        Y = Y.reshape(*itertools.chain(*((P, mk) for mk in m)))
+        Y = Y.transpose(*range(0, 2 * d, 2), *range(1, 2 * d, 2)).reshape(P**d, self.n)
+        return (coef @ Y).T.reshape(*m, self.width)
 
-    def _matvec_pairs(self, c) -> np.ndarray:
-        """N c by monomial pairs.
+    def _component_pairs(self, i: int, C) -> np.ndarray:
+        """Velocity component i's part of N c by monomial pairs, shape (*counts, D).
 
-        Per velocity component i and weight term, every monomial pair (alpha, beta) of the
-        column polynomials is one Kronecker product of per-axis tables applied to the field of
+        Per weight term, every monomial pair (alpha, beta) of component i's column
+        polynomials is one Kronecker product of per-axis tables applied to the field of
         beta's coefficients; all pairs go through batched matrix products at once.
         """
-        C = self.tensor(c)
+        pairs = self._pairs[i]
         out = np.zeros_like(C)
-        for pairs in self._pairs:
-            z = np.einsum("...v,lv->l...", C, pairs.beta_coef)  # (pairs, *counts)
-            for sign, tables in zip(self.signs, self.term_tables):
-                y = z
-                for k in range(self.d):
-                    mats = tables[k][pairs.alpha_powers[:, k], pairs.beta_powers[:, k]]
-                    y = _apply_axis(mats, y, k)
-                out += sign * np.einsum("l...,lu->...u", y, pairs.alpha_coef)
-        return out.reshape(-1)
+        z = np.einsum("...v,lv->l...", C, pairs.beta_coef)  # (pairs, *counts)
+        for sign, tables in zip(self.signs, self.term_tables):
+            y = z
+            for k in range(self.d):
+                mats = tables[k][pairs.alpha_powers[:, k], pairs.beta_powers[:, k]]
+                y = _apply_axis(mats, y, k)
+            out += sign * np.einsum("l...,lu->...u", y, pairs.alpha_coef)
+        return out
 
     @property
     def tables(self) -> list:

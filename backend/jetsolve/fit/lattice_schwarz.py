@@ -30,7 +30,15 @@ from scipy.linalg import lapack
 
 from jetsolve.fit.lattice_normal import LatticeNormal
 
-__all__ = ["SchwarzLayout", "LatticeSchwarz", "face_cores", "schwarz_layout", "interpolation"]
+__all__ = [
+    "MAX_BLOCK_UNKNOWNS",
+    "MAX_HELD_OUT_BLOCK_UNKNOWNS",
+    "SchwarzLayout",
+    "LatticeSchwarz",
+    "face_cores",
+    "schwarz_layout",
+    "interpolation",
+]
 
 #: Sub-boxes whose per-axis tables differ by less than this (relative to the largest entry
 #: of each power pair of the table) share an inverse: a block of another range is the exact
@@ -38,6 +46,11 @@ __all__ = ["SchwarzLayout", "LatticeSchwarz", "face_cores", "schwarz_layout", "i
 SHARE_TOL = 1e-5
 #: Most unknowns of one block (its Cholesky costs the cube: 3D 1-jets get small sub-boxes).
 MAX_BLOCK_UNKNOWNS = 800
+#: ... and of a 3D 1-jet fit with a sub-grid held out (the sigma sweep), whose cores are 3
+#: points: its blocks are scaled blocks of all samples (module notes), a rougher match than a
+#: final fit's exact ones, and on a 64^3 plume's sweep cores of 2 left the fit at sigma / h
+#: 1.25 unconverged after 500 iterations where cores of 3 converged in 139.
+MAX_HELD_OUT_BLOCK_UNKNOWNS = 1400
 #: Classes of sub-boxes with this many members or more keep the inverse factor G (their solves
 #: are then two matrix products); a class of one (3D corners) keeps the Cholesky factor L: two
 #: triangular solves of one vector cost what the products do, and the inverse would cost
@@ -69,19 +82,25 @@ class SchwarzLayout:
 
 
 def schwarz_layout(normal: LatticeNormal, spacing: float) -> SchwarzLayout:
-    """Cores of 2 (3D) or 3 (2D) lattice points, an overlap that grows with sigma / spacing
-    (the reach of the near-null modes), a coarse lattice of every 2nd (2D) or 3rd (3D)
-    point; smaller when the blocks would exceed ``BUDGET_BYTES``.  Then the face cores are
-    widened (``face_cores``)."""
+    """Cores of 2 (3D; 3 for held-out 1-jets) or 3 (2D) lattice points, an overlap that grows
+    with sigma / spacing (the reach of the near-null modes), a coarse lattice of every 2nd
+    (2D) or 4th (3D) point; smaller when the blocks would exceed ``BUDGET_BYTES``.  Then the
+    face cores are widened (``face_cores``).
+
+    In 3D the coarse lattice barely moves the iteration counts (every 3rd, 4th or 6th point:
+    the same counts within 2 % on the nine fits of a 64^3 plume's ratio fit, 0- and 1-jets),
+    while its dense factor at every 3rd point costs a third of a 1-jet apply: hence 4."""
     ratio = normal.sigma / spacing
     overlap = 1 if ratio <= 1.25 else 2
-    core = 3 if normal.d == 2 else 2
-    coarse = 2 if normal.d == 2 else 3
+    held_out_1jets = normal.d == 3 and normal.order == 1 and len(normal.signs) > 1
+    core = 3 if normal.d == 2 or held_out_1jets else 2
+    coarse = 2 if normal.d == 2 else 4
+    limit = MAX_HELD_OUT_BLOCK_UNKNOWNS if held_out_1jets else MAX_BLOCK_UNKNOWNS
 
     def too_big(core, overlap):
         unknowns = (core + 2 * overlap) ** normal.d * normal.width
         layout = SchwarzLayout(core, overlap, coarse)
-        return unknowns > MAX_BLOCK_UNKNOWNS or _block_bytes(normal, layout) > BUDGET_BYTES
+        return unknowns > limit or _block_bytes(normal, layout) > BUDGET_BYTES
 
     while overlap > 1 and too_big(core, overlap):
         overlap -= 1
@@ -204,9 +223,13 @@ class LatticeSchwarz:
     shift : float
         The ridge of the fit (added to the diagonal of every block).
     layout : SchwarzLayout
+    parts : int
+        The block solves split into this many groups of about equal cost, for :meth:`apply`
+        to run them on a thread pool (each group a few large matrix products, which release
+        the GIL).
     """
 
-    def __init__(self, normal: LatticeNormal, shift: float, layout: SchwarzLayout):
+    def __init__(self, normal: LatticeNormal, shift: float, layout: SchwarzLayout, parts: int = 1):
         self.normal, self.shift, self.layout = normal, float(shift), layout
         d, D = normal.d, normal.width
         leading = len(normal.signs) > 1
@@ -237,7 +260,8 @@ class LatticeSchwarz:
             self.blocks.append((np.array(index), factor, not inverted))
         self.distinct = len(self.blocks)
         self.count = sum(ix.shape[0] for ix, _, _ in self.blocks)
-        self._scatter = np.concatenate([ix.ravel() for ix, _, _ in self.blocks])
+        self._groups = _balanced_groups(self.blocks, parts)
+        self._scatters = [np.concatenate([ix.ravel() for ix, _, _ in g]) for g in self._groups]
         self.coarse_maps = [
             interpolation(m, max(2, -(-m // layout.coarse))) if m > 2 else np.eye(m)
             for m in normal.counts
@@ -250,13 +274,27 @@ class LatticeSchwarz:
         self.coarse_factor = sla.cho_factor(coarse + _jitter(coarse))
         self._d = d
 
-    def apply(self, r) -> np.ndarray:
+    def apply(self, r, pool=None) -> np.ndarray:
+        """``M^-1 r``; with ``pool`` (an executor), the block groups and the coarse solve run
+        on it, the first group in the calling thread."""
         r = np.asarray(r, float)
         r32 = r.astype(np.float32)
+        if pool is None:
+            parts = [self._local(k, r32) for k in range(len(self._groups))]
+            return sum(parts) + self._coarse(r)
+        futures = [pool.submit(self._local, k, r32) for k in range(1, len(self._groups))]
+        coarse = pool.submit(self._coarse, r)
+        out = self._local(0, r32)
+        for f in futures:
+            out += f.result()
+        return out + coarse.result()
+
+    def _local(self, k: int, r32) -> np.ndarray:
+        """The sum of the block solves of group k, scattered to the whole vector."""
         local = np.concatenate(
-            [_block_solve(r32[index], F, lower).ravel() for index, F, lower in self.blocks]
+            [_block_solve(r32[index], F, lower).ravel() for index, F, lower in self._groups[k]]
         )
-        return np.bincount(self._scatter, weights=local, minlength=r.size) + self._coarse(r)
+        return np.bincount(self._scatters[k], weights=local, minlength=r32.size)
 
     def _coarse(self, r) -> np.ndarray:
         n = self.normal
@@ -271,6 +309,25 @@ class LatticeSchwarz:
     @property
     def nbytes(self) -> int:
         return sum(F.nbytes + ix.nbytes for ix, F, _ in self.blocks) + self.coarse_factor[0].nbytes
+
+
+def _balanced_groups(blocks, parts: int) -> list:
+    """``blocks`` in ``parts`` groups of about equal cost (largest first, each to the lightest
+    group).  A class's solves read its factor once and multiply it by every member's rows;
+    the weight of a row against the read (an eighth) is a rough guess: the groups need only
+    be about equal."""
+    groups = [[] for _ in range(max(1, min(int(parts), len(blocks))))]
+    load = [0.0] * len(groups)
+    for block in sorted(blocks, key=lambda b: -_solve_cost(b)):
+        k = load.index(min(load))
+        groups[k].append(block)
+        load[k] += _solve_cost(block)
+    return groups
+
+
+def _solve_cost(block) -> float:
+    index, factor, _lower = block
+    return float(factor.size) * (1.0 + index.shape[0] / 8.0)
 
 
 def _jitter(matrix: np.ndarray) -> np.ndarray:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -13,7 +14,7 @@ from jetsolve.fit.least_squares import FitResult
 from jetsolve.fit.normal_cg import MISFIT_TOL, RTOL
 from jetsolve.formats.jetz import PRECISIONS
 
-__all__ = ["LAYOUTS", "ProjectionOptions", "default_spacing", "fit_with_options"]
+__all__ = ["LAYOUTS", "ProjectionOptions", "default_spacing", "fit_with_options", "machine_cores"]
 
 LAYOUTS = ("grid", "poisson", "adaptive")
 
@@ -46,6 +47,10 @@ class ProjectionOptions:
     #: float32 files past this many bytes get their mantissas rounded until they fit
     #: (``jetz_io.store_fit``); a ratio fit sets it to its budget.
     max_bytes: int | None = None
+    #: Cores the fit may keep busy: the lattice route's products on this many threads, and a
+    #: ratio fit's order sweeps side by side in processes (``ratio_fit``).  A Dask worker's
+    #: fits keep 1: the cluster runs one worker per core.
+    cores: int = 1
 
     def __post_init__(self):
         if self.layout not in LAYOUTS:
@@ -76,6 +81,13 @@ class ProjectionOptions:
             raise ValueError(f"max_bytes must be >= 1, got {self.max_bytes}")
         if self.maxiter < 1:
             raise ValueError(f"maxiter must be >= 1, got {self.maxiter}")
+        if isinstance(self.cores, bool) or not isinstance(self.cores, int) or self.cores < 1:
+            raise ValueError(f"cores must be an integer >= 1, got {self.cores!r}")
+
+
+def machine_cores() -> int:
+    """The cores this process may run on (its CPU affinity), for ``ProjectionOptions.cores``."""
+    return len(os.sched_getaffinity(0))
 
 
 def default_spacing(grid: GridSpec, options: ProjectionOptions) -> float:
@@ -124,6 +136,7 @@ def fit_with_options(
         rtol=options.rtol,
         misfit_tol=misfit_tol or options.misfit_tol,
         maxiter=maxiter or options.maxiter,
+        threads=options.cores,
         progress=progress,
         should_stop=should_stop,
     )

@@ -34,6 +34,7 @@ from jetsolve.fit.baselines import raw_bytes
 from jetsolve.fit.jetz_io import store_fit
 from jetsolve.fit.projection import ProjectionResult, layout_positions, project
 from jetsolve.fit.projection_options import ProjectionOptions, default_spacing
+from jetsolve.fit.side_process import SideProcess, SideProcessLost, can_spawn
 from jetsolve.fit.sigma_sweep import sigma_sweep
 from jetsolve.formats.jetz import jetz_size
 
@@ -179,7 +180,7 @@ def lattice_for_bytes(bounds_min, bounds_max, order: int, precision: str, budget
     return best
 
 
-def _trial(data, options, order, counts, should_stop, progress) -> OrderTrial:
+def _trial(data, options, order, counts, *, should_stop, progress) -> OrderTrial:
     opts = replace(options, layout="grid", counts=counts, order=order, particles=None)
     spacing = default_spacing(data.grid, opts)
     if options.sigma is not None:
@@ -191,6 +192,57 @@ def _trial(data, options, order, counts, should_stop, progress) -> OrderTrial:
     )
     k = min(range(len(sweep)), key=lambda i: sweep[i].holdout_error)
     return OrderTrial(order, counts, sweep[k].sigma, sweep[k].holdout_error, sweep, fields[k])
+
+
+def _run_trials(data, options, plans, should_stop, progress) -> list:
+    """The trials of ``plans`` ((order, counts) each), in order; with ``options.cores`` > 1
+    and sweeps to run, the last one in a side process while this one runs the others, each
+    on one core (a sweep is one BLAS thread's work: ``side_process``).  A side process that
+    dies has its trial run here instead."""
+    fractions = [0.0] * len(plans)
+
+    def report(k: int, f: float) -> None:
+        fractions[k] = f
+        progress(sum(fractions) / len(plans))
+
+    side = None
+    local = list(plans)
+    if options.cores > 1 and len(plans) > 1 and options.sigma is None and can_spawn():
+        options = replace(options, cores=1)
+        side = SideProcess(_trial, (data, options, *plans[-1]))
+        local = plans[:-1]
+    trials = []
+    try:
+        for k, (order, counts) in enumerate(local):
+            trials.append(
+                _trial(
+                    data,
+                    options,
+                    order,
+                    counts,
+                    should_stop=should_stop,
+                    progress=lambda f, k=k: report(k, f),
+                )
+            )
+        if side is not None:
+            last = len(plans) - 1
+            try:
+                trials.append(side.result(should_stop, lambda f: report(last, f)))
+            except SideProcessLost:
+                trials.append(
+                    _trial(
+                        data,
+                        options,
+                        *plans[last],
+                        should_stop=should_stop,
+                        progress=lambda f: report(last, f),
+                    )
+                )
+            side = None
+    finally:
+        if side is not None:
+            side.cancel()
+    return trials
 
 
 def project_to_ratio(
@@ -206,8 +258,9 @@ def project_to_ratio(
     """Fit ``data`` so that its .jetz file is ``ratio``:1 (module notes).
 
     ``options`` gives the ridge, seed, hold-out fraction, method, precision and, when set,
-    the sigma (no sweep: with several orders, the 0-jets are kept).  Raises ValueError when
-    the budget holds no particle.
+    the sigma (no sweep: with several orders, the 0-jets are kept) and the cores to use
+    (more than one: the orders' sweeps side by side, the final fit's products on threads).
+    Raises ValueError when the budget holds no particle.
     """
     if not ratio > 1:
         raise ValueError(f"the ratio must be > 1, got {ratio}")
@@ -218,19 +271,13 @@ def project_to_ratio(
     lo, hi = data.grid.bounds_min, data.grid.bounds_max
     meta = dict(metadata or {})
     header_meta = {**meta, "bounds": {"min": lo.tolist(), "max": hi.tolist()}}
-    trials = []
-    orders = tuple(orders)
-    for k, order in enumerate(orders):
+    plans = []
+    for order in tuple(orders):
         model = guessed_model(d, order, precision, header_meta)
         counts = lattice_for_bytes(lo, hi, order, precision, budget, model)
-        if counts is None:
-            continue
-        share = 0.5 / len(orders)
-
-        def within(f, k=k, share=share):
-            say(share * (k + f))
-
-        trials.append(_trial(data, options, order, counts, should_stop, within))
+        if counts is not None:
+            plans.append((order, counts))
+    trials = _run_trials(data, options, plans, should_stop, progress=lambda f: say(0.5 * f))
     if not trials:
         raise ValueError(
             f"{budget:.0f} bytes ({ratio:g}:1 of the raw samples) hold no particle file"

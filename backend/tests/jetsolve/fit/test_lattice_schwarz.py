@@ -82,3 +82,48 @@ def test_face_cores_stay_within_the_corner_budget_for_3d_1_jets():
     for low, high in face_cores(normal, layout.core, layout.overlap):
         corner = (max(low, high) + layout.overlap) ** 3 * normal.width
         assert corner <= 2000
+
+
+@pytest.mark.parametrize("d, order", [(3, 0), (3, 1), (2, 1)])
+def test_threads_give_the_products_and_the_fit_of_one_thread(d, order):
+    """The Schwarz apply in block groups on a pool and the normal product per velocity
+    component on a pool equal the serial products; CG takes the same path."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    grid, v, axes, normal, h = _problem(d, order, 8 if d == 3 else 20)
+    shift = 1e-8 * float(normal.diagonal().mean())
+    layout = schwarz_layout(normal, h)
+    serial = LatticeSchwarz(normal, shift, layout)
+    grouped = LatticeSchwarz(normal, shift, layout, parts=2)
+    rhs = GridDesign(
+        grid,
+        np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, d),
+        1.5 * h,
+        order,
+        tol=FIT_TOL,
+    ).rmatvec(v)
+    r = np.random.default_rng(1).normal(size=rhs.size)
+    with ThreadPoolExecutor(1) as pool:
+        np.testing.assert_allclose(
+            normal.matvec(r, pool),
+            normal.matvec(r),
+            rtol=0,
+            atol=1e-12 * np.abs(normal.matvec(r)).max(),
+        )
+        applied = serial.apply(r)
+        np.testing.assert_allclose(
+            grouped.apply(r, pool), applied, rtol=0, atol=1e-6 * np.abs(applied).max()
+        )
+        data = float(np.sum(v * v))
+        c1, t1 = normal_cg(normal.matvec, serial.apply, rhs, shift, data, maxiter=100)
+        c2, t2 = normal_cg(
+            lambda p: normal.matvec(p, pool),
+            lambda g: grouped.apply(g, pool),
+            rhs,
+            shift,
+            data,
+            maxiter=100,
+        )
+    assert t2.reason == t1.reason
+    assert abs(len(t2.alphas) - len(t1.alphas)) <= 2
+    assert t2.misfits[-1] == pytest.approx(t1.misfits[-1], rel=1e-6)

@@ -96,3 +96,24 @@ def test_ratios_that_hold_nothing_are_refused():
         project_to_ratio(data, 1000, ProjectionOptions())
     with pytest.raises(ValueError, match="ratio must be > 1"):
         project_to_ratio(data, 0.5, ProjectionOptions())
+
+
+def test_two_cores_give_the_fit_of_one():
+    """Two cores sweep the orders side by side (one in a spawned process) and run the final
+    fit's products on two threads: the same trials, order, sigma and error as one core."""
+    data = _field(3, 20)
+    one = project_to_ratio(data, 10, ProjectionOptions(cores=1))
+    two = project_to_ratio(data, 10, ProjectionOptions(cores=2))
+    assert [t.order for t in two.trials] == [t.order for t in one.trials] == [0, 1]
+    for a, b in zip(one.trials, two.trials, strict=True):
+        assert a.counts == b.counts and a.sigma == b.sigma
+        assert b.holdout_error == pytest.approx(a.holdout_error, rel=1e-6)
+    r1, r2 = one.result.report, two.result.report
+    assert r2["order"] == r1["order"]
+    assert r2["relativeL2"] == pytest.approx(r1["relativeL2"], rel=1e-6)
+
+
+def test_cores_must_be_a_whole_number_of_at_least_one():
+    for bad in (0, -1, 1.5, True):
+        with pytest.raises(ValueError, match="cores must be an integer >= 1"):
+            ProjectionOptions(cores=bad)
