@@ -86,12 +86,7 @@ def cmd_project(args) -> None:
     if args.ratio is not None:
         orders = (args.order,) if args.order is not None else (0, 1)
         result = project_to_ratio(
-            data,
-            args.ratio,
-            options,
-            orders=orders,
-            metadata=metadata,
-            progress=bar,
+            data, args.ratio, options, orders=orders, metadata=metadata, progress=bar
         ).result
     else:
         try:
