@@ -48,8 +48,9 @@ class ProjectionOptions:
     #: (``jetz_io.store_fit``); a ratio fit sets it to its budget.
     max_bytes: int | None = None
     #: Cores the fit may keep busy: the lattice route's products on this many threads, and a
-    #: ratio fit's order sweeps side by side in processes (``ratio_fit``).  A Dask worker's
-    #: fits keep 1: the cluster runs one worker per core.
+    #: ratio fit's order sweeps side by side in processes (``ratio_fit``; the side process is
+    #: spawned, so a script that calls it needs the ``if __name__ == "__main__"`` guard).  A
+    #: Dask worker's fits keep 1: the cluster runs one worker per core.
     cores: int = 1
 
     def __post_init__(self):
