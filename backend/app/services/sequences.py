@@ -22,7 +22,6 @@ from app.services.dynamics import MAX_PAIR_STEPS, solve_for_motion, state_of
 from app.services.exports import sample_grid
 from jetsolve import (
     Cancelled,
-    GridSpec,
     Keyframe,
     SceneSolution,
     Timeline,
@@ -39,10 +38,6 @@ from jetsolve import (
 MAX_SEQUENCE_VOXELS = 128**3 * 120
 #: Most voxels of a stacked NPZ (held in memory, float32): 384 MiB in 3D.
 MAX_STACK_VOXELS = 2**25
-
-
-def _grid(body: SequenceCreate, solution: SceneSolution) -> GridSpec:
-    return sample_grid(body.resolution, body.bounds, solution, per=" a frame")
 
 
 def _frames(body: SequenceCreate, voxels: int) -> range:
@@ -164,7 +159,7 @@ def export_sequence_job(body: SequenceCreate, settings: Settings, jobs: JobManag
         raise Invalid("a stacked sequence is one NPZ in our axes: format npz, preset identity",
                       path="/packaging")  # fmt: skip
     solution = solve_for_motion(body.scene, settings)
-    grid = _grid(body, solution)
+    grid = sample_grid(body.resolution, body.bounds, solution, per=" a frame")
     frames = _frames(body, int(np.prod(grid.resolution)))
     if spec.needs_3d and solution.scene.dim != 3:
         raise Invalid(f"{body.format} holds 3D fields; this scene is 2D", path="/format")

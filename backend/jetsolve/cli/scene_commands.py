@@ -44,9 +44,6 @@ PROBE_RESOLUTION = {2: (48, 48), 3: (20, 20, 20)}
 PRESET_NAMES = tuple(PRESETS)
 
 
-_solve = solve_scene_file
-
-
 def _print_report(solution, stream=None) -> None:
     stream = stream or sys.stdout
     r = solution.report()
@@ -64,7 +61,7 @@ def _print_report(solution, stream=None) -> None:
 
 
 def cmd_solve(args) -> None:
-    solution = _solve(args.scene, args.ridge)
+    solution = solve_scene_file(args.scene, args.ridge)
     _print_report(solution)
     text = json.dumps(solution.to_document(), indent=2).encode()
     write_atomically(Path(args.output), lambda fh: fh.write(text))
@@ -178,7 +175,7 @@ def cmd_sample(args) -> None:
     given = [f"--{n}" for n in ("scheduler", "workers") if getattr(args, n) is not None]
     if given:
         raise CliError(f"{' and '.join(given)} run a frame sequence: give --frames FIRST-LAST")
-    solution = _solve(args.scene, args.ridge)
+    solution = solve_scene_file(args.scene, args.ridge)
     grid = _grid_from_args(args, solution.scene)
     report = export_field(
         solution.field,
@@ -201,7 +198,7 @@ def cmd_sample(args) -> None:
 def cmd_particles(args) -> None:
     out = Path(args.output)
     spec = _output_format(out, "particles")
-    solution = _solve(args.scene, args.ridge)
+    solution = solve_scene_file(args.scene, args.ridge)
     table = particle_table(solution.field, get_preset(args.preset))
     writer = write_particles_csv if spec.name == "csv" else write_particles_json
     write_path_atomically(out, lambda p: writer(p, table))
@@ -216,7 +213,7 @@ def cmd_streamlines(args) -> None:
         PreviewSettings(max_lines=args.max_lines, seed=args.seed)
     except ValueError as exc:
         raise CliError(str(exc)) from None
-    solution = _solve(args.scene, args.ridge)
+    solution = solve_scene_file(args.scene, args.ridge)
     report = {}
 
     def write(p):
@@ -232,7 +229,7 @@ def cmd_streamlines(args) -> None:
 
 
 def cmd_info(args) -> None:
-    solution = _solve(args.scene, args.ridge)
+    solution = solve_scene_file(args.scene, args.ridge)
     scene = solution.scene
     grid = GridSpec(PROBE_RESOLUTION[scene.dim], scene.bounds_min, scene.bounds_max)
     info = {

@@ -18,7 +18,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import re
 import sys
 import time
 from pathlib import Path
@@ -28,19 +27,17 @@ from jetsolve.cluster.connection import CONNECT_TIMEOUT, ClusterUnavailable
 from jetsolve.formats.frame_files import FRAME_FORMATS
 
 __all__ = [
-    "LOCAL_DEFAULT",
     "add_cluster_arguments",
     "add_sequence_commands",
     "projection_task",
     "run_deform_frames",
     "run_project_frames",
     "run_sample_frames",
-    "sample_report_path",
     "wants_sequence",
 ]
 
 #: What runs the frames without ``--scheduler``, as the option's help says it.
-LOCAL_DEFAULT = "a local cluster of this machine's cores, started for the run"
+_LOCAL_DEFAULT = "a local cluster of this machine's cores, started for the run"
 
 
 def _positive(kind):
@@ -57,7 +54,7 @@ def _positive(kind):
 
 
 def add_cluster_arguments(
-    p: argparse.ArgumentParser, *, chain: bool = True, default: str = LOCAL_DEFAULT
+    p: argparse.ArgumentParser, *, chain: bool = True, default: str = _LOCAL_DEFAULT
 ) -> None:
     """``--scheduler``, ``--workers``, ``--chain`` (unless ``chain`` is False: frames that do
     not start from each other) and ``--connect-timeout``; ``default`` says what runs the
@@ -75,23 +72,20 @@ def add_cluster_arguments(
         help="worker processes of the local cluster (default: one per core)",
     )
     if chain:
-        _add_chain(p)
+        p.add_argument(
+            "--chain",
+            type=_positive(int),
+            metavar="N",
+            help="consecutive frames a worker computes in turn, each starting from the one "
+            "before (default: a few chains per worker, at most 16 frames each; 1: every frame "
+            "from scratch)",
+        )
     p.add_argument(
         "--connect-timeout",
         type=_positive(float),
         default=CONNECT_TIMEOUT,
         metavar="S",
         help=f"seconds to wait for --scheduler to answer (default {CONNECT_TIMEOUT:g})",
-    )
-
-
-def _add_chain(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--chain",
-        type=_positive(int),
-        metavar="N",
-        help="consecutive frames a worker computes in turn, each starting from the one before "
-        "(default: a few chains per worker, at most 16 frames each; 1: every frame from scratch)",
     )
 
 
@@ -215,14 +209,15 @@ def _summary(report, out: Path, report_path: Path | None = None) -> None:
     )
 
 
-def _fail_if_any(report, out: Path) -> None:
+def _fail_if_any(report, report_path: Path, describe=lambda frame: frame.input) -> None:
+    """Each failed frame on stderr (``describe`` names it), then a CliError counting them."""
     failures = report.failures
     for frame in failures:
-        print(f"jetsolve: frame {frame.input}: {frame.error}", file=sys.stderr)
+        print(f"jetsolve: frame {describe(frame)}: {frame.error}", file=sys.stderr)
     if failures:
         raise CliError(
             f"{len(failures)} of {len(report.frames)} frames failed (listed above and in "
-            f"{out / 'report.json'}); the others were written"
+            f"{report_path}); the others were written"
         )
 
 
@@ -247,7 +242,7 @@ def run_project_frames(args) -> None:
             f"relative L2 error: mean {ours:.3e} (downsampled baseline at equal storage "
             f"{base:.3e}); {warm} of {len(fitted)} frames started from the frame before"
         )
-    _fail_if_any(report, out)
+    _fail_if_any(report, out / "report.json")
 
 
 def run_deform_frames(args) -> None:
@@ -276,14 +271,7 @@ def run_deform_frames(args) -> None:
     out = Path(args.output)
     report = _run(task, args, inputs, "deforming")
     _summary(report, out)
-    _fail_if_any(report, out)
-
-
-def sample_report_path(pattern) -> Path:
-    """Where a sampled sequence's run report goes: beside its frames, the pattern's run of #
-    replaced by ``report`` (``out_####.vdb`` -> ``out_report.json``)."""
-    path = Path(pattern)
-    return path.with_name(re.sub(r"#+", "report", path.name, count=1)).with_suffix(".json")
+    _fail_if_any(report, out / "report.json")
 
 
 def run_sample_frames(args, moving, grid, frames: range, options: dict) -> None:
@@ -291,7 +279,7 @@ def run_sample_frames(args, moving, grid, frames: range, options: dict) -> None:
     ``--workers N``: frame k is ``moving`` at its time, sampled on ``grid`` with ``options``
     (``export_field``'s), one Dask task per frame (nothing to warm-start)."""
     from jetsolve.cluster.sample_frames import SampleFrames
-    from jetsolve.export.sequence import SequenceReport, frame_paths
+    from jetsolve.export.sequence import SequenceReport, frame_paths, report_path_of
 
     paths = frame_paths(args.output, frames)
     try:
@@ -308,7 +296,7 @@ def run_sample_frames(args, moving, grid, frames: range, options: dict) -> None:
         )
     except ValueError as exc:
         raise CliError(str(exc)) from None
-    outdir, report_path = paths[0].parent, sample_report_path(args.output)
+    outdir, report_path = paths[0].parent, report_path_of(args.output)
     sources = [args.scene] * len(frames)
     report = _run(
         task,
@@ -322,15 +310,9 @@ def run_sample_frames(args, moving, grid, frames: range, options: dict) -> None:
     )
     _summary(report, outdir, report_path)
     print(f"frames {paths[0]} .. {paths[-1]} at {args.fps:g} fps")
-    failures = report.failures
-    for failed in failures:
-        name = Path(failed.output).name
-        print(f"jetsolve: frame {frames[failed.index]} ({name}): {failed.error}", file=sys.stderr)
-    if failures:
-        raise CliError(
-            f"{len(failures)} of {len(report.frames)} frames failed (listed above and in "
-            f"{report_path}); the others were written"
-        )
+    _fail_if_any(
+        report, report_path, lambda frame: f"{frames[frame.index]} ({Path(frame.output).name})"
+    )
     if getattr(args, "report", None):
         times = [task.time_of(moving.timeline, frame) for frame in frames]
         summary = SequenceReport(len(paths), float(args.fps), times, [str(p) for p in paths])

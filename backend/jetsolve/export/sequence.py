@@ -40,6 +40,7 @@ __all__ = [
     "frame_time",
     "moving_field",
     "parse_frames",
+    "report_path_of",
     "solve_scene_file",
     "static_timeline",
     "timeline_from_trajectory",
@@ -72,6 +73,13 @@ def frame_paths(pattern: str, frames: range) -> list[Path]:
     if len(str(frames[-1])) > width:
         raise ValueError(f"frame {frames[-1]} has more digits than the {width} # of {pattern!r}")
     return [Path(_HASHES.sub(str(f).zfill(width), pattern)) for f in frames]
+
+
+def report_path_of(pattern) -> Path:
+    """Where a sampled sequence's run report goes: beside its frames, the pattern's run of #
+    replaced by ``report`` (``out_####.vdb`` -> ``out_report.json``)."""
+    path = Path(pattern)
+    return path.with_name(_HASHES.sub("report", path.name, count=1)).with_suffix(".json")
 
 
 @dataclass

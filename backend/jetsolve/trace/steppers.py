@@ -227,8 +227,13 @@ def dopri5_step(
     norm = np.sqrt(np.mean((err / scale) ** 2, axis=1))
     # A non-finite estimate is accepted, so the events see the bad point (and stop the head).
     accepted = ~(norm > 1.0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        factor = np.where(norm > 0, SAFETY * norm ** (-1.0 / (tab.error_order + 1)), MAX_FACTOR)
+    # libm's pow head by head, as the compiled stepper calls it: numpy's vectorised power
+    # differs from it in the last bit on some CPUs (its AVX-512 loops), and a step size one
+    # bit off sends the two tracers down different paths
+    exponent = -1.0 / (tab.error_order + 1)
+    positive = norm > 0
+    factor = np.full(norm.shape, MAX_FACTOR)
+    factor[positive] = [SAFETY * math.pow(n, exponent) for n in norm[positive].tolist()]
     factor = np.clip(factor, MIN_FACTOR, MAX_FACTOR)
     factor = np.where(accepted, factor, np.minimum(factor, 1.0))
     next_step = np.clip(h * factor, min_step, max_step)

@@ -9,6 +9,7 @@ import {
   DynamicDrawUsage,
   type LineBasicMaterial,
   LineSegments,
+  type Points,
 } from 'three';
 
 /** A hidden LineSegments drawn at `renderOrder` with an empty geometry until the first write. */
@@ -30,7 +31,7 @@ export function dynamicSegments(
  * dynamic data, disposing the old one: what a layer does when its arrays outgrow the old ones.
  */
 export function replaceGeometry(
-  object: LineSegments,
+  object: LineSegments | Points,
   attributes: Readonly<Record<string, readonly [Float32Array, number]>>,
 ): void {
   const geometry = new BufferGeometry();

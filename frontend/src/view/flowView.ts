@@ -207,7 +207,7 @@ export class FlowView {
     if (!again) {
       this.viewport.streamlineLayer.setColoring(lines, this.coloringOf(lines));
       // a new picture of the flow: someone may be looking (it was asked for, a job finished)
-      this.touched();
+      this.wake();
     }
     this.viewport.setStreamlines(lines);
     this.publish();
@@ -225,7 +225,7 @@ export class FlowView {
   }
 
   private apply(state: FlowViewState): void {
-    this.touched();
+    this.wake();
     const material = this.viewport.streamlineLayer.material;
     const { period, phase } = this.dashes;
     material.setDashes(state.dashes ? { period, phase } : null);
@@ -476,10 +476,16 @@ export class FlowView {
   private readonly onInput = (): void => this.touched();
 
   private touched(): void {
+    if (this.wake()) this.syncAnimation();
+  }
+
+  /** Someone is looking: the hold of an unattended page ends; whether the dashes were held
+   *  (callers that sync the animation anyway call this instead of `touched`). */
+  private wake(): boolean {
     this.pacing.touched(this.clock.now());
-    if (!this.dashes.pausedBy('no input')) return;
+    if (!this.dashes.pausedBy('no input')) return false;
     this.dashes.setPaused('no input', false);
-    this.syncAnimation();
+    return true;
   }
 
   /** Run the frame loop exactly while the dashes move. */

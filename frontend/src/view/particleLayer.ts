@@ -19,6 +19,7 @@ import {
   type Material,
 } from 'three';
 import type { Particle } from '../model/generated/scene';
+import { replaceGeometry } from './dynamicSegments';
 import { type Glyph, glyphDetail, glyphOf, type GlyphToggles } from './glyphs';
 import { sigmaSphereMaterial } from './sigmaSphereMaterial';
 
@@ -71,11 +72,7 @@ function writeAttributes(
     }
     return;
   }
-  const fresh = new BufferGeometry();
-  for (const [name, [array, itemSize]] of Object.entries(data))
-    fresh.setAttribute(name, new BufferAttribute(array, itemSize).setUsage(DynamicDrawUsage));
-  geometry.dispose();
-  target.geometry = fresh;
+  replaceGeometry(target, data);
 }
 
 /**
