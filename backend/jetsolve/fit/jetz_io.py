@@ -89,12 +89,9 @@ def _store_within(field: JetField, metadata, max_bytes: int) -> StoredFit:
         bits = (lo + hi) // 2
         tried[bits] = store_fit(field, metadata=metadata, mantissa_bits=bits)
         lo, hi = (bits + 1, hi) if len(tried[bits].data) <= max_bytes else (lo, bits - 1)
-    # hi: the most bits that fit, or below the range when none does (the smallest file then)
-    return (
-        tried.get(hi)
-        or tried.get(MIN_MANTISSA_BITS)
-        or store_fit(field, metadata=metadata, mantissa_bits=MIN_MANTISSA_BITS)
-    )
+    # hi: the most bits that fit, or below the range when none does: then the bisection
+    # ended on MIN_MANTISSA_BITS, the smallest file
+    return tried.get(hi) or tried[MIN_MANTISSA_BITS]
 
 
 def scene_from_jetz(particles: JetzParticles, source: str = "") -> dict:

@@ -97,8 +97,7 @@ def fit_lattice(
     shift = ridge * float(normal.diagonal().mean())
     spacing = float(np.mean(problem.lattice.spacing))
     precond = LatticeSchwarz(normal, shift, schwarz_layout(normal, spacing), parts=threads)
-    with contextlib.ExitStack() as stack:
-        pool = stack.enter_context(ThreadPoolExecutor(threads - 1)) if threads > 1 else None
+    with ThreadPoolExecutor(threads - 1) if threads > 1 else contextlib.nullcontext() as pool:
         c, trace = normal_cg(
             lambda p: normal.matvec(p, pool),
             lambda r: precond.apply(r, pool),

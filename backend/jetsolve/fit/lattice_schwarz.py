@@ -30,15 +30,7 @@ from scipy.linalg import lapack
 
 from jetsolve.fit.lattice_normal import LatticeNormal
 
-__all__ = [
-    "MAX_BLOCK_UNKNOWNS",
-    "MAX_HELD_OUT_BLOCK_UNKNOWNS",
-    "SchwarzLayout",
-    "LatticeSchwarz",
-    "face_cores",
-    "schwarz_layout",
-    "interpolation",
-]
+__all__ = ["SchwarzLayout", "LatticeSchwarz", "face_cores", "schwarz_layout", "interpolation"]
 
 #: Sub-boxes whose per-axis tables differ by less than this (relative to the largest entry
 #: of each power pair of the table) share an inverse: a block of another range is the exact

@@ -87,8 +87,11 @@ class ProjectionOptions:
 
 
 def machine_cores() -> int:
-    """The cores this process may run on (its CPU affinity), for ``ProjectionOptions.cores``."""
-    return len(os.sched_getaffinity(0))
+    """The cores this process may run on (its CPU affinity where the system has one), for
+    ``ProjectionOptions.cores``."""
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1
 
 
 def default_spacing(grid: GridSpec, options: ProjectionOptions) -> float:

@@ -205,39 +205,23 @@ def _run_trials(data, options, plans, should_stop, progress) -> list:
         fractions[k] = f
         progress(sum(fractions) / len(plans))
 
+    def here(k: int) -> OrderTrial:
+        return _trial(
+            data, options, *plans[k], should_stop=should_stop, progress=lambda f: report(k, f)
+        )
+
     side = None
-    local = list(plans)
     if options.cores > 1 and len(plans) > 1 and options.sigma is None and can_spawn():
         options = replace(options, cores=1)
         side = SideProcess(_trial, (data, options, *plans[-1]))
-        local = plans[:-1]
-    trials = []
+    last = len(plans) - 1
     try:
-        for k, (order, counts) in enumerate(local):
-            trials.append(
-                _trial(
-                    data,
-                    options,
-                    order,
-                    counts,
-                    should_stop=should_stop,
-                    progress=lambda f, k=k: report(k, f),
-                )
-            )
+        trials = [here(k) for k in range(last if side is not None else len(plans))]
         if side is not None:
-            last = len(plans) - 1
             try:
                 trials.append(side.result(should_stop, lambda f: report(last, f)))
             except SideProcessLost:
-                trials.append(
-                    _trial(
-                        data,
-                        options,
-                        *plans[last],
-                        should_stop=should_stop,
-                        progress=lambda f: report(last, f),
-                    )
-                )
+                trials.append(here(last))
             side = None
     finally:
         if side is not None:

@@ -42,11 +42,11 @@ def _child_main(conn, fn, args, stop, fraction) -> None:
     try:
         value = fn(*args, should_stop=stop.is_set, progress=progress)
         message = ("ok", value)
-    except BaseException as exc:  # noqa: BLE001 - every failure goes back to the caller
+    except BaseException as exc:  # every failure goes back to the caller
         message = ("error", exc)
     try:
         conn.send(message)
-    except Exception as exc:  # noqa: BLE001 - an unpicklable result or error
+    except Exception as exc:  # an unpicklable result or error
         conn.send(("error", RuntimeError(f"the side process's result could not be sent: {exc}")))
     conn.close()
 

@@ -1,6 +1,7 @@
 """side_process: a call in a spawned process; its value, its error, its death and its cancel
 reach the caller."""
 
+import multiprocessing
 import os
 
 import pytest
@@ -23,6 +24,10 @@ def die(code, *, should_stop, progress):
     os._exit(code)
 
 
+def report_can_spawn(queue):
+    queue.put(can_spawn())
+
+
 def work_until_stopped(*, should_stop, progress):
     progress(0.5)
     while not should_stop():
@@ -32,8 +37,10 @@ def work_until_stopped(*, should_stop, progress):
 
 def test_the_value_and_the_progress_come_back():
     seen = []
-    assert SideProcess(add, (2, 3)).result(progress=seen.append) == 5
+    side = SideProcess(add, (2, 3))
+    assert side.result(progress=seen.append) == 5
     assert all(0.0 <= f <= 1.0 for f in seen)
+    assert side.fraction == 1.0  # the call's last progress, set before it sent its value
 
 
 def test_the_call_s_error_is_raised_in_the_caller_with_its_message():
@@ -53,5 +60,11 @@ def test_the_caller_s_cancel_stops_the_process():
     assert not side.alive
 
 
-def test_this_process_may_spawn():
+def test_this_process_may_spawn_and_a_daemonic_one_may_not():
     assert can_spawn()
+    ctx = multiprocessing.get_context("spawn")
+    queue = ctx.Queue()
+    daemon = ctx.Process(target=report_can_spawn, args=(queue,), daemon=True)
+    daemon.start()
+    assert queue.get(timeout=60) is False  # a Dask worker's process: the sweeps stay in it
+    daemon.join()
