@@ -4,7 +4,7 @@ Input: 24 consecutive frames (steps 27-50) of the 3D 64^3 PhiFlow smoke plume of
 (the last one is bench_projection.py's 3D field), cached as NPZ frames in
 ``~/.cache/jetfield-bench/`` and simulated when missing; without PhiFlow a synthetic moving
 field is used instead, and the output says so. Each frame is projected at 10:1 (the .jetz file
-against the raw float32 samples; 0-jets: a chain's first frame is a ratio fit choosing the
+against the raw float32 samples; 0-jets: a lane's first frame is a ratio fit choosing the
 lattice and sigma, the frames after it keep them and start from the frame before) into
 ``.jetz`` files by ``jetsolve.cluster.engine.run_frames``, the engine of
 ``jetsolve project FRAME... --ratio 10 -o OUTDIR``.
@@ -26,7 +26,6 @@ from __future__ import annotations
 from common import load_line, machine_header, markdown_table  # isort: skip
 
 import argparse
-import math
 import os
 import pickle
 import statistics
@@ -39,7 +38,8 @@ import numpy as np
 from plume import BUOYANCY, INFLOW_RATE, _index_overflow_workaround, cache_dir
 
 from jetsolve.cluster.connection import open_client
-from jetsolve.cluster.engine import MAX_CHAIN, run_frames
+from jetsolve.cluster.engine import FrameJob, run_frames
+from jetsolve.cluster.lanes import MAX_LANE, plan_lanes
 from jetsolve.cluster.project_frames import ProjectFrames
 from jetsolve.field.jet_field import JetField
 from jetsolve.field.sampling import GridSpec, sample_velocity
@@ -261,16 +261,18 @@ def bytes_per_frame(task, frames, row) -> dict:
 
 
 def estimate(t_warm, t_cold, t_start, moved, frames_counts, workers_counts) -> str:
+    """Minutes for f frames on n workers: the planner's lanes (one cold frame each), the
+    frames shared evenly (the lanes of a span meet where the costs put them), a lane's cold
+    frame the least a worker waits for."""
     rows, base = [], {}
     per_frame = moved["input"] + moved["output"] + moved["scheduler"]
     for n in workers_counts:
         cells = [str(n)]
         for f in frames_counts:
-            chains = n * math.ceil(f / (n * MAX_CHAIN))
-            length = math.ceil(f / chains)
-            per_worker = math.ceil(f / n)
-            colds = math.ceil(per_worker / length)
-            seconds = t_start + per_worker * t_warm + colds * (t_cold - t_warm)
+            jobs = [FrameJob(k, Path(f"{k}"), Path(f"{k}.jetz")) for k in range(f)]
+            colds = len(plan_lanes(jobs, {}, n)[0])
+            work = f * t_warm + colds * (t_cold - t_warm)
+            seconds = t_start + max(t_cold, work / n)
             if n == workers_counts[0]:
                 base[f] = seconds
             cells.append(f"{seconds / 60:.1f} min ({base[f] / seconds:.1f}x)")
@@ -385,7 +387,7 @@ def main() -> None:
     )
     print(
         "\nEstimate for N workers (one core each; per-frame seconds of the 2-worker runs, "
-        f"{start_2:.1f} s to start a cluster, chains of at most {MAX_CHAIN} frames; "
+        f"{start_2:.1f} s to start a cluster, lanes of {MAX_LANE} frames at most on average; "
         "storage traffic at the warm rate):\n"
     )
     print(estimate(warm_s, cold_s, start_2, moved, (24, 240), (1, 2, 4, 8, 16, 32, 64)))

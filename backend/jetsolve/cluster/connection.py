@@ -2,7 +2,8 @@
 
 Without an address, a LocalCluster of worker processes (one thread each, one per core by
 default) is started for the run and stopped after it; the compiled kernels of each worker get
-an equal share of the cores. With an address, the scheduler there is used as it is: nothing is
+an equal share of the cores, and the workers keep glibc's own malloc tuning (``PLAIN_ALLOCATOR``).
+With an address, the scheduler there is used as it is: nothing is
 started, and a scheduler that does not answer within the timeout (or has no workers) is an
 error naming the address.
 """
@@ -15,10 +16,24 @@ import os
 from collections.abc import Iterator
 from dataclasses import dataclass
 
-__all__ = ["CONNECT_TIMEOUT", "ClusterUnavailable", "Connection", "local_worker_env", "open_client"]
+__all__ = [
+    "CONNECT_TIMEOUT",
+    "PLAIN_ALLOCATOR",
+    "ClusterUnavailable",
+    "Connection",
+    "local_worker_env",
+    "open_client",
+]
 
 #: Seconds to wait for a scheduler to answer, and then for its first worker.
 CONNECT_TIMEOUT = 10.0
+
+#: Dask's nanny starts its workers with ``MALLOC_TRIM_THRESHOLD_=65536`` so that they give freed
+#: memory back sooner. Setting any malloc threshold turns off glibc's adaptive mmap threshold:
+#: every array over 128 kB is then mapped afresh and its pages faulted in again, which made a
+#: warm frame's fit a quarter slower (bench/results). The local workers go without it, as the
+#: command itself does; workers of another cluster keep what their nanny gives them.
+PLAIN_ALLOCATOR = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
 
 
 class ClusterUnavailable(OSError):
@@ -51,6 +66,7 @@ def open_client(
 ) -> Iterator[Connection]:
     """A client of the scheduler at ``scheduler``, or of a LocalCluster of ``workers``
     (``kernel_threads``: numba threads per local worker, default its share of the cores)."""
+    import dask
     from distributed import Client, LocalCluster
 
     if workers is not None and workers < 1:
@@ -68,6 +84,7 @@ def open_client(
         return
     count = workers or os.cpu_count() or 1
     with (
+        dask.config.set(PLAIN_ALLOCATOR),  # read as the nannies start, before the workers spawn
         LocalCluster(
             n_workers=count,
             threads_per_worker=1,

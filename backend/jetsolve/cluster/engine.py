@@ -1,16 +1,17 @@
 """Run a per-frame task over a sequence of files on a Dask cluster, resumable and fault tolerant.
 
-The frames still to do are cut into chains of consecutive frames (a few per worker, at most
-``MAX_CHAIN`` frames each); every frame is one Dask task that depends on its predecessor in the
-chain, so frame k+1 starts once frame k is written and can start from it (a warm start: the
-task reads the previous frame's output back with ``FrameTask.load``). One frame per task means
-that a worker killed mid-run loses only the frame it was computing: the scheduler runs it again
-elsewhere, and a frame whose output was already written is found up to date and not redone.
+The frames still to do are cut into lanes (``lanes.plan_lanes``): frames that one runner
+computes in turn, each starting from the output of the frame it computed before (a warm start:
+the task reads that output back with ``FrameTask.load``); by default two lanes work each span of
+frames from both ends and meet where the costs put them. Every frame is one Dask task, and a
+lane's next frame is submitted when the one before it finishes, so a worker killed mid-run loses
+only the frame it was computing: the scheduler runs it again elsewhere, and a frame whose output
+was already written is found up to date and not redone.
 
 A frame whose output is up to date (``manifest.up_to_date``: same input bytes, same options,
 output intact) is skipped without starting a cluster when every frame is. A failing frame
 (unreadable, another grid, a fit that fails, a worker that keeps dying on it) is reported with
-its error and the others go on; the chain after it starts afresh. At the end ``report.json``
+its error and the others go on; its lane goes on from scratch. At the end ``report.json``
 lists every frame: input, output, status, bytes, seconds, worker, error or the task's metrics.
 
 Frames usually come one per input file. With ``frames=`` they are numbered frames of inputs
@@ -21,7 +22,6 @@ frame=frame)``, and the frame's up-to-date check still hashes its input file's b
 
 from __future__ import annotations
 
-import math
 import time
 import uuid
 from collections.abc import Callable, Sequence
@@ -30,6 +30,7 @@ from pathlib import Path
 from typing import Protocol
 
 from jetsolve.cluster.connection import CONNECT_TIMEOUT, open_client
+from jetsolve.cluster.lanes import LaneCursor, plan_lanes
 from jetsolve.cluster.manifest import (
     file_sha256,
     options_sha256,
@@ -42,20 +43,14 @@ from jetsolve.cluster.manifest import (
 )
 
 __all__ = [
-    "MAX_CHAIN",
-    "Chain",
     "FrameJob",
     "FrameOutcome",
     "FrameTask",
     "RunReport",
-    "plan_chains",
     "run_frame",
     "run_frames",
 ]
 
-#: Longest chain of frames that warm-start one from the other: longer chains gain little (only
-#: a chain's first frame starts cold) and balance worse over the workers.
-MAX_CHAIN = 16
 REPORT_NAME = "report.json"
 
 
@@ -68,7 +63,8 @@ class FrameTask(Protocol):
     client before any frame is submitted (e.g. to read the first frame's grid) and returns the
     task to run; ``run(source, target, previous)`` computes one frame, writes ``target`` (a
     temporary name that the engine renames) and returns its metrics (JSON); ``previous`` is
-    ``load(previous_output)`` of the frame before it in the chain, or None.
+    ``load(output)`` of the frame its lane computed before it (a neighbour on either side),
+    or None.
     """
 
     kind: str
@@ -125,15 +121,6 @@ class FrameOutcome:
             "error": self.error,
             "metrics": self.metrics,
         }
-
-
-@dataclass(frozen=True)
-class Chain:
-    """Consecutive frames run one after the other; ``previous`` is the up-to-date outcome of the
-    frame before the first one, if any (the first frame can start from it)."""
-
-    jobs: tuple
-    previous: FrameOutcome | None = None
 
 
 @dataclass
@@ -264,38 +251,6 @@ def run_frame(
         )
 
 
-def plan_chains(
-    jobs: Sequence[FrameJob], done: dict, workers: int, chain_length: int | None = None
-) -> tuple[list, int]:
-    """Chains over the jobs not in ``done`` (index -> up-to-date outcome), and their length.
-
-    By default a multiple of ``workers`` chains of equal length, at most ``MAX_CHAIN`` frames;
-    a run of pending frames that follows an up-to-date frame starts from it.
-    """
-    pending = [job for job in jobs if job.index not in done]
-    if not pending:
-        return [], 0
-    if chain_length is None:
-        workers = max(1, workers)
-        count = workers * math.ceil(len(pending) / (workers * MAX_CHAIN))
-        chain_length = math.ceil(len(pending) / count)
-    if chain_length < 1:
-        raise ValueError(f"--chain must be >= 1, got {chain_length}")
-    runs, run = [], []
-    for job in pending:
-        if run and job.index != run[-1].index + 1:
-            runs.append(run)
-            run = []
-        run.append(job)
-    runs.append(run)
-    chains = []
-    for run in runs:
-        for start in range(0, len(run), chain_length):
-            piece = tuple(run[start : start + chain_length])
-            chains.append(Chain(piece, done.get(piece[0].index - 1) if start == 0 else None))
-    return chains, chain_length
-
-
 def _jobs(task: FrameTask, sources: Sequence, outdir: Path, frames=None) -> list[FrameJob]:
     if frames is not None and len(frames) != len(sources):
         raise ValueError(f"{len(frames)} frame numbers for {len(sources)} inputs")
@@ -351,10 +306,11 @@ def run_frames(
     """Run ``task`` over ``sources`` into ``outdir``; returns (and writes) the report.
 
     ``scheduler``: address of an existing Dask scheduler (nothing is started), or None for a
-    LocalCluster of ``workers`` processes (default one per core). ``chain_length``: frames per
-    chain (1: every frame starts cold). ``kernel_threads``: numba threads of each local worker
-    (default: the cores shared equally). ``progress(done, total)`` is called as frames finish,
-    over the frames that were not up to date. ``frames``: the number of each source's frame,
+    LocalCluster of ``workers`` processes (default one per core). ``chain_length``: fixed chains
+    of that many frames (1: every frame starts cold; default: ``lanes.plan_lanes``' spans).
+    ``kernel_threads``: numba threads of each local worker (default: the cores shared equally).
+    ``progress(done, total)`` is called as frames finish, over the frames that were not up to
+    date. ``frames``: the number of each source's frame,
     when the frames are numbered (see the module's docstring).
     """
     started = time.perf_counter()
@@ -378,12 +334,12 @@ def run_frames(
         with open_client(
             scheduler, workers, connect_timeout=connect_timeout, kernel_threads=kernel_threads
         ) as connection:
-            chains, length = plan_chains(jobs, done, connection.workers, chain_length)
-            results = _run_chains(
+            lanes, length = plan_lanes(jobs, done, connection.workers, chain_length)
+            results = _run_lanes(
                 connection.client,
                 task,
                 jobs,
-                chains,
+                lanes,
                 options_sha,
                 retries,
                 progress,
@@ -405,16 +361,16 @@ def run_frames(
     return report
 
 
-def _run_chains(client, task, jobs, chains, options_sha, retries, progress, total) -> dict:
-    """Submit every chain and collect one outcome per pending frame as frames finish."""
-    from distributed import Future, as_completed
+def _run_lanes(client, task, jobs, lanes, options_sha, retries, progress, total) -> dict:
+    """Submit every lane's first frame, then each lane's next frame as the one before it
+    finishes; one outcome per pending frame."""
+    from distributed import as_completed
 
     run_id = uuid.uuid4().hex
     completed = as_completed(loop=client.loop)
-    current, given, owner, attempts = {}, {}, {}, {}
+    cursor, place = LaneCursor(lanes), {}
 
-    def submit(job: FrameJob, previous):
-        attempts[job.index] = attempts.get(job.index, 0) + 1
+    def submit(lane: int, position: int, job: FrameJob, previous) -> None:
         future = client.submit(
             run_frame,
             task,
@@ -422,36 +378,27 @@ def _run_chains(client, task, jobs, chains, options_sha, retries, progress, tota
             options_sha,
             previous,
             run_id,
-            key=f"{task.kind}-{run_id[:12]}-frame-{job.index}-{attempts[job.index]}",
+            key=f"{task.kind}-{run_id[:12]}-frame-{job.index}",
             retries=retries,
             pure=False,
         )
-        current[job.index], given[job.index], owner[future.key] = future, previous, job.index
+        place[future.key] = (lane, position, job)
         completed.add(future)
-        return future
 
-    for chain in chains:
-        previous = chain.previous
-        for job in chain.jobs:
-            previous = submit(job, previous)
+    for lane, position, job in cursor.start():
+        submit(lane, position, job, lanes[lane].previous)
     results = {}
     if progress is not None:
         progress(0, total)
     for future in completed:
-        index = owner[future.key]
-        if current[index] is not future:
-            continue
-        if future.status == "finished":
-            results[index] = future.result()
-        else:
-            before = given[index]
-            if isinstance(before, Future) and before.status == "error":
-                # this frame did not run: the frame before it failed (its error is reported);
-                # run it again, from the predecessor's rerun if there is one
-                again = current.get(index - 1)
-                submit(jobs[index], again if again is not before else None)
-                continue
-            results[index] = _lost(jobs[index], future)
+        lane, position, job = place.pop(future.key)
+        # a task that itself erred (its workers kept dying) fails its frame; the lane goes on
+        # from scratch
+        outcome = future.result() if future.status == "finished" else _lost(job, future)
+        results[job.index] = outcome
+        following = cursor.after(lane, position)
+        if following is not None:
+            submit(lane, position + 1, following, outcome)
         if progress is not None:
             progress(len(results), total)
     return results

@@ -9,13 +9,17 @@ import logging
 import dask
 import pytest
 
+from jetsolve.cluster.connection import PLAIN_ALLOCATOR
+
 
 @pytest.fixture(scope="session")
 def _cluster():
     from distributed import Client, LocalCluster
 
     with (
-        dask.config.set({"distributed.scheduler.allowed-failures": 1}),
+        # as the command's own clusters: no nanny malloc threshold, in the workers or in this
+        # process (a nanny sets its workers' variables here before it spawns them)
+        dask.config.set({"distributed.scheduler.allowed-failures": 1, **PLAIN_ALLOCATOR}),
         LocalCluster(
             n_workers=2,
             threads_per_worker=1,

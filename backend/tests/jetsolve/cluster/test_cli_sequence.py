@@ -3,6 +3,7 @@
 
 import argparse
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -87,9 +88,12 @@ def test_project_frames_at_a_ratio_on_a_local_cluster_then_a_rerun_skips_them(tm
         assert read_jetz(jetz).count == m["particles"]
     warm = [r for r in report["results"] if r["startedFrom"]]
     assert warm and all(r["metrics"]["warmStart"]["used"] for r in warm)
-    assert all(
-        r["metrics"]["particles"] == report["results"][0]["metrics"]["particles"] for r in warm
-    )
+    by_output = {Path(r["output"]).name: r["metrics"] for r in report["results"]}
+    for r in warm:  # a warm frame keeps the lattice its lane's ratio fit chose
+        assert r["metrics"]["particles"] == by_output[r["startedFrom"]]["particles"]
+        assert r["metrics"]["sigma"] == pytest.approx(
+            by_output[r["startedFrom"]]["sigma"], rel=1e-6
+        )
 
     files = _files(out)
     assert main(command) == 0

@@ -1,10 +1,8 @@
-"""Resume bookkeeping and chain planning, without a cluster."""
-
-from pathlib import Path
+"""Resume bookkeeping, without a cluster."""
 
 import pytest
 
-from jetsolve.cluster.engine import FrameJob, FrameOutcome, plan_chains, run_frame
+from jetsolve.cluster.engine import FrameJob, run_frame
 from jetsolve.cluster.manifest import (
     file_sha256,
     options_sha256,
@@ -15,28 +13,6 @@ from jetsolve.cluster.manifest import (
 from jetsolve.cluster.project_frames import ProjectFrames
 
 from .frames import moving_frames
-
-
-def _jobs(count):
-    return [FrameJob(k, Path(f"in/{k}.npz"), Path(f"out/{k}.jetz")) for k in range(count)]
-
-
-def test_chains_split_the_pending_frames_evenly_over_the_workers():
-    chains, length = plan_chains(_jobs(24), {}, workers=2)
-    assert length == 12 and [len(c.jobs) for c in chains] == [12, 12]
-    chains, length = plan_chains(_jobs(100), {}, workers=2)
-    assert length <= 16 and len(chains) % 2 == 0 and sum(len(c.jobs) for c in chains) == 100
-    chains, _ = plan_chains(_jobs(5), {}, workers=2, chain_length=1)
-    assert [c.jobs[0].index for c in chains] == [0, 1, 2, 3, 4]
-
-
-def test_a_chain_after_an_up_to_date_frame_starts_from_it():
-    done = {k: FrameOutcome(k, f"{k}.npz", f"out/{k}.jetz", "skipped") for k in (0, 1, 2, 5)}
-    chains, _ = plan_chains(_jobs(8), done, workers=1)
-    assert [[j.index for j in c.jobs] for c in chains] == [[3, 4], [6, 7]]
-    assert chains[0].previous is done[2] and chains[1].previous is done[5]
-    with pytest.raises(ValueError, match="--chain must be >= 1"):
-        plan_chains(_jobs(3), {}, workers=1, chain_length=0)
 
 
 def test_an_output_is_up_to_date_only_with_its_input_options_and_bytes(tmp_path):

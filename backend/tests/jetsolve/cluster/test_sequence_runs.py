@@ -3,6 +3,7 @@
 import argparse
 import json
 import multiprocessing
+import os
 
 import numpy as np
 import pytest
@@ -54,10 +55,16 @@ def test_every_frame_written_then_a_rerun_writes_nothing(tmp_path, capsys):
         assert read_jetz(jetz).count == result["metrics"]["particles"] == 16
         metrics = result["metrics"]
         assert 0 < metrics["relativeL2"] < 1 and metrics["baselineRelativeL2"] > 0
-        # two chains of three: each frame after a chain's first starts from the one before
-        before = None if k % 3 == 0 else f"frame_{k - 1:03d}.jetz"
-        assert result["startedFrom"] == before
-        assert metrics["warmStart"]["used"] is (before is not None)
+        assert metrics["warmStart"]["used"] is (result["startedFrom"] is not None)
+    # two lanes work the six frames from both ends: the end frames start cold, every other
+    # frame from its neighbour on the side its lane came from, and the lanes meet once
+    started = [r["startedFrom"] for r in report["results"]]
+    assert started[0] is None and started[5] is None
+    sides = [1 if s == f"frame_{k - 1:03d}.jetz" else -1 for k, s in enumerate(started[1:5], 1)]
+    assert all(
+        s == f"frame_{k - side:03d}.jetz" for k, s, side in zip(range(1, 5), started[1:5], sides)
+    )
+    assert sides == sorted(sides, reverse=True)  # up from frame 0, then down from frame 5
     assert (out / "frame_000.jetz.json").exists()
 
     files = _files(out)
@@ -128,6 +135,20 @@ def test_a_frame_that_always_kills_its_worker_fails_alone(tmp_path, scheduler):
     assert "KilledWorker" in report.frames[1].error
     # the frame after it in its chain ran from scratch
     assert report.frames[2].started_from is None
+
+
+def test_local_workers_keep_the_allocator_of_a_plain_process():
+    """Dask's nanny would set MALLOC_TRIM_THRESHOLD_, which turns off glibc's adaptive mmap
+    threshold and costs a page fault per page of every large array, frame after frame."""
+    from jetsolve.cluster.connection import open_client
+
+    assert "MALLOC_TRIM_THRESHOLD_" not in os.environ
+    with open_client(None, 1, kernel_threads=1) as connection:
+        seen = connection.client.run(lambda: os.environ.get("MALLOC_TRIM_THRESHOLD_", "unset"))
+        blas = connection.client.run(lambda: os.environ.get("OPENBLAS_NUM_THREADS"))
+    assert list(seen.values()) == ["unset"]
+    assert list(blas.values()) == ["1"]  # the nanny's other variables are kept
+    assert "MALLOC_TRIM_THRESHOLD_" not in os.environ
 
 
 def test_a_scheduler_that_does_not_answer_is_a_clear_error(tmp_path):
