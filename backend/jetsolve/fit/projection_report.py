@@ -12,6 +12,7 @@ finite-difference divergence, and the one-line verdict.
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 
@@ -27,13 +28,32 @@ from jetsolve.fit.least_squares import FitResult
 
 __all__ = [
     "PERCENTILES",
+    "DIVERGENCE_CHECK_SAMPLES",
     "comparison",
+    "divergence_check_points",
     "error_metrics",
     "projection_report",
     "scene_document",
 ]
 
 PERCENTILES = (50, 90, 99)
+
+#: Grid samples at which the report takes the particles' analytic divergence, at most (every
+#: k-th sample along each axis beyond that): a check of the kernel's construction, round-off
+#: for a divergence-free kernel and plainly not for one that is not, which a sub-grid shows as
+#: well as every sample; on all of a 64^3 grid it cost more than the rest of the report.
+DIVERGENCE_CHECK_SAMPLES = 32**3
+
+
+def divergence_check_points(data: GridField) -> np.ndarray:
+    """The grid's samples (M, d), every k-th along each axis so that at most
+    ``DIVERGENCE_CHECK_SAMPLES`` remain."""
+    res = tuple(int(n) for n in data.grid.resolution)
+    stride = 1
+    while math.prod(math.ceil(n / stride) for n in res) > DIVERGENCE_CHECK_SAMPLES:
+        stride += 1
+    sub = data.points().reshape(*res, data.dim)[tuple(slice(None, None, stride) for _ in res)]
+    return sub.reshape(-1, data.dim)
 
 
 def comparison(data: GridField, recon, nbytes: int, divergence_free: bool) -> dict:
@@ -93,7 +113,7 @@ def projection_report(
     """The report of a fit stored as ``stored``; ``recon`` is the stored field on the data's
     grid, ``exact_recon`` the fit's own (before rounding to float16), when it differs."""
     f = stored.field
-    x, v = data.points(), data.values()
+    v = data.values()
     recon_field = GridField(recon, data.grid.bounds_min, data.grid.bounds_max)
     d = data.dim
     per_particle = (
@@ -104,7 +124,8 @@ def projection_report(
     file_bytes = len(stored.data)
     div_in = np.abs(data.divergence())
     div_fd = np.abs(recon_field.divergence())
-    div_analytic = np.abs(f.divergence(x))
+    check_points = divergence_check_points(data)
+    div_analytic = np.abs(f.divergence(check_points))
     headline = {"relativeL2": 0, "particles": 0, "sigma": 0, "layout": ""}
     scene_bytes = len(
         json.dumps(scene_document(f, headline, data.grid.bounds_min, data.grid.bounds_max)).encode()
@@ -121,6 +142,7 @@ def projection_report(
             "inputFdMax": float(div_in.max()),
             "inputFdMean": float(div_in.mean()),
             "outputAnalyticMax": float(div_analytic.max()),
+            "outputAnalyticSamples": int(len(check_points)),
             "outputFdMax": float(div_fd.max()),
             "outputFdMean": float(div_fd.mean()),
         },

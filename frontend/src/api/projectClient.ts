@@ -148,6 +148,8 @@ export interface ProjectionReport extends ErrorMetrics {
     readonly inputFdMax: number;
     readonly inputFdMean: number;
     readonly outputAnalyticMax: number;
+    /** Grid samples the analytic divergence was taken at (a sub-grid of large grids). */
+    readonly outputAnalyticSamples?: number;
     readonly outputFdMax: number;
     readonly outputFdMean: number;
   };

@@ -193,3 +193,19 @@ def test_cli_project_writes_scene_and_report(tmp_path, capsys):
     code = main(["project", str(field), "--sigma", "abc", "-o", str(tmp_path / "x.json")])
     assert code == 2 and "--sigma must be a number" in capsys.readouterr().err
     assert not (tmp_path / "x.json").exists()
+
+
+def test_the_analytic_divergence_check_takes_a_sub_grid_of_large_grids():
+    from jetsolve.fit.projection_report import DIVERGENCE_CHECK_SAMPLES, divergence_check_points
+
+    small = _grid_field(lambda x: x.copy(), n=20)
+    assert np.array_equal(divergence_check_points(small), small.points())
+    box = ([0.0, 0.0, 0.0], [1.0, 2.0, 3.0])
+    cube = GridField(np.zeros((64, 64, 64, 3)), *box)
+    every = cube.points().reshape(64, 64, 64, 3)
+    assert np.array_equal(divergence_check_points(cube), every[::2, ::2, ::2].reshape(-1, 3))
+    assert DIVERGENCE_CHECK_SAMPLES == 32**3
+    odd = GridField(np.zeros((64, 65, 66, 3)), *box)  # every 2nd would be 32 x 33 x 33: too many
+    sub = divergence_check_points(odd)
+    every = odd.points().reshape(64, 65, 66, 3)
+    assert np.array_equal(sub, every[::3, ::3, ::3].reshape(-1, 3)) and len(sub) == 22**3
