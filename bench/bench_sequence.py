@@ -13,8 +13,10 @@ Runs, each into a fresh folder: 1 worker (one kernel thread), 2 workers (one eac
 default here), the resumed rerun of the 2-worker run, and 2 workers with every frame started
 from scratch (``chain_length=1``: no warm start) over the first ``--cold-frames`` frames. Per
 run: wall time (cluster start included), frames per minute, mean per-frame seconds and solver
-iterations, warm or cold; then the speed-up, what the warm start saves, the bytes a frame
-moves, and an estimate for N workers from those measurements.
+iterations, warm or cold, and before and after it how well the machine ran two processes at
+once just then (``scaling_probe.py``: no two-worker run can beat that); then the speed-up,
+what the warm start saves, the bytes a frame moves, and an estimate for N workers from those
+measurements.
 
     .venv/bin/python bench/bench_sequence.py [--quick] [--frames 24] [--ratio 10]
         [--with-threads] [--skip-cold] [--cold-frames 6] [--keep DIR]
@@ -36,6 +38,7 @@ from pathlib import Path
 
 import numpy as np
 from plume import BUOYANCY, INFLOW_RATE, _index_overflow_workaround, cache_dir
+from scaling_probe import scaling_line
 
 from jetsolve.cluster.connection import open_client
 from jetsolve.cluster.engine import FrameJob, run_frames
@@ -162,6 +165,7 @@ def cluster_start_seconds(workers: int, threads: int) -> float:
 
 def measured_run(label, task, frames, out, log, **options) -> dict:
     log(f"  {label}: {load_line()}")
+    log(f"  {label}, before: {scaling_line()}")
     started = time.perf_counter()
 
     def progress(done: int, total: int) -> None:
@@ -188,6 +192,7 @@ def measured_run(label, task, frames, out, log, **options) -> dict:
         f"  {label}: {wall:.1f} s, {len(fitted)} written, {row['skipped']} skipped, "
         f"{row['failed']} failed; {load_line()}"
     )
+    log(f"  {label}, after: {scaling_line()}")
     return row
 
 
