@@ -76,9 +76,10 @@ def add_cluster_arguments(
             "--chain",
             type=_positive(int),
             metavar="N",
-            help="consecutive frames a worker computes in turn, each starting from the one "
-            "before (default: a few chains per worker, at most 16 frames each; 1: every frame "
-            "from scratch)",
+            help="fixed chains of N consecutive frames, each frame starting from the one before "
+            "(default: spans of frames worked from both ends at once, the two meeting where "
+            "the frames' costs put them, about 16 frames from each end; 1: every frame from "
+            "scratch)",
         )
     p.add_argument(
         "--connect-timeout",

@@ -310,8 +310,8 @@ def run_frames(
     of that many frames (1: every frame starts cold; default: ``lanes.plan_lanes``' spans).
     ``kernel_threads``: numba threads of each local worker (default: the cores shared equally).
     ``progress(done, total)`` is called as frames finish, over the frames that were not up to
-    date. ``frames``: the number of each source's frame,
-    when the frames are numbered (see the module's docstring).
+    date. ``frames``: the number of each source's frame, when the frames are numbered (see the
+    module's docstring).
     """
     started = time.perf_counter()
     outdir = Path(outdir)
