@@ -2,8 +2,8 @@
 
 Without an address, a LocalCluster of worker processes (one thread each, one per core by
 default) is started for the run and stopped after it; the compiled kernels of each worker get
-an equal share of the cores, and the workers keep glibc's own malloc tuning (``PLAIN_ALLOCATOR``).
-With an address, the scheduler there is used as it is: nothing is
+an equal share of the cores, and the workers keep glibc's own malloc tuning
+(``PLAIN_ALLOCATOR``). With an address, the scheduler there is used as it is: nothing is
 started, and a scheduler that does not answer within the timeout (or has no workers) is an
 error naming the address.
 """
@@ -30,8 +30,8 @@ CONNECT_TIMEOUT = 10.0
 
 #: Dask's nanny starts its workers with ``MALLOC_TRIM_THRESHOLD_=65536`` so that they give freed
 #: memory back sooner. Setting any malloc threshold turns off glibc's adaptive mmap threshold:
-#: every array over 128 kB is then mapped afresh and its pages faulted in again, which made a
-#: warm frame's fit a quarter slower (bench/results). The local workers go without it, as the
+#: every array over 128 kB is then mapped afresh and its pages faulted in again, a large share
+#: of a fit's time (docs/performance.md, Sequences). The local workers go without it, as the
 #: command itself does; workers of another cluster keep what their nanny gives them.
 PLAIN_ALLOCATOR = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
 

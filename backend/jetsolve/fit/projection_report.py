@@ -41,7 +41,8 @@ PERCENTILES = (50, 90, 99)
 #: Grid samples at which the report takes the particles' analytic divergence, at most (every
 #: k-th sample along each axis beyond that): a check of the kernel's construction, round-off
 #: for a divergence-free kernel and plainly not for one that is not, which a sub-grid shows as
-#: well as every sample; on all of a 64^3 grid it cost more than the rest of the report.
+#: well as every sample; on every sample of a large grid it costs more than the rest of the
+#: report.
 DIVERGENCE_CHECK_SAMPLES = 32**3
 
 
