@@ -235,6 +235,35 @@ test(
   },
 );
 
+test('a ratio fits the .jetz file to the bytes asked, the server choosing count and order', async ({
+  page,
+}) => {
+  test.setTimeout(180_000);
+  const pageErrors: string[] = [];
+  page.on('pageerror', (error) => pageErrors.push(error.message));
+  const { project } = await openEditor(page);
+  await project.open();
+  await project.importFile(VORTEX);
+  await expect(project.previewValue('Grid')).toHaveText('32 × 32 (2D, npz)');
+  await project.dialog.getByRole('combobox', { name: 'Ratio', exact: true }).selectOption('10');
+  await expect(project.dialog.getByLabel('Order')).toBeDisabled();
+  await project.dialog.getByRole('button', { name: 'Project', exact: true }).click();
+  await expect(project.progressText).toHaveText(/^Done in /, { timeout: 150_000 });
+
+  // the file the server wrote is 10 : 1 of the raw samples, within the fit's 5 % tolerance
+  const storage = project.dialog.getByTestId('project-storage');
+  await expect(storage).toContainText(
+    'against the 8,192 bytes of raw float32 samples (asked 10 : 1)',
+  );
+  const achieved = Number(/ ([\d.]+) : 1 against/.exec((await storage.textContent()) ?? '')![1]);
+  expect(achieved).toBeGreaterThan(9.5);
+  expect(achieved).toBeLessThan(10.5);
+  await expect(project.reportRow('Representation').locator('td').first()).toHaveText(
+    /^\d+ particles? \(order [01]\)$/,
+  );
+  expect(pageErrors).toEqual([]);
+});
+
 test('the error heatmap of a 3D fit is cut on any axis and index in the browser', async ({
   page,
 }) => {

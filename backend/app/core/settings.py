@@ -134,6 +134,14 @@ class Settings(BaseSettings):
     sequence_workers: int | None = Field(
         default=None, ge=1, description="Workers of that local cluster (default: one per core)."
     )
+    projection_cores: int | None = Field(
+        default=None,
+        ge=1,
+        description=(
+            "Cores a projection job uses (a ratio fit's two order sweeps side by side, the final "
+            "fit's products on threads); default: every core the server may run on."
+        ),
+    )
     log_level: str = "info"
     allowed_hosts: Annotated[tuple[str, ...], NoDecode] = Field(
         default=(),

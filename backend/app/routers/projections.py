@@ -8,7 +8,9 @@ projection report plus the sigma sweep (``sweep``), the error slice (``errorSlic
 a 3D field, the error volume the editor slices (``errorVolume``).
 
 ``particles`` may not pass the most a scene holds (``max_free_particles``) nor, for an
-imported field, its number of samples (a fit has no more data than that).
+imported field, its number of samples (a fit has no more data than that). ``ratio`` fits the
+.jetz file's bytes instead (grid layout; the server chooses the particles and, unless
+``order`` is given, the order), and may not ask for more particles than a scene holds.
 """
 
 from typing import Literal
@@ -27,8 +29,12 @@ from app.models.errors import ErrorPublic
 from app.models.exports import JobPublic
 from app.models.fields import FieldFormat
 from app.services import fields, projections
+from jetsolve import machine_cores
 
 router = APIRouter(prefix="/projections", tags=["projections"])
+
+#: The largest ratio asked for (a file of a few hundred bytes at most raw sizes past it).
+MAX_RATIO = 1e6
 
 
 def check_particles(particles: int | None, most: int, cache: FieldCache, field: str | None) -> None:
@@ -49,6 +55,21 @@ def check_particles(particles: int | None, most: int, cache: FieldCache, field: 
                 f"particles must be <= {samples:,}, the samples of field {field!r}, "
                 f"got {particles:,}",
                 path="/particles",
+            )
+
+
+def check_ratio_options(layout: str, particles: int | None, spacing: float | None) -> None:
+    """:class:`Invalid` for options a ratio fit chooses itself or cannot store in its bytes."""
+    if layout != "grid":
+        raise Invalid(
+            f"a ratio fit uses the grid layout (its positions cost no bytes), got {layout!r}",
+            path="/layout",
+        )
+    for name, value in (("particles", particles), ("spacing", spacing)):
+        if value is not None:
+            raise Invalid(
+                f"{name} is chosen by the ratio: leave it out of a ratio fit (got {value:g})",
+                path=f"/{name}",
             )
 
 
@@ -87,8 +108,27 @@ async def create_projection(
         allow_inf_nan=False,
         description="kernel size; omit for automatic",
     ),
-    order: int = Query(
-        default=0, ge=0, le=1, description="0: 0-jets (momentum), 1: 1-jets (momentum and mu)"
+    order: int | None = Query(
+        default=None,
+        ge=0,
+        le=1,
+        description=(
+            "0: 0-jets (momentum), 1: 1-jets (momentum and mu); default 0, or with a ratio the "
+            "order with the smaller held-out error"
+        ),
+    ),
+    ratio: float | None = Query(
+        default=None,
+        gt=1,
+        le=MAX_RATIO,
+        allow_inf_nan=False,
+        description=(
+            "fit the lattice and sigma whose .jetz file is R:1 against the raw float32 samples "
+            "(grid layout; no particles or spacing)"
+        ),
+    ),
+    precision: Literal["float32", "float16"] = Query(
+        default="float32", description="the .jetz file's numbers"
     ),
     ridge: float = Query(default=1e-8, ge=0, le=MAX_COORDINATE, allow_inf_nan=False),
     method: Literal["auto", "sparse", "matrix-free"] = Query(
@@ -96,18 +136,31 @@ async def create_projection(
         description="least-squares solver: sparse design matrix, matrix-free CGLS, or by size",
     ),
 ) -> JSONResponse:
+    if ratio is not None:
+        check_ratio_options(layout, particles, spacing)
     fit = projections.options(
         layout=layout,
         particles=particles,
         spacing=spacing,
         sigma=sigma,
-        order=order,
+        order=order or 0,
         ridge=ridge,
         method=method,
+        precision=precision,
+        cores=settings.projection_cores or machine_cores(),
     )
     check_particles(particles, settings.max_free_particles, cache, field)
     body = await read_upload(request, fields.MAX_UPLOAD_BYTES, "the field file")
     snapshot = await run_in_threadpool(
-        projections.start, jobs, cache, fit, body, field_id=field, format=format
+        projections.start,
+        jobs,
+        cache,
+        fit,
+        body,
+        field_id=field,
+        format=format,
+        ratio=ratio,
+        orders=(0, 1) if order is None else (order,),
+        max_particles=settings.max_free_particles,
     )
     return job_accepted(snapshot)

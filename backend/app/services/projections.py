@@ -40,6 +40,8 @@ from jetsolve import (
 
 #: The name of the .jetz file of a projection (the report's ``jetz.filename``).
 JETZ_FILENAME = "projection.jetz"
+#: Bytes of one stored number at each .jetz precision.
+PRECISION_BYTES = {"float32": 4, "float16": 2}
 
 
 def options(**kwargs) -> ProjectionOptions:
@@ -148,6 +150,26 @@ def _source(
     return lambda: parse_field(body, format).data  # parsed in the job: a big file takes a while
 
 
+def fewest_ratio_particles(resolution, ratio: float, orders: tuple, precision: str) -> int:
+    """About the fewest particles a ratio fit of a grid of ``resolution`` stores: its byte
+    budget over the largest particle of ``orders``, before deflate (which stores more)."""
+    d = len(resolution)
+    numbers = max(d + (d * d - 1 if order == 1 else 0) for order in orders)
+    raw = math.prod(int(n) for n in resolution) * d * 4  # the raw float32 samples
+    return int(raw / ratio // (numbers * PRECISION_BYTES[precision]))
+
+
+def check_ratio_scene(resolution, ratio: float, orders: tuple, precision: str, most: int):
+    """:class:`Invalid` at ``/ratio`` when the fit's particles would not fit in a scene."""
+    fewest = fewest_ratio_particles(resolution, ratio, orders, precision)
+    if fewest > most:
+        raise Invalid(
+            f"ratio {ratio:g} keeps about {fewest:,} particles of this field, more than a scene "
+            f"holds ({most:,}): ask for a ratio of at least {ratio * fewest / most:.3g}",
+            path="/ratio",
+        )
+
+
 def start(
     jobs: JobManager,
     cache: FieldCache,
@@ -158,11 +180,14 @@ def start(
     format: str | None = None,
     ratio: float | None = None,
     orders: tuple = (0, 1),
+    max_particles: int | None = None,
 ) -> JobSnapshot:
     """Start fitting a cached field (``field_id``, empty ``body``) or the file in ``body``.
 
     With ``ratio`` the fit is chosen for the bytes (``fit``'s particles and spacing are not
-    used; its order only when ``orders`` names one).
+    used; its order only when ``orders`` names one). ``max_particles`` is the most the
+    result's scene may hold: a ratio fit that would keep more is refused (a cached field's
+    before the job starts, an uploaded one's in the job).
 
     Raises :class:`TooLarge` or :class:`Invalid` for the upload, ``FieldNotFound`` for an id
     no longer cached, ``JobsFull`` when no job can start.
@@ -173,9 +198,17 @@ def start(
         raise Invalid(f"ratio must be > 1, got {ratio:g}", path="/ratio")
     load = _source(cache, body, field_id, format)
 
+    def check_scene(grid: GridField) -> None:
+        if ratio is not None and max_particles is not None:
+            check_ratio_scene(grid.grid.resolution, ratio, orders, fit.precision, max_particles)
+
+    if field_id is not None:
+        check_scene(load())
+
     def work(ctx: JobContext) -> JobResult:
         try:
             grid = load()
+            check_scene(grid)
             if ratio is None:
                 result = project(grid, fit, progress=ctx.progress, should_stop=ctx.should_stop)
             else:
@@ -187,8 +220,14 @@ def start(
                     progress=ctx.progress,
                     should_stop=ctx.should_stop,
                 ).result
-        except ValueError as exc:
+        except (ValueError, Invalid) as exc:
             raise ExpectedJobError(str(exc)) from exc
+        kept = int(result.report["particles"])
+        if max_particles is not None and kept > max_particles:
+            raise ExpectedJobError(
+                f"the fit keeps {kept:,} particles, more than a scene holds ({max_particles:,}): "
+                "ask for a larger ratio"
+            )
         out = ctx.workdir / "projection.jetfield.json"
         out.write_text(json.dumps(scene_of(result)))
         return JobResult(out, out.name, "application/json", job_report(result, grid))

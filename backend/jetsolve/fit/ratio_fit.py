@@ -44,6 +44,7 @@ __all__ = [
     "MAX_ANISOTROPY",
     "MAX_FITS",
     "FULL_BOX_DEFLATE",
+    "SIDE_PROCESS_MIN_SAMPLES",
     "SIZE_TOLERANCE",
     "FileModel",
     "OrderTrial",
@@ -71,6 +72,10 @@ FULL_BOX_DEFLATE = 0.9
 #: lattices (a few particles per axis) that would miss the budget otherwise.
 ANISOTROPY = 1.1
 MAX_ANISOTROPY = 1.5
+#: Fewest samples for which ``cores`` > 1 sweeps an order in a side process: below it the
+#: spawn (an interpreter and jetsolve's imports) costs more than the sweep it takes over
+#: (bench/bench_ratio_cores.py).
+SIDE_PROCESS_MIN_SAMPLES = 12_000
 #: A header deflates to about this fraction of its length.
 _HEADER_DEFLATE = 0.6
 
@@ -195,8 +200,9 @@ def _trial(data, options, order, counts, *, should_stop, progress) -> OrderTrial
 
 
 def _run_trials(data, options, plans, should_stop, progress) -> list:
-    """The trials of ``plans`` ((order, counts) each), in order; with ``options.cores`` > 1
-    and sweeps to run, the last one in a side process while this one runs the others, each
+    """The trials of ``plans`` ((order, counts) each), in order; with ``options.cores`` > 1,
+    sweeps to run and at least ``SIDE_PROCESS_MIN_SAMPLES`` samples, the last one in a side
+    process while this one runs the others, each
     on one core (a sweep is one BLAS thread's work: ``side_process``).  A side process that
     dies has its trial run here instead."""
     fractions = [0.0] * len(plans)
@@ -211,7 +217,8 @@ def _run_trials(data, options, plans, should_stop, progress) -> list:
         )
 
     side = None
-    if options.cores > 1 and len(plans) > 1 and options.sigma is None and can_spawn():
+    large = math.prod(data.grid.resolution) >= SIDE_PROCESS_MIN_SAMPLES
+    if options.cores > 1 and len(plans) > 1 and options.sigma is None and large and can_spawn():
         options = replace(options, cores=1)
         side = SideProcess(_trial, (data, options, *plans[-1]))
     last = len(plans) - 1

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from app.core.errors import Invalid
-from app.services import projections
+from app.services import fields, projections
 from jetsolve import GridSpec, JetField, read_jetz, sample_velocity, validate_scene
 from jetsolve.formats.grid import ExportGrid
 from jetsolve.formats.npz import write_npz
@@ -197,3 +197,70 @@ def test_a_ratio_projection_makes_a_file_of_that_many_bytes(field_cache, jobs, t
     assert job.report["ratio"]["target"] == 8
     with pytest.raises(Invalid, match="ratio must be > 1"):
         projections.start(jobs, field_cache, opts, body, format="npz", ratio=1)
+
+
+def test_a_ratio_asked_over_http_fits_the_bytes_tries_both_orders_and_keeps_the_precision(
+    fields_api, jobs, tmp_path
+):
+    r = fields_api.post("/api/fields?format=npz", content=vortex_npz(tmp_path, n=32))
+    field = r.json()
+    r = fields_api.post(f"/api/projections?field={field['id']}&ratio=8&precision=float16")
+    assert r.status_code == 202, r.text
+    job = jobs.wait(r.json()["id"], timeout=180)
+    assert job.status == "done", job.error
+    report = fields_api.get(f"/api/jobs/{job.id}").json()["report"]
+    raw = 32 * 32 * 2 * 4
+    assert report["ratio"]["target"] == 8
+    assert abs(report["jetz"]["bytes"] - raw / 8) <= 0.05 * raw / 8
+    assert sorted(o["order"] for o in report["ratio"]["orders"]) == [0, 1]
+    assert report["storage"]["precision"] == "float16"
+
+
+def test_a_ratio_with_an_order_fits_that_order_only(fields_api, jobs, tmp_path):
+    r = fields_api.post("/api/fields?format=npz", content=vortex_npz(tmp_path, n=32))
+    r = fields_api.post(f"/api/projections?field={r.json()['id']}&ratio=8&order=1")
+    job = jobs.wait(r.json()["id"], timeout=180)
+    assert job.status == "done", job.error
+    assert [o["order"] for o in job.report["ratio"]["orders"]] == [1]
+    assert read_jetz(base64.b64decode(job.report["jetz"]["base64"])).order == 1
+
+
+@pytest.mark.parametrize(
+    "query, path, text",
+    [
+        ("ratio=10&layout=poisson", "/layout", "grid layout"),
+        ("ratio=10&particles=50", "/particles", "chosen by the ratio"),
+        ("ratio=10&spacing=0.1", "/spacing", "chosen by the ratio"),
+        ("ratio=1", "/ratio", ""),
+        ("ratio=inf", "/ratio", ""),
+        ("ratio=10&precision=float64", "/precision", ""),
+    ],
+)
+def test_bad_ratio_requests_are_refused_naming_the_field(fields_api, tmp_path, query, path, text):
+    field = imported(fields_api, tmp_path)
+    r = fields_api.post(f"/api/projections?field={field['id']}&{query}")
+    assert r.status_code == 422, r.text
+    detail = r.json()["detail"]
+    assert detail["path"] == path and text in detail["message"], detail
+
+
+def test_a_ratio_whose_particles_a_scene_cannot_hold_is_refused_before_the_fit(
+    field_cache, jobs, tmp_path
+):
+    body = vortex_npz(tmp_path, n=32)
+    field_id = fields.import_field(field_cache, body, "npz").id
+    opts = projections.options()
+    # 8192 raw bytes at 2:1 hold about 4096 / (2 numbers * 4 bytes) = 512 0-jets
+    with pytest.raises(Invalid, match=r"more than a scene holds \(100\)") as caught:
+        projections.start(
+            jobs, field_cache, opts, b"", field_id=field_id, ratio=2, orders=(0,), max_particles=100
+        )
+    assert caught.value.path == "/ratio"
+    # an uploaded field is checked in the job, before its fit
+    snap = projections.start(
+        jobs, field_cache, opts, body, format="npz", ratio=2, orders=(0,), max_particles=100
+    )
+    job = jobs.wait(snap.id, timeout=60)
+    assert job.status == "failed" and "more than a scene holds (100)" in job.error
+    # a ratio whose particles fit is not refused
+    assert projections.fewest_ratio_particles((32, 32), 8, (0, 1), "float32") <= 100

@@ -8,6 +8,7 @@ import pytest
 from jetsolve.field.grid_field import GridField
 from jetsolve.field.jet_field import JetField
 from jetsolve.field.sampling import GridSpec, sample_velocity
+from jetsolve.fit import ratio_fit, side_process
 from jetsolve.fit.baselines import raw_bytes
 from jetsolve.fit.projection_options import ProjectionOptions
 from jetsolve.fit.ratio_fit import (
@@ -98,12 +99,29 @@ def test_ratios_that_hold_nothing_are_refused():
         project_to_ratio(data, 0.5, ProjectionOptions())
 
 
-def test_two_cores_give_the_fit_of_one():
+def _recording_side_processes(monkeypatch) -> list:
+    """The side processes ratio_fit starts from now on (each a real spawned process)."""
+    started = []
+
+    class Recording(side_process.SideProcess):
+        def __init__(self, *args, **kwargs):
+            started.append(args)
+            super().__init__(*args, **kwargs)
+
+    monkeypatch.setattr(ratio_fit, "SideProcess", Recording)
+    return started
+
+
+def test_two_cores_give_the_fit_of_one(monkeypatch):
     """Two cores sweep the orders side by side (one in a spawned process) and run the final
     fit's products on two threads: the same trials, order, sigma and error as one core."""
     data = _field(3, 20)
+    monkeypatch.setattr(ratio_fit, "SIDE_PROCESS_MIN_SAMPLES", 20**3)
+    started = _recording_side_processes(monkeypatch)
     one = project_to_ratio(data, 10, ProjectionOptions(cores=1))
+    assert started == []
     two = project_to_ratio(data, 10, ProjectionOptions(cores=2))
+    assert len(started) == 1  # the 1-jet sweep ran in a side process
     assert [t.order for t in two.trials] == [t.order for t in one.trials] == [0, 1]
     for a, b in zip(one.trials, two.trials, strict=True):
         assert a.counts == b.counts and a.sigma == b.sigma
@@ -111,6 +129,15 @@ def test_two_cores_give_the_fit_of_one():
     r1, r2 = one.result.report, two.result.report
     assert r2["order"] == r1["order"]
     assert r2["relativeL2"] == pytest.approx(r1["relativeL2"], rel=1e-6)
+
+
+def test_a_field_smaller_than_the_threshold_sweeps_both_orders_here(monkeypatch):
+    """Below SIDE_PROCESS_MIN_SAMPLES a spawn costs more than the sweep it would take over."""
+    started = _recording_side_processes(monkeypatch)
+    small = _field(2, 32)
+    assert math.prod(small.grid.resolution) < ratio_fit.SIDE_PROCESS_MIN_SAMPLES
+    fit = project_to_ratio(small, 8, ProjectionOptions(cores=2))
+    assert started == [] and [t.order for t in fit.trials] == [0, 1]
 
 
 def test_cores_must_be_a_whole_number_of_at_least_one():

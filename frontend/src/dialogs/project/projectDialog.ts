@@ -571,10 +571,11 @@ export class ProjectDialog {
     const byRatio = values.ratioMode !== 'off';
     this.form.particles.disabled = byRatio;
     this.form.spacing.disabled = byRatio;
+    this.form.order.disabled = byRatio; // the server keeps the order with the smaller error
     this.form.precision.disabled = !byRatio;
     const preview = this.preview;
     if (preview === null) return;
-    const checked = projectionQuery(values, voxelSize(preview.spacing), preview.resolution);
+    const checked = projectionQuery(values, voxelSize(preview.spacing));
     this.summary.textContent = describeDefaults(values, preview.resolution);
     this.runButton.disabled = !checked.ok || this.progress.busy;
     this.formError.hidden = checked.ok;
@@ -586,11 +587,7 @@ export class ProjectDialog {
   private async run(): Promise<void> {
     const preview = this.preview;
     if (preview === null || this.progress.busy) return;
-    const checked = projectionQuery(
-      this.formValues(),
-      voxelSize(preview.spacing),
-      preview.resolution,
-    );
+    const checked = projectionQuery(this.formValues(), voxelSize(preview.spacing));
     if (!checked.ok) {
       this.updateForm();
       return;

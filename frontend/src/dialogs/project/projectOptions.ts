@@ -56,35 +56,12 @@ export function formRatio(form: ProjectionForm): number | null {
 }
 
 /**
- * The particle count of a lattice whose .jetz file is about R : 1 against the raw float32
- * samples (jetsolve.fit.ratio_fit's first guess: a deflated header of ~450 bytes, the arrays to
- * 0.88 (float32) or 0.93 (float16) of their size). Sent with the ratio for a server that fits a
- * given count only; the report shows the real bytes either way.
- */
-export function particlesForRatio(
-  resolution: readonly number[],
-  ratio: number,
-  order: 0 | 1,
-  precision: Precision,
-): number {
-  const d = resolution.length;
-  const raw = resolution.reduce((a, b) => a * b, 1) * d * 4;
-  const perParticle = (d + (order === 1 ? d * d - 1 : 0)) * (precision === 'float32' ? 4 : 2);
-  const deflate = precision === 'float32' ? 0.88 : 0.93;
-  return Math.max(1, Math.floor((raw / ratio - 450) / (perParticle * deflate)));
-}
-
-/**
  * The query of a form, or the first bad field. `voxelSize` (the mean cell size of the imported
- * grid, world units) converts a spacing given in voxels; `resolution` (the imported grid's)
- * sizes a ratio's particle count.
+ * grid, world units) converts a spacing given in voxels. A ratio leaves the particle count,
+ * spacing and order to the server, which fits them to the bytes.
  */
-export function projectionQuery(
-  form: ProjectionForm,
-  voxelSize: number,
-  resolution: readonly number[] = [],
-): QueryResult {
-  const query = new URLSearchParams({ layout: form.layout, order: String(form.order) });
+export function projectionQuery(form: ProjectionForm, voxelSize: number): QueryResult {
+  const query = new URLSearchParams({ layout: form.layout });
   const ratio = formRatio(form);
   if (ratio !== null) {
     if (!(Number.isFinite(ratio) && ratio > 1)) {
@@ -101,15 +78,9 @@ export function projectionQuery(
         message: 'A ratio fit uses the grid layout (its positions cost no bytes)',
       };
     }
+    // the server chooses the lattice, sigma and order for the bytes
     query.set('ratio', String(ratio));
     query.set('precision', form.precision);
-    if (resolution.length > 0)
-      query.set(
-        'particles',
-        String(
-          Math.min(MAX_PARTICLES, particlesForRatio(resolution, ratio, form.order, form.precision)),
-        ),
-      );
   } else if (!blank(form.particles)) {
     const n = Number(form.particles);
     if (!Number.isInteger(n) || n < 1 || n > MAX_PARTICLES) {
@@ -123,6 +94,7 @@ export function projectionQuery(
     }
     query.set('particles', String(n));
   }
+  if (ratio === null) query.set('order', String(form.order));
   if (ratio === null && !blank(form.spacing)) {
     const h = Number(form.spacing);
     if (!(Number.isFinite(h) && h > 0))

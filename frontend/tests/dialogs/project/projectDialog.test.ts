@@ -356,12 +356,16 @@ describe('ProjectDialog', () => {
       mode.value = '10';
       mode.dispatchEvent(new Event('change'));
       expect(dlg.querySelector<HTMLInputElement>('input[name="particles"]')!.disabled).toBe(true);
+      expect(dlg.querySelector<HTMLSelectElement>('select[name="order"]')!.disabled).toBe(true);
       expect(q('project-summary').textContent).toContain('a .jetz file of about 10 bytes');
       byText<HTMLButtonElement>(dlg, 'button', 'Project').click();
       await vi.waitFor(() => expect(q('project-results').hidden).toBe(false));
       const post = server.calls.find((c) => c.url.startsWith('/api/projections'))!;
       const sent = Object.fromEntries(new URL(post.url, 'http://x').searchParams);
       expect(sent).toMatchObject({ ratio: '10', precision: 'float32', layout: 'grid' });
+      // the count and the order are the server's to choose for the bytes
+      expect(sent).not.toHaveProperty('particles');
+      expect(sent).not.toHaveProperty('order');
       expect(q('project-verdict').textContent).toBe(ratioReport.verdict);
       expect(q('project-storage').textContent).toBe(
         '.jetz file: 10 bytes (float32), 9.60 : 1 against the 96 bytes of raw float32 samples ' +

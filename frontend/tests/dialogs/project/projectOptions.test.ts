@@ -3,7 +3,6 @@ import { formatOfFile, projectionReport } from '../../../src/api/projectClient';
 import {
   DEFAULT_FORM,
   describeDefaults,
-  particlesForRatio,
   type ProjectionForm,
   projectionQuery,
   voxelSize,
@@ -144,47 +143,33 @@ describe('helpers', () => {
 });
 
 describe('a ratio of the .jetz file', () => {
-  const ratioQuery = (over: Partial<ProjectionForm>, resolution = [64, 64]) => {
-    const result = projectionQuery(form(over), 1, resolution);
+  const ratioQuery = (over: Partial<ProjectionForm>) => {
+    const result = projectionQuery(form(over), 1);
     if (!result.ok) throw new Error(result.message);
     return Object.fromEntries(result.query);
   };
 
-  it('asks for the ratio and precision, with the particle count it implies, no spacing', () => {
-    const q = ratioQuery({ ratioMode: '10', spacing: '3', particles: '99' });
-    expect(q).toEqual({
+  it('asks for the ratio and precision only: the server fits count, spacing and order', () => {
+    const q = ratioQuery({ ratioMode: '10', spacing: '3', particles: '99', order: 1 });
+    expect(q).toEqual({ layout: 'grid', ratio: '10', precision: 'float32', ridge: '1e-8' });
+    expect(ratioQuery({ ratioMode: 'custom', ratio: '12.5', precision: 'float16' })).toEqual({
       layout: 'grid',
-      order: '0',
-      ratio: '10',
-      precision: 'float32',
-      particles: String(particlesForRatio([64, 64], 10, 0, 'float32')),
+      ratio: '12.5',
+      precision: 'float16',
       ridge: '1e-8',
     });
-    expect(ratioQuery({ ratioMode: 'custom', ratio: '12.5', precision: 'float16' }).ratio).toBe(
-      '12.5',
-    );
-  });
-
-  it('sizes the count from the raw float32 bytes: float16 and 0-jets hold more particles', () => {
-    // 64 x 64 x 2 x 4 bytes at 10 : 1 is 3277 bytes: about 3277 / (8 * 0.88) 0-jets
-    const n = particlesForRatio([64, 64], 10, 0, 'float32');
-    expect(n).toBeGreaterThan(350);
-    expect(n).toBeLessThan(470);
-    expect(particlesForRatio([64, 64], 10, 0, 'float16')).toBeGreaterThan(1.8 * n);
-    expect(particlesForRatio([64, 64], 10, 1, 'float32')).toBeLessThan(0.5 * n);
-    expect(particlesForRatio([64, 64], 30, 0, 'float32')).toBeLessThan(n / 3);
   });
 
   it('refuses a custom ratio that is not above 1, and layouts that store positions', () => {
-    const bad = projectionQuery(form({ ratioMode: 'custom', ratio: '1' }), 1, [8, 8]);
+    const bad = projectionQuery(form({ ratioMode: 'custom', ratio: '1' }), 1);
     expect(bad).toEqual({
       ok: false,
       field: 'ratio',
       message: 'The ratio must be a number > 1 (R in R : 1), got "1"',
     });
-    const blankRatio = projectionQuery(form({ ratioMode: 'custom', ratio: ' ' }), 1, [8, 8]);
+    const blankRatio = projectionQuery(form({ ratioMode: 'custom', ratio: ' ' }), 1);
     expect(blankRatio.ok).toBe(false);
-    const poisson = projectionQuery(form({ ratioMode: '30', layout: 'poisson' }), 1, [8, 8]);
+    const poisson = projectionQuery(form({ ratioMode: '30', layout: 'poisson' }), 1);
     expect(poisson.ok === false && poisson.field).toBe('layout');
   });
 
