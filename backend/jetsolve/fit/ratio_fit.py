@@ -202,9 +202,8 @@ def _trial(data, options, order, counts, *, should_stop, progress) -> OrderTrial
 def _run_trials(data, options, plans, should_stop, progress) -> list:
     """The trials of ``plans`` ((order, counts) each), in order; with ``options.cores`` > 1,
     sweeps to run and at least ``SIDE_PROCESS_MIN_SAMPLES`` samples, the last one in a side
-    process while this one runs the others, each
-    on one core (a sweep is one BLAS thread's work: ``side_process``).  A side process that
-    dies has its trial run here instead."""
+    process while this one runs the others, each on one core (a sweep is one BLAS thread's
+    work: ``side_process``).  A side process that dies has its trial run here instead."""
     fractions = [0.0] * len(plans)
 
     def report(k: int, f: float) -> None:

@@ -78,7 +78,7 @@ export function projectionQuery(form: ProjectionForm, voxelSize: number): QueryR
         message: 'A ratio fit uses the grid layout (its positions cost no bytes)',
       };
     }
-    // the server chooses the lattice, sigma and order for the bytes
+    // the server chooses the lattice and order for the bytes (and sigma, unless given)
     query.set('ratio', String(ratio));
     query.set('precision', form.precision);
   } else if (!blank(form.particles)) {
