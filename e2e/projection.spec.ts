@@ -96,6 +96,17 @@ async function openEditor(page: Page) {
   return { editor, dialogs, project: new ProjectPage(page) };
 }
 
+/** The Project dialog with `file` imported (its grid checked), and the page's errors from now. */
+async function dialogWithField(page: Page, file: string, grid: string) {
+  const pageErrors: string[] = [];
+  page.on('pageerror', (error) => pageErrors.push(error.message));
+  const { project } = await openEditor(page);
+  await project.open();
+  await project.importFile(file);
+  await expect(project.previewValue('Grid')).toHaveText(grid);
+  return { project, pageErrors };
+}
+
 test(
   'import an NPZ, see its preview and divergence, project it, read the report, ' +
     'cancel a second run, open the result',
@@ -239,12 +250,7 @@ test('a ratio fits the .jetz file to the bytes asked, the server choosing count 
   page,
 }) => {
   test.setTimeout(180_000);
-  const pageErrors: string[] = [];
-  page.on('pageerror', (error) => pageErrors.push(error.message));
-  const { project } = await openEditor(page);
-  await project.open();
-  await project.importFile(VORTEX);
-  await expect(project.previewValue('Grid')).toHaveText('32 × 32 (2D, npz)');
+  const { project, pageErrors } = await dialogWithField(page, VORTEX, '32 × 32 (2D, npz)');
   await project.dialog.getByRole('combobox', { name: 'Ratio', exact: true }).selectOption('10');
   await expect(project.dialog.getByLabel('Order')).toBeDisabled();
   await project.dialog.getByRole('button', { name: 'Project', exact: true }).click();
@@ -268,12 +274,7 @@ test('the error heatmap of a 3D fit is cut on any axis and index in the browser'
   page,
 }) => {
   test.setTimeout(180_000);
-  const pageErrors: string[] = [];
-  page.on('pageerror', (error) => pageErrors.push(error.message));
-  const { project } = await openEditor(page);
-  await project.open();
-  await project.importFile(SWIRL);
-  await expect(project.previewValue('Grid')).toHaveText('12 × 10 × 8 (3D, npz)');
+  const { project, pageErrors } = await dialogWithField(page, SWIRL, '12 × 10 × 8 (3D, npz)');
   await project.dialog.getByRole('textbox', { name: 'Particles' }).fill('27');
   await project.dialog.getByRole('button', { name: 'Project', exact: true }).click();
   await expect(project.progressText).toHaveText(/^Done in /, { timeout: 150_000 });
