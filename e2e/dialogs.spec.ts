@@ -1,4 +1,6 @@
+import { execFileSync } from 'node:child_process';
 import { readFile } from 'node:fs/promises';
+import { resolve } from 'node:path';
 import { expect, test } from '@playwright/test';
 import { DialogsPage, sceneFile } from './pages/dialogs';
 import { EditorPage } from './pages/editorPage';
@@ -158,6 +160,43 @@ test(
     );
   },
 );
+
+test("a sequence export writes every frame in the dialog's axes and custom bounds", async ({
+  page,
+}) => {
+  test.setTimeout(90_000);
+  const { dialogs } = await openEditor(page);
+  await dialogs.importFile(sceneFile('ring3d.jetfield.json', ring(6, 3)));
+  await dialogs.openExport();
+  await dialogs.exporter.getByLabel('Target').selectOption('unreal');
+  await dialogs.exporter.getByLabel('Custom bounds (instead of the scene’s)').check();
+  for (const [axis, half] of [['x', 2], ['y', 3], ['z', 1]] as const) {
+    await dialogs.exporter.getByLabel(`Bounds min ${axis}`).fill(String(-half));
+    await dialogs.exporter.getByLabel(`Bounds max ${axis}`).fill(String(half));
+  }
+  const part = dialogs.exporter.getByTestId('sequence-export');
+  await part.getByTestId('sequence-format').selectOption('fga');
+  await part.getByTestId('sequence-cells').fill('4');
+  await part.getByTestId('sequence-first').fill('1');
+  await part.getByTestId('sequence-last').fill('2');
+  const download = page.waitForEvent('download');
+  await part.getByRole('button', { name: 'Export sequence (background job)' }).click();
+  const zip = await (await download).path();
+  const heads = execFileSync(resolve('.venv/bin/python'), [
+    '-c',
+    'import sys, zipfile\n' +
+      'z = zipfile.ZipFile(sys.argv[1])\n' +
+      'for n in sorted(z.namelist()): print(n, z.read(n).decode().split("\\n")[1:3])',
+    zip,
+  ])
+    .toString()
+    .trim()
+    .split('\n');
+  // Unreal: host (x, y, z) = our (x, z, y), centimetres: the box's y and z swap, times 100
+  expect(heads).toHaveLength(2);
+  for (const head of heads)
+    expect(head).toMatch(/\.fga \['-200,-100,-300,', '200,100,300,'\]$/);
+});
 
 test('export a small NPZ, then a big one as a job with progress and Cancel', async ({ page }) => {
   test.setTimeout(90_000);

@@ -226,6 +226,7 @@ function start(): void {
     },
     notify,
     captureThumbnail: async () => viewport.snapshot(),
+    dynamicsBlend: () => motion.panel?.dynamicsBlend ?? 0,
     frameExport: {
       get currentFile() {
         return framePanel.currentFile;

@@ -15,4 +15,6 @@ export interface DialogContext {
   captureThumbnail(): Promise<string | null>;
   /** The loaded frame backdrop: the Export dialog offers it deformed (dialogs/frame/). */
   readonly frameExport?: FrameExportSource;
+  /** The Motion panel's blend b, which a dynamics sequence export moves the particles with. */
+  dynamicsBlend?(): number;
 }

@@ -188,6 +188,12 @@ export class TimelinePanel {
     return { dim: scene.dim, a: scene.kernel.a, bounds: scene.bounds };
   }
 
+  /** The blend b the dynamics run with (a sequence export of the dynamics uses it too). */
+  get dynamicsBlend(): number {
+    const b = Number(this.blend.value);
+    return Number.isFinite(b) ? b : 0;
+  }
+
   private async runDynamics(): Promise<void> {
     this.pending?.abort();
     const pending = new AbortController();

@@ -107,7 +107,14 @@ export class ExportDialog {
     );
     const sequences = new DynamicsClient();
     const current = () => ctx.getScene();
-    this.sequenceSection = new SequenceExportSection(doc, sequences, client, current, messages);
+    this.sequenceSection = new SequenceExportSection(doc, sequences, client, current, messages, {
+      preset: () => this.preset.value,
+      bounds: () => {
+        const box = this.choice().bounds;
+        return box && { min: [...box.min], max: [...box.max] };
+      },
+      blend: () => ctx.dynamicsBlend?.() ?? 0,
+    });
     body.append(this.sequenceSection.element);
     if (ctx.frameExport) {
       const client = new DeformationsClient();

@@ -2,7 +2,8 @@
  * The Export dialog's "Sequence" part: a frame range of the scene's moving field (its keyframes,
  * or the dynamics of its solved particles) sampled and written frame by frame on the server
  * (`POST /api/sequences`, a job with its percentage and Cancel), downloaded as one zip of
- * name_0001.ext ... or one NPZ with a time axis.
+ * name_0001.ext ... or one NPZ with a time axis. The frames take the dialog's Axes and bounds
+ * and, for dynamics, the Motion panel's blend (`SequencePlacement`).
  */
 import type { DynamicsClient, SequenceRequest } from '../../api/dynamicsClient';
 import type { Job } from '../../api/exportsClient';
@@ -17,6 +18,17 @@ import type { MessageLine } from '../messageLine';
 
 type Client = Pick<DynamicsClient, 'startSequence'>;
 type Jobs = JobsApi & { resultUrl(id: string): string };
+
+/**
+ * Where and how the frames are written, as the rest of the dialog says: its Axes preset, its
+ * custom bounds (null: the scene's), and the Motion panel's blend b for dynamics. A sequence
+ * for Unreal or Houdini must land in the same axes as a single frame exported for it.
+ */
+export interface SequencePlacement {
+  preset(): string;
+  bounds(): { min: number[]; max: number[] } | null;
+  blend(): number;
+}
 
 const FORMATS = ['npz', 'vdb', 'vti', 'vf', 'fga'] as const;
 
@@ -49,6 +61,7 @@ export class SequenceExportSection implements DialogSection {
     private readonly jobs: Jobs,
     private readonly getScene: () => JetfieldScene,
     private readonly messages: MessageLine,
+    private readonly placement: SequencePlacement,
     sleep?: Sleep,
   ) {
     this.format = options(doc, 'sequence-format', FORMATS.map((f) => [f, f]));
@@ -97,9 +110,10 @@ export class SequenceExportSection implements DialogSection {
   /** The dialog opened: say what the motion is. */
   opened(): void {
     const timeline = timelineOf(this.getScene());
-    this.summary.textContent = timeline
+    const motion = timeline
       ? `The scene has ${timeline.keys.length} keys` + (timeline.loop ? ' (looping).' : '.')
       : 'The scene has no keys: its field is still unless the dynamics move it.';
+    this.summary.textContent = `${motion} Frames take the Axes and bounds above.`;
     this.startButton.disabled = this.progress.busy;
   }
 
@@ -111,14 +125,19 @@ export class SequenceExportSection implements DialogSection {
   request(): SequenceRequest {
     const scene = this.getScene();
     const n = Math.max(1, Math.round(Number(this.cells.value)));
+    const motion = this.motion.value as 'timeline' | 'dynamics';
+    const bounds = this.placement.bounds();
     return {
       scene,
       format: this.format.value as SequenceRequest['format'],
       resolution: new Array<number>(scene.dim).fill(n),
+      preset: this.placement.preset(),
+      ...(bounds ? { bounds } : {}),
       first: Math.round(Number(this.first.value)),
       last: Math.round(Number(this.last.value)),
       fps: Number(this.fps.value),
-      motion: this.motion.value as 'timeline' | 'dynamics',
+      motion,
+      ...(motion === 'dynamics' ? { blend: this.placement.blend() } : {}),
       packaging: this.packaging.value as 'zip' | 'stack',
     };
   }

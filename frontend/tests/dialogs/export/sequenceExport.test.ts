@@ -26,6 +26,10 @@ beforeEach(() => {
 
 afterEach(() => vi.restoreAllMocks());
 
+/** What the rest of the Export dialog and the Motion panel say (tests change it). */
+const placed: { preset: string; bounds: { min: number[]; max: number[] } | null; blend: number } =
+  { preset: 'identity', bounds: null, blend: 0 };
+
 function section(routes: Parameters<typeof fakeServer>[0]) {
   const server = fakeServer(routes);
   const notify = vi.fn();
@@ -36,6 +40,7 @@ function section(routes: Parameters<typeof fakeServer>[0]) {
     new ExportsClient({ fetch: server.fetch }),
     () => scene,
     new MessageLine(document, notify),
+    { preset: () => placed.preset, bounds: () => placed.bounds, blend: () => placed.blend },
     () => new Promise<void>((resolve) => setTimeout(resolve, 0)),
   );
   document.body.replaceChildren(part.element);
@@ -44,6 +49,21 @@ function section(routes: Parameters<typeof fakeServer>[0]) {
 }
 
 describe('SequenceExportSection', () => {
+  beforeEach(() => Object.assign(placed, { preset: 'identity', bounds: null, blend: 0 }));
+
+  it("writes the frames in the dialog's axes and bounds, dynamics with the panel's blend", () => {
+    const { part } = section({});
+    Object.assign(placed, { preset: 'unreal', bounds: { min: [0, 0, 0], max: [2, 1, 1] } });
+    placed.blend = 0.25;
+    const motion = found<HTMLSelectElement>(part.element, '[name="sequence-motion"]');
+    expect(part.request()).toMatchObject({ preset: 'unreal', bounds: placed.bounds });
+    expect(part.request()).not.toHaveProperty('blend'); // keyframes have no dynamics
+    motion.value = 'dynamics';
+    expect(part.request()).toMatchObject({ motion: 'dynamics', blend: 0.25, preset: 'unreal' });
+    placed.bounds = null;
+    expect(part.request()).not.toHaveProperty('bounds'); // the scene's
+  });
+
   it('starts the job with the frames asked for, follows it and downloads the zip', async () => {
     const done = job({
       status: 'done', progress: 1, elapsedSeconds: 3, filename: 'gust-sequence.zip',
