@@ -10,7 +10,8 @@ import { type CurrentPreset, type PresetRef, presetRef } from '../currentPreset'
 import { append, button, h, labelled } from '../../view/dom';
 import { closeDialog, dialogShell, openDialog } from '../shell';
 import type { MessageLine } from '../messageLine';
-import type { PresetsClient } from '../../api/presetsClient';
+import type { Preset, PresetsClient } from '../../api/presetsClient';
+import type { JetfieldScene } from '../../model/generated/scene';
 import { shrinkThumbnail } from './thumbnail';
 
 /**
@@ -39,7 +40,10 @@ export class SaveDialog {
   constructor(
     private readonly doc: Document,
     private readonly ctx: DialogContext,
-    private readonly client: Pick<PresetsClient, 'create' | 'addVersion' | 'duplicate' | 'canEdit'>,
+    private readonly client: Pick<
+      PresetsClient,
+      'create' | 'addVersion' | 'update' | 'duplicate' | 'canEdit'
+    >,
     private readonly current: CurrentPreset,
     private readonly messages: MessageLine,
   ) {
@@ -124,7 +128,7 @@ export class SaveDialog {
       );
       const saved =
         mode === 'version' && ref !== null
-          ? await this.client.addVersion(await this.writableId(ref, name), scene, thumbnail)
+          ? await this.saveVersionOf(ref, name, scene, thumbnail)
           : await this.client.create({
               name,
               description: this.description.value,
@@ -144,6 +148,44 @@ export class SaveDialog {
       this.messages.error('Save failed', error);
     } finally {
       this.busy = false;
+    }
+  }
+
+  /**
+   * A new version of `ref` (or of this browser's copy of it), then the name, description and
+   * tags the user edited in the form (they differ from `ref`'s) where the saved preset lacks
+   * them: a version holds only the scene, so without the PATCH those edits would be lost
+   * without a word. A copy's server-given name stays unless the name was edited.
+   */
+  private async saveVersionOf(
+    ref: PresetRef,
+    name: string,
+    scene: JetfieldScene,
+    thumbnail: string | null,
+  ): Promise<Preset> {
+    const saved = await this.client.addVersion(await this.writableId(ref, name), scene, thumbnail);
+    const description = this.description.value;
+    const tags = parseTags(this.tags.value);
+    const same = (a: readonly string[], b: readonly string[]) => a.join('\n') === b.join('\n');
+    const edited = {
+      name: name !== '' && name !== ref.name && name !== saved.name,
+      description: description !== ref.description && description !== saved.description,
+      tags: !same(tags, ref.tags) && !same(tags, saved.tags),
+    };
+    const patch = {
+      ...(edited.name ? { name } : {}),
+      ...(edited.description ? { description } : {}),
+      ...(edited.tags ? { tags } : {}),
+    };
+    if (Object.keys(patch).length === 0) return saved;
+    try {
+      return { ...saved, ...(await this.client.update(saved.id, patch)) };
+    } catch (error) {
+      throw new Error(
+        `version ${saved.version.version} was saved, but not the new name, description or ` +
+          `tags: ${error instanceof Error ? error.message : String(error)}`,
+        { cause: error },
+      );
     }
   }
 

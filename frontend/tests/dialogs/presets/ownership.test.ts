@@ -167,6 +167,34 @@ describe('preset ownership in the dialogs', () => {
     },
   );
 
+  it('a new version of its own preset keeps the edited description and tags (PATCH)', async () => {
+    window.history.replaceState(null, '', `/p/mine1#edit=${TOKEN}`);
+    const { root, server, mounted } = mount(
+      {
+        'GET /api/presets/mine1': () => json(200, preset('mine1', 'Gust', 1, { tags: ['wind'] })),
+        'POST /api/presets/mine1/versions': () =>
+          json(201, preset('mine1', 'Gust', 2, { tags: ['wind'] })),
+        'PATCH /api/presets/mine1': () =>
+          json(200, summary('mine1', 'Gust', { description: 'stronger', tags: ['wind', 'v2'] })),
+      },
+      VECTOR_SCENE,
+      { location: window.location },
+    );
+    await mounted.ready;
+    byText<HTMLButtonElement>(root, 'nav button', 'Save').click();
+    const save = dialog(root, 'save-dialog');
+    found<HTMLTextAreaElement>(save, '[name="description"]').value = 'stronger';
+    found<HTMLInputElement>(save, '[name="tags"]').value = 'wind, v2';
+    byText<HTMLButtonElement>(save, 'button', 'Save as new version').click();
+    await vi.waitFor(() => expect(save.open).toBe(false));
+    expect(server.calls.slice(1).map((c) => [c.method, c.url, c.authorization])).toEqual([
+      ['POST', '/api/presets/mine1/versions', `Bearer ${TOKEN}`],
+      ['PATCH', '/api/presets/mine1', `Bearer ${TOKEN}`],
+    ]);
+    // only what was edited: the name stays as it was
+    expect(server.calls[2].body).toEqual({ description: 'stronger', tags: ['wind', 'v2'] });
+  });
+
   it('opening an edit link keeps its token, clears the fragment, allows versions', async () => {
     window.history.replaceState(null, '', `/p/shared1#edit=${TOKEN}`);
     const writeText = vi.fn(async () => undefined);
