@@ -46,7 +46,8 @@ import { StatusView } from './view/statusView';
 import { Toolbar } from './view/toolbar';
 import { Viewport } from './view/viewport';
 
-const SESSION_SETTINGS = { maxLines: 200, seed: 0 };
+// no maxLines: the server's default (200, or its JETFIELD_MAX_LINES if lower) is never refused
+const SESSION_SETTINGS = { seed: 0 };
 const START_BOUNDS_2D: JetfieldScene['bounds'] = { min: [-3, -2], max: [3, 2] };
 
 function element(id: string): HTMLElement {

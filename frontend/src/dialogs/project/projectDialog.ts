@@ -32,6 +32,7 @@ import {
   type Precision,
   type ProjectionForm,
   projectionQuery,
+  serverChoosesOrder,
   type RatioMode,
   type SpacingUnit,
   voxelSize,
@@ -571,7 +572,7 @@ export class ProjectDialog {
     const byRatio = values.ratioMode !== 'off';
     this.form.particles.disabled = byRatio;
     this.form.spacing.disabled = byRatio;
-    this.form.order.disabled = byRatio; // the server keeps the order with the smaller error
+    this.form.order.disabled = serverChoosesOrder(values);
     this.form.precision.disabled = !byRatio;
     const preview = this.preview;
     if (preview === null) return;

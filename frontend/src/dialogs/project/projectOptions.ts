@@ -56,6 +56,15 @@ export function formRatio(form: ProjectionForm): number | null {
 }
 
 /**
+ * Whether the server picks the order: a ratio fit with an automatic sigma sweeps both orders
+ * and keeps the one with the smaller held-out error (with a given sigma it has no held-out
+ * error to compare, so the form's order is sent).
+ */
+export function serverChoosesOrder(form: ProjectionForm): boolean {
+  return formRatio(form) !== null && form.sigmaMode === 'auto';
+}
+
+/**
  * The query of a form, or the first bad field. `voxelSize` (the mean cell size of the imported
  * grid, world units) converts a spacing given in voxels. A ratio leaves the particle count,
  * spacing and order to the server, which fits them to the bytes.
@@ -78,7 +87,7 @@ export function projectionQuery(form: ProjectionForm, voxelSize: number): QueryR
         message: 'A ratio fit uses the grid layout (its positions cost no bytes)',
       };
     }
-    // the server chooses the lattice and order for the bytes (and sigma, unless given)
+    // the server chooses the lattice for the bytes, and sigma and order unless given
     query.set('ratio', String(ratio));
     query.set('precision', form.precision);
   } else if (!blank(form.particles)) {
@@ -94,7 +103,7 @@ export function projectionQuery(form: ProjectionForm, voxelSize: number): QueryR
     }
     query.set('particles', String(n));
   }
-  if (ratio === null) query.set('order', String(form.order));
+  if (!serverChoosesOrder(form)) query.set('order', String(form.order));
   if (ratio === null && !blank(form.spacing)) {
     const h = Number(form.spacing);
     if (!(Number.isFinite(h) && h > 0))
@@ -147,10 +156,13 @@ export function describeDefaults(form: ProjectionForm, resolution: readonly numb
   if (ratio !== null && Number.isFinite(ratio) && ratio > 1) {
     const raw = voxels * d * 4;
     const sigma = form.sigmaMode === 'auto' ? 'automatic sigma (sweep)' : `sigma ${form.sigma}`;
+    const order = serverChoosesOrder(form)
+      ? 'the order with the least held-out error'
+      : `order ${form.order}`;
     return (
       `grid layout, a .jetz file of about ${Math.round(raw / ratio).toLocaleString('en-US')} ` +
       `bytes (${ratio} : 1 of the ${raw.toLocaleString('en-US')} bytes of raw float32 samples, ` +
-      `${form.precision}), ${sigma}, the order with the least held-out error`
+      `${form.precision}), ${sigma}, ${order}`
     );
   }
   const size = !blank(form.spacing)

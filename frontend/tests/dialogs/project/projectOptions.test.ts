@@ -160,6 +160,12 @@ describe('a ratio of the .jetz file', () => {
     });
   });
 
+  it('sends the order with a given sigma: the server has no held-out error to choose by', () => {
+    const manual = { ratioMode: '10', sigmaMode: 'manual', sigma: '0.3', order: 1 } as const;
+    expect(ratioQuery(manual)).toMatchObject({ ratio: '10', sigma: '0.3', order: '1' });
+    expect(describeDefaults(form(manual), [64, 64])).toMatch(/sigma 0\.3, order 1$/);
+  });
+
   it('refuses a custom ratio that is not above 1, and layouts that store positions', () => {
     const bad = projectionQuery(form({ ratioMode: 'custom', ratio: '1' }), 1);
     expect(bad).toEqual({
