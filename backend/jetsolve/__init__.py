@@ -73,6 +73,7 @@ _export(
 _export("jetsolve.fit.projection", "ProjectionResult", "project")
 _export("jetsolve.fit.projection_options", "ProjectionOptions", "machine_cores")
 _export("jetsolve.fit.ratio_fit", "RatioFit", "project_to_ratio")
+_export("jetsolve.fit.baselines", "raw_bytes")
 _export("jetsolve.fit.jetz_io", "JETZ_MEDIA_TYPE", "scene_from_jetz", "store_fit")
 _export("jetsolve.formats.jetz", "JetzParticles", "jetz_size", "read_jetz", "write_jetz")
 _export(

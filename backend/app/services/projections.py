@@ -33,6 +33,7 @@ from jetsolve import (
     ProjectionResult,
     project,
     project_to_ratio,
+    raw_bytes,
     read_jetz,
     scalar_image,
     scene_from_jetz,
@@ -40,8 +41,6 @@ from jetsolve import (
 
 #: The name of the .jetz file of a projection (the report's ``jetz.filename``).
 JETZ_FILENAME = "projection.jetz"
-#: Bytes of one stored number at each .jetz precision.
-PRECISION_BYTES = {"float32": 4, "float16": 2}
 
 
 def options(**kwargs) -> ProjectionOptions:
@@ -155,8 +154,7 @@ def fewest_ratio_particles(resolution, ratio: float, orders: tuple, precision: s
     budget over the largest particle of ``orders``, before deflate (which stores more)."""
     d = len(resolution)
     numbers = max(d + (d * d - 1 if order == 1 else 0) for order in orders)
-    raw = math.prod(int(n) for n in resolution) * d * 4  # the raw float32 samples
-    return int(raw / ratio // (numbers * PRECISION_BYTES[precision]))
+    return int(raw_bytes(resolution, d) / ratio // (numbers * np.dtype(precision).itemsize))
 
 
 def check_ratio_scene(resolution, ratio: float, orders: tuple, precision: str, most: int):
@@ -202,13 +200,14 @@ def start(
         if ratio is not None and max_particles is not None:
             check_ratio_scene(grid.grid.resolution, ratio, orders, fit.precision, max_particles)
 
-    if field_id is not None:
+    if field_id is not None:  # read already: refused before a job starts
         check_scene(load())
 
     def work(ctx: JobContext) -> JobResult:
         try:
             grid = load()
-            check_scene(grid)
+            if field_id is None:  # an upload, parsed just now
+                check_scene(grid)
             if ratio is None:
                 result = project(grid, fit, progress=ctx.progress, should_stop=ctx.should_stop)
             else:

@@ -338,7 +338,6 @@ def run_frames(
             results = _run_lanes(
                 connection.client,
                 task,
-                jobs,
                 lanes,
                 options_sha,
                 retries,
@@ -361,7 +360,7 @@ def run_frames(
     return report
 
 
-def _run_lanes(client, task, jobs, lanes, options_sha, retries, progress, total) -> dict:
+def _run_lanes(client, task, lanes, options_sha, retries, progress, total) -> dict:
     """Submit every lane's first frame, then each lane's next frame as the one before it
     finishes; one outcome per pending frame."""
     from distributed import as_completed

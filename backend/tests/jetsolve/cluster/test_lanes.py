@@ -68,7 +68,7 @@ def test_the_cursor_stops_a_lane_at_a_frame_the_other_took():
 
 
 @settings(max_examples=200, deadline=None)
-@given(st.lists(st.integers(1, 50), min_size=2, max_size=40))
+@given(st.lists(st.integers(1, 50), min_size=2, max_size=2 * MAX_LANE))  # past it: more lanes
 def test_two_lanes_end_within_one_frame_of_each_other(costs):
     """Two workers, one lane each, frames of any cost: every frame is computed once and the
     workers finish at most one frame's cost apart."""
